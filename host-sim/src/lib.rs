@@ -8,6 +8,8 @@ pub mod maze;
 pub mod mux;
 pub mod numeric;
 pub mod plot;
+pub mod qemu;
+pub mod remote;
 pub mod robot_cli;
 pub mod rules_file;
 pub mod teacher;

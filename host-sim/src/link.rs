@@ -15,8 +15,9 @@
 
 use lcs_nostd::protocol::{
     encode, Decoder, Device, DeviceInfo, Envelope, FrameError, ProtocolError, Request, Response,
-    MAX_FRAME, PROTOCOL_VERSION,
+    CHUNK, MAX_FRAME, PROTOCOL_VERSION,
 };
+use lcs_nostd::robot::Node;
 use lcs_nostd::Strength;
 use std::collections::VecDeque;
 use std::io::{Read, Write};
@@ -123,6 +124,50 @@ impl Transport for Tcp {
     }
 }
 
+/// A device on a serial port, such as a board's USB UART.
+pub struct Serial {
+    port: Box<dyn serialport::SerialPort>,
+}
+
+impl Serial {
+    /// Opens `path` at `baud` bits per second, 8N1, no flow control.
+    pub fn open(path: &str, baud: u32) -> std::io::Result<Self> {
+        let port = serialport::new(path, baud)
+            .timeout(Duration::from_millis(10))
+            .open()
+            .map_err(std::io::Error::from)?;
+        Ok(Self { port })
+    }
+}
+
+impl Transport for Serial {
+    fn send(&mut self, bytes: &[u8]) -> std::io::Result<()> {
+        self.port.write_all(bytes)?;
+        self.port.flush()
+    }
+
+    fn receive(&mut self, buf: &mut [u8], timeout: Duration) -> std::io::Result<usize> {
+        self.port
+            .set_timeout(timeout.max(Duration::from_millis(1)))
+            .map_err(std::io::Error::from)?;
+        match self.port.read(buf) {
+            Ok(n) => Ok(n),
+            Err(e) if e.kind() == std::io::ErrorKind::TimedOut => Ok(0),
+            Err(e) => Err(e),
+        }
+    }
+}
+
+impl Transport for Box<dyn Transport> {
+    fn send(&mut self, bytes: &[u8]) -> std::io::Result<()> {
+        (**self).send(bytes)
+    }
+
+    fn receive(&mut self, buf: &mut [u8], timeout: Duration) -> std::io::Result<usize> {
+        (**self).receive(buf, timeout)
+    }
+}
+
 /// Why a request failed.
 #[derive(Debug, thiserror::Error)]
 pub enum LinkError {
@@ -149,6 +194,15 @@ pub enum LinkError {
     /// The device's reply did not make a frame.
     #[error("bad frame from the device: {0:?}")]
     Frame(FrameError),
+    /// The device answered with a response of another kind.
+    #[error("unexpected answer from the device: {0:?}")]
+    Unexpected(Box<Response>),
+    /// A downloaded rule base does not match the length or CRC-32 the device announced.
+    #[error("the snapshot of {node} arrived corrupt (length or CRC-32 mismatch)")]
+    Corrupt {
+        /// The node's name.
+        node: &'static str,
+    },
 }
 
 /// A client: one request, one response, in order.
@@ -187,7 +241,7 @@ impl<T: Transport> Link<T> {
             version: PROTOCOL_VERSION,
         }) {
             Ok(Response::Hello(info)) => Ok(info),
-            Ok(other) => Err(LinkError::Refused(unexpected(&other))),
+            Ok(other) => Err(LinkError::Unexpected(Box::new(other))),
             Err(LinkError::Refused(ProtocolError::Version { device })) => {
                 Err(LinkError::Version { device })
             }
@@ -229,6 +283,58 @@ impl<T: Transport> Link<T> {
         })
     }
 
+    /// Downloads `node`'s rule base (postcard bytes), checking the length and
+    /// CRC-32 the device announced.
+    pub fn download(&mut self, node: Node) -> Result<Vec<u8>, LinkError> {
+        let (len, crc, chunks) = match self.request(Request::SnapshotBegin { node: node as u8 })? {
+            Response::Snapshot { len, crc, chunks } => (len, crc, chunks),
+            other => return Err(LinkError::Unexpected(Box::new(other))),
+        };
+        let mut bytes = Vec::with_capacity(len as usize);
+        for index in 0..chunks {
+            match self.request(Request::SnapshotChunk { index })? {
+                Response::Chunk { index: i, data } if i == index => bytes.extend_from_slice(&data),
+                other => return Err(LinkError::Unexpected(Box::new(other))),
+            }
+        }
+        if bytes.len() != len as usize || crc32fast::hash(&bytes) != crc {
+            return Err(LinkError::Corrupt { node: node.name() });
+        }
+        Ok(bytes)
+    }
+
+    /// Uploads `bytes` as `node`'s rule base; the device swaps it in only if
+    /// it checks and decodes.
+    pub fn upload(&mut self, node: Node, bytes: &[u8]) -> Result<(), LinkError> {
+        self.upload_announcing(node, bytes, crc32fast::hash(bytes))
+    }
+
+    /// [`Link::upload`] announcing CRC-32 `crc`, right or not (for fault tests).
+    pub fn upload_announcing(
+        &mut self,
+        node: Node,
+        bytes: &[u8],
+        crc: u32,
+    ) -> Result<(), LinkError> {
+        let len =
+            u16::try_from(bytes.len()).map_err(|_| LinkError::Refused(ProtocolError::TooLarge))?;
+        self.request(Request::RestoreBegin {
+            node: node as u8,
+            len,
+            crc,
+        })?;
+        for (index, chunk) in bytes.chunks(CHUNK).enumerate() {
+            let data = heapless::Vec::from_slice(chunk)
+                .map_err(|_| LinkError::Refused(ProtocolError::TooLarge))?;
+            self.request(Request::RestoreChunk {
+                index: index as u16,
+                data,
+            })?;
+        }
+        self.request(Request::RestoreCommit)?;
+        Ok(())
+    }
+
     /// The response numbered `seq`, or `None` after the timeout.
     fn await_reply(&mut self, seq: u16) -> Result<Option<Response>, LinkError> {
         let deadline = Instant::now() + self.timeout;
@@ -258,21 +364,32 @@ impl<T: Transport> Link<T> {
 pub enum LinkSpec {
     /// A device in this process, through its byte interface (`inproc`).
     InProcess,
+    /// The firmware booted here under QEMU (`qemu`).
+    Qemu,
     /// A device behind a TCP socket (`tcp:HOST:PORT`), such as QEMU's UART.
     Tcp(String),
+    /// A device on a serial port (`serial:PATH@BAUD`).
+    Serial {
+        /// The port, such as `/dev/ttyACM0`.
+        path: String,
+        /// Bits per second.
+        baud: u32,
+    },
 }
 
 /// A `--link` value that names no link.
 #[derive(Debug, thiserror::Error, PartialEq, Eq)]
-#[error("unknown link {0:?}: use inproc or tcp:HOST:PORT")]
+#[error("unknown link {0:?}: use inproc, qemu, tcp:HOST:PORT or serial:PATH@BAUD")]
 pub struct LinkSpecError(pub String);
 
 impl std::str::FromStr for LinkSpec {
     type Err = LinkSpecError;
 
     fn from_str(text: &str) -> Result<Self, LinkSpecError> {
+        let bad = || LinkSpecError(text.to_string());
         match text.split_once(':') {
             None if text == "inproc" => Ok(LinkSpec::InProcess),
+            None if text == "qemu" => Ok(LinkSpec::Qemu),
             Some(("tcp", address))
                 if address
                     .rsplit_once(':')
@@ -280,15 +397,29 @@ impl std::str::FromStr for LinkSpec {
             {
                 Ok(LinkSpec::Tcp(address.to_string()))
             }
-            _ => Err(LinkSpecError(text.to_string())),
+            Some(("serial", port)) => {
+                let (path, baud) = port.rsplit_once('@').ok_or_else(bad)?;
+                match baud.parse::<u32>() {
+                    Ok(baud) if !path.is_empty() && baud > 0 => Ok(LinkSpec::Serial {
+                        path: path.to_string(),
+                        baud,
+                    }),
+                    _ => Err(bad()),
+                }
+            }
+            _ => Err(bad()),
         }
     }
 }
 
-fn unexpected(response: &Response) -> ProtocolError {
-    match response {
-        Response::Error(e) => *e,
-        _ => ProtocolError::Transfer,
+impl std::fmt::Display for LinkSpec {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            LinkSpec::InProcess => write!(f, "inproc"),
+            LinkSpec::Qemu => write!(f, "qemu"),
+            LinkSpec::Tcp(address) => write!(f, "tcp:{address}"),
+            LinkSpec::Serial { path, baud } => write!(f, "serial:{path}@{baud}"),
+        }
     }
 }
 
@@ -299,10 +430,19 @@ mod tests {
     #[test]
     fn link_specs_parse() {
         assert_eq!("inproc".parse(), Ok(LinkSpec::InProcess));
+        assert_eq!("qemu".parse(), Ok(LinkSpec::Qemu));
         assert_eq!(
             "tcp:127.0.0.1:4444".parse(),
             Ok(LinkSpec::Tcp("127.0.0.1:4444".into()))
         );
+        let serial = LinkSpec::Serial {
+            path: "/dev/ttyACM0".into(),
+            baud: 115_200,
+        };
+        assert_eq!("serial:/dev/ttyACM0@115200".parse(), Ok(serial.clone()));
+        for spec in [LinkSpec::InProcess, LinkSpec::Qemu, serial] {
+            assert_eq!(spec.to_string().parse(), Ok(spec));
+        }
         for bad in [
             "",
             "tcp:",
@@ -310,9 +450,25 @@ mod tests {
             "tcp::1",
             "tcp:host:99999",
             "udp:h:1",
+            "serial:/dev/ttyACM0",
+            "serial:@9600",
+            "serial:/dev/ttyS0@0",
+            "serial:/dev/ttyS0@fast",
         ] {
             assert!(bad.parse::<LinkSpec>().is_err(), "{bad}");
         }
+    }
+
+    #[test]
+    fn a_missing_serial_port_is_a_clear_error() {
+        let error = Serial::open("/dev/nonexistent-lcs-port", 115_200)
+            .err()
+            .unwrap();
+        assert!(
+            error.to_string().contains("nonexistent")
+                || error.kind() == std::io::ErrorKind::NotFound,
+            "{error}"
+        );
     }
 
     #[test]

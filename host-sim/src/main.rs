@@ -2,15 +2,16 @@
 
 use clap::{Args, Parser, Subcommand, ValueEnum};
 use host_sim::experiment::{run_maze, run_mux, CurvePoint, Outcome, RunConfig};
-use host_sim::link::{InProcess, Link, LinkError, LinkSpec, Tcp};
+use host_sim::link::{Link, LinkError, LinkSpec};
 use host_sim::maze::Maze;
 use host_sim::mux::Multiplexer;
 use host_sim::numeric::Numeric;
+use host_sim::remote::{connect, RemoteError};
 use host_sim::robot_cli::{self, RobotError, WorldArgs};
 use host_sim::train::{robot_params, TrainConfig, TrainMode};
 use host_sim::{with_capacity, with_numeric};
 use indicatif::{ProgressBar, ProgressStyle};
-use lcs_nostd::protocol::{Device, DeviceInfo};
+use lcs_nostd::protocol::DeviceInfo;
 use lcs_nostd::{Credit, Params, Selection};
 use serde_json::json;
 use std::path::{Path, PathBuf};
@@ -25,6 +26,30 @@ use std::time::Instant;
 struct Cli {
     #[command(subcommand)]
     command: Command,
+}
+
+/// Where the controller runs.
+#[derive(clap::Args, Clone, Debug)]
+struct TargetArgs {
+    /// The device: `inproc` (in this process, through the byte interface),
+    /// `qemu` (boot the firmware under QEMU here), `tcp:HOST:PORT` (a target
+    /// already running, such as QEMU's UART socket) or `serial:PATH@BAUD`
+    /// (a board, such as `serial:/dev/ttyACM0@115200`).
+    #[arg(long, default_value = "inproc")]
+    link: LinkSpec,
+    /// The firmware ELF a `qemu` link boots (default: the build from
+    /// `scripts/thumb-build` for the numeric type, built if missing).
+    #[arg(long)]
+    firmware: Option<PathBuf>,
+}
+
+impl TargetArgs {
+    fn target(self) -> robot_cli::Target {
+        robot_cli::Target {
+            link: self.link,
+            firmware: self.firmware,
+        }
+    }
 }
 
 #[derive(Subcommand)]
@@ -60,6 +85,8 @@ enum Command {
         #[arg(long)]
         json: bool,
         #[command(flatten)]
+        target: TargetArgs,
+        #[command(flatten)]
         world: WorldArgs,
         #[command(flatten)]
         params: ParamArgs,
@@ -83,10 +110,9 @@ enum Command {
     },
     /// Open a session with a device and print what it reports.
     Ping {
-        /// `inproc` (a device in this process) or `tcp:HOST:PORT`.
-        #[arg(long, default_value = "inproc")]
-        link: LinkSpec,
-        /// Strength type of an `inproc` device.
+        #[command(flatten)]
+        target: TargetArgs,
+        /// Strength type of an `inproc` device, or of the `qemu` firmware.
         #[arg(long, value_enum, default_value_t = Numeric::I16f16)]
         numeric: Numeric,
     },
@@ -298,11 +324,8 @@ enum CliError {
     Robot(#[from] RobotError),
     #[error(transparent)]
     Link(#[from] LinkError),
-    #[error("cannot reach the device at {address}: {source}")]
-    Connect {
-        address: String,
-        source: std::io::Error,
-    },
+    #[error(transparent)]
+    Remote(#[from] RemoteError),
 }
 
 fn progress_bar(trials: u32, json: bool) -> ProgressBar {
@@ -376,6 +399,7 @@ fn run(cli: Cli) -> Result<(), CliError> {
             penalty,
             out,
             json,
+            target,
             world,
             params,
         } => {
@@ -396,10 +420,14 @@ fn run(cli: Cli) -> Result<(), CliError> {
             };
             let bar = progress_bar(steps.min(u32::MAX as u64) as u32, json);
             let started = Instant::now();
-            let outcome = robot_cli::train_with(numeric, &config, params, |step, ratio| {
-                bar.set_position(step);
-                bar.set_message(format!("correct-move ratio {ratio:.4}"));
-            })?;
+            let every = config.curve_every;
+            let outcome =
+                robot_cli::train_with(numeric, &config, params, &target.target(), |seen| {
+                    if seen.step.is_multiple_of(every) {
+                        bar.set_position(seen.step);
+                        bar.set_message(format!("correct-move ratio {:.4}", seen.cumulative));
+                    }
+                })?;
             bar.finish_and_clear();
             let files = robot_cli::write_outputs(&out, mode, &outcome)?;
             let mut summary = robot_cli::summary(mode, numeric, &config, &outcome);
@@ -442,8 +470,8 @@ fn run(cli: Cli) -> Result<(), CliError> {
             }
             Ok(())
         }
-        Command::Ping { link, numeric } => {
-            let (info, elapsed) = ping(&link, numeric)?;
+        Command::Ping { target, numeric } => {
+            let (info, elapsed) = ping(&target.target(), numeric)?;
             println!(
                 "device: protocol {}, numeric {}, capacities {:?}, build {:?}, round trip {:.3} ms",
                 info.version,
@@ -515,23 +543,15 @@ fn run(cli: Cli) -> Result<(), CliError> {
     }
 }
 
-/// The handshake over `link`, and its round-trip time.
-fn ping(link: &LinkSpec, numeric: Numeric) -> Result<(DeviceInfo, std::time::Duration), CliError> {
+/// The handshake with `target`'s device, and its round-trip time.
+fn ping(
+    target: &robot_cli::Target,
+    numeric: Numeric,
+) -> Result<(DeviceInfo, std::time::Duration), CliError> {
+    let connection =
+        with_numeric!(numeric, S => connect::<S>(&target.link, target.firmware.as_deref()))?;
     let started = Instant::now();
-    let info = match link {
-        LinkSpec::InProcess => with_numeric!(numeric, S => {
-            let device = Device::<S, 64>::new(robot_params(), 1, "host-sim inproc")?;
-            Link::new(InProcess::new(device)).hello()?
-        }),
-        LinkSpec::Tcp(address) => {
-            let timeout = std::time::Duration::from_secs(2);
-            let tcp = Tcp::connect(address, timeout).map_err(|source| CliError::Connect {
-                address: address.clone(),
-                source,
-            })?;
-            Link::new(tcp).hello()?
-        }
-    };
+    let info = Link::new(connection.transport).hello()?;
     Ok((info, started.elapsed()))
 }
 

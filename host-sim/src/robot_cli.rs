@@ -1,11 +1,13 @@
 //! `host-sim train`, `eval` and `show`: the robot's main job and its tools.
 
+use crate::link::{Link, LinkSpec};
 use crate::numeric::Numeric;
 use crate::plot::{self, Phase, WorldPicture};
+use crate::remote::{connect, Remote, RemoteError};
 use crate::rules_file::{self, Header, RulesError};
 use crate::train::{
-    evaluate, evaluation_seed, robot_params, train, Evaluation, PhaseReport, RobotHierarchy,
-    RobotMonolithic, TrainConfig, TrainError, TrainMode,
+    evaluate, evaluation_seed, robot_params, train, Evaluation, Observation, PhaseReport,
+    RobotHierarchy, RobotMonolithic, TrainConfig, TrainError, TrainMode, Trainee,
 };
 use crate::with_numeric;
 use crate::world::{ConfigError, Event, Map, MapError, WorldConfig};
@@ -79,6 +81,12 @@ pub enum RobotError {
     /// Training failed.
     #[error(transparent)]
     Train(#[from] TrainError),
+    /// The device could not be used.
+    #[error(transparent)]
+    Remote(#[from] RemoteError),
+    /// The monolithic baseline asked to run on a device.
+    #[error("the monolithic baseline runs only in process, not over --link {0}")]
+    MonolithicLink(LinkSpec),
 }
 
 fn read(path: &Path) -> Result<Vec<u8>, RobotError> {
@@ -260,13 +268,16 @@ fn picture<S: Strength, R: Robot<S>>(
     })
 }
 
-fn run_training<S: Strength, R: Robot<S>>(
+fn run_training<S: Strength, T: Trainee<S>>(
+    mut trainee: T,
     config: &TrainConfig,
-    params: Params,
-    mut progress: impl FnMut(u64, f64),
-) -> Result<TrainOutcome, RobotError> {
-    let mut robot = R::build(params, config.seed).map_err(TrainError::from)?;
-    let phases = train(&mut robot, config, &mut progress)?;
+    observe: impl FnMut(&Observation),
+) -> Result<TrainOutcome, RobotError>
+where
+    T::Frozen: Robot<S>,
+{
+    let phases = train(&mut trainee, config, observe)?;
+    let robot = trainee.frozen()?;
     // The last phase's evaluation is the trained controller's.
     let evaluation = phases
         .last()
@@ -286,16 +297,51 @@ fn run_training<S: Strength, R: Robot<S>>(
     })
 }
 
-/// Trains with strength type `numeric`.
+/// Where a training run's controller lives.
+#[derive(Clone, Debug)]
+pub struct Target {
+    /// The link to the device (`inproc` by default).
+    pub link: LinkSpec,
+    /// The firmware a `qemu` link boots, instead of the `scripts/thumb-build` one.
+    pub firmware: Option<PathBuf>,
+}
+
+impl Default for Target {
+    fn default() -> Self {
+        Self {
+            link: LinkSpec::InProcess,
+            firmware: None,
+        }
+    }
+}
+
+/// Trains with strength type `numeric` on `target`. The hierarchy always
+/// trains through the link, in process by default, so every run exercises
+/// the byte interface a board uses; the monolithic baseline has no device
+/// build and runs in process directly.
 pub fn train_with(
     numeric: Numeric,
     config: &TrainConfig,
     params: Params,
-    progress: impl FnMut(u64, f64),
+    target: &Target,
+    observe: impl FnMut(&Observation),
 ) -> Result<TrainOutcome, RobotError> {
     with_numeric!(numeric, S => match config.mode {
-        TrainMode::Monolithic => run_training::<S, RobotMonolithic<S>>(config, params, progress),
-        _ => run_training::<S, RobotHierarchy<S>>(config, params, progress),
+        TrainMode::Monolithic if target.link != LinkSpec::InProcess => {
+            Err(RobotError::MonolithicLink(target.link.clone()))
+        }
+        TrainMode::Monolithic => {
+            let robot = RobotMonolithic::<S>::new(params, config.seed).map_err(TrainError::from)?;
+            run_training(robot, config, observe)
+        }
+        _ => {
+            let connection = connect::<S>(&target.link, target.firmware.as_deref())?;
+            if let Some(mut log) = connection.log {
+                std::thread::spawn(move || std::io::copy(&mut log, &mut std::io::sink()));
+            }
+            let remote = Remote::<S, _>::open(Link::new(connection.transport), params, config.seed)?;
+            run_training(remote, config, observe)
+        }
     })
 }
 

@@ -228,6 +228,9 @@ pub enum TrainError {
     /// A classifier system refused an input (a bug: the widths are fixed).
     #[error("classifier system: {0}")]
     Engine(#[from] lcs_nostd::Error),
+    /// The link to the device failed.
+    #[error(transparent)]
+    Link(#[from] crate::link::LinkError),
 }
 
 /// Runs `controller` frozen for `steps` cycles in a world seeded by `seed`,
@@ -267,16 +270,79 @@ pub fn evaluation_seed(seed: u64) -> u64 {
     seed ^ 0xE7A1_0000_0000_0001
 }
 
-/// Trains `controller` on `config`'s schedule. `progress` gets the cycle and
-/// the cumulative ratio every `curve_every` cycles.
-pub fn train<S: Strength, C: Controller<S> + Clone>(
-    controller: &mut C,
+/// A controller that training can drive: one in this process (any
+/// [`Controller`] that can be cloned), or one on a device behind a link
+/// ([`crate::remote::Remote`]).
+pub trait Trainee<S: Strength> {
+    /// The frozen copy evaluations run.
+    type Frozen: Controller<S> + Clone;
+    /// One cycle.
+    fn decide(&mut self, percept: &Percept, plan: &Plan) -> Result<Trace, TrainError>;
+    /// Pays `reward` to the nodes `credit` names (see [`Controller::reinforce`]).
+    fn reinforce(&mut self, credit: &[bool; NODES], reward: S) -> Result<(), TrainError>;
+    /// Ends an episode in every system.
+    fn end_episode(&mut self) -> Result<(), TrainError>;
+    /// The teacher's verdict on the last cycle: `reward` to the nodes
+    /// `credit` names, `penalty` (if any) to the others, then the end of the
+    /// episode.
+    fn settle(
+        &mut self,
+        credit: &[bool; NODES],
+        reward: S,
+        penalty: Option<S>,
+    ) -> Result<(), TrainError> {
+        self.reinforce(credit, reward)?;
+        if let Some(penalty) = penalty {
+            self.reinforce(&credit.map(|c| !c), penalty)?;
+        }
+        self.end_episode()
+    }
+    /// A copy to evaluate frozen; this controller is left as it is.
+    fn frozen(&mut self) -> Result<Self::Frozen, TrainError>;
+}
+
+impl<S: Strength, C: Controller<S> + Clone> Trainee<S> for C {
+    type Frozen = C;
+    fn decide(&mut self, percept: &Percept, plan: &Plan) -> Result<Trace, TrainError> {
+        Ok(Controller::decide(self, percept, plan)?)
+    }
+    fn reinforce(&mut self, credit: &[bool; NODES], reward: S) -> Result<(), TrainError> {
+        Controller::reinforce(self, credit, reward);
+        Ok(())
+    }
+    fn end_episode(&mut self) -> Result<(), TrainError> {
+        Controller::end_episode(self);
+        Ok(())
+    }
+    fn frozen(&mut self) -> Result<C, TrainError> {
+        Ok(self.clone())
+    }
+}
+
+/// One training cycle, as [`train`] reports it.
+#[derive(Clone, Copy, Debug)]
+pub struct Observation<'a> {
+    /// Cycles so far, this one included.
+    pub step: u64,
+    /// What the robot sensed.
+    pub percept: &'a Percept,
+    /// What the controller decided.
+    pub trace: &'a Trace,
+    /// The whole move was correct.
+    pub correct: bool,
+    /// Correct moves over all moves since the start.
+    pub cumulative: f64,
+}
+
+/// Trains `trainee` on `config`'s schedule; `observe` sees every cycle.
+pub fn train<S: Strength, T: Trainee<S>>(
+    trainee: &mut T,
     config: &TrainConfig,
-    mut progress: impl FnMut(u64, f64),
+    mut observe: impl FnMut(&Observation),
 ) -> Result<Vec<PhaseReport>, TrainError> {
     let mut world = World::new(config.map.clone(), config.world, config.seed)?;
     let reward = S::from_f32(config.reward);
-    let penalty = S::from_f32(-config.penalty);
+    let penalty = (config.penalty > 0.0).then(|| S::from_f32(-config.penalty));
     let (mut step, mut correct) = (0u64, 0u64);
     let mut window: VecDeque<bool> = VecDeque::with_capacity(config.window);
     let mut window_correct = 0usize;
@@ -292,18 +358,14 @@ pub fn train<S: Strength, C: Controller<S> + Clone>(
                 intent,
                 ..Plan::learning(phase.learning)
             };
-            let trace = controller.decide(&percept, &plan)?;
+            let trace = trainee.decide(&percept, &plan)?;
             let judgement = judge(&percept, &trace);
             let credit = if phase.whole_credit {
                 [judgement.whole; NODES]
             } else {
                 judgement.own
             };
-            controller.reinforce(&credit, reward);
-            if config.penalty > 0.0 {
-                controller.reinforce(&credit.map(|c| !c), penalty);
-            }
-            controller.end_episode();
+            trainee.settle(&credit, reward, penalty)?;
             let executed = if phase.trainer_intent {
                 teacher::correct_move(&percept).first()
             } else {
@@ -318,17 +380,23 @@ pub fn train<S: Strength, C: Controller<S> + Clone>(
             }
             window.push_back(judgement.whole);
             window_correct += judgement.whole as usize;
+            let cumulative = ratio(correct, step);
             if step.is_multiple_of(config.curve_every.max(1)) {
-                let cumulative = ratio(correct, step);
                 curve.push(CurvePoint {
                     step,
                     cumulative,
                     window: ratio(window_correct as u64, window.len() as u64),
                 });
-                progress(step, cumulative);
             }
+            observe(&Observation {
+                step,
+                percept: &percept,
+                trace: &trace,
+                correct: judgement.whole,
+                cumulative,
+            });
         }
-        let mut frozen = controller.clone();
+        let mut frozen = trainee.frozen()?;
         let eval = evaluate(
             &mut frozen,
             &config.map,

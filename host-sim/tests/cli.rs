@@ -228,7 +228,10 @@ fn ping_reports_the_device_or_a_clear_error() {
     let (code, stdout, _) = host_sim(&["ping", "--numeric", "f32"]);
     assert_eq!(code, 0);
     assert!(
-        stdout.contains("protocol 1, numeric f32, capacities [64, 64, 64, 64, 64]"),
+        stdout.contains(&format!(
+            "protocol {}, numeric f32, capacities [64, 64, 64, 64, 64]",
+            lcs_nostd::protocol::PROTOCOL_VERSION
+        )),
         "{stdout}"
     );
     let listener = std::net::TcpListener::bind("127.0.0.1:0").unwrap();
@@ -237,7 +240,23 @@ fn ping_reports_the_device_or_a_clear_error() {
     let (code, _, stderr) = host_sim(&["ping", "--link", &format!("tcp:{address}")]);
     assert_eq!(code, 2);
     assert!(
-        stderr.contains(&format!("cannot reach the device at {address}")),
+        stderr.contains(&format!("cannot reach the device at tcp:{address}")),
+        "{stderr}"
+    );
+    let port = "serial:/dev/nonexistent-lcs-port@115200";
+    let (code, _, stderr) = host_sim(&["ping", "--link", port]);
+    assert_eq!(code, 2);
+    assert!(
+        stderr.contains(&format!("cannot reach the device at {port}")),
+        "{stderr}"
+    );
+    let (code, _, stderr) = host_sim(&["ping", "--link", "qemu", "--firmware", "/nonexistent.elf"]);
+    assert_eq!(code, 2);
+    assert!(stderr.contains("/nonexistent.elf"), "{stderr}");
+    let (code, _, stderr) = host_sim(&["train", "--mode", "monolithic", "--link", "qemu"]);
+    assert_eq!(code, 2);
+    assert!(
+        stderr.contains("monolithic baseline runs only in process"),
         "{stderr}"
     );
     let (code, _, stderr) = host_sim(&["ping", "--link", "serial"]);

@@ -1,8 +1,7 @@
 //! Helpers shared by the integration tests in `tests/`: a percept stream, frame
-//! building, and rule-base transfer over any link.
+//! building.
 
-use host_sim::link::{Link, LinkError, Transport};
-use lcs_nostd::protocol::{encode, Envelope, Request, Response, CHUNK, MAX_FRAME};
+use lcs_nostd::protocol::{encode, Envelope, Response, MAX_FRAME};
 use lcs_nostd::robot::{Node, Percept, Trace, NODES};
 use lcs_nostd::Xoshiro128;
 
@@ -38,46 +37,4 @@ pub fn trace_of(response: Response) -> Trace {
 pub fn frame<T: serde::Serialize>(seq: u16, body: T) -> Vec<u8> {
     let mut buf = [0u8; MAX_FRAME];
     encode(&Envelope { seq, body }, &mut buf).unwrap().to_vec()
-}
-
-/// Downloads `node`'s rule base, checking its announced length and CRC-32.
-pub fn download<T: Transport>(link: &mut Link<T>, node: Node) -> Vec<u8> {
-    let Response::Snapshot { len, crc, chunks } = link
-        .request(Request::SnapshotBegin { node: node as u8 })
-        .unwrap()
-    else {
-        panic!("no snapshot");
-    };
-    let mut bytes = Vec::new();
-    for index in 0..chunks {
-        match link.request(Request::SnapshotChunk { index }).unwrap() {
-            Response::Chunk { index: i, data } if i == index => bytes.extend_from_slice(&data),
-            other => panic!("{other:?}"),
-        }
-    }
-    assert_eq!(bytes.len(), len as usize);
-    assert_eq!(crc32fast::hash(&bytes), crc);
-    bytes
-}
-
-/// Uploads `bytes` as `node`'s rule base, announcing CRC-32 `crc`.
-pub fn upload<T: Transport>(
-    link: &mut Link<T>,
-    node: Node,
-    bytes: &[u8],
-    crc: u32,
-) -> Result<Response, LinkError> {
-    link.request(Request::RestoreBegin {
-        node: node as u8,
-        len: bytes.len() as u16,
-        crc,
-    })?;
-    for (index, chunk) in bytes.chunks(CHUNK).enumerate() {
-        let data = heapless::Vec::from_slice(chunk).unwrap();
-        link.request(Request::RestoreChunk {
-            index: index as u16,
-            data,
-        })?;
-    }
-    link.request(Request::RestoreCommit)
 }

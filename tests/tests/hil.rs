@@ -6,85 +6,38 @@
 //! builds them and runs these tests with `--ignored`. A missing piece fails
 //! the test with a message saying what to build or install.
 
-use host_sim::link::{InProcess, Link, LinkError, Tcp, Transport};
+use host_sim::link::{InProcess, Link, LinkError, Transport};
+use host_sim::qemu::firmware_elf;
 use host_sim::train::robot_params;
-use integration_tests::{credit_of, download, frame, percepts, trace_of, upload};
+use integration_tests::{credit_of, frame, percepts, trace_of};
 use lcs_nostd::protocol::{
     Decoder, Device, Envelope, FrameError, ProtocolError, Request, Response, MAX_FRAME,
     PROTOCOL_VERSION, UNKNOWN_SEQ,
 };
 use lcs_nostd::robot::{Node, Percept, Plan, NODES};
 use lcs_nostd::{Strength, Xoshiro128, I16F16};
-use std::net::TcpListener;
-use std::path::PathBuf;
-use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
 
-/// A running QEMU with the firmware; killed on drop.
+/// A running QEMU with the firmware and an open session; killed on drop.
 struct Qemu {
-    child: Child,
-    link: Link<Tcp>,
-}
-
-fn elf(numeric: &str) -> PathBuf {
-    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("../target/thumb/elf")
-        .join(format!("firmware-stub-{numeric}.elf"));
-    assert!(
-        path.exists(),
-        "{} is missing: run scripts/thumb-build first",
-        path.display()
-    );
-    path
+    link: Link<host_sim::qemu::Qemu>,
 }
 
 impl Qemu {
     fn start(numeric: &str) -> Self {
-        let elf = elf(numeric);
-        let port = {
-            let probe = TcpListener::bind("127.0.0.1:0").unwrap();
-            probe.local_addr().unwrap().port()
-        };
-        let child = Command::new("qemu-system-arm")
-            .args(["-machine", "mps2-an386", "-nographic", "-monitor", "none"])
-            .args(["-semihosting-config", "enable=on,target=native"])
-            .args([
-                "-chardev",
-                &format!("socket,id=uart0,host=127.0.0.1,port={port},server=on,wait=on,nodelay=on"),
-            ])
-            .args(["-serial", "chardev:uart0"])
-            .arg("-kernel")
-            .arg(&elf)
-            .stdin(Stdio::null())
-            .stdout(Stdio::null())
-            .stderr(Stdio::inherit())
-            .spawn()
-            .expect("qemu-system-arm runs (apt-get install qemu-system-arm)");
-        let address = format!("127.0.0.1:{port}");
-        let deadline = Instant::now() + Duration::from_secs(10);
-        let tcp = loop {
-            match Tcp::connect(&address, Duration::from_millis(200)) {
-                Ok(tcp) => break tcp,
-                Err(e) if Instant::now() < deadline => {
-                    let _ = e;
-                    std::thread::sleep(Duration::from_millis(50));
-                }
-                Err(e) => panic!("QEMU's UART socket {address} never opened: {e}"),
-            }
-        };
-        let mut link = Link::new(tcp);
+        let elf = firmware_elf(numeric);
+        assert!(
+            elf.exists(),
+            "{} is missing: run scripts/thumb-build first",
+            elf.display()
+        );
+        let qemu = host_sim::qemu::Qemu::start(&elf, false).unwrap_or_else(|e| panic!("{e}"));
+        let mut link = Link::new(qemu);
         link.timeout = Duration::from_secs(3);
         let info = link.hello().expect("the firmware answers Hello");
         assert_eq!(info.numeric.as_str(), numeric);
         assert_eq!(info.capacities, [64; NODES]);
-        Self { child, link }
-    }
-}
-
-impl Drop for Qemu {
-    fn drop(&mut self) {
-        let _ = self.child.kill();
-        let _ = self.child.wait();
+        Self { link }
     }
 }
 
@@ -117,8 +70,8 @@ fn lockstep<S: Strength>(numeric: &str, cycles: usize) {
     }
     for node in Node::ALL {
         assert_eq!(
-            download(&mut qemu.link, node),
-            download(&mut local, node),
+            qemu.link.download(node).unwrap(),
+            local.download(node).unwrap(),
             "{numeric}: {node:?}"
         );
     }
@@ -149,7 +102,7 @@ fn firmware_matches_in_process_f32() {
 
 /// Sends raw bytes and collects `expected` replies.
 fn raw(
-    link: &mut Link<Tcp>,
+    link: &mut Link<host_sim::qemu::Qemu>,
     bytes: &[u8],
     expected: usize,
 ) -> Vec<Result<Envelope<Response>, FrameError>> {
@@ -314,9 +267,9 @@ fn rules_restored_into_the_firmware_behave_the_same_and_a_corrupt_upload_is_refu
     }
     let mut qemu = Qemu::start("i16f16");
     for node in Node::ALL {
-        let bytes = download(&mut local, node);
-        upload(&mut qemu.link, node, &bytes, crc32fast::hash(&bytes)).unwrap();
-        assert_eq!(download(&mut qemu.link, node), bytes);
+        let bytes = local.download(node).unwrap();
+        qemu.link.upload(node, &bytes).unwrap();
+        assert_eq!(qemu.link.download(node).unwrap(), bytes);
     }
     for link in [&mut qemu.link as &mut dyn Requester, &mut local] {
         link.call(Request::SetPlan(Plan::FROZEN));
@@ -328,16 +281,16 @@ fn rules_restored_into_the_firmware_behave_the_same_and_a_corrupt_upload_is_refu
         let b = trace_of(local.request(Request::Step(p)).unwrap());
         assert_eq!(a, b);
     }
-    let before = download(&mut qemu.link, Node::Avoid);
-    let mut bad = download(&mut local, Node::Avoid);
+    let before = qemu.link.download(Node::Avoid).unwrap();
+    let mut bad = local.download(Node::Avoid).unwrap();
     let crc = crc32fast::hash(&bad);
     bad[3] ^= 0x10;
-    let refused = upload(&mut qemu.link, Node::Avoid, &bad, crc);
+    let refused = qemu.link.upload_announcing(Node::Avoid, &bad, crc);
     assert!(
         matches!(refused, Err(LinkError::Refused(ProtocolError::Checksum))),
         "{refused:?}"
     );
-    assert_eq!(download(&mut qemu.link, Node::Avoid), before);
+    assert_eq!(qemu.link.download(Node::Avoid).unwrap(), before);
 }
 
 #[test]
@@ -346,8 +299,9 @@ fn a_killed_qemu_is_reported_within_the_timeout() {
     let mut qemu = Qemu::start("i16f16");
     qemu.link.timeout = Duration::from_millis(500);
     qemu.link.request(Request::Stats).unwrap();
-    qemu.child.kill().unwrap();
-    qemu.child.wait().unwrap();
+    let process = qemu.link.transport().process();
+    process.kill().unwrap();
+    process.wait().unwrap();
     let started = Instant::now();
     let error = qemu.link.request(Request::Stats).unwrap_err();
     assert!(
@@ -359,4 +313,56 @@ fn a_killed_qemu_is_reported_within_the_timeout() {
         matches!(error, LinkError::Io(_) | LinkError::Timeout { .. }),
         "{error}"
     );
+}
+
+#[test]
+#[ignore = "needs QEMU and the firmware: scripts/test-all runs it"]
+fn training_over_qemu_gives_the_in_process_results() {
+    use host_sim::link::LinkSpec;
+    use host_sim::robot_cli::{summary, train_with, Target};
+    use host_sim::train::{TrainConfig, TrainMode};
+    use host_sim::world::{Map, WorldConfig};
+    let config = TrainConfig {
+        mode: TrainMode::Modular,
+        steps: 3_000,
+        seed: 4,
+        map: Map::paper(),
+        world: WorldConfig::default(),
+        reward: 100.0,
+        penalty: 100.0,
+        window: 500,
+        eval_steps: 2_000,
+        curve_every: 100,
+    };
+    let run = |numeric, link| {
+        let target = Target {
+            link,
+            firmware: Some(firmware_elf(numeric)),
+        };
+        let numeric = match numeric {
+            "f32" => host_sim::numeric::Numeric::F32,
+            _ => host_sim::numeric::Numeric::I16f16,
+        };
+        let mut actions = Vec::new();
+        let outcome = train_with(numeric, &config, robot_params(), &target, |seen| {
+            actions.push(seen.trace.action)
+        })
+        .unwrap_or_else(|e| panic!("{e}"));
+        (
+            summary(config.mode, numeric, &config, &outcome),
+            outcome.rules,
+            actions,
+        )
+    };
+    for numeric in ["i16f16", "f32"] {
+        let (remote, remote_rules, remote_actions) = run(numeric, LinkSpec::Qemu);
+        let (local, local_rules, local_actions) = run(numeric, LinkSpec::InProcess);
+        assert_eq!(remote_actions.len(), 3_000);
+        assert!(
+            remote_actions == local_actions,
+            "{numeric}: the moves differ"
+        );
+        assert_eq!(remote, local, "{numeric}");
+        assert!(remote_rules == local_rules, "{numeric}: the rules differ");
+    }
 }

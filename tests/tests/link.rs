@@ -4,7 +4,7 @@
 
 use host_sim::link::{InProcess, Link, LinkError, Transport};
 use host_sim::train::robot_params;
-use integration_tests::{credit_of, download, frame, percepts, trace_of, upload};
+use integration_tests::{credit_of, frame, percepts, trace_of};
 use lcs_nostd::protocol::{
     Decoder, Device, Envelope, FrameError, ProtocolError, Request, Response, MAX_FRAME,
     PROTOCOL_VERSION, UNKNOWN_SEQ,
@@ -44,6 +44,38 @@ fn lockstep<T: Transport>(
         link.request(Request::EndEpisode).unwrap();
         local.end_episode();
     }
+}
+
+#[test]
+fn configure_sets_the_parameters_and_refuses_bad_ones_keeping_the_old_controller() {
+    let mut link = Link::new(InProcess::new(device(1)));
+    link.hello().unwrap();
+    let params = lcs_nostd::Params {
+        bid_tax: 0.2,
+        dont_care: 0.5,
+        ..robot_params()
+    };
+    link.request(Request::Configure { seed: 4, params })
+        .unwrap();
+    let mut local = Hierarchy::new(params, 4).unwrap();
+    lockstep(&mut link, &mut local, 500, 2);
+    let before = link.transport().device().controller().rules();
+    let bad = lcs_nostd::Params {
+        bid_coefficient: 1.5,
+        ..params
+    };
+    assert!(matches!(
+        link.request(Request::Configure {
+            seed: 5,
+            params: bad
+        }),
+        Err(LinkError::Refused(ProtocolError::Engine(_)))
+    ));
+    assert_eq!(link.transport().device().controller().rules(), before);
+    // A later Reset keeps the configured parameters.
+    link.request(Request::Reset { seed: 6 }).unwrap();
+    let mut local = Hierarchy::new(params, 6).unwrap();
+    lockstep(&mut link, &mut local, 300, 3);
 }
 
 #[test]
@@ -222,11 +254,8 @@ fn snapshots_move_rule_bases_and_a_corrupt_upload_changes_nothing() {
     let mut fresh = Link::new(InProcess::new(device(99)));
     fresh.hello().unwrap();
     for node in Node::ALL {
-        let bytes = download(&mut trained, node);
-        assert_eq!(
-            upload(&mut fresh, node, &bytes, crc32fast::hash(&bytes)).unwrap(),
-            Response::Done
-        );
+        let bytes = trained.download(node).unwrap();
+        fresh.upload(node, &bytes).unwrap();
     }
     assert_eq!(
         fresh.transport().device().controller().rules(),
@@ -248,17 +277,17 @@ fn snapshots_move_rule_bases_and_a_corrupt_upload_changes_nothing() {
 
     // A corrupted upload is refused and the old rules keep running.
     let before = fresh.transport().device().controller().rules();
-    let mut bytes = download(&mut trained, Node::Avoid);
+    let mut bytes = trained.download(Node::Avoid).unwrap();
     let crc = crc32fast::hash(&bytes);
     bytes[10] ^= 0x40;
     assert!(matches!(
-        upload(&mut fresh, Node::Avoid, &bytes, crc),
+        fresh.upload_announcing(Node::Avoid, &bytes, crc),
         Err(LinkError::Refused(ProtocolError::Checksum))
     ));
     // Bytes that pass the checksum but are not a rule base are refused too.
     let junk = vec![0xFFu8; 40];
     assert!(matches!(
-        upload(&mut fresh, Node::Avoid, &junk, crc32fast::hash(&junk)),
+        fresh.upload(Node::Avoid, &junk),
         Err(LinkError::Refused(ProtocolError::Engine(_)))
     ));
     assert_eq!(fresh.transport().device().controller().rules(), before);

@@ -26,12 +26,7 @@ fn config(mode: TrainMode, steps: u64, seed: u64) -> TrainConfig {
 
 fn modular<S: Strength>(seed: u64, steps: u64) -> (RobotHierarchy<S>, f64) {
     let mut robot = RobotHierarchy::<S>::new(robot_params(), seed).unwrap();
-    let reports = train(
-        &mut robot,
-        &config(TrainMode::Modular, steps, seed),
-        |_, _| {},
-    )
-    .unwrap();
+    let reports = train(&mut robot, &config(TrainMode::Modular, steps, seed), |_| {}).unwrap();
     (robot, reports.last().unwrap().exploit_ratio)
 }
 
@@ -48,7 +43,7 @@ fn modular_shaping_learns_the_complex_behaviour() {
 fn each_phase_trains_only_its_level() {
     let mut robot = RobotHierarchy::<I16F16>::new(robot_params(), 2).unwrap();
     let before = robot.rules();
-    let reports = train(&mut robot, &config(TrainMode::Modular, 4_000, 2), |_, _| {}).unwrap();
+    let reports = train(&mut robot, &config(TrainMode::Modular, 4_000, 2), |_| {}).unwrap();
     let after = robot.rules();
     assert_eq!(
         reports.iter().map(|r| r.name.as_str()).collect::<Vec<_>>(),
@@ -115,7 +110,7 @@ fn monolithic_baseline_trains_behind_the_same_interface() {
     let reports = train(
         &mut robot,
         &config(TrainMode::Monolithic, 20_000, 1),
-        |_, _| {},
+        |_| {},
     )
     .unwrap();
     assert_ne!(robot.rules(), before);
@@ -185,4 +180,32 @@ mod no_panic {
             }
         }
     }
+}
+
+#[test]
+fn training_over_the_link_learns_exactly_what_training_in_process_learns() {
+    use host_sim::link::{InProcess, Link};
+    use host_sim::remote::Remote;
+    use host_sim::train::Trainee;
+    use lcs_nostd::protocol::Device;
+    let (mut direct, steps) = (
+        RobotHierarchy::<I16F16>::new(robot_params(), 3).unwrap(),
+        3_000,
+    );
+    let device: Device<I16F16, 64> = Device::new(robot_params(), 0, "test").unwrap();
+    let mut remote =
+        Remote::<I16F16, _>::open(Link::new(InProcess::new(device)), robot_params(), 3).unwrap();
+    let (mut direct_actions, mut remote_actions) = (Vec::new(), Vec::new());
+    let config = config(TrainMode::Modular, steps, 3);
+    train(&mut direct, &config, |seen| {
+        direct_actions.push(seen.trace.action)
+    })
+    .unwrap();
+    train(&mut remote, &config, |seen| {
+        remote_actions.push(seen.trace.action)
+    })
+    .unwrap();
+    assert_eq!(direct_actions.len(), steps as usize);
+    assert_eq!(direct_actions, remote_actions);
+    assert_eq!(remote.frozen().unwrap().rules(), direct.rules());
 }

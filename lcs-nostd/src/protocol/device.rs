@@ -169,16 +169,21 @@ impl<S: Strength, const N: usize> Device<S, N> {
         }
     }
 
+    /// A fresh controller; on refusal the old one stays.
+    fn rebuild(&mut self, params: Params, seed: u64) -> Result<Response, ProtocolError> {
+        self.robot = Hierarchy::new(params, seed).map_err(ProtocolError::Engine)?;
+        self.params = params;
+        self.plan = Plan::FROZEN;
+        self.transfer = Transfer::Idle;
+        Ok(Response::Done)
+    }
+
     fn handle(&mut self, request: Request) -> Result<Response, ProtocolError> {
         let engine = ProtocolError::Engine;
         Ok(match request {
             Request::Hello { .. } => unreachable_hello(),
-            Request::Reset { seed } => {
-                self.robot = Hierarchy::new(self.params, seed).map_err(engine)?;
-                self.plan = Plan::FROZEN;
-                self.transfer = Transfer::Idle;
-                Response::Done
-            }
+            Request::Reset { seed } => self.rebuild(self.params, seed)?,
+            Request::Configure { seed, params } => self.rebuild(params, seed)?,
             Request::Reseed { seed } => {
                 self.robot.reseed(seed);
                 Response::Done
@@ -195,6 +200,19 @@ impl<S: Strength, const N: usize> Device<S, N> {
                 Response::Done
             }
             Request::EndEpisode => {
+                self.robot.end_episode();
+                Response::Done
+            }
+            Request::Settle {
+                credit,
+                reward,
+                penalty,
+            } => {
+                self.robot.reinforce(&credit, S::from_f32(reward));
+                if let Some(penalty) = penalty {
+                    self.robot
+                        .reinforce(&credit.map(|c| !c), S::from_f32(penalty));
+                }
                 self.robot.end_episode();
                 Response::Done
             }

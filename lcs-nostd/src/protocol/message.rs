@@ -1,11 +1,12 @@
 //! The messages of the link: requests from the host, responses from the device.
 
+use crate::params::Params;
 use crate::robot::{Percept, Plan, Trace, NODES};
 use crate::system::Stats;
 use serde::{Deserialize, Serialize};
 
 /// Protocol version; a device refuses a host that speaks another.
-pub const PROTOCOL_VERSION: u16 = 1;
+pub const PROTOCOL_VERSION: u16 = 2;
 
 /// Snapshot bytes per chunk.
 pub const CHUNK: usize = 128;
@@ -23,6 +24,15 @@ pub enum Request {
     Reset {
         /// Controller seed.
         seed: u64,
+    },
+    /// A fresh controller with `params` (for every node) seeded with `seed`,
+    /// the plan frozen; `params` also serve later `Reset`s. Invalid
+    /// parameters are refused and the old controller keeps running.
+    Configure {
+        /// Controller seed.
+        seed: u64,
+        /// The learning parameters.
+        params: Params,
     },
     /// Restarts the controller's random streams from `seed`, keeping its rules.
     Reseed {
@@ -42,6 +52,17 @@ pub enum Request {
     },
     /// Ends an episode in every system.
     EndEpisode,
+    /// A teacher's whole verdict on the last cycle in one request: `reward`
+    /// to the nodes `credit` names, `penalty` (if any) to the others, then
+    /// the end of the episode. Saves two round trips a cycle on a slow link.
+    Settle {
+        /// Nodes credited.
+        credit: [bool; NODES],
+        /// Paid to the credited nodes.
+        reward: f32,
+        /// Paid to the other nodes that learned (negative: a penalty).
+        penalty: Option<f32>,
+    },
     /// Per-node counters.
     Stats,
     /// Serialises node `node`'s rule base for download.

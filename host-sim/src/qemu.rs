@@ -1,0 +1,196 @@
+//! The firmware under QEMU (`mps2-an386`, a Cortex-M4F), its UART0 on a
+//! local TCP socket: a [`Transport`] that owns the emulator.
+//!
+//! QEMU waits for the host to connect before it starts the firmware
+//! (`server=on,wait=on`), so no byte is lost; its stdout carries the
+//! firmware's semihosting output (the defmt log).
+
+use crate::link::{Tcp, Transport};
+use std::net::TcpListener;
+use std::path::{Path, PathBuf};
+use std::process::{Child, ChildStdout, Command, Stdio};
+use std::time::{Duration, Instant};
+
+/// Why QEMU could not be started.
+#[derive(Debug, thiserror::Error)]
+pub enum QemuError {
+    /// `qemu-system-arm` is not installed or did not start.
+    #[error("cannot run qemu-system-arm (apt-get install qemu-system-arm): {0}")]
+    Spawn(std::io::Error),
+    /// The firmware ELF is not there and could not be built.
+    #[error("{path}: no firmware ELF ({why})")]
+    Firmware {
+        /// The ELF looked for.
+        path: PathBuf,
+        /// What went wrong.
+        why: String,
+    },
+    /// QEMU exited, or its UART socket never opened.
+    #[error("QEMU's UART socket {address} did not open: {why}")]
+    Socket {
+        /// The socket.
+        address: String,
+        /// What went wrong.
+        why: String,
+    },
+}
+
+/// The repository root this binary was built in.
+fn repository() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("..")
+}
+
+/// Where `scripts/thumb-build` puts the link firmware for strength type `numeric`.
+pub fn firmware_elf(numeric: &str) -> PathBuf {
+    repository()
+        .join("target/thumb/elf")
+        .join(format!("firmware-stub-{numeric}.elf"))
+}
+
+/// The link firmware for `numeric`, built with `scripts/thumb-build` if it
+/// is not there yet.
+pub fn find_or_build_firmware(numeric: &str) -> Result<PathBuf, QemuError> {
+    let path = firmware_elf(numeric);
+    if path.exists() {
+        return Ok(path);
+    }
+    eprintln!(
+        "{} is missing: building it with scripts/thumb-build",
+        path.display()
+    );
+    let built = Command::new("bash")
+        .arg(repository().join("scripts/thumb-build"))
+        .stdout(Stdio::null())
+        .status();
+    match built {
+        Ok(status) if status.success() && path.exists() => Ok(path),
+        Ok(status) => Err(QemuError::Firmware {
+            path,
+            why: format!("scripts/thumb-build exited with {status}"),
+        }),
+        Err(e) => Err(QemuError::Firmware {
+            path,
+            why: e.to_string(),
+        }),
+    }
+}
+
+/// Passes QEMU's messages on to stderr, except its note that it waits for
+/// the connection this module makes anyway.
+fn forward_errors(stderr: impl std::io::Read) {
+    use std::io::BufRead;
+    for line in std::io::BufReader::new(stderr)
+        .lines()
+        .map_while(Result::ok)
+    {
+        if !line.contains("QEMU waiting for connection") {
+            eprintln!("{line}");
+        }
+    }
+}
+
+/// A running QEMU with the firmware; killed when dropped.
+pub struct Qemu {
+    child: Child,
+    uart: Tcp,
+}
+
+impl Qemu {
+    /// Boots `elf` and connects to its UART0. With `log` the firmware's
+    /// semihosting output is kept for [`Qemu::take_log`]; otherwise it is
+    /// dropped.
+    pub fn start(elf: &Path, log: bool) -> Result<Self, QemuError> {
+        if !elf.exists() {
+            return Err(QemuError::Firmware {
+                path: elf.to_owned(),
+                why: "not found".into(),
+            });
+        }
+        let port = TcpListener::bind("127.0.0.1:0")
+            .and_then(|probe| probe.local_addr())
+            .map_err(QemuError::Spawn)?
+            .port();
+        let address = format!("127.0.0.1:{port}");
+        let mut child = Command::new("qemu-system-arm")
+            .args(["-machine", "mps2-an386", "-nographic", "-monitor", "none"])
+            .args(["-semihosting-config", "enable=on,target=native"])
+            .arg("-chardev")
+            .arg(format!(
+                "socket,id=uart0,host=127.0.0.1,port={port},server=on,wait=on,nodelay=on"
+            ))
+            .args(["-serial", "chardev:uart0"])
+            .arg("-kernel")
+            .arg(elf)
+            .stdin(Stdio::null())
+            .stdout(if log { Stdio::piped() } else { Stdio::null() })
+            .stderr(Stdio::piped())
+            .spawn()
+            .map_err(QemuError::Spawn)?;
+        if let Some(stderr) = child.stderr.take() {
+            std::thread::spawn(move || forward_errors(stderr));
+        }
+        let deadline = Instant::now() + Duration::from_secs(10);
+        let uart = loop {
+            let socket = |why: String| QemuError::Socket {
+                address: address.clone(),
+                why,
+            };
+            if let Ok(Some(status)) = child.try_wait() {
+                return Err(socket(format!("QEMU exited with {status}")));
+            }
+            match Tcp::connect(&address, Duration::from_millis(200)) {
+                Ok(uart) => break uart,
+                Err(_) if Instant::now() < deadline => {
+                    std::thread::sleep(Duration::from_millis(50))
+                }
+                Err(e) => {
+                    let _ = child.kill();
+                    let _ = child.wait();
+                    return Err(socket(e.to_string()));
+                }
+            }
+        };
+        Ok(Self { child, uart })
+    }
+
+    /// The firmware's semihosting output, if [`Qemu::start`] kept it.
+    pub fn take_log(&mut self) -> Option<ChildStdout> {
+        self.child.stdout.take()
+    }
+
+    /// The emulator process (to kill it in a test).
+    pub fn process(&mut self) -> &mut Child {
+        &mut self.child
+    }
+}
+
+impl Transport for Qemu {
+    fn send(&mut self, bytes: &[u8]) -> std::io::Result<()> {
+        self.uart.send(bytes)
+    }
+
+    fn receive(&mut self, buf: &mut [u8], timeout: Duration) -> std::io::Result<usize> {
+        self.uart.receive(buf, timeout)
+    }
+}
+
+impl Drop for Qemu {
+    fn drop(&mut self) {
+        let _ = self.child.kill();
+        let _ = self.child.wait();
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_missing_firmware_is_a_clear_error() {
+        let error = Qemu::start(Path::new("/nonexistent/firmware.elf"), false)
+            .err()
+            .unwrap();
+        assert!(matches!(error, QemuError::Firmware { .. }), "{error}");
+        assert!(error.to_string().contains("/nonexistent/firmware.elf"));
+    }
+}

@@ -1,0 +1,230 @@
+//! The robot hierarchy on a device, trained over a [`Link`].
+//!
+//! [`Remote`] is a [`Trainee`]: each cycle is a `Step`, each verdict a
+//! `Settle`, and a plan is sent only when it changes. Its frozen copy for
+//! evaluations is the device's rule bases, downloaded into a local hierarchy
+//! seeded with the training seed, so an evaluation depends only on the
+//! learned rules: every link (in process, QEMU, a board) that learns the
+//! same rules reports the same figures.
+//!
+//! ```
+//! use host_sim::link::{InProcess, Link};
+//! use host_sim::remote::Remote;
+//! use host_sim::train::{robot_params, Trainee};
+//! use lcs_nostd::protocol::Device;
+//! use lcs_nostd::robot::{Percept, Plan};
+//! use lcs_nostd::I16F16;
+//!
+//! let device: Device<I16F16, 64> = Device::new(robot_params(), 0, "doc").unwrap();
+//! let mut robot = Remote::<I16F16, _>::open(Link::new(InProcess::new(device)), robot_params(), 7).unwrap();
+//! let percept = Percept { object: 2, lair: 6, obstacles: 0, emergency: false, lost: false };
+//! let trace = robot.decide(&percept, &Plan::FROZEN).unwrap();
+//! assert_eq!(trace.learned, [false; 5]);
+//! ```
+
+use crate::link::{InProcess, Link, LinkError, LinkSpec, Serial, Tcp, Transport};
+use crate::qemu::{find_or_build_firmware, Qemu, QemuError};
+use crate::train::{robot_params, RobotHierarchy, TrainError, Trainee};
+use lcs_nostd::protocol::{Device, DeviceInfo, Request, Response};
+use lcs_nostd::robot::{Node, Percept, Plan, Trace, NODES};
+use lcs_nostd::{Params, Strength};
+use std::marker::PhantomData;
+use std::path::Path;
+use std::process::ChildStdout;
+use std::time::Duration;
+
+/// Classifiers per node that [`RobotHierarchy`] holds, and so a device must.
+pub const CAPACITY: u16 = 64;
+
+/// Why a device cannot be trained as the robot.
+#[derive(Debug, thiserror::Error)]
+pub enum RemoteError {
+    /// The link failed.
+    #[error(transparent)]
+    Link(#[from] LinkError),
+    /// The device runs another strength type.
+    #[error("the device runs {device} strengths, not {host}: pass --numeric {device}")]
+    Numeric {
+        /// The device's type.
+        device: String,
+        /// The type asked for.
+        host: &'static str,
+    },
+    /// The device could not be reached.
+    #[error("cannot reach the device at {address}: {source}")]
+    Connect {
+        /// The link as given.
+        address: String,
+        /// The cause.
+        source: std::io::Error,
+    },
+    /// The in-process device refused its parameters.
+    #[error("classifier system: {0}")]
+    Engine(#[from] lcs_nostd::Error),
+    /// QEMU could not be started.
+    #[error(transparent)]
+    Qemu(#[from] QemuError),
+    /// The device holds other capacities.
+    #[error("the device holds {device:?} classifiers per node, the robot needs {CAPACITY} each")]
+    Capacity {
+        /// The device's capacities.
+        device: [u16; NODES],
+    },
+}
+
+/// An open transport to a device, and the firmware's log when QEMU runs here.
+pub struct Connection {
+    /// Bytes to and from the device.
+    pub transport: Box<dyn Transport>,
+    /// The firmware's semihosting output (QEMU's stdout), for `qemu` links.
+    pub log: Option<ChildStdout>,
+}
+
+/// How long a `tcp:` or `serial:` device may take to accept the connection.
+const CONNECT_TIMEOUT: Duration = Duration::from_secs(2);
+
+/// Opens `spec`. An `inproc` device holds strengths `S`; a `qemu` link
+/// boots `firmware` or, without it, the `S` build of the link firmware
+/// (built if it is missing).
+pub fn connect<S: Strength>(
+    spec: &LinkSpec,
+    firmware: Option<&Path>,
+) -> Result<Connection, RemoteError> {
+    let connect_error = |source| RemoteError::Connect {
+        address: spec.to_string(),
+        source,
+    };
+    let transport: Box<dyn Transport> = match spec {
+        LinkSpec::InProcess => {
+            let device =
+                Device::<S, { CAPACITY as usize }>::new(robot_params(), 0, "host-sim inproc")?;
+            Box::new(InProcess::new(device))
+        }
+        LinkSpec::Qemu => {
+            let elf = match firmware {
+                Some(path) => path.to_owned(),
+                None => find_or_build_firmware(S::NAME)?,
+            };
+            let mut qemu = Qemu::start(&elf, true)?;
+            let log = qemu.take_log();
+            return Ok(Connection {
+                transport: Box::new(qemu),
+                log,
+            });
+        }
+        LinkSpec::Tcp(address) => {
+            Box::new(Tcp::connect(address, CONNECT_TIMEOUT).map_err(connect_error)?)
+        }
+        LinkSpec::Serial { path, baud } => {
+            Box::new(Serial::open(path, *baud).map_err(connect_error)?)
+        }
+    };
+    Ok(Connection {
+        transport,
+        log: None,
+    })
+}
+
+/// The hierarchy on the device behind `link`, with strengths `S`.
+pub struct Remote<S: Strength, T: Transport> {
+    link: Link<T>,
+    params: Params,
+    seed: u64,
+    plan: Plan,
+    info: DeviceInfo,
+    strength: PhantomData<S>,
+}
+
+impl<S: Strength, T: Transport> Remote<S, T> {
+    /// Opens a session, checks the device's numeric type and capacities, and
+    /// starts a fresh controller with `params` seeded with `seed`.
+    pub fn open(mut link: Link<T>, params: Params, seed: u64) -> Result<Self, RemoteError> {
+        let info = link.hello()?;
+        if info.numeric.as_str() != S::NAME {
+            return Err(RemoteError::Numeric {
+                device: info.numeric.to_string(),
+                host: S::NAME,
+            });
+        }
+        if info.capacities != [CAPACITY; NODES] {
+            return Err(RemoteError::Capacity {
+                device: info.capacities,
+            });
+        }
+        link.request(Request::Configure { seed, params })?;
+        Ok(Self {
+            link,
+            params,
+            seed,
+            plan: Plan::FROZEN,
+            info,
+            strength: PhantomData,
+        })
+    }
+
+    /// What the device reported in the handshake.
+    pub fn info(&self) -> &DeviceInfo {
+        &self.info
+    }
+
+    /// The link, for requests of its own.
+    pub fn link(&mut self) -> &mut Link<T> {
+        &mut self.link
+    }
+
+    fn expect_done(response: Response) -> Result<(), TrainError> {
+        match response {
+            Response::Done => Ok(()),
+            other => Err(LinkError::Unexpected(Box::new(other)).into()),
+        }
+    }
+}
+
+impl<S: Strength, T: Transport> Trainee<S> for Remote<S, T> {
+    type Frozen = RobotHierarchy<S>;
+
+    fn decide(&mut self, percept: &Percept, plan: &Plan) -> Result<Trace, TrainError> {
+        if *plan != self.plan {
+            Self::expect_done(self.link.request(Request::SetPlan(*plan))?)?;
+            self.plan = *plan;
+        }
+        match self.link.request(Request::Step(*percept))? {
+            Response::Trace(trace) => Ok(trace),
+            other => Err(LinkError::Unexpected(Box::new(other)).into()),
+        }
+    }
+
+    fn reinforce(&mut self, credit: &[bool; NODES], reward: S) -> Result<(), TrainError> {
+        let request = Request::Reinforce {
+            credit: *credit,
+            reward: reward.to_f32(),
+        };
+        Self::expect_done(self.link.request(request)?)
+    }
+
+    fn end_episode(&mut self) -> Result<(), TrainError> {
+        Self::expect_done(self.link.request(Request::EndEpisode)?)
+    }
+
+    fn settle(
+        &mut self,
+        credit: &[bool; NODES],
+        reward: S,
+        penalty: Option<S>,
+    ) -> Result<(), TrainError> {
+        let request = Request::Settle {
+            credit: *credit,
+            reward: reward.to_f32(),
+            penalty: penalty.map(S::to_f32),
+        };
+        Self::expect_done(self.link.request(request)?)
+    }
+
+    fn frozen(&mut self) -> Result<RobotHierarchy<S>, TrainError> {
+        let mut robot = RobotHierarchy::new(self.params, self.seed)?;
+        for node in Node::ALL {
+            robot.restore_node(node, &self.link.download(node)?)?;
+        }
+        Ok(robot)
+    }
+}
