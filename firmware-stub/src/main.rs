@@ -11,12 +11,18 @@
 //!   system and then cycles of the robot hierarchy with SysTick and print the
 //!   ticks (`scripts/qemu-measure`), see [`measure`];
 //! - `uart-echo`: echo UART0 until byte 0x04 (`scripts/qemu-uart-echo-check`).
+//!
+//! The link build logs with `defmt` on the semihosting console (boot, session
+//! events, see [`session`]; decode with `host_sim::target_log`); the report
+//! builds print text lines there for the scripts. A panic is reported on the
+//! console and ends the run with failure ([`board::panic`]).
 
 #![no_std]
 #![no_main]
 
 mod board;
 mod measure;
+mod session;
 
 use board::{Board, Ticks, Uart0};
 use core::panic::PanicInfo;
@@ -60,18 +66,30 @@ fn serve(mut uart: Uart0) -> ! {
     use lcs_nostd::protocol::Device;
     let Ok(device) = Device::<Number, CLASSIFIERS>::new(lcs_nostd::robot::robot_params(), 1, BUILD)
     else {
-        board::log(format_args!("bad configuration"));
+        defmt::error!("bad configuration");
         board::exit(false)
     };
     let Some(device) = cortex_m::singleton!(: Device<Number, CLASSIFIERS> = device) else {
         board::exit(false)
     };
+    defmt::info!(
+        "boot: {=str}, {=str}, {=usize} classifiers per node, protocol v{=u16}",
+        BUILD,
+        Number::NAME,
+        CLASSIFIERS,
+        lcs_nostd::protocol::PROTOCOL_VERSION
+    );
+    let mut session = session::Log::new();
     let mut buf = [0u8; 64];
     loop {
         let Ok(count) = uart.read(&mut buf);
-        device.receive(&buf[..count], |reply| {
-            let Ok(()) = uart.write_all(reply);
-        });
+        device.receive_observed(
+            &buf[..count],
+            |reply| {
+                let Ok(()) = uart.write_all(reply);
+            },
+            |reply| session.reply(reply),
+        );
     }
 }
 
@@ -163,6 +181,5 @@ fn self_test(mut ticks: Ticks) -> ! {
 
 #[panic_handler]
 fn panic(info: &PanicInfo) -> ! {
-    board::log(format_args!("panic: {info}"));
-    board::exit(false)
+    board::panic(info)
 }

@@ -12,6 +12,7 @@ pub mod qemu;
 pub mod remote;
 pub mod robot_cli;
 pub mod rules_file;
+pub mod target_log;
 pub mod teacher;
 pub mod train;
 pub mod world;

@@ -548,10 +548,10 @@ fn ping(
     target: &robot_cli::Target,
     numeric: Numeric,
 ) -> Result<(DeviceInfo, std::time::Duration), CliError> {
-    let connection =
+    let transport =
         with_numeric!(numeric, S => connect::<S>(&target.link, target.firmware.as_deref()))?;
     let started = Instant::now();
-    let info = Link::new(connection.transport).hello()?;
+    let info = Link::new(transport).hello()?;
     Ok((info, started.elapsed()))
 }
 

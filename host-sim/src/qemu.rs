@@ -3,12 +3,16 @@
 //!
 //! QEMU waits for the host to connect before it starts the firmware
 //! (`server=on,wait=on`), so no byte is lost; its stdout carries the
-//! firmware's semihosting output (the defmt log).
+//! firmware's semihosting output, the defmt log, which [`Qemu::start`] can
+//! decode ([`crate::target_log`]) into a writer.
 
 use crate::link::{Tcp, Transport};
+use crate::target_log::{spawn_printer, TargetLogError};
+use std::io::Write;
 use std::net::TcpListener;
 use std::path::{Path, PathBuf};
-use std::process::{Child, ChildStdout, Command, Stdio};
+use std::process::{Child, Command, Stdio};
+use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
 /// Why QEMU could not be started.
@@ -25,6 +29,9 @@ pub enum QemuError {
         /// What went wrong.
         why: String,
     },
+    /// The firmware's defmt log cannot be decoded (no table in the ELF).
+    #[error(transparent)]
+    Log(#[from] TargetLogError),
     /// QEMU exited, or its UART socket never opened.
     #[error("QEMU's UART socket {address} did not open: {why}")]
     Socket {
@@ -93,13 +100,14 @@ fn forward_errors(stderr: impl std::io::Read) {
 pub struct Qemu {
     child: Child,
     uart: Tcp,
+    log: Option<JoinHandle<std::io::Result<()>>>,
 }
 
 impl Qemu {
-    /// Boots `elf` and connects to its UART0. With `log` the firmware's
-    /// semihosting output is kept for [`Qemu::take_log`]; otherwise it is
-    /// dropped.
-    pub fn start(elf: &Path, log: bool) -> Result<Self, QemuError> {
+    /// Boots `elf` and connects to its UART0. With `log`, the firmware's
+    /// defmt log is decoded into it as `target: ` lines (all of them are
+    /// written by the time the `Qemu` is dropped); otherwise it is dropped.
+    pub fn start(elf: &Path, log: Option<Box<dyn Write + Send>>) -> Result<Self, QemuError> {
         if !elf.exists() {
             return Err(QemuError::Firmware {
                 path: elf.to_owned(),
@@ -122,23 +130,36 @@ impl Qemu {
             .arg("-kernel")
             .arg(elf)
             .stdin(Stdio::null())
-            .stdout(if log { Stdio::piped() } else { Stdio::null() })
+            .stdout(if log.is_some() {
+                Stdio::piped()
+            } else {
+                Stdio::null()
+            })
             .stderr(Stdio::piped())
             .spawn()
             .map_err(QemuError::Spawn)?;
         if let Some(stderr) = child.stderr.take() {
             std::thread::spawn(move || forward_errors(stderr));
         }
+        let mut qemu = Self::connect(child, &address)?;
+        if let (Some(sink), Some(stdout)) = (log, qemu.child.stdout.take()) {
+            qemu.log = Some(spawn_printer(stdout, elf, sink)?);
+        }
+        Ok(qemu)
+    }
+
+    /// Waits for QEMU's UART socket to open.
+    fn connect(mut child: Child, address: &str) -> Result<Self, QemuError> {
         let deadline = Instant::now() + Duration::from_secs(10);
         let uart = loop {
             let socket = |why: String| QemuError::Socket {
-                address: address.clone(),
+                address: address.to_string(),
                 why,
             };
             if let Ok(Some(status)) = child.try_wait() {
                 return Err(socket(format!("QEMU exited with {status}")));
             }
-            match Tcp::connect(&address, Duration::from_millis(200)) {
+            match Tcp::connect(address, Duration::from_millis(200)) {
                 Ok(uart) => break uart,
                 Err(_) if Instant::now() < deadline => {
                     std::thread::sleep(Duration::from_millis(50))
@@ -150,12 +171,11 @@ impl Qemu {
                 }
             }
         };
-        Ok(Self { child, uart })
-    }
-
-    /// The firmware's semihosting output, if [`Qemu::start`] kept it.
-    pub fn take_log(&mut self) -> Option<ChildStdout> {
-        self.child.stdout.take()
+        Ok(Self {
+            child,
+            uart,
+            log: None,
+        })
     }
 
     /// The emulator process (to kill it in a test).
@@ -178,6 +198,10 @@ impl Drop for Qemu {
     fn drop(&mut self) {
         let _ = self.child.kill();
         let _ = self.child.wait();
+        // QEMU is gone, so its stdout ends and the printer finishes.
+        if let Some(log) = self.log.take() {
+            let _ = log.join();
+        }
     }
 }
 
@@ -187,7 +211,7 @@ mod tests {
 
     #[test]
     fn a_missing_firmware_is_a_clear_error() {
-        let error = Qemu::start(Path::new("/nonexistent/firmware.elf"), false)
+        let error = Qemu::start(Path::new("/nonexistent/firmware.elf"), None)
             .err()
             .unwrap();
         assert!(matches!(error, QemuError::Firmware { .. }), "{error}");

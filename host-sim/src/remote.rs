@@ -27,10 +27,9 @@ use crate::qemu::{find_or_build_firmware, Qemu, QemuError};
 use crate::train::{robot_params, RobotHierarchy, TrainError, Trainee};
 use lcs_nostd::protocol::{Device, DeviceInfo, Request, Response};
 use lcs_nostd::robot::{Node, Percept, Plan, Trace, NODES};
-use lcs_nostd::{Params, Strength};
+use lcs_nostd::{Params, Stats, Strength};
 use std::marker::PhantomData;
 use std::path::Path;
-use std::process::ChildStdout;
 use std::time::Duration;
 
 /// Classifiers per node that [`RobotHierarchy`] holds, and so a device must.
@@ -72,24 +71,16 @@ pub enum RemoteError {
     },
 }
 
-/// An open transport to a device, and the firmware's log when QEMU runs here.
-pub struct Connection {
-    /// Bytes to and from the device.
-    pub transport: Box<dyn Transport>,
-    /// The firmware's semihosting output (QEMU's stdout), for `qemu` links.
-    pub log: Option<ChildStdout>,
-}
-
 /// How long a `tcp:` or `serial:` device may take to accept the connection.
 const CONNECT_TIMEOUT: Duration = Duration::from_secs(2);
 
 /// Opens `spec`. An `inproc` device holds strengths `S`; a `qemu` link
 /// boots `firmware` or, without it, the `S` build of the link firmware
-/// (built if it is missing).
+/// (built if it is missing), and shows its defmt log on stderr.
 pub fn connect<S: Strength>(
     spec: &LinkSpec,
     firmware: Option<&Path>,
-) -> Result<Connection, RemoteError> {
+) -> Result<Box<dyn Transport>, RemoteError> {
     let connect_error = |source| RemoteError::Connect {
         address: spec.to_string(),
         source,
@@ -105,12 +96,7 @@ pub fn connect<S: Strength>(
                 Some(path) => path.to_owned(),
                 None => find_or_build_firmware(S::NAME)?,
             };
-            let mut qemu = Qemu::start(&elf, true)?;
-            let log = qemu.take_log();
-            return Ok(Connection {
-                transport: Box::new(qemu),
-                log,
-            });
+            Box::new(Qemu::start(&elf, Some(Box::new(std::io::stderr())))?)
         }
         LinkSpec::Tcp(address) => {
             Box::new(Tcp::connect(address, CONNECT_TIMEOUT).map_err(connect_error)?)
@@ -119,10 +105,7 @@ pub fn connect<S: Strength>(
             Box::new(Serial::open(path, *baud).map_err(connect_error)?)
         }
     };
-    Ok(Connection {
-        transport,
-        log: None,
-    })
+    Ok(transport)
 }
 
 /// The hierarchy on the device behind `link`, with strengths `S`.
@@ -218,6 +201,13 @@ impl<S: Strength, T: Transport> Trainee<S> for Remote<S, T> {
             penalty: penalty.map(S::to_f32),
         };
         Self::expect_done(self.link.request(request)?)
+    }
+
+    fn stats(&mut self) -> Result<[Stats; NODES], TrainError> {
+        match self.link.request(Request::Stats)? {
+            Response::Stats(stats) => Ok(stats),
+            other => Err(LinkError::Unexpected(Box::new(other)).into()),
+        }
     }
 
     fn frozen(&mut self) -> Result<RobotHierarchy<S>, TrainError> {

@@ -11,8 +11,8 @@ use crate::train::{
 };
 use crate::with_numeric;
 use crate::world::{ConfigError, Event, Map, MapError, WorldConfig};
-use lcs_nostd::robot::{Controller, HierarchyRules, Node};
-use lcs_nostd::{Params, RuleBase, Strength};
+use lcs_nostd::robot::{Controller, HierarchyRules, Node, NODES};
+use lcs_nostd::{Params, RuleBase, Stats, Strength};
 use serde_json::{json, Value};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -151,6 +151,8 @@ pub struct TrainOutcome {
     pub rules_text: String,
     /// One evaluation episode, for the picture.
     pub picture: WorldPicture,
+    /// The trained controller's counters, per node.
+    pub stats: [Stats; NODES],
 }
 
 /// A controller with a saved form.
@@ -277,6 +279,7 @@ where
     T::Frozen: Robot<S>,
 {
     let phases = train(&mut trainee, config, observe)?;
+    let stats = trainee.stats()?;
     let robot = trainee.frozen()?;
     // The last phase's evaluation is the trained controller's.
     let evaluation = phases
@@ -294,6 +297,7 @@ where
             &config.world,
             evaluation_seed(config.seed),
         )?,
+        stats,
     })
 }
 
@@ -335,11 +339,8 @@ pub fn train_with(
             run_training(robot, config, observe)
         }
         _ => {
-            let connection = connect::<S>(&target.link, target.firmware.as_deref())?;
-            if let Some(mut log) = connection.log {
-                std::thread::spawn(move || std::io::copy(&mut log, &mut std::io::sink()));
-            }
-            let remote = Remote::<S, _>::open(Link::new(connection.transport), params, config.seed)?;
+            let transport = connect::<S>(&target.link, target.firmware.as_deref())?;
+            let remote = Remote::<S, _>::open(Link::new(transport), params, config.seed)?;
             run_training(remote, config, observe)
         }
     })

@@ -10,7 +10,7 @@ use crate::plot::CurvePoint;
 use crate::teacher;
 use crate::world::{Event, Map, World, WorldConfig, WorldError};
 use lcs_nostd::robot::{Controller, Move, Node, Percept, Plan, Trace, NODES};
-use lcs_nostd::Strength;
+use lcs_nostd::{Stats, Strength};
 use std::collections::VecDeque;
 
 /// How the controller is trained.
@@ -299,6 +299,8 @@ pub trait Trainee<S: Strength> {
     }
     /// A copy to evaluate frozen; this controller is left as it is.
     fn frozen(&mut self) -> Result<Self::Frozen, TrainError>;
+    /// Per-node counters (saturations and rounding losses among them).
+    fn stats(&mut self) -> Result<[Stats; NODES], TrainError>;
 }
 
 impl<S: Strength, C: Controller<S> + Clone> Trainee<S> for C {
@@ -316,6 +318,9 @@ impl<S: Strength, C: Controller<S> + Clone> Trainee<S> for C {
     }
     fn frozen(&mut self) -> Result<C, TrainError> {
         Ok(self.clone())
+    }
+    fn stats(&mut self) -> Result<[Stats; NODES], TrainError> {
+        Ok(Controller::stats(self))
     }
 }
 

@@ -31,7 +31,7 @@ impl Qemu {
             "{} is missing: run scripts/thumb-build first",
             elf.display()
         );
-        let qemu = host_sim::qemu::Qemu::start(&elf, false).unwrap_or_else(|e| panic!("{e}"));
+        let qemu = host_sim::qemu::Qemu::start(&elf, None).unwrap_or_else(|e| panic!("{e}"));
         let mut link = Link::new(qemu);
         link.timeout = Duration::from_secs(3);
         let info = link.hello().expect("the firmware answers Hello");

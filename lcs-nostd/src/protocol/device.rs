@@ -82,10 +82,22 @@ impl<S: Strength, const N: usize> Device<S, N> {
     }
 
     /// Feeds received bytes; `send` gets each response frame.
-    pub fn receive(&mut self, input: &[u8], mut send: impl FnMut(&[u8])) {
+    pub fn receive(&mut self, input: &[u8], send: impl FnMut(&[u8])) {
+        self.receive_observed(input, send, |_| {});
+    }
+
+    /// [`Device::receive`], and `observe` sees each response before it is
+    /// sent (for a firmware's log).
+    pub fn receive_observed(
+        &mut self,
+        input: &[u8],
+        mut send: impl FnMut(&[u8]),
+        mut observe: impl FnMut(&Envelope<Response>),
+    ) {
         let mut decoder = core::mem::take(&mut self.decoder);
         decoder.feed::<Request>(input, |frame| {
             let reply = self.answer(frame);
+            observe(&reply);
             let mut buf = [0u8; MAX_FRAME];
             // Every response fits a frame; if one ever did not, say so instead.
             match encode(&reply, &mut buf) {

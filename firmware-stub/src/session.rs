@@ -1,0 +1,48 @@
+//! What the link build logs about a session: a `Hello` opening it, and
+//! refused requests with their [`ProtocolError`], rate-limited so that a
+//! stream of garbage does not flood the console.
+
+use lcs_nostd::protocol::{Envelope, Response};
+
+/// Refusals logged one by one; after these, only the 2^k-th.
+const REFUSALS_IN_FULL: u32 = 8;
+
+/// The session log.
+pub struct Log {
+    refusals: u32,
+}
+
+impl Log {
+    /// A log with no refusal counted yet.
+    pub fn new() -> Self {
+        Self { refusals: 0 }
+    }
+
+    /// Looks at one reply of the device and logs what is worth it.
+    pub fn reply(&mut self, reply: &Envelope<Response>) {
+        match &reply.body {
+            Response::Hello(info) => defmt::info!(
+                "session open: seq {=u16}, protocol v{=u16}",
+                reply.seq,
+                info.version
+            ),
+            Response::Error(error) => {
+                self.refusals = self.refusals.saturating_add(1);
+                if worth_logging(self.refusals) {
+                    defmt::warn!(
+                        "refused seq {=u16}: {} (refusal {=u32} since boot)",
+                        reply.seq,
+                        error,
+                        self.refusals
+                    );
+                }
+            }
+            _ => {}
+        }
+    }
+}
+
+/// Whether the `count`-th refusal is logged.
+fn worth_logging(count: u32) -> bool {
+    count <= REFUSALS_IN_FULL || count.is_power_of_two()
+}

@@ -1,0 +1,110 @@
+//! Host in the loop: the link firmware's defmt log, read from QEMU's stdout
+//! (semihosting) and decoded with the firmware's ELF by
+//! `host_sim::target_log`.
+//!
+//! Like `hil.rs`, these tests need `qemu-system-arm` and the ELFs that
+//! `scripts/thumb-build` writes to `target/thumb/elf/`; `scripts/test-all`
+//! runs them with `--ignored`.
+
+use host_sim::link::{Link, LinkError};
+use host_sim::qemu::{firmware_elf, Qemu};
+use lcs_nostd::protocol::{ProtocolError, Request};
+use std::io::{self, Write};
+use std::sync::{Arc, Mutex};
+use std::time::{Duration, Instant};
+
+/// Where the printer writes: shared with the test.
+#[derive(Clone, Default)]
+struct Sink(Arc<Mutex<Vec<u8>>>);
+
+impl Sink {
+    fn text(&self) -> String {
+        String::from_utf8_lossy(&self.0.lock().unwrap()).into_owned()
+    }
+}
+
+impl Write for Sink {
+    fn write(&mut self, bytes: &[u8]) -> io::Result<usize> {
+        self.0.lock().unwrap().write(bytes)
+    }
+    fn flush(&mut self) -> io::Result<()> {
+        Ok(())
+    }
+}
+
+/// Boots the link firmware for `numeric`, opens a session, gets one request
+/// refused, and returns the decoded log.
+fn session_log(numeric: &str) -> String {
+    let elf = firmware_elf(numeric);
+    assert!(
+        elf.exists(),
+        "{} is missing: run scripts/thumb-build first",
+        elf.display()
+    );
+    let sink = Sink::default();
+    let qemu = Qemu::start(&elf, Some(Box::new(sink.clone()))).unwrap_or_else(|e| panic!("{e}"));
+    let mut link = Link::new(qemu);
+    link.timeout = Duration::from_secs(3);
+    link.hello().expect("the firmware answers Hello");
+    // No snapshot begun: the device refuses the chunk.
+    let refused = link.request(Request::SnapshotChunk { index: 0 });
+    assert!(
+        matches!(refused, Err(LinkError::Refused(ProtocolError::Transfer))),
+        "{refused:?}"
+    );
+    // The log is written after the reply: wait for it.
+    let deadline = Instant::now() + Duration::from_secs(10);
+    while !sink.text().contains("refused") && Instant::now() < deadline {
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    // Dropping the link stops QEMU and waits for the rest of the log.
+    drop(link);
+    sink.text()
+}
+
+fn check(numeric: &str) {
+    let log = session_log(numeric);
+    let lines: Vec<&str> = log.lines().collect();
+    assert!(
+        lines.iter().all(|line| line.starts_with("target: ")),
+        "{log}"
+    );
+    let boot = lines
+        .iter()
+        .find(|line| line.contains("boot:"))
+        .unwrap_or_else(|| panic!("no boot line in:\n{log}"));
+    assert!(
+        boot.starts_with("target: INFO  boot: firmware-stub"),
+        "{boot}"
+    );
+    assert!(boot.contains(numeric), "{boot}");
+    assert!(boot.contains("64 classifiers per node"), "{boot}");
+    assert!(boot.contains("main.rs:"), "location: {boot}");
+    assert!(
+        lines
+            .iter()
+            .any(|line| line.starts_with("target: INFO  session open: seq 0")),
+        "{log}"
+    );
+    let refused = lines
+        .iter()
+        .find(|line| line.contains("refused"))
+        .unwrap_or_else(|| panic!("no refusal in:\n{log}"));
+    assert!(
+        refused.starts_with("target: WARN  refused seq 1: Transfer"),
+        "{refused}"
+    );
+    assert!(refused.contains("refusal 1 since boot"), "{refused}");
+}
+
+#[test]
+#[ignore = "needs QEMU and the firmware: scripts/test-all runs it"]
+fn the_link_firmware_logs_boot_and_session_events_i16f16() {
+    check("i16f16");
+}
+
+#[test]
+#[ignore = "needs QEMU and the firmware: scripts/test-all runs it"]
+fn the_link_firmware_logs_boot_and_session_events_f32() {
+    check("f32");
+}
