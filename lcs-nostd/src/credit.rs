@@ -55,26 +55,39 @@ pub(crate) fn settle<S: Strength>(
     rates: &Rates<S>,
     arith: &mut Arith,
 ) {
-    let mut matched_iter = matched.iter().peekable();
+    // Walk the match set and tax the unmatched runs between its members in
+    // tight loops, rather than testing every classifier for membership.
     let mut winner_iter = winners.iter().peekable();
     let mut paid = S::ZERO;
-    for (index, classifier) in population.iter_mut().enumerate() {
-        let is_matched = matched_iter.next_if(|&&m| m as usize == index).is_some();
-        let is_winner = winner_iter.next_if(|&&w| w as usize == index).is_some();
-        if is_winner {
-            let b = bid(classifier, rates, arith);
+    let mut unsettled = 0;
+    for &index in matched {
+        let index = index as usize;
+        life_tax(&mut population[unsettled..index], rates, arith);
+        unsettled = index + 1;
+        let classifier = &mut population[index];
+        let b = bid(classifier, rates, arith);
+        if winner_iter.next_if(|&&w| w as usize == index).is_some() {
             classifier.strength = classifier.strength.sub(b, arith);
             paid = paid.add(b, arith);
-        } else if is_matched {
-            let tax = bid(classifier, rates, arith).portion(rates.bid_tax, arith);
-            classifier.strength = classifier.strength.sub(tax, arith);
-        } else if rates.life_tax != S::ZERO {
-            let tax = classifier.strength.portion(rates.life_tax, arith);
+        } else {
+            let tax = b.portion(rates.bid_tax, arith);
             classifier.strength = classifier.strength.sub(tax, arith);
         }
     }
+    life_tax(&mut population[unsettled..], rates, arith);
     let passed_back = paid.portion(rates.discount, arith);
     share(population, previous, passed_back, arith);
+}
+
+/// Eq. 3 for classifiers that matched nothing: `S <- S - Tax_life * S`.
+fn life_tax<S: Strength>(classifiers: &mut [Classifier<S>], rates: &Rates<S>, arith: &mut Arith) {
+    if rates.life_tax == S::ZERO {
+        return;
+    }
+    for classifier in classifiers {
+        let tax = classifier.strength.portion(rates.life_tax, arith);
+        classifier.strength = classifier.strength.sub(tax, arith);
+    }
 }
 
 /// Adds `amount`, split equally, to the classifiers at `indices`.

@@ -64,6 +64,11 @@ pub trait Strength:
     fn narrow(wide: Self::Wide, arith: &mut Arith) -> Self;
     /// `wide * fraction / 2^32`.
     fn wide_scale_u32(wide: Self::Wide, fraction: u32) -> Self::Wide;
+    /// `values` summed in order in the accumulator, from [`Strength::WIDE_ZERO`]:
+    /// bit-identical to folding `+` over their [`Strength::widen`]s.
+    fn wide_sum<I: Iterator<Item = Self> + Clone>(values: I) -> Self::Wide {
+        values.fold(Self::WIDE_ZERO, |total, v| total + v.widen())
+    }
     /// `wide / count`, narrowed; zero when `count` is zero.
     fn wide_mean(wide: Self::Wide, count: u32, arith: &mut Arith) -> Self;
 
@@ -173,10 +178,20 @@ macro_rules! fixed_strength {
                 })
             }
             fn mul(self, rhs: Self, arith: &mut Arith) -> Self {
-                self.checked_mul(rhs).unwrap_or_else(|| {
+                // The same floor-rounded product and overflow test as `fixed`'s
+                // checked_mul, which multiplies in i64 x i64 (about four times
+                // the instructions on a Cortex-M): a 32 x 32 product fits i64.
+                let product = (self.to_bits() as i64 * rhs.to_bits() as i64) >> $frac;
+                if product == product as i32 as i64 {
+                    Self::from_bits(product as i32)
+                } else {
                     count(arith);
-                    self.saturating_mul(rhs)
-                })
+                    if (self < Self::ZERO) != (rhs < Self::ZERO) {
+                        Self::MIN
+                    } else {
+                        Self::MAX
+                    }
+                }
             }
             fn div_count(self, count: u32) -> Self {
                 if count == 0 {
@@ -195,7 +210,23 @@ fixed_strength!(I16F16, "i16f16", 16);
 fixed_strength!(I20F12, "i20f12", 12);
 
 macro_rules! float_strength {
-    ($ty:ty, $name:literal) => {
+    ($ty:ty, $name:literal, $finite:ident $(, $extra:item)*) => {
+        /// Clamps an infinite (or NaN) result back into the finite range.
+        fn $finite(value: $ty, arith: &mut Arith) -> $ty {
+            // One test on the common path, not three float compares.
+            if value.is_finite() {
+                return value;
+            }
+            count(arith);
+            if value.is_nan() {
+                0.0
+            } else if value > 0.0 {
+                <$ty>::MAX
+            } else {
+                <$ty>::MIN
+            }
+        }
+
         impl Strength for $ty {
             const NAME: &'static str = $name;
             const ZERO: Self = 0.0;
@@ -203,12 +234,13 @@ macro_rules! float_strength {
             const MIN: Self = <$ty>::MIN;
             type Wide = f64;
             const WIDE_ZERO: f64 = 0.0;
+            $($extra)*
 
             fn widen(self) -> f64 {
                 self as f64
             }
             fn narrow(wide: f64, arith: &mut Arith) -> Self {
-                finite(wide as $ty, arith)
+                $finite(wide as $ty, arith)
             }
             fn wide_scale_u32(wide: f64, fraction: u32) -> f64 {
                 wide * (fraction as f64 / 4_294_967_296.0)
@@ -241,13 +273,13 @@ macro_rules! float_strength {
                 raw as $ty / 65536.0
             }
             fn add(self, rhs: Self, arith: &mut Arith) -> Self {
-                finite(self + rhs, arith)
+                $finite(self + rhs, arith)
             }
             fn sub(self, rhs: Self, arith: &mut Arith) -> Self {
-                finite(self - rhs, arith)
+                $finite(self - rhs, arith)
             }
             fn mul(self, rhs: Self, arith: &mut Arith) -> Self {
-                finite(self * rhs, arith)
+                $finite(self * rhs, arith)
             }
             fn div_count(self, count: u32) -> Self {
                 if count == 0 {
@@ -263,23 +295,58 @@ macro_rules! float_strength {
     };
 }
 
-float_strength!(f32, "f32");
-float_strength!(f64, "f64");
-
-/// Clamps an infinite (or NaN) float result back into the finite range.
-fn finite<T: Strength>(value: T, arith: &mut Arith) -> T {
-    if value > T::MAX {
-        count(arith);
-        T::MAX
-    } else if value < T::MIN {
-        count(arith);
-        T::MIN
-    } else if value.partial_cmp(&T::ZERO).is_none() {
-        count(arith);
-        T::ZERO
-    } else {
-        value
+float_strength!(
+    f32,
+    "f32",
+    finite_f32,
+    fn wide_sum<I: Iterator<Item = f32> + Clone>(values: I) -> f64 {
+        exact_f32_sum(values.clone()).unwrap_or_else(|| values.fold(0.0, |t, v| t + v as f64))
     }
+);
+float_strength!(f64, "f64", finite_f64);
+
+/// The f64 sum of f32 values, computed in an integer, when that gives the
+/// same bits as adding them in turn in f64; `None` otherwise.
+///
+/// f64 is software on a Cortex-M4F (an addition costs about 140
+/// instructions). Every value is a whole number of units `2^(low - 150)`,
+/// `low` the smallest biased exponent, and below `2^(24 + high - low)` units.
+/// If `count` such values stay below `2^53` units, every partial sum is an
+/// f64, so each f64 addition was exact and the integer sum is the same number.
+fn exact_f32_sum(values: impl Iterator<Item = f32> + Clone) -> Option<f64> {
+    const MANTISSA: u32 = 0x7F_FFFF;
+    // Biased exponents, subnormals (0) counted as 1, of the non-zero values.
+    let (mut low, mut high, mut count) = (u32::MAX, 0, 0u32);
+    for v in values.clone() {
+        let bits = v.to_bits();
+        let exponent = (bits >> 23) & 0xFF;
+        if exponent == 0xFF {
+            return None;
+        }
+        if bits << 1 != 0 {
+            low = low.min(exponent.max(1));
+            high = high.max(exponent.max(1));
+        }
+        count += 1;
+    }
+    if low > high {
+        // No non-zero value: the fold from +0.0 gives +0.0.
+        return Some(0.0);
+    }
+    if 24 + (high - low) + (u32::BITS - count.leading_zeros()) > 53 {
+        return None;
+    }
+    let mut total = 0i64;
+    for v in values {
+        let bits = v.to_bits();
+        let exponent = (bits >> 23) & 0xFF;
+        let implicit = if exponent == 0 { 0 } else { MANTISSA + 1 };
+        let units = (((bits & MANTISSA) | implicit) as i64) << (exponent.max(low) - low);
+        total += if bits >> 31 == 0 { units } else { -units };
+    }
+    // Exact: |total| < 2^53, and the scale is a power of two in f64's normal range.
+    let scale = f64::from_bits(((low as u64 + 1023) - 150) << 52);
+    Some(total as f64 * scale)
 }
 
 #[cfg(test)]
@@ -306,6 +373,86 @@ mod tests {
         extremes::<I20F12>();
         extremes::<f32>();
         extremes::<f64>();
+    }
+
+    /// `mul` must stay bit-identical to `fixed`'s checked and saturating products.
+    fn mul_agrees_with_fixed<T: Strength + fixed::traits::Fixed<Bits = i32>>() {
+        let edges = [
+            0,
+            1,
+            -1,
+            2,
+            -2,
+            0xFFFF,
+            0x1_0000,
+            -0x1_0000,
+            0x7FFF_FFFF,
+            -0x8000_0000,
+        ];
+        let mut state = 0x1234_5678_u32;
+        let mut next = || {
+            state ^= state << 13;
+            state ^= state >> 17;
+            state ^= state << 5;
+            // Mixed magnitudes, so products land on both sides of the range.
+            (state as i32) >> (state % 31)
+        };
+        let values: Vec<i32> = edges.into_iter().chain((0..2000).map(|_| next())).collect();
+        for &a in &values {
+            for &b in &values[..200] {
+                let (x, y) = (T::from_bits(a), T::from_bits(b));
+                let mut arith = Arith::default();
+                let want = x.checked_mul(y).unwrap_or(x.saturating_mul(y));
+                assert_eq!(Strength::mul(x, y, &mut arith), want, "{a} * {b}");
+                assert_eq!(arith.saturations, x.checked_mul(y).is_none() as u32);
+            }
+        }
+    }
+
+    #[test]
+    fn fixed_mul_matches_the_fixed_crate() {
+        mul_agrees_with_fixed::<I16F16>();
+        mul_agrees_with_fixed::<I20F12>();
+    }
+
+    #[test]
+    fn f32_sums_match_the_f64_fold() {
+        let fold = |v: &[f32]| v.iter().fold(0.0f64, |t, &x| t + x as f64);
+        let mut state = 0x9E37_79B9_u32;
+        let mut next = || {
+            state ^= state << 13;
+            state ^= state >> 17;
+            state ^= state << 5;
+            state
+        };
+        for round in 0..20_000 {
+            let len = (next() % 70) as usize;
+            // Narrow exponent windows (the exact path) and wide ones (the fallback).
+            let window = [4, 12, 24, 40, 255][round % 5];
+            let base = next() % (255 - window.min(254));
+            let values: Vec<f32> = (0..len)
+                .map(|_| {
+                    let r = next();
+                    let exponent = (base + r % window.max(1)).min(254);
+                    let bits = (r & 0x8000_0000) | (exponent << 23) | (next() & 0x7F_FFFF);
+                    if r % 17 == 0 {
+                        0.0
+                    } else {
+                        f32::from_bits(bits)
+                    }
+                })
+                .collect();
+            let want = fold(&values);
+            let got = f32::wide_sum(values.iter().copied());
+            assert_eq!(got.to_bits(), want.to_bits(), "{values:?}");
+        }
+        assert_eq!(f32::wide_sum([-0.0f32, -0.0].into_iter()).to_bits(), 0);
+        assert_eq!(f32::wide_sum([1.5f32, -1.5].into_iter()).to_bits(), 0);
+        let subnormal = f32::from_bits(3);
+        assert_eq!(
+            f32::wide_sum([subnormal; 5].into_iter()),
+            fold(&[subnormal; 5])
+        );
     }
 
     #[test]

@@ -203,7 +203,9 @@ impl<S: Strength, const N: usize> ClassifierSystem<S, N> {
                 &mut self.stats.arith,
             );
             self.stats.learning_steps = self.stats.learning_steps.saturating_add(1);
-            self.previous.clone_from(&self.winners);
+            // Copies the winners only: `clone_from` builds and moves a whole Vec.
+            self.previous.clear();
+            let _ = self.previous.extend_from_slice(&self.winners);
             self.since_ga += 1;
             if self.since_ga >= self.params.ga_period {
                 self.since_ga = 0;
@@ -298,10 +300,7 @@ impl<S: Strength, const N: usize> ClassifierSystem<S, N> {
     }
 
     fn mean_strength(&mut self) -> S {
-        let total = self
-            .population
-            .iter()
-            .fold(S::WIDE_ZERO, |t, c| t + c.strength.widen());
+        let total = S::wide_sum(self.population.iter().map(|c| c.strength));
         S::wide_mean(total, self.population.len() as u32, &mut self.stats.arith)
     }
 
@@ -312,9 +311,12 @@ impl<S: Strength, const N: usize> ClassifierSystem<S, N> {
         if self.rates.cover_threshold == S::ZERO {
             return false;
         }
-        let matched_total = self.matched.iter().fold(S::WIDE_ZERO, |t, &i| {
-            t + self.population[i as usize].strength.widen()
-        });
+        let population = &self.population;
+        let matched_total = S::wide_sum(
+            self.matched
+                .iter()
+                .map(|&i| population[i as usize].strength),
+        );
         let mean = self.mean_strength();
         matched_total
             < mean
