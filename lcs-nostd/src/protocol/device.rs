@@ -183,7 +183,9 @@ impl<S: Strength, const N: usize> Device<S, N> {
 
     /// A fresh controller; on refusal the old one stays.
     fn rebuild(&mut self, params: Params, seed: u64) -> Result<Response, ProtocolError> {
-        self.robot = Hierarchy::new(params, seed).map_err(ProtocolError::Engine)?;
+        self.robot
+            .reset(params, seed)
+            .map_err(ProtocolError::Engine)?;
         self.params = params;
         self.plan = Plan::FROZEN;
         self.transfer = Transfer::Idle;

@@ -260,6 +260,21 @@ impl<
         })
     }
 
+    /// Makes this hierarchy what [`Hierarchy::new`] would return, one system
+    /// at a time, so the stack holds one system, not five (a device resets in
+    /// place). Invalid parameters are refused before anything changes.
+    pub fn reset(&mut self, params: Params, seed: u64) -> Result<(), Error> {
+        params.validate()?;
+        let seed_of = |node: Node| node_seed(seed, node);
+        self.chase = ClassifierSystem::new(self.chase.shape(), params, seed_of(Node::Chase))?;
+        self.escape = ClassifierSystem::new(self.escape.shape(), params, seed_of(Node::Escape))?;
+        self.avoid = ClassifierSystem::new(self.avoid.shape(), params, seed_of(Node::Avoid))?;
+        self.select = ClassifierSystem::new(self.select.shape(), params, seed_of(Node::Select))?;
+        self.final_ = ClassifierSystem::new(self.final_.shape(), params, seed_of(Node::Final))?;
+        self.learned = [false; NODES];
+        Ok(())
+    }
+
     /// Restarts every system's random stream as [`Hierarchy::new`] would for
     /// `seed`, keeping the rules.
     pub fn reseed(&mut self, seed: u64) {
@@ -540,6 +555,32 @@ mod tests {
     use fixed::types::I16F16;
 
     type Small = Hierarchy<I16F16, 32, 32, 64, 16, 16>;
+
+    #[test]
+    fn reset_in_place_is_new_and_refuses_bad_params_unchanged() {
+        let params = Params {
+            bid_tax: 0.3,
+            ..robot_params()
+        };
+        let mut robot = Small::new(robot_params(), 1).unwrap();
+        let plan = Plan::learning(&Node::ALL);
+        robot.decide(&percept(false, true, 0b101), &plan).unwrap();
+        robot.reset(params, 9).unwrap();
+        let fresh = Small::new(params, 9).unwrap();
+        assert_eq!(robot.rules(), fresh.rules());
+        let (mut a, mut b) = (robot.clone(), fresh);
+        for obstacles in 0..40 {
+            let p = percept(obstacles % 3 == 0, obstacles % 2 == 0, obstacles);
+            assert_eq!(a.decide(&p, &plan).unwrap(), b.decide(&p, &plan).unwrap());
+        }
+        let before = robot.rules();
+        let bad = Params {
+            discount: 2.0,
+            ..params
+        };
+        assert!(robot.reset(bad, 3).is_err());
+        assert_eq!(robot.rules(), before);
+    }
 
     fn percept(lost: bool, emergency: bool, obstacles: u8) -> Percept {
         Percept {
