@@ -14,13 +14,20 @@ pub(crate) fn bid<S: Strength>(
     rates: &Rates<S>,
     arith: &mut Arith,
 ) -> S {
-    let weighted = rates.generality_floor.add(
-        classifier
-            .specificity()
-            .mul(rates.specificity_weight, arith),
-        arith,
-    );
-    let rate = rates.bid_coefficient.mul(weighted, arith);
+    let specificity = classifier.specificity();
+    let rate = if rates.unit_bid_factors {
+        // Factors in [0, 1]: the product with sigma is in [0, 1], `weighted`
+        // in [0, 2] and the rate in [0, 2], all in range: nothing to test.
+        let weighted = rates
+            .generality_floor
+            .add(specificity.mul_in_range(rates.specificity_weight), arith);
+        rates.bid_coefficient.mul_in_range(weighted)
+    } else {
+        let weighted = rates
+            .generality_floor
+            .add(specificity.mul(rates.specificity_weight, arith), arith);
+        rates.bid_coefficient.mul(weighted, arith)
+    };
     classifier.strength.portion(rate, arith)
 }
 

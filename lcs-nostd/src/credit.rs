@@ -28,14 +28,24 @@ pub(crate) struct Rates<S> {
     pub life_tax: S,
     pub discount: S,
     pub cover_threshold: S,
+    /// `bid_coefficient`, `specificity_weight` and `generality_floor` lie in
+    /// [0, 1] (as validated parameters give): the bid rate cannot saturate.
+    pub unit_bid_factors: bool,
 }
 
 impl<S: Strength> Rates<S> {
     pub(crate) fn from_params(params: &Params) -> Self {
+        let bid_coefficient = S::from_f32(params.bid_coefficient);
+        let specificity_weight = S::from_f32(params.specificity_weight);
+        let generality_floor = S::from_f32(1.0 - params.specificity_weight);
+        let unit = |x: S| x >= S::ZERO && x <= S::from_f32(1.0);
         Self {
-            bid_coefficient: S::from_f32(params.bid_coefficient),
-            specificity_weight: S::from_f32(params.specificity_weight),
-            generality_floor: S::from_f32(1.0 - params.specificity_weight),
+            bid_coefficient,
+            specificity_weight,
+            generality_floor,
+            unit_bid_factors: unit(bid_coefficient)
+                && unit(specificity_weight)
+                && unit(generality_floor),
             bid_noise: S::from_f32(params.bid_noise),
             bid_tax: S::from_f32(params.bid_tax),
             life_tax: S::from_f32(params.life_tax),
@@ -85,8 +95,7 @@ fn life_tax<S: Strength>(classifiers: &mut [Classifier<S>], rates: &Rates<S>, ar
         return;
     }
     for classifier in classifiers {
-        let tax = classifier.strength.portion(rates.life_tax, arith);
-        classifier.strength = classifier.strength.sub(tax, arith);
+        classifier.strength = classifier.strength.taxed(rates.life_tax, arith);
     }
 }
 

@@ -148,10 +148,14 @@ pub(crate) fn victim<S: Strength>(
     let mut best = None::<(usize, u32)>;
     for _ in 0..params.crowding_factor {
         let mut weakest = rng.below(n) as usize;
+        // Kept in a register: the loop runs `crowding_subpop` times per candidate.
+        let mut weakest_strength = population[weakest].strength;
         for _ in 1..params.crowding_subpop {
             let candidate = rng.below(n) as usize;
-            if population[candidate].strength < population[weakest].strength {
+            let strength = population[candidate].strength;
+            if strength < weakest_strength {
                 weakest = candidate;
+                weakest_strength = strength;
             }
         }
         let likeness = similarity(&population[weakest], child);

@@ -69,6 +69,12 @@ pub trait Strength:
     fn wide_sum<I: Iterator<Item = Self> + Clone>(values: I) -> Self::Wide {
         values.fold(Self::WIDE_ZERO, |total, v| total + v.widen())
     }
+    /// Bounds `(low, high)` on [`Strength::wide_sum`] of `values`, for a
+    /// type where they cost much less than the sum; `None` (the default)
+    /// when the caller should compute the sum.
+    fn wide_sum_bounds<I: Iterator<Item = Self>>(_values: I) -> Option<(Self::Wide, Self::Wide)> {
+        None
+    }
     /// `wide / count`, narrowed; zero when `count` is zero.
     fn wide_mean(wide: Self::Wide, count: u32, arith: &mut Arith) -> Self;
 
@@ -86,6 +92,11 @@ pub trait Strength:
     fn sub(self, rhs: Self, arith: &mut Arith) -> Self;
     /// Saturating multiplication.
     fn mul(self, rhs: Self, arith: &mut Arith) -> Self;
+    /// `self * rhs` for a product known to lie in range: the bits of
+    /// [`Strength::mul`] without its saturation test.
+    fn mul_in_range(self, rhs: Self) -> Self {
+        self.mul(rhs, &mut Arith::default())
+    }
     /// Division by a positive count; `self` when `count` is zero.
     fn div_count(self, count: u32) -> Self;
     /// `self * fraction / 2^32`, for drawing uniformly in `[0, self)`.
@@ -99,6 +110,11 @@ pub trait Strength:
             arith.rounding_losses = arith.rounding_losses.saturating_add(1);
         }
         part
+    }
+
+    /// `self - self.portion(rate)`, with the same result and counts.
+    fn taxed(self, rate: Self, arith: &mut Arith) -> Self {
+        self.sub(self.portion(rate, arith), arith)
     }
 
     /// The larger of two values.
@@ -193,6 +209,24 @@ macro_rules! fixed_strength {
                     }
                 }
             }
+            #[inline]
+            fn mul_in_range(self, rhs: Self) -> Self {
+                Self::from_bits(((self.to_bits() as i64 * rhs.to_bits() as i64) >> $frac) as i32)
+            }
+            #[inline]
+            fn taxed(self, rate: Self, arith: &mut Arith) -> Self {
+                if !(Self::ZERO..=Self::ONE).contains(&rate) {
+                    return self.sub(self.portion(rate, arith), arith);
+                }
+                // A rate in [0, 1] takes at most all of the strength, toward
+                // zero (the floor of a negative product is not below `self`),
+                // so neither the product nor the difference can saturate.
+                let tax = ((self.to_bits() as i64 * rate.to_bits() as i64) >> $frac) as i32;
+                if tax == 0 && self != Self::ZERO && rate != Self::ZERO {
+                    arith.rounding_losses = arith.rounding_losses.saturating_add(1);
+                }
+                Self::from_bits(self.to_bits() - tax)
+            }
             fn div_count(self, count: u32) -> Self {
                 if count == 0 {
                     return self;
@@ -281,6 +315,23 @@ macro_rules! float_strength {
             fn mul(self, rhs: Self, arith: &mut Arith) -> Self {
                 $finite(self * rhs, arith)
             }
+            #[inline]
+            fn mul_in_range(self, rhs: Self) -> Self {
+                self * rhs
+            }
+            #[inline]
+            fn taxed(self, rate: Self, arith: &mut Arith) -> Self {
+                if !(0.0..=1.0).contains(&rate) {
+                    return self.sub(self.portion(rate, arith), arith);
+                }
+                // With a rate in [0, 1] both the tax and the difference lie
+                // within `self`'s magnitude: finite, so no clamp to test.
+                let tax = self * rate;
+                if tax == 0.0 && self != 0.0 && rate != 0.0 {
+                    arith.rounding_losses = arith.rounding_losses.saturating_add(1);
+                }
+                self - tax
+            }
             fn div_count(self, count: u32) -> Self {
                 if count == 0 {
                     self
@@ -301,6 +352,9 @@ float_strength!(
     finite_f32,
     fn wide_sum<I: Iterator<Item = f32> + Clone>(values: I) -> f64 {
         exact_f32_sum(values.clone()).unwrap_or_else(|| values.fold(0.0, |t, v| t + v as f64))
+    },
+    fn wide_sum_bounds<I: Iterator<Item = f32>>(values: I) -> Option<(f64, f64)> {
+        f32_sum_bounds(values)
     }
 );
 float_strength!(f64, "f64", finite_f64);
@@ -347,6 +401,34 @@ fn exact_f32_sum(values: impl Iterator<Item = f32> + Clone) -> Option<f64> {
     // Exact: |total| < 2^53, and the scale is a power of two in f64's normal range.
     let scale = f64::from_bits(((low as u64 + 1023) - 150) << 52);
     Some(total as f64 * scale)
+}
+
+/// Bounds on the f64 fold of f32 values from one pass in f32 (hardware on
+/// a Cortex-M4F; the fold or [`exact_f32_sum`] costs many times more).
+///
+/// Recursive summation of `n` terms in a format of unit roundoff `u` is off
+/// by at most `gamma(n - 1) * sum|v|`, `gamma(k) = k u / (1 - k u)`, and an
+/// f32 sum of the `|v|` is within a factor `1 - gamma(n - 1)` of theirs. So
+/// for `n <= 2^16` the f32 sum and the f64 fold (`u = 2^-24`, `2^-53`) differ
+/// by less than `n * 2^-23 * magnitude`, `magnitude` the f32 sum of `|v|`.
+/// The slack taken, about `n * 2^-21 * magnitude`, covers that four times
+/// over, and its own rounding and that of `sum -+ slack` (relative `2^-24`)
+/// with the rest. A `magnitude` above `2^-100` keeps the slack normal.
+/// `None` for more than `2^16` values or a non-finite or tiny result.
+fn f32_sum_bounds(values: impl Iterator<Item = f32>) -> Option<(f64, f64)> {
+    let (mut sum, mut magnitude, mut count) = (0.0f32, 0.0f32, 0u32);
+    for v in values {
+        sum += v;
+        magnitude += v.abs();
+        count += 1;
+    }
+    if count > 1 << 16 || magnitude.is_nan() || magnitude <= 1e-30 {
+        return None;
+    }
+    // count * 2^-21 is exact in f32.
+    let slack = magnitude * (count as f32 / 2_097_152.0);
+    let (low, high) = (sum - slack, sum + slack);
+    (low.is_finite() && high.is_finite()).then_some((low as f64, high as f64))
 }
 
 #[cfg(test)]
@@ -405,6 +487,9 @@ mod tests {
                 let want = x.checked_mul(y).unwrap_or(x.saturating_mul(y));
                 assert_eq!(Strength::mul(x, y, &mut arith), want, "{a} * {b}");
                 assert_eq!(arith.saturations, x.checked_mul(y).is_none() as u32);
+                if let Some(product) = x.checked_mul(y) {
+                    assert_eq!(x.mul_in_range(y), product, "{a} * {b}");
+                }
             }
         }
     }
@@ -445,6 +530,9 @@ mod tests {
             let want = fold(&values);
             let got = f32::wide_sum(values.iter().copied());
             assert_eq!(got.to_bits(), want.to_bits(), "{values:?}");
+            if let Some((low, high)) = f32::wide_sum_bounds(values.iter().copied()) {
+                assert!(low <= want && want <= high, "{values:?}");
+            }
         }
         assert_eq!(f32::wide_sum([-0.0f32, -0.0].into_iter()).to_bits(), 0);
         assert_eq!(f32::wide_sum([1.5f32, -1.5].into_iter()).to_bits(), 0);
@@ -453,6 +541,29 @@ mod tests {
             f32::wide_sum([subnormal; 5].into_iter()),
             fold(&[subnormal; 5])
         );
+    }
+
+    #[test]
+    fn taxed_matches_portion_and_sub() {
+        fn check<S: Strength>(strengths: &[f32], rates: &[f32]) {
+            for &s in strengths {
+                for &r in rates {
+                    let (s, r) = (S::from_f32(s), S::from_f32(r));
+                    let (mut fast, mut slow) = (Arith::default(), Arith::default());
+                    let want = s.sub(s.portion(r, &mut slow), &mut slow);
+                    assert_eq!(s.taxed(r, &mut fast), want, "{s} {r}");
+                    assert_eq!(fast, slow, "{s} {r}");
+                }
+            }
+        }
+        let strengths = [
+            0.0, 1e-5, 0.01, 1.0, 123.456, -0.01, -7.5, 32_767.0, -32_768.0, 1e30,
+        ];
+        let rates = [0.0, 1e-6, 0.001, 0.1, 0.5, 1.0, 1.5, -0.25];
+        check::<I16F16>(&strengths, &rates);
+        check::<I20F12>(&strengths, &rates);
+        check::<f32>(&strengths, &rates);
+        check::<f64>(&strengths, &rates);
     }
 
     #[test]

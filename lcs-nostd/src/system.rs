@@ -291,6 +291,19 @@ impl<S: Strength, const N: usize> ClassifierSystem<S, N> {
 
     fn collect_matches(&mut self, messages: &[Message]) {
         self.matched.clear();
+        if let [message] = messages {
+            // The common case, one message, with the masks alone: `step` checked
+            // its width, and every condition has the shape's width (built so,
+            // and `restore` checks it).
+            let bits = message.bits();
+            for (index, classifier) in self.population.iter().enumerate() {
+                let condition = &classifier.condition;
+                if (bits ^ condition.value()) & condition.care() == 0 {
+                    let _ = self.matched.push(index as u16);
+                }
+            }
+            return;
+        }
         for (index, classifier) in self.population.iter().enumerate() {
             if messages.iter().any(|&m| classifier.condition.matches(m)) {
                 // At most N classifiers, so the match set cannot overflow.
@@ -317,11 +330,28 @@ impl<S: Strength, const N: usize> ClassifierSystem<S, N> {
                 .iter()
                 .map(|&i| population[i as usize].strength),
         );
-        let mean = self.mean_strength();
-        matched_total
-            < mean
-                .portion(self.rates.cover_threshold, &mut self.stats.arith)
-                .widen()
+        let n = population.len() as u32;
+        let rate = self.rates.cover_threshold;
+        let threshold =
+            |total, arith: &mut Arith| S::wide_mean(total, n, arith).portion(rate, arith).widen();
+        // `threshold` is non-decreasing in the total (each rounding is, and the
+        // rate is not negative), so bounds on the total that put both ends on
+        // one side decide the test. With no event at either end and a positive
+        // low end, the exact total counts none either.
+        if let Some((low, high)) = S::wide_sum_bounds(population.iter().map(|c| c.strength)) {
+            let mut events = Arith::default();
+            let (floor, ceiling) = (threshold(low, &mut events), threshold(high, &mut events));
+            if events == Arith::default() && floor > S::WIDE_ZERO {
+                if matched_total < floor {
+                    return true;
+                }
+                if matched_total >= ceiling {
+                    return false;
+                }
+            }
+        }
+        let total = S::wide_sum(population.iter().map(|c| c.strength));
+        matched_total < threshold(total, &mut self.stats.arith)
     }
 
     fn insert_cover(&mut self, message: Message) {
