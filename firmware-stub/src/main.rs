@@ -29,11 +29,23 @@ use core::panic::PanicInfo;
 use cortex_m_rt::entry;
 use lcs_nostd::{ClassifierSystem, Message, Mode, Params, Shape, Strength, Xoshiro128};
 
-/// The numeric type of the controller: fixed point unless the `f32` feature is on.
-#[cfg(not(feature = "f32"))]
+#[cfg(any(
+    all(feature = "f32", feature = "f64"),
+    all(feature = "f32", feature = "i20f12"),
+    all(feature = "f64", feature = "i20f12"),
+))]
+compile_error!("the numeric features f32, f64 and i20f12 exclude each other: enable at most one");
+
+/// The numeric type of the controller: `I16F16` fixed point unless one of the
+/// features `f32`, `f64` or `i20f12` picks another.
+#[cfg(not(any(feature = "f32", feature = "f64", feature = "i20f12")))]
 type Number = lcs_nostd::I16F16;
 #[cfg(feature = "f32")]
 type Number = f32;
+#[cfg(feature = "f64")]
+type Number = f64;
+#[cfg(feature = "i20f12")]
+type Number = lcs_nostd::I20F12;
 
 const CLASSIFIERS: usize = 64;
 const LEARNING_STEPS: u32 = 6000;

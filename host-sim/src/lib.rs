@@ -2,6 +2,7 @@
 //! the command line.
 #![deny(missing_docs)]
 
+pub mod compare;
 pub mod experiment;
 pub mod link;
 pub mod maze;

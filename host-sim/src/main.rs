@@ -1,6 +1,7 @@
 //! `host-sim`: train and evaluate `lcs-nostd` classifier systems on the host.
 
 use clap::{Args, Parser, Subcommand, ValueEnum};
+use host_sim::compare::{self, CompareError, Comparison};
 use host_sim::experiment::{run_maze, run_mux, CurvePoint, Outcome, RunConfig};
 use host_sim::link::{Link, LinkError, LinkSpec};
 use host_sim::maze::Maze;
@@ -52,32 +53,72 @@ impl TargetArgs {
     }
 }
 
+/// One robot training run, as `train` and `compare` set it up.
+#[derive(clap::Args)]
+struct TrainingArgs {
+    /// How to train.
+    #[arg(long, value_enum, default_value_t = TrainMode::Modular)]
+    mode: TrainMode,
+    /// Learning cycles of a run, in all phases together.
+    #[arg(long, default_value_t = 300_000)]
+    steps: u64,
+    /// Frozen cycles in each exploit evaluation.
+    #[arg(long, default_value_t = 20_000)]
+    eval_steps: u64,
+    /// Reward for a correct output.
+    #[arg(long, default_value_t = 100.0)]
+    reward: f32,
+    /// Penalty (a negative reward) for a wrong output: without it an
+    /// overgeneral rule keeps the strength it earns in common states.
+    #[arg(long, default_value_t = 100.0)]
+    penalty: f32,
+    #[command(flatten)]
+    world: WorldArgs,
+    #[command(flatten)]
+    params: ParamArgs,
+}
+
+impl TrainingArgs {
+    /// The run's configuration for `seed`, and its checked parameters.
+    fn config(self, seed: u64) -> Result<(TrainConfig, Params), CliError> {
+        let (map, world) = self.world.load()?;
+        let params = self.params.apply(robot_params());
+        params.validate()?;
+        let config = TrainConfig {
+            mode: self.mode,
+            steps: self.steps,
+            seed,
+            map,
+            world,
+            reward: self.reward,
+            penalty: self.penalty,
+            window: 1000,
+            eval_steps: self.eval_steps,
+            curve_every: (self.steps / 400).max(1),
+        };
+        Ok((config, params))
+    }
+}
+
+/// The paths, for "wrote ..." lines.
+fn listed(files: &[PathBuf]) -> String {
+    files
+        .iter()
+        .map(|f| f.display().to_string())
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
 #[derive(Subcommand)]
 enum Command {
     /// Train the paper's robot (the main job): hierarchy, modular shaping, I16F16 by default.
     Train {
-        /// How to train.
-        #[arg(long, value_enum, default_value_t = TrainMode::Modular)]
-        mode: TrainMode,
-        /// Learning cycles in all phases together.
-        #[arg(long, default_value_t = 300_000)]
-        steps: u64,
         /// Seed of the run.
         #[arg(long, default_value_t = 1)]
         seed: u64,
         /// Strength type.
         #[arg(long, value_enum, default_value_t = Numeric::I16f16)]
         numeric: Numeric,
-        /// Frozen cycles in each exploit evaluation.
-        #[arg(long, default_value_t = 20_000)]
-        eval_steps: u64,
-        /// Reward for a correct output.
-        #[arg(long, default_value_t = 100.0)]
-        reward: f32,
-        /// Penalty (a negative reward) for a wrong output: without it an
-        /// overgeneral rule keeps the strength it earns in common states.
-        #[arg(long, default_value_t = 100.0)]
-        penalty: f32,
         /// Where the curve, plot, rules and picture go.
         #[arg(long, default_value = "out")]
         out: PathBuf,
@@ -87,9 +128,42 @@ enum Command {
         #[command(flatten)]
         target: TargetArgs,
         #[command(flatten)]
-        world: WorldArgs,
+        training: TrainingArgs,
+    },
+    /// Fixed point against floating point: the same training with each
+    /// strength type, seeds 1..=N in parallel, and a report next to f64
+    /// (report.md, curves.csv, curves.svg).
+    Compare {
+        /// Seeds 1..=N for each type.
+        #[arg(long, default_value_t = 10)]
+        seeds: u64,
+        /// Strength types to compare, comma-separated; f64 is the reference
+        /// and runs in process even when it is not listed.
+        #[arg(
+            long,
+            value_enum,
+            value_delimiter = ',',
+            default_value = "i16f16,i20f12,f32,f64"
+        )]
+        numerics: Vec<Numeric>,
+        /// Runs at once (default: the available cores in process, 1 over a
+        /// device link: a QEMU run trains at about 400 steps a second).
+        #[arg(long)]
+        jobs: Option<usize>,
+        /// Also measure instructions per learning step and flash size on the
+        /// Cortex-M4F and Cortex-M0 (scripts/target-cost: thumb builds and QEMU).
+        #[arg(long)]
+        target_cost: bool,
+        /// Where the report goes.
+        #[arg(long, default_value = "out/compare")]
+        out: PathBuf,
+        /// Print the table as one JSON object on the last line of stdout.
+        #[arg(long)]
+        json: bool,
         #[command(flatten)]
-        params: ParamArgs,
+        target: TargetArgs,
+        #[command(flatten)]
+        training: TrainingArgs,
     },
     /// Run a saved rule base frozen and report its correct-move ratio.
     Eval {
@@ -326,6 +400,8 @@ enum CliError {
     Link(#[from] LinkError),
     #[error(transparent)]
     Remote(#[from] RemoteError),
+    #[error(transparent)]
+    Compare(#[from] CompareError),
 }
 
 fn progress_bar(trials: u32, json: bool) -> ProgressBar {
@@ -390,34 +466,15 @@ fn finish(
 fn run(cli: Cli) -> Result<(), CliError> {
     match cli.command {
         Command::Train {
-            mode,
-            steps,
             seed,
             numeric,
-            eval_steps,
-            reward,
-            penalty,
             out,
             json,
             target,
-            world,
-            params,
+            training,
         } => {
-            let (map, world) = world.load()?;
-            let params = params.apply(robot_params());
-            params.validate()?;
-            let config = TrainConfig {
-                mode,
-                steps,
-                seed,
-                map,
-                world,
-                reward,
-                penalty,
-                window: 1000,
-                eval_steps,
-                curve_every: (steps / 400).max(1),
-            };
+            let (config, params) = training.config(seed)?;
+            let (mode, steps) = (config.mode, config.steps);
             let bar = progress_bar(steps.min(u32::MAX as u64) as u32, json);
             let started = Instant::now();
             let every = config.curve_every;
@@ -436,13 +493,62 @@ fn run(cli: Cli) -> Result<(), CliError> {
                 println!("{summary}");
             } else {
                 print!("{}", robot_cli::table(&outcome));
+                println!("wrote {}", listed(&files));
+            }
+            Ok(())
+        }
+        Command::Compare {
+            seeds,
+            numerics,
+            jobs,
+            target_cost,
+            out,
+            json,
+            target,
+            training,
+        } => {
+            let (config, params) = training.config(1)?;
+            let steps = config.steps;
+            let comparison = Comparison {
+                numerics,
+                seeds,
+                config,
+                params,
+                target: target.target(),
+                jobs,
+            };
+            comparison.validate()?;
+            let costs = if target_cost {
+                Some(compare::measure_target_cost(&comparison.numerics)?)
+            } else {
+                None
+            };
+            let total = comparison.runs() * steps;
+            let bar = progress_bar(total.min(u32::MAX as u64) as u32, json);
+            bar.set_message(format!("{} runs", comparison.runs()));
+            let started = Instant::now();
+            let mut report = comparison.run(&|steps| bar.inc(steps))?;
+            bar.finish_and_clear();
+            if let Some(costs) = &costs {
+                report.set_target_cost(costs);
+            }
+            let command = std::iter::once("host-sim".to_string())
+                .chain(std::env::args().skip(1))
+                .collect::<Vec<_>>()
+                .join(" ");
+            let files = report.write(&out, &command)?;
+            if json {
+                let mut summary = report.json();
+                summary["seconds"] = json!(started.elapsed().as_secs_f64());
+                summary["files"] = json!(files);
+                println!("{summary}");
+            } else {
+                print!("{}", report.table());
                 println!(
-                    "wrote {}",
-                    files
-                        .iter()
-                        .map(|f| f.display().to_string())
-                        .collect::<Vec<_>>()
-                        .join(", ")
+                    "{} runs in {:.1} s; wrote {}",
+                    comparison.runs(),
+                    started.elapsed().as_secs_f64(),
+                    listed(&files)
                 );
             }
             Ok(())

@@ -6,6 +6,7 @@
 //! elements, so no font is loaded and none needs to be installed); the world
 //! picture is written by hand as SVG text.
 
+use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -162,6 +163,28 @@ fn lone_point_size(series: &[(f64, f64)]) -> u32 {
     }
 }
 
+/// The grid and axes of a ratio-against-step chart spanning steps `x0..x1`.
+fn draw_mesh(
+    chart: &mut ChartContext<'_, SVGBackend<'_>, Cartesian2d<RangedCoordf64, RangedCoordf64>>,
+    y_desc: &str,
+    (x0, x1): (f64, f64),
+) -> Result<(), Box<dyn std::error::Error>> {
+    chart
+        .configure_mesh()
+        .x_desc("step")
+        .y_desc(y_desc)
+        // At most one label per whole step, so that no two read the same.
+        .x_labels(((x1 - x0).round() as usize + 1).clamp(2, 10))
+        .x_label_formatter(&|v| format!("{v:.0}"))
+        .y_label_formatter(&|v| format!("{v:.1}"))
+        .label_style(("sans-serif", 15))
+        .axis_desc_style(("sans-serif", 17))
+        .bold_line_style(RGBColor(215, 215, 215))
+        .light_line_style(RGBColor(243, 243, 243))
+        .draw()?;
+    Ok(())
+}
+
 /// Draws the learning curve into `svg`.
 fn draw_curve(
     svg: &mut String,
@@ -179,19 +202,7 @@ fn draw_curve(
         .x_label_area_size(45)
         .y_label_area_size(60)
         .build_cartesian_2d(x0..x1, 0.0..1.0)?;
-    chart
-        .configure_mesh()
-        .x_desc("step")
-        .y_desc("correct-move ratio")
-        // At most one label per whole step, so that no two read the same.
-        .x_labels(((x1 - x0).round() as usize + 1).clamp(2, 10))
-        .x_label_formatter(&|v| format!("{v:.0}"))
-        .y_label_formatter(&|v| format!("{v:.1}"))
-        .label_style(("sans-serif", 15))
-        .axis_desc_style(("sans-serif", 17))
-        .bold_line_style(RGBColor(215, 215, 215))
-        .light_line_style(RGBColor(243, 243, 243))
-        .draw()?;
+    draw_mesh(&mut chart, "correct-move ratio", (x0, x1))?;
 
     let separator = SEPARATOR.stroke_width(2);
     for x in phase_boundaries(phases) {
@@ -259,6 +270,120 @@ where
         ))?;
         area.draw(&Text::new("phase boundary", (48, y - 7), text))?;
     }
+    Ok(())
+}
+
+/// One point of a mean curve with its spread.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BandPoint {
+    /// Step.
+    pub step: u64,
+    /// The mean, drawn as the line.
+    pub mean: f64,
+    /// Bottom of the band (e.g. the mean minus one standard deviation).
+    pub low: f64,
+    /// Top of the band (e.g. the mean plus one standard deviation).
+    pub high: f64,
+}
+
+/// A named mean curve with its band (e.g. one numeric type over its seeds).
+#[derive(Clone, Debug, PartialEq)]
+pub struct BandSeries {
+    /// Name shown in the legend.
+    pub name: String,
+    /// Points by increasing step.
+    pub points: Vec<BandPoint>,
+}
+
+/// One chart of [`band_curves_svg`]: a y-axis description and its series.
+#[derive(Clone, Debug, PartialEq)]
+pub struct BandPanel {
+    /// What the y axis shows (a ratio in 0..1).
+    pub y_desc: String,
+    /// The series, one colour each (the same colour in every panel).
+    pub series: Vec<BandSeries>,
+}
+
+/// Writes `panels`, stacked, to the SVG file `path`: in each, every series is
+/// a line (its mean) over a light band of the same colour (low to high), x
+/// the step and y a ratio in 0..1. Series `i` has colour `i` in every panel,
+/// and one legend at the right names them. Non-finite points are left out.
+pub fn band_curves_svg(path: &Path, title: &str, panels: &[BandPanel]) -> Result<(), PlotError> {
+    let mut svg = String::new();
+    draw_bands(&mut svg, title, panels).map_err(|e| PlotError::Draw {
+        path: path.to_path_buf(),
+        message: e.to_string(),
+    })?;
+    write_file(path, &svg)
+}
+
+/// Height of one panel of [`band_curves_svg`] in pixels.
+const BAND_PANEL_HEIGHT: u32 = 380;
+
+/// Draws the stacked band charts into `svg`.
+fn draw_bands(
+    svg: &mut String,
+    title: &str,
+    panels: &[BandPanel],
+) -> Result<(), Box<dyn std::error::Error>> {
+    let size = (
+        CURVE_SIZE.0,
+        40 + BAND_PANEL_HEIGHT * panels.len().max(1) as u32,
+    );
+    let root = SVGBackend::with_string(svg, size).into_drawing_area();
+    root.fill(&WHITE)?;
+    let root = root.titled(title, ("sans-serif", 22))?;
+    let (charts, legend) = root.split_horizontally(CURVE_SIZE.0 - LEGEND_WIDTH);
+    let finite = |p: &&BandPoint| p.mean.is_finite() && p.low.is_finite() && p.high.is_finite();
+    let steps = || {
+        panels
+            .iter()
+            .flat_map(|panel| &panel.series)
+            .flat_map(|s| s.points.iter().map(|p| p.step))
+    };
+    let (x0, x1) = match (steps().min(), steps().max()) {
+        (Some(lo), Some(hi)) if lo < hi => (lo as f64, hi as f64),
+        (Some(lo), _) => (lo as f64 - 1.0, lo as f64 + 1.0),
+        _ => (0.0, 1.0),
+    };
+    for (panel, area) in panels.iter().zip(charts.split_evenly((panels.len(), 1))) {
+        let mut chart = ChartBuilder::on(&area)
+            .margin(12)
+            .x_label_area_size(40)
+            .y_label_area_size(60)
+            .build_cartesian_2d(x0..x1, 0.0..1.0)?;
+        draw_mesh(&mut chart, &panel.y_desc, (x0, x1))?;
+        for (i, series) in panel.series.iter().enumerate() {
+            let colour = phase_colour(i);
+            let points: Vec<&BandPoint> = series.points.iter().filter(finite).collect();
+            let band: Vec<(f64, f64)> = points
+                .iter()
+                .map(|p| (p.step as f64, p.high))
+                .chain(points.iter().rev().map(|p| (p.step as f64, p.low)))
+                .collect();
+            if band.len() > 2 {
+                chart.draw_series(std::iter::once(Polygon::new(band, colour.mix(0.15))))?;
+            }
+            let line: Vec<(f64, f64)> = points.iter().map(|p| (p.step as f64, p.mean)).collect();
+            let dot = lone_point_size(&line);
+            chart.draw_series(LineSeries::new(line, colour.stroke_width(2)).point_size(dot))?;
+        }
+    }
+    let text = ("sans-serif", 14).into_font().color(&BLACK);
+    let names = panels.first().map_or(&[][..], |p| &p.series[..]);
+    let mut y = 50;
+    legend.draw(&Text::new("legend", (10, y - 22), text.clone()))?;
+    for (i, series) in names.iter().enumerate() {
+        let colour = phase_colour(i);
+        legend.draw(&Rectangle::new(
+            [(10, y - 6), (40, y + 6)],
+            colour.mix(0.15).filled(),
+        ))?;
+        legend.draw(&Rectangle::new([(10, y - 1), (40, y + 1)], colour.filled()))?;
+        legend.draw(&Text::new(series.name.clone(), (48, y - 7), text.clone()))?;
+        y += 24;
+    }
+    root.present()?;
     Ok(())
 }
 
@@ -853,5 +978,34 @@ mod tests {
         assert!(err.to_string().contains("x.svg"));
         let err = world_svg(&file, &picture()).unwrap_err();
         assert!(matches!(&err, PlotError::Write { path, .. } if *path == file));
+    }
+
+    #[test]
+    fn plot_band_curves_draw_a_line_and_a_band_per_series() {
+        let (dir, keep) = out_dir("bands");
+        let file = dir.join("bands.svg");
+        let series = |name: &str, level: f64| BandSeries {
+            name: name.into(),
+            points: (1..=40)
+                .map(|i| BandPoint {
+                    step: i * 100,
+                    mean: level * i as f64 / 40.0,
+                    low: level * i as f64 / 50.0,
+                    high: (level * i as f64 / 35.0).min(1.0),
+                })
+                .collect(),
+        };
+        let panel = |y: &str| BandPanel {
+            y_desc: y.into(),
+            series: vec![series("i16f16", 0.9), series("f64", 0.95)],
+        };
+        band_curves_svg(&file, "bands", &[panel("window"), panel("cumulative")]).unwrap();
+        let svg = std::fs::read_to_string(&file).unwrap();
+        assert_svg(&svg);
+        assert_eq!(count(&svg, "polygon"), 4, "one band per series and panel");
+        for text in ["i16f16", "f64", "window", "cumulative", "bands"] {
+            assert!(svg.contains(text), "{text}");
+        }
+        done(dir, keep);
     }
 }

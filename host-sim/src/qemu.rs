@@ -42,8 +42,8 @@ pub enum QemuError {
     },
 }
 
-/// The repository root this binary was built in.
-fn repository() -> PathBuf {
+/// The repository root this binary was built in (scripts and thumb builds live there).
+pub fn repository() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("..")
 }
 

@@ -1,5 +1,6 @@
 //! The command line: bad input gets a clear error and exit code 2; good
-//! input ends with one JSON line.
+//! input ends with one JSON line. `compare`: a tiny comparison fills every
+//! column of the table and every key of the JSON.
 
 use std::process::Command;
 
@@ -262,4 +263,155 @@ fn ping_reports_the_device_or_a_clear_error() {
     let (code, _, stderr) = host_sim(&["ping", "--link", "serial"]);
     assert_eq!(code, 2);
     assert!(stderr.contains("unknown link"), "{stderr}");
+}
+
+fn out_dir(test: &str) -> std::path::PathBuf {
+    std::env::temp_dir().join(format!("host-sim-compare-{}-{test}", std::process::id()))
+}
+
+/// Two seeds, two types (f64 not listed: it runs as the reference), 2,000 steps.
+fn tiny(out: &std::path::Path, json: bool) -> (i32, String, String) {
+    let mut args = vec![
+        "compare",
+        "--seeds",
+        "2",
+        "--numerics",
+        "i16f16,i20f12",
+        "--steps",
+        "2000",
+        "--eval-steps",
+        "2000",
+        "--jobs",
+        "2",
+        "--out",
+        out.to_str().unwrap(),
+    ];
+    if json {
+        args.push("--json");
+    }
+    host_sim(&args)
+}
+
+#[test]
+fn tiny_comparison_fills_every_column() {
+    let out = out_dir("table");
+    let (code, stdout, stderr) = tiny(&out, false);
+    assert_eq!(code, 0, "{stderr}");
+    let report = std::fs::read_to_string(out.join("report.md")).unwrap();
+    let table: Vec<&str> = report.lines().filter(|l| l.starts_with('|')).collect();
+    assert_eq!(table.len(), 4, "header, rule, two rows:\n{report}");
+    let columns = table[0].matches('|').count() - 1;
+    assert_eq!(columns, 15);
+    for row in &table[2..] {
+        let cells: Vec<&str> = row.split('|').map(str::trim).collect();
+        assert_eq!(cells.len() - 2, columns, "{row}");
+        for cell in &cells[1..cells.len() - 1] {
+            assert!(
+                !cell.is_empty() && !cell.contains("NaN"),
+                "empty cell in {row}"
+            );
+        }
+        assert!(row.contains("not measured (--target-cost)"), "{row}");
+    }
+    assert!(table[2].starts_with("| i16f16 ") && table[3].starts_with("| i20f12 "));
+    assert!(stdout.contains("| i16f16 "), "the table goes to stdout too");
+    let csv = std::fs::read_to_string(out.join("curves.csv")).unwrap();
+    assert!(
+        csv.lines().count() > 2 * 300,
+        "a point every 5 steps per type"
+    );
+    assert!(csv.lines().nth(1).unwrap().starts_with("i16f16,"));
+    let svg = std::fs::read_to_string(out.join("curves.svg")).unwrap();
+    assert!(svg.contains("<polygon") && svg.contains("i20f12"));
+    std::fs::remove_dir_all(out).unwrap();
+}
+
+#[test]
+fn tiny_comparison_json_has_every_key() {
+    let out = out_dir("json");
+    let (code, stdout, stderr) = tiny(&out, true);
+    assert_eq!(code, 0, "{stderr}");
+    let v: serde_json::Value = serde_json::from_str(stdout.lines().last().unwrap()).unwrap();
+    for key in [
+        "mode",
+        "steps",
+        "seeds",
+        "link",
+        "reference",
+        "probes",
+        "rows",
+        "seconds",
+        "files",
+    ] {
+        assert!(v.get(key).is_some(), "missing {key}");
+    }
+    assert_eq!(v["reference"], "f64");
+    let rows = v["rows"].as_array().unwrap();
+    assert_eq!(rows.len(), 2);
+    let spread = ["mean", "min", "max", "sd"];
+    for row in rows {
+        for key in ["exploit", "cumulative"] {
+            for s in spread {
+                assert!(row[key][s].is_number(), "{key}.{s} in {row}");
+            }
+        }
+        for s in spread {
+            assert!(row["agreement"]["moves"][s].is_number(), "{row}");
+            assert!(row["agreement"]["rules"][s].is_number(), "{row}");
+        }
+        for key in ["exploit_vs_reference_pp", "saturations", "rounding_losses"] {
+            assert!(row[key].is_number(), "{key} in {row}");
+        }
+        for key in ["steps_to_90", "steps_to_95"] {
+            for k in ["threshold", "mean_step", "seeds"] {
+                assert!(row[key].get(k).is_some(), "{key}.{k} in {row}");
+            }
+        }
+        for k in ["mean_step", "min_step", "never"] {
+            assert!(
+                row["divergence"].get(k).is_some(),
+                "divergence.{k} in {row}"
+            );
+        }
+        for k in [
+            "m4f_hierarchy_learn",
+            "m4f_learn",
+            "m0_learn",
+            "m4f_flash",
+            "m0_flash",
+        ] {
+            assert!(row["target_cost"].get(k).is_some(), "target_cost.{k}");
+        }
+    }
+    std::fs::remove_dir_all(out).unwrap();
+}
+
+#[test]
+fn bad_compare_input_exits_2_with_a_clear_error() {
+    let out = out_dir("bad");
+    let out = out.to_str().unwrap();
+    for (args, message) in [
+        (&["--seeds", "0"][..], "at least one seed"),
+        (&["--numerics", "i16f16,i16f16"][..], "lists i16f16 twice"),
+        (&["--jobs", "0"][..], "--jobs must be at least 1"),
+        (
+            &["--link", "qemu", "--numerics", "f64"][..],
+            "no f64 link firmware",
+        ),
+        (
+            &["--link", "qemu", "--numerics", "i20f12,f32"][..],
+            "no i20f12 link firmware",
+        ),
+        (
+            &["--link", "tcp:127.0.0.1:1", "--numerics", "i16f16,f32"][..],
+            "one device build",
+        ),
+        (&["--numerics", "i16f16,q8"][..], "invalid value 'q8'"),
+    ] {
+        let mut all = vec!["compare", "--steps", "100", "--out", out];
+        all.extend_from_slice(args);
+        let (code, _, stderr) = host_sim(&all);
+        assert_eq!(code, 2, "{args:?}: {stderr}");
+        assert!(stderr.contains(message), "{args:?}: {stderr}");
+    }
 }
