@@ -32,6 +32,7 @@
 use crate::link::LinkSpec;
 use crate::numeric::Numeric;
 use crate::plot::{self, BandPanel, BandPoint, BandSeries, CurvePoint, PlotError};
+use crate::qemu::FIRMWARE_NUMERICS;
 use crate::robot_cli::{train_with, RobotError, Target};
 use crate::rules_file::{self, RulesError};
 use crate::teacher;
@@ -56,10 +57,6 @@ pub const THRESHOLDS: [f64; 2] = [0.90, 0.95];
 
 /// Cycles of the teacher-driven walk whose distinct percepts are the probes.
 pub const PROBE_STEPS: u64 = 20_000;
-
-/// The types `scripts/thumb-build` builds link firmware for, so the only
-/// ones a `qemu` link can boot without `--firmware`.
-pub const FIRMWARE_NUMERICS: [Numeric; 2] = [Numeric::I16f16, Numeric::F32];
 
 /// What to compare.
 #[derive(Clone, Debug)]
@@ -95,15 +92,16 @@ pub enum CompareError {
     NoJobs,
     /// A type with no firmware build for a `qemu` link.
     #[error(
-        "no {numeric} link firmware to boot on --link {link}: \
+        "no {0} link firmware to boot on --link qemu: \
          compare runs only i16f16 and f32 there (--numerics i16f16,f32), or pass --firmware"
     )]
-    NoFirmware {
-        /// The type.
-        numeric: &'static str,
-        /// The link.
-        link: LinkSpec,
-    },
+    NoFirmware(&'static str),
+    /// A device link with no type to run on it (the f64 reference runs in process).
+    #[error("--link {0} has nothing to run: f64 is the in-process reference, list another type")]
+    NothingOnDevice(LinkSpec),
+    /// Several runs at once on one device.
+    #[error("--link {0} is one device: it takes one run at a time, not --jobs {1}")]
+    DeviceJobs(LinkSpec, usize),
     /// Several types for one device build.
     #[error("{what} is one device build, so it takes one numeric type in --numerics, not {count}")]
     OneDevice {
@@ -171,29 +169,34 @@ impl Comparison {
                 return Err(CompareError::Duplicate(numeric.name()));
             }
         }
-        let one_device = match (&self.target.firmware, &self.target.link) {
+        // The f64 reference runs in process whatever the link.
+        let on_device: Vec<Numeric> = self
+            .numerics
+            .iter()
+            .copied()
+            .filter(|&n| n != REFERENCE)
+            .collect();
+        let link = &self.target.link;
+        if *link != LinkSpec::InProcess && on_device.is_empty() {
+            return Err(CompareError::NothingOnDevice(link.clone()));
+        }
+        let one_device = match (&self.target.firmware, link) {
             (Some(_), _) => Some("--firmware".to_string()),
-            (None, LinkSpec::Tcp(_) | LinkSpec::Serial { .. }) => {
-                Some(format!("--link {}", self.target.link))
-            }
+            (None, LinkSpec::Tcp(_) | LinkSpec::Serial { .. }) => Some(format!("--link {link}")),
             (None, LinkSpec::InProcess | LinkSpec::Qemu) => None,
         };
-        if let Some(what) = one_device.filter(|_| self.numerics.len() > 1) {
+        if let Some(what) = one_device.filter(|_| on_device.len() > 1) {
             return Err(CompareError::OneDevice {
                 what,
-                count: self.numerics.len(),
+                count: on_device.len(),
             });
         }
-        if self.target.link == LinkSpec::Qemu && self.target.firmware.is_none() {
-            if let Some(n) = self
-                .numerics
-                .iter()
-                .find(|n| !FIRMWARE_NUMERICS.contains(n))
-            {
-                return Err(CompareError::NoFirmware {
-                    numeric: n.name(),
-                    link: LinkSpec::Qemu,
-                });
+        if let (LinkSpec::Tcp(_) | LinkSpec::Serial { .. }, Some(jobs @ 2..)) = (link, self.jobs) {
+            return Err(CompareError::DeviceJobs(link.clone(), jobs));
+        }
+        if *link == LinkSpec::Qemu && self.target.firmware.is_none() {
+            if let Some(n) = on_device.iter().find(|n| !FIRMWARE_NUMERICS.contains(n)) {
+                return Err(CompareError::NoFirmware(n.name()));
             }
         }
         Ok(())
@@ -265,7 +268,7 @@ impl Comparison {
         progress(correct.len() as u64 % every);
         let probes = probe_percepts(&config.map, &config.world, seed, PROBE_STEPS)?;
         let learned = with_numeric!(numeric, S => {
-            learned::<S>(config.mode, self.params, &outcome.rules, &probes)
+            learned::<S>(config.mode, &outcome.rules, &probes)
         })
         .map_err(|source| CompareError::Rules {
             numeric: numeric.name(),
@@ -391,10 +394,9 @@ fn probe<S: Strength>(
 }
 
 /// Decodes a run's rules file (`TrainOutcome::rules`) into its frozen
-/// controller, with the run's `params`, and reads it.
+/// controller, with the parameters it was trained with, and reads it.
 fn learned<S: Strength>(
     mode: TrainMode,
-    params: Params,
     file: &[u8],
     probes: &[Percept],
 ) -> Result<Learned, RulesError> {
@@ -402,8 +404,8 @@ fn learned<S: Strength>(
     match mode {
         TrainMode::Monolithic => {
             let rules: RuleBase<S, 320> = rules_file::decode_body(body)?;
-            let mut robot =
-                RobotMonolithic::<S>::new(params, header.seed).map_err(RulesError::Invalid)?;
+            let mut robot = RobotMonolithic::<S>::new(header.params, header.seed)
+                .map_err(RulesError::Invalid)?;
             robot.restore(&rules).map_err(RulesError::Invalid)?;
             Ok(Learned {
                 moves: probe(&mut robot, probes)?,
@@ -412,8 +414,8 @@ fn learned<S: Strength>(
         }
         TrainMode::Modular | TrainMode::Holistic => {
             let rules: HierarchyRules<S, 64, 64, 64, 64, 64> = rules_file::decode_body(body)?;
-            let mut robot =
-                RobotHierarchy::<S>::new(params, header.seed).map_err(RulesError::Invalid)?;
+            let mut robot = RobotHierarchy::<S>::new(header.params, header.seed)
+                .map_err(RulesError::Invalid)?;
             robot.restore(&rules).map_err(RulesError::Invalid)?;
             Ok(Learned {
                 moves: probe(&mut robot, probes)?,
@@ -426,6 +428,18 @@ fn learned<S: Strength>(
                 ],
             })
         }
+    }
+}
+
+/// The median of `values`; `None` when there are none.
+fn median(values: &[f64]) -> Option<f64> {
+    let mut sorted = values.to_vec();
+    sorted.sort_by(f64::total_cmp);
+    let n = sorted.len();
+    match n {
+        0 => None,
+        _ if n % 2 == 1 => Some(sorted[n / 2]),
+        _ => Some((sorted[n / 2 - 1] + sorted[n / 2]) / 2.0),
     }
 }
 
@@ -481,6 +495,10 @@ impl Spread {
 pub struct Reached {
     /// The window ratio reached.
     pub threshold: f64,
+    /// Median step over the seeds that reached it (per seed the steps are
+    /// often far apart: in modular training a seed reaches the threshold
+    /// in level 1 or only in level 3).
+    pub median_step: Option<f64>,
     /// Mean step over the seeds that reached it.
     pub mean_step: Option<f64>,
     /// Seeds that reached it.
@@ -541,10 +559,10 @@ pub struct Row {
     pub saturations: f64,
     /// Rounding losses, summed over the nodes, mean per run.
     pub rounding_losses: f64,
-    /// Where the trajectories leave the reference's.
-    pub divergence: Divergence,
-    /// Agreement with the reference's rule bases.
-    pub agreement: Agreement,
+    /// Where the trajectories leave the reference's (`None` in the reference's row).
+    pub divergence: Option<Divergence>,
+    /// Agreement with the reference's rule bases (`None` in the reference's row).
+    pub agreement: Option<Agreement>,
     /// Cost on the target.
     pub target_cost: TargetCost,
 }
@@ -610,6 +628,7 @@ impl Report {
                         .collect();
                     Reached {
                         threshold: THRESHOLDS[i],
+                        median_step: median(&steps),
                         mean_step: (!steps.is_empty()).then(|| Spread::of(&steps).mean),
                         seeds: steps.len(),
                     }
@@ -623,15 +642,15 @@ impl Report {
                     steps_to_95: reached(1),
                     saturations: Spread::of(&collect(&runs, |r| r.saturations as f64)).mean,
                     rounding_losses: Spread::of(&collect(&runs, |r| r.rounding_losses as f64)).mean,
-                    divergence: Divergence {
+                    divergence: (numeric != REFERENCE).then(|| Divergence {
                         mean_step: (!divergences.is_empty()).then(|| {
                             Spread::of(&divergences.iter().map(|&d| d as f64).collect::<Vec<_>>())
                                 .mean
                         }),
                         min_step: divergences.iter().copied().min(),
                         never: pairs.len() - divergences.len(),
-                    },
-                    agreement: Agreement {
+                    }),
+                    agreement: (numeric != REFERENCE).then(|| Agreement {
                         moves: Spread::of(
                             &pairs
                                 .iter()
@@ -644,7 +663,7 @@ impl Report {
                                 .map(|(r, f)| rule_overlap(&r.learned, &f.learned))
                                 .collect::<Vec<_>>(),
                         ),
-                    },
+                    }),
                     target_cost: TargetCost::default(),
                 }
             })
@@ -685,37 +704,39 @@ impl Report {
         const NOT_MEASURED: &str = "not measured (--target-cost)";
         let mut out = String::from(
             "| numeric | exploit ratio: mean (min-max) sd | exploit - f64 (pp) \
-             | cumulative ratio: mean (min-max) sd | steps to 90% (seeds) | steps to 95% (seeds) \
+             | cumulative ratio: mean (min-max) sd \
+             | steps to 90%: median, mean (seeds) | steps to 95%: median, mean (seeds) \
              | saturations per run | rounding losses per run \
-             | leaves f64's trajectory at step: mean, min (never) \
+             | leaves f64's trajectory at step: mean, min (seeds never) \
              | same move as f64 on probes: mean (min) | rule overlap with f64 (Jaccard) \
              | M4F hierarchy learning cycle (instr.) | M4F one system's learning step (instr.) \
              | M0 one system's learning step (instr.) | flash M4F / M0 (bytes) |\n",
         );
         out.push_str(&format!("|{}\n", "---|".repeat(15)));
         let spread = |s: &Spread| format!("{:.4} ({:.4}-{:.4}) {:.4}", s.mean, s.min, s.max, s.sd);
-        let reached = |r: &Reached| match r.mean_step {
-            Some(mean) => format!("{mean:.0} ({}/{})", r.seeds, self.seeds),
-            None => format!("never (0/{})", self.seeds),
+        let reached = |r: &Reached| match (r.median_step, r.mean_step) {
+            (Some(median), Some(mean)) => {
+                format!("{median:.0}, {mean:.0} ({}/{})", r.seeds, self.seeds)
+            }
+            _ => format!("never (0/{})", self.seeds),
         };
         let cost = |value: Option<u64>| value.map_or(NOT_MEASURED.to_string(), |v| v.to_string());
         for row in &self.rows {
-            let reference = row.numeric == self.reference;
-            let divergence = match (reference, row.divergence.mean_step, row.divergence.min_step) {
-                (true, ..) => "reference".to_string(),
-                (false, Some(mean), Some(min)) => {
-                    format!("{mean:.0}, {min} ({}/{})", row.divergence.never, self.seeds)
-                }
-                _ => format!("never ({}/{})", row.divergence.never, self.seeds),
+            let divergence = match row.divergence {
+                None => "reference".to_string(),
+                Some(Divergence {
+                    mean_step: Some(mean),
+                    min_step: Some(min),
+                    never,
+                }) => format!("{mean:.0}, {min} (never {never}/{})", self.seeds),
+                Some(d) => format!("never ({}/{})", d.never, self.seeds),
             };
-            let (moves, rules) = if reference {
-                ("reference".to_string(), "reference".to_string())
-            } else {
-                let (moves, rules) = (&row.agreement.moves, &row.agreement.rules);
-                (
-                    format!("{:.4} ({:.4})", moves.mean, moves.min),
-                    format!("{:.3}", rules.mean),
-                )
+            let (moves, rules) = match &row.agreement {
+                None => ("reference".to_string(), "reference".to_string()),
+                Some(a) => (
+                    format!("{:.4} ({:.4})", a.moves.mean, a.moves.min),
+                    format!("{:.3}", a.rules.mean),
+                ),
             };
             let flash = match (row.target_cost.m4f_flash, row.target_cost.m0_flash) {
                 (None, None) => NOT_MEASURED.to_string(),
@@ -857,7 +878,9 @@ const COLUMNS: &str = "
 - exploit - f64: the mean exploit ratio minus f64's, in percentage points.
 - cumulative ratio: the paper's figure, correct moves over all training moves.
 - steps to 90% / 95%: the first step at which the last 1000 training moves (a full window)
-  reached the ratio; mean over the seeds that reached it (how many did).
+  reached the ratio; median and mean over the seeds that reached it (how many did). In
+  modular training a seed often reaches it in level 1 or only in level 3, so the seeds'
+  steps are far apart: the median is the typical seed.
 - saturations, rounding losses: fixed-point results clamped to the range, and non-zero taxes
   or payments that rounded to zero; summed over the five nodes, mean per run.
 - leaves f64's trajectory: the first training step whose percept or trace (every node's
@@ -991,6 +1014,92 @@ mod tests {
         assert_eq!(first_window_reaching(&correct, 10, 0.9), Some(19));
         assert_eq!(first_window_reaching(&correct, 10, 1.0), Some(20));
         assert_eq!(first_window_reaching(&[true; 5], 10, 0.5), None);
+    }
+
+    fn run(numeric: Numeric, seed: u64, trajectory: Vec<u32>, moves: Vec<Move>) -> Run {
+        Run {
+            numeric,
+            seed,
+            exploit: 0.9 + seed as f64 / 100.0,
+            cumulative: 0.8,
+            reached: [Some(100 * seed), None],
+            saturations: seed,
+            rounding_losses: 10,
+            trajectory,
+            curve: Vec::new(),
+            learned: Learned {
+                moves,
+                rules: vec![HashSet::new()],
+            },
+        }
+    }
+
+    #[test]
+    fn the_report_pairs_each_run_with_the_reference_of_its_seed() {
+        let comparison = Comparison {
+            numerics: vec![Numeric::I16f16, REFERENCE],
+            seeds: 2,
+            config: TrainConfig {
+                mode: TrainMode::Modular,
+                steps: 10,
+                seed: 1,
+                map: Map::paper(),
+                world: WorldConfig::default(),
+                reward: 100.0,
+                penalty: 100.0,
+                window: 5,
+                eval_steps: 10,
+                curve_every: 5,
+            },
+            params: crate::train::robot_params(),
+            target: Target::default(),
+            jobs: None,
+        };
+        let (a, b) = (
+            Move {
+                direction: 1,
+                speed: 1,
+            },
+            Move {
+                direction: 2,
+                speed: 1,
+            },
+        );
+        let path: Vec<u32> = (0..10).collect();
+        let mut planted = path.clone();
+        planted[6] = 99;
+        // Listed in another order than the seeds: pairing goes by seed.
+        let runs = [
+            run(Numeric::I16f16, 2, path.clone(), vec![a, a]),
+            run(REFERENCE, 1, path.clone(), vec![a, b, a, b]),
+            run(Numeric::I16f16, 1, planted, vec![a, b, b, b]),
+            run(REFERENCE, 2, path, vec![a, b]),
+        ];
+        let report = Report::new(&comparison, &runs);
+        let row = &report.rows[0];
+        assert_eq!(row.numeric, Numeric::I16f16);
+        let divergence = row.divergence.unwrap();
+        assert_eq!(
+            (divergence.min_step, divergence.never),
+            (Some(7), 1),
+            "seed 1 leaves at step 7, seed 2 never"
+        );
+        let agreement = row.agreement.unwrap();
+        assert_eq!((agreement.moves.min, agreement.moves.max), (0.5, 0.75));
+        assert_eq!(row.steps_to_90.median_step, Some(150.0));
+        assert_eq!(row.steps_to_95.seeds, 0);
+        assert_eq!(row.saturations, 1.5);
+        assert!((row.exploit_vs_reference_pp).abs() < 1e-9);
+        let reference = &report.rows[1];
+        assert!(reference.divergence.is_none() && reference.agreement.is_none());
+        assert!(report.table().contains("(never 1/2)"));
+    }
+
+    #[test]
+    fn medians() {
+        assert_eq!(median(&[]), None);
+        assert_eq!(median(&[3.0, 1.0, 2.0]), Some(2.0));
+        assert_eq!(median(&[4.0, 1.0, 2.0, 3.0]), Some(2.5));
     }
 
     #[test]

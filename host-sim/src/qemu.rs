@@ -7,6 +7,7 @@
 //! decode ([`crate::target_log`]) into a writer.
 
 use crate::link::{Tcp, Transport};
+use crate::numeric::Numeric;
 use crate::target_log::{spawn_printer, TargetLogError};
 use std::io::Write;
 use std::net::TcpListener;
@@ -32,7 +33,15 @@ pub enum QemuError {
     /// The firmware's defmt log cannot be decoded (no table in the ELF).
     #[error(transparent)]
     Log(#[from] TargetLogError),
-    /// QEMU exited, or its UART socket never opened.
+    /// QEMU exited before its UART socket opened (a bad ELF, a taken port).
+    #[error("QEMU exited with {status} before its UART socket {address} opened")]
+    Exited {
+        /// The socket.
+        address: String,
+        /// QEMU's exit status.
+        status: std::process::ExitStatus,
+    },
+    /// QEMU's UART socket never opened.
     #[error("QEMU's UART socket {address} did not open: {why}")]
     Socket {
         /// The socket.
@@ -46,6 +55,10 @@ pub enum QemuError {
 pub fn repository() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("..")
 }
+
+/// The types `scripts/thumb-build` builds link firmware for, so the only
+/// ones a `qemu` link can boot without `--firmware`.
+pub const FIRMWARE_NUMERICS: [Numeric; 2] = [Numeric::I16f16, Numeric::F32];
 
 /// Where `scripts/thumb-build` puts the link firmware for strength type `numeric`.
 pub fn firmware_elf(numeric: &str) -> PathBuf {
@@ -61,6 +74,15 @@ pub fn find_or_build_firmware(numeric: &str) -> Result<PathBuf, QemuError> {
     if path.exists() {
         return Ok(path);
     }
+    if !FIRMWARE_NUMERICS.iter().any(|n| n.name() == numeric) {
+        return Err(QemuError::Firmware {
+            path,
+            why: format!(
+                "scripts/thumb-build makes link firmware for i16f16 and f32 only; \
+                 build one with --features {numeric} and pass --firmware"
+            ),
+        });
+    }
     eprintln!(
         "{} is missing: building it with scripts/thumb-build",
         path.display()
@@ -71,6 +93,10 @@ pub fn find_or_build_firmware(numeric: &str) -> Result<PathBuf, QemuError> {
         .status();
     match built {
         Ok(status) if status.success() && path.exists() => Ok(path),
+        Ok(status) if status.success() => Err(QemuError::Firmware {
+            path,
+            why: "scripts/thumb-build succeeded but did not write it".into(),
+        }),
         Ok(status) => Err(QemuError::Firmware {
             path,
             why: format!("scripts/thumb-build exited with {status}"),
@@ -80,6 +106,26 @@ pub fn find_or_build_firmware(numeric: &str) -> Result<PathBuf, QemuError> {
             why: e.to_string(),
         }),
     }
+}
+
+/// Starts QEMU on `elf` with UART0 on a TCP server at `port`, stdout piped
+/// when `log` (the firmware's semihosting output), stderr piped.
+fn spawn(elf: &Path, port: u16, log: bool) -> Result<Child, QemuError> {
+    Command::new("qemu-system-arm")
+        .args(["-machine", "mps2-an386", "-nographic", "-monitor", "none"])
+        .args(["-semihosting-config", "enable=on,target=native"])
+        .arg("-chardev")
+        .arg(format!(
+            "socket,id=uart0,host=127.0.0.1,port={port},server=on,wait=on,nodelay=on"
+        ))
+        .args(["-serial", "chardev:uart0"])
+        .arg("-kernel")
+        .arg(elf)
+        .stdin(Stdio::null())
+        .stdout(if log { Stdio::piped() } else { Stdio::null() })
+        .stderr(Stdio::piped())
+        .spawn()
+        .map_err(QemuError::Spawn)
 }
 
 /// Passes QEMU's messages on to stderr, except its note that it waits for
@@ -101,6 +147,7 @@ pub struct Qemu {
     child: Child,
     uart: Tcp,
     log: Option<JoinHandle<std::io::Result<()>>>,
+    errors: Option<JoinHandle<()>>,
 }
 
 impl Qemu {
@@ -114,34 +161,27 @@ impl Qemu {
                 why: "not found".into(),
             });
         }
-        let port = TcpListener::bind("127.0.0.1:0")
-            .and_then(|probe| probe.local_addr())
-            .map_err(QemuError::Spawn)?
-            .port();
-        let address = format!("127.0.0.1:{port}");
-        let mut child = Command::new("qemu-system-arm")
-            .args(["-machine", "mps2-an386", "-nographic", "-monitor", "none"])
-            .args(["-semihosting-config", "enable=on,target=native"])
-            .arg("-chardev")
-            .arg(format!(
-                "socket,id=uart0,host=127.0.0.1,port={port},server=on,wait=on,nodelay=on"
-            ))
-            .args(["-serial", "chardev:uart0"])
-            .arg("-kernel")
-            .arg(elf)
-            .stdin(Stdio::null())
-            .stdout(if log.is_some() {
-                Stdio::piped()
-            } else {
-                Stdio::null()
-            })
-            .stderr(Stdio::piped())
-            .spawn()
-            .map_err(QemuError::Spawn)?;
-        if let Some(stderr) = child.stderr.take() {
-            std::thread::spawn(move || forward_errors(stderr));
-        }
-        let mut qemu = Self::connect(child, &address)?;
+        // The port is free when probed but QEMU binds it later; if another
+        // process took it meanwhile, QEMU exits and a new port is tried.
+        let mut attempt = 0;
+        let (mut qemu, errors) = loop {
+            attempt += 1;
+            let port = TcpListener::bind("127.0.0.1:0")
+                .and_then(|probe| probe.local_addr())
+                .map_err(QemuError::Spawn)?
+                .port();
+            let mut child = spawn(elf, port, log.is_some())?;
+            let errors = child
+                .stderr
+                .take()
+                .map(|stderr| std::thread::spawn(move || forward_errors(stderr)));
+            match Self::connect(child, &format!("127.0.0.1:{port}")) {
+                Ok(qemu) => break (qemu, errors),
+                Err(QemuError::Exited { .. }) if attempt < 3 => continue,
+                Err(e) => return Err(e),
+            }
+        };
+        qemu.errors = errors;
         if let (Some(sink), Some(stdout)) = (log, qemu.child.stdout.take()) {
             qemu.log = Some(spawn_printer(stdout, elf, sink)?);
         }
@@ -157,7 +197,10 @@ impl Qemu {
                 why,
             };
             if let Ok(Some(status)) = child.try_wait() {
-                return Err(socket(format!("QEMU exited with {status}")));
+                return Err(QemuError::Exited {
+                    address: address.to_string(),
+                    status,
+                });
             }
             match Tcp::connect(address, Duration::from_millis(200)) {
                 Ok(uart) => break uart,
@@ -175,6 +218,7 @@ impl Qemu {
             child,
             uart,
             log: None,
+            errors: None,
         })
     }
 
@@ -198,9 +242,12 @@ impl Drop for Qemu {
     fn drop(&mut self) {
         let _ = self.child.kill();
         let _ = self.child.wait();
-        // QEMU is gone, so its stdout ends and the printer finishes.
+        // QEMU is gone, so its stdout and stderr end and the threads finish.
         if let Some(log) = self.log.take() {
             let _ = log.join();
+        }
+        if let Some(errors) = self.errors.take() {
+            let _ = errors.join();
         }
     }
 }

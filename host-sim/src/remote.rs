@@ -57,6 +57,9 @@ pub enum RemoteError {
         /// The cause.
         source: std::io::Error,
     },
+    /// `--firmware` names an ELF to boot, which only a `qemu` link does.
+    #[error("--firmware is for --link qemu, not --link {0}")]
+    FirmwareWithoutQemu(LinkSpec),
     /// The in-process device refused its parameters.
     #[error("classifier system: {0}")]
     Engine(#[from] lcs_nostd::Error),
@@ -81,6 +84,9 @@ pub fn connect<S: Strength>(
     spec: &LinkSpec,
     firmware: Option<&Path>,
 ) -> Result<Box<dyn Transport>, RemoteError> {
+    if firmware.is_some() && *spec != LinkSpec::Qemu {
+        return Err(RemoteError::FirmwareWithoutQemu(spec.clone()));
+    }
     let connect_error = |source| RemoteError::Connect {
         address: spec.to_string(),
         source,
@@ -134,7 +140,7 @@ impl<S: Strength, T: Transport> Remote<S, T> {
                 device: info.capacities,
             });
         }
-        link.request(Request::Configure { seed, params })?;
+        Self::expect_done(link.request(Request::Configure { seed, params })?)?;
         Ok(Self {
             link,
             params,
@@ -150,15 +156,10 @@ impl<S: Strength, T: Transport> Remote<S, T> {
         &self.info
     }
 
-    /// The link, for requests of its own.
-    pub fn link(&mut self) -> &mut Link<T> {
-        &mut self.link
-    }
-
-    fn expect_done(response: Response) -> Result<(), TrainError> {
+    fn expect_done(response: Response) -> Result<(), LinkError> {
         match response {
             Response::Done => Ok(()),
-            other => Err(LinkError::Unexpected(Box::new(other)).into()),
+            other => Err(LinkError::Unexpected(Box::new(other))),
         }
     }
 }
@@ -182,11 +183,11 @@ impl<S: Strength, T: Transport> Trainee<S> for Remote<S, T> {
             credit: *credit,
             reward: reward.to_f32(),
         };
-        Self::expect_done(self.link.request(request)?)
+        Ok(Self::expect_done(self.link.request(request)?)?)
     }
 
     fn end_episode(&mut self) -> Result<(), TrainError> {
-        Self::expect_done(self.link.request(Request::EndEpisode)?)
+        Ok(Self::expect_done(self.link.request(Request::EndEpisode)?)?)
     }
 
     fn settle(
@@ -200,7 +201,7 @@ impl<S: Strength, T: Transport> Trainee<S> for Remote<S, T> {
             reward: reward.to_f32(),
             penalty: penalty.map(S::to_f32),
         };
-        Self::expect_done(self.link.request(request)?)
+        Ok(Self::expect_done(self.link.request(request)?)?)
     }
 
     fn stats(&mut self) -> Result<[Stats; NODES], TrainError> {

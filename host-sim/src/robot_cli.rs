@@ -6,8 +6,8 @@ use crate::plot::{self, Phase, WorldPicture};
 use crate::remote::{connect, Remote, RemoteError};
 use crate::rules_file::{self, Header, RulesError};
 use crate::train::{
-    evaluate, evaluation_seed, robot_params, train, Evaluation, Observation, PhaseReport,
-    RobotHierarchy, RobotMonolithic, TrainConfig, TrainError, TrainMode, Trainee,
+    evaluate, evaluation_seed, train, Evaluation, Observation, PhaseReport, RobotHierarchy,
+    RobotMonolithic, TrainConfig, TrainError, TrainMode, Trainee,
 };
 use crate::with_numeric;
 use crate::world::{ConfigError, Event, Map, MapError, WorldConfig};
@@ -273,6 +273,7 @@ fn picture<S: Strength, R: Robot<S>>(
 fn run_training<S: Strength, T: Trainee<S>>(
     mut trainee: T,
     config: &TrainConfig,
+    params: Params,
     observe: impl FnMut(&Observation),
 ) -> Result<TrainOutcome, RobotError>
 where
@@ -285,7 +286,7 @@ where
     let evaluation = phases
         .last()
         .map_or_else(Evaluation::default, |p| p.evaluation);
-    let header = Header::new(S::NAME, config.mode, config.seed, config.steps);
+    let header = Header::new(S::NAME, config.mode, config.seed, config.steps, params);
     Ok(TrainOutcome {
         phases,
         evaluation,
@@ -336,12 +337,12 @@ pub fn train_with(
         }
         TrainMode::Monolithic => {
             let robot = RobotMonolithic::<S>::new(params, config.seed).map_err(TrainError::from)?;
-            run_training(robot, config, observe)
+            run_training(robot, config, params, observe)
         }
         _ => {
             let transport = connect::<S>(&target.link, target.firmware.as_deref())?;
             let remote = Remote::<S, _>::open(Link::new(transport), params, config.seed)?;
-            run_training(remote, config, observe)
+            run_training(remote, config, params, observe)
         }
     })
 }
@@ -458,7 +459,7 @@ pub fn summary(
 /// A rules file, decoded into its controller.
 fn load<S: Strength, R: Robot<S>>(header: &Header, body: &[u8]) -> Result<R, RulesError> {
     let rules: R::Rules = rules_file::decode_body(body)?;
-    let mut robot = R::build(robot_params(), header.seed).map_err(RulesError::Invalid)?;
+    let mut robot = R::build(header.params, header.seed).map_err(RulesError::Invalid)?;
     robot.restore(&rules).map_err(RulesError::Invalid)?;
     Ok(robot)
 }

@@ -1,14 +1,15 @@
 //! Saved rule bases: `LCSR`, a postcard header, a postcard body and a CRC-32.
 //!
 //! The header says which numeric type and controller the body holds, so a
-//! reader picks the body's type before decoding it. Any corruption is caught
+//! reader picks the body's type before decoding it, and the parameters the
+//! rules were trained with, so they are evaluated under the same ones. Any corruption is caught
 //! by the checksum before anything is decoded.
 //!
 //! ```
 //! use host_sim::rules_file::{decode, encode, Header};
-//! use host_sim::train::TrainMode;
+//! use host_sim::train::{robot_params, TrainMode};
 //!
-//! let header = Header::new("f32", TrainMode::Modular, 1, 1000);
+//! let header = Header::new("f32", TrainMode::Modular, 1, 1000, robot_params());
 //! let bytes = encode(&header, &vec![1u8, 2, 3]);
 //! let (read, body) = decode(&bytes).unwrap();
 //! assert_eq!(read, header);
@@ -16,15 +17,16 @@
 //! ```
 
 use crate::train::TrainMode;
+use lcs_nostd::Params;
 use serde::{de::DeserializeOwned, Deserialize, Serialize};
 
 /// First bytes of every rules file.
 pub const MAGIC: [u8; 4] = *b"LCSR";
 /// The format version this build writes and reads.
-pub const VERSION: u16 = 1;
+pub const VERSION: u16 = 2;
 
 /// What a rules file holds.
-#[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Header {
     /// Format version.
     pub version: u16,
@@ -36,17 +38,21 @@ pub struct Header {
     pub seed: u64,
     /// Learning cycles of the training run.
     pub steps: u64,
+    /// The classifier systems' parameters (bid factors, noise: they shape
+    /// frozen decisions too).
+    pub params: Params,
 }
 
 impl Header {
     /// A header of the current version.
-    pub fn new(numeric: &str, mode: TrainMode, seed: u64, steps: u64) -> Self {
+    pub fn new(numeric: &str, mode: TrainMode, seed: u64, steps: u64, params: Params) -> Self {
         Self {
             version: VERSION,
             numeric: numeric.to_string(),
             mode,
             seed,
             steps,
+            params,
         }
     }
 }
@@ -127,10 +133,11 @@ pub fn decode_body<B: DeserializeOwned>(body: &[u8]) -> Result<B, RulesError> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::train::robot_params;
 
     fn sample() -> Vec<u8> {
         encode(
-            &Header::new("i16f16", TrainMode::Holistic, 3, 10),
+            &Header::new("i16f16", TrainMode::Holistic, 3, 10, robot_params()),
             &(7u32, String::from("rules")),
         )
     }
@@ -158,7 +165,7 @@ mod tests {
 
     #[test]
     fn another_version_is_refused() {
-        let mut header = Header::new("f32", TrainMode::Modular, 1, 1);
+        let mut header = Header::new("f32", TrainMode::Modular, 1, 1, robot_params());
         header.version = 9;
         assert_eq!(decode(&encode(&header, &0u8)), Err(RulesError::Version(9)));
     }

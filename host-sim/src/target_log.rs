@@ -192,27 +192,39 @@ pub fn spawn_printer(
 
 fn print(mut reader: impl Read, mut log: TargetLog, mut sink: impl Write) -> io::Result<()> {
     let mut buf = [0u8; 512];
+    // After a write error the reader is still drained: a full pipe would
+    // stall the firmware's semihosting writes, and with them the link.
+    let mut written = Ok(());
     loop {
         let count = match reader.read(&mut buf) {
             Ok(0) => break,
             Ok(count) => count,
             Err(e) if e.kind() == io::ErrorKind::Interrupted => continue,
-            Err(e) => return Err(e),
+            Err(e) => return written.and(Err(e)),
         };
-        for line in log.feed(&buf[..count]) {
-            // A message may hold newlines: every line gets the prefix.
-            for part in line.lines() {
-                writeln!(sink, "target: {part}")?;
-            }
+        let lines = log.feed(&buf[..count]);
+        if written.is_ok() {
+            written = write_lines(&mut sink, &lines);
         }
-        sink.flush()?;
     }
+    written?;
     if log.pending() > 0 {
         writeln!(
             sink,
             "target: (log ended inside a frame: {} bytes)",
             log.pending()
         )?;
+    }
+    sink.flush()
+}
+
+/// Writes decoded log lines with the `target: ` prefix on every line.
+fn write_lines(sink: &mut impl Write, lines: &[String]) -> io::Result<()> {
+    for line in lines {
+        // A message may hold newlines: every line gets the prefix.
+        for part in line.lines() {
+            writeln!(sink, "target: {part}")?;
+        }
     }
     sink.flush()
 }

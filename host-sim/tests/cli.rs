@@ -125,10 +125,16 @@ fn train_writes_its_outputs_and_eval_and_show_read_them() {
         "2000",
         "--out",
         out_str,
+        "--bid-noise",
+        "0.125",
         "--json",
     ]);
     assert_eq!(code, 0, "{stderr}");
     let v: serde_json::Value = serde_json::from_str(stdout.lines().last().unwrap()).unwrap();
+    // The rules file keeps the parameters, so eval runs the rules under them.
+    let saved = std::fs::read(out.join("rules.lcsr")).unwrap();
+    let (header, _) = host_sim::rules_file::decode(&saved).unwrap();
+    assert_eq!(header.params.bid_noise, 0.125);
     for key in [
         "mode",
         "numeric",
@@ -396,7 +402,18 @@ fn bad_compare_input_exits_2_with_a_clear_error() {
         (&["--jobs", "0"][..], "--jobs must be at least 1"),
         (
             &["--link", "qemu", "--numerics", "f64"][..],
-            "no f64 link firmware",
+            "--link qemu has nothing to run",
+        ),
+        (
+            &[
+                "--link",
+                "tcp:127.0.0.1:1",
+                "--jobs",
+                "2",
+                "--numerics",
+                "f32,f64",
+            ][..],
+            "takes one run at a time",
         ),
         (
             &["--link", "qemu", "--numerics", "i20f12,f32"][..],

@@ -366,3 +366,26 @@ fn training_over_qemu_gives_the_in_process_results() {
         assert!(remote_rules == local_rules, "{numeric}: the rules differ");
     }
 }
+
+#[test]
+#[ignore = "needs QEMU: scripts/test-all runs it"]
+fn a_firmware_that_does_not_boot_is_a_clear_error() {
+    // QEMU boots anything as a raw image; the host learns of a bad one when
+    // QEMU drops the link or nothing answers.
+    let bogus = std::env::temp_dir().join(format!("not-firmware-{}.elf", std::process::id()));
+    std::fs::write(&bogus, b"not an ELF").unwrap();
+    let qemu = host_sim::qemu::Qemu::start(&bogus, None).unwrap_or_else(|e| panic!("{e}"));
+    std::fs::remove_file(&bogus).unwrap();
+    let mut link = Link::new(qemu);
+    link.timeout = Duration::from_millis(300);
+    let started = Instant::now();
+    let error = link.hello().unwrap_err();
+    assert!(
+        matches!(
+            error,
+            LinkError::Io(_) | LinkError::Timeout { attempts: 3, .. }
+        ),
+        "{error}"
+    );
+    assert!(started.elapsed() < Duration::from_secs(3));
+}

@@ -52,7 +52,8 @@ fn session_log(numeric: &str) -> String {
         matches!(refused, Err(LinkError::Refused(ProtocolError::Transfer))),
         "{refused:?}"
     );
-    // The log is written after the reply: wait for it.
+    // The firmware logs before it replies, but the line comes through
+    // QEMU's stdout pipe and the printer thread: wait for it.
     let deadline = Instant::now() + Duration::from_secs(10);
     while !sink.text().contains("refused") && Instant::now() < deadline {
         std::thread::sleep(Duration::from_millis(20));
