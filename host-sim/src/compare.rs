@@ -534,6 +534,9 @@ pub struct TargetCost {
     pub m4f_learn: Option<u64>,
     /// Cortex-M0: instructions of one 64-classifier system's learning step.
     pub m0_learn: Option<u64>,
+    /// Cortex-M0 (thumbv6m code; run on mps2-an386, the micro:bit's RAM is
+    /// too small): instructions of a hierarchy learning cycle.
+    pub m0_hierarchy_learn: Option<u64>,
     /// Cortex-M4F link firmware: flash bytes.
     pub m4f_flash: Option<u64>,
     /// Cortex-M0 link firmware: flash bytes.
@@ -710,9 +713,10 @@ impl Report {
              | leaves f64's trajectory at step: mean, min (seeds never) \
              | same move as f64 on probes: mean (min) | rule overlap with f64 (Jaccard) \
              | M4F hierarchy learning cycle (instr.) | M4F one system's learning step (instr.) \
-             | M0 one system's learning step (instr.) | flash M4F / M0 (bytes) |\n",
+             | M0 hierarchy learning cycle (instr.) | M0 one system's learning step (instr.) \
+             | flash M4F / M0 (bytes) |\n",
         );
-        out.push_str(&format!("|{}\n", "---|".repeat(15)));
+        out.push_str(&format!("|{}\n", "---|".repeat(16)));
         let spread = |s: &Spread| format!("{:.4} ({:.4}-{:.4}) {:.4}", s.mean, s.min, s.max, s.sd);
         let reached = |r: &Reached| match (r.median_step, r.mean_step) {
             (Some(median), Some(mean)) => {
@@ -744,7 +748,7 @@ impl Report {
             };
             let _ = writeln!(
                 out,
-                "| {} | {} | {:+.2} | {} | {} | {} | {:.1} | {:.1} | {} | {} | {} | {} | {} | {} | {} |",
+                "| {} | {} | {:+.2} | {} | {} | {} | {:.1} | {:.1} | {} | {} | {} | {} | {} | {} | {} | {} |",
                 row.numeric.name(),
                 spread(&row.exploit),
                 row.exploit_vs_reference_pp,
@@ -758,6 +762,7 @@ impl Report {
                 rules,
                 cost(row.target_cost.m4f_hierarchy_learn),
                 cost(row.target_cost.m4f_learn),
+                cost(row.target_cost.m0_hierarchy_learn),
                 cost(row.target_cost.m0_learn),
                 flash,
             );
@@ -895,8 +900,10 @@ const COLUMNS: &str = "
 - M4F (Cortex-M4F, hardware f32, soft f64; QEMU mps2-an386): a learning cycle of the whole
   hierarchy (5 x 64 classifiers, all five learning, GA cycles included) and one
   64-classifier system's learning step (no GA); mean instructions (scripts/target-cost).
-- M0 (Cortex-M0, thumbv6m, soft float; QEMU microbit): one 64-classifier system's learning
-  step, since the hierarchy does not fit the micro:bit's 16 KB of RAM.
+- M0 (Cortex-M0, thumbv6m, soft float): one 64-classifier system's learning step on QEMU
+  microbit; the hierarchy's learning cycle from the same thumbv6m code run on mps2-an386,
+  since the hierarchy does not fit the micro:bit's 16 KB of RAM (QEMU counts the same
+  instructions; single-system figures of the two runs agree within about 2 %).
 - flash: text + data of the release link firmware.
 ";
 
@@ -979,6 +986,7 @@ pub fn parse_target_cost(text: &str) -> Result<Vec<(Numeric, TargetCost)>, Compa
             ("m4f", "hierarchy-learn") => cost.m4f_hierarchy_learn = value,
             ("m4f", "learn") => cost.m4f_learn = value,
             ("m0", "learn") => cost.m0_learn = value,
+            ("m0", "hierarchy-learn") => cost.m0_hierarchy_learn = value,
             ("m4f", "flash") => cost.m4f_flash = value,
             ("m0", "flash") => cost.m0_flash = value,
             _ => return Err(bad()),
@@ -1117,7 +1125,8 @@ mod tests {
         let text = "core\tnumeric\tmetric\tvalue\n\
                     m4f\ti16f16\tflash\t41960\nm4f\ti16f16\tlearn\t3765\n\
                     m4f\ti16f16\thierarchy-learn\t38782\nm0\ti16f16\tflash\t44112\n\
-                    m0\ti16f16\tlearn\t11260\nm0\tf64\tlearn\t81254\n";
+                    m0\ti16f16\tlearn\t11260\nm0\ti16f16\thierarchy-learn\t115048\n\
+                    m0\tf64\tlearn\t81254\n";
         let costs = parse_target_cost(text).unwrap();
         assert_eq!(costs.len(), 2);
         assert_eq!(
@@ -1128,6 +1137,7 @@ mod tests {
                     m4f_hierarchy_learn: Some(38782),
                     m4f_learn: Some(3765),
                     m0_learn: Some(11260),
+                    m0_hierarchy_learn: Some(115048),
                     m4f_flash: Some(41960),
                     m0_flash: Some(44112),
                 }
