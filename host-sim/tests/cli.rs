@@ -307,7 +307,7 @@ fn tiny_comparison_fills_every_column() {
     let table: Vec<&str> = report.lines().filter(|l| l.starts_with('|')).collect();
     assert_eq!(table.len(), 4, "header, rule, two rows:\n{report}");
     let columns = table[0].matches('|').count() - 1;
-    assert_eq!(columns, 15);
+    assert_eq!(columns, 16);
     for row in &table[2..] {
         let cells: Vec<&str> = row.split('|').map(str::trim).collect();
         assert_eq!(cells.len() - 2, columns, "{row}");
