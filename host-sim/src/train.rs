@@ -47,10 +47,14 @@ pub struct Phase {
     pub learning: &'static [Node],
     /// Share of the total steps.
     pub share: f64,
-    /// The teacher imposes the intended move and drives the robot with the
-    /// correct move (level-1 shaping: the untrained coordinators would keep
-    /// the robot in a corner of the world and its bearings).
+    /// The teacher imposes the intended move (level-1 shaping: `AVOID` and
+    /// `FINAL` read it instead of the untrained `SELECT`'s).
     pub trainer_intent: bool,
+    /// The teacher drives the robot with the correct move while a level
+    /// above is untrained: an untrained `SELECT` would keep the robot in a
+    /// corner of the world and its bearings, an untrained `FINAL` against a
+    /// wall. The controller's own move is still the one judged.
+    pub trainer_drives: bool,
     /// Each node is rewarded for the whole move rather than for its own output.
     pub whole_credit: bool,
 }
@@ -65,6 +69,7 @@ pub fn schedule(mode: TrainMode) -> &'static [Phase] {
                 learning: LEVEL_1,
                 share: 0.5,
                 trainer_intent: true,
+                trainer_drives: true,
                 whole_credit: false,
             },
             Phase {
@@ -72,6 +77,7 @@ pub fn schedule(mode: TrainMode) -> &'static [Phase] {
                 learning: &[Node::Select],
                 share: 0.25,
                 trainer_intent: false,
+                trainer_drives: true,
                 whole_credit: false,
             },
             Phase {
@@ -79,6 +85,7 @@ pub fn schedule(mode: TrainMode) -> &'static [Phase] {
                 learning: &[Node::Final],
                 share: 0.25,
                 trainer_intent: false,
+                trainer_drives: false,
                 whole_credit: false,
             },
         ],
@@ -87,6 +94,7 @@ pub fn schedule(mode: TrainMode) -> &'static [Phase] {
             learning: &Node::ALL,
             share: 1.0,
             trainer_intent: false,
+            trainer_drives: false,
             whole_credit: true,
         }],
         TrainMode::Monolithic => &[Phase {
@@ -94,6 +102,7 @@ pub fn schedule(mode: TrainMode) -> &'static [Phase] {
             learning: &[Node::Final],
             share: 1.0,
             trainer_intent: false,
+            trainer_drives: false,
             whole_credit: true,
         }],
     }
@@ -371,7 +380,7 @@ pub fn train<S: Strength, T: Trainee<S>>(
                 judgement.own
             };
             trainee.settle(&credit, reward, penalty)?;
-            let executed = if phase.trainer_intent {
+            let executed = if phase.trainer_drives {
                 teacher::correct_move(&percept).first()
             } else {
                 trace.action
