@@ -336,8 +336,8 @@ fn training_over_qemu_gives_the_in_process_results() {
     };
     let run = |numeric, link| {
         let target = Target {
+            firmware: (link == LinkSpec::Qemu).then(|| firmware_elf(numeric)),
             link,
-            firmware: Some(firmware_elf(numeric)),
         };
         let numeric = match numeric {
             "f32" => host_sim::numeric::Numeric::F32,
