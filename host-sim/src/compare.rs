@@ -33,13 +33,13 @@ use crate::link::LinkSpec;
 use crate::numeric::Numeric;
 use crate::plot::{self, BandPanel, BandPoint, BandSeries, CurvePoint, PlotError};
 use crate::qemu::FIRMWARE_NUMERICS;
-use crate::robot_cli::{train_with, RobotError, Target};
+use crate::robot_cli::{load, train_with, RobotError, Target};
 use crate::rules_file::{self, RulesError};
 use crate::teacher;
 use crate::train::{evaluation_seed, RobotHierarchy, RobotMonolithic, TrainConfig, TrainMode};
 use crate::with_numeric;
 use crate::world::{Map, World, WorldConfig, WorldError};
-use lcs_nostd::robot::{Controller, HierarchyRules, Move, Percept, Plan, Trace};
+use lcs_nostd::robot::{Controller, Move, Percept, Plan, Trace};
 use lcs_nostd::{Condition, Message, Params, RuleBase, Stats, Strength};
 use rayon::prelude::*;
 use serde::Serialize;
@@ -403,20 +403,15 @@ fn learned<S: Strength>(
     let (header, body) = rules_file::decode(file)?;
     match mode {
         TrainMode::Monolithic => {
-            let rules: RuleBase<S, 320> = rules_file::decode_body(body)?;
-            let mut robot = RobotMonolithic::<S>::new(header.params, header.seed)
-                .map_err(RulesError::Invalid)?;
-            robot.restore(&rules).map_err(RulesError::Invalid)?;
+            let mut robot: RobotMonolithic<S> = load(&header, body)?;
             Ok(Learned {
+                rules: vec![pairs(&robot.rules())],
                 moves: probe(&mut robot, probes)?,
-                rules: vec![pairs(&rules)],
             })
         }
         TrainMode::Modular | TrainMode::Holistic => {
-            let rules: HierarchyRules<S, 64, 64, 64, 64, 64> = rules_file::decode_body(body)?;
-            let mut robot = RobotHierarchy::<S>::new(header.params, header.seed)
-                .map_err(RulesError::Invalid)?;
-            robot.restore(&rules).map_err(RulesError::Invalid)?;
+            let mut robot: RobotHierarchy<S> = load(&header, body)?;
+            let rules = robot.rules();
             Ok(Learned {
                 moves: probe(&mut robot, probes)?,
                 rules: vec![

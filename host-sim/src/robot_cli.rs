@@ -156,7 +156,7 @@ pub struct TrainOutcome {
 }
 
 /// A controller with a saved form.
-trait Robot<S: Strength>: Controller<S> + Clone {
+pub(crate) trait Robot<S: Strength>: Controller<S> + Clone {
     type Rules: serde::Serialize + serde::de::DeserializeOwned;
     fn build(params: Params, seed: u64) -> Result<Self, lcs_nostd::Error>;
     fn rules(&self) -> Self::Rules;
@@ -457,7 +457,10 @@ pub fn summary(
 }
 
 /// A rules file, decoded into its controller.
-fn load<S: Strength, R: Robot<S>>(header: &Header, body: &[u8]) -> Result<R, RulesError> {
+pub(crate) fn load<S: Strength, R: Robot<S>>(
+    header: &Header,
+    body: &[u8],
+) -> Result<R, RulesError> {
     let rules: R::Rules = rules_file::decode_body(body)?;
     let mut robot = R::build(header.params, header.seed).map_err(RulesError::Invalid)?;
     robot.restore(&rules).map_err(RulesError::Invalid)?;
