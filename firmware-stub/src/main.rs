@@ -135,6 +135,7 @@ fn echo(mut uart: Uart0) -> ! {
 /// with the `measure` feature, then times its steps with `ticks`.
 fn self_test(mut ticks: Ticks) -> ! {
     let shape = Shape {
+        conditions: 1,
         condition_bits: 16,
         action_bits: 4,
     };
@@ -168,7 +169,8 @@ fn self_test(mut ticks: Ticks) -> ! {
         }
     }
     let checksum = lcs.classifiers().iter().fold(0u32, |sum, c| {
-        sum.rotate_left(5) ^ c.condition.care() ^ c.condition.value() ^ c.action.bits()
+        let condition = c.conditions[0];
+        sum.rotate_left(5) ^ condition.care ^ condition.value ^ c.action.value
     });
     board::log(format_args!(
         "firmware-stub ok: {} {} classifiers, {} learning steps, exploit {}/100, rules {:08x}",

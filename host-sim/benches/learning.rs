@@ -29,7 +29,7 @@ fn learning_step<S: Strength>(c: &mut Criterion) {
 
 fn hierarchy_cycle(c: &mut Criterion) {
     use host_sim::train::{robot_params, RobotHierarchy};
-    use lcs_nostd::robot::{Controller, Node, Percept, Plan};
+    use lcs_nostd::robot::{Controller, Inputs, Node, Percept, Plan};
     let mut env = Xoshiro128::from_u64(3);
     let mut percept = move || Percept {
         object: env.below(8) as u8,
@@ -48,12 +48,12 @@ fn hierarchy_cycle(c: &mut Criterion) {
         ("learning (all five)", Plan::learning(&Node::ALL)),
         ("exploit", Plan::FROZEN),
     ] {
-        let mut robot = RobotHierarchy::<I16F16>::new(robot_params(), 1).unwrap();
+        let mut robot = RobotHierarchy::<I16F16>::new(robot_params(), 1, Inputs::Needed).unwrap();
         group.bench_function(name, |b| {
             b.iter(|| {
                 let trace = robot.decide(black_box(&percept()), &plan).unwrap();
-                robot.reinforce(&trace.learned, reward);
-                robot.end_episode();
+                let rewards = trace.learned.map(|l| if l { reward } else { I16F16::ZERO });
+                robot.settle(&rewards);
             })
         });
     }

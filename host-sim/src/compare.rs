@@ -40,7 +40,7 @@ use crate::train::{evaluation_seed, RobotHierarchy, RobotMonolithic, TrainConfig
 use crate::with_numeric;
 use crate::world::{Map, World, WorldConfig, WorldError};
 use lcs_nostd::robot::{Controller, Move, Percept, Plan, Trace};
-use lcs_nostd::{Condition, Message, Params, RuleBase, Stats, Strength};
+use lcs_nostd::{Params, RuleBase, Stats, Strength, Ternary, MAX_CONDITIONS};
 use rayon::prelude::*;
 use serde::Serialize;
 use serde_json::{json, Value};
@@ -255,7 +255,7 @@ impl Comparison {
         let every = config.curve_every.max(1);
         let outcome = train_with(numeric, &config, self.params, target, |seen| {
             trajectory.push(fingerprint(seen.percept, seen.trace));
-            correct.push(seen.correct);
+            correct.push(seen.judgement.whole);
             if seen.step.is_multiple_of(every) {
                 progress(every);
             }
@@ -366,15 +366,18 @@ pub fn jaccard<T: Eq + std::hash::Hash>(a: &HashSet<T>, b: &HashSet<T>) -> f64 {
 struct Learned {
     /// The frozen controller's move on each probe percept.
     moves: Vec<Move>,
-    /// Per node, its (condition, action) pairs.
-    rules: Vec<HashSet<(Condition, Message)>>,
+    /// Per node, its (conditions, action) pairs.
+    rules: Vec<HashSet<Rule>>,
 }
 
-fn pairs<S: Strength, const N: usize>(rules: &RuleBase<S, N>) -> HashSet<(Condition, Message)> {
+/// A classifier without its strength.
+type Rule = ([Ternary; MAX_CONDITIONS], Ternary);
+
+fn pairs<S: Strength, const N: usize>(rules: &RuleBase<S, N>) -> HashSet<Rule> {
     rules
         .classifiers
         .iter()
-        .map(|c| (c.condition, c.action))
+        .map(|c| (c.conditions, c.action))
         .collect()
 }
 
@@ -1043,16 +1046,10 @@ mod tests {
             numerics: vec![Numeric::I16f16, REFERENCE],
             seeds: 2,
             config: TrainConfig {
-                mode: TrainMode::Modular,
-                steps: 10,
-                seed: 1,
-                map: Map::paper(),
-                world: WorldConfig::default(),
-                reward: 100.0,
-                penalty: 100.0,
                 window: 5,
                 eval_steps: 10,
                 curve_every: 5,
+                ..TrainConfig::new(TrainMode::Modular, 10, 1)
             },
             params: crate::train::robot_params(),
             target: Target::default(),

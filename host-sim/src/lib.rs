@@ -8,6 +8,7 @@ pub mod link;
 pub mod maze;
 pub mod mux;
 pub mod numeric;
+pub mod output;
 pub mod plot;
 pub mod qemu;
 pub mod remote;

@@ -7,14 +7,17 @@ use host_sim::link::{Link, LinkError, LinkSpec};
 use host_sim::maze::Maze;
 use host_sim::mux::Multiplexer;
 use host_sim::numeric::Numeric;
+use host_sim::output::AtomicFile;
 use host_sim::remote::{connect, RemoteError};
 use host_sim::robot_cli::{self, RobotError, WorldArgs};
-use host_sim::train::{robot_params, TrainConfig, TrainMode};
+use host_sim::train::{defaults, robot_params, TrainConfig, TrainMode};
 use host_sim::{with_capacity, with_numeric};
 use indicatif::{ProgressBar, ProgressStyle};
 use lcs_nostd::protocol::DeviceInfo;
+use lcs_nostd::robot::Inputs;
 use lcs_nostd::{Credit, Params, Selection};
 use serde_json::json;
+use std::io::Write as _;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::time::Instant;
@@ -59,43 +62,121 @@ struct TrainingArgs {
     /// How to train.
     #[arg(long, value_enum, default_value_t = TrainMode::Modular)]
     mode: TrainMode,
-    /// Learning cycles of a run, in all phases together.
-    #[arg(long, default_value_t = 300_000)]
+    /// Cycles of a run, in all phases together.
+    #[arg(long, default_value_t = defaults::STEPS)]
     steps: u64,
     /// Frozen cycles in each exploit evaluation.
-    #[arg(long, default_value_t = 20_000)]
+    #[arg(long, default_value_t = defaults::EVAL_STEPS)]
     eval_steps: u64,
     /// Reward for a correct output.
-    #[arg(long, default_value_t = 100.0)]
+    #[arg(long, default_value_t = defaults::REWARD)]
     reward: f32,
-    /// Penalty (a negative reward) for a wrong output: without it an
-    /// overgeneral rule keeps the strength it earns in common states.
-    #[arg(long, default_value_t = 100.0)]
+    /// Penalty (a negative reward) for a wrong output. At 30 times the
+    /// reward, a rule must be right 97% of the time to keep a positive
+    /// strength: that is what drives overgeneral rules out.
+    #[arg(long, default_value_t = defaults::PENALTY)]
     penalty: f32,
+    /// What the hierarchy's level-1 systems read: the detector fields their
+    /// behaviour needs, or the whole 16-bit detector message.
+    #[arg(long, value_enum, default_value_t = InputsArg::Needed)]
+    inputs: InputsArg,
+    /// Modular shaping: a system is frozen once the answers it would give
+    /// exploiting were right this often over the last `--shaping-window` cycles.
+    #[arg(long, default_value_t = defaults::SHAPING_THRESHOLD)]
+    shaping_threshold: f64,
+    /// Modular shaping: cycles in a system's own window.
+    #[arg(long, default_value_t = defaults::SHAPING_WINDOW)]
+    shaping_window: usize,
+    /// Modular shaping: a phase ends after this many cycles even if a system
+    /// has not reached the threshold (default: a quarter of --steps).
+    #[arg(long)]
+    shaping_cap: Option<u64>,
+    /// Exact rules: no `#` in new conditions and no pass-through in actions
+    /// (`--dont-care 0 --pass-through 0`), the lookup-table setting.
+    #[arg(long)]
+    exact_rules: bool,
+    /// More training maps, comma-separated: each new episode takes the next
+    /// map in turn with the --map one.
+    #[arg(long, value_delimiter = ',')]
+    maps: Vec<PathBuf>,
+    /// How the training world varies from episode to episode while a system
+    /// learns, comma-separated: `relocate` (the goal and the lair move to
+    /// random free cells), `random-maps` (every other episode on a freshly
+    /// generated map), or `none`. Default: both.
+    #[arg(long, value_enum, value_delimiter = ',')]
+    vary: Option<Vec<VaryArg>>,
+    /// While the trainer drives (modular levels 1 and 2), the probability
+    /// that its move is random instead of the teacher's.
+    #[arg(long, default_value_t = defaults::TRAINER_RANDOM)]
+    trainer_random: f32,
     #[command(flatten)]
     world: WorldArgs,
     #[command(flatten)]
     params: ParamArgs,
 }
 
+/// A way the training world varies.
+#[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
+enum VaryArg {
+    /// The goal and the lair move to random free cells.
+    Relocate,
+    /// Every other episode on a generated map.
+    RandomMaps,
+    /// No variation.
+    None,
+}
+
+/// What the hierarchy's level 1 reads.
+#[derive(Clone, Copy, ValueEnum)]
+enum InputsArg {
+    /// The fields each behaviour needs.
+    Needed,
+    /// All 16 detector bits.
+    Full,
+}
+
+impl From<InputsArg> for Inputs {
+    fn from(arg: InputsArg) -> Self {
+        match arg {
+            InputsArg::Needed => Inputs::Needed,
+            InputsArg::Full => Inputs::Full,
+        }
+    }
+}
+
 impl TrainingArgs {
     /// The run's configuration for `seed`, and its checked parameters.
     fn config(self, seed: u64) -> Result<(TrainConfig, Params), CliError> {
         let (map, world) = self.world.load()?;
-        let params = self.params.apply(robot_params());
+        let maps = self
+            .maps
+            .iter()
+            .map(|path| robot_cli::load_map(path))
+            .collect::<Result<_, _>>()?;
+        let mut params = self.params.apply(robot_params());
+        if self.exact_rules {
+            params.dont_care = 0.0;
+            params.pass_through = 0.0;
+        }
         params.validate()?;
-        let config = TrainConfig {
-            mode: self.mode,
-            steps: self.steps,
-            seed,
-            map,
-            world,
-            reward: self.reward,
-            penalty: self.penalty,
-            window: 1000,
-            eval_steps: self.eval_steps,
-            curve_every: (self.steps / 400).max(1),
-        };
+        let mut config = TrainConfig::new(self.mode, self.steps, seed);
+        config.inputs = self.inputs.into();
+        config.map = map;
+        config.world = world;
+        config.variation.maps = maps;
+        if let Some(vary) = &self.vary {
+            config.variation.relocate = vary.contains(&VaryArg::Relocate);
+            config.variation.random_maps = vary.contains(&VaryArg::RandomMaps);
+        }
+        config.reward = self.reward;
+        config.penalty = self.penalty;
+        config.shaping.threshold = self.shaping_threshold;
+        config.shaping.window = self.shaping_window;
+        if let Some(cap) = self.shaping_cap {
+            config.shaping.cap = cap;
+        }
+        config.trainer_random = self.trainer_random;
+        config.eval_steps = self.eval_steps;
         Ok((config, params))
     }
 }
@@ -125,6 +206,9 @@ enum Command {
         /// Print one JSON object as the last line of stdout.
         #[arg(long)]
         json: bool,
+        /// Write every cycle to this CSV file (see docs/trace.md for the columns).
+        #[arg(long)]
+        trace: Option<PathBuf>,
         #[command(flatten)]
         target: TargetArgs,
         #[command(flatten)]
@@ -171,11 +255,12 @@ enum Command {
         #[arg(long)]
         rules: PathBuf,
         /// Frozen cycles.
-        #[arg(long, default_value_t = 20_000)]
+        #[arg(long, default_value_t = defaults::EVAL_STEPS)]
         steps: u64,
-        /// Seed of the evaluation world.
-        #[arg(long, default_value_t = 1)]
-        seed: u64,
+        /// Seed of the evaluation world (default: the one `train` evaluated
+        /// in, so the same map gives the training's figure).
+        #[arg(long)]
+        seed: Option<u64>,
         /// Print one JSON object as the last line of stdout.
         #[arg(long)]
         json: bool,
@@ -280,6 +365,10 @@ struct ParamArgs {
     /// P(#) in new conditions.
     #[arg(long)]
     dont_care: Option<f32>,
+    /// P(#) in new actions: Holland's pass-through, which copies the
+    /// matched message's bit.
+    #[arg(long)]
+    pass_through: Option<f32>,
     /// Crossover probability.
     #[arg(long)]
     crossover: Option<f32>,
@@ -342,6 +431,7 @@ impl ParamArgs {
         set(&mut p.life_tax, self.life_tax);
         set(&mut p.discount, self.discount);
         set(&mut p.dont_care, self.dont_care);
+        set(&mut p.pass_through, self.pass_through);
         set(&mut p.crossover, self.crossover);
         set(&mut p.mutation, self.mutation);
         set(&mut p.cover_threshold, self.cover_threshold);
@@ -470,11 +560,28 @@ fn run(cli: Cli) -> Result<(), CliError> {
             numeric,
             out,
             json,
+            trace,
             target,
             training,
         } => {
             let (config, params) = training.config(seed)?;
             let (mode, steps) = (config.mode, config.steps);
+            let write_error = |path: &Path| {
+                let path = path.to_owned();
+                move |source| CliError::Write { path, source }
+            };
+            let mut trace_file = match &trace {
+                Some(path) => {
+                    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+                        std::fs::create_dir_all(dir).map_err(write_error(dir))?;
+                    }
+                    let mut file = AtomicFile::create(path).map_err(write_error(path))?;
+                    writeln!(file, "{}", robot_cli::trace_header()).map_err(write_error(path))?;
+                    Some(file)
+                }
+                None => None,
+            };
+            let mut trace_failed = None;
             let bar = progress_bar(steps.min(u32::MAX as u64) as u32, json);
             let started = Instant::now();
             let every = config.curve_every;
@@ -484,8 +591,19 @@ fn run(cli: Cli) -> Result<(), CliError> {
                         bar.set_position(seen.step);
                         bar.set_message(format!("correct-move ratio {:.4}", seen.cumulative));
                     }
+                    if let Some(file) = &mut trace_file {
+                        if let Err(e) = writeln!(file, "{}", robot_cli::trace_row(seen)) {
+                            trace_failed.get_or_insert(e);
+                        }
+                    }
                 })?;
             bar.finish_and_clear();
+            if let (Some(path), Some(file)) = (&trace, trace_file) {
+                if let Some(e) = trace_failed {
+                    return Err(write_error(path)(e));
+                }
+                file.commit().map_err(write_error(path))?;
+            }
             let files = robot_cli::write_outputs(&out, mode, &outcome)?;
             let mut summary = robot_cli::summary(mode, numeric, &config, &outcome);
             summary["seconds"] = json!(started.elapsed().as_secs_f64());
@@ -561,11 +679,12 @@ fn run(cli: Cli) -> Result<(), CliError> {
             world,
         } => {
             let (map, world) = world.load()?;
-            let (header, eval) = robot_cli::eval_file(&rules, &map, &world, seed, steps)?;
+            let (header, seed, eval) = robot_cli::eval_file(&rules, &map, &world, seed, steps)?;
             let summary = json!({
                 "rules": rules.display().to_string(), "mode": header.mode.name(), "numeric": header.numeric,
-                "seed": seed, "steps": eval.steps, "exploit_correct_ratio": eval.ratio(),
+                "seed": seed, "steps": eval.steps(), "exploit_correct_ratio": eval.ratio(),
                 "catches": eval.catches, "losses": eval.losses,
+                "node_exploit_ratios": host_sim::train::PerNode(eval.nodes),
             });
             if json {
                 println!("{summary}");

@@ -12,11 +12,12 @@
 //! use host_sim::remote::Remote;
 //! use host_sim::train::{robot_params, Trainee};
 //! use lcs_nostd::protocol::Device;
-//! use lcs_nostd::robot::{Percept, Plan};
+//! use lcs_nostd::robot::{Inputs, Percept, Plan};
 //! use lcs_nostd::I16F16;
 //!
 //! let device: Device<I16F16, 64> = Device::new(robot_params(), 0, "doc").unwrap();
-//! let mut robot = Remote::<I16F16, _>::open(Link::new(InProcess::new(device)), robot_params(), 7).unwrap();
+//! let link = Link::new(InProcess::new(device));
+//! let mut robot = Remote::<I16F16, _>::open(link, robot_params(), 7, Inputs::Needed).unwrap();
 //! let percept = Percept { object: 2, lair: 6, obstacles: 0, emergency: false, lost: false };
 //! let trace = robot.decide(&percept, &Plan::FROZEN).unwrap();
 //! assert_eq!(trace.learned, [false; 5]);
@@ -26,7 +27,7 @@ use crate::link::{InProcess, Link, LinkError, LinkSpec, Serial, Tcp, Transport};
 use crate::qemu::{find_or_build_firmware, Qemu, QemuError};
 use crate::train::{robot_params, RobotHierarchy, TrainError, Trainee};
 use lcs_nostd::protocol::{Device, DeviceInfo, Request, Response};
-use lcs_nostd::robot::{Node, Percept, Plan, Trace, NODES};
+use lcs_nostd::robot::{Inputs, Node, Percept, Plan, Trace, NODES};
 use lcs_nostd::{Params, Stats, Strength};
 use std::marker::PhantomData;
 use std::path::Path;
@@ -119,6 +120,7 @@ pub struct Remote<S: Strength, T: Transport> {
     link: Link<T>,
     params: Params,
     seed: u64,
+    inputs: Inputs,
     plan: Plan,
     info: DeviceInfo,
     strength: PhantomData<S>,
@@ -126,8 +128,14 @@ pub struct Remote<S: Strength, T: Transport> {
 
 impl<S: Strength, T: Transport> Remote<S, T> {
     /// Opens a session, checks the device's numeric type and capacities, and
-    /// starts a fresh controller with `params` seeded with `seed`.
-    pub fn open(mut link: Link<T>, params: Params, seed: u64) -> Result<Self, RemoteError> {
+    /// starts a fresh controller with `params` and level 1 reading `inputs`,
+    /// seeded with `seed`.
+    pub fn open(
+        mut link: Link<T>,
+        params: Params,
+        seed: u64,
+        inputs: Inputs,
+    ) -> Result<Self, RemoteError> {
         let info = link.hello()?;
         if info.numeric.as_str() != S::NAME {
             return Err(RemoteError::Numeric {
@@ -140,11 +148,16 @@ impl<S: Strength, T: Transport> Remote<S, T> {
                 device: info.capacities,
             });
         }
-        Self::expect_done(link.request(Request::Configure { seed, params })?)?;
+        Self::expect_done(link.request(Request::Configure {
+            seed,
+            params,
+            inputs,
+        })?)?;
         Ok(Self {
             link,
             params,
             seed,
+            inputs,
             plan: Plan::FROZEN,
             info,
             strength: PhantomData,
@@ -178,30 +191,15 @@ impl<S: Strength, T: Transport> Trainee<S> for Remote<S, T> {
         }
     }
 
-    fn reinforce(&mut self, credit: &[bool; NODES], reward: S) -> Result<(), TrainError> {
-        let request = Request::Reinforce {
-            credit: *credit,
-            reward: reward.to_f32(),
+    fn settle(&mut self, rewards: &[S; NODES]) -> Result<(), TrainError> {
+        let request = Request::Settle {
+            rewards: rewards.map(S::to_f32),
         };
         Ok(Self::expect_done(self.link.request(request)?)?)
     }
 
     fn end_episode(&mut self) -> Result<(), TrainError> {
         Ok(Self::expect_done(self.link.request(Request::EndEpisode)?)?)
-    }
-
-    fn settle(
-        &mut self,
-        credit: &[bool; NODES],
-        reward: S,
-        penalty: Option<S>,
-    ) -> Result<(), TrainError> {
-        let request = Request::Settle {
-            credit: *credit,
-            reward: reward.to_f32(),
-            penalty: penalty.map(S::to_f32),
-        };
-        Ok(Self::expect_done(self.link.request(request)?)?)
     }
 
     fn stats(&mut self) -> Result<[Stats; NODES], TrainError> {
@@ -212,7 +210,7 @@ impl<S: Strength, T: Transport> Trainee<S> for Remote<S, T> {
     }
 
     fn frozen(&mut self) -> Result<RobotHierarchy<S>, TrainError> {
-        let mut robot = RobotHierarchy::new(self.params, self.seed)?;
+        let mut robot = RobotHierarchy::new(self.params, self.seed, self.inputs)?;
         for node in Node::ALL {
             robot.restore_node(node, &self.link.download(node)?)?;
         }

@@ -6,12 +6,12 @@ use crate::plot::{self, Phase, WorldPicture};
 use crate::remote::{connect, Remote, RemoteError};
 use crate::rules_file::{self, Header, RulesError};
 use crate::train::{
-    evaluate, evaluation_seed, train, Evaluation, Observation, PhaseReport, RobotHierarchy,
-    RobotMonolithic, TrainConfig, TrainError, TrainMode, Trainee,
+    evaluate, evaluation_seed, train, Driver, Evaluation, Observation, PerNode, PhaseReport,
+    RobotHierarchy, RobotMonolithic, TrainConfig, TrainError, TrainMode, Trainee,
 };
 use crate::with_numeric;
 use crate::world::{ConfigError, Event, Map, MapError, WorldConfig};
-use lcs_nostd::robot::{Controller, HierarchyRules, Node, NODES};
+use lcs_nostd::robot::{Controller, HierarchyRules, Inputs, Node, NODES};
 use lcs_nostd::{Params, RuleBase, Stats, Strength};
 use serde_json::{json, Value};
 use std::fmt::Write as _;
@@ -97,7 +97,70 @@ fn read(path: &Path) -> Result<Vec<u8>, RobotError> {
 }
 
 fn write(path: &Path, bytes: impl AsRef<[u8]>) -> Result<(), RobotError> {
-    std::fs::write(path, bytes).map_err(|source| RobotError::Io {
+    crate::output::write_atomic(path, bytes.as_ref()).map_err(|source| RobotError::Io {
+        path: path.to_owned(),
+        source,
+    })
+}
+
+/// The header line of `train --trace`: one row per cycle.
+///
+/// - `step`: cycles so far, this one included;
+/// - `phase`: the training phase;
+/// - `percept`: the 16 detector bits (object bearing, lair bearing, obstacle
+///   ring, emergency, lost; see `lcs_nostd::robot::Percept`);
+/// - `controller_move`: the move the controller's effectors output, the one
+///   judged, as its 4-bit effector message (direction, most significant bit
+///   first, then 1 for two steps);
+/// - `executed_move`: the move the world executed (the trainer's while it drives);
+/// - `teacher_drives`: 1 when the trainer moved the robot;
+/// - `correct`: 1 when `controller_move` is a correct move; its mean over
+///   the file is the summary's `cumulative_correct_ratio`;
+/// - `posted_<system>`: the move message each system posted (`AVOID`'s in
+///   world directions), empty when the controller has no such system;
+/// - `correct_<system>`: 1 when it was right by its own signal, empty when none.
+pub fn trace_header() -> String {
+    let mut header =
+        String::from("step,phase,percept,controller_move,executed_move,teacher_drives,correct");
+    for prefix in ["posted", "correct"] {
+        for node in Node::ALL {
+            let _ = write!(header, ",{prefix}_{}", node.name().to_lowercase());
+        }
+    }
+    header
+}
+
+/// One row of `train --trace` (see [`trace_header`]).
+pub fn trace_row(seen: &Observation) -> String {
+    let mut row = format!(
+        "{},{},{},{},{},{},{}",
+        seen.step,
+        seen.phase.name,
+        seen.percept.to_message(),
+        seen.trace.action.to_message(),
+        seen.executed.to_message(),
+        (seen.phase.driver == Driver::Teacher) as u8,
+        seen.judgement.whole as u8
+    );
+    for posted in &seen.trace.posted {
+        row.push(',');
+        if let Some(m) = posted {
+            let _ = write!(row, "{}", m.to_message());
+        }
+    }
+    for own in &seen.judgement.own {
+        row.push(',');
+        if let Some(correct) = own {
+            let _ = write!(row, "{}", *correct as u8);
+        }
+    }
+    row
+}
+
+/// The map in the file at `path`.
+pub fn load_map(path: &Path) -> Result<Map, RobotError> {
+    let text = String::from_utf8_lossy(&read(path)?).into_owned();
+    Map::parse(&text).map_err(|source| RobotError::Map {
         path: path.to_owned(),
         source,
     })
@@ -108,13 +171,7 @@ impl WorldArgs {
     pub fn load(&self) -> Result<(Map, WorldConfig), RobotError> {
         let map = match &self.map {
             None => Map::paper(),
-            Some(path) => {
-                let text = String::from_utf8_lossy(&read(path)?).into_owned();
-                Map::parse(&text).map_err(|source| RobotError::Map {
-                    path: path.clone(),
-                    source,
-                })?
-            }
+            Some(path) => load_map(path)?,
         };
         let mut config = match &self.config {
             None => WorldConfig::default(),
@@ -153,15 +210,18 @@ pub struct TrainOutcome {
     pub picture: WorldPicture,
     /// The trained controller's counters, per node.
     pub stats: [Stats; NODES],
+    /// Each system's mean specificity (`None` for a system the controller lacks).
+    pub specificity: [Option<f32>; NODES],
 }
 
 /// A controller with a saved form.
 pub(crate) trait Robot<S: Strength>: Controller<S> + Clone {
     type Rules: serde::Serialize + serde::de::DeserializeOwned;
-    fn build(params: Params, seed: u64) -> Result<Self, lcs_nostd::Error>;
+    fn build(params: Params, seed: u64, inputs: Inputs) -> Result<Self, lcs_nostd::Error>;
     fn rules(&self) -> Self::Rules;
     fn restore(&mut self, rules: &Self::Rules) -> Result<(), lcs_nostd::Error>;
     fn text(&self) -> String;
+    fn specificity(&self) -> [Option<f32>; NODES];
 }
 
 fn section<S: Strength, const N: usize>(out: &mut String, name: &str, rules: &RuleBase<S, N>) {
@@ -174,8 +234,11 @@ fn section<S: Strength, const N: usize>(out: &mut String, name: &str, rules: &Ru
 
 impl<S: Strength> Robot<S> for RobotHierarchy<S> {
     type Rules = HierarchyRules<S, 64, 64, 64, 64, 64>;
-    fn build(params: Params, seed: u64) -> Result<Self, lcs_nostd::Error> {
-        Self::new(params, seed)
+    fn build(params: Params, seed: u64, inputs: Inputs) -> Result<Self, lcs_nostd::Error> {
+        Self::new(params, seed, inputs)
+    }
+    fn specificity(&self) -> [Option<f32>; NODES] {
+        RobotHierarchy::rules(self).specificity().map(Some)
     }
     fn rules(&self) -> Self::Rules {
         RobotHierarchy::rules(self)
@@ -197,8 +260,13 @@ impl<S: Strength> Robot<S> for RobotHierarchy<S> {
 
 impl<S: Strength> Robot<S> for RobotMonolithic<S> {
     type Rules = RuleBase<S, 320>;
-    fn build(params: Params, seed: u64) -> Result<Self, lcs_nostd::Error> {
+    fn build(params: Params, seed: u64, _: Inputs) -> Result<Self, lcs_nostd::Error> {
         Self::new(params, seed)
+    }
+    fn specificity(&self) -> [Option<f32>; NODES] {
+        let mut out = [None; NODES];
+        out[Node::Final as usize] = Some(RobotMonolithic::rules(self).mean_specificity());
+        out
     }
     fn rules(&self) -> Self::Rules {
         RobotMonolithic::rules(self)
@@ -286,7 +354,14 @@ where
     let evaluation = phases
         .last()
         .map_or_else(Evaluation::default, |p| p.evaluation);
-    let header = Header::new(S::NAME, config.mode, config.seed, config.steps, params);
+    let header = Header::new(
+        S::NAME,
+        config.mode,
+        config.inputs,
+        config.seed,
+        config.steps,
+        params,
+    );
     Ok(TrainOutcome {
         phases,
         evaluation,
@@ -299,6 +374,7 @@ where
             evaluation_seed(config.seed),
         )?,
         stats,
+        specificity: robot.specificity(),
     })
 }
 
@@ -341,7 +417,8 @@ pub fn train_with(
         }
         _ => {
             let transport = connect::<S>(&target.link, target.firmware.as_deref())?;
-            let remote = Remote::<S, _>::open(Link::new(transport), params, config.seed)?;
+            let remote =
+                Remote::<S, _>::open(Link::new(transport), params, config.seed, config.inputs)?;
             run_training(remote, config, params, observe)
         }
     })
@@ -397,20 +474,30 @@ pub fn write_outputs(
     Ok(files)
 }
 
-/// The per-phase table.
+/// `0.1234`, or `-` for nothing counted.
+fn ratio_cell(ratio: Option<f64>) -> String {
+    ratio.map_or_else(|| "-".to_string(), |r| format!("{r:.4}"))
+}
+
+/// The per-phase table, and each system's own ratio in every phase.
 pub fn table(outcome: &TrainOutcome) -> String {
     let mut out = String::new();
     let _ = writeln!(
         out,
-        "{:<11} {:>9} {:>11} {:>9} {:>9} {:>8} {:>7}",
-        "phase", "steps", "cumulative", "window", "exploit", "catches", "losses"
+        "{:<11} {:>8} {:>10} {:>11} {:>9} {:>9} {:>8} {:>7}",
+        "phase", "steps", "driver", "cumulative", "window", "exploit", "catches", "losses"
     );
     for p in &outcome.phases {
+        let driver = match p.driver {
+            Driver::Teacher => "teacher",
+            Driver::Controller => "controller",
+        };
         let _ = writeln!(
             out,
-            "{:<11} {:>9} {:>11.4} {:>9.4} {:>9.4} {:>8} {:>7}",
+            "{:<11} {:>8} {:>10} {:>11.4} {:>9.4} {:>9.4} {:>8} {:>7}",
             p.name,
             p.steps,
+            driver,
             p.cumulative_ratio,
             p.window_ratio,
             p.exploit_ratio,
@@ -421,15 +508,35 @@ pub fn table(outcome: &TrainOutcome) -> String {
     let e = &outcome.evaluation;
     let _ = writeln!(
         out,
-        "{:<11} {:>9} {:>11} {:>9} {:>9.4} {:>8} {:>7}",
+        "{:<11} {:>8} {:>10} {:>11} {:>9} {:>9.4} {:>8} {:>7}",
         "evaluation",
-        e.steps,
+        e.steps(),
+        "controller",
         "-",
         "-",
         e.ratio(),
         e.catches,
         e.losses
     );
+    let _ = write!(out, "\n{:<11}", "own ratio");
+    for node in Node::ALL {
+        let _ = write!(out, " {:>8}", node.name());
+    }
+    for p in &outcome.phases {
+        let _ = write!(out, "\n{:<11}", p.name);
+        for tally in &p.node_ratios.0 {
+            let _ = write!(out, " {:>8}", ratio_cell(tally.ratio()));
+        }
+    }
+    let _ = write!(out, "\n{:<11}", "evaluation");
+    for tally in &e.nodes {
+        let _ = write!(out, " {:>8}", ratio_cell(tally.ratio()));
+    }
+    let _ = write!(out, "\n{:<11}", "specificity");
+    for s in &outcome.specificity {
+        let _ = write!(out, " {:>8}", ratio_cell(s.map(f64::from)));
+    }
+    out.push('\n');
     out
 }
 
@@ -440,18 +547,21 @@ pub fn summary(
     config: &TrainConfig,
     outcome: &TrainOutcome,
 ) -> Value {
+    let e = &outcome.evaluation;
     json!({
         "mode": mode.name(),
         "numeric": numeric.name(),
+        "inputs": config.inputs.name(),
         "seed": config.seed,
         "steps": config.steps,
-        "exploit_correct_ratio": outcome.evaluation.ratio(),
+        "exploit_correct_ratio": e.ratio(),
         "cumulative_correct_ratio": outcome.phases.last().map_or(0.0, |p| p.cumulative_ratio),
-        "eval_steps": outcome.evaluation.steps,
-        "catches": outcome.evaluation.catches,
-        "losses": outcome.evaluation.losses,
-        "node_exploit_ratios": Node::ALL.iter().zip(outcome.evaluation.node_ratios())
-            .map(|(n, r)| (n.name().to_string(), json!(r))).collect::<serde_json::Map<_, _>>(),
+        "window_correct_ratio": outcome.phases.last().map_or(0.0, |p| p.window_ratio),
+        "eval_steps": e.steps(),
+        "catches": e.catches,
+        "losses": e.losses,
+        "node_exploit_ratios": PerNode(e.nodes),
+        "specificity": PerNode(outcome.specificity),
         "phases": outcome.phases,
     })
 }
@@ -462,7 +572,8 @@ pub(crate) fn load<S: Strength, R: Robot<S>>(
     body: &[u8],
 ) -> Result<R, RulesError> {
     let rules: R::Rules = rules_file::decode_body(body)?;
-    let mut robot = R::build(header.params, header.seed).map_err(RulesError::Invalid)?;
+    let mut robot =
+        R::build(header.params, header.seed, header.inputs).map_err(RulesError::Invalid)?;
     robot.restore(&rules).map_err(RulesError::Invalid)?;
     Ok(robot)
 }
@@ -476,14 +587,16 @@ fn numeric_of(header: &Header) -> Result<Numeric, RulesError> {
         .ok_or_else(|| RulesError::Decode(format!("unknown numeric type {:?}", header.numeric)))
 }
 
-/// Evaluates a saved rule base frozen.
+/// Evaluates a saved rule base frozen in a world seeded `seed`, by default
+/// the one its training evaluated in. Returns the header, the seed and the
+/// evaluation.
 pub fn eval_file(
     path: &Path,
     map: &Map,
     world: &WorldConfig,
-    seed: u64,
+    seed: Option<u64>,
     steps: u64,
-) -> Result<(Header, Evaluation), RobotError> {
+) -> Result<(Header, u64, Evaluation), RobotError> {
     let bytes = read(path)?;
     let rules_error = |source| RobotError::Rules {
         path: path.to_owned(),
@@ -491,6 +604,7 @@ pub fn eval_file(
     };
     let (header, body) = rules_file::decode(&bytes).map_err(rules_error)?;
     let numeric = numeric_of(&header).map_err(rules_error)?;
+    let seed = seed.unwrap_or_else(|| evaluation_seed(header.seed));
     let evaluation = with_numeric!(numeric, S => match header.mode {
         TrainMode::Monolithic => {
             let mut robot = load::<S, RobotMonolithic<S>>(&header, body).map_err(rules_error)?;
@@ -501,7 +615,7 @@ pub fn eval_file(
             evaluate(&mut robot, map, world, seed, steps, |_, _| {})?
         }
     });
-    Ok((header, evaluation))
+    Ok((header, seed, evaluation))
 }
 
 /// A saved rule base as text.

@@ -8,8 +8,9 @@
 //! ```
 //! use host_sim::rules_file::{decode, encode, Header};
 //! use host_sim::train::{robot_params, TrainMode};
+//! use lcs_nostd::robot::Inputs;
 //!
-//! let header = Header::new("f32", TrainMode::Modular, 1, 1000, robot_params());
+//! let header = Header::new("f32", TrainMode::Modular, Inputs::Needed, 1, 1000, robot_params());
 //! let bytes = encode(&header, &vec![1u8, 2, 3]);
 //! let (read, body) = decode(&bytes).unwrap();
 //! assert_eq!(read, header);
@@ -17,13 +18,14 @@
 //! ```
 
 use crate::train::TrainMode;
+use lcs_nostd::robot::Inputs;
 use lcs_nostd::Params;
 use serde::{de::DeserializeOwned, Deserialize, Serialize};
 
 /// First bytes of every rules file.
 pub const MAGIC: [u8; 4] = *b"LCSR";
 /// The format version this build writes and reads.
-pub const VERSION: u16 = 2;
+pub const VERSION: u16 = 3;
 
 /// What a rules file holds.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -34,6 +36,8 @@ pub struct Header {
     pub numeric: String,
     /// The controller: hierarchy (modular, holistic) or monolithic.
     pub mode: TrainMode,
+    /// What the hierarchy's level 1 reads.
+    pub inputs: Inputs,
     /// Seed of the training run.
     pub seed: u64,
     /// Learning cycles of the training run.
@@ -45,11 +49,19 @@ pub struct Header {
 
 impl Header {
     /// A header of the current version.
-    pub fn new(numeric: &str, mode: TrainMode, seed: u64, steps: u64, params: Params) -> Self {
+    pub fn new(
+        numeric: &str,
+        mode: TrainMode,
+        inputs: Inputs,
+        seed: u64,
+        steps: u64,
+        params: Params,
+    ) -> Self {
         Self {
             version: VERSION,
             numeric: numeric.to_string(),
             mode,
+            inputs,
             seed,
             steps,
             params,
@@ -110,11 +122,16 @@ pub fn decode(bytes: &[u8]) -> Result<(Header, &[u8]), RulesError> {
     if found != expected {
         return Err(RulesError::Checksum { found, expected });
     }
-    let (header, body): (Header, &[u8]) =
-        postcard::take_from_bytes(&content[4..]).map_err(|e| RulesError::Decode(e.to_string()))?;
-    if header.version != VERSION {
-        return Err(RulesError::Version(header.version));
+    // The version comes first, so a file of another version is named as such
+    // even when its header has another layout.
+    let decode_error = |e: postcard::Error| RulesError::Decode(e.to_string());
+    let (version, _): (u16, &[u8]) =
+        postcard::take_from_bytes(&content[4..]).map_err(decode_error)?;
+    if version != VERSION {
+        return Err(RulesError::Version(version));
     }
+    let (header, body): (Header, &[u8]) =
+        postcard::take_from_bytes(&content[4..]).map_err(decode_error)?;
     Ok((header, body))
 }
 
@@ -137,7 +154,14 @@ mod tests {
 
     fn sample() -> Vec<u8> {
         encode(
-            &Header::new("i16f16", TrainMode::Holistic, 3, 10, robot_params()),
+            &Header::new(
+                "i16f16",
+                TrainMode::Holistic,
+                Inputs::Full,
+                3,
+                10,
+                robot_params(),
+            ),
             &(7u32, String::from("rules")),
         )
     }
@@ -165,7 +189,14 @@ mod tests {
 
     #[test]
     fn another_version_is_refused() {
-        let mut header = Header::new("f32", TrainMode::Modular, 1, 1, robot_params());
+        let mut header = Header::new(
+            "f32",
+            TrainMode::Modular,
+            Inputs::Needed,
+            1,
+            1,
+            robot_params(),
+        );
         header.version = 9;
         assert_eq!(decode(&encode(&header, &0u8)), Err(RulesError::Version(9)));
     }

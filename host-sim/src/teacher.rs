@@ -29,7 +29,7 @@
 //! assert!(!correct.accepts(Move { direction: 1, speed: 1 }));
 //! ```
 
-use lcs_nostd::robot::{Move, Percept, DIRECTIONS};
+use lcs_nostd::robot::{Move, Node, Percept, Trace, DIRECTIONS, NODES};
 
 /// The correct move of the whole robot: any direction of a set, at one speed.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
@@ -118,32 +118,106 @@ pub fn correct_move(p: &Percept) -> CorrectMove {
     }
 }
 
+/// The free directions at the least non-zero angle from `heading` (both
+/// sides on a tie); `heading` itself when no other direction is free. This
+/// is the way around an obstacle ahead, whether or not there is one.
+pub fn deviation_directions(p: &Percept, heading: u8) -> u8 {
+    let d = heading % DIRECTIONS;
+    for offset in 1..=DIRECTIONS / 2 {
+        let set = [
+            (d + offset) % DIRECTIONS,
+            (d + DIRECTIONS - offset) % DIRECTIONS,
+        ]
+        .into_iter()
+        .filter(|&c| !p.blocked(c))
+        .fold(0u8, |set, c| set | 1 << c);
+        if set != 0 {
+            return set;
+        }
+    }
+    1 << d
+}
+
+fn same_speed(a: Move, b: Move) -> bool {
+    (a.speed >= 2) == (b.speed >= 2)
+}
+
+fn same_move(a: Move, b: Move) -> bool {
+    a.direction % DIRECTIONS == b.direction % DIRECTIONS && same_speed(a, b)
+}
+
 /// `CHASE`'s signal: toward the object, at speed 2 exactly when the
 /// emergency is heard.
 pub fn chase_correct(p: &Percept, mv: Move) -> bool {
     mv.direction % DIRECTIONS == p.object % DIRECTIONS && (mv.speed >= 2) == p.emergency
 }
 
-/// `ESCAPE`'s signal: toward the lair.
-pub fn escape_correct(p: &Percept, direction: u8) -> bool {
-    direction % DIRECTIONS == p.lair % DIRECTIONS
+/// `ESCAPE`'s signal: one step toward the lair.
+pub fn escape_correct(p: &Percept, mv: Move) -> bool {
+    mv.direction % DIRECTIONS == p.lair % DIRECTIONS && mv.speed < 2
 }
 
-/// `SELECT`'s signal: escape exactly when the object is lost.
-pub fn select_correct(p: &Percept, chose_escape: bool) -> bool {
-    chose_escape == p.lost
+/// `SELECT`'s signal: it posts the proposal of the behaviour the percept
+/// calls for, `ESCAPE`'s when the object is lost and `CHASE`'s otherwise.
+pub fn select_correct(p: &Percept, chase: Move, escape: Move, intended: Move) -> bool {
+    same_move(intended, if p.lost { escape } else { chase })
 }
 
-/// `AVOID`'s signal: `direction` is one of [`avoid_directions`] for the
-/// intended direction (which is the intended direction itself when free).
-pub fn avoid_correct(p: &Percept, intended_direction: u8, direction: u8) -> bool {
-    avoid_directions(p, intended_direction) >> (direction % DIRECTIONS) & 1 == 1
+/// `AVOID`'s signal: its turn of the intended move goes the way around an
+/// obstacle ahead ([`deviation_directions`]).
+pub fn avoid_correct(p: &Percept, intended: Move, around: Move) -> bool {
+    deviation_directions(p, intended.direction) >> (around.direction % DIRECTIONS) & 1 == 1
 }
 
-/// `FINAL`'s signal: take `AVOID`'s move exactly when the intended
-/// direction is blocked.
-pub fn final_correct(p: &Percept, intended_direction: u8, chose_avoid: bool) -> bool {
-    chose_avoid == p.blocked(intended_direction)
+/// `FINAL`'s signal: it posts `AVOID`'s move when the intended direction is
+/// blocked and the intended move otherwise.
+pub fn final_correct(p: &Percept, intended: Move, around: Move, action: Move) -> bool {
+    let wanted = if p.blocked(intended.direction) {
+        around
+    } else {
+        intended
+    };
+    same_move(action, wanted)
+}
+
+/// Each system's own signal on a cycle, judged on what the systems posted:
+/// `None` for a system the controller does not have.
+pub fn own_correct(p: &Percept, trace: &Trace) -> [Option<bool>; NODES] {
+    signals(p, &trace.posted)
+}
+
+/// Each system's own signal on what it would have posted exploiting
+/// ([`Trace::greedy`]), the others' messages being what they posted: how
+/// well it performs, free of exploration. `None` for a system without a
+/// greedy answer, which counts as wrong.
+pub fn greedy_correct(p: &Percept, trace: &Trace) -> [Option<bool>; NODES] {
+    std::array::from_fn(|n| {
+        trace.posted[n]?;
+        let mut posted = trace.posted;
+        posted[n] = trace.greedy[n];
+        Some(posted[n].is_some() && signals(p, &posted)[n] == Some(true))
+    })
+}
+
+/// The signals of [`own_correct`] on the messages `posted`.
+fn signals(p: &Percept, posted: &[Option<Move>; NODES]) -> [Option<bool>; NODES] {
+    let posted = |node: Node| posted[node as usize];
+    let mut own = [None; NODES];
+    own[Node::Chase as usize] = posted(Node::Chase).map(|m| chase_correct(p, m));
+    own[Node::Escape as usize] = posted(Node::Escape).map(|m| escape_correct(p, m));
+    if let (Some(chase), Some(escape), Some(intended)) = (
+        posted(Node::Chase),
+        posted(Node::Escape),
+        posted(Node::Select),
+    ) {
+        own[Node::Select as usize] = Some(select_correct(p, chase, escape, intended));
+    }
+    if let (Some(intended), Some(around)) = (posted(Node::Select), posted(Node::Avoid)) {
+        own[Node::Avoid as usize] = Some(avoid_correct(p, intended, around));
+        own[Node::Final as usize] =
+            posted(Node::Final).map(|action| final_correct(p, intended, around, action));
+    }
+    own
 }
 
 #[cfg(test)]
@@ -162,6 +236,10 @@ mod tests {
 
     fn only(d: u8) -> u8 {
         1 << d
+    }
+
+    fn go(direction: u8, speed: u8) -> Move {
+        Move { direction, speed }
     }
 
     #[test]
@@ -202,8 +280,9 @@ mod tests {
                 speed: 1
             }
         ));
-        assert!(select_correct(&p, false));
-        assert!(!select_correct(&p, true));
+        let (chase, escape) = (go(3, 1), go(7, 1));
+        assert!(select_correct(&p, chase, escape, chase));
+        assert!(!select_correct(&p, chase, escape, escape));
     }
 
     #[test]
@@ -238,7 +317,8 @@ mod tests {
                 speed: 1
             }
         ));
-        assert!(select_correct(&p, false));
+        assert!(select_correct(&p, go(5, 2), go(1, 1), go(5, 2)));
+        assert!(!select_correct(&p, go(5, 2), go(1, 1), go(5, 1)));
     }
 
     #[test]
@@ -259,10 +339,12 @@ mod tests {
             direction: 5,
             speed: 1
         }));
-        assert!(escape_correct(&p, 1));
-        assert!(!escape_correct(&p, 5));
-        assert!(select_correct(&p, true));
-        assert!(!select_correct(&p, false));
+        assert!(escape_correct(&p, go(1, 1)));
+        assert!(!escape_correct(&p, go(1, 2)));
+        assert!(!escape_correct(&p, go(5, 1)));
+        let (chase, escape) = (go(5, 1), go(1, 1));
+        assert!(select_correct(&p, chase, escape, escape));
+        assert!(!select_correct(&p, chase, escape, chase));
     }
 
     #[test]
@@ -299,9 +381,12 @@ mod tests {
         // Everything blocked but north.
         let p = percept(0, 4, !only(0), false, false);
         assert_eq!(avoid_directions(&p, 0), only(0));
-        assert!(avoid_correct(&p, 0, 0));
-        assert!(final_correct(&p, 0, false));
-        assert!(!final_correct(&p, 0, true));
+        // The way around is still defined: every other direction is
+        // blocked, so it is straight ahead.
+        assert_eq!(deviation_directions(&p, 0), only(0));
+        let (north, south) = (go(0, 1), go(4, 1));
+        assert!(final_correct(&p, north, south, north));
+        assert!(!final_correct(&p, north, south, south));
     }
 
     #[test]
@@ -316,11 +401,16 @@ mod tests {
                 speed: 1
             }
         );
-        assert!(avoid_correct(&p, 2, 3));
-        assert!(!avoid_correct(&p, 2, 1));
-        assert!(!avoid_correct(&p, 2, 4));
-        assert!(final_correct(&p, 2, true));
-        assert!(!final_correct(&p, 2, false));
+        let east = go(2, 1);
+        assert!(avoid_correct(&p, east, go(3, 1)));
+        assert!(
+            avoid_correct(&p, east, go(3, 2)),
+            "the speed is the intended one"
+        );
+        assert!(!avoid_correct(&p, east, go(1, 1)));
+        assert!(!avoid_correct(&p, east, go(4, 1)));
+        assert!(final_correct(&p, east, go(3, 1), go(3, 1)));
+        assert!(!final_correct(&p, east, go(3, 1), east));
 
         // North blocked along with its neighbours on both sides out to 2:
         // offset 3 gives south-east (3) and south-west (5).
@@ -366,7 +456,7 @@ mod tests {
             direction: 7,
             speed: 1
         }));
-        assert!(avoid_correct(&p, 6, 5) && avoid_correct(&p, 6, 7));
+        assert!(avoid_correct(&p, go(6, 1), go(5, 1)) && avoid_correct(&p, go(6, 1), go(7, 1)));
         // Wrapping around north: NW blocked, N and W both 45 degrees off.
         let q = percept(7, 0, only(7), false, false);
         assert_eq!(avoid_directions(&q, 7), only(0) | only(6));
@@ -382,8 +472,73 @@ mod tests {
                 speed: 2
             }
         );
-        assert!(avoid_correct(&p, 3, 3));
-        assert!(final_correct(&p, 3, true));
+        assert!(avoid_correct(&p, go(3, 2), go(3, 2)));
+        assert!(final_correct(&p, go(3, 2), go(3, 2), go(3, 2)));
+    }
+
+    #[test]
+    fn the_way_around_is_the_closest_free_turn_for_every_ring() {
+        for obstacles in 0..=255u8 {
+            let p = percept(0, 0, obstacles, false, false);
+            for d in 0..DIRECTIONS {
+                let set = deviation_directions(&p, d);
+                let angle = |c: u8| {
+                    let diff = (c + DIRECTIONS - d) % DIRECTIONS;
+                    diff.min(DIRECTIONS - diff)
+                };
+                let best = (0..DIRECTIONS)
+                    .filter(|&c| c != d && !p.blocked(c))
+                    .map(angle)
+                    .min();
+                for c in 0..DIRECTIONS {
+                    let expected = match best {
+                        Some(b) => c != d && !p.blocked(c) && angle(c) == b,
+                        None => c == d,
+                    };
+                    assert_eq!(set >> c & 1 == 1, expected, "ring {obstacles:08b}, d {d}");
+                }
+                // When the way ahead is blocked, avoidance and the way around agree.
+                if p.blocked(d) {
+                    assert_eq!(set, avoid_directions(&p, d));
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn a_perfect_hierarchy_makes_the_correct_move() {
+        // Every system right by its own signal gives the whole correct move.
+        for bits in 0..=u16::MAX as u32 {
+            let p = Percept::from_message(lcs_nostd::Message::new(bits, 16).unwrap()).unwrap();
+            if p.emergency && p.lost {
+                continue;
+            }
+            let chase = go(p.object, if p.emergency { 2 } else { 1 });
+            let escape = go(p.lair, 1);
+            let intended = if p.lost { escape } else { chase };
+            let around = go(
+                deviation_directions(&p, intended.direction).trailing_zeros() as u8,
+                intended.speed,
+            );
+            let action = if p.blocked(intended.direction) {
+                around
+            } else {
+                intended
+            };
+            let trace = Trace {
+                posted: [
+                    Some(chase),
+                    Some(escape),
+                    Some(around),
+                    Some(intended),
+                    Some(action),
+                ],
+                action,
+                ..Trace::default()
+            };
+            assert_eq!(own_correct(&p, &trace), [Some(true); NODES], "{p:?}");
+            assert!(correct_move(&p).accepts(action), "{p:?}");
+        }
     }
 
     #[test]

@@ -1,16 +1,25 @@
 //! Training the robot: modular shaping, holistic training and the monolithic
 //! baseline, with the paper's performance figure (correct moves over all
-//! moves since the start), a moving window, and frozen exploit evaluations.
+//! moves since the start), a moving window, each system's own ratio, and
+//! frozen exploit evaluations.
 //!
-//! The teacher rewards every cycle, so each cycle is a one-step problem for
-//! the classifier systems: the bucket-brigade chain is closed after every
-//! cycle and carries nothing between cycles.
+//! **The judged move is always the controller's own**: the move its effectors
+//! would execute, on every cycle of every phase. While a trainer drives the
+//! robot during shaping ([`Driver::Teacher`]), the world executes the
+//! teacher's move, but the ratio still counts the controller's output.
+//!
+//! Modular shaping follows the paper: the basic systems (`CHASE`, `ESCAPE`,
+//! `AVOID`) learn on their own teacher signals, each until its own window
+//! ratio reaches the threshold, and are then frozen; then `SELECT`, then
+//! `FINAL`, the same way; then the shaped controller operates with nothing
+//! learning for the rest of the steps. Holistic training rewards only the
+//! final action and lets the bucket brigade carry the reward down.
 
 use crate::plot::CurvePoint;
 use crate::teacher;
-use crate::world::{Event, Map, World, WorldConfig, WorldError};
-use lcs_nostd::robot::{Controller, Move, Node, Percept, Plan, Trace, NODES};
-use lcs_nostd::{Stats, Strength};
+use crate::world::{Event, Map, Variation, World, WorldConfig, WorldError};
+use lcs_nostd::robot::{Controller, Inputs, Move, Node, Percept, Plan, Trace, DIRECTIONS, NODES};
+use lcs_nostd::{Stats, Strength, Xoshiro128};
 use std::collections::VecDeque;
 
 /// How the controller is trained.
@@ -19,9 +28,10 @@ use std::collections::VecDeque;
 )]
 #[serde(rename_all = "lowercase")]
 pub enum TrainMode {
-    /// Level 1 on its own teacher signals, frozen; then level 2; then level 3.
+    /// The paper's modular shaping: level 1 on its own teacher signals until
+    /// good, frozen; then level 2; then level 3; then operation.
     Modular,
-    /// All five systems at once, each rewarded for the whole move.
+    /// All five systems at once, the reward only at the final action.
     Holistic,
     /// One classifier system on all 16 detector bits.
     Monolithic,
@@ -38,6 +48,43 @@ impl TrainMode {
     }
 }
 
+/// Who moves the robot in the world during a phase.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Driver {
+    /// The trainer: the world executes the teacher's correct move (or, at
+    /// probability [`TrainConfig::trainer_random`], a random one), so the
+    /// systems being shaped do not depend on coordinators that have not been
+    /// trained yet. The controller's own move is still the one judged.
+    Teacher,
+    /// The controller's own move.
+    Controller,
+}
+
+/// Where the trainer's reward enters.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum RewardAt {
+    /// Each learning system, on its own signal (modular shaping).
+    Own,
+    /// The final action only (`FINAL`, or the monolithic system), on the whole move.
+    Final,
+    /// Nowhere: nothing learns.
+    Nowhere,
+}
+
+/// How long a phase lasts.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Until {
+    /// Each learning system learns until its performance level (its own
+    /// ratio on its greedy answers over the shaping window) reaches the
+    /// shaping threshold and is then frozen; the phase ends when all are
+    /// frozen, or at the shaping cap.
+    Shaped,
+    /// The rest of the steps.
+    Rest,
+}
+
 /// One phase of a training schedule.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Phase {
@@ -45,18 +92,12 @@ pub struct Phase {
     pub name: &'static str,
     /// The nodes that learn.
     pub learning: &'static [Node],
-    /// Share of the total steps.
-    pub share: f64,
-    /// The teacher imposes the intended move (level-1 shaping: `AVOID` and
-    /// `FINAL` read it instead of the untrained `SELECT`'s).
-    pub trainer_intent: bool,
-    /// The teacher drives the robot with the correct move while a level
-    /// above is untrained: an untrained `SELECT` would keep the robot in a
-    /// corner of the world and its bearings, an untrained `FINAL` against a
-    /// wall. The controller's own move is still the one judged.
-    pub trainer_drives: bool,
-    /// Each node is rewarded for the whole move rather than for its own output.
-    pub whole_credit: bool,
+    /// Who moves the robot.
+    pub driver: Driver,
+    /// Where the reward enters.
+    pub reward: RewardAt,
+    /// How long it lasts.
+    pub until: Until,
 }
 
 /// The phases of `mode`.
@@ -67,45 +108,62 @@ pub fn schedule(mode: TrainMode) -> &'static [Phase] {
             Phase {
                 name: "level 1",
                 learning: LEVEL_1,
-                share: 0.5,
-                trainer_intent: true,
-                trainer_drives: true,
-                whole_credit: false,
+                driver: Driver::Teacher,
+                reward: RewardAt::Own,
+                until: Until::Shaped,
             },
             Phase {
                 name: "level 2",
                 learning: &[Node::Select],
-                share: 0.25,
-                trainer_intent: false,
-                trainer_drives: true,
-                whole_credit: false,
+                driver: Driver::Teacher,
+                reward: RewardAt::Own,
+                until: Until::Shaped,
             },
             Phase {
                 name: "level 3",
                 learning: &[Node::Final],
-                share: 0.25,
-                trainer_intent: false,
-                trainer_drives: false,
-                whole_credit: false,
+                driver: Driver::Controller,
+                reward: RewardAt::Own,
+                until: Until::Shaped,
+            },
+            Phase {
+                name: "operation",
+                learning: &[],
+                driver: Driver::Controller,
+                reward: RewardAt::Nowhere,
+                until: Until::Rest,
             },
         ],
         TrainMode::Holistic => &[Phase {
             name: "holistic",
             learning: &Node::ALL,
-            share: 1.0,
-            trainer_intent: false,
-            trainer_drives: false,
-            whole_credit: true,
+            driver: Driver::Controller,
+            reward: RewardAt::Final,
+            until: Until::Rest,
         }],
         TrainMode::Monolithic => &[Phase {
             name: "monolithic",
             learning: &[Node::Final],
-            share: 1.0,
-            trainer_intent: false,
-            trainer_drives: false,
-            whole_credit: true,
+            driver: Driver::Controller,
+            reward: RewardAt::Final,
+            until: Until::Rest,
         }],
     }
+}
+
+/// When a shaped system is good enough to freeze: its performance level is
+/// its own ratio on the answers it would give exploiting (its greedy
+/// answers, free of exploration), over a moving window.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
+pub struct Shaping {
+    /// A system freezes once its greedy answers over the last `window`
+    /// cycles are right this often.
+    pub threshold: f64,
+    /// Cycles in a system's own window.
+    pub window: usize,
+    /// A shaped phase ends after this many cycles even if a system has not
+    /// reached the threshold (it is then frozen as it is).
+    pub cap: u64,
 }
 
 /// Everything a training run needs besides the controller.
@@ -113,24 +171,141 @@ pub fn schedule(mode: TrainMode) -> &'static [Phase] {
 pub struct TrainConfig {
     /// The schedule.
     pub mode: TrainMode,
-    /// Learning cycles in all phases together.
+    /// What the hierarchy's level 1 reads (the monolithic baseline reads all 16 bits).
+    pub inputs: Inputs,
+    /// Cycles in all phases together.
     pub steps: u64,
     /// Seed of the training world (the controller has its own).
     pub seed: u64,
-    /// The world map.
+    /// The world map (training starts on it, and evaluations run on it).
     pub map: Map,
+    /// How the training world changes between episodes.
+    pub variation: Variation,
     /// World parameters.
     pub world: WorldConfig,
     /// Reward for a correct output.
     pub reward: f32,
     /// Paid (as a negative reward) for a wrong output; 0 for none.
     pub penalty: f32,
+    /// Modular shaping's freezing rule.
+    pub shaping: Shaping,
+    /// While the trainer drives, the probability that its move is a random
+    /// one instead of the teacher's: the systems being shaped then also see
+    /// the states a robot that is not yet right gets into (lost objects,
+    /// walls), not only a perfect robot's.
+    pub trainer_random: f32,
     /// Moves in the moving window.
     pub window: usize,
     /// Frozen cycles in each exploit evaluation.
     pub eval_steps: u64,
     /// A curve point every this many cycles.
     pub curve_every: u64,
+}
+
+/// The defaults of a training run, shared by the command line and
+/// [`TrainConfig::new`].
+pub mod defaults {
+    /// Cycles of a run.
+    pub const STEPS: u64 = 300_000;
+    /// Reward for a correct output.
+    pub const REWARD: f32 = 100.0;
+    /// Penalty for a wrong output: at 30 times the reward, a rule must be
+    /// right 97% of the time to keep a positive strength, which is what
+    /// drives overgeneral rules out.
+    pub const PENALTY: f32 = 3000.0;
+    /// Modular shaping: a system freezes once its greedy answers are right
+    /// this often over the shaping window.
+    pub const SHAPING_THRESHOLD: f64 = 0.99;
+    /// Modular shaping: cycles in a system's window.
+    pub const SHAPING_WINDOW: usize = 2000;
+    /// Probability of a random move while the trainer drives.
+    pub const TRAINER_RANDOM: f32 = 0.5;
+    /// Moves in the moving window of the correct-move ratio.
+    pub const WINDOW: usize = 1000;
+    /// Frozen cycles in each exploit evaluation.
+    pub const EVAL_STEPS: u64 = 20_000;
+    /// Curve points per run.
+    pub const CURVE_POINTS: u64 = 400;
+}
+
+impl TrainConfig {
+    /// A run of `mode` for `steps` cycles seeded `seed` with every other
+    /// setting at its default: the paper map, the goal and the lair moved and
+    /// generated maps mixed in while something learns, a shaping cap of a
+    /// quarter of the steps.
+    pub fn new(mode: TrainMode, steps: u64, seed: u64) -> Self {
+        Self {
+            mode,
+            inputs: Inputs::Needed,
+            steps,
+            seed,
+            map: Map::paper(),
+            variation: Variation {
+                maps: Vec::new(),
+                relocate: true,
+                random_maps: true,
+            },
+            world: WorldConfig::default(),
+            reward: defaults::REWARD,
+            penalty: defaults::PENALTY,
+            shaping: Shaping {
+                threshold: defaults::SHAPING_THRESHOLD,
+                window: defaults::SHAPING_WINDOW,
+                cap: steps / 4,
+            },
+            trainer_random: defaults::TRAINER_RANDOM,
+            window: defaults::WINDOW,
+            eval_steps: defaults::EVAL_STEPS,
+            curve_every: (steps / defaults::CURVE_POINTS).max(1),
+        }
+    }
+}
+
+/// A correct count over a number of cycles, `null` in JSON when nothing was counted.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Tally {
+    /// Cycles counted.
+    pub count: u64,
+    /// Of them, correct.
+    pub correct: u64,
+}
+
+impl Tally {
+    /// Adds one cycle.
+    pub fn add(&mut self, correct: bool) {
+        self.count += 1;
+        self.correct += correct as u64;
+    }
+
+    /// Correct over counted; `None` when nothing was counted.
+    pub fn ratio(&self) -> Option<f64> {
+        (self.count > 0).then(|| self.correct as f64 / self.count as f64)
+    }
+}
+
+impl serde::Serialize for Tally {
+    fn serialize<Ser: serde::Serializer>(&self, serializer: Ser) -> Result<Ser::Ok, Ser::Error> {
+        use serde::ser::SerializeStruct;
+        let mut s = serializer.serialize_struct("Tally", 2)?;
+        s.serialize_field("ratio", &self.ratio())?;
+        s.serialize_field("count", &self.count)?;
+        s.end()
+    }
+}
+
+/// Per node, keyed by the node's name in JSON.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct PerNode<T>(pub [T; NODES]);
+
+impl<T: serde::Serialize> serde::Serialize for PerNode<T> {
+    fn serialize<Ser: serde::Serializer>(&self, serializer: Ser) -> Result<Ser::Ok, Ser::Error> {
+        use serde::ser::SerializeMap;
+        let mut map = serializer.serialize_map(Some(NODES))?;
+        for (node, value) in Node::ALL.iter().zip(&self.0) {
+            map.serialize_entry(node.name(), value)?;
+        }
+        map.end()
+    }
 }
 
 /// What one phase achieved.
@@ -140,12 +315,28 @@ pub struct PhaseReport {
     pub name: String,
     /// Cycles in the phase.
     pub steps: u64,
-    /// Correct-move ratio since the start of training, at the end of the phase.
+    /// Who moved the robot.
+    pub driver: Driver,
+    /// Where the reward entered.
+    pub reward: RewardAt,
+    /// The nodes that learned in the phase.
+    pub learning: Vec<&'static str>,
+    /// Correct-move ratio of the controller's own moves since the start of
+    /// training, at the end of the phase.
     pub cumulative_ratio: f64,
-    /// Correct-move ratio over the last window of the phase.
+    /// The same over the last window of moves at the end of the phase.
     pub window_ratio: f64,
-    /// Correct-move ratio of the controller frozen after the phase.
+    /// Correct-move ratio of the controller frozen after the phase, in the
+    /// evaluation world.
     pub exploit_ratio: f64,
+    /// Each system's own ratio in the phase (its output against the
+    /// teacher's answer for its behaviour).
+    pub node_ratios: PerNode<Tally>,
+    /// Each system's own ratio in the frozen evaluation after the phase.
+    pub node_exploit_ratios: PerNode<Tally>,
+    /// For a shaped system: the phase's cycle at which it reached the
+    /// threshold and froze (`null` if it reached the cap first).
+    pub frozen_at: PerNode<Option<u64>>,
     /// The whole frozen evaluation after the phase.
     #[serde(skip)]
     pub evaluation: Evaluation,
@@ -159,73 +350,49 @@ pub struct PhaseReport {
 }
 
 /// Counts of an exploit evaluation.
-#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize)]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Evaluation {
-    /// Cycles run.
-    pub steps: u64,
-    /// Correct moves.
-    pub correct: u64,
+    /// Cycles run and correct moves.
+    pub moves: Tally,
     /// Objects caught.
     pub catches: u64,
     /// Episodes in which the object was lost.
     pub losses: u64,
-    /// Per node: cycles in which it ran and its own output was correct.
-    pub node_correct: [u64; NODES],
-    /// Per node: cycles in which it ran.
-    pub node_runs: [u64; NODES],
+    /// Per node, its own signal over the cycles it posted.
+    pub nodes: [Tally; NODES],
 }
 
 impl Evaluation {
-    /// Per node: its own teacher's ratio over the cycles it ran.
-    pub fn node_ratios(&self) -> [f64; NODES] {
-        std::array::from_fn(|i| ratio(self.node_correct[i], self.node_runs[i]))
-    }
-
-    /// Correct moves over all moves.
+    /// Correct moves over all moves (0 for none).
     pub fn ratio(&self) -> f64 {
-        ratio(self.correct, self.steps)
+        self.moves.ratio().unwrap_or(0.0)
     }
-}
 
-fn ratio(correct: u64, total: u64) -> f64 {
-    if total == 0 {
-        0.0
-    } else {
-        correct as f64 / total as f64
+    /// Cycles run.
+    pub fn steps(&self) -> u64 {
+        self.moves.count
     }
 }
 
 /// What the teacher says about one cycle.
-struct Judgement {
-    whole: bool,
-    own: [bool; NODES],
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Judgement {
+    /// The controller's own move is correct.
+    pub whole: bool,
+    /// Each system's own output is correct (`None`: the controller has no such system).
+    pub own: [Option<bool>; NODES],
+    /// Each system's greedy answer is correct (see [`teacher::greedy_correct`]).
+    pub greedy: [Option<bool>; NODES],
 }
 
-/// Which nodes produced an output on this cycle.
-fn ran(trace: &Trace) -> [bool; NODES] {
-    let mut ran = [true; NODES];
-    ran[Node::Chase as usize] = trace.chase.is_some();
-    ran[Node::Escape as usize] = trace.escape.is_some();
-    ran[Node::Avoid as usize] = trace.avoid.is_some();
-    ran
-}
-
-fn judge(percept: &Percept, trace: &Trace) -> Judgement {
-    let whole = teacher::correct_move(percept).accepts(trace.action);
-    let mut own = [false; NODES];
-    own[Node::Chase as usize] = trace
-        .chase
-        .is_some_and(|m| teacher::chase_correct(percept, m));
-    own[Node::Escape as usize] = trace
-        .escape
-        .is_some_and(|d| teacher::escape_correct(percept, d));
-    own[Node::Avoid as usize] = trace
-        .avoid
-        .is_some_and(|d| teacher::avoid_correct(percept, trace.intended.direction, d));
-    own[Node::Select as usize] = teacher::select_correct(percept, trace.chose_escape);
-    own[Node::Final as usize] =
-        teacher::final_correct(percept, trace.intended.direction, trace.chose_avoid);
-    Judgement { whole, own }
+/// The teacher's verdict on the controller's move `trace.action` and on
+/// every system's message.
+pub fn judge(percept: &Percept, trace: &Trace) -> Judgement {
+    Judgement {
+        whole: teacher::correct_move(percept).accepts(trace.action),
+        own: teacher::own_correct(percept, trace),
+        greedy: teacher::greedy_correct(percept, trace),
+    }
 }
 
 /// Why training or evaluation stopped.
@@ -260,13 +427,13 @@ pub fn evaluate<S: Strength, C: Controller<S>>(
         let percept = world.percept();
         let trace = controller.decide(&percept, &Plan::FROZEN)?;
         let judgement = judge(&percept, &trace);
-        eval.correct += judgement.whole as u64;
-        for (i, ran) in ran(&trace).into_iter().enumerate() {
-            eval.node_runs[i] += ran as u64;
-            eval.node_correct[i] += (ran && judgement.own[i]) as u64;
+        eval.moves.add(judgement.whole);
+        for (tally, own) in eval.nodes.iter_mut().zip(judgement.own) {
+            if let Some(correct) = own {
+                tally.add(correct);
+            }
         }
         let event = world.apply(trace.action);
-        eval.steps += 1;
         visit(&world, Some(event));
     }
     eval.catches = world.counters().catches;
@@ -279,6 +446,11 @@ pub fn evaluation_seed(seed: u64) -> u64 {
     seed ^ 0xE7A1_0000_0000_0001
 }
 
+/// The seed of the trainer's random moves.
+fn trainer_seed(seed: u64) -> u64 {
+    seed ^ 0x7EAC_4E70_0000_0002
+}
+
 /// A controller that training can drive: one in this process (any
 /// [`Controller`] that can be cloned), or one on a device behind a link
 /// ([`crate::remote::Remote`]).
@@ -287,25 +459,11 @@ pub trait Trainee<S: Strength> {
     type Frozen: Controller<S> + Clone;
     /// One cycle.
     fn decide(&mut self, percept: &Percept, plan: &Plan) -> Result<Trace, TrainError>;
-    /// Pays `reward` to the nodes `credit` names (see [`Controller::reinforce`]).
-    fn reinforce(&mut self, credit: &[bool; NODES], reward: S) -> Result<(), TrainError>;
+    /// The trainer's verdict: `rewards[node]` enters at each learning node,
+    /// and the brigade settles the cycle (see [`Controller::settle`]).
+    fn settle(&mut self, rewards: &[S; NODES]) -> Result<(), TrainError>;
     /// Ends an episode in every system.
     fn end_episode(&mut self) -> Result<(), TrainError>;
-    /// The teacher's verdict on the last cycle: `reward` to the nodes
-    /// `credit` names, `penalty` (if any) to the others, then the end of the
-    /// episode.
-    fn settle(
-        &mut self,
-        credit: &[bool; NODES],
-        reward: S,
-        penalty: Option<S>,
-    ) -> Result<(), TrainError> {
-        self.reinforce(credit, reward)?;
-        if let Some(penalty) = penalty {
-            self.reinforce(&credit.map(|c| !c), penalty)?;
-        }
-        self.end_episode()
-    }
     /// A copy to evaluate frozen; this controller is left as it is.
     fn frozen(&mut self) -> Result<Self::Frozen, TrainError>;
     /// Per-node counters (saturations and rounding losses among them).
@@ -317,8 +475,8 @@ impl<S: Strength, C: Controller<S> + Clone> Trainee<S> for C {
     fn decide(&mut self, percept: &Percept, plan: &Plan) -> Result<Trace, TrainError> {
         Ok(Controller::decide(self, percept, plan)?)
     }
-    fn reinforce(&mut self, credit: &[bool; NODES], reward: S) -> Result<(), TrainError> {
-        Controller::reinforce(self, credit, reward);
+    fn settle(&mut self, rewards: &[S; NODES]) -> Result<(), TrainError> {
+        Controller::settle(self, rewards);
         Ok(())
     }
     fn end_episode(&mut self) -> Result<(), TrainError> {
@@ -338,14 +496,88 @@ impl<S: Strength, C: Controller<S> + Clone> Trainee<S> for C {
 pub struct Observation<'a> {
     /// Cycles so far, this one included.
     pub step: u64,
+    /// The phase.
+    pub phase: &'a Phase,
     /// What the robot sensed.
     pub percept: &'a Percept,
-    /// What the controller decided.
+    /// What the controller decided; `trace.action` is the judged move.
     pub trace: &'a Trace,
-    /// The whole move was correct.
-    pub correct: bool,
+    /// The move the world executed (the teacher's while it drives).
+    pub executed: Move,
+    /// The teacher's verdict on the controller's move and its systems.
+    pub judgement: &'a Judgement,
     /// Correct moves over all moves since the start.
     pub cumulative: f64,
+}
+
+/// A moving window of booleans.
+#[derive(Clone, Debug)]
+pub struct Window {
+    cells: VecDeque<bool>,
+    capacity: usize,
+    correct: usize,
+}
+
+impl Window {
+    /// An empty window of `capacity` (at least 1) cells.
+    pub fn new(capacity: usize) -> Self {
+        let capacity = capacity.max(1);
+        Self {
+            cells: VecDeque::with_capacity(capacity),
+            capacity,
+            correct: 0,
+        }
+    }
+
+    /// Adds `value`, dropping the oldest when full.
+    pub fn push(&mut self, value: bool) {
+        if self.cells.len() == self.capacity {
+            self.correct -= self.cells.pop_front().unwrap_or(false) as usize;
+        }
+        self.cells.push_back(value);
+        self.correct += value as usize;
+    }
+
+    /// Whether it holds `capacity` cells.
+    pub fn is_full(&self) -> bool {
+        self.cells.len() == self.capacity
+    }
+
+    /// True cells over cells (0 when empty).
+    pub fn ratio(&self) -> f64 {
+        if self.cells.is_empty() {
+            0.0
+        } else {
+            self.correct as f64 / self.cells.len() as f64
+        }
+    }
+}
+
+/// The rewards of a cycle for `phase`: reward or penalty at each learning
+/// node on its own signal, or at `FINAL` on the whole move.
+fn rewards<S: Strength>(
+    phase: &Phase,
+    plan: &Plan,
+    judgement: &Judgement,
+    reward: S,
+    penalty: S,
+) -> [S; NODES] {
+    let pay = |correct: bool| if correct { reward } else { penalty };
+    let mut out = [S::ZERO; NODES];
+    match phase.reward {
+        RewardAt::Nowhere => {}
+        RewardAt::Final => out[Node::Final as usize] = pay(judgement.whole),
+        RewardAt::Own => {
+            for node in Node::ALL {
+                if plan.learning[node as usize] {
+                    if let Some(correct) = judgement.own[node as usize] {
+                        out[node as usize] = pay(correct);
+                    }
+                }
+            }
+        }
+    }
+    out
 }
 
 /// Trains `trainee` on `config`'s schedule; `observe` sees every cycle.
@@ -354,59 +586,89 @@ pub fn train<S: Strength, T: Trainee<S>>(
     config: &TrainConfig,
     mut observe: impl FnMut(&Observation),
 ) -> Result<Vec<PhaseReport>, TrainError> {
-    let mut world = World::new(config.map.clone(), config.world, config.seed)?;
+    let mut world = World::varying(
+        config.map.clone(),
+        config.variation.clone(),
+        config.world,
+        config.seed,
+    )?;
     let reward = S::from_f32(config.reward);
-    let penalty = (config.penalty > 0.0).then(|| S::from_f32(-config.penalty));
-    let (mut step, mut correct) = (0u64, 0u64);
-    let mut window: VecDeque<bool> = VecDeque::with_capacity(config.window);
-    let mut window_correct = 0usize;
+    let penalty = S::from_f32(-config.penalty);
+    let (mut step, mut moves) = (0u64, Tally::default());
+    let mut window = Window::new(config.window);
     let mut reports = Vec::new();
+    let mut trainer = Xoshiro128::from_u64(trainer_seed(config.seed));
     for phase in schedule(config.mode) {
-        let steps = (config.steps as f64 * phase.share).round() as u64;
+        // The world varies while something learns; a shaped controller
+        // operates in the --map world.
+        world.set_varying(!phase.learning.is_empty());
+        let remaining = config.steps - step;
+        let budget = match phase.until {
+            Until::Shaped => config.shaping.cap.min(remaining),
+            Until::Rest => remaining,
+        };
         let before = world.counters();
         let mut curve = Vec::new();
-        for _ in 0..steps {
+        let mut plan = Plan::learning(phase.learning);
+        let mut own_windows: [Window; NODES] =
+            std::array::from_fn(|_| Window::new(config.shaping.window));
+        let mut frozen_at = [None; NODES];
+        let mut node_ratios = [Tally::default(); NODES];
+        let mut steps = 0;
+        while steps < budget {
+            if phase.until == Until::Shaped && plan.learning.iter().all(|l| !l) {
+                break;
+            }
             let percept = world.percept();
-            let intent: Option<Move> = phase.trainer_intent.then(|| teacher::intended(&percept));
-            let plan = Plan {
-                intent,
-                ..Plan::learning(phase.learning)
-            };
             let trace = trainee.decide(&percept, &plan)?;
             let judgement = judge(&percept, &trace);
-            let credit = if phase.whole_credit {
-                [judgement.whole; NODES]
-            } else {
-                judgement.own
+            trainee.settle(&rewards(phase, &plan, &judgement, reward, penalty))?;
+            let executed = match phase.driver {
+                Driver::Teacher if trainer.chance(config.trainer_random) => Move {
+                    direction: trainer.below(DIRECTIONS as u32) as u8,
+                    speed: 1 + trainer.below(2) as u8,
+                },
+                Driver::Teacher => teacher::correct_move(&percept).first(),
+                Driver::Controller => trace.action,
             };
-            trainee.settle(&credit, reward, penalty)?;
-            let executed = if phase.trainer_drives {
-                teacher::correct_move(&percept).first()
-            } else {
-                trace.action
-            };
-            world.apply(executed);
-
-            step += 1;
-            correct += judgement.whole as u64;
-            if window.len() == config.window.max(1) {
-                window_correct -= window.pop_front().unwrap_or(false) as usize;
+            if world.apply(executed) != Event::Continue {
+                trainee.end_episode()?;
             }
-            window.push_back(judgement.whole);
-            window_correct += judgement.whole as usize;
-            let cumulative = ratio(correct, step);
+            steps += 1;
+            step += 1;
+            moves.add(judgement.whole);
+            window.push(judgement.whole);
+            for node in Node::ALL {
+                let i = node as usize;
+                let Some(correct) = judgement.own[i] else {
+                    continue;
+                };
+                node_ratios[i].add(correct);
+                if phase.until == Until::Shaped && plan.learning[i] {
+                    own_windows[i].push(judgement.greedy[i] == Some(true));
+                    if own_windows[i].is_full()
+                        && own_windows[i].ratio() >= config.shaping.threshold
+                    {
+                        plan.learning[i] = false;
+                        frozen_at[i] = Some(steps);
+                    }
+                }
+            }
+            let cumulative = moves.ratio().unwrap_or(0.0);
             if step.is_multiple_of(config.curve_every.max(1)) {
                 curve.push(CurvePoint {
                     step,
                     cumulative,
-                    window: ratio(window_correct as u64, window.len() as u64),
+                    window: window.ratio(),
                 });
             }
             observe(&Observation {
                 step,
+                phase,
                 percept: &percept,
                 trace: &trace,
-                correct: judgement.whole,
+                executed,
+                judgement: &judgement,
                 cumulative,
             });
         }
@@ -422,9 +684,15 @@ pub fn train<S: Strength, T: Trainee<S>>(
         reports.push(PhaseReport {
             name: phase.name.to_string(),
             steps,
-            cumulative_ratio: ratio(correct, step),
-            window_ratio: ratio(window_correct as u64, window.len() as u64),
+            driver: phase.driver,
+            reward: phase.reward,
+            learning: phase.learning.iter().map(|n| n.name()).collect(),
+            cumulative_ratio: moves.ratio().unwrap_or(0.0),
+            window_ratio: window.ratio(),
             exploit_ratio: eval.ratio(),
+            node_ratios: PerNode(node_ratios),
+            node_exploit_ratios: PerNode(eval.nodes),
+            frozen_at: PerNode(frozen_at),
             evaluation: eval,
             catches: world.counters().catches - before.catches,
             losses: world.counters().losses - before.losses,

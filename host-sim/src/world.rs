@@ -271,6 +271,112 @@ impl Map {
         Self::parse(PAPER_MAP).expect("maps/paper.txt is a valid map")
     }
 
+    /// A generated map: 16 to 28 columns by 10 to 18 rows holding partitions
+    /// across the map with doorways, corridors (two parallel walls with
+    /// gaps), walls (straight runs of 3 to 10 cells), blocks (2x2 to 4x3) and
+    /// single rocks, with the goal, the lair and the start on free cells
+    /// connected to each other, the lair farther than `radius` from the goal
+    /// and room left for objects. After 64 failed draws (never seen) it is
+    /// the paper map.
+    pub fn random(rng: &mut Xoshiro128, radius: u32) -> Self {
+        for _ in 0..64 {
+            if let Some(map) = Self::draw(rng, radius) {
+                return map;
+            }
+        }
+        Self::paper()
+    }
+
+    fn draw(rng: &mut Xoshiro128, radius: u32) -> Option<Self> {
+        let width = 16 + rng.below(13) as usize;
+        let height = 10 + rng.below(9) as usize;
+        let mut obstacles = vec![false; width * height];
+        let at = |rng: &mut Xoshiro128, below: usize| rng.below(below as u32) as usize;
+        // A straight run from (x, y), horizontal or vertical, with a gap of
+        // one or two cells every `every` cells (0: no gaps).
+        let mut run = |x: usize, y: usize, length: usize, horizontal: bool, every: usize| {
+            for k in 0..length {
+                if every > 0 && k % every >= every - 1 - (k / every) % 2 {
+                    continue;
+                }
+                let (cx, cy) = if horizontal { (x + k, y) } else { (x, y + k) };
+                if cx < width && cy < height {
+                    obstacles[cy * width + cx] = true;
+                }
+            }
+        };
+        for _ in 0..at(rng, 3) {
+            // A partition across the map with doorways.
+            let horizontal = rng.chance(0.5);
+            let (span, across) = if horizontal {
+                (width, height)
+            } else {
+                (height, width)
+            };
+            let line = 2 + at(rng, across - 4);
+            let every = 4 + at(rng, 6);
+            let (x, y) = if horizontal { (0, line) } else { (line, 0) };
+            run(x, y, span, horizontal, every);
+        }
+        for _ in 0..at(rng, 3) {
+            // A corridor: two parallel walls one or two cells apart.
+            let horizontal = rng.chance(0.5);
+            let (x, y, length) = (at(rng, width), at(rng, height), 5 + at(rng, 10));
+            let apart = 2 + at(rng, 2);
+            let every = if rng.chance(0.5) { 0 } else { 5 + at(rng, 5) };
+            run(x, y, length, horizontal, every);
+            let (x2, y2) = if horizontal {
+                (x, y + apart)
+            } else {
+                (x + apart, y)
+            };
+            run(x2, y2, length, horizontal, every);
+        }
+        for _ in 0..at(rng, 5) {
+            let (x, y, length) = (at(rng, width), at(rng, height), 3 + at(rng, 8));
+            run(x, y, length, rng.chance(0.5), 0);
+        }
+        for _ in 0..at(rng, 5) {
+            let (x, y, w, h) = (
+                at(rng, width),
+                at(rng, height),
+                2 + at(rng, 3),
+                2 + at(rng, 2),
+            );
+            for dy in 0..h {
+                run(x, y + dy, w, true, 0);
+            }
+        }
+        for _ in 0..at(rng, 12) {
+            let (x, y) = (at(rng, width), at(rng, height));
+            run(x, y, 1, true, 0);
+        }
+        let free: Vec<Position> = (0..height)
+            .flat_map(|y| (0..width).map(move |x| Position { x, y }))
+            .filter(|p| !obstacles[p.y * width + p.x])
+            .collect();
+        if free.len() < 3 {
+            return None;
+        }
+        let pick = |rng: &mut Xoshiro128| free[rng.below(free.len() as u32) as usize];
+        let (goal, lair, start) = (pick(rng), pick(rng), pick(rng));
+        let map = Self {
+            width,
+            height,
+            obstacles,
+            goal,
+            lair,
+            start,
+        };
+        let to_goal = map.distances_from(goal);
+        let connected = |p: Position| to_goal[map.index(p)] != UNREACHED;
+        let room = (0..height)
+            .flat_map(|y| (0..width).map(move |x| Position { x, y }))
+            .any(|p| connected(p) && chebyshev(p, goal) > radius);
+        (chebyshev(goal, lair) > radius && connected(lair) && connected(start) && room)
+            .then_some(map)
+    }
+
     /// 1-based line and column of a cell.
     fn place(first_line: usize, at: Position) -> (usize, usize) {
         (first_line + at.y, at.x + 1)
@@ -481,6 +587,25 @@ pub struct Counters {
     pub losses: u64,
 }
 
+/// How a training world changes from one episode to the next, so that the
+/// controller meets layouts, bearings and obstacle rings a single map never
+/// shows.
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+pub struct Variation {
+    /// More maps: each new episode takes the next one, in turn with the
+    /// world's own (the robot stays on its cell if it is free there, and
+    /// starts at the map's start otherwise).
+    pub maps: Vec<Map>,
+    /// At each new episode, the goal and the lair move to random free cells:
+    /// the lair connected to the goal and farther than the emergency radius
+    /// from it, with room left for an object to appear.
+    pub relocate: bool,
+    /// At each new episode, a freshly generated map ([`Map::random`]) in
+    /// turn with the others: domain randomisation, so obstacle layouts vary
+    /// as much as bearings do.
+    pub random_maps: bool,
+}
+
 /// The world: map, robot, moving object and the random source placing
 /// objects.
 #[derive(Clone, Debug)]
@@ -498,27 +623,68 @@ pub struct World {
     /// Cycles run in the current episode.
     cycle: u32,
     counters: Counters,
+    /// The maps episodes take in turn (the first is the world's own) and
+    /// the index of the current one; empty without variation.
+    maps: Vec<Map>,
+    current: usize,
+    relocate: bool,
+    /// After each turn through `maps`, an episode on a generated map.
+    random_maps: bool,
+    /// The current episode runs on a generated map.
+    on_random: bool,
+    /// Variation is on; off, new episodes return to the world's own map.
+    varying: bool,
 }
+
+/// Cells of `map` farther than `radius` from `goal` and connected to it,
+/// and the BFS distances to the goal.
+fn spawn_cells(map: &Map, goal: Position, radius: u32) -> (Vec<u32>, Vec<Position>) {
+    let to_goal = map.distances_from(goal);
+    let spawns = (0..map.height)
+        .flat_map(|y| (0..map.width).map(move |x| Position { x, y }))
+        .filter(|&p| to_goal[map.index(p)] != UNREACHED && chebyshev(p, goal) > radius)
+        .collect();
+    (to_goal, spawns)
+}
+
+/// Tries for a random goal and lair on a map before keeping its own.
+const RELOCATION_TRIES: u32 = 32;
 
 impl World {
     /// A world on `map`, the robot at the map's start and a first object
     /// placed from `seed`.
     pub fn new(map: Map, config: WorldConfig, seed: u64) -> Result<Self, WorldError> {
+        Self::varying(map, Variation::default(), config, seed)
+    }
+
+    /// A world that starts on `map` and changes at every new episode as
+    /// `variation` says. Every map must leave room for an object.
+    pub fn varying(
+        map: Map,
+        variation: Variation,
+        config: WorldConfig,
+        seed: u64,
+    ) -> Result<Self, WorldError> {
         config.validate()?;
-        let to_goal = map.distances_from(map.goal);
-        let spawns: Vec<Position> = (0..map.height)
-            .flat_map(|y| (0..map.width).map(move |x| Position { x, y }))
-            .filter(|&p| {
-                to_goal[map.index(p)] != UNREACHED
-                    && chebyshev(p, map.goal) > config.emergency_radius
-            })
-            .collect();
+        let no_room = WorldError::NoSpawnCell {
+            emergency_radius: config.emergency_radius,
+        };
+        for m in &variation.maps {
+            if spawn_cells(m, m.goal, config.emergency_radius).1.is_empty() {
+                return Err(no_room);
+            }
+        }
+        let (to_goal, spawns) = spawn_cells(&map, map.goal, config.emergency_radius);
         if spawns.is_empty() {
-            return Err(WorldError::NoSpawnCell {
-                emergency_radius: config.emergency_radius,
-            });
+            return Err(no_room);
         }
         let start = map.start;
+        let varies = variation.relocate || variation.random_maps || !variation.maps.is_empty();
+        let maps = if varies {
+            std::iter::once(map.clone()).chain(variation.maps).collect()
+        } else {
+            Vec::new()
+        };
         let mut world = Self {
             map,
             config,
@@ -530,9 +696,91 @@ impl World {
             lost: false,
             cycle: 0,
             counters: Counters::default(),
+            maps,
+            current: 0,
+            relocate: variation.relocate,
+            random_maps: variation.random_maps,
+            on_random: false,
+            varying: true,
         };
         world.new_object();
         Ok(world)
+    }
+
+    /// Turns the variation on or off from the next episode on; off, new
+    /// episodes take the world's own map, goal and lair.
+    pub fn set_varying(&mut self, on: bool) {
+        self.varying = on;
+    }
+
+    /// The next episode's layout: the next map (or a generated one), and a
+    /// random goal and lair.
+    fn vary(&mut self) {
+        if self.maps.is_empty() {
+            return;
+        }
+        let radius = self.config.emergency_radius;
+        if !self.varying {
+            if self.current != 0 || self.on_random || self.relocate {
+                self.current = 0;
+                self.on_random = false;
+                self.enter(self.maps[0].clone());
+            }
+            return;
+        }
+        let generated = self.random_maps && !self.on_random;
+        self.on_random = generated;
+        let mut map = if generated {
+            Map::random(&mut self.rng, radius)
+        } else {
+            self.current = (self.current + 1) % self.maps.len();
+            self.maps[self.current].clone()
+        };
+        if self.relocate && !generated {
+            for _ in 0..RELOCATION_TRIES {
+                if let Some(moved) = self.relocated(&map) {
+                    map = moved;
+                    break;
+                }
+            }
+        }
+        self.enter(map);
+    }
+
+    /// Makes `map` the current one; the robot stays on its cell if it is
+    /// free and connected to the goal there, and starts at the map's start
+    /// otherwise.
+    fn enter(&mut self, map: Map) {
+        let (to_goal, spawns) = spawn_cells(&map, map.goal, self.config.emergency_radius);
+        if map.is_obstacle(self.robot.x, self.robot.y)
+            || to_goal[map.index(self.robot)] == UNREACHED
+        {
+            self.robot = map.start;
+        }
+        (self.map, self.to_goal, self.spawns) = (map, to_goal, spawns);
+    }
+
+    /// `map` with its goal and lair on random free cells, if the draw
+    /// leaves the lair connected to the goal, outside the emergency radius,
+    /// and room for an object.
+    fn relocated(&mut self, map: &Map) -> Option<Map> {
+        let free: Vec<Position> = (0..map.height)
+            .flat_map(|y| (0..map.width).map(move |x| Position { x, y }))
+            .filter(|p| !map.is_obstacle(p.x, p.y))
+            .collect();
+        let pick = |rng: &mut Xoshiro128| free[rng.below(free.len() as u32) as usize];
+        let (goal, lair) = (pick(&mut self.rng), pick(&mut self.rng));
+        let radius = self.config.emergency_radius;
+        if chebyshev(goal, lair) <= radius {
+            return None;
+        }
+        let moved = Map {
+            goal,
+            lair,
+            ..map.clone()
+        };
+        let (to_goal, spawns) = spawn_cells(&moved, goal, radius);
+        (to_goal[moved.index(lair)] != UNREACHED && !spawns.is_empty()).then_some(moved)
     }
 
     /// Places a new object: uniformly among the free cells connected to the
@@ -713,6 +961,7 @@ impl World {
         if self.lost && event != Event::Caught {
             c.losses += 1;
         }
+        self.vary();
         self.new_object();
         event
     }

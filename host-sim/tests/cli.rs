@@ -127,10 +127,54 @@ fn train_writes_its_outputs_and_eval_and_show_read_them() {
         out_str,
         "--bid-noise",
         "0.125",
+        "--trace",
+        out.join("trace.csv").to_str().unwrap(),
         "--json",
     ]);
     assert_eq!(code, 0, "{stderr}");
     let v: serde_json::Value = serde_json::from_str(stdout.lines().last().unwrap()).unwrap();
+    // The trace has a row per cycle, and the paper's ratio is the mean of its
+    // `correct` column: the controller's own move judged on every cycle.
+    let trace = std::fs::read_to_string(out.join("trace.csv")).unwrap();
+    let mut lines = trace.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    for column in [
+        "step",
+        "phase",
+        "percept",
+        "controller_move",
+        "executed_move",
+        "teacher_drives",
+        "correct",
+        "posted_chase",
+        "posted_final",
+    ] {
+        assert!(header.contains(&column), "missing column {column}");
+    }
+    let at = |name: &str| header.iter().position(|&c| c == name).unwrap();
+    let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
+    assert_eq!(rows.len(), 20_000);
+    let correct = rows.iter().filter(|r| r[at("correct")] == "1").count();
+    let cumulative = v["cumulative_correct_ratio"].as_f64().unwrap();
+    assert!((cumulative - correct as f64 / rows.len() as f64).abs() < 1e-12);
+    // Every row's verdict is the teacher's on the controller's move, even
+    // while the trainer drives the robot with its own.
+    let mut driven_apart = 0;
+    for row in &rows {
+        let percept = lcs_nostd::Message::from_str_bits(row[at("percept")]).unwrap();
+        let percept = lcs_nostd::robot::Percept::from_message(percept).unwrap();
+        let read = |column: &str| {
+            let bits = lcs_nostd::Message::from_str_bits(row[at(column)]).unwrap();
+            lcs_nostd::robot::Move::from_message(bits).unwrap()
+        };
+        let judged = host_sim::teacher::correct_move(&percept).accepts(read("controller_move"));
+        assert_eq!(row[at("correct")] == "1", judged, "step {}", row[0]);
+        assert_eq!(row[at("controller_move")], row[at("posted_final")]);
+        driven_apart += (row[at("teacher_drives")] == "1"
+            && row[at("executed_move")] != row[at("controller_move")])
+            as usize;
+    }
+    assert!(driven_apart > 0);
     // The rules file keeps the parameters, so eval runs the rules under them.
     let saved = std::fs::read(out.join("rules.lcsr")).unwrap();
     let (header, _) = host_sim::rules_file::decode(&saved).unwrap();
@@ -147,7 +191,8 @@ fn train_writes_its_outputs_and_eval_and_show_read_them() {
     }
     assert_eq!(v["mode"], "modular");
     assert_eq!(v["numeric"], "i16f16");
-    assert_eq!(v["phases"].as_array().unwrap().len(), 3);
+    assert_eq!(v["phases"].as_array().unwrap().len(), 4);
+    assert!(v["specificity"]["AVOID"].as_f64().is_some());
     for file in [
         "curve.csv",
         "curve.svg",
@@ -162,8 +207,8 @@ fn train_writes_its_outputs_and_eval_and_show_read_them() {
     let (code, stdout, _) = host_sim(&["eval", "--rules", rules, "--steps", "2000", "--json"]);
     assert_eq!(code, 0);
     let e: serde_json::Value = serde_json::from_str(stdout.lines().last().unwrap()).unwrap();
-    let ratio = e["exploit_correct_ratio"].as_f64().unwrap();
-    assert!((0.9..=1.0).contains(&ratio), "{ratio}");
+    // By default eval runs the rules in the world training evaluated them in.
+    assert_eq!(e["exploit_correct_ratio"], v["exploit_correct_ratio"]);
     let (code, stdout, _) = host_sim(&["show", "--rules", rules]);
     assert_eq!(code, 0);
     assert!(stdout.starts_with("# modular controller, i16f16 strengths"));

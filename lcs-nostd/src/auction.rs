@@ -1,20 +1,24 @@
 //! The auction: bids (eq. 1), bid noise, and the choice of the winning action.
 
-use crate::classifier::Classifier;
+use crate::classifier::{Classifier, Shape};
 use crate::credit::Rates;
-use crate::message::Message;
 use crate::params::{Credit, Selection};
 use crate::rng::Xoshiro128;
 use crate::strength::{Arith, Strength};
 
 /// Eq. 1, `B = C_bid * S * sigma'`, with `sigma' = 1 - w + w * sigma` the
-/// weighted specificity (`w = 1` gives the paper's `sigma`).
+/// weighted specificity (`w = 1` gives the paper's `sigma`). A classifier
+/// without strength (a penalty can take it below zero) bids nothing.
 pub(crate) fn bid<S: Strength>(
     classifier: &Classifier<S>,
+    shape: Shape,
     rates: &Rates<S>,
     arith: &mut Arith,
 ) -> S {
-    let specificity = classifier.specificity();
+    if classifier.strength <= S::ZERO {
+        return S::ZERO;
+    }
+    let specificity = classifier.specificity(shape);
     let rate = if rates.unit_bid_factors {
         // Factors in [0, 1]: the product with sigma is in [0, 1], `weighted`
         // in [0, 2] and the rate in [0, 2], all in range: nothing to test.
@@ -46,11 +50,11 @@ pub(crate) fn noisy_bid<S: Strength>(
     bid.add(bid.mul(deviation, arith), arith).max_of(S::ZERO)
 }
 
-/// Picks the winning action given each matched classifier's auction bid.
-/// Returns the position in `matched` of the top classifier of the winning action.
+/// Picks the winning action given each matched classifier's auction bid and
+/// the message it would post (`posted[slot]`, parallel to `bids`).
+/// Returns the slot of the top classifier of the winning action.
 pub(crate) fn choose<S: Strength, const N: usize>(
-    population: &[Classifier<S>],
-    matched: &[u16],
+    posted: &[u32],
     bids: &[S],
     credit: Credit,
     selection: Option<Selection>,
@@ -60,9 +64,8 @@ pub(crate) fn choose<S: Strength, const N: usize>(
         Credit::Winner => pick::<S>(bids.len(), |i| bids[i].widen(), selection, rng),
         Credit::ActionSet => {
             // Sum the bids of each distinct action; remember its top bidder.
-            let mut actions: heapless::Vec<(Message, S::Wide, usize), N> = heapless::Vec::new();
-            for (slot, (&index, &b)) in matched.iter().zip(bids).enumerate() {
-                let action = population[index as usize].action;
+            let mut actions: heapless::Vec<(u32, S::Wide, usize), N> = heapless::Vec::new();
+            for (slot, (&action, &b)) in posted.iter().zip(bids).enumerate() {
                 match actions.iter_mut().find(|(a, _, _)| *a == action) {
                     Some((_, total, top)) => {
                         *total = *total + b.widen();
@@ -146,12 +149,10 @@ mod tests {
     use fixed::types::I16F16;
 
     fn rule<S: Strength>(condition: &str, action: &str, strength: f32) -> Classifier<S> {
-        Classifier {
-            condition: condition.parse().unwrap(),
-            action: Message::from_str_bits(action).unwrap(),
-            strength: S::from_f32(strength),
-        }
+        Classifier::parse(&format!("{condition} : {action}"), S::from_f32(strength)).unwrap()
     }
+
+    const SHAPE: fn() -> Shape = || Shape::new(4, 1).unwrap();
 
     fn eq1<S: Strength>() {
         let mut arith = Arith::default();
@@ -162,11 +163,11 @@ mod tests {
             ..Params::default()
         };
         let eq1 = Rates::from_params(&paper);
-        let b = bid(&rule::<S>("1#01", "0", 20.0), &eq1, &mut arith);
+        let b = bid(&rule::<S>("1#01", "0", 20.0), SHAPE(), &eq1, &mut arith);
         assert!((b.to_f32() - 1.5).abs() < 1e-3, "{b}");
         // A fully general rule bids nothing.
         assert_eq!(
-            bid(&rule::<S>("####", "0", 20.0), &eq1, &mut arith),
+            bid(&rule::<S>("####", "0", 20.0), SHAPE(), &eq1, &mut arith),
             S::ZERO
         );
         // Half weight: sigma' = 0.5 + 0.5 * 0.75 = 0.875, B = 0.1 * 20 * 0.875 = 1.75.
@@ -174,7 +175,7 @@ mod tests {
             specificity_weight: 0.5,
             ..paper
         });
-        let b = bid(&rule::<S>("1#01", "0", 20.0), &half, &mut arith);
+        let b = bid(&rule::<S>("1#01", "0", 20.0), SHAPE(), &half, &mut arith);
         assert!((b.to_f32() - 1.75).abs() < 1e-3, "{b}");
     }
 
@@ -187,30 +188,12 @@ mod tests {
     #[test]
     fn highest_bid_and_action_sums() {
         let mut rng = Xoshiro128::from_u64(1);
-        let population = [
-            rule::<f32>("1", "0", 1.0),
-            rule("1", "1", 1.0),
-            rule("1", "1", 1.0),
-        ];
+        let posted = [0, 1, 1];
         let bids = [3.0, 2.0, 2.5];
-        let w = choose::<f32, 3>(
-            &population,
-            &[0, 1, 2],
-            &bids,
-            Credit::Winner,
-            None,
-            &mut rng,
-        );
+        let w = choose::<f32, 3>(&posted, &bids, Credit::Winner, None, &mut rng);
         assert_eq!(w, 0);
         // Action 1 totals 4.5 against 3: its top bidder (slot 2) leads it.
-        let w = choose::<f32, 3>(
-            &population,
-            &[0, 1, 2],
-            &bids,
-            Credit::ActionSet,
-            None,
-            &mut rng,
-        );
+        let w = choose::<f32, 3>(&posted, &bids, Credit::ActionSet, None, &mut rng);
         assert_eq!(w, 2);
     }
 

@@ -1,68 +1,153 @@
-//! A classifier: condition, action and strength, and the rule base that holds them.
+//! A classifier: conditions, action and strength, and the rule base that holds them.
+//!
+//! A classifier has one or two conditions (the paper's `IF <condition1> &
+//! <condition2> THEN <action>`, Holland's classic form): it matches a message
+//! list when each condition matches some message on it. Its action is a
+//! ternary string: a `0` or `1` is posted as it is, a `#` copies the bit of the
+//! message the first condition matched (Holland's pass-through), so one rule
+//! can forward or transform a whole field.
+//!
+//! A classifier stores only the masks ([`Ternary`]); the widths are its
+//! system's [`Shape`], which is what prints it and checks it.
 //!
 //! ```
-//! use lcs_nostd::{Classifier, Condition, Message};
+//! use lcs_nostd::{Classifier, Message, Shape};
 //!
-//! let rule = Classifier {
-//!     condition: "01#1#0".parse::<Condition>().unwrap(),
-//!     action: Message::from_str_bits("101").unwrap(),
-//!     strength: 12.5f32,
-//! };
-//! assert_eq!(rule.to_string(), "01#1#0 : 101  S=12.5");
+//! let shape = Shape::new(6, 3).unwrap();
+//! let rule = Classifier::parse("01#1#0 : 1#1", 12.5f32).unwrap();
+//! assert!(shape.fits(&rule));
+//! assert_eq!(rule.display(shape).to_string(), "01#1#0 : 1#1  S=12.5");
+//! // The `#` copies bit 1 of the matched message.
+//! let matched = Message::from_str_bits("011100").unwrap();
+//! assert_eq!(rule.post(matched.bits(), shape).to_string(), "111");
+//!
+//! let two = Shape::with_conditions(2, 4, 4).unwrap();
+//! let coordinator = Classifier::parse("##01 & 1### : ####", 1.0f32).unwrap();
+//! assert!(two.fits(&coordinator));
+//! assert_eq!(coordinator.display(two).to_string(), "##01 & 1### : ####  S=1");
 //! ```
 
-use crate::condition::Condition;
+use crate::condition::{Condition, Ternary};
 use crate::error::Error;
-use crate::message::Message;
+use crate::message::{mask, Message, MAX_BITS};
 use crate::strength::Strength;
 use core::fmt;
+
+/// The most conditions a classifier has.
+pub const MAX_CONDITIONS: usize = 2;
 
 /// One rule of a classifier system.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]
 #[serde(bound = "S: Strength")]
 pub struct Classifier<S> {
-    /// The ternary condition.
-    pub condition: Condition,
-    /// The action (a binary message it posts when it wins).
-    pub action: Message,
+    /// The conditions; those past the shape's count are empty.
+    pub conditions: [Ternary; MAX_CONDITIONS],
+    /// The action: `#` positions pass the first matched message's bit through.
+    pub action: Ternary,
     /// The strength that sets its bid and its chance to reproduce.
     pub strength: S,
 }
 
 impl<S: Strength> Classifier<S> {
-    /// Specificity `sigma` of eq. 1: non-`#` positions over condition length.
-    pub fn specificity(&self) -> S {
-        S::from_ratio(self.condition.specific_count(), self.condition.len() as u32)
+    /// Parses `c1 : a` or `c1 & c2 : a` (`0`, `1`, `#`; spaces around the
+    /// separators are optional).
+    pub fn parse(text: &str, strength: S) -> Result<Self, Error> {
+        let (conditions, action) = text.split_once(':').ok_or(Error::Symbol)?;
+        let mut parsed = [Ternary::default(); MAX_CONDITIONS];
+        for (k, part) in conditions.split('&').enumerate() {
+            let slot = parsed.get_mut(k).ok_or(Error::Symbol)?;
+            *slot = part.trim().parse::<Condition>()?.ternary();
+        }
+        Ok(Self {
+            conditions: parsed,
+            action: action.trim().parse::<Condition>()?.ternary(),
+            strength,
+        })
+    }
+
+    /// Specificity `sigma` of eq. 1: non-`#` positions over all condition positions.
+    pub fn specificity(&self, shape: Shape) -> S {
+        let specific: u32 = self.conditions[..shape.conditions as usize]
+            .iter()
+            .map(|c| c.care.count_ones())
+            .sum();
+        S::from_ratio(specific, shape.condition_positions())
+    }
+
+    /// The message this classifier posts when its first condition matched `source`.
+    pub fn post(&self, source: u32, shape: Shape) -> Message {
+        Message::raw(
+            self.action.resolve(source, shape.action_bits),
+            shape.action_bits,
+        )
+    }
+
+    /// Whether the action copies any bit of the matched message.
+    pub fn passes_through(&self, shape: Shape) -> bool {
+        self.action.care != mask(shape.action_bits)
+    }
+
+    /// The classifier in the paper's form, `01#1#0 : 101  S=12.5`.
+    pub fn display(&self, shape: Shape) -> impl fmt::Display + '_ {
+        Shown { rule: self, shape }
     }
 }
 
-impl<S: Strength> fmt::Display for Classifier<S> {
+struct Shown<'a, S> {
+    rule: &'a Classifier<S>,
+    shape: Shape,
+}
+
+impl<S: Strength> fmt::Display for Shown<'_, S> {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let count = self.shape.conditions as usize;
+        for (i, condition) in self.rule.conditions[..count].iter().enumerate() {
+            if i > 0 {
+                f.write_str(" & ")?;
+            }
+            write!(f, "{}", condition.with_len(self.shape.condition_bits))?;
+        }
         write!(
             f,
-            "{} : {}  S={}",
-            self.condition, self.action, self.strength
+            " : {}  S={}",
+            self.rule.action.with_len(self.shape.action_bits),
+            self.rule.strength
         )
     }
 }
 
-/// Widths of a system's conditions and actions.
+/// Widths of a system's conditions and actions, and how many conditions each
+/// classifier has.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]
 pub struct Shape {
-    /// Bits of a condition (and of the messages it reads).
+    /// Conditions per classifier, 1 or [`MAX_CONDITIONS`].
+    pub conditions: u8,
+    /// Bits of a condition (and of the messages on the system's list).
     pub condition_bits: u8,
-    /// Bits of an action.
+    /// Bits of an action (and of the message the system posts).
     pub action_bits: u8,
 }
 
 impl Shape {
-    /// A shape with both widths between 1 and 32.
+    /// One condition of `condition_bits` and an action of `action_bits`,
+    /// both between 1 and 32.
     pub fn new(condition_bits: u8, action_bits: u8) -> Result<Self, Error> {
-        let ok = |b: u8| (1..=crate::message::MAX_BITS as u8).contains(&b);
-        if ok(condition_bits) && ok(action_bits) {
+        Self::with_conditions(1, condition_bits, action_bits)
+    }
+
+    /// `conditions` conditions (1 or 2) of `condition_bits` each.
+    pub fn with_conditions(
+        conditions: u8,
+        condition_bits: u8,
+        action_bits: u8,
+    ) -> Result<Self, Error> {
+        let ok = |b: u8| (1..=MAX_BITS as u8).contains(&b);
+        if ok(condition_bits) && ok(action_bits) && (1..=MAX_CONDITIONS as u8).contains(&conditions)
+        {
             Ok(Self {
+                conditions,
                 condition_bits,
                 action_bits,
             })
@@ -71,10 +156,23 @@ impl Shape {
         }
     }
 
-    /// Whether `classifier` has this shape.
+    /// Condition positions of a classifier, over all its conditions.
+    pub fn condition_positions(&self) -> u32 {
+        self.conditions as u32 * self.condition_bits as u32
+    }
+
+    /// Whether `classifier` has this shape: its masks lie within the widths,
+    /// its values within its masks, and the conditions past the count are empty.
     pub fn fits<S>(&self, classifier: &Classifier<S>) -> bool {
-        classifier.condition.len() == self.condition_bits
-            && classifier.action.len() == self.action_bits
+        let within = |t: &Ternary, len: u8| t.care & !mask(len) == 0 && t.value & !t.care == 0;
+        let count = self.conditions as usize;
+        classifier.conditions[..count]
+            .iter()
+            .all(|c| within(c, self.condition_bits))
+            && classifier.conditions[count..]
+                .iter()
+                .all(|c| *c == Ternary::default())
+            && within(&classifier.action, self.action_bits)
     }
 }
 
@@ -90,9 +188,13 @@ pub struct RuleBase<S, const N: usize> {
 }
 
 impl<S: Strength, const N: usize> RuleBase<S, N> {
-    /// Checks that every classifier has the snapshot's shape and a finite strength.
+    /// Checks the shape, that every classifier has it, and finite strengths.
     pub fn validate(&self) -> Result<(), Error> {
-        Shape::new(self.shape.condition_bits, self.shape.action_bits)?;
+        Shape::with_conditions(
+            self.shape.conditions,
+            self.shape.condition_bits,
+            self.shape.action_bits,
+        )?;
         let finite = |s: S| s <= S::MAX && s >= S::MIN;
         if self
             .classifiers
@@ -104,12 +206,28 @@ impl<S: Strength, const N: usize> RuleBase<S, N> {
             Err(Error::ShapeMismatch)
         }
     }
+
+    /// Mean specificity of the classifiers (0 = all `#`, 1 = none); 0 when empty.
+    pub fn mean_specificity(&self) -> f32 {
+        let positions = self.shape.condition_positions() as f32;
+        let count = self.classifiers.len();
+        if count == 0 {
+            return 0.0;
+        }
+        let specific: u32 = self
+            .classifiers
+            .iter()
+            .flat_map(|c| c.conditions[..self.shape.conditions as usize].iter())
+            .map(|t| t.care.count_ones())
+            .sum();
+        specific as f32 / (positions * count as f32)
+    }
 }
 
 impl<S: Strength, const N: usize> fmt::Display for RuleBase<S, N> {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         for classifier in &self.classifiers {
-            writeln!(f, "{classifier}")?;
+            writeln!(f, "{}", classifier.display(self.shape))?;
         }
         Ok(())
     }
@@ -122,25 +240,47 @@ mod tests {
 
     #[test]
     fn specificity_counts_cared_positions() {
-        let rule = Classifier {
-            condition: "1#0#".parse().unwrap(),
-            action: Message::from_str_bits("1").unwrap(),
-            strength: I16F16::from_f32(1.0),
-        };
-        assert_eq!(rule.specificity(), I16F16::from_f32(0.5));
+        let rule = Classifier::parse("1#0# : 1", I16F16::from_f32(1.0)).unwrap();
+        assert_eq!(
+            rule.specificity(Shape::new(4, 1).unwrap()),
+            I16F16::from_f32(0.5)
+        );
+        let two = Classifier::parse("1#0# & #### : 1", 1.0f32).unwrap();
+        assert_eq!(
+            two.specificity(Shape::with_conditions(2, 4, 1).unwrap()),
+            0.25
+        );
+    }
+
+    #[test]
+    fn pass_through_copies_the_matched_bits() {
+        let shape = Shape::new(4, 4).unwrap();
+        let rule = Classifier::parse("#### : ##1#", 1.0f32).unwrap();
+        assert!(rule.passes_through(shape));
+        let source = Message::from_str_bits("1001").unwrap();
+        assert_eq!(rule.post(source.bits(), shape).to_string(), "1011");
+        let fixed = Classifier::parse("#### : 0110", 1.0f32).unwrap();
+        assert!(!fixed.passes_through(shape));
+        assert_eq!(fixed.post(source.bits(), shape).to_string(), "0110");
+    }
+
+    #[test]
+    fn parse_refuses_bad_text() {
+        assert_eq!(Classifier::parse("01", 1.0f32), Err(Error::Symbol));
+        assert_eq!(
+            Classifier::parse("0 & 1 & 0 : 1", 1.0f32),
+            Err(Error::Symbol)
+        );
+        assert_eq!(Classifier::parse("0x : 1", 1.0f32), Err(Error::Symbol));
     }
 
     #[test]
     fn snapshot_validation_catches_wrong_widths() {
-        let mut base: RuleBase<f32, 2> = RuleBase {
+        let mut base: RuleBase<f32, 3> = RuleBase {
             shape: Shape::new(3, 1).unwrap(),
             classifiers: heapless::Vec::new(),
         };
-        let good = Classifier {
-            condition: "1#0".parse().unwrap(),
-            action: Message::from_str_bits("1").unwrap(),
-            strength: 1.0,
-        };
+        let good = Classifier::parse("1#0 : 1", 1.0f32).unwrap();
         base.classifiers.push(good).unwrap();
         assert_eq!(base.validate(), Ok(()));
         base.classifiers
@@ -151,12 +291,30 @@ mod tests {
             .unwrap();
         assert_eq!(base.validate(), Err(Error::ShapeMismatch));
         base.classifiers.pop();
-        base.classifiers
-            .push(Classifier {
-                condition: "1#".parse().unwrap(),
-                ..good
-            })
-            .unwrap();
+        // Four condition positions in a three-bit shape.
+        let wide = Classifier::parse("1#01 : 1", 1.0f32).unwrap();
+        base.classifiers.push(wide).unwrap();
         assert_eq!(base.validate(), Err(Error::ShapeMismatch));
+        base.classifiers.pop();
+        // A second condition in a one-condition shape.
+        let two = Classifier::parse("1#0 & 111 : 1", 1.0f32).unwrap();
+        base.classifiers.push(two).unwrap();
+        assert_eq!(base.validate(), Err(Error::ShapeMismatch));
+    }
+
+    #[test]
+    fn mean_specificity_of_a_rule_base() {
+        let mut base: RuleBase<f32, 2> = RuleBase {
+            shape: Shape::new(4, 1).unwrap(),
+            classifiers: heapless::Vec::new(),
+        };
+        assert_eq!(base.mean_specificity(), 0.0);
+        base.classifiers
+            .push(Classifier::parse("1111 : 1", 1.0).unwrap())
+            .unwrap();
+        base.classifiers
+            .push(Classifier::parse("1### : 1", 1.0).unwrap())
+            .unwrap();
+        assert!((base.mean_specificity() - 0.625).abs() < 1e-6);
     }
 }

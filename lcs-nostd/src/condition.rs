@@ -18,6 +18,49 @@ use crate::message::{mask, Message, MAX_BITS};
 use core::fmt;
 use core::str::FromStr;
 
+/// A ternary string's two masks without its width: how a classifier stores
+/// its conditions and its action, the width being the system's
+/// [`Shape`](crate::Shape)'s. Bit `i` is position `i`; `care` bit clear is `#`.
+#[derive(
+    Clone, Copy, Debug, Default, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize,
+)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub struct Ternary {
+    /// Positions that hold `0` or `1` (clear: `#`).
+    pub care: u32,
+    /// The bits at the cared-for positions (zero elsewhere).
+    pub value: u32,
+}
+
+impl Ternary {
+    /// The masks of `len` positions, cleared outside `len` and outside `care`.
+    pub(crate) fn new(care: u32, value: u32, len: u8) -> Self {
+        let care = care & mask(len);
+        Self {
+            care,
+            value: value & care,
+        }
+    }
+
+    /// Whether `bits` agree with every cared-for position.
+    #[inline]
+    pub fn matches_bits(&self, bits: u32) -> bool {
+        (bits ^ self.value) & self.care == 0
+    }
+
+    /// As an action: the cared-for bits, and at `#` (Holland's pass-through)
+    /// the bit of `source`, the message the classifier's first condition matched.
+    #[inline]
+    pub fn resolve(&self, source: u32, len: u8) -> u32 {
+        (self.value | (source & !self.care)) & mask(len)
+    }
+
+    /// With its width: a [`Condition`] to print, parse or inspect.
+    pub fn with_len(self, len: u8) -> Condition {
+        Condition::raw(self.care, self.value, len)
+    }
+}
+
 /// A ternary condition: it matches message `m` iff `(m ^ value) & care == 0`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]
@@ -39,11 +82,15 @@ impl Condition {
 
     /// A condition of a width the caller has already checked.
     pub(crate) fn raw(care: u32, value: u32, len: u8) -> Self {
-        let care = care & mask(len);
-        Self {
-            care,
-            value: value & care,
-            len,
+        let Ternary { care, value } = Ternary::new(care, value, len);
+        Self { care, value, len }
+    }
+
+    /// The masks without the width, as a classifier stores them.
+    pub fn ternary(&self) -> Ternary {
+        Ternary {
+            care: self.care,
+            value: self.value,
         }
     }
 

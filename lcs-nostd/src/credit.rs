@@ -8,10 +8,20 @@
 //! - classifiers that matched nothing pay the life tax (eq. 3): `S <- S (1 - Tax_life)`.
 //!
 //! The reward of eq. 2 arrives separately, once the environment has answered,
-//! and is shared among the winners.
+//! and is shared among the winners. That is [`settle`], the implicit brigade
+//! of a single system in a multi-step task (ZCS): the bid pays the previous
+//! step's winners.
+//!
+//! [`settle_after_income`] is the explicit brigade of a message-passing
+//! system, where the suppliers are the posters of the messages a winner
+//! matched: the winners first receive the cycle's income (the trainer's
+//! reward, where it is given, and what the consumers of their message paid),
+//! then pay their bid, taken on that strength, to their suppliers. A chain
+//! whose auctions all ran before the outcome was known so passes the outcome
+//! down within the cycle.
 
 use crate::auction::bid;
-use crate::classifier::Classifier;
+use crate::classifier::{Classifier, Shape};
 use crate::params::Params;
 use crate::strength::{Arith, Strength};
 
@@ -59,6 +69,7 @@ impl<S: Strength> Rates<S> {
 /// population indices, `winners` a subset of `matched`.
 pub(crate) fn settle<S: Strength>(
     population: &mut [Classifier<S>],
+    shape: Shape,
     matched: &[u16],
     winners: &[u16],
     previous: &[u16],
@@ -75,7 +86,7 @@ pub(crate) fn settle<S: Strength>(
         life_tax(&mut population[unsettled..index], rates, arith);
         unsettled = index + 1;
         let classifier = &mut population[index];
-        let b = bid(classifier, rates, arith);
+        let b = bid(classifier, shape, rates, arith);
         if winner_iter.next_if(|&&w| w as usize == index).is_some() {
             classifier.strength = classifier.strength.sub(b, arith);
             paid = paid.add(b, arith);
@@ -87,6 +98,42 @@ pub(crate) fn settle<S: Strength>(
     life_tax(&mut population[unsettled..], rates, arith);
     let passed_back = paid.portion(rates.discount, arith);
     share(population, previous, passed_back, arith);
+}
+
+/// Settles a message-passing cycle, given the match set and the winners
+/// (ascending population indices, the winners a subset of the match set):
+/// `income` is shared among the winners, then
+/// each winner pays its bid (eq. 1 on its strength after the income, eq. 2),
+/// matched losers the bid tax (eq. 4) and the others the life tax (eq. 3).
+/// `paid` gets each winner's index and bid times `discount`: what its
+/// suppliers are owed.
+pub(crate) fn settle_after_income<S: Strength>(
+    population: &mut [Classifier<S>],
+    shape: Shape,
+    (matched, winners): (&[u16], &[u16]),
+    income: S,
+    rates: &Rates<S>,
+    arith: &mut Arith,
+    mut paid: impl FnMut(u16, S),
+) {
+    share(population, winners, income, arith);
+    let mut winner_iter = winners.iter().peekable();
+    let mut unsettled = 0;
+    for &index in matched {
+        let at = index as usize;
+        life_tax(&mut population[unsettled..at], rates, arith);
+        unsettled = at + 1;
+        let classifier = &mut population[at];
+        let b = bid(classifier, shape, rates, arith);
+        if winner_iter.next_if(|&&w| w == index).is_some() {
+            classifier.strength = classifier.strength.sub(b, arith);
+            paid(index, b.portion(rates.discount, arith));
+        } else {
+            let tax = b.portion(rates.bid_tax, arith);
+            classifier.strength = classifier.strength.sub(tax, arith);
+        }
+    }
+    life_tax(&mut population[unsettled..], rates, arith);
 }
 
 /// Eq. 3 for classifiers that matched nothing: `S <- S - Tax_life * S`.
@@ -120,15 +167,14 @@ pub(crate) fn share<S: Strength>(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::message::Message;
     use fixed::types::I16F16;
 
     fn rule<S: Strength>(condition: &str, strength: f32) -> Classifier<S> {
-        Classifier {
-            condition: condition.parse().unwrap(),
-            action: Message::from_str_bits("1").unwrap(),
-            strength: S::from_f32(strength),
-        }
+        Classifier::parse(&format!("{condition} : 1"), S::from_f32(strength)).unwrap()
+    }
+
+    fn shape(bits: u8) -> Shape {
+        Shape::new(bits, 1).unwrap()
     }
 
     fn rates<S: Strength>(discount: f32) -> Rates<S> {
@@ -153,6 +199,7 @@ mod tests {
         let mut arith = Arith::default();
         settle(
             &mut population,
+            shape(2),
             &[0, 1],
             &[0],
             &[3],
@@ -190,7 +237,15 @@ mod tests {
         // For a matched loser eq. 5 reads S(t+1) = S(t) + R - Tax_bid * B with Tax_life = 0.
         let mut population = [rule::<f64>("1", 10.0), rule("1", 30.0)];
         let mut arith = Arith::default();
-        settle(&mut population, &[0, 1], &[1], &[], &rates(1.0), &mut arith);
+        settle(
+            &mut population,
+            shape(1),
+            &[0, 1],
+            &[1],
+            &[],
+            &rates(1.0),
+            &mut arith,
+        );
         let b = 0.1 * 10.0;
         assert!((population[0].strength - (10.0 - 0.05 * b)).abs() < 1e-6);
     }
@@ -201,6 +256,7 @@ mod tests {
         let mut arith = Arith::default();
         settle(
             &mut population,
+            shape(1),
             &[0],
             &[0],
             &[1],
@@ -211,6 +267,50 @@ mod tests {
             &mut arith,
         );
         assert!((population[1].strength - 5.0).abs() < 1e-4);
+    }
+
+    /// The same step settled after an income of 10: the winner's bid is
+    /// taken on 100 + 10, and a tenth of it (discount 1) is owed to its suppliers.
+    fn after_income<S: Strength>() {
+        let mut population = [rule::<S>("10", 100.0), rule("1#", 50.0), rule("01", 40.0)];
+        let mut arith = Arith::default();
+        let mut owed = None;
+        settle_after_income(
+            &mut population,
+            shape(2),
+            (&[0, 1], &[0]),
+            S::from_f32(10.0),
+            &rates(1.0),
+            &mut arith,
+            |index, amount| owed = Some((index, amount.to_f32())),
+        );
+        let s: [f32; 3] = core::array::from_fn(|i| population[i].strength.to_f32());
+        // 100 + 10, bid 0.1 * 110 = 11 -> 99.
+        assert!((s[0] - 99.0).abs() < 1e-3, "{s:?}");
+        let (index, amount) = owed.unwrap();
+        assert_eq!(index, 0);
+        assert!((amount - 11.0).abs() < 1e-3);
+        assert!((s[1] - 49.875).abs() < 1e-3, "{s:?}");
+        assert!((s[2] - 39.6).abs() < 1e-3, "{s:?}");
+        // A penalty that leaves no strength leaves no bid to pay.
+        let mut broke = [rule::<S>("1", 5.0)];
+        settle_after_income(
+            &mut broke,
+            shape(1),
+            (&[0], &[0]),
+            S::from_f32(-20.0),
+            &rates(1.0),
+            &mut arith,
+            |_, amount| assert_eq!(amount, S::ZERO),
+        );
+        assert!((broke[0].strength.to_f32() + 15.0).abs() < 1e-3);
+    }
+
+    #[test]
+    fn settlement_after_income_by_hand() {
+        after_income::<I16F16>();
+        after_income::<f32>();
+        after_income::<f64>();
     }
 
     #[test]

@@ -54,12 +54,12 @@ pub mod robot;
 pub mod strength;
 pub mod system;
 
-pub use classifier::{Classifier, RuleBase, Shape};
-pub use condition::Condition;
+pub use classifier::{Classifier, RuleBase, Shape, MAX_CONDITIONS};
+pub use condition::{Condition, Ternary};
 pub use error::{Error, ParamError};
 pub use fixed::types::{I16F16, I20F12};
 pub use message::{Message, MessageList, MAX_BITS};
 pub use params::{Credit, Params, Selection};
 pub use rng::Xoshiro128;
 pub use strength::{Arith, Strength};
-pub use system::{ClassifierSystem, Decision, Mode, Stats};
+pub use system::{ClassifierSystem, Decision, Mode, Stats, MAX_LIST};

@@ -79,6 +79,10 @@ pub struct Params {
     pub selection: Selection,
     /// Probability of `#` in random and covering conditions. Default 0.33.
     pub dont_care: f32,
+    /// Probability of `#` (Holland's pass-through: copy the matched message's
+    /// bit) in a new action position; above 0 the GA also mutates actions
+    /// over `{0, 1, #}`. 0 keeps actions binary. Default 0.
+    pub pass_through: f32,
     /// Probability that a GA pair is crossed over. Default 0.8.
     pub crossover: f32,
     /// Per-position mutation probability. Default 0.02.
@@ -101,10 +105,13 @@ pub struct Params {
     /// `false` (SCS) gives offspring the parents' mean and leaves the parents
     /// alone. Only with `inherit_strength`. Default `false`.
     pub conserve_strength: bool,
-    /// Draw GA parents from the current match set rather than the whole
-    /// population (a niche GA, as in XCS), so the GA refines the rules of the
-    /// state at hand instead of copying the strongest rules everywhere.
-    /// Default `false`.
+    /// A niche GA, as in XCS: parents come from the current match set rather
+    /// than the whole population, so the GA refines the rules of the state at
+    /// hand instead of copying the strongest rules everywhere; condition
+    /// mutation is XCS's niche mutation (a `0` or `1` becomes `#`, a `#` the
+    /// matched message's bit), which only moves an offspring along the
+    /// generality axis; and an offspring that copies a rule already in the
+    /// population is dropped. Default `false`.
     pub niche_ga: bool,
     /// New rules inherit strength: a covering rule starts at the population's
     /// mean (ZCS) and an offspring at its parents' mean (SCS). When `false`
@@ -138,6 +145,7 @@ impl Params {
         credit: Credit::ActionSet,
         selection: Selection::Roulette,
         dont_care: 0.33,
+        pass_through: 0.0,
         crossover: 0.8,
         mutation: 0.02,
         ga_period: 4,
@@ -162,6 +170,7 @@ impl Params {
             self.bid_tax,
             self.life_tax,
             self.dont_care,
+            self.pass_through,
             self.crossover,
             self.mutation,
             self.specificity_weight,

@@ -1,11 +1,23 @@
 //! One classifier system: the performance cycle, credit and discovery together.
 //!
-//! A learning step runs the paper's cycle: match every classifier against the
-//! message list (step 1), cover if nothing matches, hold the auction (eq. 1),
-//! settle payments and taxes (eqs. 2 to 4, bucket brigade), and post the
-//! winning action (steps 2 to 4). [`ClassifierSystem::reward`] then credits the
-//! winners, and every `ga_period` learning steps the GA runs. Exploit steps
-//! take the highest bid and change nothing.
+//! Two ways to drive it:
+//!
+//! - [`ClassifierSystem::step`] runs a whole learning step of a single system
+//!   (multiplexer, woods): match every classifier against the message list
+//!   (step 1), cover if nothing matches, hold the auction (eq. 1), settle
+//!   payments and taxes (eqs. 2 to 4) with the implicit bucket brigade to the
+//!   previous step's winners, and post the winning action (steps 2 to 4).
+//!   [`ClassifierSystem::reward`] then credits the winners, and every
+//!   `ga_period` learning steps the GA runs.
+//! - [`ClassifierSystem::cycle`] and [`ClassifierSystem::settle`] split that
+//!   for a system among others that pass messages (the robot's hierarchy):
+//!   `cycle` matches the list, covers and holds the auction, and says which
+//!   messages the winner matched; `settle` then takes the cycle's income (the
+//!   trainer's reward and the payments of the winner's consumers), charges
+//!   the bid and the taxes, and hands the bid to the suppliers of the
+//!   messages the winners matched, which the caller routes to their posters.
+//!
+//! Exploit steps take the highest bid and change nothing.
 //!
 //! ```
 //! use lcs_nostd::{ClassifierSystem, Message, Mode, Params, Shape, Strength, I16F16};
@@ -22,11 +34,30 @@
 //! lcs.end_episode();
 //! assert_eq!(lcs.stats().steps, 1);
 //! ```
+//!
+//! A coordinator with two conditions forwards the message of one list entry
+//! (pass-through) and pays its supplier:
+//!
+//! ```
+//! use lcs_nostd::{ClassifierSystem, Message, Mode, Params, Shape, Strength};
+//!
+//! let shape = Shape::with_conditions(2, 4, 3).unwrap();
+//! let params = Params { pass_through: 1.0, dont_care: 0.0, ..Params::default() };
+//! let mut lcs: ClassifierSystem<f32, 8> = ClassifierSystem::empty(shape, params, 7).unwrap();
+//! let list = [Message::from_str_bits("0110").unwrap(), Message::from_str_bits("1011").unwrap()];
+//! let decision = lcs.cycle(&list, Mode::Explore).unwrap();
+//! let forwarded = decision.sources[0].unwrap() as usize;
+//! assert_eq!(decision.action.bits(), list[forwarded].bits() & 0b111);
+//! let mut owed = [0.0f32; 2];
+//! // Both messages came from other systems (bits 0 and 1 of `supplied`).
+//! lcs.settle(100.0, 0b11, |message, amount| owed[message] += amount);
+//! assert!(owed.iter().sum::<f32>() > 0.0);
+//! ```
 
 use crate::auction::{bid, choose, noisy_bid};
-use crate::classifier::{Classifier, RuleBase, Shape};
-use crate::credit::{settle, share, Rates};
-use crate::discovery::{cover, offspring, random_action, random_condition, select_parent, victim};
+use crate::classifier::{Classifier, RuleBase, Shape, MAX_CONDITIONS};
+use crate::credit::{settle, settle_after_income, share, Rates};
+use crate::discovery::{cover, offspring, random_action, random_classifier, select_parent, victim};
 use crate::error::Error;
 use crate::message::Message;
 use crate::params::{Credit, Params, Selection};
@@ -60,6 +91,15 @@ pub struct Decision<S> {
     pub bid: S,
     /// Whether covering created a classifier on this step.
     pub covered: bool,
+    /// The list index of the message each of the winner's conditions matched
+    /// (the first matching one); `None` past the shape's conditions or when
+    /// nothing matched. The action's `#` positions copy `sources[0]`'s bits.
+    pub sources: [Option<u8>; MAX_CONDITIONS],
+    /// What an exploit step would have posted on this list: the highest
+    /// noise-free bid among the classifiers that matched before covering
+    /// (`None` if none did). On an exploit step, the action itself. It
+    /// measures how well a learning system performs, free of exploration.
+    pub greedy: Option<Message>,
 }
 
 /// Running counts of what the system did.
@@ -87,16 +127,28 @@ pub struct ClassifierSystem<S: Strength, const N: usize> {
     population: heapless::Vec<Classifier<S>, N>,
     /// Scratch: the match set of the current step (ascending indices).
     matched: heapless::Vec<u16, N>,
-    /// Scratch: auction bids, parallel to `matched`.
-    bids: heapless::Vec<S, N>,
+    /// Scratch, parallel to `matched`: the list index of the first message
+    /// each condition matched.
+    sources: heapless::Vec<[u8; MAX_CONDITIONS], N>,
+    /// The bits of the last list the match set was taken on (niche mutation).
+    list: heapless::Vec<u32, MAX_LIST>,
     /// Winners of the current step (ascending indices); reward goes to them.
     winners: heapless::Vec<u16, N>,
-    /// Winners of the previous step in this episode: the brigade pays them.
+    /// Winners of the previous step in this episode: the implicit brigade pays them.
     previous: heapless::Vec<u16, N>,
+    /// A learning [`ClassifierSystem::cycle`] waits for its [`ClassifierSystem::settle`].
+    unsettled: bool,
     rng: Xoshiro128,
     stats: Stats,
     since_ga: u32,
 }
+
+/// No list index: a condition past the shape's count.
+const NO_SOURCE: u8 = u8::MAX;
+
+/// The most messages a list may hold (the GA keeps a copy of the last list
+/// for niche mutation).
+pub const MAX_LIST: usize = 8;
 
 impl<S: Strength, const N: usize> ClassifierSystem<S, N> {
     const CAPACITY_FITS_INDICES: () = assert!(N > 0 && N <= u16::MAX as usize);
@@ -107,15 +159,9 @@ impl<S: Strength, const N: usize> ClassifierSystem<S, N> {
         let mut system = Self::empty(shape, params, seed)?;
         let strength = S::from_f32(params.initial_strength);
         for _ in 0..N {
-            let condition =
-                random_condition(shape.condition_bits, params.dont_care, &mut system.rng);
-            let action = random_action(shape.action_bits, &mut system.rng);
+            let rule = random_classifier(shape, &params, strength, &mut system.rng);
             // Exactly N pushes into a capacity of N.
-            let _ = system.population.push(Classifier {
-                condition,
-                action,
-                strength,
-            });
+            let _ = system.population.push(rule);
         }
         Ok(system)
     }
@@ -123,7 +169,7 @@ impl<S: Strength, const N: usize> ClassifierSystem<S, N> {
     /// A system with no classifiers: covering creates them as inputs arrive.
     pub fn empty(shape: Shape, params: Params, seed: u64) -> Result<Self, Error> {
         let () = Self::CAPACITY_FITS_INDICES;
-        Shape::new(shape.condition_bits, shape.action_bits)?;
+        Shape::with_conditions(shape.conditions, shape.condition_bits, shape.action_bits)?;
         params.validate()?;
         Ok(Self {
             shape,
@@ -131,71 +177,39 @@ impl<S: Strength, const N: usize> ClassifierSystem<S, N> {
             rates: Rates::from_params(&params),
             population: heapless::Vec::new(),
             matched: heapless::Vec::new(),
-            bids: heapless::Vec::new(),
+            sources: heapless::Vec::new(),
+            list: heapless::Vec::new(),
             winners: heapless::Vec::new(),
             previous: heapless::Vec::new(),
+            unsettled: false,
             rng: Xoshiro128::from_u64(seed),
             stats: Stats::default(),
             since_ga: 0,
         })
     }
 
-    /// One performance cycle on the message list `messages`.
+    /// One whole learning (or exploit) step of a single system on the message
+    /// list `messages`, with the implicit bucket brigade: this step's bid pays
+    /// the previous step's winners.
     ///
-    /// A classifier matches when it matches any message. Messages of another
-    /// width than the system's condition are refused.
+    /// A classifier matches when each of its conditions matches some message.
+    /// Messages of another width than the system's condition are refused.
     pub fn step(&mut self, messages: &[Message], mode: Mode) -> Result<Decision<S>, Error> {
-        if messages
-            .iter()
-            .any(|m| m.len() != self.shape.condition_bits)
-        {
-            return Err(Error::ShapeMismatch);
+        if messages.len() > MAX_LIST {
+            return Err(Error::Capacity);
         }
+        self.check(messages)?;
         self.stats.steps = self.stats.steps.saturating_add(1);
         let learning = mode == Mode::Explore;
-        self.collect_matches(messages);
-        let mut covered = false;
-        if learning {
-            if let Some(&message) = messages.first() {
-                if self.needs_cover() {
-                    self.insert_cover(message);
-                    covered = true;
-                }
-            }
-        }
-        if self.matched.is_empty() {
-            self.winners.clear();
-            // No rule fires: act at random, as an animat without a rule would
-            // (a fixed default action walks a frozen animat into a wall forever).
-            let action = random_action(self.shape.action_bits, &mut self.rng);
-            return Ok(Decision {
-                action,
-                winner: None,
-                matched: 0,
-                bid: S::ZERO,
-                covered,
-            });
-        }
-        let top = self.auction(learning);
-        let top_index = self.matched[top];
-        let top_rule = self.population[top_index as usize];
-        let winning_bid = bid(&top_rule, &self.rates, &mut self.stats.arith);
-        self.winners.clear();
-        match self.params.credit {
-            Credit::Winner => {
-                let _ = self.winners.push(top_index);
-            }
-            Credit::ActionSet => {
-                for &i in &self.matched {
-                    if self.population[i as usize].action == top_rule.action {
-                        let _ = self.winners.push(i);
-                    }
-                }
-            }
-        }
+        let covered = self.prepare(messages, learning);
+        let Some((top, greedy)) = self.decide(messages, learning, covered) else {
+            return Ok(self.nothing_matched(covered.is_some()));
+        };
+        let decision = self.decision(top, greedy, messages, covered.is_some());
         if learning {
             settle(
                 &mut self.population,
+                self.shape,
                 &self.matched,
                 &self.winners,
                 &self.previous,
@@ -206,27 +220,98 @@ impl<S: Strength, const N: usize> ClassifierSystem<S, N> {
             // Copies the winners only: `clone_from` builds and moves a whole Vec.
             self.previous.clear();
             let _ = self.previous.extend_from_slice(&self.winners);
-            self.since_ga += 1;
-            if self.since_ga >= self.params.ga_period {
-                self.since_ga = 0;
-                self.run_ga();
-            }
+            self.after_learning();
         } else {
             // An exploit step neither pays nor is paid: it breaks the chain.
             self.winners.clear();
             self.previous.clear();
         }
-        Ok(Decision {
-            action: top_rule.action,
-            winner: Some(top_index),
-            matched: self.matched.len() as u16,
-            bid: winning_bid,
-            covered,
-        })
+        Ok(decision)
+    }
+
+    /// Steps 1 to 3 of the paper's cycle for a system among others: match
+    /// every classifier against `list`, cover when learning and nothing (or
+    /// too little) matches, hold the auction, and return what the winner
+    /// posts and which messages it matched. A learning cycle then waits for
+    /// [`ClassifierSystem::settle`]; one still waiting when the next cycle
+    /// begins is settled with no income first.
+    ///
+    /// At most [`MAX_LIST`] messages; widths other than the system's are refused.
+    pub fn cycle(&mut self, list: &[Message], mode: Mode) -> Result<Decision<S>, Error> {
+        if list.len() > MAX_LIST {
+            return Err(Error::Capacity);
+        }
+        self.check(list)?;
+        if self.unsettled {
+            self.settle(S::ZERO, 0, |_, _| {});
+        }
+        self.stats.steps = self.stats.steps.saturating_add(1);
+        let learning = mode == Mode::Explore;
+        let covered = self.prepare(list, learning);
+        let Some((top, greedy)) = self.decide(list, learning, covered) else {
+            return Ok(self.nothing_matched(covered.is_some()));
+        };
+        let decision = self.decision(top, greedy, list, covered.is_some());
+        if learning {
+            self.unsettled = true;
+        } else {
+            self.winners.clear();
+        }
+        Ok(decision)
+    }
+
+    /// Settles the last learning [`ClassifierSystem::cycle`]: the winners
+    /// share `income` (the trainer's reward, if any, plus what this
+    /// system's consumers paid), then each pays its bid on that strength
+    /// (eqs. 1 and 2); matched losers pay the bid tax, the others the life
+    /// tax. Each winner's bid, times `discount`, is split equally among the
+    /// messages it matched that have a supplier (bit `i` of `supplied` set
+    /// for list index `i`; environment messages have none): `pay` gets each
+    /// list index and its share. Then the GA runs if it is due. Does nothing
+    /// after an exploit cycle.
+    pub fn settle(&mut self, income: S, supplied: u32, mut pay: impl FnMut(usize, S)) {
+        if !self.unsettled {
+            return;
+        }
+        self.unsettled = false;
+        let (matched, sources) = (&self.matched, &self.sources);
+        let conditions = self.shape.conditions as usize;
+        settle_after_income(
+            &mut self.population,
+            self.shape,
+            (matched, &self.winners),
+            income,
+            &self.rates,
+            &mut self.stats.arith,
+            |winner, amount| {
+                let Some(slot) = matched.iter().position(|&m| m == winner) else {
+                    return;
+                };
+                // Distinct supplied messages; a message matched twice is paid once.
+                let mut owed = 0u32;
+                for &source in &sources[slot][..conditions] {
+                    if (source as usize) < MAX_LIST && supplied >> source & 1 == 1 {
+                        owed |= 1 << source;
+                    }
+                }
+                if owed == 0 {
+                    return;
+                }
+                let each = amount.div_count(owed.count_ones());
+                for index in 0..MAX_LIST {
+                    if owed >> index & 1 == 1 {
+                        pay(index, each);
+                    }
+                }
+            },
+        );
+        self.stats.learning_steps = self.stats.learning_steps.saturating_add(1);
+        self.after_learning();
     }
 
     /// Credits the last learning step's winners with `reward` (eq. 2's `R`),
-    /// shared equally. Ignored after an exploit step.
+    /// shared equally. Ignored after an exploit step. (For [`ClassifierSystem::step`];
+    /// a [`ClassifierSystem::cycle`] takes its reward in [`ClassifierSystem::settle`].)
     pub fn reward(&mut self, reward: S) {
         share(
             &mut self.population,
@@ -236,10 +321,12 @@ impl<S: Strength, const N: usize> ClassifierSystem<S, N> {
         );
     }
 
-    /// Ends an episode: the next step's bid is paid to no one.
+    /// Ends an episode: the next step's bid is paid to no one. A cycle still
+    /// waiting for its settlement is dropped.
     pub fn end_episode(&mut self) {
         self.previous.clear();
         self.winners.clear();
+        self.unsettled = false;
     }
 
     /// The classifiers.
@@ -285,29 +372,165 @@ impl<S: Strength, const N: usize> ClassifierSystem<S, N> {
         }
         rules.validate()?;
         self.population.clone_from(&rules.classifiers);
+        self.matched.clear();
+        self.sources.clear();
         self.end_episode();
         Ok(())
     }
 
-    fn collect_matches(&mut self, messages: &[Message]) {
+    fn check(&self, messages: &[Message]) -> Result<(), Error> {
+        if messages
+            .iter()
+            .any(|m| m.len() != self.shape.condition_bits)
+        {
+            return Err(Error::ShapeMismatch);
+        }
+        Ok(())
+    }
+
+    /// Match set and covering; returns the index of the cover, if one was made.
+    fn prepare(&mut self, list: &[Message], learning: bool) -> Option<u16> {
+        self.collect_matches(list);
+        if learning && self.params.niche_ga {
+            self.list.clear();
+            for message in list.iter().take(MAX_LIST) {
+                let _ = self.list.push(message.bits());
+            }
+        }
+        if learning && !list.is_empty() && self.needs_cover() {
+            return Some(self.insert_cover(list));
+        }
+        None
+    }
+
+    /// The auction and the winners: the top slot and the greedy one;
+    /// `None` when nothing matched.
+    fn decide(
+        &mut self,
+        list: &[Message],
+        learning: bool,
+        covered: Option<u16>,
+    ) -> Option<(usize, Option<usize>)> {
+        if self.matched.is_empty() {
+            return None;
+        }
+        let (top, greedy) = self.auction(list, learning, covered);
+        let top_posted = self.posted(top, list);
+        self.winners.clear();
+        match self.params.credit {
+            Credit::Winner => {
+                let _ = self.winners.push(self.matched[top]);
+            }
+            Credit::ActionSet => {
+                for slot in 0..self.matched.len() {
+                    if self.posted(slot, list) == top_posted {
+                        let _ = self.winners.push(self.matched[slot]);
+                    }
+                }
+            }
+        }
+        Some((top, greedy))
+    }
+
+    fn decision(
+        &mut self,
+        top: usize,
+        greedy: Option<usize>,
+        list: &[Message],
+        covered: bool,
+    ) -> Decision<S> {
+        let index = self.matched[top];
+        let rule = self.population[index as usize];
+        let mut sources = [None; MAX_CONDITIONS];
+        for (k, &source) in self.sources[top].iter().enumerate() {
+            sources[k] = (source != NO_SOURCE).then_some(source);
+        }
+        Decision {
+            action: Message::raw(self.posted(top, list), self.shape.action_bits),
+            winner: Some(index),
+            matched: self.matched.len() as u16,
+            bid: bid(&rule, self.shape, &self.rates, &mut self.stats.arith),
+            covered,
+            sources,
+            greedy: greedy
+                .map(|slot| Message::raw(self.posted(slot, list), self.shape.action_bits)),
+        }
+    }
+
+    /// No rule fires: act at random, as an animat without a rule would
+    /// (a fixed default action walks a frozen animat into a wall forever).
+    fn nothing_matched(&mut self, covered: bool) -> Decision<S> {
+        self.winners.clear();
+        let action = random_action(self.shape.action_bits, &self.params, &mut self.rng);
+        Decision {
+            action: Message::raw(
+                action.resolve(0, self.shape.action_bits),
+                self.shape.action_bits,
+            ),
+            winner: None,
+            matched: 0,
+            bid: S::ZERO,
+            covered,
+            sources: [None; MAX_CONDITIONS],
+            greedy: None,
+        }
+    }
+
+    /// The bits matched slot `slot` posts.
+    fn posted(&self, slot: usize, list: &[Message]) -> u32 {
+        posted_bits(
+            &self.population,
+            self.shape,
+            self.matched[slot],
+            self.sources[slot],
+            list,
+        )
+    }
+
+    /// The GA's clock, after a learning step or a settled cycle.
+    fn after_learning(&mut self) {
+        self.since_ga += 1;
+        if self.since_ga >= self.params.ga_period {
+            self.since_ga = 0;
+            self.run_ga();
+        }
+    }
+
+    /// The list index of the first message each condition of `rule` matches,
+    /// or `None` if one matches none.
+    fn sources_of(&self, rule: &Classifier<S>, list: &[Message]) -> Option<[u8; MAX_CONDITIONS]> {
+        let mut sources = [NO_SOURCE; MAX_CONDITIONS];
+        for (k, condition) in rule.conditions[..self.shape.conditions as usize]
+            .iter()
+            .enumerate()
+        {
+            let at = list.iter().position(|m| condition.matches_bits(m.bits()))?;
+            sources[k] = at as u8;
+        }
+        Some(sources)
+    }
+
+    fn collect_matches(&mut self, list: &[Message]) {
         self.matched.clear();
-        if let [message] = messages {
-            // The common case, one message, with the masks alone: `step` checked
-            // its width, and every condition has the shape's width (built so,
-            // and `restore` checks it).
+        self.sources.clear();
+        if let ([message], 1) = (list, self.shape.conditions) {
+            // The common case, one message and one condition, with the masks
+            // alone: every condition has the shape's width (built so, and
+            // `restore` checks it).
             let bits = message.bits();
             for (index, classifier) in self.population.iter().enumerate() {
-                let condition = &classifier.condition;
-                if (bits ^ condition.value()) & condition.care() == 0 {
+                if classifier.conditions[0].matches_bits(bits) {
                     let _ = self.matched.push(index as u16);
+                    let _ = self.sources.push([0, NO_SOURCE]);
                 }
             }
             return;
         }
-        for (index, classifier) in self.population.iter().enumerate() {
-            if messages.iter().any(|&m| classifier.condition.matches(m)) {
+        for index in 0..self.population.len() {
+            if let Some(sources) = self.sources_of(&self.population[index], list) {
                 // At most N classifiers, so the match set cannot overflow.
                 let _ = self.matched.push(index as u16);
+                let _ = self.sources.push(sources);
             }
         }
     }
@@ -354,36 +577,46 @@ impl<S: Strength, const N: usize> ClassifierSystem<S, N> {
         matched_total < threshold(total, &mut self.stats.arith)
     }
 
-    fn insert_cover(&mut self, message: Message) {
+    fn insert_cover(&mut self, list: &[Message]) -> u16 {
         let strength = if self.population.is_empty() || !self.params.inherit_strength {
             S::from_f32(self.params.initial_strength)
         } else {
             self.mean_strength()
         };
-        let (population, matched) = (&self.population, &self.matched);
-        let advocated = |action| {
+        let (population, shape) = (&self.population, self.shape);
+        let (matched, sources) = (&self.matched, &self.sources);
+        let advocated = |posted: Message| {
             matched
                 .iter()
-                .any(|&i| population[i as usize].action == action)
+                .zip(sources)
+                .any(|(&i, &s)| posted_bits(population, shape, i, s, list) == posted.bits())
         };
-        let child = cover(
-            message,
+        let (child, _) = cover(
+            list,
             self.shape,
-            self.params.dont_care,
+            &self.params,
             strength,
             advocated,
             &mut self.rng,
         );
+        let sources = self.sources_of(&child, list);
         let index = self.insert(child);
         self.stats.covers = self.stats.covers.saturating_add(1);
         // Keep the match set ascending and free of the replaced classifier.
-        self.matched.retain(|&i| i != index);
-        let at = self
-            .matched
-            .iter()
-            .position(|&i| i > index)
-            .unwrap_or(self.matched.len());
-        let _ = self.matched.insert(at, index);
+        if let Some(at) = self.matched.iter().position(|&i| i == index) {
+            self.matched.remove(at);
+            self.sources.remove(at);
+        }
+        if let Some(sources) = sources {
+            let at = self
+                .matched
+                .iter()
+                .position(|&i| i > index)
+                .unwrap_or(self.matched.len());
+            let _ = self.matched.insert(at, index);
+            let _ = self.sources.insert(at, sources);
+        }
+        index
     }
 
     /// Adds `child`, replacing a weak classifier by crowding when full.
@@ -392,7 +625,13 @@ impl<S: Strength, const N: usize> ClassifierSystem<S, N> {
         match self.population.push(child) {
             Ok(()) => (self.population.len() - 1) as u16,
             Err(child) => {
-                let index = victim(&self.population, &child, &self.params, &mut self.rng);
+                let index = victim(
+                    &self.population,
+                    &child,
+                    self.shape,
+                    &self.params,
+                    &mut self.rng,
+                );
                 self.population[index] = child;
                 let index = index as u16;
                 // The replaced rule no longer earns or pays.
@@ -403,18 +642,30 @@ impl<S: Strength, const N: usize> ClassifierSystem<S, N> {
         }
     }
 
-    /// Fills `bids` for the match set and returns the top winner's position in it.
-    fn auction(&mut self, learning: bool) -> usize {
+    /// Holds the auction over the match set and returns the top winner's
+    /// slot in it, and the greedy one: the highest noise-free bid but the cover's
+    /// (ties: the first), or the top slot on an exploit step.
+    fn auction(
+        &mut self,
+        list: &[Message],
+        learning: bool,
+        covered: Option<u16>,
+    ) -> (usize, Option<usize>) {
+        // On the stack, not in the system: the auction is the only user.
+        let mut bids: heapless::Vec<S, N> = heapless::Vec::new();
+        let mut greedy: Option<(usize, S)> = None;
         let arith = &mut self.stats.arith;
-        self.bids.clear();
-        for &i in &self.matched {
-            let b = bid(&self.population[i as usize], &self.rates, arith);
+        for (slot, &i) in self.matched.iter().enumerate() {
+            let b = bid(&self.population[i as usize], self.shape, &self.rates, arith);
+            if Some(i) != covered && greedy.is_none_or(|(_, best)| b > best) {
+                greedy = Some((slot, b));
+            }
             let b = if learning {
                 noisy_bid(b, self.rates.bid_noise, &mut self.rng, arith)
             } else {
                 b
             };
-            let _ = self.bids.push(b);
+            let _ = bids.push(b);
         }
         let uniform = learning
             && self.params.explore_uniform > 0.0
@@ -424,14 +675,33 @@ impl<S: Strength, const N: usize> ClassifierSystem<S, N> {
             (true, true) => Some(Selection::Uniform),
             (true, false) => Some(self.params.selection),
         };
-        choose::<S, N>(
-            &self.population,
-            &self.matched,
-            &self.bids,
-            self.params.credit,
-            selection,
-            &mut self.rng,
-        )
+        let mut posted: heapless::Vec<u32, N> = heapless::Vec::new();
+        if self.params.credit == Credit::ActionSet {
+            for slot in 0..self.matched.len() {
+                let _ = posted.push(self.posted(slot, list));
+            }
+        }
+        let top = choose::<S, N>(&posted, &bids, self.params.credit, selection, &mut self.rng);
+        if !learning {
+            return (top, Some(top));
+        }
+        if self.params.credit == Credit::ActionSet {
+            // The greedy action is the highest sum of noise-free bids.
+            let mut clean: heapless::Vec<S, N> = heapless::Vec::new();
+            for &i in &self.matched {
+                let b = if Some(i) == covered {
+                    S::ZERO
+                } else {
+                    let arith = &mut self.stats.arith;
+                    bid(&self.population[i as usize], self.shape, &self.rates, arith)
+                };
+                let _ = clean.push(b);
+            }
+            let any = self.matched.iter().any(|&i| Some(i) != covered);
+            let best = choose::<S, N>(&posted, &clean, Credit::ActionSet, None, &mut self.rng);
+            return (top, any.then_some(best));
+        }
+        (top, greedy.map(|(slot, _)| slot))
     }
 
     fn run_ga(&mut self) {
@@ -441,27 +711,39 @@ impl<S: Strength, const N: usize> ClassifierSystem<S, N> {
         self.stats.ga_runs = self.stats.ga_runs.saturating_add(1);
         for _ in 0..self.params.ga_pairs {
             let arith = &mut self.stats.arith;
-            let (a, b) = if self.params.niche_ga && !self.matched.is_empty() {
+            let (a, b, niches) = if self.params.niche_ga && !self.matched.is_empty() {
                 let niche = &self.matched;
                 let pick = |rng: &mut Xoshiro128| {
-                    niche[select_parent(
+                    select_parent(
                         niche.len(),
                         |i| self.population[niche[i] as usize].strength,
                         rng,
-                    )] as usize
+                    )
                 };
-                (pick(&mut self.rng), pick(&mut self.rng))
+                let (x, y) = (pick(&mut self.rng), pick(&mut self.rng));
+                let list = &self.list;
+                let messages = |slot: usize| {
+                    self.sources[slot].map(|source| list.get(source as usize).copied().unwrap_or(0))
+                };
+                (
+                    niche[x] as usize,
+                    niche[y] as usize,
+                    Some([messages(x), messages(y)]),
+                )
             } else {
                 let all = |i: usize| self.population[i].strength;
                 (
                     select_parent(self.population.len(), all, &mut self.rng),
                     select_parent(self.population.len(), all, &mut self.rng),
+                    None,
                 )
             };
             let children = offspring(
                 &self.population[a],
                 &self.population[b],
+                self.shape,
                 &self.params,
+                niches,
                 &mut self.rng,
                 arith,
             );
@@ -473,16 +755,39 @@ impl<S: Strength, const N: usize> ClassifierSystem<S, N> {
                 }
             }
             for child in children {
-                self.insert(child);
+                // In a niche GA (XCS) a copy of an existing rule adds only
+                // numerosity, which strengths here do not keep: drop it.
+                let copy = self.params.niche_ga
+                    && self
+                        .population
+                        .iter()
+                        .any(|c| c.conditions == child.conditions && c.action == child.action);
+                if !copy {
+                    self.insert(child);
+                }
             }
         }
     }
 }
 
+/// The bits classifier `index` posts when its conditions matched `sources` of `list`.
+fn posted_bits<S: Strength>(
+    population: &[Classifier<S>],
+    shape: Shape,
+    index: u16,
+    sources: [u8; MAX_CONDITIONS],
+    list: &[Message],
+) -> u32 {
+    let source = list.get(sources[0] as usize).map_or(0, |m| m.bits());
+    population[index as usize]
+        .action
+        .resolve(source, shape.action_bits)
+}
+
 impl<S: Strength, const N: usize> fmt::Display for ClassifierSystem<S, N> {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         for classifier in &self.population {
-            writeln!(f, "{classifier}")?;
+            writeln!(f, "{}", classifier.display(self.shape))?;
         }
         Ok(())
     }

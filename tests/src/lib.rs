@@ -2,8 +2,8 @@
 //! building.
 
 use lcs_nostd::protocol::{encode, Envelope, Response, MAX_FRAME};
-use lcs_nostd::robot::{Node, Percept, Trace, NODES};
-use lcs_nostd::Xoshiro128;
+use lcs_nostd::robot::{Percept, Trace, NODES};
+use lcs_nostd::{Strength, Xoshiro128};
 
 /// A reproducible stream of percepts (obstacles sparse, emergencies and losses common).
 pub fn percepts(seed: u64) -> impl FnMut() -> Percept {
@@ -17,12 +17,20 @@ pub fn percepts(seed: u64) -> impl FnMut() -> Percept {
     }
 }
 
-/// A deterministic credit signal for link tests: chasing the right way, selecting right.
-pub fn credit_of(trace: &Trace, percept: &Percept) -> [bool; NODES] {
-    let mut credit = [false; NODES];
-    credit[Node::Chase as usize] = trace.chase.is_some_and(|m| m.direction == percept.object);
-    credit[Node::Select as usize] = trace.chose_escape == percept.lost;
-    credit
+/// A deterministic teacher for link tests: each node that learned gets 100
+/// for a right message and -100 for a wrong one (its own signal).
+pub fn rewards_of(trace: &Trace, percept: &Percept) -> [f32; NODES] {
+    let own = host_sim::teacher::own_correct(percept, trace);
+    std::array::from_fn(|n| match (trace.learned[n], own[n]) {
+        (true, Some(true)) => 100.0,
+        (true, Some(false)) => -100.0,
+        _ => 0.0,
+    })
+}
+
+/// [`rewards_of`] in strength type `S`, as the device converts them.
+pub fn rewards_in<S: Strength>(rewards: &[f32; NODES]) -> [S; NODES] {
+    rewards.map(S::from_f32)
 }
 
 /// The trace in a response; panics on anything else.

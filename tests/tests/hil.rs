@@ -9,7 +9,7 @@
 use host_sim::link::{InProcess, Link, LinkError, Transport};
 use host_sim::qemu::firmware_elf;
 use host_sim::train::robot_params;
-use integration_tests::{credit_of, frame, percepts, trace_of};
+use integration_tests::{frame, percepts, rewards_of, trace_of};
 use lcs_nostd::protocol::{
     Decoder, Device, Envelope, FrameError, ProtocolError, Request, Response, MAX_FRAME,
     PROTOCOL_VERSION, UNKNOWN_SEQ,
@@ -58,15 +58,15 @@ fn lockstep<S: Strength>(numeric: &str, cycles: usize) {
         let remote = trace_of(qemu.link.request(Request::Step(percept)).unwrap());
         let here = trace_of(local.request(Request::Step(percept)).unwrap());
         assert_eq!(remote, here, "{numeric}: cycle {cycle}");
-        let credit = credit_of(&here, &percept);
-        let reward = Request::Reinforce {
-            credit,
-            reward: if cycle % 3 == 0 { -100.0 } else { 100.0 },
+        let settle = Request::Settle {
+            rewards: rewards_of(&here, &percept),
         };
-        qemu.link.request(reward.clone()).unwrap();
-        local.request(reward).unwrap();
-        qemu.link.request(Request::EndEpisode).unwrap();
-        local.request(Request::EndEpisode).unwrap();
+        qemu.link.request(settle.clone()).unwrap();
+        local.request(settle).unwrap();
+        if cycle % 7 == 6 {
+            qemu.link.request(Request::EndEpisode).unwrap();
+            local.request(Request::EndEpisode).unwrap();
+        }
     }
     for node in Node::ALL {
         assert_eq!(
@@ -256,14 +256,11 @@ fn rules_restored_into_the_firmware_behave_the_same_and_a_corrupt_upload_is_refu
     for _ in 0..1500 {
         let p = next();
         let t = trace_of(local.request(Request::Step(p)).unwrap());
-        let credit = credit_of(&t, &p);
         local
-            .request(Request::Reinforce {
-                credit,
-                reward: 100.0,
+            .request(Request::Settle {
+                rewards: rewards_of(&t, &p),
             })
             .unwrap();
-        local.request(Request::EndEpisode).unwrap();
     }
     let mut qemu = Qemu::start("i16f16");
     for node in Node::ALL {
@@ -321,19 +318,8 @@ fn training_over_qemu_gives_the_in_process_results() {
     use host_sim::link::LinkSpec;
     use host_sim::robot_cli::{summary, train_with, Target};
     use host_sim::train::{TrainConfig, TrainMode};
-    use host_sim::world::{Map, WorldConfig};
-    let config = TrainConfig {
-        mode: TrainMode::Modular,
-        steps: 3_000,
-        seed: 4,
-        map: Map::paper(),
-        world: WorldConfig::default(),
-        reward: 100.0,
-        penalty: 100.0,
-        window: 500,
-        eval_steps: 2_000,
-        curve_every: 100,
-    };
+    let mut config = TrainConfig::new(TrainMode::Modular, 3_000, 4);
+    config.eval_steps = 2_000;
     let run = |numeric, link| {
         let target = Target {
             firmware: (link == LinkSpec::Qemu).then(|| firmware_elf(numeric)),

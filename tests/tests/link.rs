@@ -4,13 +4,13 @@
 
 use host_sim::link::{InProcess, Link, LinkError, Transport};
 use host_sim::train::robot_params;
-use integration_tests::{credit_of, frame, percepts, trace_of};
+use integration_tests::{frame, percepts, rewards_in, rewards_of, trace_of};
 use lcs_nostd::protocol::{
     Decoder, Device, Envelope, FrameError, ProtocolError, Request, Response, MAX_FRAME,
     PROTOCOL_VERSION, UNKNOWN_SEQ,
 };
-use lcs_nostd::robot::{Controller, Hierarchy, Node, Percept, Plan, NODES};
-use lcs_nostd::{Strength, Xoshiro128, I16F16};
+use lcs_nostd::robot::{Controller, Hierarchy, Inputs, Node, Percept, Plan, NODES};
+use lcs_nostd::{Xoshiro128, I16F16};
 use std::time::Duration;
 
 type Robot = Device<I16F16, 64>;
@@ -34,15 +34,13 @@ fn lockstep<T: Transport>(
         let remote = trace_of(link.request(Request::Step(percept)).unwrap());
         let here = local.decide(&percept, &plan).unwrap();
         assert_eq!(remote, here, "cycle {cycle}");
-        let credit = credit_of(&here, &percept);
-        link.request(Request::Reinforce {
-            credit,
-            reward: 100.0,
-        })
-        .unwrap();
-        local.reinforce(&credit, I16F16::from_f32(100.0));
-        link.request(Request::EndEpisode).unwrap();
-        local.end_episode();
+        let rewards = rewards_of(&here, &percept);
+        link.request(Request::Settle { rewards }).unwrap();
+        local.settle(&rewards_in(&rewards));
+        if cycle % 7 == 6 {
+            link.request(Request::EndEpisode).unwrap();
+            local.end_episode();
+        }
     }
 }
 
@@ -55,9 +53,13 @@ fn configure_sets_the_parameters_and_refuses_bad_ones_keeping_the_old_controller
         dont_care: 0.5,
         ..robot_params()
     };
-    link.request(Request::Configure { seed: 4, params })
-        .unwrap();
-    let mut local = Hierarchy::new(params, 4).unwrap();
+    link.request(Request::Configure {
+        seed: 4,
+        params,
+        inputs: Inputs::Full,
+    })
+    .unwrap();
+    let mut local = Hierarchy::new(params, 4, Inputs::Full).unwrap();
     lockstep(&mut link, &mut local, 500, 2);
     let before = link.transport().device().controller().rules();
     let bad = lcs_nostd::Params {
@@ -67,14 +69,15 @@ fn configure_sets_the_parameters_and_refuses_bad_ones_keeping_the_old_controller
     assert!(matches!(
         link.request(Request::Configure {
             seed: 5,
-            params: bad
+            params: bad,
+            inputs: Inputs::Needed,
         }),
         Err(LinkError::Refused(ProtocolError::Engine(_)))
     ));
     assert_eq!(link.transport().device().controller().rules(), before);
-    // A later Reset keeps the configured parameters.
+    // A later Reset keeps the configured parameters and inputs.
     link.request(Request::Reset { seed: 6 }).unwrap();
-    let mut local = Hierarchy::new(params, 6).unwrap();
+    let mut local = Hierarchy::new(params, 6, Inputs::Full).unwrap();
     lockstep(&mut link, &mut local, 300, 3);
 }
 
@@ -85,7 +88,7 @@ fn a_session_matches_the_local_controller_step_for_step() {
     assert_eq!(info.version, PROTOCOL_VERSION);
     assert_eq!(info.capacities, [64; NODES]);
     link.request(Request::Reset { seed: 11 }).unwrap();
-    let mut local = Hierarchy::new(robot_params(), 11).unwrap();
+    let mut local = Hierarchy::new(robot_params(), 11, Inputs::Needed).unwrap();
     lockstep(&mut link, &mut local, 3000, 5);
     assert_eq!(
         link.transport().device().controller().rules(),
@@ -247,7 +250,7 @@ fn snapshots_move_rule_bases_and_a_corrupt_upload_changes_nothing() {
     // Train one device a little.
     let mut trained = Link::new(InProcess::new(device(5)));
     trained.hello().unwrap();
-    let mut local = Hierarchy::new(robot_params(), 5).unwrap();
+    let mut local = Hierarchy::new(robot_params(), 5, Inputs::Needed).unwrap();
     lockstep(&mut trained, &mut local, 1500, 6);
 
     // Copy every node into a fresh device.

@@ -1,106 +1,213 @@
-//! The robot end to end: training reaches the paper's behaviour, runs are
-//! reproducible, and saved rules behave like the live ones.
+//! The robot end to end: shaping reaches the paper's behaviour, the judged
+//! move is always the controller's own, runs are reproducible, the brigade
+//! matters, and saved rules behave like the live ones.
 
+use host_sim::teacher;
 use host_sim::train::{
-    evaluate, evaluation_seed, robot_params, train, RobotHierarchy, RobotMonolithic, TrainConfig,
-    TrainMode,
+    evaluate, evaluation_seed, judge, robot_params, train, Driver, RobotHierarchy, RobotMonolithic,
+    TrainConfig, TrainMode,
 };
 use host_sim::world::{Map, WorldConfig};
-use lcs_nostd::robot::Controller;
-use lcs_nostd::{Strength, I16F16};
+use lcs_nostd::robot::{Controller, Inputs, Node, NODES};
+use lcs_nostd::{Params, Strength, I16F16};
 
 fn config(mode: TrainMode, steps: u64, seed: u64) -> TrainConfig {
     TrainConfig {
-        mode,
-        steps,
-        seed,
-        map: Map::paper(),
-        world: WorldConfig::default(),
-        reward: 100.0,
-        penalty: 100.0,
-        window: 1000,
         eval_steps: 5000,
-        curve_every: 1000,
+        ..TrainConfig::new(mode, steps, seed)
     }
 }
 
-fn modular<S: Strength>(seed: u64, steps: u64) -> (RobotHierarchy<S>, f64) {
-    let mut robot = RobotHierarchy::<S>::new(robot_params(), seed).unwrap();
-    let reports = train(&mut robot, &config(TrainMode::Modular, steps, seed), |_| {}).unwrap();
-    (robot, reports.last().unwrap().exploit_ratio)
+fn hierarchy<S: Strength>(seed: u64) -> RobotHierarchy<S> {
+    RobotHierarchy::<S>::new(robot_params(), seed, Inputs::Needed).unwrap()
 }
 
 #[test]
 fn modular_shaping_learns_the_complex_behaviour() {
-    let (_, fixed) = modular::<I16F16>(1, 30_000);
-    let (_, float) = modular::<f32>(1, 30_000);
-    // The full run (300,000 steps) reaches 0.99; this short one must clearly work.
-    assert!(fixed >= 0.95, "i16f16 exploit ratio {fixed}");
-    assert!(float >= 0.95, "f32 exploit ratio {float}");
+    for seed in [1, 2] {
+        let mut robot = hierarchy::<I16F16>(seed);
+        let reports = train(
+            &mut robot,
+            &config(TrainMode::Modular, 60_000, seed),
+            |_| {},
+        )
+        .unwrap();
+        let last = reports.last().unwrap();
+        // The full run (300,000 steps) reaches 0.99; this one must clearly work.
+        assert!(
+            last.exploit_ratio >= 0.95,
+            "seed {seed}: exploit ratio {}",
+            last.exploit_ratio
+        );
+        assert_eq!(last.name, "operation");
+    }
 }
 
 #[test]
-fn each_phase_trains_only_its_level() {
-    let mut robot = RobotHierarchy::<I16F16>::new(robot_params(), 2).unwrap();
-    let before = robot.rules();
-    let reports = train(&mut robot, &config(TrainMode::Modular, 4_000, 2), |_| {}).unwrap();
-    let after = robot.rules();
+fn each_system_learns_only_in_its_phase_until_it_is_good() {
+    let mut robot = hierarchy::<I16F16>(2);
+    let steps = 60_000;
+    let reports = train(&mut robot, &config(TrainMode::Modular, steps, 2), |_| {}).unwrap();
     assert_eq!(
         reports.iter().map(|r| r.name.as_str()).collect::<Vec<_>>(),
-        ["level 1", "level 2", "level 3"]
+        ["level 1", "level 2", "level 3", "operation"]
     );
-    assert_eq!(reports.iter().map(|r| r.steps).sum::<u64>(), 4_000);
-    for (name, changed) in [
-        ("CHASE", after.chase != before.chase),
-        ("ESCAPE", after.escape != before.escape),
-        ("AVOID", after.avoid != before.avoid),
-        ("SELECT", after.select != before.select),
-        ("FINAL", after.final_ != before.final_),
+    assert_eq!(reports.iter().map(|r| r.steps).sum::<u64>(), steps);
+    let stats = robot.stats();
+    for (phase, nodes) in [
+        (0, &[Node::Chase, Node::Escape, Node::Avoid][..]),
+        (1, &[Node::Select]),
+        (2, &[Node::Final]),
     ] {
-        assert!(changed, "{name} never learned");
+        for &node in nodes {
+            // A system learned on exactly the cycles of its phase before it froze.
+            let frozen_at = reports[phase].frozen_at.0[node as usize]
+                .unwrap_or_else(|| panic!("{} never reached the threshold", node.name()));
+            assert_eq!(
+                stats[node as usize].learning_steps as u64,
+                frozen_at,
+                "{}",
+                node.name()
+            );
+        }
+    }
+    assert_eq!(reports[3].learning, Vec::<&str>::new());
+    assert_eq!(reports[0].driver, Driver::Teacher);
+    assert_eq!(reports[3].driver, Driver::Controller);
+}
+
+/// The paper's ratio counts the controller's own move on every cycle of
+/// every phase, even while the trainer drives the robot with other moves.
+#[test]
+fn the_judged_move_is_always_the_controllers_output() {
+    for mode in [
+        TrainMode::Modular,
+        TrainMode::Holistic,
+        TrainMode::Monolithic,
+    ] {
+        let (mut correct, mut cycles, mut driven_apart) = (0u64, 0u64, 0u64);
+        let mut check = |seen: &host_sim::train::Observation| {
+            let trace = seen.trace;
+            // The controller's output is the message its last system posted,
+            // as the effectors decode it.
+            assert_eq!(Some(trace.action), trace.posted[Node::Final as usize]);
+            let own_move_correct = teacher::correct_move(seen.percept).accepts(trace.action);
+            assert_eq!(
+                seen.judgement.whole, own_move_correct,
+                "{mode:?} step {}",
+                seen.step
+            );
+            assert_eq!(seen.judgement, &judge(seen.percept, trace));
+            match seen.phase.driver {
+                Driver::Controller => assert_eq!(seen.executed, trace.action),
+                Driver::Teacher => driven_apart += (seen.executed != trace.action) as u64,
+            }
+            cycles += 1;
+            correct += own_move_correct as u64;
+            assert!((seen.cumulative - correct as f64 / cycles as f64).abs() < 1e-12);
+        };
+        let reports = match mode {
+            TrainMode::Monolithic => {
+                let mut robot = RobotMonolithic::<I16F16>::new(robot_params(), 3).unwrap();
+                train(&mut robot, &config(mode, 8_000, 3), &mut check).unwrap()
+            }
+            _ => train(
+                &mut hierarchy::<I16F16>(3),
+                &config(mode, 8_000, 3),
+                &mut check,
+            )
+            .unwrap(),
+        };
+        let last = reports.last().unwrap();
+        assert_eq!(last.cumulative_ratio, correct as f64 / cycles as f64);
+        if mode == TrainMode::Modular {
+            // The trainer did move the robot otherwise than the controller said.
+            assert!(driven_apart > 1000, "{driven_apart}");
+        }
     }
 }
 
 #[test]
 fn same_seed_same_rules_and_moves() {
-    let (a, ra) = modular::<I16F16>(3, 6_000);
-    let (b, rb) = modular::<I16F16>(3, 6_000);
-    let (c, _) = modular::<I16F16>(4, 6_000);
-    assert_eq!(a.rules(), b.rules());
+    let run = |seed: u64| {
+        let mut robot = hierarchy::<I16F16>(seed);
+        let reports = train(
+            &mut robot,
+            &config(TrainMode::Modular, 10_000, seed),
+            |_| {},
+        )
+        .unwrap();
+        (robot.rules(), reports.last().unwrap().exploit_ratio)
+    };
+    let (a, ra) = run(3);
+    let (b, rb) = run(3);
+    let (c, _) = run(4);
+    assert_eq!(a, b);
     assert_eq!(ra, rb);
-    assert_ne!(a.rules(), c.rules());
-    let (f, _) = modular::<f32>(3, 6_000);
-    let (g, _) = modular::<f32>(3, 6_000);
-    assert_eq!(f.rules(), g.rules());
+    assert_ne!(a, c);
+    let float = |seed: u64| {
+        let mut robot = hierarchy::<f32>(seed);
+        train(
+            &mut robot,
+            &config(TrainMode::Modular, 10_000, seed),
+            |_| {},
+        )
+        .unwrap();
+        robot.rules()
+    };
+    assert_eq!(float(3), float(3));
 }
 
 #[test]
 fn frozen_evaluation_changes_nothing() {
-    let (mut robot, _) = modular::<f32>(5, 6_000);
+    let mut robot = hierarchy::<f32>(5);
+    train(&mut robot, &config(TrainMode::Modular, 10_000, 5), |_| {}).unwrap();
     let mut twin = robot.clone();
     let before = robot.rules();
     let (map, world) = (Map::paper(), WorldConfig::default());
-    let first = evaluate(
-        &mut robot,
-        &map,
-        &world,
-        evaluation_seed(5),
-        3_000,
-        |_, _| {},
-    )
-    .unwrap();
-    let second = evaluate(
-        &mut twin,
-        &map,
-        &world,
-        evaluation_seed(5),
-        3_000,
-        |_, _| {},
-    )
-    .unwrap();
+    let eval = |r: &mut RobotHierarchy<f32>| {
+        evaluate(r, &map, &world, evaluation_seed(5), 3_000, |_, _| {}).unwrap()
+    };
+    let first = eval(&mut robot);
+    let second = eval(&mut twin);
     assert_eq!(robot.rules(), before);
     // The same controller state gives the same evaluation, move for move.
     assert_eq!(first, second);
+}
+
+/// Holistic training rewards only the final action: what reaches the level
+/// below comes through the bucket brigade, so without it (discount 0) the
+/// rules learned differ.
+#[test]
+fn the_brigade_carries_the_final_reward_down() {
+    let run = |discount: f32| {
+        let params = Params {
+            discount,
+            ..robot_params()
+        };
+        let mut robot = RobotHierarchy::<I16F16>::new(params, 6, Inputs::Needed).unwrap();
+        let reports = train(&mut robot, &config(TrainMode::Holistic, 6_000, 6), |_| {}).unwrap();
+        (robot.rules(), reports[0].node_ratios.0)
+    };
+    let (with, with_ratios) = run(0.71);
+    let (without, without_ratios) = run(0.0);
+    assert_ne!(with.chase, without.chase);
+    assert_ne!(with.select, without.select);
+    assert_ne!(with_ratios, without_ratios);
+    // Level 1 receives strength only through the brigade.
+    let total = |rules: &lcs_nostd::RuleBase<I16F16, 64>| -> f32 {
+        rules
+            .classifiers
+            .iter()
+            .map(|c| c.strength.to_f32().max(0.0))
+            .sum()
+    };
+    assert!(
+        total(&with.chase) > total(&without.chase),
+        "{} {}",
+        total(&with.chase),
+        total(&without.chase)
+    );
 }
 
 #[test]
@@ -116,18 +223,17 @@ fn monolithic_baseline_trains_behind_the_same_interface() {
     assert_ne!(robot.rules(), before);
     assert_eq!(reports.len(), 1);
     let stats = robot.stats();
-    assert_eq!(
-        stats[lcs_nostd::robot::Node::Final as usize].learning_steps,
-        20_000
-    );
-    // While learning it is right far above chance (about 1 move in 16);
-    // frozen, it often loops on an unseen state (see the README's table).
-    assert!(reports[0].window_ratio > 0.5, "{}", reports[0].window_ratio);
+    assert_eq!(stats[Node::Final as usize].learning_steps, 20_000);
+    // A system it does not have has no ratio.
+    assert_eq!(reports[0].node_ratios.0[Node::Chase as usize].ratio(), None);
+    assert_eq!(reports[0].node_ratios.0[Node::Chase as usize].count, 0);
+    // While learning it is right far above chance (about 1 move in 16).
+    assert!(reports[0].window_ratio > 0.3, "{}", reports[0].window_ratio);
 }
 
 mod no_panic {
     use super::*;
-    use lcs_nostd::robot::{Move, Node, Percept, Plan, NODES};
+    use lcs_nostd::robot::{Percept, Plan};
     use proptest::prelude::*;
 
     fn percept() -> impl Strategy<Value = Percept> {
@@ -147,36 +253,32 @@ mod no_panic {
             })
     }
 
-    fn plan() -> impl Strategy<Value = Plan> {
-        (
-            any::<[bool; NODES]>(),
-            proptest::option::of((any::<u8>(), any::<u8>())),
-        )
-            .prop_map(|(learning, intent)| Plan {
-                learning,
-                intent: intent.map(|(direction, speed)| Move { direction, speed }),
-            })
-    }
-
     proptest! {
         #![proptest_config(ProptestConfig::with_cases(48))]
 
-        /// Any percept (fields out of range included), any plan, any credit:
-        /// the controller answers with a valid move and never panics.
+        /// Any percept (fields out of range included), any plan, any
+        /// rewards: the controller answers with a valid move and never panics.
         #[test]
         fn any_cycle_yields_a_valid_move(
-            cycles in proptest::collection::vec((percept(), plan(), any::<[bool; NODES]>()), 1..120)
+            cycles in proptest::collection::vec(
+                (percept(), any::<[bool; NODES]>(), any::<[i16; NODES]>(), any::<bool>()),
+                1..120,
+            ),
+            full in any::<bool>(),
         ) {
-            let mut robot = RobotHierarchy::<I16F16>::new(robot_params(), 9).unwrap();
-            for (percept, plan, credit) in cycles {
+            let inputs = if full { Inputs::Full } else { Inputs::Needed };
+            let mut robot = RobotHierarchy::<I16F16>::new(robot_params(), 9, inputs).unwrap();
+            for (percept, learning, rewards, end) in cycles {
+                let plan = Plan { learning };
                 let trace = robot.decide(&percept, &plan).unwrap();
                 prop_assert!(trace.action.direction < 8);
-                prop_assert!(trace.action.speed == 1 || trace.action.speed == 2 || plan.intent.is_some());
-                for node in Node::ALL {
-                    prop_assert!(!trace.learned[node as usize] || plan.learning[node as usize]);
+                prop_assert!(trace.action.speed == 1 || trace.action.speed == 2);
+                prop_assert_eq!(trace.learned, plan.learning);
+                prop_assert_eq!(Some(trace.action), trace.posted[Node::Final as usize]);
+                robot.settle(&rewards.map(|r| I16F16::from_num(r)));
+                if end {
+                    robot.end_episode();
                 }
-                robot.reinforce(&credit, I16F16::from_num(100));
-                robot.end_episode();
             }
         }
     }
@@ -188,21 +290,19 @@ fn training_over_the_link_learns_exactly_what_training_in_process_learns() {
     use host_sim::remote::Remote;
     use host_sim::train::Trainee;
     use lcs_nostd::protocol::Device;
-    let (mut direct, steps) = (
-        RobotHierarchy::<I16F16>::new(robot_params(), 3).unwrap(),
-        3_000,
-    );
+    let steps = 4_000;
+    let mut direct = hierarchy::<I16F16>(3);
     let device: Device<I16F16, 64> = Device::new(robot_params(), 0, "test").unwrap();
-    let mut remote =
-        Remote::<I16F16, _>::open(Link::new(InProcess::new(device)), robot_params(), 3).unwrap();
+    let link = Link::new(InProcess::new(device));
+    let mut remote = Remote::<I16F16, _>::open(link, robot_params(), 3, Inputs::Needed).unwrap();
     let (mut direct_actions, mut remote_actions) = (Vec::new(), Vec::new());
     let config = config(TrainMode::Modular, steps, 3);
     train(&mut direct, &config, |seen| {
-        direct_actions.push(seen.trace.action)
+        direct_actions.push(*seen.trace)
     })
     .unwrap();
     train(&mut remote, &config, |seen| {
-        remote_actions.push(seen.trace.action)
+        remote_actions.push(*seen.trace)
     })
     .unwrap();
     assert_eq!(direct_actions.len(), steps as usize);

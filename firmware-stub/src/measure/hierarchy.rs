@@ -2,8 +2,8 @@
 //! (5 x 64 classifiers, [`robot_params`]), on pseudo-random percepts: after
 //! [`WARM_UP`] learning cycles, [`CYCLES`] exploit cycles
 //! (`hierarchy-exploit`: `decide` with [`Plan::FROZEN`]) and [`CYCLES`]
-//! learning cycles (`decide` with every node learning, `reinforce` of the
-//! nodes that learned, `end_episode`): `hierarchy-learn` over all of them,
+//! learning cycles (`decide` with every node learning, then `settle` with a
+//! reward at every node, the bucket brigade included): `hierarchy-learn` over all of them,
 //! and split into cycles in which no node's GA ran (`hierarchy-learn-nga`)
 //! and in which at least one did (`hierarchy-learn-ga`; in fact all five at
 //! once, see [`CYCLES`]). Each figure is min,
@@ -11,7 +11,7 @@
 
 use super::Summary;
 use crate::board::Ticks;
-use lcs_nostd::robot::{robot_params, Controller, Hierarchy, Node, Percept, Plan};
+use lcs_nostd::robot::{robot_params, Controller, Hierarchy, Inputs, Node, Percept, Plan, NODES};
 use lcs_nostd::{Strength, Xoshiro128};
 
 /// The robot hierarchy as the link firmware runs it (`serve` in `main.rs`).
@@ -21,8 +21,8 @@ type Robot = Hierarchy<crate::Number, 64, 64, 64, 64, 64>;
 pub const WARM_UP: u32 = 2000;
 
 /// Hierarchy cycles measured of each kind. Every node learns on every
-/// learning cycle, so the five GAs (`ga_period` 50) run together, on every
-/// 50th cycle: 250 learning cycles hold five such cycles.
+/// learning cycle, so the five GAs (`ga_period` 10) run together, on every
+/// 10th cycle: 250 learning cycles hold 25 such cycles.
 pub const CYCLES: u32 = 250;
 
 /// A pseudo-random percept: uniform bearings, a sparse obstacle ring (the AND
@@ -50,7 +50,7 @@ fn ga_runs(robot: &Robot) -> u32 {
 /// module docs). Exits with failure if the hierarchy cannot be built or a
 /// cycle fails.
 pub fn report_hierarchy(ticks: &mut Ticks) {
-    let Ok(robot) = Robot::new(robot_params(), 1) else {
+    let Ok(robot) = Robot::new(robot_params(), 1, Inputs::Needed) else {
         crate::board::log(format_args!("bad hierarchy configuration"));
         crate::board::exit(false)
     };
@@ -61,12 +61,9 @@ pub fn report_hierarchy(ticks: &mut Ticks) {
     let reward = crate::Number::from_f32(100.0);
     let learning = Plan::learning(&Node::ALL);
     let mut failed = false;
-    let mut learn = |robot: &mut Robot, percept: &Percept| {
-        match robot.decide(percept, &learning) {
-            Ok(trace) => robot.reinforce(&trace.learned, reward),
-            Err(_) => failed = true,
-        }
-        robot.end_episode();
+    let mut learn = |robot: &mut Robot, percept: &Percept| match robot.decide(percept, &learning) {
+        Ok(_) => robot.settle(&[reward; NODES]),
+        Err(_) => failed = true,
     };
     for _ in 0..WARM_UP {
         let percept = random_percept(&mut rng);

@@ -21,7 +21,7 @@ use super::frame::{encode, Decoder, Envelope, FrameError, MAX_FRAME};
 use super::message::{DeviceInfo, ProtocolError, Request, Response, CHUNK, PROTOCOL_VERSION};
 use crate::error::Error;
 use crate::params::Params;
-use crate::robot::{Controller, Hierarchy, Node, Plan, NODES};
+use crate::robot::{Controller, Hierarchy, Inputs, Node, Plan, NODES};
 use crate::strength::Strength;
 use crc::{Crc, CRC_32_ISO_HDLC};
 
@@ -53,6 +53,7 @@ enum Transfer {
 pub struct Device<S: Strength, const N: usize> {
     robot: Hierarchy<S, N, N, N, N, N>,
     params: Params,
+    inputs: Inputs,
     plan: Plan,
     decoder: Decoder,
     next_seq: Option<u16>,
@@ -62,11 +63,15 @@ pub struct Device<S: Strength, const N: usize> {
 }
 
 impl<S: Strength, const N: usize> Device<S, N> {
-    /// A device whose controller is seeded by `seed`; `build` names the firmware.
+    /// A device whose controller is seeded by `seed`, level 1 reading the
+    /// fields it needs (a host's `Configure` may change that); `build` names
+    /// the firmware.
     pub fn new(params: Params, seed: u64, build: &'static str) -> Result<Self, Error> {
+        let inputs = Inputs::Needed;
         Ok(Self {
-            robot: Hierarchy::new(params, seed)?,
+            robot: Hierarchy::new(params, seed, inputs)?,
             params,
+            inputs,
             plan: Plan::FROZEN,
             decoder: Decoder::new(),
             next_seq: None,
@@ -182,11 +187,17 @@ impl<S: Strength, const N: usize> Device<S, N> {
     }
 
     /// A fresh controller; on refusal the old one stays.
-    fn rebuild(&mut self, params: Params, seed: u64) -> Result<Response, ProtocolError> {
+    fn rebuild(
+        &mut self,
+        params: Params,
+        seed: u64,
+        inputs: Inputs,
+    ) -> Result<Response, ProtocolError> {
         self.robot
-            .reset(params, seed)
+            .reset(params, seed, inputs)
             .map_err(ProtocolError::Engine)?;
         self.params = params;
+        self.inputs = inputs;
         self.plan = Plan::FROZEN;
         self.transfer = Transfer::Idle;
         Ok(Response::Done)
@@ -196,8 +207,12 @@ impl<S: Strength, const N: usize> Device<S, N> {
         let engine = ProtocolError::Engine;
         Ok(match request {
             Request::Hello { .. } => unreachable_hello(),
-            Request::Reset { seed } => self.rebuild(self.params, seed)?,
-            Request::Configure { seed, params } => self.rebuild(params, seed)?,
+            Request::Reset { seed } => self.rebuild(self.params, seed, self.inputs)?,
+            Request::Configure {
+                seed,
+                params,
+                inputs,
+            } => self.rebuild(params, seed, inputs)?,
             Request::Reseed { seed } => {
                 self.robot.reseed(seed);
                 Response::Done
@@ -209,24 +224,11 @@ impl<S: Strength, const N: usize> Device<S, N> {
             Request::Step(percept) => {
                 Response::Trace(self.robot.decide(&percept, &self.plan).map_err(engine)?)
             }
-            Request::Reinforce { credit, reward } => {
-                self.robot.reinforce(&credit, S::from_f32(reward));
+            Request::Settle { rewards } => {
+                self.robot.settle(&rewards.map(S::from_f32));
                 Response::Done
             }
             Request::EndEpisode => {
-                self.robot.end_episode();
-                Response::Done
-            }
-            Request::Settle {
-                credit,
-                reward,
-                penalty,
-            } => {
-                self.robot.reinforce(&credit, S::from_f32(reward));
-                if let Some(penalty) = penalty {
-                    self.robot
-                        .reinforce(&credit.map(|c| !c), S::from_f32(penalty));
-                }
                 self.robot.end_episode();
                 Response::Done
             }

@@ -1,12 +1,12 @@
 //! The messages of the link: requests from the host, responses from the device.
 
 use crate::params::Params;
-use crate::robot::{Percept, Plan, Trace, NODES};
+use crate::robot::{Inputs, Percept, Plan, Trace, NODES};
 use crate::system::Stats;
 use serde::{Deserialize, Serialize};
 
 /// Protocol version; a device refuses a host that speaks another.
-pub const PROTOCOL_VERSION: u16 = 2;
+pub const PROTOCOL_VERSION: u16 = 3;
 
 /// Snapshot bytes per chunk.
 pub const CHUNK: usize = 128;
@@ -25,44 +25,36 @@ pub enum Request {
         /// Controller seed.
         seed: u64,
     },
-    /// A fresh controller with `params` (for every node) seeded with `seed`,
-    /// the plan frozen; `params` also serve later `Reset`s. Invalid
-    /// parameters are refused and the old controller keeps running.
+    /// A fresh controller with `params` (for every node) and level 1 reading
+    /// `inputs`, seeded with `seed`, the plan frozen; `params` and `inputs`
+    /// also serve later `Reset`s. Invalid parameters are refused and the old
+    /// controller keeps running.
     Configure {
         /// Controller seed.
         seed: u64,
         /// The learning parameters.
         params: Params,
+        /// What the level-1 systems read.
+        inputs: Inputs,
     },
     /// Restarts the controller's random streams from `seed`, keeping its rules.
     Reseed {
         /// Controller seed.
         seed: u64,
     },
-    /// Which systems learn from now on (and the trainer's intended move).
+    /// Which systems learn from now on.
     SetPlan(Plan),
     /// One cycle: percept in, the cycle's trace out.
     Step(Percept),
-    /// Reward for the last cycle, per node (see `Controller::reinforce`).
-    Reinforce {
-        /// Nodes credited.
-        credit: [bool; NODES],
-        /// The reward (negative: a penalty).
-        reward: f32,
+    /// The trainer's verdict on the last cycle: `rewards[node]` enters at
+    /// each node that learned (0 for none, negative for a penalty), and the
+    /// bucket brigade settles the cycle (see `Controller::settle`).
+    Settle {
+        /// Per node, in `Node` order.
+        rewards: [f32; NODES],
     },
     /// Ends an episode in every system.
     EndEpisode,
-    /// A teacher's whole verdict on the last cycle in one request: `reward`
-    /// to the nodes `credit` names, `penalty` (if any) to the others, then
-    /// the end of the episode. Saves two round trips a cycle on a slow link.
-    Settle {
-        /// Nodes credited.
-        credit: [bool; NODES],
-        /// Paid to the credited nodes.
-        reward: f32,
-        /// Paid to the other nodes that learned (negative: a penalty).
-        penalty: Option<f32>,
-    },
     /// Per-node counters.
     Stats,
     /// Serialises node `node`'s rule base for download.

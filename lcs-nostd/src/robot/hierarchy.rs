@@ -1,152 +1,55 @@
-//! The five classifier systems in three levels, and the monolithic baseline,
-//! behind one [`Controller`] interface.
+//! The paper's distributed classifier system: five classifier systems in
+//! three levels that talk only by messages.
 //!
-//! | level | system | reads | posts |
-//! |---|---|---|---|
-//! | 1 | `CHASE` | object bearing, emergency (4 bits) | direction, speed (4 bits) |
-//! | 1 | `ESCAPE` | lair bearing (3 bits) | direction (3 bits) |
-//! | 1 | `AVOID` | obstacle ring seen from the intended direction (8 bits) | turn, clockwise in 45-degree steps (3 bits) |
-//! | 2 | `SELECT` | emergency, lost (2 bits) | 1 = escape, 0 = chase (1 bit) |
-//! | 3 | `FINAL` | intended direction blocked, emergency, lost (3 bits) | 1 = avoid, 0 = intended (1 bit) |
+//! A cycle runs the paper's steps 0 to 5 in every system, in the order the
+//! messages flow (see [`wiring`](super::wiring) for the lists):
 //!
-//! A cycle runs `SELECT` first, then the behaviour it chose, whose message is
-//! the *intended move*; `FINAL` then decides between it and `AVOID`'s move
-//! (the direction `AVOID` posts for the intended one, at the intended speed).
-//! `AVOID` works in the robot's own frame: its ring starts straight ahead
-//! along the intended direction and it answers with a turn, so one rule
-//! ("ahead blocked, half-right free: turn half right") serves every heading.
-//! That is DESIGN's obstacle ring + intended direction, rotated by the
-//! effector side instead of learned eight times over.
+//! 1. the detectors post the environment message; `CHASE` and `ESCAPE` match
+//!    it and their winners post their proposals (level 1);
+//! 2. `SELECT` matches the two proposals and the emergency and lost bits and
+//!    its winner posts the intended move (level 2), typically by passing one
+//!    proposal through;
+//! 3. `AVOID` matches the obstacle ring facing the intended move and its
+//!    winner posts the way around an obstacle ahead, a turn of the intended
+//!    move (a basic behaviour, level 1, but it senses in the intended move's
+//!    frame, so it runs after `SELECT`);
+//! 4. `FINAL` matches the intended move, `AVOID`'s move and whether the
+//!    intended direction is blocked, and its winner posts the action (level 3);
+//! 5. the effectors decode `FINAL`'s message.
 //!
-//! `SELECT` and `FINAL` read only detector bits and the intended direction,
-//! not the proposals, so a system whose output is not used is not stepped and
-//! pays no bid: credit reaches only the systems that acted.
+//! Each system's list is built anew every cycle (the new list replaces the
+//! old), and no code chooses between proposals: every choice is a rule's.
 //!
-//! For modular shaping a trainer can impose the intended move
-//! ([`Plan::intent`]), so `AVOID` learns on correct intentions before
-//! `SELECT` has learned to produce them.
+//! [`Controller::settle`] runs the bucket brigade top-down: the trainer's
+//! reward enters where it is given, then each learning winner pays its bid to
+//! the suppliers of the messages it matched (`FINAL` to `SELECT` or `AVOID`,
+//! `SELECT` to `CHASE` or `ESCAPE`); environment
+//! messages have no supplier, and a frozen system neither pays nor is paid.
 //!
 //! ```
-//! use lcs_nostd::robot::{Controller, Hierarchy, Node, Percept, Plan};
-//! use lcs_nostd::{Params, Strength, I16F16};
+//! use lcs_nostd::robot::{robot_params, Controller, Hierarchy, Inputs, Node, Percept, Plan};
+//! use lcs_nostd::{Strength, I16F16};
 //!
-//! let mut robot: Hierarchy<I16F16, 32, 32, 64, 16, 16> =
-//!     Hierarchy::new(Params::default(), 1).unwrap();
+//! let mut robot: Hierarchy<I16F16, 16, 16, 16, 16, 16> =
+//!     Hierarchy::new(robot_params(), 1, Inputs::Needed).unwrap();
 //! let percept = Percept { object: 2, lair: 6, obstacles: 0, emergency: false, lost: false };
-//! let plan = Plan::learning(&[Node::Chase, Node::Escape, Node::Avoid]);
-//! let trace = robot.decide(&percept, &plan).unwrap();
-//! // Reward CHASE if it chose east at one step; the others get no reward.
-//! let chase_right = trace.chase == Some(lcs_nostd::robot::Move { direction: 2, speed: 1 });
-//! robot.reinforce(&[chase_right, false, false, false, false], I16F16::from_f32(100.0));
+//! let trace = robot.decide(&percept, &Plan::learning(&Node::ALL)).unwrap();
+//! assert_eq!(trace.action, trace.posted(Node::Final).unwrap());
+//! // Reward only the final action; the brigade carries it down.
+//! let mut rewards = [I16F16::ZERO; 5];
+//! rewards[Node::Final as usize] = I16F16::from_f32(100.0);
+//! robot.settle(&rewards);
 //! ```
 
-use super::percept::{field, number, Move, Percept, DIRECTIONS, MOVE_BITS, PERCEPT_BITS};
-use crate::classifier::{RuleBase, Shape};
+use super::controller::{Controller, Inputs, Node, Plan, Trace, NODES};
+use super::percept::{Move, Percept};
+use super::wiring::{self, source_of, Source};
+use crate::classifier::RuleBase;
 use crate::error::Error;
 use crate::message::Message;
-use crate::params::{Credit, Params};
+use crate::params::Params;
 use crate::strength::Strength;
 use crate::system::{ClassifierSystem, Mode, Stats};
-
-/// The systems of the hierarchy, in the order of every per-node array.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
-#[cfg_attr(feature = "defmt", derive(defmt::Format))]
-pub enum Node {
-    /// Level 1: chasing and approaching the object.
-    Chase = 0,
-    /// Level 1: escaping to the lair.
-    Escape = 1,
-    /// Level 1: avoiding obstacles.
-    Avoid = 2,
-    /// Level 2: chooses the goal behaviour.
-    Select = 3,
-    /// Level 3: chooses the intended or the avoiding move.
-    Final = 4,
-}
-
-/// Number of systems in the hierarchy.
-pub const NODES: usize = 5;
-
-impl Node {
-    /// Every node, in array order.
-    pub const ALL: [Node; NODES] = [
-        Node::Chase,
-        Node::Escape,
-        Node::Avoid,
-        Node::Select,
-        Node::Final,
-    ];
-
-    /// The node's name in reports.
-    pub fn name(self) -> &'static str {
-        ["CHASE", "ESCAPE", "AVOID", "SELECT", "FINAL"][self as usize]
-    }
-}
-
-/// What a cycle may change: which systems learn, and an optional trainer's
-/// intended move.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
-#[cfg_attr(feature = "defmt", derive(defmt::Format))]
-pub struct Plan {
-    /// `learning[node as usize]`: the node explores and learns this cycle.
-    pub learning: [bool; NODES],
-    /// When set, `AVOID` and `FINAL` read this intended move instead of the
-    /// chosen behaviour's (used while level 2 is untrained).
-    pub intent: Option<Move>,
-}
-
-impl Plan {
-    /// Everything frozen: the exploit plan.
-    pub const FROZEN: Plan = Plan {
-        learning: [false; NODES],
-        intent: None,
-    };
-
-    /// A plan in which exactly `nodes` learn.
-    pub fn learning(nodes: &[Node]) -> Self {
-        let mut plan = Self::FROZEN;
-        for &node in nodes {
-            plan.learning[node as usize] = true;
-        }
-        plan
-    }
-}
-
-/// Everything one cycle decided, for the teacher and for reports.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
-#[cfg_attr(feature = "defmt", derive(defmt::Format))]
-pub struct Trace {
-    /// `CHASE`'s proposal, when it ran.
-    pub chase: Option<Move>,
-    /// `ESCAPE`'s direction, when it ran.
-    pub escape: Option<u8>,
-    /// `SELECT` chose escaping.
-    pub chose_escape: bool,
-    /// The intended move `AVOID` and `FINAL` read.
-    pub intended: Move,
-    /// `FINAL` chose `AVOID`'s move.
-    pub chose_avoid: bool,
-    /// `AVOID`'s direction, when it ran.
-    pub avoid: Option<u8>,
-    /// The move sent to the effectors.
-    pub action: Move,
-    /// The nodes that learned on this cycle (and so can be reinforced).
-    pub learned: [bool; NODES],
-}
-
-/// A robot controller: the hierarchy or the monolithic baseline.
-pub trait Controller<S: Strength> {
-    /// One cycle: percept in, move out.
-    fn decide(&mut self, percept: &Percept, plan: &Plan) -> Result<Trace, Error>;
-    /// Pays `reward` to each node that learned on the last cycle and whose
-    /// `credit` is set (a monolithic controller reads `credit[Node::Final]`,
-    /// the node that emits the action).
-    fn reinforce(&mut self, credit: &[bool; NODES], reward: S);
-    /// Ends an episode in every system.
-    fn end_episode(&mut self);
-    /// Per-node counters (a monolithic controller reports in `Node::Final`'s slot).
-    fn stats(&self) -> [Stats; NODES];
-}
 
 /// The five-system hierarchy with capacities `C` (CHASE), `E` (ESCAPE),
 /// `A` (AVOID), `L` (SELECT, level 2) and `F` (FINAL).
@@ -164,6 +67,11 @@ pub struct Hierarchy<
     avoid: ClassifierSystem<S, A>,
     select: ClassifierSystem<S, L>,
     final_: ClassifierSystem<S, F>,
+    inputs: Inputs,
+    /// The last cycle's lists of the two systems that read other systems'
+    /// messages, for the brigade: who supplied what.
+    select_list: crate::message::MessageList<3>,
+    final_list: crate::message::MessageList<3>,
     learned: [bool; NODES],
 }
 
@@ -190,34 +98,31 @@ pub struct HierarchyRules<
     pub final_: RuleBase<S, F>,
 }
 
-/// The obstacle ring seen from `heading`: bit `k` set when direction
-/// `heading + k` (clockwise) is blocked, so bit 0 is straight ahead.
-pub fn ahead_ring(obstacles: u8, heading: u8) -> u8 {
-    obstacles.rotate_right((heading % DIRECTIONS) as u32)
-}
+impl<
+        S: Strength,
+        const C: usize,
+        const E: usize,
+        const A: usize,
+        const L: usize,
+        const F: usize,
+    > HierarchyRules<S, C, E, A, L, F>
+{
+    /// Each system's mean specificity (0 = all `#`, 1 = none), in node order.
+    pub fn specificity(&self) -> [f32; NODES] {
+        [
+            self.chase.mean_specificity(),
+            self.escape.mean_specificity(),
+            self.avoid.mean_specificity(),
+            self.select.mean_specificity(),
+            self.final_.mean_specificity(),
+        ]
+    }
 
-/// The shipped parameters for the robot's classifier systems.
-///
-/// The teacher pays every cycle and no rule of `CHASE`, `ESCAPE` or
-/// `SELECT` can generalise (each input has its own answer), so the robot
-/// uses the paper's single winner rather than ZCS's shared action set, starts
-/// new rules at the initial strength (an untested rule must not outbid a
-/// proven one in a state that is rarely seen), covers exactly (`dont_care`
-/// 0) when a match set has gone weak, explores uniformly on a fifth of the
-/// learning steps so a decayed right rule is retried, and runs a slow niche
-/// GA whose offspring replace the weakest rules of the whole population.
-pub const fn robot_params() -> Params {
-    Params {
-        credit: Credit::Winner,
-        cover_threshold: 0.5,
-        dont_care: 0.0,
-        inherit_strength: false,
-        explore_uniform: 0.2,
-        ga_period: 50,
-        crowding_subpop: 64,
-        niche_ga: true,
-        mutation: 0.05,
-        ..Params::DEFAULT
+    /// The inputs the level-1 shapes were built for.
+    pub fn inputs(&self) -> Option<Inputs> {
+        [Inputs::Needed, Inputs::Full]
+            .into_iter()
+            .find(|&inputs| wiring::shapes(inputs).is_ok_and(|s| s[0] == self.chase.shape))
     }
 }
 
@@ -233,9 +138,29 @@ fn mode(learning: bool) -> Mode {
     }
 }
 
-fn bits(flags: &[bool]) -> Message {
-    let value = flags.iter().fold(0u32, |v, &f| (v << 1) | f as u32);
-    number(value, flags.len() as u8)
+/// The move a system's message names (every system posts one).
+fn as_move(message: Message) -> Move {
+    Move::from_message(message).unwrap_or_default()
+}
+
+/// Bit `i` set when entry `i` of `list` was posted by a system: the entries
+/// whose bid shares have a supplier.
+fn supplied(list: &[Message], payload: u8) -> u32 {
+    list.iter().enumerate().fold(0, |mask, (i, &m)| {
+        let by_system = source_of(m, payload).is_some_and(|s| s != Source::Detectors);
+        mask | (by_system as u32) << i
+    })
+}
+
+/// The node that posted a tagged message.
+fn supplier(message: Message, payload: u8) -> Option<Node> {
+    match source_of(message, payload)? {
+        Source::Detectors => None,
+        Source::Chase => Some(Node::Chase),
+        Source::Escape => Some(Node::Escape),
+        Source::Avoid => Some(Node::Avoid),
+        Source::Select => Some(Node::Select),
+    }
 }
 
 impl<
@@ -247,15 +172,20 @@ impl<
         const F: usize,
     > Hierarchy<S, C, E, A, L, F>
 {
-    /// Five systems with random populations; node `i` is seeded `seed * 8 + i`.
-    pub fn new(params: Params, seed: u64) -> Result<Self, Error> {
+    /// Five systems with random populations, level 1 reading `inputs`; node
+    /// `i` is seeded `seed * 8 + i`.
+    pub fn new(params: Params, seed: u64, inputs: Inputs) -> Result<Self, Error> {
+        let [chase, escape, avoid, select, final_] = wiring::shapes(inputs)?;
         let seed_of = |node: Node| node_seed(seed, node);
         Ok(Self {
-            chase: ClassifierSystem::new(Shape::new(4, MOVE_BITS)?, params, seed_of(Node::Chase))?,
-            escape: ClassifierSystem::new(Shape::new(3, 3)?, params, seed_of(Node::Escape))?,
-            avoid: ClassifierSystem::new(Shape::new(8, 3)?, params, seed_of(Node::Avoid))?,
-            select: ClassifierSystem::new(Shape::new(2, 1)?, params, seed_of(Node::Select))?,
-            final_: ClassifierSystem::new(Shape::new(3, 1)?, params, seed_of(Node::Final))?,
+            chase: ClassifierSystem::new(chase, params, seed_of(Node::Chase))?,
+            escape: ClassifierSystem::new(escape, params, seed_of(Node::Escape))?,
+            avoid: ClassifierSystem::new(avoid, params, seed_of(Node::Avoid))?,
+            select: ClassifierSystem::new(select, params, seed_of(Node::Select))?,
+            final_: ClassifierSystem::new(final_, params, seed_of(Node::Final))?,
+            inputs,
+            select_list: crate::message::MessageList::new(),
+            final_list: crate::message::MessageList::new(),
             learned: [false; NODES],
         })
     }
@@ -263,16 +193,25 @@ impl<
     /// Makes this hierarchy what [`Hierarchy::new`] would return, one system
     /// at a time, so the stack holds one system, not five (a device resets in
     /// place). Invalid parameters are refused before anything changes.
-    pub fn reset(&mut self, params: Params, seed: u64) -> Result<(), Error> {
+    pub fn reset(&mut self, params: Params, seed: u64, inputs: Inputs) -> Result<(), Error> {
         params.validate()?;
+        let [chase, escape, avoid, select, final_] = wiring::shapes(inputs)?;
         let seed_of = |node: Node| node_seed(seed, node);
-        self.chase = ClassifierSystem::new(self.chase.shape(), params, seed_of(Node::Chase))?;
-        self.escape = ClassifierSystem::new(self.escape.shape(), params, seed_of(Node::Escape))?;
-        self.avoid = ClassifierSystem::new(self.avoid.shape(), params, seed_of(Node::Avoid))?;
-        self.select = ClassifierSystem::new(self.select.shape(), params, seed_of(Node::Select))?;
-        self.final_ = ClassifierSystem::new(self.final_.shape(), params, seed_of(Node::Final))?;
+        self.chase = ClassifierSystem::new(chase, params, seed_of(Node::Chase))?;
+        self.escape = ClassifierSystem::new(escape, params, seed_of(Node::Escape))?;
+        self.avoid = ClassifierSystem::new(avoid, params, seed_of(Node::Avoid))?;
+        self.select = ClassifierSystem::new(select, params, seed_of(Node::Select))?;
+        self.final_ = ClassifierSystem::new(final_, params, seed_of(Node::Final))?;
+        self.inputs = inputs;
+        self.select_list.clear();
+        self.final_list.clear();
         self.learned = [false; NODES];
         Ok(())
+    }
+
+    /// What level 1 reads.
+    pub fn inputs(&self) -> Inputs {
+        self.inputs
     }
 
     /// Restarts every system's random stream as [`Hierarchy::new`] would for
@@ -283,6 +222,7 @@ impl<
         self.avoid.reseed(node_seed(seed, Node::Avoid));
         self.select.reseed(node_seed(seed, Node::Select));
         self.final_.reseed(node_seed(seed, Node::Final));
+        self.learned = [false; NODES];
     }
 
     /// Copies of the five rule bases.
@@ -304,6 +244,7 @@ impl<
         staged.avoid.restore(&rules.avoid)?;
         staged.select.restore(&rules.select)?;
         staged.final_.restore(&rules.final_)?;
+        staged.learned = [false; NODES];
         *self = staged;
         Ok(())
     }
@@ -340,6 +281,7 @@ impl<
             };
             system.restore(&rules)
         }
+        self.learned = [false; NODES];
         match node {
             Node::Chase => take(&mut self.chase, bytes),
             Node::Escape => take(&mut self.escape, bytes),
@@ -349,12 +291,24 @@ impl<
         }
     }
 
-    fn run<const N: usize>(
+    /// Settles `system`'s cycle with `income`; the bid shares it owes go to
+    /// the posters of the entries of `list` (payload width `payload`) that learn.
+    fn settle_node<const N: usize>(
         system: &mut ClassifierSystem<S, N>,
-        input: Message,
-        learning: bool,
-    ) -> Result<Message, Error> {
-        Ok(system.step(&[input], mode(learning))?.action)
+        list: &[Message],
+        payload: u8,
+        income: S,
+        learned: &[bool; NODES],
+        owed: &mut [S; NODES],
+        arith: &mut crate::strength::Arith,
+    ) {
+        system.settle(income, supplied(list, payload), |index, amount| {
+            if let Some(node) = list.get(index).and_then(|&m| supplier(m, payload)) {
+                if learned[node as usize] {
+                    owed[node as usize] = owed[node as usize].add(amount, arith);
+                }
+            }
+        });
     }
 }
 
@@ -368,100 +322,90 @@ impl<
     > Controller<S> for Hierarchy<S, C, E, A, L, F>
 {
     fn decide(&mut self, percept: &Percept, plan: &Plan) -> Result<Trace, Error> {
-        let learn = |node: Node| plan.learning[node as usize];
-        let mut trace = Trace::default();
-        let mut learned = [false; NODES];
-
-        let choice = Self::run(
-            &mut self.select,
-            bits(&[percept.emergency, percept.lost]),
-            learn(Node::Select),
-        )?;
-        learned[Node::Select as usize] = learn(Node::Select);
-        trace.chose_escape = choice.bit(0);
-
-        // A behaviour runs when it drives the robot or when it is being trained.
-        if !trace.chose_escape || learn(Node::Chase) {
-            let input = number(((percept.object as u32) << 1) | percept.emergency as u32, 4);
-            let out = Self::run(&mut self.chase, input, learn(Node::Chase))?;
-            trace.chase = Move::from_message(out);
-            learned[Node::Chase as usize] = learn(Node::Chase);
-        }
-        if trace.chose_escape || learn(Node::Escape) {
-            let out = Self::run(
-                &mut self.escape,
-                number(percept.lair as u32, 3),
-                learn(Node::Escape),
-            )?;
-            trace.escape = Some(field(out, 0, 3));
-            learned[Node::Escape as usize] = learn(Node::Escape);
-        }
-        let proposed = if trace.chose_escape {
-            trace.escape.map(|direction| Move {
-                direction,
-                speed: 1,
-            })
-        } else {
-            trace.chase
+        let learn = |node: Node| mode(plan.learning[node as usize]);
+        let mut trace = Trace {
+            learned: plan.learning,
+            ..Trace::default()
         };
-        trace.intended = plan.intent.or(proposed).unwrap_or_default().normalized();
+        let mut record =
+            |node: Node, decision: &crate::system::Decision<S>, read: &dyn Fn(Message) -> Move| {
+                trace.posted[node as usize] = Some(read(decision.action));
+                trace.greedy[node as usize] = decision.greedy.map(read);
+                trace.winners[node as usize] = decision.winner;
+            };
 
-        let blocked = percept.blocked(trace.intended.direction);
-        let choice = Self::run(
-            &mut self.final_,
-            bits(&[blocked, percept.emergency, percept.lost]),
-            learn(Node::Final),
-        )?;
-        learned[Node::Final as usize] = learn(Node::Final);
-        trace.chose_avoid = choice.bit(0);
+        let view = wiring::chase_view(percept, self.inputs);
+        let chase = self.chase.cycle(&[view], learn(Node::Chase))?;
+        record(Node::Chase, &chase, &as_move);
+        let view = wiring::escape_view(percept, self.inputs);
+        let escape = self.escape.cycle(&[view], learn(Node::Escape))?;
+        record(Node::Escape, &escape, &as_move);
 
-        if trace.chose_avoid || learn(Node::Avoid) {
-            let heading = trace.intended.direction % DIRECTIONS;
-            let message = Message::new(ahead_ring(percept.obstacles, heading) as u32, 8)?;
-            let turn = field(
-                Self::run(&mut self.avoid, message, learn(Node::Avoid))?,
-                0,
-                3,
-            );
-            trace.avoid = Some((heading + turn) % DIRECTIONS);
-            learned[Node::Avoid as usize] = learn(Node::Avoid);
-        }
-        trace.action = match (trace.chose_avoid, trace.avoid) {
-            (true, Some(direction)) => Move {
-                direction,
-                speed: trace.intended.speed,
-            },
-            _ => trace.intended,
-        };
-        trace.learned = learned;
-        self.learned = learned;
+        self.select_list =
+            wiring::select_list(percept, as_move(chase.action), as_move(escape.action));
+        let select = self
+            .select
+            .cycle(self.select_list.as_slice(), learn(Node::Select))?;
+        let intended = as_move(select.action);
+        record(Node::Select, &select, &as_move);
+
+        let view = wiring::avoid_view(percept, intended, self.inputs);
+        let avoid = self.avoid.cycle(&[view], learn(Node::Avoid))?;
+        let around = wiring::avoid_move(avoid.action, intended);
+        record(Node::Avoid, &avoid, &|turn| {
+            wiring::avoid_move(turn, intended)
+        });
+
+        self.final_list = wiring::final_list(percept, intended, around);
+        let last = self
+            .final_
+            .cycle(self.final_list.as_slice(), learn(Node::Final))?;
+        let action = as_move(last.action);
+        record(Node::Final, &last, &as_move);
+
+        trace.action = action;
+        self.learned = plan.learning;
         Ok(trace)
     }
 
-    fn reinforce(&mut self, credit: &[bool; NODES], reward: S) {
-        let pay = |node: Node| self.learned[node as usize] && credit[node as usize];
-        let (chase, escape, avoid, select, final_) = (
-            pay(Node::Chase),
-            pay(Node::Escape),
-            pay(Node::Avoid),
-            pay(Node::Select),
-            pay(Node::Final),
+    fn settle(&mut self, rewards: &[S; NODES]) {
+        let learned = self.learned;
+        self.learned = [false; NODES];
+        let mut arith = crate::strength::Arith::default();
+        let mut owed = [S::ZERO; NODES];
+        let income = |node: Node, owed: &[S; NODES], arith: &mut crate::strength::Arith| {
+            rewards[node as usize].add(owed[node as usize], arith)
+        };
+        let coordinator = wiring::COORDINATOR_PAYLOAD;
+        // Top-down: every consumer settles before its suppliers, so what it
+        // pays them is already in their income.
+        let i = income(Node::Final, &owed, &mut arith);
+        Self::settle_node(
+            &mut self.final_,
+            self.final_list.as_slice(),
+            coordinator,
+            i,
+            &learned,
+            &mut owed,
+            &mut arith,
         );
-        if chase {
-            self.chase.reward(reward);
-        }
-        if escape {
-            self.escape.reward(reward);
-        }
-        if avoid {
-            self.avoid.reward(reward);
-        }
-        if select {
-            self.select.reward(reward);
-        }
-        if final_ {
-            self.final_.reward(reward);
-        }
+        let i = income(Node::Select, &owed, &mut arith);
+        Self::settle_node(
+            &mut self.select,
+            self.select_list.as_slice(),
+            coordinator,
+            i,
+            &learned,
+            &mut owed,
+            &mut arith,
+        );
+        // Level 1 reads only the detectors: nothing to pass on.
+        let i = income(Node::Avoid, &owed, &mut arith);
+        self.avoid.settle(i, 0, |_, _| {});
+        let i = income(Node::Escape, &owed, &mut arith);
+        self.escape.settle(i, 0, |_, _| {});
+        let i = income(Node::Chase, &owed, &mut arith);
+        self.chase.settle(i, 0, |_, _| {});
     }
 
     fn end_episode(&mut self) {
@@ -470,6 +414,7 @@ impl<
         self.avoid.end_episode();
         self.select.end_episode();
         self.final_.end_episode();
+        self.learned = [false; NODES];
     }
 
     fn stats(&self) -> [Stats; NODES] {
@@ -483,104 +428,13 @@ impl<
     }
 }
 
-/// The baseline: one classifier system of capacity `N` on all 16 detector bits.
-#[derive(Clone, Debug)]
-pub struct Monolithic<S: Strength, const N: usize> {
-    system: ClassifierSystem<S, N>,
-    learned: bool,
-}
-
-impl<S: Strength, const N: usize> Monolithic<S, N> {
-    /// A random population seeded by `seed`.
-    pub fn new(params: Params, seed: u64) -> Result<Self, Error> {
-        let shape = Shape::new(PERCEPT_BITS, MOVE_BITS)?;
-        Ok(Self {
-            system: ClassifierSystem::new(shape, params, seed)?,
-            learned: false,
-        })
-    }
-
-    /// A copy of the rule base.
-    pub fn rules(&self) -> RuleBase<S, N> {
-        self.system.snapshot()
-    }
-
-    /// Restores the rule base; on error nothing changes.
-    pub fn restore(&mut self, rules: &RuleBase<S, N>) -> Result<(), Error> {
-        self.system.restore(rules)
-    }
-}
-
-impl<S: Strength, const N: usize> Controller<S> for Monolithic<S, N> {
-    fn decide(&mut self, percept: &Percept, plan: &Plan) -> Result<Trace, Error> {
-        self.learned = plan.learning.iter().any(|&l| l);
-        let out = self
-            .system
-            .step(&[percept.to_message()], mode(self.learned))?
-            .action;
-        let action = Move::from_message(out).unwrap_or(Move {
-            direction: 0,
-            speed: 1,
-        });
-        let mut learned = [false; NODES];
-        learned[Node::Final as usize] = self.learned;
-        Ok(Trace {
-            intended: action,
-            action,
-            learned,
-            ..Trace::default()
-        })
-    }
-
-    fn reinforce(&mut self, credit: &[bool; NODES], reward: S) {
-        if self.learned && credit[Node::Final as usize] {
-            self.system.reward(reward);
-        }
-    }
-
-    fn end_episode(&mut self) {
-        self.system.end_episode();
-    }
-
-    fn stats(&self) -> [Stats; NODES] {
-        let mut stats = [Stats::default(); NODES];
-        stats[Node::Final as usize] = self.system.stats();
-        stats
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::robot::robot_params;
     use fixed::types::I16F16;
 
-    type Small = Hierarchy<I16F16, 32, 32, 64, 16, 16>;
-
-    #[test]
-    fn reset_in_place_is_new_and_refuses_bad_params_unchanged() {
-        let params = Params {
-            bid_tax: 0.3,
-            ..robot_params()
-        };
-        let mut robot = Small::new(robot_params(), 1).unwrap();
-        let plan = Plan::learning(&Node::ALL);
-        robot.decide(&percept(false, true, 0b101), &plan).unwrap();
-        robot.reset(params, 9).unwrap();
-        let fresh = Small::new(params, 9).unwrap();
-        assert_eq!(robot.rules(), fresh.rules());
-        let (mut a, mut b) = (robot.clone(), fresh);
-        for obstacles in 0..40 {
-            let p = percept(obstacles % 3 == 0, obstacles % 2 == 0, obstacles);
-            assert_eq!(a.decide(&p, &plan).unwrap(), b.decide(&p, &plan).unwrap());
-        }
-        let before = robot.rules();
-        let bad = Params {
-            discount: 2.0,
-            ..params
-        };
-        assert!(robot.reset(bad, 3).is_err());
-        assert_eq!(robot.rules(), before);
-    }
+    type Small = Hierarchy<I16F16, 32, 32, 32, 32, 32>;
 
     fn percept(lost: bool, emergency: bool, obstacles: u8) -> Percept {
         Percept {
@@ -592,23 +446,60 @@ mod tests {
         }
     }
 
+    fn final_reward(value: f32) -> [I16F16; NODES] {
+        let mut rewards = [I16F16::ZERO; NODES];
+        rewards[Node::Final as usize] = I16F16::from_f32(value);
+        rewards
+    }
+
+    #[test]
+    fn reset_in_place_is_new_and_refuses_bad_params_unchanged() {
+        let params = Params {
+            bid_tax: 0.3,
+            ..robot_params()
+        };
+        let mut robot = Small::new(robot_params(), 1, Inputs::Needed).unwrap();
+        let plan = Plan::learning(&Node::ALL);
+        robot.decide(&percept(false, true, 0b101), &plan).unwrap();
+        robot.reset(params, 9, Inputs::Full).unwrap();
+        let fresh = Small::new(params, 9, Inputs::Full).unwrap();
+        assert_eq!(robot.rules(), fresh.rules());
+        let (mut a, mut b) = (robot.clone(), fresh);
+        for obstacles in 0..40 {
+            let p = percept(obstacles % 3 == 0, obstacles % 2 == 0, obstacles);
+            assert_eq!(a.decide(&p, &plan).unwrap(), b.decide(&p, &plan).unwrap());
+            a.settle(&final_reward(100.0));
+            b.settle(&final_reward(100.0));
+        }
+        assert_eq!(a.rules(), b.rules());
+        let before = robot.rules();
+        let bad = Params {
+            discount: 2.0,
+            ..params
+        };
+        assert!(robot.reset(bad, 3, Inputs::Needed).is_err());
+        assert_eq!(robot.rules(), before);
+        assert_eq!(robot.inputs(), Inputs::Full);
+        assert_eq!(before.inputs(), Some(Inputs::Full));
+    }
+
     #[test]
     fn frozen_plan_changes_no_rule() {
-        let mut robot = Small::new(Params::default(), 3).unwrap();
+        let mut robot = Small::new(robot_params(), 3, Inputs::Needed).unwrap();
         let before = robot.rules();
         for i in 0..200u8 {
             let trace = robot
                 .decide(&percept(i % 3 == 0, i % 2 == 0, i), &Plan::FROZEN)
                 .unwrap();
             assert_eq!(trace.learned, [false; NODES]);
-            robot.reinforce(&[true; NODES], I16F16::from_f32(100.0));
+            robot.settle(&[I16F16::from_f32(100.0); NODES]);
         }
         assert_eq!(robot.rules(), before);
     }
 
     #[test]
     fn only_learning_nodes_change() {
-        let mut robot = Small::new(Params::default(), 4).unwrap();
+        let mut robot = Small::new(robot_params(), 4, Inputs::Needed).unwrap();
         let before = robot.rules();
         for i in 0..=255u8 {
             let trace = robot
@@ -618,8 +509,7 @@ mod tests {
                 )
                 .unwrap();
             assert_eq!(trace.learned, [true, false, false, false, false]);
-            robot.reinforce(&[true; NODES], I16F16::from_f32(100.0));
-            robot.end_episode();
+            robot.settle(&[I16F16::from_f32(100.0); NODES]);
         }
         let after = robot.rules();
         assert_ne!(after.chase, before.chase);
@@ -630,71 +520,67 @@ mod tests {
     }
 
     #[test]
-    fn trainer_intent_reaches_avoid_and_final() {
-        let mut robot = Small::new(Params::default(), 5).unwrap();
-        let intent = Move {
-            direction: 5,
-            speed: 2,
-        };
-        let plan = Plan {
-            intent: Some(intent),
-            ..Plan::learning(&[Node::Avoid])
-        };
-        let trace = robot.decide(&percept(false, true, 0), &plan).unwrap();
-        assert_eq!(trace.intended, intent);
-        assert!(trace.avoid.is_some(), "AVOID runs while it learns");
-        // The action keeps the intended speed whichever direction wins.
-        assert_eq!(trace.action.speed, 2);
-    }
-
-    #[test]
-    fn the_selected_behaviour_drives_the_robot() {
-        let mut robot = Small::new(Params::default(), 6).unwrap();
-        for i in 0..100u8 {
-            let trace = robot
-                .decide(&percept(i % 2 == 0, false, 0), &Plan::FROZEN)
-                .unwrap();
-            if trace.chose_escape {
-                assert_eq!(trace.chase, None);
-                assert_eq!(trace.intended.direction, trace.escape.unwrap());
+    fn every_system_posts_and_the_action_is_finals_message() {
+        let mut robot = Small::new(robot_params(), 6, Inputs::Needed).unwrap();
+        for i in 0..200u8 {
+            let plan = if i % 2 == 0 {
+                Plan::FROZEN
             } else {
-                assert_eq!(trace.escape, None);
-                assert_eq!(Some(trace.intended), trace.chase);
-            }
-            if !trace.chose_avoid {
-                assert_eq!(trace.action, trace.intended);
-            }
+                Plan::learning(&Node::ALL)
+            };
+            let trace = robot.decide(&percept(i % 2 == 0, false, i), &plan).unwrap();
+            assert!(trace.posted.iter().all(Option::is_some));
+            assert_eq!(Some(trace.action), trace.posted(Node::Final));
+            robot.settle(&final_reward(100.0));
         }
     }
 
     #[test]
+    fn the_brigade_pays_the_suppliers_of_the_final_action() {
+        // Reward only the final action: with the brigade the systems below
+        // are paid, without it (discount 0) they only pay their bids.
+        let total = |discount: f32| {
+            let params = Params {
+                discount,
+                explore_uniform: 0.0,
+                life_tax: 0.0,
+                bid_tax: 0.0,
+                ga_period: 1_000_000,
+                ..robot_params()
+            };
+            let mut robot = Small::new(params, 8, Inputs::Needed).unwrap();
+            for i in 0..500u32 {
+                robot
+                    .decide(&percept(false, false, i as u8), &Plan::learning(&Node::ALL))
+                    .unwrap();
+                robot.settle(&final_reward(100.0));
+            }
+            let rules = robot.rules();
+            let sum = |b: &RuleBase<I16F16, 32>| -> f32 {
+                b.classifiers.iter().map(|c| c.strength.to_f32()).sum()
+            };
+            [sum(&rules.chase) + sum(&rules.escape), sum(&rules.select)]
+        };
+        let (with, without) = (total(0.71), total(0.0));
+        assert!(with[0] > without[0] + 100.0, "{with:?} {without:?}");
+        assert!(with[1] > without[1] + 100.0, "{with:?} {without:?}");
+    }
+
+    #[test]
     fn restore_is_all_or_nothing() {
-        let mut robot = Small::new(Params::default(), 7).unwrap();
-        let good = Small::new(Params::default(), 8).unwrap().rules();
+        let mut robot = Small::new(robot_params(), 7, Inputs::Needed).unwrap();
+        let good = Small::new(robot_params(), 8, Inputs::Needed)
+            .unwrap()
+            .rules();
         let mut bad = good.clone();
-        bad.final_.shape = Shape::new(5, 1).unwrap();
+        bad.final_.shape = crate::classifier::Shape::new(5, 1).unwrap();
         let before = robot.rules();
         assert!(robot.restore(&bad).is_err());
         assert_eq!(robot.rules(), before);
         robot.restore(&good).unwrap();
         assert_eq!(robot.rules(), good);
-    }
-
-    #[test]
-    fn the_ahead_ring_starts_at_the_heading() {
-        // Blocked: east (2) and south-east (3). Heading east: ahead and half-right.
-        assert_eq!(ahead_ring(0b0000_1100, 2), 0b0000_0011);
-        // Heading north-west (7): east is 3 steps clockwise.
-        assert_eq!(ahead_ring(0b0000_0100, 7), 0b0000_1000);
-    }
-
-    #[test]
-    fn monolithic_reads_all_sixteen_bits() {
-        let mut robot = Monolithic::<f32, 64>::new(Params::default(), 1).unwrap();
-        let trace = robot
-            .decide(&percept(false, false, 0), &Plan::learning(&[Node::Final]))
-            .unwrap();
-        assert!(trace.learned[Node::Final as usize]);
-        assert_eq!(robot.rules().shape, Shape::new(16, 4).unwrap());
+        // Rules of the other inputs do not fit.
+        let full = Small::new(robot_params(), 8, Inputs::Full).unwrap().rules();
+        assert!(robot.restore(&full).is_err());
     }
 }

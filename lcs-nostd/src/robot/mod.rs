@@ -1,11 +1,42 @@
-//! The paper's robot controller: detectors, effectors and the five-system
-//! hierarchy, all `no_std` so they run on the target.
+//! The paper's robot controller: detectors and effectors, the wiring of the
+//! five-system hierarchy, the hierarchy itself and the monolithic baseline,
+//! all `no_std` so they run on the target.
 
+mod controller;
 mod hierarchy;
+mod monolithic;
 mod percept;
+pub mod wiring;
 
-pub use hierarchy::{
-    ahead_ring, robot_params, Controller, Hierarchy, HierarchyRules, Monolithic, Node, Plan, Trace,
-    NODES,
-};
+pub use controller::{Controller, Inputs, Node, Plan, Trace, NODES};
+pub use hierarchy::{Hierarchy, HierarchyRules};
+pub use monolithic::Monolithic;
 pub use percept::{sector, step, Move, Percept, DIRECTIONS, MOVE_BITS, PERCEPT_BITS};
+pub use wiring::{ahead_ring, source_of, tagged, Source};
+
+use crate::params::{Credit, Params};
+
+/// The shipped parameters for the robot's classifier systems.
+///
+/// The paper's single winner (the brigade then pays one supplier per
+/// message), rules that generalise (`#` at 0.33 in covering and the GA,
+/// pass-through at 0.33 in actions), new rules at the initial strength (an
+/// untested rule must not outbid a proven one in a state that is rarely
+/// seen), covering of weak match sets, a little uniform exploration so a
+/// right rule whose strength decayed is retried, and a slow niche GA whose
+/// offspring replace the weakest rules of the whole population.
+pub const fn robot_params() -> Params {
+    Params {
+        credit: Credit::Winner,
+        cover_threshold: 0.5,
+        dont_care: 0.33,
+        pass_through: 0.33,
+        inherit_strength: false,
+        explore_uniform: 0.05,
+        ga_period: 10,
+        crowding_subpop: 64,
+        niche_ga: true,
+        mutation: 0.05,
+        ..Params::DEFAULT
+    }
+}

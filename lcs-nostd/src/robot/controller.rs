@@ -1,0 +1,137 @@
+//! What every robot controller shares: the systems' names, what a cycle may
+//! learn, what it decided, and the [`Controller`] interface.
+
+use super::percept::{Move, Percept};
+use crate::error::Error;
+use crate::strength::Strength;
+use crate::system::Stats;
+
+/// The systems of the hierarchy, in the order of every per-node array.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub enum Node {
+    /// Level 1: chasing and approaching the object (direction and speed).
+    Chase = 0,
+    /// Level 1: escaping to the lair.
+    Escape = 1,
+    /// Level 1: the way around an obstacle ahead of the intended move.
+    Avoid = 2,
+    /// Level 2: forwards the goal behaviour's proposal as the intended move.
+    Select = 3,
+    /// Level 3: forwards the intended move or the way around it to the effectors.
+    Final = 4,
+}
+
+/// Number of systems in the hierarchy.
+pub const NODES: usize = 5;
+
+impl Node {
+    /// Every node, in array order.
+    pub const ALL: [Node; NODES] = [
+        Node::Chase,
+        Node::Escape,
+        Node::Avoid,
+        Node::Select,
+        Node::Final,
+    ];
+
+    /// The node's name in reports.
+    pub fn name(self) -> &'static str {
+        ["CHASE", "ESCAPE", "AVOID", "SELECT", "FINAL"][self as usize]
+    }
+
+    /// The node with array index `index`.
+    pub fn from_index(index: usize) -> Option<Node> {
+        Self::ALL.get(index).copied()
+    }
+}
+
+/// Which detector bits the level-1 systems read.
+#[derive(
+    Clone, Copy, Debug, Default, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize,
+)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub enum Inputs {
+    /// Each reads the fields its behaviour needs: `CHASE` the object bearing
+    /// and the emergency, `ESCAPE` the lair bearing, `AVOID` the obstacle ring.
+    #[default]
+    Needed,
+    /// Each reads the whole 16-bit detector message and must learn, with `#`,
+    /// which bits matter.
+    Full,
+}
+
+impl Inputs {
+    /// The name on the command line and in reports.
+    pub fn name(self) -> &'static str {
+        match self {
+            Inputs::Needed => "needed",
+            Inputs::Full => "full",
+        }
+    }
+}
+
+/// Which systems learn on a cycle; the others run frozen.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub struct Plan {
+    /// `learning[node as usize]`: the node explores and learns this cycle.
+    pub learning: [bool; NODES],
+}
+
+impl Plan {
+    /// Everything frozen: the exploit plan.
+    pub const FROZEN: Plan = Plan {
+        learning: [false; NODES],
+    };
+
+    /// A plan in which exactly `nodes` learn.
+    pub fn learning(nodes: &[Node]) -> Self {
+        let mut plan = Self::FROZEN;
+        for &node in nodes {
+            plan.learning[node as usize] = true;
+        }
+        plan
+    }
+}
+
+/// Everything one cycle decided, for the teacher and for reports.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub struct Trace {
+    /// The move message each system posted (`AVOID`'s in world directions);
+    /// `None` for a system the controller does not have.
+    pub posted: [Option<Move>; NODES],
+    /// Each system's winning classifier; `None` when no rule matched and it
+    /// posted a random message.
+    pub winners: [Option<u16>; NODES],
+    /// What each system would have posted exploiting, free of exploration
+    /// (see [`Decision::greedy`](crate::Decision::greedy)); `None` when no
+    /// rule matched before covering.
+    pub greedy: [Option<Move>; NODES],
+    /// The nodes that learned on this cycle (and so settle it).
+    pub learned: [bool; NODES],
+    /// What the effectors do: their decoding of the message the last system posted.
+    pub action: Move,
+}
+
+impl Trace {
+    /// What `node` posted.
+    pub fn posted(&self, node: Node) -> Option<Move> {
+        self.posted[node as usize]
+    }
+}
+
+/// A robot controller: the hierarchy or the monolithic baseline.
+pub trait Controller<S: Strength> {
+    /// One cycle: percept in, every system's message and the move out.
+    fn decide(&mut self, percept: &Percept, plan: &Plan) -> Result<Trace, Error>;
+    /// The trainer's verdict on the last cycle: `rewards[node]` (0 for none,
+    /// negative for a penalty) enters at each node that learned, and the
+    /// bucket brigade settles the cycle.
+    fn settle(&mut self, rewards: &[S; NODES]);
+    /// Ends an episode in every system.
+    fn end_episode(&mut self);
+    /// Per-node counters (a monolithic controller reports in `Node::Final`'s slot).
+    fn stats(&self) -> [Stats; NODES];
+}

@@ -1,0 +1,301 @@
+//! The hierarchy's wiring: which messages each system's list holds, and how
+//! they are laid out.
+//!
+//! Every system posts a *move message*: direction (3 bits, most significant
+//! first) and speed (1 bit, set for two steps), as the effectors read it. On a
+//! list that holds messages of several sources, each message is its payload
+//! followed by a 3-bit *tag* naming the poster ([`Source`]), so a condition
+//! can ask for a source and a winner's bid can be paid to it. Payloads come
+//! first so that a pass-through `#` in an action copies payload bits.
+//!
+//! | system | its list (in order) | payload bits |
+//! |---|---|---|
+//! | `CHASE` | detectors: object bearing, emergency (or all 16 bits) | 4 (16) |
+//! | `ESCAPE` | detectors: lair bearing (or all 16 bits) | 3 (16) |
+//! | `SELECT` | `CHASE`'s move, `ESCAPE`'s move, detectors: emergency, lost | 4 |
+//! | `AVOID` | detectors: the obstacle ring facing `SELECT`'s move (or all 16 bits facing it) | 8 (16) |
+//! | `FINAL` | `SELECT`'s move, `AVOID`'s move, detectors: the intended direction blocked | 4 |
+//!
+//! "Facing it": `AVOID`'s detector message is taken in the frame of the
+//! intended move `SELECT` posted (bearings and ring rotated so that 0 is
+//! straight ahead), and its action is a turn (3 bits, clockwise in 45-degree
+//! steps) of that move: its output interface posts the intended move turned,
+//! at the intended speed. So one rule ("half right free: turn half right")
+//! serves every heading. The detector message is the only one on its list,
+//! so it needs no tag.
+//!
+//! ```
+//! use lcs_nostd::robot::{Move, Source, tagged, source_of};
+//!
+//! let chase = Move { direction: 2, speed: 2 }.to_message();
+//! let on_list = tagged(chase.bits(), 4, Source::Chase);
+//! assert_eq!(on_list.to_string(), "0101001");
+//! assert_eq!(source_of(on_list, 4), Some(Source::Chase));
+//! ```
+
+use super::controller::Inputs;
+use super::percept::{field, number, Move, Percept, DIRECTIONS, MOVE_BITS, PERCEPT_BITS};
+use crate::classifier::Shape;
+use crate::error::Error;
+use crate::message::{Message, MessageList};
+
+/// Bits of a tag.
+pub const TAG_BITS: u8 = 3;
+
+/// Who posted a message: its tag.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub enum Source {
+    /// The detectors: an environment message, which has no supplier.
+    Detectors = 0,
+    /// `CHASE`.
+    Chase = 1,
+    /// `ESCAPE`.
+    Escape = 2,
+    /// `AVOID`.
+    Avoid = 3,
+    /// `SELECT`.
+    Select = 4,
+}
+
+impl Source {
+    const ALL: [Source; 5] = [
+        Source::Detectors,
+        Source::Chase,
+        Source::Escape,
+        Source::Avoid,
+        Source::Select,
+    ];
+}
+
+/// A payload of `payload_bits` bits followed by `source`'s tag.
+pub fn tagged(payload: u32, payload_bits: u8, source: Source) -> Message {
+    let tag = number(source as u32, TAG_BITS).bits();
+    let width = payload_bits + TAG_BITS;
+    let payload = payload & crate::message::mask(payload_bits);
+    Message::raw(payload | tag << payload_bits, width)
+}
+
+/// The source a tagged message names; `None` for a tag no source has.
+pub fn source_of(message: Message, payload_bits: u8) -> Option<Source> {
+    let tag = field(message, payload_bits, TAG_BITS) as usize;
+    Source::ALL.get(tag).copied()
+}
+
+/// Payload width of the coordinators' lists: one move.
+pub(crate) const COORDINATOR_PAYLOAD: u8 = MOVE_BITS;
+
+/// Bits of `AVOID`'s action: a turn.
+pub const TURN_BITS: u8 = 3;
+
+/// The five systems' shapes for `inputs`, in [`Node`](super::Node) order.
+pub fn shapes(inputs: Inputs) -> Result<[Shape; 5], Error> {
+    let coordinator = Shape::with_conditions(2, COORDINATOR_PAYLOAD + TAG_BITS, MOVE_BITS)?;
+    let [chase, escape, avoid] = match inputs {
+        Inputs::Needed => [4, 3, 8],
+        Inputs::Full => [PERCEPT_BITS; 3],
+    };
+    Ok([
+        Shape::new(chase, MOVE_BITS)?,
+        Shape::new(escape, MOVE_BITS)?,
+        Shape::new(avoid, TURN_BITS)?,
+        coordinator,
+        coordinator,
+    ])
+}
+
+/// `CHASE`'s detector message: object bearing and emergency, or all 16 bits.
+pub fn chase_view(percept: &Percept, inputs: Inputs) -> Message {
+    match inputs {
+        Inputs::Needed => number(
+            ((percept.object % DIRECTIONS) as u32) << 1 | percept.emergency as u32,
+            4,
+        ),
+        Inputs::Full => percept.to_message(),
+    }
+}
+
+/// `ESCAPE`'s detector message: lair bearing, or all 16 bits.
+pub fn escape_view(percept: &Percept, inputs: Inputs) -> Message {
+    match inputs {
+        Inputs::Needed => number((percept.lair % DIRECTIONS) as u32, 3),
+        Inputs::Full => percept.to_message(),
+    }
+}
+
+/// `SELECT`'s list: the two goal behaviours' moves and the emergency and
+/// lost detector bits.
+pub fn select_list(percept: &Percept, chase: Move, escape: Move) -> MessageList<3> {
+    let flags = number((percept.emergency as u32) << 1 | percept.lost as u32, 2).bits();
+    let mut list = MessageList::new();
+    for message in [
+        tagged(
+            chase.to_message().bits(),
+            COORDINATOR_PAYLOAD,
+            Source::Chase,
+        ),
+        tagged(
+            escape.to_message().bits(),
+            COORDINATOR_PAYLOAD,
+            Source::Escape,
+        ),
+        tagged(flags, COORDINATOR_PAYLOAD, Source::Detectors),
+    ] {
+        // Three messages into a list of three.
+        let _ = list.post(message);
+    }
+    list
+}
+
+/// The obstacle ring seen from `heading`: bit `k` set when direction
+/// `heading + k` (clockwise) is blocked, so bit 0 is straight ahead.
+pub fn ahead_ring(obstacles: u8, heading: u8) -> u8 {
+    obstacles.rotate_right((heading % DIRECTIONS) as u32)
+}
+
+/// The percept in the frame of `heading`: bearings and ring rotated so that
+/// direction 0 is `heading`.
+pub fn facing(percept: &Percept, heading: u8) -> Percept {
+    let turn = |d: u8| (d % DIRECTIONS + DIRECTIONS - heading % DIRECTIONS) % DIRECTIONS;
+    Percept {
+        object: turn(percept.object),
+        lair: turn(percept.lair),
+        obstacles: ahead_ring(percept.obstacles, heading),
+        ..*percept
+    }
+}
+
+/// `AVOID`'s detector message, facing the intended move `SELECT` posted:
+/// the ring (position 0 straight ahead, then clockwise), or the whole percept.
+pub fn avoid_view(percept: &Percept, intended: Move, inputs: Inputs) -> Message {
+    match inputs {
+        Inputs::Needed => Message::raw(ahead_ring(percept.obstacles, intended.direction) as u32, 8),
+        Inputs::Full => facing(percept, intended.direction).to_message(),
+    }
+}
+
+/// What `AVOID`'s output interface posts for its action, a turn (clockwise
+/// in 45-degree steps): the intended move turned, at the intended speed.
+pub fn avoid_move(action: Message, intended: Move) -> Move {
+    let turn = field(action, 0, TURN_BITS);
+    Move {
+        direction: (intended.direction + turn) % DIRECTIONS,
+        speed: intended.speed,
+    }
+}
+
+/// `FINAL`'s list: the intended move, `AVOID`'s move, and whether the
+/// intended direction is blocked.
+pub fn final_list(percept: &Percept, intended: Move, avoid: Move) -> MessageList<3> {
+    let blocked = number(percept.blocked(intended.direction) as u32, 1).bits();
+    let mut list = MessageList::new();
+    for message in [
+        tagged(
+            intended.to_message().bits(),
+            COORDINATOR_PAYLOAD,
+            Source::Select,
+        ),
+        tagged(
+            avoid.to_message().bits(),
+            COORDINATOR_PAYLOAD,
+            Source::Avoid,
+        ),
+        tagged(blocked, COORDINATOR_PAYLOAD, Source::Detectors),
+    ] {
+        let _ = list.post(message);
+    }
+    list
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn percept() -> Percept {
+        Percept {
+            object: 3,
+            lair: 6,
+            obstacles: 0b0000_0110,
+            emergency: true,
+            lost: false,
+        }
+    }
+
+    #[test]
+    fn every_list_holds_the_shape_of_its_system() {
+        for inputs in [Inputs::Needed, Inputs::Full] {
+            let shapes = shapes(inputs).unwrap();
+            let p = percept();
+            let m = Move {
+                direction: 1,
+                speed: 2,
+            };
+            assert_eq!(chase_view(&p, inputs).len(), shapes[0].condition_bits);
+            assert_eq!(escape_view(&p, inputs).len(), shapes[1].condition_bits);
+            assert_eq!(avoid_view(&p, m, inputs).len(), shapes[2].condition_bits);
+            for list in [select_list(&p, m, m), final_list(&p, m, m)] {
+                assert!(list.iter().all(|x| x.len() == shapes[3].condition_bits));
+            }
+            assert_eq!(
+                select_list(&p, m, m).as_slice()[0].len(),
+                shapes[3].condition_bits
+            );
+            assert_eq!(
+                final_list(&p, m, m).as_slice()[0].len(),
+                shapes[4].condition_bits
+            );
+        }
+    }
+
+    #[test]
+    fn tags_name_the_poster() {
+        let p = percept();
+        let m = Move::default();
+        let sources: Vec<_> = select_list(&p, m, m)
+            .iter()
+            .map(|x| source_of(*x, 4).unwrap())
+            .collect();
+        assert_eq!(sources, [Source::Chase, Source::Escape, Source::Detectors]);
+        let sources: Vec<_> = final_list(&p, m, m)
+            .iter()
+            .map(|x| source_of(*x, 4).unwrap())
+            .collect();
+        assert_eq!(sources, [Source::Select, Source::Avoid, Source::Detectors]);
+        assert_eq!(source_of(Message::new(0b111_0000, 7).unwrap(), 4), None);
+    }
+
+    #[test]
+    fn avoid_sees_the_ring_facing_the_intended_move() {
+        // Blocked: NE (1) and E (2). Heading east: ahead and 45 degrees left.
+        let p = percept();
+        let east = Move {
+            direction: 2,
+            speed: 1,
+        };
+        let ring = avoid_view(&p, east, Inputs::Needed);
+        assert_eq!(ring.to_string(), "10000001");
+        // A turn of +1 from east is south-east, at the intended speed.
+        let turn = Message::from_str_bits("001").unwrap();
+        assert_eq!(
+            avoid_move(turn, east),
+            Move {
+                direction: 3,
+                speed: 1
+            }
+        );
+        let faced = facing(&p, 2);
+        assert_eq!((faced.object, faced.lair), (1, 4));
+        assert_eq!(ahead_ring(0b0000_0100, 7), 0b0000_1000);
+    }
+
+    #[test]
+    fn final_reads_whether_the_intended_direction_is_blocked() {
+        let p = percept();
+        let go = |direction| Move {
+            direction,
+            speed: 1,
+        };
+        assert!(final_list(&p, go(2), go(3)).as_slice()[2].bit(0));
+        assert!(!final_list(&p, go(3), go(3)).as_slice()[2].bit(0));
+    }
+}
