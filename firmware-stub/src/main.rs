@@ -138,6 +138,7 @@ fn self_test(mut ticks: Ticks) -> ! {
         conditions: 1,
         condition_bits: 16,
         action_bits: 4,
+        forward: false,
     };
     let Ok(system) = ClassifierSystem::<Number, CLASSIFIERS>::new(shape, PARAMS, 1) else {
         board::log(format_args!("bad configuration"));

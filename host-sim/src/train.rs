@@ -122,7 +122,7 @@ pub fn schedule(mode: TrainMode) -> &'static [Phase] {
             Phase {
                 name: "level 3",
                 learning: &[Node::Final],
-                driver: Driver::Controller,
+                driver: Driver::Teacher,
                 reward: RewardAt::Own,
                 until: Until::Shaped,
             },
@@ -137,14 +137,14 @@ pub fn schedule(mode: TrainMode) -> &'static [Phase] {
         TrainMode::Holistic => &[Phase {
             name: "holistic",
             learning: &Node::ALL,
-            driver: Driver::Controller,
+            driver: Driver::Teacher,
             reward: RewardAt::Final,
             until: Until::Rest,
         }],
         TrainMode::Monolithic => &[Phase {
             name: "monolithic",
             learning: &[Node::Final],
-            driver: Driver::Controller,
+            driver: Driver::Teacher,
             reward: RewardAt::Final,
             until: Until::Rest,
         }],
@@ -217,7 +217,7 @@ pub mod defaults {
     /// this often over the shaping window.
     pub const SHAPING_THRESHOLD: f64 = 0.99;
     /// Modular shaping: cycles in a system's window.
-    pub const SHAPING_WINDOW: usize = 2000;
+    pub const SHAPING_WINDOW: usize = 5000;
     /// Probability of a random move while the trainer drives.
     pub const TRAINER_RANDOM: f32 = 0.5;
     /// Moves in the moving window of the correct-move ratio.

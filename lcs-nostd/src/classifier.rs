@@ -128,6 +128,10 @@ pub struct Shape {
     pub condition_bits: u8,
     /// Bits of an action (and of the message the system posts).
     pub action_bits: u8,
+    /// Every action is `#` throughout and stays so: a classifier forwards
+    /// the message its first condition matched, and its conditions alone
+    /// decide which message goes on and when (a coordinator's choice).
+    pub forward: bool,
 }
 
 impl Shape {
@@ -150,10 +154,20 @@ impl Shape {
                 conditions,
                 condition_bits,
                 action_bits,
+                forward: false,
             })
         } else {
             Err(Error::Width)
         }
+    }
+
+    /// `conditions` conditions of `condition_bits` each and an action that
+    /// forwards the first condition's message ([`Shape::forward`]).
+    pub fn forwarding(conditions: u8, condition_bits: u8, action_bits: u8) -> Result<Self, Error> {
+        Ok(Self {
+            forward: true,
+            ..Self::with_conditions(conditions, condition_bits, action_bits)?
+        })
     }
 
     /// Condition positions of a classifier, over all its conditions.
@@ -173,6 +187,7 @@ impl Shape {
                 .iter()
                 .all(|c| *c == Ternary::default())
             && within(&classifier.action, self.action_bits)
+            && !(self.forward && classifier.action != Ternary::default())
     }
 }
 

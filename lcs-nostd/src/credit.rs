@@ -101,12 +101,14 @@ pub(crate) fn settle<S: Strength>(
 }
 
 /// Settles a message-passing cycle, given the match set and the winners
-/// (ascending population indices, the winners a subset of the match set):
-/// `income` is shared among the winners, then
-/// each winner pays its bid (eq. 1 on its strength after the income, eq. 2),
-/// matched losers the bid tax (eq. 4) and the others the life tax (eq. 3).
-/// `paid` gets each winner's index and bid times `discount`: what its
-/// suppliers are owed.
+/// (ascending population indices, the winners a subset of the match set).
+/// Each winner pays its bid (eq. 1 on its strength before the cycle) and
+/// takes its share of `income` (eq. 2: `S <- S - B + R`); matched losers pay
+/// the bid tax (eq. 4) and the others the life tax (eq. 3). `paid` gets each
+/// winner's index and what its suppliers are owed: its bid, but no more than
+/// it was itself paid this cycle, times `discount`. A consumer passes on only
+/// what it earned, so the brigade carries the cycle's outcome down its chain
+/// instead of the consumer's standing strength.
 pub(crate) fn settle_after_income<S: Strength>(
     population: &mut [Classifier<S>],
     shape: Shape,
@@ -116,7 +118,11 @@ pub(crate) fn settle_after_income<S: Strength>(
     arith: &mut Arith,
     mut paid: impl FnMut(u16, S),
 ) {
-    share(population, winners, income, arith);
+    let share = if winners.is_empty() {
+        S::ZERO
+    } else {
+        income.div_count(winners.len() as u32)
+    };
     let mut winner_iter = winners.iter().peekable();
     let mut unsettled = 0;
     for &index in matched {
@@ -126,8 +132,9 @@ pub(crate) fn settle_after_income<S: Strength>(
         let classifier = &mut population[at];
         let b = bid(classifier, shape, rates, arith);
         if winner_iter.next_if(|&&w| w == index).is_some() {
-            classifier.strength = classifier.strength.sub(b, arith);
-            paid(index, b.portion(rates.discount, arith));
+            classifier.strength = classifier.strength.sub(b, arith).add(share, arith);
+            let passed = b.min_of(share.max_of(S::ZERO));
+            paid(index, passed.portion(rates.discount, arith));
         } else {
             let tax = b.portion(rates.bid_tax, arith);
             classifier.strength = classifier.strength.sub(tax, arith);
@@ -269,8 +276,9 @@ mod tests {
         assert!((population[1].strength - 5.0).abs() < 1e-4);
     }
 
-    /// The same step settled after an income of 10: the winner's bid is
-    /// taken on 100 + 10, and a tenth of it (discount 1) is owed to its suppliers.
+    /// The same step settled with an income of 20: the winner pays its bid
+    /// on 100 (10) and keeps the rest; its suppliers are owed the bid (paid
+    /// out of the income). With an income of 4, they are owed only the 4.
     fn after_income<S: Strength>() {
         let mut population = [rule::<S>("10", 100.0), rule("1#", 50.0), rule("01", 40.0)];
         let mut arith = Arith::default();
@@ -279,23 +287,33 @@ mod tests {
             &mut population,
             shape(2),
             (&[0, 1], &[0]),
-            S::from_f32(10.0),
+            S::from_f32(20.0),
             &rates(1.0),
             &mut arith,
             |index, amount| owed = Some((index, amount.to_f32())),
         );
         let s: [f32; 3] = core::array::from_fn(|i| population[i].strength.to_f32());
-        // 100 + 10, bid 0.1 * 110 = 11 -> 99.
-        assert!((s[0] - 99.0).abs() < 1e-3, "{s:?}");
+        // eq. 2: 100 - 10 + 20.
+        assert!((s[0] - 110.0).abs() < 1e-3, "{s:?}");
         let (index, amount) = owed.unwrap();
         assert_eq!(index, 0);
-        assert!((amount - 11.0).abs() < 1e-3);
+        assert!((amount - 10.0).abs() < 1e-3);
         assert!((s[1] - 49.875).abs() < 1e-3, "{s:?}");
         assert!((s[2] - 39.6).abs() < 1e-3, "{s:?}");
-        // A penalty that leaves no strength leaves no bid to pay.
-        let mut broke = [rule::<S>("1", 5.0)];
+        let mut poor = [rule::<S>("1", 100.0)];
         settle_after_income(
-            &mut broke,
+            &mut poor,
+            shape(1),
+            (&[0], &[0]),
+            S::from_f32(4.0),
+            &rates(0.5),
+            &mut arith,
+            |_, amount| assert!((amount.to_f32() - 2.0).abs() < 1e-3),
+        );
+        // A penalty passes nothing on.
+        let mut penalised = [rule::<S>("1", 5.0)];
+        settle_after_income(
+            &mut penalised,
             shape(1),
             (&[0], &[0]),
             S::from_f32(-20.0),
@@ -303,7 +321,7 @@ mod tests {
             &mut arith,
             |_, amount| assert_eq!(amount, S::ZERO),
         );
-        assert!((broke[0].strength.to_f32() + 15.0).abs() < 1e-3);
+        assert!((penalised[0].strength.to_f32() + 15.5).abs() < 1e-3);
     }
 
     #[test]

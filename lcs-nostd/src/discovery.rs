@@ -40,8 +40,13 @@ fn pass_through_care(bits: u8, pass_through: f32, rng: &mut Xoshiro128) -> u32 {
     care
 }
 
-/// A random action: `#` (pass-through) at probability `params.pass_through`.
-pub(crate) fn random_action(bits: u8, params: &Params, rng: &mut Xoshiro128) -> Ternary {
+/// A random action: `#` (pass-through) at probability `params.pass_through`,
+/// or `#` throughout for a forwarding shape.
+pub(crate) fn random_action(shape: Shape, params: &Params, rng: &mut Xoshiro128) -> Ternary {
+    if shape.forward {
+        return Ternary::default();
+    }
+    let bits = shape.action_bits;
     let care = pass_through_care(bits, params.pass_through, rng);
     Ternary::new(care, rng.next_word(), bits)
 }
@@ -57,7 +62,7 @@ pub(crate) fn random_classifier<S: Strength>(
     for condition in &mut conditions[..shape.conditions as usize] {
         *condition = random_ternary(shape.condition_bits, params.dont_care, rng);
     }
-    let action = random_action(shape.action_bits, params, rng);
+    let action = random_action(shape, params, rng);
     Classifier {
         conditions,
         action,
@@ -110,6 +115,14 @@ pub(crate) fn cover<S: Strength>(
         *condition = Ternary::new(care, message, shape.condition_bits);
     }
     let source = list.get(first).map_or(0, |m| m.bits());
+    if shape.forward {
+        let rule = Classifier {
+            conditions,
+            action: Ternary::default(),
+            strength,
+        };
+        return (rule, first);
+    }
     let care = pass_through_care(shape.action_bits, params.pass_through, rng);
     let start = rng.next_word();
     let posted = |value: u32| {
@@ -262,6 +275,9 @@ fn mutate<S>(
             }
             None => mutate_ternary(condition, shape.condition_bits, rate, rng),
         }
+    }
+    if shape.forward {
+        return;
     }
     if params.pass_through > 0.0 {
         mutate_ternary(&mut classifier.action, shape.action_bits, rate, rng);

@@ -125,6 +125,15 @@ pub trait Strength:
             self
         }
     }
+
+    /// The smaller of two values.
+    fn min_of(self, other: Self) -> Self {
+        if other < self {
+            other
+        } else {
+            self
+        }
+    }
 }
 
 fn count(arith: &mut Arith) {

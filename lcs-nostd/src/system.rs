@@ -203,7 +203,7 @@ impl<S: Strength, const N: usize> ClassifierSystem<S, N> {
         let learning = mode == Mode::Explore;
         let covered = self.prepare(messages, learning);
         let Some((top, greedy)) = self.decide(messages, learning, covered) else {
-            return Ok(self.nothing_matched(covered.is_some()));
+            return Ok(self.nothing_matched(covered.is_some(), messages));
         };
         let decision = self.decision(top, greedy, messages, covered.is_some());
         if learning {
@@ -249,7 +249,7 @@ impl<S: Strength, const N: usize> ClassifierSystem<S, N> {
         let learning = mode == Mode::Explore;
         let covered = self.prepare(list, learning);
         let Some((top, greedy)) = self.decide(list, learning, covered) else {
-            return Ok(self.nothing_matched(covered.is_some()));
+            return Ok(self.nothing_matched(covered.is_some(), list));
         };
         let decision = self.decision(top, greedy, list, covered.is_some());
         if learning {
@@ -275,7 +275,13 @@ impl<S: Strength, const N: usize> ClassifierSystem<S, N> {
         }
         self.unsettled = false;
         let (matched, sources) = (&self.matched, &self.sources);
-        let conditions = self.shape.conditions as usize;
+        // A forwarding classifier's own message is the one it passes on:
+        // that message's poster is its supplier, not those it only tests.
+        let conditions = if self.shape.forward {
+            1
+        } else {
+            self.shape.conditions as usize
+        };
         settle_after_income(
             &mut self.population,
             self.shape,
@@ -458,13 +464,18 @@ impl<S: Strength, const N: usize> ClassifierSystem<S, N> {
     }
 
     /// No rule fires: act at random, as an animat without a rule would
-    /// (a fixed default action walks a frozen animat into a wall forever).
-    fn nothing_matched(&mut self, covered: bool) -> Decision<S> {
+    /// (a fixed default action walks a frozen animat into a wall forever);
+    /// a forwarding system forwards a message of its list drawn at random.
+    fn nothing_matched(&mut self, covered: bool, list: &[Message]) -> Decision<S> {
         self.winners.clear();
-        let action = random_action(self.shape.action_bits, &self.params, &mut self.rng);
+        let source = match (self.shape.forward, list.len()) {
+            (true, len) if len > 0 => list[self.rng.below(len as u32) as usize].bits(),
+            _ => 0,
+        };
+        let action = random_action(self.shape, &self.params, &mut self.rng);
         Decision {
             action: Message::raw(
-                action.resolve(0, self.shape.action_bits),
+                action.resolve(source, self.shape.action_bits),
                 self.shape.action_bits,
             ),
             winner: None,

@@ -175,38 +175,37 @@ fn frozen_evaluation_changes_nothing() {
     assert_eq!(first, second);
 }
 
-/// Holistic training rewards only the final action: what reaches the level
-/// below comes through the bucket brigade, so without it (discount 0) the
-/// rules learned differ.
+/// Holistic training rewards only the final action: what reaches level 1
+/// comes through the bucket brigade. With it, `CHASE` learns to chase;
+/// without it (discount 0) it stays near chance and the whole is worse.
 #[test]
-fn the_brigade_carries_the_final_reward_down() {
+fn the_brigade_carries_the_final_reward_down_to_level_1() {
     let run = |discount: f32| {
         let params = Params {
             discount,
+            explore_uniform: 0.05,
             ..robot_params()
         };
         let mut robot = RobotHierarchy::<I16F16>::new(params, 6, Inputs::Needed).unwrap();
-        let reports = train(&mut robot, &config(TrainMode::Holistic, 6_000, 6), |_| {}).unwrap();
-        (robot.rules(), reports[0].node_ratios.0)
+        let config = TrainConfig {
+            penalty: 0.0,
+            ..config(TrainMode::Holistic, 20_000, 6)
+        };
+        let reports = train(&mut robot, &config, |_| {}).unwrap();
+        let chase = reports[0].node_ratios.0[Node::Chase as usize]
+            .ratio()
+            .unwrap();
+        (chase, reports[0].cumulative_ratio)
     };
-    let (with, with_ratios) = run(0.71);
-    let (without, without_ratios) = run(0.0);
-    assert_ne!(with.chase, without.chase);
-    assert_ne!(with.select, without.select);
-    assert_ne!(with_ratios, without_ratios);
-    // Level 1 receives strength only through the brigade.
-    let total = |rules: &lcs_nostd::RuleBase<I16F16, 64>| -> f32 {
-        rules
-            .classifiers
-            .iter()
-            .map(|c| c.strength.to_f32().max(0.0))
-            .sum()
-    };
+    let (chase_with, whole_with) = run(0.71);
+    let (chase_without, whole_without) = run(0.0);
     assert!(
-        total(&with.chase) > total(&without.chase),
-        "{} {}",
-        total(&with.chase),
-        total(&without.chase)
+        chase_with > chase_without + 0.1,
+        "CHASE {chase_with} with the brigade, {chase_without} without"
+    );
+    assert!(
+        whole_with > whole_without + 0.05,
+        "whole {whole_with} with the brigade, {whole_without} without"
     );
 }
 

@@ -535,35 +535,71 @@ mod tests {
         }
     }
 
+    /// One cycle worked by hand: one rule per system, the reward only at
+    /// `FINAL`. Bids are a tenth of strength (sigma' = 1), no taxes, no noise.
     #[test]
     fn the_brigade_pays_the_suppliers_of_the_final_action() {
-        // Reward only the final action: with the brigade the systems below
-        // are paid, without it (discount 0) they only pay their bids.
-        let total = |discount: f32| {
+        let after = |discount: f32| {
             let params = Params {
-                discount,
-                explore_uniform: 0.0,
-                life_tax: 0.0,
+                bid_coefficient: 0.1,
+                specificity_weight: 0.0,
+                bid_noise: 0.0,
                 bid_tax: 0.0,
+                life_tax: 0.0,
+                explore_uniform: 0.0,
+                cover_threshold: 0.0,
+                selection: crate::params::Selection::HighestBid,
                 ga_period: 1_000_000,
+                discount,
                 ..robot_params()
             };
             let mut robot = Small::new(params, 8, Inputs::Needed).unwrap();
-            for i in 0..500u32 {
-                robot
-                    .decide(&percept(false, false, i as u8), &Plan::learning(&Node::ALL))
-                    .unwrap();
-                robot.settle(&final_reward(100.0));
-            }
-            let rules = robot.rules();
-            let sum = |b: &RuleBase<I16F16, 32>| -> f32 {
-                b.classifiers.iter().map(|c| c.strength.to_f32()).sum()
+            let mut rules = robot.rules();
+            let only = |base: &mut RuleBase<I16F16, 32>, text: &str| {
+                let rule = crate::Classifier::parse(text, I16F16::from_num(100)).unwrap();
+                base.classifiers = heapless::Vec::from_slice(&[rule]).unwrap();
             };
-            [sum(&rules.chase) + sum(&rules.escape), sum(&rules.select)]
+            only(&mut rules.chase, "#### : ####");
+            only(&mut rules.escape, "### : ###0");
+            only(&mut rules.avoid, "######## : 001");
+            // Forward CHASE's move (tag 001) when the object is not lost.
+            only(&mut rules.select, "####001 & #0##000 : ####");
+            // Forward SELECT's move (tag 100) whatever the detectors say.
+            only(&mut rules.final_, "####100 & ####000 : ####");
+            robot.restore(&rules).unwrap();
+            let trace = robot
+                .decide(&percept(false, false, 0), &Plan::learning(&Node::ALL))
+                .unwrap();
+            assert_eq!(
+                trace.action,
+                Move {
+                    direction: 2,
+                    speed: 1
+                }
+            );
+            robot.settle(&final_reward(100.0));
+            let rules = robot.rules();
+            let strength = |b: &RuleBase<I16F16, 32>| b.classifiers[0].strength.to_f32();
+            [
+                strength(&rules.chase),
+                strength(&rules.escape),
+                strength(&rules.avoid),
+                strength(&rules.select),
+                strength(&rules.final_),
+            ]
         };
-        let (with, without) = (total(0.71), total(0.0));
-        assert!(with[0] > without[0] + 100.0, "{with:?} {without:?}");
-        assert!(with[1] > without[1] + 100.0, "{with:?} {without:?}");
+        let close = |a: [f32; NODES], b: [f32; NODES]| {
+            assert!(
+                a.iter().zip(b).all(|(x, y)| (x - y).abs() < 0.01),
+                "{a:?} {b:?}"
+            );
+        };
+        // FINAL: 100 - 10 + 100; it owes SELECT 0.5 * min(10, 100) = 5.
+        // SELECT: 100 - 10 + 5; it owes CHASE, whose move it forwarded,
+        // 0.5 * min(10, 5) = 2.5. ESCAPE and AVOID supplied nothing used.
+        close(after(0.5), [92.5, 90.0, 90.0, 95.0, 190.0]);
+        // No brigade: everyone below FINAL just pays its bid.
+        close(after(0.0), [90.0, 90.0, 90.0, 90.0, 190.0]);
     }
 
     #[test]

@@ -22,9 +22,11 @@ use crate::params::{Credit, Params};
 /// message), rules that generalise (`#` at 0.33 in covering and the GA,
 /// pass-through at 0.33 in actions), new rules at the initial strength (an
 /// untested rule must not outbid a proven one in a state that is rarely
-/// seen), covering of weak match sets, a little uniform exploration so a
-/// right rule whose strength decayed is retried, and a slow niche GA whose
-/// offspring replace the weakest rules of the whole population.
+/// seen), covering of weak match sets, uniform exploration on a quarter of
+/// the learning steps (an overgeneral rule is tried, and penalised, in the
+/// rare states where it is wrong; a right rule whose strength decayed is
+/// retried), and a niche GA (XCS's niche mutation) every 10 learning steps
+/// whose offspring replace the weakest rules of the whole population.
 pub const fn robot_params() -> Params {
     Params {
         credit: Credit::Winner,
@@ -32,7 +34,7 @@ pub const fn robot_params() -> Params {
         dont_care: 0.33,
         pass_through: 0.33,
         inherit_strength: false,
-        explore_uniform: 0.05,
+        explore_uniform: 0.25,
         ga_period: 10,
         crowding_subpop: 64,
         niche_ga: true,

@@ -90,7 +90,7 @@ pub const TURN_BITS: u8 = 3;
 
 /// The five systems' shapes for `inputs`, in [`Node`](super::Node) order.
 pub fn shapes(inputs: Inputs) -> Result<[Shape; 5], Error> {
-    let coordinator = Shape::with_conditions(2, COORDINATOR_PAYLOAD + TAG_BITS, MOVE_BITS)?;
+    let coordinator = Shape::forwarding(2, COORDINATOR_PAYLOAD + TAG_BITS, MOVE_BITS)?;
     let [chase, escape, avoid] = match inputs {
         Inputs::Needed => [4, 3, 8],
         Inputs::Full => [PERCEPT_BITS; 3],
