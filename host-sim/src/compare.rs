@@ -297,9 +297,9 @@ impl Comparison {
 
 /// One cycle of a trajectory, as a CRC-32 of its percept and trace.
 fn fingerprint(percept: &Percept, trace: &Trace) -> u32 {
-    let mut buf = [0u8; 64];
+    let mut buf = [0u8; 128];
     let bytes = postcard::to_slice(&(percept, trace), &mut buf)
-        .expect("a percept and a trace take fewer than 64 bytes");
+        .expect("a percept and a trace take fewer than 128 bytes");
     crc32fast::hash(bytes)
 }
 

@@ -10,7 +10,7 @@ use host_sim::numeric::Numeric;
 use host_sim::output::AtomicFile;
 use host_sim::remote::{connect, RemoteError};
 use host_sim::robot_cli::{self, RobotError, WorldArgs};
-use host_sim::train::{defaults, robot_params, TrainConfig, TrainMode};
+use host_sim::train::{defaults, robot_params, Evaluation, TrainConfig, TrainMode};
 use host_sim::{with_capacity, with_numeric};
 use indicatif::{ProgressBar, ProgressStyle};
 use lcs_nostd::protocol::DeviceInfo;
@@ -261,6 +261,11 @@ enum Command {
         /// in, so the same map gives the training's figure).
         #[arg(long)]
         seed: Option<u64>,
+        /// Evaluate on this many generated maps (walls, rooms, corridors,
+        /// rocks; drawn from the seed) instead of the --map one: worlds the
+        /// controller has never seen.
+        #[arg(long)]
+        generated: Option<u32>,
         /// Print one JSON object as the last line of stdout.
         #[arg(long)]
         json: bool,
@@ -675,17 +680,29 @@ fn run(cli: Cli) -> Result<(), CliError> {
             rules,
             steps,
             seed,
+            generated,
             json,
             world,
         } => {
             let (map, world) = world.load()?;
-            let (header, seed, eval) = robot_cli::eval_file(&rules, &map, &world, seed, steps)?;
-            let summary = json!({
+            let maps = match generated {
+                None => vec![map],
+                Some(count) => robot_cli::generated_maps(count, seed.unwrap_or(1), &world)?,
+            };
+            let (header, seed, evals) = robot_cli::eval_file(&rules, &maps, &world, seed, steps)?;
+            let eval = evals
+                .iter()
+                .fold(Evaluation::default(), |all, e| all.merged(e));
+            let mut summary = json!({
                 "rules": rules.display().to_string(), "mode": header.mode.name(), "numeric": header.numeric,
-                "seed": seed, "steps": eval.steps(), "exploit_correct_ratio": eval.ratio(),
+                "seed": seed, "maps": maps.len(), "steps": eval.steps(), "exploit_correct_ratio": eval.ratio(),
                 "catches": eval.catches, "losses": eval.losses,
                 "node_exploit_ratios": host_sim::train::PerNode(eval.nodes),
             });
+            if generated.is_some() {
+                summary["map_ratios"] =
+                    json!(evals.iter().map(Evaluation::ratio).collect::<Vec<_>>());
+            }
             if json {
                 println!("{summary}");
             } else {

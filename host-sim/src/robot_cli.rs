@@ -587,16 +587,25 @@ fn numeric_of(header: &Header) -> Result<Numeric, RulesError> {
         .ok_or_else(|| RulesError::Decode(format!("unknown numeric type {:?}", header.numeric)))
 }
 
-/// Evaluates a saved rule base frozen in a world seeded `seed`, by default
-/// the one its training evaluated in. Returns the header, the seed and the
-/// evaluation.
+/// `count` generated maps ([`Map::random`]) drawn from `seed`, each
+/// leaving room for an object under `world`.
+pub fn generated_maps(count: u32, seed: u64, world: &WorldConfig) -> Result<Vec<Map>, RobotError> {
+    let mut rng = lcs_nostd::Xoshiro128::from_u64(seed ^ 0x6E7E_4A7E_D000_0003);
+    Ok((0..count)
+        .map(|_| Map::random(&mut rng, world.emergency_radius))
+        .collect())
+}
+
+/// Evaluates a saved rule base frozen on each of `maps`, in worlds seeded
+/// `seed`, by default the one its training evaluated in. Returns the header,
+/// the seed and an evaluation per map.
 pub fn eval_file(
     path: &Path,
-    map: &Map,
+    maps: &[Map],
     world: &WorldConfig,
     seed: Option<u64>,
     steps: u64,
-) -> Result<(Header, u64, Evaluation), RobotError> {
+) -> Result<(Header, u64, Vec<Evaluation>), RobotError> {
     let bytes = read(path)?;
     let rules_error = |source| RobotError::Rules {
         path: path.to_owned(),
@@ -605,17 +614,28 @@ pub fn eval_file(
     let (header, body) = rules_file::decode(&bytes).map_err(rules_error)?;
     let numeric = numeric_of(&header).map_err(rules_error)?;
     let seed = seed.unwrap_or_else(|| evaluation_seed(header.seed));
-    let evaluation = with_numeric!(numeric, S => match header.mode {
+    fn each<S: Strength, C: Controller<S> + Clone>(
+        robot: &C,
+        maps: &[Map],
+        world: &WorldConfig,
+        seed: u64,
+        steps: u64,
+    ) -> Result<Vec<Evaluation>, TrainError> {
+        maps.iter()
+            .map(|map| evaluate(&mut robot.clone(), map, world, seed, steps, |_, _| {}))
+            .collect()
+    }
+    let evaluations = with_numeric!(numeric, S => match header.mode {
         TrainMode::Monolithic => {
-            let mut robot = load::<S, RobotMonolithic<S>>(&header, body).map_err(rules_error)?;
-            evaluate(&mut robot, map, world, seed, steps, |_, _| {})?
+            let robot = load::<S, RobotMonolithic<S>>(&header, body).map_err(rules_error)?;
+            each(&robot, maps, world, seed, steps)?
         }
         _ => {
-            let mut robot = load::<S, RobotHierarchy<S>>(&header, body).map_err(rules_error)?;
-            evaluate(&mut robot, map, world, seed, steps, |_, _| {})?
+            let robot = load::<S, RobotHierarchy<S>>(&header, body).map_err(rules_error)?;
+            each(&robot, maps, world, seed, steps)?
         }
     });
-    Ok((header, seed, evaluation))
+    Ok((header, seed, evaluations))
 }
 
 /// A saved rule base as text.

@@ -372,6 +372,20 @@ impl Evaluation {
     pub fn steps(&self) -> u64 {
         self.moves.count
     }
+
+    /// This evaluation and `other` counted together.
+    pub fn merged(&self, other: &Evaluation) -> Evaluation {
+        let add = |a: Tally, b: Tally| Tally {
+            count: a.count + b.count,
+            correct: a.correct + b.correct,
+        };
+        Evaluation {
+            moves: add(self.moves, other.moves),
+            catches: self.catches + other.catches,
+            losses: self.losses + other.losses,
+            nodes: std::array::from_fn(|i| add(self.nodes[i], other.nodes[i])),
+        }
+    }
 }
 
 /// What the teacher says about one cycle.
