@@ -882,8 +882,8 @@ const COLUMNS: &str = "
 - cumulative ratio: the paper's figure, correct moves over all training moves.
 - steps to 90% / 95%: the first step at which the last 1000 training moves (a full window)
   reached the ratio; median and mean over the seeds that reached it (how many did). In
-  modular training a seed often reaches it in level 1 or only in level 3, so the seeds'
-  steps are far apart: the median is the typical seed.
+  modular training the whole move is right once the coordinators are trained, at the end
+  of shaping, so this is about the length of shaping.
 - saturations, rounding losses: fixed-point results clamped to the range, and non-zero taxes
   or payments that rounded to zero; summed over the five nodes, mean per run.
 - leaves f64's trajectory: the first training step whose percept or trace (every node's

@@ -202,6 +202,22 @@ mod tests {
     }
 
     #[test]
+    fn a_file_of_the_previous_format_is_named_as_such() {
+        // Version 2 had no `inputs` in its header: only the version is read.
+        let mut bytes = MAGIC.to_vec();
+        bytes.extend(postcard::to_stdvec(&2u16).unwrap());
+        bytes.extend(b"an older header and body");
+        let crc = crc32fast::hash(&bytes);
+        bytes.extend(crc.to_le_bytes());
+        let error = decode(&bytes).unwrap_err();
+        assert_eq!(error, RulesError::Version(2));
+        assert_eq!(
+            error.to_string(),
+            "rules file version 2, this build reads version 3"
+        );
+    }
+
+    #[test]
     fn body_must_decode_exactly() {
         let bytes = sample();
         let (_, body) = decode(&bytes).unwrap();

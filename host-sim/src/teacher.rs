@@ -3,7 +3,7 @@
 //!
 //! That the percept alone fixes the correct move is the paper's "Markov
 //! environment"; the world's tests check it against the world's geometry.
-//! The behaviours, in priority order (DESIGN 3.1):
+//! The behaviours, in priority order:
 //!
 //! | behaviour | when | intended move |
 //! |---|---|---|

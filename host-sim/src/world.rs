@@ -1,5 +1,5 @@
 //! The paper's world: a bounded grid with obstacles, a fixed goal and lair,
-//! the robot, and a moving object that walks to the goal (DESIGN 3.1).
+//! the robot, and a moving object that walks to the goal.
 //!
 //! # Map format
 //!

@@ -409,8 +409,9 @@ impl<S: Strength, const N: usize> ClassifierSystem<S, N> {
         None
     }
 
-    /// The auction and the winners: the top slot and the greedy one;
-    /// `None` when nothing matched.
+    /// The auction and the winners: the top slot and the greedy one (the
+    /// highest noise-free bid but the cover's; ties: the first; the top slot
+    /// on an exploit step); `None` when nothing matched.
     fn decide(
         &mut self,
         list: &[Message],
@@ -420,20 +421,68 @@ impl<S: Strength, const N: usize> ClassifierSystem<S, N> {
         if self.matched.is_empty() {
             return None;
         }
-        let (top, greedy) = self.auction(list, learning, covered);
-        let top_posted = self.posted(top, list);
-        self.winners.clear();
-        match self.params.credit {
-            Credit::Winner => {
-                let _ = self.winners.push(self.matched[top]);
+        let action_set = self.params.credit == Credit::ActionSet;
+        // On the stack, not in the system: the auction is their only user.
+        let mut bids: heapless::Vec<S, N> = heapless::Vec::new();
+        let mut clean: heapless::Vec<S, N> = heapless::Vec::new();
+        let mut posted: heapless::Vec<u32, N> = heapless::Vec::new();
+        let mut greedy: Option<(usize, S)> = None;
+        for slot in 0..self.matched.len() {
+            let index = self.matched[slot];
+            let arith = &mut self.stats.arith;
+            let b = bid(
+                &self.population[index as usize],
+                self.shape,
+                &self.rates,
+                arith,
+            );
+            if action_set {
+                let _ = posted.push(self.posted(slot, list));
+                let _ = clean.push(if Some(index) == covered { S::ZERO } else { b });
+            } else if Some(index) != covered && greedy.is_none_or(|(_, best)| b > best) {
+                greedy = Some((slot, b));
             }
-            Credit::ActionSet => {
-                for slot in 0..self.matched.len() {
-                    if self.posted(slot, list) == top_posted {
-                        let _ = self.winners.push(self.matched[slot]);
-                    }
+            let b = if learning {
+                noisy_bid(
+                    b,
+                    self.rates.bid_noise,
+                    &mut self.rng,
+                    &mut self.stats.arith,
+                )
+            } else {
+                b
+            };
+            let _ = bids.push(b);
+        }
+        let uniform = learning
+            && self.params.explore_uniform > 0.0
+            && self.rng.chance(self.params.explore_uniform);
+        let selection = match (learning, uniform) {
+            (false, _) => None,
+            (true, true) => Some(Selection::Uniform),
+            (true, false) => Some(self.params.selection),
+        };
+        let credit = self.params.credit;
+        let top = choose::<S, N>(&posted, &bids, credit, selection, &mut self.rng);
+        let greedy = match (learning, action_set) {
+            (false, _) => Some(top),
+            (true, false) => greedy.map(|(slot, _)| slot),
+            (true, true) => {
+                // The greedy action is the highest sum of noise-free bids.
+                let any = self.matched.iter().any(|&i| Some(i) != covered);
+                let best = choose::<S, N>(&posted, &clean, credit, None, &mut self.rng);
+                any.then_some(best)
+            }
+        };
+        self.winners.clear();
+        if action_set {
+            for (slot, &p) in posted.iter().enumerate() {
+                if p == posted[top] {
+                    let _ = self.winners.push(self.matched[slot]);
                 }
             }
+        } else {
+            let _ = self.winners.push(self.matched[top]);
         }
         Some((top, greedy))
     }
@@ -651,68 +700,6 @@ impl<S: Strength, const N: usize> ClassifierSystem<S, N> {
                 index
             }
         }
-    }
-
-    /// Holds the auction over the match set and returns the top winner's
-    /// slot in it, and the greedy one: the highest noise-free bid but the cover's
-    /// (ties: the first), or the top slot on an exploit step.
-    fn auction(
-        &mut self,
-        list: &[Message],
-        learning: bool,
-        covered: Option<u16>,
-    ) -> (usize, Option<usize>) {
-        // On the stack, not in the system: the auction is the only user.
-        let mut bids: heapless::Vec<S, N> = heapless::Vec::new();
-        let mut greedy: Option<(usize, S)> = None;
-        let arith = &mut self.stats.arith;
-        for (slot, &i) in self.matched.iter().enumerate() {
-            let b = bid(&self.population[i as usize], self.shape, &self.rates, arith);
-            if Some(i) != covered && greedy.is_none_or(|(_, best)| b > best) {
-                greedy = Some((slot, b));
-            }
-            let b = if learning {
-                noisy_bid(b, self.rates.bid_noise, &mut self.rng, arith)
-            } else {
-                b
-            };
-            let _ = bids.push(b);
-        }
-        let uniform = learning
-            && self.params.explore_uniform > 0.0
-            && self.rng.chance(self.params.explore_uniform);
-        let selection = match (learning, uniform) {
-            (false, _) => None,
-            (true, true) => Some(Selection::Uniform),
-            (true, false) => Some(self.params.selection),
-        };
-        let mut posted: heapless::Vec<u32, N> = heapless::Vec::new();
-        if self.params.credit == Credit::ActionSet {
-            for slot in 0..self.matched.len() {
-                let _ = posted.push(self.posted(slot, list));
-            }
-        }
-        let top = choose::<S, N>(&posted, &bids, self.params.credit, selection, &mut self.rng);
-        if !learning {
-            return (top, Some(top));
-        }
-        if self.params.credit == Credit::ActionSet {
-            // The greedy action is the highest sum of noise-free bids.
-            let mut clean: heapless::Vec<S, N> = heapless::Vec::new();
-            for &i in &self.matched {
-                let b = if Some(i) == covered {
-                    S::ZERO
-                } else {
-                    let arith = &mut self.stats.arith;
-                    bid(&self.population[i as usize], self.shape, &self.rates, arith)
-                };
-                let _ = clean.push(b);
-            }
-            let any = self.matched.iter().any(|&i| Some(i) != covered);
-            let best = choose::<S, N>(&posted, &clean, Credit::ActionSet, None, &mut self.rng);
-            return (top, any.then_some(best));
-        }
-        (top, greedy.map(|(slot, _)| slot))
     }
 
     fn run_ga(&mut self) {

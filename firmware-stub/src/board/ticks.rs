@@ -1,4 +1,4 @@
-//! Cycle measurement with SysTick (DESIGN.md section 5). DWT's cycle counter
+//! Cycle measurement with SysTick (instructions = ticks * 40 / 64 under QEMU `-icount shift=6`). DWT's cycle counter
 //! reads 0 under QEMU; SysTick on the core clock does count.
 //!
 //! SysTick runs free on the core clock (`SystClkSource::Core`) from the

@@ -46,7 +46,7 @@ use super::percept::{Move, Percept};
 use super::wiring::{self, source_of, Source};
 use crate::classifier::RuleBase;
 use crate::error::Error;
-use crate::message::Message;
+use crate::message::{Message, MessageList};
 use crate::params::Params;
 use crate::strength::Strength;
 use crate::system::{ClassifierSystem, Mode, Stats};
@@ -68,11 +68,26 @@ pub struct Hierarchy<
     select: ClassifierSystem<S, L>,
     final_: ClassifierSystem<S, F>,
     inputs: Inputs,
-    /// The last cycle's lists of the two systems that read other systems'
-    /// messages, for the brigade: who supplied what.
-    select_list: crate::message::MessageList<3>,
-    final_list: crate::message::MessageList<3>,
+    /// Every system's message list of the last cycle.
+    lists: Lists,
     learned: [bool; NODES],
+}
+
+/// The five message lists of a cycle: each system's, built anew every cycle
+/// (see [`wiring`](super::wiring) for what they hold). The brigade reads the
+/// coordinators' to know who supplied what.
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+pub struct Lists {
+    /// `CHASE`'s: the detector message.
+    pub chase: MessageList<1>,
+    /// `ESCAPE`'s: the detector message.
+    pub escape: MessageList<1>,
+    /// `AVOID`'s: the detector message facing the intended move.
+    pub avoid: MessageList<1>,
+    /// `SELECT`'s: the two proposals and the detector bits.
+    pub select: MessageList<3>,
+    /// `FINAL`'s: the intended move, `AVOID`'s and the detector bit.
+    pub final_: MessageList<3>,
 }
 
 /// The rule bases of a [`Hierarchy`], for snapshots.
@@ -184,8 +199,7 @@ impl<
             select: ClassifierSystem::new(select, params, seed_of(Node::Select))?,
             final_: ClassifierSystem::new(final_, params, seed_of(Node::Final))?,
             inputs,
-            select_list: crate::message::MessageList::new(),
-            final_list: crate::message::MessageList::new(),
+            lists: Lists::default(),
             learned: [false; NODES],
         })
     }
@@ -203,8 +217,7 @@ impl<
         self.select = ClassifierSystem::new(select, params, seed_of(Node::Select))?;
         self.final_ = ClassifierSystem::new(final_, params, seed_of(Node::Final))?;
         self.inputs = inputs;
-        self.select_list.clear();
-        self.final_list.clear();
+        self.lists = Lists::default();
         self.learned = [false; NODES];
         Ok(())
     }
@@ -212,6 +225,11 @@ impl<
     /// What level 1 reads.
     pub fn inputs(&self) -> Inputs {
         self.inputs
+    }
+
+    /// The message lists of the last cycle.
+    pub fn lists(&self) -> &Lists {
+        &self.lists
     }
 
     /// Restarts every system's random stream as [`Hierarchy::new`] would for
@@ -334,32 +352,39 @@ impl<
                 trace.winners[node as usize] = decision.winner;
             };
 
-        let view = wiring::chase_view(percept, self.inputs);
-        let chase = self.chase.cycle(&[view], learn(Node::Chase))?;
+        self.lists.chase = MessageList::single(wiring::chase_view(percept, self.inputs));
+        let chase = self
+            .chase
+            .cycle(self.lists.chase.as_slice(), learn(Node::Chase))?;
         record(Node::Chase, &chase, &as_move);
-        let view = wiring::escape_view(percept, self.inputs);
-        let escape = self.escape.cycle(&[view], learn(Node::Escape))?;
+        self.lists.escape = MessageList::single(wiring::escape_view(percept, self.inputs));
+        let escape = self
+            .escape
+            .cycle(self.lists.escape.as_slice(), learn(Node::Escape))?;
         record(Node::Escape, &escape, &as_move);
 
-        self.select_list =
+        self.lists.select =
             wiring::select_list(percept, as_move(chase.action), as_move(escape.action));
         let select = self
             .select
-            .cycle(self.select_list.as_slice(), learn(Node::Select))?;
+            .cycle(self.lists.select.as_slice(), learn(Node::Select))?;
         let intended = as_move(select.action);
         record(Node::Select, &select, &as_move);
 
         let view = wiring::avoid_view(percept, intended, self.inputs);
-        let avoid = self.avoid.cycle(&[view], learn(Node::Avoid))?;
+        self.lists.avoid = MessageList::single(view);
+        let avoid = self
+            .avoid
+            .cycle(self.lists.avoid.as_slice(), learn(Node::Avoid))?;
         let around = wiring::avoid_move(avoid.action, intended);
         record(Node::Avoid, &avoid, &|turn| {
             wiring::avoid_move(turn, intended)
         });
 
-        self.final_list = wiring::final_list(percept, intended, around);
+        self.lists.final_ = wiring::final_list(percept, intended, around);
         let last = self
             .final_
-            .cycle(self.final_list.as_slice(), learn(Node::Final))?;
+            .cycle(self.lists.final_.as_slice(), learn(Node::Final))?;
         let action = as_move(last.action);
         record(Node::Final, &last, &as_move);
 
@@ -382,7 +407,7 @@ impl<
         let i = income(Node::Final, &owed, &mut arith);
         Self::settle_node(
             &mut self.final_,
-            self.final_list.as_slice(),
+            self.lists.final_.as_slice(),
             coordinator,
             i,
             &learned,
@@ -392,7 +417,7 @@ impl<
         let i = income(Node::Select, &owed, &mut arith);
         Self::settle_node(
             &mut self.select,
-            self.select_list.as_slice(),
+            self.lists.select.as_slice(),
             coordinator,
             i,
             &learned,
@@ -531,6 +556,18 @@ mod tests {
             let trace = robot.decide(&percept(i % 2 == 0, false, i), &plan).unwrap();
             assert!(trace.posted.iter().all(Option::is_some));
             assert_eq!(Some(trace.action), trace.posted(Node::Final));
+            // FINAL's list holds what SELECT and AVOID posted this cycle.
+            let lists = robot.lists();
+            assert_eq!(lists.select.len(), 3);
+            let posted = |slot: usize| lists.final_.as_slice()[slot].bits() & 0xF;
+            assert_eq!(
+                posted(0),
+                trace.posted(Node::Select).unwrap().to_message().bits()
+            );
+            assert_eq!(
+                posted(1),
+                trace.posted(Node::Avoid).unwrap().to_message().bits()
+            );
             robot.settle(&final_reward(100.0));
         }
     }

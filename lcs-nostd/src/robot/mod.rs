@@ -9,7 +9,7 @@ mod percept;
 pub mod wiring;
 
 pub use controller::{Controller, Inputs, Node, Plan, Trace, NODES};
-pub use hierarchy::{Hierarchy, HierarchyRules};
+pub use hierarchy::{Hierarchy, HierarchyRules, Lists};
 pub use monolithic::Monolithic;
 pub use percept::{sector, step, Move, Percept, DIRECTIONS, MOVE_BITS, PERCEPT_BITS};
 pub use wiring::{ahead_ring, source_of, tagged, Source};
