@@ -138,8 +138,12 @@ fn the_firmware_answers_every_fault_and_keeps_its_state() {
             }),
         )
     };
-    let first = raw(&mut qemu.link, &step(1), 1);
-    let good = step(2);
+    // A frozen system that matches nothing acts at random: reseed before each
+    // step so that the same state gives the same trace.
+    let reseed = |seq| frame(seq, Request::Reseed { seed: 7 });
+    assert_eq!(raw(&mut qemu.link, &reseed(1), 1).len(), 1);
+    let first = raw(&mut qemu.link, &step(2), 1);
+    let good = step(4);
     let mut flipped = good.clone();
     let n = flipped.len();
     flipped[n - 2] ^= 0x04;
@@ -168,13 +172,13 @@ fn the_firmware_answers_every_fault_and_keeps_its_state() {
         ),
         (
             "unknown tag",
-            frame(2, (250u8, 0u8)),
+            frame(3, (250u8, 0u8)),
             ProtocolError::Frame(FrameError::Malformed),
         ),
         (
             "wrong version",
             frame(
-                2,
+                3,
                 Request::Hello {
                     version: PROTOCOL_VERSION + 1,
                 },
@@ -185,8 +189,8 @@ fn the_firmware_answers_every_fault_and_keeps_its_state() {
         ),
         (
             "replayed sequence",
-            step(1),
-            ProtocolError::Sequence { expected: 2 },
+            step(2),
+            ProtocolError::Sequence { expected: 3 },
         ),
     ];
     for (name, bytes, expected) in faults {
@@ -206,6 +210,7 @@ fn the_firmware_answers_every_fault_and_keeps_its_state() {
         }
     }
     // State intact: the same step answers as before the faults.
+    assert_eq!(raw(&mut qemu.link, &reseed(3), 1).len(), 1);
     let again = raw(&mut qemu.link, &good, 1);
     match (&first[0], &again[0]) {
         (
@@ -214,11 +219,11 @@ fn the_firmware_answers_every_fault_and_keeps_its_state() {
                 ..
             }),
             Ok(Envelope {
-                seq: 2,
+                seq: 4,
                 body: Response::Trace(b),
             }),
         ) => {
-            assert_eq!(a.action, b.action)
+            assert_eq!(a, b)
         }
         other => panic!("{other:?}"),
     }
