@@ -76,26 +76,18 @@ pub(crate) fn settle<S: Strength>(
     rates: &Rates<S>,
     arith: &mut Arith,
 ) {
-    // Walk the match set and tax the unmatched runs between its members in
-    // tight loops, rather than testing every classifier for membership.
-    let mut winner_iter = winners.iter().peekable();
     let mut paid = S::ZERO;
-    let mut unsettled = 0;
-    for &index in matched {
-        let index = index as usize;
-        life_tax(&mut population[unsettled..index], rates, arith);
-        unsettled = index + 1;
-        let classifier = &mut population[index];
-        let b = bid(classifier, shape, rates, arith);
-        if winner_iter.next_if(|&&w| w as usize == index).is_some() {
-            classifier.strength = classifier.strength.sub(b, arith);
+    charge(
+        population,
+        shape,
+        (matched, winners),
+        rates,
+        arith,
+        |winner, b, arith| {
+            winner.strength = winner.strength.sub(b, arith);
             paid = paid.add(b, arith);
-        } else {
-            let tax = b.portion(rates.bid_tax, arith);
-            classifier.strength = classifier.strength.sub(tax, arith);
-        }
-    }
-    life_tax(&mut population[unsettled..], rates, arith);
+        },
+    );
     let passed_back = paid.portion(rates.discount, arith);
     share(population, previous, passed_back, arith);
 }
@@ -123,6 +115,35 @@ pub(crate) fn settle_after_income<S: Strength>(
     } else {
         income.div_count(winners.len() as u32)
     };
+    let mut order = winners.iter();
+    charge(
+        population,
+        shape,
+        (matched, winners),
+        rates,
+        arith,
+        |winner, b, arith| {
+            winner.strength = winner.strength.sub(b, arith).add(share, arith);
+            let passed = b.min_of(share.max_of(S::ZERO));
+            if let Some(&index) = order.next() {
+                paid(index, passed.portion(rates.discount, arith));
+            }
+        },
+    );
+}
+
+/// The taxes of a step (eq. 4 on matched losers, eq. 3 on the others) and,
+/// for each winner in order, `winner` with its bid (eq. 1). Walks the match
+/// set and taxes the unmatched runs between its members in tight loops,
+/// rather than testing every classifier for membership.
+fn charge<S: Strength>(
+    population: &mut [Classifier<S>],
+    shape: Shape,
+    (matched, winners): (&[u16], &[u16]),
+    rates: &Rates<S>,
+    arith: &mut Arith,
+    mut winner: impl FnMut(&mut Classifier<S>, S, &mut Arith),
+) {
     let mut winner_iter = winners.iter().peekable();
     let mut unsettled = 0;
     for &index in matched {
@@ -132,9 +153,7 @@ pub(crate) fn settle_after_income<S: Strength>(
         let classifier = &mut population[at];
         let b = bid(classifier, shape, rates, arith);
         if winner_iter.next_if(|&&w| w == index).is_some() {
-            classifier.strength = classifier.strength.sub(b, arith).add(share, arith);
-            let passed = b.min_of(share.max_of(S::ZERO));
-            paid(index, passed.portion(rates.discount, arith));
+            winner(classifier, b, arith);
         } else {
             let tax = b.portion(rates.bid_tax, arith);
             classifier.strength = classifier.strength.sub(tax, arith);

@@ -309,17 +309,20 @@ impl<
         }
     }
 
-    /// Settles `system`'s cycle with `income`; the bid shares it owes go to
-    /// the posters of the entries of `list` (payload width `payload`) that learn.
+    /// Settles coordinator `node`'s cycle: its income is its reward plus
+    /// what its consumers already owe it; the bid shares it owes go to the
+    /// posters of the entries of its list that learn.
     fn settle_node<const N: usize>(
         system: &mut ClassifierSystem<S, N>,
+        node: Node,
         list: &[Message],
-        payload: u8,
-        income: S,
+        rewards: &[S; NODES],
         learned: &[bool; NODES],
         owed: &mut [S; NODES],
         arith: &mut crate::strength::Arith,
     ) {
+        let payload = wiring::COORDINATOR_PAYLOAD;
+        let income = rewards[node as usize].add(owed[node as usize], arith);
         system.settle(income, supplied(list, payload), |index, amount| {
             if let Some(node) = list.get(index).and_then(|&m| supplier(m, payload)) {
                 if learned[node as usize] {
@@ -398,39 +401,36 @@ impl<
         self.learned = [false; NODES];
         let mut arith = crate::strength::Arith::default();
         let mut owed = [S::ZERO; NODES];
-        let income = |node: Node, owed: &[S; NODES], arith: &mut crate::strength::Arith| {
-            rewards[node as usize].add(owed[node as usize], arith)
-        };
-        let coordinator = wiring::COORDINATOR_PAYLOAD;
         // Top-down: every consumer settles before its suppliers, so what it
         // pays them is already in their income.
-        let i = income(Node::Final, &owed, &mut arith);
         Self::settle_node(
             &mut self.final_,
+            Node::Final,
             self.lists.final_.as_slice(),
-            coordinator,
-            i,
+            rewards,
             &learned,
             &mut owed,
             &mut arith,
         );
-        let i = income(Node::Select, &owed, &mut arith);
         Self::settle_node(
             &mut self.select,
+            Node::Select,
             self.lists.select.as_slice(),
-            coordinator,
-            i,
+            rewards,
             &learned,
             &mut owed,
             &mut arith,
         );
         // Level 1 reads only the detectors: nothing to pass on.
-        let i = income(Node::Avoid, &owed, &mut arith);
-        self.avoid.settle(i, 0, |_, _| {});
-        let i = income(Node::Escape, &owed, &mut arith);
-        self.escape.settle(i, 0, |_, _| {});
-        let i = income(Node::Chase, &owed, &mut arith);
-        self.chase.settle(i, 0, |_, _| {});
+        let mut income = |node: Node| rewards[node as usize].add(owed[node as usize], &mut arith);
+        let (avoid, escape, chase) = (
+            income(Node::Avoid),
+            income(Node::Escape),
+            income(Node::Chase),
+        );
+        self.avoid.settle(avoid, 0, |_, _| {});
+        self.escape.settle(escape, 0, |_, _| {});
+        self.chase.settle(chase, 0, |_, _| {});
     }
 
     fn end_episode(&mut self) {

@@ -127,22 +127,19 @@ pub fn escape_view(percept: &Percept, inputs: Inputs) -> Message {
 /// lost detector bits.
 pub fn select_list(percept: &Percept, chase: Move, escape: Move) -> MessageList<3> {
     let flags = number((percept.emergency as u32) << 1 | percept.lost as u32, 2).bits();
+    coordinator_list([
+        (chase.to_message().bits(), Source::Chase),
+        (escape.to_message().bits(), Source::Escape),
+        (flags, Source::Detectors),
+    ])
+}
+
+/// A coordinator's list: three payloads, each tagged with its poster.
+fn coordinator_list(entries: [(u32, Source); 3]) -> MessageList<3> {
     let mut list = MessageList::new();
-    for message in [
-        tagged(
-            chase.to_message().bits(),
-            COORDINATOR_PAYLOAD,
-            Source::Chase,
-        ),
-        tagged(
-            escape.to_message().bits(),
-            COORDINATOR_PAYLOAD,
-            Source::Escape,
-        ),
-        tagged(flags, COORDINATOR_PAYLOAD, Source::Detectors),
-    ] {
+    for (payload, source) in entries {
         // Three messages into a list of three.
-        let _ = list.post(message);
+        let _ = list.post(tagged(payload, COORDINATOR_PAYLOAD, source));
     }
     list
 }
@@ -188,23 +185,11 @@ pub fn avoid_move(action: Message, intended: Move) -> Move {
 /// intended direction is blocked.
 pub fn final_list(percept: &Percept, intended: Move, avoid: Move) -> MessageList<3> {
     let blocked = number(percept.blocked(intended.direction) as u32, 1).bits();
-    let mut list = MessageList::new();
-    for message in [
-        tagged(
-            intended.to_message().bits(),
-            COORDINATOR_PAYLOAD,
-            Source::Select,
-        ),
-        tagged(
-            avoid.to_message().bits(),
-            COORDINATOR_PAYLOAD,
-            Source::Avoid,
-        ),
-        tagged(blocked, COORDINATOR_PAYLOAD, Source::Detectors),
-    ] {
-        let _ = list.post(message);
-    }
-    list
+    coordinator_list([
+        (intended.to_message().bits(), Source::Select),
+        (avoid.to_message().bits(), Source::Avoid),
+        (blocked, Source::Detectors),
+    ])
 }
 
 #[cfg(test)]
