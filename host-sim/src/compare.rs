@@ -36,7 +36,9 @@ use crate::qemu::FIRMWARE_NUMERICS;
 use crate::robot_cli::{load, train_with, RobotError, Target};
 use crate::rules_file::{self, RulesError};
 use crate::teacher;
-use crate::train::{evaluation_seed, RobotHierarchy, RobotMonolithic, TrainConfig, TrainMode};
+use crate::train::{
+    evaluation_seed, RobotHierarchy, RobotMonolithic, TrainConfig, TrainMode, Window,
+};
 use crate::with_numeric;
 use crate::world::{Map, World, WorldConfig, WorldError};
 use lcs_nostd::robot::{Controller, Move, Percept, Plan, Trace};
@@ -48,6 +50,9 @@ use std::collections::HashSet;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
+
+/// The files `compare` writes into its output directory.
+pub const COMPARE_FILES: [&str; 3] = ["report.md", "curves.csv", "curves.svg"];
 
 /// The type every other is compared with.
 pub const REFERENCE: Numeric = Numeric::F64;
@@ -249,13 +254,12 @@ impl Comparison {
             seed,
             ..self.config.clone()
         };
-        let capacity = config.steps as usize;
-        let (mut trajectory, mut correct) =
-            (Vec::with_capacity(capacity), Vec::with_capacity(capacity));
+        let mut trajectory = Trajectory::default();
+        let mut crossings = Crossings::new(config.window);
         let every = config.curve_every.max(1);
         let outcome = train_with(numeric, &config, self.params, target, |seen| {
             trajectory.push(fingerprint(seen.percept, seen.trace));
-            correct.push(seen.judgement.whole);
+            crossings.push(seen.judgement.whole);
             if seen.step.is_multiple_of(every) {
                 progress(every);
             }
@@ -265,7 +269,7 @@ impl Comparison {
             seed,
             source: Box::new(source),
         })?;
-        progress(correct.len() as u64 % every);
+        progress(trajectory.len() % every);
         let probes = probe_percepts(&config.map, &config.world, seed, PROBE_STEPS)?;
         let learned = with_numeric!(numeric, S => {
             learned::<S>(config.mode, &outcome.rules, &probes)
@@ -281,7 +285,7 @@ impl Comparison {
             seed,
             exploit: outcome.evaluation.ratio(),
             cumulative: outcome.phases.last().map_or(0.0, |p| p.cumulative_ratio),
-            reached: THRESHOLDS.map(|t| first_window_reaching(&correct, config.window, t)),
+            reached: crossings.reached,
             saturations: total(|s| s.arith.saturations),
             rounding_losses: total(|s| s.arith.rounding_losses),
             trajectory,
@@ -303,8 +307,72 @@ fn fingerprint(percept: &Percept, trace: &Trace) -> u32 {
     crc32fast::hash(bytes)
 }
 
-/// The first step (1-based) at which two trajectories differ, or at which
-/// the shorter one ends; `None` if they are the same.
+/// Cycles whose fingerprints a [`Trajectory`] keeps one by one.
+pub const EXACT_STEPS: usize = 65_536;
+
+/// Cycles after [`EXACT_STEPS`] that share one hash in a [`Trajectory`].
+pub const BLOCK_STEPS: u64 = 4096;
+
+/// A run's trajectory in bounded memory: the fingerprint of each of the
+/// first [`EXACT_STEPS`] cycles, then one hash per block of [`BLOCK_STEPS`]
+/// cycles (a million steps take 256 KiB and 1 KiB).
+#[derive(Clone, Debug, Default)]
+pub struct Trajectory {
+    exact: Vec<u32>,
+    blocks: Vec<u32>,
+    block: crc32fast::Hasher,
+    len: u64,
+}
+
+impl Trajectory {
+    /// Adds the next cycle's fingerprint.
+    pub fn push(&mut self, fingerprint: u32) {
+        self.len += 1;
+        if self.exact.len() < EXACT_STEPS {
+            self.exact.push(fingerprint);
+            return;
+        }
+        self.block.update(&fingerprint.to_le_bytes());
+        if (self.len - EXACT_STEPS as u64).is_multiple_of(BLOCK_STEPS) {
+            let done = std::mem::take(&mut self.block);
+            self.blocks.push(done.finalize());
+        }
+    }
+
+    /// Cycles pushed.
+    pub fn len(&self) -> u64 {
+        self.len
+    }
+
+    /// Whether nothing was pushed.
+    pub fn is_empty(&self) -> bool {
+        self.len == 0
+    }
+
+    /// The first step (1-based) at which the two trajectories differ, or at
+    /// which the shorter one ends; `None` if they are the same. Exact within
+    /// the first [`EXACT_STEPS`] cycles; after them, the first step of the
+    /// first block that differs.
+    pub fn first_divergence(&self, other: &Trajectory) -> Option<u64> {
+        if let Some(step) = first_divergence(&self.exact, &other.exact) {
+            return Some(step);
+        }
+        let blocks = self
+            .blocks
+            .iter()
+            .zip(&other.blocks)
+            .position(|(a, b)| a != b);
+        let start = |block: usize| EXACT_STEPS as u64 + block as u64 * BLOCK_STEPS + 1;
+        match blocks {
+            Some(block) => Some(start(block)),
+            None if self.len != other.len => Some(self.len.min(other.len) + 1),
+            None => None,
+        }
+    }
+}
+
+/// The first step (1-based) at which two sequences differ, or at which the
+/// shorter one ends; `None` if they are the same.
 pub fn first_divergence<T: PartialEq>(a: &[T], b: &[T]) -> Option<u64> {
     a.iter()
         .zip(b)
@@ -313,21 +381,39 @@ pub fn first_divergence<T: PartialEq>(a: &[T], b: &[T]) -> Option<u64> {
         .map(|i| i as u64 + 1)
 }
 
-/// The first step (1-based) at which the last `window` moves of `correct`,
-/// a full window, have a correct ratio of at least `threshold`.
-pub fn first_window_reaching(correct: &[bool], window: usize, threshold: f64) -> Option<u64> {
-    let window = window.max(1);
-    let mut right = 0usize;
-    for (i, &c) in correct.iter().enumerate() {
-        right += c as usize;
-        if i >= window {
-            right -= correct[i - window] as usize;
-        }
-        if i + 1 >= window && right as f64 / window as f64 >= threshold {
-            return Some(i as u64 + 1);
+/// The first step (1-based) at which the last `window` moves, a full window,
+/// reach each of [`THRESHOLDS`], counted as the moves arrive.
+#[derive(Clone, Debug)]
+pub struct Crossings {
+    window: Window,
+    step: u64,
+    /// Per threshold, the step, once reached.
+    pub reached: [Option<u64>; THRESHOLDS.len()],
+}
+
+impl Crossings {
+    /// None reached yet, over windows of `window` moves.
+    pub fn new(window: usize) -> Self {
+        Self {
+            window: Window::new(window),
+            step: 0,
+            reached: [None; THRESHOLDS.len()],
         }
     }
-    None
+
+    /// The next move, right or wrong.
+    pub fn push(&mut self, correct: bool) {
+        self.step += 1;
+        self.window.push(correct);
+        if !self.window.is_full() {
+            return;
+        }
+        for (reached, &threshold) in self.reached.iter_mut().zip(&THRESHOLDS) {
+            if reached.is_none() && self.window.ratio() >= threshold {
+                *reached = Some(self.step);
+            }
+        }
+    }
 }
 
 /// The probe percepts of `seed`: the distinct percepts, in order of first
@@ -450,7 +536,7 @@ struct Run {
     reached: [Option<u64>; THRESHOLDS.len()],
     saturations: u64,
     rounding_losses: u64,
-    trajectory: Vec<u32>,
+    trajectory: Trajectory,
     curve: Vec<CurvePoint>,
     learned: Learned,
 }
@@ -620,7 +706,7 @@ impl Report {
                     .collect();
                 let divergences: Vec<u64> = pairs
                     .iter()
-                    .filter_map(|(r, f)| first_divergence(&r.trajectory, &f.trajectory))
+                    .filter_map(|(r, f)| r.trajectory.first_divergence(&f.trajectory))
                     .collect();
                 let reached = |i: usize| {
                     let steps: Vec<f64> = runs
@@ -816,20 +902,19 @@ impl Report {
     }
 
     /// Writes `report.md`, `curves.csv` and `curves.svg` (per type, the mean
-    /// curves over the seeds with a band of one standard deviation) into `out`.
+    /// curves over the seeds with a band of one standard deviation) into
+    /// `out` (claimed with [`crate::output::claim_dir`]), each atomically.
     pub fn write(&self, out: &Path, command: &str) -> Result<Vec<PathBuf>, CompareError> {
         let write = |name: &str, text: String| {
             let path = out.join(name);
-            std::fs::write(&path, text).map_err(|source| CompareError::Write {
-                path: path.clone(),
-                source,
+            crate::output::write_atomic(&path, text.as_bytes()).map_err(|source| {
+                CompareError::Write {
+                    path: path.clone(),
+                    source,
+                }
             })?;
             Ok::<_, CompareError>(path)
         };
-        std::fs::create_dir_all(out).map_err(|source| CompareError::Write {
-            path: out.to_owned(),
-            source,
-        })?;
         let mut files = vec![
             write("report.md", self.markdown(command))?,
             write("curves.csv", self.curves_csv())?,
@@ -1013,16 +1098,56 @@ mod tests {
     }
 
     #[test]
+    fn a_long_trajectory_finds_its_divergence_by_block() {
+        let steps = EXACT_STEPS as u64 + 10 * BLOCK_STEPS + 5;
+        let make = |planted: Option<u64>| {
+            let mut t = Trajectory::default();
+            for step in 1..=steps {
+                t.push(if Some(step) == planted {
+                    7
+                } else {
+                    step as u32
+                });
+            }
+            t
+        };
+        let a = make(None);
+        assert_eq!(a.len(), steps);
+        assert_eq!(a.first_divergence(&make(None)), None);
+        assert_eq!(a.first_divergence(&make(Some(42))), Some(42));
+        // After the exact part: the first step of the block that differs.
+        let late = EXACT_STEPS as u64 + 3 * BLOCK_STEPS + 17;
+        assert_eq!(
+            a.first_divergence(&make(Some(late))),
+            Some(EXACT_STEPS as u64 + 3 * BLOCK_STEPS + 1)
+        );
+        // Memory: one word per block after the exact part.
+        assert_eq!(a.blocks.len(), 10);
+    }
+
+    #[test]
     fn window_threshold_needs_a_full_window() {
         // Ten wrong moves, then right ones: a window of 10 reaches 0.9 when
-        // it holds one wrong move, at step 19.
-        let correct: Vec<bool> = (0..40).map(|i| i >= 10).collect();
-        assert_eq!(first_window_reaching(&correct, 10, 0.9), Some(19));
-        assert_eq!(first_window_reaching(&correct, 10, 1.0), Some(20));
-        assert_eq!(first_window_reaching(&[true; 5], 10, 0.5), None);
+        // it holds one wrong move, at step 19, and 1.0 at step 20.
+        let mut crossings = Crossings::new(10);
+        for i in 0..40 {
+            crossings.push(i >= 10);
+        }
+        assert_eq!(crossings.reached, [Some(19), Some(20)]);
+        let mut short = Crossings::new(10);
+        for _ in 0..5 {
+            short.push(true);
+        }
+        assert_eq!(short.reached, [None, None]);
     }
 
     fn run(numeric: Numeric, seed: u64, trajectory: Vec<u32>, moves: Vec<Move>) -> Run {
+        let trajectory = trajectory
+            .into_iter()
+            .fold(Trajectory::default(), |mut t, f| {
+                t.push(f);
+                t
+            });
         Run {
             numeric,
             seed,

@@ -7,7 +7,7 @@ use host_sim::link::{Link, LinkError, LinkSpec};
 use host_sim::maze::Maze;
 use host_sim::mux::Multiplexer;
 use host_sim::numeric::Numeric;
-use host_sim::output::AtomicFile;
+use host_sim::output::{claim_dir, AtomicFile, OutputError};
 use host_sim::remote::{connect, RemoteError};
 use host_sim::robot_cli::{self, RobotError, WorldArgs};
 use host_sim::train::{defaults, robot_params, Evaluation, TrainConfig, TrainMode};
@@ -15,12 +15,23 @@ use host_sim::{with_capacity, with_numeric};
 use indicatif::{ProgressBar, ProgressStyle};
 use lcs_nostd::protocol::DeviceInfo;
 use lcs_nostd::robot::Inputs;
-use lcs_nostd::{Credit, Params, Selection};
+use lcs_nostd::{Credit, Param, ParamError, Params, Selection};
 use serde_json::json;
 use std::io::Write as _;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::time::Instant;
+
+/// `print!` through [`emit`].
+macro_rules! out {
+    ($($arg:tt)*) => { emit(format_args!($($arg)*)) };
+}
+
+/// `println!` through [`emit`].
+macro_rules! outln {
+    () => { emit(format_args!("\n")) };
+    ($($arg:tt)*) => { emit(format_args!("{}\n", format_args!($($arg)*))) };
+}
 
 #[derive(Parser)]
 #[command(
@@ -63,10 +74,10 @@ struct TrainingArgs {
     #[arg(long, value_enum, default_value_t = TrainMode::Modular)]
     mode: TrainMode,
     /// Cycles of a run, in all phases together.
-    #[arg(long, default_value_t = defaults::STEPS)]
+    #[arg(long, default_value_t = defaults::STEPS, value_parser = clap::value_parser!(u64).range(0..=MAX_STEPS))]
     steps: u64,
     /// Frozen cycles in each exploit evaluation.
-    #[arg(long, default_value_t = defaults::EVAL_STEPS)]
+    #[arg(long, default_value_t = defaults::EVAL_STEPS, value_parser = clap::value_parser!(u64).range(1..=MAX_EVAL_STEPS))]
     eval_steps: u64,
     /// Reward for a correct output.
     #[arg(long, default_value_t = defaults::REWARD)]
@@ -85,8 +96,8 @@ struct TrainingArgs {
     #[arg(long, default_value_t = defaults::SHAPING_THRESHOLD)]
     shaping_threshold: f64,
     /// Modular shaping: cycles in a system's own window.
-    #[arg(long, default_value_t = defaults::SHAPING_WINDOW)]
-    shaping_window: usize,
+    #[arg(long, default_value_t = defaults::SHAPING_WINDOW as u64, value_parser = clap::value_parser!(u64).range(1..=1_000_000))]
+    shaping_window: u64,
     /// Modular shaping: a phase ends after this many cycles even if a system
     /// has not reached the threshold (default: a quarter of --steps).
     #[arg(long)]
@@ -158,7 +169,21 @@ impl TrainingArgs {
             params.dont_care = 0.0;
             params.pass_through = 0.0;
         }
-        params.validate()?;
+        in_range("--reward", self.reward, "in (0, 10000]", |r| {
+            r > 0.0 && r <= 10_000.0
+        })?;
+        in_range("--penalty", self.penalty, "in [0, 30000]", |p| {
+            (0.0..=30_000.0).contains(&p)
+        })?;
+        in_range(
+            "--shaping-threshold",
+            self.shaping_threshold as f32,
+            "in [0, 1]",
+            |t| (0.0..=1.0).contains(&t),
+        )?;
+        in_range("--trainer-random", self.trainer_random, "in [0, 1]", |p| {
+            (0.0..=1.0).contains(&p)
+        })?;
         let mut config = TrainConfig::new(self.mode, self.steps, seed);
         config.inputs = self.inputs.into();
         config.map = map;
@@ -171,7 +196,7 @@ impl TrainingArgs {
         config.reward = self.reward;
         config.penalty = self.penalty;
         config.shaping.threshold = self.shaping_threshold;
-        config.shaping.window = self.shaping_window;
+        config.shaping.window = self.shaping_window as usize;
         if let Some(cap) = self.shaping_cap {
             config.shaping.cap = cap;
         }
@@ -209,6 +234,9 @@ enum Command {
         /// Write every cycle to this CSV file (see docs/trace.md for the columns).
         #[arg(long)]
         trace: Option<PathBuf>,
+        /// Replace the results of an earlier run in --out (and the --trace file).
+        #[arg(long)]
+        force: bool,
         #[command(flatten)]
         target: TargetArgs,
         #[command(flatten)]
@@ -219,7 +247,7 @@ enum Command {
     /// (report.md, curves.csv, curves.svg).
     Compare {
         /// Seeds 1..=N for each type.
-        #[arg(long, default_value_t = 10)]
+        #[arg(long, default_value_t = 10, value_parser = clap::value_parser!(u64).range(1..=1000))]
         seeds: u64,
         /// Strength types to compare, comma-separated; f64 is the reference
         /// and runs in process even when it is not listed.
@@ -232,8 +260,8 @@ enum Command {
         numerics: Vec<Numeric>,
         /// Runs at once (default: the available cores in process, 1 over a
         /// device link: a QEMU run trains at about 400 steps a second).
-        #[arg(long)]
-        jobs: Option<usize>,
+        #[arg(long, value_parser = clap::value_parser!(u64).range(1..=256))]
+        jobs: Option<u64>,
         /// Also measure instructions per learning step and flash size on the
         /// Cortex-M4F and Cortex-M0 (scripts/target-cost: thumb builds and QEMU).
         #[arg(long)]
@@ -244,6 +272,9 @@ enum Command {
         /// Print the table as one JSON object on the last line of stdout.
         #[arg(long)]
         json: bool,
+        /// Replace the results of an earlier comparison in --out.
+        #[arg(long)]
+        force: bool,
         #[command(flatten)]
         target: TargetArgs,
         #[command(flatten)]
@@ -255,7 +286,7 @@ enum Command {
         #[arg(long)]
         rules: PathBuf,
         /// Frozen cycles.
-        #[arg(long, default_value_t = defaults::EVAL_STEPS)]
+        #[arg(long, default_value_t = defaults::EVAL_STEPS, value_parser = clap::value_parser!(u64).range(1..=MAX_EVAL_STEPS))]
         steps: u64,
         /// Seed of the evaluation world (default: the one `train` evaluated
         /// in, so the same map gives the training's figure).
@@ -264,7 +295,7 @@ enum Command {
         /// Evaluate on this many generated maps (walls, rooms, corridors,
         /// rocks; drawn from the seed) instead of the --map one: worlds the
         /// controller has never seen.
-        #[arg(long)]
+        #[arg(long, value_parser = clap::value_parser!(u32).range(1..=1000))]
         generated: Option<u32>,
         /// Print one JSON object as the last line of stdout.
         #[arg(long)]
@@ -313,7 +344,7 @@ enum Command {
 #[derive(Args)]
 struct Common {
     /// Trials in all; explore and exploit trials alternate.
-    #[arg(long)]
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=100_000_000))]
     trials: Option<u32>,
     /// Seed of the run.
     #[arg(long, default_value_t = 1)]
@@ -328,8 +359,8 @@ struct Common {
     #[arg(long)]
     reward: Option<f32>,
     /// Exploit trials in the moving window.
-    #[arg(long, default_value_t = 1000)]
-    window: usize,
+    #[arg(long, default_value_t = 1000, value_parser = clap::value_parser!(u64).range(1..=100_000))]
+    window: u64,
     /// Write the learning curve as CSV here.
     #[arg(long)]
     curve: Option<PathBuf>,
@@ -465,6 +496,72 @@ impl ParamArgs {
     }
 }
 
+/// The most cycles a `train` or `compare` run may ask for.
+const MAX_STEPS: u64 = 100_000_000;
+
+/// The most cycles a frozen evaluation may ask for.
+const MAX_EVAL_STEPS: u64 = 10_000_000;
+
+/// Refuses `value` for `flag` unless `ok` (NaN never is).
+fn in_range(flag: &str, value: f32, range: &str, ok: impl Fn(f32) -> bool) -> Result<(), CliError> {
+    if value.is_finite() && ok(value) {
+        Ok(())
+    } else {
+        Err(CliError::Flag(format!("{flag} {value}: must be {range}")))
+    }
+}
+
+/// The command-line flag of a parameter.
+fn flag(param: Param) -> String {
+    format!("--{}", param.name().replace('_', "-"))
+}
+
+/// Checks `params` for each strength type in `numerics`: its ranges, and
+/// that each type holds every rate within 5%; notes smaller differences.
+fn check_params(params: &Params, numerics: &[Numeric]) -> Result<(), CliError> {
+    for &numeric in numerics {
+        let (result, held) = with_numeric!(numeric, S => (
+            params.validate_for::<S>(),
+            params.held_as::<S>().collect::<Vec<_>>(),
+        ));
+        match result {
+            Err(lcs_nostd::Error::Param(ParamError::Range(param))) => {
+                return Err(CliError::Flag(format!(
+                    "{} {}: {} must be {}",
+                    flag(param),
+                    params.value(param),
+                    param.name(),
+                    param.range()
+                )));
+            }
+            Err(lcs_nostd::Error::Param(ParamError::Unrepresentable(param))) => {
+                let value = params.value(param);
+                let as_held = held
+                    .iter()
+                    .find(|&&(p, _, _)| p == param)
+                    .map_or(value, |&(_, _, h)| h);
+                return Err(CliError::Flag(format!(
+                    "{} {value}: {} holds it as {as_held}, zero or more than 5% off; choose a value the type can hold",
+                    flag(param),
+                    numeric.name(),
+                )));
+            }
+            Err(e) => return Err(e.into()),
+            Ok(()) => {}
+        }
+        for (param, value, as_held) in held {
+            if ((as_held - value) / value).abs() > 0.01 {
+                eprintln!(
+                    "host-sim: note: {} {value} is held as {as_held} in {}",
+                    flag(param),
+                    numeric.name()
+                );
+            }
+        }
+    }
+    Ok(())
+}
+
 /// Everything that can stop a run, each with a message for the user.
 #[derive(Debug, thiserror::Error)]
 enum CliError {
@@ -497,6 +594,10 @@ enum CliError {
     Remote(#[from] RemoteError),
     #[error(transparent)]
     Compare(#[from] CompareError),
+    #[error(transparent)]
+    Output(#[from] OutputError),
+    #[error("{0}")]
+    Flag(String),
 }
 
 fn progress_bar(trials: u32, json: bool) -> ProgressBar {
@@ -517,21 +618,31 @@ fn write_curve(path: &Path, column: &str, curve: &[CurvePoint]) -> Result<(), Cl
     for point in curve {
         text.push_str(&format!("{},{:.6}\n", point.trial, point.value));
     }
-    std::fs::write(path, text).map_err(|source| CliError::Write {
+    host_sim::output::write_atomic(path, text.as_bytes()).map_err(|source| CliError::Write {
         path: path.to_owned(),
         source,
     })
 }
 
-fn config(common: &Common, defaults: Params, trials: u32, reward: f32) -> RunConfig {
-    RunConfig {
+fn config(
+    common: &Common,
+    defaults: Params,
+    trials: u32,
+    reward: f32,
+) -> Result<RunConfig, CliError> {
+    let config = RunConfig {
         trials: common.trials.unwrap_or(trials),
         seed: common.seed,
         params: common.params.apply(defaults),
         reward: common.reward.unwrap_or(reward),
-        window: common.window,
+        window: common.window as usize,
         curve_every: 100,
-    }
+    };
+    in_range("--reward", config.reward, "in (0, 10000]", |r| {
+        r > 0.0 && r <= 10_000.0
+    })?;
+    check_params(&config.params, &[common.numeric])?;
+    Ok(config)
 }
 
 fn finish(
@@ -549,10 +660,10 @@ fn finish(
     summary["saturations"] = json!(stats.arith.saturations);
     summary["rounding_losses"] = json!(stats.arith.rounding_losses);
     if common.json {
-        println!("{summary}");
+        outln!("{summary}");
     } else {
         for (key, value) in summary.as_object().into_iter().flatten() {
-            println!("{key:>18}: {value}");
+            outln!("{key:>18}: {value}");
         }
     }
     Ok(())
@@ -566,10 +677,16 @@ fn run(cli: Cli) -> Result<(), CliError> {
             out,
             json,
             trace,
+            force,
             target,
             training,
         } => {
             let (config, params) = training.config(seed)?;
+            check_params(&params, &[numeric])?;
+            claim_dir(&out, &robot_cli::TRAIN_FILES, force)?;
+            if let Some(path) = trace.as_ref().filter(|p| p.exists() && !force) {
+                return Err(CliError::Output(OutputError::Exists(path.clone())));
+            }
             let (mode, steps) = (config.mode, config.steps);
             let write_error = |path: &Path| {
                 let path = path.to_owned();
@@ -613,10 +730,10 @@ fn run(cli: Cli) -> Result<(), CliError> {
             let mut summary = robot_cli::summary(mode, numeric, &config, &outcome);
             summary["seconds"] = json!(started.elapsed().as_secs_f64());
             if json {
-                println!("{summary}");
+                outln!("{summary}");
             } else {
-                print!("{}", robot_cli::table(&outcome));
-                println!("wrote {}", listed(&files));
+                out!("{}", robot_cli::table(&outcome));
+                outln!("wrote {}", listed(&files));
             }
             Ok(())
         }
@@ -627,10 +744,12 @@ fn run(cli: Cli) -> Result<(), CliError> {
             target_cost,
             out,
             json,
+            force,
             target,
             training,
         } => {
             let (config, params) = training.config(1)?;
+            claim_dir(&out, &compare::COMPARE_FILES, force)?;
             let steps = config.steps;
             let comparison = Comparison {
                 numerics,
@@ -638,9 +757,12 @@ fn run(cli: Cli) -> Result<(), CliError> {
                 config,
                 params,
                 target: target.target(),
-                jobs,
+                jobs: jobs.map(|j| j as usize),
             };
             comparison.validate()?;
+            let mut numerics = comparison.numerics.clone();
+            numerics.push(compare::REFERENCE);
+            check_params(&comparison.params, &numerics)?;
             let costs = if target_cost {
                 Some(compare::measure_target_cost(&comparison.numerics)?)
             } else {
@@ -664,10 +786,10 @@ fn run(cli: Cli) -> Result<(), CliError> {
                 let mut summary = report.json();
                 summary["seconds"] = json!(started.elapsed().as_secs_f64());
                 summary["files"] = json!(files);
-                println!("{summary}");
+                outln!("{summary}");
             } else {
-                print!("{}", report.table());
-                println!(
+                out!("{}", report.table());
+                outln!(
                     "{} runs in {:.1} s; wrote {}",
                     comparison.runs(),
                     started.elapsed().as_secs_f64(),
@@ -698,23 +820,24 @@ fn run(cli: Cli) -> Result<(), CliError> {
                 "seed": seed, "maps": maps.len(), "steps": eval.steps(), "exploit_correct_ratio": eval.ratio(),
                 "catches": eval.catches, "losses": eval.losses,
                 "node_exploit_ratios": host_sim::train::PerNode(eval.nodes),
+                "saturations": eval.arith.saturations, "rounding_losses": eval.arith.rounding_losses,
             });
             if generated.is_some() {
                 summary["map_ratios"] =
                     json!(evals.iter().map(Evaluation::ratio).collect::<Vec<_>>());
             }
             if json {
-                println!("{summary}");
+                outln!("{summary}");
             } else {
                 for (key, value) in summary.as_object().into_iter().flatten() {
-                    println!("{key:>22}: {value}");
+                    outln!("{key:>22}: {value}");
                 }
             }
             Ok(())
         }
         Command::Ping { target, numeric } => {
             let (info, elapsed) = ping(&target.target(), numeric)?;
-            println!(
+            outln!(
                 "device: protocol {}, numeric {}, capacities {:?}, build {:?}, round trip {:.3} ms",
                 info.version,
                 info.numeric,
@@ -725,14 +848,14 @@ fn run(cli: Cli) -> Result<(), CliError> {
             Ok(())
         }
         Command::Show { rules } => {
-            print!("{}", robot_cli::show_file(&rules)?);
+            out!("{}", robot_cli::show_file(&rules)?);
             Ok(())
         }
         Command::Mux { bits, common } => {
             let mux = Multiplexer::new(bits)?;
             let defaults = host_sim::experiment::mux_params();
             let trials = if bits <= 6 { 50_000 } else { 200_000 };
-            let config = config(&common, defaults, trials, 100.0);
+            let config = config(&common, defaults, trials, 100.0)?;
             let population = common
                 .population
                 .unwrap_or(if bits <= 6 { 400 } else { 800 });
@@ -765,7 +888,7 @@ fn run(cli: Cli) -> Result<(), CliError> {
                 path: map.clone(),
                 source,
             })?;
-            let config = config(&common, host_sim::experiment::maze_params(), 10_000, 1000.0);
+            let config = config(&common, host_sim::experiment::maze_params(), 10_000, 1000.0)?;
             let population = common.population.unwrap_or(400);
             let bar = progress_bar(config.trials, common.json);
             let started = Instant::now();
@@ -797,11 +920,36 @@ fn ping(
     Ok((info, started.elapsed()))
 }
 
+/// Writes to stdout; a reader that went away (`host-sim ... | head`) ends
+/// the program quietly instead of panicking.
+fn emit(args: std::fmt::Arguments) {
+    let mut stdout = std::io::stdout().lock();
+    if let Err(e) = stdout.write_fmt(args).and_then(|()| stdout.flush()) {
+        if e.kind() == std::io::ErrorKind::BrokenPipe {
+            std::process::exit(0);
+        }
+        eprintln!("host-sim: error: stdout: {e}");
+        std::process::exit(2);
+    }
+}
+
+/// `text` with its control characters but line ends and tabs escaped, so
+/// an error quoting a file cannot drive the terminal.
+fn escaped(text: &str) -> String {
+    text.chars()
+        .map(|c| match c {
+            '\n' | '\t' => c.to_string(),
+            c if c.is_control() => c.escape_debug().to_string(),
+            c => c.to_string(),
+        })
+        .collect()
+}
+
 fn main() -> ExitCode {
     match run(Cli::parse()) {
         Ok(()) => ExitCode::SUCCESS,
         Err(error) => {
-            eprintln!("host-sim: error: {error}");
+            eprintln!("host-sim: error: {}", escaped(&error.to_string()));
             ExitCode::from(2)
         }
     }

@@ -699,9 +699,9 @@ fn legend_entry(s: &mut String, x: isize, y: usize, colour: &str, square: bool, 
     );
 }
 
-/// Writes `svg` to `path`.
+/// Writes `svg` to `path`, atomically.
 fn write_file(path: &Path, svg: &str) -> Result<(), PlotError> {
-    std::fs::write(path, svg).map_err(|source| PlotError::Write {
+    crate::output::write_atomic(path, svg.as_bytes()).map_err(|source| PlotError::Write {
         path: path.to_path_buf(),
         source,
     })

@@ -6,11 +6,12 @@ use crate::plot::{self, Phase, WorldPicture};
 use crate::remote::{connect, Remote, RemoteError};
 use crate::rules_file::{self, Header, RulesError};
 use crate::train::{
-    evaluate, evaluation_seed, train, Driver, Evaluation, Observation, PerNode, PhaseReport,
-    RobotHierarchy, RobotMonolithic, TrainConfig, TrainError, TrainMode, Trainee,
+    evaluate, evaluate_while, evaluation_seed, total_arith, train, Driver, Evaluation, Observation,
+    PerNode, PhaseReport, RobotHierarchy, RobotMonolithic, TrainConfig, TrainError, TrainMode,
+    Trainee,
 };
 use crate::with_numeric;
-use crate::world::{ConfigError, Event, Map, MapError, WorldConfig};
+use crate::world::{ConfigError, Event, Map, MapError, WorldConfig, MAX_MAP_BYTES};
 use lcs_nostd::robot::{Controller, HierarchyRules, Inputs, Node, NODES};
 use lcs_nostd::{Params, RuleBase, Stats, Strength};
 use serde_json::{json, Value};
@@ -67,6 +68,14 @@ pub enum RobotError {
         /// Why.
         source: RulesError,
     },
+    /// A file larger than its kind may be.
+    #[error("{path}: larger than {limit} bytes, too large for what it should hold")]
+    TooLarge {
+        /// The file.
+        path: PathBuf,
+        /// The limit.
+        limit: u64,
+    },
     /// A file that cannot be read or written.
     #[error("{path}: {source}")]
     Io {
@@ -89,11 +98,27 @@ pub enum RobotError {
     MonolithicLink(LinkSpec),
 }
 
-fn read(path: &Path) -> Result<Vec<u8>, RobotError> {
-    std::fs::read(path).map_err(|source| RobotError::Io {
+/// The most bytes a world configuration file may have.
+const MAX_CONFIG_BYTES: u64 = 64 * 1024;
+
+/// The bytes of the file at `path`, refused if there are more than `limit`
+/// (before they are all read: `/dev/zero` is refused, not read).
+fn read_at_most(path: &Path, limit: u64) -> Result<Vec<u8>, RobotError> {
+    use std::io::Read;
+    let io = |source| RobotError::Io {
         path: path.to_owned(),
         source,
-    })
+    };
+    let file = std::fs::File::open(path).map_err(io)?;
+    let mut bytes = Vec::new();
+    file.take(limit + 1).read_to_end(&mut bytes).map_err(io)?;
+    if bytes.len() as u64 > limit {
+        return Err(RobotError::TooLarge {
+            path: path.to_owned(),
+            limit,
+        });
+    }
+    Ok(bytes)
 }
 
 fn write(path: &Path, bytes: impl AsRef<[u8]>) -> Result<(), RobotError> {
@@ -157,9 +182,9 @@ pub fn trace_row(seen: &Observation) -> String {
     row
 }
 
-/// The map in the file at `path`.
+/// The map in the file at `path` (at most [`MAX_MAP_BYTES`]).
 pub fn load_map(path: &Path) -> Result<Map, RobotError> {
-    let text = String::from_utf8_lossy(&read(path)?).into_owned();
+    let text = String::from_utf8_lossy(&read_at_most(path, MAX_MAP_BYTES)?).into_owned();
     Map::parse(&text).map_err(|source| RobotError::Map {
         path: path.to_owned(),
         source,
@@ -176,7 +201,8 @@ impl WorldArgs {
         let mut config = match &self.config {
             None => WorldConfig::default(),
             Some(path) => {
-                let text = String::from_utf8_lossy(&read(path)?).into_owned();
+                let text =
+                    String::from_utf8_lossy(&read_at_most(path, MAX_CONFIG_BYTES)?).into_owned();
                 WorldConfig::from_toml(&text).map_err(|source| RobotError::Config {
                     path: path.clone(),
                     source,
@@ -296,7 +322,9 @@ fn picture<S: Strength, R: Robot<S>>(
     let mut frozen = robot.clone();
     let (mut best, mut current): (Paths, Paths) = Default::default();
     let mut episodes = 0;
-    evaluate(
+    // Stops after its episodes; each lasts at most `episode_limit` cycles,
+    // which WorldConfig bounds, so the paths are bounded too.
+    evaluate_while(
         &mut frozen,
         map,
         world,
@@ -304,9 +332,6 @@ fn picture<S: Strength, R: Robot<S>>(
         EPISODES as u64 * world.episode_limit as u64,
         |w, event| {
             let at = |p: crate::maze::Position| (p.x, p.y);
-            if episodes >= EPISODES {
-                return;
-            }
             current.0.push(at(w.robot()));
             match event {
                 None | Some(Event::Continue) => current.1.push(at(w.object())),
@@ -319,6 +344,7 @@ fn picture<S: Strength, R: Robot<S>>(
                     current = (vec![at(w.robot())], vec![at(w.object())]);
                 }
             }
+            episodes < EPISODES
         },
     )?;
     let (robot_path, object_path) = best;
@@ -424,16 +450,22 @@ pub fn train_with(
     })
 }
 
-/// Writes the curve (CSV and SVG), the rules (binary and text) and the picture into `out`.
+/// The files `train` writes into its output directory.
+pub const TRAIN_FILES: [&str; 5] = [
+    "curve.csv",
+    "curve.svg",
+    "rules.lcsr",
+    "rules.txt",
+    "path.svg",
+];
+
+/// Writes the curve (CSV and SVG), the rules (binary and text) and the
+/// picture into `out` (claimed with [`crate::output::claim_dir`]), each atomically.
 pub fn write_outputs(
     out: &Path,
     mode: TrainMode,
     outcome: &TrainOutcome,
 ) -> Result<Vec<PathBuf>, RobotError> {
-    std::fs::create_dir_all(out).map_err(|source| RobotError::Io {
-        path: out.to_owned(),
-        source,
-    })?;
     let mut csv = String::from("phase,step,cumulative_ratio,window_ratio\n");
     for phase in &outcome.phases {
         for p in &phase.curve {
@@ -444,16 +476,7 @@ pub fn write_outputs(
             );
         }
     }
-    let files: Vec<PathBuf> = [
-        "curve.csv",
-        "curve.svg",
-        "rules.lcsr",
-        "rules.txt",
-        "path.svg",
-    ]
-    .iter()
-    .map(|f| out.join(f))
-    .collect();
+    let files: Vec<PathBuf> = TRAIN_FILES.iter().map(|f| out.join(f)).collect();
     write(&files[0], csv)?;
     let phases: Vec<Phase> = outcome
         .phases
@@ -536,7 +559,12 @@ pub fn table(outcome: &TrainOutcome) -> String {
     for s in &outcome.specificity {
         let _ = write!(out, " {:>8}", ratio_cell(s.map(f64::from)));
     }
-    out.push('\n');
+    let arith = total_arith(&outcome.stats);
+    let _ = writeln!(
+        out,
+        "\n\nstrength arithmetic: {} saturations, {} rounding losses (summed over the systems)",
+        arith.saturations, arith.rounding_losses
+    );
     out
 }
 
@@ -562,6 +590,8 @@ pub fn summary(
         "losses": e.losses,
         "node_exploit_ratios": PerNode(e.nodes),
         "specificity": PerNode(outcome.specificity),
+        "saturations": total_arith(&outcome.stats).saturations,
+        "rounding_losses": total_arith(&outcome.stats).rounding_losses,
         "phases": outcome.phases,
     })
 }
@@ -571,7 +601,7 @@ pub(crate) fn load<S: Strength, R: Robot<S>>(
     header: &Header,
     body: &[u8],
 ) -> Result<R, RulesError> {
-    let rules: R::Rules = rules_file::decode_body(body)?;
+    let rules: R::Rules = rules_file::decode_body(header, body)?;
     let mut robot =
         R::build(header.params, header.seed, header.inputs).map_err(RulesError::Invalid)?;
     robot.restore(&rules).map_err(RulesError::Invalid)?;
@@ -606,7 +636,7 @@ pub fn eval_file(
     seed: Option<u64>,
     steps: u64,
 ) -> Result<(Header, u64, Vec<Evaluation>), RobotError> {
-    let bytes = read(path)?;
+    let bytes = read_at_most(path, rules_file::MAX_BYTES)?;
     let rules_error = |source| RobotError::Rules {
         path: path.to_owned(),
         source,
@@ -640,7 +670,7 @@ pub fn eval_file(
 
 /// A saved rule base as text.
 pub fn show_file(path: &Path) -> Result<String, RobotError> {
-    let bytes = read(path)?;
+    let bytes = read_at_most(path, rules_file::MAX_BYTES)?;
     let rules_error = |source| RobotError::Rules {
         path: path.to_owned(),
         source,

@@ -6,7 +6,7 @@
 //! by the checksum before anything is decoded.
 //!
 //! ```
-//! use host_sim::rules_file::{decode, encode, Header};
+//! use host_sim::rules_file::{decode, decode_body, encode, Header};
 //! use host_sim::train::{robot_params, TrainMode};
 //! use lcs_nostd::robot::Inputs;
 //!
@@ -14,7 +14,7 @@
 //! let bytes = encode(&header, &vec![1u8, 2, 3]);
 //! let (read, body) = decode(&bytes).unwrap();
 //! assert_eq!(read, header);
-//! assert_eq!(postcard::from_bytes::<Vec<u8>>(body).unwrap(), vec![1, 2, 3]);
+//! assert_eq!(decode_body::<Vec<u8>>(&read, body).unwrap(), vec![1, 2, 3]);
 //! ```
 
 use crate::train::TrainMode;
@@ -24,6 +24,10 @@ use serde::{de::DeserializeOwned, Deserialize, Serialize};
 
 /// First bytes of every rules file.
 pub const MAGIC: [u8; 4] = *b"LCSR";
+/// The most bytes a rules file may have (the largest rule base, the
+/// monolithic baseline's, takes about 15 KB).
+pub const MAX_BYTES: u64 = 1 << 20;
+
 /// The format version this build writes and reads.
 pub const VERSION: u16 = 3;
 
@@ -92,17 +96,27 @@ pub enum RulesError {
     /// The header or body did not decode.
     #[error("corrupt rules file: {0}")]
     Decode(String),
+    /// The header and the body name different strength types.
+    #[error("corrupt rules file: the header says {header} strengths, the rules are {body}")]
+    Numeric {
+        /// The header's type.
+        header: String,
+        /// The body's type.
+        body: String,
+    },
     /// Decoded, but the engine refused the rules.
     #[error("invalid rules: {0}")]
     Invalid(lcs_nostd::Error),
 }
 
-/// The bytes of a rules file holding `body`.
+/// The bytes of a rules file holding `body`. The body starts with the
+/// strength type's name again, so that a header edited to name another type
+/// (`I20F12` and `I16F16` strengths take the same bytes) is refused.
 pub fn encode<B: Serialize>(header: &Header, body: &B) -> Vec<u8> {
     let mut bytes = MAGIC.to_vec();
     // Serialising plain data into a Vec cannot fail.
     bytes.extend(postcard::to_stdvec(header).expect("a header serialises"));
-    bytes.extend(postcard::to_stdvec(body).expect("rules serialise"));
+    bytes.extend(postcard::to_stdvec(&(header.numeric.as_str(), body)).expect("rules serialise"));
     let crc = crc32fast::hash(&bytes);
     bytes.extend(crc.to_le_bytes());
     bytes
@@ -135,10 +149,15 @@ pub fn decode(bytes: &[u8]) -> Result<(Header, &[u8]), RulesError> {
     Ok((header, body))
 }
 
-/// Decodes a body; trailing bytes are refused.
-pub fn decode_body<B: DeserializeOwned>(body: &[u8]) -> Result<B, RulesError> {
-    match postcard::take_from_bytes(body) {
-        Ok((value, [])) => Ok(value),
+/// Decodes the body of a file whose header is `header`: its strength type
+/// must be the header's, and trailing bytes are refused.
+pub fn decode_body<B: DeserializeOwned>(header: &Header, body: &[u8]) -> Result<B, RulesError> {
+    match postcard::take_from_bytes::<(String, B)>(body) {
+        Ok(((numeric, _), _)) if numeric != header.numeric => Err(RulesError::Numeric {
+            header: header.numeric.clone(),
+            body: numeric,
+        }),
+        Ok(((_, value), [])) => Ok(value),
         Ok((_, rest)) => Err(RulesError::Decode(format!(
             "{} bytes after the rules",
             rest.len()
@@ -220,11 +239,36 @@ mod tests {
     #[test]
     fn body_must_decode_exactly() {
         let bytes = sample();
-        let (_, body) = decode(&bytes).unwrap();
+        let (header, body) = decode(&bytes).unwrap();
         assert_eq!(
-            decode_body::<(u32, String)>(body).unwrap(),
+            decode_body::<(u32, String)>(&header, body).unwrap(),
             (7, "rules".to_string())
         );
-        assert!(decode_body::<u32>(body).is_err());
+        assert!(decode_body::<u32>(&header, body).is_err());
+    }
+
+    #[test]
+    fn a_header_that_names_another_type_is_refused() {
+        // The same body under a header edited to say i20f12, its CRC recomputed.
+        let good = sample();
+        let (mut header, body) = decode(&good).unwrap();
+        let body: (u32, String) = decode_body(&header, body).unwrap();
+        let mut relabelled = encode(&header, &body);
+        header.numeric = "i20f12".into();
+        let head = postcard::to_stdvec(&header).unwrap();
+        let old_head = postcard::to_stdvec(&decode(&good).unwrap().0).unwrap();
+        relabelled.splice(4..4 + old_head.len(), head);
+        let n = relabelled.len() - 4;
+        let crc = crc32fast::hash(&relabelled[..n]);
+        relabelled[n..].copy_from_slice(&crc.to_le_bytes());
+        let (read, body) = decode(&relabelled).unwrap();
+        assert_eq!(read.numeric, "i20f12");
+        assert_eq!(
+            decode_body::<(u32, String)>(&read, body),
+            Err(RulesError::Numeric {
+                header: "i20f12".into(),
+                body: "i16f16".into()
+            })
+        );
     }
 }

@@ -19,7 +19,7 @@ use crate::plot::CurvePoint;
 use crate::teacher;
 use crate::world::{Event, Map, Variation, World, WorldConfig, WorldError};
 use lcs_nostd::robot::{Controller, Inputs, Move, Node, Percept, Plan, Trace, DIRECTIONS, NODES};
-use lcs_nostd::{Stats, Strength, Xoshiro128};
+use lcs_nostd::{Arith, Stats, Strength, Xoshiro128};
 use std::collections::VecDeque;
 
 /// How the controller is trained.
@@ -360,6 +360,17 @@ pub struct Evaluation {
     pub losses: u64,
     /// Per node, its own signal over the cycles it posted.
     pub nodes: [Tally; NODES],
+    /// Fixed-point saturations and rounding losses during the evaluation,
+    /// summed over the systems (a frozen cycle still computes bids).
+    pub arith: Arith,
+}
+
+/// The arithmetic counters of `stats`, summed over the nodes.
+pub fn total_arith(stats: &[Stats; NODES]) -> Arith {
+    stats.iter().fold(Arith::default(), |sum, s| Arith {
+        saturations: sum.saturations.saturating_add(s.arith.saturations),
+        rounding_losses: sum.rounding_losses.saturating_add(s.arith.rounding_losses),
+    })
 }
 
 impl Evaluation {
@@ -384,6 +395,10 @@ impl Evaluation {
             catches: self.catches + other.catches,
             losses: self.losses + other.losses,
             nodes: std::array::from_fn(|i| add(self.nodes[i], other.nodes[i])),
+            arith: Arith {
+                saturations: self.arith.saturations + other.arith.saturations,
+                rounding_losses: self.arith.rounding_losses + other.arith.rounding_losses,
+            },
         }
     }
 }
@@ -434,9 +449,27 @@ pub fn evaluate<S: Strength, C: Controller<S>>(
     steps: u64,
     mut visit: impl FnMut(&World, Option<Event>),
 ) -> Result<Evaluation, TrainError> {
+    evaluate_while(controller, map, world, seed, steps, |w, event| {
+        visit(w, event);
+        true
+    })
+}
+
+/// [`evaluate`], stopping early once `visit` returns `false`.
+pub fn evaluate_while<S: Strength, C: Controller<S>>(
+    controller: &mut C,
+    map: &Map,
+    world: &WorldConfig,
+    seed: u64,
+    steps: u64,
+    mut visit: impl FnMut(&World, Option<Event>) -> bool,
+) -> Result<Evaluation, TrainError> {
     let mut world = World::new(map.clone(), *world, seed)?;
     let mut eval = Evaluation::default();
-    visit(&world, None);
+    let before = total_arith(&controller.stats());
+    if !visit(&world, None) {
+        return Ok(eval);
+    }
     for _ in 0..steps {
         let percept = world.percept();
         let trace = controller.decide(&percept, &Plan::FROZEN)?;
@@ -448,10 +481,17 @@ pub fn evaluate<S: Strength, C: Controller<S>>(
             }
         }
         let event = world.apply(trace.action);
-        visit(&world, Some(event));
+        if !visit(&world, Some(event)) {
+            break;
+        }
     }
     eval.catches = world.counters().catches;
     eval.losses = world.counters().losses;
+    let after = total_arith(&controller.stats());
+    eval.arith = Arith {
+        saturations: after.saturations - before.saturations,
+        rounding_losses: after.rounding_losses - before.rounding_losses,
+    };
     Ok(eval)
 }
 

@@ -58,6 +58,13 @@ use std::collections::VecDeque;
 /// The default map, `maps/paper.txt`: a world like the paper's Fig. 2.
 pub const PAPER_MAP: &str = include_str!("../../maps/paper.txt");
 
+/// The most rows, and the most columns, a map may have.
+pub const MAX_MAP_SIDE: usize = 256;
+
+/// The most bytes a map file may have: `MAX_MAP_SIDE` rows of
+/// `MAX_MAP_SIDE` cells and their line ends, with room for blank lines.
+pub const MAX_MAP_BYTES: u64 = 2 * (MAX_MAP_SIDE as u64 + 2) * MAX_MAP_SIDE as u64;
+
 /// Distance of a cell the BFS did not reach.
 const UNREACHED: u32 = u32::MAX;
 
@@ -66,7 +73,7 @@ const UNREACHED: u32 = u32::MAX;
 #[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
 pub enum MapError {
     /// A symbol other than `# . G L R`.
-    #[error("line {line}, column {column}: unknown symbol '{symbol}' (expected # . G L R)")]
+    #[error("line {line}, column {column}: unknown symbol '{}' (expected # . G L R)", symbol.escape_debug())]
     UnknownSymbol {
         /// Line of the symbol.
         line: usize,
@@ -92,6 +99,12 @@ pub enum MapError {
     /// The text has no row at all.
     #[error("the map has no rows")]
     NoRows,
+    /// More than [`MAX_MAP_SIDE`] rows or columns.
+    #[error("line {line}: the map is larger than {MAX_MAP_SIDE} x {MAX_MAP_SIDE} cells")]
+    TooLarge {
+        /// The first line past the limit (or the row that is too wide).
+        line: usize,
+    },
     /// No goal, or no lair.
     #[error("the map has no {name} '{symbol}'")]
     Missing {
@@ -173,6 +186,11 @@ impl Map {
             .rposition(|l| !l.trim().is_empty())
             .unwrap_or(first);
         let first_line = first + 1;
+        if last - first >= MAX_MAP_SIDE {
+            return Err(MapError::TooLarge {
+                line: first_line + MAX_MAP_SIDE,
+            });
+        }
 
         let mut width = 0;
         let mut obstacles = Vec::new();
@@ -180,6 +198,9 @@ impl Map {
         for (y, row) in lines[first..=last].iter().enumerate() {
             let line = first_line + y;
             let mut found = 0;
+            if row.chars().nth(MAX_MAP_SIDE).is_some() {
+                return Err(MapError::TooLarge { line });
+            }
             for (x, symbol) in row.chars().enumerate() {
                 let here = Position { x, y };
                 let slot = match symbol {
@@ -474,10 +495,26 @@ pub enum ConfigError {
     /// `object_period` of zero.
     #[error("object_period must be at least 1")]
     ObjectPeriod,
-    /// `episode_limit` of zero.
-    #[error("episode_limit must be at least 1")]
-    EpisodeLimit,
+    /// `episode_limit` outside 1 to [`MAX_EPISODE_LIMIT`].
+    #[error("episode_limit must be between 1 and {MAX_EPISODE_LIMIT} (got {0})")]
+    EpisodeLimit(u32),
+    /// A radius beyond [`MAX_RADIUS`].
+    #[error("emergency_radius and lost_radius must be at most {MAX_RADIUS} (got {0})")]
+    Radius(u32),
+    /// `object_period` beyond [`MAX_OBJECT_PERIOD`].
+    #[error("object_period must be between 1 and {MAX_OBJECT_PERIOD} (got {0})")]
+    ObjectPeriodRange(u32),
 }
+
+/// The longest episode a configuration may ask for (an evaluation's picture
+/// keeps the paths of 20 episodes).
+pub const MAX_EPISODE_LIMIT: u32 = 10_000;
+
+/// The largest emergency or lost radius (larger than any map).
+pub const MAX_RADIUS: u32 = MAX_MAP_SIDE as u32;
+
+/// The slowest object a configuration may ask for.
+pub const MAX_OBJECT_PERIOD: u32 = 1_000;
 
 /// The world's parameters. Distances are Chebyshev, in cells.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
@@ -522,8 +559,9 @@ impl WorldConfig {
         Ok(config)
     }
 
-    /// Checks `lost_radius < emergency_radius`, `object_period >= 1` and
-    /// `episode_limit >= 1`.
+    /// Checks `lost_radius < emergency_radius <= MAX_RADIUS`,
+    /// `1 <= object_period <= MAX_OBJECT_PERIOD` and
+    /// `1 <= episode_limit <= MAX_EPISODE_LIMIT`.
     pub fn validate(&self) -> Result<(), ConfigError> {
         if self.lost_radius >= self.emergency_radius {
             return Err(ConfigError::LostRadius {
@@ -534,8 +572,14 @@ impl WorldConfig {
         if self.object_period == 0 {
             return Err(ConfigError::ObjectPeriod);
         }
-        if self.episode_limit == 0 {
-            return Err(ConfigError::EpisodeLimit);
+        if self.object_period > MAX_OBJECT_PERIOD {
+            return Err(ConfigError::ObjectPeriodRange(self.object_period));
+        }
+        if !(1..=MAX_EPISODE_LIMIT).contains(&self.episode_limit) {
+            return Err(ConfigError::EpisodeLimit(self.episode_limit));
+        }
+        if self.emergency_radius > MAX_RADIUS {
+            return Err(ConfigError::Radius(self.emergency_radius));
         }
         Ok(())
     }
@@ -1047,6 +1091,24 @@ mod tests {
     }
 
     #[test]
+    fn maps_are_bounded_and_errors_escape_control_characters() {
+        let wide = format!("G{}L\n", ".".repeat(MAX_MAP_SIDE));
+        assert_eq!(error(&wide).0, MapError::TooLarge { line: 1 });
+        let tall = format!("G.L\n{}", "...\n".repeat(MAX_MAP_SIDE));
+        assert_eq!(
+            error(&tall).0,
+            MapError::TooLarge {
+                line: MAX_MAP_SIDE + 1
+            }
+        );
+        let square = format!("G{}\n", ".".repeat(MAX_MAP_SIDE - 1)).repeat(MAX_MAP_SIDE - 1)
+            + &format!("L{}\n", ".".repeat(MAX_MAP_SIDE - 1));
+        assert!(Map::parse(&square).is_err_and(|e| matches!(e, MapError::Duplicate { .. })));
+        let (_, shown) = error("G.\u{1b}[2J.L\n");
+        assert!(shown.contains("'\\u{1b}'"), "{shown}");
+    }
+
+    #[test]
     fn start_defaults_to_the_lair_and_blank_edges_are_ignored() {
         let map = Map::parse("\n\nG..L\n....\n\n").unwrap();
         assert_eq!(map.start(), map.lair());
@@ -1173,8 +1235,15 @@ mod tests {
         );
         assert_eq!(
             WorldConfig::from_toml("episode_limit = 0").unwrap_err(),
-            ConfigError::EpisodeLimit
+            ConfigError::EpisodeLimit(0)
         );
+        // Bounded: a huge limit would keep the path picture running forever.
+        assert_eq!(
+            WorldConfig::from_toml("episode_limit = 4294967295").unwrap_err(),
+            ConfigError::EpisodeLimit(u32::MAX)
+        );
+        assert!(WorldConfig::from_toml("object_period = 100000").is_err());
+        assert!(WorldConfig::from_toml("emergency_radius = 100000").is_err());
         let bad = WorldConfig {
             object_period: 0,
             ..WorldConfig::default()

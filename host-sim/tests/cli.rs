@@ -82,8 +82,77 @@ fn bad_input_gets_a_clear_error() {
             &["mux", "--population", "100"],
             "population size 100 is not supported",
         ),
-        (&["mux", "--bid-coefficient", "2"], "BidCoefficient"),
+        (
+            &["mux", "--bid-coefficient", "2"],
+            "--bid-coefficient 2: bid_coefficient must be in (0, 1)",
+        ),
         (&["mux", "--numeric", "i8"], "invalid value 'i8'"),
+        (
+            &["mux", "--window", "18446744073709551615"],
+            "is not in 1..=100000",
+        ),
+        (&["mux", "--window", "1000000000"], "is not in 1..=100000"),
+        (
+            &["mux", "--reward", "NaN"],
+            "--reward NaN: must be in (0, 10000]",
+        ),
+        (
+            &["compare", "--steps", "18446744073709551615"],
+            "is not in 0..=100000000",
+        ),
+        (
+            &["mux", "--reward=-100"],
+            "--reward -100: must be in (0, 10000]",
+        ),
+        (
+            &["train", "--reward", "NaN"],
+            "--reward NaN: must be in (0, 10000]",
+        ),
+        (
+            &["train", "--penalty", "NaN"],
+            "--penalty NaN: must be in [0, 30000]",
+        ),
+        (
+            &["train", "--penalty=-100"],
+            "--penalty -100: must be in [0, 30000]",
+        ),
+        (
+            &["train", "--bid-coefficient", "1e-6"],
+            "--bid-coefficient 0.000001: i16f16 holds it as 0",
+        ),
+        (
+            &["train", "--numeric", "i20f12", "--life-tax", "0.0001"],
+            "--life-tax 0.0001: i20f12 holds it as 0",
+        ),
+        (
+            &["train", "--life-tax", "1", "--bid-tax", "1"],
+            "--life-tax 1: life_tax must be in [0, 1)",
+        ),
+        (
+            &[
+                "train",
+                "--ga-period",
+                "1",
+                "--ga-pairs",
+                "255",
+                "--crowding-factor",
+                "255",
+            ],
+            "--ga-pairs 255: ga_pairs must be between 1 and 4",
+        ),
+        (
+            &["train", "--episode-limit", "4294967295"],
+            "episode_limit must be between 1 and 10000",
+        ),
+        (&["train", "--eval-steps", "0"], "0 is not in 1..=10000000"),
+        (
+            &["show", "--rules", "/dev/zero"],
+            "larger than 1048576 bytes",
+        ),
+        (
+            &["eval", "--rules", "/dev/zero"],
+            "larger than 1048576 bytes",
+        ),
         (
             &["maze", "--map", "/nonexistent/map.txt"],
             "cannot read /nonexistent/map.txt",
@@ -246,6 +315,154 @@ fn a_corrupt_rules_file_is_refused() {
     }
     let (code, _, stderr) = host_sim(&["show", "--rules", path.to_str().unwrap()]);
     assert_eq!(code, 0, "{stderr}");
+}
+
+/// A rules file whose CHASE rule has a condition bit outside its width,
+/// the CRC recomputed: it decodes, but is refused, by `eval` and `show`.
+#[test]
+fn rules_with_masks_no_parser_makes_are_refused() {
+    use host_sim::rules_file::{decode, decode_body, encode};
+    use lcs_nostd::robot::HierarchyRules;
+    use lcs_nostd::I16F16;
+    let dir = scratch_dir("masks");
+    let out = dir.to_str().unwrap();
+    let (code, _, stderr) = host_sim(&[
+        "train",
+        "--steps",
+        "2000",
+        "--eval-steps",
+        "100",
+        "--out",
+        out,
+        "--force",
+    ]);
+    assert_eq!(code, 0, "{stderr}");
+    let bytes = std::fs::read(dir.join("rules.lcsr")).unwrap();
+    let (header, body) = decode(&bytes).unwrap();
+    let mut rules: HierarchyRules<I16F16, 64, 64, 64, 64, 64> = decode_body(&header, body).unwrap();
+    rules.chase.classifiers[0].conditions[0].care |= 1 << 20;
+    let forged = dir.join("forged.lcsr");
+    std::fs::write(&forged, encode(&header, &rules)).unwrap();
+    for command in ["eval", "show"] {
+        let (code, _, stderr) = host_sim(&[command, "--rules", forged.to_str().unwrap()]);
+        assert_eq!(code, 2, "{command}: {stderr}");
+        assert!(stderr.contains("invalid rules"), "{command}: {stderr}");
+    }
+}
+
+#[test]
+fn an_earlier_run_is_kept_unless_forced() {
+    let dir = scratch_dir("keep");
+    let out = dir.to_str().unwrap();
+    let run = |seed: &str, force: bool| {
+        let mut args = vec![
+            "train",
+            "--steps",
+            "2000",
+            "--eval-steps",
+            "100",
+            "--seed",
+            seed,
+            "--out",
+            out,
+        ];
+        if force {
+            args.push("--force");
+        }
+        host_sim(&args)
+    };
+    let (code, _, stderr) = run("1", true);
+    assert_eq!(code, 0, "{stderr}");
+    let old = std::fs::read(dir.join("rules.lcsr")).unwrap();
+    let (code, _, stderr) = run("2", false);
+    assert_eq!(code, 2, "{stderr}");
+    assert!(
+        stderr.contains("holds the results of an earlier run"),
+        "{stderr}"
+    );
+    assert!(stderr.contains("--force"), "{stderr}");
+    assert_eq!(std::fs::read(dir.join("rules.lcsr")).unwrap(), old);
+    let (code, _, stderr) = run("2", true);
+    assert_eq!(code, 0, "{stderr}");
+    assert_ne!(std::fs::read(dir.join("rules.lcsr")).unwrap(), old);
+    let file = dir.join("rules.lcsr");
+    let (code, _, stderr) = host_sim(&["train", "--steps", "10", "--out", file.to_str().unwrap()]);
+    assert_eq!(code, 2);
+    assert!(stderr.contains("rules.lcsr: not a directory"), "{stderr}");
+}
+
+/// `train` killed at each of its output writes and renames, and failing
+/// with a full disk: the rules file is always the complete old one or the
+/// complete new one, and no temporary file is left behind.
+#[test]
+#[ignore = "needs strace: scripts/test-all runs it"]
+fn killed_writes_leave_the_old_or_the_new_rules() {
+    let dir = scratch_dir("killed");
+    let out = dir.to_str().unwrap();
+    let train = |seed: &str, out: &str| {
+        vec![
+            env!("CARGO_BIN_EXE_host-sim").to_string(),
+            "train".into(),
+            "--steps".into(),
+            "2000".into(),
+            "--eval-steps".into(),
+            "100".into(),
+            "--seed".into(),
+            seed.into(),
+            "--out".into(),
+            out.into(),
+            "--force".into(),
+        ]
+    };
+    let run = |prefix: &[&str], args: Vec<String>| {
+        Command::new(prefix[0])
+            .args(&prefix[1..])
+            .args(&args)
+            .output()
+            .expect("strace runs")
+    };
+    let rules = |d: &std::path::Path| std::fs::read(d.join("rules.lcsr")).unwrap();
+    let fresh = scratch_dir("killed-new");
+    assert!(run(&["env"], train("2", fresh.to_str().unwrap()))
+        .status
+        .success());
+    let new = rules(&fresh);
+    let mut outcomes = std::collections::BTreeSet::new();
+    for (syscall, action) in [
+        ("write", "signal=KILL"),
+        ("rename", "signal=KILL"),
+        ("write", "error=ENOSPC"),
+    ] {
+        for when in 1..=6 {
+            assert!(run(&["env"], train("1", out)).status.success());
+            let old = rules(&dir);
+            let inject = format!("inject={syscall}:{action}:when={when}");
+            let done = run(
+                &["strace", "-f", "-o", "/dev/null", "-e", &inject],
+                train("2", out),
+            );
+            let now = rules(&dir);
+            assert!(
+                now == old || now == new,
+                "{inject}: a rules file that is neither"
+            );
+            host_sim::rules_file::decode(&now).unwrap();
+            let stray: Vec<_> = std::fs::read_dir(&dir)
+                .unwrap()
+                .filter_map(|e| e.ok())
+                .filter(|e| e.file_name().to_string_lossy().contains(".tmp-"))
+                .filter(|_| done.status.success() || action != "signal=KILL")
+                .collect();
+            assert!(stray.is_empty(), "{inject}: {stray:?} left behind");
+            if action == "error=ENOSPC" {
+                assert_eq!(done.status.code(), Some(2), "{inject}");
+            }
+            outcomes.insert((syscall, action, now == new));
+        }
+    }
+    // The kills did land at different points: some before the new rules, some after.
+    assert!(outcomes.contains(&("write", "signal=KILL", false)));
+    assert!(outcomes.contains(&("write", "signal=KILL", true)));
 }
 
 #[test]
@@ -442,9 +659,17 @@ fn bad_compare_input_exits_2_with_a_clear_error() {
     let out = out_dir("bad");
     let out = out.to_str().unwrap();
     for (args, message) in [
-        (&["--seeds", "0"][..], "at least one seed"),
+        (&["--seeds", "0"][..], "0 is not in 1..=1000"),
+        (
+            &["--seeds", "18446744073709551615"][..],
+            "is not in 1..=1000",
+        ),
         (&["--numerics", "i16f16,i16f16"][..], "lists i16f16 twice"),
-        (&["--jobs", "0"][..], "--jobs must be at least 1"),
+        (&["--jobs", "0"][..], "0 is not in 1..=256"),
+        (
+            &["--numerics", "i20f12", "--life-tax", "0.0001"][..],
+            "i20f12 holds it as 0",
+        ),
         (
             &["--link", "qemu", "--numerics", "f64"][..],
             "--link qemu has nothing to run",

@@ -315,6 +315,24 @@ mod tests {
         let two = Classifier::parse("1#0 & 111 : 1", 1.0f32).unwrap();
         base.classifiers.push(two).unwrap();
         assert_eq!(base.validate(), Err(Error::ShapeMismatch));
+        base.classifiers.pop();
+        // A value bit where the condition does not care, and an action bit
+        // beyond the action's width: masks no parser makes.
+        let mut stray = good;
+        stray.conditions[0].value |= 1 << 1;
+        base.classifiers.push(stray).unwrap();
+        assert_eq!(base.validate(), Err(Error::ShapeMismatch));
+        base.classifiers.pop();
+        let mut wide_action = good;
+        wide_action.action.care |= 1 << 5;
+        base.classifiers.push(wide_action).unwrap();
+        assert_eq!(base.validate(), Err(Error::ShapeMismatch));
+        // A forwarding shape takes no fixed action bit.
+        let forward = RuleBase::<f32, 1> {
+            shape: Shape::forwarding(1, 3, 1).unwrap(),
+            classifiers: heapless::Vec::from_slice(&[good]).unwrap(),
+        };
+        assert_eq!(forward.validate(), Err(Error::ShapeMismatch));
     }
 
     #[test]

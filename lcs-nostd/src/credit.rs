@@ -108,7 +108,7 @@ pub(crate) fn settle_after_income<S: Strength>(
     income: S,
     rates: &Rates<S>,
     arith: &mut Arith,
-    mut paid: impl FnMut(u16, S),
+    mut paid: impl FnMut(u16, S, &mut Arith),
 ) {
     let share = if winners.is_empty() {
         S::ZERO
@@ -126,7 +126,8 @@ pub(crate) fn settle_after_income<S: Strength>(
             winner.strength = winner.strength.sub(b, arith).add(share, arith);
             let passed = b.min_of(share.max_of(S::ZERO));
             if let Some(&index) = order.next() {
-                paid(index, passed.portion(rates.discount, arith));
+                let owed = passed.portion(rates.discount, arith);
+                paid(index, owed, arith);
             }
         },
     );
@@ -309,7 +310,7 @@ mod tests {
             S::from_f32(20.0),
             &rates(1.0),
             &mut arith,
-            |index, amount| owed = Some((index, amount.to_f32())),
+            |index, amount, _| owed = Some((index, amount.to_f32())),
         );
         let s: [f32; 3] = core::array::from_fn(|i| population[i].strength.to_f32());
         // eq. 2: 100 - 10 + 20.
@@ -327,7 +328,7 @@ mod tests {
             S::from_f32(4.0),
             &rates(0.5),
             &mut arith,
-            |_, amount| assert!((amount.to_f32() - 2.0).abs() < 1e-3),
+            |_, amount, _| assert!((amount.to_f32() - 2.0).abs() < 1e-3),
         );
         // A penalty passes nothing on.
         let mut penalised = [rule::<S>("1", 5.0)];
@@ -338,7 +339,7 @@ mod tests {
             S::from_f32(-20.0),
             &rates(1.0),
             &mut arith,
-            |_, amount| assert_eq!(amount, S::ZERO),
+            |_, amount, _| assert_eq!(amount, S::ZERO),
         );
         assert!((penalised[0].strength.to_f32() + 15.5).abs() < 1e-3);
     }

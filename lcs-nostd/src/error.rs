@@ -20,20 +20,95 @@ pub enum Error {
     Decode,
 }
 
-/// Which parameter was out of range.
+/// A parameter the engine refuses: which one, and why.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]
 pub enum ParamError {
-    /// `bid_coefficient` must lie in (0, 1).
+    /// The parameter lies outside its range ([`Param::range`]).
+    Range(Param),
+    /// The parameter is not zero but the strength type turns it into zero,
+    /// or into a value more than 5% away: it would not mean what it says.
+    Unrepresentable(Param),
+}
+
+/// A field of [`Params`](crate::Params), for errors.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub enum Param {
+    /// `bid_coefficient`.
     BidCoefficient,
-    /// A rate or probability must lie in [0, 1].
-    Rate,
-    /// `initial_strength` must be finite and positive.
+    /// `specificity_weight`.
+    SpecificityWeight,
+    /// `bid_noise`.
+    BidNoise,
+    /// `bid_tax`.
+    BidTax,
+    /// `life_tax`.
+    LifeTax,
+    /// `initial_strength`.
     InitialStrength,
-    /// `discount` must lie in [0, 1].
+    /// `discount`.
     Discount,
-    /// `ga_period` must be at least 1; crowding sizes at least 1.
-    Period,
+    /// `dont_care`.
+    DontCare,
+    /// `pass_through`.
+    PassThrough,
+    /// `crossover`.
+    Crossover,
+    /// `mutation`.
+    Mutation,
+    /// `ga_period`.
+    GaPeriod,
+    /// `ga_pairs`.
+    GaPairs,
+    /// `crowding_factor`.
+    CrowdingFactor,
+    /// `crowding_subpop`.
+    CrowdingSubpop,
+    /// `cover_threshold`.
+    CoverThreshold,
+    /// `explore_uniform`.
+    ExploreUniform,
+}
+
+impl Param {
+    /// The field's name (the command line's flag, with `-` for `_`).
+    pub fn name(self) -> &'static str {
+        match self {
+            Param::BidCoefficient => "bid_coefficient",
+            Param::SpecificityWeight => "specificity_weight",
+            Param::BidNoise => "bid_noise",
+            Param::BidTax => "bid_tax",
+            Param::LifeTax => "life_tax",
+            Param::InitialStrength => "initial_strength",
+            Param::Discount => "discount",
+            Param::DontCare => "dont_care",
+            Param::PassThrough => "pass_through",
+            Param::Crossover => "crossover",
+            Param::Mutation => "mutation",
+            Param::GaPeriod => "ga_period",
+            Param::GaPairs => "ga_pairs",
+            Param::CrowdingFactor => "crowding_factor",
+            Param::CrowdingSubpop => "crowding_subpop",
+            Param::CoverThreshold => "cover_threshold",
+            Param::ExploreUniform => "explore_uniform",
+        }
+    }
+
+    /// The values it may take.
+    pub fn range(self) -> &'static str {
+        match self {
+            Param::BidCoefficient => "in (0, 1)",
+            Param::LifeTax => "in [0, 1)",
+            Param::BidNoise => "in [0, 10]",
+            Param::InitialStrength => "in (0, 10000]",
+            Param::GaPeriod => "between 1 and 1000000",
+            Param::GaPairs => "between 1 and 4",
+            Param::CrowdingFactor => "between 1 and 16",
+            Param::CrowdingSubpop => "between 1 and 64",
+            _ => "in [0, 1]",
+        }
+    }
 }
 
 impl fmt::Display for Error {
@@ -42,7 +117,14 @@ impl fmt::Display for Error {
             Error::Width => f.write_str("width must be between 1 and 32 bits"),
             Error::Symbol => f.write_str("unexpected symbol (expected 0, 1 or #)"),
             Error::ShapeMismatch => f.write_str("width differs from the system's shape"),
-            Error::Param(p) => write!(f, "parameter out of range: {p:?}"),
+            Error::Param(ParamError::Range(p)) => {
+                write!(f, "{} must be {}", p.name(), p.range())
+            }
+            Error::Param(ParamError::Unrepresentable(p)) => write!(
+                f,
+                "{} is not zero but the strength type makes it zero or more than 5% off",
+                p.name()
+            ),
             Error::Capacity => f.write_str("more classifiers than the system's capacity"),
             Error::Decode => f.write_str("snapshot bytes do not decode to a rule base"),
         }

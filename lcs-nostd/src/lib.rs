@@ -56,7 +56,7 @@ pub mod system;
 
 pub use classifier::{Classifier, RuleBase, Shape, MAX_CONDITIONS};
 pub use condition::{Condition, Ternary};
-pub use error::{Error, ParamError};
+pub use error::{Error, Param, ParamError};
 pub use fixed::types::{I16F16, I20F12};
 pub use message::{Message, MessageList, MAX_BITS};
 pub use params::{Credit, Params, Selection};

@@ -16,7 +16,8 @@
 //! assert!(Params { bid_coefficient: 1.5, ..params }.validate().is_err());
 //! ```
 
-use crate::error::{Error, ParamError};
+use crate::error::{Error, Param, ParamError};
+use crate::strength::Strength;
 
 /// Who counts as the winner of an auction, and so pays and gets paid.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
@@ -160,39 +161,102 @@ impl Params {
     };
 
     /// Checks every range; a system refuses parameters that fail this.
+    ///
+    /// The ranges also bound the work of one step: at most 4 GA pairs, each
+    /// offspring's crowding search drawing at most 16 x 64 candidates, so a
+    /// learning step with a GA costs at most 8 x 1,024 draws on top of the
+    /// match and the auction (linear in the capacity).
     pub fn validate(&self) -> Result<(), Error> {
+        use Param::*;
         let unit = |x: f32| (0.0..=1.0).contains(&x);
-        let fail = |e| Err(Error::Param(e));
-        if !(self.bid_coefficient > 0.0 && self.bid_coefficient < 1.0) {
-            return fail(ParamError::BidCoefficient);
+        let checks = [
+            (
+                BidCoefficient,
+                self.bid_coefficient > 0.0 && self.bid_coefficient < 1.0,
+            ),
+            (SpecificityWeight, unit(self.specificity_weight)),
+            (BidNoise, (0.0..=10.0).contains(&self.bid_noise)),
+            (BidTax, unit(self.bid_tax)),
+            (LifeTax, (0.0..1.0).contains(&self.life_tax)),
+            (
+                InitialStrength,
+                self.initial_strength > 0.0 && self.initial_strength <= 10_000.0,
+            ),
+            (Discount, unit(self.discount)),
+            (DontCare, unit(self.dont_care)),
+            (PassThrough, unit(self.pass_through)),
+            (Crossover, unit(self.crossover)),
+            (Mutation, unit(self.mutation)),
+            (GaPeriod, (1..=1_000_000).contains(&self.ga_period)),
+            (GaPairs, (1..=4).contains(&self.ga_pairs)),
+            (CrowdingFactor, (1..=16).contains(&self.crowding_factor)),
+            (CrowdingSubpop, (1..=64).contains(&self.crowding_subpop)),
+            (CoverThreshold, unit(self.cover_threshold)),
+            (ExploreUniform, unit(self.explore_uniform)),
+        ];
+        match checks.iter().find(|(_, ok)| !ok) {
+            Some(&(param, _)) => Err(Error::Param(ParamError::Range(param))),
+            None => Ok(()),
         }
-        if ![
-            self.bid_tax,
-            self.life_tax,
-            self.dont_care,
-            self.pass_through,
-            self.crossover,
-            self.mutation,
-            self.specificity_weight,
-            self.explore_uniform,
-        ]
-        .into_iter()
-        .all(unit)
-            || !(0.0..=10.0).contains(&self.bid_noise)
-            || !(0.0..=1.0).contains(&self.cover_threshold)
-        {
-            return fail(ParamError::Rate);
-        }
-        if !(self.initial_strength.is_finite() && self.initial_strength > 0.0) {
-            return fail(ParamError::InitialStrength);
-        }
-        if !unit(self.discount) {
-            return fail(ParamError::Discount);
-        }
-        if self.ga_period == 0 || self.crowding_factor == 0 || self.crowding_subpop == 0 {
-            return fail(ParamError::Period);
+    }
+
+    /// [`Params::validate`], and that every rate the strength type `S`
+    /// holds means what it says: a parameter that is not zero must not
+    /// become zero in `S`, nor a value more than 5% away (`I20F12` cannot
+    /// hold a life tax of 0.0001, for instance). [`Params::held_as`] lists
+    /// the smaller differences.
+    pub fn validate_for<S: Strength>(&self) -> Result<(), Error> {
+        self.validate()?;
+        for (param, value, held) in self.held_as::<S>() {
+            if held == 0.0 || ((held - value) / value).abs() > 0.05 {
+                return Err(Error::Param(ParamError::Unrepresentable(param)));
+            }
         }
         Ok(())
+    }
+
+    /// The value of `param` (integers as `f32`).
+    pub fn value(&self, param: Param) -> f32 {
+        match param {
+            Param::BidCoefficient => self.bid_coefficient,
+            Param::SpecificityWeight => self.specificity_weight,
+            Param::BidNoise => self.bid_noise,
+            Param::BidTax => self.bid_tax,
+            Param::LifeTax => self.life_tax,
+            Param::InitialStrength => self.initial_strength,
+            Param::Discount => self.discount,
+            Param::DontCare => self.dont_care,
+            Param::PassThrough => self.pass_through,
+            Param::Crossover => self.crossover,
+            Param::Mutation => self.mutation,
+            Param::GaPeriod => self.ga_period as f32,
+            Param::GaPairs => self.ga_pairs as f32,
+            Param::CrowdingFactor => self.crowding_factor as f32,
+            Param::CrowdingSubpop => self.crowding_subpop as f32,
+            Param::CoverThreshold => self.cover_threshold,
+            Param::ExploreUniform => self.explore_uniform,
+        }
+    }
+
+    /// Each rate that the strength type `S` holds as another value: the
+    /// parameter, the value given and the value held.
+    pub fn held_as<S: Strength>(&self) -> impl Iterator<Item = (Param, f32, f32)> {
+        use Param::*;
+        [
+            (BidCoefficient, self.bid_coefficient),
+            (SpecificityWeight, self.specificity_weight),
+            (SpecificityWeight, 1.0 - self.specificity_weight),
+            (BidNoise, self.bid_noise),
+            (BidTax, self.bid_tax),
+            (LifeTax, self.life_tax),
+            (InitialStrength, self.initial_strength),
+            (Discount, self.discount),
+            (CoverThreshold, self.cover_threshold),
+        ]
+        .into_iter()
+        .filter(|&(_, value)| value != 0.0)
+        .map(|(param, value)| (param, value, S::from_f32(value).to_f32()))
+        .filter(|&(_, value, held)| held != value)
     }
 }
 
@@ -214,28 +278,77 @@ mod tests {
                     bid_coefficient: 0.0,
                     ..d
                 },
-                ParamError::BidCoefficient,
+                Param::BidCoefficient,
             ),
-            (Params { bid_tax: -0.1, ..d }, ParamError::Rate),
+            (Params { bid_tax: -0.1, ..d }, Param::BidTax),
             (
                 Params {
                     mutation: f32::NAN,
                     ..d
                 },
-                ParamError::Rate,
+                Param::Mutation,
             ),
             (
                 Params {
                     initial_strength: f32::INFINITY,
                     ..d
                 },
-                ParamError::InitialStrength,
+                Param::InitialStrength,
             ),
-            (Params { discount: 1.1, ..d }, ParamError::Discount),
-            (Params { ga_period: 0, ..d }, ParamError::Period),
+            (Params { discount: 1.1, ..d }, Param::Discount),
+            (Params { ga_period: 0, ..d }, Param::GaPeriod),
+            (Params { life_tax: 1.0, ..d }, Param::LifeTax),
+            (Params { ga_pairs: 255, ..d }, Param::GaPairs),
+            (
+                Params {
+                    crowding_subpop: 255,
+                    ..d
+                },
+                Param::CrowdingSubpop,
+            ),
         ];
         for (params, expected) in bad {
-            assert_eq!(params.validate(), Err(Error::Param(expected)));
+            assert_eq!(
+                params.validate(),
+                Err(Error::Param(ParamError::Range(expected)))
+            );
         }
+        let shown = Params { ga_pairs: 9, ..d }
+            .validate()
+            .unwrap_err()
+            .to_string();
+        assert_eq!(shown, "ga_pairs must be between 1 and 4");
+    }
+
+    #[test]
+    fn a_rate_the_strength_type_cannot_hold_is_refused() {
+        use fixed::types::{I16F16, I20F12};
+        let tiny_bid = Params {
+            bid_coefficient: 1e-6,
+            ..Params::default()
+        };
+        assert_eq!(
+            tiny_bid.validate_for::<I16F16>(),
+            Err(Error::Param(ParamError::Unrepresentable(
+                Param::BidCoefficient
+            )))
+        );
+        assert_eq!(tiny_bid.validate_for::<f32>(), Ok(()));
+        let tax = Params {
+            life_tax: 0.0001,
+            ..Params::default()
+        };
+        // 0.0001 is 0.4 ulp of I20F12 and 6.6 of I16F16 (held 7% off).
+        assert!(tax.validate_for::<I20F12>().is_err());
+        assert!(tax.validate_for::<I16F16>().is_err());
+        assert_eq!(tax.validate_for::<f32>(), Ok(()));
+        // The defaults are held within 5% by every type (I20F12: the life
+        // tax 0.001 as 0.000977).
+        assert_eq!(Params::default().validate_for::<I20F12>(), Ok(()));
+        assert_eq!(Params::default().validate_for::<I16F16>(), Ok(()));
+        let held: Vec<_> = Params::default().held_as::<I20F12>().collect();
+        assert!(held
+            .iter()
+            .any(|&(p, _, h)| p == Param::LifeTax && (h - 0.000977).abs() < 1e-6));
     }
 }

@@ -50,7 +50,7 @@
 //! assert_eq!(decision.action.bits(), list[forwarded].bits() & 0b111);
 //! let mut owed = [0.0f32; 2];
 //! // Both messages came from other systems (bits 0 and 1 of `supplied`).
-//! lcs.settle(100.0, 0b11, |message, amount| owed[message] += amount);
+//! lcs.settle(&[100.0], 0b11, |message, amount, _| owed[message] += amount);
 //! assert!(owed.iter().sum::<f32>() > 0.0);
 //! ```
 
@@ -170,7 +170,7 @@ impl<S: Strength, const N: usize> ClassifierSystem<S, N> {
     pub fn empty(shape: Shape, params: Params, seed: u64) -> Result<Self, Error> {
         let () = Self::CAPACITY_FITS_INDICES;
         Shape::with_conditions(shape.conditions, shape.condition_bits, shape.action_bits)?;
-        params.validate()?;
+        params.validate_for::<S>()?;
         Ok(Self {
             shape,
             params,
@@ -243,7 +243,7 @@ impl<S: Strength, const N: usize> ClassifierSystem<S, N> {
         }
         self.check(list)?;
         if self.unsettled {
-            self.settle(S::ZERO, 0, |_, _| {});
+            self.settle(&[], 0, |_, _, _| {});
         }
         self.stats.steps = self.stats.steps.saturating_add(1);
         let learning = mode == Mode::Explore;
@@ -260,20 +260,32 @@ impl<S: Strength, const N: usize> ClassifierSystem<S, N> {
         Ok(decision)
     }
 
-    /// Settles the last learning [`ClassifierSystem::cycle`]: the winners
-    /// share `income` (the trainer's reward, if any, plus what this
-    /// system's consumers paid), then each pays its bid on that strength
-    /// (eqs. 1 and 2); matched losers pay the bid tax, the others the life
-    /// tax. Each winner's bid, times `discount`, is split equally among the
+    /// Settles the last learning [`ClassifierSystem::cycle`]: each winner
+    /// pays its bid (eq. 1 on its strength before the cycle) and the winners
+    /// share the sum of `income` (the trainer's reward, if any, and what this
+    /// system's consumers paid), eq. 2; matched losers pay the bid tax, the
+    /// others the life tax. What each winner owes its suppliers (its bid, no
+    /// more than it was paid, times `discount`) is split equally among the
     /// messages it matched that have a supplier (bit `i` of `supplied` set
-    /// for list index `i`; environment messages have none): `pay` gets each
-    /// list index and its share. Then the GA runs if it is due. Does nothing
-    /// after an exploit cycle.
-    pub fn settle(&mut self, income: S, supplied: u32, mut pay: impl FnMut(usize, S)) {
+    /// for list index `i`; environment messages have none); a forwarding
+    /// winner owes only the poster of the message it forwards. `pay` gets
+    /// each list index, its share, and this system's arithmetic counters for
+    /// the caller's sums. Then the GA runs if it is due. Does nothing after
+    /// an exploit cycle.
+    pub fn settle(
+        &mut self,
+        income: &[S],
+        supplied: u32,
+        mut pay: impl FnMut(usize, S, &mut Arith),
+    ) {
         if !self.unsettled {
             return;
         }
         self.unsettled = false;
+        let arith = &mut self.stats.arith;
+        let income = income
+            .iter()
+            .fold(S::ZERO, |sum, &part| sum.add(part, arith));
         let (matched, sources) = (&self.matched, &self.sources);
         // A forwarding classifier's own message is the one it passes on:
         // that message's poster is its supplier, not those it only tests.
@@ -289,7 +301,7 @@ impl<S: Strength, const N: usize> ClassifierSystem<S, N> {
             income,
             &self.rates,
             &mut self.stats.arith,
-            |winner, amount| {
+            |winner, amount, arith| {
                 let Some(slot) = matched.iter().position(|&m| m == winner) else {
                     return;
                 };
@@ -306,7 +318,7 @@ impl<S: Strength, const N: usize> ClassifierSystem<S, N> {
                 let each = amount.div_count(owed.count_ones());
                 for index in 0..MAX_LIST {
                     if owed >> index & 1 == 1 {
-                        pay(index, each);
+                        pay(index, each, arith);
                     }
                 }
             },

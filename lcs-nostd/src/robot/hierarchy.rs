@@ -208,7 +208,7 @@ impl<
     /// at a time, so the stack holds one system, not five (a device resets in
     /// place). Invalid parameters are refused before anything changes.
     pub fn reset(&mut self, params: Params, seed: u64, inputs: Inputs) -> Result<(), Error> {
-        params.validate()?;
+        params.validate_for::<S>()?;
         let [chase, escape, avoid, select, final_] = wiring::shapes(inputs)?;
         let seed_of = |node: Node| node_seed(seed, node);
         self.chase = ClassifierSystem::new(chase, params, seed_of(Node::Chase))?;
@@ -319,11 +319,10 @@ impl<
         rewards: &[S; NODES],
         learned: &[bool; NODES],
         owed: &mut [S; NODES],
-        arith: &mut crate::strength::Arith,
     ) {
         let payload = wiring::COORDINATOR_PAYLOAD;
-        let income = rewards[node as usize].add(owed[node as usize], arith);
-        system.settle(income, supplied(list, payload), |index, amount| {
+        let income = [rewards[node as usize], owed[node as usize]];
+        system.settle(&income, supplied(list, payload), |index, amount, arith| {
             if let Some(node) = list.get(index).and_then(|&m| supplier(m, payload)) {
                 if learned[node as usize] {
                     owed[node as usize] = owed[node as usize].add(amount, arith);
@@ -399,7 +398,6 @@ impl<
     fn settle(&mut self, rewards: &[S; NODES]) {
         let learned = self.learned;
         self.learned = [false; NODES];
-        let mut arith = crate::strength::Arith::default();
         let mut owed = [S::ZERO; NODES];
         // Top-down: every consumer settles before its suppliers, so what it
         // pays them is already in their income.
@@ -410,7 +408,6 @@ impl<
             rewards,
             &learned,
             &mut owed,
-            &mut arith,
         );
         Self::settle_node(
             &mut self.select,
@@ -419,18 +416,12 @@ impl<
             rewards,
             &learned,
             &mut owed,
-            &mut arith,
         );
         // Level 1 reads only the detectors: nothing to pass on.
-        let mut income = |node: Node| rewards[node as usize].add(owed[node as usize], &mut arith);
-        let (avoid, escape, chase) = (
-            income(Node::Avoid),
-            income(Node::Escape),
-            income(Node::Chase),
-        );
-        self.avoid.settle(avoid, 0, |_, _| {});
-        self.escape.settle(escape, 0, |_, _| {});
-        self.chase.settle(chase, 0, |_, _| {});
+        let income = |node: Node| [rewards[node as usize], owed[node as usize]];
+        self.avoid.settle(&income(Node::Avoid), 0, |_, _, _| {});
+        self.escape.settle(&income(Node::Escape), 0, |_, _, _| {});
+        self.chase.settle(&income(Node::Chase), 0, |_, _, _| {});
     }
 
     fn end_episode(&mut self) {

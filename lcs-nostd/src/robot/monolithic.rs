@@ -64,7 +64,7 @@ impl<S: Strength, const N: usize> Controller<S> for Monolithic<S, N> {
         if core::mem::take(&mut self.learned) {
             // One list of detector messages: no supplier to pay.
             self.system
-                .settle(rewards[Node::Final as usize], 0, |_, _| {});
+                .settle(&[rewards[Node::Final as usize]], 0, |_, _, _| {});
         }
     }
 
