@@ -14,8 +14,8 @@
 //! ```
 
 use lcs_nostd::protocol::{
-    encode, Decoder, Device, DeviceInfo, Envelope, FrameError, ProtocolError, Request, Response,
-    CHUNK, MAX_FRAME, PROTOCOL_VERSION,
+    encode, next_seq, Decoder, Device, DeviceInfo, Envelope, FrameError, ProtocolError, Request,
+    Response, CHUNK, MAX_FRAME, PROTOCOL_VERSION,
 };
 use lcs_nostd::robot::Node;
 use lcs_nostd::Strength;
@@ -210,6 +210,7 @@ pub struct Link<T: Transport> {
     transport: T,
     decoder: Decoder,
     inbox: VecDeque<Result<Envelope<Response>, FrameError>>,
+    /// The next request's number, counted with [`next_seq`] as the device counts.
     seq: u16,
     /// How long one attempt waits.
     pub timeout: Duration,
@@ -271,7 +272,7 @@ impl<T: Transport> Link<T> {
             match self.await_reply(seq)? {
                 Some(Response::Error(e)) => return Err(LinkError::Refused(e)),
                 Some(response) => {
-                    self.seq = seq.wrapping_add(1);
+                    self.seq = next_seq(seq);
                     return Ok(response);
                 }
                 None => continue,
@@ -341,6 +342,7 @@ impl<T: Transport> Link<T> {
         loop {
             while let Some(reply) = self.inbox.pop_front() {
                 match reply {
+                    // `seq` is never UNKNOWN_SEQ, so this is the answer.
                     Ok(envelope) if envelope.seq == seq => return Ok(Some(envelope.body)),
                     // A late answer to an earlier attempt, or noise: skip it.
                     _ => continue,

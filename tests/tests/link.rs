@@ -340,3 +340,117 @@ fn a_silent_device_times_out() {
     ));
     assert!(started.elapsed() < Duration::from_secs(1));
 }
+
+/// The in-process device behind a wire that turns faulty near the sequence
+/// wrap (from request 60,000 on): a request numbered in `corrupt` is damaged
+/// the first time it is sent, and a bad-frame reply (as the device sends for
+/// noise on the line) arrives before the answer to each request numbered in
+/// `noise`.
+struct Faulty<S: lcs_nostd::Strength, const N: usize> {
+    inner: InProcess<S, N>,
+    armed: bool,
+    corrupt: Vec<u16>,
+    noise: Vec<u16>,
+    injected: std::collections::VecDeque<u8>,
+    /// The sequence numbers whose requests were damaged, in order.
+    corrupted: Vec<u16>,
+    /// Requests sent numbered `UNKNOWN_SEQ`.
+    unknown_seq_requests: usize,
+}
+
+impl<S: lcs_nostd::Strength, const N: usize> Faulty<S, N> {
+    fn new(inner: InProcess<S, N>, corrupt: &[u16], noise: &[u16]) -> Self {
+        Self {
+            inner,
+            armed: false,
+            corrupt: corrupt.to_vec(),
+            noise: noise.to_vec(),
+            injected: Default::default(),
+            corrupted: Vec::new(),
+            unknown_seq_requests: 0,
+        }
+    }
+}
+
+impl<S: lcs_nostd::Strength, const N: usize> Transport for Faulty<S, N> {
+    fn send(&mut self, bytes: &[u8]) -> std::io::Result<()> {
+        let mut seq = None;
+        Decoder::new().feed::<Request>(bytes, |r| seq = r.ok().map(|e| e.seq));
+        let seq = seq.expect("the host sends well-formed frames");
+        if seq == UNKNOWN_SEQ {
+            self.unknown_seq_requests += 1;
+        }
+        self.armed |= seq >= 60_000;
+        if !self.armed {
+            return self.inner.send(bytes);
+        }
+        if self.noise.contains(&seq) {
+            let bad = Response::Error(ProtocolError::Frame(FrameError::Checksum));
+            self.injected.extend(frame(UNKNOWN_SEQ, bad));
+        }
+        if let Some(at) = self.corrupt.iter().position(|&s| s == seq) {
+            self.corrupt.remove(at);
+            self.corrupted.push(seq);
+            let mut bad = bytes.to_vec();
+            let mid = bad.len() / 2;
+            // Any other non-zero byte: the frame stays one frame, with a bad CRC.
+            bad[mid] = if bad[mid] == 0xFF { 0xFE } else { 0xFF };
+            return self.inner.send(&bad);
+        }
+        self.inner.send(bytes)
+    }
+
+    fn receive(&mut self, buf: &mut [u8], timeout: Duration) -> std::io::Result<usize> {
+        if self.injected.is_empty() {
+            return self.inner.receive(buf, timeout);
+        }
+        let n = buf.len().min(self.injected.len());
+        for (slot, byte) in buf.iter_mut().zip(self.injected.drain(..n)) {
+            *slot = byte;
+        }
+        Ok(n)
+    }
+}
+
+#[test]
+fn a_training_past_the_sequence_wrap_survives_faults_at_the_wrap() {
+    // A small device: the point is the ~70,000 requests, not the learning.
+    let device: Device<f32, 8> = Device::new(robot_params(), 1, "test").unwrap();
+    let near_wrap = [65_533, 65_534, UNKNOWN_SEQ, 0, 1];
+    let mut link = Link::new(Faulty::new(InProcess::new(device), &near_wrap, &near_wrap));
+    link.timeout = Duration::from_millis(20);
+    link.hello().unwrap();
+    link.request(Request::SetPlan(Plan::learning(&Node::ALL)))
+        .unwrap();
+    let mut next = percepts(12);
+    let mut requests = 2usize;
+    let mut cycles = 0u32;
+    let fail = |requests, e| panic!("request {requests}: {e}");
+    while requests < 70_000 {
+        let percept = next();
+        let trace = link
+            .request(Request::Step(percept))
+            .unwrap_or_else(|e| fail(requests, e));
+        let rewards = rewards_of(&trace_of(trace), &percept);
+        link.request(Request::Settle { rewards })
+            .unwrap_or_else(|e| fail(requests + 1, e));
+        requests += 2;
+        cycles += 1;
+        if cycles.is_multiple_of(7) {
+            link.request(Request::EndEpisode)
+                .unwrap_or_else(|e| fail(requests, e));
+            requests += 1;
+        }
+    }
+    let wire = link.transport();
+    assert_eq!(
+        wire.unknown_seq_requests, 0,
+        "a request numbered UNKNOWN_SEQ"
+    );
+    assert_eq!(wire.corrupted, [65_533, 65_534, 0, 1]);
+    // Every cycle ran once on every node: no retry lost or repeated one.
+    match link.request(Request::Stats).unwrap() {
+        Response::Stats(stats) => assert!(stats.iter().all(|s| s.steps == cycles), "{stats:?}"),
+        other => panic!("{other:?}"),
+    }
+}

@@ -2,7 +2,8 @@
 //!
 //! The typed layer never panics: every request gets exactly one response, a
 //! refused request changes nothing, and a bad frame is answered with an error
-//! carrying sequence number [`UNKNOWN_SEQ`].
+//! carrying sequence number [`UNKNOWN_SEQ`], which no request carries (see
+//! [`super::seq`]).
 //!
 //! ```
 //! use lcs_nostd::protocol::{encode, Decoder, Device, Envelope, Request, Response, MAX_FRAME, PROTOCOL_VERSION};
@@ -19,14 +20,13 @@
 
 use super::frame::{encode, Decoder, Envelope, FrameError, MAX_FRAME};
 use super::message::{DeviceInfo, ProtocolError, Request, Response, CHUNK, PROTOCOL_VERSION};
+use super::seq::next_seq;
+pub use super::seq::UNKNOWN_SEQ;
 use crate::error::Error;
 use crate::params::Params;
 use crate::robot::{Controller, Hierarchy, Inputs, Node, Plan, NODES};
 use crate::strength::Strength;
 use crc::{Crc, CRC_32_ISO_HDLC};
-
-/// The sequence number of a response to bytes that were not a frame.
-pub const UNKNOWN_SEQ: u16 = u16::MAX;
 
 /// Bytes of the snapshot buffer: one node's rule base at a time.
 pub const SNAPSHOT_BYTES: usize = 2048;
@@ -131,6 +131,11 @@ impl<S: Strength, const N: usize> Device<S, N> {
             Err(e) => return refuse(UNKNOWN_SEQ, ProtocolError::Frame(e)),
         };
         let seq = request.seq;
+        // Its answer could not be told from a bad-frame reply.
+        if seq == UNKNOWN_SEQ {
+            let expected = self.next_seq.unwrap_or(0);
+            return refuse(seq, ProtocolError::Sequence { expected });
+        }
         if let Request::Hello { version } = request.body {
             if version != PROTOCOL_VERSION {
                 return refuse(
@@ -140,7 +145,7 @@ impl<S: Strength, const N: usize> Device<S, N> {
                     },
                 );
             }
-            self.next_seq = Some(seq.wrapping_add(1));
+            self.next_seq = Some(next_seq(seq));
             self.transfer = Transfer::Idle;
             return Envelope {
                 seq,
@@ -156,7 +161,7 @@ impl<S: Strength, const N: usize> Device<S, N> {
         }
         let body = match self.handle(request.body) {
             Ok(body) => {
-                self.next_seq = Some(seq.wrapping_add(1));
+                self.next_seq = Some(next_seq(seq));
                 body
             }
             Err(e) => Response::Error(e),
@@ -333,4 +338,47 @@ fn node_of(index: u8) -> Result<Node, ProtocolError> {
         .get(index as usize)
         .copied()
         .ok_or(ProtocolError::Node)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::I16F16;
+
+    type Small = Device<I16F16, 8>;
+
+    fn ask(device: &mut Small, seq: u16, body: Request) -> Envelope<Response> {
+        let mut buf = [0u8; MAX_FRAME];
+        let frame = encode(&Envelope { seq, body }, &mut buf).unwrap();
+        let mut replies = Decoder::new();
+        let mut got = std::vec::Vec::new();
+        device.receive(frame, |bytes| {
+            replies.feed::<Response>(bytes, |r| got.push(r.unwrap()))
+        });
+        assert_eq!(got.len(), 1, "{got:?}");
+        got.remove(0)
+    }
+
+    #[test]
+    fn the_sequence_wraps_from_65534_to_0_and_unknown_seq_is_never_taken() {
+        let mut d = Small::new(Params::default(), 1, "test").unwrap();
+        let hello = Request::Hello {
+            version: PROTOCOL_VERSION,
+        };
+        assert!(matches!(
+            ask(&mut d, 65_533, hello.clone()).body,
+            Response::Hello(_)
+        ));
+        assert_eq!(
+            ask(&mut d, 65_534, Request::EndEpisode).body,
+            Response::Done
+        );
+        let refused = Response::Error(ProtocolError::Sequence { expected: 0 });
+        assert_eq!(ask(&mut d, UNKNOWN_SEQ, Request::EndEpisode).body, refused);
+        assert_eq!(ask(&mut d, 0, Request::EndEpisode).body, Response::Done);
+        // Not even a Hello may take the number of bad-frame replies.
+        let refused = Response::Error(ProtocolError::Sequence { expected: 1 });
+        assert_eq!(ask(&mut d, UNKNOWN_SEQ, hello).body, refused);
+        assert_eq!(ask(&mut d, 1, Request::EndEpisode).body, Response::Done);
+    }
 }

@@ -5,8 +5,9 @@ use crate::robot::{Inputs, Percept, Plan, Trace, NODES};
 use crate::system::Stats;
 use serde::{Deserialize, Serialize};
 
-/// Protocol version; a device refuses a host that speaks another.
-pub const PROTOCOL_VERSION: u16 = 3;
+/// Protocol version; a device refuses a host that speaks another. Version 4:
+/// sequence numbers wrap from 65534 to 0 (see [`super::seq`]).
+pub const PROTOCOL_VERSION: u16 = 4;
 
 /// Snapshot bytes per chunk.
 pub const CHUNK: usize = 128;
