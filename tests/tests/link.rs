@@ -454,3 +454,38 @@ fn a_training_past_the_sequence_wrap_survives_faults_at_the_wrap() {
         other => panic!("{other:?}"),
     }
 }
+
+#[test]
+fn seventy_thousand_empty_restore_chunks_are_refused_and_the_session_goes_on() {
+    let mut link = Link::new(InProcess::new(device(7)));
+    link.hello().unwrap();
+    let bytes = link.download(Node::Avoid).unwrap();
+    link.request(Request::RestoreBegin {
+        node: Node::Avoid as u8,
+        len: bytes.len() as u16,
+        crc: crc32fast::hash(&bytes),
+    })
+    .unwrap();
+    for index in 0..70_000u32 {
+        let reply = link.request(Request::RestoreChunk {
+            index: index as u16,
+            data: heapless::Vec::new(),
+        });
+        assert!(
+            matches!(reply, Err(LinkError::Refused(ProtocolError::EmptyChunk))),
+            "empty chunk {index}: {reply:?}"
+        );
+    }
+    // The upload goes on as if the empty chunks had not come.
+    for (index, chunk) in bytes.chunks(lcs_nostd::protocol::CHUNK).enumerate() {
+        link.request(Request::RestoreChunk {
+            index: index as u16,
+            data: heapless::Vec::from_slice(chunk).unwrap(),
+        })
+        .unwrap();
+    }
+    link.request(Request::RestoreCommit).unwrap();
+    assert_eq!(link.download(Node::Avoid).unwrap(), bytes);
+    let percept = percepts(1)();
+    trace_of(link.request(Request::Step(percept)).unwrap());
+}

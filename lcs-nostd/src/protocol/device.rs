@@ -3,7 +3,7 @@
 //! The typed layer never panics: every request gets exactly one response, a
 //! refused request changes nothing, and a bad frame is answered with an error
 //! carrying sequence number [`UNKNOWN_SEQ`], which no request carries (see
-//! [`super::seq`]).
+//! [`super::seq`]). Every count that a frame can move is checked arithmetic.
 //!
 //! ```
 //! use lcs_nostd::protocol::{encode, Decoder, Device, Envelope, Request, Response, MAX_FRAME, PROTOCOL_VERSION};
@@ -244,9 +244,10 @@ impl<S: Strength, const N: usize> Device<S, N> {
                     .robot
                     .snapshot_node(node, &mut self.buffer)
                     .map_err(|_| ProtocolError::TooLarge)?;
-                let len = len as u16;
+                let bytes = self.buffer.get(..len).ok_or(ProtocolError::TooLarge)?;
+                let crc = CRC32.checksum(bytes);
+                let len = u16::try_from(len).map_err(|_| ProtocolError::TooLarge)?;
                 self.transfer = Transfer::Download { len };
-                let crc = CRC32.checksum(&self.buffer[..len as usize]);
                 Response::Snapshot {
                     len,
                     crc,
@@ -257,18 +258,18 @@ impl<S: Strength, const N: usize> Device<S, N> {
                 let Transfer::Download { len } = self.transfer else {
                     return Err(ProtocolError::Transfer);
                 };
-                let start = index as usize * CHUNK;
-                if start >= len as usize {
-                    return Err(ProtocolError::Transfer);
-                }
-                let end = (start + CHUNK).min(len as usize);
-                let data = heapless::Vec::from_slice(&self.buffer[start..end])
-                    .map_err(|_| ProtocolError::TooLarge)?;
+                let start = usize::from(index)
+                    .checked_mul(CHUNK)
+                    .filter(|&start| start < usize::from(len))
+                    .ok_or(ProtocolError::Transfer)?;
+                let end = start.saturating_add(CHUNK).min(usize::from(len));
+                let bytes = self.buffer.get(start..end).ok_or(ProtocolError::Transfer)?;
+                let data = heapless::Vec::from_slice(bytes).map_err(|_| ProtocolError::TooLarge)?;
                 Response::Chunk { index, data }
             }
             Request::RestoreBegin { node, len, crc } => {
                 let node = node_of(node)?;
-                if len as usize > SNAPSHOT_BYTES {
+                if usize::from(len) > SNAPSHOT_BYTES {
                     return Err(ProtocolError::TooLarge);
                 }
                 self.transfer = Transfer::Upload {
@@ -291,17 +292,29 @@ impl<S: Strength, const N: usize> Device<S, N> {
                 else {
                     return Err(ProtocolError::Transfer);
                 };
-                let end = received as usize + data.len();
-                if index != next || end > len as usize {
+                // An empty chunk moves nothing but the chunk count; refused,
+                // it cannot run that count out.
+                if data.is_empty() {
+                    return Err(ProtocolError::EmptyChunk);
+                }
+                if index != next {
                     return Err(ProtocolError::Transfer);
                 }
-                self.buffer[received as usize..end].copy_from_slice(&data);
+                let end = usize::from(received)
+                    .checked_add(data.len())
+                    .filter(|&end| end <= usize::from(len))
+                    .ok_or(ProtocolError::Transfer)?;
+                let slot = self
+                    .buffer
+                    .get_mut(usize::from(received)..end)
+                    .ok_or(ProtocolError::Transfer)?;
+                slot.copy_from_slice(&data);
                 self.transfer = Transfer::Upload {
                     node,
                     len,
                     crc,
-                    received: end as u16,
-                    next: next + 1,
+                    received: u16::try_from(end).map_err(|_| ProtocolError::Transfer)?,
+                    next: next.checked_add(1).ok_or(ProtocolError::Transfer)?,
                 };
                 Response::Done
             }
@@ -317,7 +330,10 @@ impl<S: Strength, const N: usize> Device<S, N> {
                     return Err(ProtocolError::Transfer);
                 };
                 self.transfer = Transfer::Idle;
-                let bytes = &self.buffer[..received as usize];
+                let bytes = self
+                    .buffer
+                    .get(..usize::from(received))
+                    .ok_or(ProtocolError::Checksum)?;
                 if received != len || CRC32.checksum(bytes) != crc {
                     return Err(ProtocolError::Checksum);
                 }
@@ -380,5 +396,40 @@ mod tests {
         let refused = Response::Error(ProtocolError::Sequence { expected: 1 });
         assert_eq!(ask(&mut d, UNKNOWN_SEQ, hello).body, refused);
         assert_eq!(ask(&mut d, 1, Request::EndEpisode).body, Response::Done);
+    }
+
+    #[test]
+    fn empty_restore_chunks_are_refused_without_moving_the_count() {
+        let mut d = Small::new(Params::default(), 1, "test").unwrap();
+        let hello = Request::Hello {
+            version: PROTOCOL_VERSION,
+        };
+        ask(&mut d, 0, hello);
+        let begin = Request::RestoreBegin {
+            node: 0,
+            len: 4,
+            crc: 0,
+        };
+        assert_eq!(ask(&mut d, 1, begin).body, Response::Done);
+        let empty = |index| Request::RestoreChunk {
+            index,
+            data: heapless::Vec::new(),
+        };
+        for index in [0, 1, u16::MAX] {
+            let refused = Response::Error(ProtocolError::EmptyChunk);
+            assert_eq!(ask(&mut d, 2, empty(index)).body, refused);
+        }
+        let chunk = Request::RestoreChunk {
+            index: 0,
+            data: heapless::Vec::from_slice(&[1, 2]).unwrap(),
+        };
+        assert_eq!(ask(&mut d, 2, chunk).body, Response::Done);
+        // Past the announced length.
+        let long = Request::RestoreChunk {
+            index: 1,
+            data: heapless::Vec::from_slice(&[3, 4, 5]).unwrap(),
+        };
+        let refused = Response::Error(ProtocolError::Transfer);
+        assert_eq!(ask(&mut d, 3, long).body, refused);
     }
 }

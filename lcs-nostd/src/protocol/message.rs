@@ -5,8 +5,9 @@ use crate::robot::{Inputs, Percept, Plan, Trace, NODES};
 use crate::system::Stats;
 use serde::{Deserialize, Serialize};
 
-/// Protocol version; a device refuses a host that speaks another. Version 4:
-/// sequence numbers wrap from 65534 to 0 (see [`super::seq`]).
+/// Protocol version; a device refuses a host that speaks another, and a host
+/// a device. Version 4: sequence numbers wrap from 65534 to 0 (see
+/// [`super::seq`]), and an empty restore chunk is refused.
 pub const PROTOCOL_VERSION: u16 = 4;
 
 /// Snapshot bytes per chunk.
@@ -81,7 +82,7 @@ pub enum Request {
     RestoreChunk {
         /// Chunk index, from 0.
         index: u16,
-        /// The bytes.
+        /// The bytes, at least one.
         data: heapless::Vec<u8, CHUNK>,
     },
     /// Checks the upload and swaps it in; the old rules stay on any error.
@@ -162,4 +163,6 @@ pub enum ProtocolError {
     TooLarge,
     /// The engine refused the request or the uploaded rules.
     Engine(crate::Error),
+    /// A restore chunk without bytes.
+    EmptyChunk,
 }
