@@ -2,7 +2,8 @@
 //!
 //! The typed layer never panics: every request gets exactly one response, a
 //! refused request changes nothing, and a bad frame is answered with an error
-//! carrying sequence number [`UNKNOWN_SEQ`].
+//! carrying sequence number [`UNKNOWN_SEQ`], which no request carries (see
+//! [`super::seq`]). Every count that a frame can move is checked arithmetic.
 //!
 //! ```
 //! use lcs_nostd::protocol::{encode, Decoder, Device, Envelope, Request, Response, MAX_FRAME, PROTOCOL_VERSION};
@@ -19,14 +20,13 @@
 
 use super::frame::{encode, Decoder, Envelope, FrameError, MAX_FRAME};
 use super::message::{DeviceInfo, ProtocolError, Request, Response, CHUNK, PROTOCOL_VERSION};
+use super::seq::next_seq;
+pub use super::seq::UNKNOWN_SEQ;
 use crate::error::Error;
 use crate::params::Params;
 use crate::robot::{Controller, Hierarchy, Inputs, Node, Plan, NODES};
 use crate::strength::Strength;
 use crc::{Crc, CRC_32_ISO_HDLC};
-
-/// The sequence number of a response to bytes that were not a frame.
-pub const UNKNOWN_SEQ: u16 = u16::MAX;
 
 /// Bytes of the snapshot buffer: one node's rule base at a time.
 pub const SNAPSHOT_BYTES: usize = 2048;
@@ -131,6 +131,11 @@ impl<S: Strength, const N: usize> Device<S, N> {
             Err(e) => return refuse(UNKNOWN_SEQ, ProtocolError::Frame(e)),
         };
         let seq = request.seq;
+        // Its answer could not be told from a bad-frame reply.
+        if seq == UNKNOWN_SEQ {
+            let expected = self.next_seq.unwrap_or(0);
+            return refuse(seq, ProtocolError::Sequence { expected });
+        }
         if let Request::Hello { version } = request.body {
             if version != PROTOCOL_VERSION {
                 return refuse(
@@ -140,7 +145,7 @@ impl<S: Strength, const N: usize> Device<S, N> {
                     },
                 );
             }
-            self.next_seq = Some(seq.wrapping_add(1));
+            self.next_seq = Some(next_seq(seq));
             self.transfer = Transfer::Idle;
             return Envelope {
                 seq,
@@ -156,7 +161,7 @@ impl<S: Strength, const N: usize> Device<S, N> {
         }
         let body = match self.handle(request.body) {
             Ok(body) => {
-                self.next_seq = Some(seq.wrapping_add(1));
+                self.next_seq = Some(next_seq(seq));
                 body
             }
             Err(e) => Response::Error(e),
@@ -239,9 +244,10 @@ impl<S: Strength, const N: usize> Device<S, N> {
                     .robot
                     .snapshot_node(node, &mut self.buffer)
                     .map_err(|_| ProtocolError::TooLarge)?;
-                let len = len as u16;
+                let bytes = self.buffer.get(..len).ok_or(ProtocolError::TooLarge)?;
+                let crc = CRC32.checksum(bytes);
+                let len = u16::try_from(len).map_err(|_| ProtocolError::TooLarge)?;
                 self.transfer = Transfer::Download { len };
-                let crc = CRC32.checksum(&self.buffer[..len as usize]);
                 Response::Snapshot {
                     len,
                     crc,
@@ -252,18 +258,18 @@ impl<S: Strength, const N: usize> Device<S, N> {
                 let Transfer::Download { len } = self.transfer else {
                     return Err(ProtocolError::Transfer);
                 };
-                let start = index as usize * CHUNK;
-                if start >= len as usize {
-                    return Err(ProtocolError::Transfer);
-                }
-                let end = (start + CHUNK).min(len as usize);
-                let data = heapless::Vec::from_slice(&self.buffer[start..end])
-                    .map_err(|_| ProtocolError::TooLarge)?;
+                let start = usize::from(index)
+                    .checked_mul(CHUNK)
+                    .filter(|&start| start < usize::from(len))
+                    .ok_or(ProtocolError::Transfer)?;
+                let end = start.saturating_add(CHUNK).min(usize::from(len));
+                let bytes = self.buffer.get(start..end).ok_or(ProtocolError::Transfer)?;
+                let data = heapless::Vec::from_slice(bytes).map_err(|_| ProtocolError::TooLarge)?;
                 Response::Chunk { index, data }
             }
             Request::RestoreBegin { node, len, crc } => {
                 let node = node_of(node)?;
-                if len as usize > SNAPSHOT_BYTES {
+                if usize::from(len) > SNAPSHOT_BYTES {
                     return Err(ProtocolError::TooLarge);
                 }
                 self.transfer = Transfer::Upload {
@@ -286,17 +292,29 @@ impl<S: Strength, const N: usize> Device<S, N> {
                 else {
                     return Err(ProtocolError::Transfer);
                 };
-                let end = received as usize + data.len();
-                if index != next || end > len as usize {
+                // An empty chunk moves nothing but the chunk count; refused,
+                // it cannot run that count out.
+                if data.is_empty() {
+                    return Err(ProtocolError::EmptyChunk);
+                }
+                if index != next {
                     return Err(ProtocolError::Transfer);
                 }
-                self.buffer[received as usize..end].copy_from_slice(&data);
+                let end = usize::from(received)
+                    .checked_add(data.len())
+                    .filter(|&end| end <= usize::from(len))
+                    .ok_or(ProtocolError::Transfer)?;
+                let slot = self
+                    .buffer
+                    .get_mut(usize::from(received)..end)
+                    .ok_or(ProtocolError::Transfer)?;
+                slot.copy_from_slice(&data);
                 self.transfer = Transfer::Upload {
                     node,
                     len,
                     crc,
-                    received: end as u16,
-                    next: next + 1,
+                    received: u16::try_from(end).map_err(|_| ProtocolError::Transfer)?,
+                    next: next.checked_add(1).ok_or(ProtocolError::Transfer)?,
                 };
                 Response::Done
             }
@@ -312,7 +330,10 @@ impl<S: Strength, const N: usize> Device<S, N> {
                     return Err(ProtocolError::Transfer);
                 };
                 self.transfer = Transfer::Idle;
-                let bytes = &self.buffer[..received as usize];
+                let bytes = self
+                    .buffer
+                    .get(..usize::from(received))
+                    .ok_or(ProtocolError::Checksum)?;
                 if received != len || CRC32.checksum(bytes) != crc {
                     return Err(ProtocolError::Checksum);
                 }
@@ -333,4 +354,82 @@ fn node_of(index: u8) -> Result<Node, ProtocolError> {
         .get(index as usize)
         .copied()
         .ok_or(ProtocolError::Node)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::I16F16;
+
+    type Small = Device<I16F16, 8>;
+
+    fn ask(device: &mut Small, seq: u16, body: Request) -> Envelope<Response> {
+        let mut buf = [0u8; MAX_FRAME];
+        let frame = encode(&Envelope { seq, body }, &mut buf).unwrap();
+        let mut replies = Decoder::new();
+        let mut got = std::vec::Vec::new();
+        device.receive(frame, |bytes| {
+            replies.feed::<Response>(bytes, |r| got.push(r.unwrap()))
+        });
+        assert_eq!(got.len(), 1, "{got:?}");
+        got.remove(0)
+    }
+
+    #[test]
+    fn the_sequence_wraps_from_65534_to_0_and_unknown_seq_is_never_taken() {
+        let mut d = Small::new(Params::default(), 1, "test").unwrap();
+        let hello = Request::Hello {
+            version: PROTOCOL_VERSION,
+        };
+        assert!(matches!(
+            ask(&mut d, 65_533, hello.clone()).body,
+            Response::Hello(_)
+        ));
+        assert_eq!(
+            ask(&mut d, 65_534, Request::EndEpisode).body,
+            Response::Done
+        );
+        let refused = Response::Error(ProtocolError::Sequence { expected: 0 });
+        assert_eq!(ask(&mut d, UNKNOWN_SEQ, Request::EndEpisode).body, refused);
+        assert_eq!(ask(&mut d, 0, Request::EndEpisode).body, Response::Done);
+        // Not even a Hello may take the number of bad-frame replies.
+        let refused = Response::Error(ProtocolError::Sequence { expected: 1 });
+        assert_eq!(ask(&mut d, UNKNOWN_SEQ, hello).body, refused);
+        assert_eq!(ask(&mut d, 1, Request::EndEpisode).body, Response::Done);
+    }
+
+    #[test]
+    fn empty_restore_chunks_are_refused_without_moving_the_count() {
+        let mut d = Small::new(Params::default(), 1, "test").unwrap();
+        let hello = Request::Hello {
+            version: PROTOCOL_VERSION,
+        };
+        ask(&mut d, 0, hello);
+        let begin = Request::RestoreBegin {
+            node: 0,
+            len: 4,
+            crc: 0,
+        };
+        assert_eq!(ask(&mut d, 1, begin).body, Response::Done);
+        let empty = |index| Request::RestoreChunk {
+            index,
+            data: heapless::Vec::new(),
+        };
+        for index in [0, 1, u16::MAX] {
+            let refused = Response::Error(ProtocolError::EmptyChunk);
+            assert_eq!(ask(&mut d, 2, empty(index)).body, refused);
+        }
+        let chunk = Request::RestoreChunk {
+            index: 0,
+            data: heapless::Vec::from_slice(&[1, 2]).unwrap(),
+        };
+        assert_eq!(ask(&mut d, 2, chunk).body, Response::Done);
+        // Past the announced length.
+        let long = Request::RestoreChunk {
+            index: 1,
+            data: heapless::Vec::from_slice(&[3, 4, 5]).unwrap(),
+        };
+        let refused = Response::Error(ProtocolError::Transfer);
+        assert_eq!(ask(&mut d, 3, long).body, refused);
+    }
 }
