@@ -191,9 +191,20 @@ pub enum LinkError {
     /// The device refused the request.
     #[error("the device refused the request: {0:?}")]
     Refused(ProtocolError),
-    /// The device's reply did not make a frame.
-    #[error("bad frame from the device: {0:?}")]
+    /// A request that cannot be framed (an encoding error on this side).
+    #[error("the request does not make a frame: {0:?}")]
     Frame(FrameError),
+    /// No answer, but bytes that made no frame arrived: what came back, so
+    /// a wrong baud rate, a wrong port or a firmware printing text shows.
+    #[error("no valid answer from the device: {frames} bad frame(s) ({error:?}) arrived instead; the first bytes were {excerpt}")]
+    Garbage {
+        /// The last decoding error.
+        error: FrameError,
+        /// Bad frames received.
+        frames: u32,
+        /// The first bytes received, in hex (at most 16).
+        excerpt: String,
+    },
     /// The device answered with a response of another kind.
     #[error("unexpected answer from the device: {0:?}")]
     Unexpected(Box<Response>),
@@ -205,11 +216,48 @@ pub enum LinkError {
     },
 }
 
+/// Bytes that arrived during one request and made no frame.
+#[derive(Default)]
+struct Noise {
+    error: Option<FrameError>,
+    frames: u32,
+    head: heapless::Vec<u8, 16>,
+}
+
+impl Noise {
+    /// Keeps the first bytes received, for the report.
+    fn first_bytes(&mut self, bytes: &[u8]) {
+        for &byte in bytes {
+            if self.head.push(byte).is_err() {
+                break;
+            }
+        }
+    }
+
+    fn excerpt(&self) -> String {
+        let hex: Vec<String> = self.head.iter().map(|b| format!("{b:02x}")).collect();
+        let text: String = self
+            .head
+            .iter()
+            .map(|&b| {
+                if b.is_ascii_graphic() || b == b' ' {
+                    b as char
+                } else {
+                    '.'
+                }
+            })
+            .collect();
+        format!("{} ({text:?})", hex.join(" "))
+    }
+}
+
 /// A client: one request, one response, in order.
 pub struct Link<T: Transport> {
     transport: T,
     decoder: Decoder,
     inbox: VecDeque<Result<Envelope<Response>, FrameError>>,
+    /// What arrived during the current request that made no frame.
+    noise: Noise,
     /// The next request's number, counted with [`next_seq`] as the device counts.
     seq: u16,
     /// How long one attempt waits.
@@ -225,6 +273,7 @@ impl<T: Transport> Link<T> {
             transport,
             decoder: Decoder::new(),
             inbox: VecDeque::new(),
+            noise: Noise::default(),
             seq: 0,
             timeout: Duration::from_secs(2),
             attempts: 3,
@@ -241,7 +290,10 @@ impl<T: Transport> Link<T> {
         match self.request(Request::Hello {
             version: PROTOCOL_VERSION,
         }) {
-            Ok(Response::Hello(info)) => Ok(info),
+            Ok(Response::Hello(info)) if info.version == PROTOCOL_VERSION => Ok(info),
+            Ok(Response::Hello(info)) => Err(LinkError::Version {
+                device: info.version,
+            }),
             Ok(other) => Err(LinkError::Unexpected(Box::new(other))),
             Err(LinkError::Refused(ProtocolError::Version { device })) => {
                 Err(LinkError::Version { device })
@@ -267,6 +319,7 @@ impl<T: Transport> Link<T> {
         )
         .map_err(LinkError::Frame)?
         .to_vec();
+        self.noise = Noise::default();
         for _ in 0..self.attempts {
             self.transport.send(&frame)?;
             match self.await_reply(seq)? {
@@ -278,9 +331,16 @@ impl<T: Transport> Link<T> {
                 None => continue,
             }
         }
-        Err(LinkError::Timeout {
-            timeout: self.timeout,
-            attempts: self.attempts,
+        Err(match self.noise.error {
+            Some(error) => LinkError::Garbage {
+                error,
+                frames: self.noise.frames,
+                excerpt: self.noise.excerpt(),
+            },
+            None => LinkError::Timeout {
+                timeout: self.timeout,
+                attempts: self.attempts,
+            },
         })
     }
 
@@ -354,9 +414,15 @@ impl<T: Transport> Link<T> {
             }
             let mut buf = [0u8; 512];
             let n = self.transport.receive(&mut buf, deadline - now)?;
-            let inbox = &mut self.inbox;
-            self.decoder
-                .feed::<Response>(&buf[..n], |reply| inbox.push_back(reply));
+            self.noise.first_bytes(&buf[..n]);
+            let (inbox, noise) = (&mut self.inbox, &mut self.noise);
+            self.decoder.feed::<Response>(&buf[..n], |reply| {
+                if let Err(error) = reply {
+                    noise.error = Some(error);
+                    noise.frames = noise.frames.saturating_add(1);
+                }
+                inbox.push_back(reply)
+            });
         }
     }
 }

@@ -341,6 +341,61 @@ fn a_silent_device_times_out() {
     assert!(started.elapsed() < Duration::from_secs(1));
 }
 
+/// A peer that answers every request with the same bytes.
+struct Scripted {
+    reply: Vec<u8>,
+    pending: Vec<u8>,
+}
+
+impl Transport for Scripted {
+    fn send(&mut self, _: &[u8]) -> std::io::Result<()> {
+        self.pending = self.reply.clone();
+        Ok(())
+    }
+    fn receive(&mut self, buf: &mut [u8], timeout: Duration) -> std::io::Result<usize> {
+        if self.pending.is_empty() {
+            std::thread::sleep(timeout);
+            return Ok(0);
+        }
+        let n = buf.len().min(self.pending.len());
+        buf[..n].copy_from_slice(&self.pending[..n]);
+        self.pending.drain(..n);
+        Ok(n)
+    }
+}
+
+#[test]
+fn garbage_from_the_device_is_reported_with_what_arrived() {
+    let text = b"Hello, world!\r\n\0".to_vec();
+    let mut link = Link::new(Scripted {
+        reply: text,
+        pending: Vec::new(),
+    });
+    link.timeout = Duration::from_millis(20);
+    match link.hello() {
+        Err(error @ LinkError::Garbage { frames: 3, .. }) => {
+            let message = error.to_string();
+            assert!(message.contains("48 65 6c 6c 6f"), "{message}");
+            assert!(message.contains("Hello, world!"), "{message}");
+        }
+        other => panic!("{other:?}"),
+    }
+}
+
+#[test]
+fn a_device_of_another_protocol_version_is_refused() {
+    let mut info = Link::new(InProcess::new(device(1))).hello().unwrap();
+    info.version = 99;
+    let mut link = Link::new(Scripted {
+        reply: frame(0, Response::Hello(info)),
+        pending: Vec::new(),
+    });
+    assert!(matches!(
+        link.hello(),
+        Err(LinkError::Version { device: 99 })
+    ));
+}
+
 /// The in-process device behind a wire that turns faulty near the sequence
 /// wrap (from request 60,000 on): a request numbered in `corrupt` is damaged
 /// the first time it is sent, and a bad-frame reply (as the device sends for
