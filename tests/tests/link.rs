@@ -544,3 +544,395 @@ fn seventy_thousand_empty_restore_chunks_are_refused_and_the_session_goes_on() {
     let percept = percepts(1)();
     trace_of(link.request(Request::Step(percept)).unwrap());
 }
+
+/// A frame body written as its bytes alone (postcard writes a tuple of `u8`s
+/// byte for byte), so a frame with a correct CRC can carry any body at all.
+struct Raw<'a>(&'a [u8]);
+
+impl serde::Serialize for Raw<'_> {
+    fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        use serde::ser::SerializeTuple;
+        let mut tuple = serializer.serialize_tuple(self.0.len())?;
+        for byte in self.0 {
+            tuple.serialize_element(byte)?;
+        }
+        tuple.end()
+    }
+}
+
+/// How many frames a stream delimits, counted byte by byte, independently
+/// of the decoder: one per `0x00`, except that a run longer than
+/// [`MAX_FRAME`] is one (oversized) frame however long it goes on.
+#[derive(Default)]
+struct Delimits {
+    pending: usize,
+    skipping: bool,
+}
+
+impl Delimits {
+    fn frames(&mut self, bytes: &[u8]) -> usize {
+        let mut frames = 0;
+        for &byte in bytes {
+            if self.skipping {
+                self.skipping = byte != 0;
+            } else if byte == 0 {
+                frames += 1;
+                self.pending = 0;
+            } else if self.pending == MAX_FRAME {
+                frames += 1;
+                self.skipping = true;
+                self.pending = 0;
+            } else {
+                self.pending += 1;
+            }
+        }
+        frames
+    }
+}
+
+/// A device under a stream of hostile bytes, with what the test knows of it:
+/// a decoder that sees the same bytes (to pair every frame with its reply)
+/// and the sequence number the session expects next.
+struct Hammered {
+    device: Robot,
+    /// Decodes what the device decodes.
+    mirror: Decoder,
+    delimits: Delimits,
+    /// The number the device expects next, once a `Hello` has been answered.
+    session: Option<u16>,
+    /// Frames sent so far.
+    frames: usize,
+    /// Replies by kind: frame errors, other refusals, answers.
+    counts: std::collections::BTreeMap<&'static str, usize>,
+}
+
+impl Hammered {
+    fn new(device: Robot) -> Self {
+        Self {
+            device,
+            mirror: Decoder::new(),
+            delimits: Delimits::default(),
+            session: None,
+            frames: 0,
+            counts: Default::default(),
+        }
+    }
+
+    /// The next request number: the session's, or (rarely, or without a
+    /// session) any.
+    fn seq(&self, rng: &mut Xoshiro128) -> u16 {
+        match self.session {
+            Some(seq) if rng.below(16) != 0 => seq,
+            _ => rng.next_word() as u16,
+        }
+    }
+
+    /// The number the session expects next.
+    fn next(&self) -> u16 {
+        self.session.unwrap_or(0)
+    }
+
+    /// Sends `bytes`; every frame they end gets exactly one well-formed
+    /// reply, the one its content calls for.
+    fn send(&mut self, bytes: &[u8]) {
+        let delimited = self.delimits.frames(bytes);
+        let mut frames = Vec::new();
+        self.mirror.feed::<Request>(bytes, |f| frames.push(f));
+        let replies = send_raw(&mut self.device, bytes);
+        assert_eq!(frames.len(), delimited, "decoder: {bytes:02x?}");
+        assert_eq!(replies.len(), delimited, "replies: {bytes:02x?}");
+        self.frames += delimited;
+        for (frame, reply) in frames.into_iter().zip(replies) {
+            let reply = reply.unwrap_or_else(|e| panic!("reply {e:?} to {bytes:02x?}"));
+            let request = match frame {
+                Err(e) => {
+                    let refusal = Response::Error(ProtocolError::Frame(e));
+                    assert_eq!(reply.seq, UNKNOWN_SEQ, "{bytes:02x?}");
+                    assert_eq!(reply.body, refusal, "{bytes:02x?}");
+                    *self.counts.entry("frame error").or_default() += 1;
+                    continue;
+                }
+                Ok(request) => request,
+            };
+            assert_eq!(reply.seq, request.seq, "{request:?}");
+            let kind = match reply.body {
+                Response::Error(ProtocolError::Sequence { expected }) => {
+                    if request.seq != UNKNOWN_SEQ {
+                        assert_eq!(Some(expected), self.session, "{request:?}");
+                    }
+                    "sequence refused"
+                }
+                Response::Error(ProtocolError::NoSession) => {
+                    assert_eq!(self.session, None, "{request:?}");
+                    "no session"
+                }
+                Response::Error(_) => "other refusal",
+                answer => {
+                    self.session = Some(lcs_nostd::protocol::next_seq(request.seq));
+                    match (request.body, answer) {
+                        (Request::RestoreCommit, _) => "restore committed",
+                        (_, Response::Hello(_)) => "hello",
+                        (_, Response::Trace(_)) => "trace",
+                        (_, Response::Snapshot { .. } | Response::Chunk { .. }) => "snapshot",
+                        _ => "other answer",
+                    }
+                }
+            };
+            *self.counts.entry(kind).or_default() += 1;
+        }
+    }
+
+    /// Uploads `bytes` to `node` with a correct length and CRC-32, in
+    /// chunks, each numbered as the session expects.
+    fn upload(&mut self, node: u8, bytes: &[u8]) {
+        let begin = Request::RestoreBegin {
+            node,
+            len: bytes.len() as u16,
+            crc: crc32fast::hash(bytes),
+        };
+        self.send(&frame(self.next(), begin));
+        for (index, chunk) in bytes.chunks(lcs_nostd::protocol::CHUNK).enumerate() {
+            let data = heapless::Vec::from_slice(chunk).unwrap();
+            let request = Request::RestoreChunk {
+                index: index as u16,
+                data,
+            };
+            self.send(&frame(self.next(), request));
+        }
+        self.send(&frame(self.next(), Request::RestoreCommit));
+    }
+}
+
+/// Any request, its fields mostly in range (node indices, sectors and chunk
+/// indices sometimes beyond).
+fn random_request(rng: &mut Xoshiro128) -> Request {
+    let seed = u64::from(rng.next_word()) << 32 | u64::from(rng.next_word());
+    let byte = |rng: &mut Xoshiro128, bound| rng.below(bound) as u8;
+    match rng.below(100) {
+        0 => Request::Hello {
+            version: if rng.below(4) == 0 {
+                rng.next_word() as u16
+            } else {
+                PROTOCOL_VERSION
+            },
+        },
+        1 => Request::Reset { seed },
+        2 => Request::Configure {
+            seed,
+            params: lcs_nostd::Params {
+                bid_tax: rng.below(1200) as f32 / 1000.0,
+                dont_care: rng.below(1200) as f32 / 1000.0,
+                ga_period: rng.below(300),
+                ..robot_params()
+            },
+            inputs: if rng.below(2) == 0 {
+                Inputs::Needed
+            } else {
+                Inputs::Full
+            },
+        },
+        3..=4 => Request::Reseed { seed },
+        5..=9 => Request::SetPlan(Plan {
+            learning: std::array::from_fn(|_| rng.below(2) == 0),
+        }),
+        10..=24 => Request::Step(Percept {
+            object: byte(rng, 9),
+            lair: byte(rng, 9),
+            obstacles: byte(rng, 256),
+            emergency: rng.below(2) == 0,
+            lost: rng.below(4) == 0,
+        }),
+        25..=34 => Request::Settle {
+            rewards: std::array::from_fn(|_| rng.below(401) as f32 - 200.0),
+        },
+        35..=41 => Request::EndEpisode,
+        42..=48 => Request::Stats,
+        49..=56 => Request::SnapshotBegin { node: byte(rng, 7) },
+        57..=68 => Request::SnapshotChunk {
+            index: rng.below(20) as u16,
+        },
+        69..=76 => Request::RestoreBegin {
+            node: byte(rng, 7),
+            len: rng.below(2200) as u16,
+            crc: rng.next_word(),
+        },
+        77..=92 => {
+            let len = rng.below(lcs_nostd::protocol::CHUNK as u32 + 1) as usize;
+            let data = (0..len).map(|_| byte(rng, 256)).collect::<Vec<u8>>();
+            Request::RestoreChunk {
+                index: rng.below(20) as u16,
+                data: heapless::Vec::from_slice(&data).unwrap(),
+            }
+        }
+        _ => Request::RestoreCommit,
+    }
+}
+
+/// `len` random bytes, a quarter of them `0x00`.
+fn random_bytes(rng: &mut Xoshiro128, len: usize) -> Vec<u8> {
+    (0..len)
+        .map(|_| match rng.below(4) {
+            0 => 0,
+            _ => rng.below(256) as u8,
+        })
+        .collect()
+}
+
+/// The valid request frame `valid` as the fuzz loop's `kind` (below 65)
+/// makes it: as it is, bit-flipped, truncated, duplicated, or run together
+/// with the `next` frame.
+fn mutated(
+    kind: u32,
+    mut valid: Vec<u8>,
+    next: impl FnOnce(&mut Xoshiro128) -> Vec<u8>,
+    rng: &mut Xoshiro128,
+) -> Vec<u8> {
+    let len = valid.len() as u32;
+    match kind {
+        // A valid request.
+        0..=29 => valid,
+        // Bit flips (the delimiter's too).
+        30..=44 => {
+            for _ in 0..=rng.below(3) {
+                let bit = rng.below(len * 8) as usize;
+                valid[bit / 8] ^= 1 << (bit % 8);
+            }
+            valid
+        }
+        // Truncated, delimited or not (then it runs into what follows).
+        45..=54 => {
+            valid.truncate(rng.below(len) as usize);
+            if rng.below(2) == 0 {
+                valid.push(0);
+            }
+            valid
+        }
+        // The frame twice, or a part of it repeated inside it.
+        55..=59 => {
+            if rng.below(2) == 0 {
+                return valid.repeat(2);
+            }
+            let (a, b) = (rng.below(len), rng.below(len));
+            let (from, to) = (a.min(b) as usize, a.max(b) as usize);
+            let at = rng.below(len) as usize;
+            [&valid[..at], &valid[from..to], &valid[at..]].concat()
+        }
+        // Two frames, the first delimited or not.
+        _ => {
+            if rng.below(2) == 0 {
+                valid.pop();
+            }
+            valid.extend(next(rng));
+            valid
+        }
+    }
+}
+
+#[test]
+fn a_million_random_and_mutated_frames_cost_nothing_and_a_handshake_follows() {
+    let mut rng = Xoshiro128::from_u64(0xF022);
+    let mut hammered = Hammered::new(device(8));
+    let hello = Request::Hello {
+        version: PROTOCOL_VERSION,
+    };
+    hammered.send(&frame(rng.next_word() as u16, hello));
+    // Rule bases as the device serialises them, to upload slightly damaged.
+    let mut scratch = [0u8; lcs_nostd::protocol::SNAPSHOT_BYTES];
+    let local =
+        Hierarchy::<I16F16, 64, 64, 64, 64, 64>::new(robot_params(), 8, Inputs::Needed).unwrap();
+    let rule_bases: Vec<Vec<u8>> = Node::ALL
+        .iter()
+        .map(|&node| {
+            let len = local.snapshot_node(node, &mut scratch).unwrap();
+            scratch[..len].to_vec()
+        })
+        .collect();
+
+    let started = std::time::Instant::now();
+    while hammered.frames < 1_000_000 {
+        let kind = rng.below(100);
+        let bytes = match kind {
+            0..=64 => {
+                let valid = frame(hammered.seq(&mut rng), random_request(&mut rng));
+                let next = |rng: &mut _| frame(hammered.seq(rng), random_request(rng));
+                mutated(kind, valid, next, &mut rng)
+            }
+            // A correct CRC around nonsense: a request tag (or beyond) and random fields.
+            65..=79 => {
+                let len = match rng.below(8) {
+                    0 => rng.below(200),
+                    _ => rng.below(12),
+                } as usize;
+                let mut body = random_bytes(&mut rng, len);
+                body.insert(0, rng.below(16) as u8);
+                frame(hammered.seq(&mut rng), Raw(&body))
+            }
+            // A node's rule base with a byte or two damaged (or none),
+            // uploaded with a correct CRC, mostly to that node.
+            80 if rng.below(4) == 0 => {
+                let mut node = rng.below(NODES as u32) as u8;
+                let mut bytes = rule_bases[usize::from(node)].clone();
+                for _ in 0..rng.below(3) {
+                    let at = rng.below(bytes.len() as u32) as usize;
+                    bytes[at] = rng.below(256) as u8;
+                }
+                if rng.below(4) == 0 {
+                    bytes.truncate(rng.below(bytes.len() as u32) as usize + 1);
+                }
+                if rng.below(4) == 0 {
+                    node = rng.below(NODES as u32 + 1) as u8;
+                }
+                hammered.upload(node, &bytes);
+                continue;
+            }
+            // Noise: mostly a few bytes, now and then a run past a frame.
+            _ => {
+                let len = match rng.below(50) {
+                    0 => rng.below(3 * MAX_FRAME as u32),
+                    _ => rng.below(8),
+                } as usize;
+                let mut bytes = random_bytes(&mut rng, len);
+                if rng.below(4) != 0 {
+                    bytes.push(0);
+                }
+                bytes
+            }
+        };
+        hammered.send(&bytes);
+    }
+    // End whatever frame the noise left open.
+    hammered.send(&[0]);
+    eprintln!(
+        "{} frames in {:.1?}: {:?}",
+        hammered.frames,
+        started.elapsed(),
+        hammered.counts
+    );
+    // The run reached the deep states, not only the frame layer.
+    for kind in [
+        "hello",
+        "trace",
+        "snapshot",
+        "restore committed",
+        "other answer",
+    ] {
+        assert!(
+            hammered.counts.get(kind).copied().unwrap_or(0) > 100,
+            "{kind}: {:?}",
+            hammered.counts
+        );
+    }
+
+    // A fresh handshake on the same device, and the controller it then
+    // configures runs step for step like a local one.
+    let mut link = Link::new(InProcess::new(hammered.device));
+    link.hello().unwrap();
+    link.request(Request::Configure {
+        seed: 9,
+        params: robot_params(),
+        inputs: Inputs::Needed,
+    })
+    .unwrap();
+    let mut local = Hierarchy::new(robot_params(), 9, Inputs::Needed).unwrap();
+    lockstep(&mut link, &mut local, 100, 10);
+}
