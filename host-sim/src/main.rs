@@ -13,14 +13,15 @@ use host_sim::robot_cli::{self, RobotError, WorldArgs};
 use host_sim::train::{defaults, robot_params, Evaluation, TrainConfig, TrainMode};
 use host_sim::{with_capacity, with_numeric};
 use indicatif::{ProgressBar, ProgressStyle};
-use lcs_nostd::protocol::DeviceInfo;
+use lcs_nostd::protocol::{DeviceInfo, Request};
 use lcs_nostd::robot::Inputs;
 use lcs_nostd::{Credit, Param, ParamError, Params, Selection};
 use serde_json::json;
 use std::io::Write as _;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
-use std::time::Instant;
+
+use std::time::{Duration, Instant};
 
 /// `print!` through [`emit`].
 macro_rules! out {
@@ -836,14 +837,21 @@ fn run(cli: Cli) -> Result<(), CliError> {
             Ok(())
         }
         Command::Ping { target, numeric } => {
-            let (info, elapsed) = ping(&target.target(), numeric)?;
+            let (info, times) = ping(&target.target(), numeric)?;
+            let ms = |d: Duration| d.as_secs_f64() * 1e3;
             outln!(
-                "device: protocol {}, numeric {}, capacities {:?}, build {:?}, round trip {:.3} ms",
+                "device: protocol {}, numeric {}, capacities {:?}, build {:?}",
                 info.version,
                 info.numeric,
                 info.capacities,
                 info.build.as_str(),
-                elapsed.as_secs_f64() * 1e3
+            );
+            outln!(
+                "first answer {:.3} ms; round trip {:.3} ms (median of {}, max {:.3} ms)",
+                ms(times.first),
+                ms(times.round_trips[PING_ROUND_TRIPS / 2]),
+                PING_ROUND_TRIPS,
+                ms(times.round_trips[PING_ROUND_TRIPS - 1]),
             );
             Ok(())
         }
@@ -908,16 +916,36 @@ fn run(cli: Cli) -> Result<(), CliError> {
     }
 }
 
-/// The handshake with `target`'s device, and its round-trip time.
-fn ping(
-    target: &robot_cli::Target,
-    numeric: Numeric,
-) -> Result<(DeviceInfo, std::time::Duration), CliError> {
+/// How long a device took to answer.
+struct PingTimes {
+    /// The handshake, the first request after opening the link.
+    first: Duration,
+    /// Later round trips, sorted.
+    round_trips: Vec<Duration>,
+}
+
+/// Round trips `ping` times after the handshake.
+const PING_ROUND_TRIPS: usize = 10;
+
+/// The handshake with `target`'s device, then [`PING_ROUND_TRIPS`] cheap
+/// requests: the first answer can wait on the link itself (QEMU's
+/// pseudo-terminal notices a new reader only once a second), so it is
+/// reported apart from the round trip.
+fn ping(target: &robot_cli::Target, numeric: Numeric) -> Result<(DeviceInfo, PingTimes), CliError> {
     let transport =
         with_numeric!(numeric, S => connect::<S>(&target.link, target.firmware.as_deref()))?;
+    let mut link = Link::new(transport);
     let started = Instant::now();
-    let info = Link::new(transport).hello()?;
-    Ok((info, started.elapsed()))
+    let info = link.hello()?;
+    let first = started.elapsed();
+    let mut round_trips = Vec::with_capacity(PING_ROUND_TRIPS);
+    for _ in 0..PING_ROUND_TRIPS {
+        let started = Instant::now();
+        link.request(Request::Stats)?;
+        round_trips.push(started.elapsed());
+    }
+    round_trips.sort();
+    Ok((info, PingTimes { first, round_trips }))
 }
 
 /// Writes to stdout; a reader that went away (`host-sim ... | head`) ends

@@ -1,5 +1,6 @@
 //! The firmware under QEMU (`mps2-an386`, a Cortex-M4F), its UART0 on a
-//! local TCP socket: a [`Transport`] that owns the emulator.
+//! local TCP socket: a [`Transport`] that owns the emulator; or on a
+//! pseudo-terminal ([`QemuPty`]), to test the serial transport.
 //!
 //! QEMU waits for the host to connect before it starts the firmware
 //! (`server=on,wait=on`), so no byte is lost; its stdout carries the
@@ -33,8 +34,8 @@ pub enum QemuError {
     /// The firmware's defmt log cannot be decoded (no table in the ELF).
     #[error(transparent)]
     Log(#[from] TargetLogError),
-    /// QEMU exited before its UART socket opened (a bad ELF, a taken port).
-    #[error("QEMU exited with {status} before its UART socket {address} opened")]
+    /// QEMU exited before its UART opened (a bad ELF, a taken port).
+    #[error("QEMU exited with {status} before its UART on {address} opened")]
     Exited {
         /// The socket.
         address: String,
@@ -108,17 +109,31 @@ pub fn find_or_build_firmware(numeric: &str) -> Result<PathBuf, QemuError> {
     }
 }
 
-/// Starts QEMU on `elf` with UART0 on a TCP server at `port`, stdout piped
-/// when `log` (the firmware's semihosting output), stderr piped.
-fn spawn(elf: &Path, port: u16, log: bool) -> Result<Child, QemuError> {
-    Command::new("qemu-system-arm")
+/// Where QEMU puts the firmware's UART0.
+enum Uart {
+    /// A TCP server on this local port, waiting for the host to connect.
+    Socket(u16),
+    /// A pseudo-terminal, named on QEMU's stderr.
+    Pty,
+}
+
+/// Starts QEMU on `elf` with UART0 on `uart`, stdout piped when `log` (the
+/// firmware's semihosting output), stderr piped. The one QEMU command line.
+fn spawn(elf: &Path, uart: Uart, log: bool) -> Result<Child, QemuError> {
+    let mut command = Command::new("qemu-system-arm");
+    command
         .args(["-machine", "mps2-an386", "-nographic", "-monitor", "none"])
-        .args(["-semihosting-config", "enable=on,target=native"])
-        .arg("-chardev")
-        .arg(format!(
-            "socket,id=uart0,host=127.0.0.1,port={port},server=on,wait=on,nodelay=on"
-        ))
-        .args(["-serial", "chardev:uart0"])
+        .args(["-semihosting-config", "enable=on,target=native"]);
+    match uart {
+        Uart::Socket(port) => command
+            .arg("-chardev")
+            .arg(format!(
+                "socket,id=uart0,host=127.0.0.1,port={port},server=on,wait=on,nodelay=on"
+            ))
+            .args(["-serial", "chardev:uart0"]),
+        Uart::Pty => command.args(["-serial", "pty"]),
+    };
+    command
         .arg("-kernel")
         .arg(elf)
         .stdin(Stdio::null())
@@ -126,6 +141,67 @@ fn spawn(elf: &Path, port: u16, log: bool) -> Result<Child, QemuError> {
         .stderr(Stdio::piped())
         .spawn()
         .map_err(QemuError::Spawn)
+}
+
+/// QEMU running the firmware with its UART0 on a pseudo-terminal, as a
+/// board's USB serial port appears: reach it with [`crate::link::Serial`]
+/// at [`QemuPty::path`]. Killed when dropped.
+///
+/// QEMU checks for a reader on the pseudo-terminal once a second, so the
+/// first answer after opening it can take up to a second; later ones do not.
+pub struct QemuPty {
+    child: Child,
+    path: String,
+}
+
+impl QemuPty {
+    /// Boots `elf` and reads the pseudo-terminal's name from QEMU's stdout
+    /// (where the firmware's semihosting output follows, then dropped).
+    pub fn start(elf: &Path) -> Result<Self, QemuError> {
+        use std::io::{BufRead, Read};
+        if !elf.exists() {
+            return Err(QemuError::Firmware {
+                path: elf.to_owned(),
+                why: "not found".into(),
+            });
+        }
+        let mut child = spawn(elf, Uart::Pty, true)?;
+        if let Some(stderr) = child.stderr.take() {
+            std::thread::spawn(move || forward_errors(stderr));
+        }
+        let mut stdout = std::io::BufReader::new(child.stdout.take().expect("stdout is piped"));
+        // "char device redirected to /dev/pts/3 (label serial0)", bounded
+        // so a QEMU that prints something else cannot hold this forever.
+        let mut line = Vec::new();
+        let read = (&mut stdout).take(256).read_until(b'\n', &mut line);
+        let line = String::from_utf8_lossy(&line);
+        let path = line
+            .split_once("redirected to ")
+            .and_then(|(_, rest)| rest.split_whitespace().next())
+            .map(str::to_string);
+        let (Ok(_), Some(path)) = (read, path) else {
+            let _ = child.kill();
+            let status = child.wait().map_err(QemuError::Spawn)?;
+            return Err(QemuError::Exited {
+                address: "a pseudo-terminal".into(),
+                status,
+            });
+        };
+        std::thread::spawn(move || std::io::copy(&mut stdout, &mut std::io::sink()));
+        Ok(Self { child, path })
+    }
+
+    /// The pseudo-terminal, such as `/dev/pts/3`.
+    pub fn path(&self) -> &str {
+        &self.path
+    }
+}
+
+impl Drop for QemuPty {
+    fn drop(&mut self) {
+        let _ = self.child.kill();
+        let _ = self.child.wait();
+    }
 }
 
 /// Passes QEMU's messages on to stderr, except its note that it waits for
@@ -170,7 +246,7 @@ impl Qemu {
                 .and_then(|probe| probe.local_addr())
                 .map_err(QemuError::Spawn)?
                 .port();
-            let mut child = spawn(elf, port, log.is_some())?;
+            let mut child = spawn(elf, Uart::Socket(port), log.is_some())?;
             let errors = child
                 .stderr
                 .take()

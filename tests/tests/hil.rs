@@ -380,3 +380,49 @@ fn a_firmware_that_does_not_boot_is_a_clear_error() {
     );
     assert!(started.elapsed() < Duration::from_secs(3));
 }
+
+#[test]
+#[ignore = "needs QEMU and the firmware: scripts/test-all runs it"]
+fn the_serial_transport_trains_over_a_pseudo_terminal() {
+    use host_sim::link::{LinkSpec, Serial};
+    use host_sim::robot_cli::{summary, train_with, Target};
+    use host_sim::train::{TrainConfig, TrainMode};
+    let qemu =
+        host_sim::qemu::QemuPty::start(&firmware_elf("i16f16")).unwrap_or_else(|e| panic!("{e}"));
+    let spec: LinkSpec = format!("serial:{}@115200", qemu.path()).parse().unwrap();
+    // After the first answer, a round trip over the tty takes no timeout.
+    let mut link = Link::new(Serial::open(qemu.path(), 115_200).unwrap());
+    link.hello().unwrap();
+    let mut round_trips: Vec<Duration> = (0..20)
+        .map(|_| {
+            let started = Instant::now();
+            link.request(Request::Stats).unwrap();
+            started.elapsed()
+        })
+        .collect();
+    round_trips.sort();
+    assert!(
+        round_trips[10] < Duration::from_millis(50),
+        "{round_trips:?}"
+    );
+    drop(link);
+    let mut config = TrainConfig::new(TrainMode::Modular, 2_000, 4);
+    config.eval_steps = 500;
+    let numeric = host_sim::numeric::Numeric::I16f16;
+    let run = |link| {
+        let target = Target {
+            firmware: None,
+            link,
+        };
+        let outcome = train_with(numeric, &config, robot_params(), &target, |_| {})
+            .unwrap_or_else(|e| panic!("{e}"));
+        (
+            summary(config.mode, numeric, &config, &outcome),
+            outcome.rules,
+        )
+    };
+    let (remote, remote_rules) = run(spec);
+    let (local, local_rules) = run(LinkSpec::InProcess);
+    assert_eq!(remote, local);
+    assert!(remote_rules == local_rules, "the rules differ");
+}
