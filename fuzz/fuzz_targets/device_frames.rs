@@ -66,7 +66,7 @@ impl Harness {
 }
 
 fuzz_target!(|data: &[u8]| {
-    let params = host_sim::train::robot_params();
+    let params = host_sim::train::robot::robot_params();
     let mut harness = Harness {
         device: Device::new(params, 1, "fuzz").expect("the shipped parameters are valid"),
         mirror: Decoder::new(),

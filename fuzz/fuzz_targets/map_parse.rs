@@ -1,4 +1,4 @@
-//! Arbitrary bytes as a map file (`host_sim::world::Map::parse`).
+//! Arbitrary bytes as a map file (`host_sim::env::world::Map::parse`).
 //!
 //! The bytes are parsed as text when they are UTF-8 (as the CLI reads a map
 //! file); an error is formatted, as the CLI reports it, and a map that
@@ -6,7 +6,7 @@
 
 #![no_main]
 
-use host_sim::world::{Map, World, WorldConfig};
+use host_sim::env::world::{Map, World, WorldConfig};
 use lcs_nostd::robot::Move;
 use libfuzzer_sys::fuzz_target;
 

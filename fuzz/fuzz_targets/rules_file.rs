@@ -1,4 +1,4 @@
-//! Arbitrary bytes as a rules file (`host_sim::rules_file::decode`).
+//! Arbitrary bytes as a rules file (`host_sim::report::rules_file::decode`).
 //!
 //! The bytes are decoded as they are, and again with their first four
 //! bytes replaced by the magic and their last four by a correct CRC-32
@@ -12,8 +12,8 @@
 #![no_main]
 
 use host_sim::numeric::Numeric;
-use host_sim::rules_file::{decode, decode_body, Header, MAGIC};
-use host_sim::train::{RobotHierarchy, RobotMonolithic, TrainMode};
+use host_sim::report::rules_file::{decode, decode_body, Header, MAGIC};
+use host_sim::train::robot::{RobotHierarchy, RobotMonolithic, TrainMode};
 use lcs_nostd::robot::{Controller, HierarchyRules, Percept, Plan};
 use lcs_nostd::{RuleBase, Strength};
 use libfuzzer_sys::fuzz_target;

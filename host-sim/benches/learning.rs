@@ -2,8 +2,8 @@
 //! trials per second with the shipped defaults.
 
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
-use host_sim::experiment::{mux_params, run_mux, RunConfig};
-use host_sim::mux::Multiplexer;
+use host_sim::env::mux::Multiplexer;
+use host_sim::train::trials::{mux_params, run_mux, RunConfig};
 use lcs_nostd::{ClassifierSystem, Message, Mode, Shape, Strength, Xoshiro128, I16F16};
 use std::hint::black_box;
 
@@ -28,7 +28,7 @@ fn learning_step<S: Strength>(c: &mut Criterion) {
 }
 
 fn hierarchy_cycle(c: &mut Criterion) {
-    use host_sim::train::{robot_params, RobotHierarchy};
+    use host_sim::train::robot::{robot_params, RobotHierarchy};
     use lcs_nostd::robot::{Controller, Inputs, Node, Percept, Plan};
     let mut env = Xoshiro128::from_u64(3);
     let mut percept = move || Percept {

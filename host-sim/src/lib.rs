@@ -1,20 +1,25 @@
-//! The host side of `lcs-nostd`: benchmark environments, the simulator and
-//! the command line.
+//! The host side of `lcs-nostd`: benchmark environments, the robot's
+//! training, the link to a device, and reports.
+//!
+//! The modules are layers; each imports only from the layers above it in
+//! this list:
+//! - [`numeric`], [`output`]: the strength types by name, files written
+//!   atomically;
+//! - [`env`](mod@env): what a learner senses and does: the multiplexer, the woods,
+//!   the robot's world and its teacher;
+//! - [`train`]: the trial loops and the robot's training schedule;
+//! - [`link`]: transports, the remote trainee, QEMU, the device's log;
+//! - [`report`]: rules files, the fixed-vs-float comparison, plots;
+//! - [`robot_cli`]: what the robot's subcommands do, for the binary.
+//!
+//! The command line itself (argument types, one function per subcommand)
+//! lives in the binary, `src/main.rs` and `src/cli/`.
 #![deny(missing_docs)]
 
-pub mod compare;
-pub mod experiment;
+pub mod env;
 pub mod link;
-pub mod maze;
-pub mod mux;
 pub mod numeric;
 pub mod output;
-pub mod plot;
-pub mod qemu;
-pub mod remote;
+pub mod report;
 pub mod robot_cli;
-pub mod rules_file;
-pub mod target_log;
-pub mod teacher;
 pub mod train;
-pub mod world;

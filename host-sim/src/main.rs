@@ -1,16 +1,16 @@
 //! `host-sim`: train and evaluate `lcs-nostd` classifier systems on the host.
 
 use clap::{Args, Parser, Subcommand, ValueEnum};
-use host_sim::compare::{self, CompareError, Comparison};
-use host_sim::experiment::{run_maze, run_mux, CurvePoint, Outcome, RunConfig};
+use host_sim::env::mux::Multiplexer;
+use host_sim::env::woods::Maze;
+use host_sim::link::remote::{connect, RemoteError};
 use host_sim::link::{Link, LinkError, LinkSpec};
-use host_sim::maze::Maze;
-use host_sim::mux::Multiplexer;
 use host_sim::numeric::Numeric;
 use host_sim::output::{claim_dir, AtomicFile, OutputError};
-use host_sim::remote::{connect, RemoteError};
+use host_sim::report::compare::{self, CompareError, Comparison};
 use host_sim::robot_cli::{self, RobotError, WorldArgs};
-use host_sim::train::{defaults, robot_params, Evaluation, TrainConfig, TrainMode};
+use host_sim::train::robot::{defaults, robot_params, Evaluation, TrainConfig, TrainMode};
+use host_sim::train::trials::{run_maze, run_mux, CurvePoint, Outcome, RunConfig};
 use host_sim::{with_capacity, with_numeric};
 use indicatif::{ProgressBar, ProgressStyle};
 use lcs_nostd::protocol::{DeviceInfo, Request};
@@ -567,13 +567,13 @@ fn check_params(params: &Params, numerics: &[Numeric]) -> Result<(), CliError> {
 #[derive(Debug, thiserror::Error)]
 enum CliError {
     #[error(transparent)]
-    Size(#[from] host_sim::mux::SizeError),
+    Size(#[from] host_sim::env::mux::SizeError),
     #[error(transparent)]
     Population(#[from] host_sim::numeric::PopulationError),
     #[error("{path}: {source}")]
     Map {
         path: PathBuf,
-        source: host_sim::maze::MapError,
+        source: host_sim::env::woods::MapError,
     },
     #[error("cannot read {path}: {source}")]
     Read {
@@ -820,7 +820,7 @@ fn run(cli: Cli) -> Result<(), CliError> {
                 "rules": rules.display().to_string(), "mode": header.mode.name(), "numeric": header.numeric,
                 "seed": seed, "maps": maps.len(), "steps": eval.steps(), "exploit_correct_ratio": eval.ratio(),
                 "catches": eval.catches, "losses": eval.losses,
-                "node_exploit_ratios": host_sim::train::PerNode(eval.nodes),
+                "node_exploit_ratios": host_sim::train::robot::PerNode(eval.nodes),
                 "saturations": eval.arith.saturations, "rounding_losses": eval.arith.rounding_losses,
             });
             if generated.is_some() {
@@ -861,7 +861,7 @@ fn run(cli: Cli) -> Result<(), CliError> {
         }
         Command::Mux { bits, common } => {
             let mux = Multiplexer::new(bits)?;
-            let defaults = host_sim::experiment::mux_params();
+            let defaults = host_sim::train::trials::mux_params();
             let trials = if bits <= 6 { 50_000 } else { 200_000 };
             let config = config(&common, defaults, trials, 100.0)?;
             let population = common
@@ -896,7 +896,12 @@ fn run(cli: Cli) -> Result<(), CliError> {
                 path: map.clone(),
                 source,
             })?;
-            let config = config(&common, host_sim::experiment::maze_params(), 10_000, 1000.0)?;
+            let config = config(
+                &common,
+                host_sim::train::trials::maze_params(),
+                10_000,
+                1000.0,
+            )?;
             let population = common.population.unwrap_or(400);
             let bar = progress_bar(config.trials, common.json);
             let started = Instant::now();

@@ -1,17 +1,17 @@
 //! `host-sim train`, `eval` and `show`: the robot's main job and its tools.
 
+use crate::env::world::{ConfigError, Event, Map, MapError, WorldConfig, MAX_MAP_BYTES};
+use crate::link::remote::{connect, Remote, RemoteError};
 use crate::link::{Link, LinkSpec};
 use crate::numeric::Numeric;
-use crate::plot::{self, Phase, WorldPicture};
-use crate::remote::{connect, Remote, RemoteError};
-use crate::rules_file::{self, Header, RulesError};
-use crate::train::{
+use crate::report::plot::{self, Phase, WorldPicture};
+use crate::report::rules_file::{self, Header, RulesError};
+use crate::train::robot::{
     evaluate, evaluate_while, evaluation_seed, total_arith, train, Driver, Evaluation, Observation,
     PerNode, PhaseReport, RobotHierarchy, RobotMonolithic, TrainConfig, TrainError, TrainMode,
     Trainee,
 };
 use crate::with_numeric;
-use crate::world::{ConfigError, Event, Map, MapError, WorldConfig, MAX_MAP_BYTES};
 use lcs_nostd::robot::{Controller, HierarchyRules, Inputs, Node, NODES};
 use lcs_nostd::{Params, RuleBase, Stats, Strength};
 use serde_json::{json, Value};
@@ -331,7 +331,7 @@ fn picture<S: Strength, R: Robot<S>>(
         seed,
         EPISODES as u64 * world.episode_limit as u64,
         |w, event| {
-            let at = |p: crate::maze::Position| (p.x, p.y);
+            let at = |p: crate::env::woods::Position| (p.x, p.y);
             current.0.push(at(w.robot()));
             match event {
                 None | Some(Event::Continue) => current.1.push(at(w.object())),

@@ -236,7 +236,8 @@ fn train_writes_its_outputs_and_eval_and_show_read_them() {
             let bits = lcs_nostd::Message::from_str_bits(row[at(column)]).unwrap();
             lcs_nostd::robot::Move::from_message(bits).unwrap()
         };
-        let judged = host_sim::teacher::correct_move(&percept).accepts(read("controller_move"));
+        let judged =
+            host_sim::env::teacher::correct_move(&percept).accepts(read("controller_move"));
         assert_eq!(row[at("correct")] == "1", judged, "step {}", row[0]);
         assert_eq!(row[at("controller_move")], row[at("posted_final")]);
         driven_apart += (row[at("teacher_drives")] == "1"
@@ -246,7 +247,7 @@ fn train_writes_its_outputs_and_eval_and_show_read_them() {
     assert!(driven_apart > 0);
     // The rules file keeps the parameters, so eval runs the rules under them.
     let saved = std::fs::read(out.join("rules.lcsr")).unwrap();
-    let (header, _) = host_sim::rules_file::decode(&saved).unwrap();
+    let (header, _) = host_sim::report::rules_file::decode(&saved).unwrap();
     assert_eq!(header.params.bid_noise, 0.125);
     for key in [
         "mode",
@@ -321,7 +322,7 @@ fn a_corrupt_rules_file_is_refused() {
 /// the CRC recomputed: it decodes, but is refused, by `eval` and `show`.
 #[test]
 fn rules_with_masks_no_parser_makes_are_refused() {
-    use host_sim::rules_file::{decode, decode_body, encode};
+    use host_sim::report::rules_file::{decode, decode_body, encode};
     use lcs_nostd::robot::HierarchyRules;
     use lcs_nostd::I16F16;
     let dir = scratch_dir("masks");
@@ -446,7 +447,7 @@ fn killed_writes_leave_the_old_or_the_new_rules() {
                 now == old || now == new,
                 "{inject}: a rules file that is neither"
             );
-            host_sim::rules_file::decode(&now).unwrap();
+            host_sim::report::rules_file::decode(&now).unwrap();
             let stray: Vec<_> = std::fs::read_dir(&dir)
                 .unwrap()
                 .filter_map(|e| e.ok())

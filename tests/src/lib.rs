@@ -20,7 +20,7 @@ pub fn percepts(seed: u64) -> impl FnMut() -> Percept {
 /// A deterministic teacher for link tests: each node that learned gets 100
 /// for a right message and -100 for a wrong one (its own signal).
 pub fn rewards_of(trace: &Trace, percept: &Percept) -> [f32; NODES] {
-    let own = host_sim::teacher::own_correct(percept, trace);
+    let own = host_sim::env::teacher::own_correct(percept, trace);
     std::array::from_fn(|n| match (trace.learned[n], own[n]) {
         (true, Some(true)) => 100.0,
         (true, Some(false)) => -100.0,

@@ -1,7 +1,7 @@
 //! Whole-engine properties: determinism, GA invariants, snapshots, saturation.
 
-use host_sim::experiment::{mux_params, run_mux, RunConfig};
-use host_sim::mux::Multiplexer;
+use host_sim::env::mux::Multiplexer;
+use host_sim::train::trials::{mux_params, run_mux, RunConfig};
 use lcs_nostd::{
     ClassifierSystem, Message, Mode, Params, RuleBase, Shape, Strength, Xoshiro128, I16F16, I20F12,
 };
@@ -155,8 +155,8 @@ proptest! {
 
 #[test]
 fn woods1_bucket_brigade_finds_food() {
-    use host_sim::experiment::{maze_params, run_maze};
-    use host_sim::maze::Maze;
+    use host_sim::env::woods::Maze;
+    use host_sim::train::trials::{maze_params, run_maze};
     let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../maps/woods1.txt"))
         .unwrap();
     let maze = Maze::parse(&text, "O", "F").unwrap();

@@ -6,9 +6,9 @@
 //! builds them and runs these tests with `--ignored`. A missing piece fails
 //! the test with a message saying what to build or install.
 
+use host_sim::link::qemu::firmware_elf;
 use host_sim::link::{InProcess, Link, LinkError, Transport};
-use host_sim::qemu::firmware_elf;
-use host_sim::train::robot_params;
+use host_sim::train::robot::robot_params;
 use integration_tests::{frame, percepts, rewards_of, trace_of};
 use lcs_nostd::protocol::{
     Decoder, Device, Envelope, FrameError, ProtocolError, Request, Response, MAX_FRAME,
@@ -20,7 +20,7 @@ use std::time::{Duration, Instant};
 
 /// A running QEMU with the firmware and an open session; killed on drop.
 struct Qemu {
-    link: Link<host_sim::qemu::Qemu>,
+    link: Link<host_sim::link::qemu::Qemu>,
 }
 
 impl Qemu {
@@ -31,7 +31,7 @@ impl Qemu {
             "{} is missing: run scripts/thumb-build first",
             elf.display()
         );
-        let qemu = host_sim::qemu::Qemu::start(&elf, None).unwrap_or_else(|e| panic!("{e}"));
+        let qemu = host_sim::link::qemu::Qemu::start(&elf, None).unwrap_or_else(|e| panic!("{e}"));
         let mut link = Link::new(qemu);
         link.timeout = Duration::from_secs(3);
         let info = link.hello().expect("the firmware answers Hello");
@@ -102,7 +102,7 @@ fn firmware_matches_in_process_f32() {
 
 /// Sends raw bytes and collects `expected` replies.
 fn raw(
-    link: &mut Link<host_sim::qemu::Qemu>,
+    link: &mut Link<host_sim::link::qemu::Qemu>,
     bytes: &[u8],
     expected: usize,
 ) -> Vec<Result<Envelope<Response>, FrameError>> {
@@ -322,7 +322,7 @@ fn a_killed_qemu_is_reported_within_the_timeout() {
 fn training_over_qemu_gives_the_in_process_results() {
     use host_sim::link::LinkSpec;
     use host_sim::robot_cli::{summary, train_with, Target};
-    use host_sim::train::{TrainConfig, TrainMode};
+    use host_sim::train::robot::{TrainConfig, TrainMode};
     let mut config = TrainConfig::new(TrainMode::Modular, 3_000, 4);
     config.eval_steps = 2_000;
     let run = |numeric, link| {
@@ -365,7 +365,7 @@ fn a_firmware_that_does_not_boot_is_a_clear_error() {
     // QEMU drops the link or nothing answers.
     let bogus = std::env::temp_dir().join(format!("not-firmware-{}.elf", std::process::id()));
     std::fs::write(&bogus, b"not an ELF").unwrap();
-    let qemu = host_sim::qemu::Qemu::start(&bogus, None).unwrap_or_else(|e| panic!("{e}"));
+    let qemu = host_sim::link::qemu::Qemu::start(&bogus, None).unwrap_or_else(|e| panic!("{e}"));
     std::fs::remove_file(&bogus).unwrap();
     let mut link = Link::new(qemu);
     link.timeout = Duration::from_millis(300);
@@ -386,9 +386,9 @@ fn a_firmware_that_does_not_boot_is_a_clear_error() {
 fn the_serial_transport_trains_over_a_pseudo_terminal() {
     use host_sim::link::{LinkSpec, Serial};
     use host_sim::robot_cli::{summary, train_with, Target};
-    use host_sim::train::{TrainConfig, TrainMode};
-    let qemu =
-        host_sim::qemu::QemuPty::start(&firmware_elf("i16f16")).unwrap_or_else(|e| panic!("{e}"));
+    use host_sim::train::robot::{TrainConfig, TrainMode};
+    let qemu = host_sim::link::qemu::QemuPty::start(&firmware_elf("i16f16"))
+        .unwrap_or_else(|e| panic!("{e}"));
     let spec: LinkSpec = format!("serial:{}@115200", qemu.path()).parse().unwrap();
     // After the first answer, a round trip over the tty takes no timeout.
     let mut link = Link::new(Serial::open(qemu.path(), 115_200).unwrap());

@@ -1,13 +1,13 @@
 //! Host in the loop: the link firmware's defmt log, read from QEMU's stdout
 //! (semihosting) and decoded with the firmware's ELF by
-//! `host_sim::target_log`.
+//! `host_sim::link::target_log`.
 //!
 //! Like `hil.rs`, these tests need `qemu-system-arm` and the ELFs that
 //! `scripts/thumb-build` writes to `target/thumb/elf/`; `scripts/test-all`
 //! runs them with `--ignored`.
 
+use host_sim::link::qemu::{firmware_elf, Qemu};
 use host_sim::link::{Link, LinkError};
-use host_sim::qemu::{firmware_elf, Qemu};
 use lcs_nostd::protocol::{ProtocolError, Request};
 use std::io::{self, Write};
 use std::sync::{Arc, Mutex};

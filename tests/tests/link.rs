@@ -3,7 +3,7 @@
 //! rule bases travel by snapshot and restore.
 
 use host_sim::link::{InProcess, Link, LinkError, Transport};
-use host_sim::train::robot_params;
+use host_sim::train::robot::robot_params;
 use integration_tests::{frame, percepts, rewards_in, rewards_of, trace_of};
 use lcs_nostd::protocol::{
     Decoder, Device, Envelope, FrameError, ProtocolError, Request, Response, MAX_FRAME,

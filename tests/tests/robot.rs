@@ -2,12 +2,12 @@
 //! move is always the controller's own, runs are reproducible, the brigade
 //! matters, and saved rules behave like the live ones.
 
-use host_sim::teacher;
-use host_sim::train::{
+use host_sim::env::teacher;
+use host_sim::env::world::{Map, WorldConfig};
+use host_sim::train::robot::{
     evaluate, evaluation_seed, judge, robot_params, train, Driver, RobotHierarchy, RobotMonolithic,
     TrainConfig, TrainMode,
 };
-use host_sim::world::{Map, WorldConfig};
 use lcs_nostd::robot::{Controller, Inputs, Node, NODES};
 use lcs_nostd::{Params, Strength, I16F16};
 
@@ -86,7 +86,7 @@ fn the_judged_move_is_always_the_controllers_output() {
         TrainMode::Monolithic,
     ] {
         let (mut correct, mut cycles, mut driven_apart) = (0u64, 0u64, 0u64);
-        let mut check = |seen: &host_sim::train::Observation| {
+        let mut check = |seen: &host_sim::train::robot::Observation| {
             let trace = seen.trace;
             // The controller's output is the message its last system posted,
             // as the effectors decode it.
@@ -285,9 +285,9 @@ mod no_panic {
 
 #[test]
 fn training_over_the_link_learns_exactly_what_training_in_process_learns() {
+    use host_sim::link::remote::Remote;
     use host_sim::link::{InProcess, Link};
-    use host_sim::remote::Remote;
-    use host_sim::train::Trainee;
+    use host_sim::train::robot::Trainee;
     use lcs_nostd::protocol::Device;
     let steps = 4_000;
     let mut direct = hierarchy::<I16F16>(3);

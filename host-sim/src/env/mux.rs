@@ -5,7 +5,7 @@
 //! 11 and 20 fit the engine's 32-bit messages.
 //!
 //! ```
-//! use host_sim::mux::Multiplexer;
+//! use host_sim::env::mux::Multiplexer;
 //! use lcs_nostd::Message;
 //!
 //! let mux = Multiplexer::new(6).unwrap();

@@ -15,9 +15,9 @@
 //! learning for the rest of the steps. Holistic training rewards only the
 //! final action and lets the bucket brigade carry the reward down.
 
-use crate::plot::CurvePoint;
-use crate::teacher;
-use crate::world::{Event, Map, Variation, World, WorldConfig, WorldError};
+use crate::env::teacher;
+use crate::env::world::{Event, Map, Variation, World, WorldConfig, WorldError};
+use crate::report::plot::CurvePoint;
 use lcs_nostd::robot::{Controller, Inputs, Move, Node, Percept, Plan, Trace, DIRECTIONS, NODES};
 use lcs_nostd::{Arith, Stats, Strength, Xoshiro128};
 use std::collections::VecDeque;
@@ -507,7 +507,7 @@ fn trainer_seed(seed: u64) -> u64 {
 
 /// A controller that training can drive: one in this process (any
 /// [`Controller`] that can be cloned), or one on a device behind a link
-/// ([`crate::remote::Remote`]).
+/// ([`crate::link::remote::Remote`]).
 pub trait Trainee<S: Strength> {
     /// The frozen copy evaluations run.
     type Frozen: Controller<S> + Clone;

@@ -5,11 +5,11 @@
 //! QEMU waits for the host to connect before it starts the firmware
 //! (`server=on,wait=on`), so no byte is lost; its stdout carries the
 //! firmware's semihosting output, the defmt log, which [`Qemu::start`] can
-//! decode ([`crate::target_log`]) into a writer.
+//! decode ([`crate::link::target_log`]) into a writer.
 
+use crate::link::target_log::{spawn_printer, TargetLogError};
 use crate::link::{Tcp, Transport};
 use crate::numeric::Numeric;
-use crate::target_log::{spawn_printer, TargetLogError};
 use std::io::Write;
 use std::net::TcpListener;
 use std::path::{Path, PathBuf};

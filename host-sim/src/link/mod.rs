@@ -13,6 +13,10 @@
 //! assert_eq!(link.request(Request::EndEpisode).unwrap(), Response::Done);
 //! ```
 
+pub mod qemu;
+pub mod remote;
+pub mod target_log;
+
 use lcs_nostd::protocol::{
     encode, next_seq, Decoder, Device, DeviceInfo, Envelope, FrameError, ProtocolError, Request,
     Response, CHUNK, MAX_FRAME, PROTOCOL_VERSION,

@@ -9,8 +9,8 @@
 //!
 //! ```
 //! use host_sim::link::{InProcess, Link};
-//! use host_sim::remote::Remote;
-//! use host_sim::train::{robot_params, Trainee};
+//! use host_sim::link::remote::Remote;
+//! use host_sim::train::robot::{robot_params, Trainee};
 //! use lcs_nostd::protocol::Device;
 //! use lcs_nostd::robot::{Inputs, Percept, Plan};
 //! use lcs_nostd::I16F16;
@@ -23,9 +23,9 @@
 //! assert_eq!(trace.learned, [false; 5]);
 //! ```
 
+use crate::link::qemu::{find_or_build_firmware, Qemu, QemuError};
 use crate::link::{InProcess, Link, LinkError, LinkSpec, Serial, Tcp, Transport};
-use crate::qemu::{find_or_build_firmware, Qemu, QemuError};
-use crate::train::{robot_params, RobotHierarchy, TrainError, Trainee};
+use crate::train::robot::{robot_params, RobotHierarchy, TrainError, Trainee};
 use lcs_nostd::protocol::{Device, DeviceInfo, Request, Response};
 use lcs_nostd::robot::{Inputs, Node, Percept, Plan, Trace, NODES};
 use lcs_nostd::{Params, Stats, Strength};

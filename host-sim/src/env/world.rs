@@ -29,8 +29,8 @@
 //! [`World::apply`]) while the robot stays where it is.
 //!
 //! ```
-//! use host_sim::teacher;
-//! use host_sim::world::{Event, Map, World, WorldConfig};
+//! use host_sim::env::teacher;
+//! use host_sim::env::world::{Event, Map, World, WorldConfig};
 //!
 //! let mut world = World::new(Map::paper(), WorldConfig::default(), 7).unwrap();
 //! assert_eq!((world.map().width(), world.map().height()), (24, 16));
@@ -49,14 +49,14 @@
 //!     + world.counters().escapes + world.counters().timeouts);
 //! ```
 
-use crate::maze::Position;
-use crate::teacher::CorrectMove;
+use crate::env::teacher::CorrectMove;
+use crate::env::woods::Position;
 use lcs_nostd::robot::{sector, step, Move, Percept, DIRECTIONS};
 use lcs_nostd::Xoshiro128;
 use std::collections::VecDeque;
 
 /// The default map, `maps/paper.txt`: a world like the paper's Fig. 2.
-pub const PAPER_MAP: &str = include_str!("../../maps/paper.txt");
+pub const PAPER_MAP: &str = include_str!("../../../maps/paper.txt");
 
 /// The most rows, and the most columns, a map may have.
 pub const MAX_MAP_SIDE: usize = 256;
@@ -546,7 +546,7 @@ impl WorldConfig {
     /// unknown keys are refused. The result is validated.
     ///
     /// ```
-    /// use host_sim::world::WorldConfig;
+    /// use host_sim::env::world::WorldConfig;
     ///
     /// let config = WorldConfig::from_toml("emergency_radius = 5\nobject_period = 3\n").unwrap();
     /// assert_eq!((config.emergency_radius, config.lost_radius, config.object_period), (5, 2, 3));
@@ -1029,7 +1029,7 @@ impl World {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::teacher;
+    use crate::env::teacher;
     use std::collections::HashMap;
 
     fn at(x: usize, y: usize) -> Position {

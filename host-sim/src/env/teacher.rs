@@ -15,7 +15,7 @@
 //! directions closest to it in angle (both of them when tied).
 //!
 //! ```
-//! use host_sim::teacher::{correct_move, intended};
+//! use host_sim::env::teacher::{correct_move, intended};
 //! use lcs_nostd::robot::{Move, Percept};
 //!
 //! // Emergency: approach the object (east) at speed 2, but east is blocked,

@@ -2,8 +2,8 @@
 //! exploit trials are frozen, and a moving window over the last exploit
 //! trials gives the learning curve.
 
-use crate::maze::{Maze, Position};
-use crate::mux::Multiplexer;
+use crate::env::mux::Multiplexer;
+use crate::env::woods::{Maze, Position};
 use lcs_nostd::{ClassifierSystem, Message, Mode, Params, Shape, Stats, Strength, Xoshiro128};
 use std::collections::VecDeque;
 

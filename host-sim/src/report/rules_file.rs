@@ -6,8 +6,8 @@
 //! by the checksum before anything is decoded.
 //!
 //! ```
-//! use host_sim::rules_file::{decode, decode_body, encode, Header};
-//! use host_sim::train::{robot_params, TrainMode};
+//! use host_sim::report::rules_file::{decode, decode_body, encode, Header};
+//! use host_sim::train::robot::{robot_params, TrainMode};
 //! use lcs_nostd::robot::Inputs;
 //!
 //! let header = Header::new("f32", TrainMode::Modular, Inputs::Needed, 1, 1000, robot_params());
@@ -17,7 +17,7 @@
 //! assert_eq!(decode_body::<Vec<u8>>(&read, body).unwrap(), vec![1, 2, 3]);
 //! ```
 
-use crate::train::TrainMode;
+use crate::train::robot::TrainMode;
 use lcs_nostd::robot::Inputs;
 use lcs_nostd::Params;
 use serde::{de::DeserializeOwned, Deserialize, Serialize};
@@ -169,7 +169,7 @@ pub fn decode_body<B: DeserializeOwned>(header: &Header, body: &[u8]) -> Result<
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::train::robot_params;
+    use crate::train::robot::robot_params;
 
     fn sample() -> Vec<u8> {
         encode(

@@ -54,7 +54,7 @@
 //! # Example
 //!
 //! ```
-//! use host_sim::maze::{Maze, Position};
+//! use host_sim::env::woods::{Maze, Position};
 //!
 //! let maze = Maze::parse(".O.\n...\n..F\n", "O", "F").unwrap();
 //! assert_eq!(maze.sensor_bits(), 16);
@@ -506,7 +506,7 @@ fn check_kinds(rocks: &[char], foods: &[char]) -> Result<(), MapError> {
 mod tests {
     use super::*;
 
-    const WOODS1: &str = include_str!("../../maps/woods1.txt");
+    const WOODS1: &str = include_str!("../../../maps/woods1.txt");
 
     fn at(x: usize, y: usize) -> Position {
         Position { x, y }

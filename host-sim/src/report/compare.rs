@@ -29,18 +29,18 @@
 //! The `f64` reference always runs in process; when `--numerics` leaves it
 //! out it runs anyway, as the reference, without a row of its own.
 
+use crate::env::teacher;
+use crate::env::world::{Map, World, WorldConfig, WorldError};
+use crate::link::qemu::FIRMWARE_NUMERICS;
 use crate::link::LinkSpec;
 use crate::numeric::Numeric;
-use crate::plot::{self, BandPanel, BandPoint, BandSeries, CurvePoint, PlotError};
-use crate::qemu::FIRMWARE_NUMERICS;
+use crate::report::plot::{self, BandPanel, BandPoint, BandSeries, CurvePoint, PlotError};
+use crate::report::rules_file::{self, RulesError};
 use crate::robot_cli::{load, train_with, RobotError, Target};
-use crate::rules_file::{self, RulesError};
-use crate::teacher;
-use crate::train::{
+use crate::train::robot::{
     evaluation_seed, RobotHierarchy, RobotMonolithic, TrainConfig, TrainMode, Window,
 };
 use crate::with_numeric;
-use crate::world::{Map, World, WorldConfig, WorldError};
 use lcs_nostd::robot::{Controller, Move, Percept, Plan, Trace};
 use lcs_nostd::{Params, RuleBase, Stats, Strength, Ternary, MAX_CONDITIONS};
 use rayon::prelude::*;
@@ -1026,7 +1026,7 @@ fn curve_bands(runs: &[&Run]) -> Vec<CurveBand> {
 pub fn measure_target_cost(
     numerics: &[Numeric],
 ) -> Result<Vec<(Numeric, TargetCost)>, CompareError> {
-    let script = crate::qemu::repository().join("scripts/target-cost");
+    let script = crate::link::qemu::repository().join("scripts/target-cost");
     let output = Command::new("bash")
         .arg(&script)
         .args(numerics.iter().map(|n| n.name()))
@@ -1176,7 +1176,7 @@ mod tests {
                 curve_every: 5,
                 ..TrainConfig::new(TrainMode::Modular, 10, 1)
             },
-            params: crate::train::robot_params(),
+            params: crate::train::robot::robot_params(),
             target: Target::default(),
             jobs: None,
         };
