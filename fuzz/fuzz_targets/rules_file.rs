@@ -33,7 +33,7 @@ fn decide<S: Strength>(controller: &mut impl Controller<S>, seed: u64) {
     }
 }
 
-/// Loads the body as the CLI does (`robot_cli::load`) in strength type `S`.
+/// Loads the body as the CLI does (`session::load`) in strength type `S`.
 fn load<S: Strength>(header: &Header, body: &[u8]) {
     match header.mode {
         TrainMode::Monolithic => {

@@ -9,17 +9,19 @@
 //!   the robot's world and its teacher;
 //! - [`train`]: the trial loops and the robot's training schedule;
 //! - [`link`]: transports, the remote trainee, QEMU, the device's log;
-//! - [`report`]: rules files, the fixed-vs-float comparison, plots;
-//! - [`robot_cli`]: what the robot's subcommands do, for the binary.
+//! - [`report`]: rules files and plots;
+//! - [`session`]: the robot trained on a target, evaluated, shown;
+//! - [`compare`]: the fixed-vs-float comparison, runs of sessions.
 //!
 //! The command line itself (argument types, one function per subcommand)
 //! lives in the binary, `src/main.rs` and `src/cli/`.
 #![deny(missing_docs)]
 
+pub mod compare;
 pub mod env;
 pub mod link;
 pub mod numeric;
 pub mod output;
 pub mod report;
-pub mod robot_cli;
+pub mod session;
 pub mod train;

@@ -321,7 +321,7 @@ fn a_killed_qemu_is_reported_within_the_timeout() {
 #[ignore = "needs QEMU and the firmware: scripts/test-all runs it"]
 fn training_over_qemu_gives_the_in_process_results() {
     use host_sim::link::LinkSpec;
-    use host_sim::robot_cli::{summary, train_with, Target};
+    use host_sim::session::{summary, train_with, Target};
     use host_sim::train::robot::{TrainConfig, TrainMode};
     let mut config = TrainConfig::new(TrainMode::Modular, 3_000, 4);
     config.eval_steps = 2_000;
@@ -385,7 +385,7 @@ fn a_firmware_that_does_not_boot_is_a_clear_error() {
 #[ignore = "needs QEMU and the firmware: scripts/test-all runs it"]
 fn the_serial_transport_trains_over_a_pseudo_terminal() {
     use host_sim::link::{LinkSpec, Serial};
-    use host_sim::robot_cli::{summary, train_with, Target};
+    use host_sim::session::{summary, train_with, Target};
     use host_sim::train::robot::{TrainConfig, TrainMode};
     let qemu = host_sim::link::qemu::QemuPty::start(&firmware_elf("i16f16"))
         .unwrap_or_else(|e| panic!("{e}"));

@@ -217,3 +217,10 @@ impl<S: Strength, T: Transport> Trainee<S> for Remote<S, T> {
         Ok(robot)
     }
 }
+
+/// A link failure ends the training like any other trainee failure.
+impl From<LinkError> for TrainError {
+    fn from(error: LinkError) -> Self {
+        TrainError::Trainee(Box::new(error))
+    }
+}

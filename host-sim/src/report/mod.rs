@@ -1,6 +1,4 @@
-//! What a run leaves behind: rules files, the fixed-vs-float comparison and
-//! the plots.
+//! What a run leaves behind: rules files and plots.
 
-pub mod compare;
 pub mod plot;
 pub mod rules_file;

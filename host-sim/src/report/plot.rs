@@ -6,6 +6,7 @@
 //! elements, so no font is loaded and none needs to be installed); the world
 //! picture is written by hand as SVG text.
 
+use crate::train::curve::CurvePoint;
 use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 use std::fmt::Write as _;
@@ -49,21 +50,10 @@ pub enum PlotError {
     },
 }
 
-/// One learning-curve series point.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct CurvePoint {
-    /// Global step, increasing across phases.
-    pub step: u64,
-    /// Correct-move ratio since the start, in 0..=1.
-    pub cumulative: f64,
-    /// Correct-move ratio over the recent moving window, in 0..=1.
-    pub window: f64,
-}
-
 /// A training phase's part of the curve (e.g. "level 1", "level 2",
 /// "level 3", "holistic").
 #[derive(Clone, Debug, PartialEq)]
-pub struct Phase {
+pub struct PhaseCurve {
     /// Name shown in the legend.
     pub name: String,
     /// Points of the phase, by increasing step.
@@ -98,7 +88,11 @@ const SEPARATOR: RGBColor = RGBColor(68, 68, 68);
 /// non-finite ratio are left out; a series of one point is drawn as a dot;
 /// empty phases draw nothing but keep their place in the legend and colour
 /// order.
-pub fn learning_curve_svg(path: &Path, title: &str, phases: &[Phase]) -> Result<(), PlotError> {
+pub fn learning_curve_svg(
+    path: &Path,
+    title: &str,
+    phases: &[PhaseCurve],
+) -> Result<(), PlotError> {
     let mut svg = String::new();
     draw_curve(&mut svg, title, phases).map_err(|e| PlotError::Draw {
         path: path.to_path_buf(),
@@ -114,7 +108,7 @@ fn phase_colour(index: usize) -> RGBColor {
 
 /// The step range shown on the x axis: all the points' steps, widened to a
 /// non-empty range.
-fn step_range(phases: &[Phase]) -> (f64, f64) {
+fn step_range(phases: &[PhaseCurve]) -> (f64, f64) {
     let mut steps = phases.iter().flat_map(|p| p.points.iter().map(|q| q.step));
     let Some(first) = steps.next() else {
         return (0.0, 1.0);
@@ -129,7 +123,7 @@ fn step_range(phases: &[Phase]) -> (f64, f64) {
 
 /// The x positions of the separators: halfway between the last step of a
 /// non-empty phase and the first step of the next non-empty one.
-fn phase_boundaries(phases: &[Phase]) -> Vec<f64> {
+fn phase_boundaries(phases: &[PhaseCurve]) -> Vec<f64> {
     let spans: Vec<(u64, u64)> = phases
         .iter()
         .filter_map(|p| {
@@ -189,7 +183,7 @@ fn draw_mesh(
 fn draw_curve(
     svg: &mut String,
     title: &str,
-    phases: &[Phase],
+    phases: &[PhaseCurve],
 ) -> Result<(), Box<dyn std::error::Error>> {
     let root = SVGBackend::with_string(svg, CURVE_SIZE).into_drawing_area();
     root.fill(&WHITE)?;
@@ -235,7 +229,7 @@ fn draw_curve(
 /// and a thin light one for the window line, then a note on the separators.
 fn draw_legend<DB: DrawingBackend>(
     area: &DrawingArea<DB, plotters::coord::Shift>,
-    phases: &[Phase],
+    phases: &[PhaseCurve],
 ) -> Result<(), Box<dyn std::error::Error>>
 where
     DB::ErrorType: 'static,
@@ -745,7 +739,7 @@ mod tests {
     }
 
     /// Four phases of a curve that rises, as a training would.
-    fn phases() -> Vec<Phase> {
+    fn phases() -> Vec<PhaseCurve> {
         let names = ["level 1", "level 2", "level 3", "holistic"];
         let mut step = 0;
         names
@@ -767,7 +761,7 @@ mod tests {
                         }
                     })
                     .collect();
-                Phase {
+                PhaseCurve {
                     name: (*name).to_string(),
                     points,
                 }
@@ -839,14 +833,14 @@ mod tests {
             ("none.svg", Vec::new()),
             (
                 "empty.svg",
-                vec![Phase {
+                vec![PhaseCurve {
                     name: "level 1".into(),
                     points: Vec::new(),
                 }],
             ),
             (
                 "single.svg",
-                vec![Phase {
+                vec![PhaseCurve {
                     name: "level 1".into(),
                     points: vec![CurvePoint {
                         step: 7,
@@ -871,7 +865,7 @@ mod tests {
         let mut phases = phases();
         phases.insert(
             1,
-            Phase {
+            PhaseCurve {
                 name: "skipped".into(),
                 points: Vec::new(),
             },

@@ -1,4 +1,5 @@
 //! Training: the benchmark trial loops and the robot's training schedule.
 
+pub mod curve;
 pub mod robot;
 pub mod trials;

@@ -17,10 +17,9 @@
 
 use crate::env::teacher;
 use crate::env::world::{Event, Map, Variation, World, WorldConfig, WorldError};
-use crate::report::plot::CurvePoint;
+use crate::train::curve::{CurvePoint, Window};
 use lcs_nostd::robot::{Controller, Inputs, Move, Node, Percept, Plan, Trace, DIRECTIONS, NODES};
 use lcs_nostd::{Arith, Stats, Strength, Xoshiro128};
-use std::collections::VecDeque;
 
 /// How the controller is trained.
 #[derive(
@@ -433,9 +432,9 @@ pub enum TrainError {
     /// A classifier system refused an input (a bug: the widths are fixed).
     #[error("classifier system: {0}")]
     Engine(#[from] lcs_nostd::Error),
-    /// The link to the device failed.
+    /// The trainee failed: a device behind a link, say.
     #[error(transparent)]
-    Link(#[from] crate::link::LinkError),
+    Trainee(Box<dyn std::error::Error + Send + Sync>),
 }
 
 /// Runs `controller` frozen for `steps` cycles in a world seeded by `seed`,
@@ -564,49 +563,6 @@ pub struct Observation<'a> {
     pub cumulative: f64,
 }
 
-/// A moving window of booleans.
-#[derive(Clone, Debug)]
-pub struct Window {
-    cells: VecDeque<bool>,
-    capacity: usize,
-    correct: usize,
-}
-
-impl Window {
-    /// An empty window of `capacity` (at least 1) cells.
-    pub fn new(capacity: usize) -> Self {
-        let capacity = capacity.max(1);
-        Self {
-            cells: VecDeque::with_capacity(capacity),
-            capacity,
-            correct: 0,
-        }
-    }
-
-    /// Adds `value`, dropping the oldest when full.
-    pub fn push(&mut self, value: bool) {
-        if self.cells.len() == self.capacity {
-            self.correct -= self.cells.pop_front().unwrap_or(false) as usize;
-        }
-        self.cells.push_back(value);
-        self.correct += value as usize;
-    }
-
-    /// Whether it holds `capacity` cells.
-    pub fn is_full(&self) -> bool {
-        self.cells.len() == self.capacity
-    }
-
-    /// True cells over cells (0 when empty).
-    pub fn ratio(&self) -> f64 {
-        if self.cells.is_empty() {
-            0.0
-        } else {
-            self.correct as f64 / self.cells.len() as f64
-        }
-    }
-}
-
 /// The rewards of a cycle for `phase`: reward or penalty at each learning
 /// node on its own signal, or at `FINAL` on the whole move.
 fn rewards<S: Strength>(
@@ -691,7 +647,7 @@ pub fn train<S: Strength, T: Trainee<S>>(
             steps += 1;
             step += 1;
             moves.add(judgement.whole);
-            window.push(judgement.whole);
+            window.push(judgement.whole.into());
             for node in Node::ALL {
                 let i = node as usize;
                 let Some(correct) = judgement.own[i] else {
@@ -699,9 +655,8 @@ pub fn train<S: Strength, T: Trainee<S>>(
                 };
                 node_ratios[i].add(correct);
                 if phase.until == Until::Shaped && plan.learning[i] {
-                    own_windows[i].push(judgement.greedy[i] == Some(true));
-                    if own_windows[i].is_full()
-                        && own_windows[i].ratio() >= config.shaping.threshold
+                    own_windows[i].push((judgement.greedy[i] == Some(true)).into());
+                    if own_windows[i].is_full() && own_windows[i].mean() >= config.shaping.threshold
                     {
                         plan.learning[i] = false;
                         frozen_at[i] = Some(steps);
@@ -713,7 +668,7 @@ pub fn train<S: Strength, T: Trainee<S>>(
                 curve.push(CurvePoint {
                     step,
                     cumulative,
-                    window: window.ratio(),
+                    window: window.mean(),
                 });
             }
             observe(&Observation {
@@ -742,7 +697,7 @@ pub fn train<S: Strength, T: Trainee<S>>(
             reward: phase.reward,
             learning: phase.learning.iter().map(|n| n.name()).collect(),
             cumulative_ratio: moves.ratio().unwrap_or(0.0),
-            window_ratio: window.ratio(),
+            window_ratio: window.mean(),
             exploit_ratio: eval.ratio(),
             node_ratios: PerNode(node_ratios),
             node_exploit_ratios: PerNode(eval.nodes),

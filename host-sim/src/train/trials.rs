@@ -4,8 +4,8 @@
 
 use crate::env::mux::Multiplexer;
 use crate::env::woods::{Maze, Position};
+use crate::train::curve::{Better, Crossings};
 use lcs_nostd::{ClassifierSystem, Message, Mode, Params, Shape, Stats, Strength, Xoshiro128};
-use std::collections::VecDeque;
 
 /// What every run shares.
 #[derive(Clone, Copy, Debug)]
@@ -26,7 +26,7 @@ pub struct RunConfig {
 
 /// One point of a learning curve.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
-pub struct CurvePoint {
+pub struct TrialPoint {
     /// Trials done.
     pub trial: u32,
     /// Moving-window exploit figure: accuracy (mux) or steps to food (maze).
@@ -40,103 +40,47 @@ pub struct Outcome {
     pub value: f64,
     /// First trial at which each threshold was met by a full window, in the
     /// order the caller gave the thresholds.
-    pub reached: Vec<Option<u32>>,
+    pub reached: Vec<Option<u64>>,
     /// The learning curve.
     #[serde(skip)]
-    pub curve: Vec<CurvePoint>,
+    pub curve: Vec<TrialPoint>,
     /// The system's counters at the end.
     pub stats: Stats,
 }
 
-/// A moving window over the last `size` exploit results.
-struct Window {
-    values: VecDeque<f64>,
-    size: usize,
-    sum: f64,
-}
-
-impl Window {
-    fn new(size: usize) -> Self {
-        Self {
-            values: VecDeque::with_capacity(size),
-            size: size.max(1),
-            sum: 0.0,
-        }
-    }
-
-    fn push(&mut self, value: f64) {
-        if self.values.len() == self.size {
-            self.sum -= self.values.pop_front().unwrap_or(0.0);
-        }
-        self.values.push_back(value);
-        self.sum += value;
-    }
-
-    fn full(&self) -> bool {
-        self.values.len() == self.size
-    }
-
-    fn mean(&self) -> f64 {
-        if self.values.is_empty() {
-            0.0
-        } else {
-            self.sum / self.values.len() as f64
-        }
-    }
-}
-
 /// Tracks the curve and the first trial each threshold was met.
 struct Tracker {
-    window: Window,
-    thresholds: Vec<f64>,
-    higher_is_better: bool,
-    reached: Vec<Option<u32>>,
-    curve: Vec<CurvePoint>,
+    crossings: Crossings,
+    curve: Vec<TrialPoint>,
     every: u32,
 }
 
 impl Tracker {
-    fn new(config: &RunConfig, thresholds: &[f64], higher_is_better: bool) -> Self {
+    fn new(config: &RunConfig, thresholds: &[f64], better: Better) -> Self {
         Self {
-            window: Window::new(config.window),
-            thresholds: thresholds.to_vec(),
-            higher_is_better,
-            reached: vec![None; thresholds.len()],
+            crossings: Crossings::new(config.window, thresholds, better),
             curve: Vec::new(),
             every: config.curve_every.max(1),
         }
     }
 
-    fn exploit(&mut self, trial: u32, value: f64) {
-        self.window.push(value);
-        if self.window.full() {
-            let mean = self.window.mean();
-            for (threshold, reached) in self.thresholds.iter().zip(&mut self.reached) {
-                let met = if self.higher_is_better {
-                    mean >= *threshold
-                } else {
-                    mean <= *threshold
-                };
-                if met && reached.is_none() {
-                    *reached = Some(trial);
-                }
-            }
-        }
+    fn exploit(&mut self, trial: u32, value: u32) {
+        self.crossings.push(trial.into(), value);
     }
 
     fn after(&mut self, trial: u32) {
         if trial.is_multiple_of(self.every) {
-            self.curve.push(CurvePoint {
+            self.curve.push(TrialPoint {
                 trial,
-                value: self.window.mean(),
+                value: self.crossings.mean(),
             });
         }
     }
 
     fn finish(self, stats: Stats) -> Outcome {
         Outcome {
-            value: self.window.mean(),
-            reached: self.reached,
+            value: self.crossings.mean(),
+            reached: self.crossings.reached().to_vec(),
             curve: self.curve,
             stats,
         }
@@ -202,7 +146,7 @@ pub fn run_mux<S: Strength, const N: usize>(
     let shape = Shape::new(mux.bits(), 1)?;
     let mut lcs = learner::<S, N>(shape, config)?;
     let mut env = environment_rng(config.seed);
-    let mut tracker = Tracker::new(config, thresholds, true);
+    let mut tracker = Tracker::new(config, thresholds, Better::Higher);
     let reward = S::from_f32(config.reward);
     for trial in 1..=config.trials {
         let input = mux.random_input(&mut env);
@@ -213,7 +157,7 @@ pub fn run_mux<S: Strength, const N: usize>(
         if explore {
             lcs.reward(if correct { reward } else { S::ZERO });
         } else {
-            tracker.exploit(trial, if correct { 1.0 } else { 0.0 });
+            tracker.exploit(trial, correct.into());
         }
         lcs.end_episode();
         tracker.after(trial);
@@ -237,7 +181,7 @@ pub fn run_maze<S: Strength, const N: usize>(
     let shape = Shape::new(maze.sensor_bits(), 3)?;
     let mut lcs = learner::<S, N>(shape, config)?;
     let mut env = environment_rng(config.seed);
-    let mut tracker = Tracker::new(config, thresholds, false);
+    let mut tracker = Tracker::new(config, thresholds, Better::Lower);
     let reward = S::from_f32(config.reward);
     let starts = maze.empty_cells();
     for trial in 1..=config.trials {
@@ -258,7 +202,7 @@ pub fn run_maze<S: Strength, const N: usize>(
         }
         lcs.end_episode();
         if !explore {
-            tracker.exploit(trial, steps as f64);
+            tracker.exploit(trial, steps);
         }
         tracker.after(trial);
         progress(trial);
@@ -271,16 +215,6 @@ mod tests {
     use super::*;
 
     #[test]
-    fn window_keeps_the_last_values() {
-        let mut w = Window::new(3);
-        for v in [1.0, 0.0, 1.0, 1.0] {
-            w.push(v);
-        }
-        assert!(w.full());
-        assert!((w.mean() - 2.0 / 3.0).abs() < 1e-12);
-    }
-
-    #[test]
     fn thresholds_need_a_full_window() {
         let config = RunConfig {
             trials: 0,
@@ -290,10 +224,10 @@ mod tests {
             window: 2,
             curve_every: 1,
         };
-        let mut t = Tracker::new(&config, &[0.9], true);
-        t.exploit(2, 1.0);
-        assert_eq!(t.reached, vec![None]);
-        t.exploit(4, 1.0);
-        assert_eq!(t.reached, vec![Some(4)]);
+        let mut t = Tracker::new(&config, &[0.9], Better::Higher);
+        t.exploit(2, 1);
+        assert_eq!(t.crossings.reached(), [None]);
+        t.exploit(4, 1);
+        assert_eq!(t.crossings.reached(), [Some(4)]);
     }
 }

@@ -1,10 +1,12 @@
-//! `host-sim train`, `eval` and `show`: the robot's main job and its tools.
+//! The robot's sessions: training on a target (in process or over a link),
+//! evaluating and showing a rules file, and the files and tables a training
+//! leaves; what `host-sim train`, `eval` and `show` run.
 
 use crate::env::world::{ConfigError, Event, Map, MapError, WorldConfig, MAX_MAP_BYTES};
 use crate::link::remote::{connect, Remote, RemoteError};
 use crate::link::{Link, LinkSpec};
 use crate::numeric::Numeric;
-use crate::report::plot::{self, Phase, WorldPicture};
+use crate::report::plot::{self, PhaseCurve, WorldPicture};
 use crate::report::rules_file::{self, Header, RulesError};
 use crate::train::robot::{
     evaluate, evaluate_while, evaluation_seed, total_arith, train, Driver, Evaluation, Observation,
@@ -18,26 +20,21 @@ use serde_json::{json, Value};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
-/// World options shared by `train` and `eval`.
-#[derive(clap::Args, Clone, Debug)]
-pub struct WorldArgs {
-    /// Map file (`#` obstacle, `G` goal, `L` lair, `.` free, `R` start); default: the built-in paper map.
-    #[arg(long)]
+/// Where a world comes from: a map file (or the built-in paper map), a TOML
+/// file of world parameters, and single parameters overriding the file's.
+#[derive(Clone, Debug, Default)]
+pub struct WorldSource {
+    /// Map file; `None`: the built-in paper map.
     pub map: Option<PathBuf>,
-    /// TOML file of world parameters (emergency_radius, lost_radius, object_period, episode_limit).
-    #[arg(long)]
+    /// TOML file of world parameters.
     pub config: Option<PathBuf>,
-    /// Emergency radius (overrides the config file).
-    #[arg(long)]
+    /// Emergency radius.
     pub emergency_radius: Option<u32>,
-    /// Lost radius (overrides the config file).
-    #[arg(long)]
+    /// Lost radius.
     pub lost_radius: Option<u32>,
-    /// The object steps once every this many cycles (overrides the config file).
-    #[arg(long)]
+    /// The object steps once every this many cycles.
     pub object_period: Option<u32>,
-    /// Cycles per episode at most (overrides the config file).
-    #[arg(long)]
+    /// Cycles per episode at most.
     pub episode_limit: Option<u32>,
 }
 
@@ -191,7 +188,7 @@ pub fn load_map(path: &Path) -> Result<Map, RobotError> {
     })
 }
 
-impl WorldArgs {
+impl WorldSource {
     /// The map and configuration these options name.
     pub fn load(&self) -> Result<(Map, WorldConfig), RobotError> {
         let map = match &self.map {
@@ -478,10 +475,10 @@ pub fn write_outputs(
     }
     let files: Vec<PathBuf> = TRAIN_FILES.iter().map(|f| out.join(f)).collect();
     write(&files[0], csv)?;
-    let phases: Vec<Phase> = outcome
+    let phases: Vec<PhaseCurve> = outcome
         .phases
         .iter()
-        .map(|p| Phase {
+        .map(|p| PhaseCurve {
             name: p.name.clone(),
             points: p.curve.clone(),
         })

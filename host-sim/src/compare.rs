@@ -34,11 +34,13 @@ use crate::env::world::{Map, World, WorldConfig, WorldError};
 use crate::link::qemu::FIRMWARE_NUMERICS;
 use crate::link::LinkSpec;
 use crate::numeric::Numeric;
-use crate::report::plot::{self, BandPanel, BandPoint, BandSeries, CurvePoint, PlotError};
+use crate::report::plot::{self, BandPanel, BandPoint, BandSeries, PlotError};
 use crate::report::rules_file::{self, RulesError};
-use crate::robot_cli::{load, train_with, RobotError, Target};
+use crate::session::{load, train_with, RobotError, Target};
+use crate::train::curve::CurvePoint;
+use crate::train::curve::{Better, Crossings};
 use crate::train::robot::{
-    evaluation_seed, RobotHierarchy, RobotMonolithic, TrainConfig, TrainMode, Window,
+    evaluation_seed, RobotHierarchy, RobotMonolithic, TrainConfig, TrainMode,
 };
 use crate::with_numeric;
 use lcs_nostd::robot::{Controller, Move, Percept, Plan, Trace};
@@ -255,11 +257,11 @@ impl Comparison {
             ..self.config.clone()
         };
         let mut trajectory = Trajectory::default();
-        let mut crossings = Crossings::new(config.window);
+        let mut crossings = Crossings::new(config.window, &THRESHOLDS, Better::Higher);
         let every = config.curve_every.max(1);
         let outcome = train_with(numeric, &config, self.params, target, |seen| {
             trajectory.push(fingerprint(seen.percept, seen.trace));
-            crossings.push(seen.judgement.whole);
+            crossings.push(seen.step, seen.judgement.whole.into());
             if seen.step.is_multiple_of(every) {
                 progress(every);
             }
@@ -285,7 +287,7 @@ impl Comparison {
             seed,
             exploit: outcome.evaluation.ratio(),
             cumulative: outcome.phases.last().map_or(0.0, |p| p.cumulative_ratio),
-            reached: crossings.reached,
+            reached: std::array::from_fn(|i| crossings.reached()[i]),
             saturations: total(|s| s.arith.saturations),
             rounding_losses: total(|s| s.arith.rounding_losses),
             trajectory,
@@ -379,41 +381,6 @@ pub fn first_divergence<T: PartialEq>(a: &[T], b: &[T]) -> Option<u64> {
         .position(|(x, y)| x != y)
         .or_else(|| (a.len() != b.len()).then(|| a.len().min(b.len())))
         .map(|i| i as u64 + 1)
-}
-
-/// The first step (1-based) at which the last `window` moves, a full window,
-/// reach each of [`THRESHOLDS`], counted as the moves arrive.
-#[derive(Clone, Debug)]
-pub struct Crossings {
-    window: Window,
-    step: u64,
-    /// Per threshold, the step, once reached.
-    pub reached: [Option<u64>; THRESHOLDS.len()],
-}
-
-impl Crossings {
-    /// None reached yet, over windows of `window` moves.
-    pub fn new(window: usize) -> Self {
-        Self {
-            window: Window::new(window),
-            step: 0,
-            reached: [None; THRESHOLDS.len()],
-        }
-    }
-
-    /// The next move, right or wrong.
-    pub fn push(&mut self, correct: bool) {
-        self.step += 1;
-        self.window.push(correct);
-        if !self.window.is_full() {
-            return;
-        }
-        for (reached, &threshold) in self.reached.iter_mut().zip(&THRESHOLDS) {
-            if reached.is_none() && self.window.ratio() >= threshold {
-                *reached = Some(self.step);
-            }
-        }
-    }
 }
 
 /// The probe percepts of `seed`: the distinct percepts, in order of first
@@ -1123,22 +1090,6 @@ mod tests {
         );
         // Memory: one word per block after the exact part.
         assert_eq!(a.blocks.len(), 10);
-    }
-
-    #[test]
-    fn window_threshold_needs_a_full_window() {
-        // Ten wrong moves, then right ones: a window of 10 reaches 0.9 when
-        // it holds one wrong move, at step 19, and 1.0 at step 20.
-        let mut crossings = Crossings::new(10);
-        for i in 0..40 {
-            crossings.push(i >= 10);
-        }
-        assert_eq!(crossings.reached, [Some(19), Some(20)]);
-        let mut short = Crossings::new(10);
-        for _ in 0..5 {
-            short.push(true);
-        }
-        assert_eq!(short.reached, [None, None]);
     }
 
     fn run(numeric: Numeric, seed: u64, trajectory: Vec<u32>, moves: Vec<Move>) -> Run {

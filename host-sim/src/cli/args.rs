@@ -1,0 +1,613 @@
+//! The command line's flags: one struct per subcommand and the groups they share.
+
+use super::CliError;
+
+use clap::{Args, Parser, Subcommand, ValueEnum};
+use host_sim::link::LinkSpec;
+use host_sim::numeric::Numeric;
+use host_sim::session::{self, WorldSource};
+use host_sim::train::robot::{defaults, robot_params, TrainConfig, TrainMode};
+use host_sim::with_numeric;
+use lcs_nostd::robot::Inputs;
+use lcs_nostd::{Credit, Param, ParamError, Params, Selection};
+use std::path::PathBuf;
+
+#[derive(Parser)]
+#[command(
+    version,
+    about = "Train and evaluate lcs-nostd classifier systems on the host"
+)]
+pub struct Cli {
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+/// Where the controller runs.
+#[derive(clap::Args, Clone, Debug)]
+pub struct TargetArgs {
+    /// The device: `inproc` (in this process, through the byte interface),
+    /// `qemu` (boot the firmware under QEMU here), `tcp:HOST:PORT` (a target
+    /// already running, such as QEMU's UART socket) or `serial:PATH@BAUD`
+    /// (a board, such as `serial:/dev/ttyACM0@115200`).
+    #[arg(long, default_value = "inproc")]
+    pub link: LinkSpec,
+    /// The firmware ELF a `qemu` link boots (default: the build from
+    /// `scripts/thumb-build` for the numeric type, built if missing).
+    #[arg(long)]
+    pub firmware: Option<PathBuf>,
+}
+
+impl TargetArgs {
+    pub fn target(self) -> session::Target {
+        session::Target {
+            link: self.link,
+            firmware: self.firmware,
+        }
+    }
+}
+
+/// One robot training run, as `train` and `compare` set it up.
+#[derive(clap::Args)]
+pub struct TrainingArgs {
+    /// How to train.
+    #[arg(long, value_enum, default_value_t = TrainMode::Modular)]
+    pub mode: TrainMode,
+    /// Cycles of a run, in all phases together.
+    #[arg(long, default_value_t = defaults::STEPS, value_parser = clap::value_parser!(u64).range(0..=MAX_STEPS))]
+    pub steps: u64,
+    /// Frozen cycles in each exploit evaluation.
+    #[arg(long, default_value_t = defaults::EVAL_STEPS, value_parser = clap::value_parser!(u64).range(1..=MAX_EVAL_STEPS))]
+    pub eval_steps: u64,
+    /// Reward for a correct output.
+    #[arg(long, default_value_t = defaults::REWARD)]
+    pub reward: f32,
+    /// Penalty (a negative reward) for a wrong output. At 30 times the
+    /// reward, a rule must be right 97% of the time to keep a positive
+    /// strength: that is what drives overgeneral rules out.
+    #[arg(long, default_value_t = defaults::PENALTY)]
+    pub penalty: f32,
+    /// What the hierarchy's level-1 systems read: the detector fields their
+    /// behaviour needs, or the whole 16-bit detector message.
+    #[arg(long, value_enum, default_value_t = InputsArg::Needed)]
+    pub inputs: InputsArg,
+    /// Modular shaping: a system is frozen once the answers it would give
+    /// exploiting were right this often over the last `--shaping-window` cycles.
+    #[arg(long, default_value_t = defaults::SHAPING_THRESHOLD)]
+    pub shaping_threshold: f64,
+    /// Modular shaping: cycles in a system's own window.
+    #[arg(long, default_value_t = defaults::SHAPING_WINDOW as u64, value_parser = clap::value_parser!(u64).range(1..=1_000_000))]
+    pub shaping_window: u64,
+    /// Modular shaping: a phase ends after this many cycles even if a system
+    /// has not reached the threshold (default: a quarter of --steps).
+    #[arg(long)]
+    pub shaping_cap: Option<u64>,
+    /// Exact rules: no `#` in new conditions and no pass-through in actions
+    /// (`--dont-care 0 --pass-through 0`), the lookup-table setting.
+    #[arg(long)]
+    pub exact_rules: bool,
+    /// More training maps, comma-separated: each new episode takes the next
+    /// map in turn with the --map one.
+    #[arg(long, value_delimiter = ',')]
+    pub maps: Vec<PathBuf>,
+    /// How the training world varies from episode to episode while a system
+    /// learns, comma-separated: `relocate` (the goal and the lair move to
+    /// random free cells), `random-maps` (every other episode on a freshly
+    /// generated map), or `none`. Default: both.
+    #[arg(long, value_enum, value_delimiter = ',')]
+    pub vary: Option<Vec<VaryArg>>,
+    /// While the trainer drives (modular levels 1 and 2), the probability
+    /// that its move is random instead of the teacher's.
+    #[arg(long, default_value_t = defaults::TRAINER_RANDOM)]
+    pub trainer_random: f32,
+    #[command(flatten)]
+    pub world: WorldArgs,
+    #[command(flatten)]
+    pub params: ParamArgs,
+}
+
+/// A way the training world varies.
+#[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum VaryArg {
+    /// The goal and the lair move to random free cells.
+    Relocate,
+    /// Every other episode on a generated map.
+    RandomMaps,
+    /// No variation.
+    None,
+}
+
+/// What the hierarchy's level 1 reads.
+#[derive(Clone, Copy, ValueEnum)]
+pub enum InputsArg {
+    /// The fields each behaviour needs.
+    Needed,
+    /// All 16 detector bits.
+    Full,
+}
+
+impl From<InputsArg> for Inputs {
+    fn from(arg: InputsArg) -> Self {
+        match arg {
+            InputsArg::Needed => Inputs::Needed,
+            InputsArg::Full => Inputs::Full,
+        }
+    }
+}
+
+impl TrainingArgs {
+    /// The run's configuration for `seed`, and its checked parameters.
+    pub fn config(self, seed: u64) -> Result<(TrainConfig, Params), CliError> {
+        let (map, world) = self.world.source().load()?;
+        let maps = self
+            .maps
+            .iter()
+            .map(|path| session::load_map(path))
+            .collect::<Result<_, _>>()?;
+        let mut params = self.params.apply(robot_params());
+        if self.exact_rules {
+            params.dont_care = 0.0;
+            params.pass_through = 0.0;
+        }
+        in_range("--reward", self.reward, "in (0, 10000]", |r| {
+            r > 0.0 && r <= 10_000.0
+        })?;
+        in_range("--penalty", self.penalty, "in [0, 30000]", |p| {
+            (0.0..=30_000.0).contains(&p)
+        })?;
+        in_range(
+            "--shaping-threshold",
+            self.shaping_threshold as f32,
+            "in [0, 1]",
+            |t| (0.0..=1.0).contains(&t),
+        )?;
+        in_range("--trainer-random", self.trainer_random, "in [0, 1]", |p| {
+            (0.0..=1.0).contains(&p)
+        })?;
+        let mut config = TrainConfig::new(self.mode, self.steps, seed);
+        config.inputs = self.inputs.into();
+        config.map = map;
+        config.world = world;
+        config.variation.maps = maps;
+        if let Some(vary) = &self.vary {
+            config.variation.relocate = vary.contains(&VaryArg::Relocate);
+            config.variation.random_maps = vary.contains(&VaryArg::RandomMaps);
+        }
+        config.reward = self.reward;
+        config.penalty = self.penalty;
+        config.shaping.threshold = self.shaping_threshold;
+        config.shaping.window = self.shaping_window as usize;
+        if let Some(cap) = self.shaping_cap {
+            config.shaping.cap = cap;
+        }
+        config.trainer_random = self.trainer_random;
+        config.eval_steps = self.eval_steps;
+        Ok((config, params))
+    }
+}
+
+/// The paths, for "wrote ..." lines.
+pub fn listed(files: &[PathBuf]) -> String {
+    files
+        .iter()
+        .map(|f| f.display().to_string())
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+#[derive(Args)]
+pub struct Common {
+    /// Trials in all; explore and exploit trials alternate.
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=100_000_000))]
+    pub trials: Option<u32>,
+    /// Seed of the run.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Strength type.
+    #[arg(long, value_enum, default_value_t = Numeric::I16f16)]
+    pub numeric: Numeric,
+    /// Classifiers (64, 128, 256, 400, 800 or 1600).
+    #[arg(long)]
+    pub population: Option<usize>,
+    /// Reward for success.
+    #[arg(long)]
+    pub reward: Option<f32>,
+    /// Exploit trials in the moving window.
+    #[arg(long, default_value_t = 1000, value_parser = clap::value_parser!(u64).range(1..=100_000))]
+    pub window: u64,
+    /// Write the learning curve as CSV here.
+    #[arg(long)]
+    pub curve: Option<PathBuf>,
+    /// Print one JSON object as the last line of stdout.
+    #[arg(long)]
+    pub json: bool,
+    #[command(flatten)]
+    pub params: ParamArgs,
+}
+
+/// Overrides of the task's default parameters.
+#[derive(Args)]
+pub struct ParamArgs {
+    /// C_bid of eq. 1.
+    #[arg(long)]
+    pub bid_coefficient: Option<f32>,
+    /// Weight of specificity in the bid (1 = eq. 1).
+    #[arg(long)]
+    pub specificity_weight: Option<f32>,
+    /// Relative bid noise on learning steps.
+    #[arg(long)]
+    pub bid_noise: Option<f32>,
+    /// Tax_bid of eq. 4.
+    #[arg(long)]
+    pub bid_tax: Option<f32>,
+    /// Tax_life of eq. 3.
+    #[arg(long)]
+    pub life_tax: Option<f32>,
+    /// Bucket-brigade discount.
+    #[arg(long)]
+    pub discount: Option<f32>,
+    /// Who wins an auction.
+    #[arg(long, value_enum)]
+    pub credit: Option<CreditArg>,
+    /// How learning steps pick the winner.
+    #[arg(long, value_enum)]
+    pub selection: Option<SelectionArg>,
+    /// P(#) in new conditions.
+    #[arg(long)]
+    pub dont_care: Option<f32>,
+    /// P(#) in new actions: Holland's pass-through, which copies the
+    /// matched message's bit.
+    #[arg(long)]
+    pub pass_through: Option<f32>,
+    /// Crossover probability.
+    #[arg(long)]
+    pub crossover: Option<f32>,
+    /// Mutation probability per position.
+    #[arg(long)]
+    pub mutation: Option<f32>,
+    /// Learning steps between GA runs.
+    #[arg(long)]
+    pub ga_period: Option<u32>,
+    /// Offspring pairs per GA run.
+    #[arg(long)]
+    pub ga_pairs: Option<u8>,
+    /// SCS crowding factor: replacement candidates per offspring.
+    #[arg(long)]
+    pub crowding_factor: Option<u8>,
+    /// SCS crowding subpopulation: each candidate is the weakest of this many.
+    #[arg(long)]
+    pub crowding_subpop: Option<u8>,
+    /// Cover when the match set is weaker than this fraction of the mean.
+    #[arg(long)]
+    pub cover_threshold: Option<f32>,
+    /// Offspring take half their parents' strength (ZCS), parents keep half.
+    #[arg(long)]
+    pub conserve_strength: Option<bool>,
+    /// New rules inherit strength (true) or start at the initial strength.
+    #[arg(long)]
+    pub inherit_strength: Option<bool>,
+    /// Probability that a learning step picks its winner uniformly.
+    #[arg(long)]
+    pub explore_uniform: Option<f32>,
+    /// Draw GA parents from the match set (niche GA).
+    #[arg(long)]
+    pub niche_ga: Option<bool>,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+pub enum CreditArg {
+    Winner,
+    ActionSet,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+pub enum SelectionArg {
+    HighestBid,
+    Roulette,
+    Uniform,
+}
+
+impl ParamArgs {
+    pub fn apply(&self, mut p: Params) -> Params {
+        let set = |target: &mut f32, value: Option<f32>| {
+            if let Some(v) = value {
+                *target = v;
+            }
+        };
+        set(&mut p.bid_coefficient, self.bid_coefficient);
+        set(&mut p.specificity_weight, self.specificity_weight);
+        set(&mut p.bid_noise, self.bid_noise);
+        set(&mut p.bid_tax, self.bid_tax);
+        set(&mut p.life_tax, self.life_tax);
+        set(&mut p.discount, self.discount);
+        set(&mut p.dont_care, self.dont_care);
+        set(&mut p.pass_through, self.pass_through);
+        set(&mut p.crossover, self.crossover);
+        set(&mut p.mutation, self.mutation);
+        set(&mut p.cover_threshold, self.cover_threshold);
+        if let Some(c) = self.credit {
+            p.credit = match c {
+                CreditArg::Winner => Credit::Winner,
+                CreditArg::ActionSet => Credit::ActionSet,
+            };
+        }
+        if let Some(s) = self.selection {
+            p.selection = match s {
+                SelectionArg::HighestBid => Selection::HighestBid,
+                SelectionArg::Roulette => Selection::Roulette,
+                SelectionArg::Uniform => Selection::Uniform,
+            };
+        }
+        p.ga_period = self.ga_period.unwrap_or(p.ga_period);
+        p.ga_pairs = self.ga_pairs.unwrap_or(p.ga_pairs);
+        p.crowding_factor = self.crowding_factor.unwrap_or(p.crowding_factor);
+        p.crowding_subpop = self.crowding_subpop.unwrap_or(p.crowding_subpop);
+        p.conserve_strength = self.conserve_strength.unwrap_or(p.conserve_strength);
+        p.niche_ga = self.niche_ga.unwrap_or(p.niche_ga);
+        p.inherit_strength = self.inherit_strength.unwrap_or(p.inherit_strength);
+        set(&mut p.explore_uniform, self.explore_uniform);
+        p
+    }
+}
+
+/// The most cycles a `train` or `compare` run may ask for.
+pub const MAX_STEPS: u64 = 100_000_000;
+
+/// The most cycles a frozen evaluation may ask for.
+pub const MAX_EVAL_STEPS: u64 = 10_000_000;
+
+/// World options shared by `train` and `eval`.
+#[derive(clap::Args, Clone, Debug)]
+pub struct WorldArgs {
+    /// Map file (`#` obstacle, `G` goal, `L` lair, `.` free, `R` start); default: the built-in paper map.
+    #[arg(long)]
+    pub map: Option<PathBuf>,
+    /// TOML file of world parameters (emergency_radius, lost_radius, object_period, episode_limit).
+    #[arg(long)]
+    pub config: Option<PathBuf>,
+    /// Emergency radius (overrides the config file).
+    #[arg(long)]
+    pub emergency_radius: Option<u32>,
+    /// Lost radius (overrides the config file).
+    #[arg(long)]
+    pub lost_radius: Option<u32>,
+    /// The object steps once every this many cycles (overrides the config file).
+    #[arg(long)]
+    pub object_period: Option<u32>,
+    /// Cycles per episode at most (overrides the config file).
+    #[arg(long)]
+    pub episode_limit: Option<u32>,
+}
+
+impl WorldArgs {
+    /// The world these flags name.
+    pub fn source(&self) -> WorldSource {
+        WorldSource {
+            map: self.map.clone(),
+            config: self.config.clone(),
+            emergency_radius: self.emergency_radius,
+            lost_radius: self.lost_radius,
+            object_period: self.object_period,
+            episode_limit: self.episode_limit,
+        }
+    }
+}
+
+/// The subcommands.
+#[derive(Subcommand)]
+pub enum Command {
+    /// Train the paper's robot (the main job): hierarchy, modular shaping, I16F16 by default.
+    Train(TrainArgs),
+    /// Fixed point against floating point: the same training with each
+    /// strength type, seeds 1..=N in parallel, and a report next to f64
+    /// (report.md, curves.csv, curves.svg).
+    Compare(CompareArgs),
+    /// Run a saved rule base frozen and report its correct-move ratio.
+    Eval(EvalArgs),
+    /// Open a session with a device and print what it reports.
+    Ping(PingArgs),
+    /// Print a saved rule base.
+    Show(ShowArgs),
+    /// Wilson's BOOLE task: the k-multiplexer (single-step).
+    Mux(MuxArgs),
+    /// Wilson's ANIMAT woods: find food in a toroidal maze (multi-step).
+    Maze(MazeArgs),
+}
+
+/// The flags of `host-sim train`.
+#[derive(Args)]
+pub struct TrainArgs {
+    /// Seed of the run.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Strength type.
+    #[arg(long, value_enum, default_value_t = Numeric::I16f16)]
+    pub numeric: Numeric,
+    /// Where the curve, plot, rules and picture go.
+    #[arg(long, default_value = "out")]
+    pub out: PathBuf,
+    /// Print one JSON object as the last line of stdout.
+    #[arg(long)]
+    pub json: bool,
+    /// Write every cycle to this CSV file (see docs/trace.md for the columns).
+    #[arg(long)]
+    pub trace: Option<PathBuf>,
+    /// Replace the results of an earlier run in --out (and the --trace file).
+    #[arg(long)]
+    pub force: bool,
+    #[command(flatten)]
+    pub target: TargetArgs,
+    #[command(flatten)]
+    pub training: TrainingArgs,
+}
+
+/// The flags of `host-sim compare`.
+#[derive(Args)]
+pub struct CompareArgs {
+    /// Seeds 1..=N for each type.
+    #[arg(long, default_value_t = 10, value_parser = clap::value_parser!(u64).range(1..=1000))]
+    pub seeds: u64,
+    /// Strength types to compare, comma-separated; f64 is the reference
+    /// and runs in process even when it is not listed.
+    #[arg(
+        long,
+        value_enum,
+        value_delimiter = ',',
+        default_value = "i16f16,i20f12,f32,f64"
+    )]
+    pub numerics: Vec<Numeric>,
+    /// Runs at once (default: the available cores in process, 1 over a
+    /// device link: a QEMU run trains at about 400 steps a second).
+    #[arg(long, value_parser = clap::value_parser!(u64).range(1..=256))]
+    pub jobs: Option<u64>,
+    /// Also measure instructions per learning step and flash size on the
+    /// Cortex-M4F and Cortex-M0 (scripts/target-cost: thumb builds and QEMU).
+    #[arg(long)]
+    pub target_cost: bool,
+    /// Where the report goes.
+    #[arg(long, default_value = "out/compare")]
+    pub out: PathBuf,
+    /// Print the table as one JSON object on the last line of stdout.
+    #[arg(long)]
+    pub json: bool,
+    /// Replace the results of an earlier comparison in --out.
+    #[arg(long)]
+    pub force: bool,
+    #[command(flatten)]
+    pub target: TargetArgs,
+    #[command(flatten)]
+    pub training: TrainingArgs,
+}
+
+/// The flags of `host-sim eval`.
+#[derive(Args)]
+pub struct EvalArgs {
+    /// A rules file written by `train` (`out/rules.lcsr`).
+    #[arg(long)]
+    pub rules: PathBuf,
+    /// Frozen cycles.
+    #[arg(long, default_value_t = defaults::EVAL_STEPS, value_parser = clap::value_parser!(u64).range(1..=MAX_EVAL_STEPS))]
+    pub steps: u64,
+    /// Seed of the evaluation world (default: the one `train` evaluated
+    /// in, so the same map gives the training's figure).
+    #[arg(long)]
+    pub seed: Option<u64>,
+    /// Evaluate on this many generated maps (walls, rooms, corridors,
+    /// rocks; drawn from the seed) instead of the --map one: worlds the
+    /// controller has never seen.
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=1000))]
+    pub generated: Option<u32>,
+    /// Print one JSON object as the last line of stdout.
+    #[arg(long)]
+    pub json: bool,
+    #[command(flatten)]
+    pub world: WorldArgs,
+}
+
+/// The flags of `host-sim ping`.
+#[derive(Args)]
+pub struct PingArgs {
+    #[command(flatten)]
+    pub target: TargetArgs,
+    /// Strength type of an `inproc` device, or of the `qemu` firmware.
+    #[arg(long, value_enum, default_value_t = Numeric::I16f16)]
+    pub numeric: Numeric,
+}
+
+/// The flags of `host-sim show`.
+#[derive(Args)]
+pub struct ShowArgs {
+    /// A rules file written by `train`.
+    #[arg(long)]
+    pub rules: PathBuf,
+}
+
+/// The flags of `host-sim mux`.
+#[derive(Args)]
+pub struct MuxArgs {
+    /// Input width: 3, 6, 11 or 20.
+    #[arg(long, default_value_t = 6)]
+    pub bits: u8,
+    #[command(flatten)]
+    pub common: Common,
+}
+
+/// The flags of `host-sim maze`.
+#[derive(Args)]
+pub struct MazeArgs {
+    /// Map file: `.` empty, letters for rocks and foods.
+    #[arg(long, default_value = "maps/woods1.txt")]
+    pub map: PathBuf,
+    /// Letters that are rocks.
+    #[arg(long, default_value = "O")]
+    pub rocks: String,
+    /// Letters that are food.
+    #[arg(long, default_value = "F")]
+    pub foods: String,
+    #[command(flatten)]
+    pub common: Common,
+}
+
+/// Refuses `value` for `flag` unless `ok` (NaN never is).
+pub fn in_range(
+    flag: &str,
+    value: f32,
+    range: &str,
+    ok: impl Fn(f32) -> bool,
+) -> Result<(), CliError> {
+    if value.is_finite() && ok(value) {
+        Ok(())
+    } else {
+        Err(CliError::Flag(format!("{flag} {value}: must be {range}")))
+    }
+}
+
+/// The command-line flag of a parameter.
+pub fn flag(param: Param) -> String {
+    format!("--{}", param.name().replace('_', "-"))
+}
+
+/// Checks `params` for each strength type in `numerics`: its ranges, and
+/// that each type holds every rate within 5%; notes smaller differences.
+pub fn check_params(params: &Params, numerics: &[Numeric]) -> Result<(), CliError> {
+    for &numeric in numerics {
+        let (result, held) = with_numeric!(numeric, S => (
+            params.validate_for::<S>(),
+            params.held_as::<S>().collect::<Vec<_>>(),
+        ));
+        match result {
+            Err(lcs_nostd::Error::Param(ParamError::Range(param))) => {
+                return Err(CliError::Flag(format!(
+                    "{} {}: {} must be {}",
+                    flag(param),
+                    params.value(param),
+                    param.name(),
+                    param.range()
+                )));
+            }
+            Err(lcs_nostd::Error::Param(ParamError::Unrepresentable(param))) => {
+                let value = params.value(param);
+                let as_held = held
+                    .iter()
+                    .find(|&&(p, _, _)| p == param)
+                    .map_or(value, |&(_, _, h)| h);
+                return Err(CliError::Flag(format!(
+                    "{} {value}: {} holds it as {as_held}, zero or more than 5% off; choose a value the type can hold",
+                    flag(param),
+                    numeric.name(),
+                )));
+            }
+            Err(e) => return Err(e.into()),
+            Ok(()) => {}
+        }
+        for (param, value, as_held) in held {
+            if ((as_held - value) / value).abs() > 0.01 {
+                eprintln!(
+                    "host-sim: note: {} {value} is held as {as_held} in {}",
+                    flag(param),
+                    numeric.name()
+                );
+            }
+        }
+    }
+    Ok(())
+}

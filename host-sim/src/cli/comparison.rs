@@ -1,0 +1,74 @@
+//! The fixed-vs-float comparison subcommand.
+
+use super::args::{check_params, listed, CompareArgs};
+use super::{progress_bar, CliError};
+
+use host_sim::compare::{self, Comparison};
+use host_sim::output::claim_dir;
+use serde_json::json;
+
+use std::time::Instant;
+
+/// `host-sim compare`: fixed point against floating point.
+pub fn compare(args: CompareArgs) -> Result<(), CliError> {
+    let CompareArgs {
+        seeds,
+        numerics,
+        jobs,
+        target_cost,
+        out,
+        json,
+        force,
+        target,
+        training,
+    } = args;
+    let (config, params) = training.config(1)?;
+    claim_dir(&out, &compare::COMPARE_FILES, force)?;
+    let steps = config.steps;
+    let comparison = Comparison {
+        numerics,
+        seeds,
+        config,
+        params,
+        target: target.target(),
+        jobs: jobs.map(|j| j as usize),
+    };
+    comparison.validate()?;
+    let mut numerics = comparison.numerics.clone();
+    numerics.push(compare::REFERENCE);
+    check_params(&comparison.params, &numerics)?;
+    let costs = if target_cost {
+        Some(compare::measure_target_cost(&comparison.numerics)?)
+    } else {
+        None
+    };
+    let total = comparison.runs() * steps;
+    let bar = progress_bar(total.min(u32::MAX as u64) as u32, json);
+    bar.set_message(format!("{} runs", comparison.runs()));
+    let started = Instant::now();
+    let mut report = comparison.run(&|steps| bar.inc(steps))?;
+    bar.finish_and_clear();
+    if let Some(costs) = &costs {
+        report.set_target_cost(costs);
+    }
+    let command = std::iter::once("host-sim".to_string())
+        .chain(std::env::args().skip(1))
+        .collect::<Vec<_>>()
+        .join(" ");
+    let files = report.write(&out, &command)?;
+    if json {
+        let mut summary = report.json();
+        summary["seconds"] = json!(started.elapsed().as_secs_f64());
+        summary["files"] = json!(files);
+        outln!("{summary}");
+    } else {
+        out!("{}", report.table());
+        outln!(
+            "{} runs in {:.1} s; wrote {}",
+            comparison.runs(),
+            started.elapsed().as_secs_f64(),
+            listed(&files)
+        );
+    }
+    Ok(())
+}

@@ -1,0 +1,116 @@
+//! The command line: flags in [`args`], one function per subcommand.
+
+/// `print!` through [`emit`].
+macro_rules! out {
+    ($($arg:tt)*) => { crate::cli::emit(format_args!($($arg)*)) };
+}
+
+/// `println!` through [`emit`].
+macro_rules! outln {
+    () => { crate::cli::emit(format_args!("\n")) };
+    ($($arg:tt)*) => { crate::cli::emit(format_args!("{}\n", format_args!($($arg)*))) };
+}
+
+pub mod args;
+mod bench;
+mod comparison;
+mod robot;
+
+use args::{Cli, Command};
+use host_sim::compare::CompareError;
+use host_sim::link::remote::RemoteError;
+use host_sim::link::LinkError;
+use host_sim::output::OutputError;
+use host_sim::session::RobotError;
+use indicatif::{ProgressBar, ProgressStyle};
+use std::io::Write as _;
+use std::path::PathBuf;
+
+/// Everything that can stop a run, each with a message for the user.
+#[derive(Debug, thiserror::Error)]
+pub enum CliError {
+    #[error(transparent)]
+    Size(#[from] host_sim::env::mux::SizeError),
+    #[error(transparent)]
+    Population(#[from] host_sim::numeric::PopulationError),
+    #[error("{path}: {source}")]
+    Map {
+        path: PathBuf,
+        source: host_sim::env::woods::MapError,
+    },
+    #[error("cannot read {path}: {source}")]
+    Read {
+        path: PathBuf,
+        source: std::io::Error,
+    },
+    #[error("cannot write {path}: {source}")]
+    Write {
+        path: PathBuf,
+        source: std::io::Error,
+    },
+    #[error("invalid configuration: {0}")]
+    Engine(#[from] lcs_nostd::Error),
+    #[error(transparent)]
+    Robot(#[from] RobotError),
+    #[error(transparent)]
+    Link(#[from] LinkError),
+    #[error(transparent)]
+    Remote(#[from] RemoteError),
+    #[error(transparent)]
+    Compare(#[from] CompareError),
+    #[error(transparent)]
+    Output(#[from] OutputError),
+    #[error("{0}")]
+    Flag(String),
+}
+
+pub fn progress_bar(trials: u32, json: bool) -> ProgressBar {
+    if json {
+        return ProgressBar::hidden();
+    }
+    let bar = ProgressBar::new(trials as u64);
+    bar.set_style(
+        ProgressStyle::with_template("{elapsed_precise} [{bar:40}] {pos}/{len} {msg}")
+            .expect("the template is valid")
+            .progress_chars("=> "),
+    );
+    bar
+}
+
+/// Runs the subcommand `cli` names.
+pub fn run(cli: Cli) -> Result<(), CliError> {
+    match cli.command {
+        Command::Train(args) => robot::train(args),
+        Command::Compare(args) => comparison::compare(args),
+        Command::Eval(args) => robot::eval(args),
+        Command::Ping(args) => robot::ping(args),
+        Command::Show(args) => robot::show(args),
+        Command::Mux(args) => bench::mux(args),
+        Command::Maze(args) => bench::maze(args),
+    }
+}
+
+/// Writes to stdout; a reader that went away (`host-sim ... | head`) ends
+/// the program quietly instead of panicking.
+pub fn emit(args: std::fmt::Arguments) {
+    let mut stdout = std::io::stdout().lock();
+    if let Err(e) = stdout.write_fmt(args).and_then(|()| stdout.flush()) {
+        if e.kind() == std::io::ErrorKind::BrokenPipe {
+            std::process::exit(0);
+        }
+        eprintln!("host-sim: error: stdout: {e}");
+        std::process::exit(2);
+    }
+}
+
+/// `text` with its control characters but line ends and tabs escaped, so
+/// an error quoting a file cannot drive the terminal.
+pub fn escaped(text: &str) -> String {
+    text.chars()
+        .map(|c| match c {
+            '\n' | '\t' => c.to_string(),
+            c if c.is_control() => c.escape_debug().to_string(),
+            c => c.to_string(),
+        })
+        .collect()
+}

@@ -1,0 +1,189 @@
+//! The robot's subcommands: train, eval, ping, show.
+
+use super::args::{check_params, listed, EvalArgs, PingArgs, ShowArgs, TrainArgs};
+use super::{progress_bar, CliError};
+
+use host_sim::link::remote::connect;
+use host_sim::link::Link;
+use host_sim::numeric::Numeric;
+use host_sim::output::{claim_dir, AtomicFile, OutputError};
+use host_sim::session::{self};
+use host_sim::train::robot::Evaluation;
+use host_sim::with_numeric;
+use lcs_nostd::protocol::{DeviceInfo, Request};
+use serde_json::json;
+use std::io::Write as _;
+use std::path::Path;
+
+use std::time::{Duration, Instant};
+
+/// `host-sim train`: trains the robot and writes its outputs.
+pub fn train(args: TrainArgs) -> Result<(), CliError> {
+    let TrainArgs {
+        seed,
+        numeric,
+        out,
+        json,
+        trace,
+        force,
+        target,
+        training,
+    } = args;
+    let (config, params) = training.config(seed)?;
+    check_params(&params, &[numeric])?;
+    claim_dir(&out, &session::TRAIN_FILES, force)?;
+    if let Some(path) = trace.as_ref().filter(|p| p.exists() && !force) {
+        return Err(CliError::Output(OutputError::Exists(path.clone())));
+    }
+    let (mode, steps) = (config.mode, config.steps);
+    let write_error = |path: &Path| {
+        let path = path.to_owned();
+        move |source| CliError::Write { path, source }
+    };
+    let mut trace_file = match &trace {
+        Some(path) => {
+            if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+                std::fs::create_dir_all(dir).map_err(write_error(dir))?;
+            }
+            let mut file = AtomicFile::create(path).map_err(write_error(path))?;
+            writeln!(file, "{}", session::trace_header()).map_err(write_error(path))?;
+            Some(file)
+        }
+        None => None,
+    };
+    let mut trace_failed = None;
+    let bar = progress_bar(steps.min(u32::MAX as u64) as u32, json);
+    let started = Instant::now();
+    let every = config.curve_every;
+    let outcome = session::train_with(numeric, &config, params, &target.target(), |seen| {
+        if seen.step.is_multiple_of(every) {
+            bar.set_position(seen.step);
+            bar.set_message(format!("correct-move ratio {:.4}", seen.cumulative));
+        }
+        if let Some(file) = &mut trace_file {
+            if let Err(e) = writeln!(file, "{}", session::trace_row(seen)) {
+                trace_failed.get_or_insert(e);
+            }
+        }
+    })?;
+    bar.finish_and_clear();
+    if let (Some(path), Some(file)) = (&trace, trace_file) {
+        if let Some(e) = trace_failed {
+            return Err(write_error(path)(e));
+        }
+        file.commit().map_err(write_error(path))?;
+    }
+    let files = session::write_outputs(&out, mode, &outcome)?;
+    let mut summary = session::summary(mode, numeric, &config, &outcome);
+    summary["seconds"] = json!(started.elapsed().as_secs_f64());
+    if json {
+        outln!("{summary}");
+    } else {
+        out!("{}", session::table(&outcome));
+        outln!("wrote {}", listed(&files));
+    }
+    Ok(())
+}
+
+/// `host-sim eval`: runs a rules file frozen.
+pub fn eval(args: EvalArgs) -> Result<(), CliError> {
+    let EvalArgs {
+        rules,
+        steps,
+        seed,
+        generated,
+        json,
+        world,
+    } = args;
+    let (map, world) = world.source().load()?;
+    let maps = match generated {
+        None => vec![map],
+        Some(count) => session::generated_maps(count, seed.unwrap_or(1), &world)?,
+    };
+    let (header, seed, evals) = session::eval_file(&rules, &maps, &world, seed, steps)?;
+    let eval = evals
+        .iter()
+        .fold(Evaluation::default(), |all, e| all.merged(e));
+    let mut summary = json!({
+        "rules": rules.display().to_string(), "mode": header.mode.name(), "numeric": header.numeric,
+        "seed": seed, "maps": maps.len(), "steps": eval.steps(), "exploit_correct_ratio": eval.ratio(),
+        "catches": eval.catches, "losses": eval.losses,
+        "node_exploit_ratios": host_sim::train::robot::PerNode(eval.nodes),
+        "saturations": eval.arith.saturations, "rounding_losses": eval.arith.rounding_losses,
+    });
+    if generated.is_some() {
+        summary["map_ratios"] = json!(evals.iter().map(Evaluation::ratio).collect::<Vec<_>>());
+    }
+    if json {
+        outln!("{summary}");
+    } else {
+        for (key, value) in summary.as_object().into_iter().flatten() {
+            outln!("{key:>22}: {value}");
+        }
+    }
+    Ok(())
+}
+
+/// `host-sim ping`: the handshake and round trips with a device.
+pub fn ping(args: PingArgs) -> Result<(), CliError> {
+    let PingArgs { target, numeric } = args;
+    let (info, times) = round_trips(&target.target(), numeric)?;
+    let ms = |d: Duration| d.as_secs_f64() * 1e3;
+    outln!(
+        "device: protocol {}, numeric {}, capacities {:?}, build {:?}",
+        info.version,
+        info.numeric,
+        info.capacities,
+        info.build.as_str(),
+    );
+    outln!(
+        "first answer {:.3} ms; round trip {:.3} ms (median of {}, max {:.3} ms)",
+        ms(times.first),
+        ms(times.round_trips[PING_ROUND_TRIPS / 2]),
+        PING_ROUND_TRIPS,
+        ms(times.round_trips[PING_ROUND_TRIPS - 1]),
+    );
+    Ok(())
+}
+
+/// `host-sim show`: prints a rules file.
+pub fn show(args: ShowArgs) -> Result<(), CliError> {
+    let ShowArgs { rules } = args;
+    out!("{}", session::show_file(&rules)?);
+    Ok(())
+}
+
+/// How long a device took to answer.
+pub struct PingTimes {
+    /// The handshake, the first request after opening the link.
+    pub first: Duration,
+    /// Later round trips, sorted.
+    pub round_trips: Vec<Duration>,
+}
+
+/// Round trips `ping` times after the handshake.
+pub const PING_ROUND_TRIPS: usize = 10;
+
+/// The handshake with `target`'s device, then [`PING_ROUND_TRIPS`] cheap
+/// requests: the first answer can wait on the link itself (QEMU's
+/// pseudo-terminal notices a new reader only once a second), so it is
+/// reported apart from the round trip.
+fn round_trips(
+    target: &session::Target,
+    numeric: Numeric,
+) -> Result<(DeviceInfo, PingTimes), CliError> {
+    let transport =
+        with_numeric!(numeric, S => connect::<S>(&target.link, target.firmware.as_deref()))?;
+    let mut link = Link::new(transport);
+    let started = Instant::now();
+    let info = link.hello()?;
+    let first = started.elapsed();
+    let mut round_trips = Vec::with_capacity(PING_ROUND_TRIPS);
+    for _ in 0..PING_ROUND_TRIPS {
+        let started = Instant::now();
+        link.request(Request::Stats)?;
+        round_trips.push(started.elapsed());
+    }
+    round_trips.sort();
+    Ok((info, PingTimes { first, round_trips }))
+}
