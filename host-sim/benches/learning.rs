@@ -3,7 +3,9 @@
 
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use host_sim::env::mux::Multiplexer;
-use host_sim::train::trials::{mux_params, run_mux, RunConfig};
+use host_sim::env::mux::MuxTask;
+use host_sim::train::curve::Better;
+use host_sim::train::trials::{mux_params, run, RunConfig};
 use lcs_nostd::{ClassifierSystem, Message, Mode, Shape, Strength, Xoshiro128, I16F16};
 use std::hint::black_box;
 
@@ -75,7 +77,14 @@ fn mux_trials(c: &mut Criterion) {
     group.sample_size(20);
     group.bench_function("10k trials, 400 classifiers, i16f16", |b| {
         b.iter(|| {
-            run_mux::<I16F16, 400>(Multiplexer::new(6).unwrap(), &config, &[], |_| {}).unwrap()
+            run::<I16F16, 400>(
+                &mut MuxTask::new(Multiplexer::new(6).unwrap()),
+                &config,
+                &[],
+                Better::Higher,
+                |_| {},
+            )
+            .unwrap()
         })
     });
     group.finish();

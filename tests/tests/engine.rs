@@ -1,7 +1,9 @@
 //! Whole-engine properties: determinism, GA invariants, snapshots, saturation.
 
 use host_sim::env::mux::Multiplexer;
-use host_sim::train::trials::{mux_params, run_mux, RunConfig};
+use host_sim::env::mux::MuxTask;
+use host_sim::train::curve::Better;
+use host_sim::train::trials::{mux_params, run, RunConfig};
 use lcs_nostd::{
     ClassifierSystem, Message, Mode, Params, RuleBase, Shape, Strength, Xoshiro128, I16F16, I20F12,
 };
@@ -68,8 +70,22 @@ fn six_multiplexer_learns_in_fixed_and_float() {
         curve_every: 1000,
     };
     let mux = Multiplexer::new(6).unwrap();
-    let fixed = run_mux::<I16F16, 400>(mux, &config, &[0.98], |_| {}).unwrap();
-    let float = run_mux::<f32, 400>(mux, &config, &[0.98], |_| {}).unwrap();
+    let fixed = run::<I16F16, 400>(
+        &mut MuxTask::new(mux),
+        &config,
+        &[0.98],
+        Better::Higher,
+        |_| {},
+    )
+    .unwrap();
+    let float = run::<f32, 400>(
+        &mut MuxTask::new(mux),
+        &config,
+        &[0.98],
+        Better::Higher,
+        |_| {},
+    )
+    .unwrap();
     assert!(fixed.value >= 0.98, "i16f16 accuracy {}", fixed.value);
     assert!(float.value >= 0.98, "f32 accuracy {}", float.value);
     assert!(fixed.reached[0].is_some());
@@ -156,7 +172,8 @@ proptest! {
 #[test]
 fn woods1_bucket_brigade_finds_food() {
     use host_sim::env::woods::Maze;
-    use host_sim::train::trials::{maze_params, run_maze};
+    use host_sim::env::woods::WoodsTask;
+    use host_sim::train::trials::{maze_params, run};
     let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../maps/woods1.txt"))
         .unwrap();
     let maze = Maze::parse(&text, "O", "F").unwrap();
@@ -168,7 +185,14 @@ fn woods1_bucket_brigade_finds_food() {
         window: 1000,
         curve_every: 1000,
     };
-    let outcome = run_maze::<I16F16, 400>(&maze, &config, &[3.5], |_| {}).unwrap();
+    let outcome = run::<I16F16, 400>(
+        &mut WoodsTask::new(&maze),
+        &config,
+        &[3.5],
+        Better::Lower,
+        |_| {},
+    )
+    .unwrap();
     // The optimum is 1.69 steps; the issue asks for at most 3.5.
     assert!(outcome.value <= 3.5, "mean steps to food {}", outcome.value);
     assert_eq!(outcome.stats.arith.saturations, 0);

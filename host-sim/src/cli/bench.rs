@@ -4,8 +4,11 @@ use super::args::{check_params, in_range, Common, MazeArgs, MuxArgs};
 use super::{progress_bar, CliError};
 
 use host_sim::env::mux::Multiplexer;
+use host_sim::env::mux::MuxTask;
 use host_sim::env::woods::Maze;
-use host_sim::train::trials::{run_maze, run_mux, Outcome, RunConfig, TrialPoint};
+use host_sim::env::woods::WoodsTask;
+use host_sim::train::curve::Better;
+use host_sim::train::trials::{run, Outcome, RunConfig, TrialPoint};
 use host_sim::{with_capacity, with_numeric};
 use lcs_nostd::Params;
 use serde_json::json;
@@ -26,7 +29,7 @@ pub fn mux(args: MuxArgs) -> Result<(), CliError> {
     let bar = progress_bar(config.trials, common.json);
     let started = Instant::now();
     let outcome = with_numeric!(common.numeric, S => with_capacity!(population, N =>
-        run_mux::<S, N>(mux, &config, &[0.95, 0.98], |t| if t % 1000 == 0 { bar.set_position(t as u64) })
+        run::<S, N>(&mut MuxTask::new(mux), &config, &[0.95, 0.98], Better::Higher, |t| if t % 1000 == 0 { bar.set_position(t as u64) })
     ))??;
     bar.finish_and_clear();
     let summary = json!({
@@ -65,7 +68,7 @@ pub fn maze(args: MazeArgs) -> Result<(), CliError> {
     let bar = progress_bar(config.trials, common.json);
     let started = Instant::now();
     let outcome = with_numeric!(common.numeric, S => with_capacity!(population, N =>
-        run_maze::<S, N>(&maze, &config, &[], |t| if t % 100 == 0 { bar.set_position(t as u64) })
+        run::<S, N>(&mut WoodsTask::new(&maze), &config, &[], Better::Lower, |t| if t % 100 == 0 { bar.set_position(t as u64) })
     ))??;
     bar.finish_and_clear();
     let summary = json!({

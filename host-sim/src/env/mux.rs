@@ -13,6 +13,7 @@
 //! assert!(mux.answer(Message::from_str_bits("100010").unwrap()));
 //! ```
 
+use crate::env::{Environment, Feedback};
 use lcs_nostd::{Message, Xoshiro128};
 
 /// A k-multiplexer.
@@ -51,6 +52,60 @@ impl Multiplexer {
         let address =
             (0..self.address_bits).fold(0u8, |a, position| (a << 1) | input.bit(position) as u8);
         input.bit(self.address_bits + address)
+    }
+}
+
+/// The multiplexer as an [`Environment`]: one input per trial, rewarded
+/// when the answer is right.
+#[derive(Clone, Debug)]
+pub struct MuxTask {
+    mux: Multiplexer,
+    input: Message,
+    right: bool,
+}
+
+impl MuxTask {
+    /// Trials of `mux`.
+    pub fn new(mux: Multiplexer) -> Self {
+        Self {
+            mux,
+            input: Message::new(0, mux.bits()).expect("a multiplexer width is a message width"),
+            right: false,
+        }
+    }
+}
+
+impl Environment for MuxTask {
+    fn condition_bits(&self) -> u8 {
+        self.mux.bits()
+    }
+
+    fn action_bits(&self) -> u8 {
+        1
+    }
+
+    fn max_steps(&self) -> u32 {
+        1
+    }
+
+    fn reset(&mut self, rng: &mut Xoshiro128) {
+        self.input = self.mux.random_input(rng);
+    }
+
+    fn sense(&self) -> Message {
+        self.input
+    }
+
+    fn execute(&mut self, action: Message) -> Feedback {
+        self.right = action.bit(0) == self.mux.answer(self.input);
+        Feedback {
+            reward: Some(self.right),
+            done: true,
+        }
+    }
+
+    fn score(&self, _steps: u32) -> u32 {
+        self.right.into()
     }
 }
 

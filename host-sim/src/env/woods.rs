@@ -74,7 +74,8 @@
 //! assert_eq!((fed.to, fed.food), (Position { x: 2, y: 2 }, true));
 //! ```
 
-use lcs_nostd::Message;
+use crate::env::{Environment, Feedback};
+use lcs_nostd::{Message, Xoshiro128};
 use std::collections::VecDeque;
 use std::fmt;
 
@@ -500,6 +501,64 @@ fn check_kinds(rocks: &[char], foods: &[char]) -> Result<(), MapError> {
         }
     }
     Ok(())
+}
+
+/// The most steps a woods trial may take.
+pub const STEP_LIMIT: u32 = 50;
+
+/// A woods maze as an [`Environment`]: each trial starts on a random empty
+/// cell and ends on food (rewarded) or after [`STEP_LIMIT`] steps; its
+/// figure is the steps taken.
+#[derive(Clone, Debug)]
+pub struct WoodsTask<'a> {
+    maze: &'a Maze,
+    at: Position,
+}
+
+impl<'a> WoodsTask<'a> {
+    /// Trials in `maze`.
+    pub fn new(maze: &'a Maze) -> Self {
+        Self {
+            maze,
+            at: maze.empty_cells()[0],
+        }
+    }
+}
+
+impl Environment for WoodsTask<'_> {
+    fn condition_bits(&self) -> u8 {
+        self.maze.sensor_bits()
+    }
+
+    fn action_bits(&self) -> u8 {
+        3
+    }
+
+    fn max_steps(&self) -> u32 {
+        STEP_LIMIT
+    }
+
+    fn reset(&mut self, rng: &mut Xoshiro128) {
+        let starts = self.maze.empty_cells();
+        self.at = starts[rng.below(starts.len() as u32) as usize];
+    }
+
+    fn sense(&self) -> Message {
+        self.maze.sense(self.at)
+    }
+
+    fn execute(&mut self, action: Message) -> Feedback {
+        let moved = self.maze.moved(self.at, action.bits() as u8);
+        self.at = moved.to;
+        Feedback {
+            reward: moved.food.then_some(true),
+            done: moved.food,
+        }
+    }
+
+    fn score(&self, steps: u32) -> u32 {
+        steps
+    }
 }
 
 #[cfg(test)]

@@ -2,10 +2,9 @@
 //! exploit trials are frozen, and a moving window over the last exploit
 //! trials gives the learning curve.
 
-use crate::env::mux::Multiplexer;
-use crate::env::woods::{Maze, Position};
+use crate::env::Environment;
 use crate::train::curve::{Better, Crossings};
-use lcs_nostd::{ClassifierSystem, Message, Mode, Params, Shape, Stats, Strength, Xoshiro128};
+use lcs_nostd::{ClassifierSystem, Mode, Params, Shape, Stats, Strength, Xoshiro128};
 
 /// What every run shares.
 #[derive(Clone, Copy, Debug)]
@@ -135,74 +134,42 @@ fn trial_mode(trial: u32) -> Mode {
     }
 }
 
-/// Runs the multiplexer; odd trials explore, even trials exploit.
-/// `thresholds` are exploit accuracies to time (e.g. 0.95, 0.98).
-pub fn run_mux<S: Strength, const N: usize>(
-    mux: Multiplexer,
+/// Runs `env`: odd trials explore (and learn), even trials exploit, frozen,
+/// and their figures (the environment's [`Environment::score`]) feed the
+/// moving window. `thresholds` are window means to time, met when the mean
+/// is `better` than or equal to them.
+pub fn run<S: Strength, const N: usize>(
+    env: &mut impl Environment,
     config: &RunConfig,
     thresholds: &[f64],
+    better: Better,
     mut progress: impl FnMut(u32),
 ) -> Result<Outcome, lcs_nostd::Error> {
-    let shape = Shape::new(mux.bits(), 1)?;
+    let shape = Shape::new(env.condition_bits(), env.action_bits())?;
     let mut lcs = learner::<S, N>(shape, config)?;
-    let mut env = environment_rng(config.seed);
-    let mut tracker = Tracker::new(config, thresholds, Better::Higher);
+    let mut rng = environment_rng(config.seed);
+    let mut tracker = Tracker::new(config, thresholds, better);
     let reward = S::from_f32(config.reward);
-    for trial in 1..=config.trials {
-        let input = mux.random_input(&mut env);
-        let mode = trial_mode(trial);
-        let explore = mode == Mode::Explore;
-        let decision = lcs.step(&[input], mode)?;
-        let correct = decision.action.bit(0) == mux.answer(input);
-        if explore {
-            lcs.reward(if correct { reward } else { S::ZERO });
-        } else {
-            tracker.exploit(trial, correct.into());
-        }
-        lcs.end_episode();
-        tracker.after(trial);
-        progress(trial);
-    }
-    Ok(tracker.finish(lcs.stats()))
-}
-
-/// The most steps a maze trial may take.
-pub const MAZE_STEP_LIMIT: u32 = 50;
-
-/// Runs a woods maze; odd trials explore, even trials exploit. Each trial
-/// starts on a random empty cell and ends on food or after
-/// [`MAZE_STEP_LIMIT`] steps. `thresholds` are mean steps to food to time.
-pub fn run_maze<S: Strength, const N: usize>(
-    maze: &Maze,
-    config: &RunConfig,
-    thresholds: &[f64],
-    mut progress: impl FnMut(u32),
-) -> Result<Outcome, lcs_nostd::Error> {
-    let shape = Shape::new(maze.sensor_bits(), 3)?;
-    let mut lcs = learner::<S, N>(shape, config)?;
-    let mut env = environment_rng(config.seed);
-    let mut tracker = Tracker::new(config, thresholds, Better::Lower);
-    let reward = S::from_f32(config.reward);
-    let starts = maze.empty_cells();
     for trial in 1..=config.trials {
         let mode = trial_mode(trial);
         let explore = mode == Mode::Explore;
-        let mut at: Position = starts[env.below(starts.len() as u32) as usize];
+        env.reset(&mut rng);
         let mut steps = 0;
-        while steps < MAZE_STEP_LIMIT {
+        while steps < env.max_steps() {
             steps += 1;
-            let percept: Message = maze.sense(at);
-            let decision = lcs.step(&[percept], mode)?;
-            let moved = maze.moved(at, decision.action.bits() as u8);
-            at = moved.to;
-            if moved.food {
-                lcs.reward(reward);
+            let decision = lcs.step(&[env.sense()], mode)?;
+            let feedback = env.execute(decision.action);
+            // An exploit step is paid nothing: it learns nothing.
+            if let (Some(right), true) = (feedback.reward, explore) {
+                lcs.reward(if right { reward } else { S::ZERO });
+            }
+            if feedback.done {
                 break;
             }
         }
         lcs.end_episode();
         if !explore {
-            tracker.exploit(trial, steps);
+            tracker.exploit(trial, env.score(steps));
         }
         tracker.after(trial);
         progress(trial);
