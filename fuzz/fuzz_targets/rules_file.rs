@@ -85,7 +85,7 @@ fuzz_target!(|data: &[u8]| {
     let content = data.get(MAGIC.len()..data.len().saturating_sub(4));
     let mut file = MAGIC.to_vec();
     file.extend_from_slice(content.unwrap_or_default());
-    let crc = crc32fast::hash(&file);
+    let crc = lcs_nostd::protocol::crc32(&file);
     file.extend_from_slice(&crc.to_le_bytes());
     check(&file);
 });

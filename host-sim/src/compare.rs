@@ -306,7 +306,7 @@ fn fingerprint(percept: &Percept, trace: &Trace) -> u32 {
     let mut buf = [0u8; 128];
     let bytes = postcard::to_slice(&(percept, trace), &mut buf)
         .expect("a percept and a trace take fewer than 128 bytes");
-    crc32fast::hash(bytes)
+    lcs_nostd::protocol::crc32(bytes)
 }
 
 /// Cycles whose fingerprints a [`Trajectory`] keeps one by one.
@@ -322,7 +322,7 @@ pub const BLOCK_STEPS: u64 = 4096;
 pub struct Trajectory {
     exact: Vec<u32>,
     blocks: Vec<u32>,
-    block: crc32fast::Hasher,
+    block: lcs_nostd::protocol::Crc32,
     len: u64,
 }
 
@@ -337,7 +337,7 @@ impl Trajectory {
         self.block.update(&fingerprint.to_le_bytes());
         if (self.len - EXACT_STEPS as u64).is_multiple_of(BLOCK_STEPS) {
             let done = std::mem::take(&mut self.block);
-            self.blocks.push(done.finalize());
+            self.blocks.push(done.finish());
         }
     }
 

@@ -285,7 +285,7 @@ fn rules_restored_into_the_firmware_behave_the_same_and_a_corrupt_upload_is_refu
     }
     let before = qemu.link.download(Node::Avoid).unwrap();
     let mut bad = local.download(Node::Avoid).unwrap();
-    let crc = crc32fast::hash(&bad);
+    let crc = lcs_nostd::protocol::crc32(&bad);
     bad[3] ^= 0x10;
     let refused = qemu.link.upload_announcing(Node::Avoid, &bad, crc);
     assert!(

@@ -281,7 +281,7 @@ fn snapshots_move_rule_bases_and_a_corrupt_upload_changes_nothing() {
     // A corrupted upload is refused and the old rules keep running.
     let before = fresh.transport().device().controller().rules();
     let mut bytes = trained.download(Node::Avoid).unwrap();
-    let crc = crc32fast::hash(&bytes);
+    let crc = lcs_nostd::protocol::crc32(&bytes);
     bytes[10] ^= 0x40;
     assert!(matches!(
         fresh.upload_announcing(Node::Avoid, &bytes, crc),
@@ -518,7 +518,7 @@ fn seventy_thousand_empty_restore_chunks_are_refused_and_the_session_goes_on() {
     link.request(Request::RestoreBegin {
         node: Node::Avoid as u8,
         len: bytes.len() as u16,
-        crc: crc32fast::hash(&bytes),
+        crc: lcs_nostd::protocol::crc32(&bytes),
     })
     .unwrap();
     for index in 0..70_000u32 {
@@ -688,7 +688,7 @@ impl Hammered {
         let begin = Request::RestoreBegin {
             node,
             len: bytes.len() as u16,
-            crc: crc32fast::hash(bytes),
+            crc: lcs_nostd::protocol::crc32(bytes),
         };
         self.send(&frame(self.next(), begin));
         for (index, chunk) in bytes.chunks(lcs_nostd::protocol::CHUNK).enumerate() {

@@ -362,7 +362,7 @@ impl<T: Transport> Link<T> {
                 other => return Err(LinkError::Unexpected(Box::new(other))),
             }
         }
-        if bytes.len() != len as usize || crc32fast::hash(&bytes) != crc {
+        if bytes.len() != len as usize || lcs_nostd::protocol::crc32(&bytes) != crc {
             return Err(LinkError::Corrupt { node: node.name() });
         }
         Ok(bytes)
@@ -371,7 +371,7 @@ impl<T: Transport> Link<T> {
     /// Uploads `bytes` as `node`'s rule base; the device swaps it in only if
     /// it checks and decodes.
     pub fn upload(&mut self, node: Node, bytes: &[u8]) -> Result<(), LinkError> {
-        self.upload_announcing(node, bytes, crc32fast::hash(bytes))
+        self.upload_announcing(node, bytes, lcs_nostd::protocol::crc32(bytes))
     }
 
     /// [`Link::upload`] announcing CRC-32 `crc`, right or not (for fault tests).

@@ -117,7 +117,7 @@ pub fn encode<B: Serialize>(header: &Header, body: &B) -> Vec<u8> {
     // Serialising plain data into a Vec cannot fail.
     bytes.extend(postcard::to_stdvec(header).expect("a header serialises"));
     bytes.extend(postcard::to_stdvec(&(header.numeric.as_str(), body)).expect("rules serialise"));
-    let crc = crc32fast::hash(&bytes);
+    let crc = lcs_nostd::protocol::crc32(&bytes);
     bytes.extend(crc.to_le_bytes());
     bytes
 }
@@ -132,7 +132,7 @@ pub fn decode(bytes: &[u8]) -> Result<(Header, &[u8]), RulesError> {
     }
     let (content, tail) = bytes.split_at(bytes.len() - 4);
     let expected = u32::from_le_bytes([tail[0], tail[1], tail[2], tail[3]]);
-    let found = crc32fast::hash(content);
+    let found = lcs_nostd::protocol::crc32(content);
     if found != expected {
         return Err(RulesError::Checksum { found, expected });
     }
@@ -226,7 +226,7 @@ mod tests {
         let mut bytes = MAGIC.to_vec();
         bytes.extend(postcard::to_stdvec(&2u16).unwrap());
         bytes.extend(b"an older header and body");
-        let crc = crc32fast::hash(&bytes);
+        let crc = lcs_nostd::protocol::crc32(&bytes);
         bytes.extend(crc.to_le_bytes());
         let error = decode(&bytes).unwrap_err();
         assert_eq!(error, RulesError::Version(2));
@@ -259,7 +259,7 @@ mod tests {
         let old_head = postcard::to_stdvec(&decode(&good).unwrap().0).unwrap();
         relabelled.splice(4..4 + old_head.len(), head);
         let n = relabelled.len() - 4;
-        let crc = crc32fast::hash(&relabelled[..n]);
+        let crc = lcs_nostd::protocol::crc32(&relabelled[..n]);
         relabelled[n..].copy_from_slice(&crc.to_le_bytes());
         let (read, body) = decode(&relabelled).unwrap();
         assert_eq!(read.numeric, "i20f12");

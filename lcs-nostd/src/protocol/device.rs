@@ -26,12 +26,9 @@ use crate::error::Error;
 use crate::params::Params;
 use crate::robot::{Controller, Hierarchy, Inputs, Node, Plan, NODES};
 use crate::strength::Strength;
-use crc::{Crc, CRC_32_ISO_HDLC};
 
 /// Bytes of the snapshot buffer: one node's rule base at a time.
 pub const SNAPSHOT_BYTES: usize = 2048;
-
-const CRC32: Crc<u32> = Crc::<u32>::new(&CRC_32_ISO_HDLC);
 
 /// A transfer in progress.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -245,7 +242,7 @@ impl<S: Strength, const N: usize> Device<S, N> {
                     .snapshot_node(node, &mut self.buffer)
                     .map_err(|_| ProtocolError::TooLarge)?;
                 let bytes = self.buffer.get(..len).ok_or(ProtocolError::TooLarge)?;
-                let crc = CRC32.checksum(bytes);
+                let crc = super::crc32(bytes);
                 let len = u16::try_from(len).map_err(|_| ProtocolError::TooLarge)?;
                 self.transfer = Transfer::Download { len };
                 Response::Snapshot {
@@ -334,7 +331,7 @@ impl<S: Strength, const N: usize> Device<S, N> {
                     .buffer
                     .get(..usize::from(received))
                     .ok_or(ProtocolError::Checksum)?;
-                if received != len || CRC32.checksum(bytes) != crc {
+                if received != len || super::crc32(bytes) != crc {
                     return Err(ProtocolError::Checksum);
                 }
                 self.robot.restore_node(node, bytes).map_err(engine)?;

@@ -16,14 +16,12 @@
 //! assert_eq!(got, Some(Ok(Envelope { seq: 7, body: 42 })));
 //! ```
 
-use crc::{Crc, CRC_32_ISO_HDLC};
+use super::crc32;
 use postcard::accumulator::{CobsAccumulator, FeedResult};
 use serde::{de::DeserializeOwned, Deserialize, Serialize};
 
 /// The longest frame on the wire, delimiter included.
 pub const MAX_FRAME: usize = 256;
-
-const CRC32: Crc<u32> = Crc::<u32>::new(&CRC_32_ISO_HDLC);
 
 /// A message with its sequence number.
 #[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -61,7 +59,7 @@ struct Checked<E> {
 fn checksum<T: Serialize>(envelope: &Envelope<T>) -> Result<u32, FrameError> {
     let mut scratch = [0u8; MAX_FRAME];
     let bytes = postcard::to_slice(envelope, &mut scratch).map_err(|_| FrameError::TooLong)?;
-    Ok(CRC32.checksum(bytes))
+    Ok(crc32(bytes))
 }
 
 /// Encodes `envelope` into `buf` and returns the frame, delimiter included.

@@ -7,11 +7,13 @@
 //! it is `no_std` and allocation-free, so the same dispatcher runs in-process on
 //! the host and on the firmware.
 
+pub mod checksum;
 pub mod device;
 pub mod frame;
 pub mod message;
 pub mod seq;
 
+pub use checksum::{crc32, Crc32};
 pub use device::{Device, SNAPSHOT_BYTES};
 pub use frame::{encode, Decoder, Envelope, FrameError, MAX_FRAME};
 pub use message::{DeviceInfo, ProtocolError, Request, Response, CHUNK, PROTOCOL_VERSION};
