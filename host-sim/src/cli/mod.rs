@@ -36,7 +36,7 @@ pub enum CliError {
     #[error("{path}: {source}")]
     Map {
         path: PathBuf,
-        source: host_sim::env::woods::MapError,
+        source: host_sim::env::woods::WoodsError,
     },
     #[error("cannot read {path}: {source}")]
     Read {

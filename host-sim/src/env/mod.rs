@@ -5,6 +5,7 @@
 //! execute, done); [`crate::train::trials::run`] runs any of them, so a new
 //! benchmark is one new file.
 
+pub mod grid;
 pub mod mux;
 pub mod teacher;
 pub mod woods;

@@ -74,6 +74,7 @@
 //! assert_eq!((fed.to, fed.food), (Position { x: 2, y: 2 }, true));
 //! ```
 
+use crate::env::grid::{self, GridError};
 use crate::env::{Environment, Feedback};
 use lcs_nostd::{Message, Xoshiro128};
 use std::collections::VecDeque;
@@ -116,42 +117,10 @@ pub struct Moved {
 
 /// Why a map or its kind lists were refused. Line and column are 1-based.
 #[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
-pub enum MapError {
-    /// A cell symbol that is neither `.` nor a rock nor a food letter.
-    #[error("line {line}, column {column}: unknown symbol '{symbol}' (rocks: {}, foods: {})", shown(.rocks), shown(.foods))]
-    UnknownSymbol {
-        /// Line of the symbol.
-        line: usize,
-        /// Column of the symbol (counted in characters).
-        column: usize,
-        /// The symbol.
-        symbol: char,
-        /// The caller's rock letters.
-        rocks: String,
-        /// The caller's food letters.
-        foods: String,
-    },
-    /// A row whose width differs from the first row's.
-    #[error("line {line}, column {column}: row is {found} cells wide, expected {expected} (the width of line 1)")]
-    RaggedRow {
-        /// Line of the row.
-        line: usize,
-        /// First column past the shorter of the two widths.
-        column: usize,
-        /// Width of the first row.
-        expected: usize,
-        /// Width of this row.
-        found: usize,
-    },
-    /// An empty line before the last row.
-    #[error("line {line}: empty row")]
-    EmptyRow {
-        /// Line of the empty row.
-        line: usize,
-    },
-    /// The text holds no row at all.
-    #[error("the map has no rows")]
-    NoRows,
+pub enum WoodsError {
+    /// The text is not a grid of known symbols.
+    #[error(transparent)]
+    Grid(#[from] GridError),
     /// No cell holds food.
     #[error("the map has no food cell")]
     NoFood,
@@ -223,7 +192,7 @@ impl Maze {
     /// Fails on a symbol outside `.`, `rocks` and `foods`, on rows of unequal
     /// width, on a map with no food or no empty cell, on a letter listed twice
     /// (in the same list or in both), and on more than 3 rock or 4 food kinds.
-    pub fn parse(text: &str, rocks: &str, foods: &str) -> Result<Self, MapError> {
+    pub fn parse(text: &str, rocks: &str, foods: &str) -> Result<Self, WoodsError> {
         let rock_kinds: Vec<char> = rocks.chars().collect();
         let food_kinds: Vec<char> = foods.chars().collect();
         check_kinds(&rock_kinds, &food_kinds)?;
@@ -231,67 +200,32 @@ impl Maze {
             2
         } else {
             if rock_kinds.len() > MAX_ROCK_KINDS {
-                return Err(MapError::TooManyRocks {
+                return Err(WoodsError::TooManyRocks {
                     count: rock_kinds.len(),
                 });
             }
             if food_kinds.len() > MAX_FOOD_KINDS {
-                return Err(MapError::TooManyFoods {
+                return Err(WoodsError::TooManyFoods {
                     count: food_kinds.len(),
                 });
             }
             3
         };
 
-        let mut lines: Vec<&str> = text.lines().collect();
-        while lines.last().is_some_and(|l| l.trim().is_empty()) {
-            lines.pop();
-        }
-        if lines.is_empty() {
-            return Err(MapError::NoRows);
-        }
-
-        let mut width = 0;
-        let mut cells = Vec::new();
-        for (index, row) in lines.iter().enumerate() {
-            let line = index + 1;
-            let mut found = 0;
-            for (col, symbol) in row.chars().enumerate() {
-                let cell = if symbol == '.' {
-                    Cell::Empty
-                } else if let Some(k) = rock_kinds.iter().position(|&c| c == symbol) {
-                    Cell::Rock(k as u8)
-                } else if let Some(k) = food_kinds.iter().position(|&c| c == symbol) {
-                    Cell::Food(k as u8)
-                } else {
-                    return Err(MapError::UnknownSymbol {
-                        line,
-                        column: col + 1,
-                        symbol,
-                        rocks: rocks.to_owned(),
-                        foods: foods.to_owned(),
-                    });
-                };
-                cells.push(cell);
-                found += 1;
+        let expected = format!(". (empty), rocks {}, foods {}", shown(rocks), shown(foods));
+        let grid = grid::read(text, &expected, |symbol| {
+            if symbol == '.' {
+                Some(Cell::Empty)
+            } else if let Some(k) = rock_kinds.iter().position(|&c| c == symbol) {
+                Some(Cell::Rock(k as u8))
+            } else {
+                let k = food_kinds.iter().position(|&c| c == symbol)?;
+                Some(Cell::Food(k as u8))
             }
-            if found == 0 {
-                return Err(MapError::EmptyRow { line });
-            }
-            if index == 0 {
-                width = found;
-            } else if found != width {
-                return Err(MapError::RaggedRow {
-                    line,
-                    column: found.min(width) + 1,
-                    expected: width,
-                    found,
-                });
-            }
-        }
-
+        })?;
+        let (width, height, cells) = (grid.width, grid.height, grid.cells);
         if !cells.iter().any(|c| matches!(c, Cell::Food(_))) {
-            return Err(MapError::NoFood);
+            return Err(WoodsError::NoFood);
         }
         let empty: Vec<Position> = cells
             .iter()
@@ -303,11 +237,11 @@ impl Maze {
             })
             .collect();
         if empty.is_empty() {
-            return Err(MapError::NoEmptyCell);
+            return Err(WoodsError::NoEmptyCell);
         }
         Ok(Self {
             width,
-            height: lines.len(),
+            height,
             cells,
             empty,
             code_bits,
@@ -485,18 +419,18 @@ impl fmt::Display for Maze {
 }
 
 /// Checks the kind letters: none reserved, none listed twice.
-fn check_kinds(rocks: &[char], foods: &[char]) -> Result<(), MapError> {
+fn check_kinds(rocks: &[char], foods: &[char]) -> Result<(), WoodsError> {
     let all: Vec<char> = rocks.iter().chain(foods).copied().collect();
     for (i, &symbol) in all.iter().enumerate() {
         if symbol == '.' || symbol.is_whitespace() || symbol.is_control() {
-            return Err(MapError::ReservedSymbol { symbol });
+            return Err(WoodsError::ReservedSymbol { symbol });
         }
         if let Some(j) = all[..i].iter().position(|&c| c == symbol) {
             // j < i: a repeat within the rocks, within the foods, or across.
             return Err(if j < rocks.len() && i >= rocks.len() {
-                MapError::OverlappingKinds { symbol }
+                WoodsError::OverlappingKinds { symbol }
             } else {
-                MapError::DuplicateKind { symbol }
+                WoodsError::DuplicateKind { symbol }
             });
         }
     }
@@ -691,24 +625,23 @@ mod tests {
     #[test]
     fn unknown_symbol_reports_line_and_column() {
         let err = Maze::parse(".....\n.OOF.\n....X\n", "O", "F").unwrap_err();
-        assert_eq!(
+        assert!(matches!(
             err,
-            MapError::UnknownSymbol {
+            WoodsError::Grid(GridError::UnknownSymbol {
                 line: 3,
                 column: 5,
                 symbol: 'X',
-                rocks: "O".into(),
-                foods: "F".into()
-            }
-        );
+                ..
+            })
+        ));
         assert_eq!(
             err.to_string(),
-            "line 3, column 5: unknown symbol 'X' (rocks: O, foods: F)"
+            "line 3, column 5: unknown symbol 'X' (expected . (empty), rocks O, foods F)"
         );
         let err = Maze::parse("F. x\n", "", "F").unwrap_err();
         assert_eq!(
             err.to_string(),
-            "line 1, column 3: unknown symbol ' ' (rocks: none, foods: F)"
+            "line 1, column 3: unknown symbol ' ' (expected . (empty), rocks none, foods F)"
         );
     }
 
@@ -716,81 +649,81 @@ mod tests {
     fn ragged_row_reports_line_and_column() {
         let err = Maze::parse("....\n.F..\n...\n....\n", "O", "F").unwrap_err();
         assert_eq!(
-            err,
-            MapError::RaggedRow {
-                line: 3,
-                column: 4,
-                expected: 4,
-                found: 3
-            }
-        );
-        assert_eq!(
             err.to_string(),
             "line 3, column 4: row is 3 cells wide, expected 4 (the width of line 1)"
         );
         let err = Maze::parse("..\n.F.\n", "O", "F").unwrap_err();
-        assert_eq!(
+        assert!(matches!(
             err,
-            MapError::RaggedRow {
+            WoodsError::Grid(GridError::RaggedRow {
                 line: 2,
                 column: 3,
                 expected: 2,
-                found: 3
-            }
-        );
+                found: 3,
+                first_line: 1
+            })
+        ));
         let err = Maze::parse("..\n\n.F\n", "O", "F").unwrap_err();
-        assert_eq!(err, MapError::EmptyRow { line: 2 });
+        assert!(matches!(
+            err,
+            WoodsError::Grid(GridError::RaggedRow {
+                line: 2,
+                found: 0,
+                ..
+            })
+        ));
     }
 
     #[test]
-    fn trailing_blank_lines_and_crlf_are_accepted() {
-        let maze = Maze::parse(".F\r\n..\r\n\r\n  \n\n", "O", "F").unwrap();
+    fn blank_edges_and_crlf_are_accepted() {
+        let maze = Maze::parse("\n.F\r\n..\r\n\r\n  \n\n", "O", "F").unwrap();
         assert_eq!((maze.width(), maze.height()), (2, 2));
-        assert_eq!(Maze::parse("\n \n", "O", "F"), Err(MapError::NoRows));
-        assert_eq!(Maze::parse("", "O", "F"), Err(MapError::NoRows));
+        let no_rows = Err(WoodsError::Grid(GridError::NoRows));
+        assert_eq!(Maze::parse("\n \n", "O", "F"), no_rows);
+        assert_eq!(Maze::parse("", "O", "F"), no_rows);
     }
 
     #[test]
     fn map_needs_food_and_an_empty_cell() {
-        assert_eq!(Maze::parse("..\n.O\n", "O", "F"), Err(MapError::NoFood));
+        assert_eq!(Maze::parse("..\n.O\n", "O", "F"), Err(WoodsError::NoFood));
         assert_eq!(
             Maze::parse("FO\nOO\n", "O", "F"),
-            Err(MapError::NoEmptyCell)
+            Err(WoodsError::NoEmptyCell)
         );
-        assert_eq!(MapError::NoFood.to_string(), "the map has no food cell");
+        assert_eq!(WoodsError::NoFood.to_string(), "the map has no food cell");
     }
 
     #[test]
     fn kind_lists_are_checked() {
         let err = Maze::parse(".F\n", "OF", "F").unwrap_err();
-        assert_eq!(err, MapError::OverlappingKinds { symbol: 'F' });
+        assert_eq!(err, WoodsError::OverlappingKinds { symbol: 'F' });
         assert_eq!(
             err.to_string(),
             "'F' is listed both as a rock and as a food"
         );
         assert_eq!(
             Maze::parse(".F\n", "OO", "F"),
-            Err(MapError::DuplicateKind { symbol: 'O' })
+            Err(WoodsError::DuplicateKind { symbol: 'O' })
         );
         assert_eq!(
             Maze::parse(".F\n", "O", "FGF"),
-            Err(MapError::DuplicateKind { symbol: 'F' })
+            Err(WoodsError::DuplicateKind { symbol: 'F' })
         );
         assert_eq!(
             Maze::parse(".F\n", "O.", "F"),
-            Err(MapError::ReservedSymbol { symbol: '.' })
+            Err(WoodsError::ReservedSymbol { symbol: '.' })
         );
         assert_eq!(
             Maze::parse(".F\n", "O", "F "),
-            Err(MapError::ReservedSymbol { symbol: ' ' })
+            Err(WoodsError::ReservedSymbol { symbol: ' ' })
         );
         assert_eq!(
             Maze::parse(".F\n", "OPQR", "F"),
-            Err(MapError::TooManyRocks { count: 4 })
+            Err(WoodsError::TooManyRocks { count: 4 })
         );
         assert_eq!(
             Maze::parse(".F\n", "O", "FGHIJ"),
-            Err(MapError::TooManyFoods { count: 5 })
+            Err(WoodsError::TooManyFoods { count: 5 })
         );
         // The limits themselves are fine.
         assert!(Maze::parse(".FGHI\nOPQ..\n", "OPQ", "FGHI").is_ok());

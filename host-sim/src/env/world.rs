@@ -49,6 +49,7 @@
 //!     + world.counters().escapes + world.counters().timeouts);
 //! ```
 
+use crate::env::grid::{self, GridError};
 use crate::env::teacher::CorrectMove;
 use crate::env::woods::Position;
 use lcs_nostd::robot::{sector, step, Move, Percept, DIRECTIONS};
@@ -59,11 +60,10 @@ use std::collections::VecDeque;
 pub const PAPER_MAP: &str = include_str!("../../../maps/paper.txt");
 
 /// The most rows, and the most columns, a map may have.
-pub const MAX_MAP_SIDE: usize = 256;
+pub const MAX_MAP_SIDE: usize = grid::MAX_SIDE;
 
-/// The most bytes a map file may have: `MAX_MAP_SIDE` rows of
-/// `MAX_MAP_SIDE` cells and their line ends, with room for blank lines.
-pub const MAX_MAP_BYTES: u64 = 2 * (MAX_MAP_SIDE as u64 + 2) * MAX_MAP_SIDE as u64;
+/// The most bytes a map file may have.
+pub const MAX_MAP_BYTES: u64 = grid::MAX_BYTES;
 
 /// Distance of a cell the BFS did not reach.
 const UNREACHED: u32 = u32::MAX;
@@ -72,39 +72,9 @@ const UNREACHED: u32 = u32::MAX;
 /// characters) and refer to the text given to [`Map::parse`].
 #[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
 pub enum MapError {
-    /// A symbol other than `# . G L R`.
-    #[error("line {line}, column {column}: unknown symbol '{}' (expected # . G L R)", symbol.escape_debug())]
-    UnknownSymbol {
-        /// Line of the symbol.
-        line: usize,
-        /// Column of the symbol.
-        column: usize,
-        /// The symbol.
-        symbol: char,
-    },
-    /// A row whose width differs from the first row's.
-    #[error("line {line}, column {column}: row is {found} cells wide, expected {expected} (the width of line {first_line})")]
-    RaggedRow {
-        /// Line of the row.
-        line: usize,
-        /// First column past the shorter of the two widths.
-        column: usize,
-        /// Width of the first row.
-        expected: usize,
-        /// Width of this row.
-        found: usize,
-        /// Line of the first row.
-        first_line: usize,
-    },
-    /// The text has no row at all.
-    #[error("the map has no rows")]
-    NoRows,
-    /// More than [`MAX_MAP_SIDE`] rows or columns.
-    #[error("line {line}: the map is larger than {MAX_MAP_SIDE} x {MAX_MAP_SIDE} cells")]
-    TooLarge {
-        /// The first line past the limit (or the row that is too wide).
-        line: usize,
-    },
+    /// The text is not a grid of known symbols.
+    #[error(transparent)]
+    Grid(#[from] GridError),
     /// No goal, or no lair.
     #[error("the map has no {name} '{symbol}'")]
     Missing {
@@ -177,74 +147,38 @@ fn offset(a: Position, b: Position) -> (i32, i32) {
 impl Map {
     /// Parses a map (see the module docs for the format).
     pub fn parse(text: &str) -> Result<Self, MapError> {
-        let lines: Vec<&str> = text.lines().collect();
-        let Some(first) = lines.iter().position(|l| !l.trim().is_empty()) else {
-            return Err(MapError::NoRows);
-        };
-        let last = lines
-            .iter()
-            .rposition(|l| !l.trim().is_empty())
-            .unwrap_or(first);
-        let first_line = first + 1;
-        if last - first >= MAX_MAP_SIDE {
-            return Err(MapError::TooLarge {
-                line: first_line + MAX_MAP_SIDE,
-            });
-        }
-
-        let mut width = 0;
-        let mut obstacles = Vec::new();
+        let grid = grid::read(text, "# . G L R", |symbol| {
+            "#.GLR".contains(symbol).then_some(symbol)
+        })?;
+        let first_line = grid.first_line;
         let (mut goal, mut lair, mut start) = (None, None, None);
-        for (y, row) in lines[first..=last].iter().enumerate() {
-            let line = first_line + y;
-            let mut found = 0;
-            if row.chars().nth(MAX_MAP_SIDE).is_some() {
-                return Err(MapError::TooLarge { line });
-            }
-            for (x, symbol) in row.chars().enumerate() {
-                let here = Position { x, y };
-                let slot = match symbol {
-                    '#' | '.' => None,
-                    'G' => Some((&mut goal, "goal")),
-                    'L' => Some((&mut lair, "lair")),
-                    'R' => Some((&mut start, "robot start")),
-                    _ => {
-                        return Err(MapError::UnknownSymbol {
-                            line,
-                            column: x + 1,
-                            symbol,
-                        })
-                    }
-                };
-                if let Some((slot, name)) = slot {
-                    if let Some(first) = *slot {
-                        let (first_line, first_column) = Self::place(first_line, first);
-                        return Err(MapError::Duplicate {
-                            name,
-                            symbol,
-                            line,
-                            column: x + 1,
-                            first_line,
-                            first_column,
-                        });
-                    }
-                    *slot = Some(here);
-                }
-                obstacles.push(symbol == '#');
-                found += 1;
-            }
-            if y == 0 {
-                width = found;
-            } else if found != width {
-                return Err(MapError::RaggedRow {
+        for (index, &symbol) in grid.cells.iter().enumerate() {
+            let (slot, name) = match symbol {
+                'G' => (&mut goal, "goal"),
+                'L' => (&mut lair, "lair"),
+                'R' => (&mut start, "robot start"),
+                _ => continue,
+            };
+            let here = Position {
+                x: index % grid.width,
+                y: index / grid.width,
+            };
+            if let Some(first) = *slot {
+                let (line, column) = grid.place(index);
+                let (first_line, first_column) = Self::place(first_line, first);
+                return Err(MapError::Duplicate {
+                    name,
+                    symbol,
                     line,
-                    column: found.min(width) + 1,
-                    expected: width,
-                    found,
+                    column,
                     first_line,
+                    first_column,
                 });
             }
+            *slot = Some(here);
         }
+        let (width, height) = (grid.width, grid.height);
+        let obstacles = grid.cells.iter().map(|&symbol| symbol == '#').collect();
         let goal = goal.ok_or(MapError::Missing {
             name: "goal",
             symbol: 'G',
@@ -255,7 +189,7 @@ impl Map {
         })?;
         let map = Self {
             width,
-            height: last - first + 1,
+            height,
             obstacles,
             goal,
             lair,
@@ -1093,13 +1027,14 @@ mod tests {
     #[test]
     fn maps_are_bounded_and_errors_escape_control_characters() {
         let wide = format!("G{}L\n", ".".repeat(MAX_MAP_SIDE));
-        assert_eq!(error(&wide).0, MapError::TooLarge { line: 1 });
+        assert_eq!(error(&wide).0, GridError::TooLarge { line: 1 }.into());
         let tall = format!("G.L\n{}", "...\n".repeat(MAX_MAP_SIDE));
         assert_eq!(
             error(&tall).0,
-            MapError::TooLarge {
+            GridError::TooLarge {
                 line: MAX_MAP_SIDE + 1
             }
+            .into()
         );
         let square = format!("G{}\n", ".".repeat(MAX_MAP_SIDE - 1)).repeat(MAX_MAP_SIDE - 1)
             + &format!("L{}\n", ".".repeat(MAX_MAP_SIDE - 1));
@@ -1126,11 +1061,13 @@ mod tests {
         let (e, shown) = error("G....\n.....\n...x.L\n");
         assert_eq!(
             e,
-            MapError::UnknownSymbol {
+            GridError::UnknownSymbol {
                 line: 3,
                 column: 4,
-                symbol: 'x'
+                symbol: 'x',
+                expected: "# . G L R".into()
             }
+            .into()
         );
         assert_eq!(
             shown,
@@ -1140,13 +1077,14 @@ mod tests {
         let (e, shown) = error("G...\n..\n...L\n");
         assert_eq!(
             e,
-            MapError::RaggedRow {
+            GridError::RaggedRow {
                 line: 2,
                 column: 3,
                 expected: 4,
                 found: 2,
                 first_line: 1
             }
+            .into()
         );
         assert_eq!(
             shown,
@@ -1158,7 +1096,7 @@ mod tests {
             "line 2, column 1: row is 0 cells wide, expected 4 (the width of line 1)"
         );
 
-        assert_eq!(error("").0, MapError::NoRows);
+        assert_eq!(error("").0, GridError::NoRows.into());
         assert_eq!(error(" \n\n").1, "the map has no rows");
         assert_eq!(error("....\n...L\n").1, "the map has no goal 'G'");
         assert_eq!(error("G...\n....\n").1, "the map has no lair 'L'");
