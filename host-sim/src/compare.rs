@@ -926,8 +926,9 @@ impl Report {
     }
 }
 
-/// What each column of the table means.
-const COLUMNS: &str = "
+/// What each column of the table means: the report's text, and
+/// `docs/compare-columns.md` (see [`columns_doc`]).
+pub const COLUMNS: &str = "
 - exploit ratio: correct moves of the controller frozen after training, 20,000 cycles of an
   unseen world; mean over the seeds (min-max) and sample standard deviation.
 - exploit - f64: the mean exploit ratio minus f64's, in percentage points.
@@ -956,6 +957,15 @@ const COLUMNS: &str = "
   instructions; single-system figures of the two runs agree within about 2 %).
 - flash: text + data of the release link firmware.
 ";
+
+/// `docs/compare-columns.md`: [`COLUMNS`] as a page; a test keeps the file
+/// equal to it (`UPDATE_DOCS=1 cargo test -p host-sim columns` rewrites it).
+pub fn columns_doc() -> String {
+    format!(
+        "# The columns of `host-sim compare`\n\n\
+         Generated from `host_sim::compare::COLUMNS`, the text `report.md` carries.\n{COLUMNS}"
+    )
+}
 
 fn collect(runs: &[&Run], figure: impl Fn(&Run) -> f64) -> Vec<f64> {
     runs.iter().map(|r| figure(r)).collect()
@@ -1231,5 +1241,20 @@ mod tests {
         assert!(probes.len() > 20, "{} probes", probes.len());
         assert_eq!(probes.len(), probes.iter().collect::<HashSet<_>>().len());
         assert_eq!(probes, probe_percepts(&map, &world, 3, 5000).unwrap());
+    }
+
+    #[test]
+    fn the_docs_describe_the_columns_as_the_report_does() {
+        let path =
+            std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../docs/compare-columns.md");
+        if std::env::var_os("UPDATE_DOCS").is_some() {
+            crate::output::write_atomic(&path, columns_doc().as_bytes()).unwrap();
+        }
+        let docs = std::fs::read_to_string(&path).unwrap_or_default();
+        assert!(
+            docs == columns_doc(),
+            "{} is stale: UPDATE_DOCS=1 cargo test -p host-sim columns",
+            path.display()
+        );
     }
 }
