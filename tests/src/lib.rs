@@ -1,9 +1,14 @@
 //! Helpers shared by the integration tests in `tests/`: a percept stream, frame
-//! building.
+//! building, and the fault table every device transport is checked against.
 
-use lcs_nostd::protocol::{encode, Envelope, Response, MAX_FRAME};
+use host_sim::link::{Link, Transport};
+use lcs_nostd::protocol::{
+    encode, Decoder, Device, Envelope, FrameError, ProtocolError, Request, Response, MAX_FRAME,
+    PROTOCOL_VERSION, UNKNOWN_SEQ,
+};
 use lcs_nostd::robot::{Percept, Trace, NODES};
 use lcs_nostd::{Strength, Xoshiro128};
+use std::time::{Duration, Instant};
 
 /// A reproducible stream of percepts (obstacles sparse, emergencies and losses common).
 pub fn percepts(seed: u64) -> impl FnMut() -> Percept {
@@ -45,4 +50,130 @@ pub fn trace_of(response: Response) -> Trace {
 pub fn frame<T: serde::Serialize>(seq: u16, body: T) -> Vec<u8> {
     let mut buf = [0u8; MAX_FRAME];
     encode(&Envelope { seq, body }, &mut buf).unwrap().to_vec()
+}
+
+/// Something that carries raw bytes to a device and brings back its replies:
+/// the in-process device itself, or any link transport (QEMU's UART).
+pub trait Wire {
+    /// Sends `bytes`; returns the replies, waiting for `expected` of them
+    /// (a device in process answers at once, so it ignores `expected`).
+    fn exchange(
+        &mut self,
+        bytes: &[u8],
+        expected: usize,
+    ) -> Vec<Result<Envelope<Response>, FrameError>>;
+}
+
+impl<S: Strength, const N: usize> Wire for Device<S, N> {
+    fn exchange(&mut self, bytes: &[u8], _: usize) -> Vec<Result<Envelope<Response>, FrameError>> {
+        let mut decoder = Decoder::new();
+        let mut replies = Vec::new();
+        self.receive(bytes, |frame| {
+            decoder.feed::<Response>(frame, |r| replies.push(r))
+        });
+        replies
+    }
+}
+
+impl<T: Transport> Wire for Link<T> {
+    fn exchange(
+        &mut self,
+        bytes: &[u8],
+        expected: usize,
+    ) -> Vec<Result<Envelope<Response>, FrameError>> {
+        let transport = self.transport();
+        transport.send(bytes).unwrap();
+        let mut decoder = Decoder::new();
+        let mut replies = Vec::new();
+        let deadline = Instant::now() + Duration::from_secs(5);
+        while replies.len() < expected && Instant::now() < deadline {
+            let mut buf = [0u8; 1024];
+            let n = transport
+                .receive(&mut buf, Duration::from_millis(100))
+                .unwrap();
+            decoder.feed::<Response>(&buf[..n], |r| replies.push(r));
+        }
+        replies
+    }
+}
+
+/// The fault table every device must answer, built around `good`, a
+/// well-formed request numbered `next` (the number the device expects), and
+/// `replayed`, a request numbered before it: each fault with the typed error
+/// it must get.
+pub fn faults(
+    next: u16,
+    good: &[u8],
+    replayed: Vec<u8>,
+) -> Vec<(&'static str, Vec<u8>, ProtocolError)> {
+    let mut flipped = good.to_vec();
+    let n = flipped.len();
+    flipped[n - 3] ^= 0x01;
+    let truncated = [&good[..good.len() / 2], &[0u8][..]].concat();
+    let mut oversized = vec![0x42u8; MAX_FRAME + 10];
+    oversized.push(0);
+    let malformed = ProtocolError::Frame(FrameError::Malformed);
+    vec![
+        (
+            "flipped bit",
+            flipped,
+            ProtocolError::Frame(FrameError::Checksum),
+        ),
+        ("truncated", truncated, malformed),
+        (
+            "oversized",
+            oversized,
+            ProtocolError::Frame(FrameError::Oversized),
+        ),
+        (
+            "garbage",
+            vec![0x13, 0x37, 0xC0, 0xFF, 0xEE, 0x00],
+            malformed,
+        ),
+        // A well-formed frame of something that is not a request.
+        ("unknown tag", frame(next, (200u8, 1u8)), malformed),
+        (
+            "wrong version",
+            frame(
+                next,
+                Request::Hello {
+                    version: PROTOCOL_VERSION + 1,
+                },
+            ),
+            ProtocolError::Version {
+                device: PROTOCOL_VERSION,
+            },
+        ),
+        (
+            "replayed sequence",
+            replayed,
+            ProtocolError::Sequence { expected: next },
+        ),
+        (
+            "skipped sequence",
+            frame(next + 5, Request::EndEpisode),
+            ProtocolError::Sequence { expected: next },
+        ),
+    ]
+}
+
+/// Sends each of `faults` over `wire` and checks that it gets exactly its
+/// error, a frame error numbered [`UNKNOWN_SEQ`].
+pub fn check_faults(wire: &mut impl Wire, faults: Vec<(&'static str, Vec<u8>, ProtocolError)>) {
+    for (name, bytes, expected) in faults {
+        let replies = wire.exchange(&bytes, 1);
+        assert_eq!(replies.len(), 1, "{name}: {replies:?}");
+        match &replies[0] {
+            Ok(Envelope {
+                seq,
+                body: Response::Error(e),
+            }) => {
+                assert_eq!(*e, expected, "{name}");
+                if matches!(e, ProtocolError::Frame(_)) {
+                    assert_eq!(*seq, UNKNOWN_SEQ, "{name}");
+                }
+            }
+            other => panic!("{name}: expected an error reply, got {other:?}"),
+        }
+    }
 }

@@ -9,11 +9,8 @@
 use host_sim::link::qemu::firmware_elf;
 use host_sim::link::{InProcess, Link, LinkError, Transport};
 use host_sim::train::robot::robot_params;
-use integration_tests::{frame, percepts, rewards_of, trace_of};
-use lcs_nostd::protocol::{
-    Decoder, Device, Envelope, FrameError, ProtocolError, Request, Response, MAX_FRAME,
-    PROTOCOL_VERSION, UNKNOWN_SEQ,
-};
+use integration_tests::{check_faults, faults, frame, percepts, rewards_of, trace_of, Wire};
+use lcs_nostd::protocol::{Device, Envelope, ProtocolError, Request, Response};
 use lcs_nostd::robot::{Node, Percept, Plan, NODES};
 use lcs_nostd::{Strength, Xoshiro128, I16F16};
 use std::time::{Duration, Instant};
@@ -100,27 +97,6 @@ fn firmware_matches_in_process_f32() {
     lockstep::<f32>("f32", 5000);
 }
 
-/// Sends raw bytes and collects `expected` replies.
-fn raw(
-    link: &mut Link<host_sim::link::qemu::Qemu>,
-    bytes: &[u8],
-    expected: usize,
-) -> Vec<Result<Envelope<Response>, FrameError>> {
-    let transport = link.transport();
-    transport.send(bytes).unwrap();
-    let mut decoder = Decoder::new();
-    let mut replies = Vec::new();
-    let deadline = Instant::now() + Duration::from_secs(5);
-    while replies.len() < expected && Instant::now() < deadline {
-        let mut buf = [0u8; 1024];
-        let n = transport
-            .receive(&mut buf, Duration::from_millis(100))
-            .unwrap();
-        decoder.feed::<Response>(&buf[..n], |r| replies.push(r));
-    }
-    replies
-}
-
 #[test]
 #[ignore = "needs QEMU and the firmware: scripts/test-all runs it"]
 fn the_firmware_answers_every_fault_and_keeps_its_state() {
@@ -141,77 +117,13 @@ fn the_firmware_answers_every_fault_and_keeps_its_state() {
     // A frozen system that matches nothing acts at random: reseed before each
     // step so that the same state gives the same trace.
     let reseed = |seq| frame(seq, Request::Reseed { seed: 7 });
-    assert_eq!(raw(&mut qemu.link, &reseed(1), 1).len(), 1);
-    let first = raw(&mut qemu.link, &step(2), 1);
+    assert_eq!(qemu.link.exchange(&reseed(1), 1).len(), 1);
+    let first = qemu.link.exchange(&step(2), 1);
     let good = step(4);
-    let mut flipped = good.clone();
-    let n = flipped.len();
-    flipped[n - 2] ^= 0x04;
-    let mut oversized = vec![0x42u8; MAX_FRAME + 40];
-    oversized.push(0);
-    let faults: Vec<(&str, Vec<u8>, ProtocolError)> = vec![
-        (
-            "garbage",
-            vec![0x13, 0x37, 0xC0, 0xFF, 0xEE, 0x00],
-            ProtocolError::Frame(FrameError::Malformed),
-        ),
-        (
-            "truncated",
-            [&good[..good.len() / 2], &[0u8][..]].concat(),
-            ProtocolError::Frame(FrameError::Malformed),
-        ),
-        (
-            "oversized",
-            oversized,
-            ProtocolError::Frame(FrameError::Oversized),
-        ),
-        (
-            "flipped CRC bit",
-            flipped,
-            ProtocolError::Frame(FrameError::Checksum),
-        ),
-        (
-            "unknown tag",
-            frame(3, (250u8, 0u8)),
-            ProtocolError::Frame(FrameError::Malformed),
-        ),
-        (
-            "wrong version",
-            frame(
-                3,
-                Request::Hello {
-                    version: PROTOCOL_VERSION + 1,
-                },
-            ),
-            ProtocolError::Version {
-                device: PROTOCOL_VERSION,
-            },
-        ),
-        (
-            "replayed sequence",
-            step(2),
-            ProtocolError::Sequence { expected: 3 },
-        ),
-    ];
-    for (name, bytes, expected) in faults {
-        let replies = raw(&mut qemu.link, &bytes, 1);
-        assert_eq!(replies.len(), 1, "{name}: {replies:?}");
-        match &replies[0] {
-            Ok(Envelope {
-                seq,
-                body: Response::Error(e),
-            }) => {
-                assert_eq!(*e, expected, "{name}");
-                if matches!(e, ProtocolError::Frame(_)) {
-                    assert_eq!(*seq, UNKNOWN_SEQ, "{name}");
-                }
-            }
-            other => panic!("{name}: {other:?}"),
-        }
-    }
+    check_faults(&mut qemu.link, faults(3, &good, step(2)));
     // State intact: the same step answers as before the faults.
-    assert_eq!(raw(&mut qemu.link, &reseed(3), 1).len(), 1);
-    let again = raw(&mut qemu.link, &good, 1);
+    assert_eq!(qemu.link.exchange(&reseed(3), 1).len(), 1);
+    let again = qemu.link.exchange(&good, 1);
     match (&first[0], &again[0]) {
         (
             Ok(Envelope {
@@ -238,7 +150,7 @@ fn the_firmware_answers_every_fault_and_keeps_its_state() {
         batch.extend((0..len).map(|_| 1 + rng.below(255) as u8));
         batch.push(0);
         if i % 50 == 49 {
-            let got = raw(&mut qemu.link, &batch, 50);
+            let got = qemu.link.exchange(&batch, 50);
             assert!(got.iter().all(|r| r.is_ok()), "{got:?}");
             replies += got.len();
             batch.clear();

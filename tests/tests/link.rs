@@ -4,7 +4,7 @@
 
 use host_sim::link::{InProcess, Link, LinkError, Transport};
 use host_sim::train::robot::robot_params;
-use integration_tests::{frame, percepts, rewards_in, rewards_of, trace_of};
+use integration_tests::{check_faults, faults, frame, percepts, rewards_in, rewards_of, trace_of};
 use lcs_nostd::protocol::{
     Decoder, Device, Envelope, FrameError, ProtocolError, Request, Response, MAX_FRAME,
     PROTOCOL_VERSION, UNKNOWN_SEQ,
@@ -152,71 +152,7 @@ fn every_fault_gets_its_typed_error_and_the_session_goes_on() {
         send_raw(&mut clean, &step(1))
     );
 
-    let good = step(2);
-    let mut flipped = good.clone();
-    let n = flipped.len();
-    flipped[n - 3] ^= 0x01;
-    let truncated = [&good[..good.len() / 2], &[0u8][..]].concat();
-    let mut oversized = vec![0x42u8; MAX_FRAME + 10];
-    oversized.push(0);
-    let garbage = [0x13u8, 0x37, 0xC0, 0xFF, 0xEE, 0x00];
-    // An unknown request tag: a well-formed frame of something else.
-    let unknown = frame(2, (200u8, 1u8));
-    let faults: Vec<(&str, Vec<u8>, ProtocolError)> = vec![
-        (
-            "flipped bit",
-            flipped,
-            ProtocolError::Frame(FrameError::Checksum),
-        ),
-        (
-            "truncated",
-            truncated,
-            ProtocolError::Frame(FrameError::Malformed),
-        ),
-        (
-            "oversized",
-            oversized,
-            ProtocolError::Frame(FrameError::Oversized),
-        ),
-        (
-            "garbage",
-            garbage.to_vec(),
-            ProtocolError::Frame(FrameError::Malformed),
-        ),
-        (
-            "unknown tag",
-            unknown,
-            ProtocolError::Frame(FrameError::Malformed),
-        ),
-        (
-            "wrong version",
-            frame(2, Request::Hello { version: 99 }),
-            ProtocolError::Version {
-                device: PROTOCOL_VERSION,
-            },
-        ),
-        (
-            "replayed sequence",
-            step(1),
-            ProtocolError::Sequence { expected: 2 },
-        ),
-        (
-            "skipped sequence",
-            step(7),
-            ProtocolError::Sequence { expected: 2 },
-        ),
-    ];
-    for (name, bytes, expected) in faults {
-        let replies = send_raw(&mut faulty, &bytes);
-        assert!(!replies.is_empty(), "{name}: no reply");
-        for reply in &replies {
-            let (seq, error) = error_of(reply);
-            assert_eq!(error, expected, "{name}");
-            if matches!(error, ProtocolError::Frame(_)) {
-                assert_eq!(seq, UNKNOWN_SEQ, "{name}");
-            }
-        }
-    }
+    check_faults(&mut faulty, faults(2, &step(2), step(1)));
     // The session goes on where it was: same answers as the device that saw no fault.
     for seq in 2..40 {
         assert_eq!(
