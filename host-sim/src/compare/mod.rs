@@ -1,0 +1,526 @@
+//! `host-sim compare`: fixed point against floating point. The same training
+//! (mode, map, parameters, steps) with each strength type and seeds
+//! `1..=N`, the runs on a rayon thread pool, and a report of each type next
+//! to [`REFERENCE`] (`f64`), run with the same seeds:
+//!
+//! - **exploit ratio** (the controller frozen after training, 20,000 cycles
+//!   of an unseen world) and the paper's **cumulative ratio** (correct moves
+//!   over all training moves): mean, min-max and sample standard deviation
+//!   over the seeds;
+//! - **steps to 90 % and 95 %**: the first step at which the ratio over the
+//!   last `window` (1000) moves, a full window, reaches it; the mean over the
+//!   seeds that reached it, and how many did;
+//! - **saturations and rounding losses** (`Stats::arith`): summed over the
+//!   nodes, mean per run;
+//! - **divergence**: the first step at which the run's trajectory (per cycle,
+//!   the percept and the whole [`Trace`]) differs from the `f64` run's with
+//!   the same seed ([`first_divergence`]);
+//! - **agreement** with `f64`'s rule base: the share of probe percepts on
+//!   which the frozen controller picks the same move as the frozen `f64`
+//!   controller of the same seed; the probes are the distinct percepts of a
+//!   teacher-driven walk of [`PROBE_STEPS`] cycles in the seed's evaluation
+//!   world ([`probe_percepts`]). And the **rule overlap**: the Jaccard index
+//!   of the sets of (condition, action) pairs, per node, averaged over the
+//!   nodes;
+//! - **target cost** (with `--target-cost`, from `scripts/target-cost`):
+//!   instructions of a learning step on the Cortex-M4F and the Cortex-M0,
+//!   and flash size ([`measure_target_cost`]).
+//!
+//! The `f64` reference always runs in process; when `--numerics` leaves it
+//! out it runs anyway, as the reference, without a row of its own.
+
+mod probes;
+mod report;
+mod target_cost;
+mod trajectory;
+
+use probes::*;
+pub use probes::{jaccard, probe_percepts};
+pub use report::*;
+pub use target_cost::*;
+pub use trajectory::*;
+
+use crate::env::world::WorldError;
+use crate::link::qemu::FIRMWARE_NUMERICS;
+use crate::link::LinkSpec;
+use crate::numeric::Numeric;
+use crate::report::plot::PlotError;
+use crate::report::rules_file::RulesError;
+use crate::session::{train_with, RobotError, Target};
+use crate::train::curve::CurvePoint;
+use crate::train::curve::{Better, Crossings};
+use crate::train::robot::TrainConfig;
+use crate::with_numeric;
+use lcs_nostd::{Params, Stats};
+use rayon::prelude::*;
+use std::path::PathBuf;
+
+/// The files `compare` writes into its output directory.
+pub const COMPARE_FILES: [&str; 3] = ["report.md", "curves.csv", "curves.svg"];
+
+/// The type every other is compared with.
+pub const REFERENCE: Numeric = Numeric::F64;
+
+/// The moving-window ratios whose first crossing the report gives.
+pub const THRESHOLDS: [f64; 2] = [0.90, 0.95];
+
+/// Cycles of the teacher-driven walk whose distinct percepts are the probes.
+pub const PROBE_STEPS: u64 = 20_000;
+
+/// What to compare.
+#[derive(Clone, Debug)]
+pub struct Comparison {
+    /// The types with a row in the report, in order.
+    pub numerics: Vec<Numeric>,
+    /// Seeds `1..=seeds` for each type.
+    pub seeds: u64,
+    /// The training; its `seed` is replaced by each run's.
+    pub config: TrainConfig,
+    /// Parameters of the classifier systems.
+    pub params: Params,
+    /// Where the listed types' controllers run (the reference runs in process).
+    pub target: Target,
+    /// Runs at once; default: the available cores in process, one over a device link.
+    pub jobs: Option<usize>,
+}
+
+/// Why a comparison cannot run or be written.
+#[derive(Debug, thiserror::Error)]
+pub enum CompareError {
+    /// `--seeds 0`.
+    #[error("compare needs at least one seed: --seeds 1 or more")]
+    NoSeeds,
+    /// An empty `--numerics`.
+    #[error("compare needs at least one numeric type in --numerics")]
+    NoNumerics,
+    /// A type listed twice.
+    #[error("--numerics lists {0} twice")]
+    Duplicate(&'static str),
+    /// `--jobs 0`.
+    #[error("--jobs must be at least 1")]
+    NoJobs,
+    /// A type with no firmware build for a `qemu` link.
+    #[error(
+        "no {0} link firmware to boot on --link qemu: \
+         compare runs only i16f16 and f32 there (--numerics i16f16,f32), or pass --firmware"
+    )]
+    NoFirmware(&'static str),
+    /// A device link with no type to run on it (the f64 reference runs in process).
+    #[error("--link {0} has nothing to run: f64 is the in-process reference, list another type")]
+    NothingOnDevice(LinkSpec),
+    /// Several runs at once on one device.
+    #[error("--link {0} is one device: it takes one run at a time, not --jobs {1}")]
+    DeviceJobs(LinkSpec, usize),
+    /// Several types for one device build.
+    #[error("{what} is one device build, so it takes one numeric type in --numerics, not {count}")]
+    OneDevice {
+        /// `--firmware` or the link.
+        what: String,
+        /// Types listed.
+        count: usize,
+    },
+    /// The thread pool could not be built.
+    #[error("cannot start the thread pool: {0}")]
+    Pool(#[from] rayon::ThreadPoolBuildError),
+    /// A training run failed.
+    #[error("{numeric} seed {seed}: {source}")]
+    Run {
+        /// Its type.
+        numeric: &'static str,
+        /// Its seed.
+        seed: u64,
+        /// Why.
+        source: Box<RobotError>,
+    },
+    /// A trained rule base could not be read back (a bug: it was just written).
+    #[error("{numeric} seed {seed}: the trained rules: {source}")]
+    Rules {
+        /// Its type.
+        numeric: &'static str,
+        /// Its seed.
+        seed: u64,
+        /// Why.
+        source: RulesError,
+    },
+    /// The probe world could not be built.
+    #[error(transparent)]
+    World(#[from] WorldError),
+    /// `scripts/target-cost` failed or printed something else.
+    #[error("scripts/target-cost: {0}")]
+    TargetCost(String),
+    /// A report file could not be written.
+    #[error("cannot write {path}: {source}")]
+    Write {
+        /// The file.
+        path: PathBuf,
+        /// The cause.
+        source: std::io::Error,
+    },
+    /// The plot could not be drawn.
+    #[error(transparent)]
+    Plot(#[from] PlotError),
+}
+
+impl Comparison {
+    /// Checks the comparison before anything runs.
+    pub fn validate(&self) -> Result<(), CompareError> {
+        if self.seeds == 0 {
+            return Err(CompareError::NoSeeds);
+        }
+        if self.numerics.is_empty() {
+            return Err(CompareError::NoNumerics);
+        }
+        if self.jobs == Some(0) {
+            return Err(CompareError::NoJobs);
+        }
+        for (i, numeric) in self.numerics.iter().enumerate() {
+            if self.numerics[..i].contains(numeric) {
+                return Err(CompareError::Duplicate(numeric.name()));
+            }
+        }
+        // The f64 reference runs in process whatever the link.
+        let on_device: Vec<Numeric> = self
+            .numerics
+            .iter()
+            .copied()
+            .filter(|&n| n != REFERENCE)
+            .collect();
+        let link = &self.target.link;
+        if *link != LinkSpec::InProcess && on_device.is_empty() {
+            return Err(CompareError::NothingOnDevice(link.clone()));
+        }
+        let one_device = match (&self.target.firmware, link) {
+            (Some(_), _) => Some("--firmware".to_string()),
+            (None, LinkSpec::Tcp(_) | LinkSpec::Serial { .. }) => Some(format!("--link {link}")),
+            (None, LinkSpec::InProcess | LinkSpec::Qemu) => None,
+        };
+        if let Some(what) = one_device.filter(|_| on_device.len() > 1) {
+            return Err(CompareError::OneDevice {
+                what,
+                count: on_device.len(),
+            });
+        }
+        if let (LinkSpec::Tcp(_) | LinkSpec::Serial { .. }, Some(jobs @ 2..)) = (link, self.jobs) {
+            return Err(CompareError::DeviceJobs(link.clone(), jobs));
+        }
+        if *link == LinkSpec::Qemu && self.target.firmware.is_none() {
+            if let Some(n) = on_device.iter().find(|n| !FIRMWARE_NUMERICS.contains(n)) {
+                return Err(CompareError::NoFirmware(n.name()));
+            }
+        }
+        Ok(())
+    }
+
+    /// Training runs in all, the reference's included.
+    pub fn runs(&self) -> u64 {
+        let reference = (!self.numerics.contains(&REFERENCE)) as u64;
+        (self.numerics.len() as u64 + reference) * self.seeds
+    }
+
+    /// Runs every training and builds the report; `progress` is told of
+    /// every `curve_every` cycles any run completes.
+    pub fn run(&self, progress: &(dyn Fn(u64) + Sync)) -> Result<Report, CompareError> {
+        self.validate()?;
+        let in_process = Target::default();
+        let mut work = Vec::new();
+        for &numeric in &self.numerics {
+            let target = if numeric == REFERENCE {
+                &in_process
+            } else {
+                &self.target
+            };
+            work.extend((1..=self.seeds).map(|seed| (numeric, target, seed)));
+        }
+        if !self.numerics.contains(&REFERENCE) {
+            work.extend((1..=self.seeds).map(|seed| (REFERENCE, &in_process, seed)));
+        }
+        let jobs = self.jobs.unwrap_or_else(|| match self.target.link {
+            LinkSpec::InProcess => std::thread::available_parallelism().map_or(1, |n| n.get()),
+            _ => 1,
+        });
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(jobs).build()?;
+        let runs: Vec<Run> = pool.install(|| {
+            work.par_iter()
+                .map(|&(numeric, target, seed)| self.run_one(numeric, target, seed, progress))
+                .collect::<Result<_, _>>()
+        })?;
+        Ok(Report::new(self, &runs))
+    }
+
+    fn run_one(
+        &self,
+        numeric: Numeric,
+        target: &Target,
+        seed: u64,
+        progress: &(dyn Fn(u64) + Sync),
+    ) -> Result<Run, CompareError> {
+        let config = TrainConfig {
+            seed,
+            ..self.config.clone()
+        };
+        let mut trajectory = Trajectory::default();
+        let mut crossings = Crossings::new(config.window, &THRESHOLDS, Better::Higher);
+        let every = config.curve_every.max(1);
+        let outcome = train_with(numeric, &config, self.params, target, |seen| {
+            trajectory.push(fingerprint(seen.percept, seen.trace));
+            crossings.push(seen.step, seen.judgement.whole.into());
+            if seen.step.is_multiple_of(every) {
+                progress(every);
+            }
+        })
+        .map_err(|source| CompareError::Run {
+            numeric: numeric.name(),
+            seed,
+            source: Box::new(source),
+        })?;
+        progress(trajectory.len() % every);
+        let probes = probe_percepts(&config.map, &config.world, seed, PROBE_STEPS)?;
+        let learned = with_numeric!(numeric, S => {
+            learned::<S>(config.mode, &outcome.rules, &probes)
+        })
+        .map_err(|source| CompareError::Rules {
+            numeric: numeric.name(),
+            seed,
+            source,
+        })?;
+        let total = |count: fn(&Stats) -> u32| outcome.stats.iter().map(|s| count(s) as u64).sum();
+        Ok(Run {
+            numeric,
+            seed,
+            exploit: outcome.evaluation.ratio(),
+            cumulative: outcome.phases.last().map_or(0.0, |p| p.cumulative_ratio),
+            reached: std::array::from_fn(|i| crossings.reached()[i]),
+            saturations: total(|s| s.arith.saturations),
+            rounding_losses: total(|s| s.arith.rounding_losses),
+            trajectory,
+            curve: outcome
+                .phases
+                .iter()
+                .flat_map(|p| p.curve.iter().copied())
+                .collect(),
+            learned,
+        })
+    }
+}
+
+/// One training run's figures.
+pub(crate) struct Run {
+    pub(crate) numeric: Numeric,
+    pub(crate) seed: u64,
+    pub(crate) exploit: f64,
+    pub(crate) cumulative: f64,
+    pub(crate) reached: [Option<u64>; THRESHOLDS.len()],
+    pub(crate) saturations: u64,
+    pub(crate) rounding_losses: u64,
+    pub(crate) trajectory: Trajectory,
+    pub(crate) curve: Vec<CurvePoint>,
+    pub(crate) learned: Learned,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::env::world::{Map, WorldConfig};
+    use crate::train::robot::TrainMode;
+    use lcs_nostd::robot::Move;
+    use std::collections::HashSet;
+
+    #[test]
+    fn divergence_finds_a_planted_difference() {
+        let a: Vec<u32> = (0..100).collect();
+        let mut b = a.clone();
+        assert_eq!(first_divergence(&a, &b), None);
+        b[41] = 7;
+        assert_eq!(first_divergence(&a, &b), Some(42), "index 41 is step 42");
+        assert_eq!(
+            first_divergence(&a, &a[..60]),
+            Some(61),
+            "a shorter run ends"
+        );
+        assert_eq!(first_divergence::<u32>(&[], &[]), None);
+    }
+
+    #[test]
+    fn a_long_trajectory_finds_its_divergence_by_block() {
+        let steps = EXACT_STEPS as u64 + 10 * BLOCK_STEPS + 5;
+        let make = |planted: Option<u64>| {
+            let mut t = Trajectory::default();
+            for step in 1..=steps {
+                t.push(if Some(step) == planted {
+                    7
+                } else {
+                    step as u32
+                });
+            }
+            t
+        };
+        let a = make(None);
+        assert_eq!(a.len(), steps);
+        assert_eq!(a.first_divergence(&make(None)), None);
+        assert_eq!(a.first_divergence(&make(Some(42))), Some(42));
+        // After the exact part: the first step of the block that differs.
+        let late = EXACT_STEPS as u64 + 3 * BLOCK_STEPS + 17;
+        assert_eq!(
+            a.first_divergence(&make(Some(late))),
+            Some(EXACT_STEPS as u64 + 3 * BLOCK_STEPS + 1)
+        );
+        // Memory: one word per block after the exact part.
+        assert_eq!(a.blocks.len(), 10);
+    }
+
+    fn run(numeric: Numeric, seed: u64, trajectory: Vec<u32>, moves: Vec<Move>) -> Run {
+        let trajectory = trajectory
+            .into_iter()
+            .fold(Trajectory::default(), |mut t, f| {
+                t.push(f);
+                t
+            });
+        Run {
+            numeric,
+            seed,
+            exploit: 0.9 + seed as f64 / 100.0,
+            cumulative: 0.8,
+            reached: [Some(100 * seed), None],
+            saturations: seed,
+            rounding_losses: 10,
+            trajectory,
+            curve: Vec::new(),
+            learned: Learned {
+                moves,
+                rules: vec![HashSet::new()],
+            },
+        }
+    }
+
+    #[test]
+    fn the_report_pairs_each_run_with_the_reference_of_its_seed() {
+        let comparison = Comparison {
+            numerics: vec![Numeric::I16f16, REFERENCE],
+            seeds: 2,
+            config: TrainConfig {
+                window: 5,
+                eval_steps: 10,
+                curve_every: 5,
+                ..TrainConfig::new(TrainMode::Modular, 10, 1)
+            },
+            params: crate::train::robot::robot_params(),
+            target: Target::default(),
+            jobs: None,
+        };
+        let (a, b) = (
+            Move {
+                direction: 1,
+                speed: 1,
+            },
+            Move {
+                direction: 2,
+                speed: 1,
+            },
+        );
+        let path: Vec<u32> = (0..10).collect();
+        let mut planted = path.clone();
+        planted[6] = 99;
+        // Listed in another order than the seeds: pairing goes by seed.
+        let runs = [
+            run(Numeric::I16f16, 2, path.clone(), vec![a, a]),
+            run(REFERENCE, 1, path.clone(), vec![a, b, a, b]),
+            run(Numeric::I16f16, 1, planted, vec![a, b, b, b]),
+            run(REFERENCE, 2, path, vec![a, b]),
+        ];
+        let report = Report::new(&comparison, &runs);
+        let row = &report.rows[0];
+        assert_eq!(row.numeric, Numeric::I16f16);
+        let divergence = row.divergence.unwrap();
+        assert_eq!(
+            (divergence.min_step, divergence.never),
+            (Some(7), 1),
+            "seed 1 leaves at step 7, seed 2 never"
+        );
+        let agreement = row.agreement.unwrap();
+        assert_eq!((agreement.moves.min, agreement.moves.max), (0.5, 0.75));
+        assert_eq!(row.steps_to_90.median_step, Some(150.0));
+        assert_eq!(row.steps_to_95.seeds, 0);
+        assert_eq!(row.saturations, 1.5);
+        assert!((row.exploit_vs_reference_pp).abs() < 1e-9);
+        let reference = &report.rows[1];
+        assert!(reference.divergence.is_none() && reference.agreement.is_none());
+        assert!(report.table().contains("(never 1/2)"));
+    }
+
+    #[test]
+    fn medians() {
+        assert_eq!(median(&[]), None);
+        assert_eq!(median(&[3.0, 1.0, 2.0]), Some(2.0));
+        assert_eq!(median(&[4.0, 1.0, 2.0, 3.0]), Some(2.5));
+    }
+
+    #[test]
+    fn spread_and_jaccard() {
+        let s = Spread::of(&[1.0, 2.0, 3.0]);
+        assert_eq!((s.mean, s.min, s.max, s.sd), (2.0, 1.0, 3.0, 1.0));
+        assert_eq!(Spread::of(&[5.0]).sd, 0.0);
+        let set = |v: &[u8]| v.iter().copied().collect::<HashSet<u8>>();
+        assert_eq!(jaccard(&set(&[1, 2, 3]), &set(&[2, 3, 4])), 0.5);
+        assert_eq!(jaccard(&set(&[]), &set(&[])), 1.0);
+    }
+
+    #[test]
+    fn target_cost_lines_fill_the_columns() {
+        let text = "core\tnumeric\tmetric\tvalue\n\
+                    m4f\ti16f16\tflash\t41960\nm4f\ti16f16\tlearn\t3765\n\
+                    m4f\ti16f16\thierarchy-learn\t38782\nm0\ti16f16\tflash\t44112\n\
+                    m0\ti16f16\tlearn\t11260\nm0\ti16f16\thierarchy-learn\t115048\n\
+                    m0\tf64\tlearn\t81254\n";
+        let costs = parse_target_cost(text).unwrap();
+        assert_eq!(costs.len(), 2);
+        assert_eq!(
+            costs[0],
+            (
+                Numeric::I16f16,
+                TargetCost {
+                    m4f_hierarchy_learn: Some(38782),
+                    m4f_learn: Some(3765),
+                    m0_learn: Some(11260),
+                    m0_hierarchy_learn: Some(115048),
+                    m4f_flash: Some(41960),
+                    m0_flash: Some(44112),
+                }
+            )
+        );
+        assert_eq!(costs[1].1.m0_learn, Some(81254));
+        for bad in [
+            "h\nm4f\tf16\tlearn\t1\n",
+            "h\nm4f\tf32\tlearn\n",
+            "h\nm9\tf32\tlearn\t1\n",
+        ] {
+            assert!(matches!(
+                parse_target_cost(bad),
+                Err(CompareError::TargetCost(_))
+            ));
+        }
+    }
+
+    #[test]
+    fn probes_are_distinct_and_repeatable() {
+        let (map, world) = (Map::paper(), WorldConfig::default());
+        let probes = probe_percepts(&map, &world, 3, 5000).unwrap();
+        assert!(probes.len() > 20, "{} probes", probes.len());
+        assert_eq!(probes.len(), probes.iter().collect::<HashSet<_>>().len());
+        assert_eq!(probes, probe_percepts(&map, &world, 3, 5000).unwrap());
+    }
+
+    #[test]
+    fn the_docs_describe_the_columns_as_the_report_does() {
+        let path =
+            std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../docs/compare-columns.md");
+        if std::env::var_os("UPDATE_DOCS").is_some() {
+            crate::output::write_atomic(&path, columns_doc().as_bytes()).unwrap();
+        }
+        let docs = std::fs::read_to_string(&path).unwrap_or_default();
+        assert!(
+            docs == columns_doc(),
+            "{} is stale: UPDATE_DOCS=1 cargo test -p host-sim columns",
+            path.display()
+        );
+    }
+}

@@ -1,0 +1,513 @@
+//! The comparison's report: spreads over the seeds, the table, the
+//! columns' meaning, the curves and the files.
+
+use super::*;
+use crate::numeric::Numeric;
+use crate::report::plot::{self, BandPanel, BandPoint, BandSeries};
+use crate::train::robot::TrainMode;
+use serde::Serialize;
+use serde_json::{json, Value};
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+/// The median of `values`; `None` when there are none.
+pub(crate) fn median(values: &[f64]) -> Option<f64> {
+    let mut sorted = values.to_vec();
+    sorted.sort_by(f64::total_cmp);
+    let n = sorted.len();
+    match n {
+        0 => None,
+        _ if n % 2 == 1 => Some(sorted[n / 2]),
+        _ => Some((sorted[n / 2 - 1] + sorted[n / 2]) / 2.0),
+    }
+}
+
+/// Mean, range and sample standard deviation of a set of figures (all NaN,
+/// `null` in JSON, for an empty set).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct Spread {
+    /// Mean.
+    pub mean: f64,
+    /// Minimum.
+    pub min: f64,
+    /// Maximum.
+    pub max: f64,
+    /// Sample standard deviation (0 for one value).
+    pub sd: f64,
+}
+
+impl Spread {
+    /// The spread of `values`.
+    pub fn of(values: &[f64]) -> Spread {
+        let n = values.len() as f64;
+        let mean = values.iter().sum::<f64>() / n;
+        let squares = values.iter().map(|v| (v - mean).powi(2)).sum::<f64>();
+        Spread {
+            mean,
+            min: values.iter().copied().fold(f64::NAN, f64::min),
+            max: values.iter().copied().fold(f64::NAN, f64::max),
+            sd: match values.len() {
+                0 => f64::NAN,
+                1 => 0.0,
+                _ => (squares / (n - 1.0)).sqrt(),
+            },
+        }
+    }
+}
+
+/// When a threshold was reached.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct Reached {
+    /// The window ratio reached.
+    pub threshold: f64,
+    /// Median step over the seeds that reached it (per seed the steps are
+    /// often far apart: in modular training a seed reaches the threshold
+    /// in level 1 or only in level 3).
+    pub median_step: Option<f64>,
+    /// Mean step over the seeds that reached it.
+    pub mean_step: Option<f64>,
+    /// Seeds that reached it.
+    pub seeds: usize,
+}
+
+/// Where the trajectories leave the reference's.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct Divergence {
+    /// Mean first differing step over the seeds that diverged.
+    pub mean_step: Option<f64>,
+    /// The earliest first differing step.
+    pub min_step: Option<u64>,
+    /// Seeds whose trajectory never left the reference's.
+    pub never: usize,
+}
+
+/// Agreement of the learned rule bases with the reference's, over the seeds.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct Agreement {
+    /// Share of probe percepts with the same frozen move.
+    pub moves: Spread,
+    /// Jaccard index of the (condition, action) pairs, mean over the nodes.
+    pub rules: Spread,
+}
+
+/// The target cost of one type (`scripts/target-cost`); `None`: not measured.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
+pub struct TargetCost {
+    /// Cortex-M4F: instructions of a hierarchy learning cycle (all five nodes learning).
+    pub m4f_hierarchy_learn: Option<u64>,
+    /// Cortex-M4F: instructions of one 64-classifier system's learning step.
+    pub m4f_learn: Option<u64>,
+    /// Cortex-M0: instructions of one 64-classifier system's learning step.
+    pub m0_learn: Option<u64>,
+    /// Cortex-M0 (thumbv6m code; run on mps2-an386, the micro:bit's RAM is
+    /// too small): instructions of a hierarchy learning cycle.
+    pub m0_hierarchy_learn: Option<u64>,
+    /// Cortex-M4F link firmware: flash bytes.
+    pub m4f_flash: Option<u64>,
+    /// Cortex-M0 link firmware: flash bytes.
+    pub m0_flash: Option<u64>,
+}
+
+/// One row of the report: one strength type over its seeds.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Row {
+    /// The type.
+    pub numeric: Numeric,
+    /// Frozen exploit correct-move ratio.
+    pub exploit: Spread,
+    /// Mean exploit ratio minus the reference's, in percentage points.
+    pub exploit_vs_reference_pp: f64,
+    /// The paper's cumulative ratio at the end of training.
+    pub cumulative: Spread,
+    /// First full window at 90 %.
+    pub steps_to_90: Reached,
+    /// First full window at 95 %.
+    pub steps_to_95: Reached,
+    /// Saturations, summed over the nodes, mean per run.
+    pub saturations: f64,
+    /// Rounding losses, summed over the nodes, mean per run.
+    pub rounding_losses: f64,
+    /// Where the trajectories leave the reference's (`None` in the reference's row).
+    pub divergence: Option<Divergence>,
+    /// Agreement with the reference's rule bases (`None` in the reference's row).
+    pub agreement: Option<Agreement>,
+    /// Cost on the target.
+    pub target_cost: TargetCost,
+}
+
+/// A curve point over the seeds of one type.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CurveBand {
+    /// Step.
+    pub step: u64,
+    /// The cumulative ratio over the seeds.
+    pub cumulative: Spread,
+    /// The moving-window ratio over the seeds.
+    pub window: Spread,
+}
+
+/// The comparison's results.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Report {
+    /// Training mode.
+    pub mode: TrainMode,
+    /// Learning cycles per run.
+    pub steps: u64,
+    /// Seeds per type.
+    pub seeds: u64,
+    /// Where the listed types ran.
+    pub link: String,
+    /// The reference type.
+    pub reference: Numeric,
+    /// Probe percepts per seed.
+    pub probes: Spread,
+    /// One per type.
+    pub rows: Vec<Row>,
+    /// Mean curves, per type (the rows' order).
+    #[serde(skip)]
+    pub curves: Vec<(Numeric, Vec<CurveBand>)>,
+}
+
+impl Report {
+    pub(crate) fn new(comparison: &Comparison, runs: &[Run]) -> Report {
+        let of = |numeric: Numeric| -> Vec<&Run> {
+            runs.iter().filter(|r| r.numeric == numeric).collect()
+        };
+        let reference = of(REFERENCE);
+        let mean_exploit = |runs: &[&Run]| Spread::of(&collect(runs, |r| r.exploit)).mean;
+        let reference_exploit = mean_exploit(&reference);
+        let rows = comparison
+            .numerics
+            .iter()
+            .map(|&numeric| {
+                let runs = of(numeric);
+                let pairs: Vec<(&Run, &Run)> = runs
+                    .iter()
+                    .filter_map(|&r| Some((r, *reference.iter().find(|f| f.seed == r.seed)?)))
+                    .collect();
+                let divergences: Vec<u64> = pairs
+                    .iter()
+                    .filter_map(|(r, f)| r.trajectory.first_divergence(&f.trajectory))
+                    .collect();
+                let reached = |i: usize| {
+                    let steps: Vec<f64> = runs
+                        .iter()
+                        .filter_map(|r| r.reached[i].map(|s| s as f64))
+                        .collect();
+                    Reached {
+                        threshold: THRESHOLDS[i],
+                        median_step: median(&steps),
+                        mean_step: (!steps.is_empty()).then(|| Spread::of(&steps).mean),
+                        seeds: steps.len(),
+                    }
+                };
+                Row {
+                    numeric,
+                    exploit: Spread::of(&collect(&runs, |r| r.exploit)),
+                    exploit_vs_reference_pp: (mean_exploit(&runs) - reference_exploit) * 100.0,
+                    cumulative: Spread::of(&collect(&runs, |r| r.cumulative)),
+                    steps_to_90: reached(0),
+                    steps_to_95: reached(1),
+                    saturations: Spread::of(&collect(&runs, |r| r.saturations as f64)).mean,
+                    rounding_losses: Spread::of(&collect(&runs, |r| r.rounding_losses as f64)).mean,
+                    divergence: (numeric != REFERENCE).then(|| Divergence {
+                        mean_step: (!divergences.is_empty()).then(|| {
+                            Spread::of(&divergences.iter().map(|&d| d as f64).collect::<Vec<_>>())
+                                .mean
+                        }),
+                        min_step: divergences.iter().copied().min(),
+                        never: pairs.len() - divergences.len(),
+                    }),
+                    agreement: (numeric != REFERENCE).then(|| Agreement {
+                        moves: Spread::of(
+                            &pairs
+                                .iter()
+                                .map(|(r, f)| move_agreement(&r.learned, &f.learned))
+                                .collect::<Vec<_>>(),
+                        ),
+                        rules: Spread::of(
+                            &pairs
+                                .iter()
+                                .map(|(r, f)| rule_overlap(&r.learned, &f.learned))
+                                .collect::<Vec<_>>(),
+                        ),
+                    }),
+                    target_cost: TargetCost::default(),
+                }
+            })
+            .collect();
+        let curves = comparison
+            .numerics
+            .iter()
+            .map(|&n| (n, curve_bands(&of(n))))
+            .collect();
+        Report {
+            mode: comparison.config.mode,
+            steps: comparison.config.steps,
+            seeds: comparison.seeds,
+            link: comparison.target.link.to_string(),
+            reference: REFERENCE,
+            probes: Spread::of(&collect(&reference, |r| r.learned.moves.len() as f64)),
+            rows,
+            curves,
+        }
+    }
+
+    /// Fills the target-cost columns of the types in `costs`.
+    pub fn set_target_cost(&mut self, costs: &[(Numeric, TargetCost)]) {
+        for row in &mut self.rows {
+            if let Some((_, cost)) = costs.iter().find(|(n, _)| *n == row.numeric) {
+                row.target_cost = *cost;
+            }
+        }
+    }
+
+    /// The report as one JSON object.
+    pub fn json(&self) -> Value {
+        json!(self)
+    }
+
+    /// The table, one row per type, in markdown.
+    pub fn table(&self) -> String {
+        const NOT_MEASURED: &str = "not measured (--target-cost)";
+        let mut out = String::from(
+            "| numeric | exploit ratio: mean (min-max) sd | exploit - f64 (pp) \
+             | cumulative ratio: mean (min-max) sd \
+             | steps to 90%: median, mean (seeds) | steps to 95%: median, mean (seeds) \
+             | saturations per run | rounding losses per run \
+             | leaves f64's trajectory at step: mean, min (seeds never) \
+             | same move as f64 on probes: mean (min) | rule overlap with f64 (Jaccard) \
+             | M4F hierarchy learning cycle (instr.) | M4F one system's learning step (instr.) \
+             | M0 hierarchy learning cycle (instr.) | M0 one system's learning step (instr.) \
+             | flash M4F / M0 (bytes) |\n",
+        );
+        out.push_str(&format!("|{}\n", "---|".repeat(16)));
+        let spread = |s: &Spread| format!("{:.4} ({:.4}-{:.4}) {:.4}", s.mean, s.min, s.max, s.sd);
+        let reached = |r: &Reached| match (r.median_step, r.mean_step) {
+            (Some(median), Some(mean)) => {
+                format!("{median:.0}, {mean:.0} ({}/{})", r.seeds, self.seeds)
+            }
+            _ => format!("never (0/{})", self.seeds),
+        };
+        let cost = |value: Option<u64>| value.map_or(NOT_MEASURED.to_string(), |v| v.to_string());
+        for row in &self.rows {
+            let divergence = match row.divergence {
+                None => "reference".to_string(),
+                Some(Divergence {
+                    mean_step: Some(mean),
+                    min_step: Some(min),
+                    never,
+                }) => format!("{mean:.0}, {min} (never {never}/{})", self.seeds),
+                Some(d) => format!("never ({}/{})", d.never, self.seeds),
+            };
+            let (moves, rules) = match &row.agreement {
+                None => ("reference".to_string(), "reference".to_string()),
+                Some(a) => (
+                    format!("{:.4} ({:.4})", a.moves.mean, a.moves.min),
+                    format!("{:.3}", a.rules.mean),
+                ),
+            };
+            let flash = match (row.target_cost.m4f_flash, row.target_cost.m0_flash) {
+                (None, None) => NOT_MEASURED.to_string(),
+                (m4f, m0) => format!("{} / {}", cost(m4f), cost(m0)),
+            };
+            let _ = writeln!(
+                out,
+                "| {} | {} | {:+.2} | {} | {} | {} | {:.1} | {:.1} | {} | {} | {} | {} | {} | {} | {} | {} |",
+                row.numeric.name(),
+                spread(&row.exploit),
+                row.exploit_vs_reference_pp,
+                spread(&row.cumulative),
+                reached(&row.steps_to_90),
+                reached(&row.steps_to_95),
+                row.saturations,
+                row.rounding_losses,
+                divergence,
+                moves,
+                rules,
+                cost(row.target_cost.m4f_hierarchy_learn),
+                cost(row.target_cost.m4f_learn),
+                cost(row.target_cost.m0_hierarchy_learn),
+                cost(row.target_cost.m0_learn),
+                flash,
+            );
+        }
+        out
+    }
+
+    /// `report.md`: the table, what each column means, and the plot.
+    pub fn markdown(&self, command: &str) -> String {
+        let mut out = format!(
+            "# Fixed point vs float\n\n`{command}`\n\n{} training, {} steps, seeds 1-{} per type, \
+             link {}; reference {} (in process, same seeds); probes: {:.0} distinct percepts per \
+             seed on average.\n\n",
+            self.mode.name(),
+            self.steps,
+            self.seeds,
+            self.link,
+            self.reference.name(),
+            self.probes.mean,
+        );
+        out.push_str(&self.table());
+        out.push_str(COLUMNS);
+        out.push_str("\n![learning curves](curves.svg)\n");
+        out
+    }
+
+    /// The mean curves as CSV.
+    pub fn curves_csv(&self) -> String {
+        let mut out = String::from(
+            "numeric,step,cumulative_mean,cumulative_min,cumulative_max,cumulative_sd,\
+             window_mean,window_min,window_max,window_sd\n",
+        );
+        for (numeric, bands) in &self.curves {
+            for b in bands {
+                let (c, w) = (&b.cumulative, &b.window);
+                let _ = writeln!(
+                    out,
+                    "{},{},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6}",
+                    numeric.name(),
+                    b.step,
+                    c.mean,
+                    c.min,
+                    c.max,
+                    c.sd,
+                    w.mean,
+                    w.min,
+                    w.max,
+                    w.sd
+                );
+            }
+        }
+        out
+    }
+
+    /// Writes `report.md`, `curves.csv` and `curves.svg` (per type, the mean
+    /// curves over the seeds with a band of one standard deviation) into
+    /// `out` (claimed with [`crate::output::claim_dir`]), each atomically.
+    pub fn write(&self, out: &Path, command: &str) -> Result<Vec<PathBuf>, CompareError> {
+        let write = |name: &str, text: String| {
+            let path = out.join(name);
+            crate::output::write_atomic(&path, text.as_bytes()).map_err(|source| {
+                CompareError::Write {
+                    path: path.clone(),
+                    source,
+                }
+            })?;
+            Ok::<_, CompareError>(path)
+        };
+        let mut files = vec![
+            write("report.md", self.markdown(command))?,
+            write("curves.csv", self.curves_csv())?,
+        ];
+        let panel = |y_desc: &str, ratio: fn(&CurveBand) -> &Spread| BandPanel {
+            y_desc: y_desc.to_string(),
+            series: self
+                .curves
+                .iter()
+                .map(|(numeric, bands)| BandSeries {
+                    name: numeric.name().to_string(),
+                    points: bands
+                        .iter()
+                        .map(|b| {
+                            let s = ratio(b);
+                            BandPoint {
+                                step: b.step,
+                                mean: s.mean,
+                                low: (s.mean - s.sd).max(0.0),
+                                high: (s.mean + s.sd).min(1.0),
+                            }
+                        })
+                        .collect(),
+                })
+                .collect(),
+        };
+        let svg = out.join("curves.svg");
+        plot::band_curves_svg(
+            &svg,
+            &format!(
+                "{} training, seeds 1-{}: correct-move ratio, mean and band of +-1 sd",
+                self.mode.name(),
+                self.seeds
+            ),
+            &[
+                panel("window ratio (last 1000 moves)", |b| &b.window),
+                panel("cumulative ratio", |b| &b.cumulative),
+            ],
+        )?;
+        files.push(svg);
+        Ok(files)
+    }
+}
+
+/// What each column of the table means: the report's text, and
+/// `docs/compare-columns.md` (see [`columns_doc`]).
+pub const COLUMNS: &str = "
+- exploit ratio: correct moves of the controller frozen after training, 20,000 cycles of an
+  unseen world; mean over the seeds (min-max) and sample standard deviation.
+- exploit - f64: the mean exploit ratio minus f64's, in percentage points.
+- cumulative ratio: the paper's figure, correct moves over all training moves.
+- steps to 90% / 95%: the first step at which the last 1000 training moves (a full window)
+  reached the ratio; median and mean over the seeds that reached it (how many did). In
+  modular training the whole move is right once the coordinators are trained, at the end
+  of shaping, so this is about the length of shaping.
+- saturations, rounding losses: fixed-point results clamped to the range, and non-zero taxes
+  or payments that rounded to zero; summed over the five nodes, mean per run.
+- leaves f64's trajectory: the first training step whose percept or trace (every node's
+  output, the move) differs from the f64 run with the same seed; mean and earliest over the
+  seeds that diverged (seeds that never did).
+- same move as f64 on probes: the share of probe percepts on which the frozen controller
+  picks the same move as f64's frozen controller of the same seed. The probes are the
+  distinct percepts of 20,000 cycles of the seed's evaluation world with the robot driven
+  by the teacher: a fixed, reachable set that does not depend on either controller.
+- rule overlap: the Jaccard index of the sets of (condition, action) pairs of each node's
+  rule base and f64's, mean over the nodes.
+- M4F (Cortex-M4F, hardware f32, soft f64; QEMU mps2-an386): a learning cycle of the whole
+  hierarchy (5 x 64 classifiers, all five learning, GA cycles included) and one
+  64-classifier system's learning step (no GA); mean instructions (scripts/target-cost).
+- M0 (Cortex-M0, thumbv6m, soft float): one 64-classifier system's learning step on QEMU
+  microbit; the hierarchy's learning cycle from the same thumbv6m code run on mps2-an386,
+  since the hierarchy does not fit the micro:bit's 16 KB of RAM (QEMU counts the same
+  instructions; single-system figures of the two runs agree within about 2 %).
+- flash: text + data of the release link firmware.
+";
+
+/// `docs/compare-columns.md`: [`COLUMNS`] as a page; a test keeps the file
+/// equal to it (`UPDATE_DOCS=1 cargo test -p host-sim columns` rewrites it).
+pub fn columns_doc() -> String {
+    format!(
+        "# The columns of `host-sim compare`\n\n\
+         Generated from `host_sim::compare::COLUMNS`, the text `report.md` carries.\n{COLUMNS}"
+    )
+}
+
+pub(crate) fn collect(runs: &[&Run], figure: impl Fn(&Run) -> f64) -> Vec<f64> {
+    runs.iter().map(|r| figure(r)).collect()
+}
+
+pub(crate) fn move_agreement(a: &Learned, b: &Learned) -> f64 {
+    let same = a.moves.iter().zip(&b.moves).filter(|(x, y)| x == y).count();
+    same as f64 / a.moves.len().max(1) as f64
+}
+
+pub(crate) fn rule_overlap(a: &Learned, b: &Learned) -> f64 {
+    let overlaps: Vec<f64> = a
+        .rules
+        .iter()
+        .zip(&b.rules)
+        .map(|(x, y)| jaccard(x, y))
+        .collect();
+    Spread::of(&overlaps).mean
+}
+
+/// The mean curve of `runs`, point by point (they share their steps).
+pub(crate) fn curve_bands(runs: &[&Run]) -> Vec<CurveBand> {
+    let points = runs.iter().map(|r| r.curve.len()).min().unwrap_or(0);
+    (0..points)
+        .map(|k| CurveBand {
+            step: runs[0].curve[k].step,
+            cumulative: Spread::of(&collect(runs, |r| r.curve[k].cumulative)),
+            window: Spread::of(&collect(runs, |r| r.curve[k].window)),
+        })
+        .collect()
+}
