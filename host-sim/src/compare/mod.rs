@@ -13,7 +13,7 @@
 //! - **saturations and rounding losses** (`Stats::arith`): summed over the
 //!   nodes, mean per run;
 //! - **divergence**: the first step at which the run's trajectory (per cycle,
-//!   the percept and the whole [`Trace`]) differs from the `f64` run's with
+//!   the percept and the whole [`Trace`](lcs_nostd::robot::Trace)) differs from the `f64` run's with
 //!   the same seed ([`first_divergence`]);
 //! - **agreement** with `f64`'s rule base: the share of probe percepts on
 //!   which the frozen controller picks the same move as the frozen `f64`
