@@ -476,19 +476,41 @@ fn escape(text: &str) -> String {
 }
 
 /// The SVG text of `picture`; its cells are known to be inside the grid.
+/// Where a world picture's grid sits on its canvas.
+struct Layout {
+    left: usize,
+    top: usize,
+    grid_w: usize,
+    grid_h: usize,
+}
+
+impl Layout {
+    /// The top-left pixel of `cell`.
+    fn corner(&self, (x, y): (usize, usize)) -> (usize, usize) {
+        (self.left + x * CELL, self.top + y * CELL)
+    }
+
+    /// The centre pixel of `cell`.
+    fn centre(&self, (x, y): (usize, usize)) -> (usize, usize) {
+        let (cx, cy) = self.corner((x, y));
+        (cx + CELL / 2, cy + CELL / 2)
+    }
+}
+
 fn world_svg_text(picture: &WorldPicture) -> String {
     let grid_w = picture.width * CELL;
     let grid_h = picture.height * CELL;
     // Wide enough for the title and the legend even on a small grid.
     let width = (grid_w + 2 * MARGIN).max(420);
     let height = TITLE_BAND + grid_h + LEGEND_BAND + MARGIN;
-    let left = (width - grid_w) / 2;
-    let top = TITLE_BAND;
-    let corner = |(x, y): (usize, usize)| (left + x * CELL, top + y * CELL);
-    let centre = |(x, y): (usize, usize)| (left + x * CELL + CELL / 2, top + y * CELL + CELL / 2);
-
+    let at = Layout {
+        left: (width - grid_w) / 2,
+        top: TITLE_BAND,
+        grid_w,
+        grid_h,
+    };
     let mut s = String::new();
-    // `write!` into a `String` cannot fail; the results are ignored below.
+    // `write!` into a `String` cannot fail; the results are ignored here and below.
     let _ = writeln!(
         s,
         r#"<svg xmlns="http://www.w3.org/2000/svg" width="{width}" height="{height}" viewBox="0 0 {width} {height}" font-family="sans-serif">"#
@@ -503,8 +525,23 @@ fn world_svg_text(picture: &WorldPicture) -> String {
         width / 2,
         escape(&picture.title)
     );
+    grid_svg(&mut s, &at, picture);
+    features_svg(&mut s, &at, picture);
+    paths_svg(&mut s, &at, picture);
+    labels_svg(&mut s, &at, picture);
+    legend_svg(&mut s, &at);
+    let _ = writeln!(s, "</svg>");
+    s
+}
 
-    // Grid: background, then the cell lines.
+/// The grid's background and cell lines.
+fn grid_svg(s: &mut String, at: &Layout, picture: &WorldPicture) {
+    let Layout {
+        left,
+        top,
+        grid_w,
+        grid_h,
+    } = *at;
     let _ = writeln!(
         s,
         r##"<rect x="{left}" y="{top}" width="{grid_w}" height="{grid_h}" fill="#fafafa" stroke="#999" stroke-width="1"/>"##
@@ -527,11 +564,13 @@ fn world_svg_text(picture: &WorldPicture) -> String {
         );
     }
     let _ = writeln!(s, "</g>");
+}
 
-    // Obstacles.
+/// The obstacles, the goal and the lair.
+fn features_svg(s: &mut String, at: &Layout, picture: &WorldPicture) {
     let _ = writeln!(s, r##"<g fill="#333">"##);
     for &cell in &picture.obstacles {
-        let (x, y) = corner(cell);
+        let (x, y) = at.corner(cell);
         let _ = writeln!(
             s,
             r#"<rect x="{x}" y="{y}" width="{CELL}" height="{CELL}"/>"#
@@ -541,7 +580,7 @@ fn world_svg_text(picture: &WorldPicture) -> String {
 
     // Goal and lair.
     for (cell, fill) in [(picture.goal, "#8fd18f"), (picture.lair, "#f29b9b")] {
-        let (x, y) = corner(cell);
+        let (x, y) = at.corner(cell);
         let _ = writeln!(
             s,
             r##"<rect x="{}" y="{}" width="{}" height="{}" fill="{fill}" stroke="#333" stroke-width="1.5"/>"##,
@@ -551,35 +590,41 @@ fn world_svg_text(picture: &WorldPicture) -> String {
             CELL - 2
         );
     }
+}
 
-    // Paths: the object's shifted down-right, the robot's up-left.
+/// The object's path shifted down-right, the robot's up-left.
+fn paths_svg(s: &mut String, at: &Layout, picture: &WorldPicture) {
     let shift = |(x, y): (usize, usize), d: isize| {
-        let (cx, cy) = centre((x, y));
+        let (cx, cy) = at.centre((x, y));
         (cx as isize + d, cy as isize + d)
     };
     for (cells, colour, d, square_markers) in [
         (&picture.object_path, OBJECT_COLOUR, 3, true),
         (&picture.robot_path, ROBOT_COLOUR, -3, false),
     ] {
-        path_svg(&mut s, cells, colour, square_markers, |c| shift(c, d));
+        path_svg(s, cells, colour, square_markers, |c| shift(c, d));
     }
+}
 
-    // The goal and lair labels last, with a white halo, so that no path
-    // hides them.
+/// The goal and lair labels, last and with a white halo, so that no path
+/// hides them.
+fn labels_svg(s: &mut String, at: &Layout, picture: &WorldPicture) {
     for (cell, label) in [(picture.goal, "G"), (picture.lair, "L")] {
-        let (cx, cy) = centre(cell);
+        let (cx, cy) = at.centre(cell);
         let _ = writeln!(
             s,
             r#"<text x="{cx}" y="{}" font-size="15" font-weight="bold" text-anchor="middle" stroke="white" stroke-width="3" paint-order="stroke">{label}</text>"#,
             cy + 5
         );
     }
+}
 
-    // Legend below the grid.
-    let ly = top + grid_h + 22;
+/// The legend below the grid.
+fn legend_svg(s: &mut String, at: &Layout) {
+    let ly = at.top + at.grid_h + 22;
     let lx = MARGIN as isize + 4;
-    legend_entry(&mut s, lx, ly, ROBOT_COLOUR, false, "robot path");
-    legend_entry(&mut s, lx + 130, ly, OBJECT_COLOUR, true, "object path");
+    legend_entry(s, lx, ly, ROBOT_COLOUR, false, "robot path");
+    legend_entry(s, lx + 130, ly, OBJECT_COLOUR, true, "object path");
     let ly2 = ly as isize + 22;
     let _ = writeln!(
         s,
@@ -604,8 +649,6 @@ fn world_svg_text(picture: &WorldPicture) -> String {
         lx + 130 + 24,
         ly2 + 4
     );
-    let _ = writeln!(s, "</svg>");
-    s
 }
 
 /// Appends one path: its polyline (two cells or more), a marker on every
