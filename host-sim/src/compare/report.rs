@@ -135,6 +135,81 @@ pub struct Row {
     pub target_cost: TargetCost,
 }
 
+impl Row {
+    /// The row of `numeric` from its `runs`, each against the `reference`
+    /// run of the same seed.
+    fn of(numeric: Numeric, runs: &[&Run], reference: &[&Run]) -> Row {
+        let mean_exploit = |runs: &[&Run]| Spread::of(&collect(runs, |r| r.exploit)).mean;
+        let pairs: Vec<(&Run, &Run)> = runs
+            .iter()
+            .filter_map(|&r| Some((r, *reference.iter().find(|f| f.seed == r.seed)?)))
+            .collect();
+        let against = numeric != REFERENCE;
+        Row {
+            numeric,
+            exploit: Spread::of(&collect(runs, |r| r.exploit)),
+            exploit_vs_reference_pp: (mean_exploit(runs) - mean_exploit(reference)) * 100.0,
+            cumulative: Spread::of(&collect(runs, |r| r.cumulative)),
+            steps_to_90: Reached::of(runs, 0),
+            steps_to_95: Reached::of(runs, 1),
+            saturations: Spread::of(&collect(runs, |r| r.saturations as f64)).mean,
+            rounding_losses: Spread::of(&collect(runs, |r| r.rounding_losses as f64)).mean,
+            divergence: against.then(|| Divergence::of(&pairs)),
+            agreement: against.then(|| Agreement::of(&pairs)),
+            target_cost: TargetCost::default(),
+        }
+    }
+}
+
+impl Reached {
+    /// When `runs` first met threshold `i` of [`THRESHOLDS`].
+    fn of(runs: &[&Run], i: usize) -> Reached {
+        let steps: Vec<f64> = runs
+            .iter()
+            .filter_map(|r| r.reached[i].map(|s| s as f64))
+            .collect();
+        Reached {
+            threshold: THRESHOLDS[i],
+            median_step: median(&steps),
+            mean_step: (!steps.is_empty()).then(|| Spread::of(&steps).mean),
+            seeds: steps.len(),
+        }
+    }
+}
+
+impl Divergence {
+    /// Where each run of `pairs` left its reference's trajectory.
+    fn of(pairs: &[(&Run, &Run)]) -> Divergence {
+        let steps: Vec<u64> = pairs
+            .iter()
+            .filter_map(|(r, f)| r.trajectory.first_divergence(&f.trajectory))
+            .collect();
+        let mean = Spread::of(&steps.iter().map(|&d| d as f64).collect::<Vec<_>>()).mean;
+        Divergence {
+            mean_step: (!steps.is_empty()).then_some(mean),
+            min_step: steps.iter().copied().min(),
+            never: pairs.len() - steps.len(),
+        }
+    }
+}
+
+impl Agreement {
+    /// How far each run of `pairs` learned what its reference learned.
+    fn of(pairs: &[(&Run, &Run)]) -> Agreement {
+        let over = |figure: fn(&Learned, &Learned) -> f64| {
+            let values: Vec<f64> = pairs
+                .iter()
+                .map(|(r, f)| figure(&r.learned, &f.learned))
+                .collect();
+            Spread::of(&values)
+        };
+        Agreement {
+            moves: over(move_agreement),
+            rules: over(rule_overlap),
+        }
+    }
+}
+
 /// A curve point over the seeds of one type.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct CurveBand {
@@ -174,67 +249,10 @@ impl Report {
             runs.iter().filter(|r| r.numeric == numeric).collect()
         };
         let reference = of(REFERENCE);
-        let mean_exploit = |runs: &[&Run]| Spread::of(&collect(runs, |r| r.exploit)).mean;
-        let reference_exploit = mean_exploit(&reference);
         let rows = comparison
             .numerics
             .iter()
-            .map(|&numeric| {
-                let runs = of(numeric);
-                let pairs: Vec<(&Run, &Run)> = runs
-                    .iter()
-                    .filter_map(|&r| Some((r, *reference.iter().find(|f| f.seed == r.seed)?)))
-                    .collect();
-                let divergences: Vec<u64> = pairs
-                    .iter()
-                    .filter_map(|(r, f)| r.trajectory.first_divergence(&f.trajectory))
-                    .collect();
-                let reached = |i: usize| {
-                    let steps: Vec<f64> = runs
-                        .iter()
-                        .filter_map(|r| r.reached[i].map(|s| s as f64))
-                        .collect();
-                    Reached {
-                        threshold: THRESHOLDS[i],
-                        median_step: median(&steps),
-                        mean_step: (!steps.is_empty()).then(|| Spread::of(&steps).mean),
-                        seeds: steps.len(),
-                    }
-                };
-                Row {
-                    numeric,
-                    exploit: Spread::of(&collect(&runs, |r| r.exploit)),
-                    exploit_vs_reference_pp: (mean_exploit(&runs) - reference_exploit) * 100.0,
-                    cumulative: Spread::of(&collect(&runs, |r| r.cumulative)),
-                    steps_to_90: reached(0),
-                    steps_to_95: reached(1),
-                    saturations: Spread::of(&collect(&runs, |r| r.saturations as f64)).mean,
-                    rounding_losses: Spread::of(&collect(&runs, |r| r.rounding_losses as f64)).mean,
-                    divergence: (numeric != REFERENCE).then(|| Divergence {
-                        mean_step: (!divergences.is_empty()).then(|| {
-                            Spread::of(&divergences.iter().map(|&d| d as f64).collect::<Vec<_>>())
-                                .mean
-                        }),
-                        min_step: divergences.iter().copied().min(),
-                        never: pairs.len() - divergences.len(),
-                    }),
-                    agreement: (numeric != REFERENCE).then(|| Agreement {
-                        moves: Spread::of(
-                            &pairs
-                                .iter()
-                                .map(|(r, f)| move_agreement(&r.learned, &f.learned))
-                                .collect::<Vec<_>>(),
-                        ),
-                        rules: Spread::of(
-                            &pairs
-                                .iter()
-                                .map(|(r, f)| rule_overlap(&r.learned, &f.learned))
-                                .collect::<Vec<_>>(),
-                        ),
-                    }),
-                    target_cost: TargetCost::default(),
-                }
-            })
+            .map(|&numeric| Row::of(numeric, &of(numeric), &reference))
             .collect();
         let curves = comparison
             .numerics
