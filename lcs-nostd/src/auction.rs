@@ -146,6 +146,7 @@ pub(crate) fn roulette<S: Strength>(
 mod tests {
     use super::*;
     use crate::params::Params;
+    use crate::strength::Sealed;
     use fixed::types::I16F16;
 
     fn rule<S: Strength>(condition: &str, action: &str, strength: f32) -> Classifier<S> {

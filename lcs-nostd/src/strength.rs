@@ -8,14 +8,18 @@
 //! range and count the clamp the same way.
 //!
 //! ```
-//! use lcs_nostd::strength::{Arith, Strength};
-//! use lcs_nostd::I16F16;
+//! use lcs_nostd::{ClassifierSystem, Message, Mode, Params, Shape, Strength, I16F16};
 //!
-//! let mut arith = Arith::default();
-//! let big = I16F16::from_f32(30_000.0);
-//! let sum = big.add(big, &mut arith);
-//! assert_eq!(sum, I16F16::MAX);
-//! assert_eq!(arith.saturations, 1);
+//! // Rewards near I16F16's limit of 32768 overflow the strengths: the
+//! // system clamps them and counts each clamp.
+//! let mut lcs: ClassifierSystem<I16F16, 8> =
+//!     ClassifierSystem::new(Shape::new(2, 1).unwrap(), Params::default(), 3).unwrap();
+//! for _ in 0..20 {
+//!     lcs.step(&[Message::new(0b01, 2).unwrap()], Mode::Explore).unwrap();
+//!     lcs.reward(I16F16::from_f32(30_000.0));
+//! }
+//! assert!(lcs.stats().arith.saturations > 0);
+//! assert!(lcs.classifiers().iter().all(|c| c.strength <= <I16F16 as Strength>::MAX));
 //! ```
 
 use core::fmt::{Debug, Display};
@@ -32,12 +36,41 @@ pub struct Arith {
     pub rounding_losses: u32,
 }
 
-/// A number the classifier system can keep strengths in.
+/// A number the classifier system can keep strengths in: [`I16F16`],
+/// [`I20F12`], `f32` or `f64`.
 ///
-/// Implementations must be deterministic: the same operations on the same
-/// values give bit-identical results on every platform.
+/// The trait is sealed: it cannot be implemented outside this crate, so every
+/// strength type is one whose operations are known to be deterministic (the
+/// same operations on the same values give bit-identical results on every
+/// platform). The arithmetic the engine does with strengths (saturating
+/// operations, wide sums, taxes) is internal; a user needs only the name,
+/// the range and the conversions below.
+///
+/// ```
+/// use lcs_nostd::{Strength, I16F16};
+///
+/// fn describe<S: Strength>(value: f32) -> (&'static str, f32) {
+///     (S::NAME, S::from_f32(value).to_f32())
+/// }
+/// assert_eq!(describe::<I16F16>(0.5), ("i16f16", 0.5));
+/// // Conversions saturate at the type's range instead of wrapping.
+/// assert_eq!(I16F16::from_f32(1e9), <I16F16 as Strength>::MAX);
+/// assert_eq!(describe::<f32>(f32::NAN), ("f32", 0.0));
+/// ```
+// `Sealed` is crate-private on purpose: a public trait in a private module
+// would seal the trait but leave its methods callable through a
+// `S: Strength` bound; a crate-private one makes them uncallable too.
+#[allow(private_bounds)]
 pub trait Strength:
-    Copy + PartialEq + PartialOrd + Debug + Display + Serialize + DeserializeOwned + 'static
+    sealed::Sealed
+    + Copy
+    + PartialEq
+    + PartialOrd
+    + Debug
+    + Display
+    + Serialize
+    + DeserializeOwned
+    + 'static
 {
     /// Short name used in reports and on the wire (`"i16f16"`, `"f32"`, ...).
     const NAME: &'static str;
@@ -48,93 +81,114 @@ pub trait Strength:
     /// The smallest finite value.
     const MIN: Self;
 
-    /// An accumulator for population-wide sums (roulette totals, action-set
-    /// totals, means), wide enough that summing every strength cannot overflow:
-    /// the raw bits as `i64` for fixed point, `f64` for floats.
-    type Wide: Copy
-        + PartialOrd
-        + Debug
-        + core::ops::Add<Output = Self::Wide>
-        + core::ops::Sub<Output = Self::Wide>;
-    /// The accumulator's zero.
-    const WIDE_ZERO: Self::Wide;
-    /// Exact conversion to the accumulator.
-    fn widen(self) -> Self::Wide;
-    /// Back from the accumulator, saturating.
-    fn narrow(wide: Self::Wide, arith: &mut Arith) -> Self;
-    /// `wide * fraction / 2^32`.
-    fn wide_scale_u32(wide: Self::Wide, fraction: u32) -> Self::Wide;
-    /// `values` summed in order in the accumulator, from [`Strength::WIDE_ZERO`]:
-    /// bit-identical to folding `+` over their [`Strength::widen`]s.
-    fn wide_sum<I: Iterator<Item = Self> + Clone>(values: I) -> Self::Wide {
-        values.fold(Self::WIDE_ZERO, |total, v| total + v.widen())
-    }
-    /// Bounds `(low, high)` on [`Strength::wide_sum`] of `values`, for a
-    /// type where they cost much less than the sum; `None` (the default)
-    /// when the caller should compute the sum.
-    fn wide_sum_bounds<I: Iterator<Item = Self>>(_values: I) -> Option<(Self::Wide, Self::Wide)> {
-        None
-    }
-    /// `wide / count`, narrowed; zero when `count` is zero.
-    fn wide_mean(wide: Self::Wide, count: u32, arith: &mut Arith) -> Self;
-
-    /// Converts a parameter, saturating at the type's range.
+    /// Converts a parameter, saturating at the type's range; NaN gives zero.
     fn from_f32(value: f32) -> Self;
     /// Converts to `f32`, for reports and display.
     fn to_f32(self) -> f32;
-    /// `numerator / denominator`; zero when `denominator` is zero.
-    fn from_ratio(numerator: u32, denominator: u32) -> Self;
-    /// Converts a Q16.16 fixed-point integer (`raw / 65536`).
-    fn from_q16(raw: i32) -> Self;
-    /// Saturating addition.
-    fn add(self, rhs: Self, arith: &mut Arith) -> Self;
-    /// Saturating subtraction.
-    fn sub(self, rhs: Self, arith: &mut Arith) -> Self;
-    /// Saturating multiplication.
-    fn mul(self, rhs: Self, arith: &mut Arith) -> Self;
-    /// `self * rhs` for a product known to lie in range: the bits of
-    /// [`Strength::mul`] without its saturation test.
-    fn mul_in_range(self, rhs: Self) -> Self {
-        self.mul(rhs, &mut Arith::default())
-    }
-    /// Division by a positive count; `self` when `count` is zero.
-    fn div_count(self, count: u32) -> Self;
-    /// `self * fraction / 2^32`, for drawing uniformly in `[0, self)`.
-    fn scale_u32(self, fraction: u32) -> Self;
+}
 
-    /// `rate * self`, counting a rounding loss when a non-zero rate applied
-    /// to a non-zero strength vanishes.
-    fn portion(self, rate: Self, arith: &mut Arith) -> Self {
-        let part = self.mul(rate, arith);
-        if part == Self::ZERO && self != Self::ZERO && rate != Self::ZERO {
-            arith.rounding_losses = arith.rounding_losses.saturating_add(1);
+/// The engine's arithmetic on strengths, out of reach of other crates.
+pub(crate) mod sealed {
+    use super::{Arith, Strength};
+    use core::fmt::Debug;
+
+    /// Every operation the engine performs on a strength. Implemented for
+    /// the four strength types only; see [`Strength`].
+    pub(crate) trait Sealed: Copy + PartialOrd {
+        /// An accumulator for population-wide sums (roulette totals,
+        /// action-set totals, means), wide enough that summing every
+        /// strength cannot overflow: the raw bits as `i64` for fixed point,
+        /// `f64` for floats.
+        type Wide: Copy
+            + PartialOrd
+            + Debug
+            + core::ops::Add<Output = Self::Wide>
+            + core::ops::Sub<Output = Self::Wide>;
+        /// The accumulator's zero.
+        const WIDE_ZERO: Self::Wide;
+        /// Exact conversion to the accumulator.
+        fn widen(self) -> Self::Wide;
+        /// Back from the accumulator, saturating.
+        fn narrow(wide: Self::Wide, arith: &mut Arith) -> Self;
+        /// `wide * fraction / 2^32`.
+        fn wide_scale_u32(wide: Self::Wide, fraction: u32) -> Self::Wide;
+        /// `values` summed in order in the accumulator, from
+        /// [`Sealed::WIDE_ZERO`]: bit-identical to folding `+` over their
+        /// [`Sealed::widen`]s.
+        fn wide_sum<I: Iterator<Item = Self> + Clone>(values: I) -> Self::Wide {
+            values.fold(Self::WIDE_ZERO, |total, v| total + v.widen())
         }
-        part
-    }
-
-    /// `self - self.portion(rate)`, with the same result and counts.
-    fn taxed(self, rate: Self, arith: &mut Arith) -> Self {
-        self.sub(self.portion(rate, arith), arith)
-    }
-
-    /// The larger of two values.
-    fn max_of(self, other: Self) -> Self {
-        if other > self {
-            other
-        } else {
-            self
+        /// Bounds `(low, high)` on [`Sealed::wide_sum`] of `values`, for a
+        /// type where they cost much less than the sum; `None` (the default)
+        /// when the caller should compute the sum.
+        fn wide_sum_bounds<I: Iterator<Item = Self>>(
+            _values: I,
+        ) -> Option<(Self::Wide, Self::Wide)> {
+            None
         }
-    }
+        /// `wide / count`, narrowed; zero when `count` is zero.
+        fn wide_mean(wide: Self::Wide, count: u32, arith: &mut Arith) -> Self;
 
-    /// The smaller of two values.
-    fn min_of(self, other: Self) -> Self {
-        if other < self {
-            other
-        } else {
-            self
+        /// `numerator / denominator`; zero when `denominator` is zero.
+        fn from_ratio(numerator: u32, denominator: u32) -> Self;
+        /// Converts a Q16.16 fixed-point integer (`raw / 65536`).
+        fn from_q16(raw: i32) -> Self;
+        /// Saturating addition.
+        fn add(self, rhs: Self, arith: &mut Arith) -> Self;
+        /// Saturating subtraction.
+        fn sub(self, rhs: Self, arith: &mut Arith) -> Self;
+        /// Saturating multiplication.
+        fn mul(self, rhs: Self, arith: &mut Arith) -> Self;
+        /// `self * rhs` for a product known to lie in range: the bits of
+        /// [`Sealed::mul`] without its saturation test.
+        fn mul_in_range(self, rhs: Self) -> Self {
+            self.mul(rhs, &mut Arith::default())
+        }
+        /// Division by a positive count; `self` when `count` is zero.
+        fn div_count(self, count: u32) -> Self;
+
+        /// `rate * self`, counting a rounding loss when a non-zero rate
+        /// applied to a non-zero strength vanishes.
+        fn portion(self, rate: Self, arith: &mut Arith) -> Self
+        where
+            Self: Strength,
+        {
+            let part = self.mul(rate, arith);
+            if part == Self::ZERO && self != Self::ZERO && rate != Self::ZERO {
+                arith.rounding_losses = arith.rounding_losses.saturating_add(1);
+            }
+            part
+        }
+
+        /// `self - self.portion(rate)`, with the same result and counts.
+        fn taxed(self, rate: Self, arith: &mut Arith) -> Self
+        where
+            Self: Strength,
+        {
+            self.sub(self.portion(rate, arith), arith)
+        }
+
+        /// The larger of two values.
+        fn max_of(self, other: Self) -> Self {
+            if other > self {
+                other
+            } else {
+                self
+            }
+        }
+
+        /// The smaller of two values.
+        fn min_of(self, other: Self) -> Self {
+            if other < self {
+                other
+            } else {
+                self
+            }
         }
     }
 }
+
+pub(crate) use sealed::Sealed;
 
 fn count(arith: &mut Arith) {
     arith.saturations = arith.saturations.saturating_add(1);
@@ -147,6 +201,19 @@ macro_rules! fixed_strength {
             const ZERO: Self = <$ty>::ZERO;
             const MAX: Self = <$ty>::MAX;
             const MIN: Self = <$ty>::MIN;
+
+            fn from_f32(value: f32) -> Self {
+                if value.is_nan() {
+                    return Self::ZERO;
+                }
+                <$ty>::saturating_from_num(value)
+            }
+            fn to_f32(self) -> f32 {
+                self.to_num()
+            }
+        }
+
+        impl Sealed for $ty {
             type Wide = i64;
             const WIDE_ZERO: i64 = 0;
 
@@ -165,15 +232,6 @@ macro_rules! fixed_strength {
             }
             fn wide_mean(wide: i64, count: u32, arith: &mut Arith) -> Self {
                 Self::narrow(wide.checked_div(count as i64).unwrap_or(0), arith)
-            }
-            fn from_f32(value: f32) -> Self {
-                if value.is_nan() {
-                    return Self::ZERO;
-                }
-                <$ty>::saturating_from_num(value)
-            }
-            fn to_f32(self) -> f32 {
-                self.to_num()
             }
             fn from_ratio(numerator: u32, denominator: u32) -> Self {
                 if denominator == 0 {
@@ -242,9 +300,6 @@ macro_rules! fixed_strength {
                 }
                 Self::from_bits((self.to_bits() as i64 / count as i64) as i32)
             }
-            fn scale_u32(self, fraction: u32) -> Self {
-                Self::from_bits(((self.to_bits() as i64 * fraction as i64) >> 32) as i32)
-            }
         }
     };
 }
@@ -275,6 +330,20 @@ macro_rules! float_strength {
             const ZERO: Self = 0.0;
             const MAX: Self = <$ty>::MAX;
             const MIN: Self = <$ty>::MIN;
+
+            fn from_f32(value: f32) -> Self {
+                if value.is_nan() {
+                    0.0
+                } else {
+                    (value as $ty).clamp(<$ty>::MIN, <$ty>::MAX)
+                }
+            }
+            fn to_f32(self) -> f32 {
+                self as f32
+            }
+        }
+
+        impl Sealed for $ty {
             type Wide = f64;
             const WIDE_ZERO: f64 = 0.0;
             $($extra)*
@@ -294,16 +363,6 @@ macro_rules! float_strength {
                 } else {
                     Self::narrow(wide / count as f64, arith)
                 }
-            }
-            fn from_f32(value: f32) -> Self {
-                if value.is_nan() {
-                    0.0
-                } else {
-                    (value as $ty).clamp(<$ty>::MIN, <$ty>::MAX)
-                }
-            }
-            fn to_f32(self) -> f32 {
-                self as f32
             }
             fn from_ratio(numerator: u32, denominator: u32) -> Self {
                 if denominator == 0 {
@@ -347,9 +406,6 @@ macro_rules! float_strength {
                 } else {
                     self / count as $ty
                 }
-            }
-            fn scale_u32(self, fraction: u32) -> Self {
-                self * (fraction as $ty / 4_294_967_296.0)
             }
         }
     };
@@ -494,7 +550,7 @@ mod tests {
                 let (x, y) = (T::from_bits(a), T::from_bits(b));
                 let mut arith = Arith::default();
                 let want = x.checked_mul(y).unwrap_or(x.saturating_mul(y));
-                assert_eq!(Strength::mul(x, y, &mut arith), want, "{a} * {b}");
+                assert_eq!(Sealed::mul(x, y, &mut arith), want, "{a} * {b}");
                 assert_eq!(arith.saturations, x.checked_mul(y).is_none() as u32);
                 if let Some(product) = x.checked_mul(y) {
                     assert_eq!(x.mul_in_range(y), product, "{a} * {b}");
@@ -611,9 +667,9 @@ mod tests {
 
     #[test]
     fn scale_draws_below_the_bound() {
-        let bound = I16F16::from_f32(10.0);
-        assert_eq!(bound.scale_u32(0), I16F16::ZERO);
-        assert!(bound.scale_u32(u32::MAX) < bound);
-        assert!(10.0f32.scale_u32(u32::MAX) <= 10.0);
+        let bound = I16F16::from_f32(10.0).widen();
+        assert_eq!(I16F16::wide_scale_u32(bound, 0), I16F16::WIDE_ZERO);
+        assert!(I16F16::wide_scale_u32(bound, u32::MAX) < bound);
+        assert!(f32::wide_scale_u32(10.0, u32::MAX) <= 10.0);
     }
 }
