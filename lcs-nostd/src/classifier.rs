@@ -204,22 +204,27 @@ pub struct RuleBase<S, const N: usize> {
 
 impl<S: Strength, const N: usize> RuleBase<S, N> {
     /// Checks the shape, that every classifier has it, and finite strengths.
+    ///
+    /// # Errors
+    ///
+    /// [`Error::Width`] for a shape no system can have,
+    /// [`Error::ShapeMismatch`] when a classifier does not fit the shape, and
+    /// [`Error::NotFinite`] when a strength is NaN or infinite.
     pub fn validate(&self) -> Result<(), Error> {
         Shape::with_conditions(
             self.shape.conditions,
             self.shape.condition_bits,
             self.shape.action_bits,
         )?;
-        let finite = |s: S| s <= S::MAX && s >= S::MIN;
-        if self
-            .classifiers
-            .iter()
-            .all(|c| self.shape.fits(c) && finite(c.strength))
-        {
-            Ok(())
-        } else {
-            Err(Error::ShapeMismatch)
+        if !self.classifiers.iter().all(|c| self.shape.fits(c)) {
+            return Err(Error::ShapeMismatch);
         }
+        // NaN compares false both ways; infinities lie beyond MIN and MAX.
+        let finite = |s: S| s <= S::MAX && s >= S::MIN;
+        if !self.classifiers.iter().all(|c| finite(c.strength)) {
+            return Err(Error::NotFinite);
+        }
+        Ok(())
     }
 
     /// Mean specificity of the classifiers (0 = all `#`, 1 = none); 0 when empty.
@@ -290,7 +295,7 @@ mod tests {
     }
 
     #[test]
-    fn snapshot_validation_catches_wrong_widths() {
+    fn snapshot_validation_catches_wrong_widths_and_strengths() {
         let mut base: RuleBase<f32, 3> = RuleBase {
             shape: Shape::new(3, 1).unwrap(),
             classifiers: heapless::Vec::new(),
@@ -304,7 +309,15 @@ mod tests {
                 ..good
             })
             .unwrap();
-        assert_eq!(base.validate(), Err(Error::ShapeMismatch));
+        assert_eq!(base.validate(), Err(Error::NotFinite));
+        base.classifiers.pop();
+        base.classifiers
+            .push(Classifier {
+                strength: f32::NEG_INFINITY,
+                ..good
+            })
+            .unwrap();
+        assert_eq!(base.validate(), Err(Error::NotFinite));
         base.classifiers.pop();
         // Four condition positions in a three-bit shape.
         let wide = Classifier::parse("1#01 : 1", 1.0f32).unwrap();

@@ -3,26 +3,41 @@
 use core::fmt;
 
 /// Everything the engine can refuse.
+///
+/// New variants may be added in a minor release: a `match` on it needs a
+/// wildcard arm. Variants keep their position, so an error sent over the
+/// link ([`ProtocolError::Engine`](crate::protocol::ProtocolError::Engine))
+/// decodes the same on both sides.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]
+#[non_exhaustive]
 pub enum Error {
-    /// A width of zero or above [`MAX_BITS`](crate::message::MAX_BITS).
+    /// A width of zero or above [`MAX_BITS`](crate::message::MAX_BITS), or a
+    /// number of conditions other than 1 to
+    /// [`MAX_CONDITIONS`](crate::classifier::MAX_CONDITIONS).
     Width,
-    /// A symbol other than `0`, `1` (or `#` in a condition).
+    /// A symbol other than `0`, `1` (or `#` in a condition), or text that is
+    /// not `conditions : action`.
     Symbol,
-    /// A message, condition or action whose width is not the system's.
+    /// A message, condition or action whose width is not the system's, or a
+    /// rule base of another shape.
     ShapeMismatch,
     /// A parameter outside its documented range.
     Param(ParamError),
-    /// More classifiers than the system's capacity.
+    /// A message list longer than [`MAX_LIST`](crate::system::MAX_LIST).
     Capacity,
     /// Snapshot bytes that do not decode to a rule base.
     Decode,
+    /// A rule base holding a strength that is NaN or infinite.
+    NotFinite,
+    /// A snapshot that does not fit the buffer it is encoded into.
+    Encode,
 }
 
 /// A parameter the engine refuses: which one, and why.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]
+#[non_exhaustive]
 pub enum ParamError {
     /// The parameter lies outside its range ([`Param::range`]).
     Range(Param),
@@ -31,9 +46,11 @@ pub enum ParamError {
     Unrepresentable(Param),
 }
 
-/// A field of [`Params`](crate::Params), for errors.
+/// A field of [`Params`](crate::Params), for errors. New fields may be
+/// added in a minor release.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]
+#[non_exhaustive]
 pub enum Param {
     /// `bid_coefficient`.
     BidCoefficient,
@@ -114,7 +131,9 @@ impl Param {
 impl fmt::Display for Error {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
-            Error::Width => f.write_str("width must be between 1 and 32 bits"),
+            Error::Width => {
+                f.write_str("width must be between 1 and 32 bits, with 1 or 2 conditions")
+            }
             Error::Symbol => f.write_str("unexpected symbol (expected 0, 1 or #)"),
             Error::ShapeMismatch => f.write_str("width differs from the system's shape"),
             Error::Param(ParamError::Range(p)) => {
@@ -125,8 +144,14 @@ impl fmt::Display for Error {
                 "{} is not zero but the strength type makes it zero or more than 5% off",
                 p.name()
             ),
-            Error::Capacity => f.write_str("more classifiers than the system's capacity"),
+            Error::Capacity => write!(
+                f,
+                "more than {} messages in a list",
+                crate::system::MAX_LIST
+            ),
             Error::Decode => f.write_str("snapshot bytes do not decode to a rule base"),
+            Error::NotFinite => f.write_str("a strength is NaN or infinite"),
+            Error::Encode => f.write_str("the snapshot does not fit the buffer"),
         }
     }
 }

@@ -38,6 +38,7 @@ pub struct Envelope<T> {
 /// Why bytes did not make a frame.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]
+#[non_exhaustive]
 pub enum FrameError {
     /// More than [`MAX_FRAME`] bytes before a delimiter.
     Oversized,

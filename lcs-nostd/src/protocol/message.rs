@@ -7,8 +7,11 @@ use serde::{Deserialize, Serialize};
 
 /// Protocol version; a device refuses a host that speaks another, and a host
 /// a device. Version 4: sequence numbers wrap from 65534 to 0 (see
-/// [`super::seq`]), and an empty restore chunk is refused.
-pub const PROTOCOL_VERSION: u16 = 4;
+/// [`super::seq`]), and an empty restore chunk is refused. Version 5: the
+/// engine's errors [`Error::NotFinite`](crate::Error::NotFinite) and
+/// [`Error::Encode`](crate::Error::Encode) can arrive in
+/// [`ProtocolError::Engine`].
+pub const PROTOCOL_VERSION: u16 = 5;
 
 /// Snapshot bytes per chunk.
 pub const CHUNK: usize = 128;
@@ -135,9 +138,11 @@ pub struct DeviceInfo {
     pub build: heapless::String<24>,
 }
 
-/// Why the device refused a request.
+/// Why the device refused a request. New variants may come with a new
+/// [`PROTOCOL_VERSION`].
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]
+#[non_exhaustive]
 pub enum ProtocolError {
     /// The bytes were not a valid frame.
     Frame(crate::protocol::FrameError),

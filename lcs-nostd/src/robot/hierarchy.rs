@@ -275,7 +275,7 @@ impl<
         ) -> Result<usize, Error> {
             postcard::to_slice(&system.snapshot(), buf)
                 .map(|b| b.len())
-                .map_err(|_| Error::Capacity)
+                .map_err(|_| Error::Encode)
         }
         match node {
             Node::Chase => put(&self.chase, buf),
@@ -646,5 +646,23 @@ mod tests {
         // Rules of the other inputs do not fit.
         let full = Small::new(robot_params(), 8, Inputs::Full).unwrap().rules();
         assert!(robot.restore(&full).is_err());
+    }
+
+    #[test]
+    fn node_snapshots_round_trip_and_say_why_they_fail() {
+        let robot = Small::new(robot_params(), 5, Inputs::Needed).unwrap();
+        let mut buf = [0u8; 4096];
+        let len = robot.snapshot_node(Node::Select, &mut buf).unwrap();
+        let mut other = Small::new(robot_params(), 6, Inputs::Needed).unwrap();
+        other.restore_node(Node::Select, &buf[..len]).unwrap();
+        assert_eq!(other.rules().select, robot.rules().select);
+        assert_eq!(
+            robot.snapshot_node(Node::Select, &mut buf[..len - 1]),
+            Err(Error::Encode)
+        );
+        assert_eq!(
+            other.restore_node(Node::Select, &buf[..len - 1]),
+            Err(Error::Decode)
+        );
     }
 }
