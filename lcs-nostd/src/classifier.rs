@@ -52,6 +52,13 @@ pub struct Classifier<S> {
 impl<S: Strength> Classifier<S> {
     /// Parses `c1 : a` or `c1 & c2 : a` (`0`, `1`, `#`; spaces around the
     /// separators are optional).
+    ///
+    /// # Errors
+    ///
+    /// [`Error::Symbol`] for text without `:`, with more than
+    /// [`MAX_CONDITIONS`] conditions, or with a symbol other than `0`, `1`
+    /// and `#`; [`Error::Width`] for an empty condition or action or one
+    /// longer than [`MAX_BITS`].
     pub fn parse(text: &str, strength: S) -> Result<Self, Error> {
         let (conditions, action) = text.split_once(':').ok_or(Error::Symbol)?;
         let mut parsed = [Ternary::default(); MAX_CONDITIONS];
@@ -137,11 +144,20 @@ pub struct Shape {
 impl Shape {
     /// One condition of `condition_bits` and an action of `action_bits`,
     /// both between 1 and 32.
+    ///
+    /// # Errors
+    ///
+    /// [`Error::Width`] for a width outside 1 to 32.
     pub fn new(condition_bits: u8, action_bits: u8) -> Result<Self, Error> {
         Self::with_conditions(1, condition_bits, action_bits)
     }
 
     /// `conditions` conditions (1 or 2) of `condition_bits` each.
+    ///
+    /// # Errors
+    ///
+    /// [`Error::Width`] for a width outside 1 to 32 or a number of
+    /// conditions outside 1 to [`MAX_CONDITIONS`].
     pub fn with_conditions(
         conditions: u8,
         condition_bits: u8,
@@ -163,6 +179,10 @@ impl Shape {
 
     /// `conditions` conditions of `condition_bits` each and an action that
     /// forwards the first condition's message ([`Shape::forward`]).
+    ///
+    /// # Errors
+    ///
+    /// As [`Shape::with_conditions`].
     pub fn forwarding(conditions: u8, condition_bits: u8, action_bits: u8) -> Result<Self, Error> {
         Ok(Self {
             forward: true,

@@ -73,6 +73,10 @@ pub struct Condition {
 impl Condition {
     /// Builds a condition from its masks; bits outside `len` or outside `care`
     /// are cleared so equal conditions compare equal.
+    ///
+    /// # Errors
+    ///
+    /// [`Error::Width`] when `len` is 0 or above [`MAX_BITS`].
     pub fn new(care: u32, value: u32, len: u8) -> Result<Self, Error> {
         if len == 0 || len as u32 > MAX_BITS {
             return Err(Error::Width);
@@ -179,6 +183,12 @@ impl fmt::Display for Condition {
     }
 }
 
+/// Parses a string of `0`, `1` and `#`, position 0 first.
+///
+/// # Errors
+///
+/// [`Error::Width`] for an empty string or one longer than [`MAX_BITS`],
+/// [`Error::Symbol`] for any other character.
 impl FromStr for Condition {
     type Err = Error;
 

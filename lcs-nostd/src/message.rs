@@ -39,6 +39,10 @@ pub struct Message {
 
 impl Message {
     /// A message of `len` bits (1 to 32); bits above `len` are cleared.
+    ///
+    /// # Errors
+    ///
+    /// [`Error::Width`] when `len` is 0 or above [`MAX_BITS`].
     pub fn new(bits: u32, len: u8) -> Result<Self, Error> {
         if len == 0 || len as u32 > MAX_BITS {
             return Err(Error::Width);
@@ -57,7 +61,12 @@ impl Message {
         }
     }
 
-    /// Parses a string of `0` and `1`.
+    /// Parses a string of `0` and `1`, bit 0 first.
+    ///
+    /// # Errors
+    ///
+    /// [`Error::Width`] for an empty string or one longer than [`MAX_BITS`],
+    /// [`Error::Symbol`] for a character other than `0` and `1`.
     pub fn from_str_bits(text: &str) -> Result<Self, Error> {
         if text.is_empty() || text.len() > MAX_BITS as usize {
             return Err(Error::Width);
@@ -126,7 +135,11 @@ impl<const M: usize> MessageList<M> {
         list
     }
 
-    /// Appends a message; gives it back when the list is full.
+    /// Appends a message.
+    ///
+    /// # Errors
+    ///
+    /// The message itself, given back, when the list is full.
     pub fn post(&mut self, message: Message) -> Result<(), Message> {
         self.messages.push(message)
     }

@@ -166,6 +166,11 @@ impl Params {
     /// offspring's crowding search drawing at most 16 x 64 candidates, so a
     /// learning step with a GA costs at most 8 x 1,024 draws on top of the
     /// match and the auction (linear in the capacity).
+    ///
+    /// # Errors
+    ///
+    /// [`Error::Param`] with [`ParamError::Range`] naming the first field
+    /// outside its range ([`Param::range`]); NaN is outside every range.
     pub fn validate(&self) -> Result<(), Error> {
         use Param::*;
         let unit = |x: f32| (0.0..=1.0).contains(&x);
@@ -205,6 +210,11 @@ impl Params {
     /// become zero in `S`, nor a value more than 5% away (`I20F12` cannot
     /// hold a life tax of 0.0001, for instance). [`Params::held_as`] lists
     /// the smaller differences.
+    ///
+    /// # Errors
+    ///
+    /// What [`Params::validate`] refuses, then [`Error::Param`] with
+    /// [`ParamError::Unrepresentable`] naming the first rate `S` cannot hold.
     pub fn validate_for<S: Strength>(&self) -> Result<(), Error> {
         self.validate()?;
         for (param, value, held) in self.held_as::<S>() {

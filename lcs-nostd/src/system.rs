@@ -154,6 +154,10 @@ impl<S: Strength, const N: usize> ClassifierSystem<S, N> {
     const CAPACITY_FITS_INDICES: () = assert!(N > 0 && N <= u16::MAX as usize);
 
     /// A system with a full random population (SCS initialisation), seeded by `seed`.
+    ///
+    /// # Errors
+    ///
+    /// As [`ClassifierSystem::empty`].
     pub fn new(shape: Shape, params: Params, seed: u64) -> Result<Self, Error> {
         let () = Self::CAPACITY_FITS_INDICES;
         let mut system = Self::empty(shape, params, seed)?;
@@ -167,6 +171,13 @@ impl<S: Strength, const N: usize> ClassifierSystem<S, N> {
     }
 
     /// A system with no classifiers: covering creates them as inputs arrive.
+    ///
+    /// # Errors
+    ///
+    /// [`Error::Width`] for a shape of a width outside 1 to 32 or a number
+    /// of conditions outside 1 to [`MAX_CONDITIONS`], and [`Error::Param`]
+    /// for parameters out of range or not representable in `S`
+    /// ([`Params::validate_for`]).
     pub fn empty(shape: Shape, params: Params, seed: u64) -> Result<Self, Error> {
         let () = Self::CAPACITY_FITS_INDICES;
         Shape::with_conditions(shape.conditions, shape.condition_bits, shape.action_bits)?;
@@ -194,6 +205,12 @@ impl<S: Strength, const N: usize> ClassifierSystem<S, N> {
     ///
     /// A classifier matches when each of its conditions matches some message.
     /// Messages of another width than the system's condition are refused.
+    ///
+    /// # Errors
+    ///
+    /// [`Error::Capacity`] for more than [`MAX_LIST`] messages and
+    /// [`Error::ShapeMismatch`] for a message of another width than the
+    /// system's conditions; the system is then unchanged.
     pub fn step(&mut self, messages: &[Message], mode: Mode) -> Result<Decision<S>, Error> {
         if messages.len() > MAX_LIST {
             return Err(Error::Capacity);
@@ -237,6 +254,11 @@ impl<S: Strength, const N: usize> ClassifierSystem<S, N> {
     /// begins is settled with no income first.
     ///
     /// At most [`MAX_LIST`] messages; widths other than the system's are refused.
+    ///
+    /// # Errors
+    ///
+    /// As [`ClassifierSystem::step`]; the system is then unchanged (a
+    /// cycle still waiting to be settled keeps waiting).
     pub fn cycle(&mut self, list: &[Message], mode: Mode) -> Result<Decision<S>, Error> {
         if list.len() > MAX_LIST {
             return Err(Error::Capacity);
@@ -384,6 +406,13 @@ impl<S: Strength, const N: usize> ClassifierSystem<S, N> {
     }
 
     /// Replaces the rule base after checking it; on error nothing changes.
+    ///
+    /// # Errors
+    ///
+    /// [`Error::ShapeMismatch`] for a rule base of another shape, then what
+    /// [`RuleBase::validate`] refuses: a classifier that does not fit the
+    /// shape ([`Error::ShapeMismatch`]) or a strength that is NaN or
+    /// infinite ([`Error::NotFinite`]).
     pub fn restore(&mut self, rules: &RuleBase<S, N>) -> Result<(), Error> {
         if rules.shape != self.shape {
             return Err(Error::ShapeMismatch);

@@ -66,6 +66,11 @@ impl<S: Strength, const N: usize> Device<S, N> {
     /// A device whose controller is seeded by `seed`, level 1 reading the
     /// fields it needs (a host's `Configure` may change that); `build` names
     /// the firmware.
+    ///
+    /// # Errors
+    ///
+    /// What [`Hierarchy::new`] refuses: parameters out of range or not
+    /// representable in `S` ([`Error::Param`]).
     pub fn new(params: Params, seed: u64, build: &'static str) -> Result<Self, Error> {
         let inputs = Inputs::Needed;
         Ok(Self {

@@ -66,6 +66,11 @@ fn checksum<T: Serialize>(envelope: &Envelope<T>) -> Result<u32, FrameError> {
 }
 
 /// Encodes `envelope` into `buf` and returns the frame, delimiter included.
+///
+/// # Errors
+///
+/// [`FrameError::TooLong`] when the frame would exceed [`MAX_FRAME`] bytes
+/// or does not fit in `buf`.
 pub fn encode<'b, T: Serialize>(
     envelope: &Envelope<T>,
     buf: &'b mut [u8],

@@ -125,6 +125,13 @@ impl Trace {
 /// A robot controller: the hierarchy or the monolithic baseline.
 pub trait Controller<S: Strength> {
     /// One cycle: percept in, every system's message and the move out.
+    ///
+    /// # Errors
+    ///
+    /// What a system refuses of the list it is given
+    /// ([`ClassifierSystem::cycle`](crate::ClassifierSystem::cycle)).
+    /// [`Hierarchy`](super::Hierarchy) and [`Monolithic`](super::Monolithic)
+    /// build every list to their systems' shapes, so they do not fail.
     fn decide(&mut self, percept: &Percept, plan: &Plan) -> Result<Trace, Error>;
     /// The trainer's verdict on the last cycle: `rewards[node]` (0 for none,
     /// negative for a penalty) enters at each node that learned, and the

@@ -189,6 +189,11 @@ impl<
 {
     /// Five systems with random populations, level 1 reading `inputs`; node
     /// `i` is seeded `seed * 8 + i`.
+    ///
+    /// # Errors
+    ///
+    /// [`Error::Param`] for parameters out of range or not representable
+    /// in `S` ([`Params::validate_for`]).
     pub fn new(params: Params, seed: u64, inputs: Inputs) -> Result<Self, Error> {
         let [chase, escape, avoid, select, final_] = wiring::shapes(inputs)?;
         let seed_of = |node: Node| node_seed(seed, node);
@@ -207,6 +212,10 @@ impl<
     /// Makes this hierarchy what [`Hierarchy::new`] would return, one system
     /// at a time, so the stack holds one system, not five (a device resets in
     /// place). Invalid parameters are refused before anything changes.
+    ///
+    /// # Errors
+    ///
+    /// As [`Hierarchy::new`]; the hierarchy is then unchanged.
     pub fn reset(&mut self, params: Params, seed: u64, inputs: Inputs) -> Result<(), Error> {
         params.validate_for::<S>()?;
         let [chase, escape, avoid, select, final_] = wiring::shapes(inputs)?;
@@ -255,6 +264,13 @@ impl<
     }
 
     /// Restores all five rule bases, or none: each is checked before any is swapped in.
+    ///
+    /// # Errors
+    ///
+    /// The first refusal of [`ClassifierSystem::restore`], in node order: a
+    /// rule base of another shape ([`Error::ShapeMismatch`]), a classifier
+    /// that does not fit it, or a strength that is not finite
+    /// ([`Error::NotFinite`]).
     pub fn restore(&mut self, rules: &HierarchyRules<S, C, E, A, L, F>) -> Result<(), Error> {
         let mut staged = self.clone();
         staged.chase.restore(&rules.chase)?;
@@ -268,6 +284,10 @@ impl<
     }
 
     /// Serialises `node`'s rule base (postcard) into `buf`; returns its length.
+    ///
+    /// # Errors
+    ///
+    /// [`Error::Encode`] when the rule base does not fit in `buf`.
     pub fn snapshot_node(&self, node: Node, buf: &mut [u8]) -> Result<usize, Error> {
         fn put<S: Strength, const N: usize>(
             system: &ClassifierSystem<S, N>,
@@ -288,6 +308,11 @@ impl<
 
     /// Restores `node`'s rule base from postcard `bytes`; on any error the
     /// old rules stay.
+    ///
+    /// # Errors
+    ///
+    /// [`Error::Decode`] for bytes that are not exactly one rule base of
+    /// the node's capacity, then what [`ClassifierSystem::restore`] refuses.
     pub fn restore_node(&mut self, node: Node, bytes: &[u8]) -> Result<(), Error> {
         fn take<S: Strength, const N: usize>(
             system: &mut ClassifierSystem<S, N>,

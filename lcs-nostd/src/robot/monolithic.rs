@@ -19,6 +19,11 @@ pub struct Monolithic<S: Strength, const N: usize> {
 
 impl<S: Strength, const N: usize> Monolithic<S, N> {
     /// A random population seeded by `seed`.
+    ///
+    /// # Errors
+    ///
+    /// [`Error::Param`] for parameters out of range or not representable
+    /// in `S`.
     pub fn new(params: Params, seed: u64) -> Result<Self, Error> {
         let shape = Shape::new(PERCEPT_BITS, MOVE_BITS)?;
         Ok(Self {
@@ -33,6 +38,10 @@ impl<S: Strength, const N: usize> Monolithic<S, N> {
     }
 
     /// Restores the rule base; on error nothing changes.
+    ///
+    /// # Errors
+    ///
+    /// As [`ClassifierSystem::restore`].
     pub fn restore(&mut self, rules: &RuleBase<S, N>) -> Result<(), Error> {
         self.system.restore(rules)
     }

@@ -89,6 +89,11 @@ pub(crate) const COORDINATOR_PAYLOAD: u8 = MOVE_BITS;
 pub const TURN_BITS: u8 = 3;
 
 /// The five systems' shapes for `inputs`, in [`Node`](super::Node) order.
+///
+/// # Errors
+///
+/// None in practice: every width is a constant within range; the `Result`
+/// passes on [`Shape::new`]'s check.
 pub fn shapes(inputs: Inputs) -> Result<[Shape; 5], Error> {
     let coordinator = Shape::forwarding(2, COORDINATOR_PAYLOAD + TAG_BITS, MOVE_BITS)?;
     let [chase, escape, avoid] = match inputs {
