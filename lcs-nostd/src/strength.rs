@@ -62,15 +62,7 @@ pub struct Arith {
 // `S: Strength` bound; a crate-private one makes them uncallable too.
 #[allow(private_bounds)]
 pub trait Strength:
-    sealed::Sealed
-    + Copy
-    + PartialEq
-    + PartialOrd
-    + Debug
-    + Display
-    + Serialize
-    + DeserializeOwned
-    + 'static
+    Sealed + Copy + PartialEq + PartialOrd + Debug + Display + Serialize + DeserializeOwned + 'static
 {
     /// Short name used in reports and on the wire (`"i16f16"`, `"f32"`, ...).
     const NAME: &'static str;

@@ -62,6 +62,20 @@ pub struct Device<S: Strength, const N: usize> {
     build: &'static str,
 }
 
+/// The session and the configuration; the rules and the buffer are left out.
+impl<S: Strength, const N: usize> core::fmt::Debug for Device<S, N> {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        f.debug_struct("Device")
+            .field("build", &self.build)
+            .field("params", &self.params)
+            .field("inputs", &self.inputs)
+            .field("plan", &self.plan)
+            .field("next_seq", &self.next_seq)
+            .field("transfer", &self.transfer)
+            .finish_non_exhaustive()
+    }
+}
+
 impl<S: Strength, const N: usize> Device<S, N> {
     /// A device whose controller is seeded by `seed`, level 1 reading the
     /// fields it needs (a host's `Configure` may change that); `build` names
