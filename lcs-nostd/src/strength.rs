@@ -57,6 +57,44 @@ pub struct Arith {
 /// assert_eq!(I16F16::from_f32(1e9), <I16F16 as Strength>::MAX);
 /// assert_eq!(describe::<f32>(f32::NAN), ("f32", 0.0));
 /// ```
+///
+/// Another crate can neither call the engine's arithmetic:
+///
+/// ```compile_fail,E0624
+/// use lcs_nostd::Strength;
+///
+/// fn wide<S: Strength>(value: S) {
+///     let _ = value.widen();
+/// }
+/// ```
+///
+/// nor add a strength type:
+///
+/// ```compile_fail,E0277
+/// use lcs_nostd::Strength;
+///
+/// #[derive(Clone, Copy, Debug, PartialEq, PartialOrd, serde::Serialize, serde::Deserialize)]
+/// struct Mine(f32);
+///
+/// impl core::fmt::Display for Mine {
+///     fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+///         self.0.fmt(f)
+///     }
+/// }
+///
+/// impl Strength for Mine {
+///     const NAME: &'static str = "mine";
+///     const ZERO: Self = Mine(0.0);
+///     const MAX: Self = Mine(f32::MAX);
+///     const MIN: Self = Mine(f32::MIN);
+///     fn from_f32(value: f32) -> Self {
+///         Mine(value)
+///     }
+///     fn to_f32(self) -> f32 {
+///         self.0
+///     }
+/// }
+/// ```
 // `Sealed` is crate-private on purpose: a public trait in a private module
 // would seal the trait but leave its methods callable through a
 // `S: Strength` bound; a crate-private one makes them uncallable too.
