@@ -52,6 +52,13 @@ pub struct Classifier<S> {
 impl<S: Strength> Classifier<S> {
     /// Parses `c1 : a` or `c1 & c2 : a` (`0`, `1`, `#`; spaces around the
     /// separators are optional).
+    ///
+    /// # Errors
+    ///
+    /// [`Error::Symbol`] for text without `:`, with more than
+    /// [`MAX_CONDITIONS`] conditions, or with a symbol other than `0`, `1`
+    /// and `#`; [`Error::Width`] for an empty condition or action or one
+    /// longer than [`MAX_BITS`].
     pub fn parse(text: &str, strength: S) -> Result<Self, Error> {
         let (conditions, action) = text.split_once(':').ok_or(Error::Symbol)?;
         let mut parsed = [Ternary::default(); MAX_CONDITIONS];
@@ -137,11 +144,20 @@ pub struct Shape {
 impl Shape {
     /// One condition of `condition_bits` and an action of `action_bits`,
     /// both between 1 and 32.
+    ///
+    /// # Errors
+    ///
+    /// [`Error::Width`] for a width outside 1 to 32.
     pub fn new(condition_bits: u8, action_bits: u8) -> Result<Self, Error> {
         Self::with_conditions(1, condition_bits, action_bits)
     }
 
     /// `conditions` conditions (1 or 2) of `condition_bits` each.
+    ///
+    /// # Errors
+    ///
+    /// [`Error::Width`] for a width outside 1 to 32 or a number of
+    /// conditions outside 1 to [`MAX_CONDITIONS`].
     pub fn with_conditions(
         conditions: u8,
         condition_bits: u8,
@@ -163,6 +179,10 @@ impl Shape {
 
     /// `conditions` conditions of `condition_bits` each and an action that
     /// forwards the first condition's message ([`Shape::forward`]).
+    ///
+    /// # Errors
+    ///
+    /// As [`Shape::with_conditions`].
     pub fn forwarding(conditions: u8, condition_bits: u8, action_bits: u8) -> Result<Self, Error> {
         Ok(Self {
             forward: true,
@@ -204,22 +224,27 @@ pub struct RuleBase<S, const N: usize> {
 
 impl<S: Strength, const N: usize> RuleBase<S, N> {
     /// Checks the shape, that every classifier has it, and finite strengths.
+    ///
+    /// # Errors
+    ///
+    /// [`Error::Width`] for a shape no system can have,
+    /// [`Error::ShapeMismatch`] when a classifier does not fit the shape, and
+    /// [`Error::NotFinite`] when a strength is NaN or infinite.
     pub fn validate(&self) -> Result<(), Error> {
         Shape::with_conditions(
             self.shape.conditions,
             self.shape.condition_bits,
             self.shape.action_bits,
         )?;
-        let finite = |s: S| s <= S::MAX && s >= S::MIN;
-        if self
-            .classifiers
-            .iter()
-            .all(|c| self.shape.fits(c) && finite(c.strength))
-        {
-            Ok(())
-        } else {
-            Err(Error::ShapeMismatch)
+        if !self.classifiers.iter().all(|c| self.shape.fits(c)) {
+            return Err(Error::ShapeMismatch);
         }
+        // NaN compares false both ways; infinities lie beyond MIN and MAX.
+        let finite = |s: S| s <= S::MAX && s >= S::MIN;
+        if !self.classifiers.iter().all(|c| finite(c.strength)) {
+            return Err(Error::NotFinite);
+        }
+        Ok(())
     }
 
     /// Mean specificity of the classifiers (0 = all `#`, 1 = none); 0 when empty.
@@ -290,7 +315,7 @@ mod tests {
     }
 
     #[test]
-    fn snapshot_validation_catches_wrong_widths() {
+    fn snapshot_validation_catches_wrong_widths_and_strengths() {
         let mut base: RuleBase<f32, 3> = RuleBase {
             shape: Shape::new(3, 1).unwrap(),
             classifiers: heapless::Vec::new(),
@@ -304,7 +329,15 @@ mod tests {
                 ..good
             })
             .unwrap();
-        assert_eq!(base.validate(), Err(Error::ShapeMismatch));
+        assert_eq!(base.validate(), Err(Error::NotFinite));
+        base.classifiers.pop();
+        base.classifiers
+            .push(Classifier {
+                strength: f32::NEG_INFINITY,
+                ..good
+            })
+            .unwrap();
+        assert_eq!(base.validate(), Err(Error::NotFinite));
         base.classifiers.pop();
         // Four condition positions in a three-bit shape.
         let wide = Classifier::parse("1#01 : 1", 1.0f32).unwrap();

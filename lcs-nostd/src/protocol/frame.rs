@@ -36,6 +36,7 @@ pub struct Envelope<T> {
 /// Why bytes did not make a frame.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]
+#[non_exhaustive]
 pub enum FrameError {
     /// More than [`MAX_FRAME`] bytes before a delimiter.
     Oversized,
@@ -63,6 +64,11 @@ fn checksum<T: Serialize>(envelope: &Envelope<T>) -> Result<u32, FrameError> {
 }
 
 /// Encodes `envelope` into `buf` and returns the frame, delimiter included.
+///
+/// # Errors
+///
+/// [`FrameError::TooLong`] when the frame would exceed [`MAX_FRAME`] bytes
+/// or does not fit in `buf`.
 pub fn encode<'b, T: Serialize>(
     envelope: &Envelope<T>,
     buf: &'b mut [u8],
@@ -83,6 +89,14 @@ pub struct Decoder {
     accumulator: CobsAccumulator<MAX_FRAME>,
     /// Inside an oversized run: drop bytes up to the next delimiter.
     skipping: bool,
+}
+
+impl core::fmt::Debug for Decoder {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        f.debug_struct("Decoder")
+            .field("skipping", &self.skipping)
+            .finish_non_exhaustive()
+    }
 }
 
 impl Default for Decoder {
