@@ -17,14 +17,14 @@ use std::path::PathBuf;
     version,
     about = "Train and evaluate lcs-nostd classifier systems on the host"
 )]
-pub struct Cli {
+pub(crate) struct Cli {
     #[command(subcommand)]
     pub command: Command,
 }
 
 /// Where the controller runs.
 #[derive(clap::Args, Clone, Debug)]
-pub struct TargetArgs {
+pub(crate) struct TargetArgs {
     /// The device: `inproc` (in this process, through the byte interface),
     /// `qemu` (boot the firmware under QEMU here), `tcp:HOST:PORT` (a target
     /// already running, such as QEMU's UART socket) or `serial:PATH@BAUD`
@@ -38,7 +38,7 @@ pub struct TargetArgs {
 }
 
 impl TargetArgs {
-    pub fn target(self) -> session::Target {
+    pub(crate) fn target(self) -> session::Target {
         session::Target {
             link: self.link,
             firmware: self.firmware,
@@ -48,7 +48,7 @@ impl TargetArgs {
 
 /// One robot training run, as `train` and `compare` set it up.
 #[derive(clap::Args)]
-pub struct TrainingArgs {
+pub(crate) struct TrainingArgs {
     /// How to train.
     #[arg(long, value_enum, default_value_t = TrainMode::Modular)]
     pub mode: TrainMode,
@@ -107,7 +107,7 @@ pub struct TrainingArgs {
 
 /// A way the training world varies.
 #[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
-pub enum VaryArg {
+pub(crate) enum VaryArg {
     /// The goal and the lair move to random free cells.
     Relocate,
     /// Every other episode on a generated map.
@@ -136,7 +136,7 @@ impl From<InputsArg> for Inputs {
 
 impl TrainingArgs {
     /// The run's configuration for `seed`, and its checked parameters.
-    pub fn config(self, seed: u64) -> Result<(TrainConfig, Params), CliError> {
+    pub(crate) fn config(self, seed: u64) -> Result<(TrainConfig, Params), CliError> {
         let (map, world) = self.world.source().load()?;
         let maps = self
             .maps
@@ -186,7 +186,7 @@ impl TrainingArgs {
 }
 
 /// The paths, for "wrote ..." lines.
-pub fn listed(files: &[PathBuf]) -> String {
+pub(crate) fn listed(files: &[PathBuf]) -> String {
     files
         .iter()
         .map(|f| f.display().to_string())
@@ -195,7 +195,7 @@ pub fn listed(files: &[PathBuf]) -> String {
 }
 
 #[derive(Args)]
-pub struct Common {
+pub(crate) struct Common {
     /// Trials in all; explore and exploit trials alternate.
     #[arg(long, value_parser = clap::value_parser!(u32).range(1..=100_000_000))]
     pub trials: Option<u32>,
@@ -226,7 +226,7 @@ pub struct Common {
 
 /// Overrides of the task's default parameters.
 #[derive(Args)]
-pub struct ParamArgs {
+pub(crate) struct ParamArgs {
     /// C_bid of eq. 1.
     #[arg(long)]
     pub bid_coefficient: Option<f32>,
@@ -294,20 +294,20 @@ pub struct ParamArgs {
 }
 
 #[derive(Clone, Copy, ValueEnum)]
-pub enum CreditArg {
+pub(crate) enum CreditArg {
     Winner,
     ActionSet,
 }
 
 #[derive(Clone, Copy, ValueEnum)]
-pub enum SelectionArg {
+pub(crate) enum SelectionArg {
     HighestBid,
     Roulette,
     Uniform,
 }
 
 impl ParamArgs {
-    pub fn apply(&self, mut p: Params) -> Params {
+    pub(crate) fn apply(&self, mut p: Params) -> Params {
         let set = |target: &mut f32, value: Option<f32>| {
             if let Some(v) = value {
                 *target = v;
@@ -350,14 +350,14 @@ impl ParamArgs {
 }
 
 /// The most cycles a `train` or `compare` run may ask for.
-pub const MAX_STEPS: u64 = 100_000_000;
+pub(crate) const MAX_STEPS: u64 = 100_000_000;
 
 /// The most cycles a frozen evaluation may ask for.
-pub const MAX_EVAL_STEPS: u64 = 10_000_000;
+pub(crate) const MAX_EVAL_STEPS: u64 = 10_000_000;
 
 /// World options shared by `train` and `eval`.
 #[derive(clap::Args, Clone, Debug)]
-pub struct WorldArgs {
+pub(crate) struct WorldArgs {
     /// Map file (`#` obstacle, `G` goal, `L` lair, `.` free, `R` start); default: the built-in paper map.
     #[arg(long)]
     pub map: Option<PathBuf>,
@@ -380,7 +380,7 @@ pub struct WorldArgs {
 
 impl WorldArgs {
     /// The world these flags name.
-    pub fn source(&self) -> WorldSource {
+    pub(crate) fn source(&self) -> WorldSource {
         WorldSource {
             map: self.map.clone(),
             config: self.config.clone(),
@@ -394,7 +394,7 @@ impl WorldArgs {
 
 /// The subcommands.
 #[derive(Subcommand)]
-pub enum Command {
+pub(crate) enum Command {
     /// Train the paper's robot (the main job): hierarchy, modular shaping, I16F16 by default.
     Train(TrainArgs),
     /// Fixed point against floating point: the same training with each
@@ -415,7 +415,7 @@ pub enum Command {
 
 /// The flags of `host-sim train`.
 #[derive(Args)]
-pub struct TrainArgs {
+pub(crate) struct TrainArgs {
     /// Seed of the run.
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
@@ -442,7 +442,7 @@ pub struct TrainArgs {
 
 /// The flags of `host-sim compare`.
 #[derive(Args)]
-pub struct CompareArgs {
+pub(crate) struct CompareArgs {
     /// Seeds 1..=N for each type.
     #[arg(long, default_value_t = 10, value_parser = clap::value_parser!(u64).range(1..=1000))]
     pub seeds: u64,
@@ -480,7 +480,7 @@ pub struct CompareArgs {
 
 /// The flags of `host-sim eval`.
 #[derive(Args)]
-pub struct EvalArgs {
+pub(crate) struct EvalArgs {
     /// A rules file written by `train` (`out/rules.lcsr`).
     #[arg(long)]
     pub rules: PathBuf,
@@ -505,7 +505,7 @@ pub struct EvalArgs {
 
 /// The flags of `host-sim ping`.
 #[derive(Args)]
-pub struct PingArgs {
+pub(crate) struct PingArgs {
     #[command(flatten)]
     pub target: TargetArgs,
     /// Strength type of an `inproc` device, or of the `qemu` firmware.
@@ -515,7 +515,7 @@ pub struct PingArgs {
 
 /// The flags of `host-sim show`.
 #[derive(Args)]
-pub struct ShowArgs {
+pub(crate) struct ShowArgs {
     /// A rules file written by `train`.
     #[arg(long)]
     pub rules: PathBuf,
@@ -523,7 +523,7 @@ pub struct ShowArgs {
 
 /// The flags of `host-sim mux`.
 #[derive(Args)]
-pub struct MuxArgs {
+pub(crate) struct MuxArgs {
     /// Input width: 3, 6, 11 or 20.
     #[arg(long, default_value_t = 6)]
     pub bits: u8,
@@ -533,7 +533,7 @@ pub struct MuxArgs {
 
 /// The flags of `host-sim maze`.
 #[derive(Args)]
-pub struct MazeArgs {
+pub(crate) struct MazeArgs {
     /// Map file: `.` empty, letters for rocks and foods.
     #[arg(long, default_value = "maps/woods1.txt")]
     pub map: PathBuf,
@@ -548,7 +548,7 @@ pub struct MazeArgs {
 }
 
 /// Refuses `value` for `flag` unless `ok` (NaN never is).
-pub fn in_range(
+pub(crate) fn in_range(
     flag: &str,
     value: f32,
     range: &str,
@@ -562,13 +562,13 @@ pub fn in_range(
 }
 
 /// The command-line flag of a parameter.
-pub fn flag(param: Param) -> String {
+pub(crate) fn flag(param: Param) -> String {
     format!("--{}", param.name().replace('_', "-"))
 }
 
 /// Checks `params` for each strength type in `numerics`: its ranges, and
 /// that each type holds every rate within 5%; notes smaller differences.
-pub fn check_params(params: &Params, numerics: &[Numeric]) -> Result<(), CliError> {
+pub(crate) fn check_params(params: &Params, numerics: &[Numeric]) -> Result<(), CliError> {
     for &numeric in numerics {
         let (result, held) = with_numeric!(numeric, S => (
             params.validate_for::<S>(),

@@ -17,7 +17,7 @@ use std::path::Path;
 use std::time::Instant;
 
 /// `host-sim mux`: the multiplexer benchmark.
-pub fn mux(args: MuxArgs) -> Result<(), CliError> {
+pub(super) fn mux(args: MuxArgs) -> Result<(), CliError> {
     let MuxArgs { bits, common } = args;
     let mux = Multiplexer::new(bits)?;
     let defaults = host_sim::train::trials::mux_params();
@@ -43,7 +43,7 @@ pub fn mux(args: MuxArgs) -> Result<(), CliError> {
 }
 
 /// `host-sim maze`: the woods benchmark.
-pub fn maze(args: MazeArgs) -> Result<(), CliError> {
+pub(super) fn maze(args: MazeArgs) -> Result<(), CliError> {
     let MazeArgs {
         map,
         rocks,
@@ -81,7 +81,7 @@ pub fn maze(args: MazeArgs) -> Result<(), CliError> {
     finish(&common, "steps_to_food", &outcome, summary)
 }
 
-pub fn write_curve(path: &Path, column: &str, curve: &[TrialPoint]) -> Result<(), CliError> {
+pub(super) fn write_curve(path: &Path, column: &str, curve: &[TrialPoint]) -> Result<(), CliError> {
     let mut text = format!("trial,{column}\n");
     for point in curve {
         text.push_str(&format!("{},{:.6}\n", point.trial, point.value));
@@ -92,7 +92,7 @@ pub fn write_curve(path: &Path, column: &str, curve: &[TrialPoint]) -> Result<()
     })
 }
 
-pub fn config(
+pub(super) fn config(
     common: &Common,
     defaults: Params,
     trials: u32,
@@ -113,7 +113,7 @@ pub fn config(
     Ok(config)
 }
 
-pub fn finish(
+pub(super) fn finish(
     common: &Common,
     column: &str,
     outcome: &Outcome,

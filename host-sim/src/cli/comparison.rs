@@ -10,7 +10,7 @@ use serde_json::json;
 use std::time::Instant;
 
 /// `host-sim compare`: fixed point against floating point.
-pub fn compare(args: CompareArgs) -> Result<(), CliError> {
+pub(super) fn compare(args: CompareArgs) -> Result<(), CliError> {
     let CompareArgs {
         seeds,
         numerics,

@@ -11,7 +11,7 @@ macro_rules! outln {
     ($($arg:tt)*) => { crate::cli::emit(format_args!("{}\n", format_args!($($arg)*))) };
 }
 
-pub mod args;
+pub(crate) mod args;
 mod bench;
 mod comparison;
 mod robot;
@@ -28,7 +28,7 @@ use std::path::PathBuf;
 
 /// Everything that can stop a run, each with a message for the user.
 #[derive(Debug, thiserror::Error)]
-pub enum CliError {
+pub(crate) enum CliError {
     #[error(transparent)]
     Size(#[from] host_sim::env::mux::SizeError),
     #[error(transparent)]
@@ -64,7 +64,7 @@ pub enum CliError {
     Flag(String),
 }
 
-pub fn progress_bar(trials: u32, json: bool) -> ProgressBar {
+pub(crate) fn progress_bar(trials: u32, json: bool) -> ProgressBar {
     if json {
         return ProgressBar::hidden();
     }
@@ -78,7 +78,7 @@ pub fn progress_bar(trials: u32, json: bool) -> ProgressBar {
 }
 
 /// Runs the subcommand `cli` names.
-pub fn run(cli: Cli) -> Result<(), CliError> {
+pub(crate) fn run(cli: Cli) -> Result<(), CliError> {
     match cli.command {
         Command::Train(args) => robot::train(args),
         Command::Compare(args) => comparison::compare(args),
@@ -92,7 +92,7 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
 
 /// Writes to stdout; a reader that went away (`host-sim ... | head`) ends
 /// the program quietly instead of panicking.
-pub fn emit(args: std::fmt::Arguments) {
+pub(crate) fn emit(args: std::fmt::Arguments) {
     let mut stdout = std::io::stdout().lock();
     if let Err(e) = stdout.write_fmt(args).and_then(|()| stdout.flush()) {
         if e.kind() == std::io::ErrorKind::BrokenPipe {
@@ -105,7 +105,7 @@ pub fn emit(args: std::fmt::Arguments) {
 
 /// `text` with its control characters but line ends and tabs escaped, so
 /// an error quoting a file cannot drive the terminal.
-pub fn escaped(text: &str) -> String {
+pub(crate) fn escaped(text: &str) -> String {
     text.chars()
         .map(|c| match c {
             '\n' | '\t' => c.to_string(),

@@ -18,7 +18,7 @@ use std::path::Path;
 use std::time::{Duration, Instant};
 
 /// `host-sim train`: trains the robot and writes its outputs.
-pub fn train(args: TrainArgs) -> Result<(), CliError> {
+pub(super) fn train(args: TrainArgs) -> Result<(), CliError> {
     let TrainArgs {
         seed,
         numeric,
@@ -86,7 +86,7 @@ pub fn train(args: TrainArgs) -> Result<(), CliError> {
 }
 
 /// `host-sim eval`: runs a rules file frozen.
-pub fn eval(args: EvalArgs) -> Result<(), CliError> {
+pub(super) fn eval(args: EvalArgs) -> Result<(), CliError> {
     let EvalArgs {
         rules,
         steps,
@@ -125,7 +125,7 @@ pub fn eval(args: EvalArgs) -> Result<(), CliError> {
 }
 
 /// `host-sim ping`: the handshake and round trips with a device.
-pub fn ping(args: PingArgs) -> Result<(), CliError> {
+pub(super) fn ping(args: PingArgs) -> Result<(), CliError> {
     let PingArgs { target, numeric } = args;
     let (info, times) = round_trips(&target.target(), numeric)?;
     let ms = |d: Duration| d.as_secs_f64() * 1e3;
@@ -147,14 +147,14 @@ pub fn ping(args: PingArgs) -> Result<(), CliError> {
 }
 
 /// `host-sim show`: prints a rules file.
-pub fn show(args: ShowArgs) -> Result<(), CliError> {
+pub(super) fn show(args: ShowArgs) -> Result<(), CliError> {
     let ShowArgs { rules } = args;
     out!("{}", session::show_file(&rules)?);
     Ok(())
 }
 
 /// How long a device took to answer.
-pub struct PingTimes {
+pub(super) struct PingTimes {
     /// The handshake, the first request after opening the link.
     pub first: Duration,
     /// Later round trips, sorted.
@@ -162,7 +162,7 @@ pub struct PingTimes {
 }
 
 /// Round trips `ping` times after the handshake.
-pub const PING_ROUND_TRIPS: usize = 10;
+pub(super) const PING_ROUND_TRIPS: usize = 10;
 
 /// The handshake with `target`'s device, then [`PING_ROUND_TRIPS`] cheap
 /// requests: the first answer can wait on the link itself (QEMU's
