@@ -254,109 +254,128 @@ impl<S: Strength, const N: usize> Device<S, N> {
                 Response::Done
             }
             Request::Stats => Response::Stats(self.robot.stats()),
-            Request::SnapshotBegin { node } => {
-                let node = node_of(node)?;
-                let len = self
-                    .robot
-                    .snapshot_node(node, &mut self.buffer)
-                    .map_err(|_| ProtocolError::TooLarge)?;
-                let bytes = self.buffer.get(..len).ok_or(ProtocolError::TooLarge)?;
-                let crc = super::crc32(bytes);
-                let len = u16::try_from(len).map_err(|_| ProtocolError::TooLarge)?;
-                self.transfer = Transfer::Download { len };
-                Response::Snapshot {
-                    len,
-                    crc,
-                    chunks: len.div_ceil(CHUNK as u16),
-                }
-            }
-            Request::SnapshotChunk { index } => {
-                let Transfer::Download { len } = self.transfer else {
-                    return Err(ProtocolError::Transfer);
-                };
-                let start = usize::from(index)
-                    .checked_mul(CHUNK)
-                    .filter(|&start| start < usize::from(len))
-                    .ok_or(ProtocolError::Transfer)?;
-                let end = start.saturating_add(CHUNK).min(usize::from(len));
-                let bytes = self.buffer.get(start..end).ok_or(ProtocolError::Transfer)?;
-                let data = heapless::Vec::from_slice(bytes).map_err(|_| ProtocolError::TooLarge)?;
-                Response::Chunk { index, data }
-            }
-            Request::RestoreBegin { node, len, crc } => {
-                let node = node_of(node)?;
-                if usize::from(len) > SNAPSHOT_BYTES {
-                    return Err(ProtocolError::TooLarge);
-                }
-                self.transfer = Transfer::Upload {
-                    node,
-                    len,
-                    crc,
-                    received: 0,
-                    next: 0,
-                };
-                Response::Done
-            }
-            Request::RestoreChunk { index, data } => {
-                let Transfer::Upload {
-                    node,
-                    len,
-                    crc,
-                    received,
-                    next,
-                } = self.transfer
-                else {
-                    return Err(ProtocolError::Transfer);
-                };
-                // An empty chunk moves nothing but the chunk count; refused,
-                // it cannot run that count out.
-                if data.is_empty() {
-                    return Err(ProtocolError::EmptyChunk);
-                }
-                if index != next {
-                    return Err(ProtocolError::Transfer);
-                }
-                let end = usize::from(received)
-                    .checked_add(data.len())
-                    .filter(|&end| end <= usize::from(len))
-                    .ok_or(ProtocolError::Transfer)?;
-                let slot = self
-                    .buffer
-                    .get_mut(usize::from(received)..end)
-                    .ok_or(ProtocolError::Transfer)?;
-                slot.copy_from_slice(&data);
-                self.transfer = Transfer::Upload {
-                    node,
-                    len,
-                    crc,
-                    received: u16::try_from(end).map_err(|_| ProtocolError::Transfer)?,
-                    next: next.checked_add(1).ok_or(ProtocolError::Transfer)?,
-                };
-                Response::Done
-            }
-            Request::RestoreCommit => {
-                let Transfer::Upload {
-                    node,
-                    len,
-                    crc,
-                    received,
-                    ..
-                } = self.transfer
-                else {
-                    return Err(ProtocolError::Transfer);
-                };
-                self.transfer = Transfer::Idle;
-                let bytes = self
-                    .buffer
-                    .get(..usize::from(received))
-                    .ok_or(ProtocolError::Checksum)?;
-                if received != len || super::crc32(bytes) != crc {
-                    return Err(ProtocolError::Checksum);
-                }
-                self.robot.restore_node(node, bytes).map_err(engine)?;
-                Response::Done
-            }
+            Request::SnapshotBegin { node } => self.snapshot_begin(node)?,
+            Request::SnapshotChunk { index } => self.snapshot_chunk(index)?,
+            Request::RestoreBegin { node, len, crc } => self.restore_begin(node, len, crc)?,
+            Request::RestoreChunk { index, data } => self.restore_chunk(index, data)?,
+            Request::RestoreCommit => self.restore_commit()?,
         })
+    }
+
+    /// Starts a download of `node`'s rule base into the buffer.
+    fn snapshot_begin(&mut self, node: u8) -> Result<Response, ProtocolError> {
+        let node = node_of(node)?;
+        let len = self
+            .robot
+            .snapshot_node(node, &mut self.buffer)
+            .map_err(|_| ProtocolError::TooLarge)?;
+        let bytes = self.buffer.get(..len).ok_or(ProtocolError::TooLarge)?;
+        let crc = super::crc32(bytes);
+        let len = u16::try_from(len).map_err(|_| ProtocolError::TooLarge)?;
+        self.transfer = Transfer::Download { len };
+        Ok(Response::Snapshot {
+            len,
+            crc,
+            chunks: len.div_ceil(CHUNK as u16),
+        })
+    }
+
+    /// Chunk `index` of the download under way.
+    fn snapshot_chunk(&self, index: u16) -> Result<Response, ProtocolError> {
+        let Transfer::Download { len } = self.transfer else {
+            return Err(ProtocolError::Transfer);
+        };
+        let start = usize::from(index)
+            .checked_mul(CHUNK)
+            .filter(|&start| start < usize::from(len))
+            .ok_or(ProtocolError::Transfer)?;
+        let end = start.saturating_add(CHUNK).min(usize::from(len));
+        let bytes = self.buffer.get(start..end).ok_or(ProtocolError::Transfer)?;
+        let data = heapless::Vec::from_slice(bytes).map_err(|_| ProtocolError::TooLarge)?;
+        Ok(Response::Chunk { index, data })
+    }
+
+    /// Starts an upload of `len` bytes with CRC-32 `crc` for `node`.
+    fn restore_begin(&mut self, node: u8, len: u16, crc: u32) -> Result<Response, ProtocolError> {
+        let node = node_of(node)?;
+        if usize::from(len) > SNAPSHOT_BYTES {
+            return Err(ProtocolError::TooLarge);
+        }
+        self.transfer = Transfer::Upload {
+            node,
+            len,
+            crc,
+            received: 0,
+            next: 0,
+        };
+        Ok(Response::Done)
+    }
+
+    /// The next chunk of the upload under way.
+    fn restore_chunk(
+        &mut self,
+        index: u16,
+        data: heapless::Vec<u8, CHUNK>,
+    ) -> Result<Response, ProtocolError> {
+        let Transfer::Upload {
+            node,
+            len,
+            crc,
+            received,
+            next,
+        } = self.transfer
+        else {
+            return Err(ProtocolError::Transfer);
+        };
+        // An empty chunk moves nothing but the chunk count; refused,
+        // it cannot run that count out.
+        if data.is_empty() {
+            return Err(ProtocolError::EmptyChunk);
+        }
+        if index != next {
+            return Err(ProtocolError::Transfer);
+        }
+        let end = usize::from(received)
+            .checked_add(data.len())
+            .filter(|&end| end <= usize::from(len))
+            .ok_or(ProtocolError::Transfer)?;
+        let slot = self
+            .buffer
+            .get_mut(usize::from(received)..end)
+            .ok_or(ProtocolError::Transfer)?;
+        slot.copy_from_slice(&data);
+        self.transfer = Transfer::Upload {
+            node,
+            len,
+            crc,
+            received: u16::try_from(end).map_err(|_| ProtocolError::Transfer)?,
+            next: next.checked_add(1).ok_or(ProtocolError::Transfer)?,
+        };
+        Ok(Response::Done)
+    }
+
+    /// Checks the upload and swaps it in; the old rules stay on any error.
+    fn restore_commit(&mut self) -> Result<Response, ProtocolError> {
+        let Transfer::Upload {
+            node,
+            len,
+            crc,
+            received,
+            ..
+        } = self.transfer
+        else {
+            return Err(ProtocolError::Transfer);
+        };
+        self.transfer = Transfer::Idle;
+        let bytes = self
+            .buffer
+            .get(..usize::from(received))
+            .ok_or(ProtocolError::Checksum)?;
+        if received != len || super::crc32(bytes) != crc {
+            return Err(ProtocolError::Checksum);
+        }
+        self.robot.restore_node(node, bytes).map_err(ProtocolError::Engine)?;
+        Ok(Response::Done)
     }
 }
 
