@@ -1,6 +1,6 @@
 //! Learning parameters.
 //!
-//! The defaults were tuned on the 6- and 11-multiplexer (see the README's
+//! The defaults were tuned on the 6- and 11-multiplexer (see docs/engine.md's
 //! benchmark table): Wilson's ZCS rates on the paper's equations. They differ
 //! from Goldberg's SCS (C_bid 0.1, Tax_bid 0.01, GA every 25+ steps), which
 //! reaches about 0.90 on the 6-multiplexer; with these, 1.00.
