@@ -10,6 +10,9 @@ fn main() -> ExitCode {
         Ok(()) => ExitCode::SUCCESS,
         Err(error) => {
             eprintln!("host-sim: error: {}", cli::escaped(&error.to_string()));
+            if let Some(hint) = error.hint() {
+                eprintln!("host-sim: hint: {hint}");
+            }
             ExitCode::from(2)
         }
     }

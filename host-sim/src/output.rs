@@ -104,7 +104,7 @@ pub enum OutputError {
     #[error("{0}: not a directory")]
     NotADirectory(PathBuf),
     /// The directory holds results of an earlier run.
-    #[error("{dir}: holds the results of an earlier run ({files}); pass --force to replace them, or --out another directory")]
+    #[error("{dir}: holds the results of an earlier run ({files})")]
     Occupied {
         /// The directory.
         dir: PathBuf,
@@ -112,7 +112,7 @@ pub enum OutputError {
         files: String,
     },
     /// A file a run would write exists already.
-    #[error("{0}: exists already (an earlier run's); pass --force to replace it")]
+    #[error("{0}: exists already (an earlier run's)")]
     Exists(PathBuf),
     /// The directory cannot be created or read.
     #[error("{path}: {source}")]
@@ -194,7 +194,6 @@ mod tests {
         write_atomic(&dir.join("rules.lcsr"), b"old").unwrap();
         let error = claim_dir(&dir, &["curve.csv", "rules.lcsr"], false).unwrap_err();
         assert!(error.to_string().contains("rules.lcsr"), "{error}");
-        assert!(error.to_string().contains("--force"), "{error}");
         claim_dir(&dir, &["rules.lcsr"], true).unwrap();
         let file = dir.join("rules.lcsr");
         assert!(matches!(

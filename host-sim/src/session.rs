@@ -91,7 +91,7 @@ pub enum RobotError {
     #[error(transparent)]
     Remote(#[from] RemoteError),
     /// The monolithic baseline asked to run on a device.
-    #[error("the monolithic baseline runs only in process, not over --link {0}")]
+    #[error("the monolithic baseline runs only in process, not over the link {0}")]
     MonolithicLink(LinkSpec),
 }
 

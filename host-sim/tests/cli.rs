@@ -665,7 +665,7 @@ fn bad_compare_input_exits_2_with_a_clear_error() {
             &["--seeds", "18446744073709551615"][..],
             "is not in 1..=1000",
         ),
-        (&["--numerics", "i16f16,i16f16"][..], "lists i16f16 twice"),
+        (&["--numerics", "i16f16,i16f16"][..], "i16f16 is listed twice"),
         (&["--jobs", "0"][..], "0 is not in 1..=256"),
         (
             &["--numerics", "i20f12", "--life-tax", "0.0001"][..],
@@ -673,7 +673,7 @@ fn bad_compare_input_exits_2_with_a_clear_error() {
         ),
         (
             &["--link", "qemu", "--numerics", "f64"][..],
-            "--link qemu has nothing to run",
+            "the link qemu has nothing to run",
         ),
         (
             &[

@@ -64,6 +64,43 @@ pub(crate) enum CliError {
     Flag(String),
 }
 
+impl CliError {
+    /// Which flag mends the error, when one does: the library's errors say
+    /// what is wrong, the command line which of its flags to change.
+    pub(crate) fn hint(&self) -> Option<String> {
+        let remote = |e: &RemoteError| match e {
+            RemoteError::Numeric { device, .. } => Some(format!("pass --numeric {device}")),
+            RemoteError::FirmwareWithoutQemu(_) => Some("--firmware needs --link qemu".into()),
+            _ => None,
+        };
+        match self {
+            CliError::Output(OutputError::Occupied { .. }) => {
+                Some("pass --force to replace them, or --out another directory".into())
+            }
+            CliError::Output(OutputError::Exists(_)) => Some("pass --force to replace it".into()),
+            CliError::Remote(e) | CliError::Robot(RobotError::Remote(e)) => remote(e),
+            CliError::Robot(RobotError::MonolithicLink(_)) => {
+                Some("drop --link, or train --mode modular or holistic".into())
+            }
+            CliError::Compare(e) => match e {
+                CompareError::NoSeeds => Some("--seeds 1 or more".into()),
+                CompareError::NoNumerics | CompareError::Duplicate(_) => {
+                    Some("list each type once in --numerics".into())
+                }
+                CompareError::NoJobs => Some("--jobs 1 or more".into()),
+                CompareError::NoFirmware(_) => {
+                    Some("--numerics i16f16,f32, or pass --firmware".into())
+                }
+                CompareError::NothingOnDevice(_) => Some("add i16f16 or f32 to --numerics".into()),
+                CompareError::DeviceJobs(..) => Some("--jobs 1".into()),
+                CompareError::OneDevice { .. } => Some("list one type in --numerics".into()),
+                _ => None,
+            },
+            _ => None,
+        }
+    }
+}
+
 pub(crate) fn progress_bar(trials: u32, json: bool) -> ProgressBar {
     if json {
         return ProgressBar::hidden();

@@ -87,34 +87,34 @@ pub struct Comparison {
 /// Why a comparison cannot run or be written.
 #[derive(Debug, thiserror::Error)]
 pub enum CompareError {
-    /// `--seeds 0`.
-    #[error("compare needs at least one seed: --seeds 1 or more")]
+    /// No seed to run.
+    #[error("compare needs at least one seed")]
     NoSeeds,
-    /// An empty `--numerics`.
-    #[error("compare needs at least one numeric type in --numerics")]
+    /// No numeric type to compare.
+    #[error("compare needs at least one numeric type")]
     NoNumerics,
     /// A type listed twice.
-    #[error("--numerics lists {0} twice")]
+    #[error("the numeric type {0} is listed twice")]
     Duplicate(&'static str),
-    /// `--jobs 0`.
-    #[error("--jobs must be at least 1")]
+    /// No job to run the runs on.
+    #[error("compare needs at least one job")]
     NoJobs,
     /// A type with no firmware build for a `qemu` link.
     #[error(
-        "no {0} link firmware to boot on --link qemu: \
-         compare runs only i16f16 and f32 there (--numerics i16f16,f32), or pass --firmware"
+        "no {0} link firmware to boot under QEMU: the built ones are i16f16 and f32 \
+         (or give a firmware ELF)"
     )]
     NoFirmware(&'static str),
     /// A device link with no type to run on it (the f64 reference runs in process).
-    #[error("--link {0} has nothing to run: f64 is the in-process reference, list another type")]
+    #[error("the link {0} has nothing to run: f64 is the in-process reference, list another type")]
     NothingOnDevice(LinkSpec),
     /// Several runs at once on one device.
-    #[error("--link {0} is one device: it takes one run at a time, not --jobs {1}")]
+    #[error("the link {0} is one device: it takes one run at a time, not {1}")]
     DeviceJobs(LinkSpec, usize),
     /// Several types for one device build.
-    #[error("{what} is one device build, so it takes one numeric type in --numerics, not {count}")]
+    #[error("{what} is one device build, so it takes one numeric type, not {count}")]
     OneDevice {
-        /// `--firmware` or the link.
+        /// The firmware or the link.
         what: String,
         /// Types listed.
         count: usize,
@@ -190,8 +190,8 @@ impl Comparison {
             return Err(CompareError::NothingOnDevice(link.clone()));
         }
         let one_device = match (&self.target.firmware, link) {
-            (Some(_), _) => Some("--firmware".to_string()),
-            (None, LinkSpec::Tcp(_) | LinkSpec::Serial { .. }) => Some(format!("--link {link}")),
+            (Some(elf), _) => Some(format!("the firmware {}", elf.display())),
+            (None, LinkSpec::Tcp(_) | LinkSpec::Serial { .. }) => Some(format!("the link {link}")),
             (None, LinkSpec::InProcess | LinkSpec::Qemu) => None,
         };
         if let Some(what) = one_device.filter(|_| on_device.len() > 1) {

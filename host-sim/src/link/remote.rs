@@ -43,7 +43,7 @@ pub enum RemoteError {
     #[error(transparent)]
     Link(#[from] LinkError),
     /// The device runs another strength type.
-    #[error("the device runs {device} strengths, not {host}: pass --numeric {device}")]
+    #[error("the device runs {device} strengths, not {host}")]
     Numeric {
         /// The device's type.
         device: String,
@@ -58,8 +58,8 @@ pub enum RemoteError {
         /// The cause.
         source: std::io::Error,
     },
-    /// `--firmware` names an ELF to boot, which only a `qemu` link does.
-    #[error("--firmware is for --link qemu, not --link {0}")]
+    /// A firmware ELF to boot, which only a `qemu` link does.
+    #[error("a firmware ELF is booted only on the qemu link, not on {0}")]
     FirmwareWithoutQemu(LinkSpec),
     /// The in-process device refused its parameters.
     #[error("classifier system: {0}")]

@@ -374,7 +374,9 @@ impl<S: Strength, const N: usize> Device<S, N> {
         if received != len || super::crc32(bytes) != crc {
             return Err(ProtocolError::Checksum);
         }
-        self.robot.restore_node(node, bytes).map_err(ProtocolError::Engine)?;
+        self.robot
+            .restore_node(node, bytes)
+            .map_err(ProtocolError::Engine)?;
         Ok(Response::Done)
     }
 }
