@@ -665,7 +665,10 @@ fn bad_compare_input_exits_2_with_a_clear_error() {
             &["--seeds", "18446744073709551615"][..],
             "is not in 1..=1000",
         ),
-        (&["--numerics", "i16f16,i16f16"][..], "i16f16 is listed twice"),
+        (
+            &["--numerics", "i16f16,i16f16"][..],
+            "i16f16 is listed twice",
+        ),
         (&["--jobs", "0"][..], "0 is not in 1..=256"),
         (
             &["--numerics", "i20f12", "--life-tax", "0.0001"][..],
