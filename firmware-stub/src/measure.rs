@@ -1,6 +1,6 @@
-//! The `measure` feature: SysTick timings of the trained self-test system,
-//! printed as `measure NAME TICKS` lines for `scripts/qemu-measure`, which
-//! turns them into instructions (valid under `-icount shift=6` only).
+//! SysTick timings of the trained self-test system, for the `measure`
+//! program: printed as `measure NAME TICKS` lines for `cargo xtask measure`,
+//! which turns them into instructions (valid under `-icount shift=6` only).
 //!
 //! First a calibration, to check the ticks-to-instructions formula on the
 //! spot: an empty region, 1000 and 2000 straight-line `nop`s, and
@@ -10,20 +10,23 @@
 //! was right, end of episode), split by whether the GA ran in the step;
 //! each figure is min, mean and max over its steps.
 //!
-//! Then `report_hierarchy` (module `hierarchy`) times the real controller,
-//! the robot hierarchy, except with the `microbit` feature: the hierarchy's
-//! 11.7 KB fit the micro:bit's 16 KB of RAM next to the self-test system, but
-//! building it (`Hierarchy::new` returns it by value) takes a stack frame of
-//! about 21 KB.
+//! Then [`report_hierarchy`] times the real controller, the robot
+//! hierarchy, on boards with the RAM for it ([`HIERARCHY_FITS`]): on the
+//! micro:bit the hierarchy's 11.7 KB fit the 16 KB of RAM next to the
+//! self-test system, but building it (`Hierarchy::new` returns it by value)
+//! takes a stack frame of about 21 KB.
 
-#[cfg(not(feature = "microbit"))]
 mod hierarchy;
 
-use crate::board::Ticks;
+use crate::console::text::log;
+use crate::ticks::Ticks;
 use lcs_nostd::{ClassifierSystem, Message, Mode, Strength};
 
-#[cfg(not(feature = "microbit"))]
 pub use hierarchy::report_hierarchy;
+
+/// Whether the board's RAM holds the hierarchy measurement: its 11.7 KB of
+/// state, the self-test system and the ~21 KB stack frame that builds it.
+pub const HIERARCHY_FITS: bool = crate::board::RAM_BYTES >= 40 * 1024;
 
 /// Steps measured of each kind.
 pub const STEPS: u32 = 32;
@@ -77,19 +80,19 @@ impl Summary {
 
     fn print(&self, name: &str) {
         if self.count == 0 {
-            crate::board::log(format_args!("measure {name}.count 0"));
+            log(format_args!("measure {name}.count 0"));
             return;
         }
         let mean = self.sum / u64::from(self.count);
-        crate::board::log(format_args!("measure {name}.count {}", self.count));
-        crate::board::log(format_args!("measure {name}.min {}", self.min));
-        crate::board::log(format_args!("measure {name}.mean {mean}"));
-        crate::board::log(format_args!("measure {name}.max {}", self.max));
+        log(format_args!("measure {name}.count {}", self.count));
+        log(format_args!("measure {name}.min {}", self.min));
+        log(format_args!("measure {name}.mean {mean}"));
+        log(format_args!("measure {name}.max {}", self.max));
     }
 }
 
 fn print(name: &str, ticks: u32) {
-    crate::board::log(format_args!("measure {name} {ticks}"));
+    log(format_args!("measure {name} {ticks}"));
 }
 
 /// Prints the calibration, then times exploit and learning steps of `lcs`

@@ -10,11 +10,12 @@
 //! mean and max over its cycles.
 
 use super::Summary;
-use crate::board::Ticks;
+use crate::console::{self, text::log};
+use crate::ticks::Ticks;
 use lcs_nostd::robot::{robot_params, Controller, Hierarchy, Inputs, Node, Percept, Plan, NODES};
 use lcs_nostd::{Strength, Xoshiro128};
 
-/// The robot hierarchy as the link firmware runs it (`serve` in `main.rs`).
+/// The robot hierarchy as the link program runs it.
 type Robot = Hierarchy<crate::Number, 64, 64, 64, 64, 64>;
 
 /// Learning cycles of the hierarchy before any is timed.
@@ -51,11 +52,11 @@ fn ga_runs(robot: &Robot) -> u32 {
 /// cycle fails.
 pub fn report_hierarchy(ticks: &mut Ticks) {
     let Ok(robot) = Robot::new(robot_params(), 1, Inputs::Needed) else {
-        crate::board::log(format_args!("bad hierarchy configuration"));
-        crate::board::exit(false)
+        log(format_args!("bad hierarchy configuration"));
+        console::exit(false)
     };
     let Some(robot) = cortex_m::singleton!(: Robot = robot) else {
-        crate::board::exit(false)
+        console::exit(false)
     };
     let mut rng = Xoshiro128::from_u64(3);
     let reward = crate::Number::from_f32(100.0);
@@ -98,7 +99,7 @@ pub fn report_hierarchy(ticks: &mut Ticks) {
     no_ga.print("hierarchy-learn-nga");
     with_ga.print("hierarchy-learn-ga");
     if failed || exploit_failed {
-        crate::board::log(format_args!("hierarchy cycle failed"));
-        crate::board::exit(false)
+        log(format_args!("hierarchy cycle failed"));
+        console::exit(false)
     }
 }

@@ -1,5 +1,6 @@
-//! Cycle measurement with SysTick (instructions = ticks * 40 / 64 under QEMU `-icount shift=6`). DWT's cycle counter
-//! reads 0 under QEMU; SysTick on the core clock does count.
+//! Time measurement with SysTick, the core's 24-bit timer on every
+//! Cortex-M. DWT's cycle counter reads 0 under QEMU; SysTick on the core
+//! clock does count.
 //!
 //! SysTick runs free on the core clock (`SystClkSource::Core`) from the
 //! largest reload, `0x00FF_FFFF`, so it wraps every 2^24 ticks. A measurement
@@ -7,34 +8,25 @@
 //! wrap, so **a measured region must be shorter than 2^24 ticks** (0.67 s at
 //! 25 MHz); a longer one comes out short by a multiple of 2^24.
 //!
-//! Under QEMU `-machine mps2-an386 -icount shift=6,align=off,sleep=off` a tick
-//! is 40 ns of virtual time (the 25 MHz SYSCLK) and an instruction takes
-//! 2^6 = 64 ns, so instructions = ticks * 40 / 64 ([`ticks_to_instructions`]).
-//! The count includes the first of the two counter reads: 1000 `nop`s between
-//! them read as 1601.6 ticks, i.e. 1001 instructions (checked by the `measure`
-//! feature's calibration). QEMU counts instructions, not cycles. On
-//! `-machine microbit` (nRF51, 16 MHz) a tick is 62.5 ns instead:
-//! instructions = ticks * 62.5 / 64. Without `-icount` ticks follow the
-//! host's clock and mean little.
+//! The firmware reports ticks; the host turns them into instructions
+//! (`cargo xtask measure`, one formula, `xtask/src/measure.rs`): under QEMU
+//! `-icount shift=6,align=off,sleep=off` an instruction takes 2^6 = 64 ns of
+//! virtual time and a tick lasts one period of the board's core clock
+//! (`board::CORE_CLOCK_HZ`, recorded in the ELF by [`board_note!`]): 40 ns
+//! on `mps2-an386` (25 MHz), 62.5 ns on `microbit` (16 MHz), so
+//! instructions = ticks * 40 / 64 there. The count includes the first of the
+//! two counter reads: 1000 `nop`s between them read as 1601.6 ticks on
+//! `mps2-an386`, i.e. 1001 instructions (checked by the `measure` program's
+//! calibration). QEMU counts instructions, not cycles. Without `-icount`
+//! ticks follow the host's clock and mean little.
+//!
+//! [`board_note!`]: crate::board_note
 
 use core::sync::atomic::{compiler_fence, Ordering};
 use cortex_m::peripheral::{syst::SystClkSource, SYST};
 
 /// SysTick's reload: the counter's full 24 bits.
 pub const RELOAD: u32 = 0x00FF_FFFF;
-
-/// Virtual nanoseconds per SysTick tick on `mps2-an386` (25 MHz core clock).
-pub const NS_PER_TICK: u32 = 40;
-/// Virtual nanoseconds per instruction under QEMU `-icount shift=6`.
-pub const NS_PER_INSTRUCTION_ICOUNT6: u32 = 64;
-
-/// Instructions executed in `ticks` under QEMU `-icount shift=6` on
-/// `mps2-an386` (`ticks * 40 / 64`, rounded down).
-#[allow(dead_code, reason = "the host scripts convert for now")]
-pub const fn ticks_to_instructions(ticks: u32) -> u32 {
-    // ticks < 2^24, so ticks * 40 < 2^30: no overflow.
-    ticks * NS_PER_TICK / NS_PER_INSTRUCTION_ICOUNT6
-}
 
 /// SysTick, free-running as a 24-bit down-counter for [`Ticks::measure`].
 /// Its interrupt stays off.
@@ -67,7 +59,7 @@ impl Ticks {
 
     /// Runs `region` and returns the ticks it took, counted between two
     /// counter reads around it; the result includes the cost of one read and
-    /// the call (see the `measure` feature's `empty` figure for how much).
+    /// the call (see the `measure` program's `empty` figure for how much).
     /// `region` must take fewer than 2^24 ticks (see the module docs).
     pub fn measure<F: FnOnce()>(&mut self, region: F) -> u32 {
         let start = self.now();

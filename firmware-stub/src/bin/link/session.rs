@@ -1,4 +1,4 @@
-//! What the link build logs about a session: a `Hello` opening it, and
+//! What the link program logs about a session: a `Hello` opening it, and
 //! refused requests with their [`ProtocolError`], rate-limited so that a
 //! stream of garbage does not flood the console.
 

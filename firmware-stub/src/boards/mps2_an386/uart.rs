@@ -31,7 +31,7 @@ const CTRL_TX_ENABLE: u32 = 1 << 0;
 const CTRL_RX_ENABLE: u32 = 1 << 1;
 
 /// The peripheral clock of the APB UARTs on `mps2-an386`.
-pub const SYSCLK_HZ: u32 = 25_000_000;
+pub const SYSCLK_HZ: u32 = super::CORE_CLOCK_HZ;
 /// The line rate [`Uart0`] is set up for. QEMU ignores the divider.
 pub const BAUD: u32 = 115_200;
 

@@ -1,0 +1,67 @@
+//! The link program: the device end of the serial link. The robot hierarchy
+//! (5 x 64 classifiers) lives in static memory and answers the host's
+//! frames on UART0 (`lcs_nostd::protocol::Device`), no heap.
+//!
+//! It logs with `defmt` on the semihosting console: boot, session events
+//! ([`session`]) and panics. Decode it with the ELF: `cargo xtask
+//! qemu` (the runner) or `host_sim::target_log`.
+
+#![no_std]
+#![no_main]
+
+mod session;
+
+use cortex_m_rt::entry;
+use firmware_stub::board::{Board, Uart};
+use firmware_stub::console::{self, defmt as log};
+use firmware_stub::{Number, CLASSIFIERS};
+use lcs_nostd::Strength;
+
+/// Identifies this firmware in the link's handshake.
+const BUILD: &str = concat!("firmware-stub ", env!("CARGO_PKG_VERSION"));
+
+#[entry]
+fn main() -> ! {
+    let Some(board) = Board::take() else {
+        console::exit(false)
+    };
+    serve(board.uart)
+}
+
+/// The device end of the link: every frame from UART0 gets its answer.
+fn serve(mut uart: Uart) -> ! {
+    use embedded_io::{Read, Write};
+    use lcs_nostd::protocol::Device;
+    let Ok(device) = Device::<Number, CLASSIFIERS>::new(lcs_nostd::robot::robot_params(), 1, BUILD)
+    else {
+        defmt::error!("bad configuration");
+        console::exit(false)
+    };
+    let Some(device) = cortex_m::singleton!(: Device<Number, CLASSIFIERS> = device) else {
+        console::exit(false)
+    };
+    defmt::info!(
+        "boot: {=str}, {=str}, {=usize} classifiers per node, protocol v{=u16}",
+        BUILD,
+        Number::NAME,
+        CLASSIFIERS,
+        lcs_nostd::protocol::PROTOCOL_VERSION
+    );
+    let mut session = session::Log::new();
+    let mut buf = [0u8; 64];
+    loop {
+        let Ok(count) = uart.read(&mut buf);
+        device.receive_observed(
+            &buf[..count],
+            |reply| {
+                let Ok(()) = uart.write_all(reply);
+            },
+            |reply| session.reply(reply),
+        );
+    }
+}
+
+#[panic_handler]
+fn panic(info: &core::panic::PanicInfo) -> ! {
+    log::panic(info)
+}

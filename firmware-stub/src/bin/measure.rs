@@ -1,0 +1,43 @@
+//! The measure program: the self-test, then SysTick timings of the trained
+//! system's steps and of cycles of the robot hierarchy, printed as
+//! `measure NAME TICKS` lines (`firmware_stub::measure`). Run it with
+//! `cargo xtask measure`, which boots it under QEMU with `-icount` and turns
+//! ticks into instructions.
+
+#![no_std]
+#![no_main]
+
+use cortex_m_rt::entry;
+use firmware_stub::board::{self, Board};
+use firmware_stub::console::{self, text};
+use firmware_stub::measure;
+use firmware_stub::self_test::{self, SelfTest};
+
+#[entry]
+fn main() -> ! {
+    let Some(mut board) = Board::take() else {
+        console::exit(false)
+    };
+    let mut test = SelfTest::run();
+    let SelfTest { lcs, env, .. } = &mut test;
+    measure::report(
+        lcs,
+        &mut || self_test::percept(env),
+        self_test::reward(),
+        &mut board.ticks,
+    );
+    if measure::HIERARCHY_FITS {
+        measure::report_hierarchy(&mut board.ticks);
+    } else {
+        text::log(format_args!(
+            "hierarchy not measured: building it needs more stack than the {}'s RAM has",
+            board::NAME
+        ));
+    }
+    console::exit(test.passed())
+}
+
+#[panic_handler]
+fn panic(info: &core::panic::PanicInfo) -> ! {
+    text::panic(info)
+}

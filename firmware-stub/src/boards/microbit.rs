@@ -1,0 +1,33 @@
+//! QEMU `microbit`, the BBC micro:bit (nRF51822, Cortex-M0, 16 MHz;
+//! `memory-microbit.x`: 256 KiB flash, 16 KiB RAM), for the
+//! `thumbv6m-none-eabi` build: SysTick for measurement ([`Ticks`]). There is
+//! no UART driver, so the programs that need one (`link`, `uart-echo`) do
+//! not build for this board.
+
+pub use crate::ticks::Ticks;
+
+/// The board's name, as the programs print it.
+pub const NAME: &str = "micro:bit";
+/// The core clock, which SysTick counts.
+pub const CORE_CLOCK_HZ: u32 = 16_000_000;
+/// Size of the RAM region in `memory-microbit.x`.
+pub const RAM_BYTES: usize = 16 * 1024;
+
+crate::board_note!("microbit", CORE_CLOCK_HZ);
+
+/// The board's peripherals the firmware uses, each with one owner.
+pub struct Board {
+    /// SysTick, free-running for cycle measurement.
+    pub ticks: Ticks,
+}
+
+impl Board {
+    /// Sets up SysTick; `None` on a second call (it takes the core
+    /// peripherals through [`cortex_m::Peripherals::take`]).
+    pub fn take() -> Option<Self> {
+        let core = cortex_m::Peripherals::take()?;
+        Some(Board {
+            ticks: Ticks::new(core.SYST),
+        })
+    }
+}

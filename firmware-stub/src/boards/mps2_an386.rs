@@ -1,0 +1,41 @@
+//! QEMU `mps2-an386` (Cortex-M4F, 25 MHz; `memory-mps2-an386.x`: 4 MiB code
+//! SRAM at 0x0, 4 MiB SRAM at 0x2000_0000): UART0, the serial link's port
+//! ([`Uart`], CMSDK APB UART), and SysTick for measurement ([`Ticks`]).
+//! Everything in the firmware that touches this machine rather than the
+//! core lives here. The `thumbv6m-none-eabi` build boots here too: ARMv6-M
+//! is a subset of ARMv7E-M.
+
+mod uart;
+
+pub use crate::ticks::Ticks;
+/// The link's UART: UART0.
+pub type Uart = uart::Uart0;
+
+/// The board's name, as the programs print it.
+pub const NAME: &str = "mps2-an386";
+/// SYSCLK: the core clock (SysTick counts it) and the APB UARTs' clock.
+pub const CORE_CLOCK_HZ: u32 = 25_000_000;
+/// Size of the RAM region in `memory-mps2-an386.x`.
+pub const RAM_BYTES: usize = 4 * 1024 * 1024;
+
+crate::board_note!("mps2-an386", CORE_CLOCK_HZ);
+
+/// The board's peripherals the firmware uses, each with one owner.
+pub struct Board {
+    /// UART0, set up for 115200 baud, polled.
+    pub uart: Uart,
+    /// SysTick, free-running for cycle measurement.
+    pub ticks: Ticks,
+}
+
+impl Board {
+    /// Sets up UART0 and SysTick; `None` on a second call (it takes the core
+    /// peripherals through [`cortex_m::Peripherals::take`]).
+    pub fn take() -> Option<Self> {
+        let core = cortex_m::Peripherals::take()?;
+        Some(Board {
+            uart: Uart::new(),
+            ticks: Ticks::new(core.SYST),
+        })
+    }
+}

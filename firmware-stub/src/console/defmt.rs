@@ -1,0 +1,21 @@
+//! The defmt console: `defmt` frames over semihosting (`defmt-semihosting`,
+//! the global logger), decoded on the host with the ELF's table. Log with
+//! `defmt`'s macros.
+
+use core::panic::PanicInfo;
+// The defmt global logger: frames go to the semihosting console.
+use defmt_semihosting as _;
+
+/// Reports a panic as an `error` frame (file, line, message) and ends the
+/// run with failure.
+pub fn panic(info: &PanicInfo) -> ! {
+    if super::first_panic() {
+        // On one line: `PanicInfo`'s Display puts the message on a second.
+        let message = info.message();
+        match info.location() {
+            Some(at) => ::defmt::error!("panic at {}: {}", at, ::defmt::Display2Format(&message)),
+            None => ::defmt::error!("panic: {}", ::defmt::Display2Format(&message)),
+        }
+    }
+    super::exit(false)
+}

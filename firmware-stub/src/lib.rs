@@ -1,0 +1,101 @@
+//! Firmware for the learning-classifier controller on a Cortex-M (QEMU
+//! `mps2-an386`, and `microbit` for some programs): the library the
+//! programs in `src/bin/` share. Each program is its own ELF:
+//! - `link`: the device end of the serial link, the robot hierarchy
+//!   (5 x 64 classifiers) in static memory answering the host's frames on
+//!   UART0 (`lcs_nostd::protocol::Device`), logging with defmt;
+//! - `self-test`: one 64-classifier system learns to copy the first bit of a
+//!   16-bit percept, then reports its exploit accuracy and a checksum of its
+//!   rule base ([`self_test`]), so host and target runs can be compared;
+//! - `measure`: the self-test, then SysTick timings of that system's steps
+//!   and of cycles of the robot hierarchy ([`measure`], `cargo xtask measure`);
+//! - `uart-echo`: echoes UART0 until byte 0x04 (`cargo xtask uart-echo-check`).
+//!
+//! Run one under QEMU with `cargo xtask run <program>` (README, "The thumb
+//! target").
+//!
+//! **Board**: one module per board in `src/boards/`, chosen by the one
+//! `board-*` feature in the block below ([`board`]); `build.rs` picks its
+//! memory layout, `memory-<board>.x`. A board module provides `NAME`,
+//! `CORE_CLOCK_HZ`, `RAM_BYTES`, a `Board` with `take()` and a `ticks`
+//! field ([`ticks::Ticks`]), and, if it has the link's UART (feature
+//! `link-uart`), a `uart` field of type `Uart` (`embedded-io`, plus
+//! `take_rx_overrun`). It records its QEMU machine and clock in the ELF
+//! with [`board_note!`]. A second board is a new file, a memory layout and
+//! a feature.
+//!
+//! **Console**: semihosting, one format per program ([`console`]): text
+//! lines or defmt frames. Every program registers the panic handler of its
+//! format.
+
+#![no_std]
+
+pub mod console;
+pub mod measure;
+pub mod self_test;
+pub mod ticks;
+
+mod boards {
+    cfg_if::cfg_if! {
+        if #[cfg(all(feature = "board-mps2-an386", not(feature = "board-microbit")))] {
+            pub mod mps2_an386;
+            pub use mps2_an386 as board;
+        } else if #[cfg(all(feature = "board-microbit", not(feature = "board-mps2-an386")))] {
+            pub mod microbit;
+            pub use microbit as board;
+        } else {
+            compile_error!(
+                "enable exactly one board feature: board-mps2-an386 (the default) \
+                 or, with --no-default-features, board-microbit"
+            );
+        }
+    }
+}
+/// The board this build is for (see the crate docs).
+pub use boards::board;
+
+#[cfg(any(
+    all(feature = "f32", feature = "f64"),
+    all(feature = "f32", feature = "i20f12"),
+    all(feature = "f64", feature = "i20f12"),
+))]
+compile_error!("the numeric features f32, f64 and i20f12 exclude each other: enable at most one");
+
+/// The numeric type of the controller: `I16F16` fixed point unless one of the
+/// features `f32`, `f64` or `i20f12` picks another.
+#[cfg(not(any(feature = "f32", feature = "f64", feature = "i20f12")))]
+pub type Number = lcs_nostd::I16F16;
+/// The numeric type of the controller (feature `f32`).
+#[cfg(feature = "f32")]
+pub type Number = f32;
+/// The numeric type of the controller (feature `f64`).
+#[cfg(feature = "f64")]
+pub type Number = f64;
+/// The numeric type of the controller (feature `i20f12`).
+#[cfg(feature = "i20f12")]
+pub type Number = lcs_nostd::I20F12;
+
+/// Classifiers per system, in the self-test and in every node of the link
+/// program's hierarchy.
+pub const CLASSIFIERS: usize = 64;
+
+/// Records the board in the ELF for the host, at no cost in flash or RAM: a
+/// section `.firmware_board` that is not loaded, holding
+/// `qemu-machine=<machine> core-clock-hz=<hz>`. `cargo xtask qemu` boots the
+/// ELF on that QEMU machine, and `cargo xtask measure` turns SysTick ticks
+/// into time with that clock. `build.rs` makes the linker keep it in every
+/// program (`--undefined=__firmware_board_note`), even one that uses
+/// nothing else from the board module.
+#[macro_export]
+macro_rules! board_note {
+    ($machine:literal, $core_clock_hz:expr) => {
+        core::arch::global_asm!(
+            ".pushsection .firmware_board,\"\",%progbits",
+            ".globl __firmware_board_note",
+            "__firmware_board_note:",
+            concat!(".ascii \"qemu-machine=", $machine, " core-clock-hz={hz}\\n\""),
+            ".popsection",
+            hz = const $core_clock_hz,
+        );
+    };
+}
