@@ -2,20 +2,30 @@
 //! `-semihosting-config enable=on,target=native`), and the end of a run.
 //!
 //! A program's console carries one format, never both: text lines
-//! ([`text`]: self-test, measure, uart-echo), which the host reads as
+//! ([`text`]: self-test, measure, uart-echo, fault), which the host reads as
 //! they are, or defmt frames ([`defmt`]: the link program, through
 //! `defmt-semihosting`), which the host decodes with the ELF's table
 //! (`cargo xtask qemu`, `host_sim::target_log`). Each program registers the
-//! panic handler of its format:
+//! panic and HardFault handlers of its format:
 //!
 //! ```ignore
+//! use cortex_m_rt::{exception, ExceptionFrame};
 //! use firmware_stub::console::text as console;
+//!
+//! #[exception]
+//! unsafe fn HardFault(frame: &ExceptionFrame) -> ! {
+//!     console::hard_fault(frame)
+//! }
 //!
 //! #[panic_handler]
 //! fn panic(info: &core::panic::PanicInfo) -> ! {
 //!     console::panic(info)
 //! }
 //! ```
+//!
+//! Both report on the console and end the run with failure: under QEMU the
+//! emulator exits with status 1 at once, instead of the core spinning until
+//! a script's timeout.
 
 pub mod defmt;
 pub mod text;

@@ -9,7 +9,9 @@
 //!   rule base ([`self_test`]), so host and target runs can be compared;
 //! - `measure`: the self-test, then SysTick timings of that system's steps
 //!   and of cycles of the robot hierarchy ([`measure`], `cargo xtask measure`);
-//! - `uart-echo`: echoes UART0 until byte 0x04 (`cargo xtask uart-echo-check`).
+//! - `uart-echo`: echoes UART0 until byte 0x04 (`cargo xtask uart-echo-check`);
+//! - `fault`: reads an invalid address, so the HardFault handler reports it
+//!   and ends the run with failure (`cargo xtask fault-check`).
 //!
 //! Run one under QEMU with `cargo xtask run <program>` (README, "The thumb
 //! target").
@@ -17,7 +19,7 @@
 //! **Board**: one module per board in `src/boards/`, chosen by the one
 //! `board-*` feature in the block below ([`board`]); `build.rs` picks its
 //! memory layout, `memory-<board>.x`. A board module provides `NAME`,
-//! `CORE_CLOCK_HZ`, `RAM_BYTES`, a `Board` with `take()` and a `ticks`
+//! `CORE_CLOCK_HZ`, `RAM_BYTES`, `UNMAPPED`, a `Board` with `take()` and a `ticks`
 //! field ([`ticks::Ticks`]), and, if it has the link's UART (feature
 //! `link-uart`), a `uart` field of type `Uart` (`embedded-io`, plus
 //! `take_rx_overrun`). It records its QEMU machine and clock in the ELF
@@ -25,8 +27,9 @@
 //! a feature.
 //!
 //! **Console**: semihosting, one format per program ([`console`]): text
-//! lines or defmt frames. Every program registers the panic handler of its
-//! format.
+//! lines or defmt frames. Every program registers the panic and HardFault
+//! handlers of its format, so a fault is reported and ends the run instead
+//! of hanging.
 
 #![no_std]
 

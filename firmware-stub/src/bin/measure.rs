@@ -7,7 +7,7 @@
 #![no_std]
 #![no_main]
 
-use cortex_m_rt::entry;
+use cortex_m_rt::{entry, exception, ExceptionFrame};
 use firmware_stub::board::{self, Board};
 use firmware_stub::console::{self, text};
 use firmware_stub::measure;
@@ -35,6 +35,11 @@ fn main() -> ! {
         ));
     }
     console::exit(test.passed())
+}
+
+#[exception]
+unsafe fn HardFault(frame: &ExceptionFrame) -> ! {
+    text::hard_fault(frame)
 }
 
 #[panic_handler]

@@ -5,7 +5,7 @@
 #![no_std]
 #![no_main]
 
-use cortex_m_rt::entry;
+use cortex_m_rt::{entry, exception, ExceptionFrame};
 use firmware_stub::board::Board;
 use firmware_stub::console::{self, text};
 use firmware_stub::self_test::SelfTest;
@@ -17,6 +17,11 @@ fn main() -> ! {
     };
     let test = SelfTest::run();
     console::exit(test.passed())
+}
+
+#[exception]
+unsafe fn HardFault(frame: &ExceptionFrame) -> ! {
+    text::hard_fault(frame)
 }
 
 #[panic_handler]

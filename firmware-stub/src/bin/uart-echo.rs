@@ -5,7 +5,7 @@
 #![no_std]
 #![no_main]
 
-use cortex_m_rt::entry;
+use cortex_m_rt::{entry, exception, ExceptionFrame};
 use embedded_io::{Read, Write};
 use firmware_stub::board::Board;
 use firmware_stub::console::{self, text};
@@ -35,6 +35,11 @@ fn main() -> ! {
             console::exit(!lost)
         }
     }
+}
+
+#[exception]
+unsafe fn HardFault(frame: &ExceptionFrame) -> ! {
+    text::hard_fault(frame)
 }
 
 #[panic_handler]

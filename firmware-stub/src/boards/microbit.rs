@@ -13,6 +13,11 @@ pub const CORE_CLOCK_HZ: u32 = 16_000_000;
 /// Size of the RAM region in `memory-microbit.x`.
 pub const RAM_BYTES: usize = 16 * 1024;
 
+/// An address where nothing answers, so a read bus-faults (the `fault`
+/// program): between the RAM and the peripherals at 0x4000_0000. (QEMU's
+/// nRF51 answers reads at 0xF000_0000 and above with zeros.)
+pub const UNMAPPED: usize = 0x3000_0000;
+
 crate::board_note!("microbit", CORE_CLOCK_HZ);
 
 /// The board's peripherals the firmware uses, each with one owner.

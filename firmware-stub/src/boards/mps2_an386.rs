@@ -18,6 +18,10 @@ pub const CORE_CLOCK_HZ: u32 = 25_000_000;
 /// Size of the RAM region in `memory-mps2-an386.x`.
 pub const RAM_BYTES: usize = 4 * 1024 * 1024;
 
+/// An address where nothing answers, so a read bus-faults (the `fault`
+/// program): the top of the vendor-specific system region.
+pub const UNMAPPED: usize = 0xFFFF_FFF0;
+
 crate::board_note!("mps2-an386", CORE_CLOCK_HZ);
 
 /// The board's peripherals the firmware uses, each with one owner.

@@ -3,6 +3,7 @@
 //! `defmt`'s macros.
 
 use core::panic::PanicInfo;
+use cortex_m_rt::ExceptionFrame;
 // The defmt global logger: frames go to the semihosting console.
 use defmt_semihosting as _;
 
@@ -17,5 +18,17 @@ pub fn panic(info: &PanicInfo) -> ! {
             None => ::defmt::error!("panic: {}", ::defmt::Display2Format(&message)),
         }
     }
+    super::exit(false)
+}
+
+/// Reports a HardFault as an `error` frame (the stacked pc, lr and xpsr of
+/// the faulting code) and ends the run with failure.
+pub fn hard_fault(frame: &ExceptionFrame) -> ! {
+    ::defmt::error!(
+        "hard fault: pc {=u32:#010x}, lr {=u32:#010x}, xpsr {=u32:#010x}",
+        frame.pc(),
+        frame.lr(),
+        frame.xpsr()
+    );
     super::exit(false)
 }

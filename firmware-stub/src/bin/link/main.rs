@@ -3,7 +3,7 @@
 //! frames on UART0 (`lcs_nostd::protocol::Device`), no heap.
 //!
 //! It logs with `defmt` on the semihosting console: boot, session events
-//! ([`session`]) and panics. Decode it with the ELF: `cargo xtask
+//! ([`session`]), panics and faults. Decode it with the ELF: `cargo xtask
 //! qemu` (the runner) or `host_sim::target_log`.
 
 #![no_std]
@@ -11,7 +11,7 @@
 
 mod session;
 
-use cortex_m_rt::entry;
+use cortex_m_rt::{entry, exception, ExceptionFrame};
 use firmware_stub::board::{Board, Uart};
 use firmware_stub::console::{self, defmt as log};
 use firmware_stub::{Number, CLASSIFIERS};
@@ -59,6 +59,11 @@ fn serve(mut uart: Uart) -> ! {
             |reply| session.reply(reply),
         );
     }
+}
+
+#[exception]
+unsafe fn HardFault(frame: &ExceptionFrame) -> ! {
+    log::hard_fault(frame)
 }
 
 #[panic_handler]
