@@ -1,0 +1,146 @@
+//! `cargo xtask`: the project's firmware, QEMU and measurement tasks, the one
+//! place that knows how to build for the thumb targets on this machine
+//! ([`toolchain`]) and how to boot the firmware under QEMU ([`qemu`]).
+//!
+//! ```sh
+//! cargo xtask build-firmware                       # every thumb build; link ELFs in target/thumb/elf/
+//! cargo xtask run self-test                        # build a firmware program, boot it under QEMU
+//! cargo xtask run measure --target thumbv6m-none-eabi --board microbit --release
+//! cargo xtask qemu target/thumb/elf/firmware-stub-i16f16.elf   # boot an ELF (the cargo runner)
+//! cargo xtask target-figures --json                # flash, RAM and instructions per step
+//! ```
+//!
+//! `cargo xtask --help` lists every task. A task that fails says why on
+//! stderr and exits with a non-zero status.
+
+mod error;
+mod firmware;
+mod measure;
+mod qemu;
+mod robot_table;
+mod size;
+mod tasks;
+mod toolchain;
+mod uart_echo;
+
+use clap::{Parser, Subcommand};
+use firmware::Numeric;
+use std::process::ExitCode;
+
+/// The project's firmware, QEMU and measurement tasks.
+#[derive(Debug, Parser)]
+#[command(name = "cargo xtask", bin_name = "cargo xtask", version)]
+struct Cli {
+    #[command(subcommand)]
+    task: Task,
+}
+
+#[derive(Debug, Subcommand)]
+enum Task {
+    /// Every thumb build: lcs-nostd (v7em, v7em+defmt, v6m), every firmware
+    /// program (debug, both targets, and the micro:bit board), and the
+    /// release link program, whose ELFs go to
+    /// target/thumb/elf/firmware-stub-{i16f16,f32}.elf.
+    #[command(visible_alias = "thumb-build")]
+    BuildFirmware,
+    /// Builds a firmware program (src/bin/) and boots it under QEMU through
+    /// cargo's runner; exits with the firmware's status.
+    Run(tasks::RunArgs),
+    /// Boots a firmware ELF under QEMU (the cargo runner of the thumb
+    /// targets): text passes through, a defmt log is decoded with the ELF;
+    /// exits with the firmware's status.
+    #[command(visible_alias = "qemu-run")]
+    Qemu(qemu::QemuArgs),
+    /// Checks the firmware's UART0 driver end to end: random bytes through
+    /// the uart-echo program on QEMU come back identical.
+    UartEchoCheck {
+        /// Bytes to echo.
+        #[arg(default_value_t = 400)]
+        bytes: usize,
+        /// Seed of the random bytes (default: from the clock; printed).
+        #[arg(long)]
+        seed: Option<u64>,
+    },
+    /// Checks the HardFault handler: the fault program must make QEMU exit
+    /// with a failing status within seconds, with the fault's report.
+    FaultCheck,
+    /// Instructions per step on the target: the measure program under QEMU
+    /// with -icount (M4F; M0 on microbit and mps2-an386).
+    Measure {
+        /// Skip the Cortex-M0 runs.
+        #[arg(long)]
+        no_m0: bool,
+    },
+    /// The target cost of each numeric type, tab-separated on stdout, for
+    /// `host-sim compare --target-cost`: flash and mean instructions of a
+    /// learning step and of a hierarchy learning cycle, per core.
+    TargetCost {
+        /// Skip the Cortex-M0.
+        #[arg(long)]
+        no_m0: bool,
+        /// One JSON array of {core, numeric, metric, value} instead of the table.
+        #[arg(long)]
+        json: bool,
+        /// The numeric types (default: all four).
+        #[arg(value_enum)]
+        numerics: Vec<Numeric>,
+    },
+    /// The target figures: flash and static RAM of the release link program
+    /// for both cores and numeric types, then the measure runs.
+    TargetFigures {
+        /// Skip the Cortex-M0 runs.
+        #[arg(long)]
+        no_m0: bool,
+        /// End with one line holding the README's key figures as a JSON object.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Flash and static RAM of the release link program for the Cortex-M4F.
+    SizeReport {
+        /// More arguments for cargo build, such as `--features f32`.
+        #[arg(trailing_var_arg = true, allow_hyphen_values = true)]
+        cargo_args: Vec<String>,
+    },
+    /// Runs the thumb toolchain's cargo (rustup's with thumb targets, or
+    /// Debian's with -Z build-std) with these arguments, target dir
+    /// target/thumb: e.g. `thumb-cargo clippy --manifest-path
+    /// firmware-stub/Cargo.toml --target thumbv7em-none-eabihf -- -D warnings`.
+    ThumbCargo {
+        /// The cargo command and its arguments.
+        #[arg(trailing_var_arg = true, allow_hyphen_values = true, required = true)]
+        args: Vec<String>,
+    },
+    /// The robot's figures as markdown tables (the README's): every training
+    /// mode and ablation over seeds, and the modular controller on worlds it
+    /// has never seen (runs `host-sim train --json` many times).
+    RobotTable(robot_table::Args),
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.task {
+        Task::BuildFirmware => tasks::build_firmware(),
+        Task::Run(args) => tasks::run(&args),
+        Task::Qemu(args) => qemu::runner(&args),
+        Task::UartEchoCheck { bytes, seed } => uart_echo::check(bytes, seed),
+        Task::FaultCheck => tasks::fault_check(),
+        Task::Measure { no_m0 } => tasks::measure(!no_m0).map(|_| 0),
+        Task::TargetCost {
+            no_m0,
+            json,
+            numerics,
+        } => tasks::target_cost(!no_m0, json, &numerics),
+        Task::TargetFigures { no_m0, json } => tasks::target_figures(!no_m0, json),
+        Task::SizeReport { cargo_args } => tasks::size_report(&cargo_args),
+        Task::ThumbCargo { args } => tasks::thumb_cargo(&args),
+        Task::RobotTable(args) => robot_table::run(&args),
+    };
+    match result {
+        Ok(0) => ExitCode::SUCCESS,
+        Ok(status) => ExitCode::from(u8::try_from(status).unwrap_or(1).max(1)),
+        Err(error) => {
+            eprintln!("xtask: error: {error}");
+            ExitCode::FAILURE
+        }
+    }
+}

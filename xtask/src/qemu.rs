@@ -1,0 +1,613 @@
+//! The firmware under `qemu-system-arm`: the one QEMU command line for
+//! every task here, and the cargo runner (`cargo xtask qemu ELF`).
+//!
+//! The firmware prints and exits through semihosting
+//! (`-semihosting-config enable=on,target=native`), so QEMU's exit status
+//! is the firmware's and its stdout the firmware's console. The machine is
+//! the one the ELF's board note names (`.firmware_board`, written by the
+//! firmware's `board_note!`), `mps2-an386` for an ELF without one. A console
+//! of defmt frames (the ELF has a non-empty defmt table: the link program) is
+//! decoded with the ELF's table into lines `LEVEL message (file:line)`;
+//! text passes through as it is. `host_sim::target_log` decodes the same
+//! frames for `host-sim`.
+
+use crate::error::{bail, Context, Error, Result};
+use crate::firmware::read_elf;
+use defmt_decoder::{DecodeError, Encoding, Frame, Locations, Table};
+use std::io::{Read, Write};
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, ExitStatus, Stdio};
+use std::thread::JoinHandle;
+use std::time::{Duration, Instant};
+
+/// The machine for an ELF without a board note.
+pub const DEFAULT_MACHINE: &str = "mps2-an386";
+
+/// What a firmware's board note says (see the module docs).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct BoardNote {
+    /// The QEMU `-machine`.
+    pub machine: String,
+    /// The core clock SysTick counts, in Hz.
+    pub core_clock_hz: u64,
+}
+
+impl BoardNote {
+    /// The section's text: `qemu-machine=M core-clock-hz=N`, fields in any
+    /// order, unknown ones ignored.
+    pub fn parse(text: &str) -> Result<Self> {
+        let mut machine = None;
+        let mut clock = None;
+        for field in text.split_whitespace() {
+            match field.split_once('=') {
+                Some(("qemu-machine", value)) => machine = Some(value.to_string()),
+                Some(("core-clock-hz", value)) => {
+                    clock =
+                        Some(value.parse::<u64>().map_err(|_| {
+                            Error(format!("board note: bad core-clock-hz {value:?}"))
+                        })?)
+                }
+                _ => {}
+            }
+        }
+        match (machine, clock) {
+            (Some(machine), Some(core_clock_hz)) if core_clock_hz > 0 => Ok(BoardNote {
+                machine,
+                core_clock_hz,
+            }),
+            _ => bail!("board note {text:?}: want qemu-machine=... core-clock-hz=..."),
+        }
+    }
+
+    /// The board note of an ELF, `None` if it has none.
+    pub fn of_elf(elf: &[u8]) -> Result<Option<Self>> {
+        use object::{Object, ObjectSection};
+        let file = object::File::parse(elf).context(|| "not an ELF".into())?;
+        let Some(section) = file.section_by_name(".firmware_board") else {
+            return Ok(None);
+        };
+        let data = section
+            .data()
+            .context(|| "cannot read .firmware_board".into())?;
+        Self::parse(&String::from_utf8_lossy(data)).map(Some)
+    }
+
+    /// The board note of the ELF file at `path`, which must have one.
+    pub fn of_elf_file(path: &Path) -> Result<Self> {
+        Self::of_elf(&read_elf(path)?)?.ok_or_else(|| {
+            Error(format!(
+                "{}: no board note (.firmware_board): not a firmware-stub program?",
+                path.display()
+            ))
+        })
+    }
+}
+
+/// Where UART0 goes.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum Uart {
+    /// QEMU's default: with `-nographic`, the terminal (muxed with the
+    /// monitor: Ctrl-A x quits).
+    Default,
+    /// A TCP server on 127.0.0.1:`port`; with `wait`, QEMU waits for the
+    /// client before it starts the machine.
+    Tcp {
+        /// The port.
+        port: u16,
+        /// Wait for a client.
+        wait: bool,
+    },
+    /// A pseudo-terminal (QEMU names it on stderr).
+    Pty,
+    /// Nowhere.
+    Null,
+}
+
+impl std::str::FromStr for Uart {
+    type Err = String;
+
+    fn from_str(text: &str) -> std::result::Result<Self, String> {
+        match text {
+            "default" => Ok(Uart::Default),
+            "pty" => Ok(Uart::Pty),
+            "null" => Ok(Uart::Null),
+            _ => match text.strip_prefix("tcp:").map(str::parse::<u16>) {
+                Some(Ok(port)) => Ok(Uart::Tcp { port, wait: false }),
+                _ => Err(format!("{text:?}: want default, tcp:PORT, pty or null")),
+            },
+        }
+    }
+}
+
+/// One QEMU run of a firmware ELF.
+#[derive(Debug, Clone)]
+pub struct Qemu {
+    /// The ELF.
+    pub elf: PathBuf,
+    /// The `-machine`.
+    pub machine: String,
+    /// Count instructions: `-icount shift=6,align=off,sleep=off`, so the
+    /// virtual clock advances 2^6 ns per instruction ([`crate::measure`]).
+    pub icount: bool,
+    /// Where UART0 goes.
+    pub uart: Uart,
+}
+
+impl Qemu {
+    /// QEMU for `elf` on the machine its board note names.
+    pub fn for_elf(elf: &Path) -> Result<Self> {
+        let note = BoardNote::of_elf(&read_elf(elf)?)
+            .map_err(|e| Error(format!("{}: {e}", elf.display())))?;
+        Ok(Qemu {
+            elf: elf.to_owned(),
+            machine: note.map_or_else(|| DEFAULT_MACHINE.to_string(), |n| n.machine),
+            icount: false,
+            uart: Uart::Default,
+        })
+    }
+
+    /// The command line.
+    pub fn command(&self) -> Command {
+        let mut command = Command::new("qemu-system-arm");
+        command.args(["-machine", &self.machine, "-nographic"]);
+        // With a -serial (or -icount's quiet runs), -monitor none keeps
+        // stdio free for semihosting.
+        if self.icount || self.uart != Uart::Default {
+            command.args(["-monitor", "none"]);
+        }
+        if self.icount {
+            command.args([
+                "-icount",
+                &format!("shift={},align=off,sleep=off", crate::measure::ICOUNT_SHIFT),
+            ]);
+        }
+        match &self.uart {
+            Uart::Default => {}
+            Uart::Tcp { port, wait } => {
+                // nodelay=on: QEMU sends a byte at a time, and with Nagle each
+                // small exchange stalls ~40 ms on the host's delayed ACK.
+                let wait = if *wait { "on" } else { "off" };
+                command
+                    .arg("-chardev")
+                    .arg(format!(
+                        "socket,id=uart0,host=127.0.0.1,port={port},server=on,wait={wait},nodelay=on"
+                    ))
+                    .args(["-serial", "chardev:uart0"]);
+            }
+            Uart::Pty => {
+                command.args(["-serial", "pty"]);
+            }
+            Uart::Null => {
+                command.args(["-serial", "null"]);
+            }
+        }
+        command
+            .args(["-semihosting-config", "enable=on,target=native"])
+            .arg("-kernel")
+            .arg(&self.elf);
+        command
+    }
+
+    /// Starts QEMU with `stdout` for its stdout, stderr inherited; stdin
+    /// is the terminal if UART0 is there.
+    pub fn spawn(&self, stdout: Stdio) -> Result<Child> {
+        let stdin = if self.uart == Uart::Default {
+            Stdio::inherit()
+        } else {
+            Stdio::null()
+        };
+        self.command()
+            .stdin(stdin)
+            .stdout(stdout)
+            .spawn()
+            .context(|| "cannot run qemu-system-arm (apt-get install qemu-system-arm)".into())
+    }
+
+    /// Runs to the end (at most `timeout`) and returns the exit status and
+    /// everything the firmware printed.
+    pub fn output(&self, timeout: Duration) -> Result<(ExitStatus, String)> {
+        let mut child = self
+            .command()
+            .stdin(Stdio::null())
+            .stdout(Stdio::piped())
+            .spawn()
+            .context(|| "cannot run qemu-system-arm (apt-get install qemu-system-arm)".into())?;
+        let mut stdout = child.stdout.take().expect("stdout is piped");
+        let reader = std::thread::spawn(move || {
+            let mut bytes = Vec::new();
+            stdout.read_to_end(&mut bytes).map(|_| bytes)
+        });
+        let status = wait(&mut child, Some(timeout), &self.elf)?;
+        let bytes = reader
+            .join()
+            .expect("the reader does not panic")
+            .context(|| "cannot read QEMU's output".into())?;
+        Ok((status, String::from_utf8_lossy(&bytes).into_owned()))
+    }
+}
+
+/// Waits for `child` at most `timeout`; kills it and fails after that.
+pub fn wait(child: &mut Child, timeout: Option<Duration>, elf: &Path) -> Result<ExitStatus> {
+    let deadline = timeout.map(|t| (Instant::now() + t, t));
+    loop {
+        if let Some(status) = child.try_wait().context(|| "cannot wait for QEMU".into())? {
+            return Ok(status);
+        }
+        if let Some((deadline, timeout)) = deadline {
+            if Instant::now() >= deadline {
+                stop(child);
+                bail!(
+                    "{}: QEMU still running after {} s: killed (the firmware hangs?)",
+                    elf.display(),
+                    timeout.as_secs()
+                );
+            }
+        }
+        std::thread::sleep(Duration::from_millis(10));
+    }
+}
+
+/// Stops QEMU: SIGTERM first, so that it gives the terminal back, then
+/// SIGKILL after a second.
+pub fn stop(child: &mut Child) {
+    let _ = Command::new("kill")
+        .arg(child.id().to_string())
+        .stderr(Stdio::null())
+        .status();
+    let deadline = Instant::now() + Duration::from_secs(1);
+    while Instant::now() < deadline {
+        if let Ok(Some(_)) = child.try_wait() {
+            return;
+        }
+        std::thread::sleep(Duration::from_millis(10));
+    }
+    let _ = child.kill();
+    let _ = child.wait();
+}
+
+/// The runner's options.
+#[derive(Debug, Clone, clap::Args)]
+pub struct QemuOptions {
+    /// The QEMU machine (default: the ELF's board note, else mps2-an386).
+    #[arg(long)]
+    pub machine: Option<String>,
+    /// Where UART0 goes: default (the terminal; text programs), tcp:PORT (a
+    /// server, for `host-sim --link tcp:127.0.0.1:PORT`), pty or null.
+    /// Default for a defmt program (the link program): tcp:4444.
+    #[arg(long)]
+    pub uart: Option<Uart>,
+    /// Kill QEMU after this many seconds, 0 for never (default: 60, never
+    /// for a defmt program, which serves until stopped).
+    #[arg(long)]
+    pub timeout: Option<u64>,
+    /// Count instructions (-icount shift=6), as the measurements do.
+    #[arg(long)]
+    pub icount: bool,
+}
+
+impl QemuOptions {
+    /// The options as `cargo xtask qemu` arguments.
+    pub fn to_args(&self) -> Vec<String> {
+        let mut args = Vec::new();
+        if let Some(machine) = &self.machine {
+            args.extend(["--machine".into(), machine.clone()]);
+        }
+        if let Some(uart) = &self.uart {
+            let uart = match uart {
+                Uart::Default => "default".to_string(),
+                Uart::Tcp { port, .. } => format!("tcp:{port}"),
+                Uart::Pty => "pty".into(),
+                Uart::Null => "null".into(),
+            };
+            args.extend(["--uart".into(), uart]);
+        }
+        if let Some(timeout) = self.timeout {
+            args.extend(["--timeout".into(), timeout.to_string()]);
+        }
+        if self.icount {
+            args.push("--icount".into());
+        }
+        args
+    }
+}
+
+/// `cargo xtask qemu`: the runner's arguments.
+#[derive(Debug, Clone, clap::Args)]
+pub struct QemuArgs {
+    #[command(flatten)]
+    pub options: QemuOptions,
+    /// The firmware ELF (default: the thumbv7em debug self-test).
+    pub elf: Option<PathBuf>,
+    /// Arguments after the ELF (cargo run -- ARGS): refused, the firmware
+    /// takes none.
+    #[arg(trailing_var_arg = true, allow_hyphen_values = true, hide = true)]
+    pub rest: Vec<String>,
+}
+
+/// The UART port a defmt program gets by default.
+pub const LINK_PORT: u16 = 4444;
+
+/// Boots the ELF and passes its console through (decoded, for defmt); the
+/// result is the firmware's exit status.
+pub fn runner(args: &QemuArgs) -> Result<i32> {
+    if !args.rest.is_empty() {
+        bail!(
+            "the firmware takes no arguments (got {:?}); put QEMU options before the ELF",
+            args.rest
+        );
+    }
+    let elf = args.elf.clone().unwrap_or_else(|| {
+        crate::toolchain::thumb_target_dir().join("thumbv7em-none-eabihf/debug/self-test")
+    });
+    let bytes = read_elf(&elf)?;
+    let log = TargetLog::from_elf(&bytes)?;
+    let mut qemu = Qemu::for_elf(&elf)?;
+    qemu.icount = args.options.icount;
+    if let Some(machine) = &args.options.machine {
+        qemu.machine = machine.clone();
+    }
+    let defmt = log.is_some();
+    qemu.uart = match &args.options.uart {
+        Some(Uart::Default) if defmt => {
+            bail!("a defmt program's UART cannot share the terminal with its log: use tcp:PORT, pty or null")
+        }
+        Some(uart) => uart.clone(),
+        None if defmt => Uart::Tcp {
+            port: LINK_PORT,
+            wait: false,
+        },
+        None => Uart::Default,
+    };
+    let timeout = match args.options.timeout {
+        Some(0) => None,
+        Some(seconds) => Some(Duration::from_secs(seconds)),
+        None if defmt => None,
+        None => Some(Duration::from_secs(60)),
+    };
+    if let Uart::Tcp { port, .. } = qemu.uart {
+        eprintln!(
+            "xtask: UART0 on tcp:127.0.0.1:{port} (host-sim train --link tcp:127.0.0.1:{port})"
+        );
+    }
+    let status = match log {
+        None => {
+            let mut child = qemu.spawn(Stdio::inherit())?;
+            wait(&mut child, timeout, &elf)?
+        }
+        Some(log) => {
+            let mut child = qemu.spawn(Stdio::piped())?;
+            let stdout = child.stdout.take().expect("stdout is piped");
+            let printer = spawn_printer(stdout, log, qemu.uart == Uart::Pty);
+            let status = wait(&mut child, timeout, &elf)?;
+            printer
+                .join()
+                .expect("the printer does not panic")
+                .context(|| "cannot show the firmware's log".into())?;
+            status
+        }
+    };
+    match status.code() {
+        Some(code) => Ok(code),
+        None => bail!("QEMU was killed ({status})"),
+    }
+}
+
+/// Decodes a firmware's defmt frames into lines, given its ELF.
+pub struct TargetLog {
+    table: Table,
+    /// Source locations of the log statements (empty without debug info).
+    locations: Locations,
+    /// Locations under the repository are shown relative to it.
+    base: PathBuf,
+    /// Bytes that do not make a whole frame yet.
+    pending: Vec<u8>,
+}
+
+impl TargetLog {
+    /// The decoder for an ELF's defmt table, `None` if it has no table or an
+    /// empty one (a program that prints text).
+    pub fn from_elf(elf: &[u8]) -> Result<Option<Self>> {
+        let table = Table::parse(elf)
+            .map_err(|e| Error(format!("cannot read the ELF's defmt table: {e:#}")))?;
+        let Some(table) = table.filter(|t| !t.is_empty()) else {
+            return Ok(None);
+        };
+        // Locations are a nicety: a stripped ELF still decodes.
+        let locations = table.get_locations(elf).unwrap_or_default();
+        Ok(Some(TargetLog {
+            table,
+            locations,
+            base: crate::toolchain::root(),
+            pending: Vec::new(),
+        }))
+    }
+
+    /// Takes the next bytes of the stream (any split) and returns a line for
+    /// every frame they complete. Bytes that are not a frame give a line
+    /// saying so; rzCOBS picks up again at the next frame.
+    pub fn feed(&mut self, bytes: &[u8]) -> Vec<String> {
+        self.pending.extend_from_slice(bytes);
+        let mut lines = Vec::new();
+        if self.table.encoding() == Encoding::Rzcobs {
+            while let Some(end) = self.pending.iter().position(|&b| b == 0) {
+                let frame: Vec<u8> = self.pending.drain(..=end).collect();
+                if frame.len() == 1 {
+                    continue;
+                }
+                let mut stream = self.table.new_stream_decoder();
+                stream.received(&frame);
+                lines.push(match stream.decode() {
+                    Ok(frame) => line(&frame, &self.locations, &self.base),
+                    Err(_) => format!("(not a defmt frame: {} bytes)", frame.len() - 1),
+                });
+            }
+        } else {
+            while !self.pending.is_empty() {
+                match self.table.decode(&self.pending) {
+                    Ok((frame, used)) => {
+                        lines.push(line(&frame, &self.locations, &self.base));
+                        self.pending.drain(..used);
+                    }
+                    Err(DecodeError::UnexpectedEof) => break,
+                    Err(DecodeError::Malformed) => {
+                        lines.push(format!(
+                            "(not a defmt frame: {} bytes dropped)",
+                            self.pending.len()
+                        ));
+                        self.pending.clear();
+                    }
+                }
+            }
+        }
+        lines
+    }
+}
+
+/// One frame as a line: `LEVEL message (file:line)`.
+fn line(frame: &Frame<'_>, locations: &Locations, base: &Path) -> String {
+    let mut line = String::new();
+    if let Some(timestamp) = frame.display_timestamp() {
+        line.push_str(&format!("{timestamp} "));
+    }
+    if let Some(level) = frame.level() {
+        line.push_str(&format!("{:<5} ", level.as_str().to_uppercase()));
+    }
+    line.push_str(&frame.display_message().to_string());
+    if let Some(location) = locations.get(&frame.index()) {
+        let file = location.file.strip_prefix(base).unwrap_or(&location.file);
+        line.push_str(&format!(" ({}:{})", file.display(), location.line));
+    }
+    line
+}
+
+/// Decodes `reader` (QEMU's stdout) on a thread, printing each line on
+/// stdout, until QEMU exits. With `pty`, QEMU's first line names the
+/// pseudo-terminal: it goes to stderr.
+fn spawn_printer(
+    mut reader: impl Read + Send + 'static,
+    mut log: TargetLog,
+    pty: bool,
+) -> JoinHandle<std::io::Result<()>> {
+    std::thread::spawn(move || {
+        let mut buf = [0u8; 512];
+        let mut out = std::io::stdout();
+        if pty {
+            // "char device redirected to /dev/pts/3 (label serial0)\n"
+            let mut line = Vec::new();
+            let mut byte = [0u8; 1];
+            while line.len() < 256 && reader.read(&mut byte)? == 1 {
+                line.push(byte[0]);
+                if byte[0] == b'\n' {
+                    break;
+                }
+            }
+            eprint!("xtask: {}", String::from_utf8_lossy(&line));
+        }
+        loop {
+            let count = match reader.read(&mut buf) {
+                Ok(0) => break,
+                Ok(count) => count,
+                Err(e) if e.kind() == std::io::ErrorKind::Interrupted => continue,
+                Err(e) => return Err(e),
+            };
+            for line in log.feed(&buf[..count]) {
+                writeln!(out, "{line}")?;
+            }
+            out.flush()?;
+        }
+        if !log.pending.is_empty() {
+            writeln!(
+                out,
+                "(log ended inside a frame: {} bytes)",
+                log.pending.len()
+            )?;
+        }
+        Ok(())
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn board_notes_parse() {
+        assert_eq!(
+            BoardNote::parse("qemu-machine=mps2-an386 core-clock-hz=25000000\n").unwrap(),
+            BoardNote {
+                machine: "mps2-an386".into(),
+                core_clock_hz: 25_000_000
+            }
+        );
+        assert_eq!(
+            BoardNote::parse("core-clock-hz=16000000 later=1 qemu-machine=microbit")
+                .unwrap()
+                .machine,
+            "microbit"
+        );
+        assert!(BoardNote::parse("qemu-machine=microbit").is_err());
+        assert!(BoardNote::parse("qemu-machine=x core-clock-hz=fast").is_err());
+        assert!(BoardNote::parse("qemu-machine=x core-clock-hz=0").is_err());
+    }
+
+    #[test]
+    fn uart_options_parse_and_print() {
+        assert_eq!(
+            "tcp:4444".parse(),
+            Ok(Uart::Tcp {
+                port: 4444,
+                wait: false
+            })
+        );
+        assert_eq!("pty".parse(), Ok(Uart::Pty));
+        assert!("tcp:x".parse::<Uart>().is_err());
+        let options = QemuOptions {
+            machine: Some("microbit".into()),
+            uart: Some(Uart::Tcp {
+                port: 5,
+                wait: false,
+            }),
+            timeout: Some(0),
+            icount: true,
+        };
+        assert_eq!(
+            options.to_args().join(" "),
+            "--machine microbit --uart tcp:5 --timeout 0 --icount"
+        );
+    }
+
+    #[test]
+    fn the_command_line_is_the_scripts_one() {
+        let qemu = Qemu {
+            elf: "fw.elf".into(),
+            machine: "mps2-an386".into(),
+            icount: false,
+            uart: Uart::Default,
+        };
+        let line = |q: &Qemu| {
+            let c = q.command();
+            c.get_args()
+                .map(|a| a.to_string_lossy().into_owned())
+                .collect::<Vec<_>>()
+                .join(" ")
+        };
+        assert_eq!(
+            line(&qemu),
+            "-machine mps2-an386 -nographic -semihosting-config enable=on,target=native -kernel fw.elf"
+        );
+        let measure = Qemu {
+            icount: true,
+            ..qemu.clone()
+        };
+        assert_eq!(
+            line(&measure),
+            "-machine mps2-an386 -nographic -monitor none -icount shift=6,align=off,sleep=off \
+             -semihosting-config enable=on,target=native -kernel fw.elf"
+        );
+    }
+
+    #[test]
+    fn a_file_that_is_not_an_elf_is_an_error() {
+        assert!(BoardNote::of_elf(b"not an elf").is_err());
+    }
+}

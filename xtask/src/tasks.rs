@@ -1,0 +1,510 @@
+//! The tasks that build firmware and run it: `build-firmware`, `run`,
+//! `fault-check`, `measure`, `target-cost`, `target-figures`,
+//! `size-report`, `thumb-cargo`.
+
+use crate::error::{bail, Context, Result};
+use crate::firmware::{link_elf, Build, Numeric, DEFAULT_BOARD, M0, M4F};
+use crate::measure::{ns_per_tick, Readings};
+use crate::qemu::{BoardNote, Qemu, QemuOptions};
+use crate::size::Sizes;
+use crate::toolchain::{self, Toolchain};
+use std::process::Stdio;
+use std::time::{Duration, Instant};
+
+/// How long a measure run may take under QEMU.
+const MEASURE_TIMEOUT: Duration = Duration::from_secs(300);
+
+/// Runs `cargo build ARGS` with the thumb toolchain, echoing the command.
+fn build_echoed(toolchain: &Toolchain, args: &[String]) -> Result<()> {
+    println!("+ cargo build {}", args.join(" "));
+    let mut all = vec!["build".to_string()];
+    all.extend_from_slice(args);
+    toolchain::run(
+        &mut toolchain.cargo(&all),
+        &format!("cargo build {}", args.join(" ")),
+    )
+}
+
+/// `build-firmware`: everything that must build for the Cortex-M targets.
+pub fn build_firmware() -> Result<i32> {
+    let toolchain = Toolchain::detect()?;
+    println!("thumb toolchain: {}", toolchain.describe());
+    // -p keeps the root workspace's host-only members out.
+    let lib = |target: &str, features: &[&str]| {
+        let mut args: Vec<String> = ["--manifest-path", "lcs-nostd/Cargo.toml", "-p", "lcs-nostd"]
+            .map(String::from)
+            .into();
+        args.extend(["--target".into(), target.into()]);
+        if !features.is_empty() {
+            args.extend(["--features".into(), features.join(",")]);
+        }
+        args
+    };
+    build_echoed(&toolchain, &lib(M4F, &[]))?;
+    build_echoed(&toolchain, &lib(M4F, &["defmt"]))?;
+    build_echoed(&toolchain, &lib(M0, &[]))?;
+
+    // Every program (debug). The second board first: the builds for the
+    // default board that follow leave their ELFs where `run` and `qemu`
+    // look (target/thumb/<target>/debug/<program>).
+    let microbit = Build {
+        board: "microbit",
+        ..Build::new(M0)
+    };
+    build_echoed(&toolchain, &microbit.args())?;
+    build_echoed(&toolchain, &Build::new(M0).args())?;
+    build_echoed(&toolchain, &Build::new(M4F).args())?;
+
+    // The link program (release), one ELF per numeric type, for the HIL tests.
+    let dir = toolchain::root().join(crate::firmware::LINK_ELF_DIR);
+    std::fs::create_dir_all(&dir).context(|| format!("cannot create {}", dir.display()))?;
+    for numeric in [Numeric::I16f16, Numeric::F32] {
+        let build = Build::release_bin(M4F, "link", numeric);
+        build_echoed(&toolchain, &build.args())?;
+        copy_atomically(&build.elf("link"), &link_elf(numeric))?;
+    }
+    build_echoed(
+        &toolchain,
+        &Build::release_bin(M0, "link", Numeric::I16f16).args(),
+    )?;
+    Ok(0)
+}
+
+/// Copies `from` to `to` through a temporary file, so that a reader of `to`
+/// sees the old file or the new one, never half of one.
+fn copy_atomically(from: &std::path::Path, to: &std::path::Path) -> Result<()> {
+    let partial = to.with_extension("elf.partial");
+    std::fs::copy(from, &partial).context(|| format!("cannot copy {}", from.display()))?;
+    std::fs::rename(&partial, to).context(|| format!("cannot write {}", to.display()))
+}
+
+/// `run`'s arguments.
+#[derive(Debug, clap::Args)]
+pub struct RunArgs {
+    /// The program (firmware-stub/src/bin/): link, self-test, measure,
+    /// uart-echo, fault.
+    pub program: String,
+    /// The thumb target.
+    #[arg(long, default_value = M4F)]
+    pub target: String,
+    /// Build with the release profile.
+    #[arg(long)]
+    pub release: bool,
+    /// The controller's numeric type.
+    #[arg(long, value_enum, default_value = "i16f16")]
+    pub numeric: Numeric,
+    /// The board (a firmware feature board-<BOARD>): mps2-an386 or microbit.
+    #[arg(long, default_value = DEFAULT_BOARD)]
+    pub board: String,
+    /// More firmware features.
+    #[arg(long, value_delimiter = ',')]
+    pub features: Vec<String>,
+    #[command(flatten)]
+    pub qemu: QemuOptions,
+}
+
+/// `run`: `cargo run` of the program with this xtask as the runner (so that
+/// no second cargo starts inside the thumb toolchain's environment); the
+/// result is the firmware's exit status.
+pub fn run(args: &RunArgs) -> Result<i32> {
+    let toolchain = Toolchain::detect()?;
+    let build = Build {
+        target: &args.target,
+        release: args.release,
+        numeric: args.numeric,
+        board: &args.board,
+        bins: vec![&args.program],
+        features: args.features.clone(),
+        target_dir: None,
+        quiet: false,
+    };
+    let exe = std::env::current_exe().context(|| "cannot find the xtask binary".into())?;
+    let mut runner = vec![exe.display().to_string(), "qemu".into()];
+    runner.extend(args.qemu.to_args());
+    // A string, not an array: cargo cannot merge an array into the string
+    // of .cargo/config.toml, and splits a string at whitespace.
+    if runner.iter().any(|part| part.contains(char::is_whitespace)) {
+        bail!("the runner {runner:?} has whitespace in a part: cargo would split it there");
+    }
+    let runner = serde_json::to_string(&runner.join(" ")).expect("strings serialise");
+    let mut cargo_args = vec!["run".to_string()];
+    cargo_args.extend(build.args());
+    cargo_args.extend([
+        "--config".into(),
+        format!("target.{}.runner={runner}", args.target),
+    ]);
+    let status = toolchain
+        .cargo(&cargo_args)
+        .status()
+        .context(|| "cannot run cargo".into())?;
+    Ok(status.code().unwrap_or(1))
+}
+
+/// `fault-check`: the fault program on every target and board must end the
+/// QEMU run with status 1, quickly, with the HardFault report.
+pub fn fault_check() -> Result<i32> {
+    let toolchain = Toolchain::detect()?;
+    // (target, board); each run right after its build, which leaves its ELF
+    // in the same place.
+    for (target, board) in [(M0, "microbit"), (M0, DEFAULT_BOARD), (M4F, DEFAULT_BOARD)] {
+        let build = Build {
+            board,
+            bins: vec!["fault"],
+            quiet: true,
+            ..Build::new(target)
+        };
+        build.run(&toolchain)?;
+        let elf = build.elf("fault");
+        let qemu = Qemu::for_elf(&elf)?;
+        let start = Instant::now();
+        let (status, output) = qemu.output(Duration::from_secs(30))?;
+        let took = start.elapsed();
+        let report = output.lines().find(|l| l.starts_with("hard fault: pc "));
+        let verdict = match (status.code(), report) {
+            (Some(1), Some(_)) if took < Duration::from_secs(10) => None,
+            (Some(1), Some(_)) => Some(format!("took {took:.1?}, want a few seconds at most")),
+            (Some(1), None) => Some("no \"hard fault: pc ...\" report".into()),
+            _ => Some(format!("QEMU exited with {status}, want status 1")),
+        };
+        if let Some(why) = verdict {
+            bail!(
+                "fault check, {target} on {}: {why}; the firmware printed:\n{output}",
+                qemu.machine
+            );
+        }
+        println!(
+            "fault check, {target} on {}: QEMU exited 1 after {:.2} s: {}",
+            qemu.machine,
+            took.as_secs_f64(),
+            report.unwrap_or_default()
+        );
+    }
+    println!("fault check ok");
+    Ok(0)
+}
+
+/// One run of the measure program.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct MeasureRun {
+    /// The thumb target.
+    pub target: &'static str,
+    /// The numeric type.
+    pub numeric: Numeric,
+    /// The board.
+    pub board: &'static str,
+}
+
+/// The measure runs: the M4F on mps2-an386; the M0 on the micro:bit, and
+/// (the hierarchy does not fit the micro:bit's RAM) the same thumbv6m code
+/// on mps2-an386, where a Cortex-M4 runs the v6m instruction set and QEMU
+/// counts the same instructions (single-system figures agree within ~2 %).
+pub fn measure_runs(m0: bool) -> Vec<MeasureRun> {
+    let run = |target, numeric, board| MeasureRun {
+        target,
+        numeric,
+        board,
+    };
+    let mut runs = vec![
+        run(M4F, Numeric::I16f16, DEFAULT_BOARD),
+        run(M4F, Numeric::F32, DEFAULT_BOARD),
+    ];
+    if m0 {
+        runs.extend([
+            run(M0, Numeric::I16f16, "microbit"),
+            run(M0, Numeric::F32, "microbit"),
+            run(M0, Numeric::I16f16, DEFAULT_BOARD),
+            run(M0, Numeric::F32, DEFAULT_BOARD),
+        ]);
+    }
+    runs
+}
+
+/// The results of one measure run.
+#[derive(Debug, Clone)]
+pub struct Measured {
+    /// What ran.
+    pub run: MeasureRun,
+    /// The board note of the ELF (machine, clock).
+    pub note: BoardNote,
+    /// The firmware's output.
+    pub readings: Readings,
+}
+
+impl Measured {
+    /// Nanoseconds per SysTick tick on this run's board.
+    pub fn ns_per_tick(&self) -> f64 {
+        ns_per_tick(self.note.core_clock_hz)
+    }
+
+    /// The mean instructions of figure `name`.
+    pub fn mean(&self, name: &str) -> Option<u64> {
+        self.readings.mean_instructions(name, self.ns_per_tick())
+    }
+}
+
+/// Builds the measure program for `run` (quietly, cargo's output on stderr)
+/// and runs it under QEMU with -icount. Fails if the firmware fails or the
+/// calibration is off.
+fn measure_one(
+    toolchain: &Toolchain,
+    run: MeasureRun,
+    target_dir: Option<std::path::PathBuf>,
+) -> Result<(Measured, std::process::ExitStatus)> {
+    let build = Build {
+        board: run.board,
+        target_dir,
+        quiet: true,
+        ..Build::release_bin(run.target, "measure", run.numeric)
+    };
+    let mut args = vec!["build".to_string()];
+    args.extend(build.args());
+    toolchain::run(
+        toolchain.cargo(&args).stdout(std::io::stderr()),
+        &format!("cargo {}", args.join(" ")),
+    )?;
+    let elf = build.elf("measure");
+    let note = BoardNote::of_elf_file(&elf)?;
+    let qemu = Qemu {
+        icount: true,
+        ..Qemu::for_elf(&elf)?
+    };
+    let (status, output) = qemu.output(MEASURE_TIMEOUT)?;
+    let readings = Readings::parse(&output)?;
+    Ok((
+        Measured {
+            run,
+            note,
+            readings,
+        },
+        status,
+    ))
+}
+
+/// `measure`: every run's figures, as instructions, with the calibration.
+pub fn measure(m0: bool) -> Result<Vec<Measured>> {
+    let toolchain = Toolchain::detect()?;
+    let mut all = Vec::new();
+    for run in measure_runs(m0) {
+        let (measured, status) = measure_one(&toolchain, run, None)?;
+        let ns = measured.ns_per_tick();
+        println!(
+            "== {} {} measure, board {}, on {}: 1 tick = {ns} ns, instructions = ticks * {ns} / {}",
+            run.target,
+            run.numeric.name(),
+            run.board,
+            measured.note.machine,
+            crate::measure::ns_per_instruction()
+        );
+        for line in &measured.readings.other {
+            println!("{line}");
+        }
+        if !status.success() {
+            bail!("the measure program failed ({status})");
+        }
+        let (report, ok) = measured.readings.report(ns)?;
+        print!("{report}");
+        if !ok {
+            bail!("the calibration is off: the ticks-to-instructions formula does not hold");
+        }
+        all.push(measured);
+    }
+    Ok(all)
+}
+
+/// `target-cost`: see the task's help. Tab-separated lines on stdout
+/// (header, then `core numeric metric value`), or one JSON array; progress
+/// on stderr.
+pub fn target_cost(m0: bool, json: bool, numerics: &[Numeric]) -> Result<i32> {
+    let toolchain = Toolchain::detect()?;
+    let numerics = if numerics.is_empty() {
+        &Numeric::ALL[..]
+    } else {
+        numerics
+    };
+    // Builds of its own, so that another thumb build running at the same
+    // time (build-firmware, the HIL tests) cannot replace an ELF between its
+    // build and its run here.
+    let dir = toolchain::thumb_target_dir().join("target-cost");
+    let mut rows: Vec<(&str, Numeric, &str, u64)> = Vec::new();
+    let mut emit = |row: (&'static str, Numeric, &'static str, u64)| {
+        if !json {
+            let (core, numeric, metric, value) = row;
+            println!("{core}\t{}\t{metric}\t{value}", numeric.name());
+        }
+        rows.push(row);
+    };
+    if !json {
+        println!("core\tnumeric\tmetric\tvalue");
+    }
+    let cores: &[&str] = if m0 { &["m4f", "m0"] } else { &["m4f"] };
+    for &core in cores {
+        let target = if core == "m4f" { M4F } else { M0 };
+        for &numeric in numerics {
+            // Flash of the release link program.
+            let link = Build {
+                target_dir: Some(dir.clone()),
+                quiet: true,
+                ..Build::release_bin(target, "link", numeric)
+            };
+            eprintln!(
+                "target-cost: building link for {target} [{}]",
+                numeric.name()
+            );
+            let mut args = vec!["build".to_string()];
+            args.extend(link.args());
+            toolchain::run(
+                toolchain.cargo(&args).stdout(std::io::stderr()),
+                &format!("cargo {}", args.join(" ")),
+            )?;
+            let (_, sizes) = Sizes::of_elf(&link.elf("link"))?;
+            emit((core, numeric, "flash", sizes.flash()));
+            // Mean instructions of `learn` (one system's learning step, no
+            // GA) and `hierarchy-learn` (a learning cycle of the hierarchy);
+            // the M0's hierarchy from the thumbv6m code on mps2-an386.
+            let runs: &[(&str, &[&str])] = if core == "m4f" {
+                &[(DEFAULT_BOARD, &["learn", "hierarchy-learn"])]
+            } else {
+                &[
+                    ("microbit", &["learn"]),
+                    (DEFAULT_BOARD, &["hierarchy-learn"]),
+                ]
+            };
+            for &(board, metrics) in runs {
+                eprintln!(
+                    "target-cost: building and measuring {core} {} on {board}",
+                    numeric.name()
+                );
+                let run = MeasureRun {
+                    target,
+                    numeric,
+                    board,
+                };
+                let (measured, status) = measure_one(&toolchain, run, Some(dir.clone()))?;
+                if !status.success() {
+                    bail!("{core} {}: the firmware failed ({status})", numeric.name());
+                }
+                let calibration = measured.readings.calibration(measured.ns_per_tick())?;
+                if !calibration.ok {
+                    bail!("calibration {:.1}, want 1000", calibration.instructions);
+                }
+                for &metric in metrics {
+                    if let Some(value) = measured.mean(metric) {
+                        emit((core, numeric, metric, value));
+                    }
+                }
+            }
+        }
+    }
+    if json {
+        let records: Vec<serde_json::Value> = rows
+            .iter()
+            .map(|&(core, numeric, metric, value)| {
+                serde_json::json!({
+                    "core": core,
+                    "numeric": numeric.name(),
+                    "metric": metric,
+                    "value": value,
+                })
+            })
+            .collect();
+        println!("{}", serde_json::Value::Array(records));
+    }
+    Ok(0)
+}
+
+/// `target-figures`: the size table of the release link program, the
+/// measure runs, and with `json` a last line of key figures.
+pub fn target_figures(m0: bool, json: bool) -> Result<i32> {
+    let toolchain = Toolchain::detect()?;
+    println!("== release link firmware: flash and static RAM (bytes)");
+    println!(
+        "  {:<22} {:<7} {:>8} {:>8} {:>8} {:>8} {:>8}",
+        "target", "numeric", "text", "data", "bss", "flash", "ram"
+    );
+    let mut link_m4f = None;
+    for target in [M4F, M0] {
+        for numeric in [Numeric::I16f16, Numeric::F32] {
+            let build = Build {
+                quiet: true,
+                ..Build::release_bin(target, "link", numeric)
+            };
+            let mut args = vec!["build".to_string()];
+            args.extend(build.args());
+            toolchain::run(
+                toolchain.cargo(&args).stdout(std::io::stderr()),
+                &format!("cargo {}", args.join(" ")),
+            )?;
+            let (_, sizes) = Sizes::of_elf(&build.elf("link"))?;
+            println!(
+                "  {:<22} {:<7} {:>8} {:>8} {:>8} {:>8} {:>8}",
+                target,
+                numeric.name(),
+                sizes.text,
+                sizes.data,
+                sizes.bss,
+                sizes.flash(),
+                sizes.ram()
+            );
+            if target == M4F && numeric == Numeric::I16f16 {
+                link_m4f = Some(sizes);
+            }
+        }
+    }
+    println!();
+    let measured = measure(m0)?;
+    if json {
+        let find = |target, board| {
+            measured.iter().find(|m| {
+                m.run.target == target && m.run.numeric == Numeric::I16f16 && m.run.board == board
+            })
+        };
+        let mean = |target, name| find(target, DEFAULT_BOARD).and_then(|m| m.mean(name));
+        let link = link_m4f.expect("the loop measured it");
+        let figures = serde_json::json!({
+            "learn_cycle_m4f_i16f16": mean(M4F, "hierarchy-learn"),
+            "exploit_cycle_m4f_i16f16": mean(M4F, "hierarchy-exploit"),
+            "learn_cycle_m0_i16f16": mean(M0, "hierarchy-learn"),
+            "exploit_cycle_m0_i16f16": mean(M0, "hierarchy-exploit"),
+            "static_ram_link_m4f": link.ram(),
+            "flash_link_m4f": link.flash(),
+        });
+        println!("{figures}");
+    }
+    Ok(0)
+}
+
+/// `size-report`: flash and static RAM of the release link program (M4F).
+pub fn size_report(cargo_args: &[String]) -> Result<i32> {
+    let toolchain = Toolchain::detect()?;
+    let build = Build::release_bin(M4F, "link", Numeric::I16f16);
+    let mut args = vec!["build".to_string()];
+    args.extend(build.args());
+    args.extend_from_slice(cargo_args);
+    toolchain::run(
+        &mut toolchain.cargo(&args),
+        &format!("cargo {}", args.join(" ")),
+    )?;
+    let (output, sizes) = Sizes::of_elf(&build.elf("link"))?;
+    print!("{output}");
+    println!(
+        "text {}  data {}  bss {} bytes",
+        sizes.text, sizes.data, sizes.bss
+    );
+    println!(
+        "flash (text+data) {} bytes, static RAM (data+bss) {} bytes",
+        sizes.flash(),
+        sizes.ram()
+    );
+    Ok(0)
+}
+
+/// `thumb-cargo`: the thumb toolchain's cargo with `args`.
+pub fn thumb_cargo(args: &[String]) -> Result<i32> {
+    let toolchain = Toolchain::detect()?;
+    let status = toolchain
+        .cargo(args)
+        .stdin(Stdio::inherit())
+        .status()
+        .context(|| "cannot run cargo".into())?;
+    Ok(status.code().unwrap_or(1))
+}
