@@ -235,6 +235,16 @@ fn thousands(x: f64) -> String {
     format!("{sign}{grouped}")
 }
 
+/// Whether a phase learns: its `learning` lists the learning nodes (a bool
+/// in older summaries); empty, false or missing is a frozen phase.
+fn learns(learning: &Value) -> bool {
+    match learning {
+        Value::Bool(b) => *b,
+        Value::Array(nodes) => !nodes.is_empty(),
+        _ => false,
+    }
+}
+
 /// One row of the modes or ablations table.
 fn row(name: &str, numeric: &str, runs: &[Trained]) -> Result<String> {
     let each = |path: &[&str]| -> Result<Vec<f64>> {
@@ -248,7 +258,7 @@ fn row(name: &str, numeric: &str, runs: &[Trained]) -> Result<String> {
             .ok_or_else(|| Error("host-sim's JSON has no phases".into()))?;
         let mut steps = 0.0;
         for phase in phases {
-            if phase["learning"].as_bool() == Some(true) {
+            if learns(&phase["learning"]) {
                 steps += number(phase, &["steps"])?;
             }
         }
@@ -402,9 +412,10 @@ mod tests {
             "window_correct_ratio": 0.85,
             "seconds": 3.04,
             "phases": [
-                {"learning": true, "steps": 1000, "node_ratios": {"CHASE": {"ratio": 0.5}}},
-                {"learning": false, "steps": 20000, "node_ratios": {"CHASE": {"ratio": null}}},
-                {"learning": true, "steps": 500}
+                {"learning": ["CHASE", "AVOID"], "steps": 1000, "node_ratios": {"CHASE": {"ratio": 0.5}}},
+                {"learning": [], "steps": 20000, "node_ratios": {"CHASE": {"ratio": null}}},
+                {"learning": true, "steps": 500},
+                {"steps": 7}
             ]
         });
         let runs = [Trained {
