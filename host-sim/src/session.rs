@@ -406,7 +406,7 @@ where
 pub struct Target {
     /// The link to the device (`inproc` by default).
     pub link: LinkSpec,
-    /// The firmware a `qemu` link boots, instead of the `scripts/thumb-build` one.
+    /// The firmware a `qemu` link boots, instead of the one `cargo xtask build-firmware` builds.
     pub firmware: Option<PathBuf>,
 }
 

@@ -25,7 +25,7 @@ impl Qemu {
         let elf = firmware_elf(numeric);
         assert!(
             elf.exists(),
-            "{} is missing: run scripts/thumb-build first",
+            "{} is missing: run cargo xtask build-firmware first",
             elf.display()
         );
         let qemu = host_sim::link::qemu::Qemu::start(&elf, None).unwrap_or_else(|e| panic!("{e}"));

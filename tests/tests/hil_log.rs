@@ -38,7 +38,7 @@ fn session_log(numeric: &str) -> String {
     let elf = firmware_elf(numeric);
     assert!(
         elf.exists(),
-        "{} is missing: run scripts/thumb-build first",
+        "{} is missing: run cargo xtask build-firmware first",
         elf.display()
     );
     let sink = Sink::default();

@@ -13,7 +13,7 @@
 
 use crate::error::{bail, Context, Error, Result};
 use crate::firmware::read_elf;
-use defmt_decoder::{DecodeError, Encoding, Frame, Locations, Table};
+use host_sim::link::target_log::TargetLog;
 use std::io::{Read, Write};
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, ExitStatus, Stdio};
@@ -340,7 +340,9 @@ pub fn runner(args: &QemuArgs) -> Result<i32> {
         crate::toolchain::thumb_target_dir().join("thumbv7em-none-eabihf/debug/self-test")
     });
     let bytes = read_elf(&elf)?;
-    let log = TargetLog::from_elf(&bytes)?;
+    let log = TargetLog::from_elf_if_any(&bytes)
+        .map_err(|e| Error(e.to_string()))?
+        .map(|log| log.with_base(crate::toolchain::root()));
     let mut qemu = Qemu::for_elf(&elf)?;
     qemu.icount = args.options.icount;
     if let Some(machine) = &args.options.machine {
@@ -392,94 +394,6 @@ pub fn runner(args: &QemuArgs) -> Result<i32> {
     }
 }
 
-/// Decodes a firmware's defmt frames into lines, given its ELF.
-pub struct TargetLog {
-    table: Table,
-    /// Source locations of the log statements (empty without debug info).
-    locations: Locations,
-    /// Locations under the repository are shown relative to it.
-    base: PathBuf,
-    /// Bytes that do not make a whole frame yet.
-    pending: Vec<u8>,
-}
-
-impl TargetLog {
-    /// The decoder for an ELF's defmt table, `None` if it has no table or an
-    /// empty one (a program that prints text).
-    pub fn from_elf(elf: &[u8]) -> Result<Option<Self>> {
-        let table = Table::parse(elf)
-            .map_err(|e| Error(format!("cannot read the ELF's defmt table: {e:#}")))?;
-        let Some(table) = table.filter(|t| !t.is_empty()) else {
-            return Ok(None);
-        };
-        // Locations are a nicety: a stripped ELF still decodes.
-        let locations = table.get_locations(elf).unwrap_or_default();
-        Ok(Some(TargetLog {
-            table,
-            locations,
-            base: crate::toolchain::root(),
-            pending: Vec::new(),
-        }))
-    }
-
-    /// Takes the next bytes of the stream (any split) and returns a line for
-    /// every frame they complete. Bytes that are not a frame give a line
-    /// saying so; rzCOBS picks up again at the next frame.
-    pub fn feed(&mut self, bytes: &[u8]) -> Vec<String> {
-        self.pending.extend_from_slice(bytes);
-        let mut lines = Vec::new();
-        if self.table.encoding() == Encoding::Rzcobs {
-            while let Some(end) = self.pending.iter().position(|&b| b == 0) {
-                let frame: Vec<u8> = self.pending.drain(..=end).collect();
-                if frame.len() == 1 {
-                    continue;
-                }
-                let mut stream = self.table.new_stream_decoder();
-                stream.received(&frame);
-                lines.push(match stream.decode() {
-                    Ok(frame) => line(&frame, &self.locations, &self.base),
-                    Err(_) => format!("(not a defmt frame: {} bytes)", frame.len() - 1),
-                });
-            }
-        } else {
-            while !self.pending.is_empty() {
-                match self.table.decode(&self.pending) {
-                    Ok((frame, used)) => {
-                        lines.push(line(&frame, &self.locations, &self.base));
-                        self.pending.drain(..used);
-                    }
-                    Err(DecodeError::UnexpectedEof) => break,
-                    Err(DecodeError::Malformed) => {
-                        lines.push(format!(
-                            "(not a defmt frame: {} bytes dropped)",
-                            self.pending.len()
-                        ));
-                        self.pending.clear();
-                    }
-                }
-            }
-        }
-        lines
-    }
-}
-
-/// One frame as a line: `LEVEL message (file:line)`.
-fn line(frame: &Frame<'_>, locations: &Locations, base: &Path) -> String {
-    let mut line = String::new();
-    if let Some(timestamp) = frame.display_timestamp() {
-        line.push_str(&format!("{timestamp} "));
-    }
-    if let Some(level) = frame.level() {
-        line.push_str(&format!("{:<5} ", level.as_str().to_uppercase()));
-    }
-    line.push_str(&frame.display_message().to_string());
-    if let Some(location) = locations.get(&frame.index()) {
-        let file = location.file.strip_prefix(base).unwrap_or(&location.file);
-        line.push_str(&format!(" ({}:{})", file.display(), location.line));
-    }
-    line
-}
-
 /// Decodes `reader` (QEMU's stdout) on a thread, printing each line on
 /// stdout, until QEMU exits. With `pty`, QEMU's first line names the
 /// pseudo-terminal: it goes to stderr.
@@ -515,12 +429,8 @@ fn spawn_printer(
             }
             out.flush()?;
         }
-        if !log.pending.is_empty() {
-            writeln!(
-                out,
-                "(log ended inside a frame: {} bytes)",
-                log.pending.len()
-            )?;
+        if log.pending() > 0 {
+            writeln!(out, "(log ended inside a frame: {} bytes)", log.pending())?;
         }
         Ok(())
     })

@@ -32,7 +32,7 @@ pub(crate) struct TargetArgs {
     #[arg(long, default_value = "inproc")]
     pub link: LinkSpec,
     /// The firmware ELF a `qemu` link boots (default: the build from
-    /// `scripts/thumb-build` for the numeric type, built if missing).
+    /// `cargo xtask build-firmware` for the numeric type, built if missing).
     #[arg(long)]
     pub firmware: Option<PathBuf>,
 }
@@ -460,7 +460,7 @@ pub(crate) struct CompareArgs {
     #[arg(long, value_parser = clap::value_parser!(u64).range(1..=256))]
     pub jobs: Option<u64>,
     /// Also measure instructions per learning step and flash size on the
-    /// Cortex-M4F and Cortex-M0 (scripts/target-cost: thumb builds and QEMU).
+    /// Cortex-M4F and Cortex-M0 (cargo xtask target-cost: thumb builds and QEMU).
     #[arg(long)]
     pub target_cost: bool,
     /// Where the report goes.

@@ -22,7 +22,7 @@
 //!   world ([`probe_percepts`]). And the **rule overlap**: the Jaccard index
 //!   of the sets of (condition, action) pairs, per node, averaged over the
 //!   nodes;
-//! - **target cost** (with `--target-cost`, from `scripts/target-cost`):
+//! - **target cost** (with `--target-cost`, from `cargo xtask target-cost`):
 //!   instructions of a learning step on the Cortex-M4F and the Cortex-M0,
 //!   and flash size ([`measure_target_cost`]).
 //!
@@ -145,8 +145,8 @@ pub enum CompareError {
     /// The probe world could not be built.
     #[error(transparent)]
     World(#[from] WorldError),
-    /// `scripts/target-cost` failed or printed something else.
-    #[error("scripts/target-cost: {0}")]
+    /// `cargo xtask target-cost` failed or printed something else.
+    #[error("cargo xtask target-cost: {0}")]
     TargetCost(String),
     /// A report file could not be written.
     #[error("cannot write {path}: {source}")]

@@ -90,7 +90,7 @@ pub struct Agreement {
     pub rules: Spread,
 }
 
-/// The target cost of one type (`scripts/target-cost`); `None`: not measured.
+/// The target cost of one type (`cargo xtask target-cost`); `None`: not measured.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
 pub struct TargetCost {
     /// Cortex-M4F: instructions of a hierarchy learning cycle (all five nodes learning).
@@ -482,7 +482,7 @@ pub const COLUMNS: &str = "
   rule base and f64's, mean over the nodes.
 - M4F (Cortex-M4F, hardware f32, soft f64; QEMU mps2-an386): a learning cycle of the whole
   hierarchy (5 x 64 classifiers, all five learning, GA cycles included) and one
-  64-classifier system's learning step (no GA); mean instructions (scripts/target-cost).
+  64-classifier system's learning step (no GA); mean instructions (cargo xtask target-cost).
 - M0 (Cortex-M0, thumbv6m, soft float): one 64-classifier system's learning step on QEMU
   microbit; the hierarchy's learning cycle from the same thumbv6m code run on mps2-an386,
   since the hierarchy does not fit the micro:bit's 16 KB of RAM (QEMU counts the same

@@ -2,21 +2,20 @@
 //! measured on the thumb builds under QEMU.
 
 use super::*;
+use crate::link::qemu::xtask;
 use crate::numeric::Numeric;
-use std::process::{Command, Stdio};
+use std::process::Stdio;
 
-/// Runs `scripts/target-cost` for `numerics` (its progress goes to stderr)
-/// and reads its figures.
+/// Runs `cargo xtask target-cost` for `numerics` (its progress goes to
+/// stderr) and reads its figures.
 pub fn measure_target_cost(
     numerics: &[Numeric],
 ) -> Result<Vec<(Numeric, TargetCost)>, CompareError> {
-    let script = crate::link::qemu::repository().join("scripts/target-cost");
-    let output = Command::new("bash")
-        .arg(&script)
+    let output = xtask("target-cost")
         .args(numerics.iter().map(|n| n.name()))
         .stderr(Stdio::inherit())
         .output()
-        .map_err(|e| CompareError::TargetCost(format!("cannot run {}: {e}", script.display())))?;
+        .map_err(|e| CompareError::TargetCost(format!("cannot run cargo xtask: {e}")))?;
     if !output.status.success() {
         return Err(CompareError::TargetCost(format!(
             "exited with {}",
@@ -26,7 +25,7 @@ pub fn measure_target_cost(
     parse_target_cost(&String::from_utf8_lossy(&output.stdout))
 }
 
-/// Reads `scripts/target-cost`'s output: a header, then lines of
+/// Reads `cargo xtask target-cost`'s output: a header, then lines of
 /// `core numeric metric value`, tab-separated.
 pub fn parse_target_cost(text: &str) -> Result<Vec<(Numeric, TargetCost)>, CompareError> {
     use clap::ValueEnum;

@@ -52,23 +52,32 @@ pub enum QemuError {
     },
 }
 
-/// The repository root this binary was built in (scripts and thumb builds live there).
+/// The repository root this binary was built in (the xtask and the thumb
+/// builds live there).
 pub fn repository() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("..")
 }
 
-/// The types `scripts/thumb-build` builds link firmware for, so the only
+/// `cargo xtask TASK` in the repository: the thumb builds and the QEMU
+/// measurements are xtask tasks.
+pub fn xtask(task: &str) -> Command {
+    let mut command = Command::new(std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into()));
+    command.current_dir(repository()).args(["xtask", task]);
+    command
+}
+
+/// The types `cargo xtask build-firmware` builds link firmware for, so the only
 /// ones a `qemu` link can boot without `--firmware`.
 pub const FIRMWARE_NUMERICS: [Numeric; 2] = [Numeric::I16f16, Numeric::F32];
 
-/// Where `scripts/thumb-build` puts the link firmware for strength type `numeric`.
+/// Where `cargo xtask build-firmware` puts the link firmware for strength type `numeric`.
 pub fn firmware_elf(numeric: &str) -> PathBuf {
     repository()
         .join("target/thumb/elf")
         .join(format!("firmware-stub-{numeric}.elf"))
 }
 
-/// The link firmware for `numeric`, built with `scripts/thumb-build` if it
+/// The link firmware for `numeric`, built with `cargo xtask build-firmware` if it
 /// is not there yet.
 pub fn find_or_build_firmware(numeric: &str) -> Result<PathBuf, QemuError> {
     let path = firmware_elf(numeric);
@@ -79,28 +88,25 @@ pub fn find_or_build_firmware(numeric: &str) -> Result<PathBuf, QemuError> {
         return Err(QemuError::Firmware {
             path,
             why: format!(
-                "scripts/thumb-build makes link firmware for i16f16 and f32 only; \
+                "cargo xtask build-firmware makes link firmware for i16f16 and f32 only; \
                  build one with --features {numeric} and pass --firmware"
             ),
         });
     }
     eprintln!(
-        "{} is missing: building it with scripts/thumb-build",
+        "{} is missing: building it with cargo xtask build-firmware",
         path.display()
     );
-    let built = Command::new("bash")
-        .arg(repository().join("scripts/thumb-build"))
-        .stdout(Stdio::null())
-        .status();
+    let built = xtask("build-firmware").stdout(Stdio::null()).status();
     match built {
         Ok(status) if status.success() && path.exists() => Ok(path),
         Ok(status) if status.success() => Err(QemuError::Firmware {
             path,
-            why: "scripts/thumb-build succeeded but did not write it".into(),
+            why: "cargo xtask build-firmware succeeded but did not write it".into(),
         }),
         Ok(status) => Err(QemuError::Firmware {
             path,
-            why: format!("scripts/thumb-build exited with {status}"),
+            why: format!("cargo xtask build-firmware exited with {status}"),
         }),
         Err(e) => Err(QemuError::Firmware {
             path,

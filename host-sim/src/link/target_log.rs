@@ -1,16 +1,16 @@
 //! The link firmware's log, shown on the host.
 //!
-//! The link build of `firmware-stub` logs with `defmt` over semihosting, so
+//! The link program of `firmware-stub` logs with `defmt` over semihosting, so
 //! under QEMU (`-semihosting-config enable=on,target=native`) its log is a
 //! stream of defmt frames on QEMU's stdout. The frames carry indices into a
 //! table of format strings that stays in the firmware's ELF; [`TargetLog`]
 //! reads that table (with `defmt-decoder`) and turns the stream into lines
 //! such as
-//! `INFO  boot: firmware-stub 0.1.0, i16f16, ... (firmware-stub/src/main.rs:75)`.
+//! `INFO  boot: firmware-stub 0.1.0, i16f16, ... (firmware-stub/src/bin/link/main.rs:43)`.
 //! [`spawn_printer`] does that on a thread for a QEMU child's stdout.
 //!
-//! The report builds (`self-test`, `measure`, `uart-echo`) print plain text
-//! instead; read their stdout as it is.
+//! The other programs (`self-test`, `measure`, `uart-echo`, `fault`) print
+//! plain text instead; read their stdout as it is.
 //!
 //! ```no_run
 //! use std::path::Path;
@@ -95,6 +95,23 @@ impl TargetLog {
             base: std::env::current_dir().unwrap_or_default(),
             pending: Vec::new(),
         })
+    }
+
+    /// [`TargetLog::from_elf`], or `None` for an ELF without a defmt table
+    /// or with an empty one: a program that prints text.
+    pub fn from_elf_if_any(elf: &[u8]) -> Result<Option<Self>, TargetLogError> {
+        match Self::from_elf(elf) {
+            Ok(log) if log.table.is_empty() => Ok(None),
+            Ok(log) => Ok(Some(log)),
+            Err(TargetLogError::NoTable) => Ok(None),
+            Err(e) => Err(e),
+        }
+    }
+
+    /// Shows locations under `base` relative to it (by default the working
+    /// directory).
+    pub fn with_base(self, base: PathBuf) -> Self {
+        Self { base, ..self }
     }
 
     /// [`TargetLog::from_elf`] on the ELF file at `path`.
