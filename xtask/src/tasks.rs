@@ -93,7 +93,7 @@ pub struct RunArgs {
     /// The controller's numeric type.
     #[arg(long, value_enum, default_value = "i16f16")]
     pub numeric: Numeric,
-    /// The board (a firmware feature board-<BOARD>): mps2-an386 or microbit.
+    /// The board (a firmware feature `board-<BOARD>`): mps2-an386 or microbit.
     #[arg(long, default_value = DEFAULT_BOARD)]
     pub board: String,
     /// More firmware features.
