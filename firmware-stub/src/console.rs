@@ -6,22 +6,8 @@
 //! they are, or defmt frames ([`defmt`]: the link program, through
 //! `defmt-semihosting`), which the host decodes with the ELF's table
 //! (`cargo xtask qemu`, `host_sim::target_log`). Each program registers the
-//! panic and HardFault handlers of its format:
-//!
-//! ```ignore
-//! use cortex_m_rt::{exception, ExceptionFrame};
-//! use firmware_stub::console::text as console;
-//!
-//! #[exception]
-//! unsafe fn HardFault(frame: &ExceptionFrame) -> ! {
-//!     console::hard_fault(frame)
-//! }
-//!
-//! #[panic_handler]
-//! fn panic(info: &core::panic::PanicInfo) -> ! {
-//!     console::panic(info)
-//! }
-//! ```
+//! panic and HardFault handlers of its format with one line,
+//! `firmware_stub::console_handlers!(text);` or `(defmt)`.
 //!
 //! Both report on the console and end the run with failure: under QEMU the
 //! emulator exits with status 1 at once, instead of the core spinning until
@@ -29,6 +15,23 @@
 
 pub mod defmt;
 pub mod text;
+
+/// Registers the panic and HardFault handlers of console `text` or
+/// `defmt` in a program: both report on that console and fail the run.
+#[macro_export]
+macro_rules! console_handlers {
+    ($format:ident) => {
+        #[$crate::exception]
+        unsafe fn HardFault(frame: &$crate::ExceptionFrame) -> ! {
+            $crate::console::$format::hard_fault(frame)
+        }
+
+        #[panic_handler]
+        fn panic(info: &core::panic::PanicInfo) -> ! {
+            $crate::console::$format::panic(info)
+        }
+    };
+}
 
 use core::sync::atomic::{AtomicBool, Ordering};
 use cortex_m_semihosting::debug;

@@ -34,6 +34,11 @@
 #![no_std]
 
 pub mod console;
+
+// For `console_handlers!`, expanded in the programs.
+#[doc(hidden)]
+pub use cortex_m_rt::{exception, ExceptionFrame};
+
 pub mod measure;
 pub mod self_test;
 pub mod ticks;

@@ -7,7 +7,7 @@
 #![no_std]
 #![no_main]
 
-use cortex_m_rt::{entry, exception, ExceptionFrame};
+use cortex_m_rt::entry;
 use firmware_stub::board;
 use firmware_stub::console::{self, text};
 
@@ -23,12 +23,4 @@ fn main() -> ! {
     console::exit(false)
 }
 
-#[exception]
-unsafe fn HardFault(frame: &ExceptionFrame) -> ! {
-    text::hard_fault(frame)
-}
-
-#[panic_handler]
-fn panic(info: &core::panic::PanicInfo) -> ! {
-    text::panic(info)
-}
+firmware_stub::console_handlers!(text);

@@ -5,9 +5,9 @@
 #![no_std]
 #![no_main]
 
-use cortex_m_rt::{entry, exception, ExceptionFrame};
+use cortex_m_rt::entry;
 use firmware_stub::board::Board;
-use firmware_stub::console::{self, text};
+use firmware_stub::console;
 use firmware_stub::self_test::SelfTest;
 
 #[entry]
@@ -19,12 +19,4 @@ fn main() -> ! {
     console::exit(test.passed())
 }
 
-#[exception]
-unsafe fn HardFault(frame: &ExceptionFrame) -> ! {
-    text::hard_fault(frame)
-}
-
-#[panic_handler]
-fn panic(info: &core::panic::PanicInfo) -> ! {
-    text::panic(info)
-}
+firmware_stub::console_handlers!(text);

@@ -5,7 +5,7 @@
 #![no_std]
 #![no_main]
 
-use cortex_m_rt::{entry, exception, ExceptionFrame};
+use cortex_m_rt::entry;
 use embedded_io::{Read, Write};
 use firmware_stub::board::Board;
 use firmware_stub::console::{self, text};
@@ -37,12 +37,4 @@ fn main() -> ! {
     }
 }
 
-#[exception]
-unsafe fn HardFault(frame: &ExceptionFrame) -> ! {
-    text::hard_fault(frame)
-}
-
-#[panic_handler]
-fn panic(info: &core::panic::PanicInfo) -> ! {
-    text::panic(info)
-}
+firmware_stub::console_handlers!(text);

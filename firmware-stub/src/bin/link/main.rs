@@ -11,9 +11,9 @@
 
 mod session;
 
-use cortex_m_rt::{entry, exception, ExceptionFrame};
+use cortex_m_rt::entry;
 use firmware_stub::board::{Board, Uart};
-use firmware_stub::console::{self, defmt as log};
+use firmware_stub::console;
 use firmware_stub::{Number, CLASSIFIERS};
 use lcs_nostd::Strength;
 
@@ -61,12 +61,4 @@ fn serve(mut uart: Uart) -> ! {
     }
 }
 
-#[exception]
-unsafe fn HardFault(frame: &ExceptionFrame) -> ! {
-    log::hard_fault(frame)
-}
-
-#[panic_handler]
-fn panic(info: &core::panic::PanicInfo) -> ! {
-    log::panic(info)
-}
+firmware_stub::console_handlers!(defmt);
