@@ -71,8 +71,7 @@ fn check(bytes: &[u8]) {
             return;
         }
     };
-    let numerics = [Numeric::I16f16, Numeric::I20f12, Numeric::F32, Numeric::F64];
-    if let Some(numeric) = numerics.into_iter().find(|n| n.name() == header.numeric) {
+    if let Some(numeric) = Numeric::named(&header.numeric) {
         host_sim::with_numeric!(numeric, S => load::<S>(&header, body));
     }
 }

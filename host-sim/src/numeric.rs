@@ -89,4 +89,13 @@ impl Numeric {
     pub fn name(self) -> &'static str {
         with_numeric!(self, S => <S as lcs_nostd::Strength>::NAME)
     }
+
+    /// The type whose [`Numeric::name`] is `name` (as rules files and
+    /// devices report it).
+    pub fn named(name: &str) -> Option<Numeric> {
+        Numeric::value_variants()
+            .iter()
+            .copied()
+            .find(|n| n.name() == name)
+    }
 }

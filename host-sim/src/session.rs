@@ -606,11 +606,7 @@ pub(crate) fn load<S: Strength, R: Robot<S>>(
 }
 
 fn numeric_of(header: &Header) -> Result<Numeric, RulesError> {
-    use clap::ValueEnum;
-    Numeric::value_variants()
-        .iter()
-        .copied()
-        .find(|n| n.name() == header.numeric)
+    Numeric::named(&header.numeric)
         .ok_or_else(|| RulesError::Decode(format!("unknown numeric type {:?}", header.numeric)))
 }
 

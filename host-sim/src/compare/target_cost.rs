@@ -28,17 +28,13 @@ pub fn measure_target_cost(
 /// Reads `cargo xtask target-cost`'s output: a header, then lines of
 /// `core numeric metric value`, tab-separated.
 pub fn parse_target_cost(text: &str) -> Result<Vec<(Numeric, TargetCost)>, CompareError> {
-    use clap::ValueEnum;
     let mut costs: Vec<(Numeric, TargetCost)> = Vec::new();
     for line in text.lines().skip(1).filter(|l| !l.trim().is_empty()) {
         let bad = || CompareError::TargetCost(format!("unexpected line {line:?}"));
         let [core, numeric, metric, value] = line.split('\t').collect::<Vec<_>>()[..] else {
             return Err(bad());
         };
-        let numeric = *Numeric::value_variants()
-            .iter()
-            .find(|n| n.name() == numeric)
-            .ok_or_else(bad)?;
+        let numeric = Numeric::named(numeric).ok_or_else(bad)?;
         let value = Some(value.parse::<u64>().map_err(|_| bad())?);
         let index = match costs.iter().position(|(n, _)| *n == numeric) {
             Some(index) => index,
