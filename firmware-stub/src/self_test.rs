@@ -47,13 +47,7 @@ impl SelfTest {
     /// (`firmware-stub ok: ...`). Ends the run with failure if the system
     /// cannot be built, or on a second call (the system is a singleton).
     pub fn run() -> Self {
-        let shape = Shape {
-            conditions: 1,
-            condition_bits: 16,
-            action_bits: 4,
-            forward: false,
-        };
-        let Ok(system) = System::new(shape, PARAMS, 1) else {
+        let Ok(system) = Shape::new(16, 4).and_then(|shape| System::new(shape, PARAMS, 1)) else {
             text::log(format_args!("bad configuration"));
             console::exit(false)
         };

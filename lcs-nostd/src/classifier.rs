@@ -75,7 +75,7 @@ impl<S: Strength> Classifier<S> {
 
     /// Specificity `sigma` of eq. 1: non-`#` positions over all condition positions.
     pub fn specificity(&self, shape: Shape) -> S {
-        let specific: u32 = self.conditions[..shape.conditions as usize]
+        let specific: u32 = self.conditions[..shape.conditions() as usize]
             .iter()
             .map(|c| c.care.count_ones())
             .sum();
@@ -85,14 +85,14 @@ impl<S: Strength> Classifier<S> {
     /// The message this classifier posts when its first condition matched `source`.
     pub fn post(&self, source: u32, shape: Shape) -> Message {
         Message::raw(
-            self.action.resolve(source, shape.action_bits),
-            shape.action_bits,
+            self.action.resolve(source, shape.action_bits()),
+            shape.action_bits(),
         )
     }
 
     /// Whether the action copies any bit of the matched message.
     pub fn passes_through(&self, shape: Shape) -> bool {
-        self.action.care != mask(shape.action_bits)
+        self.action.care != mask(shape.action_bits())
     }
 
     /// The classifier in the paper's form, `01#1#0 : 101  S=12.5`.
@@ -108,37 +108,78 @@ struct Shown<'a, S> {
 
 impl<S: Strength> fmt::Display for Shown<'_, S> {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        let count = self.shape.conditions as usize;
+        let count = self.shape.conditions() as usize;
         for (i, condition) in self.rule.conditions[..count].iter().enumerate() {
             if i > 0 {
                 f.write_str(" & ")?;
             }
-            write!(f, "{}", condition.with_len(self.shape.condition_bits))?;
+            write!(f, "{}", condition.with_len(self.shape.condition_bits()))?;
         }
         write!(
             f,
             " : {}  S={}",
-            self.rule.action.with_len(self.shape.action_bits),
+            self.rule.action.with_len(self.shape.action_bits()),
             self.rule.strength
         )
     }
 }
 
 /// Widths of a system's conditions and actions, and how many conditions each
-/// classifier has.
+/// classifier has. Every `Shape` is valid: the constructors check the widths,
+/// and so does decoding one.
+///
+/// ```
+/// use lcs_nostd::classifier::Shape;
+///
+/// const SENSORS: Shape = match Shape::new(16, 4) {
+///     Ok(shape) => shape,
+///     Err(_) => panic!("16 and 4 bits are within 1 to 32"),
+/// };
+/// assert_eq!((SENSORS.conditions(), SENSORS.condition_bits(), SENSORS.action_bits()), (1, 16, 4));
+/// assert!(Shape::new(0, 4).is_err());
+/// assert!(Shape::with_conditions(3, 8, 8).is_err());
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]
+#[serde(try_from = "WireShape", into = "WireShape")]
 pub struct Shape {
-    /// Conditions per classifier, 1 or [`MAX_CONDITIONS`].
-    pub conditions: u8,
-    /// Bits of a condition (and of the messages on the system's list).
-    pub condition_bits: u8,
-    /// Bits of an action (and of the message the system posts).
-    pub action_bits: u8,
-    /// Every action is `#` throughout and stays so: a classifier forwards
-    /// the message its first condition matched, and its conditions alone
-    /// decide which message goes on and when (a coordinator's choice).
-    pub forward: bool,
+    conditions: u8,
+    condition_bits: u8,
+    action_bits: u8,
+    forward: bool,
+}
+
+/// A shape as it travels, checked into a [`Shape`] on decode (same fields,
+/// so the same bytes).
+#[derive(Clone, Copy, serde::Serialize, serde::Deserialize)]
+struct WireShape {
+    conditions: u8,
+    condition_bits: u8,
+    action_bits: u8,
+    forward: bool,
+}
+
+impl TryFrom<WireShape> for Shape {
+    type Error = Error;
+
+    fn try_from(wire: WireShape) -> Result<Self, Error> {
+        let shape = Self::with_conditions(wire.conditions, wire.condition_bits, wire.action_bits)?;
+        Ok(Self {
+            forward: wire.forward,
+            ..shape
+        })
+    }
+}
+
+impl From<Shape> for WireShape {
+    fn from(shape: Shape) -> Self {
+        Self {
+            conditions: shape.conditions,
+            condition_bits: shape.condition_bits,
+            action_bits: shape.action_bits,
+            forward: shape.forward,
+        }
+    }
 }
 
 impl Shape {
@@ -148,7 +189,7 @@ impl Shape {
     /// # Errors
     ///
     /// [`Error::Width`] for a width outside 1 to 32.
-    pub fn new(condition_bits: u8, action_bits: u8) -> Result<Self, Error> {
+    pub const fn new(condition_bits: u8, action_bits: u8) -> Result<Self, Error> {
         Self::with_conditions(1, condition_bits, action_bits)
     }
 
@@ -158,13 +199,18 @@ impl Shape {
     ///
     /// [`Error::Width`] for a width outside 1 to 32 or a number of
     /// conditions outside 1 to [`MAX_CONDITIONS`].
-    pub fn with_conditions(
+    pub const fn with_conditions(
         conditions: u8,
         condition_bits: u8,
         action_bits: u8,
     ) -> Result<Self, Error> {
-        let ok = |b: u8| (1..=MAX_BITS as u8).contains(&b);
-        if ok(condition_bits) && ok(action_bits) && (1..=MAX_CONDITIONS as u8).contains(&conditions)
+        const fn width(bits: u8) -> bool {
+            bits >= 1 && bits as u32 <= MAX_BITS
+        }
+        if width(condition_bits)
+            && width(action_bits)
+            && conditions >= 1
+            && conditions as usize <= MAX_CONDITIONS
         {
             Ok(Self {
                 conditions,
@@ -178,20 +224,49 @@ impl Shape {
     }
 
     /// `conditions` conditions of `condition_bits` each and an action that
-    /// forwards the first condition's message ([`Shape::forward`]).
+    /// forwards the first condition's message ([`Shape::forwards`]).
     ///
     /// # Errors
     ///
     /// As [`Shape::with_conditions`].
-    pub fn forwarding(conditions: u8, condition_bits: u8, action_bits: u8) -> Result<Self, Error> {
-        Ok(Self {
-            forward: true,
-            ..Self::with_conditions(conditions, condition_bits, action_bits)?
-        })
+    pub const fn forwarding(
+        conditions: u8,
+        condition_bits: u8,
+        action_bits: u8,
+    ) -> Result<Self, Error> {
+        match Self::with_conditions(conditions, condition_bits, action_bits) {
+            Ok(shape) => Ok(Self {
+                forward: true,
+                ..shape
+            }),
+            Err(error) => Err(error),
+        }
+    }
+
+    /// Conditions per classifier, 1 or [`MAX_CONDITIONS`].
+    pub const fn conditions(&self) -> u8 {
+        self.conditions
+    }
+
+    /// Bits of a condition (and of the messages on the system's list).
+    pub const fn condition_bits(&self) -> u8 {
+        self.condition_bits
+    }
+
+    /// Bits of an action (and of the message the system posts).
+    pub const fn action_bits(&self) -> u8 {
+        self.action_bits
+    }
+
+    /// Every action is `#` throughout and stays so: a classifier forwards
+    /// the message its first condition matched, and its conditions alone
+    /// decide which message goes on and when (a coordinator's choice).
+    pub const fn forwards(&self) -> bool {
+        self.forward
     }
 
     /// Condition positions of a classifier, over all its conditions.
-    pub fn condition_positions(&self) -> u32 {
+    pub const fn condition_positions(&self) -> u32 {
         self.conditions as u32 * self.condition_bits as u32
     }
 
@@ -202,11 +277,11 @@ impl Shape {
         let count = self.conditions as usize;
         classifier.conditions[..count]
             .iter()
-            .all(|c| within(c, self.condition_bits))
+            .all(|c| within(c, self.condition_bits()))
             && classifier.conditions[count..]
                 .iter()
                 .all(|c| *c == Ternary::default())
-            && within(&classifier.action, self.action_bits)
+            && within(&classifier.action, self.action_bits())
             && !(self.forward && classifier.action != Ternary::default())
     }
 }
@@ -223,19 +298,13 @@ pub struct RuleBase<S, const N: usize> {
 }
 
 impl<S: Strength, const N: usize> RuleBase<S, N> {
-    /// Checks the shape, that every classifier has it, and finite strengths.
+    /// Checks that every classifier has the shape, and finite strengths.
     ///
     /// # Errors
     ///
-    /// [`Error::Width`] for a shape no system can have,
     /// [`Error::ShapeMismatch`] when a classifier does not fit the shape, and
     /// [`Error::NotFinite`] when a strength is NaN or infinite.
     pub fn validate(&self) -> Result<(), Error> {
-        Shape::with_conditions(
-            self.shape.conditions,
-            self.shape.condition_bits,
-            self.shape.action_bits,
-        )?;
         if !self.classifiers.iter().all(|c| self.shape.fits(c)) {
             return Err(Error::ShapeMismatch);
         }
@@ -257,7 +326,7 @@ impl<S: Strength, const N: usize> RuleBase<S, N> {
         let specific: u32 = self
             .classifiers
             .iter()
-            .flat_map(|c| c.conditions[..self.shape.conditions as usize].iter())
+            .flat_map(|c| c.conditions[..self.shape.conditions() as usize].iter())
             .map(|t| t.care.count_ones())
             .sum();
         specific as f32 / (positions * count as f32)
@@ -366,6 +435,30 @@ mod tests {
             classifiers: heapless::Vec::from_slice(&[good]).unwrap(),
         };
         assert_eq!(forward.validate(), Err(Error::ShapeMismatch));
+    }
+
+    #[test]
+    fn a_shape_decodes_only_when_valid_and_in_the_same_bytes() {
+        let shape = Shape::forwarding(2, 5, 3).unwrap();
+        let bytes = postcard::to_allocvec(&shape).unwrap();
+        assert_eq!(
+            bytes,
+            [2, 5, 3, 1],
+            "the fields in order, as before they were private"
+        );
+        assert_eq!(postcard::from_bytes::<Shape>(&bytes), Ok(shape));
+        for bad in [
+            [0, 5, 3, 0],
+            [3, 5, 3, 0],
+            [1, 0, 3, 0],
+            [1, 33, 3, 0],
+            [1, 5, 33, 0],
+        ] {
+            assert!(
+                postcard::from_bytes::<Shape>(&bad).is_err(),
+                "{bad:?} decoded"
+            );
+        }
     }
 
     #[test]

@@ -43,10 +43,10 @@ fn pass_through_care(bits: u8, pass_through: f32, rng: &mut Xoshiro128) -> u32 {
 /// A random action: `#` (pass-through) at probability `params.pass_through`,
 /// or `#` throughout for a forwarding shape.
 pub(crate) fn random_action(shape: Shape, params: &Params, rng: &mut Xoshiro128) -> Ternary {
-    if shape.forward {
+    if shape.forwards() {
         return Ternary::default();
     }
-    let bits = shape.action_bits;
+    let bits = shape.action_bits();
     let care = pass_through_care(bits, params.pass_through, rng);
     Ternary::new(care, rng.next_word(), bits)
 }
@@ -59,8 +59,8 @@ pub(crate) fn random_classifier<S: Strength>(
     rng: &mut Xoshiro128,
 ) -> Classifier<S> {
     let mut conditions = [Ternary::default(); MAX_CONDITIONS];
-    for condition in &mut conditions[..shape.conditions as usize] {
-        *condition = random_ternary(shape.condition_bits, params.dont_care, rng);
+    for condition in &mut conditions[..shape.conditions() as usize] {
+        *condition = random_ternary(shape.condition_bits(), params.dont_care, rng);
     }
     let action = random_action(shape, params, rng);
     Classifier {
@@ -90,7 +90,7 @@ pub(crate) fn cover<S: Strength>(
 ) -> (Classifier<S>, usize) {
     let mut conditions = [Ternary::default(); MAX_CONDITIONS];
     let mut first = 0;
-    for (k, condition) in conditions[..shape.conditions as usize]
+    for (k, condition) in conditions[..shape.conditions() as usize]
         .iter_mut()
         .enumerate()
     {
@@ -106,16 +106,16 @@ pub(crate) fn cover<S: Strength>(
             first = index;
         }
         let message = list.get(index).map_or(0, |m| m.bits());
-        let mut care = mask(shape.condition_bits);
-        for position in 0..shape.condition_bits {
+        let mut care = mask(shape.condition_bits());
+        for position in 0..shape.condition_bits() {
             if rng.chance(params.dont_care) {
                 care &= !(1 << position);
             }
         }
-        *condition = Ternary::new(care, message, shape.condition_bits);
+        *condition = Ternary::new(care, message, shape.condition_bits());
     }
     let source = list.get(first).map_or(0, |m| m.bits());
-    if shape.forward {
+    if shape.forwards() {
         let rule = Classifier {
             conditions,
             action: Ternary::default(),
@@ -123,12 +123,12 @@ pub(crate) fn cover<S: Strength>(
         };
         return (rule, first);
     }
-    let care = pass_through_care(shape.action_bits, params.pass_through, rng);
+    let care = pass_through_care(shape.action_bits(), params.pass_through, rng);
     let start = rng.next_word();
     let posted = |value: u32| {
         Message::raw(
-            Ternary::new(care, value, shape.action_bits).resolve(source, shape.action_bits),
-            shape.action_bits,
+            Ternary::new(care, value, shape.action_bits()).resolve(source, shape.action_bits()),
+            shape.action_bits(),
         )
     };
     let value = (0..COVER_ACTION_TRIES)
@@ -137,7 +137,7 @@ pub(crate) fn cover<S: Strength>(
         .unwrap_or(start);
     let rule = Classifier {
         conditions,
-        action: Ternary::new(care, value, shape.action_bits),
+        action: Ternary::new(care, value, shape.action_bits()),
         strength,
     };
     (rule, first)
@@ -169,9 +169,9 @@ pub(crate) fn offspring<S: Strength>(
         (true, false) => mean,
     };
     let (mut x, mut y) = (Classifier { strength, ..*a }, Classifier { strength, ..*b });
-    let condition_bits = shape.condition_bits as u32;
+    let condition_bits = shape.condition_bits() as u32;
     let condition_positions = shape.condition_positions();
-    let total = condition_positions + shape.action_bits as u32;
+    let total = condition_positions + shape.action_bits() as u32;
     if total > 1 && rng.chance(params.crossover) {
         // Point k in 1..total: positions below k come from the first parent.
         let k = 1 + rng.below(total - 1);
@@ -182,7 +182,7 @@ pub(crate) fn offspring<S: Strength>(
                 len,
             )
         };
-        for j in 0..shape.conditions as usize {
+        for j in 0..shape.conditions() as usize {
             let before = (j as u32) * condition_bits;
             // mask(0) is empty: a point before this condition takes none of it.
             let low = mask(k.saturating_sub(before).min(condition_bits) as u8);
@@ -190,18 +190,18 @@ pub(crate) fn offspring<S: Strength>(
                 &a.conditions[j],
                 &b.conditions[j],
                 low,
-                shape.condition_bits,
+                shape.condition_bits(),
             );
             y.conditions[j] = swap(
                 &b.conditions[j],
                 &a.conditions[j],
                 low,
-                shape.condition_bits,
+                shape.condition_bits(),
             );
         }
         let action_low = mask(k.saturating_sub(condition_positions) as u8);
-        x.action = swap(&a.action, &b.action, action_low, shape.action_bits);
-        y.action = swap(&b.action, &a.action, action_low, shape.action_bits);
+        x.action = swap(&a.action, &b.action, action_low, shape.action_bits());
+        y.action = swap(&b.action, &a.action, action_low, shape.action_bits());
     }
     mutate(&mut x, shape, params, niches.map(|n| n[0]), rng);
     mutate(&mut y, shape, params, niches.map(|n| n[1]), rng);
@@ -265,26 +265,26 @@ fn mutate<S>(
     rng: &mut Xoshiro128,
 ) {
     let rate = params.mutation;
-    for (k, condition) in classifier.conditions[..shape.conditions as usize]
+    for (k, condition) in classifier.conditions[..shape.conditions() as usize]
         .iter_mut()
         .enumerate()
     {
         match niche {
             Some(messages) => {
-                mutate_in_niche(condition, shape.condition_bits, messages[k], rate, rng)
+                mutate_in_niche(condition, shape.condition_bits(), messages[k], rate, rng)
             }
-            None => mutate_ternary(condition, shape.condition_bits, rate, rng),
+            None => mutate_ternary(condition, shape.condition_bits(), rate, rng),
         }
     }
-    if shape.forward {
+    if shape.forwards() {
         return;
     }
     if params.pass_through > 0.0 {
-        mutate_ternary(&mut classifier.action, shape.action_bits, rate, rng);
+        mutate_ternary(&mut classifier.action, shape.action_bits(), rate, rng);
         return;
     }
     let mut flips = 0;
-    for position in 0..shape.action_bits {
+    for position in 0..shape.action_bits() {
         if rng.chance(rate) {
             flips |= 1 << position;
         }
@@ -342,10 +342,10 @@ fn similarity<S>(a: &Classifier<S>, b: &Classifier<S>, shape: Shape) -> u32 {
         let same_value = !(p.value ^ q.value);
         (same_care & same_value).count_ones()
     };
-    let conditions: u32 = (0..shape.conditions as usize)
-        .map(|j| same(&a.conditions[j], &b.conditions[j], shape.condition_bits))
+    let conditions: u32 = (0..shape.conditions() as usize)
+        .map(|j| same(&a.conditions[j], &b.conditions[j], shape.condition_bits()))
         .sum();
-    conditions + same(&a.action, &b.action, shape.action_bits)
+    conditions + same(&a.action, &b.action, shape.action_bits())
 }
 
 #[cfg(test)]

@@ -180,7 +180,11 @@ impl<S: Strength, const N: usize> ClassifierSystem<S, N> {
     /// ([`Params::validate_for`]).
     pub fn empty(shape: Shape, params: Params, seed: u64) -> Result<Self, Error> {
         let () = Self::CAPACITY_FITS_INDICES;
-        Shape::with_conditions(shape.conditions, shape.condition_bits, shape.action_bits)?;
+        Shape::with_conditions(
+            shape.conditions(),
+            shape.condition_bits(),
+            shape.action_bits(),
+        )?;
         params.validate_for::<S>()?;
         Ok(Self {
             shape,
@@ -311,10 +315,10 @@ impl<S: Strength, const N: usize> ClassifierSystem<S, N> {
         let (matched, sources) = (&self.matched, &self.sources);
         // A forwarding classifier's own message is the one it passes on:
         // that message's poster is its supplier, not those it only tests.
-        let conditions = if self.shape.forward {
+        let conditions = if self.shape.forwards() {
             1
         } else {
-            self.shape.conditions as usize
+            self.shape.conditions() as usize
         };
         settle_after_income(
             &mut self.population,
@@ -428,7 +432,7 @@ impl<S: Strength, const N: usize> ClassifierSystem<S, N> {
     fn check(&self, messages: &[Message]) -> Result<(), Error> {
         if messages
             .iter()
-            .any(|m| m.len() != self.shape.condition_bits)
+            .any(|m| m.len() != self.shape.condition_bits())
         {
             return Err(Error::ShapeMismatch);
         }
@@ -542,14 +546,14 @@ impl<S: Strength, const N: usize> ClassifierSystem<S, N> {
             sources[k] = (source != NO_SOURCE).then_some(source);
         }
         Decision {
-            action: Message::raw(self.posted(top, list), self.shape.action_bits),
+            action: Message::raw(self.posted(top, list), self.shape.action_bits()),
             winner: Some(index),
             matched: self.matched.len() as u16,
             bid: bid(&rule, self.shape, &self.rates, &mut self.stats.arith),
             covered,
             sources,
             greedy: greedy
-                .map(|slot| Message::raw(self.posted(slot, list), self.shape.action_bits)),
+                .map(|slot| Message::raw(self.posted(slot, list), self.shape.action_bits())),
         }
     }
 
@@ -558,15 +562,15 @@ impl<S: Strength, const N: usize> ClassifierSystem<S, N> {
     /// a forwarding system forwards a message of its list drawn at random.
     fn nothing_matched(&mut self, covered: bool, list: &[Message]) -> Decision<S> {
         self.winners.clear();
-        let source = match (self.shape.forward, list.len()) {
+        let source = match (self.shape.forwards(), list.len()) {
             (true, len) if len > 0 => list[self.rng.below(len as u32) as usize].bits(),
             _ => 0,
         };
         let action = random_action(self.shape, &self.params, &mut self.rng);
         Decision {
             action: Message::raw(
-                action.resolve(source, self.shape.action_bits),
-                self.shape.action_bits,
+                action.resolve(source, self.shape.action_bits()),
+                self.shape.action_bits(),
             ),
             winner: None,
             matched: 0,
@@ -601,7 +605,7 @@ impl<S: Strength, const N: usize> ClassifierSystem<S, N> {
     /// or `None` if one matches none.
     fn sources_of(&self, rule: &Classifier<S>, list: &[Message]) -> Option<[u8; MAX_CONDITIONS]> {
         let mut sources = [NO_SOURCE; MAX_CONDITIONS];
-        for (k, condition) in rule.conditions[..self.shape.conditions as usize]
+        for (k, condition) in rule.conditions[..self.shape.conditions() as usize]
             .iter()
             .enumerate()
         {
@@ -614,7 +618,7 @@ impl<S: Strength, const N: usize> ClassifierSystem<S, N> {
     fn collect_matches(&mut self, list: &[Message]) {
         self.matched.clear();
         self.sources.clear();
-        if let ([message], 1) = (list, self.shape.conditions) {
+        if let ([message], 1) = (list, self.shape.conditions()) {
             // The common case, one message and one condition, with the masks
             // alone: every condition has the shape's width (built so, and
             // `restore` checks it).
@@ -820,7 +824,7 @@ fn posted_bits<S: Strength>(
     let source = list.get(sources[0] as usize).map_or(0, |m| m.bits());
     population[index as usize]
         .action
-        .resolve(source, shape.action_bits)
+        .resolve(source, shape.action_bits())
 }
 
 impl<S: Strength, const N: usize> fmt::Display for ClassifierSystem<S, N> {

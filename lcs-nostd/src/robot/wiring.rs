@@ -220,19 +220,19 @@ mod tests {
                 direction: 1,
                 speed: 2,
             };
-            assert_eq!(chase_view(&p, inputs).len(), shapes[0].condition_bits);
-            assert_eq!(escape_view(&p, inputs).len(), shapes[1].condition_bits);
-            assert_eq!(avoid_view(&p, m, inputs).len(), shapes[2].condition_bits);
+            assert_eq!(chase_view(&p, inputs).len(), shapes[0].condition_bits());
+            assert_eq!(escape_view(&p, inputs).len(), shapes[1].condition_bits());
+            assert_eq!(avoid_view(&p, m, inputs).len(), shapes[2].condition_bits());
             for list in [select_list(&p, m, m), final_list(&p, m, m)] {
-                assert!(list.iter().all(|x| x.len() == shapes[3].condition_bits));
+                assert!(list.iter().all(|x| x.len() == shapes[3].condition_bits()));
             }
             assert_eq!(
                 select_list(&p, m, m).as_slice()[0].len(),
-                shapes[3].condition_bits
+                shapes[3].condition_bits()
             );
             assert_eq!(
                 final_list(&p, m, m).as_slice()[0].len(),
-                shapes[4].condition_bits
+                shapes[4].condition_bits()
             );
         }
     }
