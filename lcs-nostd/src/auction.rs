@@ -9,17 +9,37 @@ use crate::strength::{Arith, Strength};
 /// Eq. 1, `B = C_bid * S * sigma'`, with `sigma' = 1 - w + w * sigma` the
 /// weighted specificity (`w = 1` gives the paper's `sigma`). A classifier
 /// without strength (a penalty can take it below zero) bids nothing.
+#[cfg(test)]
 pub(crate) fn bid<S: Strength>(
     classifier: &Classifier<S>,
     shape: Shape,
     rates: &Rates<S>,
     arith: &mut Arith,
 ) -> S {
-    if classifier.strength <= S::ZERO {
+    let rate = bid_rate(classifier, shape, rates, arith);
+    bid_at(classifier.strength, rate, arith)
+}
+
+/// Eq. 1 on `strength` for a classifier of bid rate `rate` ([`bid_rate`]).
+#[inline]
+pub(crate) fn bid_at<S: Strength>(strength: S, rate: S, arith: &mut Arith) -> S {
+    if strength <= S::ZERO {
         return S::ZERO;
     }
+    strength.portion(rate, arith)
+}
+
+/// Eq. 1's `C_bid * sigma'`: what a classifier bids per unit of strength.
+/// It depends on the conditions alone, so a system keeps it with each rule
+/// rather than dividing for the specificity at every bid.
+pub(crate) fn bid_rate<S: Strength>(
+    classifier: &Classifier<S>,
+    shape: Shape,
+    rates: &Rates<S>,
+    arith: &mut Arith,
+) -> S {
     let specificity = classifier.specificity(shape);
-    let rate = if rates.unit_bid_factors {
+    if rates.unit_bid_factors {
         // Factors in [0, 1]: the product with sigma is in [0, 1], `weighted`
         // in [0, 2] and the rate in [0, 2], all in range: nothing to test.
         let weighted = rates
@@ -31,8 +51,7 @@ pub(crate) fn bid<S: Strength>(
             .generality_floor
             .add(specificity.mul(rates.specificity_weight, arith), arith);
         rates.bid_coefficient.mul(weighted, arith)
-    };
-    classifier.strength.portion(rate, arith)
+    }
 }
 
 /// The bid as the auction sees it on a learning step: `B * (1 + noise * N(0,1))`,

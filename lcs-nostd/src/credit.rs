@@ -20,8 +20,7 @@
 //! whose auctions all ran before the outcome was known so passes the outcome
 //! down within the cycle.
 
-use crate::auction::bid;
-use crate::classifier::{Classifier, Shape};
+use crate::classifier::Classifier;
 use crate::params::Params;
 use crate::strength::{Arith, Strength};
 
@@ -66,11 +65,11 @@ impl<S: Strength> Rates<S> {
 }
 
 /// Applies eqs. 2 to 4 for one step. `matched` and `winners` are ascending
-/// population indices, `winners` a subset of `matched`.
+/// population indices, `winners` a subset of `matched`; `bids` holds the
+/// bid (eq. 1) of each classifier in `matched`.
 pub(crate) fn settle<S: Strength>(
     population: &mut [Classifier<S>],
-    shape: Shape,
-    matched: &[u16],
+    (matched, bids): (&[u16], &[S]),
     winners: &[u16],
     previous: &[u16],
     rates: &Rates<S>,
@@ -79,8 +78,7 @@ pub(crate) fn settle<S: Strength>(
     let mut paid = S::ZERO;
     charge(
         population,
-        shape,
-        (matched, winners),
+        (matched, bids, winners),
         rates,
         arith,
         |winner, b, arith| {
@@ -92,8 +90,9 @@ pub(crate) fn settle<S: Strength>(
     share(population, previous, passed_back, arith);
 }
 
-/// Settles a message-passing cycle, given the match set and the winners
-/// (ascending population indices, the winners a subset of the match set).
+/// Settles a message-passing cycle, given the match set with its bids and
+/// the winners (ascending population indices, the winners a subset of the
+/// match set).
 /// Each winner pays its bid (eq. 1 on its strength before the cycle) and
 /// takes its share of `income` (eq. 2: `S <- S - B + R`); matched losers pay
 /// the bid tax (eq. 4) and the others the life tax (eq. 3). `paid` gets each
@@ -103,8 +102,7 @@ pub(crate) fn settle<S: Strength>(
 /// instead of the consumer's standing strength.
 pub(crate) fn settle_after_income<S: Strength>(
     population: &mut [Classifier<S>],
-    shape: Shape,
-    (matched, winners): (&[u16], &[u16]),
+    (matched, bids, winners): (&[u16], &[S], &[u16]),
     income: S,
     rates: &Rates<S>,
     arith: &mut Arith,
@@ -118,8 +116,7 @@ pub(crate) fn settle_after_income<S: Strength>(
     let mut order = winners.iter();
     charge(
         population,
-        shape,
-        (matched, winners),
+        (matched, bids, winners),
         rates,
         arith,
         |winner, b, arith| {
@@ -134,25 +131,24 @@ pub(crate) fn settle_after_income<S: Strength>(
 }
 
 /// The taxes of a step (eq. 4 on matched losers, eq. 3 on the others) and,
-/// for each winner in order, `winner` with its bid (eq. 1). Walks the match
-/// set and taxes the unmatched runs between its members in tight loops,
-/// rather than testing every classifier for membership.
+/// for each winner in order, `winner` with its bid (eq. 1, from the
+/// auction: `bids` is parallel to `matched`). Walks the match set and taxes
+/// the unmatched runs between its members in tight loops, rather than
+/// testing every classifier for membership.
 fn charge<S: Strength>(
     population: &mut [Classifier<S>],
-    shape: Shape,
-    (matched, winners): (&[u16], &[u16]),
+    (matched, bids, winners): (&[u16], &[S], &[u16]),
     rates: &Rates<S>,
     arith: &mut Arith,
     mut winner: impl FnMut(&mut Classifier<S>, S, &mut Arith),
 ) {
     let mut winner_iter = winners.iter().peekable();
     let mut unsettled = 0;
-    for &index in matched {
+    for (&index, &b) in matched.iter().zip(bids) {
         let at = index as usize;
         life_tax(&mut population[unsettled..at], rates, arith);
         unsettled = at + 1;
         let classifier = &mut population[at];
-        let b = bid(classifier, shape, rates, arith);
         if winner_iter.next_if(|&&w| w == index).is_some() {
             winner(classifier, b, arith);
         } else {
@@ -194,14 +190,27 @@ pub(crate) fn share<S: Strength>(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::auction::bid;
+    use crate::classifier::Shape;
     use fixed::types::I16F16;
 
     fn rule<S: Strength>(condition: &str, strength: f32) -> Classifier<S> {
         Classifier::parse(&format!("{condition} : 1"), S::from_f32(strength)).unwrap()
     }
 
-    fn shape(bits: u8) -> Shape {
-        Shape::new(bits, 1).unwrap()
+    /// The auction's bids (eq. 1) of `matched`, for a one-condition shape of `bits`.
+    fn bids_of<S: Strength>(
+        population: &[Classifier<S>],
+        bits: u8,
+        matched: &[u16],
+        rates: &Rates<S>,
+    ) -> Vec<S> {
+        let shape = Shape::new(bits, 1).unwrap();
+        let mut arith = Arith::default();
+        matched
+            .iter()
+            .map(|&i| bid(&population[i as usize], shape, rates, &mut arith))
+            .collect()
     }
 
     fn rates<S: Strength>(discount: f32) -> Rates<S> {
@@ -224,13 +233,14 @@ mod tests {
             rule("11", 20.0),
         ];
         let mut arith = Arith::default();
+        let rates = rates(1.0);
+        let bids = bids_of(&population, 2, &[0, 1], &rates);
         settle(
             &mut population,
-            shape(2),
-            &[0, 1],
+            (&[0, 1], &bids),
             &[0],
             &[3],
-            &rates(1.0),
+            &rates,
             &mut arith,
         );
         let s: [f32; 4] = core::array::from_fn(|i| population[i].strength.to_f32());
@@ -264,13 +274,14 @@ mod tests {
         // For a matched loser eq. 5 reads S(t+1) = S(t) + R - Tax_bid * B with Tax_life = 0.
         let mut population = [rule::<f64>("1", 10.0), rule("1", 30.0)];
         let mut arith = Arith::default();
+        let rates = rates(1.0);
+        let bids = bids_of(&population, 1, &[0, 1], &rates);
         settle(
             &mut population,
-            shape(1),
-            &[0, 1],
+            (&[0, 1], &bids),
             &[1],
             &[],
-            &rates(1.0),
+            &rates,
             &mut arith,
         );
         let b = 0.1 * 10.0;
@@ -281,16 +292,17 @@ mod tests {
     fn discount_shrinks_the_brigade_payment() {
         let mut population = [rule::<f32>("1", 100.0), rule("0", 0.0)];
         let mut arith = Arith::default();
+        let rates = Rates {
+            life_tax: 0.0,
+            ..rates(0.5)
+        };
+        let bids = bids_of(&population, 1, &[0], &rates);
         settle(
             &mut population,
-            shape(1),
-            &[0],
+            (&[0], &bids),
             &[0],
             &[1],
-            &Rates {
-                life_tax: 0.0,
-                ..rates(0.5)
-            },
+            &rates,
             &mut arith,
         );
         assert!((population[1].strength - 5.0).abs() < 1e-4);
@@ -303,12 +315,13 @@ mod tests {
         let mut population = [rule::<S>("10", 100.0), rule("1#", 50.0), rule("01", 40.0)];
         let mut arith = Arith::default();
         let mut owed = None;
+        let unit = rates(1.0);
+        let bids = bids_of(&population, 2, &[0, 1], &unit);
         settle_after_income(
             &mut population,
-            shape(2),
-            (&[0, 1], &[0]),
+            (&[0, 1], &bids, &[0]),
             S::from_f32(20.0),
-            &rates(1.0),
+            &unit,
             &mut arith,
             |index, amount, _| owed = Some((index, amount.to_f32())),
         );
@@ -321,23 +334,24 @@ mod tests {
         assert!((s[1] - 49.875).abs() < 1e-3, "{s:?}");
         assert!((s[2] - 39.6).abs() < 1e-3, "{s:?}");
         let mut poor = [rule::<S>("1", 100.0)];
+        let half = rates(0.5);
+        let bids = bids_of(&poor, 1, &[0], &half);
         settle_after_income(
             &mut poor,
-            shape(1),
-            (&[0], &[0]),
+            (&[0], &bids, &[0]),
             S::from_f32(4.0),
-            &rates(0.5),
+            &half,
             &mut arith,
             |_, amount, _| assert!((amount.to_f32() - 2.0).abs() < 1e-3),
         );
         // A penalty passes nothing on.
         let mut penalised = [rule::<S>("1", 5.0)];
+        let bids = bids_of(&penalised, 1, &[0], &unit);
         settle_after_income(
             &mut penalised,
-            shape(1),
-            (&[0], &[0]),
+            (&[0], &bids, &[0]),
             S::from_f32(-20.0),
-            &rates(1.0),
+            &unit,
             &mut arith,
             |_, amount, _| assert_eq!(amount, S::ZERO),
         );

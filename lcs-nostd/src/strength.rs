@@ -179,6 +179,7 @@ pub(crate) mod sealed {
 
         /// `rate * self`, counting a rounding loss when a non-zero rate
         /// applied to a non-zero strength vanishes.
+        #[inline]
         fn portion(self, rate: Self, arith: &mut Arith) -> Self
         where
             Self: Strength,
@@ -290,6 +291,7 @@ macro_rules! fixed_strength {
                     self.saturating_sub(rhs)
                 })
             }
+            #[inline]
             fn mul(self, rhs: Self, arith: &mut Arith) -> Self {
                 // The same floor-rounded product and overflow test as `fixed`'s
                 // checked_mul, which multiplies in i64 x i64 (about four times

@@ -54,7 +54,7 @@
 //! assert!(owed.iter().sum::<f32>() > 0.0);
 //! ```
 
-use crate::auction::{bid, choose, noisy_bid};
+use crate::auction::{bid_at, bid_rate, choose, noisy_bid};
 use crate::classifier::{Classifier, RuleBase, Shape, MAX_CONDITIONS};
 use crate::credit::{settle, settle_after_income, share, Rates};
 use crate::discovery::{cover, offspring, random_action, random_classifier, select_parent, victim};
@@ -125,11 +125,18 @@ pub struct ClassifierSystem<S: Strength, const N: usize> {
     params: Params,
     rates: Rates<S>,
     population: heapless::Vec<Classifier<S>, N>,
+    /// Parallel to `population`: each rule's bid per unit of strength
+    /// ([`bid_rate`]), kept as the rules change.
+    bid_rates: heapless::Vec<S, N>,
     /// Scratch: the match set of the current step (ascending indices).
     matched: heapless::Vec<u16, N>,
     /// Scratch, parallel to `matched`: the list index of the first message
     /// each condition matched.
     sources: heapless::Vec<[u8; MAX_CONDITIONS], N>,
+    /// Scratch, parallel to `matched`: each bid of eq. 1 (no noise), taken
+    /// in the auction and charged in the settlement; strengths do not
+    /// change between the two.
+    bids: heapless::Vec<S, N>,
     /// The bits of the last list the match set was taken on (niche mutation).
     list: heapless::Vec<u32, MAX_LIST>,
     /// Winners of the current step (ascending indices); reward goes to them.
@@ -165,7 +172,7 @@ impl<S: Strength, const N: usize> ClassifierSystem<S, N> {
         for _ in 0..N {
             let rule = random_classifier(shape, &params, strength, &mut system.rng);
             // Exactly N pushes into a capacity of N.
-            let _ = system.population.push(rule);
+            let _ = system.insert(rule);
         }
         Ok(system)
     }
@@ -191,8 +198,10 @@ impl<S: Strength, const N: usize> ClassifierSystem<S, N> {
             params,
             rates: Rates::from_params(&params),
             population: heapless::Vec::new(),
+            bid_rates: heapless::Vec::new(),
             matched: heapless::Vec::new(),
             sources: heapless::Vec::new(),
+            bids: heapless::Vec::new(),
             list: heapless::Vec::new(),
             winners: heapless::Vec::new(),
             previous: heapless::Vec::new(),
@@ -222,6 +231,11 @@ impl<S: Strength, const N: usize> ClassifierSystem<S, N> {
         self.check(messages)?;
         self.stats.steps = self.stats.steps.saturating_add(1);
         let learning = mode == Mode::Explore;
+        if !learning && self.params.credit == Credit::Winner {
+            // An exploit step neither pays nor is paid: it breaks the chain.
+            self.previous.clear();
+            return Ok(self.exploit(messages));
+        }
         let covered = self.prepare(messages, learning);
         let Some((top, greedy)) = self.decide(messages, learning, covered) else {
             return Ok(self.nothing_matched(covered.is_some(), messages));
@@ -230,8 +244,7 @@ impl<S: Strength, const N: usize> ClassifierSystem<S, N> {
         if learning {
             settle(
                 &mut self.population,
-                self.shape,
-                &self.matched,
+                (&self.matched, &self.bids),
                 &self.winners,
                 &self.previous,
                 &self.rates,
@@ -273,6 +286,9 @@ impl<S: Strength, const N: usize> ClassifierSystem<S, N> {
         }
         self.stats.steps = self.stats.steps.saturating_add(1);
         let learning = mode == Mode::Explore;
+        if !learning && self.params.credit == Credit::Winner {
+            return Ok(self.exploit(list));
+        }
         let covered = self.prepare(list, learning);
         let Some((top, greedy)) = self.decide(list, learning, covered) else {
             return Ok(self.nothing_matched(covered.is_some(), list));
@@ -312,7 +328,7 @@ impl<S: Strength, const N: usize> ClassifierSystem<S, N> {
         let income = income
             .iter()
             .fold(S::ZERO, |sum, &part| sum.add(part, arith));
-        let (matched, sources) = (&self.matched, &self.sources);
+        let (matched, sources, bids) = (&self.matched, &self.sources, &self.bids);
         // A forwarding classifier's own message is the one it passes on:
         // that message's poster is its supplier, not those it only tests.
         let conditions = if self.shape.forwards() {
@@ -322,8 +338,7 @@ impl<S: Strength, const N: usize> ClassifierSystem<S, N> {
         };
         settle_after_income(
             &mut self.population,
-            self.shape,
-            (matched, &self.winners),
+            (matched, bids, &self.winners),
             income,
             &self.rates,
             &mut self.stats.arith,
@@ -423,8 +438,14 @@ impl<S: Strength, const N: usize> ClassifierSystem<S, N> {
         }
         rules.validate()?;
         self.population.clone_from(&rules.classifiers);
+        self.bid_rates.clear();
+        for rule in &self.population {
+            let rate = bid_rate(rule, self.shape, &self.rates, &mut self.stats.arith);
+            let _ = self.bid_rates.push(rate);
+        }
         self.matched.clear();
         self.sources.clear();
+        self.bids.clear();
         self.end_episode();
         Ok(())
     }
@@ -468,19 +489,20 @@ impl<S: Strength, const N: usize> ClassifierSystem<S, N> {
         }
         let action_set = self.params.credit == Credit::ActionSet;
         // On the stack, not in the system: the auction is their only user.
-        let mut bids: heapless::Vec<S, N> = heapless::Vec::new();
+        let mut auction: heapless::Vec<S, N> = heapless::Vec::new();
         let mut clean: heapless::Vec<S, N> = heapless::Vec::new();
+        self.bids.clear();
         let mut posted: heapless::Vec<u32, N> = heapless::Vec::new();
         let mut greedy: Option<(usize, S)> = None;
         for slot in 0..self.matched.len() {
             let index = self.matched[slot];
             let arith = &mut self.stats.arith;
-            let b = bid(
-                &self.population[index as usize],
-                self.shape,
-                &self.rates,
+            let b = bid_at(
+                self.population[index as usize].strength,
+                self.bid_rates[index as usize],
                 arith,
             );
+            let _ = self.bids.push(b);
             if action_set {
                 let _ = posted.push(self.posted(slot, list));
                 let _ = clean.push(if Some(index) == covered { S::ZERO } else { b });
@@ -497,7 +519,7 @@ impl<S: Strength, const N: usize> ClassifierSystem<S, N> {
             } else {
                 b
             };
-            let _ = bids.push(b);
+            let _ = auction.push(b);
         }
         let uniform = learning
             && self.params.explore_uniform > 0.0
@@ -508,7 +530,7 @@ impl<S: Strength, const N: usize> ClassifierSystem<S, N> {
             (true, false) => Some(self.params.selection),
         };
         let credit = self.params.credit;
-        let top = choose::<S, N>(&posted, &bids, credit, selection, &mut self.rng);
+        let top = choose::<S, N>(&posted, &auction, credit, selection, &mut self.rng);
         let greedy = match (learning, action_set) {
             (false, _) => Some(top),
             (true, false) => greedy.map(|(slot, _)| slot),
@@ -540,7 +562,6 @@ impl<S: Strength, const N: usize> ClassifierSystem<S, N> {
         covered: bool,
     ) -> Decision<S> {
         let index = self.matched[top];
-        let rule = self.population[index as usize];
         let mut sources = [None; MAX_CONDITIONS];
         for (k, &source) in self.sources[top].iter().enumerate() {
             sources[k] = (source != NO_SOURCE).then_some(source);
@@ -549,11 +570,56 @@ impl<S: Strength, const N: usize> ClassifierSystem<S, N> {
             action: Message::raw(self.posted(top, list), self.shape.action_bits()),
             winner: Some(index),
             matched: self.matched.len() as u16,
-            bid: bid(&rule, self.shape, &self.rates, &mut self.stats.arith),
+            bid: self.bids[top],
             covered,
             sources,
             greedy: greedy
                 .map(|slot| Message::raw(self.posted(slot, list), self.shape.action_bits())),
+        }
+    }
+
+    /// An exploit step with the winner alone credited, in one pass over the
+    /// population and with nothing kept: the highest bid among the rules
+    /// that match wins (the first on ties), as the general auction decides
+    /// it, and it is also the greedy choice.
+    fn exploit(&mut self, list: &[Message]) -> Decision<S> {
+        self.winners.clear();
+        let mut matched = 0u16;
+        let mut best: Option<(u16, S, [u8; MAX_CONDITIONS])> = None;
+        let single = match (list, self.shape.conditions()) {
+            ([message], 1) => Some(message.bits()),
+            _ => None,
+        };
+        for (index, rule) in self.population.iter().enumerate() {
+            let sources = match single {
+                // The common case, as in `collect_matches`.
+                Some(bits) => rule.conditions[0]
+                    .matches_bits(bits)
+                    .then_some([0, NO_SOURCE]),
+                None => self.sources_of(rule, list),
+            };
+            let Some(sources) = sources else {
+                continue;
+            };
+            matched += 1;
+            let b = bid_at(rule.strength, self.bid_rates[index], &mut self.stats.arith);
+            if best.is_none_or(|(_, top, _)| b > top) {
+                best = Some((index as u16, b, sources));
+            }
+        }
+        let Some((index, bid, source_slots)) = best else {
+            return self.nothing_matched(false, list);
+        };
+        let bits = posted_bits(&self.population, self.shape, index, source_slots, list);
+        let action = Message::raw(bits, self.shape.action_bits());
+        Decision {
+            action,
+            winner: Some(index),
+            matched,
+            bid,
+            covered: false,
+            sources: source_slots.map(|source| (source != NO_SOURCE).then_some(source)),
+            greedy: Some(action),
         }
     }
 
@@ -727,8 +793,13 @@ impl<S: Strength, const N: usize> ClassifierSystem<S, N> {
     /// Adds `child`, replacing a weak classifier by crowding when full.
     /// Returns its index.
     fn insert(&mut self, child: Classifier<S>) -> u16 {
+        let rate = bid_rate(&child, self.shape, &self.rates, &mut self.stats.arith);
         match self.population.push(child) {
-            Ok(()) => (self.population.len() - 1) as u16,
+            Ok(()) => {
+                // Parallel to the population: room for one more.
+                let _ = self.bid_rates.push(rate);
+                (self.population.len() - 1) as u16
+            }
             Err(child) => {
                 let index = victim(
                     &self.population,
@@ -738,6 +809,7 @@ impl<S: Strength, const N: usize> ClassifierSystem<S, N> {
                     &mut self.rng,
                 );
                 self.population[index] = child;
+                self.bid_rates[index] = rate;
                 let index = index as u16;
                 // The replaced rule no longer earns or pays.
                 self.winners.retain(|&i| i != index);
