@@ -8,11 +8,13 @@
 //! cargo xtask run measure --target thumbv6m-none-eabi --board microbit --release
 //! cargo xtask qemu target/thumb/elf/firmware-stub-i16f16.elf   # boot an ELF (the cargo runner)
 //! cargo xtask target-figures --json                # flash, RAM and instructions per step
+//! cargo xtask budget-check                         # fails when a cycle outgrows xtask/cycle-budget.toml
 //! ```
 //!
 //! `cargo xtask --help` lists every task. A task that fails says why on
 //! stderr and exits with a non-zero status.
 
+mod budget;
 mod error;
 mod firmware;
 mod measure;
@@ -95,6 +97,14 @@ enum Task {
         #[arg(long)]
         json: bool,
     },
+    /// The instruction budget: measures the I16F16 cycles on both cores and
+    /// fails when one rises more than the tolerance above
+    /// xtask/cycle-budget.toml.
+    BudgetCheck {
+        /// Write the measured figures into the budget file instead.
+        #[arg(long)]
+        update: bool,
+    },
     /// Flash and static RAM of the release link program for the Cortex-M4F.
     SizeReport {
         /// More arguments for cargo build, such as `--features f32`.
@@ -131,6 +141,7 @@ fn main() -> ExitCode {
             numerics,
         } => tasks::target_cost(!no_m0, json, &numerics),
         Task::TargetFigures { no_m0, json } => tasks::target_figures(!no_m0, json),
+        Task::BudgetCheck { update } => budget::check(update),
         Task::SizeReport { cargo_args } => tasks::size_report(&cargo_args),
         Task::ThumbCargo { args } => tasks::thumb_cargo(&args),
         Task::RobotTable(args) => robot_table::run(&args),

@@ -245,7 +245,7 @@ impl Measured {
 /// Builds the measure program for `run` (quietly, cargo's output on stderr)
 /// and runs it under QEMU with -icount. Fails if the firmware fails or the
 /// calibration is off.
-fn measure_one(
+pub(crate) fn measure_one(
     toolchain: &Toolchain,
     run: MeasureRun,
     target_dir: Option<std::path::PathBuf>,

@@ -1,0 +1,277 @@
+//! `budget-check`: the instruction budget that CI holds. QEMU's `-icount`
+//! makes the measure program's counts deterministic, so a cycle that grows
+//! is a change in the code, not noise. The budget lives in one file,
+//! [`BUDGET_FILE`]; `--update` rewrites it with the measured figures, on
+//! purpose and in the same commit as the change that moved them.
+
+use crate::error::{bail, Context, Result};
+use crate::firmware::Numeric;
+use crate::firmware::{DEFAULT_BOARD, M0, M4F};
+use crate::tasks::{measure_one, MeasureRun};
+use crate::toolchain::{self, Toolchain};
+use std::io::Write;
+use std::path::PathBuf;
+
+/// The budget file, from the repository root.
+pub const BUDGET_FILE: &str = "xtask/cycle-budget.toml";
+
+/// The measure program's figures a budget holds, by their names there.
+pub const FIGURES: [&str; 4] = ["hierarchy-learn", "hierarchy-exploit", "learn", "exploit"];
+
+/// The cores a budget holds, each measured as `I16F16` on mps2-an386 (the
+/// hierarchy does not fit the micro:bit's RAM; the thumbv6m code runs there
+/// too, and QEMU counts the same instructions).
+pub const CORES: [(&str, &str); 2] = [("m4f", M4F), ("m0", M0)];
+
+/// The recorded budget.
+#[derive(Debug, Clone, PartialEq, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Budget {
+    /// How far above its budget a figure may rise, in percent.
+    pub tolerance_percent: f64,
+    /// Mean instructions of each figure, per core, I16F16.
+    pub m4f: Figures,
+    /// As `m4f`, for the Cortex-M0.
+    pub m0: Figures,
+}
+
+/// Mean instructions of the measure program's figures.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Deserialize)]
+#[serde(deny_unknown_fields, rename_all = "kebab-case")]
+pub struct Figures {
+    /// A hierarchy cycle with all five systems learning.
+    pub hierarchy_learn: u64,
+    /// A frozen hierarchy cycle.
+    pub hierarchy_exploit: u64,
+    /// One system's learning step, no GA.
+    pub learn: u64,
+    /// One system's exploit step.
+    pub exploit: u64,
+}
+
+impl Figures {
+    /// The figure called `name` in [`FIGURES`].
+    pub fn get(&self, name: &str) -> Option<u64> {
+        match name {
+            "hierarchy-learn" => Some(self.hierarchy_learn),
+            "hierarchy-exploit" => Some(self.hierarchy_exploit),
+            "learn" => Some(self.learn),
+            "exploit" => Some(self.exploit),
+            _ => None,
+        }
+    }
+
+    fn from_measured(mut mean: impl FnMut(&str) -> Result<u64>) -> Result<Self> {
+        Ok(Self {
+            hierarchy_learn: mean("hierarchy-learn")?,
+            hierarchy_exploit: mean("hierarchy-exploit")?,
+            learn: mean("learn")?,
+            exploit: mean("exploit")?,
+        })
+    }
+}
+
+impl Budget {
+    /// Reads a budget, refusing a tolerance outside 0 to 100 percent and a
+    /// zero figure.
+    pub fn parse(text: &str) -> Result<Self> {
+        let budget: Budget = toml::from_str(text).context(|| BUDGET_FILE.to_string())?;
+        if !(0.0..=100.0).contains(&budget.tolerance_percent) {
+            bail!(
+                "{BUDGET_FILE}: tolerance_percent {} is outside 0 to 100",
+                budget.tolerance_percent
+            );
+        }
+        for (core, figures) in [("m4f", &budget.m4f), ("m0", &budget.m0)] {
+            for name in FIGURES {
+                if figures.get(name) == Some(0) {
+                    bail!("{BUDGET_FILE}: [{core}] {name} is 0");
+                }
+            }
+        }
+        Ok(budget)
+    }
+
+    /// The budget as its file says it, with the measured `m4f` and `m0`.
+    pub fn render(tolerance_percent: f64, m4f: &Figures, m0: &Figures) -> String {
+        let table = |core: &str, f: &Figures| {
+            format!(
+                "[{core}]\nhierarchy-learn = {}\nhierarchy-exploit = {}\nlearn = {}\nexploit = {}\n",
+                f.hierarchy_learn, f.hierarchy_exploit, f.learn, f.exploit
+            )
+        };
+        format!(
+            "# The instruction budget CI holds (`cargo xtask budget-check`, run by\n\
+             # scripts/test-all): mean instructions of the measure program's figures,\n\
+             # I16F16, counted by QEMU -icount on mps2-an386. The check fails when a\n\
+             # figure rises more than tolerance_percent above its budget. Change it\n\
+             # on purpose, with the change that moved it: `cargo xtask budget-check\n\
+             # --update` writes the measured figures here.\n\
+             tolerance_percent = {tolerance_percent}\n\n{}\n{}",
+            table("m4f", m4f),
+            table("m0", m0)
+        )
+    }
+
+    /// Compares `measured` with the budget: one line per figure, and whether
+    /// every figure is within its budget plus the tolerance.
+    pub fn judge(&self, core: &str, measured: &Figures) -> (Vec<String>, bool) {
+        let budget = if core == "m4f" { &self.m4f } else { &self.m0 };
+        let mut lines = Vec::new();
+        let mut ok = true;
+        for name in FIGURES {
+            let (Some(limit), Some(value)) = (budget.get(name), measured.get(name)) else {
+                continue;
+            };
+            let change = 100.0 * (value as f64 - limit as f64) / limit as f64;
+            let verdict = if change > self.tolerance_percent {
+                ok = false;
+                "OVER BUDGET"
+            } else if change < -self.tolerance_percent {
+                "below budget: lower it (--update)"
+            } else {
+                "ok"
+            };
+            lines.push(format!(
+                "  {core:<4} {name:<18} {value:>9} instr, budget {limit:>9} ({change:+.1}%): {verdict}"
+            ));
+        }
+        (lines, ok)
+    }
+}
+
+fn budget_path() -> PathBuf {
+    toolchain::root().join(BUDGET_FILE)
+}
+
+/// Measures the figures of each core and checks them against the budget
+/// file, or with `update` rewrites the file with them. Exit status 1 when a
+/// figure is over budget.
+pub fn check(update: bool) -> Result<i32> {
+    let path = budget_path();
+    let text = std::fs::read_to_string(&path).context(|| format!("reading {}", path.display()));
+    let budget = match (text, update) {
+        (Ok(text), _) => Some(Budget::parse(&text)?),
+        (Err(_), true) => None,
+        (Err(error), false) => return Err(error),
+    };
+    let toolchain = Toolchain::detect()?;
+    let mut measured = Vec::new();
+    for (core, target) in CORES {
+        eprintln!("budget-check: building and measuring {core} i16f16");
+        let run = MeasureRun {
+            target,
+            numeric: Numeric::I16f16,
+            board: DEFAULT_BOARD,
+        };
+        let (run, status) = measure_one(&toolchain, run, None)?;
+        if !status.success() {
+            bail!("{core}: the measure program failed ({status})");
+        }
+        let figures = Figures::from_measured(|name| {
+            run.mean(name)
+                .ok_or_else(|| crate::error::Error(format!("{core}: no `{name}` figure measured")))
+        })?;
+        measured.push((core, figures));
+    }
+    let [(_, m4f), (_, m0)] = [measured[0], measured[1]];
+    if update {
+        let tolerance = budget.as_ref().map_or(5.0, |b| b.tolerance_percent);
+        let mut file = host_sim::output::AtomicFile::create(&path)
+            .context(|| format!("writing {}", path.display()))?;
+        file.write_all(Budget::render(tolerance, &m4f, &m0).as_bytes())
+            .and_then(|()| file.commit())
+            .context(|| format!("writing {}", path.display()))?;
+        println!("budget-check: wrote {BUDGET_FILE}");
+        return Ok(0);
+    }
+    let budget = budget.expect("read above when not updating");
+    let mut ok = true;
+    println!(
+        "budget-check: mean instructions against {BUDGET_FILE} (+{}% allowed)",
+        budget.tolerance_percent
+    );
+    for (core, figures) in &measured {
+        let (lines, within) = budget.judge(core, figures);
+        for line in lines {
+            println!("{line}");
+        }
+        ok &= within;
+    }
+    if !ok {
+        println!(
+            "budget-check: over budget. If the rise is meant, record it with \
+             `cargo xtask budget-check --update` and say why in the commit."
+        );
+        return Ok(1);
+    }
+    Ok(0)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const FIGS: Figures = Figures {
+        hierarchy_learn: 1000,
+        hierarchy_exploit: 400,
+        learn: 300,
+        exploit: 100,
+    };
+
+    #[test]
+    fn a_rendered_budget_reads_back() {
+        let text = Budget::render(5.0, &FIGS, &Figures { learn: 301, ..FIGS });
+        let budget = Budget::parse(&text).unwrap();
+        assert_eq!(budget.tolerance_percent, 5.0);
+        assert_eq!(budget.m4f, FIGS);
+        assert_eq!(budget.m0.learn, 301);
+    }
+
+    #[test]
+    fn a_rise_past_the_tolerance_fails_and_a_smaller_one_passes() {
+        let budget = Budget {
+            tolerance_percent: 5.0,
+            m4f: FIGS,
+            m0: FIGS,
+        };
+        let (_, ok) = budget.judge(
+            "m4f",
+            &Figures {
+                hierarchy_learn: 1050,
+                ..FIGS
+            },
+        );
+        assert!(ok, "exactly 5% is allowed");
+        let (lines, ok) = budget.judge(
+            "m4f",
+            &Figures {
+                hierarchy_learn: 1051,
+                ..FIGS
+            },
+        );
+        assert!(!ok);
+        assert!(lines[0].contains("OVER BUDGET"), "{lines:?}");
+        let (lines, ok) = budget.judge(
+            "m0",
+            &Figures {
+                exploit: 50,
+                ..FIGS
+            },
+        );
+        assert!(ok, "a fall passes");
+        assert!(lines[3].contains("lower it"), "{lines:?}");
+    }
+
+    #[test]
+    fn bad_budgets_are_refused() {
+        let good = Budget::render(5.0, &FIGS, &FIGS);
+        assert!(
+            Budget::parse(&good.replace("tolerance_percent = 5", "tolerance_percent = 500"))
+                .is_err()
+        );
+        assert!(Budget::parse(&good.replace("learn = 300", "learn = 0")).is_err());
+        assert!(Budget::parse(&good.replace("exploit = 100", "exploot = 100")).is_err());
+        assert!(Budget::parse("tolerance_percent = 5").is_err());
+    }
+}
