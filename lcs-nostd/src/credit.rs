@@ -20,6 +20,7 @@
 //! whose auctions all ran before the outcome was known so passes the outcome
 //! down within the cycle.
 
+use crate::auction::bid_at;
 use crate::classifier::Classifier;
 use crate::params::Params;
 use crate::strength::{Arith, Strength};
@@ -65,11 +66,11 @@ impl<S: Strength> Rates<S> {
 }
 
 /// Applies eqs. 2 to 4 for one step. `matched` and `winners` are ascending
-/// population indices, `winners` a subset of `matched`; `bids` holds the
-/// bid (eq. 1) of each classifier in `matched`.
+/// population indices, `winners` a subset of `matched`; `bid_rates` holds
+/// each classifier's bid rate ([`bid_rate`](crate::auction::bid_rate)).
 pub(crate) fn settle<S: Strength>(
-    population: &mut [Classifier<S>],
-    (matched, bids): (&[u16], &[S]),
+    (population, bid_rates): (&mut [Classifier<S>], &[S]),
+    matched: &[u16],
     winners: &[u16],
     previous: &[u16],
     rates: &Rates<S>,
@@ -77,8 +78,8 @@ pub(crate) fn settle<S: Strength>(
 ) {
     let mut paid = S::ZERO;
     charge(
-        population,
-        (matched, bids, winners),
+        (population, bid_rates),
+        (matched, winners),
         rates,
         arith,
         |winner, b, arith| {
@@ -90,9 +91,8 @@ pub(crate) fn settle<S: Strength>(
     share(population, previous, passed_back, arith);
 }
 
-/// Settles a message-passing cycle, given the match set with its bids and
-/// the winners (ascending population indices, the winners a subset of the
-/// match set).
+/// Settles a message-passing cycle, given the match set and the winners
+/// (ascending population indices, the winners a subset of the match set).
 /// Each winner pays its bid (eq. 1 on its strength before the cycle) and
 /// takes its share of `income` (eq. 2: `S <- S - B + R`); matched losers pay
 /// the bid tax (eq. 4) and the others the life tax (eq. 3). `paid` gets each
@@ -101,8 +101,8 @@ pub(crate) fn settle<S: Strength>(
 /// what it earned, so the brigade carries the cycle's outcome down its chain
 /// instead of the consumer's standing strength.
 pub(crate) fn settle_after_income<S: Strength>(
-    population: &mut [Classifier<S>],
-    (matched, bids, winners): (&[u16], &[S], &[u16]),
+    (population, bid_rates): (&mut [Classifier<S>], &[S]),
+    (matched, winners): (&[u16], &[u16]),
     income: S,
     rates: &Rates<S>,
     arith: &mut Arith,
@@ -115,8 +115,8 @@ pub(crate) fn settle_after_income<S: Strength>(
     };
     let mut order = winners.iter();
     charge(
-        population,
-        (matched, bids, winners),
+        (population, bid_rates),
+        (matched, winners),
         rates,
         arith,
         |winner, b, arith| {
@@ -131,24 +131,25 @@ pub(crate) fn settle_after_income<S: Strength>(
 }
 
 /// The taxes of a step (eq. 4 on matched losers, eq. 3 on the others) and,
-/// for each winner in order, `winner` with its bid (eq. 1, from the
-/// auction: `bids` is parallel to `matched`). Walks the match set and taxes
-/// the unmatched runs between its members in tight loops, rather than
-/// testing every classifier for membership.
+/// for each winner in order, `winner` with its bid (eq. 1; `bid_rates` is
+/// parallel to `population`). Walks the match set and taxes the unmatched
+/// runs between its members in tight loops, rather than testing every
+/// classifier for membership.
 fn charge<S: Strength>(
-    population: &mut [Classifier<S>],
-    (matched, bids, winners): (&[u16], &[S], &[u16]),
+    (population, bid_rates): (&mut [Classifier<S>], &[S]),
+    (matched, winners): (&[u16], &[u16]),
     rates: &Rates<S>,
     arith: &mut Arith,
     mut winner: impl FnMut(&mut Classifier<S>, S, &mut Arith),
 ) {
     let mut winner_iter = winners.iter().peekable();
     let mut unsettled = 0;
-    for (&index, &b) in matched.iter().zip(bids) {
+    for &index in matched {
         let at = index as usize;
         life_tax(&mut population[unsettled..at], rates, arith);
         unsettled = at + 1;
         let classifier = &mut population[at];
+        let b = bid_at(classifier.strength, bid_rates[at], arith);
         if winner_iter.next_if(|&&w| w == index).is_some() {
             winner(classifier, b, arith);
         } else {
@@ -190,7 +191,7 @@ pub(crate) fn share<S: Strength>(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::auction::bid;
+    use crate::auction::bid_rate;
     use crate::classifier::Shape;
     use fixed::types::I16F16;
 
@@ -198,18 +199,13 @@ mod tests {
         Classifier::parse(&format!("{condition} : 1"), S::from_f32(strength)).unwrap()
     }
 
-    /// The auction's bids (eq. 1) of `matched`, for a one-condition shape of `bits`.
-    fn bids_of<S: Strength>(
-        population: &[Classifier<S>],
-        bits: u8,
-        matched: &[u16],
-        rates: &Rates<S>,
-    ) -> Vec<S> {
+    /// The bid rates of `population`, for a one-condition shape of `bits`.
+    fn rates_of<S: Strength>(population: &[Classifier<S>], bits: u8, rates: &Rates<S>) -> Vec<S> {
         let shape = Shape::new(bits, 1).unwrap();
         let mut arith = Arith::default();
-        matched
+        population
             .iter()
-            .map(|&i| bid(&population[i as usize], shape, rates, &mut arith))
+            .map(|c| bid_rate(c, shape, rates, &mut arith))
             .collect()
     }
 
@@ -234,10 +230,10 @@ mod tests {
         ];
         let mut arith = Arith::default();
         let rates = rates(1.0);
-        let bids = bids_of(&population, 2, &[0, 1], &rates);
+        let bid_rates = rates_of(&population, 2, &rates);
         settle(
-            &mut population,
-            (&[0, 1], &bids),
+            (&mut population, &bid_rates),
+            &[0, 1],
             &[0],
             &[3],
             &rates,
@@ -275,10 +271,10 @@ mod tests {
         let mut population = [rule::<f64>("1", 10.0), rule("1", 30.0)];
         let mut arith = Arith::default();
         let rates = rates(1.0);
-        let bids = bids_of(&population, 1, &[0, 1], &rates);
+        let bid_rates = rates_of(&population, 1, &rates);
         settle(
-            &mut population,
-            (&[0, 1], &bids),
+            (&mut population, &bid_rates),
+            &[0, 1],
             &[1],
             &[],
             &rates,
@@ -296,10 +292,10 @@ mod tests {
             life_tax: 0.0,
             ..rates(0.5)
         };
-        let bids = bids_of(&population, 1, &[0], &rates);
+        let bid_rates = rates_of(&population, 1, &rates);
         settle(
-            &mut population,
-            (&[0], &bids),
+            (&mut population, &bid_rates),
+            &[0],
             &[0],
             &[1],
             &rates,
@@ -316,10 +312,10 @@ mod tests {
         let mut arith = Arith::default();
         let mut owed = None;
         let unit = rates(1.0);
-        let bids = bids_of(&population, 2, &[0, 1], &unit);
+        let bid_rates = rates_of(&population, 2, &unit);
         settle_after_income(
-            &mut population,
-            (&[0, 1], &bids, &[0]),
+            (&mut population, &bid_rates),
+            (&[0, 1], &[0]),
             S::from_f32(20.0),
             &unit,
             &mut arith,
@@ -335,10 +331,10 @@ mod tests {
         assert!((s[2] - 39.6).abs() < 1e-3, "{s:?}");
         let mut poor = [rule::<S>("1", 100.0)];
         let half = rates(0.5);
-        let bids = bids_of(&poor, 1, &[0], &half);
+        let bid_rates = rates_of(&poor, 1, &half);
         settle_after_income(
-            &mut poor,
-            (&[0], &bids, &[0]),
+            (&mut poor, &bid_rates),
+            (&[0], &[0]),
             S::from_f32(4.0),
             &half,
             &mut arith,
@@ -346,10 +342,10 @@ mod tests {
         );
         // A penalty passes nothing on.
         let mut penalised = [rule::<S>("1", 5.0)];
-        let bids = bids_of(&penalised, 1, &[0], &unit);
+        let bid_rates = rates_of(&penalised, 1, &unit);
         settle_after_income(
-            &mut penalised,
-            (&[0], &bids, &[0]),
+            (&mut penalised, &bid_rates),
+            (&[0], &[0]),
             S::from_f32(-20.0),
             &unit,
             &mut arith,

@@ -133,10 +133,6 @@ pub struct ClassifierSystem<S: Strength, const N: usize> {
     /// Scratch, parallel to `matched`: the list index of the first message
     /// each condition matched.
     sources: heapless::Vec<[u8; MAX_CONDITIONS], N>,
-    /// Scratch, parallel to `matched`: each bid of eq. 1 (no noise), taken
-    /// in the auction and charged in the settlement; strengths do not
-    /// change between the two.
-    bids: heapless::Vec<S, N>,
     /// The bits of the last list the match set was taken on (niche mutation).
     list: heapless::Vec<u32, MAX_LIST>,
     /// Winners of the current step (ascending indices); reward goes to them.
@@ -201,7 +197,6 @@ impl<S: Strength, const N: usize> ClassifierSystem<S, N> {
             bid_rates: heapless::Vec::new(),
             matched: heapless::Vec::new(),
             sources: heapless::Vec::new(),
-            bids: heapless::Vec::new(),
             list: heapless::Vec::new(),
             winners: heapless::Vec::new(),
             previous: heapless::Vec::new(),
@@ -243,8 +238,8 @@ impl<S: Strength, const N: usize> ClassifierSystem<S, N> {
         let decision = self.decision(top, greedy, messages, covered.is_some());
         if learning {
             settle(
-                &mut self.population,
-                (&self.matched, &self.bids),
+                (&mut self.population, &self.bid_rates),
+                &self.matched,
                 &self.winners,
                 &self.previous,
                 &self.rates,
@@ -328,7 +323,7 @@ impl<S: Strength, const N: usize> ClassifierSystem<S, N> {
         let income = income
             .iter()
             .fold(S::ZERO, |sum, &part| sum.add(part, arith));
-        let (matched, sources, bids) = (&self.matched, &self.sources, &self.bids);
+        let (matched, sources) = (&self.matched, &self.sources);
         // A forwarding classifier's own message is the one it passes on:
         // that message's poster is its supplier, not those it only tests.
         let conditions = if self.shape.forwards() {
@@ -337,8 +332,8 @@ impl<S: Strength, const N: usize> ClassifierSystem<S, N> {
             self.shape.conditions() as usize
         };
         settle_after_income(
-            &mut self.population,
-            (matched, bids, &self.winners),
+            (&mut self.population, &self.bid_rates),
+            (matched, &self.winners),
             income,
             &self.rates,
             &mut self.stats.arith,
@@ -445,7 +440,6 @@ impl<S: Strength, const N: usize> ClassifierSystem<S, N> {
         }
         self.matched.clear();
         self.sources.clear();
-        self.bids.clear();
         self.end_episode();
         Ok(())
     }
@@ -491,7 +485,6 @@ impl<S: Strength, const N: usize> ClassifierSystem<S, N> {
         // On the stack, not in the system: the auction is their only user.
         let mut auction: heapless::Vec<S, N> = heapless::Vec::new();
         let mut clean: heapless::Vec<S, N> = heapless::Vec::new();
-        self.bids.clear();
         let mut posted: heapless::Vec<u32, N> = heapless::Vec::new();
         let mut greedy: Option<(usize, S)> = None;
         for slot in 0..self.matched.len() {
@@ -502,7 +495,6 @@ impl<S: Strength, const N: usize> ClassifierSystem<S, N> {
                 self.bid_rates[index as usize],
                 arith,
             );
-            let _ = self.bids.push(b);
             if action_set {
                 let _ = posted.push(self.posted(slot, list));
                 let _ = clean.push(if Some(index) == covered { S::ZERO } else { b });
@@ -570,7 +562,11 @@ impl<S: Strength, const N: usize> ClassifierSystem<S, N> {
             action: Message::raw(self.posted(top, list), self.shape.action_bits()),
             winner: Some(index),
             matched: self.matched.len() as u16,
-            bid: self.bids[top],
+            bid: bid_at(
+                self.population[index as usize].strength,
+                self.bid_rates[index as usize],
+                &mut self.stats.arith,
+            ),
             covered,
             sources,
             greedy: greedy
