@@ -2,7 +2,7 @@
 //! `mps2-an386`, and `microbit` for some programs): the library the
 //! programs in `src/bin/` share. Each program is its own ELF:
 //! - `link`: the device end of the serial link, the robot hierarchy
-//!   (5 x 64 classifiers) in static memory answering the host's frames on
+//!   (5 x 48 classifiers) in static memory answering the host's frames on
 //!   UART0 (`lcs_nostd::protocol::Device`), logging with defmt;
 //! - `self-test`: one 64-classifier system learns to copy the first bit of a
 //!   16-bit percept, then reports its exploit accuracy and a checksum of its
@@ -83,8 +83,8 @@ pub type Number = f64;
 #[cfg(feature = "i20f12")]
 pub type Number = lcs_nostd::I20F12;
 
-/// Classifiers per system, in the self-test and in every node of the link
-/// program's hierarchy.
+/// Classifiers of the self-test's system (the link program's hierarchy has
+/// the robot's, `lcs_nostd::robot::CAPACITIES`).
 pub const CLASSIFIERS: usize = 64;
 
 /// Records the board in the ELF for the host, at no cost in flash or RAM: a

@@ -256,7 +256,7 @@ fn section<S: Strength, const N: usize>(out: &mut String, name: &str, rules: &Ru
 }
 
 impl<S: Strength> Robot<S> for RobotHierarchy<S> {
-    type Rules = HierarchyRules<S, 64, 64, 64, 64, 64>;
+    type Rules = HierarchyRules<S>;
     fn build(params: Params, seed: u64, inputs: Inputs) -> Result<Self, lcs_nostd::Error> {
         Self::new(params, seed, inputs)
     }
@@ -282,7 +282,7 @@ impl<S: Strength> Robot<S> for RobotHierarchy<S> {
 }
 
 impl<S: Strength> Robot<S> for RobotMonolithic<S> {
-    type Rules = RuleBase<S, 320>;
+    type Rules = RuleBase<S, { lcs_nostd::robot::TOTAL_RULES }>;
     fn build(params: Params, seed: u64, _: Inputs) -> Result<Self, lcs_nostd::Error> {
         Self::new(params, seed)
     }

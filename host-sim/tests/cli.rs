@@ -340,7 +340,7 @@ fn rules_with_masks_no_parser_makes_are_refused() {
     assert_eq!(code, 0, "{stderr}");
     let bytes = std::fs::read(dir.join("rules.lcsr")).unwrap();
     let (header, body) = decode(&bytes).unwrap();
-    let mut rules: HierarchyRules<I16F16, 64, 64, 64, 64, 64> = decode_body(&header, body).unwrap();
+    let mut rules: HierarchyRules<I16F16> = decode_body(&header, body).unwrap();
     rules.chase.classifiers[0].conditions[0].care |= 1 << 20;
     let forged = dir.join("forged.lcsr");
     std::fs::write(&forged, encode(&header, &rules)).unwrap();
@@ -499,7 +499,7 @@ fn ping_reports_the_device_or_a_clear_error() {
     assert_eq!(code, 0);
     assert!(
         stdout.contains(&format!(
-            "protocol {}, numeric f32, capacities [64, 64, 64, 64, 64]",
+            "protocol {}, numeric f32, capacities [48, 48, 48, 48, 48]",
             lcs_nostd::protocol::PROTOCOL_VERSION
         )),
         "{stdout}"

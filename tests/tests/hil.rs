@@ -11,7 +11,7 @@ use host_sim::link::{InProcess, Link, LinkError, Transport};
 use host_sim::train::robot::robot_params;
 use integration_tests::{check_faults, faults, frame, percepts, rewards_of, trace_of, Wire};
 use lcs_nostd::protocol::{Device, Envelope, ProtocolError, Request, Response};
-use lcs_nostd::robot::{Node, Percept, Plan, NODES};
+use lcs_nostd::robot::{Node, Percept, Plan};
 use lcs_nostd::{Strength, Xoshiro128, I16F16};
 use std::time::{Duration, Instant};
 
@@ -33,7 +33,10 @@ impl Qemu {
         link.timeout = Duration::from_secs(3);
         let info = link.hello().expect("the firmware answers Hello");
         assert_eq!(info.numeric.as_str(), numeric);
-        assert_eq!(info.capacities, [64; NODES]);
+        assert_eq!(
+            info.capacities.map(usize::from),
+            lcs_nostd::robot::CAPACITIES
+        );
         Self { link }
     }
 }
@@ -42,7 +45,7 @@ impl Qemu {
 /// identical rule bases.
 fn lockstep<S: Strength>(numeric: &str, cycles: usize) {
     let mut qemu = Qemu::start(numeric);
-    let device: Device<S, 64> = Device::new(robot_params(), 1, "in-process").unwrap();
+    let device: Device<S> = Device::new(robot_params(), 1, "in-process").unwrap();
     let mut local = Link::new(InProcess::new(device));
     local.hello().unwrap();
     let mut next = percepts(21);
@@ -163,7 +166,7 @@ fn the_firmware_answers_every_fault_and_keeps_its_state() {
 #[ignore = "needs QEMU and the firmware: scripts/test-all runs it"]
 fn rules_restored_into_the_firmware_behave_the_same_and_a_corrupt_upload_is_refused() {
     // Train in process.
-    let device: Device<I16F16, 64> = Device::new(robot_params(), 1, "in-process").unwrap();
+    let device: Device<I16F16> = Device::new(robot_params(), 1, "in-process").unwrap();
     let mut local = Link::new(InProcess::new(device));
     local.hello().unwrap();
     local

@@ -79,7 +79,10 @@ fn check(numeric: &str) {
         "{boot}"
     );
     assert!(boot.contains(numeric), "{boot}");
-    assert!(boot.contains("64 classifiers per node"), "{boot}");
+    assert!(
+        boot.contains("classifiers per node [48, 48, 48, 48, 48]"),
+        "{boot}"
+    );
     assert!(boot.contains("main.rs:"), "location: {boot}");
     assert!(
         lines

@@ -13,7 +13,7 @@ use lcs_nostd::robot::{Controller, Hierarchy, Inputs, Node, Percept, Plan, NODES
 use lcs_nostd::{Xoshiro128, I16F16};
 use std::time::Duration;
 
-type Robot = Device<I16F16, 64>;
+type Robot = Device<I16F16>;
 
 fn device(seed: u64) -> Robot {
     Device::new(robot_params(), seed, "test").unwrap()
@@ -22,7 +22,7 @@ fn device(seed: u64) -> Robot {
 /// Drives `link` and a local hierarchy through the same cycles.
 fn lockstep<T: Transport>(
     link: &mut Link<T>,
-    local: &mut Hierarchy<I16F16, 64, 64, 64, 64, 64>,
+    local: &mut Hierarchy<I16F16>,
     cycles: usize,
     seed: u64,
 ) {
@@ -86,7 +86,10 @@ fn a_session_matches_the_local_controller_step_for_step() {
     let mut link = Link::new(InProcess::new(device(1)));
     let info = link.hello().unwrap();
     assert_eq!(info.version, PROTOCOL_VERSION);
-    assert_eq!(info.capacities, [64; NODES]);
+    assert_eq!(
+        info.capacities.map(usize::from),
+        lcs_nostd::robot::CAPACITIES
+    );
     link.request(Request::Reset { seed: 11 }).unwrap();
     let mut local = Hierarchy::new(robot_params(), 11, Inputs::Needed).unwrap();
     lockstep(&mut link, &mut local, 3000, 5);
@@ -337,8 +340,8 @@ fn a_device_of_another_protocol_version_is_refused() {
 /// the first time it is sent, and a bad-frame reply (as the device sends for
 /// noise on the line) arrives before the answer to each request numbered in
 /// `noise`.
-struct Faulty<S: lcs_nostd::Strength, const N: usize> {
-    inner: InProcess<S, N>,
+struct Faulty<T: Transport> {
+    inner: T,
     armed: bool,
     corrupt: Vec<u16>,
     noise: Vec<u16>,
@@ -349,8 +352,8 @@ struct Faulty<S: lcs_nostd::Strength, const N: usize> {
     unknown_seq_requests: usize,
 }
 
-impl<S: lcs_nostd::Strength, const N: usize> Faulty<S, N> {
-    fn new(inner: InProcess<S, N>, corrupt: &[u16], noise: &[u16]) -> Self {
+impl<T: Transport> Faulty<T> {
+    fn new(inner: T, corrupt: &[u16], noise: &[u16]) -> Self {
         Self {
             inner,
             armed: false,
@@ -363,7 +366,7 @@ impl<S: lcs_nostd::Strength, const N: usize> Faulty<S, N> {
     }
 }
 
-impl<S: lcs_nostd::Strength, const N: usize> Transport for Faulty<S, N> {
+impl<T: Transport> Transport for Faulty<T> {
     fn send(&mut self, bytes: &[u8]) -> std::io::Result<()> {
         let mut seq = None;
         Decoder::new().feed::<Request>(bytes, |r| seq = r.ok().map(|e| e.seq));
@@ -406,9 +409,10 @@ impl<S: lcs_nostd::Strength, const N: usize> Transport for Faulty<S, N> {
 #[test]
 fn a_training_past_the_sequence_wrap_survives_faults_at_the_wrap() {
     // A small device: the point is the ~70,000 requests, not the learning.
-    let device: Device<f32, 8> = Device::new(robot_params(), 1, "test").unwrap();
+    let device: Device<f32, 8, 8, 8, 8, 8> = Device::new(robot_params(), 1, "test").unwrap();
     let near_wrap = [65_533, 65_534, UNKNOWN_SEQ, 0, 1];
-    let mut link = Link::new(Faulty::new(InProcess::new(device), &near_wrap, &near_wrap));
+    let small = InProcess::<f32, 8, 8, 8, 8, 8>::new(device);
+    let mut link = Link::new(Faulty::new(small, &near_wrap, &near_wrap));
     link.timeout = Duration::from_millis(20);
     link.hello().unwrap();
     link.request(Request::SetPlan(Plan::learning(&Node::ALL)))
@@ -774,8 +778,7 @@ fn a_million_random_and_mutated_frames_cost_nothing_and_a_handshake_follows() {
     hammered.send(&frame(rng.next_word() as u16, hello));
     // Rule bases as the device serialises them, to upload slightly damaged.
     let mut scratch = [0u8; lcs_nostd::protocol::SNAPSHOT_BYTES];
-    let local =
-        Hierarchy::<I16F16, 64, 64, 64, 64, 64>::new(robot_params(), 8, Inputs::Needed).unwrap();
+    let local = Hierarchy::<I16F16>::new(robot_params(), 8, Inputs::Needed).unwrap();
     let rule_bases: Vec<Vec<u8>> = Node::ALL
         .iter()
         .map(|&node| {

@@ -189,7 +189,7 @@ fn the_brigade_carries_the_final_reward_down_to_level_1() {
         let mut robot = RobotHierarchy::<I16F16>::new(params, 6, Inputs::Needed).unwrap();
         let config = TrainConfig {
             penalty: 0.0,
-            ..config(TrainMode::Holistic, 20_000, 6)
+            ..config(TrainMode::Holistic, 30_000, 6)
         };
         let reports = train(&mut robot, &config, |_| {}).unwrap();
         let chase = reports[0].node_ratios.0[Node::Chase as usize]
@@ -291,7 +291,7 @@ fn training_over_the_link_learns_exactly_what_training_in_process_learns() {
     use lcs_nostd::protocol::Device;
     let steps = 4_000;
     let mut direct = hierarchy::<I16F16>(3);
-    let device: Device<I16F16, 64> = Device::new(robot_params(), 0, "test").unwrap();
+    let device: Device<I16F16> = Device::new(robot_params(), 0, "test").unwrap();
     let link = Link::new(InProcess::new(device));
     let mut remote = Remote::<I16F16, _>::open(link, robot_params(), 3, Inputs::Needed).unwrap();
     let (mut direct_actions, mut remote_actions) = (Vec::new(), Vec::new());

@@ -1,5 +1,5 @@
 //! Timings of the robot hierarchy, the controller the link firmware runs
-//! (5 x 64 classifiers, [`robot_params`]), on pseudo-random percepts: after
+//! (5 x 48 classifiers, [`robot_params`]), on pseudo-random percepts: after
 //! [`WARM_UP`] learning cycles, [`CYCLES`] exploit cycles
 //! (`hierarchy-exploit`: `decide` with [`Plan::FROZEN`]) and [`CYCLES`]
 //! learning cycles (`decide` with every node learning, then `settle` with a
@@ -16,7 +16,7 @@ use lcs_nostd::robot::{robot_params, Controller, Hierarchy, Inputs, Node, Percep
 use lcs_nostd::{Strength, Xoshiro128};
 
 /// The robot hierarchy as the link program runs it.
-type Robot = Hierarchy<crate::Number, 64, 64, 64, 64, 64>;
+type Robot = Hierarchy<crate::Number>;
 
 /// Learning cycles of the hierarchy before any is timed.
 pub const WARM_UP: u32 = 2000;

@@ -15,7 +15,7 @@
 //! use lcs_nostd::robot::{Inputs, Percept, Plan};
 //! use lcs_nostd::I16F16;
 //!
-//! let device: Device<I16F16, 64> = Device::new(robot_params(), 0, "doc").unwrap();
+//! let device: Device<I16F16> = Device::new(robot_params(), 0, "doc").unwrap();
 //! let link = Link::new(InProcess::new(device));
 //! let mut robot = Remote::<I16F16, _>::open(link, robot_params(), 7, Inputs::Needed).unwrap();
 //! let percept = Percept { object: 2, lair: 6, obstacles: 0, emergency: false, lost: false };
@@ -27,14 +27,11 @@ use crate::link::qemu::{find_or_build_firmware, Qemu, QemuError};
 use crate::link::{InProcess, Link, LinkError, LinkSpec, Serial, Tcp, Transport};
 use crate::train::robot::{robot_params, RobotHierarchy, TrainError, Trainee};
 use lcs_nostd::protocol::{Device, DeviceInfo, Request, Response};
-use lcs_nostd::robot::{Inputs, Node, Percept, Plan, Trace, NODES};
+use lcs_nostd::robot::{Inputs, Node, Percept, Plan, Trace, CAPACITIES, NODES};
 use lcs_nostd::{Params, Stats, Strength};
 use std::marker::PhantomData;
 use std::path::Path;
 use std::time::Duration;
-
-/// Classifiers per node that [`RobotHierarchy`] holds, and so a device must.
-pub const CAPACITY: u16 = 64;
 
 /// Why a device cannot be trained as the robot.
 #[derive(Debug, thiserror::Error)]
@@ -68,7 +65,10 @@ pub enum RemoteError {
     #[error(transparent)]
     Qemu(#[from] QemuError),
     /// The device holds other capacities.
-    #[error("the device holds {device:?} classifiers per node, the robot needs {CAPACITY} each")]
+    #[error(
+        "the device holds {device:?} classifiers per node, the robot needs {:?}",
+        CAPACITIES
+    )]
     Capacity {
         /// The device's capacities.
         device: [u16; NODES],
@@ -94,8 +94,7 @@ pub fn connect<S: Strength>(
     };
     let transport: Box<dyn Transport> = match spec {
         LinkSpec::InProcess => {
-            let device =
-                Device::<S, { CAPACITY as usize }>::new(robot_params(), 0, "host-sim inproc")?;
+            let device = Device::<S>::new(robot_params(), 0, "host-sim inproc")?;
             Box::new(InProcess::new(device))
         }
         LinkSpec::Qemu => {
@@ -143,7 +142,7 @@ impl<S: Strength, T: Transport> Remote<S, T> {
                 host: S::NAME,
             });
         }
-        if info.capacities != [CAPACITY; NODES] {
+        if info.capacities.map(usize::from) != CAPACITIES {
             return Err(RemoteError::Capacity {
                 device: info.capacities,
             });

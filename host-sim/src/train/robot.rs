@@ -711,11 +711,12 @@ pub fn train<S: Strength, T: Trainee<S>>(
     Ok(reports)
 }
 
-/// The hierarchy as trained and shipped: 64 classifiers per system.
-pub type RobotHierarchy<S> = lcs_nostd::robot::Hierarchy<S, 64, 64, 64, 64, 64>;
+/// The hierarchy as trained and shipped, of the robot's capacities
+/// ([`lcs_nostd::robot::CAPACITIES`]).
+pub type RobotHierarchy<S> = lcs_nostd::robot::Hierarchy<S>;
 
-/// The monolithic baseline, with the hierarchy's total of 320 classifiers.
-pub type RobotMonolithic<S> = lcs_nostd::robot::Monolithic<S, 320>;
+/// The monolithic baseline, with as many classifiers as the whole hierarchy.
+pub type RobotMonolithic<S> = lcs_nostd::robot::Monolithic<S, { lcs_nostd::robot::TOTAL_RULES }>;
 
 /// The shipped parameters for the robot's classifier systems (they live with
 /// the controller, so the firmware uses the same).

@@ -9,7 +9,7 @@
 //! use lcs_nostd::protocol::{encode, Decoder, Device, Envelope, Request, Response, MAX_FRAME, PROTOCOL_VERSION};
 //! use lcs_nostd::{Params, I16F16};
 //!
-//! let mut device: Device<I16F16, 16> = Device::new(Params::default(), 1, "doc").unwrap();
+//! let mut device: Device<I16F16, 16, 16, 16, 16, 16> = Device::new(Params::default(), 1, "doc").unwrap();
 //! let mut buf = [0u8; MAX_FRAME];
 //! let hello = encode(&Envelope { seq: 0, body: Request::Hello { version: PROTOCOL_VERSION } }, &mut buf).unwrap();
 //! let mut replies = Decoder::new();
@@ -24,7 +24,10 @@ use super::seq::next_seq;
 pub use super::seq::UNKNOWN_SEQ;
 use crate::error::Error;
 use crate::params::Params;
-use crate::robot::{Controller, Hierarchy, Inputs, Node, Plan, NODES};
+use crate::robot::{
+    Controller, Hierarchy, Inputs, Node, Plan, AVOID_RULES, CHASE_RULES, ESCAPE_RULES, FINAL_RULES,
+    SELECT_RULES,
+};
 use crate::strength::Strength;
 
 /// Bytes of the snapshot buffer: one node's rule base at a time.
@@ -46,9 +49,17 @@ enum Transfer {
     },
 }
 
-/// The device: a hierarchy of five systems of `N` classifiers each.
-pub struct Device<S: Strength, const N: usize> {
-    robot: Hierarchy<S, N, N, N, N, N>,
+/// The device: the robot's hierarchy, of the robot's capacities by default
+/// ([`CAPACITIES`](crate::robot::CAPACITIES)).
+pub struct Device<
+    S: Strength,
+    const C: usize = CHASE_RULES,
+    const E: usize = ESCAPE_RULES,
+    const A: usize = AVOID_RULES,
+    const L: usize = SELECT_RULES,
+    const F: usize = FINAL_RULES,
+> {
+    robot: Hierarchy<S, C, E, A, L, F>,
     params: Params,
     inputs: Inputs,
     plan: Plan,
@@ -60,7 +71,15 @@ pub struct Device<S: Strength, const N: usize> {
 }
 
 /// The session and the configuration; the rules and the buffer are left out.
-impl<S: Strength, const N: usize> core::fmt::Debug for Device<S, N> {
+impl<
+        S: Strength,
+        const C: usize,
+        const E: usize,
+        const A: usize,
+        const L: usize,
+        const F: usize,
+    > core::fmt::Debug for Device<S, C, E, A, L, F>
+{
     fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
         f.debug_struct("Device")
             .field("build", &self.build)
@@ -73,7 +92,15 @@ impl<S: Strength, const N: usize> core::fmt::Debug for Device<S, N> {
     }
 }
 
-impl<S: Strength, const N: usize> Device<S, N> {
+impl<
+        S: Strength,
+        const C: usize,
+        const E: usize,
+        const A: usize,
+        const L: usize,
+        const F: usize,
+    > Device<S, C, E, A, L, F>
+{
     /// A device whose controller is seeded by `seed`, level 1 reading the
     /// fields it needs (a host's `Configure` may change that); `build` names
     /// the firmware.
@@ -98,7 +125,7 @@ impl<S: Strength, const N: usize> Device<S, N> {
     }
 
     /// The controller, for inspection.
-    pub fn controller(&self) -> &Hierarchy<S, N, N, N, N, N> {
+    pub fn controller(&self) -> &Hierarchy<S, C, E, A, L, F> {
         &self.robot
     }
 
@@ -202,7 +229,7 @@ impl<S: Strength, const N: usize> Device<S, N> {
         DeviceInfo {
             version: PROTOCOL_VERSION,
             numeric,
-            capacities: [N as u16; NODES],
+            capacities: [C, E, A, L, F].map(|n| n as u16),
             build,
         }
     }
@@ -398,7 +425,7 @@ mod tests {
     use super::*;
     use crate::I16F16;
 
-    type Small = Device<I16F16, 8>;
+    type Small = Device<I16F16, 8, 8, 8, 8, 8>;
 
     fn ask(device: &mut Small, seq: u16, body: Request) -> Envelope<Response> {
         let mut buf = [0u8; MAX_FRAME];

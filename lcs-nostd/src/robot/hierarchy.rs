@@ -44,6 +44,7 @@
 use super::controller::{Controller, Inputs, Node, Plan, Trace, NODES};
 use super::percept::{Move, Percept};
 use super::wiring::{self, source_of, Source};
+use super::{AVOID_RULES, CHASE_RULES, ESCAPE_RULES, FINAL_RULES, SELECT_RULES};
 use crate::classifier::RuleBase;
 use crate::error::Error;
 use crate::message::{Message, MessageList};
@@ -52,15 +53,17 @@ use crate::strength::Strength;
 use crate::system::{ClassifierSystem, Mode, Stats};
 
 /// The five-system hierarchy with capacities `C` (CHASE), `E` (ESCAPE),
-/// `A` (AVOID), `L` (SELECT, level 2) and `F` (FINAL).
+/// `A` (AVOID), `L` (SELECT, level 2) and `F` (FINAL); by default the
+/// robot's ([`CAPACITIES`](super::CAPACITIES)), so `Hierarchy<S>` is the
+/// shipped controller.
 #[derive(Clone, Debug)]
 pub struct Hierarchy<
     S: Strength,
-    const C: usize,
-    const E: usize,
-    const A: usize,
-    const L: usize,
-    const F: usize,
+    const C: usize = CHASE_RULES,
+    const E: usize = ESCAPE_RULES,
+    const A: usize = AVOID_RULES,
+    const L: usize = SELECT_RULES,
+    const F: usize = FINAL_RULES,
 > {
     chase: ClassifierSystem<S, C>,
     escape: ClassifierSystem<S, E>,
@@ -90,16 +93,17 @@ pub struct Lists {
     pub final_: MessageList<3>,
 }
 
-/// The rule bases of a [`Hierarchy`], for snapshots.
+/// The rule bases of a [`Hierarchy`], for snapshots; by default of the
+/// robot's capacities, as [`Hierarchy`].
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 #[serde(bound = "S: Strength")]
 pub struct HierarchyRules<
     S,
-    const C: usize,
-    const E: usize,
-    const A: usize,
-    const L: usize,
-    const F: usize,
+    const C: usize = CHASE_RULES,
+    const E: usize = ESCAPE_RULES,
+    const A: usize = AVOID_RULES,
+    const L: usize = SELECT_RULES,
+    const F: usize = FINAL_RULES,
 > {
     /// `CHASE`'s rules.
     pub chase: RuleBase<S, C>,

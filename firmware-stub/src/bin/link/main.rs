@@ -1,5 +1,5 @@
 //! The link program: the device end of the serial link. The robot hierarchy
-//! (5 x 64 classifiers) lives in static memory and answers the host's
+//! (5 x 48 classifiers) lives in static memory and answers the host's
 //! frames on UART0 (`lcs_nostd::protocol::Device`), no heap.
 //!
 //! It logs with `defmt` on the semihosting console: boot, session events
@@ -14,7 +14,7 @@ mod session;
 use cortex_m_rt::entry;
 use firmware_stub::board::{Board, Uart};
 use firmware_stub::console;
-use firmware_stub::{Number, CLASSIFIERS};
+use firmware_stub::Number;
 use lcs_nostd::Strength;
 
 /// Identifies this firmware in the link's handshake.
@@ -32,19 +32,19 @@ fn main() -> ! {
 fn serve(mut uart: Uart) -> ! {
     use embedded_io::{Read, Write};
     use lcs_nostd::protocol::Device;
-    let Ok(device) = Device::<Number, CLASSIFIERS>::new(lcs_nostd::robot::robot_params(), 1, BUILD)
+    let Ok(device) = Device::<Number>::new(lcs_nostd::robot::robot_params(), 1, BUILD)
     else {
         defmt::error!("bad configuration");
         console::exit(false)
     };
-    let Some(device) = cortex_m::singleton!(: Device<Number, CLASSIFIERS> = device) else {
+    let Some(device) = cortex_m::singleton!(: Device<Number> = device) else {
         console::exit(false)
     };
     defmt::info!(
-        "boot: {=str}, {=str}, {=usize} classifiers per node, protocol v{=u16}",
+        "boot: {=str}, {=str}, classifiers per node {}, protocol v{=u16}",
         BUILD,
         Number::NAME,
-        CLASSIFIERS,
+        lcs_nostd::robot::CAPACITIES,
         lcs_nostd::protocol::PROTOCOL_VERSION
     );
     let mut session = session::Log::new();
