@@ -1,5 +1,5 @@
-//! The firmware under `qemu-system-arm`: the one QEMU command line for
-//! every task here, and the cargo runner (`cargo xtask qemu ELF`).
+//! The firmware under `qemu-system-arm`, on host-sim's one QEMU command
+//! line ([`QemuCommand`]), and the cargo runner (`cargo xtask qemu ELF`).
 //!
 //! The firmware prints and exits through semihosting
 //! (`-semihosting-config enable=on,target=native`), so QEMU's exit status
@@ -13,15 +13,13 @@
 
 use crate::error::{bail, Context, Error, Result};
 use crate::firmware::read_elf;
+use host_sim::link::qemu::{QemuCommand, Uart, CANNOT_RUN, DEFAULT_MACHINE};
 use host_sim::link::target_log::TargetLog;
 use std::io::{Read, Write};
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, ExitStatus, Stdio};
 use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
-
-/// The machine for an ELF without a board note.
-pub const DEFAULT_MACHINE: &str = "mps2-an386";
 
 /// What a firmware's board note says (see the module docs).
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -83,147 +81,48 @@ impl BoardNote {
     }
 }
 
-/// Where UART0 goes.
-#[derive(Debug, Clone, PartialEq, Eq)]
-pub enum Uart {
-    /// QEMU's default: with `-nographic`, the terminal (muxed with the
-    /// monitor: Ctrl-A x quits).
-    Default,
-    /// A TCP server on 127.0.0.1:`port`; with `wait`, QEMU waits for the
-    /// client before it starts the machine.
-    Tcp {
-        /// The port.
-        port: u16,
-        /// Wait for a client.
-        wait: bool,
-    },
-    /// A pseudo-terminal (QEMU names it on stderr).
-    Pty,
-    /// Nowhere.
-    Null,
+/// QEMU for `elf` on the machine its board note names ([`DEFAULT_MACHINE`]
+/// for an ELF without one), running freely, UART0 on the terminal.
+pub fn for_elf(elf: &Path) -> Result<QemuCommand> {
+    let note =
+        BoardNote::of_elf(&read_elf(elf)?).map_err(|e| Error(format!("{}: {e}", elf.display())))?;
+    Ok(QemuCommand {
+        machine: note.map_or_else(|| DEFAULT_MACHINE.to_string(), |n| n.machine),
+        ..QemuCommand::new(elf)
+    })
 }
 
-impl std::str::FromStr for Uart {
-    type Err = String;
-
-    fn from_str(text: &str) -> std::result::Result<Self, String> {
-        match text {
-            "default" => Ok(Uart::Default),
-            "pty" => Ok(Uart::Pty),
-            "null" => Ok(Uart::Null),
-            _ => match text.strip_prefix("tcp:").map(str::parse::<u16>) {
-                Some(Ok(port)) => Ok(Uart::Tcp { port, wait: false }),
-                _ => Err(format!("{text:?}: want default, tcp:PORT, pty or null")),
-            },
-        }
-    }
+/// Starts `command` (a [`QemuCommand::command`] with its stdio set).
+pub fn start(command: &mut Command) -> Result<Child> {
+    command.spawn().context(|| CANNOT_RUN.into())
 }
 
-/// One QEMU run of a firmware ELF.
-#[derive(Debug, Clone)]
-pub struct Qemu {
-    /// The ELF.
-    pub elf: PathBuf,
-    /// The `-machine`.
-    pub machine: String,
-    /// Count instructions: `-icount shift=6,align=off,sleep=off`, so the
-    /// virtual clock advances 2^6 ns per instruction ([`crate::measure`]).
-    pub icount: bool,
-    /// Where UART0 goes.
-    pub uart: Uart,
+/// Starts `qemu` with `stdout` for its stdout, stderr inherited; stdin is
+/// the terminal if UART0 is there.
+pub fn spawn(qemu: &QemuCommand, stdout: Stdio) -> Result<Child> {
+    let stdin = if qemu.uart == Uart::Default {
+        Stdio::inherit()
+    } else {
+        Stdio::null()
+    };
+    start(qemu.command().stdin(stdin).stdout(stdout))
 }
 
-impl Qemu {
-    /// QEMU for `elf` on the machine its board note names.
-    pub fn for_elf(elf: &Path) -> Result<Self> {
-        let note = BoardNote::of_elf(&read_elf(elf)?)
-            .map_err(|e| Error(format!("{}: {e}", elf.display())))?;
-        Ok(Qemu {
-            elf: elf.to_owned(),
-            machine: note.map_or_else(|| DEFAULT_MACHINE.to_string(), |n| n.machine),
-            icount: false,
-            uart: Uart::Default,
-        })
-    }
-
-    /// The command line.
-    pub fn command(&self) -> Command {
-        let mut command = Command::new("qemu-system-arm");
-        command.args(["-machine", &self.machine, "-nographic"]);
-        // With a -serial (or -icount's quiet runs), -monitor none keeps
-        // stdio free for semihosting.
-        if self.icount || self.uart != Uart::Default {
-            command.args(["-monitor", "none"]);
-        }
-        if self.icount {
-            command.args([
-                "-icount",
-                &format!("shift={},align=off,sleep=off", crate::measure::ICOUNT_SHIFT),
-            ]);
-        }
-        match &self.uart {
-            Uart::Default => {}
-            Uart::Tcp { port, wait } => {
-                // nodelay=on: QEMU sends a byte at a time, and with Nagle each
-                // small exchange stalls ~40 ms on the host's delayed ACK.
-                let wait = if *wait { "on" } else { "off" };
-                command
-                    .arg("-chardev")
-                    .arg(format!(
-                        "socket,id=uart0,host=127.0.0.1,port={port},server=on,wait={wait},nodelay=on"
-                    ))
-                    .args(["-serial", "chardev:uart0"]);
-            }
-            Uart::Pty => {
-                command.args(["-serial", "pty"]);
-            }
-            Uart::Null => {
-                command.args(["-serial", "null"]);
-            }
-        }
-        command
-            .args(["-semihosting-config", "enable=on,target=native"])
-            .arg("-kernel")
-            .arg(&self.elf);
-        command
-    }
-
-    /// Starts QEMU with `stdout` for its stdout, stderr inherited; stdin
-    /// is the terminal if UART0 is there.
-    pub fn spawn(&self, stdout: Stdio) -> Result<Child> {
-        let stdin = if self.uart == Uart::Default {
-            Stdio::inherit()
-        } else {
-            Stdio::null()
-        };
-        self.command()
-            .stdin(stdin)
-            .stdout(stdout)
-            .spawn()
-            .context(|| "cannot run qemu-system-arm (apt-get install qemu-system-arm)".into())
-    }
-
-    /// Runs to the end (at most `timeout`) and returns the exit status and
-    /// everything the firmware printed.
-    pub fn output(&self, timeout: Duration) -> Result<(ExitStatus, String)> {
-        let mut child = self
-            .command()
-            .stdin(Stdio::null())
-            .stdout(Stdio::piped())
-            .spawn()
-            .context(|| "cannot run qemu-system-arm (apt-get install qemu-system-arm)".into())?;
-        let mut stdout = child.stdout.take().expect("stdout is piped");
-        let reader = std::thread::spawn(move || {
-            let mut bytes = Vec::new();
-            stdout.read_to_end(&mut bytes).map(|_| bytes)
-        });
-        let status = wait(&mut child, Some(timeout), &self.elf)?;
-        let bytes = reader
-            .join()
-            .expect("the reader does not panic")
-            .context(|| "cannot read QEMU's output".into())?;
-        Ok((status, String::from_utf8_lossy(&bytes).into_owned()))
-    }
+/// Runs `qemu` to the end (at most `timeout`) and returns the exit status
+/// and everything the firmware printed.
+pub fn output(qemu: &QemuCommand, timeout: Duration) -> Result<(ExitStatus, String)> {
+    let mut child = start(qemu.command().stdin(Stdio::null()).stdout(Stdio::piped()))?;
+    let mut stdout = child.stdout.take().expect("stdout is piped");
+    let reader = std::thread::spawn(move || {
+        let mut bytes = Vec::new();
+        stdout.read_to_end(&mut bytes).map(|_| bytes)
+    });
+    let status = wait(&mut child, Some(timeout), &qemu.elf)?;
+    let bytes = reader
+        .join()
+        .expect("the reader does not panic")
+        .context(|| "cannot read QEMU's output".into())?;
+    Ok((status, String::from_utf8_lossy(&bytes).into_owned()))
 }
 
 /// Waits for `child` at most `timeout`; kills it and fails after that.
@@ -293,13 +192,7 @@ impl QemuOptions {
             args.extend(["--machine".into(), machine.clone()]);
         }
         if let Some(uart) = &self.uart {
-            let uart = match uart {
-                Uart::Default => "default".to_string(),
-                Uart::Tcp { port, .. } => format!("tcp:{port}"),
-                Uart::Pty => "pty".into(),
-                Uart::Null => "null".into(),
-            };
-            args.extend(["--uart".into(), uart]);
+            args.extend(["--uart".into(), uart.to_string()]);
         }
         if let Some(timeout) = self.timeout {
             args.extend(["--timeout".into(), timeout.to_string()]);
@@ -343,8 +236,8 @@ pub fn runner(args: &QemuArgs) -> Result<i32> {
     let log = TargetLog::from_elf_if_any(&bytes)
         .map_err(|e| Error(e.to_string()))?
         .map(|log| log.with_base(crate::toolchain::root()));
-    let mut qemu = Qemu::for_elf(&elf)?;
-    qemu.icount = args.options.icount;
+    let mut qemu = for_elf(&elf)?;
+    qemu.icount_shift = args.options.icount.then_some(crate::measure::ICOUNT_SHIFT);
     if let Some(machine) = &args.options.machine {
         qemu.machine = machine.clone();
     }
@@ -373,11 +266,11 @@ pub fn runner(args: &QemuArgs) -> Result<i32> {
     }
     let status = match log {
         None => {
-            let mut child = qemu.spawn(Stdio::inherit())?;
+            let mut child = spawn(&qemu, Stdio::inherit())?;
             wait(&mut child, timeout, &elf)?
         }
         Some(log) => {
-            let mut child = qemu.spawn(Stdio::piped())?;
+            let mut child = spawn(&qemu, Stdio::piped())?;
             let stdout = child.stdout.take().expect("stdout is piped");
             let printer = spawn_printer(stdout, log, qemu.uart == Uart::Pty);
             let status = wait(&mut child, timeout, &elf)?;
@@ -461,16 +354,7 @@ mod tests {
     }
 
     #[test]
-    fn uart_options_parse_and_print() {
-        assert_eq!(
-            "tcp:4444".parse(),
-            Ok(Uart::Tcp {
-                port: 4444,
-                wait: false
-            })
-        );
-        assert_eq!("pty".parse(), Ok(Uart::Pty));
-        assert!("tcp:x".parse::<Uart>().is_err());
+    fn runner_options_print_as_arguments() {
         let options = QemuOptions {
             machine: Some("microbit".into()),
             uart: Some(Uart::Tcp {
@@ -483,36 +367,6 @@ mod tests {
         assert_eq!(
             options.to_args().join(" "),
             "--machine microbit --uart tcp:5 --timeout 0 --icount"
-        );
-    }
-
-    #[test]
-    fn the_command_line_is_the_scripts_one() {
-        let qemu = Qemu {
-            elf: "fw.elf".into(),
-            machine: "mps2-an386".into(),
-            icount: false,
-            uart: Uart::Default,
-        };
-        let line = |q: &Qemu| {
-            let c = q.command();
-            c.get_args()
-                .map(|a| a.to_string_lossy().into_owned())
-                .collect::<Vec<_>>()
-                .join(" ")
-        };
-        assert_eq!(
-            line(&qemu),
-            "-machine mps2-an386 -nographic -semihosting-config enable=on,target=native -kernel fw.elf"
-        );
-        let measure = Qemu {
-            icount: true,
-            ..qemu.clone()
-        };
-        assert_eq!(
-            line(&measure),
-            "-machine mps2-an386 -nographic -monitor none -icount shift=6,align=off,sleep=off \
-             -semihosting-config enable=on,target=native -kernel fw.elf"
         );
     }
 

@@ -5,9 +5,10 @@
 use crate::error::{bail, Context, Result};
 use crate::firmware::{link_elf, Build, Numeric, DEFAULT_BOARD, M0, M4F};
 use crate::measure::{ns_per_tick, Readings};
-use crate::qemu::{BoardNote, Qemu, QemuOptions};
+use crate::qemu::{self, BoardNote, QemuOptions};
 use crate::size::Sizes;
 use crate::toolchain::{self, Toolchain};
+use host_sim::link::qemu::QemuCommand;
 use std::process::Stdio;
 use std::time::{Duration, Instant};
 
@@ -155,9 +156,9 @@ pub fn fault_check() -> Result<i32> {
         };
         build.run(&toolchain)?;
         let elf = build.elf("fault");
-        let qemu = Qemu::for_elf(&elf)?;
+        let qemu = qemu::for_elf(&elf)?;
         let start = Instant::now();
-        let (status, output) = qemu.output(Duration::from_secs(30))?;
+        let (status, output) = qemu::output(&qemu, Duration::from_secs(30))?;
         let took = start.elapsed();
         let report = output.lines().find(|l| l.starts_with("hard fault: pc "));
         let verdict = match (status.code(), report) {
@@ -264,11 +265,11 @@ fn measure_one(
     )?;
     let elf = build.elf("measure");
     let note = BoardNote::of_elf_file(&elf)?;
-    let qemu = Qemu {
-        icount: true,
-        ..Qemu::for_elf(&elf)?
+    let qemu = QemuCommand {
+        icount_shift: Some(crate::measure::ICOUNT_SHIFT),
+        ..qemu::for_elf(&elf)?
     };
-    let (status, output) = qemu.output(MEASURE_TIMEOUT)?;
+    let (status, output) = qemu::output(&qemu, MEASURE_TIMEOUT)?;
     let readings = Readings::parse(&output)?;
     Ok((
         Measured {

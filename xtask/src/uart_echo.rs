@@ -7,8 +7,9 @@
 
 use crate::error::{bail, Context, Result};
 use crate::firmware::{Build, M4F};
-use crate::qemu::{self, Qemu, Uart};
+use crate::qemu;
 use crate::toolchain::Toolchain;
+use host_sim::link::qemu::{QemuCommand, Uart};
 use std::io::{Read, Write};
 use std::net::{TcpListener, TcpStream};
 use std::process::{Child, Stdio};
@@ -79,17 +80,16 @@ fn start(elf: &std::path::Path) -> Result<(Running, u16)> {
             .and_then(|l| l.local_addr())
             .context(|| "cannot find a free port".into())?
             .port();
-        let qemu = Qemu {
+        let qemu = QemuCommand {
             uart: Uart::Tcp { port, wait: true },
-            ..Qemu::for_elf(elf)?
+            ..qemu::for_elf(elf)?
         };
-        let mut child = qemu
-            .command()
-            .stdin(Stdio::null())
-            .stdout(Stdio::piped())
-            .stderr(Stdio::piped())
-            .spawn()
-            .context(|| "cannot run qemu-system-arm (apt-get install qemu-system-arm)".into())?;
+        let mut child = qemu::start(
+            qemu.command()
+                .stdin(Stdio::null())
+                .stdout(Stdio::piped())
+                .stderr(Stdio::piped()),
+        )?;
         let output = Arc::new(Mutex::new(Vec::new()));
         let mut readers = Vec::new();
         for mut pipe in [

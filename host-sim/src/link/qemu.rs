@@ -1,6 +1,8 @@
 //! The firmware under QEMU (`mps2-an386`, a Cortex-M4F), its UART0 on a
 //! local TCP socket: a [`Transport`] that owns the emulator; or on a
-//! pseudo-terminal ([`QemuPty`]), to test the serial transport.
+//! pseudo-terminal ([`QemuPty`]), to test the serial transport. Both start
+//! QEMU with [`QemuCommand`], the one QEMU command line, which `cargo xtask`
+//! uses too.
 //!
 //! QEMU waits for the host to connect before it starts the firmware
 //! (`server=on,wait=on`), so no byte is lost; its stdout carries the
@@ -10,6 +12,7 @@
 use crate::link::target_log::{spawn_printer, TargetLogError};
 use crate::link::{Tcp, Transport};
 use crate::numeric::Numeric;
+use std::ffi::OsString;
 use std::io::Write;
 use std::net::TcpListener;
 use std::path::{Path, PathBuf};
@@ -21,7 +24,7 @@ use std::time::{Duration, Instant};
 #[derive(Debug, thiserror::Error)]
 pub enum QemuError {
     /// `qemu-system-arm` is not installed or did not start.
-    #[error("cannot run qemu-system-arm (apt-get install qemu-system-arm): {0}")]
+    #[error("{CANNOT_RUN}: {0}", CANNOT_RUN = CANNOT_RUN)]
     Spawn(std::io::Error),
     /// The firmware ELF is not there and could not be built.
     #[error("{path}: no firmware ELF ({why})")]
@@ -115,38 +118,151 @@ pub fn find_or_build_firmware(numeric: &str) -> Result<PathBuf, QemuError> {
     }
 }
 
-/// Where QEMU puts the firmware's UART0.
-enum Uart {
-    /// A TCP server on this local port, waiting for the host to connect.
-    Socket(u16),
-    /// A pseudo-terminal, named on QEMU's stderr.
+/// The machine QEMU emulates unless told otherwise: the firmware's default
+/// board, a Cortex-M4F.
+pub const DEFAULT_MACHINE: &str = "mps2-an386";
+
+/// What a failed start of `qemu-system-arm` says: the package to install.
+pub const CANNOT_RUN: &str = "cannot run qemu-system-arm (apt-get install qemu-system-arm)";
+
+/// Where QEMU puts the firmware's UART0. Read and written as `default`,
+/// `tcp:PORT` (not waiting), `pty` or `null`.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum Uart {
+    /// QEMU's default: with `-nographic`, the terminal (muxed with the
+    /// monitor: Ctrl-A x quits).
+    Default,
+    /// A TCP server on 127.0.0.1:`port`; with `wait`, QEMU waits for the
+    /// client before it starts the machine, so no byte is lost.
+    Tcp {
+        /// The port.
+        port: u16,
+        /// Wait for a client.
+        wait: bool,
+    },
+    /// A pseudo-terminal, named on QEMU's stdout.
     Pty,
+    /// Nowhere.
+    Null,
 }
 
-/// Starts QEMU on `elf` with UART0 on `uart`, stdout piped when `log` (the
-/// firmware's semihosting output), stderr piped. The one QEMU command line.
+impl std::str::FromStr for Uart {
+    type Err = String;
+
+    fn from_str(text: &str) -> Result<Self, String> {
+        match text {
+            "default" => Ok(Uart::Default),
+            "pty" => Ok(Uart::Pty),
+            "null" => Ok(Uart::Null),
+            _ => match text.strip_prefix("tcp:").map(str::parse::<u16>) {
+                Some(Ok(port)) => Ok(Uart::Tcp { port, wait: false }),
+                _ => Err(format!("{text:?}: want default, tcp:PORT, pty or null")),
+            },
+        }
+    }
+}
+
+impl std::fmt::Display for Uart {
+    /// The text [`Uart::from_str`](std::str::FromStr::from_str) reads
+    /// (`wait` is not written).
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Uart::Default => write!(f, "default"),
+            Uart::Tcp { port, .. } => write!(f, "tcp:{port}"),
+            Uart::Pty => write!(f, "pty"),
+            Uart::Null => write!(f, "null"),
+        }
+    }
+}
+
+/// The one `qemu-system-arm` command line, for host-sim's links and for
+/// every `cargo xtask` task that boots firmware.
+///
+/// The firmware prints and exits through semihosting, always enabled
+/// (`-semihosting-config enable=on,target=native`), so QEMU's exit status
+/// is the firmware's and its stdout the firmware's console.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct QemuCommand {
+    /// The firmware ELF (`-kernel`).
+    pub elf: PathBuf,
+    /// The `-machine`.
+    pub machine: String,
+    /// Count instructions: `-icount shift=N,align=off,sleep=off`, so the
+    /// virtual clock advances 2^N ns per instruction; `None` runs freely.
+    pub icount_shift: Option<u32>,
+    /// Where UART0 goes.
+    pub uart: Uart,
+}
+
+impl QemuCommand {
+    /// `elf` on [`DEFAULT_MACHINE`], running freely, UART0 on the terminal.
+    pub fn new(elf: impl Into<PathBuf>) -> Self {
+        QemuCommand {
+            elf: elf.into(),
+            machine: DEFAULT_MACHINE.to_string(),
+            icount_shift: None,
+            uart: Uart::Default,
+        }
+    }
+
+    /// The arguments after `qemu-system-arm`.
+    pub fn args(&self) -> Vec<OsString> {
+        let mut args: Vec<OsString> = Vec::new();
+        let mut push = |words: &[&str]| args.extend(words.iter().map(OsString::from));
+        push(&["-machine", &self.machine, "-nographic"]);
+        // With a -serial (or -icount's quiet runs), -monitor none keeps
+        // stdio free for semihosting.
+        if self.icount_shift.is_some() || self.uart != Uart::Default {
+            push(&["-monitor", "none"]);
+        }
+        if let Some(shift) = self.icount_shift {
+            push(&["-icount", &format!("shift={shift},align=off,sleep=off")]);
+        }
+        match &self.uart {
+            Uart::Default => {}
+            Uart::Tcp { port, wait } => {
+                // nodelay=on: QEMU sends a byte at a time, and with Nagle each
+                // small exchange stalls ~40 ms on the host's delayed ACK.
+                let wait = if *wait { "on" } else { "off" };
+                push(&[
+                    "-chardev",
+                    &format!(
+                        "socket,id=uart0,host=127.0.0.1,port={port},server=on,wait={wait},nodelay=on"
+                    ),
+                    "-serial",
+                    "chardev:uart0",
+                ]);
+            }
+            Uart::Pty => push(&["-serial", "pty"]),
+            Uart::Null => push(&["-serial", "null"]),
+        }
+        push(&["-semihosting-config", "enable=on,target=native", "-kernel"]);
+        args.push(self.elf.clone().into_os_string());
+        args
+    }
+
+    /// `qemu-system-arm` with [`QemuCommand::args`]; stdio as the caller sets it.
+    pub fn command(&self) -> Command {
+        let mut command = Command::new("qemu-system-arm");
+        command.args(self.args());
+        command
+    }
+}
+
+/// Starts QEMU on `elf` (on [`DEFAULT_MACHINE`]) with UART0 on `uart`,
+/// stdout piped when `log` (the firmware's semihosting output), stderr
+/// piped.
 fn spawn(elf: &Path, uart: Uart, log: bool) -> Result<Child, QemuError> {
-    let mut command = Command::new("qemu-system-arm");
-    command
-        .args(["-machine", "mps2-an386", "-nographic", "-monitor", "none"])
-        .args(["-semihosting-config", "enable=on,target=native"]);
-    match uart {
-        Uart::Socket(port) => command
-            .arg("-chardev")
-            .arg(format!(
-                "socket,id=uart0,host=127.0.0.1,port={port},server=on,wait=on,nodelay=on"
-            ))
-            .args(["-serial", "chardev:uart0"]),
-        Uart::Pty => command.args(["-serial", "pty"]),
-    };
-    command
-        .arg("-kernel")
-        .arg(elf)
-        .stdin(Stdio::null())
-        .stdout(if log { Stdio::piped() } else { Stdio::null() })
-        .stderr(Stdio::piped())
-        .spawn()
-        .map_err(QemuError::Spawn)
+    QemuCommand {
+        uart,
+        ..QemuCommand::new(elf)
+    }
+    .command()
+    .stdin(Stdio::null())
+    .stdout(if log { Stdio::piped() } else { Stdio::null() })
+    .stderr(Stdio::piped())
+    .spawn()
+    .map_err(QemuError::Spawn)
 }
 
 /// QEMU running the firmware with its UART0 on a pseudo-terminal, as a
@@ -252,7 +368,7 @@ impl Qemu {
                 .and_then(|probe| probe.local_addr())
                 .map_err(QemuError::Spawn)?
                 .port();
-            let mut child = spawn(elf, Uart::Socket(port), log.is_some())?;
+            let mut child = spawn(elf, Uart::Tcp { port, wait: true }, log.is_some())?;
             let errors = child
                 .stderr
                 .take()
@@ -337,6 +453,95 @@ impl Drop for Qemu {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The command line of `qemu` as one string.
+    fn line(qemu: &QemuCommand) -> String {
+        qemu.args()
+            .iter()
+            .map(|a| a.to_string_lossy().into_owned())
+            .collect::<Vec<_>>()
+            .join(" ")
+    }
+
+    #[test]
+    fn the_command_line_has_each_option_in_its_place() {
+        let run = QemuCommand::new("fw.elf");
+        assert_eq!(
+            line(&run),
+            "-machine mps2-an386 -nographic -semihosting-config enable=on,target=native \
+             -kernel fw.elf"
+        );
+        let measure = QemuCommand {
+            machine: "microbit".into(),
+            icount_shift: Some(6),
+            ..run.clone()
+        };
+        assert_eq!(
+            line(&measure),
+            "-machine microbit -nographic -monitor none -icount shift=6,align=off,sleep=off \
+             -semihosting-config enable=on,target=native -kernel fw.elf"
+        );
+        let uart = |uart| {
+            line(&QemuCommand {
+                uart,
+                ..run.clone()
+            })
+        };
+        assert_eq!(
+            uart(Uart::Tcp {
+                port: 4444,
+                wait: true
+            }),
+            "-machine mps2-an386 -nographic -monitor none -chardev \
+             socket,id=uart0,host=127.0.0.1,port=4444,server=on,wait=on,nodelay=on \
+             -serial chardev:uart0 -semihosting-config enable=on,target=native -kernel fw.elf"
+        );
+        assert!(uart(Uart::Tcp {
+            port: 5,
+            wait: false
+        })
+        .contains(" socket,id=uart0,host=127.0.0.1,port=5,server=on,wait=off,nodelay=on "));
+        assert_eq!(
+            uart(Uart::Pty),
+            "-machine mps2-an386 -nographic -monitor none -serial pty \
+             -semihosting-config enable=on,target=native -kernel fw.elf"
+        );
+        assert_eq!(
+            uart(Uart::Null),
+            "-machine mps2-an386 -nographic -monitor none -serial null \
+             -semihosting-config enable=on,target=native -kernel fw.elf"
+        );
+        assert_eq!(run.command().get_program(), "qemu-system-arm");
+        assert_eq!(
+            run.command().get_args().collect::<Vec<_>>(),
+            run.args()
+                .iter()
+                .map(OsString::as_os_str)
+                .collect::<Vec<_>>()
+        );
+    }
+
+    #[test]
+    fn uarts_parse_and_print() {
+        for (text, uart) in [
+            ("default", Uart::Default),
+            (
+                "tcp:4444",
+                Uart::Tcp {
+                    port: 4444,
+                    wait: false,
+                },
+            ),
+            ("pty", Uart::Pty),
+            ("null", Uart::Null),
+        ] {
+            assert_eq!(text.parse(), Ok(uart.clone()));
+            assert_eq!(uart.to_string(), text);
+        }
+        assert!("tcp:x".parse::<Uart>().is_err());
+        assert!("tcp:70000".parse::<Uart>().is_err());
+        assert!("serial".parse::<Uart>().is_err());
+    }
 
     #[test]
     fn a_missing_firmware_is_a_clear_error() {
