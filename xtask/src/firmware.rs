@@ -3,6 +3,7 @@
 
 use crate::error::{Context, Result};
 use crate::toolchain::{self, Toolchain};
+use host_sim::numeric::Numeric;
 use std::path::{Path, PathBuf};
 
 /// The Cortex-M4F target (hardware f32).
@@ -15,39 +16,12 @@ pub const DEFAULT_BOARD: &str = "mps2-an386";
 /// (host-sim's `--link qemu` and the HIL tests boot them).
 pub const LINK_ELF_DIR: &str = "target/thumb/elf";
 
-/// The controller's numeric type: a firmware feature, I16F16 without one.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
-pub enum Numeric {
-    /// I16F16 fixed point (the default).
-    I16f16,
-    /// I20F12 fixed point.
-    I20f12,
-    /// f32.
-    F32,
-    /// f64 (soft float everywhere).
-    F64,
-}
-
-impl Numeric {
-    /// All four, in `target-cost`'s order.
-    pub const ALL: [Numeric; 4] = [Numeric::I16f16, Numeric::I20f12, Numeric::F32, Numeric::F64];
-
-    /// The name the firmware and host-sim use.
-    pub fn name(self) -> &'static str {
-        match self {
-            Numeric::I16f16 => "i16f16",
-            Numeric::I20f12 => "i20f12",
-            Numeric::F32 => "f32",
-            Numeric::F64 => "f64",
-        }
-    }
-
-    /// The firmware feature, none for the default type.
-    pub fn feature(self) -> Option<&'static str> {
-        match self {
-            Numeric::I16f16 => None,
-            other => Some(other.name()),
-        }
+/// The firmware feature that picks `numeric` as the controller's strength
+/// type, none for I16F16, the firmware's default.
+pub fn numeric_feature(numeric: Numeric) -> Option<&'static str> {
+    match numeric {
+        Numeric::I16f16 => None,
+        other => Some(other.name()),
     }
 }
 
@@ -116,7 +90,7 @@ impl<'a> Build<'a> {
             args.push("--no-default-features".into());
             features.push(format!("board-{}", self.board));
         }
-        features.extend(self.numeric.feature().map(String::from));
+        features.extend(numeric_feature(self.numeric).map(String::from));
         features.extend(self.features.iter().cloned());
         if !features.is_empty() {
             args.extend(["--features".into(), features.join(",")]);
@@ -186,6 +160,16 @@ mod tests {
         assert!(microbit
             .elf("measure")
             .ends_with("target/thumb/thumbv6m-none-eabi/release/measure"));
+    }
+
+    #[test]
+    fn every_type_but_the_default_is_a_firmware_feature() {
+        use clap::ValueEnum;
+        let features: Vec<_> = Numeric::value_variants()
+            .iter()
+            .map(|&n| numeric_feature(n))
+            .collect();
+        assert_eq!(features, [None, Some("i20f12"), Some("f32"), Some("f64")]);
     }
 
     #[test]

@@ -24,7 +24,7 @@ mod toolchain;
 mod uart_echo;
 
 use clap::{Parser, Subcommand};
-use firmware::Numeric;
+use host_sim::numeric::Numeric;
 use std::process::ExitCode;
 
 /// The project's firmware, QEMU and measurement tasks.

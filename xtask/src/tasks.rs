@@ -3,12 +3,14 @@
 //! `size-report`, `thumb-cargo`.
 
 use crate::error::{bail, Context, Result};
-use crate::firmware::{link_elf, Build, Numeric, DEFAULT_BOARD, M0, M4F};
+use crate::firmware::{link_elf, Build, DEFAULT_BOARD, M0, M4F};
 use crate::measure::{ns_per_tick, Readings};
 use crate::qemu::{self, BoardNote, QemuOptions};
 use crate::size::Sizes;
 use crate::toolchain::{self, Toolchain};
+use clap::ValueEnum;
 use host_sim::link::qemu::QemuCommand;
+use host_sim::numeric::Numeric;
 use std::process::Stdio;
 use std::time::{Duration, Instant};
 
@@ -318,7 +320,7 @@ pub fn measure(m0: bool) -> Result<Vec<Measured>> {
 pub fn target_cost(m0: bool, json: bool, numerics: &[Numeric]) -> Result<i32> {
     let toolchain = Toolchain::detect()?;
     let numerics = if numerics.is_empty() {
-        &Numeric::ALL[..]
+        Numeric::value_variants()
     } else {
         numerics
     };
