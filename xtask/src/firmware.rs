@@ -12,9 +12,6 @@ pub const M4F: &str = "thumbv7em-none-eabihf";
 pub const M0: &str = "thumbv6m-none-eabi";
 /// The board a build is for unless told otherwise (the crate's default feature).
 pub const DEFAULT_BOARD: &str = "mps2-an386";
-/// Where the link program's release ELFs are kept, one per numeric type
-/// (host-sim's `--link qemu` and the HIL tests boot them).
-pub const LINK_ELF_DIR: &str = "target/thumb/elf";
 
 /// The firmware feature that picks `numeric` as the controller's strength
 /// type, none for I16F16, the firmware's default.
@@ -123,11 +120,10 @@ impl<'a> Build<'a> {
     }
 }
 
-/// Where the link program's release ELF for `numeric` is kept.
+/// Where the link program's release ELF for `numeric` is kept: where
+/// host-sim's `--link qemu` and the HIL tests look for it.
 pub fn link_elf(numeric: Numeric) -> PathBuf {
-    toolchain::root()
-        .join(LINK_ELF_DIR)
-        .join(format!("firmware-stub-{}.elf", numeric.name()))
+    host_sim::link::qemu::firmware_elf(numeric.name())
 }
 
 /// Reads an ELF file.

@@ -9,7 +9,7 @@ use crate::qemu::{self, BoardNote, QemuOptions};
 use crate::size::Sizes;
 use crate::toolchain::{self, Toolchain};
 use clap::ValueEnum;
-use host_sim::link::qemu::QemuCommand;
+use host_sim::link::qemu::{QemuCommand, FIRMWARE_NUMERICS};
 use host_sim::numeric::Numeric;
 use std::process::Stdio;
 use std::time::{Duration, Instant};
@@ -59,9 +59,10 @@ pub fn build_firmware() -> Result<i32> {
     build_echoed(&toolchain, &Build::new(M4F).args())?;
 
     // The link program (release), one ELF per numeric type, for the HIL tests.
-    let dir = toolchain::root().join(crate::firmware::LINK_ELF_DIR);
-    std::fs::create_dir_all(&dir).context(|| format!("cannot create {}", dir.display()))?;
-    for numeric in [Numeric::I16f16, Numeric::F32] {
+    for numeric in FIRMWARE_NUMERICS {
+        let dir = link_elf(numeric);
+        let dir = dir.parent().expect("an ELF in a directory");
+        std::fs::create_dir_all(dir).context(|| format!("cannot create {}", dir.display()))?;
         let build = Build::release_bin(M4F, "link", numeric);
         build_echoed(&toolchain, &build.args())?;
         copy_atomically(&build.elf("link"), &link_elf(numeric))?;
