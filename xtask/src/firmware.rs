@@ -5,6 +5,7 @@ use crate::error::{Context, Result};
 use crate::toolchain::{self, Toolchain};
 use host_sim::numeric::Numeric;
 use std::path::{Path, PathBuf};
+use std::process::Command;
 
 /// The Cortex-M4F target (hardware f32).
 pub const M4F: &str = "thumbv7em-none-eabihf";
@@ -98,14 +99,26 @@ impl<'a> Build<'a> {
         args
     }
 
-    /// Runs `cargo build` with [`Build::args`].
-    pub fn run(&self, toolchain: &Toolchain) -> Result<()> {
+    /// `cargo build` with [`Build::args`] and then `more`, and how an error
+    /// names it.
+    fn cargo_build(&self, toolchain: &Toolchain, more: &[String]) -> (Command, String) {
         let mut args = vec!["build".to_string()];
         args.extend(self.args());
-        toolchain::run(
-            &mut toolchain.cargo(&args),
-            &format!("cargo {}", args.join(" ")),
-        )
+        args.extend_from_slice(more);
+        (toolchain.cargo(&args), format!("cargo {}", args.join(" ")))
+    }
+
+    /// Runs `cargo build` with [`Build::args`] and then `more`.
+    pub fn run(&self, toolchain: &Toolchain, more: &[String]) -> Result<()> {
+        let (mut cargo, what) = self.cargo_build(toolchain, more);
+        toolchain::run(&mut cargo, &what)
+    }
+
+    /// Runs `cargo build` with [`Build::args`], cargo's stdout on stderr, so
+    /// that a task's stdout holds its results alone.
+    pub fn run_stdout_on_stderr(&self, toolchain: &Toolchain) -> Result<()> {
+        let (mut cargo, what) = self.cargo_build(toolchain, &[]);
+        toolchain::run(cargo.stdout(std::io::stderr()), &what)
     }
 
     /// Where the build puts program `bin`.

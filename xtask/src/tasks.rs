@@ -157,7 +157,7 @@ pub fn fault_check() -> Result<i32> {
             quiet: true,
             ..Build::new(target)
         };
-        build.run(&toolchain)?;
+        build.run(&toolchain, &[])?;
         let elf = build.elf("fault");
         let qemu = qemu::for_elf(&elf)?;
         let start = Instant::now();
@@ -260,12 +260,7 @@ fn measure_one(
         quiet: true,
         ..Build::release_bin(run.target, "measure", run.numeric)
     };
-    let mut args = vec!["build".to_string()];
-    args.extend(build.args());
-    toolchain::run(
-        toolchain.cargo(&args).stdout(std::io::stderr()),
-        &format!("cargo {}", args.join(" ")),
-    )?;
+    build.run_stdout_on_stderr(toolchain)?;
     let elf = build.elf("measure");
     let note = BoardNote::of_elf_file(&elf)?;
     let qemu = QemuCommand {
@@ -354,12 +349,7 @@ pub fn target_cost(m0: bool, json: bool, numerics: &[Numeric]) -> Result<i32> {
                 "target-cost: building link for {target} [{}]",
                 numeric.name()
             );
-            let mut args = vec!["build".to_string()];
-            args.extend(link.args());
-            toolchain::run(
-                toolchain.cargo(&args).stdout(std::io::stderr()),
-                &format!("cargo {}", args.join(" ")),
-            )?;
+            link.run_stdout_on_stderr(&toolchain)?;
             let (_, sizes) = Sizes::of_elf(&link.elf("link"))?;
             emit((core, numeric, "flash", sizes.flash()));
             // Mean instructions of `learn` (one system's learning step, no
@@ -432,12 +422,7 @@ pub fn target_figures(m0: bool, json: bool) -> Result<i32> {
                 quiet: true,
                 ..Build::release_bin(target, "link", numeric)
             };
-            let mut args = vec!["build".to_string()];
-            args.extend(build.args());
-            toolchain::run(
-                toolchain.cargo(&args).stdout(std::io::stderr()),
-                &format!("cargo {}", args.join(" ")),
-            )?;
+            build.run_stdout_on_stderr(&toolchain)?;
             let (_, sizes) = Sizes::of_elf(&build.elf("link"))?;
             println!(
                 "  {:<22} {:<7} {:>8} {:>8} {:>8} {:>8} {:>8}",
@@ -481,13 +466,7 @@ pub fn target_figures(m0: bool, json: bool) -> Result<i32> {
 pub fn size_report(cargo_args: &[String]) -> Result<i32> {
     let toolchain = Toolchain::detect()?;
     let build = Build::release_bin(M4F, "link", Numeric::I16f16);
-    let mut args = vec!["build".to_string()];
-    args.extend(build.args());
-    args.extend_from_slice(cargo_args);
-    toolchain::run(
-        &mut toolchain.cargo(&args),
-        &format!("cargo {}", args.join(" ")),
-    )?;
+    build.run(&toolchain, cargo_args)?;
     let (output, sizes) = Sizes::of_elf(&build.elf("link"))?;
     print!("{output}");
     println!(

@@ -210,7 +210,7 @@ pub fn check(bytes: usize, seed: Option<u64>) -> Result<i32> {
         bins: vec!["uart-echo"],
         ..Build::new(M4F)
     };
-    build.run(&toolchain)?;
+    build.run(&toolchain, &[])?;
     let start_time = Instant::now();
     let (mut running, port) = start(&build.elf("uart-echo"))?;
     println!("echo check: {bytes} random bytes (seed {seed}) over 127.0.0.1:{port}");
