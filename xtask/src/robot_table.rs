@@ -338,22 +338,28 @@ fn tables(args: &Args, jobs: usize, seeds: &[u64], workdir: &Path) -> Result<()>
     };
     let wanted = |table| args.only.is_none_or(|only| only == table);
     let n = args.seeds;
-    if wanted(Table::Modes) {
-        println!(
-            "Modes, seeds 1-{n}, 300,000 steps (frozen: 20,000 cycles in the paper's world)\n"
-        );
-        println!("{HEADER}");
-        for (name, extra) in MODES {
-            for numeric in NUMERICS {
-                println!("{}", row(name, numeric, &runs(extra, numeric)?)?);
-            }
+    // The tables of training runs: a row per run and numeric type.
+    let trainings = [
+        (
+            Table::Modes,
+            format!(
+                "Modes, seeds 1-{n}, 300,000 steps (frozen: 20,000 cycles in the paper's world)"
+            ),
+            MODES,
+        ),
+        (
+            Table::Ablations,
+            format!("Ablations, seeds 1-{n}"),
+            ABLATIONS,
+        ),
+    ];
+    for (table, title, rows) in trainings {
+        if !wanted(table) {
+            continue;
         }
-        println!();
-    }
-    if wanted(Table::Ablations) {
-        println!("Ablations, seeds 1-{n}\n");
+        println!("{title}\n");
         println!("{HEADER}");
-        for (name, extra) in ABLATIONS {
+        for (name, extra) in rows {
             for numeric in NUMERICS {
                 println!("{}", row(name, numeric, &runs(extra, numeric)?)?);
             }
