@@ -27,47 +27,30 @@ const SHIPPED: [&str; 4] = ["warehouse", "rooms", "open", "corridors"];
 const GENERATED: u32 = 20;
 const NUMERICS: [&str; 2] = ["i16f16", "f32"];
 
-const MODES: &[(&str, &[&str])] = &[
-    ("modular", &[]),
-    ("holistic", &["--mode", "holistic"]),
-    ("monolithic", &["--mode", "monolithic"]),
+/// The runs of a table: the row's name and the flags `train` gets, split
+/// at spaces.
+const MODES: &[(&str, &str)] = &[
+    ("modular", ""),
+    ("holistic", "--mode holistic"),
+    ("monolithic", "--mode monolithic"),
 ];
-const ABLATIONS: &[(&str, &[&str])] = &[
-    ("modular, brigade off (--discount 0)", &["--discount", "0"]),
-    ("modular, exact rules (--exact-rules)", &["--exact-rules"]),
-    ("modular, --penalty 0", &["--penalty", "0"]),
-    ("modular, --inputs full", &["--inputs", "full"]),
-    (
-        "holistic, --penalty 0",
-        &["--mode", "holistic", "--penalty", "0"],
-    ),
+const ABLATIONS: &[(&str, &str)] = &[
+    ("modular, brigade off (--discount 0)", "--discount 0"),
+    ("modular, exact rules (--exact-rules)", "--exact-rules"),
+    ("modular, --penalty 0", "--penalty 0"),
+    ("modular, --inputs full", "--inputs full"),
+    ("holistic, --penalty 0", "--mode holistic --penalty 0"),
     (
         "holistic, --penalty 0, brigade off",
-        &["--mode", "holistic", "--penalty", "0", "--discount", "0"],
+        "--mode holistic --penalty 0 --discount 0",
     ),
     (
         "holistic, --penalty 0 --explore-uniform 0.05",
-        &[
-            "--mode",
-            "holistic",
-            "--penalty",
-            "0",
-            "--explore-uniform",
-            "0.05",
-        ],
+        "--mode holistic --penalty 0 --explore-uniform 0.05",
     ),
     (
         "holistic, --penalty 0 --explore-uniform 0.05, brigade off",
-        &[
-            "--mode",
-            "holistic",
-            "--penalty",
-            "0",
-            "--explore-uniform",
-            "0.05",
-            "--discount",
-            "0",
-        ],
+        "--mode holistic --penalty 0 --explore-uniform 0.05 --discount 0",
     ),
 ];
 
@@ -331,8 +314,8 @@ pub fn run(args: &Args) -> Result<i32> {
 }
 
 fn tables(args: &Args, jobs: usize, seeds: &[u64], workdir: &Path) -> Result<()> {
-    let runs = |extra: &[&str], numeric: &str| {
-        let mut extra: Vec<String> = extra.iter().map(|s| s.to_string()).collect();
+    let runs = |extra: &str, numeric: &str| {
+        let mut extra: Vec<String> = extra.split_whitespace().map(String::from).collect();
         extra.extend(args.extra.iter().cloned());
         parallel(seeds, jobs, |&seed| train(workdir, numeric, seed, &extra))
     };
@@ -377,7 +360,7 @@ fn tables(args: &Args, jobs: usize, seeds: &[u64], workdir: &Path) -> Result<()>
         println!("| numeric | {} | mean of the unseen |", columns.join(" | "));
         println!("{}|", "|---".repeat(columns.len() + 2));
         for numeric in NUMERICS {
-            let trained = runs(&[], numeric)?;
+            let trained = runs("", numeric)?;
             let ratios = parallel(&trained, jobs, unseen)?;
             let paper: Vec<f64> = trained
                 .iter()
