@@ -76,90 +76,66 @@ fn curve_is_written_as_csv() {
 
 #[test]
 fn bad_input_gets_a_clear_error() {
-    let cases: &[(&[&str], &str)] = &[
-        (&["mux", "--bits", "7"], "not a multiplexer size"),
+    // Each case's arguments, split at spaces, and what its error says.
+    let cases = [
+        ("mux --bits 7", "not a multiplexer size"),
         (
-            &["mux", "--population", "100"],
+            "mux --population 100",
             "population size 100 is not supported",
         ),
         (
-            &["mux", "--bid-coefficient", "2"],
+            "mux --bid-coefficient 2",
             "--bid-coefficient 2: bid_coefficient must be in (0, 1)",
         ),
-        (&["mux", "--numeric", "i8"], "invalid value 'i8'"),
+        ("mux --numeric i8", "invalid value 'i8'"),
+        ("mux --window 18446744073709551615", "is not in 1..=100000"),
+        ("mux --window 1000000000", "is not in 1..=100000"),
+        ("mux --reward NaN", "--reward NaN: must be in (0, 10000]"),
         (
-            &["mux", "--window", "18446744073709551615"],
-            "is not in 1..=100000",
-        ),
-        (&["mux", "--window", "1000000000"], "is not in 1..=100000"),
-        (
-            &["mux", "--reward", "NaN"],
-            "--reward NaN: must be in (0, 10000]",
-        ),
-        (
-            &["compare", "--steps", "18446744073709551615"],
+            "compare --steps 18446744073709551615",
             "is not in 0..=100000000",
         ),
+        ("mux --reward=-100", "--reward -100: must be in (0, 10000]"),
+        ("train --reward NaN", "--reward NaN: must be in (0, 10000]"),
         (
-            &["mux", "--reward=-100"],
-            "--reward -100: must be in (0, 10000]",
-        ),
-        (
-            &["train", "--reward", "NaN"],
-            "--reward NaN: must be in (0, 10000]",
-        ),
-        (
-            &["train", "--penalty", "NaN"],
+            "train --penalty NaN",
             "--penalty NaN: must be in [0, 30000]",
         ),
         (
-            &["train", "--penalty=-100"],
+            "train --penalty=-100",
             "--penalty -100: must be in [0, 30000]",
         ),
         (
-            &["train", "--bid-coefficient", "1e-6"],
+            "train --bid-coefficient 1e-6",
             "--bid-coefficient 0.000001: i16f16 holds it as 0",
         ),
         (
-            &["train", "--numeric", "i20f12", "--life-tax", "0.0001"],
+            "train --numeric i20f12 --life-tax 0.0001",
             "--life-tax 0.0001: i20f12 holds it as 0",
         ),
         (
-            &["train", "--life-tax", "1", "--bid-tax", "1"],
+            "train --life-tax 1 --bid-tax 1",
             "--life-tax 1: life_tax must be in [0, 1)",
         ),
         (
-            &[
-                "train",
-                "--ga-period",
-                "1",
-                "--ga-pairs",
-                "255",
-                "--crowding-factor",
-                "255",
-            ],
+            "train --ga-period 1 --ga-pairs 255 --crowding-factor 255",
             "--ga-pairs 255: ga_pairs must be between 1 and 4",
         ),
         (
-            &["train", "--episode-limit", "4294967295"],
+            "train --episode-limit 4294967295",
             "episode_limit must be between 1 and 10000",
         ),
-        (&["train", "--eval-steps", "0"], "0 is not in 1..=10000000"),
+        ("train --eval-steps 0", "0 is not in 1..=10000000"),
+        ("show --rules /dev/zero", "larger than 1048576 bytes"),
+        ("eval --rules /dev/zero", "larger than 1048576 bytes"),
         (
-            &["show", "--rules", "/dev/zero"],
-            "larger than 1048576 bytes",
-        ),
-        (
-            &["eval", "--rules", "/dev/zero"],
-            "larger than 1048576 bytes",
-        ),
-        (
-            &["maze", "--map", "/nonexistent/map.txt"],
+            "maze --map /nonexistent/map.txt",
             "cannot read /nonexistent/map.txt",
         ),
     ];
     for (args, expected) in cases {
-        let (code, _, stderr) = host_sim(args);
+        let args: Vec<&str> = args.split(' ').collect();
+        let (code, _, stderr) = host_sim(&args);
         assert_eq!(code, 2, "{args:?}: {stderr}");
         assert!(stderr.contains(expected), "{args:?}: {stderr}");
     }
@@ -180,6 +156,22 @@ fn scratch_dir(name: &str) -> std::path::PathBuf {
     let dir = std::env::temp_dir().join(format!("host-sim-{name}-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     dir
+}
+
+/// A short `train` (2,000 steps, 100 frozen cycles) into `out`, with `more`.
+fn train_briefly(out: &std::path::Path, more: &[&str]) -> (i32, String, String) {
+    let out = out.to_str().unwrap();
+    let mut args = vec![
+        "train",
+        "--steps",
+        "2000",
+        "--eval-steps",
+        "100",
+        "--out",
+        out,
+    ];
+    args.extend_from_slice(more);
+    host_sim(&args)
 }
 
 #[test]
@@ -290,18 +282,7 @@ fn train_writes_its_outputs_and_eval_and_show_read_them() {
 #[test]
 fn a_corrupt_rules_file_is_refused() {
     let dir = scratch_dir("corrupt");
-    let out = dir.to_str().unwrap();
-    let (code, _, _) = host_sim(&[
-        "train",
-        "--mode",
-        "monolithic",
-        "--steps",
-        "2000",
-        "--eval-steps",
-        "100",
-        "--out",
-        out,
-    ]);
+    let (code, _, _) = train_briefly(&dir, &["--mode", "monolithic"]);
     assert_eq!(code, 0);
     let path = dir.join("rules.lcsr");
     let mut bytes = std::fs::read(&path).unwrap();
@@ -326,17 +307,7 @@ fn rules_with_masks_no_parser_makes_are_refused() {
     use lcs_nostd::robot::HierarchyRules;
     use lcs_nostd::I16F16;
     let dir = scratch_dir("masks");
-    let out = dir.to_str().unwrap();
-    let (code, _, stderr) = host_sim(&[
-        "train",
-        "--steps",
-        "2000",
-        "--eval-steps",
-        "100",
-        "--out",
-        out,
-        "--force",
-    ]);
+    let (code, _, stderr) = train_briefly(&dir, &["--force"]);
     assert_eq!(code, 0, "{stderr}");
     let bytes = std::fs::read(dir.join("rules.lcsr")).unwrap();
     let (header, body) = decode(&bytes).unwrap();
@@ -354,23 +325,12 @@ fn rules_with_masks_no_parser_makes_are_refused() {
 #[test]
 fn an_earlier_run_is_kept_unless_forced() {
     let dir = scratch_dir("keep");
-    let out = dir.to_str().unwrap();
     let run = |seed: &str, force: bool| {
-        let mut args = vec![
-            "train",
-            "--steps",
-            "2000",
-            "--eval-steps",
-            "100",
-            "--seed",
-            seed,
-            "--out",
-            out,
-        ];
+        let mut more = vec!["--seed", seed];
         if force {
-            args.push("--force");
+            more.push("--force");
         }
-        host_sim(&args)
+        train_briefly(&dir, &more)
     };
     let (code, _, stderr) = run("1", true);
     assert_eq!(code, 0, "{stderr}");
