@@ -14,27 +14,13 @@
 
 #![no_main]
 
+use integration_tests::Raw;
 use lcs_nostd::protocol::{
     encode, next_seq, Decoder, Device, Envelope, Request, Response, MAX_FRAME, PROTOCOL_VERSION,
     UNKNOWN_SEQ,
 };
 use lcs_nostd::I16F16;
 use libfuzzer_sys::fuzz_target;
-
-/// A frame body written as its bytes alone (postcard writes a tuple of `u8`s
-/// byte for byte), so a frame with a correct CRC can carry any body.
-struct Raw<'a>(&'a [u8]);
-
-impl serde::Serialize for Raw<'_> {
-    fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
-        use serde::ser::SerializeTuple;
-        let mut tuple = serializer.serialize_tuple(self.0.len())?;
-        for byte in self.0 {
-            tuple.serialize_element(byte)?;
-        }
-        tuple.end()
-    }
-}
 
 /// The device and what the harness knows of it.
 struct Harness {

@@ -1,5 +1,6 @@
-//! Helpers shared by the integration tests in `tests/`: a percept stream, frame
-//! building, and the fault table every device transport is checked against.
+//! Helpers shared by the integration tests in `tests/` (and the fuzz targets
+//! in `fuzz/`): a percept stream, frame building, and the fault table every
+//! device transport is checked against.
 
 use host_sim::link::{Link, Transport};
 use lcs_nostd::protocol::{
@@ -50,6 +51,23 @@ pub fn trace_of(response: Response) -> Trace {
 pub fn frame<T: serde::Serialize>(seq: u16, body: T) -> Vec<u8> {
     let mut buf = [0u8; MAX_FRAME];
     encode(&Envelope { seq, body }, &mut buf).unwrap().to_vec()
+}
+
+/// A frame body written as its bytes alone (postcard writes a tuple of `u8`s
+/// byte for byte), so a frame with a correct CRC can carry any body at all:
+/// `frame(seq, Raw(bytes))`. The link tests and the `device_frames` fuzz
+/// target forge frames with it.
+pub struct Raw<'a>(pub &'a [u8]);
+
+impl serde::Serialize for Raw<'_> {
+    fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        use serde::ser::SerializeTuple;
+        let mut tuple = serializer.serialize_tuple(self.0.len())?;
+        for byte in self.0 {
+            tuple.serialize_element(byte)?;
+        }
+        tuple.end()
+    }
 }
 
 /// Something that carries raw bytes to a device and brings back its replies:

@@ -4,7 +4,9 @@
 
 use host_sim::link::{InProcess, Link, LinkError, Transport};
 use host_sim::train::robot::robot_params;
-use integration_tests::{check_faults, faults, frame, percepts, rewards_in, rewards_of, trace_of};
+use integration_tests::{
+    check_faults, faults, frame, percepts, rewards_in, rewards_of, trace_of, Raw,
+};
 use lcs_nostd::protocol::{
     Decoder, Device, Envelope, FrameError, ProtocolError, Request, Response, MAX_FRAME,
     PROTOCOL_VERSION, UNKNOWN_SEQ,
@@ -479,21 +481,6 @@ fn seventy_thousand_empty_restore_chunks_are_refused_and_the_session_goes_on() {
     assert_eq!(link.download(Node::Avoid).unwrap(), bytes);
     let percept = percepts(1)();
     trace_of(link.request(Request::Step(percept)).unwrap());
-}
-
-/// A frame body written as its bytes alone (postcard writes a tuple of `u8`s
-/// byte for byte), so a frame with a correct CRC can carry any body at all.
-struct Raw<'a>(&'a [u8]);
-
-impl serde::Serialize for Raw<'_> {
-    fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
-        use serde::ser::SerializeTuple;
-        let mut tuple = serializer.serialize_tuple(self.0.len())?;
-        for byte in self.0 {
-            tuple.serialize_element(byte)?;
-        }
-        tuple.end()
-    }
 }
 
 /// How many frames a stream delimits, counted byte by byte, independently
