@@ -3,7 +3,7 @@
 use host_sim::env::mux::Multiplexer;
 use host_sim::env::mux::MuxTask;
 use host_sim::train::curve::Better;
-use host_sim::train::trials::{mux_params, run, RunConfig};
+use host_sim::train::trials::{mux_params, run, Outcome, RunConfig};
 use lcs_nostd::{
     ClassifierSystem, Message, Mode, Params, RuleBase, Shape, Strength, Xoshiro128, I16F16, I20F12,
 };
@@ -61,31 +61,21 @@ fn ga_keeps_population_size_and_shape() {
 
 #[test]
 fn six_multiplexer_learns_in_fixed_and_float() {
-    let config = RunConfig {
-        trials: 20_000,
-        seed: 1,
-        params: mux_params(),
-        reward: 100.0,
-        window: 1000,
-        curve_every: 1000,
-    };
-    let mux = Multiplexer::new(6).unwrap();
-    let fixed = run::<I16F16, 400>(
-        &mut MuxTask::new(mux),
-        &config,
-        &[0.98],
-        Better::Higher,
-        |_| {},
-    )
-    .unwrap();
-    let float = run::<f32, 400>(
-        &mut MuxTask::new(mux),
-        &config,
-        &[0.98],
-        Better::Higher,
-        |_| {},
-    )
-    .unwrap();
+    /// 20,000 trials of the 6-multiplexer in strength type `S`, watching for 0.98.
+    fn learn<S: Strength>() -> Outcome {
+        let config = RunConfig {
+            trials: 20_000,
+            seed: 1,
+            params: mux_params(),
+            reward: 100.0,
+            window: 1000,
+            curve_every: 1000,
+        };
+        let mut task = MuxTask::new(Multiplexer::new(6).unwrap());
+        run::<S, 400>(&mut task, &config, &[0.98], Better::Higher, |_| {}).unwrap()
+    }
+    let fixed = learn::<I16F16>();
+    let float = learn::<f32>();
     assert!(fixed.value >= 0.98, "i16f16 accuracy {}", fixed.value);
     assert!(float.value >= 0.98, "f32 accuracy {}", float.value);
     assert!(fixed.reached[0].is_some());
