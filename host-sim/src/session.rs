@@ -610,6 +610,25 @@ fn numeric_of(header: &Header) -> Result<Numeric, RulesError> {
         .ok_or_else(|| RulesError::Decode(format!("unknown numeric type {:?}", header.numeric)))
 }
 
+/// Makes a [`RulesError`] the [`RobotError`] that names the file at `path`.
+fn in_file(path: &Path) -> impl Fn(RulesError) -> RobotError + '_ {
+    move |source| RobotError::Rules {
+        path: path.to_owned(),
+        source,
+    }
+}
+
+/// The header, body and strength type of the rules file `bytes`, read
+/// from `path`.
+fn decode_file<'a>(
+    path: &Path,
+    bytes: &'a [u8],
+) -> Result<(Header, &'a [u8], Numeric), RobotError> {
+    let (header, body) = rules_file::decode(bytes).map_err(in_file(path))?;
+    let numeric = numeric_of(&header).map_err(in_file(path))?;
+    Ok((header, body, numeric))
+}
+
 /// `count` generated maps ([`Map::random`]) drawn from `seed`, each
 /// leaving room for an object under `world`.
 pub fn generated_maps(count: u32, seed: u64, world: &WorldConfig) -> Result<Vec<Map>, RobotError> {
@@ -630,12 +649,7 @@ pub fn eval_file(
     steps: u64,
 ) -> Result<(Header, u64, Vec<Evaluation>), RobotError> {
     let bytes = read_at_most(path, rules_file::MAX_BYTES)?;
-    let rules_error = |source| RobotError::Rules {
-        path: path.to_owned(),
-        source,
-    };
-    let (header, body) = rules_file::decode(&bytes).map_err(rules_error)?;
-    let numeric = numeric_of(&header).map_err(rules_error)?;
+    let (header, body, numeric) = decode_file(path, &bytes)?;
     let seed = seed.unwrap_or_else(|| evaluation_seed(header.seed));
     fn each<S: Strength, C: Controller<S> + Clone>(
         robot: &C,
@@ -650,11 +664,11 @@ pub fn eval_file(
     }
     let evaluations = with_numeric!(numeric, S => match header.mode {
         TrainMode::Monolithic => {
-            let robot = load::<S, RobotMonolithic<S>>(&header, body).map_err(rules_error)?;
+            let robot = load::<S, RobotMonolithic<S>>(&header, body).map_err(in_file(path))?;
             each(&robot, maps, world, seed, steps)?
         }
         _ => {
-            let robot = load::<S, RobotHierarchy<S>>(&header, body).map_err(rules_error)?;
+            let robot = load::<S, RobotHierarchy<S>>(&header, body).map_err(in_file(path))?;
             each(&robot, maps, world, seed, steps)?
         }
     });
@@ -664,15 +678,10 @@ pub fn eval_file(
 /// A saved rule base as text.
 pub fn show_file(path: &Path) -> Result<String, RobotError> {
     let bytes = read_at_most(path, rules_file::MAX_BYTES)?;
-    let rules_error = |source| RobotError::Rules {
-        path: path.to_owned(),
-        source,
-    };
-    let (header, body) = rules_file::decode(&bytes).map_err(rules_error)?;
-    let numeric = numeric_of(&header).map_err(rules_error)?;
+    let (header, body, numeric) = decode_file(path, &bytes)?;
     let text = with_numeric!(numeric, S => match header.mode {
-        TrainMode::Monolithic => load::<S, RobotMonolithic<S>>(&header, body).map_err(rules_error)?.text(),
-        _ => load::<S, RobotHierarchy<S>>(&header, body).map_err(rules_error)?.text(),
+        TrainMode::Monolithic => load::<S, RobotMonolithic<S>>(&header, body).map_err(in_file(path))?.text(),
+        _ => load::<S, RobotHierarchy<S>>(&header, body).map_err(in_file(path))?.text(),
     });
     Ok(format!(
         "# {} controller, {} strengths, seed {}, {} training steps\n{text}",
