@@ -1,14 +1,16 @@
 //! Helpers shared by the integration tests in `tests/` (and the fuzz targets
-//! in `fuzz/`): a percept stream, frame building, and the fault table every
-//! device transport is checked against.
+//! in `fuzz/`): a percept stream, frame building, the fault table every
+//! device transport is checked against, and the link firmware under QEMU.
 
+use host_sim::link::qemu::{firmware_elf, Qemu};
 use host_sim::link::{Link, Transport};
 use lcs_nostd::protocol::{
-    encode, Decoder, Device, Envelope, FrameError, ProtocolError, Request, Response, MAX_FRAME,
-    PROTOCOL_VERSION, UNKNOWN_SEQ,
+    encode, Decoder, Device, DeviceInfo, Envelope, FrameError, ProtocolError, Request, Response,
+    MAX_FRAME, PROTOCOL_VERSION, UNKNOWN_SEQ,
 };
 use lcs_nostd::robot::{Percept, Trace, NODES};
 use lcs_nostd::{Strength, Xoshiro128};
+use std::io::Write;
 use std::time::{Duration, Instant};
 
 /// A reproducible stream of percepts (obstacles sparse, emergencies and losses common).
@@ -194,4 +196,25 @@ pub fn check_faults(wire: &mut impl Wire, faults: Vec<(&'static str, Vec<u8>, Pr
             other => panic!("{name}: expected an error reply, got {other:?}"),
         }
     }
+}
+
+/// The link firmware for `numeric` booted under QEMU and reached over its
+/// UART (3 s timeout), its session open; with `log`, the firmware's defmt
+/// log goes there, decoded. Panics, saying what to build, if the firmware
+/// is not there.
+pub fn boot_firmware(
+    numeric: &str,
+    log: Option<Box<dyn Write + Send>>,
+) -> (Link<Qemu>, DeviceInfo) {
+    let elf = firmware_elf(numeric);
+    assert!(
+        elf.exists(),
+        "{} is missing: run cargo xtask build-firmware first",
+        elf.display()
+    );
+    let qemu = Qemu::start(&elf, log).unwrap_or_else(|e| panic!("{e}"));
+    let mut link = Link::new(qemu);
+    link.timeout = Duration::from_secs(3);
+    let info = link.hello().expect("the firmware answers Hello");
+    (link, info)
 }

@@ -9,7 +9,9 @@
 use host_sim::link::qemu::firmware_elf;
 use host_sim::link::{InProcess, Link, LinkError, Transport};
 use host_sim::train::robot::robot_params;
-use integration_tests::{check_faults, faults, frame, percepts, rewards_of, trace_of, Wire};
+use integration_tests::{
+    boot_firmware, check_faults, faults, frame, percepts, rewards_of, trace_of, Wire,
+};
 use lcs_nostd::protocol::{Device, Envelope, ProtocolError, Request, Response};
 use lcs_nostd::robot::{Node, Percept, Plan, NODES};
 use lcs_nostd::{Strength, Xoshiro128, I16F16};
@@ -22,16 +24,7 @@ struct Qemu {
 
 impl Qemu {
     fn start(numeric: &str) -> Self {
-        let elf = firmware_elf(numeric);
-        assert!(
-            elf.exists(),
-            "{} is missing: run cargo xtask build-firmware first",
-            elf.display()
-        );
-        let qemu = host_sim::link::qemu::Qemu::start(&elf, None).unwrap_or_else(|e| panic!("{e}"));
-        let mut link = Link::new(qemu);
-        link.timeout = Duration::from_secs(3);
-        let info = link.hello().expect("the firmware answers Hello");
+        let (link, info) = boot_firmware(numeric, None);
         assert_eq!(info.numeric.as_str(), numeric);
         assert_eq!(info.capacities, [64; NODES]);
         Self { link }

@@ -6,8 +6,8 @@
 //! `scripts/thumb-build` writes to `target/thumb/elf/`; `scripts/test-all`
 //! runs them with `--ignored`.
 
-use host_sim::link::qemu::{firmware_elf, Qemu};
-use host_sim::link::{Link, LinkError};
+use host_sim::link::LinkError;
+use integration_tests::boot_firmware;
 use lcs_nostd::protocol::{ProtocolError, Request};
 use std::io::{self, Write};
 use std::sync::{Arc, Mutex};
@@ -35,17 +35,8 @@ impl Write for Sink {
 /// Boots the link firmware for `numeric`, opens a session, gets one request
 /// refused, and returns the decoded log.
 fn session_log(numeric: &str) -> String {
-    let elf = firmware_elf(numeric);
-    assert!(
-        elf.exists(),
-        "{} is missing: run cargo xtask build-firmware first",
-        elf.display()
-    );
     let sink = Sink::default();
-    let qemu = Qemu::start(&elf, Some(Box::new(sink.clone()))).unwrap_or_else(|e| panic!("{e}"));
-    let mut link = Link::new(qemu);
-    link.timeout = Duration::from_secs(3);
-    link.hello().expect("the firmware answers Hello");
+    let (mut link, _) = boot_firmware(numeric, Some(Box::new(sink.clone())));
     // No snapshot begun: the device refuses the chunk.
     let refused = link.request(Request::SnapshotChunk { index: 0 });
     assert!(
@@ -70,10 +61,14 @@ fn check(numeric: &str) {
         lines.iter().all(|line| line.starts_with("target: ")),
         "{log}"
     );
-    let boot = lines
-        .iter()
-        .find(|line| line.contains("boot:"))
-        .unwrap_or_else(|| panic!("no boot line in:\n{log}"));
+    // The first line that contains `text`, else a panic naming `what`.
+    let first = |text: &str, what: &str| {
+        *lines
+            .iter()
+            .find(|line| line.contains(text))
+            .unwrap_or_else(|| panic!("no {what} in:\n{log}"))
+    };
+    let boot = first("boot:", "boot line");
     assert!(
         boot.starts_with("target: INFO  boot: firmware-stub"),
         "{boot}"
@@ -87,10 +82,7 @@ fn check(numeric: &str) {
             .any(|line| line.starts_with("target: INFO  session open: seq 0")),
         "{log}"
     );
-    let refused = lines
-        .iter()
-        .find(|line| line.contains("refused"))
-        .unwrap_or_else(|| panic!("no refusal in:\n{log}"));
+    let refused = first("refused", "refusal");
     assert!(
         refused.starts_with("target: WARN  refused seq 1: Transfer"),
         "{refused}"
