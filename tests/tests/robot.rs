@@ -5,8 +5,8 @@
 use host_sim::env::teacher;
 use host_sim::env::world::{Map, WorldConfig};
 use host_sim::train::robot::{
-    evaluate, evaluation_seed, judge, robot_params, train, Driver, RobotHierarchy, RobotMonolithic,
-    TrainConfig, TrainMode,
+    evaluate, evaluation_seed, judge, robot_params, train, Driver, PhaseReport, RobotHierarchy,
+    RobotMonolithic, TrainConfig, TrainMode,
 };
 use lcs_nostd::robot::{Controller, Inputs, Node, NODES};
 use lcs_nostd::{Params, Strength, I16F16};
@@ -22,16 +22,18 @@ fn hierarchy<S: Strength>(seed: u64) -> RobotHierarchy<S> {
     RobotHierarchy::<S>::new(robot_params(), seed, Inputs::Needed).unwrap()
 }
 
+/// A hierarchy shaped (modular training) for `steps` steps from `seed`, and
+/// its phase reports.
+fn shaped<S: Strength>(seed: u64, steps: u64) -> (RobotHierarchy<S>, Vec<PhaseReport>) {
+    let mut robot = hierarchy::<S>(seed);
+    let reports = train(&mut robot, &config(TrainMode::Modular, steps, seed), |_| {}).unwrap();
+    (robot, reports)
+}
+
 #[test]
 fn modular_shaping_learns_the_complex_behaviour() {
     for seed in [1, 2] {
-        let mut robot = hierarchy::<I16F16>(seed);
-        let reports = train(
-            &mut robot,
-            &config(TrainMode::Modular, 60_000, seed),
-            |_| {},
-        )
-        .unwrap();
+        let (_, reports) = shaped::<I16F16>(seed, 60_000);
         let last = reports.last().unwrap();
         // The full run (300,000 steps) reaches 0.99; this one must clearly work.
         assert!(
@@ -45,9 +47,8 @@ fn modular_shaping_learns_the_complex_behaviour() {
 
 #[test]
 fn each_system_learns_only_in_its_phase_until_it_is_good() {
-    let mut robot = hierarchy::<I16F16>(2);
     let steps = 60_000;
-    let reports = train(&mut robot, &config(TrainMode::Modular, steps, 2), |_| {}).unwrap();
+    let (robot, reports) = shaped::<I16F16>(2, steps);
     assert_eq!(
         reports.iter().map(|r| r.name.as_str()).collect::<Vec<_>>(),
         ["level 1", "level 2", "level 3", "operation"]
@@ -130,13 +131,7 @@ fn the_judged_move_is_always_the_controllers_output() {
 #[test]
 fn same_seed_same_rules_and_moves() {
     let run = |seed: u64| {
-        let mut robot = hierarchy::<I16F16>(seed);
-        let reports = train(
-            &mut robot,
-            &config(TrainMode::Modular, 10_000, seed),
-            |_| {},
-        )
-        .unwrap();
+        let (robot, reports) = shaped::<I16F16>(seed, 10_000);
         (robot.rules(), reports.last().unwrap().exploit_ratio)
     };
     let (a, ra) = run(3);
@@ -145,23 +140,13 @@ fn same_seed_same_rules_and_moves() {
     assert_eq!(a, b);
     assert_eq!(ra, rb);
     assert_ne!(a, c);
-    let float = |seed: u64| {
-        let mut robot = hierarchy::<f32>(seed);
-        train(
-            &mut robot,
-            &config(TrainMode::Modular, 10_000, seed),
-            |_| {},
-        )
-        .unwrap();
-        robot.rules()
-    };
+    let float = |seed: u64| shaped::<f32>(seed, 10_000).0.rules();
     assert_eq!(float(3), float(3));
 }
 
 #[test]
 fn frozen_evaluation_changes_nothing() {
-    let mut robot = hierarchy::<f32>(5);
-    train(&mut robot, &config(TrainMode::Modular, 10_000, 5), |_| {}).unwrap();
+    let (mut robot, _) = shaped::<f32>(5, 10_000);
     let mut twin = robot.clone();
     let before = robot.rules();
     let (map, world) = (Map::paper(), WorldConfig::default());
