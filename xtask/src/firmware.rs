@@ -3,7 +3,9 @@
 
 use crate::error::{Context, Result};
 use crate::toolchain::{self, Toolchain};
+use host_sim::numeric::Numeric;
 use std::path::{Path, PathBuf};
+use std::process::Command;
 
 /// The Cortex-M4F target (hardware f32).
 pub const M4F: &str = "thumbv7em-none-eabihf";
@@ -11,43 +13,13 @@ pub const M4F: &str = "thumbv7em-none-eabihf";
 pub const M0: &str = "thumbv6m-none-eabi";
 /// The board a build is for unless told otherwise (the crate's default feature).
 pub const DEFAULT_BOARD: &str = "mps2-an386";
-/// Where the link program's release ELFs are kept, one per numeric type
-/// (host-sim's `--link qemu` and the HIL tests boot them).
-pub const LINK_ELF_DIR: &str = "target/thumb/elf";
 
-/// The controller's numeric type: a firmware feature, I16F16 without one.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
-pub enum Numeric {
-    /// I16F16 fixed point (the default).
-    I16f16,
-    /// I20F12 fixed point.
-    I20f12,
-    /// f32.
-    F32,
-    /// f64 (soft float everywhere).
-    F64,
-}
-
-impl Numeric {
-    /// All four, in `target-cost`'s order.
-    pub const ALL: [Numeric; 4] = [Numeric::I16f16, Numeric::I20f12, Numeric::F32, Numeric::F64];
-
-    /// The name the firmware and host-sim use.
-    pub fn name(self) -> &'static str {
-        match self {
-            Numeric::I16f16 => "i16f16",
-            Numeric::I20f12 => "i20f12",
-            Numeric::F32 => "f32",
-            Numeric::F64 => "f64",
-        }
-    }
-
-    /// The firmware feature, none for the default type.
-    pub fn feature(self) -> Option<&'static str> {
-        match self {
-            Numeric::I16f16 => None,
-            other => Some(other.name()),
-        }
+/// The firmware feature that picks `numeric` as the controller's strength
+/// type, none for I16F16, the firmware's default.
+pub fn numeric_feature(numeric: Numeric) -> Option<&'static str> {
+    match numeric {
+        Numeric::I16f16 => None,
+        other => Some(other.name()),
     }
 }
 
@@ -116,7 +88,7 @@ impl<'a> Build<'a> {
             args.push("--no-default-features".into());
             features.push(format!("board-{}", self.board));
         }
-        features.extend(self.numeric.feature().map(String::from));
+        features.extend(numeric_feature(self.numeric).map(String::from));
         features.extend(self.features.iter().cloned());
         if !features.is_empty() {
             args.extend(["--features".into(), features.join(",")]);
@@ -127,14 +99,26 @@ impl<'a> Build<'a> {
         args
     }
 
-    /// Runs `cargo build` with [`Build::args`].
-    pub fn run(&self, toolchain: &Toolchain) -> Result<()> {
+    /// `cargo build` with [`Build::args`] and then `more`, and how an error
+    /// names it.
+    fn cargo_build(&self, toolchain: &Toolchain, more: &[String]) -> (Command, String) {
         let mut args = vec!["build".to_string()];
         args.extend(self.args());
-        toolchain::run(
-            &mut toolchain.cargo(&args),
-            &format!("cargo {}", args.join(" ")),
-        )
+        args.extend_from_slice(more);
+        (toolchain.cargo(&args), format!("cargo {}", args.join(" ")))
+    }
+
+    /// Runs `cargo build` with [`Build::args`] and then `more`.
+    pub fn run(&self, toolchain: &Toolchain, more: &[String]) -> Result<()> {
+        let (mut cargo, what) = self.cargo_build(toolchain, more);
+        toolchain::run(&mut cargo, &what)
+    }
+
+    /// Runs `cargo build` with [`Build::args`], cargo's stdout on stderr, so
+    /// that a task's stdout holds its results alone.
+    pub fn run_stdout_on_stderr(&self, toolchain: &Toolchain) -> Result<()> {
+        let (mut cargo, what) = self.cargo_build(toolchain, &[]);
+        toolchain::run(cargo.stdout(std::io::stderr()), &what)
     }
 
     /// Where the build puts program `bin`.
@@ -149,11 +133,10 @@ impl<'a> Build<'a> {
     }
 }
 
-/// Where the link program's release ELF for `numeric` is kept.
+/// Where the link program's release ELF for `numeric` is kept: where
+/// host-sim's `--link qemu` and the HIL tests look for it.
 pub fn link_elf(numeric: Numeric) -> PathBuf {
-    toolchain::root()
-        .join(LINK_ELF_DIR)
-        .join(format!("firmware-stub-{}.elf", numeric.name()))
+    host_sim::link::qemu::firmware_elf(numeric.name())
 }
 
 /// Reads an ELF file.
@@ -186,6 +169,16 @@ mod tests {
         assert!(microbit
             .elf("measure")
             .ends_with("target/thumb/thumbv6m-none-eabi/release/measure"));
+    }
+
+    #[test]
+    fn every_type_but_the_default_is_a_firmware_feature() {
+        use clap::ValueEnum;
+        let features: Vec<_> = Numeric::value_variants()
+            .iter()
+            .map(|&n| numeric_feature(n))
+            .collect();
+        assert_eq!(features, [None, Some("i20f12"), Some("f32"), Some("f64")]);
     }
 
     #[test]

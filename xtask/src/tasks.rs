@@ -3,11 +3,14 @@
 //! `size-report`, `thumb-cargo`.
 
 use crate::error::{bail, Context, Result};
-use crate::firmware::{link_elf, Build, Numeric, DEFAULT_BOARD, M0, M4F};
+use crate::firmware::{link_elf, Build, DEFAULT_BOARD, M0, M4F};
 use crate::measure::{ns_per_tick, Readings};
-use crate::qemu::{BoardNote, Qemu, QemuOptions};
+use crate::qemu::{self, BoardNote, QemuOptions};
 use crate::size::Sizes;
 use crate::toolchain::{self, Toolchain};
+use clap::ValueEnum;
+use host_sim::link::qemu::{QemuCommand, FIRMWARE_NUMERICS};
+use host_sim::numeric::Numeric;
 use std::process::Stdio;
 use std::time::{Duration, Instant};
 
@@ -56,9 +59,10 @@ pub fn build_firmware() -> Result<i32> {
     build_echoed(&toolchain, &Build::new(M4F).args())?;
 
     // The link program (release), one ELF per numeric type, for the HIL tests.
-    let dir = toolchain::root().join(crate::firmware::LINK_ELF_DIR);
-    std::fs::create_dir_all(&dir).context(|| format!("cannot create {}", dir.display()))?;
-    for numeric in [Numeric::I16f16, Numeric::F32] {
+    for numeric in FIRMWARE_NUMERICS {
+        let dir = link_elf(numeric);
+        let dir = dir.parent().expect("an ELF in a directory");
+        std::fs::create_dir_all(dir).context(|| format!("cannot create {}", dir.display()))?;
         let build = Build::release_bin(M4F, "link", numeric);
         build_echoed(&toolchain, &build.args())?;
         copy_atomically(&build.elf("link"), &link_elf(numeric))?;
@@ -153,11 +157,11 @@ pub fn fault_check() -> Result<i32> {
             quiet: true,
             ..Build::new(target)
         };
-        build.run(&toolchain)?;
+        build.run(&toolchain, &[])?;
         let elf = build.elf("fault");
-        let qemu = Qemu::for_elf(&elf)?;
+        let qemu = qemu::for_elf(&elf)?;
         let start = Instant::now();
-        let (status, output) = qemu.output(Duration::from_secs(30))?;
+        let (status, output) = qemu::output(&qemu, Duration::from_secs(30))?;
         let took = start.elapsed();
         let report = output.lines().find(|l| l.starts_with("hard fault: pc "));
         let verdict = match (status.code(), report) {
@@ -256,19 +260,14 @@ pub(crate) fn measure_one(
         quiet: true,
         ..Build::release_bin(run.target, "measure", run.numeric)
     };
-    let mut args = vec!["build".to_string()];
-    args.extend(build.args());
-    toolchain::run(
-        toolchain.cargo(&args).stdout(std::io::stderr()),
-        &format!("cargo {}", args.join(" ")),
-    )?;
+    build.run_stdout_on_stderr(toolchain)?;
     let elf = build.elf("measure");
     let note = BoardNote::of_elf_file(&elf)?;
-    let qemu = Qemu {
-        icount: true,
-        ..Qemu::for_elf(&elf)?
+    let qemu = QemuCommand {
+        icount_shift: Some(crate::measure::ICOUNT_SHIFT),
+        ..qemu::for_elf(&elf)?
     };
-    let (status, output) = qemu.output(MEASURE_TIMEOUT)?;
+    let (status, output) = qemu::output(&qemu, MEASURE_TIMEOUT)?;
     let readings = Readings::parse(&output)?;
     Ok((
         Measured {
@@ -317,7 +316,7 @@ pub fn measure(m0: bool) -> Result<Vec<Measured>> {
 pub fn target_cost(m0: bool, json: bool, numerics: &[Numeric]) -> Result<i32> {
     let toolchain = Toolchain::detect()?;
     let numerics = if numerics.is_empty() {
-        &Numeric::ALL[..]
+        Numeric::value_variants()
     } else {
         numerics
     };
@@ -350,12 +349,7 @@ pub fn target_cost(m0: bool, json: bool, numerics: &[Numeric]) -> Result<i32> {
                 "target-cost: building link for {target} [{}]",
                 numeric.name()
             );
-            let mut args = vec!["build".to_string()];
-            args.extend(link.args());
-            toolchain::run(
-                toolchain.cargo(&args).stdout(std::io::stderr()),
-                &format!("cargo {}", args.join(" ")),
-            )?;
+            link.run_stdout_on_stderr(&toolchain)?;
             let (_, sizes) = Sizes::of_elf(&link.elf("link"))?;
             emit((core, numeric, "flash", sizes.flash()));
             // Mean instructions of `learn` (one system's learning step, no
@@ -428,12 +422,7 @@ pub fn target_figures(m0: bool, json: bool) -> Result<i32> {
                 quiet: true,
                 ..Build::release_bin(target, "link", numeric)
             };
-            let mut args = vec!["build".to_string()];
-            args.extend(build.args());
-            toolchain::run(
-                toolchain.cargo(&args).stdout(std::io::stderr()),
-                &format!("cargo {}", args.join(" ")),
-            )?;
+            build.run_stdout_on_stderr(&toolchain)?;
             let (_, sizes) = Sizes::of_elf(&build.elf("link"))?;
             println!(
                 "  {:<22} {:<7} {:>8} {:>8} {:>8} {:>8} {:>8}",
@@ -477,13 +466,7 @@ pub fn target_figures(m0: bool, json: bool) -> Result<i32> {
 pub fn size_report(cargo_args: &[String]) -> Result<i32> {
     let toolchain = Toolchain::detect()?;
     let build = Build::release_bin(M4F, "link", Numeric::I16f16);
-    let mut args = vec!["build".to_string()];
-    args.extend(build.args());
-    args.extend_from_slice(cargo_args);
-    toolchain::run(
-        &mut toolchain.cargo(&args),
-        &format!("cargo {}", args.join(" ")),
-    )?;
+    build.run(&toolchain, cargo_args)?;
     let (output, sizes) = Sizes::of_elf(&build.elf("link"))?;
     print!("{output}");
     println!(
