@@ -5,10 +5,10 @@
 //! purpose and in the same commit as the change that moved them.
 
 use crate::error::{bail, Context, Result};
-use crate::firmware::Numeric;
 use crate::firmware::{DEFAULT_BOARD, M0, M4F};
 use crate::tasks::{measure_one, MeasureRun};
 use crate::toolchain::{self, Toolchain};
+use host_sim::numeric::Numeric;
 use std::io::Write;
 use std::path::PathBuf;
 
