@@ -7,7 +7,7 @@
 #![no_main]
 
 use host_sim::env::world::{Map, World, WorldConfig};
-use lcs_nostd::robot::Move;
+use lcs_nostd::robot::{Direction, Move};
 use libfuzzer_sys::fuzz_target;
 
 fuzz_target!(|data: &[u8]| {
@@ -24,11 +24,11 @@ fuzz_target!(|data: &[u8]| {
     let Ok(mut world) = World::new(map, WorldConfig::default(), 1) else {
         return;
     };
-    for direction in 0..16u8 {
+    for turn in 0..16u8 {
         let _ = world.percept();
         world.apply(Move {
-            direction,
-            speed: 1 + direction % 2,
+            direction: Direction::N.clockwise(turn),
+            speed: 1 + turn % 2,
         });
     }
 });

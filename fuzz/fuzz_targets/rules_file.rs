@@ -14,7 +14,7 @@
 use host_sim::numeric::Numeric;
 use host_sim::report::rules_file::{decode, decode_body, Header, MAGIC};
 use host_sim::train::robot::{RobotHierarchy, RobotMonolithic, TrainMode};
-use lcs_nostd::robot::{Controller, HierarchyRules, Percept, Plan};
+use lcs_nostd::robot::{Controller, Direction, HierarchyRules, Percept, Plan};
 use lcs_nostd::{RuleBase, Strength};
 use libfuzzer_sys::fuzz_target;
 
@@ -23,8 +23,8 @@ fn decide<S: Strength>(controller: &mut impl Controller<S>, seed: u64) {
     let mut rng = lcs_nostd::Xoshiro128::from_u64(seed);
     for _ in 0..8 {
         let percept = Percept {
-            object: rng.below(8) as u8,
-            lair: rng.below(8) as u8,
+            object: Direction::wrapping(rng.below(8) as u8),
+            lair: Direction::wrapping(rng.below(8) as u8),
             obstacles: rng.below(256) as u8,
             emergency: rng.below(2) == 0,
             lost: rng.below(2) == 0,

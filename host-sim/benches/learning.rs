@@ -31,11 +31,11 @@ fn learning_step<S: Strength>(c: &mut Criterion) {
 
 fn hierarchy_cycle(c: &mut Criterion) {
     use host_sim::train::robot::{robot_params, RobotHierarchy};
-    use lcs_nostd::robot::{Controller, Inputs, Node, Percept, Plan};
+    use lcs_nostd::robot::{Controller, Direction, Inputs, Node, Percept, Plan};
     let mut env = Xoshiro128::from_u64(3);
     let mut percept = move || Percept {
-        object: env.below(8) as u8,
-        lair: env.below(8) as u8,
+        object: Direction::wrapping(env.below(8) as u8),
+        lair: Direction::wrapping(env.below(8) as u8),
         obstacles: (env.next_word() & env.next_word() & 0xFF) as u8,
         emergency: env.below(4) == 0,
         lost: env.below(8) == 0,

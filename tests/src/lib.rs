@@ -6,7 +6,7 @@ use lcs_nostd::protocol::{
     encode, Decoder, Device, Envelope, FrameError, ProtocolError, Request, Response, MAX_FRAME,
     PROTOCOL_VERSION, UNKNOWN_SEQ,
 };
-use lcs_nostd::robot::{Percept, Trace, NODES};
+use lcs_nostd::robot::{Direction, Percept, Trace, NODES};
 use lcs_nostd::{Strength, Xoshiro128};
 use std::time::{Duration, Instant};
 
@@ -14,8 +14,8 @@ use std::time::{Duration, Instant};
 pub fn percepts(seed: u64) -> impl FnMut() -> Percept {
     let mut rng = Xoshiro128::from_u64(seed);
     move || Percept {
-        object: rng.below(8) as u8,
-        lair: rng.below(8) as u8,
+        object: Direction::wrapping(rng.below(8) as u8),
+        lair: Direction::wrapping(rng.below(8) as u8),
         obstacles: (rng.next_word() & rng.next_word() & 0xFF) as u8,
         emergency: rng.below(3) == 0,
         lost: rng.below(6) == 0,

@@ -11,7 +11,7 @@ use host_sim::link::{InProcess, Link, LinkError, Transport};
 use host_sim::train::robot::robot_params;
 use integration_tests::{check_faults, faults, frame, percepts, rewards_of, trace_of, Wire};
 use lcs_nostd::protocol::{Device, Envelope, ProtocolError, Request, Response};
-use lcs_nostd::robot::{Node, Percept, Plan, NODES};
+use lcs_nostd::robot::{Direction, Node, Percept, Plan, NODES};
 use lcs_nostd::{Strength, Xoshiro128, I16F16};
 use std::time::{Duration, Instant};
 
@@ -106,8 +106,8 @@ fn the_firmware_answers_every_fault_and_keeps_its_state() {
         frame(
             seq,
             Request::Step(Percept {
-                object: 2,
-                lair: 5,
+                object: Direction::E,
+                lair: Direction::SW,
                 obstacles: 0x81,
                 emergency: false,
                 lost: false,

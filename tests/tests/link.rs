@@ -9,7 +9,7 @@ use lcs_nostd::protocol::{
     Decoder, Device, Envelope, FrameError, ProtocolError, Request, Response, MAX_FRAME,
     PROTOCOL_VERSION, UNKNOWN_SEQ,
 };
-use lcs_nostd::robot::{Controller, Hierarchy, Inputs, Node, Percept, Plan, NODES};
+use lcs_nostd::robot::{Controller, Direction, Hierarchy, Inputs, Node, Percept, Plan, NODES};
 use lcs_nostd::{Xoshiro128, I16F16};
 use std::time::Duration;
 
@@ -137,8 +137,8 @@ fn every_fault_gets_its_typed_error_and_the_session_goes_on() {
         frame(
             seq,
             Request::Step(Percept {
-                object: 3,
-                lair: 1,
+                object: Direction::SE,
+                lair: Direction::NE,
                 obstacles: 0x11,
                 emergency: true,
                 lost: false,
@@ -639,12 +639,34 @@ impl Hammered {
     }
 }
 
+/// A request body as the hammer sends it: a request, or bytes no
+/// [`Request`] encodes to (a `Step` whose percept has a bearing beyond 7).
+enum Body {
+    Request(Request),
+    Bytes(Vec<u8>),
+}
+
+impl From<Request> for Body {
+    fn from(request: Request) -> Self {
+        Body::Request(request)
+    }
+}
+
+impl serde::Serialize for Body {
+    fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        match self {
+            Body::Request(request) => request.serialize(serializer),
+            Body::Bytes(bytes) => Raw(bytes).serialize(serializer),
+        }
+    }
+}
+
 /// Any request, its fields mostly in range (node indices, sectors and chunk
 /// indices sometimes beyond).
-fn random_request(rng: &mut Xoshiro128) -> Request {
+fn random_request(rng: &mut Xoshiro128) -> Body {
     let seed = u64::from(rng.next_word()) << 32 | u64::from(rng.next_word());
     let byte = |rng: &mut Xoshiro128, bound| rng.below(bound) as u8;
-    match rng.below(100) {
+    let request = match rng.below(100) {
         0 => Request::Hello {
             version: if rng.below(4) == 0 {
                 rng.next_word() as u16
@@ -671,13 +693,24 @@ fn random_request(rng: &mut Xoshiro128) -> Request {
         5..=9 => Request::SetPlan(Plan {
             learning: std::array::from_fn(|_| rng.below(2) == 0),
         }),
-        10..=24 => Request::Step(Percept {
-            object: byte(rng, 9),
-            lair: byte(rng, 9),
-            obstacles: byte(rng, 256),
-            emergency: rng.below(2) == 0,
-            lost: rng.below(4) == 0,
-        }),
+        10..=24 => {
+            let (object, lair, obstacles) = (byte(rng, 9), byte(rng, 9), byte(rng, 256));
+            let (emergency, lost) = (rng.below(2) == 0, rng.below(4) == 0);
+            match (Direction::new(object), Direction::new(lair)) {
+                (Some(object), Some(lair)) => Request::Step(Percept {
+                    object,
+                    lair,
+                    obstacles,
+                    emergency,
+                    lost,
+                }),
+                // A bearing of 8: `Step`'s tag (5), then the percept's bytes.
+                _ => {
+                    let percept = [object, lair, obstacles, emergency.into(), lost.into()];
+                    return Body::Bytes([&[5], &percept[..]].concat());
+                }
+            }
+        }
         25..=34 => Request::Settle {
             rewards: std::array::from_fn(|_| rng.below(401) as f32 - 200.0),
         },
@@ -701,7 +734,8 @@ fn random_request(rng: &mut Xoshiro128) -> Request {
             }
         }
         _ => Request::RestoreCommit,
-    }
+    };
+    request.into()
 }
 
 /// `len` random bytes, a quarter of them `0x00`.

@@ -232,7 +232,7 @@ fn monolithic_baseline_trains_behind_the_same_interface() {
 
 mod no_panic {
     use super::*;
-    use lcs_nostd::robot::{Percept, Plan};
+    use lcs_nostd::robot::{Direction, Percept, Plan};
     use proptest::prelude::*;
 
     fn percept() -> impl Strategy<Value = Percept> {
@@ -244,8 +244,8 @@ mod no_panic {
             any::<bool>(),
         )
             .prop_map(|(object, lair, obstacles, emergency, lost)| Percept {
-                object,
-                lair,
+                object: Direction::wrapping(object),
+                lair: Direction::wrapping(lair),
                 obstacles,
                 emergency,
                 lost,
@@ -270,7 +270,7 @@ mod no_panic {
             for (percept, learning, rewards, end) in cycles {
                 let plan = Plan { learning };
                 let trace = robot.decide(&percept, &plan).unwrap();
-                prop_assert!(trace.action.direction < 8);
+                prop_assert!(trace.action.direction.index() < Direction::COUNT);
                 prop_assert!(trace.action.speed == 1 || trace.action.speed == 2);
                 prop_assert_eq!(trace.learned, plan.learning);
                 prop_assert_eq!(Some(trace.action), trace.posted[Node::Final as usize]);

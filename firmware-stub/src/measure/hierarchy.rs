@@ -12,7 +12,9 @@
 use super::Summary;
 use crate::console::{self, text::log};
 use crate::ticks::Ticks;
-use lcs_nostd::robot::{robot_params, Controller, Hierarchy, Inputs, Node, Percept, Plan, NODES};
+use lcs_nostd::robot::{
+    robot_params, Controller, Direction, Hierarchy, Inputs, Node, Percept, Plan, NODES,
+};
 use lcs_nostd::{Strength, Xoshiro128};
 
 /// The robot hierarchy as the link program runs it.
@@ -33,8 +35,8 @@ fn random_percept(rng: &mut Xoshiro128) -> Percept {
     let word = rng.next_word();
     let emergency = (word >> 24) & 3 == 0;
     Percept {
-        object: (word & 7) as u8,
-        lair: ((word >> 3) & 7) as u8,
+        object: Direction::wrapping(word as u8),
+        lair: Direction::wrapping((word >> 3) as u8),
         obstacles: (word >> 8) as u8 & (word >> 16) as u8,
         emergency,
         lost: emergency && (word >> 26) & 1 == 1,

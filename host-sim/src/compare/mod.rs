@@ -322,7 +322,7 @@ mod tests {
     use super::*;
     use crate::env::world::{Map, WorldConfig};
     use crate::train::robot::TrainMode;
-    use lcs_nostd::robot::Move;
+    use lcs_nostd::robot::{Direction, Move};
     use std::collections::HashSet;
 
     #[test]
@@ -409,11 +409,11 @@ mod tests {
         };
         let (a, b) = (
             Move {
-                direction: 1,
+                direction: Direction::NE,
                 speed: 1,
             },
             Move {
-                direction: 2,
+                direction: Direction::E,
                 speed: 1,
             },
         );

@@ -16,35 +16,44 @@
 //!
 //! ```
 //! use host_sim::env::teacher::{correct_move, intended};
-//! use lcs_nostd::robot::{Move, Percept};
+//! use lcs_nostd::robot::{Direction, Move, Percept};
 //!
 //! // Emergency: approach the object (east) at speed 2, but east is blocked,
 //! // so north-east and south-east (both 45 degrees off) are correct.
-//! let p = Percept { object: 2, lair: 6, obstacles: 1 << 2, emergency: true, lost: false };
-//! assert_eq!(intended(&p), Move { direction: 2, speed: 2 });
+//! let (east, north_east, south_east) = (Direction::E, Direction::NE, Direction::SE);
+//! let p = Percept {
+//!     object: east,
+//!     lair: Direction::W,
+//!     obstacles: east.bit(),
+//!     emergency: true,
+//!     lost: false,
+//! };
+//! assert_eq!(intended(&p), Move { direction: east, speed: 2 });
 //! let correct = correct_move(&p);
-//! assert_eq!(correct.directions, (1 << 1) | (1 << 3));
-//! assert!(correct.accepts(Move { direction: 3, speed: 2 }));
-//! assert!(!correct.accepts(Move { direction: 2, speed: 2 }));
-//! assert!(!correct.accepts(Move { direction: 1, speed: 1 }));
+//! assert_eq!(correct.directions, north_east.bit() | south_east.bit());
+//! assert!(correct.accepts(Move { direction: south_east, speed: 2 }));
+//! assert!(!correct.accepts(Move { direction: east, speed: 2 }));
+//! assert!(!correct.accepts(Move { direction: north_east, speed: 1 }));
 //! ```
 
-use lcs_nostd::robot::{Move, Node, Percept, Trace, DIRECTIONS, NODES};
+use lcs_nostd::robot::{Direction, Move, Node, Percept, Trace, NODES};
 
 /// The correct move of the whole robot: any direction of a set, at one speed.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
 pub struct CorrectMove {
-    /// Bit `d` set when direction `d` is correct (one bit, or two on a tie).
+    /// Bit `d` ([`Direction::bit`]) set when direction `d` is correct (one
+    /// bit, or two on a tie).
     pub directions: u8,
     /// The correct speed, 1 or 2.
     pub speed: u8,
 }
 
 impl CorrectMove {
-    /// The correct move with the lowest direction number: how a trainer drives.
+    /// The correct move with the lowest direction number: how a trainer
+    /// drives (north-west for an empty set, which no percept gives).
     pub fn first(&self) -> Move {
         Move {
-            direction: self.directions.trailing_zeros().min(7) as u8,
+            direction: Direction::lowest_in(self.directions).unwrap_or(Direction::NW),
             speed: self.speed,
         }
     }
@@ -53,8 +62,7 @@ impl CorrectMove {
     /// matches (speeds are compared as the effector codes them: 2 or more is
     /// two steps, anything else one).
     pub fn accepts(&self, mv: Move) -> bool {
-        self.directions >> (mv.direction % DIRECTIONS) & 1 == 1
-            && (mv.speed >= 2) == (self.speed >= 2)
+        self.directions & mv.direction.bit() != 0 && (mv.speed >= 2) == (self.speed >= 2)
     }
 }
 
@@ -64,48 +72,45 @@ impl CorrectMove {
 pub fn intended(p: &Percept) -> Move {
     if p.lost {
         Move {
-            direction: p.lair % DIRECTIONS,
+            direction: p.lair,
             speed: 1,
         }
     } else if p.emergency {
         Move {
-            direction: p.object % DIRECTIONS,
+            direction: p.object,
             speed: 2,
         }
     } else {
         Move {
-            direction: p.object % DIRECTIONS,
+            direction: p.object,
             speed: 1,
         }
     }
 }
 
-/// The correct directions (bit `d` for direction `d`) when the robot
+/// The correct directions (bit [`Direction::bit`] of each) when the robot
 /// intends `intended_direction`: just it when it is free; otherwise the free
 /// directions closest to it in angle (offsets 1, 2, 3, then 4 steps of 45
 /// degrees, both sides; the first offset with a free direction gives the
 /// set, two directions when both sides are free); the intended direction
 /// when all eight are blocked.
-pub fn avoid_directions(p: &Percept, intended_direction: u8) -> u8 {
-    let d = intended_direction % DIRECTIONS;
+pub fn avoid_directions(p: &Percept, intended_direction: Direction) -> u8 {
+    let d = intended_direction;
     if !p.blocked(d) {
-        return 1 << d;
+        return d.bit();
     }
-    for offset in 1..=DIRECTIONS / 2 {
+    for offset in 1..=Direction::COUNT / 2 {
         let mut set = 0u8;
-        for candidate in [
-            (d + offset) % DIRECTIONS,
-            (d + DIRECTIONS - offset) % DIRECTIONS,
-        ] {
+        for candidate in [d.clockwise(offset), d.counter_clockwise(offset)] {
             if !p.blocked(candidate) {
-                set |= 1 << candidate;
+                set |= candidate.bit();
             }
         }
         if set != 0 {
             return set;
         }
     }
-    1 << d
+    d.bit()
 }
 
 /// The correct move of the whole robot: the intended move, its direction
@@ -121,21 +126,17 @@ pub fn correct_move(p: &Percept) -> CorrectMove {
 /// The free directions at the least non-zero angle from `heading` (both
 /// sides on a tie); `heading` itself when no other direction is free. This
 /// is the way around an obstacle ahead, whether or not there is one.
-pub fn deviation_directions(p: &Percept, heading: u8) -> u8 {
-    let d = heading % DIRECTIONS;
-    for offset in 1..=DIRECTIONS / 2 {
-        let set = [
-            (d + offset) % DIRECTIONS,
-            (d + DIRECTIONS - offset) % DIRECTIONS,
-        ]
-        .into_iter()
-        .filter(|&c| !p.blocked(c))
-        .fold(0u8, |set, c| set | 1 << c);
+pub fn deviation_directions(p: &Percept, heading: Direction) -> u8 {
+    for offset in 1..=Direction::COUNT / 2 {
+        let set = [heading.clockwise(offset), heading.counter_clockwise(offset)]
+            .into_iter()
+            .filter(|&c| !p.blocked(c))
+            .fold(0u8, |set, c| set | c.bit());
         if set != 0 {
             return set;
         }
     }
-    1 << d
+    heading.bit()
 }
 
 fn same_speed(a: Move, b: Move) -> bool {
@@ -143,18 +144,18 @@ fn same_speed(a: Move, b: Move) -> bool {
 }
 
 fn same_move(a: Move, b: Move) -> bool {
-    a.direction % DIRECTIONS == b.direction % DIRECTIONS && same_speed(a, b)
+    a.direction == b.direction && same_speed(a, b)
 }
 
 /// `CHASE`'s signal: toward the object, at speed 2 exactly when the
 /// emergency is heard.
 pub fn chase_correct(p: &Percept, mv: Move) -> bool {
-    mv.direction % DIRECTIONS == p.object % DIRECTIONS && (mv.speed >= 2) == p.emergency
+    mv.direction == p.object && (mv.speed >= 2) == p.emergency
 }
 
 /// `ESCAPE`'s signal: one step toward the lair.
 pub fn escape_correct(p: &Percept, mv: Move) -> bool {
-    mv.direction % DIRECTIONS == p.lair % DIRECTIONS && mv.speed < 2
+    mv.direction == p.lair && mv.speed < 2
 }
 
 /// `SELECT`'s signal: it posts the proposal of the behaviour the percept
@@ -166,7 +167,7 @@ pub fn select_correct(p: &Percept, chase: Move, escape: Move, intended: Move) ->
 /// `AVOID`'s signal: its turn of the intended move goes the way around an
 /// obstacle ahead ([`deviation_directions`]).
 pub fn avoid_correct(p: &Percept, intended: Move, around: Move) -> bool {
-    deviation_directions(p, intended.direction) >> (around.direction % DIRECTIONS) & 1 == 1
+    deviation_directions(p, intended.direction) & around.direction.bit() != 0
 }
 
 /// `FINAL`'s signal: it posts `AVOID`'s move when the intended direction is
@@ -224,10 +225,15 @@ fn signals(p: &Percept, posted: &[Option<Move>; NODES]) -> [Option<bool>; NODES]
 mod tests {
     use super::*;
 
+    /// The direction of index `index`, 0 to 7.
+    fn dir(index: u8) -> Direction {
+        Direction::new(index).unwrap()
+    }
+
     fn percept(object: u8, lair: u8, obstacles: u8, emergency: bool, lost: bool) -> Percept {
         Percept {
-            object,
-            lair,
+            object: dir(object),
+            lair: dir(lair),
             obstacles,
             emergency,
             lost,
@@ -235,23 +241,20 @@ mod tests {
     }
 
     fn only(d: u8) -> u8 {
-        1 << d
+        dir(d).bit()
     }
 
     fn go(direction: u8, speed: u8) -> Move {
-        Move { direction, speed }
+        Move {
+            direction: dir(direction),
+            speed,
+        }
     }
 
     #[test]
     fn chasing_is_one_step_toward_the_object() {
         let p = percept(3, 7, 0, false, false);
-        assert_eq!(
-            intended(&p),
-            Move {
-                direction: 3,
-                speed: 1
-            }
-        );
+        assert_eq!(intended(&p), go(3, 1));
         assert_eq!(
             correct_move(&p),
             CorrectMove {
@@ -259,27 +262,9 @@ mod tests {
                 speed: 1
             }
         );
-        assert!(chase_correct(
-            &p,
-            Move {
-                direction: 3,
-                speed: 1
-            }
-        ));
-        assert!(!chase_correct(
-            &p,
-            Move {
-                direction: 3,
-                speed: 2
-            }
-        ));
-        assert!(!chase_correct(
-            &p,
-            Move {
-                direction: 4,
-                speed: 1
-            }
-        ));
+        assert!(chase_correct(&p, go(3, 1)));
+        assert!(!chase_correct(&p, go(3, 2)));
+        assert!(!chase_correct(&p, go(4, 1)));
         let (chase, escape) = (go(3, 1), go(7, 1));
         assert!(select_correct(&p, chase, escape, chase));
         assert!(!select_correct(&p, chase, escape, escape));
@@ -288,35 +273,11 @@ mod tests {
     #[test]
     fn approaching_is_two_steps_toward_the_object() {
         let p = percept(5, 1, 0, true, false);
-        assert_eq!(
-            intended(&p),
-            Move {
-                direction: 5,
-                speed: 2
-            }
-        );
-        assert!(correct_move(&p).accepts(Move {
-            direction: 5,
-            speed: 2
-        }));
-        assert!(!correct_move(&p).accepts(Move {
-            direction: 5,
-            speed: 1
-        }));
-        assert!(chase_correct(
-            &p,
-            Move {
-                direction: 5,
-                speed: 2
-            }
-        ));
-        assert!(!chase_correct(
-            &p,
-            Move {
-                direction: 5,
-                speed: 1
-            }
-        ));
+        assert_eq!(intended(&p), go(5, 2));
+        assert!(correct_move(&p).accepts(go(5, 2)));
+        assert!(!correct_move(&p).accepts(go(5, 1)));
+        assert!(chase_correct(&p, go(5, 2)));
+        assert!(!chase_correct(&p, go(5, 1)));
         assert!(select_correct(&p, go(5, 2), go(1, 1), go(5, 2)));
         assert!(!select_correct(&p, go(5, 2), go(1, 1), go(5, 1)));
     }
@@ -324,21 +285,9 @@ mod tests {
     #[test]
     fn escaping_is_one_step_toward_the_lair() {
         let p = percept(5, 1, 0, false, true);
-        assert_eq!(
-            intended(&p),
-            Move {
-                direction: 1,
-                speed: 1
-            }
-        );
-        assert!(correct_move(&p).accepts(Move {
-            direction: 1,
-            speed: 1
-        }));
-        assert!(!correct_move(&p).accepts(Move {
-            direction: 5,
-            speed: 1
-        }));
+        assert_eq!(intended(&p), go(1, 1));
+        assert!(correct_move(&p).accepts(go(1, 1)));
+        assert!(!correct_move(&p).accepts(go(5, 1)));
         assert!(escape_correct(&p, go(1, 1)));
         assert!(!escape_correct(&p, go(1, 2)));
         assert!(!escape_correct(&p, go(5, 1)));
@@ -351,39 +300,21 @@ mod tests {
     fn priorities_lost_beats_emergency_beats_chase() {
         // Both flags set (the world never does this, but the priority holds).
         let both = percept(2, 6, 0, true, true);
-        assert_eq!(
-            intended(&both),
-            Move {
-                direction: 6,
-                speed: 1
-            }
-        );
+        assert_eq!(intended(&both), go(6, 1));
         let emergency = percept(2, 6, 0, true, false);
-        assert_eq!(
-            intended(&emergency),
-            Move {
-                direction: 2,
-                speed: 2
-            }
-        );
+        assert_eq!(intended(&emergency), go(2, 2));
         let neither = percept(2, 6, 0, false, false);
-        assert_eq!(
-            intended(&neither),
-            Move {
-                direction: 2,
-                speed: 1
-            }
-        );
+        assert_eq!(intended(&neither), go(2, 1));
     }
 
     #[test]
     fn a_free_intended_direction_is_the_only_correct_one() {
         // Everything blocked but north.
         let p = percept(0, 4, !only(0), false, false);
-        assert_eq!(avoid_directions(&p, 0), only(0));
+        assert_eq!(avoid_directions(&p, dir(0)), only(0));
         // The way around is still defined: every other direction is
         // blocked, so it is straight ahead.
-        assert_eq!(deviation_directions(&p, 0), only(0));
+        assert_eq!(deviation_directions(&p, dir(0)), only(0));
         let (north, south) = (go(0, 1), go(4, 1));
         assert!(final_correct(&p, north, south, north));
         assert!(!final_correct(&p, north, south, south));
@@ -393,7 +324,7 @@ mod tests {
     fn a_blocked_move_turns_to_the_closest_free_direction() {
         // East blocked, north-east blocked, south-east free: only south-east.
         let p = percept(2, 6, only(2) | only(1), false, false);
-        assert_eq!(avoid_directions(&p, 2), only(3));
+        assert_eq!(avoid_directions(&p, dir(2)), only(3));
         assert_eq!(
             correct_move(&p),
             CorrectMove {
@@ -421,25 +352,16 @@ mod tests {
             true,
             false,
         );
-        assert_eq!(avoid_directions(&walled, 0), only(3) | only(5));
+        assert_eq!(avoid_directions(&walled, dir(0)), only(3) | only(5));
         let correct = correct_move(&walled);
         assert_eq!(correct.speed, 2);
-        assert!(correct.accepts(Move {
-            direction: 3,
-            speed: 2
-        }));
-        assert!(correct.accepts(Move {
-            direction: 5,
-            speed: 2
-        }));
-        assert!(!correct.accepts(Move {
-            direction: 4,
-            speed: 2
-        }));
+        assert!(correct.accepts(go(3, 2)));
+        assert!(correct.accepts(go(5, 2)));
+        assert!(!correct.accepts(go(4, 2)));
 
         // Only the opposite direction free: offset 4.
         let dead_end = percept(0, 0, !only(4), false, true);
-        assert_eq!(avoid_directions(&dead_end, 0), only(4));
+        assert_eq!(avoid_directions(&dead_end, dir(0)), only(4));
     }
 
     #[test]
@@ -448,18 +370,12 @@ mod tests {
         let p = percept(2, 6, only(6), false, true);
         let correct = correct_move(&p);
         assert_eq!(correct.directions, only(5) | only(7));
-        assert!(correct.accepts(Move {
-            direction: 5,
-            speed: 1
-        }));
-        assert!(correct.accepts(Move {
-            direction: 7,
-            speed: 1
-        }));
+        assert!(correct.accepts(go(5, 1)));
+        assert!(correct.accepts(go(7, 1)));
         assert!(avoid_correct(&p, go(6, 1), go(5, 1)) && avoid_correct(&p, go(6, 1), go(7, 1)));
         // Wrapping around north: NW blocked, N and W both 45 degrees off.
         let q = percept(7, 0, only(7), false, false);
-        assert_eq!(avoid_directions(&q, 7), only(0) | only(6));
+        assert_eq!(avoid_directions(&q, dir(7)), only(0) | only(6));
     }
 
     #[test]
@@ -480,22 +396,24 @@ mod tests {
     fn the_way_around_is_the_closest_free_turn_for_every_ring() {
         for obstacles in 0..=255u8 {
             let p = percept(0, 0, obstacles, false, false);
-            for d in 0..DIRECTIONS {
+            for d in Direction::ALL {
                 let set = deviation_directions(&p, d);
-                let angle = |c: u8| {
-                    let diff = (c + DIRECTIONS - d) % DIRECTIONS;
-                    diff.min(DIRECTIONS - diff)
-                };
-                let best = (0..DIRECTIONS)
+                let angle = |c: Direction| c.steps_from(d);
+                let best = Direction::ALL
+                    .into_iter()
                     .filter(|&c| c != d && !p.blocked(c))
                     .map(angle)
                     .min();
-                for c in 0..DIRECTIONS {
+                for c in Direction::ALL {
                     let expected = match best {
                         Some(b) => c != d && !p.blocked(c) && angle(c) == b,
                         None => c == d,
                     };
-                    assert_eq!(set >> c & 1 == 1, expected, "ring {obstacles:08b}, d {d}");
+                    assert_eq!(
+                        set & c.bit() != 0,
+                        expected,
+                        "ring {obstacles:08b}, d {d:?}"
+                    );
                 }
                 // When the way ahead is blocked, avoidance and the way around agree.
                 if p.blocked(d) {
@@ -513,13 +431,20 @@ mod tests {
             if p.emergency && p.lost {
                 continue;
             }
-            let chase = go(p.object, if p.emergency { 2 } else { 1 });
-            let escape = go(p.lair, 1);
+            let chase = Move {
+                direction: p.object,
+                speed: if p.emergency { 2 } else { 1 },
+            };
+            let escape = Move {
+                direction: p.lair,
+                speed: 1,
+            };
             let intended = if p.lost { escape } else { chase };
-            let around = go(
-                deviation_directions(&p, intended.direction).trailing_zeros() as u8,
-                intended.speed,
-            );
+            let around = Move {
+                direction: Direction::lowest_in(deviation_directions(&p, intended.direction))
+                    .unwrap(),
+                speed: intended.speed,
+            };
             let action = if p.blocked(intended.direction) {
                 around
             } else {
@@ -545,20 +470,25 @@ mod tests {
     fn avoidance_is_angle_closest_for_every_ring() {
         for obstacles in 0..=255u8 {
             let p = percept(0, 0, obstacles, false, false);
-            for d in 0..DIRECTIONS {
+            for d in Direction::ALL {
                 let set = avoid_directions(&p, d);
                 assert_ne!(set, 0);
-                let angle = |c: u8| {
-                    let diff = (c + DIRECTIONS - d) % DIRECTIONS;
-                    diff.min(DIRECTIONS - diff)
-                };
-                let best = (0..DIRECTIONS).filter(|&c| !p.blocked(c)).map(angle).min();
-                for c in 0..DIRECTIONS {
+                let angle = |c: Direction| c.steps_from(d);
+                let best = Direction::ALL
+                    .into_iter()
+                    .filter(|&c| !p.blocked(c))
+                    .map(angle)
+                    .min();
+                for c in Direction::ALL {
                     let expected = match best {
                         Some(b) => !p.blocked(c) && angle(c) == b,
                         None => c == d,
                     };
-                    assert_eq!(set >> c & 1 == 1, expected, "ring {obstacles:08b}, d {d}");
+                    assert_eq!(
+                        set & c.bit() != 0,
+                        expected,
+                        "ring {obstacles:08b}, d {d:?}"
+                    );
                 }
             }
         }

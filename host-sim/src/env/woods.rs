@@ -55,6 +55,7 @@
 //!
 //! ```
 //! use host_sim::env::woods::{Maze, Position};
+//! use lcs_nostd::robot::Direction;
 //!
 //! let maze = Maze::parse(".O.\n...\n..F\n", "O", "F").unwrap();
 //! assert_eq!(maze.sensor_bits(), 16);
@@ -66,16 +67,17 @@
 //! assert_eq!(maze.sense(start).to_string(), "0000100000000011");
 //!
 //! // East is a rock: the animat stays put.
-//! let blocked = maze.moved(start, 2);
+//! let blocked = maze.moved(start, Direction::E);
 //! assert_eq!((blocked.to, blocked.food), (start, false));
 //!
 //! // North-west wraps onto the food.
-//! let fed = maze.moved(start, 7);
+//! let fed = maze.moved(start, Direction::NW);
 //! assert_eq!((fed.to, fed.food), (Position { x: 2, y: 2 }, true));
 //! ```
 
 use crate::env::grid::{self, GridError};
 use crate::env::{Environment, Feedback};
+use lcs_nostd::robot::Direction;
 use lcs_nostd::{Message, Xoshiro128};
 use std::collections::VecDeque;
 use std::fmt;
@@ -290,9 +292,9 @@ impl Maze {
         self.index(at);
         let bits = u32::from(self.code_bits);
         let mut message = 0u32;
-        for direction in 0..8u8 {
+        for direction in Direction::ALL {
             let code = self.code(self.cell(self.neighbour(at, direction)));
-            let first = u32::from(direction) * bits;
+            let first = u32::from(direction.index()) * bits;
             for j in 0..bits {
                 if code >> (bits - 1 - j) & 1 == 1 {
                     message |= 1 << (first + j);
@@ -302,14 +304,13 @@ impl Maze {
         Message::new(message, self.sensor_bits()).expect("16 or 24 bits is a valid width")
     }
 
-    /// The result of moving from `from` in `direction` (0 to 7: N, NE, E,
-    /// SE, S, SW, W, NW; larger values are taken modulo 8), wrapping around
-    /// the edges. A rock leaves the animat at `from`.
+    /// The result of moving from `from` in `direction`, wrapping around the
+    /// edges. A rock leaves the animat at `from`.
     ///
     /// # Panics
     ///
     /// If `from` lies outside the map.
-    pub fn moved(&self, from: Position, direction: u8) -> Moved {
+    pub fn moved(&self, from: Position, direction: Direction) -> Moved {
         self.index(from);
         let target = self.neighbour(from, direction);
         match self.cell(target) {
@@ -348,7 +349,7 @@ impl Maze {
         }
         while let Some(at) = queue.pop_front() {
             let next = distance[self.index(at)].expect("queued cells have a distance") + 1;
-            for direction in 0..8 {
+            for direction in Direction::ALL {
                 let to = self.neighbour(at, direction);
                 let i = self.index(to);
                 if self.cells[i] == Cell::Empty && distance[i].is_none() {
@@ -378,10 +379,10 @@ impl Maze {
         at.y * self.width + at.x
     }
 
-    /// The neighbour of `at` in `direction` (modulo 8), wrapping around.
-    fn neighbour(&self, at: Position, direction: u8) -> Position {
+    /// The neighbour of `at` in `direction`, wrapping around.
+    fn neighbour(&self, at: Position, direction: Direction) -> Position {
         // The robot's compass: N, NE, E, SE, S, SW, W, NW.
-        let (dx, dy) = lcs_nostd::robot::step(direction);
+        let (dx, dy) = direction.step();
         Position {
             x: (at.x + self.width).wrapping_add_signed(dx as isize) % self.width,
             y: (at.y + self.height).wrapping_add_signed(dy as isize) % self.height,
@@ -482,7 +483,10 @@ impl Environment for WoodsTask<'_> {
     }
 
     fn execute(&mut self, action: Message) -> Feedback {
-        let moved = self.maze.moved(self.at, action.bits() as u8);
+        // The action's three bits, N first and clockwise.
+        let moved = self
+            .maze
+            .moved(self.at, Direction::wrapping(action.bits() as u8));
         self.at = moved.to;
         Feedback {
             reward: moved.food.then_some(true),
@@ -604,22 +608,19 @@ mod tests {
     fn moving_wraps_and_rocks_block() {
         let maze = Maze::parse(".O.F\n....\nF..O\n", "O", "F").unwrap();
         let from = at(0, 0);
-        assert_eq!(maze.moved(from, 0), lands(at(0, 2), true));
-        assert_eq!(maze.moved(from, 1), lands(at(1, 2), false));
-        assert_eq!(maze.moved(from, 2), lands(from, false));
-        assert_eq!(maze.moved(from, 3), lands(at(1, 1), false));
-        assert_eq!(maze.moved(from, 4), lands(at(0, 1), false));
-        assert_eq!(maze.moved(from, 5), lands(at(3, 1), false));
-        assert_eq!(maze.moved(from, 6), lands(at(3, 0), true));
-        assert_eq!(maze.moved(from, 7), lands(from, false));
-        // Directions wrap modulo 8.
-        assert_eq!(maze.moved(from, 8), maze.moved(from, 0));
-        assert_eq!(maze.moved(from, 255), maze.moved(from, 7));
+        assert_eq!(maze.moved(from, Direction::N), lands(at(0, 2), true));
+        assert_eq!(maze.moved(from, Direction::NE), lands(at(1, 2), false));
+        assert_eq!(maze.moved(from, Direction::E), lands(from, false));
+        assert_eq!(maze.moved(from, Direction::SE), lands(at(1, 1), false));
+        assert_eq!(maze.moved(from, Direction::S), lands(at(0, 1), false));
+        assert_eq!(maze.moved(from, Direction::SW), lands(at(3, 1), false));
+        assert_eq!(maze.moved(from, Direction::W), lands(at(3, 0), true));
+        assert_eq!(maze.moved(from, Direction::NW), lands(from, false));
         // Diagonals pass between rocks.
         let maze = Maze::parse(".O.\nO.F\n...\n", "O", "F").unwrap();
-        assert_eq!(maze.moved(at(0, 0), 3), lands(at(1, 1), false));
+        assert_eq!(maze.moved(at(0, 0), Direction::SE), lands(at(1, 1), false));
         // Moving off the bottom-right corner wraps to the top-left.
-        assert_eq!(maze.moved(at(2, 2), 3), lands(at(0, 0), false));
+        assert_eq!(maze.moved(at(2, 2), Direction::SE), lands(at(0, 0), false));
     }
 
     #[test]

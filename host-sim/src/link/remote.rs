@@ -12,13 +12,19 @@
 //! use host_sim::link::remote::Remote;
 //! use host_sim::train::robot::{robot_params, Trainee};
 //! use lcs_nostd::protocol::Device;
-//! use lcs_nostd::robot::{Inputs, Percept, Plan};
+//! use lcs_nostd::robot::{Direction, Inputs, Percept, Plan};
 //! use lcs_nostd::I16F16;
 //!
 //! let device: Device<I16F16, 64> = Device::new(robot_params(), 0, "doc").unwrap();
 //! let link = Link::new(InProcess::new(device));
 //! let mut robot = Remote::<I16F16, _>::open(link, robot_params(), 7, Inputs::Needed).unwrap();
-//! let percept = Percept { object: 2, lair: 6, obstacles: 0, emergency: false, lost: false };
+//! let percept = Percept {
+//!     object: Direction::E,
+//!     lair: Direction::W,
+//!     obstacles: 0,
+//!     emergency: false,
+//!     lost: false,
+//! };
 //! let trace = robot.decide(&percept, &Plan::FROZEN).unwrap();
 //! assert_eq!(trace.learned, [false; 5]);
 //! ```

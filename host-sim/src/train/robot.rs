@@ -18,7 +18,7 @@
 use crate::env::teacher;
 use crate::env::world::{Event, Map, Variation, World, WorldConfig, WorldError};
 use crate::train::curve::{CurvePoint, Window};
-use lcs_nostd::robot::{Controller, Inputs, Move, Node, Percept, Plan, Trace, DIRECTIONS, NODES};
+use lcs_nostd::robot::{Controller, Direction, Inputs, Move, Node, Percept, Plan, Trace, NODES};
 use lcs_nostd::{Arith, Stats, Strength, Xoshiro128};
 
 /// How the controller is trained.
@@ -635,7 +635,7 @@ pub fn train<S: Strength, T: Trainee<S>>(
             trainee.settle(&rewards(phase, &plan, &judgement, reward, penalty))?;
             let executed = match phase.driver {
                 Driver::Teacher if trainer.chance(config.trainer_random) => Move {
-                    direction: trainer.below(DIRECTIONS as u32) as u8,
+                    direction: Direction::wrapping(trainer.below(Direction::COUNT.into()) as u8),
                     speed: 1 + trainer.below(2) as u8,
                 },
                 Driver::Teacher => teacher::correct_move(&percept).first(),

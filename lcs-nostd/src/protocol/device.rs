@@ -396,11 +396,15 @@ fn node_of(index: u8) -> Result<Node, ProtocolError> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::robot::{Direction, Percept};
     use crate::I16F16;
+    use serde::Serialize;
 
     type Small = Device<I16F16, 8>;
 
-    fn ask(device: &mut Small, seq: u16, body: Request) -> Envelope<Response> {
+    /// The device's one reply to a frame holding `body` (a [`Request`], or
+    /// any bytes that postcard writes as they are).
+    fn ask(device: &mut Small, seq: u16, body: impl Serialize) -> Envelope<Response> {
         let mut buf = [0u8; MAX_FRAME];
         let frame = encode(&Envelope { seq, body }, &mut buf).unwrap();
         let mut replies = Decoder::new();
@@ -410,6 +414,16 @@ mod tests {
         });
         assert_eq!(got.len(), 1, "{got:?}");
         got.remove(0)
+    }
+
+    /// A device whose session is open, request 0 (the `Hello`) answered.
+    fn session() -> Small {
+        let mut d = Small::new(Params::default(), 1, "test").unwrap();
+        let hello = Request::Hello {
+            version: PROTOCOL_VERSION,
+        };
+        assert!(matches!(ask(&mut d, 0, hello).body, Response::Hello(_)));
+        d
     }
 
     #[test]
@@ -437,11 +451,7 @@ mod tests {
 
     #[test]
     fn empty_restore_chunks_are_refused_without_moving_the_count() {
-        let mut d = Small::new(Params::default(), 1, "test").unwrap();
-        let hello = Request::Hello {
-            version: PROTOCOL_VERSION,
-        };
-        ask(&mut d, 0, hello);
+        let mut d = session();
         let begin = Request::RestoreBegin {
             node: 0,
             len: 4,
@@ -468,5 +478,32 @@ mod tests {
         };
         let refused = Response::Error(ProtocolError::Transfer);
         assert_eq!(ask(&mut d, 3, long).body, refused);
+    }
+
+    #[test]
+    fn a_step_with_a_bearing_beyond_7_is_refused_as_malformed() {
+        let mut d = session();
+        // `Step`'s tag (5), then the percept's fields: object, lair,
+        // obstacles, emergency, lost. As a tuple any object byte can be sent.
+        let step = |object: u8| (5u8, object, 6u8, 0x11u8, true, false);
+        let valid = Request::Step(Percept {
+            object: Direction::SE,
+            lair: Direction::W,
+            obstacles: 0x11,
+            emergency: true,
+            lost: false,
+        });
+        assert_eq!(
+            postcard::to_allocvec(&step(3)).unwrap(),
+            postcard::to_allocvec(&valid).unwrap()
+        );
+        for object in [8, 9, u8::MAX] {
+            let reply = ask(&mut d, 1, step(object));
+            assert_eq!(reply.seq, UNKNOWN_SEQ);
+            let malformed = Response::Error(ProtocolError::Frame(FrameError::Malformed));
+            assert_eq!(reply.body, malformed, "object {object}");
+        }
+        // Nothing was taken: the next request is still number 1.
+        assert!(matches!(ask(&mut d, 1, step(3)).body, Response::Trace(_)));
     }
 }

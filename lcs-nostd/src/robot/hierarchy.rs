@@ -27,12 +27,18 @@
 //! messages have no supplier, and a frozen system neither pays nor is paid.
 //!
 //! ```
-//! use lcs_nostd::robot::{robot_params, Controller, Hierarchy, Inputs, Node, Percept, Plan};
+//! use lcs_nostd::robot::{robot_params, Controller, Direction, Hierarchy, Inputs, Node, Percept, Plan};
 //! use lcs_nostd::{Strength, I16F16};
 //!
 //! let mut robot: Hierarchy<I16F16, 16, 16, 16, 16, 16> =
 //!     Hierarchy::new(robot_params(), 1, Inputs::Needed).unwrap();
-//! let percept = Percept { object: 2, lair: 6, obstacles: 0, emergency: false, lost: false };
+//! let percept = Percept {
+//!     object: Direction::E,
+//!     lair: Direction::W,
+//!     obstacles: 0,
+//!     emergency: false,
+//!     lost: false,
+//! };
 //! let trace = robot.decide(&percept, &Plan::learning(&Node::ALL)).unwrap();
 //! assert_eq!(trace.action, trace.posted(Node::Final).unwrap());
 //! // Reward only the final action; the brigade carries it down.
@@ -472,15 +478,15 @@ impl<
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::robot::robot_params;
+    use crate::robot::{robot_params, Direction};
     use fixed::types::I16F16;
 
     type Small = Hierarchy<I16F16, 32, 32, 32, 32, 32>;
 
     fn percept(lost: bool, emergency: bool, obstacles: u8) -> Percept {
         Percept {
-            object: 2,
-            lair: 6,
+            object: Direction::E,
+            lair: Direction::W,
             obstacles,
             emergency,
             lost,
@@ -626,7 +632,7 @@ mod tests {
             assert_eq!(
                 trace.action,
                 Move {
-                    direction: 2,
+                    direction: Direction::E,
                     speed: 1
                 }
             );

@@ -3,15 +3,17 @@
 //! all `no_std` so they run on the target.
 
 mod controller;
+pub mod direction;
 mod hierarchy;
 mod monolithic;
 mod percept;
 pub mod wiring;
 
 pub use controller::{Controller, Inputs, Node, Plan, Trace, NODES};
+pub use direction::{Direction, InvalidDirection};
 pub use hierarchy::{Hierarchy, HierarchyRules, Lists};
 pub use monolithic::Monolithic;
-pub use percept::{sector, step, Move, Percept, DIRECTIONS, MOVE_BITS, PERCEPT_BITS};
+pub use percept::{Move, Percept, MOVE_BITS, PERCEPT_BITS};
 pub use wiring::{ahead_ring, source_of, tagged, Source};
 
 use crate::params::{Credit, Params};

@@ -97,8 +97,8 @@ mod tests {
     fn monolithic_reads_all_sixteen_bits() {
         let mut robot = Monolithic::<f32, 64>::new(Params::default(), 1).unwrap();
         let percept = Percept {
-            object: 2,
-            lair: 6,
+            object: crate::robot::Direction::E,
+            lair: crate::robot::Direction::W,
             obstacles: 0,
             emergency: false,
             lost: false,

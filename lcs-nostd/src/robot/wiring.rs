@@ -25,16 +25,17 @@
 //! so it needs no tag.
 //!
 //! ```
-//! use lcs_nostd::robot::{Move, Source, tagged, source_of};
+//! use lcs_nostd::robot::{Direction, Move, Source, tagged, source_of};
 //!
-//! let chase = Move { direction: 2, speed: 2 }.to_message();
+//! let chase = Move { direction: Direction::E, speed: 2 }.to_message();
 //! let on_list = tagged(chase.bits(), 4, Source::Chase);
 //! assert_eq!(on_list.to_string(), "0101001");
 //! assert_eq!(source_of(on_list, 4), Some(Source::Chase));
 //! ```
 
 use super::controller::Inputs;
-use super::percept::{field, number, Move, Percept, DIRECTIONS, MOVE_BITS, PERCEPT_BITS};
+use super::direction::Direction;
+use super::percept::{field, number, Move, Percept, MOVE_BITS, PERCEPT_BITS};
 use crate::classifier::Shape;
 use crate::error::Error;
 use crate::message::{Message, MessageList};
@@ -113,7 +114,7 @@ pub fn shapes(inputs: Inputs) -> Result<[Shape; 5], Error> {
 pub fn chase_view(percept: &Percept, inputs: Inputs) -> Message {
     match inputs {
         Inputs::Needed => number(
-            ((percept.object % DIRECTIONS) as u32) << 1 | percept.emergency as u32,
+            (percept.object.index() as u32) << 1 | percept.emergency as u32,
             4,
         ),
         Inputs::Full => percept.to_message(),
@@ -123,7 +124,7 @@ pub fn chase_view(percept: &Percept, inputs: Inputs) -> Message {
 /// `ESCAPE`'s detector message: lair bearing, or all 16 bits.
 pub fn escape_view(percept: &Percept, inputs: Inputs) -> Message {
     match inputs {
-        Inputs::Needed => number((percept.lair % DIRECTIONS) as u32, 3),
+        Inputs::Needed => number(percept.lair.index() as u32, 3),
         Inputs::Full => percept.to_message(),
     }
 }
@@ -150,15 +151,15 @@ fn coordinator_list(entries: [(u32, Source); 3]) -> MessageList<3> {
 }
 
 /// The obstacle ring seen from `heading`: bit `k` set when direction
-/// `heading + k` (clockwise) is blocked, so bit 0 is straight ahead.
-pub fn ahead_ring(obstacles: u8, heading: u8) -> u8 {
-    obstacles.rotate_right((heading % DIRECTIONS) as u32)
+/// `heading.clockwise(k)` is blocked, so bit 0 is straight ahead.
+pub fn ahead_ring(obstacles: u8, heading: Direction) -> u8 {
+    obstacles.rotate_right(heading.index() as u32)
 }
 
 /// The percept in the frame of `heading`: bearings and ring rotated so that
-/// direction 0 is `heading`.
-pub fn facing(percept: &Percept, heading: u8) -> Percept {
-    let turn = |d: u8| (d % DIRECTIONS + DIRECTIONS - heading % DIRECTIONS) % DIRECTIONS;
+/// [`Direction::N`] is `heading`.
+pub fn facing(percept: &Percept, heading: Direction) -> Percept {
+    let turn = |d: Direction| d.counter_clockwise(heading.index());
     Percept {
         object: turn(percept.object),
         lair: turn(percept.lair),
@@ -181,7 +182,7 @@ pub fn avoid_view(percept: &Percept, intended: Move, inputs: Inputs) -> Message 
 pub fn avoid_move(action: Message, intended: Move) -> Move {
     let turn = field(action, 0, TURN_BITS);
     Move {
-        direction: (intended.direction + turn) % DIRECTIONS,
+        direction: intended.direction.clockwise(turn),
         speed: intended.speed,
     }
 }
@@ -203,8 +204,8 @@ mod tests {
 
     fn percept() -> Percept {
         Percept {
-            object: 3,
-            lair: 6,
+            object: Direction::SE,
+            lair: Direction::W,
             obstacles: 0b0000_0110,
             emergency: true,
             lost: false,
@@ -217,7 +218,7 @@ mod tests {
             let shapes = shapes(inputs).unwrap();
             let p = percept();
             let m = Move {
-                direction: 1,
+                direction: Direction::NE,
                 speed: 2,
             };
             assert_eq!(chase_view(&p, inputs).len(), shapes[0].condition_bits);
@@ -259,7 +260,7 @@ mod tests {
         // Blocked: NE (1) and E (2). Heading east: ahead and 45 degrees left.
         let p = percept();
         let east = Move {
-            direction: 2,
+            direction: Direction::E,
             speed: 1,
         };
         let ring = avoid_view(&p, east, Inputs::Needed);
@@ -269,13 +270,13 @@ mod tests {
         assert_eq!(
             avoid_move(turn, east),
             Move {
-                direction: 3,
+                direction: Direction::SE,
                 speed: 1
             }
         );
-        let faced = facing(&p, 2);
-        assert_eq!((faced.object, faced.lair), (1, 4));
-        assert_eq!(ahead_ring(0b0000_0100, 7), 0b0000_1000);
+        let faced = facing(&p, Direction::E);
+        assert_eq!((faced.object, faced.lair), (Direction::NE, Direction::S));
+        assert_eq!(ahead_ring(0b0000_0100, Direction::NW), 0b0000_1000);
     }
 
     #[test]
@@ -285,7 +286,8 @@ mod tests {
             direction,
             speed: 1,
         };
-        assert!(final_list(&p, go(2), go(3)).as_slice()[2].bit(0));
-        assert!(!final_list(&p, go(3), go(3)).as_slice()[2].bit(0));
+        let (east, south_east) = (go(Direction::E), go(Direction::SE));
+        assert!(final_list(&p, east, south_east).as_slice()[2].bit(0));
+        assert!(!final_list(&p, south_east, south_east).as_slice()[2].bit(0));
     }
 }

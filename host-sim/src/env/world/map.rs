@@ -4,7 +4,7 @@
 use crate::env::grid::{self, GridError};
 
 use crate::env::woods::Position;
-use lcs_nostd::robot::{step, DIRECTIONS};
+use lcs_nostd::robot::Direction;
 use lcs_nostd::Xoshiro128;
 use std::collections::VecDeque;
 
@@ -326,8 +326,8 @@ impl Map {
     }
 
     /// The neighbour of `at` in `direction`, unless blocked.
-    pub(super) fn neighbour(&self, at: Position, direction: u8) -> Option<Position> {
-        let (dx, dy) = step(direction);
+    pub(super) fn neighbour(&self, at: Position, direction: Direction) -> Option<Position> {
+        let (dx, dy) = direction.step();
         let (x, y) = (at.x as i32 + dx, at.y as i32 + dy);
         (!self.blocked(x, y)).then_some(Position {
             x: x as usize,
@@ -347,7 +347,7 @@ impl Map {
         let mut queue = VecDeque::from([from]);
         while let Some(at) = queue.pop_front() {
             let next = distance[self.index(at)] + 1;
-            for d in 0..DIRECTIONS {
+            for d in Direction::ALL {
                 if let Some(n) = self.neighbour(at, d) {
                     let i = self.index(n);
                     if distance[i] == UNREACHED {

@@ -31,6 +31,7 @@
 //! ```
 //! use host_sim::env::teacher;
 //! use host_sim::env::world::{Event, Map, World, WorldConfig};
+//! use lcs_nostd::robot::{Direction, Move};
 //!
 //! let mut world = World::new(Map::paper(), WorldConfig::default(), 7).unwrap();
 //! assert_eq!((world.map().width(), world.map().height()), (24, 16));
@@ -40,8 +41,8 @@
 //!     let correct = teacher::correct_move(&percept);
 //!     assert_eq!(correct, world.correct_move_from_state());
 //!     // Follow the teacher, taking the lowest correct direction.
-//!     let direction = correct.directions.trailing_zeros() as u8;
-//!     let mv = lcs_nostd::robot::Move { direction, speed: correct.speed };
+//!     let direction = Direction::lowest_in(correct.directions).unwrap();
+//!     let mv = Move { direction, speed: correct.speed };
 //!     events.push(world.apply(mv));
 //! }
 //! assert!(events.contains(&Event::Caught));
@@ -57,7 +58,7 @@ pub use map::*;
 
 use crate::env::teacher::CorrectMove;
 use crate::env::woods::Position;
-use lcs_nostd::robot::{sector, step, Move, Percept, DIRECTIONS};
+use lcs_nostd::robot::{Direction, Move, Percept};
 use lcs_nostd::Xoshiro128;
 use map::{chebyshev, offset, UNREACHED};
 
@@ -377,12 +378,13 @@ impl World {
     pub fn percept(&self) -> Percept {
         let (ox, oy) = offset(self.robot, self.object);
         let (lx, ly) = offset(self.robot, self.map.lair);
-        let obstacles = (0..DIRECTIONS).fold(0u8, |ring, d| {
-            ring | (self.map.neighbour(self.robot, d).is_none() as u8) << d
-        });
+        let obstacles = Direction::ALL
+            .into_iter()
+            .filter(|&d| self.map.neighbour(self.robot, d).is_none())
+            .fold(0u8, |ring, d| ring | d.bit());
         Percept {
-            object: sector(ox, oy),
-            lair: sector(lx, ly),
+            object: Direction::toward(ox, oy),
+            lair: Direction::toward(lx, ly),
             obstacles,
             emergency: self.emergency(),
             lost: self.lost,
@@ -405,28 +407,26 @@ impl World {
             (self.object, 1)
         };
         let (dx, dy) = offset(self.robot, target);
-        let wanted = sector(dx, dy);
-        let free = |d: u8| {
-            let (sx, sy) = step(d);
+        let wanted = Direction::toward(dx, dy);
+        let free = |d: Direction| {
+            let (sx, sy) = d.step();
             !self
                 .map
                 .blocked(self.robot.x as i32 + sx, self.robot.y as i32 + sy)
         };
-        let angle = |d: u8| {
-            let diff = (d + DIRECTIONS - wanted) % DIRECTIONS;
-            diff.min(DIRECTIONS - diff)
-        };
-        let directions = match (0..DIRECTIONS).filter(|&d| free(d)).map(angle).min() {
-            Some(best) => (0..DIRECTIONS)
-                .filter(|&d| free(d) && angle(d) == best)
-                .fold(0, |set, d| set | 1 << d),
-            None => 1 << wanted,
+        let angle = |d: Direction| d.steps_from(wanted);
+        let free_directions = || Direction::ALL.into_iter().filter(|&d| free(d));
+        let directions = match free_directions().map(angle).min() {
+            Some(best) => free_directions()
+                .filter(|&d| angle(d) == best)
+                .fold(0, |set, d| set | d.bit()),
+            None => wanted.bit(),
         };
         CorrectMove { directions, speed }
     }
 
-    /// Runs one cycle with the robot's move `mv` (direction modulo 8; speed
-    /// 2 or more is two steps, anything else one).
+    /// Runs one cycle with the robot's move `mv` (speed 2 or more is two
+    /// steps, anything else one).
     ///
     /// The robot steps one cell at a time and stops before an obstacle or
     /// the edge; it catches the object as soon as it is within distance 1
@@ -445,7 +445,7 @@ impl World {
         let steps = if mv.speed >= 2 { 2 } else { 1 };
         let mut caught = false;
         for _ in 0..steps {
-            match self.map.neighbour(self.robot, mv.direction % DIRECTIONS) {
+            match self.map.neighbour(self.robot, mv.direction) {
                 Some(next) => self.robot = next,
                 None => break,
             }
@@ -493,7 +493,8 @@ impl World {
         if here == 0 || here == UNREACHED {
             return;
         }
-        if let Some(next) = (0..DIRECTIONS)
+        if let Some(next) = Direction::ALL
+            .into_iter()
             .filter_map(|d| self.map.neighbour(self.object, d))
             .find(|&n| self.to_goal[self.map.index(n)] == here - 1)
         {
@@ -532,7 +533,10 @@ mod tests {
     }
 
     fn go(direction: u8, speed: u8) -> Move {
-        Move { direction, speed }
+        Move {
+            direction: Direction::new(direction).unwrap(),
+            speed,
+        }
     }
 
     fn error(text: &str) -> (MapError, String) {
@@ -806,7 +810,7 @@ R.......L
     fn catching_ends_the_episode() {
         let text = "G..........\n...........\n..R.......L\n";
         let mut w = world(text, config(2, 1, 2), at(6, 0));
-        assert_eq!(w.percept().object, sector(4, -2));
+        assert_eq!(w.percept().object, Direction::toward(4, -2));
         // Cycle 1: robot to (3, 2); the object waits (period 2).
         assert_eq!(w.apply(go(2, 1)), Event::Continue);
         assert_eq!(w.object(), at(6, 0));
@@ -845,7 +849,7 @@ R.......L
         assert!(w.lost() && !w.emergency());
         let p = w.percept();
         assert!(p.lost && !p.emergency);
-        assert_eq!(p.lair, 2);
+        assert_eq!(p.lair, Direction::E);
         assert_eq!(w.robot(), at(8, 2));
         assert_eq!(w.apply(go(2, 1)), Event::Escaped);
         let c = w.counters();
@@ -974,8 +978,8 @@ R.......L
                 // Random moves, with a bias to the correct one so that
                 // escapes and catches happen too.
                 let mv = if rng.below(2) == 0 {
-                    let d = correct.directions.trailing_zeros() as u8;
-                    go(d, correct.speed)
+                    let d = Direction::lowest_in(correct.directions).unwrap();
+                    go(d.index(), correct.speed)
                 } else {
                     go(rng.below(8) as u8, 1 + rng.below(2) as u8)
                 };
