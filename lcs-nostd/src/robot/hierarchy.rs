@@ -168,7 +168,7 @@ fn as_move(message: Message) -> Move {
 /// whose bid shares have a supplier.
 fn supplied(list: &[Message], payload: u8) -> u32 {
     list.iter().enumerate().fold(0, |mask, (i, &m)| {
-        let by_system = source_of(m, payload).is_some_and(|s| s != Source::Detectors);
+        let by_system = matches!(source_of(m, payload), Some(Source::System(_)));
         mask | (by_system as u32) << i
     })
 }
@@ -177,10 +177,7 @@ fn supplied(list: &[Message], payload: u8) -> u32 {
 fn supplier(message: Message, payload: u8) -> Option<Node> {
     match source_of(message, payload)? {
         Source::Detectors => None,
-        Source::Chase => Some(Node::Chase),
-        Source::Escape => Some(Node::Escape),
-        Source::Avoid => Some(Node::Avoid),
-        Source::Select => Some(Node::Select),
+        Source::System(node) => Some(node),
     }
 }
 

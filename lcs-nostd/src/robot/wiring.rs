@@ -4,7 +4,8 @@
 //! Every system posts a *move message*: direction (3 bits, most significant
 //! first) and speed (1 bit, set for two steps), as the effectors read it. On a
 //! list that holds messages of several sources, each message is its payload
-//! followed by a 3-bit *tag* naming the poster ([`Source`]), so a condition
+//! followed by a 3-bit *tag* naming the poster ([`Source`]: 0 for the
+//! detectors, a system's [`Node`] index plus one), so a condition
 //! can ask for a source and a winner's bid can be paid to it. Payloads come
 //! first so that a pass-through `#` in an action copies payload bits.
 //!
@@ -25,15 +26,15 @@
 //! so it needs no tag.
 //!
 //! ```
-//! use lcs_nostd::robot::{Direction, Move, Source, tagged, source_of};
+//! use lcs_nostd::robot::{Direction, Move, Node, Source, tagged, source_of};
 //!
 //! let chase = Move { direction: Direction::E, speed: 2 }.to_message();
-//! let on_list = tagged(chase.bits(), 4, Source::Chase);
+//! let on_list = tagged(chase.bits(), 4, Source::System(Node::Chase));
 //! assert_eq!(on_list.to_string(), "0101001");
-//! assert_eq!(source_of(on_list, 4), Some(Source::Chase));
+//! assert_eq!(source_of(on_list, 4), Some(Source::System(Node::Chase)));
 //! ```
 
-use super::controller::Inputs;
+use super::controller::{Inputs, Node};
 use super::direction::Direction;
 use super::percept::{field, number, Move, Percept, MOVE_BITS, PERCEPT_BITS};
 use crate::classifier::Shape;
@@ -43,44 +44,42 @@ use crate::message::{Message, MessageList};
 /// Bits of a tag.
 pub const TAG_BITS: u8 = 3;
 
-/// Who posted a message: its tag.
+/// Who posted a message, as its tag names it.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]
 pub enum Source {
-    /// The detectors: an environment message, which has no supplier.
-    Detectors = 0,
-    /// `CHASE`.
-    Chase = 1,
-    /// `ESCAPE`.
-    Escape = 2,
-    /// `AVOID`.
-    Avoid = 3,
-    /// `SELECT`.
-    Select = 4,
+    /// The detectors (tag 0): an environment message, which has no supplier.
+    Detectors,
+    /// A system (tag: its node index plus one), the supplier its consumer
+    /// pays. `CHASE`, `ESCAPE`, `AVOID` and `SELECT` post on lists; `FINAL`
+    /// posts to the effectors only.
+    System(Node),
 }
 
 impl Source {
-    const ALL: [Source; 5] = [
-        Source::Detectors,
-        Source::Chase,
-        Source::Escape,
-        Source::Avoid,
-        Source::Select,
-    ];
+    /// The source's tag.
+    fn tag(self) -> u32 {
+        match self {
+            Source::Detectors => 0,
+            Source::System(node) => node as u32 + 1,
+        }
+    }
 }
 
 /// A payload of `payload_bits` bits followed by `source`'s tag.
 pub fn tagged(payload: u32, payload_bits: u8, source: Source) -> Message {
-    let tag = number(source as u32, TAG_BITS).bits();
+    let tag = number(source.tag(), TAG_BITS).bits();
     let width = payload_bits + TAG_BITS;
     let payload = payload & crate::message::mask(payload_bits);
     Message::raw(payload | tag << payload_bits, width)
 }
 
-/// The source a tagged message names; `None` for a tag no source has.
+/// The source a tagged message names; `None` for a tag no source has (6 and 7).
 pub fn source_of(message: Message, payload_bits: u8) -> Option<Source> {
-    let tag = field(message, payload_bits, TAG_BITS) as usize;
-    Source::ALL.get(tag).copied()
+    match field(message, payload_bits, TAG_BITS) {
+        0 => Some(Source::Detectors),
+        tag => Node::from_index(usize::from(tag) - 1).map(Source::System),
+    }
 }
 
 /// Payload width of the coordinators' lists: one move.
@@ -89,7 +88,7 @@ pub(crate) const COORDINATOR_PAYLOAD: u8 = MOVE_BITS;
 /// Bits of `AVOID`'s action: a turn.
 pub const TURN_BITS: u8 = 3;
 
-/// The five systems' shapes for `inputs`, in [`Node`](super::Node) order.
+/// The five systems' shapes for `inputs`, in [`Node`] order.
 ///
 /// # Errors
 ///
@@ -134,8 +133,8 @@ pub fn escape_view(percept: &Percept, inputs: Inputs) -> Message {
 pub fn select_list(percept: &Percept, chase: Move, escape: Move) -> MessageList<3> {
     let flags = number((percept.emergency as u32) << 1 | percept.lost as u32, 2).bits();
     coordinator_list([
-        (chase.to_message().bits(), Source::Chase),
-        (escape.to_message().bits(), Source::Escape),
+        (chase.to_message().bits(), Source::System(Node::Chase)),
+        (escape.to_message().bits(), Source::System(Node::Escape)),
         (flags, Source::Detectors),
     ])
 }
@@ -192,8 +191,8 @@ pub fn avoid_move(action: Message, intended: Move) -> Move {
 pub fn final_list(percept: &Percept, intended: Move, avoid: Move) -> MessageList<3> {
     let blocked = number(percept.blocked(intended.direction) as u32, 1).bits();
     coordinator_list([
-        (intended.to_message().bits(), Source::Select),
-        (avoid.to_message().bits(), Source::Avoid),
+        (intended.to_message().bits(), Source::System(Node::Select)),
+        (avoid.to_message().bits(), Source::System(Node::Avoid)),
         (blocked, Source::Detectors),
     ])
 }
@@ -246,12 +245,24 @@ mod tests {
             .iter()
             .map(|x| source_of(*x, 4).unwrap())
             .collect();
-        assert_eq!(sources, [Source::Chase, Source::Escape, Source::Detectors]);
+        let system = Source::System;
+        assert_eq!(
+            sources,
+            [system(Node::Chase), system(Node::Escape), Source::Detectors]
+        );
         let sources: Vec<_> = final_list(&p, m, m)
             .iter()
             .map(|x| source_of(*x, 4).unwrap())
             .collect();
-        assert_eq!(sources, [Source::Select, Source::Avoid, Source::Detectors]);
+        assert_eq!(
+            sources,
+            [system(Node::Select), system(Node::Avoid), Source::Detectors]
+        );
+        for source in [Source::Detectors].into_iter().chain(Node::ALL.map(system)) {
+            assert_eq!(source_of(tagged(0b1010, 4, source), 4), Some(source));
+        }
+        // Tags 6 and 7 (bits 4-6, most significant first) name no source.
+        assert_eq!(source_of(Message::new(0b011_0000, 7).unwrap(), 4), None);
         assert_eq!(source_of(Message::new(0b111_0000, 7).unwrap(), 4), None);
     }
 
