@@ -32,8 +32,7 @@ fn main() -> ! {
 fn serve(mut uart: Uart) -> ! {
     use embedded_io::{Read, Write};
     use lcs_nostd::protocol::Device;
-    let Ok(device) = Device::<Number>::new(lcs_nostd::robot::robot_params(), 1, BUILD)
-    else {
+    let Ok(device) = Device::<Number>::new(lcs_nostd::robot::robot_params(), 1, BUILD) else {
         defmt::error!("bad configuration");
         console::exit(false)
     };
