@@ -84,15 +84,7 @@ pub trait Wire {
     ) -> Vec<Result<Envelope<Response>, FrameError>>;
 }
 
-impl<
-        S: Strength,
-        const C: usize,
-        const E: usize,
-        const A: usize,
-        const L: usize,
-        const F: usize,
-    > Wire for Device<S, C, E, A, L, F>
-{
+impl<S: Strength, const N: usize> Wire for Device<S, N> {
     fn exchange(&mut self, bytes: &[u8], _: usize) -> Vec<Result<Envelope<Response>, FrameError>> {
         let mut decoder = Decoder::new();
         let mut replies = Vec::new();

@@ -411,9 +411,9 @@ impl<T: Transport> Transport for Faulty<T> {
 #[test]
 fn a_training_past_the_sequence_wrap_survives_faults_at_the_wrap() {
     // A small device: the point is the ~70,000 requests, not the learning.
-    let device: Device<f32, 8, 8, 8, 8, 8> = Device::new(robot_params(), 1, "test").unwrap();
+    let device: Device<f32, 8> = Device::new(robot_params(), 1, "test").unwrap();
     let near_wrap = [65_533, 65_534, UNKNOWN_SEQ, 0, 1];
-    let small = InProcess::<f32, 8, 8, 8, 8, 8>::new(device);
+    let small = InProcess::<f32, 8>::new(device);
     let mut link = Link::new(Faulty::new(small, &near_wrap, &near_wrap));
     link.timeout = Duration::from_millis(20);
     link.hello().unwrap();

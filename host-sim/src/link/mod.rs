@@ -6,7 +6,7 @@
 //! use lcs_nostd::protocol::{Device, Request, Response};
 //! use lcs_nostd::{Params, I16F16};
 //!
-//! let device: Device<I16F16, 16, 16, 16, 16, 16> = Device::new(Params::default(), 1, "doc").unwrap();
+//! let device: Device<I16F16, 16> = Device::new(Params::default(), 1, "doc").unwrap();
 //! let mut link = Link::new(InProcess::new(device));
 //! let info = link.hello().unwrap();
 //! assert_eq!(info.numeric.as_str(), "i16f16");
@@ -21,7 +21,7 @@ use lcs_nostd::protocol::{
     encode, next_seq, Decoder, Device, DeviceInfo, Envelope, FrameError, ProtocolError, Request,
     Response, CHUNK, MAX_FRAME, PROTOCOL_VERSION,
 };
-use lcs_nostd::robot::{Node, AVOID_RULES, CHASE_RULES, ESCAPE_RULES, FINAL_RULES, SELECT_RULES};
+use lcs_nostd::robot::{Node, RULES_PER_SYSTEM};
 use lcs_nostd::Strength;
 use std::collections::VecDeque;
 use std::io::{Read, Write};
@@ -40,29 +40,14 @@ pub trait Transport {
 /// The device in this process, reached through its byte interface, so the
 /// serial path is exercised even without a target; of the robot's
 /// capacities by default, as [`Device`].
-pub struct InProcess<
-    S: Strength,
-    const C: usize = CHASE_RULES,
-    const E: usize = ESCAPE_RULES,
-    const A: usize = AVOID_RULES,
-    const L: usize = SELECT_RULES,
-    const F: usize = FINAL_RULES,
-> {
-    device: Device<S, C, E, A, L, F>,
+pub struct InProcess<S: Strength, const N: usize = RULES_PER_SYSTEM> {
+    device: Device<S, N>,
     pending: VecDeque<u8>,
 }
 
-impl<
-        S: Strength,
-        const C: usize,
-        const E: usize,
-        const A: usize,
-        const L: usize,
-        const F: usize,
-    > InProcess<S, C, E, A, L, F>
-{
+impl<S: Strength, const N: usize> InProcess<S, N> {
     /// Wraps `device`.
-    pub fn new(device: Device<S, C, E, A, L, F>) -> Self {
+    pub fn new(device: Device<S, N>) -> Self {
         Self {
             device,
             pending: VecDeque::new(),
@@ -70,20 +55,12 @@ impl<
     }
 
     /// The device, for inspection.
-    pub fn device(&self) -> &Device<S, C, E, A, L, F> {
+    pub fn device(&self) -> &Device<S, N> {
         &self.device
     }
 }
 
-impl<
-        S: Strength,
-        const C: usize,
-        const E: usize,
-        const A: usize,
-        const L: usize,
-        const F: usize,
-    > Transport for InProcess<S, C, E, A, L, F>
-{
+impl<S: Strength, const N: usize> Transport for InProcess<S, N> {
     fn send(&mut self, bytes: &[u8]) -> std::io::Result<()> {
         let pending = &mut self.pending;
         self.device.receive(bytes, |reply| pending.extend(reply));

@@ -9,7 +9,7 @@
 //! use lcs_nostd::protocol::{encode, Decoder, Device, Envelope, Request, Response, MAX_FRAME, PROTOCOL_VERSION};
 //! use lcs_nostd::{Params, I16F16};
 //!
-//! let mut device: Device<I16F16, 16, 16, 16, 16, 16> = Device::new(Params::default(), 1, "doc").unwrap();
+//! let mut device: Device<I16F16, 16> = Device::new(Params::default(), 1, "doc").unwrap();
 //! let mut buf = [0u8; MAX_FRAME];
 //! let hello = encode(&Envelope { seq: 0, body: Request::Hello { version: PROTOCOL_VERSION } }, &mut buf).unwrap();
 //! let mut replies = Decoder::new();
@@ -24,10 +24,7 @@ use super::seq::next_seq;
 pub use super::seq::UNKNOWN_SEQ;
 use crate::error::Error;
 use crate::params::Params;
-use crate::robot::{
-    Controller, Hierarchy, Inputs, Node, Plan, AVOID_RULES, CHASE_RULES, ESCAPE_RULES, FINAL_RULES,
-    SELECT_RULES,
-};
+use crate::robot::{Controller, Hierarchy, Inputs, Node, Plan, NODES, RULES_PER_SYSTEM};
 use crate::strength::Strength;
 
 /// Bytes of the snapshot buffer: one node's rule base at a time.
@@ -49,17 +46,10 @@ enum Transfer {
     },
 }
 
-/// The device: the robot's hierarchy, of the robot's capacities by default
-/// ([`CAPACITIES`](crate::robot::CAPACITIES)).
-pub struct Device<
-    S: Strength,
-    const C: usize = CHASE_RULES,
-    const E: usize = ESCAPE_RULES,
-    const A: usize = AVOID_RULES,
-    const L: usize = SELECT_RULES,
-    const F: usize = FINAL_RULES,
-> {
-    robot: Hierarchy<S, C, E, A, L, F>,
+/// The device: the robot's hierarchy of `N` classifiers per system, by
+/// default the robot's ([`RULES_PER_SYSTEM`]).
+pub struct Device<S: Strength, const N: usize = RULES_PER_SYSTEM> {
+    robot: Hierarchy<S, N, N, N, N, N>,
     params: Params,
     inputs: Inputs,
     plan: Plan,
@@ -71,15 +61,7 @@ pub struct Device<
 }
 
 /// The session and the configuration; the rules and the buffer are left out.
-impl<
-        S: Strength,
-        const C: usize,
-        const E: usize,
-        const A: usize,
-        const L: usize,
-        const F: usize,
-    > core::fmt::Debug for Device<S, C, E, A, L, F>
-{
+impl<S: Strength, const N: usize> core::fmt::Debug for Device<S, N> {
     fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
         f.debug_struct("Device")
             .field("build", &self.build)
@@ -92,15 +74,7 @@ impl<
     }
 }
 
-impl<
-        S: Strength,
-        const C: usize,
-        const E: usize,
-        const A: usize,
-        const L: usize,
-        const F: usize,
-    > Device<S, C, E, A, L, F>
-{
+impl<S: Strength, const N: usize> Device<S, N> {
     /// A device whose controller is seeded by `seed`, level 1 reading the
     /// fields it needs (a host's `Configure` may change that); `build` names
     /// the firmware.
@@ -125,7 +99,7 @@ impl<
     }
 
     /// The controller, for inspection.
-    pub fn controller(&self) -> &Hierarchy<S, C, E, A, L, F> {
+    pub fn controller(&self) -> &Hierarchy<S, N, N, N, N, N> {
         &self.robot
     }
 
@@ -229,7 +203,7 @@ impl<
         DeviceInfo {
             version: PROTOCOL_VERSION,
             numeric,
-            capacities: [C, E, A, L, F].map(|n| n as u16),
+            capacities: [N as u16; NODES],
             build,
         }
     }
@@ -427,7 +401,7 @@ mod tests {
     use crate::I16F16;
     use serde::Serialize;
 
-    type Small = Device<I16F16, 8, 8, 8, 8, 8>;
+    type Small = Device<I16F16, 8>;
 
     /// The device's one reply to a frame holding `body` (a [`Request`], or
     /// any bytes that postcard writes as they are).

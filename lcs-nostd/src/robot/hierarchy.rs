@@ -50,7 +50,7 @@
 use super::controller::{Controller, Inputs, Node, Plan, Trace, NODES};
 use super::percept::{Move, Percept};
 use super::wiring::{self, source_of, Source};
-use super::{AVOID_RULES, CHASE_RULES, ESCAPE_RULES, FINAL_RULES, SELECT_RULES};
+use super::RULES_PER_SYSTEM;
 use crate::classifier::RuleBase;
 use crate::error::Error;
 use crate::message::{Message, MessageList};
@@ -65,11 +65,11 @@ use crate::system::{ClassifierSystem, Mode, Stats};
 #[derive(Clone, Debug)]
 pub struct Hierarchy<
     S: Strength,
-    const C: usize = CHASE_RULES,
-    const E: usize = ESCAPE_RULES,
-    const A: usize = AVOID_RULES,
-    const L: usize = SELECT_RULES,
-    const F: usize = FINAL_RULES,
+    const C: usize = RULES_PER_SYSTEM,
+    const E: usize = RULES_PER_SYSTEM,
+    const A: usize = RULES_PER_SYSTEM,
+    const L: usize = RULES_PER_SYSTEM,
+    const F: usize = RULES_PER_SYSTEM,
 > {
     chase: ClassifierSystem<S, C>,
     escape: ClassifierSystem<S, E>,
@@ -105,11 +105,11 @@ pub struct Lists {
 #[serde(bound = "S: Strength")]
 pub struct HierarchyRules<
     S,
-    const C: usize = CHASE_RULES,
-    const E: usize = ESCAPE_RULES,
-    const A: usize = AVOID_RULES,
-    const L: usize = SELECT_RULES,
-    const F: usize = FINAL_RULES,
+    const C: usize = RULES_PER_SYSTEM,
+    const E: usize = RULES_PER_SYSTEM,
+    const A: usize = RULES_PER_SYSTEM,
+    const L: usize = RULES_PER_SYSTEM,
+    const F: usize = RULES_PER_SYSTEM,
 > {
     /// `CHASE`'s rules.
     pub chase: RuleBase<S, C>,

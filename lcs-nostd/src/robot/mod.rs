@@ -18,35 +18,20 @@ pub use wiring::{ahead_ring, source_of, tagged, Source};
 
 use crate::params::{Credit, Params};
 
-/// `CHASE`'s rules. Every system holds 48: measured over seeds 1-10, 48
+/// Rules each of the five systems holds. Measured over seeds 1-10, 48
 /// keeps the trained robot within a point of 64 (frozen ratio 0.994, and
 /// 0.974 with `Inputs::Full`) in three quarters of the memory, while sizes
 /// cut to each view's states (32, 16, 64, 32, 32) starved `FINAL` and, on
-/// the whole detector message, `ESCAPE` (0.86 with `Inputs::Full`); one
+/// the whole detector message, `ESCAPE` (0.69 with `Inputs::Full`). One
 /// size also keeps one copy of the engine's code in flash.
-pub const CHASE_RULES: usize = 48;
-/// `ESCAPE`'s rules (see [`CHASE_RULES`]).
-pub const ESCAPE_RULES: usize = 48;
-/// `AVOID`'s rules (see [`CHASE_RULES`]).
-pub const AVOID_RULES: usize = 48;
-/// `SELECT`'s rules (see [`CHASE_RULES`]).
-pub const SELECT_RULES: usize = 48;
-/// `FINAL`'s rules (see [`CHASE_RULES`]).
-pub const FINAL_RULES: usize = 48;
+pub const RULES_PER_SYSTEM: usize = 48;
 
 /// The robot's capacities in [`Node`] order: the defaults of [`Hierarchy`],
 /// [`HierarchyRules`] and the protocol's `Device`, and what a device reports.
-pub const CAPACITIES: [usize; NODES] = [
-    CHASE_RULES,
-    ESCAPE_RULES,
-    AVOID_RULES,
-    SELECT_RULES,
-    FINAL_RULES,
-];
+pub const CAPACITIES: [usize; NODES] = [RULES_PER_SYSTEM; NODES];
 
 /// The classifiers of the whole hierarchy (the monolithic baseline's size).
-pub const TOTAL_RULES: usize =
-    CHASE_RULES + ESCAPE_RULES + AVOID_RULES + SELECT_RULES + FINAL_RULES;
+pub const TOTAL_RULES: usize = RULES_PER_SYSTEM * NODES;
 
 /// The shipped parameters for the robot's classifier systems.
 ///
