@@ -37,7 +37,9 @@ fn decide<S: Strength>(controller: &mut impl Controller<S>, seed: u64) {
 fn load<S: Strength>(header: &Header, body: &[u8]) {
     match header.mode {
         TrainMode::Monolithic => {
-            let Ok(rules) = decode_body::<RuleBase<S, 320>>(header, body) else {
+            let Ok(rules) =
+                decode_body::<RuleBase<S, { lcs_nostd::robot::TOTAL_RULES }>>(header, body)
+            else {
                 return;
             };
             let Ok(mut robot) = RobotMonolithic::<S>::new(header.params, header.seed) else {
@@ -48,7 +50,7 @@ fn load<S: Strength>(header: &Header, body: &[u8]) {
             }
         }
         TrainMode::Modular | TrainMode::Holistic => {
-            let decoded = decode_body::<HierarchyRules<S, 64, 64, 64, 64, 64>>(header, body);
+            let decoded = decode_body::<HierarchyRules<S>>(header, body);
             let Ok(rules) = decoded else {
                 return;
             };
