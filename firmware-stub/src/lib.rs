@@ -19,10 +19,11 @@
 //! **Board**: one module per board in `src/boards/`, chosen by the one
 //! `board-*` feature in the block below ([`board`]); `build.rs` picks its
 //! memory layout, `memory-<board>.x`. A board module provides `NAME`,
-//! `CORE_CLOCK_HZ`, `RAM_BYTES`, `UNMAPPED`, a `Board` with `take()` and a `ticks`
-//! field ([`ticks::Ticks`]), and, if it has the link's UART (feature
-//! `link-uart`), a `uart` field of type `Uart` (`embedded-io`, plus
-//! `take_rx_overrun`). It records its QEMU machine and clock in the ELF
+//! `CORE_CLOCK_HZ`, `RAM_BYTES`, `UNMAPPED`, and `Board::take()`, which
+//! sets up the one [`Board`] every board shares (its `ticks`,
+//! [`ticks::Ticks`], and, if the board has the link's UART, feature
+//! `link-uart`, its `uart` of the board's type `Uart`: `embedded-io`, plus
+//! `take_rx_overrun`); it re-exports `Board`. It records its QEMU machine and clock in the ELF
 //! with [`board_note!`]. A second board is a new file, a memory layout and
 //! a feature.
 //!
@@ -58,9 +59,20 @@ mod boards {
             );
         }
     }
+
+    /// The board's peripherals the firmware uses, each with one owner: what
+    /// the board module's `Board::take` sets up (`board::Board` too).
+    pub struct Board {
+        /// The link's UART (a board with the feature `link-uart`).
+        #[cfg(feature = "link-uart")]
+        pub uart: board::Uart,
+        /// SysTick, free-running for cycle measurement.
+        pub ticks: crate::ticks::Ticks,
+    }
 }
 /// The board this build is for (see the crate docs).
 pub use boards::board;
+pub use boards::Board;
 
 #[cfg(any(
     all(feature = "f32", feature = "f64"),

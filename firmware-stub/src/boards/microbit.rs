@@ -5,6 +5,7 @@
 //! not build for this board.
 
 pub use crate::ticks::Ticks;
+pub use crate::Board;
 
 /// The board's name, as the programs print it.
 pub const NAME: &str = "micro:bit";
@@ -19,12 +20,6 @@ pub const RAM_BYTES: usize = 16 * 1024;
 pub const UNMAPPED: usize = 0x3000_0000;
 
 crate::board_note!("microbit", CORE_CLOCK_HZ);
-
-/// The board's peripherals the firmware uses, each with one owner.
-pub struct Board {
-    /// SysTick, free-running for cycle measurement.
-    pub ticks: Ticks,
-}
 
 impl Board {
     /// Sets up SysTick; `None` on a second call (it takes the core

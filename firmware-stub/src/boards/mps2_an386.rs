@@ -8,6 +8,7 @@
 mod uart;
 
 pub use crate::ticks::Ticks;
+pub use crate::Board;
 /// The link's UART: UART0.
 pub type Uart = uart::Uart0;
 
@@ -24,17 +25,10 @@ pub const UNMAPPED: usize = 0xFFFF_FFF0;
 
 crate::board_note!("mps2-an386", CORE_CLOCK_HZ);
 
-/// The board's peripherals the firmware uses, each with one owner.
-pub struct Board {
-    /// UART0, set up for 115200 baud, polled.
-    pub uart: Uart,
-    /// SysTick, free-running for cycle measurement.
-    pub ticks: Ticks,
-}
-
 impl Board {
-    /// Sets up UART0 and SysTick; `None` on a second call (it takes the core
-    /// peripherals through [`cortex_m::Peripherals::take`]).
+    /// Sets up UART0 (115200 baud, polled) and SysTick; `None` on a second
+    /// call (it takes the core peripherals through
+    /// [`cortex_m::Peripherals::take`]).
     pub fn take() -> Option<Self> {
         let core = cortex_m::Peripherals::take()?;
         Some(Board {
