@@ -1,5 +1,9 @@
-//! The console, QEMU's stdout through semihosting (run QEMU with
-//! `-semihosting-config enable=on,target=native`), and the end of a run.
+//! The console and the end of a run. Its transport is the board's, chosen
+//! here and nowhere else, by the feature the board feature sets:
+//!
+//! - `console-semihosting` (the QEMU boards): semihosting, QEMU's stdout (run
+//!   QEMU with `-semihosting-config enable=on,target=native`); the end of a
+//!   run ends QEMU with the program's status.
 //!
 //! A program's console carries one format, never both: text lines
 //! ([`text`]: self-test, measure, uart-echo, fault), which the host reads as
@@ -16,6 +20,22 @@
 pub mod defmt;
 pub mod text;
 
+use core::sync::atomic::{AtomicBool, Ordering};
+
+cfg_if::cfg_if! {
+    if #[cfg(feature = "console-semihosting")] {
+        mod semihosting;
+        use semihosting as transport;
+    } else {
+        compile_error!("the board feature sets the console: console-semihosting");
+    }
+}
+
+/// Ends the run with status 0 (`success`) or 1: QEMU exits with it.
+pub use transport::exit;
+/// One text line on the console ([`text::log`]).
+use transport::line;
+
 /// Registers the panic and HardFault handlers of console `text` or
 /// `defmt` in a program: both report on that console and fail the run.
 #[macro_export]
@@ -26,27 +46,8 @@ macro_rules! console_handlers {
             $crate::console::$format::hard_fault(frame)
         }
 
-        #[panic_handler]
-        fn panic(info: &core::panic::PanicInfo) -> ! {
-            $crate::console::$format::panic(info)
-        }
+        $crate::__console_panic_handler!($format);
     };
-}
-
-use core::sync::atomic::{AtomicBool, Ordering};
-use cortex_m_semihosting::debug;
-
-/// Ends the QEMU run with exit status 0 (`success`) or 1.
-pub fn exit(success: bool) -> ! {
-    debug::exit(if success {
-        debug::EXIT_SUCCESS
-    } else {
-        debug::EXIT_FAILURE
-    });
-    // Without a semihosting host, `exit` returns: park the core.
-    loop {
-        cortex_m::asm::wfi();
-    }
 }
 
 /// Whether this is the first panic: a panic while reporting one (say,
@@ -57,4 +58,22 @@ fn first_panic() -> bool {
     let first = !PANICKING.load(Ordering::Relaxed);
     PANICKING.store(true, Ordering::Relaxed);
     first
+}
+
+/// Tells the semihosting host (QEMU) that the program ended, with status 0 (`success`) or 1. Returns if the
+/// host lets the program go on.
+fn semihosting_exit(success: bool) {
+    use cortex_m_semihosting::debug;
+    debug::exit(if success {
+        debug::EXIT_SUCCESS
+    } else {
+        debug::EXIT_FAILURE
+    });
+}
+
+/// Parks the core for good.
+fn park() -> ! {
+    loop {
+        cortex_m::asm::wfi();
+    }
 }

@@ -1,11 +1,9 @@
-//! The defmt console: `defmt` frames over semihosting (`defmt-semihosting`,
-//! the global logger), decoded on the host with the ELF's table. Log with
-//! `defmt`'s macros.
+//! The defmt console: `defmt` frames through the board's transport (the
+//! global logger: `defmt-semihosting` on QEMU), decoded on the host with the
+//! ELF's table. Log with `defmt`'s macros.
 
 use core::panic::PanicInfo;
 use cortex_m_rt::ExceptionFrame;
-// The defmt global logger: frames go to the semihosting console.
-use defmt_semihosting as _;
 
 /// Reports a panic as an `error` frame (file, line, message) and ends the
 /// run with failure.
