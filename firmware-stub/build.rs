@@ -1,5 +1,6 @@
 //! Copies the board's memory layout, `memory-<board>.x` for the one
-//! `board-<board>` feature (`memory-mps2-an386.x`, `memory-microbit.x`), to
+//! `board-<board>` feature (`memory-mps2-an386.x`, `memory-microbit.x`,
+//! `memory-microbit-v2.x`), to
 //! `$OUT_DIR/memory.x` where cortex-m-rt's `link.x` INCLUDEs it, and passes
 //! `-Tlink.x` and defmt's `-Tdefmt.x` for the programs only, so no RUSTFLAGS
 //! or `.cargo/config` is needed; and makes the linker keep the board note
@@ -23,7 +24,8 @@ fn main() {
     let [board] = &boards[..] else {
         panic!(
             "firmware-stub needs exactly one board feature (board-mps2-an386, the default, \
-             or --no-default-features --features board-microbit); got {boards:?}"
+             or --no-default-features --features board-microbit or board-microbit-v2); \
+             got {boards:?}"
         );
     };
     let memory = format!("memory-{board}.x");

@@ -1,6 +1,6 @@
 //! Firmware for the learning-classifier controller on a Cortex-M (QEMU
-//! `mps2-an386`, and `microbit` for some programs): the library the
-//! programs in `src/bin/` share. Each program is its own ELF:
+//! `mps2-an386`, `microbit` for some programs, and the real BBC micro:bit
+//! v2): the library the programs in `src/bin/` share. Each program is its own ELF:
 //! - `link`: the device end of the serial link, the robot hierarchy
 //!   (5 x 64 classifiers) in static memory answering the host's frames on
 //!   UART0 (`lcs_nostd::protocol::Device`), logging with defmt;
@@ -13,8 +13,8 @@
 //! - `fault`: reads an invalid address, so the HardFault handler reports it
 //!   and ends the run with failure (`cargo xtask fault-check`).
 //!
-//! Run one under QEMU with `cargo xtask run <program>` (README, "The thumb
-//! target").
+//! Run one under QEMU with `cargo xtask run <program>`, or on a micro:bit v2
+//! with `cargo xtask flash <program>` (probe-rs; README, "The thumb target").
 //!
 //! **Board**: one module per board in `src/boards/`, chosen by the one
 //! `board-*` feature in the block below ([`board`]); `build.rs` picks its
@@ -23,12 +23,13 @@
 //! sets up the one [`Board`] every board shares (its `ticks`,
 //! [`ticks::Ticks`], and, if the board has the link's UART, feature
 //! `link-uart`, its `uart` of the board's type `Uart`: `embedded-io`, plus
-//! `take_rx_overrun`); it re-exports `Board`. It records its QEMU machine and clock in the ELF
-//! with [`board_note!`]. A second board is a new file, a memory layout and
-//! a feature.
+//! `take_rx_overrun`); it re-exports `Board`. It records its QEMU machine, or for real hardware its
+//! probe-rs chip, and its clock in the ELF with [`board_note!`]. Another
+//! board is a new file, a memory layout and a feature.
 //!
-//! **Console**: semihosting, one format per program ([`console`]): text
-//! lines or defmt frames. Every program registers the panic and HardFault
+//! **Console**: one format per program ([`console`]), text lines or defmt
+//! frames, over semihosting on the QEMU boards and RTT on real hardware (the
+//! board feature picks it). Every program registers the panic and HardFault
 //! handlers of its format, so a fault is reported and ends the run instead
 //! of hanging.
 
@@ -44,18 +45,31 @@ pub mod measure;
 pub mod self_test;
 pub mod ticks;
 
+#[cfg(any(
+    all(feature = "board-mps2-an386", feature = "board-microbit"),
+    all(feature = "board-mps2-an386", feature = "board-microbit-v2"),
+    all(feature = "board-microbit", feature = "board-microbit-v2"),
+))]
+compile_error!(
+    "the board features exclude each other: enable exactly one (board-mps2-an386 is the \
+     default; use --no-default-features for board-microbit or board-microbit-v2)"
+);
+
 mod boards {
     cfg_if::cfg_if! {
-        if #[cfg(all(feature = "board-mps2-an386", not(feature = "board-microbit")))] {
+        if #[cfg(feature = "board-mps2-an386")] {
             pub mod mps2_an386;
             pub use mps2_an386 as board;
-        } else if #[cfg(all(feature = "board-microbit", not(feature = "board-mps2-an386")))] {
+        } else if #[cfg(feature = "board-microbit")] {
             pub mod microbit;
             pub use microbit as board;
+        } else if #[cfg(feature = "board-microbit-v2")] {
+            pub mod microbit_v2;
+            pub use microbit_v2 as board;
         } else {
             compile_error!(
                 "enable exactly one board feature: board-mps2-an386 (the default) \
-                 or, with --no-default-features, board-microbit"
+                 or, with --no-default-features, board-microbit or board-microbit-v2"
             );
         }
     }
@@ -101,19 +115,30 @@ pub const CLASSIFIERS: usize = 64;
 
 /// Records the board in the ELF for the host, at no cost in flash or RAM: a
 /// section `.firmware_board` that is not loaded, holding
-/// `qemu-machine=<machine> core-clock-hz=<hz>`. `cargo xtask qemu` boots the
-/// ELF on that QEMU machine, and `cargo xtask measure` turns SysTick ticks
-/// into time with that clock. `build.rs` makes the linker keep it in every
-/// program (`--undefined=__firmware_board_note`), even one that uses
-/// nothing else from the board module.
+/// `qemu-machine=<machine> core-clock-hz=<hz>` for a board that QEMU
+/// emulates (`board_note!("<machine>", hz)`), or
+/// `board=<board> probe-rs-chip=<chip> core-clock-hz=<hz>` for real hardware
+/// (`board_note!(board = "<board>", probe_rs_chip = "<chip>", hz)`, the
+/// board as its feature names it). `cargo xtask qemu` boots the ELF on that
+/// QEMU machine, or refuses a hardware board's with how to run it there
+/// (`cargo xtask flash`, which gives probe-rs that chip), and `cargo xtask
+/// measure` turns SysTick ticks into time with that clock. `build.rs` makes
+/// the linker keep it in every program (`--undefined=__firmware_board_note`),
+/// even one that uses nothing else from the board module.
 #[macro_export]
 macro_rules! board_note {
+    (board = $board:literal, probe_rs_chip = $chip:literal, $core_clock_hz:expr) => {
+        $crate::board_note!(@note "board=", $board, " probe-rs-chip=", $chip; $core_clock_hz);
+    };
     ($machine:literal, $core_clock_hz:expr) => {
+        $crate::board_note!(@note "qemu-machine=", $machine; $core_clock_hz);
+    };
+    (@note $($text:literal),+; $core_clock_hz:expr) => {
         core::arch::global_asm!(
             ".pushsection .firmware_board,\"\",%progbits",
             ".globl __firmware_board_note",
             "__firmware_board_note:",
-            concat!(".ascii \"qemu-machine=", $machine, " core-clock-hz={hz}\\n\""),
+            concat!(".ascii \"", $($text,)+ " core-clock-hz={hz}\\n\""),
             ".popsection",
             hz = const $core_clock_hz,
         );

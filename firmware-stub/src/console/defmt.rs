@@ -1,6 +1,7 @@
 //! The defmt console: `defmt` frames through the board's transport (the
-//! global logger: `defmt-semihosting` on QEMU), decoded on the host with the
-//! ELF's table. Log with `defmt`'s macros.
+//! global logger: `defmt-semihosting` on QEMU, `defmt-rtt` on real
+//! hardware), decoded on the host with the ELF's table. Log with `defmt`'s
+//! macros.
 
 use core::panic::PanicInfo;
 use cortex_m_rt::ExceptionFrame;

@@ -2,9 +2,11 @@
 //! (5 x 64 classifiers) lives in static memory and answers the host's
 //! frames on UART0 (`lcs_nostd::protocol::Device`), no heap.
 //!
-//! It logs with `defmt` on the semihosting console: boot, session events
-//! ([`session`]), panics and faults. Decode it with the ELF: `cargo xtask
-//! qemu` (the runner) or `host_sim::target_log`.
+//! It logs with `defmt` on the board's console (semihosting on QEMU, RTT on
+//! the micro:bit v2): boot, session events ([`session`]), panics and faults.
+//! Decode it with the ELF: `cargo xtask qemu` (the runner),
+//! `host_sim::target_log`, or on the board `probe-rs run` (`cargo xtask
+//! flash`).
 
 #![no_std]
 #![no_main]
