@@ -11,6 +11,9 @@ pub const M4F: &str = "thumbv7em-none-eabihf";
 pub const M0: &str = "thumbv6m-none-eabi";
 /// The board a build is for unless told otherwise (the crate's default feature).
 pub const DEFAULT_BOARD: &str = "mps2-an386";
+/// The real board: the BBC micro:bit v2 (nRF52833, Cortex-M4F), flashed
+/// with probe-rs; no QEMU machine.
+pub const MICROBIT_V2: &str = "microbit-v2";
 /// Where the link program's release ELFs are kept, one per numeric type
 /// (host-sim's `--link qemu` and the HIL tests boot them).
 pub const LINK_ELF_DIR: &str = "target/thumb/elf";

@@ -6,6 +6,7 @@
 //! cargo xtask build-firmware                       # every thumb build; link ELFs in target/thumb/elf/
 //! cargo xtask run self-test                        # build a firmware program, boot it under QEMU
 //! cargo xtask run measure --target thumbv6m-none-eabi --board microbit --release
+//! cargo xtask flash link --release                 # the micro:bit v2 through probe-rs (real board)
 //! cargo xtask qemu target/thumb/elf/firmware-stub-i16f16.elf   # boot an ELF (the cargo runner)
 //! cargo xtask target-figures --json                # flash, RAM and instructions per step
 //! ```
@@ -46,6 +47,11 @@ enum Task {
     /// Builds a firmware program (src/bin/) and boots it under QEMU through
     /// cargo's runner; exits with the firmware's status.
     Run(tasks::RunArgs),
+    /// Builds a firmware program for a real board (the micro:bit v2) and
+    /// runs it there with `probe-rs run --chip <the ELF's chip>`: flashed,
+    /// its RTT log shown; exits with the firmware's status. Needs probe-rs
+    /// and the board on USB.
+    Flash(tasks::FlashArgs),
     /// Boots a firmware ELF under QEMU (the cargo runner of the thumb
     /// targets): text passes through, a defmt log is decoded with the ELF;
     /// exits with the firmware's status.
@@ -121,6 +127,7 @@ fn main() -> ExitCode {
     let result = match cli.task {
         Task::BuildFirmware => tasks::build_firmware(),
         Task::Run(args) => tasks::run(&args),
+        Task::Flash(args) => tasks::flash(&args),
         Task::Qemu(args) => qemu::runner(&args),
         Task::UartEchoCheck { bytes, seed } => uart_echo::check(bytes, seed),
         Task::FaultCheck => tasks::fault_check(),

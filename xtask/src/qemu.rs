@@ -5,7 +5,10 @@
 //! (`-semihosting-config enable=on,target=native`), so QEMU's exit status
 //! is the firmware's and its stdout the firmware's console. The machine is
 //! the one the ELF's board note names (`.firmware_board`, written by the
-//! firmware's `board_note!`), `mps2-an386` for an ELF without one. A console
+//! firmware's `board_note!`), `mps2-an386` for an ELF without one. An ELF
+//! whose note names a probe-rs chip instead is for real hardware (the
+//! micro:bit v2): it is refused, with how to flash it (`cargo xtask flash`).
+//! A console
 //! of defmt frames (the ELF has a non-empty defmt table: the link program) is
 //! decoded with the ELF's table into lines `LEVEL message (file:line)`;
 //! text passes through as it is. `host_sim::target_log` decodes the same
@@ -26,21 +29,41 @@ pub const DEFAULT_MACHINE: &str = "mps2-an386";
 /// What a firmware's board note says (see the module docs).
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct BoardNote {
-    /// The QEMU `-machine`.
-    pub machine: String,
+    /// Where the board runs: under QEMU, or on the hardware through probe-rs.
+    pub runs_on: RunsOn,
     /// The core clock SysTick counts, in Hz.
     pub core_clock_hz: u64,
 }
 
+/// Where a board runs, from its board note.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum RunsOn {
+    /// QEMU's `-machine` (`qemu-machine=`).
+    Qemu(String),
+    /// Real hardware, flashed and run by probe-rs with this `--chip`
+    /// (`probe-rs-chip=`); `board=` names the firmware's board, if given.
+    Hardware {
+        /// The probe-rs chip, such as `nRF52833_xxAA`.
+        chip: String,
+        /// The firmware's board (its `board-*` feature without the prefix).
+        board: Option<String>,
+    },
+}
+
 impl BoardNote {
-    /// The section's text: `qemu-machine=M core-clock-hz=N`, fields in any
-    /// order, unknown ones ignored.
+    /// The section's text: `qemu-machine=M core-clock-hz=N`, or
+    /// `board=B probe-rs-chip=C core-clock-hz=N` for real hardware; fields in
+    /// any order, unknown ones ignored.
     pub fn parse(text: &str) -> Result<Self> {
         let mut machine = None;
+        let mut chip = None;
+        let mut board = None;
         let mut clock = None;
         for field in text.split_whitespace() {
             match field.split_once('=') {
                 Some(("qemu-machine", value)) => machine = Some(value.to_string()),
+                Some(("probe-rs-chip", value)) => chip = Some(value.to_string()),
+                Some(("board", value)) => board = Some(value.to_string()),
                 Some(("core-clock-hz", value)) => {
                     clock =
                         Some(value.parse::<u64>().map_err(|_| {
@@ -50,12 +73,20 @@ impl BoardNote {
                 _ => {}
             }
         }
-        match (machine, clock) {
-            (Some(machine), Some(core_clock_hz)) if core_clock_hz > 0 => Ok(BoardNote {
-                machine,
+        let runs_on = match (machine, chip) {
+            (Some(machine), None) => Some(RunsOn::Qemu(machine)),
+            (None, Some(chip)) => Some(RunsOn::Hardware { chip, board }),
+            _ => None,
+        };
+        match (runs_on, clock) {
+            (Some(runs_on), Some(core_clock_hz)) if core_clock_hz > 0 => Ok(BoardNote {
+                runs_on,
                 core_clock_hz,
             }),
-            _ => bail!("board note {text:?}: want qemu-machine=... core-clock-hz=..."),
+            _ => bail!(
+                "board note {text:?}: want qemu-machine=... or probe-rs-chip=..., \
+                 and core-clock-hz=..."
+            ),
         }
     }
 
@@ -134,13 +165,34 @@ pub struct Qemu {
 }
 
 impl Qemu {
-    /// QEMU for `elf` on the machine its board note names.
+    /// QEMU for `elf` on the machine its board note names; an error that
+    /// says how to run it instead if it is for real hardware.
     pub fn for_elf(elf: &Path) -> Result<Self> {
         let note = BoardNote::of_elf(&read_elf(elf)?)
             .map_err(|e| Error(format!("{}: {e}", elf.display())))?;
+        let machine = match note.map(|note| note.runs_on) {
+            None => DEFAULT_MACHINE.to_string(),
+            Some(RunsOn::Qemu(machine)) => machine,
+            Some(RunsOn::Hardware { chip, board }) => {
+                let board = board.as_deref().unwrap_or("BOARD");
+                // Cargo names a program's ELF after it, without an extension.
+                let program = match (elf.file_name(), elf.extension()) {
+                    (Some(name), None) => name.to_string_lossy(),
+                    _ => "PROGRAM".into(),
+                };
+                bail!(
+                    "{elf}: this program is for the board {board}, real hardware with no QEMU \
+                     machine: it runs on the board, flashed by probe-rs. Connect the board and run\n  \
+                     cargo xtask flash {program} --board {board}\n\
+                     or, with this ELF,\n  \
+                     probe-rs run --chip {chip} {elf}",
+                    elf = elf.display()
+                )
+            }
+        };
         Ok(Qemu {
             elf: elf.to_owned(),
-            machine: note.map_or_else(|| DEFAULT_MACHINE.to_string(), |n| n.machine),
+            machine,
             icount: false,
             uart: Uart::Default,
         })
@@ -445,17 +497,31 @@ mod tests {
         assert_eq!(
             BoardNote::parse("qemu-machine=mps2-an386 core-clock-hz=25000000\n").unwrap(),
             BoardNote {
-                machine: "mps2-an386".into(),
+                runs_on: RunsOn::Qemu("mps2-an386".into()),
                 core_clock_hz: 25_000_000
             }
         );
         assert_eq!(
             BoardNote::parse("core-clock-hz=16000000 later=1 qemu-machine=microbit")
                 .unwrap()
-                .machine,
-            "microbit"
+                .runs_on,
+            RunsOn::Qemu("microbit".into())
+        );
+        assert_eq!(
+            BoardNote::parse(
+                "board=microbit-v2 probe-rs-chip=nRF52833_xxAA core-clock-hz=64000000"
+            )
+            .unwrap(),
+            BoardNote {
+                runs_on: RunsOn::Hardware {
+                    chip: "nRF52833_xxAA".into(),
+                    board: Some("microbit-v2".into())
+                },
+                core_clock_hz: 64_000_000
+            }
         );
         assert!(BoardNote::parse("qemu-machine=microbit").is_err());
+        assert!(BoardNote::parse("qemu-machine=x probe-rs-chip=y core-clock-hz=1").is_err());
         assert!(BoardNote::parse("qemu-machine=x core-clock-hz=fast").is_err());
         assert!(BoardNote::parse("qemu-machine=x core-clock-hz=0").is_err());
     }

@@ -1,11 +1,11 @@
 //! The tasks that build firmware and run it: `build-firmware`, `run`,
-//! `fault-check`, `measure`, `target-cost`, `target-figures`,
+//! `flash`, `fault-check`, `measure`, `target-cost`, `target-figures`,
 //! `size-report`, `thumb-cargo`.
 
 use crate::error::{bail, Context, Result};
-use crate::firmware::{link_elf, Build, Numeric, DEFAULT_BOARD, M0, M4F};
+use crate::firmware::{link_elf, Build, Numeric, DEFAULT_BOARD, M0, M4F, MICROBIT_V2};
 use crate::measure::{ns_per_tick, Readings};
-use crate::qemu::{BoardNote, Qemu, QemuOptions};
+use crate::qemu::{BoardNote, Qemu, QemuOptions, RunsOn};
 use crate::size::Sizes;
 use crate::toolchain::{self, Toolchain};
 use std::process::Stdio;
@@ -78,9 +78,10 @@ fn copy_atomically(from: &std::path::Path, to: &std::path::Path) -> Result<()> {
     std::fs::rename(&partial, to).context(|| format!("cannot write {}", to.display()))
 }
 
-/// `run`'s arguments.
+/// Which firmware program to build, and how: `run`'s and `flash`'s
+/// arguments.
 #[derive(Debug, clap::Args)]
-pub struct RunArgs {
+pub struct ProgramArgs {
     /// The program (firmware-stub/src/bin/): link, self-test, measure,
     /// uart-echo, fault.
     pub program: String,
@@ -93,31 +94,48 @@ pub struct RunArgs {
     /// The controller's numeric type.
     #[arg(long, value_enum, default_value = "i16f16")]
     pub numeric: Numeric,
-    /// The board (a firmware feature `board-<BOARD>`): mps2-an386 or microbit.
-    #[arg(long, default_value = DEFAULT_BOARD)]
-    pub board: String,
+    /// The board (a firmware feature `board-<BOARD>`): mps2-an386 or
+    /// microbit under QEMU, microbit-v2 on the hardware (default:
+    /// mps2-an386 for `run`, microbit-v2 for `flash`).
+    #[arg(long)]
+    pub board: Option<String>,
     /// More firmware features.
     #[arg(long, value_delimiter = ',')]
     pub features: Vec<String>,
+}
+
+impl ProgramArgs {
+    /// The build of the program, on `default_board` unless `--board` says.
+    fn build<'a>(&'a self, default_board: &'a str) -> Build<'a> {
+        Build {
+            target: &self.target,
+            release: self.release,
+            numeric: self.numeric,
+            board: self.board.as_deref().unwrap_or(default_board),
+            bins: vec![&self.program],
+            features: self.features.clone(),
+            target_dir: None,
+            quiet: false,
+        }
+    }
+}
+
+/// `run`'s arguments.
+#[derive(Debug, clap::Args)]
+pub struct RunArgs {
+    #[command(flatten)]
+    pub program: ProgramArgs,
     #[command(flatten)]
     pub qemu: QemuOptions,
 }
 
 /// `run`: `cargo run` of the program with this xtask as the runner (so that
 /// no second cargo starts inside the thumb toolchain's environment); the
-/// result is the firmware's exit status.
+/// result is the firmware's exit status. A program for the micro:bit v2
+/// builds, and the runner then says to flash it instead.
 pub fn run(args: &RunArgs) -> Result<i32> {
     let toolchain = Toolchain::detect()?;
-    let build = Build {
-        target: &args.target,
-        release: args.release,
-        numeric: args.numeric,
-        board: &args.board,
-        bins: vec![&args.program],
-        features: args.features.clone(),
-        target_dir: None,
-        quiet: false,
-    };
+    let build = args.program.build(DEFAULT_BOARD);
     let exe = std::env::current_exe().context(|| "cannot find the xtask binary".into())?;
     let mut runner = vec![exe.display().to_string(), "qemu".into()];
     runner.extend(args.qemu.to_args());
@@ -131,12 +149,63 @@ pub fn run(args: &RunArgs) -> Result<i32> {
     cargo_args.extend(build.args());
     cargo_args.extend([
         "--config".into(),
-        format!("target.{}.runner={runner}", args.target),
+        format!("target.{}.runner={runner}", build.target),
     ]);
     let status = toolchain
         .cargo(&cargo_args)
         .status()
         .context(|| "cannot run cargo".into())?;
+    Ok(status.code().unwrap_or(1))
+}
+
+/// `flash`'s arguments.
+#[derive(Debug, clap::Args)]
+pub struct FlashArgs {
+    #[command(flatten)]
+    pub program: ProgramArgs,
+    /// More arguments for `probe-rs run`, after `--` (such as `--probe
+    /// VID:PID` or `--connect-under-reset`).
+    #[arg(last = true)]
+    pub probe_rs_args: Vec<String>,
+}
+
+/// `flash`: builds the program for a real board (the micro:bit v2 unless
+/// `--board` says), then `probe-rs run --chip CHIP ELF` with the chip its
+/// board note names: probe-rs flashes it, shows its RTT log decoded, and
+/// exits with the firmware's status (a semihosting exit) or on Ctrl-C.
+/// Fails, saying so and how to flash the ELF by hand, if probe-rs is not
+/// installed.
+pub fn flash(args: &FlashArgs) -> Result<i32> {
+    let toolchain = Toolchain::detect()?;
+    let build = args.program.build(MICROBIT_V2);
+    build.run(&toolchain)?;
+    let elf = build.elf(&args.program.program);
+    let chip = match BoardNote::of_elf_file(&elf)?.runs_on {
+        RunsOn::Hardware { chip, .. } => chip,
+        RunsOn::Qemu(machine) => bail!(
+            "board {} runs under QEMU (machine {machine}), not on hardware: \
+             cargo xtask run {} --board {}",
+            build.board,
+            args.program.program,
+            build.board
+        ),
+    };
+    let by_hand = format!("probe-rs run --chip {chip} {}", elf.display());
+    let Some(probe_rs) = toolchain::find_on_path("probe-rs") else {
+        bail!(
+            "probe-rs is not installed (no probe-rs on PATH), so nothing was flashed.\n  \
+             Install it with `cargo install probe-rs-tools --locked` (https://probe.rs),\n  \
+             connect the board over USB and run this again, or flash the ELF just built with\n    \
+             {by_hand}"
+        );
+    };
+    println!("+ {by_hand} {}", args.probe_rs_args.join(" "));
+    let status = std::process::Command::new(probe_rs)
+        .args(["run", "--chip", &chip])
+        .args(&args.probe_rs_args)
+        .arg(&elf)
+        .status()
+        .context(|| "cannot run probe-rs".into())?;
     Ok(status.code().unwrap_or(1))
 }
 
@@ -224,8 +293,10 @@ pub fn measure_runs(m0: bool) -> Vec<MeasureRun> {
 pub struct Measured {
     /// What ran.
     pub run: MeasureRun,
-    /// The board note of the ELF (machine, clock).
-    pub note: BoardNote,
+    /// The QEMU machine it ran on.
+    pub machine: String,
+    /// The core clock from the ELF's board note, in Hz.
+    pub core_clock_hz: u64,
     /// The firmware's output.
     pub readings: Readings,
 }
@@ -233,7 +304,7 @@ pub struct Measured {
 impl Measured {
     /// Nanoseconds per SysTick tick on this run's board.
     pub fn ns_per_tick(&self) -> f64 {
-        ns_per_tick(self.note.core_clock_hz)
+        ns_per_tick(self.core_clock_hz)
     }
 
     /// The mean instructions of figure `name`.
@@ -273,7 +344,8 @@ fn measure_one(
     Ok((
         Measured {
             run,
-            note,
+            machine: qemu.machine,
+            core_clock_hz: note.core_clock_hz,
             readings,
         },
         status,
@@ -292,7 +364,7 @@ pub fn measure(m0: bool) -> Result<Vec<Measured>> {
             run.target,
             run.numeric.name(),
             run.board,
-            measured.note.machine,
+            measured.machine,
             crate::measure::ns_per_instruction()
         );
         for line in &measured.readings.other {
