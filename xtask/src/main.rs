@@ -39,8 +39,9 @@ struct Cli {
 #[derive(Debug, Subcommand)]
 enum Task {
     /// Every thumb build: lcs-nostd (v7em, v7em+defmt, v6m), every firmware
-    /// program (debug, both targets, and the micro:bit board), and the
-    /// release link program, whose ELFs go to
+    /// program (debug, both targets, and the micro:bit and micro:bit v2
+    /// boards), and the release link program (the micro:bit v2's too),
+    /// whose ELFs for the default board go to
     /// target/thumb/elf/firmware-stub-{i16f16,f32}.elf.
     #[command(visible_alias = "thumb-build")]
     BuildFirmware,

@@ -44,18 +44,30 @@ pub fn build_firmware() -> Result<i32> {
     build_echoed(&toolchain, &lib(M4F, &["defmt"]))?;
     build_echoed(&toolchain, &lib(M0, &[]))?;
 
-    // Every program (debug). The second board first: the builds for the
+    // Every program (debug). The other boards first: the builds for the
     // default board that follow leave their ELFs where `run` and `qemu`
-    // look (target/thumb/<target>/debug/<program>).
+    // look (target/thumb/<target>/debug/<program>). The micro:bit v2 is
+    // built, not run: it needs the board.
     let microbit = Build {
         board: "microbit",
         ..Build::new(M0)
     };
     build_echoed(&toolchain, &microbit.args())?;
     build_echoed(&toolchain, &Build::new(M0).args())?;
+    let microbit_v2 = Build {
+        board: MICROBIT_V2,
+        ..Build::new(M4F)
+    };
+    build_echoed(&toolchain, &microbit_v2.args())?;
     build_echoed(&toolchain, &Build::new(M4F).args())?;
 
-    // The link program (release), one ELF per numeric type, for the HIL tests.
+    // The link program (release): the micro:bit v2's, then one ELF per
+    // numeric type on the default board for the HIL tests.
+    let link_v2 = Build {
+        board: MICROBIT_V2,
+        ..Build::release_bin(M4F, "link", Numeric::I16f16)
+    };
+    build_echoed(&toolchain, &link_v2.args())?;
     let dir = toolchain::root().join(crate::firmware::LINK_ELF_DIR);
     std::fs::create_dir_all(&dir).context(|| format!("cannot create {}", dir.display()))?;
     for numeric in [Numeric::I16f16, Numeric::F32] {
