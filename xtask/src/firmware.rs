@@ -13,6 +13,9 @@ pub const M4F: &str = "thumbv7em-none-eabihf";
 pub const M0: &str = "thumbv6m-none-eabi";
 /// The board a build is for unless told otherwise (the crate's default feature).
 pub const DEFAULT_BOARD: &str = "mps2-an386";
+/// The real board: the BBC micro:bit v2 (nRF52833, Cortex-M4F), flashed
+/// with probe-rs; no QEMU machine.
+pub const MICROBIT_V2: &str = "microbit-v2";
 
 /// The firmware feature that picks `numeric` as the controller's strength
 /// type, none for I16F16, the firmware's default.
