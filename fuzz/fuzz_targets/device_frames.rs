@@ -24,7 +24,7 @@ use libfuzzer_sys::fuzz_target;
 
 /// The device and what the harness knows of it.
 struct Harness {
-    device: Device<I16F16, 64>,
+    device: Device<I16F16>,
     /// Decodes the same bytes as the device, to count its frames.
     mirror: Decoder,
     /// The sequence number the session expects next.

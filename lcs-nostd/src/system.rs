@@ -177,17 +177,10 @@ impl<S: Strength, const N: usize> ClassifierSystem<S, N> {
     ///
     /// # Errors
     ///
-    /// [`Error::Width`] for a shape of a width outside 1 to 32 or a number
-    /// of conditions outside 1 to [`MAX_CONDITIONS`], and [`Error::Param`]
-    /// for parameters out of range or not representable in `S`
-    /// ([`Params::validate_for`]).
+    /// [`Error::Param`] for parameters out of range or not representable in
+    /// `S` ([`Params::validate_for`]). (Every [`Shape`] is valid.)
     pub fn empty(shape: Shape, params: Params, seed: u64) -> Result<Self, Error> {
         let () = Self::CAPACITY_FITS_INDICES;
-        Shape::with_conditions(
-            shape.conditions(),
-            shape.condition_bits(),
-            shape.action_bits(),
-        )?;
         params.validate_for::<S>()?;
         Ok(Self {
             shape,
@@ -233,6 +226,9 @@ impl<S: Strength, const N: usize> ClassifierSystem<S, N> {
         }
         let covered = self.prepare(messages, learning);
         let Some((top, greedy)) = self.decide(messages, learning, covered) else {
+            if !learning {
+                self.previous.clear();
+            }
             return Ok(self.nothing_matched(covered.is_some(), messages));
         };
         let decision = self.decision(top, greedy, messages, covered.is_some());
@@ -603,9 +599,16 @@ impl<S: Strength, const N: usize> ClassifierSystem<S, N> {
                 best = Some((index as u16, b, sources));
             }
         }
-        let Some((index, bid, source_slots)) = best else {
+        let Some((index, _, source_slots)) = best else {
             return self.nothing_matched(false, list);
         };
+        // Taken again, as the general path's decision does: the same
+        // strength arithmetic and so the same counts.
+        let bid = bid_at(
+            self.population[index as usize].strength,
+            self.bid_rates[index as usize],
+            &mut self.stats.arith,
+        );
         let bits = posted_bits(&self.population, self.shape, index, source_slots, list);
         let action = Message::raw(bits, self.shape.action_bits());
         Decision {

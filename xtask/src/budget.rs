@@ -168,6 +168,14 @@ pub fn check(update: bool) -> Result<i32> {
         if !status.success() {
             bail!("{core}: the measure program failed ({status})");
         }
+        let calibration = run.readings.calibration(run.ns_per_tick())?;
+        if !calibration.ok {
+            bail!(
+                "{core}: the calibration gives {:.1} instructions for 1000 nops: \
+                 the ticks-to-instructions formula does not hold, so no figure can be judged",
+                calibration.instructions
+            );
+        }
         let figures = Figures::from_measured(|name| {
             run.mean(name)
                 .ok_or_else(|| crate::error::Error(format!("{core}: no `{name}` figure measured")))

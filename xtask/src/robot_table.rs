@@ -120,7 +120,14 @@ fn train(workdir: &Path, numeric: &str, seed: u64, extra: &[String]) -> Result<T
         .map(String::from)
         .into();
     args.push(seed.to_string());
-    args.extend(["--out".into(), out.display().to_string(), "--json".into()]);
+    // The unseen table trains the modes table's default runs again, into the
+    // same directories of this invocation's own workdir.
+    args.extend([
+        "--out".into(),
+        out.display().to_string(),
+        "--json".into(),
+        "--force".into(),
+    ]);
     args.extend_from_slice(extra);
     Ok(Trained {
         summary: host_sim(&args)?,

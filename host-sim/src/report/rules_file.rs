@@ -25,11 +25,12 @@ use serde::{de::DeserializeOwned, Deserialize, Serialize};
 /// First bytes of every rules file.
 pub const MAGIC: [u8; 4] = *b"LCSR";
 /// The most bytes a rules file may have (the largest rule base, the
-/// monolithic baseline's, takes about 15 KB).
+/// monolithic baseline's 240 rules, takes about 11 KB).
 pub const MAX_BYTES: u64 = 1 << 20;
 
-/// The format version this build writes and reads.
-pub const VERSION: u16 = 3;
+/// The format version this build writes and reads (4: 48 rules per
+/// system, `lcs_nostd::robot::RULES_PER_SYSTEM`; version 3 held 64).
+pub const VERSION: u16 = 4;
 
 /// What a rules file holds.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -232,7 +233,7 @@ mod tests {
         assert_eq!(error, RulesError::Version(2));
         assert_eq!(
             error.to_string(),
-            "rules file version 2, this build reads version 3"
+            "rules file version 2, this build reads version 4"
         );
     }
 
