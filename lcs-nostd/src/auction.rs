@@ -81,27 +81,37 @@ pub(crate) fn choose<S: Strength, const N: usize>(
 ) -> usize {
     match credit {
         Credit::Winner => pick::<S>(bids.len(), |i| bids[i].widen(), selection, rng),
-        Credit::ActionSet => {
-            // Sum the bids of each distinct action; remember its top bidder.
-            let mut actions: heapless::Vec<(u32, S::Wide, usize), N> = heapless::Vec::new();
-            for (slot, (&action, &b)) in posted.iter().zip(bids).enumerate() {
-                match actions.iter_mut().find(|(a, _, _)| *a == action) {
-                    Some((_, total, top)) => {
-                        *total = *total + b.widen();
-                        if b > bids[*top] {
-                            *top = slot;
-                        }
-                    }
-                    // Cannot overflow: there are at most N matched classifiers.
-                    None => {
-                        let _ = actions.push((action, b.widen(), slot));
-                    }
+        Credit::ActionSet => choose_action::<S, N>(posted, bids, selection, rng),
+    }
+}
+
+/// [`choose`] under [`Credit::ActionSet`]. Not inlined: its table of
+/// actions stays off the stack of a system that credits single winners.
+#[inline(never)]
+fn choose_action<S: Strength, const N: usize>(
+    posted: &[u32],
+    bids: &[S],
+    selection: Option<Selection>,
+    rng: &mut Xoshiro128,
+) -> usize {
+    // Sum the bids of each distinct action; remember its top bidder.
+    let mut actions: heapless::Vec<(u32, S::Wide, usize), N> = heapless::Vec::new();
+    for (slot, (&action, &b)) in posted.iter().zip(bids).enumerate() {
+        match actions.iter_mut().find(|(a, _, _)| *a == action) {
+            Some((_, total, top)) => {
+                *total = *total + b.widen();
+                if b > bids[*top] {
+                    *top = slot;
                 }
             }
-            let chosen = pick::<S>(actions.len(), |i| actions[i].1, selection, rng);
-            actions.get(chosen).map_or(0, |&(_, _, top)| top)
+            // Cannot overflow: there are at most N matched classifiers.
+            None => {
+                let _ = actions.push((action, b.widen(), slot));
+            }
         }
     }
+    let chosen = pick::<S>(actions.len(), |i| actions[i].1, selection, rng);
+    actions.get(chosen).map_or(0, |&(_, _, top)| top)
 }
 
 /// Index of the highest of `value(0..len)` (`selection == None` or

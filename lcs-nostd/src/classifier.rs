@@ -149,6 +149,16 @@ pub struct Shape {
     forward: bool,
 }
 
+impl Shape {
+    /// No conditions, no bits: a vacant system's, replaced before it runs.
+    pub(crate) const VACANT: Shape = Shape {
+        conditions: 0,
+        condition_bits: 0,
+        action_bits: 0,
+        forward: false,
+    };
+}
+
 /// A shape as it travels, checked into a [`Shape`] on decode (same fields,
 /// so the same bytes).
 #[derive(Clone, Copy, serde::Serialize, serde::Deserialize)]
@@ -297,6 +307,96 @@ pub struct RuleBase<S, const N: usize> {
     pub classifiers: heapless::Vec<Classifier<S>, N>,
 }
 
+/// A borrowed [`RuleBase`]: the same bytes when serialised, without a copy
+/// of the rules (a device sends its rules from where they are).
+#[derive(serde::Serialize)]
+#[serde(bound = "S: Strength")]
+pub(crate) struct RuleBaseView<'a, S> {
+    pub shape: Shape,
+    pub classifiers: &'a [Classifier<S>],
+}
+
+/// What [`RuleBase::validate`] checks, over rules that `rules` lists
+/// afresh for each pass (the first failing check names the error).
+fn validate<S: Strength, I: Iterator<Item = Classifier<S>>>(
+    shape: Shape,
+    rules: impl Fn() -> I,
+) -> Result<(), Error> {
+    if !rules().all(|c| shape.fits(&c)) {
+        return Err(Error::ShapeMismatch);
+    }
+    // NaN compares false both ways; infinities lie beyond MIN and MAX.
+    let finite = |s: S| s <= S::MAX && s >= S::MIN;
+    if !rules().all(|c| finite(c.strength)) {
+        return Err(Error::NotFinite);
+    }
+    Ok(())
+}
+
+/// The postcard bytes of one [`RuleBase`] of at most `N` classifiers,
+/// checked, and read in place one classifier at a time: a device restores
+/// rules without a copy of them on its stack.
+pub(crate) struct EncodedRules<'a, S> {
+    shape: Shape,
+    count: usize,
+    classifiers: &'a [u8],
+    strength: core::marker::PhantomData<S>,
+}
+
+impl<'a, S: Strength> EncodedRules<'a, S> {
+    /// Checks that `bytes` are exactly one rule base of at most `N`
+    /// classifiers (what decoding a `RuleBase<S, N>` accepts).
+    ///
+    /// # Errors
+    ///
+    /// [`Error::Decode`] otherwise.
+    pub(crate) fn parse<const N: usize>(bytes: &'a [u8]) -> Result<Self, Error> {
+        use postcard::take_from_bytes;
+        let decode = |_| Error::Decode;
+        let (shape, rest) = take_from_bytes::<Shape>(bytes).map_err(decode)?;
+        // A sequence's length: a varint, as a u32 on 32-bit targets.
+        let (count, classifiers) = take_from_bytes::<u32>(rest).map_err(decode)?;
+        let count = usize::try_from(count).map_err(|_| Error::Decode)?;
+        if count > N {
+            return Err(Error::Decode);
+        }
+        let mut rest = classifiers;
+        for _ in 0..count {
+            rest = take_from_bytes::<Classifier<S>>(rest).map_err(decode)?.1;
+        }
+        if !rest.is_empty() {
+            return Err(Error::Decode);
+        }
+        Ok(Self {
+            shape,
+            count,
+            classifiers,
+            strength: core::marker::PhantomData,
+        })
+    }
+
+    /// The shape the rules were saved with.
+    pub(crate) fn shape(&self) -> Shape {
+        self.shape
+    }
+
+    /// The classifiers, in order.
+    pub(crate) fn classifiers(&self) -> impl Iterator<Item = Classifier<S>> + 'a {
+        let mut rest = self.classifiers;
+        (0..self.count).map_while(move |_| {
+            // Parsed once already: this cannot fail.
+            let (rule, after) = postcard::take_from_bytes::<Classifier<S>>(rest).ok()?;
+            rest = after;
+            Some(rule)
+        })
+    }
+
+    /// What [`RuleBase::validate`] checks.
+    pub(crate) fn validate(&self) -> Result<(), Error> {
+        validate(self.shape, || self.classifiers())
+    }
+}
+
 impl<S: Strength, const N: usize> RuleBase<S, N> {
     /// Checks that every classifier has the shape, and finite strengths.
     ///
@@ -305,15 +405,7 @@ impl<S: Strength, const N: usize> RuleBase<S, N> {
     /// [`Error::ShapeMismatch`] when a classifier does not fit the shape, and
     /// [`Error::NotFinite`] when a strength is NaN or infinite.
     pub fn validate(&self) -> Result<(), Error> {
-        if !self.classifiers.iter().all(|c| self.shape.fits(c)) {
-            return Err(Error::ShapeMismatch);
-        }
-        // NaN compares false both ways; infinities lie beyond MIN and MAX.
-        let finite = |s: S| s <= S::MAX && s >= S::MIN;
-        if !self.classifiers.iter().all(|c| finite(c.strength)) {
-            return Err(Error::NotFinite);
-        }
-        Ok(())
+        validate(self.shape, || self.classifiers.iter().copied())
     }
 
     /// Mean specificity of the classifiers (0 = all `#`, 1 = none); 0 when empty.

@@ -44,6 +44,19 @@ pub(crate) struct Rates<S> {
 }
 
 impl<S: Strength> Rates<S> {
+    /// All zero: a vacant system's ([`Params::VACANT`]).
+    pub(crate) const VACANT: Self = Self {
+        bid_coefficient: S::ZERO,
+        specificity_weight: S::ZERO,
+        generality_floor: S::ZERO,
+        bid_noise: S::ZERO,
+        bid_tax: S::ZERO,
+        life_tax: S::ZERO,
+        discount: S::ZERO,
+        cover_threshold: S::ZERO,
+        unit_bid_factors: false,
+    };
+
     pub(crate) fn from_params(params: &Params) -> Self {
         let bid_coefficient = S::from_f32(params.bid_coefficient);
         let specificity_weight = S::from_f32(params.specificity_weight);

@@ -134,6 +134,34 @@ impl Default for Params {
 }
 
 impl Params {
+    /// Every number zero, every flag off, every choice its first: the
+    /// placeholder of a system not yet started in its static (all zero
+    /// bytes, so the static costs no flash). Never validated, never run.
+    pub(crate) const VACANT: Params = Params {
+        bid_coefficient: 0.0,
+        specificity_weight: 0.0,
+        bid_noise: 0.0,
+        bid_tax: 0.0,
+        life_tax: 0.0,
+        initial_strength: 0.0,
+        discount: 0.0,
+        credit: Credit::Winner,
+        selection: Selection::HighestBid,
+        dont_care: 0.0,
+        pass_through: 0.0,
+        crossover: 0.0,
+        mutation: 0.0,
+        ga_period: 0,
+        ga_pairs: 0,
+        crowding_factor: 0,
+        crowding_subpop: 0,
+        cover_threshold: 0.0,
+        conserve_strength: false,
+        niche_ga: false,
+        inherit_strength: false,
+        explore_uniform: 0.0,
+    };
+
     /// The documented defaults, usable in `const` contexts (firmware statics).
     pub const DEFAULT: Params = Params {
         bid_coefficient: 0.2,

@@ -26,6 +26,11 @@ pub struct Xoshiro128 {
 }
 
 impl Xoshiro128 {
+    /// The all-zero state, which [`Xoshiro128::from_u64`] never gives (the
+    /// generator would stay at zero): a vacant system's, replaced before
+    /// it draws.
+    pub(crate) const VACANT: Self = Self { state: [0; 4] };
+
     /// Seeds the generator from a 64-bit seed through SplitMix64, so that
     /// nearby seeds give unrelated streams and no seed gives the all-zero state.
     pub fn from_u64(seed: u64) -> Self {

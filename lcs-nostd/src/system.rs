@@ -55,7 +55,7 @@
 //! ```
 
 use crate::auction::{bid_at, bid_rate, choose, noisy_bid};
-use crate::classifier::{Classifier, RuleBase, Shape, MAX_CONDITIONS};
+use crate::classifier::{Classifier, EncodedRules, RuleBase, RuleBaseView, Shape, MAX_CONDITIONS};
 use crate::credit::{settle, settle_after_income, share, Rates};
 use crate::discovery::{cover, offspring, random_action, random_classifier, select_parent, victim};
 use crate::error::Error;
@@ -118,6 +118,20 @@ pub struct Stats {
     pub arith: Arith,
 }
 
+impl Stats {
+    /// Nothing counted yet (the `Default`, usable in `const` contexts).
+    pub const ZERO: Stats = Stats {
+        steps: 0,
+        learning_steps: 0,
+        covers: 0,
+        ga_runs: 0,
+        arith: Arith {
+            saturations: 0,
+            rounding_losses: 0,
+        },
+    };
+}
+
 /// A classifier system of at most `N` classifiers with strengths of type `S`.
 #[derive(Clone, Debug)]
 pub struct ClassifierSystem<S: Strength, const N: usize> {
@@ -162,14 +176,8 @@ impl<S: Strength, const N: usize> ClassifierSystem<S, N> {
     ///
     /// As [`ClassifierSystem::empty`].
     pub fn new(shape: Shape, params: Params, seed: u64) -> Result<Self, Error> {
-        let () = Self::CAPACITY_FITS_INDICES;
-        let mut system = Self::empty(shape, params, seed)?;
-        let strength = S::from_f32(params.initial_strength);
-        for _ in 0..N {
-            let rule = random_classifier(shape, &params, strength, &mut system.rng);
-            // Exactly N pushes into a capacity of N.
-            let _ = system.insert(rule);
-        }
+        let mut system = Self::vacant();
+        system.reset(shape, params, seed)?;
         Ok(system)
     }
 
@@ -180,12 +188,38 @@ impl<S: Strength, const N: usize> ClassifierSystem<S, N> {
     /// [`Error::Param`] for parameters out of range or not representable in
     /// `S` ([`Params::validate_for`]). (Every [`Shape`] is valid.)
     pub fn empty(shape: Shape, params: Params, seed: u64) -> Result<Self, Error> {
+        let mut system = Self::vacant();
+        system.restart(shape, params, seed)?;
+        Ok(system)
+    }
+
+    /// Makes this system what [`ClassifierSystem::new`] would return, in
+    /// place: a system in a static is rebuilt without a second copy of it
+    /// on the stack.
+    ///
+    /// # Errors
+    ///
+    /// As [`ClassifierSystem::new`]; the system is then unchanged.
+    pub fn reset(&mut self, shape: Shape, params: Params, seed: u64) -> Result<(), Error> {
+        self.restart(shape, params, seed)?;
+        let strength = S::from_f32(params.initial_strength);
+        for _ in 0..N {
+            let rule = random_classifier(shape, &params, strength, &mut self.rng);
+            // Exactly N pushes into a capacity of N.
+            let _ = self.insert(rule);
+        }
+        Ok(())
+    }
+
+    /// No rules, no shape, no parameters, all zero bytes: what a static
+    /// holds until [`ClassifierSystem::reset`] (so it lands in `.bss` and
+    /// costs no flash). Not public: a vacant system must not run.
+    pub(crate) const fn vacant() -> Self {
         let () = Self::CAPACITY_FITS_INDICES;
-        params.validate_for::<S>()?;
-        Ok(Self {
-            shape,
-            params,
-            rates: Rates::from_params(&params),
+        Self {
+            shape: Shape::VACANT,
+            params: Params::VACANT,
+            rates: Rates::VACANT,
             population: heapless::Vec::new(),
             bid_rates: heapless::Vec::new(),
             matched: heapless::Vec::new(),
@@ -194,10 +228,47 @@ impl<S: Strength, const N: usize> ClassifierSystem<S, N> {
             winners: heapless::Vec::new(),
             previous: heapless::Vec::new(),
             unsettled: false,
-            rng: Xoshiro128::from_u64(seed),
-            stats: Stats::default(),
+            rng: Xoshiro128::VACANT,
+            stats: Stats::ZERO,
             since_ga: 0,
-        })
+        }
+    }
+
+    /// Makes this system what [`ClassifierSystem::empty`] would return, in place.
+    fn restart(&mut self, shape: Shape, params: Params, seed: u64) -> Result<(), Error> {
+        params.validate_for::<S>()?;
+        // Every field named, so a new one cannot be forgotten here.
+        let Self {
+            shape: old_shape,
+            params: old_params,
+            rates,
+            population,
+            bid_rates,
+            matched,
+            sources,
+            list,
+            winners,
+            previous,
+            unsettled,
+            rng,
+            stats,
+            since_ga,
+        } = self;
+        *old_shape = shape;
+        *old_params = params;
+        *rates = Rates::from_params(&params);
+        population.clear();
+        bid_rates.clear();
+        matched.clear();
+        sources.clear();
+        list.clear();
+        winners.clear();
+        previous.clear();
+        *unsettled = false;
+        *rng = Xoshiro128::from_u64(seed);
+        *stats = Stats::ZERO;
+        *since_ga = 0;
+        Ok(())
     }
 
     /// One whole learning (or exploit) step of a single system on the message
@@ -407,6 +478,14 @@ impl<S: Strength, const N: usize> ClassifierSystem<S, N> {
         self.end_episode();
     }
 
+    /// The rule base where it is, for serialising.
+    pub(crate) fn rules_view(&self) -> RuleBaseView<'_, S> {
+        RuleBaseView {
+            shape: self.shape,
+            classifiers: &self.population,
+        }
+    }
+
     /// A copy of the rule base.
     pub fn snapshot(&self) -> RuleBase<S, N> {
         RuleBase {
@@ -429,6 +508,34 @@ impl<S: Strength, const N: usize> ClassifierSystem<S, N> {
         }
         rules.validate()?;
         self.population.clone_from(&rules.classifiers);
+        self.installed();
+        Ok(())
+    }
+
+    /// [`ClassifierSystem::restore`] from the postcard bytes of a
+    /// [`RuleBase`], read where they are: no copy of the rules on the stack.
+    ///
+    /// # Errors
+    ///
+    /// [`Error::Decode`] for bytes that are not exactly one rule base of at
+    /// most `N` classifiers, then what [`ClassifierSystem::restore`] refuses.
+    pub fn restore_bytes(&mut self, bytes: &[u8]) -> Result<(), Error> {
+        let rules = EncodedRules::<S>::parse::<N>(bytes)?;
+        if rules.shape() != self.shape {
+            return Err(Error::ShapeMismatch);
+        }
+        rules.validate()?;
+        self.population.clear();
+        for rule in rules.classifiers() {
+            // At most N: `parse` checked the count.
+            let _ = self.population.push(rule);
+        }
+        self.installed();
+        Ok(())
+    }
+
+    /// After new rules came in: their bid rates, and no step in flight.
+    fn installed(&mut self) {
         self.bid_rates.clear();
         for rule in &self.population {
             let rate = bid_rate(rule, self.shape, &self.rates, &mut self.stats.arith);
@@ -437,7 +544,6 @@ impl<S: Strength, const N: usize> ClassifierSystem<S, N> {
         self.matched.clear();
         self.sources.clear();
         self.end_episode();
-        Ok(())
     }
 
     fn check(&self, messages: &[Message]) -> Result<(), Error> {
@@ -477,69 +583,102 @@ impl<S: Strength, const N: usize> ClassifierSystem<S, N> {
         if self.matched.is_empty() {
             return None;
         }
-        let action_set = self.params.credit == Credit::ActionSet;
-        // On the stack, not in the system: the auction is their only user.
+        if self.params.credit == Credit::ActionSet {
+            return Some(self.decide_action_set(list, learning, covered));
+        }
+        // On the stack, not in the system: the auction is its only user.
         let mut auction: heapless::Vec<S, N> = heapless::Vec::new();
-        let mut clean: heapless::Vec<S, N> = heapless::Vec::new();
-        let mut posted: heapless::Vec<u32, N> = heapless::Vec::new();
         let mut greedy: Option<(usize, S)> = None;
         for slot in 0..self.matched.len() {
             let index = self.matched[slot];
-            let arith = &mut self.stats.arith;
-            let b = bid_at(
-                self.population[index as usize].strength,
-                self.bid_rates[index as usize],
-                arith,
-            );
-            if action_set {
-                let _ = posted.push(self.posted(slot, list));
-                let _ = clean.push(if Some(index) == covered { S::ZERO } else { b });
-            } else if Some(index) != covered && greedy.is_none_or(|(_, best)| b > best) {
+            let (b, noisy) = self.bid_of(index, learning);
+            if Some(index) != covered && greedy.is_none_or(|(_, best)| b > best) {
                 greedy = Some((slot, b));
             }
-            let b = if learning {
-                noisy_bid(
-                    b,
-                    self.rates.bid_noise,
-                    &mut self.rng,
-                    &mut self.stats.arith,
-                )
-            } else {
-                b
-            };
-            let _ = auction.push(b);
+            let _ = auction.push(noisy);
         }
+        let selection = self.selection(learning);
+        let top = choose::<S, N>(&[], &auction, Credit::Winner, selection, &mut self.rng);
+        let greedy = if learning {
+            greedy.map(|(slot, _)| slot)
+        } else {
+            Some(top)
+        };
+        self.winners.clear();
+        let _ = self.winners.push(self.matched[top]);
+        Some((top, greedy))
+    }
+
+    /// [`ClassifierSystem::decide`] under [`Credit::ActionSet`], for a
+    /// non-empty match set. Not inlined: its three vectors stay off the
+    /// stack of a system that credits single winners (a Cortex-M0's stack
+    /// is small).
+    #[inline(never)]
+    fn decide_action_set(
+        &mut self,
+        list: &[Message],
+        learning: bool,
+        covered: Option<u16>,
+    ) -> (usize, Option<usize>) {
+        let mut auction: heapless::Vec<S, N> = heapless::Vec::new();
+        let mut clean: heapless::Vec<S, N> = heapless::Vec::new();
+        let mut posted: heapless::Vec<u32, N> = heapless::Vec::new();
+        for slot in 0..self.matched.len() {
+            let index = self.matched[slot];
+            let (b, noisy) = self.bid_of(index, learning);
+            let _ = posted.push(self.posted(slot, list));
+            let _ = clean.push(if Some(index) == covered { S::ZERO } else { b });
+            let _ = auction.push(noisy);
+        }
+        let selection = self.selection(learning);
+        let credit = Credit::ActionSet;
+        let top = choose::<S, N>(&posted, &auction, credit, selection, &mut self.rng);
+        let greedy = if learning {
+            // The greedy action is the highest sum of noise-free bids.
+            let any = self.matched.iter().any(|&i| Some(i) != covered);
+            let best = choose::<S, N>(&posted, &clean, credit, None, &mut self.rng);
+            any.then_some(best)
+        } else {
+            Some(top)
+        };
+        self.winners.clear();
+        for (slot, &p) in posted.iter().enumerate() {
+            if p == posted[top] {
+                let _ = self.winners.push(self.matched[slot]);
+            }
+        }
+        (top, greedy)
+    }
+
+    /// Rule `index`'s bid, and the bid it makes in the auction: with noise
+    /// when learning.
+    fn bid_of(&mut self, index: u16, learning: bool) -> (S, S) {
+        let arith = &mut self.stats.arith;
+        let b = bid_at(
+            self.population[index as usize].strength,
+            self.bid_rates[index as usize],
+            arith,
+        );
+        let noisy = if learning {
+            noisy_bid(b, self.rates.bid_noise, &mut self.rng, arith)
+        } else {
+            b
+        };
+        (b, noisy)
+    }
+
+    /// How this step's auction picks: the top bid when exploiting; when
+    /// learning, the configured selection, or on an `explore_uniform` draw
+    /// a uniform one.
+    fn selection(&mut self, learning: bool) -> Option<Selection> {
         let uniform = learning
             && self.params.explore_uniform > 0.0
             && self.rng.chance(self.params.explore_uniform);
-        let selection = match (learning, uniform) {
+        match (learning, uniform) {
             (false, _) => None,
             (true, true) => Some(Selection::Uniform),
             (true, false) => Some(self.params.selection),
-        };
-        let credit = self.params.credit;
-        let top = choose::<S, N>(&posted, &auction, credit, selection, &mut self.rng);
-        let greedy = match (learning, action_set) {
-            (false, _) => Some(top),
-            (true, false) => greedy.map(|(slot, _)| slot),
-            (true, true) => {
-                // The greedy action is the highest sum of noise-free bids.
-                let any = self.matched.iter().any(|&i| Some(i) != covered);
-                let best = choose::<S, N>(&posted, &clean, credit, None, &mut self.rng);
-                any.then_some(best)
-            }
-        };
-        self.winners.clear();
-        if action_set {
-            for (slot, &p) in posted.iter().enumerate() {
-                if p == posted[top] {
-                    let _ = self.winners.push(self.matched[slot]);
-                }
-            }
-        } else {
-            let _ = self.winners.push(self.matched[top]);
         }
-        Some((top, greedy))
     }
 
     fn decision(

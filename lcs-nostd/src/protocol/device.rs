@@ -27,11 +27,22 @@ use crate::params::Params;
 use crate::robot::{Controller, Hierarchy, Inputs, Node, Plan, NODES, RULES_PER_SYSTEM};
 use crate::strength::Strength;
 
-/// Bytes of the snapshot buffer: one node's rule base at a time.
-pub const SNAPSHOT_BYTES: usize = 2048;
+/// The most postcard bytes one classifier takes: three ternaries of two
+/// `u32` varints (5 bytes each), and a strength of at most 8 (`f64`).
+const MAX_CLASSIFIER_BYTES: usize = 3 * 2 * 5 + 8;
+
+/// Bytes of the snapshot buffer: one node's rule base at a time, as large
+/// as a rule base of [`RULES_PER_SYSTEM`] classifiers can be (its shape,
+/// 4 bytes, and its length, a varint of at most 3). A device of larger
+/// capacities refuses a download or upload beyond it (`TooLarge`).
+pub const SNAPSHOT_BYTES: usize = 4 + 3 + RULES_PER_SYSTEM * MAX_CLASSIFIER_BYTES;
 
 /// A transfer in progress.
+///
+/// `repr(u8)`: the tag is a byte and `Idle` is 0, so a vacant device is all
+/// zero bytes ([`DeviceSlot`]).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[repr(u8)]
 enum Transfer {
     Idle,
     Download {
@@ -49,27 +60,132 @@ enum Transfer {
 /// The device: the robot's hierarchy of `N` classifiers per system, by
 /// default the robot's ([`RULES_PER_SYSTEM`]).
 pub struct Device<S: Strength, const N: usize = RULES_PER_SYSTEM> {
+    decoder: Decoder,
+    /// Apart from the decoder, so that the decoder feeds it frames through
+    /// a borrow of its own, with no copy of the decoder on the stack.
+    core: Core<S, N>,
+}
+
+/// What answers the frames: the controller, the session, the transfer.
+struct Core<S: Strength, const N: usize> {
     robot: Hierarchy<S, N, N, N, N, N>,
     params: Params,
     inputs: Inputs,
     plan: Plan,
-    decoder: Decoder,
     next_seq: Option<u16>,
     transfer: Transfer,
     buffer: [u8; SNAPSHOT_BYTES],
-    build: &'static str,
+    /// `None` only while vacant ([`DeviceSlot`]), so that it is all zero bytes.
+    build: Option<&'static str>,
+}
+
+/// Room for a [`Device`] in a static, all zero bytes, so it lands in `.bss`
+/// and costs no flash; [`DeviceSlot::start`] builds the device in it, in
+/// place. A firmware whose RAM holds the device only once (16 KiB on the
+/// micro:bit) cannot build it on the stack and move it there, as
+/// [`Device::new`] does.
+///
+/// ```
+/// use lcs_nostd::protocol::DeviceSlot;
+/// use lcs_nostd::robot::robot_params;
+/// use lcs_nostd::I16F16;
+///
+/// static mut SLOT: DeviceSlot<I16F16> = DeviceSlot::new();
+/// # fn main() -> Result<(), lcs_nostd::Error> {
+/// // A firmware takes the one reference to SLOT once, at boot.
+/// let slot = unsafe { &mut *core::ptr::addr_of_mut!(SLOT) };
+/// let device = slot.start(robot_params(), 1, "example")?;
+/// assert_eq!(device.controller().rules().chase.classifiers.len(), 48);
+/// # Ok(())
+/// # }
+/// ```
+pub struct DeviceSlot<S: Strength, const N: usize = RULES_PER_SYSTEM> {
+    device: Device<S, N>,
+}
+
+impl<S: Strength, const N: usize> DeviceSlot<S, N> {
+    /// An empty slot.
+    pub const fn new() -> Self {
+        Self {
+            device: Device {
+                decoder: Decoder::new(),
+                core: Core {
+                    robot: Hierarchy::vacant(),
+                    params: Params::VACANT,
+                    inputs: Inputs::Needed,
+                    plan: Plan::FROZEN,
+                    next_seq: None,
+                    transfer: Transfer::Idle,
+                    buffer: [0; SNAPSHOT_BYTES],
+                    build: None,
+                },
+            },
+        }
+    }
+
+    /// Builds in the slot what [`Device::new`] returns, and lends it; a
+    /// second call starts it afresh.
+    ///
+    /// # Errors
+    ///
+    /// As [`Device::new`]; a device started before stays as it was.
+    pub fn start(
+        &mut self,
+        params: Params,
+        seed: u64,
+        build: &'static str,
+    ) -> Result<&mut Device<S, N>, Error> {
+        let inputs = Inputs::Needed;
+        let Device { decoder, core } = &mut self.device;
+        core.robot.reset(params, seed, inputs)?;
+        // Every field named, so a new one cannot be forgotten here.
+        let Core {
+            robot: _,
+            params: old_params,
+            inputs: old_inputs,
+            plan,
+            next_seq,
+            transfer,
+            buffer: _,
+            build: old_build,
+        } = core;
+        *old_params = params;
+        *old_inputs = inputs;
+        *plan = Plan::FROZEN;
+        *next_seq = None;
+        *transfer = Transfer::Idle;
+        *old_build = Some(build);
+        *decoder = Decoder::new();
+        Ok(&mut self.device)
+    }
+}
+
+/// The device in it, vacant or not.
+impl<S: Strength, const N: usize> core::fmt::Debug for DeviceSlot<S, N> {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        f.debug_struct("DeviceSlot")
+            .field("device", &self.device)
+            .finish()
+    }
+}
+
+impl<S: Strength, const N: usize> Default for DeviceSlot<S, N> {
+    fn default() -> Self {
+        Self::new()
+    }
 }
 
 /// The session and the configuration; the rules and the buffer are left out.
 impl<S: Strength, const N: usize> core::fmt::Debug for Device<S, N> {
     fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        let core = &self.core;
         f.debug_struct("Device")
-            .field("build", &self.build)
-            .field("params", &self.params)
-            .field("inputs", &self.inputs)
-            .field("plan", &self.plan)
-            .field("next_seq", &self.next_seq)
-            .field("transfer", &self.transfer)
+            .field("build", &core.build)
+            .field("params", &core.params)
+            .field("inputs", &core.inputs)
+            .field("plan", &core.plan)
+            .field("next_seq", &core.next_seq)
+            .field("transfer", &core.transfer)
             .finish_non_exhaustive()
     }
 }
@@ -84,23 +200,14 @@ impl<S: Strength, const N: usize> Device<S, N> {
     /// What [`Hierarchy::new`] refuses: parameters out of range or not
     /// representable in `S` ([`Error::Param`]).
     pub fn new(params: Params, seed: u64, build: &'static str) -> Result<Self, Error> {
-        let inputs = Inputs::Needed;
-        Ok(Self {
-            robot: Hierarchy::new(params, seed, inputs)?,
-            params,
-            inputs,
-            plan: Plan::FROZEN,
-            decoder: Decoder::new(),
-            next_seq: None,
-            transfer: Transfer::Idle,
-            buffer: [0; SNAPSHOT_BYTES],
-            build,
-        })
+        let mut slot = DeviceSlot::new();
+        slot.start(params, seed, build)?;
+        Ok(slot.device)
     }
 
     /// The controller, for inspection.
     pub fn controller(&self) -> &Hierarchy<S, N, N, N, N, N> {
-        &self.robot
+        &self.core.robot
     }
 
     /// Feeds received bytes; `send` gets each response frame.
@@ -116,28 +223,27 @@ impl<S: Strength, const N: usize> Device<S, N> {
         mut send: impl FnMut(&[u8]),
         mut observe: impl FnMut(&Envelope<Response>),
     ) {
-        let mut decoder = core::mem::take(&mut self.decoder);
-        decoder.feed::<Request>(input, |frame| {
-            let reply = self.answer(frame);
+        let core = &mut self.core;
+        self.decoder.feed::<Request>(input, |frame| {
+            let reply = core.answer(frame);
             observe(&reply);
             let mut buf = [0u8; MAX_FRAME];
             // Every response fits a frame; if one ever did not, say so instead.
             match encode(&reply, &mut buf) {
                 Ok(bytes) => send(bytes),
                 Err(e) => {
-                    let fallback = Envelope {
-                        seq: reply.seq,
-                        body: Response::Error(ProtocolError::Frame(e)),
-                    };
+                    let mut fallback = reply;
+                    fallback.body = Response::Error(ProtocolError::Frame(e));
                     if let Ok(bytes) = encode(&fallback, &mut buf) {
                         send(bytes);
                     }
                 }
             }
         });
-        self.decoder = decoder;
     }
+}
 
+impl<S: Strength, const N: usize> Core<S, N> {
     fn answer(&mut self, frame: Result<Envelope<Request>, FrameError>) -> Envelope<Response> {
         let refuse = |seq, e| Envelope {
             seq,
@@ -195,7 +301,7 @@ impl<S: Strength, const N: usize> Device<S, N> {
                 break;
             }
         }
-        for c in self.build.chars() {
+        for c in self.build.unwrap_or_default().chars() {
             if build.push(c).is_err() {
                 break;
             }
@@ -415,6 +521,36 @@ mod tests {
         });
         assert_eq!(got.len(), 1, "{got:?}");
         got.remove(0)
+    }
+
+    /// The largest rule base of the robot's capacity, in every strength
+    /// type, fits the buffer.
+    #[test]
+    fn the_largest_rule_base_fits_the_snapshot_buffer() {
+        fn largest<S: Strength>(strength: S) -> usize {
+            let widest = crate::Ternary {
+                care: u32::MAX,
+                value: u32::MAX,
+            };
+            let rule = crate::Classifier {
+                conditions: [widest; crate::MAX_CONDITIONS],
+                action: widest,
+                strength,
+            };
+            let rules = crate::RuleBase::<S, RULES_PER_SYSTEM> {
+                shape: crate::Shape::with_conditions(2, 32, 32).unwrap(),
+                classifiers: core::iter::repeat_n(rule, RULES_PER_SYSTEM).collect(),
+            };
+            postcard::to_allocvec(&rules).unwrap().len()
+        }
+        let sizes = [
+            largest(I16F16::MIN),
+            largest(crate::I20F12::MIN),
+            largest(f32::MIN),
+            largest(f64::MIN),
+        ];
+        assert!(sizes.iter().all(|&n| n <= SNAPSHOT_BYTES), "{sizes:?}");
+        assert_eq!(sizes[3], SNAPSHOT_BYTES - 2, "the bound is tight for f64");
     }
 
     /// A device whose session is open, request 0 (the `Hello`) answered.

@@ -16,7 +16,7 @@
 //! assert_eq!(got, Some(Ok(Envelope { seq: 7, body: 42 })));
 //! ```
 
-use super::crc32;
+use super::Crc32;
 use postcard::accumulator::{CobsAccumulator, FeedResult};
 use serde::{de::DeserializeOwned, Deserialize, Serialize};
 
@@ -56,11 +56,42 @@ struct Checked<E> {
     crc: u32,
 }
 
-/// CRC-32 (ISO-HDLC, as zlib) of `envelope`'s postcard bytes.
+/// CRC-32 (ISO-HDLC, as zlib) of `envelope`'s postcard bytes, which may
+/// be at most [`MAX_FRAME`] long.
 fn checksum<T: Serialize>(envelope: &Envelope<T>) -> Result<u32, FrameError> {
-    let mut scratch = [0u8; MAX_FRAME];
-    let bytes = postcard::to_slice(envelope, &mut scratch).map_err(|_| FrameError::TooLong)?;
-    Ok(crc32(bytes))
+    let hasher = Hasher {
+        digest: Crc32::new(),
+        len: 0,
+    };
+    postcard::serialize_with_flavor(envelope, hasher).map_err(|_| FrameError::TooLong)
+}
+
+/// A postcard flavor that hashes the bytes instead of keeping them: no
+/// frame-sized buffer on the stack.
+struct Hasher {
+    digest: Crc32,
+    len: usize,
+}
+
+impl postcard::ser_flavors::Flavor for Hasher {
+    type Output = u32;
+
+    fn try_push(&mut self, byte: u8) -> postcard::Result<()> {
+        self.try_extend(&[byte])
+    }
+
+    fn try_extend(&mut self, bytes: &[u8]) -> postcard::Result<()> {
+        self.len += bytes.len();
+        if self.len > MAX_FRAME {
+            return Err(postcard::Error::SerializeBufferFull);
+        }
+        self.digest.update(bytes);
+        Ok(())
+    }
+
+    fn finalize(self) -> postcard::Result<u32> {
+        Ok(self.digest.finish())
+    }
 }
 
 /// Encodes `envelope` into `buf` and returns the frame, delimiter included.
@@ -240,6 +271,23 @@ mod tests {
             stream.extend(frame_of(77, 5));
             let out = decode_all(&stream);
             prop_assert_eq!(out.last().unwrap(), &Ok(Envelope { seq: 77, body: 5 }));
+        }
+
+        /// The checksum, hashed as postcard writes, is the CRC-32 of the
+        /// envelope's bytes, and refused past a frame.
+        #[test]
+        fn the_checksum_is_the_crc_of_the_postcard_bytes(
+            seq in any::<u16>(),
+            body in proptest::collection::vec(any::<u8>(), 0..300),
+        ) {
+            let envelope = Envelope { seq, body };
+            let bytes = postcard::to_allocvec(&envelope).unwrap();
+            let expected = if bytes.len() <= MAX_FRAME {
+                Ok(crate::protocol::crc32(&bytes))
+            } else {
+                Err(FrameError::TooLong)
+            };
+            prop_assert_eq!(checksum(&envelope), expected);
         }
     }
 }

@@ -10,11 +10,13 @@ use serde::{Deserialize, Serialize};
 /// [`super::seq`]), and an empty restore chunk is refused. Version 5: the
 /// engine's errors [`Error::NotFinite`](crate::Error::NotFinite) and
 /// [`Error::Encode`](crate::Error::Encode) can arrive in
-/// [`ProtocolError::Engine`].
-pub const PROTOCOL_VERSION: u16 = 5;
+/// [`ProtocolError::Engine`]. Version 6: [`CHUNK`] is 64 bytes (was 128),
+/// so that requests and responses, passed by value through the device's
+/// layers, fit a Cortex-M0's stack.
+pub const PROTOCOL_VERSION: u16 = 6;
 
 /// Snapshot bytes per chunk.
-pub const CHUNK: usize = 128;
+pub const CHUNK: usize = 64;
 
 /// What the host asks.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]

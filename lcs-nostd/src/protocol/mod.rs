@@ -14,7 +14,7 @@ pub mod message;
 pub mod seq;
 
 pub use checksum::{crc32, Crc32};
-pub use device::{Device, SNAPSHOT_BYTES};
+pub use device::{Device, DeviceSlot, SNAPSHOT_BYTES};
 pub use frame::{encode, Decoder, Envelope, FrameError, MAX_FRAME};
 pub use message::{DeviceInfo, ProtocolError, Request, Response, CHUNK, PROTOCOL_VERSION};
 pub use seq::{next_seq, UNKNOWN_SEQ};

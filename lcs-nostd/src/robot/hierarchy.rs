@@ -99,6 +99,17 @@ pub struct Lists {
     pub final_: MessageList<3>,
 }
 
+impl Lists {
+    /// Five empty lists (the `Default`, usable in `const` contexts).
+    pub const EMPTY: Lists = Lists {
+        chase: MessageList::new(),
+        escape: MessageList::new(),
+        avoid: MessageList::new(),
+        select: MessageList::new(),
+        final_: MessageList::new(),
+    };
+}
+
 /// The rule bases of a [`Hierarchy`], for snapshots; by default of the
 /// robot's capacities, as [`Hierarchy`].
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -202,23 +213,30 @@ impl<
     /// [`Error::Param`] for parameters out of range or not representable
     /// in `S` ([`Params::validate_for`]).
     pub fn new(params: Params, seed: u64, inputs: Inputs) -> Result<Self, Error> {
-        let [chase, escape, avoid, select, final_] = wiring::shapes(inputs)?;
-        let seed_of = |node: Node| node_seed(seed, node);
-        Ok(Self {
-            chase: ClassifierSystem::new(chase, params, seed_of(Node::Chase))?,
-            escape: ClassifierSystem::new(escape, params, seed_of(Node::Escape))?,
-            avoid: ClassifierSystem::new(avoid, params, seed_of(Node::Avoid))?,
-            select: ClassifierSystem::new(select, params, seed_of(Node::Select))?,
-            final_: ClassifierSystem::new(final_, params, seed_of(Node::Final))?,
-            inputs,
-            lists: Lists::default(),
-            learned: [false; NODES],
-        })
+        let mut hierarchy = Self::vacant();
+        hierarchy.reset(params, seed, inputs)?;
+        Ok(hierarchy)
     }
 
-    /// Makes this hierarchy what [`Hierarchy::new`] would return, one system
-    /// at a time, so the stack holds one system, not five (a device resets in
-    /// place). Invalid parameters are refused before anything changes.
+    /// Five vacant systems, all zero bytes: what a device's static holds
+    /// until [`Hierarchy::reset`].
+    pub(crate) const fn vacant() -> Self {
+        Self {
+            chase: ClassifierSystem::vacant(),
+            escape: ClassifierSystem::vacant(),
+            avoid: ClassifierSystem::vacant(),
+            select: ClassifierSystem::vacant(),
+            final_: ClassifierSystem::vacant(),
+            inputs: Inputs::Needed,
+            lists: Lists::EMPTY,
+            learned: [false; NODES],
+        }
+    }
+
+    /// Makes this hierarchy what [`Hierarchy::new`] would return, in place,
+    /// one system at a time, with no copy of a system on the stack (a
+    /// device resets in its static). Invalid parameters are refused before
+    /// anything changes.
     ///
     /// # Errors
     ///
@@ -227,13 +245,13 @@ impl<
         params.validate_for::<S>()?;
         let [chase, escape, avoid, select, final_] = wiring::shapes(inputs)?;
         let seed_of = |node: Node| node_seed(seed, node);
-        self.chase = ClassifierSystem::new(chase, params, seed_of(Node::Chase))?;
-        self.escape = ClassifierSystem::new(escape, params, seed_of(Node::Escape))?;
-        self.avoid = ClassifierSystem::new(avoid, params, seed_of(Node::Avoid))?;
-        self.select = ClassifierSystem::new(select, params, seed_of(Node::Select))?;
-        self.final_ = ClassifierSystem::new(final_, params, seed_of(Node::Final))?;
+        self.chase.reset(chase, params, seed_of(Node::Chase))?;
+        self.escape.reset(escape, params, seed_of(Node::Escape))?;
+        self.avoid.reset(avoid, params, seed_of(Node::Avoid))?;
+        self.select.reset(select, params, seed_of(Node::Select))?;
+        self.final_.reset(final_, params, seed_of(Node::Final))?;
         self.inputs = inputs;
-        self.lists = Lists::default();
+        self.lists = Lists::EMPTY;
         self.learned = [false; NODES];
         Ok(())
     }
@@ -300,7 +318,7 @@ impl<
             system: &ClassifierSystem<S, N>,
             buf: &mut [u8],
         ) -> Result<usize, Error> {
-            postcard::to_slice(&system.snapshot(), buf)
+            postcard::to_slice(&system.rules_view(), buf)
                 .map(|b| b.len())
                 .map_err(|_| Error::Encode)
         }
@@ -321,23 +339,13 @@ impl<
     /// [`Error::Decode`] for bytes that are not exactly one rule base of
     /// the node's capacity, then what [`ClassifierSystem::restore`] refuses.
     pub fn restore_node(&mut self, node: Node, bytes: &[u8]) -> Result<(), Error> {
-        fn take<S: Strength, const N: usize>(
-            system: &mut ClassifierSystem<S, N>,
-            bytes: &[u8],
-        ) -> Result<(), Error> {
-            let rules: RuleBase<S, N> = match postcard::take_from_bytes(bytes) {
-                Ok((rules, [])) => rules,
-                _ => return Err(Error::Decode),
-            };
-            system.restore(&rules)
-        }
         self.learned = [false; NODES];
         match node {
-            Node::Chase => take(&mut self.chase, bytes),
-            Node::Escape => take(&mut self.escape, bytes),
-            Node::Avoid => take(&mut self.avoid, bytes),
-            Node::Select => take(&mut self.select, bytes),
-            Node::Final => take(&mut self.final_, bytes),
+            Node::Chase => self.chase.restore_bytes(bytes),
+            Node::Escape => self.escape.restore_bytes(bytes),
+            Node::Avoid => self.avoid.restore_bytes(bytes),
+            Node::Select => self.select.restore_bytes(bytes),
+            Node::Final => self.final_.restore_bytes(bytes),
         }
     }
 
@@ -685,6 +693,9 @@ mod tests {
         let robot = Small::new(robot_params(), 5, Inputs::Needed).unwrap();
         let mut buf = [0u8; 4096];
         let len = robot.snapshot_node(Node::Select, &mut buf).unwrap();
+        // Sent from where the rules are, in the bytes of a copied RuleBase.
+        let copied = postcard::to_allocvec(&robot.rules().select).unwrap();
+        assert_eq!(&buf[..len], &copied[..]);
         let mut other = Small::new(robot_params(), 6, Inputs::Needed).unwrap();
         other.restore_node(Node::Select, &buf[..len]).unwrap();
         assert_eq!(other.rules().select, robot.rules().select);
@@ -696,5 +707,34 @@ mod tests {
             other.restore_node(Node::Select, &buf[..len - 1]),
             Err(Error::Decode)
         );
+    }
+
+    proptest::proptest! {
+        /// Restoring a node from its bytes in place accepts and refuses
+        /// exactly what decoding a `RuleBase` and restoring that does, and
+        /// leaves the same rules.
+        #[test]
+        fn restoring_in_place_is_decoding_then_restoring(
+            flips in proptest::collection::vec((0usize..4096, 0u8..8), 0..3),
+            cut in 0usize..3,
+        ) {
+            let source = Small::new(robot_params(), 5, Inputs::Needed).unwrap();
+            let mut buf = [0u8; 4096];
+            let len = source.snapshot_node(Node::Avoid, &mut buf).unwrap();
+            let mut bytes = buf[..len].to_vec();
+            for (at, bit) in flips {
+                bytes[at % len] ^= 1 << bit;
+            }
+            bytes.truncate(len - cut);
+            let mut in_place = Small::new(robot_params(), 6, Inputs::Needed).unwrap();
+            let mut staged = in_place.clone();
+            let direct = in_place.restore_node(Node::Avoid, &bytes);
+            let decoded = match postcard::take_from_bytes::<RuleBase<I16F16, 32>>(&bytes) {
+                Ok((rules, [])) => staged.avoid.restore(&rules),
+                _ => Err(Error::Decode),
+            };
+            proptest::prop_assert_eq!(direct, decoded);
+            proptest::prop_assert_eq!(in_place.rules(), staged.rules());
+        }
     }
 }
