@@ -43,6 +43,7 @@ pub use cortex_m_rt::{exception, ExceptionFrame};
 
 pub mod measure;
 pub mod self_test;
+pub mod stack;
 pub mod ticks;
 
 #[cfg(any(

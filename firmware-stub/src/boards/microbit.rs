@@ -1,11 +1,14 @@
 //! QEMU `microbit`, the BBC micro:bit (nRF51822, Cortex-M0, 16 MHz;
 //! `memory-microbit.x`: 256 KiB flash, 16 KiB RAM), for the
-//! `thumbv6m-none-eabi` build: SysTick for measurement ([`Ticks`]). There is
-//! no UART driver, so the programs that need one (`link`, `uart-echo`) do
-//! not build for this board.
+//! `thumbv6m-none-eabi` build: UART0, the serial link's port ([`Uart`]), and
+//! SysTick for measurement ([`Ticks`]).
+
+mod uart;
 
 pub use crate::ticks::Ticks;
 pub use crate::Board;
+/// The link's UART: UART0.
+pub type Uart = uart::Uart0;
 
 /// The board's name, as the programs print it.
 pub const NAME: &str = "micro:bit";
@@ -22,11 +25,13 @@ pub const UNMAPPED: usize = 0x3000_0000;
 crate::board_note!("microbit", CORE_CLOCK_HZ);
 
 impl Board {
-    /// Sets up SysTick; `None` on a second call (it takes the core
-    /// peripherals through [`cortex_m::Peripherals::take`]).
+    /// Sets up UART0 (115200 baud, polled: TX P0.24, RX P0.25) and SysTick;
+    /// `None` on a second call (it takes the core peripherals through
+    /// [`cortex_m::Peripherals::take`]).
     pub fn take() -> Option<Self> {
         let core = cortex_m::Peripherals::take()?;
         Some(Board {
+            uart: Uart::new(),
             ticks: Ticks::new(core.SYST),
         })
     }

@@ -1,6 +1,6 @@
 //! The link program: the device end of the serial link. The robot hierarchy
-//! (5 x 48 classifiers) lives in static memory and answers the host's
-//! frames on UART0 (`lcs_nostd::protocol::Device`), no heap.
+//! (5 x 48 classifiers), built in place in static memory, answers the
+//! host's frames on UART0 (`lcs_nostd::protocol::Device`), no heap.
 //!
 //! It logs with `defmt` on the board's console (semihosting on QEMU, RTT on
 //! the micro:bit v2): boot, session events ([`session`]), panics and faults.
@@ -17,6 +17,7 @@ use cortex_m_rt::entry;
 use firmware_stub::board::{Board, Uart};
 use firmware_stub::console;
 use firmware_stub::Number;
+use lcs_nostd::protocol::{Device, DeviceSlot};
 use lcs_nostd::Strength;
 
 /// Identifies this firmware in the link's handshake.
@@ -24,6 +25,7 @@ const BUILD: &str = concat!("firmware-stub ", env!("CARGO_PKG_VERSION"));
 
 #[entry]
 fn main() -> ! {
+    firmware_stub::stack::paint();
     let Some(board) = Board::take() else {
         console::exit(false)
     };
@@ -33,21 +35,7 @@ fn main() -> ! {
 /// The device end of the link: every frame from UART0 gets its answer.
 fn serve(mut uart: Uart) -> ! {
     use embedded_io::{Read, Write};
-    use lcs_nostd::protocol::Device;
-    let Ok(device) = Device::<Number>::new(lcs_nostd::robot::robot_params(), 1, BUILD) else {
-        defmt::error!("bad configuration");
-        console::exit(false)
-    };
-    let Some(device) = cortex_m::singleton!(: Device<Number> = device) else {
-        console::exit(false)
-    };
-    defmt::info!(
-        "boot: {=str}, {=str}, classifiers per node {}, protocol v{=u16}",
-        BUILD,
-        Number::NAME,
-        lcs_nostd::robot::CAPACITIES,
-        lcs_nostd::protocol::PROTOCOL_VERSION
-    );
+    let device = start_device();
     let mut session = session::Log::new();
     let mut buf = [0u8; 64];
     loop {
@@ -60,6 +48,30 @@ fn serve(mut uart: Uart) -> ! {
             |reply| session.reply(reply),
         );
     }
+}
+
+/// Builds the device in its static and says so. Called once; not inlined,
+/// so that its frames are gone from the stack while frames are served.
+#[inline(never)]
+fn start_device() -> &'static mut Device<Number> {
+    // All zero bytes, so in .bss: the device is built in place, never on the
+    // stack (the micro:bit's 16 KiB hold it once, not twice).
+    static mut SLOT: DeviceSlot<Number> = DeviceSlot::new();
+    // SAFETY: `start_device` runs once (from `serve`, which never returns)
+    // and this is the only reference ever made to SLOT.
+    let slot = unsafe { &mut *core::ptr::addr_of_mut!(SLOT) };
+    let Ok(device) = slot.start(lcs_nostd::robot::robot_params(), 1, BUILD) else {
+        defmt::error!("bad configuration");
+        console::exit(false)
+    };
+    defmt::info!(
+        "boot: {=str}, {=str}, classifiers per node {}, protocol v{=u16}",
+        BUILD,
+        Number::NAME,
+        lcs_nostd::robot::CAPACITIES,
+        lcs_nostd::protocol::PROTOCOL_VERSION
+    );
+    device
 }
 
 firmware_stub::console_handlers!(defmt);

@@ -21,11 +21,16 @@ impl Log {
     /// Looks at one reply of the device and logs what is worth it.
     pub fn reply(&mut self, reply: &Envelope<Response>) {
         match &reply.body {
-            Response::Hello(info) => defmt::info!(
-                "session open: seq {=u16}, protocol v{=u16}",
-                reply.seq,
-                info.version
-            ),
+            Response::Hello(info) => {
+                let (used, size) = firmware_stub::stack::high_water();
+                defmt::info!(
+                    "session open: seq {=u16}, protocol v{=u16}; stack used so far {=usize} of {=usize} bytes",
+                    reply.seq,
+                    info.version,
+                    used,
+                    size
+                )
+            }
             Response::Error(error) => {
                 self.refusals = self.refusals.saturating_add(1);
                 if worth_logging(self.refusals) {

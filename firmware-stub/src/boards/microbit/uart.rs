@@ -1,0 +1,211 @@
+//! UART0 of the nRF51 (nRF51 Series Reference Manual v3.0, chapter 29,
+//! "UART"), polled, on the micro:bit's pins to its interface chip: TXD P0.24,
+//! RXD P0.25.
+//!
+//! The peripheral has tasks (write 1 to start) and events (set by the
+//! hardware, cleared by writing 0): `RXDRDY` when a byte is in `RXD`,
+//! `TXDRDY` when the byte written to `TXD` has gone. Its receive FIFO holds
+//! six bytes; a byte that arrives while it is full is lost and flagged in
+//! `ERRORSRC` (overrun, [`Uart0::take_rx_overrun`]). QEMU's model
+//! (`nrf51_soc.uart`) accepts from its chardev only what the FIFO has room
+//! for, so under QEMU nothing is lost as long as the guest keeps reading.
+
+use core::convert::Infallible;
+use core::ptr;
+
+/// Base address of UART0 on the nRF51.
+const BASE: usize = 0x4000_2000;
+const TASKS_STARTRX: usize = 0x000;
+const TASKS_STARTTX: usize = 0x008;
+const EVENTS_RXDRDY: usize = 0x108;
+const EVENTS_TXDRDY: usize = 0x11C;
+const EVENTS_ERROR: usize = 0x124;
+/// Bit 0 overrun, bit 1 parity, bit 2 framing, bit 3 break; write 1 to clear.
+const ERRORSRC: usize = 0x480;
+const ENABLE: usize = 0x500;
+const PSELTXD: usize = 0x50C;
+const PSELRXD: usize = 0x514;
+const RXD: usize = 0x518;
+const TXD: usize = 0x51C;
+const BAUDRATE: usize = 0x524;
+/// Bit 0 hardware flow control, bits 1..3 parity: both off.
+const CONFIG: usize = 0x56C;
+
+const ENABLE_UART: u32 = 4;
+const ERRORSRC_OVERRUN: u32 = 1 << 0;
+/// The micro:bit's UART pins, wired to its interface chip's USB serial port.
+const PIN_TXD: u32 = 24;
+const PIN_RXD: u32 = 25;
+/// `BAUDRATE` for 115200 baud (the Reference Manual's table).
+const BAUDRATE_115200: u32 = 0x01D7_E000;
+
+/// UART0, polled: 8 data bits, no parity, one stop bit, 115200 baud (QEMU
+/// ignores the rate), no
+/// flow control. Implements the `embedded-io` traits as the other boards'
+/// UARTs do:
+///
+/// - [`Read::read`](embedded_io::Read::read) blocks until one byte has
+///   arrived, then adds whatever else is already waiting, without blocking
+///   again;
+/// - [`Write::write`](embedded_io::Write::write) blocks until the first byte
+///   is queued, then queues more while the transmitter has room (one byte:
+///   `TXD` takes the next only after `TXDRDY`);
+/// - [`Write::flush`](embedded_io::Write::flush) waits for the last byte's
+///   `TXDRDY`.
+///
+/// None of them fails: the error type is [`Infallible`].
+#[derive(Debug)]
+pub struct Uart0 {
+    /// A byte was written to `TXD` and its `TXDRDY` not seen yet.
+    sending: bool,
+}
+
+impl Uart0 {
+    /// Selects the pins, sets 115200 baud, clears stale events and errors, and
+    /// starts the receiver and the transmitter.
+    pub(super) fn new() -> Self {
+        let mut uart = Uart0 { sending: false };
+        uart.write_reg(ENABLE, 0);
+        uart.write_reg(PSELTXD, PIN_TXD);
+        uart.write_reg(PSELRXD, PIN_RXD);
+        uart.write_reg(BAUDRATE, BAUDRATE_115200);
+        uart.write_reg(CONFIG, 0);
+        uart.write_reg(EVENTS_RXDRDY, 0);
+        uart.write_reg(EVENTS_TXDRDY, 0);
+        uart.write_reg(EVENTS_ERROR, 0);
+        uart.write_reg(ERRORSRC, 0xF);
+        uart.write_reg(ENABLE, ENABLE_UART);
+        uart.write_reg(TASKS_STARTRX, 1);
+        uart.write_reg(TASKS_STARTTX, 1);
+        uart
+    }
+
+    /// The received byte, if one is waiting; never blocks.
+    pub fn try_read_byte(&mut self) -> Option<u8> {
+        if self.read_reg(EVENTS_RXDRDY) == 0 {
+            return None;
+        }
+        // Clear the event before reading RXD: reading it moves the next
+        // byte of the FIFO in, which raises the event again.
+        self.write_reg(EVENTS_RXDRDY, 0);
+        Some(self.read_reg(RXD) as u8)
+    }
+
+    /// Waits for a byte and returns it.
+    pub fn read_byte(&mut self) -> u8 {
+        loop {
+            if let Some(byte) = self.try_read_byte() {
+                return byte;
+            }
+            core::hint::spin_loop();
+        }
+    }
+
+    /// Whether the last byte written has gone (so `TXD` takes another).
+    fn transmitter_free(&mut self) -> bool {
+        if self.sending && self.read_reg(EVENTS_TXDRDY) != 0 {
+            self.write_reg(EVENTS_TXDRDY, 0);
+            self.sending = false;
+        }
+        !self.sending
+    }
+
+    /// Queues `byte` if the transmitter has room; `false` if it was busy.
+    pub fn try_write_byte(&mut self, byte: u8) -> bool {
+        if !self.transmitter_free() {
+            return false;
+        }
+        self.write_reg(TXD, u32::from(byte));
+        self.sending = true;
+        true
+    }
+
+    /// Waits until the transmitter has room, then queues `byte`.
+    pub fn write_byte(&mut self, byte: u8) {
+        while !self.try_write_byte(byte) {
+            core::hint::spin_loop();
+        }
+    }
+
+    /// Whether a received byte was lost since the last call (it arrived
+    /// while the FIFO was full); clears the flag.
+    pub fn take_rx_overrun(&mut self) -> bool {
+        let overrun = self.read_reg(ERRORSRC) & ERRORSRC_OVERRUN != 0;
+        if overrun {
+            self.write_reg(ERRORSRC, ERRORSRC_OVERRUN);
+            self.write_reg(EVENTS_ERROR, 0);
+        }
+        overrun
+    }
+
+    fn read_reg(&self, offset: usize) -> u32 {
+        // SAFETY: BASE + offset is one of UART0's word-aligned registers on
+        // the nRF51 (device memory, always mapped); reading it has no effect
+        // on Rust-visible memory, and `self` is the only owner of the block.
+        unsafe { ptr::read_volatile((BASE + offset) as *const u32) }
+    }
+
+    fn write_reg(&mut self, offset: usize, value: u32) {
+        // SAFETY: as in `read_reg`; writing a UART register changes only the
+        // peripheral, and `&mut self` makes this the only access in flight.
+        unsafe { ptr::write_volatile((BASE + offset) as *mut u32, value) }
+    }
+}
+
+impl embedded_io::ErrorType for Uart0 {
+    type Error = Infallible;
+}
+
+impl embedded_io::Read for Uart0 {
+    fn read(&mut self, buf: &mut [u8]) -> Result<usize, Infallible> {
+        let Some((first, rest)) = buf.split_first_mut() else {
+            return Ok(0);
+        };
+        *first = self.read_byte();
+        let mut count = 1;
+        for slot in rest {
+            let Some(byte) = self.try_read_byte() else {
+                break;
+            };
+            *slot = byte;
+            count += 1;
+        }
+        Ok(count)
+    }
+}
+
+impl embedded_io::ReadReady for Uart0 {
+    fn read_ready(&mut self) -> Result<bool, Infallible> {
+        Ok(self.read_reg(EVENTS_RXDRDY) != 0)
+    }
+}
+
+impl embedded_io::Write for Uart0 {
+    fn write(&mut self, buf: &[u8]) -> Result<usize, Infallible> {
+        let Some((&first, rest)) = buf.split_first() else {
+            return Ok(0);
+        };
+        self.write_byte(first);
+        let mut count = 1;
+        for &byte in rest {
+            if !self.try_write_byte(byte) {
+                break;
+            }
+            count += 1;
+        }
+        Ok(count)
+    }
+
+    fn flush(&mut self) -> Result<(), Infallible> {
+        while !self.transmitter_free() {
+            core::hint::spin_loop();
+        }
+        Ok(())
+    }
+}
+
+impl embedded_io::WriteReady for Uart0 {
+    fn write_ready(&mut self) -> Result<bool, Infallible> {
+        Ok(self.transmitter_free())
+    }
+}
