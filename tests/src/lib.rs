@@ -2,7 +2,7 @@
 //! in `fuzz/`): a percept stream, frame building, the fault table every
 //! device transport is checked against, and the link firmware under QEMU.
 
-use host_sim::link::qemu::{firmware_elf, Qemu};
+use host_sim::link::qemu::{firmware_elf, Qemu, DEFAULT_MACHINE};
 use host_sim::link::{Link, Transport};
 use lcs_nostd::protocol::{
     encode, Decoder, Device, DeviceInfo, Envelope, FrameError, ProtocolError, Request, Response,
@@ -11,6 +11,8 @@ use lcs_nostd::protocol::{
 use lcs_nostd::robot::{Direction, Percept, Trace, NODES};
 use lcs_nostd::{Strength, Xoshiro128};
 use std::io::Write;
+use std::path::Path;
+use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
 /// A reproducible stream of percepts (obstacles sparse, emergencies and losses common).
@@ -198,6 +200,27 @@ pub fn check_faults(wire: &mut impl Wire, faults: Vec<(&'static str, Vec<u8>, Pr
     }
 }
 
+/// Where a firmware's decoded log goes in a test ([`boot_firmware`]'s
+/// `log`): shared with the test, which reads it once QEMU has stopped.
+#[derive(Clone, Default)]
+pub struct LogSink(Arc<Mutex<Vec<u8>>>);
+
+impl LogSink {
+    /// What was written so far.
+    pub fn text(&self) -> String {
+        String::from_utf8_lossy(&self.0.lock().unwrap()).into_owned()
+    }
+}
+
+impl Write for LogSink {
+    fn write(&mut self, bytes: &[u8]) -> std::io::Result<usize> {
+        self.0.lock().unwrap().write(bytes)
+    }
+    fn flush(&mut self) -> std::io::Result<()> {
+        Ok(())
+    }
+}
+
 /// The link firmware for `numeric` booted under QEMU and reached over its
 /// UART (3 s timeout), its session open; with `log`, the firmware's defmt
 /// log goes there, decoded. Panics, saying what to build, if the firmware
@@ -206,13 +229,21 @@ pub fn boot_firmware(
     numeric: &str,
     log: Option<Box<dyn Write + Send>>,
 ) -> (Link<Qemu>, DeviceInfo) {
-    let elf = firmware_elf(numeric);
+    boot_elf(&firmware_elf(numeric), DEFAULT_MACHINE, log)
+}
+
+/// [`boot_firmware`] for the firmware `elf` on QEMU's `machine`.
+pub fn boot_elf(
+    elf: &Path,
+    machine: &str,
+    log: Option<Box<dyn Write + Send>>,
+) -> (Link<Qemu>, DeviceInfo) {
     assert!(
         elf.exists(),
         "{} is missing: run cargo xtask build-firmware first",
         elf.display()
     );
-    let qemu = Qemu::start(&elf, log).unwrap_or_else(|e| panic!("{e}"));
+    let qemu = Qemu::start_on(elf, machine, log).unwrap_or_else(|e| panic!("{e}"));
     let mut link = Link::new(qemu);
     link.timeout = Duration::from_secs(3);
     let info = link.hello().expect("the firmware answers Hello");

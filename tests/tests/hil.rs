@@ -6,13 +6,16 @@
 //! builds them and runs these tests with `--ignored`. A missing piece fails
 //! the test with a message saying what to build or install.
 
-use host_sim::link::qemu::firmware_elf;
+use host_sim::link::qemu::{firmware_elf, microbit_firmware_elf, MICROBIT};
 use host_sim::link::{InProcess, Link, LinkError, Transport};
 use host_sim::train::robot::robot_params;
 use integration_tests::{
-    boot_firmware, check_faults, faults, frame, percepts, rewards_of, trace_of, Wire,
+    boot_elf, boot_firmware, check_faults, faults, frame, percepts, rewards_of, trace_of, LogSink,
+    Wire,
 };
-use lcs_nostd::protocol::{Device, Envelope, ProtocolError, Request, Response};
+use lcs_nostd::protocol::{
+    Device, DeviceInfo, Envelope, ProtocolError, Request, Response, PROTOCOL_VERSION,
+};
 use lcs_nostd::robot::{Direction, Node, Percept, Plan};
 use lcs_nostd::{Strength, Xoshiro128, I16F16};
 use std::time::{Duration, Instant};
@@ -24,7 +27,23 @@ struct Qemu {
 
 impl Qemu {
     fn start(numeric: &str) -> Self {
-        let (link, info) = boot_firmware(numeric, None);
+        Self::checked(boot_firmware(numeric, None), numeric)
+    }
+
+    /// The Cortex-M0 build on QEMU's micro:bit (16 KiB RAM), its log into `log`.
+    fn start_microbit(log: &LogSink) -> Self {
+        let booted = boot_elf(
+            &microbit_firmware_elf(),
+            MICROBIT,
+            Some(Box::new(log.clone())),
+        );
+        Self::checked(booted, "i16f16")
+    }
+
+    fn checked(
+        (link, info): (Link<host_sim::link::qemu::Qemu>, DeviceInfo),
+        numeric: &str,
+    ) -> Self {
         assert_eq!(info.numeric.as_str(), numeric);
         assert_eq!(
             info.capacities.map(usize::from),
@@ -36,8 +55,7 @@ impl Qemu {
 
 /// The same cycles on the firmware and in process: identical traces, then
 /// identical rule bases.
-fn lockstep<S: Strength>(numeric: &str, cycles: usize) {
-    let mut qemu = Qemu::start(numeric);
+fn lockstep<S: Strength>(qemu: &mut Qemu, numeric: &str, cycles: usize) {
     let device: Device<S> = Device::new(robot_params(), 1, "in-process").unwrap();
     let mut local = Link::new(InProcess::new(device));
     local.hello().unwrap();
@@ -84,20 +102,67 @@ impl<T: Transport> Requester for Link<T> {
 #[test]
 #[ignore = "needs QEMU and the firmware: scripts/test-all runs it"]
 fn firmware_matches_in_process_i16f16() {
-    lockstep::<I16F16>("i16f16", 5000);
+    lockstep::<I16F16>(&mut Qemu::start("i16f16"), "i16f16", 5000);
+}
+
+/// The whole hierarchy on a Cortex-M0 with 16 KiB of RAM: learning in
+/// lockstep, restored rules, every fault; then at least a tenth of its
+/// stack was never touched (the firmware reports its high-water mark).
+#[test]
+#[ignore = "needs QEMU and the firmware: scripts/test-all runs it"]
+fn the_cortex_m0_on_the_microbit_matches_in_process_with_stack_to_spare() {
+    let log = LogSink::default();
+    let mut qemu = Qemu::start_microbit(&log);
+    lockstep::<I16F16>(&mut qemu, "i16f16", 5000);
+    restored_rules_behave_the_same(&mut qemu);
+    every_fault_is_answered_and_the_state_kept(&mut qemu);
+    qemu.link.hello().unwrap();
+    drop(qemu);
+    let log = log.text();
+    let (used, size) = log
+        .lines()
+        .rev()
+        .find_map(stack_used)
+        .unwrap_or_else(|| panic!("no stack report in the log:\n{log}"));
+    eprintln!("micro:bit link firmware: stack used {used} of {size} bytes");
+    assert!(
+        used * 10 <= size * 9,
+        "stack used {used} of {size} bytes: less than a tenth left"
+    );
+}
+
+/// `(used, size)` from the link firmware's session line "... stack used
+/// so far U of S bytes".
+fn stack_used(line: &str) -> Option<(usize, usize)> {
+    let rest = line.split("stack used so far ").nth(1)?;
+    let mut words = rest.split_whitespace();
+    let used = words.next()?.parse().ok()?;
+    let size = words.nth(1)?.parse().ok()?;
+    Some((used, size))
 }
 
 #[test]
 #[ignore = "needs QEMU and the firmware: scripts/test-all runs it"]
 fn firmware_matches_in_process_f32() {
-    lockstep::<f32>("f32", 5000);
+    lockstep::<f32>(&mut Qemu::start("f32"), "f32", 5000);
 }
 
 #[test]
 #[ignore = "needs QEMU and the firmware: scripts/test-all runs it"]
 fn the_firmware_answers_every_fault_and_keeps_its_state() {
-    let mut qemu = Qemu::start("i16f16");
-    // The link's Hello used sequence 0; continue by hand from 1.
+    every_fault_is_answered_and_the_state_kept(&mut Qemu::start("i16f16"));
+}
+
+/// The fault table, then random frames, on a session just opened.
+fn every_fault_is_answered_and_the_state_kept(qemu: &mut Qemu) {
+    // A session opened afresh with sequence 0; continue by hand from 1.
+    let hello = frame(
+        0,
+        Request::Hello {
+            version: PROTOCOL_VERSION,
+        },
+    );
+    assert_eq!(qemu.link.exchange(&hello, 1).len(), 1);
     let step = |seq| {
         frame(
             seq,
@@ -158,6 +223,12 @@ fn the_firmware_answers_every_fault_and_keeps_its_state() {
 #[test]
 #[ignore = "needs QEMU and the firmware: scripts/test-all runs it"]
 fn rules_restored_into_the_firmware_behave_the_same_and_a_corrupt_upload_is_refused() {
+    restored_rules_behave_the_same(&mut Qemu::start("i16f16"));
+}
+
+/// Rules trained in process, uploaded, answer as in process; a corrupt
+/// upload is refused and the old rules stay.
+fn restored_rules_behave_the_same(qemu: &mut Qemu) {
     // Train in process.
     let device: Device<I16F16> = Device::new(robot_params(), 1, "in-process").unwrap();
     let mut local = Link::new(InProcess::new(device));
@@ -175,7 +246,6 @@ fn rules_restored_into_the_firmware_behave_the_same_and_a_corrupt_upload_is_refu
             })
             .unwrap();
     }
-    let mut qemu = Qemu::start("i16f16");
     for node in Node::ALL {
         let bytes = local.download(node).unwrap();
         qemu.link.upload(node, &bytes).unwrap();

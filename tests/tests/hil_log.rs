@@ -7,30 +7,9 @@
 //! runs them with `--ignored`.
 
 use host_sim::link::LinkError;
-use integration_tests::boot_firmware;
+use integration_tests::{boot_firmware, LogSink as Sink};
 use lcs_nostd::protocol::{ProtocolError, Request};
-use std::io::{self, Write};
-use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
-
-/// Where the printer writes: shared with the test.
-#[derive(Clone, Default)]
-struct Sink(Arc<Mutex<Vec<u8>>>);
-
-impl Sink {
-    fn text(&self) -> String {
-        String::from_utf8_lossy(&self.0.lock().unwrap()).into_owned()
-    }
-}
-
-impl Write for Sink {
-    fn write(&mut self, bytes: &[u8]) -> io::Result<usize> {
-        self.0.lock().unwrap().write(bytes)
-    }
-    fn flush(&mut self) -> io::Result<()> {
-        Ok(())
-    }
-}
 
 /// Boots the link firmware for `numeric`, opens a session, gets one request
 /// refused, and returns the decoded log.

@@ -79,9 +79,15 @@ pub fn build_firmware() -> Result<i32> {
         build_echoed(&toolchain, &build.args())?;
         copy_atomically(&build.elf("link"), &link_elf(numeric))?;
     }
-    build_echoed(
-        &toolchain,
-        &Build::release_bin(M0, "link", Numeric::I16f16).args(),
+    // The Cortex-M0 link, on QEMU's micro:bit: its HIL lockstep test.
+    let link_m0 = Build {
+        board: "microbit",
+        ..Build::release_bin(M0, "link", Numeric::I16f16)
+    };
+    build_echoed(&toolchain, &link_m0.args())?;
+    copy_atomically(
+        &link_m0.elf("link"),
+        &host_sim::link::qemu::microbit_firmware_elf(),
     )?;
     Ok(0)
 }

@@ -80,6 +80,15 @@ pub fn firmware_elf(numeric: &str) -> PathBuf {
         .join(format!("firmware-stub-{numeric}.elf"))
 }
 
+/// QEMU's BBC micro:bit (nRF51, Cortex-M0, 16 KiB RAM).
+pub const MICROBIT: &str = "microbit";
+
+/// Where `cargo xtask build-firmware` puts the link firmware for QEMU's
+/// [`MICROBIT`] (thumbv6m, `I16F16`).
+pub fn microbit_firmware_elf() -> PathBuf {
+    repository().join("target/thumb/elf/firmware-stub-i16f16-microbit.elf")
+}
+
 /// The link firmware for `numeric`, built with `cargo xtask build-firmware` if it
 /// is not there yet.
 pub fn find_or_build_firmware(numeric: &str) -> Result<PathBuf, QemuError> {
@@ -249,12 +258,12 @@ impl QemuCommand {
     }
 }
 
-/// Starts QEMU on `elf` (on [`DEFAULT_MACHINE`]) with UART0 on `uart`,
-/// stdout piped when `log` (the firmware's semihosting output), stderr
-/// piped.
-fn spawn(elf: &Path, uart: Uart, log: bool) -> Result<Child, QemuError> {
+/// Starts QEMU on `elf` on `machine` with UART0 on `uart`, stdout piped
+/// when `log` (the firmware's semihosting output), stderr piped.
+fn spawn(elf: &Path, machine: &str, uart: Uart, log: bool) -> Result<Child, QemuError> {
     QemuCommand {
         uart,
+        machine: machine.to_string(),
         ..QemuCommand::new(elf)
     }
     .command()
@@ -287,7 +296,7 @@ impl QemuPty {
                 why: "not found".into(),
             });
         }
-        let mut child = spawn(elf, Uart::Pty, true)?;
+        let mut child = spawn(elf, DEFAULT_MACHINE, Uart::Pty, true)?;
         if let Some(stderr) = child.stderr.take() {
             std::thread::spawn(move || forward_errors(stderr));
         }
@@ -353,6 +362,16 @@ impl Qemu {
     /// defmt log is decoded into it as `target: ` lines (all of them are
     /// written by the time the `Qemu` is dropped); otherwise it is dropped.
     pub fn start(elf: &Path, log: Option<Box<dyn Write + Send>>) -> Result<Self, QemuError> {
+        Self::start_on(elf, DEFAULT_MACHINE, log)
+    }
+
+    /// [`Qemu::start`] on another QEMU `machine`, such as [`MICROBIT`] for
+    /// the Cortex-M0 build ([`microbit_firmware_elf`]).
+    pub fn start_on(
+        elf: &Path,
+        machine: &str,
+        log: Option<Box<dyn Write + Send>>,
+    ) -> Result<Self, QemuError> {
         if !elf.exists() {
             return Err(QemuError::Firmware {
                 path: elf.to_owned(),
@@ -368,7 +387,7 @@ impl Qemu {
                 .and_then(|probe| probe.local_addr())
                 .map_err(QemuError::Spawn)?
                 .port();
-            let mut child = spawn(elf, Uart::Tcp { port, wait: true }, log.is_some())?;
+            let mut child = spawn(elf, machine, Uart::Tcp { port, wait: true }, log.is_some())?;
             let errors = child
                 .stderr
                 .take()
