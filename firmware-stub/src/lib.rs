@@ -1,5 +1,5 @@
 //! Firmware for the learning-classifier controller on a Cortex-M (QEMU
-//! `mps2-an386`, `microbit` for some programs, and the real BBC micro:bit
+//! `mps2-an386` and `microbit`, and the real BBC micro:bit
 //! v2): the library the programs in `src/bin/` share. Each program is its own ELF:
 //! - `link`: the device end of the serial link, the robot hierarchy
 //!   (5 x 48 classifiers) in static memory answering the host's frames on
