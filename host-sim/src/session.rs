@@ -345,14 +345,10 @@ fn picture<S: Strength, R: Robot<S>>(
         },
     )?;
     let (robot_path, object_path) = best;
-    let obstacles = (0..map.height())
-        .flat_map(|y| (0..map.width()).map(move |x| (x, y)))
-        .filter(|&(x, y)| map.is_obstacle(x, y))
-        .collect();
     Ok(WorldPicture {
         width: map.width(),
         height: map.height(),
-        obstacles,
+        obstacles: map.obstacle_cells(),
         goal: (map.goal().x, map.goal().y),
         lair: (map.lair().x, map.lair().y),
         robot_path,

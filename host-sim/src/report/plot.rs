@@ -411,10 +411,16 @@ const MARGIN: usize = 12;
 const TITLE_BAND: usize = 34;
 /// Height of the legend band below the grid.
 const LEGEND_BAND: usize = 58;
-/// Colour of the robot path.
-const ROBOT_COLOUR: &str = "#1f77b4";
-/// Colour of the object path.
-const OBJECT_COLOUR: &str = "#ff7f0e";
+/// Colour of the robot and its path (here and in the replay page).
+pub const ROBOT_COLOUR: &str = "#1f77b4";
+/// Colour of the object and its path.
+pub const OBJECT_COLOUR: &str = "#ff7f0e";
+/// Colour of the obstacles.
+pub const OBSTACLE_COLOUR: &str = "#333";
+/// Fill of the goal cell.
+pub const GOAL_COLOUR: &str = "#8fd18f";
+/// Fill of the lair cell.
+pub const LAIR_COLOUR: &str = "#f29b9b";
 
 /// Writes `picture` to the SVG file `path`.
 ///
@@ -568,7 +574,7 @@ fn grid_svg(s: &mut String, at: &Layout, picture: &WorldPicture) {
 
 /// The obstacles, the goal and the lair.
 fn features_svg(s: &mut String, at: &Layout, picture: &WorldPicture) {
-    let _ = writeln!(s, r##"<g fill="#333">"##);
+    let _ = writeln!(s, r#"<g fill="{OBSTACLE_COLOUR}">"#);
     for &cell in &picture.obstacles {
         let (x, y) = at.corner(cell);
         let _ = writeln!(
@@ -579,7 +585,7 @@ fn features_svg(s: &mut String, at: &Layout, picture: &WorldPicture) {
     let _ = writeln!(s, "</g>");
 
     // Goal and lair.
-    for (cell, fill) in [(picture.goal, "#8fd18f"), (picture.lair, "#f29b9b")] {
+    for (cell, fill) in [(picture.goal, GOAL_COLOUR), (picture.lair, LAIR_COLOUR)] {
         let (x, y) = at.corner(cell);
         let _ = writeln!(
             s,

@@ -463,6 +463,34 @@ pub fn evaluate_while<S: Strength, C: Controller<S>>(
     steps: u64,
     mut visit: impl FnMut(&World, Option<Event>) -> bool,
 ) -> Result<Evaluation, TrainError> {
+    evaluate_cycles(controller, map, world, seed, steps, |w, cycle| {
+        visit(w, cycle.map(|c| c.event))
+    })
+}
+
+/// One frozen cycle, as [`evaluate_cycles`] shows it.
+#[derive(Clone, Copy, Debug)]
+pub struct EvalCycle<'a> {
+    /// What the robot sensed.
+    pub percept: &'a Percept,
+    /// What the controller decided; `trace.action` is the move the world executed.
+    pub trace: &'a Trace,
+    /// The teacher's verdict on the controller's move and its systems.
+    pub judgement: &'a Judgement,
+    /// How the cycle ended.
+    pub event: Event,
+}
+
+/// [`evaluate_while`], showing `visit` every cycle in full: what was sensed,
+/// decided and judged (`None` before the first cycle).
+pub fn evaluate_cycles<S: Strength, C: Controller<S>>(
+    controller: &mut C,
+    map: &Map,
+    world: &WorldConfig,
+    seed: u64,
+    steps: u64,
+    mut visit: impl FnMut(&World, Option<&EvalCycle>) -> bool,
+) -> Result<Evaluation, TrainError> {
     let mut world = World::new(map.clone(), *world, seed)?;
     let mut eval = Evaluation::default();
     let before = total_arith(&controller.stats());
@@ -480,7 +508,13 @@ pub fn evaluate_while<S: Strength, C: Controller<S>>(
             }
         }
         let event = world.apply(trace.action);
-        if !visit(&world, Some(event)) {
+        let cycle = EvalCycle {
+            percept: &percept,
+            trace: &trace,
+            judgement: &judgement,
+            event,
+        };
+        if !visit(&world, Some(&cycle)) {
             break;
         }
     }

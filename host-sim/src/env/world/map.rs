@@ -305,6 +305,14 @@ impl Map {
         x >= self.width || y >= self.height || self.obstacles[y * self.width + x]
     }
 
+    /// The obstacle cells as `(x, y)`, row by row from the top.
+    pub fn obstacle_cells(&self) -> Vec<(usize, usize)> {
+        (0..self.height)
+            .flat_map(|y| (0..self.width).map(move |x| (x, y)))
+            .filter(|&(x, y)| self.is_obstacle(x, y))
+            .collect()
+    }
+
     /// Whether the signed cell `(x, y)` is outside the grid or an obstacle.
     pub(super) fn blocked(&self, x: i32, y: i32) -> bool {
         x < 0 || y < 0 || self.is_obstacle(x as usize, y as usize)
