@@ -1,12 +1,13 @@
 //! The robot's sessions: training on a target (in process or over a link),
-//! evaluating and showing a rules file, and the files and tables a training
-//! leaves; what `host-sim train`, `eval` and `show` run.
+//! evaluating, showing and replaying a rules file, and the files and tables
+//! a training leaves; what `host-sim train`, `eval`, `show` and `replay` run.
 
 use crate::env::world::{ConfigError, Event, Map, MapError, WorldConfig, MAX_MAP_BYTES};
 use crate::link::remote::{connect, Remote, RemoteError};
 use crate::link::{Link, LinkSpec};
 use crate::numeric::Numeric;
 use crate::report::plot::{self, PhaseCurve, WorldPicture};
+use crate::report::replay::{self, Replay};
 use crate::report::rules_file::{self, Header, RulesError};
 use crate::train::robot::{
     evaluate, evaluate_while, evaluation_seed, total_arith, train, Driver, Evaluation, Observation,
@@ -90,6 +91,9 @@ pub enum RobotError {
     /// The device could not be used.
     #[error(transparent)]
     Remote(#[from] RemoteError),
+    /// A replay that cannot be made.
+    #[error(transparent)]
+    Replay(#[from] replay::ReplayError),
     /// The monolithic baseline asked to run on a device.
     #[error("the monolithic baseline runs only in process, not over the link {0}")]
     MonolithicLink(LinkSpec),
@@ -686,4 +690,38 @@ pub fn show_file(path: &Path) -> Result<String, RobotError> {
         header.seed,
         header.steps
     ))
+}
+
+/// Replays a saved rule base frozen for `steps` cycles on `map`, in the
+/// world `eval` evaluates in (seeded `seed`, by default the one its
+/// training evaluated in); `map_name` names the map on the page.
+pub fn replay_file(
+    path: &Path,
+    map: &Map,
+    map_name: &str,
+    world: &WorldConfig,
+    seed: Option<u64>,
+    steps: u64,
+) -> Result<Replay, RobotError> {
+    let bytes = read_at_most(path, rules_file::MAX_BYTES)?;
+    let (header, body, numeric) = decode_file(path, &bytes)?;
+    let seed = seed.unwrap_or_else(|| evaluation_seed(header.seed));
+    let about = replay::About {
+        rules: path.display().to_string(),
+        mode: header.mode.name().into(),
+        numeric: header.numeric.clone(),
+        map: map_name.into(),
+        seed,
+    };
+    let replay = with_numeric!(numeric, S => match header.mode {
+        TrainMode::Monolithic => {
+            let mut robot = load::<S, RobotMonolithic<S>>(&header, body).map_err(in_file(path))?;
+            replay::record(&mut robot, map, world, seed, steps, about)?
+        }
+        _ => {
+            let mut robot = load::<S, RobotHierarchy<S>>(&header, body).map_err(in_file(path))?;
+            replay::record(&mut robot, map, world, seed, steps, about)?
+        }
+    });
+    Ok(replay)
 }

@@ -407,6 +407,10 @@ pub(crate) enum Command {
     Ping(PingArgs),
     /// Print a saved rule base.
     Show(ShowArgs),
+    /// Write an HTML page that animates a saved rule base's evaluation,
+    /// cycle by cycle: the world, what each system posted, the move and
+    /// the teacher's verdict (self-contained: opens from the file, offline).
+    Replay(ReplayArgs),
     /// Wilson's BOOLE task: the k-multiplexer (single-step).
     Mux(MuxArgs),
     /// Wilson's ANIMAT woods: find food in a toroidal maze (multi-step).
@@ -519,6 +523,30 @@ pub(crate) struct ShowArgs {
     /// A rules file written by `train`.
     #[arg(long)]
     pub rules: PathBuf,
+}
+
+/// The flags of `host-sim replay`.
+#[derive(Args)]
+pub(crate) struct ReplayArgs {
+    /// A rules file written by `train` (`out/rules.lcsr`).
+    #[arg(long)]
+    pub rules: PathBuf,
+    /// The page to write.
+    #[arg(long, default_value = "out/replay.html")]
+    pub out: PathBuf,
+    /// Cycles to replay, one frame each (1 to 2000); episodes follow one
+    /// another as the world starts them.
+    #[arg(long, default_value_t = 200)]
+    pub steps: u64,
+    /// Seed of the evaluation world (default: the one `train` evaluated
+    /// in, so the replay shows the first cycles of `eval`'s evaluation).
+    #[arg(long)]
+    pub seed: Option<u64>,
+    /// Replace an existing --out file.
+    #[arg(long)]
+    pub force: bool,
+    #[command(flatten)]
+    pub world: WorldArgs,
 }
 
 /// The flags of `host-sim mux`.

@@ -21,6 +21,7 @@ use host_sim::compare::CompareError;
 use host_sim::link::remote::RemoteError;
 use host_sim::link::LinkError;
 use host_sim::output::OutputError;
+use host_sim::report::replay::ReplayError;
 use host_sim::session::RobotError;
 use indicatif::{ProgressBar, ProgressStyle};
 use std::io::Write as _;
@@ -79,6 +80,10 @@ impl CliError {
             }
             CliError::Output(OutputError::Exists(_)) => Some("pass --force to replace it".into()),
             CliError::Remote(e) | CliError::Robot(RobotError::Remote(e)) => remote(e),
+            CliError::Robot(RobotError::Replay(ReplayError::Steps(_))) => Some(format!(
+                "--steps 1 to {}",
+                host_sim::report::replay::MAX_STEPS
+            )),
             CliError::Robot(RobotError::MonolithicLink(_)) => {
                 Some("drop --link, or train --mode modular or holistic".into())
             }
@@ -122,6 +127,7 @@ pub(crate) fn run(cli: Cli) -> Result<(), CliError> {
         Command::Eval(args) => robot::eval(args),
         Command::Ping(args) => robot::ping(args),
         Command::Show(args) => robot::show(args),
+        Command::Replay(args) => robot::replay(args),
         Command::Mux(args) => bench::mux(args),
         Command::Maze(args) => bench::maze(args),
     }

@@ -1,12 +1,13 @@
-//! The robot's subcommands: train, eval, ping, show.
+//! The robot's subcommands: train, eval, ping, show, replay.
 
-use super::args::{check_params, listed, EvalArgs, PingArgs, ShowArgs, TrainArgs};
+use super::args::{check_params, listed, EvalArgs, PingArgs, ReplayArgs, ShowArgs, TrainArgs};
 use super::{progress_bar, CliError};
 
 use host_sim::link::remote::connect;
 use host_sim::link::Link;
 use host_sim::numeric::Numeric;
-use host_sim::output::{claim_dir, AtomicFile, OutputError};
+use host_sim::output::{claim_dir, write_atomic, AtomicFile, OutputError};
+use host_sim::report::replay;
 use host_sim::session::{self};
 use host_sim::train::robot::Evaluation;
 use host_sim::with_numeric;
@@ -150,6 +151,60 @@ pub(super) fn ping(args: PingArgs) -> Result<(), CliError> {
 pub(super) fn show(args: ShowArgs) -> Result<(), CliError> {
     let ShowArgs { rules } = args;
     out!("{}", session::show_file(&rules)?);
+    Ok(())
+}
+
+/// `host-sim replay`: writes a page that animates a rules file's evaluation.
+pub(super) fn replay(args: ReplayArgs) -> Result<(), CliError> {
+    let ReplayArgs {
+        rules,
+        out,
+        steps,
+        seed,
+        force,
+        world,
+    } = args;
+    if out.is_dir() {
+        return Err(CliError::Flag(format!(
+            "--out {}: a directory; name the page's file, such as {}",
+            out.display(),
+            out.join("replay.html").display()
+        )));
+    }
+    if out.exists() && !force {
+        return Err(CliError::Output(OutputError::Exists(out)));
+    }
+    let Some(name) = out.file_name().and_then(|n| n.to_str()) else {
+        return Err(CliError::Flag(format!(
+            "--out {}: not a file name",
+            out.display()
+        )));
+    };
+    let source = world.source();
+    let map_name = source.map.as_ref().map_or_else(
+        || "the built-in paper map".to_string(),
+        |path| path.display().to_string(),
+    );
+    let (map, world) = source.load()?;
+    let replay = session::replay_file(&rules, &map, &map_name, &world, seed, steps)?;
+    let page = replay::html::page(&replay).map_err(session::RobotError::from)?;
+    let dir = match out.parent() {
+        Some(dir) if !dir.as_os_str().is_empty() => dir,
+        _ => Path::new("."),
+    };
+    // Creates the directory, and removes what a killed run left half written.
+    claim_dir(dir, &[name], true)?;
+    write_atomic(&out, page.as_bytes()).map_err(|source| CliError::Write {
+        path: out.clone(),
+        source,
+    })?;
+    outln!(
+        "wrote {} ({} frames, {} of them correct moves; {} KB)",
+        out.display(),
+        replay.frames.len(),
+        replay.correct,
+        page.len().div_ceil(1024)
+    );
     Ok(())
 }
 

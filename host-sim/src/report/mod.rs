@@ -1,4 +1,5 @@
-//! What a run leaves behind: rules files and plots.
+//! What a run leaves behind: rules files, plots and replays.
 
 pub mod plot;
+pub mod replay;
 pub mod rules_file;
