@@ -666,3 +666,76 @@ fn bad_compare_input_exits_2_with_a_clear_error() {
         assert!(stderr.contains(message), "{args:?}: {stderr}");
     }
 }
+
+/// The page's frames: the JSON of its `replay-data` element.
+fn replay_data(page: &std::path::Path) -> serde_json::Value {
+    let html = std::fs::read_to_string(page).unwrap();
+    let open = r#"<script type="application/json" id="replay-data">"#;
+    let start = html.find(open).unwrap() + open.len();
+    let end = start + html[start..].find("</script>").unwrap();
+    serde_json::from_str(&html[start..end]).unwrap()
+}
+
+#[test]
+fn replay_writes_a_page_and_refuses_what_eval_refuses() {
+    let dir = scratch_dir("replay");
+    let (code, _, stderr) = train_briefly(&dir, &["--force"]);
+    assert_eq!(code, 0, "{stderr}");
+    let rules = dir.join("rules.lcsr");
+    let rules = rules.to_str().unwrap();
+    let page = dir.join("pages").join("replay.html");
+    let page_str = page.to_str().unwrap();
+    let replay = |more: &[&str]| {
+        let mut args = vec!["replay", "--rules", rules, "--out", page_str];
+        args.extend_from_slice(more);
+        host_sim(&args)
+    };
+    let (code, stdout, stderr) = replay(&["--steps", "30"]);
+    assert_eq!(code, 0, "{stderr}");
+    assert!(
+        stdout.starts_with(&format!("wrote {page_str} (30 frames")),
+        "{stdout}"
+    );
+    let data = replay_data(&page);
+    assert_eq!(data["frames"].as_array().unwrap().len(), 30);
+    // By default the replay shows the world eval evaluates in.
+    let (_, eval, _) = host_sim(&["eval", "--rules", rules, "--steps", "30", "--json"]);
+    let eval: serde_json::Value = serde_json::from_str(eval.lines().last().unwrap()).unwrap();
+    assert_eq!(data["about"]["seed"], eval["seed"].to_string().as_str());
+    let correct = eval["exploit_correct_ratio"].as_f64().unwrap() * 30.0;
+    assert_eq!(data["correct"].as_f64().unwrap(), correct.round());
+
+    let (code, _, stderr) = replay(&["--steps", "30"]);
+    assert_eq!(code, 2);
+    assert!(stderr.contains("exists already"), "{stderr}");
+    assert!(stderr.contains("--force"), "{stderr}");
+    let (code, _, stderr) = replay(&["--steps", "40", "--force"]);
+    assert_eq!(code, 0, "{stderr}");
+    assert_eq!(replay_data(&page)["frames"].as_array().unwrap().len(), 40);
+    for steps in ["0", "2001"] {
+        let (code, _, stderr) = replay(&["--steps", steps, "--force"]);
+        assert_eq!(code, 2, "{stderr}");
+        assert!(stderr.contains("must hold 1 to 2000"), "{stderr}");
+        assert!(stderr.contains("hint: --steps 1 to 2000"), "{stderr}");
+    }
+    let (code, _, stderr) = host_sim(&["replay", "--rules", rules, "--out", dir.to_str().unwrap()]);
+    assert_eq!(code, 2);
+    assert!(stderr.contains("a directory"), "{stderr}");
+
+    // A corrupt rules file: replay says what eval says.
+    let mut bytes = std::fs::read(rules).unwrap();
+    let middle = bytes.len() / 2;
+    bytes[middle] ^= 0x10;
+    let bad = dir.join("bad.lcsr");
+    std::fs::write(&bad, &bytes).unwrap();
+    let bad = bad.to_str().unwrap();
+    let (_, _, eval_error) = host_sim(&["eval", "--rules", bad]);
+    let (code, _, replay_error) =
+        host_sim(&["replay", "--rules", bad, "--out", page_str, "--force"]);
+    assert_eq!(code, 2);
+    assert!(
+        replay_error.contains("corrupt rules file"),
+        "{replay_error}"
+    );
+    assert_eq!(replay_error, eval_error);
+}

@@ -1,0 +1,174 @@
+//! `host-sim replay`'s page in a real browser: headless Chromium loads it,
+//! the page's own `#selftest` presses step forward, step back, play and
+//! pause, and `--dump-dom` shows what happened; a screenshot shows it drew.
+//! A page whose script throws is caught the same way, so the check can fail.
+//!
+//! Needs `chromium` (Debian's package; `CHROMIUM` names another binary):
+//! `cargo test -p host-sim --test replay_browser -- --ignored`, as
+//! scripts/test-all runs it.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Stdio};
+use std::time::{Duration, Instant};
+
+fn host_sim(args: &[&str]) -> (i32, String, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_host-sim"))
+        .args(args)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .expect("host-sim runs");
+    let text = |b: Vec<u8>| String::from_utf8(b).unwrap();
+    (
+        out.status.code().unwrap_or(-1),
+        text(out.stdout),
+        text(out.stderr),
+    )
+}
+
+fn scratch_dir(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("host-sim-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+/// Headless Chromium on `page` (with `hash`) and `flags`; its stdout. Each
+/// run gets its own profile, so runs at once do not share a lock.
+fn chromium(dir: &Path, page: &Path, hash: &str, flags: &[&str]) -> String {
+    let binary = std::env::var("CHROMIUM").unwrap_or_else(|_| "chromium".into());
+    let profile = dir.join(format!("profile-{}", hash.replace(['#', '='], "")));
+    let mut child = Command::new(&binary)
+        .args(["--headless", "--no-sandbox", "--disable-gpu"])
+        .arg("--hide-scrollbars")
+        .arg(format!("--user-data-dir={}", profile.display()))
+        .args(flags)
+        .arg(format!("file://{}{hash}", page.display()))
+        .stdout(Stdio::piped())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap_or_else(|e| panic!("{binary}: {e} (apt-get install chromium)"));
+    // A browser that hangs fails the test instead of holding it.
+    let deadline = Instant::now() + Duration::from_secs(120);
+    while child.try_wait().unwrap().is_none() {
+        if Instant::now() > deadline {
+            let _ = child.kill();
+            panic!("{binary} did not finish within 120 s");
+        }
+        std::thread::sleep(Duration::from_millis(50));
+    }
+    let out = child.wait_with_output().unwrap();
+    assert!(out.status.success(), "{binary}: {}", out.status);
+    String::from_utf8_lossy(&out.stdout).into_owned()
+}
+
+/// The value of `name` on the dumped page's `<html>` element.
+fn html_attribute(dom: &str, name: &str) -> Option<String> {
+    let start = dom.find("<html")?;
+    let tag = &dom[start..start + dom[start..].find('>')?];
+    let key = format!(" {name}=\"");
+    let from = tag.find(&key)? + key.len();
+    Some(tag[from..from + tag[from..].find('"')?].to_string())
+}
+
+/// The page's DOM after its self-test (`#selftest=PRESSES`), in virtual
+/// time so the play step does not wait for the wall clock.
+fn self_tested(dir: &Path, page: &Path, presses: u32) -> String {
+    let hash = format!("#selftest={presses}");
+    chromium(
+        dir,
+        page,
+        &hash,
+        &["--virtual-time-budget=10000", "--dump-dom"],
+    )
+}
+
+#[test]
+#[ignore = "needs chromium: scripts/test-all runs it"]
+fn the_replay_page_plays_in_a_browser() {
+    let dir = scratch_dir("replay-browser");
+    let out = dir.to_str().unwrap();
+    let (code, _, stderr) = host_sim(&[
+        "train",
+        "--steps",
+        "3000",
+        "--eval-steps",
+        "100",
+        "--out",
+        out,
+    ]);
+    assert_eq!(code, 0, "{stderr}");
+    let rules = dir.join("rules.lcsr");
+    let page = dir.join("replay.html");
+    let (code, stdout, stderr) = host_sim(&[
+        "replay",
+        "--rules",
+        rules.to_str().unwrap(),
+        "--out",
+        page.to_str().unwrap(),
+        "--steps",
+        "60",
+    ]);
+    assert_eq!(code, 0, "{stderr}");
+    assert!(stdout.contains("60 frames"), "{stdout}");
+
+    let dom = self_tested(&dir, &page, 7);
+    let attribute = |name: &str| html_attribute(&dom, name);
+    assert_eq!(
+        attribute("data-selftest").as_deref(),
+        Some("done"),
+        "the self-test finished; last error: {:?}",
+        attribute("data-last-error")
+    );
+    assert_eq!(attribute("data-errors").as_deref(), Some("0"));
+    assert_eq!(attribute("data-frames").as_deref(), Some("60"));
+    // Seven steps forward from frame 1, one back.
+    assert_eq!(attribute("data-stepped-to").as_deref(), Some("7"));
+    assert_eq!(attribute("data-counter").as_deref(), Some("frame 7 / 60"));
+    let played: u32 = attribute("data-played-to").unwrap().parse().unwrap();
+    assert!(played > 7, "playing moved on from frame 7 (to {played})");
+    assert!(
+        dom.contains("CHASE") && dom.contains("FINAL"),
+        "the panel is filled"
+    );
+
+    let shot = dir.join("frame-20.png");
+    chromium(
+        &dir,
+        &page,
+        "#frame=20",
+        &[
+            "--virtual-time-budget=2000",
+            "--window-size=1280,900",
+            &format!("--screenshot={}", shot.display()),
+        ],
+    );
+    let png = std::fs::read(&shot).expect("chromium wrote the screenshot");
+    assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n");
+    let size = |at: usize| u32::from_be_bytes(png[at..at + 4].try_into().unwrap());
+    assert_eq!((size(16), size(20)), (1280, 900), "IHDR width and height");
+    // A blank page of that size compresses to a few KB; the grid, the
+    // panel and the legend take far more.
+    assert!(
+        png.len() > 40_000,
+        "{} bytes: a near-empty picture",
+        png.len()
+    );
+
+    // The check can fail: a script that throws is counted, and the
+    // self-test never finishes.
+    let html = std::fs::read_to_string(&page).unwrap();
+    let broken = dir.join("broken.html");
+    let script = "<script>\"use strict\";";
+    assert!(html.contains(script));
+    std::fs::write(
+        &broken,
+        html.replacen(script, &format!("{script} no_such_function();"), 1),
+    )
+    .unwrap();
+    let dom = self_tested(&dir, &broken, 7);
+    assert_eq!(html_attribute(&dom, "data-errors").as_deref(), Some("1"));
+    assert!(html_attribute(&dom, "data-last-error")
+        .unwrap()
+        .contains("no_such_function"));
+    assert_eq!(html_attribute(&dom, "data-selftest"), None);
+}
