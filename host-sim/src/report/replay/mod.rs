@@ -13,8 +13,8 @@ use lcs_nostd::robot::{Controller, Direction, Move, Node, Percept, NODES};
 use lcs_nostd::Strength;
 use serde::Serialize;
 
-/// The most cycles a replay may hold: a page of about 2 MB, and eight
-/// minutes of watching at four frames a second.
+/// The most cycles a replay may hold: a page of about 1.4 MB on the paper
+/// map, and eight minutes of watching at four frames a second.
 pub const MAX_STEPS: u64 = 2_000;
 
 /// Why a replay cannot be made.
