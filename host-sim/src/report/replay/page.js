@@ -65,16 +65,28 @@
     pen.stroke();
     pen.fillStyle = colour("obstacle");
     for (const [x, y] of ground.obstacles) pen.fillRect(x * cell, y * cell, cell, cell);
-    for (const [place, name, label] of [[ground.goal, "goal", "G"], [ground.lair, "lair", "L"]]) {
+    for (const [place, name] of [[ground.goal, "goal"], [ground.lair, "lair"]]) {
       pen.fillStyle = colour(name);
       pen.fillRect(place[0] * cell + 1, place[1] * cell + 1, cell - 2, cell - 2);
       pen.strokeStyle = "#333";
       pen.strokeRect(place[0] * cell + 1.5, place[1] * cell + 1.5, cell - 3, cell - 3);
-      pen.fillStyle = "#222";
-      pen.font = "bold " + Math.round(cell * 0.6) + "px sans-serif";
-      pen.textAlign = "center";
-      pen.textBaseline = "middle";
-      pen.fillText(label, place[0] * cell + cell / 2, place[1] * cell + cell / 2 + 1);
+    }
+  }
+
+  // Last and with a white halo, as in path.svg, so that nothing hides
+  // them; small in a corner when the robot or the object stands there.
+  function drawLabels(frame) {
+    pen.textAlign = "center";
+    pen.textBaseline = "middle";
+    pen.lineWidth = 3;
+    pen.strokeStyle = "#fff";
+    pen.fillStyle = "#222";
+    for (const [place, label] of [[ground.goal, "G"], [ground.lair, "L"]]) {
+      const taken = [frame.robot, frame.object].some((p) => p[0] === place[0] && p[1] === place[1]);
+      const [x, y] = taken ? [place[0] * cell + cell * 0.2, place[1] * cell + cell * 0.2] : centre(place);
+      pen.font = "bold " + Math.round(cell * (taken ? 0.38 : 0.6)) + "px sans-serif";
+      pen.strokeText(label, x, y + 1);
+      pen.fillText(label, x, y + 1);
     }
   }
 
@@ -142,6 +154,7 @@
     pen.strokeStyle = "#fff";
     pen.stroke();
     drawArrow(frame.robot, frame.reach, colour(frame.correct ? "right" : "wrong"));
+    drawLabels(frame);
   }
 
   const verdict = (right) =>
