@@ -9,8 +9,8 @@
 //!   the robot's world and its teacher;
 //! - [`train`]: the trial loops and the robot's training schedule;
 //! - [`link`]: transports, the remote trainee, QEMU, the device's log;
-//! - [`report`]: rules files and plots;
-//! - [`session`]: the robot trained on a target, evaluated, shown;
+//! - [`report`]: rules files, plots and the replay page;
+//! - [`session`]: the robot trained on a target, evaluated, shown, replayed;
 //! - [`compare`]: the fixed-vs-float comparison, runs of sessions.
 //!
 //! The command line itself (argument types, one function per subcommand)
