@@ -8,6 +8,7 @@ use crate::link::{Link, LinkSpec};
 use crate::numeric::Numeric;
 use crate::report::plot::{self, PhaseCurve, WorldPicture};
 use crate::report::rules_file::{self, Header, RulesError};
+use crate::report::rules_text::{self, SystemRules, View};
 use crate::train::robot::{
     evaluate, evaluate_while, evaluation_seed, total_arith, train, Driver, Evaluation, Observation,
     PerNode, PhaseReport, RobotHierarchy, RobotMonolithic, TrainConfig, TrainError, TrainMode,
@@ -243,16 +244,27 @@ pub(crate) trait Robot<S: Strength>: Controller<S> + Clone {
     fn build(params: Params, seed: u64, inputs: Inputs) -> Result<Self, lcs_nostd::Error>;
     fn rules(&self) -> Self::Rules;
     fn restore(&mut self, rules: &Self::Rules) -> Result<(), lcs_nostd::Error>;
-    fn text(&self) -> String;
+    /// Each system's rules, for [`rules_text`]; `inputs`: what level 1 reads.
+    fn systems(&self, inputs: Inputs) -> Vec<SystemRules>;
     fn specificity(&self) -> [Option<f32>; NODES];
 }
 
-fn section<S: Strength, const N: usize>(out: &mut String, name: &str, rules: &RuleBase<S, N>) {
-    let _ = writeln!(
-        out,
-        "## {name} ({} classifiers, capacity {N})\n{rules}",
-        rules.classifiers.len()
-    );
+/// The rules of `robot`, saved with `header`, as a person reads them: what
+/// `show` prints and `train` writes to `rules.txt`.
+fn readable<S: Strength, R: Robot<S>>(header: &Header, robot: &R) -> String {
+    rules_text::text(&title(header), &robot.systems(header.inputs))
+}
+
+/// The first line of a rules file's text.
+fn title(header: &Header) -> String {
+    format!(
+        "rules of a {} controller: {} strengths, seed {}, {} training steps, level-1 inputs {}",
+        header.mode.name(),
+        header.numeric,
+        header.seed,
+        header.steps,
+        header.inputs.name()
+    )
 }
 
 impl<S: Strength> Robot<S> for RobotHierarchy<S> {
@@ -269,15 +281,16 @@ impl<S: Strength> Robot<S> for RobotHierarchy<S> {
     fn restore(&mut self, rules: &Self::Rules) -> Result<(), lcs_nostd::Error> {
         RobotHierarchy::restore(self, rules)
     }
-    fn text(&self) -> String {
+    fn systems(&self, inputs: Inputs) -> Vec<SystemRules> {
         let rules = RobotHierarchy::rules(self);
-        let mut out = String::new();
-        section(&mut out, Node::Chase.name(), &rules.chase);
-        section(&mut out, Node::Escape.name(), &rules.escape);
-        section(&mut out, Node::Avoid.name(), &rules.avoid);
-        section(&mut out, Node::Select.name(), &rules.select);
-        section(&mut out, Node::Final.name(), &rules.final_);
-        out
+        let view = |node: Node| View::Node(node, inputs);
+        vec![
+            SystemRules::new(Node::Chase.name(), view(Node::Chase), &rules.chase),
+            SystemRules::new(Node::Escape.name(), view(Node::Escape), &rules.escape),
+            SystemRules::new(Node::Avoid.name(), view(Node::Avoid), &rules.avoid),
+            SystemRules::new(Node::Select.name(), view(Node::Select), &rules.select),
+            SystemRules::new(Node::Final.name(), view(Node::Final), &rules.final_),
+        ]
     }
 }
 
@@ -297,10 +310,9 @@ impl<S: Strength> Robot<S> for RobotMonolithic<S> {
     fn restore(&mut self, rules: &Self::Rules) -> Result<(), lcs_nostd::Error> {
         RobotMonolithic::restore(self, rules)
     }
-    fn text(&self) -> String {
-        let mut out = String::new();
-        section(&mut out, "MONOLITHIC", &RobotMonolithic::rules(self));
-        out
+    fn systems(&self, _: Inputs) -> Vec<SystemRules> {
+        let rules = RobotMonolithic::rules(self);
+        vec![SystemRules::new("MONOLITHIC", View::Monolithic, &rules)]
     }
 }
 
@@ -389,7 +401,7 @@ where
         phases,
         evaluation,
         rules: rules_file::encode(&header, &robot.rules()),
-        rules_text: robot.text(),
+        rules_text: readable(&header, &robot),
         picture: picture(
             &robot,
             &config.map,
@@ -675,19 +687,37 @@ pub fn eval_file(
     Ok((header, seed, evaluations))
 }
 
-/// A saved rule base as text.
+/// A saved rule base as text, as `train` writes it to `rules.txt`.
 pub fn show_file(path: &Path) -> Result<String, RobotError> {
+    let (header, systems) = systems_of_file(path)?;
+    Ok(rules_text::text(&title(&header), &systems))
+}
+
+/// A saved rule base as one JSON object: the header's settings and, per
+/// system, its distinct rules decoded ([`rules_text::json`]).
+pub fn show_file_json(path: &Path) -> Result<Value, RobotError> {
+    let (header, systems) = systems_of_file(path)?;
+    Ok(json!({
+        "mode": header.mode.name(),
+        "numeric": header.numeric,
+        "seed": header.seed,
+        "steps": header.steps,
+        "inputs": header.inputs.name(),
+        "systems": rules_text::json(&systems),
+    }))
+}
+
+/// The header and the systems' rules of the rules file at `path`.
+fn systems_of_file(path: &Path) -> Result<(Header, Vec<SystemRules>), RobotError> {
     let bytes = read_at_most(path, rules_file::MAX_BYTES)?;
     let (header, body, numeric) = decode_file(path, &bytes)?;
-    let text = with_numeric!(numeric, S => match header.mode {
-        TrainMode::Monolithic => load::<S, RobotMonolithic<S>>(&header, body).map_err(in_file(path))?.text(),
-        _ => load::<S, RobotHierarchy<S>>(&header, body).map_err(in_file(path))?.text(),
+    let systems = with_numeric!(numeric, S => match header.mode {
+        TrainMode::Monolithic => load::<S, RobotMonolithic<S>>(&header, body)
+            .map_err(in_file(path))?
+            .systems(header.inputs),
+        _ => load::<S, RobotHierarchy<S>>(&header, body)
+            .map_err(in_file(path))?
+            .systems(header.inputs),
     });
-    Ok(format!(
-        "# {} controller, {} strengths, seed {}, {} training steps\n{text}",
-        header.mode.name(),
-        header.numeric,
-        header.seed,
-        header.steps
-    ))
+    Ok((header, systems))
 }

@@ -273,10 +273,99 @@ fn train_writes_its_outputs_and_eval_and_show_read_them() {
     assert_eq!(e["exploit_correct_ratio"], v["exploit_correct_ratio"]);
     let (code, stdout, _) = host_sim(&["show", "--rules", rules]);
     assert_eq!(code, 0);
-    assert!(stdout.starts_with("# modular controller, i16f16 strengths"));
-    for node in ["## CHASE", "## ESCAPE", "## AVOID", "## SELECT", "## FINAL"] {
-        assert!(stdout.contains(node), "{node}");
+    assert!(stdout.starts_with("rules of a modular controller: i16f16 strengths"));
+    // One home: rules.txt is what show prints.
+    assert_eq!(
+        std::fs::read_to_string(out.join("rules.txt")).unwrap(),
+        stdout
+    );
+    // No condition such as `##01` at the start of a line reads as a heading.
+    assert!(stdout.lines().all(|line| !line.starts_with('#')));
+    for node in ["CHASE", "ESCAPE", "AVOID", "SELECT", "FINAL"] {
+        assert!(
+            stdout.contains(&format!("\n{node}: 48 classifiers as ")),
+            "{node}"
+        );
     }
+    assert!(stdout.contains("if object "), "CHASE's fields decoded");
+    assert!(
+        stdout.contains(" of the intended move"),
+        "AVOID's turn decoded"
+    );
+    let (code, stdout, stderr) = host_sim(&["show", "--rules", rules, "--json"]);
+    assert_eq!(code, 0, "{stderr}");
+    let shown: serde_json::Value = serde_json::from_str(stdout.lines().last().unwrap()).unwrap();
+    assert_eq!(shown["mode"], "modular");
+    for node in ["CHASE", "ESCAPE", "AVOID", "SELECT", "FINAL"] {
+        let system = &shown["systems"][node];
+        let rules = system["rules"].as_array().unwrap();
+        // Copies merge: the counts sum to the classifiers, every pattern once.
+        let counts: u64 = rules.iter().map(|r| r["count"].as_u64().unwrap()).sum();
+        assert_eq!(counts, system["capacity"].as_u64().unwrap(), "{node}");
+        let mut patterns: Vec<&str> = rules.iter().map(|r| r["rule"].as_str().unwrap()).collect();
+        patterns.sort();
+        patterns.dedup();
+        assert_eq!(patterns.len(), rules.len(), "{node}");
+        let strengths: Vec<f64> = rules
+            .iter()
+            .map(|r| r["strength"].as_f64().unwrap())
+            .collect();
+        assert!(
+            strengths.windows(2).all(|w| w[0] >= w[1]),
+            "{node}: strongest first"
+        );
+        for rule in rules {
+            for key in [
+                "specificity",
+                "any_fields",
+                "conditions",
+                "action",
+                "meaning",
+            ] {
+                assert!(rule.get(key).is_some(), "{node}: missing {key}");
+            }
+        }
+    }
+    let chase = &shown["systems"]["CHASE"]["rules"][0]["conditions"][0][0]["fields"];
+    assert!(chase.get("object").is_some() && chase.get("emergency").is_some());
+}
+
+#[test]
+fn show_merges_the_copies_a_rule_base_holds() {
+    use host_sim::report::rules_file::{encode, Header};
+    use host_sim::train::robot::{robot_params, RobotHierarchy, TrainMode};
+    use lcs_nostd::robot::Inputs;
+    let mut robot =
+        RobotHierarchy::<lcs_nostd::I16F16>::new(robot_params(), 1, Inputs::Needed).unwrap();
+    let mut rules = robot.rules();
+    let first = rules.chase.classifiers[0];
+    for copy in rules.chase.classifiers.iter_mut().take(5) {
+        *copy = first;
+    }
+    robot.restore(&rules).unwrap();
+    let header = Header::new(
+        "i16f16",
+        TrainMode::Modular,
+        Inputs::Needed,
+        1,
+        0,
+        robot_params(),
+    );
+    let dir = scratch_dir("copies");
+    let path = dir.join("copies.lcsr");
+    std::fs::write(&path, encode(&header, &robot.rules())).unwrap();
+    let (code, stdout, stderr) = host_sim(&["show", "--rules", path.to_str().unwrap(), "--json"]);
+    assert_eq!(code, 0, "{stderr}");
+    let shown: serde_json::Value = serde_json::from_str(stdout.lines().last().unwrap()).unwrap();
+    let chase = shown["systems"]["CHASE"]["rules"].as_array().unwrap();
+    let merged = chase
+        .iter()
+        .map(|r| r["count"].as_u64().unwrap())
+        .max()
+        .unwrap();
+    assert!(merged >= 5, "five copies show as one rule: {merged}");
+    let counts: u64 = chase.iter().map(|r| r["count"].as_u64().unwrap()).sum();
+    assert_eq!(counts, 48);
 }
 
 #[test]

@@ -405,7 +405,8 @@ pub(crate) enum Command {
     Eval(EvalArgs),
     /// Open a session with a device and print what it reports.
     Ping(PingArgs),
-    /// Print a saved rule base.
+    /// Print a saved rule base for a person: copies merged, strongest
+    /// first, every field decoded (the text `train` writes to rules.txt).
     Show(ShowArgs),
     /// Wilson's BOOLE task: the k-multiplexer (single-step).
     Mux(MuxArgs),
@@ -519,6 +520,9 @@ pub(crate) struct ShowArgs {
     /// A rules file written by `train`.
     #[arg(long)]
     pub rules: PathBuf,
+    /// Print one JSON object (systems, their rules decoded) instead of text.
+    #[arg(long)]
+    pub json: bool,
 }
 
 /// The flags of `host-sim mux`.

@@ -148,8 +148,12 @@ pub(super) fn ping(args: PingArgs) -> Result<(), CliError> {
 
 /// `host-sim show`: prints a rules file.
 pub(super) fn show(args: ShowArgs) -> Result<(), CliError> {
-    let ShowArgs { rules } = args;
-    out!("{}", session::show_file(&rules)?);
+    let ShowArgs { rules, json } = args;
+    if json {
+        outln!("{}", session::show_file_json(&rules)?);
+    } else {
+        out!("{}", session::show_file(&rules)?);
+    }
     Ok(())
 }
 

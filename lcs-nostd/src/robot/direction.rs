@@ -27,6 +27,7 @@
 //! assert_eq!(Direction::SE.step(), (1, 1));
 //! assert_eq!(Direction::toward(5, -4), Direction::NE);
 //! assert_eq!(Direction::ALL.map(Direction::index), [0, 1, 2, 3, 4, 5, 6, 7]);
+//! assert_eq!(Direction::SW.name(), "SW");
 //! ```
 
 use core::fmt;
@@ -101,6 +102,11 @@ impl Direction {
     /// The index, 0 to 7.
     pub const fn index(self) -> u8 {
         self.0
+    }
+
+    /// The compass name: `N`, `NE`, ... `NW`.
+    pub const fn name(self) -> &'static str {
+        ["N", "NE", "E", "SE", "S", "SW", "W", "NW"][self.0 as usize]
     }
 
     /// The direction's bit in a set of directions such as an obstacle
