@@ -12,7 +12,7 @@ use crate::report::rules_text::{self, SystemRules, View};
 use crate::train::robot::{
     evaluate, evaluate_while, evaluation_seed, total_arith, train, Driver, Evaluation, Observation,
     PerNode, PhaseReport, RobotHierarchy, RobotMonolithic, TrainConfig, TrainError, TrainMode,
-    Trainee,
+    Trainee, PAPER_MAP_NAME,
 };
 use crate::with_numeric;
 use lcs_nostd::robot::{Controller, HierarchyRules, Inputs, Node, NODES};
@@ -190,6 +190,13 @@ pub fn load_map(path: &Path) -> Result<Map, RobotError> {
 }
 
 impl WorldSource {
+    /// The map's name in reports: its file, or the built-in paper map.
+    pub fn map_name(&self) -> String {
+        self.map
+            .as_ref()
+            .map_or_else(|| PAPER_MAP_NAME.into(), |path| path.display().to_string())
+    }
+
     /// The map and configuration these options name.
     pub fn load(&self) -> Result<(Map, WorldConfig), RobotError> {
         let map = match &self.map {
@@ -236,6 +243,8 @@ pub struct TrainOutcome {
     pub stats: [Stats; NODES],
     /// Each system's mean specificity (`None` for a system the controller lacks).
     pub specificity: [Option<f32>; NODES],
+    /// The classifier systems' parameters the run used.
+    pub params: Params,
 }
 
 /// A controller with a saved form.
@@ -257,13 +266,16 @@ fn readable<S: Strength, R: Robot<S>>(header: &Header, robot: &R) -> String {
 
 /// The first line of a rules file's text.
 fn title(header: &Header) -> String {
+    let inputs = match header.mode {
+        TrainMode::Monolithic => String::new(),
+        _ => format!(", level-1 inputs {}", header.inputs.name()),
+    };
     format!(
-        "rules of a {} controller: {} strengths, seed {}, {} training steps, level-1 inputs {}",
+        "rules of a {} controller: {} strengths, seed {}, {} training steps{inputs}",
         header.mode.name(),
         header.numeric,
         header.seed,
         header.steps,
-        header.inputs.name()
     )
 }
 
@@ -410,6 +422,7 @@ where
         )?,
         stats,
         specificity: robot.specificity(),
+        params,
     })
 }
 
@@ -511,6 +524,139 @@ fn ratio_cell(ratio: Option<f64>) -> String {
     ratio.map_or_else(|| "-".to_string(), |r| format!("{r:.4}"))
 }
 
+/// Each phase's cumulative and window ratios, `None` while no cycle has run
+/// yet (a zero-step run): the ratios count the cycles since the start.
+fn running_ratios(phases: &[PhaseReport]) -> Vec<(Option<f64>, Option<f64>)> {
+    let mut cycles = 0;
+    phases
+        .iter()
+        .map(|p| {
+            cycles += p.steps;
+            let ran = cycles > 0;
+            (
+                ran.then_some(p.cumulative_ratio),
+                ran.then_some(p.window_ratio),
+            )
+        })
+        .collect()
+}
+
+/// The world the frozen evaluations run in: `eval --rules` repeats it by default.
+pub fn evaluation_world(config: &TrainConfig) -> String {
+    format!(
+        "{}, seed {}, {} frozen cycles",
+        config.map_name,
+        evaluation_seed(config.seed),
+        config.eval_steps
+    )
+}
+
+/// The lines above `train`'s table: what was run, on which map, in which worlds.
+pub fn run_description(numeric: Numeric, config: &TrainConfig) -> String {
+    let varies = &config.variation;
+    let mut variation = Vec::new();
+    if varies.relocate {
+        variation.push("the goal and the lair move".to_string());
+    }
+    if varies.random_maps {
+        variation.push("every other episode runs on a generated map".into());
+    }
+    if !varies.maps.is_empty() {
+        variation.push(format!("{} more maps in turn", varies.maps.len()));
+    }
+    let variation = match variation.is_empty() {
+        true => "it does not vary".to_string(),
+        false => variation.join(", "),
+    };
+    format!(
+        "train: {} mode, {} steps, {} strengths, seed {}, level-1 inputs {}\n\
+         training world: {} ({}x{}); while a system learns, {variation}\n\
+         evaluation world: {}\n",
+        config.mode.name(),
+        config.steps,
+        numeric.name(),
+        config.seed,
+        config.inputs.name(),
+        config.map_name,
+        config.map.width(),
+        config.map.height(),
+        evaluation_world(config),
+    )
+}
+
+/// What the columns of [`table`] count, one entry per column, wrapped to
+/// a terminal's width.
+pub fn legend(config: &TrainConfig) -> String {
+    let entries = [
+        ("steps", "cycles of the phase".to_string()),
+        (
+            "driver",
+            format!(
+                "who moved the robot in the training world: teacher (the trainer: the \
+                 teacher's correct move, or a random one {:.0}% of the time) or \
+                 controller (its own move)",
+                f64::from(config.trainer_random) * 100.0
+            ),
+        ),
+        (
+            "cumulative",
+            "correct moves of the controller's own output over every cycle since \
+             training began: all phases so far, in the training world, judged even \
+             while the trainer moved the robot; - before any cycle"
+                .into(),
+        ),
+        (
+            "window",
+            format!("the same over the last {} cycles", config.window),
+        ),
+        (
+            "exploit",
+            format!(
+                "the whole controller frozen after the phase, moving the robot itself in \
+                 the evaluation world ({}): its correct-move ratio. In modular mode, \
+                 after level 1 SELECT and FINAL are still untrained and choose the \
+                 moves, so exploit can be low while the level-1 systems' own ratios are \
+                 high. The evaluation row is the last phase's: the figure eval gives \
+                 for out/rules.lcsr by default",
+                evaluation_world(config)
+            ),
+        ),
+        (
+            "catches",
+            "objects caught in the phase; losses: episodes in which the object \
+             reached the lost radius"
+                .into(),
+        ),
+        (
+            "own ratio",
+            "each system's own output against the teacher's answer for its behaviour, \
+             over the phase's cycles (evaluation: the frozen cycles); - for a system \
+             the controller lacks"
+                .into(),
+        ),
+        (
+            "specificity",
+            "each system's mean share of condition positions that are not #".into(),
+        ),
+    ];
+    const WIDTH: usize = 92;
+    const INDENT: usize = 12;
+    let mut out = String::new();
+    for (name, text) in entries {
+        let mut line = format!("{name:<INDENT$}");
+        for word in text.split(' ') {
+            if line.len() + word.len() >= WIDTH && line.len() > INDENT {
+                let _ = writeln!(out, "{}", line.trim_end());
+                line = " ".repeat(INDENT);
+            }
+            line.push_str(word);
+            line.push(' ');
+        }
+        let _ = writeln!(out, "{}", line.trim_end());
+    }
+    out
+}
+
 /// The per-phase table, and each system's own ratio in every phase.
 pub fn table(outcome: &TrainOutcome) -> String {
     let mut out = String::new();
@@ -519,19 +665,19 @@ pub fn table(outcome: &TrainOutcome) -> String {
         "{:<11} {:>8} {:>10} {:>11} {:>9} {:>9} {:>8} {:>7}",
         "phase", "steps", "driver", "cumulative", "window", "exploit", "catches", "losses"
     );
-    for p in &outcome.phases {
+    for (p, (cumulative, window)) in outcome.phases.iter().zip(running_ratios(&outcome.phases)) {
         let driver = match p.driver {
             Driver::Teacher => "teacher",
             Driver::Controller => "controller",
         };
         let _ = writeln!(
             out,
-            "{:<11} {:>8} {:>10} {:>11.4} {:>9.4} {:>9.4} {:>8} {:>7}",
+            "{:<11} {:>8} {:>10} {:>11} {:>9} {:>9.4} {:>8} {:>7}",
             p.name,
             p.steps,
             driver,
-            p.cumulative_ratio,
-            p.window_ratio,
+            ratio_cell(cumulative),
+            ratio_cell(window),
             p.exploit_ratio,
             p.catches,
             p.losses
@@ -577,7 +723,9 @@ pub fn table(outcome: &TrainOutcome) -> String {
     out
 }
 
-/// The JSON summary of a training run.
+/// The JSON summary of a training run: its effective settings (the
+/// engine's parameters among them), the worlds, and what each phase
+/// achieved; a ratio over nothing counted is `null`.
 pub fn summary(
     mode: TrainMode,
     numeric: Numeric,
@@ -585,15 +733,49 @@ pub fn summary(
     outcome: &TrainOutcome,
 ) -> Value {
     let e = &outcome.evaluation;
+    let (cumulative, window) = running_ratios(&outcome.phases)
+        .last()
+        .copied()
+        .unwrap_or_default();
+    let mut phases = json!(outcome.phases);
+    for (phase, (cumulative, window)) in phases
+        .as_array_mut()
+        .into_iter()
+        .flatten()
+        .zip(running_ratios(&outcome.phases))
+    {
+        phase["cumulative_ratio"] = json!(cumulative);
+        phase["window_ratio"] = json!(window);
+    }
     json!({
         "mode": mode.name(),
         "numeric": numeric.name(),
         "inputs": config.inputs.name(),
         "seed": config.seed,
         "steps": config.steps,
+        "map": config.map_name,
+        "world": config.world,
+        "variation": {
+            "relocate": config.variation.relocate,
+            "random_maps": config.variation.random_maps,
+            "more_maps": config.variation.maps.len(),
+        },
+        "evaluation_world": {
+            "map": config.map_name,
+            "seed": evaluation_seed(config.seed),
+            "cycles": config.eval_steps,
+        },
+        "training": {
+            "reward": config.reward,
+            "penalty": config.penalty,
+            "shaping": config.shaping,
+            "trainer_random": config.trainer_random,
+            "window": config.window,
+        },
+        "params": outcome.params,
         "exploit_correct_ratio": e.ratio(),
-        "cumulative_correct_ratio": outcome.phases.last().map_or(0.0, |p| p.cumulative_ratio),
-        "window_correct_ratio": outcome.phases.last().map_or(0.0, |p| p.window_ratio),
+        "cumulative_correct_ratio": cumulative,
+        "window_correct_ratio": window,
         "eval_steps": e.steps(),
         "catches": e.catches,
         "losses": e.losses,
@@ -601,7 +783,7 @@ pub fn summary(
         "specificity": PerNode(outcome.specificity),
         "saturations": total_arith(&outcome.stats).saturations,
         "rounding_losses": total_arith(&outcome.stats).rounding_losses,
-        "phases": outcome.phases,
+        "phases": phases,
     })
 }
 

@@ -331,6 +331,111 @@ fn train_writes_its_outputs_and_eval_and_show_read_them() {
 }
 
 #[test]
+fn train_says_what_it_ran_and_what_each_column_counts() {
+    let out = scratch_dir("explained");
+    let (code, stdout, stderr) = train_briefly(&out, &["--seed", "3", "--numeric", "f32"]);
+    assert_eq!(code, 0, "{stderr}");
+    assert!(
+        stdout.starts_with("train: modular mode, 2000 steps, f32 strengths, seed 3"),
+        "{stdout}"
+    );
+    assert!(stdout.contains("training world: the built-in paper map (24x16)"));
+    let evaluation = format!(
+        "evaluation world: the built-in paper map, seed {}, 100 frozen cycles",
+        host_sim::train::robot::evaluation_seed(3)
+    );
+    assert!(stdout.contains(&evaluation), "{stdout}");
+    // A legend entry under the table for every column.
+    for column in [
+        "steps",
+        "driver",
+        "cumulative",
+        "window",
+        "exploit",
+        "catches",
+        "own ratio",
+        "specificity",
+    ] {
+        let entry = format!("\n{column:<12}");
+        assert!(
+            stdout.contains(&entry),
+            "no legend entry for {column}: {stdout}"
+        );
+    }
+    assert!(stdout.contains("frozen after the phase"));
+    let elapsed = stdout.lines().last().unwrap();
+    assert!(
+        elapsed.starts_with("elapsed ") && elapsed.ends_with(" s"),
+        "{elapsed}"
+    );
+    // eval names its world too, and says whether it is training's.
+    let rules = out.join("rules.lcsr");
+    let (code, stdout, _) =
+        host_sim(&["eval", "--rules", rules.to_str().unwrap(), "--steps", "100"]);
+    assert_eq!(code, 0);
+    assert!(
+        stdout.starts_with(&format!("{evaluation} (the seed training evaluated in)")),
+        "{stdout}"
+    );
+    let (_, stdout, _) = host_sim(&[
+        "eval",
+        "--rules",
+        rules.to_str().unwrap(),
+        "--steps",
+        "100",
+        "--seed",
+        "5",
+        "--json",
+    ]);
+    let e: serde_json::Value = serde_json::from_str(stdout.lines().last().unwrap()).unwrap();
+    assert_eq!(e["map"], "the built-in paper map");
+    assert_eq!(e["same_seed_as_training"], false);
+}
+
+#[test]
+fn train_json_holds_the_settings_and_null_for_what_never_ran() {
+    let out = scratch_dir("settings");
+    let (code, stdout, stderr) = host_sim(&[
+        "train",
+        "--steps",
+        "0",
+        "--eval-steps",
+        "100",
+        "--out",
+        out.to_str().unwrap(),
+        "--bid-tax",
+        "0.125",
+        "--mode",
+        "monolithic",
+        "--json",
+    ]);
+    assert_eq!(code, 0, "{stderr}");
+    let v: serde_json::Value = serde_json::from_str(stdout.lines().last().unwrap()).unwrap();
+    assert_eq!(v["params"]["bid_tax"], 0.125);
+    assert_eq!(v["params"]["ga_period"], 10);
+    assert_eq!(v["steps"], 0);
+    assert_eq!(v["seed"], 1);
+    assert_eq!(v["numeric"], "i16f16");
+    assert_eq!(v["map"], "the built-in paper map");
+    assert_eq!(v["evaluation_world"]["cycles"], 100);
+    assert_eq!(
+        v["evaluation_world"]["seed"],
+        host_sim::train::robot::evaluation_seed(1)
+    );
+    assert_eq!(v["training"]["penalty"], 3000.0);
+    assert!(v["seconds"].as_f64().is_some());
+    // No cycle ran: no ratio, not 0.
+    assert!(v["cumulative_correct_ratio"].is_null(), "{v}");
+    assert!(v["window_correct_ratio"].is_null());
+    assert!(v["phases"][0]["cumulative_ratio"].is_null());
+    assert!(v["phases"][0]["node_ratios"]["FINAL"]["ratio"].is_null());
+    // The monolithic baseline has no CHASE: null, not 0.
+    assert!(v["specificity"]["CHASE"].is_null());
+    assert!(v["specificity"]["FINAL"].as_f64().is_some());
+    assert!(v["node_exploit_ratios"]["CHASE"]["ratio"].is_null());
+}
+
+#[test]
 fn show_merges_the_copies_a_rule_base_holds() {
     use host_sim::report::rules_file::{encode, Header};
     use host_sim::train::robot::{robot_params, RobotHierarchy, TrainMode};

@@ -166,6 +166,7 @@ impl TrainingArgs {
         let mut config = TrainConfig::new(self.mode, self.steps, seed);
         config.inputs = self.inputs.into();
         config.map = map;
+        config.map_name = self.world.source().map_name();
         config.world = world;
         config.variation.maps = maps;
         if let Some(vary) = &self.vary {

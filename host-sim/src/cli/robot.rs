@@ -8,7 +8,7 @@ use host_sim::link::Link;
 use host_sim::numeric::Numeric;
 use host_sim::output::{claim_dir, AtomicFile, OutputError};
 use host_sim::session::{self};
-use host_sim::train::robot::Evaluation;
+use host_sim::train::robot::{evaluation_seed, Evaluation};
 use host_sim::with_numeric;
 use lcs_nostd::protocol::{DeviceInfo, Request};
 use serde_json::json;
@@ -52,6 +52,9 @@ pub(super) fn train(args: TrainArgs) -> Result<(), CliError> {
         None => None,
     };
     let mut trace_failed = None;
+    if !json {
+        out!("{}", session::run_description(numeric, &config));
+    }
     let bar = progress_bar(steps.min(u32::MAX as u64) as u32, json);
     let started = Instant::now();
     let every = config.curve_every;
@@ -74,13 +77,16 @@ pub(super) fn train(args: TrainArgs) -> Result<(), CliError> {
         file.commit().map_err(write_error(path))?;
     }
     let files = session::write_outputs(&out, mode, &outcome)?;
+    let elapsed = started.elapsed().as_secs_f64();
     let mut summary = session::summary(mode, numeric, &config, &outcome);
-    summary["seconds"] = json!(started.elapsed().as_secs_f64());
+    summary["seconds"] = json!(elapsed);
     if json {
         outln!("{summary}");
     } else {
-        out!("{}", session::table(&outcome));
+        out!("\n{}\n", session::table(&outcome));
+        out!("{}\n", session::legend(&config));
         outln!("wrote {}", listed(&files));
+        outln!("elapsed {elapsed:.1} s");
     }
     Ok(())
 }
@@ -95,18 +101,24 @@ pub(super) fn eval(args: EvalArgs) -> Result<(), CliError> {
         json,
         world,
     } = args;
-    let (map, world) = world.source().load()?;
-    let maps = match generated {
-        None => vec![map],
-        Some(count) => session::generated_maps(count, seed.unwrap_or(1), &world)?,
+    let source = world.source();
+    let (map, world) = source.load()?;
+    let (maps, map_name) = match generated {
+        None => (vec![map], source.map_name()),
+        Some(count) => (
+            session::generated_maps(count, seed.unwrap_or(1), &world)?,
+            format!("{count} generated maps"),
+        ),
     };
     let (header, seed, evals) = session::eval_file(&rules, &maps, &world, seed, steps)?;
+    let training_seed = seed == evaluation_seed(header.seed);
     let eval = evals
         .iter()
         .fold(Evaluation::default(), |all, e| all.merged(e));
     let mut summary = json!({
         "rules": rules.display().to_string(), "mode": header.mode.name(), "numeric": header.numeric,
-        "seed": seed, "maps": maps.len(), "steps": eval.steps(), "exploit_correct_ratio": eval.ratio(),
+        "map": map_name, "seed": seed, "same_seed_as_training": training_seed,
+        "maps": maps.len(), "steps": eval.steps(), "exploit_correct_ratio": eval.ratio(),
         "catches": eval.catches, "losses": eval.losses,
         "node_exploit_ratios": host_sim::train::robot::PerNode(eval.nodes),
         "saturations": eval.arith.saturations, "rounding_losses": eval.arith.rounding_losses,
@@ -117,6 +129,14 @@ pub(super) fn eval(args: EvalArgs) -> Result<(), CliError> {
     if json {
         outln!("{summary}");
     } else {
+        let whose = match training_seed {
+            true => "the seed training evaluated in",
+            false => "not the seed training evaluated in",
+        };
+        outln!(
+            "evaluation world: {map_name}, seed {seed}, {steps} frozen cycles{} ({whose})",
+            if maps.len() > 1 { " on each" } else { "" }
+        );
         for (key, value) in summary.as_object().into_iter().flatten() {
             outln!("{key:>22}: {value}");
         }

@@ -18,7 +18,7 @@ use lcs_nostd::robot::wiring::{
     avoid_move, avoid_view, chase_view, escape_view, final_list, select_list,
 };
 use lcs_nostd::robot::{source_of, Direction, Inputs, Move, Node, Percept, Source, MOVE_BITS};
-use lcs_nostd::{Classifier, Message, MessageList, RuleBase, Shape, Strength, Ternary};
+use lcs_nostd::{Classifier, Condition, Message, MessageList, RuleBase, Shape, Strength};
 use serde_json::{json, Value as Json};
 use std::collections::{BTreeMap, BTreeSet};
 use std::fmt::Write as _;
@@ -145,14 +145,64 @@ impl Value {
     }
 }
 
-/// A message a list can hold and what it says.
-struct Entry {
-    message: Message,
-    /// Its poster, on a list that tags its messages.
+impl Value {
+    /// The value as a small index: a bearing's 0 to 7, a flag's 0 or 1, a
+    /// speed less one; [`Field::value`] reads it back.
+    fn index(self) -> u8 {
+        match self {
+            Value::Bearing(d) => d.index(),
+            Value::Flag(set) => u8::from(set),
+            Value::Steps(n) => n - 1,
+        }
+    }
+}
+
+impl Field {
+    /// The value of this field with [`Value::index`] `index`.
+    fn value(self, index: u8) -> Value {
+        match self {
+            Field::Object | Field::Lair | Field::Direction | Field::Way => {
+                Value::Bearing(Direction::wrapping(index))
+            }
+            Field::Obstacle(_) | Field::Emergency | Field::Lost => Value::Flag(index == 1),
+            Field::Speed => Value::Steps(index + 1),
+        }
+    }
+}
+
+/// The values of a field a set of messages takes: bit `i` for [`Value::index`] `i`.
+type ValueSet = u8;
+
+fn values_of(field: Field, set: ValueSet) -> BTreeSet<Value> {
+    (0..8)
+        .filter(|i| set >> i & 1 == 1)
+        .map(|i| field.value(i))
+        .collect()
+}
+
+/// The messages of one source a list can hold, each carrying the same fields.
+struct Group {
+    /// Their poster, on a list that tags its messages.
     source: Option<Source>,
-    fields: Vec<(Field, Value)>,
     /// Directions relative to the intended move.
     relative: bool,
+    fields: Vec<Field>,
+    /// Each message and its fields' values, as [`Value::index`]es.
+    entries: Vec<(Message, Vec<u8>)>,
+    /// Every value each field takes over the group.
+    all: Vec<ValueSet>,
+}
+
+impl Group {
+    fn position(&self, field: Field) -> Option<usize> {
+        self.fields.iter().position(|&f| f == field)
+    }
+
+    fn matched(&self, condition: Condition) -> impl Iterator<Item = &(Message, Vec<u8>)> {
+        self.entries
+            .iter()
+            .filter(move |(message, _)| condition.matches(*message))
+    }
 }
 
 fn percept_fields(p: &Percept) -> Vec<(Field, Value)> {
@@ -187,42 +237,67 @@ fn all_moves() -> impl Iterator<Item = Move> {
 }
 
 /// `samples` (a message and the input it was built from) grouped by
-/// message, each keeping the fields it determines: those equal in all its
-/// samples. A field the message does not carry varies and is dropped.
-fn entries(
+/// message, keeping the fields every message determines: those equal in
+/// all of its samples. A field the messages do not carry varies and is dropped.
+fn group(
     samples: impl Iterator<Item = (Message, Vec<(Field, Value)>)>,
     tagged: bool,
     relative: bool,
-) -> Vec<Entry> {
+) -> Group {
     // Per message: each field's value while all samples agree, `None` once they differ.
     type Agreed = Vec<(Field, Option<Value>)>;
-    let mut groups: BTreeMap<u32, (Message, Agreed)> = BTreeMap::new();
+    let mut messages: BTreeMap<u32, (Message, Agreed)> = BTreeMap::new();
     for (message, fields) in samples {
-        let group = groups
+        let agreed = messages
             .entry(message.bits())
             .or_insert_with(|| (message, fields.iter().map(|&(f, v)| (f, Some(v))).collect()));
-        for ((_, kept), (_, value)) in group.1.iter_mut().zip(&fields) {
+        for ((_, kept), (_, value)) in agreed.1.iter_mut().zip(&fields) {
             if *kept != Some(*value) {
                 *kept = None;
             }
         }
     }
-    groups
-        .into_values()
-        .map(|(message, fields)| Entry {
-            message,
-            source: if tagged {
-                source_of(message, MOVE_BITS)
-            } else {
-                None
-            },
-            fields: fields
-                .into_iter()
-                .filter_map(|(f, v)| Some((f, v?)))
-                .collect(),
+    let Some((first, first_fields)) = messages.values().next() else {
+        return Group {
+            source: None,
             relative,
+            fields: Vec::new(),
+            entries: Vec::new(),
+            all: Vec::new(),
+        };
+    };
+    let kept: Vec<usize> = (0..first_fields.len())
+        .filter(|&i| messages.values().all(|(_, fields)| fields[i].1.is_some()))
+        .collect();
+    let fields: Vec<Field> = kept.iter().map(|&i| first_fields[i].0).collect();
+    let source = if tagged {
+        source_of(*first, MOVE_BITS)
+    } else {
+        None
+    };
+    let entries: Vec<(Message, Vec<u8>)> = messages
+        .values()
+        .map(|(message, agreed)| {
+            let values = kept
+                .iter()
+                .filter_map(|&i| agreed[i].1.map(Value::index))
+                .collect();
+            (*message, values)
         })
-        .collect()
+        .collect();
+    let mut all = vec![0; fields.len()];
+    for (_, values) in &entries {
+        for (set, value) in all.iter_mut().zip(values) {
+            *set |= 1 << value;
+        }
+    }
+    Group {
+        source,
+        relative,
+        fields,
+        entries,
+        all,
+    }
 }
 
 /// The vocabulary of a coordinator whose list `list` builds from a percept
@@ -231,7 +306,7 @@ fn entries(
 fn coordinator(
     list: impl Fn(&Percept, Move, Move) -> MessageList<3>,
     relative: bool,
-) -> Vec<Entry> {
+) -> Vec<Group> {
     let base = Percept {
         object: Direction::N,
         lair: Direction::N,
@@ -240,32 +315,30 @@ fn coordinator(
         lost: false,
     };
     let slot = |k: usize, make: &dyn Fn(Move) -> MessageList<3>| {
-        all_moves()
+        let samples: Vec<_> = all_moves()
             .map(|m| (make(m).as_slice()[k], move_fields(m)))
-            .collect::<Vec<_>>()
+            .collect();
+        group(samples.into_iter(), true, false)
     };
-    let mut vocabulary = entries(slot(0, &|m| list(&base, m, AHEAD)).into_iter(), true, false);
-    vocabulary.extend(entries(
-        slot(1, &|m| list(&base, AHEAD, m)).into_iter(),
-        true,
-        false,
-    ));
-    vocabulary.extend(entries(
-        all_percepts().map(|p| (list(&p, AHEAD, AHEAD).as_slice()[2], percept_fields(&p))),
-        true,
-        relative,
-    ));
-    vocabulary
+    vec![
+        slot(0, &|m| list(&base, m, AHEAD)),
+        slot(1, &|m| list(&base, AHEAD, m)),
+        group(
+            all_percepts().map(|p| (list(&p, AHEAD, AHEAD).as_slice()[2], percept_fields(&p))),
+            true,
+            relative,
+        ),
+    ]
 }
 
-/// Every message `view`'s list can hold.
-fn vocabulary(view: View) -> Vec<Entry> {
+/// Every message `view`'s list can hold, by source.
+fn vocabulary(view: View) -> Vec<Group> {
     let detectors = |view_of: &dyn Fn(&Percept) -> Message, relative| {
-        entries(
+        vec![group(
             all_percepts().map(|p| (view_of(&p), percept_fields(&p))),
             false,
             relative,
-        )
+        )]
     };
     match view {
         View::Monolithic => detectors(&|p| p.to_message(), false),
@@ -292,53 +365,35 @@ struct Reading {
     relative: bool,
 }
 
-/// What `condition` (of `bits` positions) asks, per source whose messages it matches.
-fn read(condition: Ternary, bits: u8, vocabulary: &[Entry]) -> Vec<Reading> {
-    let condition = condition.with_len(bits);
-    let mut sources: Vec<Option<Source>> = Vec::new();
-    for entry in vocabulary {
-        if !sources.contains(&entry.source) {
-            sources.push(entry.source);
-        }
-    }
-    sources
-        .into_iter()
-        .filter_map(|source| {
-            let group: Vec<&Entry> = vocabulary.iter().filter(|e| e.source == source).collect();
-            let matched: Vec<&Entry> = group
-                .iter()
-                .copied()
-                .filter(|e| condition.matches(e.message))
-                .collect();
-            let first = matched.first()?;
-            let values = |entries: &[&Entry], field: Field| -> BTreeSet<Value> {
-                entries
-                    .iter()
-                    .flat_map(|e| {
-                        e.fields
-                            .iter()
-                            .filter(|(f, _)| *f == field)
-                            .map(|&(_, v)| v)
-                    })
-                    .collect()
-            };
-            let fields = first
+/// What `condition` asks, per source whose messages it matches.
+fn read(condition: Condition, vocabulary: &[Group]) -> Vec<Reading> {
+    vocabulary
+        .iter()
+        .filter_map(|group| {
+            let mut admitted = vec![0; group.fields.len()];
+            let mut matched = false;
+            for (_, values) in group.matched(condition) {
+                matched = true;
+                for (set, value) in admitted.iter_mut().zip(values) {
+                    *set |= 1 << value;
+                }
+            }
+            let fields = group
                 .fields
                 .iter()
-                .map(|&(field, _)| {
-                    let admitted = values(&matched, field);
-                    let admits = if admitted == values(&group, field) {
-                        Admits::Any
-                    } else {
-                        Admits::Only(admitted)
+                .zip(admitted.iter().zip(&group.all))
+                .map(|(&field, (&set, &all))| {
+                    let admits = match set == all {
+                        true => Admits::Any,
+                        false => Admits::Only(values_of(field, set)),
                     };
                     (field, admits)
                 })
                 .collect();
-            Some(Reading {
-                source,
+            matched.then_some(Reading {
+                source: group.source,
                 fields,
-                relative: first.relative,
+                relative: group.relative,
             })
         })
         .collect()
@@ -438,84 +493,63 @@ struct Posting {
     relative: bool,
 }
 
-fn posting(rule: &Classifier<f32>, shape: Shape, view: View, vocabulary: &[Entry]) -> Posting {
+fn posting(rule: &Classifier<f32>, shape: Shape, view: View, vocabulary: &[Group]) -> Posting {
     let condition = rule.conditions[0].with_len(shape.condition_bits());
-    let matched: Vec<&Entry> = vocabulary
-        .iter()
-        .filter(|e| condition.matches(e.message))
-        .collect();
-    let avoid = view == View::Node(Node::Avoid, Inputs::Needed)
-        || view == View::Node(Node::Avoid, Inputs::Full);
-    let posted: Vec<(Vec<(Field, Value)>, &Entry)> = matched
-        .iter()
-        .filter_map(|&e| {
-            let message = rule.post(e.message.bits(), shape);
-            let fields = if avoid {
-                vec![(
-                    Field::Way,
-                    Value::Bearing(avoid_move(message, AHEAD).direction),
-                )]
+    let avoid = matches!(view, View::Node(Node::Avoid, _));
+    let (mut directions, mut speeds): (ValueSet, ValueSet) = (0, 0);
+    let mut from = [(Field::Object, true), (Field::Lair, true)];
+    let (mut forwards, mut posters) = (true, Vec::new());
+    let mut speed_from_emergency = true;
+    let mut any = false;
+    for group in vocabulary {
+        let at = |field| group.position(field);
+        for (message, values) in group.matched(condition) {
+            any = true;
+            let posted = rule.post(message.bits(), shape);
+            let (direction, speed) = if avoid {
+                (avoid_move(posted, AHEAD).direction, None)
             } else {
-                move_fields(Move::from_message(message)?)
-            };
-            Some((fields, e))
-        })
-        .collect();
-    let mut fields: Vec<(Field, BTreeSet<Value>)> = Vec::new();
-    for (posted_fields, _) in &posted {
-        for &(field, value) in posted_fields {
-            match fields.iter_mut().find(|(f, _)| *f == field) {
-                Some((_, values)) => {
-                    values.insert(value);
+                match Move::from_message(posted) {
+                    Some(m) => (m.direction, Some(m.normalized().speed - 1)),
+                    None => continue,
                 }
-                None => fields.push((field, BTreeSet::from([value]))),
+            };
+            directions |= 1 << direction.index();
+            if let Some(speed) = speed {
+                speeds |= 1 << speed;
             }
+            for (field, holds) in &mut from {
+                *holds &= at(*field).is_some_and(|i| values[i] == direction.index());
+            }
+            let own = at(Field::Direction)
+                .zip(at(Field::Speed))
+                .map(|(d, s)| (values[d], Some(values[s])));
+            match (group.source, own) {
+                (Some(Source::System(node)), Some(own)) if own == (direction.index(), speed) => {
+                    if !posters.contains(&node) {
+                        posters.push(node);
+                    }
+                }
+                _ => forwards = false,
+            }
+            speed_from_emergency &= at(Field::Emergency).is_some_and(|e| speed == Some(values[e]));
         }
     }
-    let posted_direction = |fields: &[(Field, Value)]| {
-        fields
-            .iter()
-            .find(|(f, _)| *f == Field::Direction)
-            .map(|&(_, v)| v)
-    };
-    let direction_from = [Field::Object, Field::Lair].into_iter().find(|&from| {
-        !posted.is_empty()
-            && posted.iter().all(|(fields, entry)| {
-                let source = entry
-                    .fields
-                    .iter()
-                    .find(|(f, _)| *f == from)
-                    .map(|&(_, v)| v);
-                source.is_some() && posted_direction(fields) == source
-            })
-    });
-    let mut posters = Vec::new();
-    let forwards = posted.iter().all(|(fields, entry)| match entry.source {
-        Some(Source::System(node)) if *fields == entry.fields => {
-            if !posters.contains(&node) {
-                posters.push(node);
-            }
-            true
+    let mut fields = Vec::new();
+    if any {
+        let direction_field = if avoid { Field::Way } else { Field::Direction };
+        fields.push((direction_field, values_of(direction_field, directions)));
+        if !avoid {
+            fields.push((Field::Speed, values_of(Field::Speed, speeds)));
         }
-        _ => false,
-    });
-    let emergency_speed = |fields: &[(Field, Value)], entry: &Entry| {
-        let emergency = entry.fields.iter().find(|(f, _)| *f == Field::Emergency);
-        let speed = fields.iter().find(|(f, _)| *f == Field::Speed);
-        match (emergency, speed) {
-            (Some(&(_, Value::Flag(e))), Some(&(_, Value::Steps(s)))) => s == 1 + u8::from(e),
-            _ => false,
-        }
-    };
-    let speeds = fields.iter().find(|(f, _)| *f == Field::Speed);
+    }
     Posting {
-        speed_from_emergency: speeds.is_some_and(|(_, values)| values.len() > 1)
-            && posted
-                .iter()
-                .all(|(fields, entry)| emergency_speed(fields, entry)),
         fields,
-        direction_from,
-        forwards: (forwards && !posters.is_empty()).then_some(posters),
+        direction_from: any
+            .then(|| from.iter().find(|(_, holds)| *holds).map(|&(f, _)| f))
+            .flatten(),
+        forwards: (any && forwards).then_some(posters),
+        speed_from_emergency: any && speed_from_emergency && speeds.count_ones() > 1,
         relative: avoid,
     }
 }
@@ -641,7 +675,7 @@ fn merged(system: &SystemRules) -> Vec<Merged> {
             specificity: rule.specificity(shape),
             conditions: rule.conditions[..shape.conditions() as usize]
                 .iter()
-                .map(|&c| read(c, shape.condition_bits(), &vocabulary))
+                .map(|&c| read(c.with_len(shape.condition_bits()), &vocabulary))
                 .collect(),
             action: posting(rule, shape, system.view, &vocabulary),
         })

@@ -178,6 +178,8 @@ pub struct TrainConfig {
     pub seed: u64,
     /// The world map (training starts on it, and evaluations run on it).
     pub map: Map,
+    /// Where `map` came from, for reports: its file, or the built-in paper map.
+    pub map_name: String,
     /// How the training world changes between episodes.
     pub variation: Variation,
     /// World parameters.
@@ -200,6 +202,9 @@ pub struct TrainConfig {
     /// A curve point every this many cycles.
     pub curve_every: u64,
 }
+
+/// How reports name the built-in paper map.
+pub const PAPER_MAP_NAME: &str = "the built-in paper map";
 
 /// The defaults of a training run, shared by the command line and
 /// [`TrainConfig::new`].
@@ -239,6 +244,7 @@ impl TrainConfig {
             steps,
             seed,
             map: Map::paper(),
+            map_name: PAPER_MAP_NAME.into(),
             variation: Variation {
                 maps: Vec::new(),
                 relocate: true,
