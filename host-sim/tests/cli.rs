@@ -63,15 +63,44 @@ fn maze_json_reports_steps() {
 }
 
 #[test]
-fn curve_is_written_as_csv() {
-    let dir = std::env::temp_dir().join(format!("host-sim-curve-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    let path = dir.join("curve.csv");
-    let (code, _, _) = host_sim(&["mux", "--trials", "2000", "--curve", path.to_str().unwrap()]);
-    assert_eq!(code, 0);
-    let csv = std::fs::read_to_string(&path).unwrap();
+fn mux_and_maze_write_their_curves_into_out() {
+    let dir = scratch_dir("curves");
+    let mux = dir.join("mux");
+    let (code, stdout, stderr) =
+        host_sim(&["mux", "--trials", "2000", "--out", mux.to_str().unwrap()]);
+    assert_eq!(code, 0, "{stderr}");
+    assert!(stdout.contains("wrote "), "{stdout}");
+    let csv = std::fs::read_to_string(mux.join("curve.csv")).unwrap();
     assert!(csv.starts_with("trial,exploit_accuracy\n"));
     assert_eq!(csv.lines().count(), 1 + 20);
+    let svg = std::fs::read_to_string(mux.join("curve.svg")).unwrap();
+    assert!(svg.starts_with("<svg") && svg.contains("exploit accuracy"));
+    // A second run into the same directory needs --force, as train's does.
+    let (code, _, stderr) = host_sim(&["mux", "--trials", "2000", "--out", mux.to_str().unwrap()]);
+    assert_eq!(code, 2);
+    assert!(stderr.contains("--force"), "{stderr}");
+    let maze = dir.join("maze");
+    let (code, _, stderr) = host_sim(&["maze", "--trials", "200", "--out", maze.to_str().unwrap()]);
+    assert_eq!(code, 0, "{stderr}");
+    let csv = std::fs::read_to_string(maze.join("curve.csv")).unwrap();
+    assert!(csv.starts_with("trial,steps_to_food\n"), "{csv}");
+    assert!(maze.join("curve.svg").metadata().unwrap().len() > 0);
+}
+
+#[test]
+fn maze_runs_from_any_directory_on_its_built_in_map() {
+    let elsewhere = scratch_dir("elsewhere");
+    let out = Command::new(env!("CARGO_BIN_EXE_host-sim"))
+        .args(["maze", "--trials", "200", "--json"])
+        .current_dir(&elsewhere)
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{stderr}");
+    let stdout = String::from_utf8(out.stdout).unwrap();
+    let v: serde_json::Value = serde_json::from_str(stdout.lines().last().unwrap()).unwrap();
+    assert_eq!(v["map"], "built-in woods1");
+    assert_eq!(v["optimal_steps"], 1.6875);
 }
 
 #[test]

@@ -215,9 +215,13 @@ pub(crate) struct Common {
     /// Exploit trials in the moving window.
     #[arg(long, default_value_t = 1000, value_parser = clap::value_parser!(u64).range(1..=100_000))]
     pub window: u64,
-    /// Write the learning curve as CSV here.
+    /// Write the learning curve into this directory, as curve.csv and
+    /// curve.svg (default: no files).
     #[arg(long)]
-    pub curve: Option<PathBuf>,
+    pub out: Option<PathBuf>,
+    /// Replace the curve of an earlier run in --out.
+    #[arg(long)]
+    pub force: bool,
     /// Print one JSON object as the last line of stdout.
     #[arg(long)]
     pub json: bool,
@@ -539,9 +543,10 @@ pub(crate) struct MuxArgs {
 /// The flags of `host-sim maze`.
 #[derive(Args)]
 pub(crate) struct MazeArgs {
-    /// Map file: `.` empty, letters for rocks and foods.
-    #[arg(long, default_value = "maps/woods1.txt")]
-    pub map: PathBuf,
+    /// Map file: `.` empty, letters for rocks and foods (default: the
+    /// built-in Woods1, maps/woods1.txt).
+    #[arg(long)]
+    pub map: Option<PathBuf>,
     /// Letters that are rocks.
     #[arg(long, default_value = "O")]
     pub rocks: String,

@@ -1,18 +1,20 @@
 //! The benchmark subcommands: the multiplexer and the woods.
 
-use super::args::{check_params, in_range, Common, MazeArgs, MuxArgs};
+use super::args::{check_params, in_range, listed, Common, MazeArgs, MuxArgs};
 use super::{progress_bar, CliError};
 
 use host_sim::env::mux::Multiplexer;
 use host_sim::env::mux::MuxTask;
-use host_sim::env::woods::Maze;
 use host_sim::env::woods::WoodsTask;
+use host_sim::env::woods::{Maze, WOODS1};
+use host_sim::output::claim_dir;
+use host_sim::report::plot::{band_curves_svg, BandPanel, BandPoint, BandSeries};
 use host_sim::train::curve::Better;
 use host_sim::train::trials::{run, Outcome, RunConfig, TrialPoint};
 use host_sim::{with_capacity, with_numeric};
 use lcs_nostd::Params;
 use serde_json::json;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use std::time::Instant;
 
@@ -39,7 +41,12 @@ pub(super) fn mux(args: MuxArgs) -> Result<(), CliError> {
         "trials_to_95": outcome.reached[0], "trials_to_98": outcome.reached[1],
         "seconds": started.elapsed().as_secs_f64(),
     });
-    finish(&common, "exploit_accuracy", &outcome, summary)
+    let plot = CurvePlot {
+        title: format!("{bits}-multiplexer: exploit accuracy"),
+        y_desc: "exploit accuracy, moving window",
+        ratio: &|accuracy| accuracy,
+    };
+    finish(&common, "exploit_accuracy", &plot, &outcome, summary)
 }
 
 /// `host-sim maze`: the woods benchmark.
@@ -50,12 +57,18 @@ pub(super) fn maze(args: MazeArgs) -> Result<(), CliError> {
         foods,
         common,
     } = args;
-    let text = std::fs::read_to_string(&map).map_err(|source| CliError::Read {
-        path: map.clone(),
-        source,
-    })?;
+    let (text, map_name) = match &map {
+        None => (WOODS1.to_string(), "built-in woods1".to_string()),
+        Some(path) => (
+            std::fs::read_to_string(path).map_err(|source| CliError::Read {
+                path: path.clone(),
+                source,
+            })?,
+            path.display().to_string(),
+        ),
+    };
     let maze = Maze::parse(&text, &rocks, &foods).map_err(|source| CliError::Map {
-        path: map.clone(),
+        path: map.clone().unwrap_or_else(|| map_name.clone().into()),
         source,
     })?;
     let config = config(
@@ -72,24 +85,70 @@ pub(super) fn maze(args: MazeArgs) -> Result<(), CliError> {
     ))??;
     bar.finish_and_clear();
     let summary = json!({
-        "task": "maze", "map": map.display().to_string(), "seed": common.seed,
+        "task": "maze", "map": map_name, "seed": common.seed,
         "numeric": common.numeric.name(), "population": population,
         "trials": config.trials, "steps_to_food": outcome.value,
         "optimal_steps": maze.optimal_steps(),
         "seconds": started.elapsed().as_secs_f64(),
     });
-    finish(&common, "steps_to_food", &outcome, summary)
+    // The plot's axis holds a ratio: the optimum over the steps taken, 1 at best.
+    let optimal = maze.optimal_steps();
+    let plot = CurvePlot {
+        title: format!("{map_name}: optimal steps over steps to food"),
+        y_desc: "optimal / steps to food, moving window",
+        ratio: &|steps| if steps > 0.0 { optimal / steps } else { 0.0 },
+    };
+    finish(&common, "steps_to_food", &plot, &outcome, summary)
 }
 
-pub(super) fn write_curve(path: &Path, column: &str, curve: &[TrialPoint]) -> Result<(), CliError> {
+/// The files `mux` and `maze` write into `--out`.
+const CURVE_FILES: [&str; 2] = ["curve.csv", "curve.svg"];
+
+/// How a benchmark's curve is drawn: a ratio in 0..1 on the y axis.
+pub(super) struct CurvePlot<'a> {
+    title: String,
+    y_desc: &'a str,
+    ratio: &'a dyn Fn(f64) -> f64,
+}
+
+/// Writes `curve` into `dir` as `curve.csv` (`trial,{column}`) and
+/// `curve.svg`, each atomically.
+fn write_curve(
+    dir: &Path,
+    column: &str,
+    plot: &CurvePlot,
+    curve: &[TrialPoint],
+) -> Result<Vec<PathBuf>, CliError> {
+    let [csv, svg] = CURVE_FILES.map(|name| dir.join(name));
     let mut text = format!("trial,{column}\n");
     for point in curve {
         text.push_str(&format!("{},{:.6}\n", point.trial, point.value));
     }
-    host_sim::output::write_atomic(path, text.as_bytes()).map_err(|source| CliError::Write {
-        path: path.to_owned(),
+    host_sim::output::write_atomic(&csv, text.as_bytes()).map_err(|source| CliError::Write {
+        path: csv.clone(),
         source,
-    })
+    })?;
+    let points = curve
+        .iter()
+        .map(|p| {
+            let y = (plot.ratio)(p.value);
+            BandPoint {
+                step: p.trial.into(),
+                mean: y,
+                low: y,
+                high: y,
+            }
+        })
+        .collect();
+    let panel = BandPanel {
+        y_desc: plot.y_desc.into(),
+        series: vec![BandSeries {
+            name: plot.y_desc.into(),
+            points,
+        }],
+    };
+    band_curves_svg(&svg, &plot.title, &[panel])?;
+    Ok(vec![csv, svg])
 }
 
 pub(super) fn config(
@@ -110,18 +169,23 @@ pub(super) fn config(
         r > 0.0 && r <= 10_000.0
     })?;
     check_params(&config.params, &[common.numeric])?;
+    if let Some(dir) = &common.out {
+        claim_dir(dir, &CURVE_FILES, common.force)?;
+    }
     Ok(config)
 }
 
 pub(super) fn finish(
     common: &Common,
     column: &str,
+    plot: &CurvePlot,
     outcome: &Outcome,
     mut summary: serde_json::Value,
 ) -> Result<(), CliError> {
-    if let Some(path) = &common.curve {
-        write_curve(path, column, &outcome.curve)?;
-    }
+    let files = match &common.out {
+        Some(dir) => write_curve(dir, column, plot, &outcome.curve)?,
+        None => Vec::new(),
+    };
     let stats = &outcome.stats;
     summary["covers"] = json!(stats.covers);
     summary["ga_runs"] = json!(stats.ga_runs);
@@ -132,6 +196,9 @@ pub(super) fn finish(
     } else {
         for (key, value) in summary.as_object().into_iter().flatten() {
             outln!("{key:>18}: {value}");
+        }
+        if !files.is_empty() {
+            outln!("wrote {}", listed(&files));
         }
     }
     Ok(())

@@ -60,6 +60,8 @@ pub(crate) enum CliError {
     Compare(#[from] CompareError),
     #[error(transparent)]
     Output(#[from] OutputError),
+    #[error(transparent)]
+    Plot(#[from] host_sim::report::plot::PlotError),
     #[error("{0}")]
     Flag(String),
 }

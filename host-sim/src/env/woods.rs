@@ -82,6 +82,9 @@ use lcs_nostd::{Message, Xoshiro128};
 use std::collections::VecDeque;
 use std::fmt;
 
+/// Wilson's Woods1 (rocks `O`, food `F`), built in: `maze`'s default map.
+pub const WOODS1: &str = include_str!("../../../maps/woods1.txt");
+
 /// The most rock kinds a map can have (3-bit coding).
 pub const MAX_ROCK_KINDS: usize = 3;
 /// The most food kinds a map can have (3-bit coding).
@@ -502,8 +505,6 @@ impl Environment for WoodsTask<'_> {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    const WOODS1: &str = include_str!("../../../maps/woods1.txt");
 
     fn at(x: usize, y: usize) -> Position {
         Position { x, y }
