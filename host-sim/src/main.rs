@@ -2,11 +2,13 @@
 
 mod cli;
 
-use clap::Parser;
+use clap::{CommandFactory, FromArgMatches};
 use std::process::ExitCode;
 
 fn main() -> ExitCode {
-    match cli::run(cli::args::Cli::parse()) {
+    let matches = cli::args::with_defaults(cli::args::Cli::command()).get_matches();
+    let parsed = cli::args::Cli::from_arg_matches(&matches).unwrap_or_else(|e| e.exit());
+    match cli::run(parsed) {
         Ok(()) => ExitCode::SUCCESS,
         Err(error) => {
             eprintln!("host-sim: error: {}", cli::escaped(&error.to_string()));

@@ -889,3 +889,51 @@ fn bad_compare_input_exits_2_with_a_clear_error() {
         assert!(stderr.contains(message), "{args:?}: {stderr}");
     }
 }
+
+#[test]
+fn every_flag_that_takes_a_value_shows_its_default() {
+    // Flags with no default: the file to read, a choice of other worlds.
+    let without = ["--rules <RULES>", "--generated <GENERATED>"];
+    for command in ["train", "compare", "eval", "show", "ping", "mux", "maze"] {
+        let (code, stdout, _) = host_sim(&[command, "-h"]);
+        assert_eq!(code, 0);
+        // Each flag is a line starting with `--`, its help on the same line
+        // or the next.
+        let lines: Vec<&str> = stdout.lines().collect();
+        for (i, line) in lines.iter().enumerate() {
+            let flag = line.trim_start();
+            if !flag.starts_with("--") || !flag.contains(" <") {
+                continue;
+            }
+            let help = format!("{line} {}", lines.get(i + 1).unwrap_or(&""));
+            let exempt = without.iter().any(|w| flag.starts_with(w));
+            assert!(help.contains("default") || exempt, "{command}: {help}");
+        }
+    }
+    // The engine's defaults, read from the code, not copied.
+    let params = host_sim::train::robot::robot_params();
+    let (_, train, _) = host_sim(&["train", "-h"]);
+    let line = train
+        .lines()
+        .skip_while(|l| !l.contains("--bid-coefficient"))
+        .nth(1)
+        .unwrap();
+    assert!(
+        line.ends_with(&format!("[default: {}]", params.bid_coefficient)),
+        "{line}"
+    );
+    let (_, mux, _) = host_sim(&["mux", "-h"]);
+    let line = mux
+        .lines()
+        .skip_while(|l| !l.contains("--credit"))
+        .nth(1)
+        .unwrap();
+    assert!(line.contains("[default: action-set]"), "{line}");
+    let line = mux
+        .lines()
+        .skip_while(|l| !l.contains("--mutation"))
+        .nth(1)
+        .unwrap();
+    let mutation = host_sim::train::trials::mux_params().mutation;
+    assert!(line.ends_with(&format!("[default: {mutation}]")), "{line}");
+}

@@ -86,13 +86,13 @@ pub(crate) struct TrainingArgs {
     #[arg(long)]
     pub exact_rules: bool,
     /// More training maps, comma-separated: each new episode takes the next
-    /// map in turn with the --map one.
+    /// map in turn with the --map one (default: none).
     #[arg(long, value_delimiter = ',')]
     pub maps: Vec<PathBuf>,
     /// How the training world varies from episode to episode while a system
     /// learns, comma-separated: `relocate` (the goal and the lair move to
     /// random free cells), `random-maps` (every other episode on a freshly
-    /// generated map), or `none`. Default: both.
+    /// generated map), or `none` (default: both).
     #[arg(long, value_enum, value_delimiter = ',')]
     pub vary: Option<Vec<VaryArg>>,
     /// While the trainer drives (modular levels 1 and 2), the probability
@@ -366,7 +366,7 @@ pub(crate) struct WorldArgs {
     /// Map file (`#` obstacle, `G` goal, `L` lair, `.` free, `R` start); default: the built-in paper map.
     #[arg(long)]
     pub map: Option<PathBuf>,
-    /// TOML file of world parameters (emergency_radius, lost_radius, object_period, episode_limit).
+    /// TOML file of world parameters (emergency_radius, lost_radius, object_period, episode_limit); default: none, each at the default its flag shows.
     #[arg(long)]
     pub config: Option<PathBuf>,
     /// Emergency radius (overrides the config file).
@@ -434,7 +434,7 @@ pub(crate) struct TrainArgs {
     /// Print one JSON object as the last line of stdout.
     #[arg(long)]
     pub json: bool,
-    /// Write every cycle to this CSV file (see docs/trace.md for the columns).
+    /// Write every cycle to this CSV file (see docs/trace.md for the columns; default: no trace).
     #[arg(long)]
     pub trace: Option<PathBuf>,
     /// Replace the results of an earlier run in --out (and the --trace file).
@@ -620,4 +620,99 @@ pub(crate) fn check_params(params: &Params, numerics: &[Numeric]) -> Result<(), 
         }
     }
     Ok(())
+}
+
+/// `command` with each optional flag's help ending in the default the code
+/// applies when the flag is absent, read from the real defaults: the engine
+/// parameters of each subcommand's task, the world's parameters, and the
+/// benchmarks' sizes.
+pub(crate) fn with_defaults(command: clap::Command) -> clap::Command {
+    use super::bench::{
+        MAZE_POPULATION, MAZE_REWARD, MAZE_TRIALS, MUX_POPULATION, MUX_REWARD, MUX_TRIALS,
+        SMALL_MUX_BITS,
+    };
+    use host_sim::train::trials::{maze_params, mux_params};
+    let world = defaults_of(host_sim::env::world::WorldConfig::default());
+    let robot = [defaults_of(robot_params()), world.clone()].concat();
+    let up_to =
+        |[small, large]: [String; 2]| format!("{small} up to {SMALL_MUX_BITS} bits, {large} above");
+    let mux = [
+        defaults_of(mux_params()),
+        vec![
+            ("trials".into(), up_to(MUX_TRIALS.map(|t| t.to_string()))),
+            (
+                "population".into(),
+                up_to(MUX_POPULATION.map(|p| p.to_string())),
+            ),
+            ("reward".into(), MUX_REWARD.to_string()),
+        ],
+    ]
+    .concat();
+    let maze = [
+        defaults_of(maze_params()),
+        vec![
+            ("trials".into(), MAZE_TRIALS.to_string()),
+            ("population".into(), MAZE_POPULATION.to_string()),
+            ("reward".into(), MAZE_REWARD.to_string()),
+        ],
+    ]
+    .concat();
+    command
+        .mut_subcommand("train", |c| show_defaults(c, &robot))
+        .mut_subcommand("compare", |c| show_defaults(c, &robot))
+        .mut_subcommand("eval", |c| show_defaults(c, &world))
+        .mut_subcommand("mux", |c| show_defaults(c, &mux))
+        .mut_subcommand("maze", |c| show_defaults(c, &maze))
+}
+
+/// Each field of `defaults` (a struct whose fields are named as the flags'
+/// ids) and its value as the command line spells it: `0.2`, `true`,
+/// `action-set` for `ActionSet`.
+fn defaults_of(defaults: impl serde::Serialize) -> Vec<(String, String)> {
+    let Ok(serde_json::Value::Object(fields)) = serde_json::to_value(defaults) else {
+        return Vec::new();
+    };
+    let kebab = |name: &str| {
+        let mut out = String::new();
+        for (i, c) in name.chars().enumerate() {
+            if c.is_uppercase() && i > 0 {
+                out.push('-');
+            }
+            out.push(c.to_ascii_lowercase());
+        }
+        out
+    };
+    fields
+        .into_iter()
+        .map(|(name, value)| {
+            let shown = match value {
+                serde_json::Value::String(variant) => kebab(&variant),
+                other => other.to_string(),
+            };
+            (name, shown)
+        })
+        .collect()
+}
+
+/// `command` with `[default: ...]` after the help of each flag in
+/// `defaults` it has.
+fn show_defaults(mut command: clap::Command, defaults: &[(String, String)]) -> clap::Command {
+    for (id, shown) in defaults {
+        if command.get_arguments().any(|a| a.get_id() == id.as_str()) {
+            command = command.mut_arg(id.as_str(), |arg| {
+                let with = |help: &clap::builder::StyledStr| format!("{help} [default: {shown}]");
+                let help = arg.get_help().map(with);
+                let long = arg.get_long_help().map(with);
+                let arg = match help {
+                    Some(help) => arg.help(help),
+                    None => arg,
+                };
+                match long {
+                    Some(long) => arg.long_help(long),
+                    None => arg,
+                }
+            });
+        }
+    }
+    command
 }

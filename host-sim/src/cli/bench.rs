@@ -18,16 +18,29 @@ use std::path::{Path, PathBuf};
 
 use std::time::Instant;
 
+/// The widest multiplexer that takes the smaller defaults.
+pub(super) const SMALL_MUX_BITS: u8 = 6;
+/// `mux`'s trials: up to [`SMALL_MUX_BITS`] bits, and wider.
+pub(super) const MUX_TRIALS: [u32; 2] = [50_000, 200_000];
+/// `mux`'s classifiers: up to [`SMALL_MUX_BITS`] bits, and wider.
+pub(super) const MUX_POPULATION: [usize; 2] = [400, 800];
+/// `mux`'s reward for a right answer.
+pub(super) const MUX_REWARD: f32 = 100.0;
+/// `maze`'s trials.
+pub(super) const MAZE_TRIALS: u32 = 10_000;
+/// `maze`'s classifiers.
+pub(super) const MAZE_POPULATION: usize = 400;
+/// `maze`'s reward for food.
+pub(super) const MAZE_REWARD: f32 = 1000.0;
+
 /// `host-sim mux`: the multiplexer benchmark.
 pub(super) fn mux(args: MuxArgs) -> Result<(), CliError> {
     let MuxArgs { bits, common } = args;
     let mux = Multiplexer::new(bits)?;
     let defaults = host_sim::train::trials::mux_params();
-    let trials = if bits <= 6 { 50_000 } else { 200_000 };
-    let config = config(&common, defaults, trials, 100.0)?;
-    let population = common
-        .population
-        .unwrap_or(if bits <= 6 { 400 } else { 800 });
+    let small = usize::from(bits > SMALL_MUX_BITS);
+    let config = config(&common, defaults, MUX_TRIALS[small], MUX_REWARD)?;
+    let population = common.population.unwrap_or(MUX_POPULATION[small]);
     let bar = progress_bar(config.trials, common.json);
     let started = Instant::now();
     let outcome = with_numeric!(common.numeric, S => with_capacity!(population, N =>
@@ -74,10 +87,10 @@ pub(super) fn maze(args: MazeArgs) -> Result<(), CliError> {
     let config = config(
         &common,
         host_sim::train::trials::maze_params(),
-        10_000,
-        1000.0,
+        MAZE_TRIALS,
+        MAZE_REWARD,
     )?;
-    let population = common.population.unwrap_or(400);
+    let population = common.population.unwrap_or(MAZE_POPULATION);
     let bar = progress_bar(config.trials, common.json);
     let started = Instant::now();
     let outcome = with_numeric!(common.numeric, S => with_capacity!(population, N =>
