@@ -690,9 +690,10 @@ fn merged(system: &SystemRules) -> Vec<Merged> {
 pub fn text(title: &str, systems: &[SystemRules]) -> String {
     let mut out = format!("{title}\n");
     out.push_str(
-        "count: copies of the rule merged; strength: the strongest copy's; \
-         specific: share of condition positions not #; any: condition fields that \
-         take every value (e.g. 2/2: matches every message)\n",
+        "count: copies of the rule, merged; strength: the strongest copy's (the one that bids)\n\
+         specific: share of condition positions that are not #; any: condition fields that\n\
+         take every value (2/2: every message); AVOID's and FINAL's directions are relative\n\
+         to the intended move\n",
     );
     for system in systems {
         let rules = merged(system);
