@@ -63,15 +63,44 @@ fn maze_json_reports_steps() {
 }
 
 #[test]
-fn curve_is_written_as_csv() {
-    let dir = std::env::temp_dir().join(format!("host-sim-curve-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    let path = dir.join("curve.csv");
-    let (code, _, _) = host_sim(&["mux", "--trials", "2000", "--curve", path.to_str().unwrap()]);
-    assert_eq!(code, 0);
-    let csv = std::fs::read_to_string(&path).unwrap();
+fn mux_and_maze_write_their_curves_into_out() {
+    let dir = scratch_dir("curves");
+    let mux = dir.join("mux");
+    let (code, stdout, stderr) =
+        host_sim(&["mux", "--trials", "2000", "--out", mux.to_str().unwrap()]);
+    assert_eq!(code, 0, "{stderr}");
+    assert!(stdout.contains("wrote "), "{stdout}");
+    let csv = std::fs::read_to_string(mux.join("curve.csv")).unwrap();
     assert!(csv.starts_with("trial,exploit_accuracy\n"));
     assert_eq!(csv.lines().count(), 1 + 20);
+    let svg = std::fs::read_to_string(mux.join("curve.svg")).unwrap();
+    assert!(svg.starts_with("<svg") && svg.contains("exploit accuracy"));
+    // A second run into the same directory needs --force, as train's does.
+    let (code, _, stderr) = host_sim(&["mux", "--trials", "2000", "--out", mux.to_str().unwrap()]);
+    assert_eq!(code, 2);
+    assert!(stderr.contains("--force"), "{stderr}");
+    let maze = dir.join("maze");
+    let (code, _, stderr) = host_sim(&["maze", "--trials", "200", "--out", maze.to_str().unwrap()]);
+    assert_eq!(code, 0, "{stderr}");
+    let csv = std::fs::read_to_string(maze.join("curve.csv")).unwrap();
+    assert!(csv.starts_with("trial,steps_to_food\n"), "{csv}");
+    assert!(maze.join("curve.svg").metadata().unwrap().len() > 0);
+}
+
+#[test]
+fn maze_runs_from_any_directory_on_its_built_in_map() {
+    let elsewhere = scratch_dir("elsewhere");
+    let out = Command::new(env!("CARGO_BIN_EXE_host-sim"))
+        .args(["maze", "--trials", "200", "--json"])
+        .current_dir(&elsewhere)
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{stderr}");
+    let stdout = String::from_utf8(out.stdout).unwrap();
+    let v: serde_json::Value = serde_json::from_str(stdout.lines().last().unwrap()).unwrap();
+    assert_eq!(v["map"], "built-in woods1");
+    assert_eq!(v["optimal_steps"], 1.6875);
 }
 
 #[test]
@@ -273,10 +302,204 @@ fn train_writes_its_outputs_and_eval_and_show_read_them() {
     assert_eq!(e["exploit_correct_ratio"], v["exploit_correct_ratio"]);
     let (code, stdout, _) = host_sim(&["show", "--rules", rules]);
     assert_eq!(code, 0);
-    assert!(stdout.starts_with("# modular controller, i16f16 strengths"));
-    for node in ["## CHASE", "## ESCAPE", "## AVOID", "## SELECT", "## FINAL"] {
-        assert!(stdout.contains(node), "{node}");
+    assert!(stdout.starts_with("rules of a modular controller: i16f16 strengths"));
+    // One home: rules.txt is what show prints.
+    assert_eq!(
+        std::fs::read_to_string(out.join("rules.txt")).unwrap(),
+        stdout
+    );
+    // No condition such as `##01` at the start of a line reads as a heading.
+    assert!(stdout.lines().all(|line| !line.starts_with('#')));
+    for node in ["CHASE", "ESCAPE", "AVOID", "SELECT", "FINAL"] {
+        assert!(
+            stdout.contains(&format!("\n{node}: 48 classifiers as ")),
+            "{node}"
+        );
     }
+    assert!(stdout.contains("if object "), "CHASE's fields decoded");
+    assert!(
+        stdout.contains(" of the intended move"),
+        "AVOID's turn decoded"
+    );
+    let (code, stdout, stderr) = host_sim(&["show", "--rules", rules, "--json"]);
+    assert_eq!(code, 0, "{stderr}");
+    let shown: serde_json::Value = serde_json::from_str(stdout.lines().last().unwrap()).unwrap();
+    assert_eq!(shown["mode"], "modular");
+    for node in ["CHASE", "ESCAPE", "AVOID", "SELECT", "FINAL"] {
+        let system = &shown["systems"][node];
+        let rules = system["rules"].as_array().unwrap();
+        // Copies merge: the counts sum to the classifiers, every pattern once.
+        let counts: u64 = rules.iter().map(|r| r["count"].as_u64().unwrap()).sum();
+        assert_eq!(counts, system["capacity"].as_u64().unwrap(), "{node}");
+        let mut patterns: Vec<&str> = rules.iter().map(|r| r["rule"].as_str().unwrap()).collect();
+        patterns.sort();
+        patterns.dedup();
+        assert_eq!(patterns.len(), rules.len(), "{node}");
+        let strengths: Vec<f64> = rules
+            .iter()
+            .map(|r| r["strength"].as_f64().unwrap())
+            .collect();
+        assert!(
+            strengths.windows(2).all(|w| w[0] >= w[1]),
+            "{node}: strongest first"
+        );
+        for rule in rules {
+            for key in [
+                "specificity",
+                "any_fields",
+                "conditions",
+                "action",
+                "meaning",
+            ] {
+                assert!(rule.get(key).is_some(), "{node}: missing {key}");
+            }
+        }
+    }
+    let chase = &shown["systems"]["CHASE"]["rules"][0]["conditions"][0][0]["fields"];
+    assert!(chase.get("object").is_some() && chase.get("emergency").is_some());
+}
+
+#[test]
+fn train_says_what_it_ran_and_what_each_column_counts() {
+    let out = scratch_dir("explained");
+    let (code, stdout, stderr) = train_briefly(&out, &["--seed", "3", "--numeric", "f32"]);
+    assert_eq!(code, 0, "{stderr}");
+    assert!(
+        stdout.starts_with("train: modular mode, 2000 steps, f32 strengths, seed 3"),
+        "{stdout}"
+    );
+    assert!(stdout.contains("training world: the built-in paper map (24x16)"));
+    let evaluation = format!(
+        "evaluation world: the built-in paper map, seed {}, 100 frozen cycles",
+        host_sim::train::robot::evaluation_seed(3)
+    );
+    assert!(stdout.contains(&evaluation), "{stdout}");
+    // A legend entry under the table for every column.
+    for column in [
+        "steps",
+        "driver",
+        "cumulative",
+        "window",
+        "exploit",
+        "catches",
+        "own ratio",
+        "specificity",
+    ] {
+        let entry = format!("\n{column:<12}");
+        assert!(
+            stdout.contains(&entry),
+            "no legend entry for {column}: {stdout}"
+        );
+    }
+    assert!(stdout.contains("frozen after the phase"));
+    let elapsed = stdout.lines().last().unwrap();
+    assert!(
+        elapsed.starts_with("elapsed ") && elapsed.ends_with(" s"),
+        "{elapsed}"
+    );
+    // eval names its world too, and says whether it is training's.
+    let rules = out.join("rules.lcsr");
+    let (code, stdout, _) =
+        host_sim(&["eval", "--rules", rules.to_str().unwrap(), "--steps", "100"]);
+    assert_eq!(code, 0);
+    assert!(
+        stdout.starts_with(&format!("{evaluation} (the seed training evaluated in)")),
+        "{stdout}"
+    );
+    let (_, stdout, _) = host_sim(&[
+        "eval",
+        "--rules",
+        rules.to_str().unwrap(),
+        "--steps",
+        "100",
+        "--seed",
+        "5",
+        "--json",
+    ]);
+    let e: serde_json::Value = serde_json::from_str(stdout.lines().last().unwrap()).unwrap();
+    assert_eq!(e["map"], "the built-in paper map");
+    assert_eq!(e["same_seed_as_training"], false);
+}
+
+#[test]
+fn train_json_holds_the_settings_and_null_for_what_never_ran() {
+    let out = scratch_dir("settings");
+    let (code, stdout, stderr) = host_sim(&[
+        "train",
+        "--steps",
+        "0",
+        "--eval-steps",
+        "100",
+        "--out",
+        out.to_str().unwrap(),
+        "--bid-tax",
+        "0.125",
+        "--mode",
+        "monolithic",
+        "--json",
+    ]);
+    assert_eq!(code, 0, "{stderr}");
+    let v: serde_json::Value = serde_json::from_str(stdout.lines().last().unwrap()).unwrap();
+    assert_eq!(v["params"]["bid_tax"], 0.125);
+    assert_eq!(v["params"]["ga_period"], 10);
+    assert_eq!(v["steps"], 0);
+    assert_eq!(v["seed"], 1);
+    assert_eq!(v["numeric"], "i16f16");
+    assert_eq!(v["map"], "the built-in paper map");
+    assert_eq!(v["evaluation_world"]["cycles"], 100);
+    assert_eq!(
+        v["evaluation_world"]["seed"],
+        host_sim::train::robot::evaluation_seed(1)
+    );
+    assert_eq!(v["training"]["penalty"], 3000.0);
+    assert!(v["seconds"].as_f64().is_some());
+    // No cycle ran: no ratio, not 0.
+    assert!(v["cumulative_correct_ratio"].is_null(), "{v}");
+    assert!(v["window_correct_ratio"].is_null());
+    assert!(v["phases"][0]["cumulative_ratio"].is_null());
+    assert!(v["phases"][0]["node_ratios"]["FINAL"]["ratio"].is_null());
+    // The monolithic baseline has no CHASE: null, not 0.
+    assert!(v["specificity"]["CHASE"].is_null());
+    assert!(v["specificity"]["FINAL"].as_f64().is_some());
+    assert!(v["node_exploit_ratios"]["CHASE"]["ratio"].is_null());
+}
+
+#[test]
+fn show_merges_the_copies_a_rule_base_holds() {
+    use host_sim::report::rules_file::{encode, Header};
+    use host_sim::train::robot::{robot_params, RobotHierarchy, TrainMode};
+    use lcs_nostd::robot::Inputs;
+    let mut robot =
+        RobotHierarchy::<lcs_nostd::I16F16>::new(robot_params(), 1, Inputs::Needed).unwrap();
+    let mut rules = robot.rules();
+    let first = rules.chase.classifiers[0];
+    for copy in rules.chase.classifiers.iter_mut().take(5) {
+        *copy = first;
+    }
+    robot.restore(&rules).unwrap();
+    let header = Header::new(
+        "i16f16",
+        TrainMode::Modular,
+        Inputs::Needed,
+        1,
+        0,
+        robot_params(),
+    );
+    let dir = scratch_dir("copies");
+    let path = dir.join("copies.lcsr");
+    std::fs::write(&path, encode(&header, &robot.rules())).unwrap();
+    let (code, stdout, stderr) = host_sim(&["show", "--rules", path.to_str().unwrap(), "--json"]);
+    assert_eq!(code, 0, "{stderr}");
+    let shown: serde_json::Value = serde_json::from_str(stdout.lines().last().unwrap()).unwrap();
+    let chase = shown["systems"]["CHASE"]["rules"].as_array().unwrap();
+    let merged = chase
+        .iter()
+        .map(|r| r["count"].as_u64().unwrap())
+        .max()
+        .unwrap();
+    assert!(merged >= 5, "five copies show as one rule: {merged}");
+    let counts: u64 = chase.iter().map(|r| r["count"].as_u64().unwrap()).sum();
+    assert_eq!(counts, 48);
 }
 
 #[test]
@@ -738,4 +961,54 @@ fn replay_writes_a_page_and_refuses_what_eval_refuses() {
         "{replay_error}"
     );
     assert_eq!(replay_error, eval_error);
+}
+
+#[test]
+fn every_flag_that_takes_a_value_shows_its_default() {
+    // Flags with no default: the file to read, a choice of other worlds.
+    let without = ["--rules <RULES>", "--generated <GENERATED>"];
+    for command in [
+        "train", "compare", "eval", "show", "replay", "ping", "mux", "maze",
+    ] {
+        let (code, stdout, _) = host_sim(&[command, "-h"]);
+        assert_eq!(code, 0);
+        // Each flag is a line starting with `--`, its help on the same line
+        // or the next.
+        let lines: Vec<&str> = stdout.lines().collect();
+        for (i, line) in lines.iter().enumerate() {
+            let flag = line.trim_start();
+            if !flag.starts_with("--") || !flag.contains(" <") {
+                continue;
+            }
+            let help = format!("{line} {}", lines.get(i + 1).unwrap_or(&""));
+            let exempt = without.iter().any(|w| flag.starts_with(w));
+            assert!(help.contains("default") || exempt, "{command}: {help}");
+        }
+    }
+    // The engine's defaults, read from the code, not copied.
+    let params = host_sim::train::robot::robot_params();
+    let (_, train, _) = host_sim(&["train", "-h"]);
+    let line = train
+        .lines()
+        .skip_while(|l| !l.contains("--bid-coefficient"))
+        .nth(1)
+        .unwrap();
+    assert!(
+        line.ends_with(&format!("[default: {}]", params.bid_coefficient)),
+        "{line}"
+    );
+    let (_, mux, _) = host_sim(&["mux", "-h"]);
+    let line = mux
+        .lines()
+        .skip_while(|l| !l.contains("--credit"))
+        .nth(1)
+        .unwrap();
+    assert!(line.contains("[default: action-set]"), "{line}");
+    let line = mux
+        .lines()
+        .skip_while(|l| !l.contains("--mutation"))
+        .nth(1)
+        .unwrap();
+    let mutation = host_sim::train::trials::mux_params().mutation;
+    assert!(line.ends_with(&format!("[default: {mutation}]")), "{line}");
 }

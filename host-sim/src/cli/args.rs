@@ -86,13 +86,13 @@ pub(crate) struct TrainingArgs {
     #[arg(long)]
     pub exact_rules: bool,
     /// More training maps, comma-separated: each new episode takes the next
-    /// map in turn with the --map one.
+    /// map in turn with the --map one (default: none).
     #[arg(long, value_delimiter = ',')]
     pub maps: Vec<PathBuf>,
     /// How the training world varies from episode to episode while a system
     /// learns, comma-separated: `relocate` (the goal and the lair move to
     /// random free cells), `random-maps` (every other episode on a freshly
-    /// generated map), or `none`. Default: both.
+    /// generated map), or `none` (default: both).
     #[arg(long, value_enum, value_delimiter = ',')]
     pub vary: Option<Vec<VaryArg>>,
     /// While the trainer drives (modular levels 1 and 2), the probability
@@ -166,6 +166,7 @@ impl TrainingArgs {
         let mut config = TrainConfig::new(self.mode, self.steps, seed);
         config.inputs = self.inputs.into();
         config.map = map;
+        config.map_name = self.world.source().map_name();
         config.world = world;
         config.variation.maps = maps;
         if let Some(vary) = &self.vary {
@@ -214,9 +215,13 @@ pub(crate) struct Common {
     /// Exploit trials in the moving window.
     #[arg(long, default_value_t = 1000, value_parser = clap::value_parser!(u64).range(1..=100_000))]
     pub window: u64,
-    /// Write the learning curve as CSV here.
+    /// Write the learning curve into this directory, as curve.csv and
+    /// curve.svg (default: no files).
     #[arg(long)]
-    pub curve: Option<PathBuf>,
+    pub out: Option<PathBuf>,
+    /// Replace the curve of an earlier run in --out.
+    #[arg(long)]
+    pub force: bool,
     /// Print one JSON object as the last line of stdout.
     #[arg(long)]
     pub json: bool,
@@ -361,7 +366,7 @@ pub(crate) struct WorldArgs {
     /// Map file (`#` obstacle, `G` goal, `L` lair, `.` free, `R` start); default: the built-in paper map.
     #[arg(long)]
     pub map: Option<PathBuf>,
-    /// TOML file of world parameters (emergency_radius, lost_radius, object_period, episode_limit).
+    /// TOML file of world parameters (emergency_radius, lost_radius, object_period, episode_limit); default: none, each at the default its flag shows.
     #[arg(long)]
     pub config: Option<PathBuf>,
     /// Emergency radius (overrides the config file).
@@ -405,7 +410,8 @@ pub(crate) enum Command {
     Eval(EvalArgs),
     /// Open a session with a device and print what it reports.
     Ping(PingArgs),
-    /// Print a saved rule base.
+    /// Print a saved rule base for a person: copies merged, strongest
+    /// first, every field decoded (the text `train` writes to rules.txt).
     Show(ShowArgs),
     /// Write an HTML page that animates a saved rule base's evaluation,
     /// cycle by cycle: the world, what each system posted, the move and
@@ -432,7 +438,7 @@ pub(crate) struct TrainArgs {
     /// Print one JSON object as the last line of stdout.
     #[arg(long)]
     pub json: bool,
-    /// Write every cycle to this CSV file (see docs/trace.md for the columns).
+    /// Write every cycle to this CSV file (see docs/trace.md for the columns; default: no trace).
     #[arg(long)]
     pub trace: Option<PathBuf>,
     /// Replace the results of an earlier run in --out (and the --trace file).
@@ -523,6 +529,9 @@ pub(crate) struct ShowArgs {
     /// A rules file written by `train`.
     #[arg(long)]
     pub rules: PathBuf,
+    /// Print one JSON object (systems, their rules decoded) instead of text.
+    #[arg(long)]
+    pub json: bool,
 }
 
 /// The flags of `host-sim replay`.
@@ -562,9 +571,10 @@ pub(crate) struct MuxArgs {
 /// The flags of `host-sim maze`.
 #[derive(Args)]
 pub(crate) struct MazeArgs {
-    /// Map file: `.` empty, letters for rocks and foods.
-    #[arg(long, default_value = "maps/woods1.txt")]
-    pub map: PathBuf,
+    /// Map file: `.` empty, letters for rocks and foods (default: the
+    /// built-in Woods1, maps/woods1.txt).
+    #[arg(long)]
+    pub map: Option<PathBuf>,
     /// Letters that are rocks.
     #[arg(long, default_value = "O")]
     pub rocks: String,
@@ -638,4 +648,100 @@ pub(crate) fn check_params(params: &Params, numerics: &[Numeric]) -> Result<(), 
         }
     }
     Ok(())
+}
+
+/// `command` with each optional flag's help ending in the default the code
+/// applies when the flag is absent, read from the real defaults: the engine
+/// parameters of each subcommand's task, the world's parameters, and the
+/// benchmarks' sizes.
+pub(crate) fn with_defaults(command: clap::Command) -> clap::Command {
+    use super::bench::{
+        MAZE_POPULATION, MAZE_REWARD, MAZE_TRIALS, MUX_POPULATION, MUX_REWARD, MUX_TRIALS,
+        SMALL_MUX_BITS,
+    };
+    use host_sim::train::trials::{maze_params, mux_params};
+    let world = defaults_of(host_sim::env::world::WorldConfig::default());
+    let robot = [defaults_of(robot_params()), world.clone()].concat();
+    let up_to =
+        |[small, large]: [String; 2]| format!("{small} up to {SMALL_MUX_BITS} bits, {large} above");
+    let mux = [
+        defaults_of(mux_params()),
+        vec![
+            ("trials".into(), up_to(MUX_TRIALS.map(|t| t.to_string()))),
+            (
+                "population".into(),
+                up_to(MUX_POPULATION.map(|p| p.to_string())),
+            ),
+            ("reward".into(), MUX_REWARD.to_string()),
+        ],
+    ]
+    .concat();
+    let maze = [
+        defaults_of(maze_params()),
+        vec![
+            ("trials".into(), MAZE_TRIALS.to_string()),
+            ("population".into(), MAZE_POPULATION.to_string()),
+            ("reward".into(), MAZE_REWARD.to_string()),
+        ],
+    ]
+    .concat();
+    command
+        .mut_subcommand("train", |c| show_defaults(c, &robot))
+        .mut_subcommand("compare", |c| show_defaults(c, &robot))
+        .mut_subcommand("eval", |c| show_defaults(c, &world))
+        .mut_subcommand("replay", |c| show_defaults(c, &world))
+        .mut_subcommand("mux", |c| show_defaults(c, &mux))
+        .mut_subcommand("maze", |c| show_defaults(c, &maze))
+}
+
+/// Each field of `defaults` (a struct whose fields are named as the flags'
+/// ids) and its value as the command line spells it: `0.2`, `true`,
+/// `action-set` for `ActionSet`.
+fn defaults_of(defaults: impl serde::Serialize) -> Vec<(String, String)> {
+    let Ok(serde_json::Value::Object(fields)) = serde_json::to_value(defaults) else {
+        return Vec::new();
+    };
+    let kebab = |name: &str| {
+        let mut out = String::new();
+        for (i, c) in name.chars().enumerate() {
+            if c.is_uppercase() && i > 0 {
+                out.push('-');
+            }
+            out.push(c.to_ascii_lowercase());
+        }
+        out
+    };
+    fields
+        .into_iter()
+        .map(|(name, value)| {
+            let shown = match value {
+                serde_json::Value::String(variant) => kebab(&variant),
+                other => other.to_string(),
+            };
+            (name, shown)
+        })
+        .collect()
+}
+
+/// `command` with `[default: ...]` after the help of each flag in
+/// `defaults` it has.
+fn show_defaults(mut command: clap::Command, defaults: &[(String, String)]) -> clap::Command {
+    for (id, shown) in defaults {
+        if command.get_arguments().any(|a| a.get_id() == id.as_str()) {
+            command = command.mut_arg(id.as_str(), |arg| {
+                let with = |help: &clap::builder::StyledStr| format!("{help} [default: {shown}]");
+                let help = arg.get_help().map(with);
+                let long = arg.get_long_help().map(with);
+                let arg = match help {
+                    Some(help) => arg.help(help),
+                    None => arg,
+                };
+                match long {
+                    Some(long) => arg.long_help(long),
+                    None => arg,
+                }
+            });
+        }
+    }
+    command
 }

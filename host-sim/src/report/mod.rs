@@ -1,5 +1,6 @@
-//! What a run leaves behind: rules files, plots and replays.
+//! What a run leaves behind: rules files, their readable text, plots and replays.
 
 pub mod plot;
 pub mod replay;
 pub mod rules_file;
+pub mod rules_text;

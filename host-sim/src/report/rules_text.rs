@@ -1,0 +1,869 @@
+//! Rule bases as a person reads them: each system's copies of a rule merged
+//! with a count, strongest first, every field of a condition and of the
+//! action decoded into words, and how general each rule is.
+//!
+//! The decoding restates no bit layout: a system's *vocabulary*, every
+//! message its list can hold with what that message says, is built by running
+//! `lcs_nostd`'s own encoders (the views and lists of
+//! [`lcs_nostd::robot::wiring`], [`Percept::to_message`],
+//! [`Move::to_message`]) over every input. A condition then means the
+//! messages of the vocabulary it matches, and an action what the rule posts
+//! for each of them ([`Classifier::post`]).
+//!
+//! `AVOID` senses in the frame of the intended move, and `FINAL` reads
+//! whether the intended direction is blocked: their directions are named
+//! relative to the intended move (`ahead`, `ahead right`, ... `ahead left`).
+
+use lcs_nostd::robot::wiring::{
+    avoid_move, avoid_view, chase_view, escape_view, final_list, select_list,
+};
+use lcs_nostd::robot::{source_of, Direction, Inputs, Move, Node, Percept, Source, MOVE_BITS};
+use lcs_nostd::{Classifier, Condition, Message, MessageList, RuleBase, Shape, Strength};
+use serde_json::{json, Value as Json};
+use std::collections::{BTreeMap, BTreeSet};
+use std::fmt::Write as _;
+
+/// Which list a system reads and what it posts.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum View {
+    /// One of the hierarchy's systems, its level 1 reading `Inputs`.
+    Node(Node, Inputs),
+    /// The monolithic baseline: the whole detector message, a move.
+    Monolithic,
+}
+
+/// One system's rules as saved, strengths as `f32`.
+pub struct SystemRules {
+    /// The system's name.
+    pub name: &'static str,
+    /// What its messages are.
+    pub view: View,
+    /// Its classifiers' widths.
+    pub shape: Shape,
+    /// How many classifiers it holds at most.
+    pub capacity: usize,
+    /// Its classifiers.
+    pub rules: Vec<Classifier<f32>>,
+}
+
+impl SystemRules {
+    /// The system `name` reading `view`, holding `rules`.
+    pub fn new<S: Strength, const N: usize>(
+        name: &'static str,
+        view: View,
+        rules: &RuleBase<S, N>,
+    ) -> Self {
+        Self {
+            name,
+            view,
+            shape: rules.shape,
+            capacity: N,
+            rules: rules
+                .classifiers
+                .iter()
+                .map(|c| Classifier {
+                    conditions: c.conditions,
+                    action: c.action,
+                    strength: c.strength.to_f32(),
+                })
+                .collect(),
+        }
+    }
+}
+
+/// What a field of a message is about.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
+enum Field {
+    Object,
+    Lair,
+    Obstacle(Direction),
+    Emergency,
+    Lost,
+    Direction,
+    Speed,
+    /// `AVOID`'s action: the way it posts, relative to the intended move.
+    Way,
+}
+
+/// A field's value.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
+enum Value {
+    Bearing(Direction),
+    Flag(bool),
+    Steps(u8),
+}
+
+/// Directions relative to the intended move, by clockwise steps from it.
+const RELATIVE: [&str; 8] = [
+    "ahead",
+    "ahead right",
+    "right",
+    "behind right",
+    "behind",
+    "behind left",
+    "left",
+    "ahead left",
+];
+
+/// The frame that makes north the intended move: `AVOID`'s and `FINAL`'s
+/// messages are built for this intended move and read in words relative to it.
+const AHEAD: Move = Move {
+    direction: Direction::N,
+    speed: 1,
+};
+
+fn bearing(direction: Direction, relative: bool) -> &'static str {
+    if relative {
+        RELATIVE[direction.index() as usize]
+    } else {
+        direction.name()
+    }
+}
+
+impl Field {
+    fn name(self, relative: bool) -> String {
+        match self {
+            Field::Object => "object".into(),
+            Field::Lair => "lair".into(),
+            Field::Obstacle(d) => format!("obstacle {}", bearing(d, relative)),
+            Field::Emergency => "emergency".into(),
+            Field::Lost => "lost".into(),
+            Field::Direction => "direction".into(),
+            Field::Speed => "speed".into(),
+            Field::Way => "way".into(),
+        }
+    }
+}
+
+impl Value {
+    fn label(self, relative: bool) -> String {
+        match self {
+            Value::Bearing(d) => bearing(d, relative).into(),
+            Value::Flag(set) => if set { "yes" } else { "no" }.into(),
+            Value::Steps(n) => n.to_string(),
+        }
+    }
+}
+
+impl Value {
+    /// The value as a small index: a bearing's 0 to 7, a flag's 0 or 1, a
+    /// speed less one; [`Field::value`] reads it back.
+    fn index(self) -> u8 {
+        match self {
+            Value::Bearing(d) => d.index(),
+            Value::Flag(set) => u8::from(set),
+            Value::Steps(n) => n - 1,
+        }
+    }
+}
+
+impl Field {
+    /// The value of this field with [`Value::index`] `index`.
+    fn value(self, index: u8) -> Value {
+        match self {
+            Field::Object | Field::Lair | Field::Direction | Field::Way => {
+                Value::Bearing(Direction::wrapping(index))
+            }
+            Field::Obstacle(_) | Field::Emergency | Field::Lost => Value::Flag(index == 1),
+            Field::Speed => Value::Steps(index + 1),
+        }
+    }
+}
+
+/// The values of a field a set of messages takes: bit `i` for [`Value::index`] `i`.
+type ValueSet = u8;
+
+fn values_of(field: Field, set: ValueSet) -> BTreeSet<Value> {
+    (0..8)
+        .filter(|i| set >> i & 1 == 1)
+        .map(|i| field.value(i))
+        .collect()
+}
+
+/// The messages of one source a list can hold, each carrying the same fields.
+struct Group {
+    /// Their poster, on a list that tags its messages.
+    source: Option<Source>,
+    /// Directions relative to the intended move.
+    relative: bool,
+    fields: Vec<Field>,
+    /// Each message and its fields' values, as [`Value::index`]es.
+    entries: Vec<(Message, Vec<u8>)>,
+    /// Every value each field takes over the group.
+    all: Vec<ValueSet>,
+}
+
+impl Group {
+    fn position(&self, field: Field) -> Option<usize> {
+        self.fields.iter().position(|&f| f == field)
+    }
+
+    fn matched(&self, condition: Condition) -> impl Iterator<Item = &(Message, Vec<u8>)> {
+        self.entries
+            .iter()
+            .filter(move |(message, _)| condition.matches(*message))
+    }
+}
+
+fn percept_fields(p: &Percept) -> Vec<(Field, Value)> {
+    let mut fields = vec![
+        (Field::Object, Value::Bearing(p.object)),
+        (Field::Lair, Value::Bearing(p.lair)),
+    ];
+    fields.extend(Direction::ALL.map(|d| (Field::Obstacle(d), Value::Flag(p.blocked(d)))));
+    fields.push((Field::Emergency, Value::Flag(p.emergency)));
+    fields.push((Field::Lost, Value::Flag(p.lost)));
+    fields
+}
+
+fn move_fields(m: Move) -> Vec<(Field, Value)> {
+    vec![
+        (Field::Direction, Value::Bearing(m.direction)),
+        (Field::Speed, Value::Steps(m.normalized().speed)),
+    ]
+}
+
+/// Every percept, decoded from every detector message.
+fn all_percepts() -> impl Iterator<Item = Percept> {
+    (0..=u32::from(u16::MAX))
+        .filter_map(|bits| Message::new(bits, lcs_nostd::robot::PERCEPT_BITS).ok())
+        .filter_map(Percept::from_message)
+}
+
+fn all_moves() -> impl Iterator<Item = Move> {
+    Direction::ALL
+        .into_iter()
+        .flat_map(|direction| [1, 2].map(|speed| Move { direction, speed }))
+}
+
+/// `samples` (a message and the input it was built from) grouped by
+/// message, keeping the fields every message determines: those equal in
+/// all of its samples. A field the messages do not carry varies and is dropped.
+fn group(
+    samples: impl Iterator<Item = (Message, Vec<(Field, Value)>)>,
+    tagged: bool,
+    relative: bool,
+) -> Group {
+    // Per message: each field's value while all samples agree, `None` once they differ.
+    type Agreed = Vec<(Field, Option<Value>)>;
+    let mut messages: BTreeMap<u32, (Message, Agreed)> = BTreeMap::new();
+    for (message, fields) in samples {
+        let agreed = messages
+            .entry(message.bits())
+            .or_insert_with(|| (message, fields.iter().map(|&(f, v)| (f, Some(v))).collect()));
+        for ((_, kept), (_, value)) in agreed.1.iter_mut().zip(&fields) {
+            if *kept != Some(*value) {
+                *kept = None;
+            }
+        }
+    }
+    let Some((first, first_fields)) = messages.values().next() else {
+        return Group {
+            source: None,
+            relative,
+            fields: Vec::new(),
+            entries: Vec::new(),
+            all: Vec::new(),
+        };
+    };
+    let kept: Vec<usize> = (0..first_fields.len())
+        .filter(|&i| messages.values().all(|(_, fields)| fields[i].1.is_some()))
+        .collect();
+    let fields: Vec<Field> = kept.iter().map(|&i| first_fields[i].0).collect();
+    let source = if tagged {
+        source_of(*first, MOVE_BITS)
+    } else {
+        None
+    };
+    let entries: Vec<(Message, Vec<u8>)> = messages
+        .values()
+        .map(|(message, agreed)| {
+            let values = kept
+                .iter()
+                .filter_map(|&i| agreed[i].1.map(Value::index))
+                .collect();
+            (*message, values)
+        })
+        .collect();
+    let mut all = vec![0; fields.len()];
+    for (_, values) in &entries {
+        for (set, value) in all.iter_mut().zip(values) {
+            *set |= 1 << value;
+        }
+    }
+    Group {
+        source,
+        relative,
+        fields,
+        entries,
+        all,
+    }
+}
+
+/// The vocabulary of a coordinator whose list `list` builds from a percept
+/// and two moves: the first two messages carry the moves, the third the
+/// detector bits.
+fn coordinator(
+    list: impl Fn(&Percept, Move, Move) -> MessageList<3>,
+    relative: bool,
+) -> Vec<Group> {
+    let base = Percept {
+        object: Direction::N,
+        lair: Direction::N,
+        obstacles: 0,
+        emergency: false,
+        lost: false,
+    };
+    let slot = |k: usize, make: &dyn Fn(Move) -> MessageList<3>| {
+        let samples: Vec<_> = all_moves()
+            .map(|m| (make(m).as_slice()[k], move_fields(m)))
+            .collect();
+        group(samples.into_iter(), true, false)
+    };
+    vec![
+        slot(0, &|m| list(&base, m, AHEAD)),
+        slot(1, &|m| list(&base, AHEAD, m)),
+        group(
+            all_percepts().map(|p| (list(&p, AHEAD, AHEAD).as_slice()[2], percept_fields(&p))),
+            true,
+            relative,
+        ),
+    ]
+}
+
+/// Every message `view`'s list can hold, by source.
+fn vocabulary(view: View) -> Vec<Group> {
+    let detectors = |view_of: &dyn Fn(&Percept) -> Message, relative| {
+        vec![group(
+            all_percepts().map(|p| (view_of(&p), percept_fields(&p))),
+            false,
+            relative,
+        )]
+    };
+    match view {
+        View::Monolithic => detectors(&|p| p.to_message(), false),
+        View::Node(Node::Chase, inputs) => detectors(&|p| chase_view(p, inputs), false),
+        View::Node(Node::Escape, inputs) => detectors(&|p| escape_view(p, inputs), false),
+        View::Node(Node::Avoid, inputs) => detectors(&|p| avoid_view(p, AHEAD, inputs), true),
+        View::Node(Node::Select, _) => coordinator(select_list, false),
+        View::Node(Node::Final, _) => coordinator(final_list, true),
+    }
+}
+
+/// The values of a field a condition admits.
+#[derive(Clone, Debug, PartialEq)]
+enum Admits {
+    /// Every value the field takes.
+    Any,
+    Only(BTreeSet<Value>),
+}
+
+/// What a condition asks of the messages of one source.
+struct Reading {
+    source: Option<Source>,
+    fields: Vec<(Field, Admits)>,
+    relative: bool,
+}
+
+/// What `condition` asks, per source whose messages it matches.
+fn read(condition: Condition, vocabulary: &[Group]) -> Vec<Reading> {
+    vocabulary
+        .iter()
+        .filter_map(|group| {
+            let mut admitted = vec![0; group.fields.len()];
+            let mut matched = false;
+            for (_, values) in group.matched(condition) {
+                matched = true;
+                for (set, value) in admitted.iter_mut().zip(values) {
+                    *set |= 1 << value;
+                }
+            }
+            let fields = group
+                .fields
+                .iter()
+                .zip(admitted.iter().zip(&group.all))
+                .map(|(&field, (&set, &all))| {
+                    let admits = match set == all {
+                        true => Admits::Any,
+                        false => Admits::Only(values_of(field, set)),
+                    };
+                    (field, admits)
+                })
+                .collect();
+            matched.then_some(Reading {
+                source: group.source,
+                fields,
+                relative: group.relative,
+            })
+        })
+        .collect()
+}
+
+fn source_name(source: Option<Source>) -> Option<String> {
+    source.map(|s| match s {
+        Source::Detectors => "detectors".into(),
+        Source::System(node) => format!("{}'s move", node.name()),
+    })
+}
+
+fn values_text(values: &BTreeSet<Value>, relative: bool) -> String {
+    values
+        .iter()
+        .map(|v| v.label(relative))
+        .collect::<Vec<_>>()
+        .join("|")
+}
+
+impl Reading {
+    /// `object E|SE, emergency any`; obstacle rings as `blocked ahead, free left`.
+    fn text(&self) -> String {
+        let (mut parts, mut blocked, mut free) = (Vec::new(), Vec::new(), Vec::new());
+        let mut ring_any = false;
+        for (field, admits) in &self.fields {
+            match (field, admits) {
+                (Field::Obstacle(_), Admits::Any) => ring_any = true,
+                (Field::Obstacle(d), Admits::Only(values)) => {
+                    let name = bearing(*d, self.relative);
+                    match values.iter().next() {
+                        Some(Value::Flag(true)) => blocked.push(name),
+                        _ => free.push(name),
+                    }
+                }
+                (_, Admits::Any) => parts.push(format!("{} any", field.name(self.relative))),
+                (_, Admits::Only(values)) => parts.push(format!(
+                    "{} {}",
+                    field.name(self.relative),
+                    values_text(values, self.relative)
+                )),
+            }
+        }
+        if !blocked.is_empty() {
+            parts.push(format!("blocked {}", blocked.join(" + ")));
+        }
+        if !free.is_empty() {
+            parts.push(format!("free {}", free.join(" + ")));
+        }
+        if ring_any && blocked.is_empty() && free.is_empty() {
+            parts.push("obstacles any".into());
+        }
+        let all_any = self.fields.iter().all(|(_, a)| *a == Admits::Any);
+        match (source_name(self.source), all_any) {
+            (Some(source), true) => format!("{source} any"),
+            (Some(source), false) => format!("{source} {}", parts.join(", ")),
+            (None, true) => "any message".into(),
+            (None, false) => parts.join(", "),
+        }
+    }
+
+    fn json(&self) -> Json {
+        let fields: serde_json::Map<String, Json> = self
+            .fields
+            .iter()
+            .map(|(field, admits)| {
+                let value = match admits {
+                    Admits::Any => json!("any"),
+                    Admits::Only(values) => {
+                        json!(values
+                            .iter()
+                            .map(|v| v.label(self.relative))
+                            .collect::<Vec<_>>())
+                    }
+                };
+                (field.name(self.relative), value)
+            })
+            .collect();
+        let source = self.source.map(|s| match s {
+            Source::Detectors => "detectors",
+            Source::System(node) => node.name(),
+        });
+        json!({ "source": source, "fields": fields })
+    }
+}
+
+/// What a rule posts, for each message its first condition matches.
+struct Posting {
+    /// Each action field's values.
+    fields: Vec<(Field, BTreeSet<Value>)>,
+    /// The condition field every posted direction equals (`object`, say), when one does.
+    direction_from: Option<Field>,
+    /// Every posted move is the matched message's own, posted by these systems.
+    forwards: Option<Vec<Node>>,
+    /// Every posted speed is 2 in an emergency and 1 otherwise.
+    speed_from_emergency: bool,
+    relative: bool,
+}
+
+fn posting(rule: &Classifier<f32>, shape: Shape, view: View, vocabulary: &[Group]) -> Posting {
+    let condition = rule.conditions[0].with_len(shape.condition_bits());
+    let avoid = matches!(view, View::Node(Node::Avoid, _));
+    let (mut directions, mut speeds): (ValueSet, ValueSet) = (0, 0);
+    let mut from = [(Field::Object, true), (Field::Lair, true)];
+    let (mut forwards, mut posters) = (true, Vec::new());
+    let mut speed_from_emergency = true;
+    let mut any = false;
+    for group in vocabulary {
+        let at = |field| group.position(field);
+        for (message, values) in group.matched(condition) {
+            any = true;
+            let posted = rule.post(message.bits(), shape);
+            let (direction, speed) = if avoid {
+                (avoid_move(posted, AHEAD).direction, None)
+            } else {
+                match Move::from_message(posted) {
+                    Some(m) => (m.direction, Some(m.normalized().speed - 1)),
+                    None => continue,
+                }
+            };
+            directions |= 1 << direction.index();
+            if let Some(speed) = speed {
+                speeds |= 1 << speed;
+            }
+            for (field, holds) in &mut from {
+                *holds &= at(*field).is_some_and(|i| values[i] == direction.index());
+            }
+            let own = at(Field::Direction)
+                .zip(at(Field::Speed))
+                .map(|(d, s)| (values[d], Some(values[s])));
+            match (group.source, own) {
+                (Some(Source::System(node)), Some(own)) if own == (direction.index(), speed) => {
+                    if !posters.contains(&node) {
+                        posters.push(node);
+                    }
+                }
+                _ => forwards = false,
+            }
+            speed_from_emergency &= at(Field::Emergency).is_some_and(|e| speed == Some(values[e]));
+        }
+    }
+    let mut fields = Vec::new();
+    if any {
+        let direction_field = if avoid { Field::Way } else { Field::Direction };
+        fields.push((direction_field, values_of(direction_field, directions)));
+        if !avoid {
+            fields.push((Field::Speed, values_of(Field::Speed, speeds)));
+        }
+    }
+    Posting {
+        fields,
+        direction_from: any
+            .then(|| from.iter().find(|(_, holds)| *holds).map(|&(f, _)| f))
+            .flatten(),
+        forwards: (any && forwards).then_some(posters),
+        speed_from_emergency: any && speed_from_emergency && speeds.count_ones() > 1,
+        relative: avoid,
+    }
+}
+
+impl Posting {
+    fn text(&self) -> String {
+        if let Some(posters) = &self.forwards {
+            let names: Vec<String> = posters.iter().map(|n| format!("{}'s", n.name())).collect();
+            return format!("forward {} move", names.join(" or "));
+        }
+        if self.fields.is_empty() {
+            return "nothing".into();
+        }
+        self.fields
+            .iter()
+            .map(|(field, values)| match (field, self.direction_from) {
+                (Field::Direction, Some(from)) => {
+                    format!("direction toward the {}", from.name(false))
+                }
+                (Field::Way, _) => format!("go {} of the intended move", values_text(values, true)),
+                (Field::Speed, _) if self.speed_from_emergency => {
+                    "speed 2 in an emergency, else 1".into()
+                }
+                _ => format!(
+                    "{} {}",
+                    field.name(self.relative),
+                    values_text(values, self.relative)
+                ),
+            })
+            .collect::<Vec<_>>()
+            .join(", ")
+    }
+
+    fn json(&self) -> Json {
+        let fields: serde_json::Map<String, Json> = self
+            .fields
+            .iter()
+            .map(|(field, values)| {
+                let labels: Vec<String> = values.iter().map(|v| v.label(self.relative)).collect();
+                (field.name(self.relative), json!(labels))
+            })
+            .collect();
+        json!({
+            "fields": fields,
+            "direction_from": self.direction_from.map(|f| f.name(false)),
+            "forwards": self.forwards.as_ref().map(|posters| posters.iter().map(|n| n.name()).collect::<Vec<_>>()),
+        })
+    }
+}
+
+/// A rule and its copies, decoded.
+struct Merged {
+    /// The rule as the paper writes it, `01#1 & ##01 : 1#1`.
+    pattern: String,
+    count: usize,
+    /// The strongest copy's strength: the one that bids.
+    strength: f32,
+    specificity: f32,
+    conditions: Vec<Vec<Reading>>,
+    action: Posting,
+}
+
+impl Merged {
+    /// Fields of the conditions that admit every value, and all fields.
+    fn generality(&self) -> (usize, usize) {
+        let fields = self.conditions.iter().flatten().flat_map(|r| &r.fields);
+        fields.fold((0, 0), |(any, all), (_, admits)| {
+            (any + usize::from(*admits == Admits::Any), all + 1)
+        })
+    }
+
+    fn meaning(&self) -> String {
+        let conditions: Vec<String> = self
+            .conditions
+            .iter()
+            .map(|readings| match readings.as_slice() {
+                [] => "never (matches no message)".to_string(),
+                _ => readings
+                    .iter()
+                    .map(Reading::text)
+                    .collect::<Vec<_>>()
+                    .join(" or "),
+            })
+            .collect();
+        format!(
+            "if {} then {}",
+            conditions.join(" and "),
+            self.action.text()
+        )
+    }
+}
+
+fn pattern(rule: &Classifier<f32>, shape: Shape) -> String {
+    let conditions: Vec<String> = rule.conditions[..shape.conditions() as usize]
+        .iter()
+        .map(|c| c.with_len(shape.condition_bits()).to_string())
+        .collect();
+    format!(
+        "{} : {}",
+        conditions.join(" & "),
+        rule.action.with_len(shape.action_bits())
+    )
+}
+
+/// `system`'s rules merged and decoded, strongest first.
+fn merged(system: &SystemRules) -> Vec<Merged> {
+    let vocabulary = vocabulary(system.view);
+    let shape = system.shape;
+    let mut copies: BTreeMap<String, (usize, &Classifier<f32>)> = BTreeMap::new();
+    for rule in &system.rules {
+        let (count, strongest) = copies.entry(pattern(rule, shape)).or_insert((0, rule));
+        *count += 1;
+        if rule.strength > strongest.strength {
+            *strongest = rule;
+        }
+    }
+    let mut rules: Vec<Merged> = copies
+        .into_iter()
+        .map(|(pattern, (count, rule))| Merged {
+            pattern,
+            count,
+            strength: rule.strength,
+            specificity: rule.specificity(shape),
+            conditions: rule.conditions[..shape.conditions() as usize]
+                .iter()
+                .map(|&c| read(c.with_len(shape.condition_bits()), &vocabulary))
+                .collect(),
+            action: posting(rule, shape, system.view, &vocabulary),
+        })
+        .collect();
+    rules.sort_by(|a, b| b.strength.total_cmp(&a.strength));
+    rules
+}
+
+/// The rule bases as text: `title`, a legend, then per system one line per
+/// distinct rule, strongest first. No line starts with `#`, so a condition
+/// such as `##01` never reads as a heading.
+pub fn text(title: &str, systems: &[SystemRules]) -> String {
+    let mut out = format!("{title}\n");
+    out.push_str(
+        "count: copies of the rule, merged; strength: the strongest copy's (the one that bids)\n\
+         specific: share of condition positions that are not #; any: condition fields that\n\
+         take every value (2/2: every message); AVOID's and FINAL's directions are relative\n\
+         to the intended move\n",
+    );
+    for system in systems {
+        let rules = merged(system);
+        let _ = writeln!(
+            out,
+            "\n{}: {} classifiers as {} distinct rules (capacity {})",
+            system.name,
+            system.rules.len(),
+            rules.len(),
+            system.capacity
+        );
+        let width = rules.iter().map(|r| r.pattern.len()).max().unwrap_or(4);
+        let _ = writeln!(
+            out,
+            "{:>7} {:>10} {:>8} {:>5}  {:<width$}  meaning",
+            "count", "strength", "specific", "any", "rule"
+        );
+        for rule in &rules {
+            let (any, all) = rule.generality();
+            let _ = writeln!(
+                out,
+                "{:>7} {:>10.3} {:>8.2} {:>5}  {:<width$}  {}",
+                rule.count,
+                rule.strength,
+                rule.specificity,
+                format!("{any}/{all}"),
+                rule.pattern,
+                rule.meaning()
+            );
+        }
+    }
+    out
+}
+
+/// The rule bases as one JSON object: per system its counts and its
+/// distinct rules, strongest first, each decoded.
+pub fn json(systems: &[SystemRules]) -> Json {
+    let systems: serde_json::Map<String, Json> = systems
+        .iter()
+        .map(|system| {
+            let rules: Vec<Json> = merged(system)
+                .iter()
+                .map(|rule| {
+                    let (any, all) = rule.generality();
+                    json!({
+                        "rule": rule.pattern,
+                        "count": rule.count,
+                        "strength": rule.strength,
+                        "specificity": rule.specificity,
+                        "any_fields": any,
+                        "fields": all,
+                        "conditions": rule.conditions.iter()
+                            .map(|readings| readings.iter().map(Reading::json).collect::<Vec<_>>())
+                            .collect::<Vec<_>>(),
+                        "action": rule.action.json(),
+                        "meaning": rule.meaning(),
+                    })
+                })
+                .collect();
+            let value = json!({
+                "classifiers": system.rules.len(),
+                "capacity": system.capacity,
+                "rules": rules,
+            });
+            (system.name.to_string(), value)
+        })
+        .collect();
+    Json::Object(systems)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn system(view: View, shape: Shape, rules: &[(&str, f32)]) -> SystemRules {
+        SystemRules {
+            name: "TEST",
+            view,
+            shape,
+            capacity: 8,
+            rules: rules
+                .iter()
+                .map(|&(text, strength)| Classifier::parse(text, strength).unwrap())
+                .collect(),
+        }
+    }
+
+    fn chase(rules: &[(&str, f32)]) -> SystemRules {
+        let shape = lcs_nostd::robot::wiring::shapes(Inputs::Needed).unwrap()[0];
+        system(View::Node(Node::Chase, Inputs::Needed), shape, rules)
+    }
+
+    #[test]
+    fn copies_merge_with_a_count_and_the_strongest_first() {
+        let rules = merged(&chase(&[
+            ("0100 : 0100", 5.0),
+            ("#### : ####", 7.0),
+            ("0100 : 0100", 9.0),
+        ]));
+        let counts: Vec<_> = rules
+            .iter()
+            .map(|r| (r.pattern.as_str(), r.count))
+            .collect();
+        assert_eq!(counts, [("0100 : 0100", 2), ("#### : ####", 1)]);
+        assert_eq!(rules[0].strength, 9.0);
+        assert_eq!(rules.iter().map(|r| r.count).sum::<usize>(), 3);
+    }
+
+    #[test]
+    fn chase_fields_read_as_bearing_and_emergency() {
+        let rules = merged(&chase(&[("010# : ####", 1.0), ("0100 : 1101", 1.0)]));
+        let general = rules
+            .iter()
+            .find(|r| r.pattern.starts_with("010#"))
+            .unwrap();
+        assert_eq!(
+            general.meaning(),
+            "if object E, emergency any then direction toward the object, \
+             speed 2 in an emergency, else 1"
+        );
+        assert_eq!(general.generality(), (1, 2));
+        let exact = rules
+            .iter()
+            .find(|r| r.pattern.starts_with("0100"))
+            .unwrap();
+        assert_eq!(
+            exact.meaning(),
+            "if object E, emergency no then direction W, speed 2"
+        );
+        assert_eq!(exact.specificity, 1.0);
+    }
+
+    #[test]
+    fn avoid_reads_the_ring_facing_the_intended_move() {
+        let shape = lcs_nostd::robot::wiring::shapes(Inputs::Needed).unwrap()[2];
+        let avoid = system(
+            View::Node(Node::Avoid, Inputs::Needed),
+            shape,
+            &[("10###### : 010", 1.0)],
+        );
+        assert_eq!(
+            merged(&avoid)[0].meaning(),
+            "if blocked ahead, free ahead right then go right of the intended move"
+        );
+    }
+
+    #[test]
+    fn coordinators_name_the_poster_of_what_they_forward() {
+        let shape = lcs_nostd::robot::wiring::shapes(Inputs::Needed).unwrap()[3];
+        let select = system(
+            View::Node(Node::Select, Inputs::Needed),
+            shape,
+            &[("####010 & 01#0000 : ####", 1.0)],
+        );
+        assert_eq!(
+            merged(&select)[0].meaning(),
+            "if ESCAPE's move any and detectors emergency no, lost yes then forward ESCAPE's move"
+        );
+    }
+
+    #[test]
+    fn no_line_of_the_text_starts_like_a_heading() {
+        let text = text("title", &[chase(&[("##0# : ####", 1.0)])]);
+        assert!(text.lines().all(|line| !line.starts_with('#')), "{text}");
+        assert!(text.contains("##0# : ####"));
+        let json = json(&[chase(&[("##0# : ####", 1.0)])]);
+        assert_eq!(json["TEST"]["rules"][0]["count"], 1);
+        assert_eq!(
+            json["TEST"]["rules"][0]["conditions"][0][0]["fields"]["emergency"],
+            "any"
+        );
+    }
+}
