@@ -6,7 +6,7 @@ use crate::env::world::{ConfigError, Event, Map, MapError, WorldConfig, MAX_MAP_
 use crate::link::remote::{connect, Remote, RemoteError};
 use crate::link::{Link, LinkSpec};
 use crate::numeric::Numeric;
-use crate::report::plot::{self, PhaseCurve, WorldPicture};
+use crate::report::plot::{self, LearningCurve, PhaseCurve, WorldPicture};
 use crate::report::rules_file::{self, Header, RulesError};
 use crate::train::robot::{
     evaluate, evaluate_while, evaluation_seed, total_arith, train, Driver, Evaluation, Observation,
@@ -235,6 +235,8 @@ pub struct TrainOutcome {
     pub stats: [Stats; NODES],
     /// Each system's mean specificity (`None` for a system the controller lacks).
     pub specificity: [Option<f32>; NODES],
+    /// Moves in the window of the curve's window ratio.
+    pub window: usize,
 }
 
 /// A controller with a saved form.
@@ -304,8 +306,57 @@ impl<S: Strength> Robot<S> for RobotMonolithic<S> {
     }
 }
 
-/// Robot and object positions of one episode.
-type Paths = (Vec<(usize, usize)>, Vec<(usize, usize)>);
+/// One frozen evaluation episode, as the picture shows it.
+#[derive(Clone, Debug, Default)]
+struct Episode {
+    /// The robot's cell at the start and after every cycle.
+    robot: Vec<(usize, usize)>,
+    /// The object's cell at the start and after every cycle but the last.
+    object: Vec<(usize, usize)>,
+    /// Cycles whose move was correct.
+    correct: usize,
+    /// Whether the object got lost before the last cycle.
+    lost: bool,
+    /// How the last cycle ended the episode.
+    ending: Option<Event>,
+}
+
+impl Episode {
+    /// A new episode with the robot and the object at `start`.
+    fn starting(start: ((usize, usize), (usize, usize))) -> Self {
+        Episode {
+            robot: vec![start.0],
+            object: vec![start.1],
+            ..Episode::default()
+        }
+    }
+
+    /// Cycles run.
+    fn steps(&self) -> usize {
+        self.robot.len().saturating_sub(1)
+    }
+
+    /// How the episode ended and how many of its moves were correct.
+    fn outcome(&self) -> String {
+        let steps = self.steps();
+        let ending = match (self.ending, self.lost) {
+            (Some(Event::Caught), false) => format!("caught the object at step {steps}"),
+            (Some(Event::Caught), true) => {
+                format!("caught the object at step {steps}, after it was lost")
+            }
+            (Some(Event::Escaped), _) => {
+                format!("object lost, robot reached the lair at step {steps}")
+            }
+            (_, true) => format!("object lost, lair not reached in {steps} steps"),
+            (_, false) => format!("object neither caught nor lost in {steps} steps"),
+        };
+        let ratio = self.correct as f64 / steps.max(1) as f64;
+        format!(
+            "{ending}; {} of {steps} moves correct ({ratio:.4})",
+            self.correct
+        )
+    }
+}
 
 /// Records a frozen evaluation episode for the picture.
 fn picture<S: Strength, R: Robot<S>>(
@@ -317,8 +368,9 @@ fn picture<S: Strength, R: Robot<S>>(
     // The longest of the first episodes shows the most behaviour.
     const EPISODES: usize = 20;
     let mut frozen = robot.clone();
-    let (mut best, mut current): (Paths, Paths) = Default::default();
+    let (mut best, mut current) = (Episode::default(), Episode::default());
     let mut episodes = 0;
+    let at = |p: crate::env::woods::Position| (p.x, p.y);
     // Stops after its episodes; each lasts at most `episode_limit` cycles,
     // which WorldConfig bounds, so the paths are bounded too.
     evaluate_while(
@@ -327,24 +379,29 @@ fn picture<S: Strength, R: Robot<S>>(
         world,
         seed,
         EPISODES as u64 * world.episode_limit as u64,
-        |w, event| {
-            let at = |p: crate::env::woods::Position| (p.x, p.y);
-            current.0.push(at(w.robot()));
-            match event {
-                None | Some(Event::Continue) => current.1.push(at(w.object())),
-                // A new object has already appeared: the old one was last seen a cycle ago.
-                Some(_) => {
-                    episodes += 1;
-                    if current.0.len() > best.0.len() {
-                        best = std::mem::take(&mut current);
-                    }
-                    current = (vec![at(w.robot())], vec![at(w.object())]);
-                }
+        |w, cycle| {
+            let Some(cycle) = cycle else {
+                current = Episode::starting((at(w.robot()), at(w.object())));
+                return true;
+            };
+            current.robot.push(at(w.robot()));
+            current.correct += cycle.correct as usize;
+            if cycle.event == Event::Continue {
+                current.object.push(at(w.object()));
+                current.lost |= w.lost();
+                return true;
+            }
+            // A new object has already appeared: the old one was last seen a cycle ago.
+            current.ending = Some(cycle.event);
+            episodes += 1;
+            let next = Episode::starting((at(w.robot()), at(w.object())));
+            let ended = std::mem::replace(&mut current, next);
+            if ended.steps() > best.steps() {
+                best = ended;
             }
             episodes < EPISODES
         },
     )?;
-    let (robot_path, object_path) = best;
     let obstacles = (0..map.height())
         .flat_map(|y| (0..map.width()).map(move |x| (x, y)))
         .filter(|&(x, y)| map.is_obstacle(x, y))
@@ -355,9 +412,10 @@ fn picture<S: Strength, R: Robot<S>>(
         obstacles,
         goal: (map.goal().x, map.goal().y),
         lair: (map.lair().x, map.lair().y),
-        robot_path,
-        object_path,
-        title: "longest of 20 frozen evaluation episodes".into(),
+        outcome: best.outcome(),
+        robot_path: best.robot,
+        object_path: best.object,
+        title: format!("longest of {EPISODES} frozen evaluation episodes"),
     })
 }
 
@@ -398,6 +456,7 @@ where
         )?,
         stats,
         specificity: robot.specificity(),
+        window: config.window,
     })
 }
 
@@ -475,19 +534,27 @@ pub fn write_outputs(
     }
     let files: Vec<PathBuf> = TRAIN_FILES.iter().map(|f| out.join(f)).collect();
     write(&files[0], csv)?;
-    let phases: Vec<PhaseCurve> = outcome
+    let mut end_step = 0;
+    let phases = outcome
         .phases
         .iter()
-        .map(|p| PhaseCurve {
-            name: p.name.clone(),
-            points: p.curve.clone(),
+        .map(|p| {
+            end_step += p.steps;
+            PhaseCurve {
+                name: p.name.clone(),
+                points: p.curve.clone(),
+                end_step,
+                exploit_ratio: p.evaluation.moves.ratio(),
+            }
         })
         .collect();
-    plot::learning_curve_svg(
-        &files[1],
-        &format!("{} training: correct-move ratio", mode.name()),
-        &phases,
-    )?;
+    let curve = LearningCurve {
+        title: format!("{} training: correct-move ratio", mode.name()),
+        phases,
+        window: outcome.window,
+        exploit_cycles: outcome.evaluation.steps(),
+    };
+    plot::learning_curve_svg(&files[1], &curve)?;
     write(&files[2], &outcome.rules)?;
     write(&files[3], &outcome.rules_text)?;
     plot::world_svg(&files[4], &outcome.picture)?;

@@ -152,6 +152,16 @@ fn bad_map_names_line_and_column() {
     assert!(stderr.contains("line 2, column 3"), "{stderr}");
 }
 
+/// What the `<text>` elements of the SVG picture `file` say, read as XML.
+fn svg_texts(file: &std::path::Path) -> Vec<String> {
+    let svg = std::fs::read_to_string(file).unwrap();
+    let doc = roxmltree::Document::parse(&svg).unwrap();
+    doc.descendants()
+        .filter(|n| n.has_tag_name("text"))
+        .map(|n| n.text().unwrap_or("").trim().to_string())
+        .collect()
+}
+
 fn scratch_dir(name: &str) -> std::path::PathBuf {
     let dir = std::env::temp_dir().join(format!("host-sim-{name}-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
@@ -264,6 +274,21 @@ fn train_writes_its_outputs_and_eval_and_show_read_them() {
     ] {
         assert!(out.join(file).metadata().unwrap().len() > 0, "{file}");
     }
+    // The curve names every phase and marks its frozen exploit ratio.
+    let curve = svg_texts(&out.join("curve.svg"));
+    for phase in v["phases"].as_array().unwrap() {
+        let name = phase["name"].as_str().unwrap();
+        assert!(curve.iter().any(|t| t == name), "{name}: {curve:?}");
+        let exploit = format!("{:.4}", phase["exploit_ratio"].as_f64().unwrap());
+        assert!(curve.contains(&exploit), "{exploit}: {curve:?}");
+    }
+    // The picture says how its episode ended, and numbers its steps.
+    let path = svg_texts(&out.join("path.svg"));
+    assert!(
+        path.iter().any(|t| t.contains(" moves correct (")),
+        "{path:?}"
+    );
+    assert!(path.iter().any(|t| t == "1"), "{path:?}");
     let rules = out.join("rules.lcsr");
     let rules = rules.to_str().unwrap();
     let (code, stdout, _) = host_sim(&["eval", "--rules", rules, "--steps", "2000", "--json"]);
@@ -550,8 +575,15 @@ fn tiny_comparison_fills_every_column() {
         "a point every 5 steps per type"
     );
     assert!(csv.lines().nth(1).unwrap().starts_with("i16f16,"));
-    let svg = std::fs::read_to_string(out.join("curves.svg")).unwrap();
-    assert!(svg.contains("<polygon") && svg.contains("i20f12"));
+    let texts = svg_texts(&out.join("curves.svg"));
+    for wanted in [
+        "i16f16",
+        "i20f12",
+        "window ratio - f64's",
+        "cumulative ratio - f64's",
+    ] {
+        assert!(texts.iter().any(|t| t == wanted), "{wanted}: {texts:?}");
+    }
     std::fs::remove_dir_all(out).unwrap();
 }
 

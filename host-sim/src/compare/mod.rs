@@ -321,6 +321,7 @@ pub(crate) struct Run {
 mod tests {
     use super::*;
     use crate::env::world::{Map, WorldConfig};
+    use crate::report::plot::PanelKind;
     use crate::train::robot::TrainMode;
     use lcs_nostd::robot::{Direction, Move};
     use std::collections::HashSet;
@@ -445,6 +446,70 @@ mod tests {
         let reference = &report.rows[1];
         assert!(reference.divergence.is_none() && reference.agreement.is_none());
         assert!(report.table().contains("(never 1/2)"));
+    }
+
+    /// A comparison of i16f16 against f64 over `seeds` seeds, for reports built by hand.
+    fn comparison(seeds: u64) -> Comparison {
+        Comparison {
+            numerics: vec![Numeric::I16f16, REFERENCE],
+            seeds,
+            config: TrainConfig::new(TrainMode::Modular, 10, 1),
+            params: crate::train::robot::robot_params(),
+            target: Target::default(),
+            jobs: None,
+        }
+    }
+
+    /// A curve of three points every 10 steps, its ratios `level` plus the step's share.
+    fn curve(level: f64) -> Vec<CurvePoint> {
+        (1..=3)
+            .map(|k| CurvePoint {
+                step: 10 * k,
+                cumulative: level + k as f64 / 100.0,
+                window: level,
+            })
+            .collect()
+    }
+
+    #[test]
+    fn differences_take_each_run_minus_the_reference_of_its_seed() {
+        let with_curve = |numeric, seed, level| Run {
+            curve: curve(level),
+            ..run(numeric, seed, Vec::new(), Vec::new())
+        };
+        let runs = [
+            with_curve(Numeric::I16f16, 1, 0.5),
+            with_curve(Numeric::I16f16, 2, 0.9),
+            with_curve(REFERENCE, 2, 0.6),
+            with_curve(REFERENCE, 1, 0.7),
+        ];
+        let report = Report::new(&comparison(2), &runs);
+        let [(numeric, bands)] = &report.differences[..] else {
+            panic!("one difference, i16f16's: {:?}", report.differences);
+        };
+        assert_eq!(*numeric, Numeric::I16f16);
+        assert_eq!(bands.len(), 3);
+        // Seed 1: 0.5 - 0.7, seed 2: 0.9 - 0.6.
+        let window = bands[0].window;
+        assert!((window.mean - 0.05).abs() < 1e-12, "{window:?}");
+        assert!((window.min + 0.2).abs() < 1e-12 && (window.max - 0.3).abs() < 1e-12);
+        assert!((bands[2].cumulative.mean - 0.05).abs() < 1e-12);
+        // The difference panels hold i16f16 alone, in the colour it has
+        // among the absolute curves.
+        let panels = report.curve_panels();
+        assert_eq!(panels.len(), 3);
+        for panel in &panels[..2] {
+            assert_eq!(panel.kind, PanelKind::Difference);
+            let names: Vec<(&str, usize)> = panel
+                .series
+                .iter()
+                .map(|s| (s.name.as_str(), s.colour))
+                .collect();
+            assert_eq!(names, [("i16f16", 0)]);
+        }
+        assert_eq!(panels[2].kind, PanelKind::Ratio);
+        assert_eq!(panels[2].series[1].name, "f64");
+        assert_eq!(panels[2].series[1].colour, 1);
     }
 
     #[test]

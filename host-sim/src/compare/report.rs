@@ -3,7 +3,7 @@
 
 use super::*;
 use crate::numeric::Numeric;
-use crate::report::plot::{self, BandPanel, BandPoint, BandSeries};
+use crate::report::plot::{self, BandPanel, BandPoint, BandSeries, PanelKind};
 use crate::train::robot::TrainMode;
 use serde::Serialize;
 use serde_json::{json, Value};
@@ -140,10 +140,7 @@ impl Row {
     /// run of the same seed.
     fn of(numeric: Numeric, runs: &[&Run], reference: &[&Run]) -> Row {
         let mean_exploit = |runs: &[&Run]| Spread::of(&collect(runs, |r| r.exploit)).mean;
-        let pairs: Vec<(&Run, &Run)> = runs
-            .iter()
-            .filter_map(|&r| Some((r, *reference.iter().find(|f| f.seed == r.seed)?)))
-            .collect();
+        let pairs = pairs_by_seed(runs, reference);
         let against = numeric != REFERENCE;
         Row {
             numeric,
@@ -241,6 +238,10 @@ pub struct Report {
     /// Mean curves, per type (the rows' order).
     #[serde(skip)]
     pub curves: Vec<(Numeric, Vec<CurveBand>)>,
+    /// Per type but the reference, its curve minus the reference's of the
+    /// same seed, point by point, over the seeds (the rows' order).
+    #[serde(skip)]
+    pub differences: Vec<(Numeric, Vec<CurveBand>)>,
 }
 
 impl Report {
@@ -259,6 +260,12 @@ impl Report {
             .iter()
             .map(|&n| (n, curve_bands(&of(n))))
             .collect();
+        let differences = comparison
+            .numerics
+            .iter()
+            .filter(|&&n| n != REFERENCE)
+            .map(|&n| (n, difference_bands(&pairs_by_seed(&of(n), &reference))))
+            .collect();
         Report {
             mode: comparison.config.mode,
             steps: comparison.config.steps,
@@ -268,6 +275,7 @@ impl Report {
             probes: Spread::of(&collect(&reference, |r| r.learned.moves.len() as f64)),
             rows,
             curves,
+            differences,
         }
     }
 
@@ -372,6 +380,111 @@ impl Report {
         out
     }
 
+    /// The panels of `curves.svg`: each type's window and cumulative
+    /// ratio minus the reference's, then the window ratios themselves. A
+    /// type has the same colour in every panel.
+    pub(crate) fn curve_panels(&self) -> Vec<BandPanel> {
+        let colour = |numeric: Numeric| {
+            self.curves
+                .iter()
+                .position(|(n, _)| *n == numeric)
+                .unwrap_or(0)
+        };
+        let panel = |y_desc: String,
+                     kind: PanelKind,
+                     curves: &[(Numeric, Vec<CurveBand>)],
+                     ratio: fn(&CurveBand) -> &Spread| BandPanel {
+            y_desc,
+            kind,
+            steps: None,
+            series: curves
+                .iter()
+                .map(|(numeric, bands)| BandSeries {
+                    name: numeric.name().to_string(),
+                    colour: colour(*numeric),
+                    points: bands
+                        .iter()
+                        .map(|b| {
+                            let s = ratio(b);
+                            BandPoint {
+                                step: b.step,
+                                mean: s.mean,
+                                low: s.mean - s.sd,
+                                high: s.mean + s.sd,
+                            }
+                        })
+                        .collect(),
+                })
+                .collect(),
+        };
+        let reference = self.reference.name();
+        let window_steps = self.window_settled().map(|step| (0, step));
+        vec![
+            BandPanel {
+                steps: window_steps,
+                ..panel(
+                    format!("window ratio - {reference}'s"),
+                    PanelKind::Difference,
+                    &self.differences,
+                    |b| &b.window,
+                )
+            },
+            panel(
+                format!("cumulative ratio - {reference}'s"),
+                PanelKind::Difference,
+                &self.differences,
+                |b| &b.cumulative,
+            ),
+            BandPanel {
+                steps: window_steps,
+                ..panel(
+                    "window ratio (last 1000 moves)".into(),
+                    PanelKind::Ratio,
+                    &self.curves,
+                    |b| &b.window,
+                )
+            },
+        ]
+    }
+
+    /// The legend's notes under the types of `curves.svg`.
+    fn curve_notes(&self) -> Vec<String> {
+        let mut notes = vec![
+            "line: mean over the seeds".to_string(),
+            "band: +-1 sd over the seeds".to_string(),
+            format!("difference: a type minus {}", self.reference.name()),
+            "with the same seed, per step".to_string(),
+        ];
+        if let Some(step) = self.window_settled() {
+            notes.push(format!("window panels: steps 0-{step},"));
+            notes.push("where the types differ".to_string());
+        }
+        notes
+    }
+
+    /// The steps the window panels show, so that they show where the types
+    /// differ: a quarter past the last step at which some type's mean
+    /// window ratio differs from the reference's by more than 0.05 (later
+    /// single dips of one seed stay below); `None` when that is most of the run.
+    fn window_settled(&self) -> Option<u64> {
+        const SETTLED: f64 = 0.05;
+        let last_step = self
+            .curves
+            .iter()
+            .flat_map(|(_, b)| b.last())
+            .map(|b| b.step)
+            .max()?;
+        let moving = self
+            .differences
+            .iter()
+            .flat_map(|(_, bands)| bands)
+            .filter(|b| b.window.mean.abs() > SETTLED)
+            .map(|b| b.step)
+            .max()?;
+        let shown = moving + moving / 4;
+        (shown < last_step / 2).then_some(shown)
+    }
+
     /// The mean curves as CSV.
     pub fn curves_csv(&self) -> String {
         let mut out = String::from(
@@ -418,40 +531,17 @@ impl Report {
             write("report.md", self.markdown(command))?,
             write("curves.csv", self.curves_csv())?,
         ];
-        let panel = |y_desc: &str, ratio: fn(&CurveBand) -> &Spread| BandPanel {
-            y_desc: y_desc.to_string(),
-            series: self
-                .curves
-                .iter()
-                .map(|(numeric, bands)| BandSeries {
-                    name: numeric.name().to_string(),
-                    points: bands
-                        .iter()
-                        .map(|b| {
-                            let s = ratio(b);
-                            BandPoint {
-                                step: b.step,
-                                mean: s.mean,
-                                low: (s.mean - s.sd).max(0.0),
-                                high: (s.mean + s.sd).min(1.0),
-                            }
-                        })
-                        .collect(),
-                })
-                .collect(),
-        };
         let svg = out.join("curves.svg");
         plot::band_curves_svg(
             &svg,
             &format!(
-                "{} training, seeds 1-{}: correct-move ratio, mean and band of +-1 sd",
+                "{} training, seeds 1-{}: each type against {}",
                 self.mode.name(),
-                self.seeds
+                self.seeds,
+                self.reference.name()
             ),
-            &[
-                panel("window ratio (last 1000 moves)", |b| &b.window),
-                panel("cumulative ratio", |b| &b.cumulative),
-            ],
+            &self.curve_panels(),
+            &self.curve_notes(),
         )?;
         files.push(svg);
         Ok(files)
@@ -516,6 +606,41 @@ pub(crate) fn rule_overlap(a: &Learned, b: &Learned) -> f64 {
         .map(|(x, y)| jaccard(x, y))
         .collect();
     Spread::of(&overlaps).mean
+}
+
+/// Each of `runs` with the run of `reference` of the same seed (runs
+/// without one are left out).
+pub(crate) fn pairs_by_seed<'a>(
+    runs: &[&'a Run],
+    reference: &[&'a Run],
+) -> Vec<(&'a Run, &'a Run)> {
+    runs.iter()
+        .filter_map(|&r| Some((r, *reference.iter().find(|f| f.seed == r.seed)?)))
+        .collect()
+}
+
+/// The curve of each run of `pairs` minus its reference's, point by point
+/// (they share their steps), over the pairs.
+pub(crate) fn difference_bands(pairs: &[(&Run, &Run)]) -> Vec<CurveBand> {
+    let points = pairs
+        .iter()
+        .map(|(r, f)| r.curve.len().min(f.curve.len()))
+        .min()
+        .unwrap_or(0);
+    let over = |k: usize, ratio: fn(&CurvePoint) -> f64| {
+        let values: Vec<f64> = pairs
+            .iter()
+            .map(|(r, f)| ratio(&r.curve[k]) - ratio(&f.curve[k]))
+            .collect();
+        Spread::of(&values)
+    };
+    (0..points)
+        .map(|k| CurveBand {
+            step: pairs[0].0.curve[k].step,
+            cumulative: over(k, |p| p.cumulative),
+            window: over(k, |p| p.window),
+        })
+        .collect()
 }
 
 /// The mean curve of `runs`, point by point (they share their steps).

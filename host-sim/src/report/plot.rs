@@ -51,13 +51,32 @@ pub enum PlotError {
 }
 
 /// A training phase's part of the curve (e.g. "level 1", "level 2",
-/// "level 3", "holistic").
+/// "level 3", "operation").
 #[derive(Clone, Debug, PartialEq)]
 pub struct PhaseCurve {
-    /// Name shown in the legend.
+    /// Name shown at the phase's start, above the chart.
     pub name: String,
     /// Points of the phase, by increasing step.
     pub points: Vec<CurvePoint>,
+    /// The step the phase ended at: the steps of this phase and all before it.
+    pub end_step: u64,
+    /// The correct-move ratio of the controller frozen at the phase's end;
+    /// `None`: not measured.
+    pub exploit_ratio: Option<f64>,
+}
+
+/// What [`learning_curve_svg`] draws: the phases, and what the legend says
+/// their lines count.
+#[derive(Clone, Debug, PartialEq)]
+pub struct LearningCurve {
+    /// Title above the chart.
+    pub title: String,
+    /// The phases, in order.
+    pub phases: Vec<PhaseCurve>,
+    /// Moves in the window of the window ratio.
+    pub window: usize,
+    /// Cycles of each frozen evaluation.
+    pub exploit_cycles: u64,
 }
 
 /// Distinct colours for the phases, in order (repeated past the end).
@@ -72,29 +91,55 @@ const PALETTE: [RGBColor; 8] = [
     RGBColor(227, 119, 194),
 ];
 
-/// Size of the learning-curve picture in pixels.
-const CURVE_SIZE: (u32, u32) = (960, 540);
-/// Width of the legend panel at the right of the learning curve.
+/// Width of the curve pictures in pixels.
+const CURVE_WIDTH: u32 = 960;
+/// Height of the title band of a curve picture.
+const CURVE_TITLE_HEIGHT: u32 = 40;
+/// Height of one chart of the learning curve, its axis labels included.
+const CURVE_CHART_HEIGHT: u32 = 380;
+/// Space around a chart.
+const CHART_MARGIN: u32 = 12;
+/// Space at the right of a learning-curve chart: half its last x label.
+const CHART_RIGHT_MARGIN: u32 = 32;
+/// Width of the y-axis labels and description.
+const Y_LABEL_AREA: u32 = 64;
+/// Height of the x-axis labels and description.
+const X_LABEL_AREA: u32 = 45;
+/// Height of a chart's caption band, when it has a caption.
+const CAPTION_HEIGHT: u32 = 22;
+/// Height of one row of phase names above a chart.
+const LABEL_ROW: i32 = 18;
+/// Font size of phase names, marker values and legends.
+const LABEL_FONT: u32 = 14;
+/// Height of one legend row.
+const LEGEND_ROW: u32 = 22;
+/// Rows of the learning curve's legend: the phases' colours, the two
+/// lines, the exploit marker and the phase boundary.
+const CURVE_LEGEND_ROWS: u32 = 5;
+/// Width of the legend panel at the right of the band curves.
 const LEGEND_WIDTH: u32 = 210;
-/// Colour of the phase separators.
+/// The first phases get a zoomed chart of their own when they end before
+/// this share of the steps (modular shaping: about a tenth).
+const ZOOM_BELOW: f64 = 0.3;
+/// Colour of the phase boundaries.
 const SEPARATOR: RGBColor = RGBColor(68, 68, 68);
+/// Colour of the legend's line samples that stand for every phase's colour.
+const NEUTRAL: RGBColor = RGBColor(90, 90, 90);
 
-/// Writes the learning curve of `phases` to the SVG file `path`.
+/// Writes the learning curve `curve` to the SVG file `path`.
 ///
-/// x is the step, y the correct-move ratio in 0..1. Each phase has its own
-/// colour and two lines: the cumulative ratio (thick, solid) and the
-/// moving-window ratio (thin, lighter). Dark grey vertical lines separate
-/// the phases, and a legend at the right names every line. Points with a
-/// non-finite ratio are left out; a series of one point is drawn as a dot;
-/// empty phases draw nothing but keep their place in the legend and colour
-/// order.
-pub fn learning_curve_svg(
-    path: &Path,
-    title: &str,
-    phases: &[PhaseCurve],
-) -> Result<(), PlotError> {
+/// x is the step, y the correct-move ratio, its range fitted to the data.
+/// Each phase has its own colour and two lines: the cumulative ratio
+/// (thick) and the window ratio (thin, lighter), and a diamond at its end
+/// marking the frozen exploit ratio, its value beside it. Dark grey vertical
+/// lines mark where a phase begins, its name above the chart. When the first
+/// phases are a small part of the run (modular shaping), a second chart
+/// shows them zoomed. A legend below says what every line counts. Points
+/// with a non-finite ratio are left out; a series of one point is drawn as a
+/// dot; empty phases draw no line but keep their colour.
+pub fn learning_curve_svg(path: &Path, curve: &LearningCurve) -> Result<(), PlotError> {
     let mut svg = String::new();
-    draw_curve(&mut svg, title, phases).map_err(|e| PlotError::Draw {
+    draw_curve(&mut svg, curve).map_err(|e| PlotError::Draw {
         path: path.to_path_buf(),
         message: e.to_string(),
     })?;
@@ -106,44 +151,63 @@ fn phase_colour(index: usize) -> RGBColor {
     PALETTE[index % PALETTE.len()]
 }
 
-/// The step range shown on the x axis: all the points' steps, widened to a
-/// non-empty range.
+/// The step range of the whole run: from 0 to the last phase's end or
+/// point, widened to a non-empty range.
 fn step_range(phases: &[PhaseCurve]) -> (f64, f64) {
-    let mut steps = phases.iter().flat_map(|p| p.points.iter().map(|q| q.step));
-    let Some(first) = steps.next() else {
-        return (0.0, 1.0);
-    };
-    let (lo, hi) = steps.fold((first, first), |(lo, hi), s| (lo.min(s), hi.max(s)));
-    if lo == hi {
-        (lo as f64 - 1.0, hi as f64 + 1.0)
-    } else {
-        (lo as f64, hi as f64)
-    }
-}
-
-/// The x positions of the separators: halfway between the last step of a
-/// non-empty phase and the first step of the next non-empty one.
-fn phase_boundaries(phases: &[PhaseCurve]) -> Vec<f64> {
-    let spans: Vec<(u64, u64)> = phases
+    let last = phases
         .iter()
-        .filter_map(|p| {
-            let first = p.points.first()?.step;
-            let last = p.points.last()?.step;
-            Some((first, last))
-        })
-        .collect();
-    spans
-        .windows(2)
-        .map(|w| (w[0].1 as f64 + w[1].0 as f64) / 2.0)
-        .collect()
+        .flat_map(|p| p.points.iter().map(|q| q.step).chain([p.end_step]))
+        .max()
+        .unwrap_or(0);
+    (0.0, last.max(1) as f64)
 }
 
-/// The finite `(step, ratio)` pairs of one series of a phase.
-fn series(points: &[CurvePoint], ratio: fn(&CurvePoint) -> f64) -> Vec<(f64, f64)> {
+/// The step range of the zoomed chart: the phases before the last, and a
+/// little of the last, when they end early in `whole`; else `None`.
+fn zoomed_range(phases: &[PhaseCurve], (x0, x1): (f64, f64)) -> Option<(f64, f64)> {
+    let [.., before_last, _] = phases else {
+        return None;
+    };
+    let end = before_last.end_step as f64;
+    (end > x0 && end < x0 + ZOOM_BELOW * (x1 - x0)).then_some((x0, end + 0.08 * (end - x0)))
+}
+
+/// The step each phase starts at: where the one before it ended.
+fn phase_starts(phases: &[PhaseCurve]) -> impl Iterator<Item = u64> + '_ {
+    std::iter::once(0).chain(phases.iter().map(|p| p.end_step))
+}
+
+/// The y range shown for `values`: their span with a margin (8% of it, at
+/// least 0.01) on each side, within `limits`; `limits` when none is finite.
+fn fitted_range(values: impl IntoIterator<Item = f64>, limits: (f64, f64)) -> (f64, f64) {
+    let (lo, hi) = values
+        .into_iter()
+        .filter(|v| v.is_finite())
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
+            (lo.min(v), hi.max(v))
+        });
+    if lo > hi {
+        return limits;
+    }
+    let margin = (0.08 * (hi - lo)).max(0.01);
+    ((lo - margin).max(limits.0), (hi + margin).min(limits.1))
+}
+
+/// Decimals that tell apart the tick labels of about 8 ticks over `span`.
+fn tick_decimals(span: f64) -> usize {
+    (-(span / 8.0).log10()).ceil().clamp(1.0, 4.0) as usize
+}
+
+/// The finite `(step, ratio)` pairs of one series of a phase, within `steps`.
+fn series(
+    points: &[CurvePoint],
+    ratio: fn(&CurvePoint) -> f64,
+    (x0, x1): (f64, f64),
+) -> Vec<(f64, f64)> {
     points
         .iter()
         .map(|p| (p.step as f64, ratio(p)))
-        .filter(|(_, r)| r.is_finite())
+        .filter(|&(x, r)| r.is_finite() && (x0..=x1).contains(&x))
         .collect()
 }
 
@@ -157,11 +221,13 @@ fn lone_point_size(series: &[(f64, f64)]) -> u32 {
     }
 }
 
-/// The grid and axes of a ratio-against-step chart spanning steps `x0..x1`.
+/// The grid and axes of a chart against step spanning steps `x0..x1`,
+/// its y labels with `y_decimals` decimals.
 fn draw_mesh(
     chart: &mut ChartContext<'_, SVGBackend<'_>, Cartesian2d<RangedCoordf64, RangedCoordf64>>,
     y_desc: &str,
     (x0, x1): (f64, f64),
+    y_decimals: usize,
 ) -> Result<(), Box<dyn std::error::Error>> {
     chart
         .configure_mesh()
@@ -169,8 +235,9 @@ fn draw_mesh(
         .y_desc(y_desc)
         // At most one label per whole step, so that no two read the same.
         .x_labels(((x1 - x0).round() as usize + 1).clamp(2, 10))
+        .y_labels(8)
         .x_label_formatter(&|v| format!("{v:.0}"))
-        .y_label_formatter(&|v| format!("{v:.1}"))
+        .y_label_formatter(&|v| format!("{v:.y_decimals$}"))
         .label_style(("sans-serif", 15))
         .axis_desc_style(("sans-serif", 17))
         .bold_line_style(RGBColor(215, 215, 215))
@@ -179,91 +246,371 @@ fn draw_mesh(
     Ok(())
 }
 
-/// Draws the learning curve into `svg`.
-fn draw_curve(
-    svg: &mut String,
-    title: &str,
+/// A label's box in pixels, to keep labels from overlapping.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct LabelBox {
+    left: i32,
+    top: i32,
+    width: i32,
+    height: i32,
+}
+
+impl LabelBox {
+    /// The box of `text` at `font` pixels with its top-left corner at `(left, top)`.
+    fn of(text: &str, font: u32, (left, top): (i32, i32)) -> Self {
+        // About the mean advance of a sans-serif font, a little generous.
+        let width = (text.chars().count() as f64 * font as f64 * 0.6).ceil() as i32;
+        LabelBox {
+            left,
+            top,
+            width,
+            height: font as i32 + 2,
+        }
+    }
+
+    fn moved(self, dy: i32) -> Self {
+        LabelBox {
+            top: self.top + dy,
+            ..self
+        }
+    }
+
+    fn overlaps(&self, other: &LabelBox) -> bool {
+        const GAP: i32 = 3;
+        self.left < other.left + other.width + GAP
+            && other.left < self.left + self.width + GAP
+            && self.top < other.top + other.height
+            && other.top < self.top + self.height
+    }
+}
+
+/// The first of `want` moved by each of `offsets` that overlaps none of
+/// `placed` (`want` itself when all do); it is added to `placed`.
+fn place(placed: &mut Vec<LabelBox>, want: LabelBox, offsets: &[i32]) -> LabelBox {
+    let free = offsets
+        .iter()
+        .map(|&dy| want.moved(dy))
+        .find(|b| placed.iter().all(|p| !p.overlaps(b)))
+        .unwrap_or(want);
+    placed.push(free);
+    free
+}
+
+/// One chart of the learning curve: its step range and caption.
+struct CurveChart {
+    steps: (f64, f64),
+    caption: Option<String>,
+}
+
+/// The charts of `curve`: the whole run, and its first phases zoomed when
+/// they are a small part of it.
+fn curve_charts(curve: &LearningCurve) -> Vec<CurveChart> {
+    let whole = step_range(&curve.phases);
+    match zoomed_range(&curve.phases, whole) {
+        None => vec![CurveChart {
+            steps: whole,
+            caption: None,
+        }],
+        Some(zoom) => vec![
+            CurveChart {
+                steps: whole,
+                caption: Some("the whole run".into()),
+            },
+            CurveChart {
+                steps: zoom,
+                caption: Some(format!(
+                    "zoomed: steps {:.0} to {:.0}, the phases before {}",
+                    zoom.0,
+                    zoom.1,
+                    curve.phases.last().map_or("", |p| &p.name)
+                )),
+            },
+        ],
+    }
+}
+
+/// A phase name above a chart: its phase, its box, and the x of the
+/// boundary line it hangs on (`None` for the chart's left edge).
+struct PhaseName {
+    phase: usize,
+    at: LabelBox,
+    boundary: Option<i32>,
+}
+
+/// Where the names of the phases that `steps` shows go, in rows above a
+/// chart whose plot spans `plot_x` pixels and whose top is `plot_top`.
+fn phase_names(
     phases: &[PhaseCurve],
-) -> Result<(), Box<dyn std::error::Error>> {
-    let root = SVGBackend::with_string(svg, CURVE_SIZE).into_drawing_area();
+    (x0, x1): (f64, f64),
+    plot_x: (i32, i32),
+    plot_top: i32,
+) -> Vec<PhaseName> {
+    let to_px =
+        |step: f64| plot_x.0 + ((step - x0) / (x1 - x0) * (plot_x.1 - plot_x.0) as f64) as i32;
+    let rows: Vec<i32> = (0..phases.len() as i32).map(|r| -r * LABEL_ROW).collect();
+    let mut placed = Vec::new();
+    phases
+        .iter()
+        .zip(phase_starts(phases))
+        .enumerate()
+        .filter(|(_, (phase, start))| (*start as f64) < x1 && phase.end_step as f64 > x0)
+        .map(|(i, (phase, start))| {
+            let boundary = (start as f64 > x0).then(|| to_px(start as f64));
+            let x = boundary.unwrap_or(plot_x.0) + 4;
+            let want = LabelBox::of(&phase.name, LABEL_FONT, (x, plot_top - LABEL_ROW));
+            // Inside the chart's width even for a phase that starts at its right edge.
+            let want = LabelBox {
+                left: want.left.min(plot_x.1 - want.width),
+                ..want
+            };
+            PhaseName {
+                phase: i,
+                at: place(&mut placed, want, &rows),
+                boundary,
+            }
+        })
+        .collect()
+}
+
+/// Draws the learning curve into `svg`.
+fn draw_curve(svg: &mut String, curve: &LearningCurve) -> Result<(), Box<dyn std::error::Error>> {
+    let charts = curve_charts(curve);
+    let height = CURVE_TITLE_HEIGHT
+        + charts.len() as u32 * CURVE_CHART_HEIGHT
+        + CURVE_LEGEND_ROWS * LEGEND_ROW
+        + 2 * CHART_MARGIN;
+    let root = SVGBackend::with_string(svg, (CURVE_WIDTH, height)).into_drawing_area();
     root.fill(&WHITE)?;
-    let (chart_area, legend_area) = root.split_horizontally(CURVE_SIZE.0 - LEGEND_WIDTH);
-
-    let (x0, x1) = step_range(phases);
-    let mut chart = ChartBuilder::on(&chart_area)
-        .caption(title, ("sans-serif", 22))
-        .margin(12)
-        .x_label_area_size(45)
-        .y_label_area_size(60)
-        .build_cartesian_2d(x0..x1, 0.0..1.0)?;
-    draw_mesh(&mut chart, "correct-move ratio", (x0, x1))?;
-
-    let separator = SEPARATOR.stroke_width(2);
-    for x in phase_boundaries(phases) {
-        chart.draw_series(LineSeries::new([(x, 0.0), (x, 1.0)], separator))?;
+    let root = root.titled(&curve.title, ("sans-serif", 22))?;
+    let (charts_area, legend_area) =
+        root.split_vertically(charts.len() as u32 * CURVE_CHART_HEIGHT);
+    for (chart, area) in charts
+        .iter()
+        .zip(charts_area.split_evenly((charts.len(), 1)))
+    {
+        draw_curve_chart(&area, curve, chart)?;
     }
-
-    for (i, phase) in phases.iter().enumerate() {
-        let colour = phase_colour(i);
-        let window = series(&phase.points, |p| p.window);
-        if !window.is_empty() {
-            let dot = lone_point_size(&window);
-            chart.draw_series(
-                LineSeries::new(window, colour.mix(0.45).stroke_width(1)).point_size(dot),
-            )?;
-        }
-        let cumulative = series(&phase.points, |p| p.cumulative);
-        if !cumulative.is_empty() {
-            let dot = lone_point_size(&cumulative);
-            chart
-                .draw_series(LineSeries::new(cumulative, colour.stroke_width(3)).point_size(dot))?;
-        }
-    }
-
-    draw_legend(&legend_area, phases)?;
+    draw_curve_legend(&legend_area, curve)?;
     root.present()?;
     Ok(())
 }
 
-/// Draws the legend panel: per phase a thick swatch for the cumulative line
-/// and a thin light one for the window line, then a note on the separators.
-fn draw_legend<DB: DrawingBackend>(
-    area: &DrawingArea<DB, plotters::coord::Shift>,
-    phases: &[PhaseCurve],
-) -> Result<(), Box<dyn std::error::Error>>
-where
-    DB::ErrorType: 'static,
-{
-    let text = ("sans-serif", 14).into_font().color(&BLACK);
-    let mut y = 50;
-    area.draw(&Text::new("legend", (10, y - 22), text.clone()))?;
+/// Draws one chart of the learning curve on `area`.
+fn draw_curve_chart(
+    area: &DrawingArea<SVGBackend<'_>, plotters::coord::Shift>,
+    curve: &LearningCurve,
+    chart: &CurveChart,
+) -> Result<(), Box<dyn std::error::Error>> {
+    let phases = &curve.phases;
+    let steps = chart.steps;
+    let (left, top) = area.get_base_pixel();
+    let width = area.dim_in_pixel().0 as i32;
+    let plot_x = (
+        left + (CHART_MARGIN + Y_LABEL_AREA) as i32,
+        left + width - CHART_RIGHT_MARGIN as i32,
+    );
+    let caption_height = chart.caption.as_ref().map_or(0, |_| CAPTION_HEIGHT) as i32;
+    // Lay the names out against a provisional top, then make room for their rows.
+    let mut names = phase_names(phases, steps, plot_x, 0);
+    let rows = names
+        .iter()
+        .map(|n| -n.at.top / LABEL_ROW)
+        .max()
+        .unwrap_or(0);
+    let plot_top = top + CHART_MARGIN as i32 + caption_height + rows * LABEL_ROW + 4;
+    for name in &mut names {
+        name.at.top += plot_top;
+    }
+
+    let in_steps = |step: u64| (steps.0..=steps.1).contains(&(step as f64));
+    let exploits: Vec<(usize, f64, f64)> = phases
+        .iter()
+        .enumerate()
+        .filter(|(_, p)| in_steps(p.end_step))
+        .filter_map(|(i, p)| {
+            Some((
+                i,
+                p.end_step as f64,
+                p.exploit_ratio.filter(|r| r.is_finite())?,
+            ))
+        })
+        .collect();
+    let shown = phases.iter().flat_map(|p| {
+        let cumulative = series(&p.points, |q| q.cumulative, steps);
+        let window = series(&p.points, |q| q.window, steps);
+        cumulative.into_iter().chain(window).map(|(_, r)| r)
+    });
+    let ys = fitted_range(shown.chain(exploits.iter().map(|e| e.2)), (0.0, 1.0));
+
+    let mut chart_ctx = ChartBuilder::on(area)
+        .margin(CHART_MARGIN)
+        .margin_right(CHART_RIGHT_MARGIN)
+        .margin_top((plot_top - top) as u32)
+        .x_label_area_size(X_LABEL_AREA)
+        .y_label_area_size(Y_LABEL_AREA)
+        .build_cartesian_2d(steps.0..steps.1, ys.0..ys.1)?;
+    draw_mesh(
+        &mut chart_ctx,
+        "correct-move ratio",
+        steps,
+        tick_decimals(ys.1 - ys.0),
+    )?;
+
+    let label = ("sans-serif", LABEL_FONT).into_font().color(&BLACK);
+    if let Some(caption) = &chart.caption {
+        area.draw(&Text::new(
+            caption.clone(),
+            ((CHART_MARGIN + Y_LABEL_AREA) as i32, CHART_MARGIN as i32),
+            ("sans-serif", 16).into_font().color(&BLACK),
+        ))?;
+    }
+    let separator = SEPARATOR.stroke_width(2);
+    for name in &names {
+        if let Some(x) = name.boundary {
+            root_line(
+                area,
+                (x, name.at.top + name.at.height / 2),
+                (x, plot_top),
+                separator,
+            )?;
+            let start = phase_starts(phases).nth(name.phase).unwrap_or(0) as f64;
+            chart_ctx.draw_series(LineSeries::new([(start, ys.0), (start, ys.1)], separator))?;
+        }
+        let colour = phase_colour(name.phase);
+        area.draw(&Text::new(
+            phases[name.phase].name.clone(),
+            (name.at.left - left, name.at.top - top),
+            ("sans-serif", LABEL_FONT).into_font().color(&colour),
+        ))?;
+    }
+
     for (i, phase) in phases.iter().enumerate() {
         let colour = phase_colour(i);
-        area.draw(&Rectangle::new([(10, y - 2), (40, y + 2)], colour.filled()))?;
+        let window = series(&phase.points, |p| p.window, steps);
+        if !window.is_empty() {
+            let dot = lone_point_size(&window);
+            chart_ctx.draw_series(
+                LineSeries::new(window, colour.mix(0.45).stroke_width(1)).point_size(dot),
+            )?;
+        }
+        let cumulative = series(&phase.points, |p| p.cumulative, steps);
+        if !cumulative.is_empty() {
+            let dot = lone_point_size(&cumulative);
+            chart_ctx
+                .draw_series(LineSeries::new(cumulative, colour.stroke_width(3)).point_size(dot))?;
+        }
+    }
+
+    // Marker values keep clear of each other and of the phase names.
+    let mut placed: Vec<LabelBox> = names.iter().map(|n| n.at).collect();
+    let offsets = [0, 16, -16, 32, -32, 48, -48];
+    for &(i, step, ratio) in &exploits {
+        let (x, y) = chart_ctx.backend_coord(&(step, ratio));
+        chart_ctx.draw_series(std::iter::once(
+            EmptyElement::at((step, ratio))
+                + Polygon::new(DIAMOND.to_vec(), phase_colour(i).filled())
+                + PathElement::new(DIAMOND.to_vec(), BLACK.stroke_width(1)),
+        ))?;
+        let text = format!("{ratio:.4}");
+        let mut want = LabelBox::of(&text, LABEL_FONT, (x + 9, y - LABEL_FONT as i32 / 2 - 1));
+        if want.left + want.width > plot_x.1 {
+            want.left = x - 9 - want.width;
+        }
+        let at = place(&mut placed, want, &offsets);
         area.draw(&Text::new(
-            format!("{} cumulative", phase.name),
-            (48, y - 7),
+            text,
+            (at.left - left, at.top - top),
+            label.clone(),
+        ))?;
+    }
+    Ok(())
+}
+
+/// A straight line in the picture's pixels, on `area` (whose origin is
+/// not the picture's).
+fn root_line(
+    area: &DrawingArea<SVGBackend<'_>, plotters::coord::Shift>,
+    from: (i32, i32),
+    to: (i32, i32),
+    style: ShapeStyle,
+) -> Result<(), Box<dyn std::error::Error>> {
+    let (left, top) = area.get_base_pixel();
+    area.draw(&PathElement::new(
+        vec![(from.0 - left, from.1 - top), (to.0 - left, to.1 - top)],
+        style,
+    ))?;
+    Ok(())
+}
+
+/// The corners of the exploit marker, a diamond, around its centre, closed.
+const DIAMOND: [(i32, i32); 5] = [(0, -7), (7, 0), (0, 7), (-7, 0), (0, -7)];
+
+/// Draws the legend below the charts: the colour of each phase, then what
+/// each kind of line and mark counts.
+fn draw_curve_legend(
+    area: &DrawingArea<SVGBackend<'_>, plotters::coord::Shift>,
+    curve: &LearningCurve,
+) -> Result<(), Box<dyn std::error::Error>> {
+    let text = ("sans-serif", LABEL_FONT).into_font().color(&BLACK);
+    let (x, mut y) = ((CHART_MARGIN + 8) as i32, CHART_MARGIN as i32);
+    let row = LEGEND_ROW as i32;
+    area.draw(&Text::new("phase (its colour):", (x, y), text.clone()))?;
+    let mut swatch_x = x + 150;
+    for (i, phase) in curve.phases.iter().enumerate() {
+        area.draw(&Rectangle::new(
+            [(swatch_x, y + 2), (swatch_x + 14, y + 14)],
+            phase_colour(i).filled(),
+        ))?;
+        area.draw(&Text::new(
+            phase.name.clone(),
+            (swatch_x + 19, y),
             text.clone(),
         ))?;
-        y += 20;
-        area.draw(&Rectangle::new(
-            [(10, y - 1), (40, y)],
-            colour.mix(0.45).filled(),
-        ))?;
-        area.draw(&Text::new(
-            format!("{} window", phase.name),
-            (48, y - 7),
-            text.clone(),
-        ))?;
-        y += 26;
+        swatch_x += 19 + LabelBox::of(&phase.name, LABEL_FONT, (0, 0)).width + 18;
     }
-    if phases.len() > 1 {
-        area.draw(&Rectangle::new(
-            [(10, y - 1), (40, y + 1)],
-            SEPARATOR.filled(),
-        ))?;
-        area.draw(&Text::new("phase boundary", (48, y - 7), text))?;
-    }
+    let sample = |y: i32| [(x, y + 8), (x + 36, y + 8)];
+    y += row;
+    area.draw(&PathElement::new(sample(y), NEUTRAL.stroke_width(3)))?;
+    area.draw(&Text::new(
+        "cumulative ratio (the paper's): the controller's correct moves over all its moves since step 0",
+        (x + 46, y),
+        text.clone(),
+    ))?;
+    y += row;
+    area.draw(&PathElement::new(
+        sample(y),
+        NEUTRAL.mix(0.6).stroke_width(1),
+    ))?;
+    area.draw(&Text::new(
+        format!(
+            "window ratio: the same over its last {} moves",
+            curve.window
+        ),
+        (x + 46, y),
+        text.clone(),
+    ))?;
+    y += row;
+    area.draw(
+        &(EmptyElement::at((x + 18, y + 8)) + Polygon::new(DIAMOND.to_vec(), NEUTRAL.filled())),
+    )?;
+    area.draw(&Text::new(
+        format!(
+            "frozen exploit ratio (value beside): the controller frozen at the phase's end, {} cycles of the evaluation world",
+            curve.exploit_cycles
+        ),
+        (x + 46, y),
+        text.clone(),
+    ))?;
+    y += row;
+    area.draw(&PathElement::new(
+        [(x + 18, y), (x + 18, y + 16)],
+        SEPARATOR.stroke_width(2),
+    ))?;
+    area.draw(&Text::new(
+        "phase boundary: the phase named above it starts here",
+        (x + 46, y),
+        text,
+    ))?;
     Ok(())
 }
 
@@ -285,26 +632,48 @@ pub struct BandPoint {
 pub struct BandSeries {
     /// Name shown in the legend.
     pub name: String,
+    /// Index of its colour: a series keeps its colour across panels.
+    pub colour: usize,
     /// Points by increasing step.
     pub points: Vec<BandPoint>,
+}
+
+/// What the y axis of a [`BandPanel`] holds.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum PanelKind {
+    /// A ratio, shown within 0..1.
+    Ratio,
+    /// A difference of two ratios, shown within -1..1 with its zero line.
+    Difference,
 }
 
 /// One chart of [`band_curves_svg`]: a y-axis description and its series.
 #[derive(Clone, Debug, PartialEq)]
 pub struct BandPanel {
-    /// What the y axis shows (a ratio in 0..1).
+    /// What the y axis shows.
     pub y_desc: String,
-    /// The series, one colour each (the same colour in every panel).
+    /// What kind of figure that is.
+    pub kind: PanelKind,
+    /// Steps shown; `None`: those of all the panels' points.
+    pub steps: Option<(u64, u64)>,
+    /// The series.
     pub series: Vec<BandSeries>,
 }
 
 /// Writes `panels`, stacked, to the SVG file `path`: in each, every series is
 /// a line (its mean) over a light band of the same colour (low to high), x
-/// the step and y a ratio in 0..1. Series `i` has colour `i` in every panel,
-/// and one legend at the right names them. Non-finite points are left out.
-pub fn band_curves_svg(path: &Path, title: &str, panels: &[BandPanel]) -> Result<(), PlotError> {
+/// the step and y fitted to the data shown (a difference panel always
+/// shows its zero line). One legend at the right names every series once,
+/// in its colour, and below them `notes`, a line each. Non-finite points
+/// are left out.
+pub fn band_curves_svg(
+    path: &Path,
+    title: &str,
+    panels: &[BandPanel],
+    notes: &[String],
+) -> Result<(), PlotError> {
     let mut svg = String::new();
-    draw_bands(&mut svg, title, panels).map_err(|e| PlotError::Draw {
+    draw_bands(&mut svg, title, panels, notes).map_err(|e| PlotError::Draw {
         path: path.to_path_buf(),
         message: e.to_string(),
     })?;
@@ -312,22 +681,34 @@ pub fn band_curves_svg(path: &Path, title: &str, panels: &[BandPanel]) -> Result
 }
 
 /// Height of one panel of [`band_curves_svg`] in pixels.
-const BAND_PANEL_HEIGHT: u32 = 380;
+const BAND_PANEL_HEIGHT: u32 = 330;
+
+/// The series of `panels` once each, by name, in the order first seen.
+fn legend_series(panels: &[BandPanel]) -> Vec<&BandSeries> {
+    let mut named: Vec<&BandSeries> = Vec::new();
+    for series in panels.iter().flat_map(|p| &p.series) {
+        if !named.iter().any(|s| s.name == series.name) {
+            named.push(series);
+        }
+    }
+    named
+}
 
 /// Draws the stacked band charts into `svg`.
 fn draw_bands(
     svg: &mut String,
     title: &str,
     panels: &[BandPanel],
+    notes: &[String],
 ) -> Result<(), Box<dyn std::error::Error>> {
     let size = (
-        CURVE_SIZE.0,
-        40 + BAND_PANEL_HEIGHT * panels.len().max(1) as u32,
+        CURVE_WIDTH,
+        CURVE_TITLE_HEIGHT + BAND_PANEL_HEIGHT * panels.len().max(1) as u32,
     );
     let root = SVGBackend::with_string(svg, size).into_drawing_area();
     root.fill(&WHITE)?;
-    let root = root.titled(title, ("sans-serif", 22))?;
-    let (charts, legend) = root.split_horizontally(CURVE_SIZE.0 - LEGEND_WIDTH);
+    let root = root.titled(title, ("sans-serif", 20))?;
+    let (charts, legend) = root.split_horizontally(CURVE_WIDTH - LEGEND_WIDTH);
     let finite = |p: &&BandPoint| p.mean.is_finite() && p.low.is_finite() && p.high.is_finite();
     let steps = || {
         panels
@@ -335,25 +716,52 @@ fn draw_bands(
             .flat_map(|panel| &panel.series)
             .flat_map(|s| s.points.iter().map(|p| p.step))
     };
-    let (x0, x1) = match (steps().min(), steps().max()) {
+    let all_steps = match (steps().min(), steps().max()) {
         (Some(lo), Some(hi)) if lo < hi => (lo as f64, hi as f64),
         (Some(lo), _) => (lo as f64 - 1.0, lo as f64 + 1.0),
         _ => (0.0, 1.0),
     };
     for (panel, area) in panels.iter().zip(charts.split_evenly((panels.len(), 1))) {
+        let (x0, x1) = panel
+            .steps
+            .filter(|(lo, hi)| lo < hi)
+            .map_or(all_steps, |(lo, hi)| (lo as f64, hi as f64));
+        let shown = |p: &&BandPoint| finite(p) && (x0..=x1).contains(&(p.step as f64));
+        let (limits, zero) = match panel.kind {
+            PanelKind::Ratio => ((0.0, 1.0), None),
+            PanelKind::Difference => ((-1.0, 1.0), Some(0.0)),
+        };
+        let values = panel
+            .series
+            .iter()
+            .flat_map(|s| s.points.iter().filter(shown))
+            .flat_map(|p| [p.low, p.high]);
+        let (y0, y1) = fitted_range(values.chain(zero), limits);
         let mut chart = ChartBuilder::on(&area)
-            .margin(12)
+            .margin(CHART_MARGIN)
             .x_label_area_size(40)
-            .y_label_area_size(60)
-            .build_cartesian_2d(x0..x1, 0.0..1.0)?;
-        draw_mesh(&mut chart, &panel.y_desc, (x0, x1))?;
-        for (i, series) in panel.series.iter().enumerate() {
-            let colour = phase_colour(i);
-            let points: Vec<&BandPoint> = series.points.iter().filter(finite).collect();
+            .y_label_area_size(Y_LABEL_AREA)
+            .build_cartesian_2d(x0..x1, y0..y1)?;
+        draw_mesh(&mut chart, &panel.y_desc, (x0, x1), tick_decimals(y1 - y0))?;
+        if zero.is_some() {
+            chart.draw_series(LineSeries::new(
+                [(x0, 0.0), (x1, 0.0)],
+                BLACK.stroke_width(1),
+            ))?;
+        }
+        for series in &panel.series {
+            let colour = phase_colour(series.colour);
+            let points: Vec<&BandPoint> = series.points.iter().filter(shown).collect();
+            // Clamped to the chart, which need not hold all of a wide band.
             let band: Vec<(f64, f64)> = points
                 .iter()
-                .map(|p| (p.step as f64, p.high))
-                .chain(points.iter().rev().map(|p| (p.step as f64, p.low)))
+                .map(|p| (p.step as f64, p.high.clamp(y0, y1)))
+                .chain(
+                    points
+                        .iter()
+                        .rev()
+                        .map(|p| (p.step as f64, p.low.clamp(y0, y1))),
+                )
                 .collect();
             if band.len() > 2 {
                 chart.draw_series(std::iter::once(Polygon::new(band, colour.mix(0.15))))?;
@@ -363,12 +771,11 @@ fn draw_bands(
             chart.draw_series(LineSeries::new(line, colour.stroke_width(2)).point_size(dot))?;
         }
     }
-    let text = ("sans-serif", 14).into_font().color(&BLACK);
-    let names = panels.first().map_or(&[][..], |p| &p.series[..]);
+    let text = ("sans-serif", LABEL_FONT).into_font().color(&BLACK);
     let mut y = 50;
     legend.draw(&Text::new("legend", (10, y - 22), text.clone()))?;
-    for (i, series) in names.iter().enumerate() {
-        let colour = phase_colour(i);
+    for series in legend_series(panels) {
+        let colour = phase_colour(series.colour);
         legend.draw(&Rectangle::new(
             [(10, y - 6), (40, y + 6)],
             colour.mix(0.15).filled(),
@@ -376,6 +783,11 @@ fn draw_bands(
         legend.draw(&Rectangle::new([(10, y - 1), (40, y + 1)], colour.filled()))?;
         legend.draw(&Text::new(series.name.clone(), (48, y - 7), text.clone()))?;
         y += 24;
+    }
+    for note in notes {
+        y += 6;
+        legend.draw(&Text::new(note.clone(), (10, y - 7), text.clone()))?;
+        y += 18;
     }
     root.present()?;
     Ok(())
@@ -401,16 +813,24 @@ pub struct WorldPicture {
     pub object_path: Vec<(usize, usize)>,
     /// Title above the grid.
     pub title: String,
+    /// A line under the title: how the episode went.
+    pub outcome: String,
 }
 
 /// Side of one grid cell in pixels.
 const CELL: usize = 24;
 /// Space around the grid in pixels.
 const MARGIN: usize = 12;
-/// Height of the title band above the grid.
-const TITLE_BAND: usize = 34;
-/// Height of the legend band below the grid.
-const LEGEND_BAND: usize = 58;
+/// Height of the title band above the grid: the title and the outcome.
+const TITLE_BAND: usize = 54;
+/// Height of one legend row below the grid.
+const WORLD_LEGEND_ROW: usize = 22;
+/// Rows of the legend below the grid.
+const WORLD_LEGEND_ROWS: usize = 4;
+/// Step numbers along the robot path: at most about this many.
+const STEP_LABELS: usize = 15;
+/// Font size of the step numbers.
+const STEP_FONT: u32 = 11;
 /// Colour of the robot path.
 const ROBOT_COLOUR: &str = "#1f77b4";
 /// Colour of the object path.
@@ -502,7 +922,7 @@ fn world_svg_text(picture: &WorldPicture) -> String {
     let grid_h = picture.height * CELL;
     // Wide enough for the title and the legend even on a small grid.
     let width = (grid_w + 2 * MARGIN).max(420);
-    let height = TITLE_BAND + grid_h + LEGEND_BAND + MARGIN;
+    let height = TITLE_BAND + grid_h + WORLD_LEGEND_ROWS * WORLD_LEGEND_ROW + 2 * MARGIN;
     let at = Layout {
         left: (width - grid_w) / 2,
         top: TITLE_BAND,
@@ -525,9 +945,16 @@ fn world_svg_text(picture: &WorldPicture) -> String {
         width / 2,
         escape(&picture.title)
     );
+    let _ = writeln!(
+        s,
+        r#"<text x="{}" y="44" font-size="14" text-anchor="middle">{}</text>"#,
+        width / 2,
+        escape(&picture.outcome)
+    );
     grid_svg(&mut s, &at, picture);
     features_svg(&mut s, &at, picture);
     paths_svg(&mut s, &at, picture);
+    step_numbers_svg(&mut s, &at, &picture.robot_path);
     labels_svg(&mut s, &at, picture);
     legend_svg(&mut s, &at);
     let _ = writeln!(s, "</svg>");
@@ -619,36 +1046,127 @@ fn labels_svg(s: &mut String, at: &Layout, picture: &WorldPicture) {
     }
 }
 
-/// The legend below the grid.
-fn legend_svg(s: &mut String, at: &Layout) {
-    let ly = at.top + at.grid_h + 22;
-    let lx = MARGIN as isize + 4;
-    legend_entry(s, lx, ly, ROBOT_COLOUR, false, "robot path");
-    legend_entry(s, lx + 130, ly, OBJECT_COLOUR, true, "object path");
-    let ly2 = ly as isize + 22;
+/// How many cycles apart the numbered cells of a path of `cells` cells
+/// are: 1, 2 or 5 times a power of ten, the least that gives at most
+/// [`STEP_LABELS`] numbers.
+fn step_label_every(cells: usize) -> usize {
+    std::iter::successors(Some(1usize), |scale| scale.checked_mul(10))
+        .flat_map(|scale| [1, 2, 5].map(|m| scale.saturating_mul(m)))
+        .find(|&every| cells.div_ceil(every) <= STEP_LABELS)
+        .unwrap_or(usize::MAX)
+}
+
+/// The step numbers along the robot path: the cycle after which the robot
+/// stood there, every few cycles and at the end, in the path's colour with
+/// a white halo; a number that would cover an earlier one is left out.
+fn step_numbers_svg(s: &mut String, at: &Layout, path: &[(usize, usize)]) {
+    let Some(last) = path.len().checked_sub(1) else {
+        return;
+    };
+    let every = step_label_every(path.len());
+    let mut placed = Vec::new();
     let _ = writeln!(
         s,
-        r##"<circle cx="{}" cy="{ly2}" r="6" fill="white" stroke="#333" stroke-width="2"/>"##,
+        r#"<g font-size="{STEP_FONT}" fill="{ROBOT_COLOUR}" stroke="white" stroke-width="3" paint-order="stroke" font-weight="bold">"#
+    );
+    for step in (every..last)
+        .step_by(every)
+        .chain([last])
+        .filter(|&k| k > 0)
+    {
+        let (cx, cy) = at.centre(path[step]);
+        let text = step.to_string();
+        // Above and right of the cell's centre, clear of the robot's dot.
+        let want = LabelBox::of(&text, STEP_FONT, (cx as i32 + 2, cy as i32 - 16));
+        if placed.iter().any(|p: &LabelBox| p.overlaps(&want)) {
+            continue;
+        }
+        placed.push(want);
+        let _ = writeln!(
+            s,
+            r#"<text class="step" x="{}" y="{}">{text}</text>"#,
+            want.left,
+            want.top + STEP_FONT as i32
+        );
+    }
+    let _ = writeln!(s, "</g>");
+}
+
+/// The legend below the grid: the paths and their marks, the step
+/// numbers, the obstacles, the goal and the lair.
+fn legend_svg(s: &mut String, at: &Layout) {
+    let lx = MARGIN as isize + 4;
+    let row = |i: usize| at.top + at.grid_h + 22 + i * WORLD_LEGEND_ROW;
+    let text = |s: &mut String, x: isize, y: usize, label: &str| {
+        let _ = writeln!(
+            s,
+            r#"<text x="{x}" y="{}" font-size="13">{}</text>"#,
+            y + 4,
+            escape(label)
+        );
+    };
+    legend_entry(s, lx, row(0), ROBOT_COLOUR, false, "robot path");
+    legend_entry(s, lx + 130, row(0), OBJECT_COLOUR, true, "object path");
+    let _ = writeln!(
+        s,
+        r##"<rect x="{}" y="{}" width="14" height="14" fill="#333"/>"##,
+        lx + 263,
+        row(0) - 7
+    );
+    text(s, lx + 284, row(0), "obstacle");
+
+    let y = row(1);
+    let _ = writeln!(
+        s,
+        r##"<circle cx="{}" cy="{y}" r="6" fill="white" stroke="#333" stroke-width="2"/>"##,
         lx + 10
     );
-    let _ = writeln!(
-        s,
-        r#"<text x="{}" y="{}" font-size="13">start</text>"#,
-        lx + 24,
-        ly2 + 4
-    );
+    text(s, lx + 24, y, "start");
     let _ = writeln!(
         s,
         r##"<rect x="{}" y="{}" width="11" height="11" fill="#333"/>"##,
         lx + 130 + 5,
-        ly2 - 5
+        y - 5
     );
+    text(s, lx + 154, y, "end");
     let _ = writeln!(
         s,
-        r#"<text x="{}" y="{}" font-size="13">end</text>"#,
-        lx + 130 + 24,
-        ly2 + 4
+        r#"<text x="{}" y="{}" font-size="{STEP_FONT}" font-weight="bold" fill="{ROBOT_COLOUR}">12</text>"#,
+        lx + 263,
+        y + 4
     );
+    text(s, lx + 284, y, "the robot's cell after step 12");
+
+    for (i, (fill, letter, meaning)) in [
+        (
+            "#8fd18f",
+            "G",
+            "goal: the object walks to it, and is lost once near it",
+        ),
+        (
+            "#f29b9b",
+            "L",
+            "lair: the robot's refuge, where it escapes once the object is lost",
+        ),
+    ]
+    .into_iter()
+    .enumerate()
+    {
+        let y = row(2 + i);
+        let _ = writeln!(
+            s,
+            r##"<rect x="{}" y="{}" width="18" height="18" fill="{fill}" stroke="#333" stroke-width="1.5"/>"##,
+            lx + 1,
+            y - 9
+        );
+        let _ = writeln!(
+            s,
+            r#"<text x="{}" y="{}" font-size="13" font-weight="bold" text-anchor="middle">{letter}</text>"#,
+            lx + 10,
+            y + 5
+        );
+        text(s, lx + 28, y, meaning);
+    }
 }
 
 /// Appends one path: its polyline (two cells or more), a marker on every
@@ -768,153 +1286,219 @@ mod tests {
         }
     }
 
-    fn count(svg: &str, tag: &str) -> usize {
-        svg.matches(&format!("<{tag} ")).count()
+    /// A `<text>` element of a picture: what it says and its attributes.
+    #[derive(Debug)]
+    struct SvgText {
+        text: String,
+        anchor: Option<String>,
+        class: Option<String>,
     }
 
-    fn assert_svg(svg: &str) {
-        let head = svg.trim_start();
-        assert!(
-            head.starts_with("<svg") || head.starts_with("<?xml"),
-            "{head:.60}"
-        );
-        assert!(svg.trim_end().ends_with("</svg>"));
+    /// The SVG in `file`, parsed as XML (a picture that is not well-formed
+    /// fails here): its `<text>` elements, and the `fill` of its polygons.
+    fn read_svg(file: &Path) -> (Vec<SvgText>, Vec<String>) {
+        let svg = std::fs::read_to_string(file).unwrap();
+        let doc = roxmltree::Document::parse(&svg).unwrap();
+        assert!(doc.root_element().has_tag_name("svg"));
+        let texts = doc
+            .descendants()
+            .filter(|n| n.has_tag_name("text"))
+            .map(|n| SvgText {
+                text: n.text().unwrap_or("").trim().to_string(),
+                anchor: n.attribute("text-anchor").map(String::from),
+                class: n.attribute("class").map(String::from),
+            })
+            .collect();
+        let fills = doc
+            .descendants()
+            .filter(|n| n.has_tag_name("polygon"))
+            .filter_map(|n| n.attribute("fill").map(String::from))
+            .collect();
+        (texts, fills)
     }
 
-    /// Four phases of a curve that rises, as a training would.
-    fn phases() -> Vec<PhaseCurve> {
-        let names = ["level 1", "level 2", "level 3", "holistic"];
-        let mut step = 0;
-        names
+    fn says(texts: &[SvgText], wanted: &str) -> usize {
+        texts.iter().filter(|t| t.text == wanted).count()
+    }
+
+    /// The values of a plotters chart's y tick labels (right-aligned numbers).
+    fn y_ticks(texts: &[SvgText]) -> Vec<f64> {
+        texts
             .iter()
-            .enumerate()
-            .map(|(k, name)| {
-                let mut right = 0.0;
-                let points = (1..=50)
-                    .map(|i| {
-                        step += 20;
-                        let level = 0.35 + 0.15 * k as f64 + 0.3 * (i as f64 / 50.0);
-                        let wobble = 0.08 * ((step as f64) / 37.0).sin();
-                        let window = (level + wobble).clamp(0.0, 1.0);
-                        right += window;
-                        CurvePoint {
-                            step,
-                            cumulative: right / i as f64,
-                            window,
-                        }
-                    })
-                    .collect();
-                PhaseCurve {
-                    name: (*name).to_string(),
-                    points,
-                }
-            })
+            .filter(|t| t.anchor.as_deref() == Some("end"))
+            .filter_map(|t| t.text.parse().ok())
             .collect()
-    }
-
-    /// The trimmed contents of the `<text>` elements of `svg`.
-    fn texts(svg: &str) -> Vec<String> {
-        svg.split("<text")
-            .skip(1)
-            .filter_map(|e| {
-                let body = &e[e.find('>')? + 1..];
-                Some(body[..body.find("</text>")?].trim().to_string())
-            })
-            .collect()
-    }
-
-    /// The polylines of `svg` drawn with `stroke` (upper-case hex colour)
-    /// and `width`.
-    fn polylines(svg: &str, stroke: &str, width: &str) -> usize {
-        svg.split("<polyline ")
-            .skip(1)
-            .map(|e| &e[..e.find('>').unwrap_or(e.len())])
-            .filter(|e| {
-                e.contains(&format!("stroke=\"{stroke}\""))
-                    && e.contains(&format!("stroke-width=\"{width}\""))
-            })
-            .count()
     }
 
     fn hex(c: RGBColor) -> String {
         format!("#{:02X}{:02X}{:02X}", c.0, c.1, c.2)
     }
 
-    #[test]
-    fn plot_curve_is_svg_with_two_lines_per_phase_and_separators() {
-        let (dir, keep) = out_dir("curve");
-        let file = dir.join("learning_curve.svg");
-        let phases = phases();
-        learning_curve_svg(&file, "Robot training & <test>", &phases).unwrap();
-        let svg = std::fs::read_to_string(&file).unwrap();
-        assert_svg(&svg);
-        let texts = texts(&svg);
-        let has = |t: &str| texts.iter().any(|x| x == t);
-        assert!(has("Robot training &amp; &lt;test&gt;"), "{texts:?}");
-        assert!(has("step") && has("correct-move ratio"), "{texts:?}");
-        for (i, phase) in phases.iter().enumerate() {
-            assert!(has(&format!("{} cumulative", phase.name)), "{texts:?}");
-            assert!(has(&format!("{} window", phase.name)), "{texts:?}");
-            let colour = hex(phase_colour(i));
-            assert_eq!(polylines(&svg, &colour, "3"), 1, "cumulative {i}");
-            assert_eq!(polylines(&svg, &colour, "1"), 1, "window {i}");
+    /// Phases shaped as a modular run's: three short ones, then a long one
+    /// whose ratios sit in `high`; each with its exploit ratio.
+    fn curve(high: (f64, f64)) -> LearningCurve {
+        let lengths = [1800, 600, 500, 27000];
+        let names = ["level 1", "level 2", "level 3", "operation"];
+        let (mut start, mut phases) = (0, Vec::new());
+        for (k, (name, length)) in names.iter().zip(lengths).enumerate() {
+            let (lo, hi) = if k == 3 { high } else { (0.3, 0.6) };
+            let points = (1..=length / 100)
+                .map(|i| {
+                    let t = i as f64 * 100.0 / length as f64;
+                    CurvePoint {
+                        step: start + i * 100,
+                        cumulative: lo + (hi - lo) * t,
+                        window: hi - (hi - lo) * 0.5 * (1.0 - t),
+                    }
+                })
+                .collect();
+            start += length;
+            phases.push(PhaseCurve {
+                name: (*name).to_string(),
+                points,
+                end_step: start,
+                exploit_ratio: Some([0.4258, 0.3365, 0.9999, 0.9876][k]),
+            });
         }
-        assert_eq!(polylines(&svg, &hex(SEPARATOR), "2"), phases.len() - 1);
-        // All the rest are the axes and their ticks.
-        let axes = polylines(&svg, "#000000", "1");
-        assert_eq!(
-            count(&svg, "polyline"),
-            2 * phases.len() + phases.len() - 1 + axes
-        );
+        LearningCurve {
+            title: "Robot training & <test>".into(),
+            phases,
+            window: 1000,
+            exploit_cycles: 20_000,
+        }
+    }
+
+    #[test]
+    fn the_curve_names_its_phases_marks_each_exploit_ratio_and_explains_its_lines() {
+        let (dir, keep) = out_dir("curve");
+        let file = dir.join("curve.svg");
+        let curve = curve((0.92, 1.0));
+        learning_curve_svg(&file, &curve).unwrap();
+        let (texts, fills) = read_svg(&file);
+        assert_eq!(says(&texts, "Robot training & <test>"), 1);
+        // Two charts (the first phases are a tenth of the run), each with its axes.
+        assert_eq!(says(&texts, "step"), 2, "{texts:?}");
+        assert_eq!(says(&texts, "correct-move ratio"), 2);
+        for (i, phase) in curve.phases.iter().enumerate() {
+            // Above both charts (the zoomed one shows the start of the
+            // last phase too), and in the legend.
+            assert_eq!(says(&texts, &phase.name), 3, "{}", phase.name);
+            let exploit = format!("{:.4}", phase.exploit_ratio.unwrap());
+            assert!(says(&texts, &exploit) >= 1, "{exploit} {texts:?}");
+            let colour = hex(phase_colour(i));
+            assert!(fills.contains(&colour), "no marker of {colour}");
+        }
+        for legend in [
+            "cumulative ratio (the paper's): the controller's correct moves over all its moves since step 0",
+            "window ratio: the same over its last 1000 moves",
+            "frozen exploit ratio (value beside): the controller frozen at the phase's end, 20000 cycles of the evaluation world",
+            "phase boundary: the phase named above it starts here",
+        ] {
+            assert_eq!(says(&texts, legend), 1, "{legend}");
+        }
         done(dir, keep);
+    }
+
+    #[test]
+    fn the_curve_y_axis_fits_the_data() {
+        let (dir, keep) = out_dir("curve_fit");
+        let file = dir.join("curve.svg");
+        let mut curve = curve((0.92, 1.0));
+        // One chart, all of it in 0.92..1.0, exploit ratios included.
+        curve.phases.drain(..3);
+        curve.phases[0].exploit_ratio = Some(0.95);
+        for p in &mut curve.phases[0].points {
+            p.window = p.window.max(0.92);
+        }
+        learning_curve_svg(&file, &curve).unwrap();
+        let (texts, _) = read_svg(&file);
+        let ticks = y_ticks(&texts);
+        assert!(ticks.len() >= 4, "{ticks:?}");
+        assert!(
+            ticks.iter().all(|&t| (0.91..=1.0).contains(&t)),
+            "{ticks:?} spread beyond the data"
+        );
+        assert_eq!(says(&texts, "0.9500"), 1);
+        done(dir, keep);
+    }
+
+    #[test]
+    fn fitted_ranges_keep_a_margin_inside_the_limits() {
+        let close =
+            |(a, b): (f64, f64), (c, d): (f64, f64)| (a - c).abs() < 1e-9 && (b - d).abs() < 1e-9;
+        assert!(close(fitted_range([0.92, 1.0], (0.0, 1.0)), (0.91, 1.0)));
+        assert!(close(fitted_range([0.2, 0.7], (0.0, 1.0)), (0.16, 0.74)));
+        assert!(close(fitted_range([0.0, 1.0], (0.0, 1.0)), (0.0, 1.0)));
+        assert!(close(fitted_range([0.5, 0.5], (0.0, 1.0)), (0.49, 0.51)));
+        assert_eq!(fitted_range([f64::NAN], (-1.0, 1.0)), (-1.0, 1.0));
+        assert_eq!(fitted_range([], (0.0, 1.0)), (0.0, 1.0));
+        assert_eq!(tick_decimals(1.0), 1);
+        assert_eq!(tick_decimals(0.09), 2);
+    }
+
+    #[test]
+    fn only_short_first_phases_get_a_zoomed_chart() {
+        let whole = curve((0.9, 1.0));
+        let range = step_range(&whole.phases);
+        assert_eq!(range, (0.0, 29_900.0));
+        assert_eq!(
+            zoomed_range(&whole.phases, range),
+            Some((0.0, 2900.0 * 1.08))
+        );
+        let mut even = whole.clone();
+        even.phases[3].end_step = 5000;
+        even.phases[3].points.clear();
+        assert_eq!(zoomed_range(&even.phases, step_range(&even.phases)), None);
+        assert_eq!(zoomed_range(&whole.phases[3..], range), None);
+    }
+
+    #[test]
+    fn crowded_phase_names_go_to_rows_of_their_own() {
+        let phases = curve((0.9, 1.0)).phases;
+        // 300 pixels for 29,900 steps: the three first phases start within 30 pixels.
+        let names = phase_names(&phases, (0.0, 29_900.0), (0, 300), 100);
+        assert_eq!(names.len(), 4);
+        for (i, a) in names.iter().enumerate() {
+            for b in &names[i + 1..] {
+                assert!(!a.at.overlaps(&b.at), "{} and {}", a.phase, b.phase);
+            }
+            assert!(a.at.left + a.at.width <= 300);
+        }
+        assert_eq!(names[0].boundary, None, "the first starts at the axis");
+        assert!(names[1..].iter().all(|n| n.boundary.is_some()));
     }
 
     #[test]
     fn plot_curve_without_phases_or_points_does_not_panic() {
         let (dir, keep) = out_dir("curve_empty");
+        let phase = |points: Vec<CurvePoint>| PhaseCurve {
+            name: "level 1".into(),
+            points,
+            end_step: 7,
+            exploit_ratio: Some(f64::NAN),
+        };
+        let lone = CurvePoint {
+            step: 7,
+            cumulative: f64::NAN,
+            window: 0.5,
+        };
         for (name, phases) in [
             ("none.svg", Vec::new()),
-            (
-                "empty.svg",
-                vec![PhaseCurve {
-                    name: "level 1".into(),
-                    points: Vec::new(),
-                }],
-            ),
-            (
-                "single.svg",
-                vec![PhaseCurve {
-                    name: "level 1".into(),
-                    points: vec![CurvePoint {
-                        step: 7,
-                        cumulative: f64::NAN,
-                        window: 0.5,
-                    }],
-                }],
-            ),
+            ("empty.svg", vec![phase(Vec::new())]),
+            ("single.svg", vec![phase(vec![lone])]),
         ] {
             let file = dir.join(name);
-            learning_curve_svg(&file, "empty", &phases).unwrap();
-            let svg = std::fs::read_to_string(&file).unwrap();
-            assert_svg(&svg);
-            assert!(texts(&svg).iter().any(|t| t == "empty"));
-            assert_eq!(polylines(&svg, &hex(SEPARATOR), "2"), 0);
+            let curve = LearningCurve {
+                title: "empty".into(),
+                phases,
+                window: 10,
+                exploit_cycles: 10,
+            };
+            learning_curve_svg(&file, &curve).unwrap();
+            let (texts, _) = read_svg(&file);
+            assert_eq!(says(&texts, "empty"), 1);
         }
         done(dir, keep);
-    }
-
-    #[test]
-    fn plot_curve_separators_only_between_non_empty_phases() {
-        let mut phases = phases();
-        phases.insert(
-            1,
-            PhaseCurve {
-                name: "skipped".into(),
-                points: Vec::new(),
-            },
-        );
-        let b = phase_boundaries(&phases);
-        assert_eq!(b, vec![1010.0, 2010.0, 3010.0]);
     }
 
     fn picture() -> WorldPicture {
@@ -951,25 +1535,51 @@ mod tests {
                 (9, 0),
             ],
             title: "World <7> & robot".into(),
+            outcome: "caught the object at step 10; 9 of 10 moves correct (0.9000)".into(),
         }
     }
 
     #[test]
-    fn plot_world_is_svg_with_two_polylines() {
+    fn the_world_picture_tells_the_outcome_numbers_the_steps_and_explains_every_mark() {
         let (dir, keep) = out_dir("world");
         let file = dir.join("world.svg");
         let p = picture();
         world_svg(&file, &p).unwrap();
-        let svg = std::fs::read_to_string(&file).unwrap();
-        assert_svg(&svg);
-        assert!(svg.contains(">World &lt;7&gt; &amp; robot<"));
-        assert_eq!(count(&svg, "polyline"), 2);
-        assert!(svg.contains(">G<") && svg.contains(">L<"));
-        // Background, grid frame, obstacles, goal, lair, object markers and
-        // end, robot end, legend square and end mark.
-        let rects = 2 + p.obstacles.len() + 2 + p.object_path.len() + 1 + 1 + 2;
-        assert_eq!(count(&svg, "rect"), rects);
+        let (texts, _) = read_svg(&file);
+        assert_eq!(says(&texts, "World <7> & robot"), 1);
+        assert_eq!(says(&texts, &p.outcome), 1);
+        let steps: Vec<usize> = texts
+            .iter()
+            .filter(|t| t.class.as_deref() == Some("step"))
+            .map(|t| t.text.parse().unwrap())
+            .collect();
+        // Eleven cells, ten steps: every one numbered, none twice.
+        assert_eq!(steps, (1..=10).collect::<Vec<_>>());
+        for legend in [
+            "robot path",
+            "object path",
+            "obstacle",
+            "start",
+            "end",
+            "the robot's cell after step 12",
+            "goal: the object walks to it, and is lost once near it",
+            "lair: the robot's refuge, where it escapes once the object is lost",
+        ] {
+            assert_eq!(says(&texts, legend), 1, "{legend}");
+        }
+        // On the grid and in the legend.
+        assert_eq!(says(&texts, "G"), 2);
+        assert_eq!(says(&texts, "L"), 2);
         done(dir, keep);
+    }
+
+    #[test]
+    fn step_numbers_stay_few() {
+        assert_eq!(step_label_every(0), 1);
+        assert_eq!(step_label_every(15), 1);
+        assert_eq!(step_label_every(16), 2);
+        assert_eq!(step_label_every(151), 20);
+        assert_eq!(step_label_every(10_001), 1000);
     }
 
     #[test]
@@ -982,8 +1592,11 @@ mod tests {
         let file = dir.join("world_empty.svg");
         world_svg(&file, &p).unwrap();
         let svg = std::fs::read_to_string(&file).unwrap();
-        assert_svg(&svg);
-        assert_eq!(count(&svg, "polyline"), 0);
+        assert!(!svg.contains("<polyline"));
+        p.robot_path = vec![(1, 1)];
+        world_svg(&file, &p).unwrap();
+        let (texts, _) = read_svg(&file);
+        assert!(texts.iter().all(|t| t.class.is_none()), "no step to number");
         done(dir, keep);
     }
 
@@ -1010,7 +1623,7 @@ mod tests {
         let dir =
             std::env::temp_dir().join(format!("host-sim-plot-{}-missing/none", std::process::id()));
         let file = dir.join("x.svg");
-        let err = learning_curve_svg(&file, "t", &phases()).unwrap_err();
+        let err = learning_curve_svg(&file, &curve((0.9, 1.0))).unwrap_err();
         assert!(matches!(&err, PlotError::Write { path, .. } if *path == file));
         assert!(err.to_string().contains("x.svg"));
         let err = world_svg(&file, &picture()).unwrap_err();
@@ -1018,30 +1631,55 @@ mod tests {
     }
 
     #[test]
-    fn plot_band_curves_draw_a_line_and_a_band_per_series() {
+    fn band_curves_draw_each_series_in_its_colour_and_a_zero_line_for_differences() {
         let (dir, keep) = out_dir("bands");
         let file = dir.join("bands.svg");
-        let series = |name: &str, level: f64| BandSeries {
+        let series = |name: &str, colour: usize, level: f64| BandSeries {
             name: name.into(),
+            colour,
             points: (1..=40)
                 .map(|i| BandPoint {
                     step: i * 100,
                     mean: level * i as f64 / 40.0,
                     low: level * i as f64 / 50.0,
-                    high: (level * i as f64 / 35.0).min(1.0),
+                    high: level * i as f64 / 35.0,
                 })
                 .collect(),
         };
-        let panel = |y: &str| BandPanel {
-            y_desc: y.into(),
-            series: vec![series("i16f16", 0.9), series("f64", 0.95)],
+        let difference = BandPanel {
+            y_desc: "window - f64".into(),
+            kind: PanelKind::Difference,
+            steps: Some((0, 2000)),
+            series: vec![series("i16f16", 0, -0.05), series("f32", 2, 0.03)],
         };
-        band_curves_svg(&file, "bands", &[panel("window"), panel("cumulative")]).unwrap();
+        let ratio = BandPanel {
+            y_desc: "window".into(),
+            kind: PanelKind::Ratio,
+            steps: None,
+            series: vec![
+                series("i16f16", 0, 0.9),
+                series("f32", 2, 0.95),
+                series("f64", 3, 0.97),
+            ],
+        };
+        let notes = ["line: mean".to_string()];
+        band_curves_svg(&file, "bands", &[difference, ratio], &notes).unwrap();
+        let (texts, fills) = read_svg(&file);
+        for name in ["i16f16", "f32", "f64"] {
+            assert_eq!(says(&texts, name), 1, "{name} once in the legend");
+        }
+        for text in ["bands", "window - f64", "window", "line: mean"] {
+            assert_eq!(says(&texts, text), 1, "{text}");
+        }
+        // The difference panel holds both signs and little more.
+        let ticks = y_ticks(&texts);
+        assert!(ticks.iter().any(|&t| t < 0.0), "{ticks:?}");
+        assert!(ticks.iter().all(|&t| t >= -0.1), "{ticks:?}");
+        assert_eq!(fills.len(), 5, "a band per series and panel");
         let svg = std::fs::read_to_string(&file).unwrap();
-        assert_svg(&svg);
-        assert_eq!(count(&svg, "polygon"), 4, "one band per series and panel");
-        for text in ["i16f16", "f64", "window", "cumulative", "bands"] {
-            assert!(svg.contains(text), "{text}");
+        for c in [0, 2, 3] {
+            let colour = hex(phase_colour(c));
+            assert!(svg.contains(&format!("stroke=\"{colour}\"")), "{colour}");
         }
         done(dir, keep);
     }

@@ -448,20 +448,30 @@ pub fn evaluate<S: Strength, C: Controller<S>>(
     steps: u64,
     mut visit: impl FnMut(&World, Option<Event>),
 ) -> Result<Evaluation, TrainError> {
-    evaluate_while(controller, map, world, seed, steps, |w, event| {
-        visit(w, event);
+    evaluate_while(controller, map, world, seed, steps, |w, cycle| {
+        visit(w, cycle.map(|c| c.event));
         true
     })
 }
 
-/// [`evaluate`], stopping early once `visit` returns `false`.
+/// How one frozen cycle went.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct FrozenCycle {
+    /// How the cycle ended.
+    pub event: Event,
+    /// Whether the controller's move was correct.
+    pub correct: bool,
+}
+
+/// [`evaluate`], telling `visit` also whether each move was correct, and
+/// stopping early once it returns `false`.
 pub fn evaluate_while<S: Strength, C: Controller<S>>(
     controller: &mut C,
     map: &Map,
     world: &WorldConfig,
     seed: u64,
     steps: u64,
-    mut visit: impl FnMut(&World, Option<Event>) -> bool,
+    mut visit: impl FnMut(&World, Option<FrozenCycle>) -> bool,
 ) -> Result<Evaluation, TrainError> {
     let mut world = World::new(map.clone(), *world, seed)?;
     let mut eval = Evaluation::default();
@@ -480,7 +490,11 @@ pub fn evaluate_while<S: Strength, C: Controller<S>>(
             }
         }
         let event = world.apply(trace.action);
-        if !visit(&world, Some(event)) {
+        let cycle = FrozenCycle {
+            event,
+            correct: judgement.whole,
+        };
+        if !visit(&world, Some(cycle)) {
             break;
         }
     }
