@@ -568,7 +568,18 @@ fn tiny_comparison_fills_every_column() {
         assert!(row.contains("not measured (--target-cost)"), "{row}");
     }
     assert!(table[2].starts_with("| i16f16 ") && table[3].starts_with("| i20f12 "));
-    assert!(stdout.contains("| i16f16 "), "the table goes to stdout too");
+    // The terminal gets the key columns, narrow, and where the rest is.
+    let lines: Vec<&str> = stdout.lines().collect();
+    assert!(lines[0].starts_with("numeric "), "{stdout}");
+    assert!(lines[1].starts_with("i16f16 ") && lines[2].starts_with("i20f12 "));
+    for line in &lines[..3] {
+        assert!(line.chars().count() <= 100, "too wide: {line}");
+    }
+    let full = format!(
+        "what each column means: {}",
+        out.join("report.md").display()
+    );
+    assert!(stdout.contains(&full), "{stdout}");
     let csv = std::fs::read_to_string(out.join("curves.csv")).unwrap();
     assert!(
         csv.lines().count() > 2 * 300,

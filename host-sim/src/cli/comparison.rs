@@ -62,13 +62,19 @@ pub(super) fn compare(args: CompareArgs) -> Result<(), CliError> {
         summary["files"] = json!(files);
         outln!("{summary}");
     } else {
-        out!("{}", report.table());
+        out!("{}", report.compact_table());
         outln!(
             "{} runs in {:.1} s; wrote {}",
             comparison.runs(),
             started.elapsed().as_secs_f64(),
             listed(&files)
         );
+        if let Some(report_md) = files.first() {
+            outln!(
+                "the full table (every column) and what each column means: {}",
+                report_md.display()
+            );
+        }
     }
     Ok(())
 }

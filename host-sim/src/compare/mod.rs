@@ -513,6 +513,38 @@ mod tests {
     }
 
     #[test]
+    fn the_compact_table_stays_narrow_whatever_its_figures() {
+        let runs = [
+            run(Numeric::I16f16, 1, vec![1, 2], vec![]),
+            run(REFERENCE, 1, vec![1, 3], vec![]),
+        ];
+        let mut report = Report::new(&comparison(1000), &runs);
+        for row in &mut report.rows {
+            row.exploit.mean = -0.123456;
+            row.exploit.sd = 123.456;
+            row.exploit_vs_reference_pp = -100.0;
+            row.cumulative.mean = f64::NAN;
+            row.steps_to_95.median_step = Some(99_999_999.5);
+            row.steps_to_95.seeds = 999;
+        }
+        if let Some(d) = &mut report.rows[0].divergence {
+            d.mean_step = Some(99_999_999.0);
+        }
+        let table = report.compact_table();
+        assert_eq!(table.lines().count(), 3, "{table}");
+        for line in table.lines() {
+            assert!(
+                line.chars().count() <= COMPACT_WIDTH,
+                "{} characters: {line}",
+                line.chars().count()
+            );
+        }
+        assert!(table.starts_with("numeric"));
+        assert!(table.contains("(999/1000)"), "{table}");
+        assert!(table.lines().nth(2).unwrap().contains("reference"));
+    }
+
+    #[test]
     fn medians() {
         assert_eq!(median(&[]), None);
         assert_eq!(median(&[3.0, 1.0, 2.0]), Some(2.0));

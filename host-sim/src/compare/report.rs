@@ -361,6 +361,70 @@ impl Report {
         out
     }
 
+    /// The key columns of [`Report::table`] for a terminal, aligned, at
+    /// most [`COMPACT_WIDTH`] characters wide: per type the exploit ratio
+    /// (mean and sd), its difference from the reference's, the cumulative
+    /// ratio, the median step to 95 % (with the seeds that reached it when
+    /// not all did), where the trajectories leave the reference's (mean
+    /// step) and the share of probes with the reference's move.
+    pub fn compact_table(&self) -> String {
+        let header = [
+            "numeric",
+            "exploit (sd)",
+            "vs f64 pp",
+            "cumulative",
+            "steps to 95%",
+            "leaves f64",
+            "same move",
+        ];
+        let mut rows = vec![header.map(String::from)];
+        for row in &self.rows {
+            let reached = &row.steps_to_95;
+            let steps = match reached.median_step {
+                None => "never".to_string(),
+                Some(median) if reached.seeds as u64 == self.seeds => format!("{median:.0}"),
+                Some(median) => format!("{median:.0} ({}/{})", reached.seeds, self.seeds),
+            };
+            let leaves = match row.divergence {
+                None => "reference".to_string(),
+                Some(Divergence {
+                    mean_step: Some(mean),
+                    ..
+                }) => format!("{mean:.0}"),
+                Some(_) => "never".to_string(),
+            };
+            let same = row
+                .agreement
+                .map_or("reference".to_string(), |a| format!("{:.4}", a.moves.mean));
+            rows.push([
+                row.numeric.name().to_string(),
+                format!("{:.4} ({:.4})", row.exploit.mean, row.exploit.sd),
+                format!("{:+.2}", row.exploit_vs_reference_pp),
+                format!("{:.4}", row.cumulative.mean),
+                steps,
+                leaves,
+                same,
+            ]);
+        }
+        let widths: Vec<usize> = (0..header.len())
+            .map(|c| rows.iter().map(|r| r[c].chars().count()).max().unwrap_or(0))
+            .collect();
+        let mut out = String::new();
+        for row in &rows {
+            let cells: Vec<String> = row
+                .iter()
+                .zip(&widths)
+                .enumerate()
+                .map(|(c, (cell, &w))| match c {
+                    0 => format!("{cell:<w$}"),
+                    _ => format!("{cell:>w$}"),
+                })
+                .collect();
+            let _ = writeln!(out, "{}", cells.join("  ").trim_end());
+        }
+        out
+    }
+
     /// `report.md`: the table, what each column means, and the plot.
     pub fn markdown(&self, command: &str) -> String {
         let mut out = format!(
@@ -547,6 +611,9 @@ impl Report {
         Ok(files)
     }
 }
+
+/// The widest line of [`Report::compact_table`] can be, in characters.
+pub const COMPACT_WIDTH: usize = 100;
 
 /// What each column of the table means: the report's text, and
 /// `docs/compare-columns.md` (see [`columns_doc`]).
