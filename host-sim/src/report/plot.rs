@@ -114,7 +114,7 @@ const LABEL_FONT: u32 = 14;
 /// Height of one legend row.
 const LEGEND_ROW: u32 = 22;
 /// Rows of the learning curve's legend: the phases' colours, the two
-/// lines, the exploit marker and the phase boundary.
+/// lines, the exploit marker and (with two phases or more) the phase boundary.
 const CURVE_LEGEND_ROWS: u32 = 5;
 /// Width of the legend panel at the right of the band curves.
 const LEGEND_WIDTH: u32 = 210;
@@ -198,6 +198,16 @@ fn tick_decimals(span: f64) -> usize {
     (-(span / 8.0).log10()).ceil().clamp(1.0, 4.0) as usize
 }
 
+/// `value` with `decimals` decimals, and no sign on a zero (a tick a hair
+/// below zero would read "-0.0").
+fn tick_label(value: f64, decimals: usize) -> String {
+    let text = format!("{value:.decimals$}");
+    match text.strip_prefix('-') {
+        Some(digits) if digits.chars().all(|c| c == '0' || c == '.') => digits.to_string(),
+        _ => text,
+    }
+}
+
 /// The finite `(step, ratio)` pairs of one series of a phase, within `steps`.
 fn series(
     points: &[CurvePoint],
@@ -237,7 +247,7 @@ fn draw_mesh(
         .x_labels(((x1 - x0).round() as usize + 1).clamp(2, 10))
         .y_labels(8)
         .x_label_formatter(&|v| format!("{v:.0}"))
-        .y_label_formatter(&|v| format!("{v:.y_decimals$}"))
+        .y_label_formatter(&|v| tick_label(*v, y_decimals))
         .label_style(("sans-serif", 15))
         .axis_desc_style(("sans-serif", 17))
         .bold_line_style(RGBColor(215, 215, 215))
@@ -601,16 +611,18 @@ fn draw_curve_legend(
         (x + 46, y),
         text.clone(),
     ))?;
-    y += row;
-    area.draw(&PathElement::new(
-        [(x + 18, y), (x + 18, y + 16)],
-        SEPARATOR.stroke_width(2),
-    ))?;
-    area.draw(&Text::new(
-        "phase boundary: the phase named above it starts here",
-        (x + 46, y),
-        text,
-    ))?;
+    if curve.phases.len() > 1 {
+        y += row;
+        area.draw(&PathElement::new(
+            [(x + 18, y), (x + 18, y + 16)],
+            SEPARATOR.stroke_width(2),
+        ))?;
+        area.draw(&Text::new(
+            "phase boundary: the phase named above it starts here",
+            (x + 46, y),
+            text,
+        ))?;
+    }
     Ok(())
 }
 
@@ -764,7 +776,12 @@ fn draw_bands(
                 )
                 .collect();
             if band.len() > 2 {
-                chart.draw_series(std::iter::once(Polygon::new(band, colour.mix(0.15))))?;
+                // Thin edges of its colour keep a band apart where bands overlap.
+                let edge = colour.mix(0.5).stroke_width(1);
+                let (high, low) = band.split_at(points.len());
+                chart.draw_series(LineSeries::new(high.to_vec(), edge))?;
+                chart.draw_series(LineSeries::new(low.to_vec(), edge))?;
+                chart.draw_series(std::iter::once(Polygon::new(band, colour.mix(0.12))))?;
             }
             let line: Vec<(f64, f64)> = points.iter().map(|p| (p.step as f64, p.mean)).collect();
             let dot = lone_point_size(&line);
@@ -1069,9 +1086,9 @@ fn step_numbers_svg(s: &mut String, at: &Layout, path: &[(usize, usize)]) {
         s,
         r#"<g font-size="{STEP_FONT}" fill="{ROBOT_COLOUR}" stroke="white" stroke-width="3" paint-order="stroke" font-weight="bold">"#
     );
-    for step in (every..last)
-        .step_by(every)
-        .chain([last])
+    // The last step first: where the episode ended matters most.
+    for step in std::iter::once(last)
+        .chain((every..last).step_by(every))
         .filter(|&k| k > 0)
     {
         let (cx, cy) = at.centre(path[step]);
@@ -1432,6 +1449,8 @@ mod tests {
         assert!(close(fitted_range([0.5, 0.5], (0.0, 1.0)), (0.49, 0.51)));
         assert_eq!(fitted_range([f64::NAN], (-1.0, 1.0)), (-1.0, 1.0));
         assert_eq!(fitted_range([], (0.0, 1.0)), (0.0, 1.0));
+        assert_eq!(tick_label(-1e-17, 1), "0.0");
+        assert_eq!(tick_label(-0.25, 2), "-0.25");
         assert_eq!(tick_decimals(1.0), 1);
         assert_eq!(tick_decimals(0.09), 2);
     }
@@ -1553,8 +1572,8 @@ mod tests {
             .filter(|t| t.class.as_deref() == Some("step"))
             .map(|t| t.text.parse().unwrap())
             .collect();
-        // Eleven cells, ten steps: every one numbered, none twice.
-        assert_eq!(steps, (1..=10).collect::<Vec<_>>());
+        // Eleven cells, ten steps: every one numbered, none twice, the last first.
+        assert_eq!(steps, [10, 1, 2, 3, 4, 5, 6, 7, 8, 9]);
         for legend in [
             "robot path",
             "object path",
