@@ -758,3 +758,38 @@ pub fn show_file(path: &Path) -> Result<String, RobotError> {
         header.steps
     ))
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn an_episode_tells_how_it_ended_and_how_many_moves_were_right() {
+        let mut episode = Episode::starting(((0, 0), (5, 5)));
+        episode.robot.extend([(1, 1), (2, 2), (3, 3), (4, 4)]);
+        episode.correct = 3;
+        let told = |ending, lost| {
+            Episode {
+                ending,
+                lost,
+                ..episode.clone()
+            }
+            .outcome()
+        };
+        assert_eq!(
+            told(Some(Event::Caught), false),
+            "caught the object at step 4; 3 of 4 moves correct (0.7500)"
+        );
+        assert!(told(Some(Event::Caught), true).contains("after it was lost"));
+        assert!(told(Some(Event::Escaped), true)
+            .starts_with("object lost, robot reached the lair at step 4"));
+        assert!(told(Some(Event::Timeout), true)
+            .starts_with("object lost, lair not reached in 4 steps"));
+        assert!(told(Some(Event::Timeout), false)
+            .starts_with("object neither caught nor lost in 4 steps"));
+        // No cycle at all: no division by zero.
+        assert!(Episode::default()
+            .outcome()
+            .ends_with("0 of 0 moves correct (0.0000)"));
+    }
+}

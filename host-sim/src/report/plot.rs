@@ -1,10 +1,12 @@
-//! SVG pictures of a run: the learning curve of a training and a picture of
-//! a grid world with the paths taken in it.
+//! SVG pictures of a run: the learning curve of a training, mean curves
+//! with bands (a comparison's), and a picture of a grid world with the
+//! paths taken in it.
 //!
-//! Both functions take plain data and write one SVG file. The learning curve
-//! is drawn with `plotters` (SVG backend only: text becomes SVG `<text>`
+//! Each function takes plain data and writes one SVG file. The curves are
+//! drawn with `plotters` (SVG backend only: text becomes SVG `<text>`
 //! elements, so no font is loaded and none needs to be installed); the world
-//! picture is written by hand as SVG text.
+//! picture is written by hand as SVG text. Labels that could collide are
+//! laid out with an estimate of their width.
 
 use crate::train::curve::CurvePoint;
 use plotters::coord::types::RangedCoordf64;
@@ -79,7 +81,7 @@ pub struct LearningCurve {
     pub exploit_cycles: u64,
 }
 
-/// Distinct colours for the phases, in order (repeated past the end).
+/// Distinct colours for phases and series, in order (repeated past the end).
 const PALETTE: [RGBColor; 8] = [
     RGBColor(31, 119, 180),
     RGBColor(214, 39, 40),
@@ -146,8 +148,8 @@ pub fn learning_curve_svg(path: &Path, curve: &LearningCurve) -> Result<(), Plot
     write_file(path, &svg)
 }
 
-/// The colour of phase `index`.
-fn phase_colour(index: usize) -> RGBColor {
+/// Colour `index` of the palette: of a phase, or of a series of band curves.
+fn palette_colour(index: usize) -> RGBColor {
     PALETTE[index % PALETTE.len()]
 }
 
@@ -486,7 +488,7 @@ fn draw_curve_chart(
             let start = phase_starts(phases).nth(name.phase).unwrap_or(0) as f64;
             chart_ctx.draw_series(LineSeries::new([(start, ys.0), (start, ys.1)], separator))?;
         }
-        let colour = phase_colour(name.phase);
+        let colour = palette_colour(name.phase);
         area.draw(&Text::new(
             phases[name.phase].name.clone(),
             (name.at.left - left, name.at.top - top),
@@ -495,7 +497,7 @@ fn draw_curve_chart(
     }
 
     for (i, phase) in phases.iter().enumerate() {
-        let colour = phase_colour(i);
+        let colour = palette_colour(i);
         let window = series(&phase.points, |p| p.window, steps);
         if !window.is_empty() {
             let dot = lone_point_size(&window);
@@ -518,7 +520,7 @@ fn draw_curve_chart(
         let (x, y) = chart_ctx.backend_coord(&(step, ratio));
         chart_ctx.draw_series(std::iter::once(
             EmptyElement::at((step, ratio))
-                + Polygon::new(DIAMOND.to_vec(), phase_colour(i).filled())
+                + Polygon::new(DIAMOND.to_vec(), palette_colour(i).filled())
                 + PathElement::new(DIAMOND.to_vec(), BLACK.stroke_width(1)),
         ))?;
         let text = format!("{ratio:.4}");
@@ -569,7 +571,7 @@ fn draw_curve_legend(
     for (i, phase) in curve.phases.iter().enumerate() {
         area.draw(&Rectangle::new(
             [(swatch_x, y + 2), (swatch_x + 14, y + 14)],
-            phase_colour(i).filled(),
+            palette_colour(i).filled(),
         ))?;
         area.draw(&Text::new(
             phase.name.clone(),
@@ -762,7 +764,7 @@ fn draw_bands(
             ))?;
         }
         for series in &panel.series {
-            let colour = phase_colour(series.colour);
+            let colour = palette_colour(series.colour);
             let points: Vec<&BandPoint> = series.points.iter().filter(shown).collect();
             // Clamped to the chart, which need not hold all of a wide band.
             let band: Vec<(f64, f64)> = points
@@ -792,7 +794,7 @@ fn draw_bands(
     let mut y = 50;
     legend.draw(&Text::new("legend", (10, y - 22), text.clone()))?;
     for series in legend_series(panels) {
-        let colour = phase_colour(series.colour);
+        let colour = palette_colour(series.colour);
         legend.draw(&Rectangle::new(
             [(10, y - 6), (40, y + 6)],
             colour.mix(0.15).filled(),
@@ -1402,7 +1404,7 @@ mod tests {
             assert_eq!(says(&texts, &phase.name), 3, "{}", phase.name);
             let exploit = format!("{:.4}", phase.exploit_ratio.unwrap());
             assert!(says(&texts, &exploit) >= 1, "{exploit} {texts:?}");
-            let colour = hex(phase_colour(i));
+            let colour = hex(palette_colour(i));
             assert!(fills.contains(&colour), "no marker of {colour}");
         }
         for legend in [
@@ -1697,7 +1699,7 @@ mod tests {
         assert_eq!(fills.len(), 5, "a band per series and panel");
         let svg = std::fs::read_to_string(&file).unwrap();
         for c in [0, 2, 3] {
-            let colour = hex(phase_colour(c));
+            let colour = hex(palette_colour(c));
             assert!(svg.contains(&format!("stroke=\"{colour}\"")), "{colour}");
         }
         done(dir, keep);
