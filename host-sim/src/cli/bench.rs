@@ -8,7 +8,7 @@ use host_sim::env::mux::MuxTask;
 use host_sim::env::woods::WoodsTask;
 use host_sim::env::woods::{Maze, WOODS1};
 use host_sim::output::claim_dir;
-use host_sim::report::plot::{band_curves_svg, BandPanel, BandPoint, BandSeries};
+use host_sim::report::plot::{band_curves_svg, BandPanel, BandPoint, BandSeries, PanelKind};
 use host_sim::train::curve::Better;
 use host_sim::train::trials::{run, Outcome, RunConfig, TrialPoint};
 use host_sim::{with_capacity, with_numeric};
@@ -155,12 +155,15 @@ fn write_curve(
         .collect();
     let panel = BandPanel {
         y_desc: plot.y_desc.into(),
+        kind: PanelKind::Ratio,
+        steps: None,
         series: vec![BandSeries {
             name: plot.y_desc.into(),
+            colour: 0,
             points,
         }],
     };
-    band_curves_svg(&svg, &plot.title, &[panel])?;
+    band_curves_svg(&svg, &plot.title, &[panel], &[])?;
     Ok(vec![csv, svg])
 }
 
