@@ -57,6 +57,9 @@ compile_error!(
 );
 
 mod boards {
+    #[cfg(any(feature = "board-mps2-an386", feature = "board-microbit"))]
+    pub(crate) mod polled;
+
     cfg_if::cfg_if! {
         if #[cfg(feature = "board-mps2-an386")] {
             pub mod mps2_an386;

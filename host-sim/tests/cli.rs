@@ -4,19 +4,8 @@
 
 use std::process::Command;
 
-fn host_sim(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_host-sim"))
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .expect("host-sim runs");
-    let text = |b: Vec<u8>| String::from_utf8(b).unwrap();
-    (
-        out.status.code().unwrap_or(-1),
-        text(out.stdout),
-        text(out.stderr),
-    )
-}
+mod common;
+use common::{host_sim, scratch_dir};
 
 #[test]
 fn mux_json_is_the_last_line() {
@@ -189,12 +178,6 @@ fn svg_texts(file: &std::path::Path) -> Vec<String> {
         .filter(|n| n.has_tag_name("text"))
         .map(|n| n.text().unwrap_or("").trim().to_string())
         .collect()
-}
-
-fn scratch_dir(name: &str) -> std::path::PathBuf {
-    let dir = std::env::temp_dir().join(format!("host-sim-{name}-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
 }
 
 /// A short `train` (2,000 steps, 100 frozen cycles) into `out`, with `more`.

@@ -10,7 +10,7 @@
 //! (`nrf51_soc.uart`) accepts from its chardev only what the FIFO has room
 //! for, so under QEMU nothing is lost as long as the guest keeps reading.
 
-use core::convert::Infallible;
+use crate::boards::polled::{polled_uart_io, PolledUart};
 use core::ptr;
 
 /// Base address of UART0 on the nRF51.
@@ -40,20 +40,9 @@ const PIN_RXD: u32 = 25;
 const BAUDRATE_115200: u32 = 0x01D7_E000;
 
 /// UART0, polled: 8 data bits, no parity, one stop bit, 115200 baud (QEMU
-/// ignores the rate), no
-/// flow control. Implements the `embedded-io` traits as the other boards'
-/// UARTs do:
-///
-/// - [`Read::read`](embedded_io::Read::read) blocks until one byte has
-///   arrived, then adds whatever else is already waiting, without blocking
-///   again;
-/// - [`Write::write`](embedded_io::Write::write) blocks until the first byte
-///   is queued, then queues more while the transmitter has room (one byte:
-///   `TXD` takes the next only after `TXDRDY`);
-/// - [`Write::flush`](embedded_io::Write::flush) waits for the last byte's
-///   `TXDRDY`.
-///
-/// None of them fails: the error type is [`Infallible`].
+/// ignores the rate), no flow control. The `embedded-io` traits are the
+/// QEMU boards' polled ones (`boards::polled`); the transmitter holds one
+/// byte: `TXD` takes the next only after `TXDRDY`.
 #[derive(Debug)]
 pub struct Uart0 {
     /// A byte was written to `TXD` and its `TXDRDY` not seen yet.
@@ -78,53 +67,6 @@ impl Uart0 {
         uart.write_reg(TASKS_STARTRX, 1);
         uart.write_reg(TASKS_STARTTX, 1);
         uart
-    }
-
-    /// The received byte, if one is waiting; never blocks.
-    pub fn try_read_byte(&mut self) -> Option<u8> {
-        if self.read_reg(EVENTS_RXDRDY) == 0 {
-            return None;
-        }
-        // Clear the event before reading RXD: reading it moves the next
-        // byte of the FIFO in, which raises the event again.
-        self.write_reg(EVENTS_RXDRDY, 0);
-        Some(self.read_reg(RXD) as u8)
-    }
-
-    /// Waits for a byte and returns it.
-    pub fn read_byte(&mut self) -> u8 {
-        loop {
-            if let Some(byte) = self.try_read_byte() {
-                return byte;
-            }
-            core::hint::spin_loop();
-        }
-    }
-
-    /// Whether the last byte written has gone (so `TXD` takes another).
-    fn transmitter_free(&mut self) -> bool {
-        if self.sending && self.read_reg(EVENTS_TXDRDY) != 0 {
-            self.write_reg(EVENTS_TXDRDY, 0);
-            self.sending = false;
-        }
-        !self.sending
-    }
-
-    /// Queues `byte` if the transmitter has room; `false` if it was busy.
-    pub fn try_write_byte(&mut self, byte: u8) -> bool {
-        if !self.transmitter_free() {
-            return false;
-        }
-        self.write_reg(TXD, u32::from(byte));
-        self.sending = true;
-        true
-    }
-
-    /// Waits until the transmitter has room, then queues `byte`.
-    pub fn write_byte(&mut self, byte: u8) {
-        while !self.try_write_byte(byte) {
-            core::hint::spin_loop();
-        }
     }
 
     /// Whether a received byte was lost since the last call (it arrived
@@ -152,60 +94,38 @@ impl Uart0 {
     }
 }
 
-impl embedded_io::ErrorType for Uart0 {
-    type Error = Infallible;
-}
-
-impl embedded_io::Read for Uart0 {
-    fn read(&mut self, buf: &mut [u8]) -> Result<usize, Infallible> {
-        let Some((first, rest)) = buf.split_first_mut() else {
-            return Ok(0);
-        };
-        *first = self.read_byte();
-        let mut count = 1;
-        for slot in rest {
-            let Some(byte) = self.try_read_byte() else {
-                break;
-            };
-            *slot = byte;
-            count += 1;
+impl PolledUart for Uart0 {
+    fn try_read_byte(&mut self) -> Option<u8> {
+        if !self.rx_ready() {
+            return None;
         }
-        Ok(count)
+        // Clear the event before reading RXD: reading it moves the next
+        // byte of the FIFO in, which raises the event again.
+        self.write_reg(EVENTS_RXDRDY, 0);
+        Some(self.read_reg(RXD) as u8)
     }
-}
 
-impl embedded_io::ReadReady for Uart0 {
-    fn read_ready(&mut self) -> Result<bool, Infallible> {
-        Ok(self.read_reg(EVENTS_RXDRDY) != 0)
-    }
-}
-
-impl embedded_io::Write for Uart0 {
-    fn write(&mut self, buf: &[u8]) -> Result<usize, Infallible> {
-        let Some((&first, rest)) = buf.split_first() else {
-            return Ok(0);
-        };
-        self.write_byte(first);
-        let mut count = 1;
-        for &byte in rest {
-            if !self.try_write_byte(byte) {
-                break;
-            }
-            count += 1;
+    fn try_write_byte(&mut self, byte: u8) -> bool {
+        if !self.tx_ready() {
+            return false;
         }
-        Ok(count)
+        self.write_reg(TXD, u32::from(byte));
+        self.sending = true;
+        true
     }
 
-    fn flush(&mut self) -> Result<(), Infallible> {
-        while !self.transmitter_free() {
-            core::hint::spin_loop();
+    fn rx_ready(&mut self) -> bool {
+        self.read_reg(EVENTS_RXDRDY) != 0
+    }
+
+    /// The last byte written has gone (`TXDRDY`), so `TXD` takes another.
+    fn tx_ready(&mut self) -> bool {
+        if self.sending && self.read_reg(EVENTS_TXDRDY) != 0 {
+            self.write_reg(EVENTS_TXDRDY, 0);
+            self.sending = false;
         }
-        Ok(())
+        !self.sending
     }
 }
 
-impl embedded_io::WriteReady for Uart0 {
-    fn write_ready(&mut self) -> Result<bool, Infallible> {
-        Ok(self.transmitter_free())
-    }
-}
+polled_uart_io!(Uart0);

@@ -7,7 +7,7 @@
 //! a byte that arrives while the buffer is full sets the RX overrun flag
 //! ([`Uart0::take_rx_overrun`]).
 
-use core::convert::Infallible;
+use crate::boards::polled::{polled_uart_io, PolledUart};
 use core::ptr;
 
 /// Base address of UART0 on `mps2-an386`.
@@ -36,18 +36,10 @@ pub const SYSCLK_HZ: u32 = super::CORE_CLOCK_HZ;
 pub const BAUD: u32 = 115_200;
 
 /// UART0, polled: 8 data bits, no parity, one stop bit (fixed in the CMSDK
-/// UART), [`BAUD`] baud. Implements the `embedded-io` traits:
-///
-/// - [`Read::read`](embedded_io::Read::read) blocks until one byte has
-///   arrived, then adds whatever else is already waiting, without blocking
-///   again;
-/// - [`Write::write`](embedded_io::Write::write) blocks until the first byte
-///   is queued, then queues more while the transmitter has room;
-/// - [`Write::flush`](embedded_io::Write::flush) waits until the transmit
-///   holding register is empty (the CMSDK UART shows no "shift register
-///   empty" status, so the last byte may still be on the wire).
-///
-/// None of them fails: the error type is [`Infallible`].
+/// UART), [`BAUD`] baud. The `embedded-io` traits are the QEMU boards'
+/// polled ones (`boards::polled`); `flush` waits until the transmit holding
+/// register is empty (the CMSDK UART shows no "shift register empty"
+/// status, so the last byte may still be on the wire).
 #[derive(Debug)]
 pub struct Uart0 {
     /// Only [`Board::take`](super::Board::take) makes one, so there is one
@@ -66,40 +58,6 @@ impl Uart0 {
         uart.write_reg(INTSTATUS, 0xF);
         uart.write_reg(CTRL, CTRL_TX_ENABLE | CTRL_RX_ENABLE);
         uart
-    }
-
-    /// The received byte, if one is waiting; never blocks.
-    pub fn try_read_byte(&mut self) -> Option<u8> {
-        if self.read_reg(STATE) & STATE_RX_FULL == 0 {
-            return None;
-        }
-        Some(self.read_reg(DATA) as u8)
-    }
-
-    /// Waits for a byte and returns it.
-    pub fn read_byte(&mut self) -> u8 {
-        loop {
-            if let Some(byte) = self.try_read_byte() {
-                return byte;
-            }
-            core::hint::spin_loop();
-        }
-    }
-
-    /// Queues `byte` if the transmitter has room; `false` if it was full.
-    pub fn try_write_byte(&mut self, byte: u8) -> bool {
-        if self.read_reg(STATE) & STATE_TX_FULL != 0 {
-            return false;
-        }
-        self.write_reg(DATA, u32::from(byte));
-        true
-    }
-
-    /// Waits until the transmitter has room, then queues `byte`.
-    pub fn write_byte(&mut self, byte: u8) {
-        while !self.try_write_byte(byte) {
-            core::hint::spin_loop();
-        }
     }
 
     /// Whether a received byte was lost since the last call (the buffer was
@@ -126,60 +84,32 @@ impl Uart0 {
     }
 }
 
-impl embedded_io::ErrorType for Uart0 {
-    type Error = Infallible;
-}
-
-impl embedded_io::Read for Uart0 {
-    fn read(&mut self, buf: &mut [u8]) -> Result<usize, Infallible> {
-        let Some((first, rest)) = buf.split_first_mut() else {
-            return Ok(0);
-        };
-        *first = self.read_byte();
-        let mut count = 1;
-        for slot in rest {
-            let Some(byte) = self.try_read_byte() else {
-                break;
-            };
-            *slot = byte;
-            count += 1;
+impl PolledUart for Uart0 {
+    fn try_read_byte(&mut self) -> Option<u8> {
+        if !self.rx_ready() {
+            return None;
         }
-        Ok(count)
+        Some(self.read_reg(DATA) as u8)
     }
-}
 
-impl embedded_io::ReadReady for Uart0 {
-    fn read_ready(&mut self) -> Result<bool, Infallible> {
-        Ok(self.read_reg(STATE) & STATE_RX_FULL != 0)
-    }
-}
-
-impl embedded_io::Write for Uart0 {
-    fn write(&mut self, buf: &[u8]) -> Result<usize, Infallible> {
-        let Some((&first, rest)) = buf.split_first() else {
-            return Ok(0);
-        };
-        self.write_byte(first);
-        let mut count = 1;
-        for &byte in rest {
-            if !self.try_write_byte(byte) {
-                break;
-            }
-            count += 1;
+    fn try_write_byte(&mut self, byte: u8) -> bool {
+        if !self.tx_ready() {
+            return false;
         }
-        Ok(count)
+        self.write_reg(DATA, u32::from(byte));
+        true
     }
 
-    fn flush(&mut self) -> Result<(), Infallible> {
-        while self.read_reg(STATE) & STATE_TX_FULL != 0 {
-            core::hint::spin_loop();
-        }
-        Ok(())
+    fn rx_ready(&mut self) -> bool {
+        self.read_reg(STATE) & STATE_RX_FULL != 0
+    }
+
+    /// The transmit holding register is empty (the CMSDK UART shows no
+    /// "shift register empty" status, so the last byte may still be on the
+    /// wire).
+    fn tx_ready(&mut self) -> bool {
+        self.read_reg(STATE) & STATE_TX_FULL == 0
     }
 }
 
-impl embedded_io::WriteReady for Uart0 {
-    fn write_ready(&mut self) -> Result<bool, Infallible> {
-        Ok(self.read_reg(STATE) & STATE_TX_FULL == 0)
-    }
-}
+polled_uart_io!(Uart0);
