@@ -10,8 +10,7 @@
 //! (`nrf51_soc.uart`) accepts from its chardev only what the FIFO has room
 //! for, so under QEMU nothing is lost as long as the guest keeps reading.
 
-use crate::boards::polled::{polled_uart_io, PolledUart};
-use core::ptr;
+use crate::boards::polled::{polled_uart_io, PolledUart, Registers};
 
 /// Base address of UART0 on the nRF51.
 const BASE: usize = 0x4000_2000;
@@ -45,6 +44,9 @@ const BAUDRATE_115200: u32 = 0x01D7_E000;
 /// byte: `TXD` takes the next only after `TXDRDY`.
 #[derive(Debug)]
 pub struct Uart0 {
+    /// UART0's registers; only [`Board::take`](super::Board::take) makes a
+    /// `Uart0`, so they have one owner.
+    registers: Registers,
     /// A byte was written to `TXD` and its `TXDRDY` not seen yet.
     sending: bool,
 }
@@ -53,44 +55,36 @@ impl Uart0 {
     /// Selects the pins, sets 115200 baud, clears stale events and errors, and
     /// starts the receiver and the transmitter.
     pub(super) fn new() -> Self {
-        let mut uart = Uart0 { sending: false };
-        uart.write_reg(ENABLE, 0);
-        uart.write_reg(PSELTXD, PIN_TXD);
-        uart.write_reg(PSELRXD, PIN_RXD);
-        uart.write_reg(BAUDRATE, BAUDRATE_115200);
-        uart.write_reg(CONFIG, 0);
-        uart.write_reg(EVENTS_RXDRDY, 0);
-        uart.write_reg(EVENTS_TXDRDY, 0);
-        uart.write_reg(EVENTS_ERROR, 0);
-        uart.write_reg(ERRORSRC, 0xF);
-        uart.write_reg(ENABLE, ENABLE_UART);
-        uart.write_reg(TASKS_STARTRX, 1);
-        uart.write_reg(TASKS_STARTTX, 1);
+        // SAFETY: UART0's block on the nRF51, and `Board::take` makes one
+        // Uart0 only.
+        let mut uart = Uart0 {
+            registers: unsafe { Registers::new(BASE) },
+            sending: false,
+        };
+        uart.registers.write(ENABLE, 0);
+        uart.registers.write(PSELTXD, PIN_TXD);
+        uart.registers.write(PSELRXD, PIN_RXD);
+        uart.registers.write(BAUDRATE, BAUDRATE_115200);
+        uart.registers.write(CONFIG, 0);
+        uart.registers.write(EVENTS_RXDRDY, 0);
+        uart.registers.write(EVENTS_TXDRDY, 0);
+        uart.registers.write(EVENTS_ERROR, 0);
+        uart.registers.write(ERRORSRC, 0xF);
+        uart.registers.write(ENABLE, ENABLE_UART);
+        uart.registers.write(TASKS_STARTRX, 1);
+        uart.registers.write(TASKS_STARTTX, 1);
         uart
     }
 
     /// Whether a received byte was lost since the last call (it arrived
     /// while the FIFO was full); clears the flag.
     pub fn take_rx_overrun(&mut self) -> bool {
-        let overrun = self.read_reg(ERRORSRC) & ERRORSRC_OVERRUN != 0;
+        let overrun = self.registers.read(ERRORSRC) & ERRORSRC_OVERRUN != 0;
         if overrun {
-            self.write_reg(ERRORSRC, ERRORSRC_OVERRUN);
-            self.write_reg(EVENTS_ERROR, 0);
+            self.registers.write(ERRORSRC, ERRORSRC_OVERRUN);
+            self.registers.write(EVENTS_ERROR, 0);
         }
         overrun
-    }
-
-    fn read_reg(&self, offset: usize) -> u32 {
-        // SAFETY: BASE + offset is one of UART0's word-aligned registers on
-        // the nRF51 (device memory, always mapped); reading it has no effect
-        // on Rust-visible memory, and `self` is the only owner of the block.
-        unsafe { ptr::read_volatile((BASE + offset) as *const u32) }
-    }
-
-    fn write_reg(&mut self, offset: usize, value: u32) {
-        // SAFETY: as in `read_reg`; writing a UART register changes only the
-        // peripheral, and `&mut self` makes this the only access in flight.
-        unsafe { ptr::write_volatile((BASE + offset) as *mut u32, value) }
     }
 }
 
@@ -101,27 +95,27 @@ impl PolledUart for Uart0 {
         }
         // Clear the event before reading RXD: reading it moves the next
         // byte of the FIFO in, which raises the event again.
-        self.write_reg(EVENTS_RXDRDY, 0);
-        Some(self.read_reg(RXD) as u8)
+        self.registers.write(EVENTS_RXDRDY, 0);
+        Some(self.registers.read(RXD) as u8)
     }
 
     fn try_write_byte(&mut self, byte: u8) -> bool {
         if !self.tx_ready() {
             return false;
         }
-        self.write_reg(TXD, u32::from(byte));
+        self.registers.write(TXD, u32::from(byte));
         self.sending = true;
         true
     }
 
     fn rx_ready(&mut self) -> bool {
-        self.read_reg(EVENTS_RXDRDY) != 0
+        self.registers.read(EVENTS_RXDRDY) != 0
     }
 
     /// The last byte written has gone (`TXDRDY`), so `TXD` takes another.
     fn tx_ready(&mut self) -> bool {
-        if self.sending && self.read_reg(EVENTS_TXDRDY) != 0 {
-            self.write_reg(EVENTS_TXDRDY, 0);
+        if self.sending && self.registers.read(EVENTS_TXDRDY) != 0 {
+            self.registers.write(EVENTS_TXDRDY, 0);
             self.sending = false;
         }
         !self.sending

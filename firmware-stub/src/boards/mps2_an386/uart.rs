@@ -7,8 +7,7 @@
 //! a byte that arrives while the buffer is full sets the RX overrun flag
 //! ([`Uart0::take_rx_overrun`]).
 
-use crate::boards::polled::{polled_uart_io, PolledUart};
-use core::ptr;
+use crate::boards::polled::{polled_uart_io, PolledUart, Registers};
 
 /// Base address of UART0 on `mps2-an386`.
 const BASE: usize = 0x4000_4000;
@@ -44,43 +43,34 @@ pub const BAUD: u32 = 115_200;
 pub struct Uart0 {
     /// Only [`Board::take`](super::Board::take) makes one, so there is one
     /// owner of the registers.
-    _owned: (),
+    registers: Registers,
 }
 
 impl Uart0 {
     /// Sets the divider for [`BAUD`], clears stale status and enables the
     /// transmitter and the receiver, interrupts off.
     pub(super) fn new() -> Self {
-        let mut uart = Uart0 { _owned: () };
-        uart.write_reg(CTRL, 0);
-        uart.write_reg(BAUDDIV, SYSCLK_HZ / BAUD);
-        uart.write_reg(STATE, 0b1100); // clear both overrun flags
-        uart.write_reg(INTSTATUS, 0xF);
-        uart.write_reg(CTRL, CTRL_TX_ENABLE | CTRL_RX_ENABLE);
+        // SAFETY: UART0's block on mps2-an386, and `Board::take` makes one
+        // Uart0 only.
+        let mut uart = Uart0 {
+            registers: unsafe { Registers::new(BASE) },
+        };
+        uart.registers.write(CTRL, 0);
+        uart.registers.write(BAUDDIV, SYSCLK_HZ / BAUD);
+        uart.registers.write(STATE, 0b1100); // clear both overrun flags
+        uart.registers.write(INTSTATUS, 0xF);
+        uart.registers.write(CTRL, CTRL_TX_ENABLE | CTRL_RX_ENABLE);
         uart
     }
 
     /// Whether a received byte was lost since the last call (the buffer was
     /// still full when the next one arrived); clears the flag.
     pub fn take_rx_overrun(&mut self) -> bool {
-        let overrun = self.read_reg(STATE) & STATE_RX_OVERRUN != 0;
+        let overrun = self.registers.read(STATE) & STATE_RX_OVERRUN != 0;
         if overrun {
-            self.write_reg(STATE, STATE_RX_OVERRUN);
+            self.registers.write(STATE, STATE_RX_OVERRUN);
         }
         overrun
-    }
-
-    fn read_reg(&self, offset: usize) -> u32 {
-        // SAFETY: BASE + offset is one of UART0's word-aligned registers on
-        // mps2-an386 (device memory, always mapped); reading it has no effect
-        // on Rust-visible memory, and `self` is the only owner of the block.
-        unsafe { ptr::read_volatile((BASE + offset) as *const u32) }
-    }
-
-    fn write_reg(&mut self, offset: usize, value: u32) {
-        // SAFETY: as in `read_reg`; writing a UART register changes only the
-        // peripheral, and `&mut self` makes this the only access in flight.
-        unsafe { ptr::write_volatile((BASE + offset) as *mut u32, value) }
     }
 }
 
@@ -89,26 +79,26 @@ impl PolledUart for Uart0 {
         if !self.rx_ready() {
             return None;
         }
-        Some(self.read_reg(DATA) as u8)
+        Some(self.registers.read(DATA) as u8)
     }
 
     fn try_write_byte(&mut self, byte: u8) -> bool {
         if !self.tx_ready() {
             return false;
         }
-        self.write_reg(DATA, u32::from(byte));
+        self.registers.write(DATA, u32::from(byte));
         true
     }
 
     fn rx_ready(&mut self) -> bool {
-        self.read_reg(STATE) & STATE_RX_FULL != 0
+        self.registers.read(STATE) & STATE_RX_FULL != 0
     }
 
     /// The transmit holding register is empty (the CMSDK UART shows no
     /// "shift register empty" status, so the last byte may still be on the
     /// wire).
     fn tx_ready(&mut self) -> bool {
-        self.read_reg(STATE) & STATE_TX_FULL == 0
+        self.registers.read(STATE) & STATE_TX_FULL == 0
     }
 }
 
