@@ -14,7 +14,8 @@
 //! hierarchy, on boards with the RAM for it ([`HIERARCHY_FITS`]): on the
 //! micro:bit the hierarchy's 11.7 KB fit the 16 KB of RAM next to the
 //! self-test system, but building it (`Hierarchy::new` returns it by value)
-//! takes a stack frame of about 21 KB.
+//! takes a stack frame of about 21 KB. (The link program builds its
+//! hierarchy in place, `lcs_nostd::protocol::DeviceSlot`, and runs there.)
 
 mod hierarchy;
 

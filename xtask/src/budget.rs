@@ -19,8 +19,9 @@ pub const BUDGET_FILE: &str = "xtask/cycle-budget.toml";
 pub const FIGURES: [&str; 4] = ["hierarchy-learn", "hierarchy-exploit", "learn", "exploit"];
 
 /// The cores a budget holds, each measured as `I16F16` on mps2-an386 (the
-/// hierarchy does not fit the micro:bit's RAM; the thumbv6m code runs there
-/// too, and QEMU counts the same instructions).
+/// measure program's hierarchy, built by value, does not fit the
+/// micro:bit's RAM, though the link firmware's does; the thumbv6m code runs
+/// on mps2-an386 too, and QEMU counts the same instructions).
 pub const CORES: [(&str, &str); 2] = [("m4f", M4F), ("m0", M0)];
 
 /// The recorded budget.

@@ -286,7 +286,8 @@ pub struct MeasureRun {
 }
 
 /// The measure runs: the M4F on mps2-an386; the M0 on the micro:bit, and
-/// (the hierarchy does not fit the micro:bit's RAM) the same thumbv6m code
+/// (the measure program's hierarchy, built by value, does not fit the
+/// micro:bit's RAM; the link firmware's does) the same thumbv6m code
 /// on mps2-an386, where a Cortex-M4 runs the v6m instruction set and QEMU
 /// counts the same instructions (single-system figures agree within ~2 %).
 pub fn measure_runs(m0: bool) -> Vec<MeasureRun> {

@@ -642,8 +642,9 @@ pub const COLUMNS: &str = "
   64-classifier system's learning step (no GA); mean instructions (cargo xtask target-cost).
 - M0 (Cortex-M0, thumbv6m, soft float): one 64-classifier system's learning step on QEMU
   microbit; the hierarchy's learning cycle from the same thumbv6m code run on mps2-an386,
-  since the hierarchy does not fit the micro:bit's 16 KB of RAM (QEMU counts the same
-  instructions; single-system figures of the two runs agree within about 2 %).
+  since the measure program, which builds the hierarchy by value next to that system, does
+  not fit the micro:bit's 16 KB of RAM (the link firmware, built in place, does; QEMU counts
+  the same instructions; single-system figures of the two runs agree within about 2 %).
 - flash: text + data of the release link firmware.
 ";
 
