@@ -19,6 +19,7 @@ pub mod params;
 pub mod protocol;
 pub mod rng;
 pub mod robot;
+pub mod storage;
 pub mod strength;
 pub mod system;
 

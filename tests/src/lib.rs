@@ -8,8 +8,8 @@ use lcs_nostd::protocol::{
     encode, Decoder, Device, DeviceInfo, Envelope, FrameError, ProtocolError, Request, Response,
     MAX_FRAME, PROTOCOL_VERSION, UNKNOWN_SEQ,
 };
-use lcs_nostd::robot::{Direction, Percept, Trace, NODES};
-use lcs_nostd::{Strength, Xoshiro128};
+use lcs_nostd::robot::{Controller, Direction, Hierarchy, Node, Percept, Plan, Trace, NODES};
+use lcs_nostd::{Strength, Xoshiro128, I16F16};
 use std::io::Write;
 use std::path::Path;
 use std::sync::{Arc, Mutex};
@@ -48,6 +48,33 @@ pub fn trace_of(response: Response) -> Trace {
     match response {
         Response::Trace(t) => t,
         other => panic!("expected a trace, got {other:?}"),
+    }
+}
+
+/// Drives `link` and a local hierarchy through the same `cycles` learning
+/// cycles of every node (percepts from `seed`, an episode ending every
+/// seventh cycle): their traces must agree.
+pub fn lockstep<T: Transport>(
+    link: &mut Link<T>,
+    local: &mut Hierarchy<I16F16>,
+    cycles: usize,
+    seed: u64,
+) {
+    let mut next = percepts(seed);
+    let plan = Plan::learning(&Node::ALL);
+    link.request(Request::SetPlan(plan)).unwrap();
+    for cycle in 0..cycles {
+        let percept = next();
+        let remote = trace_of(link.request(Request::Step(percept)).unwrap());
+        let here = local.decide(&percept, &plan).unwrap();
+        assert_eq!(remote, here, "cycle {cycle}");
+        let rewards = rewards_of(&here, &percept);
+        link.request(Request::Settle { rewards }).unwrap();
+        local.settle(&rewards_in(&rewards));
+        if cycle % 7 == 6 {
+            link.request(Request::EndEpisode).unwrap();
+            local.end_episode();
+        }
     }
 }
 

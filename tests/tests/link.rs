@@ -5,13 +5,13 @@
 use host_sim::link::{InProcess, Link, LinkError, Transport};
 use host_sim::train::robot::robot_params;
 use integration_tests::{
-    check_faults, faults, frame, percepts, rewards_in, rewards_of, trace_of, Raw,
+    check_faults, faults, frame, lockstep, percepts, rewards_of, trace_of, Raw,
 };
 use lcs_nostd::protocol::{
     Decoder, Device, Envelope, FrameError, ProtocolError, Request, Response, MAX_FRAME,
     PROTOCOL_VERSION, UNKNOWN_SEQ,
 };
-use lcs_nostd::robot::{Controller, Direction, Hierarchy, Inputs, Node, Percept, Plan, NODES};
+use lcs_nostd::robot::{Direction, Hierarchy, Inputs, Node, Percept, Plan, NODES};
 use lcs_nostd::{Xoshiro128, I16F16};
 use std::time::Duration;
 
@@ -19,31 +19,6 @@ type Robot = Device<I16F16>;
 
 fn device(seed: u64) -> Robot {
     Device::new(robot_params(), seed, "test").unwrap()
-}
-
-/// Drives `link` and a local hierarchy through the same cycles.
-fn lockstep<T: Transport>(
-    link: &mut Link<T>,
-    local: &mut Hierarchy<I16F16>,
-    cycles: usize,
-    seed: u64,
-) {
-    let mut next = percepts(seed);
-    let plan = Plan::learning(&Node::ALL);
-    link.request(Request::SetPlan(plan)).unwrap();
-    for cycle in 0..cycles {
-        let percept = next();
-        let remote = trace_of(link.request(Request::Step(percept)).unwrap());
-        let here = local.decide(&percept, &plan).unwrap();
-        assert_eq!(remote, here, "cycle {cycle}");
-        let rewards = rewards_of(&here, &percept);
-        link.request(Request::Settle { rewards }).unwrap();
-        local.settle(&rewards_in(&rewards));
-        if cycle % 7 == 6 {
-            link.request(Request::EndEpisode).unwrap();
-            local.end_episode();
-        }
-    }
 }
 
 #[test]

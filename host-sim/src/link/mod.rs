@@ -22,6 +22,7 @@ use lcs_nostd::protocol::{
     Response, CHUNK, MAX_FRAME, PROTOCOL_VERSION,
 };
 use lcs_nostd::robot::{Node, RULES_PER_SYSTEM};
+use lcs_nostd::storage::{NoStorage, Persist};
 use lcs_nostd::Strength;
 use std::collections::VecDeque;
 use std::io::{Read, Write};
@@ -39,17 +40,32 @@ pub trait Transport {
 
 /// The device in this process, reached through its byte interface, so the
 /// serial path is exercised even without a target; of the robot's
-/// capacities by default, as [`Device`].
-pub struct InProcess<S: Strength, const N: usize = RULES_PER_SYSTEM> {
+/// capacities by default, as [`Device`], and keeping its rules in `P`
+/// (none by default).
+pub struct InProcess<S: Strength, const N: usize = RULES_PER_SYSTEM, P = NoStorage> {
     device: Device<S, N>,
+    store: P,
+    autosave: u32,
     pending: VecDeque<u8>,
 }
 
 impl<S: Strength, const N: usize> InProcess<S, N> {
-    /// Wraps `device`.
+    /// Wraps `device`, which has no storage.
     pub fn new(device: Device<S, N>) -> Self {
+        Self::with_store(device, NoStorage, 0)
+    }
+}
+
+impl<S: Strength, const N: usize, P: Persist> InProcess<S, N, P> {
+    /// Wraps `device` keeping its rules in `store` and, as the link
+    /// firmware does, saving after the bytes that bring its learning
+    /// settles since the last save to `autosave` ([`Device::autosave`]; 0:
+    /// never; a failed save is not reported).
+    pub fn with_store(device: Device<S, N>, store: P, autosave: u32) -> Self {
         Self {
             device,
+            store,
+            autosave,
             pending: VecDeque::new(),
         }
     }
@@ -58,12 +74,23 @@ impl<S: Strength, const N: usize> InProcess<S, N> {
     pub fn device(&self) -> &Device<S, N> {
         &self.device
     }
+
+    /// The device and its store, taken back (a test's power-off).
+    pub fn into_parts(self) -> (Device<S, N>, P) {
+        (self.device, self.store)
+    }
 }
 
-impl<S: Strength, const N: usize> Transport for InProcess<S, N> {
+impl<S: Strength, const N: usize, P: Persist> Transport for InProcess<S, N, P> {
     fn send(&mut self, bytes: &[u8]) -> std::io::Result<()> {
         let pending = &mut self.pending;
-        self.device.receive(bytes, |reply| pending.extend(reply));
+        self.device.receive_observed(
+            bytes,
+            &mut self.store,
+            |reply| pending.extend(reply),
+            |_| {},
+        );
+        let _ = self.device.autosave(self.autosave, &mut self.store);
         Ok(())
     }
 
@@ -288,6 +315,28 @@ impl<T: Transport> Link<T> {
     /// The transport, for inspection.
     pub fn transport(&mut self) -> &mut T {
         &mut self.transport
+    }
+
+    /// The transport, taken back.
+    pub fn into_transport(self) -> T {
+        self.transport
+    }
+
+    /// Has the device write its rules to its flash as the newest copy.
+    pub fn save_rules(&mut self) -> Result<(), LinkError> {
+        match self.request(Request::SaveRules)? {
+            Response::Saved => Ok(()),
+            other => Err(LinkError::Unexpected(Box::new(other))),
+        }
+    }
+
+    /// Has the device restore the newest copy in its flash; `false` when it
+    /// holds none (the rules are then unchanged).
+    pub fn load_rules(&mut self) -> Result<bool, LinkError> {
+        match self.request(Request::LoadRules)? {
+            Response::Loaded { found } => Ok(found),
+            other => Err(LinkError::Unexpected(Box::new(other))),
+        }
     }
 
     /// Opens the session and returns what the device reports.

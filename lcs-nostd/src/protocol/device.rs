@@ -17,14 +17,27 @@
 //! device.receive(hello, |frame| replies.feed::<Response>(frame, |r| answer = Some(r)));
 //! assert!(matches!(answer, Some(Ok(Envelope { seq: 0, body: Response::Hello(_) }))));
 //! ```
+//!
+//! A device keeps its rules across power loss in a [`Persist`] store that
+//! its firmware lends it (a [`RuleStore`](crate::storage::RuleStore) on the
+//! board's flash, apart from the device so that the device's static stays
+//! all zero bytes): [`Device::load_rules`] restores the newest copy (at
+//! boot), [`Request::SaveRules`] and [`Request::LoadRules`] save and
+//! restore on request ([`Device::receive_observed`]), and
+//! [`Device::autosave`] saves every so many learning settles. Both pass
+//! the rules one node at a time through the device's transfer buffer.
+//! [`Device::receive`] lends [`NoStorage`], which refuses both requests
+//! with [`StoreError::NoStorage`](crate::storage::StoreError::NoStorage).
 
 use super::frame::{encode, Decoder, Envelope, FrameError, MAX_FRAME};
 use super::message::{DeviceInfo, ProtocolError, Request, Response, CHUNK, PROTOCOL_VERSION};
 use super::seq::next_seq;
 pub use super::seq::UNKNOWN_SEQ;
+use super::stored::StoredRules;
 use crate::error::Error;
 use crate::params::Params;
 use crate::robot::{Controller, Hierarchy, Inputs, Node, Plan, NODES, RULES_PER_SYSTEM};
+use crate::storage::{NoStorage, Persist};
 use crate::strength::Strength;
 
 /// The most postcard bytes one classifier takes: three ternaries of two
@@ -71,9 +84,14 @@ struct Core<S: Strength, const N: usize> {
     robot: Hierarchy<S, N, N, N, N, N>,
     params: Params,
     inputs: Inputs,
+    /// The last seed given, to rebuild for other inputs on a load.
+    seed: u64,
     plan: Plan,
     next_seq: Option<u16>,
     transfer: Transfer,
+    /// Learning settles since the last save.
+    unsaved: u32,
+    /// One node's rule base: a download, an upload, a save or a load.
     buffer: [u8; SNAPSHOT_BYTES],
     /// `None` only while vacant ([`DeviceSlot`]), so that it is all zero bytes.
     build: Option<&'static str>,
@@ -113,9 +131,11 @@ impl<S: Strength, const N: usize> DeviceSlot<S, N> {
                     robot: Hierarchy::vacant(),
                     params: Params::VACANT,
                     inputs: Inputs::Needed,
+                    seed: 0,
                     plan: Plan::FROZEN,
                     next_seq: None,
                     transfer: Transfer::Idle,
+                    unsaved: 0,
                     buffer: [0; SNAPSHOT_BYTES],
                     build: None,
                 },
@@ -143,14 +163,18 @@ impl<S: Strength, const N: usize> DeviceSlot<S, N> {
             robot: _,
             params: old_params,
             inputs: old_inputs,
+            seed: old_seed,
             plan,
             next_seq,
             transfer,
+            unsaved,
             buffer: _,
             build: old_build,
         } = core;
         *old_params = params;
         *old_inputs = inputs;
+        *old_seed = seed;
+        *unsaved = 0;
         *plan = Plan::FROZEN;
         *next_seq = None;
         *transfer = Transfer::Idle;
@@ -186,6 +210,7 @@ impl<S: Strength, const N: usize> core::fmt::Debug for Device<S, N> {
             .field("plan", &core.plan)
             .field("next_seq", &core.next_seq)
             .field("transfer", &core.transfer)
+            .field("unsaved", &core.unsaved)
             .finish_non_exhaustive()
     }
 }
@@ -210,22 +235,29 @@ impl<S: Strength, const N: usize> Device<S, N> {
         &self.core.robot
     }
 
-    /// Feeds received bytes; `send` gets each response frame.
-    pub fn receive(&mut self, input: &[u8], send: impl FnMut(&[u8])) {
-        self.receive_observed(input, send, |_| {});
+    /// Learning settles since the last save (or its attempt).
+    pub fn unsaved(&self) -> u32 {
+        self.core.unsaved
     }
 
-    /// [`Device::receive`], and `observe` sees each response before it is
-    /// sent (for a firmware's log).
+    /// Feeds received bytes; `send` gets each response frame. The device
+    /// has no storage here: `SaveRules` and `LoadRules` are refused.
+    pub fn receive(&mut self, input: &[u8], send: impl FnMut(&[u8])) {
+        self.receive_observed(input, &mut NoStorage, send, |_| {});
+    }
+
+    /// [`Device::receive`] keeping the rules in `store`, and `observe`
+    /// sees each response before it is sent (for a firmware's log).
     pub fn receive_observed(
         &mut self,
         input: &[u8],
+        store: &mut dyn Persist,
         mut send: impl FnMut(&[u8]),
         mut observe: impl FnMut(&Envelope<Response>),
     ) {
         let core = &mut self.core;
         self.decoder.feed::<Request>(input, |frame| {
-            let reply = core.answer(frame);
+            let reply = core.answer(frame, store);
             observe(&reply);
             let mut buf = [0u8; MAX_FRAME];
             // Every response fits a frame; if one ever did not, say so instead.
@@ -241,10 +273,51 @@ impl<S: Strength, const N: usize> Device<S, N> {
             }
         });
     }
+
+    /// Writes the five rule bases to `store` as its newest copy, one node
+    /// at a time through the transfer buffer (a transfer under way ends).
+    ///
+    /// # Errors
+    ///
+    /// [`ProtocolError::Storage`] with the store's refusal; the previous
+    /// copy then stays the newest.
+    pub fn save_rules(&mut self, store: &mut dyn Persist) -> Result<(), ProtocolError> {
+        self.core.save_rules(store)
+    }
+
+    /// Restores `store`'s newest copy, every node or none, rebuilding the
+    /// hierarchy for the inputs its rules were made for; `false` when the
+    /// store holds none. A firmware calls it at boot. A transfer under way
+    /// ends.
+    ///
+    /// # Errors
+    ///
+    /// [`ProtocolError::Storage`] with the store's refusal; the rules are
+    /// then unchanged, or fresh (as [`Request::Reset`] makes them) if the
+    /// flash failed between checking the copy and restoring it.
+    pub fn load_rules(&mut self, store: &mut dyn Persist) -> Result<bool, ProtocolError> {
+        self.core.load_rules(store)
+    }
+
+    /// Saves to `store` when at least `period` learning settles happened
+    /// since the last save (`period` 0: never), and says how it went;
+    /// `None` when it was not time. A failed save waits for another
+    /// `period` settles.
+    pub fn autosave(
+        &mut self,
+        period: u32,
+        store: &mut dyn Persist,
+    ) -> Option<Result<(), ProtocolError>> {
+        (period > 0 && self.core.unsaved >= period).then(|| self.save_rules(store))
+    }
 }
 
 impl<S: Strength, const N: usize> Core<S, N> {
-    fn answer(&mut self, frame: Result<Envelope<Request>, FrameError>) -> Envelope<Response> {
+    fn answer(
+        &mut self,
+        frame: Result<Envelope<Request>, FrameError>,
+        store: &mut dyn Persist,
+    ) -> Envelope<Response> {
         let refuse = |seq, e| Envelope {
             seq,
             body: Response::Error(e),
@@ -282,7 +355,7 @@ impl<S: Strength, const N: usize> Core<S, N> {
             }
             Some(_) => {}
         }
-        let body = match self.handle(request.body) {
+        let body = match self.handle(request.body, store) {
             Ok(body) => {
                 self.next_seq = Some(next_seq(seq));
                 body
@@ -326,12 +399,17 @@ impl<S: Strength, const N: usize> Core<S, N> {
             .map_err(ProtocolError::Engine)?;
         self.params = params;
         self.inputs = inputs;
+        self.seed = seed;
         self.plan = Plan::FROZEN;
         self.transfer = Transfer::Idle;
         Ok(Response::Done)
     }
 
-    fn handle(&mut self, request: Request) -> Result<Response, ProtocolError> {
+    fn handle(
+        &mut self,
+        request: Request,
+        store: &mut dyn Persist,
+    ) -> Result<Response, ProtocolError> {
         let engine = ProtocolError::Engine;
         Ok(match request {
             Request::Hello { .. } => unreachable_hello(),
@@ -343,6 +421,7 @@ impl<S: Strength, const N: usize> Core<S, N> {
             } => self.rebuild(params, seed, inputs)?,
             Request::Reseed { seed } => {
                 self.robot.reseed(seed);
+                self.seed = seed;
                 Response::Done
             }
             Request::SetPlan(plan) => {
@@ -354,6 +433,9 @@ impl<S: Strength, const N: usize> Core<S, N> {
             }
             Request::Settle { rewards } => {
                 self.robot.settle(&rewards.map(S::from_f32));
+                if self.plan.learning.contains(&true) {
+                    self.unsaved = self.unsaved.saturating_add(1);
+                }
                 Response::Done
             }
             Request::EndEpisode => {
@@ -366,7 +448,48 @@ impl<S: Strength, const N: usize> Core<S, N> {
             Request::RestoreBegin { node, len, crc } => self.restore_begin(node, len, crc)?,
             Request::RestoreChunk { index, data } => self.restore_chunk(index, data)?,
             Request::RestoreCommit => self.restore_commit()?,
+            Request::SaveRules => {
+                self.save_rules(store)?;
+                Response::Saved
+            }
+            Request::LoadRules => Response::Loaded {
+                found: self.load_rules(store)?,
+            },
         })
+    }
+
+    fn save_rules(&mut self, store: &mut dyn Persist) -> Result<(), ProtocolError> {
+        self.unsaved = 0;
+        self.transfer = Transfer::Idle;
+        let rules = StoredRules::new(&mut self.robot, self.params, self.seed);
+        store
+            .save(&rules, &mut self.buffer)
+            .map_err(ProtocolError::Storage)
+    }
+
+    fn load_rules(&mut self, store: &mut dyn Persist) -> Result<bool, ProtocolError> {
+        self.transfer = Transfer::Idle;
+        let mut rules = StoredRules::new(&mut self.robot, self.params, self.seed);
+        let loaded = store.load(&mut rules, &mut self.buffer);
+        let (restored, inputs) = (rules.restored, rules.inputs);
+        match loaded {
+            Ok(found) => {
+                if let (true, Some(inputs)) = (found, inputs) {
+                    self.inputs = inputs;
+                    self.unsaved = 0;
+                }
+                Ok(found)
+            }
+            Err(error) => {
+                if restored {
+                    // Part of a copy is no state to run: fresh rules instead.
+                    self.robot
+                        .reset(self.params, self.seed, self.inputs)
+                        .map_err(ProtocolError::Engine)?;
+                }
+                Err(ProtocolError::Storage(error))
+            }
+        }
     }
 
     /// Starts a download of `node`'s rule base into the buffer.

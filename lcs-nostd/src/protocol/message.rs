@@ -12,8 +12,10 @@ use serde::{Deserialize, Serialize};
 /// [`Error::Encode`](crate::Error::Encode) can arrive in
 /// [`ProtocolError::Engine`]. Version 6: [`CHUNK`] is 64 bytes (was 128),
 /// so that requests and responses, passed by value through the device's
-/// layers, fit a Cortex-M0's stack.
-pub const PROTOCOL_VERSION: u16 = 6;
+/// layers, fit a Cortex-M0's stack. Version 7: [`Request::SaveRules`] and
+/// [`Request::LoadRules`] keep the rules in the device's flash, refused with
+/// [`ProtocolError::Storage`].
+pub const PROTOCOL_VERSION: u16 = 7;
 
 /// Snapshot bytes per chunk.
 pub const CHUNK: usize = 64;
@@ -92,6 +94,15 @@ pub enum Request {
     },
     /// Checks the upload and swaps it in; the old rules stay on any error.
     RestoreCommit,
+    /// Writes the five rule bases to the device's flash as a new copy
+    /// (answered [`Response::Saved`]); the previous copy stays until this
+    /// one is whole. A download or upload under way is ended: the copy
+    /// passes through the transfer buffer.
+    SaveRules,
+    /// Restores the newest whole copy from the device's flash, as at boot
+    /// (answered [`Response::Loaded`]), every node or none; the rules stay
+    /// on any error. A transfer under way is ended, as for a save.
+    LoadRules,
 }
 
 /// What the device answers.
@@ -124,6 +135,14 @@ pub enum Response {
     },
     /// The request was refused; the device's state is unchanged.
     Error(ProtocolError),
+    /// The rules are in the device's flash.
+    Saved,
+    /// The newest copy in the device's flash is running (`found`), or the
+    /// flash holds none and the rules are unchanged.
+    Loaded {
+        /// Whether there was a copy to restore.
+        found: bool,
+    },
 }
 
 /// What the device reports about itself.
@@ -172,4 +191,7 @@ pub enum ProtocolError {
     Engine(crate::Error),
     /// A restore chunk without bytes.
     EmptyChunk,
+    /// The device could not save or load its rules: it has no storage, the
+    /// flash failed, or the saved copy is not for this firmware.
+    Storage(crate::storage::StoreError),
 }

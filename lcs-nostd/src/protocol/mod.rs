@@ -12,6 +12,7 @@ pub mod device;
 pub mod frame;
 pub mod message;
 pub mod seq;
+mod stored;
 
 pub use checksum::{crc32, Crc32};
 pub use device::{Device, DeviceSlot, SNAPSHOT_BYTES};

@@ -1,0 +1,85 @@
+//! The device's rules as a store saves and restores them, one node at a
+//! time ([`NodeRules`]).
+
+use crate::classifier::EncodedRules;
+use crate::params::Params;
+use crate::robot::{wiring, Hierarchy, Inputs, Node, NODES};
+use crate::storage::{Layout, NodeRules, StoreError};
+use crate::strength::Strength;
+
+/// A hierarchy lent to a store, with what a restore for other inputs
+/// rebuilds it from.
+pub(super) struct StoredRules<'a, S: Strength, const N: usize> {
+    robot: &'a mut Hierarchy<S, N, N, N, N, N>,
+    params: Params,
+    seed: u64,
+    /// What level 1 of the copy reads, once its first node is checked.
+    pub(super) inputs: Option<Inputs>,
+    /// Whether a node was restored: the hierarchy is then the copy's, in
+    /// part if the load failed.
+    pub(super) restored: bool,
+}
+
+impl<'a, S: Strength, const N: usize> StoredRules<'a, S, N> {
+    /// `robot`, nothing checked or restored yet.
+    pub(super) fn new(
+        robot: &'a mut Hierarchy<S, N, N, N, N, N>,
+        params: Params,
+        seed: u64,
+    ) -> Self {
+        Self {
+            robot,
+            params,
+            seed,
+            inputs: None,
+            restored: false,
+        }
+    }
+}
+
+impl<S: Strength, const N: usize> NodeRules for StoredRules<'_, S, N> {
+    fn layout(&self) -> Layout {
+        Layout::of::<S>([N; NODES])
+    }
+
+    fn snapshot(&self, node: Node, buf: &mut [u8]) -> Result<usize, StoreError> {
+        self.robot
+            .snapshot_node(node, buf)
+            .map_err(|_| StoreError::TooLarge)
+    }
+
+    fn check(&mut self, node: Node, bytes: &[u8]) -> Result<(), StoreError> {
+        let rules = EncodedRules::<S>::parse::<N>(bytes).map_err(|_| StoreError::Decode)?;
+        rules.validate().map_err(|_| StoreError::Decode)?;
+        // The first node tells the inputs its rules were made for; every
+        // node must then have the shape those inputs give it.
+        let inputs = match self.inputs {
+            Some(inputs) => inputs,
+            None => [Inputs::Needed, Inputs::Full]
+                .into_iter()
+                .find(|&inputs| {
+                    wiring::shapes(inputs).is_ok_and(|s| s[node as usize] == rules.shape())
+                })
+                .ok_or(StoreError::Decode)?,
+        };
+        let shapes = wiring::shapes(inputs).map_err(|_| StoreError::Decode)?;
+        if shapes[node as usize] != rules.shape() {
+            return Err(StoreError::Decode);
+        }
+        self.inputs = Some(inputs);
+        Ok(())
+    }
+
+    fn restore(&mut self, node: Node, bytes: &[u8]) -> Result<(), StoreError> {
+        let inputs = self.inputs.ok_or(StoreError::Decode)?;
+        if !self.restored && inputs != self.robot.inputs() {
+            self.robot
+                .reset(self.params, self.seed, inputs)
+                .map_err(|_| StoreError::Decode)?;
+        }
+        self.restored = true;
+        self.robot
+            .restore_node(node, bytes)
+            .map_err(|_| StoreError::Decode)
+    }
+}
