@@ -11,7 +11,10 @@
 //!   and of cycles of the robot hierarchy ([`measure`], `cargo xtask measure`);
 //! - `uart-echo`: echoes UART0 until byte 0x04 (`cargo xtask uart-echo-check`);
 //! - `fault`: reads an invalid address, so the HardFault handler reports it
-//!   and ends the run with failure (`cargo xtask fault-check`).
+//!   and ends the run with failure (`cargo xtask fault-check`);
+//! - `storage-check`: saves a small device's rules to the board's flash
+//!   ([`flash`]), loads them back, wraps the region, reboots the store and
+//!   cuts the power at every step of a save (`cargo xtask storage-check`).
 //!
 //! Run one under QEMU with `cargo xtask run <program>`, or on a micro:bit v2
 //! with `cargo xtask flash <program>` (probe-rs; README, "The thumb target").
@@ -36,6 +39,7 @@
 #![no_std]
 
 pub mod console;
+pub mod flash;
 
 // For `console_handlers!`, expanded in the programs.
 #[doc(hidden)]

@@ -17,6 +17,7 @@ use lcs_nostd::protocol::{
     Device, DeviceInfo, Envelope, ProtocolError, Request, Response, PROTOCOL_VERSION,
 };
 use lcs_nostd::robot::{Direction, Node, Percept, Plan};
+use lcs_nostd::storage::StoreError;
 use lcs_nostd::{Strength, Xoshiro128, I16F16};
 use std::time::{Duration, Instant};
 
@@ -106,7 +107,8 @@ fn firmware_matches_in_process_i16f16() {
 }
 
 /// The whole hierarchy on a Cortex-M0 with 16 KiB of RAM: learning in
-/// lockstep, restored rules, every fault; then at least a tenth of its
+/// lockstep, restored rules, every fault, a save and a load refused (it
+/// keeps no rules); then at least a tenth of its
 /// stack was never touched (the firmware reports its high-water mark).
 #[test]
 #[ignore = "needs QEMU and the firmware: scripts/test-all runs it"]
@@ -116,6 +118,19 @@ fn the_cortex_m0_on_the_microbit_matches_in_process_with_stack_to_spare() {
     lockstep::<I16F16>(&mut qemu, "i16f16", 5000);
     restored_rules_behave_the_same(&mut qemu);
     every_fault_is_answered_and_the_state_kept(&mut qemu);
+    // The link keeps no rules on this board (no stack for the store).
+    let refused = |r: &Result<(), LinkError>| {
+        matches!(
+            r,
+            Err(LinkError::Refused(ProtocolError::Storage(
+                StoreError::NoStorage
+            )))
+        )
+    };
+    qemu.link.hello().unwrap();
+    let saved = qemu.link.save_rules();
+    assert!(refused(&saved), "{saved:?}");
+    assert!(refused(&qemu.link.load_rules().map(|_| ())));
     qemu.link.hello().unwrap();
     drop(qemu);
     let log = log.text();
@@ -271,6 +286,46 @@ fn restored_rules_behave_the_same(qemu: &mut Qemu) {
         "{refused:?}"
     );
     assert_eq!(qemu.link.download(Node::Avoid).unwrap(), before);
+}
+
+#[test]
+#[ignore = "needs QEMU and the firmware: scripts/test-all runs it"]
+fn the_firmware_saves_its_rules_to_its_flash_and_loads_them_back() {
+    // On mps2-an386 the flash is RAM: it lasts the boot, which is enough
+    // to run the store's code on the target.
+    saved_rules_load_back(&mut Qemu::start("i16f16"));
+}
+
+/// A fresh boot holds no copy; learned rules saved, changed, reset and
+/// loaded back are the saved ones, node for node.
+fn saved_rules_load_back(qemu: &mut Qemu) {
+    qemu.link.hello().unwrap();
+    qemu.link.request(Request::Reset { seed: 1 }).unwrap();
+    assert!(!qemu.link.load_rules().unwrap(), "a fresh boot has no copy");
+    let learn = |link: &mut Link<host_sim::link::qemu::Qemu>, seed, cycles| {
+        link.request(Request::SetPlan(Plan::learning(&Node::ALL)))
+            .unwrap();
+        let mut next = percepts(seed);
+        for _ in 0..cycles {
+            let p = next();
+            let t = trace_of(link.request(Request::Step(p)).unwrap());
+            let rewards = rewards_of(&t, &p);
+            link.request(Request::Settle { rewards }).unwrap();
+        }
+    };
+    learn(&mut qemu.link, 31, 600);
+    qemu.link.save_rules().unwrap();
+    let saved: Vec<Vec<u8>> = Node::ALL
+        .iter()
+        .map(|&node| qemu.link.download(node).unwrap())
+        .collect();
+    learn(&mut qemu.link, 32, 300);
+    qemu.link.request(Request::Reset { seed: 3 }).unwrap();
+    assert_ne!(qemu.link.download(Node::Chase).unwrap(), saved[0]);
+    assert!(qemu.link.load_rules().unwrap());
+    for (node, bytes) in Node::ALL.iter().zip(&saved) {
+        assert_eq!(&qemu.link.download(*node).unwrap(), bytes, "{node:?}");
+    }
 }
 
 #[test]

@@ -58,6 +58,12 @@ fn check(numeric: &str) {
         "{boot}"
     );
     assert!(boot.contains("main.rs:"), "location: {boot}");
+    // The RAM flash of mps2-an386 is empty at every boot.
+    let flash = first("flash:", "flash line");
+    assert!(
+        flash.starts_with("target: INFO  flash: no saved rules, fresh ones"),
+        "{flash}"
+    );
     assert!(
         lines
             .iter()

@@ -8,6 +8,7 @@
 //! cargo xtask run measure --target thumbv6m-none-eabi --board microbit --release
 //! cargo xtask flash link --release                 # the micro:bit v2 through probe-rs (real board)
 //! cargo xtask qemu target/thumb/elf/firmware-stub-i16f16.elf   # boot an ELF (the cargo runner)
+//! cargo xtask storage-check                        # the rule store on the NVMC of QEMU microbit
 //! cargo xtask target-figures --json                # flash, RAM and instructions per step
 //! cargo xtask budget-check                         # fails when a cycle outgrows xtask/cycle-budget.toml
 //! ```
@@ -22,6 +23,7 @@ mod measure;
 mod qemu;
 mod robot_table;
 mod size;
+mod storage_check;
 mod tasks;
 mod toolchain;
 mod uart_echo;
@@ -73,6 +75,10 @@ enum Task {
     /// Checks the HardFault handler: the fault program must make QEMU exit
     /// with a failing status within seconds, with the fault's report.
     FaultCheck,
+    /// Checks the rule store on the boards' flash: the storage-check program
+    /// saves, loads back, wraps the region and cuts the power at every step
+    /// of a save, on QEMU microbit (the nRF51's NVMC) and mps2-an386 (RAM).
+    StorageCheck,
     /// Instructions per step on the target: the measure program under QEMU
     /// with -icount (M4F; M0 on microbit and mps2-an386).
     Measure {
@@ -142,6 +148,7 @@ fn main() -> ExitCode {
         Task::Qemu(args) => qemu::runner(&args),
         Task::UartEchoCheck { bytes, seed } => uart_echo::check(bytes, seed),
         Task::FaultCheck => tasks::fault_check(),
+        Task::StorageCheck => storage_check::check(),
         Task::Measure { no_m0 } => tasks::measure(!no_m0).map(|_| 0),
         Task::TargetCost {
             no_m0,

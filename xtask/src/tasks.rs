@@ -105,7 +105,7 @@ fn copy_atomically(from: &std::path::Path, to: &std::path::Path) -> Result<()> {
 #[derive(Debug, clap::Args)]
 pub struct ProgramArgs {
     /// The program (firmware-stub/src/bin/): link, self-test, measure,
-    /// uart-echo, fault.
+    /// uart-echo, fault, storage-check.
     pub program: String,
     /// The thumb target.
     #[arg(long, default_value = M4F)]

@@ -2,6 +2,11 @@
 //! (5 x 48 classifiers), built in place in static memory, answers the
 //! host's frames on UART0 (`lcs_nostd::protocol::Device`), no heap.
 //!
+//! It keeps its rules in the board's flash ([`store`]; not on QEMU's
+//! micro:bit): at boot it restores the newest copy written whole, it saves
+//! on the host's `SaveRules` (and restores on `LoadRules`), and it saves by
+//! itself every [`store::SAVE_EVERY`] learning settles.
+//!
 //! It logs with `defmt` on the board's console (semihosting on QEMU, RTT on
 //! the micro:bit v2): boot, session events ([`session`]), panics and faults.
 //! Decode it with the ELF: `cargo xtask qemu` (the runner),
@@ -12,11 +17,11 @@
 #![no_main]
 
 mod session;
+mod store;
 
 use cortex_m_rt::entry;
 use firmware_stub::board::{Board, Uart};
-use firmware_stub::console;
-use firmware_stub::Number;
+use firmware_stub::{console, Number};
 use lcs_nostd::protocol::{Device, DeviceSlot};
 use lcs_nostd::Strength;
 
@@ -25,28 +30,45 @@ const BUILD: &str = concat!("firmware-stub ", env!("CARGO_PKG_VERSION"));
 
 #[entry]
 fn main() -> ! {
+    // Before the paint: a RAM flash (mps2-an386) is built on the stack.
+    let Some(mut store) = store::take() else {
+        defmt::error!("no flash for the rule store");
+        console::exit(false)
+    };
     firmware_stub::stack::paint();
     let Some(board) = Board::take() else {
         console::exit(false)
     };
-    serve(board.uart)
+    serve(board.uart, &mut store)
 }
 
 /// The device end of the link: every frame from UART0 gets its answer.
-fn serve(mut uart: Uart) -> ! {
+fn serve(mut uart: Uart, store: &mut store::Store) -> ! {
     use embedded_io::{Read, Write};
     let device = start_device();
+    store::restore(device, store);
     let mut session = session::Log::new();
     let mut buf = [0u8; 64];
     loop {
         let Ok(count) = uart.read(&mut buf);
         device.receive_observed(
             &buf[..count],
+            store,
             |reply| {
                 let Ok(()) = uart.write_all(reply);
             },
             |reply| session.reply(reply),
         );
+        match device.autosave(store::SAVE_EVERY, store) {
+            Some(Ok(())) => {
+                defmt::info!(
+                    "saved the rules after {=u32} learning settles",
+                    store::SAVE_EVERY
+                )
+            }
+            Some(Err(error)) => defmt::warn!("saving the rules failed: {}", error),
+            None => {}
+        }
     }
 }
 

@@ -1,5 +1,5 @@
-//! What the link program logs about a session: a `Hello` opening it, and
-//! refused requests with their [`ProtocolError`], rate-limited so that a
+//! What the link program logs about a session: a `Hello` opening it, the
+//! rules saved or restored on request, and refused requests with their [`ProtocolError`], rate-limited so that a
 //! stream of garbage does not flood the console.
 
 use lcs_nostd::protocol::{Envelope, Response};
@@ -29,6 +29,14 @@ impl Log {
                     info.version,
                     used,
                     size
+                )
+            }
+            Response::Saved => defmt::info!("seq {=u16}: rules saved", reply.seq),
+            Response::Loaded { found } => {
+                defmt::info!(
+                    "seq {=u16}: saved rules restored: {=bool}",
+                    reply.seq,
+                    found
                 )
             }
             Response::Error(error) => {
