@@ -569,6 +569,12 @@ pub fn size_report(cargo_args: &[String]) -> Result<i32> {
         sizes.flash(),
         sizes.ram()
     );
+    if sizes.flash_ram > 0 {
+        println!(
+            "and the rule store's RAM flash (.flash_ram, not in bss above) {} bytes",
+            sizes.flash_ram
+        );
+    }
     Ok(0)
 }
 
