@@ -63,6 +63,7 @@ compile_error!(
 mod boards {
     #[cfg(any(feature = "board-mps2-an386", feature = "board-microbit"))]
     pub(crate) mod polled;
+    pub(crate) mod registers;
 
     cfg_if::cfg_if! {
         if #[cfg(feature = "board-mps2-an386")] {

@@ -8,17 +8,18 @@
 //! reads 1 when the controller is idle. Polled: every operation is done
 //! when its call returns, so the rule store's `block_on` never waits.
 
+use crate::boards::registers::Registers;
 use core::ptr;
 use embedded_storage_async::nor_flash::{ErrorType, NorFlash, NorFlashErrorKind, ReadNorFlash};
 
 /// Base of the NVMC's registers.
 const NVMC: usize = 0x4001_E000;
 /// Bit 0 set when the controller is ready.
-const READY: usize = NVMC + 0x400;
+const READY: usize = 0x400;
 /// 0 read only, 1 write enabled (`WEN`), 2 erase enabled (`EEN`).
-const CONFIG: usize = NVMC + 0x504;
+const CONFIG: usize = 0x504;
 /// Writing a page's address erases it (with `EEN`).
-const ERASEPAGE: usize = NVMC + 0x508;
+const ERASEPAGE: usize = 0x508;
 const CONFIG_REN: u32 = 0;
 const CONFIG_WEN: u32 = 1;
 const CONFIG_EEN: u32 = 2;
@@ -46,26 +47,26 @@ const WORD: usize = 4;
 /// The NVMC, owned: only [`super::take`] makes one.
 #[derive(Debug)]
 pub struct Nvmc {
-    _owned: (),
+    registers: Registers,
 }
 
 impl Nvmc {
     pub(super) fn new() -> Self {
-        Self { _owned: () }
+        Self {
+            // SAFETY: the NVMC's register block, always mapped on the nRF51
+            // and nRF52833; only `super::take` makes an Nvmc, once.
+            registers: unsafe { Registers::new(NVMC) },
+        }
     }
 
     fn wait_ready(&self) {
-        // SAFETY: READY is the NVMC's status register, always mapped on
-        // the nRF51; reading it has no side effect.
-        while unsafe { ptr::read_volatile(READY as *const u32) } & 1 == 0 {
+        while self.registers.read(READY) & 1 == 0 {
             core::hint::spin_loop();
         }
     }
 
     fn set_config(&mut self, mode: u32) {
-        // SAFETY: CONFIG is the NVMC's mode register; `&mut self` makes
-        // this the only NVMC access in flight.
-        unsafe { ptr::write_volatile(CONFIG as *mut u32, mode) };
+        self.registers.write(CONFIG, mode);
         self.wait_ready();
     }
 
@@ -115,10 +116,10 @@ impl NorFlash for Nvmc {
         let start = Self::check(from, len as usize, PAGE)?;
         self.set_config(CONFIG_EEN);
         for page in (start..start + len as usize).step_by(PAGE) {
-            // SAFETY: ERASEPAGE takes the address of a page of the flash
-            // (checked above); erasing it changes no RAM. The store's region
-            // lies past the program (`super::take` checks it).
-            unsafe { ptr::write_volatile(ERASEPAGE as *mut u32, page as u32) };
+            // A page of the flash (checked above); erasing it changes no
+            // RAM. The store's region lies past the program (`super::take`
+            // checks it).
+            self.registers.write(ERASEPAGE, page as u32);
             self.wait_ready();
         }
         self.set_config(CONFIG_REN);
