@@ -11,9 +11,9 @@ use crate::report::replay::{self, Replay};
 use crate::report::rules_file::{self, Header, RulesError};
 use crate::report::rules_text::{self, SystemRules, View};
 use crate::train::robot::{
-    evaluate, evaluate_while, evaluation_seed, total_arith, train, Driver, Evaluation, Observation,
-    PerNode, PhaseReport, RobotHierarchy, RobotMonolithic, TrainConfig, TrainError, TrainMode,
-    Trainee, PAPER_MAP_NAME,
+    evaluate, evaluate_cycles, evaluation_seed, total_arith, train, Driver, Evaluation,
+    Observation, PerNode, PhaseReport, RobotHierarchy, RobotMonolithic, TrainConfig, TrainError,
+    TrainMode, Trainee, PAPER_MAP_NAME,
 };
 use crate::with_numeric;
 use lcs_nostd::robot::{Controller, HierarchyRules, Inputs, Node, NODES};
@@ -401,7 +401,7 @@ fn picture<S: Strength, R: Robot<S>>(
     let at = |p: crate::env::woods::Position| (p.x, p.y);
     // Stops after its episodes; each lasts at most `episode_limit` cycles,
     // which WorldConfig bounds, so the paths are bounded too.
-    evaluate_while(
+    evaluate_cycles(
         &mut frozen,
         map,
         world,
@@ -413,7 +413,7 @@ fn picture<S: Strength, R: Robot<S>>(
                 return true;
             };
             current.robot.push(at(w.robot()));
-            current.correct += cycle.correct as usize;
+            current.correct += cycle.judgement.whole as usize;
             if cycle.event == Event::Continue {
                 current.object.push(at(w.object()));
                 current.lost |= w.lost();
@@ -800,17 +800,10 @@ pub fn summary(
     outcome: &TrainOutcome,
 ) -> Value {
     let e = &outcome.evaluation;
-    let (cumulative, window) = running_ratios(&outcome.phases)
-        .last()
-        .copied()
-        .unwrap_or_default();
+    let ratios = running_ratios(&outcome.phases);
+    let (cumulative, window) = ratios.last().copied().unwrap_or_default();
     let mut phases = json!(outcome.phases);
-    for (phase, (cumulative, window)) in phases
-        .as_array_mut()
-        .into_iter()
-        .flatten()
-        .zip(running_ratios(&outcome.phases))
-    {
+    for (phase, (cumulative, window)) in phases.as_array_mut().into_iter().flatten().zip(ratios) {
         phase["cumulative_ratio"] = json!(cumulative);
         phase["window_ratio"] = json!(window);
     }

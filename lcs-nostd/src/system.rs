@@ -103,7 +103,7 @@ pub struct Decision<S> {
 }
 
 /// Running counts of what the system did.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]
 pub struct Stats {
     /// Steps taken, learning or not.
@@ -119,7 +119,7 @@ pub struct Stats {
 }
 
 impl Stats {
-    /// Nothing counted yet (the `Default`, usable in `const` contexts).
+    /// Nothing counted yet (also the `Default`), usable in `const` contexts.
     pub const ZERO: Stats = Stats {
         steps: 0,
         learning_steps: 0,
@@ -130,6 +130,12 @@ impl Stats {
             rounding_losses: 0,
         },
     };
+}
+
+impl Default for Stats {
+    fn default() -> Self {
+        Self::ZERO
+    }
 }
 
 /// A classifier system of at most `N` classifiers with strengths of type `S`.

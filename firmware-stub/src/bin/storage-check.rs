@@ -241,7 +241,6 @@ fn cut_every_step(robot: &mut Driven, store: &mut Store, mut last: u32) -> u32 {
             }
             Err(e) => fail(format_args!("cut at step {cut}: {e:?}")),
         }
-        last = fingerprint(robot.device);
         cut += 1;
     }
 }

@@ -205,10 +205,7 @@ pub(super) fn replay(args: ReplayArgs) -> Result<(), CliError> {
         )));
     };
     let source = world.source();
-    let map_name = source.map.as_ref().map_or_else(
-        || "the built-in paper map".to_string(),
-        |path| path.display().to_string(),
-    );
+    let map_name = source.map_name();
     let (map, world) = source.load()?;
     let replay = session::replay_file(&rules, &map, &map_name, &world, seed, steps)?;
     let page = replay::html::page(&replay).map_err(session::RobotError::from)?;

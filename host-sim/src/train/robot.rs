@@ -454,37 +454,9 @@ pub fn evaluate<S: Strength, C: Controller<S>>(
     steps: u64,
     mut visit: impl FnMut(&World, Option<Event>),
 ) -> Result<Evaluation, TrainError> {
-    evaluate_while(controller, map, world, seed, steps, |w, cycle| {
+    evaluate_cycles(controller, map, world, seed, steps, |w, cycle| {
         visit(w, cycle.map(|c| c.event));
         true
-    })
-}
-
-/// How one frozen cycle went.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct FrozenCycle {
-    /// How the cycle ended.
-    pub event: Event,
-    /// Whether the controller's move was correct.
-    pub correct: bool,
-}
-
-/// [`evaluate`], telling `visit` also whether each move was correct, and
-/// stopping early once it returns `false`.
-pub fn evaluate_while<S: Strength, C: Controller<S>>(
-    controller: &mut C,
-    map: &Map,
-    world: &WorldConfig,
-    seed: u64,
-    steps: u64,
-    mut visit: impl FnMut(&World, Option<FrozenCycle>) -> bool,
-) -> Result<Evaluation, TrainError> {
-    evaluate_cycles(controller, map, world, seed, steps, |w, cycle| {
-        let cycle = cycle.map(|c| FrozenCycle {
-            event: c.event,
-            correct: c.judgement.whole,
-        });
-        visit(w, cycle)
     })
 }
 
@@ -501,8 +473,9 @@ pub struct EvalCycle<'a> {
     pub event: Event,
 }
 
-/// [`evaluate_while`], showing `visit` every cycle in full: what was sensed,
-/// decided and judged (`None` before the first cycle).
+/// [`evaluate`], showing `visit` every cycle in full: what was sensed,
+/// decided and judged (`None` before the first cycle), and stopping early
+/// once it returns `false`.
 pub fn evaluate_cycles<S: Strength, C: Controller<S>>(
     controller: &mut C,
     map: &Map,

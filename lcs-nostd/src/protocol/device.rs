@@ -155,30 +155,12 @@ impl<S: Strength, const N: usize> DeviceSlot<S, N> {
         seed: u64,
         build: &'static str,
     ) -> Result<&mut Device<S, N>, Error> {
-        let inputs = Inputs::Needed;
         let Device { decoder, core } = &mut self.device;
-        core.robot.reset(params, seed, inputs)?;
-        // Every field named, so a new one cannot be forgotten here.
-        let Core {
-            robot: _,
-            params: old_params,
-            inputs: old_inputs,
-            seed: old_seed,
-            plan,
-            next_seq,
-            transfer,
-            unsaved,
-            buffer: _,
-            build: old_build,
-        } = core;
-        *old_params = params;
-        *old_inputs = inputs;
-        *old_seed = seed;
-        *unsaved = 0;
-        *plan = Plan::FROZEN;
-        *next_seq = None;
-        *transfer = Transfer::Idle;
-        *old_build = Some(build);
+        core.rebuild(params, seed, Inputs::Needed)?;
+        // What `rebuild` leaves alone: the session, and what is unsaved.
+        core.unsaved = 0;
+        core.next_seq = None;
+        core.build = Some(build);
         *decoder = Decoder::new();
         Ok(&mut self.device)
     }
@@ -388,21 +370,14 @@ impl<S: Strength, const N: usize> Core<S, N> {
     }
 
     /// A fresh controller; on refusal the old one stays.
-    fn rebuild(
-        &mut self,
-        params: Params,
-        seed: u64,
-        inputs: Inputs,
-    ) -> Result<Response, ProtocolError> {
-        self.robot
-            .reset(params, seed, inputs)
-            .map_err(ProtocolError::Engine)?;
+    fn rebuild(&mut self, params: Params, seed: u64, inputs: Inputs) -> Result<(), Error> {
+        self.robot.reset(params, seed, inputs)?;
         self.params = params;
         self.inputs = inputs;
         self.seed = seed;
         self.plan = Plan::FROZEN;
         self.transfer = Transfer::Idle;
-        Ok(Response::Done)
+        Ok(())
     }
 
     fn handle(
@@ -413,12 +388,19 @@ impl<S: Strength, const N: usize> Core<S, N> {
         let engine = ProtocolError::Engine;
         Ok(match request {
             Request::Hello { .. } => unreachable_hello(),
-            Request::Reset { seed } => self.rebuild(self.params, seed, self.inputs)?,
+            Request::Reset { seed } => {
+                self.rebuild(self.params, seed, self.inputs)
+                    .map_err(engine)?;
+                Response::Done
+            }
             Request::Configure {
                 seed,
                 params,
                 inputs,
-            } => self.rebuild(params, seed, inputs)?,
+            } => {
+                self.rebuild(params, seed, inputs).map_err(engine)?;
+                Response::Done
+            }
             Request::Reseed { seed } => {
                 self.robot.reseed(seed);
                 self.seed = seed;

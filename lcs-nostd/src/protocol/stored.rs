@@ -53,19 +53,14 @@ impl<S: Strength, const N: usize> NodeRules for StoredRules<'_, S, N> {
         rules.validate().map_err(|_| StoreError::Decode)?;
         // The first node tells the inputs its rules were made for; every
         // node must then have the shape those inputs give it.
+        let fits = |inputs| wiring::shapes(inputs).is_ok_and(|s| s[node as usize] == rules.shape());
         let inputs = match self.inputs {
-            Some(inputs) => inputs,
+            Some(inputs) => Some(inputs).filter(|&inputs| fits(inputs)),
             None => [Inputs::Needed, Inputs::Full]
                 .into_iter()
-                .find(|&inputs| {
-                    wiring::shapes(inputs).is_ok_and(|s| s[node as usize] == rules.shape())
-                })
-                .ok_or(StoreError::Decode)?,
-        };
-        let shapes = wiring::shapes(inputs).map_err(|_| StoreError::Decode)?;
-        if shapes[node as usize] != rules.shape() {
-            return Err(StoreError::Decode);
+                .find(|&inputs| fits(inputs)),
         }
+        .ok_or(StoreError::Decode)?;
         self.inputs = Some(inputs);
         Ok(())
     }

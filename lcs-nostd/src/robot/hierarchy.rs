@@ -85,7 +85,7 @@ pub struct Hierarchy<
 /// The five message lists of a cycle: each system's, built anew every cycle
 /// (see [`wiring`](super::wiring) for what they hold). The brigade reads the
 /// coordinators' to know who supplied what.
-#[derive(Clone, Debug, Default, PartialEq, Eq)]
+#[derive(Clone, Debug, PartialEq, Eq)]
 pub struct Lists {
     /// `CHASE`'s: the detector message.
     pub chase: MessageList<1>,
@@ -100,7 +100,7 @@ pub struct Lists {
 }
 
 impl Lists {
-    /// Five empty lists (the `Default`, usable in `const` contexts).
+    /// Five empty lists (also the `Default`), usable in `const` contexts.
     pub const EMPTY: Lists = Lists {
         chase: MessageList::new(),
         escape: MessageList::new(),
@@ -108,6 +108,12 @@ impl Lists {
         select: MessageList::new(),
         final_: MessageList::new(),
     };
+}
+
+impl Default for Lists {
+    fn default() -> Self {
+        Self::EMPTY
+    }
 }
 
 /// The rule bases of a [`Hierarchy`], for snapshots; by default of the

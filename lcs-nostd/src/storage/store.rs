@@ -35,8 +35,8 @@ fn item() -> Aligned<ITEM_BYTES> {
 /// generation any commit announces.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 struct Known {
-    /// Slot and generation of the newest intact copy.
-    newest: Option<(u8, u32)>,
+    /// Slot of the newest intact copy.
+    newest: Option<u8>,
     /// The highest generation seen, intact or not.
     highest: u32,
 }
@@ -314,7 +314,7 @@ impl<F: NorFlash> RuleStore<F> {
                 }
                 Some(Found::Commit(commit)) if self.intact(slot, &commit)? => {
                     let known = Known {
-                        newest: Some((slot, commit.generation)),
+                        newest: Some(slot),
                         highest,
                     };
                     return Ok((known, Some(Found::Commit(commit))));
@@ -375,7 +375,7 @@ impl<F: NorFlash> Persist for RuleStore<F> {
         // once the copy is whole.
         self.known = None;
         let slot = match known.newest {
-            Some((newest, _)) => 1 - newest,
+            Some(newest) => 1 - newest,
             None => 0,
         };
         let generation = known.highest.wrapping_add(1);
@@ -404,7 +404,7 @@ impl<F: NorFlash> Persist for RuleStore<F> {
         )
         .map_err(map_error)?;
         self.known = Some(Known {
-            newest: Some((slot, generation)),
+            newest: Some(slot),
             highest: generation,
         });
         Ok(())
@@ -430,7 +430,7 @@ impl<F: NorFlash> Persist for RuleStore<F> {
             (_, Some(Found::Foreign { format, .. })) => {
                 return Err(StoreError::Format { found: format })
             }
-            (Some((slot, _)), Some(Found::Commit(commit))) => (slot, commit),
+            (Some(slot), Some(Found::Commit(commit))) => (slot, commit),
             _ => return Ok(false),
         };
         if commit.protocol != PROTOCOL_VERSION {
