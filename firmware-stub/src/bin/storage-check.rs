@@ -223,7 +223,7 @@ fn save_load_and_wrap(robot: &mut Driven, store: &mut Store) -> u32 {
 
 /// Step 4; the number of steps the save that completed took.
 #[inline(never)]
-fn cut_every_step(robot: &mut Driven, store: &mut Store, mut last: u32) -> u32 {
+fn cut_every_step(robot: &mut Driven, store: &mut Store, last: u32) -> u32 {
     let mut cut = 0u32;
     loop {
         let next = changed(robot, 100 + cut, last);
