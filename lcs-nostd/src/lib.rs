@@ -14,6 +14,7 @@ pub mod condition;
 mod credit;
 mod discovery;
 pub mod error;
+mod matcher;
 pub mod message;
 pub mod params;
 pub mod protocol;

@@ -59,6 +59,7 @@ use crate::classifier::{Classifier, EncodedRules, RuleBase, RuleBaseView, Shape,
 use crate::credit::{settle, settle_after_income, share, Rates};
 use crate::discovery::{cover, offspring, random_action, random_classifier, select_parent, victim};
 use crate::error::Error;
+use crate::matcher::{Matcher, NO_SOURCE};
 use crate::message::Message;
 use crate::params::{Credit, Params, Selection};
 use crate::rng::Xoshiro128;
@@ -165,9 +166,6 @@ pub struct ClassifierSystem<S: Strength, const N: usize> {
     stats: Stats,
     since_ga: u32,
 }
-
-/// No list index: a condition past the shape's count.
-const NO_SOURCE: u8 = u8::MAX;
 
 /// The most messages a list may hold (the GA keeps a copy of the last list
 /// for niche mutation).
@@ -723,27 +721,16 @@ impl<S: Strength, const N: usize> ClassifierSystem<S, N> {
         self.winners.clear();
         let mut matched = 0u16;
         let mut best: Option<(u16, S, [u8; MAX_CONDITIONS])> = None;
-        let single = match (list, self.shape.conditions()) {
-            ([message], 1) => Some(message.bits()),
-            _ => None,
-        };
-        for (index, rule) in self.population.iter().enumerate() {
-            let sources = match single {
-                // The common case, as in `collect_matches`.
-                Some(bits) => rule.conditions[0]
-                    .matches_bits(bits)
-                    .then_some([0, NO_SOURCE]),
-                None => self.sources_of(rule, list),
-            };
-            let Some(sources) = sources else {
-                continue;
-            };
+        let matcher = self.matcher(list);
+        let arith = &mut self.stats.arith;
+        let bid_rates = &self.bid_rates;
+        matcher.each_match(&self.population, |index, rule, sources| {
             matched += 1;
-            let b = bid_at(rule.strength, self.bid_rates[index], &mut self.stats.arith);
+            let b = bid_at(rule.strength, bid_rates[index], arith);
             if best.is_none_or(|(_, top, _)| b > top) {
                 best = Some((index as u16, b, sources));
             }
-        }
+        });
         let Some((index, _, source_slots)) = best else {
             return self.nothing_matched(false, list);
         };
@@ -814,40 +801,24 @@ impl<S: Strength, const N: usize> ClassifierSystem<S, N> {
     /// The list index of the first message each condition of `rule` matches,
     /// or `None` if one matches none.
     fn sources_of(&self, rule: &Classifier<S>, list: &[Message]) -> Option<[u8; MAX_CONDITIONS]> {
-        let mut sources = [NO_SOURCE; MAX_CONDITIONS];
-        for (k, condition) in rule.conditions[..self.shape.conditions() as usize]
-            .iter()
-            .enumerate()
-        {
-            let at = list.iter().position(|m| condition.matches_bits(m.bits()))?;
-            sources[k] = at as u8;
-        }
-        Some(sources)
+        self.matcher(list).sources(&rule.conditions)
+    }
+
+    /// `list` prepared for matching this system's rules.
+    fn matcher<'a>(&self, list: &'a [Message]) -> Matcher<'a> {
+        Matcher::new(list, self.shape.conditions() as usize)
     }
 
     fn collect_matches(&mut self, list: &[Message]) {
         self.matched.clear();
         self.sources.clear();
-        if let ([message], 1) = (list, self.shape.conditions()) {
-            // The common case, one message and one condition, with the masks
-            // alone: every condition has the shape's width (built so, and
-            // `restore` checks it).
-            let bits = message.bits();
-            for (index, classifier) in self.population.iter().enumerate() {
-                if classifier.conditions[0].matches_bits(bits) {
-                    let _ = self.matched.push(index as u16);
-                    let _ = self.sources.push([0, NO_SOURCE]);
-                }
-            }
-            return;
-        }
-        for index in 0..self.population.len() {
-            if let Some(sources) = self.sources_of(&self.population[index], list) {
-                // At most N classifiers, so the match set cannot overflow.
-                let _ = self.matched.push(index as u16);
-                let _ = self.sources.push(sources);
-            }
-        }
+        let matcher = self.matcher(list);
+        let (matched, all_sources) = (&mut self.matched, &mut self.sources);
+        matcher.each_match(&self.population, |index, _, sources| {
+            // At most N classifiers, so the match set cannot overflow.
+            let _ = matched.push(index as u16);
+            let _ = all_sources.push(sources);
+        });
     }
 
     fn mean_strength(&mut self) -> S {

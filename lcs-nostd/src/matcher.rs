@@ -1,0 +1,216 @@
+//! Step 1 of the cycle: which message of the list each condition of a rule
+//! matches, prepared once per list so the test per rule is cheap.
+//!
+//! Three ways, chosen by the list and the shape, all giving the first
+//! matching message of the list for each condition:
+//!
+//! - one message and one condition: the masks alone;
+//! - at most four messages of at most eight bits (the robot's coordinators):
+//!   the messages packed one per byte of a word, so a condition is tested
+//!   against all of them at once (SWAR) and the first match is the lowest
+//!   zero byte;
+//! - otherwise: each condition against each message in turn.
+
+use crate::classifier::{Classifier, MAX_CONDITIONS};
+use crate::condition::Ternary;
+use crate::message::Message;
+
+/// No list index: a condition past the shape's count.
+pub(crate) const NO_SOURCE: u8 = u8::MAX;
+
+/// `1` in every byte: multiplying a byte by it copies it into every lane.
+const LANE_ONES: u32 = 0x0101_0101;
+
+/// A message list ready for matching, for a shape of `conditions` conditions.
+#[derive(Clone, Copy, Debug)]
+pub(crate) enum Matcher<'a> {
+    /// One message, one condition.
+    Single(u32),
+    /// Messages in the bytes of `lanes` (message `i` in byte `i`); `used`
+    /// holds the top bit of each byte that holds a message.
+    Packed {
+        lanes: u32,
+        used: u32,
+        conditions: usize,
+    },
+    /// Any other list.
+    General(&'a [Message], usize),
+}
+
+impl<'a> Matcher<'a> {
+    /// Prepares `list` (of messages of the conditions' width, as
+    /// [`ClassifierSystem`](crate::ClassifierSystem) checks) for rules of
+    /// `conditions` conditions.
+    pub(crate) fn new(list: &'a [Message], conditions: usize) -> Self {
+        let conditions = conditions.min(MAX_CONDITIONS);
+        match list {
+            [message] if conditions == 1 => return Matcher::Single(message.bits()),
+            _ => {}
+        }
+        if !list.is_empty() && list.len() <= 4 && list.iter().all(|m| m.len() <= 8) {
+            let lanes = list
+                .iter()
+                .enumerate()
+                .fold(0, |lanes, (i, m)| lanes | m.bits() << (8 * i));
+            let used = 0x8080_8080 >> (8 * (4 - list.len()));
+            return Matcher::Packed {
+                lanes,
+                used,
+                conditions,
+            };
+        }
+        Matcher::General(list, conditions)
+    }
+
+    /// The list index of the first message each condition matches, or
+    /// `None` when one matches none (`NO_SOURCE` past the conditions).
+    #[inline]
+    pub(crate) fn sources(
+        &self,
+        conditions: &[Ternary; MAX_CONDITIONS],
+    ) -> Option<[u8; MAX_CONDITIONS]> {
+        match *self {
+            Matcher::Single(bits) => conditions[0].matches_bits(bits).then_some([0, NO_SOURCE]),
+            Matcher::Packed {
+                lanes,
+                used,
+                conditions: count,
+            } => {
+                let mut sources = [NO_SOURCE; MAX_CONDITIONS];
+                for (source, condition) in sources.iter_mut().zip(&conditions[..count]) {
+                    *source = first_zero_lane(lanes, used, condition)?;
+                }
+                Some(sources)
+            }
+            Matcher::General(list, count) => {
+                let mut sources = [NO_SOURCE; MAX_CONDITIONS];
+                for (source, condition) in sources.iter_mut().zip(&conditions[..count]) {
+                    let at = list.iter().position(|m| condition.matches_bits(m.bits()))?;
+                    *source = at as u8;
+                }
+                Some(sources)
+            }
+        }
+    }
+}
+
+impl Matcher<'_> {
+    /// Calls `matched` with the index, the rule and the sources of every
+    /// rule of `rules` that matches, in order. The way is chosen once, not
+    /// per rule.
+    #[inline]
+    pub(crate) fn each_match<S>(
+        &self,
+        rules: &[Classifier<S>],
+        mut matched: impl FnMut(usize, &Classifier<S>, [u8; MAX_CONDITIONS]),
+    ) {
+        match *self {
+            Matcher::Single(bits) => {
+                for (index, rule) in rules.iter().enumerate() {
+                    if rule.conditions[0].matches_bits(bits) {
+                        matched(index, rule, [0, NO_SOURCE]);
+                    }
+                }
+            }
+            Matcher::Packed {
+                lanes,
+                used,
+                conditions: 2,
+            } => {
+                // The robot's coordinators: two conditions, unrolled.
+                for (index, rule) in rules.iter().enumerate() {
+                    let [first, second] = &rule.conditions;
+                    let Some(a) = first_zero_lane(lanes, used, first) else {
+                        continue;
+                    };
+                    if let Some(b) = first_zero_lane(lanes, used, second) {
+                        matched(index, rule, [a, b]);
+                    }
+                }
+            }
+            Matcher::Packed { .. } | Matcher::General(..) => {
+                for (index, rule) in rules.iter().enumerate() {
+                    if let Some(sources) = self.sources(&rule.conditions) {
+                        matched(index, rule, sources);
+                    }
+                }
+            }
+        }
+    }
+}
+
+/// The first byte of `lanes` (among `used`) that `condition` matches.
+/// A byte matches when `(byte ^ value) & care` is zero; `x - 1 & !x` sets
+/// the top bit of the lowest zero byte (higher ones may be set by its
+/// borrow, which does not change the lowest).
+#[inline]
+fn first_zero_lane(lanes: u32, used: u32, condition: &Ternary) -> Option<u8> {
+    // Conditions of at most eight bits: each mask fills one byte per copy.
+    let differ =
+        (lanes ^ condition.value.wrapping_mul(LANE_ONES)) & condition.care.wrapping_mul(LANE_ONES);
+    let zero = differ.wrapping_sub(LANE_ONES) & !differ & used;
+    (zero != 0).then(|| (zero.trailing_zeros() / 8) as u8)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    /// What the matcher must give: for each condition, the first message it matches.
+    fn naive(
+        list: &[Message],
+        conditions: &[Ternary; MAX_CONDITIONS],
+        count: usize,
+    ) -> Option<[u8; MAX_CONDITIONS]> {
+        let mut sources = [NO_SOURCE; MAX_CONDITIONS];
+        for k in 0..count {
+            sources[k] = list
+                .iter()
+                .position(|m| conditions[k].matches_bits(m.bits()))? as u8;
+        }
+        Some(sources)
+    }
+
+    fn case() -> impl Strategy<Value = (u8, Vec<u32>, [(u32, u32); MAX_CONDITIONS], usize)> {
+        (1u8..=12, 1usize..=6, 1usize..=MAX_CONDITIONS).prop_flat_map(|(bits, len, count)| {
+            let word = 0u32..(1 << bits);
+            (
+                Just(bits),
+                proptest::collection::vec(word.clone(), len),
+                [(word.clone(), word.clone()), (word.clone(), word)],
+                Just(count),
+            )
+        })
+    }
+
+    proptest! {
+        #[test]
+        fn every_way_finds_the_first_match((bits, words, masks, count) in case()) {
+            let list: Vec<Message> = words.iter().map(|&w| Message::new(w, bits).unwrap()).collect();
+            let conditions = masks.map(|(care, value)| Ternary::new(care, value, bits));
+            let matcher = Matcher::new(&list, count);
+            prop_assert_eq!(matcher.sources(&conditions), naive(&list, &conditions, count));
+        }
+    }
+
+    #[test]
+    fn packs_short_lists_of_narrow_messages() {
+        let m = |bits: &str| Message::from_str_bits(bits).unwrap();
+        let narrow = [m("0110011"), m("1000000"), m("0000000")];
+        assert!(matches!(Matcher::new(&narrow, 2), Matcher::Packed { .. }));
+        assert!(matches!(Matcher::new(&narrow[..1], 1), Matcher::Single(_)));
+        let wide = [m("000000000"), m("000000001")];
+        assert!(matches!(Matcher::new(&wide, 2), Matcher::General(..)));
+        let long = [m("01"); 5];
+        assert!(matches!(Matcher::new(&long, 1), Matcher::General(..)));
+        // A zero message in the lowest byte borrows into the next: the
+        // lowest match still wins.
+        let all = Ternary::new(0x7F, 0, 7);
+        let conditions = [all, all];
+        assert_eq!(Matcher::new(&narrow, 2).sources(&conditions), Some([2, 2]));
+        assert_eq!(Matcher::new(&narrow[..2], 2).sources(&conditions), None);
+        let zero = [m("0000000"), m("0000000"), m("1111111")];
+        assert_eq!(Matcher::new(&zero, 2).sources(&conditions), Some([0, 0]));
+    }
+}
