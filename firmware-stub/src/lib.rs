@@ -2,7 +2,7 @@
 //! `mps2-an386` and `microbit`, and the real BBC micro:bit
 //! v2): the library the programs in `src/bin/` share. Each program is its own ELF:
 //! - `link`: the device end of the serial link, the robot hierarchy
-//!   (5 x 48 classifiers) in static memory answering the host's frames on
+//!   (5 x 32 classifiers) in static memory answering the host's frames on
 //!   UART0 (`lcs_nostd::protocol::Device`), logging with defmt;
 //! - `self-test`: one 64-classifier system learns to copy the first bit of a
 //!   16-bit percept, then reports its exploit accuracy and a checksum of its

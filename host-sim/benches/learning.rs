@@ -41,7 +41,7 @@ fn hierarchy_cycle(c: &mut Criterion) {
         lost: env.below(8) == 0,
     };
     let reward = I16F16::from_f32(100.0);
-    let mut group = c.benchmark_group("hierarchy cycle, 5 x 48 classifiers, i16f16");
+    let mut group = c.benchmark_group("hierarchy cycle, 5 x 32 classifiers, i16f16");
     for (name, plan) in [
         (
             "learning (level 1)",

@@ -300,7 +300,7 @@ fn train_writes_its_outputs_and_eval_and_show_read_them() {
         path.iter().any(|t| t.contains(" moves correct (")),
         "{path:?}"
     );
-    assert!(path.iter().any(|t| t == "1"), "{path:?}");
+    assert!(path.iter().any(|t| t.parse::<u32>().is_ok()), "{path:?}");
     let rules = out.join("rules.lcsr");
     let rules = rules.to_str().unwrap();
     let (code, stdout, _) = host_sim(&["eval", "--rules", rules, "--steps", "2000", "--json"]);
@@ -320,7 +320,7 @@ fn train_writes_its_outputs_and_eval_and_show_read_them() {
     assert!(stdout.lines().all(|line| !line.starts_with('#')));
     for node in ["CHASE", "ESCAPE", "AVOID", "SELECT", "FINAL"] {
         assert!(
-            stdout.contains(&format!("\n{node}: 48 classifiers as ")),
+            stdout.contains(&format!("\n{node}: 32 classifiers as ")),
             "{node}"
         );
     }
@@ -507,7 +507,7 @@ fn show_merges_the_copies_a_rule_base_holds() {
         .unwrap();
     assert!(merged >= 5, "five copies show as one rule: {merged}");
     let counts: u64 = chase.iter().map(|r| r["count"].as_u64().unwrap()).sum();
-    assert_eq!(counts, 48);
+    assert_eq!(counts, 32);
 }
 
 #[test]
@@ -690,7 +690,7 @@ fn ping_reports_the_device_or_a_clear_error() {
     assert_eq!(code, 0);
     assert!(
         stdout.contains(&format!(
-            "protocol {}, numeric f32, capacities [48, 48, 48, 48, 48]",
+            "protocol {}, numeric f32, capacities [32, 32, 32, 32, 32]",
             lcs_nostd::protocol::PROTOCOL_VERSION
         )),
         "{stdout}"

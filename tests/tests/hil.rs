@@ -17,7 +17,6 @@ use lcs_nostd::protocol::{
     Device, DeviceInfo, Envelope, ProtocolError, Request, Response, PROTOCOL_VERSION,
 };
 use lcs_nostd::robot::{Direction, Node, Percept, Plan};
-use lcs_nostd::storage::StoreError;
 use lcs_nostd::{Strength, Xoshiro128, I16F16};
 use std::time::{Duration, Instant};
 
@@ -107,30 +106,19 @@ fn firmware_matches_in_process_i16f16() {
 }
 
 /// The whole hierarchy on a Cortex-M0 with 16 KiB of RAM: learning in
-/// lockstep, restored rules, every fault, a save and a load refused (it
-/// keeps no rules); then at least a tenth of its
+/// rules saved to the nRF51's flash and loaded back, learning in
+/// lockstep, restored rules, every fault; then at least a tenth of its
 /// stack was never touched (the firmware reports its high-water mark).
 #[test]
 #[ignore = "needs QEMU and the firmware: scripts/test-all runs it"]
 fn the_cortex_m0_on_the_microbit_matches_in_process_with_stack_to_spare() {
     let log = LogSink::default();
     let mut qemu = Qemu::start_microbit(&log);
+    // First, while the flash holds no copy (learning saves by itself).
+    saved_rules_load_back(&mut qemu);
     lockstep::<I16F16>(&mut qemu, "i16f16", 5000);
     restored_rules_behave_the_same(&mut qemu);
     every_fault_is_answered_and_the_state_kept(&mut qemu);
-    // The link keeps no rules on this board (no stack for the store).
-    let refused = |r: &Result<(), LinkError>| {
-        matches!(
-            r,
-            Err(LinkError::Refused(ProtocolError::Storage(
-                StoreError::NoStorage
-            )))
-        )
-    };
-    qemu.link.hello().unwrap();
-    let saved = qemu.link.save_rules();
-    assert!(refused(&saved), "{saved:?}");
-    assert!(refused(&qemu.link.load_rules().map(|_| ())));
     qemu.link.hello().unwrap();
     drop(qemu);
     let log = log.text();

@@ -54,7 +54,7 @@ fn check(numeric: &str) {
     );
     assert!(boot.contains(numeric), "{boot}");
     assert!(
-        boot.contains("classifiers per node [48, 48, 48, 48, 48]"),
+        boot.contains("classifiers per node [32, 32, 32, 32, 32]"),
         "{boot}"
     );
     assert!(boot.contains("main.rs:"), "location: {boot}");

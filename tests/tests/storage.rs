@@ -19,9 +19,9 @@ type Flash = RamFlash<{ 16 * 1024 }, 1024>;
 const REGION: Range<u32> = 0..16 * 1024;
 type Store<'f> = RuleStore<&'f mut Flash>;
 type Robot = Device<I16F16>;
-type Wire<'f> = Link<InProcess<I16F16, 48, Store<'f>>>;
+type Wire<'f> = Link<InProcess<I16F16, 32, Store<'f>>>;
 type Local = Hierarchy<I16F16>;
-type Rules = HierarchyRules<I16F16, 48, 48, 48, 48, 48>;
+type Rules = HierarchyRules<I16F16, 32, 32, 32, 32, 32>;
 
 /// A device booted over `flash` as the link firmware boots: fresh rules,
 /// then the newest copy restored, and what the load said.

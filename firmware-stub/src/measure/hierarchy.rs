@@ -1,5 +1,5 @@
 //! Timings of the robot hierarchy, the controller the link firmware runs
-//! (5 x 48 classifiers, [`robot_params`]), on pseudo-random percepts: after
+//! (5 x 32 classifiers, [`robot_params`]), on pseudo-random percepts: after
 //! [`WARM_UP`] learning cycles, [`CYCLES`] exploit cycles
 //! (`hierarchy-exploit`: `decide` with [`Plan::FROZEN`]) and [`CYCLES`]
 //! learning cycles (`decide` with every node learning, then `settle` with a

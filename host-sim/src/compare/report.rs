@@ -638,7 +638,7 @@ pub const COLUMNS: &str = "
 - rule overlap: the Jaccard index of the sets of (condition, action) pairs of each node's
   rule base and f64's, mean over the nodes.
 - M4F (Cortex-M4F, hardware f32, soft f64; QEMU mps2-an386): a learning cycle of the whole
-  hierarchy (5 x 48 classifiers, all five learning, GA cycles included) and one
+  hierarchy (5 x 32 classifiers, all five learning, GA cycles included) and one
   64-classifier system's learning step (no GA); mean instructions (cargo xtask target-cost).
 - M0 (Cortex-M0, thumbv6m, soft float): one 64-classifier system's learning step on QEMU
   microbit; the hierarchy's learning cycle from the same thumbv6m code run on mps2-an386,

@@ -28,9 +28,9 @@ pub const MAGIC: [u8; 4] = *b"LCSR";
 /// monolithic baseline's 240 rules, takes about 11 KB).
 pub const MAX_BYTES: u64 = 1 << 20;
 
-/// The format version this build writes and reads (4: 48 rules per
-/// system, `lcs_nostd::robot::RULES_PER_SYSTEM`; version 3 held 64).
-pub const VERSION: u16 = 4;
+/// The format version this build writes and reads (5: 32 rules per
+/// system, `lcs_nostd::robot::RULES_PER_SYSTEM`; 4 held 48, 3 held 64).
+pub const VERSION: u16 = 5;
 
 /// What a rules file holds.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -233,7 +233,7 @@ mod tests {
         assert_eq!(error, RulesError::Version(2));
         assert_eq!(
             error.to_string(),
-            "rules file version 2, this build reads version 4"
+            "rules file version 2, this build reads version 5"
         );
     }
 

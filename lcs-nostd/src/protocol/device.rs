@@ -113,7 +113,7 @@ struct Core<S: Strength, const N: usize> {
 /// // A firmware takes the one reference to SLOT once, at boot.
 /// let slot = unsafe { &mut *core::ptr::addr_of_mut!(SLOT) };
 /// let device = slot.start(robot_params(), 1, "example")?;
-/// assert_eq!(device.controller().rules().chase.classifiers.len(), 48);
+/// assert_eq!(device.controller().rules().chase.classifiers.len(), 32);
 /// # Ok(())
 /// # }
 /// ```

@@ -18,13 +18,14 @@ pub use wiring::{ahead_ring, source_of, tagged, Source};
 
 use crate::params::{Credit, Params};
 
-/// Rules each of the five systems holds. Measured over seeds 1-10, 48
-/// keeps the trained robot within a point of 64 (frozen ratio 0.994, and
-/// 0.974 with `Inputs::Full`) in three quarters of the memory, while sizes
-/// cut to each view's states (32, 16, 64, 32, 32) starved `FINAL` and, on
-/// the whole detector message, `ESCAPE` (0.69 with `Inputs::Full`). One
-/// size also keeps one copy of the engine's code in flash.
-pub const RULES_PER_SYSTEM: usize = 48;
+/// Rules each of the five systems holds. Measured over seeds 1-10 with the
+/// level-1 views of `Inputs::Needed`, 32 trains the robot as well as 48
+/// (frozen ratio 0.999 against 0.994; seeds 11-20: 0.993 against 0.999) in
+/// two thirds of the memory and of the cycle. Reading the whole detector
+/// message (`Inputs::Full`) needs more: 0.85 at 32, 0.97 at 48, so a
+/// hierarchy for it takes larger capacities. One size keeps one copy of the
+/// engine's code in flash.
+pub const RULES_PER_SYSTEM: usize = 32;
 
 /// The robot's capacities in [`Node`] order: the defaults of [`Hierarchy`],
 /// [`HierarchyRules`] and the protocol's `Device`, and what a device reports.

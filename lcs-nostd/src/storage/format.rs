@@ -200,7 +200,7 @@ mod tests {
         let commit = Commit {
             generation: 0x0102_0304,
             protocol: 7,
-            layout: Layout::of::<crate::I16F16>([48; NODES]),
+            layout: Layout::of::<crate::I16F16>([32; NODES]),
             nodes,
         };
         let bytes = commit.encode();

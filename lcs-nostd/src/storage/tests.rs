@@ -33,7 +33,7 @@ struct Blobs {
 
 impl NodeRules for Blobs {
     fn layout(&self) -> Layout {
-        self.layout.unwrap_or(Layout::of::<I16F16>([48; NODES]))
+        self.layout.unwrap_or(Layout::of::<I16F16>([32; NODES]))
     }
 
     fn snapshot(&self, node: Node, buf: &mut [u8]) -> Result<usize, StoreError> {
@@ -313,11 +313,11 @@ fn copies_of_another_layout_version_or_format_are_refused_with_their_error() {
         result
     };
     assert_eq!(
-        refused(&mut s, Layout::of::<f32>([48; NODES])),
+        refused(&mut s, Layout::of::<f32>([32; NODES])),
         Err(StoreError::Numeric)
     );
     assert_eq!(
-        refused(&mut s, Layout::of::<I16F16>([48, 48, 48, 48, 64])),
+        refused(&mut s, Layout::of::<I16F16>([32, 32, 32, 32, 48])),
         Err(StoreError::Capacity)
     );
     assert_eq!(load(&mut s), Ok(Some(saved.nodes.clone())));

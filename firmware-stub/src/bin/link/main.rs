@@ -1,5 +1,5 @@
 //! The link program: the device end of the serial link. The robot hierarchy
-//! (5 x 48 classifiers), built in place in static memory, answers the
+//! (5 x 32 classifiers), built in place in static memory, answers the
 //! host's frames on UART0 (`lcs_nostd::protocol::Device`), no heap.
 //!
 //! It keeps its rules in the board's flash ([`store`]; not on QEMU's

@@ -1,71 +1,44 @@
 //! Where the link program keeps its rules across power loss: a
 //! `lcs_nostd::storage::RuleStore` on the board's flash
-//! (`firmware_stub::flash`: the NVMC of the micro:bit v2, the RAM flash of
-//! mps2-an386). A copy passes one node at a time through the device's
-//! transfer buffer, so the store's statics are a few bytes.
-//!
-//! Not on QEMU's micro:bit (nRF51, 16 KiB of RAM): a save or a load through
-//! `sequential-storage`'s futures reaches 3,688 bytes of stack in the
-//! storage check there, more than the 3,396 bytes the link's device
-//! leaves, so the link keeps no rules there ([`NoStorage`]: a save
-//! or a load is refused with `StoreError::NoStorage`), and `cargo xtask
-//! storage-check` exercises the store on its NVMC with a smaller device.
+//! (`firmware_stub::flash`: the NVMC of the micro:bit and of the micro:bit
+//! v2, the RAM flash of mps2-an386). A copy passes one node at a time
+//! through the device's transfer buffer, so the store's statics are a few
+//! bytes, and a save fits the stack the device leaves on QEMU's micro:bit
+//! (nRF51, 16 KiB of RAM), whose link test saves and loads.
 
+use firmware_stub::flash::{self, Flash, REGION};
 use firmware_stub::Number;
-use lcs_nostd::protocol::Device;
+use lcs_nostd::protocol::{Device, ProtocolError};
+use lcs_nostd::storage::{RuleStore, StoreError};
 
-cfg_if::cfg_if! {
-    if #[cfg(feature = "board-microbit")] {
-        pub use lcs_nostd::storage::NoStorage as Store;
+/// The rule store on the board's flash.
+pub type Store = RuleStore<&'static mut Flash>;
 
-        /// Never: there is no store.
-        pub const SAVE_EVERY: u32 = 0;
+/// Learning settles between the saves the firmware makes by itself:
+/// a trained robot loses at most this many cycles of learning at a
+/// power loss. At 1,000, a 300,000-step training saves 300 times.
+pub const SAVE_EVERY: u32 = 1000;
 
-        /// No store.
-        pub fn take() -> Option<Store> {
-            Some(Store)
-        }
+/// The store over the board's flash, once. Not inlined: a RAM
+/// flash is built on this frame, which the caller then paints over.
+#[inline(never)]
+pub fn take() -> Option<Store> {
+    flash::take().and_then(|f| RuleStore::new(f, REGION).ok())
+}
 
-        /// Says that the rules are not kept.
-        pub fn restore(_: &mut Device<Number>, _: &mut Store) {
-            defmt::info!("flash: this board keeps no rules, fresh ones");
-        }
-    } else {
-        use firmware_stub::flash::{self, Flash, REGION};
-        use lcs_nostd::protocol::ProtocolError;
-        use lcs_nostd::storage::{RuleStore, StoreError};
-
-        /// The rule store on the board's flash.
-        pub type Store = RuleStore<&'static mut Flash>;
-
-        /// Learning settles between the saves the firmware makes by itself:
-        /// a trained robot loses at most this many cycles of learning at a
-        /// power loss. At 1,000, a 300,000-step training saves 300 times; a
-        /// save writes about 2.7 KiB.
-        pub const SAVE_EVERY: u32 = 1000;
-
-        /// The store over the board's flash, once. Not inlined: a RAM
-        /// flash is built on this frame, which the caller then paints over.
-        #[inline(never)]
-        pub fn take() -> Option<Store> {
-            flash::take().and_then(|f| RuleStore::new(f, REGION).ok())
-        }
-
-        /// Restores the device's rules from the store's newest copy, and
-        /// says how it went. Not inlined, as `start_device`.
-        #[inline(never)]
-        pub fn restore(device: &mut Device<Number>, store: &mut Store) {
-            match device.load_rules(store) {
-                Ok(false) => defmt::info!("flash: no saved rules, fresh ones"),
-                Ok(true) => defmt::info!("flash: the newest saved rules restored"),
-                // Never written by the store, or damaged: nothing in it can
-                // load, and a save needs it readable.
-                Err(ProtocolError::Storage(StoreError::Corrupted)) => match store.erase() {
-                    Ok(()) => defmt::warn!("flash: the region was unreadable, erased; fresh rules"),
-                    Err(error) => defmt::error!("flash: the unreadable region does not erase: {}", error),
-                },
-                Err(error) => defmt::warn!("flash: saved rules refused: {}", error),
-            }
-        }
+/// Restores the device's rules from the store's newest copy, and
+/// says how it went. Not inlined, as `start_device`.
+#[inline(never)]
+pub fn restore(device: &mut Device<Number>, store: &mut Store) {
+    match device.load_rules(store) {
+        Ok(false) => defmt::info!("flash: no saved rules, fresh ones"),
+        Ok(true) => defmt::info!("flash: the newest saved rules restored"),
+        // Never written by the store, or damaged: nothing in it can
+        // load, and a save needs it readable.
+        Err(ProtocolError::Storage(StoreError::Corrupted)) => match store.erase() {
+            Ok(()) => defmt::warn!("flash: the region was unreadable, erased; fresh rules"),
+            Err(error) => defmt::error!("flash: the unreadable region does not erase: {}", error),
+        },
+        Err(error) => defmt::warn!("flash: saved rules refused: {}", error),
     }
 }
