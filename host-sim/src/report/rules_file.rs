@@ -25,7 +25,7 @@ use serde::{de::DeserializeOwned, Deserialize, Serialize};
 /// First bytes of every rules file.
 pub const MAGIC: [u8; 4] = *b"LCSR";
 /// The most bytes a rules file may have (the largest rule base, the
-/// monolithic baseline's 240 rules, takes about 11 KB).
+/// monolithic baseline's 160 rules, takes under 11 KB).
 pub const MAX_BYTES: u64 = 1 << 20;
 
 /// The format version this build writes and reads (5: 32 rules per
