@@ -33,7 +33,8 @@ fn shaped<S: Strength>(seed: u64, steps: u64) -> (RobotHierarchy<S>, Vec<PhaseRe
 #[test]
 fn modular_shaping_learns_the_complex_behaviour() {
     for seed in [1, 2] {
-        let (_, reports) = shaped::<I16F16>(seed, 60_000);
+        // 32 rules a system shape in about 40,000 steps: room for it.
+        let (_, reports) = shaped::<I16F16>(seed, 100_000);
         let last = reports.last().unwrap();
         // The full run (300,000 steps) reaches 0.99; this one must clearly work.
         assert!(
@@ -47,7 +48,7 @@ fn modular_shaping_learns_the_complex_behaviour() {
 
 #[test]
 fn each_system_learns_only_in_its_phase_until_it_is_good() {
-    let steps = 60_000;
+    let steps = 100_000;
     let (robot, reports) = shaped::<I16F16>(2, steps);
     assert_eq!(
         reports.iter().map(|r| r.name.as_str()).collect::<Vec<_>>(),
