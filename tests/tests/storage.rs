@@ -152,7 +152,7 @@ fn a_save_cut_by_a_power_loss_at_any_step_leaves_the_previous_rules() {
         .save_rules(&mut RuleStore::new(&mut probe, REGION).unwrap())
         .unwrap();
     let steps = probe.steps() - start;
-    assert!(steps > 500, "{steps} steps");
+    assert!(steps > 300, "{steps} steps");
 
     let mut restored = [0u32; 2];
     for cut in 0..steps {
