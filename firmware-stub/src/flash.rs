@@ -7,8 +7,8 @@
 //!   the nRF51, 8 of 4 KiB on the nRF52833). Under QEMU what is written
 //!   lasts as long as the run (QEMU lays the flash out anew from the ELF
 //!   when it starts, with zeros where the ELF has nothing: the store finds
-//!   the region unreadable until it erases it). On the nRF51 only the
-//!   storage check uses it: the link program has no stack to spare there.
+//!   the region unreadable until it erases it). On the nRF51 the link
+//!   program and the storage check use it.
 //! - QEMU `mps2-an386`, which has no flash controller: a [`RamFlash`] of
 //!   16 pages of 1 KiB in RAM, in its own section (`.flash_ram`, not
 //!   loaded and not zeroed, so `arm-none-eabi-size -A` and `cargo xtask

@@ -431,11 +431,7 @@ fn picture<S: Strength, R: Robot<S>>(
         },
     )?;
     Ok(WorldPicture {
-        width: map.width(),
-        height: map.height(),
-        obstacles: map.obstacle_cells(),
-        goal: (map.goal().x, map.goal().y),
-        lair: (map.lair().x, map.lair().y),
+        cells: map.cells(),
         outcome: best.outcome(),
         robot_path: best.robot,
         object_path: best.object,

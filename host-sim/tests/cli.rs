@@ -7,6 +7,11 @@ use std::process::Command;
 mod common;
 use common::{host_sim, scratch_dir};
 
+/// The JSON object a `--json` run prints as its last line of `stdout`.
+fn last_json(stdout: &str) -> serde_json::Value {
+    serde_json::from_str(stdout.lines().last().unwrap()).unwrap()
+}
+
 #[test]
 fn mux_json_is_the_last_line() {
     let (code, stdout, _) = host_sim(&[
@@ -45,7 +50,7 @@ fn maze_json_reports_steps() {
         "--json",
     ]);
     assert_eq!(code, 0, "{stderr}");
-    let v: serde_json::Value = serde_json::from_str(stdout.lines().last().unwrap()).unwrap();
+    let v = last_json(&stdout);
     assert_eq!(v["task"], "maze");
     assert!(v["steps_to_food"].as_f64().unwrap() >= 1.0);
     assert_eq!(v["optimal_steps"], 1.6875);
@@ -87,7 +92,7 @@ fn maze_runs_from_any_directory_on_its_built_in_map() {
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(out.status.success(), "{stderr}");
     let stdout = String::from_utf8(out.stdout).unwrap();
-    let v: serde_json::Value = serde_json::from_str(stdout.lines().last().unwrap()).unwrap();
+    let v = last_json(&stdout);
     assert_eq!(v["map"], "built-in woods1");
     assert_eq!(v["optimal_steps"], 1.6875);
 }
@@ -215,7 +220,7 @@ fn train_writes_its_outputs_and_eval_and_show_read_them() {
         "--json",
     ]);
     assert_eq!(code, 0, "{stderr}");
-    let v: serde_json::Value = serde_json::from_str(stdout.lines().last().unwrap()).unwrap();
+    let v = last_json(&stdout);
     // The trace has a row per cycle, and the paper's ratio is the mean of its
     // `correct` column: the controller's own move judged on every cycle.
     let trace = std::fs::read_to_string(out.join("trace.csv")).unwrap();
@@ -305,7 +310,7 @@ fn train_writes_its_outputs_and_eval_and_show_read_them() {
     let rules = rules.to_str().unwrap();
     let (code, stdout, _) = host_sim(&["eval", "--rules", rules, "--steps", "2000", "--json"]);
     assert_eq!(code, 0);
-    let e: serde_json::Value = serde_json::from_str(stdout.lines().last().unwrap()).unwrap();
+    let e = last_json(&stdout);
     // By default eval runs the rules in the world training evaluated them in.
     assert_eq!(e["exploit_correct_ratio"], v["exploit_correct_ratio"]);
     let (code, stdout, _) = host_sim(&["show", "--rules", rules]);
@@ -331,7 +336,7 @@ fn train_writes_its_outputs_and_eval_and_show_read_them() {
     );
     let (code, stdout, stderr) = host_sim(&["show", "--rules", rules, "--json"]);
     assert_eq!(code, 0, "{stderr}");
-    let shown: serde_json::Value = serde_json::from_str(stdout.lines().last().unwrap()).unwrap();
+    let shown = last_json(&stdout);
     assert_eq!(shown["mode"], "modular");
     for node in ["CHASE", "ESCAPE", "AVOID", "SELECT", "FINAL"] {
         let system = &shown["systems"][node];
@@ -424,7 +429,7 @@ fn train_says_what_it_ran_and_what_each_column_counts() {
         "5",
         "--json",
     ]);
-    let e: serde_json::Value = serde_json::from_str(stdout.lines().last().unwrap()).unwrap();
+    let e = last_json(&stdout);
     assert_eq!(e["map"], "the built-in paper map");
     assert_eq!(e["same_seed_as_training"], false);
 }
@@ -447,7 +452,7 @@ fn train_json_holds_the_settings_and_null_for_what_never_ran() {
         "--json",
     ]);
     assert_eq!(code, 0, "{stderr}");
-    let v: serde_json::Value = serde_json::from_str(stdout.lines().last().unwrap()).unwrap();
+    let v = last_json(&stdout);
     assert_eq!(v["params"]["bid_tax"], 0.125);
     assert_eq!(v["params"]["ga_period"], 10);
     assert_eq!(v["steps"], 0);
@@ -498,7 +503,7 @@ fn show_merges_the_copies_a_rule_base_holds() {
     std::fs::write(&path, encode(&header, &robot.rules())).unwrap();
     let (code, stdout, stderr) = host_sim(&["show", "--rules", path.to_str().unwrap(), "--json"]);
     assert_eq!(code, 0, "{stderr}");
-    let shown: serde_json::Value = serde_json::from_str(stdout.lines().last().unwrap()).unwrap();
+    let shown = last_json(&stdout);
     let chase = shown["systems"]["CHASE"]["rules"].as_array().unwrap();
     let merged = chase
         .iter()
@@ -809,7 +814,7 @@ fn tiny_comparison_json_has_every_key() {
     let out = out_dir("json");
     let (code, stdout, stderr) = tiny(&out, true);
     assert_eq!(code, 0, "{stderr}");
-    let v: serde_json::Value = serde_json::from_str(stdout.lines().last().unwrap()).unwrap();
+    let v = last_json(&stdout);
     for key in [
         "mode",
         "steps",
@@ -949,7 +954,7 @@ fn replay_writes_a_page_and_refuses_what_eval_refuses() {
     assert_eq!(data["frames"].as_array().unwrap().len(), 30);
     // By default the replay shows the world eval evaluates in.
     let (_, eval, _) = host_sim(&["eval", "--rules", rules, "--steps", "30", "--json"]);
-    let eval: serde_json::Value = serde_json::from_str(eval.lines().last().unwrap()).unwrap();
+    let eval = last_json(&eval);
     assert_eq!(data["about"]["seed"], eval["seed"].to_string().as_str());
     let correct = eval["exploit_correct_ratio"].as_f64().unwrap() * 30.0;
     assert_eq!(data["correct"].as_f64().unwrap(), correct.round());

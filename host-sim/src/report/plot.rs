@@ -8,6 +8,7 @@
 //! picture is written by hand as SVG text. Labels that could collide are
 //! laid out with an estimate of their width.
 
+use crate::env::world::Cells;
 use crate::train::curve::CurvePoint;
 use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
@@ -816,16 +817,8 @@ fn draw_bands(
 /// the paths of the robot and of the object it moves.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct WorldPicture {
-    /// Columns of the grid.
-    pub width: usize,
-    /// Rows of the grid.
-    pub height: usize,
-    /// Obstacle cells as `(x, y)`; `y = 0` is the top row.
-    pub obstacles: Vec<(usize, usize)>,
-    /// The goal cell, drawn with the label "G".
-    pub goal: (usize, usize),
-    /// The lair cell, drawn with the label "L".
-    pub lair: (usize, usize),
+    /// The grid, its obstacles, the goal (drawn "G") and the lair ("L").
+    pub cells: Cells,
     /// Cells visited by the robot, in order.
     pub robot_path: Vec<(usize, usize)>,
     /// Cells visited by the object, in order.
@@ -880,24 +873,24 @@ pub fn world_svg(path: &Path, picture: &WorldPicture) -> Result<(), PlotError> {
 /// Checks that every cell of `picture` lies inside its grid.
 fn check_cells(path: &Path, picture: &WorldPicture) -> Result<(), PlotError> {
     let items: [(&'static str, &[(usize, usize)]); 5] = [
-        ("obstacle", &picture.obstacles),
-        ("goal", std::slice::from_ref(&picture.goal)),
-        ("lair", std::slice::from_ref(&picture.lair)),
+        ("obstacle", &picture.cells.obstacles),
+        ("goal", std::slice::from_ref(&picture.cells.goal)),
+        ("lair", std::slice::from_ref(&picture.cells.lair)),
         ("robot path", &picture.robot_path),
         ("object path", &picture.object_path),
     ];
     for (what, cells) in items {
         if let Some(&(x, y)) = cells
             .iter()
-            .find(|&&(x, y)| x >= picture.width || y >= picture.height)
+            .find(|&&(x, y)| x >= picture.cells.width || y >= picture.cells.height)
         {
             return Err(PlotError::OutsideGrid {
                 path: path.to_path_buf(),
                 what,
                 x,
                 y,
-                width: picture.width,
-                height: picture.height,
+                width: picture.cells.width,
+                height: picture.cells.height,
             });
         }
     }
@@ -943,8 +936,8 @@ impl Layout {
 }
 
 fn world_svg_text(picture: &WorldPicture) -> String {
-    let grid_w = picture.width * CELL;
-    let grid_h = picture.height * CELL;
+    let grid_w = picture.cells.width * CELL;
+    let grid_h = picture.cells.height * CELL;
     // Wide enough for the title and the legend even on a small grid.
     let width = (grid_w + 2 * MARGIN).max(420);
     let height = TITLE_BAND + grid_h + WORLD_LEGEND_ROWS * WORLD_LEGEND_ROW + 2 * MARGIN;
@@ -999,7 +992,7 @@ fn grid_svg(s: &mut String, at: &Layout, picture: &WorldPicture) {
         r##"<rect x="{left}" y="{top}" width="{grid_w}" height="{grid_h}" fill="#fafafa" stroke="#999" stroke-width="1"/>"##
     );
     let _ = writeln!(s, r##"<g stroke="#ddd" stroke-width="1">"##);
-    for i in 1..picture.width {
+    for i in 1..picture.cells.width {
         let x = left + i * CELL;
         let _ = writeln!(
             s,
@@ -1007,7 +1000,7 @@ fn grid_svg(s: &mut String, at: &Layout, picture: &WorldPicture) {
             top + grid_h
         );
     }
-    for j in 1..picture.height {
+    for j in 1..picture.cells.height {
         let y = top + j * CELL;
         let _ = writeln!(
             s,
@@ -1021,7 +1014,7 @@ fn grid_svg(s: &mut String, at: &Layout, picture: &WorldPicture) {
 /// The obstacles, the goal and the lair.
 fn features_svg(s: &mut String, at: &Layout, picture: &WorldPicture) {
     let _ = writeln!(s, r#"<g fill="{OBSTACLE_COLOUR}">"#);
-    for &cell in &picture.obstacles {
+    for &cell in &picture.cells.obstacles {
         let (x, y) = at.corner(cell);
         let _ = writeln!(
             s,
@@ -1031,7 +1024,10 @@ fn features_svg(s: &mut String, at: &Layout, picture: &WorldPicture) {
     let _ = writeln!(s, "</g>");
 
     // Goal and lair.
-    for (cell, fill) in [(picture.goal, GOAL_COLOUR), (picture.lair, LAIR_COLOUR)] {
+    for (cell, fill) in [
+        (picture.cells.goal, GOAL_COLOUR),
+        (picture.cells.lair, LAIR_COLOUR),
+    ] {
         let (x, y) = at.corner(cell);
         let _ = writeln!(
             s,
@@ -1061,7 +1057,7 @@ fn paths_svg(s: &mut String, at: &Layout, picture: &WorldPicture) {
 /// The goal and lair labels, last and with a white halo, so that no path
 /// hides them.
 fn labels_svg(s: &mut String, at: &Layout, picture: &WorldPicture) {
-    for (cell, label) in [(picture.goal, "G"), (picture.lair, "L")] {
+    for (cell, label) in [(picture.cells.goal, "G"), (picture.cells.lair, "L")] {
         let (cx, cy) = at.centre(cell);
         let _ = writeln!(
             s,
@@ -1530,11 +1526,13 @@ mod tests {
 
     fn picture() -> WorldPicture {
         WorldPicture {
-            width: 10,
-            height: 6,
-            obstacles: vec![(3, 0), (3, 1), (3, 2), (6, 3), (6, 4), (6, 5), (0, 5)],
-            goal: (9, 0),
-            lair: (0, 0),
+            cells: Cells {
+                width: 10,
+                height: 6,
+                obstacles: vec![(3, 0), (3, 1), (3, 2), (6, 3), (6, 4), (6, 5), (0, 5)],
+                goal: (9, 0),
+                lair: (0, 0),
+            },
             robot_path: vec![
                 (1, 4),
                 (2, 4),
@@ -1615,7 +1613,7 @@ mod tests {
         let mut p = picture();
         p.robot_path.clear();
         p.object_path.truncate(1);
-        p.obstacles.clear();
+        p.cells.obstacles.clear();
         let file = dir.join("world_empty.svg");
         world_svg(&file, &p).unwrap();
         let svg = std::fs::read_to_string(&file).unwrap();

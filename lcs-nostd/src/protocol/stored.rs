@@ -53,12 +53,10 @@ impl<S: Strength, const N: usize> NodeRules for StoredRules<'_, S, N> {
         rules.validate().map_err(|_| StoreError::Decode)?;
         // The first node tells the inputs its rules were made for; every
         // node must then have the shape those inputs give it.
-        let fits = |inputs| wiring::shapes(inputs).is_ok_and(|s| s[node as usize] == rules.shape());
+        let shape = rules.shape();
         let inputs = match self.inputs {
-            Some(inputs) => Some(inputs).filter(|&inputs| fits(inputs)),
-            None => [Inputs::Needed, Inputs::Full]
-                .into_iter()
-                .find(|&inputs| fits(inputs)),
+            Some(inputs) => Some(inputs).filter(|&inputs| wiring::fits(inputs, node, shape)),
+            None => wiring::inputs_for(node, shape),
         }
         .ok_or(StoreError::Decode)?;
         self.inputs = Some(inputs);

@@ -162,9 +162,7 @@ impl<
 
     /// The inputs the level-1 shapes were built for.
     pub fn inputs(&self) -> Option<Inputs> {
-        [Inputs::Needed, Inputs::Full]
-            .into_iter()
-            .find(|&inputs| wiring::shapes(inputs).is_ok_and(|s| s[0] == self.chase.shape))
+        wiring::inputs_for(Node::Chase, self.chase.shape)
     }
 }
 

@@ -109,6 +109,19 @@ pub fn shapes(inputs: Inputs) -> Result<[Shape; 5], Error> {
     ])
 }
 
+/// Whether `node`'s shape is `shape` when level 1 reads `inputs`.
+pub fn fits(inputs: Inputs, node: Node, shape: Shape) -> bool {
+    shapes(inputs).is_ok_and(|s| s[node as usize] == shape)
+}
+
+/// The level-1 inputs under which `node`'s shape is `shape` (`Needed`
+/// first, for a node whose shape both give).
+pub fn inputs_for(node: Node, shape: Shape) -> Option<Inputs> {
+    [Inputs::Needed, Inputs::Full]
+        .into_iter()
+        .find(|&inputs| fits(inputs, node, shape))
+}
+
 /// `CHASE`'s detector message: object bearing and emergency, or all 16 bits.
 pub fn chase_view(percept: &Percept, inputs: Inputs) -> Message {
     match inputs {

@@ -2,8 +2,7 @@
 //! (5 x 32 classifiers), built in place in static memory, answers the
 //! host's frames on UART0 (`lcs_nostd::protocol::Device`), no heap.
 //!
-//! It keeps its rules in the board's flash ([`store`]; not on QEMU's
-//! micro:bit): at boot it restores the newest copy written whole, it saves
+//! It keeps its rules in the board's flash ([`store`]): at boot it restores the newest copy written whole, it saves
 //! on the host's `SaveRules` (and restores on `LoadRules`), and it saves by
 //! itself every [`store::SAVE_EVERY`] learning settles.
 //!

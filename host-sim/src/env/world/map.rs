@@ -86,6 +86,22 @@ pub struct Map {
     pub(super) start: Position,
 }
 
+/// A map's fixed cells as `(x, y)`, `y = 0` the top row: what a picture
+/// of the world or the replay page draws under the moving parts.
+#[derive(Clone, Debug, PartialEq, Eq, serde::Serialize)]
+pub struct Cells {
+    /// Columns.
+    pub width: usize,
+    /// Rows.
+    pub height: usize,
+    /// Obstacle cells, row by row from the top.
+    pub obstacles: Vec<(usize, usize)>,
+    /// The goal cell.
+    pub goal: (usize, usize),
+    /// The lair cell.
+    pub lair: (usize, usize),
+}
+
 /// Chebyshev distance.
 pub(super) fn chebyshev(a: Position, b: Position) -> u32 {
     (a.x.abs_diff(b.x)).max(a.y.abs_diff(b.y)) as u32
@@ -305,12 +321,19 @@ impl Map {
         x >= self.width || y >= self.height || self.obstacles[y * self.width + x]
     }
 
-    /// The obstacle cells as `(x, y)`, row by row from the top.
-    pub fn obstacle_cells(&self) -> Vec<(usize, usize)> {
-        (0..self.height)
-            .flat_map(|y| (0..self.width).map(move |x| (x, y)))
-            .filter(|&(x, y)| self.is_obstacle(x, y))
-            .collect()
+    /// The map's cells as pictures and pages draw them.
+    pub fn cells(&self) -> Cells {
+        let (goal, lair) = (self.goal(), self.lair());
+        Cells {
+            width: self.width,
+            height: self.height,
+            obstacles: (0..self.height)
+                .flat_map(|y| (0..self.width).map(move |x| (x, y)))
+                .filter(|&(x, y)| self.is_obstacle(x, y))
+                .collect(),
+            goal: (goal.x, goal.y),
+            lair: (lair.x, lair.y),
+        }
     }
 
     /// Whether the signed cell `(x, y)` is outside the grid or an obstacle.

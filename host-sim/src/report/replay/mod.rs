@@ -7,7 +7,7 @@
 pub mod html;
 
 use crate::env::teacher::{self, CorrectMove};
-use crate::env::world::{Event, Map, WorldConfig};
+use crate::env::world::{Cells, Event, Map, WorldConfig};
 use crate::train::robot::{evaluate_cycles, EvalCycle, TrainError};
 use lcs_nostd::robot::{Controller, Direction, Move, Node, Percept, NODES};
 use lcs_nostd::Strength;
@@ -55,16 +55,9 @@ fn as_text<S: serde::Serializer>(number: &u64, to: S) -> Result<S::Ok, S::Error>
 /// The world's fixed parts: the grid, the goal, the lair and the radii.
 #[derive(Clone, Debug, PartialEq, Eq, Serialize)]
 pub struct Ground {
-    /// Columns.
-    pub width: usize,
-    /// Rows.
-    pub height: usize,
-    /// Obstacle cells as `(x, y)`, `y = 0` the top row.
-    pub obstacles: Vec<(usize, usize)>,
-    /// The goal cell.
-    pub goal: (usize, usize),
-    /// The lair cell.
-    pub lair: (usize, usize),
+    /// The grid, its obstacles, the goal and the lair (flat in the page's data).
+    #[serde(flatten)]
+    pub cells: Cells,
     /// The emergency is heard while the object is this close to the goal (Chebyshev).
     pub emergency_radius: u32,
     /// The object is lost once it comes this close to the goal.
@@ -335,15 +328,10 @@ pub fn record<S: Strength, C: Controller<S>>(
         before = ((w.robot().x, w.robot().y), (w.object().x, w.object().y));
         true
     })?;
-    let (goal, lair) = (map.goal(), map.lair());
     Ok(Replay {
         about,
         ground: Ground {
-            width: map.width(),
-            height: map.height(),
-            obstacles: map.obstacle_cells(),
-            goal: (goal.x, goal.y),
-            lair: (lair.x, lair.y),
+            cells: map.cells(),
             emergency_radius: world.emergency_radius,
             lost_radius: world.lost_radius,
         },
@@ -399,7 +387,7 @@ mod tests {
             // The move is FINAL's message, as the effectors read it.
             assert_eq!(frame.posts[4].says.as_deref(), Some(frame.action.as_str()));
             let (x, y) = frame.robot;
-            assert!(x < replay.ground.width && y < replay.ground.height);
+            assert!(x < replay.ground.cells.width && y < replay.ground.cells.height);
             assert!(!Map::paper().is_obstacle(x, y));
         }
         let correct = replay.frames.iter().filter(|f| f.correct).count() as u64;
