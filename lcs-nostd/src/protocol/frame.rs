@@ -16,8 +16,8 @@
 //! assert_eq!(got, Some(Ok(Envelope { seq: 7, body: 42 })));
 //! ```
 
-use super::Crc32;
-use postcard::accumulator::{CobsAccumulator, FeedResult};
+use super::{crc32, Crc32};
+use postcard::ser_flavors::{Cobs, Flavor, Slice};
 use serde::{de::DeserializeOwned, Deserialize, Serialize};
 
 /// The longest frame on the wire, delimiter included.
@@ -40,7 +40,8 @@ pub struct Envelope<T> {
 pub enum FrameError {
     /// More than [`MAX_FRAME`] bytes before a delimiter.
     Oversized,
-    /// Not COBS, or not a message of the expected type (including unknown tags).
+    /// Not COBS, or not a message of the expected type (including unknown
+    /// tags and bytes after the checksum).
     Malformed,
     /// A well-formed frame whose CRC-32 does not match its content.
     Checksum,
@@ -48,49 +49,33 @@ pub enum FrameError {
     TooLong,
 }
 
-/// What travels inside the COBS encoding: the envelope (owned when decoding,
-/// borrowed when encoding) and the CRC-32 of its postcard bytes.
-#[derive(Serialize, Deserialize)]
-struct Checked<E> {
-    envelope: E,
-    crc: u32,
-}
-
-/// CRC-32 (ISO-HDLC, as zlib) of `envelope`'s postcard bytes, which may
-/// be at most [`MAX_FRAME`] long.
-fn checksum<T: Serialize>(envelope: &Envelope<T>) -> Result<u32, FrameError> {
-    let hasher = Hasher {
-        digest: Crc32::new(),
-        len: 0,
-    };
-    postcard::serialize_with_flavor(envelope, hasher).map_err(|_| FrameError::TooLong)
-}
-
-/// A postcard flavor that hashes the bytes instead of keeping them: no
-/// frame-sized buffer on the stack.
-struct Hasher {
+/// A postcard flavor that hashes the envelope's bytes on their way to the
+/// COBS encoder, so that a message is serialised once: the frame's content
+/// is the envelope's postcard bytes and then its CRC-32 as a postcard `u32`.
+struct Hashing<'b> {
     digest: Crc32,
-    len: usize,
+    hashed: usize,
+    frame: Cobs<Slice<'b>>,
 }
 
-impl postcard::ser_flavors::Flavor for Hasher {
-    type Output = u32;
+impl<'b> Flavor for Hashing<'b> {
+    type Output = &'b mut [u8];
 
     fn try_push(&mut self, byte: u8) -> postcard::Result<()> {
         self.try_extend(&[byte])
     }
 
     fn try_extend(&mut self, bytes: &[u8]) -> postcard::Result<()> {
-        self.len += bytes.len();
-        if self.len > MAX_FRAME {
+        self.hashed += bytes.len();
+        if self.hashed > MAX_FRAME {
             return Err(postcard::Error::SerializeBufferFull);
         }
         self.digest.update(bytes);
-        Ok(())
+        self.frame.try_extend(bytes)
     }
 
-    fn finalize(self) -> postcard::Result<u32> {
-        Ok(self.digest.finish())
+    fn finalize(self) -> postcard::Result<&'b mut [u8]> {
+        self.frame.finalize()
     }
 }
 
@@ -104,20 +89,45 @@ pub fn encode<'b, T: Serialize>(
     envelope: &Envelope<T>,
     buf: &'b mut [u8],
 ) -> Result<&'b mut [u8], FrameError> {
-    let checked = Checked {
-        envelope,
-        crc: checksum(envelope)?,
+    let too_long = |_| FrameError::TooLong;
+    let frame = Cobs::try_new(Slice::new(buf)).map_err(too_long)?;
+    let mut serializer = postcard::Serializer {
+        output: Hashing {
+            digest: Crc32::new(),
+            hashed: 0,
+            frame,
+        },
     };
-    let frame = postcard::to_slice_cobs(&checked, buf).map_err(|_| FrameError::TooLong)?;
+    envelope.serialize(&mut serializer).map_err(too_long)?;
+    let crc = serializer.output.digest.clone().finish();
+    crc.serialize(&mut serializer).map_err(too_long)?;
+    let frame = serializer.output.finalize().map_err(too_long)?;
     if frame.len() > MAX_FRAME {
         return Err(FrameError::TooLong);
     }
     Ok(frame)
 }
 
+/// Opens a COBS-decoded frame: the envelope, then the CRC-32 of its bytes,
+/// then nothing.
+fn open<T: DeserializeOwned>(content: &[u8]) -> Result<Envelope<T>, FrameError> {
+    let malformed = |_| FrameError::Malformed;
+    let (envelope, rest) = postcard::take_from_bytes::<Envelope<T>>(content).map_err(malformed)?;
+    let (crc, trailing) = postcard::take_from_bytes::<u32>(rest).map_err(malformed)?;
+    if !trailing.is_empty() {
+        return Err(FrameError::Malformed);
+    }
+    if crc32(&content[..content.len() - rest.len()]) != crc {
+        return Err(FrameError::Checksum);
+    }
+    Ok(envelope)
+}
+
 /// Collects bytes into frames and decodes them.
 pub struct Decoder {
-    accumulator: CobsAccumulator<MAX_FRAME>,
+    /// The frame so far, delimiter included once it came.
+    frame: [u8; MAX_FRAME],
+    len: usize,
     /// Inside an oversized run: drop bytes up to the next delimiter.
     skipping: bool,
 }
@@ -125,6 +135,7 @@ pub struct Decoder {
 impl core::fmt::Debug for Decoder {
     fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
         f.debug_struct("Decoder")
+            .field("len", &self.len)
             .field("skipping", &self.skipping)
             .finish_non_exhaustive()
     }
@@ -140,57 +151,54 @@ impl Decoder {
     /// An empty decoder.
     pub const fn new() -> Self {
         Self {
-            accumulator: CobsAccumulator::new(),
+            frame: [0; MAX_FRAME],
+            len: 0,
             skipping: false,
         }
     }
 
     /// Feeds `input`; calls `frame` once per complete frame, in order.
-    pub fn feed<T: DeserializeOwned + Serialize>(
+    pub fn feed<T: DeserializeOwned>(
         &mut self,
         mut input: &[u8],
         mut frame: impl FnMut(Result<Envelope<T>, FrameError>),
     ) {
         while !input.is_empty() {
+            let delimiter = input.iter().position(|&b| b == 0);
             if self.skipping {
-                match input.iter().position(|&b| b == 0) {
+                match delimiter {
                     Some(end) => {
                         self.skipping = false;
                         input = &input[end + 1..];
+                        continue;
                     }
                     None => return,
                 }
+            }
+            let (part, rest) = match delimiter {
+                Some(end) => input.split_at(end + 1),
+                None => (input, &[][..]),
+            };
+            if self.len + part.len() > MAX_FRAME {
+                frame(Err(FrameError::Oversized));
+                self.len = 0;
+                self.skipping = delimiter.is_none();
+                input = rest;
                 continue;
             }
-            input = match self.accumulator.feed::<Checked<Envelope<T>>>(input) {
-                FeedResult::Consumed => return,
-                FeedResult::OverFull(rest) => {
-                    frame(Err(FrameError::Oversized));
-                    // The accumulator restarts mid-frame; resync at the delimiter.
-                    self.skipping = !ends_frame(input, rest);
-                    rest
-                }
-                FeedResult::DeserError(rest) => {
-                    frame(Err(FrameError::Malformed));
-                    rest
-                }
-                FeedResult::Success { data, remaining } => {
-                    let verdict = match checksum(&data.envelope) {
-                        Ok(crc) if crc == data.crc => Ok(data.envelope),
-                        _ => Err(FrameError::Checksum),
-                    };
-                    frame(verdict);
-                    remaining
-                }
-            };
+            self.frame[self.len..self.len + part.len()].copy_from_slice(part);
+            self.len += part.len();
+            if delimiter.is_some() {
+                let received = &mut self.frame[..self.len];
+                self.len = 0;
+                frame(match cobs::decode_in_place(received) {
+                    Ok(content) => open(&received[..content]),
+                    Err(_) => Err(FrameError::Malformed),
+                });
+            }
+            input = rest;
         }
     }
-}
-
-/// Whether the bytes consumed before `rest` ended with a delimiter.
-fn ends_frame(input: &[u8], rest: &[u8]) -> bool {
-    let consumed = input.len() - rest.len();
-    consumed > 0 && input[consumed - 1] == 0
 }
 
 #[cfg(test)]
@@ -273,21 +281,30 @@ mod tests {
             prop_assert_eq!(out.last().unwrap(), &Ok(Envelope { seq: 77, body: 5 }));
         }
 
-        /// The checksum, hashed as postcard writes, is the CRC-32 of the
-        /// envelope's bytes, and refused past a frame.
+        /// The wire format: a frame's COBS content is the envelope's
+        /// postcard bytes and then their CRC-32 as a postcard `u32`; an
+        /// envelope past a frame is refused.
         #[test]
-        fn the_checksum_is_the_crc_of_the_postcard_bytes(
+        fn a_frame_is_the_postcard_bytes_and_their_crc(
             seq in any::<u16>(),
             body in proptest::collection::vec(any::<u8>(), 0..300),
         ) {
             let envelope = Envelope { seq, body };
-            let bytes = postcard::to_allocvec(&envelope).unwrap();
-            let expected = if bytes.len() <= MAX_FRAME {
-                Ok(crate::protocol::crc32(&bytes))
-            } else {
-                Err(FrameError::TooLong)
-            };
-            prop_assert_eq!(checksum(&envelope), expected);
+            let mut expected = postcard::to_allocvec(&envelope).unwrap();
+            let crc = crate::protocol::crc32(&expected);
+            expected.extend(postcard::to_allocvec(&crc).unwrap());
+            let mut buf = [0u8; 2 * MAX_FRAME];
+            match encode(&envelope, &mut buf) {
+                Ok(frame) => {
+                    prop_assert!(frame.len() <= MAX_FRAME);
+                    let content = cobs::decode_in_place(frame).unwrap();
+                    prop_assert_eq!(&frame[..content], &expected[..]);
+                }
+                Err(error) => {
+                    prop_assert_eq!(error, FrameError::TooLong);
+                    prop_assert!(expected.len() + 2 > MAX_FRAME, "{} bytes", expected.len());
+                }
+            }
         }
     }
 }
