@@ -34,15 +34,21 @@ use super::message::{DeviceInfo, ProtocolError, Request, Response, CHUNK, PROTOC
 use super::seq::next_seq;
 pub use super::seq::UNKNOWN_SEQ;
 use super::stored::StoredRules;
+use crate::classifier::MAX_CONDITIONS;
 use crate::error::Error;
 use crate::params::Params;
-use crate::robot::{Controller, Hierarchy, Inputs, Node, Plan, NODES, RULES_PER_SYSTEM};
+use crate::robot::{
+    Controller, Hierarchy, Inputs, Node, Plan, NODES, RULES_PER_SYSTEM, WIDEST_BITS,
+};
 use crate::storage::{NoStorage, Persist};
 use crate::strength::Strength;
 
-/// The most postcard bytes one classifier takes: three ternaries of two
-/// `u32` varints (5 bytes each), and a strength of at most 8 (`f64`).
-const MAX_CLASSIFIER_BYTES: usize = 3 * 2 * 5 + 8;
+/// The most postcard bytes one of the robot's classifiers takes: its
+/// conditions and its action, two varints each of at most
+/// [`WIDEST_BITS`] bits (7 bits a byte), and a strength of at most 8
+/// bytes (`f64`).
+const MAX_CLASSIFIER_BYTES: usize =
+    (MAX_CONDITIONS + 1) * 2 * (WIDEST_BITS as usize).div_ceil(7) + 8;
 
 /// Bytes of the snapshot buffer: one node's rule base at a time, as large
 /// as a rule base of [`RULES_PER_SYSTEM`] classifiers can be (its shape,
@@ -628,14 +634,15 @@ mod tests {
         got.remove(0)
     }
 
-    /// The largest rule base of the robot's capacity, in every strength
-    /// type, fits the buffer.
+    /// The largest rule base of the robot's capacity and widths, in every
+    /// strength type, fits the buffer.
     #[test]
     fn the_largest_rule_base_fits_the_snapshot_buffer() {
         fn largest<S: Strength>(strength: S) -> usize {
+            let all = (1u32 << WIDEST_BITS) - 1;
             let widest = crate::Ternary {
-                care: u32::MAX,
-                value: u32::MAX,
+                care: all,
+                value: all,
             };
             let rule = crate::Classifier {
                 conditions: [widest; crate::MAX_CONDITIONS],
@@ -643,7 +650,7 @@ mod tests {
                 strength,
             };
             let rules = crate::RuleBase::<S, RULES_PER_SYSTEM> {
-                shape: crate::Shape::with_conditions(2, 32, 32).unwrap(),
+                shape: crate::Shape::with_conditions(2, WIDEST_BITS, WIDEST_BITS).unwrap(),
                 classifiers: core::iter::repeat_n(rule, RULES_PER_SYSTEM).collect(),
             };
             postcard::to_allocvec(&rules).unwrap().len()

@@ -14,7 +14,7 @@ pub use direction::{Direction, InvalidDirection};
 pub use hierarchy::{Hierarchy, HierarchyRules, Lists};
 pub use monolithic::Monolithic;
 pub use percept::{Move, Percept, MOVE_BITS, PERCEPT_BITS};
-pub use wiring::{ahead_ring, source_of, tagged, Source};
+pub use wiring::{ahead_ring, source_of, tagged, Source, WIDEST_BITS};
 
 use crate::params::{Credit, Params};
 

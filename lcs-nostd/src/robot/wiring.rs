@@ -44,6 +44,10 @@ use crate::message::{Message, MessageList};
 /// Bits of a tag.
 pub const TAG_BITS: u8 = 3;
 
+/// The widest condition or action of any system, under either inputs:
+/// level 1 reading all of the percept.
+pub const WIDEST_BITS: u8 = PERCEPT_BITS;
+
 /// Who posted a message, as its tag names it.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]
@@ -247,6 +251,16 @@ mod tests {
                 final_list(&p, m, m).as_slice()[0].len(),
                 shapes[4].condition_bits()
             );
+        }
+    }
+
+    #[test]
+    fn no_shape_is_wider_than_widest_bits() {
+        for inputs in [Inputs::Needed, Inputs::Full] {
+            for shape in shapes(inputs).unwrap() {
+                assert!(shape.condition_bits() <= WIDEST_BITS, "{shape:?}");
+                assert!(shape.action_bits() <= WIDEST_BITS, "{shape:?}");
+            }
         }
     }
 
