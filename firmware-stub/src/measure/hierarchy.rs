@@ -6,8 +6,12 @@
 //! reward at every node, the bucket brigade included): `hierarchy-learn` over all of them,
 //! and split into cycles in which no node's GA ran (`hierarchy-learn-nga`)
 //! and in which at least one did (`hierarchy-learn-ga`; in fact all five at
-//! once, see [`CYCLES`]). Each figure is min,
-//! mean and max over its cycles.
+//! once, see [`CYCLES`]). Then [`CYCLES`] more learning cycles with their
+//! two halves timed apart: `hierarchy-decide` (matching, the cover test and
+//! covering, the auctions with their bid noise, posting, at all five nodes)
+//! and `hierarchy-settle-nga` / `hierarchy-settle-ga` (the payments, the
+//! taxes and the bucket brigade, and the GA when it ran). Each figure is
+//! min, mean and max over its cycles.
 
 use super::Summary;
 use crate::console::{self, text::log};
@@ -100,6 +104,26 @@ pub fn report_hierarchy(ticks: &mut Ticks) {
     all.print("hierarchy-learn");
     no_ga.print("hierarchy-learn-nga");
     with_ga.print("hierarchy-learn-ga");
+
+    let mut decide = Summary::EMPTY;
+    let mut settle_no_ga = Summary::EMPTY;
+    let mut settle_with_ga = Summary::EMPTY;
+    for _ in 0..CYCLES {
+        let percept = random_percept(&mut rng);
+        decide.add(ticks.measure(|| {
+            failed |= robot.decide(&percept, &learning).is_err();
+        }));
+        let before = ga_runs(robot);
+        let spent = ticks.measure(|| robot.settle(&[reward; NODES]));
+        if ga_runs(robot) == before {
+            settle_no_ga.add(spent);
+        } else {
+            settle_with_ga.add(spent);
+        }
+    }
+    decide.print("hierarchy-decide");
+    settle_no_ga.print("hierarchy-settle-nga");
+    settle_with_ga.print("hierarchy-settle-ga");
     if failed || exploit_failed {
         log(format_args!("hierarchy cycle failed"));
         console::exit(false)
