@@ -293,6 +293,9 @@ mod tests {
             let mut expected = postcard::to_allocvec(&envelope).unwrap();
             let crc = crate::protocol::crc32(&expected);
             expected.extend(postcard::to_allocvec(&crc).unwrap());
+            // COBS adds a code byte a run of 254 (and one after a full run),
+            // the delimiter one more: 253 bytes of content always fit.
+            let fits = expected.len() + 3 <= MAX_FRAME;
             let mut buf = [0u8; 2 * MAX_FRAME];
             match encode(&envelope, &mut buf) {
                 Ok(frame) => {
@@ -302,7 +305,7 @@ mod tests {
                 }
                 Err(error) => {
                     prop_assert_eq!(error, FrameError::TooLong);
-                    prop_assert!(expected.len() + 2 > MAX_FRAME, "{} bytes", expected.len());
+                    prop_assert!(!fits, "{} bytes", expected.len());
                 }
             }
         }
