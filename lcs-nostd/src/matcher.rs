@@ -83,18 +83,24 @@ impl<'a> Matcher<'a> {
                 Some(sources)
             }
             Matcher::General(list, count) => {
-                let mut sources = [NO_SOURCE; MAX_CONDITIONS];
-                for (source, condition) in sources.iter_mut().zip(&conditions[..count]) {
-                    let at = list.iter().position(|m| condition.matches_bits(m.bits()))?;
-                    *source = at as u8;
-                }
-                Some(sources)
+                first_sources(list.iter().map(|m| m.bits()), conditions, count)
             }
         }
     }
 }
 
 impl Matcher<'_> {
+    /// [`Matcher::sources`] of conditions known to match; `NO_SOURCE`
+    /// throughout if they do not.
+    #[inline]
+    pub(crate) fn matched_sources(
+        &self,
+        conditions: &[Ternary; MAX_CONDITIONS],
+    ) -> [u8; MAX_CONDITIONS] {
+        self.sources(conditions)
+            .unwrap_or([NO_SOURCE; MAX_CONDITIONS])
+    }
+
     /// Calls `matched` with the index, the rule and the sources of every
     /// rule of `rules` that matches, in order. The way is chosen once, not
     /// per rule.
@@ -137,6 +143,22 @@ impl Matcher<'_> {
             }
         }
     }
+}
+
+/// The index of the first message of `list` (as bits) each of the first
+/// `count` conditions matches, or `None` when one matches none (`NO_SOURCE`
+/// past `count`). Any list, no preparation: for a rule or two.
+pub(crate) fn first_sources(
+    list: impl Iterator<Item = u32> + Clone,
+    conditions: &[Ternary; MAX_CONDITIONS],
+    count: usize,
+) -> Option<[u8; MAX_CONDITIONS]> {
+    let mut sources = [NO_SOURCE; MAX_CONDITIONS];
+    for (source, condition) in sources.iter_mut().zip(&conditions[..count]) {
+        let at = list.clone().position(|bits| condition.matches_bits(bits))?;
+        *source = at as u8;
+    }
+    Some(sources)
 }
 
 /// The first byte of `lanes` (among `used`) that `condition` matches.

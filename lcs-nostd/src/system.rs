@@ -59,7 +59,7 @@ use crate::classifier::{Classifier, EncodedRules, RuleBase, RuleBaseView, Shape,
 use crate::credit::{settle, settle_after_income, share, Rates};
 use crate::discovery::{cover, offspring, random_action, random_classifier, select_parent, victim};
 use crate::error::Error;
-use crate::matcher::{Matcher, NO_SOURCE};
+use crate::matcher::{first_sources, Matcher, NO_SOURCE};
 use crate::message::Message;
 use crate::params::{Credit, Params, Selection};
 use crate::rng::Xoshiro128;
@@ -150,16 +150,15 @@ pub struct ClassifierSystem<S: Strength, const N: usize> {
     /// ([`bid_rate`]), kept as the rules change.
     bid_rates: heapless::Vec<S, N>,
     /// Scratch: the match set of the current step (ascending indices).
+    /// Which messages a member matched is found again on `list` when asked
+    /// (for the winners, the GA's niche): cheaper than keeping it for all.
     matched: heapless::Vec<u16, N>,
-    /// Scratch, parallel to `matched`: the list index of the first message
-    /// each condition matched.
-    sources: heapless::Vec<[u8; MAX_CONDITIONS], N>,
-    /// The bits of the last list the match set was taken on (niche mutation).
+    /// The bits of the last list a learning match set was taken on.
     list: heapless::Vec<u32, MAX_LIST>,
     /// Winners of the current step (ascending indices); reward goes to them.
+    /// The next [`ClassifierSystem::step`] of the episode pays them (the
+    /// implicit brigade) before it replaces them.
     winners: heapless::Vec<u16, N>,
-    /// Winners of the previous step in this episode: the implicit brigade pays them.
-    previous: heapless::Vec<u16, N>,
     /// A learning [`ClassifierSystem::cycle`] waits for its [`ClassifierSystem::settle`].
     unsettled: bool,
     rng: Xoshiro128,
@@ -227,10 +226,8 @@ impl<S: Strength, const N: usize> ClassifierSystem<S, N> {
             population: heapless::Vec::new(),
             bid_rates: heapless::Vec::new(),
             matched: heapless::Vec::new(),
-            sources: heapless::Vec::new(),
             list: heapless::Vec::new(),
             winners: heapless::Vec::new(),
-            previous: heapless::Vec::new(),
             unsettled: false,
             rng: Xoshiro128::VACANT,
             stats: Stats::ZERO,
@@ -249,10 +246,8 @@ impl<S: Strength, const N: usize> ClassifierSystem<S, N> {
             population,
             bid_rates,
             matched,
-            sources,
             list,
             winners,
-            previous,
             unsettled,
             rng,
             stats,
@@ -264,10 +259,8 @@ impl<S: Strength, const N: usize> ClassifierSystem<S, N> {
         population.clear();
         bid_rates.clear();
         matched.clear();
-        sources.clear();
         list.clear();
         winners.clear();
-        previous.clear();
         *unsettled = false;
         *rng = Xoshiro128::from_u64(seed);
         *stats = Stats::ZERO;
@@ -295,15 +288,15 @@ impl<S: Strength, const N: usize> ClassifierSystem<S, N> {
         self.stats.steps = self.stats.steps.saturating_add(1);
         let learning = mode == Mode::Explore;
         if !learning && self.params.credit == Credit::Winner {
-            // An exploit step neither pays nor is paid: it breaks the chain.
-            self.previous.clear();
+            // An exploit step neither pays nor is paid: it breaks the chain
+            // (it leaves no winners).
             return Ok(self.exploit(messages));
         }
+        // Taken after covering, which drops a replaced rule from them.
         let covered = self.prepare(messages, learning);
+        let previous = core::mem::take(&mut self.winners);
         let Some((top, greedy)) = self.decide(messages, learning, covered) else {
-            if !learning {
-                self.previous.clear();
-            }
+            // No winners (an empty list): nothing is paid and the chain breaks.
             return Ok(self.nothing_matched(covered.is_some(), messages));
         };
         let decision = self.decision(top, greedy, messages, covered.is_some());
@@ -312,19 +305,15 @@ impl<S: Strength, const N: usize> ClassifierSystem<S, N> {
                 (&mut self.population, &self.bid_rates),
                 &self.matched,
                 &self.winners,
-                &self.previous,
+                &previous,
                 &self.rates,
                 &mut self.stats.arith,
             );
             self.stats.learning_steps = self.stats.learning_steps.saturating_add(1);
-            // Copies the winners only: `clone_from` builds and moves a whole Vec.
-            self.previous.clear();
-            let _ = self.previous.extend_from_slice(&self.winners);
             self.after_learning();
         } else {
             // An exploit step neither pays nor is paid: it breaks the chain.
             self.winners.clear();
-            self.previous.clear();
         }
         Ok(decision)
     }
@@ -394,31 +383,19 @@ impl<S: Strength, const N: usize> ClassifierSystem<S, N> {
         let income = income
             .iter()
             .fold(S::ZERO, |sum, &part| sum.add(part, arith));
-        let (matched, sources) = (&self.matched, &self.sources);
-        // A forwarding classifier's own message is the one it passes on:
-        // that message's poster is its supplier, not those it only tests.
-        let conditions = if self.shape.forwards() {
-            1
-        } else {
-            self.shape.conditions() as usize
-        };
+        let suppliers = self.suppliers(supplied);
+        let winners = &self.winners;
         settle_after_income(
             (&mut self.population, &self.bid_rates),
-            (matched, &self.winners),
+            (&self.matched, winners),
             income,
             &self.rates,
             &mut self.stats.arith,
             |winner, amount, arith| {
-                let Some(slot) = matched.iter().position(|&m| m == winner) else {
+                let Some(slot) = winners.iter().position(|&w| w == winner) else {
                     return;
                 };
-                // Distinct supplied messages; a message matched twice is paid once.
-                let mut owed = 0u32;
-                for &source in &sources[slot][..conditions] {
-                    if (source as usize) < MAX_LIST && supplied >> source & 1 == 1 {
-                        owed |= 1 << source;
-                    }
-                }
+                let owed = suppliers[slot];
                 if owed == 0 {
                     return;
                 }
@@ -449,7 +426,6 @@ impl<S: Strength, const N: usize> ClassifierSystem<S, N> {
     /// Ends an episode: the next step's bid is paid to no one. A cycle still
     /// waiting for its settlement is dropped.
     pub fn end_episode(&mut self) {
-        self.previous.clear();
         self.winners.clear();
         self.unsettled = false;
     }
@@ -546,7 +522,6 @@ impl<S: Strength, const N: usize> ClassifierSystem<S, N> {
             let _ = self.bid_rates.push(rate);
         }
         self.matched.clear();
-        self.sources.clear();
         self.end_episode();
     }
 
@@ -563,7 +538,7 @@ impl<S: Strength, const N: usize> ClassifierSystem<S, N> {
     /// Match set and covering; returns the index of the cover, if one was made.
     fn prepare(&mut self, list: &[Message], learning: bool) -> Option<u16> {
         self.collect_matches(list);
-        if learning && self.params.niche_ga {
+        if learning {
             self.list.clear();
             for message in list.iter().take(MAX_LIST) {
                 let _ = self.list.push(message.bits());
@@ -627,10 +602,11 @@ impl<S: Strength, const N: usize> ClassifierSystem<S, N> {
         let mut auction: heapless::Vec<S, N> = heapless::Vec::new();
         let mut clean: heapless::Vec<S, N> = heapless::Vec::new();
         let mut posted: heapless::Vec<u32, N> = heapless::Vec::new();
+        let matcher = self.matcher(list);
         for slot in 0..self.matched.len() {
             let index = self.matched[slot];
             let (b, noisy) = self.bid_of(index, learning);
-            let _ = posted.push(self.posted(slot, list));
+            let _ = posted.push(self.posted(&matcher, index, list));
             let _ = clean.push(if Some(index) == covered { S::ZERO } else { b });
             let _ = auction.push(noisy);
         }
@@ -693,12 +669,13 @@ impl<S: Strength, const N: usize> ClassifierSystem<S, N> {
         covered: bool,
     ) -> Decision<S> {
         let index = self.matched[top];
+        let matcher = self.matcher(list);
         let mut sources = [None; MAX_CONDITIONS];
-        for (k, &source) in self.sources[top].iter().enumerate() {
+        for (k, &source) in self.sources_of(&matcher, index).iter().enumerate() {
             sources[k] = (source != NO_SOURCE).then_some(source);
         }
         Decision {
-            action: Message::raw(self.posted(top, list), self.shape.action_bits()),
+            action: Message::raw(self.posted(&matcher, index, list), self.shape.action_bits()),
             winner: Some(index),
             matched: self.matched.len() as u16,
             bid: bid_at(
@@ -708,8 +685,10 @@ impl<S: Strength, const N: usize> ClassifierSystem<S, N> {
             ),
             covered,
             sources,
-            greedy: greedy
-                .map(|slot| Message::raw(self.posted(slot, list), self.shape.action_bits())),
+            greedy: greedy.map(|slot| {
+                let posted = self.posted(&matcher, self.matched[slot], list);
+                Message::raw(posted, self.shape.action_bits())
+            }),
         }
     }
 
@@ -778,15 +757,10 @@ impl<S: Strength, const N: usize> ClassifierSystem<S, N> {
         }
     }
 
-    /// The bits matched slot `slot` posts.
-    fn posted(&self, slot: usize, list: &[Message]) -> u32 {
-        posted_bits(
-            &self.population,
-            self.shape,
-            self.matched[slot],
-            self.sources[slot],
-            list,
-        )
+    /// The bits matched rule `index` posts on the list `matcher` holds.
+    fn posted(&self, matcher: &Matcher<'_>, index: u16, list: &[Message]) -> u32 {
+        let sources = self.sources_of(matcher, index);
+        posted_bits(&self.population, self.shape, index, sources, list)
     }
 
     /// The GA's clock, after a learning step or a settled cycle.
@@ -798,10 +772,56 @@ impl<S: Strength, const N: usize> ClassifierSystem<S, N> {
         }
     }
 
-    /// The list index of the first message each condition of `rule` matches,
-    /// or `None` if one matches none.
-    fn sources_of(&self, rule: &Classifier<S>, list: &[Message]) -> Option<[u8; MAX_CONDITIONS]> {
-        self.matcher(list).sources(&rule.conditions)
+    /// The list index of the first message each condition of matched rule
+    /// `index` matches on the list `matcher` holds.
+    fn sources_of(&self, matcher: &Matcher<'_>, index: u16) -> [u8; MAX_CONDITIONS] {
+        matcher.matched_sources(&self.population[index as usize].conditions)
+    }
+
+    /// [`ClassifierSystem::sources_of`] on the last learning list.
+    fn kept_sources(&self, index: u16) -> [u8; MAX_CONDITIONS] {
+        let conditions = &self.population[index as usize].conditions;
+        first_sources(
+            self.list.iter().copied(),
+            conditions,
+            self.shape.conditions() as usize,
+        )
+        .unwrap_or([NO_SOURCE; MAX_CONDITIONS])
+    }
+
+    /// The messages of the last learning list that rule `index`'s
+    /// conditions match (0 past them): the niche a GA parent mutates toward.
+    /// A parent that replaced a niche member in an earlier pair of the same
+    /// GA run mutates toward what it matches itself.
+    fn niche_messages(&self, index: u16) -> [u32; MAX_CONDITIONS] {
+        let message = |source: u8| self.list.get(source as usize).copied().unwrap_or(0);
+        self.kept_sources(index).map(message)
+    }
+
+    /// For each winner of the last learning cycle, the distinct messages it
+    /// matched that have a supplier (bit `i` for list index `i`, set in
+    /// `supplied`); a message matched twice is paid once. A forwarding
+    /// classifier's own message is the one it passes on: that message's
+    /// poster is its supplier, not those it only tests.
+    fn suppliers(&self, supplied: u32) -> heapless::Vec<u8, N> {
+        const { assert!(MAX_LIST <= 8, "a list index must fit a u8 bit mask") };
+        let conditions = if self.shape.forwards() {
+            1
+        } else {
+            self.shape.conditions() as usize
+        };
+        let mut suppliers = heapless::Vec::new();
+        for &winner in &self.winners {
+            let mut owed = 0u8;
+            for &source in &self.kept_sources(winner)[..conditions] {
+                if (source as usize) < MAX_LIST && supplied >> source & 1 == 1 {
+                    owed |= 1 << source;
+                }
+            }
+            // As many as winners, at most N.
+            let _ = suppliers.push(owed);
+        }
+        suppliers
     }
 
     /// `list` prepared for matching this system's rules.
@@ -811,13 +831,11 @@ impl<S: Strength, const N: usize> ClassifierSystem<S, N> {
 
     fn collect_matches(&mut self, list: &[Message]) {
         self.matched.clear();
-        self.sources.clear();
         let matcher = self.matcher(list);
-        let (matched, all_sources) = (&mut self.matched, &mut self.sources);
-        matcher.each_match(&self.population, |index, _, sources| {
+        let matched = &mut self.matched;
+        matcher.each_match(&self.population, |index, _, _| {
             // At most N classifiers, so the match set cannot overflow.
             let _ = matched.push(index as u16);
-            let _ = all_sources.push(sources);
         });
     }
 
@@ -869,13 +887,13 @@ impl<S: Strength, const N: usize> ClassifierSystem<S, N> {
         } else {
             self.mean_strength()
         };
-        let (population, shape) = (&self.population, self.shape);
-        let (matched, sources) = (&self.matched, &self.sources);
+        let matcher = self.matcher(list);
+        let (population, shape, matched) = (&self.population, self.shape, &self.matched);
         let advocated = |posted: Message| {
-            matched
-                .iter()
-                .zip(sources)
-                .any(|(&i, &s)| posted_bits(population, shape, i, s, list) == posted.bits())
+            matched.iter().any(|&i| {
+                let sources = matcher.matched_sources(&population[i as usize].conditions);
+                posted_bits(population, shape, i, sources, list) == posted.bits()
+            })
         };
         let (child, _) = cover(
             list,
@@ -885,22 +903,20 @@ impl<S: Strength, const N: usize> ClassifierSystem<S, N> {
             advocated,
             &mut self.rng,
         );
-        let sources = self.sources_of(&child, list);
+        let matches = matcher.sources(&child.conditions).is_some();
         let index = self.insert(child);
         self.stats.covers = self.stats.covers.saturating_add(1);
         // Keep the match set ascending and free of the replaced classifier.
         if let Some(at) = self.matched.iter().position(|&i| i == index) {
             self.matched.remove(at);
-            self.sources.remove(at);
         }
-        if let Some(sources) = sources {
+        if matches {
             let at = self
                 .matched
                 .iter()
                 .position(|&i| i > index)
                 .unwrap_or(self.matched.len());
             let _ = self.matched.insert(at, index);
-            let _ = self.sources.insert(at, sources);
         }
         index
     }
@@ -928,7 +944,6 @@ impl<S: Strength, const N: usize> ClassifierSystem<S, N> {
                 let index = index as u16;
                 // The replaced rule no longer earns or pays.
                 self.winners.retain(|&i| i != index);
-                self.previous.retain(|&i| i != index);
                 index
             }
         }
@@ -940,7 +955,6 @@ impl<S: Strength, const N: usize> ClassifierSystem<S, N> {
         }
         self.stats.ga_runs = self.stats.ga_runs.saturating_add(1);
         for _ in 0..self.params.ga_pairs {
-            let arith = &mut self.stats.arith;
             let (a, b, niches) = if self.params.niche_ga && !self.matched.is_empty() {
                 let niche = &self.matched;
                 let pick = |rng: &mut Xoshiro128| {
@@ -951,15 +965,9 @@ impl<S: Strength, const N: usize> ClassifierSystem<S, N> {
                     )
                 };
                 let (x, y) = (pick(&mut self.rng), pick(&mut self.rng));
-                let list = &self.list;
-                let messages = |slot: usize| {
-                    self.sources[slot].map(|source| list.get(source as usize).copied().unwrap_or(0))
-                };
-                (
-                    niche[x] as usize,
-                    niche[y] as usize,
-                    Some([messages(x), messages(y)]),
-                )
+                let (a, b) = (niche[x], niche[y]);
+                let niches = [self.niche_messages(a), self.niche_messages(b)];
+                (a as usize, b as usize, Some(niches))
             } else {
                 let all = |i: usize| self.population[i].strength;
                 (
@@ -968,6 +976,7 @@ impl<S: Strength, const N: usize> ClassifierSystem<S, N> {
                     None,
                 )
             };
+            let arith = &mut self.stats.arith;
             let children = offspring(
                 &self.population[a],
                 &self.population[b],

@@ -187,3 +187,26 @@ fn woods1_bucket_brigade_finds_food() {
     assert!(outcome.value <= 3.5, "mean steps to food {}", outcome.value);
     assert_eq!(outcome.stats.arith.saturations, 0);
 }
+
+#[test]
+fn a_learning_step_on_an_empty_list_breaks_the_bucket_brigade_chain() {
+    // Nothing can match an empty list, so the step has no winners: the next
+    // step's bid must then be paid to no one, as after the end of an episode.
+    let shape = Shape::new(4, 1).unwrap();
+    let input = Message::from_str_bits("1010").unwrap();
+    let mut chained: ClassifierSystem<f32, 16> =
+        ClassifierSystem::new(shape, Params::default(), 5).unwrap();
+    let mut ended = chained.clone();
+    for lcs in [&mut chained, &mut ended] {
+        lcs.step(&[input], Mode::Explore).unwrap();
+        let empty = lcs.step(&[], Mode::Explore).unwrap();
+        assert_eq!(empty.winner, None);
+    }
+    ended.end_episode();
+    let before = chained.snapshot();
+    for lcs in [&mut chained, &mut ended] {
+        lcs.step(&[input], Mode::Explore).unwrap();
+    }
+    assert_ne!(chained.snapshot(), before, "the third step settled nothing");
+    assert_eq!(chained.snapshot(), ended.snapshot());
+}

@@ -87,8 +87,8 @@ pub struct Device<S: Strength, const N: usize = RULES_PER_SYSTEM> {
 
 /// What answers the frames: the controller, the session, the transfer.
 struct Core<S: Strength, const N: usize> {
+    /// Holds the parameters too ([`Hierarchy::params`]).
     robot: Hierarchy<S, N, N, N, N, N>,
-    params: Params,
     inputs: Inputs,
     /// The last seed given, to rebuild for other inputs on a load.
     seed: u64,
@@ -135,7 +135,6 @@ impl<S: Strength, const N: usize> DeviceSlot<S, N> {
                 decoder: Decoder::new(),
                 core: Core {
                     robot: Hierarchy::vacant(),
-                    params: Params::VACANT,
                     inputs: Inputs::Needed,
                     seed: 0,
                     plan: Plan::FROZEN,
@@ -193,7 +192,7 @@ impl<S: Strength, const N: usize> core::fmt::Debug for Device<S, N> {
         let core = &self.core;
         f.debug_struct("Device")
             .field("build", &core.build)
-            .field("params", &core.params)
+            .field("params", core.robot.params())
             .field("inputs", &core.inputs)
             .field("plan", &core.plan)
             .field("next_seq", &core.next_seq)
@@ -378,7 +377,6 @@ impl<S: Strength, const N: usize> Core<S, N> {
     /// A fresh controller; on refusal the old one stays.
     fn rebuild(&mut self, params: Params, seed: u64, inputs: Inputs) -> Result<(), Error> {
         self.robot.reset(params, seed, inputs)?;
-        self.params = params;
         self.inputs = inputs;
         self.seed = seed;
         self.plan = Plan::FROZEN;
@@ -395,7 +393,7 @@ impl<S: Strength, const N: usize> Core<S, N> {
         Ok(match request {
             Request::Hello { .. } => unreachable_hello(),
             Request::Reset { seed } => {
-                self.rebuild(self.params, seed, self.inputs)
+                self.rebuild(*self.robot.params(), seed, self.inputs)
                     .map_err(engine)?;
                 Response::Done
             }
@@ -449,7 +447,7 @@ impl<S: Strength, const N: usize> Core<S, N> {
     fn save_rules(&mut self, store: &mut dyn Persist) -> Result<(), ProtocolError> {
         self.unsaved = 0;
         self.transfer = Transfer::Idle;
-        let rules = StoredRules::new(&mut self.robot, self.params, self.seed);
+        let rules = StoredRules::new(&mut self.robot, self.seed);
         store
             .save(&rules, &mut self.buffer)
             .map_err(ProtocolError::Storage)
@@ -457,7 +455,7 @@ impl<S: Strength, const N: usize> Core<S, N> {
 
     fn load_rules(&mut self, store: &mut dyn Persist) -> Result<bool, ProtocolError> {
         self.transfer = Transfer::Idle;
-        let mut rules = StoredRules::new(&mut self.robot, self.params, self.seed);
+        let mut rules = StoredRules::new(&mut self.robot, self.seed);
         let loaded = store.load(&mut rules, &mut self.buffer);
         let (restored, inputs) = (rules.restored, rules.inputs);
         match loaded {
@@ -472,7 +470,7 @@ impl<S: Strength, const N: usize> Core<S, N> {
                 if restored {
                     // Part of a copy is no state to run: fresh rules instead.
                     self.robot
-                        .reset(self.params, self.seed, self.inputs)
+                        .reset(*self.robot.params(), self.seed, self.inputs)
                         .map_err(ProtocolError::Engine)?;
                 }
                 Err(ProtocolError::Storage(error))

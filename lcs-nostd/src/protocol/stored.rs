@@ -2,16 +2,14 @@
 //! time ([`NodeRules`]).
 
 use crate::classifier::EncodedRules;
-use crate::params::Params;
 use crate::robot::{wiring, Hierarchy, Inputs, Node, NODES};
 use crate::storage::{Layout, NodeRules, StoreError};
 use crate::strength::Strength;
 
-/// A hierarchy lent to a store, with what a restore for other inputs
-/// rebuilds it from.
+/// A hierarchy lent to a store, with the seed a restore for other inputs
+/// rebuilds it from (on its own parameters).
 pub(super) struct StoredRules<'a, S: Strength, const N: usize> {
     robot: &'a mut Hierarchy<S, N, N, N, N, N>,
-    params: Params,
     seed: u64,
     /// What level 1 of the copy reads, once its first node is checked.
     pub(super) inputs: Option<Inputs>,
@@ -22,14 +20,9 @@ pub(super) struct StoredRules<'a, S: Strength, const N: usize> {
 
 impl<'a, S: Strength, const N: usize> StoredRules<'a, S, N> {
     /// `robot`, nothing checked or restored yet.
-    pub(super) fn new(
-        robot: &'a mut Hierarchy<S, N, N, N, N, N>,
-        params: Params,
-        seed: u64,
-    ) -> Self {
+    pub(super) fn new(robot: &'a mut Hierarchy<S, N, N, N, N, N>, seed: u64) -> Self {
         Self {
             robot,
-            params,
             seed,
             inputs: None,
             restored: false,
@@ -66,8 +59,9 @@ impl<S: Strength, const N: usize> NodeRules for StoredRules<'_, S, N> {
     fn restore(&mut self, node: Node, bytes: &[u8]) -> Result<(), StoreError> {
         let inputs = self.inputs.ok_or(StoreError::Decode)?;
         if !self.restored && inputs != self.robot.inputs() {
+            let params = *self.robot.params();
             self.robot
-                .reset(self.params, self.seed, inputs)
+                .reset(params, self.seed, inputs)
                 .map_err(|_| StoreError::Decode)?;
         }
         self.restored = true;

@@ -260,6 +260,12 @@ impl<
         Ok(())
     }
 
+    /// The parameters every node runs on ([`Hierarchy::reset`] gives all
+    /// five the same).
+    pub fn params(&self) -> &Params {
+        self.chase.params()
+    }
+
     /// What level 1 reads.
     pub fn inputs(&self) -> Inputs {
         self.inputs
