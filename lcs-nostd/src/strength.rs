@@ -262,7 +262,12 @@ macro_rules! fixed_strength {
                 ((wide as i128 * fraction as i128) >> 32) as i64
             }
             fn wide_mean(wide: i64, count: u32, arith: &mut Arith) -> Self {
-                Self::narrow(wide.checked_div(count as i64).unwrap_or(0), arith)
+                match (i32::try_from(wide), i32::try_from(count)) {
+                    (_, Ok(0)) => Self::ZERO,
+                    // A sum that fits 32 bits: a 32-bit division, the same quotient.
+                    (Ok(wide), Ok(count)) => Self::from_bits(wide.wrapping_div(count)),
+                    _ => Self::narrow(wide.checked_div(count as i64).unwrap_or(0), arith),
+                }
             }
             fn from_ratio(numerator: u32, denominator: u32) -> Self {
                 if denominator == 0 {
@@ -327,10 +332,13 @@ macro_rules! fixed_strength {
                 Self::from_bits(self.to_bits() - tax)
             }
             fn div_count(self, count: u32) -> Self {
-                if count == 0 {
-                    return self;
+                match i32::try_from(count) {
+                    Ok(0) => self,
+                    // The i64 quotient's bits, by a 32-bit division (one
+                    // instruction on a Cortex-M4, a software call for i64).
+                    Ok(count) => Self::from_bits(self.to_bits().wrapping_div(count)),
+                    Err(_) => Self::from_bits((self.to_bits() as i64 / count as i64) as i32),
                 }
-                Self::from_bits((self.to_bits() as i64 / count as i64) as i32)
             }
         }
     };
@@ -552,6 +560,32 @@ mod tests {
         extremes::<I20F12>();
         extremes::<f32>();
         extremes::<f64>();
+    }
+
+    proptest::proptest! {
+        /// The 32-bit division gives the i64 quotient's bits, for every count.
+        #[test]
+        fn div_count_is_the_truncated_quotient(bits: i32, count: u32) {
+            for (bits, count) in [(bits, count), (bits, count % 64), (i32::MIN, count)] {
+                let quotient = if count == 0 { bits } else { (bits as i64 / count as i64) as i32 };
+                proptest::prop_assert_eq!(I16F16::from_bits(bits).div_count(count).to_bits(), quotient);
+                proptest::prop_assert_eq!(I20F12::from_bits(bits).div_count(count).to_bits(), quotient);
+            }
+        }
+
+        /// Its 32-bit shortcut gives the i64 quotient, narrowed, and counts alike.
+        #[test]
+        fn wide_mean_is_the_narrowed_quotient(wide: i64, small: i32, count: u32) {
+            for (wide, count) in [(wide, count), (small as i64, count), (small as i64, count % 64)] {
+                let (mut fast, mut slow) = (Arith::default(), Arith::default());
+                let quotient = wide.checked_div(count as i64).unwrap_or(0);
+                proptest::prop_assert_eq!(
+                    I16F16::wide_mean(wide, count, &mut fast),
+                    I16F16::narrow(quotient, &mut slow)
+                );
+                proptest::prop_assert_eq!(fast, slow);
+            }
+        }
     }
 
     /// `mul` must stay bit-identical to `fixed`'s checked and saturating products.
