@@ -90,15 +90,19 @@ impl<'a> Matcher<'a> {
 }
 
 impl Matcher<'_> {
-    /// [`Matcher::sources`] of conditions known to match; `NO_SOURCE`
-    /// throughout if they do not.
+    /// [`Matcher::sources`] of conditions known to match (the one message
+    /// of a single list, untested); `NO_SOURCE` throughout if they do not.
     #[inline]
     pub(crate) fn matched_sources(
         &self,
         conditions: &[Ternary; MAX_CONDITIONS],
     ) -> [u8; MAX_CONDITIONS] {
-        self.sources(conditions)
-            .unwrap_or([NO_SOURCE; MAX_CONDITIONS])
+        match self {
+            Matcher::Single(_) => [0, NO_SOURCE],
+            _ => self
+                .sources(conditions)
+                .unwrap_or([NO_SOURCE; MAX_CONDITIONS]),
+        }
     }
 
     /// Calls `matched` with the index, the rule and the sources of every

@@ -292,9 +292,15 @@ impl<S: Strength, const N: usize> ClassifierSystem<S, N> {
             // (it leaves no winners).
             return Ok(self.exploit(messages));
         }
-        // Taken after covering, which drops a replaced rule from them.
         let covered = self.prepare(messages, learning);
-        let previous = core::mem::take(&mut self.winners);
+        // The last step's winners, whom this step's bids pay: copied after
+        // covering, which drops a replaced rule from them, before the
+        // auction replaces them. (Only the indices: a `take` would copy the
+        // whole capacity.)
+        let mut previous: heapless::Vec<u16, N> = heapless::Vec::new();
+        if learning {
+            let _ = previous.extend_from_slice(&self.winners);
+        }
         let Some((top, greedy)) = self.decide(messages, learning, covered) else {
             // No winners (an empty list): nothing is paid and the chain breaks.
             return Ok(self.nothing_matched(covered.is_some(), messages));
