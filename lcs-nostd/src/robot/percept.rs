@@ -77,18 +77,25 @@ impl Default for Move {
     }
 }
 
-/// `value` as `width` bits, most significant first, starting at `position`.
-fn put(bits: &mut u32, position: u8, width: u8, value: u32) {
-    for i in 0..width {
-        if value >> (width - 1 - i) & 1 == 1 {
-            *bits |= 1 << (position + i);
-        }
-    }
+/// The low `width` bits of `value` (at most 32) in reverse order (one
+/// instruction on a Cortex-M3 and up).
+fn reversed(value: u32, width: u8) -> u32 {
+    value
+        .reverse_bits()
+        .checked_shr(32u32.saturating_sub(u32::from(width)))
+        .unwrap_or(0)
 }
 
-/// The `width`-bit field at `position`, most significant bit first.
+/// `value` as `width` bits, most significant first, starting at `position`.
+fn put(bits: &mut u32, position: u8, width: u8, value: u32) {
+    *bits |= reversed(value, width) << position;
+}
+
+/// The `width`-bit field (at most 8) at `position`, most significant bit
+/// first; positions past the message read 0.
 pub(crate) fn field(message: Message, position: u8, width: u8) -> u8 {
-    (0..width).fold(0u8, |v, i| (v << 1) | message.bit(position + i) as u8)
+    let low = message.bits().checked_shr(u32::from(position)).unwrap_or(0);
+    reversed(low, width) as u8
 }
 
 /// A message of `width` bits holding `value`, most significant bit first.
@@ -163,6 +170,33 @@ impl Move {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn fields_are_written_and_read_most_significant_bit_first() {
+        for width in 0..=8u8 {
+            for position in 0..=24u8 {
+                for value in 0..=255u32 {
+                    let mut naive = 0u32;
+                    for i in 0..width {
+                        if value >> (width - 1 - i) & 1 == 1 {
+                            naive |= 1 << (position + i);
+                        }
+                    }
+                    let mut bits = 0;
+                    put(&mut bits, position, width, value);
+                    assert_eq!(bits, naive, "put {value} in {width} at {position}");
+                    let message = Message::raw(naive | value << 24, 32);
+                    let read =
+                        (0..width).fold(0u8, |v, i| (v << 1) | message.bit(position + i) as u8);
+                    assert_eq!(field(message, position, width), read);
+                    let short = Message::raw(naive, position + width / 2);
+                    let read =
+                        (0..width).fold(0u8, |v, i| (v << 1) | short.bit(position + i) as u8);
+                    assert_eq!(field(short, position, width), read, "past the end");
+                }
+            }
+        }
+    }
 
     #[test]
     fn messages_round_trip() {
