@@ -218,6 +218,30 @@ mod tests {
             let matcher = Matcher::new(&list, count);
             prop_assert_eq!(matcher.sources(&conditions), naive(&list, &conditions, count));
         }
+
+        #[test]
+        fn each_match_visits_exactly_the_rules_that_match(
+            (bits, words, masks, count) in case(),
+            others in proptest::collection::vec(proptest::array::uniform2((0u32..4096, 0u32..4096)), 0..40),
+        ) {
+            let list: Vec<Message> = words.iter().map(|&w| Message::new(w, bits).unwrap()).collect();
+            let rule = |masks: [(u32, u32); MAX_CONDITIONS]| Classifier {
+                conditions: masks.map(|(care, value)| Ternary::new(care, value, bits)),
+                action: Ternary::new(0, 0, 1),
+                strength: 0.0f32,
+            };
+            let rules: Vec<Classifier<f32>> = core::iter::once(rule(masks)).chain(others.into_iter().map(rule)).collect();
+            let matcher = Matcher::new(&list, count);
+            let mut visited = Vec::new();
+            matcher.each_match(&rules, |index, _, sources| visited.push((index, sources)));
+            let expected: Vec<(usize, [u8; MAX_CONDITIONS])> = (0..rules.len())
+                .filter_map(|i| Some((i, naive(&list, &rules[i].conditions, count)?)))
+                .collect();
+            prop_assert_eq!(&visited, &expected);
+            for &(i, _) in &expected {
+                prop_assert_eq!(Some(matcher.matched_sources(&rules[i].conditions)), naive(&list, &rules[i].conditions, count));
+            }
+        }
     }
 
     #[test]
