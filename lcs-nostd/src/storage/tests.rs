@@ -221,6 +221,34 @@ fn a_cut_while_rebooting_after_a_torn_erase_loses_nothing() {
 }
 
 #[test]
+fn a_save_after_a_torn_erase_cut_at_any_step_loses_nothing() {
+    // The boot after a torn erase loads the previous copy (repairing what
+    // it must); the next save then writes over what the tear left: cut it
+    // at every step, both ways, and boot again.
+    let mut cut_points = 0;
+    // Every other count of copies before, as the region fills and wraps.
+    for saves in (3..=9).step_by(2) {
+        let base = after_saves(saves);
+        for first in erase_steps(&base, saves) {
+            let mut flash = base.clone();
+            flash.cut_after(first, Cut::Torn);
+            let mut s = store(flash);
+            assert!(save(&mut s, &blobs(saves)).is_err());
+            let mut torn = s.into_flash();
+            torn.power_on();
+            let mut booted = store(torn);
+            assert_eq!(load(&mut booted), Ok(Some(blobs(saves - 1).nodes)));
+            let after_boot = booted.into_flash();
+            for how in [Cut::Before, Cut::Torn] {
+                cut_points += sweep(&after_boot, saves, how);
+            }
+        }
+    }
+    assert!(cut_points > 1000, "{cut_points} cut points");
+    std::println!("{cut_points} cut points in saves after a torn erase");
+}
+
+#[test]
 fn many_saves_wrap_the_region_and_the_newest_is_always_returned() {
     let mut store = store(Small::new());
     for i in 0..100 {
