@@ -183,6 +183,18 @@ fn a_save_cut_at_any_step_leaves_the_previous_copy_or_the_new_one() {
     std::println!("{cut_points} cut points, {erase_points} of them at an erase");
 }
 
+/// `base` after the save of copy `saved` lost power halfway through its
+/// step `step` (an erase), powered on again.
+fn torn_erase(base: &Small, saved: u64, step: u32) -> Small {
+    let mut flash = base.clone();
+    flash.cut_after(step, Cut::Torn);
+    let mut s = store(flash);
+    assert!(save(&mut s, &blobs(saved)).is_err());
+    let mut torn = s.into_flash();
+    torn.power_on();
+    torn
+}
+
 #[test]
 fn a_cut_while_rebooting_after_a_torn_erase_loses_nothing() {
     // A torn erase leaves a page the map repairs at the next load (it
@@ -193,12 +205,7 @@ fn a_cut_while_rebooting_after_a_torn_erase_loses_nothing() {
         let base = after_saves(saves);
         let previous = Some(blobs(saves - 1).nodes);
         for first in erase_steps(&base, saves) {
-            let mut flash = base.clone();
-            flash.cut_after(first, Cut::Torn);
-            let mut s = store(flash);
-            assert!(save(&mut s, &blobs(saves)).is_err());
-            let mut torn = s.into_flash();
-            torn.power_on();
+            let torn = torn_erase(&base, saves, first);
             let mut probe = store(torn.clone());
             assert_eq!(load(&mut probe), Ok(previous.clone()));
             let repair_steps = probe.into_flash().steps() - torn.steps();
@@ -230,13 +237,7 @@ fn a_save_after_a_torn_erase_cut_at_any_step_loses_nothing() {
     for saves in (3..=9).step_by(2) {
         let base = after_saves(saves);
         for first in erase_steps(&base, saves) {
-            let mut flash = base.clone();
-            flash.cut_after(first, Cut::Torn);
-            let mut s = store(flash);
-            assert!(save(&mut s, &blobs(saves)).is_err());
-            let mut torn = s.into_flash();
-            torn.power_on();
-            let mut booted = store(torn);
+            let mut booted = store(torn_erase(&base, saves, first));
             assert_eq!(load(&mut booted), Ok(Some(blobs(saves - 1).nodes)));
             let after_boot = booted.into_flash();
             for how in [Cut::Before, Cut::Torn] {
