@@ -90,8 +90,10 @@ impl<'a> Matcher<'a> {
 }
 
 impl Matcher<'_> {
-    /// [`Matcher::sources`] of conditions known to match (the one message
-    /// of a single list, untested); `NO_SOURCE` throughout if they do not.
+    /// [`Matcher::sources`] of conditions that match: only for a rule of
+    /// the match set. A single list is not tested (its one message is the
+    /// source); on another, conditions that match nothing give `NO_SOURCE`
+    /// throughout.
     #[inline]
     pub(crate) fn matched_sources(
         &self,

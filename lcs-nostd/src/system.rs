@@ -270,7 +270,9 @@ impl<S: Strength, const N: usize> ClassifierSystem<S, N> {
 
     /// One whole learning (or exploit) step of a single system on the message
     /// list `messages`, with the implicit bucket brigade: this step's bid pays
-    /// the previous step's winners.
+    /// the previous step's winners (the winners the system holds: those of
+    /// its last learning step in this episode; a system driven by `step`
+    /// alone, not mixed with [`ClassifierSystem::cycle`]).
     ///
     /// A classifier matches when each of its conditions matches some message.
     /// Messages of another width than the system's condition are refused.
@@ -302,7 +304,8 @@ impl<S: Strength, const N: usize> ClassifierSystem<S, N> {
             let _ = previous.extend_from_slice(&self.winners);
         }
         let Some((top, greedy)) = self.decide(messages, learning, covered) else {
-            // No winners (an empty list): nothing is paid and the chain breaks.
+            // No winners (nothing matched: an empty list, or an exploit step
+            // under action-set credit): nothing is paid and the chain breaks.
             return Ok(self.nothing_matched(covered.is_some(), messages));
         };
         let decision = self.decision(top, greedy, messages, covered.is_some());
@@ -798,7 +801,8 @@ impl<S: Strength, const N: usize> ClassifierSystem<S, N> {
     /// The messages of the last learning list that rule `index`'s
     /// conditions match (0 past them): the niche a GA parent mutates toward.
     /// A parent that replaced a niche member in an earlier pair of the same
-    /// GA run mutates toward what it matches itself.
+    /// GA run mutates toward what it matches itself, or toward zero
+    /// messages if it does not match the list.
     fn niche_messages(&self, index: u16) -> [u32; MAX_CONDITIONS] {
         let message = |source: u8| self.list.get(source as usize).copied().unwrap_or(0);
         self.kept_sources(index).map(message)
