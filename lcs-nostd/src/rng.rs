@@ -78,11 +78,19 @@ impl Xoshiro128 {
 
     /// An approximately standard-normal value in Q16.16 (Irwin-Hall with four
     /// uniforms), computed with integers only so every platform agrees.
+    ///
+    /// The four uniforms are the four bytes of one draw, each the middle of
+    /// its 1/256 step (a bid's noise needs no finer grain; one draw, not
+    /// four, is most of the noise's cost on a microcontroller).
     pub fn normal_q16(&mut self) -> i32 {
-        let sum: i32 = (0..4).map(|_| (self.next_word() >> 16) as i32).sum();
-        // Four U(0,1) sum to mean 2 and variance 1/3: centre, then scale by sqrt(3).
-        let centred = sum - 2 * 65_536;
-        ((centred as i64 * 113_512) >> 16) as i32
+        let word = self.next_word();
+        let pairs = (word & 0x00FF_00FF) + (word >> 8 & 0x00FF_00FF);
+        let bytes = ((pairs & 0xFFFF) + (pairs >> 16)) as i32;
+        // Four U(0,1) sum to mean 2 and variance 1/3: centre, then scale by
+        // sqrt(3). In 1/256 units: each uniform is (byte + 1/2) / 256, so
+        // the centred sum is bytes + 2 - 512.
+        let centred = bytes - 510;
+        (centred * 113_512) >> 8
     }
 }
 
@@ -172,6 +180,27 @@ mod tests {
         let var = sq / n as f64 - mean * mean;
         assert!(mean.abs() < 0.03, "mean {mean}");
         assert!((var - 1.0).abs() < 0.05, "variance {var}");
+    }
+
+    #[test]
+    fn normal_sums_the_four_bytes_of_one_draw() {
+        let mut rng = Xoshiro128::from_u64(6);
+        for _ in 0..1000 {
+            let mut copy = rng.clone();
+            let bytes: i64 = copy
+                .next_word()
+                .to_le_bytes()
+                .iter()
+                .map(|&b| b as i64)
+                .sum();
+            let uniforms_q16 = bytes * 256 + 4 * 128;
+            let expected = ((uniforms_q16 - 2 * 65_536) * 113_512) >> 16;
+            let x = rng.normal_q16();
+            assert_eq!(x as i64, expected);
+            assert_eq!(rng, copy, "one draw");
+            // Within sqrt(12) x 255/256 of zero, as four bytes reach.
+            assert!(x.abs() <= 226_138, "{x}");
+        }
     }
 
     #[test]

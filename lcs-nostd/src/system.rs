@@ -577,15 +577,16 @@ impl<S: Strength, const N: usize> ClassifierSystem<S, N> {
         // On the stack, not in the system: the auction is its only user.
         let mut auction: heapless::Vec<S, N> = heapless::Vec::new();
         let mut greedy: Option<(usize, S)> = None;
+        let selection = self.selection(learning);
+        let noisy = noise_for(selection);
         for slot in 0..self.matched.len() {
             let index = self.matched[slot];
-            let (b, noisy) = self.bid_of(index, learning);
+            let (b, offered) = self.bid_of(index, noisy);
             if Some(index) != covered && greedy.is_none_or(|(_, best)| b > best) {
                 greedy = Some((slot, b));
             }
-            let _ = auction.push(noisy);
+            let _ = auction.push(offered);
         }
-        let selection = self.selection(learning);
         let top = choose::<S, N>(&[], &auction, Credit::Winner, selection, &mut self.rng);
         let greedy = if learning {
             greedy.map(|(slot, _)| slot)
@@ -612,14 +613,15 @@ impl<S: Strength, const N: usize> ClassifierSystem<S, N> {
         let mut clean: heapless::Vec<S, N> = heapless::Vec::new();
         let mut posted: heapless::Vec<u32, N> = heapless::Vec::new();
         let matcher = self.matcher(list);
+        let selection = self.selection(learning);
+        let noisy = noise_for(selection);
         for slot in 0..self.matched.len() {
             let index = self.matched[slot];
-            let (b, noisy) = self.bid_of(index, learning);
+            let (b, offered) = self.bid_of(index, noisy);
             let _ = posted.push(self.posted(&matcher, index, list));
             let _ = clean.push(if Some(index) == covered { S::ZERO } else { b });
-            let _ = auction.push(noisy);
+            let _ = auction.push(offered);
         }
-        let selection = self.selection(learning);
         let credit = Credit::ActionSet;
         let top = choose::<S, N>(&posted, &auction, credit, selection, &mut self.rng);
         let greedy = if learning {
@@ -640,25 +642,26 @@ impl<S: Strength, const N: usize> ClassifierSystem<S, N> {
     }
 
     /// Rule `index`'s bid, and the bid it makes in the auction: with noise
-    /// when learning.
-    fn bid_of(&mut self, index: u16, learning: bool) -> (S, S) {
+    /// if `noisy`.
+    fn bid_of(&mut self, index: u16, noisy: bool) -> (S, S) {
         let arith = &mut self.stats.arith;
         let b = bid_at(
             self.population[index as usize].strength,
             self.bid_rates[index as usize],
             arith,
         );
-        let noisy = if learning {
+        let offered = if noisy {
             noisy_bid(b, self.rates.bid_noise, &mut self.rng, arith)
         } else {
             b
         };
-        (b, noisy)
+        (b, offered)
     }
 
     /// How this step's auction picks: the top bid when exploiting; when
     /// learning, the configured selection, or on an `explore_uniform` draw
-    /// a uniform one.
+    /// a uniform one. Drawn before the bids, so that a uniform pick, which
+    /// ignores them, draws no bid noise.
     fn selection(&mut self, learning: bool) -> Option<Selection> {
         let uniform = learning
             && self.params.explore_uniform > 0.0
@@ -1017,6 +1020,12 @@ impl<S: Strength, const N: usize> ClassifierSystem<S, N> {
             }
         }
     }
+}
+
+/// Whether the auction of `selection` takes noisy bids: a learning auction
+/// does, but a uniform draw, which ignores the bids, needs no noise.
+fn noise_for(selection: Option<Selection>) -> bool {
+    !matches!(selection, None | Some(Selection::Uniform))
 }
 
 /// The bits classifier `index` posts when its conditions matched `sources` of `list`.
