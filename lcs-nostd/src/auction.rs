@@ -54,8 +54,8 @@ pub(crate) fn bid_rate<S: Strength>(
     }
 }
 
-/// The bid as the auction sees it on a learning step: `B * (1 + noise * N(0,1))`,
-/// never below zero.
+/// The bid as the auction sees it on a learning step that does not pick
+/// uniformly: `B * (1 + noise * N(0,1))`, never below zero.
 pub(crate) fn noisy_bid<S: Strength>(
     bid: S,
     noise: S,

@@ -59,7 +59,8 @@ pub struct Params {
     /// Default 0.25.
     pub specificity_weight: f32,
     /// Standard deviation of the relative bid noise on learning steps
-    /// (SCS's `bidsigma`); 0 turns noise off. Default 0.075.
+    /// (SCS's `bidsigma`), except those that pick uniformly, which ignore
+    /// the bids; 0 turns noise off. Default 0.075.
     pub bid_noise: f32,
     /// `Tax_bid` of eq. 4, in [0, 1]. Default 0.1 (ZCS's tau; SCS uses 0.01):
     /// a strong tax on matched losers is what drives wrong rules out.

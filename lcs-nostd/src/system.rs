@@ -599,9 +599,10 @@ impl<S: Strength, const N: usize> ClassifierSystem<S, N> {
     }
 
     /// [`ClassifierSystem::decide`] under [`Credit::ActionSet`], for a
-    /// non-empty match set. Not inlined: its three vectors stay off the
-    /// stack of a system that credits single winners (a Cortex-M0's stack
-    /// is small).
+    /// non-empty match set. On a uniform pick, which takes no bid noise,
+    /// the chosen action's top slot is its highest noise-free bid. Not
+    /// inlined: its three vectors stay off the stack of a system that
+    /// credits single winners (a Cortex-M0's stack is small).
     #[inline(never)]
     fn decide_action_set(
         &mut self,

@@ -5,7 +5,8 @@ use host_sim::env::mux::MuxTask;
 use host_sim::train::curve::Better;
 use host_sim::train::trials::{mux_params, run, Outcome, RunConfig};
 use lcs_nostd::{
-    ClassifierSystem, Message, Mode, Params, RuleBase, Shape, Strength, Xoshiro128, I16F16, I20F12,
+    ClassifierSystem, Credit, Message, Mode, Params, RuleBase, Shape, Strength, Xoshiro128, I16F16,
+    I20F12,
 };
 use proptest::prelude::*;
 
@@ -194,6 +195,41 @@ fn woods1_bucket_brigade_finds_food() {
     let mean = steps.iter().sum::<f64>() / steps.len() as f64;
     // The optimum is 1.69 steps; ZCS reaches about 3.
     assert!(mean <= 3.0, "mean steps to food {mean}, by seed {steps:?}");
+    assert!(steps.iter().all(|&s| s <= 5.0), "a seed lost: {steps:?}");
+}
+
+#[test]
+fn a_uniform_pick_draws_no_bid_noise() {
+    // A uniform pick ignores the bids, so with every learning step picking
+    // uniformly any bid noise must leave each decision and each strength
+    // as without noise; with bid-proportional picks the noise is drawn and
+    // the runs part.
+    let run = |credit: Credit, explore_uniform: f32, bid_noise: f32| {
+        let params = Params {
+            credit,
+            explore_uniform,
+            bid_noise,
+            ..mux_params()
+        };
+        let mux = Multiplexer::new(6).unwrap();
+        let shape = Shape::new(6, 1).unwrap();
+        let mut lcs = ClassifierSystem::<I16F16, 64>::new(shape, params, 5).unwrap();
+        let mut env = Xoshiro128::from_u64(11);
+        let mut decisions = Vec::new();
+        for _ in 0..500 {
+            let input = mux.random_input(&mut env);
+            let decision = lcs.step(&[input], Mode::Explore).unwrap();
+            let correct = decision.action.bit(0) == mux.answer(input);
+            lcs.reward(I16F16::from_f32(if correct { 100.0 } else { 0.0 }));
+            lcs.end_episode();
+            decisions.push((decision.action, decision.winner, decision.bid));
+        }
+        (decisions, lcs.snapshot())
+    };
+    for credit in [Credit::Winner, Credit::ActionSet] {
+        assert!(run(credit, 1.0, 0.0) == run(credit, 1.0, 5.0), "{credit:?}");
+        assert!(run(credit, 0.0, 0.0) != run(credit, 0.0, 5.0), "{credit:?}");
+    }
 }
 
 #[test]
