@@ -159,7 +159,10 @@ fn charge<S: Strength>(
     let mut unsettled = 0;
     for &index in matched {
         let at = index as usize;
-        life_tax(&mut population[unsettled..at], rates, arith);
+        // Match-set members often follow one another: no call for no run.
+        if unsettled < at {
+            life_tax(&mut population[unsettled..at], rates, arith);
+        }
         unsettled = at + 1;
         let classifier = &mut population[at];
         let b = bid_at(classifier.strength, bid_rates[at], arith);
