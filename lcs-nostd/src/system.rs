@@ -772,8 +772,7 @@ impl<S: Strength, const N: usize> ClassifierSystem<S, N> {
 
     /// The bits matched rule `index` posts on the list `matcher` holds.
     fn posted(&self, matcher: &Matcher<'_>, index: u16, list: &[Message]) -> u32 {
-        let sources = self.sources_of(matcher, index);
-        posted_bits(&self.population, self.shape, index, sources, list)
+        matched_posted(&self.population, self.shape, matcher, index, list)
     }
 
     /// The GA's clock, after a learning step or a settled cycle.
@@ -904,10 +903,9 @@ impl<S: Strength, const N: usize> ClassifierSystem<S, N> {
         let matcher = self.matcher(list);
         let (population, shape, matched) = (&self.population, self.shape, &self.matched);
         let advocated = |posted: Message| {
-            matched.iter().any(|&i| {
-                let sources = matcher.matched_sources(&population[i as usize].conditions);
-                posted_bits(population, shape, i, sources, list) == posted.bits()
-            })
+            matched
+                .iter()
+                .any(|&i| matched_posted(population, shape, &matcher, i, list) == posted.bits())
         };
         let (child, _) = cover(
             list,
@@ -1027,6 +1025,19 @@ impl<S: Strength, const N: usize> ClassifierSystem<S, N> {
 /// does, but a uniform draw, which ignores the bids, needs no noise.
 fn noise_for(selection: Option<Selection>) -> bool {
     !matches!(selection, None | Some(Selection::Uniform))
+}
+
+/// [`posted_bits`] of matched rule `index` on the list `matcher` holds (a
+/// free function: the covering test calls it while the rng is lent).
+fn matched_posted<S: Strength>(
+    population: &[Classifier<S>],
+    shape: Shape,
+    matcher: &Matcher<'_>,
+    index: u16,
+    list: &[Message],
+) -> u32 {
+    let sources = matcher.matched_sources(&population[index as usize].conditions);
+    posted_bits(population, shape, index, sources, list)
 }
 
 /// The bits classifier `index` posts when its conditions matched `sources` of `list`.

@@ -5,16 +5,25 @@ use host_sim::env::mux::MuxTask;
 use host_sim::train::curve::Better;
 use host_sim::train::trials::{mux_params, run, Outcome, RunConfig};
 use lcs_nostd::{
-    ClassifierSystem, Credit, Message, Mode, Params, RuleBase, Shape, Strength, Xoshiro128, I16F16,
-    I20F12,
+    ClassifierSystem, Credit, Decision, Message, Mode, Params, RuleBase, Shape, Strength,
+    Xoshiro128, I16F16, I20F12,
 };
 use proptest::prelude::*;
 
 /// Trains a 6-multiplexer learner for `trials` explore steps and returns it.
 fn trained<S: Strength, const N: usize>(seed: u64, trials: u32) -> ClassifierSystem<S, N> {
+    trained_on(mux_params(), seed, trials, |_| {})
+}
+
+/// [`trained`] on `params`, showing `decided` each step's decision.
+fn trained_on<S: Strength, const N: usize>(
+    params: Params,
+    seed: u64,
+    trials: u32,
+    mut decided: impl FnMut(&Decision<S>),
+) -> ClassifierSystem<S, N> {
     let mux = Multiplexer::new(6).unwrap();
-    let mut lcs =
-        ClassifierSystem::<S, N>::new(Shape::new(6, 1).unwrap(), mux_params(), seed).unwrap();
+    let mut lcs = ClassifierSystem::<S, N>::new(Shape::new(6, 1).unwrap(), params, seed).unwrap();
     let mut env = Xoshiro128::from_u64(seed.wrapping_add(99));
     for _ in 0..trials {
         let input = mux.random_input(&mut env);
@@ -22,6 +31,7 @@ fn trained<S: Strength, const N: usize>(seed: u64, trials: u32) -> ClassifierSys
         let correct = decision.action.bit(0) == mux.answer(input);
         lcs.reward(S::from_f32(if correct { 100.0 } else { 0.0 }));
         lcs.end_episode();
+        decided(&decision);
     }
     lcs
 }
@@ -211,19 +221,10 @@ fn a_uniform_pick_draws_no_bid_noise() {
             bid_noise,
             ..mux_params()
         };
-        let mux = Multiplexer::new(6).unwrap();
-        let shape = Shape::new(6, 1).unwrap();
-        let mut lcs = ClassifierSystem::<I16F16, 64>::new(shape, params, 5).unwrap();
-        let mut env = Xoshiro128::from_u64(11);
         let mut decisions = Vec::new();
-        for _ in 0..500 {
-            let input = mux.random_input(&mut env);
-            let decision = lcs.step(&[input], Mode::Explore).unwrap();
-            let correct = decision.action.bit(0) == mux.answer(input);
-            lcs.reward(I16F16::from_f32(if correct { 100.0 } else { 0.0 }));
-            lcs.end_episode();
+        let lcs = trained_on::<I16F16, 64>(params, 5, 500, |decision| {
             decisions.push((decision.action, decision.winner, decision.bid));
-        }
+        });
         (decisions, lcs.snapshot())
     };
     for credit in [Credit::Winner, Credit::ActionSet] {
