@@ -86,8 +86,6 @@ pub struct Decision<S> {
     /// matched (an exploit step, or an empty message list) and the action is
     /// random.
     pub winner: Option<u16>,
-    /// Number of matched classifiers.
-    pub matched: u16,
     /// The winner's bid (eq. 1, without noise).
     pub bid: S,
     /// Whether covering created a classifier on this step.
@@ -152,7 +150,10 @@ pub struct ClassifierSystem<S: Strength, const N: usize> {
     /// Scratch: the match set of the current step (ascending indices).
     /// Which messages a member matched is found again on `list` when asked
     /// (for the winners, the GA's niche): cheaper than keeping it for all.
+    /// A frozen system keeps its bid order here instead ([`Scratch`]).
     matched: heapless::Vec<u16, N>,
+    /// What `matched` holds.
+    scratch: Scratch,
     /// The bits of the last list a learning match set was taken on.
     list: heapless::Vec<u32, MAX_LIST>,
     /// Winners of the current step (ascending indices); reward goes to them.
@@ -164,6 +165,41 @@ pub struct ClassifierSystem<S: Strength, const N: usize> {
     rng: Xoshiro128,
     stats: Stats,
     since_ga: u32,
+}
+
+/// What a system's `matched` scratch holds. A frozen system's bids do not
+/// change, so after [`order_after`] exploit steps in a row it sorts its
+/// rules by bid, and each exploit step then walks them in that order up to
+/// the first that matches instead of matching and bidding all of them. The
+/// match set is needed only by learning steps, which take it anew.
+///
+/// `repr(u8)` with `MatchSet` first: a vacant system is all zero bytes.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[repr(u8)]
+enum Scratch {
+    /// The match set of the last learning step, or nothing of use.
+    MatchSet,
+    /// As `MatchSet`, after this many exploit steps (scans of every rule)
+    /// since the rules last changed.
+    Frozen(u16),
+    /// Every rule's index by bid, highest first (ties: the lowest index
+    /// first, as the auction breaks them).
+    BidOrder,
+}
+
+/// Exploit steps in a row after which a system of `capacity` rules sorts
+/// them by bid ([`Scratch`]). The sort (by insertion) costs about a quarter
+/// of `capacity` squared steps and a scan about `capacity`, so the order is
+/// built once the scans since the rules last changed have cost about as
+/// much: a run that stops earlier never pays more than about twice its
+/// scans (the rent-or-buy bound).
+const fn order_after(capacity: usize) -> u16 {
+    // A capacity fits u16 (`CAPACITY_FITS_INDICES`), so its quarter does.
+    if capacity < 8 {
+        2
+    } else {
+        (capacity / 4) as u16
+    }
 }
 
 /// The most messages a list may hold (the GA keeps a copy of the last list
@@ -226,6 +262,7 @@ impl<S: Strength, const N: usize> ClassifierSystem<S, N> {
             population: heapless::Vec::new(),
             bid_rates: heapless::Vec::new(),
             matched: heapless::Vec::new(),
+            scratch: Scratch::MatchSet,
             list: heapless::Vec::new(),
             winners: heapless::Vec::new(),
             unsettled: false,
@@ -246,6 +283,7 @@ impl<S: Strength, const N: usize> ClassifierSystem<S, N> {
             population,
             bid_rates,
             matched,
+            scratch,
             list,
             winners,
             unsettled,
@@ -259,6 +297,7 @@ impl<S: Strength, const N: usize> ClassifierSystem<S, N> {
         population.clear();
         bid_rates.clear();
         matched.clear();
+        *scratch = Scratch::MatchSet;
         list.clear();
         winners.clear();
         *unsettled = false;
@@ -531,6 +570,7 @@ impl<S: Strength, const N: usize> ClassifierSystem<S, N> {
             let _ = self.bid_rates.push(rate);
         }
         self.matched.clear();
+        self.scratch = Scratch::MatchSet;
         self.end_episode();
     }
 
@@ -690,7 +730,6 @@ impl<S: Strength, const N: usize> ClassifierSystem<S, N> {
         Decision {
             action: Message::raw(self.posted(&matcher, index, list), self.shape.action_bits()),
             winner: Some(index),
-            matched: self.matched.len() as u16,
             bid: bid_at(
                 self.population[index as usize].strength,
                 self.bid_rates[index as usize],
@@ -705,25 +744,31 @@ impl<S: Strength, const N: usize> ClassifierSystem<S, N> {
         }
     }
 
-    /// An exploit step with the winner alone credited, in one pass over the
-    /// population and with nothing kept: the highest bid among the rules
-    /// that match wins (the first on ties), as the general auction decides
-    /// it, and it is also the greedy choice.
+    /// An exploit step with the winner alone credited: the highest bid
+    /// among the rules that match wins (the first on ties), as the general
+    /// auction decides it, and it is also the greedy choice. Nothing is
+    /// kept but the bid order of a system that stays frozen ([`Scratch`]).
     fn exploit(&mut self, list: &[Message]) -> Decision<S> {
         self.winners.clear();
-        let mut matched = 0u16;
-        let mut best: Option<(u16, S, [u8; MAX_CONDITIONS])> = None;
         let matcher = self.matcher(list);
-        let arith = &mut self.stats.arith;
-        let bid_rates = &self.bid_rates;
-        matcher.each_match(&self.population, |index, rule, sources| {
-            matched += 1;
-            let b = bid_at(rule.strength, bid_rates[index], arith);
-            if best.is_none_or(|(_, top, _)| b > top) {
-                best = Some((index as u16, b, sources));
+        // A cycle waiting for its settlement still needs its match set.
+        let best = match self.scratch {
+            _ if self.unsettled => self.top_bid(&matcher),
+            Scratch::BidOrder => self.first_in_bid_order(&matcher),
+            Scratch::Frozen(scans) if scans >= order_after(N) => {
+                self.order_by_bid();
+                self.first_in_bid_order(&matcher)
             }
-        });
-        let Some((index, _, source_slots)) = best else {
+            Scratch::Frozen(scans) => {
+                self.scratch = Scratch::Frozen(scans + 1);
+                self.top_bid(&matcher)
+            }
+            Scratch::MatchSet => {
+                self.scratch = Scratch::Frozen(1);
+                self.top_bid(&matcher)
+            }
+        };
+        let Some((index, source_slots)) = best else {
             return self.nothing_matched(false, list);
         };
         // Taken again, as the general path's decision does: the same
@@ -738,12 +783,62 @@ impl<S: Strength, const N: usize> ClassifierSystem<S, N> {
         Decision {
             action,
             winner: Some(index),
-            matched,
             bid,
             covered: false,
             sources: source_slots.map(|source| (source != NO_SOURCE).then_some(source)),
             greedy: Some(action),
         }
+    }
+
+    /// The matching rule of the highest bid (the first on ties) and its
+    /// sources, in one pass over the population.
+    fn top_bid(&mut self, matcher: &Matcher<'_>) -> Option<(u16, [u8; MAX_CONDITIONS])> {
+        let mut best: Option<(u16, S, [u8; MAX_CONDITIONS])> = None;
+        let arith = &mut self.stats.arith;
+        let bid_rates = &self.bid_rates;
+        matcher.each_match(&self.population, |index, rule, sources| {
+            let b = bid_at(rule.strength, bid_rates[index], arith);
+            if best.is_none_or(|(_, top, _)| b > top) {
+                best = Some((index as u16, b, sources));
+            }
+        });
+        best.map(|(index, _, sources)| (index, sources))
+    }
+
+    /// [`ClassifierSystem::top_bid`] of a system in [`Scratch::BidOrder`]:
+    /// the first rule of the order that matches.
+    fn first_in_bid_order(&self, matcher: &Matcher<'_>) -> Option<(u16, [u8; MAX_CONDITIONS])> {
+        self.matched.iter().find_map(|&index| {
+            let rule = &self.population[index as usize];
+            matcher
+                .sources(&rule.conditions)
+                .map(|sources| (index, sources))
+        })
+    }
+
+    /// Puts every rule's index in `matched` by bid ([`Scratch::BidOrder`]).
+    /// Each bid is taken once, with its arithmetic counted. Not inlined:
+    /// the bids stay off the stack of the exploit step.
+    #[inline(never)]
+    fn order_by_bid(&mut self) {
+        let mut bids: heapless::Vec<S, N> = heapless::Vec::new();
+        for (rule, &rate) in self.population.iter().zip(&self.bid_rates) {
+            // At most N rules.
+            let _ = bids.push(bid_at(rule.strength, rate, &mut self.stats.arith));
+        }
+        self.matched.clear();
+        // Insertion in index order, after every bid at least as high: ties
+        // keep the lowest index first.
+        for (index, &bid) in bids.iter().enumerate() {
+            let at = self
+                .matched
+                .iter()
+                .position(|&other| bids[other as usize] < bid)
+                .unwrap_or(self.matched.len());
+            // At most N indices.
+            let _ = self.matched.insert(at, index as u16);
+        }
+        self.scratch = Scratch::BidOrder;
     }
 
     /// No rule fires: act at random, as an animat without a rule would
@@ -762,7 +857,6 @@ impl<S: Strength, const N: usize> ClassifierSystem<S, N> {
                 self.shape.action_bits(),
             ),
             winner: None,
-            matched: 0,
             bid: S::ZERO,
             covered,
             sources: [None; MAX_CONDITIONS],
@@ -844,6 +938,7 @@ impl<S: Strength, const N: usize> ClassifierSystem<S, N> {
 
     fn collect_matches(&mut self, list: &[Message]) {
         self.matched.clear();
+        self.scratch = Scratch::MatchSet;
         let matcher = self.matcher(list);
         let matched = &mut self.matched;
         matcher.each_match(&self.population, |index, _, _| {

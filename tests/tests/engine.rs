@@ -233,6 +233,51 @@ fn a_uniform_pick_draws_no_bid_noise() {
     }
 }
 
+/// Exploit steps of `lcs`, frozen for long runs between learning runs,
+/// against the same steps of a copy that bids every rule: `restore` puts
+/// the same rules back and forgets the bid order.
+fn exploits_as_a_scan<const N: usize>(mut lcs: ClassifierSystem<I16F16, N>, seed: u64) {
+    let mux = Multiplexer::new(6).unwrap();
+    let mut env = Xoshiro128::from_u64(seed);
+    for run in 0..3 {
+        for step in 0..N as u32 + 200 {
+            let input = mux.random_input(&mut env);
+            let mut scanning = lcs.clone();
+            scanning.restore(&lcs.snapshot()).unwrap();
+            let expected = scanning.step(&[input], Mode::Exploit).unwrap();
+            let got = lcs.step(&[input], Mode::Exploit).unwrap();
+            assert_eq!(got, expected, "N = {N}, run {run}, exploit step {step}");
+        }
+        for _ in 0..300 {
+            let input = mux.random_input(&mut env);
+            let decision = lcs.step(&[input], Mode::Explore).unwrap();
+            let correct = decision.action.bit(0) == mux.answer(input);
+            lcs.reward(I16F16::from_f32(if correct { 100.0 } else { 0.0 }));
+            lcs.end_episode();
+        }
+    }
+}
+
+#[test]
+fn a_frozen_system_decides_by_its_bid_order_as_by_a_scan() {
+    let params = Params {
+        credit: Credit::Winner,
+        ..mux_params()
+    };
+    let shape = Shape::new(6, 1).unwrap();
+    // Fresh: every strength equal, so bids tie within each specificity.
+    exploits_as_a_scan(
+        ClassifierSystem::<I16F16, 32>::new(shape, params, 3).unwrap(),
+        1,
+    );
+    exploits_as_a_scan(
+        ClassifierSystem::<I16F16, 400>::new(shape, params, 3).unwrap(),
+        2,
+    );
+    exploits_as_a_scan(trained_on::<I16F16, 32>(params, 4, 3000, |_| {}), 3);
+    exploits_as_a_scan(trained_on::<I16F16, 400>(params, 5, 3000, |_| {}), 4);
+}
+
 #[test]
 fn a_learning_step_on_an_empty_list_breaks_the_bucket_brigade_chain() {
     // Nothing can match an empty list, so the step has no winners: the next
