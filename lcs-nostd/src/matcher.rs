@@ -14,6 +14,7 @@
 use crate::classifier::{Classifier, MAX_CONDITIONS};
 use crate::condition::Ternary;
 use crate::message::Message;
+use core::ops::ControlFlow;
 
 /// No list index: a condition past the shape's count.
 pub(crate) const NO_SOURCE: u8 = u8::MAX;
@@ -116,11 +117,44 @@ impl Matcher<'_> {
         rules: &[Classifier<S>],
         mut matched: impl FnMut(usize, &Classifier<S>, [u8; MAX_CONDITIONS]),
     ) {
+        let _ = self.try_each_match(rules.iter().enumerate(), |index, rule, sources| {
+            matched(index, rule, sources);
+            ControlFlow::<()>::Continue(())
+        });
+    }
+
+    /// The first rule of `order` (indices into `rules`) that matches, and
+    /// its sources.
+    #[inline]
+    pub(crate) fn first_match<S>(
+        &self,
+        rules: &[Classifier<S>],
+        order: &[u16],
+    ) -> Option<(u16, [u8; MAX_CONDITIONS])> {
+        let candidates = order
+            .iter()
+            .map(|&index| (index as usize, &rules[index as usize]));
+        match self.try_each_match(candidates, |index, _, sources| {
+            ControlFlow::Break((index as u16, sources))
+        }) {
+            ControlFlow::Break(found) => Some(found),
+            ControlFlow::Continue(()) => None,
+        }
+    }
+
+    /// Calls `matched` with each of `candidates` (an index and its rule)
+    /// that matches, in order, until it breaks.
+    #[inline]
+    fn try_each_match<'r, S: 'r, B>(
+        &self,
+        candidates: impl Iterator<Item = (usize, &'r Classifier<S>)>,
+        mut matched: impl FnMut(usize, &'r Classifier<S>, [u8; MAX_CONDITIONS]) -> ControlFlow<B>,
+    ) -> ControlFlow<B> {
         match *self {
             Matcher::Single(bits) => {
-                for (index, rule) in rules.iter().enumerate() {
+                for (index, rule) in candidates {
                     if rule.conditions[0].matches_bits(bits) {
-                        matched(index, rule, [0, NO_SOURCE]);
+                        matched(index, rule, [0, NO_SOURCE])?;
                     }
                 }
             }
@@ -130,24 +164,25 @@ impl Matcher<'_> {
                 conditions: 2,
             } => {
                 // The robot's coordinators: two conditions, unrolled.
-                for (index, rule) in rules.iter().enumerate() {
+                for (index, rule) in candidates {
                     let [first, second] = &rule.conditions;
                     let Some(a) = first_zero_lane(lanes, used, first) else {
                         continue;
                     };
                     if let Some(b) = first_zero_lane(lanes, used, second) {
-                        matched(index, rule, [a, b]);
+                        matched(index, rule, [a, b])?;
                     }
                 }
             }
             Matcher::Packed { .. } | Matcher::General(..) => {
-                for (index, rule) in rules.iter().enumerate() {
+                for (index, rule) in candidates {
                     if let Some(sources) = self.sources(&rule.conditions) {
-                        matched(index, rule, sources);
+                        matched(index, rule, sources)?;
                     }
                 }
             }
         }
+        ControlFlow::Continue(())
     }
 }
 
@@ -222,9 +257,10 @@ mod tests {
         }
 
         #[test]
-        fn each_match_visits_exactly_the_rules_that_match(
+        fn each_match_visits_exactly_the_rules_that_match_and_first_match_the_first(
             (bits, words, masks, count) in case(),
             others in proptest::collection::vec(proptest::array::uniform2((0u32..4096, 0u32..4096)), 0..40),
+            keys in proptest::collection::vec(any::<u16>(), 41),
         ) {
             let list: Vec<Message> = words.iter().map(|&w| Message::new(w, bits).unwrap()).collect();
             let rule = |masks: [(u32, u32); MAX_CONDITIONS]| Classifier {
@@ -243,6 +279,13 @@ mod tests {
             for &(i, _) in &expected {
                 prop_assert_eq!(Some(matcher.matched_sources(&rules[i].conditions)), naive(&list, &rules[i].conditions, count));
             }
+            // Any order of the rules: the first of it that matches.
+            let mut order: Vec<u16> = (0..rules.len() as u16).collect();
+            order.sort_by_key(|&i| keys[i as usize]);
+            let first = order
+                .iter()
+                .find_map(|&i| Some((i, naive(&list, &rules[i as usize].conditions, count)?)));
+            prop_assert_eq!(matcher.first_match(&rules, &order), first);
         }
     }
 

@@ -113,7 +113,9 @@ pub struct Stats {
     pub covers: u32,
     /// GA invocations.
     pub ga_runs: u32,
-    /// Saturations and rounding losses in strength arithmetic.
+    /// Saturations and rounding losses in the strength arithmetic the
+    /// system did. A frozen system that walks its bid order takes each
+    /// rule's bid once, when it sorts them, and then only its winners'.
     pub arith: Arith,
 }
 
@@ -174,25 +176,26 @@ pub struct ClassifierSystem<S: Strength, const N: usize> {
 /// match set is needed only by learning steps, which take it anew.
 ///
 /// `repr(u8)` with `MatchSet` first: a vacant system is all zero bytes.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug)]
 #[repr(u8)]
 enum Scratch {
     /// The match set of the last learning step, or nothing of use.
     MatchSet,
     /// As `MatchSet`, after this many exploit steps (scans of every rule)
-    /// since the rules last changed.
-    Frozen(u16),
+    /// since the last learning step, restore or reset.
+    Scanned(u16),
     /// Every rule's index by bid, highest first (ties: the lowest index
     /// first, as the auction breaks them).
     BidOrder,
 }
 
 /// Exploit steps in a row after which a system of `capacity` rules sorts
-/// them by bid ([`Scratch`]). The sort (by insertion) costs about a quarter
-/// of `capacity` squared steps and a scan about `capacity`, so the order is
-/// built once the scans since the rules last changed have cost about as
-/// much: a run that stops earlier never pays more than about twice its
-/// scans (the rent-or-buy bound).
+/// them by bid ([`Scratch`]). The sort (by insertion) takes up to about
+/// `capacity` squared over two compare-and-move steps of a few
+/// instructions; a scan matches and bids `capacity` rules, several times
+/// that each. So after about `capacity / 4` scans they have cost about
+/// what the sort does, and the order is built then: a frozen run that
+/// stops earlier pays at most about twice its scans (rent or buy).
 const fn order_after(capacity: usize) -> u16 {
     // A capacity fits u16 (`CAPACITY_FITS_INDICES`), so its quarter does.
     if capacity < 8 {
@@ -751,28 +754,30 @@ impl<S: Strength, const N: usize> ClassifierSystem<S, N> {
     fn exploit(&mut self, list: &[Message]) -> Decision<S> {
         self.winners.clear();
         let matcher = self.matcher(list);
-        // A cycle waiting for its settlement still needs its match set.
-        let best = match self.scratch {
-            _ if self.unsettled => self.top_bid(&matcher),
-            Scratch::BidOrder => self.first_in_bid_order(&matcher),
-            Scratch::Frozen(scans) if scans >= order_after(N) => {
-                self.order_by_bid();
-                self.first_in_bid_order(&matcher)
-            }
-            Scratch::Frozen(scans) => {
-                self.scratch = Scratch::Frozen(scans + 1);
-                self.top_bid(&matcher)
-            }
-            Scratch::MatchSet => {
-                self.scratch = Scratch::Frozen(1);
-                self.top_bid(&matcher)
+        let best = if self.unsettled {
+            // A cycle waiting for its settlement still needs its match set.
+            self.top_bid(&matcher)
+        } else {
+            match self.scratch {
+                Scratch::BidOrder => self.first_in_bid_order(&matcher),
+                Scratch::Scanned(scans) if scans >= order_after(N) => {
+                    self.order_by_bid();
+                    self.first_in_bid_order(&matcher)
+                }
+                Scratch::Scanned(scans) => {
+                    self.scratch = Scratch::Scanned(scans + 1);
+                    self.top_bid(&matcher)
+                }
+                Scratch::MatchSet => {
+                    self.scratch = Scratch::Scanned(1);
+                    self.top_bid(&matcher)
+                }
             }
         };
         let Some((index, source_slots)) = best else {
             return self.nothing_matched(false, list);
         };
-        // Taken again, as the general path's decision does: the same
-        // strength arithmetic and so the same counts.
+        // Taken again, as the general path's decision does.
         let bid = bid_at(
             self.population[index as usize].strength,
             self.bid_rates[index as usize],
@@ -808,12 +813,7 @@ impl<S: Strength, const N: usize> ClassifierSystem<S, N> {
     /// [`ClassifierSystem::top_bid`] of a system in [`Scratch::BidOrder`]:
     /// the first rule of the order that matches.
     fn first_in_bid_order(&self, matcher: &Matcher<'_>) -> Option<(u16, [u8; MAX_CONDITIONS])> {
-        self.matched.iter().find_map(|&index| {
-            let rule = &self.population[index as usize];
-            matcher
-                .sources(&rule.conditions)
-                .map(|sources| (index, sources))
-        })
+        matcher.first_match(&self.population, &self.matched)
     }
 
     /// Puts every rule's index in `matched` by bid ([`Scratch::BidOrder`]).

@@ -233,26 +233,49 @@ fn a_uniform_pick_draws_no_bid_noise() {
     }
 }
 
-/// Exploit steps of `lcs`, frozen for long runs between learning runs,
-/// against the same steps of a copy that bids every rule: `restore` puts
-/// the same rules back and forgets the bid order.
-fn exploits_as_a_scan<const N: usize>(mut lcs: ClassifierSystem<I16F16, N>, seed: u64) {
-    let mux = Multiplexer::new(6).unwrap();
-    let mut env = Xoshiro128::from_u64(seed);
-    for run in 0..3 {
-        for step in 0..N as u32 + 200 {
-            let input = mux.random_input(&mut env);
-            let mut scanning = lcs.clone();
-            scanning.restore(&lcs.snapshot()).unwrap();
-            let expected = scanning.step(&[input], Mode::Exploit).unwrap();
-            let got = lcs.step(&[input], Mode::Exploit).unwrap();
-            assert_eq!(got, expected, "N = {N}, run {run}, exploit step {step}");
+/// One exploit step of `lcs` on `list`, against the same step of a new
+/// system given the same rules, which bids every rule: the same winner, and
+/// with one the same decision (without one each acts at random).
+fn exploits_as_a_scan<const N: usize>(lcs: &mut ClassifierSystem<I16F16, N>, list: &[Message]) {
+    let mut scanning = ClassifierSystem::<I16F16, N>::empty(lcs.shape(), *lcs.params(), 0).unwrap();
+    scanning.restore(&lcs.snapshot()).unwrap();
+    let expected = scanning.step(list, Mode::Exploit).unwrap();
+    let got = lcs.step(list, Mode::Exploit).unwrap();
+    if expected.winner.is_some() {
+        assert_eq!(got, expected);
+    } else {
+        assert_eq!(got.winner, None);
+    }
+}
+
+/// Random lists for a shape of two 7-bit conditions: up to four messages
+/// (the packed matcher's) when `short`, else five to eight (the general one).
+fn random_list(rng: &mut Xoshiro128, short: bool) -> Vec<Message> {
+    let len = if short {
+        1 + rng.below(4)
+    } else {
+        5 + rng.below(4)
+    };
+    (0..len)
+        .map(|_| Message::new(rng.next_word() & 0x7F, 7).unwrap())
+        .collect()
+}
+
+/// Runs of `frozen` exploit steps between runs of learning steps paid at
+/// random, each exploit step held to a scan ([`exploits_as_a_scan`]).
+fn frozen_runs_decide_as_scans<const N: usize>(
+    mut lcs: ClassifierSystem<I16F16, N>,
+    seed: u64,
+    mut list: impl FnMut(&mut Xoshiro128) -> Vec<Message>,
+) {
+    let mut rng = Xoshiro128::from_u64(seed);
+    for _ in 0..3 {
+        for _ in 0..N + 100 {
+            exploits_as_a_scan(&mut lcs, &list(&mut rng));
         }
         for _ in 0..300 {
-            let input = mux.random_input(&mut env);
-            let decision = lcs.step(&[input], Mode::Explore).unwrap();
-            let correct = decision.action.bit(0) == mux.answer(input);
-            lcs.reward(I16F16::from_f32(if correct { 100.0 } else { 0.0 }));
+            lcs.step(&list(&mut rng), Mode::Explore).unwrap();
+            lcs.reward(I16F16::from_f32(rng.below(100) as f32));
             lcs.end_episode();
         }
     }
@@ -264,18 +287,80 @@ fn a_frozen_system_decides_by_its_bid_order_as_by_a_scan() {
         credit: Credit::Winner,
         ..mux_params()
     };
-    let shape = Shape::new(6, 1).unwrap();
+    let mux = Multiplexer::new(6).unwrap();
+    let mux_list = |rng: &mut Xoshiro128| vec![mux.random_input(rng)];
+    let single = Shape::new(6, 1).unwrap();
     // Fresh: every strength equal, so bids tie within each specificity.
-    exploits_as_a_scan(
-        ClassifierSystem::<I16F16, 32>::new(shape, params, 3).unwrap(),
+    frozen_runs_decide_as_scans(
+        ClassifierSystem::<I16F16, 32>::new(single, params, 3).unwrap(),
         1,
+        mux_list,
     );
-    exploits_as_a_scan(
-        ClassifierSystem::<I16F16, 400>::new(shape, params, 3).unwrap(),
+    frozen_runs_decide_as_scans(
+        ClassifierSystem::<I16F16, 400>::new(single, params, 3).unwrap(),
         2,
+        mux_list,
     );
-    exploits_as_a_scan(trained_on::<I16F16, 32>(params, 4, 3000, |_| {}), 3);
-    exploits_as_a_scan(trained_on::<I16F16, 400>(params, 5, 3000, |_| {}), 4);
+    frozen_runs_decide_as_scans(
+        trained_on::<I16F16, 32>(params, 4, 3000, |_| {}),
+        3,
+        mux_list,
+    );
+    frozen_runs_decide_as_scans(
+        trained_on::<I16F16, 400>(params, 5, 3000, |_| {}),
+        4,
+        mux_list,
+    );
+    let double = Shape::with_conditions(2, 7, 4).unwrap();
+    for short in [true, false] {
+        let system = ClassifierSystem::<I16F16, 32>::new(double, params, 6).unwrap();
+        frozen_runs_decide_as_scans(system, 7, |rng| random_list(rng, short));
+    }
+}
+
+#[test]
+fn a_bid_order_is_dropped_when_the_rules_change() {
+    let params = Params {
+        credit: Credit::Winner,
+        ga_period: 1000,
+        ..mux_params()
+    };
+    let shape = Shape::with_conditions(2, 7, 4).unwrap();
+    let mut rng = Xoshiro128::from_u64(11);
+    let mut lcs = ClassifierSystem::<I16F16, 32>::new(shape, params, 1).unwrap();
+    let other = ClassifierSystem::<I16F16, 32>::new(shape, params, 2)
+        .unwrap()
+        .snapshot();
+    let frozen_run = |lcs: &mut ClassifierSystem<I16F16, 32>, rng: &mut Xoshiro128| {
+        for _ in 0..40 {
+            exploits_as_a_scan(lcs, &random_list(rng, true));
+        }
+    };
+    frozen_run(&mut lcs, &mut rng);
+    lcs.restore(&other).unwrap();
+    frozen_run(&mut lcs, &mut rng);
+    lcs.reset(shape, params, 3).unwrap();
+    frozen_run(&mut lcs, &mut rng);
+    // A learning cycle left to settle, then frozen steps (which must not
+    // sort over its match set), then its settlement: as with one frozen
+    // step (which, as any, drops the cycle's winners) and no GA between.
+    let list = random_list(&mut rng, true);
+    let mut one_step = lcs.clone();
+    for system in [&mut lcs, &mut one_step] {
+        system.cycle(&list, Mode::Explore).unwrap();
+    }
+    one_step
+        .step(&random_list(&mut rng, true), Mode::Exploit)
+        .unwrap();
+    for _ in 0..40 {
+        lcs.step(&random_list(&mut rng, true), Mode::Exploit)
+            .unwrap();
+    }
+    for system in [&mut lcs, &mut one_step] {
+        system.settle(&[I16F16::from_f32(50.0)], 0, |_, _, _| {});
+    }
+    assert_eq!(lcs.snapshot(), one_step.snapshot());
+    frozen_run(&mut lcs, &mut rng);
 }
 
 #[test]

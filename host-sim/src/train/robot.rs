@@ -366,7 +366,8 @@ pub struct Evaluation {
     /// Per node, its own signal over the cycles it posted.
     pub nodes: [Tally; NODES],
     /// Fixed-point saturations and rounding losses during the evaluation,
-    /// summed over the systems (a frozen cycle still computes bids).
+    /// summed over the systems (a frozen cycle still computes bids: every
+    /// rule's once when a system sorts them, then the winners').
     pub arith: Arith,
 }
 
