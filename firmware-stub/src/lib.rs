@@ -21,8 +21,8 @@
 //!
 //! **Board**: one module per board in `src/boards/`, chosen by the one
 //! `board-*` feature in the block below ([`board`]); `build.rs` picks its
-//! memory layout, `memory-<board>.x`. A board module provides `NAME`,
-//! `CORE_CLOCK_HZ`, `RAM_BYTES`, `UNMAPPED`, and `Board::take()`, which
+//! memory layout, `memory-<board>.x`. A board module provides
+//! `CORE_CLOCK_HZ`, `UNMAPPED`, and `Board::take()`, which
 //! sets up the one [`Board`] every board shares (its `ticks`,
 //! [`ticks::Ticks`], and, if the board has the link's UART, feature
 //! `link-uart`, its `uart` of the board's type `Uart`: `embedded-io`, plus

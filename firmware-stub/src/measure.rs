@@ -11,11 +11,9 @@
 //! each figure is min, mean and max over its steps.
 //!
 //! Then [`report_hierarchy`] times the real controller, the robot
-//! hierarchy, on boards with the RAM for it ([`HIERARCHY_FITS`]): on the
-//! micro:bit the hierarchy's 11.7 KB fit the 16 KB of RAM next to the
-//! self-test system, but building it (`Hierarchy::new` returns it by value)
-//! takes a stack frame of about 21 KB. (The link program builds its
-//! hierarchy in place, `lcs_nostd::protocol::DeviceSlot`, and runs there.)
+//! hierarchy, built in place in a static (`lcs_nostd::robot::HierarchySlot`,
+//! as the link program builds its device), so that it runs on the
+//! micro:bit's 16 KB of RAM too, next to the self-test system.
 
 mod hierarchy;
 
@@ -24,10 +22,6 @@ use crate::ticks::Ticks;
 use lcs_nostd::{ClassifierSystem, Message, Mode, Strength};
 
 pub use hierarchy::report_hierarchy;
-
-/// Whether the board's RAM holds the hierarchy measurement: its 11.7 KB of
-/// state, the self-test system and the ~21 KB stack frame that builds it.
-pub const HIERARCHY_FITS: bool = crate::board::RAM_BYTES >= 40 * 1024;
 
 /// Steps measured of each kind.
 pub const STEPS: u32 = 32;

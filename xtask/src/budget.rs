@@ -5,7 +5,7 @@
 //! purpose and in the same commit as the change that moved them.
 
 use crate::error::{bail, Context, Result};
-use crate::firmware::{DEFAULT_BOARD, M0, M4F};
+use crate::firmware::{DEFAULT_BOARD, M0, M4F, MICROBIT};
 use crate::tasks::{measure_one, MeasureRun};
 use crate::toolchain::{self, Toolchain};
 use host_sim::numeric::Numeric;
@@ -18,11 +18,9 @@ pub const BUDGET_FILE: &str = "xtask/cycle-budget.toml";
 /// The measure program's figures a budget holds, by their names there.
 pub const FIGURES: [&str; 4] = ["hierarchy-learn", "hierarchy-exploit", "learn", "exploit"];
 
-/// The cores a budget holds, each measured as `I16F16` on mps2-an386 (the
-/// measure program's hierarchy, built by value, does not fit the
-/// micro:bit's RAM, though the link firmware's does; the thumbv6m code runs
-/// on mps2-an386 too, and QEMU counts the same instructions).
-pub const CORES: [(&str, &str); 2] = [("m4f", M4F), ("m0", M0)];
+/// The cores a budget holds, each measured as `I16F16`: (name, target,
+/// board), the M4F on mps2-an386 and the M0 on the micro:bit.
+pub const CORES: [(&str, &str, &str); 2] = [("m4f", M4F, DEFAULT_BOARD), ("m0", M0, MICROBIT)];
 
 /// The recorded budget.
 #[derive(Debug, Clone, PartialEq, serde::Deserialize)]
@@ -104,10 +102,11 @@ impl Budget {
         format!(
             "# The instruction budget CI holds (`cargo xtask budget-check`, run by\n\
              # scripts/test-all): mean instructions of the measure program's figures,\n\
-             # I16F16, counted by QEMU -icount on mps2-an386. The check fails when a\n\
-             # figure rises more than tolerance_percent above its budget. Change it\n\
-             # on purpose, with the change that moved it: `cargo xtask budget-check\n\
-             # --update` writes the measured figures here.\n\
+             # I16F16, counted by QEMU -icount (the M4F on mps2-an386, the M0 on the\n\
+             # micro:bit). The check fails when a figure rises more than\n\
+             # tolerance_percent above its budget. Change it on purpose, with the\n\
+             # change that moved it: `cargo xtask budget-check --update` writes\n\
+             # the measured figures here.\n\
              tolerance_percent = {tolerance_percent}\n\n{}\n{}",
             table("m4f", m4f),
             table("m0", m0)
@@ -158,12 +157,12 @@ pub fn check(update: bool) -> Result<i32> {
     };
     let toolchain = Toolchain::detect()?;
     let mut measured = Vec::new();
-    for (core, target) in CORES {
+    for (core, target, board) in CORES {
         eprintln!("budget-check: building and measuring {core} i16f16");
         let run = MeasureRun {
             target,
             numeric: Numeric::I16f16,
-            board: DEFAULT_BOARD,
+            board,
         };
         let (run, status) = measure_one(&toolchain, run, None)?;
         if !status.success() {

@@ -13,6 +13,8 @@ pub const M4F: &str = "thumbv7em-none-eabihf";
 pub const M0: &str = "thumbv6m-none-eabi";
 /// The board a build is for unless told otherwise (the crate's default feature).
 pub const DEFAULT_BOARD: &str = "mps2-an386";
+/// QEMU's BBC micro:bit (nRF51822, Cortex-M0, 16 KiB of RAM): the M0's board.
+pub const MICROBIT: &str = "microbit";
 /// The real board: the BBC micro:bit v2 (nRF52833, Cortex-M4F), flashed
 /// with probe-rs; no QEMU machine.
 pub const MICROBIT_V2: &str = "microbit-v2";
@@ -159,7 +161,7 @@ mod tests {
             "--manifest-path firmware-stub/Cargo.toml --target thumbv7em-none-eabihf"
         );
         let microbit = Build {
-            board: "microbit",
+            board: MICROBIT,
             quiet: true,
             ..Build::release_bin(M0, "measure", Numeric::F32)
         };

@@ -5,7 +5,7 @@
 //! which QEMU emulates, and on `mps2-an386` on the RAM flash.
 
 use crate::error::{bail, Result};
-use crate::firmware::{Build, DEFAULT_BOARD, M0, M4F};
+use crate::firmware::{Build, DEFAULT_BOARD, M0, M4F, MICROBIT};
 use crate::qemu;
 use crate::toolchain::Toolchain;
 use host_sim::numeric::Numeric;
@@ -21,7 +21,7 @@ const OK: &str = "storage check ok: ";
 /// (RAM flash); fails unless both exit with success and report `OK`.
 pub fn check() -> Result<i32> {
     let toolchain = Toolchain::detect()?;
-    for (target, board) in [(M0, "microbit"), (M4F, DEFAULT_BOARD)] {
+    for (target, board) in [(M0, MICROBIT), (M4F, DEFAULT_BOARD)] {
         let build = Build {
             board,
             quiet: true,

@@ -3,7 +3,7 @@
 //! `size-report`, `thumb-cargo`.
 
 use crate::error::{bail, Context, Result};
-use crate::firmware::{link_elf, Build, DEFAULT_BOARD, M0, M4F, MICROBIT_V2};
+use crate::firmware::{link_elf, Build, DEFAULT_BOARD, M0, M4F, MICROBIT, MICROBIT_V2};
 use crate::measure::{ns_per_tick, Readings};
 use crate::qemu::{self, BoardNote, QemuOptions, RunsOn};
 use crate::size::Sizes;
@@ -52,7 +52,7 @@ pub fn build_firmware() -> Result<i32> {
     // look (target/thumb/<target>/debug/<program>). The micro:bit v2 is
     // built, not run: it needs the board.
     let microbit = Build {
-        board: "microbit",
+        board: MICROBIT,
         ..Build::new(M0)
     };
     build_echoed(&toolchain, &microbit.args())?;
@@ -81,7 +81,7 @@ pub fn build_firmware() -> Result<i32> {
     }
     // The Cortex-M0 link, on QEMU's micro:bit: its HIL lockstep test.
     let link_m0 = Build {
-        board: "microbit",
+        board: MICROBIT,
         ..Build::release_bin(M0, "link", Numeric::I16f16)
     };
     build_echoed(&toolchain, &link_m0.args())?;
@@ -237,7 +237,7 @@ pub fn fault_check() -> Result<i32> {
     let toolchain = Toolchain::detect()?;
     // (target, board); each run right after its build, which leaves its ELF
     // in the same place.
-    for (target, board) in [(M0, "microbit"), (M0, DEFAULT_BOARD), (M4F, DEFAULT_BOARD)] {
+    for (target, board) in [(M0, MICROBIT), (M0, DEFAULT_BOARD), (M4F, DEFAULT_BOARD)] {
         let build = Build {
             board,
             bins: vec!["fault"],
@@ -285,11 +285,7 @@ pub struct MeasureRun {
     pub board: &'static str,
 }
 
-/// The measure runs: the M4F on mps2-an386; the M0 on the micro:bit, and
-/// (the measure program's hierarchy, built by value, does not fit the
-/// micro:bit's RAM; the link firmware's does) the same thumbv6m code
-/// on mps2-an386, where a Cortex-M4 runs the v6m instruction set and QEMU
-/// counts the same instructions (single-system figures agree within ~2 %).
+/// The measure runs: the M4F on mps2-an386, the M0 on the micro:bit.
 pub fn measure_runs(m0: bool) -> Vec<MeasureRun> {
     let run = |target, numeric, board| MeasureRun {
         target,
@@ -302,10 +298,8 @@ pub fn measure_runs(m0: bool) -> Vec<MeasureRun> {
     ];
     if m0 {
         runs.extend([
-            run(M0, Numeric::I16f16, "microbit"),
-            run(M0, Numeric::F32, "microbit"),
-            run(M0, Numeric::I16f16, DEFAULT_BOARD),
-            run(M0, Numeric::F32, DEFAULT_BOARD),
+            run(M0, Numeric::I16f16, MICROBIT),
+            run(M0, Numeric::F32, MICROBIT),
         ]);
     }
     runs
@@ -444,38 +438,33 @@ pub fn target_cost(m0: bool, json: bool, numerics: &[Numeric]) -> Result<i32> {
             let (_, sizes) = Sizes::of_elf(&link.elf("link"))?;
             emit((core, numeric, "flash", sizes.flash()));
             // Mean instructions of `learn` (one system's learning step, no
-            // GA) and `hierarchy-learn` (a learning cycle of the hierarchy);
-            // the M0's hierarchy from the thumbv6m code on mps2-an386.
-            let runs: &[(&str, &[&str])] = if core == "m4f" {
-                &[(DEFAULT_BOARD, &["learn", "hierarchy-learn"])]
+            // GA) and `hierarchy-learn` (a learning cycle of the hierarchy).
+            let board = if core == "m4f" {
+                DEFAULT_BOARD
             } else {
-                &[
-                    ("microbit", &["learn"]),
-                    (DEFAULT_BOARD, &["hierarchy-learn"]),
-                ]
+                MICROBIT
             };
-            for &(board, metrics) in runs {
-                eprintln!(
-                    "target-cost: building and measuring {core} {} on {board}",
-                    numeric.name()
-                );
-                let run = MeasureRun {
-                    target,
-                    numeric,
-                    board,
-                };
-                let (measured, status) = measure_one(&toolchain, run, Some(dir.clone()))?;
-                if !status.success() {
-                    bail!("{core} {}: the firmware failed ({status})", numeric.name());
-                }
-                let calibration = measured.readings.calibration(measured.ns_per_tick())?;
-                if !calibration.ok {
-                    bail!("calibration {:.1}, want 1000", calibration.instructions);
-                }
-                for &metric in metrics {
-                    if let Some(value) = measured.mean(metric) {
-                        emit((core, numeric, metric, value));
-                    }
+            let metrics = ["learn", "hierarchy-learn"];
+            eprintln!(
+                "target-cost: building and measuring {core} {} on {board}",
+                numeric.name()
+            );
+            let run = MeasureRun {
+                target,
+                numeric,
+                board,
+            };
+            let (measured, status) = measure_one(&toolchain, run, Some(dir.clone()))?;
+            if !status.success() {
+                bail!("{core} {}: the firmware failed ({status})", numeric.name());
+            }
+            let calibration = measured.readings.calibration(measured.ns_per_tick())?;
+            if !calibration.ok {
+                bail!("calibration {:.1}, want 1000", calibration.instructions);
+            }
+            for metric in metrics {
+                if let Some(value) = measured.mean(metric) {
+                    emit((core, numeric, metric, value));
                 }
             }
         }
@@ -538,7 +527,14 @@ pub fn target_figures(m0: bool, json: bool) -> Result<i32> {
                 m.run.target == target && m.run.numeric == Numeric::I16f16 && m.run.board == board
             })
         };
-        let mean = |target, name| find(target, DEFAULT_BOARD).and_then(|m| m.mean(name));
+        let board = |target| {
+            if target == M4F {
+                DEFAULT_BOARD
+            } else {
+                MICROBIT
+            }
+        };
+        let mean = |target, name| find(target, board(target)).and_then(|m| m.mean(name));
         let link = link_m4f.expect("the loop measured it");
         let figures = serde_json::json!({
             "learn_cycle_m4f_i16f16": mean(M4F, "hierarchy-learn"),

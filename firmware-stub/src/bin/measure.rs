@@ -8,8 +8,8 @@
 #![no_main]
 
 use cortex_m_rt::entry;
-use firmware_stub::board::{self, Board};
-use firmware_stub::console::{self, text};
+use firmware_stub::board::Board;
+use firmware_stub::console;
 use firmware_stub::measure;
 use firmware_stub::self_test::{self, SelfTest};
 
@@ -26,14 +26,7 @@ fn main() -> ! {
         self_test::reward(),
         &mut board.ticks,
     );
-    if measure::HIERARCHY_FITS {
-        measure::report_hierarchy(&mut board.ticks);
-    } else {
-        text::log(format_args!(
-            "hierarchy not measured: building it needs more stack than the {}'s RAM has",
-            board::NAME
-        ));
-    }
+    measure::report_hierarchy(&mut board.ticks);
     console::exit(test.passed())
 }
 

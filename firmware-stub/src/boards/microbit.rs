@@ -10,12 +10,8 @@ pub use crate::Board;
 /// The link's UART: UART0.
 pub type Uart = uart::Uart0;
 
-/// The board's name, as the programs print it.
-pub const NAME: &str = "micro:bit";
 /// The core clock, which SysTick counts.
 pub const CORE_CLOCK_HZ: u32 = 16_000_000;
-/// Size of the RAM region in `memory-microbit.x`.
-pub const RAM_BYTES: usize = 16 * 1024;
 
 /// An address where nothing answers, so a read bus-faults (the `fault`
 /// program): between the RAM and the peripherals at 0x4000_0000. (QEMU's

@@ -20,13 +20,9 @@ use nrf52833_hal::pac;
 /// The link's UART: UARTE0.
 pub type Uart = uart::Uarte0;
 
-/// The board's name, as the programs print it.
-pub const NAME: &str = "micro:bit v2";
 /// The core clock (HCLK, 64 MHz from the high-frequency clock), which
 /// SysTick counts.
 pub const CORE_CLOCK_HZ: u32 = 64_000_000;
-/// Size of the RAM region in `memory-microbit-v2.x`.
-pub const RAM_BYTES: usize = 128 * 1024;
 
 /// An address where nothing answers, so a read bus-faults (the `fault`
 /// program): between the RAM (which ends at 0x2002_0000) and the peripherals

@@ -12,12 +12,8 @@ pub use crate::Board;
 /// The link's UART: UART0.
 pub type Uart = uart::Uart0;
 
-/// The board's name, as the programs print it.
-pub const NAME: &str = "mps2-an386";
 /// SYSCLK: the core clock (SysTick counts it) and the APB UARTs' clock.
 pub const CORE_CLOCK_HZ: u32 = 25_000_000;
-/// Size of the RAM region in `memory-mps2-an386.x`.
-pub const RAM_BYTES: usize = 4 * 1024 * 1024;
 
 /// An address where nothing answers, so a read bus-faults (the `fault`
 /// program): the top of the vendor-specific system region.

@@ -17,7 +17,8 @@ use super::Summary;
 use crate::console::{self, text::log};
 use crate::ticks::Ticks;
 use lcs_nostd::robot::{
-    robot_params, Controller, Direction, Hierarchy, Inputs, Node, Percept, Plan, NODES,
+    robot_params, Controller, Direction, Hierarchy, HierarchySlot, Inputs, Node, Percept, Plan,
+    NODES,
 };
 use lcs_nostd::{Strength, Xoshiro128};
 
@@ -52,16 +53,19 @@ fn ga_runs(robot: &Robot) -> u32 {
     robot.stats().iter().map(|stats| stats.ga_runs).sum()
 }
 
-/// Builds the robot hierarchy in static memory, trains it for [`WARM_UP`]
+/// Builds the robot hierarchy in place in static memory, trains it for [`WARM_UP`]
 /// cycles and prints the timings of exploit and learning cycles (see the
 /// module docs). Exits with failure if the hierarchy cannot be built or a
 /// cycle fails.
 pub fn report_hierarchy(ticks: &mut Ticks) {
-    let Ok(robot) = Robot::new(robot_params(), 1, Inputs::Needed) else {
+    // All zero bytes, so in .bss: built in place, never on the stack (the
+    // micro:bit's 16 KiB hold it once, next to the self-test system).
+    static mut SLOT: HierarchySlot<crate::Number> = HierarchySlot::new();
+    // SAFETY: `report_hierarchy` runs once (the measure program calls it
+    // once, then exits) and this is the only reference ever made to SLOT.
+    let slot = unsafe { &mut *core::ptr::addr_of_mut!(SLOT) };
+    let Ok(robot) = slot.start(robot_params(), 1, Inputs::Needed) else {
         log(format_args!("bad hierarchy configuration"));
-        console::exit(false)
-    };
-    let Some(robot) = cortex_m::singleton!(: Robot = robot) else {
         console::exit(false)
     };
     let mut rng = Xoshiro128::from_u64(3);

@@ -99,8 +99,8 @@ pub struct TargetCost {
     pub m4f_learn: Option<u64>,
     /// Cortex-M0: instructions of one 64-classifier system's learning step.
     pub m0_learn: Option<u64>,
-    /// Cortex-M0 (thumbv6m code; run on mps2-an386, the micro:bit's RAM is
-    /// too small): instructions of a hierarchy learning cycle.
+    /// Cortex-M0 (QEMU micro:bit): instructions of a hierarchy learning
+    /// cycle.
     pub m0_hierarchy_learn: Option<u64>,
     /// Cortex-M4F link firmware: flash bytes.
     pub m4f_flash: Option<u64>,
@@ -641,10 +641,8 @@ pub const COLUMNS: &str = "
   hierarchy (5 x 32 classifiers, all five learning, GA cycles included) and one
   64-classifier system's learning step (no GA); mean instructions (cargo xtask target-cost).
 - M0 (Cortex-M0, thumbv6m, soft float): one 64-classifier system's learning step on QEMU
-  microbit; the hierarchy's learning cycle from the same thumbv6m code run on mps2-an386,
-  since the measure program, which builds the hierarchy by value next to that system, does
-  not fit the micro:bit's 16 KB of RAM (the link firmware, built in place, does; QEMU counts
-  the same instructions; single-system figures of the two runs agree within about 2 %).
+  microbit, and a learning cycle of the whole hierarchy there, built in place next to that
+  system in the micro:bit's 16 KB of RAM.
 - flash: text + data of the release link firmware.
 ";
 

@@ -192,6 +192,84 @@ fn supplied(list: &[Message], payload: u8) -> u32 {
     })
 }
 
+/// Room for a [`Hierarchy`] in a static, all zero bytes, so it lands in
+/// `.bss` and costs no flash; [`HierarchySlot::start`] builds the hierarchy
+/// in it, in place. On a microcontroller whose RAM holds the hierarchy once
+/// (16 KiB on the micro:bit), [`Hierarchy::new`], which returns it by
+/// value, would need a second copy on the stack.
+///
+/// ```
+/// use lcs_nostd::robot::{robot_params, HierarchySlot, Inputs};
+/// use lcs_nostd::I16F16;
+///
+/// static mut SLOT: HierarchySlot<I16F16> = HierarchySlot::new();
+/// # fn main() -> Result<(), lcs_nostd::Error> {
+/// // A firmware takes the one reference to SLOT once, at boot.
+/// let slot = unsafe { &mut *core::ptr::addr_of_mut!(SLOT) };
+/// let robot = slot.start(robot_params(), 1, Inputs::Needed)?;
+/// assert_eq!(robot.rules().chase.classifiers.len(), 32);
+/// # Ok(())
+/// # }
+/// ```
+#[derive(Debug)]
+pub struct HierarchySlot<
+    S: Strength,
+    const C: usize = RULES_PER_SYSTEM,
+    const E: usize = RULES_PER_SYSTEM,
+    const A: usize = RULES_PER_SYSTEM,
+    const L: usize = RULES_PER_SYSTEM,
+    const F: usize = RULES_PER_SYSTEM,
+> {
+    hierarchy: Hierarchy<S, C, E, A, L, F>,
+}
+
+impl<
+        S: Strength,
+        const C: usize,
+        const E: usize,
+        const A: usize,
+        const L: usize,
+        const F: usize,
+    > HierarchySlot<S, C, E, A, L, F>
+{
+    /// An empty slot.
+    pub const fn new() -> Self {
+        Self {
+            hierarchy: Hierarchy::vacant(),
+        }
+    }
+
+    /// Builds in the slot what [`Hierarchy::new`] returns, and lends it; a
+    /// second call starts it afresh.
+    ///
+    /// # Errors
+    ///
+    /// As [`Hierarchy::new`]; a hierarchy started before stays as it was.
+    pub fn start(
+        &mut self,
+        params: Params,
+        seed: u64,
+        inputs: Inputs,
+    ) -> Result<&mut Hierarchy<S, C, E, A, L, F>, Error> {
+        self.hierarchy.reset(params, seed, inputs)?;
+        Ok(&mut self.hierarchy)
+    }
+}
+
+impl<
+        S: Strength,
+        const C: usize,
+        const E: usize,
+        const A: usize,
+        const L: usize,
+        const F: usize,
+    > Default for HierarchySlot<S, C, E, A, L, F>
+{
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
 /// The node that posted a tagged message.
 fn supplier(message: Message, payload: u8) -> Option<Node> {
     match source_of(message, payload)? {

@@ -11,7 +11,7 @@ pub mod wiring;
 
 pub use controller::{Controller, Inputs, Node, Plan, Trace, NODES};
 pub use direction::{Direction, InvalidDirection};
-pub use hierarchy::{Hierarchy, HierarchyRules, Lists};
+pub use hierarchy::{Hierarchy, HierarchyRules, HierarchySlot, Lists};
 pub use monolithic::Monolithic;
 pub use percept::{Move, Percept, MOVE_BITS, PERCEPT_BITS};
 pub use wiring::{ahead_ring, source_of, tagged, Source, WIDEST_BITS};
