@@ -192,9 +192,9 @@ fn supplied(list: &[Message], payload: u8) -> u32 {
     })
 }
 
-/// Room for a [`Hierarchy`] in a static, all zero bytes, so it lands in
-/// `.bss` and costs no flash; [`HierarchySlot::start`] builds the hierarchy
-/// in it, in place. On a microcontroller whose RAM holds the hierarchy once
+/// Room for a [`Hierarchy`] of `N` classifiers per system (by default the
+/// robot's) in a static, all zero bytes, so it lands in `.bss` and costs no
+/// flash; [`HierarchySlot::start`] builds the hierarchy in it, in place. On a microcontroller whose RAM holds the hierarchy once
 /// (16 KiB on the micro:bit), [`Hierarchy::new`], which returns it by
 /// value, would need a second copy on the stack.
 ///
@@ -212,26 +212,11 @@ fn supplied(list: &[Message], payload: u8) -> u32 {
 /// # }
 /// ```
 #[derive(Debug)]
-pub struct HierarchySlot<
-    S: Strength,
-    const C: usize = RULES_PER_SYSTEM,
-    const E: usize = RULES_PER_SYSTEM,
-    const A: usize = RULES_PER_SYSTEM,
-    const L: usize = RULES_PER_SYSTEM,
-    const F: usize = RULES_PER_SYSTEM,
-> {
-    hierarchy: Hierarchy<S, C, E, A, L, F>,
+pub struct HierarchySlot<S: Strength, const N: usize = RULES_PER_SYSTEM> {
+    hierarchy: Hierarchy<S, N, N, N, N, N>,
 }
 
-impl<
-        S: Strength,
-        const C: usize,
-        const E: usize,
-        const A: usize,
-        const L: usize,
-        const F: usize,
-    > HierarchySlot<S, C, E, A, L, F>
-{
+impl<S: Strength, const N: usize> HierarchySlot<S, N> {
     /// An empty slot.
     pub const fn new() -> Self {
         Self {
@@ -250,21 +235,13 @@ impl<
         params: Params,
         seed: u64,
         inputs: Inputs,
-    ) -> Result<&mut Hierarchy<S, C, E, A, L, F>, Error> {
+    ) -> Result<&mut Hierarchy<S, N, N, N, N, N>, Error> {
         self.hierarchy.reset(params, seed, inputs)?;
         Ok(&mut self.hierarchy)
     }
 }
 
-impl<
-        S: Strength,
-        const C: usize,
-        const E: usize,
-        const A: usize,
-        const L: usize,
-        const F: usize,
-    > Default for HierarchySlot<S, C, E, A, L, F>
-{
+impl<S: Strength, const N: usize> Default for HierarchySlot<S, N> {
     fn default() -> Self {
         Self::new()
     }
