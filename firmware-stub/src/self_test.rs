@@ -42,18 +42,27 @@ pub fn percept(env: &mut Xoshiro128) -> Message {
     }
 }
 
+/// The system, in static memory. Not inlined: the two copies that building
+/// it by value takes (about 5 KB) stay off the stack of the training, which
+/// runs next to the robot hierarchy on the micro:bit's 16 KiB.
+#[inline(never)]
+fn build() -> &'static mut System {
+    let Ok(system) = Shape::new(16, 4).and_then(|shape| System::new(shape, PARAMS, 1)) else {
+        text::log(format_args!("bad configuration"));
+        console::exit(false)
+    };
+    let Some(lcs) = cortex_m::singleton!(: System = system) else {
+        console::exit(false)
+    };
+    lcs
+}
+
 impl SelfTest {
     /// Trains and tests the system and prints the report line
     /// (`firmware-stub ok: ...`). Ends the run with failure if the system
     /// cannot be built, or on a second call (the system is a singleton).
     pub fn run() -> Self {
-        let Ok(system) = Shape::new(16, 4).and_then(|shape| System::new(shape, PARAMS, 1)) else {
-            text::log(format_args!("bad configuration"));
-            console::exit(false)
-        };
-        let Some(lcs) = cortex_m::singleton!(: System = system) else {
-            console::exit(false)
-        };
+        let lcs = build();
         let mut env = Xoshiro128::from_u64(2);
         let reward = reward();
         for _ in 0..LEARNING_STEPS {

@@ -13,6 +13,10 @@ extern "C" {
     static _stack_start: u32;
 }
 
+/// Stack bytes that must never have been used, else a program's check
+/// fails: the stack runs into the statics without a fault.
+pub const MIN_HEADROOM: usize = 512;
+
 /// What [`paint`] writes: unlikely as a saved register or a local.
 const PAINT: u32 = 0x5AC3_5AC3;
 /// Left unpainted below the stack pointer of [`paint`]'s caller: its own frame.

@@ -5,7 +5,7 @@
 //! purpose and in the same commit as the change that moved them.
 
 use crate::error::{bail, Context, Result};
-use crate::firmware::{DEFAULT_BOARD, M0, M4F, MICROBIT};
+use crate::firmware::{figures_board, M0, M4F};
 use crate::tasks::{measure_one, MeasureRun};
 use crate::toolchain::{self, Toolchain};
 use host_sim::numeric::Numeric;
@@ -18,9 +18,9 @@ pub const BUDGET_FILE: &str = "xtask/cycle-budget.toml";
 /// The measure program's figures a budget holds, by their names there.
 pub const FIGURES: [&str; 4] = ["hierarchy-learn", "hierarchy-exploit", "learn", "exploit"];
 
-/// The cores a budget holds, each measured as `I16F16`: (name, target,
-/// board), the M4F on mps2-an386 and the M0 on the micro:bit.
-pub const CORES: [(&str, &str, &str); 2] = [("m4f", M4F, DEFAULT_BOARD), ("m0", M0, MICROBIT)];
+/// The cores a budget holds, each measured as `I16F16` on its
+/// [`figures_board`].
+pub const CORES: [(&str, &str); 2] = [("m4f", M4F), ("m0", M0)];
 
 /// The recorded budget.
 #[derive(Debug, Clone, PartialEq, serde::Deserialize)]
@@ -157,12 +157,12 @@ pub fn check(update: bool) -> Result<i32> {
     };
     let toolchain = Toolchain::detect()?;
     let mut measured = Vec::new();
-    for (core, target, board) in CORES {
+    for (core, target) in CORES {
         eprintln!("budget-check: building and measuring {core} i16f16");
         let run = MeasureRun {
             target,
             numeric: Numeric::I16f16,
-            board,
+            board: figures_board(target),
         };
         let (run, status) = measure_one(&toolchain, run, None)?;
         if !status.success() {
@@ -234,6 +234,14 @@ mod tests {
         assert_eq!(budget.tolerance_percent, 5.0);
         assert_eq!(budget.m4f, FIGS);
         assert_eq!(budget.m0.learn, 301);
+    }
+
+    #[test]
+    fn the_budget_file_is_what_update_writes() {
+        let text = include_str!("../cycle-budget.toml");
+        let budget = Budget::parse(text).unwrap();
+        let rendered = Budget::render(budget.tolerance_percent, &budget.m4f, &budget.m0);
+        assert_eq!(rendered, text);
     }
 
     #[test]

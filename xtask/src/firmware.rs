@@ -13,8 +13,20 @@ pub const M4F: &str = "thumbv7em-none-eabihf";
 pub const M0: &str = "thumbv6m-none-eabi";
 /// The board a build is for unless told otherwise (the crate's default feature).
 pub const DEFAULT_BOARD: &str = "mps2-an386";
-/// QEMU's BBC micro:bit (nRF51822, Cortex-M0, 16 KiB of RAM): the M0's board.
+/// QEMU's BBC micro:bit (nRF51822, Cortex-M0, 16 KiB of RAM): the M0's
+/// board (its feature `board-microbit`; QEMU's machine of the same name is
+/// `host_sim::link::qemu::MICROBIT`).
 pub const MICROBIT: &str = "microbit";
+
+/// The board a core's figures (cycles, flash, RAM) are measured on: the
+/// M0 on the micro:bit, the M4F on mps2-an386.
+pub fn figures_board(target: &str) -> &'static str {
+    if target == M0 {
+        MICROBIT
+    } else {
+        DEFAULT_BOARD
+    }
+}
 /// The real board: the BBC micro:bit v2 (nRF52833, Cortex-M4F), flashed
 /// with probe-rs; no QEMU machine.
 pub const MICROBIT_V2: &str = "microbit-v2";

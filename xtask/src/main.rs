@@ -80,7 +80,7 @@ enum Task {
     /// of a save, on QEMU microbit (the nRF51's NVMC) and mps2-an386 (RAM).
     StorageCheck,
     /// Instructions per step on the target: the measure program under QEMU
-    /// with -icount (M4F; M0 on microbit and mps2-an386).
+    /// with -icount (M4F on mps2-an386, M0 on microbit).
     Measure {
         /// Skip the Cortex-M0 runs.
         #[arg(long)]

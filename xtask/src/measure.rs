@@ -171,7 +171,7 @@ measure nop2000 3201
 measure exploit.count 32
 measure exploit.mean 3360
 measure learn.mean 7280
-hierarchy not measured: building it needs more stack than the micro:bit's RAM has
+stack used 6028 of 6936 bytes
 ";
 
     #[test]

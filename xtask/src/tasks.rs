@@ -3,7 +3,9 @@
 //! `size-report`, `thumb-cargo`.
 
 use crate::error::{bail, Context, Result};
-use crate::firmware::{link_elf, Build, DEFAULT_BOARD, M0, M4F, MICROBIT, MICROBIT_V2};
+use crate::firmware::{
+    figures_board, link_elf, Build, DEFAULT_BOARD, M0, M4F, MICROBIT, MICROBIT_V2,
+};
 use crate::measure::{ns_per_tick, Readings};
 use crate::qemu::{self, BoardNote, QemuOptions, RunsOn};
 use crate::size::Sizes;
@@ -285,24 +287,19 @@ pub struct MeasureRun {
     pub board: &'static str,
 }
 
-/// The measure runs: the M4F on mps2-an386, the M0 on the micro:bit.
+/// The measure runs, each core on its [`figures_board`].
 pub fn measure_runs(m0: bool) -> Vec<MeasureRun> {
-    let run = |target, numeric, board| MeasureRun {
-        target,
-        numeric,
-        board,
-    };
-    let mut runs = vec![
-        run(M4F, Numeric::I16f16, DEFAULT_BOARD),
-        run(M4F, Numeric::F32, DEFAULT_BOARD),
-    ];
-    if m0 {
-        runs.extend([
-            run(M0, Numeric::I16f16, MICROBIT),
-            run(M0, Numeric::F32, MICROBIT),
-        ]);
-    }
-    runs
+    let targets: &[&'static str] = if m0 { &[M4F, M0] } else { &[M4F] };
+    targets
+        .iter()
+        .flat_map(|&target| {
+            [Numeric::I16f16, Numeric::F32].map(|numeric| MeasureRun {
+                target,
+                numeric,
+                board: figures_board(target),
+            })
+        })
+        .collect()
 }
 
 /// The results of one measure run.
@@ -425,7 +422,9 @@ pub fn target_cost(m0: bool, json: bool, numerics: &[Numeric]) -> Result<i32> {
         let target = if core == "m4f" { M4F } else { M0 };
         for &numeric in numerics {
             // Flash of the release link program.
+            let board = figures_board(target);
             let link = Build {
+                board,
                 target_dir: Some(dir.clone()),
                 quiet: true,
                 ..Build::release_bin(target, "link", numeric)
@@ -439,11 +438,6 @@ pub fn target_cost(m0: bool, json: bool, numerics: &[Numeric]) -> Result<i32> {
             emit((core, numeric, "flash", sizes.flash()));
             // Mean instructions of `learn` (one system's learning step, no
             // GA) and `hierarchy-learn` (a learning cycle of the hierarchy).
-            let board = if core == "m4f" {
-                DEFAULT_BOARD
-            } else {
-                MICROBIT
-            };
             let metrics = ["learn", "hierarchy-learn"];
             eprintln!(
                 "target-cost: building and measuring {core} {} on {board}",
@@ -492,21 +486,24 @@ pub fn target_figures(m0: bool, json: bool) -> Result<i32> {
     let toolchain = Toolchain::detect()?;
     println!("== release link firmware: flash and static RAM (bytes)");
     println!(
-        "  {:<22} {:<7} {:>8} {:>8} {:>8} {:>8} {:>8}",
-        "target", "numeric", "text", "data", "bss", "flash", "ram"
+        "  {:<22} {:<11} {:<7} {:>8} {:>8} {:>8} {:>8} {:>8}",
+        "target", "board", "numeric", "text", "data", "bss", "flash", "ram"
     );
     let mut link_m4f = None;
     for target in [M4F, M0] {
         for numeric in [Numeric::I16f16, Numeric::F32] {
+            let board = figures_board(target);
             let build = Build {
+                board,
                 quiet: true,
                 ..Build::release_bin(target, "link", numeric)
             };
             build.run_stdout_on_stderr(&toolchain)?;
             let (_, sizes) = Sizes::of_elf(&build.elf("link"))?;
             println!(
-                "  {:<22} {:<7} {:>8} {:>8} {:>8} {:>8} {:>8}",
+                "  {:<22} {:<11} {:<7} {:>8} {:>8} {:>8} {:>8} {:>8}",
                 target,
+                board,
                 numeric.name(),
                 sizes.text,
                 sizes.data,
@@ -522,19 +519,13 @@ pub fn target_figures(m0: bool, json: bool) -> Result<i32> {
     println!();
     let measured = measure(m0)?;
     if json {
-        let find = |target, board| {
-            measured.iter().find(|m| {
-                m.run.target == target && m.run.numeric == Numeric::I16f16 && m.run.board == board
-            })
+        // One I16F16 run per core (on its figures_board).
+        let mean = |target, name| {
+            measured
+                .iter()
+                .find(|m| m.run.target == target && m.run.numeric == Numeric::I16f16)
+                .and_then(|m| m.mean(name))
         };
-        let board = |target| {
-            if target == M4F {
-                DEFAULT_BOARD
-            } else {
-                MICROBIT
-            }
-        };
-        let mean = |target, name| find(target, board(target)).and_then(|m| m.mean(name));
         let link = link_m4f.expect("the loop measured it");
         let figures = serde_json::json!({
             "learn_cycle_m4f_i16f16": mean(M4F, "hierarchy-learn"),

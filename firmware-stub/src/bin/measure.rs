@@ -9,12 +9,13 @@
 
 use cortex_m_rt::entry;
 use firmware_stub::board::Board;
-use firmware_stub::console;
+use firmware_stub::console::{self, text};
 use firmware_stub::measure;
 use firmware_stub::self_test::{self, SelfTest};
 
 #[entry]
 fn main() -> ! {
+    firmware_stub::stack::paint();
     let Some(mut board) = Board::take() else {
         console::exit(false)
     };
@@ -27,6 +28,16 @@ fn main() -> ! {
         &mut board.ticks,
     );
     measure::report_hierarchy(&mut board.ticks);
+    // On the micro:bit the stack is what the two systems leave of 16 KiB.
+    let (used, size) = firmware_stub::stack::high_water();
+    text::log(format_args!("stack used {used} of {size} bytes"));
+    if size - used < firmware_stub::stack::MIN_HEADROOM {
+        text::log(format_args!(
+            "stack too small: want {} bytes never used",
+            firmware_stub::stack::MIN_HEADROOM
+        ));
+        console::exit(false)
+    }
     console::exit(test.passed())
 }
 

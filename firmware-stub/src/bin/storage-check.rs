@@ -43,9 +43,6 @@ use lcs_nostd::storage::{RuleStore, StoreError};
 const CLASSIFIERS: usize = 24;
 /// Saves of step 3.
 const WRAP_SAVES: u32 = 40;
-/// Stack bytes that must never have been used, else the check fails: the
-/// stack runs into the statics without a fault.
-const MIN_HEADROOM: usize = 512;
 
 type Robot = Device<Number, CLASSIFIERS>;
 type Store = RuleStore<Cutting>;
@@ -293,9 +290,10 @@ fn main() -> ! {
     let steps = cut_every_step(&mut robot, &mut store, last);
     let (used, size) = firmware_stub::stack::high_water();
     let headroom = size - used;
-    if headroom < MIN_HEADROOM {
+    if headroom < firmware_stub::stack::MIN_HEADROOM {
         fail(format_args!(
-            "{headroom} bytes of stack never used, want {MIN_HEADROOM}"
+            "{headroom} bytes of stack never used, want {}",
+            firmware_stub::stack::MIN_HEADROOM
         ));
     }
     text::log(format_args!(

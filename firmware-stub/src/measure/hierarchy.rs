@@ -53,16 +53,17 @@ fn ga_runs(robot: &Robot) -> u32 {
     robot.stats().iter().map(|stats| stats.ga_runs).sum()
 }
 
-/// Builds the robot hierarchy in place in static memory, trains it for [`WARM_UP`]
-/// cycles and prints the timings of exploit and learning cycles (see the
-/// module docs). Exits with failure if the hierarchy cannot be built or a
-/// cycle fails.
+/// Builds the robot hierarchy in place in static memory, trains it for
+/// [`WARM_UP`] cycles and prints the timings of exploit and learning cycles
+/// (see the module docs). Exits with failure if the hierarchy cannot be
+/// built or a cycle fails.
 pub fn report_hierarchy(ticks: &mut Ticks) {
     // All zero bytes, so in .bss: built in place, never on the stack (the
     // micro:bit's 16 KiB hold it once, next to the self-test system).
     static mut SLOT: HierarchySlot<crate::Number> = HierarchySlot::new();
-    // SAFETY: `report_hierarchy` runs once (the measure program calls it
-    // once, then exits) and this is the only reference ever made to SLOT.
+    // SAFETY: the only reference ever made to SLOT, and it ends with this
+    // call, which nothing re-enters (no handler calls it): no two
+    // references to SLOT are ever live.
     let slot = unsafe { &mut *core::ptr::addr_of_mut!(SLOT) };
     let Ok(robot) = slot.start(robot_params(), 1, Inputs::Needed) else {
         log(format_args!("bad hierarchy configuration"));

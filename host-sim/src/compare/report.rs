@@ -643,7 +643,7 @@ pub const COLUMNS: &str = "
 - M0 (Cortex-M0, thumbv6m, soft float): one 64-classifier system's learning step on QEMU
   microbit, and a learning cycle of the whole hierarchy there, built in place next to that
   system in the micro:bit's 16 KB of RAM.
-- flash: text + data of the release link firmware.
+- flash: text + data of the release link firmware (the M0's for the micro:bit).
 ";
 
 /// `docs/compare-columns.md`: [`COLUMNS`] as a page; a test keeps the file

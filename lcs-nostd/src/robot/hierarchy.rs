@@ -194,9 +194,10 @@ fn supplied(list: &[Message], payload: u8) -> u32 {
 
 /// Room for a [`Hierarchy`] of `N` classifiers per system (by default the
 /// robot's) in a static, all zero bytes, so it lands in `.bss` and costs no
-/// flash; [`HierarchySlot::start`] builds the hierarchy in it, in place. On a microcontroller whose RAM holds the hierarchy once
-/// (16 KiB on the micro:bit), [`Hierarchy::new`], which returns it by
-/// value, would need a second copy on the stack.
+/// flash; [`HierarchySlot::start`] builds the hierarchy in it, in place. On
+/// a microcontroller whose RAM holds the hierarchy once (16 KiB on the
+/// micro:bit), [`Hierarchy::new`], which returns it by value, would need a
+/// second copy on the stack.
 ///
 /// ```
 /// use lcs_nostd::robot::{robot_params, HierarchySlot, Inputs};
@@ -277,8 +278,8 @@ impl<
         Ok(hierarchy)
     }
 
-    /// Five vacant systems, all zero bytes: what a device's static holds
-    /// until [`Hierarchy::reset`].
+    /// Five vacant systems, all zero bytes: what a device's static or a
+    /// [`HierarchySlot`] holds until [`Hierarchy::reset`].
     pub(crate) const fn vacant() -> Self {
         Self {
             chase: ClassifierSystem::vacant(),
@@ -556,6 +557,22 @@ mod tests {
     use fixed::types::I16F16;
 
     type Small = Hierarchy<I16F16, 32, 32, 32, 32, 32>;
+
+    #[test]
+    fn a_slot_starts_what_new_returns_and_a_refused_start_keeps_it() {
+        let mut slot: HierarchySlot<I16F16, 8> = HierarchySlot::new();
+        let expected = Hierarchy::<I16F16, 8, 8, 8, 8, 8>::new(robot_params(), 3, Inputs::Needed)
+            .unwrap()
+            .rules();
+        let robot = slot.start(robot_params(), 3, Inputs::Needed).unwrap();
+        assert_eq!(robot.rules(), expected);
+        let refused = Params {
+            bid_coefficient: -1.0,
+            ..robot_params()
+        };
+        assert!(slot.start(refused, 4, Inputs::Needed).is_err());
+        assert_eq!(slot.hierarchy.rules(), expected);
+    }
 
     fn percept(lost: bool, emergency: bool, obstacles: u8) -> Percept {
         Percept {
