@@ -5,7 +5,7 @@
 
 use crate::console::{self, text};
 use crate::{Number, CLASSIFIERS};
-use lcs_nostd::{ClassifierSystem, Message, Mode, Params, Shape, Strength, Xoshiro128};
+use lcs_nostd::{ClassifierSystem, Message, Mode, Params, Shape, Strength, SystemSlot, Xoshiro128};
 
 /// Learning steps before the test.
 pub const LEARNING_STEPS: u32 = 6000;
@@ -42,19 +42,27 @@ pub fn percept(env: &mut Xoshiro128) -> Message {
     }
 }
 
-/// The system, in static memory. Not inlined: the two copies that building
-/// it by value takes (about 5 KB) stay off the stack of the training, which
-/// runs next to the robot hierarchy on the micro:bit's 16 KiB.
-#[inline(never)]
+/// The system, built in place in static memory: by value it would take two
+/// more copies of it on the stack, which on the micro:bit's 16 KiB the
+/// measure program's robot hierarchy leaves no room for. Ends the run with
+/// failure on a second call.
 fn build() -> &'static mut System {
-    let Ok(system) = Shape::new(16, 4).and_then(|shape| System::new(shape, PARAMS, 1)) else {
-        text::log(format_args!("bad configuration"));
+    // All zero bytes, so in .bss.
+    static mut SLOT: SystemSlot<Number, CLASSIFIERS> = SystemSlot::new();
+    // The one reference ever made to SLOT: `singleton!` lets this line run
+    // once.
+    if cortex_m::singleton!(: bool = true).is_none() {
         console::exit(false)
-    };
-    let Some(lcs) = cortex_m::singleton!(: System = system) else {
-        console::exit(false)
-    };
-    lcs
+    }
+    // SAFETY: see above; a second call has exited.
+    let slot = unsafe { &mut *core::ptr::addr_of_mut!(SLOT) };
+    match Shape::new(16, 4).and_then(|shape| slot.start(shape, PARAMS, 1)) {
+        Ok(lcs) => lcs,
+        Err(_) => {
+            text::log(format_args!("bad configuration"));
+            console::exit(false)
+        }
+    }
 }
 
 impl SelfTest {

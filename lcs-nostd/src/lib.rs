@@ -32,4 +32,4 @@ pub use message::{Message, MessageList, MAX_BITS};
 pub use params::{Credit, Params, Selection};
 pub use rng::Xoshiro128;
 pub use strength::{Arith, Strength};
-pub use system::{ClassifierSystem, Decision, Mode, Stats, MAX_LIST};
+pub use system::{ClassifierSystem, Decision, Mode, Stats, SystemSlot, MAX_LIST};

@@ -169,6 +169,61 @@ pub struct ClassifierSystem<S: Strength, const N: usize> {
     since_ga: u32,
 }
 
+/// Room for a [`ClassifierSystem`] in a static, all zero bytes, so it lands
+/// in `.bss` and costs no flash; [`SystemSlot::start`] builds the system in
+/// it, in place. [`ClassifierSystem::new`] returns the system by value, so
+/// a firmware that keeps it in a static would need two more copies of it on
+/// the stack while it is built.
+///
+/// ```
+/// use lcs_nostd::system::SystemSlot;
+/// use lcs_nostd::{Params, Shape, I16F16};
+///
+/// static mut SLOT: SystemSlot<I16F16, 64> = SystemSlot::new();
+/// # fn main() -> Result<(), lcs_nostd::Error> {
+/// // A firmware takes the one reference to SLOT once, at boot.
+/// let slot = unsafe { &mut *core::ptr::addr_of_mut!(SLOT) };
+/// let lcs = slot.start(Shape::new(6, 1)?, Params::default(), 1)?;
+/// assert_eq!(lcs.classifiers().len(), 64);
+/// # Ok(())
+/// # }
+/// ```
+#[derive(Debug)]
+pub struct SystemSlot<S: Strength, const N: usize> {
+    system: ClassifierSystem<S, N>,
+}
+
+impl<S: Strength, const N: usize> SystemSlot<S, N> {
+    /// An empty slot.
+    pub const fn new() -> Self {
+        Self {
+            system: ClassifierSystem::vacant(),
+        }
+    }
+
+    /// Builds in the slot what [`ClassifierSystem::new`] returns, and lends
+    /// it; a second call starts it afresh.
+    ///
+    /// # Errors
+    ///
+    /// As [`ClassifierSystem::new`]; a system started before stays as it was.
+    pub fn start(
+        &mut self,
+        shape: Shape,
+        params: Params,
+        seed: u64,
+    ) -> Result<&mut ClassifierSystem<S, N>, Error> {
+        self.system.reset(shape, params, seed)?;
+        Ok(&mut self.system)
+    }
+}
+
+impl<S: Strength, const N: usize> Default for SystemSlot<S, N> {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
 /// What a system's `matched` scratch holds. A frozen system's bids do not
 /// change, so after [`order_after`] exploit steps in a row it sorts its
 /// rules by bid, and each exploit step then walks them in that order up to

@@ -421,8 +421,15 @@ pub fn target_cost(m0: bool, json: bool, numerics: &[Numeric]) -> Result<i32> {
     for &core in cores {
         let target = if core == "m4f" { M4F } else { M0 };
         for &numeric in numerics {
-            // Flash of the release link program.
-            let board = figures_board(target);
+            // Flash of the release link program. `f64` on the M0 is built
+            // and measured on mps2-an386: on the micro:bit its self-test
+            // system's auctions leave less than the measure program's
+            // headroom of stack beside the hierarchy.
+            let board = if target == M0 && numeric == Numeric::F64 {
+                DEFAULT_BOARD
+            } else {
+                figures_board(target)
+            };
             let link = Build {
                 board,
                 target_dir: Some(dir.clone()),

@@ -642,8 +642,11 @@ pub const COLUMNS: &str = "
   64-classifier system's learning step (no GA); mean instructions (cargo xtask target-cost).
 - M0 (Cortex-M0, thumbv6m, soft float): one 64-classifier system's learning step on QEMU
   microbit, and a learning cycle of the whole hierarchy there, built in place next to that
-  system in the micro:bit's 16 KB of RAM.
-- flash: text + data of the release link firmware (the M0's for the micro:bit).
+  system in the micro:bit's 16 KB of RAM; f64's from the same thumbv6m code on mps2-an386,
+  since beside the hierarchy its self-test system's auctions leave the micro:bit too little
+  stack.
+- flash: text + data of the release link firmware (the M0's for the micro:bit, f64's for
+  mps2-an386).
 ";
 
 /// `docs/compare-columns.md`: [`COLUMNS`] as a page; a test keeps the file
