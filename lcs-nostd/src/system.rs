@@ -230,18 +230,23 @@ impl<S: Strength, const N: usize> Default for SystemSlot<S, N> {
 /// the first that matches instead of matching and bidding all of them. The
 /// match set is needed only by learning steps, which take it anew.
 ///
-/// `repr(u8)` with `MatchSet` first: a vacant system is all zero bytes.
+/// `repr(u8)` with `MatchSet` first: a vacant system ([`Scratch::FRESH`])
+/// is all zero bytes.
 #[derive(Clone, Copy, Debug)]
 #[repr(u8)]
 enum Scratch {
-    /// The match set of the last learning step, or nothing of use.
-    MatchSet,
-    /// As `MatchSet`, after this many exploit steps (scans of every rule)
-    /// since the last learning step, restore or reset.
-    Scanned(u16),
+    /// The match set of the last learning step, or nothing of use, and the
+    /// exploit steps (scans of every rule) since the last learning step,
+    /// restore or reset.
+    MatchSet { scans: u16 },
     /// Every rule's index by bid, highest first (ties: the lowest index
     /// first, as the auction breaks them).
     BidOrder,
+}
+
+impl Scratch {
+    /// After a learning step, a restore or a reset.
+    const FRESH: Scratch = Scratch::MatchSet { scans: 0 };
 }
 
 /// Exploit steps in a row after which a system of `capacity` rules sorts
@@ -320,7 +325,7 @@ impl<S: Strength, const N: usize> ClassifierSystem<S, N> {
             population: heapless::Vec::new(),
             bid_rates: heapless::Vec::new(),
             matched: heapless::Vec::new(),
-            scratch: Scratch::MatchSet,
+            scratch: Scratch::FRESH,
             list: heapless::Vec::new(),
             winners: heapless::Vec::new(),
             unsettled: false,
@@ -355,7 +360,7 @@ impl<S: Strength, const N: usize> ClassifierSystem<S, N> {
         population.clear();
         bid_rates.clear();
         matched.clear();
-        *scratch = Scratch::MatchSet;
+        *scratch = Scratch::FRESH;
         list.clear();
         winners.clear();
         *unsettled = false;
@@ -628,7 +633,7 @@ impl<S: Strength, const N: usize> ClassifierSystem<S, N> {
             let _ = self.bid_rates.push(rate);
         }
         self.matched.clear();
-        self.scratch = Scratch::MatchSet;
+        self.scratch = Scratch::FRESH;
         self.end_episode();
     }
 
@@ -809,25 +814,10 @@ impl<S: Strength, const N: usize> ClassifierSystem<S, N> {
     fn exploit(&mut self, list: &[Message]) -> Decision<S> {
         self.winners.clear();
         let matcher = self.matcher(list);
-        let best = if self.unsettled {
-            // A cycle waiting for its settlement still needs its match set.
-            self.top_bid(&matcher)
+        let best = if self.bid_order_ready() {
+            matcher.first_match(&self.population, &self.matched)
         } else {
-            match self.scratch {
-                Scratch::BidOrder => self.first_in_bid_order(&matcher),
-                Scratch::Scanned(scans) if scans >= order_after(N) => {
-                    self.order_by_bid();
-                    self.first_in_bid_order(&matcher)
-                }
-                Scratch::Scanned(scans) => {
-                    self.scratch = Scratch::Scanned(scans + 1);
-                    self.top_bid(&matcher)
-                }
-                Scratch::MatchSet => {
-                    self.scratch = Scratch::Scanned(1);
-                    self.top_bid(&matcher)
-                }
-            }
+            self.top_bid(&matcher)
         };
         let Some((index, source_slots)) = best else {
             return self.nothing_matched(false, list);
@@ -865,10 +855,25 @@ impl<S: Strength, const N: usize> ClassifierSystem<S, N> {
         best.map(|(index, _, sources)| (index, sources))
     }
 
-    /// [`ClassifierSystem::top_bid`] of a system in [`Scratch::BidOrder`]:
-    /// the first rule of the order that matches.
-    fn first_in_bid_order(&self, matcher: &Matcher<'_>) -> Option<(u16, [u8; MAX_CONDITIONS])> {
-        matcher.first_match(&self.population, &self.matched)
+    /// Whether this exploit step walks the bid order: counts the step and
+    /// sorts the rules once [`order_after`] scans have run since the rules
+    /// last changed. A cycle waiting for its settlement still needs its
+    /// match set, so it keeps scanning.
+    fn bid_order_ready(&mut self) -> bool {
+        if self.unsettled {
+            return false;
+        }
+        match self.scratch {
+            Scratch::BidOrder => true,
+            Scratch::MatchSet { scans } if scans >= order_after(N) => {
+                self.order_by_bid();
+                true
+            }
+            Scratch::MatchSet { scans } => {
+                self.scratch = Scratch::MatchSet { scans: scans + 1 };
+                false
+            }
+        }
     }
 
     /// Puts every rule's index in `matched` by bid ([`Scratch::BidOrder`]).
@@ -993,7 +998,7 @@ impl<S: Strength, const N: usize> ClassifierSystem<S, N> {
 
     fn collect_matches(&mut self, list: &[Message]) {
         self.matched.clear();
-        self.scratch = Scratch::MatchSet;
+        self.scratch = Scratch::FRESH;
         let matcher = self.matcher(list);
         let matched = &mut self.matched;
         matcher.each_match(&self.population, |index, _, _| {

@@ -162,7 +162,7 @@ pub fn check(update: bool) -> Result<i32> {
         let run = MeasureRun {
             target,
             numeric: Numeric::I16f16,
-            board: figures_board(target),
+            board: figures_board(target, Numeric::I16f16),
         };
         let (run, status) = measure_one(&toolchain, run, None)?;
         if !status.success() {

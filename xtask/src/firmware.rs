@@ -18,15 +18,19 @@ pub const DEFAULT_BOARD: &str = "mps2-an386";
 /// `host_sim::link::qemu::MICROBIT`).
 pub const MICROBIT: &str = "microbit";
 
-/// The board a core's figures (cycles, flash, RAM) are measured on: the
-/// M0 on the micro:bit, the M4F on mps2-an386.
-pub fn figures_board(target: &str) -> &'static str {
-    if target == M0 {
+/// The board a core's figures (cycles, flash, RAM) of `numeric` are
+/// measured on: the M0 on the micro:bit, the M4F on mps2-an386. `f64` on
+/// the M0 too runs on mps2-an386: on the micro:bit the measure program's
+/// self-test system's auctions leave less than its headroom of stack beside
+/// the hierarchy.
+pub fn figures_board(target: &str, numeric: Numeric) -> &'static str {
+    if target == M0 && numeric != Numeric::F64 {
         MICROBIT
     } else {
         DEFAULT_BOARD
     }
 }
+
 /// The real board: the BBC micro:bit v2 (nRF52833, Cortex-M4F), flashed
 /// with probe-rs; no QEMU machine.
 pub const MICROBIT_V2: &str = "microbit-v2";
@@ -164,6 +168,13 @@ pub fn read_elf(path: &Path) -> Result<Vec<u8>> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn each_core_is_measured_on_its_board() {
+        assert_eq!(figures_board(M4F, Numeric::I16f16), DEFAULT_BOARD);
+        assert_eq!(figures_board(M0, Numeric::F32), MICROBIT);
+        assert_eq!(figures_board(M0, Numeric::F64), DEFAULT_BOARD);
+    }
 
     #[test]
     fn build_arguments_pick_board_and_numeric_features() {

@@ -296,7 +296,7 @@ pub fn measure_runs(m0: bool) -> Vec<MeasureRun> {
             [Numeric::I16f16, Numeric::F32].map(|numeric| MeasureRun {
                 target,
                 numeric,
-                board: figures_board(target),
+                board: figures_board(target, numeric),
             })
         })
         .collect()
@@ -421,15 +421,8 @@ pub fn target_cost(m0: bool, json: bool, numerics: &[Numeric]) -> Result<i32> {
     for &core in cores {
         let target = if core == "m4f" { M4F } else { M0 };
         for &numeric in numerics {
-            // Flash of the release link program. `f64` on the M0 is built
-            // and measured on mps2-an386: on the micro:bit its self-test
-            // system's auctions leave less than the measure program's
-            // headroom of stack beside the hierarchy.
-            let board = if target == M0 && numeric == Numeric::F64 {
-                DEFAULT_BOARD
-            } else {
-                figures_board(target)
-            };
+            // Flash of the release link program.
+            let board = figures_board(target, numeric);
             let link = Build {
                 board,
                 target_dir: Some(dir.clone()),
@@ -499,7 +492,7 @@ pub fn target_figures(m0: bool, json: bool) -> Result<i32> {
     let mut link_m4f = None;
     for target in [M4F, M0] {
         for numeric in [Numeric::I16f16, Numeric::F32] {
-            let board = figures_board(target);
+            let board = figures_board(target, numeric);
             let build = Build {
                 board,
                 quiet: true,
