@@ -2,7 +2,7 @@
 
 use crate::classifier::{Classifier, Shape};
 use crate::credit::Rates;
-use crate::params::{Credit, Selection};
+use crate::params::Selection;
 use crate::rng::Xoshiro128;
 use crate::strength::{Arith, Strength};
 
@@ -69,49 +69,97 @@ pub(crate) fn noisy_bid<S: Strength>(
     bid.add(bid.mul(deviation, arith), arith).max_of(S::ZERO)
 }
 
-/// Picks the winning action given each matched classifier's auction bid and
-/// the message it would post (`posted[slot]`, parallel to `bids`).
-/// Returns the slot of the top classifier of the winning action.
-pub(crate) fn choose<S: Strength, const N: usize>(
-    posted: &[u32],
+/// The slot of the winning bid among `bids`, a match set's auction bids
+/// under [`Credit::Winner`](crate::params::Credit::Winner).
+pub(crate) fn choose_winner<S: Strength>(
     bids: &[S],
-    credit: Credit,
     selection: Option<Selection>,
     rng: &mut Xoshiro128,
 ) -> usize {
-    match credit {
-        Credit::Winner => pick::<S>(bids.len(), |i| bids[i].widen(), selection, rng),
-        Credit::ActionSet => choose_action::<S, N>(posted, bids, selection, rng),
+    pick::<S>(bids.len(), |i| bids[i].widen(), selection, rng)
+}
+
+/// The distinct actions of a match set under
+/// [`Credit::ActionSet`](crate::params::Credit::ActionSet), in the order
+/// they first appear, each with the sums of its auction bids and of its
+/// noise-free bids and the top slot by each (the first on ties). Built in
+/// one pass over the match set, so the greedy choice costs no second one.
+pub(crate) struct ActionSums<S: Strength, const N: usize> {
+    actions: heapless::Vec<ActionSum<S>, N>,
+}
+
+struct ActionSum<S: Strength> {
+    posted: u32,
+    offered: Sum<S>,
+    clean: Sum<S>,
+}
+
+/// A sum of bids and the slot of the highest of them.
+struct Sum<S: Strength> {
+    total: S::Wide,
+    top: usize,
+    top_bid: S,
+}
+
+impl<S: Strength> Sum<S> {
+    fn new(slot: usize, bid: S) -> Self {
+        Self {
+            total: bid.widen(),
+            top: slot,
+            top_bid: bid,
+        }
+    }
+
+    fn add(&mut self, slot: usize, bid: S) {
+        self.total = self.total + bid.widen();
+        if bid > self.top_bid {
+            self.top = slot;
+            self.top_bid = bid;
+        }
     }
 }
 
-/// [`choose`] under [`Credit::ActionSet`]. Not inlined: its table of
-/// actions stays off the stack of a system that credits single winners.
-#[inline(never)]
-fn choose_action<S: Strength, const N: usize>(
-    posted: &[u32],
-    bids: &[S],
-    selection: Option<Selection>,
-    rng: &mut Xoshiro128,
-) -> usize {
-    // Sum the bids of each distinct action; remember its top bidder.
-    let mut actions: heapless::Vec<(u32, S::Wide, usize), N> = heapless::Vec::new();
-    for (slot, (&action, &b)) in posted.iter().zip(bids).enumerate() {
-        match actions.iter_mut().find(|(a, _, _)| *a == action) {
-            Some((_, total, top)) => {
-                *total = *total + b.widen();
-                if b > bids[*top] {
-                    *top = slot;
-                }
+impl<S: Strength, const N: usize> ActionSums<S, N> {
+    pub(crate) const fn new() -> Self {
+        Self {
+            actions: heapless::Vec::new(),
+        }
+    }
+
+    /// Adds match-set slot `slot`, which posts `posted`, with its auction
+    /// bid `offered` and its noise-free bid `clean`.
+    pub(crate) fn add(&mut self, slot: usize, posted: u32, offered: S, clean: S) {
+        match self.actions.iter_mut().find(|a| a.posted == posted) {
+            Some(action) => {
+                action.offered.add(slot, offered);
+                action.clean.add(slot, clean);
             }
             // Cannot overflow: there are at most N matched classifiers.
             None => {
-                let _ = actions.push((action, b.widen(), slot));
+                let _ = self.actions.push(ActionSum {
+                    posted,
+                    offered: Sum::new(slot, offered),
+                    clean: Sum::new(slot, clean),
+                });
             }
         }
     }
-    let chosen = pick::<S>(actions.len(), |i| actions[i].1, selection, rng);
-    actions.get(chosen).map_or(0, |&(_, _, top)| top)
+
+    /// The top slot (by auction bid) of the action drawn on the sums of
+    /// the auction bids; 0 when nothing was added.
+    pub(crate) fn choose(&self, selection: Option<Selection>, rng: &mut Xoshiro128) -> usize {
+        let actions = &self.actions;
+        let chosen = pick::<S>(actions.len(), |i| actions[i].offered.total, selection, rng);
+        actions.get(chosen).map_or(0, |a| a.offered.top)
+    }
+
+    /// The greedy choice: the top slot (by noise-free bid) of the action of
+    /// the highest sum of noise-free bids; 0 when nothing was added.
+    pub(crate) fn greedy(&self) -> usize {
+        let actions = &self.actions;
+        let best = highest::<S>(actions.len(), |i| actions[i].clean.total);
+        actions.get(best).map_or(0, |a| a.clean.top)
+    }
 }
 
 /// Index of the highest of `value(0..len)` (`selection == None` or
@@ -123,18 +171,21 @@ fn pick<S: Strength>(
     rng: &mut Xoshiro128,
 ) -> usize {
     match selection {
-        None | Some(Selection::HighestBid) => {
-            let mut best = 0;
-            for i in 1..len {
-                if value(i) > value(best) {
-                    best = i;
-                }
-            }
-            best
-        }
+        None | Some(Selection::HighestBid) => highest::<S>(len, value),
         Some(Selection::Roulette) => roulette::<S>(len, value, rng),
         Some(Selection::Uniform) => rng.below(len as u32) as usize,
     }
+}
+
+/// Index of the highest of `value(0..len)`, the first on ties.
+fn highest<S: Strength>(len: usize, value: impl Fn(usize) -> S::Wide) -> usize {
+    let mut best = 0;
+    for i in 1..len {
+        if value(i) > value(best) {
+            best = i;
+        }
+    }
+    best
 }
 
 /// A draw proportional to the non-negative values `value(0..len)`;
@@ -220,11 +271,29 @@ mod tests {
         let mut rng = Xoshiro128::from_u64(1);
         let posted = [0, 1, 1];
         let bids = [3.0, 2.0, 2.5];
-        let w = choose::<f32, 3>(&posted, &bids, Credit::Winner, None, &mut rng);
-        assert_eq!(w, 0);
+        assert_eq!(choose_winner(&bids, None, &mut rng), 0);
         // Action 1 totals 4.5 against 3: its top bidder (slot 2) leads it.
-        let w = choose::<f32, 3>(&posted, &bids, Credit::ActionSet, None, &mut rng);
-        assert_eq!(w, 2);
+        let mut actions = ActionSums::<f32, 3>::new();
+        for (slot, (&p, &b)) in posted.iter().zip(&bids).enumerate() {
+            actions.add(slot, p, b, b);
+        }
+        assert_eq!(actions.choose(None, &mut rng), 2);
+        assert_eq!(actions.greedy(), 2);
+        // The greedy choice reads the noise-free bids: here action 0 leads
+        // them, while the auction's bids favour action 1.
+        let mut actions = ActionSums::<f32, 3>::new();
+        actions.add(0, 0, 1.0, 3.0);
+        actions.add(1, 1, 2.0, 1.0);
+        actions.add(2, 1, 2.5, 1.5);
+        assert_eq!(actions.choose(None, &mut rng), 2);
+        assert_eq!(actions.greedy(), 0);
+        // Ties go to the first action, and within it to the first slot.
+        let mut actions = ActionSums::<f32, 3>::new();
+        actions.add(0, 1, 1.0, 1.0);
+        actions.add(1, 0, 2.0, 2.0);
+        actions.add(2, 1, 1.0, 1.0);
+        assert_eq!(actions.choose(None, &mut rng), 0);
+        assert_eq!(actions.greedy(), 0);
     }
 
     #[test]

@@ -123,6 +123,40 @@ impl Matcher<'_> {
         });
     }
 
+    /// The indices of the rules of `rules` (at most `N`) that match, in
+    /// order, into `matched`. Against one message the test is two masks,
+    /// and it takes no branch per rule (on a host, where a mispredicted
+    /// branch costs more than the test; QEMU counts about the same).
+    pub(crate) fn collect<S, const N: usize>(
+        &self,
+        rules: &[Classifier<S>],
+        matched: &mut heapless::Vec<u16, N>,
+    ) {
+        match *self {
+            Matcher::Single(bits) => {
+                // Room for every rule (a population holds at most N): each
+                // index is written at the end of the set and kept if its
+                // rule matches, and the tail is cut.
+                let rules = &rules[..rules.len().min(N)];
+                matched.clear();
+                let _ = matched.resize(rules.len(), 0);
+                let mut len = 0;
+                for (index, rule) in rules.iter().enumerate() {
+                    matched[len] = index as u16;
+                    len += usize::from(rule.conditions[0].matches_bits(bits));
+                }
+                matched.truncate(len);
+            }
+            Matcher::Packed { .. } | Matcher::General(..) => {
+                matched.clear();
+                self.each_match(rules, |index, _, _| {
+                    // At most N rules, so the match set cannot overflow.
+                    let _ = matched.push(index as u16);
+                });
+            }
+        }
+    }
+
     /// The first rule of `order` (indices into `rules`) that matches, and
     /// its sources.
     #[inline]
@@ -257,7 +291,7 @@ mod tests {
         }
 
         #[test]
-        fn each_match_visits_exactly_the_rules_that_match_and_first_match_the_first(
+        fn each_match_and_collect_give_exactly_the_rules_that_match_and_first_match_the_first(
             (bits, words, masks, count) in case(),
             others in proptest::collection::vec(proptest::array::uniform2((0u32..4096, 0u32..4096)), 0..40),
             keys in proptest::collection::vec(any::<u16>(), 41),
@@ -276,6 +310,11 @@ mod tests {
                 .filter_map(|i| Some((i, naive(&list, &rules[i].conditions, count)?)))
                 .collect();
             prop_assert_eq!(&visited, &expected);
+            // The match set, over whatever an earlier list left in it.
+            let mut set: heapless::Vec<u16, 41> = (0..7).collect();
+            matcher.collect(&rules, &mut set);
+            let indices: Vec<u16> = expected.iter().map(|&(i, _)| i as u16).collect();
+            prop_assert_eq!(set.as_slice(), indices.as_slice());
             for &(i, _) in &expected {
                 prop_assert_eq!(Some(matcher.matched_sources(&rules[i].conditions)), naive(&list, &rules[i].conditions, count));
             }

@@ -54,7 +54,7 @@
 //! assert!(owed.iter().sum::<f32>() > 0.0);
 //! ```
 
-use crate::auction::{bid_at, bid_rate, choose, noisy_bid};
+use crate::auction::{bid_at, bid_rate, choose_winner, noisy_bid, ActionSums};
 use crate::classifier::{Classifier, EncodedRules, RuleBase, RuleBaseView, Shape, MAX_CONDITIONS};
 use crate::credit::{settle, settle_after_income, share, Rates};
 use crate::discovery::{cover, offspring, random_action, random_classifier, select_parent, victim};
@@ -690,7 +690,7 @@ impl<S: Strength, const N: usize> ClassifierSystem<S, N> {
             }
             let _ = auction.push(offered);
         }
-        let top = choose::<S, N>(&[], &auction, Credit::Winner, selection, &mut self.rng);
+        let top = choose_winner(&auction, selection, &mut self.rng);
         let greedy = if learning {
             greedy.map(|(slot, _)| slot)
         } else {
@@ -704,8 +704,8 @@ impl<S: Strength, const N: usize> ClassifierSystem<S, N> {
     /// [`ClassifierSystem::decide`] under [`Credit::ActionSet`], for a
     /// non-empty match set. On a uniform pick, which takes no bid noise,
     /// the chosen action's top slot is its highest noise-free bid. Not
-    /// inlined: its three vectors stay off the stack of a system that
-    /// credits single winners (a Cortex-M0's stack is small).
+    /// inlined: its tables stay off the stack of a system that credits
+    /// single winners (a Cortex-M0's stack is small).
     #[inline(never)]
     fn decide_action_set(
         &mut self,
@@ -713,8 +713,7 @@ impl<S: Strength, const N: usize> ClassifierSystem<S, N> {
         learning: bool,
         covered: Option<u16>,
     ) -> (usize, Option<usize>) {
-        let mut auction: heapless::Vec<S, N> = heapless::Vec::new();
-        let mut clean: heapless::Vec<S, N> = heapless::Vec::new();
+        let mut actions = ActionSums::<S, N>::new();
         let mut posted: heapless::Vec<u32, N> = heapless::Vec::new();
         let matcher = self.matcher(list);
         let selection = self.selection(learning);
@@ -722,26 +721,29 @@ impl<S: Strength, const N: usize> ClassifierSystem<S, N> {
         for slot in 0..self.matched.len() {
             let index = self.matched[slot];
             let (b, offered) = self.bid_of(index, noisy);
-            let _ = posted.push(self.posted(&matcher, index, list));
-            let _ = clean.push(if Some(index) == covered { S::ZERO } else { b });
-            let _ = auction.push(offered);
+            let bits = self.posted(&matcher, index, list);
+            let clean = if Some(index) == covered { S::ZERO } else { b };
+            actions.add(slot, bits, offered, clean);
+            let _ = posted.push(bits);
         }
-        let credit = Credit::ActionSet;
-        let top = choose::<S, N>(&posted, &auction, credit, selection, &mut self.rng);
+        let top = actions.choose(selection, &mut self.rng);
         let greedy = if learning {
             // The greedy action is the highest sum of noise-free bids.
             let any = self.matched.iter().any(|&i| Some(i) != covered);
-            let best = choose::<S, N>(&posted, &clean, credit, None, &mut self.rng);
-            any.then_some(best)
+            any.then(|| actions.greedy())
         } else {
             Some(top)
         };
+        // The action set: each member written at the end, kept if it posts
+        // the winning action (no jump per member; at most N of them).
         self.winners.clear();
-        for (slot, &p) in posted.iter().enumerate() {
-            if p == posted[top] {
-                let _ = self.winners.push(self.matched[slot]);
-            }
+        let _ = self.winners.resize(posted.len(), 0);
+        let mut len = 0;
+        for (&index, &p) in self.matched.iter().zip(&posted) {
+            self.winners[len] = index;
+            len += usize::from(p == posted[top]);
         }
+        self.winners.truncate(len);
         (top, greedy)
     }
 
@@ -999,12 +1001,8 @@ impl<S: Strength, const N: usize> ClassifierSystem<S, N> {
     fn collect_matches(&mut self, list: &[Message]) {
         self.matched.clear();
         self.scratch = Scratch::FRESH;
-        let matcher = self.matcher(list);
-        let matched = &mut self.matched;
-        matcher.each_match(&self.population, |index, _, _| {
-            // At most N classifiers, so the match set cannot overflow.
-            let _ = matched.push(index as u16);
-        });
+        self.matcher(list)
+            .collect(&self.population, &mut self.matched);
     }
 
     fn mean_strength(&mut self) -> S {
