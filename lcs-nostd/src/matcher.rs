@@ -124,29 +124,20 @@ impl Matcher<'_> {
     }
 
     /// The indices of the rules of `rules` (at most `N`) that match, in
-    /// order, into `matched`. Against one message the test is two masks,
-    /// and it takes no branch per rule (on a host, where a mispredicted
-    /// branch costs more than the test; QEMU counts about the same).
+    /// order, into `matched`.
     pub(crate) fn collect<S, const N: usize>(
         &self,
         rules: &[Classifier<S>],
         matched: &mut heapless::Vec<u16, N>,
     ) {
         match *self {
-            Matcher::Single(bits) => {
-                // Room for every rule (a population holds at most N): each
-                // index is written at the end of the set and kept if its
-                // rule matches, and the tail is cut.
-                let rules = &rules[..rules.len().min(N)];
-                matched.clear();
-                let _ = matched.resize(rules.len(), 0);
-                let mut len = 0;
-                for (index, rule) in rules.iter().enumerate() {
-                    matched[len] = index as u16;
-                    len += usize::from(rule.conditions[0].matches_bits(bits));
-                }
-                matched.truncate(len);
-            }
+            Matcher::Single(bits) => keep_flagged(
+                matched,
+                rules
+                    .iter()
+                    .enumerate()
+                    .map(|(index, rule)| (index as u16, rule.conditions[0].matches_bits(bits))),
+            ),
             Matcher::Packed { .. } | Matcher::General(..) => {
                 matched.clear();
                 self.each_match(rules, |index, _, _| {
@@ -217,6 +208,48 @@ impl Matcher<'_> {
             }
         }
         ControlFlow::Continue(())
+    }
+}
+
+/// Whether [`keep_flagged`] takes no branch per item: on a host, where a
+/// mispredicted branch costs more than the work it skips; not on a
+/// Cortex-M, whose short pipeline makes a branch cheap (there writing every
+/// item made a 64-rule system's exploit step about a fifth dearer on the
+/// M4F). Both give the same set.
+const BRANCH_FREE: bool = cfg!(not(target_os = "none"));
+
+/// Sets `into` to the indices of `flagged` (at most `N` items) whose flag
+/// is set, in order: a match set, an action set.
+#[inline]
+pub(crate) fn keep_flagged<const N: usize>(
+    into: &mut heapless::Vec<u16, N>,
+    flagged: impl ExactSizeIterator<Item = (u16, bool)>,
+) {
+    keep_flagged_as::<BRANCH_FREE, N>(into, flagged);
+}
+
+#[inline]
+fn keep_flagged_as<const WITHOUT_BRANCHES: bool, const N: usize>(
+    into: &mut heapless::Vec<u16, N>,
+    flagged: impl ExactSizeIterator<Item = (u16, bool)>,
+) {
+    into.clear();
+    if WITHOUT_BRANCHES {
+        // Each index is written at the end of the set and kept if flagged.
+        let _ = into.resize(flagged.len().min(N), 0);
+        let mut len = 0;
+        for (index, keep) in flagged.take(N) {
+            into[len] = index;
+            len += usize::from(keep);
+        }
+        into.truncate(len);
+    } else {
+        for (index, keep) in flagged {
+            if keep {
+                // At most N items, so the set cannot overflow.
+                let _ = into.push(index);
+            }
+        }
     }
 }
 
@@ -314,6 +347,14 @@ mod tests {
             let mut set: heapless::Vec<u16, 41> = (0..7).collect();
             matcher.collect(&rules, &mut set);
             let indices: Vec<u16> = expected.iter().map(|&(i, _)| i as u16).collect();
+            prop_assert_eq!(set.as_slice(), indices.as_slice());
+            // Both ways of keeping them.
+            let flags = || (0..rules.len()).map(|i| (i as u16, expected.iter().any(|&(e, _)| e == i)));
+            let mut set: heapless::Vec<u16, 41> = (0..7).collect();
+            keep_flagged_as::<false, 41>(&mut set, flags());
+            prop_assert_eq!(set.as_slice(), indices.as_slice());
+            let mut set: heapless::Vec<u16, 41> = (0..7).collect();
+            keep_flagged_as::<true, 41>(&mut set, flags());
             prop_assert_eq!(set.as_slice(), indices.as_slice());
             for &(i, _) in &expected {
                 prop_assert_eq!(Some(matcher.matched_sources(&rules[i].conditions)), naive(&list, &rules[i].conditions, count));

@@ -59,7 +59,7 @@ use crate::classifier::{Classifier, EncodedRules, RuleBase, RuleBaseView, Shape,
 use crate::credit::{settle, settle_after_income, share, Rates};
 use crate::discovery::{cover, offspring, random_action, random_classifier, select_parent, victim};
 use crate::error::Error;
-use crate::matcher::{first_sources, Matcher, NO_SOURCE};
+use crate::matcher::{first_sources, keep_flagged, Matcher, NO_SOURCE};
 use crate::message::Message;
 use crate::params::{Credit, Params, Selection};
 use crate::rng::Xoshiro128;
@@ -734,16 +734,14 @@ impl<S: Strength, const N: usize> ClassifierSystem<S, N> {
         } else {
             Some(top)
         };
-        // The action set: each member written at the end, kept if it posts
-        // the winning action (no jump per member; at most N of them).
-        self.winners.clear();
-        let _ = self.winners.resize(posted.len(), 0);
-        let mut len = 0;
-        for (&index, &p) in self.matched.iter().zip(&posted) {
-            self.winners[len] = index;
-            len += usize::from(p == posted[top]);
-        }
-        self.winners.truncate(len);
+        let winning = posted[top];
+        keep_flagged(
+            &mut self.winners,
+            self.matched
+                .iter()
+                .zip(&posted)
+                .map(|(&index, &p)| (index, p == winning)),
+        );
         (top, greedy)
     }
 
