@@ -88,34 +88,26 @@ pub(crate) struct ActionSums<S: Strength, const N: usize> {
     actions: heapless::Vec<ActionSum<S>, N>,
 }
 
+/// One action's sums and top slots, by auction bid (`offered`) and by
+/// noise-free bid (`clean`). Flat, so that an entry takes 32 bytes with
+/// `I16F16` rather than 40: the table has room for N actions, on the stack.
 struct ActionSum<S: Strength> {
+    offered_total: S::Wide,
+    clean_total: S::Wide,
+    offered_bid: S,
+    clean_bid: S,
     posted: u32,
-    offered: Sum<S>,
-    clean: Sum<S>,
+    offered_top: u16,
+    clean_top: u16,
 }
 
-/// A sum of bids and the slot of the highest of them.
-struct Sum<S: Strength> {
-    total: S::Wide,
-    top: usize,
-    top_bid: S,
-}
-
-impl<S: Strength> Sum<S> {
-    fn new(slot: usize, bid: S) -> Self {
-        Self {
-            total: bid.widen(),
-            top: slot,
-            top_bid: bid,
-        }
-    }
-
-    fn add(&mut self, slot: usize, bid: S) {
-        self.total = self.total + bid.widen();
-        if bid > self.top_bid {
-            self.top = slot;
-            self.top_bid = bid;
-        }
+/// Adds `bid`, of match-set slot `slot`, to a sum whose highest bid so far
+/// is `top_bid`, of slot `top`.
+fn add_to<S: Strength>(total: &mut S::Wide, (top, top_bid): (&mut u16, &mut S), slot: u16, bid: S) {
+    *total = *total + bid.widen();
+    if bid > *top_bid {
+        *top = slot;
+        *top_bid = bid;
     }
 }
 
@@ -129,17 +121,33 @@ impl<S: Strength, const N: usize> ActionSums<S, N> {
     /// Adds match-set slot `slot`, which posts `posted`, with its auction
     /// bid `offered` and its noise-free bid `clean`.
     pub(crate) fn add(&mut self, slot: usize, posted: u32, offered: S, clean: S) {
+        // A slot of a match set of at most N <= u16::MAX rules (a system's bound).
+        let slot = slot as u16;
         match self.actions.iter_mut().find(|a| a.posted == posted) {
-            Some(action) => {
-                action.offered.add(slot, offered);
-                action.clean.add(slot, clean);
+            Some(a) => {
+                add_to(
+                    &mut a.offered_total,
+                    (&mut a.offered_top, &mut a.offered_bid),
+                    slot,
+                    offered,
+                );
+                add_to(
+                    &mut a.clean_total,
+                    (&mut a.clean_top, &mut a.clean_bid),
+                    slot,
+                    clean,
+                );
             }
             // Cannot overflow: there are at most N matched classifiers.
             None => {
                 let _ = self.actions.push(ActionSum {
+                    offered_total: offered.widen(),
+                    clean_total: clean.widen(),
+                    offered_bid: offered,
+                    clean_bid: clean,
                     posted,
-                    offered: Sum::new(slot, offered),
-                    clean: Sum::new(slot, clean),
+                    offered_top: slot,
+                    clean_top: slot,
                 });
             }
         }
@@ -149,16 +157,16 @@ impl<S: Strength, const N: usize> ActionSums<S, N> {
     /// the auction bids; 0 when nothing was added.
     pub(crate) fn choose(&self, selection: Option<Selection>, rng: &mut Xoshiro128) -> usize {
         let actions = &self.actions;
-        let chosen = pick::<S>(actions.len(), |i| actions[i].offered.total, selection, rng);
-        actions.get(chosen).map_or(0, |a| a.offered.top)
+        let chosen = pick::<S>(actions.len(), |i| actions[i].offered_total, selection, rng);
+        actions.get(chosen).map_or(0, |a| a.offered_top as usize)
     }
 
     /// The greedy choice: the top slot (by noise-free bid) of the action of
     /// the highest sum of noise-free bids; 0 when nothing was added.
     pub(crate) fn greedy(&self) -> usize {
         let actions = &self.actions;
-        let best = highest::<S>(actions.len(), |i| actions[i].clean.total);
-        actions.get(best).map_or(0, |a| a.clean.top)
+        let best = highest::<S>(actions.len(), |i| actions[i].clean_total);
+        actions.get(best).map_or(0, |a| a.clean_top as usize)
     }
 }
 
@@ -294,6 +302,11 @@ mod tests {
         actions.add(2, 1, 1.0, 1.0);
         assert_eq!(actions.choose(None, &mut rng), 0);
         assert_eq!(actions.greedy(), 0);
+    }
+
+    #[test]
+    fn an_action_entry_takes_32_bytes() {
+        assert_eq!(core::mem::size_of::<ActionSum<I16F16>>(), 32);
     }
 
     #[test]
