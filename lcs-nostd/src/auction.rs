@@ -83,7 +83,8 @@ pub(crate) fn choose_winner<S: Strength>(
 /// [`Credit::ActionSet`](crate::params::Credit::ActionSet), in the order
 /// they first appear, each with the sums of its auction bids and of its
 /// noise-free bids and the top slot by each (the first on ties). Built in
-/// one pass over the match set, so the greedy choice costs no second one.
+/// one pass over the match set's bids, so the greedy choice costs no second
+/// one (an exploit step builds the noise-free sums too, and reads neither).
 pub(crate) struct ActionSums<S: Strength, const N: usize> {
     actions: heapless::Vec<ActionSum<S>, N>,
 }

@@ -213,9 +213,9 @@ impl Matcher<'_> {
 
 /// Whether [`keep_flagged`] takes no branch per item: on a host, where a
 /// mispredicted branch costs more than the work it skips; not on a
-/// Cortex-M, whose short pipeline makes a branch cheap (there writing every
-/// item made a 64-rule system's exploit step about a fifth dearer on the
-/// M4F). Both give the same set.
+/// bare-metal target (a Cortex-M here), whose short pipeline makes a branch
+/// cheap (there writing every item made a 64-rule system's exploit step
+/// about a fifth dearer on the M4F). Both give the same set.
 const BRANCH_FREE: bool = cfg!(not(target_os = "none"));
 
 /// Sets `into` to the indices of `flagged` (at most `N` items) whose flag
@@ -233,6 +233,9 @@ fn keep_flagged_as<const WITHOUT_BRANCHES: bool, const N: usize>(
     into: &mut heapless::Vec<u16, N>,
     flagged: impl ExactSizeIterator<Item = (u16, bool)>,
 ) {
+    // More would make the two ways differ: the first N items against the
+    // first N flagged ones.
+    debug_assert!(flagged.len() <= N, "more items than the set can hold");
     into.clear();
     if WITHOUT_BRANCHES {
         // Each index is written at the end of the set and kept if flagged.
