@@ -275,32 +275,31 @@ mod tests {
         eq1::<f64>();
     }
 
+    /// The table of a match set given as (posted, auction bid, noise-free
+    /// bid) per slot.
+    fn sums(slots: &[(u32, f32, f32)]) -> ActionSums<f32, 3> {
+        let mut actions = ActionSums::new();
+        for (slot, &(posted, offered, clean)) in slots.iter().enumerate() {
+            actions.add(slot, posted, offered, clean);
+        }
+        actions
+    }
+
     #[test]
     fn highest_bid_and_action_sums() {
         let mut rng = Xoshiro128::from_u64(1);
-        let posted = [0, 1, 1];
-        let bids = [3.0, 2.0, 2.5];
-        assert_eq!(choose_winner(&bids, None, &mut rng), 0);
+        assert_eq!(choose_winner(&[3.0, 2.0, 2.5], None, &mut rng), 0);
         // Action 1 totals 4.5 against 3: its top bidder (slot 2) leads it.
-        let mut actions = ActionSums::<f32, 3>::new();
-        for (slot, (&p, &b)) in posted.iter().zip(&bids).enumerate() {
-            actions.add(slot, p, b, b);
-        }
+        let actions = sums(&[(0, 3.0, 3.0), (1, 2.0, 2.0), (1, 2.5, 2.5)]);
         assert_eq!(actions.choose(None, &mut rng), 2);
         assert_eq!(actions.greedy(), 2);
         // The greedy choice reads the noise-free bids: here action 0 leads
         // them, while the auction's bids favour action 1.
-        let mut actions = ActionSums::<f32, 3>::new();
-        actions.add(0, 0, 1.0, 3.0);
-        actions.add(1, 1, 2.0, 1.0);
-        actions.add(2, 1, 2.5, 1.5);
+        let actions = sums(&[(0, 1.0, 3.0), (1, 2.0, 1.0), (1, 2.5, 1.5)]);
         assert_eq!(actions.choose(None, &mut rng), 2);
         assert_eq!(actions.greedy(), 0);
         // Ties go to the first action, and within it to the first slot.
-        let mut actions = ActionSums::<f32, 3>::new();
-        actions.add(0, 1, 1.0, 1.0);
-        actions.add(1, 0, 2.0, 2.0);
-        actions.add(2, 1, 1.0, 1.0);
+        let actions = sums(&[(1, 1.0, 1.0), (0, 2.0, 2.0), (1, 1.0, 1.0)]);
         assert_eq!(actions.choose(None, &mut rng), 0);
         assert_eq!(actions.greedy(), 0);
     }
