@@ -172,7 +172,7 @@ impl<S: Strength, const N: usize> ActionSums<S, N> {
 }
 
 /// Index of the highest of `value(0..len)` (`selection == None` or
-/// `HighestBid`), or a value-proportional draw.
+/// `HighestBid`), a value-proportional draw (`Roulette`) or a uniform one.
 fn pick<S: Strength>(
     len: usize,
     value: impl Fn(usize) -> S::Wide,

@@ -124,7 +124,7 @@ impl Matcher<'_> {
     }
 
     /// The indices of the rules of `rules` (at most `N`) that match, in
-    /// order, into `matched`.
+    /// order, into `matched` (what it held before is dropped).
     pub(crate) fn collect<S, const N: usize>(
         &self,
         rules: &[Classifier<S>],

@@ -997,7 +997,6 @@ impl<S: Strength, const N: usize> ClassifierSystem<S, N> {
     }
 
     fn collect_matches(&mut self, list: &[Message]) {
-        self.matched.clear();
         self.scratch = Scratch::FRESH;
         self.matcher(list)
             .collect(&self.population, &mut self.matched);
