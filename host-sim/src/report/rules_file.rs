@@ -28,6 +28,10 @@ pub const MAGIC: [u8; 4] = *b"LCSR";
 /// monolithic baseline's 160 rules, takes under 11 KB).
 pub const MAX_BYTES: u64 = 1 << 20;
 
+/// The longest strength type name a header may hold (the names are at
+/// most 6 bytes): an error quoting a name stays one short line.
+pub const MAX_NUMERIC_NAME: usize = 16;
+
 /// The format version this build writes and reads (5: 32 rules per
 /// system, `lcs_nostd::robot::RULES_PER_SYSTEM`; 4 held 48, 3 held 64).
 pub const VERSION: u16 = 5;
@@ -147,6 +151,12 @@ pub fn decode(bytes: &[u8]) -> Result<(Header, &[u8]), RulesError> {
     }
     let (header, body): (Header, &[u8]) =
         postcard::take_from_bytes(&content[4..]).map_err(decode_error)?;
+    if header.numeric.len() > MAX_NUMERIC_NAME {
+        return Err(RulesError::Decode(format!(
+            "a strength type name of {} bytes, at most {MAX_NUMERIC_NAME}",
+            header.numeric.len()
+        )));
+    }
     Ok((header, body))
 }
 
@@ -156,7 +166,7 @@ pub fn decode_body<B: DeserializeOwned>(header: &Header, body: &[u8]) -> Result<
     match postcard::take_from_bytes::<(String, B)>(body) {
         Ok(((numeric, _), _)) if numeric != header.numeric => Err(RulesError::Numeric {
             header: header.numeric.clone(),
-            body: numeric,
+            body: excerpt(&numeric),
         }),
         Ok(((_, value), [])) => Ok(value),
         Ok((_, rest)) => Err(RulesError::Decode(format!(
@@ -164,6 +174,14 @@ pub fn decode_body<B: DeserializeOwned>(header: &Header, body: &[u8]) -> Result<
             rest.len()
         ))),
         Err(e) => Err(RulesError::Decode(e.to_string())),
+    }
+}
+
+/// `name`, cut after [`MAX_NUMERIC_NAME`] characters.
+fn excerpt(name: &str) -> String {
+    match name.char_indices().nth(MAX_NUMERIC_NAME) {
+        Some((end, _)) => format!("{}... ({} bytes)", &name[..end], name.len()),
+        None => name.to_string(),
     }
 }
 
@@ -270,6 +288,50 @@ mod tests {
                 header: "i20f12".into(),
                 body: "i16f16".into()
             })
+        );
+    }
+
+    #[test]
+    fn a_long_type_name_is_refused_and_quoted_short() {
+        // A crafted file, its CRC right: a 900 KB name in the header, then in the body.
+        let long = "x".repeat(900_000);
+        let header = Header::new(
+            &long,
+            TrainMode::Modular,
+            Inputs::Needed,
+            1,
+            1,
+            robot_params(),
+        );
+        let error = decode(&encode(&header, &0u8)).unwrap_err();
+        assert_eq!(
+            error,
+            RulesError::Decode("a strength type name of 900000 bytes, at most 16".into())
+        );
+        let header = Header::new(
+            "f32",
+            TrainMode::Modular,
+            Inputs::Needed,
+            1,
+            1,
+            robot_params(),
+        );
+        let mut bytes = MAGIC.to_vec();
+        bytes.extend(postcard::to_stdvec(&header).unwrap());
+        bytes.extend(postcard::to_stdvec(&(long.as_str(), 0u8)).unwrap());
+        let crc = lcs_nostd::protocol::crc32(&bytes);
+        bytes.extend(crc.to_le_bytes());
+        let (read, body) = decode(&bytes).unwrap();
+        let error = decode_body::<u8>(&read, body).unwrap_err().to_string();
+        assert!(
+            error.len() < 120,
+            "{} bytes: {}",
+            error.len(),
+            &error[..200]
+        );
+        assert!(
+            error.ends_with("xxxxxxxxxxxxxxxx... (900000 bytes)"),
+            "{error}"
         );
     }
 }
