@@ -889,14 +889,16 @@ pub fn generated_maps(count: u32, seed: u64, world: &WorldConfig) -> Result<Vec<
 }
 
 /// Evaluates a saved rule base frozen on each of `maps`, in worlds seeded
-/// `seed`, by default the one its training evaluated in. Returns the header,
-/// the seed and an evaluation per map.
+/// `seed`, by default the one its training evaluated in; `progress` hears
+/// of the cycles run, a few thousand at a time. Returns the header, the
+/// seed and an evaluation per map.
 pub fn eval_file(
     path: &Path,
     maps: &[Map],
     world: &WorldConfig,
     seed: Option<u64>,
     steps: u64,
+    mut progress: impl FnMut(u64),
 ) -> Result<(Header, u64, Vec<Evaluation>), RobotError> {
     let bytes = read_at_most(path, rules_file::MAX_BYTES)?;
     let (header, body, numeric) = decode_file(path, &bytes)?;
@@ -907,19 +909,35 @@ pub fn eval_file(
         world: &WorldConfig,
         seed: u64,
         steps: u64,
+        progress: &mut dyn FnMut(u64),
     ) -> Result<Vec<Evaluation>, TrainError> {
+        /// Cycles between two reports.
+        const EVERY: u64 = 4096;
         maps.iter()
-            .map(|map| evaluate(&mut robot.clone(), map, world, seed, steps, |_, _| {}))
+            .map(|map| {
+                let mut cycles = 0;
+                let evaluation =
+                    evaluate(&mut robot.clone(), map, world, seed, steps, |_, cycle| {
+                        if cycle.is_some() {
+                            cycles += 1;
+                            if cycles % EVERY == 0 {
+                                progress(EVERY);
+                            }
+                        }
+                    })?;
+                progress(cycles % EVERY);
+                Ok(evaluation)
+            })
             .collect()
     }
     let evaluations = with_numeric!(numeric, S => match header.mode {
         TrainMode::Monolithic => {
             let robot = load::<S, RobotMonolithic<S>>(&header, body).map_err(in_file(path))?;
-            each(&robot, maps, world, seed, steps)?
+            each(&robot, maps, world, seed, steps, &mut progress)?
         }
         _ => {
             let robot = load::<S, RobotHierarchy<S>>(&header, body).map_err(in_file(path))?;
-            each(&robot, maps, world, seed, steps)?
+            each(&robot, maps, world, seed, steps, &mut progress)?
         }
     });
     Ok((header, seed, evaluations))

@@ -57,6 +57,54 @@ fn maze_json_reports_steps() {
 }
 
 #[test]
+fn a_maze_whose_food_is_beyond_the_step_limit_is_refused() {
+    let dir = scratch_dir("maze-limit");
+    // A 256 x 256 open torus with one food: the farthest cell is 128 steps away.
+    let mut open = vec![".".repeat(256); 256];
+    open[0].replace_range(0..1, "F");
+    let map = dir.join("open.txt");
+    std::fs::write(&map, open.join("\n")).unwrap();
+    let map = map.to_str().unwrap();
+    let out = dir.join("mz");
+    let out = out.to_str().unwrap();
+    let (code, _, stderr) = host_sim(&["maze", "--map", map, "--trials", "4", "--out", out]);
+    assert_eq!(code, 2, "{stderr}");
+    assert!(
+        stderr.contains("the farthest empty cell is 128 steps from food, more than a trial's 50"),
+        "{stderr}"
+    );
+    assert!(stderr.contains("--step-limit 128"), "{stderr}");
+    // Allowed the steps, every trial is counted honestly, timed out or not.
+    let (code, stdout, stderr) = host_sim(&[
+        "maze",
+        "--map",
+        map,
+        "--trials",
+        "4",
+        "--step-limit",
+        "128",
+        "--out",
+        out,
+        "--json",
+    ]);
+    assert_eq!(code, 0, "{stderr}");
+    let v = last_json(&stdout);
+    assert_eq!(v["step_limit"], 128);
+    assert!(v["exploit_timeouts"].as_u64().unwrap() <= 2, "{v}");
+    let share = v["timed_out_share"].as_f64().unwrap();
+    assert!((0.0..=1.0).contains(&share), "{v}");
+    // Food that some empty cell cannot reach has no optimum to report.
+    let walled = dir.join("walled.txt");
+    std::fs::write(&walled, ".....\n.OOO.\n.O.O.\n.OOO.\nF....\n").unwrap();
+    let (code, _, stderr) = host_sim(&["maze", "--map", walled.to_str().unwrap(), "--trials", "4"]);
+    assert_eq!(code, 2, "{stderr}");
+    assert!(
+        stderr.contains("line 3, column 3: no food can be reached"),
+        "{stderr}"
+    );
+}
+
+#[test]
 fn mux_and_maze_write_their_curves_into_out() {
     let dir = scratch_dir("curves");
     let mux = dir.join("mux");
@@ -155,6 +203,25 @@ fn bad_input_gets_a_clear_error() {
             "maze --map /nonexistent/map.txt",
             "cannot read /nonexistent/map.txt",
         ),
+        // A reward the strength type holds as zero teaches nothing.
+        (
+            "mux --reward 1e-7",
+            "--reward 0.0000001: i16f16 holds it as 0",
+        ),
+        (
+            "train --reward 1e-7",
+            "--reward 0.0000001: i16f16 holds it as 0",
+        ),
+        (
+            "train --penalty 0.00001 --numeric i20f12",
+            "--penalty 0.00001: i20f12 holds it as 0",
+        ),
+        (
+            "compare --reward 1e-7 --numerics f32,i16f16",
+            "--reward 0.0000001: i16f16 holds it as 0",
+        ),
+        ("train --shaping-cap 0", "0 is not in 1.."),
+        ("maze --step-limit 0", "0 is not in 1..=100000"),
     ];
     for (args, expected) in cases {
         let args: Vec<&str> = args.split(' ').collect();
@@ -162,6 +229,83 @@ fn bad_input_gets_a_clear_error() {
         assert_eq!(code, 2, "{args:?}: {stderr}");
         assert!(stderr.contains(expected), "{args:?}: {stderr}");
     }
+}
+
+#[test]
+fn runs_estimated_above_an_hour_are_refused_without_long() {
+    let dir = scratch_dir("long-runs");
+    let maps = vec![concat!(env!("CARGO_MANIFEST_DIR"), "/../maps/corridors.txt"); 257].join(",");
+    let cases = [
+        (
+            format!(
+                "compare --steps 100000000 --seeds 1000 --out {}/c",
+                dir.display()
+            ),
+            "compare: 400000000000 cycles would take about",
+        ),
+        (
+            format!(
+                "eval --rules {}/none.lcsr --generated 1000 --steps 10000000",
+                dir.display()
+            ),
+            "eval: 10000000000 cycles would take about 1.8 h",
+        ),
+        (
+            format!(
+                "maze --trials 100000000 --step-limit 100000 --population 1600 --out {}/m",
+                dir.display()
+            ),
+            "maze: 100000000 trials would take about",
+        ),
+        (
+            format!("train --maps {maps} --out {}/t", dir.display()),
+            "--maps: 257 maps, at most 256",
+        ),
+    ];
+    for (args, expected) in cases {
+        let args: Vec<&str> = args.split(' ').collect();
+        let (code, _, stderr) = host_sim(&args);
+        assert_eq!(code, 2, "{args:?}: {stderr}");
+        assert!(stderr.contains(expected), "{args:?}: {stderr}");
+        if expected.contains("would take") {
+            assert!(stderr.contains("pass --long"), "{stderr}");
+        }
+    }
+    assert!(
+        std::fs::read_dir(&dir).unwrap().next().is_none(),
+        "nothing written"
+    );
+}
+
+#[test]
+fn a_run_off_a_terminal_reports_its_progress_in_lines() {
+    let out = scratch_dir("progress-lines");
+    let out = out.to_str().unwrap();
+    let run = Command::new(env!("CARGO_BIN_EXE_host-sim"))
+        .args([
+            "train",
+            "--steps",
+            "60000",
+            "--eval-steps",
+            "100",
+            "--out",
+            out,
+            "--json",
+        ])
+        .env("HOST_SIM_PROGRESS_SECONDS", "0")
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8(run.stderr).unwrap();
+    assert!(run.status.success(), "{stderr}");
+    let lines: Vec<&str> = stderr
+        .lines()
+        .filter(|l| l.starts_with("host-sim: train: "))
+        .collect();
+    assert!(lines.len() >= 2, "{stderr}");
+    assert!(lines[0].contains(" of 60000 cycles ("), "{}", lines[0]);
+    // stdout stays one JSON line.
+    let stdout = String::from_utf8(run.stdout).unwrap();
+    assert_eq!(stdout.lines().count(), 1, "{stdout}");
 }
 
 #[test]

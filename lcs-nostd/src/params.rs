@@ -128,6 +128,23 @@ pub struct Params {
     pub explore_uniform: f32,
 }
 
+/// Whether the strength type `S` holds `value` as what it means: zero as
+/// zero, any other value neither as zero nor more than 5% away. The rule
+/// [`Params::validate_for`] applies to every rate, and a trainer to the
+/// rewards it pays.
+///
+/// ```
+/// use lcs_nostd::{params::holds, I16F16};
+///
+/// assert!(holds::<I16F16>(100.0));
+/// assert!(!holds::<I16F16>(1e-7), "I16F16 holds it as exactly 0");
+/// assert!(holds::<f32>(1e-7));
+/// ```
+pub fn holds<S: Strength>(value: f32) -> bool {
+    let held = S::from_f32(value).to_f32();
+    value == 0.0 || (held != 0.0 && ((held - value) / value).abs() <= 0.05)
+}
+
 impl Default for Params {
     fn default() -> Self {
         Self::DEFAULT
@@ -246,8 +263,8 @@ impl Params {
     /// [`ParamError::Unrepresentable`] naming the first rate `S` cannot hold.
     pub fn validate_for<S: Strength>(&self) -> Result<(), Error> {
         self.validate()?;
-        for (param, value, held) in self.held_as::<S>() {
-            if held == 0.0 || ((held - value) / value).abs() > 0.05 {
+        for (param, value, _) in self.held_as::<S>() {
+            if !holds::<S>(value) {
                 return Err(Error::Param(ParamError::Unrepresentable(param)));
             }
         }

@@ -9,7 +9,7 @@ use host_sim::session::{self, WorldSource};
 use host_sim::train::robot::{defaults, robot_params, TrainConfig, TrainMode};
 use host_sim::with_numeric;
 use lcs_nostd::robot::Inputs;
-use lcs_nostd::{Credit, Param, ParamError, Params, Selection};
+use lcs_nostd::{Credit, Param, ParamError, Params, Selection, Strength};
 use std::path::PathBuf;
 
 #[derive(Parser)]
@@ -78,15 +78,16 @@ pub(crate) struct TrainingArgs {
     #[arg(long, default_value_t = defaults::SHAPING_WINDOW as u64, value_parser = clap::value_parser!(u64).range(1..=1_000_000))]
     pub shaping_window: u64,
     /// Modular shaping: a phase ends after this many cycles even if a system
-    /// has not reached the threshold (default: a quarter of --steps).
-    #[arg(long)]
+    /// has not reached the threshold (default: a quarter of --steps); at
+    /// least 1, since a cap of 0 would leave the level phases out.
+    #[arg(long, value_parser = clap::value_parser!(u64).range(1..))]
     pub shaping_cap: Option<u64>,
     /// Exact rules: no `#` in new conditions and no pass-through in actions
     /// (`--dont-care 0 --pass-through 0`), the lookup-table setting.
     #[arg(long)]
     pub exact_rules: bool,
-    /// More training maps, comma-separated: each new episode takes the next
-    /// map in turn with the --map one (default: none).
+    /// More training maps, comma-separated, at most 256: each new episode
+    /// takes the next map in turn with the --map one (default: none).
     #[arg(long, value_delimiter = ',')]
     pub maps: Vec<PathBuf>,
     /// How the training world varies from episode to episode while a system
@@ -138,11 +139,21 @@ impl TrainingArgs {
     /// The run's configuration for `seed`, and its checked parameters.
     pub(crate) fn config(self, seed: u64) -> Result<(TrainConfig, Params), CliError> {
         let (map, world) = self.world.source().load()?;
-        let maps = self
-            .maps
-            .iter()
-            .map(|path| session::load_map(path))
-            .collect::<Result<_, _>>()?;
+        if self.maps.len() > MAX_MAPS {
+            return Err(CliError::Flag(format!(
+                "--maps: {} maps, at most {MAX_MAPS}",
+                self.maps.len()
+            )));
+        }
+        // Each file is read once, however often it is listed.
+        let mut read = std::collections::HashMap::new();
+        let mut maps = Vec::with_capacity(self.maps.len());
+        for path in &self.maps {
+            if !read.contains_key(path) {
+                read.insert(path, session::load_map(path)?);
+            }
+            maps.push(read[path].clone());
+        }
         let mut params = self.params.apply(robot_params());
         if self.exact_rules {
             params.dont_care = 0.0;
@@ -186,6 +197,11 @@ impl TrainingArgs {
     }
 }
 
+/// A robot training's reward and penalty, with their flags, for [`check_params`].
+pub(crate) fn rewards_of(config: &TrainConfig) -> [(&'static str, f32); 2] {
+    [("--reward", config.reward), ("--penalty", config.penalty)]
+}
+
 /// The paths, for "wrote ..." lines.
 pub(crate) fn listed(files: &[PathBuf]) -> String {
     files
@@ -222,6 +238,10 @@ pub(crate) struct Common {
     /// Replace the curve of an earlier run in --out.
     #[arg(long)]
     pub force: bool,
+    /// Run even when the estimate is above an hour (longer runs are
+    /// refused without it; every run reports its progress).
+    #[arg(long)]
+    pub long: bool,
     /// Print one JSON object as the last line of stdout.
     #[arg(long)]
     pub json: bool,
@@ -441,6 +461,10 @@ pub(crate) struct TrainArgs {
     /// Write every cycle to this CSV file (see docs/trace.md for the columns; default: no trace).
     #[arg(long)]
     pub trace: Option<PathBuf>,
+    /// Run even when the estimate is above an hour (longer runs are
+    /// refused without it; every run reports its progress).
+    #[arg(long)]
+    pub long: bool,
     /// Replace the results of an earlier run in --out (and the --trace file).
     #[arg(long)]
     pub force: bool,
@@ -473,6 +497,10 @@ pub(crate) struct CompareArgs {
     /// Cortex-M4F and Cortex-M0 (cargo xtask target-cost: thumb builds and QEMU).
     #[arg(long)]
     pub target_cost: bool,
+    /// Run even when the estimate is above an hour (longer runs are
+    /// refused without it; every run reports its progress).
+    #[arg(long)]
+    pub long: bool,
     /// Where the report goes.
     #[arg(long, default_value = "out/compare")]
     pub out: PathBuf,
@@ -506,6 +534,10 @@ pub(crate) struct EvalArgs {
     /// controller has never seen.
     #[arg(long, value_parser = clap::value_parser!(u32).range(1..=1000))]
     pub generated: Option<u32>,
+    /// Run even when the estimate is above an hour (longer runs are
+    /// refused without it; every run reports its progress).
+    #[arg(long)]
+    pub long: bool,
     /// Print one JSON object as the last line of stdout.
     #[arg(long)]
     pub json: bool,
@@ -581,9 +613,19 @@ pub(crate) struct MazeArgs {
     /// Letters that are food.
     #[arg(long, default_value = "F")]
     pub foods: String,
+    /// Steps a trial may take before it ends without food (Wilson's 50);
+    /// a map whose farthest empty cell is farther from food is refused.
+    #[arg(long, default_value_t = host_sim::env::woods::STEP_LIMIT, value_parser = clap::value_parser!(u32).range(1..=MAX_STEP_LIMIT))]
+    pub step_limit: u32,
     #[command(flatten)]
     pub common: Common,
 }
+
+/// The most entries `--maps` takes: each map is held in memory.
+const MAX_MAPS: usize = 256;
+
+/// The longest `maze` trial `--step-limit` allows.
+const MAX_STEP_LIMIT: i64 = 100_000;
 
 /// Refuses `value` for `flag` unless `ok` (NaN never is).
 pub(crate) fn in_range(
@@ -606,12 +648,24 @@ pub(crate) fn flag(param: Param) -> String {
 
 /// Checks `params` for each strength type in `numerics`: its ranges, and
 /// that each type holds every rate within 5%; notes smaller differences.
-pub(crate) fn check_params(params: &Params, numerics: &[Numeric]) -> Result<(), CliError> {
+/// Each of `rewards` (a flag and its amount) must be held within 5% too:
+/// a reward that a type holds as zero teaches nothing.
+pub(crate) fn check_params(
+    params: &Params,
+    rewards: &[(&str, f32)],
+    numerics: &[Numeric],
+) -> Result<(), CliError> {
     for &numeric in numerics {
         let (result, held) = with_numeric!(numeric, S => (
             params.validate_for::<S>(),
             params.held_as::<S>().collect::<Vec<_>>(),
         ));
+        let unrepresentable = |flag: &str, value: f32, as_held: f32| {
+            CliError::Flag(format!(
+                "{flag} {value}: {} holds it as {as_held}, zero or more than 5% off; choose a value the type can hold",
+                numeric.name(),
+            ))
+        };
         match result {
             Err(lcs_nostd::Error::Param(ParamError::Range(param))) => {
                 return Err(CliError::Flag(format!(
@@ -628,14 +682,19 @@ pub(crate) fn check_params(params: &Params, numerics: &[Numeric]) -> Result<(), 
                     .iter()
                     .find(|&&(p, _, _)| p == param)
                     .map_or(value, |&(_, _, h)| h);
-                return Err(CliError::Flag(format!(
-                    "{} {value}: {} holds it as {as_held}, zero or more than 5% off; choose a value the type can hold",
-                    flag(param),
-                    numeric.name(),
-                )));
+                return Err(unrepresentable(&flag(param), value, as_held));
             }
             Err(e) => return Err(e.into()),
             Ok(()) => {}
+        }
+        for &(flag, value) in rewards {
+            let (faithful, as_held) = with_numeric!(numeric, S => (
+                lcs_nostd::params::holds::<S>(value),
+                S::from_f32(value).to_f32(),
+            ));
+            if !faithful {
+                return Err(unrepresentable(flag, value, as_held));
+            }
         }
         for (param, value, as_held) in held {
             if ((as_held - value) / value).abs() > 0.01 {

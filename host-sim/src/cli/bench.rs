@@ -1,7 +1,8 @@
 //! The benchmark subcommands: the multiplexer and the woods.
 
 use super::args::{check_params, in_range, listed, Common, MazeArgs, MuxArgs};
-use super::{progress_bar, CliError};
+use super::progress::{seconds, Work};
+use super::CliError;
 
 use host_sim::env::mux::Multiplexer;
 use host_sim::env::mux::MuxTask;
@@ -41,12 +42,15 @@ pub(super) fn mux(args: MuxArgs) -> Result<(), CliError> {
     let small = usize::from(bits > SMALL_MUX_BITS);
     let config = config(&common, defaults, MUX_TRIALS[small], MUX_REWARD)?;
     let population = common.population.unwrap_or(MUX_POPULATION[small]);
-    let bar = progress_bar(config.trials, common.json);
+    let work = trials_work("mux", &config, population as f64);
+    work.check(common.long)?;
+    claim_out(&common)?;
+    let bar = work.progress(common.json);
     let started = Instant::now();
     let outcome = with_numeric!(common.numeric, S => with_capacity!(population, N =>
         run::<S, N>(&mut MuxTask::new(mux), &config, &[0.95, 0.98], Better::Higher, |t| if t % 1000 == 0 { bar.set_position(t as u64) })
     ))??;
-    bar.finish_and_clear();
+    bar.finish();
     let summary = json!({
         "task": "mux", "bits": bits, "seed": common.seed,
         "numeric": common.numeric.name(), "population": population,
@@ -68,6 +72,7 @@ pub(super) fn maze(args: MazeArgs) -> Result<(), CliError> {
         map,
         rocks,
         foods,
+        step_limit,
         common,
     } = args;
     let (text, map_name) = match &map {
@@ -84,6 +89,11 @@ pub(super) fn maze(args: MazeArgs) -> Result<(), CliError> {
         path: map.clone().unwrap_or_else(|| map_name.clone().into()),
         source,
     })?;
+    maze.check_step_limit(step_limit)
+        .map_err(|source| CliError::StepLimit {
+            map: map_name.clone(),
+            source,
+        })?;
     let config = config(
         &common,
         host_sim::train::trials::maze_params(),
@@ -91,17 +101,24 @@ pub(super) fn maze(args: MazeArgs) -> Result<(), CliError> {
         MAZE_REWARD,
     )?;
     let population = common.population.unwrap_or(MAZE_POPULATION);
-    let bar = progress_bar(config.trials, common.json);
+    // Trials of a learner take a few times the optimum, the first up to the limit.
+    let steps_each = (2.0 * maze.optimal_steps() + 1.0).min(f64::from(step_limit));
+    let work = trials_work("maze", &config, population as f64 * steps_each);
+    work.check(common.long)?;
+    claim_out(&common)?;
+    let bar = work.progress(common.json);
     let started = Instant::now();
     let outcome = with_numeric!(common.numeric, S => with_capacity!(population, N =>
-        run::<S, N>(&mut WoodsTask::new(&maze), &config, &[], Better::Lower, |t| if t % 100 == 0 { bar.set_position(t as u64) })
+        run::<S, N>(&mut WoodsTask::with_step_limit(&maze, step_limit), &config, &[], Better::Lower, |t| if t % 100 == 0 { bar.set_position(t as u64) })
     ))??;
-    bar.finish_and_clear();
+    bar.finish();
     let summary = json!({
         "task": "maze", "map": map_name, "seed": common.seed,
         "numeric": common.numeric.name(), "population": population,
-        "trials": config.trials, "steps_to_food": outcome.value,
-        "optimal_steps": maze.optimal_steps(),
+        "trials": config.trials, "step_limit": step_limit,
+        "steps_to_food": outcome.value, "optimal_steps": maze.optimal_steps(),
+        "timed_out_share": outcome.timeout_share,
+        "exploit_timeouts": outcome.exploit_timeouts,
         "seconds": started.elapsed().as_secs_f64(),
     });
     // The plot's axis holds a ratio: the optimum over the steps taken, 1 at best.
@@ -112,6 +129,25 @@ pub(super) fn maze(args: MazeArgs) -> Result<(), CliError> {
         ratio: &|steps| if steps > 0.0 { optimal / steps } else { 0.0 },
     };
     finish(&common, "steps_to_food", &plot, &outcome, summary)
+}
+
+/// A benchmark run's work: its trials, each about `rule_steps` steps of
+/// one classifier (a step times the population).
+fn trials_work(what: &'static str, config: &RunConfig, rule_steps: f64) -> Work {
+    Work {
+        what,
+        units: config.trials.into(),
+        unit: "trials",
+        seconds_each: seconds::STEP_PER_RULE * rule_steps,
+    }
+}
+
+/// Makes `--out` ready for the curve, if one is asked for.
+fn claim_out(common: &Common) -> Result<(), CliError> {
+    match &common.out {
+        Some(dir) => Ok(claim_dir(dir, &CURVE_FILES, common.force)?),
+        None => Ok(()),
+    }
 }
 
 /// The files `mux` and `maze` write into `--out`.
@@ -184,10 +220,11 @@ pub(super) fn config(
     in_range("--reward", config.reward, "in (0, 10000]", |r| {
         r > 0.0 && r <= 10_000.0
     })?;
-    check_params(&config.params, &[common.numeric])?;
-    if let Some(dir) = &common.out {
-        claim_dir(dir, &CURVE_FILES, common.force)?;
-    }
+    check_params(
+        &config.params,
+        &[("--reward", config.reward)],
+        &[common.numeric],
+    )?;
     Ok(config)
 }
 

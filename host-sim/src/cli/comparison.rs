@@ -1,7 +1,8 @@
 //! The fixed-vs-float comparison subcommand.
 
-use super::args::{check_params, listed, CompareArgs};
-use super::{progress_bar, CliError};
+use super::args::{check_params, listed, rewards_of, CompareArgs};
+use super::progress::{seconds, Work};
+use super::CliError;
 
 use host_sim::compare::{self, Comparison};
 use host_sim::output::claim_dir;
@@ -19,11 +20,11 @@ pub(super) fn compare(args: CompareArgs) -> Result<(), CliError> {
         out,
         json,
         force,
+        long,
         target,
         training,
     } = args;
     let (config, params) = training.config(1)?;
-    claim_dir(&out, &compare::COMPARE_FILES, force)?;
     let steps = config.steps;
     let comparison = Comparison {
         numerics,
@@ -36,18 +37,38 @@ pub(super) fn compare(args: CompareArgs) -> Result<(), CliError> {
     comparison.validate()?;
     let mut numerics = comparison.numerics.clone();
     numerics.push(compare::REFERENCE);
-    check_params(&comparison.params, &numerics)?;
+    let rewards = rewards_of(&comparison.config);
+    check_params(&comparison.params, &rewards, &numerics)?;
+    let runs = comparison.runs();
+    let seconds_each = match comparison.target.link {
+        host_sim::link::LinkSpec::InProcess => {
+            let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+            let parallel = comparison
+                .jobs
+                .unwrap_or(cores)
+                .clamp(1, runs.max(1) as usize);
+            seconds::COMPARE_CYCLE / parallel as f64
+        }
+        _ => seconds::DEVICE_CYCLE,
+    };
+    let work = Work {
+        what: "compare",
+        units: runs * steps,
+        unit: "cycles",
+        seconds_each,
+    };
+    work.check(long)?;
+    claim_dir(&out, &compare::COMPARE_FILES, force)?;
     let costs = if target_cost {
         Some(compare::measure_target_cost(&comparison.numerics)?)
     } else {
         None
     };
-    let total = comparison.runs() * steps;
-    let bar = progress_bar(total.min(u32::MAX as u64) as u32, json);
-    bar.set_message(format!("{} runs", comparison.runs()));
+    let bar = work.progress(json);
+    bar.set_message(format!("{runs} runs"));
     let started = Instant::now();
     let mut report = comparison.run(&|steps| bar.inc(steps))?;
-    bar.finish_and_clear();
+    bar.finish();
     if let Some(costs) = &costs {
         report.set_target_cost(costs);
     }

@@ -14,16 +14,17 @@ macro_rules! outln {
 pub(crate) mod args;
 mod bench;
 mod comparison;
+mod progress;
 mod robot;
 
 use args::{Cli, Command};
 use host_sim::compare::CompareError;
+use host_sim::env::woods::StepLimitError;
 use host_sim::link::remote::RemoteError;
 use host_sim::link::LinkError;
 use host_sim::output::OutputError;
 use host_sim::report::replay::ReplayError;
 use host_sim::session::RobotError;
-use indicatif::{ProgressBar, ProgressStyle};
 use std::io::Write as _;
 use std::path::PathBuf;
 
@@ -38,6 +39,11 @@ pub(crate) enum CliError {
     Map {
         path: PathBuf,
         source: host_sim::env::woods::WoodsError,
+    },
+    #[error("{map}: {source}")]
+    StepLimit {
+        map: String,
+        source: host_sim::env::woods::StepLimitError,
     },
     #[error("cannot read {path}: {source}")]
     Read {
@@ -65,6 +71,15 @@ pub(crate) enum CliError {
     Plot(#[from] host_sim::report::plot::PlotError),
     #[error("{0}")]
     Flag(String),
+    #[error(
+        "{what}: {units} {unit} would take about {estimate} on a 2-core machine like the project's"
+    )]
+    Long {
+        what: &'static str,
+        units: u64,
+        unit: &'static str,
+        estimate: String,
+    },
 }
 
 impl CliError {
@@ -81,6 +96,18 @@ impl CliError {
                 Some("pass --force to replace them, or --out another directory".into())
             }
             CliError::Output(OutputError::Exists(_)) => Some("pass --force to replace it".into()),
+            CliError::Long { .. } => Some(format!(
+                "pass --long to run it all the same (it reports its progress), or ask for less work: \
+                 runs estimated above {} are refused without it",
+                progress::duration(progress::LONG)
+            )),
+            CliError::StepLimit {
+                source: StepLimitError::TooFar { farthest, .. },
+                ..
+            } => Some(format!("pass --step-limit {farthest} or more")),
+            CliError::StepLimit { .. } => {
+                Some("give every empty cell a way to food, or turn it into a rock".into())
+            }
             CliError::Remote(e) | CliError::Robot(RobotError::Remote(e)) => remote(e),
             CliError::Robot(RobotError::Replay(ReplayError::Steps(_))) => Some(format!(
                 "--steps 1 to {}",
@@ -106,19 +133,6 @@ impl CliError {
             _ => None,
         }
     }
-}
-
-pub(crate) fn progress_bar(trials: u32, json: bool) -> ProgressBar {
-    if json {
-        return ProgressBar::hidden();
-    }
-    let bar = ProgressBar::new(trials as u64);
-    bar.set_style(
-        ProgressStyle::with_template("{elapsed_precise} [{bar:40}] {pos}/{len} {msg}")
-            .expect("the template is valid")
-            .progress_chars("=> "),
-    );
-    bar
 }
 
 /// Runs the subcommand `cli` names.

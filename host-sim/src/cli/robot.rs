@@ -1,7 +1,10 @@
 //! The robot's subcommands: train, eval, ping, show, replay.
 
-use super::args::{check_params, listed, EvalArgs, PingArgs, ReplayArgs, ShowArgs, TrainArgs};
-use super::{progress_bar, CliError};
+use super::args::{
+    check_params, listed, rewards_of, EvalArgs, PingArgs, ReplayArgs, ShowArgs, TrainArgs,
+};
+use super::progress::{seconds, Work};
+use super::CliError;
 
 use host_sim::link::remote::connect;
 use host_sim::link::Link;
@@ -27,16 +30,27 @@ pub(super) fn train(args: TrainArgs) -> Result<(), CliError> {
         json,
         trace,
         force,
+        long,
         target,
         training,
     } = args;
     let (config, params) = training.config(seed)?;
-    check_params(&params, &[numeric])?;
+    check_params(&params, &rewards_of(&config), &[numeric])?;
+    let work = Work {
+        what: "train",
+        units: config.steps,
+        unit: "cycles",
+        seconds_each: match target.link {
+            host_sim::link::LinkSpec::InProcess => seconds::TRAIN_CYCLE,
+            _ => seconds::DEVICE_CYCLE,
+        },
+    };
+    work.check(long)?;
     claim_dir(&out, &session::TRAIN_FILES, force)?;
     if let Some(path) = trace.as_ref().filter(|p| p.exists() && !force) {
         return Err(CliError::Output(OutputError::Exists(path.clone())));
     }
-    let (mode, steps) = (config.mode, config.steps);
+    let mode = config.mode;
     let write_error = |path: &Path| {
         let path = path.to_owned();
         move |source| CliError::Write { path, source }
@@ -56,7 +70,7 @@ pub(super) fn train(args: TrainArgs) -> Result<(), CliError> {
     if !json {
         out!("{}", session::run_description(numeric, &config));
     }
-    let bar = progress_bar(steps.min(u32::MAX as u64) as u32, json);
+    let bar = work.progress(json);
     let started = Instant::now();
     let every = config.curve_every;
     let outcome = session::train_with(numeric, &config, params, &target.target(), |seen| {
@@ -70,7 +84,7 @@ pub(super) fn train(args: TrainArgs) -> Result<(), CliError> {
             }
         }
     })?;
-    bar.finish_and_clear();
+    bar.finish();
     if let (Some(path), Some(file)) = (&trace, trace_file) {
         if let Some(e) = trace_failed {
             return Err(write_error(path)(e));
@@ -99,6 +113,7 @@ pub(super) fn eval(args: EvalArgs) -> Result<(), CliError> {
         steps,
         seed,
         generated,
+        long,
         json,
         world,
     } = args;
@@ -111,7 +126,18 @@ pub(super) fn eval(args: EvalArgs) -> Result<(), CliError> {
             format!("{count} generated maps"),
         ),
     };
-    let (header, seed, evals) = session::eval_file(&rules, &maps, &world, seed, steps)?;
+    let work = Work {
+        what: "eval",
+        units: maps.len() as u64 * steps,
+        unit: "cycles",
+        seconds_each: seconds::EVAL_CYCLE,
+    };
+    work.check(long)?;
+    let progress = work.progress(json);
+    let (header, seed, evals) = session::eval_file(&rules, &maps, &world, seed, steps, |cycles| {
+        progress.inc(cycles)
+    })?;
+    progress.finish();
     let training_seed = seed == evaluation_seed(header.seed);
     let eval = evals
         .iter()

@@ -336,6 +336,50 @@ impl Maze {
     /// the best any animat can do. Infinite if some empty cell cannot reach
     /// food.
     pub fn optimal_steps(&self) -> f64 {
+        let distances = self.distances_to_food();
+        match distances.iter().copied().sum::<Option<u32>>() {
+            Some(total) => f64::from(total) / distances.len() as f64,
+            None => f64::INFINITY,
+        }
+    }
+
+    /// The most moves an empty cell needs to reach food, the farthest
+    /// cell's optimum; `None` if some empty cell cannot reach food.
+    pub fn farthest_from_food(&self) -> Option<u32> {
+        let distances = self.distances_to_food();
+        distances
+            .iter()
+            .copied()
+            .collect::<Option<Vec<u32>>>()?
+            .into_iter()
+            .max()
+    }
+
+    /// Whether every trial can reach food within `limit` steps, so that a
+    /// trial that times out has done worse than the optimum from its start
+    /// and the mean steps to food cannot look better than optimal.
+    ///
+    /// # Errors
+    ///
+    /// [`StepLimitError`] naming the unreachable cell or the farthest distance.
+    pub fn check_step_limit(&self, limit: u32) -> Result<(), StepLimitError> {
+        let distances = self.distances_to_food();
+        if let Some(i) = distances.iter().position(Option::is_none) {
+            let at = self.empty[i];
+            return Err(StepLimitError::Unreachable {
+                line: at.y + 1,
+                column: at.x + 1,
+            });
+        }
+        match self.farthest_from_food() {
+            Some(farthest) if farthest > limit => Err(StepLimitError::TooFar { farthest, limit }),
+            _ => Ok(()),
+        }
+    }
+
+    /// Each empty cell's fewest moves to food (in [`Maze::empty_cells`]'
+    /// order), `None` where no food can be reached.
+    fn distances_to_food(&self) -> Vec<Option<u32>> {
         // Breadth-first search outwards from every food cell at once through
         // empty cells; the 8 moves are symmetric, so the distance from a food
         // to a cell equals the cell's distance to its nearest food.
@@ -361,14 +405,10 @@ impl Maze {
                 }
             }
         }
-        let mut total = 0.0;
-        for &at in &self.empty {
-            match distance[self.index(at)] {
-                Some(d) => total += f64::from(d),
-                None => return f64::INFINITY,
-            }
-        }
-        total / self.empty.len() as f64
+        self.empty
+            .iter()
+            .map(|&at| distance[self.index(at)])
+            .collect()
     }
 
     /// Row-major index of `at`; panics unless `at` lies on the map.
@@ -441,24 +481,55 @@ fn check_kinds(rocks: &[char], foods: &[char]) -> Result<(), WoodsError> {
     Ok(())
 }
 
-/// The most steps a woods trial may take.
+/// The most steps a woods trial may take by default (Wilson's).
 pub const STEP_LIMIT: u32 = 50;
 
+/// A maze whose trials cannot all reach food within the step limit: the
+/// steps to food it reports would then be cut off by the limit, even
+/// better than the optimum.
+#[derive(Debug, thiserror::Error, PartialEq, Eq)]
+pub enum StepLimitError {
+    /// An empty cell from which no food can be reached.
+    #[error("line {line}, column {column}: no food can be reached from this empty cell")]
+    Unreachable {
+        /// 1-based line of the cell.
+        line: usize,
+        /// 1-based column.
+        column: usize,
+    },
+    /// The farthest empty cell is more steps from food than a trial may take.
+    #[error("the farthest empty cell is {farthest} steps from food, more than a trial's {limit}")]
+    TooFar {
+        /// The farthest cell's fewest moves to food.
+        farthest: u32,
+        /// The step limit.
+        limit: u32,
+    },
+}
+
 /// A woods maze as an [`Environment`]: each trial starts on a random empty
-/// cell and ends on food (rewarded) or after [`STEP_LIMIT`] steps; its
-/// figure is the steps taken.
+/// cell and ends on food (rewarded) or after the step limit; its figure is
+/// the steps taken.
 #[derive(Clone, Debug)]
 pub struct WoodsTask<'a> {
     maze: &'a Maze,
     at: Position,
+    limit: u32,
 }
 
 impl<'a> WoodsTask<'a> {
-    /// Trials in `maze`.
+    /// Trials in `maze` of at most [`STEP_LIMIT`] steps.
     pub fn new(maze: &'a Maze) -> Self {
+        Self::with_step_limit(maze, STEP_LIMIT)
+    }
+
+    /// Trials in `maze` of at most `limit` steps (check it first with
+    /// [`Maze::check_step_limit`]).
+    pub fn with_step_limit(maze: &'a Maze, limit: u32) -> Self {
         Self {
             maze,
             at: maze.empty_cells()[0],
+            limit,
         }
     }
 }
@@ -473,7 +544,7 @@ impl Environment for WoodsTask<'_> {
     }
 
     fn max_steps(&self) -> u32 {
-        STEP_LIMIT
+        self.limit
     }
 
     fn reset(&mut self, rng: &mut Xoshiro128) {
@@ -544,8 +615,24 @@ mod tests {
         assert_eq!(maze.empty_cells().len(), 11);
         assert_eq!(maze.optimal_steps(), (5.0 + 6.0 + 9.0) / 11.0);
 
+        assert_eq!(maze.farthest_from_food(), Some(3));
+        assert_eq!(maze.check_step_limit(3), Ok(()));
+        assert_eq!(
+            maze.check_step_limit(2),
+            Err(StepLimitError::TooFar {
+                farthest: 3,
+                limit: 2
+            })
+        );
+
         let walled = Maze::parse("F.O.O\nOOOOO\n", "O", "F").unwrap();
         assert_eq!(walled.optimal_steps(), f64::INFINITY);
+        assert_eq!(walled.farthest_from_food(), None);
+        // The cell between the rocks (column 4 of line 1) is walled off.
+        assert_eq!(
+            walled.check_step_limit(50),
+            Err(StepLimitError::Unreachable { line: 1, column: 4 })
+        );
     }
 
     #[test]

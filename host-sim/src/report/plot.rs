@@ -192,6 +192,9 @@ fn fitted_range(values: impl IntoIterator<Item = f64>, limits: (f64, f64)) -> (f
     if lo > hi {
         return limits;
     }
+    // Values beyond the limits are drawn at the edge, so the range stays
+    // ordered however far outside they lie.
+    let (lo, hi) = (lo.clamp(limits.0, limits.1), hi.clamp(limits.0, limits.1));
     let margin = (0.08 * (hi - lo)).max(0.01);
     ((lo - margin).max(limits.0), (hi + margin).min(limits.1))
 }
@@ -1452,6 +1455,9 @@ mod tests {
         assert!(close(fitted_range([0.0, 1.0], (0.0, 1.0)), (0.0, 1.0)));
         assert!(close(fitted_range([0.5, 0.5], (0.0, 1.0)), (0.49, 0.51)));
         assert_eq!(fitted_range([f64::NAN], (-1.0, 1.0)), (-1.0, 1.0));
+        // All above the top (a maze's optimum over fewer steps than optimal).
+        assert!(close(fitted_range([1.1, 1.7], (0.0, 1.0)), (0.99, 1.0)));
+        assert!(close(fitted_range([-3.0], (-1.0, 1.0)), (-1.0, -0.99)));
         assert_eq!(fitted_range([], (0.0, 1.0)), (0.0, 1.0));
         assert_eq!(tick_label(-1e-17, 1), "0.0");
         assert_eq!(tick_label(-0.25, 2), "-0.25");
@@ -1706,6 +1712,34 @@ mod tests {
             let colour = hex(palette_colour(c));
             assert!(svg.contains(&format!("stroke=\"{colour}\"")), "{colour}");
         }
+        done(dir, keep);
+    }
+
+    #[test]
+    fn a_ratio_panel_whose_values_all_lie_above_1_is_drawn() {
+        // A maze whose trials time out early: optimum over steps above 1.
+        let (dir, keep) = out_dir("above-1");
+        let file = dir.join("above.svg");
+        let points = (1..=10)
+            .map(|i| BandPoint {
+                step: i * 100,
+                mean: 1.2 + 0.05 * i as f64,
+                low: 1.1,
+                high: 1.9,
+            })
+            .collect();
+        let panel = BandPanel {
+            y_desc: "optimal / steps".into(),
+            kind: PanelKind::Ratio,
+            steps: None,
+            series: vec![BandSeries {
+                name: "maze".into(),
+                colour: 0,
+                points,
+            }],
+        };
+        band_curves_svg(&file, "above 1", &[panel], &[]).unwrap();
+        assert!(file.exists());
         done(dir, keep);
     }
 }

@@ -3,7 +3,7 @@
 //! trials gives the learning curve.
 
 use crate::env::Environment;
-use crate::train::curve::{Better, Crossings};
+use crate::train::curve::{Better, Crossings, Window};
 use lcs_nostd::{ClassifierSystem, Mode, Params, Shape, Stats, Strength, Xoshiro128};
 
 /// What every run shares.
@@ -40,6 +40,11 @@ pub struct Outcome {
     /// First trial at which each threshold was met by a full window, in the
     /// order the caller gave the thresholds.
     pub reached: Vec<Option<u64>>,
+    /// Exploit trials that ended at the step limit, not done (a maze's
+    /// trial that found no food), over the whole run.
+    pub exploit_timeouts: u64,
+    /// The share of the last `window` exploit trials that ended so.
+    pub timeout_share: f64,
     /// The learning curve.
     #[serde(skip)]
     pub curve: Vec<TrialPoint>,
@@ -50,6 +55,8 @@ pub struct Outcome {
 /// Tracks the curve and the first trial each threshold was met.
 struct Tracker {
     crossings: Crossings,
+    timeouts: Window,
+    exploit_timeouts: u64,
     curve: Vec<TrialPoint>,
     every: u32,
 }
@@ -58,12 +65,16 @@ impl Tracker {
     fn new(config: &RunConfig, thresholds: &[f64], better: Better) -> Self {
         Self {
             crossings: Crossings::new(config.window, thresholds, better),
+            timeouts: Window::new(config.window),
+            exploit_timeouts: 0,
             curve: Vec::new(),
             every: config.curve_every.max(1),
         }
     }
 
-    fn exploit(&mut self, trial: u32, value: u32) {
+    fn exploit(&mut self, trial: u32, value: u32, timed_out: bool) {
+        self.timeouts.push(timed_out.into());
+        self.exploit_timeouts += u64::from(timed_out);
         self.crossings.push(trial.into(), value);
     }
 
@@ -80,6 +91,8 @@ impl Tracker {
         Outcome {
             value: self.crossings.mean(),
             reached: self.crossings.reached().to_vec(),
+            exploit_timeouts: self.exploit_timeouts,
+            timeout_share: self.timeouts.mean(),
             curve: self.curve,
             stats,
         }
@@ -154,7 +167,7 @@ pub fn run<S: Strength, const N: usize>(
         let mode = trial_mode(trial);
         let explore = mode == Mode::Explore;
         env.reset(&mut rng);
-        let mut steps = 0;
+        let (mut steps, mut done) = (0, false);
         while steps < env.max_steps() {
             steps += 1;
             let decision = lcs.step(&[env.sense()], mode)?;
@@ -164,12 +177,13 @@ pub fn run<S: Strength, const N: usize>(
                 lcs.reward(if right { reward } else { S::ZERO });
             }
             if feedback.done {
+                done = true;
                 break;
             }
         }
         lcs.end_episode();
         if !explore {
-            tracker.exploit(trial, env.score(steps));
+            tracker.exploit(trial, env.score(steps), !done);
         }
         tracker.after(trial);
         progress(trial);
@@ -192,9 +206,13 @@ mod tests {
             curve_every: 1,
         };
         let mut t = Tracker::new(&config, &[0.9], Better::Higher);
-        t.exploit(2, 1);
+        t.exploit(2, 1, false);
         assert_eq!(t.crossings.reached(), [None]);
-        t.exploit(4, 1);
+        t.exploit(4, 1, true);
         assert_eq!(t.crossings.reached(), [Some(4)]);
+        t.exploit(6, 1, false);
+        let outcome = t.finish(Stats::default());
+        assert_eq!(outcome.exploit_timeouts, 1);
+        assert_eq!(outcome.timeout_share, 0.5, "one of the last two");
     }
 }
