@@ -1,8 +1,8 @@
 //! The auction: bids (eq. 1), bid noise, and the choice of the winning action.
 
 use crate::classifier::{Classifier, Shape};
-use crate::credit::Rates;
 use crate::params::Selection;
+use crate::rates::Rates;
 use crate::rng::Xoshiro128;
 use crate::strength::{Arith, Strength};
 

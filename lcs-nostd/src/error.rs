@@ -24,7 +24,7 @@ pub enum Error {
     ShapeMismatch,
     /// A parameter outside its documented range.
     Param(ParamError),
-    /// A message list longer than [`MAX_LIST`](crate::system::MAX_LIST).
+    /// A message list longer than [`MAX_LIST`](crate::MAX_LIST).
     Capacity,
     /// Snapshot bytes that do not decode to a rule base.
     Decode,
@@ -147,7 +147,7 @@ impl fmt::Display for Error {
             Error::Capacity => write!(
                 f,
                 "more than {} messages in a list",
-                crate::system::MAX_LIST
+                crate::limits::MAX_LIST
             ),
             Error::Decode => f.write_str("snapshot bytes do not decode to a rule base"),
             Error::NotFinite => f.write_str("a strength is NaN or infinite"),

@@ -56,12 +56,14 @@
 
 use crate::auction::{bid_at, bid_rate, choose_winner, noisy_bid, ActionSums};
 use crate::classifier::{Classifier, EncodedRules, RuleBase, RuleBaseView, Shape, MAX_CONDITIONS};
-use crate::credit::{settle, settle_after_income, share, Rates};
+use crate::credit::{settle, settle_after_income, share};
 use crate::discovery::{cover, offspring, random_action, random_classifier, select_parent, victim};
 use crate::error::Error;
+pub use crate::limits::MAX_LIST;
 use crate::matcher::{first_sources, keep_flagged, Matcher, NO_SOURCE};
 use crate::message::Message;
 use crate::params::{Credit, Params, Selection};
+use crate::rates::Rates;
 use crate::rng::Xoshiro128;
 use crate::strength::{Arith, Strength};
 use core::fmt;
@@ -264,10 +266,6 @@ const fn order_after(capacity: usize) -> u16 {
         (capacity / 4) as u16
     }
 }
-
-/// The most messages a list may hold (the GA keeps a copy of the last list
-/// for niche mutation).
-pub const MAX_LIST: usize = 8;
 
 impl<S: Strength, const N: usize> ClassifierSystem<S, N> {
     const CAPACITY_FITS_INDICES: () = assert!(N > 0 && N <= u16::MAX as usize);

@@ -714,7 +714,7 @@ pub(crate) fn check_params(
 /// parameters of each subcommand's task, the world's parameters, and the
 /// benchmarks' sizes.
 pub(crate) fn with_defaults(command: clap::Command) -> clap::Command {
-    use super::bench::{
+    use host_sim::train::trials::defaults::{
         MAZE_POPULATION, MAZE_REWARD, MAZE_TRIALS, MUX_POPULATION, MUX_REWARD, MUX_TRIALS,
         SMALL_MUX_BITS,
     };

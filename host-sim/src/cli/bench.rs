@@ -11,6 +11,10 @@ use host_sim::env::woods::{Maze, WOODS1};
 use host_sim::output::claim_dir;
 use host_sim::report::plot::{band_curves_svg, BandPanel, BandPoint, BandSeries, PanelKind};
 use host_sim::train::curve::Better;
+use host_sim::train::trials::defaults::{
+    MAZE_POPULATION, MAZE_REWARD, MAZE_TRIALS, MUX_POPULATION, MUX_REWARD, MUX_TRIALS,
+    SMALL_MUX_BITS,
+};
 use host_sim::train::trials::{run, Outcome, RunConfig, TrialPoint};
 use host_sim::{with_capacity, with_numeric};
 use lcs_nostd::Params;
@@ -18,21 +22,6 @@ use serde_json::json;
 use std::path::{Path, PathBuf};
 
 use std::time::Instant;
-
-/// The widest multiplexer that takes the smaller defaults.
-pub(super) const SMALL_MUX_BITS: u8 = 6;
-/// `mux`'s trials: up to [`SMALL_MUX_BITS`] bits, and wider.
-pub(super) const MUX_TRIALS: [u32; 2] = [50_000, 200_000];
-/// `mux`'s classifiers: up to [`SMALL_MUX_BITS`] bits, and wider.
-pub(super) const MUX_POPULATION: [usize; 2] = [400, 800];
-/// `mux`'s reward for a right answer.
-pub(super) const MUX_REWARD: f32 = 100.0;
-/// `maze`'s trials.
-pub(super) const MAZE_TRIALS: u32 = 10_000;
-/// `maze`'s classifiers.
-pub(super) const MAZE_POPULATION: usize = 400;
-/// `maze`'s reward for food.
-pub(super) const MAZE_REWARD: f32 = 1000.0;
 
 /// `host-sim mux`: the multiplexer benchmark.
 pub(super) fn mux(args: MuxArgs) -> Result<(), CliError> {

@@ -99,6 +99,25 @@ impl Tracker {
     }
 }
 
+/// The benchmarks' default sizes and rewards, which `host-sim mux` and
+/// `maze` run with and their `--help` shows.
+pub mod defaults {
+    /// The widest multiplexer that takes the smaller defaults.
+    pub const SMALL_MUX_BITS: u8 = 6;
+    /// `host-sim mux`'s trials: up to [`SMALL_MUX_BITS`] bits, and wider.
+    pub const MUX_TRIALS: [u32; 2] = [50_000, 200_000];
+    /// `host-sim mux`'s classifiers: up to [`SMALL_MUX_BITS`] bits, and wider.
+    pub const MUX_POPULATION: [usize; 2] = [400, 800];
+    /// `host-sim mux`'s reward for a right answer.
+    pub const MUX_REWARD: f32 = 100.0;
+    /// `host-sim maze`'s trials.
+    pub const MAZE_TRIALS: u32 = 10_000;
+    /// `host-sim maze`'s classifiers.
+    pub const MAZE_POPULATION: usize = 400;
+    /// `host-sim maze`'s reward for food.
+    pub const MAZE_REWARD: f32 = 1000.0;
+}
+
 /// The shipped parameters for the multiplexer.
 pub fn mux_params() -> Params {
     Params::default()
