@@ -75,9 +75,17 @@ pub enum RobotError {
         /// The limit.
         limit: u64,
     },
-    /// A file that cannot be read or written.
-    #[error("{path}: {source}")]
-    Io {
+    /// A file that cannot be read.
+    #[error("cannot read {path}: {source}")]
+    Read {
+        /// The file.
+        path: PathBuf,
+        /// The cause.
+        source: std::io::Error,
+    },
+    /// A file that cannot be written.
+    #[error("cannot write {path}: {source}")]
+    Write {
         /// The file.
         path: PathBuf,
         /// The cause.
@@ -107,7 +115,7 @@ const MAX_CONFIG_BYTES: u64 = 64 * 1024;
 /// (before they are all read: `/dev/zero` is refused, not read).
 fn read_at_most(path: &Path, limit: u64) -> Result<Vec<u8>, RobotError> {
     use std::io::Read;
-    let io = |source| RobotError::Io {
+    let io = |source| RobotError::Read {
         path: path.to_owned(),
         source,
     };
@@ -124,7 +132,7 @@ fn read_at_most(path: &Path, limit: u64) -> Result<Vec<u8>, RobotError> {
 }
 
 fn write(path: &Path, bytes: impl AsRef<[u8]>) -> Result<(), RobotError> {
-    crate::output::write_atomic(path, bytes.as_ref()).map_err(|source| RobotError::Io {
+    crate::output::write_atomic(path, bytes.as_ref()).map_err(|source| RobotError::Write {
         path: path.to_owned(),
         source,
     })
@@ -182,6 +190,19 @@ pub fn trace_row(seen: &Observation) -> String {
         }
     }
     row
+}
+
+/// The most bytes a row of `train --trace` takes besides its step number:
+/// a phase name of at most 9 characters (`operation`; `monolithic`, one
+/// more, posts no moves), 24 percept and move bits, 2 flags, 5 posted
+/// moves of 4 bits, 5 flags, 16 commas and the line end.
+const TRACE_ROW_BYTES: u64 = 9 + 24 + 2 + 20 + 5 + 16 + 1;
+
+/// The bytes `train --trace` writes for `steps` cycles, at most: every row
+/// counted with the longest step number.
+pub fn trace_bytes(steps: u64) -> u64 {
+    let step_digits = u64::from(steps.max(1).ilog10()) + 1;
+    steps * (TRACE_ROW_BYTES + step_digits)
 }
 
 /// The map in the file at `path` (at most [`MAX_MAP_BYTES`]).
@@ -537,12 +558,13 @@ pub const TRAIN_FILES: [&str; 5] = [
 ];
 
 /// Writes the curve (CSV and SVG), the rules (binary and text) and the
-/// picture into `out` (claimed with [`crate::output::claim_dir`]), each atomically.
+/// picture, [`TRAIN_FILES`], into `dir` (an [`crate::output::OutputSet`]'s
+/// staging directory, swapped in whole once they are all written).
 pub fn write_outputs(
-    out: &Path,
+    dir: &Path,
     mode: TrainMode,
     outcome: &TrainOutcome,
-) -> Result<Vec<PathBuf>, RobotError> {
+) -> Result<(), RobotError> {
     let mut csv = String::from("phase,step,cumulative_ratio,window_ratio\n");
     for phase in &outcome.phases {
         for p in &phase.curve {
@@ -553,7 +575,7 @@ pub fn write_outputs(
             );
         }
     }
-    let files: Vec<PathBuf> = TRAIN_FILES.iter().map(|f| out.join(f)).collect();
+    let files = TRAIN_FILES.map(|f| dir.join(f));
     write(&files[0], csv)?;
     let mut end_step = 0;
     let phases = outcome
@@ -579,7 +601,7 @@ pub fn write_outputs(
     write(&files[2], &outcome.rules)?;
     write(&files[3], &outcome.rules_text)?;
     plot::world_svg(&files[4], &outcome.picture)?;
-    Ok(files)
+    Ok(())
 }
 
 /// `0.1234`, or `-` for nothing counted.

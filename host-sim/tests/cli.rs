@@ -588,14 +588,16 @@ fn an_earlier_run_is_kept_unless_forced() {
     assert!(stderr.contains("rules.lcsr: not a directory"), "{stderr}");
 }
 
-/// `train` killed at each of its output writes and renames, and failing
-/// with a full disk: the rules file is always the complete old one or the
-/// complete new one, and no temporary file is left behind.
+/// `train --force` killed at each of its output writes and renames, and
+/// failing with a full disk: `--out` always holds the complete old set of
+/// files or the complete new one, never a mix, and no temporary file or
+/// directory is left behind once the next run has claimed `--out`.
 #[test]
 #[ignore = "needs strace: scripts/test-all runs it"]
-fn killed_writes_leave_the_old_or_the_new_rules() {
+fn killed_writes_leave_the_old_or_the_new_set() {
     let dir = scratch_dir("killed");
-    let out = dir.to_str().unwrap();
+    let out = dir.join("out");
+    let out = out.to_str().unwrap();
     let train = |seed: &str, out: &str| {
         vec![
             env!("CARGO_BIN_EXE_host-sim").to_string(),
@@ -618,48 +620,436 @@ fn killed_writes_leave_the_old_or_the_new_rules() {
             .output()
             .expect("strace runs")
     };
-    let rules = |d: &std::path::Path| std::fs::read(d.join("rules.lcsr")).unwrap();
-    let fresh = scratch_dir("killed-new");
-    assert!(run(&["env"], train("2", fresh.to_str().unwrap()))
-        .status
-        .success());
-    let new = rules(&fresh);
+    let set = |d: &str| -> Vec<Vec<u8>> {
+        let files = [
+            "curve.csv",
+            "curve.svg",
+            "rules.lcsr",
+            "rules.txt",
+            "path.svg",
+        ];
+        let d = std::path::Path::new(d);
+        files.map(|f| std::fs::read(d.join(f)).unwrap()).to_vec()
+    };
+    let reference = |seed: &str| {
+        let fresh = dir.join(format!("seed-{seed}"));
+        let fresh = fresh.to_str().unwrap();
+        assert!(run(&["env"], train(seed, fresh)).status.success());
+        set(fresh)
+    };
+    let (old, new) = (reference("1"), reference("2"));
     let mut outcomes = std::collections::BTreeSet::new();
     for (syscall, action) in [
         ("write", "signal=KILL"),
         ("rename", "signal=KILL"),
+        ("renameat2", "signal=KILL"),
+        ("unlink", "signal=KILL"),
+        ("rmdir", "signal=KILL"),
         ("write", "error=ENOSPC"),
     ] {
         for when in 1..=6 {
             assert!(run(&["env"], train("1", out)).status.success());
-            let old = rules(&dir);
+            assert!(set(out) == old, "the old set is in place");
             let inject = format!("inject={syscall}:{action}:when={when}");
             let done = run(
                 &["strace", "-f", "-o", "/dev/null", "-e", &inject],
                 train("2", out),
             );
-            let now = rules(&dir);
-            assert!(
-                now == old || now == new,
-                "{inject}: a rules file that is neither"
-            );
-            host_sim::report::rules_file::decode(&now).unwrap();
-            let stray: Vec<_> = std::fs::read_dir(&dir)
-                .unwrap()
-                .filter_map(|e| e.ok())
-                .filter(|e| e.file_name().to_string_lossy().contains(".tmp-"))
-                .filter(|_| done.status.success() || action != "signal=KILL")
-                .collect();
-            assert!(stray.is_empty(), "{inject}: {stray:?} left behind");
+            let now = set(out);
+            assert!(now == old || now == new, "{inject}: a mix of two sets");
             if action == "error=ENOSPC" {
                 assert_eq!(done.status.code(), Some(2), "{inject}");
             }
             outcomes.insert((syscall, action, now == new));
         }
     }
-    // The kills did land at different points: some before the new rules, some after.
+    // What a killed run left, the next claim of --out removes.
+    assert!(run(&["env"], train("1", out)).status.success());
+    let stray: Vec<_> = std::fs::read_dir(&dir)
+        .unwrap()
+        .chain(std::fs::read_dir(out).unwrap())
+        .filter_map(|e| e.ok())
+        .map(|e| e.file_name().to_string_lossy().into_owned())
+        .filter(|name| name.starts_with('.'))
+        .collect();
+    assert!(stray.is_empty(), "{stray:?} left behind");
+    // The kills did land at different points: some before the new set, some after.
     assert!(outcomes.contains(&("write", "signal=KILL", false)));
-    assert!(outcomes.contains(&("write", "signal=KILL", true)));
+    assert!(outcomes
+        .iter()
+        .any(|(_, a, new)| *a == "signal=KILL" && *new));
+}
+
+/// A directory that cannot be synced after the rename that put an output
+/// in place: a warning that says so, not a failure, for a set and a page.
+#[test]
+#[ignore = "needs strace: scripts/test-all runs it"]
+fn an_unsynced_rename_is_a_warning_not_a_failure() {
+    let dir = scratch_dir("unsynced");
+    let out = dir.join("out");
+    let (code, _, stderr) = train_briefly(&out, &[]);
+    assert_eq!(code, 0, "{stderr}");
+    let old = std::fs::read(out.join("rules.lcsr")).unwrap();
+    let page = dir.join("pages").join("replay.html");
+    let rules = out.join("rules.lcsr");
+    let train = vec![
+        "train",
+        "--steps",
+        "2000",
+        "--eval-steps",
+        "100",
+        "--seed",
+        "2",
+        "--force",
+        "--out",
+    ];
+    let runs = [
+        (train, out.to_str().unwrap(), dir.clone()),
+        (
+            vec![
+                "replay",
+                "--rules",
+                rules.to_str().unwrap(),
+                "--steps",
+                "5",
+                "--out",
+            ],
+            page.to_str().unwrap(),
+            dir.join("pages"),
+        ),
+    ];
+    std::fs::create_dir_all(dir.join("pages")).unwrap();
+    for (args, path, synced) in runs {
+        // Only the fsync of the directory the rename is in fails.
+        let done = Command::new("strace")
+            .args(["-f", "-o", "/dev/null", "-P", synced.to_str().unwrap()])
+            .args(["-e", "trace=fsync", "-e", "inject=fsync:error=EIO"])
+            .arg(env!("CARGO_BIN_EXE_host-sim"))
+            .args(&args)
+            .arg(path)
+            .output()
+            .expect("strace runs");
+        let stderr = String::from_utf8_lossy(&done.stderr);
+        assert!(done.status.success(), "{args:?}: {stderr}");
+        assert!(stderr.contains("warning:"), "{args:?}: {stderr}");
+        assert!(stderr.contains("may not be durable"), "{args:?}: {stderr}");
+        assert!(std::path::Path::new(path).exists(), "{args:?}");
+    }
+    assert_ne!(std::fs::read(out.join("rules.lcsr")).unwrap(), old);
+}
+
+/// Runs `setup` (a command needing root, such as `mknod` or `mount`), or
+/// says why the test that needs it is skipped: false when it failed.
+fn root_setup(test: &str, setup: &[&str]) -> bool {
+    let done = Command::new(setup[0]).args(&setup[1..]).output();
+    match done {
+        Ok(done) if done.status.success() => true,
+        Ok(done) => {
+            let why = String::from_utf8_lossy(&done.stderr);
+            eprintln!("{test}: skipped, `{}` failed: {why}", setup.join(" "));
+            false
+        }
+        Err(e) => {
+            eprintln!("{test}: skipped, `{}` cannot run: {e}", setup.join(" "));
+            false
+        }
+    }
+}
+
+/// A file's type, as `ls -l` would tell it.
+fn kind(path: &std::path::Path) -> &'static str {
+    use std::os::unix::fs::FileTypeExt;
+    let Ok(meta) = std::fs::symlink_metadata(path) else {
+        return "missing";
+    };
+    let t = meta.file_type();
+    match () {
+        _ if t.is_symlink() => "symlink",
+        _ if t.is_char_device() => "char device",
+        _ if t.is_fifo() => "fifo",
+        _ if t.is_dir() => "directory",
+        _ => "file",
+    }
+}
+
+#[test]
+fn a_trace_or_page_goes_into_special_files_and_never_over_a_link() {
+    let dir = scratch_dir("special");
+    let out = dir.join("out");
+    let null = dir.join("null");
+    let page_link = dir.join("page-link");
+    std::os::unix::fs::symlink("/proc/self/fd/1", &page_link).unwrap();
+    let trace_link = dir.join("trace-link");
+    std::os::unix::fs::symlink(dir.join("elsewhere.csv"), &trace_link).unwrap();
+    let (code, _, stderr) = train_briefly(&out, &["--trace", trace_link.to_str().unwrap()]);
+    assert_eq!(code, 2, "{stderr}");
+    assert!(stderr.contains("a symbolic link"), "{stderr}");
+    assert_eq!(kind(&trace_link), "symlink");
+    let (code, _, stderr) = train_briefly(&out, &["--force"]);
+    assert_eq!(code, 0, "{stderr}");
+    let rules = out.join("rules.lcsr");
+    let rules = rules.to_str().unwrap();
+    let replay = |page: &std::path::Path, more: &[&str]| {
+        let mut args = vec!["replay", "--rules", rules, "--steps", "5"];
+        args.extend_from_slice(&["--out", page.to_str().unwrap()]);
+        args.extend_from_slice(more);
+        host_sim(&args)
+    };
+    let (code, _, stderr) = replay(&page_link, &["--force"]);
+    assert_eq!(code, 2, "{stderr}");
+    assert!(stderr.contains("a symbolic link"), "{stderr}");
+    assert_eq!(kind(&page_link), "symlink");
+
+    // A FIFO is written through, with no --force: a reader gets every row.
+    let fifo = dir.join("fifo");
+    assert!(Command::new("mkfifo")
+        .arg(&fifo)
+        .status()
+        .unwrap()
+        .success());
+    let reader = {
+        let fifo = fifo.clone();
+        std::thread::spawn(move || std::fs::read_to_string(fifo).unwrap())
+    };
+    let (code, _, stderr) = train_briefly(&out, &["--force", "--trace", fifo.to_str().unwrap()]);
+    assert_eq!(code, 0, "{stderr}");
+    assert_eq!(reader.join().unwrap().lines().count(), 2001);
+    assert_eq!(kind(&fifo), "fifo");
+
+    // `-`: the trace on stdout, alone; the report goes to stderr.
+    let (code, stdout, stderr) = train_briefly(&out, &["--force", "--trace", "-"]);
+    assert_eq!(code, 0, "{stderr}");
+    assert!(stdout.starts_with("step,phase,"), "{stdout}");
+    assert_eq!(stdout.lines().count(), 2001);
+    assert!(stderr.contains("wrote "), "{stderr}");
+
+    // Private device nodes only, never the system's.
+    if !root_setup(
+        "special files",
+        &["mknod", null.to_str().unwrap(), "c", "1", "3"],
+    ) {
+        return;
+    }
+    for force in [&["--force"][..], &[]] {
+        let mut more = vec!["--trace", null.to_str().unwrap()];
+        more.extend_from_slice(force);
+        let (code, _, stderr) = train_briefly(&dir.join("out-null"), &more);
+        assert_eq!(code, 0, "{more:?}: {stderr}");
+        assert_eq!(kind(&null), "char device", "{more:?}");
+        std::fs::remove_dir_all(dir.join("out-null")).unwrap();
+    }
+    let (code, _, stderr) = replay(&null, &["--force"]);
+    assert_eq!(code, 0, "{stderr}");
+    assert_eq!(kind(&null), "char device");
+}
+
+#[test]
+fn only_regular_files_of_a_run_are_replaced() {
+    let dir = scratch_dir("not-regular");
+    let target = dir.join("target.txt");
+    std::fs::write(&target, "keep").unwrap();
+    let check = |args: &[&str], out: &std::path::Path, name: &str| {
+        std::fs::create_dir_all(out).unwrap();
+        let link = out.join(name);
+        std::os::unix::fs::symlink(&target, &link).unwrap();
+        let (code, _, stderr) = host_sim(args);
+        assert_eq!(code, 2, "{args:?}: {stderr}");
+        assert!(stderr.contains("not a regular file"), "{args:?}: {stderr}");
+        assert_eq!(kind(&link), "symlink", "{args:?}");
+        assert_eq!(std::fs::read_to_string(&target).unwrap(), "keep");
+    };
+    let train = dir.join("train");
+    let args = [
+        "train",
+        "--steps",
+        "10",
+        "--force",
+        "--out",
+        train.to_str().unwrap(),
+    ];
+    check(&args, &train, "rules.txt");
+    let mux = dir.join("mux");
+    let args = [
+        "mux",
+        "--trials",
+        "10",
+        "--force",
+        "--out",
+        mux.to_str().unwrap(),
+    ];
+    check(&args, &mux, "curve.svg");
+    let compare = dir.join("compare");
+    let args = ["compare", "--seeds", "1", "--steps", "10", "--force"];
+    let args = [&args[..], &["--out", compare.to_str().unwrap()]].concat();
+    check(&args, &compare, "report.md");
+}
+
+#[test]
+fn a_trace_that_is_an_output_or_a_dangling_out_is_refused() {
+    let dir = scratch_dir("trace-output");
+    let out = dir.join("out");
+    let own = out.join("rules.lcsr");
+    let (code, _, stderr) = train_briefly(&out, &["--trace", own.to_str().unwrap()]);
+    assert_eq!(code, 2, "{stderr}");
+    assert!(stderr.contains("one of the run's own outputs"), "{stderr}");
+    let dangling = dir.join("dangling");
+    std::os::unix::fs::symlink(dir.join("nowhere"), &dangling).unwrap();
+    let (code, _, stderr) = train_briefly(&dangling, &[]);
+    assert_eq!(code, 2, "{stderr}");
+    assert!(stderr.contains("a symbolic link to nothing"), "{stderr}");
+}
+
+#[test]
+fn a_failed_trace_keeps_the_training_and_a_killed_one_is_cleaned() {
+    let dir = scratch_dir("trace-fail");
+    let small = dir.join("small");
+    std::fs::create_dir_all(&small).unwrap();
+    // A temporary of a run killed long ago: no process has this id.
+    let stale = small.join(".t.csv.tmp-4194305");
+    std::fs::write(&stale, "half").unwrap();
+    let out = dir.join("out");
+    let trace = small.join("t.csv");
+    let (code, _, stderr) = train_briefly(&out, &["--trace", trace.to_str().unwrap()]);
+    assert_eq!(code, 0, "{stderr}");
+    assert!(!stale.exists(), "a killed run's trace temporary is removed");
+    std::fs::remove_file(&trace).unwrap();
+
+    let size = "size=64k";
+    let mount = [
+        "mount",
+        "-t",
+        "tmpfs",
+        "-o",
+        size,
+        "tmpfs",
+        small.to_str().unwrap(),
+    ];
+    if !root_setup("a full disk", &mount) {
+        return;
+    }
+    let (code, _, stderr) = train_briefly(&out, &["--force", "--trace", trace.to_str().unwrap()]);
+    let _ = Command::new("umount").arg(&small).status();
+    assert_eq!(code, 2, "{stderr}");
+    assert!(
+        stderr.contains(&format!("cannot write {}", trace.display())),
+        "{stderr}"
+    );
+    assert!(stderr.contains("outputs were written"), "{stderr}");
+    for file in [
+        "curve.csv",
+        "curve.svg",
+        "rules.lcsr",
+        "rules.txt",
+        "path.svg",
+    ] {
+        assert!(out.join(file).is_file(), "{file}: {stderr}");
+    }
+}
+
+#[test]
+fn a_very_large_trace_is_announced_with_its_size() {
+    use std::io::BufRead;
+    let dir = scratch_dir("trace-large");
+    let mut run = Command::new(env!("CARGO_BIN_EXE_host-sim"))
+        .args(["train", "--steps", "100000000", "--out"])
+        .arg(dir.join("out"))
+        .arg("--trace")
+        .arg(dir.join("t.csv"))
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut first = String::new();
+    let stderr = run.stderr.take().unwrap();
+    let reading = std::thread::spawn(move || {
+        let _ = std::io::BufReader::new(stderr).read_line(&mut first);
+        first
+    });
+    let started = std::time::Instant::now();
+    while !reading.is_finished() && started.elapsed().as_secs() < 20 {
+        std::thread::sleep(std::time::Duration::from_millis(100));
+    }
+    let _ = run.kill();
+    let _ = run.wait();
+    let first = reading.join().unwrap();
+    assert!(first.contains("warning: --trace"), "{first}");
+    assert!(first.contains("8.6 GB (86 bytes a row"), "{first}");
+}
+
+#[test]
+fn a_second_run_on_one_out_is_refused_while_the_first_runs() {
+    let dir = scratch_dir("two-runs");
+    let out = dir.join("out");
+    let first = Command::new(env!("CARGO_BIN_EXE_host-sim"))
+        .args(["train", "--steps", "30000", "--eval-steps", "100", "--out"])
+        .arg(&out)
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    // The first has claimed --out once its fresh sibling exists.
+    let claimed = || {
+        std::fs::read_dir(&dir).unwrap().any(|e| {
+            e.unwrap()
+                .file_name()
+                .to_string_lossy()
+                .starts_with(".out.new-")
+        })
+    };
+    let started = std::time::Instant::now();
+    while !claimed() && started.elapsed().as_secs() < 5 {
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    let (code, _, stderr) = train_briefly(&out, &["--seed", "2"]);
+    let first = first.wait_with_output().unwrap();
+    assert!(
+        first.status.success(),
+        "{}",
+        String::from_utf8_lossy(&first.stderr)
+    );
+    assert_eq!(code, 2, "the second run: {stderr}");
+    assert!(stderr.contains("in use by another run"), "{stderr}");
+}
+
+#[test]
+fn an_unwritable_out_is_refused_before_training() {
+    use std::os::unix::fs::PermissionsExt;
+    let dir = scratch_dir("unwritable");
+    let out = dir.join("out");
+    std::fs::create_dir_all(&out).unwrap();
+    // Root ignores mode bits: a read-only file system, or (not root) the mode.
+    let root = Command::new("id").arg("-u").output().unwrap().stdout == b"0\n";
+    let mount = dir.join("ro");
+    let out = if root {
+        let setup = ["mount", "-t", "tmpfs", "tmpfs", mount.to_str().unwrap()];
+        std::fs::create_dir_all(&mount).unwrap();
+        if !root_setup("unwritable --out", &setup) {
+            return;
+        }
+        std::fs::create_dir_all(mount.join("out")).unwrap();
+        let remount = ["mount", "-o", "remount,ro", mount.to_str().unwrap()];
+        if !root_setup("unwritable --out", &remount) {
+            let _ = Command::new("umount").arg(&mount).status();
+            return;
+        }
+        mount.join("out")
+    } else {
+        std::fs::set_permissions(&out, std::fs::Permissions::from_mode(0o555)).unwrap();
+        out
+    };
+    let (code, stdout, stderr) = train_briefly(&out, &[]);
+    if root {
+        let _ = Command::new("umount").arg(&mount).status();
+    }
+    assert_eq!(code, 2, "{stderr}");
+    assert!(
+        stderr.contains(&format!("cannot write {}", out.display())),
+        "{stderr}"
+    );
+    assert!(
+        !stdout.contains("training world"),
+        "refused before training: {stdout}"
+    );
 }
 
 #[test]

@@ -9,7 +9,6 @@ use crate::firmware::{figures_board, M0, M4F};
 use crate::tasks::{measure_one, MeasureRun};
 use crate::toolchain::{self, Toolchain};
 use host_sim::numeric::Numeric;
-use std::io::Write;
 use std::path::PathBuf;
 
 /// The budget file, from the repository root.
@@ -185,10 +184,8 @@ pub fn check(update: bool) -> Result<i32> {
     let [(_, m4f), (_, m0)] = [measured[0], measured[1]];
     if update {
         let tolerance = budget.as_ref().map_or(5.0, |b| b.tolerance_percent);
-        let mut file = host_sim::output::AtomicFile::create(&path)
-            .context(|| format!("writing {}", path.display()))?;
-        file.write_all(Budget::render(tolerance, &m4f, &m0).as_bytes())
-            .and_then(|()| file.commit())
+        let text = Budget::render(tolerance, &m4f, &m0);
+        host_sim::output::write_atomic(&path, text.as_bytes())
             .context(|| format!("writing {}", path.display()))?;
         println!("budget-check: wrote {BUDGET_FILE}");
         return Ok(0);

@@ -1,20 +1,20 @@
 //! The benchmark subcommands: the multiplexer and the woods.
 
 use super::args::{check_params, in_range, listed, Common, MazeArgs, MuxArgs};
-use super::{progress_bar, CliError};
+use super::{progress_bar, warn, CliError};
 
 use host_sim::env::mux::Multiplexer;
 use host_sim::env::mux::MuxTask;
 use host_sim::env::woods::WoodsTask;
 use host_sim::env::woods::{Maze, WOODS1};
-use host_sim::output::claim_dir;
+use host_sim::output::OutputSet;
 use host_sim::report::plot::{band_curves_svg, BandPanel, BandPoint, BandSeries, PanelKind};
 use host_sim::train::curve::Better;
 use host_sim::train::trials::{run, Outcome, RunConfig, TrialPoint};
 use host_sim::{with_capacity, with_numeric};
 use lcs_nostd::Params;
 use serde_json::json;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use std::time::Instant;
 
@@ -39,7 +39,7 @@ pub(super) fn mux(args: MuxArgs) -> Result<(), CliError> {
     let mux = Multiplexer::new(bits)?;
     let defaults = host_sim::train::trials::mux_params();
     let small = usize::from(bits > SMALL_MUX_BITS);
-    let config = config(&common, defaults, MUX_TRIALS[small], MUX_REWARD)?;
+    let (config, set) = config(&common, defaults, MUX_TRIALS[small], MUX_REWARD)?;
     let population = common.population.unwrap_or(MUX_POPULATION[small]);
     let bar = progress_bar(config.trials, common.json);
     let started = Instant::now();
@@ -59,7 +59,7 @@ pub(super) fn mux(args: MuxArgs) -> Result<(), CliError> {
         y_desc: "exploit accuracy, moving window",
         ratio: &|accuracy| accuracy,
     };
-    finish(&common, "exploit_accuracy", &plot, &outcome, summary)
+    finish(&common, set, "exploit_accuracy", &plot, &outcome, summary)
 }
 
 /// `host-sim maze`: the woods benchmark.
@@ -84,7 +84,7 @@ pub(super) fn maze(args: MazeArgs) -> Result<(), CliError> {
         path: map.clone().unwrap_or_else(|| map_name.clone().into()),
         source,
     })?;
-    let config = config(
+    let (config, set) = config(
         &common,
         host_sim::train::trials::maze_params(),
         MAZE_TRIALS,
@@ -111,7 +111,7 @@ pub(super) fn maze(args: MazeArgs) -> Result<(), CliError> {
         y_desc: "optimal / steps to food, moving window",
         ratio: &|steps| if steps > 0.0 { optimal / steps } else { 0.0 },
     };
-    finish(&common, "steps_to_food", &plot, &outcome, summary)
+    finish(&common, set, "steps_to_food", &plot, &outcome, summary)
 }
 
 /// The files `mux` and `maze` write into `--out`.
@@ -124,14 +124,14 @@ pub(super) struct CurvePlot<'a> {
     ratio: &'a dyn Fn(f64) -> f64,
 }
 
-/// Writes `curve` into `dir` as `curve.csv` (`trial,{column}`) and
-/// `curve.svg`, each atomically.
+/// Writes `curve` into `dir` (an [`OutputSet`]'s staging directory) as
+/// `curve.csv` (`trial,{column}`) and `curve.svg`.
 fn write_curve(
     dir: &Path,
     column: &str,
     plot: &CurvePlot,
     curve: &[TrialPoint],
-) -> Result<Vec<PathBuf>, CliError> {
+) -> Result<(), CliError> {
     let [csv, svg] = CURVE_FILES.map(|name| dir.join(name));
     let mut text = format!("trial,{column}\n");
     for point in curve {
@@ -164,15 +164,16 @@ fn write_curve(
         }],
     };
     band_curves_svg(&svg, &plot.title, &[panel], &[])?;
-    Ok(vec![csv, svg])
+    Ok(())
 }
 
+/// The run's configuration, and `--out` claimed for its curve.
 pub(super) fn config(
     common: &Common,
     defaults: Params,
     trials: u32,
     reward: f32,
-) -> Result<RunConfig, CliError> {
+) -> Result<(RunConfig, Option<OutputSet>), CliError> {
     let config = RunConfig {
         trials: common.trials.unwrap_or(trials),
         seed: common.seed,
@@ -185,21 +186,28 @@ pub(super) fn config(
         r > 0.0 && r <= 10_000.0
     })?;
     check_params(&config.params, &[common.numeric])?;
-    if let Some(dir) = &common.out {
-        claim_dir(dir, &CURVE_FILES, common.force)?;
-    }
-    Ok(config)
+    let set = match &common.out {
+        Some(dir) => Some(OutputSet::claim(dir, &CURVE_FILES, common.force)?),
+        None => None,
+    };
+    Ok((config, set))
 }
 
 pub(super) fn finish(
     common: &Common,
+    set: Option<OutputSet>,
     column: &str,
     plot: &CurvePlot,
     outcome: &Outcome,
     mut summary: serde_json::Value,
 ) -> Result<(), CliError> {
-    let files = match &common.out {
-        Some(dir) => write_curve(dir, column, plot, &outcome.curve)?,
+    let files = match set {
+        Some(set) => {
+            write_curve(set.staging(), column, plot, &outcome.curve)?;
+            let committed = set.commit()?;
+            committed.warnings.iter().for_each(warn);
+            committed.files
+        }
         None => Vec::new(),
     };
     let stats = &outcome.stats;

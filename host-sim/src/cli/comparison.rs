@@ -1,10 +1,10 @@
 //! The fixed-vs-float comparison subcommand.
 
 use super::args::{check_params, listed, CompareArgs};
-use super::{progress_bar, CliError};
+use super::{progress_bar, warn, CliError};
 
 use host_sim::compare::{self, Comparison};
-use host_sim::output::claim_dir;
+use host_sim::output::OutputSet;
 use serde_json::json;
 
 use std::time::Instant;
@@ -23,7 +23,7 @@ pub(super) fn compare(args: CompareArgs) -> Result<(), CliError> {
         training,
     } = args;
     let (config, params) = training.config(1)?;
-    claim_dir(&out, &compare::COMPARE_FILES, force)?;
+    let set = OutputSet::claim(&out, &compare::COMPARE_FILES, force)?;
     let steps = config.steps;
     let comparison = Comparison {
         numerics,
@@ -55,7 +55,10 @@ pub(super) fn compare(args: CompareArgs) -> Result<(), CliError> {
         .chain(std::env::args().skip(1))
         .collect::<Vec<_>>()
         .join(" ");
-    let files = report.write(&out, &command)?;
+    report.write(set.staging(), &command)?;
+    let committed = set.commit()?;
+    committed.warnings.iter().for_each(warn);
+    let files = committed.files;
     if json {
         let mut summary = report.json();
         summary["seconds"] = json!(started.elapsed().as_secs_f64());

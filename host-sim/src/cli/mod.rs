@@ -20,7 +20,7 @@ use args::{Cli, Command};
 use host_sim::compare::CompareError;
 use host_sim::link::remote::RemoteError;
 use host_sim::link::LinkError;
-use host_sim::output::OutputError;
+use host_sim::output::{OutputError, OutputWarning};
 use host_sim::report::replay::ReplayError;
 use host_sim::session::RobotError;
 use indicatif::{ProgressBar, ProgressStyle};
@@ -61,6 +61,13 @@ pub(crate) enum CliError {
     Compare(#[from] CompareError),
     #[error(transparent)]
     Output(#[from] OutputError),
+    #[error("--trace {0}: one of the run's own outputs, which the run writes")]
+    TraceIsOutput(PathBuf),
+    #[error("cannot write {path}: {source}; the trace is not kept, the run's other outputs were written")]
+    Trace {
+        path: PathBuf,
+        source: std::io::Error,
+    },
     #[error(transparent)]
     Plot(#[from] host_sim::report::plot::PlotError),
     #[error("{0}")]
@@ -81,6 +88,9 @@ impl CliError {
                 Some("pass --force to replace them, or --out another directory".into())
             }
             CliError::Output(OutputError::Exists(_)) => Some("pass --force to replace it".into()),
+            CliError::Output(OutputError::InUse(_)) => {
+                Some("wait for that run to end, or --out another directory".into())
+            }
             CliError::Remote(e) | CliError::Robot(RobotError::Remote(e)) => remote(e),
             CliError::Robot(RobotError::Replay(ReplayError::Steps(_))) => Some(format!(
                 "--steps 1 to {}",
@@ -146,6 +156,21 @@ pub(crate) fn emit(args: std::fmt::Arguments) {
         eprintln!("host-sim: error: stdout: {e}");
         std::process::exit(2);
     }
+}
+
+/// Writes a run's report: to stdout through [`emit`], or to stderr when
+/// stdout carries an output (`--trace -`, `replay --out -`).
+pub(crate) fn report(on_stderr: bool, text: std::fmt::Arguments) {
+    if on_stderr {
+        eprint!("{text}");
+    } else {
+        emit(text);
+    }
+}
+
+/// Says what went wrong after an output was in place.
+pub(crate) fn warn(warning: &OutputWarning) {
+    eprintln!("host-sim: warning: {}", escaped(&warning.to_string()));
 }
 
 /// `text` with its control characters but line ends and tabs escaped, so

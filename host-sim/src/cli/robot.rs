@@ -1,12 +1,12 @@
 //! The robot's subcommands: train, eval, ping, show, replay.
 
 use super::args::{check_params, listed, EvalArgs, PingArgs, ReplayArgs, ShowArgs, TrainArgs};
-use super::{progress_bar, CliError};
+use super::{progress_bar, report, warn, CliError};
 
 use host_sim::link::remote::connect;
 use host_sim::link::Link;
 use host_sim::numeric::Numeric;
-use host_sim::output::{claim_dir, write_atomic, AtomicFile, OutputError};
+use host_sim::output::{OutputFile, OutputSet, STDOUT};
 use host_sim::report::replay;
 use host_sim::session::{self};
 use host_sim::train::robot::{evaluation_seed, Evaluation};
@@ -17,6 +17,10 @@ use std::io::Write as _;
 use std::path::Path;
 
 use std::time::{Duration, Instant};
+
+/// A trace from this many bytes on is announced before the run: at the
+/// largest `--steps` a trace takes 8.6 GB.
+const LARGE_TRACE_BYTES: u64 = 1_000_000_000;
 
 /// `host-sim train`: trains the robot and writes its outputs.
 pub(super) fn train(args: TrainArgs) -> Result<(), CliError> {
@@ -32,29 +36,36 @@ pub(super) fn train(args: TrainArgs) -> Result<(), CliError> {
     } = args;
     let (config, params) = training.config(seed)?;
     check_params(&params, &[numeric])?;
-    claim_dir(&out, &session::TRAIN_FILES, force)?;
-    if let Some(path) = trace.as_ref().filter(|p| p.exists() && !force) {
-        return Err(CliError::Output(OutputError::Exists(path.clone())));
+    let set = OutputSet::claim(&out, &session::TRAIN_FILES, force)?;
+    if let Some(path) = trace.as_ref().filter(|p| set.holds(p)) {
+        return Err(CliError::TraceIsOutput(path.clone()));
     }
     let (mode, steps) = (config.mode, config.steps);
-    let write_error = |path: &Path| {
-        let path = path.to_owned();
-        move |source| CliError::Write { path, source }
-    };
+    // With the trace on stdout, stdout is the trace alone: the report goes to stderr.
+    let on_stderr = trace.as_deref() == Some(Path::new(STDOUT));
     let mut trace_file = match &trace {
         Some(path) => {
-            if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
-                std::fs::create_dir_all(dir).map_err(write_error(dir))?;
+            let bytes = session::trace_bytes(steps);
+            if bytes >= LARGE_TRACE_BYTES {
+                eprintln!(
+                    "host-sim: warning: --trace {}: the trace will take up to {:.1} GB ({} bytes a row x {steps} steps)",
+                    path.display(),
+                    bytes as f64 / 1e9,
+                    bytes / steps,
+                );
             }
-            let mut file = AtomicFile::create(path).map_err(write_error(path))?;
-            writeln!(file, "{}", session::trace_header()).map_err(write_error(path))?;
+            let mut file = OutputFile::create(path, force)?;
+            writeln!(file, "{}", session::trace_header()).map_err(trace_error(path))?;
             Some(file)
         }
         None => None,
     };
     let mut trace_failed = None;
     if !json {
-        out!("{}", session::run_description(numeric, &config));
+        report(
+            on_stderr,
+            format_args!("{}", session::run_description(numeric, &config)),
+        );
     }
     let bar = progress_bar(steps.min(u32::MAX as u64) as u32, json);
     let started = Instant::now();
@@ -71,25 +82,44 @@ pub(super) fn train(args: TrainArgs) -> Result<(), CliError> {
         }
     })?;
     bar.finish_and_clear();
-    if let (Some(path), Some(file)) = (&trace, trace_file) {
-        if let Some(e) = trace_failed {
-            return Err(write_error(path)(e));
-        }
-        file.commit().map_err(write_error(path))?;
-    }
-    let files = session::write_outputs(&out, mode, &outcome)?;
+    // A failed trace is told after the outputs are written: it does not
+    // discard the training.
+    let trace_result = match (&trace, trace_file) {
+        (Some(path), Some(file)) => match trace_failed.map_or_else(|| file.finish(), Err) {
+            Ok(warning) => {
+                warning.iter().for_each(warn);
+                Ok(())
+            }
+            Err(e) => Err(trace_error(path)(e)),
+        },
+        _ => Ok(()),
+    };
+    session::write_outputs(set.staging(), mode, &outcome)?;
+    let committed = set.commit()?;
+    committed.warnings.iter().for_each(warn);
     let elapsed = started.elapsed().as_secs_f64();
     let mut summary = session::summary(mode, numeric, &config, &outcome);
     summary["seconds"] = json!(elapsed);
     if json {
-        outln!("{summary}");
+        report(on_stderr, format_args!("{summary}\n"));
     } else {
-        out!("\n{}\n", session::table(&outcome));
-        out!("{}\n", session::legend(&config));
-        outln!("wrote {}", listed(&files));
-        outln!("elapsed {elapsed:.1} s");
+        report(
+            on_stderr,
+            format_args!(
+                "\n{}\n{}\nwrote {}\nelapsed {elapsed:.1} s\n",
+                session::table(&outcome),
+                session::legend(&config),
+                listed(&committed.files)
+            ),
+        );
     }
-    Ok(())
+    trace_result
+}
+
+/// The error of a trace that could not be written.
+fn trace_error(path: &Path) -> impl FnOnce(std::io::Error) -> CliError {
+    let path = path.to_owned();
+    move |source| CliError::Trace { path, source }
 }
 
 /// `host-sim eval`: runs a rules file frozen.
@@ -195,36 +225,31 @@ pub(super) fn replay(args: ReplayArgs) -> Result<(), CliError> {
             out.join("replay.html").display()
         )));
     }
-    if out.exists() && !force {
-        return Err(CliError::Output(OutputError::Exists(out)));
-    }
-    let Some(name) = out.file_name().and_then(|n| n.to_str()) else {
-        return Err(CliError::Flag(format!(
-            "--out {}: not a file name",
-            out.display()
-        )));
-    };
+    let mut page_file = OutputFile::create(&out, force)?;
     let source = world.source();
     let map_name = source.map_name();
     let (map, world) = source.load()?;
     let replay = session::replay_file(&rules, &map, &map_name, &world, seed, steps)?;
     let page = replay::html::page(&replay).map_err(session::RobotError::from)?;
-    let dir = match out.parent() {
-        Some(dir) if !dir.as_os_str().is_empty() => dir,
-        _ => Path::new("."),
-    };
-    // Creates the directory, and removes what a killed run left half written.
-    claim_dir(dir, &[name], true)?;
-    write_atomic(&out, page.as_bytes()).map_err(|source| CliError::Write {
+    let write_error = |source| CliError::Write {
         path: out.clone(),
         source,
-    })?;
-    outln!(
-        "wrote {} ({} frames, {} of them correct moves; {} KB)",
-        out.display(),
-        replay.frames.len(),
-        replay.correct,
-        page.len().div_ceil(1024)
+    };
+    page_file.write_all(page.as_bytes()).map_err(write_error)?;
+    page_file
+        .finish()
+        .map_err(write_error)?
+        .iter()
+        .for_each(warn);
+    report(
+        out == Path::new(STDOUT),
+        format_args!(
+            "wrote {} ({} frames, {} of them correct moves; {} KB)\n",
+            out.display(),
+            replay.frames.len(),
+            replay.correct,
+            page.len().div_ceil(1024)
+        ),
     );
     Ok(())
 }

@@ -8,7 +8,7 @@ use crate::train::robot::TrainMode;
 use serde::Serialize;
 use serde_json::{json, Value};
 use std::fmt::Write as _;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 /// The median of `values`; `None` when there are none.
 pub(crate) fn median(values: &[f64]) -> Option<f64> {
@@ -578,26 +578,19 @@ impl Report {
     }
 
     /// Writes `report.md`, `curves.csv` and `curves.svg` (per type, the mean
-    /// curves over the seeds with a band of one standard deviation) into
-    /// `out` (claimed with [`crate::output::claim_dir`]), each atomically.
-    pub fn write(&self, out: &Path, command: &str) -> Result<Vec<PathBuf>, CompareError> {
+    /// curves over the seeds with a band of one standard deviation),
+    /// [`super::COMPARE_FILES`], into `out` (an
+    /// [`crate::output::OutputSet`]'s staging directory).
+    pub fn write(&self, out: &Path, command: &str) -> Result<(), CompareError> {
         let write = |name: &str, text: String| {
             let path = out.join(name);
-            crate::output::write_atomic(&path, text.as_bytes()).map_err(|source| {
-                CompareError::Write {
-                    path: path.clone(),
-                    source,
-                }
-            })?;
-            Ok::<_, CompareError>(path)
+            crate::output::write_atomic(&path, text.as_bytes())
+                .map_err(|source| CompareError::Write { path, source })
         };
-        let mut files = vec![
-            write("report.md", self.markdown(command))?,
-            write("curves.csv", self.curves_csv())?,
-        ];
-        let svg = out.join("curves.svg");
+        write("report.md", self.markdown(command))?;
+        write("curves.csv", self.curves_csv())?;
         plot::band_curves_svg(
-            &svg,
+            &out.join("curves.svg"),
             &format!(
                 "{} training, seeds 1-{}: each type against {}",
                 self.mode.name(),
@@ -607,8 +600,7 @@ impl Report {
             &self.curve_panels(),
             &self.curve_notes(),
         )?;
-        files.push(svg);
-        Ok(files)
+        Ok(())
     }
 }
 
