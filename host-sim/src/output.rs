@@ -305,7 +305,7 @@ impl OutputSet {
     }
 
     /// Probes `--out` with a file created in it, creates the sibling the
-    /// run writes into (with `--out`'s permissions), and exchanges the probe
+    /// run writes into (with `--out`'s permissions and owner), and exchanges the probe
     /// with the sibling's mark and back, as the commit will exchange the two.
     fn prepare_staging(&self) -> Result<(), OutputError> {
         let probe = self.real.join(PROBE);
@@ -315,9 +315,11 @@ impl OutputSet {
         std::fs::create_dir(staging).map_err(parent)?;
         let mark = staging.join(STAGING_MARK);
         File::create(&mark).map_err(write_error(staging))?;
-        let permissions = std::fs::metadata(&self.real).map_err(write_error(&self.dir))?;
-        std::fs::set_permissions(staging, permissions.permissions())
-            .map_err(write_error(staging))?;
+        let meta = std::fs::metadata(&self.real).map_err(write_error(&self.dir))?;
+        std::fs::set_permissions(staging, meta.permissions()).map_err(write_error(staging))?;
+        // Root gives the new --out to the old one's owner; a run that is not
+        // root cannot, and the new --out is then its own.
+        let _ = std::os::unix::fs::chown(staging, Some(meta.uid()), Some(meta.gid()));
         let swapped = exchange(&probe, &mark).and_then(|()| exchange(&probe, &mark));
         let _ = std::fs::remove_file(&probe);
         swapped.map_err(|source| OutputError::NoExchange {

@@ -224,6 +224,13 @@ fn train_writes_its_outputs_and_eval_and_show_read_them() {
     // The trace has a row per cycle, and the paper's ratio is the mean of its
     // `correct` column: the controller's own move judged on every cycle.
     let trace = std::fs::read_to_string(out.join("trace.csv")).unwrap();
+    // The size a large trace is announced with bounds the real one closely.
+    let bound = host_sim::session::trace_bytes(20000) as usize;
+    assert!(
+        trace.len() <= bound && trace.len() > bound * 9 / 10,
+        "{}",
+        trace.len()
+    );
     let mut lines = trace.lines();
     let header: Vec<&str> = lines.next().unwrap().split(',').collect();
     for column in [

@@ -55,7 +55,10 @@ pub(super) fn train(args: TrainArgs) -> Result<(), CliError> {
                 );
             }
             let mut file = OutputFile::create(path, force)?;
-            writeln!(file, "{}", session::trace_header()).map_err(trace_error(path))?;
+            writeln!(file, "{}", session::trace_header()).map_err(|source| CliError::Write {
+                path: path.clone(),
+                source,
+            })?;
             Some(file)
         }
         None => None,
