@@ -208,8 +208,8 @@ pub enum OutputWarning {
     },
 }
 
-/// `cannot write path` for an [`io::Error`].
-fn write_error(path: &Path) -> impl FnOnce(io::Error) -> OutputError {
+/// [`OutputError::Write`] of `path`, for `map_err`.
+pub fn write_error(path: &Path) -> impl FnOnce(io::Error) -> OutputError {
     let path = path.to_owned();
     move |source| OutputError::Write { path, source }
 }

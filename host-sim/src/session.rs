@@ -84,13 +84,8 @@ pub enum RobotError {
         source: std::io::Error,
     },
     /// A file that cannot be written.
-    #[error("cannot write {path}: {source}")]
-    Write {
-        /// The file.
-        path: PathBuf,
-        /// The cause.
-        source: std::io::Error,
-    },
+    #[error(transparent)]
+    Output(#[from] crate::output::OutputError),
     /// A picture that cannot be drawn.
     #[error(transparent)]
     Plot(#[from] plot::PlotError),
@@ -132,10 +127,9 @@ fn read_at_most(path: &Path, limit: u64) -> Result<Vec<u8>, RobotError> {
 }
 
 fn write(path: &Path, bytes: impl AsRef<[u8]>) -> Result<(), RobotError> {
-    crate::output::write_atomic(path, bytes.as_ref()).map_err(|source| RobotError::Write {
-        path: path.to_owned(),
-        source,
-    })
+    crate::output::write_atomic(path, bytes.as_ref())
+        .map_err(crate::output::write_error(path))
+        .map_err(RobotError::from)
 }
 
 /// The header line of `train --trace`: one row per cycle.

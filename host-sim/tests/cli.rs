@@ -628,14 +628,8 @@ fn killed_writes_leave_the_old_or_the_new_set() {
             .expect("strace runs")
     };
     let set = |d: &str| -> Vec<Vec<u8>> {
-        let files = [
-            "curve.csv",
-            "curve.svg",
-            "rules.lcsr",
-            "rules.txt",
-            "path.svg",
-        ];
         let d = std::path::Path::new(d);
+        let files = host_sim::session::TRAIN_FILES;
         files.map(|f| std::fs::read(d.join(f)).unwrap()).to_vec()
     };
     let reference = |seed: &str| {
@@ -745,6 +739,12 @@ fn an_unsynced_rename_is_a_warning_not_a_failure() {
     assert_ne!(std::fs::read(out.join("rules.lcsr")).unwrap(), old);
 }
 
+/// Asserts that a run exited 2 with an error that says `says`.
+fn refused((code, _, stderr): (i32, String, String), says: &str) {
+    assert_eq!(code, 2, "{stderr}");
+    assert!(stderr.contains(says), "{stderr}");
+}
+
 /// Runs `setup` (a command needing root, such as `mknod` or `mount`), or
 /// says why the test that needs it is skipped: false when it failed.
 fn root_setup(test: &str, setup: &[&str]) -> bool {
@@ -788,9 +788,10 @@ fn a_trace_or_page_goes_into_special_files_and_never_over_a_link() {
     std::os::unix::fs::symlink("/proc/self/fd/1", &page_link).unwrap();
     let trace_link = dir.join("trace-link");
     std::os::unix::fs::symlink(dir.join("elsewhere.csv"), &trace_link).unwrap();
-    let (code, _, stderr) = train_briefly(&out, &["--trace", trace_link.to_str().unwrap()]);
-    assert_eq!(code, 2, "{stderr}");
-    assert!(stderr.contains("a symbolic link"), "{stderr}");
+    refused(
+        train_briefly(&out, &["--trace", trace_link.to_str().unwrap()]),
+        "a symbolic link",
+    );
     assert_eq!(kind(&trace_link), "symlink");
     let (code, _, stderr) = train_briefly(&out, &["--force"]);
     assert_eq!(code, 0, "{stderr}");
@@ -802,9 +803,7 @@ fn a_trace_or_page_goes_into_special_files_and_never_over_a_link() {
         args.extend_from_slice(more);
         host_sim(&args)
     };
-    let (code, _, stderr) = replay(&page_link, &["--force"]);
-    assert_eq!(code, 2, "{stderr}");
-    assert!(stderr.contains("a symbolic link"), "{stderr}");
+    refused(replay(&page_link, &["--force"]), "a symbolic link");
     assert_eq!(kind(&page_link), "symlink");
 
     // A FIFO is written through, with no --force: a reader gets every row.
@@ -855,40 +854,21 @@ fn only_regular_files_of_a_run_are_replaced() {
     let dir = scratch_dir("not-regular");
     let target = dir.join("target.txt");
     std::fs::write(&target, "keep").unwrap();
-    let check = |args: &[&str], out: &std::path::Path, name: &str| {
-        std::fs::create_dir_all(out).unwrap();
+    // Each command, with --force and --out its own directory.
+    let check = |command: &str, name: &str| {
+        let mut args: Vec<&str> = command.split(' ').collect();
+        let out = dir.join(args[0]);
+        std::fs::create_dir_all(&out).unwrap();
         let link = out.join(name);
         std::os::unix::fs::symlink(&target, &link).unwrap();
-        let (code, _, stderr) = host_sim(args);
-        assert_eq!(code, 2, "{args:?}: {stderr}");
-        assert!(stderr.contains("not a regular file"), "{args:?}: {stderr}");
-        assert_eq!(kind(&link), "symlink", "{args:?}");
+        args.extend(["--force", "--out", out.to_str().unwrap()]);
+        refused(host_sim(&args), "not a regular file");
+        assert_eq!(kind(&link), "symlink", "{command}");
         assert_eq!(std::fs::read_to_string(&target).unwrap(), "keep");
     };
-    let train = dir.join("train");
-    let args = [
-        "train",
-        "--steps",
-        "10",
-        "--force",
-        "--out",
-        train.to_str().unwrap(),
-    ];
-    check(&args, &train, "rules.txt");
-    let mux = dir.join("mux");
-    let args = [
-        "mux",
-        "--trials",
-        "10",
-        "--force",
-        "--out",
-        mux.to_str().unwrap(),
-    ];
-    check(&args, &mux, "curve.svg");
-    let compare = dir.join("compare");
-    let args = ["compare", "--seeds", "1", "--steps", "10", "--force"];
-    let args = [&args[..], &["--out", compare.to_str().unwrap()]].concat();
-    check(&args, &compare, "report.md");
+    check("train --steps 10", "rules.txt");
+    check("mux --trials 10", "curve.svg");
+    check("compare --seeds 1 --steps 10", "report.md");
 }
 
 #[test]
@@ -896,14 +876,13 @@ fn a_trace_that_is_an_output_or_a_dangling_out_is_refused() {
     let dir = scratch_dir("trace-output");
     let out = dir.join("out");
     let own = out.join("rules.lcsr");
-    let (code, _, stderr) = train_briefly(&out, &["--trace", own.to_str().unwrap()]);
-    assert_eq!(code, 2, "{stderr}");
-    assert!(stderr.contains("one of the run's own outputs"), "{stderr}");
+    refused(
+        train_briefly(&out, &["--trace", own.to_str().unwrap()]),
+        "one of the run's own outputs",
+    );
     let dangling = dir.join("dangling");
     std::os::unix::fs::symlink(dir.join("nowhere"), &dangling).unwrap();
-    let (code, _, stderr) = train_briefly(&dangling, &[]);
-    assert_eq!(code, 2, "{stderr}");
-    assert!(stderr.contains("a symbolic link to nothing"), "{stderr}");
+    refused(train_briefly(&dangling, &[]), "a symbolic link to nothing");
 }
 
 #[test]
@@ -942,13 +921,7 @@ fn a_failed_trace_keeps_the_training_and_a_killed_one_is_cleaned() {
         "{stderr}"
     );
     assert!(stderr.contains("outputs were written"), "{stderr}");
-    for file in [
-        "curve.csv",
-        "curve.svg",
-        "rules.lcsr",
-        "rules.txt",
-        "path.svg",
-    ] {
+    for file in host_sim::session::TRAIN_FILES {
         assert!(out.join(file).is_file(), "{file}: {stderr}");
     }
 }

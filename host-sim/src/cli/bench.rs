@@ -7,7 +7,7 @@ use host_sim::env::mux::Multiplexer;
 use host_sim::env::mux::MuxTask;
 use host_sim::env::woods::WoodsTask;
 use host_sim::env::woods::{Maze, WOODS1};
-use host_sim::output::OutputSet;
+use host_sim::output::{write_error, OutputSet};
 use host_sim::report::plot::{band_curves_svg, BandPanel, BandPoint, BandSeries, PanelKind};
 use host_sim::train::curve::Better;
 use host_sim::train::trials::{run, Outcome, RunConfig, TrialPoint};
@@ -137,10 +137,7 @@ fn write_curve(
     for point in curve {
         text.push_str(&format!("{},{:.6}\n", point.trial, point.value));
     }
-    host_sim::output::write_atomic(&csv, text.as_bytes()).map_err(|source| CliError::Write {
-        path: csv.clone(),
-        source,
-    })?;
+    host_sim::output::write_atomic(&csv, text.as_bytes()).map_err(write_error(&csv))?;
     let points = curve
         .iter()
         .map(|p| {

@@ -44,11 +44,6 @@ pub(crate) enum CliError {
         path: PathBuf,
         source: std::io::Error,
     },
-    #[error("cannot write {path}: {source}")]
-    Write {
-        path: PathBuf,
-        source: std::io::Error,
-    },
     #[error("invalid configuration: {0}")]
     Engine(#[from] lcs_nostd::Error),
     #[error(transparent)]

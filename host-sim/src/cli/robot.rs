@@ -6,7 +6,7 @@ use super::{progress_bar, report, warn, CliError};
 use host_sim::link::remote::connect;
 use host_sim::link::Link;
 use host_sim::numeric::Numeric;
-use host_sim::output::{OutputFile, OutputSet, STDOUT};
+use host_sim::output::{write_error, OutputFile, OutputSet, STDOUT};
 use host_sim::report::replay;
 use host_sim::session::{self};
 use host_sim::train::robot::{evaluation_seed, Evaluation};
@@ -55,10 +55,7 @@ pub(super) fn train(args: TrainArgs) -> Result<(), CliError> {
                 );
             }
             let mut file = OutputFile::create(path, force)?;
-            writeln!(file, "{}", session::trace_header()).map_err(|source| CliError::Write {
-                path: path.clone(),
-                source,
-            })?;
+            writeln!(file, "{}", session::trace_header()).map_err(write_error(path))?;
             Some(file)
         }
         None => None,
@@ -234,14 +231,12 @@ pub(super) fn replay(args: ReplayArgs) -> Result<(), CliError> {
     let (map, world) = source.load()?;
     let replay = session::replay_file(&rules, &map, &map_name, &world, seed, steps)?;
     let page = replay::html::page(&replay).map_err(session::RobotError::from)?;
-    let write_error = |source| CliError::Write {
-        path: out.clone(),
-        source,
-    };
-    page_file.write_all(page.as_bytes()).map_err(write_error)?;
+    page_file
+        .write_all(page.as_bytes())
+        .map_err(write_error(&out))?;
     page_file
         .finish()
-        .map_err(write_error)?
+        .map_err(write_error(&out))?
         .iter()
         .for_each(warn);
     report(
