@@ -828,6 +828,10 @@ fn a_trace_or_page_goes_into_special_files_and_never_over_a_link() {
     assert!(stdout.starts_with("step,phase,"), "{stdout}");
     assert_eq!(stdout.lines().count(), 2001);
     assert!(stderr.contains("wrote "), "{stderr}");
+    let (code, stdout, stderr) = replay(std::path::Path::new("-"), &[]);
+    assert_eq!(code, 0, "{stderr}");
+    assert!(stdout.starts_with("<!DOCTYPE html>"), "{stdout}");
+    assert!(stderr.starts_with("wrote - (5 frames"), "{stderr}");
 
     // Private device nodes only, never the system's.
     if !root_setup(
@@ -1030,6 +1034,32 @@ fn an_unwritable_out_is_refused_before_training() {
         !stdout.contains("training world"),
         "refused before training: {stdout}"
     );
+}
+
+#[test]
+fn an_out_that_cannot_be_renamed_is_refused() {
+    let dir = scratch_dir("unrenamable");
+    let out = dir.join("out");
+    std::fs::create_dir_all(&out).unwrap();
+    let inside = Command::new(env!("CARGO_BIN_EXE_host-sim"))
+        .args(["train", "--steps", "10", "--out", "."])
+        .current_dir(&out)
+        .output()
+        .unwrap();
+    let text = |b: Vec<u8>| String::from_utf8(b).unwrap();
+    let inside = (
+        inside.status.code().unwrap(),
+        text(inside.stdout),
+        text(inside.stderr),
+    );
+    refused(inside, "holds the working directory");
+    let mount = ["mount", "-t", "tmpfs", "tmpfs", out.to_str().unwrap()];
+    if !root_setup("a mount point as --out", &mount) {
+        return;
+    }
+    let done = train_briefly(&out, &[]);
+    let _ = Command::new("umount").arg(&out).status();
+    refused(done, "a mount point");
 }
 
 #[test]
