@@ -196,8 +196,9 @@ pub enum OutputWarning {
         /// The cause.
         source: io::Error,
     },
-    /// The directory a set replaced could not be emptied back into `--out`.
-    #[error("{left}: could not be emptied into {dir} (the next run on it will): {source}")]
+    /// A directory a set replaced, or a killed run's unfinished one, could
+    /// not be emptied into `--out`.
+    #[error("{left}: what a run left there could not be moved into {dir} ({source}); the next run on {dir} tries again")]
     Left {
         /// The replaced directory.
         left: PathBuf,
@@ -233,6 +234,9 @@ pub struct OutputSet {
     /// The sibling the run writes into.
     staging: PathBuf,
     files: Vec<String>,
+    /// What the claim could not finish of killed runs' leftovers, told
+    /// with the commit's own warnings.
+    warnings: Vec<OutputWarning>,
     /// Holds the `flock` on `real` until the set is in place.
     _lock: File,
 }
@@ -269,7 +273,7 @@ impl OutputSet {
             ".{}.new-",
             real.file_name().unwrap_or_default().to_string_lossy()
         );
-        finish_killed_runs(parent, &prefix, &real).map_err(write_error(dir))?;
+        let warnings = finish_killed_runs(parent, &prefix, &real, dir).map_err(write_error(dir))?;
         remove_stale_temporaries(&real, files).map_err(write_error(dir))?;
         let mut found = Vec::new();
         for &name in files {
@@ -297,6 +301,7 @@ impl OutputSet {
             dir: dir.to_owned(),
             staging,
             files: files.iter().map(|f| f.to_string()).collect(),
+            warnings,
             _lock: lock,
             real,
         };
@@ -310,9 +315,15 @@ impl OutputSet {
     fn prepare_staging(&self) -> Result<(), OutputError> {
         let probe = self.real.join(PROBE);
         File::create(&probe).map_err(write_error(&self.dir))?;
+        let prepared = self.make_staging(&probe);
+        let _ = std::fs::remove_file(&probe);
+        prepared
+    }
+
+    /// [`OutputSet::prepare_staging`] once the probe is in `--out`.
+    fn make_staging(&self, probe: &Path) -> Result<(), OutputError> {
         let staging = &self.staging;
-        let parent = write_error(parent_of(staging));
-        std::fs::create_dir(staging).map_err(parent)?;
+        std::fs::create_dir(staging).map_err(write_error(parent_of(staging)))?;
         let mark = staging.join(STAGING_MARK);
         File::create(&mark).map_err(write_error(staging))?;
         let meta = std::fs::metadata(&self.real).map_err(write_error(&self.dir))?;
@@ -320,12 +331,12 @@ impl OutputSet {
         // Root gives the new --out to the old one's owner; a run that is not
         // root cannot, and the new --out is then its own.
         let _ = std::os::unix::fs::chown(staging, Some(meta.uid()), Some(meta.gid()));
-        let swapped = exchange(&probe, &mark).and_then(|()| exchange(&probe, &mark));
-        let _ = std::fs::remove_file(&probe);
-        swapped.map_err(|source| OutputError::NoExchange {
-            path: self.dir.clone(),
-            source,
-        })
+        exchange(probe, &mark)
+            .and_then(|()| exchange(probe, &mark))
+            .map_err(|source| OutputError::NoExchange {
+                path: self.dir.clone(),
+                source,
+            })
     }
 
     /// The directory the run writes its files into before the commit.
@@ -350,7 +361,7 @@ impl OutputSet {
     /// Swaps the set into `--out` in one rename, then moves the replaced
     /// directory's other entries into the new `--out` and removes it. Fails
     /// (the old set staying) if one of the files was not written.
-    pub fn commit(self) -> Result<Committed, OutputError> {
+    pub fn commit(mut self) -> Result<Committed, OutputError> {
         for name in &self.files {
             let path = self.staging.join(name);
             if let Err(source) = std::fs::symlink_metadata(&path) {
@@ -362,7 +373,7 @@ impl OutputSet {
         // The new set is in place: from here what fails is said, not failed.
         // A mark left in --out is removed by the next claim.
         let _ = std::fs::remove_file(self.real.join(STAGING_MARK));
-        let mut warnings = Vec::new();
+        let mut warnings = std::mem::take(&mut self.warnings);
         if let Err(source) = sync_dir(parent_of(&self.real)) {
             let path = self.dir.clone();
             warnings.push(OutputWarning::NotDurable { path, source });
@@ -435,24 +446,36 @@ fn lock(real: &Path, dir: &Path) -> Result<File, OutputError> {
 
 /// Finishes what runs no longer running left: a mark or a probe in `real`
 /// is removed, and of its siblings `prefix`PID, unfinished sets are removed
-/// and replaced directories emptied into `real`. Its own process id is a
-/// dead run's too: it has no sibling yet.
-fn finish_killed_runs(parent: &Path, prefix: &str, real: &Path) -> io::Result<()> {
+/// and replaced directories emptied into `real`; one that cannot be is
+/// left as it is, with a warning. Its own process id is a dead run's too:
+/// it has no sibling yet.
+fn finish_killed_runs(
+    parent: &Path,
+    prefix: &str,
+    real: &Path,
+    dir: &Path,
+) -> io::Result<Vec<OutputWarning>> {
     for left in [STAGING_MARK, PROBE] {
         let _ = std::fs::remove_file(real.join(left));
     }
     let own = std::process::id().to_string();
+    let mut warnings = Vec::new();
     for entry in std::fs::read_dir(parent)? {
         let name = entry?.file_name();
         let killed = name
             .to_string_lossy()
             .strip_prefix(prefix)
             .is_some_and(|pid| pid == own || gone(pid));
-        if killed {
-            retire(&parent.join(name), real)?;
+        if !killed {
+            continue;
+        }
+        let left = parent.join(name);
+        if let Err(source) = retire(&left, real) {
+            let dir = dir.to_owned();
+            warnings.push(OutputWarning::Left { left, dir, source });
         }
     }
-    Ok(())
+    Ok(warnings)
 }
 
 /// Empties `old` and removes it. Holding [`STAGING_MARK`] it is an
@@ -720,6 +743,18 @@ mod tests {
         assert_eq!(std::fs::read(dir.join("a")).unwrap(), b"old");
         drop(set);
         assert_eq!(names(&root), ["out"]);
+        // A directory in both places: left, with a warning, never a refusal.
+        std::fs::create_dir_all(dir.join("pages")).unwrap();
+        std::fs::create_dir_all(replaced.join("pages")).unwrap();
+        let set = OutputSet::claim(&dir, &["a"], true).unwrap();
+        write_atomic(&set.staging().join("a"), b"new").unwrap();
+        let committed = set.commit().unwrap();
+        assert!(
+            matches!(&committed.warnings[..], [OutputWarning::Left { left, .. }] if *left == replaced),
+            "{:?}",
+            committed.warnings
+        );
+        assert_eq!(names(&root), [".out.new-4194306", "out"]);
     }
 
     #[test]
