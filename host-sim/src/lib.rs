@@ -4,7 +4,7 @@
 //! The modules are layers; each imports only from the layers above it in
 //! this list:
 //! - [`numeric`], [`output`]: the strength types by name, files written
-//!   atomically;
+//!   atomically and output directories swapped in whole, under a lock;
 //! - [`env`](mod@env): what a learner senses and does: the multiplexer, the woods,
 //!   the robot's world and its teacher;
 //! - [`train`]: the trial loops and the robot's training schedule;

@@ -83,6 +83,12 @@ impl CliError {
                 Some("pass --force to replace them, or --out another directory".into())
             }
             CliError::Output(OutputError::Exists(_)) => Some("pass --force to replace it".into()),
+            CliError::Output(OutputError::NotRegular {
+                kind: "symbolic link",
+                ..
+            }) => Some(
+                "name the file the link points to (or - for stdout), or remove the link".into(),
+            ),
             CliError::Output(OutputError::InUse(_)) => {
                 Some("wait for that run to end, or --out another directory".into())
             }
