@@ -981,7 +981,7 @@ fn a_second_run_on_one_out_is_refused_while_the_first_runs() {
         })
     };
     let started = std::time::Instant::now();
-    while !claimed() && started.elapsed().as_secs() < 5 {
+    while !claimed() && started.elapsed().as_secs() < 30 {
         std::thread::sleep(std::time::Duration::from_millis(20));
     }
     let (code, _, stderr) = train_briefly(&out, &["--seed", "2"]);

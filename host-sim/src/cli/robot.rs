@@ -84,15 +84,18 @@ pub(super) fn train(args: TrainArgs) -> Result<(), CliError> {
     bar.finish_and_clear();
     // A failed trace is told after the outputs are written: it does not
     // discard the training.
-    let trace_result = match (&trace, trace_file) {
-        (Some(path), Some(file)) => match trace_failed.map_or_else(|| file.finish(), Err) {
+    let trace_result = match trace.as_ref().zip(trace_file) {
+        Some((path, file)) => match trace_failed.map_or_else(|| file.finish(), Err) {
             Ok(warning) => {
                 warning.iter().for_each(warn);
                 Ok(())
             }
-            Err(e) => Err(trace_error(path)(e)),
+            Err(source) => Err(CliError::Trace {
+                path: path.clone(),
+                source,
+            }),
         },
-        _ => Ok(()),
+        None => Ok(()),
     };
     session::write_outputs(set.staging(), mode, &outcome)?;
     let committed = set.commit()?;
@@ -114,12 +117,6 @@ pub(super) fn train(args: TrainArgs) -> Result<(), CliError> {
         );
     }
     trace_result
-}
-
-/// The error of a trace that could not be written.
-fn trace_error(path: &Path) -> impl FnOnce(std::io::Error) -> CliError {
-    let path = path.to_owned();
-    move |source| CliError::Trace { path, source }
 }
 
 /// `host-sim eval`: runs a rules file frozen.
