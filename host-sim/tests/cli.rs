@@ -818,6 +818,14 @@ fn a_trace_or_page_goes_into_special_files_and_never_over_a_link() {
         std::thread::spawn(move || std::fs::read_to_string(fifo).unwrap())
     };
     let (code, _, stderr) = train_briefly(&out, &["--force", "--trace", fifo.to_str().unwrap()]);
+    // A run that never opened the FIFO would leave the reader waiting: an
+    // opening that does not wait for a reader ends its wait.
+    use std::os::unix::fs::OpenOptionsExt;
+    let no_wait = nix::fcntl::OFlag::O_NONBLOCK.bits();
+    let _ = std::fs::File::options()
+        .write(true)
+        .custom_flags(no_wait)
+        .open(&fifo);
     assert_eq!(code, 0, "{stderr}");
     assert_eq!(reader.join().unwrap().lines().count(), 2001);
     assert_eq!(kind(&fifo), "fifo");
