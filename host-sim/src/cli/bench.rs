@@ -2,13 +2,13 @@
 
 use super::args::{check_params, in_range, listed, Common, MazeArgs, MuxArgs};
 use super::progress::{seconds, Work};
-use super::CliError;
+use super::{warn, CliError};
 
 use host_sim::env::mux::Multiplexer;
 use host_sim::env::mux::MuxTask;
 use host_sim::env::woods::WoodsTask;
 use host_sim::env::woods::{Maze, WOODS1};
-use host_sim::output::claim_dir;
+use host_sim::output::{write_error, OutputSet};
 use host_sim::report::plot::{band_curves_svg, BandPanel, BandPoint, BandSeries, PanelKind};
 use host_sim::train::curve::Better;
 use host_sim::train::trials::defaults::{
@@ -19,7 +19,7 @@ use host_sim::train::trials::{run, Outcome, RunConfig, TrialPoint};
 use host_sim::{with_capacity, with_numeric};
 use lcs_nostd::Params;
 use serde_json::json;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use std::time::Instant;
 
@@ -33,7 +33,7 @@ pub(super) fn mux(args: MuxArgs) -> Result<(), CliError> {
     let population = common.population.unwrap_or(MUX_POPULATION[small]);
     let work = trials_work("mux", &config, population as f64);
     work.check(common.long)?;
-    claim_out(&common)?;
+    let set = claim_out(&common)?;
     let bar = work.progress(common.json);
     let started = Instant::now();
     let outcome = with_numeric!(common.numeric, S => with_capacity!(population, N =>
@@ -52,7 +52,7 @@ pub(super) fn mux(args: MuxArgs) -> Result<(), CliError> {
         y_desc: "exploit accuracy, moving window",
         ratio: &|accuracy| accuracy,
     };
-    finish(&common, "exploit_accuracy", &plot, &outcome, summary)
+    finish(&common, set, "exploit_accuracy", &plot, &outcome, summary)
 }
 
 /// `host-sim maze`: the woods benchmark.
@@ -94,7 +94,7 @@ pub(super) fn maze(args: MazeArgs) -> Result<(), CliError> {
     let steps_each = (2.0 * maze.optimal_steps() + 1.0).min(f64::from(step_limit));
     let work = trials_work("maze", &config, population as f64 * steps_each);
     work.check(common.long)?;
-    claim_out(&common)?;
+    let set = claim_out(&common)?;
     let bar = work.progress(common.json);
     let started = Instant::now();
     let outcome = with_numeric!(common.numeric, S => with_capacity!(population, N =>
@@ -117,7 +117,7 @@ pub(super) fn maze(args: MazeArgs) -> Result<(), CliError> {
         y_desc: "optimal / steps to food, moving window",
         ratio: &|steps| if steps > 0.0 { optimal / steps } else { 0.0 },
     };
-    finish(&common, "steps_to_food", &plot, &outcome, summary)
+    finish(&common, set, "steps_to_food", &plot, &outcome, summary)
 }
 
 /// A benchmark run's work: its trials, each about `rule_steps` steps of
@@ -131,11 +131,11 @@ fn trials_work(what: &'static str, config: &RunConfig, rule_steps: f64) -> Work 
     }
 }
 
-/// Makes `--out` ready for the curve, if one is asked for.
-fn claim_out(common: &Common) -> Result<(), CliError> {
+/// Claims `--out` for the curve, if one is asked for.
+fn claim_out(common: &Common) -> Result<Option<OutputSet>, CliError> {
     match &common.out {
-        Some(dir) => Ok(claim_dir(dir, &CURVE_FILES, common.force)?),
-        None => Ok(()),
+        Some(dir) => Ok(Some(OutputSet::claim(dir, &CURVE_FILES, common.force)?)),
+        None => Ok(None),
     }
 }
 
@@ -149,23 +149,20 @@ pub(super) struct CurvePlot<'a> {
     ratio: &'a dyn Fn(f64) -> f64,
 }
 
-/// Writes `curve` into `dir` as `curve.csv` (`trial,{column}`) and
-/// `curve.svg`, each atomically.
+/// Writes `curve` into `dir` (an [`OutputSet`]'s staging directory) as
+/// `curve.csv` (`trial,{column}`) and `curve.svg`.
 fn write_curve(
     dir: &Path,
     column: &str,
     plot: &CurvePlot,
     curve: &[TrialPoint],
-) -> Result<Vec<PathBuf>, CliError> {
+) -> Result<(), CliError> {
     let [csv, svg] = CURVE_FILES.map(|name| dir.join(name));
     let mut text = format!("trial,{column}\n");
     for point in curve {
         text.push_str(&format!("{},{:.6}\n", point.trial, point.value));
     }
-    host_sim::output::write_atomic(&csv, text.as_bytes()).map_err(|source| CliError::Write {
-        path: csv.clone(),
-        source,
-    })?;
+    host_sim::output::write_atomic(&csv, text.as_bytes()).map_err(write_error(&csv))?;
     let points = curve
         .iter()
         .map(|p| {
@@ -189,9 +186,10 @@ fn write_curve(
         }],
     };
     band_curves_svg(&svg, &plot.title, &[panel], &[])?;
-    Ok(vec![csv, svg])
+    Ok(())
 }
 
+/// The run's configuration, its flags checked.
 pub(super) fn config(
     common: &Common,
     defaults: Params,
@@ -219,13 +217,19 @@ pub(super) fn config(
 
 pub(super) fn finish(
     common: &Common,
+    set: Option<OutputSet>,
     column: &str,
     plot: &CurvePlot,
     outcome: &Outcome,
     mut summary: serde_json::Value,
 ) -> Result<(), CliError> {
-    let files = match &common.out {
-        Some(dir) => write_curve(dir, column, plot, &outcome.curve)?,
+    let files = match set {
+        Some(set) => {
+            write_curve(set.staging(), column, plot, &outcome.curve)?;
+            let committed = set.commit()?;
+            committed.warnings.iter().for_each(warn);
+            committed.files
+        }
         None => Vec::new(),
     };
     let stats = &outcome.stats;

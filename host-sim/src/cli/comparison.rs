@@ -2,10 +2,10 @@
 
 use super::args::{check_params, listed, rewards_of, CompareArgs};
 use super::progress::{seconds, Work};
-use super::CliError;
+use super::{warn, CliError};
 
 use host_sim::compare::{self, Comparison};
-use host_sim::output::claim_dir;
+use host_sim::output::OutputSet;
 use serde_json::json;
 
 use std::time::Instant;
@@ -58,7 +58,7 @@ pub(super) fn compare(args: CompareArgs) -> Result<(), CliError> {
         seconds_each,
     };
     work.check(long)?;
-    claim_dir(&out, &compare::COMPARE_FILES, force)?;
+    let set = OutputSet::claim(&out, &compare::COMPARE_FILES, force)?;
     let costs = if target_cost {
         Some(compare::measure_target_cost(&comparison.numerics)?)
     } else {
@@ -76,7 +76,10 @@ pub(super) fn compare(args: CompareArgs) -> Result<(), CliError> {
         .chain(std::env::args().skip(1))
         .collect::<Vec<_>>()
         .join(" ");
-    let files = report.write(&out, &command)?;
+    report.write(set.staging(), &command)?;
+    let committed = set.commit()?;
+    committed.warnings.iter().for_each(warn);
+    let files = committed.files;
     if json {
         let mut summary = report.json();
         summary["seconds"] = json!(started.elapsed().as_secs_f64());
