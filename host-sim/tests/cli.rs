@@ -1095,11 +1095,18 @@ fn a_very_large_trace_is_announced_with_its_size() {
         .stderr(std::process::Stdio::piped())
         .spawn()
         .unwrap();
-    let mut first = String::new();
     let stderr = run.stderr.take().unwrap();
+    // The warning comes before training, after at most the run's estimate.
     let reading = std::thread::spawn(move || {
-        let _ = std::io::BufReader::new(stderr).read_line(&mut first);
-        first
+        let mut lines = std::io::BufReader::new(stderr).lines();
+        let mut warning = String::new();
+        for line in lines.by_ref().take(2).map_while(Result::ok) {
+            if line.contains("warning: --trace") {
+                warning = line;
+                break;
+            }
+        }
+        warning
     });
     let started = std::time::Instant::now();
     while !reading.is_finished() && started.elapsed().as_secs() < 20 {
@@ -1107,9 +1114,8 @@ fn a_very_large_trace_is_announced_with_its_size() {
     }
     let _ = run.kill();
     let _ = run.wait();
-    let first = reading.join().unwrap();
-    assert!(first.contains("warning: --trace"), "{first}");
-    assert!(first.contains("8.6 GB (86 bytes a row"), "{first}");
+    let warning = reading.join().unwrap();
+    assert!(warning.contains("8.6 GB (86 bytes a row"), "{warning}");
 }
 
 #[test]
