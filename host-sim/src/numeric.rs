@@ -1,20 +1,7 @@
-//! The strength types a run can use, chosen on the command line.
+//! The strength types a run can use ([`Numeric`], from `target_link`), and
+//! the macros that turn one, and a population size, into types.
 
-use clap::ValueEnum;
-
-/// A strength type of `lcs-nostd`.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum, serde::Serialize)]
-#[serde(rename_all = "lowercase")]
-pub enum Numeric {
-    /// Q16.16 fixed point: range +-32768, resolution 1.5e-5 (the target default).
-    I16f16,
-    /// Q20.12 fixed point: range +-524288, resolution 2.4e-4.
-    I20f12,
-    /// IEEE single precision.
-    F32,
-    /// IEEE double precision.
-    F64,
-}
+pub use target_link::Numeric;
 
 /// Calls `$body` with `$S` bound to the strength type of `$numeric`.
 #[macro_export]
@@ -84,18 +71,16 @@ pub const POPULATION_SIZES: [usize; 6] = [64, 128, 256, 400, 800, 1600];
 #[error("population size {0} is not supported; choose one of 64, 128, 256, 400, 800, 1600")]
 pub struct PopulationError(pub usize);
 
-impl Numeric {
-    /// The name `lcs-nostd` reports for this type.
-    pub fn name(self) -> &'static str {
-        with_numeric!(self, S => <S as lcs_nostd::Strength>::NAME)
-    }
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use clap::ValueEnum;
 
-    /// The type whose [`Numeric::name`] is `name` (as rules files and
-    /// devices report it).
-    pub fn named(name: &str) -> Option<Numeric> {
-        Numeric::value_variants()
-            .iter()
-            .copied()
-            .find(|n| n.name() == name)
+    #[test]
+    fn each_type_is_named_as_the_engine_names_it() {
+        for &numeric in Numeric::value_variants() {
+            let engine = with_numeric!(numeric, S => <S as lcs_nostd::Strength>::NAME);
+            assert_eq!(numeric.name(), engine);
+        }
     }
 }

@@ -8,8 +8,8 @@ use crate::error::{bail, Context, Result};
 use crate::firmware::{figures_board, M0, M4F};
 use crate::tasks::{measure_one, MeasureRun};
 use crate::toolchain::{self, Toolchain};
-use host_sim::numeric::Numeric;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
+use target_link::Numeric;
 
 /// The budget file, from the repository root.
 pub const BUDGET_FILE: &str = "xtask/cycle-budget.toml";
@@ -185,8 +185,7 @@ pub fn check(update: bool) -> Result<i32> {
     if update {
         let tolerance = budget.as_ref().map_or(5.0, |b| b.tolerance_percent);
         let text = Budget::render(tolerance, &m4f, &m0);
-        host_sim::output::write_atomic(&path, text.as_bytes())
-            .context(|| format!("writing {}", path.display()))?;
+        write_replacing(&path, &text).context(|| format!("writing {}", path.display()))?;
         println!("budget-check: wrote {BUDGET_FILE}");
         return Ok(0);
     }
@@ -211,6 +210,14 @@ pub fn check(update: bool) -> Result<i32> {
         return Ok(1);
     }
     Ok(0)
+}
+
+/// Writes `text` to `path` through a temporary file renamed over it, so
+/// the budget file is never half written.
+fn write_replacing(path: &Path, text: &str) -> std::io::Result<()> {
+    let temporary = path.with_extension("toml.tmp");
+    std::fs::write(&temporary, text)?;
+    std::fs::rename(&temporary, path)
 }
 
 #[cfg(test)]

@@ -3,9 +3,9 @@
 
 use crate::error::{Context, Result};
 use crate::toolchain::{self, Toolchain};
-use host_sim::numeric::Numeric;
 use std::path::{Path, PathBuf};
 use std::process::Command;
+use target_link::Numeric;
 
 /// The Cortex-M4F target (hardware f32).
 pub const M4F: &str = "thumbv7em-none-eabihf";
@@ -15,7 +15,7 @@ pub const M0: &str = "thumbv6m-none-eabi";
 pub const DEFAULT_BOARD: &str = "mps2-an386";
 /// QEMU's BBC micro:bit (nRF51822, Cortex-M0, 16 KiB of RAM): the M0's
 /// board (its feature `board-microbit`; QEMU's machine of the same name is
-/// `host_sim::link::qemu::MICROBIT`).
+/// `target_link::qemu::MICROBIT`).
 pub const MICROBIT: &str = "microbit";
 
 /// The board a core's figures (cycles, flash, RAM) of `numeric` are
@@ -157,7 +157,7 @@ impl<'a> Build<'a> {
 /// Where the link program's release ELF for `numeric` is kept: where
 /// host-sim's `--link qemu` and the HIL tests look for it.
 pub fn link_elf(numeric: Numeric) -> PathBuf {
-    host_sim::link::qemu::firmware_elf(numeric.name())
+    target_link::qemu::firmware_elf(numeric.name())
 }
 
 /// Reads an ELF file.

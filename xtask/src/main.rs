@@ -29,8 +29,8 @@ mod toolchain;
 mod uart_echo;
 
 use clap::{Parser, Subcommand};
-use host_sim::numeric::Numeric;
 use std::process::ExitCode;
+use target_link::Numeric;
 
 /// The project's firmware, QEMU and measurement tasks.
 #[derive(Debug, Parser)]

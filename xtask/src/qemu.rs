@@ -7,22 +7,23 @@
 //! the one the ELF's board note names (`.firmware_board`, written by the
 //! firmware's `board_note!`), `mps2-an386` for an ELF without one. An ELF
 //! whose note names a probe-rs chip instead is for real hardware (the
-//! micro:bit v2): it is refused, with how to flash it (`cargo xtask flash`).
+//! micro:bit v2): the runner hands it to `probe-rs run --chip CHIP`, and
+//! the measuring tasks refuse it, with how to flash it (`cargo xtask flash`).
 //! A console
 //! of defmt frames (the ELF has a non-empty defmt table: the link program) is
 //! decoded with the ELF's table into lines `LEVEL message (file:line)`;
-//! text passes through as it is. `host_sim::target_log` decodes the same
+//! text passes through as it is. `target_link::log` decodes the same
 //! frames for `host-sim`.
 
 use crate::error::{bail, Context, Error, Result};
 use crate::firmware::read_elf;
-use host_sim::link::qemu::{QemuCommand, Uart, CANNOT_RUN, DEFAULT_MACHINE};
-use host_sim::link::target_log::TargetLog;
 use std::io::{Read, Write};
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, ExitStatus, Stdio};
 use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
+use target_link::log::TargetLog;
+use target_link::qemu::{QemuCommand, Uart, CANNOT_RUN, DEFAULT_MACHINE};
 
 /// What a firmware's board note says (see the module docs).
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -285,6 +286,13 @@ pub fn runner(args: &QemuArgs) -> Result<i32> {
         crate::toolchain::thumb_target_dir().join("thumbv7em-none-eabihf/debug/self-test")
     });
     let bytes = read_elf(&elf)?;
+    // A program for real hardware goes to the board, as a runner of cargo's.
+    if let Some(RunsOn::Hardware { chip, .. }) = BoardNote::of_elf(&bytes)
+        .map_err(|e| Error(format!("{}: {e}", elf.display())))?
+        .map(|note| note.runs_on)
+    {
+        return crate::tasks::probe_rs_run(&chip, &elf, &[]);
+    }
     let log = TargetLog::from_elf_if_any(&bytes)
         .map_err(|e| Error(e.to_string()))?
         .map(|log| log.with_base(crate::toolchain::root()));

@@ -8,8 +8,8 @@ use crate::error::{bail, Result};
 use crate::firmware::{Build, DEFAULT_BOARD, M0, M4F, MICROBIT};
 use crate::qemu;
 use crate::toolchain::Toolchain;
-use host_sim::numeric::Numeric;
 use std::time::Duration;
+use target_link::Numeric;
 
 /// How long one run may take (a few seconds on an idle machine).
 const TIMEOUT: Duration = Duration::from_secs(300);

@@ -11,10 +11,10 @@ use crate::qemu::{self, BoardNote, QemuOptions, RunsOn};
 use crate::size::Sizes;
 use crate::toolchain::{self, Toolchain};
 use clap::ValueEnum;
-use host_sim::link::qemu::{QemuCommand, FIRMWARE_NUMERICS};
-use host_sim::numeric::Numeric;
 use std::process::Stdio;
 use std::time::{Duration, Instant};
+use target_link::qemu::{QemuCommand, FIRMWARE_NUMERICS};
+use target_link::Numeric;
 
 /// How long a measure run may take under QEMU.
 const MEASURE_TIMEOUT: Duration = Duration::from_secs(300);
@@ -89,7 +89,7 @@ pub fn build_firmware() -> Result<i32> {
     build_echoed(&toolchain, &link_m0.args())?;
     copy_atomically(
         &link_m0.elf("link"),
-        &host_sim::link::qemu::microbit_firmware_elf(),
+        &target_link::qemu::microbit_firmware_elf(),
     )?;
     Ok(0)
 }
@@ -214,20 +214,27 @@ pub fn flash(args: &FlashArgs) -> Result<i32> {
             build.board
         ),
     };
+    probe_rs_run(&chip, &elf, &args.probe_rs_args)
+}
+
+/// Flashes `elf` onto the board's `chip` and runs it with `probe-rs run`,
+/// passing `extra` on; its exit status. An error that says how to install
+/// probe-rs when it is not on the PATH.
+pub fn probe_rs_run(chip: &str, elf: &std::path::Path, extra: &[String]) -> Result<i32> {
     let by_hand = format!("probe-rs run --chip {chip} {}", elf.display());
     let Some(probe_rs) = toolchain::find_on_path("probe-rs") else {
         bail!(
             "probe-rs is not installed (no probe-rs on PATH), so nothing was flashed.\n  \
              Install it with `cargo install probe-rs-tools --locked` (https://probe.rs),\n  \
-             connect the board over USB and run this again, or flash the ELF just built with\n    \
+             connect the board over USB and run this again, or flash the ELF with\n    \
              {by_hand}"
         );
     };
-    println!("+ {by_hand} {}", args.probe_rs_args.join(" "));
+    println!("+ {by_hand} {}", extra.join(" "));
     let status = std::process::Command::new(probe_rs)
-        .args(["run", "--chip", &chip])
-        .args(&args.probe_rs_args)
-        .arg(&elf)
+        .args(["run", "--chip", chip])
+        .args(extra)
+        .arg(elf)
         .status()
         .context(|| "cannot run probe-rs".into())?;
     Ok(status.code().unwrap_or(1))

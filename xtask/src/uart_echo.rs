@@ -9,12 +9,12 @@ use crate::error::{bail, Context, Result};
 use crate::firmware::{Build, M4F};
 use crate::qemu;
 use crate::toolchain::Toolchain;
-use host_sim::link::qemu::{QemuCommand, Uart};
 use std::io::{Read, Write};
 use std::net::{TcpListener, TcpStream};
 use std::process::{Child, Stdio};
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
+use target_link::qemu::{QemuCommand, Uart};
 
 /// The byte that ends the echo.
 const END_OF_ECHO: u8 = 0x04;

@@ -15,7 +15,8 @@
 
 pub mod qemu;
 pub mod remote;
-pub mod target_log;
+/// The link firmware's defmt log (`target_link::log`).
+pub use target_link::log as target_log;
 
 use lcs_nostd::protocol::{
     encode, next_seq, Decoder, Device, DeviceInfo, Envelope, FrameError, ProtocolError, Request,
@@ -131,13 +132,24 @@ impl Tcp {
 
 impl Transport for Tcp {
     fn send(&mut self, bytes: &[u8]) -> std::io::Result<()> {
-        self.stream.write_all(bytes)
+        self.stream.send(bytes)
     }
 
     fn receive(&mut self, buf: &mut [u8], timeout: Duration) -> std::io::Result<usize> {
-        self.stream
-            .set_read_timeout(Some(timeout.max(Duration::from_millis(1))))?;
-        match self.stream.read(buf) {
+        self.stream.receive(buf, timeout)
+    }
+}
+
+/// A connected socket, as [`Tcp`] holds and QEMU's UART is
+/// ([`qemu::Qemu::uart`]).
+impl Transport for TcpStream {
+    fn send(&mut self, bytes: &[u8]) -> std::io::Result<()> {
+        self.write_all(bytes)
+    }
+
+    fn receive(&mut self, buf: &mut [u8], timeout: Duration) -> std::io::Result<usize> {
+        self.set_read_timeout(Some(timeout.max(Duration::from_millis(1))))?;
+        match self.read(buf) {
             Ok(0) => Err(std::io::Error::new(
                 std::io::ErrorKind::ConnectionAborted,
                 "the device closed the link",

@@ -26,7 +26,7 @@
 //!     .spawn()?;
 //! let stdout = qemu.stdout.take().expect("piped");
 //! // Lines `target: INFO  boot: ...` on stderr until QEMU exits.
-//! let printer = host_sim::link::target_log::spawn_printer(stdout, elf, std::io::stderr())?;
+//! let printer = target_link::log::spawn_printer(stdout, elf, std::io::stderr())?;
 //! qemu.wait()?;
 //! printer.join().expect("the printer does not panic")?;
 //! # Ok::<(), Box<dyn std::error::Error>>(())
