@@ -133,6 +133,11 @@ enum Task {
         #[arg(trailing_var_arg = true, allow_hyphen_values = true, required = true)]
         args: Vec<String>,
     },
+    /// Prints, as shell `export` lines, what plain `cargo` needs in its
+    /// environment to build for the thumb targets here (nothing where
+    /// rustup has them): `eval "$(cargo xtask thumb-env)"`, then `cd
+    /// firmware-stub && cargo run --release --bin self-test`.
+    ThumbEnv,
     /// The robot's figures as markdown tables (the README's): every training
     /// mode and ablation over seeds, and the modular controller on worlds it
     /// has never seen (runs `host-sim train --json` many times).
@@ -159,6 +164,7 @@ fn main() -> ExitCode {
         Task::BudgetCheck { update } => budget::check(update),
         Task::SizeReport { cargo_args } => tasks::size_report(&cargo_args),
         Task::ThumbCargo { args } => tasks::thumb_cargo(&args),
+        Task::ThumbEnv => tasks::thumb_env(),
         Task::RobotTable(args) => robot_table::run(&args),
     };
     match result {

@@ -572,6 +572,17 @@ pub fn size_report(cargo_args: &[String]) -> Result<i32> {
     Ok(0)
 }
 
+/// `thumb-env`: the environment plain cargo needs for the thumb targets, as
+/// shell `export` lines after a comment naming the toolchain.
+pub fn thumb_env() -> Result<i32> {
+    let toolchain = Toolchain::detect()?;
+    println!("# {}", toolchain.describe());
+    for (key, value) in toolchain.environment() {
+        println!("export {key}={value}");
+    }
+    Ok(0)
+}
+
 /// `thumb-cargo`: the thumb toolchain's cargo with `args`.
 pub fn thumb_cargo(args: &[String]) -> Result<i32> {
     let toolchain = Toolchain::detect()?;

@@ -85,6 +85,34 @@ impl Toolchain {
         }
     }
 
+    /// What a cargo's environment needs for the thumb targets: nothing with
+    /// rustup's targets; with Debian's Rust its `rustc` (rustup's on PATH
+    /// would win otherwise), `core` built from source and `ld.lld` as the
+    /// linker. `cargo xtask thumb-env` prints it, so that plain `cargo run`
+    /// in firmware-stub/ builds and boots the firmware on such a machine.
+    pub fn environment(&self) -> Vec<(String, String)> {
+        match self {
+            Toolchain::Rustup { .. } => Vec::new(),
+            Toolchain::Debian => {
+                let mut env: Vec<(String, String)> = [
+                    ("RUSTC", DEBIAN_RUSTC),
+                    ("RUSTC_BOOTSTRAP", "1"),
+                    ("CARGO_UNSTABLE_BUILD_STD", "core"),
+                ]
+                .map(|(key, value)| (key.to_string(), value.to_string()))
+                .into();
+                for target in THUMB_TARGETS {
+                    let key = format!(
+                        "CARGO_TARGET_{}_LINKER",
+                        target.to_uppercase().replace('-', "_")
+                    );
+                    env.push((key, "ld.lld".into()));
+                }
+                env
+            }
+        }
+    }
+
     /// A cargo command for the thumb targets, `args` first (the subcommand
     /// and its arguments), run from the repository root with target dir
     /// `target/thumb`.
@@ -97,18 +125,7 @@ impl Toolchain {
                 // called directly, and finds its cargo through $CARGO.
                 let clippy = args.first().is_some_and(|a| a.as_ref() == "clippy");
                 let mut command = Command::new(if clippy { DEBIAN_CLIPPY } else { DEBIAN_CARGO });
-                command
-                    .env("CARGO", DEBIAN_CARGO)
-                    .env("RUSTC", DEBIAN_RUSTC)
-                    .env("RUSTC_BOOTSTRAP", "1")
-                    .env("CARGO_UNSTABLE_BUILD_STD", "core");
-                for target in THUMB_TARGETS {
-                    let key = format!(
-                        "CARGO_TARGET_{}_LINKER",
-                        target.to_uppercase().replace('-', "_")
-                    );
-                    command.env(key, "ld.lld");
-                }
+                command.env("CARGO", DEBIAN_CARGO).envs(self.environment());
                 command
             }
         };
