@@ -112,19 +112,124 @@ impl Param {
         }
     }
 
-    /// The values it may take.
-    pub fn range(self) -> &'static str {
+    /// The values it may take: the one table [`Params::validate`](crate::Params::validate)
+    /// checks and every message quotes.
+    pub fn range(self) -> Range {
+        let unit = Range::closed(0.0, 1.0);
         match self {
-            Param::BidCoefficient => "in (0, 1)",
-            Param::LifeTax => "in [0, 1)",
-            Param::BidNoise => "in [0, 10]",
-            Param::InitialStrength => "in (0, 10000]",
-            Param::GaPeriod => "between 1 and 1000000",
-            Param::GaPairs => "between 1 and 4",
-            Param::CrowdingFactor => "between 1 and 16",
-            Param::CrowdingSubpop => "between 1 and 64",
-            _ => "in [0, 1]",
+            Param::BidCoefficient => Range {
+                low_open: true,
+                high_open: true,
+                ..unit
+            },
+            Param::LifeTax => Range {
+                high_open: true,
+                ..unit
+            },
+            Param::BidNoise => Range::closed(0.0, 10.0),
+            Param::InitialStrength => Range {
+                low_open: true,
+                ..Range::closed(0.0, 10_000.0)
+            },
+            Param::GaPeriod => Range::whole(1, 1_000_000),
+            Param::GaPairs => Range::whole(1, 4),
+            Param::CrowdingFactor => Range::whole(1, 16),
+            Param::CrowdingSubpop => Range::whole(1, 64),
+            Param::SpecificityWeight
+            | Param::BidTax
+            | Param::Discount
+            | Param::DontCare
+            | Param::PassThrough
+            | Param::Crossover
+            | Param::Mutation
+            | Param::CoverThreshold
+            | Param::ExploreUniform => unit,
         }
+    }
+
+    /// Every parameter, in [`Params`](crate::Params)' order.
+    pub const ALL: [Param; 17] = [
+        Param::BidCoefficient,
+        Param::SpecificityWeight,
+        Param::BidNoise,
+        Param::BidTax,
+        Param::LifeTax,
+        Param::InitialStrength,
+        Param::Discount,
+        Param::DontCare,
+        Param::PassThrough,
+        Param::Crossover,
+        Param::Mutation,
+        Param::GaPeriod,
+        Param::GaPairs,
+        Param::CrowdingFactor,
+        Param::CrowdingSubpop,
+        Param::CoverThreshold,
+        Param::ExploreUniform,
+    ];
+}
+
+/// The values a parameter may take: an interval, each end open or closed;
+/// whole numbers only for a count. Printed as messages quote it: `in (0, 1]`,
+/// `between 1 and 4`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Range {
+    /// The lower end.
+    pub low: f32,
+    /// The upper end.
+    pub high: f32,
+    /// Whether `low` itself is outside.
+    pub low_open: bool,
+    /// Whether `high` itself is outside.
+    pub high_open: bool,
+    /// Whether only whole numbers are inside (counts: `ga_period`).
+    pub whole: bool,
+}
+
+impl Range {
+    /// `[low, high]`.
+    pub const fn closed(low: f32, high: f32) -> Self {
+        Range {
+            low,
+            high,
+            low_open: false,
+            high_open: false,
+            whole: false,
+        }
+    }
+
+    /// The whole numbers from `low` to `high`.
+    pub const fn whole(low: u32, high: u32) -> Self {
+        Range {
+            whole: true,
+            ..Range::closed(low as f32, high as f32)
+        }
+    }
+
+    /// Whether `value` lies in the range (NaN never does).
+    pub fn contains(self, value: f32) -> bool {
+        let above = if self.low_open {
+            value > self.low
+        } else {
+            value >= self.low
+        };
+        let below = if self.high_open {
+            value < self.high
+        } else {
+            value <= self.high
+        };
+        above && below && (!self.whole || value == (value as u32) as f32)
+    }
+}
+
+impl fmt::Display for Range {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        if self.whole {
+            return write!(f, "between {} and {}", self.low, self.high);
+        }
+        let open = if self.low_open { '(' } else { '[' };
+        let close = if self.high_open { ')' } else { ']' };
+        write!(f, "in {open}{}, {}{close}", self.low, self.high)
     }
 }
 
@@ -157,3 +262,28 @@ impl fmt::Display for Error {
 }
 
 impl core::error::Error for Error {}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::string::ToString;
+
+    #[test]
+    fn ranges_print_as_messages_quote_them_and_hold_their_ends() {
+        let text = |param: Param| param.range().to_string();
+        assert_eq!(text(Param::BidCoefficient), "in (0, 1)");
+        assert_eq!(text(Param::LifeTax), "in [0, 1)");
+        assert_eq!(text(Param::BidNoise), "in [0, 10]");
+        assert_eq!(text(Param::InitialStrength), "in (0, 10000]");
+        assert_eq!(text(Param::GaPeriod), "between 1 and 1000000");
+        assert_eq!(text(Param::Mutation), "in [0, 1]");
+        let life_tax = Param::LifeTax.range();
+        assert!(life_tax.contains(0.0) && life_tax.contains(0.999));
+        assert!(!life_tax.contains(1.0) && !life_tax.contains(-0.0001));
+        assert!(!life_tax.contains(f32::NAN));
+        assert!(!Param::BidCoefficient.range().contains(0.0));
+        let pairs = Param::GaPairs.range();
+        assert!(pairs.contains(1.0) && pairs.contains(4.0));
+        assert!(!pairs.contains(0.0) && !pairs.contains(2.5) && !pairs.contains(5.0));
+    }
+}

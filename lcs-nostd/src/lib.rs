@@ -28,7 +28,7 @@ pub mod system;
 
 pub use classifier::{Classifier, RuleBase, Shape, MAX_CONDITIONS};
 pub use condition::{Condition, Ternary};
-pub use error::{Error, Param, ParamError};
+pub use error::{Error, Param, ParamError, Range};
 pub use fixed::types::{I16F16, I20F12};
 pub use message::{Message, MessageList, MAX_BITS};
 pub use params::{Credit, Params, Selection};

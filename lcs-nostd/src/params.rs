@@ -218,35 +218,11 @@ impl Params {
     /// [`Error::Param`] with [`ParamError::Range`] naming the first field
     /// outside its range ([`Param::range`]); NaN is outside every range.
     pub fn validate(&self) -> Result<(), Error> {
-        use Param::*;
-        let unit = |x: f32| (0.0..=1.0).contains(&x);
-        let checks = [
-            (
-                BidCoefficient,
-                self.bid_coefficient > 0.0 && self.bid_coefficient < 1.0,
-            ),
-            (SpecificityWeight, unit(self.specificity_weight)),
-            (BidNoise, (0.0..=10.0).contains(&self.bid_noise)),
-            (BidTax, unit(self.bid_tax)),
-            (LifeTax, (0.0..1.0).contains(&self.life_tax)),
-            (
-                InitialStrength,
-                self.initial_strength > 0.0 && self.initial_strength <= 10_000.0,
-            ),
-            (Discount, unit(self.discount)),
-            (DontCare, unit(self.dont_care)),
-            (PassThrough, unit(self.pass_through)),
-            (Crossover, unit(self.crossover)),
-            (Mutation, unit(self.mutation)),
-            (GaPeriod, (1..=1_000_000).contains(&self.ga_period)),
-            (GaPairs, (1..=4).contains(&self.ga_pairs)),
-            (CrowdingFactor, (1..=16).contains(&self.crowding_factor)),
-            (CrowdingSubpop, (1..=64).contains(&self.crowding_subpop)),
-            (CoverThreshold, unit(self.cover_threshold)),
-            (ExploreUniform, unit(self.explore_uniform)),
-        ];
-        match checks.iter().find(|(_, ok)| !ok) {
-            Some(&(param, _)) => Err(Error::Param(ParamError::Range(param))),
+        match Param::ALL
+            .into_iter()
+            .find(|&param| !param.range().contains(self.value(param)))
+        {
+            Some(param) => Err(Error::Param(ParamError::Range(param))),
             None => Ok(()),
         }
     }
