@@ -6,6 +6,7 @@
 use crate::console::{self, text};
 use crate::{Number, CLASSIFIERS};
 use lcs_nostd::{ClassifierSystem, Message, Mode, Params, Shape, Strength, SystemSlot, Xoshiro128};
+use static_cell::ConstStaticCell;
 
 /// Learning steps before the test.
 pub const LEARNING_STEPS: u32 = 6000;
@@ -48,14 +49,11 @@ pub fn percept(env: &mut Xoshiro128) -> Message {
 /// failure on a second call.
 fn build() -> &'static mut System {
     // All zero bytes, so in .bss.
-    static mut SLOT: SystemSlot<Number, CLASSIFIERS> = SystemSlot::new();
-    // The one reference ever made to SLOT: `singleton!` lets this line run
-    // once.
-    if cortex_m::singleton!(: bool = true).is_none() {
+    static SLOT: ConstStaticCell<SystemSlot<Number, CLASSIFIERS>> =
+        ConstStaticCell::new(SystemSlot::new());
+    let Some(slot) = SLOT.try_take() else {
         console::exit(false)
-    }
-    // SAFETY: see above; a second call has exited.
-    let slot = unsafe { &mut *core::ptr::addr_of_mut!(SLOT) };
+    };
     match Shape::new(16, 4).and_then(|shape| slot.start(shape, PARAMS, 1)) {
         Ok(lcs) => lcs,
         Err(_) => {

@@ -38,6 +38,7 @@ use lcs_nostd::protocol::{
 };
 use lcs_nostd::robot::{Direction, Node, Percept, Plan};
 use lcs_nostd::storage::{RuleStore, StoreError};
+use static_cell::ConstStaticCell;
 
 /// Classifiers per node of the checked device.
 const CLASSIFIERS: usize = 24;
@@ -245,9 +246,11 @@ fn cut_every_step(robot: &mut Driven, store: &mut Store, last: u32) -> u32 {
 /// The device, in place in its static, on a session.
 #[inline(never)]
 fn start_device() -> Driven {
-    static mut SLOT: DeviceSlot<Number, CLASSIFIERS> = DeviceSlot::new();
-    // SAFETY: called once, from `main`; the only reference made to SLOT.
-    let slot = unsafe { &mut *core::ptr::addr_of_mut!(SLOT) };
+    static SLOT: ConstStaticCell<DeviceSlot<Number, CLASSIFIERS>> =
+        ConstStaticCell::new(DeviceSlot::new());
+    let Some(slot) = SLOT.try_take() else {
+        fail(format_args!("the device was started twice"))
+    };
     let Ok(device) = slot.start(lcs_nostd::robot::robot_params(), 1, "storage-check") else {
         fail(format_args!("bad configuration"))
     };

@@ -21,6 +21,7 @@ use lcs_nostd::robot::{
     NODES,
 };
 use lcs_nostd::{Strength, Xoshiro128};
+use static_cell::ConstStaticCell;
 
 /// The robot hierarchy as the link program runs it.
 type Robot = Hierarchy<crate::Number>;
@@ -60,11 +61,12 @@ fn ga_runs(robot: &Robot) -> u32 {
 pub fn report_hierarchy(ticks: &mut Ticks) {
     // All zero bytes, so in .bss: built in place, never on the stack (the
     // micro:bit's 16 KiB hold it once, next to the self-test system).
-    static mut SLOT: HierarchySlot<crate::Number> = HierarchySlot::new();
-    // SAFETY: the only reference ever made to SLOT, and it ends with this
-    // call, which nothing re-enters (no handler calls it): no two
-    // references to SLOT are ever live.
-    let slot = unsafe { &mut *core::ptr::addr_of_mut!(SLOT) };
+    static SLOT: ConstStaticCell<HierarchySlot<crate::Number>> =
+        ConstStaticCell::new(HierarchySlot::new());
+    let Some(slot) = SLOT.try_take() else {
+        log(format_args!("the hierarchy was built twice"));
+        console::exit(false)
+    };
     let Ok(robot) = slot.start(robot_params(), 1, Inputs::Needed) else {
         log(format_args!("bad hierarchy configuration"));
         console::exit(false)

@@ -23,6 +23,7 @@ use firmware_stub::board::{Board, Uart};
 use firmware_stub::{console, Number};
 use lcs_nostd::protocol::{Device, DeviceSlot};
 use lcs_nostd::Strength;
+use static_cell::ConstStaticCell;
 
 /// Identifies this firmware in the link's handshake.
 const BUILD: &str = concat!("firmware-stub ", env!("CARGO_PKG_VERSION"));
@@ -77,10 +78,11 @@ fn serve(mut uart: Uart, store: &mut store::Store) -> ! {
 fn start_device() -> &'static mut Device<Number> {
     // All zero bytes, so in .bss: the device is built in place, never on the
     // stack (the micro:bit's 16 KiB hold it once, not twice).
-    static mut SLOT: DeviceSlot<Number> = DeviceSlot::new();
-    // SAFETY: `start_device` runs once (from `serve`, which never returns)
-    // and this is the only reference ever made to SLOT.
-    let slot = unsafe { &mut *core::ptr::addr_of_mut!(SLOT) };
+    static SLOT: ConstStaticCell<DeviceSlot<Number>> = ConstStaticCell::new(DeviceSlot::new());
+    let Some(slot) = SLOT.try_take() else {
+        defmt::error!("the device was started twice");
+        console::exit(false)
+    };
     let Ok(device) = slot.start(lcs_nostd::robot::robot_params(), 1, BUILD) else {
         defmt::error!("bad configuration");
         console::exit(false)
