@@ -6,7 +6,9 @@ use clap::{Args, Parser, Subcommand, ValueEnum};
 use host_sim::link::LinkSpec;
 use host_sim::numeric::Numeric;
 use host_sim::session::{self, WorldSource};
-use host_sim::train::robot::{defaults, robot_params, TrainConfig, TrainMode};
+use host_sim::train::robot::{
+    defaults, robot_params, TrainConfig, TrainError, TrainMode, MAX_EVAL_STEPS, MAX_STEPS,
+};
 use host_sim::with_numeric;
 use lcs_nostd::robot::Inputs;
 use lcs_nostd::{Credit, Param, ParamError, Params, Selection, Strength};
@@ -159,21 +161,6 @@ impl TrainingArgs {
             params.dont_care = 0.0;
             params.pass_through = 0.0;
         }
-        in_range("--reward", self.reward, "in (0, 10000]", |r| {
-            r > 0.0 && r <= 10_000.0
-        })?;
-        in_range("--penalty", self.penalty, "in [0, 30000]", |p| {
-            (0.0..=30_000.0).contains(&p)
-        })?;
-        in_range(
-            "--shaping-threshold",
-            self.shaping_threshold as f32,
-            "in [0, 1]",
-            |t| (0.0..=1.0).contains(&t),
-        )?;
-        in_range("--trainer-random", self.trainer_random, "in [0, 1]", |p| {
-            (0.0..=1.0).contains(&p)
-        })?;
         let mut config = TrainConfig::new(self.mode, self.steps, seed);
         config.inputs = self.inputs.into();
         config.map = map;
@@ -193,6 +180,16 @@ impl TrainingArgs {
         }
         config.trainer_random = self.trainer_random;
         config.eval_steps = self.eval_steps;
+        // The library's one check of the run, its fields named as the flags.
+        config.validate().map_err(|e| match e {
+            TrainError::Config(e) => CliError::Flag(format!(
+                "--{} {}: must be {}",
+                e.field.replace('_', "-"),
+                e.value,
+                e.range
+            )),
+            other => CliError::Robot(other.into()),
+        })?;
         Ok((config, params))
     }
 }
@@ -373,12 +370,6 @@ impl ParamArgs {
         p
     }
 }
-
-/// The most cycles a `train` or `compare` run may ask for.
-pub(crate) const MAX_STEPS: u64 = 100_000_000;
-
-/// The most cycles a frozen evaluation may ask for.
-pub(crate) const MAX_EVAL_STEPS: u64 = 10_000_000;
 
 /// World options shared by `train` and `eval`.
 #[derive(clap::Args, Clone, Debug)]

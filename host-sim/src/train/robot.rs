@@ -206,6 +206,25 @@ pub struct TrainConfig {
 /// How reports name the built-in paper map.
 pub const PAPER_MAP_NAME: &str = "the built-in paper map";
 
+/// The most cycles a training run may take.
+pub const MAX_STEPS: u64 = 100_000_000;
+
+/// The most cycles a frozen evaluation may take.
+pub const MAX_EVAL_STEPS: u64 = 10_000_000;
+
+/// A [`TrainConfig`] field outside the values it may take.
+#[derive(Debug, thiserror::Error, PartialEq)]
+#[error("{field} {value}: must be {range}")]
+pub struct TrainConfigError {
+    /// The field, as `TrainConfig` (and the command line's flag, with `-`
+    /// for `_`) names it.
+    pub field: &'static str,
+    /// Its value, as its own type prints it.
+    pub value: String,
+    /// The values it may take.
+    pub range: &'static str,
+}
+
 /// The defaults of a training run, shared by the command line and
 /// [`TrainConfig::new`].
 pub mod defaults {
@@ -233,10 +252,93 @@ pub mod defaults {
 }
 
 impl TrainConfig {
+    /// Checks every field against the values it may take (the world's
+    /// with [`WorldConfig::validate`]), NaN never among them; [`train`]
+    /// refuses a configuration that does not pass.
+    ///
+    /// # Errors
+    ///
+    /// The first field out of its range; the world's error as
+    /// [`TrainError::World`].
+    pub fn validate(&self) -> Result<(), TrainError> {
+        let unit = |x: f64| (0.0..=1.0).contains(&x);
+        let checks: [(&'static str, String, &'static str, bool); 10] = [
+            (
+                "steps",
+                self.steps.to_string(),
+                "at most 100000000",
+                self.steps <= MAX_STEPS,
+            ),
+            (
+                "eval_steps",
+                self.eval_steps.to_string(),
+                "1 to 10000000",
+                (1..=MAX_EVAL_STEPS).contains(&self.eval_steps),
+            ),
+            (
+                "reward",
+                self.reward.to_string(),
+                "in (0, 10000]",
+                self.reward > 0.0 && self.reward <= 10_000.0,
+            ),
+            (
+                "penalty",
+                self.penalty.to_string(),
+                "in [0, 30000]",
+                (0.0..=30_000.0).contains(&self.penalty),
+            ),
+            (
+                "shaping_threshold",
+                self.shaping.threshold.to_string(),
+                "in [0, 1]",
+                unit(self.shaping.threshold),
+            ),
+            (
+                "shaping_window",
+                self.shaping.window.to_string(),
+                "1 to 1000000",
+                (1..=1_000_000).contains(&self.shaping.window),
+            ),
+            (
+                "shaping_cap",
+                self.shaping.cap.to_string(),
+                "at least 1 (0 would leave the level phases out)",
+                self.shaping.cap >= 1,
+            ),
+            (
+                "trainer_random",
+                self.trainer_random.to_string(),
+                "in [0, 1]",
+                unit(self.trainer_random.into()),
+            ),
+            (
+                "window",
+                self.window.to_string(),
+                "at least 1",
+                self.window >= 1,
+            ),
+            (
+                "curve_every",
+                self.curve_every.to_string(),
+                "at least 1",
+                self.curve_every >= 1,
+            ),
+        ];
+        if let Some((field, value, range, _)) = checks.into_iter().find(|(.., ok)| !ok) {
+            return Err(TrainError::Config(TrainConfigError {
+                field,
+                value,
+                range,
+            }));
+        }
+        self.world.validate().map_err(WorldError::Config)?;
+        Ok(())
+    }
+
     /// A run of `mode` for `steps` cycles seeded `seed` with every other
     /// setting at its default: the paper map, the goal and the lair moved and
     /// generated maps mixed in while something learns, a shaping cap of a
-    /// quarter of the steps.
+    /// quarter of the steps (at least 1).
     pub fn new(mode: TrainMode, steps: u64, seed: u64) -> Self {
         Self {
             mode,
@@ -256,7 +358,7 @@ impl TrainConfig {
             shaping: Shaping {
                 threshold: defaults::SHAPING_THRESHOLD,
                 window: defaults::SHAPING_WINDOW,
-                cap: steps / 4,
+                cap: (steps / 4).max(1),
             },
             trainer_random: defaults::TRAINER_RANDOM,
             window: defaults::WINDOW,
@@ -433,6 +535,9 @@ pub fn judge(percept: &Percept, trace: &Trace) -> Judgement {
 /// Why training or evaluation stopped.
 #[derive(Debug, thiserror::Error)]
 pub enum TrainError {
+    /// A field of the configuration out of its range.
+    #[error(transparent)]
+    Config(#[from] TrainConfigError),
     /// The world could not be built.
     #[error(transparent)]
     World(#[from] WorldError),
@@ -624,6 +729,7 @@ pub fn train<S: Strength, T: Trainee<S>>(
     config: &TrainConfig,
     mut observe: impl FnMut(&Observation),
 ) -> Result<Vec<PhaseReport>, TrainError> {
+    config.validate()?;
     let mut world = World::varying(
         config.map.clone(),
         config.variation.clone(),
@@ -749,3 +855,39 @@ pub type RobotMonolithic<S> = lcs_nostd::robot::Monolithic<S, { lcs_nostd::robot
 /// The shipped parameters for the robot's classifier systems (they live with
 /// the controller, so the firmware uses the same).
 pub use lcs_nostd::robot::robot_params;
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_configuration_out_of_range_is_refused_naming_its_field() {
+        let good = TrainConfig::new(TrainMode::Modular, 1000, 1);
+        assert_eq!(good.validate().ok(), Some(()));
+        assert_eq!(TrainConfig::new(TrainMode::Modular, 0, 1).shaping.cap, 1);
+        let refused = |edit: &dyn Fn(&mut TrainConfig)| {
+            let mut config = good.clone();
+            edit(&mut config);
+            match config.validate() {
+                Err(TrainError::Config(e)) => e.to_string(),
+                other => panic!("{other:?}"),
+            }
+        };
+        assert_eq!(
+            refused(&|c| c.reward = f32::NAN),
+            "reward NaN: must be in (0, 10000]"
+        );
+        assert_eq!(
+            refused(&|c| c.trainer_random = 1.1),
+            "trainer_random 1.1: must be in [0, 1]"
+        );
+        assert!(refused(&|c| c.shaping.cap = 0).starts_with("shaping_cap 0: must be at least 1"));
+        assert_eq!(
+            refused(&|c| c.steps = MAX_STEPS + 1),
+            "steps 100000001: must be at most 100000000"
+        );
+        let mut world = good.clone();
+        world.world.episode_limit = 0;
+        assert!(matches!(world.validate(), Err(TrainError::World(_))));
+    }
+}
