@@ -730,6 +730,54 @@ fn ping_reports_the_device_or_a_clear_error() {
     assert!(stderr.contains("unknown link"), "{stderr}");
 }
 
+/// A device on 127.0.0.1 that answers as the in-process one, but whose
+/// `Hello` names strength type `numeric` and build `build`: its address.
+fn device_naming(numeric: &str, build: &str) -> String {
+    use lcs_nostd::protocol::{encode, Decoder, Device, Response, MAX_FRAME};
+    use std::io::{Read, Write};
+    let listener = std::net::TcpListener::bind("127.0.0.1:0").unwrap();
+    let address = listener.local_addr().unwrap().to_string();
+    let (numeric, build) = (numeric.to_string(), build.to_string());
+    std::thread::spawn(move || {
+        let (mut stream, _) = listener.accept().unwrap();
+        let mut device: Device<f32> =
+            Device::new(host_sim::train::robot::robot_params(), 1, "fake").unwrap();
+        let mut buf = [0u8; 512];
+        while let Ok(n @ 1..) = stream.read(&mut buf) {
+            let mut replies = Vec::new();
+            device.receive(&buf[..n], |frame| {
+                Decoder::new().feed::<Response>(frame, |reply| replies.push(reply.unwrap()))
+            });
+            for mut reply in replies {
+                if let Response::Hello(info) = &mut reply.body {
+                    info.numeric = numeric.as_str().try_into().unwrap();
+                    info.build = build.as_str().try_into().unwrap();
+                }
+                let mut out = [0u8; MAX_FRAME];
+                let _ = stream.write_all(encode(&reply, &mut out).unwrap());
+            }
+        }
+    });
+    address
+}
+
+#[test]
+fn what_a_device_names_itself_cannot_drive_the_terminal() {
+    let address = device_naming("\x1b[2Jf32", "\x1b]0;owned\x07");
+    let (code, stdout, stderr) = host_sim(&["ping", "--link", &format!("tcp:{address}")]);
+    assert_eq!(code, 0, "{stderr}");
+    assert!(!stdout.contains('\x1b'), "{stdout:?}");
+    assert!(stdout.contains("numeric \\u{1b}[2Jf32"), "{stdout}");
+    assert!(stdout.contains("\\u{1b}]0;owned\\u{7}"), "{stdout}");
+    // Training an f32 device named otherwise: the error and its hint quote the name.
+    let address = device_naming("\x1b[2Jf32", "fake");
+    let link = format!("tcp:{address}");
+    let (code, _, stderr) = host_sim(&["train", "--numeric", "f32", "--link", &link]);
+    assert_eq!(code, 2);
+    assert!(!stderr.contains('\x1b'), "{stderr:?}");
+    assert!(stderr.contains("pass --numeric \\u{1b}[2Jf32"), "{stderr}");
+}
+
 fn out_dir(test: &str) -> std::path::PathBuf {
     std::env::temp_dir().join(format!("host-sim-compare-{}-{test}", std::process::id()))
 }

@@ -72,7 +72,10 @@ impl CliError {
     /// what is wrong, the command line which of its flags to change.
     pub(crate) fn hint(&self) -> Option<String> {
         let remote = |e: &RemoteError| match e {
-            RemoteError::Numeric { device, .. } => Some(format!("pass --numeric {device}")),
+            // The device's own word, from the wire.
+            RemoteError::Numeric { device, .. } => {
+                Some(format!("pass --numeric {}", escaped(device)))
+            }
             RemoteError::FirmwareWithoutQemu(_) => Some("--firmware needs --link qemu".into()),
             _ => None,
         };

@@ -150,12 +150,13 @@ pub(super) fn ping(args: PingArgs) -> Result<(), CliError> {
     let PingArgs { target, numeric } = args;
     let (info, times) = round_trips(&target.target(), numeric)?;
     let ms = |d: Duration| d.as_secs_f64() * 1e3;
+    // The device's own words: escaped, as they come from the wire.
     outln!(
-        "device: protocol {}, numeric {}, capacities {:?}, build {:?}",
+        "device: protocol {}, numeric {}, capacities {:?}, build \"{}\"",
         info.version,
-        info.numeric,
+        super::escaped(&info.numeric),
         info.capacities,
-        info.build.as_str(),
+        super::escaped(&info.build),
     );
     outln!(
         "first answer {:.3} ms; round trip {:.3} ms (median of {}, max {:.3} ms)",
