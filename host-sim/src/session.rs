@@ -4,7 +4,7 @@
 
 use crate::env::world::{ConfigError, Event, Map, MapError, WorldConfig, MAX_MAP_BYTES};
 use crate::link::remote::{connect, Remote, RemoteError};
-use crate::link::{Link, LinkSpec};
+use crate::link::{Link, LinkSpec, Transport};
 use crate::numeric::Numeric;
 use crate::report::plot::{self, LearningCurve, PhaseCurve, WorldPicture};
 use crate::report::replay::{self, Replay};
@@ -95,9 +95,9 @@ pub enum RobotError {
     /// A replay that cannot be made.
     #[error(transparent)]
     Replay(#[from] replay::ReplayError),
-    /// The monolithic baseline asked to run on a device.
+    /// The monolithic baseline asked to run on a device (over the link named).
     #[error("the monolithic baseline runs only in process, not over the link {0}")]
-    MonolithicLink(LinkSpec),
+    MonolithicLink(String),
 }
 
 /// The most bytes a world configuration file may have.
@@ -512,7 +512,7 @@ pub fn train_with(
 ) -> Result<TrainOutcome, RobotError> {
     with_numeric!(numeric, S => match config.mode {
         TrainMode::Monolithic if target.link != LinkSpec::InProcess => {
-            Err(RobotError::MonolithicLink(target.link.clone()))
+            Err(RobotError::MonolithicLink(target.link.to_string()))
         }
         TrainMode::Monolithic => {
             let robot = RobotMonolithic::<S>::new(params, config.seed).map_err(TrainError::from)?;
@@ -520,11 +520,27 @@ pub fn train_with(
         }
         _ => {
             let transport = connect::<S>(&target.link, target.firmware.as_deref())?;
-            let remote =
-                Remote::<S, _>::open(Link::new(transport), params, config.seed, config.inputs)?;
-            run_training(remote, config, params, observe)
+            train_through::<S, _>(Link::new(transport), config, params, observe)
         }
     })
+}
+
+/// Trains the hierarchy, with strength type `S`, on the device behind
+/// `link`, which the caller connected: [`train_with`] without a
+/// [`Target`], for a transport of one's own (a
+/// [`FaultInjector`](crate::link::fault::FaultInjector) around a device,
+/// for instance). The monolithic baseline has no device build: refused.
+pub fn train_through<S: Strength, T: Transport>(
+    link: Link<T>,
+    config: &TrainConfig,
+    params: Params,
+    observe: impl FnMut(&Observation),
+) -> Result<TrainOutcome, RobotError> {
+    if config.mode == TrainMode::Monolithic {
+        return Err(RobotError::MonolithicLink("of a transport given".into()));
+    }
+    let remote = Remote::<S, _>::open(link, params, config.seed, config.inputs)?;
+    run_training(remote, config, params, observe)
 }
 
 /// The files `train` writes into its output directory.

@@ -147,13 +147,15 @@ impl<T: Transport> Wire for Link<T> {
 }
 
 /// The fault table every device must answer, built around `good`, a
-/// well-formed request numbered `next` (the number the device expects), and
-/// `replayed`, a request numbered before it: each fault with the typed error
-/// it must get.
+/// well-formed request numbered `next` (the number the device expects; the
+/// request numbered `next - 1`, the last that ran, was not an `EndEpisode`),
+/// and `stale`, a request numbered before `next - 1`: each fault with the
+/// typed error it must get. (The last request itself, resent, is answered
+/// again: no fault.)
 pub fn faults(
     next: u16,
     good: &[u8],
-    replayed: Vec<u8>,
+    stale: Vec<u8>,
 ) -> Vec<(&'static str, Vec<u8>, ProtocolError)> {
     let mut flipped = good.to_vec();
     let n = flipped.len();
@@ -194,8 +196,13 @@ pub fn faults(
             },
         ),
         (
-            "replayed sequence",
-            replayed,
+            "stale sequence",
+            stale,
+            ProtocolError::Sequence { expected: next },
+        ),
+        (
+            "another request under the last number",
+            frame(next - 1, Request::EndEpisode),
             ProtocolError::Sequence { expected: next },
         ),
         (

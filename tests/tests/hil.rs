@@ -184,7 +184,7 @@ fn every_fault_is_answered_and_the_state_kept(qemu: &mut Qemu) {
     assert_eq!(qemu.link.exchange(&reseed(1), 1).len(), 1);
     let first = qemu.link.exchange(&step(2), 1);
     let good = step(4);
-    check_faults(&mut qemu.link, faults(3, &good, step(2)));
+    check_faults(&mut qemu.link, faults(3, &good, reseed(1)));
     // State intact: the same step answers as before the faults.
     assert_eq!(qemu.link.exchange(&reseed(3), 1).len(), 1);
     let again = qemu.link.exchange(&good, 1);
@@ -393,10 +393,7 @@ fn a_firmware_that_does_not_boot_is_a_clear_error() {
     let started = Instant::now();
     let error = link.hello().unwrap_err();
     assert!(
-        matches!(
-            error,
-            LinkError::Io(_) | LinkError::Timeout { attempts: 3, .. }
-        ),
+        matches!(error, LinkError::Io(_) | LinkError::Timeout { .. }),
         "{error}"
     );
     assert!(started.elapsed() < Duration::from_secs(3));
@@ -446,4 +443,68 @@ fn the_serial_transport_trains_over_a_pseudo_terminal() {
     let (local, local_rules) = run(LinkSpec::InProcess);
     assert_eq!(remote, local);
     assert!(remote_rules == local_rules, "the rules differ");
+}
+
+/// A training of 5,000 cycles over QEMU's UART through a wire that drops,
+/// corrupts, duplicates and delays 1% of the frames in each direction
+/// makes the moves and learns the rules of a clean training in process.
+/// The wall times of a clean and the lossy run on QEMU go to stderr
+/// (`--nocapture`) for docs/architecture.md; nothing is asserted about them.
+#[test]
+#[ignore = "needs QEMU and the firmware: scripts/test-all runs it"]
+fn a_training_over_a_lossy_uart_learns_what_it_learns_over_a_clean_one() {
+    use host_sim::link::fault::{FaultInjector, FaultRates};
+    use host_sim::session::{summary, train_through};
+    use host_sim::train::robot::{TrainConfig, TrainMode};
+    let mut config = TrainConfig::new(TrainMode::Modular, 5_000, 4);
+    config.eval_steps = 500;
+    let numeric = host_sim::numeric::Numeric::I16f16;
+    let run = |transport: &mut dyn Transport| {
+        let mut traces = Vec::new();
+        let started = Instant::now();
+        let outcome =
+            train_through::<I16F16, _>(Link::new(transport), &config, robot_params(), |seen| {
+                traces.push(*seen.trace)
+            })
+            .unwrap_or_else(|e| panic!("{e}"));
+        let summary = summary(config.mode, numeric, &config, &outcome);
+        (started.elapsed(), summary, outcome.rules, traces)
+    };
+    let qemu = || {
+        host_sim::link::qemu::Qemu::start(&firmware_elf("i16f16"), None)
+            .unwrap_or_else(|e| panic!("{e}"))
+    };
+    let device: Device<I16F16> = Device::new(robot_params(), 0, "in-process").unwrap();
+    let (_, local, local_rules, local_traces) = run(&mut InProcess::new(device));
+    let (clean_time, clean, clean_rules, clean_traces) = run(&mut qemu());
+    let rates = FaultRates::all(0.01);
+    let mut wire = FaultInjector::new(qemu(), rates, rates, 5);
+    let (lossy_time, lossy, lossy_rules, lossy_traces) = run(&mut wire);
+    eprintln!(
+        "5,000 cycles on QEMU: clean {:.2} s, 1% of each fault each way {:.2} s ({:.2}x); to the device {:?}, to the host {:?}",
+        clean_time.as_secs_f64(),
+        lossy_time.as_secs_f64(),
+        lossy_time.as_secs_f64() / clean_time.as_secs_f64(),
+        wire.to_device(),
+        wire.to_host()
+    );
+    assert_eq!(local_traces.len(), 5_000);
+    for (name, summary, rules, traces) in [
+        ("clean", clean, clean_rules, clean_traces),
+        ("lossy", lossy, lossy_rules, lossy_traces),
+    ] {
+        assert!(traces == local_traces, "{name}: the moves differ");
+        assert!(rules == local_rules, "{name}: the rules differ");
+        assert_eq!(summary, local, "{name}");
+    }
+    for counts in [wire.to_device(), wire.to_host()] {
+        for count in [
+            counts.dropped,
+            counts.corrupted,
+            counts.duplicated,
+            counts.delayed,
+        ] {
+            assert!(count > 20, "{counts:?}");
+        }
+    }
 }

@@ -1,6 +1,13 @@
 //! The host side of the link: transports behind one trait, and a client that
 //! numbers requests, times them out and retries them.
 //!
+//! A retry is safe: the device answers the request it ran last, sent again
+//! under the same number, with the same reply and without running it again
+//! (`lcs_nostd::protocol::device`), so a lost or damaged frame in either
+//! direction costs a resend, not the session. The client resends after a
+//! timeout estimated from the measured round trips ([`retransmit`]), and at
+//! once when a damaged frame comes back; [`fault::FaultInjector`] tests it.
+//!
 //! ```
 //! use host_sim::link::{InProcess, Link};
 //! use lcs_nostd::protocol::{Device, Request, Response};
@@ -13,17 +20,20 @@
 //! assert_eq!(link.request(Request::EndEpisode).unwrap(), Response::Done);
 //! ```
 
+pub mod fault;
 pub mod qemu;
 pub mod remote;
+mod retransmit;
 pub mod target_log;
 
 use lcs_nostd::protocol::{
     encode, next_seq, Decoder, Device, DeviceInfo, Envelope, FrameError, ProtocolError, Request,
-    Response, CHUNK, MAX_FRAME, PROTOCOL_VERSION,
+    Response, CHUNK, MAX_FRAME, PROTOCOL_VERSION, UNKNOWN_SEQ,
 };
 use lcs_nostd::robot::{Node, RULES_PER_SYSTEM};
 use lcs_nostd::storage::{NoStorage, Persist};
 use lcs_nostd::Strength;
+use retransmit::RetransmitTimer;
 use std::collections::VecDeque;
 use std::io::{Read, Write};
 use std::net::TcpStream;
@@ -190,7 +200,18 @@ impl Transport for Serial {
     }
 }
 
-impl Transport for Box<dyn Transport> {
+impl<T: Transport + ?Sized> Transport for Box<T> {
+    fn send(&mut self, bytes: &[u8]) -> std::io::Result<()> {
+        (**self).send(bytes)
+    }
+
+    fn receive(&mut self, buf: &mut [u8], timeout: Duration) -> std::io::Result<usize> {
+        (**self).receive(buf, timeout)
+    }
+}
+
+/// A transport lent, so that its owner can inspect it after a link is done.
+impl<T: Transport + ?Sized> Transport for &mut T {
     fn send(&mut self, bytes: &[u8]) -> std::io::Result<()> {
         (**self).send(bytes)
     }
@@ -209,9 +230,9 @@ pub enum LinkError {
     /// No answer within the timeout, after every retry.
     #[error("no answer from the device within {timeout:?} ({attempts} attempts)")]
     Timeout {
-        /// The timeout of one attempt.
+        /// The longest a request may wait ([`Link::timeout`]).
         timeout: Duration,
-        /// Attempts made.
+        /// Times the request was sent.
         attempts: u32,
     },
     /// The device speaks another protocol version.
@@ -292,14 +313,29 @@ pub struct Link<T: Transport> {
     noise: Noise,
     /// The next request's number, counted with [`next_seq`] as the device counts.
     seq: u16,
-    /// How long one attempt waits.
+    /// The longest one request may go unanswered, all its sends together.
     pub timeout: Duration,
-    /// Attempts per request.
-    pub attempts: u32,
+    /// When to send again.
+    timer: RetransmitTimer,
+}
+
+/// Resends at once, per request, on a damaged frame: a few, so that a
+/// device or a line that sends nothing but garbage is resent to at the
+/// timer's pace, not in a busy loop.
+const PROMPT_RESENDS: u32 = 2;
+
+/// What came back for one send of a request.
+enum Reply {
+    /// Its answer.
+    Answer(Response),
+    /// A damaged frame: the request's or the answer's, most likely.
+    Damaged,
+    /// Nothing in time.
+    Silence,
 }
 
 impl<T: Transport> Link<T> {
-    /// A client over `transport` with a 2 s timeout and 3 attempts.
+    /// A client over `transport` with a 5 s timeout.
     pub fn new(transport: T) -> Self {
         Self {
             transport,
@@ -307,8 +343,8 @@ impl<T: Transport> Link<T> {
             inbox: VecDeque::new(),
             noise: Noise::default(),
             seq: 0,
-            timeout: Duration::from_secs(2),
-            attempts: 3,
+            timeout: Duration::from_secs(5),
+            timer: RetransmitTimer::new(),
         }
     }
 
@@ -357,10 +393,17 @@ impl<T: Transport> Link<T> {
     }
 
     /// Sends `request` and waits for its response; a refusal is an error.
-    /// An unanswered request is sent again with the same sequence number: if
-    /// the first copy was lost the device runs the second; if only the answer
-    /// was lost the device refuses the replay (`Sequence`), and the host
-    /// learns that it cannot know the answer.
+    /// An unanswered request is sent again with the same sequence number,
+    /// after the retransmission timeout (estimated from the round trips,
+    /// doubled on each loss) or at once when a damaged frame arrives (at
+    /// most [`PROMPT_RESENDS`] times): if the first copy was lost the device
+    /// runs the second; if only the answer was lost the device sends that
+    /// answer again without running the request twice. A refusal takes the
+    /// request's number as an answer does (but `Sequence` and `NoSession`,
+    /// which the session did not take), so a late copy of it cannot pass
+    /// for the next request's answer. It gives up, with
+    /// [`LinkError::Timeout`] (or [`LinkError::Garbage`] if bad frames
+    /// came), once [`Link::timeout`] has passed since the first send.
     pub fn request(&mut self, request: Request) -> Result<Response, LinkError> {
         let seq = self.seq;
         let mut buf = [0u8; MAX_FRAME];
@@ -374,15 +417,35 @@ impl<T: Transport> Link<T> {
         .map_err(LinkError::Frame)?
         .to_vec();
         self.noise = Noise::default();
-        for _ in 0..self.attempts {
+        let deadline = Instant::now() + self.timeout;
+        let mut sends = 0u32;
+        while sends == 0 || Instant::now() < deadline {
+            let sent = Instant::now();
             self.transport.send(&frame)?;
-            match self.await_reply(seq)? {
-                Some(Response::Error(e)) => return Err(LinkError::Refused(e)),
-                Some(response) => {
-                    self.seq = next_seq(seq);
-                    return Ok(response);
+            sends += 1;
+            let prompt = sends <= PROMPT_RESENDS;
+            let until = (sent + self.timer.timeout()).min(deadline);
+            match self.await_reply(seq, until, prompt)? {
+                Reply::Answer(response) => {
+                    if sends == 1 {
+                        self.timer.measured(sent.elapsed());
+                    }
+                    self.timer.answered();
+                    // The device took the number unless the session could
+                    // not take the request at all.
+                    if !matches!(
+                        response,
+                        Response::Error(ProtocolError::Sequence { .. } | ProtocolError::NoSession)
+                    ) {
+                        self.seq = next_seq(seq);
+                    }
+                    return match response {
+                        Response::Error(e) => Err(LinkError::Refused(e)),
+                        response => Ok(response),
+                    };
                 }
-                None => continue,
+                Reply::Damaged => {}
+                Reply::Silence => self.timer.lost(),
             }
         }
         Err(match self.noise.error {
@@ -393,7 +456,7 @@ impl<T: Transport> Link<T> {
             },
             None => LinkError::Timeout {
                 timeout: self.timeout,
-                attempts: self.attempts,
+                attempts: sends,
             },
         })
     }
@@ -450,24 +513,38 @@ impl<T: Transport> Link<T> {
         Ok(())
     }
 
-    /// The response numbered `seq`, or `None` after the timeout.
-    fn await_reply(&mut self, seq: u16) -> Result<Option<Response>, LinkError> {
-        let deadline = Instant::now() + self.timeout;
+    /// The response numbered `seq` if it comes by `deadline`; with
+    /// `prompt`, a damaged frame (one that arrived here, or the device's
+    /// reply to one) ends the wait at once.
+    fn await_reply(
+        &mut self,
+        seq: u16,
+        deadline: Instant,
+        prompt: bool,
+    ) -> Result<Reply, LinkError> {
+        let mut looked = false;
         loop {
             while let Some(reply) = self.inbox.pop_front() {
                 match reply {
                     // `seq` is never UNKNOWN_SEQ, so this is the answer.
-                    Ok(envelope) if envelope.seq == seq => return Ok(Some(envelope.body)),
-                    // A late answer to an earlier attempt, or noise: skip it.
+                    Ok(envelope) if envelope.seq == seq => return Ok(Reply::Answer(envelope.body)),
+                    Ok(envelope) if envelope.seq == UNKNOWN_SEQ && prompt => {
+                        return Ok(Reply::Damaged)
+                    }
+                    Err(_) if prompt => return Ok(Reply::Damaged),
+                    // A late answer to an earlier send, or noise: skip it.
                     _ => continue,
                 }
             }
-            let now = Instant::now();
-            if now >= deadline {
-                return Ok(None);
+            // At least one look, even past the deadline: a device in this
+            // process answers during the send, which may itself take that long.
+            let remaining = deadline.saturating_duration_since(Instant::now());
+            if remaining.is_zero() && looked {
+                return Ok(Reply::Silence);
             }
+            looked = true;
             let mut buf = [0u8; 512];
-            let n = self.transport.receive(&mut buf, deadline - now)?;
+            let n = self.transport.receive(&mut buf, remaining)?;
             self.noise.first_bytes(&buf[..n]);
             let (inbox, noise) = (&mut self.inbox, &mut self.noise);
             self.decoder.feed::<Response>(&buf[..n], |reply| {

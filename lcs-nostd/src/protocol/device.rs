@@ -1,9 +1,32 @@
 //! The device side of the link: it owns the controller and answers frames.
 //!
 //! The typed layer never panics: every request gets exactly one response, a
-//! refused request changes nothing, and a bad frame is answered with an error
-//! carrying sequence number [`UNKNOWN_SEQ`], which no request carries (see
-//! [`super::seq`]). Every count that a frame can move is checked arithmetic.
+//! refused request changes nothing but the count, and a bad frame is
+//! answered with an error carrying sequence number [`UNKNOWN_SEQ`], which no
+//! request carries (see [`super::seq`]). Every count that a frame can move
+//! is checked arithmetic.
+//!
+//! **Retries are idempotent.** The device keeps the reply to the last
+//! request it took, with that request's number and the CRC-32 of its frame
+//! (which covers the number and the body). When the same request comes
+//! again under the same number (the host resending because the reply was
+//! lost or damaged), the device sends that reply again and does not run the
+//! request twice: a `Step` does not draw again, a `Settle` does not learn
+//! twice, a `SaveRules` does not write again. Only the immediately repeated
+//! number is replayed; any other old or future number, or another request
+//! under the repeated number, is refused as [`ProtocolError::Sequence`].
+//!
+//! A request refused for what it asks (a chunk out of order, invalid
+//! parameters, a store that fails) takes its number like one that ran, and
+//! its refusal is replayed the same way: so every reply's number names one
+//! request, and a late copy of a refusal cannot be taken for the answer to
+//! the request after it. Only a request the session cannot take (no
+//! `Hello` yet, a wrong number, a bad frame) leaves the count as it was.
+//!
+//! What a reply reads, rather than makes, is not kept but read again: a
+//! `SnapshotChunk`'s bytes from the transfer buffer, `Stats` from the
+//! controller (nothing has run since), so the kept reply costs the RAM of a
+//! [`Trace`] and a few bytes.
 //!
 //! ```
 //! use lcs_nostd::protocol::{encode, Decoder, Device, Envelope, Request, Response, MAX_FRAME, PROTOCOL_VERSION};
@@ -38,7 +61,7 @@ use crate::classifier::MAX_CONDITIONS;
 use crate::error::Error;
 use crate::params::Params;
 use crate::robot::{
-    Controller, Hierarchy, Inputs, Node, Plan, NODES, RULES_PER_SYSTEM, WIDEST_BITS,
+    Controller, Hierarchy, Inputs, Node, Plan, Trace, NODES, RULES_PER_SYSTEM, WIDEST_BITS,
 };
 use crate::storage::{NoStorage, Persist};
 use crate::strength::Strength;
@@ -76,6 +99,67 @@ enum Transfer {
     },
 }
 
+/// The reply to the request that ran last, as far as it cannot be read
+/// again: a [`Response`] without the bytes a `Chunk` and a `Stats` carry.
+///
+/// `repr(u8)`: `Nothing` is 0, so a vacant device is all zero bytes.
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[repr(u8)]
+enum Replay {
+    /// No request was taken in this session yet.
+    Nothing,
+    /// [`Response::Done`].
+    Done,
+    /// [`Response::Trace`].
+    Trace(Trace),
+    /// [`Response::Stats`], read again.
+    Stats,
+    /// [`Response::Snapshot`].
+    Snapshot { len: u16, crc: u32, chunks: u16 },
+    /// [`Response::Chunk`], its bytes read again from the buffer.
+    Chunk { index: u16 },
+    /// [`Response::Saved`].
+    Saved,
+    /// [`Response::Loaded`].
+    Loaded { found: bool },
+    /// [`Response::Error`].
+    Refused(ProtocolError),
+}
+
+impl Replay {
+    /// What of `response` to keep (a `Hello` is run again instead).
+    fn of(response: &Response) -> Self {
+        match response {
+            Response::Done => Replay::Done,
+            Response::Trace(trace) => Replay::Trace(*trace),
+            Response::Stats(_) => Replay::Stats,
+            &Response::Snapshot { len, crc, chunks } => Replay::Snapshot { len, crc, chunks },
+            &Response::Chunk { index, .. } => Replay::Chunk { index },
+            Response::Saved => Replay::Saved,
+            &Response::Loaded { found } => Replay::Loaded { found },
+            &Response::Error(error) => Replay::Refused(error),
+            Response::Hello(_) => Replay::Nothing,
+        }
+    }
+}
+
+/// The last request taken: its number, its frame's CRC-32, its reply.
+#[derive(Clone, Copy, Debug)]
+struct Answered {
+    seq: u16,
+    crc: u32,
+    reply: Replay,
+}
+
+impl Answered {
+    /// None yet: all zero bytes.
+    const NONE: Self = Self {
+        seq: 0,
+        crc: 0,
+        reply: Replay::Nothing,
+    };
+}
+
 /// The device: the robot's hierarchy of `N` classifiers per system, by
 /// default the robot's ([`RULES_PER_SYSTEM`]).
 pub struct Device<S: Strength, const N: usize = RULES_PER_SYSTEM> {
@@ -94,6 +178,8 @@ struct Core<S: Strength, const N: usize> {
     seed: u64,
     plan: Plan,
     next_seq: Option<u16>,
+    /// What a resent request gets again.
+    answered: Answered,
     transfer: Transfer,
     /// Learning settles since the last save.
     unsaved: u32,
@@ -139,6 +225,7 @@ impl<S: Strength, const N: usize> DeviceSlot<S, N> {
                     seed: 0,
                     plan: Plan::FROZEN,
                     next_seq: None,
+                    answered: Answered::NONE,
                     transfer: Transfer::Idle,
                     unsaved: 0,
                     buffer: [0; SNAPSHOT_BYTES],
@@ -165,6 +252,7 @@ impl<S: Strength, const N: usize> DeviceSlot<S, N> {
         // What `rebuild` leaves alone: the session, and what is unsaved.
         core.unsaved = 0;
         core.next_seq = None;
+        core.answered = Answered::NONE;
         core.build = Some(build);
         *decoder = Decoder::new();
         Ok(&mut self.device)
@@ -196,6 +284,7 @@ impl<S: Strength, const N: usize> core::fmt::Debug for Device<S, N> {
             .field("inputs", &core.inputs)
             .field("plan", &core.plan)
             .field("next_seq", &core.next_seq)
+            .field("answered", &core.answered)
             .field("transfer", &core.transfer)
             .field("unsaved", &core.unsaved)
             .finish_non_exhaustive()
@@ -243,7 +332,7 @@ impl<S: Strength, const N: usize> Device<S, N> {
         mut observe: impl FnMut(&Envelope<Response>),
     ) {
         let core = &mut self.core;
-        self.decoder.feed::<Request>(input, |frame| {
+        self.decoder.feed_with_crc::<Request>(input, |frame| {
             let reply = core.answer(frame, store);
             observe(&reply);
             let mut buf = [0u8; MAX_FRAME];
@@ -300,17 +389,19 @@ impl<S: Strength, const N: usize> Device<S, N> {
 }
 
 impl<S: Strength, const N: usize> Core<S, N> {
+    /// The reply to one frame: the request in it and its CRC-32, or why
+    /// it made none.
     fn answer(
         &mut self,
-        frame: Result<Envelope<Request>, FrameError>,
+        frame: Result<(Envelope<Request>, u32), FrameError>,
         store: &mut dyn Persist,
     ) -> Envelope<Response> {
         let refuse = |seq, e| Envelope {
             seq,
             body: Response::Error(e),
         };
-        let request = match frame {
-            Ok(request) => request,
+        let (request, crc) = match frame {
+            Ok(frame) => frame,
             Err(e) => return refuse(UNKNOWN_SEQ, ProtocolError::Frame(e)),
         };
         let seq = request.seq;
@@ -328,7 +419,9 @@ impl<S: Strength, const N: usize> Core<S, N> {
                     },
                 );
             }
+            // A resent Hello runs again: it reopens the same session.
             self.next_seq = Some(next_seq(seq));
+            self.answered = Answered::NONE;
             self.transfer = Transfer::Idle;
             return Envelope {
                 seq,
@@ -338,18 +431,48 @@ impl<S: Strength, const N: usize> Core<S, N> {
         match self.next_seq {
             None => return refuse(seq, ProtocolError::NoSession),
             Some(expected) if expected != seq => {
-                return refuse(seq, ProtocolError::Sequence { expected })
+                let body = self
+                    .replay(seq, crc)
+                    .unwrap_or(Response::Error(ProtocolError::Sequence { expected }));
+                return Envelope { seq, body };
             }
             Some(_) => {}
         }
-        let body = match self.handle(request.body, store) {
-            Ok(body) => {
-                self.next_seq = Some(next_seq(seq));
-                body
-            }
-            Err(e) => Response::Error(e),
+        let body = self
+            .handle(request.body, store)
+            .unwrap_or_else(Response::Error);
+        self.next_seq = Some(next_seq(seq));
+        self.answered = Answered {
+            seq,
+            crc,
+            reply: Replay::of(&body),
         };
         Envelope { seq, body }
+    }
+
+    /// The reply again, if the request numbered `seq` whose frame has
+    /// CRC-32 `crc` is the one taken last.
+    fn replay(&self, seq: u16, crc: u32) -> Option<Response> {
+        let Answered {
+            seq: last,
+            crc: ran,
+            reply,
+        } = self.answered;
+        if last != seq || ran != crc {
+            return None;
+        }
+        Some(match reply {
+            Replay::Nothing => return None,
+            Replay::Done => Response::Done,
+            Replay::Trace(trace) => Response::Trace(trace),
+            Replay::Stats => Response::Stats(self.robot.stats()),
+            Replay::Snapshot { len, crc, chunks } => Response::Snapshot { len, crc, chunks },
+            // The buffer holds the download until another request ends it.
+            Replay::Chunk { index } => self.snapshot_chunk(index).unwrap_or_else(Response::Error),
+            Replay::Saved => Response::Saved,
+            Replay::Loaded { found } => Response::Loaded { found },
+            Replay::Refused(error) => Response::Error(error),
+        })
     }
 
     fn info(&self) -> DeviceInfo {
@@ -696,6 +819,129 @@ mod tests {
         assert_eq!(ask(&mut d, 1, Request::EndEpisode).body, Response::Done);
     }
 
+    /// A percept for the replay tests.
+    fn percept(object: u8) -> Request {
+        Request::Step(Percept {
+            object: Direction::wrapping(object),
+            lair: Direction::W,
+            obstacles: 0x24,
+            emergency: object.is_multiple_of(3),
+            lost: false,
+        })
+    }
+
+    /// Every node learning, from request 1 on.
+    fn learning() -> Small {
+        let mut d = session();
+        let plan = Request::SetPlan(Plan::learning(&Node::ALL));
+        assert_eq!(ask(&mut d, 1, plan).body, Response::Done);
+        d
+    }
+
+    #[test]
+    fn the_immediately_repeated_request_gets_its_reply_again_without_running_again() {
+        let mut d = learning();
+        let first = ask(&mut d, 2, percept(3));
+        assert!(matches!(first.body, Response::Trace(_)), "{first:?}");
+        assert_eq!(ask(&mut d, 2, percept(3)), first);
+        assert_eq!(ask(&mut d, 2, percept(3)), first);
+        let Response::Stats(stats) = ask(&mut d, 3, Request::Stats).body else {
+            panic!("no stats")
+        };
+        assert!(stats.iter().all(|s| s.steps == 1), "{stats:?}");
+        // Read again, the same counters.
+        assert_eq!(ask(&mut d, 3, Request::Stats).body, Response::Stats(stats));
+        // A download's chunk comes again from the buffer.
+        let begin = Request::SnapshotBegin { node: 0 };
+        assert!(matches!(
+            ask(&mut d, 4, begin).body,
+            Response::Snapshot { .. }
+        ));
+        let chunk = ask(&mut d, 5, Request::SnapshotChunk { index: 0 });
+        assert!(matches!(chunk.body, Response::Chunk { index: 0, .. }));
+        assert_eq!(ask(&mut d, 5, Request::SnapshotChunk { index: 0 }), chunk);
+        // And the count goes on from there.
+        assert_eq!(ask(&mut d, 6, Request::EndEpisode).body, Response::Done);
+    }
+
+    #[test]
+    fn any_other_old_or_future_number_is_refused_as_sequence() {
+        let mut d = learning();
+        assert!(matches!(
+            ask(&mut d, 2, percept(1)).body,
+            Response::Trace(_)
+        ));
+        assert_eq!(ask(&mut d, 3, Request::EndEpisode).body, Response::Done);
+        let refused = Response::Error(ProtocolError::Sequence { expected: 4 });
+        for seq in [0, 1, 2, 5, 100, 65_534] {
+            assert_eq!(ask(&mut d, seq, Request::EndEpisode).body, refused, "{seq}");
+        }
+        // The refusals took nothing: 3 is still the last, 4 the next.
+        assert_eq!(ask(&mut d, 3, Request::EndEpisode).body, Response::Done);
+        assert_eq!(ask(&mut d, 4, Request::EndEpisode).body, Response::Done);
+    }
+
+    #[test]
+    fn another_request_under_the_repeated_number_is_refused() {
+        let mut d = learning();
+        assert!(matches!(
+            ask(&mut d, 2, percept(1)).body,
+            Response::Trace(_)
+        ));
+        let refused = Response::Error(ProtocolError::Sequence { expected: 3 });
+        assert_eq!(ask(&mut d, 2, percept(2)).body, refused);
+        assert_eq!(ask(&mut d, 2, Request::EndEpisode).body, refused);
+        // Neither ran: the step that did is still the one replayed.
+        assert!(matches!(
+            ask(&mut d, 2, percept(1)).body,
+            Response::Trace(_)
+        ));
+        let Response::Stats(stats) = ask(&mut d, 3, Request::Stats).body else {
+            panic!("no stats")
+        };
+        assert!(stats.iter().all(|s| s.steps == 1), "{stats:?}");
+    }
+
+    #[test]
+    fn a_refused_request_takes_its_number_and_its_refusal_is_replayed() {
+        let mut d = session();
+        let bad = Request::SnapshotChunk { index: 0 };
+        let refused = Response::Error(ProtocolError::Transfer);
+        assert_eq!(ask(&mut d, 1, bad.clone()).body, refused);
+        assert_eq!(ask(&mut d, 1, bad).body, refused);
+        let sequence = Response::Error(ProtocolError::Sequence { expected: 2 });
+        assert_eq!(ask(&mut d, 1, Request::EndEpisode).body, sequence);
+        assert_eq!(ask(&mut d, 2, Request::EndEpisode).body, Response::Done);
+    }
+
+    #[test]
+    fn steps_and_settles_sent_twice_learn_once() {
+        let (mut twice, mut once) = (learning(), learning());
+        let mut seq = 2;
+        for cycle in 0..200u8 {
+            let step = ask(&mut once, seq, percept(cycle));
+            assert_eq!(ask(&mut twice, seq, percept(cycle)), step);
+            assert_eq!(ask(&mut twice, seq, percept(cycle)), step, "cycle {cycle}");
+            let settle = Request::Settle {
+                rewards: [if cycle.is_multiple_of(4) {
+                    -100.0
+                } else {
+                    100.0
+                }; NODES],
+            };
+            assert_eq!(ask(&mut once, seq + 1, settle.clone()).body, Response::Done);
+            assert_eq!(
+                ask(&mut twice, seq + 1, settle.clone()).body,
+                Response::Done
+            );
+            assert_eq!(ask(&mut twice, seq + 1, settle).body, Response::Done);
+            seq += 2;
+        }
+        assert_eq!(twice.controller().rules(), once.controller().rules());
+        assert_eq!(twice.controller().stats(), once.controller().stats());
+        assert_eq!(twice.unsaved(), 200);
+    }
+
     #[test]
     fn empty_restore_chunks_are_refused_without_moving_the_count() {
         let mut d = session();
@@ -709,22 +955,22 @@ mod tests {
             index,
             data: heapless::Vec::new(),
         };
-        for index in [0, 1, u16::MAX] {
+        for (seq, index) in [(2, 0), (3, 1), (4, u16::MAX)] {
             let refused = Response::Error(ProtocolError::EmptyChunk);
-            assert_eq!(ask(&mut d, 2, empty(index)).body, refused);
+            assert_eq!(ask(&mut d, seq, empty(index)).body, refused);
         }
         let chunk = Request::RestoreChunk {
             index: 0,
             data: heapless::Vec::from_slice(&[1, 2]).unwrap(),
         };
-        assert_eq!(ask(&mut d, 2, chunk).body, Response::Done);
+        assert_eq!(ask(&mut d, 5, chunk).body, Response::Done);
         // Past the announced length.
         let long = Request::RestoreChunk {
             index: 1,
             data: heapless::Vec::from_slice(&[3, 4, 5]).unwrap(),
         };
         let refused = Response::Error(ProtocolError::Transfer);
-        assert_eq!(ask(&mut d, 3, long).body, refused);
+        assert_eq!(ask(&mut d, 6, long).body, refused);
     }
 
     #[test]

@@ -109,8 +109,8 @@ pub fn encode<'b, T: Serialize>(
 }
 
 /// Opens a COBS-decoded frame: the envelope, then the CRC-32 of its bytes,
-/// then nothing.
-fn open<T: DeserializeOwned>(content: &[u8]) -> Result<Envelope<T>, FrameError> {
+/// then nothing; the envelope and that CRC-32.
+fn open<T: DeserializeOwned>(content: &[u8]) -> Result<(Envelope<T>, u32), FrameError> {
     let malformed = |_| FrameError::Malformed;
     let (envelope, rest) = postcard::take_from_bytes::<Envelope<T>>(content).map_err(malformed)?;
     let (crc, trailing) = postcard::take_from_bytes::<u32>(rest).map_err(malformed)?;
@@ -120,7 +120,7 @@ fn open<T: DeserializeOwned>(content: &[u8]) -> Result<Envelope<T>, FrameError> 
     if crc32(&content[..content.len() - rest.len()]) != crc {
         return Err(FrameError::Checksum);
     }
-    Ok(envelope)
+    Ok((envelope, crc))
 }
 
 /// Collects bytes into frames and decodes them.
@@ -160,8 +160,20 @@ impl Decoder {
     /// Feeds `input`; calls `frame` once per complete frame, in order.
     pub fn feed<T: DeserializeOwned>(
         &mut self,
-        mut input: &[u8],
+        input: &[u8],
         mut frame: impl FnMut(Result<Envelope<T>, FrameError>),
+    ) {
+        self.feed_with_crc(input, |result| frame(result.map(|(envelope, _)| envelope)));
+    }
+
+    /// [`Decoder::feed`] with each frame's CRC-32, that of its envelope's
+    /// bytes (sequence number and body): two frames of the same number
+    /// carry the same message exactly when it is the same, but for a
+    /// collision of 1 in 2^32, and the frame brings it for free.
+    pub fn feed_with_crc<T: DeserializeOwned>(
+        &mut self,
+        mut input: &[u8],
+        mut frame: impl FnMut(Result<(Envelope<T>, u32), FrameError>),
     ) {
         while !input.is_empty() {
             let delimiter = input.iter().position(|&b| b == 0);
@@ -248,6 +260,19 @@ mod tests {
                 "bit {bit}: {out:?}"
             );
         }
+    }
+
+    #[test]
+    fn a_frame_comes_with_the_crc_it_carries() {
+        let bytes = frame_of(4, 99);
+        let mut got = std::vec::Vec::new();
+        Decoder::new().feed_with_crc::<u32>(&bytes, |r| got.push(r));
+        let envelope = Envelope {
+            seq: 4,
+            body: 99u32,
+        };
+        let crc = crate::protocol::crc32(&postcard::to_allocvec(&envelope).unwrap());
+        assert_eq!(got, [Ok((envelope, crc))]);
     }
 
     #[test]

@@ -14,8 +14,14 @@ use serde::{Deserialize, Serialize};
 /// so that requests and responses, passed by value through the device's
 /// layers, fit a Cortex-M0's stack. Version 7: [`Request::SaveRules`] and
 /// [`Request::LoadRules`] keep the rules in the device's flash, refused with
-/// [`ProtocolError::Storage`].
-pub const PROTOCOL_VERSION: u16 = 7;
+/// [`ProtocolError::Storage`]. Version 8: a request resent under the number
+/// of the last one taken gets that reply again without running again (an
+/// idempotent retry, see [`super::device`]); only another request or
+/// another old number is refused as [`ProtocolError::Sequence`]; a request
+/// refused for what it asks takes its number, as one that ran. Rules saved
+/// by version 7 are refused as
+/// [`StoreError::Version`](crate::storage::StoreError::Version).
+pub const PROTOCOL_VERSION: u16 = 8;
 
 /// Snapshot bytes per chunk.
 pub const CHUNK: usize = 64;
@@ -133,7 +139,9 @@ pub enum Response {
         /// The bytes.
         data: heapless::Vec<u8, CHUNK>,
     },
-    /// The request was refused; the device's state is unchanged.
+    /// The request was refused; the device's state is unchanged, but for
+    /// the count when the session took the request (every refusal but
+    /// `Frame`, `Version`, `NoSession` and `Sequence`).
     Error(ProtocolError),
     /// The rules are in the device's flash.
     Saved,
@@ -174,7 +182,9 @@ pub enum ProtocolError {
     },
     /// No `Hello` yet.
     NoSession,
-    /// A sequence number other than the next one (a replay or a gap).
+    /// A sequence number other than the next one that is not the last
+    /// request resent (an older number, a gap, or another request under
+    /// the last number).
     Sequence {
         /// The number the device expected.
         expected: u16,
