@@ -508,3 +508,51 @@ fn a_training_over_a_lossy_uart_learns_what_it_learns_over_a_clean_one() {
         }
     }
 }
+
+/// Random bytes (zeros among them, so some make frames), then a `Hello`:
+/// the handshake succeeds and the session works, on `machine`.
+fn garbage_then_handshake(elf: &std::path::Path, machine: &str) {
+    let qemu =
+        host_sim::link::qemu::Qemu::start_on(elf, machine, None).unwrap_or_else(|e| panic!("{e}"));
+    let mut link = Link::new(qemu);
+    let mut rng = Xoshiro128::from_u64(29);
+    for _ in 0..8 {
+        let len = 1 + rng.below(500) as usize;
+        let garbage: Vec<u8> = (0..len).map(|_| rng.next_word() as u8).collect();
+        link.transport().send(&garbage).unwrap();
+    }
+    let info = link.hello().unwrap_or_else(|e| panic!("{machine}: {e}"));
+    assert_eq!(info.version, PROTOCOL_VERSION);
+    link.request(Request::Reset { seed: 2 }).unwrap();
+    link.request(Request::SetPlan(Plan::learning(&Node::ALL)))
+        .unwrap();
+    let mut next = percepts(8);
+    for _ in 0..50 {
+        let p = next();
+        let t = trace_of(link.request(Request::Step(p)).unwrap());
+        let rewards = rewards_of(&t, &p);
+        assert_eq!(
+            link.request(Request::Settle { rewards }).unwrap(),
+            Response::Done
+        );
+    }
+    match link.request(Request::Stats).unwrap() {
+        Response::Stats(stats) => assert!(stats.iter().all(|s| s.steps == 50), "{stats:?}"),
+        other => panic!("{other:?}"),
+    }
+}
+
+#[test]
+#[ignore = "needs QEMU and the firmware: scripts/test-all runs it"]
+fn garbage_then_a_handshake_opens_a_working_session_on_the_cortex_m4f() {
+    garbage_then_handshake(
+        &firmware_elf("i16f16"),
+        host_sim::link::qemu::DEFAULT_MACHINE,
+    );
+}
+
+#[test]
+#[ignore = "needs QEMU and the firmware: scripts/test-all runs it"]
+fn garbage_then_a_handshake_opens_a_working_session_on_the_cortex_m0() {
+    garbage_then_handshake(&microbit_firmware_elf(), MICROBIT);
+}
