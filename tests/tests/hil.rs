@@ -537,7 +537,9 @@ fn garbage_then_handshake(elf: &std::path::Path, machine: &str) {
         );
     }
     match link.request(Request::Stats).unwrap() {
-        Response::Stats(stats) => assert!(stats.iter().all(|s| s.steps == 50), "{stats:?}"),
+        Response::Stats { nodes: stats, .. } => {
+            assert!(stats.iter().all(|s| s.steps == 50), "{stats:?}")
+        }
         other => panic!("{other:?}"),
     }
 }

@@ -421,7 +421,9 @@ fn a_training_past_the_sequence_wrap_survives_faults_at_the_wrap() {
     assert_eq!(wire.corrupted, [65_533, 65_534, 0, 1]);
     // Every cycle ran once on every node: no retry lost or repeated one.
     match link.request(Request::Stats).unwrap() {
-        Response::Stats(stats) => assert!(stats.iter().all(|s| s.steps == cycles), "{stats:?}"),
+        Response::Stats { nodes: stats, .. } => {
+            assert!(stats.iter().all(|s| s.steps == cycles), "{stats:?}")
+        }
         other => panic!("{other:?}"),
     }
 }

@@ -70,7 +70,7 @@ impl<S: Strength, const N: usize, P: Persist> InProcess<S, N, P> {
     /// Wraps `device` keeping its rules in `store` and, as the link
     /// firmware does, saving after the bytes that bring its learning
     /// settles since the last save to `autosave` ([`Device::autosave`]; 0:
-    /// never; a failed save is not reported).
+    /// never; a failed save is tried again soon and counted in `Stats`).
     pub fn with_store(device: Device<S, N>, store: P, autosave: u32) -> Self {
         Self {
             device,

@@ -209,7 +209,7 @@ impl<S: Strength, T: Transport> Trainee<S> for Remote<S, T> {
 
     fn stats(&mut self) -> Result<[Stats; NODES], TrainError> {
         match self.link.request(Request::Stats)? {
-            Response::Stats(stats) => Ok(stats),
+            Response::Stats { nodes, .. } => Ok(nodes),
             other => Err(LinkError::Unexpected(Box::new(other)).into()),
         }
     }

@@ -79,6 +79,11 @@ const MAX_CLASSIFIER_BYTES: usize =
 /// capacities refuses a download or upload beyond it (`TooLarge`).
 pub const SNAPSHOT_BYTES: usize = 4 + 3 + RULES_PER_SYSTEM * MAX_CLASSIFIER_BYTES;
 
+/// A failed autosave is tried again after this share of its period: soon,
+/// since the rules learned since the last good save are at stake, but not
+/// at once, since a flash that fails may take its time again.
+pub const AUTOSAVE_RETRY_SHARE: u32 = 20;
+
 /// A transfer in progress.
 ///
 /// `repr(u8)`: the tag is a byte and `Idle` is 0, so a vacant device is all
@@ -132,7 +137,7 @@ impl Replay {
         match response {
             Response::Done => Replay::Done,
             Response::Trace(trace) => Replay::Trace(*trace),
-            Response::Stats(_) => Replay::Stats,
+            Response::Stats { .. } => Replay::Stats,
             &Response::Snapshot { len, crc, chunks } => Replay::Snapshot { len, crc, chunks },
             &Response::Chunk { index, .. } => Replay::Chunk { index },
             Response::Saved => Replay::Saved,
@@ -181,8 +186,14 @@ struct Core<S: Strength, const N: usize> {
     /// What a resent request gets again.
     answered: Answered,
     transfer: Transfer,
-    /// Learning settles since the last save.
+    /// Learning settles since the last save that succeeded.
     unsaved: u32,
+    /// The `unsaved` count at which an autosave that failed is tried
+    /// again; 0 when none failed since the last save.
+    retry_at: u32,
+    /// Saves that failed since boot, requested or automatic: reported
+    /// with `Stats`, so the host learns of an autosave that failed.
+    failed_saves: u32,
     /// One node's rule base: a download, an upload, a save or a load.
     buffer: [u8; SNAPSHOT_BYTES],
     /// `None` only while vacant ([`DeviceSlot`]), so that it is all zero bytes.
@@ -228,6 +239,8 @@ impl<S: Strength, const N: usize> DeviceSlot<S, N> {
                     answered: Answered::NONE,
                     transfer: Transfer::Idle,
                     unsaved: 0,
+                    retry_at: 0,
+                    failed_saves: 0,
                     buffer: [0; SNAPSHOT_BYTES],
                     build: None,
                 },
@@ -251,6 +264,8 @@ impl<S: Strength, const N: usize> DeviceSlot<S, N> {
         core.rebuild(params, seed, Inputs::Needed)?;
         // What `rebuild` leaves alone: the session, and what is unsaved.
         core.unsaved = 0;
+        core.retry_at = 0;
+        core.failed_saves = 0;
         core.next_seq = None;
         core.answered = Answered::NONE;
         core.build = Some(build);
@@ -287,6 +302,7 @@ impl<S: Strength, const N: usize> core::fmt::Debug for Device<S, N> {
             .field("answered", &core.answered)
             .field("transfer", &core.transfer)
             .field("unsaved", &core.unsaved)
+            .field("failed_saves", &core.failed_saves)
             .finish_non_exhaustive()
     }
 }
@@ -311,7 +327,7 @@ impl<S: Strength, const N: usize> Device<S, N> {
         &self.core.robot
     }
 
-    /// Learning settles since the last save (or its attempt).
+    /// Learning settles since the last save that succeeded.
     pub fn unsaved(&self) -> u32 {
         self.core.unsaved
     }
@@ -376,15 +392,26 @@ impl<S: Strength, const N: usize> Device<S, N> {
     }
 
     /// Saves to `store` when at least `period` learning settles happened
-    /// since the last save (`period` 0: never), and says how it went;
-    /// `None` when it was not time. A failed save waits for another
-    /// `period` settles.
+    /// since the last save that succeeded (`period` 0: never), and says how
+    /// it went; `None` when it was not time. A failed save is tried again
+    /// after a twentieth of `period` more settles ([`AUTOSAVE_RETRY_SHARE`]),
+    /// not a whole period, and counted in the `failed_saves` of
+    /// [`Response::Stats`].
     pub fn autosave(
         &mut self,
         period: u32,
         store: &mut dyn Persist,
     ) -> Option<Result<(), ProtocolError>> {
-        (period > 0 && self.core.unsaved >= period).then(|| self.save_rules(store))
+        let core = &mut self.core;
+        if period == 0 || core.unsaved < period.max(core.retry_at) {
+            return None;
+        }
+        let saved = core.save_rules(store);
+        if saved.is_err() {
+            let retry = (period / AUTOSAVE_RETRY_SHARE).max(1);
+            core.retry_at = core.unsaved.saturating_add(retry);
+        }
+        Some(saved)
     }
 }
 
@@ -465,7 +492,7 @@ impl<S: Strength, const N: usize> Core<S, N> {
             Replay::Nothing => return None,
             Replay::Done => Response::Done,
             Replay::Trace(trace) => Response::Trace(trace),
-            Replay::Stats => Response::Stats(self.robot.stats()),
+            Replay::Stats => self.stats(),
             Replay::Snapshot { len, crc, chunks } => Response::Snapshot { len, crc, chunks },
             // The buffer holds the download until another request ends it.
             Replay::Chunk { index } => self.snapshot_chunk(index).unwrap_or_else(Response::Error),
@@ -473,6 +500,13 @@ impl<S: Strength, const N: usize> Core<S, N> {
             Replay::Loaded { found } => Response::Loaded { found },
             Replay::Refused(error) => Response::Error(error),
         })
+    }
+
+    fn stats(&self) -> Response {
+        Response::Stats {
+            nodes: self.robot.stats(),
+            failed_saves: self.failed_saves,
+        }
     }
 
     fn info(&self) -> DeviceInfo {
@@ -551,7 +585,7 @@ impl<S: Strength, const N: usize> Core<S, N> {
                 self.robot.end_episode();
                 Response::Done
             }
-            Request::Stats => Response::Stats(self.robot.stats()),
+            Request::Stats => self.stats(),
             Request::SnapshotBegin { node } => self.snapshot_begin(node)?,
             Request::SnapshotChunk { index } => self.snapshot_chunk(index)?,
             Request::RestoreBegin { node, len, crc } => self.restore_begin(node, len, crc)?,
@@ -568,12 +602,18 @@ impl<S: Strength, const N: usize> Core<S, N> {
     }
 
     fn save_rules(&mut self, store: &mut dyn Persist) -> Result<(), ProtocolError> {
-        self.unsaved = 0;
         self.transfer = Transfer::Idle;
         let rules = StoredRules::new(&mut self.robot, self.seed);
-        store
-            .save(&rules, &mut self.buffer)
-            .map_err(ProtocolError::Storage)
+        let saved = store.save(&rules, &mut self.buffer);
+        match saved {
+            Ok(()) => {
+                self.unsaved = 0;
+                self.retry_at = 0;
+            }
+            // What is unsaved stays unsaved, to be tried again.
+            Err(_) => self.failed_saves = self.failed_saves.saturating_add(1),
+        }
+        saved.map_err(ProtocolError::Storage)
     }
 
     fn load_rules(&mut self, store: &mut dyn Persist) -> Result<bool, ProtocolError> {
@@ -586,6 +626,7 @@ impl<S: Strength, const N: usize> Core<S, N> {
                 if let (true, Some(inputs)) = (found, inputs) {
                     self.inputs = inputs;
                     self.unsaved = 0;
+                    self.retry_at = 0;
                 }
                 Ok(found)
             }
@@ -736,6 +777,7 @@ fn node_of(index: u8) -> Result<Node, ProtocolError> {
 mod tests {
     use super::*;
     use crate::robot::{Direction, Percept};
+    use crate::storage::StoreError;
     use crate::I16F16;
     use serde::Serialize;
 
@@ -845,12 +887,14 @@ mod tests {
         assert!(matches!(first.body, Response::Trace(_)), "{first:?}");
         assert_eq!(ask(&mut d, 2, percept(3)), first);
         assert_eq!(ask(&mut d, 2, percept(3)), first);
-        let Response::Stats(stats) = ask(&mut d, 3, Request::Stats).body else {
+        let Response::Stats { nodes: stats, .. } = ask(&mut d, 3, Request::Stats).body else {
             panic!("no stats")
         };
         assert!(stats.iter().all(|s| s.steps == 1), "{stats:?}");
         // Read again, the same counters.
-        assert_eq!(ask(&mut d, 3, Request::Stats).body, Response::Stats(stats));
+        assert!(
+            matches!(ask(&mut d, 3, Request::Stats).body, Response::Stats { nodes, .. } if nodes == stats)
+        );
         // A download's chunk comes again from the buffer.
         let begin = Request::SnapshotBegin { node: 0 };
         assert!(matches!(
@@ -896,7 +940,7 @@ mod tests {
             ask(&mut d, 2, percept(1)).body,
             Response::Trace(_)
         ));
-        let Response::Stats(stats) = ask(&mut d, 3, Request::Stats).body else {
+        let Response::Stats { nodes: stats, .. } = ask(&mut d, 3, Request::Stats).body else {
             panic!("no stats")
         };
         assert!(stats.iter().all(|s| s.steps == 1), "{stats:?}");
@@ -940,6 +984,75 @@ mod tests {
         assert_eq!(twice.controller().rules(), once.controller().rules());
         assert_eq!(twice.controller().stats(), once.controller().stats());
         assert_eq!(twice.unsaved(), 200);
+    }
+
+    /// A store whose first `failing` saves fail with a flash error.
+    struct Flaky {
+        failing: u32,
+        tried: u32,
+    }
+
+    impl Persist for Flaky {
+        fn save(
+            &mut self,
+            _: &dyn crate::storage::NodeRules,
+            _: &mut [u8],
+        ) -> Result<(), StoreError> {
+            self.tried += 1;
+            if self.tried <= self.failing {
+                Err(StoreError::Flash)
+            } else {
+                Ok(())
+            }
+        }
+
+        fn load(
+            &mut self,
+            _: &mut dyn crate::storage::NodeRules,
+            _: &mut [u8],
+        ) -> Result<bool, StoreError> {
+            Ok(false)
+        }
+    }
+
+    #[test]
+    fn a_failed_autosave_is_tried_again_soon() {
+        let mut d = learning();
+        let mut store = Flaky {
+            failing: 2,
+            tried: 0,
+        };
+        // (settles so far, saved) at every autosave, called after each
+        // request as the link firmware does.
+        let mut tries = std::vec::Vec::new();
+        let mut seq = 2;
+        for settles in 1..=150u8 {
+            assert!(matches!(
+                ask(&mut d, seq, percept(settles)).body,
+                Response::Trace(_)
+            ));
+            let settle = Request::Settle {
+                rewards: [100.0; NODES],
+            };
+            assert_eq!(ask(&mut d, seq + 1, settle).body, Response::Done);
+            if let Some(saved) = d.autosave(100, &mut store) {
+                tries.push((settles, saved.is_ok()));
+            }
+            seq += 2;
+        }
+        assert_eq!(tries, [(100, false), (105, false), (110, true)]);
+        assert_eq!(d.unsaved(), 40);
+        let stats = ask(&mut d, seq, Request::Stats).body;
+        assert!(
+            matches!(
+                stats,
+                Response::Stats {
+                    failed_saves: 2,
+                    ..
+                }
+            ),
+            "{stats:?}"
+        );
     }
 
     #[test]

@@ -21,6 +21,7 @@ use serde::{Deserialize, Serialize};
 /// refused for what it asks takes its number, as one that ran. Rules saved
 /// by version 7 are refused as
 /// [`StoreError::Version`](crate::storage::StoreError::Version).
+/// [`Response::Stats`] also counts the saves that failed.
 pub const PROTOCOL_VERSION: u16 = 8;
 
 /// Snapshot bytes per chunk.
@@ -121,8 +122,15 @@ pub enum Response {
     Done,
     /// The cycle's decisions.
     Trace(Trace),
-    /// Per-node counters.
-    Stats([Stats; NODES]),
+    /// Per-node counters, and the device's own.
+    Stats {
+        /// Per node, in `Node` order.
+        nodes: [Stats; NODES],
+        /// Saves of the rules that failed since boot, requested or made by
+        /// the device itself every so many learning settles (an autosave's
+        /// failure has no other way to the host).
+        failed_saves: u32,
+    },
     /// A snapshot is ready: `len` bytes in `chunks` chunks, CRC-32 `crc`.
     Snapshot {
         /// Total bytes.

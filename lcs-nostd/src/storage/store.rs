@@ -37,8 +37,17 @@ fn item() -> Aligned<ITEM_BYTES> {
 struct Known {
     /// Slot of the newest intact copy.
     newest: Option<u8>,
-    /// The highest generation seen, intact or not.
+    /// The newest generation seen (in [`newer`]'s order), intact or not.
     highest: u32,
+}
+
+/// Whether generation `a` is newer than `b` in serial-number arithmetic
+/// (RFC 1982): a save's generation is one above the newest, wrapping from
+/// `u32::MAX` to 0, and the two slots' generations are never 2^31 apart,
+/// so the newer copy stays newer across the wrap.
+fn newer(a: u32, b: u32) -> bool {
+    let ahead = a.wrapping_sub(b);
+    ahead != 0 && ahead < 1 << 31
 }
 
 /// One part as it is written: the copy's generation, then its bytes.
@@ -95,7 +104,8 @@ impl<'a> Value<'a> for Commit {
 /// **Save.** [`Persist::save`] writes the slot that does *not* hold the
 /// newest intact copy: each node's parts in turn (serialised into the
 /// lent buffer, its CRC taken there), then the commit, with a generation
-/// one above the highest seen. Until the commit is written whole the
+/// one above the newest seen (wrapping from `u32::MAX` to 0: generations
+/// compare as serial numbers, so saves go on past the wrap). Until the commit is written whole the
 /// slot's commit names an older generation than its parts (or its parts
 /// are missing), so it is not intact, and the other slot still is. The map
 /// keeps every key's newest value across page erases (it copies live items
@@ -292,15 +302,15 @@ impl<F: NorFlash> RuleStore<F> {
         for (slot, commit) in SLOTS.into_iter().zip(&mut found) {
             *commit = self.fetch_commit(slot)?;
         }
-        let highest = found
-            .iter()
-            .flatten()
-            .map(Found::generation)
-            .max()
-            .unwrap_or(0);
+        let generations = found.map(|commit| commit.map(|f| f.generation()));
+        let second_newer = match generations {
+            [Some(first), Some(second)] => newer(second, first),
+            [first, second] => first.is_none() && second.is_some(),
+        };
+        let highest = generations[usize::from(second_newer)].unwrap_or(0);
         // Newest first.
         let mut order = [(SLOTS[0], found[0]), (SLOTS[1], found[1])];
-        if order[1].1.map(|f| f.generation()) > order[0].1.map(|f| f.generation()) {
+        if second_newer {
             order.swap(0, 1);
         }
         for (slot, found) in order {

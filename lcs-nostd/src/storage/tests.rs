@@ -106,6 +106,50 @@ fn after_saves(count: u64) -> Small {
     store.into_flash()
 }
 
+/// Writes `rules`' parts into `slot` by hand, of `generation`, and returns
+/// their commit for protocol version `protocol`, not yet written.
+fn put_parts(s: &mut Store, slot: u8, generation: u32, rules: &Blobs) -> impl Fn(u16) -> Commit {
+    let mut nodes = [NodeRecord::default(); NODES];
+    for (k, record) in nodes.iter_mut().enumerate() {
+        let bytes = &rules.nodes[k];
+        *record = NodeRecord {
+            len: bytes.len() as u16,
+            crc: crate::protocol::crc32(bytes),
+        };
+        for (index, chunk) in bytes.chunks(PART_BYTES).enumerate() {
+            let mut part = generation.to_le_bytes().to_vec();
+            part.extend_from_slice(chunk);
+            s.put_raw(part_key(slot, k, index), &part).unwrap();
+        }
+    }
+    let layout = rules.layout();
+    move |protocol| Commit {
+        generation,
+        protocol,
+        layout,
+        nodes,
+    }
+}
+
+#[test]
+fn saves_go_on_past_generation_u32_max() {
+    let mut s = store(Small::new());
+    // A copy of the last generation before the wrap, as 2^32 saves leave it.
+    let commit = put_parts(&mut s, 0, u32::MAX, &blobs(1));
+    let commit = commit(crate::protocol::PROTOCOL_VERSION).encode();
+    s.put_raw(commit_key(0), &commit).unwrap();
+    assert_eq!(load(&mut s), Ok(Some(blobs(1).nodes)));
+    // Generations 0, 1, 2 follow it, each the newest in turn, and a reboot
+    // finds each.
+    for i in 2..5 {
+        save(&mut s, &blobs(i)).unwrap();
+        assert_eq!(load(&mut s), Ok(Some(blobs(i).nodes)), "copy {i}");
+        let mut rebooted = store(s.into_flash());
+        assert_eq!(load(&mut rebooted), Ok(Some(blobs(i).nodes)), "copy {i}");
+        s = rebooted;
+    }
+}
+
 /// Cuts the power at every step (word written, page erased) of the save of
 /// copy `saved` over `base`, `how`; after each cut, a reboot must load the
 /// previous copy or the new one, byte for byte, and a further save must
@@ -352,25 +396,7 @@ fn copies_of_another_layout_version_or_format_are_refused_with_their_error() {
     assert_eq!(load(&mut s), Ok(Some(saved.nodes.clone())));
 
     // The slot after the newest (slot 1, generation 2), written by hand.
-    let mut nodes = [NodeRecord::default(); NODES];
-    for (k, record) in nodes.iter_mut().enumerate() {
-        let bytes = &saved.nodes[k];
-        *record = NodeRecord {
-            len: bytes.len() as u16,
-            crc: crate::protocol::crc32(bytes),
-        };
-        for (index, chunk) in bytes.chunks(PART_BYTES).enumerate() {
-            let mut part = 2u32.to_le_bytes().to_vec();
-            part.extend_from_slice(chunk);
-            s.put_raw(part_key(1, k, index), &part).unwrap();
-        }
-    }
-    let commit = |protocol| Commit {
-        generation: 2,
-        protocol,
-        layout: saved.layout(),
-        nodes,
-    };
+    let commit = put_parts(&mut s, 1, 2, &saved);
     let old = crate::protocol::PROTOCOL_VERSION - 1;
     s.put_raw(commit_key(1), &commit(old).encode()).unwrap();
     assert_eq!(load(&mut s), Err(StoreError::Version { found: old }));
