@@ -2,8 +2,11 @@
 //! in `fuzz/`): a percept stream, frame building, the fault table every
 //! device transport is checked against, and the link firmware under QEMU.
 
+use host_sim::link::fault::FaultInjector;
 use host_sim::link::qemu::{firmware_elf, Qemu, DEFAULT_MACHINE};
 use host_sim::link::{Link, Transport};
+use host_sim::session::{summary, train_through};
+use host_sim::train::robot::TrainConfig;
 use lcs_nostd::protocol::{
     encode, Decoder, Device, DeviceInfo, Envelope, FrameError, ProtocolError, Request, Response,
     MAX_FRAME, PROTOCOL_VERSION, UNKNOWN_SEQ,
@@ -76,6 +79,71 @@ pub fn lockstep<T: Transport>(
             local.end_episode();
         }
     }
+}
+
+/// What an `I16F16` training over a link leaves: its wall time, its JSON
+/// summary, its rules file and every cycle's trace.
+pub struct Trained {
+    /// Wall time, handshake to the last download.
+    pub elapsed: Duration,
+    /// `session::summary`, as JSON text.
+    pub summary: String,
+    /// The rules file's bytes.
+    pub rules: Vec<u8>,
+    /// Every training cycle's trace, in order.
+    pub traces: Vec<Trace>,
+}
+
+/// Trains `config` with `I16F16` strengths on the device behind
+/// `transport` (`session::train_through`), timed.
+pub fn train_timed(transport: impl Transport, config: &TrainConfig) -> Trained {
+    let mut traces = Vec::new();
+    let started = Instant::now();
+    let outcome = train_through::<I16F16, _>(
+        Link::new(transport),
+        config,
+        host_sim::train::robot::robot_params(),
+        |seen| traces.push(*seen.trace),
+    )
+    .unwrap_or_else(|e| panic!("{e}"));
+    let elapsed = started.elapsed();
+    let numeric = host_sim::numeric::Numeric::I16f16;
+    Trained {
+        elapsed,
+        summary: summary(config.mode, numeric, config, &outcome).to_string(),
+        rules: outcome.rules,
+        traces,
+    }
+}
+
+/// The wall times of a clean run over `clean_wire` (a fault injector
+/// without faults, which counts the frames sent: resends among them) and a
+/// lossy run over `wire`, and what each wire carried, for the report a
+/// lossy-link test prints; panics unless each kind of fault struck more
+/// than `at_least` frames in each direction of `wire`.
+pub fn fault_report<T: Transport, C: Transport>(
+    (clean, clean_wire): (&Trained, &FaultInjector<C>),
+    (lossy, wire): (&Trained, &FaultInjector<T>),
+    at_least: u64,
+) -> String {
+    for counts in [wire.to_device(), wire.to_host()] {
+        for count in [
+            counts.dropped,
+            counts.corrupted,
+            counts.duplicated,
+            counts.delayed,
+        ] {
+            assert!(count > at_least, "{counts:?}");
+        }
+    }
+    let (clean, lossy) = (clean.elapsed.as_secs_f64(), lossy.elapsed.as_secs_f64());
+    format!(
+        "clean {clean:.2} s ({} frames sent), 1% of each fault each way {lossy:.2} s ({:.2}x); to the device {:?}, to the host {:?}",
+        clean_wire.to_device().frames,
+        lossy / clean,
+        wire.to_device(),
+        wire.to_host()
+    )
 }
 
 /// The bytes of one frame holding `body` numbered `seq`.

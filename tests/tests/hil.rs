@@ -10,8 +10,8 @@ use host_sim::link::qemu::{firmware_elf, microbit_firmware_elf, MICROBIT};
 use host_sim::link::{InProcess, Link, LinkError, Transport};
 use host_sim::train::robot::robot_params;
 use integration_tests::{
-    boot_elf, boot_firmware, check_faults, faults, frame, percepts, rewards_of, trace_of, LogSink,
-    Wire,
+    boot_elf, boot_firmware, check_faults, fault_report, faults, frame, percepts, rewards_of,
+    trace_of, train_timed, LogSink, Wire,
 };
 use lcs_nostd::protocol::{
     Device, DeviceInfo, Envelope, ProtocolError, Request, Response, PROTOCOL_VERSION,
@@ -454,58 +454,28 @@ fn the_serial_transport_trains_over_a_pseudo_terminal() {
 #[ignore = "needs QEMU and the firmware: scripts/test-all runs it"]
 fn a_training_over_a_lossy_uart_learns_what_it_learns_over_a_clean_one() {
     use host_sim::link::fault::{FaultInjector, FaultRates};
-    use host_sim::session::{summary, train_through};
     use host_sim::train::robot::{TrainConfig, TrainMode};
     let mut config = TrainConfig::new(TrainMode::Modular, 5_000, 4);
     config.eval_steps = 500;
-    let numeric = host_sim::numeric::Numeric::I16f16;
-    let run = |transport: &mut dyn Transport| {
-        let mut traces = Vec::new();
-        let started = Instant::now();
-        let outcome =
-            train_through::<I16F16, _>(Link::new(transport), &config, robot_params(), |seen| {
-                traces.push(*seen.trace)
-            })
-            .unwrap_or_else(|e| panic!("{e}"));
-        let summary = summary(config.mode, numeric, &config, &outcome);
-        (started.elapsed(), summary, outcome.rules, traces)
-    };
     let qemu = || {
         host_sim::link::qemu::Qemu::start(&firmware_elf("i16f16"), None)
             .unwrap_or_else(|e| panic!("{e}"))
     };
     let device: Device<I16F16> = Device::new(robot_params(), 0, "in-process").unwrap();
-    let (_, local, local_rules, local_traces) = run(&mut InProcess::new(device));
-    let (clean_time, clean, clean_rules, clean_traces) = run(&mut qemu());
+    let local = train_timed(InProcess::new(device), &config);
+    let none = FaultRates::default();
+    let mut clean_wire = FaultInjector::new(qemu(), none, none, 5);
+    let clean = train_timed(&mut clean_wire, &config);
     let rates = FaultRates::all(0.01);
     let mut wire = FaultInjector::new(qemu(), rates, rates, 5);
-    let (lossy_time, lossy, lossy_rules, lossy_traces) = run(&mut wire);
-    eprintln!(
-        "5,000 cycles on QEMU: clean {:.2} s, 1% of each fault each way {:.2} s ({:.2}x); to the device {:?}, to the host {:?}",
-        clean_time.as_secs_f64(),
-        lossy_time.as_secs_f64(),
-        lossy_time.as_secs_f64() / clean_time.as_secs_f64(),
-        wire.to_device(),
-        wire.to_host()
-    );
-    assert_eq!(local_traces.len(), 5_000);
-    for (name, summary, rules, traces) in [
-        ("clean", clean, clean_rules, clean_traces),
-        ("lossy", lossy, lossy_rules, lossy_traces),
-    ] {
-        assert!(traces == local_traces, "{name}: the moves differ");
-        assert!(rules == local_rules, "{name}: the rules differ");
-        assert_eq!(summary, local, "{name}");
-    }
-    for counts in [wire.to_device(), wire.to_host()] {
-        for count in [
-            counts.dropped,
-            counts.corrupted,
-            counts.duplicated,
-            counts.delayed,
-        ] {
-            assert!(count > 20, "{counts:?}");
-        }
+    let lossy = train_timed(&mut wire, &config);
+    let report = fault_report((&clean, &clean_wire), (&lossy, &wire), 20);
+    eprintln!("5,000 cycles on QEMU: {report}");
+    assert_eq!(local.traces.len(), 5_000);
+    for (name, run) in [("clean", clean), ("lossy", lossy)] {
+        assert!(run.traces == local.traces, "{name}: the moves differ");
+        assert!(run.rules == local.rules, "{name}: the rules differ");
+        assert_eq!(run.summary, local.summary, "{name}");
     }
 }
 

@@ -5,7 +5,8 @@
 use host_sim::link::{InProcess, Link, LinkError, Transport};
 use host_sim::train::robot::robot_params;
 use integration_tests::{
-    check_faults, faults, frame, lockstep, percepts, rewards_of, trace_of, Raw,
+    check_faults, fault_report, faults, frame, lockstep, percepts, rewards_of, trace_of,
+    train_timed, Raw,
 };
 use lcs_nostd::protocol::{
     Decoder, Device, Envelope, FrameError, ProtocolError, Request, Response, MAX_FRAME,
@@ -888,48 +889,18 @@ fn a_million_random_and_mutated_frames_cost_nothing_and_a_handshake_follows() {
 #[test]
 fn a_training_over_a_lossy_wire_learns_what_it_learns_over_a_clean_one() {
     use host_sim::link::fault::{FaultInjector, FaultRates};
-    use host_sim::session::{summary, train_through};
     use host_sim::train::robot::{TrainConfig, TrainMode};
     let mut config = TrainConfig::new(TrainMode::Modular, 100_000, 29);
     config.eval_steps = 1_000;
-    let run = |rates: FaultRates| {
-        let device: Robot = Device::new(robot_params(), 0, "test").unwrap();
-        let mut wire = FaultInjector::new(InProcess::new(device), rates, rates, 29);
-        let mut traces = Vec::new();
-        let started = std::time::Instant::now();
-        let outcome =
-            train_through::<I16F16, _>(Link::new(&mut wire), &config, robot_params(), |seen| {
-                traces.push(*seen.trace)
-            })
-            .unwrap_or_else(|e| panic!("{e}"));
-        let elapsed = started.elapsed();
-        let numeric = host_sim::numeric::Numeric::I16f16;
-        let summary = summary(config.mode, numeric, &config, &outcome);
-        (elapsed, summary, outcome.rules, traces, wire)
-    };
-    let (clean_time, clean, clean_rules, clean_traces, _) = run(FaultRates::default());
-    let (lossy_time, lossy, lossy_rules, lossy_traces, wire) = run(FaultRates::all(0.01));
-    eprintln!(
-        "100,000 cycles in process: clean {:.2} s, 1% of each fault each way {:.2} s ({:.2}x); to the device {:?}, to the host {:?}",
-        clean_time.as_secs_f64(),
-        lossy_time.as_secs_f64(),
-        lossy_time.as_secs_f64() / clean_time.as_secs_f64(),
-        wire.to_device(),
-        wire.to_host()
-    );
-    assert_eq!(clean_traces.len(), 100_000);
-    assert!(lossy_traces == clean_traces, "the moves differ");
-    assert!(lossy_rules == clean_rules, "the rules differ");
-    assert_eq!(lossy, clean);
-    // Every kind of fault struck in both directions.
-    for counts in [wire.to_device(), wire.to_host()] {
-        for count in [
-            counts.dropped,
-            counts.corrupted,
-            counts.duplicated,
-            counts.delayed,
-        ] {
-            assert!(count > 1_000, "{counts:?}");
-        }
-    }
+    let wire = |rates| FaultInjector::new(InProcess::new(device(0)), rates, rates, 29);
+    let mut clean_wire = wire(FaultRates::default());
+    let clean = train_timed(&mut clean_wire, &config);
+    let mut lossy_wire = wire(FaultRates::all(0.01));
+    let lossy = train_timed(&mut lossy_wire, &config);
+    let report = fault_report((&clean, &clean_wire), (&lossy, &lossy_wire), 1_000);
+    eprintln!("100,000 cycles in process: {report}");
+    assert_eq!(clean.traces.len(), 100_000);
+    assert!(lossy.traces == clean.traces, "the moves differ");
+    assert!(lossy.rules == clean.rules, "the rules differ");
+    assert_eq!(lossy.summary, clean.summary);
 }

@@ -872,6 +872,14 @@ mod tests {
         })
     }
 
+    /// The device's reply to a `Step` of [`percept`]`(object)` numbered
+    /// `seq`, which must be a trace.
+    fn stepped(device: &mut Small, seq: u16, object: u8) -> Envelope<Response> {
+        let reply = ask(device, seq, percept(object));
+        assert!(matches!(reply.body, Response::Trace(_)), "{reply:?}");
+        reply
+    }
+
     /// Every node learning, from request 1 on.
     fn learning() -> Small {
         let mut d = session();
@@ -883,8 +891,7 @@ mod tests {
     #[test]
     fn the_immediately_repeated_request_gets_its_reply_again_without_running_again() {
         let mut d = learning();
-        let first = ask(&mut d, 2, percept(3));
-        assert!(matches!(first.body, Response::Trace(_)), "{first:?}");
+        let first = stepped(&mut d, 2, 3);
         assert_eq!(ask(&mut d, 2, percept(3)), first);
         assert_eq!(ask(&mut d, 2, percept(3)), first);
         let Response::Stats { nodes: stats, .. } = ask(&mut d, 3, Request::Stats).body else {
@@ -911,10 +918,7 @@ mod tests {
     #[test]
     fn any_other_old_or_future_number_is_refused_as_sequence() {
         let mut d = learning();
-        assert!(matches!(
-            ask(&mut d, 2, percept(1)).body,
-            Response::Trace(_)
-        ));
+        stepped(&mut d, 2, 1);
         assert_eq!(ask(&mut d, 3, Request::EndEpisode).body, Response::Done);
         let refused = Response::Error(ProtocolError::Sequence { expected: 4 });
         for seq in [0, 1, 2, 5, 100, 65_534] {
@@ -928,18 +932,12 @@ mod tests {
     #[test]
     fn another_request_under_the_repeated_number_is_refused() {
         let mut d = learning();
-        assert!(matches!(
-            ask(&mut d, 2, percept(1)).body,
-            Response::Trace(_)
-        ));
+        stepped(&mut d, 2, 1);
         let refused = Response::Error(ProtocolError::Sequence { expected: 3 });
         assert_eq!(ask(&mut d, 2, percept(2)).body, refused);
         assert_eq!(ask(&mut d, 2, Request::EndEpisode).body, refused);
         // Neither ran: the step that did is still the one replayed.
-        assert!(matches!(
-            ask(&mut d, 2, percept(1)).body,
-            Response::Trace(_)
-        ));
+        stepped(&mut d, 2, 1);
         let Response::Stats { nodes: stats, .. } = ask(&mut d, 3, Request::Stats).body else {
             panic!("no stats")
         };
@@ -1027,10 +1025,7 @@ mod tests {
         let mut tries = std::vec::Vec::new();
         let mut seq = 2;
         for settles in 1..=150u8 {
-            assert!(matches!(
-                ask(&mut d, seq, percept(settles)).body,
-                Response::Trace(_)
-            ));
+            stepped(&mut d, seq, settles);
             let settle = Request::Settle {
                 rewards: [100.0; NODES],
             };
