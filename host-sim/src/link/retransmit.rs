@@ -71,7 +71,12 @@ impl RetransmitTimer {
         self.backoff = (self.backoff + 1).min(MAX_BACKOFF);
     }
 
-    /// An answer came: the device is there, the waits are the estimate's again.
+    /// An answer came: the device is there, the waits are the estimate's
+    /// again. (RFC 6298 keeps a doubled wait until a request sent once is
+    /// measured; on QEMU under load that made a lost frame cost about five
+    /// times as much, 2.18 times the clean run's time at 1% of each fault
+    /// against 1.26, to cut a clean run's frames from 13,895 to 10,995: a
+    /// resend costs a replay, a wait the link's time; docs/architecture.md.)
     pub(super) fn answered(&mut self) {
         self.backoff = 0;
     }
