@@ -16,8 +16,8 @@
 
 use integration_tests::Raw;
 use lcs_nostd::protocol::{
-    encode, next_seq, Decoder, Device, Envelope, Request, Response, MAX_FRAME, PROTOCOL_VERSION,
-    UNKNOWN_SEQ,
+    encode, next_seq, Decoder, Device, Envelope, ProtocolError, Request, Response, MAX_FRAME,
+    PROTOCOL_VERSION, UNKNOWN_SEQ,
 };
 use lcs_nostd::I16F16;
 use libfuzzer_sys::fuzz_target;
@@ -42,7 +42,17 @@ impl Harness {
             replies.feed::<Response>(reply, |reply| {
                 let reply = reply.expect("a well-formed reply");
                 answered += 1;
-                if reply.seq != UNKNOWN_SEQ && !matches!(reply.body, Response::Error(_)) {
+                // Every reply takes its number but those the session refused.
+                let untaken = matches!(
+                    reply.body,
+                    Response::Error(
+                        ProtocolError::Frame(_)
+                            | ProtocolError::Version { .. }
+                            | ProtocolError::NoSession
+                            | ProtocolError::Sequence { .. }
+                    )
+                );
+                if reply.seq != UNKNOWN_SEQ && !untaken {
                     *next = next_seq(reply.seq);
                 }
             })
