@@ -731,8 +731,9 @@ fn ping_reports_the_device_or_a_clear_error() {
 }
 
 /// A device on 127.0.0.1 that answers as the in-process one, but whose
-/// `Hello` names strength type `numeric` and build `build`: its address.
-fn device_naming(numeric: &str, build: &str) -> String {
+/// `Hello` names strength type `numeric` and build `build`, and whose
+/// `Stats` count `failed` failed saves: its address.
+fn device_claiming(numeric: &str, build: &str, failed: u32) -> String {
     use lcs_nostd::protocol::{encode, Decoder, Device, Response, MAX_FRAME};
     use std::io::{Read, Write};
     let listener = std::net::TcpListener::bind("127.0.0.1:0").unwrap();
@@ -749,9 +750,13 @@ fn device_naming(numeric: &str, build: &str) -> String {
                 Decoder::new().feed::<Response>(frame, |reply| replies.push(reply.unwrap()))
             });
             for mut reply in replies {
-                if let Response::Hello(info) = &mut reply.body {
-                    info.numeric = numeric.as_str().try_into().unwrap();
-                    info.build = build.as_str().try_into().unwrap();
+                match &mut reply.body {
+                    Response::Hello(info) => {
+                        info.numeric = numeric.as_str().try_into().unwrap();
+                        info.build = build.as_str().try_into().unwrap();
+                    }
+                    Response::Stats { failed_saves, .. } => *failed_saves = failed,
+                    _ => {}
                 }
                 let mut out = [0u8; MAX_FRAME];
                 let _ = stream.write_all(encode(&reply, &mut out).unwrap());
@@ -763,19 +768,30 @@ fn device_naming(numeric: &str, build: &str) -> String {
 
 #[test]
 fn what_a_device_names_itself_cannot_drive_the_terminal() {
-    let address = device_naming("\x1b[2Jf32", "\x1b]0;owned\x07");
+    let address = device_claiming("\x1b[2Jf32", "\x1b]0;owned\x07", 0);
     let (code, stdout, stderr) = host_sim(&["ping", "--link", &format!("tcp:{address}")]);
     assert_eq!(code, 0, "{stderr}");
     assert!(!stdout.contains('\x1b'), "{stdout:?}");
     assert!(stdout.contains("numeric \\u{1b}[2Jf32"), "{stdout}");
     assert!(stdout.contains("\\u{1b}]0;owned\\u{7}"), "{stdout}");
     // Training an f32 device named otherwise: the error and its hint quote the name.
-    let address = device_naming("\x1b[2Jf32", "fake");
+    let address = device_claiming("\x1b[2Jf32", "fake", 0);
     let link = format!("tcp:{address}");
     let (code, _, stderr) = host_sim(&["train", "--numeric", "f32", "--link", &link]);
     assert_eq!(code, 2);
     assert!(!stderr.contains('\x1b'), "{stderr:?}");
     assert!(stderr.contains("pass --numeric \\u{1b}[2Jf32"), "{stderr}");
+}
+
+#[test]
+fn ping_says_how_many_saves_failed_on_the_device() {
+    let address = device_claiming("f32", "fake", 3);
+    let (code, stdout, stderr) = host_sim(&["ping", "--link", &format!("tcp:{address}")]);
+    assert_eq!(code, 0, "{stderr}");
+    assert!(
+        stdout.contains("saves of its rules that failed since boot: 3"),
+        "{stdout}"
+    );
 }
 
 fn out_dir(test: &str) -> std::path::PathBuf {

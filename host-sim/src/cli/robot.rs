@@ -11,7 +11,7 @@ use host_sim::report::replay;
 use host_sim::session::{self};
 use host_sim::train::robot::{evaluation_seed, Evaluation};
 use host_sim::with_numeric;
-use lcs_nostd::protocol::{DeviceInfo, Request};
+use lcs_nostd::protocol::{DeviceInfo, Request, Response};
 use serde_json::json;
 use std::io::Write as _;
 use std::path::Path;
@@ -165,6 +165,10 @@ pub(super) fn ping(args: PingArgs) -> Result<(), CliError> {
         PING_ROUND_TRIPS,
         ms(times.round_trips[PING_ROUND_TRIPS - 1]),
     );
+    outln!(
+        "saves of its rules that failed since boot: {}",
+        times.failed_saves
+    );
     Ok(())
 }
 
@@ -236,6 +240,9 @@ pub(super) struct PingTimes {
     pub first: Duration,
     /// Later round trips, sorted.
     pub round_trips: Vec<Duration>,
+    /// Saves of its rules that failed since the device booted, as its
+    /// last `Stats` reported them.
+    pub failed_saves: u32,
 }
 
 /// Round trips `ping` times after the handshake.
@@ -256,11 +263,22 @@ fn round_trips(
     let info = link.hello()?;
     let first = started.elapsed();
     let mut round_trips = Vec::with_capacity(PING_ROUND_TRIPS);
+    let mut failed_saves = 0;
     for _ in 0..PING_ROUND_TRIPS {
         let started = Instant::now();
-        link.request(Request::Stats)?;
+        if let Response::Stats {
+            failed_saves: n, ..
+        } = link.request(Request::Stats)?
+        {
+            failed_saves = n;
+        }
         round_trips.push(started.elapsed());
     }
     round_trips.sort();
-    Ok((info, PingTimes { first, round_trips }))
+    let times = PingTimes {
+        first,
+        round_trips,
+        failed_saves,
+    };
+    Ok((info, times))
 }
