@@ -5,7 +5,7 @@
 //! under the same number, with the same reply and without running it again
 //! (`lcs_nostd::protocol::device`), so a lost or damaged frame in either
 //! direction costs a resend, not the session. The client resends after a
-//! timeout estimated from the measured round trips ([`retransmit`]), and at
+//! timeout estimated from the measured round trips (`retransmit.rs`), and at
 //! once when a damaged frame comes back; [`fault::FaultInjector`] tests it.
 //!
 //! ```
@@ -396,7 +396,7 @@ impl<T: Transport> Link<T> {
     /// An unanswered request is sent again with the same sequence number,
     /// after the retransmission timeout (estimated from the round trips,
     /// doubled on each loss) or at once when a damaged frame arrives (at
-    /// most [`PROMPT_RESENDS`] times): if the first copy was lost the device
+    /// most twice): if the first copy was lost the device
     /// runs the second; if only the answer was lost the device sends that
     /// answer again without running the request twice. A refusal takes the
     /// request's number as an answer does (but `Sequence` and `NoSession`,
