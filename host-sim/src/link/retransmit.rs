@@ -1,6 +1,11 @@
 //! When the host sends an unanswered request again: a retransmission
 //! timeout estimated from measured round trips, as RFC 6298 does for TCP
-//! (SRTT + 4 RTTVAR), with a floor, doubled on every loss.
+//! (SRTT + 4 RTTVAR), with a floor, doubled on every loss; but the
+//! variance term is held to SRTT, so the first wait is at most twice the
+//! smoothed round trip. A resend costs the device a replay, a wait the
+//! link's time: on a loaded host QEMU's round trips vary widely, and with
+//! RFC 6298's full term one run of the lossy HIL test took 4 times the
+//! clean one's time (docs/architecture.md).
 //!
 //! A link to a device in this process answers in microseconds, QEMU's UART
 //! in about a millisecond, a board at 115,200 baud in several; one fixed
@@ -47,7 +52,7 @@ impl RetransmitTimer {
     pub(super) fn timeout(&self) -> Duration {
         let estimate = match self.srtt {
             None => INITIAL_RTO,
-            Some(srtt) => (srtt + 4 * self.rttvar).max(MIN_RTO),
+            Some(srtt) => (srtt + (4 * self.rttvar).min(srtt)).max(MIN_RTO),
         };
         estimate.saturating_mul(1 << self.backoff)
     }
@@ -92,8 +97,8 @@ mod tests {
         assert_eq!(timer.timeout(), INITIAL_RTO);
         let ms = Duration::from_millis;
         timer.measured(ms(10));
-        // SRTT 10 ms, RTTVAR 5 ms.
-        assert_eq!(timer.timeout(), ms(30));
+        // SRTT 10 ms, RTTVAR 5 ms: 4 RTTVAR is held to SRTT.
+        assert_eq!(timer.timeout(), ms(20));
         for _ in 0..50 {
             timer.measured(ms(10));
         }
