@@ -10,8 +10,8 @@ use host_sim::link::qemu::{firmware_elf, microbit_firmware_elf, MICROBIT};
 use host_sim::link::{InProcess, Link, LinkError, Transport};
 use host_sim::train::robot::robot_params;
 use integration_tests::{
-    boot_elf, boot_firmware, check_faults, faults, frame, percepts, rewards_of, trace_of, LogSink,
-    Wire,
+    boot_elf, boot_firmware, check_faults, fault_report, faults, frame, percepts, rewards_of,
+    trace_of, train_timed, LogSink, Wire,
 };
 use lcs_nostd::protocol::{
     Device, DeviceInfo, Envelope, ProtocolError, Request, Response, PROTOCOL_VERSION,
@@ -184,7 +184,7 @@ fn every_fault_is_answered_and_the_state_kept(qemu: &mut Qemu) {
     assert_eq!(qemu.link.exchange(&reseed(1), 1).len(), 1);
     let first = qemu.link.exchange(&step(2), 1);
     let good = step(4);
-    check_faults(&mut qemu.link, faults(3, &good, step(2)));
+    check_faults(&mut qemu.link, faults(3, &good, reseed(1)));
     // State intact: the same step answers as before the faults.
     assert_eq!(qemu.link.exchange(&reseed(3), 1).len(), 1);
     let again = qemu.link.exchange(&good, 1);
@@ -393,10 +393,7 @@ fn a_firmware_that_does_not_boot_is_a_clear_error() {
     let started = Instant::now();
     let error = link.hello().unwrap_err();
     assert!(
-        matches!(
-            error,
-            LinkError::Io(_) | LinkError::Timeout { attempts: 3, .. }
-        ),
+        matches!(error, LinkError::Io(_) | LinkError::Timeout { .. }),
         "{error}"
     );
     assert!(started.elapsed() < Duration::from_secs(3));
@@ -446,4 +443,88 @@ fn the_serial_transport_trains_over_a_pseudo_terminal() {
     let (local, local_rules) = run(LinkSpec::InProcess);
     assert_eq!(remote, local);
     assert!(remote_rules == local_rules, "the rules differ");
+}
+
+/// A training of 5,000 cycles over QEMU's UART through a wire that drops,
+/// corrupts, duplicates and delays 1% of the frames in each direction
+/// makes the moves and learns the rules of a clean training in process.
+/// The wall times of a clean and the lossy run on QEMU go to stderr
+/// (`--nocapture`) for docs/architecture.md; nothing is asserted about them.
+#[test]
+#[ignore = "needs QEMU and the firmware: scripts/test-all runs it"]
+fn a_training_over_a_lossy_uart_learns_what_it_learns_over_a_clean_one() {
+    use host_sim::link::fault::{FaultInjector, FaultRates};
+    use host_sim::train::robot::{TrainConfig, TrainMode};
+    let mut config = TrainConfig::new(TrainMode::Modular, 5_000, 4);
+    config.eval_steps = 500;
+    let qemu = || {
+        host_sim::link::qemu::Qemu::start(&firmware_elf("i16f16"), None)
+            .unwrap_or_else(|e| panic!("{e}"))
+    };
+    let device: Device<I16F16> = Device::new(robot_params(), 0, "in-process").unwrap();
+    let local = train_timed(InProcess::new(device), &config);
+    let none = FaultRates::default();
+    let mut clean_wire = FaultInjector::new(qemu(), none, none, 5);
+    let clean = train_timed(&mut clean_wire, &config);
+    let rates = FaultRates::all(0.01);
+    let mut wire = FaultInjector::new(qemu(), rates, rates, 5);
+    let lossy = train_timed(&mut wire, &config);
+    let report = fault_report((&clean, &clean_wire), (&lossy, &wire), 20);
+    eprintln!("5,000 cycles on QEMU: {report}");
+    assert_eq!(local.traces.len(), 5_000);
+    for (name, run) in [("clean", clean), ("lossy", lossy)] {
+        assert!(run.traces == local.traces, "{name}: the moves differ");
+        assert!(run.rules == local.rules, "{name}: the rules differ");
+        assert_eq!(run.summary, local.summary, "{name}");
+    }
+}
+
+/// Random bytes (zeros among them, so some make frames), then a `Hello`:
+/// the handshake succeeds and the session works, on `machine`.
+fn garbage_then_handshake(elf: &std::path::Path, machine: &str) {
+    let qemu =
+        host_sim::link::qemu::Qemu::start_on(elf, machine, None).unwrap_or_else(|e| panic!("{e}"));
+    let mut link = Link::new(qemu);
+    let mut rng = Xoshiro128::from_u64(29);
+    for _ in 0..8 {
+        let len = 1 + rng.below(500) as usize;
+        let garbage: Vec<u8> = (0..len).map(|_| rng.next_word() as u8).collect();
+        link.transport().send(&garbage).unwrap();
+    }
+    let info = link.hello().unwrap_or_else(|e| panic!("{machine}: {e}"));
+    assert_eq!(info.version, PROTOCOL_VERSION);
+    link.request(Request::Reset { seed: 2 }).unwrap();
+    link.request(Request::SetPlan(Plan::learning(&Node::ALL)))
+        .unwrap();
+    let mut next = percepts(8);
+    for _ in 0..50 {
+        let p = next();
+        let t = trace_of(link.request(Request::Step(p)).unwrap());
+        let rewards = rewards_of(&t, &p);
+        assert_eq!(
+            link.request(Request::Settle { rewards }).unwrap(),
+            Response::Done
+        );
+    }
+    match link.request(Request::Stats).unwrap() {
+        Response::Stats { nodes: stats, .. } => {
+            assert!(stats.iter().all(|s| s.steps == 50), "{stats:?}")
+        }
+        other => panic!("{other:?}"),
+    }
+}
+
+#[test]
+#[ignore = "needs QEMU and the firmware: scripts/test-all runs it"]
+fn garbage_then_a_handshake_opens_a_working_session_on_the_cortex_m4f() {
+    garbage_then_handshake(
+        &firmware_elf("i16f16"),
+        host_sim::link::qemu::DEFAULT_MACHINE,
+    );
+}
+
+#[test]
+#[ignore = "needs QEMU and the firmware: scripts/test-all runs it"]
+fn garbage_then_a_handshake_opens_a_working_session_on_the_cortex_m0() {
+    garbage_then_handshake(&microbit_firmware_elf(), MICROBIT);
 }

@@ -14,7 +14,7 @@ use host_sim::report::replay;
 use host_sim::session::{self};
 use host_sim::train::robot::{evaluation_seed, Evaluation};
 use host_sim::with_numeric;
-use lcs_nostd::protocol::{DeviceInfo, Request};
+use lcs_nostd::protocol::{DeviceInfo, Request, Response};
 use serde_json::json;
 use std::io::Write as _;
 use std::path::Path;
@@ -204,12 +204,13 @@ pub(super) fn ping(args: PingArgs) -> Result<(), CliError> {
     let PingArgs { target, numeric } = args;
     let (info, times) = round_trips(&target.target(), numeric)?;
     let ms = |d: Duration| d.as_secs_f64() * 1e3;
+    // The device's own words: escaped, as they come from the wire.
     outln!(
-        "device: protocol {}, numeric {}, capacities {:?}, build {:?}",
+        "device: protocol {}, numeric {}, capacities {:?}, build \"{}\"",
         info.version,
-        info.numeric,
+        super::escaped(&info.numeric),
         info.capacities,
-        info.build.as_str(),
+        super::escaped(&info.build),
     );
     outln!(
         "first answer {:.3} ms; round trip {:.3} ms (median of {}, max {:.3} ms)",
@@ -217,6 +218,10 @@ pub(super) fn ping(args: PingArgs) -> Result<(), CliError> {
         ms(times.round_trips[PING_ROUND_TRIPS / 2]),
         PING_ROUND_TRIPS,
         ms(times.round_trips[PING_ROUND_TRIPS - 1]),
+    );
+    outln!(
+        "saves of its rules that failed since boot: {}",
+        times.failed_saves
     );
     Ok(())
 }
@@ -282,6 +287,9 @@ pub(super) struct PingTimes {
     pub first: Duration,
     /// Later round trips, sorted.
     pub round_trips: Vec<Duration>,
+    /// Saves of its rules that failed since the device booted, as its
+    /// last `Stats` reported them.
+    pub failed_saves: u32,
 }
 
 /// Round trips `ping` times after the handshake.
@@ -302,11 +310,22 @@ fn round_trips(
     let info = link.hello()?;
     let first = started.elapsed();
     let mut round_trips = Vec::with_capacity(PING_ROUND_TRIPS);
+    let mut failed_saves = 0;
     for _ in 0..PING_ROUND_TRIPS {
         let started = Instant::now();
-        link.request(Request::Stats)?;
+        if let Response::Stats {
+            failed_saves: n, ..
+        } = link.request(Request::Stats)?
+        {
+            failed_saves = n;
+        }
         round_trips.push(started.elapsed());
     }
     round_trips.sort();
-    Ok((info, PingTimes { first, round_trips }))
+    let times = PingTimes {
+        first,
+        round_trips,
+        failed_saves,
+    };
+    Ok((info, times))
 }

@@ -1,9 +1,32 @@
 //! The device side of the link: it owns the controller and answers frames.
 //!
 //! The typed layer never panics: every request gets exactly one response, a
-//! refused request changes nothing, and a bad frame is answered with an error
-//! carrying sequence number [`UNKNOWN_SEQ`], which no request carries (see
-//! [`super::seq`]). Every count that a frame can move is checked arithmetic.
+//! refused request changes nothing but the count, and a bad frame is
+//! answered with an error carrying sequence number [`UNKNOWN_SEQ`], which no
+//! request carries (see [`super::seq`]). Every count that a frame can move
+//! is checked arithmetic.
+//!
+//! **Retries are idempotent.** The device keeps the reply to the last
+//! request it took, with that request's number and the CRC-32 of its frame
+//! (which covers the number and the body). When the same request comes
+//! again under the same number (the host resending because the reply was
+//! lost or damaged), the device sends that reply again and does not run the
+//! request twice: a `Step` does not draw again, a `Settle` does not learn
+//! twice, a `SaveRules` does not write again. Only the immediately repeated
+//! number is replayed; any other old or future number, or another request
+//! under the repeated number, is refused as [`ProtocolError::Sequence`].
+//!
+//! A request refused for what it asks (a chunk out of order, invalid
+//! parameters, a store that fails) takes its number like one that ran, and
+//! its refusal is replayed the same way: so every reply's number names one
+//! request, and a late copy of a refusal cannot be taken for the answer to
+//! the request after it. Only a request the session cannot take (no
+//! `Hello` yet, a wrong number, a bad frame) leaves the count as it was.
+//!
+//! What a reply reads, rather than makes, is not kept but read again: a
+//! `SnapshotChunk`'s bytes from the transfer buffer, `Stats` from the
+//! controller (nothing has run since), so the kept reply costs the RAM of a
+//! [`Trace`] and a few bytes.
 //!
 //! ```
 //! use lcs_nostd::protocol::{encode, Decoder, Device, Envelope, Request, Response, MAX_FRAME, PROTOCOL_VERSION};
@@ -38,7 +61,7 @@ use crate::classifier::MAX_CONDITIONS;
 use crate::error::Error;
 use crate::params::Params;
 use crate::robot::{
-    Controller, Hierarchy, Inputs, Node, Plan, NODES, RULES_PER_SYSTEM, WIDEST_BITS,
+    Controller, Hierarchy, Inputs, Node, Plan, Trace, NODES, RULES_PER_SYSTEM, WIDEST_BITS,
 };
 use crate::storage::{NoStorage, Persist};
 use crate::strength::Strength;
@@ -55,6 +78,11 @@ const MAX_CLASSIFIER_BYTES: usize =
 /// 4 bytes, and its length, a varint of at most 3). A device of larger
 /// capacities refuses a download or upload beyond it (`TooLarge`).
 pub const SNAPSHOT_BYTES: usize = 4 + 3 + RULES_PER_SYSTEM * MAX_CLASSIFIER_BYTES;
+
+/// A failed autosave is tried again after this share of its period: soon,
+/// since the rules learned since the last good save are at stake, but not
+/// at once, since a flash that fails may take its time again.
+pub const AUTOSAVE_RETRY_SHARE: u32 = 20;
 
 /// A transfer in progress.
 ///
@@ -76,6 +104,67 @@ enum Transfer {
     },
 }
 
+/// The reply to the request that ran last, as far as it cannot be read
+/// again: a [`Response`] without the bytes a `Chunk` and a `Stats` carry.
+///
+/// `repr(u8)`: `Nothing` is 0, so a vacant device is all zero bytes.
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[repr(u8)]
+enum Replay {
+    /// No request was taken in this session yet.
+    Nothing,
+    /// [`Response::Done`].
+    Done,
+    /// [`Response::Trace`].
+    Trace(Trace),
+    /// [`Response::Stats`], read again.
+    Stats,
+    /// [`Response::Snapshot`].
+    Snapshot { len: u16, crc: u32, chunks: u16 },
+    /// [`Response::Chunk`], its bytes read again from the buffer.
+    Chunk { index: u16 },
+    /// [`Response::Saved`].
+    Saved,
+    /// [`Response::Loaded`].
+    Loaded { found: bool },
+    /// [`Response::Error`].
+    Refused(ProtocolError),
+}
+
+impl Replay {
+    /// What of `response` to keep (a `Hello` is run again instead).
+    fn of(response: &Response) -> Self {
+        match response {
+            Response::Done => Replay::Done,
+            Response::Trace(trace) => Replay::Trace(*trace),
+            Response::Stats { .. } => Replay::Stats,
+            &Response::Snapshot { len, crc, chunks } => Replay::Snapshot { len, crc, chunks },
+            &Response::Chunk { index, .. } => Replay::Chunk { index },
+            Response::Saved => Replay::Saved,
+            &Response::Loaded { found } => Replay::Loaded { found },
+            &Response::Error(error) => Replay::Refused(error),
+            Response::Hello(_) => Replay::Nothing,
+        }
+    }
+}
+
+/// The last request taken: its number, its frame's CRC-32, its reply.
+#[derive(Clone, Copy, Debug)]
+struct Answered {
+    seq: u16,
+    crc: u32,
+    reply: Replay,
+}
+
+impl Answered {
+    /// None yet: all zero bytes.
+    const NONE: Self = Self {
+        seq: 0,
+        crc: 0,
+        reply: Replay::Nothing,
+    };
+}
+
 /// The device: the robot's hierarchy of `N` classifiers per system, by
 /// default the robot's ([`RULES_PER_SYSTEM`]).
 pub struct Device<S: Strength, const N: usize = RULES_PER_SYSTEM> {
@@ -94,9 +183,17 @@ struct Core<S: Strength, const N: usize> {
     seed: u64,
     plan: Plan,
     next_seq: Option<u16>,
+    /// What a resent request gets again.
+    answered: Answered,
     transfer: Transfer,
-    /// Learning settles since the last save.
+    /// Learning settles since the last save that succeeded.
     unsaved: u32,
+    /// The `unsaved` count at which an autosave that failed is tried
+    /// again; 0 when none failed since the last save.
+    retry_at: u32,
+    /// Saves that failed since boot, requested or automatic: reported
+    /// with `Stats`, so the host learns of an autosave that failed.
+    failed_saves: u32,
     /// One node's rule base: a download, an upload, a save or a load.
     buffer: [u8; SNAPSHOT_BYTES],
     /// `None` only while vacant ([`DeviceSlot`]), so that it is all zero bytes.
@@ -139,8 +236,11 @@ impl<S: Strength, const N: usize> DeviceSlot<S, N> {
                     seed: 0,
                     plan: Plan::FROZEN,
                     next_seq: None,
+                    answered: Answered::NONE,
                     transfer: Transfer::Idle,
                     unsaved: 0,
+                    retry_at: 0,
+                    failed_saves: 0,
                     buffer: [0; SNAPSHOT_BYTES],
                     build: None,
                 },
@@ -164,7 +264,10 @@ impl<S: Strength, const N: usize> DeviceSlot<S, N> {
         core.rebuild(params, seed, Inputs::Needed)?;
         // What `rebuild` leaves alone: the session, and what is unsaved.
         core.unsaved = 0;
+        core.retry_at = 0;
+        core.failed_saves = 0;
         core.next_seq = None;
+        core.answered = Answered::NONE;
         core.build = Some(build);
         *decoder = Decoder::new();
         Ok(&mut self.device)
@@ -196,8 +299,10 @@ impl<S: Strength, const N: usize> core::fmt::Debug for Device<S, N> {
             .field("inputs", &core.inputs)
             .field("plan", &core.plan)
             .field("next_seq", &core.next_seq)
+            .field("answered", &core.answered)
             .field("transfer", &core.transfer)
             .field("unsaved", &core.unsaved)
+            .field("failed_saves", &core.failed_saves)
             .finish_non_exhaustive()
     }
 }
@@ -222,7 +327,7 @@ impl<S: Strength, const N: usize> Device<S, N> {
         &self.core.robot
     }
 
-    /// Learning settles since the last save (or its attempt).
+    /// Learning settles since the last save that succeeded.
     pub fn unsaved(&self) -> u32 {
         self.core.unsaved
     }
@@ -243,7 +348,7 @@ impl<S: Strength, const N: usize> Device<S, N> {
         mut observe: impl FnMut(&Envelope<Response>),
     ) {
         let core = &mut self.core;
-        self.decoder.feed::<Request>(input, |frame| {
+        self.decoder.feed_with_crc::<Request>(input, |frame| {
             let reply = core.answer(frame, store);
             observe(&reply);
             let mut buf = [0u8; MAX_FRAME];
@@ -287,30 +392,43 @@ impl<S: Strength, const N: usize> Device<S, N> {
     }
 
     /// Saves to `store` when at least `period` learning settles happened
-    /// since the last save (`period` 0: never), and says how it went;
-    /// `None` when it was not time. A failed save waits for another
-    /// `period` settles.
+    /// since the last save that succeeded (`period` 0: never), and says how
+    /// it went; `None` when it was not time. A failed save is tried again
+    /// after a twentieth of `period` more settles ([`AUTOSAVE_RETRY_SHARE`]),
+    /// not a whole period, and counted in the `failed_saves` of
+    /// [`Response::Stats`].
     pub fn autosave(
         &mut self,
         period: u32,
         store: &mut dyn Persist,
     ) -> Option<Result<(), ProtocolError>> {
-        (period > 0 && self.core.unsaved >= period).then(|| self.save_rules(store))
+        let core = &mut self.core;
+        if period == 0 || core.unsaved < period.max(core.retry_at) {
+            return None;
+        }
+        let saved = core.save_rules(store);
+        if saved.is_err() {
+            let retry = (period / AUTOSAVE_RETRY_SHARE).max(1);
+            core.retry_at = core.unsaved.saturating_add(retry);
+        }
+        Some(saved)
     }
 }
 
 impl<S: Strength, const N: usize> Core<S, N> {
+    /// The reply to one frame: the request in it and its CRC-32, or why
+    /// it made none.
     fn answer(
         &mut self,
-        frame: Result<Envelope<Request>, FrameError>,
+        frame: Result<(Envelope<Request>, u32), FrameError>,
         store: &mut dyn Persist,
     ) -> Envelope<Response> {
         let refuse = |seq, e| Envelope {
             seq,
             body: Response::Error(e),
         };
-        let request = match frame {
-            Ok(request) => request,
+        let (request, crc) = match frame {
+            Ok(frame) => frame,
             Err(e) => return refuse(UNKNOWN_SEQ, ProtocolError::Frame(e)),
         };
         let seq = request.seq;
@@ -328,7 +446,9 @@ impl<S: Strength, const N: usize> Core<S, N> {
                     },
                 );
             }
+            // A resent Hello runs again: it reopens the same session.
             self.next_seq = Some(next_seq(seq));
+            self.answered = Answered::NONE;
             self.transfer = Transfer::Idle;
             return Envelope {
                 seq,
@@ -338,18 +458,55 @@ impl<S: Strength, const N: usize> Core<S, N> {
         match self.next_seq {
             None => return refuse(seq, ProtocolError::NoSession),
             Some(expected) if expected != seq => {
-                return refuse(seq, ProtocolError::Sequence { expected })
+                let body = self
+                    .replay(seq, crc)
+                    .unwrap_or(Response::Error(ProtocolError::Sequence { expected }));
+                return Envelope { seq, body };
             }
             Some(_) => {}
         }
-        let body = match self.handle(request.body, store) {
-            Ok(body) => {
-                self.next_seq = Some(next_seq(seq));
-                body
-            }
-            Err(e) => Response::Error(e),
+        let body = self
+            .handle(request.body, store)
+            .unwrap_or_else(Response::Error);
+        self.next_seq = Some(next_seq(seq));
+        self.answered = Answered {
+            seq,
+            crc,
+            reply: Replay::of(&body),
         };
         Envelope { seq, body }
+    }
+
+    /// The reply again, if the request numbered `seq` whose frame has
+    /// CRC-32 `crc` is the one taken last.
+    fn replay(&self, seq: u16, crc: u32) -> Option<Response> {
+        let Answered {
+            seq: last,
+            crc: ran,
+            reply,
+        } = self.answered;
+        if last != seq || ran != crc {
+            return None;
+        }
+        Some(match reply {
+            Replay::Nothing => return None,
+            Replay::Done => Response::Done,
+            Replay::Trace(trace) => Response::Trace(trace),
+            Replay::Stats => self.stats(),
+            Replay::Snapshot { len, crc, chunks } => Response::Snapshot { len, crc, chunks },
+            // The buffer holds the download until another request ends it.
+            Replay::Chunk { index } => self.snapshot_chunk(index).unwrap_or_else(Response::Error),
+            Replay::Saved => Response::Saved,
+            Replay::Loaded { found } => Response::Loaded { found },
+            Replay::Refused(error) => Response::Error(error),
+        })
+    }
+
+    fn stats(&self) -> Response {
+        Response::Stats {
+            nodes: self.robot.stats(),
+            failed_saves: self.failed_saves,
+        }
     }
 
     fn info(&self) -> DeviceInfo {
@@ -428,7 +585,7 @@ impl<S: Strength, const N: usize> Core<S, N> {
                 self.robot.end_episode();
                 Response::Done
             }
-            Request::Stats => Response::Stats(self.robot.stats()),
+            Request::Stats => self.stats(),
             Request::SnapshotBegin { node } => self.snapshot_begin(node)?,
             Request::SnapshotChunk { index } => self.snapshot_chunk(index)?,
             Request::RestoreBegin { node, len, crc } => self.restore_begin(node, len, crc)?,
@@ -445,12 +602,18 @@ impl<S: Strength, const N: usize> Core<S, N> {
     }
 
     fn save_rules(&mut self, store: &mut dyn Persist) -> Result<(), ProtocolError> {
-        self.unsaved = 0;
         self.transfer = Transfer::Idle;
         let rules = StoredRules::new(&mut self.robot, self.seed);
-        store
-            .save(&rules, &mut self.buffer)
-            .map_err(ProtocolError::Storage)
+        let saved = store.save(&rules, &mut self.buffer);
+        match saved {
+            Ok(()) => {
+                self.unsaved = 0;
+                self.retry_at = 0;
+            }
+            // What is unsaved stays unsaved, to be tried again.
+            Err(_) => self.failed_saves = self.failed_saves.saturating_add(1),
+        }
+        saved.map_err(ProtocolError::Storage)
     }
 
     fn load_rules(&mut self, store: &mut dyn Persist) -> Result<bool, ProtocolError> {
@@ -463,6 +626,7 @@ impl<S: Strength, const N: usize> Core<S, N> {
                 if let (true, Some(inputs)) = (found, inputs) {
                     self.inputs = inputs;
                     self.unsaved = 0;
+                    self.retry_at = 0;
                 }
                 Ok(found)
             }
@@ -613,6 +777,7 @@ fn node_of(index: u8) -> Result<Node, ProtocolError> {
 mod tests {
     use super::*;
     use crate::robot::{Direction, Percept};
+    use crate::storage::StoreError;
     use crate::I16F16;
     use serde::Serialize;
 
@@ -696,6 +861,195 @@ mod tests {
         assert_eq!(ask(&mut d, 1, Request::EndEpisode).body, Response::Done);
     }
 
+    /// A percept for the replay tests.
+    fn percept(object: u8) -> Request {
+        Request::Step(Percept {
+            object: Direction::wrapping(object),
+            lair: Direction::W,
+            obstacles: 0x24,
+            emergency: object.is_multiple_of(3),
+            lost: false,
+        })
+    }
+
+    /// The device's reply to a `Step` of [`percept`]`(object)` numbered
+    /// `seq`, which must be a trace.
+    fn stepped(device: &mut Small, seq: u16, object: u8) -> Envelope<Response> {
+        let reply = ask(device, seq, percept(object));
+        assert!(matches!(reply.body, Response::Trace(_)), "{reply:?}");
+        reply
+    }
+
+    /// Every node learning, from request 1 on.
+    fn learning() -> Small {
+        let mut d = session();
+        let plan = Request::SetPlan(Plan::learning(&Node::ALL));
+        assert_eq!(ask(&mut d, 1, plan).body, Response::Done);
+        d
+    }
+
+    #[test]
+    fn the_immediately_repeated_request_gets_its_reply_again_without_running_again() {
+        let mut d = learning();
+        let first = stepped(&mut d, 2, 3);
+        assert_eq!(ask(&mut d, 2, percept(3)), first);
+        assert_eq!(ask(&mut d, 2, percept(3)), first);
+        let Response::Stats { nodes: stats, .. } = ask(&mut d, 3, Request::Stats).body else {
+            panic!("no stats")
+        };
+        assert!(stats.iter().all(|s| s.steps == 1), "{stats:?}");
+        // Read again, the same counters.
+        assert!(
+            matches!(ask(&mut d, 3, Request::Stats).body, Response::Stats { nodes, .. } if nodes == stats)
+        );
+        // A download's chunk comes again from the buffer.
+        let begin = Request::SnapshotBegin { node: 0 };
+        assert!(matches!(
+            ask(&mut d, 4, begin).body,
+            Response::Snapshot { .. }
+        ));
+        let chunk = ask(&mut d, 5, Request::SnapshotChunk { index: 0 });
+        assert!(matches!(chunk.body, Response::Chunk { index: 0, .. }));
+        assert_eq!(ask(&mut d, 5, Request::SnapshotChunk { index: 0 }), chunk);
+        // And the count goes on from there.
+        assert_eq!(ask(&mut d, 6, Request::EndEpisode).body, Response::Done);
+    }
+
+    #[test]
+    fn any_other_old_or_future_number_is_refused_as_sequence() {
+        let mut d = learning();
+        stepped(&mut d, 2, 1);
+        assert_eq!(ask(&mut d, 3, Request::EndEpisode).body, Response::Done);
+        let refused = Response::Error(ProtocolError::Sequence { expected: 4 });
+        for seq in [0, 1, 2, 5, 100, 65_534] {
+            assert_eq!(ask(&mut d, seq, Request::EndEpisode).body, refused, "{seq}");
+        }
+        // The refusals took nothing: 3 is still the last, 4 the next.
+        assert_eq!(ask(&mut d, 3, Request::EndEpisode).body, Response::Done);
+        assert_eq!(ask(&mut d, 4, Request::EndEpisode).body, Response::Done);
+    }
+
+    #[test]
+    fn another_request_under_the_repeated_number_is_refused() {
+        let mut d = learning();
+        stepped(&mut d, 2, 1);
+        let refused = Response::Error(ProtocolError::Sequence { expected: 3 });
+        assert_eq!(ask(&mut d, 2, percept(2)).body, refused);
+        assert_eq!(ask(&mut d, 2, Request::EndEpisode).body, refused);
+        // Neither ran: the step that did is still the one replayed.
+        stepped(&mut d, 2, 1);
+        let Response::Stats { nodes: stats, .. } = ask(&mut d, 3, Request::Stats).body else {
+            panic!("no stats")
+        };
+        assert!(stats.iter().all(|s| s.steps == 1), "{stats:?}");
+    }
+
+    #[test]
+    fn a_refused_request_takes_its_number_and_its_refusal_is_replayed() {
+        let mut d = session();
+        let bad = Request::SnapshotChunk { index: 0 };
+        let refused = Response::Error(ProtocolError::Transfer);
+        assert_eq!(ask(&mut d, 1, bad.clone()).body, refused);
+        assert_eq!(ask(&mut d, 1, bad).body, refused);
+        let sequence = Response::Error(ProtocolError::Sequence { expected: 2 });
+        assert_eq!(ask(&mut d, 1, Request::EndEpisode).body, sequence);
+        assert_eq!(ask(&mut d, 2, Request::EndEpisode).body, Response::Done);
+    }
+
+    #[test]
+    fn steps_and_settles_sent_twice_learn_once() {
+        let (mut twice, mut once) = (learning(), learning());
+        let mut seq = 2;
+        for cycle in 0..200u8 {
+            let step = ask(&mut once, seq, percept(cycle));
+            assert_eq!(ask(&mut twice, seq, percept(cycle)), step);
+            assert_eq!(ask(&mut twice, seq, percept(cycle)), step, "cycle {cycle}");
+            let settle = Request::Settle {
+                rewards: [if cycle.is_multiple_of(4) {
+                    -100.0
+                } else {
+                    100.0
+                }; NODES],
+            };
+            assert_eq!(ask(&mut once, seq + 1, settle.clone()).body, Response::Done);
+            assert_eq!(
+                ask(&mut twice, seq + 1, settle.clone()).body,
+                Response::Done
+            );
+            assert_eq!(ask(&mut twice, seq + 1, settle).body, Response::Done);
+            seq += 2;
+        }
+        assert_eq!(twice.controller().rules(), once.controller().rules());
+        assert_eq!(twice.controller().stats(), once.controller().stats());
+        assert_eq!(twice.unsaved(), 200);
+    }
+
+    /// A store whose first `failing` saves fail with a flash error.
+    struct Flaky {
+        failing: u32,
+        tried: u32,
+    }
+
+    impl Persist for Flaky {
+        fn save(
+            &mut self,
+            _: &dyn crate::storage::NodeRules,
+            _: &mut [u8],
+        ) -> Result<(), StoreError> {
+            self.tried += 1;
+            if self.tried <= self.failing {
+                Err(StoreError::Flash)
+            } else {
+                Ok(())
+            }
+        }
+
+        fn load(
+            &mut self,
+            _: &mut dyn crate::storage::NodeRules,
+            _: &mut [u8],
+        ) -> Result<bool, StoreError> {
+            Ok(false)
+        }
+    }
+
+    #[test]
+    fn a_failed_autosave_is_tried_again_soon() {
+        let mut d = learning();
+        let mut store = Flaky {
+            failing: 2,
+            tried: 0,
+        };
+        // (settles so far, saved) at every autosave, called after each
+        // request as the link firmware does.
+        let mut tries = std::vec::Vec::new();
+        let mut seq = 2;
+        for settles in 1..=150u8 {
+            stepped(&mut d, seq, settles);
+            let settle = Request::Settle {
+                rewards: [100.0; NODES],
+            };
+            assert_eq!(ask(&mut d, seq + 1, settle).body, Response::Done);
+            if let Some(saved) = d.autosave(100, &mut store) {
+                tries.push((settles, saved.is_ok()));
+            }
+            seq += 2;
+        }
+        assert_eq!(tries, [(100, false), (105, false), (110, true)]);
+        assert_eq!(d.unsaved(), 40);
+        let stats = ask(&mut d, seq, Request::Stats).body;
+        assert!(
+            matches!(
+                stats,
+                Response::Stats {
+                    failed_saves: 2,
+                    ..
+                }
+            ),
+            "{stats:?}"
+        );
+    }
+
     #[test]
     fn empty_restore_chunks_are_refused_without_moving_the_count() {
         let mut d = session();
@@ -709,22 +1063,22 @@ mod tests {
             index,
             data: heapless::Vec::new(),
         };
-        for index in [0, 1, u16::MAX] {
+        for (seq, index) in [(2, 0), (3, 1), (4, u16::MAX)] {
             let refused = Response::Error(ProtocolError::EmptyChunk);
-            assert_eq!(ask(&mut d, 2, empty(index)).body, refused);
+            assert_eq!(ask(&mut d, seq, empty(index)).body, refused);
         }
         let chunk = Request::RestoreChunk {
             index: 0,
             data: heapless::Vec::from_slice(&[1, 2]).unwrap(),
         };
-        assert_eq!(ask(&mut d, 2, chunk).body, Response::Done);
+        assert_eq!(ask(&mut d, 5, chunk).body, Response::Done);
         // Past the announced length.
         let long = Request::RestoreChunk {
             index: 1,
             data: heapless::Vec::from_slice(&[3, 4, 5]).unwrap(),
         };
         let refused = Response::Error(ProtocolError::Transfer);
-        assert_eq!(ask(&mut d, 3, long).body, refused);
+        assert_eq!(ask(&mut d, 6, long).body, refused);
     }
 
     #[test]
