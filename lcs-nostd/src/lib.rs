@@ -9,6 +9,7 @@
 #![forbid(unsafe_code)]
 
 mod auction;
+pub mod checksum;
 pub mod classifier;
 pub mod condition;
 mod credit;

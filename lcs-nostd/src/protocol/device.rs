@@ -57,27 +57,13 @@ use super::message::{DeviceInfo, ProtocolError, Request, Response, CHUNK, PROTOC
 use super::seq::next_seq;
 pub use super::seq::UNKNOWN_SEQ;
 use super::stored::StoredRules;
-use crate::classifier::MAX_CONDITIONS;
 use crate::error::Error;
 use crate::params::Params;
 use crate::robot::{
-    Controller, Hierarchy, Inputs, Node, Plan, Trace, NODES, RULES_PER_SYSTEM, WIDEST_BITS,
+    Controller, Hierarchy, Inputs, Node, Plan, Trace, NODES, RULES_PER_SYSTEM, SNAPSHOT_BYTES,
 };
 use crate::storage::{NoStorage, Persist};
 use crate::strength::Strength;
-
-/// The most postcard bytes one of the robot's classifiers takes: its
-/// conditions and its action, two varints each of at most
-/// [`WIDEST_BITS`] bits (7 bits a byte), and a strength of at most 8
-/// bytes (`f64`).
-const MAX_CLASSIFIER_BYTES: usize =
-    (MAX_CONDITIONS + 1) * 2 * (WIDEST_BITS as usize).div_ceil(7) + 8;
-
-/// Bytes of the snapshot buffer: one node's rule base at a time, as large
-/// as a rule base of [`RULES_PER_SYSTEM`] classifiers can be (its shape,
-/// 4 bytes, and its length, a varint of at most 3). A device of larger
-/// capacities refuses a download or upload beyond it (`TooLarge`).
-pub const SNAPSHOT_BYTES: usize = 4 + 3 + RULES_PER_SYSTEM * MAX_CLASSIFIER_BYTES;
 
 /// A failed autosave is tried again after this share of its period: soon,
 /// since the rules learned since the last good save are at stake, but not
@@ -776,7 +762,7 @@ fn node_of(index: u8) -> Result<Node, ProtocolError> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::robot::{Direction, Percept};
+    use crate::robot::{Direction, Percept, WIDEST_BITS};
     use crate::storage::StoreError;
     use crate::I16F16;
     use serde::Serialize;

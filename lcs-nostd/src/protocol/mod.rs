@@ -7,15 +7,15 @@
 //! it is `no_std` and allocation-free, so the same dispatcher runs in-process on
 //! the host and on the firmware.
 
-pub mod checksum;
 pub mod device;
 pub mod frame;
 pub mod message;
 pub mod seq;
 mod stored;
 
-pub use checksum::{crc32, Crc32};
-pub use device::{Device, DeviceSlot, SNAPSHOT_BYTES};
+pub use crate::checksum::{crc32, Crc32};
+pub use crate::robot::SNAPSHOT_BYTES;
+pub use device::{Device, DeviceSlot};
 pub use frame::{encode, Decoder, Envelope, FrameError, MAX_FRAME};
 pub use message::{DeviceInfo, ProtocolError, Request, Response, CHUNK, PROTOCOL_VERSION};
 pub use seq::{next_seq, UNKNOWN_SEQ};

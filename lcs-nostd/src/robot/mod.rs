@@ -34,6 +34,20 @@ pub const CAPACITIES: [usize; NODES] = [RULES_PER_SYSTEM; NODES];
 /// The classifiers of the whole hierarchy (the monolithic baseline's size).
 pub const TOTAL_RULES: usize = RULES_PER_SYSTEM * NODES;
 
+/// The most postcard bytes one of the robot's classifiers takes: its
+/// conditions and its action, two varints each of at most
+/// [`WIDEST_BITS`] bits (7 bits a byte), and a strength of at most 8
+/// bytes (`f64`).
+const MAX_CLASSIFIER_BYTES: usize =
+    (crate::classifier::MAX_CONDITIONS + 1) * 2 * (WIDEST_BITS as usize).div_ceil(7) + 8;
+
+/// The most bytes of one node's rule base as a snapshot (a device's transfer
+/// buffer, a rule store's copy of a node): as large
+/// as a rule base of [`RULES_PER_SYSTEM`] classifiers can be (its shape,
+/// 4 bytes, and its length, a varint of at most 3). A device of larger
+/// capacities refuses a download or upload beyond it (`TooLarge`).
+pub const SNAPSHOT_BYTES: usize = 4 + 3 + RULES_PER_SYSTEM * MAX_CLASSIFIER_BYTES;
+
 /// The shipped parameters for the robot's classifier systems.
 ///
 /// The paper's single winner (the brigade then pays one supplier per

@@ -32,10 +32,10 @@ pub enum StoreError {
         /// Its layout version.
         found: u16,
     },
-    /// The newest intact copy was written by another protocol version, whose
-    /// rule bases may encode differently.
+    /// The newest intact copy holds rule bases of another encoding
+    /// ([`RULES_ENCODING`](super::RULES_ENCODING)).
     Version {
-        /// Its protocol version.
+        /// Its encoding's version.
         found: u16,
     },
     /// The newest intact copy holds another numeric type's strengths.
@@ -59,7 +59,11 @@ impl core::fmt::Display for StoreError {
             Self::Region => f.write_str("the storage region is not whole pages of the flash"),
             Self::TooLarge => f.write_str("a node's rules do not fit the buffer"),
             Self::Format { found } => write!(f, "the saved copy has record layout {found}"),
-            Self::Version { found } => write!(f, "the saved copy is of protocol version {found}"),
+            Self::Version { found } => write!(
+                f,
+                "the saved copy's rules are of encoding {found}, this firmware reads {}",
+                super::RULES_ENCODING
+            ),
             Self::Numeric => f.write_str("the saved copy holds another numeric type"),
             Self::Capacity => f.write_str("the saved copy holds rule bases of other capacities"),
             Self::Decode => f.write_str("the saved copy does not decode into valid rules"),

@@ -9,7 +9,7 @@
 //! - key `slot * 0x80 + node * 0x10 + i` (`i <` [`MAX_PARTS`]): part `i` of
 //!   `node`, the copy's generation (u32, little-endian) and then its bytes;
 //! - key `slot * 0x80 + 0x7F`: the commit, [`COMMIT_BYTES`] little-endian
-//!   bytes: format (u16), generation (u32), protocol version (u16), numeric
+//!   bytes: format (u16), generation (u32), rules encoding (u16), numeric
 //!   type name (8 bytes), capacities (5 x u16), then per node its length
 //!   (u16) and CRC-32 (u32).
 //!
@@ -24,17 +24,26 @@ use crate::robot::NODES;
 /// whole hierarchy's bytes as one stream.
 pub const STORE_FORMAT: u16 = 2;
 
+/// The version of the rule bases' encoding in a copy (their postcard
+/// form): bumped when the engine's rule bases encode differently, and
+/// independent of the link's protocol version, so that a protocol change
+/// leaves saved rules loadable. A copy of another is refused
+/// ([`StoreError::Version`](super::StoreError::Version)). Copies written
+/// before it existed hold the protocol version there (7 or 8) and are
+/// refused.
+pub const RULES_ENCODING: u16 = 1;
+
 /// Bytes of a node's rule base in one part: a part, its key and its header
 /// fill a map item of 244 bytes, four of which fit a 1 KiB page (the
 /// nRF51's) with the map's overhead.
 pub const PART_BYTES: usize = 239;
 
 /// Parts of one node, at most: 16 x 239 bytes, more than the largest rule
-/// base the device sends ([`SNAPSHOT_BYTES`](crate::protocol::SNAPSHOT_BYTES)).
+/// base the device sends ([`SNAPSHOT_BYTES`](crate::robot::SNAPSHOT_BYTES)).
 pub const MAX_PARTS: usize = 16;
 
 const _: () = assert!(
-    MAX_PARTS * PART_BYTES >= crate::protocol::SNAPSHOT_BYTES,
+    MAX_PARTS * PART_BYTES >= crate::robot::SNAPSHOT_BYTES,
     "a node's parts must hold the largest rule base the device sends"
 );
 
@@ -77,8 +86,8 @@ impl NodeRecord {
 pub(super) struct Commit {
     /// Counts saves: the newest copy has the highest.
     pub(super) generation: u32,
-    /// The protocol version of the firmware that wrote it.
-    pub(super) protocol: u16,
+    /// The [`RULES_ENCODING`] of the rules it holds.
+    pub(super) encoding: u16,
     /// Numeric type and capacities of the rules.
     pub(super) layout: Layout,
     /// Each node's length and CRC-32, in node order.
@@ -132,7 +141,7 @@ impl Commit {
         };
         put(&STORE_FORMAT.to_le_bytes());
         put(&self.generation.to_le_bytes());
-        put(&self.protocol.to_le_bytes());
+        put(&self.encoding.to_le_bytes());
         put(&self.layout.numeric);
         for capacity in self.layout.capacities {
             put(&capacity.to_le_bytes());
@@ -154,7 +163,7 @@ impl Commit {
         if format != STORE_FORMAT || value.len() != COMMIT_BYTES {
             return Some(foreign);
         }
-        let protocol = r.u16()?;
+        let encoding = r.u16()?;
         let numeric = r.take()?;
         let mut capacities = [0; NODES];
         for capacity in &mut capacities {
@@ -167,7 +176,7 @@ impl Commit {
         }
         Some(Found::Commit(Commit {
             generation,
-            protocol,
+            encoding,
             layout: Layout {
                 numeric,
                 capacities,
@@ -199,7 +208,7 @@ mod tests {
         }
         let commit = Commit {
             generation: 0x0102_0304,
-            protocol: 7,
+            encoding: 7,
             layout: Layout::of::<crate::I16F16>([32; NODES]),
             nodes,
         };

@@ -10,7 +10,7 @@
 //! ever held in RAM. A save cut at any write or erase leaves the previous
 //! copy loadable, and a load is all or nothing: every node is checked
 //! (CRC-32, then decoded and validated as a restore would) before any is
-//! restored. A copy of another format, protocol version, numeric type or
+//! restored. A copy of another format, rules encoding, numeric type or
 //! capacity is refused with its [`StoreError`], never decoded.
 //!
 //! The rules come and go through [`NodeRules`] (the device's
@@ -37,7 +37,7 @@ mod tests;
 use crate::robot::Node;
 pub use error::StoreError;
 #[cfg(feature = "storage")]
-pub use format::{MAX_PARTS, PART_BYTES, STORE_FORMAT};
+pub use format::{MAX_PARTS, PART_BYTES, RULES_ENCODING, STORE_FORMAT};
 pub use layout::Layout;
 #[cfg(feature = "storage")]
 pub use ram::{Cut, RamFlash, RamFlashError};

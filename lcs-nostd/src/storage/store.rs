@@ -2,10 +2,10 @@
 
 use super::format::{
     commit_key, parse_part, part_key, Commit, Found, NodeRecord, COMMIT_BYTES, MAX_PARTS,
-    PART_BYTES, PART_HEADER, SLOTS,
+    PART_BYTES, PART_HEADER, RULES_ENCODING, SLOTS,
 };
 use super::{NodeRules, Persist, StoreError};
-use crate::protocol::{Crc32, PROTOCOL_VERSION};
+use crate::checksum::{crc32, Crc32};
 use crate::robot::{Node, NODES};
 use core::ops::Range;
 use embassy_futures::block_on;
@@ -97,8 +97,8 @@ impl<'a> Value<'a> for Commit {
 /// **Layout.** The region is a `sequential-storage` map (no cache). A copy
 /// is each node's postcard bytes cut into parts of at most
 /// [`PART_BYTES`](super::PART_BYTES), each one map item tagged with the
-/// copy's generation, and a commit that names the generation, protocol
-/// version, numeric type, capacities, and each node's length and CRC-32.
+/// copy's generation, and a commit that names the generation, the rules'
+/// encoding, numeric type, capacities, and each node's length and CRC-32.
 /// Parts and commit live in one of two slots (the keys are in `format.rs`).
 ///
 /// **Save.** [`Persist::save`] writes the slot that does *not* hold the
@@ -119,7 +119,8 @@ impl<'a> Value<'a> for Commit {
 /// checks that every part is there, of its generation, and that each
 /// node's bytes have the commit's length and CRC, streaming them through
 /// the item buffer (*intact*); if not, it takes the other slot. The newest
-/// intact copy must then be of this protocol version and
+/// intact copy must then be of this rules encoding
+/// ([`RULES_ENCODING`](super::RULES_ENCODING)) and
 /// [`Layout`](super::Layout), else it is refused with a typed error rather
 /// than decoded. Then each node is read into the lent buffer, its CRC
 /// checked again, and [`NodeRules::check`]ed; only when all five pass is
@@ -395,7 +396,7 @@ impl<F: NorFlash> Persist for RuleStore<F> {
             let bytes = buf.get(..len).ok_or(StoreError::TooLarge)?;
             *record = NodeRecord {
                 len: u16::try_from(len).map_err(|_| StoreError::TooLarge)?,
-                crc: crate::protocol::crc32(bytes),
+                crc: crc32(bytes),
             };
             if record.parts() > MAX_PARTS {
                 return Err(StoreError::TooLarge);
@@ -404,7 +405,7 @@ impl<F: NorFlash> Persist for RuleStore<F> {
         }
         let commit = Commit {
             generation,
-            protocol: PROTOCOL_VERSION,
+            encoding: RULES_ENCODING,
             layout: rules.layout(),
             nodes,
         };
@@ -424,7 +425,7 @@ impl<F: NorFlash> Persist for RuleStore<F> {
     ///
     /// For the newest commit of another record format,
     /// [`StoreError::Format`]; for the newest intact copy, when it was
-    /// written by another protocol version, [`StoreError::Version`], for
+    /// of another rules encoding, [`StoreError::Version`], for
     /// another numeric type or other capacities, [`StoreError::Numeric`] or
     /// [`StoreError::Capacity`], when a node is longer than `buf`,
     /// [`StoreError::TooLarge`], and when a node does not check,
@@ -443,9 +444,9 @@ impl<F: NorFlash> Persist for RuleStore<F> {
             (Some(slot), Some(Found::Commit(commit))) => (slot, commit),
             _ => return Ok(false),
         };
-        if commit.protocol != PROTOCOL_VERSION {
+        if commit.encoding != RULES_ENCODING {
             return Err(StoreError::Version {
-                found: commit.protocol,
+                found: commit.encoding,
             });
         }
         let layout = rules.layout();

@@ -114,7 +114,7 @@ fn put_parts(s: &mut Store, slot: u8, generation: u32, rules: &Blobs) -> impl Fn
         let bytes = &rules.nodes[k];
         *record = NodeRecord {
             len: bytes.len() as u16,
-            crc: crate::protocol::crc32(bytes),
+            crc: crate::checksum::crc32(bytes),
         };
         for (index, chunk) in bytes.chunks(PART_BYTES).enumerate() {
             let mut part = generation.to_le_bytes().to_vec();
@@ -123,9 +123,9 @@ fn put_parts(s: &mut Store, slot: u8, generation: u32, rules: &Blobs) -> impl Fn
         }
     }
     let layout = rules.layout();
-    move |protocol| Commit {
+    move |encoding| Commit {
         generation,
-        protocol,
+        encoding,
         layout,
         nodes,
     }
@@ -136,7 +136,7 @@ fn saves_go_on_past_generation_u32_max() {
     let mut s = store(Small::new());
     // A copy of the last generation before the wrap, as 2^32 saves leave it.
     let commit = put_parts(&mut s, 0, u32::MAX, &blobs(1));
-    let commit = commit(crate::protocol::PROTOCOL_VERSION).encode();
+    let commit = commit(RULES_ENCODING).encode();
     s.put_raw(commit_key(0), &commit).unwrap();
     assert_eq!(load(&mut s), Ok(Some(blobs(1).nodes)));
     // Generations 0, 1, 2 follow it, each the newest in turn, and a reboot
@@ -397,11 +397,11 @@ fn copies_of_another_layout_version_or_format_are_refused_with_their_error() {
 
     // The slot after the newest (slot 1, generation 2), written by hand.
     let commit = put_parts(&mut s, 1, 2, &saved);
-    let old = crate::protocol::PROTOCOL_VERSION - 1;
+    let old = crate::protocol::PROTOCOL_VERSION;
     s.put_raw(commit_key(1), &commit(old).encode()).unwrap();
     assert_eq!(load(&mut s), Err(StoreError::Version { found: old }));
     // The same copy of this version is fine.
-    let current = commit(crate::protocol::PROTOCOL_VERSION);
+    let current = commit(RULES_ENCODING);
     s.put_raw(commit_key(1), &current.encode()).unwrap();
     assert_eq!(load(&mut s), Ok(Some(saved.nodes.clone())));
     // Another format: the newest commit is refused by its format.
