@@ -403,8 +403,9 @@ impl Qemu {
     }
 }
 
-/// Connects to QEMU's UART socket at `address`, waiting at most `timeout`.
-fn connect(address: &str, timeout: Duration) -> std::io::Result<TcpStream> {
+/// Connects to a device's socket at `address` (`host:port`), such as
+/// QEMU's UART, waiting at most `timeout`, without Nagle's delay.
+pub fn connect(address: &str, timeout: Duration) -> std::io::Result<TcpStream> {
     let mut last = std::io::Error::new(
         std::io::ErrorKind::NotFound,
         format!("{address}: no address"),

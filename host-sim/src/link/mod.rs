@@ -122,21 +122,8 @@ pub struct Tcp {
 impl Tcp {
     /// Connects to `address` (`host:port`), waiting at most `timeout`.
     pub fn connect(address: &str, timeout: Duration) -> std::io::Result<Self> {
-        use std::net::ToSocketAddrs;
-        let mut last = std::io::Error::new(
-            std::io::ErrorKind::NotFound,
-            format!("{address}: no address"),
-        );
-        for addr in address.to_socket_addrs()? {
-            match TcpStream::connect_timeout(&addr, timeout) {
-                Ok(stream) => {
-                    stream.set_nodelay(true)?;
-                    return Ok(Self { stream });
-                }
-                Err(e) => last = e,
-            }
-        }
-        Err(last)
+        let stream = target_link::qemu::connect(address, timeout)?;
+        Ok(Self { stream })
     }
 }
 

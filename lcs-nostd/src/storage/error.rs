@@ -59,11 +59,12 @@ impl core::fmt::Display for StoreError {
             Self::Region => f.write_str("the storage region is not whole pages of the flash"),
             Self::TooLarge => f.write_str("a node's rules do not fit the buffer"),
             Self::Format { found } => write!(f, "the saved copy has record layout {found}"),
-            Self::Version { found } => write!(
-                f,
-                "the saved copy's rules are of encoding {found}, this firmware reads {}",
-                super::RULES_ENCODING
-            ),
+            Self::Version { found } => {
+                write!(
+                    f,
+                    "the saved copy's rules are of another encoding ({found})"
+                )
+            }
             Self::Numeric => f.write_str("the saved copy holds another numeric type"),
             Self::Capacity => f.write_str("the saved copy holds rule bases of other capacities"),
             Self::Decode => f.write_str("the saved copy does not decode into valid rules"),
