@@ -42,7 +42,7 @@
 //! ```
 //!
 //! A device keeps its rules across power loss in a [`Persist`] store that
-//! its firmware lends it (a [`RuleStore`](crate::storage::RuleStore) on the
+//! its firmware lends it (a [`RuleStore`] on the
 //! board's flash, apart from the device so that the device's static stays
 //! all zero bytes): [`Device::load_rules`] restores the newest copy (at
 //! boot), [`Request::SaveRules`] and [`Request::LoadRules`] save and
@@ -51,6 +51,11 @@
 //! the rules one node at a time through the device's transfer buffer.
 //! [`Device::receive`] lends [`NoStorage`], which refuses both requests
 //! with [`StoreError::NoStorage`](crate::storage::StoreError::NoStorage).
+//!
+// The rule store needs the `storage` feature; without it the link goes to
+// the storage module, which says so.
+#![cfg_attr(feature = "storage", doc = "[`RuleStore`]: crate::storage::RuleStore")]
+#![cfg_attr(not(feature = "storage"), doc = "[`RuleStore`]: crate::storage")]
 
 use super::frame::{encode, Decoder, Envelope, FrameError, MAX_FRAME};
 use super::message::{DeviceInfo, ProtocolError, Request, Response, CHUNK, PROTOCOL_VERSION};

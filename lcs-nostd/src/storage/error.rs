@@ -14,7 +14,10 @@ pub enum StoreError {
     /// The device keeps no rules across power loss.
     NoStorage,
     /// The flash driver failed a read, write or erase (a power cut, in
-    /// [`RamFlash`](crate::storage::RamFlash)).
+    /// [`RamFlash`]).
+    ///
+    #[cfg_attr(feature = "storage", doc = "[`RamFlash`]: super::RamFlash")]
+    #[cfg_attr(not(feature = "storage"), doc = "[`RamFlash`]: super")]
     Flash,
     /// `sequential-storage` found the region corrupted beyond its repair.
     Corrupted,
@@ -33,7 +36,10 @@ pub enum StoreError {
         found: u16,
     },
     /// The newest intact copy holds rule bases of another encoding
-    /// ([`RULES_ENCODING`](super::RULES_ENCODING)).
+    /// ([`RULES_ENCODING`]).
+    ///
+    #[cfg_attr(feature = "storage", doc = "[`RULES_ENCODING`]: super::RULES_ENCODING")]
+    #[cfg_attr(not(feature = "storage"), doc = "[`RULES_ENCODING`]: super")]
     Version {
         /// Its encoding's version.
         found: u16,

@@ -22,6 +22,10 @@
 //! [`StoreError`], [`Layout`], [`NodeRules`], [`Persist`] and
 //! [`NoStorage`] needs the `storage` feature, which brings in
 //! `sequential-storage`, `embedded-storage-async` and `embassy-futures`.
+//!
+// Without the feature, `RuleStore` links to this module, which names it.
+#![cfg_attr(feature = "storage", doc = "[`RuleStore`]: crate::storage::RuleStore")]
+#![cfg_attr(not(feature = "storage"), doc = "[`RuleStore`]: self")]
 
 mod error;
 #[cfg(feature = "storage")]
@@ -77,6 +81,9 @@ pub trait NodeRules {
 /// Where a device keeps its rules across power loss: a [`RuleStore`]
 /// (feature `storage`), or [`NoStorage`]. Both calls lend the store a
 /// buffer for one node's bytes.
+///
+#[cfg_attr(feature = "storage", doc = "[`RuleStore`]: RuleStore")]
+#[cfg_attr(not(feature = "storage"), doc = "[`RuleStore`]: self")]
 pub trait Persist {
     /// Writes a new copy of `rules`; the previous copy stays loadable until
     /// this one is complete.
