@@ -707,9 +707,54 @@ fn random_request(rng: &mut Xoshiro128) -> Body {
                 data: heapless::Vec::from_slice(&data).unwrap(),
             }
         }
-        _ => Request::RestoreCommit,
+        93..=96 => Request::RestoreCommit,
+        97 | 98 => Request::SaveRules,
+        _ => Request::LoadRules,
     };
     request.into()
+}
+
+/// The kinds of request there are.
+const REQUEST_KINDS: usize = 16;
+
+/// The index of `request`'s kind, below [`REQUEST_KINDS`]. The match has no
+/// wildcard: a new kind of request does not compile here until it is
+/// counted, and `the_generator_makes_every_kind_of_request` then fails
+/// until [`random_request`] makes it too.
+fn kind_index(request: &Request) -> usize {
+    match request {
+        Request::Hello { .. } => 0,
+        Request::Reset { .. } => 1,
+        Request::Configure { .. } => 2,
+        Request::Reseed { .. } => 3,
+        Request::SetPlan(_) => 4,
+        Request::Step(_) => 5,
+        Request::Settle { .. } => 6,
+        Request::EndEpisode => 7,
+        Request::Stats => 8,
+        Request::SnapshotBegin { .. } => 9,
+        Request::SnapshotChunk { .. } => 10,
+        Request::RestoreBegin { .. } => 11,
+        Request::RestoreChunk { .. } => 12,
+        Request::RestoreCommit => 13,
+        Request::SaveRules => 14,
+        Request::LoadRules => 15,
+    }
+}
+
+#[test]
+fn the_generator_makes_every_kind_of_request() {
+    let mut rng = Xoshiro128::from_u64(5);
+    let mut seen = [0u32; REQUEST_KINDS];
+    for _ in 0..10_000 {
+        if let Body::Request(request) = random_request(&mut rng) {
+            seen[kind_index(&request)] += 1;
+        }
+    }
+    assert!(
+        seen.iter().all(|&n| n > 0),
+        "requests made per kind: {seen:?}"
+    );
 }
 
 /// `len` random bytes, a quarter of them `0x00`.
