@@ -145,6 +145,29 @@ pub fn for_elf(elf: &Path) -> Result<QemuCommand> {
     })
 }
 
+/// Flashes `elf` onto the board's `chip` and runs it with `probe-rs run`,
+/// passing `extra` on; its exit status. An error that says how to install
+/// probe-rs when it is not on the PATH.
+pub fn probe_rs_run(chip: &str, elf: &Path, extra: &[String]) -> Result<i32> {
+    let by_hand = format!("probe-rs run --chip {chip} {}", elf.display());
+    let Some(probe_rs) = crate::toolchain::find_on_path("probe-rs") else {
+        bail!(
+            "probe-rs is not installed (no probe-rs on PATH), so nothing was flashed.\n  \
+             Install it with `cargo install probe-rs-tools --locked` (https://probe.rs),\n  \
+             connect the board over USB and run this again, or flash the ELF with\n    \
+             {by_hand}"
+        );
+    };
+    println!("+ {by_hand} {}", extra.join(" "));
+    let status = std::process::Command::new(probe_rs)
+        .args(["run", "--chip", chip])
+        .args(extra)
+        .arg(elf)
+        .status()
+        .context(|| "cannot run probe-rs".into())?;
+    Ok(status.code().unwrap_or(1))
+}
+
 /// Starts `command` (a [`QemuCommand::command`] with its stdio set).
 pub fn start(command: &mut Command) -> Result<Child> {
     command.spawn().context(|| CANNOT_RUN.into())
@@ -291,7 +314,7 @@ pub fn runner(args: &QemuArgs) -> Result<i32> {
         .map_err(|e| Error(format!("{}: {e}", elf.display())))?
         .map(|note| note.runs_on)
     {
-        return crate::tasks::probe_rs_run(&chip, &elf, &[]);
+        return probe_rs_run(&chip, &elf, &[]);
     }
     let log = TargetLog::from_elf_if_any(&bytes)
         .map_err(|e| Error(e.to_string()))?

@@ -214,30 +214,7 @@ pub fn flash(args: &FlashArgs) -> Result<i32> {
             build.board
         ),
     };
-    probe_rs_run(&chip, &elf, &args.probe_rs_args)
-}
-
-/// Flashes `elf` onto the board's `chip` and runs it with `probe-rs run`,
-/// passing `extra` on; its exit status. An error that says how to install
-/// probe-rs when it is not on the PATH.
-pub fn probe_rs_run(chip: &str, elf: &std::path::Path, extra: &[String]) -> Result<i32> {
-    let by_hand = format!("probe-rs run --chip {chip} {}", elf.display());
-    let Some(probe_rs) = toolchain::find_on_path("probe-rs") else {
-        bail!(
-            "probe-rs is not installed (no probe-rs on PATH), so nothing was flashed.\n  \
-             Install it with `cargo install probe-rs-tools --locked` (https://probe.rs),\n  \
-             connect the board over USB and run this again, or flash the ELF with\n    \
-             {by_hand}"
-        );
-    };
-    println!("+ {by_hand} {}", extra.join(" "));
-    let status = std::process::Command::new(probe_rs)
-        .args(["run", "--chip", chip])
-        .args(extra)
-        .arg(elf)
-        .status()
-        .context(|| "cannot run probe-rs".into())?;
-    Ok(status.code().unwrap_or(1))
+    qemu::probe_rs_run(&chip, &elf, &args.probe_rs_args)
 }
 
 /// `fault-check`: the fault program on every target and board must end the
