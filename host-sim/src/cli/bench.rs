@@ -90,8 +90,9 @@ pub(super) fn maze(args: MazeArgs) -> Result<(), CliError> {
         MAZE_REWARD,
     )?;
     let population = common.population.unwrap_or(MAZE_POPULATION);
+    let optimal = maze.optimal_steps();
     // Trials of a learner take a few times the optimum, the first up to the limit.
-    let steps_each = (2.0 * maze.optimal_steps() + 1.0).min(f64::from(step_limit));
+    let steps_each = (2.0 * optimal + 1.0).min(f64::from(step_limit));
     let work = trials_work("maze", &config, population as f64 * steps_each);
     work.check(common.long)?;
     let set = claim_out(&common)?;
@@ -105,13 +106,12 @@ pub(super) fn maze(args: MazeArgs) -> Result<(), CliError> {
         "task": "maze", "map": map_name, "seed": common.seed,
         "numeric": common.numeric.name(), "population": population,
         "trials": config.trials, "step_limit": step_limit,
-        "steps_to_food": outcome.value, "optimal_steps": maze.optimal_steps(),
+        "steps_to_food": outcome.value, "optimal_steps": optimal,
         "timed_out_share": outcome.timeout_share,
         "exploit_timeouts": outcome.exploit_timeouts,
         "seconds": started.elapsed().as_secs_f64(),
     });
     // The plot's axis holds a ratio: the optimum over the steps taken, 1 at best.
-    let optimal = maze.optimal_steps();
     let plot = CurvePlot {
         title: format!("{map_name}: optimal steps over steps to food"),
         y_desc: "optimal / steps to food, moving window",

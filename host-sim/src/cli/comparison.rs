@@ -40,17 +40,10 @@ pub(super) fn compare(args: CompareArgs) -> Result<(), CliError> {
     let rewards = rewards_of(&comparison.config);
     check_params(&comparison.params, &rewards, &numerics)?;
     let runs = comparison.runs();
-    let seconds_each = match comparison.target.link {
-        host_sim::link::LinkSpec::InProcess => {
-            let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
-            let parallel = comparison
-                .jobs
-                .unwrap_or(cores)
-                .clamp(1, runs.max(1) as usize);
-            seconds::COMPARE_CYCLE / parallel as f64
-        }
-        _ => seconds::DEVICE_CYCLE,
-    };
+    // Runs in parallel share the wall-clock time.
+    let parallel = comparison.jobs().clamp(1, runs.max(1) as usize) as f64;
+    let seconds_each =
+        seconds::cycle_on(&comparison.target.link, seconds::COMPARE_CYCLE) / parallel;
     let work = Work {
         what: "compare",
         units: runs * steps,

@@ -41,6 +41,15 @@ pub(crate) mod seconds {
     /// A step of one classifier system, per classifier of its population
     /// (`mux --population 1600`: 9 us a trial; 400: 3.8 us).
     pub(crate) const STEP_PER_RULE: f64 = 1e-8;
+
+    /// A training cycle on `link`: `in_process` there, [`DEVICE_CYCLE`]
+    /// on any device.
+    pub(crate) fn cycle_on(link: &host_sim::link::LinkSpec, in_process: f64) -> f64 {
+        match link {
+            host_sim::link::LinkSpec::InProcess => in_process,
+            _ => DEVICE_CYCLE,
+        }
+    }
 }
 
 /// What a run will do: `units` of `unit`, each taking about `seconds_each`.

@@ -45,10 +45,7 @@ pub(super) fn train(args: TrainArgs) -> Result<(), CliError> {
         what: "train",
         units: steps,
         unit: "cycles",
-        seconds_each: match target.link {
-            host_sim::link::LinkSpec::InProcess => seconds::TRAIN_CYCLE,
-            _ => seconds::DEVICE_CYCLE,
-        },
+        seconds_each: seconds::cycle_on(&target.link, seconds::TRAIN_CYCLE),
     };
     work.check(long)?;
     let set = OutputSet::claim(&out, &session::TRAIN_FILES, force)?;

@@ -217,6 +217,15 @@ impl Comparison {
         (self.numerics.len() as u64 + reference) * self.seeds
     }
 
+    /// Runs trained at once: `jobs`, or by default every core in process
+    /// and one at a time on a device.
+    pub fn jobs(&self) -> usize {
+        self.jobs.unwrap_or_else(|| match self.target.link {
+            LinkSpec::InProcess => std::thread::available_parallelism().map_or(1, |n| n.get()),
+            _ => 1,
+        })
+    }
+
     /// Runs every training and builds the report; `progress` is told of
     /// every `curve_every` cycles any run completes.
     pub fn run(&self, progress: &(dyn Fn(u64) + Sync)) -> Result<Report, CompareError> {
@@ -234,11 +243,9 @@ impl Comparison {
         if !self.numerics.contains(&REFERENCE) {
             work.extend((1..=self.seeds).map(|seed| (REFERENCE, &in_process, seed)));
         }
-        let jobs = self.jobs.unwrap_or_else(|| match self.target.link {
-            LinkSpec::InProcess => std::thread::available_parallelism().map_or(1, |n| n.get()),
-            _ => 1,
-        });
-        let pool = rayon::ThreadPoolBuilder::new().num_threads(jobs).build()?;
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(self.jobs())
+            .build()?;
         let runs: Vec<Run> = pool.install(|| {
             work.par_iter()
                 .map(|&(numeric, target, seed)| self.run_one(numeric, target, seed, progress))

@@ -371,10 +371,11 @@ impl Maze {
                 column: at.x + 1,
             });
         }
-        match self.farthest_from_food() {
-            Some(farthest) if farthest > limit => Err(StepLimitError::TooFar { farthest, limit }),
-            _ => Ok(()),
+        let farthest = distances.into_iter().flatten().max().unwrap_or(0);
+        if farthest > limit {
+            return Err(StepLimitError::TooFar { farthest, limit });
         }
+        Ok(())
     }
 
     /// Each empty cell's fewest moves to food (in [`Maze::empty_cells`]'
