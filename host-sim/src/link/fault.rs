@@ -128,13 +128,16 @@ impl Direction {
         } = self.rates;
         if draw < drop {
             self.counts.dropped += 1;
-        } else if draw < drop + corrupt && frame.len() > 1 {
-            self.counts.corrupted += 1;
-            let at = self.rng.below(frame.len() as u32 - 1) as usize;
-            // Another byte of 1..=255: a COBS byte is never 0.
-            let shift = 1 + self.rng.below(254) as u8;
-            let old = u16::from(frame[at]) - 1;
-            frame[at] = 1 + ((old + u16::from(shift)) % 255) as u8;
+        } else if draw < drop + corrupt {
+            // A frame of its delimiter alone has no byte to damage: it passes.
+            if frame.len() > 1 {
+                self.counts.corrupted += 1;
+                let at = self.rng.below(frame.len() as u32 - 1) as usize;
+                // Another byte of 1..=255: a COBS byte is never 0.
+                let shift = 1 + self.rng.below(254) as u8;
+                let old = u16::from(frame[at]) - 1;
+                frame[at] = 1 + ((old + u16::from(shift)) % 255) as u8;
+            }
             out.extend_from_slice(&frame);
         } else if draw < drop + corrupt + duplicate {
             self.counts.duplicated += 1;

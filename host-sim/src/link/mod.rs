@@ -257,6 +257,11 @@ pub enum LinkError {
         /// The first bytes received, in hex (at most 16).
         excerpt: String,
     },
+    /// An earlier request went unanswered, so whether the device ran it,
+    /// and so which number it expects, is unknown: only a `Hello` goes out
+    /// until one opens the session again ([`Link::hello`]).
+    #[error("an earlier request went unanswered: open the session again (hello) before the next")]
+    Unsynced,
     /// The device answered with a response of another kind.
     #[error("unexpected answer from the device: {0:?}")]
     Unexpected(Box<Response>),
@@ -316,6 +321,9 @@ pub struct Link<T: Transport> {
     pub timeout: Duration,
     /// When to send again.
     timer: RetransmitTimer,
+    /// A request went unanswered: the next number is not known to be the
+    /// device's ([`LinkError::Unsynced`]).
+    unsynced: bool,
 }
 
 /// Resends at once, per request, on a damaged frame: a few, so that a
@@ -344,6 +352,7 @@ impl<T: Transport> Link<T> {
             seq: 0,
             timeout: Duration::from_secs(5),
             timer: RetransmitTimer::new(),
+            unsynced: false,
         }
     }
 
@@ -398,12 +407,17 @@ impl<T: Transport> Link<T> {
     /// most twice): if the first copy was lost the device
     /// runs the second; if only the answer was lost the device sends that
     /// answer again without running the request twice. A refusal takes the
-    /// request's number as an answer does (but `Sequence` and `NoSession`,
-    /// which the session did not take), so a late copy of it cannot pass
+    /// request's number as an answer does when the session took the request
+    /// ([`ProtocolError::took_number`]), so a late copy of it cannot pass
     /// for the next request's answer. It gives up, with
     /// [`LinkError::Timeout`] (or [`LinkError::Garbage`] if bad frames
     /// came), once [`Link::timeout`] has passed since the first send.
     pub fn request(&mut self, request: Request) -> Result<Response, LinkError> {
+        // Another request under a number the device may have taken could
+        // be refused, or answered by the late reply to the lost one.
+        if self.unsynced && !matches!(request, Request::Hello { .. }) {
+            return Err(LinkError::Unsynced);
+        }
         let seq = self.seq;
         let mut buf = [0u8; MAX_FRAME];
         let frame = encode(
@@ -416,26 +430,24 @@ impl<T: Transport> Link<T> {
         .map_err(LinkError::Frame)?
         .to_vec();
         self.noise = Noise::default();
-        let deadline = Instant::now() + self.timeout;
+        // A timeout too long to add is none.
+        let deadline = Instant::now().checked_add(self.timeout);
         let mut sends = 0u32;
-        while sends == 0 || Instant::now() < deadline {
+        while sends == 0 || deadline.is_none_or(|d| Instant::now() < d) {
             let sent = Instant::now();
             self.transport.send(&frame)?;
             sends += 1;
             let prompt = sends <= PROMPT_RESENDS;
-            let until = (sent + self.timer.timeout()).min(deadline);
+            let resend = sent + self.timer.timeout();
+            let until = deadline.map_or(resend, |d| resend.min(d));
             match self.await_reply(seq, until, prompt)? {
                 Reply::Answer(response) => {
                     if sends == 1 {
                         self.timer.measured(sent.elapsed());
                     }
                     self.timer.answered();
-                    // The device took the number unless the session could
-                    // not take the request at all.
-                    if !matches!(
-                        response,
-                        Response::Error(ProtocolError::Sequence { .. } | ProtocolError::NoSession)
-                    ) {
+                    self.unsynced = false;
+                    if !matches!(&response, Response::Error(e) if !e.took_number()) {
                         self.seq = next_seq(seq);
                     }
                     return match response {
@@ -447,6 +459,7 @@ impl<T: Transport> Link<T> {
                 Reply::Silence => self.timer.lost(),
             }
         }
+        self.unsynced = true;
         Err(match self.noise.error {
             Some(error) => LinkError::Garbage {
                 error,
@@ -678,6 +691,50 @@ mod tests {
             .err()
             .unwrap();
         assert_eq!(error.kind(), std::io::ErrorKind::ConnectionRefused);
+    }
+
+    /// A transport whose replies are lost while `mute`.
+    struct Mute<T> {
+        inner: T,
+        mute: bool,
+    }
+
+    impl<T: Transport> Transport for Mute<T> {
+        fn send(&mut self, bytes: &[u8]) -> std::io::Result<()> {
+            self.inner.send(bytes)
+        }
+
+        fn receive(&mut self, buf: &mut [u8], timeout: Duration) -> std::io::Result<usize> {
+            let n = self.inner.receive(buf, timeout)?;
+            Ok(if self.mute { 0 } else { n })
+        }
+    }
+
+    #[test]
+    fn after_a_request_goes_unanswered_only_a_hello_goes_out() {
+        let device: Device<lcs_nostd::I16F16, 8> =
+            Device::new(lcs_nostd::Params::default(), 1, "test").unwrap();
+        let mut link = Link::new(Mute {
+            inner: InProcess::new(device),
+            mute: false,
+        });
+        link.hello().unwrap();
+        link.timeout = Duration::from_millis(30);
+        link.transport().mute = true;
+        // The device ran it; only its answers were lost.
+        assert!(matches!(
+            link.request(Request::Stats),
+            Err(LinkError::Timeout { .. })
+        ));
+        link.transport().mute = false;
+        // Under the same number another request would be refused as a
+        // replay, or take a late answer for its own.
+        assert!(matches!(
+            link.request(Request::EndEpisode),
+            Err(LinkError::Unsynced)
+        ));
+        link.hello().unwrap();
+        assert_eq!(link.request(Request::EndEpisode).unwrap(), Response::Done);
     }
 
     #[test]

@@ -830,6 +830,38 @@ mod tests {
     }
 
     #[test]
+    fn a_refusal_takes_its_number_exactly_when_took_number_says() {
+        let mut d = session();
+        // Taken by the session, refused for what it asks: the count moves on.
+        let refused = ask(&mut d, 1, Request::SnapshotChunk { index: 0 }).body;
+        assert_eq!(refused, Response::Error(ProtocolError::Transfer));
+        assert!(ProtocolError::Transfer.took_number());
+        assert_eq!(ask(&mut d, 2, Request::EndEpisode).body, Response::Done);
+        // A wrong number: the count stays.
+        let wrong = ask(&mut d, 9, Request::EndEpisode).body;
+        assert_eq!(
+            wrong,
+            Response::Error(ProtocolError::Sequence { expected: 3 })
+        );
+        assert!(!ProtocolError::Sequence { expected: 3 }.took_number());
+        // Another version: the count stays.
+        let hello = Request::Hello {
+            version: PROTOCOL_VERSION + 1,
+        };
+        let version = ask(&mut d, 3, hello).body;
+        assert!(
+            matches!(version, Response::Error(e @ ProtocolError::Version { .. }) if !e.took_number())
+        );
+        assert_eq!(ask(&mut d, 3, Request::EndEpisode).body, Response::Done);
+        // No session yet.
+        let mut fresh = Small::new(Params::default(), 1, "test").unwrap();
+        let none = ask(&mut fresh, 0, Request::EndEpisode).body;
+        assert_eq!(none, Response::Error(ProtocolError::NoSession));
+        assert!(!ProtocolError::NoSession.took_number());
+        assert!(!ProtocolError::Frame(FrameError::Malformed).took_number());
+    }
+
+    #[test]
     fn the_sequence_wraps_from_65534_to_0_and_unknown_seq_is_never_taken() {
         let mut d = Small::new(Params::default(), 1, "test").unwrap();
         let hello = Request::Hello {

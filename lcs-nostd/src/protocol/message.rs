@@ -148,8 +148,8 @@ pub enum Response {
         data: heapless::Vec<u8, CHUNK>,
     },
     /// The request was refused; the device's state is unchanged, but for
-    /// the count when the session took the request (every refusal but
-    /// `Frame`, `Version`, `NoSession` and `Sequence`).
+    /// the count when the session took the request
+    /// ([`ProtocolError::took_number`]).
     Error(ProtocolError),
     /// The rules are in the device's flash.
     Saved,
@@ -212,4 +212,21 @@ pub enum ProtocolError {
     /// The device could not save or load its rules: it has no storage, the
     /// flash failed, or the saved copy is not for this firmware.
     Storage(crate::storage::StoreError),
+}
+
+impl ProtocolError {
+    /// Whether a refusal took its request's number, as an answer does: the
+    /// session took the request and refused what it asks. The refusals of
+    /// a request the session could not take (a bad frame, another protocol
+    /// version, no session, a wrong number) leave the count as it was. The
+    /// device counts so and a host must count the same.
+    pub fn took_number(&self) -> bool {
+        !matches!(
+            self,
+            ProtocolError::Frame(_)
+                | ProtocolError::Version { .. }
+                | ProtocolError::NoSession
+                | ProtocolError::Sequence { .. }
+        )
+    }
 }

@@ -107,7 +107,7 @@ fn after_saves(count: u64) -> Small {
 }
 
 /// Writes `rules`' parts into `slot` by hand, of `generation`, and returns
-/// their commit for protocol version `protocol`, not yet written.
+/// their commit for rules encoding `encoding`, not yet written.
 fn put_parts(s: &mut Store, slot: u8, generation: u32, rules: &Blobs) -> impl Fn(u16) -> Commit {
     let mut nodes = [NodeRecord::default(); NODES];
     for (k, record) in nodes.iter_mut().enumerate() {
