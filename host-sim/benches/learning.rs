@@ -54,7 +54,10 @@ fn hierarchy_cycle(c: &mut Criterion) {
         group.bench_function(name, |b| {
             b.iter(|| {
                 let trace = robot.decide(black_box(&percept()), &plan).unwrap();
-                let rewards = trace.learned.map(|l| if l { reward } else { I16F16::ZERO });
+                let rewards = trace
+                    .learned
+                    .flags()
+                    .map(|l| if l { reward } else { I16F16::ZERO });
                 robot.settle(&rewards);
             })
         });

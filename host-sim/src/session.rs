@@ -16,7 +16,7 @@ use crate::train::robot::{
     TrainMode, Trainee, PAPER_MAP_NAME,
 };
 use crate::with_numeric;
-use lcs_nostd::robot::{Controller, HierarchyRules, Inputs, Node, NODES};
+use lcs_nostd::robot::{Controller, HierarchyRules, Inputs, Node, NodeMap};
 use lcs_nostd::{Params, RuleBase, Stats, Strength};
 use serde_json::{json, Value};
 use std::fmt::Write as _;
@@ -171,13 +171,13 @@ pub fn trace_row(seen: &Observation) -> String {
         (seen.phase.driver == Driver::Teacher) as u8,
         seen.judgement.whole as u8
     );
-    for posted in &seen.trace.posted {
+    for posted in seen.trace.posted.values() {
         row.push(',');
         if let Some(m) = posted {
             let _ = write!(row, "{}", m.to_message());
         }
     }
-    for own in &seen.judgement.own {
+    for own in seen.judgement.own.values() {
         row.push(',');
         if let Some(correct) = own {
             let _ = write!(row, "{}", *correct as u8);
@@ -259,9 +259,9 @@ pub struct TrainOutcome {
     /// One evaluation episode, for the picture.
     pub picture: WorldPicture,
     /// The trained controller's counters, per node.
-    pub stats: [Stats; NODES],
+    pub stats: NodeMap<Stats>,
     /// Each system's mean specificity (`None` for a system the controller lacks).
-    pub specificity: [Option<f32>; NODES],
+    pub specificity: NodeMap<Option<f32>>,
     /// The classifier systems' parameters the run used.
     pub params: Params,
     /// Moves in the window of the curve's window ratio.
@@ -276,7 +276,7 @@ pub(crate) trait Robot<S: Strength>: Controller<S> + Clone {
     fn restore(&mut self, rules: &Self::Rules) -> Result<(), lcs_nostd::Error>;
     /// Each system's rules, for [`rules_text`]; `inputs`: what level 1 reads.
     fn systems(&self, inputs: Inputs) -> Vec<SystemRules>;
-    fn specificity(&self) -> [Option<f32>; NODES];
+    fn specificity(&self) -> NodeMap<Option<f32>>;
 }
 
 /// The rules of `robot`, saved with `header`, as a person reads them: what
@@ -305,7 +305,7 @@ impl<S: Strength> Robot<S> for RobotHierarchy<S> {
     fn build(params: Params, seed: u64, inputs: Inputs) -> Result<Self, lcs_nostd::Error> {
         Self::new(params, seed, inputs)
     }
-    fn specificity(&self) -> [Option<f32>; NODES] {
+    fn specificity(&self) -> NodeMap<Option<f32>> {
         RobotHierarchy::rules(self).specificity().map(Some)
     }
     fn rules(&self) -> Self::Rules {
@@ -316,14 +316,10 @@ impl<S: Strength> Robot<S> for RobotHierarchy<S> {
     }
     fn systems(&self, inputs: Inputs) -> Vec<SystemRules> {
         let rules = RobotHierarchy::rules(self);
-        let view = |node: Node| View::Node(node, inputs);
-        vec![
-            SystemRules::new(Node::Chase.name(), view(Node::Chase), &rules.chase),
-            SystemRules::new(Node::Escape.name(), view(Node::Escape), &rules.escape),
-            SystemRules::new(Node::Avoid.name(), view(Node::Avoid), &rules.avoid),
-            SystemRules::new(Node::Select.name(), view(Node::Select), &rules.select),
-            SystemRules::new(Node::Final.name(), view(Node::Final), &rules.final_),
-        ]
+        rules
+            .iter()
+            .map(|(node, rules)| SystemRules::new(node.name(), View::Node(node, inputs), rules))
+            .collect()
     }
 }
 
@@ -332,9 +328,9 @@ impl<S: Strength> Robot<S> for RobotMonolithic<S> {
     fn build(params: Params, seed: u64, _: Inputs) -> Result<Self, lcs_nostd::Error> {
         Self::new(params, seed)
     }
-    fn specificity(&self) -> [Option<f32>; NODES] {
-        let mut out = [None; NODES];
-        out[Node::Final as usize] = Some(RobotMonolithic::rules(self).mean_specificity());
+    fn specificity(&self) -> NodeMap<Option<f32>> {
+        let mut out = NodeMap::splat(None);
+        out[Node::Final] = Some(RobotMonolithic::rules(self).mean_specificity());
         out
     }
     fn rules(&self) -> Self::Rules {
@@ -797,16 +793,16 @@ pub fn table(outcome: &TrainOutcome) -> String {
     }
     for p in &outcome.phases {
         let _ = write!(out, "\n{:<11}", p.name);
-        for tally in &p.node_ratios.0 {
+        for tally in p.node_ratios.0.values() {
             let _ = write!(out, " {:>8}", ratio_cell(tally.ratio()));
         }
     }
     let _ = write!(out, "\n{:<11}", "evaluation");
-    for tally in &e.nodes {
+    for tally in e.nodes.values() {
         let _ = write!(out, " {:>8}", ratio_cell(tally.ratio()));
     }
     let _ = write!(out, "\n{:<11}", "specificity");
-    for s in &outcome.specificity {
+    for s in outcome.specificity.values() {
         let _ = write!(out, " {:>8}", ratio_cell(s.map(f64::from)));
     }
     let arith = total_arith(&outcome.stats);

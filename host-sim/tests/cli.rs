@@ -632,12 +632,12 @@ fn train_json_holds_the_settings_and_null_for_what_never_ran() {
 fn show_merges_the_copies_a_rule_base_holds() {
     use host_sim::report::rules_file::{encode, Header};
     use host_sim::train::robot::{robot_params, RobotHierarchy, TrainMode};
-    use lcs_nostd::robot::Inputs;
+    use lcs_nostd::robot::{Inputs, Node};
     let mut robot =
         RobotHierarchy::<lcs_nostd::I16F16>::new(robot_params(), 1, Inputs::Needed).unwrap();
     let mut rules = robot.rules();
-    let first = rules.chase.classifiers[0];
-    for copy in rules.chase.classifiers.iter_mut().take(5) {
+    let first = rules[Node::Chase].classifiers[0];
+    for copy in rules[Node::Chase].classifiers.iter_mut().take(5) {
         *copy = first;
     }
     robot.restore(&rules).unwrap();
@@ -699,7 +699,7 @@ fn rules_with_masks_no_parser_makes_are_refused() {
     let bytes = std::fs::read(dir.join("rules.lcsr")).unwrap();
     let (header, body) = decode(&bytes).unwrap();
     let mut rules: HierarchyRules<I16F16> = decode_body(&header, body).unwrap();
-    rules.chase.classifiers[0].conditions[0].care |= 1 << 20;
+    rules[lcs_nostd::robot::Node::Chase].classifiers[0].conditions[0].care |= 1 << 20;
     let forged = dir.join("forged.lcsr");
     std::fs::write(&forged, encode(&header, &rules)).unwrap();
     for command in ["eval", "show"] {

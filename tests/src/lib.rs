@@ -11,7 +11,7 @@ use lcs_nostd::protocol::{
     encode, Decoder, Device, DeviceInfo, Envelope, FrameError, ProtocolError, Request, Response,
     MAX_FRAME, PROTOCOL_VERSION, UNKNOWN_SEQ,
 };
-use lcs_nostd::robot::{Controller, Direction, Hierarchy, Node, Percept, Plan, Trace, NODES};
+use lcs_nostd::robot::{Controller, Direction, Hierarchy, Node, NodeMap, Percept, Plan, Trace};
 use lcs_nostd::{Strength, Xoshiro128, I16F16};
 use std::io::Write;
 use std::path::Path;
@@ -32,9 +32,9 @@ pub fn percepts(seed: u64) -> impl FnMut() -> Percept {
 
 /// A deterministic teacher for link tests: each node that learned gets 100
 /// for a right message and -100 for a wrong one (its own signal).
-pub fn rewards_of(trace: &Trace, percept: &Percept) -> [f32; NODES] {
+pub fn rewards_of(trace: &Trace, percept: &Percept) -> NodeMap<f32> {
     let own = host_sim::env::teacher::own_correct(percept, trace);
-    std::array::from_fn(|n| match (trace.learned[n], own[n]) {
+    NodeMap::from_fn(|node| match (trace.learned.contains(node), own[node]) {
         (true, Some(true)) => 100.0,
         (true, Some(false)) => -100.0,
         _ => 0.0,
@@ -42,7 +42,7 @@ pub fn rewards_of(trace: &Trace, percept: &Percept) -> [f32; NODES] {
 }
 
 /// [`rewards_of`] in strength type `S`, as the device converts them.
-pub fn rewards_in<S: Strength>(rewards: &[f32; NODES]) -> [S; NODES] {
+pub fn rewards_in<S: Strength>(rewards: &NodeMap<f32>) -> NodeMap<S> {
     rewards.map(S::from_f32)
 }
 

@@ -508,7 +508,7 @@ fn garbage_then_handshake(elf: &std::path::Path, machine: &str) {
     }
     match link.request(Request::Stats).unwrap() {
         Response::Stats { nodes: stats, .. } => {
-            assert!(stats.iter().all(|s| s.steps == 50), "{stats:?}")
+            assert!(stats.values().iter().all(|s| s.steps == 50), "{stats:?}")
         }
         other => panic!("{other:?}"),
     }

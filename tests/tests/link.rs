@@ -12,7 +12,9 @@ use lcs_nostd::protocol::{
     Decoder, Device, Envelope, FrameError, ProtocolError, Request, Response, MAX_FRAME,
     PROTOCOL_VERSION, UNKNOWN_SEQ,
 };
-use lcs_nostd::robot::{Direction, Hierarchy, Inputs, Node, Percept, Plan, NODES};
+use lcs_nostd::robot::{
+    Direction, Hierarchy, Inputs, Node, NodeMap, NodeSet, Percept, Plan, NODES,
+};
 use lcs_nostd::{Xoshiro128, I16F16};
 use std::time::Duration;
 
@@ -423,7 +425,7 @@ fn a_training_past_the_sequence_wrap_survives_faults_at_the_wrap() {
     // Every cycle ran once on every node: no retry lost or repeated one.
     match link.request(Request::Stats).unwrap() {
         Response::Stats { nodes: stats, .. } => {
-            assert!(stats.iter().all(|s| s.steps == cycles), "{stats:?}")
+            assert!(stats.values().iter().all(|s| s.steps == cycles), "{stats:?}")
         }
         other => panic!("{other:?}"),
     }
@@ -664,9 +666,11 @@ fn random_request(rng: &mut Xoshiro128) -> Body {
             },
         },
         3..=4 => Request::Reseed { seed },
-        5..=9 => Request::SetPlan(Plan {
-            learning: std::array::from_fn(|_| rng.below(2) == 0),
-        }),
+        5..=9 => match NodeSet::from_bits(byte(rng, 40)) {
+            Some(learning) => Request::SetPlan(Plan { learning }),
+            // A set with a bit that names no node: `SetPlan`'s tag (4), the byte.
+            None => return Body::Bytes(vec![4, byte(rng, 40) | 0x20]),
+        },
         10..=24 => {
             let (object, lair, obstacles) = (byte(rng, 9), byte(rng, 9), byte(rng, 256));
             let (emergency, lost) = (rng.below(2) == 0, rng.below(4) == 0);
@@ -686,7 +690,7 @@ fn random_request(rng: &mut Xoshiro128) -> Body {
             }
         }
         25..=34 => Request::Settle {
-            rewards: std::array::from_fn(|_| rng.below(401) as f32 - 200.0),
+            rewards: NodeMap::from_fn(|_| rng.below(401) as f32 - 200.0),
         },
         35..=41 => Request::EndEpisode,
         42..=48 => Request::Stats,

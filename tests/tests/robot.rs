@@ -63,10 +63,10 @@ fn each_system_learns_only_in_its_phase_until_it_is_good() {
     ] {
         for &node in nodes {
             // A system learned on exactly the cycles of its phase before it froze.
-            let frozen_at = reports[phase].frozen_at.0[node as usize]
+            let frozen_at = reports[phase].frozen_at.0[node]
                 .unwrap_or_else(|| panic!("{} never reached the threshold", node.name()));
             assert_eq!(
-                stats[node as usize].learning_steps as u64,
+                stats[node].learning_steps as u64,
                 frozen_at,
                 "{}",
                 node.name()
@@ -92,7 +92,7 @@ fn the_judged_move_is_always_the_controllers_output() {
             let trace = seen.trace;
             // The controller's output is the message its last system posted,
             // as the effectors decode it.
-            assert_eq!(Some(trace.action), trace.posted[Node::Final as usize]);
+            assert_eq!(Some(trace.action), trace.posted[Node::Final]);
             let own_move_correct = teacher::correct_move(seen.percept).accepts(trace.action);
             assert_eq!(
                 seen.judgement.whole, own_move_correct,
@@ -178,9 +178,7 @@ fn the_brigade_carries_the_final_reward_down_to_level_1() {
             ..config(TrainMode::Holistic, 30_000, 6)
         };
         let reports = train(&mut robot, &config, |_| {}).unwrap();
-        let chase = reports[0].node_ratios.0[Node::Chase as usize]
-            .ratio()
-            .unwrap();
+        let chase = reports[0].node_ratios.0[Node::Chase].ratio().unwrap();
         (chase, reports[0].cumulative_ratio)
     };
     let (chase_with, whole_with) = run(0.71);
@@ -208,17 +206,17 @@ fn monolithic_baseline_trains_behind_the_same_interface() {
     assert_ne!(robot.rules(), before);
     assert_eq!(reports.len(), 1);
     let stats = robot.stats();
-    assert_eq!(stats[Node::Final as usize].learning_steps, 20_000);
+    assert_eq!(stats[Node::Final].learning_steps, 20_000);
     // A system it does not have has no ratio.
-    assert_eq!(reports[0].node_ratios.0[Node::Chase as usize].ratio(), None);
-    assert_eq!(reports[0].node_ratios.0[Node::Chase as usize].count, 0);
+    assert_eq!(reports[0].node_ratios.0[Node::Chase].ratio(), None);
+    assert_eq!(reports[0].node_ratios.0[Node::Chase].count, 0);
     // While learning it is right far above chance (about 1 move in 16).
     assert!(reports[0].window_ratio > 0.3, "{}", reports[0].window_ratio);
 }
 
 mod no_panic {
     use super::*;
-    use lcs_nostd::robot::{Direction, Percept, Plan};
+    use lcs_nostd::robot::{Direction, NodeMap, NodeSet, Percept, Plan};
     use proptest::prelude::*;
 
     fn percept() -> impl Strategy<Value = Percept> {
@@ -246,7 +244,7 @@ mod no_panic {
         #[test]
         fn any_cycle_yields_a_valid_move(
             cycles in proptest::collection::vec(
-                (percept(), any::<[bool; NODES]>(), any::<[i16; NODES]>(), any::<bool>()),
+                (percept(), 0u8..32, any::<[i16; NODES]>(), any::<bool>()),
                 1..120,
             ),
             full in any::<bool>(),
@@ -254,13 +252,13 @@ mod no_panic {
             let inputs = if full { Inputs::Full } else { Inputs::Needed };
             let mut robot = RobotHierarchy::<I16F16>::new(robot_params(), 9, inputs).unwrap();
             for (percept, learning, rewards, end) in cycles {
-                let plan = Plan { learning };
+                let plan = Plan { learning: NodeSet::from_bits(learning).unwrap() };
                 let trace = robot.decide(&percept, &plan).unwrap();
                 prop_assert!(trace.action.direction.index() < Direction::COUNT);
                 prop_assert!(trace.action.speed == 1 || trace.action.speed == 2);
                 prop_assert_eq!(trace.learned, plan.learning);
-                prop_assert_eq!(Some(trace.action), trace.posted[Node::Final as usize]);
-                robot.settle(&rewards.map(|r| I16F16::from_num(r)));
+                prop_assert_eq!(Some(trace.action), trace.posted[Node::Final]);
+                robot.settle(&NodeMap::new(rewards.map(I16F16::from_num)));
                 if end {
                     robot.end_episode();
                 }

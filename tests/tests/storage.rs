@@ -9,7 +9,7 @@ use host_sim::link::{InProcess, Link, LinkError};
 use host_sim::train::robot::robot_params;
 use integration_tests::{lockstep, percepts};
 use lcs_nostd::protocol::{Device, ProtocolError, Request};
-use lcs_nostd::robot::{Hierarchy, HierarchyRules, Inputs, Plan};
+use lcs_nostd::robot::{Hierarchy, HierarchyRules, Inputs, NodeMap, Plan};
 use lcs_nostd::storage::{Cut, Persist, RamFlash, RuleStore, StoreError};
 use lcs_nostd::I16F16;
 use std::ops::Range;
@@ -21,7 +21,7 @@ type Store<'f> = RuleStore<&'f mut Flash>;
 type Robot = Device<I16F16>;
 type Wire<'f> = Link<InProcess<I16F16, 32, Store<'f>>>;
 type Local = Hierarchy<I16F16>;
-type Rules = HierarchyRules<I16F16, 32, 32, 32, 32, 32>;
+type Rules = HierarchyRules<I16F16, 32>;
 
 /// A device booted over `flash` as the link firmware boots: fresh rules,
 /// then the newest copy restored, and what the load said.
@@ -131,7 +131,10 @@ fn the_device_saves_every_period_learning_settles_and_not_when_frozen() {
     let mut next = percepts(8);
     for _ in 0..300 {
         link.request(Request::Step(next())).unwrap();
-        link.request(Request::Settle { rewards: [0.0; 5] }).unwrap();
+        link.request(Request::Settle {
+            rewards: NodeMap::splat(0.0),
+        })
+        .unwrap();
     }
     assert_eq!(link.transport().device().unsaved(), 99);
     drop(link);

@@ -36,7 +36,7 @@ use lcs_nostd::protocol::{
     encode, next_seq, Device, DeviceSlot, Envelope, ProtocolError, Request, MAX_FRAME,
     PROTOCOL_VERSION, SNAPSHOT_BYTES,
 };
-use lcs_nostd::robot::{Direction, Node, Percept, Plan};
+use lcs_nostd::robot::{Direction, Node, NodeMap, Percept, Plan};
 use lcs_nostd::storage::{RuleStore, StoreError};
 use static_cell::ConstStaticCell;
 
@@ -153,7 +153,7 @@ impl Driven {
             self.send(Request::Step(percept));
             let reward = (n % 3) as f32;
             self.send(Request::Settle {
-                rewards: [reward; 5],
+                rewards: NodeMap::splat(reward),
             });
         }
     }

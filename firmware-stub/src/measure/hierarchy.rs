@@ -17,8 +17,8 @@ use super::Summary;
 use crate::console::{self, text::log};
 use crate::ticks::Ticks;
 use lcs_nostd::robot::{
-    robot_params, Controller, Direction, Hierarchy, HierarchySlot, Inputs, Node, Percept, Plan,
-    NODES,
+    robot_params, Controller, Direction, Hierarchy, HierarchySlot, Inputs, Node, NodeMap, Percept,
+    Plan,
 };
 use lcs_nostd::{Strength, Xoshiro128};
 use static_cell::ConstStaticCell;
@@ -51,7 +51,7 @@ fn random_percept(rng: &mut Xoshiro128) -> Percept {
 
 /// GA runs so far, summed over the hierarchy's nodes.
 fn ga_runs(robot: &Robot) -> u32 {
-    robot.stats().iter().map(|stats| stats.ga_runs).sum()
+    robot.stats().values().iter().map(|stats| stats.ga_runs).sum()
 }
 
 /// Builds the robot hierarchy in place in static memory, trains it for
@@ -76,7 +76,7 @@ pub fn report_hierarchy(ticks: &mut Ticks) {
     let learning = Plan::learning(&Node::ALL);
     let mut failed = false;
     let mut learn = |robot: &mut Robot, percept: &Percept| match robot.decide(percept, &learning) {
-        Ok(_) => robot.settle(&[reward; NODES]),
+        Ok(_) => robot.settle(&NodeMap::splat(reward)),
         Err(_) => failed = true,
     };
     for _ in 0..WARM_UP {
@@ -121,7 +121,7 @@ pub fn report_hierarchy(ticks: &mut Ticks) {
             failed |= robot.decide(&percept, &learning).is_err();
         }));
         let before = ga_runs(robot);
-        let spent = ticks.measure(|| robot.settle(&[reward; NODES]));
+        let spent = ticks.measure(|| robot.settle(&NodeMap::splat(reward)));
         if ga_runs(robot) == before {
             settle_no_ga.add(spent);
         } else {

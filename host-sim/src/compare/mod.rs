@@ -290,7 +290,8 @@ impl Comparison {
             seed,
             source,
         })?;
-        let total = |count: fn(&Stats) -> u32| outcome.stats.iter().map(|s| count(s) as u64).sum();
+        let total =
+            |count: fn(&Stats) -> u32| outcome.stats.values().iter().map(|s| count(s) as u64).sum();
         Ok(Run {
             numeric,
             seed,

@@ -97,13 +97,7 @@ pub(crate) fn learned<S: Strength>(
             let rules = robot.rules();
             Ok(Learned {
                 moves: probe(&mut robot, probes)?,
-                rules: vec![
-                    pairs(&rules.chase),
-                    pairs(&rules.escape),
-                    pairs(&rules.avoid),
-                    pairs(&rules.select),
-                    pairs(&rules.final_),
-                ],
+                rules: rules.values().iter().map(pairs).collect(),
             })
         }
     }

@@ -36,7 +36,7 @@
 //! assert!(!correct.accepts(Move { direction: north_east, speed: 1 }));
 //! ```
 
-use lcs_nostd::robot::{Direction, Move, Node, Percept, Trace, NODES};
+use lcs_nostd::robot::{Direction, Move, Node, NodeMap, Percept, Trace};
 
 /// The correct move of the whole robot: any direction of a set, at one speed.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
@@ -183,7 +183,7 @@ pub fn final_correct(p: &Percept, intended: Move, around: Move, action: Move) ->
 
 /// Each system's own signal on a cycle, judged on what the systems posted:
 /// `None` for a system the controller does not have.
-pub fn own_correct(p: &Percept, trace: &Trace) -> [Option<bool>; NODES] {
+pub fn own_correct(p: &Percept, trace: &Trace) -> NodeMap<Option<bool>> {
     signals(p, &trace.posted)
 }
 
@@ -191,31 +191,31 @@ pub fn own_correct(p: &Percept, trace: &Trace) -> [Option<bool>; NODES] {
 /// ([`Trace::greedy`]), the others' messages being what they posted: how
 /// well it performs, free of exploration. `None` for a system without a
 /// greedy answer, which counts as wrong.
-pub fn greedy_correct(p: &Percept, trace: &Trace) -> [Option<bool>; NODES] {
-    std::array::from_fn(|n| {
-        trace.posted[n]?;
+pub fn greedy_correct(p: &Percept, trace: &Trace) -> NodeMap<Option<bool>> {
+    NodeMap::from_fn(|node| {
+        trace.posted[node]?;
         let mut posted = trace.posted;
-        posted[n] = trace.greedy[n];
-        Some(posted[n].is_some() && signals(p, &posted)[n] == Some(true))
+        posted[node] = trace.greedy[node];
+        Some(posted[node].is_some() && signals(p, &posted)[node] == Some(true))
     })
 }
 
 /// The signals of [`own_correct`] on the messages `posted`.
-fn signals(p: &Percept, posted: &[Option<Move>; NODES]) -> [Option<bool>; NODES] {
-    let posted = |node: Node| posted[node as usize];
-    let mut own = [None; NODES];
-    own[Node::Chase as usize] = posted(Node::Chase).map(|m| chase_correct(p, m));
-    own[Node::Escape as usize] = posted(Node::Escape).map(|m| escape_correct(p, m));
+fn signals(p: &Percept, posted: &NodeMap<Option<Move>>) -> NodeMap<Option<bool>> {
+    let posted = |node: Node| posted[node];
+    let mut own = NodeMap::splat(None);
+    own[Node::Chase] = posted(Node::Chase).map(|m| chase_correct(p, m));
+    own[Node::Escape] = posted(Node::Escape).map(|m| escape_correct(p, m));
     if let (Some(chase), Some(escape), Some(intended)) = (
         posted(Node::Chase),
         posted(Node::Escape),
         posted(Node::Select),
     ) {
-        own[Node::Select as usize] = Some(select_correct(p, chase, escape, intended));
+        own[Node::Select] = Some(select_correct(p, chase, escape, intended));
     }
     if let (Some(intended), Some(around)) = (posted(Node::Select), posted(Node::Avoid)) {
-        own[Node::Avoid as usize] = Some(avoid_correct(p, intended, around));
-        own[Node::Final as usize] =
+        own[Node::Avoid] = Some(avoid_correct(p, intended, around));
+        own[Node::Final] =
             posted(Node::Final).map(|action| final_correct(p, intended, around, action));
     }
     own
@@ -451,17 +451,17 @@ mod tests {
                 intended
             };
             let trace = Trace {
-                posted: [
+                posted: NodeMap::new([
                     Some(chase),
                     Some(escape),
                     Some(around),
                     Some(intended),
                     Some(action),
-                ],
+                ]),
                 action,
                 ..Trace::default()
             };
-            assert_eq!(own_correct(&p, &trace), [Some(true); NODES], "{p:?}");
+            assert_eq!(own_correct(&p, &trace), NodeMap::splat(Some(true)), "{p:?}");
             assert!(correct_move(&p).accepts(action), "{p:?}");
         }
     }

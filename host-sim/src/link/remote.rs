@@ -33,7 +33,7 @@ use crate::link::qemu::{find_or_build_firmware, Qemu, QemuError};
 use crate::link::{InProcess, Link, LinkError, LinkSpec, Serial, Tcp, Transport};
 use crate::train::robot::{robot_params, RobotHierarchy, TrainError, Trainee};
 use lcs_nostd::protocol::{Device, DeviceInfo, Request, Response};
-use lcs_nostd::robot::{Inputs, Node, Percept, Plan, Trace, CAPACITIES, NODES};
+use lcs_nostd::robot::{Inputs, Node, NodeMap, Percept, Plan, Trace, CAPACITIES};
 use lcs_nostd::{Params, Stats, Strength};
 use std::marker::PhantomData;
 use std::path::Path;
@@ -72,12 +72,13 @@ pub enum RemoteError {
     Qemu(#[from] QemuError),
     /// The device holds other capacities.
     #[error(
-        "the device holds {device:?} classifiers per node, the robot needs {:?}",
-        CAPACITIES
+        "the device holds {:?} classifiers per node, the robot needs {:?}",
+        .device.values(),
+        CAPACITIES.values()
     )]
     Capacity {
         /// The device's capacities.
-        device: [u16; NODES],
+        device: NodeMap<u16>,
     },
 }
 
@@ -196,7 +197,7 @@ impl<S: Strength, T: Transport> Trainee<S> for Remote<S, T> {
         }
     }
 
-    fn settle(&mut self, rewards: &[S; NODES]) -> Result<(), TrainError> {
+    fn settle(&mut self, rewards: &NodeMap<S>) -> Result<(), TrainError> {
         let request = Request::Settle {
             rewards: rewards.map(S::to_f32),
         };
@@ -207,7 +208,7 @@ impl<S: Strength, T: Transport> Trainee<S> for Remote<S, T> {
         Ok(Self::expect_done(self.link.request(Request::EndEpisode)?)?)
     }
 
-    fn stats(&mut self) -> Result<[Stats; NODES], TrainError> {
+    fn stats(&mut self) -> Result<NodeMap<Stats>, TrainError> {
         match self.link.request(Request::Stats)? {
             Response::Stats { nodes, .. } => Ok(nodes),
             other => Err(LinkError::Unexpected(Box::new(other)).into()),

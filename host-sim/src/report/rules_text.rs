@@ -15,7 +15,7 @@
 //! relative to the intended move (`ahead`, `ahead right`, ... `ahead left`).
 
 use lcs_nostd::robot::wiring::{
-    avoid_move, avoid_view, chase_view, escape_view, final_list, select_list,
+    avoid_move, avoid_view, chase_view, escape_view, final_list, select_list, Suppliers,
 };
 use lcs_nostd::robot::{source_of, Direction, Inputs, Move, Node, Percept, Source, MOVE_BITS};
 use lcs_nostd::{Classifier, Condition, Message, MessageList, RuleBase, Shape, Strength};
@@ -304,7 +304,7 @@ fn group(
 /// and two moves: the first two messages carry the moves, the third the
 /// detector bits.
 fn coordinator(
-    list: impl Fn(&Percept, Move, Move) -> MessageList<3>,
+    list: impl Fn(&Percept, Move, Move) -> (MessageList<3>, Suppliers),
     relative: bool,
 ) -> Vec<Group> {
     let base = Percept {
@@ -314,9 +314,9 @@ fn coordinator(
         emergency: false,
         lost: false,
     };
-    let slot = |k: usize, make: &dyn Fn(Move) -> MessageList<3>| {
+    let slot = |k: usize, make: &dyn Fn(Move) -> (MessageList<3>, Suppliers)| {
         let samples: Vec<_> = all_moves()
-            .map(|m| (make(m).as_slice()[k], move_fields(m)))
+            .map(|m| (make(m).0.as_slice()[k], move_fields(m)))
             .collect();
         group(samples.into_iter(), true, false)
     };
@@ -324,7 +324,7 @@ fn coordinator(
         slot(0, &|m| list(&base, m, AHEAD)),
         slot(1, &|m| list(&base, AHEAD, m)),
         group(
-            all_percepts().map(|p| (list(&p, AHEAD, AHEAD).as_slice()[2], percept_fields(&p))),
+            all_percepts().map(|p| (list(&p, AHEAD, AHEAD).0.as_slice()[2], percept_fields(&p))),
             true,
             relative,
         ),
@@ -782,7 +782,7 @@ mod tests {
     }
 
     fn chase(rules: &[(&str, f32)]) -> SystemRules {
-        let shape = lcs_nostd::robot::wiring::shapes(Inputs::Needed).unwrap()[0];
+        let shape = lcs_nostd::robot::wiring::shapes(Inputs::Needed).unwrap()[Node::Chase];
         system(View::Node(Node::Chase, Inputs::Needed), shape, rules)
     }
 
@@ -828,7 +828,7 @@ mod tests {
 
     #[test]
     fn avoid_reads_the_ring_facing_the_intended_move() {
-        let shape = lcs_nostd::robot::wiring::shapes(Inputs::Needed).unwrap()[2];
+        let shape = lcs_nostd::robot::wiring::shapes(Inputs::Needed).unwrap()[Node::Avoid];
         let avoid = system(
             View::Node(Node::Avoid, Inputs::Needed),
             shape,
@@ -842,7 +842,7 @@ mod tests {
 
     #[test]
     fn coordinators_name_the_poster_of_what_they_forward() {
-        let shape = lcs_nostd::robot::wiring::shapes(Inputs::Needed).unwrap()[3];
+        let shape = lcs_nostd::robot::wiring::shapes(Inputs::Needed).unwrap()[Node::Select];
         let select = system(
             View::Node(Node::Select, Inputs::Needed),
             shape,

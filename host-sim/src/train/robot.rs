@@ -18,7 +18,9 @@
 use crate::env::teacher;
 use crate::env::world::{Event, Map, Variation, World, WorldConfig, WorldError};
 use crate::train::curve::{CurvePoint, Window};
-use lcs_nostd::robot::{Controller, Direction, Inputs, Move, Node, Percept, Plan, Trace, NODES};
+use lcs_nostd::robot::{
+    Controller, Direction, Inputs, Move, Node, NodeMap, Percept, Plan, Trace, NODES,
+};
 use lcs_nostd::{Arith, Stats, Strength, Xoshiro128};
 
 /// How the controller is trained.
@@ -402,13 +404,13 @@ impl serde::Serialize for Tally {
 
 /// Per node, keyed by the node's name in JSON.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct PerNode<T>(pub [T; NODES]);
+pub struct PerNode<T>(pub NodeMap<T>);
 
 impl<T: serde::Serialize> serde::Serialize for PerNode<T> {
     fn serialize<Ser: serde::Serializer>(&self, serializer: Ser) -> Result<Ser::Ok, Ser::Error> {
         use serde::ser::SerializeMap;
         let mut map = serializer.serialize_map(Some(NODES))?;
-        for (node, value) in Node::ALL.iter().zip(&self.0) {
+        for (node, value) in self.0.iter() {
             map.serialize_entry(node.name(), value)?;
         }
         map.end()
@@ -466,7 +468,7 @@ pub struct Evaluation {
     /// Episodes in which the object was lost.
     pub losses: u64,
     /// Per node, its own signal over the cycles it posted.
-    pub nodes: [Tally; NODES],
+    pub nodes: NodeMap<Tally>,
     /// Fixed-point saturations and rounding losses during the evaluation,
     /// summed over the systems (a frozen cycle still computes bids: every
     /// rule's once when a system sorts them, then the winners').
@@ -474,11 +476,14 @@ pub struct Evaluation {
 }
 
 /// The arithmetic counters of `stats`, summed over the nodes.
-pub fn total_arith(stats: &[Stats; NODES]) -> Arith {
-    stats.iter().fold(Arith::default(), |sum, s| Arith {
-        saturations: sum.saturations.saturating_add(s.arith.saturations),
-        rounding_losses: sum.rounding_losses.saturating_add(s.arith.rounding_losses),
-    })
+pub fn total_arith(stats: &NodeMap<Stats>) -> Arith {
+    stats
+        .values()
+        .iter()
+        .fold(Arith::default(), |sum, s| Arith {
+            saturations: sum.saturations.saturating_add(s.arith.saturations),
+            rounding_losses: sum.rounding_losses.saturating_add(s.arith.rounding_losses),
+        })
 }
 
 impl Evaluation {
@@ -502,7 +507,7 @@ impl Evaluation {
             moves: add(self.moves, other.moves),
             catches: self.catches + other.catches,
             losses: self.losses + other.losses,
-            nodes: std::array::from_fn(|i| add(self.nodes[i], other.nodes[i])),
+            nodes: NodeMap::from_fn(|node| add(self.nodes[node], other.nodes[node])),
             arith: Arith {
                 saturations: self.arith.saturations + other.arith.saturations,
                 rounding_losses: self.arith.rounding_losses + other.arith.rounding_losses,
@@ -517,9 +522,9 @@ pub struct Judgement {
     /// The controller's own move is correct.
     pub whole: bool,
     /// Each system's own output is correct (`None`: the controller has no such system).
-    pub own: [Option<bool>; NODES],
+    pub own: NodeMap<Option<bool>>,
     /// Each system's greedy answer is correct (see [`teacher::greedy_correct`]).
-    pub greedy: [Option<bool>; NODES],
+    pub greedy: NodeMap<Option<bool>>,
 }
 
 /// The teacher's verdict on the controller's move `trace.action` and on
@@ -601,8 +606,8 @@ pub fn evaluate_cycles<S: Strength, C: Controller<S>>(
         let trace = controller.decide(&percept, &Plan::FROZEN)?;
         let judgement = judge(&percept, &trace);
         eval.moves.add(judgement.whole);
-        for (tally, own) in eval.nodes.iter_mut().zip(judgement.own) {
-            if let Some(correct) = own {
+        for (node, tally) in eval.nodes.iter_mut() {
+            if let Some(correct) = judgement.own[node] {
                 tally.add(correct);
             }
         }
@@ -647,13 +652,13 @@ pub trait Trainee<S: Strength> {
     fn decide(&mut self, percept: &Percept, plan: &Plan) -> Result<Trace, TrainError>;
     /// The trainer's verdict: `rewards[node]` enters at each learning node,
     /// and the brigade settles the cycle (see [`Controller::settle`]).
-    fn settle(&mut self, rewards: &[S; NODES]) -> Result<(), TrainError>;
+    fn settle(&mut self, rewards: &NodeMap<S>) -> Result<(), TrainError>;
     /// Ends an episode in every system.
     fn end_episode(&mut self) -> Result<(), TrainError>;
     /// A copy to evaluate frozen; this controller is left as it is.
     fn frozen(&mut self) -> Result<Self::Frozen, TrainError>;
     /// Per-node counters (saturations and rounding losses among them).
-    fn stats(&mut self) -> Result<[Stats; NODES], TrainError>;
+    fn stats(&mut self) -> Result<NodeMap<Stats>, TrainError>;
 }
 
 impl<S: Strength, C: Controller<S> + Clone> Trainee<S> for C {
@@ -661,7 +666,7 @@ impl<S: Strength, C: Controller<S> + Clone> Trainee<S> for C {
     fn decide(&mut self, percept: &Percept, plan: &Plan) -> Result<Trace, TrainError> {
         Ok(Controller::decide(self, percept, plan)?)
     }
-    fn settle(&mut self, rewards: &[S; NODES]) -> Result<(), TrainError> {
+    fn settle(&mut self, rewards: &NodeMap<S>) -> Result<(), TrainError> {
         Controller::settle(self, rewards);
         Ok(())
     }
@@ -672,7 +677,7 @@ impl<S: Strength, C: Controller<S> + Clone> Trainee<S> for C {
     fn frozen(&mut self) -> Result<C, TrainError> {
         Ok(self.clone())
     }
-    fn stats(&mut self) -> Result<[Stats; NODES], TrainError> {
+    fn stats(&mut self) -> Result<NodeMap<Stats>, TrainError> {
         Ok(Controller::stats(self))
     }
 }
@@ -704,18 +709,16 @@ fn rewards<S: Strength>(
     judgement: &Judgement,
     reward: S,
     penalty: S,
-) -> [S; NODES] {
+) -> NodeMap<S> {
     let pay = |correct: bool| if correct { reward } else { penalty };
-    let mut out = [S::ZERO; NODES];
+    let mut out = NodeMap::splat(S::ZERO);
     match phase.reward {
         RewardAt::Nowhere => {}
-        RewardAt::Final => out[Node::Final as usize] = pay(judgement.whole),
+        RewardAt::Final => out[Node::Final] = pay(judgement.whole),
         RewardAt::Own => {
-            for node in Node::ALL {
-                if plan.learning[node as usize] {
-                    if let Some(correct) = judgement.own[node as usize] {
-                        out[node as usize] = pay(correct);
-                    }
+            for node in plan.learning.iter() {
+                if let Some(correct) = judgement.own[node] {
+                    out[node] = pay(correct);
                 }
             }
         }
@@ -754,13 +757,12 @@ pub fn train<S: Strength, T: Trainee<S>>(
         let before = world.counters();
         let mut curve = Vec::new();
         let mut plan = Plan::learning(phase.learning);
-        let mut own_windows: [Window; NODES] =
-            std::array::from_fn(|_| Window::new(config.shaping.window));
-        let mut frozen_at = [None; NODES];
-        let mut node_ratios = [Tally::default(); NODES];
+        let mut own_windows = NodeMap::from_fn(|_| Window::new(config.shaping.window));
+        let mut frozen_at = NodeMap::splat(None);
+        let mut node_ratios = NodeMap::splat(Tally::default());
         let mut steps = 0;
         while steps < budget {
-            if phase.until == Until::Shaped && plan.learning.iter().all(|l| !l) {
+            if phase.until == Until::Shaped && plan.learning.is_empty() {
                 break;
             }
             let percept = world.percept();
@@ -783,17 +785,16 @@ pub fn train<S: Strength, T: Trainee<S>>(
             moves.add(judgement.whole);
             window.push(judgement.whole.into());
             for node in Node::ALL {
-                let i = node as usize;
-                let Some(correct) = judgement.own[i] else {
+                let Some(correct) = judgement.own[node] else {
                     continue;
                 };
-                node_ratios[i].add(correct);
-                if phase.until == Until::Shaped && plan.learning[i] {
-                    own_windows[i].push((judgement.greedy[i] == Some(true)).into());
-                    if own_windows[i].is_full() && own_windows[i].mean() >= config.shaping.threshold
-                    {
-                        plan.learning[i] = false;
-                        frozen_at[i] = Some(steps);
+                node_ratios[node].add(correct);
+                if phase.until == Until::Shaped && plan.learning.contains(node) {
+                    let own = &mut own_windows[node];
+                    own.push((judgement.greedy[node] == Some(true)).into());
+                    if own.is_full() && own.mean() >= config.shaping.threshold {
+                        plan.learning.remove(node);
+                        frozen_at[node] = Some(steps);
                     }
                 }
             }

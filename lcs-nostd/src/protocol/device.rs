@@ -65,7 +65,7 @@ use super::stored::StoredRules;
 use crate::error::Error;
 use crate::params::Params;
 use crate::robot::{
-    Controller, Hierarchy, Inputs, Node, Plan, Trace, NODES, RULES_PER_SYSTEM, SNAPSHOT_BYTES,
+    Controller, Hierarchy, Inputs, Node, NodeMap, Plan, Trace, RULES_PER_SYSTEM, SNAPSHOT_BYTES,
 };
 use crate::storage::{NoStorage, Persist};
 use crate::strength::Strength;
@@ -168,7 +168,7 @@ pub struct Device<S: Strength, const N: usize = RULES_PER_SYSTEM> {
 /// What answers the frames: the controller, the session, the transfer.
 struct Core<S: Strength, const N: usize> {
     /// Holds the parameters too ([`Hierarchy::params`]).
-    robot: Hierarchy<S, N, N, N, N, N>,
+    robot: Hierarchy<S, N>,
     inputs: Inputs,
     /// The last seed given, to rebuild for other inputs on a load.
     seed: u64,
@@ -199,7 +199,7 @@ struct Core<S: Strength, const N: usize> {
 ///
 /// ```
 /// use lcs_nostd::protocol::DeviceSlot;
-/// use lcs_nostd::robot::robot_params;
+/// use lcs_nostd::robot::{robot_params, Node};
 /// use lcs_nostd::I16F16;
 ///
 /// static mut SLOT: DeviceSlot<I16F16> = DeviceSlot::new();
@@ -207,7 +207,7 @@ struct Core<S: Strength, const N: usize> {
 /// // A firmware takes the one reference to SLOT once, at boot.
 /// let slot = unsafe { &mut *core::ptr::addr_of_mut!(SLOT) };
 /// let device = slot.start(robot_params(), 1, "example")?;
-/// assert_eq!(device.controller().rules().chase.classifiers.len(), 32);
+/// assert_eq!(device.controller().rules()[Node::Chase].classifiers.len(), 32);
 /// # Ok(())
 /// # }
 /// ```
@@ -314,7 +314,7 @@ impl<S: Strength, const N: usize> Device<S, N> {
     }
 
     /// The controller, for inspection.
-    pub fn controller(&self) -> &Hierarchy<S, N, N, N, N, N> {
+    pub fn controller(&self) -> &Hierarchy<S, N> {
         &self.core.robot
     }
 
@@ -517,7 +517,7 @@ impl<S: Strength, const N: usize> Core<S, N> {
         DeviceInfo {
             version: PROTOCOL_VERSION,
             numeric,
-            capacities: [N as u16; NODES],
+            capacities: NodeMap::splat(N as u16),
             build,
         }
     }
@@ -567,7 +567,7 @@ impl<S: Strength, const N: usize> Core<S, N> {
             }
             Request::Settle { rewards } => {
                 self.robot.settle(&rewards.map(S::from_f32));
-                if self.plan.learning.contains(&true) {
+                if !self.plan.learning.is_empty() {
                     self.unsaved = self.unsaved.saturating_add(1);
                 }
                 Response::Done
@@ -758,10 +758,7 @@ fn unreachable_hello() -> Response {
 }
 
 fn node_of(index: u8) -> Result<Node, ProtocolError> {
-    Node::ALL
-        .get(index as usize)
-        .copied()
-        .ok_or(ProtocolError::Node)
+    Node::from_index(index.into()).ok_or(ProtocolError::Node)
 }
 
 #[cfg(test)]
@@ -920,7 +917,7 @@ mod tests {
         let Response::Stats { nodes: stats, .. } = ask(&mut d, 3, Request::Stats).body else {
             panic!("no stats")
         };
-        assert!(stats.iter().all(|s| s.steps == 1), "{stats:?}");
+        assert!(stats.values().iter().all(|s| s.steps == 1), "{stats:?}");
         // Read again, the same counters.
         assert!(
             matches!(ask(&mut d, 3, Request::Stats).body, Response::Stats { nodes, .. } if nodes == stats)
@@ -964,7 +961,7 @@ mod tests {
         let Response::Stats { nodes: stats, .. } = ask(&mut d, 3, Request::Stats).body else {
             panic!("no stats")
         };
-        assert!(stats.iter().all(|s| s.steps == 1), "{stats:?}");
+        assert!(stats.values().iter().all(|s| s.steps == 1), "{stats:?}");
     }
 
     #[test]
@@ -988,11 +985,11 @@ mod tests {
             assert_eq!(ask(&mut twice, seq, percept(cycle)), step);
             assert_eq!(ask(&mut twice, seq, percept(cycle)), step, "cycle {cycle}");
             let settle = Request::Settle {
-                rewards: [if cycle.is_multiple_of(4) {
+                rewards: NodeMap::splat(if cycle.is_multiple_of(4) {
                     -100.0
                 } else {
                     100.0
-                }; NODES],
+                }),
             };
             assert_eq!(ask(&mut once, seq + 1, settle.clone()).body, Response::Done);
             assert_eq!(
@@ -1050,7 +1047,7 @@ mod tests {
         for settles in 1..=150u8 {
             stepped(&mut d, seq, settles);
             let settle = Request::Settle {
-                rewards: [100.0; NODES],
+                rewards: NodeMap::splat(100.0),
             };
             assert_eq!(ask(&mut d, seq + 1, settle).body, Response::Done);
             if let Some(saved) = d.autosave(100, &mut store) {

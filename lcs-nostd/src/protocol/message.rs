@@ -1,7 +1,7 @@
 //! The messages of the link: requests from the host, responses from the device.
 
 use crate::params::Params;
-use crate::robot::{Inputs, Percept, Plan, Trace, NODES};
+use crate::robot::{Inputs, NodeMap, Percept, Plan, Trace};
 use crate::system::Stats;
 use serde::{Deserialize, Serialize};
 
@@ -21,8 +21,10 @@ use serde::{Deserialize, Serialize};
 /// refused for what it asks takes its number, as one that ran. Rules saved
 /// by version 7 are refused as
 /// [`StoreError::Version`](crate::storage::StoreError::Version).
-/// [`Response::Stats`] also counts the saves that failed.
-pub const PROTOCOL_VERSION: u16 = 8;
+/// [`Response::Stats`] also counts the saves that failed. Version 9: the
+/// nodes that learn ([`Plan`]) and learned ([`Trace`]) are one byte, a
+/// [`NodeSet`](crate::robot::NodeSet) (were five booleans).
+pub const PROTOCOL_VERSION: u16 = 9;
 
 /// Snapshot bytes per chunk.
 pub const CHUNK: usize = 64;
@@ -66,8 +68,8 @@ pub enum Request {
     /// each node that learned (0 for none, negative for a penalty), and the
     /// bucket brigade settles the cycle (see `Controller::settle`).
     Settle {
-        /// Per node, in `Node` order.
-        rewards: [f32; NODES],
+        /// Per node.
+        rewards: NodeMap<f32>,
     },
     /// Ends an episode in every system.
     EndEpisode,
@@ -124,8 +126,8 @@ pub enum Response {
     Trace(Trace),
     /// Per-node counters, and the device's own.
     Stats {
-        /// Per node, in `Node` order.
-        nodes: [Stats; NODES],
+        /// Per node.
+        nodes: NodeMap<Stats>,
         /// Saves of the rules that failed since boot, requested or made by
         /// the device itself every so many learning settles (an autosave's
         /// failure has no other way to the host).
@@ -170,7 +172,7 @@ pub struct DeviceInfo {
     /// Strength type (`Strength::NAME`).
     pub numeric: heapless::String<8>,
     /// Classifiers per node.
-    pub capacities: [u16; NODES],
+    pub capacities: NodeMap<u16>,
     /// Build identification.
     pub build: heapless::String<24>,
 }

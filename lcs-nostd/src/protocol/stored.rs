@@ -2,14 +2,14 @@
 //! time ([`NodeRules`]).
 
 use crate::classifier::EncodedRules;
-use crate::robot::{wiring, Hierarchy, Inputs, Node, NODES};
+use crate::robot::{wiring, Hierarchy, Inputs, Node, NodeMap};
 use crate::storage::{Layout, NodeRules, StoreError};
 use crate::strength::Strength;
 
 /// A hierarchy lent to a store, with the seed a restore for other inputs
 /// rebuilds it from (on its own parameters).
 pub(super) struct StoredRules<'a, S: Strength, const N: usize> {
-    robot: &'a mut Hierarchy<S, N, N, N, N, N>,
+    robot: &'a mut Hierarchy<S, N>,
     seed: u64,
     /// What level 1 of the copy reads, once its first node is checked.
     pub(super) inputs: Option<Inputs>,
@@ -20,7 +20,7 @@ pub(super) struct StoredRules<'a, S: Strength, const N: usize> {
 
 impl<'a, S: Strength, const N: usize> StoredRules<'a, S, N> {
     /// `robot`, nothing checked or restored yet.
-    pub(super) fn new(robot: &'a mut Hierarchy<S, N, N, N, N, N>, seed: u64) -> Self {
+    pub(super) fn new(robot: &'a mut Hierarchy<S, N>, seed: u64) -> Self {
         Self {
             robot,
             seed,
@@ -32,7 +32,7 @@ impl<'a, S: Strength, const N: usize> StoredRules<'a, S, N> {
 
 impl<S: Strength, const N: usize> NodeRules for StoredRules<'_, S, N> {
     fn layout(&self) -> Layout {
-        Layout::of::<S>([N; NODES])
+        Layout::of::<S>(NodeMap::splat(N))
     }
 
     fn snapshot(&self, node: Node, buf: &mut [u8]) -> Result<usize, StoreError> {

@@ -1,50 +1,10 @@
-//! What every robot controller shares: the systems' names, what a cycle may
-//! learn, what it decided, and the [`Controller`] interface.
+//! What every robot controller shares: what a cycle may learn, what it decided, and the [`Controller`] interface.
 
+use super::node::{Node, NodeMap, NodeSet};
 use super::percept::{Move, Percept};
 use crate::error::Error;
 use crate::strength::Strength;
 use crate::system::Stats;
-
-/// The systems of the hierarchy, in the order of every per-node array.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
-#[cfg_attr(feature = "defmt", derive(defmt::Format))]
-pub enum Node {
-    /// Level 1: chasing and approaching the object (direction and speed).
-    Chase = 0,
-    /// Level 1: escaping to the lair.
-    Escape = 1,
-    /// Level 1: the way around an obstacle ahead of the intended move.
-    Avoid = 2,
-    /// Level 2: forwards the goal behaviour's proposal as the intended move.
-    Select = 3,
-    /// Level 3: forwards the intended move or the way around it to the effectors.
-    Final = 4,
-}
-
-/// Number of systems in the hierarchy.
-pub const NODES: usize = 5;
-
-impl Node {
-    /// Every node, in array order.
-    pub const ALL: [Node; NODES] = [
-        Node::Chase,
-        Node::Escape,
-        Node::Avoid,
-        Node::Select,
-        Node::Final,
-    ];
-
-    /// The node's name in reports.
-    pub fn name(self) -> &'static str {
-        ["CHASE", "ESCAPE", "AVOID", "SELECT", "FINAL"][self as usize]
-    }
-
-    /// The node with array index `index`.
-    pub fn from_index(index: usize) -> Option<Node> {
-        Self::ALL.get(index).copied()
-    }
-}
 
 /// Which detector bits the level-1 systems read.
 #[derive(
@@ -75,23 +35,21 @@ impl Inputs {
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]
 pub struct Plan {
-    /// `learning[node as usize]`: the node explores and learns this cycle.
-    pub learning: [bool; NODES],
+    /// The nodes that explore and learn this cycle.
+    pub learning: NodeSet,
 }
 
 impl Plan {
     /// Everything frozen: the exploit plan.
     pub const FROZEN: Plan = Plan {
-        learning: [false; NODES],
+        learning: NodeSet::EMPTY,
     };
 
     /// A plan in which exactly `nodes` learn.
-    pub fn learning(nodes: &[Node]) -> Self {
-        let mut plan = Self::FROZEN;
-        for &node in nodes {
-            plan.learning[node as usize] = true;
+    pub const fn learning(nodes: &[Node]) -> Self {
+        Plan {
+            learning: NodeSet::of(nodes),
         }
-        plan
     }
 }
 
@@ -101,16 +59,16 @@ impl Plan {
 pub struct Trace {
     /// The move message each system posted (`AVOID`'s in world directions);
     /// `None` for a system the controller does not have.
-    pub posted: [Option<Move>; NODES],
+    pub posted: NodeMap<Option<Move>>,
     /// Each system's winning classifier; `None` when no rule matched and it
     /// posted a random message.
-    pub winners: [Option<u16>; NODES],
+    pub winners: NodeMap<Option<u16>>,
     /// What each system would have posted exploiting, free of exploration
     /// (see [`Decision::greedy`](crate::Decision::greedy)); `None` when no
     /// rule matched before covering.
-    pub greedy: [Option<Move>; NODES],
+    pub greedy: NodeMap<Option<Move>>,
     /// The nodes that learned on this cycle (and so settle it).
-    pub learned: [bool; NODES],
+    pub learned: NodeSet,
     /// What the effectors do: their decoding of the message the last system posted.
     pub action: Move,
 }
@@ -118,7 +76,7 @@ pub struct Trace {
 impl Trace {
     /// What `node` posted.
     pub fn posted(&self, node: Node) -> Option<Move> {
-        self.posted[node as usize]
+        self.posted[node]
     }
 }
 
@@ -136,9 +94,9 @@ pub trait Controller<S: Strength> {
     /// The trainer's verdict on the last cycle: `rewards[node]` (0 for none,
     /// negative for a penalty) enters at each node that learned, and the
     /// bucket brigade settles the cycle.
-    fn settle(&mut self, rewards: &[S; NODES]);
+    fn settle(&mut self, rewards: &NodeMap<S>);
     /// Ends an episode in every system.
     fn end_episode(&mut self);
     /// Per-node counters (a monolithic controller reports in `Node::Final`'s slot).
-    fn stats(&self) -> [Stats; NODES];
+    fn stats(&self) -> NodeMap<Stats>;
 }

@@ -2,7 +2,8 @@
 //! three levels that talk only by messages.
 //!
 //! A cycle runs the paper's steps 0 to 5 in every system, in the order the
-//! messages flow (see [`wiring`](super::wiring) for the lists):
+//! messages flow ([`CYCLE_ORDER`](super::wiring::CYCLE_ORDER); see
+//! [`wiring`](super::wiring) for the lists):
 //!
 //! 1. the detectors post the environment message; `CHASE` and `ESCAPE` match
 //!    it and their winners post their proposals (level 1);
@@ -20,17 +21,18 @@
 //! Each system's list is built anew every cycle (the new list replaces the
 //! old), and no code chooses between proposals: every choice is a rule's.
 //!
-//! [`Controller::settle`] runs the bucket brigade top-down: the trainer's
+//! [`Controller::settle`] runs the bucket brigade top-down
+//! ([`SETTLE_ORDER`](super::wiring::SETTLE_ORDER)): the trainer's
 //! reward enters where it is given, then each learning winner pays its bid to
 //! the suppliers of the messages it matched (`FINAL` to `SELECT` or `AVOID`,
 //! `SELECT` to `CHASE` or `ESCAPE`); environment
 //! messages have no supplier, and a frozen system neither pays nor is paid.
 //!
 //! ```
-//! use lcs_nostd::robot::{robot_params, Controller, Direction, Hierarchy, Inputs, Node, Percept, Plan};
+//! use lcs_nostd::robot::{robot_params, Controller, Direction, Hierarchy, Inputs, Node, NodeMap, Percept, Plan};
 //! use lcs_nostd::{Strength, I16F16};
 //!
-//! let mut robot: Hierarchy<I16F16, 16, 16, 16, 16, 16> =
+//! let mut robot: Hierarchy<I16F16, 16> =
 //!     Hierarchy::new(robot_params(), 1, Inputs::Needed).unwrap();
 //! let percept = Percept {
 //!     object: Direction::E,
@@ -42,132 +44,54 @@
 //! let trace = robot.decide(&percept, &Plan::learning(&Node::ALL)).unwrap();
 //! assert_eq!(trace.action, trace.posted(Node::Final).unwrap());
 //! // Reward only the final action; the brigade carries it down.
-//! let mut rewards = [I16F16::ZERO; 5];
-//! rewards[Node::Final as usize] = I16F16::from_f32(100.0);
+//! let mut rewards = NodeMap::splat(I16F16::ZERO);
+//! rewards[Node::Final] = I16F16::from_f32(100.0);
 //! robot.settle(&rewards);
 //! ```
 
-use super::controller::{Controller, Inputs, Node, Plan, Trace, NODES};
-use super::percept::{Move, Percept};
-use super::wiring::{self, source_of, Source};
+use super::controller::{Controller, Inputs, Plan, Trace};
+use super::node::{Node, NodeMap, NodeSet, NODES};
+use super::percept::Percept;
+use super::wiring::{self, Suppliers};
 use super::RULES_PER_SYSTEM;
 use crate::classifier::RuleBase;
 use crate::error::Error;
-use crate::message::{Message, MessageList};
 use crate::params::Params;
 use crate::strength::Strength;
 use crate::system::{ClassifierSystem, Mode, Stats};
 
-/// The five-system hierarchy with capacities `C` (CHASE), `E` (ESCAPE),
-/// `A` (AVOID), `L` (SELECT, level 2) and `F` (FINAL); by default the
-/// robot's ([`CAPACITIES`](super::CAPACITIES)), so `Hierarchy<S>` is the
-/// shipped controller.
+/// The five-system hierarchy, `N` classifiers a system; by default the
+/// robot's [`RULES_PER_SYSTEM`], so `Hierarchy<S>` is the shipped controller.
+/// One capacity for every node keeps one copy of the engine's code in flash.
 #[derive(Clone, Debug)]
-pub struct Hierarchy<
-    S: Strength,
-    const C: usize = RULES_PER_SYSTEM,
-    const E: usize = RULES_PER_SYSTEM,
-    const A: usize = RULES_PER_SYSTEM,
-    const L: usize = RULES_PER_SYSTEM,
-    const F: usize = RULES_PER_SYSTEM,
-> {
-    chase: ClassifierSystem<S, C>,
-    escape: ClassifierSystem<S, E>,
-    avoid: ClassifierSystem<S, A>,
-    select: ClassifierSystem<S, L>,
-    final_: ClassifierSystem<S, F>,
+pub struct Hierarchy<S: Strength, const N: usize = RULES_PER_SYSTEM> {
+    systems: NodeMap<ClassifierSystem<S, N>>,
     inputs: Inputs,
-    /// Every system's message list of the last cycle.
-    lists: Lists,
-    learned: [bool; NODES],
-}
-
-/// The five message lists of a cycle: each system's, built anew every cycle
-/// (see [`wiring`](super::wiring) for what they hold). The brigade reads the
-/// coordinators' to know who supplied what.
-#[derive(Clone, Debug, PartialEq, Eq)]
-pub struct Lists {
-    /// `CHASE`'s: the detector message.
-    pub chase: MessageList<1>,
-    /// `ESCAPE`'s: the detector message.
-    pub escape: MessageList<1>,
-    /// `AVOID`'s: the detector message facing the intended move.
-    pub avoid: MessageList<1>,
-    /// `SELECT`'s: the two proposals and the detector bits.
-    pub select: MessageList<3>,
-    /// `FINAL`'s: the intended move, `AVOID`'s and the detector bit.
-    pub final_: MessageList<3>,
-}
-
-impl Lists {
-    /// Five empty lists (also the `Default`), usable in `const` contexts.
-    pub const EMPTY: Lists = Lists {
-        chase: MessageList::new(),
-        escape: MessageList::new(),
-        avoid: MessageList::new(),
-        select: MessageList::new(),
-        final_: MessageList::new(),
-    };
-}
-
-impl Default for Lists {
-    fn default() -> Self {
-        Self::EMPTY
-    }
+    /// Who supplied each entry of every system's list of the last cycle:
+    /// all the brigade needs of the lists.
+    suppliers: NodeMap<Suppliers>,
+    learned: NodeSet,
 }
 
 /// The rule bases of a [`Hierarchy`], for snapshots; by default of the
-/// robot's capacities, as [`Hierarchy`].
-#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
-#[serde(bound = "S: Strength")]
-pub struct HierarchyRules<
-    S,
-    const C: usize = RULES_PER_SYSTEM,
-    const E: usize = RULES_PER_SYSTEM,
-    const A: usize = RULES_PER_SYSTEM,
-    const L: usize = RULES_PER_SYSTEM,
-    const F: usize = RULES_PER_SYSTEM,
-> {
-    /// `CHASE`'s rules.
-    pub chase: RuleBase<S, C>,
-    /// `ESCAPE`'s rules.
-    pub escape: RuleBase<S, E>,
-    /// `AVOID`'s rules.
-    pub avoid: RuleBase<S, A>,
-    /// `SELECT`'s rules.
-    pub select: RuleBase<S, L>,
-    /// `FINAL`'s rules.
-    pub final_: RuleBase<S, F>,
-}
+/// robot's capacity, as [`Hierarchy`]. Its bytes are the five rule bases
+/// in node order.
+pub type HierarchyRules<S, const N: usize = RULES_PER_SYSTEM> = NodeMap<RuleBase<S, N>>;
 
-impl<
-        S: Strength,
-        const C: usize,
-        const E: usize,
-        const A: usize,
-        const L: usize,
-        const F: usize,
-    > HierarchyRules<S, C, E, A, L, F>
-{
-    /// Each system's mean specificity (0 = all `#`, 1 = none), in node order.
-    pub fn specificity(&self) -> [f32; NODES] {
-        [
-            self.chase.mean_specificity(),
-            self.escape.mean_specificity(),
-            self.avoid.mean_specificity(),
-            self.select.mean_specificity(),
-            self.final_.mean_specificity(),
-        ]
+impl<S: Strength, const N: usize> NodeMap<RuleBase<S, N>> {
+    /// Each system's mean specificity (0 = all `#`, 1 = none).
+    pub fn specificity(&self) -> NodeMap<f32> {
+        self.each_ref().map(RuleBase::mean_specificity)
     }
 
     /// The inputs the level-1 shapes were built for.
     pub fn inputs(&self) -> Option<Inputs> {
-        wiring::inputs_for(Node::Chase, self.chase.shape)
+        wiring::inputs_for(Node::Chase, self[Node::Chase].shape)
     }
 }
 
 fn node_seed(seed: u64, node: Node) -> u64 {
-    seed.wrapping_mul(8).wrapping_add(node as u64)
+    seed.wrapping_mul(8).wrapping_add(node.index() as u64)
 }
 
 fn mode(learning: bool) -> Mode {
@@ -178,20 +102,6 @@ fn mode(learning: bool) -> Mode {
     }
 }
 
-/// The move a system's message names (every system posts one).
-fn as_move(message: Message) -> Move {
-    Move::from_message(message).unwrap_or_default()
-}
-
-/// Bit `i` set when entry `i` of `list` was posted by a system: the entries
-/// whose bid shares have a supplier.
-fn supplied(list: &[Message], payload: u8) -> u32 {
-    list.iter().enumerate().fold(0, |mask, (i, &m)| {
-        let by_system = matches!(source_of(m, payload), Some(Source::System(_)));
-        mask | (by_system as u32) << i
-    })
-}
-
 /// Room for a [`Hierarchy`] of `N` classifiers per system (by default the
 /// robot's) in a static, all zero bytes, so it lands in `.bss` and costs no
 /// flash; [`HierarchySlot::start`] builds the hierarchy in it, in place. On
@@ -200,7 +110,7 @@ fn supplied(list: &[Message], payload: u8) -> u32 {
 /// second copy on the stack.
 ///
 /// ```
-/// use lcs_nostd::robot::{robot_params, HierarchySlot, Inputs};
+/// use lcs_nostd::robot::{robot_params, HierarchySlot, Inputs, Node};
 /// use lcs_nostd::I16F16;
 ///
 /// static mut SLOT: HierarchySlot<I16F16> = HierarchySlot::new();
@@ -208,13 +118,13 @@ fn supplied(list: &[Message], payload: u8) -> u32 {
 /// // A firmware takes the one reference to SLOT once, at boot.
 /// let slot = unsafe { &mut *core::ptr::addr_of_mut!(SLOT) };
 /// let robot = slot.start(robot_params(), 1, Inputs::Needed)?;
-/// assert_eq!(robot.rules().chase.classifiers.len(), 32);
+/// assert_eq!(robot.rules()[Node::Chase].classifiers.len(), 32);
 /// # Ok(())
 /// # }
 /// ```
 #[derive(Debug)]
 pub struct HierarchySlot<S: Strength, const N: usize = RULES_PER_SYSTEM> {
-    hierarchy: Hierarchy<S, N, N, N, N, N>,
+    hierarchy: Hierarchy<S, N>,
 }
 
 impl<S: Strength, const N: usize> HierarchySlot<S, N> {
@@ -236,7 +146,7 @@ impl<S: Strength, const N: usize> HierarchySlot<S, N> {
         params: Params,
         seed: u64,
         inputs: Inputs,
-    ) -> Result<&mut Hierarchy<S, N, N, N, N, N>, Error> {
+    ) -> Result<&mut Hierarchy<S, N>, Error> {
         self.hierarchy.reset(params, seed, inputs)?;
         Ok(&mut self.hierarchy)
     }
@@ -248,23 +158,7 @@ impl<S: Strength, const N: usize> Default for HierarchySlot<S, N> {
     }
 }
 
-/// The node that posted a tagged message.
-fn supplier(message: Message, payload: u8) -> Option<Node> {
-    match source_of(message, payload)? {
-        Source::Detectors => None,
-        Source::System(node) => Some(node),
-    }
-}
-
-impl<
-        S: Strength,
-        const C: usize,
-        const E: usize,
-        const A: usize,
-        const L: usize,
-        const F: usize,
-    > Hierarchy<S, C, E, A, L, F>
-{
+impl<S: Strength, const N: usize> Hierarchy<S, N> {
     /// Five systems with random populations, level 1 reading `inputs`; node
     /// `i` is seeded `seed * 8 + i`.
     ///
@@ -282,14 +176,10 @@ impl<
     /// [`HierarchySlot`] holds until [`Hierarchy::reset`].
     pub(crate) const fn vacant() -> Self {
         Self {
-            chase: ClassifierSystem::vacant(),
-            escape: ClassifierSystem::vacant(),
-            avoid: ClassifierSystem::vacant(),
-            select: ClassifierSystem::vacant(),
-            final_: ClassifierSystem::vacant(),
+            systems: NodeMap::new([const { ClassifierSystem::vacant() }; NODES]),
             inputs: Inputs::Needed,
-            lists: Lists::EMPTY,
-            learned: [false; NODES],
+            suppliers: NodeMap::splat(Suppliers::NONE),
+            learned: NodeSet::EMPTY,
         }
     }
 
@@ -303,23 +193,20 @@ impl<
     /// As [`Hierarchy::new`]; the hierarchy is then unchanged.
     pub fn reset(&mut self, params: Params, seed: u64, inputs: Inputs) -> Result<(), Error> {
         params.validate_for::<S>()?;
-        let [chase, escape, avoid, select, final_] = wiring::shapes(inputs)?;
-        let seed_of = |node: Node| node_seed(seed, node);
-        self.chase.reset(chase, params, seed_of(Node::Chase))?;
-        self.escape.reset(escape, params, seed_of(Node::Escape))?;
-        self.avoid.reset(avoid, params, seed_of(Node::Avoid))?;
-        self.select.reset(select, params, seed_of(Node::Select))?;
-        self.final_.reset(final_, params, seed_of(Node::Final))?;
+        let shapes = wiring::shapes(inputs)?;
+        for (node, system) in self.systems.iter_mut() {
+            system.reset(shapes[node], params, node_seed(seed, node))?;
+        }
         self.inputs = inputs;
-        self.lists = Lists::EMPTY;
-        self.learned = [false; NODES];
+        self.suppliers = NodeMap::default();
+        self.learned = NodeSet::EMPTY;
         Ok(())
     }
 
     /// The parameters every node runs on ([`Hierarchy::reset`] gives all
     /// five the same).
     pub fn params(&self) -> &Params {
-        self.chase.params()
+        self.systems[Node::Final].params()
     }
 
     /// What level 1 reads.
@@ -327,31 +214,18 @@ impl<
         self.inputs
     }
 
-    /// The message lists of the last cycle.
-    pub fn lists(&self) -> &Lists {
-        &self.lists
-    }
-
     /// Restarts every system's random stream as [`Hierarchy::new`] would for
     /// `seed`, keeping the rules.
     pub fn reseed(&mut self, seed: u64) {
-        self.chase.reseed(node_seed(seed, Node::Chase));
-        self.escape.reseed(node_seed(seed, Node::Escape));
-        self.avoid.reseed(node_seed(seed, Node::Avoid));
-        self.select.reseed(node_seed(seed, Node::Select));
-        self.final_.reseed(node_seed(seed, Node::Final));
-        self.learned = [false; NODES];
+        for (node, system) in self.systems.iter_mut() {
+            system.reseed(node_seed(seed, node));
+        }
+        self.learned = NodeSet::EMPTY;
     }
 
     /// Copies of the five rule bases.
-    pub fn rules(&self) -> HierarchyRules<S, C, E, A, L, F> {
-        HierarchyRules {
-            chase: self.chase.snapshot(),
-            escape: self.escape.snapshot(),
-            avoid: self.avoid.snapshot(),
-            select: self.select.snapshot(),
-            final_: self.final_.snapshot(),
-        }
+    pub fn rules(&self) -> HierarchyRules<S, N> {
+        self.systems.each_ref().map(ClassifierSystem::snapshot)
     }
 
     /// Restores all five rule bases, or none: each is checked before any is swapped in.
@@ -362,14 +236,12 @@ impl<
     /// rule base of another shape ([`Error::ShapeMismatch`]), a classifier
     /// that does not fit it, or a strength that is not finite
     /// ([`Error::NotFinite`]).
-    pub fn restore(&mut self, rules: &HierarchyRules<S, C, E, A, L, F>) -> Result<(), Error> {
+    pub fn restore(&mut self, rules: &HierarchyRules<S, N>) -> Result<(), Error> {
         let mut staged = self.clone();
-        staged.chase.restore(&rules.chase)?;
-        staged.escape.restore(&rules.escape)?;
-        staged.avoid.restore(&rules.avoid)?;
-        staged.select.restore(&rules.select)?;
-        staged.final_.restore(&rules.final_)?;
-        staged.learned = [false; NODES];
+        for (node, system) in staged.systems.iter_mut() {
+            system.restore(&rules[node])?;
+        }
+        staged.learned = NodeSet::EMPTY;
         *self = staged;
         Ok(())
     }
@@ -380,21 +252,9 @@ impl<
     ///
     /// [`Error::Encode`] when the rule base does not fit in `buf`.
     pub fn snapshot_node(&self, node: Node, buf: &mut [u8]) -> Result<usize, Error> {
-        fn put<S: Strength, const N: usize>(
-            system: &ClassifierSystem<S, N>,
-            buf: &mut [u8],
-        ) -> Result<usize, Error> {
-            postcard::to_slice(&system.rules_view(), buf)
-                .map(|b| b.len())
-                .map_err(|_| Error::Encode)
-        }
-        match node {
-            Node::Chase => put(&self.chase, buf),
-            Node::Escape => put(&self.escape, buf),
-            Node::Avoid => put(&self.avoid, buf),
-            Node::Select => put(&self.select, buf),
-            Node::Final => put(&self.final_, buf),
-        }
+        postcard::to_slice(&self.systems[node].rules_view(), buf)
+            .map(|b| b.len())
+            .map_err(|_| Error::Encode)
     }
 
     /// Restores `node`'s rule base from postcard `bytes`; on any error the
@@ -405,163 +265,76 @@ impl<
     /// [`Error::Decode`] for bytes that are not exactly one rule base of
     /// the node's capacity, then what [`ClassifierSystem::restore`] refuses.
     pub fn restore_node(&mut self, node: Node, bytes: &[u8]) -> Result<(), Error> {
-        self.learned = [false; NODES];
-        match node {
-            Node::Chase => self.chase.restore_bytes(bytes),
-            Node::Escape => self.escape.restore_bytes(bytes),
-            Node::Avoid => self.avoid.restore_bytes(bytes),
-            Node::Select => self.select.restore_bytes(bytes),
-            Node::Final => self.final_.restore_bytes(bytes),
-        }
-    }
-
-    /// Settles coordinator `node`'s cycle: its income is its reward plus
-    /// what its consumers already owe it; the bid shares it owes go to the
-    /// posters of the entries of its list that learn.
-    fn settle_node<const N: usize>(
-        system: &mut ClassifierSystem<S, N>,
-        node: Node,
-        list: &[Message],
-        rewards: &[S; NODES],
-        learned: &[bool; NODES],
-        owed: &mut [S; NODES],
-    ) {
-        let payload = wiring::COORDINATOR_PAYLOAD;
-        let income = [rewards[node as usize], owed[node as usize]];
-        system.settle(&income, supplied(list, payload), |index, amount, arith| {
-            if let Some(node) = list.get(index).and_then(|&m| supplier(m, payload)) {
-                if learned[node as usize] {
-                    owed[node as usize] = owed[node as usize].add(amount, arith);
-                }
-            }
-        });
+        self.learned = NodeSet::EMPTY;
+        self.systems[node].restore_bytes(bytes)
     }
 }
 
-impl<
-        S: Strength,
-        const C: usize,
-        const E: usize,
-        const A: usize,
-        const L: usize,
-        const F: usize,
-    > Controller<S> for Hierarchy<S, C, E, A, L, F>
-{
+impl<S: Strength, const N: usize> Controller<S> for Hierarchy<S, N> {
     fn decide(&mut self, percept: &Percept, plan: &Plan) -> Result<Trace, Error> {
-        let learn = |node: Node| mode(plan.learning[node as usize]);
         let mut trace = Trace {
             learned: plan.learning,
             ..Trace::default()
         };
-        let mut record =
-            |node: Node, decision: &crate::system::Decision<S>, read: &dyn Fn(Message) -> Move| {
-                trace.posted[node as usize] = Some(read(decision.action));
-                trace.greedy[node as usize] = decision.greedy.map(read);
-                trace.winners[node as usize] = decision.winner;
-            };
-
-        self.lists.chase = MessageList::single(wiring::chase_view(percept, self.inputs));
-        let chase = self
-            .chase
-            .cycle(self.lists.chase.as_slice(), learn(Node::Chase))?;
-        record(Node::Chase, &chase, &as_move);
-        self.lists.escape = MessageList::single(wiring::escape_view(percept, self.inputs));
-        let escape = self
-            .escape
-            .cycle(self.lists.escape.as_slice(), learn(Node::Escape))?;
-        record(Node::Escape, &escape, &as_move);
-
-        self.lists.select =
-            wiring::select_list(percept, as_move(chase.action), as_move(escape.action));
-        let select = self
-            .select
-            .cycle(self.lists.select.as_slice(), learn(Node::Select))?;
-        let intended = as_move(select.action);
-        record(Node::Select, &select, &as_move);
-
-        let view = wiring::avoid_view(percept, intended, self.inputs);
-        self.lists.avoid = MessageList::single(view);
-        let avoid = self
-            .avoid
-            .cycle(self.lists.avoid.as_slice(), learn(Node::Avoid))?;
-        let around = wiring::avoid_move(avoid.action, intended);
-        record(Node::Avoid, &avoid, &|turn| {
-            wiring::avoid_move(turn, intended)
-        });
-
-        self.lists.final_ = wiring::final_list(percept, intended, around);
-        let last = self
-            .final_
-            .cycle(self.lists.final_.as_slice(), learn(Node::Final))?;
-        let action = as_move(last.action);
-        record(Node::Final, &last, &as_move);
-
-        trace.action = action;
+        for node in wiring::CYCLE_ORDER {
+            let (list, suppliers) = wiring::list(node, percept, self.inputs, &trace.posted);
+            let learning = mode(plan.learning.contains(node));
+            let decision = self.systems[node].cycle(list.as_slice(), learning)?;
+            let action = wiring::read_action(node, decision.action, &trace.posted);
+            let greedy = decision
+                .greedy
+                .map(|m| wiring::read_action(node, m, &trace.posted));
+            trace.posted[node] = Some(action);
+            trace.greedy[node] = greedy;
+            trace.winners[node] = decision.winner;
+            self.suppliers[node] = suppliers;
+        }
+        trace.action = trace.posted[Node::Final].unwrap_or_default();
         self.learned = plan.learning;
         Ok(trace)
     }
 
-    fn settle(&mut self, rewards: &[S; NODES]) {
-        let learned = self.learned;
-        self.learned = [false; NODES];
-        let mut owed = [S::ZERO; NODES];
-        // Top-down: every consumer settles before its suppliers, so what it
-        // pays them is already in their income.
-        Self::settle_node(
-            &mut self.final_,
-            Node::Final,
-            self.lists.final_.as_slice(),
-            rewards,
-            &learned,
-            &mut owed,
-        );
-        Self::settle_node(
-            &mut self.select,
-            Node::Select,
-            self.lists.select.as_slice(),
-            rewards,
-            &learned,
-            &mut owed,
-        );
-        // Level 1 reads only the detectors: nothing to pass on.
-        let income = |node: Node| [rewards[node as usize], owed[node as usize]];
-        self.avoid.settle(&income(Node::Avoid), 0, |_, _, _| {});
-        self.escape.settle(&income(Node::Escape), 0, |_, _, _| {});
-        self.chase.settle(&income(Node::Chase), 0, |_, _, _| {});
+    fn settle(&mut self, rewards: &NodeMap<S>) {
+        let learned = core::mem::take(&mut self.learned);
+        let mut owed = NodeMap::splat(S::ZERO);
+        for node in wiring::SETTLE_ORDER {
+            // Income: the node's reward plus what its consumers, settled
+            // before it, owe it. The bid shares it owes go to the suppliers
+            // of its list's entries that learn (detectors supply nothing).
+            let income = [rewards[node], owed[node]];
+            let suppliers = self.suppliers[node];
+            self.systems[node].settle(&income, suppliers.mask(), |index, amount, arith| {
+                if let Some(supplier) = suppliers.get(index).filter(|&s| learned.contains(s)) {
+                    owed[supplier] = owed[supplier].add(amount, arith);
+                }
+            });
+        }
     }
 
     fn end_episode(&mut self) {
-        self.chase.end_episode();
-        self.escape.end_episode();
-        self.avoid.end_episode();
-        self.select.end_episode();
-        self.final_.end_episode();
-        self.learned = [false; NODES];
+        for (_, system) in self.systems.iter_mut() {
+            system.end_episode();
+        }
+        self.learned = NodeSet::EMPTY;
     }
 
-    fn stats(&self) -> [Stats; NODES] {
-        [
-            self.chase.stats(),
-            self.escape.stats(),
-            self.avoid.stats(),
-            self.select.stats(),
-            self.final_.stats(),
-        ]
+    fn stats(&self) -> NodeMap<Stats> {
+        self.systems.each_ref().map(ClassifierSystem::stats)
     }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::robot::{robot_params, Direction};
+    use crate::robot::{robot_params, Direction, Move};
     use fixed::types::I16F16;
 
-    type Small = Hierarchy<I16F16, 32, 32, 32, 32, 32>;
+    type Small = Hierarchy<I16F16, 32>;
 
     #[test]
     fn a_slot_starts_what_new_returns_and_a_refused_start_keeps_it() {
         let mut slot: HierarchySlot<I16F16, 8> = HierarchySlot::new();
-        let expected = Hierarchy::<I16F16, 8, 8, 8, 8, 8>::new(robot_params(), 3, Inputs::Needed)
+        let expected = Hierarchy::<I16F16, 8>::new(robot_params(), 3, Inputs::Needed)
             .unwrap()
             .rules();
         let robot = slot.start(robot_params(), 3, Inputs::Needed).unwrap();
@@ -584,9 +357,9 @@ mod tests {
         }
     }
 
-    fn final_reward(value: f32) -> [I16F16; NODES] {
-        let mut rewards = [I16F16::ZERO; NODES];
-        rewards[Node::Final as usize] = I16F16::from_f32(value);
+    fn final_reward(value: f32) -> NodeMap<I16F16> {
+        let mut rewards = NodeMap::splat(I16F16::ZERO);
+        rewards[Node::Final] = I16F16::from_f32(value);
         rewards
     }
 
@@ -629,8 +402,8 @@ mod tests {
             let trace = robot
                 .decide(&percept(i % 3 == 0, i % 2 == 0, i), &Plan::FROZEN)
                 .unwrap();
-            assert_eq!(trace.learned, [false; NODES]);
-            robot.settle(&[I16F16::from_f32(100.0); NODES]);
+            assert_eq!(trace.learned, NodeSet::EMPTY);
+            robot.settle(&NodeMap::splat(I16F16::from_f32(100.0)));
         }
         assert_eq!(robot.rules(), before);
     }
@@ -646,15 +419,14 @@ mod tests {
                     &Plan::learning(&[Node::Chase]),
                 )
                 .unwrap();
-            assert_eq!(trace.learned, [true, false, false, false, false]);
-            robot.settle(&[I16F16::from_f32(100.0); NODES]);
+            assert_eq!(trace.learned, NodeSet::of(&[Node::Chase]));
+            robot.settle(&NodeMap::splat(I16F16::from_f32(100.0)));
         }
         let after = robot.rules();
-        assert_ne!(after.chase, before.chase);
-        assert_eq!(after.escape, before.escape);
-        assert_eq!(after.avoid, before.avoid);
-        assert_eq!(after.select, before.select);
-        assert_eq!(after.final_, before.final_);
+        for node in Node::ALL {
+            let changed = after[node] != before[node];
+            assert_eq!(changed, node == Node::Chase, "{node:?}");
+        }
     }
 
     #[test]
@@ -667,20 +439,22 @@ mod tests {
                 Plan::learning(&Node::ALL)
             };
             let trace = robot.decide(&percept(i % 2 == 0, false, i), &plan).unwrap();
-            assert!(trace.posted.iter().all(Option::is_some));
+            assert!(trace.posted.values().iter().all(Option::is_some));
             assert_eq!(Some(trace.action), trace.posted(Node::Final));
-            // FINAL's list holds what SELECT and AVOID posted this cycle.
-            let lists = robot.lists();
-            assert_eq!(lists.select.len(), 3);
-            let posted = |slot: usize| lists.final_.as_slice()[slot].bits() & 0xF;
+            // The coordinators' suppliers are the systems their lists hold.
+            let suppliers = |node: Node| {
+                let s = robot.suppliers[node];
+                [s.get(0), s.get(1), s.get(2)]
+            };
             assert_eq!(
-                posted(0),
-                trace.posted(Node::Select).unwrap().to_message().bits()
+                suppliers(Node::Select),
+                [Some(Node::Chase), Some(Node::Escape), None]
             );
             assert_eq!(
-                posted(1),
-                trace.posted(Node::Avoid).unwrap().to_message().bits()
+                suppliers(Node::Final),
+                [Some(Node::Select), Some(Node::Avoid), None]
             );
+            assert_eq!(suppliers(Node::Avoid), [None; 3]);
             robot.settle(&final_reward(100.0));
         }
     }
@@ -709,13 +483,13 @@ mod tests {
                 let rule = crate::Classifier::parse(text, I16F16::from_num(100)).unwrap();
                 base.classifiers = heapless::Vec::from_slice(&[rule]).unwrap();
             };
-            only(&mut rules.chase, "#### : ####");
-            only(&mut rules.escape, "### : ###0");
-            only(&mut rules.avoid, "######## : 001");
+            only(&mut rules[Node::Chase], "#### : ####");
+            only(&mut rules[Node::Escape], "### : ###0");
+            only(&mut rules[Node::Avoid], "######## : 001");
             // Forward CHASE's move (tag 001) when the object is not lost.
-            only(&mut rules.select, "####001 & #0##000 : ####");
+            only(&mut rules[Node::Select], "####001 & #0##000 : ####");
             // Forward SELECT's move (tag 100) whatever the detectors say.
-            only(&mut rules.final_, "####100 & ####000 : ####");
+            only(&mut rules[Node::Final], "####100 & ####000 : ####");
             robot.restore(&rules).unwrap();
             let trace = robot
                 .decide(&percept(false, false, 0), &Plan::learning(&Node::ALL))
@@ -729,14 +503,9 @@ mod tests {
             );
             robot.settle(&final_reward(100.0));
             let rules = robot.rules();
-            let strength = |b: &RuleBase<I16F16, 32>| b.classifiers[0].strength.to_f32();
-            [
-                strength(&rules.chase),
-                strength(&rules.escape),
-                strength(&rules.avoid),
-                strength(&rules.select),
-                strength(&rules.final_),
-            ]
+            rules
+                .map(|b| b.classifiers[0].strength.to_f32())
+                .into_values()
         };
         let close = |a: [f32; NODES], b: [f32; NODES]| {
             assert!(
@@ -759,7 +528,7 @@ mod tests {
             .unwrap()
             .rules();
         let mut bad = good.clone();
-        bad.final_.shape = crate::classifier::Shape::new(5, 1).unwrap();
+        bad[Node::Final].shape = crate::classifier::Shape::new(5, 1).unwrap();
         let before = robot.rules();
         assert!(robot.restore(&bad).is_err());
         assert_eq!(robot.rules(), before);
@@ -776,11 +545,11 @@ mod tests {
         let mut buf = [0u8; 4096];
         let len = robot.snapshot_node(Node::Select, &mut buf).unwrap();
         // Sent from where the rules are, in the bytes of a copied RuleBase.
-        let copied = postcard::to_allocvec(&robot.rules().select).unwrap();
+        let copied = postcard::to_allocvec(&robot.rules()[Node::Select]).unwrap();
         assert_eq!(&buf[..len], &copied[..]);
         let mut other = Small::new(robot_params(), 6, Inputs::Needed).unwrap();
         other.restore_node(Node::Select, &buf[..len]).unwrap();
-        assert_eq!(other.rules().select, robot.rules().select);
+        assert_eq!(other.rules()[Node::Select], robot.rules()[Node::Select]);
         assert_eq!(
             robot.snapshot_node(Node::Select, &mut buf[..len - 1]),
             Err(Error::Encode)
@@ -812,7 +581,7 @@ mod tests {
             let mut staged = in_place.clone();
             let direct = in_place.restore_node(Node::Avoid, &bytes);
             let decoded = match postcard::take_from_bytes::<RuleBase<I16F16, 32>>(&bytes) {
-                Ok((rules, [])) => staged.avoid.restore(&rules),
+                Ok((rules, [])) => staged.systems[Node::Avoid].restore(&rules),
                 _ => Err(Error::Decode),
             };
             proptest::prop_assert_eq!(direct, decoded);

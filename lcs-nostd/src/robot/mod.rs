@@ -6,13 +6,15 @@ mod controller;
 pub mod direction;
 mod hierarchy;
 mod monolithic;
+mod node;
 mod percept;
 pub mod wiring;
 
-pub use controller::{Controller, Inputs, Node, Plan, Trace, NODES};
+pub use controller::{Controller, Inputs, Plan, Trace};
 pub use direction::{Direction, InvalidDirection};
-pub use hierarchy::{Hierarchy, HierarchyRules, HierarchySlot, Lists};
+pub use hierarchy::{Hierarchy, HierarchyRules, HierarchySlot};
 pub use monolithic::Monolithic;
+pub use node::{Node, NodeMap, NodeSet, NODES};
 pub use percept::{Move, Percept, MOVE_BITS, PERCEPT_BITS};
 pub use wiring::{ahead_ring, source_of, tagged, Source, WIDEST_BITS};
 
@@ -27,9 +29,9 @@ use crate::params::{Credit, Params};
 /// engine's code in flash.
 pub const RULES_PER_SYSTEM: usize = 32;
 
-/// The robot's capacities in [`Node`] order: the defaults of [`Hierarchy`],
+/// The robot's capacities: the defaults of [`Hierarchy`],
 /// [`HierarchyRules`] and the protocol's `Device`, and what a device reports.
-pub const CAPACITIES: [usize; NODES] = [RULES_PER_SYSTEM; NODES];
+pub const CAPACITIES: NodeMap<usize> = NodeMap::splat(RULES_PER_SYSTEM);
 
 /// The classifiers of the whole hierarchy (the monolithic baseline's size).
 pub const TOTAL_RULES: usize = RULES_PER_SYSTEM * NODES;

@@ -2,7 +2,8 @@
 //! same [`Controller`] interface as the hierarchy. Its move is reported in
 //! `FINAL`'s slot, the node that emits the action.
 
-use super::controller::{Controller, Node, Plan, Trace, NODES};
+use super::controller::{Controller, Plan, Trace};
+use super::node::{Node, NodeMap, NodeSet};
 use super::percept::{Move, Percept, MOVE_BITS, PERCEPT_BITS};
 use crate::classifier::{RuleBase, Shape};
 use crate::error::Error;
@@ -49,7 +50,7 @@ impl<S: Strength, const N: usize> Monolithic<S, N> {
 
 impl<S: Strength, const N: usize> Controller<S> for Monolithic<S, N> {
     fn decide(&mut self, percept: &Percept, plan: &Plan) -> Result<Trace, Error> {
-        self.learned = plan.learning.iter().any(|&l| l);
+        self.learned = !plan.learning.is_empty();
         let mode = if self.learned {
             Mode::Explore
         } else {
@@ -57,23 +58,23 @@ impl<S: Strength, const N: usize> Controller<S> for Monolithic<S, N> {
         };
         let decision = self.system.cycle(&[percept.to_message()], mode)?;
         let action = Move::from_message(decision.action).unwrap_or_default();
-        let final_ = Node::Final as usize;
         let mut trace = Trace {
             action,
             ..Trace::default()
         };
-        trace.posted[final_] = Some(action);
-        trace.winners[final_] = decision.winner;
-        trace.greedy[final_] = decision.greedy.and_then(Move::from_message);
-        trace.learned[final_] = self.learned;
+        trace.posted[Node::Final] = Some(action);
+        trace.winners[Node::Final] = decision.winner;
+        trace.greedy[Node::Final] = decision.greedy.and_then(Move::from_message);
+        if self.learned {
+            trace.learned = NodeSet::of(&[Node::Final]);
+        }
         Ok(trace)
     }
 
-    fn settle(&mut self, rewards: &[S; NODES]) {
+    fn settle(&mut self, rewards: &NodeMap<S>) {
         if core::mem::take(&mut self.learned) {
             // One list of detector messages: no supplier to pay.
-            self.system
-                .settle(&[rewards[Node::Final as usize]], 0, |_, _, _| {});
+            self.system.settle(&[rewards[Node::Final]], 0, |_, _, _| {});
         }
     }
 
@@ -82,9 +83,9 @@ impl<S: Strength, const N: usize> Controller<S> for Monolithic<S, N> {
         self.learned = false;
     }
 
-    fn stats(&self) -> [Stats; NODES] {
-        let mut stats = [Stats::default(); NODES];
-        stats[Node::Final as usize] = self.system.stats();
+    fn stats(&self) -> NodeMap<Stats> {
+        let mut stats = NodeMap::default();
+        stats[Node::Final] = self.system.stats();
         stats
     }
 }
@@ -106,7 +107,7 @@ mod tests {
         let trace = robot
             .decide(&percept, &Plan::learning(&[Node::Final]))
             .unwrap();
-        assert!(trace.learned[Node::Final as usize]);
+        assert!(trace.learned.contains(Node::Final));
         assert_eq!(trace.posted(Node::Final), Some(trace.action));
         assert_eq!(trace.posted(Node::Chase), None);
         assert_eq!(robot.rules().shape, Shape::new(16, 4).unwrap());

@@ -34,8 +34,9 @@
 //! assert_eq!(source_of(on_list, 4), Some(Source::System(Node::Chase)));
 //! ```
 
-use super::controller::{Inputs, Node};
+use super::controller::Inputs;
 use super::direction::Direction;
+use super::node::{Node, NodeMap};
 use super::percept::{field, number, Move, Percept, MOVE_BITS, PERCEPT_BITS};
 use crate::classifier::Shape;
 use crate::error::Error;
@@ -92,30 +93,30 @@ pub(crate) const COORDINATOR_PAYLOAD: u8 = MOVE_BITS;
 /// Bits of `AVOID`'s action: a turn.
 pub const TURN_BITS: u8 = 3;
 
-/// The five systems' shapes for `inputs`, in [`Node`] order.
+/// The five systems' shapes for `inputs`.
 ///
 /// # Errors
 ///
 /// None in practice: every width is a constant within range; the `Result`
 /// passes on [`Shape::new`]'s check.
-pub fn shapes(inputs: Inputs) -> Result<[Shape; 5], Error> {
+pub fn shapes(inputs: Inputs) -> Result<NodeMap<Shape>, Error> {
     let coordinator = Shape::forwarding(2, COORDINATOR_PAYLOAD + TAG_BITS, MOVE_BITS)?;
     let [chase, escape, avoid] = match inputs {
         Inputs::Needed => [4, 3, 8],
         Inputs::Full => [PERCEPT_BITS; 3],
     };
-    Ok([
+    Ok(NodeMap::new([
         Shape::new(chase, MOVE_BITS)?,
         Shape::new(escape, MOVE_BITS)?,
         Shape::new(avoid, TURN_BITS)?,
         coordinator,
         coordinator,
-    ])
+    ]))
 }
 
 /// Whether `node`'s shape is `shape` when level 1 reads `inputs`.
 pub fn fits(inputs: Inputs, node: Node, shape: Shape) -> bool {
-    shapes(inputs).is_ok_and(|s| s[node as usize] == shape)
+    shapes(inputs).is_ok_and(|s| s[node] == shape)
 }
 
 /// The level-1 inputs under which `node`'s shape is `shape` (`Needed`
@@ -124,6 +125,91 @@ pub fn inputs_for(node: Node, shape: Shape) -> Option<Inputs> {
     [Inputs::Needed, Inputs::Full]
         .into_iter()
         .find(|&inputs| fits(inputs, node, shape))
+}
+
+/// The order a cycle runs the systems in: each after the systems whose
+/// messages its list holds.
+pub const CYCLE_ORDER: [Node; 5] = [
+    Node::Chase,
+    Node::Escape,
+    Node::Select,
+    Node::Avoid,
+    Node::Final,
+];
+
+/// The order the bucket brigade settles a cycle in: every consumer before
+/// its suppliers, so what it pays them is in their income when they settle.
+pub const SETTLE_ORDER: [Node; 5] = [
+    Node::Final,
+    Node::Select,
+    Node::Avoid,
+    Node::Escape,
+    Node::Chase,
+];
+
+/// The most messages on one system's list (a coordinator's three).
+pub const MAX_LIST: usize = 3;
+
+/// Who posted each entry of a list: the systems a winner's bid shares go
+/// to. Detector messages have none.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Suppliers([Option<Node>; MAX_LIST]);
+
+impl Suppliers {
+    /// No supplier: a list of detector messages.
+    pub const NONE: Suppliers = Suppliers([None; MAX_LIST]);
+
+    /// The supplier of entry `index`.
+    pub fn get(&self, index: usize) -> Option<Node> {
+        self.0.get(index).copied().flatten()
+    }
+
+    /// Bit `i` set when entry `i` has a supplier (a system posted it).
+    pub fn mask(&self) -> u32 {
+        self.0
+            .iter()
+            .enumerate()
+            .fold(0, |mask, (i, s)| mask | (s.is_some() as u32) << i)
+    }
+}
+
+/// The systems whose moves `node`'s list holds, in list order (after them
+/// come the detector bits); none for a level-1 system.
+pub const fn suppliers_of(node: Node) -> &'static [Node] {
+    match node {
+        Node::Select => &[Node::Chase, Node::Escape],
+        Node::Final => &[Node::Select, Node::Avoid],
+        Node::Chase | Node::Escape | Node::Avoid => &[],
+    }
+}
+
+/// `node`'s message list this cycle and who supplied each entry, from the
+/// percept and what the systems before it in [`CYCLE_ORDER`] `posted` (a
+/// system not yet run reads as the zero move).
+pub fn list(
+    node: Node,
+    percept: &Percept,
+    inputs: Inputs,
+    posted: &NodeMap<Option<Move>>,
+) -> (MessageList<MAX_LIST>, Suppliers) {
+    let move_of = |node: Node| posted[node].unwrap_or_default();
+    let detectors = |message| (MessageList::single(message), Suppliers::NONE);
+    match node {
+        Node::Chase => detectors(chase_view(percept, inputs)),
+        Node::Escape => detectors(escape_view(percept, inputs)),
+        Node::Avoid => detectors(avoid_view(percept, move_of(Node::Select), inputs)),
+        Node::Select => select_list(percept, move_of(Node::Chase), move_of(Node::Escape)),
+        Node::Final => final_list(percept, move_of(Node::Select), move_of(Node::Avoid)),
+    }
+}
+
+/// The move `node`'s `action` posts: `AVOID`'s turn of the intended move
+/// [`SELECT`](Node::Select) `posted`, every other system's move message.
+pub fn read_action(node: Node, action: Message, posted: &NodeMap<Option<Move>>) -> Move {
+    match node {
+        Node::Avoid => avoid_move(action, posted[Node::Select].unwrap_or_default()),
+        _ => Move::from_message(action).unwrap_or_default(),
+    }
 }
 
 /// `CHASE`'s detector message: object bearing and emergency, or all 16 bits.
@@ -147,7 +233,11 @@ pub fn escape_view(percept: &Percept, inputs: Inputs) -> Message {
 
 /// `SELECT`'s list: the two goal behaviours' moves and the emergency and
 /// lost detector bits.
-pub fn select_list(percept: &Percept, chase: Move, escape: Move) -> MessageList<3> {
+pub fn select_list(
+    percept: &Percept,
+    chase: Move,
+    escape: Move,
+) -> (MessageList<MAX_LIST>, Suppliers) {
     let flags = number((percept.emergency as u32) << 1 | percept.lost as u32, 2).bits();
     coordinator_list([
         (chase.to_message().bits(), Source::System(Node::Chase)),
@@ -157,13 +247,17 @@ pub fn select_list(percept: &Percept, chase: Move, escape: Move) -> MessageList<
 }
 
 /// A coordinator's list: three payloads, each tagged with its poster.
-fn coordinator_list(entries: [(u32, Source); 3]) -> MessageList<3> {
+fn coordinator_list(entries: [(u32, Source); MAX_LIST]) -> (MessageList<MAX_LIST>, Suppliers) {
     let mut list = MessageList::new();
     for (payload, source) in entries {
         // Three messages into a list of three.
         let _ = list.post(tagged(payload, COORDINATOR_PAYLOAD, source));
     }
-    list
+    let suppliers = entries.map(|(_, source)| match source {
+        Source::Detectors => None,
+        Source::System(node) => Some(node),
+    });
+    (list, Suppliers(suppliers))
 }
 
 /// The obstacle ring seen from `heading`: bit `k` set when direction
@@ -205,7 +299,11 @@ pub fn avoid_move(action: Message, intended: Move) -> Move {
 
 /// `FINAL`'s list: the intended move, `AVOID`'s move, and whether the
 /// intended direction is blocked.
-pub fn final_list(percept: &Percept, intended: Move, avoid: Move) -> MessageList<3> {
+pub fn final_list(
+    percept: &Percept,
+    intended: Move,
+    avoid: Move,
+) -> (MessageList<MAX_LIST>, Suppliers) {
     let blocked = number(percept.blocked(intended.direction) as u32, 1).bits();
     coordinator_list([
         (intended.to_message().bits(), Source::System(Node::Select)),
@@ -237,27 +335,44 @@ mod tests {
                 direction: Direction::NE,
                 speed: 2,
             };
-            assert_eq!(chase_view(&p, inputs).len(), shapes[0].condition_bits());
-            assert_eq!(escape_view(&p, inputs).len(), shapes[1].condition_bits());
-            assert_eq!(avoid_view(&p, m, inputs).len(), shapes[2].condition_bits());
-            for list in [select_list(&p, m, m), final_list(&p, m, m)] {
-                assert!(list.iter().all(|x| x.len() == shapes[3].condition_bits()));
+            let posted = NodeMap::splat(Some(m));
+            for node in Node::ALL {
+                let (list, _) = list(node, &p, inputs, &posted);
+                assert!(!list.is_empty(), "{node:?}");
+                let bits = shapes[node].condition_bits();
+                assert!(list.iter().all(|x| x.len() == bits), "{node:?}");
             }
-            assert_eq!(
-                select_list(&p, m, m).as_slice()[0].len(),
-                shapes[3].condition_bits()
-            );
-            assert_eq!(
-                final_list(&p, m, m).as_slice()[0].len(),
-                shapes[4].condition_bits()
-            );
+        }
+    }
+
+    #[test]
+    fn each_system_runs_after_and_settles_before_its_suppliers() {
+        let place = |order: &[Node; 5], node| order.iter().position(|&n| n == node);
+        for node in Node::ALL {
+            let (list, suppliers) = list(node, &percept(), Inputs::Needed, &NodeMap::default());
+            for index in 0..list.len() {
+                let Some(supplier) = suppliers.get(index) else {
+                    continue;
+                };
+                assert_eq!(suppliers_of(node).get(index), Some(&supplier));
+                assert!(place(&CYCLE_ORDER, supplier) < place(&CYCLE_ORDER, node));
+                assert!(place(&SETTLE_ORDER, supplier) > place(&SETTLE_ORDER, node));
+                // The tag on the list names the same poster.
+                let tag = source_of(list.as_slice()[index], COORDINATOR_PAYLOAD);
+                assert_eq!(tag, Some(Source::System(supplier)));
+            }
+            let supplied = (0..list.len()).filter(|&i| suppliers.get(i).is_some());
+            assert_eq!(supplied.count(), suppliers_of(node).len(), "{node:?}");
+        }
+        for order in [CYCLE_ORDER, SETTLE_ORDER] {
+            assert!(Node::ALL.iter().all(|&n| place(&order, n).is_some()));
         }
     }
 
     #[test]
     fn no_shape_is_wider_than_widest_bits() {
         for inputs in [Inputs::Needed, Inputs::Full] {
-            for shape in shapes(inputs).unwrap() {
+            for shape in shapes(inputs).unwrap().into_values() {
                 assert!(shape.condition_bits() <= WIDEST_BITS, "{shape:?}");
                 assert!(shape.action_bits() <= WIDEST_BITS, "{shape:?}");
             }
@@ -269,6 +384,7 @@ mod tests {
         let p = percept();
         let m = Move::default();
         let sources: Vec<_> = select_list(&p, m, m)
+            .0
             .iter()
             .map(|x| source_of(*x, 4).unwrap())
             .collect();
@@ -278,6 +394,7 @@ mod tests {
             [system(Node::Chase), system(Node::Escape), Source::Detectors]
         );
         let sources: Vec<_> = final_list(&p, m, m)
+            .0
             .iter()
             .map(|x| source_of(*x, 4).unwrap())
             .collect();
@@ -325,7 +442,7 @@ mod tests {
             speed: 1,
         };
         let (east, south_east) = (go(Direction::E), go(Direction::SE));
-        assert!(final_list(&p, east, south_east).as_slice()[2].bit(0));
-        assert!(!final_list(&p, south_east, south_east).as_slice()[2].bit(0));
+        assert!(final_list(&p, east, south_east).0.as_slice()[2].bit(0));
+        assert!(!final_list(&p, south_east, south_east).0.as_slice()[2].bit(0));
     }
 }

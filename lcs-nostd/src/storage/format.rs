@@ -17,7 +17,7 @@
 //! so a copy of another format is still ordered by age and refused by name.
 
 use super::Layout;
-use crate::robot::NODES;
+use crate::robot::{Node, NodeMap, NODES};
 
 /// The version of the records above; a copy of another is refused
 /// ([`StoreError::Format`](super::StoreError::Format)). Format 1 held the
@@ -57,9 +57,9 @@ pub(super) const PART_HEADER: usize = 4;
 pub(super) const COMMIT_BYTES: usize = 2 + 4 + 2 + 8 + 2 * NODES + (2 + 4) * NODES;
 
 /// The map key of part `index` of `node` in `slot`.
-pub(super) fn part_key(slot: u8, node: usize, index: usize) -> u8 {
+pub(super) fn part_key(slot: u8, node: Node, index: usize) -> u8 {
     // node < NODES and index < MAX_PARTS: below 0x50.
-    slot * 0x80 + (node * 0x10 + index) as u8
+    slot * 0x80 + (node.index() * 0x10 + index) as u8
 }
 
 /// The map key of `slot`'s commit.
@@ -91,7 +91,7 @@ pub(super) struct Commit {
     /// Numeric type and capacities of the rules.
     pub(super) layout: Layout,
     /// Each node's length and CRC-32, in node order.
-    pub(super) nodes: [NodeRecord; NODES],
+    pub(super) nodes: NodeMap<NodeRecord>,
 }
 
 /// A commit as it was found.
@@ -143,10 +143,10 @@ impl Commit {
         put(&self.generation.to_le_bytes());
         put(&self.encoding.to_le_bytes());
         put(&self.layout.numeric);
-        for capacity in self.layout.capacities {
+        for capacity in self.layout.capacities.into_values() {
             put(&capacity.to_le_bytes());
         }
-        for node in &self.nodes {
+        for node in self.nodes.values() {
             put(&node.len.to_le_bytes());
             put(&node.crc.to_le_bytes());
         }
@@ -165,12 +165,12 @@ impl Commit {
         }
         let encoding = r.u16()?;
         let numeric = r.take()?;
-        let mut capacities = [0; NODES];
-        for capacity in &mut capacities {
+        let mut capacities = NodeMap::splat(0);
+        for (_, capacity) in capacities.iter_mut() {
             *capacity = r.u16()?;
         }
-        let mut nodes = [NodeRecord::default(); NODES];
-        for node in &mut nodes {
+        let mut nodes = NodeMap::splat(NodeRecord::default());
+        for (_, node) in nodes.iter_mut() {
             node.len = r.u16()?;
             node.crc = r.u32()?;
         }
@@ -199,17 +199,14 @@ mod tests {
 
     #[test]
     fn a_commit_reads_back_and_another_format_keeps_its_age() {
-        let mut nodes = [NodeRecord::default(); NODES];
-        for (i, node) in nodes.iter_mut().enumerate() {
-            *node = NodeRecord {
-                len: 700 + i as u16,
-                crc: 0xDEAD_BEE0 + i as u32,
-            };
-        }
+        let nodes = NodeMap::from_fn(|node| NodeRecord {
+            len: 700 + node.index() as u16,
+            crc: 0xDEAD_BEE0 + node.index() as u32,
+        });
         let commit = Commit {
             generation: 0x0102_0304,
             encoding: 7,
-            layout: Layout::of::<crate::I16F16>([32; NODES]),
+            layout: Layout::of::<crate::I16F16>(NodeMap::splat(32)),
             nodes,
         };
         let bytes = commit.encode();
@@ -225,6 +222,6 @@ mod tests {
         );
         assert_eq!(Commit::parse(&bytes[..5]), None);
         assert_eq!(parse_part(&[1, 0, 0, 0, 7, 8]), Some((1, &[7, 8][..])));
-        assert_eq!(nodes[0].parts(), 3);
+        assert_eq!(nodes[Node::Chase].parts(), 3);
     }
 }

@@ -1,6 +1,6 @@
 //! What identifies the rules in a copy beyond its bytes.
 
-use crate::robot::NODES;
+use crate::robot::NodeMap;
 use crate::strength::Strength;
 
 /// What a stored copy must match, beyond its bytes, to be restored: the
@@ -19,12 +19,12 @@ pub struct Layout {
     pub numeric: [u8; 8],
     /// Each node's capacity; a capacity above `u16::MAX` counts as
     /// `u16::MAX`.
-    pub capacities: [u16; NODES],
+    pub capacities: NodeMap<u16>,
 }
 
 impl Layout {
     /// The layout of five rule bases of `capacities` holding `S` strengths.
-    pub fn of<S: Strength>(capacities: [usize; NODES]) -> Self {
+    pub fn of<S: Strength>(capacities: NodeMap<usize>) -> Self {
         let mut numeric = [0; 8];
         for (slot, byte) in numeric.iter_mut().zip(S::NAME.bytes()) {
             *slot = byte;

@@ -6,7 +6,7 @@ use super::format::{
 };
 use super::{NodeRules, Persist, StoreError};
 use crate::checksum::{crc32, Crc32};
-use crate::robot::{Node, NODES};
+use crate::robot::{Node, NodeMap};
 use core::ops::Range;
 use embassy_futures::block_on;
 use embedded_storage_async::nor_flash::NorFlash;
@@ -249,7 +249,7 @@ impl<F: NorFlash> RuleStore<F> {
         &mut self,
         slot: u8,
         commit: &Commit,
-        node: usize,
+        node: Node,
         mut into: Option<&mut [u8]>,
     ) -> Result<bool, StoreError> {
         let record = commit.nodes[node];
@@ -287,7 +287,7 @@ impl<F: NorFlash> RuleStore<F> {
 
     /// Whether `slot` holds every node of the copy `commit` announces.
     fn intact(&mut self, slot: u8, commit: &Commit) -> Result<bool, StoreError> {
-        for node in 0..NODES {
+        for node in Node::ALL {
             if !self.read_node(slot, commit, node, None)? {
                 return Ok(false);
             }
@@ -357,7 +357,7 @@ impl<F: NorFlash> RuleStore<F> {
         &mut self,
         slot: u8,
         generation: u32,
-        node: usize,
+        node: Node,
         bytes: &[u8],
     ) -> Result<(), StoreError> {
         let mut item = item();
@@ -390,8 +390,8 @@ impl<F: NorFlash> Persist for RuleStore<F> {
             None => 0,
         };
         let generation = known.highest.wrapping_add(1);
-        let mut nodes = [NodeRecord::default(); NODES];
-        for (index, (node, record)) in Node::ALL.into_iter().zip(&mut nodes).enumerate() {
+        let mut nodes = NodeMap::splat(NodeRecord::default());
+        for (node, record) in nodes.iter_mut() {
             let len = rules.snapshot(node, buf)?;
             let bytes = buf.get(..len).ok_or(StoreError::TooLarge)?;
             *record = NodeRecord {
@@ -401,7 +401,7 @@ impl<F: NorFlash> Persist for RuleStore<F> {
             if record.parts() > MAX_PARTS {
                 return Err(StoreError::TooLarge);
             }
-            self.write_node(slot, generation, index, bytes)?;
+            self.write_node(slot, generation, node, bytes)?;
         }
         let commit = Commit {
             generation,
@@ -458,10 +458,10 @@ impl<F: NorFlash> Persist for RuleStore<F> {
         }
         // Every node checked before any is restored.
         for restoring in [false, true] {
-            for (index, node) in Node::ALL.into_iter().enumerate() {
-                let len = usize::from(commit.nodes[index].len);
+            for (node, record) in commit.nodes.iter() {
+                let len = usize::from(record.len);
                 let into = buf.get_mut(..len).ok_or(StoreError::TooLarge)?;
-                if !self.read_node(slot, &commit, index, Some(&mut *into))? {
+                if !self.read_node(slot, &commit, node, Some(&mut *into))? {
                     return Err(StoreError::Flash);
                 }
                 if restoring {

@@ -6,7 +6,7 @@
 
 use super::format::{commit_key, part_key, Commit, Found, NodeRecord, STORE_FORMAT};
 use super::*;
-use crate::robot::NODES;
+use crate::robot::{NodeMap, NODES};
 use crate::I16F16;
 use std::vec::Vec;
 
@@ -24,7 +24,7 @@ const VALID: u8 = 0xA5;
 /// Five nodes' bytes, and what a load did to them.
 #[derive(Clone, Debug, Default, PartialEq)]
 struct Blobs {
-    nodes: [Vec<u8>; NODES],
+    nodes: NodeMap<Vec<u8>>,
     layout: Option<Layout>,
     /// Nodes checked, then restored, in the order it happened.
     checked: Vec<Node>,
@@ -33,11 +33,12 @@ struct Blobs {
 
 impl NodeRules for Blobs {
     fn layout(&self) -> Layout {
-        self.layout.unwrap_or(Layout::of::<I16F16>([32; NODES]))
+        self.layout
+            .unwrap_or(Layout::of::<I16F16>(NodeMap::splat(32)))
     }
 
     fn snapshot(&self, node: Node, buf: &mut [u8]) -> Result<usize, StoreError> {
-        let bytes = &self.nodes[node as usize];
+        let bytes = &self.nodes[node];
         buf.get_mut(..bytes.len())
             .ok_or(StoreError::TooLarge)?
             .copy_from_slice(bytes);
@@ -59,7 +60,7 @@ impl NodeRules for Blobs {
             "restored before all were checked"
         );
         self.restored.push(node);
-        self.nodes[node as usize] = bytes.to_vec();
+        self.nodes[node] = bytes.to_vec();
         Ok(())
     }
 }
@@ -67,18 +68,19 @@ impl NodeRules for Blobs {
 /// Copy number `i`: each node its own bytes and length, 1 or 2 parts.
 fn blobs(i: u64) -> Blobs {
     let mut out = Blobs::default();
-    for (k, node) in out.nodes.iter_mut().enumerate() {
+    for (node, bytes) in out.nodes.iter_mut() {
+        let k = node.index();
         let len = 20 + (i as usize * 37 + k * 53) % (PART_BYTES + 60);
-        *node = (0..len)
+        *bytes = (0..len)
             .map(|j| (i as usize * 31 + k * 7 + j * 13) as u8)
             .collect();
-        node[0] = VALID;
+        bytes[0] = VALID;
     }
     out
 }
 
 /// What a load into fresh [`Blobs`] gives: the nodes, or `None`.
-fn load(store: &mut Store) -> Result<Option<[Vec<u8>; NODES]>, StoreError> {
+fn load(store: &mut Store) -> Result<Option<NodeMap<Vec<u8>>>, StoreError> {
     let mut into = Blobs::default();
     let found = store.load(&mut into, &mut [0; BUF])?;
     if found {
@@ -109,9 +111,9 @@ fn after_saves(count: u64) -> Small {
 /// Writes `rules`' parts into `slot` by hand, of `generation`, and returns
 /// their commit for rules encoding `encoding`, not yet written.
 fn put_parts(s: &mut Store, slot: u8, generation: u32, rules: &Blobs) -> impl Fn(u16) -> Commit {
-    let mut nodes = [NodeRecord::default(); NODES];
-    for (k, record) in nodes.iter_mut().enumerate() {
-        let bytes = &rules.nodes[k];
+    let mut nodes = NodeMap::splat(NodeRecord::default());
+    for (node, record) in nodes.iter_mut() {
+        let bytes = &rules.nodes[node];
         *record = NodeRecord {
             len: bytes.len() as u16,
             crc: crate::checksum::crc32(bytes),
@@ -119,7 +121,7 @@ fn put_parts(s: &mut Store, slot: u8, generation: u32, rules: &Blobs) -> impl Fn
         for (index, chunk) in bytes.chunks(PART_BYTES).enumerate() {
             let mut part = generation.to_le_bytes().to_vec();
             part.extend_from_slice(chunk);
-            s.put_raw(part_key(slot, k, index), &part).unwrap();
+            s.put_raw(part_key(slot, node, index), &part).unwrap();
         }
     }
     let layout = rules.layout();
@@ -324,7 +326,7 @@ fn a_corrupted_byte_in_the_newest_copy_falls_back_to_the_previous_one() {
     let (older, newer) = (blobs(6).nodes, blobs(7).nodes);
     let flash = after_saves(8);
     // Node 3 of the newest copy, behind its part's generation.
-    let at = find(flash.as_bytes(), &newer[3][..16]).unwrap();
+    let at = find(flash.as_bytes(), &newer[Node::Select][..16]).unwrap();
     for offset in [0, 5, 15] {
         let mut bad = flash.clone();
         bad.as_bytes_mut()[at + offset] ^= 0x10;
@@ -354,7 +356,7 @@ fn a_load_checks_every_node_before_it_restores_any() {
     save(&mut s, &blobs(1)).unwrap();
     // The newest copy's node 3 is intact but does not check.
     let mut bad = blobs(2);
-    bad.nodes[3][0] = !VALID;
+    bad.nodes[Node::Select][0] = !VALID;
     save(&mut s, &bad).unwrap();
     let mut into = Blobs::default();
     assert_eq!(s.load(&mut into, &mut [0; BUF]), Err(StoreError::Decode));
@@ -364,7 +366,7 @@ fn a_load_checks_every_node_before_it_restores_any() {
     // A node longer than the buffer lent: refused before any restore.
     save(&mut s, &blobs(3)).unwrap();
     let mut into = Blobs::default();
-    let longest = blobs(3).nodes.iter().map(Vec::len).max().unwrap();
+    let longest = blobs(3).nodes.values().iter().map(Vec::len).max().unwrap();
     let mut short = vec![0; longest - 1];
     assert_eq!(s.load(&mut into, &mut short), Err(StoreError::TooLarge));
     assert!(into.restored.is_empty());
@@ -386,11 +388,14 @@ fn copies_of_another_layout_version_or_format_are_refused_with_their_error() {
         result
     };
     assert_eq!(
-        refused(&mut s, Layout::of::<f32>([32; NODES])),
+        refused(&mut s, Layout::of::<f32>(NodeMap::splat(32))),
         Err(StoreError::Numeric)
     );
     assert_eq!(
-        refused(&mut s, Layout::of::<I16F16>([32, 32, 32, 32, 48])),
+        refused(
+            &mut s,
+            Layout::of::<I16F16>(NodeMap::new([32, 32, 32, 32, 48]))
+        ),
         Err(StoreError::Capacity)
     );
     assert_eq!(load(&mut s), Ok(Some(saved.nodes.clone())));
@@ -430,10 +435,10 @@ fn a_node_larger_than_the_buffer_is_refused_and_the_previous_copy_stays() {
     let mut s = store(Small::new());
     save(&mut s, &blobs(1)).unwrap();
     let mut big = blobs(2);
-    big.nodes[4] = vec![VALID; BUF + 1];
+    big.nodes[Node::Final] = vec![VALID; BUF + 1];
     assert_eq!(save(&mut s, &big), Err(StoreError::TooLarge));
     // More parts than a node has, even with a buffer that takes them.
-    big.nodes[4] = vec![VALID; MAX_PARTS * PART_BYTES + 1];
+    big.nodes[Node::Final] = vec![VALID; MAX_PARTS * PART_BYTES + 1];
     let mut huge = vec![0; MAX_PARTS * PART_BYTES + 1];
     assert_eq!(s.save(&big, &mut huge), Err(StoreError::TooLarge));
     s.forget();
@@ -445,13 +450,13 @@ fn a_region_too_small_for_two_copies_fails_the_save_with_full_and_keeps_the_firs
     // 4 pages of 1 KiB: the map's working page leaves room for one copy
     // of the largest nodes, not two.
     let mut big = blobs(1);
-    for node in &mut big.nodes {
+    for (_, node) in big.nodes.iter_mut() {
         node.resize(2 * PART_BYTES, VALID);
     }
     let mut s = RuleStore::new(Small::new(), 0..4 * 1024).unwrap();
     s.save(&big, &mut [0; BUF]).unwrap();
     let mut next = big.clone();
-    next.nodes[0][1] ^= 1;
+    next.nodes[Node::Chase][1] ^= 1;
     assert_eq!(s.save(&next, &mut [0; BUF]), Err(StoreError::Full));
     s.forget();
     assert_eq!(load(&mut s), Ok(Some(big.nodes)));

@@ -9,7 +9,7 @@ pub mod html;
 use crate::env::teacher::{self, CorrectMove};
 use crate::env::world::{Cells, Event, Map, WorldConfig};
 use crate::train::robot::{evaluate_cycles, EvalCycle, TrainError};
-use lcs_nostd::robot::{Controller, Direction, Move, Node, Percept, NODES};
+use lcs_nostd::robot::{wiring, Controller, Direction, Move, Node, NodeMap, Percept};
 use lcs_nostd::Strength;
 use serde::Serialize;
 
@@ -75,19 +75,18 @@ pub struct System {
     pub role: &'static str,
 }
 
-/// The systems in the order a cycle runs them: `AVOID`, a level-1
-/// behaviour, runs after `SELECT` because it turns `SELECT`'s move.
-const CYCLE_ORDER: [(Node, u8, &str); NODES] = [
-    (Node::Chase, 1, "a move toward the object"),
-    (Node::Escape, 1, "a move toward the lair"),
-    (Node::Select, 2, "the intended move: CHASE's or ESCAPE's"),
-    (
-        Node::Avoid,
-        1,
-        "the way around an obstacle ahead of the intended move",
-    ),
-    (Node::Final, 3, "the move: SELECT's, or AVOID's way around"),
-];
+/// What `node` posts, in the replay's words (the page lists the systems in
+/// the order a cycle runs them: `AVOID`, a level-1 behaviour, runs after
+/// `SELECT` because it turns `SELECT`'s move).
+fn role(node: Node) -> &'static str {
+    match node {
+        Node::Chase => "a move toward the object",
+        Node::Escape => "a move toward the lair",
+        Node::Select => "the intended move: CHASE's or ESCAPE's",
+        Node::Avoid => "the way around an obstacle ahead of the intended move",
+        Node::Final => "the move: SELECT's, or AVOID's way around",
+    }
+}
 
 /// What one system posted on one cycle.
 #[derive(Clone, Debug, PartialEq, Eq, Serialize)]
@@ -240,18 +239,13 @@ fn ending(event: Event) -> Option<&'static str> {
 
 /// The proposals a coordinator's message equals: `SELECT` forwards
 /// `CHASE`'s or `ESCAPE`'s, `FINAL` `SELECT`'s or `AVOID`'s.
-fn same_as(node: Node, posted: &[Option<Move>; NODES]) -> Vec<&'static str> {
-    let inputs: &[Node] = match node {
-        Node::Select => &[Node::Chase, Node::Escape],
-        Node::Final => &[Node::Select, Node::Avoid],
-        _ => &[],
-    };
-    let Some(own) = posted[node as usize].map(Move::normalized) else {
+fn same_as(node: Node, posted: &NodeMap<Option<Move>>) -> Vec<&'static str> {
+    let Some(own) = posted[node].map(Move::normalized) else {
         return Vec::new();
     };
-    inputs
+    wiring::suppliers_of(node)
         .iter()
-        .filter(|&&input| posted[input as usize].map(Move::normalized) == Some(own))
+        .filter(|&&input| posted[input].map(Move::normalized) == Some(own))
         .map(|&input| input.name())
         .collect()
 }
@@ -265,15 +259,15 @@ fn frame(
     cycle: &EvalCycle,
 ) -> Frame {
     let trace = cycle.trace;
-    let posts = CYCLE_ORDER
+    let posts = wiring::CYCLE_ORDER
         .iter()
-        .map(|&(node, _, _)| {
+        .map(|&node| {
             let posted = trace.posted(node);
             Post {
                 says: posted.map(move_words),
                 bits: posted.map(|m| m.to_message().to_string()),
-                right: cycle.judgement.own[node as usize],
-                rule: trace.winners[node as usize],
+                right: cycle.judgement.own[node],
+                rule: trace.winners[node],
                 same_as: same_as(node, &trace.posted),
             }
         })
@@ -335,12 +329,12 @@ pub fn record<S: Strength, C: Controller<S>>(
             emergency_radius: world.emergency_radius,
             lost_radius: world.lost_radius,
         },
-        systems: CYCLE_ORDER
+        systems: wiring::CYCLE_ORDER
             .iter()
-            .map(|&(node, level, role)| System {
+            .map(|&node| System {
                 name: node.name(),
-                level,
-                role,
+                level: node.level(),
+                role: role(node),
             })
             .collect(),
         frames,
@@ -382,7 +376,7 @@ mod tests {
         let names: Vec<&str> = replay.systems.iter().map(|s| s.name).collect();
         assert_eq!(names, ["CHASE", "ESCAPE", "SELECT", "AVOID", "FINAL"]);
         for frame in &replay.frames {
-            assert_eq!(frame.posts.len(), NODES);
+            assert_eq!(frame.posts.len(), lcs_nostd::robot::NODES);
             assert!(frame.posts.iter().all(|p| p.says.is_some()), "a hierarchy");
             // The move is FINAL's message, as the effectors read it.
             assert_eq!(frame.posts[4].says.as_deref(), Some(frame.action.as_str()));
@@ -455,12 +449,12 @@ mod tests {
                 speed: 1,
             })
         };
-        let mut posted = [None; NODES];
-        posted[Node::Chase as usize] = at(Direction::E);
-        posted[Node::Escape as usize] = at(Direction::W);
-        posted[Node::Select as usize] = at(Direction::E);
-        posted[Node::Avoid as usize] = at(Direction::NE);
-        posted[Node::Final as usize] = at(Direction::NE);
+        let mut posted = NodeMap::splat(None);
+        posted[Node::Chase] = at(Direction::E);
+        posted[Node::Escape] = at(Direction::W);
+        posted[Node::Select] = at(Direction::E);
+        posted[Node::Avoid] = at(Direction::NE);
+        posted[Node::Final] = at(Direction::NE);
         assert_eq!(same_as(Node::Select, &posted), ["CHASE"]);
         assert_eq!(same_as(Node::Final, &posted), ["AVOID"]);
         assert!(same_as(Node::Chase, &posted).is_empty());
