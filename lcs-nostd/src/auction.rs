@@ -3,7 +3,7 @@
 use crate::classifier::{Classifier, Shape};
 use crate::params::Selection;
 use crate::rates::Rates;
-use crate::rng::Xoshiro128;
+use crate::rng::EngineRng;
 use crate::strength::{Arith, Strength};
 
 /// Eq. 1, `B = C_bid * S * sigma'`, with `sigma' = 1 - w + w * sigma` the
@@ -59,7 +59,7 @@ pub(crate) fn bid_rate<S: Strength>(
 pub(crate) fn noisy_bid<S: Strength>(
     bid: S,
     noise: S,
-    rng: &mut Xoshiro128,
+    rng: &mut impl EngineRng,
     arith: &mut Arith,
 ) -> S {
     if noise == S::ZERO {
@@ -74,7 +74,7 @@ pub(crate) fn noisy_bid<S: Strength>(
 pub(crate) fn choose_winner<S: Strength>(
     bids: &[S],
     selection: Option<Selection>,
-    rng: &mut Xoshiro128,
+    rng: &mut impl EngineRng,
 ) -> usize {
     pick::<S>(bids.len(), |i| bids[i].widen(), selection, rng)
 }
@@ -156,7 +156,7 @@ impl<S: Strength, const N: usize> ActionSums<S, N> {
 
     /// The top slot (by auction bid) of the action drawn on the sums of
     /// the auction bids; 0 when nothing was added.
-    pub(crate) fn choose(&self, selection: Option<Selection>, rng: &mut Xoshiro128) -> usize {
+    pub(crate) fn choose(&self, selection: Option<Selection>, rng: &mut impl EngineRng) -> usize {
         let actions = &self.actions;
         let chosen = pick::<S>(actions.len(), |i| actions[i].offered_total, selection, rng);
         actions.get(chosen).map_or(0, |a| a.offered_top as usize)
@@ -177,7 +177,7 @@ fn pick<S: Strength>(
     len: usize,
     value: impl Fn(usize) -> S::Wide,
     selection: Option<Selection>,
-    rng: &mut Xoshiro128,
+    rng: &mut impl EngineRng,
 ) -> usize {
     match selection {
         None | Some(Selection::HighestBid) => highest::<S>(len, value),
@@ -202,7 +202,7 @@ fn highest<S: Strength>(len: usize, value: impl Fn(usize) -> S::Wide) -> usize {
 pub(crate) fn roulette<S: Strength>(
     len: usize,
     value: impl Fn(usize) -> S::Wide,
-    rng: &mut Xoshiro128,
+    rng: &mut impl EngineRng,
 ) -> usize {
     let positive = |i: usize| {
         let v = value(i);
@@ -216,7 +216,7 @@ pub(crate) fn roulette<S: Strength>(
     if total <= S::WIDE_ZERO {
         return rng.below(len as u32) as usize;
     }
-    let mut point = S::wide_scale_u32(total, rng.next_word());
+    let mut point = S::wide_scale_u32(total, rng.next_u32());
     for i in 0..len {
         let v = positive(i);
         if point < v {
@@ -235,6 +235,7 @@ pub(crate) fn roulette<S: Strength>(
 mod tests {
     use super::*;
     use crate::params::Params;
+    use crate::rng::Xoshiro128;
     use crate::strength::Sealed;
     use fixed::types::I16F16;
 

@@ -11,23 +11,23 @@ use crate::classifier::{Classifier, Shape, MAX_CONDITIONS};
 use crate::condition::Ternary;
 use crate::message::{mask, Message};
 use crate::params::Params;
-use crate::rng::Xoshiro128;
+use crate::rng::EngineRng;
 use crate::strength::{Arith, Strength};
 
 /// A random ternary string of `bits` positions with `#` at probability `dont_care`.
-fn random_ternary(bits: u8, dont_care: f32, rng: &mut Xoshiro128) -> Ternary {
+fn random_ternary(bits: u8, dont_care: f32, rng: &mut impl EngineRng) -> Ternary {
     let mut care = 0;
     for position in 0..bits {
         if !rng.chance(dont_care) {
             care |= 1 << position;
         }
     }
-    Ternary::new(care, rng.next_word(), bits)
+    Ternary::new(care, rng.next_u32(), bits)
 }
 
 /// The `#` positions of a new action: each at probability `pass_through`
 /// (none, and no draw, when it is 0).
-fn pass_through_care(bits: u8, pass_through: f32, rng: &mut Xoshiro128) -> u32 {
+fn pass_through_care(bits: u8, pass_through: f32, rng: &mut impl EngineRng) -> u32 {
     if pass_through <= 0.0 {
         return mask(bits);
     }
@@ -42,13 +42,13 @@ fn pass_through_care(bits: u8, pass_through: f32, rng: &mut Xoshiro128) -> u32 {
 
 /// A random action: `#` (pass-through) at probability `params.pass_through`,
 /// or `#` throughout for a forwarding shape.
-pub(crate) fn random_action(shape: Shape, params: &Params, rng: &mut Xoshiro128) -> Ternary {
+pub(crate) fn random_action(shape: Shape, params: &Params, rng: &mut impl EngineRng) -> Ternary {
     if shape.forwards() {
         return Ternary::default();
     }
     let bits = shape.action_bits();
     let care = pass_through_care(bits, params.pass_through, rng);
-    Ternary::new(care, rng.next_word(), bits)
+    Ternary::new(care, rng.next_u32(), bits)
 }
 
 /// A random classifier of `shape` (SCS initialisation).
@@ -56,7 +56,7 @@ pub(crate) fn random_classifier<S: Strength>(
     shape: Shape,
     params: &Params,
     strength: S,
-    rng: &mut Xoshiro128,
+    rng: &mut impl EngineRng,
 ) -> Classifier<S> {
     let mut conditions = [Ternary::default(); MAX_CONDITIONS];
     for condition in &mut conditions[..shape.conditions() as usize] {
@@ -86,7 +86,7 @@ pub(crate) fn cover<S: Strength>(
     params: &Params,
     strength: S,
     advocated: impl Fn(Message) -> bool,
-    rng: &mut Xoshiro128,
+    rng: &mut impl EngineRng,
 ) -> (Classifier<S>, usize) {
     let mut conditions = [Ternary::default(); MAX_CONDITIONS];
     let mut first = 0;
@@ -124,7 +124,7 @@ pub(crate) fn cover<S: Strength>(
         return (rule, first);
     }
     let care = pass_through_care(shape.action_bits(), params.pass_through, rng);
-    let start = rng.next_word();
+    let start = rng.next_u32();
     let posted = |value: u32| {
         Message::raw(
             Ternary::new(care, value, shape.action_bits()).resolve(source, shape.action_bits()),
@@ -159,7 +159,7 @@ pub(crate) fn offspring<S: Strength>(
     shape: Shape,
     params: &Params,
     niches: Option<[Niche; 2]>,
-    rng: &mut Xoshiro128,
+    rng: &mut impl EngineRng,
     arith: &mut Arith,
 ) -> [Classifier<S>; 2] {
     let mean = a.strength.add(b.strength, arith).div_count(2);
@@ -227,7 +227,7 @@ fn with_symbol(t: Ternary, position: u8, symbol: Option<bool>) -> Ternary {
 
 /// Moves each position of `t` to one of the other two symbols with
 /// probability `rate`.
-fn mutate_ternary(t: &mut Ternary, len: u8, rate: f32, rng: &mut Xoshiro128) {
+fn mutate_ternary(t: &mut Ternary, len: u8, rate: f32, rng: &mut impl EngineRng) {
     for position in 0..len {
         if rng.chance(rate) {
             let others = match symbol(t, position) {
@@ -241,7 +241,7 @@ fn mutate_ternary(t: &mut Ternary, len: u8, rate: f32, rng: &mut Xoshiro128) {
 
 /// Niche mutation: each position of `t`, with probability `rate`, goes from
 /// `0` or `1` to `#`, or from `#` to the bit of `message`.
-fn mutate_in_niche(t: &mut Ternary, len: u8, message: u32, rate: f32, rng: &mut Xoshiro128) {
+fn mutate_in_niche(t: &mut Ternary, len: u8, message: u32, rate: f32, rng: &mut impl EngineRng) {
     for position in 0..len {
         if rng.chance(rate) {
             let generalised = match symbol(t, position) {
@@ -262,7 +262,7 @@ fn mutate<S>(
     shape: Shape,
     params: &Params,
     niche: Option<Niche>,
-    rng: &mut Xoshiro128,
+    rng: &mut impl EngineRng,
 ) {
     let rate = params.mutation;
     for (k, condition) in classifier.conditions[..shape.conditions() as usize]
@@ -300,7 +300,7 @@ fn mutate<S>(
 pub(crate) fn select_parent<S: Strength>(
     len: usize,
     strength: impl Fn(usize) -> S,
-    rng: &mut Xoshiro128,
+    rng: &mut impl EngineRng,
 ) -> usize {
     roulette::<S>(len, |i| strength(i).widen(), rng)
 }
@@ -311,7 +311,7 @@ pub(crate) fn victim<S: Strength>(
     child: &Classifier<S>,
     shape: Shape,
     params: &Params,
-    rng: &mut Xoshiro128,
+    rng: &mut impl EngineRng,
 ) -> usize {
     let n = population.len() as u32;
     let mut best = None::<(usize, u32)>;
@@ -351,6 +351,7 @@ fn similarity<S>(a: &Classifier<S>, b: &Classifier<S>, shape: Shape) -> u32 {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::rng::Xoshiro128;
 
     fn rule(text: &str, strength: f32) -> Classifier<f32> {
         Classifier::parse(text, strength).unwrap()

@@ -1,9 +1,12 @@
-//! The engine's seeded random number generator.
+//! The engine's random draws, and its default seeded generator.
 //!
-//! `Xoshiro128++` uses only 32-bit operations, so it is cheap on a Cortex-M0,
-//! and it draws the same stream on every platform for the same seed. It
-//! implements the `rand_core` 0.10 traits, so a user can pass it to any
-//! `rand`-based code as well.
+//! A [`ClassifierSystem`](crate::ClassifierSystem) draws through
+//! [`EngineRng`], which every `rand_core` 0.10 generator that can be seeded
+//! from a `u64` implements. The default, [`Xoshiro128`] (`Xoshiro128++`),
+//! uses only 32-bit operations, so it is cheap on a Cortex-M0, and it draws
+//! the same stream on every platform for the same seed: a host and a target
+//! that keep it agree draw for draw. It implements the `rand_core` 0.10
+//! traits, so a user can pass it to any `rand`-based code as well.
 //!
 //! ```
 //! use lcs_nostd::rng::Xoshiro128;
@@ -16,7 +19,105 @@
 //! ```
 
 use core::convert::Infallible;
-use rand_core::{SeedableRng, TryRng};
+use rand_core::{Rng, SeedableRng, TryRng};
+
+/// The draws the engine makes, built on [`Rng::next_u32`] alone, on a
+/// generator seeded from a `u64` ([`SeedableRng::seed_from_u64`]).
+///
+/// Implemented for every `rand_core` 0.10 [`Rng`] + [`SeedableRng`] and for
+/// nothing else, so the draws are defined here once: a generator that gives
+/// the same words gives the same rules. A user's own generator drives a
+/// system as the system's third parameter:
+///
+/// ```
+/// use lcs_nostd::rng::EngineRng;
+/// use lcs_nostd::{ClassifierSystem, Message, Mode, Params, Shape, I16F16};
+/// use rand_core::{utils, Infallible, SeedableRng, TryRng};
+///
+/// /// SplitMix64: 64 bits of state, one add and two multiplies a draw.
+/// #[derive(Clone, Debug)]
+/// struct SplitMix(u64);
+///
+/// impl TryRng for SplitMix {
+///     type Error = Infallible;
+///
+///     fn try_next_u32(&mut self) -> Result<u32, Infallible> {
+///         self.try_next_u64().map(|x| (x >> 32) as u32)
+///     }
+///
+///     fn try_next_u64(&mut self) -> Result<u64, Infallible> {
+///         self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+///         let mut z = self.0;
+///         z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+///         z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+///         Ok(z ^ (z >> 31))
+///     }
+///
+///     fn try_fill_bytes(&mut self, dst: &mut [u8]) -> Result<(), Infallible> {
+///         utils::fill_bytes_via_next_word(dst, || self.try_next_u64())
+///     }
+/// }
+///
+/// impl SeedableRng for SplitMix {
+///     type Seed = [u8; 8];
+///
+///     fn from_seed(seed: [u8; 8]) -> Self {
+///         Self(u64::from_le_bytes(seed))
+///     }
+/// }
+///
+/// # fn main() -> Result<(), lcs_nostd::Error> {
+/// let shape = Shape::new(4, 1)?;
+/// let input = Message::from_str_bits("1010")?;
+/// let mut a: ClassifierSystem<I16F16, 16, SplitMix> =
+///     ClassifierSystem::new(shape, Params::default(), 42)?;
+/// let mut b: ClassifierSystem<I16F16, 16, SplitMix> =
+///     ClassifierSystem::new(shape, Params::default(), 42)?;
+/// // The same seed, the same draws: the same rules and the same decisions.
+/// for _ in 0..20 {
+///     assert_eq!(a.step(&[input], Mode::Explore)?, b.step(&[input], Mode::Explore)?);
+/// }
+/// assert_eq!(a.classifiers(), b.classifiers());
+///
+/// // The engine's draws on the generator alone.
+/// assert!(SplitMix::seed_from_u64(3).below(10) < 10);
+/// # Ok(())
+/// # }
+/// ```
+pub trait EngineRng: Rng + SeedableRng {
+    /// A uniform integer in `[0, bound)`; zero when `bound` is zero.
+    ///
+    /// Uses the multiply-high method; its bias is below `bound / 2^32`,
+    /// negligible for the population-sized bounds the engine draws.
+    fn below(&mut self, bound: u32) -> u32 {
+        ((self.next_u32() as u64 * bound as u64) >> 32) as u32
+    }
+
+    /// `true` with probability `probability` (clamped to `[0, 1]`).
+    fn chance(&mut self, probability: f32) -> bool {
+        let threshold = (probability.clamp(0.0, 1.0) * 4_294_967_296.0) as u64;
+        (self.next_u32() as u64) < threshold
+    }
+
+    /// An approximately standard-normal value in Q16.16 (Irwin-Hall with four
+    /// uniforms), computed with integers only so every platform agrees.
+    ///
+    /// The four uniforms are the four bytes of one draw, each the middle of
+    /// its 1/256 step (a bid's noise needs no finer grain; one draw, not
+    /// four, is most of the noise's cost on a microcontroller).
+    fn normal_q16(&mut self) -> i32 {
+        let word = self.next_u32();
+        let pairs = (word & 0x00FF_00FF) + (word >> 8 & 0x00FF_00FF);
+        let bytes = ((pairs & 0xFFFF) + (pairs >> 16)) as i32;
+        // Four U(0,1) sum to mean 2 and variance 1/3: centre, then scale by
+        // sqrt(3). In 1/256 units: each uniform is (byte + 1/2) / 256, so
+        // the centred sum is bytes + 2 - 512.
+        let centred = bytes - 510;
+        (centred * 113_512) >> 8
+    }
+}
+
+impl<R: Rng + SeedableRng> EngineRng for R {}
 
 /// Xoshiro128++ (Blackman and Vigna), 128 bits of state.
 #[derive(Clone, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
@@ -62,35 +163,19 @@ impl Xoshiro128 {
         result
     }
 
-    /// A uniform integer in `[0, bound)`; zero when `bound` is zero.
-    ///
-    /// Uses the multiply-high method; its bias is below `bound / 2^32`,
-    /// negligible for the population-sized bounds the engine draws.
+    /// [`EngineRng::below`], callable without importing the trait.
     pub fn below(&mut self, bound: u32) -> u32 {
-        ((self.next_word() as u64 * bound as u64) >> 32) as u32
+        EngineRng::below(self, bound)
     }
 
-    /// `true` with probability `probability` (clamped to `[0, 1]`).
+    /// [`EngineRng::chance`], callable without importing the trait.
     pub fn chance(&mut self, probability: f32) -> bool {
-        let threshold = (probability.clamp(0.0, 1.0) * 4_294_967_296.0) as u64;
-        (self.next_word() as u64) < threshold
+        EngineRng::chance(self, probability)
     }
 
-    /// An approximately standard-normal value in Q16.16 (Irwin-Hall with four
-    /// uniforms), computed with integers only so every platform agrees.
-    ///
-    /// The four uniforms are the four bytes of one draw, each the middle of
-    /// its 1/256 step (a bid's noise needs no finer grain; one draw, not
-    /// four, is most of the noise's cost on a microcontroller).
+    /// [`EngineRng::normal_q16`], callable without importing the trait.
     pub fn normal_q16(&mut self) -> i32 {
-        let word = self.next_word();
-        let pairs = (word & 0x00FF_00FF) + (word >> 8 & 0x00FF_00FF);
-        let bytes = ((pairs & 0xFFFF) + (pairs >> 16)) as i32;
-        // Four U(0,1) sum to mean 2 and variance 1/3: centre, then scale by
-        // sqrt(3). In 1/256 units: each uniform is (byte + 1/2) / 256, so
-        // the centred sum is bytes + 2 - 512.
-        let centred = bytes - 510;
-        (centred * 113_512) >> 8
+        EngineRng::normal_q16(self)
     }
 }
 

@@ -64,7 +64,7 @@ use crate::matcher::{first_sources, keep_flagged, Matcher, NO_SOURCE};
 use crate::message::Message;
 use crate::params::{Credit, Params, Selection};
 use crate::rates::Rates;
-use crate::rng::Xoshiro128;
+use crate::rng::{EngineRng, Xoshiro128};
 use crate::strength::{Arith, Strength};
 use core::fmt;
 
@@ -141,9 +141,14 @@ impl Default for Stats {
     }
 }
 
-/// A classifier system of at most `N` classifiers with strengths of type `S`.
+/// A classifier system of at most `N` classifiers with strengths of type `S`,
+/// drawing from a generator of type `R` ([`EngineRng`]: any `rand_core`
+/// generator seeded from a `u64`; the doc example there brings its own).
+///
+/// `R` is [`Xoshiro128`] unless named, so a host and a target that do not
+/// name it draw the same stream for the same seed.
 #[derive(Clone, Debug)]
-pub struct ClassifierSystem<S: Strength, const N: usize> {
+pub struct ClassifierSystem<S: Strength, const N: usize, R = Xoshiro128> {
     shape: Shape,
     params: Params,
     rates: Rates<S>,
@@ -166,7 +171,7 @@ pub struct ClassifierSystem<S: Strength, const N: usize> {
     winners: heapless::Vec<u16, N>,
     /// A learning [`ClassifierSystem::cycle`] waits for its [`ClassifierSystem::settle`].
     unsettled: bool,
-    rng: Xoshiro128,
+    rng: R,
     stats: Stats,
     since_ga: u32,
 }
@@ -175,7 +180,8 @@ pub struct ClassifierSystem<S: Strength, const N: usize> {
 /// in `.bss` and costs no flash; [`SystemSlot::start`] builds the system in
 /// it, in place. [`ClassifierSystem::new`] returns the system by value, so
 /// a firmware that keeps it in a static would need two more copies of it on
-/// the stack while it is built.
+/// the stack while it is built. It holds the default generator,
+/// [`Xoshiro128`], the one with a const (all-zero) vacant state.
 ///
 /// ```
 /// use lcs_nostd::system::SystemSlot;
@@ -268,6 +274,21 @@ const fn order_after(capacity: usize) -> u16 {
 }
 
 impl<S: Strength, const N: usize> ClassifierSystem<S, N> {
+    /// No rules, no shape, no parameters, all zero bytes: what a static
+    /// holds until [`ClassifierSystem::reset`] (so it lands in `.bss` and
+    /// costs no flash). Not public: a vacant system must not run.
+    ///
+    /// The default generator's alone: a vacant system is built in a const,
+    /// so its generator must be too, and most `rand_core` generators have no
+    /// const constructor (`EngineRng` asks for none, so that every one
+    /// fits). The statics ([`SystemSlot`], the robot's hierarchy) hold the
+    /// default; a system with another generator is built by value.
+    pub(crate) const fn vacant() -> Self {
+        Self::holding(Xoshiro128::VACANT)
+    }
+}
+
+impl<S: Strength, const N: usize, R: EngineRng> ClassifierSystem<S, N, R> {
     const CAPACITY_FITS_INDICES: () = assert!(N > 0 && N <= u16::MAX as usize);
 
     /// A system with a full random population (SCS initialisation), seeded by `seed`.
@@ -276,7 +297,8 @@ impl<S: Strength, const N: usize> ClassifierSystem<S, N> {
     ///
     /// As [`ClassifierSystem::empty`].
     pub fn new(shape: Shape, params: Params, seed: u64) -> Result<Self, Error> {
-        let mut system = Self::vacant();
+        // `reset` seeds the generator again, to the same state.
+        let mut system = Self::holding(R::seed_from_u64(seed));
         system.reset(shape, params, seed)?;
         Ok(system)
     }
@@ -288,7 +310,8 @@ impl<S: Strength, const N: usize> ClassifierSystem<S, N> {
     /// [`Error::Param`] for parameters out of range or not representable in
     /// `S` ([`Params::validate_for`]). (Every [`Shape`] is valid.)
     pub fn empty(shape: Shape, params: Params, seed: u64) -> Result<Self, Error> {
-        let mut system = Self::vacant();
+        // `restart` seeds the generator again, to the same state.
+        let mut system = Self::holding(R::seed_from_u64(seed));
         system.restart(shape, params, seed)?;
         Ok(system)
     }
@@ -311,10 +334,9 @@ impl<S: Strength, const N: usize> ClassifierSystem<S, N> {
         Ok(())
     }
 
-    /// No rules, no shape, no parameters, all zero bytes: what a static
-    /// holds until [`ClassifierSystem::reset`] (so it lands in `.bss` and
-    /// costs no flash). Not public: a vacant system must not run.
-    pub(crate) const fn vacant() -> Self {
+    /// No rules, no shape, no parameters, and `rng`: a system that must not
+    /// run until `restart` makes it one (const, for `vacant`).
+    const fn holding(rng: R) -> Self {
         let () = Self::CAPACITY_FITS_INDICES;
         Self {
             shape: Shape::VACANT,
@@ -327,7 +349,7 @@ impl<S: Strength, const N: usize> ClassifierSystem<S, N> {
             list: heapless::Vec::new(),
             winners: heapless::Vec::new(),
             unsettled: false,
-            rng: Xoshiro128::VACANT,
+            rng,
             stats: Stats::ZERO,
             since_ga: 0,
         }
@@ -362,7 +384,7 @@ impl<S: Strength, const N: usize> ClassifierSystem<S, N> {
         list.clear();
         winners.clear();
         *unsettled = false;
-        *rng = Xoshiro128::from_u64(seed);
+        *rng = R::seed_from_u64(seed);
         *stats = Stats::ZERO;
         *since_ga = 0;
         Ok(())
@@ -562,7 +584,7 @@ impl<S: Strength, const N: usize> ClassifierSystem<S, N> {
     /// Restarts the random stream from `seed`, keeping the rules: two systems
     /// with the same rules and the same seed then behave alike.
     pub fn reseed(&mut self, seed: u64) {
-        self.rng = Xoshiro128::from_u64(seed);
+        self.rng = R::seed_from_u64(seed);
         self.since_ga = 0;
         self.end_episode();
     }
@@ -1117,7 +1139,7 @@ impl<S: Strength, const N: usize> ClassifierSystem<S, N> {
         for _ in 0..self.params.ga_pairs {
             let (a, b, niches) = if self.params.niche_ga && !self.matched.is_empty() {
                 let niche = &self.matched;
-                let pick = |rng: &mut Xoshiro128| {
+                let pick = |rng: &mut R| {
                     select_parent(
                         niche.len(),
                         |i| self.population[niche[i] as usize].strength,
@@ -1202,7 +1224,7 @@ fn posted_bits<S: Strength>(
         .resolve(source, shape.action_bits())
 }
 
-impl<S: Strength, const N: usize> fmt::Display for ClassifierSystem<S, N> {
+impl<S: Strength, const N: usize, R> fmt::Display for ClassifierSystem<S, N, R> {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         for classifier in &self.population {
             writeln!(f, "{}", classifier.display(self.shape))?;
