@@ -237,6 +237,14 @@ mod tests {
     }
 
     #[test]
+    fn seed_from_u64_is_from_u64() {
+        // A system seeds through `SeedableRng`: its stream must stay `from_u64`'s.
+        for seed in [0, 1, 42, u64::MAX] {
+            assert_eq!(Xoshiro128::seed_from_u64(seed), Xoshiro128::from_u64(seed));
+        }
+    }
+
+    #[test]
     fn zero_seed_is_not_stuck() {
         let mut rng = Xoshiro128::from_seed([0; 16]);
         assert_ne!(rng.next_word() | rng.next_word(), 0);

@@ -1232,3 +1232,103 @@ impl<S: Strength, const N: usize, R> fmt::Display for ClassifierSystem<S, N, R> 
         Ok(())
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use fixed::types::I16F16;
+    use rand_core::{utils, Infallible, SeedableRng, TryRng};
+
+    /// A user's generator: Knuth's 64-bit LCG, its high half a draw.
+    #[derive(Clone, Debug)]
+    struct Lcg(u64);
+
+    impl TryRng for Lcg {
+        type Error = Infallible;
+
+        fn try_next_u32(&mut self) -> Result<u32, Infallible> {
+            self.0 = self
+                .0
+                .wrapping_mul(6_364_136_223_846_793_005)
+                .wrapping_add(1_442_695_040_888_963_407);
+            Ok((self.0 >> 32) as u32)
+        }
+
+        fn try_next_u64(&mut self) -> Result<u64, Infallible> {
+            utils::next_u64_via_u32(self)
+        }
+
+        fn try_fill_bytes(&mut self, dst: &mut [u8]) -> Result<(), Infallible> {
+            utils::fill_bytes_via_next_word(dst, || self.try_next_u32())
+        }
+    }
+
+    impl SeedableRng for Lcg {
+        type Seed = [u8; 8];
+
+        fn from_seed(seed: [u8; 8]) -> Self {
+            Self(u64::from_le_bytes(seed))
+        }
+    }
+
+    /// 200 learning steps on the 3-multiplexer (rewarded when right), so
+    /// covering, the auction's draws and the GA all run; then the rules.
+    fn learn<R: EngineRng>(
+        mut lcs: ClassifierSystem<I16F16, 16, R>,
+    ) -> (ClassifierSystem<I16F16, 16, R>, Stats) {
+        for step in 0u32..200 {
+            let bits = step.wrapping_mul(2_654_435_761) >> 29;
+            let input = Message::new(bits, 3).unwrap();
+            let right = input.bit(1 + input.bit(0) as u8);
+            let decision = lcs.step(&[input], Mode::Explore).unwrap();
+            if decision.action.bit(0) == right {
+                lcs.reward(I16F16::from_num(100));
+            }
+            lcs.end_episode();
+        }
+        let stats = lcs.stats();
+        (lcs, stats)
+    }
+
+    fn shape() -> Shape {
+        Shape::new(3, 1).unwrap()
+    }
+
+    #[test]
+    fn a_users_generator_gives_the_same_rules_for_the_same_seed() {
+        let system =
+            |seed| ClassifierSystem::<I16F16, 16, Lcg>::new(shape(), Params::default(), seed);
+        let (a, a_stats) = learn(system(5).unwrap());
+        let (b, b_stats) = learn(system(5).unwrap());
+        assert_eq!(a.classifiers(), b.classifiers());
+        assert_eq!(a_stats, b_stats);
+        assert!(a_stats.ga_runs > 0, "{a_stats:?}");
+        let (c, _) = learn(system(6).unwrap());
+        assert_ne!(
+            a.classifiers(),
+            c.classifiers(),
+            "the seed reaches the generator"
+        );
+    }
+
+    #[test]
+    fn the_default_generator_is_xoshiro128() {
+        let params = Params::default();
+        let default: ClassifierSystem<I16F16, 16> =
+            ClassifierSystem::new(shape(), params, 9).unwrap();
+        let named: ClassifierSystem<I16F16, 16, Xoshiro128> =
+            ClassifierSystem::new(shape(), params, 9).unwrap();
+        let lcg: ClassifierSystem<I16F16, 16, Lcg> =
+            ClassifierSystem::new(shape(), params, 9).unwrap();
+        assert_eq!(default.classifiers(), named.classifiers());
+        assert_ne!(
+            default.classifiers(),
+            lcg.classifiers(),
+            "R is the one drawn from"
+        );
+        let (default, default_stats) = learn(default);
+        let (named, named_stats) = learn(named);
+        assert_eq!(default.classifiers(), named.classifiers());
+        assert_eq!(default_stats, named_stats);
+    }
+}
