@@ -64,7 +64,7 @@ use crate::matcher::{first_sources, keep_flagged, Matcher, NO_SOURCE};
 use crate::message::Message;
 use crate::params::{Credit, Params, Selection};
 use crate::rates::Rates;
-use crate::rng::Xoshiro128;
+use crate::rng::{EngineRng, Xoshiro128};
 use crate::strength::{Arith, Strength};
 use core::fmt;
 
@@ -141,9 +141,14 @@ impl Default for Stats {
     }
 }
 
-/// A classifier system of at most `N` classifiers with strengths of type `S`.
+/// A classifier system of at most `N` classifiers with strengths of type `S`,
+/// drawing from a generator of type `R` ([`EngineRng`]: any `rand_core`
+/// generator seeded from a `u64`; the doc example there brings its own).
+///
+/// `R` is [`Xoshiro128`] unless named, so a host and a target that do not
+/// name it draw the same stream for the same seed.
 #[derive(Clone, Debug)]
-pub struct ClassifierSystem<S: Strength, const N: usize> {
+pub struct ClassifierSystem<S: Strength, const N: usize, R = Xoshiro128> {
     shape: Shape,
     params: Params,
     rates: Rates<S>,
@@ -166,7 +171,7 @@ pub struct ClassifierSystem<S: Strength, const N: usize> {
     winners: heapless::Vec<u16, N>,
     /// A learning [`ClassifierSystem::cycle`] waits for its [`ClassifierSystem::settle`].
     unsettled: bool,
-    rng: Xoshiro128,
+    rng: R,
     stats: Stats,
     since_ga: u32,
 }
@@ -175,7 +180,8 @@ pub struct ClassifierSystem<S: Strength, const N: usize> {
 /// in `.bss` and costs no flash; [`SystemSlot::start`] builds the system in
 /// it, in place. [`ClassifierSystem::new`] returns the system by value, so
 /// a firmware that keeps it in a static would need two more copies of it on
-/// the stack while it is built.
+/// the stack while it is built. It holds the default generator,
+/// [`Xoshiro128`], the one with a const (all-zero) vacant state.
 ///
 /// ```
 /// use lcs_nostd::system::SystemSlot;
@@ -268,6 +274,21 @@ const fn order_after(capacity: usize) -> u16 {
 }
 
 impl<S: Strength, const N: usize> ClassifierSystem<S, N> {
+    /// No rules, no shape, no parameters, all zero bytes: what a static
+    /// holds until [`ClassifierSystem::reset`] (so it lands in `.bss` and
+    /// costs no flash). Not public: a vacant system must not run.
+    ///
+    /// The default generator's alone: a vacant system is built in a const,
+    /// so its generator must be too, and most `rand_core` generators have no
+    /// const constructor (`EngineRng` asks for none, so that every one
+    /// fits). The statics ([`SystemSlot`], the robot's hierarchy) hold the
+    /// default; a system with another generator is built by value.
+    pub(crate) const fn vacant() -> Self {
+        Self::holding(Xoshiro128::VACANT)
+    }
+}
+
+impl<S: Strength, const N: usize, R: EngineRng> ClassifierSystem<S, N, R> {
     const CAPACITY_FITS_INDICES: () = assert!(N > 0 && N <= u16::MAX as usize);
 
     /// A system with a full random population (SCS initialisation), seeded by `seed`.
@@ -276,7 +297,8 @@ impl<S: Strength, const N: usize> ClassifierSystem<S, N> {
     ///
     /// As [`ClassifierSystem::empty`].
     pub fn new(shape: Shape, params: Params, seed: u64) -> Result<Self, Error> {
-        let mut system = Self::vacant();
+        // `reset` seeds the generator again, to the same state.
+        let mut system = Self::holding(R::seed_from_u64(seed));
         system.reset(shape, params, seed)?;
         Ok(system)
     }
@@ -288,7 +310,8 @@ impl<S: Strength, const N: usize> ClassifierSystem<S, N> {
     /// [`Error::Param`] for parameters out of range or not representable in
     /// `S` ([`Params::validate_for`]). (Every [`Shape`] is valid.)
     pub fn empty(shape: Shape, params: Params, seed: u64) -> Result<Self, Error> {
-        let mut system = Self::vacant();
+        // `restart` seeds the generator again, to the same state.
+        let mut system = Self::holding(R::seed_from_u64(seed));
         system.restart(shape, params, seed)?;
         Ok(system)
     }
@@ -311,10 +334,9 @@ impl<S: Strength, const N: usize> ClassifierSystem<S, N> {
         Ok(())
     }
 
-    /// No rules, no shape, no parameters, all zero bytes: what a static
-    /// holds until [`ClassifierSystem::reset`] (so it lands in `.bss` and
-    /// costs no flash). Not public: a vacant system must not run.
-    pub(crate) const fn vacant() -> Self {
+    /// No rules, no shape, no parameters, and `rng`: a system that must not
+    /// run until `restart` makes it one (const, for `vacant`).
+    const fn holding(rng: R) -> Self {
         let () = Self::CAPACITY_FITS_INDICES;
         Self {
             shape: Shape::VACANT,
@@ -327,7 +349,7 @@ impl<S: Strength, const N: usize> ClassifierSystem<S, N> {
             list: heapless::Vec::new(),
             winners: heapless::Vec::new(),
             unsettled: false,
-            rng: Xoshiro128::VACANT,
+            rng,
             stats: Stats::ZERO,
             since_ga: 0,
         }
@@ -362,7 +384,7 @@ impl<S: Strength, const N: usize> ClassifierSystem<S, N> {
         list.clear();
         winners.clear();
         *unsettled = false;
-        *rng = Xoshiro128::from_u64(seed);
+        *rng = R::seed_from_u64(seed);
         *stats = Stats::ZERO;
         *since_ga = 0;
         Ok(())
@@ -562,7 +584,7 @@ impl<S: Strength, const N: usize> ClassifierSystem<S, N> {
     /// Restarts the random stream from `seed`, keeping the rules: two systems
     /// with the same rules and the same seed then behave alike.
     pub fn reseed(&mut self, seed: u64) {
-        self.rng = Xoshiro128::from_u64(seed);
+        self.rng = R::seed_from_u64(seed);
         self.since_ga = 0;
         self.end_episode();
     }
@@ -1117,7 +1139,7 @@ impl<S: Strength, const N: usize> ClassifierSystem<S, N> {
         for _ in 0..self.params.ga_pairs {
             let (a, b, niches) = if self.params.niche_ga && !self.matched.is_empty() {
                 let niche = &self.matched;
-                let pick = |rng: &mut Xoshiro128| {
+                let pick = |rng: &mut R| {
                     select_parent(
                         niche.len(),
                         |i| self.population[niche[i] as usize].strength,
@@ -1202,11 +1224,111 @@ fn posted_bits<S: Strength>(
         .resolve(source, shape.action_bits())
 }
 
-impl<S: Strength, const N: usize> fmt::Display for ClassifierSystem<S, N> {
+impl<S: Strength, const N: usize, R> fmt::Display for ClassifierSystem<S, N, R> {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         for classifier in &self.population {
             writeln!(f, "{}", classifier.display(self.shape))?;
         }
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use fixed::types::I16F16;
+    use rand_core::{utils, Infallible, SeedableRng, TryRng};
+
+    /// A user's generator: Knuth's 64-bit LCG, its high half a draw.
+    #[derive(Clone, Debug)]
+    struct Lcg(u64);
+
+    impl TryRng for Lcg {
+        type Error = Infallible;
+
+        fn try_next_u32(&mut self) -> Result<u32, Infallible> {
+            self.0 = self
+                .0
+                .wrapping_mul(6_364_136_223_846_793_005)
+                .wrapping_add(1_442_695_040_888_963_407);
+            Ok((self.0 >> 32) as u32)
+        }
+
+        fn try_next_u64(&mut self) -> Result<u64, Infallible> {
+            utils::next_u64_via_u32(self)
+        }
+
+        fn try_fill_bytes(&mut self, dst: &mut [u8]) -> Result<(), Infallible> {
+            utils::fill_bytes_via_next_word(dst, || self.try_next_u32())
+        }
+    }
+
+    impl SeedableRng for Lcg {
+        type Seed = [u8; 8];
+
+        fn from_seed(seed: [u8; 8]) -> Self {
+            Self(u64::from_le_bytes(seed))
+        }
+    }
+
+    /// 200 learning steps on the 3-multiplexer (rewarded when right), so
+    /// covering, the auction's draws and the GA all run; then the rules.
+    fn learn<R: EngineRng>(
+        mut lcs: ClassifierSystem<I16F16, 16, R>,
+    ) -> (ClassifierSystem<I16F16, 16, R>, Stats) {
+        for step in 0u32..200 {
+            let bits = step.wrapping_mul(2_654_435_761) >> 29;
+            let input = Message::new(bits, 3).unwrap();
+            let right = input.bit(1 + input.bit(0) as u8);
+            let decision = lcs.step(&[input], Mode::Explore).unwrap();
+            if decision.action.bit(0) == right {
+                lcs.reward(I16F16::from_num(100));
+            }
+            lcs.end_episode();
+        }
+        let stats = lcs.stats();
+        (lcs, stats)
+    }
+
+    fn shape() -> Shape {
+        Shape::new(3, 1).unwrap()
+    }
+
+    #[test]
+    fn a_users_generator_gives_the_same_rules_for_the_same_seed() {
+        let system =
+            |seed| ClassifierSystem::<I16F16, 16, Lcg>::new(shape(), Params::default(), seed);
+        let (a, a_stats) = learn(system(5).unwrap());
+        let (b, b_stats) = learn(system(5).unwrap());
+        assert_eq!(a.classifiers(), b.classifiers());
+        assert_eq!(a_stats, b_stats);
+        assert!(a_stats.ga_runs > 0, "{a_stats:?}");
+        let (c, _) = learn(system(6).unwrap());
+        assert_ne!(
+            a.classifiers(),
+            c.classifiers(),
+            "the seed reaches the generator"
+        );
+    }
+
+    #[test]
+    fn the_default_generator_is_xoshiro128() {
+        let params = Params::default();
+        let default: ClassifierSystem<I16F16, 16> =
+            ClassifierSystem::new(shape(), params, 9).unwrap();
+        let named: ClassifierSystem<I16F16, 16, Xoshiro128> =
+            ClassifierSystem::new(shape(), params, 9).unwrap();
+        let lcg: ClassifierSystem<I16F16, 16, Lcg> =
+            ClassifierSystem::new(shape(), params, 9).unwrap();
+        assert_eq!(default.classifiers(), named.classifiers());
+        assert_ne!(
+            default.classifiers(),
+            lcg.classifiers(),
+            "R is the one drawn from"
+        );
+        let (default, default_stats) = learn(default);
+        let (named, named_stats) = learn(named);
+        assert_eq!(default.classifiers(), named.classifiers());
+        assert_eq!(default_stats, named_stats);
     }
 }
