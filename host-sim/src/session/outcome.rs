@@ -1,0 +1,29 @@
+//! What a finished training run produced, [`TrainOutcome`]: what the
+//! tables print and the files hold.
+
+use crate::report::plot::WorldPicture;
+use crate::train::robot::{Evaluation, PhaseReport};
+use lcs_nostd::robot::NODES;
+use lcs_nostd::{Params, Stats};
+
+/// What a finished training run produced.
+pub struct TrainOutcome {
+    /// Per-phase figures.
+    pub phases: Vec<PhaseReport>,
+    /// The frozen controller's evaluation after the last phase.
+    pub evaluation: Evaluation,
+    /// The rules file's bytes.
+    pub rules: Vec<u8>,
+    /// The rules as text.
+    pub rules_text: String,
+    /// One evaluation episode, for the picture.
+    pub picture: WorldPicture,
+    /// The trained controller's counters, per node.
+    pub stats: [Stats; NODES],
+    /// Each system's mean specificity (`None` for a system the controller lacks).
+    pub specificity: [Option<f32>; NODES],
+    /// The classifier systems' parameters the run used.
+    pub params: Params,
+    /// Moves in the window of the curve's window ratio.
+    pub window: usize,
+}

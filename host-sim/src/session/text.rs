@@ -1,0 +1,365 @@
+//! What a session prints, as text and JSON: `train --trace`'s rows,
+//! `train`'s description, table, legend and summary, and a rules file's
+//! rules as a person reads them. No I/O: the callers write it.
+
+use super::outcome::TrainOutcome;
+use super::robot::Robot;
+use crate::numeric::Numeric;
+use crate::report::rules_file::Header;
+use crate::report::rules_text;
+use crate::train::robot::{
+    evaluation_seed, total_arith, Driver, Observation, PerNode, PhaseReport, TrainConfig, TrainMode,
+};
+use lcs_nostd::robot::Node;
+use lcs_nostd::Strength;
+use serde_json::{json, Value};
+use std::fmt::Write as _;
+
+/// The header line of `train --trace`: one row per cycle.
+///
+/// - `step`: cycles so far, this one included;
+/// - `phase`: the training phase;
+/// - `percept`: the 16 detector bits (object bearing, lair bearing, obstacle
+///   ring, emergency, lost; see `lcs_nostd::robot::Percept`);
+/// - `controller_move`: the move the controller's effectors output, the one
+///   judged, as its 4-bit effector message (direction, most significant bit
+///   first, then 1 for two steps);
+/// - `executed_move`: the move the world executed (the trainer's while it drives);
+/// - `teacher_drives`: 1 when the trainer moved the robot;
+/// - `correct`: 1 when `controller_move` is a correct move; its mean over
+///   the file is the summary's `cumulative_correct_ratio`;
+/// - `posted_<system>`: the move message each system posted (`AVOID`'s in
+///   world directions), empty when the controller has no such system;
+/// - `correct_<system>`: 1 when it was right by its own signal, empty when none.
+pub fn trace_header() -> String {
+    let mut header =
+        String::from("step,phase,percept,controller_move,executed_move,teacher_drives,correct");
+    for prefix in ["posted", "correct"] {
+        for node in Node::ALL {
+            let _ = write!(header, ",{prefix}_{}", node.name().to_lowercase());
+        }
+    }
+    header
+}
+
+/// One row of `train --trace` (see [`trace_header`]).
+pub fn trace_row(seen: &Observation) -> String {
+    let mut row = format!(
+        "{},{},{},{},{},{},{}",
+        seen.step,
+        seen.phase.name,
+        seen.percept.to_message(),
+        seen.trace.action.to_message(),
+        seen.executed.to_message(),
+        (seen.phase.driver == Driver::Teacher) as u8,
+        seen.judgement.whole as u8
+    );
+    for posted in &seen.trace.posted {
+        row.push(',');
+        if let Some(m) = posted {
+            let _ = write!(row, "{}", m.to_message());
+        }
+    }
+    for own in &seen.judgement.own {
+        row.push(',');
+        if let Some(correct) = own {
+            let _ = write!(row, "{}", *correct as u8);
+        }
+    }
+    row
+}
+
+/// The most bytes a row of `train --trace` takes besides its step number:
+/// a phase name of at most 9 characters (`operation`; `monolithic`, one
+/// more, posts no moves), 24 percept and move bits, 2 flags, 5 posted
+/// moves of 4 bits, 5 flags, 16 commas and the line end.
+const TRACE_ROW_BYTES: u64 = 9 + 24 + 2 + 20 + 5 + 16 + 1;
+
+/// The bytes `train --trace` writes for `steps` cycles, at most: every row
+/// counted with the longest step number.
+pub fn trace_bytes(steps: u64) -> u64 {
+    let step_digits = u64::from(steps.max(1).ilog10()) + 1;
+    steps * (TRACE_ROW_BYTES + step_digits)
+}
+
+/// The rules of `robot`, saved with `header`, as a person reads them: what
+/// `show` prints and `train` writes to `rules.txt`.
+pub(crate) fn readable<S: Strength, R: Robot<S>>(header: &Header, robot: &R) -> String {
+    rules_text::text(&title(header), &robot.systems(header.inputs))
+}
+
+/// The first line of a rules file's text.
+pub(crate) fn title(header: &Header) -> String {
+    let inputs = match header.mode {
+        TrainMode::Monolithic => String::new(),
+        _ => format!(", level-1 inputs {}", header.inputs.name()),
+    };
+    format!(
+        "rules of a {} controller: {} strengths, seed {}, {} training steps{inputs}",
+        header.mode.name(),
+        header.numeric,
+        header.seed,
+        header.steps,
+    )
+}
+
+/// `0.1234`, or `-` for nothing counted.
+fn ratio_cell(ratio: Option<f64>) -> String {
+    ratio.map_or_else(|| "-".to_string(), |r| format!("{r:.4}"))
+}
+
+/// Each phase's cumulative and window ratios, `None` while no cycle has run
+/// yet (a zero-step run): the ratios count the cycles since the start.
+fn running_ratios(phases: &[PhaseReport]) -> Vec<(Option<f64>, Option<f64>)> {
+    let mut cycles = 0;
+    phases
+        .iter()
+        .map(|p| {
+            cycles += p.steps;
+            let ran = cycles > 0;
+            (
+                ran.then_some(p.cumulative_ratio),
+                ran.then_some(p.window_ratio),
+            )
+        })
+        .collect()
+}
+
+/// The world the frozen evaluations run in: `eval --rules` repeats it by default.
+pub fn evaluation_world(config: &TrainConfig) -> String {
+    format!(
+        "{}, seed {}, {} frozen cycles",
+        config.map_name,
+        evaluation_seed(config.seed),
+        config.eval_steps
+    )
+}
+
+/// The lines above `train`'s table: what was run, on which map, in which worlds.
+pub fn run_description(numeric: Numeric, config: &TrainConfig) -> String {
+    let varies = &config.variation;
+    let mut variation = Vec::new();
+    if varies.relocate {
+        variation.push("the goal and the lair move".to_string());
+    }
+    if varies.random_maps {
+        variation.push("every other episode runs on a generated map".into());
+    }
+    if !varies.maps.is_empty() {
+        variation.push(format!("{} more maps in turn", varies.maps.len()));
+    }
+    let variation = match variation.is_empty() {
+        true => "it does not vary".to_string(),
+        false => variation.join(", "),
+    };
+    format!(
+        "train: {} mode, {} steps, {} strengths, seed {}, level-1 inputs {}\n\
+         training world: {} ({}x{}); while a system learns, {variation}\n\
+         evaluation world: {}\n",
+        config.mode.name(),
+        config.steps,
+        numeric.name(),
+        config.seed,
+        config.inputs.name(),
+        config.map_name,
+        config.map.width(),
+        config.map.height(),
+        evaluation_world(config),
+    )
+}
+
+/// What the columns of [`table`] count, one entry per column, wrapped to
+/// a terminal's width.
+pub fn legend(config: &TrainConfig) -> String {
+    let entries = [
+        ("steps", "cycles of the phase".to_string()),
+        (
+            "driver",
+            format!(
+                "who moved the robot in the training world: teacher (the trainer: the \
+                 teacher's correct move, or a random one {:.0}% of the time) or \
+                 controller (its own move)",
+                f64::from(config.trainer_random) * 100.0
+            ),
+        ),
+        (
+            "cumulative",
+            "correct moves of the controller's own output over every cycle since \
+             training began: all phases so far, in the training world, judged even \
+             while the trainer moved the robot; - before any cycle"
+                .into(),
+        ),
+        (
+            "window",
+            format!("the same over the last {} cycles", config.window),
+        ),
+        (
+            "exploit",
+            format!(
+                "the whole controller frozen after the phase, moving the robot itself in \
+                 the evaluation world ({}): its correct-move ratio. In modular mode, \
+                 after level 1 SELECT and FINAL are still untrained and choose the \
+                 moves, so exploit can be low while the level-1 systems' own ratios are \
+                 high. The evaluation row is the last phase's: the figure eval gives \
+                 for out/rules.lcsr by default",
+                evaluation_world(config)
+            ),
+        ),
+        (
+            "catches",
+            "objects caught in the phase; losses: episodes in which the object \
+             reached the lost radius"
+                .into(),
+        ),
+        (
+            "own ratio",
+            "each system's own output against the teacher's answer for its behaviour, \
+             over the phase's cycles (evaluation: the frozen cycles); - for a system \
+             the controller lacks"
+                .into(),
+        ),
+        (
+            "specificity",
+            "each system's mean share of condition positions that are not #".into(),
+        ),
+    ];
+    const WIDTH: usize = 92;
+    const INDENT: usize = 12;
+    let mut out = String::new();
+    for (name, text) in entries {
+        let mut line = format!("{name:<INDENT$}");
+        for word in text.split(' ') {
+            if line.len() + word.len() >= WIDTH && line.len() > INDENT {
+                let _ = writeln!(out, "{}", line.trim_end());
+                line = " ".repeat(INDENT);
+            }
+            line.push_str(word);
+            line.push(' ');
+        }
+        let _ = writeln!(out, "{}", line.trim_end());
+    }
+    out
+}
+
+/// The per-phase table, and each system's own ratio in every phase.
+pub fn table(outcome: &TrainOutcome) -> String {
+    let mut out = String::new();
+    let _ = writeln!(
+        out,
+        "{:<11} {:>8} {:>10} {:>11} {:>9} {:>9} {:>8} {:>7}",
+        "phase", "steps", "driver", "cumulative", "window", "exploit", "catches", "losses"
+    );
+    for (p, (cumulative, window)) in outcome.phases.iter().zip(running_ratios(&outcome.phases)) {
+        let driver = match p.driver {
+            Driver::Teacher => "teacher",
+            Driver::Controller => "controller",
+        };
+        let _ = writeln!(
+            out,
+            "{:<11} {:>8} {:>10} {:>11} {:>9} {:>9.4} {:>8} {:>7}",
+            p.name,
+            p.steps,
+            driver,
+            ratio_cell(cumulative),
+            ratio_cell(window),
+            p.exploit_ratio,
+            p.catches,
+            p.losses
+        );
+    }
+    let e = &outcome.evaluation;
+    let _ = writeln!(
+        out,
+        "{:<11} {:>8} {:>10} {:>11} {:>9} {:>9.4} {:>8} {:>7}",
+        "evaluation",
+        e.steps(),
+        "controller",
+        "-",
+        "-",
+        e.ratio(),
+        e.catches,
+        e.losses
+    );
+    let _ = write!(out, "\n{:<11}", "own ratio");
+    for node in Node::ALL {
+        let _ = write!(out, " {:>8}", node.name());
+    }
+    for p in &outcome.phases {
+        let _ = write!(out, "\n{:<11}", p.name);
+        for tally in &p.node_ratios.0 {
+            let _ = write!(out, " {:>8}", ratio_cell(tally.ratio()));
+        }
+    }
+    let _ = write!(out, "\n{:<11}", "evaluation");
+    for tally in &e.nodes {
+        let _ = write!(out, " {:>8}", ratio_cell(tally.ratio()));
+    }
+    let _ = write!(out, "\n{:<11}", "specificity");
+    for s in &outcome.specificity {
+        let _ = write!(out, " {:>8}", ratio_cell(s.map(f64::from)));
+    }
+    let arith = total_arith(&outcome.stats);
+    let _ = writeln!(
+        out,
+        "\n\nstrength arithmetic: {} saturations, {} rounding losses (summed over the systems)",
+        arith.saturations, arith.rounding_losses
+    );
+    out
+}
+
+/// The JSON summary of a training run: its effective settings (the
+/// engine's parameters among them), the worlds, and what each phase
+/// achieved; a ratio over nothing counted is `null`.
+pub fn summary(
+    mode: TrainMode,
+    numeric: Numeric,
+    config: &TrainConfig,
+    outcome: &TrainOutcome,
+) -> Value {
+    let e = &outcome.evaluation;
+    let ratios = running_ratios(&outcome.phases);
+    let (cumulative, window) = ratios.last().copied().unwrap_or_default();
+    let mut phases = json!(outcome.phases);
+    for (phase, (cumulative, window)) in phases.as_array_mut().into_iter().flatten().zip(ratios) {
+        phase["cumulative_ratio"] = json!(cumulative);
+        phase["window_ratio"] = json!(window);
+    }
+    json!({
+        "mode": mode.name(),
+        "numeric": numeric.name(),
+        "inputs": config.inputs.name(),
+        "seed": config.seed,
+        "steps": config.steps,
+        "map": config.map_name,
+        "world": config.world,
+        "variation": {
+            "relocate": config.variation.relocate,
+            "random_maps": config.variation.random_maps,
+            "more_maps": config.variation.maps.len(),
+        },
+        "evaluation_world": {
+            "map": config.map_name,
+            "seed": evaluation_seed(config.seed),
+            "cycles": config.eval_steps,
+        },
+        "training": {
+            "reward": config.reward,
+            "penalty": config.penalty,
+            "shaping": config.shaping,
+            "trainer_random": config.trainer_random,
+            "window": config.window,
+        },
+        "params": outcome.params,
+        "exploit_correct_ratio": e.ratio(),
+        "cumulative_correct_ratio": cumulative,
+        "window_correct_ratio": window,
+        "eval_steps": e.steps(),
+        "catches": e.catches,
+        "losses": e.losses,
+        "node_exploit_ratios": PerNode(e.nodes),
+        "specificity": PerNode(outcome.specificity),
+        "saturations": total_arith(&outcome.stats).saturations,
+        "rounding_losses": total_arith(&outcome.stats).rounding_losses,
+        "phases": phases,
+    })
+}
