@@ -425,7 +425,10 @@ fn a_training_past_the_sequence_wrap_survives_faults_at_the_wrap() {
     // Every cycle ran once on every node: no retry lost or repeated one.
     match link.request(Request::Stats).unwrap() {
         Response::Stats { nodes: stats, .. } => {
-            assert!(stats.values().iter().all(|s| s.steps == cycles), "{stats:?}")
+            assert!(
+                stats.values().iter().all(|s| s.steps == cycles),
+                "{stats:?}"
+            )
         }
         other => panic!("{other:?}"),
     }

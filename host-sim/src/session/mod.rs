@@ -1,0 +1,284 @@
+//! The robot's sessions: training on a target (in process or over a link),
+//! evaluating, showing and replaying a rules file, and the files and tables
+//! a training leaves; what `host-sim train`, `eval`, `show` and `replay` run.
+//!
+//! One file a concern: this one runs the sessions (the public API, all
+//! re-exported here); [`RobotError`] in `error.rs`; [`TrainOutcome`] in
+//! `outcome.rs`; the `Robot` trait and its impls in `robot.rs`; the files
+//! read and written in `files.rs`; the text and JSON printed in `text.rs`;
+//! the picture's episode in `picture.rs`. The arrows go one way: this file
+//! imports from the others, and none imports from it.
+
+mod error;
+mod files;
+mod outcome;
+mod picture;
+mod robot;
+mod text;
+
+pub use self::error::RobotError;
+pub use self::files::{load_map, write_outputs, WorldSource, TRAIN_FILES};
+pub use self::outcome::TrainOutcome;
+pub(crate) use self::robot::load;
+pub use self::text::{
+    evaluation_world, legend, run_description, summary, table, trace_bytes, trace_header, trace_row,
+};
+
+use self::files::{decode_file, in_file, read_at_most};
+use self::picture::picture;
+use self::robot::Robot;
+use self::text::{readable, title};
+
+use crate::env::world::{Map, WorldConfig};
+use crate::link::remote::{connect, Remote};
+use crate::link::{Link, LinkSpec, Transport};
+use crate::numeric::Numeric;
+use crate::report::replay::{self, Replay};
+use crate::report::rules_file::{self, Header};
+use crate::report::rules_text::{self, SystemRules};
+use crate::train::robot::{
+    evaluate, evaluation_seed, train, Evaluation, Observation, RobotHierarchy, RobotMonolithic,
+    TrainConfig, TrainError, TrainMode, Trainee,
+};
+use crate::with_numeric;
+use lcs_nostd::robot::Controller;
+use lcs_nostd::{Params, Strength};
+use serde_json::{json, Value};
+use std::path::{Path, PathBuf};
+
+fn run_training<S: Strength, T: Trainee<S>>(
+    mut trainee: T,
+    config: &TrainConfig,
+    params: Params,
+    observe: impl FnMut(&Observation),
+) -> Result<TrainOutcome, RobotError>
+where
+    T::Frozen: Robot<S>,
+{
+    let phases = train(&mut trainee, config, observe)?;
+    let stats = trainee.stats()?;
+    let robot = trainee.frozen()?;
+    // The last phase's evaluation is the trained controller's.
+    let evaluation = phases
+        .last()
+        .map_or_else(Evaluation::default, |p| p.evaluation);
+    let header = Header::new(
+        S::NAME,
+        config.mode,
+        config.inputs,
+        config.seed,
+        config.steps,
+        params,
+    );
+    Ok(TrainOutcome {
+        phases,
+        evaluation,
+        rules: rules_file::encode(&header, &robot.rules()),
+        rules_text: readable(&header, &robot),
+        picture: picture(
+            &robot,
+            &config.map,
+            &config.world,
+            evaluation_seed(config.seed),
+        )?,
+        stats,
+        specificity: robot.specificity(),
+        params,
+        window: config.window,
+    })
+}
+
+/// Where a training run's controller lives.
+#[derive(Clone, Debug)]
+pub struct Target {
+    /// The link to the device (`inproc` by default).
+    pub link: LinkSpec,
+    /// The firmware a `qemu` link boots, instead of the one `cargo xtask build-firmware` builds.
+    pub firmware: Option<PathBuf>,
+}
+
+impl Default for Target {
+    fn default() -> Self {
+        Self {
+            link: LinkSpec::InProcess,
+            firmware: None,
+        }
+    }
+}
+
+/// Trains with strength type `numeric` on `target`. The hierarchy always
+/// trains through the link, in process by default, so every run exercises
+/// the byte interface a board uses; the monolithic baseline has no device
+/// build and runs in process directly.
+pub fn train_with(
+    numeric: Numeric,
+    config: &TrainConfig,
+    params: Params,
+    target: &Target,
+    observe: impl FnMut(&Observation),
+) -> Result<TrainOutcome, RobotError> {
+    with_numeric!(numeric, S => match config.mode {
+        TrainMode::Monolithic if target.link != LinkSpec::InProcess => {
+            Err(RobotError::MonolithicLink(target.link.to_string()))
+        }
+        TrainMode::Monolithic => {
+            let robot = RobotMonolithic::<S>::new(params, config.seed).map_err(TrainError::from)?;
+            run_training(robot, config, params, observe)
+        }
+        _ => {
+            let transport = connect::<S>(&target.link, target.firmware.as_deref())?;
+            train_through::<S, _>(Link::new(transport), config, params, observe)
+        }
+    })
+}
+
+/// Trains the hierarchy, with strength type `S`, on the device behind
+/// `link`, which the caller connected: [`train_with`] without a
+/// [`Target`], for a transport of one's own (a
+/// [`FaultInjector`](crate::link::fault::FaultInjector) around a device,
+/// for instance). The monolithic baseline has no device build: refused.
+pub fn train_through<S: Strength, T: Transport>(
+    link: Link<T>,
+    config: &TrainConfig,
+    params: Params,
+    observe: impl FnMut(&Observation),
+) -> Result<TrainOutcome, RobotError> {
+    if config.mode == TrainMode::Monolithic {
+        return Err(RobotError::MonolithicLink("of a transport given".into()));
+    }
+    let remote = Remote::<S, _>::open(link, params, config.seed, config.inputs)?;
+    run_training(remote, config, params, observe)
+}
+
+/// `count` generated maps ([`Map::random`]) drawn from `seed`, each
+/// leaving room for an object under `world`.
+pub fn generated_maps(count: u32, seed: u64, world: &WorldConfig) -> Result<Vec<Map>, RobotError> {
+    let mut rng = lcs_nostd::Xoshiro128::from_u64(seed ^ 0x6E7E_4A7E_D000_0003);
+    Ok((0..count)
+        .map(|_| Map::random(&mut rng, world.emergency_radius))
+        .collect())
+}
+
+/// Evaluates a saved rule base frozen on each of `maps`, in worlds seeded
+/// `seed`, by default the one its training evaluated in; `progress` hears
+/// of the cycles run, a few thousand at a time. Returns the header, the
+/// seed and an evaluation per map.
+pub fn eval_file(
+    path: &Path,
+    maps: &[Map],
+    world: &WorldConfig,
+    seed: Option<u64>,
+    steps: u64,
+    mut progress: impl FnMut(u64),
+) -> Result<(Header, u64, Vec<Evaluation>), RobotError> {
+    let bytes = read_at_most(path, rules_file::MAX_BYTES)?;
+    let (header, body, numeric) = decode_file(path, &bytes)?;
+    let seed = seed.unwrap_or_else(|| evaluation_seed(header.seed));
+    fn each<S: Strength, C: Controller<S> + Clone>(
+        robot: &C,
+        maps: &[Map],
+        world: &WorldConfig,
+        seed: u64,
+        steps: u64,
+        progress: &mut dyn FnMut(u64),
+    ) -> Result<Vec<Evaluation>, TrainError> {
+        /// Cycles between two reports.
+        const EVERY: u64 = 4096;
+        maps.iter()
+            .map(|map| {
+                let mut cycles = 0;
+                let evaluation =
+                    evaluate(&mut robot.clone(), map, world, seed, steps, |_, cycle| {
+                        if cycle.is_some() {
+                            cycles += 1;
+                            if cycles % EVERY == 0 {
+                                progress(EVERY);
+                            }
+                        }
+                    })?;
+                progress(cycles % EVERY);
+                Ok(evaluation)
+            })
+            .collect()
+    }
+    let evaluations = with_numeric!(numeric, S => match header.mode {
+        TrainMode::Monolithic => {
+            let robot = load::<S, RobotMonolithic<S>>(&header, body).map_err(in_file(path))?;
+            each(&robot, maps, world, seed, steps, &mut progress)?
+        }
+        _ => {
+            let robot = load::<S, RobotHierarchy<S>>(&header, body).map_err(in_file(path))?;
+            each(&robot, maps, world, seed, steps, &mut progress)?
+        }
+    });
+    Ok((header, seed, evaluations))
+}
+
+/// A saved rule base as text, as `train` writes it to `rules.txt`.
+pub fn show_file(path: &Path) -> Result<String, RobotError> {
+    let (header, systems) = systems_of_file(path)?;
+    Ok(rules_text::text(&title(&header), &systems))
+}
+
+/// A saved rule base as one JSON object: the header's settings and, per
+/// system, its distinct rules decoded ([`rules_text::json`]).
+pub fn show_file_json(path: &Path) -> Result<Value, RobotError> {
+    let (header, systems) = systems_of_file(path)?;
+    Ok(json!({
+        "mode": header.mode.name(),
+        "numeric": header.numeric,
+        "seed": header.seed,
+        "steps": header.steps,
+        "inputs": header.inputs.name(),
+        "systems": rules_text::json(&systems),
+    }))
+}
+
+/// The header and the systems' rules of the rules file at `path`.
+fn systems_of_file(path: &Path) -> Result<(Header, Vec<SystemRules>), RobotError> {
+    let bytes = read_at_most(path, rules_file::MAX_BYTES)?;
+    let (header, body, numeric) = decode_file(path, &bytes)?;
+    let systems = with_numeric!(numeric, S => match header.mode {
+        TrainMode::Monolithic => load::<S, RobotMonolithic<S>>(&header, body)
+            .map_err(in_file(path))?
+            .systems(header.inputs),
+        _ => load::<S, RobotHierarchy<S>>(&header, body)
+            .map_err(in_file(path))?
+            .systems(header.inputs),
+    });
+    Ok((header, systems))
+}
+
+/// Replays a saved rule base frozen for `steps` cycles on `map`, in the
+/// world `eval` evaluates in (seeded `seed`, by default the one its
+/// training evaluated in); `map_name` names the map on the page.
+pub fn replay_file(
+    path: &Path,
+    map: &Map,
+    map_name: &str,
+    world: &WorldConfig,
+    seed: Option<u64>,
+    steps: u64,
+) -> Result<Replay, RobotError> {
+    let bytes = read_at_most(path, rules_file::MAX_BYTES)?;
+    let (header, body, numeric) = decode_file(path, &bytes)?;
+    let seed = seed.unwrap_or_else(|| evaluation_seed(header.seed));
+    let about = replay::About {
+        rules: path.display().to_string(),
+        mode: header.mode.name().into(),
+        numeric: header.numeric.clone(),
+        map: map_name.into(),
+        seed,
+    };
+    let replay = with_numeric!(numeric, S => match header.mode {
+        TrainMode::Monolithic => {
+            let mut robot = load::<S, RobotMonolithic<S>>(&header, body).map_err(in_file(path))?;
+            replay::record(&mut robot, map, world, seed, steps, about)?
+        }
+        _ => {
+            let mut robot = load::<S, RobotHierarchy<S>>(&header, body).map_err(in_file(path))?;
+            replay::record(&mut robot, map, world, seed, steps, about)?
+        }
+    });
+    Ok(replay)
+}
