@@ -49,6 +49,7 @@ pub fn percept(env: &mut Xoshiro128) -> Message {
 /// failure on a second call.
 fn build() -> &'static mut System {
     // All zero bytes, so in .bss.
+    #[unsafe(link_section = ".bss.system")]
     static SLOT: ConstStaticCell<SystemSlot<Number, CLASSIFIERS>> =
         ConstStaticCell::new(SystemSlot::new());
     let Some(slot) = SLOT.try_take() else {

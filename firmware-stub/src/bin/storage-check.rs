@@ -246,6 +246,7 @@ fn cut_every_step(robot: &mut Driven, store: &mut Store, last: u32) -> u32 {
 /// The device, in place in its static, on a session.
 #[inline(never)]
 fn start_device() -> Driven {
+    #[unsafe(link_section = ".bss.device")]
     static SLOT: ConstStaticCell<DeviceSlot<Number, CLASSIFIERS>> =
         ConstStaticCell::new(DeviceSlot::new());
     let Some(slot) = SLOT.try_take() else {

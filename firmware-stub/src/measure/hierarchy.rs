@@ -51,7 +51,12 @@ fn random_percept(rng: &mut Xoshiro128) -> Percept {
 
 /// GA runs so far, summed over the hierarchy's nodes.
 fn ga_runs(robot: &Robot) -> u32 {
-    robot.stats().values().iter().map(|stats| stats.ga_runs).sum()
+    robot
+        .stats()
+        .values()
+        .iter()
+        .map(|stats| stats.ga_runs)
+        .sum()
 }
 
 /// Builds the robot hierarchy in place in static memory, trains it for
@@ -61,6 +66,7 @@ fn ga_runs(robot: &Robot) -> u32 {
 pub fn report_hierarchy(ticks: &mut Ticks) {
     // All zero bytes, so in .bss: built in place, never on the stack (the
     // micro:bit's 16 KiB hold it once, next to the self-test system).
+    #[unsafe(link_section = ".bss.hierarchy")]
     static SLOT: ConstStaticCell<HierarchySlot<crate::Number>> =
         ConstStaticCell::new(HierarchySlot::new());
     let Some(slot) = SLOT.try_take() else {

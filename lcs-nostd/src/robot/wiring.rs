@@ -151,17 +151,20 @@ pub const SETTLE_ORDER: [Node; 5] = [
 pub const MAX_LIST: usize = 3;
 
 /// Who posted each entry of a list: the systems a winner's bid shares go
-/// to. Detector messages have none.
+/// to. Detector messages have none. Each entry is its poster's tag (0 for
+/// the detectors), so a list of no supplier is all zero bytes and a vacant
+/// hierarchy stays in `.bss`.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-pub struct Suppliers([Option<Node>; MAX_LIST]);
+pub struct Suppliers([u8; MAX_LIST]);
 
 impl Suppliers {
     /// No supplier: a list of detector messages.
-    pub const NONE: Suppliers = Suppliers([None; MAX_LIST]);
+    pub const NONE: Suppliers = Suppliers([0; MAX_LIST]);
 
     /// The supplier of entry `index`.
     pub fn get(&self, index: usize) -> Option<Node> {
-        self.0.get(index).copied().flatten()
+        let tag = *self.0.get(index)?;
+        Node::from_index(usize::from(tag).checked_sub(1)?)
     }
 
     /// Bit `i` set when entry `i` has a supplier (a system posted it).
@@ -169,7 +172,7 @@ impl Suppliers {
         self.0
             .iter()
             .enumerate()
-            .fold(0, |mask, (i, s)| mask | (s.is_some() as u32) << i)
+            .fold(0, |mask, (i, &tag)| mask | ((tag != 0) as u32) << i)
     }
 }
 
@@ -253,11 +256,7 @@ fn coordinator_list(entries: [(u32, Source); MAX_LIST]) -> (MessageList<MAX_LIST
         // Three messages into a list of three.
         let _ = list.post(tagged(payload, COORDINATOR_PAYLOAD, source));
     }
-    let suppliers = entries.map(|(_, source)| match source {
-        Source::Detectors => None,
-        Source::System(node) => Some(node),
-    });
-    (list, Suppliers(suppliers))
+    (list, Suppliers(entries.map(|(_, source)| source.tag() as u8)))
 }
 
 /// The obstacle ring seen from `heading`: bit `k` set when direction

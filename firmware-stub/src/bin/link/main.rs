@@ -77,7 +77,10 @@ fn serve(mut uart: Uart, store: &mut store::Store) -> ! {
 #[inline(never)]
 fn start_device() -> &'static mut Device<Number> {
     // All zero bytes, so in .bss: the device is built in place, never on the
-    // stack (the micro:bit's 16 KiB hold it once, not twice).
+    // stack (the micro:bit's 16 KiB hold it once, not twice). Named into
+    // .bss, so a vacant device that is not all zero fails to build instead
+    // of taking its size again in flash as initialised data.
+    #[unsafe(link_section = ".bss.device")]
     static SLOT: ConstStaticCell<DeviceSlot<Number>> = ConstStaticCell::new(DeviceSlot::new());
     let Some(slot) = SLOT.try_take() else {
         defmt::error!("the device was started twice");
