@@ -53,12 +53,20 @@ use super::controller::{Controller, Inputs, Plan, Trace};
 use super::node::{Node, NodeMap, NodeSet, NODES};
 use super::percept::Percept;
 use super::wiring::{self, Suppliers};
-use super::RULES_PER_SYSTEM;
 use crate::classifier::RuleBase;
 use crate::error::Error;
 use crate::params::Params;
 use crate::strength::Strength;
 use crate::system::{ClassifierSystem, Mode, Stats};
+
+/// Rules each of the five systems holds. Measured over seeds 1-10 with the
+/// level-1 views of `Inputs::Needed`, 32 trains the robot as well as 48
+/// (frozen ratio 0.999 against 0.994; seeds 11-20: 0.993 against 0.999) in
+/// two thirds of the memory and of the cycle. Reading the whole detector
+/// message (`Inputs::Full`) needs more: 0.85 at 32, 0.97 at 48, so a
+/// hierarchy for it takes larger capacities. One size keeps one copy of the
+/// engine's code in flash.
+pub const RULES_PER_SYSTEM: usize = 32;
 
 /// The five-system hierarchy, `N` classifiers a system; by default the
 /// robot's [`RULES_PER_SYSTEM`], so `Hierarchy<S>` is the shipped controller.

@@ -12,22 +12,13 @@ pub mod wiring;
 
 pub use controller::{Controller, Inputs, Plan, Trace};
 pub use direction::{Direction, InvalidDirection};
-pub use hierarchy::{Hierarchy, HierarchyRules, HierarchySlot};
+pub use hierarchy::{Hierarchy, HierarchyRules, HierarchySlot, RULES_PER_SYSTEM};
 pub use monolithic::Monolithic;
 pub use node::{Node, NodeMap, NodeSet, NODES};
 pub use percept::{Move, Percept, MOVE_BITS, PERCEPT_BITS};
 pub use wiring::{ahead_ring, source_of, tagged, Source, WIDEST_BITS};
 
 use crate::params::{Credit, Params};
-
-/// Rules each of the five systems holds. Measured over seeds 1-10 with the
-/// level-1 views of `Inputs::Needed`, 32 trains the robot as well as 48
-/// (frozen ratio 0.999 against 0.994; seeds 11-20: 0.993 against 0.999) in
-/// two thirds of the memory and of the cycle. Reading the whole detector
-/// message (`Inputs::Full`) needs more: 0.85 at 32, 0.97 at 48, so a
-/// hierarchy for it takes larger capacities. One size keeps one copy of the
-/// engine's code in flash.
-pub const RULES_PER_SYSTEM: usize = 32;
 
 /// The robot's capacities: the defaults of [`Hierarchy`],
 /// [`HierarchyRules`] and the protocol's `Device`, and what a device reports.

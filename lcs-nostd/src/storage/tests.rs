@@ -6,7 +6,7 @@
 
 use super::format::{commit_key, part_key, Commit, Found, NodeRecord, STORE_FORMAT};
 use super::*;
-use crate::robot::{NodeMap, NODES};
+use crate::robot::{Node, NodeMap, NODES};
 use crate::I16F16;
 use std::vec::Vec;
 
