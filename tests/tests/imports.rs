@@ -2,11 +2,14 @@
 //! `target-link` and `xtask`, no file reaches itself through the files it imports from.
 //!
 //! The files are parsed with `syn`. An edge goes from a file to the file
-//! that defines what it names: every `use` and every `crate::`, `super::`
-//! or `self::` path in its code (test modules left out), followed through
-//! re-exports (`pub use`) to the defining file, so that a module that
-//! gathers its children's names does not tie them into a circle. Circles
-//! are the strongly connected components of more than one file.
+//! that defines what it names: every `use` and every path of two or more
+//! segments in its code (test modules left out) that starts with `crate`,
+//! `super`, `self` or a name the module defines or imports (Rust 2018
+//! paths are relative: `use probes::*` in `compare/mod.rs` names
+//! `compare::probes`), followed through re-exports (`pub use`) to the
+//! defining file, so that a module that gathers its children's names does
+//! not tie them into a circle. Visibilities (`pub(super)`) name no import.
+//! Circles are the strongly connected components of more than one file.
 
 use std::collections::{BTreeMap, BTreeSet, HashMap};
 use std::path::{Path, PathBuf};
@@ -19,6 +22,8 @@ struct Module {
     defines: BTreeSet<String>,
     /// `pub use` re-exports: name -> the absolute path it stands for.
     exports: HashMap<String, Vec<String>>,
+    /// `pub use x::*` re-exports: the absolute paths of the `x`s.
+    globs: Vec<Vec<String>>,
     /// Everything its code names, as absolute paths.
     names: Vec<Vec<String>>,
 }
@@ -82,15 +87,19 @@ fn use_paths(tree: &syn::UseTree, prefix: &mut Vec<String>, out: &mut Vec<(Strin
     }
 }
 
-/// `path` (as written in module `at`) made absolute, or `None` for a path
-/// into another crate.
-fn absolute(at: &[String], path: &[String]) -> Option<Vec<String>> {
+/// The names a relative path can start with in a module, each with the
+/// absolute path it stands for: what the module defines and imports.
+type Scope = HashMap<String, Vec<String>>;
+
+/// `path` (as written in module `at`, whose names are `scope`) made
+/// absolute, or `None` for a path into another crate.
+fn absolute(at: &[String], scope: &Scope, path: &[String]) -> Option<Vec<String>> {
     let (first, rest) = path.split_first()?;
     let mut base: Vec<String> = match first.as_str() {
         "crate" => Vec::new(),
         "self" => at.to_vec(),
         "super" => at[..at.len().checked_sub(1)?].to_vec(),
-        _ => return None,
+        name => scope.get(name)?.clone(),
     };
     let mut rest = rest;
     while let Some((next, tail)) = rest.split_first() {
@@ -104,24 +113,33 @@ fn absolute(at: &[String], path: &[String]) -> Option<Vec<String>> {
     Some(base)
 }
 
-/// Collects the paths of code: every `crate::`, `super::`, `self::` path.
+/// Collects the paths of code (a module's own `use` items are read with
+/// their bindings in `read_module`).
 struct Paths<'a> {
     at: &'a [String],
+    scope: &'a Scope,
     out: Vec<Vec<String>>,
 }
 
 impl<'ast> Visit<'ast> for Paths<'_> {
     fn visit_path(&mut self, path: &'ast syn::Path) {
         let segments: Vec<String> = path.segments.iter().map(|s| s.ident.to_string()).collect();
-        if let Some(absolute) = absolute(self.at, &segments) {
+        // One segment is a local, or a name whose `use` already counts.
+        if let Some(absolute) =
+            absolute(self.at, self.scope, &segments).filter(|_| segments.len() > 1)
+        {
             self.out.push(absolute);
         }
         syn::visit::visit_path(self, path);
     }
 
+    fn visit_visibility(&mut self, _: &'ast syn::Visibility) {
+        // `pub(super)` and `pub(in crate::x)` restrict, they import nothing.
+    }
+
     fn visit_macro(&mut self, mac: &'ast syn::Macro) {
         // Macro arguments are tokens to syn: `write!(f, "{}", crate::x::Y)`.
-        macro_paths(mac.tokens.clone(), self.at, &mut self.out);
+        macro_paths(mac.tokens.clone(), self.at, self.scope, &mut self.out);
         syn::visit::visit_macro(self, mac);
     }
 
@@ -131,19 +149,33 @@ impl<'ast> Visit<'ast> for Paths<'_> {
         }
     }
 
-    fn visit_item_use(&mut self, _: &'ast syn::ItemUse) {
-        // Read with their bindings in `read_module`.
+    fn visit_item_use(&mut self, item: &'ast syn::ItemUse) {
+        // A `use` in a function or an inline module binds nothing the
+        // module's other paths see, but still imports.
+        if !is_test(&item.attrs) {
+            let mut bound = Vec::new();
+            use_paths(&item.tree, &mut Vec::new(), &mut bound);
+            let targets = bound
+                .iter()
+                .filter_map(|(_, t)| absolute(self.at, self.scope, t));
+            self.out.extend(targets);
+        }
     }
 }
 
-/// The `crate::`, `super::` and `self::` paths among `tokens`.
-fn macro_paths(tokens: proc_macro2::TokenStream, at: &[String], out: &mut Vec<Vec<String>>) {
+/// The paths of two or more segments among `tokens` that `absolute` makes absolute.
+fn macro_paths(
+    tokens: proc_macro2::TokenStream,
+    at: &[String],
+    scope: &Scope,
+    out: &mut Vec<Vec<String>>,
+) {
     use proc_macro2::TokenTree;
     let tokens: Vec<TokenTree> = tokens.into_iter().collect();
     let mut i = 0;
     while i < tokens.len() {
         match &tokens[i] {
-            TokenTree::Group(group) => macro_paths(group.stream(), at, out),
+            TokenTree::Group(group) => macro_paths(group.stream(), at, scope, out),
             TokenTree::Ident(first) => {
                 // An identifier, then `::` and an identifier, as often as they come.
                 let mut segments = vec![first.to_string()];
@@ -159,7 +191,7 @@ fn macro_paths(tokens: proc_macro2::TokenStream, at: &[String], out: &mut Vec<Ve
                     segments.push(next.to_string());
                     i += 3;
                 }
-                if let Some(path) = absolute(at, &segments).filter(|_| segments.len() > 1) {
+                if let Some(path) = absolute(at, scope, &segments).filter(|_| segments.len() > 1) {
                     out.push(path);
                 }
             }
@@ -177,6 +209,7 @@ fn read_module(krate: &mut Crate, path: Vec<String>, file: &Path) {
         file: file.to_owned(),
         defines: BTreeSet::new(),
         exports: HashMap::new(),
+        globs: Vec::new(),
         names: Vec::new(),
     };
     // Children live in `dir/`: beside lib.rs, main.rs and mod.rs, in `name/` otherwise.
@@ -185,6 +218,7 @@ fn read_module(krate: &mut Crate, path: Vec<String>, file: &Path) {
         _ => file.with_extension(""),
     };
     let mut children = Vec::new();
+    let mut uses = Vec::new();
     for item in &syntax.items {
         let name = match item {
             syn::Item::Const(i) => Some(&i.ident),
@@ -210,27 +244,63 @@ fn read_module(krate: &mut Crate, path: Vec<String>, file: &Path) {
                 }
             }
             syn::Item::Use(u) if !is_test(&u.attrs) => {
+                let public = !matches!(u.vis, syn::Visibility::Inherited);
                 let mut bound = Vec::new();
                 use_paths(&u.tree, &mut Vec::new(), &mut bound);
-                let public = !matches!(u.vis, syn::Visibility::Inherited);
-                for (name, target) in bound {
-                    let Some(target) = absolute(&path, &target) else {
-                        continue;
-                    };
-                    if public {
-                        module.exports.insert(name, target.clone());
-                    }
-                    module.names.push(target);
-                }
+                uses.extend(
+                    bound
+                        .into_iter()
+                        .map(|(name, target)| (name, target, public)),
+                );
             }
             _ => {}
         }
     }
+    let mut scope: Scope = module
+        .defines
+        .iter()
+        .map(|name| {
+            let mut absolute = path.clone();
+            absolute.push(name.clone());
+            (name.clone(), absolute)
+        })
+        .collect();
+    // A `use` may start from a name another `use` binds, in any order:
+    // bind until no more resolve; the rest lead into other crates.
+    loop {
+        let before = uses.len();
+        uses.retain(|(name, target, public)| {
+            let Some(target) = absolute(&path, &scope, target) else {
+                return true;
+            };
+            match (name.as_str(), public) {
+                ("*", true) => module.globs.push(target.clone()),
+                ("*", false) => {}
+                (_, true) => {
+                    module.exports.insert(name.clone(), target.clone());
+                    scope.insert(name.clone(), target.clone());
+                }
+                (_, false) => {
+                    scope.insert(name.clone(), target.clone());
+                }
+            }
+            module.names.push(target);
+            false
+        });
+        if uses.len() == before {
+            break;
+        }
+    }
     let mut paths = Paths {
         at: &path,
+        scope: &scope,
         out: Vec::new(),
     };
-    for item in &syntax.items {
+    for item in syntax
+        .items
+        .iter()
+        .filter(|i| !matches!(i, syn::Item::Use(_)))
+    {
         paths.visit_item(item);
     }
     module.names.extend(paths.out);
@@ -245,6 +315,11 @@ fn read_module(krate: &mut Crate, path: Vec<String>, file: &Path) {
     }
 }
 
+/// `target`, then `rest`.
+fn joined(target: &[String], rest: &[String]) -> Vec<String> {
+    target.iter().chain(rest).cloned().collect()
+}
+
 impl Crate {
     fn read(root: &Path) -> Self {
         let mut krate = Crate {
@@ -254,31 +329,52 @@ impl Crate {
         krate
     }
 
+    /// The innermost module `path` leads into, after how many segments.
+    fn module_of(&self, path: &[String]) -> Option<(usize, &Module)> {
+        (0..=path.len())
+            .rev()
+            .find_map(|n| Some((n, self.modules.get(&path[..n])?)))
+    }
+
     /// The file that defines what `path` names, following re-exports.
     fn defining_file(&self, path: &[String], depth: usize) -> Option<&Path> {
-        let split = (0..=path.len())
-            .rev()
-            .find(|&n| self.modules.contains_key(&path[..n]))?;
-        let module = &self.modules[&path[..split]];
+        let (split, module) = self.module_of(path)?;
         let Some(name) = path.get(split) else {
             return Some(&module.file);
         };
         if module.defines.contains(name) || depth == 0 {
             return Some(&module.file);
         }
-        match module.exports.get(name).or_else(|| module.exports.get("*")) {
-            Some(target) => {
-                let mut target = target.clone();
-                if module.exports.contains_key(name) {
-                    target.extend(path[split + 1..].iter().cloned());
-                } else {
-                    target.extend(path[split..].iter().cloned());
-                }
-                self.defining_file(&target, depth - 1)
-                    .or(Some(&module.file))
-            }
-            None => Some(&module.file),
-        }
+        // Of several globs, the one that has the name.
+        let target = match module.exports.get(name) {
+            Some(target) => Some(joined(target, &path[split + 1..])),
+            None => module
+                .globs
+                .iter()
+                .map(|glob| joined(glob, &path[split..]))
+                .find(|target| self.has(target, depth - 1)),
+        };
+        target
+            .and_then(|target| self.defining_file(&target, depth - 1))
+            .or(Some(&module.file))
+    }
+
+    /// Whether `path` names a module, or an item that a module defines or
+    /// re-exports.
+    fn has(&self, path: &[String], depth: usize) -> bool {
+        let Some((split, module)) = self.module_of(path) else {
+            return false;
+        };
+        let Some(name) = path.get(split) else {
+            return true;
+        };
+        module.defines.contains(name)
+            || module.exports.contains_key(name)
+            || depth > 0
+                && module
+                    .globs
+                    .iter()
+                    .any(|glob| self.has(&joined(glob, &path[split..]), depth - 1))
     }
 
     /// File -> the files it imports from.
@@ -419,35 +515,118 @@ fn no_crate_imports_in_a_circle() {
     assert!(found.is_empty(), "import circles:\n{}", found.join("\n"));
 }
 
-#[test]
-fn a_circle_is_found_and_a_gathering_module_is_not_one() {
-    let dir = std::env::temp_dir().join(format!("imports-{}", std::process::id()));
+/// The circles of a crate made of `files` (paths under `src/`, `lib.rs`
+/// the root), written to a folder of its own under the temporary one.
+fn circles_in(name: &str, files: &[(&str, &str)]) -> Vec<String> {
+    let dir = std::env::temp_dir().join(format!("imports-{name}-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(dir.join("src/shapes")).unwrap();
-    let write = |name: &str, text: &str| std::fs::write(dir.join("src").join(name), text).unwrap();
-    // `shapes` gathers its children's names; `square` uses `circle`'s
-    // through it: no circle.
-    write("lib.rs", "pub mod shapes;\nmod a;\nmod b;\n");
-    write(
-        "shapes/mod.rs",
-        "mod circle;\nmod square;\npub use circle::Circle;\npub use square::Square;\n",
-    );
-    write("shapes/circle.rs", "pub struct Circle;\n");
-    write(
-        "shapes/square.rs",
-        "use super::Circle;\npub struct Square(Circle);\n#[cfg(test)]\nmod tests { use crate::a::A; }\n",
-    );
-    // `a` and `b` import each other, one through a path in code.
-    write("a.rs", "use crate::b::B;\npub struct A;\n");
-    write(
-        "b.rs",
-        "pub struct B;\nfn f() { let _ = format!(\"{:?}\", crate::a::A); }\n",
-    );
+    for (path, text) in files {
+        let file = dir.join("src").join(path);
+        std::fs::create_dir_all(file.parent().unwrap()).unwrap();
+        std::fs::write(file, text).unwrap();
+    }
     let found = circles_of(&dir.join("src/lib.rs"));
     std::fs::remove_dir_all(&dir).unwrap();
+    found
+}
+
+#[test]
+fn a_circle_is_found_and_a_gathering_module_is_not_one() {
+    let found = circles_in(
+        "gathering",
+        &[
+            // `shapes` gathers its children's names; `square` uses
+            // `circle`'s through it: no circle.
+            ("lib.rs", "pub mod shapes;\nmod globs;\nmod a;\nmod b;\n"),
+            (
+                "shapes/mod.rs",
+                "mod circle;\nmod square;\npub use circle::Circle;\npub use square::Square;\n",
+            ),
+            ("shapes/circle.rs", "pub struct Circle;\n"),
+            (
+                "shapes/square.rs",
+                "use super::Circle;\npub struct Square(Circle);\n#[cfg(test)]\nmod tests { use crate::a::A; }\n",
+            ),
+            // Of two globs, `super::First` is `first`'s, not `second`'s
+            // (which names `user`): no circle.
+            (
+                "globs/mod.rs",
+                "mod first;\nmod second;\nmod user;\npub use first::*;\npub use second::*;\n",
+            ),
+            ("globs/first.rs", "pub struct First;\n"),
+            ("globs/second.rs", "use super::user::U;\npub struct Second(U);\n"),
+            ("globs/user.rs", "use super::First;\npub struct U;\n"),
+            // `a` and `b` import each other, one through a path in code.
+            ("a.rs", "use crate::b::B;\npub struct A;\n"),
+            (
+                "b.rs",
+                "pub struct B;\nfn f() { let _ = format!(\"{:?}\", crate::a::A); }\n",
+            ),
+        ],
+    );
     assert_eq!(found.len(), 1, "{found:?}");
     assert!(
         found[0].contains("a.rs -> ") && found[0].contains("b.rs -> "),
         "{found:?}"
     );
+}
+
+#[test]
+fn a_path_from_a_child_module_is_an_import() {
+    let found = circles_in(
+        "relative",
+        &[
+            ("lib.rs", "mod used;\nmod called;\nmod through;\n"),
+            // `use probe::P` names `used::probe`, which uses its parent.
+            ("used/mod.rs", "mod probe;\nuse probe::P;\npub struct Y;\n"),
+            ("used/probe.rs", "use super::Y;\npub struct P(Y);\n"),
+            // `probe::f()` in code, no `use`.
+            (
+                "called/mod.rs",
+                "mod probe;\npub struct Y;\nfn g() { probe::f(); }\n",
+            ),
+            ("called/probe.rs", "pub fn f() { let _ = super::Y; }\n"),
+            // `robot::node::N` through a module that a `use` binds.
+            ("through/mod.rs", "mod robot;\nmod user;\n"),
+            ("through/robot/mod.rs", "pub mod node;\n"),
+            (
+                "through/robot/node.rs",
+                "use super::super::user::Y;\npub struct N(Y);\n",
+            ),
+            (
+                "through/user.rs",
+                "use super::robot;\npub struct Y;\nfn g() { let _ = robot::node::N; }\n",
+            ),
+        ],
+    );
+    let found = found.join("\n");
+    for tie in [
+        "used/mod.rs -> ",
+        "used/probe.rs -> ",
+        "called/mod.rs -> ",
+        "called/probe.rs -> ",
+        "through/user.rs -> ",
+        "through/robot/node.rs -> ",
+    ] {
+        assert!(found.contains(tie), "no {tie} in:\n{found}");
+    }
+}
+
+#[test]
+fn a_visibility_is_not_an_import() {
+    let found = circles_in(
+        "visibility",
+        &[
+            (
+                "lib.rs",
+                "mod outer;\nfn g() { self::outer::inner::h(); }\n",
+            ),
+            ("outer/mod.rs", "pub mod inner;\nuse self::inner::{f, S};\n"),
+            (
+                "outer/inner.rs",
+                "pub(super) fn f() {}\npub(in crate::outer) struct S;\npub(crate) fn h() {}\n",
+            ),
+        ],
+    );
+    assert!(found.is_empty(), "{found:?}");
 }
