@@ -3,7 +3,8 @@
 //!
 //! A benchmark is an [`Environment`] (after XCSF's `env.h`: reset, sense,
 //! execute, done); [`crate::train::trials::run`] runs any of them, so a new
-//! benchmark is one new file.
+//! benchmark's learning is one new file; its command takes three more
+//! (docs/architecture.md, "Extending").
 
 pub mod grid;
 pub mod mux;
