@@ -51,13 +51,14 @@
 
 use super::controller::{Controller, Inputs, Plan, Trace};
 use super::node::{Node, NodeMap, NodeSet, NODES};
-use super::percept::Percept;
+use super::percept::{Move, Percept};
 use super::wiring::{self, Suppliers};
 use crate::classifier::RuleBase;
 use crate::error::Error;
+use crate::message::Message;
 use crate::params::Params;
 use crate::strength::Strength;
-use crate::system::{ClassifierSystem, Mode, Stats};
+use crate::system::{ClassifierSystem, Decision, Mode, Stats};
 
 /// Rules each of the five systems holds. Measured over seeds 1-10 with the
 /// level-1 views of `Inputs::Needed`, 32 trains the robot as well as 48
@@ -100,6 +101,24 @@ impl<S: Strength, const N: usize> NodeMap<RuleBase<S, N>> {
 
 fn node_seed(seed: u64, node: Node) -> u64 {
     seed.wrapping_mul(8).wrapping_add(node.index() as u64)
+}
+
+/// Writes what `node` decided into `trace`.
+fn record<S: Strength>(
+    trace: &mut Trace,
+    node: Node,
+    decision: &Decision<S>,
+    posted: Move,
+    greedy: Option<Move>,
+) {
+    trace.posted[node] = Some(posted);
+    trace.greedy[node] = greedy;
+    trace.winners[node] = decision.winner;
+}
+
+/// The move a system's message names (every system posts one).
+fn as_move(message: Message) -> Move {
+    Move::from_message(message).unwrap_or_default()
 }
 
 fn mode(learning: bool) -> Mode {
@@ -284,19 +303,67 @@ impl<S: Strength, const N: usize> Controller<S> for Hierarchy<S, N> {
             learned: plan.learning,
             ..Trace::default()
         };
-        for node in wiring::CYCLE_ORDER {
-            let (list, suppliers) = wiring::list(node, percept, self.inputs, &trace.posted);
-            let learning = mode(plan.learning.contains(node));
-            let decision = self.systems[node].cycle(list.as_slice(), learning)?;
-            let action = wiring::read_action(node, decision.action, &trace.posted);
-            let greedy = decision
-                .greedy
-                .map(|m| wiring::read_action(node, m, &trace.posted));
-            trace.posted[node] = Some(action);
-            trace.greedy[node] = greedy;
-            trace.winners[node] = decision.winner;
-            self.suppliers[node] = suppliers;
-        }
+        // The wiring's pipeline, in `wiring::CYCLE_ORDER`, each list built
+        // from the posts before it. Named steps, not a loop over the order:
+        // the loop costs a frozen cycle 400 instructions more on the M4F
+        // (2,779 against 2,380, measured), past the target's 2,500.
+        let learn = |node: Node| mode(plan.learning.contains(node));
+        let level_1 = |node: Node, posted: &NodeMap<Option<Move>>| {
+            (wiring::list(node, percept, self.inputs, posted).0, node)
+        };
+
+        let (list, node) = level_1(Node::Chase, &trace.posted);
+        let chase = self.systems[node].cycle(list.as_slice(), learn(node))?;
+        let chase_move = as_move(chase.action);
+        record(
+            &mut trace,
+            node,
+            &chase,
+            chase_move,
+            chase.greedy.map(as_move),
+        );
+
+        let (list, node) = level_1(Node::Escape, &trace.posted);
+        let escape = self.systems[node].cycle(list.as_slice(), learn(node))?;
+        let escape_move = as_move(escape.action);
+        record(
+            &mut trace,
+            node,
+            &escape,
+            escape_move,
+            escape.greedy.map(as_move),
+        );
+
+        let node = Node::Select;
+        let (list, suppliers) = wiring::select_list(percept, chase_move, escape_move);
+        let select = self.systems[node].cycle(list.as_slice(), learn(node))?;
+        self.suppliers[node] = suppliers;
+        let intended = as_move(select.action);
+        record(
+            &mut trace,
+            node,
+            &select,
+            intended,
+            select.greedy.map(as_move),
+        );
+
+        let (list, node) = level_1(Node::Avoid, &trace.posted);
+        let avoid = self.systems[node].cycle(list.as_slice(), learn(node))?;
+        let around = wiring::avoid_move(avoid.action, intended);
+        let greedy = avoid.greedy.map(|turn| wiring::avoid_move(turn, intended));
+        record(&mut trace, node, &avoid, around, greedy);
+
+        let node = Node::Final;
+        let (list, suppliers) = wiring::final_list(percept, intended, around);
+        let last = self.systems[node].cycle(list.as_slice(), learn(node))?;
+        self.suppliers[node] = suppliers;
+        record(
+            &mut trace,
+            node,
+            &last,
+            as_move(last.action),
+            last.greedy.map(as_move),
+        );
         trace.action = trace.posted[Node::Final].unwrap_or_default();
         self.learned = plan.learning;
         Ok(trace)

@@ -206,15 +206,6 @@ pub fn list(
     }
 }
 
-/// The move `node`'s `action` posts: `AVOID`'s turn of the intended move
-/// [`SELECT`](Node::Select) `posted`, every other system's move message.
-pub fn read_action(node: Node, action: Message, posted: &NodeMap<Option<Move>>) -> Move {
-    match node {
-        Node::Avoid => avoid_move(action, posted[Node::Select].unwrap_or_default()),
-        _ => Move::from_message(action).unwrap_or_default(),
-    }
-}
-
 /// `CHASE`'s detector message: object bearing and emergency, or all 16 bits.
 pub fn chase_view(percept: &Percept, inputs: Inputs) -> Message {
     match inputs {
@@ -256,7 +247,10 @@ fn coordinator_list(entries: [(u32, Source); MAX_LIST]) -> (MessageList<MAX_LIST
         // Three messages into a list of three.
         let _ = list.post(tagged(payload, COORDINATOR_PAYLOAD, source));
     }
-    (list, Suppliers(entries.map(|(_, source)| source.tag() as u8)))
+    (
+        list,
+        Suppliers(entries.map(|(_, source)| source.tag() as u8)),
+    )
 }
 
 /// The obstacle ring seen from `heading`: bit `k` set when direction
