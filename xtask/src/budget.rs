@@ -5,10 +5,10 @@
 //! purpose and in the same commit as the change that moved them.
 
 use crate::error::{bail, Context, Result};
-use crate::firmware::{figures_board, M0, M4F};
-use crate::tasks::{measure_one, MeasureRun};
-use crate::toolchain::{self, Toolchain};
 use std::path::{Path, PathBuf};
+use target_link::cost::{run_measure, MeasureRun};
+use target_link::firmware::{figures_board, M0, M4F};
+use target_link::toolchain::Toolchain;
 use target_link::Numeric;
 
 /// The budget file, from the repository root.
@@ -140,7 +140,7 @@ impl Budget {
 }
 
 fn budget_path() -> PathBuf {
-    toolchain::root().join(BUDGET_FILE)
+    target_link::qemu::repository().join(BUDGET_FILE)
 }
 
 /// Measures the figures of each core and checks them against the budget
@@ -163,7 +163,7 @@ pub fn check(update: bool) -> Result<i32> {
             numeric: Numeric::I16f16,
             board: figures_board(target, Numeric::I16f16),
         };
-        let (run, status) = measure_one(&toolchain, run, None)?;
+        let (run, status) = run_measure(&toolchain, run, None)?;
         if !status.success() {
             bail!("{core}: the measure program failed ({status})");
         }

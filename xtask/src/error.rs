@@ -36,3 +36,22 @@ impl<T, E: fmt::Display> Context<T> for std::result::Result<T, E> {
         self.map_err(|e| Error(format!("{}: {e}", what())))
     }
 }
+
+/// The errors of `target_link`'s builds, runs and readings become messages.
+macro_rules! from_target_link {
+    ($($error:ty),*) => {
+        $(impl From<$error> for Error {
+            fn from(error: $error) -> Self {
+                Error(error.to_string())
+            }
+        })*
+    };
+}
+from_target_link!(
+    target_link::cost::CostError,
+    target_link::elf::ElfError,
+    target_link::log::TargetLogError,
+    target_link::measure::ReadingError,
+    target_link::run::RunError,
+    target_link::toolchain::ToolchainError
+);

@@ -1,6 +1,8 @@
-//! `cargo xtask`: the project's firmware, QEMU and measurement tasks, the one
-//! place that knows how to build for the thumb targets on this machine
-//! ([`toolchain`]) and how to boot the firmware under QEMU ([`qemu`]).
+//! `cargo xtask`: the project's firmware, QEMU and measurement tasks. How to
+//! build for the thumb targets on this machine, run the firmware under QEMU
+//! and measure it lives in `target-link` (`toolchain`, `firmware`, `run`,
+//! `cost`), which host-sim calls too; here are the tasks and the cargo
+//! runner ([`qemu`]).
 //!
 //! ```sh
 //! cargo xtask build-firmware                       # every thumb build; link ELFs in target/thumb/elf/
@@ -18,14 +20,10 @@
 
 mod budget;
 mod error;
-mod firmware;
-mod measure;
 mod qemu;
 mod robot_table;
-mod size;
 mod storage_check;
 mod tasks;
-mod toolchain;
 mod uart_echo;
 
 use clap::{Parser, Subcommand};
@@ -86,9 +84,9 @@ enum Task {
         #[arg(long)]
         no_m0: bool,
     },
-    /// The target cost of each numeric type, tab-separated on stdout, for
-    /// `host-sim compare --target-cost`: flash and mean instructions of a
-    /// learning step and of a hierarchy learning cycle, per core.
+    /// The target cost of each numeric type, tab-separated on stdout: flash
+    /// and mean instructions of a learning step and of a hierarchy learning
+    /// cycle, per core (what `host-sim compare --target-cost` measures).
     TargetCost {
         /// Skip the Cortex-M0.
         #[arg(long)]

@@ -1,156 +1,32 @@
-//! The firmware under `qemu-system-arm`, on host-sim's one QEMU command
-//! line ([`QemuCommand`]), and the cargo runner (`cargo xtask qemu ELF`).
-//!
-//! The firmware prints and exits through semihosting
-//! (`-semihosting-config enable=on,target=native`), so QEMU's exit status
-//! is the firmware's and its stdout the firmware's console. The machine is
-//! the one the ELF's board note names (`.firmware_board`, written by the
-//! firmware's `board_note!`), `mps2-an386` for an ELF without one. An ELF
-//! whose note names a probe-rs chip instead is for real hardware (the
-//! micro:bit v2): the runner hands it to `probe-rs run --chip CHIP`, and
-//! the measuring tasks refuse it, with how to flash it (`cargo xtask flash`).
-//! A console
-//! of defmt frames (the ELF has a non-empty defmt table: the link program) is
+//! The cargo runner (`cargo xtask qemu ELF`): the firmware under
+//! `qemu-system-arm` on host-sim's one QEMU command line ([`QemuCommand`]),
+//! on the machine the ELF's board note names ([`for_elf`], from
+//! `target_link::run`, which the measuring tasks use too). An ELF whose
+//! note names a probe-rs chip instead is for real hardware (the micro:bit
+//! v2): the runner hands it to `probe-rs run --chip CHIP`, and the
+//! measuring tasks refuse it, with how to flash it (`cargo xtask flash`).
+//! A console of defmt frames (the ELF has a non-empty defmt table: the link program) is
 //! decoded with the ELF's table into lines `LEVEL message (file:line)`;
 //! text passes through as it is. `target_link::log` decodes the same
 //! frames for `host-sim`.
 
-use crate::error::{bail, Context, Error, Result};
-use crate::firmware::read_elf;
+use crate::error::{bail, Context, Result};
 use std::io::{Read, Write};
 use std::path::{Path, PathBuf};
-use std::process::{Child, Command, ExitStatus, Stdio};
+use std::process::{Child, Stdio};
 use std::thread::JoinHandle;
-use std::time::{Duration, Instant};
+use std::time::Duration;
+use target_link::elf::{self, BoardNote, RunsOn};
 use target_link::log::TargetLog;
-use target_link::qemu::{QemuCommand, Uart, CANNOT_RUN, DEFAULT_MACHINE};
-
-/// What a firmware's board note says (see the module docs).
-#[derive(Debug, Clone, PartialEq, Eq)]
-pub struct BoardNote {
-    /// Where the board runs: under QEMU, or on the hardware through probe-rs.
-    pub runs_on: RunsOn,
-    /// The core clock SysTick counts, in Hz.
-    pub core_clock_hz: u64,
-}
-
-/// Where a board runs, from its board note.
-#[derive(Debug, Clone, PartialEq, Eq)]
-pub enum RunsOn {
-    /// QEMU's `-machine` (`qemu-machine=`).
-    Qemu(String),
-    /// Real hardware, flashed and run by probe-rs with this `--chip`
-    /// (`probe-rs-chip=`); `board=` names the firmware's board, if given.
-    Hardware {
-        /// The probe-rs chip, such as `nRF52833_xxAA`.
-        chip: String,
-        /// The firmware's board (its `board-*` feature without the prefix).
-        board: Option<String>,
-    },
-}
-
-impl BoardNote {
-    /// The section's text: `qemu-machine=M core-clock-hz=N`, or
-    /// `board=B probe-rs-chip=C core-clock-hz=N` for real hardware; fields in
-    /// any order, unknown ones ignored.
-    pub fn parse(text: &str) -> Result<Self> {
-        let mut machine = None;
-        let mut chip = None;
-        let mut board = None;
-        let mut clock = None;
-        for field in text.split_whitespace() {
-            match field.split_once('=') {
-                Some(("qemu-machine", value)) => machine = Some(value.to_string()),
-                Some(("probe-rs-chip", value)) => chip = Some(value.to_string()),
-                Some(("board", value)) => board = Some(value.to_string()),
-                Some(("core-clock-hz", value)) => {
-                    clock =
-                        Some(value.parse::<u64>().map_err(|_| {
-                            Error(format!("board note: bad core-clock-hz {value:?}"))
-                        })?)
-                }
-                _ => {}
-            }
-        }
-        let runs_on = match (machine, chip) {
-            (Some(machine), None) => Some(RunsOn::Qemu(machine)),
-            (None, Some(chip)) => Some(RunsOn::Hardware { chip, board }),
-            _ => None,
-        };
-        match (runs_on, clock) {
-            (Some(runs_on), Some(core_clock_hz)) if core_clock_hz > 0 => Ok(BoardNote {
-                runs_on,
-                core_clock_hz,
-            }),
-            _ => bail!(
-                "board note {text:?}: want qemu-machine=... or probe-rs-chip=..., \
-                 and core-clock-hz=..."
-            ),
-        }
-    }
-
-    /// The board note of an ELF, `None` if it has none.
-    pub fn of_elf(elf: &[u8]) -> Result<Option<Self>> {
-        use object::{Object, ObjectSection};
-        let file = object::File::parse(elf).context(|| "not an ELF".into())?;
-        let Some(section) = file.section_by_name(".firmware_board") else {
-            return Ok(None);
-        };
-        let data = section
-            .data()
-            .context(|| "cannot read .firmware_board".into())?;
-        Self::parse(&String::from_utf8_lossy(data)).map(Some)
-    }
-
-    /// The board note of the ELF file at `path`, which must have one.
-    pub fn of_elf_file(path: &Path) -> Result<Self> {
-        Self::of_elf(&read_elf(path)?)?.ok_or_else(|| {
-            Error(format!(
-                "{}: no board note (.firmware_board): not a firmware-stub program?",
-                path.display()
-            ))
-        })
-    }
-}
-
-/// QEMU for `elf` on the machine its board note names ([`DEFAULT_MACHINE`]
-/// for an ELF without one), running freely, UART0 on the terminal; an
-/// error that says how to run it instead if it is for real hardware.
-pub fn for_elf(elf: &Path) -> Result<QemuCommand> {
-    let note =
-        BoardNote::of_elf(&read_elf(elf)?).map_err(|e| Error(format!("{}: {e}", elf.display())))?;
-    let machine = match note.map(|note| note.runs_on) {
-        None => DEFAULT_MACHINE.to_string(),
-        Some(RunsOn::Qemu(machine)) => machine,
-        Some(RunsOn::Hardware { chip, board }) => {
-            let board = board.as_deref().unwrap_or("BOARD");
-            // Cargo names a program's ELF after it, without an extension.
-            let program = match (elf.file_name(), elf.extension()) {
-                (Some(name), None) => name.to_string_lossy(),
-                _ => "PROGRAM".into(),
-            };
-            bail!(
-                "{elf}: this program is for the board {board}, real hardware with no QEMU \
-                 machine: it runs on the board, flashed by probe-rs. Connect the board and run\n  \
-                 cargo xtask flash {program} --board {board}\n\
-                 or, with this ELF,\n  \
-                 probe-rs run --chip {chip} {elf}",
-                elf = elf.display()
-            )
-        }
-    };
-    Ok(QemuCommand {
-        machine,
-        ..QemuCommand::new(elf)
-    })
-}
+use target_link::qemu::{QemuCommand, Uart};
+use target_link::run::{for_elf, start, wait};
 
 /// Flashes `elf` onto the board's `chip` and runs it with `probe-rs run`,
 /// passing `extra` on; its exit status. An error that says how to install
 /// probe-rs when it is not on the PATH.
 pub fn probe_rs_run(chip: &str, elf: &Path, extra: &[String]) -> Result<i32> {
     let by_hand = format!("probe-rs run --chip {chip} {}", elf.display());
-    let Some(probe_rs) = crate::toolchain::find_on_path("probe-rs") else {
+    let Some(probe_rs) = target_link::toolchain::find_on_path("probe-rs") else {
         bail!(
             "probe-rs is not installed (no probe-rs on PATH), so nothing was flashed.\n  \
              Install it with `cargo install probe-rs-tools --locked` (https://probe.rs),\n  \
@@ -168,11 +44,6 @@ pub fn probe_rs_run(chip: &str, elf: &Path, extra: &[String]) -> Result<i32> {
     Ok(status.code().unwrap_or(1))
 }
 
-/// Starts `command` (a [`QemuCommand::command`] with its stdio set).
-pub fn start(command: &mut Command) -> Result<Child> {
-    command.spawn().context(|| CANNOT_RUN.into())
-}
-
 /// Starts `qemu` with `stdout` for its stdout, stderr inherited; stdin is
 /// the terminal if UART0 is there.
 pub fn spawn(qemu: &QemuCommand, stdout: Stdio) -> Result<Child> {
@@ -181,63 +52,7 @@ pub fn spawn(qemu: &QemuCommand, stdout: Stdio) -> Result<Child> {
     } else {
         Stdio::null()
     };
-    start(qemu.command().stdin(stdin).stdout(stdout))
-}
-
-/// Runs `qemu` to the end (at most `timeout`) and returns the exit status
-/// and everything the firmware printed.
-pub fn output(qemu: &QemuCommand, timeout: Duration) -> Result<(ExitStatus, String)> {
-    let mut child = start(qemu.command().stdin(Stdio::null()).stdout(Stdio::piped()))?;
-    let mut stdout = child.stdout.take().expect("stdout is piped");
-    let reader = std::thread::spawn(move || {
-        let mut bytes = Vec::new();
-        stdout.read_to_end(&mut bytes).map(|_| bytes)
-    });
-    let status = wait(&mut child, Some(timeout), &qemu.elf)?;
-    let bytes = reader
-        .join()
-        .expect("the reader does not panic")
-        .context(|| "cannot read QEMU's output".into())?;
-    Ok((status, String::from_utf8_lossy(&bytes).into_owned()))
-}
-
-/// Waits for `child` at most `timeout`; kills it and fails after that.
-pub fn wait(child: &mut Child, timeout: Option<Duration>, elf: &Path) -> Result<ExitStatus> {
-    let deadline = timeout.map(|t| (Instant::now() + t, t));
-    loop {
-        if let Some(status) = child.try_wait().context(|| "cannot wait for QEMU".into())? {
-            return Ok(status);
-        }
-        if let Some((deadline, timeout)) = deadline {
-            if Instant::now() >= deadline {
-                stop(child);
-                bail!(
-                    "{}: QEMU still running after {} s: killed (the firmware hangs?)",
-                    elf.display(),
-                    timeout.as_secs()
-                );
-            }
-        }
-        std::thread::sleep(Duration::from_millis(10));
-    }
-}
-
-/// Stops QEMU: SIGTERM first, so that it gives the terminal back, then
-/// SIGKILL after a second.
-pub fn stop(child: &mut Child) {
-    let _ = Command::new("kill")
-        .arg(child.id().to_string())
-        .stderr(Stdio::null())
-        .status();
-    let deadline = Instant::now() + Duration::from_secs(1);
-    while Instant::now() < deadline {
-        if let Ok(Some(_)) = child.try_wait() {
-            return;
-        }
-        std::thread::sleep(Duration::from_millis(10));
-    }
-    let _ = child.kill();
-    let _ = child.wait();
+    Ok(start(qemu.command().stdin(stdin).stdout(stdout))?)
 }
 
 /// The runner's options.
@@ -306,21 +121,22 @@ pub fn runner(args: &QemuArgs) -> Result<i32> {
         );
     }
     let elf = args.elf.clone().unwrap_or_else(|| {
-        crate::toolchain::thumb_target_dir().join("thumbv7em-none-eabihf/debug/self-test")
+        target_link::toolchain::thumb_target_dir().join("thumbv7em-none-eabihf/debug/self-test")
     });
-    let bytes = read_elf(&elf)?;
+    let bytes = elf::read(&elf)?;
     // A program for real hardware goes to the board, as a runner of cargo's.
-    if let Some(RunsOn::Hardware { chip, .. }) = BoardNote::of_elf(&bytes)
-        .map_err(|e| Error(format!("{}: {e}", elf.display())))?
-        .map(|note| note.runs_on)
+    if let Some(RunsOn::Hardware { chip, .. }) =
+        BoardNote::of_elf(&elf, &bytes)?.map(|note| note.runs_on)
     {
         return probe_rs_run(&chip, &elf, &[]);
     }
-    let log = TargetLog::from_elf_if_any(&bytes)
-        .map_err(|e| Error(e.to_string()))?
-        .map(|log| log.with_base(crate::toolchain::root()));
+    let log = TargetLog::from_elf_if_any(&bytes)?
+        .map(|log| log.with_base(target_link::qemu::repository()));
     let mut qemu = for_elf(&elf)?;
-    qemu.icount_shift = args.options.icount.then_some(crate::measure::ICOUNT_SHIFT);
+    qemu.icount_shift = args
+        .options
+        .icount
+        .then_some(target_link::measure::ICOUNT_SHIFT);
     if let Some(machine) = &args.options.machine {
         qemu.machine = machine.clone();
     }
@@ -417,40 +233,6 @@ mod tests {
     use super::*;
 
     #[test]
-    fn board_notes_parse() {
-        assert_eq!(
-            BoardNote::parse("qemu-machine=mps2-an386 core-clock-hz=25000000\n").unwrap(),
-            BoardNote {
-                runs_on: RunsOn::Qemu("mps2-an386".into()),
-                core_clock_hz: 25_000_000
-            }
-        );
-        assert_eq!(
-            BoardNote::parse("core-clock-hz=16000000 later=1 qemu-machine=microbit")
-                .unwrap()
-                .runs_on,
-            RunsOn::Qemu("microbit".into())
-        );
-        assert_eq!(
-            BoardNote::parse(
-                "board=microbit-v2 probe-rs-chip=nRF52833_xxAA core-clock-hz=64000000"
-            )
-            .unwrap(),
-            BoardNote {
-                runs_on: RunsOn::Hardware {
-                    chip: "nRF52833_xxAA".into(),
-                    board: Some("microbit-v2".into())
-                },
-                core_clock_hz: 64_000_000
-            }
-        );
-        assert!(BoardNote::parse("qemu-machine=microbit").is_err());
-        assert!(BoardNote::parse("qemu-machine=x probe-rs-chip=y core-clock-hz=1").is_err());
-        assert!(BoardNote::parse("qemu-machine=x core-clock-hz=fast").is_err());
-        assert!(BoardNote::parse("qemu-machine=x core-clock-hz=0").is_err());
-    }
-
-    #[test]
     fn runner_options_print_as_arguments() {
         let options = QemuOptions {
             machine: Some("microbit".into()),
@@ -465,10 +247,5 @@ mod tests {
             options.to_args().join(" "),
             "--machine microbit --uart tcp:5 --timeout 0 --icount"
         );
-    }
-
-    #[test]
-    fn a_file_that_is_not_an_elf_is_an_error() {
-        assert!(BoardNote::of_elf(b"not an elf").is_err());
     }
 }

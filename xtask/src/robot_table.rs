@@ -14,12 +14,12 @@
 //! JSON summary (and from `host-sim eval --json` for the unseen worlds).
 
 use crate::error::{bail, Context, Error, Result};
-use crate::toolchain::root;
 use serde_json::Value;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Mutex;
+use target_link::qemu::repository;
 
 /// The shipped evaluation maps (`maps/<name>.txt`).
 const SHIPPED: [&str; 4] = ["warehouse", "rooms", "open", "corridors"];
@@ -88,7 +88,7 @@ pub struct Args {
 
 /// Runs the release host-sim with `args`; its last stdout line as JSON.
 fn host_sim(args: &[String]) -> Result<Value> {
-    let binary = root().join("target/release/host-sim");
+    let binary = repository().join("target/release/host-sim");
     let out = Command::new(&binary)
         .args(args)
         .output()
@@ -158,7 +158,7 @@ fn unseen(trained: &Trained) -> Result<Vec<f64>> {
     let rules = trained.rules.display().to_string();
     let mut ratios = Vec::new();
     for name in SHIPPED {
-        let map = root().join("maps").join(format!("{name}.txt"));
+        let map = repository().join("maps").join(format!("{name}.txt"));
         let args = [
             "eval",
             "--rules",
@@ -303,10 +303,10 @@ fn parallel<T: Sync, R: Send>(
 
 /// `robot-table`.
 pub fn run(args: &Args) -> Result<i32> {
-    crate::toolchain::run(
+    target_link::toolchain::run(
         Command::new(std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into()))
             .args(["build", "-q", "--release", "-p", "host-sim"])
-            .current_dir(root()),
+            .current_dir(repository()),
         "cargo build --release -p host-sim",
     )?;
     let jobs = args

@@ -5,10 +5,10 @@
 //! which QEMU emulates, and on `mps2-an386` on the RAM flash.
 
 use crate::error::{bail, Result};
-use crate::firmware::{Build, DEFAULT_BOARD, M0, M4F, MICROBIT};
-use crate::qemu;
-use crate::toolchain::Toolchain;
 use std::time::Duration;
+use target_link::firmware::{Build, DEFAULT_BOARD, M0, M4F, MICROBIT};
+use target_link::run;
+use target_link::toolchain::Toolchain;
 use target_link::Numeric;
 
 /// How long one run may take (a few seconds on an idle machine).
@@ -28,8 +28,8 @@ pub fn check() -> Result<i32> {
             ..Build::release_bin(target, "storage-check", Numeric::I16f16)
         };
         build.run(&toolchain, &[])?;
-        let qemu = qemu::for_elf(&build.elf("storage-check"))?;
-        let (status, output) = qemu::output(&qemu, TIMEOUT)?;
+        let qemu = run::for_elf(&build.elf("storage-check"))?;
+        let (status, output) = run::output(&qemu, TIMEOUT)?;
         let report = output.lines().find(|line| line.starts_with(OK));
         match (status.success(), report) {
             (true, Some(report)) => println!("{target} on {}: {report}", qemu.machine),

@@ -3,31 +3,30 @@
 //! `size-report`, `thumb-cargo`.
 
 use crate::error::{bail, Context, Result};
-use crate::firmware::{
-    figures_board, link_elf, Build, DEFAULT_BOARD, M0, M4F, MICROBIT, MICROBIT_V2,
-};
-use crate::measure::{ns_per_tick, Readings};
-use crate::qemu::{self, BoardNote, QemuOptions, RunsOn};
-use crate::size::Sizes;
-use crate::toolchain::{self, Toolchain};
+use crate::qemu::{self, QemuOptions};
 use clap::ValueEnum;
 use std::process::Stdio;
 use std::time::{Duration, Instant};
-use target_link::qemu::{QemuCommand, FIRMWARE_NUMERICS};
+use target_link::cost::{self, run_measure, Core, MeasureRun, Measured};
+use target_link::elf::{BoardNote, RunsOn};
+use target_link::firmware::{
+    figures_board, link_elf, Build, DEFAULT_BOARD, M0, M4F, MICROBIT, MICROBIT_V2,
+};
+use target_link::qemu::FIRMWARE_NUMERICS;
+use target_link::run;
+use target_link::size::Sizes;
+use target_link::toolchain::{self, Toolchain};
 use target_link::Numeric;
-
-/// How long a measure run may take under QEMU.
-const MEASURE_TIMEOUT: Duration = Duration::from_secs(300);
 
 /// Runs `cargo build ARGS` with the thumb toolchain, echoing the command.
 fn build_echoed(toolchain: &Toolchain, args: &[String]) -> Result<()> {
     println!("+ cargo build {}", args.join(" "));
     let mut all = vec!["build".to_string()];
     all.extend_from_slice(args);
-    toolchain::run(
+    Ok(toolchain::run(
         &mut toolchain.cargo(&all),
         &format!("cargo build {}", args.join(" ")),
-    )
+    )?)
 }
 
 /// `build-firmware`: everything that must build for the Cortex-M targets.
@@ -232,9 +231,9 @@ pub fn fault_check() -> Result<i32> {
         };
         build.run(&toolchain, &[])?;
         let elf = build.elf("fault");
-        let qemu = qemu::for_elf(&elf)?;
+        let qemu = run::for_elf(&elf)?;
         let start = Instant::now();
-        let (status, output) = qemu::output(&qemu, Duration::from_secs(30))?;
+        let (status, output) = run::output(&qemu, Duration::from_secs(30))?;
         let took = start.elapsed();
         let report = output.lines().find(|l| l.starts_with("hard fault: pc "));
         let verdict = match (status.code(), report) {
@@ -260,17 +259,6 @@ pub fn fault_check() -> Result<i32> {
     Ok(0)
 }
 
-/// One run of the measure program.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub struct MeasureRun {
-    /// The thumb target.
-    pub target: &'static str,
-    /// The numeric type.
-    pub numeric: Numeric,
-    /// The board.
-    pub board: &'static str,
-}
-
 /// The measure runs, each core on its [`figures_board`].
 pub fn measure_runs(m0: bool) -> Vec<MeasureRun> {
     let targets: &[&'static str] = if m0 { &[M4F, M0] } else { &[M4F] };
@@ -286,71 +274,12 @@ pub fn measure_runs(m0: bool) -> Vec<MeasureRun> {
         .collect()
 }
 
-/// The results of one measure run.
-#[derive(Debug, Clone)]
-pub struct Measured {
-    /// What ran.
-    pub run: MeasureRun,
-    /// The QEMU machine it ran on.
-    pub machine: String,
-    /// The core clock from the ELF's board note, in Hz.
-    pub core_clock_hz: u64,
-    /// The firmware's output.
-    pub readings: Readings,
-}
-
-impl Measured {
-    /// Nanoseconds per SysTick tick on this run's board.
-    pub fn ns_per_tick(&self) -> f64 {
-        ns_per_tick(self.core_clock_hz)
-    }
-
-    /// The mean instructions of figure `name`.
-    pub fn mean(&self, name: &str) -> Option<u64> {
-        self.readings.mean_instructions(name, self.ns_per_tick())
-    }
-}
-
-/// Builds the measure program for `run` (quietly, cargo's output on stderr)
-/// and runs it under QEMU with -icount. Fails if the firmware fails or the
-/// calibration is off.
-pub(crate) fn measure_one(
-    toolchain: &Toolchain,
-    run: MeasureRun,
-    target_dir: Option<std::path::PathBuf>,
-) -> Result<(Measured, std::process::ExitStatus)> {
-    let build = Build {
-        board: run.board,
-        target_dir,
-        quiet: true,
-        ..Build::release_bin(run.target, "measure", run.numeric)
-    };
-    build.run_stdout_on_stderr(toolchain)?;
-    let elf = build.elf("measure");
-    let note = BoardNote::of_elf_file(&elf)?;
-    let qemu = QemuCommand {
-        icount_shift: Some(crate::measure::ICOUNT_SHIFT),
-        ..qemu::for_elf(&elf)?
-    };
-    let (status, output) = qemu::output(&qemu, MEASURE_TIMEOUT)?;
-    let readings = Readings::parse(&output)?;
-    Ok((
-        Measured {
-            run,
-            machine: qemu.machine,
-            core_clock_hz: note.core_clock_hz,
-            readings,
-        },
-        status,
-    ))
-}
-
 /// `measure`: every run's figures, as instructions, with the calibration.
 pub fn measure(m0: bool) -> Result<Vec<Measured>> {
     let toolchain = Toolchain::detect()?;
     let mut all = Vec::new();
     for run in measure_runs(m0) {
-        let (measured, status) = measure_one(&toolchain, run, None)?;
+        let (measured, status) = run_measure(&toolchain, run, None)?;
         let ns = measured.ns_per_tick();
         println!(
             "== {} {} measure, board {}, on {}: 1 tick = {ns} ns, instructions = ticks * {ns} / {}",
@@ -358,7 +287,7 @@ pub fn measure(m0: bool) -> Result<Vec<Measured>> {
             run.numeric.name(),
             run.board,
             measured.machine,
-            crate::measure::ns_per_instruction()
+            target_link::measure::ns_per_instruction()
         );
         for line in &measured.readings.other {
             println!("{line}");
@@ -376,90 +305,49 @@ pub fn measure(m0: bool) -> Result<Vec<Measured>> {
     Ok(all)
 }
 
-/// `target-cost`: see the task's help. Tab-separated lines on stdout
-/// (header, then `core numeric metric value`), or one JSON array; progress
-/// on stderr.
+/// `target-cost`: see the task's help. The figures of
+/// [`target_link::cost::measure`] as tab-separated lines on stdout (header,
+/// then `core numeric metric value`), or one JSON array; progress on stderr.
 pub fn target_cost(m0: bool, json: bool, numerics: &[Numeric]) -> Result<i32> {
-    let toolchain = Toolchain::detect()?;
     let numerics = if numerics.is_empty() {
         Numeric::value_variants()
     } else {
         numerics
     };
-    // Builds of its own, so that another thumb build running at the same
-    // time (build-firmware, the HIL tests) cannot replace an ELF between its
-    // build and its run here.
-    let dir = toolchain::thumb_target_dir().join("target-cost");
-    let mut rows: Vec<(&str, Numeric, &str, u64)> = Vec::new();
-    let mut emit = |row: (&'static str, Numeric, &'static str, u64)| {
-        if !json {
-            let (core, numeric, metric, value) = row;
-            println!("{core}\t{}\t{metric}\t{value}", numeric.name());
-        }
-        rows.push(row);
-    };
-    if !json {
-        println!("core\tnumeric\tmetric\tvalue");
-    }
-    let cores: &[&str] = if m0 { &["m4f", "m0"] } else { &["m4f"] };
-    for &core in cores {
-        let target = if core == "m4f" { M4F } else { M0 };
-        for &numeric in numerics {
-            // Flash of the release link program.
-            let board = figures_board(target, numeric);
-            let link = Build {
-                board,
-                target_dir: Some(dir.clone()),
-                quiet: true,
-                ..Build::release_bin(target, "link", numeric)
-            };
-            eprintln!(
-                "target-cost: building link for {target} [{}]",
-                numeric.name()
-            );
-            link.run_stdout_on_stderr(&toolchain)?;
-            let (_, sizes) = Sizes::of_elf(&link.elf("link"))?;
-            emit((core, numeric, "flash", sizes.flash()));
-            // Mean instructions of `learn` (one system's learning step, no
-            // GA) and `hierarchy-learn` (a learning cycle of the hierarchy).
-            let metrics = ["learn", "hierarchy-learn"];
-            eprintln!(
-                "target-cost: building and measuring {core} {} on {board}",
-                numeric.name()
-            );
-            let run = MeasureRun {
-                target,
-                numeric,
-                board,
-            };
-            let (measured, status) = measure_one(&toolchain, run, Some(dir.clone()))?;
-            if !status.success() {
-                bail!("{core} {}: the firmware failed ({status})", numeric.name());
-            }
-            let calibration = measured.readings.calibration(measured.ns_per_tick())?;
-            if !calibration.ok {
-                bail!("calibration {:.1}, want 1000", calibration.instructions);
-            }
-            for metric in metrics {
-                if let Some(value) = measured.mean(metric) {
-                    emit((core, numeric, metric, value));
-                }
-            }
-        }
-    }
+    let cores: &[Core] = if m0 { &Core::ALL } else { &[Core::M4f] };
+    let costs = cost::measure(numerics, cores)?;
+    // Core by core, as they were measured; a metric the firmware did not
+    // report is left out.
+    let rows: Vec<(&str, &str, &str, u64)> = cores
+        .iter()
+        .flat_map(|&core| {
+            costs.iter().flat_map(move |(numeric, cost)| {
+                cost.of_core(core)
+                    .into_iter()
+                    .filter_map(move |(metric, value)| {
+                        Some((core.name(), numeric.name(), metric, value?))
+                    })
+            })
+        })
+        .collect();
     if json {
         let records: Vec<serde_json::Value> = rows
             .iter()
             .map(|&(core, numeric, metric, value)| {
                 serde_json::json!({
                     "core": core,
-                    "numeric": numeric.name(),
+                    "numeric": numeric,
                     "metric": metric,
                     "value": value,
                 })
             })
             .collect();
         println!("{}", serde_json::Value::Array(records));
+    } else {
+        println!("core\tnumeric\tmetric\tvalue");
+        for (core, numeric, metric, value) in rows {
+            println!("{core}\t{numeric}\t{metric}\t{value}");
+        }
     }
     Ok(0)
 }
@@ -483,7 +371,7 @@ pub fn target_figures(m0: bool, json: bool) -> Result<i32> {
                 ..Build::release_bin(target, "link", numeric)
             };
             build.run_stdout_on_stderr(&toolchain)?;
-            let (_, sizes) = Sizes::of_elf(&build.elf("link"))?;
+            let sizes = Sizes::of_elf(&build.elf("link"))?;
             println!(
                 "  {:<22} {:<11} {:<7} {:>8} {:>8} {:>8} {:>8} {:>8}",
                 target,
@@ -529,8 +417,7 @@ pub fn size_report(cargo_args: &[String]) -> Result<i32> {
     let toolchain = Toolchain::detect()?;
     let build = Build::release_bin(M4F, "link", Numeric::I16f16);
     build.run(&toolchain, cargo_args)?;
-    let (output, sizes) = Sizes::of_elf(&build.elf("link"))?;
-    print!("{output}");
+    let sizes = Sizes::of_elf(&build.elf("link"))?;
     println!(
         "text {}  data {}  bss {} bytes",
         sizes.text, sizes.data, sizes.bss

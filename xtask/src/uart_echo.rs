@@ -6,15 +6,15 @@
 //! QEMU is stopped on any failure.
 
 use crate::error::{bail, Context, Result};
-use crate::firmware::{Build, M4F};
-use crate::qemu;
-use crate::toolchain::Toolchain;
 use std::io::{Read, Write};
 use std::net::{TcpListener, TcpStream};
 use std::process::{Child, Stdio};
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
+use target_link::firmware::{Build, M4F};
 use target_link::qemu::{QemuCommand, Uart};
+use target_link::run;
+use target_link::toolchain::Toolchain;
 
 /// The byte that ends the echo.
 const END_OF_ECHO: u8 = 0x04;
@@ -66,7 +66,7 @@ impl Running {
 impl Drop for Running {
     fn drop(&mut self) {
         if let Some(mut child) = self.child.take() {
-            qemu::stop(&mut child);
+            run::stop(&mut child);
         }
     }
 }
@@ -82,9 +82,9 @@ fn start(elf: &std::path::Path) -> Result<(Running, u16)> {
             .port();
         let qemu = QemuCommand {
             uart: Uart::Tcp { port, wait: true },
-            ..qemu::for_elf(elf)?
+            ..run::for_elf(elf)?
         };
-        let mut child = qemu::start(
+        let mut child = run::start(
             qemu.command()
                 .stdin(Stdio::null())
                 .stdout(Stdio::piped())
@@ -226,7 +226,7 @@ pub fn check(bytes: usize, seed: Option<u64>) -> Result<i32> {
         closed.as_millis()
     );
     let mut child = running.child.take().expect("running");
-    let status = qemu::wait(
+    let status = run::wait(
         &mut child,
         Some(Duration::from_secs(60)),
         &build.elf("uart-echo"),

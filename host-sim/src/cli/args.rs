@@ -485,7 +485,8 @@ pub(crate) struct CompareArgs {
     #[arg(long, value_parser = clap::value_parser!(u64).range(1..=256))]
     pub jobs: Option<u64>,
     /// Also measure instructions per learning step and flash size on the
-    /// Cortex-M4F and Cortex-M0 (cargo xtask target-cost: thumb builds and QEMU).
+    /// Cortex-M4F and Cortex-M0 (thumb builds and QEMU, as cargo xtask
+    /// target-cost).
     #[arg(long)]
     pub target_cost: bool,
     /// Run even when the estimate is above an hour (longer runs are

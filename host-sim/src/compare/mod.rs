@@ -22,7 +22,7 @@
 //!   world ([`probe_percepts`]). And the **rule overlap**: the Jaccard index
 //!   of the sets of (condition, action) pairs, per node, averaged over the
 //!   nodes;
-//! - **target cost** (with `--target-cost`, from `cargo xtask target-cost`):
+//! - **target cost** (with `--target-cost`, measured by `target_link::cost`):
 //!   instructions of a learning step on the Cortex-M4F and the Cortex-M0,
 //!   and flash size ([`measure_target_cost`]).
 //!
@@ -145,9 +145,9 @@ pub enum CompareError {
     /// The probe world could not be built.
     #[error(transparent)]
     World(#[from] WorldError),
-    /// `cargo xtask target-cost` failed or printed something else.
-    #[error("cargo xtask target-cost: {0}")]
-    TargetCost(String),
+    /// The target cost could not be measured.
+    #[error("target cost: {0}")]
+    TargetCost(#[from] target_link::cost::CostError),
     /// A report file could not be written.
     #[error("cannot write {path}: {source}")]
     Write {
@@ -566,42 +566,6 @@ mod tests {
         let set = |v: &[u8]| v.iter().copied().collect::<HashSet<u8>>();
         assert_eq!(jaccard(&set(&[1, 2, 3]), &set(&[2, 3, 4])), 0.5);
         assert_eq!(jaccard(&set(&[]), &set(&[])), 1.0);
-    }
-
-    #[test]
-    fn target_cost_lines_fill_the_columns() {
-        let text = "core\tnumeric\tmetric\tvalue\n\
-                    m4f\ti16f16\tflash\t41960\nm4f\ti16f16\tlearn\t3765\n\
-                    m4f\ti16f16\thierarchy-learn\t38782\nm0\ti16f16\tflash\t44112\n\
-                    m0\ti16f16\tlearn\t11260\nm0\ti16f16\thierarchy-learn\t115048\n\
-                    m0\tf64\tlearn\t81254\n";
-        let costs = parse_target_cost(text).unwrap();
-        assert_eq!(costs.len(), 2);
-        assert_eq!(
-            costs[0],
-            (
-                Numeric::I16f16,
-                TargetCost {
-                    m4f_hierarchy_learn: Some(38782),
-                    m4f_learn: Some(3765),
-                    m0_learn: Some(11260),
-                    m0_hierarchy_learn: Some(115048),
-                    m4f_flash: Some(41960),
-                    m0_flash: Some(44112),
-                }
-            )
-        );
-        assert_eq!(costs[1].1.m0_learn, Some(81254));
-        for bad in [
-            "h\nm4f\tf16\tlearn\t1\n",
-            "h\nm4f\tf32\tlearn\n",
-            "h\nm9\tf32\tlearn\t1\n",
-        ] {
-            assert!(matches!(
-                parse_target_cost(bad),
-                Err(CompareError::TargetCost(_))
-            ));
-        }
     }
 
     #[test]

@@ -90,23 +90,8 @@ pub struct Agreement {
     pub rules: Spread,
 }
 
-/// The target cost of one type (`cargo xtask target-cost`); `None`: not measured.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
-pub struct TargetCost {
-    /// Cortex-M4F: instructions of a hierarchy learning cycle (all five nodes learning).
-    pub m4f_hierarchy_learn: Option<u64>,
-    /// Cortex-M4F: instructions of one 64-classifier system's learning step.
-    pub m4f_learn: Option<u64>,
-    /// Cortex-M0: instructions of one 64-classifier system's learning step.
-    pub m0_learn: Option<u64>,
-    /// Cortex-M0 (QEMU micro:bit): instructions of a hierarchy learning
-    /// cycle.
-    pub m0_hierarchy_learn: Option<u64>,
-    /// Cortex-M4F link firmware: flash bytes.
-    pub m4f_flash: Option<u64>,
-    /// Cortex-M0 link firmware: flash bytes.
-    pub m0_flash: Option<u64>,
-}
+/// The target cost of one type, measured by `target_link::cost`.
+pub use target_link::cost::TargetCost;
 
 /// One row of the report: one strength type over its seeds.
 #[derive(Clone, Debug, PartialEq, Serialize)]

@@ -1,11 +1,10 @@
 //! Building the firmware's programs (`firmware-stub/src/bin/`) and finding
 //! their ELFs.
 
-use crate::error::{Context, Result};
-use crate::toolchain::{self, Toolchain};
-use std::path::{Path, PathBuf};
+use crate::numeric::Numeric;
+use crate::toolchain::{self, Toolchain, ToolchainError};
+use std::path::PathBuf;
 use std::process::Command;
-use target_link::Numeric;
 
 /// The Cortex-M4F target (hardware f32).
 pub const M4F: &str = "thumbv7em-none-eabihf";
@@ -15,7 +14,7 @@ pub const M0: &str = "thumbv6m-none-eabi";
 pub const DEFAULT_BOARD: &str = "mps2-an386";
 /// QEMU's BBC micro:bit (nRF51822, Cortex-M0, 16 KiB of RAM): the M0's
 /// board (its feature `board-microbit`; QEMU's machine of the same name is
-/// `target_link::qemu::MICROBIT`).
+/// [`crate::qemu::MICROBIT`]).
 pub const MICROBIT: &str = "microbit";
 
 /// The board a core's figures (cycles, flash, RAM) of `numeric` are
@@ -130,14 +129,14 @@ impl<'a> Build<'a> {
     }
 
     /// Runs `cargo build` with [`Build::args`] and then `more`.
-    pub fn run(&self, toolchain: &Toolchain, more: &[String]) -> Result<()> {
+    pub fn run(&self, toolchain: &Toolchain, more: &[String]) -> Result<(), ToolchainError> {
         let (mut cargo, what) = self.cargo_build(toolchain, more);
         toolchain::run(&mut cargo, &what)
     }
 
     /// Runs `cargo build` with [`Build::args`], cargo's stdout on stderr, so
     /// that a task's stdout holds its results alone.
-    pub fn run_stdout_on_stderr(&self, toolchain: &Toolchain) -> Result<()> {
+    pub fn run_stdout_on_stderr(&self, toolchain: &Toolchain) -> Result<(), ToolchainError> {
         let (mut cargo, what) = self.cargo_build(toolchain, &[]);
         toolchain::run(cargo.stdout(std::io::stderr()), &what)
     }
@@ -157,12 +156,7 @@ impl<'a> Build<'a> {
 /// Where the link program's release ELF for `numeric` is kept: where
 /// host-sim's `--link qemu` and the HIL tests look for it.
 pub fn link_elf(numeric: Numeric) -> PathBuf {
-    target_link::qemu::firmware_elf(numeric.name())
-}
-
-/// Reads an ELF file.
-pub fn read_elf(path: &Path) -> Result<Vec<u8>> {
-    std::fs::read(path).context(|| format!("cannot read {}", path.display()))
+    crate::qemu::firmware_elf(numeric.name())
 }
 
 #[cfg(test)]

@@ -10,7 +10,16 @@
 //! instructions, not cycles: a load, a division or a soft-float call's
 //! instructions each count one.
 
-use crate::error::{bail, Result};
+/// The measure program's output could not be read.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub enum ReadingError {
+    /// A `measure` line without a name and a whole number.
+    #[error("malformed measure line {0:?}")]
+    Malformed(String),
+    /// The nop readings are missing.
+    #[error("no calibration (nop1000, nop2000) in the output")]
+    NoCalibration,
+}
 
 /// `-icount shift=`: every instruction takes 2^shift ns of virtual time.
 pub const ICOUNT_SHIFT: u32 = 6;
@@ -49,7 +58,7 @@ pub struct Readings {
 impl Readings {
     /// Splits a run's output: `measure NAME VALUE` lines are readings (a
     /// malformed one is an error), the rest is kept as it is.
-    pub fn parse(output: &str) -> Result<Self> {
+    pub fn parse(output: &str) -> Result<Self, ReadingError> {
         let mut readings = Readings::default();
         for line in output.lines() {
             let mut fields = line.split_whitespace();
@@ -57,13 +66,12 @@ impl Readings {
                 readings.other.push(line.to_string());
                 continue;
             }
+            let malformed = || ReadingError::Malformed(line.to_string());
             let (Some(name), Some(value), None) = (fields.next(), fields.next(), fields.next())
             else {
-                bail!("malformed measure line {line:?}");
+                return Err(malformed());
             };
-            let Ok(value) = value.parse::<u64>() else {
-                bail!("malformed measure line {line:?}");
-            };
+            let value = value.parse::<u64>().map_err(|_| malformed())?;
             readings.values.push((name.to_string(), value));
         }
         Ok(readings)
@@ -80,9 +88,9 @@ impl Readings {
 
     /// The calibration: `nop2000 - nop1000` ticks must come out as 1000
     /// instructions (within one).
-    pub fn calibration(&self, ns_per_tick: f64) -> Result<Calibration> {
+    pub fn calibration(&self, ns_per_tick: f64) -> Result<Calibration, ReadingError> {
         let (Some(one), Some(two)) = (self.get("nop1000"), self.get("nop2000")) else {
-            bail!("no calibration (nop1000, nop2000) in the output");
+            return Err(ReadingError::NoCalibration);
         };
         let ticks = two as f64 - one as f64;
         let instructions = instructions(ticks, ns_per_tick);
@@ -101,7 +109,7 @@ impl Readings {
 
     /// The readings as the report shows them: counts as they are, ticks with
     /// their instructions, then the calibration line.
-    pub fn report(&self, ns_per_tick: f64) -> Result<(String, bool)> {
+    pub fn report(&self, ns_per_tick: f64) -> Result<(String, bool), ReadingError> {
         let mut text = String::new();
         for (name, value) in &self.values {
             if name.ends_with(".count") {
@@ -188,7 +196,10 @@ stack used 6028 of 6936 bytes
 
     #[test]
     fn malformed_readings_are_errors() {
-        assert!(Readings::parse("measure nop1000").is_err());
+        assert_eq!(
+            Readings::parse("measure nop1000"),
+            Err(ReadingError::Malformed("measure nop1000".into()))
+        );
         assert!(Readings::parse("measure nop1000 12 13").is_err());
         assert!(Readings::parse("measure nop1000 -3").is_err());
         // "measured" is not a reading.
@@ -203,10 +214,12 @@ stack used 6028 of 6936 bytes
         assert!(calibration.ok);
         // The same ticks read with the micro:bit's clock are 1562.5 instructions.
         assert!(!readings.calibration(62.5).unwrap().ok);
-        assert!(Readings::parse("measure nop1000 1601")
-            .unwrap()
-            .calibration(MPS2)
-            .is_err());
+        assert_eq!(
+            Readings::parse("measure nop1000 1601")
+                .unwrap()
+                .calibration(MPS2),
+            Err(ReadingError::NoCalibration)
+        );
     }
 
     #[test]

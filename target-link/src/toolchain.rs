@@ -2,7 +2,7 @@
 //! target"):
 //!
 //! 1. rustup with both thumb targets installed: the cargo that runs this
-//!    task (`$CARGO`), as it is.
+//!    process (`$CARGO`), as it is.
 //! 2. otherwise Debian's `rustc-web`/`cargo-web`/`rust-web-src` + `lld`
 //!    (Rust 1.96): `/usr/bin/cargo` with `RUSTC=/usr/bin/rustc` (rustup's
 //!    `rustc` on PATH would win otherwise), `core` built from source
@@ -12,24 +12,46 @@
 //! Thumb builds go to `target/thumb`, so they never invalidate the host's
 //! cache in `target/`. The settings are given to the cargo child only.
 
-use crate::error::{bail, Context, Result};
+use crate::qemu::repository;
 use std::path::{Path, PathBuf};
-use std::process::Command;
+use std::process::{Command, ExitStatus};
+
+/// Why a thumb build (or another command run for one) did not happen.
+#[derive(Debug, thiserror::Error)]
+pub enum ToolchainError {
+    /// Neither toolchain is installed.
+    #[error(
+        "no thumb toolchain found.\n  \
+         Need either rustup with both targets:\n    \
+         rustup target add thumbv7em-none-eabihf thumbv6m-none-eabi\n  \
+         or Debian's Rust 1.96 with core sources and lld (what .ci/run installs):\n    \
+         apt-get install -y rustc-web cargo-web rust-web-src rust-web-clippy lld"
+    )]
+    Missing,
+    /// The command did not start.
+    #[error("cannot run {what}: {source}")]
+    Spawn {
+        /// The command, as a shell would show it.
+        what: String,
+        /// Why.
+        source: std::io::Error,
+    },
+    /// The command ran and failed.
+    #[error("{what} failed ({status})")]
+    Failed {
+        /// The command, as a shell would show it.
+        what: String,
+        /// Its exit status.
+        status: ExitStatus,
+    },
+}
 
 /// The thumb targets the project builds for.
 pub const THUMB_TARGETS: [&str; 2] = ["thumbv7em-none-eabihf", "thumbv6m-none-eabi"];
 
-/// The repository root (this crate's parent directory).
-pub fn root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .parent()
-        .expect("xtask/ lives in the repository")
-        .to_owned()
-}
-
 /// The target directory of every thumb build.
 pub fn thumb_target_dir() -> PathBuf {
-    root().join("target/thumb")
+    repository().join("target/thumb")
 }
 
 /// How this machine builds for the thumb targets.
@@ -50,20 +72,14 @@ const DEBIAN_CLIPPY: &str = "/usr/bin/cargo-clippy";
 
 impl Toolchain {
     /// Picks the toolchain (see the module docs), or says what to install.
-    pub fn detect() -> Result<Self> {
+    pub fn detect() -> Result<Self, ToolchainError> {
         if let Some(cargo) = rustup_with_thumb_targets() {
             return Ok(Toolchain::Rustup { cargo });
         }
         if debian_usable() {
             return Ok(Toolchain::Debian);
         }
-        bail!(
-            "no thumb toolchain found.\n  \
-             Need either rustup with both targets:\n    \
-             rustup target add thumbv7em-none-eabihf thumbv6m-none-eabi\n  \
-             or Debian's Rust 1.96 with core sources and lld (what .ci/run installs):\n    \
-             apt-get install -y rustc-web cargo-web rust-web-src rust-web-clippy lld"
-        )
+        Err(ToolchainError::Missing)
     }
 
     /// One line for the logs: which toolchain and its cargo's version.
@@ -132,7 +148,7 @@ impl Toolchain {
         command
             .args(args)
             .env("CARGO_TARGET_DIR", thumb_target_dir())
-            .current_dir(root());
+            .current_dir(repository());
         command
     }
 }
@@ -151,7 +167,7 @@ fn rustup_with_thumb_targets() -> Option<PathBuf> {
     if !THUMB_TARGETS.iter().all(|t| has(t)) {
         return None;
     }
-    // The cargo that runs `cargo xtask` is rustup's, for the active toolchain.
+    // The cargo that runs this process is rustup's, for the active toolchain.
     Some(std::env::var_os("CARGO").map_or_else(|| "cargo".into(), PathBuf::from))
 }
 
@@ -183,11 +199,17 @@ pub fn find_on_path(name: &str) -> Option<PathBuf> {
         .find(|path| path.is_file())
 }
 
-/// Runs `command`, failing with what it was if it does not succeed.
-pub fn run(command: &mut Command, what: &str) -> Result<()> {
-    let status = command.status().context(|| format!("cannot run {what}"))?;
+/// Runs `command`, failing with `what` it was if it does not succeed.
+pub fn run(command: &mut Command, what: &str) -> Result<(), ToolchainError> {
+    let status = command.status().map_err(|source| ToolchainError::Spawn {
+        what: what.to_string(),
+        source,
+    })?;
     if !status.success() {
-        bail!("{what} failed ({status})");
+        return Err(ToolchainError::Failed {
+            what: what.to_string(),
+            status,
+        });
     }
     Ok(())
 }
