@@ -11,7 +11,7 @@ use crate::numeric::Numeric;
 use crate::qemu::QemuCommand;
 use crate::run::{self, RunError};
 use crate::size::Sizes;
-use crate::toolchain::{thumb_target_dir, Toolchain, ToolchainError};
+use crate::toolchain::{thumb_target_dir, BuildError, Toolchain};
 use serde::Serialize;
 use std::path::PathBuf;
 use std::process::ExitStatus;
@@ -25,7 +25,7 @@ const MEASURE_TIMEOUT: Duration = Duration::from_secs(300);
 pub enum CostError {
     /// No thumb toolchain, or a build failed.
     #[error(transparent)]
-    Toolchain(#[from] ToolchainError),
+    Build(#[from] BuildError),
     /// A built ELF could not be read.
     #[error(transparent)]
     Elf(#[from] ElfError),

@@ -2,8 +2,9 @@
 //! their ELFs.
 
 use crate::numeric::Numeric;
-use crate::toolchain::{self, Toolchain, ToolchainError};
-use std::path::PathBuf;
+use crate::qemu::{microbit_firmware_elf, FIRMWARE_NUMERICS};
+use crate::toolchain::{self, BuildError, Toolchain};
+use std::path::{Path, PathBuf};
 use std::process::Command;
 
 /// The Cortex-M4F target (hardware f32).
@@ -129,14 +130,14 @@ impl<'a> Build<'a> {
     }
 
     /// Runs `cargo build` with [`Build::args`] and then `more`.
-    pub fn run(&self, toolchain: &Toolchain, more: &[String]) -> Result<(), ToolchainError> {
+    pub fn run(&self, toolchain: &Toolchain, more: &[String]) -> Result<(), BuildError> {
         let (mut cargo, what) = self.cargo_build(toolchain, more);
         toolchain::run(&mut cargo, &what)
     }
 
     /// Runs `cargo build` with [`Build::args`], cargo's stdout on stderr, so
     /// that a task's stdout holds its results alone.
-    pub fn run_stdout_on_stderr(&self, toolchain: &Toolchain) -> Result<(), ToolchainError> {
+    pub fn run_stdout_on_stderr(&self, toolchain: &Toolchain) -> Result<(), BuildError> {
         let (mut cargo, what) = self.cargo_build(toolchain, &[]);
         toolchain::run(cargo.stdout(std::io::stderr()), &what)
     }
@@ -157,6 +158,90 @@ impl<'a> Build<'a> {
 /// host-sim's `--link qemu` and the HIL tests look for it.
 pub fn link_elf(numeric: Numeric) -> PathBuf {
     crate::qemu::firmware_elf(numeric.name())
+}
+
+/// Every thumb build (`cargo xtask build-firmware`, and host-sim's `qemu`
+/// link when its firmware is missing): lcs-nostd for both targets, every
+/// firmware program in debug for every board, and the release link
+/// program, whose ELFs for QEMU go to [`link_elf`] and
+/// [`microbit_firmware_elf`]. `echo` gets each cargo command before it
+/// runs; cargo's output goes to stderr.
+pub fn build_all(toolchain: &Toolchain, echo: &mut dyn FnMut(&str)) -> Result<(), BuildError> {
+    let mut build = |args: &[String]| {
+        let what = format!("cargo build {}", args.join(" "));
+        echo(&format!("+ {what}"));
+        let mut all = vec!["build".to_string()];
+        all.extend_from_slice(args);
+        // Cargo's stdout on stderr: the echo is all a caller's stdout gets.
+        toolchain::run(toolchain.cargo(&all).stdout(std::io::stderr()), &what)
+    };
+    // -p keeps the root workspace's host-only members out.
+    let lib = |target: &str, features: &[&str]| {
+        let mut args: Vec<String> = ["--manifest-path", "lcs-nostd/Cargo.toml", "-p", "lcs-nostd"]
+            .map(String::from)
+            .into();
+        args.extend(["--target".into(), target.into()]);
+        if !features.is_empty() {
+            args.extend(["--features".into(), features.join(",")]);
+        }
+        args
+    };
+    build(&lib(M4F, &[]))?;
+    build(&lib(M4F, &["defmt"]))?;
+    build(&lib(M0, &[]))?;
+
+    // Every program (debug). The other boards first: the builds for the
+    // default board that follow leave their ELFs where `cargo xtask run`
+    // and `qemu` look (target/thumb/<target>/debug/<program>). The
+    // micro:bit v2 is built, not run: it needs the board.
+    let microbit = Build {
+        board: MICROBIT,
+        ..Build::new(M0)
+    };
+    build(&microbit.args())?;
+    build(&Build::new(M0).args())?;
+    let microbit_v2 = Build {
+        board: MICROBIT_V2,
+        ..Build::new(M4F)
+    };
+    build(&microbit_v2.args())?;
+    build(&Build::new(M4F).args())?;
+
+    // The link program (release): the micro:bit v2's, then one ELF per
+    // numeric type on the default board for the HIL tests.
+    let link_v2 = Build {
+        board: MICROBIT_V2,
+        ..Build::release_bin(M4F, "link", Numeric::I16f16)
+    };
+    build(&link_v2.args())?;
+    for numeric in FIRMWARE_NUMERICS {
+        let link = Build::release_bin(M4F, "link", numeric);
+        build(&link.args())?;
+        copy_atomically(&link.elf("link"), &link_elf(numeric))?;
+    }
+    // The Cortex-M0 link, on QEMU's micro:bit: its HIL lockstep test.
+    let link_m0 = Build {
+        board: MICROBIT,
+        ..Build::release_bin(M0, "link", Numeric::I16f16)
+    };
+    build(&link_m0.args())?;
+    copy_atomically(&link_m0.elf("link"), &microbit_firmware_elf())
+}
+
+/// Copies `from` to `to` through a temporary file (creating `to`'s
+/// directory), so that a reader of `to` sees the old file or the new one,
+/// never half of one.
+fn copy_atomically(from: &Path, to: &Path) -> Result<(), BuildError> {
+    let write = |source| BuildError::Write {
+        path: to.to_owned(),
+        source,
+    };
+    if let Some(dir) = to.parent() {
+        std::fs::create_dir_all(dir).map_err(write)?;
+    }
+    let partial = to.with_extension("elf.partial");
+    std::fs::copy(from, &partial).map_err(write)?;
+    std::fs::rename(&partial, to).map_err(write)
 }
 
 #[cfg(test)]

@@ -18,7 +18,7 @@ use std::process::{Command, ExitStatus};
 
 /// Why a thumb build (or another command run for one) did not happen.
 #[derive(Debug, thiserror::Error)]
-pub enum ToolchainError {
+pub enum BuildError {
     /// Neither toolchain is installed.
     #[error(
         "no thumb toolchain found.\n  \
@@ -27,7 +27,7 @@ pub enum ToolchainError {
          or Debian's Rust 1.96 with core sources and lld (what .ci/run installs):\n    \
          apt-get install -y rustc-web cargo-web rust-web-src rust-web-clippy lld"
     )]
-    Missing,
+    NoToolchain,
     /// The command did not start.
     #[error("cannot run {what}: {source}")]
     Spawn {
@@ -43,6 +43,14 @@ pub enum ToolchainError {
         what: String,
         /// Its exit status.
         status: ExitStatus,
+    },
+    /// A built ELF could not be put in its place.
+    #[error("cannot write {path}: {source}")]
+    Write {
+        /// Where it was to go.
+        path: PathBuf,
+        /// Why.
+        source: std::io::Error,
     },
 }
 
@@ -72,14 +80,14 @@ const DEBIAN_CLIPPY: &str = "/usr/bin/cargo-clippy";
 
 impl Toolchain {
     /// Picks the toolchain (see the module docs), or says what to install.
-    pub fn detect() -> Result<Self, ToolchainError> {
+    pub fn detect() -> Result<Self, BuildError> {
         if let Some(cargo) = rustup_with_thumb_targets() {
             return Ok(Toolchain::Rustup { cargo });
         }
         if debian_usable() {
             return Ok(Toolchain::Debian);
         }
-        Err(ToolchainError::Missing)
+        Err(BuildError::NoToolchain)
     }
 
     /// One line for the logs: which toolchain and its cargo's version.
@@ -200,13 +208,13 @@ pub fn find_on_path(name: &str) -> Option<PathBuf> {
 }
 
 /// Runs `command`, failing with `what` it was if it does not succeed.
-pub fn run(command: &mut Command, what: &str) -> Result<(), ToolchainError> {
-    let status = command.status().map_err(|source| ToolchainError::Spawn {
+pub fn run(command: &mut Command, what: &str) -> Result<(), BuildError> {
+    let status = command.status().map_err(|source| BuildError::Spawn {
         what: what.to_string(),
         source,
     })?;
     if !status.success() {
-        return Err(ToolchainError::Failed {
+        return Err(BuildError::Failed {
             what: what.to_string(),
             status,
         });

@@ -53,5 +53,5 @@ from_target_link!(
     target_link::log::TargetLogError,
     target_link::measure::ReadingError,
     target_link::run::RunError,
-    target_link::toolchain::ToolchainError
+    target_link::toolchain::BuildError
 );

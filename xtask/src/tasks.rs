@@ -10,95 +10,20 @@ use std::time::{Duration, Instant};
 use target_link::cost::{self, run_measure, Core, MeasureRun, Measured};
 use target_link::elf::{BoardNote, RunsOn};
 use target_link::firmware::{
-    figures_board, link_elf, Build, DEFAULT_BOARD, M0, M4F, MICROBIT, MICROBIT_V2,
+    build_all, figures_board, Build, DEFAULT_BOARD, M0, M4F, MICROBIT, MICROBIT_V2,
 };
-use target_link::qemu::FIRMWARE_NUMERICS;
 use target_link::run;
 use target_link::size::Sizes;
-use target_link::toolchain::{self, Toolchain};
+use target_link::toolchain::Toolchain;
 use target_link::Numeric;
 
-/// Runs `cargo build ARGS` with the thumb toolchain, echoing the command.
-fn build_echoed(toolchain: &Toolchain, args: &[String]) -> Result<()> {
-    println!("+ cargo build {}", args.join(" "));
-    let mut all = vec!["build".to_string()];
-    all.extend_from_slice(args);
-    Ok(toolchain::run(
-        &mut toolchain.cargo(&all),
-        &format!("cargo build {}", args.join(" ")),
-    )?)
-}
-
-/// `build-firmware`: everything that must build for the Cortex-M targets.
+/// `build-firmware`: everything that must build for the Cortex-M targets,
+/// each cargo command echoed on stdout.
 pub fn build_firmware() -> Result<i32> {
     let toolchain = Toolchain::detect()?;
     println!("thumb toolchain: {}", toolchain.describe());
-    // -p keeps the root workspace's host-only members out.
-    let lib = |target: &str, features: &[&str]| {
-        let mut args: Vec<String> = ["--manifest-path", "lcs-nostd/Cargo.toml", "-p", "lcs-nostd"]
-            .map(String::from)
-            .into();
-        args.extend(["--target".into(), target.into()]);
-        if !features.is_empty() {
-            args.extend(["--features".into(), features.join(",")]);
-        }
-        args
-    };
-    build_echoed(&toolchain, &lib(M4F, &[]))?;
-    build_echoed(&toolchain, &lib(M4F, &["defmt"]))?;
-    build_echoed(&toolchain, &lib(M0, &[]))?;
-
-    // Every program (debug). The other boards first: the builds for the
-    // default board that follow leave their ELFs where `run` and `qemu`
-    // look (target/thumb/<target>/debug/<program>). The micro:bit v2 is
-    // built, not run: it needs the board.
-    let microbit = Build {
-        board: MICROBIT,
-        ..Build::new(M0)
-    };
-    build_echoed(&toolchain, &microbit.args())?;
-    build_echoed(&toolchain, &Build::new(M0).args())?;
-    let microbit_v2 = Build {
-        board: MICROBIT_V2,
-        ..Build::new(M4F)
-    };
-    build_echoed(&toolchain, &microbit_v2.args())?;
-    build_echoed(&toolchain, &Build::new(M4F).args())?;
-
-    // The link program (release): the micro:bit v2's, then one ELF per
-    // numeric type on the default board for the HIL tests.
-    let link_v2 = Build {
-        board: MICROBIT_V2,
-        ..Build::release_bin(M4F, "link", Numeric::I16f16)
-    };
-    build_echoed(&toolchain, &link_v2.args())?;
-    for numeric in FIRMWARE_NUMERICS {
-        let dir = link_elf(numeric);
-        let dir = dir.parent().expect("an ELF in a directory");
-        std::fs::create_dir_all(dir).context(|| format!("cannot create {}", dir.display()))?;
-        let build = Build::release_bin(M4F, "link", numeric);
-        build_echoed(&toolchain, &build.args())?;
-        copy_atomically(&build.elf("link"), &link_elf(numeric))?;
-    }
-    // The Cortex-M0 link, on QEMU's micro:bit: its HIL lockstep test.
-    let link_m0 = Build {
-        board: MICROBIT,
-        ..Build::release_bin(M0, "link", Numeric::I16f16)
-    };
-    build_echoed(&toolchain, &link_m0.args())?;
-    copy_atomically(
-        &link_m0.elf("link"),
-        &target_link::qemu::microbit_firmware_elf(),
-    )?;
+    build_all(&toolchain, &mut |command| println!("{command}"))?;
     Ok(0)
-}
-
-/// Copies `from` to `to` through a temporary file, so that a reader of `to`
-/// sees the old file or the new one, never half of one.
-fn copy_atomically(from: &std::path::Path, to: &std::path::Path) -> Result<()> {
-    let partial = to.with_extension("elf.partial");
-    std::fs::copy(from, &partial).context(|| format!("cannot copy {}", from.display()))?;
-    std::fs::rename(&partial, to).context(|| format!("cannot write {}", to.display()))
 }
 
 /// Which firmware program to build, and how: `run`'s and `flash`'s

@@ -1,27 +1,21 @@
 //! The firmware under QEMU as a link: [`Qemu`] (from `target_link::qemu`,
 //! which holds the one QEMU command line, the launcher and the firmware's
 //! paths) is a [`Transport`] over its UART0, and a `qemu` link builds the
-//! firmware it needs with `cargo xtask build-firmware` when it is missing.
+//! firmware it needs as `cargo xtask build-firmware` does
+//! (`target_link::firmware::build_all`) when it is missing.
 
 use crate::link::Transport;
 use std::path::PathBuf;
-use std::process::{Command, Stdio};
 use std::time::Duration;
+use target_link::firmware::build_all;
 pub use target_link::qemu::{
     firmware_elf, microbit_firmware_elf, repository, Qemu, QemuCommand, QemuError, QemuPty, Uart,
     CANNOT_RUN, DEFAULT_MACHINE, FIRMWARE_NUMERICS, MICROBIT,
 };
+use target_link::toolchain::Toolchain;
 
-/// `cargo xtask TASK` in the repository: the thumb builds and the QEMU
-/// measurements are xtask tasks.
-pub fn xtask(task: &str) -> Command {
-    let mut command = Command::new(std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into()));
-    command.current_dir(repository()).args(["xtask", task]);
-    command
-}
-
-/// The link firmware for `numeric`, built with `cargo xtask build-firmware` if it
-/// is not there yet.
+/// The link firmware for `numeric`, built with every thumb build (as
+/// `cargo xtask build-firmware`) if it is not there yet.
 pub fn find_or_build_firmware(numeric: &str) -> Result<PathBuf, QemuError> {
     let path = firmware_elf(numeric);
     if path.exists() {
@@ -37,25 +31,24 @@ pub fn find_or_build_firmware(numeric: &str) -> Result<PathBuf, QemuError> {
         });
     }
     eprintln!(
-        "{} is missing: building it with cargo xtask build-firmware",
+        "{} is missing: building it as cargo xtask build-firmware does",
         path.display()
     );
-    let built = xtask("build-firmware").stdout(Stdio::null()).status();
-    match built {
-        Ok(status) if status.success() && path.exists() => Ok(path),
-        Ok(status) if status.success() => Err(QemuError::Firmware {
-            path,
-            why: "cargo xtask build-firmware succeeded but did not write it".into(),
-        }),
-        Ok(status) => Err(QemuError::Firmware {
-            path,
-            why: format!("cargo xtask build-firmware exited with {status}"),
-        }),
-        Err(e) => Err(QemuError::Firmware {
-            path,
-            why: e.to_string(),
-        }),
+    let firmware = |why: String| QemuError::Firmware {
+        path: path.clone(),
+        why,
+    };
+    // The cargo commands are not echoed: cargo's own output on stderr
+    // shows the builds.
+    Toolchain::detect()
+        .and_then(|toolchain| build_all(&toolchain, &mut |_| {}))
+        .map_err(|e| firmware(e.to_string()))?;
+    if !path.exists() {
+        return Err(firmware(
+            "the thumb builds succeeded but did not write it".into(),
+        ));
     }
+    Ok(path)
 }
 
 impl Transport for Qemu {
