@@ -1,11 +1,11 @@
 //! Building the firmware's programs (`firmware-stub/src/bin/`) and finding
 //! their ELFs.
 
-use crate::error::{Context, Result};
-use crate::toolchain::{self, Toolchain};
+use crate::numeric::Numeric;
+use crate::qemu::{microbit_firmware_elf, FIRMWARE_NUMERICS};
+use crate::toolchain::{self, BuildError, Toolchain};
 use std::path::{Path, PathBuf};
 use std::process::Command;
-use target_link::Numeric;
 
 /// The Cortex-M4F target (hardware f32).
 pub const M4F: &str = "thumbv7em-none-eabihf";
@@ -15,7 +15,7 @@ pub const M0: &str = "thumbv6m-none-eabi";
 pub const DEFAULT_BOARD: &str = "mps2-an386";
 /// QEMU's BBC micro:bit (nRF51822, Cortex-M0, 16 KiB of RAM): the M0's
 /// board (its feature `board-microbit`; QEMU's machine of the same name is
-/// `target_link::qemu::MICROBIT`).
+/// [`crate::qemu::MICROBIT`]).
 pub const MICROBIT: &str = "microbit";
 
 /// The board a core's figures (cycles, flash, RAM) of `numeric` are
@@ -130,14 +130,14 @@ impl<'a> Build<'a> {
     }
 
     /// Runs `cargo build` with [`Build::args`] and then `more`.
-    pub fn run(&self, toolchain: &Toolchain, more: &[String]) -> Result<()> {
+    pub fn run(&self, toolchain: &Toolchain, more: &[String]) -> Result<(), BuildError> {
         let (mut cargo, what) = self.cargo_build(toolchain, more);
         toolchain::run(&mut cargo, &what)
     }
 
     /// Runs `cargo build` with [`Build::args`], cargo's stdout on stderr, so
     /// that a task's stdout holds its results alone.
-    pub fn run_stdout_on_stderr(&self, toolchain: &Toolchain) -> Result<()> {
+    pub fn run_stdout_on_stderr(&self, toolchain: &Toolchain) -> Result<(), BuildError> {
         let (mut cargo, what) = self.cargo_build(toolchain, &[]);
         toolchain::run(cargo.stdout(std::io::stderr()), &what)
     }
@@ -157,12 +157,91 @@ impl<'a> Build<'a> {
 /// Where the link program's release ELF for `numeric` is kept: where
 /// host-sim's `--link qemu` and the HIL tests look for it.
 pub fn link_elf(numeric: Numeric) -> PathBuf {
-    target_link::qemu::firmware_elf(numeric.name())
+    crate::qemu::firmware_elf(numeric.name())
 }
 
-/// Reads an ELF file.
-pub fn read_elf(path: &Path) -> Result<Vec<u8>> {
-    std::fs::read(path).context(|| format!("cannot read {}", path.display()))
+/// Every thumb build (`cargo xtask build-firmware`, and host-sim's `qemu`
+/// link when its firmware is missing): lcs-nostd for both targets, every
+/// firmware program in debug for every board, and the release link
+/// program, whose ELFs for QEMU go to [`link_elf`] and
+/// [`microbit_firmware_elf`]. `echo` gets each cargo command before it
+/// runs; cargo's output goes to stderr.
+pub fn build_all(toolchain: &Toolchain, echo: &mut dyn FnMut(&str)) -> Result<(), BuildError> {
+    let mut build = |args: &[String]| {
+        let what = format!("cargo build {}", args.join(" "));
+        echo(&format!("+ {what}"));
+        let mut all = vec!["build".to_string()];
+        all.extend_from_slice(args);
+        // Cargo's stdout on stderr: the echo is all a caller's stdout gets.
+        toolchain::run(toolchain.cargo(&all).stdout(std::io::stderr()), &what)
+    };
+    // -p keeps the root workspace's host-only members out.
+    let lib = |target: &str, features: &[&str]| {
+        let mut args: Vec<String> = ["--manifest-path", "lcs-nostd/Cargo.toml", "-p", "lcs-nostd"]
+            .map(String::from)
+            .into();
+        args.extend(["--target".into(), target.into()]);
+        if !features.is_empty() {
+            args.extend(["--features".into(), features.join(",")]);
+        }
+        args
+    };
+    build(&lib(M4F, &[]))?;
+    build(&lib(M4F, &["defmt"]))?;
+    build(&lib(M0, &[]))?;
+
+    // Every program (debug). The other boards first: the builds for the
+    // default board that follow leave their ELFs where `cargo xtask run`
+    // and `qemu` look (target/thumb/<target>/debug/<program>). The
+    // micro:bit v2 is built, not run: it needs the board.
+    let microbit = Build {
+        board: MICROBIT,
+        ..Build::new(M0)
+    };
+    build(&microbit.args())?;
+    build(&Build::new(M0).args())?;
+    let microbit_v2 = Build {
+        board: MICROBIT_V2,
+        ..Build::new(M4F)
+    };
+    build(&microbit_v2.args())?;
+    build(&Build::new(M4F).args())?;
+
+    // The link program (release): the micro:bit v2's, then one ELF per
+    // numeric type on the default board for the HIL tests.
+    let link_v2 = Build {
+        board: MICROBIT_V2,
+        ..Build::release_bin(M4F, "link", Numeric::I16f16)
+    };
+    build(&link_v2.args())?;
+    for numeric in FIRMWARE_NUMERICS {
+        let link = Build::release_bin(M4F, "link", numeric);
+        build(&link.args())?;
+        copy_atomically(&link.elf("link"), &link_elf(numeric))?;
+    }
+    // The Cortex-M0 link, on QEMU's micro:bit: its HIL lockstep test.
+    let link_m0 = Build {
+        board: MICROBIT,
+        ..Build::release_bin(M0, "link", Numeric::I16f16)
+    };
+    build(&link_m0.args())?;
+    copy_atomically(&link_m0.elf("link"), &microbit_firmware_elf())
+}
+
+/// Copies `from` to `to` through a temporary file (creating `to`'s
+/// directory), so that a reader of `to` sees the old file or the new one,
+/// never half of one.
+fn copy_atomically(from: &Path, to: &Path) -> Result<(), BuildError> {
+    let write = |source| BuildError::Write {
+        path: to.to_owned(),
+        source,
+    };
+    if let Some(dir) = to.parent() {
+        std::fs::create_dir_all(dir).map_err(write)?;
+    }
+    let partial = to.with_extension("elf.partial");
+    std::fs::copy(from, &partial).map_err(write)?;
+    std::fs::rename(&partial, to).map_err(write)
 }
 
 #[cfg(test)]
