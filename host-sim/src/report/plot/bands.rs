@@ -1,7 +1,7 @@
 //! Mean curves with bands: each series a line over the band of its spread,
 //! in panels stacked one above the other, with one legend.
 
-use super::{
+use super::common::{
     draw_mesh, fitted_range, lone_point_size, palette_colour, tick_decimals, write_file, PlotError,
     CHART_MARGIN, CURVE_TITLE_HEIGHT, CURVE_WIDTH, LABEL_FONT, Y_LABEL_AREA,
 };

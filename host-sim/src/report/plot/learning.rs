@@ -1,7 +1,7 @@
 //! A training's learning curve: its phases, each with its cumulative and
 //! window ratio and its frozen exploit ratio, and the first phases zoomed.
 
-use super::{
+use super::common::{
     draw_mesh, fitted_range, lone_point_size, palette_colour, tick_decimals, write_file, LabelBox,
     PlotError, CHART_MARGIN, CURVE_TITLE_HEIGHT, CURVE_WIDTH, LABEL_FONT, Y_LABEL_AREA,
 };

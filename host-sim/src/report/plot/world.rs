@@ -1,7 +1,7 @@
 //! The world picture: the grid, its obstacles, the goal and the lair, and
 //! the paths of the robot and of the object, written by hand as SVG text.
 
-use super::{write_file, LabelBox, PlotError};
+use super::common::{write_file, LabelBox, PlotError};
 use crate::env::world::Cells;
 use std::fmt::Write as _;
 use std::path::Path;
