@@ -1,6 +1,6 @@
 //! The command line's flags: one struct per subcommand and the groups they share.
 
-use super::CliError;
+use super::error::CliError;
 
 use clap::{Args, Parser, Subcommand, ValueEnum};
 use host_sim::link::LinkSpec;

@@ -1,8 +1,9 @@
 //! The benchmark subcommands: the multiplexer and the woods.
 
 use super::args::{check_params, in_range, listed, Common, MazeArgs, MuxArgs};
+use super::error::CliError;
 use super::progress::{seconds, Work};
-use super::{warn, CliError};
+use super::terminal::warn;
 
 use host_sim::env::mux::Multiplexer;
 use host_sim::env::mux::MuxTask;

@@ -1,8 +1,9 @@
 //! The fixed-vs-float comparison subcommand.
 
 use super::args::{check_params, listed, rewards_of, CompareArgs};
+use super::error::CliError;
 use super::progress::{seconds, Work};
-use super::{warn, CliError};
+use super::terminal::warn;
 
 use host_sim::compare::{self, Comparison};
 use host_sim::output::OutputSet;

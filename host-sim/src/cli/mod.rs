@@ -1,89 +1,37 @@
-//! The command line: flags in [`args`], one function per subcommand.
+//! The command line: flags in [`args`], one function per subcommand; what
+//! stops a run in [`error`], what it writes for its user in [`terminal`].
 
-/// `print!` through [`emit`].
+/// `print!` through [`emit`](terminal::emit).
 macro_rules! out {
-    ($($arg:tt)*) => { crate::cli::emit(format_args!($($arg)*)) };
+    ($($arg:tt)*) => { crate::cli::terminal::emit(format_args!($($arg)*)) };
 }
 
-/// `println!` through [`emit`].
+/// `println!` through [`emit`](terminal::emit).
 macro_rules! outln {
-    () => { crate::cli::emit(format_args!("\n")) };
-    ($($arg:tt)*) => { crate::cli::emit(format_args!("{}\n", format_args!($($arg)*))) };
+    () => { crate::cli::terminal::emit(format_args!("\n")) };
+    ($($arg:tt)*) => { crate::cli::terminal::emit(format_args!("{}\n", format_args!($($arg)*))) };
 }
 
 pub(crate) mod args;
 mod bench;
 mod comparison;
+mod error;
 mod progress;
 mod robot;
+mod terminal;
 
 use args::{Cli, Command};
+pub(crate) use error::CliError;
 use host_sim::compare::CompareError;
 use host_sim::env::woods::StepLimitError;
 use host_sim::link::remote::RemoteError;
-use host_sim::link::LinkError;
-use host_sim::output::{OutputError, OutputWarning};
+use host_sim::output::OutputError;
 use host_sim::report::replay::ReplayError;
 use host_sim::session::RobotError;
-use std::io::Write as _;
-use std::path::PathBuf;
+pub(crate) use terminal::escaped;
 
-/// Everything that can stop a run, each with a message for the user.
-#[derive(Debug, thiserror::Error)]
-pub(crate) enum CliError {
-    #[error(transparent)]
-    Size(#[from] host_sim::env::mux::SizeError),
-    #[error(transparent)]
-    Population(#[from] host_sim::numeric::PopulationError),
-    #[error("{path}: {source}")]
-    Map {
-        path: PathBuf,
-        source: host_sim::env::woods::WoodsError,
-    },
-    #[error("{map}: {source}")]
-    StepLimit {
-        map: String,
-        source: host_sim::env::woods::StepLimitError,
-    },
-    #[error("cannot read {path}: {source}")]
-    Read {
-        path: PathBuf,
-        source: std::io::Error,
-    },
-    #[error("invalid configuration: {0}")]
-    Engine(#[from] lcs_nostd::Error),
-    #[error(transparent)]
-    Robot(#[from] RobotError),
-    #[error(transparent)]
-    Link(#[from] LinkError),
-    #[error(transparent)]
-    Remote(#[from] RemoteError),
-    #[error(transparent)]
-    Compare(#[from] CompareError),
-    #[error(transparent)]
-    Output(#[from] OutputError),
-    #[error("--trace {0}: one of the run's own outputs, which the run writes")]
-    TraceIsOutput(PathBuf),
-    #[error("cannot write {path}: {source}; the trace is not kept, the run's other outputs were written")]
-    Trace {
-        path: PathBuf,
-        source: std::io::Error,
-    },
-    #[error(transparent)]
-    Plot(#[from] host_sim::report::plot::PlotError),
-    #[error("{0}")]
-    Flag(String),
-    #[error(
-        "{what}: {units} {unit} would take about {estimate} on a 2-core machine like the project's"
-    )]
-    Long {
-        what: &'static str,
-        units: u64,
-        unit: &'static str,
-        estimate: String,
-    },
-}
-
+// The hints are here, not in `error`: they name `progress`'s limit, and
+// `progress` makes a `CliError` (a circle if `error` imported `progress`).
 impl CliError {
     /// Which flag mends the error, when one does: the library's errors say
     /// what is wrong, the command line which of its flags to change.
@@ -161,44 +109,4 @@ pub(crate) fn run(cli: Cli) -> Result<(), CliError> {
         Command::Mux(args) => bench::mux(args),
         Command::Maze(args) => bench::maze(args),
     }
-}
-
-/// Writes to stdout; a reader that went away (`host-sim ... | head`) ends
-/// the program quietly instead of panicking.
-pub(crate) fn emit(args: std::fmt::Arguments) {
-    let mut stdout = std::io::stdout().lock();
-    if let Err(e) = stdout.write_fmt(args).and_then(|()| stdout.flush()) {
-        if e.kind() == std::io::ErrorKind::BrokenPipe {
-            std::process::exit(0);
-        }
-        eprintln!("host-sim: error: stdout: {e}");
-        std::process::exit(2);
-    }
-}
-
-/// Writes a run's report: to stdout through [`emit`], or to stderr when
-/// stdout carries an output (`--trace -`, `replay --out -`).
-pub(crate) fn report(on_stderr: bool, text: std::fmt::Arguments) {
-    if on_stderr {
-        eprint!("{text}");
-    } else {
-        emit(text);
-    }
-}
-
-/// Says what went wrong after an output was in place.
-pub(crate) fn warn(warning: &OutputWarning) {
-    eprintln!("host-sim: warning: {}", escaped(&warning.to_string()));
-}
-
-/// `text` with its control characters but line ends and tabs escaped, so
-/// an error quoting a file cannot drive the terminal.
-pub(crate) fn escaped(text: &str) -> String {
-    text.chars()
-        .map(|c| match c {
-            '\n' | '\t' => c.to_string(),
-            c if c.is_control() => c.escape_debug().to_string(),
-            c => c.to_string(),
-        })
-        .collect()
 }

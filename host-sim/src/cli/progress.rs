@@ -9,7 +9,7 @@
 //! magnitude, not a promise. The lines tell the time left from the run's
 //! own pace.
 
-use super::CliError;
+use super::error::CliError;
 use indicatif::{ProgressBar, ProgressStyle};
 use std::io::IsTerminal;
 use std::sync::atomic::{AtomicU64, Ordering};

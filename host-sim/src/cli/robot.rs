@@ -3,8 +3,9 @@
 use super::args::{
     check_params, listed, rewards_of, EvalArgs, PingArgs, ReplayArgs, ShowArgs, TrainArgs,
 };
+use super::error::CliError;
 use super::progress::{seconds, Work};
-use super::{report, warn, CliError};
+use super::terminal::{report, warn};
 
 use host_sim::link::remote::connect;
 use host_sim::link::Link;
@@ -205,9 +206,9 @@ pub(super) fn ping(args: PingArgs) -> Result<(), CliError> {
     outln!(
         "device: protocol {}, numeric {}, capacities {:?}, build \"{}\"",
         info.version,
-        super::escaped(&info.numeric),
+        super::terminal::escaped(&info.numeric),
         info.capacities,
-        super::escaped(&info.build),
+        super::terminal::escaped(&info.build),
     );
     outln!(
         "first answer {:.3} ms; round trip {:.3} ms (median of {}, max {:.3} ms)",
