@@ -29,137 +29,37 @@
 //! The `f64` reference always runs in process; when `--numerics` leaves it
 //! out it runs anyway, as the reference, without a row of its own.
 
+mod comparison;
+mod error;
 mod probes;
 mod report;
 mod target_cost;
 mod trajectory;
 
+use comparison::Run;
+pub use comparison::{Comparison, REFERENCE, THRESHOLDS};
+pub use error::CompareError;
 use probes::*;
 pub use probes::{jaccard, probe_percepts};
 pub use report::*;
 pub use target_cost::*;
 pub use trajectory::*;
 
-use crate::env::world::WorldError;
 use crate::link::qemu::FIRMWARE_NUMERICS;
 use crate::link::LinkSpec;
 use crate::numeric::Numeric;
-use crate::report::plot::PlotError;
-use crate::report::rules_file::RulesError;
-use crate::session::{train_with, RobotError, Target};
-use crate::train::curve::CurvePoint;
+use crate::session::{train_with, Target};
 use crate::train::curve::{Better, Crossings};
 use crate::train::robot::TrainConfig;
 use crate::with_numeric;
-use lcs_nostd::{Params, Stats};
+use lcs_nostd::Stats;
 use rayon::prelude::*;
-use std::path::PathBuf;
 
 /// The files `compare` writes into its output directory.
 pub const COMPARE_FILES: [&str; 3] = ["report.md", "curves.csv", "curves.svg"];
 
-/// The type every other is compared with.
-pub const REFERENCE: Numeric = Numeric::F64;
-
-/// The moving-window ratios whose first crossing the report gives.
-pub const THRESHOLDS: [f64; 2] = [0.90, 0.95];
-
 /// Cycles of the teacher-driven walk whose distinct percepts are the probes.
 pub const PROBE_STEPS: u64 = 20_000;
-
-/// What to compare.
-#[derive(Clone, Debug)]
-pub struct Comparison {
-    /// The types with a row in the report, in order.
-    pub numerics: Vec<Numeric>,
-    /// Seeds `1..=seeds` for each type.
-    pub seeds: u64,
-    /// The training; its `seed` is replaced by each run's.
-    pub config: TrainConfig,
-    /// Parameters of the classifier systems.
-    pub params: Params,
-    /// Where the listed types' controllers run (the reference runs in process).
-    pub target: Target,
-    /// Runs at once; default: the available cores in process, one over a device link.
-    pub jobs: Option<usize>,
-}
-
-/// Why a comparison cannot run or be written.
-#[derive(Debug, thiserror::Error)]
-pub enum CompareError {
-    /// No seed to run.
-    #[error("compare needs at least one seed")]
-    NoSeeds,
-    /// No numeric type to compare.
-    #[error("compare needs at least one numeric type")]
-    NoNumerics,
-    /// A type listed twice.
-    #[error("the numeric type {0} is listed twice")]
-    Duplicate(&'static str),
-    /// No job to run the runs on.
-    #[error("compare needs at least one job")]
-    NoJobs,
-    /// A type with no firmware build for a `qemu` link.
-    #[error(
-        "no {0} link firmware to boot under QEMU: the built ones are i16f16 and f32 \
-         (or give a firmware ELF)"
-    )]
-    NoFirmware(&'static str),
-    /// A device link with no type to run on it (the f64 reference runs in process).
-    #[error("the link {0} has nothing to run: f64 is the in-process reference, list another type")]
-    NothingOnDevice(LinkSpec),
-    /// Several runs at once on one device.
-    #[error("the link {0} is one device: it takes one run at a time, not {1}")]
-    DeviceJobs(LinkSpec, usize),
-    /// Several types for one device build.
-    #[error("{what} is one device build, so it takes one numeric type, not {count}")]
-    OneDevice {
-        /// The firmware or the link.
-        what: String,
-        /// Types listed.
-        count: usize,
-    },
-    /// The thread pool could not be built.
-    #[error("cannot start the thread pool: {0}")]
-    Pool(#[from] rayon::ThreadPoolBuildError),
-    /// A training run failed.
-    #[error("{numeric} seed {seed}: {source}")]
-    Run {
-        /// Its type.
-        numeric: &'static str,
-        /// Its seed.
-        seed: u64,
-        /// Why.
-        source: Box<RobotError>,
-    },
-    /// A trained rule base could not be read back (a bug: it was just written).
-    #[error("{numeric} seed {seed}: the trained rules: {source}")]
-    Rules {
-        /// Its type.
-        numeric: &'static str,
-        /// Its seed.
-        seed: u64,
-        /// Why.
-        source: RulesError,
-    },
-    /// The probe world could not be built.
-    #[error(transparent)]
-    World(#[from] WorldError),
-    /// `cargo xtask target-cost` failed or printed something else.
-    #[error("cargo xtask target-cost: {0}")]
-    TargetCost(String),
-    /// A report file could not be written.
-    #[error("cannot write {path}: {source}")]
-    Write {
-        /// The file.
-        path: PathBuf,
-        /// The cause.
-        source: std::io::Error,
-    },
-    /// The plot could not be drawn.
-    #[error(transparent)]
-    Plot(#[from] PlotError),
-}
 
 impl Comparison {
     /// Checks the comparison before anything runs.
@@ -311,25 +211,12 @@ impl Comparison {
     }
 }
 
-/// One training run's figures.
-pub(crate) struct Run {
-    pub(crate) numeric: Numeric,
-    pub(crate) seed: u64,
-    pub(crate) exploit: f64,
-    pub(crate) cumulative: f64,
-    pub(crate) reached: [Option<u64>; THRESHOLDS.len()],
-    pub(crate) saturations: u64,
-    pub(crate) rounding_losses: u64,
-    pub(crate) trajectory: Trajectory,
-    pub(crate) curve: Vec<CurvePoint>,
-    pub(crate) learned: Learned,
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::env::world::{Map, WorldConfig};
     use crate::report::plot::PanelKind;
+    use crate::train::curve::CurvePoint;
     use crate::train::robot::TrainMode;
     use lcs_nostd::robot::{Direction, Move};
     use std::collections::HashSet;

@@ -1,9 +1,12 @@
 //! The comparison's report: spreads over the seeds, the table, the
 //! columns' meaning, the curves and the files.
 
-use super::*;
+use super::comparison::{Comparison, Run, REFERENCE, THRESHOLDS};
+use super::error::CompareError;
+use super::probes::{jaccard, Learned};
 use crate::numeric::Numeric;
 use crate::report::plot::{self, BandPanel, BandPoint, BandSeries, PanelKind};
+use crate::train::curve::CurvePoint;
 use crate::train::robot::TrainMode;
 use serde::Serialize;
 use serde_json::{json, Value};

@@ -1,7 +1,8 @@
 //! The target columns: instructions per learning step and flash size,
 //! measured on the thumb builds under QEMU.
 
-use super::*;
+use super::error::CompareError;
+use super::report::TargetCost;
 use crate::link::qemu::xtask;
 use crate::numeric::Numeric;
 use std::process::Stdio;
