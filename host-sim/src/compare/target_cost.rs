@@ -1,7 +1,8 @@
 //! The target columns: instructions per learning step and flash size, on
 //! both cores, from thumb builds run under QEMU by `target_link::cost`.
 
-use super::*;
+use super::error::CompareError;
+use super::report::TargetCost;
 use crate::numeric::Numeric;
 use target_link::cost::{measure, Core};
 
