@@ -31,7 +31,7 @@ fn learning_step<S: Strength>(c: &mut Criterion) {
 
 fn hierarchy_cycle(c: &mut Criterion) {
     use host_sim::train::robot::{robot_params, RobotHierarchy};
-    use lcs_nostd::robot::{Controller, Direction, Inputs, Node, Percept, Plan};
+    use lcs_nostd::robot::{Controller, Direction, Inputs, Node, Percept, Plan, Wiring};
     let mut env = Xoshiro128::from_u64(3);
     let mut percept = move || Percept {
         object: Direction::wrapping(env.below(8) as u8),
@@ -50,7 +50,7 @@ fn hierarchy_cycle(c: &mut Criterion) {
         ("learning (all five)", Plan::learning(&Node::ALL)),
         ("exploit", Plan::FROZEN),
     ] {
-        let mut robot = RobotHierarchy::<I16F16>::new(robot_params(), 1, Inputs::Needed).unwrap();
+        let mut robot = RobotHierarchy::<I16F16>::new(robot_params(), 1, Inputs::Needed, Wiring::Raw).unwrap();
         group.bench_function(name, |b| {
             b.iter(|| {
                 let trace = robot.decide(black_box(&percept()), &plan).unwrap();

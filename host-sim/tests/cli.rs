@@ -632,9 +632,10 @@ fn train_json_holds_the_settings_and_null_for_what_never_ran() {
 fn show_merges_the_copies_a_rule_base_holds() {
     use host_sim::report::rules_file::{encode, Header};
     use host_sim::train::robot::{robot_params, RobotHierarchy, TrainMode};
-    use lcs_nostd::robot::{Inputs, Node};
+    use lcs_nostd::robot::{Inputs, Node, Wiring};
     let mut robot =
-        RobotHierarchy::<lcs_nostd::I16F16>::new(robot_params(), 1, Inputs::Needed).unwrap();
+        RobotHierarchy::<lcs_nostd::I16F16>::new(robot_params(), 1, Inputs::Needed, Wiring::Raw)
+            .unwrap();
     let mut rules = robot.rules();
     let first = rules[Node::Chase].classifiers[0];
     for copy in rules[Node::Chase].classifiers.iter_mut().take(5) {
@@ -664,6 +665,45 @@ fn show_merges_the_copies_a_rule_base_holds() {
     assert!(merged >= 5, "five copies show as one rule: {merged}");
     let counts: u64 = chase.iter().map(|r| r["count"].as_u64().unwrap()).sum();
     assert_eq!(counts, 32);
+}
+
+#[test]
+fn a_rules_file_of_the_other_wiring_is_refused_with_its_wiring_named() {
+    use host_sim::report::rules_file::{encode, Header};
+    use host_sim::train::robot::{robot_params, RobotHierarchy, TrainMode};
+    use lcs_nostd::robot::{Inputs, Wiring};
+    let robot = RobotHierarchy::<lcs_nostd::I16F16>::new(
+        robot_params(),
+        1,
+        Inputs::Needed,
+        Wiring::Engineered,
+    )
+    .unwrap();
+    let header = Header::new(
+        "i16f16",
+        TrainMode::Modular,
+        Inputs::Needed,
+        1,
+        0,
+        robot_params(),
+    );
+    let dir = scratch_dir("other-wiring");
+    let path = dir.join("engineered.lcsr");
+    std::fs::write(&path, encode(&header, &robot.rules())).unwrap();
+    let file = path.to_str().unwrap();
+    let (code, stdout, stderr) = host_sim(&["show", "--rules", file, "--json"]);
+    assert_eq!(code, 0, "{stderr}");
+    assert_eq!(last_json(&stdout)["wiring"], "engineered");
+    let (code, _, stderr) = host_sim(&["eval", "--rules", file, "--wiring", "raw", "--steps", "10"]);
+    assert_ne!(code, 0);
+    assert!(
+        stderr.contains("rules trained with the engineered wiring, not the raw one asked for"),
+        "{stderr}"
+    );
+    let (code, _, stderr) = host_sim(&[
+        "eval", "--rules", file, "--wiring", "engineered", "--steps", "10",
+    ]);
+    assert_eq!(code, 0, "{stderr}");
 }
 
 #[test]

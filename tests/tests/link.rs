@@ -13,7 +13,7 @@ use lcs_nostd::protocol::{
     PROTOCOL_VERSION, UNKNOWN_SEQ,
 };
 use lcs_nostd::robot::{
-    Direction, Hierarchy, Inputs, Node, NodeMap, NodeSet, Percept, Plan, NODES,
+    Direction, Hierarchy, Inputs, Node, NodeMap, NodeSet, Percept, Plan, Wiring, NODES,
 };
 use lcs_nostd::{Xoshiro128, I16F16};
 use std::time::Duration;
@@ -37,9 +37,10 @@ fn configure_sets_the_parameters_and_refuses_bad_ones_keeping_the_old_controller
         seed: 4,
         params,
         inputs: Inputs::Full,
+        wiring: Wiring::Raw,
     })
     .unwrap();
-    let mut local = Hierarchy::new(params, 4, Inputs::Full).unwrap();
+    let mut local = Hierarchy::new(params, 4, Inputs::Full, Wiring::Raw).unwrap();
     lockstep(&mut link, &mut local, 500, 2);
     let before = link.transport().device().controller().rules();
     let bad = lcs_nostd::Params {
@@ -51,13 +52,14 @@ fn configure_sets_the_parameters_and_refuses_bad_ones_keeping_the_old_controller
             seed: 5,
             params: bad,
             inputs: Inputs::Needed,
+            wiring: Wiring::Raw,
         }),
         Err(LinkError::Refused(ProtocolError::Engine(_)))
     ));
     assert_eq!(link.transport().device().controller().rules(), before);
     // A later Reset keeps the configured parameters and inputs.
     link.request(Request::Reset { seed: 6 }).unwrap();
-    let mut local = Hierarchy::new(params, 6, Inputs::Full).unwrap();
+    let mut local = Hierarchy::new(params, 6, Inputs::Full, Wiring::Raw).unwrap();
     lockstep(&mut link, &mut local, 300, 3);
 }
 
@@ -71,7 +73,7 @@ fn a_session_matches_the_local_controller_step_for_step() {
         lcs_nostd::robot::CAPACITIES
     );
     link.request(Request::Reset { seed: 11 }).unwrap();
-    let mut local = Hierarchy::new(robot_params(), 11, Inputs::Needed).unwrap();
+    let mut local = Hierarchy::new(robot_params(), 11, Inputs::Needed, Wiring::Raw).unwrap();
     lockstep(&mut link, &mut local, 3000, 5);
     assert_eq!(
         link.transport().device().controller().rules(),
@@ -169,7 +171,7 @@ fn snapshots_move_rule_bases_and_a_corrupt_upload_changes_nothing() {
     // Train one device a little.
     let mut trained = Link::new(InProcess::new(device(5)));
     trained.hello().unwrap();
-    let mut local = Hierarchy::new(robot_params(), 5, Inputs::Needed).unwrap();
+    let mut local = Hierarchy::new(robot_params(), 5, Inputs::Needed, Wiring::Raw).unwrap();
     lockstep(&mut trained, &mut local, 1500, 6);
 
     // Copy every node into a fresh device.
@@ -667,6 +669,11 @@ fn random_request(rng: &mut Xoshiro128) -> Body {
             } else {
                 Inputs::Full
             },
+            wiring: if rng.below(2) == 0 {
+                Wiring::Raw
+            } else {
+                Wiring::Engineered
+            },
         },
         3..=4 => Request::Reseed { seed },
         5..=9 => match NodeSet::from_bits(byte(rng, 40)) {
@@ -834,7 +841,7 @@ fn a_million_random_and_mutated_frames_cost_nothing_and_a_handshake_follows() {
     hammered.send(&frame(rng.next_word() as u16, hello));
     // Rule bases as the device serialises them, to upload slightly damaged.
     let mut scratch = [0u8; lcs_nostd::protocol::SNAPSHOT_BYTES];
-    let local = Hierarchy::<I16F16>::new(robot_params(), 8, Inputs::Needed).unwrap();
+    let local = Hierarchy::<I16F16>::new(robot_params(), 8, Inputs::Needed, Wiring::Raw).unwrap();
     let rule_bases: Vec<Vec<u8>> = Node::ALL
         .iter()
         .map(|&node| {
@@ -926,9 +933,10 @@ fn a_million_random_and_mutated_frames_cost_nothing_and_a_handshake_follows() {
         seed: 9,
         params: robot_params(),
         inputs: Inputs::Needed,
+        wiring: Wiring::Raw,
     })
     .unwrap();
-    let mut local = Hierarchy::new(robot_params(), 9, Inputs::Needed).unwrap();
+    let mut local = Hierarchy::new(robot_params(), 9, Inputs::Needed, Wiring::Raw).unwrap();
     lockstep(&mut link, &mut local, 100, 10);
 }
 

@@ -8,18 +8,22 @@ use host_sim::train::robot::{
     evaluate, evaluation_seed, judge, robot_params, train, Driver, PhaseReport, RobotHierarchy,
     RobotMonolithic, TrainConfig, TrainMode,
 };
-use lcs_nostd::robot::{Controller, Inputs, Node, NODES};
+use lcs_nostd::robot::{Controller, Inputs, Node, Wiring, NODES};
 use lcs_nostd::{Params, Strength, I16F16};
+
+/// The wiring these tests train: the default.
+const WIRING: Wiring = Wiring::Raw;
 
 fn config(mode: TrainMode, steps: u64, seed: u64) -> TrainConfig {
     TrainConfig {
         eval_steps: 5000,
+        wiring: WIRING,
         ..TrainConfig::new(mode, steps, seed)
     }
 }
 
 fn hierarchy<S: Strength>(seed: u64) -> RobotHierarchy<S> {
-    RobotHierarchy::<S>::new(robot_params(), seed, Inputs::Needed).unwrap()
+    RobotHierarchy::<S>::new(robot_params(), seed, Inputs::Needed, WIRING).unwrap()
 }
 
 /// A hierarchy shaped (modular training) for `steps` steps from `seed`, and
@@ -172,7 +176,7 @@ fn the_brigade_carries_the_final_reward_down_to_level_1() {
             explore_uniform: 0.05,
             ..robot_params()
         };
-        let mut robot = RobotHierarchy::<I16F16>::new(params, 6, Inputs::Needed).unwrap();
+        let mut robot = RobotHierarchy::<I16F16>::new(params, 6, Inputs::Needed, WIRING).unwrap();
         let config = TrainConfig {
             penalty: 0.0,
             ..config(TrainMode::Holistic, 30_000, 6)
@@ -216,7 +220,7 @@ fn monolithic_baseline_trains_behind_the_same_interface() {
 
 mod no_panic {
     use super::*;
-    use lcs_nostd::robot::{Direction, NodeMap, NodeSet, Percept, Plan};
+    use lcs_nostd::robot::{Direction, NodeMap, NodeSet, Percept, Plan, Wiring};
     use proptest::prelude::*;
 
     fn percept() -> impl Strategy<Value = Percept> {
@@ -248,9 +252,11 @@ mod no_panic {
                 1..120,
             ),
             full in any::<bool>(),
+            raw in any::<bool>(),
         ) {
             let inputs = if full { Inputs::Full } else { Inputs::Needed };
-            let mut robot = RobotHierarchy::<I16F16>::new(robot_params(), 9, inputs).unwrap();
+            let wiring = if raw { Wiring::Raw } else { Wiring::Engineered };
+            let mut robot = RobotHierarchy::<I16F16>::new(robot_params(), 9, inputs, wiring).unwrap();
             for (percept, learning, rewards, end) in cycles {
                 let plan = Plan { learning: NodeSet::from_bits(learning).unwrap() };
                 let trace = robot.decide(&percept, &plan).unwrap();
@@ -277,7 +283,7 @@ fn training_over_the_link_learns_exactly_what_training_in_process_learns() {
     let mut direct = hierarchy::<I16F16>(3);
     let device: Device<I16F16> = Device::new(robot_params(), 0, "test").unwrap();
     let link = Link::new(InProcess::new(device));
-    let mut remote = Remote::<I16F16, _>::open(link, robot_params(), 3, Inputs::Needed).unwrap();
+    let mut remote = Remote::<I16F16, _>::open(link, robot_params(), 3, Inputs::Needed, WIRING).unwrap();
     let (mut direct_actions, mut remote_actions) = (Vec::new(), Vec::new());
     let config = config(TrainMode::Modular, steps, 3);
     train(&mut direct, &config, |seen| {

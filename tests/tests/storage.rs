@@ -9,7 +9,7 @@ use host_sim::link::{InProcess, Link, LinkError};
 use host_sim::train::robot::robot_params;
 use integration_tests::{lockstep, percepts};
 use lcs_nostd::protocol::{Device, ProtocolError, Request};
-use lcs_nostd::robot::{Hierarchy, HierarchyRules, Inputs, NodeMap, Plan};
+use lcs_nostd::robot::{Hierarchy, HierarchyRules, Inputs, NodeMap, Plan, Wiring};
 use lcs_nostd::storage::{Cut, Persist, RamFlash, RuleStore, StoreError};
 use lcs_nostd::I16F16;
 use std::ops::Range;
@@ -52,7 +52,7 @@ fn session(flash: &mut Flash) -> (Wire<'_>, Local) {
     let (device, store, _) = boot(flash);
     (
         connect(device, store, 0),
-        Local::new(robot_params(), 1, Inputs::Needed).unwrap(),
+        Local::new(robot_params(), 1, Inputs::Needed, Wiring::Raw).unwrap(),
     )
 }
 
@@ -78,9 +78,10 @@ fn rules_saved_on_request_run_again_after_a_reboot() {
         seed: 3,
         params: robot_params(),
         inputs: Inputs::Full,
+        wiring: Wiring::Raw,
     })
     .unwrap();
-    let mut local = Local::new(robot_params(), 3, Inputs::Full).unwrap();
+    let mut local = Local::new(robot_params(), 3, Inputs::Full, Wiring::Raw).unwrap();
     lockstep(&mut link, &mut local, 400, 1);
     link.save_rules().unwrap();
     let saved = local.rules();
@@ -121,7 +122,7 @@ fn the_device_saves_every_period_learning_settles_and_not_when_frozen() {
     let mut flash = Flash::new();
     let (device, store, _) = boot(&mut flash);
     let mut link = connect(device, store, PERIOD);
-    let mut local = Local::new(robot_params(), 1, Inputs::Needed).unwrap();
+    let mut local = Local::new(robot_params(), 1, Inputs::Needed, Wiring::Raw).unwrap();
     lockstep(&mut link, &mut local, 200, 6);
     let at_200 = local.rules();
     lockstep(&mut link, &mut local, 99, 7);
@@ -205,7 +206,7 @@ fn a_copy_of_another_numeric_type_is_refused_at_boot_and_overwritten_by_the_next
 
     let (device, store, loaded) = boot(&mut flash);
     assert_eq!(loaded, Err(ProtocolError::Storage(StoreError::Numeric)));
-    let fresh = Local::new(robot_params(), 1, Inputs::Needed)
+    let fresh = Local::new(robot_params(), 1, Inputs::Needed, Wiring::Raw)
         .unwrap()
         .rules();
     assert_eq!(device.controller().rules(), fresh);

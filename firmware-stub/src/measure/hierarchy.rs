@@ -18,7 +18,7 @@ use crate::console::{self, text::log};
 use crate::ticks::Ticks;
 use lcs_nostd::robot::{
     robot_params, Controller, Direction, Hierarchy, HierarchySlot, Inputs, Node, NodeMap, Percept,
-    Plan,
+    Plan, Wiring,
 };
 use lcs_nostd::{Strength, Xoshiro128};
 use static_cell::ConstStaticCell;
@@ -73,7 +73,7 @@ pub fn report_hierarchy(ticks: &mut Ticks) {
         log(format_args!("the hierarchy was built twice"));
         console::exit(false)
     };
-    let Ok(robot) = slot.start(robot_params(), 1, Inputs::Needed) else {
+    let Ok(robot) = slot.start(robot_params(), 1, Inputs::default(), Wiring::default()) else {
         log(format_args!("bad hierarchy configuration"));
         console::exit(false)
     };

@@ -10,7 +10,7 @@ use host_sim::train::robot::{
     defaults, robot_params, TrainConfig, TrainError, TrainMode, MAX_EVAL_STEPS, MAX_STEPS,
 };
 use host_sim::with_numeric;
-use lcs_nostd::robot::Inputs;
+use lcs_nostd::robot::{Inputs, Wiring};
 use lcs_nostd::{Credit, Param, ParamError, Params, Selection, Strength};
 use std::path::PathBuf;
 
@@ -72,6 +72,12 @@ pub(crate) struct TrainingArgs {
     /// behaviour needs, or the whole 16-bit detector message.
     #[arg(long, value_enum, default_value_t = InputsArg::Needed)]
     pub inputs: InputsArg,
+    /// How the hierarchy's lists are wired: `raw` (each list holds verbatim
+    /// detector bits and verbatim posts of other systems) or `engineered`
+    /// (the ablation: AVOID reads the ring facing SELECT's move and posts a
+    /// turn of it, FINAL reads whether the intended direction is blocked).
+    #[arg(long, value_enum, default_value_t = WiringArg::Raw)]
+    pub wiring: WiringArg,
     /// Modular shaping: a system is frozen once the answers it would give
     /// exploiting were right this often over the last `--shaping-window` cycles.
     #[arg(long, default_value_t = defaults::SHAPING_THRESHOLD)]
@@ -128,6 +134,25 @@ pub enum InputsArg {
     Full,
 }
 
+/// How the hierarchy's lists are wired.
+#[derive(Clone, Copy, ValueEnum)]
+pub enum WiringArg {
+    /// Verbatim detector bits and verbatim posts of other systems.
+    Raw,
+    /// Features computed in Rust: the ring facing the intended move, the
+    /// intended direction blocked (the ablation).
+    Engineered,
+}
+
+impl From<WiringArg> for Wiring {
+    fn from(arg: WiringArg) -> Self {
+        match arg {
+            WiringArg::Raw => Wiring::Raw,
+            WiringArg::Engineered => Wiring::Engineered,
+        }
+    }
+}
+
 impl From<InputsArg> for Inputs {
     fn from(arg: InputsArg) -> Self {
         match arg {
@@ -163,6 +188,7 @@ impl TrainingArgs {
         }
         let mut config = TrainConfig::new(self.mode, self.steps, seed);
         config.inputs = self.inputs.into();
+        config.wiring = self.wiring.into();
         config.map = map;
         config.map_name = self.world.source().map_name();
         config.world = world;
@@ -514,6 +540,10 @@ pub(crate) struct EvalArgs {
     /// A rules file written by `train` (`out/rules.lcsr`).
     #[arg(long)]
     pub rules: PathBuf,
+    /// The wiring the rules must have been trained with (default: the one
+    /// their shapes tell); a file of the other wiring is refused.
+    #[arg(long, value_enum)]
+    pub wiring: Option<WiringArg>,
     /// Frozen cycles.
     #[arg(long, default_value_t = defaults::EVAL_STEPS, value_parser = clap::value_parser!(u64).range(1..=MAX_EVAL_STEPS))]
     pub steps: u64,
@@ -564,6 +594,10 @@ pub(crate) struct ReplayArgs {
     /// A rules file written by `train` (`out/rules.lcsr`).
     #[arg(long)]
     pub rules: PathBuf,
+    /// The wiring the rules must have been trained with (default: the one
+    /// their shapes tell); a file of the other wiring is refused.
+    #[arg(long, value_enum)]
+    pub wiring: Option<WiringArg>,
     /// The page to write.
     #[arg(long, default_value = "out/replay.html")]
     pub out: PathBuf,

@@ -136,6 +136,7 @@ pub(super) fn train(args: TrainArgs) -> Result<(), CliError> {
 pub(super) fn eval(args: EvalArgs) -> Result<(), CliError> {
     let EvalArgs {
         rules,
+        wiring,
         steps,
         seed,
         generated,
@@ -160,7 +161,7 @@ pub(super) fn eval(args: EvalArgs) -> Result<(), CliError> {
     };
     work.check(long)?;
     let progress = work.progress(json);
-    let (header, seed, evals) = session::eval_file(&rules, &maps, &world, seed, steps, |cycles| {
+    let (header, seed, evals) = session::eval_file(&rules, wiring.map(Into::into), &maps, &world, seed, steps, |cycles| {
         progress.inc(cycles)
     })?;
     progress.finish();
@@ -239,6 +240,7 @@ pub(super) fn show(args: ShowArgs) -> Result<(), CliError> {
 pub(super) fn replay(args: ReplayArgs) -> Result<(), CliError> {
     let ReplayArgs {
         rules,
+        wiring,
         out,
         steps,
         seed,
@@ -256,7 +258,15 @@ pub(super) fn replay(args: ReplayArgs) -> Result<(), CliError> {
     let source = world.source();
     let map_name = source.map_name();
     let (map, world) = source.load()?;
-    let replay = session::replay_file(&rules, &map, &map_name, &world, seed, steps)?;
+    let replay = session::replay_file(
+        &rules,
+        wiring.map(Into::into),
+        &map,
+        &map_name,
+        &world,
+        seed,
+        steps,
+    )?;
     let page = replay::html::page(&replay).map_err(session::RobotError::from)?;
     page_file
         .write_all(page.as_bytes())

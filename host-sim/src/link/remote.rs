@@ -12,12 +12,12 @@
 //! use host_sim::link::remote::Remote;
 //! use host_sim::train::robot::{robot_params, Trainee};
 //! use lcs_nostd::protocol::Device;
-//! use lcs_nostd::robot::{Direction, Inputs, Percept, Plan};
+//! use lcs_nostd::robot::{Direction, Inputs, Percept, Plan, Wiring};
 //! use lcs_nostd::I16F16;
 //!
 //! let device: Device<I16F16> = Device::new(robot_params(), 0, "doc").unwrap();
 //! let link = Link::new(InProcess::new(device));
-//! let mut robot = Remote::<I16F16, _>::open(link, robot_params(), 7, Inputs::Needed).unwrap();
+//! let mut robot = Remote::<I16F16, _>::open(link, robot_params(), 7, Inputs::Needed, Wiring::Raw).unwrap();
 //! let percept = Percept {
 //!     object: Direction::E,
 //!     lair: Direction::W,
@@ -33,7 +33,7 @@ use crate::link::qemu::{find_or_build_firmware, Qemu, QemuError};
 use crate::link::{InProcess, Link, LinkError, LinkSpec, Serial, Tcp, Transport};
 use crate::train::robot::{robot_params, RobotHierarchy, TrainError, Trainee};
 use lcs_nostd::protocol::{Device, DeviceInfo, Request, Response};
-use lcs_nostd::robot::{Inputs, Node, NodeMap, Percept, Plan, Trace, CAPACITIES};
+use lcs_nostd::robot::{Inputs, Node, NodeMap, Percept, Plan, Trace, Wiring, CAPACITIES};
 use lcs_nostd::{Params, Stats, Strength};
 use std::marker::PhantomData;
 use std::path::Path;
@@ -127,6 +127,7 @@ pub struct Remote<S: Strength, T: Transport> {
     params: Params,
     seed: u64,
     inputs: Inputs,
+    wiring: Wiring,
     plan: Plan,
     info: DeviceInfo,
     strength: PhantomData<S>,
@@ -134,13 +135,14 @@ pub struct Remote<S: Strength, T: Transport> {
 
 impl<S: Strength, T: Transport> Remote<S, T> {
     /// Opens a session, checks the device's numeric type and capacities, and
-    /// starts a fresh controller with `params` and level 1 reading `inputs`,
-    /// seeded with `seed`.
+    /// starts a fresh controller with `params`, level 1 reading `inputs` and
+    /// the lists wired by `wiring`, seeded with `seed`.
     pub fn open(
         mut link: Link<T>,
         params: Params,
         seed: u64,
         inputs: Inputs,
+        wiring: Wiring,
     ) -> Result<Self, RemoteError> {
         let info = link.hello()?;
         if info.numeric.as_str() != S::NAME {
@@ -158,12 +160,14 @@ impl<S: Strength, T: Transport> Remote<S, T> {
             seed,
             params,
             inputs,
+            wiring,
         })?)?;
         Ok(Self {
             link,
             params,
             seed,
             inputs,
+            wiring,
             plan: Plan::FROZEN,
             info,
             strength: PhantomData,
@@ -216,7 +220,7 @@ impl<S: Strength, T: Transport> Trainee<S> for Remote<S, T> {
     }
 
     fn frozen(&mut self) -> Result<RobotHierarchy<S>, TrainError> {
-        let mut robot = RobotHierarchy::new(self.params, self.seed, self.inputs)?;
+        let mut robot = RobotHierarchy::new(self.params, self.seed, self.inputs, self.wiring)?;
         for node in Node::ALL {
             robot.restore_node(node, &self.link.download(node)?)?;
         }

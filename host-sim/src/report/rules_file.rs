@@ -112,6 +112,19 @@ pub enum RulesError {
     /// Decoded, but the engine refused the rules.
     #[error("invalid rules: {0}")]
     Invalid(lcs_nostd::Error),
+    /// The rules were trained with another wiring than the one asked for.
+    #[error(
+        "rules trained with the {} wiring, not the {} one asked for (--wiring {})",
+        trained.name(),
+        asked.name(),
+        asked.name()
+    )]
+    Wiring {
+        /// The wiring the rules' shapes tell.
+        trained: lcs_nostd::robot::Wiring,
+        /// The wiring asked for.
+        asked: lcs_nostd::robot::Wiring,
+    },
 }
 
 /// The bytes of a rules file holding `body`. The body starts with the

@@ -10,14 +10,22 @@
 //! messages of the vocabulary it matches, and an action what the rule posts
 //! for each of them ([`Classifier::post`]).
 //!
-//! `AVOID` senses in the frame of the intended move, and `FINAL` reads
-//! whether the intended direction is blocked: their directions are named
-//! relative to the intended move (`ahead`, `ahead right`, ... `ahead left`).
+//! Under the engineered wiring `AVOID` senses in the frame of the intended
+//! move, and `FINAL` reads whether the intended direction is blocked: their
+//! directions are named relative to the intended move (`ahead`, `ahead
+//! right`, ... `ahead left`). Under the raw wiring (the default) every list
+//! holds detector bits and moves as they are, so `AVOID`'s ring and the move
+//! it posts, and `FINAL`'s ring, are named in world directions (`N` ...
+//! `NW`), and `AVOID`'s second list entry, `SELECT`'s move, is read like a
+//! coordinator's.
 
 use lcs_nostd::robot::wiring::{
-    avoid_move, avoid_view, chase_view, escape_view, final_list, select_list, Suppliers,
+    avoid_move, avoid_view, chase_view, escape_view, final_list, raw_avoid_list, raw_final_list,
+    select_list, Suppliers,
 };
-use lcs_nostd::robot::{source_of, Direction, Inputs, Move, Node, Percept, Source, MOVE_BITS};
+use lcs_nostd::robot::{
+    source_of, Direction, Inputs, Move, Node, Percept, Source, Wiring, MOVE_BITS,
+};
 use lcs_nostd::{Classifier, Condition, Message, MessageList, RuleBase, Shape, Strength};
 use serde_json::{json, Value as Json};
 use std::collections::{BTreeMap, BTreeSet};
@@ -26,8 +34,9 @@ use std::fmt::Write as _;
 /// Which list a system reads and what it posts.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum View {
-    /// One of the hierarchy's systems, its level 1 reading `Inputs`.
-    Node(Node, Inputs),
+    /// One of the hierarchy's systems, its level 1 reading `Inputs`, its
+    /// lists wired by `Wiring`.
+    Node(Node, Inputs, Wiring),
     /// The monolithic baseline: the whole detector message, a move.
     Monolithic,
 }
@@ -238,10 +247,11 @@ fn all_moves() -> impl Iterator<Item = Move> {
 
 /// `samples` (a message and the input it was built from) grouped by
 /// message, keeping the fields every message determines: those equal in
-/// all of its samples. A field the messages do not carry varies and is dropped.
+/// all of its samples. A field the messages do not carry varies and is
+/// dropped. `tagged`: the payload width of messages that carry a tag.
 fn group(
     samples: impl Iterator<Item = (Message, Vec<(Field, Value)>)>,
-    tagged: bool,
+    tagged: Option<u8>,
     relative: bool,
 ) -> Group {
     // Per message: each field's value while all samples agree, `None` once they differ.
@@ -270,11 +280,7 @@ fn group(
         .filter(|&i| messages.values().all(|(_, fields)| fields[i].1.is_some()))
         .collect();
     let fields: Vec<Field> = kept.iter().map(|&i| first_fields[i].0).collect();
-    let source = if tagged {
-        source_of(*first, MOVE_BITS)
-    } else {
-        None
-    };
+    let source = tagged.and_then(|payload| source_of(*first, payload));
     let entries: Vec<(Message, Vec<u8>)> = messages
         .values()
         .map(|(message, agreed)| {
@@ -302,9 +308,10 @@ fn group(
 
 /// The vocabulary of a coordinator whose list `list` builds from a percept
 /// and two moves: the first two messages carry the moves, the third the
-/// detector bits.
+/// detector bits; payloads of `payload` bits.
 fn coordinator(
     list: impl Fn(&Percept, Move, Move) -> (MessageList<3>, Suppliers),
+    payload: u8,
     relative: bool,
 ) -> Vec<Group> {
     let base = Percept {
@@ -318,35 +325,69 @@ fn coordinator(
         let samples: Vec<_> = all_moves()
             .map(|m| (make(m).0.as_slice()[k], move_fields(m)))
             .collect();
-        group(samples.into_iter(), true, false)
+        group(samples.into_iter(), Some(payload), false)
     };
     vec![
         slot(0, &|m| list(&base, m, AHEAD)),
         slot(1, &|m| list(&base, AHEAD, m)),
         group(
             all_percepts().map(|p| (list(&p, AHEAD, AHEAD).0.as_slice()[2], percept_fields(&p))),
-            true,
+            Some(payload),
             relative,
         ),
     ]
 }
+
+/// `AVOID`'s vocabulary under the raw wiring: the detectors' entry (the
+/// ring, or the whole message), then `SELECT`'s move.
+fn raw_avoid(inputs: Inputs) -> Vec<Group> {
+    let list = |p: &Percept, m: Move| raw_avoid_list(p, inputs, m).0;
+    let payload = lcs_nostd::robot::wiring::raw_avoid_payload(inputs);
+    vec![
+        group(
+            all_percepts().map(|p| (list(&p, AHEAD).as_slice()[0], percept_fields(&p))),
+            Some(payload),
+            false,
+        ),
+        group(
+            all_moves().map(|m| (list(&NOWHERE, m).as_slice()[1], move_fields(m))),
+            Some(payload),
+            false,
+        ),
+    ]
+}
+
+/// A percept of all zero bits, the base the vocabularies of moves are built on.
+const NOWHERE: Percept = Percept {
+    object: Direction::N,
+    lair: Direction::N,
+    obstacles: 0,
+    emergency: false,
+    lost: false,
+};
 
 /// Every message `view`'s list can hold, by source.
 fn vocabulary(view: View) -> Vec<Group> {
     let detectors = |view_of: &dyn Fn(&Percept) -> Message, relative| {
         vec![group(
             all_percepts().map(|p| (view_of(&p), percept_fields(&p))),
-            false,
+            None,
             relative,
         )]
     };
     match view {
         View::Monolithic => detectors(&|p| p.to_message(), false),
-        View::Node(Node::Chase, inputs) => detectors(&|p| chase_view(p, inputs), false),
-        View::Node(Node::Escape, inputs) => detectors(&|p| escape_view(p, inputs), false),
-        View::Node(Node::Avoid, inputs) => detectors(&|p| avoid_view(p, AHEAD, inputs), true),
-        View::Node(Node::Select, _) => coordinator(select_list, false),
-        View::Node(Node::Final, _) => coordinator(final_list, true),
+        View::Node(Node::Chase, inputs, _) => detectors(&|p| chase_view(p, inputs), false),
+        View::Node(Node::Escape, inputs, _) => detectors(&|p| escape_view(p, inputs), false),
+        View::Node(Node::Avoid, inputs, Wiring::Engineered) => {
+            detectors(&|p| avoid_view(p, AHEAD, inputs), true)
+        }
+        View::Node(Node::Avoid, inputs, Wiring::Raw) => raw_avoid(inputs),
+        View::Node(Node::Select, ..) => coordinator(select_list, MOVE_BITS, false),
+        View::Node(Node::Final, _, Wiring::Engineered) => coordinator(final_list, MOVE_BITS, true),
+        View::Node(Node::Final, _, Wiring::Raw) => {
+            coordinator(raw_final_list, lcs_nostd::robot::wiring::RAW_FINAL_PAYLOAD, false)
+        }
     }
 }
 
@@ -495,7 +536,9 @@ struct Posting {
 
 fn posting(rule: &Classifier<f32>, shape: Shape, view: View, vocabulary: &[Group]) -> Posting {
     let condition = rule.conditions[0].with_len(shape.condition_bits());
-    let avoid = matches!(view, View::Node(Node::Avoid, _));
+    // Under the engineered wiring AVOID's action is a turn of the intended
+    // move; under the raw one it is the move it posts, read as any other.
+    let avoid = matches!(view, View::Node(Node::Avoid, _, Wiring::Engineered));
     let (mut directions, mut speeds): (ValueSet, ValueSet) = (0, 0);
     let mut from = [(Field::Object, true), (Field::Lair, true)];
     let (mut forwards, mut posters) = (true, Vec::new());
@@ -782,8 +825,8 @@ mod tests {
     }
 
     fn chase(rules: &[(&str, f32)]) -> SystemRules {
-        let shape = lcs_nostd::robot::wiring::shapes(Inputs::Needed).unwrap()[Node::Chase];
-        system(View::Node(Node::Chase, Inputs::Needed), shape, rules)
+        let shape = lcs_nostd::robot::wiring::shapes(Inputs::Needed, Wiring::Engineered).unwrap()[Node::Chase];
+        system(View::Node(Node::Chase, Inputs::Needed, Wiring::Engineered), shape, rules)
     }
 
     #[test]
@@ -828,9 +871,9 @@ mod tests {
 
     #[test]
     fn avoid_reads_the_ring_facing_the_intended_move() {
-        let shape = lcs_nostd::robot::wiring::shapes(Inputs::Needed).unwrap()[Node::Avoid];
+        let shape = lcs_nostd::robot::wiring::shapes(Inputs::Needed, Wiring::Engineered).unwrap()[Node::Avoid];
         let avoid = system(
-            View::Node(Node::Avoid, Inputs::Needed),
+            View::Node(Node::Avoid, Inputs::Needed, Wiring::Engineered),
             shape,
             &[("10###### : 010", 1.0)],
         );
@@ -841,10 +884,44 @@ mod tests {
     }
 
     #[test]
+    fn raw_avoid_reads_the_ring_and_selects_move_in_world_directions() {
+        let shape = lcs_nostd::robot::wiring::shapes(Inputs::Needed, Wiring::Raw).unwrap()
+            [Node::Avoid];
+        let view = View::Node(Node::Avoid, Inputs::Needed, Wiring::Raw);
+        // SELECT's move (tag 100) north at speed 1, the ring (tag 000)
+        // north blocked and north-east free: post east at speed 1.
+        let avoid = system(view, shape, &[("00000000100 & 10######000 : 0100", 1.0)]);
+        assert_eq!(
+            merged(&avoid)[0].meaning(),
+            "if SELECT's move direction N, speed 1 and detectors blocked N, free NE \
+             then direction E, speed 1"
+        );
+        // Forwarding SELECT's move when north is free.
+        let forward = system(view, shape, &[("####0000100 & 0#######000 : ####", 1.0)]);
+        assert_eq!(
+            merged(&forward)[0].meaning(),
+            "if SELECT's move any and detectors free N then forward SELECT's move"
+        );
+    }
+
+    #[test]
+    fn raw_final_reads_the_ring_in_world_directions() {
+        let shape = lcs_nostd::robot::wiring::shapes(Inputs::Needed, Wiring::Raw).unwrap()
+            [Node::Final];
+        let view = View::Node(Node::Final, Inputs::Needed, Wiring::Raw);
+        // AVOID's move (tag 011) east, and east blocked on the ring.
+        let last = system(view, shape, &[("010#0000011 & ##1#####000 : ####", 1.0)]);
+        assert_eq!(
+            merged(&last)[0].meaning(),
+            "if AVOID's move direction E and detectors blocked E then forward AVOID's move"
+        );
+    }
+
+    #[test]
     fn coordinators_name_the_poster_of_what_they_forward() {
-        let shape = lcs_nostd::robot::wiring::shapes(Inputs::Needed).unwrap()[Node::Select];
+        let shape = lcs_nostd::robot::wiring::shapes(Inputs::Needed, Wiring::Engineered).unwrap()[Node::Select];
         let select = system(
-            View::Node(Node::Select, Inputs::Needed),
+            View::Node(Node::Select, Inputs::Needed, Wiring::Engineered),
             shape,
             &[("####010 & 01#0000 : ####", 1.0)],
         );

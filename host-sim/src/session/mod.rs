@@ -19,7 +19,7 @@ mod text;
 pub use self::error::RobotError;
 pub use self::files::{load_map, write_outputs, WorldSource, TRAIN_FILES};
 pub use self::outcome::TrainOutcome;
-pub(crate) use self::robot::load;
+pub(crate) use self::robot::{load, load_wired};
 pub use self::text::{
     evaluation_world, legend, run_description, summary, table, trace_bytes, trace_header, trace_row,
 };
@@ -41,7 +41,7 @@ use crate::train::robot::{
     TrainConfig, TrainError, TrainMode, Trainee,
 };
 use crate::with_numeric;
-use lcs_nostd::robot::Controller;
+use lcs_nostd::robot::{Controller, Wiring};
 use lcs_nostd::{Params, Strength};
 use serde_json::{json, Value};
 use std::path::{Path, PathBuf};
@@ -146,7 +146,7 @@ pub fn train_through<S: Strength, T: Transport>(
     if config.mode == TrainMode::Monolithic {
         return Err(RobotError::MonolithicLink("of a transport given".into()));
     }
-    let remote = Remote::<S, _>::open(link, params, config.seed, config.inputs)?;
+    let remote = Remote::<S, _>::open(link, params, config.seed, config.inputs, config.wiring)?;
     run_training(remote, config, params, observe)
 }
 
@@ -161,10 +161,12 @@ pub fn generated_maps(count: u32, seed: u64, world: &WorldConfig) -> Result<Vec<
 
 /// Evaluates a saved rule base frozen on each of `maps`, in worlds seeded
 /// `seed`, by default the one its training evaluated in; `progress` hears
-/// of the cycles run, a few thousand at a time. Returns the header, the
-/// seed and an evaluation per map.
+/// of the cycles run, a few thousand at a time. With `wiring`, a file
+/// trained with another wiring is refused. Returns the header, the seed and
+/// an evaluation per map.
 pub fn eval_file(
     path: &Path,
+    wiring: Option<Wiring>,
     maps: &[Map],
     world: &WorldConfig,
     seed: Option<u64>,
@@ -203,11 +205,13 @@ pub fn eval_file(
     }
     let evaluations = with_numeric!(numeric, S => match header.mode {
         TrainMode::Monolithic => {
-            let robot = load::<S, RobotMonolithic<S>>(&header, body).map_err(in_file(path))?;
+            let robot = load_wired::<S, RobotMonolithic<S>>(&header, body, wiring)
+                .map_err(in_file(path))?;
             each(&robot, maps, world, seed, steps, &mut progress)?
         }
         _ => {
-            let robot = load::<S, RobotHierarchy<S>>(&header, body).map_err(in_file(path))?;
+            let robot = load_wired::<S, RobotHierarchy<S>>(&header, body, wiring)
+                .map_err(in_file(path))?;
             each(&robot, maps, world, seed, steps, &mut progress)?
         }
     });
@@ -216,44 +220,54 @@ pub fn eval_file(
 
 /// A saved rule base as text, as `train` writes it to `rules.txt`.
 pub fn show_file(path: &Path) -> Result<String, RobotError> {
-    let (header, systems) = systems_of_file(path)?;
-    Ok(rules_text::text(&title(&header), &systems))
+    let (header, systems, wiring) = systems_of_file(path)?;
+    Ok(rules_text::text(&title(&header, wiring), &systems))
 }
 
 /// A saved rule base as one JSON object: the header's settings and, per
 /// system, its distinct rules decoded ([`rules_text::json`]).
 pub fn show_file_json(path: &Path) -> Result<Value, RobotError> {
-    let (header, systems) = systems_of_file(path)?;
+    let (header, systems, wiring) = systems_of_file(path)?;
     Ok(json!({
         "mode": header.mode.name(),
         "numeric": header.numeric,
         "seed": header.seed,
         "steps": header.steps,
         "inputs": header.inputs.name(),
+        "wiring": wiring.map(Wiring::name),
         "systems": rules_text::json(&systems),
     }))
 }
 
-/// The header and the systems' rules of the rules file at `path`.
-fn systems_of_file(path: &Path) -> Result<(Header, Vec<SystemRules>), RobotError> {
+/// The header, the systems' rules and the hierarchy's wiring (`None` for
+/// the monolithic baseline) of the rules file at `path`.
+fn systems_of_file(
+    path: &Path,
+) -> Result<(Header, Vec<SystemRules>, Option<Wiring>), RobotError> {
+    fn of<S: Strength, R: Robot<S>>(
+        header: &Header,
+        body: &[u8],
+        path: &Path,
+    ) -> Result<(Vec<SystemRules>, Option<Wiring>), RobotError> {
+        let robot = load::<S, R>(header, body).map_err(in_file(path))?;
+        Ok((robot.systems(header.inputs), robot.wiring()))
+    }
     let bytes = read_at_most(path, rules_file::MAX_BYTES)?;
     let (header, body, numeric) = decode_file(path, &bytes)?;
-    let systems = with_numeric!(numeric, S => match header.mode {
-        TrainMode::Monolithic => load::<S, RobotMonolithic<S>>(&header, body)
-            .map_err(in_file(path))?
-            .systems(header.inputs),
-        _ => load::<S, RobotHierarchy<S>>(&header, body)
-            .map_err(in_file(path))?
-            .systems(header.inputs),
+    let (systems, wiring) = with_numeric!(numeric, S => match header.mode {
+        TrainMode::Monolithic => of::<S, RobotMonolithic<S>>(&header, body, path)?,
+        _ => of::<S, RobotHierarchy<S>>(&header, body, path)?,
     });
-    Ok((header, systems))
+    Ok((header, systems, wiring))
 }
 
 /// Replays a saved rule base frozen for `steps` cycles on `map`, in the
 /// world `eval` evaluates in (seeded `seed`, by default the one its
-/// training evaluated in); `map_name` names the map on the page.
+/// training evaluated in); `map_name` names the map on the page. With
+/// `wiring`, a file trained with another wiring is refused.
 pub fn replay_file(
     path: &Path,
+    wiring: Option<Wiring>,
     map: &Map,
     map_name: &str,
     world: &WorldConfig,
@@ -272,11 +286,13 @@ pub fn replay_file(
     };
     let replay = with_numeric!(numeric, S => match header.mode {
         TrainMode::Monolithic => {
-            let mut robot = load::<S, RobotMonolithic<S>>(&header, body).map_err(in_file(path))?;
+            let mut robot = load_wired::<S, RobotMonolithic<S>>(&header, body, wiring)
+                .map_err(in_file(path))?;
             replay::record(&mut robot, map, world, seed, steps, about)?
         }
         _ => {
-            let mut robot = load::<S, RobotHierarchy<S>>(&header, body).map_err(in_file(path))?;
+            let mut robot = load_wired::<S, RobotHierarchy<S>>(&header, body, wiring)
+                .map_err(in_file(path))?;
             replay::record(&mut robot, map, world, seed, steps, about)?
         }
     });

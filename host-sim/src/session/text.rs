@@ -10,7 +10,7 @@ use crate::report::rules_text;
 use crate::train::robot::{
     evaluation_seed, total_arith, Driver, Observation, PerNode, PhaseReport, TrainConfig, TrainMode,
 };
-use lcs_nostd::robot::Node;
+use lcs_nostd::robot::{Node, Wiring};
 use lcs_nostd::Strength;
 use serde_json::{json, Value};
 use std::fmt::Write as _;
@@ -85,14 +85,18 @@ pub fn trace_bytes(steps: u64) -> u64 {
 /// The rules of `robot`, saved with `header`, as a person reads them: what
 /// `show` prints and `train` writes to `rules.txt`.
 pub(crate) fn readable<S: Strength, R: Robot<S>>(header: &Header, robot: &R) -> String {
-    rules_text::text(&title(header), &robot.systems(header.inputs))
+    rules_text::text(&title(header, robot.wiring()), &robot.systems(header.inputs))
 }
 
-/// The first line of a rules file's text.
-pub(crate) fn title(header: &Header) -> String {
-    let inputs = match header.mode {
-        TrainMode::Monolithic => String::new(),
-        _ => format!(", level-1 inputs {}", header.inputs.name()),
+/// The first line of a rules file's text; `wiring`: the hierarchy's.
+pub(crate) fn title(header: &Header, wiring: Option<Wiring>) -> String {
+    let inputs = match (header.mode, wiring) {
+        (TrainMode::Monolithic, _) | (_, None) => String::new(),
+        (_, Some(wiring)) => format!(
+            ", level-1 inputs {}, {} wiring",
+            header.inputs.name(),
+            wiring.name()
+        ),
     };
     format!(
         "rules of a {} controller: {} strengths, seed {}, {} training steps{inputs}",
@@ -153,7 +157,7 @@ pub fn run_description(numeric: Numeric, config: &TrainConfig) -> String {
         false => variation.join(", "),
     };
     format!(
-        "train: {} mode, {} steps, {} strengths, seed {}, level-1 inputs {}\n\
+        "train: {} mode, {} steps, {} strengths, seed {}, level-1 inputs {}, {} wiring\n\
          training world: {} ({}x{}); while a system learns, {variation}\n\
          evaluation world: {}\n",
         config.mode.name(),
@@ -161,6 +165,7 @@ pub fn run_description(numeric: Numeric, config: &TrainConfig) -> String {
         numeric.name(),
         config.seed,
         config.inputs.name(),
+        config.wiring.name(),
         config.map_name,
         config.map.width(),
         config.map.height(),
@@ -328,6 +333,7 @@ pub fn summary(
         "mode": mode.name(),
         "numeric": numeric.name(),
         "inputs": config.inputs.name(),
+        "wiring": config.wiring.name(),
         "seed": config.seed,
         "steps": config.steps,
         "map": config.map_name,

@@ -19,7 +19,7 @@ use crate::env::teacher;
 use crate::env::world::{Event, Map, Variation, World, WorldConfig, WorldError};
 use crate::train::curve::{CurvePoint, Window};
 use lcs_nostd::robot::{
-    Controller, Direction, Inputs, Move, Node, NodeMap, Percept, Plan, Trace, NODES,
+    Controller, Direction, Inputs, Move, Node, NodeMap, Percept, Plan, Trace, Wiring, NODES,
 };
 use lcs_nostd::{Arith, Stats, Strength, Xoshiro128};
 
@@ -174,6 +174,8 @@ pub struct TrainConfig {
     pub mode: TrainMode,
     /// What the hierarchy's level 1 reads (the monolithic baseline reads all 16 bits).
     pub inputs: Inputs,
+    /// How the hierarchy's lists are wired (the monolithic baseline has none).
+    pub wiring: Wiring,
     /// Cycles in all phases together.
     pub steps: u64,
     /// Seed of the training world (the controller has its own).
@@ -345,6 +347,7 @@ impl TrainConfig {
         Self {
             mode,
             inputs: Inputs::Needed,
+            wiring: Wiring::Raw,
             steps,
             seed,
             map: Map::paper(),

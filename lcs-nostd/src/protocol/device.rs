@@ -65,7 +65,8 @@ use super::stored::StoredRules;
 use crate::error::Error;
 use crate::params::Params;
 use crate::robot::{
-    Controller, Hierarchy, Inputs, Node, NodeMap, Plan, Trace, RULES_PER_SYSTEM, SNAPSHOT_BYTES,
+    Controller, Hierarchy, Inputs, Node, NodeMap, Plan, Trace, Wiring, RULES_PER_SYSTEM,
+    SNAPSHOT_BYTES,
 };
 use crate::storage::{NoStorage, Persist};
 use crate::strength::Strength;
@@ -170,7 +171,8 @@ struct Core<S: Strength, const N: usize> {
     /// Holds the parameters too ([`Hierarchy::params`]).
     robot: Hierarchy<S, N>,
     inputs: Inputs,
-    /// The last seed given, to rebuild for other inputs on a load.
+    wiring: Wiring,
+    /// The last seed given, to rebuild for other inputs or wiring on a load.
     seed: u64,
     plan: Plan,
     next_seq: Option<u16>,
@@ -224,6 +226,7 @@ impl<S: Strength, const N: usize> DeviceSlot<S, N> {
                 core: Core {
                     robot: Hierarchy::vacant(),
                     inputs: Inputs::Needed,
+                    wiring: Wiring::Raw,
                     seed: 0,
                     plan: Plan::FROZEN,
                     next_seq: None,
@@ -252,7 +255,7 @@ impl<S: Strength, const N: usize> DeviceSlot<S, N> {
         build: &'static str,
     ) -> Result<&mut Device<S, N>, Error> {
         let Device { decoder, core } = &mut self.device;
-        core.rebuild(params, seed, Inputs::Needed)?;
+        core.rebuild(params, seed, Inputs::default(), Wiring::default())?;
         // What `rebuild` leaves alone: the session, and what is unsaved.
         core.unsaved = 0;
         core.retry_at = 0;
@@ -288,6 +291,7 @@ impl<S: Strength, const N: usize> core::fmt::Debug for Device<S, N> {
             .field("build", &core.build)
             .field("params", core.robot.params())
             .field("inputs", &core.inputs)
+            .field("wiring", &core.wiring)
             .field("plan", &core.plan)
             .field("next_seq", &core.next_seq)
             .field("answered", &core.answered)
@@ -300,7 +304,7 @@ impl<S: Strength, const N: usize> core::fmt::Debug for Device<S, N> {
 
 impl<S: Strength, const N: usize> Device<S, N> {
     /// A device whose controller is seeded by `seed`, level 1 reading the
-    /// fields it needs (a host's `Configure` may change that); `build` names
+    /// fields it needs, the lists wired raw (a host's `Configure` may change that); `build` names
     /// the firmware.
     ///
     /// # Errors
@@ -369,7 +373,7 @@ impl<S: Strength, const N: usize> Device<S, N> {
     }
 
     /// Restores `store`'s newest copy, every node or none, rebuilding the
-    /// hierarchy for the inputs its rules were made for; `false` when the
+    /// hierarchy for the inputs and wiring its rules were made for; `false` when the
     /// store holds none. A firmware calls it at boot. A transfer under way
     /// ends.
     ///
@@ -523,9 +527,16 @@ impl<S: Strength, const N: usize> Core<S, N> {
     }
 
     /// A fresh controller; on refusal the old one stays.
-    fn rebuild(&mut self, params: Params, seed: u64, inputs: Inputs) -> Result<(), Error> {
-        self.robot.reset(params, seed, inputs)?;
+    fn rebuild(
+        &mut self,
+        params: Params,
+        seed: u64,
+        inputs: Inputs,
+        wiring: Wiring,
+    ) -> Result<(), Error> {
+        self.robot.reset(params, seed, inputs, wiring)?;
         self.inputs = inputs;
+        self.wiring = wiring;
         self.seed = seed;
         self.plan = Plan::FROZEN;
         self.transfer = Transfer::Idle;
@@ -541,7 +552,7 @@ impl<S: Strength, const N: usize> Core<S, N> {
         Ok(match request {
             Request::Hello { .. } => unreachable_hello(),
             Request::Reset { seed } => {
-                self.rebuild(*self.robot.params(), seed, self.inputs)
+                self.rebuild(*self.robot.params(), seed, self.inputs, self.wiring)
                     .map_err(engine)?;
                 Response::Done
             }
@@ -549,8 +560,9 @@ impl<S: Strength, const N: usize> Core<S, N> {
                 seed,
                 params,
                 inputs,
+                wiring,
             } => {
-                self.rebuild(params, seed, inputs).map_err(engine)?;
+                self.rebuild(params, seed, inputs, wiring).map_err(engine)?;
                 Response::Done
             }
             Request::Reseed { seed } => {
@@ -611,11 +623,12 @@ impl<S: Strength, const N: usize> Core<S, N> {
         self.transfer = Transfer::Idle;
         let mut rules = StoredRules::new(&mut self.robot, self.seed);
         let loaded = store.load(&mut rules, &mut self.buffer);
-        let (restored, inputs) = (rules.restored, rules.inputs);
+        let (restored, layout) = (rules.restored, rules.layout());
         match loaded {
             Ok(found) => {
-                if let (true, Some(inputs)) = (found, inputs) {
+                if let (true, Some((inputs, wiring))) = (found, layout) {
                     self.inputs = inputs;
+                    self.wiring = wiring;
                     self.unsaved = 0;
                     self.retry_at = 0;
                 }
@@ -625,7 +638,7 @@ impl<S: Strength, const N: usize> Core<S, N> {
                 if restored {
                     // Part of a copy is no state to run: fresh rules instead.
                     self.robot
-                        .reset(*self.robot.params(), self.seed, self.inputs)
+                        .reset(*self.robot.params(), self.seed, self.inputs, self.wiring)
                         .map_err(ProtocolError::Engine)?;
                 }
                 Err(ProtocolError::Storage(error))

@@ -1,7 +1,7 @@
 //! The messages of the link: requests from the host, responses from the device.
 
 use crate::params::Params;
-use crate::robot::{Inputs, NodeMap, Percept, Plan, Trace};
+use crate::robot::{Inputs, NodeMap, Percept, Plan, Trace, Wiring};
 use crate::system::Stats;
 use serde::{Deserialize, Serialize};
 
@@ -23,8 +23,10 @@ use serde::{Deserialize, Serialize};
 /// [`StoreError::Version`](crate::storage::StoreError::Version).
 /// [`Response::Stats`] also counts the saves that failed. Version 9: the
 /// nodes that learn ([`Plan`]) and learned ([`Trace`]) are one byte, a
-/// [`NodeSet`](crate::robot::NodeSet) (were five booleans).
-pub const PROTOCOL_VERSION: u16 = 9;
+/// [`NodeSet`](crate::robot::NodeSet) (were five booleans). Version 10:
+/// [`Request::Configure`] carries the [`Wiring`] too (a device starts with
+/// the default, the raw wiring).
+pub const PROTOCOL_VERSION: u16 = 10;
 
 /// Snapshot bytes per chunk.
 pub const CHUNK: usize = 64;
@@ -43,10 +45,10 @@ pub enum Request {
         /// Controller seed.
         seed: u64,
     },
-    /// A fresh controller with `params` (for every node) and level 1 reading
-    /// `inputs`, seeded with `seed`, the plan frozen; `params` and `inputs`
-    /// also serve later `Reset`s. Invalid parameters are refused and the old
-    /// controller keeps running.
+    /// A fresh controller with `params` (for every node), level 1 reading
+    /// `inputs` and the lists wired by `wiring`, seeded with `seed`, the plan
+    /// frozen; `params`, `inputs` and `wiring` also serve later `Reset`s.
+    /// Invalid parameters are refused and the old controller keeps running.
     Configure {
         /// Controller seed.
         seed: u64,
@@ -54,6 +56,8 @@ pub enum Request {
         params: Params,
         /// What the level-1 systems read.
         inputs: Inputs,
+        /// How the lists are wired.
+        wiring: Wiring,
     },
     /// Restarts the controller's random streams from `seed`, keeping its rules.
     Reseed {

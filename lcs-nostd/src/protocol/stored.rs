@@ -2,17 +2,18 @@
 //! time ([`NodeRules`]).
 
 use crate::classifier::EncodedRules;
-use crate::robot::{wiring, Hierarchy, Inputs, Node, NodeMap};
+use crate::robot::{wiring, Hierarchy, Inputs, Node, NodeMap, Wiring};
 use crate::storage::{Layout, NodeRules, StoreError};
 use crate::strength::Strength;
 
 /// A hierarchy lent to a store, with the seed a restore for other inputs
-/// rebuilds it from (on its own parameters).
+/// or another wiring rebuilds it from (on its own parameters).
 pub(super) struct StoredRules<'a, S: Strength, const N: usize> {
     robot: &'a mut Hierarchy<S, N>,
     seed: u64,
-    /// What level 1 of the copy reads, once its first node is checked.
-    pub(super) inputs: Option<Inputs>,
+    /// Bit `i` set while the nodes checked so far all have the shapes
+    /// [`wiring::LAYOUTS`]`[i]` gives them.
+    candidates: u8,
     /// Whether a node was restored: the hierarchy is then the copy's, in
     /// part if the load failed.
     pub(super) restored: bool,
@@ -24,9 +25,16 @@ impl<'a, S: Strength, const N: usize> StoredRules<'a, S, N> {
         Self {
             robot,
             seed,
-            inputs: None,
+            candidates: (1 << wiring::LAYOUTS.len()) - 1,
             restored: false,
         }
+    }
+
+    /// What level 1 of the copy reads and how its lists are wired, once
+    /// every node is checked: the first layout all its shapes fit.
+    pub(super) fn layout(&self) -> Option<(Inputs, Wiring)> {
+        let first = self.candidates.trailing_zeros() as usize;
+        wiring::LAYOUTS.get(first).copied()
     }
 }
 
@@ -44,24 +52,28 @@ impl<S: Strength, const N: usize> NodeRules for StoredRules<'_, S, N> {
     fn check(&mut self, node: Node, bytes: &[u8]) -> Result<(), StoreError> {
         let rules = EncodedRules::<S>::parse::<N>(bytes).map_err(|_| StoreError::Decode)?;
         rules.validate().map_err(|_| StoreError::Decode)?;
-        // The first node tells the inputs its rules were made for; every
-        // node must then have the shape those inputs give it.
+        // Every node must have the shape one inputs and one wiring give
+        // it: `CHASE`'s tells the inputs, `AVOID`'s the wiring.
         let shape = rules.shape();
-        let inputs = match self.inputs {
-            Some(inputs) => Some(inputs).filter(|&inputs| wiring::fits(inputs, node, shape)),
-            None => wiring::inputs_for(node, shape),
+        let fitting = wiring::LAYOUTS
+            .iter()
+            .enumerate()
+            .filter(|(_, &(inputs, wiring))| wiring::fits(inputs, wiring, node, shape))
+            .fold(0u8, |bits, (i, _)| bits | 1 << i);
+        let candidates = self.candidates & fitting;
+        if candidates == 0 {
+            return Err(StoreError::Decode);
         }
-        .ok_or(StoreError::Decode)?;
-        self.inputs = Some(inputs);
+        self.candidates = candidates;
         Ok(())
     }
 
     fn restore(&mut self, node: Node, bytes: &[u8]) -> Result<(), StoreError> {
-        let inputs = self.inputs.ok_or(StoreError::Decode)?;
-        if !self.restored && inputs != self.robot.inputs() {
+        let (inputs, wiring) = self.layout().ok_or(StoreError::Decode)?;
+        if !self.restored && (inputs, wiring) != (self.robot.inputs(), self.robot.wiring()) {
             let params = *self.robot.params();
             self.robot
-                .reset(params, self.seed, inputs)
+                .reset(params, self.seed, inputs, wiring)
                 .map_err(|_| StoreError::Decode)?;
         }
         self.restored = true;

@@ -31,6 +31,40 @@ impl Inputs {
     }
 }
 
+/// How the hierarchy's lists are wired: what `AVOID` and `FINAL` read and
+/// what `AVOID`'s action means (the other three systems read the same under
+/// both; see [`wiring`](super::wiring)).
+#[derive(
+    Clone, Copy, Debug, Default, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize,
+)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub enum Wiring {
+    /// Every list holds only the detector message (a verbatim slice of it)
+    /// and verbatim posts of other systems, and a system's action is the
+    /// message it posts: `AVOID` reads the obstacle ring as the detectors
+    /// give it and `SELECT`'s move, and posts a move; `FINAL` reads
+    /// `SELECT`'s move, `AVOID`'s move and the obstacle ring.
+    #[default]
+    Raw,
+    /// Features computed in Rust (the ablation): `AVOID` reads the ring
+    /// rotated into the frame of `SELECT`'s move and posts a turn of it;
+    /// `FINAL` reads whether the intended direction is blocked.
+    Engineered,
+}
+
+impl Wiring {
+    /// Both wirings, the default first.
+    pub const ALL: [Wiring; 2] = [Wiring::Raw, Wiring::Engineered];
+
+    /// The name on the command line and in reports.
+    pub fn name(self) -> &'static str {
+        match self {
+            Wiring::Raw => "raw",
+            Wiring::Engineered => "engineered",
+        }
+    }
+}
+
 /// Which systems learn on a cycle; the others run frozen.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]

@@ -10,12 +10,14 @@
 //! 2. `SELECT` matches the two proposals and the emergency and lost bits and
 //!    its winner posts the intended move (level 2), typically by passing one
 //!    proposal through;
-//! 3. `AVOID` matches the obstacle ring facing the intended move and its
-//!    winner posts the way around an obstacle ahead, a turn of the intended
-//!    move (a basic behaviour, level 1, but it senses in the intended move's
-//!    frame, so it runs after `SELECT`);
-//! 4. `FINAL` matches the intended move, `AVOID`'s move and whether the
-//!    intended direction is blocked, and its winner posts the action (level 3);
+//! 3. `AVOID` matches the obstacle ring and the intended move (raw wiring:
+//!    both verbatim, its winner posts a move) or the ring facing the
+//!    intended move (engineered wiring: its winner posts a turn of the
+//!    intended move), the way around an obstacle ahead (a basic behaviour,
+//!    level 1, but it reads the intended move, so it runs after `SELECT`);
+//! 4. `FINAL` matches the intended move, `AVOID`'s move and the obstacle
+//!    ring (raw) or whether the intended direction is blocked (engineered),
+//!    and its winner posts the action (level 3);
 //! 5. the effectors decode `FINAL`'s message.
 //!
 //! Each system's list is built anew every cycle (the new list replaces the
@@ -25,15 +27,16 @@
 //! ([`SETTLE_ORDER`](super::wiring::SETTLE_ORDER)): the trainer's
 //! reward enters where it is given, then each learning winner pays its bid to
 //! the suppliers of the messages it matched (`FINAL` to `SELECT` or `AVOID`,
-//! `SELECT` to `CHASE` or `ESCAPE`); environment
+//! `AVOID` to `SELECT` under the raw wiring, `SELECT` to `CHASE` or
+//! `ESCAPE`); environment
 //! messages have no supplier, and a frozen system neither pays nor is paid.
 //!
 //! ```
-//! use lcs_nostd::robot::{robot_params, Controller, Direction, Hierarchy, Inputs, Node, NodeMap, Percept, Plan};
+//! use lcs_nostd::robot::{robot_params, Controller, Direction, Hierarchy, Inputs, Node, NodeMap, Percept, Plan, Wiring};
 //! use lcs_nostd::{Strength, I16F16};
 //!
 //! let mut robot: Hierarchy<I16F16, 16> =
-//!     Hierarchy::new(robot_params(), 1, Inputs::Needed).unwrap();
+//!     Hierarchy::new(robot_params(), 1, Inputs::Needed, Wiring::Raw).unwrap();
 //! let percept = Percept {
 //!     object: Direction::E,
 //!     lair: Direction::W,
@@ -49,7 +52,7 @@
 //! robot.settle(&rewards);
 //! ```
 
-use super::controller::{Controller, Inputs, Plan, Trace};
+use super::controller::{Controller, Inputs, Plan, Trace, Wiring};
 use super::node::{Node, NodeMap, NodeSet, NODES};
 use super::percept::{Move, Percept};
 use super::wiring::{self, Suppliers};
@@ -76,6 +79,7 @@ pub const RULES_PER_SYSTEM: usize = 32;
 pub struct Hierarchy<S: Strength, const N: usize = RULES_PER_SYSTEM> {
     systems: NodeMap<ClassifierSystem<S, N>>,
     inputs: Inputs,
+    wiring: Wiring,
     /// Who supplied each entry of every system's list of the last cycle:
     /// all the brigade needs of the lists.
     suppliers: NodeMap<Suppliers>,
@@ -96,6 +100,14 @@ impl<S: Strength, const N: usize> NodeMap<RuleBase<S, N>> {
     /// The inputs the level-1 shapes were built for.
     pub fn inputs(&self) -> Option<Inputs> {
         wiring::inputs_for(Node::Chase, self[Node::Chase].shape)
+    }
+
+    /// The wiring the shapes were built for (`AVOID`'s tells it), when
+    /// `FINAL`'s shape agrees.
+    pub fn wiring(&self) -> Option<Wiring> {
+        let wiring = wiring::wiring_for(Node::Avoid, self[Node::Avoid].shape)?;
+        (wiring::wiring_for(Node::Final, self[Node::Final].shape) == Some(wiring))
+            .then_some(wiring)
     }
 }
 
@@ -137,14 +149,14 @@ fn mode(learning: bool) -> Mode {
 /// second copy on the stack.
 ///
 /// ```
-/// use lcs_nostd::robot::{robot_params, HierarchySlot, Inputs, Node};
+/// use lcs_nostd::robot::{robot_params, HierarchySlot, Inputs, Node, Wiring};
 /// use lcs_nostd::I16F16;
 ///
 /// static mut SLOT: HierarchySlot<I16F16> = HierarchySlot::new();
 /// # fn main() -> Result<(), lcs_nostd::Error> {
 /// // A firmware takes the one reference to SLOT once, at boot.
 /// let slot = unsafe { &mut *core::ptr::addr_of_mut!(SLOT) };
-/// let robot = slot.start(robot_params(), 1, Inputs::Needed)?;
+/// let robot = slot.start(robot_params(), 1, Inputs::Needed, Wiring::Raw)?;
 /// assert_eq!(robot.rules()[Node::Chase].classifiers.len(), 32);
 /// # Ok(())
 /// # }
@@ -173,8 +185,9 @@ impl<S: Strength, const N: usize> HierarchySlot<S, N> {
         params: Params,
         seed: u64,
         inputs: Inputs,
+        wiring: Wiring,
     ) -> Result<&mut Hierarchy<S, N>, Error> {
-        self.hierarchy.reset(params, seed, inputs)?;
+        self.hierarchy.reset(params, seed, inputs, wiring)?;
         Ok(&mut self.hierarchy)
     }
 }
@@ -186,16 +199,16 @@ impl<S: Strength, const N: usize> Default for HierarchySlot<S, N> {
 }
 
 impl<S: Strength, const N: usize> Hierarchy<S, N> {
-    /// Five systems with random populations, level 1 reading `inputs`; node
-    /// `i` is seeded `seed * 8 + i`.
+    /// Five systems with random populations, level 1 reading `inputs`, the
+    /// lists wired by `wiring`; node `i` is seeded `seed * 8 + i`.
     ///
     /// # Errors
     ///
     /// [`Error::Param`] for parameters out of range or not representable
     /// in `S` ([`Params::validate_for`]).
-    pub fn new(params: Params, seed: u64, inputs: Inputs) -> Result<Self, Error> {
+    pub fn new(params: Params, seed: u64, inputs: Inputs, wiring: Wiring) -> Result<Self, Error> {
         let mut hierarchy = Self::vacant();
-        hierarchy.reset(params, seed, inputs)?;
+        hierarchy.reset(params, seed, inputs, wiring)?;
         Ok(hierarchy)
     }
 
@@ -205,6 +218,7 @@ impl<S: Strength, const N: usize> Hierarchy<S, N> {
         Self {
             systems: NodeMap::new([const { ClassifierSystem::vacant() }; NODES]),
             inputs: Inputs::Needed,
+            wiring: Wiring::Raw,
             suppliers: NodeMap::splat(Suppliers::NONE),
             learned: NodeSet::EMPTY,
         }
@@ -218,13 +232,20 @@ impl<S: Strength, const N: usize> Hierarchy<S, N> {
     /// # Errors
     ///
     /// As [`Hierarchy::new`]; the hierarchy is then unchanged.
-    pub fn reset(&mut self, params: Params, seed: u64, inputs: Inputs) -> Result<(), Error> {
+    pub fn reset(
+        &mut self,
+        params: Params,
+        seed: u64,
+        inputs: Inputs,
+        wiring: Wiring,
+    ) -> Result<(), Error> {
         params.validate_for::<S>()?;
-        let shapes = wiring::shapes(inputs)?;
+        let shapes = wiring::shapes(inputs, wiring)?;
         for (node, system) in self.systems.iter_mut() {
             system.reset(shapes[node], params, node_seed(seed, node))?;
         }
         self.inputs = inputs;
+        self.wiring = wiring;
         self.suppliers = NodeMap::default();
         self.learned = NodeSet::EMPTY;
         Ok(())
@@ -239,6 +260,11 @@ impl<S: Strength, const N: usize> Hierarchy<S, N> {
     /// What level 1 reads.
     pub fn inputs(&self) -> Inputs {
         self.inputs
+    }
+
+    /// How the lists are wired.
+    pub fn wiring(&self) -> Wiring {
+        self.wiring
     }
 
     /// Restarts every system's random stream as [`Hierarchy::new`] would for
@@ -309,7 +335,10 @@ impl<S: Strength, const N: usize> Controller<S> for Hierarchy<S, N> {
         // (2,779 against 2,380, measured), past the target's 2,500.
         let learn = |node: Node| mode(plan.learning.contains(node));
         let level_1 = |node: Node, posted: &NodeMap<Option<Move>>| {
-            (wiring::list(node, percept, self.inputs, posted).0, node)
+            (
+                wiring::list(node, percept, self.inputs, self.wiring, posted).0,
+                node,
+            )
         };
 
         let (list, node) = level_1(Node::Chase, &trace.posted);
@@ -347,14 +376,23 @@ impl<S: Strength, const N: usize> Controller<S> for Hierarchy<S, N> {
             select.greedy.map(as_move),
         );
 
-        let (list, node) = level_1(Node::Avoid, &trace.posted);
+        // The wirings differ here: AVOID's list and what its action means,
+        // and FINAL's list.
+        let node = Node::Avoid;
+        let (list, suppliers) = wiring::avoid_list(percept, self.inputs, self.wiring, intended);
         let avoid = self.systems[node].cycle(list.as_slice(), learn(node))?;
-        let around = wiring::avoid_move(avoid.action, intended);
-        let greedy = avoid.greedy.map(|turn| wiring::avoid_move(turn, intended));
+        self.suppliers[node] = suppliers;
+        let (around, greedy) = match self.wiring {
+            Wiring::Raw => (as_move(avoid.action), avoid.greedy.map(as_move)),
+            Wiring::Engineered => (
+                wiring::avoid_move(avoid.action, intended),
+                avoid.greedy.map(|turn| wiring::avoid_move(turn, intended)),
+            ),
+        };
         record(&mut trace, node, &avoid, around, greedy);
 
         let node = Node::Final;
-        let (list, suppliers) = wiring::final_list(percept, intended, around);
+        let (list, suppliers) = wiring::final_list_for(self.wiring, percept, intended, around);
         let last = self.systems[node].cycle(list.as_slice(), learn(node))?;
         self.suppliers[node] = suppliers;
         record(
@@ -409,16 +447,16 @@ mod tests {
     #[test]
     fn a_slot_starts_what_new_returns_and_a_refused_start_keeps_it() {
         let mut slot: HierarchySlot<I16F16, 8> = HierarchySlot::new();
-        let expected = Hierarchy::<I16F16, 8>::new(robot_params(), 3, Inputs::Needed)
+        let expected = Hierarchy::<I16F16, 8>::new(robot_params(), 3, Inputs::Needed, Wiring::Raw)
             .unwrap()
             .rules();
-        let robot = slot.start(robot_params(), 3, Inputs::Needed).unwrap();
+        let robot = slot.start(robot_params(), 3, Inputs::Needed, Wiring::Raw).unwrap();
         assert_eq!(robot.rules(), expected);
         let refused = Params {
             bid_coefficient: -1.0,
             ..robot_params()
         };
-        assert!(slot.start(refused, 4, Inputs::Needed).is_err());
+        assert!(slot.start(refused, 4, Inputs::Needed, Wiring::Raw).is_err());
         assert_eq!(slot.hierarchy.rules(), expected);
     }
 
@@ -444,11 +482,11 @@ mod tests {
             bid_tax: 0.3,
             ..robot_params()
         };
-        let mut robot = Small::new(robot_params(), 1, Inputs::Needed).unwrap();
+        let mut robot = Small::new(robot_params(), 1, Inputs::Needed, Wiring::Raw).unwrap();
         let plan = Plan::learning(&Node::ALL);
         robot.decide(&percept(false, true, 0b101), &plan).unwrap();
-        robot.reset(params, 9, Inputs::Full).unwrap();
-        let fresh = Small::new(params, 9, Inputs::Full).unwrap();
+        robot.reset(params, 9, Inputs::Full, Wiring::Raw).unwrap();
+        let fresh = Small::new(params, 9, Inputs::Full, Wiring::Raw).unwrap();
         assert_eq!(robot.rules(), fresh.rules());
         let (mut a, mut b) = (robot.clone(), fresh);
         for obstacles in 0..40 {
@@ -463,15 +501,16 @@ mod tests {
             discount: 2.0,
             ..params
         };
-        assert!(robot.reset(bad, 3, Inputs::Needed).is_err());
+        assert!(robot.reset(bad, 3, Inputs::Needed, Wiring::Raw).is_err());
         assert_eq!(robot.rules(), before);
         assert_eq!(robot.inputs(), Inputs::Full);
         assert_eq!(before.inputs(), Some(Inputs::Full));
+        assert_eq!(before.wiring(), Some(Wiring::Raw));
     }
 
     #[test]
     fn frozen_plan_changes_no_rule() {
-        let mut robot = Small::new(robot_params(), 3, Inputs::Needed).unwrap();
+        let mut robot = Small::new(robot_params(), 3, Inputs::Needed, Wiring::Raw).unwrap();
         let before = robot.rules();
         for i in 0..200u8 {
             let trace = robot
@@ -485,7 +524,7 @@ mod tests {
 
     #[test]
     fn only_learning_nodes_change() {
-        let mut robot = Small::new(robot_params(), 4, Inputs::Needed).unwrap();
+        let mut robot = Small::new(robot_params(), 4, Inputs::Needed, Wiring::Raw).unwrap();
         let before = robot.rules();
         for i in 0..=255u8 {
             let trace = robot
@@ -506,7 +545,13 @@ mod tests {
 
     #[test]
     fn every_system_posts_and_the_action_is_finals_message() {
-        let mut robot = Small::new(robot_params(), 6, Inputs::Needed).unwrap();
+        for wiring in Wiring::ALL {
+            every_system_posts_under(wiring);
+        }
+    }
+
+    fn every_system_posts_under(wiring: Wiring) {
+        let mut robot = Small::new(robot_params(), 6, Inputs::Needed, wiring).unwrap();
         for i in 0..200u8 {
             let plan = if i % 2 == 0 {
                 Plan::FROZEN
@@ -529,7 +574,11 @@ mod tests {
                 suppliers(Node::Final),
                 [Some(Node::Select), Some(Node::Avoid), None]
             );
-            assert_eq!(suppliers(Node::Avoid), [None; 3]);
+            let avoid = match wiring {
+                Wiring::Raw => [None, Some(Node::Select), None],
+                Wiring::Engineered => [None; 3],
+            };
+            assert_eq!(suppliers(Node::Avoid), avoid);
             robot.settle(&final_reward(100.0));
         }
     }
@@ -538,7 +587,7 @@ mod tests {
     /// `FINAL`. Bids are a tenth of strength (sigma' = 1), no taxes, no noise.
     #[test]
     fn the_brigade_pays_the_suppliers_of_the_final_action() {
-        let after = |discount: f32| {
+        let after = |discount: f32, wiring: Wiring, avoid_reward: f32| {
             let params = Params {
                 bid_coefficient: 0.1,
                 specificity_weight: 0.0,
@@ -552,7 +601,7 @@ mod tests {
                 discount,
                 ..robot_params()
             };
-            let mut robot = Small::new(params, 8, Inputs::Needed).unwrap();
+            let mut robot = Small::new(params, 8, Inputs::Needed, wiring).unwrap();
             let mut rules = robot.rules();
             let only = |base: &mut RuleBase<I16F16, 32>, text: &str| {
                 let rule = crate::Classifier::parse(text, I16F16::from_num(100)).unwrap();
@@ -560,11 +609,20 @@ mod tests {
             };
             only(&mut rules[Node::Chase], "#### : ####");
             only(&mut rules[Node::Escape], "### : ###0");
-            only(&mut rules[Node::Avoid], "######## : 001");
             // Forward CHASE's move (tag 001) when the object is not lost.
             only(&mut rules[Node::Select], "####001 & #0##000 : ####");
-            // Forward SELECT's move (tag 100) whatever the detectors say.
-            only(&mut rules[Node::Final], "####100 & ####000 : ####");
+            match wiring {
+                Wiring::Engineered => {
+                    only(&mut rules[Node::Avoid], "######## : 001");
+                    // Forward SELECT's move (tag 100) whatever the detectors say.
+                    only(&mut rules[Node::Final], "####100 & ####000 : ####");
+                }
+                Wiring::Raw => {
+                    // Post SELECT's move (tag 100), whatever the ring (tag 000).
+                    only(&mut rules[Node::Avoid], "####0000100 & ########000 : ####");
+                    only(&mut rules[Node::Final], "########100 & ########000 : ####");
+                }
+            }
             robot.restore(&rules).unwrap();
             let trace = robot
                 .decide(&percept(false, false, 0), &Plan::learning(&Node::ALL))
@@ -576,7 +634,9 @@ mod tests {
                     speed: 1
                 }
             );
-            robot.settle(&final_reward(100.0));
+            let mut rewards = final_reward(100.0);
+            rewards[Node::Avoid] = I16F16::from_f32(avoid_reward);
+            robot.settle(&rewards);
             let rules = robot.rules();
             rules
                 .map(|b| b.classifiers[0].strength.to_f32())
@@ -588,18 +648,32 @@ mod tests {
                 "{a:?} {b:?}"
             );
         };
-        // FINAL: 100 - 10 + 100; it owes SELECT 0.5 * min(10, 100) = 5.
-        // SELECT: 100 - 10 + 5; it owes CHASE, whose move it forwarded,
-        // 0.5 * min(10, 5) = 2.5. ESCAPE and AVOID supplied nothing used.
-        close(after(0.5), [92.5, 90.0, 90.0, 95.0, 190.0]);
-        // No brigade: everyone below FINAL just pays its bid.
-        close(after(0.0), [90.0, 90.0, 90.0, 90.0, 190.0]);
+        for wiring in Wiring::ALL {
+            // FINAL: 100 - 10 + 100; it owes SELECT 0.5 * min(10, 100) = 5.
+            // SELECT: 100 - 10 + 5; it owes CHASE, whose move it forwarded,
+            // 0.5 * min(10, 5) = 2.5. ESCAPE and AVOID supplied nothing
+            // used, and AVOID, paid nothing, owes SELECT nothing.
+            close(after(0.5, wiring, 0.0), [92.5, 90.0, 90.0, 95.0, 190.0]);
+            // No brigade: everyone below FINAL just pays its bid.
+            close(after(0.0, wiring, 0.0), [90.0, 90.0, 90.0, 90.0, 190.0]);
+        }
+        // AVOID rewarded too: 100 - 10 + 100. Under the raw wiring it owes
+        // SELECT, whose move it matched, 0.5 * min(10, 100) = 5, so SELECT
+        // takes 100 - 10 + 10 and owes CHASE 0.5 * min(10, 10) = 5.
+        close(
+            after(0.5, Wiring::Raw, 100.0),
+            [95.0, 90.0, 190.0, 100.0, 190.0],
+        );
+        close(
+            after(0.5, Wiring::Engineered, 100.0),
+            [92.5, 90.0, 190.0, 95.0, 190.0],
+        );
     }
 
     #[test]
     fn restore_is_all_or_nothing() {
-        let mut robot = Small::new(robot_params(), 7, Inputs::Needed).unwrap();
-        let good = Small::new(robot_params(), 8, Inputs::Needed)
+        let mut robot = Small::new(robot_params(), 7, Inputs::Needed, Wiring::Raw).unwrap();
+        let good = Small::new(robot_params(), 8, Inputs::Needed, Wiring::Raw)
             .unwrap()
             .rules();
         let mut bad = good.clone();
@@ -609,20 +683,26 @@ mod tests {
         assert_eq!(robot.rules(), before);
         robot.restore(&good).unwrap();
         assert_eq!(robot.rules(), good);
-        // Rules of the other inputs do not fit.
-        let full = Small::new(robot_params(), 8, Inputs::Full).unwrap().rules();
+        // Rules of the other inputs, or of the other wiring, do not fit.
+        let full = Small::new(robot_params(), 8, Inputs::Full, Wiring::Raw).unwrap().rules();
         assert!(robot.restore(&full).is_err());
+        let engineered = Small::new(robot_params(), 8, Inputs::Needed, Wiring::Engineered)
+            .unwrap()
+            .rules();
+        assert_eq!(robot.restore(&engineered), Err(Error::ShapeMismatch));
+        assert_eq!(engineered.wiring(), Some(Wiring::Engineered));
+        assert_eq!(good.wiring(), Some(Wiring::Raw));
     }
 
     #[test]
     fn node_snapshots_round_trip_and_say_why_they_fail() {
-        let robot = Small::new(robot_params(), 5, Inputs::Needed).unwrap();
+        let robot = Small::new(robot_params(), 5, Inputs::Needed, Wiring::Raw).unwrap();
         let mut buf = [0u8; 4096];
         let len = robot.snapshot_node(Node::Select, &mut buf).unwrap();
         // Sent from where the rules are, in the bytes of a copied RuleBase.
         let copied = postcard::to_allocvec(&robot.rules()[Node::Select]).unwrap();
         assert_eq!(&buf[..len], &copied[..]);
-        let mut other = Small::new(robot_params(), 6, Inputs::Needed).unwrap();
+        let mut other = Small::new(robot_params(), 6, Inputs::Needed, Wiring::Raw).unwrap();
         other.restore_node(Node::Select, &buf[..len]).unwrap();
         assert_eq!(other.rules()[Node::Select], robot.rules()[Node::Select]);
         assert_eq!(
@@ -644,7 +724,7 @@ mod tests {
             flips in proptest::collection::vec((0usize..4096, 0u8..8), 0..3),
             cut in 0usize..3,
         ) {
-            let source = Small::new(robot_params(), 5, Inputs::Needed).unwrap();
+            let source = Small::new(robot_params(), 5, Inputs::Needed, Wiring::Raw).unwrap();
             let mut buf = [0u8; 4096];
             let len = source.snapshot_node(Node::Avoid, &mut buf).unwrap();
             let mut bytes = buf[..len].to_vec();
@@ -652,7 +732,7 @@ mod tests {
                 bytes[at % len] ^= 1 << bit;
             }
             bytes.truncate(len - cut);
-            let mut in_place = Small::new(robot_params(), 6, Inputs::Needed).unwrap();
+            let mut in_place = Small::new(robot_params(), 6, Inputs::Needed, Wiring::Raw).unwrap();
             let mut staged = in_place.clone();
             let direct = in_place.restore_node(Node::Avoid, &bytes);
             let decoded = match postcard::take_from_bytes::<RuleBase<I16F16, 32>>(&bytes) {

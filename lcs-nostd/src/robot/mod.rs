@@ -10,7 +10,7 @@ mod node;
 mod percept;
 pub mod wiring;
 
-pub use controller::{Controller, Inputs, Plan, Trace};
+pub use controller::{Controller, Inputs, Plan, Trace, Wiring};
 pub use direction::{Direction, InvalidDirection};
 pub use hierarchy::{Hierarchy, HierarchyRules, HierarchySlot, RULES_PER_SYSTEM};
 pub use monolithic::Monolithic;

@@ -198,6 +198,34 @@ mod tests {
         }
     }
 
+    /// The detector message's layout, pinned: bit `i` of `Message::bits` is
+    /// position `i` (leftmost first); object bearing at 0-2 and lair
+    /// bearing at 3-5, most significant bit first; the ring at 6-13, bit
+    /// `6 + d` for direction `d`; emergency at 14; lost at 15.
+    #[test]
+    fn the_detector_message_layout_is_pinned() {
+        for bits in 0..=u16::MAX as u32 {
+            let bit = |i: u32| bits >> i & 1;
+            let bearing = |at: u32| bit(at) << 2 | bit(at + 1) << 1 | bit(at + 2);
+            let percept = Percept {
+                object: Direction::wrapping(bearing(0) as u8),
+                lair: Direction::wrapping(bearing(3) as u8),
+                obstacles: (bits >> 6 & 0xFF) as u8,
+                emergency: bit(14) == 1,
+                lost: bit(15) == 1,
+            };
+            assert_eq!(percept.to_message(), Message::new(bits, PERCEPT_BITS).unwrap());
+        }
+        let percept = Percept {
+            object: Direction::SE,
+            lair: Direction::W,
+            obstacles: Direction::N.bit() | Direction::NW.bit(),
+            emergency: false,
+            lost: true,
+        };
+        assert_eq!(percept.to_message().to_string(), "0111101000000101");
+    }
+
     #[test]
     fn messages_round_trip() {
         for bits in 0..=u16::MAX as u32 {

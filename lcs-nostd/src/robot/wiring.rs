@@ -9,11 +9,29 @@
 //! can ask for a source and a winner's bid can be paid to it. Payloads come
 //! first so that a pass-through `#` in an action copies payload bits.
 //!
+//! Under both [`Wiring`]s:
+//!
 //! | system | its list (in order) | payload bits |
 //! |---|---|---|
 //! | `CHASE` | detectors: object bearing, emergency (or all 16 bits) | 4 (16) |
 //! | `ESCAPE` | detectors: lair bearing (or all 16 bits) | 3 (16) |
 //! | `SELECT` | `CHASE`'s move, `ESCAPE`'s move, detectors: emergency, lost | 4 |
+//!
+//! Under [`Wiring::Raw`] (the default) every entry is a verbatim slice of
+//! the detector message ([`Percept::to_message`]) or a verbatim post, and
+//! `AVOID`'s action is the move it posts (4 bits, world directions):
+//!
+//! | system | its list (in order) | payload bits |
+//! |---|---|---|
+//! | `AVOID` | detectors: the obstacle ring, bits 6-13 (or all 16 bits); `SELECT`'s move | 8 (16) |
+//! | `FINAL` | `SELECT`'s move, `AVOID`'s move, detectors: the obstacle ring, bits 6-13 | 8 |
+//!
+//! A 4-bit move fills the first 4 bits of an 8-bit payload (the rest 0).
+//!
+//! Under [`Wiring::Engineered`] (the ablation):
+//!
+//! | system | its list (in order) | payload bits |
+//! |---|---|---|
 //! | `AVOID` | detectors: the obstacle ring facing `SELECT`'s move (or all 16 bits facing it) | 8 (16) |
 //! | `FINAL` | `SELECT`'s move, `AVOID`'s move, detectors: the intended direction blocked | 4 |
 //!
@@ -34,7 +52,7 @@
 //! assert_eq!(source_of(on_list, 4), Some(Source::System(Node::Chase)));
 //! ```
 
-use super::controller::Inputs;
+use super::controller::{Inputs, Wiring};
 use super::direction::Direction;
 use super::node::{Node, NodeMap};
 use super::percept::{field, number, Move, Percept, MOVE_BITS, PERCEPT_BITS};
@@ -45,9 +63,10 @@ use crate::message::{Message, MessageList};
 /// Bits of a tag.
 pub const TAG_BITS: u8 = 3;
 
-/// The widest condition or action of any system, under either inputs:
-/// level 1 reading all of the percept.
-pub const WIDEST_BITS: u8 = PERCEPT_BITS;
+/// The widest condition or action of any system, under either inputs and
+/// either wiring: `AVOID` reading all of the percept, tagged, beside
+/// `SELECT`'s move (raw wiring).
+pub const WIDEST_BITS: u8 = PERCEPT_BITS + TAG_BITS;
 
 /// Who posted a message, as its tag names it.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
@@ -93,38 +112,79 @@ pub(crate) const COORDINATOR_PAYLOAD: u8 = MOVE_BITS;
 /// Bits of `AVOID`'s action: a turn.
 pub const TURN_BITS: u8 = 3;
 
-/// The five systems' shapes for `inputs`.
+/// Payload width of `FINAL`'s list under the raw wiring: the obstacle ring
+/// (a move fills its first 4 bits).
+pub const RAW_FINAL_PAYLOAD: u8 = 8;
+
+/// Payload width of `AVOID`'s list under the raw wiring: its detector
+/// slice (a move fills its first 4 bits).
+pub const fn raw_avoid_payload(inputs: Inputs) -> u8 {
+    match inputs {
+        Inputs::Needed => 8,
+        Inputs::Full => PERCEPT_BITS,
+    }
+}
+
+/// The five systems' shapes for `inputs` and `wiring`.
 ///
 /// # Errors
 ///
 /// None in practice: every width is a constant within range; the `Result`
 /// passes on [`Shape::new`]'s check.
-pub fn shapes(inputs: Inputs) -> Result<NodeMap<Shape>, Error> {
+pub fn shapes(inputs: Inputs, wiring: Wiring) -> Result<NodeMap<Shape>, Error> {
     let coordinator = Shape::forwarding(2, COORDINATOR_PAYLOAD + TAG_BITS, MOVE_BITS)?;
     let [chase, escape, avoid] = match inputs {
         Inputs::Needed => [4, 3, 8],
         Inputs::Full => [PERCEPT_BITS; 3],
     };
+    let (avoid, last) = match wiring {
+        Wiring::Engineered => (Shape::new(avoid, TURN_BITS)?, coordinator),
+        Wiring::Raw => (
+            Shape::with_conditions(2, raw_avoid_payload(inputs) + TAG_BITS, MOVE_BITS)?,
+            Shape::forwarding(2, RAW_FINAL_PAYLOAD + TAG_BITS, MOVE_BITS)?,
+        ),
+    };
     Ok(NodeMap::new([
         Shape::new(chase, MOVE_BITS)?,
         Shape::new(escape, MOVE_BITS)?,
-        Shape::new(avoid, TURN_BITS)?,
+        avoid,
         coordinator,
-        coordinator,
+        last,
     ]))
 }
 
-/// Whether `node`'s shape is `shape` when level 1 reads `inputs`.
-pub fn fits(inputs: Inputs, node: Node, shape: Shape) -> bool {
-    shapes(inputs).is_ok_and(|s| s[node] == shape)
+/// Whether `node`'s shape is `shape` when level 1 reads `inputs` under `wiring`.
+pub fn fits(inputs: Inputs, wiring: Wiring, node: Node, shape: Shape) -> bool {
+    shapes(inputs, wiring).is_ok_and(|s| s[node] == shape)
 }
 
-/// The level-1 inputs under which `node`'s shape is `shape` (`Needed`
-/// first, for a node whose shape both give).
+/// Every (inputs, wiring) a hierarchy can be built for, in the order
+/// [`inputs_for`] and [`wiring_for`] prefer them.
+pub const LAYOUTS: [(Inputs, Wiring); 4] = [
+    (Inputs::Needed, Wiring::Raw),
+    (Inputs::Needed, Wiring::Engineered),
+    (Inputs::Full, Wiring::Raw),
+    (Inputs::Full, Wiring::Engineered),
+];
+
+/// The level-1 inputs under which `node`'s shape is `shape` under some
+/// wiring (`Needed` first, for a node whose shape both give).
 pub fn inputs_for(node: Node, shape: Shape) -> Option<Inputs> {
-    [Inputs::Needed, Inputs::Full]
+    LAYOUTS
         .into_iter()
-        .find(|&inputs| fits(inputs, node, shape))
+        .find(|&(inputs, wiring)| fits(inputs, wiring, node, shape))
+        .map(|(inputs, _)| inputs)
+}
+
+/// The wiring under which `node`'s shape is `shape` for some inputs (`Raw`
+/// first, for a node whose shape both give: `AVOID`'s and `FINAL`'s tell
+/// the wirings apart).
+pub fn wiring_for(node: Node, shape: Shape) -> Option<Wiring> {
+    Wiring::ALL.into_iter().find(|&wiring| {
+        [Inputs::Needed, Inputs::Full]
+            .into_iter()
+            .any(|inputs| fits(inputs, wiring, node, shape))
+    })
 }
 
 /// The order a cycle runs the systems in: each after the systems whose
@@ -139,10 +199,12 @@ pub const CYCLE_ORDER: [Node; 5] = [
 
 /// The order the bucket brigade settles a cycle in: every consumer before
 /// its suppliers, so what it pays them is in their income when they settle.
+/// The reverse of [`CYCLE_ORDER`], so it holds for either wiring (under the
+/// raw one `AVOID` consumes `SELECT`'s move).
 pub const SETTLE_ORDER: [Node; 5] = [
     Node::Final,
-    Node::Select,
     Node::Avoid,
+    Node::Select,
     Node::Escape,
     Node::Chase,
 ];
@@ -176,13 +238,15 @@ impl Suppliers {
     }
 }
 
-/// The systems whose moves `node`'s list holds, in list order (after them
-/// come the detector bits); none for a level-1 system.
-pub const fn suppliers_of(node: Node) -> &'static [Node] {
-    match node {
-        Node::Select => &[Node::Chase, Node::Escape],
-        Node::Final => &[Node::Select, Node::Avoid],
-        Node::Chase | Node::Escape | Node::Avoid => &[],
+/// The systems whose moves `node`'s list holds under `wiring`, in list
+/// order (the detector entries aside); none for `CHASE` and `ESCAPE`, and
+/// for `AVOID` under the engineered wiring.
+pub const fn suppliers_of(node: Node, wiring: Wiring) -> &'static [Node] {
+    match (node, wiring) {
+        (Node::Select, _) => &[Node::Chase, Node::Escape],
+        (Node::Final, _) => &[Node::Select, Node::Avoid],
+        (Node::Avoid, Wiring::Raw) => &[Node::Select],
+        (Node::Chase | Node::Escape, _) | (Node::Avoid, Wiring::Engineered) => &[],
     }
 }
 
@@ -193,6 +257,7 @@ pub fn list(
     node: Node,
     percept: &Percept,
     inputs: Inputs,
+    wiring: Wiring,
     posted: &NodeMap<Option<Move>>,
 ) -> (MessageList<MAX_LIST>, Suppliers) {
     let move_of = |node: Node| posted[node].unwrap_or_default();
@@ -200,9 +265,14 @@ pub fn list(
     match node {
         Node::Chase => detectors(chase_view(percept, inputs)),
         Node::Escape => detectors(escape_view(percept, inputs)),
-        Node::Avoid => detectors(avoid_view(percept, move_of(Node::Select), inputs)),
+        Node::Avoid => avoid_list(percept, inputs, wiring, move_of(Node::Select)),
         Node::Select => select_list(percept, move_of(Node::Chase), move_of(Node::Escape)),
-        Node::Final => final_list(percept, move_of(Node::Select), move_of(Node::Avoid)),
+        Node::Final => final_list_for(
+            wiring,
+            percept,
+            move_of(Node::Select),
+            move_of(Node::Avoid),
+        ),
     }
 }
 
@@ -242,14 +312,96 @@ pub fn select_list(
 
 /// A coordinator's list: three payloads, each tagged with its poster.
 fn coordinator_list(entries: [(u32, Source); MAX_LIST]) -> (MessageList<MAX_LIST>, Suppliers) {
+    tagged_list(&entries, COORDINATOR_PAYLOAD)
+}
+
+/// A list of payloads of `payload_bits` (at most [`MAX_LIST`] of them),
+/// each tagged with its poster.
+fn tagged_list(entries: &[(u32, Source)], payload_bits: u8) -> (MessageList<MAX_LIST>, Suppliers) {
     let mut list = MessageList::new();
-    for (payload, source) in entries {
-        // Three messages into a list of three.
-        let _ = list.post(tagged(payload, COORDINATOR_PAYLOAD, source));
+    let mut suppliers = Suppliers::NONE;
+    for (i, &(payload, source)) in entries.iter().take(MAX_LIST).enumerate() {
+        // At most MAX_LIST messages into a list of MAX_LIST.
+        let _ = list.post(tagged(payload, payload_bits, source));
+        suppliers.0[i] = source.tag() as u8;
     }
-    (
-        list,
-        Suppliers(entries.map(|(_, source)| source.tag() as u8)),
+    (list, suppliers)
+}
+
+/// `AVOID`'s list under `wiring`: the engineered wiring's one detector
+/// message facing the intended move ([`avoid_view`]), or the raw wiring's
+/// two tagged entries ([`raw_avoid_list`]).
+pub fn avoid_list(
+    percept: &Percept,
+    inputs: Inputs,
+    wiring: Wiring,
+    intended: Move,
+) -> (MessageList<MAX_LIST>, Suppliers) {
+    match wiring {
+        Wiring::Engineered => (
+            MessageList::single(avoid_view(percept, intended, inputs)),
+            Suppliers::NONE,
+        ),
+        Wiring::Raw => raw_avoid_list(percept, inputs, intended),
+    }
+}
+
+/// The obstacle ring as the detector message holds it (bits 6-13, bit `d`
+/// for direction `d`, world frame): an 8-bit slice of
+/// [`Percept::to_message`].
+pub fn raw_ring(percept: &Percept) -> u32 {
+    (percept.to_message().bits() >> 6) & 0xFF
+}
+
+/// `AVOID`'s list under the raw wiring: the detectors' obstacle ring
+/// verbatim (`Inputs::Full`: the whole detector message), then `SELECT`'s
+/// move verbatim, each tagged with its poster.
+pub fn raw_avoid_list(
+    percept: &Percept,
+    inputs: Inputs,
+    intended: Move,
+) -> (MessageList<MAX_LIST>, Suppliers) {
+    let detectors = match inputs {
+        Inputs::Needed => raw_ring(percept),
+        Inputs::Full => percept.to_message().bits(),
+    };
+    tagged_list(
+        &[
+            (detectors, Source::Detectors),
+            (intended.to_message().bits(), Source::System(Node::Select)),
+        ],
+        raw_avoid_payload(inputs),
+    )
+}
+
+/// `FINAL`'s list under `wiring`: [`final_list`] (engineered) or
+/// [`raw_final_list`].
+pub fn final_list_for(
+    wiring: Wiring,
+    percept: &Percept,
+    intended: Move,
+    avoid: Move,
+) -> (MessageList<MAX_LIST>, Suppliers) {
+    match wiring {
+        Wiring::Engineered => final_list(percept, intended, avoid),
+        Wiring::Raw => raw_final_list(percept, intended, avoid),
+    }
+}
+
+/// `FINAL`'s list under the raw wiring: `SELECT`'s move, `AVOID`'s move and
+/// the detectors' obstacle ring, each verbatim and tagged, in 8-bit payloads.
+pub fn raw_final_list(
+    percept: &Percept,
+    intended: Move,
+    avoid: Move,
+) -> (MessageList<MAX_LIST>, Suppliers) {
+    tagged_list(
+        &[
+            (intended.to_message().bits(), Source::System(Node::Select)),
+            (avoid.to_message().bits(), Source::System(Node::Avoid)),
+            (raw_ring(percept), Source::Detectors),
+        ],
+        RAW_FINAL_PAYLOAD,
     )
 }
 
@@ -280,8 +432,10 @@ pub fn avoid_view(percept: &Percept, intended: Move, inputs: Inputs) -> Message 
     }
 }
 
-/// What `AVOID`'s output interface posts for its action, a turn (clockwise
-/// in 45-degree steps): the intended move turned, at the intended speed.
+/// What `AVOID`'s output interface posts for its action under the
+/// engineered wiring, a turn (clockwise in 45-degree steps): the intended
+/// move turned, at the intended speed. (Under the raw wiring its action is
+/// the move it posts.)
 pub fn avoid_move(action: Message, intended: Move) -> Move {
     let turn = field(action, 0, TURN_BITS);
     Move {
@@ -321,8 +475,8 @@ mod tests {
 
     #[test]
     fn every_list_holds_the_shape_of_its_system() {
-        for inputs in [Inputs::Needed, Inputs::Full] {
-            let shapes = shapes(inputs).unwrap();
+        for (inputs, wiring) in LAYOUTS {
+            let shapes = shapes(inputs, wiring).unwrap();
             let p = percept();
             let m = Move {
                 direction: Direction::NE,
@@ -330,10 +484,12 @@ mod tests {
             };
             let posted = NodeMap::splat(Some(m));
             for node in Node::ALL {
-                let (list, _) = list(node, &p, inputs, &posted);
+                let (list, _) = list(node, &p, inputs, wiring, &posted);
                 assert!(!list.is_empty(), "{node:?}");
                 let bits = shapes[node].condition_bits();
                 assert!(list.iter().all(|x| x.len() == bits), "{node:?}");
+                let conditions = usize::from(shapes[node].conditions());
+                assert!(conditions <= list.len(), "{node:?} {wiring:?}");
             }
         }
     }
@@ -341,33 +497,115 @@ mod tests {
     #[test]
     fn each_system_runs_after_and_settles_before_its_suppliers() {
         let place = |order: &[Node; 5], node| order.iter().position(|&n| n == node);
-        for node in Node::ALL {
-            let (list, suppliers) = list(node, &percept(), Inputs::Needed, &NodeMap::default());
-            for index in 0..list.len() {
-                let Some(supplier) = suppliers.get(index) else {
-                    continue;
-                };
-                assert_eq!(suppliers_of(node).get(index), Some(&supplier));
-                assert!(place(&CYCLE_ORDER, supplier) < place(&CYCLE_ORDER, node));
-                assert!(place(&SETTLE_ORDER, supplier) > place(&SETTLE_ORDER, node));
-                // The tag on the list names the same poster.
-                let tag = source_of(list.as_slice()[index], COORDINATOR_PAYLOAD);
-                assert_eq!(tag, Some(Source::System(supplier)));
+        for (inputs, wiring) in LAYOUTS {
+            let shapes = shapes(inputs, wiring).unwrap();
+            for node in Node::ALL {
+                let (list, suppliers) =
+                    list(node, &percept(), inputs, wiring, &NodeMap::default());
+                let mut in_order = Vec::new();
+                for index in 0..list.len() {
+                    let Some(supplier) = suppliers.get(index) else {
+                        continue;
+                    };
+                    in_order.push(supplier);
+                    assert!(place(&CYCLE_ORDER, supplier) < place(&CYCLE_ORDER, node));
+                    assert!(place(&SETTLE_ORDER, supplier) > place(&SETTLE_ORDER, node));
+                    // The tag on the list names the same poster.
+                    let payload = shapes[node].condition_bits() - TAG_BITS;
+                    let tag = source_of(list.as_slice()[index], payload);
+                    assert_eq!(tag, Some(Source::System(supplier)));
+                }
+                assert_eq!(in_order, suppliers_of(node, wiring), "{node:?} {wiring:?}");
             }
-            let supplied = (0..list.len()).filter(|&i| suppliers.get(i).is_some());
-            assert_eq!(supplied.count(), suppliers_of(node).len(), "{node:?}");
         }
         for order in [CYCLE_ORDER, SETTLE_ORDER] {
             assert!(Node::ALL.iter().all(|&n| place(&order, n).is_some()));
         }
+        let mut reversed = CYCLE_ORDER;
+        reversed.reverse();
+        assert_eq!(SETTLE_ORDER, reversed);
     }
 
     #[test]
     fn no_shape_is_wider_than_widest_bits() {
-        for inputs in [Inputs::Needed, Inputs::Full] {
-            for shape in shapes(inputs).unwrap().into_values() {
+        for (inputs, wiring) in LAYOUTS {
+            for shape in shapes(inputs, wiring).unwrap().into_values() {
                 assert!(shape.condition_bits() <= WIDEST_BITS, "{shape:?}");
                 assert!(shape.action_bits() <= WIDEST_BITS, "{shape:?}");
+            }
+        }
+    }
+
+    #[test]
+    fn shapes_tell_the_inputs_and_the_wiring() {
+        for (inputs, wiring) in LAYOUTS {
+            let shapes = shapes(inputs, wiring).unwrap();
+            assert_eq!(inputs_for(Node::Chase, shapes[Node::Chase]), Some(inputs));
+            assert_eq!(wiring_for(Node::Avoid, shapes[Node::Avoid]), Some(wiring));
+            assert_eq!(wiring_for(Node::Final, shapes[Node::Final]), Some(wiring));
+        }
+    }
+
+    /// Under the raw wiring every entry of every list is a verbatim slice
+    /// of the detector message or a verbatim post of another system, with
+    /// the tag of its poster: no bit on any list is computed.
+    #[test]
+    fn raw_lists_hold_only_detector_slices_and_posts() {
+        let mut state = 0x2545_f491_4f6c_dd1du64;
+        let mut next = || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            state
+        };
+        for _ in 0..2000 {
+            let bits = next() as u32 & 0xFFFF;
+            let detectors = Message::new(bits, PERCEPT_BITS).unwrap();
+            let p = Percept::from_message(detectors).unwrap();
+            let message = p.to_message().bits();
+            // The slice of the detector message at `start`, `width` bits.
+            let slice = |start: u32, width: u8| (message >> start) & crate::message::mask(width);
+            let posted = NodeMap::from_fn(|_| {
+                Some(Move::from_message(Message::new(next() as u32 & 0xF, MOVE_BITS).unwrap()).unwrap())
+            });
+            let post = |node: Node| posted[node].unwrap().to_message().bits();
+            for inputs in [Inputs::Needed, Inputs::Full] {
+                let shapes = shapes(inputs, Wiring::Raw).unwrap();
+                for node in Node::ALL {
+                    let (list, suppliers) = list(node, &p, inputs, Wiring::Raw, &posted);
+                    let width = shapes[node].condition_bits();
+                    for (index, entry) in list.iter().enumerate() {
+                        assert_eq!(entry.len(), width);
+                        let tagged_payload = if node == Node::Chase || node == Node::Escape {
+                            width
+                        } else {
+                            width - TAG_BITS
+                        };
+                        let payload = entry.bits() & crate::message::mask(tagged_payload);
+                        let expected = match (node, suppliers.get(index)) {
+                            (_, Some(poster)) => post(poster),
+                            (Node::Chase | Node::Escape, None) if inputs == Inputs::Full => {
+                                message
+                            }
+                            // Object bearing and emergency: bits 0-2 and 14.
+                            (Node::Chase, None) => slice(0, 3) | slice(14, 1) << 3,
+                            // Lair bearing: bits 3-5.
+                            (Node::Escape, None) => slice(3, 3),
+                            // Emergency and lost: bits 14-15.
+                            (Node::Select, None) => slice(14, 2),
+                            (Node::Avoid, None) if inputs == Inputs::Full => message,
+                            // The obstacle ring: bits 6-13.
+                            (Node::Avoid | Node::Final, None) => slice(6, 8),
+                        };
+                        assert_eq!(payload, expected, "{node:?} entry {index}, {p:?}");
+                        if tagged_payload < width {
+                            let source = suppliers
+                                .get(index)
+                                .map_or(Source::Detectors, Source::System);
+                            assert_eq!(source_of(*entry, tagged_payload), Some(source));
+                        }
+                    }
+                }
             }
         }
     }

@@ -9,7 +9,7 @@ pub mod html;
 use crate::env::teacher::{self, CorrectMove};
 use crate::env::world::{Cells, Event, Map, WorldConfig};
 use crate::train::robot::{evaluate_cycles, EvalCycle, TrainError};
-use lcs_nostd::robot::{wiring, Controller, Direction, Move, Node, NodeMap, Percept};
+use lcs_nostd::robot::{wiring, Controller, Direction, Move, Node, NodeMap, Percept, Wiring};
 use lcs_nostd::Strength;
 use serde::Serialize;
 
@@ -243,7 +243,9 @@ fn same_as(node: Node, posted: &NodeMap<Option<Move>>) -> Vec<&'static str> {
     let Some(own) = posted[node].map(Move::normalized) else {
         return Vec::new();
     };
-    wiring::suppliers_of(node)
+    // The coordinators' suppliers, the same under both wirings (AVOID,
+    // which reads SELECT's move under the raw one, forwards nothing).
+    wiring::suppliers_of(node, Wiring::Engineered)
         .iter()
         .filter(|&&input| posted[input].map(Move::normalized) == Some(own))
         .map(|&input| input.name())
@@ -354,7 +356,13 @@ mod tests {
     /// An untrained hierarchy: it posts at random, which is all the
     /// recording needs.
     fn untrained() -> RobotHierarchy<I16F16> {
-        RobotHierarchy::new(lcs_nostd::robot::robot_params(), 3, Inputs::Needed).unwrap()
+        RobotHierarchy::new(
+            lcs_nostd::robot::robot_params(),
+            3,
+            Inputs::Needed,
+            lcs_nostd::robot::Wiring::Raw,
+        )
+        .unwrap()
     }
 
     fn replay(steps: u64) -> Result<Replay, ReplayError> {
