@@ -481,10 +481,14 @@ fn train_writes_its_outputs_and_eval_and_show_read_them() {
         );
     }
     assert!(stdout.contains("if object "), "CHASE's fields decoded");
+    // The default wiring is raw: AVOID reads the ring and SELECT's move as
+    // they are, and posts a move in world directions.
+    let avoid = &stdout[stdout.find("\nAVOID: ").unwrap()..stdout.find("\nSELECT: ").unwrap()];
     assert!(
-        stdout.contains(" of the intended move"),
-        "AVOID's turn decoded"
+        avoid.contains("SELECT's move") && avoid.contains("detectors "),
+        "AVOID's raw list decoded: {avoid}"
     );
+    assert!(!avoid.contains(" of the intended move"), "{avoid}");
     let (code, stdout, stderr) = host_sim(&["show", "--rules", rules, "--json"]);
     assert_eq!(code, 0, "{stderr}");
     let shown = last_json(&stdout);

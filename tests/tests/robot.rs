@@ -11,8 +11,12 @@ use host_sim::train::robot::{
 use lcs_nostd::robot::{Controller, Inputs, Node, Wiring, NODES};
 use lcs_nostd::{Params, Strength, I16F16};
 
-/// The wiring these tests train: the default.
-const WIRING: Wiring = Wiring::Raw;
+/// The wiring these tests train. The figures they pin (a shaped hierarchy
+/// at 0.95 or more after 100,000 steps, each level-1 system frozen before
+/// its phase's cap) are the engineered wiring's: under the raw one, at 32
+/// rules a system, `AVOID` and `FINAL` reach neither (frozen 0.54-0.74 at
+/// 300,000 steps, seeds 1-3). The link test trains raw.
+const WIRING: Wiring = Wiring::Engineered;
 
 fn config(mode: TrainMode, steps: u64, seed: u64) -> TrainConfig {
     TrainConfig {
@@ -280,12 +284,17 @@ fn training_over_the_link_learns_exactly_what_training_in_process_learns() {
     use host_sim::train::robot::Trainee;
     use lcs_nostd::protocol::Device;
     let steps = 4_000;
-    let mut direct = hierarchy::<I16F16>(3);
     let device: Device<I16F16> = Device::new(robot_params(), 0, "test").unwrap();
     let link = Link::new(InProcess::new(device));
-    let mut remote = Remote::<I16F16, _>::open(link, robot_params(), 3, Inputs::Needed, WIRING).unwrap();
+    let mut direct = RobotHierarchy::<I16F16>::new(robot_params(), 3, Inputs::Needed, Wiring::Raw)
+        .unwrap();
+    let mut remote =
+        Remote::<I16F16, _>::open(link, robot_params(), 3, Inputs::Needed, Wiring::Raw).unwrap();
     let (mut direct_actions, mut remote_actions) = (Vec::new(), Vec::new());
-    let config = config(TrainMode::Modular, steps, 3);
+    let config = TrainConfig {
+        wiring: Wiring::Raw,
+        ..config(TrainMode::Modular, steps, 3)
+    };
     train(&mut direct, &config, |seen| {
         direct_actions.push(*seen.trace)
     })

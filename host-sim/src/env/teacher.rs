@@ -466,6 +466,35 @@ mod tests {
         }
     }
 
+    /// FNV-1a over `bytes`.
+    fn fnv(hash: u64, bytes: &[u8]) -> u64 {
+        bytes.iter().fold(hash, |h, &b| (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3))
+    }
+
+    /// The teacher's verdicts over all 2^16 detector messages, pinned to
+    /// their values before the raw wiring: the correct move, the intended
+    /// move and the way around for every heading (what `own_correct`
+    /// judges AVOID by). A change of wiring must not change the task.
+    #[test]
+    fn the_teachers_answers_over_every_percept_are_pinned() {
+        let (mut moves, mut parts) = (0xcbf2_9ce4_8422_2325u64, 0xcbf2_9ce4_8422_2325u64);
+        for bits in 0..=u16::MAX as u32 {
+            let p = Percept::from_message(lcs_nostd::Message::new(bits, 16).unwrap()).unwrap();
+            let correct = correct_move(&p);
+            moves = fnv(moves, &[correct.directions, correct.speed]);
+            let intended = intended(&p);
+            parts = fnv(parts, &[intended.direction.index(), intended.speed]);
+            for d in Direction::ALL {
+                parts = fnv(parts, &[deviation_directions(&p, d), avoid_directions(&p, d)]);
+            }
+        }
+        assert_eq!(
+            (moves, parts),
+            (0x508e_9e51_0eb2_cb65, 0x6e93_9a0f_19f2_f1a5),
+            "correct_move {moves:#018x}, the others {parts:#018x}"
+        );
+    }
+
     #[test]
     fn avoidance_is_angle_closest_for_every_ring() {
         for obstacles in 0..=255u8 {

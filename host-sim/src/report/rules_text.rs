@@ -913,7 +913,8 @@ mod tests {
         let last = system(view, shape, &[("010#0000011 & ##1#####000 : ####", 1.0)]);
         assert_eq!(
             merged(&last)[0].meaning(),
-            "if AVOID's move direction E and detectors blocked E then forward AVOID's move"
+            "if AVOID's move direction E, speed any and detectors blocked E \
+             then forward AVOID's move"
         );
     }
 
