@@ -35,6 +35,14 @@ const MODES: &[(&str, &str)] = &[
     ("monolithic", "--mode monolithic"),
 ];
 const ABLATIONS: &[(&str, &str)] = &[
+    (
+        "modular, engineered wiring (--wiring engineered)",
+        "--wiring engineered",
+    ),
+    (
+        "modular, --inputs full --wiring engineered",
+        "--inputs full --wiring engineered",
+    ),
     ("modular, brigade off (--discount 0)", "--discount 0"),
     ("modular, exact rules (--exact-rules)", "--exact-rules"),
     ("modular, --penalty 0", "--penalty 0"),
