@@ -164,8 +164,10 @@ pub fn select_correct(p: &Percept, chase: Move, escape: Move, intended: Move) ->
     same_move(intended, if p.lost { escape } else { chase })
 }
 
-/// `AVOID`'s signal: its turn of the intended move goes the way around an
-/// obstacle ahead ([`deviation_directions`]).
+/// `AVOID`'s signal: the direction of the move it posted (the move itself
+/// under the raw wiring, its turn of the intended move under the engineered
+/// one) goes the way around an obstacle ahead ([`deviation_directions`]).
+/// Its speed is not judged.
 pub fn avoid_correct(p: &Percept, intended: Move, around: Move) -> bool {
     deviation_directions(p, intended.direction) & around.direction.bit() != 0
 }
