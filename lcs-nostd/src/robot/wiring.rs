@@ -348,9 +348,13 @@ pub fn avoid_list(
 
 /// The obstacle ring as the detector message holds it (bits 6-13, bit `d`
 /// for direction `d`, world frame): an 8-bit slice of
-/// [`Percept::to_message`].
+/// [`Percept::to_message`]. The detector message puts the ring there bit
+/// for bit as [`Percept::obstacles`] holds it (`Direction::bit`), so the
+/// slice is read from the field, without encoding the whole message
+/// (`raw_lists_hold_only_detector_slices_and_posts` checks it against the
+/// message).
 pub fn raw_ring(percept: &Percept) -> u32 {
-    (percept.to_message().bits() >> 6) & 0xFF
+    u32::from(percept.obstacles)
 }
 
 /// `AVOID`'s list under the raw wiring: the detectors' obstacle ring
@@ -569,6 +573,7 @@ mod tests {
                 Some(Move::from_message(Message::new(next() as u32 & 0xF, MOVE_BITS).unwrap()).unwrap())
             });
             let post = |node: Node| posted[node].unwrap().to_message().bits();
+            assert_eq!(raw_ring(&p), slice(6, 8));
             for inputs in [Inputs::Needed, Inputs::Full] {
                 let shapes = shapes(inputs, Wiring::Raw).unwrap();
                 for node in Node::ALL {
