@@ -207,7 +207,7 @@ pub(super) fn ping(args: PingArgs) -> Result<(), CliError> {
         "device: protocol {}, numeric {}, capacities {:?}, build \"{}\"",
         info.version,
         super::terminal::escaped(&info.numeric),
-        info.capacities,
+        info.capacities.values(),
         super::terminal::escaped(&info.build),
     );
     outln!(
