@@ -12,7 +12,7 @@
 //! use host_sim::link::remote::Remote;
 //! use host_sim::train::robot::{robot_params, Trainee};
 //! use lcs_nostd::protocol::Device;
-//! use lcs_nostd::robot::{Direction, Inputs, Percept, Plan};
+//! use lcs_nostd::robot::{Direction, Inputs, NodeSet, Percept, Plan};
 //! use lcs_nostd::I16F16;
 //!
 //! let device: Device<I16F16> = Device::new(robot_params(), 0, "doc").unwrap();
@@ -26,7 +26,7 @@
 //!     lost: false,
 //! };
 //! let trace = robot.decide(&percept, &Plan::FROZEN).unwrap();
-//! assert_eq!(trace.learned, [false; 5]);
+//! assert_eq!(trace.learned, NodeSet::EMPTY);
 //! ```
 
 use crate::link::qemu::{find_or_build_firmware, Qemu, QemuError};
