@@ -396,6 +396,30 @@ fn train_writes_its_outputs_and_eval_and_show_read_them() {
     let correct = rows.iter().filter(|r| r[at("correct")] == "1").count();
     let cumulative = v["cumulative_correct_ratio"].as_f64().unwrap();
     assert!((cumulative - correct as f64 / rows.len() as f64).abs() < 1e-12);
+    // The speed of learning, recomputed from the same column: the first
+    // cycle whose last 1000 moves hold at least 95% (99%) correct ones, and
+    // the ratio over the learning phases' rows alone.
+    let right: Vec<u32> = rows
+        .iter()
+        .map(|r| u32::from(r[at("correct")] == "1"))
+        .collect();
+    let first_at = |threshold: f64| {
+        (1000..=right.len())
+            .find(|&end| {
+                f64::from(right[end - 1000..end].iter().sum::<u32>()) / 1000.0 >= threshold
+            })
+            .map(|end| rows[end - 1][at("step")].parse::<u64>().unwrap())
+    };
+    assert_eq!(v["cycles_to_095"].as_u64(), first_at(0.95), "{v}");
+    assert_eq!(v["cycles_to_099"].as_u64(), first_at(0.99), "{v}");
+    let learning: Vec<u32> = rows
+        .iter()
+        .zip(&right)
+        .filter(|(r, _)| r[at("phase")] != "operation")
+        .map(|(_, &c)| c)
+        .collect();
+    let learning_ratio = f64::from(learning.iter().sum::<u32>()) / learning.len() as f64;
+    assert!((v["learning_correct_ratio"].as_f64().unwrap() - learning_ratio).abs() < 1e-12);
     // Every row's verdict is the teacher's on the controller's move, even
     // while the trainer drives the robot with its own.
     let mut driven_apart = 0;
@@ -620,6 +644,8 @@ fn train_json_holds_the_settings_and_null_for_what_never_ran() {
     // No cycle ran: no ratio, not 0.
     assert!(v["cumulative_correct_ratio"].is_null(), "{v}");
     assert!(v["window_correct_ratio"].is_null());
+    assert!(v["learning_correct_ratio"].is_null());
+    assert!(v["cycles_to_095"].is_null() && v["cycles_to_099"].is_null());
     assert!(v["phases"][0]["cumulative_ratio"].is_null());
     assert!(v["phases"][0]["node_ratios"]["FINAL"]["ratio"].is_null());
     // The monolithic baseline has no CHASE: null, not 0.

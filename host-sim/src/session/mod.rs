@@ -38,7 +38,7 @@ use crate::report::rules_file::{self, Header};
 use crate::report::rules_text::{self, SystemRules};
 use crate::train::robot::{
     evaluate, evaluation_seed, train, Evaluation, Observation, RobotHierarchy, RobotMonolithic,
-    TrainConfig, TrainError, TrainMode, Trainee,
+    Speed, TrainConfig, TrainError, TrainMode, Trainee,
 };
 use crate::with_numeric;
 use lcs_nostd::robot::Controller;
@@ -50,12 +50,16 @@ fn run_training<S: Strength, T: Trainee<S>>(
     mut trainee: T,
     config: &TrainConfig,
     params: Params,
-    observe: impl FnMut(&Observation),
+    mut observe: impl FnMut(&Observation),
 ) -> Result<TrainOutcome, RobotError>
 where
     T::Frozen: Robot<S>,
 {
-    let phases = train(&mut trainee, config, observe)?;
+    let mut speed = Speed::new(config.window);
+    let phases = train(&mut trainee, config, |seen| {
+        speed.observe(seen);
+        observe(seen);
+    })?;
     let stats = trainee.stats()?;
     let robot = trainee.frozen()?;
     // The last phase's evaluation is the trained controller's.
@@ -85,6 +89,7 @@ where
         specificity: robot.specificity(),
         params,
         window: config.window,
+        speed,
     })
 }
 

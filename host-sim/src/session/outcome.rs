@@ -2,7 +2,7 @@
 //! tables print and the files hold.
 
 use crate::report::plot::WorldPicture;
-use crate::train::robot::{Evaluation, PhaseReport};
+use crate::train::robot::{Evaluation, PhaseReport, Speed};
 use lcs_nostd::robot::NodeMap;
 use lcs_nostd::{Params, Stats};
 
@@ -26,4 +26,6 @@ pub struct TrainOutcome {
     pub params: Params,
     /// Moves in the window of the curve's window ratio.
     pub window: usize,
+    /// How fast it learned.
+    pub speed: Speed,
 }

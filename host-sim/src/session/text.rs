@@ -191,7 +191,14 @@ pub fn legend(config: &TrainConfig) -> String {
         ),
         (
             "window",
-            format!("the same over the last {} cycles", config.window),
+            format!(
+                "the same over the last {} cycles; the speed of learning below is the cycle \
+                 at which it first reached 0.95 and 0.99, counted from cycle 0, and the \
+                 cumulative ratio over the learning phases alone (the cumulative ratio of \
+                 the last phase counts the frozen operation phase too, so it grows with \
+                 --steps)",
+                config.window
+            ),
         ),
         (
             "exploit",
@@ -304,6 +311,18 @@ pub fn table(outcome: &TrainOutcome) -> String {
         "\n\nstrength arithmetic: {} saturations, {} rounding losses (summed over the systems)",
         arith.saturations, arith.rounding_losses
     );
+    let speed = &outcome.speed;
+    let [to_095, to_099] = speed.cycles_to().map(|at| match at {
+        Some(cycle) => format!("cycle {cycle}"),
+        None => "never".to_string(),
+    });
+    let _ = writeln!(
+        out,
+        "speed of learning: the window ratio ({} moves, from cycle 0) first reached 0.95 at {to_095}, \
+         0.99 at {to_099}; correct moves over the learning phases alone {}",
+        outcome.window,
+        ratio_cell(speed.learning_ratio())
+    );
     out
 }
 
@@ -352,6 +371,9 @@ pub fn summary(
         "params": outcome.params,
         "exploit_correct_ratio": e.ratio(),
         "cumulative_correct_ratio": cumulative,
+        "learning_correct_ratio": outcome.speed.learning_ratio(),
+        "cycles_to_095": outcome.speed.cycles_to()[0],
+        "cycles_to_099": outcome.speed.cycles_to()[1],
         "window_correct_ratio": window,
         "eval_steps": e.steps(),
         "catches": e.catches,

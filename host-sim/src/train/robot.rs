@@ -17,7 +17,7 @@
 
 use crate::env::teacher;
 use crate::env::world::{Event, Map, Variation, World, WorldConfig, WorldError};
-use crate::train::curve::{CurvePoint, Window};
+use crate::train::curve::{Better, Crossings, CurvePoint, Window};
 use lcs_nostd::robot::{
     Controller, Direction, Inputs, Move, Node, NodeMap, Percept, Plan, Trace, NODES,
 };
@@ -679,6 +679,49 @@ impl<S: Strength, C: Controller<S> + Clone> Trainee<S> for C {
     }
     fn stats(&mut self) -> Result<NodeMap<Stats>, TrainError> {
         Ok(Controller::stats(self))
+    }
+}
+
+/// How fast a training run learned, the paper's own aim: the cycle (from
+/// cycle 0, over every phase) at which the controller's own-move ratio over
+/// the moving window first reaches each of [`Speed::THRESHOLDS`], and its
+/// correct-move ratio over the learning phases alone (the paper's
+/// cumulative ratio also counts the frozen operation phase, so it grows
+/// with `--steps`).
+#[derive(Clone, Debug)]
+pub struct Speed {
+    crossings: Crossings,
+    learning: Tally,
+}
+
+impl Speed {
+    /// The window ratios whose first crossing is reported.
+    pub const THRESHOLDS: [f64; 2] = [0.95, 0.99];
+
+    /// Nothing seen yet, over windows of `window` moves.
+    pub fn new(window: usize) -> Self {
+        Self {
+            crossings: Crossings::new(window, &Self::THRESHOLDS, Better::Higher),
+            learning: Tally::default(),
+        }
+    }
+
+    /// Counts one cycle of [`train`].
+    pub fn observe(&mut self, seen: &Observation) {
+        self.crossings.push(seen.step, seen.judgement.whole.into());
+        if !seen.phase.learning.is_empty() {
+            self.learning.add(seen.judgement.whole);
+        }
+    }
+
+    /// Per threshold, the cycle at which the window first reached it.
+    pub fn cycles_to(&self) -> [Option<u64>; 2] {
+        std::array::from_fn(|i| self.crossings.reached()[i])
+    }
+
+    /// Correct moves over the learning phases' cycles (`None` with none).
+    pub fn learning_ratio(&self) -> Option<f64> {
+        self.learning.ratio()
     }
 }
 
