@@ -78,13 +78,20 @@ impl Node {
 }
 
 /// A value for every node. On the wire and in rules files it is the five
-/// values in node order (the bytes of `[T; 5]`).
+/// values in node order (the bytes of `[T; 5]`), and a defmt log prints it
+/// as that array.
 #[derive(
     Clone, Copy, Debug, Default, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize,
 )]
 #[serde(transparent)]
-#[cfg_attr(feature = "defmt", derive(defmt::Format))]
 pub struct NodeMap<T>([T; NODES]);
+
+#[cfg(feature = "defmt")]
+impl<T: defmt::Format> defmt::Format for NodeMap<T> {
+    fn format(&self, f: defmt::Formatter) {
+        defmt::write!(f, "{}", self.0)
+    }
+}
 
 impl<T> NodeMap<T> {
     /// The map of `values`, given in node order.
