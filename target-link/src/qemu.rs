@@ -7,17 +7,19 @@
 //! QEMU waits for the host to connect before it starts the firmware
 //! (`server=on,wait=on`), so no byte is lost; its stdout carries the
 //! firmware's semihosting output, the defmt log, which [`Qemu::start`] can
-//! decode ([`crate::log`]) into a writer.
+//! decode (`crate::log`) into a writer. `Qemu` comes with the feature `log`,
+//! since it is the launcher that shows that log.
 
+#[cfg(feature = "log")]
 use crate::log::{spawn_printer, TargetLogError};
 use crate::numeric::Numeric;
 use std::ffi::OsString;
-use std::io::Write;
-use std::net::{TcpListener, TcpStream, ToSocketAddrs};
+use std::net::{TcpStream, ToSocketAddrs};
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
-use std::thread::JoinHandle;
-use std::time::{Duration, Instant};
+use std::time::Duration;
+#[cfg(feature = "log")]
+use std::{io::Write, net::TcpListener, thread::JoinHandle, time::Instant};
 
 /// Why QEMU could not be started.
 #[derive(Debug, thiserror::Error)]
@@ -34,6 +36,7 @@ pub enum QemuError {
         why: String,
     },
     /// The firmware's defmt log cannot be decoded (no table in the ELF).
+    #[cfg(feature = "log")]
     #[error(transparent)]
     Log(#[from] TargetLogError),
     /// QEMU exited before its UART opened (a bad ELF, a taken port).
@@ -303,6 +306,7 @@ fn forward_errors(stderr: impl std::io::Read) {
 }
 
 /// A running QEMU with the firmware; killed when dropped.
+#[cfg(feature = "log")]
 pub struct Qemu {
     child: Child,
     uart: TcpStream,
@@ -310,6 +314,7 @@ pub struct Qemu {
     errors: Option<JoinHandle<()>>,
 }
 
+#[cfg(feature = "log")]
 impl Qemu {
     /// Boots `elf` and connects to its UART0. With `log`, the firmware's
     /// defmt log is decoded into it as `target: ` lines (all of them are
@@ -424,6 +429,7 @@ pub fn connect(address: &str, timeout: Duration) -> std::io::Result<TcpStream> {
     Err(last)
 }
 
+#[cfg(feature = "log")]
 impl Drop for Qemu {
     fn drop(&mut self) {
         let _ = self.child.kill();
@@ -532,6 +538,7 @@ mod tests {
     }
 
     #[test]
+    #[cfg(feature = "log")]
     fn a_missing_firmware_is_a_clear_error() {
         let error = Qemu::start(Path::new("/nonexistent/firmware.elf"), None)
             .err()

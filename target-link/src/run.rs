@@ -1,18 +1,21 @@
 //! Firmware run to its end under QEMU: the machine an ELF's board note
 //! names ([`for_elf`]), and a run with a deadline that keeps what the
-//! firmware printed ([`output`]), for the measurements and xtask's checks.
+//! firmware printed ([`output`]), for the measurements and xtask's checks;
+//! the cargo runner's options ([`RunnerOptions`], which `cargo xtask run`
+//! passes on), and a real board's run through probe-rs ([`probe_rs_run`],
+//! for the runner and `cargo xtask flash`).
 //!
 //! The firmware prints and exits through semihosting, so QEMU's exit
 //! status is the firmware's and its stdout the firmware's console.
 
 use crate::elf::{self, BoardNote, ElfError, RunsOn};
-use crate::qemu::{QemuCommand, CANNOT_RUN, DEFAULT_MACHINE};
+use crate::qemu::{QemuCommand, Uart, CANNOT_RUN, DEFAULT_MACHINE};
 use std::io::Read;
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, ExitStatus, Stdio};
 use std::time::{Duration, Instant};
 
-/// Why a firmware run under QEMU did not come to its end.
+/// Why a firmware run under QEMU (or probe-rs) did not come to its end.
 #[derive(Debug, thiserror::Error)]
 pub enum RunError {
     /// The ELF or its board note could not be read.
@@ -56,6 +59,79 @@ pub enum RunError {
         /// The time it had.
         seconds: u64,
     },
+    /// No `probe-rs` on PATH: nothing was flashed.
+    #[error(
+        "probe-rs is not installed (no probe-rs on PATH), so nothing was flashed.\n  \
+         Install it with `cargo install probe-rs-tools --locked` (https://probe.rs),\n  \
+         connect the board over USB and run this again, or flash the ELF with\n    \
+         {by_hand}"
+    )]
+    NoProbeRs {
+        /// The `probe-rs run` command line for the ELF.
+        by_hand: String,
+    },
+    /// `probe-rs` did not start.
+    #[error("cannot run probe-rs: {0}")]
+    ProbeRs(std::io::Error),
+}
+
+/// The cargo runner's options (`firmware-runner [OPTIONS] ELF`), here so
+/// that `cargo xtask run` takes the same ones and passes them on.
+#[derive(Debug, Clone, Default, PartialEq, Eq, clap::Args)]
+pub struct RunnerOptions {
+    /// The QEMU machine (default: the ELF's board note, else mps2-an386).
+    #[arg(long)]
+    pub machine: Option<String>,
+    /// Where UART0 goes: default (the terminal; text programs), tcp:PORT (a
+    /// server, for `host-sim --link tcp:127.0.0.1:PORT`), pty or null.
+    /// Default for a defmt program (the link program): tcp:4444.
+    #[arg(long)]
+    pub uart: Option<Uart>,
+    /// Kill QEMU after this many seconds, 0 for never (default: 60, never
+    /// for a defmt program, which serves until stopped).
+    #[arg(long)]
+    pub timeout: Option<u64>,
+    /// Count instructions (-icount shift=6), as the measurements do.
+    #[arg(long)]
+    pub icount: bool,
+}
+
+impl RunnerOptions {
+    /// The options as the runner's arguments.
+    pub fn to_args(&self) -> Vec<String> {
+        let mut args = Vec::new();
+        if let Some(machine) = &self.machine {
+            args.extend(["--machine".into(), machine.clone()]);
+        }
+        if let Some(uart) = &self.uart {
+            args.extend(["--uart".into(), uart.to_string()]);
+        }
+        if let Some(timeout) = self.timeout {
+            args.extend(["--timeout".into(), timeout.to_string()]);
+        }
+        if self.icount {
+            args.push("--icount".into());
+        }
+        args
+    }
+}
+
+/// Flashes `elf` onto the board's `chip` and runs it with `probe-rs run`,
+/// passing `extra` on; its exit status. Without probe-rs on PATH, an error
+/// that says how to install it and how to flash the ELF by hand.
+pub fn probe_rs_run(chip: &str, elf: &Path, extra: &[String]) -> Result<i32, RunError> {
+    let by_hand = format!("probe-rs run --chip {chip} {}", elf.display());
+    let Some(probe_rs) = crate::toolchain::find_on_path("probe-rs") else {
+        return Err(RunError::NoProbeRs { by_hand });
+    };
+    println!("+ {by_hand} {}", extra.join(" "));
+    let status = Command::new(probe_rs)
+        .args(["run", "--chip", chip])
+        .args(extra)
+        .arg(elf)
+        .status()
+        .map_err(RunError::ProbeRs)?;
+    Ok(status.code().unwrap_or(1))
 }
 
 /// QEMU for `elf` on the machine its board note names ([`DEFAULT_MACHINE`]
@@ -170,5 +246,23 @@ mod tests {
             "{error}"
         );
         assert!(error.to_string().contains("/nonexistent/measure"));
+    }
+
+    #[test]
+    fn runner_options_print_as_arguments() {
+        let options = RunnerOptions {
+            machine: Some("microbit".into()),
+            uart: Some(Uart::Tcp {
+                port: 5,
+                wait: false,
+            }),
+            timeout: Some(0),
+            icount: true,
+        };
+        assert_eq!(
+            options.to_args().join(" "),
+            "--machine microbit --uart tcp:5 --timeout 0 --icount"
+        );
+        assert!(RunnerOptions::default().to_args().is_empty());
     }
 }

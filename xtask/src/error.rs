@@ -50,7 +50,6 @@ macro_rules! from_target_link {
 from_target_link!(
     target_link::cost::CostError,
     target_link::elf::ElfError,
-    target_link::log::TargetLogError,
     target_link::measure::ReadingError,
     target_link::run::RunError,
     target_link::toolchain::BuildError

@@ -1,15 +1,17 @@
 //! `cargo xtask`: the project's firmware, QEMU and measurement tasks. How to
 //! build for the thumb targets on this machine, run the firmware under QEMU
 //! and measure it lives in `target-link` (`toolchain`, `firmware`, `run`,
-//! `cost`), which host-sim calls too; here are the tasks and the cargo
-//! runner ([`qemu`]).
+//! `cost`), which host-sim calls too; here are the tasks. The cargo runner
+//! is `firmware-runner`, a crate of its own so that xtask builds without the
+//! defmt decoder; `cargo xtask run` builds it and runs the firmware through
+//! it, and `cargo xtask qemu` is its alias ([`qemu`]).
 //!
 //! ```sh
 //! cargo xtask build-firmware                       # every thumb build; link ELFs in target/thumb/elf/
 //! cargo xtask run self-test                        # build a firmware program, boot it under QEMU
 //! cargo xtask run measure --target thumbv6m-none-eabi --board microbit --release
 //! cargo xtask flash link --release                 # the micro:bit v2 through probe-rs (real board)
-//! cargo xtask qemu target/thumb/elf/firmware-stub-i16f16.elf   # boot an ELF (the cargo runner)
+//! cargo xtask qemu target/thumb/elf/firmware-stub-i16f16.elf   # boot an ELF (firmware-runner)
 //! cargo xtask storage-check                        # the rule store on the NVMC of QEMU microbit
 //! cargo xtask target-figures --json                # flash, RAM and instructions per step
 //! cargo xtask budget-check                         # fails when a cycle outgrows xtask/cycle-budget.toml
@@ -55,11 +57,16 @@ enum Task {
     /// its RTT log shown; exits with the firmware's status. Needs probe-rs
     /// and the board on USB.
     Flash(tasks::FlashArgs),
-    /// Boots a firmware ELF under QEMU (the cargo runner of the thumb
-    /// targets): text passes through, a defmt log is decoded with the ELF;
-    /// exits with the firmware's status.
-    #[command(visible_alias = "qemu-run")]
-    Qemu(qemu::QemuArgs),
+    /// Boots a firmware ELF under QEMU with `firmware-runner [OPTIONS] ELF`
+    /// (the cargo runner of the thumb targets; `cargo xtask qemu --help`
+    /// is its help): text passes through, a defmt log is decoded with the
+    /// ELF; exits with the firmware's status.
+    #[command(visible_alias = "qemu-run", disable_help_flag = true)]
+    Qemu {
+        /// The runner's options, then the ELF.
+        #[arg(trailing_var_arg = true, allow_hyphen_values = true)]
+        args: Vec<String>,
+    },
     /// Checks the firmware's UART0 driver end to end: random bytes through
     /// the uart-echo program on QEMU come back identical.
     UartEchoCheck {
@@ -148,7 +155,7 @@ fn main() -> ExitCode {
         Task::BuildFirmware => tasks::build_firmware(),
         Task::Run(args) => tasks::run(&args),
         Task::Flash(args) => tasks::flash(&args),
-        Task::Qemu(args) => qemu::runner(&args),
+        Task::Qemu { args } => qemu::qemu(&args),
         Task::UartEchoCheck { bytes, seed } => uart_echo::check(bytes, seed),
         Task::FaultCheck => tasks::fault_check(),
         Task::StorageCheck => storage_check::check(),

@@ -3,7 +3,7 @@
 //! `size-report`, `thumb-cargo`.
 
 use crate::error::{bail, Context, Result};
-use crate::qemu::{self, QemuOptions};
+use crate::qemu::runner_exe;
 use clap::ValueEnum;
 use std::process::Stdio;
 use std::time::{Duration, Instant};
@@ -12,7 +12,7 @@ use target_link::elf::{BoardNote, RunsOn};
 use target_link::firmware::{
     build_all, figures_board, Build, DEFAULT_BOARD, M0, M4F, MICROBIT, MICROBIT_V2,
 };
-use target_link::run;
+use target_link::run::{self, probe_rs_run, RunnerOptions};
 use target_link::size::Sizes;
 use target_link::toolchain::Toolchain;
 use target_link::Numeric;
@@ -74,19 +74,19 @@ pub struct RunArgs {
     #[command(flatten)]
     pub program: ProgramArgs,
     #[command(flatten)]
-    pub qemu: QemuOptions,
+    pub runner: RunnerOptions,
 }
 
-/// `run`: `cargo run` of the program with this xtask as the runner (so that
-/// no second cargo starts inside the thumb toolchain's environment); the
-/// result is the firmware's exit status. A program for the micro:bit v2
-/// builds, and the runner then says to flash it instead.
+/// `run`: `cargo run` of the program with `firmware-runner` as the runner,
+/// built first with the host's cargo (so that no second cargo starts inside
+/// the thumb toolchain's environment); the result is the firmware's exit
+/// status. A program for the micro:bit v2 builds, and the runner then
+/// hands it to probe-rs.
 pub fn run(args: &RunArgs) -> Result<i32> {
     let toolchain = Toolchain::detect()?;
     let build = args.program.build(DEFAULT_BOARD);
-    let exe = std::env::current_exe().context(|| "cannot find the xtask binary".into())?;
-    let mut runner = vec![exe.display().to_string(), "qemu".into()];
-    runner.extend(args.qemu.to_args());
+    let mut runner = vec![runner_exe()?.display().to_string()];
+    runner.extend(args.runner.to_args());
     // A string, not an array: cargo cannot merge an array into the string
     // of .cargo/config.toml, and splits a string at whitespace.
     if runner.iter().any(|part| part.contains(char::is_whitespace)) {
@@ -138,7 +138,7 @@ pub fn flash(args: &FlashArgs) -> Result<i32> {
             build.board
         ),
     };
-    qemu::probe_rs_run(&chip, &elf, &args.probe_rs_args)
+    Ok(probe_rs_run(&chip, &elf, &args.probe_rs_args)?)
 }
 
 /// `fault-check`: the fault program on every target and board must end the
