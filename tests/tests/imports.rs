@@ -1,5 +1,6 @@
 //! No import circles: in `lcs-nostd`, `host-sim` (library and binary),
-//! `target-link` and `xtask`, no file reaches itself through the files it imports from.
+//! `target-link`, `firmware-runner` and `xtask`, no file reaches itself
+//! through the files it imports from.
 //!
 //! The files are parsed with `syn`. An edge goes from a file to the file
 //! that defines what it names: every `use` and every path of two or more
@@ -506,6 +507,7 @@ fn no_crate_imports_in_a_circle() {
         "host-sim/src/lib.rs",
         "host-sim/src/main.rs",
         "target-link/src/lib.rs",
+        "firmware-runner/src/main.rs",
         "xtask/src/main.rs",
     ];
     let found: Vec<String> = roots
