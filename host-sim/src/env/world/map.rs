@@ -366,6 +366,40 @@ impl Map {
         })
     }
 
+    /// The direction in which `steps` steps from `from` (as the robot takes
+    /// them: stopping before an obstacle, and once within path distance 1
+    /// of `to`) end nearest `to` by 8-neighbour paths; ties go to the
+    /// direction at the least angle from `heading`, then to the lowest.
+    /// `None` when `to` cannot be reached from `from`.
+    pub fn path_move(
+        &self,
+        from: Position,
+        to: Position,
+        steps: u8,
+        heading: Direction,
+    ) -> Option<Direction> {
+        let distance = self.distances_from(to);
+        if distance[self.index(from)] == UNREACHED {
+            return None;
+        }
+        let end = |d: Direction| {
+            let mut at = from;
+            for _ in 0..steps {
+                match self.neighbour(at, d) {
+                    Some(next) => at = next,
+                    None => break,
+                }
+                if distance[self.index(at)] <= 1 {
+                    break;
+                }
+            }
+            distance[self.index(at)]
+        };
+        Direction::ALL
+            .into_iter()
+            .min_by_key(|&d| (end(d), d.steps_from(heading)))
+    }
+
     pub(super) fn index(&self, at: Position) -> usize {
         at.y * self.width + at.x
     }

@@ -141,6 +141,8 @@ pub struct World {
     robot: Position,
     object: Position,
     lost: bool,
+    /// Whether the object was lost when the last episode ended.
+    ended_lost: bool,
     /// Cycles run in the current episode.
     cycle: u32,
     counters: Counters,
@@ -215,6 +217,7 @@ impl World {
             robot: start,
             object: start,
             lost: false,
+            ended_lost: false,
             cycle: 0,
             counters: Counters::default(),
             maps,
@@ -358,6 +361,13 @@ impl World {
         self.lost
     }
 
+    /// Whether the object was lost when the last episode ended (`false`
+    /// before any ended): after [`Event::Caught`], whether the catch was of
+    /// a lost object, which [`Counters::catches`] counts too.
+    pub fn ended_lost(&self) -> bool {
+        self.ended_lost
+    }
+
     /// Whether the emergency is heard: the object within the emergency
     /// radius of the goal and not lost.
     pub fn emergency(&self) -> bool {
@@ -481,6 +491,7 @@ impl World {
         if self.lost && event != Event::Caught {
             c.losses += 1;
         }
+        self.ended_lost = self.lost;
         self.vary();
         self.new_object();
         event
@@ -792,6 +803,41 @@ R.......L
     }
 
     #[test]
+    fn a_path_move_goes_around_a_wall_and_uses_both_steps() {
+        // The object is east, behind a wall open at the bottom.
+        let text = "\
+G...#....
+....#....
+....#....
+.........
+R.......L
+";
+        let map = Map::parse(text).unwrap();
+        let (from, to) = (at(2, 1), at(6, 1));
+        // The bearing (east) runs into the wall; the path goes down through the gap.
+        assert_eq!(
+            map.path_move(from, to, 1, Direction::E),
+            Some(Direction::SE)
+        );
+        assert_eq!(
+            map.path_move(from, to, 2, Direction::E),
+            Some(Direction::SE)
+        );
+        // In the open, ties go to the heading: two steps east, not north-east.
+        assert_eq!(
+            map.path_move(at(5, 3), at(8, 3), 2, Direction::E),
+            Some(Direction::E)
+        );
+        assert_eq!(
+            map.path_move(at(5, 3), at(8, 1), 2, Direction::NE),
+            Some(Direction::NE)
+        );
+        // A walled-off cell cannot be reached.
+        let pocket = Map::parse("G.#.\n..##\n...L\n").unwrap();
+        assert_eq!(pocket.path_move(at(0, 1), at(3, 0), 1, Direction::E), None);
+    }
+
+    #[test]
     fn the_object_steps_once_every_period() {
         // A corridor: the object's path is the top row.
         let text = "G..........\n##########L\n";
@@ -835,6 +881,24 @@ R.......L
     }
 
     #[test]
+    fn a_catch_of_a_lost_object_is_a_catch_that_ended_lost() {
+        let text = "G.........\n..........\n.........L\n";
+        let mut w = world(text, config(3, 1, 1), at(2, 0));
+        w.robot = at(5, 2);
+        // The object steps SW to (1, 1), within the lost radius: lost.
+        assert_eq!(w.apply(go(6, 1)), Event::Continue);
+        assert!(w.lost() && !w.ended_lost());
+        assert_eq!(w.apply(go(6, 1)), Event::Continue);
+        assert_eq!((w.object(), w.robot()), (at(0, 0), at(3, 2)));
+        assert_eq!(w.apply(go(7, 1)), Event::Continue);
+        assert_eq!(w.apply(go(7, 1)), Event::Caught);
+        // The world counts it a catch and not a loss; it ended lost.
+        let c = w.counters();
+        assert_eq!((c.catches, c.losses), (1, 0));
+        assert!(w.ended_lost() && !w.lost());
+    }
+
+    #[test]
     fn escaping_ends_the_episode() {
         // The object walks the top row: (3, 0), (2, 0), then (1, 0): lost.
         let text = "G.........\n#######...\n.......R.L\n";
@@ -855,6 +919,7 @@ R.......L
         let c = w.counters();
         assert_eq!((c.episodes, c.escapes, c.losses, c.catches), (1, 1, 1, 0));
         assert_eq!(w.robot(), w.lair());
+        assert!(w.ended_lost());
     }
 
     #[test]
