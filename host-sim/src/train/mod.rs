@@ -2,4 +2,6 @@
 
 pub mod curve;
 pub mod robot;
+pub mod stuck;
+pub mod task;
 pub mod trials;
