@@ -1,5 +1,5 @@
 //! What a learner senses and does: the benchmark environments and the
-//! robot's world with its teacher.
+//! robot's world with its teacher and the fixed policies that drive it.
 //!
 //! A benchmark is an [`Environment`] (after XCSF's `env.h`: reset, sense,
 //! execute, done); [`crate::train::trials::run`] runs any of them, so a new
@@ -8,6 +8,7 @@
 
 pub mod grid;
 pub mod mux;
+pub mod policy;
 pub mod teacher;
 pub mod woods;
 pub mod world;

@@ -1,5 +1,7 @@
-//! Training: the benchmark trial loops and the robot's training schedule.
+//! Training: the benchmark trial loops, the robot's training schedule, and
+//! the task figures of its frozen evaluations and of the baseline policies.
 
+pub mod baseline;
 pub mod curve;
 pub mod robot;
 pub mod stuck;

@@ -15,12 +15,12 @@
 //! learning for the rest of the steps. Holistic training rewards only the
 //! final action and lets the bucket brigade carry the reward down.
 
+use crate::env::policy::random_move;
 use crate::env::teacher;
 use crate::env::world::{Event, Map, Variation, World, WorldConfig, WorldError};
 use crate::train::curve::{CurvePoint, Window};
-use lcs_nostd::robot::{
-    Controller, Direction, Inputs, Move, Node, NodeMap, Percept, Plan, Trace, NODES,
-};
+use crate::train::task::{TaskFigures, TaskRecorder};
+use lcs_nostd::robot::{Controller, Inputs, Move, Node, NodeMap, Percept, Plan, Trace, NODES};
 use lcs_nostd::{Arith, Stats, Strength, Xoshiro128};
 
 /// How the controller is trained.
@@ -467,6 +467,8 @@ pub struct Evaluation {
     pub catches: u64,
     /// Episodes in which the object was lost.
     pub losses: u64,
+    /// The task figures of the cycles run.
+    pub task: TaskFigures,
     /// Per node, its own signal over the cycles it posted.
     pub nodes: NodeMap<Tally>,
     /// Fixed-point saturations and rounding losses during the evaluation,
@@ -507,6 +509,7 @@ impl Evaluation {
             moves: add(self.moves, other.moves),
             catches: self.catches + other.catches,
             losses: self.losses + other.losses,
+            task: self.task.merged(&other.task),
             nodes: NodeMap::from_fn(|node| add(self.nodes[node], other.nodes[node])),
             arith: Arith {
                 saturations: self.arith.saturations + other.arith.saturations,
@@ -597,6 +600,7 @@ pub fn evaluate_cycles<S: Strength, C: Controller<S>>(
 ) -> Result<Evaluation, TrainError> {
     let mut world = World::new(map.clone(), *world, seed)?;
     let mut eval = Evaluation::default();
+    let mut task = TaskRecorder::default();
     let before = total_arith(&controller.stats());
     if !visit(&world, None) {
         return Ok(eval);
@@ -612,6 +616,7 @@ pub fn evaluate_cycles<S: Strength, C: Controller<S>>(
             }
         }
         let event = world.apply(trace.action);
+        task.observe(&world, event);
         let cycle = EvalCycle {
             percept: &percept,
             trace: &trace,
@@ -624,6 +629,7 @@ pub fn evaluate_cycles<S: Strength, C: Controller<S>>(
     }
     eval.catches = world.counters().catches;
     eval.losses = world.counters().losses;
+    eval.task = task.figures();
     let after = total_arith(&controller.stats());
     eval.arith = Arith {
         saturations: after.saturations - before.saturations,
@@ -770,10 +776,9 @@ pub fn train<S: Strength, T: Trainee<S>>(
             let judgement = judge(&percept, &trace);
             trainee.settle(&rewards(phase, &plan, &judgement, reward, penalty))?;
             let executed = match phase.driver {
-                Driver::Teacher if trainer.chance(config.trainer_random) => Move {
-                    direction: Direction::wrapping(trainer.below(Direction::COUNT.into()) as u8),
-                    speed: 1 + trainer.below(2) as u8,
-                },
+                Driver::Teacher if trainer.chance(config.trainer_random) => {
+                    random_move(&mut trainer)
+                }
                 Driver::Teacher => teacher::correct_move(&percept).first(),
                 Driver::Controller => trace.action,
             };

@@ -4,7 +4,8 @@
 //!
 //! One place computes them, [`TaskRecorder`], from the stream of cycles a
 //! frozen evaluation runs, whoever drives: the controller
-//! ([`crate::train::robot::evaluate_cycles`]) or a baseline policy.
+//! ([`crate::train::robot::evaluate_cycles`]) or a baseline policy
+//! ([`crate::train::baseline::measure`]).
 
 use crate::env::world::{Event, World};
 use crate::train::stuck::StuckDetector;
