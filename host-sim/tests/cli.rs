@@ -464,6 +464,14 @@ fn train_writes_its_outputs_and_eval_and_show_read_them() {
     let e = last_json(&stdout);
     // By default eval runs the rules in the world training evaluated them in.
     assert_eq!(e["exploit_correct_ratio"], v["exploit_correct_ratio"]);
+    for key in [
+        "task",
+        "teacher_task",
+        "pursuer_task",
+        "catch_rate_vs_teacher",
+    ] {
+        assert_eq!(e[key], v[key], "{key}");
+    }
     let (code, stdout, _) = host_sim(&["show", "--rules", rules]);
     assert_eq!(code, 0);
     assert!(stdout.starts_with("rules of a modular controller: i16f16 strengths"));
@@ -548,6 +556,7 @@ fn train_says_what_it_ran_and_what_each_column_counts() {
         "catches",
         "own ratio",
         "specificity",
+        "task",
     ] {
         let entry = format!("\n{column:<12}");
         assert!(
@@ -556,6 +565,15 @@ fn train_says_what_it_ran_and_what_each_column_counts() {
         );
     }
     assert!(stdout.contains("frozen after the phase"));
+    // The task figures: a row for the controller and each baseline policy.
+    for row in ["controller", "teacher", "toward", "pursuer", "random"] {
+        assert!(
+            stdout.lines().any(|l| l.starts_with(&format!("{row:<11} "))
+                && l.split_whitespace().count() >= 5),
+            "no task row for {row}: {stdout}"
+        );
+    }
+    assert!(stdout.contains("\ncatch rate vs teacher: "), "{stdout}");
     let elapsed = stdout.lines().last().unwrap();
     assert!(
         elapsed.starts_with("elapsed ") && elapsed.ends_with(" s"),
@@ -626,6 +644,33 @@ fn train_json_holds_the_settings_and_null_for_what_never_ran() {
     assert!(v["specificity"]["CHASE"].is_null());
     assert!(v["specificity"]["FINAL"].as_f64().is_some());
     assert!(v["node_exploit_ratios"]["CHASE"]["ratio"].is_null());
+    // The task figures: the controller's and, in the same world, each
+    // baseline policy's; a mean over no catch is null.
+    for key in [
+        "task",
+        "teacher_task",
+        "toward_task",
+        "pursuer_task",
+        "random_task",
+    ] {
+        for figure in [
+            "catches_per_1000",
+            "mean_cycles_to_catch",
+            "losses",
+            "escapes",
+            "stuck_episodes",
+        ] {
+            assert!(v[key].get(figure).is_some(), "missing {key}.{figure}");
+        }
+    }
+    assert!(v["task"]["catches_per_1000"].as_f64().is_some());
+    assert!(v["teacher_task"]["catches_per_1000"].as_f64().unwrap() > 0.0);
+    let rate = v["task"]["catches_per_1000"].as_f64().unwrap()
+        / v["teacher_task"]["catches_per_1000"].as_f64().unwrap();
+    assert_eq!(v["catch_rate_vs_teacher"].as_f64(), Some(rate));
+    if v["task"]["catches_per_1000"] == 0.0 {
+        assert!(v["task"]["mean_cycles_to_catch"].is_null());
+    }
 }
 
 #[test]

@@ -160,9 +160,10 @@ pub(super) fn eval(args: EvalArgs) -> Result<(), CliError> {
     };
     work.check(long)?;
     let progress = work.progress(json);
-    let (header, seed, evals) = session::eval_file(&rules, &maps, &world, seed, steps, |cycles| {
-        progress.inc(cycles)
-    })?;
+    let (header, seed, evals, baselines) =
+        session::eval_file(&rules, &maps, &world, seed, steps, |cycles| {
+            progress.inc(cycles)
+        })?;
     progress.finish();
     let training_seed = seed == evaluation_seed(header.seed);
     let eval = evals
@@ -180,6 +181,7 @@ pub(super) fn eval(args: EvalArgs) -> Result<(), CliError> {
         summary["map_ratios"] = json!(evals.iter().map(Evaluation::ratio).collect::<Vec<_>>());
     }
     if json {
+        session::add_task_keys(&mut summary, &eval.task, &baselines);
         outln!("{summary}");
     } else {
         let whose = match training_seed {
@@ -193,6 +195,8 @@ pub(super) fn eval(args: EvalArgs) -> Result<(), CliError> {
         for (key, value) in summary.as_object().into_iter().flatten() {
             outln!("{key:>22}: {value}");
         }
+        // The task figures, the controller's and the baselines', as a table.
+        out!("\n{}", session::task_table(&eval.task, &baselines));
     }
     Ok(())
 }

@@ -21,7 +21,8 @@ pub use self::files::{load_map, write_outputs, WorldSource, TRAIN_FILES};
 pub use self::outcome::TrainOutcome;
 pub(crate) use self::robot::load;
 pub use self::text::{
-    evaluation_world, legend, run_description, summary, table, trace_bytes, trace_header, trace_row,
+    add_task_keys, evaluation_world, legend, run_description, summary, table, task_table,
+    trace_bytes, trace_header, trace_row,
 };
 
 use self::files::{decode_file, in_file, read_at_most};
@@ -36,6 +37,7 @@ use crate::numeric::Numeric;
 use crate::report::replay::{self, Replay};
 use crate::report::rules_file::{self, Header};
 use crate::report::rules_text::{self, SystemRules};
+use crate::train::baseline::Baselines;
 use crate::train::robot::{
     evaluate, evaluation_seed, train, Evaluation, Observation, RobotHierarchy, RobotMonolithic,
     TrainConfig, TrainError, TrainMode, Trainee,
@@ -62,6 +64,9 @@ where
     let evaluation = phases
         .last()
         .map_or_else(Evaluation::default, |p| p.evaluation);
+    let seed = evaluation_seed(config.seed);
+    let baselines = Baselines::measure(&config.map, &config.world, seed, config.eval_steps)
+        .map_err(TrainError::from)?;
     let header = Header::new(
         S::NAME,
         config.mode,
@@ -73,14 +78,10 @@ where
     Ok(TrainOutcome {
         phases,
         evaluation,
+        baselines,
         rules: rules_file::encode(&header, &robot.rules()),
         rules_text: readable(&header, &robot),
-        picture: picture(
-            &robot,
-            &config.map,
-            &config.world,
-            evaluation_seed(config.seed),
-        )?,
+        picture: picture(&robot, &config.map, &config.world, seed)?,
         stats,
         specificity: robot.specificity(),
         params,
@@ -162,7 +163,8 @@ pub fn generated_maps(count: u32, seed: u64, world: &WorldConfig) -> Result<Vec<
 /// Evaluates a saved rule base frozen on each of `maps`, in worlds seeded
 /// `seed`, by default the one its training evaluated in; `progress` hears
 /// of the cycles run, a few thousand at a time. Returns the header, the
-/// seed and an evaluation per map.
+/// seed, an evaluation per map, and the baseline policies' figures in the
+/// same worlds, all maps together.
 pub fn eval_file(
     path: &Path,
     maps: &[Map],
@@ -170,7 +172,7 @@ pub fn eval_file(
     seed: Option<u64>,
     steps: u64,
     mut progress: impl FnMut(u64),
-) -> Result<(Header, u64, Vec<Evaluation>), RobotError> {
+) -> Result<(Header, u64, Vec<Evaluation>, Baselines), RobotError> {
     let bytes = read_at_most(path, rules_file::MAX_BYTES)?;
     let (header, body, numeric) = decode_file(path, &bytes)?;
     let seed = seed.unwrap_or_else(|| evaluation_seed(header.seed));
@@ -211,7 +213,12 @@ pub fn eval_file(
             each(&robot, maps, world, seed, steps, &mut progress)?
         }
     });
-    Ok((header, seed, evaluations))
+    let mut baselines = Baselines::default();
+    for map in maps {
+        let on_map = Baselines::measure(map, world, seed, steps).map_err(TrainError::from)?;
+        baselines = baselines.merged(&on_map);
+    }
+    Ok((header, seed, evaluations, baselines))
 }
 
 /// A saved rule base as text, as `train` writes it to `rules.txt`.

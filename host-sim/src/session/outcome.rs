@@ -2,6 +2,7 @@
 //! tables print and the files hold.
 
 use crate::report::plot::WorldPicture;
+use crate::train::baseline::Baselines;
 use crate::train::robot::{Evaluation, PhaseReport};
 use lcs_nostd::robot::NodeMap;
 use lcs_nostd::{Params, Stats};
@@ -12,6 +13,8 @@ pub struct TrainOutcome {
     pub phases: Vec<PhaseReport>,
     /// The frozen controller's evaluation after the last phase.
     pub evaluation: Evaluation,
+    /// The baseline policies' task figures in the same evaluation world.
+    pub baselines: Baselines,
     /// The rules file's bytes.
     pub rules: Vec<u8>,
     /// The rules as text.

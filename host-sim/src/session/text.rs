@@ -7,9 +7,12 @@ use super::robot::Robot;
 use crate::numeric::Numeric;
 use crate::report::rules_file::Header;
 use crate::report::rules_text;
+use crate::train::baseline::Baselines;
 use crate::train::robot::{
     evaluation_seed, total_arith, Driver, Observation, PerNode, PhaseReport, TrainConfig, TrainMode,
 };
+use crate::train::stuck::{STUCK_CELLS, STUCK_CYCLES};
+use crate::train::task::TaskFigures;
 use lcs_nostd::robot::Node;
 use lcs_nostd::Strength;
 use serde_json::{json, Value};
@@ -207,8 +210,8 @@ pub fn legend(config: &TrainConfig) -> String {
         ),
         (
             "catches",
-            "objects caught in the phase; losses: episodes in which the object \
-             reached the lost radius"
+            "objects caught in the phase, a lost one too; losses: episodes not ended \
+             by a catch in which the object reached the lost radius"
                 .into(),
         ),
         (
@@ -222,6 +225,7 @@ pub fn legend(config: &TrainConfig) -> String {
             "specificity",
             "each system's mean share of condition positions that are not #".into(),
         ),
+        ("task", task_legend()),
     ];
     const WIDTH: usize = 92;
     const INDENT: usize = 12;
@@ -301,10 +305,69 @@ pub fn table(outcome: &TrainOutcome) -> String {
     let arith = total_arith(&outcome.stats);
     let _ = writeln!(
         out,
-        "\n\nstrength arithmetic: {} saturations, {} rounding losses (summed over the systems)",
+        "\n\nstrength arithmetic: {} saturations, {} rounding losses (summed over the systems)\n",
         arith.saturations, arith.rounding_losses
     );
+    out + &task_table(&e.task, &outcome.baselines)
+}
+
+/// What [`task_table`] counts, for the legend.
+fn task_legend() -> String {
+    format!(
+        "the frozen evaluation as the task goes: objects caught before they were lost \
+         per 1000 cycles; mean cycles from an object's appearance to its catch (- for \
+         none); losses: episodes in which the object reached the lost radius, however \
+         they ended (a catch of a lost object is a loss); escapes: the lair reached \
+         after a loss; stuck: episodes with {STUCK_CYCLES} cycles in a row, none a \
+         catch or an escape, on at most {STUCK_CELLS} distinct cells. The controller's, \
+         then in the same world, seed and cycles each baseline policy driving: teacher \
+         (its lowest correct direction), toward (one step toward the object's bearing), \
+         pursuer (the teacher's target and speed along a shortest path on the map), \
+         random (seeded). The last line: the controller's catches per 1000 over the \
+         teacher's"
+    )
+}
+
+/// The task figures of a frozen evaluation: the controller's, then each
+/// baseline policy's in the same world, then the controller's catch rate
+/// as a fraction of the teacher's.
+pub fn task_table(controller: &TaskFigures, baselines: &Baselines) -> String {
+    let mut out = format!(
+        "{:<11} {:>13} {:>9} {:>7} {:>8} {:>6}\n",
+        "task", "catches/1000", "to catch", "losses", "escapes", "stuck"
+    );
+    let rows = std::iter::once(("controller", controller)).chain(baselines.named());
+    for (name, f) in rows {
+        let to_catch = f
+            .mean_cycles_to_catch()
+            .map_or_else(|| "-".to_string(), |c| format!("{c:.2}"));
+        let _ = writeln!(
+            out,
+            "{name:<11} {:>13.2} {to_catch:>9} {:>7} {:>8} {:>6}",
+            f.catches_per_1000(),
+            f.losses,
+            f.escapes,
+            f.stuck_episodes
+        );
+    }
+    let _ = writeln!(
+        out,
+        "catch rate vs teacher: {}",
+        ratio_cell(controller.catch_rate_vs(&baselines.teacher))
+    );
     out
+}
+
+/// Adds the task figures to `train`'s or `eval`'s JSON: `task` (the
+/// controller's), `teacher_task`, `toward_task`, `pursuer_task`,
+/// `random_task`, and `catch_rate_vs_teacher` (`null` when the teacher
+/// caught nothing).
+pub fn add_task_keys(summary: &mut Value, controller: &TaskFigures, baselines: &Baselines) {
+    summary["task"] = json!(controller);
+    for (name, figures) in baselines.named() {
+        summary[format!("{name}_task")] = json!(figures);
+    }
+    summary["catch_rate_vs_teacher"] = json!(controller.catch_rate_vs(&baselines.teacher));
 }
 
 /// The JSON summary of a training run: its effective settings (the
@@ -324,7 +387,7 @@ pub fn summary(
         phase["cumulative_ratio"] = json!(cumulative);
         phase["window_ratio"] = json!(window);
     }
-    json!({
+    let mut summary = json!({
         "mode": mode.name(),
         "numeric": numeric.name(),
         "inputs": config.inputs.name(),
@@ -361,5 +424,7 @@ pub fn summary(
         "saturations": total_arith(&outcome.stats).saturations,
         "rounding_losses": total_arith(&outcome.stats).rounding_losses,
         "phases": phases,
-    })
+    });
+    add_task_keys(&mut summary, &e.task, &outcome.baselines);
+    summary
 }
