@@ -172,4 +172,42 @@ mod tests {
             f.catches as f64
         );
     }
+
+    /// The shipped evaluation maps, by name.
+    fn shipped(name: &str) -> Map {
+        let path = format!("{}/../maps/{name}.txt", env!("CARGO_MANIFEST_DIR"));
+        Map::parse(&std::fs::read_to_string(&path).unwrap()).unwrap()
+    }
+
+    /// Every shipped evaluation map loads and is playable: the pursuer,
+    /// which plans on the map, catches on each; and the trap is one: the
+    /// greedy teacher paces in it (stuck episodes), the planner does not,
+    /// and catches several times as often.
+    #[test]
+    fn every_shipped_map_is_playable_and_the_trap_traps_the_greedy_teacher() {
+        const CYCLES: u64 = 10_000;
+        let config = WorldConfig::default();
+        let seed = evaluation_seed(1);
+        let names = [
+            "corridors",
+            "open",
+            "rooms",
+            "warehouse",
+            "trap",
+            "clutter-large",
+        ];
+        for name in names {
+            let map = shipped(name);
+            let pursuer = measure(&mut Pursuer, &map, &config, seed, CYCLES).unwrap();
+            assert!(pursuer.catches_per_1000() > 20.0, "{name}: {pursuer:?}");
+        }
+        let trap = shipped("trap");
+        let teacher = measure(&mut TeacherPolicy, &trap, &config, seed, CYCLES).unwrap();
+        let pursuer = measure(&mut Pursuer, &trap, &config, seed, CYCLES).unwrap();
+        assert!(teacher.stuck_episodes >= 25, "{teacher:?}");
+        assert_eq!(pursuer.stuck_episodes, 0, "{pursuer:?}");
+        assert!(pursuer.catches_per_1000() > 3.0 * teacher.catches_per_1000());
+        let large = shipped("clutter-large");
+        assert!(large.width() > Map::paper().width() && large.height() > Map::paper().height());
+    }
 }
