@@ -158,12 +158,6 @@ impl<T> IndexMut<Node> for NodeMap<T> {
     }
 }
 
-impl<T> From<[T; NODES]> for NodeMap<T> {
-    fn from(values: [T; NODES]) -> Self {
-        Self(values)
-    }
-}
-
 /// Some of the nodes: which learn on a cycle, which learned. On the wire,
 /// one byte: bit `i` for the node numbered `i`; a byte with any other bit
 /// set is refused.
