@@ -396,6 +396,30 @@ fn train_writes_its_outputs_and_eval_and_show_read_them() {
     let correct = rows.iter().filter(|r| r[at("correct")] == "1").count();
     let cumulative = v["cumulative_correct_ratio"].as_f64().unwrap();
     assert!((cumulative - correct as f64 / rows.len() as f64).abs() < 1e-12);
+    // The speed of learning, recomputed from the same column: the first
+    // cycle whose last 1000 moves hold at least 95% (99%) correct ones, and
+    // the ratio over the learning phases' rows alone.
+    let right: Vec<u32> = rows
+        .iter()
+        .map(|r| u32::from(r[at("correct")] == "1"))
+        .collect();
+    let first_at = |threshold: f64| {
+        (1000..=right.len())
+            .find(|&end| {
+                f64::from(right[end - 1000..end].iter().sum::<u32>()) / 1000.0 >= threshold
+            })
+            .map(|end| rows[end - 1][at("step")].parse::<u64>().unwrap())
+    };
+    assert_eq!(v["cycles_to_095"].as_u64(), first_at(0.95), "{v}");
+    assert_eq!(v["cycles_to_099"].as_u64(), first_at(0.99), "{v}");
+    let learning: Vec<u32> = rows
+        .iter()
+        .zip(&right)
+        .filter(|(r, _)| r[at("phase")] != "operation")
+        .map(|(_, &c)| c)
+        .collect();
+    let learning_ratio = f64::from(learning.iter().sum::<u32>()) / learning.len() as f64;
+    assert!((v["learning_correct_ratio"].as_f64().unwrap() - learning_ratio).abs() < 1e-12);
     // Every row's verdict is the teacher's on the controller's move, even
     // while the trainer drives the robot with its own.
     let mut driven_apart = 0;
@@ -464,6 +488,14 @@ fn train_writes_its_outputs_and_eval_and_show_read_them() {
     let e = last_json(&stdout);
     // By default eval runs the rules in the world training evaluated them in.
     assert_eq!(e["exploit_correct_ratio"], v["exploit_correct_ratio"]);
+    for key in [
+        "task",
+        "teacher_task",
+        "pursuer_task",
+        "catch_rate_vs_teacher",
+    ] {
+        assert_eq!(e[key], v[key], "{key}");
+    }
     let (code, stdout, _) = host_sim(&["show", "--rules", rules]);
     assert_eq!(code, 0);
     assert!(stdout.starts_with("rules of a modular controller: i16f16 strengths"));
@@ -552,6 +584,7 @@ fn train_says_what_it_ran_and_what_each_column_counts() {
         "catches",
         "own ratio",
         "specificity",
+        "task",
     ] {
         let entry = format!("\n{column:<12}");
         assert!(
@@ -560,6 +593,15 @@ fn train_says_what_it_ran_and_what_each_column_counts() {
         );
     }
     assert!(stdout.contains("frozen after the phase"));
+    // The task figures: a row for the controller and each baseline policy.
+    for row in ["controller", "teacher", "toward", "pursuer", "random"] {
+        assert!(
+            stdout.lines().any(|l| l.starts_with(&format!("{row:<11} "))
+                && l.split_whitespace().count() >= 5),
+            "no task row for {row}: {stdout}"
+        );
+    }
+    assert!(stdout.contains("\ncatch rate vs teacher: "), "{stdout}");
     let elapsed = stdout.lines().last().unwrap();
     assert!(
         elapsed.starts_with("elapsed ") && elapsed.ends_with(" s"),
@@ -624,12 +666,41 @@ fn train_json_holds_the_settings_and_null_for_what_never_ran() {
     // No cycle ran: no ratio, not 0.
     assert!(v["cumulative_correct_ratio"].is_null(), "{v}");
     assert!(v["window_correct_ratio"].is_null());
+    assert!(v["learning_correct_ratio"].is_null());
+    assert!(v["cycles_to_095"].is_null() && v["cycles_to_099"].is_null());
     assert!(v["phases"][0]["cumulative_ratio"].is_null());
     assert!(v["phases"][0]["node_ratios"]["FINAL"]["ratio"].is_null());
     // The monolithic baseline has no CHASE: null, not 0.
     assert!(v["specificity"]["CHASE"].is_null());
     assert!(v["specificity"]["FINAL"].as_f64().is_some());
     assert!(v["node_exploit_ratios"]["CHASE"]["ratio"].is_null());
+    // The task figures: the controller's and, in the same world, each
+    // baseline policy's; a mean over no catch is null.
+    for key in [
+        "task",
+        "teacher_task",
+        "toward_task",
+        "pursuer_task",
+        "random_task",
+    ] {
+        for figure in [
+            "catches_per_1000",
+            "mean_cycles_to_catch",
+            "losses",
+            "escapes",
+            "stuck_episodes",
+        ] {
+            assert!(v[key].get(figure).is_some(), "missing {key}.{figure}");
+        }
+    }
+    assert!(v["task"]["catches_per_1000"].as_f64().is_some());
+    assert!(v["teacher_task"]["catches_per_1000"].as_f64().unwrap() > 0.0);
+    let rate = v["task"]["catches_per_1000"].as_f64().unwrap()
+        / v["teacher_task"]["catches_per_1000"].as_f64().unwrap();
+    assert_eq!(v["catch_rate_vs_teacher"].as_f64(), Some(rate));
+    if v["task"]["catches_per_1000"] == 0.0 {
+        assert!(v["task"]["mean_cycles_to_catch"].is_null());
+    }
 }
 
 #[test]

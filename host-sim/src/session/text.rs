@@ -7,9 +7,12 @@ use super::robot::Robot;
 use crate::numeric::Numeric;
 use crate::report::rules_file::Header;
 use crate::report::rules_text;
+use crate::train::baseline::Baselines;
 use crate::train::robot::{
     evaluation_seed, total_arith, Driver, Observation, PerNode, PhaseReport, TrainConfig, TrainMode,
 };
+use crate::train::stuck::{STUCK_CELLS, STUCK_CYCLES};
+use crate::train::task::TaskFigures;
 use lcs_nostd::robot::{Node, Wiring};
 use lcs_nostd::Strength;
 use serde_json::{json, Value};
@@ -196,7 +199,14 @@ pub fn legend(config: &TrainConfig) -> String {
         ),
         (
             "window",
-            format!("the same over the last {} cycles", config.window),
+            format!(
+                "the same over the last {} cycles; the speed of learning below is the cycle \
+                 at which it first reached 0.95 and 0.99, counted from cycle 0, and the \
+                 cumulative ratio over the learning phases alone (the cumulative ratio of \
+                 the last phase counts the frozen operation phase too, so it grows with \
+                 --steps)",
+                config.window
+            ),
         ),
         (
             "exploit",
@@ -212,8 +222,8 @@ pub fn legend(config: &TrainConfig) -> String {
         ),
         (
             "catches",
-            "objects caught in the phase; losses: episodes in which the object \
-             reached the lost radius"
+            "objects caught in the phase, a lost one too; losses: episodes not ended \
+             by a catch in which the object reached the lost radius"
                 .into(),
         ),
         (
@@ -227,6 +237,7 @@ pub fn legend(config: &TrainConfig) -> String {
             "specificity",
             "each system's mean share of condition positions that are not #".into(),
         ),
+        ("task", task_legend()),
     ];
     const WIDTH: usize = 92;
     const INDENT: usize = 12;
@@ -309,7 +320,79 @@ pub fn table(outcome: &TrainOutcome) -> String {
         "\n\nstrength arithmetic: {} saturations, {} rounding losses (summed over the systems)",
         arith.saturations, arith.rounding_losses
     );
+    let speed = &outcome.speed;
+    let [to_095, to_099] = speed.cycles_to().map(|at| match at {
+        Some(cycle) => format!("cycle {cycle}"),
+        None => "never".to_string(),
+    });
+    let _ = writeln!(
+        out,
+        "speed of learning: the window ratio ({} moves, from cycle 0) first reached 0.95 at {to_095}, \
+         0.99 at {to_099}; correct moves over the learning phases alone {}",
+        outcome.window,
+        ratio_cell(speed.learning_ratio())
+    );
+    out.push('\n');
+    out + &task_table(&e.task, &outcome.baselines)
+}
+
+/// What [`task_table`] counts, for the legend.
+fn task_legend() -> String {
+    format!(
+        "the frozen evaluation as the task goes: objects caught before they were lost \
+         per 1000 cycles; mean cycles from an object's appearance to its catch (- for \
+         none); losses: episodes in which the object reached the lost radius, however \
+         they ended (a catch of a lost object is a loss); escapes: the lair reached \
+         after a loss; stuck: episodes with {STUCK_CYCLES} cycles in a row, none a \
+         catch or an escape, on at most {STUCK_CELLS} distinct cells. The controller's, \
+         then in the same world, seed and cycles each baseline policy driving: teacher \
+         (its lowest correct direction), toward (one step toward the object's bearing), \
+         pursuer (the teacher's target and speed along a shortest path on the map), \
+         random (seeded). The last line: the controller's catches per 1000 over the \
+         teacher's"
+    )
+}
+
+/// The task figures of a frozen evaluation: the controller's, then each
+/// baseline policy's in the same world, then the controller's catch rate
+/// as a fraction of the teacher's.
+pub fn task_table(controller: &TaskFigures, baselines: &Baselines) -> String {
+    let mut out = format!(
+        "{:<11} {:>13} {:>9} {:>7} {:>8} {:>6}\n",
+        "task", "catches/1000", "to catch", "losses", "escapes", "stuck"
+    );
+    let rows = std::iter::once(("controller", controller)).chain(baselines.named());
+    for (name, f) in rows {
+        let to_catch = f
+            .mean_cycles_to_catch()
+            .map_or_else(|| "-".to_string(), |c| format!("{c:.2}"));
+        let _ = writeln!(
+            out,
+            "{name:<11} {:>13.2} {to_catch:>9} {:>7} {:>8} {:>6}",
+            f.catches_per_1000(),
+            f.losses,
+            f.escapes,
+            f.stuck_episodes
+        );
+    }
+    let _ = writeln!(
+        out,
+        "catch rate vs teacher: {}",
+        ratio_cell(controller.catch_rate_vs(&baselines.teacher))
+    );
     out
+}
+
+/// Adds the task figures to `train`'s or `eval`'s JSON: `task` (the
+/// controller's), `teacher_task`, `toward_task`, `pursuer_task`,
+/// `random_task`, and `catch_rate_vs_teacher` (`null` when the teacher
+/// caught nothing).
+pub fn add_task_keys(summary: &mut Value, controller: &TaskFigures, baselines: &Baselines) {
+    summary["task"] = json!(controller);
+    for (name, figures) in baselines.named() {
+        summary[format!("{name}_task")] = json!(figures);
+    }
+    summary["catch_rate_vs_teacher"] = json!(controller.catch_rate_vs(&baselines.teacher));
 }
 
 /// The JSON summary of a training run: its effective settings (the
@@ -329,7 +412,7 @@ pub fn summary(
         phase["cumulative_ratio"] = json!(cumulative);
         phase["window_ratio"] = json!(window);
     }
-    json!({
+    let mut summary = json!({
         "mode": mode.name(),
         "numeric": numeric.name(),
         "inputs": config.inputs.name(),
@@ -358,6 +441,9 @@ pub fn summary(
         "params": outcome.params,
         "exploit_correct_ratio": e.ratio(),
         "cumulative_correct_ratio": cumulative,
+        "learning_correct_ratio": outcome.speed.learning_ratio(),
+        "cycles_to_095": outcome.speed.cycles_to()[0],
+        "cycles_to_099": outcome.speed.cycles_to()[1],
         "window_correct_ratio": window,
         "eval_steps": e.steps(),
         "catches": e.catches,
@@ -367,5 +453,7 @@ pub fn summary(
         "saturations": total_arith(&outcome.stats).saturations,
         "rounding_losses": total_arith(&outcome.stats).rounding_losses,
         "phases": phases,
-    })
+    });
+    add_task_keys(&mut summary, &e.task, &outcome.baselines);
+    summary
 }

@@ -15,11 +15,13 @@
 //! learning for the rest of the steps. Holistic training rewards only the
 //! final action and lets the bucket brigade carry the reward down.
 
+use crate::env::policy::random_move;
 use crate::env::teacher;
 use crate::env::world::{Event, Map, Variation, World, WorldConfig, WorldError};
-use crate::train::curve::{CurvePoint, Window};
+use crate::train::curve::{Better, Crossings, CurvePoint, Window};
+use crate::train::task::{TaskFigures, TaskRecorder};
 use lcs_nostd::robot::{
-    Controller, Direction, Inputs, Move, Node, NodeMap, Percept, Plan, Trace, Wiring, NODES,
+    Controller, Inputs, Move, Node, NodeMap, Percept, Plan, Trace, Wiring, NODES,
 };
 use lcs_nostd::{Arith, Stats, Strength, Xoshiro128};
 
@@ -470,6 +472,8 @@ pub struct Evaluation {
     pub catches: u64,
     /// Episodes in which the object was lost.
     pub losses: u64,
+    /// The task figures of the cycles run.
+    pub task: TaskFigures,
     /// Per node, its own signal over the cycles it posted.
     pub nodes: NodeMap<Tally>,
     /// Fixed-point saturations and rounding losses during the evaluation,
@@ -510,6 +514,7 @@ impl Evaluation {
             moves: add(self.moves, other.moves),
             catches: self.catches + other.catches,
             losses: self.losses + other.losses,
+            task: self.task.merged(&other.task),
             nodes: NodeMap::from_fn(|node| add(self.nodes[node], other.nodes[node])),
             arith: Arith {
                 saturations: self.arith.saturations + other.arith.saturations,
@@ -600,6 +605,7 @@ pub fn evaluate_cycles<S: Strength, C: Controller<S>>(
 ) -> Result<Evaluation, TrainError> {
     let mut world = World::new(map.clone(), *world, seed)?;
     let mut eval = Evaluation::default();
+    let mut task = TaskRecorder::default();
     let before = total_arith(&controller.stats());
     if !visit(&world, None) {
         return Ok(eval);
@@ -615,6 +621,7 @@ pub fn evaluate_cycles<S: Strength, C: Controller<S>>(
             }
         }
         let event = world.apply(trace.action);
+        task.observe(&world, event);
         let cycle = EvalCycle {
             percept: &percept,
             trace: &trace,
@@ -627,6 +634,7 @@ pub fn evaluate_cycles<S: Strength, C: Controller<S>>(
     }
     eval.catches = world.counters().catches;
     eval.losses = world.counters().losses;
+    eval.task = task.figures();
     let after = total_arith(&controller.stats());
     eval.arith = Arith {
         saturations: after.saturations - before.saturations,
@@ -682,6 +690,49 @@ impl<S: Strength, C: Controller<S> + Clone> Trainee<S> for C {
     }
     fn stats(&mut self) -> Result<NodeMap<Stats>, TrainError> {
         Ok(Controller::stats(self))
+    }
+}
+
+/// How fast a training run learned, the paper's own aim: the cycle (from
+/// cycle 0, over every phase) at which the controller's own-move ratio over
+/// the moving window first reaches each of [`Speed::THRESHOLDS`], and its
+/// correct-move ratio over the learning phases alone (the paper's
+/// cumulative ratio also counts the frozen operation phase, so it grows
+/// with `--steps`).
+#[derive(Clone, Debug)]
+pub struct Speed {
+    crossings: Crossings,
+    learning: Tally,
+}
+
+impl Speed {
+    /// The window ratios whose first crossing is reported.
+    pub const THRESHOLDS: [f64; 2] = [0.95, 0.99];
+
+    /// Nothing seen yet, over windows of `window` moves.
+    pub fn new(window: usize) -> Self {
+        Self {
+            crossings: Crossings::new(window, &Self::THRESHOLDS, Better::Higher),
+            learning: Tally::default(),
+        }
+    }
+
+    /// Counts one cycle of [`train`].
+    pub fn observe(&mut self, seen: &Observation) {
+        self.crossings.push(seen.step, seen.judgement.whole.into());
+        if !seen.phase.learning.is_empty() {
+            self.learning.add(seen.judgement.whole);
+        }
+    }
+
+    /// Per threshold, the cycle at which the window first reached it.
+    pub fn cycles_to(&self) -> [Option<u64>; 2] {
+        std::array::from_fn(|i| self.crossings.reached()[i])
+    }
+
+    /// Correct moves over the learning phases' cycles (`None` with none).
+    pub fn learning_ratio(&self) -> Option<f64> {
+        self.learning.ratio()
     }
 }
 
@@ -773,10 +824,9 @@ pub fn train<S: Strength, T: Trainee<S>>(
             let judgement = judge(&percept, &trace);
             trainee.settle(&rewards(phase, &plan, &judgement, reward, penalty))?;
             let executed = match phase.driver {
-                Driver::Teacher if trainer.chance(config.trainer_random) => Move {
-                    direction: Direction::wrapping(trainer.below(Direction::COUNT.into()) as u8),
-                    speed: 1 + trainer.below(2) as u8,
-                },
+                Driver::Teacher if trainer.chance(config.trainer_random) => {
+                    random_move(&mut trainer)
+                }
                 Driver::Teacher => teacher::correct_move(&percept).first(),
                 Driver::Controller => trace.action,
             };
