@@ -1780,3 +1780,22 @@ fn every_flag_that_takes_a_value_shows_its_default() {
     let mutation = host_sim::train::trials::mux_params().mutation;
     assert!(line.ends_with(&format!("[default: {mutation}]")), "{line}");
 }
+
+#[test]
+fn paper_is_eq_1_as_written_and_refuses_another_specificity_weight() {
+    let dir = std::env::temp_dir().join(format!("host-sim-paper-{}", std::process::id()));
+    let rules = |name: &str, flags: &[&str]| {
+        let out = dir.join(name);
+        let (code, _, stderr) = train_briefly(&out, flags);
+        assert_eq!(code, 0, "{stderr}");
+        std::fs::read(out.join("rules.lcsr")).unwrap()
+    };
+    let paper = rules("paper", &["--paper"]);
+    assert_eq!(paper, rules("weight-1", &["--specificity-weight", "1"]));
+    assert_ne!(paper, rules("default", &[]), "--paper must change the bids");
+    refused(
+        train_briefly(&dir.join("both"), &["--paper", "--specificity-weight", "0.5"]),
+        "cannot be used with",
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}

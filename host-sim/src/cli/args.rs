@@ -94,6 +94,13 @@ pub(crate) struct TrainingArgs {
     /// (`--dont-care 0 --pass-through 0`), the lookup-table setting.
     #[arg(long)]
     pub exact_rules: bool,
+    /// Eq. 1 as the paper writes it: the bid is C_bid * S * sigma
+    /// (`--specificity-weight 1`; the default weights specificity by 0.25,
+    /// so a general rule still bids). The highest bid wins on exploit
+    /// steps, as it always does; learning steps explore as set (the paper
+    /// does not say how).
+    #[arg(long, conflicts_with = "specificity_weight")]
+    pub paper: bool,
     /// More training maps, comma-separated, at most 256: each new episode
     /// takes the next map in turn with the --map one (default: none).
     #[arg(long, value_delimiter = ',')]
@@ -185,6 +192,9 @@ impl TrainingArgs {
         if self.exact_rules {
             params.dont_care = 0.0;
             params.pass_through = 0.0;
+        }
+        if self.paper {
+            params.specificity_weight = 1.0;
         }
         let mut config = TrainConfig::new(self.mode, self.steps, seed);
         config.inputs = self.inputs.into();
