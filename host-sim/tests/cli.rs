@@ -369,7 +369,11 @@ fn train_writes_its_outputs_and_eval_and_show_read_them() {
     // `correct` column: the controller's own move judged on every cycle.
     let trace = std::fs::read_to_string(out.join("trace.csv")).unwrap();
     // The size a large trace is announced with bounds the real one closely.
-    let bound = host_sim::session::trace_bytes(20000) as usize;
+    let lists = Some((
+        lcs_nostd::robot::Inputs::Needed,
+        lcs_nostd::robot::Wiring::Raw,
+    ));
+    let bound = host_sim::session::trace_bytes(20000, lists) as usize;
     assert!(
         trace.len() <= bound && trace.len() > bound * 9 / 10,
         "{}",
@@ -396,6 +400,18 @@ fn train_writes_its_outputs_and_eval_and_show_read_them() {
     let correct = rows.iter().filter(|r| r[at("correct")] == "1").count();
     let cumulative = v["cumulative_correct_ratio"].as_f64().unwrap();
     assert!((cumulative - correct as f64 / rows.len() as f64).abs() < 1e-12);
+    // The raw lists, as logged, hold verbatim detector bits and posts:
+    // AVOID's and FINAL's ring entries are the percept's bits 6-13 under
+    // the detectors' tag, and FINAL's first entry is SELECT's post.
+    for r in &rows {
+        let ring = format!("{}000", &r[at("percept")][6..14]);
+        let avoid: Vec<&str> = r[at("list_avoid")].split(' ').collect();
+        let last: Vec<&str> = r[at("list_final")].split(' ').collect();
+        assert_eq!((avoid.len(), last.len()), (2, 3), "{r:?}");
+        assert!(avoid.contains(&ring.as_str()) && last.contains(&ring.as_str()), "{r:?}");
+        assert_eq!(&last[0][..4], r[at("posted_select")], "{r:?}");
+        assert_eq!(r[at("list_chase")].len(), 4, "{r:?}");
+    }
     // The speed of learning, recomputed from the same column: the first
     // cycle whose last 1000 moves hold at least 95% (99%) correct ones, and
     // the ratio over the learning phases' rows alone.

@@ -54,11 +54,12 @@ pub(super) fn train(args: TrainArgs) -> Result<(), CliError> {
         return Err(CliError::TraceIsOutput(path.clone()));
     }
     let mode = config.mode;
+    let lists = session::trace_lists(&config);
     // With the trace on stdout, stdout is the trace alone: the report goes to stderr.
     let on_stderr = trace.as_deref() == Some(Path::new(STDOUT));
     let mut trace_file = match &trace {
         Some(path) => {
-            let bytes = session::trace_bytes(steps);
+            let bytes = session::trace_bytes(steps, lists);
             if bytes >= LARGE_TRACE_BYTES {
                 eprintln!(
                     "host-sim: warning: --trace {}: the trace will take up to {:.1} GB ({} bytes a row x {steps} steps)",
@@ -89,7 +90,7 @@ pub(super) fn train(args: TrainArgs) -> Result<(), CliError> {
             bar.set_message(format!("correct-move ratio {:.4}", seen.cumulative));
         }
         if let Some(file) = &mut trace_file {
-            if let Err(e) = writeln!(file, "{}", session::trace_row(seen)) {
+            if let Err(e) = writeln!(file, "{}", session::trace_row(seen, lists)) {
                 trace_failed.get_or_insert(e);
             }
         }

@@ -13,7 +13,7 @@ use crate::train::robot::{
 };
 use crate::train::stuck::{STUCK_CELLS, STUCK_CYCLES};
 use crate::train::task::TaskFigures;
-use lcs_nostd::robot::{Node, Wiring};
+use lcs_nostd::robot::{wiring, Inputs, Node, NodeMap, Percept, Wiring};
 use lcs_nostd::Strength;
 use serde_json::{json, Value};
 use std::fmt::Write as _;
@@ -33,11 +33,16 @@ use std::fmt::Write as _;
 ///   the file is the summary's `cumulative_correct_ratio`;
 /// - `posted_<system>`: the move message each system posted (`AVOID`'s in
 ///   world directions), empty when the controller has no such system;
-/// - `correct_<system>`: 1 when it was right by its own signal, empty when none.
+/// - `correct_<system>`: 1 when it was right by its own signal, empty when none;
+/// - `list_<system>`: the message list the system matched this cycle, its
+///   entries as bits separated by spaces (each a verbatim slice of the
+///   detector message or a post of another system, tagged with its poster
+///   where a list holds several; see docs/architecture.md), empty when the
+///   controller has no such system (the monolithic one reads the percept).
 pub fn trace_header() -> String {
     let mut header =
         String::from("step,phase,percept,controller_move,executed_move,teacher_drives,correct");
-    for prefix in ["posted", "correct"] {
+    for prefix in ["posted", "correct", "list"] {
         for node in Node::ALL {
             let _ = write!(header, ",{prefix}_{}", node.name().to_lowercase());
         }
@@ -45,8 +50,17 @@ pub fn trace_header() -> String {
     header
 }
 
+/// What a trace row needs to rebuild the lists: the hierarchy's inputs
+/// and wiring (`None` for the monolithic controller, which has no lists).
+pub type TraceLists = Option<(Inputs, Wiring)>;
+
+/// The [`TraceLists`] of a training run.
+pub fn trace_lists(config: &TrainConfig) -> TraceLists {
+    (config.mode != TrainMode::Monolithic).then_some((config.inputs, config.wiring))
+}
+
 /// One row of `train --trace` (see [`trace_header`]).
-pub fn trace_row(seen: &Observation) -> String {
+pub fn trace_row(seen: &Observation, lists: TraceLists) -> String {
     let mut row = format!(
         "{},{},{},{},{},{},{}",
         seen.step,
@@ -69,20 +83,54 @@ pub fn trace_row(seen: &Observation) -> String {
             let _ = write!(row, "{}", *correct as u8);
         }
     }
+    for node in Node::ALL {
+        row.push(',');
+        if let Some((inputs, wiring)) = lists {
+            // The posts the hierarchy built each list from: every system
+            // posts once a cycle, so the trace's posts are those it read.
+            let (list, _) = wiring::list(node, seen.percept, inputs, wiring, &seen.trace.posted);
+            for (k, message) in list.iter().enumerate() {
+                let _ = write!(row, "{}{message}", if k == 0 { "" } else { " " });
+            }
+        }
+    }
     row
+}
+
+/// The bytes the `list_<system>` columns of a row take: each entry's bits
+/// and a separator (the widths are fixed by the inputs and the wiring).
+fn list_bytes(lists: TraceLists) -> u64 {
+    let Some((inputs, wiring)) = lists else {
+        return 0;
+    };
+    let percept = Percept {
+        object: lcs_nostd::robot::Direction::N,
+        lair: lcs_nostd::robot::Direction::N,
+        obstacles: 0,
+        emergency: false,
+        lost: false,
+    };
+    Node::ALL
+        .into_iter()
+        .map(|node| {
+            let (list, _) = wiring::list(node, &percept, inputs, wiring, &NodeMap::splat(None));
+            list.iter().map(|m| u64::from(m.len()) + 1).sum::<u64>()
+        })
+        .sum()
 }
 
 /// The most bytes a row of `train --trace` takes besides its step number:
 /// a phase name of at most 9 characters (`operation`; `monolithic`, one
 /// more, posts no moves), 24 percept and move bits, 2 flags, 5 posted
-/// moves of 4 bits, 5 flags, 16 commas and the line end.
+/// moves of 4 bits, 5 flags, 16 commas and the line end (the lists aside:
+/// [`list_bytes`]).
 const TRACE_ROW_BYTES: u64 = 9 + 24 + 2 + 20 + 5 + 16 + 1;
 
 /// The bytes `train --trace` writes for `steps` cycles, at most: every row
-/// counted with the longest step number.
-pub fn trace_bytes(steps: u64) -> u64 {
+/// counted with the longest step number, with the lists of `lists`.
+pub fn trace_bytes(steps: u64, lists: TraceLists) -> u64 {
     let step_digits = u64::from(steps.max(1).ilog10()) + 1;
-    steps * (TRACE_ROW_BYTES + step_digits)
+    steps * (TRACE_ROW_BYTES + list_bytes(lists) + step_digits)
 }
 
 /// The rules of `robot`, saved with `header`, as a person reads them: what
