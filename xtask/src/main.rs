@@ -24,6 +24,7 @@ mod budget;
 mod error;
 mod qemu;
 mod robot_table;
+mod stats;
 mod storage_check;
 mod tasks;
 mod uart_echo;

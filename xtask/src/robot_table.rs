@@ -1,10 +1,12 @@
 //! `robot-table`: the robot's figures as markdown tables (the README's and
 //! `docs/robot-table.md`): every training mode and ablation over seeds
-//! 1..=N for I16F16 and f32, and the modular controller's frozen ratio on
-//! worlds it has never seen.
+//! 1..=N for I16F16 and f32, and the default controller on every shipped
+//! evaluation map it never saw and on generated maps. Every figure is given
+//! over the seeds as its mean, the half-width of its 95 % confidence
+//! interval (Student's t, [`crate::stats`]) and the worst seed.
 //!
 //! ```sh
-//! cargo xtask robot-table                  # everything (about 15 minutes on 2 cores)
+//! cargo xtask robot-table                  # everything, seeds 1-20
 //! cargo xtask robot-table --seeds 3        # a quick look
 //! cargo xtask robot-table --only modes     # one table: modes, ablations or unseen
 //! cargo xtask robot-table -- --steps 20000 # arguments for every training run
@@ -12,19 +14,35 @@
 //!
 //! Each run is `host-sim train ... --json`; the figures are read from its
 //! JSON summary (and from `host-sim eval --json` for the unseen worlds).
+//! The default modular runs are trained once and serve the modes table and
+//! the unseen table.
 
 use crate::error::{bail, Context, Error, Result};
+use crate::stats::{Better, Summary};
 use serde_json::Value;
+use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Mutex;
 use target_link::qemu::repository;
 
-/// The shipped evaluation maps (`maps/<name>.txt`).
-const SHIPPED: [&str; 4] = ["warehouse", "rooms", "open", "corridors"];
-/// Generated maps in the unseen table.
+/// The shipped evaluation maps (`maps/<name>.txt`): every map there but
+/// the training map (`paper`, the built-in one) and Woods1 (`woods1`, the
+/// animat benchmark's, not a robot world).
+const SHIPPED: [&str; 6] = [
+    "warehouse",
+    "rooms",
+    "open",
+    "corridors",
+    "trap",
+    "clutter-large",
+];
+/// The files of `maps/` that are not evaluation maps.
+const NOT_EVALUATION: [&str; 2] = ["paper", "woods1"];
+/// Generated maps in the unseen table, and the cycles on each.
 const GENERATED: u32 = 20;
+const GENERATED_STEPS: u32 = 5000;
 const NUMERICS: [&str; 2] = ["i16f16", "f32"];
 
 /// The runs of a table: the row's name and the flags `train` gets, split
@@ -42,6 +60,10 @@ const ABLATIONS: &[(&str, &str)] = &[
     (
         "modular, --inputs full --wiring engineered",
         "--inputs full --wiring engineered",
+    ),
+    (
+        "modular, no pass-through (--pass-through 0)",
+        "--pass-through 0",
     ),
     ("modular, brigade off (--discount 0)", "--discount 0"),
     ("modular, exact rules (--exact-rules)", "--exact-rules"),
@@ -62,10 +84,6 @@ const ABLATIONS: &[(&str, &str)] = &[
     ),
 ];
 
-const HEADER: &str = "| run | numeric | frozen exploit ratio: mean (min-max) | cumulative ratio \
-| window ratio | steps learning | CHASE's own ratio, first phase | seconds |\n\
-|---|---|---|---|---|---|---|---|";
-
 /// A table of the three.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
 pub enum Table {
@@ -81,7 +99,7 @@ pub enum Table {
 #[derive(Debug, Clone, clap::Args)]
 pub struct Args {
     /// Seeds 1..=SEEDS for every row.
-    #[arg(long, default_value_t = 10)]
+    #[arg(long, default_value_t = 20)]
     pub seeds: u64,
     /// Runs at a time (default: the cores).
     #[arg(long)]
@@ -114,123 +132,75 @@ fn host_sim(args: &[String]) -> Result<Value> {
         .context(|| format!("host-sim {}: not JSON: {last:?}", args.join(" ")))
 }
 
-/// One training run's JSON summary and where its rules are.
+/// One training run's JSON summary, its seed and where its rules are.
+#[derive(Clone, Debug)]
 struct Trained {
+    seed: u64,
     summary: Value,
     rules: PathBuf,
+}
+
+/// The `train` arguments of a run; `out` is its output directory.
+fn train_args(numeric: &str, seed: &str, out: &str, extra: &[String]) -> Vec<String> {
+    let mut args: Vec<String> = ["train", "--numeric", numeric, "--seed", seed, "--out", out]
+        .map(String::from)
+        .into();
+    args.extend(["--json".into(), "--force".into()]);
+    args.extend_from_slice(extra);
+    args
 }
 
 fn train(workdir: &Path, numeric: &str, seed: u64, extra: &[String]) -> Result<Trained> {
     let mut tag = vec![numeric.to_string(), seed.to_string()];
     tag.extend(extra.iter().map(|a| a.trim_matches('-').to_string()));
     let out = workdir.join(tag.join("-"));
-    let mut args: Vec<String> = ["train", "--numeric", numeric, "--seed"]
-        .map(String::from)
-        .into();
-    args.push(seed.to_string());
-    // The unseen table trains the modes table's default runs again, into the
-    // same directories of this invocation's own workdir.
-    args.extend([
-        "--out".into(),
-        out.display().to_string(),
-        "--json".into(),
-        "--force".into(),
-    ]);
-    args.extend_from_slice(extra);
+    let args = train_args(
+        numeric,
+        &seed.to_string(),
+        &out.display().to_string(),
+        extra,
+    );
     Ok(Trained {
+        seed,
         summary: host_sim(&args)?,
         rules: out.join("rules.lcsr"),
     })
 }
 
-/// A number in a summary, or an error naming the path.
-fn number(value: &Value, path: &[&str]) -> Result<f64> {
+/// The value at `path` in a summary (`None` for JSON's `null`), or an
+/// error naming the path when it is missing or not a number.
+fn optional(value: &Value, path: &[&str]) -> Result<Option<f64>> {
     let mut at = value;
     for key in path {
-        at = match key.parse::<usize>() {
-            Ok(index) => &at[index],
-            Err(_) => &at[*key],
+        at = &at[*key];
+    }
+    match at {
+        Value::Null if has(value, path) => Ok(None),
+        _ => at.as_f64().map(Some).ok_or_else(|| {
+            Error(format!(
+                "host-sim's JSON has no number at {}",
+                path.join(".")
+            ))
+        }),
+    }
+}
+
+/// Whether the summary holds `path`, even as `null`.
+fn has(value: &Value, path: &[&str]) -> bool {
+    let mut at = value;
+    for key in path {
+        at = match at.get(key) {
+            Some(next) => next,
+            None => return false,
         };
     }
-    at.as_f64().ok_or_else(|| {
-        Error(format!(
-            "host-sim's JSON has no number at {}",
-            path.join(".")
-        ))
-    })
+    true
 }
 
-/// The frozen ratio of `trained` on every unseen world: the shipped maps,
-/// then `generated`.
-fn unseen(trained: &Trained) -> Result<Vec<f64>> {
-    let rules = trained.rules.display().to_string();
-    let mut ratios = Vec::new();
-    for name in SHIPPED {
-        let map = repository().join("maps").join(format!("{name}.txt"));
-        let args = [
-            "eval",
-            "--rules",
-            &rules,
-            "--map",
-            &map.display().to_string(),
-            "--json",
-        ]
-        .map(String::from);
-        ratios.push(number(&host_sim(&args)?, &["exploit_correct_ratio"])?);
-    }
-    let generated = GENERATED.to_string();
-    let args = [
-        "eval",
-        "--rules",
-        &rules,
-        "--generated",
-        &generated,
-        "--steps",
-        "5000",
-        "--json",
-    ]
-    .map(String::from);
-    ratios.push(number(&host_sim(&args)?, &["exploit_correct_ratio"])?);
-    Ok(ratios)
-}
-
-fn mean(values: &[f64]) -> f64 {
-    values.iter().sum::<f64>() / values.len() as f64
-}
-
-fn min(values: &[f64]) -> f64 {
-    values.iter().copied().fold(f64::INFINITY, f64::min)
-}
-
-fn max(values: &[f64]) -> f64 {
-    values.iter().copied().fold(f64::NEG_INFINITY, f64::max)
-}
-
-/// `mean (min-max)` with four decimals.
-fn spread(values: &[f64]) -> String {
-    format!(
-        "{:.4} ({:.4}-{:.4})",
-        mean(values),
-        min(values),
-        max(values)
-    )
-}
-
-/// `x` rounded to a whole number (halves to even) with thousands commas.
-fn thousands(x: f64) -> String {
-    let digits = format!("{x:.0}");
-    let (sign, digits) = match digits.strip_prefix('-') {
-        Some(rest) => ("-", rest),
-        None => ("", digits.as_str()),
-    };
-    let mut grouped = String::new();
-    for (i, c) in digits.chars().enumerate() {
-        if i > 0 && (digits.len() - i) % 3 == 0 {
-            grouped.push(',');
-        }
-        grouped.push(c);
-    }
-    format!("{sign}{grouped}")
+/// A number at `path` that must not be `null`.
+fn number(value: &Value, path: &[&str]) -> Result<f64> {
+    optional(value, path)?
+        .ok_or_else(|| Error(format!("host-sim's JSON has null at {}", path.join("."))))
 }
 
 /// Whether a phase learns: its `learning` lists the learning nodes (a bool
@@ -243,42 +213,220 @@ fn learns(learning: &Value) -> bool {
     }
 }
 
-/// One row of the modes or ablations table.
-fn row(name: &str, numeric: &str, runs: &[Trained]) -> Result<String> {
-    let each = |path: &[&str]| -> Result<Vec<f64>> {
-        runs.iter().map(|r| number(&r.summary, path)).collect()
-    };
-    let mut shaping = Vec::new();
-    let mut chase = Vec::new();
-    for run in runs {
-        let phases = run.summary["phases"]
-            .as_array()
-            .ok_or_else(|| Error("host-sim's JSON has no phases".into()))?;
-        let mut steps = 0.0;
-        for phase in phases {
-            if learns(&phase["learning"]) {
-                steps += number(phase, &["steps"])?;
+/// Cycles of a run's learning phases.
+fn steps_learning(summary: &Value) -> Result<Option<f64>> {
+    let phases = summary["phases"]
+        .as_array()
+        .ok_or_else(|| Error("host-sim's JSON has no phases".into()))?;
+    let mut steps = 0.0;
+    for phase in phases {
+        if learns(&phase["learning"]) {
+            steps += number(phase, &["steps"])?;
+        }
+    }
+    Ok(Some(steps))
+}
+
+/// How a figure is read from a summary.
+#[derive(Clone, Copy)]
+enum Read {
+    /// The number at this path; `null` is a seed without the figure.
+    At(&'static [&'static str]),
+    /// Computed from the summary.
+    With(fn(&Value) -> Result<Option<f64>>),
+}
+
+/// A column: a figure over the seeds.
+#[derive(Clone, Copy)]
+struct Figure {
+    heading: &'static str,
+    read: Read,
+    better: Better,
+    decimals: usize,
+    /// What a seed without the figure (`null`) means, for the cell.
+    missing: &'static str,
+}
+
+impl Figure {
+    const fn at(
+        heading: &'static str,
+        path: &'static [&'static str],
+        better: Better,
+        decimals: usize,
+    ) -> Figure {
+        Figure {
+            heading,
+            read: Read::At(path),
+            better,
+            decimals,
+            missing: "null",
+        }
+    }
+
+    fn value(&self, summary: &Value) -> Result<Option<f64>> {
+        match self.read {
+            Read::At(path) => optional(summary, path),
+            Read::With(f) => f(summary),
+        }
+    }
+
+    /// The cell over `runs`: mean ± half-width; worst (seed); seeds without
+    /// the figure counted first when there are any (the worst seed is then
+    /// one of them when a missing figure is the worse end, as "never").
+    fn cell(&self, runs: &[(u64, &Value)]) -> Result<String> {
+        let mut present = Vec::new();
+        let mut absent = Vec::new();
+        for &(seed, summary) in runs {
+            match self.value(summary)? {
+                Some(v) => present.push((seed, v)),
+                None => absent.push(seed),
             }
         }
-        shaping.push(steps);
-        chase.push(
-            phases
-                .first()
-                .and_then(|p| p["node_ratios"]["CHASE"]["ratio"].as_f64()),
-        );
+        let summary = Summary::of(&present, self.better);
+        if absent.is_empty() {
+            return Ok(summary.map_or("-".into(), |s| s.cell(self.decimals)));
+        }
+        let n = runs.len();
+        let mut cell = format!("{} {}/{n}", self.missing, absent.len());
+        if let Some(s) = summary {
+            cell.push_str(&format!(
+                "; the {} other{}: {}",
+                s.n,
+                if s.n == 1 { "" } else { "s" },
+                s.cell(self.decimals)
+            ));
+        }
+        Ok(cell)
     }
-    let chase = match chase.iter().copied().collect::<Option<Vec<f64>>>() {
-        Some(values) => format!("{:.3}", mean(&values)),
-        None => "-".into(),
-    };
-    Ok(format!(
-        "| {name} | {numeric} | {} | {:.4} | {:.4} | {} | {chase} | {:.1} |",
-        spread(&each(&["exploit_correct_ratio"])?),
-        mean(&each(&["cumulative_correct_ratio"])?),
-        mean(&each(&["window_correct_ratio"])?),
-        thousands(mean(&shaping)),
-        mean(&each(&["seconds"])?),
-    ))
+}
+
+/// Cycles to a window ratio: `null` is never, the worst end.
+const fn cycles_to(heading: &'static str, key: &'static [&'static str]) -> Figure {
+    Figure {
+        missing: "never",
+        ..Figure::at(heading, key, Better::Lower, 0)
+    }
+}
+
+/// The columns of the modes and ablations tables, after the run and the numeric.
+const TRAINING: [Figure; 12] = [
+    Figure::at(
+        "frozen exploit ratio",
+        &["exploit_correct_ratio"],
+        Better::Higher,
+        4,
+    ),
+    Figure::at(
+        "learning-phase ratio",
+        &["learning_correct_ratio"],
+        Better::Higher,
+        4,
+    ),
+    Figure::at(
+        "paper's cumulative ratio",
+        &["cumulative_correct_ratio"],
+        Better::Higher,
+        4,
+    ),
+    cycles_to("cycles to 0.95", &["cycles_to_095"]),
+    cycles_to("cycles to 0.99", &["cycles_to_099"]),
+    Figure::at(
+        "catches per 1000",
+        &["task", "catches_per_1000"],
+        Better::Higher,
+        2,
+    ),
+    Figure::at(
+        "teacher's catches per 1000",
+        &["teacher_task", "catches_per_1000"],
+        Better::Higher,
+        2,
+    ),
+    Figure {
+        missing: "teacher caught nothing",
+        ..Figure::at(
+            "catch rate vs teacher",
+            &["catch_rate_vs_teacher"],
+            Better::Higher,
+            3,
+        )
+    },
+    Figure::at(
+        "stuck episodes",
+        &["task", "stuck_episodes"],
+        Better::Lower,
+        1,
+    ),
+    Figure::at("losses", &["task", "losses"], Better::Lower, 1),
+    Figure {
+        heading: "cycles learning",
+        read: Read::With(steps_learning),
+        better: Better::Lower,
+        decimals: 0,
+        missing: "null",
+    },
+    Figure::at("seconds per run", &["seconds"], Better::Lower, 1),
+];
+
+/// The columns of the unseen table (from `eval --json`), after the map and the numeric.
+const EVALUATION: [Figure; 6] = [
+    Figure::at(
+        "frozen exploit ratio",
+        &["exploit_correct_ratio"],
+        Better::Higher,
+        4,
+    ),
+    Figure::at(
+        "catches per 1000",
+        &["task", "catches_per_1000"],
+        Better::Higher,
+        2,
+    ),
+    Figure::at(
+        "teacher's catches per 1000",
+        &["teacher_task", "catches_per_1000"],
+        Better::Higher,
+        2,
+    ),
+    Figure {
+        missing: "teacher caught nothing",
+        ..Figure::at(
+            "catch rate vs teacher",
+            &["catch_rate_vs_teacher"],
+            Better::Higher,
+            3,
+        )
+    },
+    Figure::at(
+        "stuck episodes",
+        &["task", "stuck_episodes"],
+        Better::Lower,
+        1,
+    ),
+    Figure::at("losses", &["task", "losses"], Better::Lower, 1),
+];
+
+/// The markdown header of a table with `first` columns, then `figures`.
+fn header(first: &[&str], figures: &[Figure]) -> String {
+    let headings: Vec<&str> = first
+        .iter()
+        .copied()
+        .chain(figures.iter().map(|f| f.heading))
+        .collect();
+    format!(
+        "| {} |\n|{}",
+        headings.join(" | "),
+        "---|".repeat(headings.len())
+    )
+}
+
+/// One row: `first` cells, then each of `figures` over `runs`.
+fn row(first: &[&str], figures: &[Figure], runs: &[(u64, &Value)]) -> Result<String> {
+    let mut cells: Vec<String> = first.iter().map(|c| c.to_string()).collect();
+    for figure in figures {
+        cells.push(figure.cell(runs)?);
+    }
+    Ok(format!("| {} |", cells.join(" | ")))
 }
 
 /// `f` over `items` on `jobs` threads, results in the items' order; the
@@ -311,6 +459,9 @@ fn parallel<T: Sync, R: Send>(
 
 /// `robot-table`.
 pub fn run(args: &Args) -> Result<i32> {
+    if args.seeds == 0 {
+        bail!("--seeds 0: no seed to run");
+    }
     target_link::toolchain::run(
         Command::new(std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into()))
             .args(["build", "-q", "--release", "-p", "host-sim"])
@@ -328,23 +479,140 @@ pub fn run(args: &Args) -> Result<i32> {
     result.map(|()| 0)
 }
 
+/// The `host-sim train` command line of the runs of a row, `<seed>` and
+/// `<dir>` for what changes from run to run.
+fn train_command(numeric: &str, extra: &[String]) -> String {
+    let mut line = vec!["host-sim".to_string()];
+    line.extend(train_args(numeric, "<seed>", "<dir>", extra));
+    line.join(" ")
+}
+
+/// The `host-sim eval` command lines of the unseen table.
+fn eval_args(rules: &str, world: &World) -> Vec<String> {
+    let mut args: Vec<String> = ["eval", "--rules", rules].map(String::from).into();
+    match world {
+        World::Shipped(name) => {
+            let map = repository().join("maps").join(format!("{name}.txt"));
+            args.extend(["--map".into(), map.display().to_string()]);
+        }
+        World::Generated => args.extend([
+            "--generated".into(),
+            GENERATED.to_string(),
+            "--steps".into(),
+            GENERATED_STEPS.to_string(),
+        ]),
+    }
+    args.push("--json".into());
+    args
+}
+
+/// A world of the unseen table.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum World {
+    /// `maps/<name>.txt`.
+    Shipped(&'static str),
+    /// [`GENERATED`] generated maps, their counts added up.
+    Generated,
+}
+
+impl World {
+    fn all() -> Vec<World> {
+        let mut worlds: Vec<World> = SHIPPED.iter().map(|&name| World::Shipped(name)).collect();
+        worlds.push(World::Generated);
+        worlds
+    }
+
+    fn name(&self) -> String {
+        match self {
+            World::Shipped(name) => (*name).to_string(),
+            World::Generated => format!("{GENERATED} generated maps"),
+        }
+    }
+}
+
+/// The maps of `maps/` that are neither in [`SHIPPED`] nor
+/// [`NOT_EVALUATION`]: evaluation maps the unseen table would leave out.
+fn unlisted_maps() -> Result<Vec<String>> {
+    let dir = repository().join("maps");
+    let mut unlisted = Vec::new();
+    for entry in std::fs::read_dir(&dir).context(|| format!("cannot read {}", dir.display()))? {
+        let entry = entry.context(|| format!("cannot read {}", dir.display()))?;
+        let name = entry.file_name().to_string_lossy().into_owned();
+        if let Some(map) = name.strip_suffix(".txt") {
+            if !SHIPPED.contains(&map) && !NOT_EVALUATION.contains(&map) {
+                unlisted.push(map.to_string());
+            }
+        }
+    }
+    unlisted.sort();
+    Ok(unlisted)
+}
+
+/// `eval --json` of `trained` on every unseen world, in [`World::all`]'s order.
+fn unseen(trained: &Trained) -> Result<Vec<Value>> {
+    let rules = trained.rules.display().to_string();
+    World::all()
+        .iter()
+        .map(|world| host_sim(&eval_args(&rules, world)))
+        .collect()
+}
+
+/// Training runs, each set trained once: by numeric and flags.
+struct Runs<'a> {
+    args: &'a Args,
+    jobs: usize,
+    seeds: &'a [u64],
+    workdir: &'a Path,
+    done: HashMap<(String, Vec<String>), Vec<Trained>>,
+}
+
+impl Runs<'_> {
+    /// Every train flag of a row: its own, then the invocation's.
+    fn flags(&self, extra: &str) -> Vec<String> {
+        let mut flags: Vec<String> = extra.split_whitespace().map(String::from).collect();
+        flags.extend(self.args.extra.iter().cloned());
+        flags
+    }
+
+    fn get(&mut self, extra: &str, numeric: &str) -> Result<Vec<Trained>> {
+        let flags = self.flags(extra);
+        let key = (numeric.to_string(), flags.clone());
+        if let Some(done) = self.done.get(&key) {
+            return Ok(done.clone());
+        }
+        let (workdir, jobs) = (self.workdir, self.jobs);
+        let trained = parallel(self.seeds, jobs, |&seed| {
+            train(workdir, numeric, seed, &flags)
+        })?;
+        self.done.insert(key, trained.clone());
+        Ok(trained)
+    }
+}
+
+/// The pairs a row's cells read: each run's seed and summary.
+fn seeded(trained: &[Trained]) -> Vec<(u64, &Value)> {
+    trained.iter().map(|t| (t.seed, &t.summary)).collect()
+}
+
 fn tables(args: &Args, jobs: usize, seeds: &[u64], workdir: &Path) -> Result<()> {
-    let runs = |extra: &str, numeric: &str| {
-        let mut extra: Vec<String> = extra.split_whitespace().map(String::from).collect();
-        extra.extend(args.extra.iter().cloned());
-        parallel(seeds, jobs, |&seed| train(workdir, numeric, seed, &extra))
+    let mut runs = Runs {
+        args,
+        jobs,
+        seeds,
+        workdir,
+        done: HashMap::new(),
     };
     let wanted = |table| args.only.is_none_or(|only| only == table);
     let n = args.seeds;
-    // The tables of training runs: a row per run and numeric type.
+    let statistics = format!(
+        "Each cell over seeds 1-{n}: mean ± half-width of the 95% confidence interval of the \
+         mean (Student's t, t(0.975, {}) s/√n); worst: the worst seed's value and the seed. A \
+         figure a seed lacks (null: never reached, the teacher caught nothing) is counted \
+         apart, and the statistics are over the other seeds.",
+        n.saturating_sub(1)
+    );
     let trainings = [
-        (
-            Table::Modes,
-            format!(
-                "Modes, seeds 1-{n}, 300,000 steps (frozen: 20,000 cycles in the paper's world)"
-            ),
-            MODES,
-        ),
+        (Table::Modes, format!("Modes, seeds 1-{n}"), MODES),
         (
             Table::Ablations,
             format!("Ablations, seeds 1-{n}"),
@@ -356,79 +624,266 @@ fn tables(args: &Args, jobs: usize, seeds: &[u64], workdir: &Path) -> Result<()>
             continue;
         }
         println!("{title}\n");
-        println!("{HEADER}");
+        println!(
+            "Runs: `{}` for numeric i16f16 and f32, the row's flags in place of `<flags>`. {statistics}\n",
+            train_command("<numeric>", &runs.flags("<flags>"))
+        );
+        println!("{}", header(&["run", "numeric"], &TRAINING));
         for (name, extra) in rows {
             for numeric in NUMERICS {
-                println!("{}", row(name, numeric, &runs(extra, numeric)?)?);
+                let trained = runs.get(extra, numeric)?;
+                println!("{}", row(&[name, numeric], &TRAINING, &seeded(&trained))?);
             }
         }
         println!();
     }
     if wanted(Table::Unseen) {
+        for map in unlisted_maps()? {
+            eprintln!("xtask: warning: maps/{map}.txt is not in robot_table::SHIPPED: left out");
+        }
+        println!("Worlds never seen, seeds 1-{n}\n");
+        let eval = |world| {
+            format!(
+                "`host-sim {}`",
+                eval_args("<dir>/rules.lcsr", &world).join(" ")
+            )
+        };
+        let shipped = eval(World::Shipped("<map>"));
+        let generated = eval(World::Generated);
         println!(
-            "Worlds never seen: the default modular controller frozen, mean (min) over seeds \
-             1-{n}; 'generated' is {GENERATED} generated maps\n"
+            "Runs: the modes table's modular runs, `{}` for numeric i16f16 and f32, then per \
+             seed {shipped} for each map of maps/ but the training map (`paper`, the built-in \
+             one) and Woods1, and {generated}. Every evaluation is frozen, in the seed's \
+             evaluation world; the teacher's figures are its own policy driving in the same \
+             worlds and episodes. The training map's row is the training's own evaluation. \
+             {statistics} 'mean over the unseen' is per seed the mean over the {} unseen worlds \
+             (the generated set counted as one), then over the seeds; 'worst map' is the unseen \
+             world of the lowest mean catch rate vs the teacher.\n",
+            train_command("<numeric>", &runs.flags("")),
+            World::all().len(),
         );
-        let mut columns = vec!["paper"];
-        columns.extend(SHIPPED);
-        columns.push("generated");
-        println!("| numeric | {} | mean of the unseen |", columns.join(" | "));
-        println!("{}|", "|---".repeat(columns.len() + 2));
+        println!("{}", header(&["world", "numeric"], &EVALUATION));
         for numeric in NUMERICS {
-            let trained = runs("", numeric)?;
-            let ratios = parallel(&trained, jobs, unseen)?;
-            let paper: Vec<f64> = trained
-                .iter()
-                .map(|t| number(&t.summary, &["exploit_correct_ratio"]))
-                .collect::<Result<_>>()?;
-            let mut cells = vec![format!("{:.4}", mean(&paper))];
-            let mut means = Vec::new();
-            for world in 0..=SHIPPED.len() {
-                let values: Vec<f64> = ratios.iter().map(|r| r[world]).collect();
-                cells.push(format!("{:.4} ({:.4})", mean(&values), min(&values)));
-                means.push(mean(&values));
+            let trained = runs.get("", numeric)?;
+            let evals = parallel(&trained, jobs, unseen)?;
+            let on_paper = seeded(&trained);
+            println!(
+                "{}",
+                row(
+                    &["paper (the training map)", numeric],
+                    &EVALUATION,
+                    &on_paper
+                )?
+            );
+            let worlds = World::all();
+            let mut worst: Option<(f64, usize)> = None;
+            let mut on_worlds = Vec::new();
+            for (i, world) in worlds.iter().enumerate() {
+                let on_world: Vec<(u64, &Value)> = trained
+                    .iter()
+                    .zip(&evals)
+                    .map(|(t, e)| (t.seed, &e[i]))
+                    .collect();
+                println!(
+                    "{}",
+                    row(&[&world.name(), numeric], &EVALUATION, &on_world)?
+                );
+                let rates: Vec<(u64, f64)> = on_world
+                    .iter()
+                    .filter_map(|&(seed, e)| Some((seed, e["catch_rate_vs_teacher"].as_f64()?)))
+                    .collect();
+                if let Some(rate) = Summary::of(&rates, Better::Higher) {
+                    if worst.is_none_or(|(w, _)| rate.mean < w) {
+                        worst = Some((rate.mean, i));
+                    }
+                }
+                on_worlds.push(on_world);
             }
-            cells.push(format!("{:.4}", mean(&means)));
-            println!("| {numeric} | {} |", cells.join(" | "));
+            let means: Vec<Value> = evals.iter().map(|e| mean_over_worlds(e)).collect();
+            let on_mean: Vec<(u64, &Value)> = trained.iter().map(|t| t.seed).zip(&means).collect();
+            println!(
+                "{}",
+                row(&["mean over the unseen", numeric], &EVALUATION, &on_mean)?
+            );
+            if let Some((_, i)) = worst {
+                let name = format!("worst map: {}", worlds[i].name());
+                println!("{}", row(&[&name, numeric], &EVALUATION, &on_worlds[i])?);
+            }
         }
     }
     Ok(())
+}
+
+/// One seed's evaluations on the unseen worlds as one summary: each
+/// figure of [`EVALUATION`] the mean over the worlds that have it (`null`
+/// when none has).
+fn mean_over_worlds(evals: &[Value]) -> Value {
+    let mut out = serde_json::json!({});
+    for figure in EVALUATION {
+        let Read::At(path) = figure.read else {
+            continue;
+        };
+        let values: Vec<f64> = evals
+            .iter()
+            .filter_map(|e| optional(e, path).ok().flatten())
+            .collect();
+        let mean = (!values.is_empty()).then(|| values.iter().sum::<f64>() / values.len() as f64);
+        let mut at = &mut out;
+        for key in &path[..path.len() - 1] {
+            if at.get(*key).is_none() {
+                at[*key] = serde_json::json!({});
+            }
+            at = &mut at[*key];
+        }
+        at[path[path.len() - 1]] = serde_json::json!(mean);
+    }
+    out
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
 
-    #[test]
-    fn numbers_are_formatted_as_the_tables_had_them() {
-        assert_eq!(thousands(1234567.4), "1,234,567");
-        assert_eq!(thousands(999.0), "999");
-        assert_eq!(thousands(1000.0), "1,000");
-        assert_eq!(thousands(2.5), "2", "halves to even, as Python's format");
-        assert_eq!(spread(&[0.5, 0.25, 0.75]), "0.5000 (0.2500-0.7500)");
-    }
-
-    #[test]
-    fn rows_read_the_summaries() {
-        let summary = serde_json::json!({
-            "exploit_correct_ratio": 0.9,
-            "cumulative_correct_ratio": 0.8,
-            "window_correct_ratio": 0.85,
+    /// A training summary as `host-sim train --json` prints one (the keys
+    /// the table reads).
+    fn summary(exploit: f64, to_095: Option<u64>, catches: f64, rate: Option<f64>) -> Value {
+        serde_json::json!({
+            "exploit_correct_ratio": exploit,
+            "learning_correct_ratio": 0.8,
+            "cumulative_correct_ratio": 0.9,
+            "cycles_to_095": to_095,
+            "cycles_to_099": null,
+            "task": {"catches_per_1000": catches, "mean_cycles_to_catch": 30.0,
+                     "losses": 2, "escapes": 1, "stuck_episodes": 3},
+            "teacher_task": {"catches_per_1000": 40.0, "mean_cycles_to_catch": 25.0,
+                             "losses": 0, "escapes": 0, "stuck_episodes": 0},
+            "catch_rate_vs_teacher": rate,
             "seconds": 3.04,
             "phases": [
-                {"learning": ["CHASE", "AVOID"], "steps": 1000, "node_ratios": {"CHASE": {"ratio": 0.5}}},
-                {"learning": [], "steps": 20000, "node_ratios": {"CHASE": {"ratio": null}}},
+                {"learning": ["CHASE", "AVOID"], "steps": 1000},
+                {"learning": [], "steps": 20000},
                 {"learning": true, "steps": 500},
                 {"steps": 7}
             ]
-        });
-        let runs = [Trained {
-            summary,
-            rules: PathBuf::new(),
-        }];
+        })
+    }
+
+    #[test]
+    fn a_row_reads_the_summaries() {
+        let runs = [
+            summary(0.9, Some(6000), 36.0, Some(0.9)),
+            summary(1.0, Some(8000), 44.0, Some(1.1)),
+        ];
+        let seeded: Vec<(u64, &Value)> = runs
+            .iter()
+            .enumerate()
+            .map(|(i, s)| (i as u64 + 1, s))
+            .collect();
+        // Two seeds: t(0.975, 1) = 12.706 times s/√2 = |a - b|/2.
+        let h = |a: f64, b: f64| 12.706 * (a - b).abs() / 2.0;
+        let cells = [
+            format!("0.9500 ± {:.4}; worst 0.9000 (seed 1)", h(0.9, 1.0)),
+            "0.8000 ± 0.0000; worst 0.8000 (seed 1)".into(),
+            "0.9000 ± 0.0000; worst 0.9000 (seed 1)".into(),
+            format!("7000 ± {:.0}; worst 8000 (seed 2)", h(6000.0, 8000.0)),
+            "never 2/2".into(),
+            format!("40.00 ± {:.2}; worst 36.00 (seed 1)", h(36.0, 44.0)),
+            "40.00 ± 0.00; worst 40.00 (seed 1)".into(),
+            format!("1.000 ± {:.3}; worst 0.900 (seed 1)", h(0.9, 1.1)),
+            "3.0 ± 0.0; worst 3.0 (seed 1)".into(),
+            "2.0 ± 0.0; worst 2.0 (seed 1)".into(),
+            "1500 ± 0; worst 1500 (seed 1)".into(),
+            "3.0 ± 0.0; worst 3.0 (seed 1)".into(),
+        ];
         assert_eq!(
-            row("modular", "f32", &runs).unwrap(),
-            "| modular | f32 | 0.9000 (0.9000-0.9000) | 0.8000 | 0.8500 | 1,500 | 0.500 | 3.0 |"
+            row(&["modular", "f32"], &TRAINING, &seeded).unwrap(),
+            format!("| modular | f32 | {} |", cells.join(" | "))
+        );
+        let head = header(&["run", "numeric"], &TRAINING);
+        assert_eq!(
+            head.lines().nth(1).unwrap().matches("---").count(),
+            cells.len() + 2,
+            "{head}"
+        );
+    }
+
+    #[test]
+    fn seeds_without_a_figure_are_counted_apart() {
+        let runs = [
+            summary(0.9, Some(6000), 36.0, None),
+            summary(0.9, None, 36.0, Some(0.5)),
+            summary(0.9, Some(9000), 36.0, Some(0.7)),
+        ];
+        let seeded: Vec<(u64, &Value)> = runs
+            .iter()
+            .enumerate()
+            .map(|(i, s)| (i as u64 + 1, s))
+            .collect();
+        let to_095 = &TRAINING[3];
+        assert_eq!(to_095.heading, "cycles to 0.95");
+        let cell = to_095.cell(&seeded).unwrap();
+        assert!(
+            cell.starts_with("never 1/3; the 2 others: 7500 ± ")
+                && cell.ends_with("worst 9000 (seed 3)"),
+            "{cell}"
+        );
+        let rate = TRAINING[7].cell(&seeded).unwrap();
+        assert!(
+            rate.starts_with("teacher caught nothing 1/3; the 2 others: 0.600 ± "),
+            "{rate}"
+        );
+        assert!(rate.ends_with("worst 0.500 (seed 2)"), "{rate}");
+        // A missing key is an error, not a seed without the figure.
+        let broken = serde_json::json!({"exploit_correct_ratio": 0.5});
+        assert!(TRAINING[3].cell(&[(1, &broken)]).is_err());
+        assert!(TRAINING[5].cell(&[(1, &broken)]).is_err());
+    }
+
+    #[test]
+    fn the_mean_over_worlds_skips_worlds_without_the_figure() {
+        let worlds = [
+            serde_json::json!({"exploit_correct_ratio": 0.9, "catch_rate_vs_teacher": 0.8,
+                "task": {"catches_per_1000": 10.0, "stuck_episodes": 4, "losses": 1},
+                "teacher_task": {"catches_per_1000": 12.0}}),
+            serde_json::json!({"exploit_correct_ratio": 0.7, "catch_rate_vs_teacher": null,
+                "task": {"catches_per_1000": 0.0, "stuck_episodes": 0, "losses": 3},
+                "teacher_task": {"catches_per_1000": 0.0}}),
+        ];
+        let mean = mean_over_worlds(&worlds);
+        assert_eq!(number(&mean, &["exploit_correct_ratio"]).unwrap(), 0.8);
+        assert_eq!(number(&mean, &["catch_rate_vs_teacher"]).unwrap(), 0.8);
+        assert_eq!(number(&mean, &["task", "catches_per_1000"]).unwrap(), 5.0);
+        assert_eq!(number(&mean, &["task", "losses"]).unwrap(), 2.0);
+        assert_eq!(
+            number(&mean, &["teacher_task", "catches_per_1000"]).unwrap(),
+            6.0
+        );
+    }
+
+    #[test]
+    fn the_shipped_maps_are_every_evaluation_map_of_maps() {
+        assert_eq!(
+            unlisted_maps().unwrap(),
+            Vec::<String>::new(),
+            "maps/ has more"
+        );
+        for name in SHIPPED.iter().chain(&NOT_EVALUATION) {
+            let path = repository().join("maps").join(format!("{name}.txt"));
+            assert!(path.is_file(), "{} is listed but missing", path.display());
+        }
+    }
+
+    #[test]
+    fn the_commands_name_the_seed() {
+        let line = train_command("f32", &["--mode".into(), "holistic".into()]);
+        assert_eq!(
+            line,
+            "host-sim train --numeric f32 --seed <seed> --out <dir> --json --force --mode holistic"
+        );
+        let generated = eval_args("r.lcsr", &World::Generated).join(" ");
+        assert_eq!(
+            generated,
+            "eval --rules r.lcsr --generated 20 --steps 5000 --json"
         );
     }
 
