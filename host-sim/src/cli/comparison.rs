@@ -81,6 +81,7 @@ pub(super) fn compare(args: CompareArgs) -> Result<(), CliError> {
         outln!("{summary}");
     } else {
         out!("{}", report.compact_table());
+        out!("{}", report.compact_task_table());
         outln!(
             "{} runs in {:.1} s; wrote {}",
             comparison.runs(),

@@ -7,6 +7,7 @@ use crate::numeric::Numeric;
 use crate::session::Target;
 use crate::train::curve::CurvePoint;
 use crate::train::robot::TrainConfig;
+use crate::train::task::TaskFigures;
 use lcs_nostd::Params;
 
 /// The type every other is compared with.
@@ -39,6 +40,10 @@ pub(crate) struct Run {
     pub(crate) exploit: f64,
     pub(crate) cumulative: f64,
     pub(crate) reached: [Option<u64>; THRESHOLDS.len()],
+    /// The frozen controller's task figures in the evaluation world.
+    pub(crate) task: TaskFigures,
+    /// The teacher's policy's, driving in the same world and episodes.
+    pub(crate) teacher: TaskFigures,
     pub(crate) saturations: u64,
     pub(crate) rounding_losses: u64,
     pub(crate) trajectory: Trajectory,

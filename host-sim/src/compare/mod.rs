@@ -198,6 +198,8 @@ impl Comparison {
             exploit: outcome.evaluation.ratio(),
             cumulative: outcome.phases.last().map_or(0.0, |p| p.cumulative_ratio),
             reached: std::array::from_fn(|i| crossings.reached()[i]),
+            task: outcome.evaluation.task,
+            teacher: outcome.baselines.teacher,
             saturations: total(|s| s.arith.saturations),
             rounding_losses: total(|s| s.arith.rounding_losses),
             trajectory,
@@ -218,6 +220,7 @@ mod tests {
     use crate::report::plot::PanelKind;
     use crate::train::curve::CurvePoint;
     use crate::train::robot::TrainMode;
+    use crate::train::task::TaskFigures;
     use lcs_nostd::robot::{Direction, Move};
     use std::collections::HashSet;
 
@@ -277,6 +280,19 @@ mod tests {
             exploit: 0.9 + seed as f64 / 100.0,
             cumulative: 0.8,
             reached: [Some(100 * seed), None],
+            // Seed s catches 10 s objects in 1000 cycles, stuck s times;
+            // the teacher 20.
+            task: TaskFigures {
+                cycles: 1000,
+                catches: 10 * seed,
+                stuck_episodes: seed,
+                ..TaskFigures::default()
+            },
+            teacher: TaskFigures {
+                cycles: 1000,
+                catches: 20,
+                ..TaskFigures::default()
+            },
             saturations: seed,
             rounding_losses: 10,
             trajectory,
@@ -337,6 +353,34 @@ mod tests {
         assert_eq!(row.steps_to_90.median_step, Some(150.0));
         assert_eq!(row.steps_to_95.seeds, 0);
         assert_eq!(row.saturations, 1.5);
+        // The task figures: seeds 1 and 2 catch 10 and 20 per 1000 cycles,
+        // the teacher 20 on each.
+        assert_eq!(
+            (row.catches_per_1000.min, row.catches_per_1000.max),
+            (10.0, 20.0)
+        );
+        assert_eq!(row.teacher_catches_per_1000.mean, 20.0);
+        assert_eq!(
+            (
+                row.catch_rate_vs_teacher.mean,
+                row.catch_rate_vs_teacher.min
+            ),
+            (0.75, 0.5)
+        );
+        assert_eq!(row.stuck_episodes.mean, 1.5);
+        let json = report.json();
+        assert_eq!(json["rows"][0]["catch_rate_vs_teacher"]["mean"], 0.75);
+        assert_eq!(json["rows"][0]["catches_per_1000"]["max"], 20.0);
+        assert_eq!(json["rows"][0]["stuck_episodes"]["min"], 1.0);
+        let task = report.compact_task_table();
+        assert_eq!(
+            task.lines().nth(1).unwrap(),
+            "i16f16              15.00      20.00     0.750 (0.500)             1.5",
+            "{task}"
+        );
+        assert!(report
+            .table()
+            .contains("| 15.00 (10.00-20.00) 7.07 | 20.00 (20.00-20.00) 0.00 | 0.7500 (0.5000-1.0000) 0.3536 | 1.50 (1.00-2.00) 0.71 |"));
         assert!((row.exploit_vs_reference_pp).abs() < 1e-9);
         let reference = &report.rows[1];
         assert!(reference.divergence.is_none() && reference.agreement.is_none());

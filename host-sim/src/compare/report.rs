@@ -107,6 +107,16 @@ pub struct Row {
     pub exploit_vs_reference_pp: f64,
     /// The paper's cumulative ratio at the end of training.
     pub cumulative: Spread,
+    /// The frozen controller's catches per 1000 cycles of the evaluation world.
+    pub catches_per_1000: Spread,
+    /// The teacher's policy's catches per 1000 cycles, driving in the same
+    /// world and episodes.
+    pub teacher_catches_per_1000: Spread,
+    /// The controller's catches per 1000 over the teacher's, over the seeds
+    /// on which the teacher caught anything.
+    pub catch_rate_vs_teacher: Spread,
+    /// The controller's stuck episodes in the evaluation.
+    pub stuck_episodes: Spread,
     /// First full window at 90 %.
     pub steps_to_90: Reached,
     /// First full window at 95 %.
@@ -135,6 +145,15 @@ impl Row {
             exploit: Spread::of(&collect(runs, |r| r.exploit)),
             exploit_vs_reference_pp: (mean_exploit(runs) - mean_exploit(reference)) * 100.0,
             cumulative: Spread::of(&collect(runs, |r| r.cumulative)),
+            catches_per_1000: Spread::of(&collect(runs, |r| r.task.catches_per_1000())),
+            teacher_catches_per_1000: Spread::of(&collect(runs, |r| r.teacher.catches_per_1000())),
+            catch_rate_vs_teacher: Spread::of(
+                &runs
+                    .iter()
+                    .filter_map(|r| r.task.catch_rate_vs(&r.teacher))
+                    .collect::<Vec<_>>(),
+            ),
+            stuck_episodes: Spread::of(&collect(runs, |r| r.task.stuck_episodes as f64)),
             steps_to_90: Reached::of(runs, 0),
             steps_to_95: Reached::of(runs, 1),
             saturations: Spread::of(&collect(runs, |r| r.saturations as f64)).mean,
@@ -287,6 +306,8 @@ impl Report {
         let mut out = String::from(
             "| numeric | exploit ratio: mean (min-max) sd | exploit - f64 (pp) \
              | cumulative ratio: mean (min-max) sd \
+             | catches per 1000: mean (min-max) sd | teacher's catches per 1000: mean (min-max) sd \
+             | catch rate vs teacher: mean (min-max) sd | stuck episodes: mean (min-max) sd \
              | steps to 90%: median, mean (seeds) | steps to 95%: median, mean (seeds) \
              | saturations per run | rounding losses per run \
              | leaves f64's trajectory at step: mean, min (seeds never) \
@@ -295,8 +316,9 @@ impl Report {
              | M0 hierarchy learning cycle (instr.) | M0 one system's learning step (instr.) \
              | flash M4F / M0 (bytes) |\n",
         );
-        out.push_str(&format!("|{}\n", "---|".repeat(16)));
+        out.push_str(&format!("|{}\n", "---|".repeat(20)));
         let spread = |s: &Spread| format!("{:.4} ({:.4}-{:.4}) {:.4}", s.mean, s.min, s.max, s.sd);
+        let spread2 = |s: &Spread| format!("{:.2} ({:.2}-{:.2}) {:.2}", s.mean, s.min, s.max, s.sd);
         let reached = |r: &Reached| match (r.median_step, r.mean_step) {
             (Some(median), Some(mean)) => {
                 format!("{median:.0}, {mean:.0} ({}/{})", r.seeds, self.seeds)
@@ -327,11 +349,19 @@ impl Report {
             };
             let _ = writeln!(
                 out,
-                "| {} | {} | {:+.2} | {} | {} | {} | {:.1} | {:.1} | {} | {} | {} | {} | {} | {} | {} | {} |",
+                "| {} | {} | {:+.2} | {} | {} | {} | {} | {} | {} | {} | {:.1} | {:.1} | {} | {} | {} | {} | {} | {} | {} | {} |",
                 row.numeric.name(),
                 spread(&row.exploit),
                 row.exploit_vs_reference_pp,
                 spread(&row.cumulative),
+                spread2(&row.catches_per_1000),
+                spread2(&row.teacher_catches_per_1000),
+                if row.catch_rate_vs_teacher.mean.is_nan() {
+                    "the teacher caught nothing".to_string()
+                } else {
+                    spread(&row.catch_rate_vs_teacher)
+                },
+                spread2(&row.stuck_episodes),
                 reached(&row.steps_to_90),
                 reached(&row.steps_to_95),
                 row.saturations,
@@ -394,23 +424,33 @@ impl Report {
                 same,
             ]);
         }
-        let widths: Vec<usize> = (0..header.len())
-            .map(|c| rows.iter().map(|r| r[c].chars().count()).max().unwrap_or(0))
-            .collect();
-        let mut out = String::new();
-        for row in &rows {
-            let cells: Vec<String> = row
-                .iter()
-                .zip(&widths)
-                .enumerate()
-                .map(|(c, (cell, &w))| match c {
-                    0 => format!("{cell:<w$}"),
-                    _ => format!("{cell:>w$}"),
-                })
-                .collect();
-            let _ = writeln!(out, "{}", cells.join("  ").trim_end());
+        aligned(&rows)
+    }
+
+    /// The task figures of [`Report::table`] for a terminal, as
+    /// [`Report::compact_table`]: per type the mean catches per 1000
+    /// evaluation cycles, the teacher's in the same worlds, the catch rate
+    /// against the teacher's and the stuck episodes.
+    pub fn compact_task_table(&self) -> String {
+        let header = [
+            "numeric",
+            "catches per 1000",
+            "teacher's",
+            "vs teacher (min)",
+            "stuck episodes",
+        ];
+        let mut rows = vec![header.map(String::from)];
+        for row in &self.rows {
+            let rate = &row.catch_rate_vs_teacher;
+            rows.push([
+                row.numeric.name().to_string(),
+                format!("{:.2}", row.catches_per_1000.mean),
+                format!("{:.2}", row.teacher_catches_per_1000.mean),
+                format!("{:.3} ({:.3})", rate.mean, rate.min),
+                format!("{:.1}", row.stuck_episodes.mean),
+            ]);
         }
-        out
+        aligned(&rows)
     }
 
     /// `report.md`: the table, what each column means, and the plot.
@@ -592,6 +632,28 @@ impl Report {
     }
 }
 
+/// `rows` as lines of aligned columns, the first left-aligned, the others
+/// right-aligned, two spaces apart.
+fn aligned<const N: usize>(rows: &[[String; N]]) -> String {
+    let widths: Vec<usize> = (0..N)
+        .map(|c| rows.iter().map(|r| r[c].chars().count()).max().unwrap_or(0))
+        .collect();
+    let mut out = String::new();
+    for row in rows {
+        let cells: Vec<String> = row
+            .iter()
+            .zip(&widths)
+            .enumerate()
+            .map(|(c, (cell, &w))| match c {
+                0 => format!("{cell:<w$}"),
+                _ => format!("{cell:>w$}"),
+            })
+            .collect();
+        let _ = writeln!(out, "{}", cells.join("  ").trim_end());
+    }
+    out
+}
+
 /// The widest line of [`Report::compact_table`] can be, in characters.
 pub const COMPACT_WIDTH: usize = 100;
 
@@ -602,6 +664,14 @@ pub const COLUMNS: &str = "
   unseen world; mean over the seeds (min-max) and sample standard deviation.
 - exploit - f64: the mean exploit ratio minus f64's, in percentage points.
 - cumulative ratio: the paper's figure, correct moves over all training moves.
+- catches per 1000, teacher's catches per 1000: objects caught (before they were lost) per
+  1000 cycles of the frozen evaluation (the exploit ratio's world and cycles), with the
+  controller driving, and with the teacher's policy driving in the same world and episodes
+  (same seed); mean over the seeds (min-max) and sample standard deviation.
+- catch rate vs teacher: the controller's catches per 1000 over the teacher's, per seed
+  (seeds on which the teacher caught nothing left out), then over the seeds.
+- stuck episodes: episodes of the frozen evaluation in which the robot revisited the same
+  few cells without progress (host-sim's stuck detector), per run.
 - steps to 90% / 95%: the first step at which the last 1000 training moves (a full window)
   reached the ratio; median and mean over the seeds that reached it (how many did). In
   modular training the whole move is right once the coordinators are trained, at the end
