@@ -6,8 +6,8 @@
 //! interval (Student's t, [`crate::stats`]) and the worst seed.
 //!
 //! ```sh
-//! cargo xtask robot-table                  # everything, seeds 1-20
-//! cargo xtask robot-table --seeds 3        # a quick look
+//! cargo xtask robot-table                  # everything, seeds 1-20 (about 16 minutes on 2 free cores)
+//! cargo xtask robot-table --seeds 3        # a quick look (about 2.5 minutes)
 //! cargo xtask robot-table --only modes     # one table: modes, ablations or unseen
 //! cargo xtask robot-table -- --steps 20000 # arguments for every training run
 //! ```
@@ -487,12 +487,12 @@ fn train_command(numeric: &str, extra: &[String]) -> String {
     line.join(" ")
 }
 
-/// The `host-sim eval` command lines of the unseen table.
-fn eval_args(rules: &str, world: &World) -> Vec<String> {
+/// The `host-sim eval` arguments of the unseen table, the maps in `maps`.
+fn eval_args(rules: &str, world: &World, maps: &Path) -> Vec<String> {
     let mut args: Vec<String> = ["eval", "--rules", rules].map(String::from).into();
     match world {
         World::Shipped(name) => {
-            let map = repository().join("maps").join(format!("{name}.txt"));
+            let map = maps.join(format!("{name}.txt"));
             args.extend(["--map".into(), map.display().to_string()]);
         }
         World::Generated => args.extend([
@@ -553,7 +553,7 @@ fn unseen(trained: &Trained) -> Result<Vec<Value>> {
     let rules = trained.rules.display().to_string();
     World::all()
         .iter()
-        .map(|world| host_sim(&eval_args(&rules, world)))
+        .map(|world| host_sim(&eval_args(&rules, world, &repository().join("maps"))))
         .collect()
 }
 
@@ -645,21 +645,23 @@ fn tables(args: &Args, jobs: usize, seeds: &[u64], workdir: &Path) -> Result<()>
         let eval = |world| {
             format!(
                 "`host-sim {}`",
-                eval_args("<dir>/rules.lcsr", &world).join(" ")
+                eval_args("<dir>/rules.lcsr", &world, Path::new("maps")).join(" ")
             )
         };
         let shipped = eval(World::Shipped("<map>"));
         let generated = eval(World::Generated);
         println!(
             "Runs: the modes table's modular runs, `{}` for numeric i16f16 and f32, then per \
-             seed {shipped} for each map of maps/ but the training map (`paper`, the built-in \
-             one) and Woods1, and {generated}. Every evaluation is frozen, in the seed's \
-             evaluation world; the teacher's figures are its own policy driving in the same \
-             worlds and episodes. The training map's row is the training's own evaluation. \
+             seed {shipped} for <map> in {} (every map of maps/ but the training map, `paper`, \
+             the built-in one, and Woods1), and {generated}. Every evaluation is frozen, in the \
+             seed's evaluation world (--seed left to its default); the teacher's figures are its \
+             own policy driving in the same worlds and episodes. The training map's row is the \
+             training's own evaluation (20,000 frozen cycles). \
              {statistics} 'mean over the unseen' is per seed the mean over the {} unseen worlds \
              (the generated set counted as one), then over the seeds; 'worst map' is the unseen \
              world of the lowest mean catch rate vs the teacher.\n",
             train_command("<numeric>", &runs.flags("")),
+            SHIPPED.join(", "),
             World::all().len(),
         );
         println!("{}", header(&["world", "numeric"], &EVALUATION));
@@ -880,11 +882,14 @@ mod tests {
             line,
             "host-sim train --numeric f32 --seed <seed> --out <dir> --json --force --mode holistic"
         );
-        let generated = eval_args("r.lcsr", &World::Generated).join(" ");
+        let maps = Path::new("maps");
+        let generated = eval_args("r.lcsr", &World::Generated, maps).join(" ");
         assert_eq!(
             generated,
             "eval --rules r.lcsr --generated 20 --steps 5000 --json"
         );
+        let trap = eval_args("r.lcsr", &World::Shipped("trap"), maps).join(" ");
+        assert_eq!(trap, "eval --rules r.lcsr --map maps/trap.txt --json");
     }
 
     #[test]
