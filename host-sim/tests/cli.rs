@@ -1503,7 +1503,7 @@ fn tiny_comparison_fills_every_column() {
     let table: Vec<&str> = report.lines().filter(|l| l.starts_with('|')).collect();
     assert_eq!(table.len(), 4, "header, rule, two rows:\n{report}");
     let columns = table[0].matches('|').count() - 1;
-    assert_eq!(columns, 16);
+    assert_eq!(columns, 20);
     for row in &table[2..] {
         let cells: Vec<&str> = row.split('|').map(str::trim).collect();
         assert_eq!(cells.len() - 2, columns, "{row}");
@@ -1521,6 +1521,15 @@ fn tiny_comparison_fills_every_column() {
     assert!(lines[0].starts_with("numeric "), "{stdout}");
     assert!(lines[1].starts_with("i16f16 ") && lines[2].starts_with("i20f12 "));
     for line in &lines[..3] {
+        assert!(line.chars().count() <= 100, "too wide: {line}");
+    }
+    // Then the task figures, as narrow.
+    assert!(
+        lines[3].starts_with("numeric  catches per 1000"),
+        "{stdout}"
+    );
+    assert!(lines[4].starts_with("i16f16 ") && lines[5].starts_with("i20f12 "));
+    for line in &lines[3..6] {
         assert!(line.chars().count() <= 100, "too wide: {line}");
     }
     let full = format!(
@@ -1570,7 +1579,14 @@ fn tiny_comparison_json_has_every_key() {
     assert_eq!(rows.len(), 2);
     let spread = ["mean", "min", "max", "sd"];
     for row in rows {
-        for key in ["exploit", "cumulative"] {
+        for key in [
+            "exploit",
+            "cumulative",
+            "catches_per_1000",
+            "teacher_catches_per_1000",
+            "catch_rate_vs_teacher",
+            "stuck_episodes",
+        ] {
             for s in spread {
                 assert!(row[key][s].is_number(), "{key}.{s} in {row}");
             }
