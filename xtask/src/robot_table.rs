@@ -41,9 +41,11 @@ const SHIPPED: [&str; 6] = [
 ];
 /// The files of `maps/` that are not evaluation maps.
 const NOT_EVALUATION: [&str; 2] = ["paper", "woods1"];
-/// Generated maps in the unseen table, and the cycles on each.
+/// Generated maps in the unseen table, and the cycles on each: 20,000 in
+/// all, as on each shipped map (`eval`'s default), so that the counts
+/// (stuck episodes, losses) of every unseen world are over as many cycles.
 const GENERATED: u32 = 20;
-const GENERATED_STEPS: u32 = 5000;
+const GENERATED_STEPS: u32 = 1000;
 const NUMERICS: [&str; 2] = ["i16f16", "f32"];
 
 /// The runs of a table: the row's name and the flags `train` gets, split
@@ -657,7 +659,8 @@ fn tables(args: &Args, jobs: usize, seeds: &[u64], workdir: &Path) -> Result<()>
              the built-in one, and Woods1), and {generated}. Every evaluation is frozen, in the \
              seed's evaluation world (--seed left to its default); the teacher's figures are its \
              own policy driving in the same worlds and episodes. The training map's row is the \
-             training's own evaluation (20,000 frozen cycles). \
+             training's own evaluation. Every world runs 20,000 frozen cycles (the generated \
+             set 1,000 on each map), so its counts (stuck episodes, losses) compare. \
              {statistics} 'mean over the unseen' is per seed the mean over the {} unseen worlds \
              (the generated set counted as one), then over the seeds; 'worst map' is the unseen \
              world of the lowest mean catch rate vs the teacher.\n",
@@ -887,7 +890,7 @@ mod tests {
         let generated = eval_args("r.lcsr", &World::Generated, maps).join(" ");
         assert_eq!(
             generated,
-            "eval --rules r.lcsr --generated 20 --steps 5000 --json"
+            "eval --rules r.lcsr --generated 20 --steps 1000 --json"
         );
         let trap = eval_args("r.lcsr", &World::Shipped("trap"), maps).join(" ");
         assert_eq!(trap, "eval --rules r.lcsr --map maps/trap.txt --json");
