@@ -312,7 +312,7 @@ const fn cycles_to(heading: &'static str, key: &'static [&'static str]) -> Figur
 }
 
 /// The columns of the modes and ablations tables, after the run and the numeric.
-const TRAINING: [Figure; 12] = [
+const TRAINING: [Figure; 13] = [
     Figure::at(
         "frozen exploit ratio",
         &["exploit_correct_ratio"],
@@ -345,6 +345,12 @@ const TRAINING: [Figure; 12] = [
         Better::Higher,
         2,
     ),
+    Figure::at(
+        "pursuer's catches per 1000",
+        &["pursuer_task", "catches_per_1000"],
+        Better::Higher,
+        2,
+    ),
     Figure {
         missing: "teacher caught nothing",
         ..Figure::at(
@@ -372,7 +378,7 @@ const TRAINING: [Figure; 12] = [
 ];
 
 /// The columns of the unseen table (from `eval --json`), after the map and the numeric.
-const EVALUATION: [Figure; 6] = [
+const EVALUATION: [Figure; 7] = [
     Figure::at(
         "frozen exploit ratio",
         &["exploit_correct_ratio"],
@@ -388,6 +394,12 @@ const EVALUATION: [Figure; 6] = [
     Figure::at(
         "teacher's catches per 1000",
         &["teacher_task", "catches_per_1000"],
+        Better::Higher,
+        2,
+    ),
+    Figure::at(
+        "pursuer's catches per 1000",
+        &["pursuer_task", "catches_per_1000"],
         Better::Higher,
         2,
     ),
@@ -763,6 +775,8 @@ mod tests {
                      "losses": 2, "escapes": 1, "stuck_episodes": 3},
             "teacher_task": {"catches_per_1000": 40.0, "mean_cycles_to_catch": 25.0,
                              "losses": 0, "escapes": 0, "stuck_episodes": 0},
+            "pursuer_task": {"catches_per_1000": 50.0, "mean_cycles_to_catch": 20.0,
+                             "losses": 0, "escapes": 0, "stuck_episodes": 0},
             "catch_rate_vs_teacher": rate,
             "seconds": 3.04,
             "phases": [
@@ -795,6 +809,7 @@ mod tests {
             "never 2/2".into(),
             format!("40.00 ± {:.2}; worst 36.00 (seed 1)", h(36.0, 44.0)),
             "40.00 ± 0.00; worst 40.00 (seed 1)".into(),
+            "50.00 ± 0.00; worst 50.00 (seed 1)".into(),
             format!("1.000 ± {:.3}; worst 0.900 (seed 1)", h(0.9, 1.1)),
             "3.0 ± 0.0; worst 3.0 (seed 1)".into(),
             "2.0 ± 0.0; worst 2.0 (seed 1)".into(),
@@ -833,7 +848,9 @@ mod tests {
                 && cell.ends_with("worst 9000 (seed 3)"),
             "{cell}"
         );
-        let rate = TRAINING[7].cell(&seeded).unwrap();
+        let rate = TRAINING[8];
+        assert_eq!(rate.heading, "catch rate vs teacher");
+        let rate = rate.cell(&seeded).unwrap();
         assert!(
             rate.starts_with("teacher caught nothing 1/3; the 2 others: 0.600 ± "),
             "{rate}"
