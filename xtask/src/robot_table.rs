@@ -6,9 +6,9 @@
 //! interval (Student's t, [`crate::stats`]) and the worst seed.
 //!
 //! ```sh
-//! cargo xtask robot-table                  # everything, seeds 1-20 (about 21 CPU minutes:
-//!                                          # 11 on two free cores, 20-25 shared)
-//! cargo xtask robot-table --seeds 3        # a quick look (about 3.5 minutes)
+//! cargo xtask robot-table                  # everything, seeds 1-20 (about 20 CPU minutes:
+//!                                          # 10-11 on two free cores, 20-25 shared)
+//! cargo xtask robot-table --seeds 3        # a quick look (2.5-3.5 minutes)
 //! cargo xtask robot-table --only modes     # one table: modes, ablations or unseen
 //! cargo xtask robot-table -- --steps 20000 # arguments for every training run
 //! ```
