@@ -273,9 +273,10 @@ impl Figure {
         }
     }
 
-    /// The cell over `runs`: mean ± half-width; worst (seed); seeds without
-    /// the figure counted first when there are any (the worst seed is then
-    /// one of them when a missing figure is the worse end, as "never").
+    /// The cell over `runs`: mean ± half-width; worst (seed). Seeds without
+    /// the figure are counted first when there are any (`never 2/20; the 18
+    /// others: ...`), and the statistics, the worst seed too, are over the
+    /// others.
     fn cell(&self, runs: &[(u64, &Value)]) -> Result<String> {
         let mut present = Vec::new();
         let mut absent = Vec::new();
