@@ -50,7 +50,8 @@ fn hierarchy_cycle(c: &mut Criterion) {
         ("learning (all five)", Plan::learning(&Node::ALL)),
         ("exploit", Plan::FROZEN),
     ] {
-        let mut robot = RobotHierarchy::<I16F16>::new(robot_params(), 1, Inputs::Needed, Wiring::Raw).unwrap();
+        let mut robot =
+            RobotHierarchy::<I16F16>::new(robot_params(), 1, Inputs::Needed, Wiring::Raw).unwrap();
         group.bench_function(name, |b| {
             b.iter(|| {
                 let trace = robot.decide(black_box(&percept()), &plan).unwrap();

@@ -408,7 +408,10 @@ fn train_writes_its_outputs_and_eval_and_show_read_them() {
         let avoid: Vec<&str> = r[at("list_avoid")].split(' ').collect();
         let last: Vec<&str> = r[at("list_final")].split(' ').collect();
         assert_eq!((avoid.len(), last.len()), (2, 3), "{r:?}");
-        assert!(avoid.contains(&ring.as_str()) && last.contains(&ring.as_str()), "{r:?}");
+        assert!(
+            avoid.contains(&ring.as_str()) && last.contains(&ring.as_str()),
+            "{r:?}"
+        );
         assert_eq!(&last[0][..4], r[at("posted_select")], "{r:?}");
         assert_eq!(r[at("list_chase")].len(), 4, "{r:?}");
     }
@@ -785,14 +788,21 @@ fn a_rules_file_of_the_other_wiring_is_refused_with_its_wiring_named() {
     let (code, stdout, stderr) = host_sim(&["show", "--rules", file, "--json"]);
     assert_eq!(code, 0, "{stderr}");
     assert_eq!(last_json(&stdout)["wiring"], "engineered");
-    let (code, _, stderr) = host_sim(&["eval", "--rules", file, "--wiring", "raw", "--steps", "10"]);
+    let (code, _, stderr) =
+        host_sim(&["eval", "--rules", file, "--wiring", "raw", "--steps", "10"]);
     assert_ne!(code, 0);
     assert!(
         stderr.contains("rules trained with the engineered wiring, not the raw one asked for"),
         "{stderr}"
     );
     let (code, _, stderr) = host_sim(&[
-        "eval", "--rules", file, "--wiring", "engineered", "--steps", "10",
+        "eval",
+        "--rules",
+        file,
+        "--wiring",
+        "engineered",
+        "--steps",
+        "10",
     ]);
     assert_eq!(code, 0, "{stderr}");
 }
@@ -1826,7 +1836,10 @@ fn paper_is_eq_1_as_written_and_refuses_another_specificity_weight() {
     assert_eq!(paper, rules("weight-1", &["--specificity-weight", "1"]));
     assert_ne!(paper, rules("default", &[]), "--paper must change the bids");
     refused(
-        train_briefly(&dir.join("both"), &["--paper", "--specificity-weight", "0.5"]),
+        train_briefly(
+            &dir.join("both"),
+            &["--paper", "--specificity-weight", "0.5"],
+        ),
         "cannot be used with",
     );
     let _ = std::fs::remove_dir_all(&dir);

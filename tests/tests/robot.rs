@@ -286,8 +286,8 @@ fn training_over_the_link_learns_exactly_what_training_in_process_learns() {
     let steps = 4_000;
     let device: Device<I16F16> = Device::new(robot_params(), 0, "test").unwrap();
     let link = Link::new(InProcess::new(device));
-    let mut direct = RobotHierarchy::<I16F16>::new(robot_params(), 3, Inputs::Needed, Wiring::Raw)
-        .unwrap();
+    let mut direct =
+        RobotHierarchy::<I16F16>::new(robot_params(), 3, Inputs::Needed, Wiring::Raw).unwrap();
     let mut remote =
         Remote::<I16F16, _>::open(link, robot_params(), 3, Inputs::Needed, Wiring::Raw).unwrap();
     let (mut direct_actions, mut remote_actions) = (Vec::new(), Vec::new());

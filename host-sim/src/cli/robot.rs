@@ -162,10 +162,15 @@ pub(super) fn eval(args: EvalArgs) -> Result<(), CliError> {
     };
     work.check(long)?;
     let progress = work.progress(json);
-    let (header, seed, evals, baselines) =
-        session::eval_file(&rules, wiring.map(Into::into), &maps, &world, seed, steps, |cycles| {
-            progress.inc(cycles)
-        })?;
+    let (header, seed, evals, baselines) = session::eval_file(
+        &rules,
+        wiring.map(Into::into),
+        &maps,
+        &world,
+        seed,
+        steps,
+        |cycles| progress.inc(cycles),
+    )?;
     progress.finish();
     let training_seed = seed == evaluation_seed(header.seed);
     let eval = evals

@@ -470,7 +470,9 @@ mod tests {
 
     /// FNV-1a over `bytes`.
     fn fnv(hash: u64, bytes: &[u8]) -> u64 {
-        bytes.iter().fold(hash, |h, &b| (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3))
+        bytes.iter().fold(hash, |h, &b| {
+            (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3)
+        })
     }
 
     /// The teacher's verdicts over all 2^16 detector messages, pinned to
@@ -487,7 +489,10 @@ mod tests {
             let intended = intended(&p);
             parts = fnv(parts, &[intended.direction.index(), intended.speed]);
             for d in Direction::ALL {
-                parts = fnv(parts, &[deviation_directions(&p, d), avoid_directions(&p, d)]);
+                parts = fnv(
+                    parts,
+                    &[deviation_directions(&p, d), avoid_directions(&p, d)],
+                );
             }
         }
         assert_eq!(

@@ -385,9 +385,11 @@ fn vocabulary(view: View) -> Vec<Group> {
         View::Node(Node::Avoid, inputs, Wiring::Raw) => raw_avoid(inputs),
         View::Node(Node::Select, ..) => coordinator(select_list, MOVE_BITS, false),
         View::Node(Node::Final, _, Wiring::Engineered) => coordinator(final_list, MOVE_BITS, true),
-        View::Node(Node::Final, _, Wiring::Raw) => {
-            coordinator(raw_final_list, lcs_nostd::robot::wiring::RAW_FINAL_PAYLOAD, false)
-        }
+        View::Node(Node::Final, _, Wiring::Raw) => coordinator(
+            raw_final_list,
+            lcs_nostd::robot::wiring::RAW_FINAL_PAYLOAD,
+            false,
+        ),
     }
 }
 
@@ -825,8 +827,13 @@ mod tests {
     }
 
     fn chase(rules: &[(&str, f32)]) -> SystemRules {
-        let shape = lcs_nostd::robot::wiring::shapes(Inputs::Needed, Wiring::Engineered).unwrap()[Node::Chase];
-        system(View::Node(Node::Chase, Inputs::Needed, Wiring::Engineered), shape, rules)
+        let shape = lcs_nostd::robot::wiring::shapes(Inputs::Needed, Wiring::Engineered).unwrap()
+            [Node::Chase];
+        system(
+            View::Node(Node::Chase, Inputs::Needed, Wiring::Engineered),
+            shape,
+            rules,
+        )
     }
 
     #[test]
@@ -871,7 +878,8 @@ mod tests {
 
     #[test]
     fn avoid_reads_the_ring_facing_the_intended_move() {
-        let shape = lcs_nostd::robot::wiring::shapes(Inputs::Needed, Wiring::Engineered).unwrap()[Node::Avoid];
+        let shape = lcs_nostd::robot::wiring::shapes(Inputs::Needed, Wiring::Engineered).unwrap()
+            [Node::Avoid];
         let avoid = system(
             View::Node(Node::Avoid, Inputs::Needed, Wiring::Engineered),
             shape,
@@ -885,8 +893,8 @@ mod tests {
 
     #[test]
     fn raw_avoid_reads_the_ring_and_selects_move_in_world_directions() {
-        let shape = lcs_nostd::robot::wiring::shapes(Inputs::Needed, Wiring::Raw).unwrap()
-            [Node::Avoid];
+        let shape =
+            lcs_nostd::robot::wiring::shapes(Inputs::Needed, Wiring::Raw).unwrap()[Node::Avoid];
         let view = View::Node(Node::Avoid, Inputs::Needed, Wiring::Raw);
         // SELECT's move (tag 100) north at speed 1, the ring (tag 000)
         // north blocked and north-east free: post east at speed 1.
@@ -906,8 +914,8 @@ mod tests {
 
     #[test]
     fn raw_final_reads_the_ring_in_world_directions() {
-        let shape = lcs_nostd::robot::wiring::shapes(Inputs::Needed, Wiring::Raw).unwrap()
-            [Node::Final];
+        let shape =
+            lcs_nostd::robot::wiring::shapes(Inputs::Needed, Wiring::Raw).unwrap()[Node::Final];
         let view = View::Node(Node::Final, Inputs::Needed, Wiring::Raw);
         // AVOID's move (tag 011) east, and east blocked on the ring.
         let last = system(view, shape, &[("010#0000011 & ##1#####000 : ####", 1.0)]);
@@ -920,7 +928,8 @@ mod tests {
 
     #[test]
     fn coordinators_name_the_poster_of_what_they_forward() {
-        let shape = lcs_nostd::robot::wiring::shapes(Inputs::Needed, Wiring::Engineered).unwrap()[Node::Select];
+        let shape = lcs_nostd::robot::wiring::shapes(Inputs::Needed, Wiring::Engineered).unwrap()
+            [Node::Select];
         let select = system(
             View::Node(Node::Select, Inputs::Needed, Wiring::Engineered),
             shape,

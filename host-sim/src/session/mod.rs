@@ -253,9 +253,7 @@ pub fn show_file_json(path: &Path) -> Result<Value, RobotError> {
 
 /// The header, the systems' rules and the hierarchy's wiring (`None` for
 /// the monolithic baseline) of the rules file at `path`.
-fn systems_of_file(
-    path: &Path,
-) -> Result<(Header, Vec<SystemRules>, Option<Wiring>), RobotError> {
+fn systems_of_file(path: &Path) -> Result<(Header, Vec<SystemRules>, Option<Wiring>), RobotError> {
     fn of<S: Strength, R: Robot<S>>(
         header: &Header,
         body: &[u8],

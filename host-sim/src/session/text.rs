@@ -136,7 +136,10 @@ pub fn trace_bytes(steps: u64, lists: TraceLists) -> u64 {
 /// The rules of `robot`, saved with `header`, as a person reads them: what
 /// `show` prints and `train` writes to `rules.txt`.
 pub(crate) fn readable<S: Strength, R: Robot<S>>(header: &Header, robot: &R) -> String {
-    rules_text::text(&title(header, robot.wiring()), &robot.systems(header.inputs))
+    rules_text::text(
+        &title(header, robot.wiring()),
+        &robot.systems(header.inputs),
+    )
 }
 
 /// The first line of a rules file's text; `wiring`: the hierarchy's.

@@ -106,8 +106,7 @@ impl<S: Strength, const N: usize> NodeMap<RuleBase<S, N>> {
     /// `FINAL`'s shape agrees.
     pub fn wiring(&self) -> Option<Wiring> {
         let wiring = wiring::wiring_for(Node::Avoid, self[Node::Avoid].shape)?;
-        (wiring::wiring_for(Node::Final, self[Node::Final].shape) == Some(wiring))
-            .then_some(wiring)
+        (wiring::wiring_for(Node::Final, self[Node::Final].shape) == Some(wiring)).then_some(wiring)
     }
 }
 
@@ -450,7 +449,9 @@ mod tests {
         let expected = Hierarchy::<I16F16, 8>::new(robot_params(), 3, Inputs::Needed, Wiring::Raw)
             .unwrap()
             .rules();
-        let robot = slot.start(robot_params(), 3, Inputs::Needed, Wiring::Raw).unwrap();
+        let robot = slot
+            .start(robot_params(), 3, Inputs::Needed, Wiring::Raw)
+            .unwrap();
         assert_eq!(robot.rules(), expected);
         let refused = Params {
             bid_coefficient: -1.0,
@@ -684,7 +685,9 @@ mod tests {
         robot.restore(&good).unwrap();
         assert_eq!(robot.rules(), good);
         // Rules of the other inputs, or of the other wiring, do not fit.
-        let full = Small::new(robot_params(), 8, Inputs::Full, Wiring::Raw).unwrap().rules();
+        let full = Small::new(robot_params(), 8, Inputs::Full, Wiring::Raw)
+            .unwrap()
+            .rules();
         assert!(robot.restore(&full).is_err());
         let engineered = Small::new(robot_params(), 8, Inputs::Needed, Wiring::Engineered)
             .unwrap()

@@ -214,7 +214,10 @@ mod tests {
                 emergency: bit(14) == 1,
                 lost: bit(15) == 1,
             };
-            assert_eq!(percept.to_message(), Message::new(bits, PERCEPT_BITS).unwrap());
+            assert_eq!(
+                percept.to_message(),
+                Message::new(bits, PERCEPT_BITS).unwrap()
+            );
         }
         let percept = Percept {
             object: Direction::SE,

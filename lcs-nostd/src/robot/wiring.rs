@@ -267,12 +267,7 @@ pub fn list(
         Node::Escape => detectors(escape_view(percept, inputs)),
         Node::Avoid => avoid_list(percept, inputs, wiring, move_of(Node::Select)),
         Node::Select => select_list(percept, move_of(Node::Chase), move_of(Node::Escape)),
-        Node::Final => final_list_for(
-            wiring,
-            percept,
-            move_of(Node::Select),
-            move_of(Node::Avoid),
-        ),
+        Node::Final => final_list_for(wiring, percept, move_of(Node::Select), move_of(Node::Avoid)),
     }
 }
 
@@ -504,8 +499,7 @@ mod tests {
         for (inputs, wiring) in LAYOUTS {
             let shapes = shapes(inputs, wiring).unwrap();
             for node in Node::ALL {
-                let (list, suppliers) =
-                    list(node, &percept(), inputs, wiring, &NodeMap::default());
+                let (list, suppliers) = list(node, &percept(), inputs, wiring, &NodeMap::default());
                 let mut in_order = Vec::new();
                 for index in 0..list.len() {
                     let Some(supplier) = suppliers.get(index) else {
@@ -570,7 +564,10 @@ mod tests {
             // The slice of the detector message at `start`, `width` bits.
             let slice = |start: u32, width: u8| (message >> start) & crate::message::mask(width);
             let posted = NodeMap::from_fn(|_| {
-                Some(Move::from_message(Message::new(next() as u32 & 0xF, MOVE_BITS).unwrap()).unwrap())
+                Some(
+                    Move::from_message(Message::new(next() as u32 & 0xF, MOVE_BITS).unwrap())
+                        .unwrap(),
+                )
             });
             let post = |node: Node| posted[node].unwrap().to_message().bits();
             assert_eq!(raw_ring(&p), slice(6, 8));
@@ -589,9 +586,7 @@ mod tests {
                         let payload = entry.bits() & crate::message::mask(tagged_payload);
                         let expected = match (node, suppliers.get(index)) {
                             (_, Some(poster)) => post(poster),
-                            (Node::Chase | Node::Escape, None) if inputs == Inputs::Full => {
-                                message
-                            }
+                            (Node::Chase | Node::Escape, None) if inputs == Inputs::Full => message,
                             // Object bearing and emergency: bits 0-2 and 14.
                             (Node::Chase, None) => slice(0, 3) | slice(14, 1) << 3,
                             // Lair bearing: bits 3-5.

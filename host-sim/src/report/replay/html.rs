@@ -67,9 +67,13 @@ mod tests {
     use lcs_nostd::robot::{robot_params, Inputs, Wiring};
 
     fn replay(steps: u64, about: About) -> Replay {
-        let mut robot =
-            RobotHierarchy::<lcs_nostd::I16F16>::new(robot_params(), 5, Inputs::Needed, Wiring::Raw)
-                .unwrap();
+        let mut robot = RobotHierarchy::<lcs_nostd::I16F16>::new(
+            robot_params(),
+            5,
+            Inputs::Needed,
+            Wiring::Raw,
+        )
+        .unwrap();
         let world = WorldConfig::default();
         record(&mut robot, &Map::paper(), &world, 11, steps, about).unwrap()
     }
