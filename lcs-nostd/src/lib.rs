@@ -27,6 +27,7 @@ pub mod robot;
 pub mod storage;
 pub mod strength;
 pub mod system;
+pub mod xcs;
 
 pub use classifier::{Classifier, RuleBase, Shape, MAX_CONDITIONS};
 pub use condition::{Condition, Ternary};

@@ -176,6 +176,16 @@ pub(crate) mod sealed {
         }
         /// Division by a positive count; `self` when `count` is zero.
         fn div_count(self, count: u32) -> Self;
+        /// `self / rhs`, saturating; zero when `rhs` is zero.
+        fn div(self, rhs: Self, arith: &mut Arith) -> Self;
+        /// `numerator / denominator` of two accumulators, narrowed
+        /// (saturating); zero when `denominator` is zero.
+        fn wide_ratio(numerator: Self::Wide, denominator: Self::Wide, arith: &mut Arith) -> Self;
+        /// `wide * count`, saturating at the accumulator's range.
+        fn wide_mul_count(wide: Self::Wide, count: u32) -> Self::Wide;
+        /// `wide * numerator / denominator`, a `denominator` of zero taken as
+        /// the smallest positive value; clamped to the accumulator's range.
+        fn wide_mul_ratio(wide: Self::Wide, numerator: Self, denominator: Self) -> Self::Wide;
 
         /// `rate * self`, counting a rounding loss when a non-zero rate
         /// applied to a non-zero strength vanishes.
@@ -317,6 +327,32 @@ macro_rules! fixed_strength {
             fn mul_in_range(self, rhs: Self) -> Self {
                 Self::from_bits(((self.to_bits() as i64 * rhs.to_bits() as i64) >> $frac) as i32)
             }
+            fn div(self, rhs: Self, arith: &mut Arith) -> Self {
+                if rhs == Self::ZERO {
+                    return Self::ZERO;
+                }
+                let quotient = ((self.to_bits() as i64) << $frac) / rhs.to_bits() as i64;
+                Self::narrow(quotient, arith)
+            }
+            fn wide_ratio(numerator: i64, denominator: i64, arith: &mut Arith) -> Self {
+                if denominator == 0 {
+                    return Self::ZERO;
+                }
+                let quotient = ((numerator as i128) << $frac) / denominator as i128;
+                let clamped = quotient.clamp(i32::MIN as i128, i32::MAX as i128);
+                if clamped != quotient {
+                    count(arith);
+                }
+                Self::from_bits(clamped as i32)
+            }
+            fn wide_mul_count(wide: i64, count: u32) -> i64 {
+                wide.saturating_mul(count as i64)
+            }
+            fn wide_mul_ratio(wide: i64, numerator: Self, denominator: Self) -> i64 {
+                let denominator = (denominator.to_bits() as i128).max(1);
+                let product = wide as i128 * numerator.to_bits() as i128 / denominator;
+                product.clamp(i64::MIN as i128, i64::MAX as i128) as i64
+            }
             #[inline]
             fn taxed(self, rate: Self, arith: &mut Arith) -> Self {
                 if !(Self::ZERO..=Self::ONE).contains(&rate) {
@@ -426,6 +462,36 @@ macro_rules! float_strength {
             #[inline]
             fn mul_in_range(self, rhs: Self) -> Self {
                 self * rhs
+            }
+            fn div(self, rhs: Self, arith: &mut Arith) -> Self {
+                if rhs == 0.0 {
+                    0.0
+                } else {
+                    $finite(self / rhs, arith)
+                }
+            }
+            fn wide_ratio(numerator: f64, denominator: f64, arith: &mut Arith) -> Self {
+                if denominator == 0.0 {
+                    0.0
+                } else {
+                    Self::narrow(numerator / denominator, arith)
+                }
+            }
+            fn wide_mul_count(wide: f64, count: u32) -> f64 {
+                (wide * count as f64).clamp(f64::MIN, f64::MAX)
+            }
+            fn wide_mul_ratio(wide: f64, numerator: Self, denominator: Self) -> f64 {
+                let denominator = if denominator == 0.0 {
+                    <$ty>::MIN_POSITIVE
+                } else {
+                    denominator
+                };
+                let product = wide * numerator as f64 / denominator as f64;
+                if product.is_nan() {
+                    0.0
+                } else {
+                    product.clamp(f64::MIN, f64::MAX)
+                }
             }
             #[inline]
             fn taxed(self, rate: Self, arith: &mut Arith) -> Self {

@@ -1,0 +1,327 @@
+//! Wilson's XCS, the accuracy-based learner, beside the strength-based
+//! [`ClassifierSystem`](crate::ClassifierSystem).
+//!
+//! It follows Butz and Wilson, "An algorithmic description of XCS" (2002):
+//! macro-classifiers with prediction, error, fitness, numerosity,
+//! experience, action-set size estimate and time stamp; a match set covered
+//! until `theta_mna` actions are present; a fitness-weighted prediction
+//! array; the MAM update; accuracy `kappa = alpha (eps / eps0)^-nu`,
+//! relative accuracy and fitness; a niche GA in the action set with
+//! tournament selection, crossover, niche mutation and GA subsumption;
+//! action-set subsumption; deletion by action-set size and fitness. The
+//! population is bounded in micro-classifiers (`max_population`, XCS's `N`)
+//! and held in `N` macro-classifier slots of a static array.
+//!
+//! Two phases, for single- and multi-step problems alike: [`Xcs::decide`]
+//! chooses an action and remembers its action set, [`Xcs::reward`] pays it.
+//! A single-step problem (the multiplexer) calls `reward(r, true)` after
+//! every decision; a multi-step one calls `reward(r, false)` until the last
+//! step of the problem. The action set of a step is updated with
+//! `P = r + gamma max PA` when the next decision's prediction array is
+//! known, and the last one with `r` at the end of the problem. Exploit
+//! decisions (`explore == false`) take the best action and update nothing
+//! and run no GA (they cover, so that every input gets an answer).
+//!
+//! ```
+//! use lcs_nostd::xcs::{Xcs, XcsParams};
+//! use lcs_nostd::{Message, Strength, I16F16};
+//!
+//! # fn main() -> Result<(), lcs_nostd::xcs::XcsError> {
+//! // The 3-multiplexer: bit 0 addresses bit 1 or bit 2.
+//! let mut xcs: Xcs<I16F16, 64> = Xcs::new(XcsParams { max_population: 60, ..XcsParams::default() }, 3, 2, 7)?;
+//! let answer = |bits: u32| (bits >> (1 + (bits & 1))) & 1;
+//! for step in 0..3000u32 {
+//!     let bits = step.wrapping_mul(2_654_435_761) >> 29;
+//!     let decision = xcs.decide(Message::new(bits, 3).unwrap(), true)?;
+//!     let right = decision.action as u32 == answer(bits);
+//!     xcs.reward(I16F16::from_f32(if right { 1000.0 } else { 0.0 }), true)?;
+//! }
+//! // Every input is now answered right.
+//! for bits in 0..8 {
+//!     let decision = xcs.decide(Message::new(bits, 3).unwrap(), false)?;
+//!     assert_eq!(decision.action as u32, answer(bits));
+//!     xcs.reward(I16F16::ZERO, true)?;
+//! }
+//! assert!(xcs.micro_population() <= 60);
+//! # Ok(())
+//! # }
+//! ```
+
+mod classifier;
+mod credit;
+mod discovery;
+mod matching;
+mod params;
+mod population;
+
+pub use classifier::XcsClassifier;
+pub use params::{XcsCrossover, XcsError, XcsParam, XcsParamError, XcsParams, MAX_ACTIONS};
+
+use crate::message::Message;
+use crate::rng::{EngineRng, Xoshiro128};
+use crate::strength::{Arith, Strength};
+use params::Rates;
+
+/// What [`Xcs::decide`] chose.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub struct Decision<S> {
+    /// The action, below the learner's number of actions.
+    pub action: u8,
+    /// The prediction array's value for it.
+    pub prediction: S,
+    /// Whether it was an explore decision.
+    pub explore: bool,
+}
+
+/// Counters of an [`Xcs`] learner.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub struct XcsStats {
+    /// Explore decisions (XCS's time `t`).
+    pub explore_steps: u32,
+    /// Exploit decisions.
+    pub exploit_steps: u32,
+    /// Classifiers created by covering.
+    pub covers: u32,
+    /// GA invocations.
+    pub ga_runs: u32,
+    /// Micro-classifiers absorbed by GA or action-set subsumption.
+    pub subsumptions: u32,
+    /// Micro-classifiers deleted.
+    pub deletions: u32,
+    /// Saturations and rounding losses of the updates. Accuracies below
+    /// the type's resolution (a kappa that rounds to zero) are not counted:
+    /// they lie below any fitness the type can tell apart.
+    pub arith: Arith,
+}
+
+/// Indices of the three sets kept in [`Xcs::sets`].
+const MATCH: usize = 0;
+const ACTION: usize = 1;
+const PREVIOUS: usize = 2;
+
+/// An index no classifier has.
+const NONE: u16 = u16::MAX;
+
+/// Wilson's XCS with at most `N` macro-classifiers of strength type `S`,
+/// drawing from a generator `R` ([`Xoshiro128`] unless named).
+#[derive(Clone, Debug)]
+pub struct Xcs<S: Strength, const N: usize, R = Xoshiro128> {
+    params: XcsParams,
+    rates: Rates<S>,
+    width: u8,
+    actions: u8,
+    theta_mna: u8,
+    population: heapless::Vec<XcsClassifier<S>, N>,
+    /// The sum of the numerosities.
+    micro: u32,
+    /// The match set, the action set and the previous step's action set:
+    /// indices into `population`, kept valid as classifiers are removed.
+    sets: [heapless::Vec<u16, N>; 3],
+    /// Two indices (the GA's parents) kept valid like the sets; [`NONE`]
+    /// once removed.
+    pinned: [u16; 2],
+    /// The prediction array of the last decision, and which actions it holds.
+    prediction: [S; MAX_ACTIONS],
+    present: u32,
+    input: u32,
+    previous_input: u32,
+    previous_reward: S,
+    /// The last decision awaits its reward: `Some(explore)`.
+    pending: Option<bool>,
+    rng: R,
+    stats: XcsStats,
+}
+
+impl<S: Strength, const N: usize, R: EngineRng> Xcs<S, N, R> {
+    /// An empty learner (covering creates the classifiers) for inputs of
+    /// `width` bits and `actions` actions, seeded by `seed`.
+    ///
+    /// # Errors
+    ///
+    /// [`XcsError::Param`] for parameters [`XcsParams::validate_for`]
+    /// refuses or a `theta_mna` above `actions`; [`XcsError::Width`],
+    /// [`XcsError::Actions`], [`XcsError::Capacity`] for a width, a number
+    /// of actions or a capacity `N` out of range.
+    pub fn new(params: XcsParams, width: u8, actions: u8, seed: u64) -> Result<Self, XcsError> {
+        params.validate_for::<S>()?;
+        if width == 0 || width as u32 > crate::message::MAX_BITS {
+            return Err(XcsError::Width);
+        }
+        if actions == 0 || actions as usize > MAX_ACTIONS {
+            return Err(XcsError::Actions);
+        }
+        if N == 0 || N >= NONE as usize {
+            return Err(XcsError::Capacity);
+        }
+        if params.theta_mna > actions {
+            return Err(XcsError::Param(XcsParamError::Range(XcsParam::ThetaMna)));
+        }
+        let theta_mna = if params.theta_mna == 0 {
+            actions
+        } else {
+            params.theta_mna
+        };
+        Ok(Self {
+            params,
+            rates: Rates::new(&params),
+            width,
+            actions,
+            theta_mna,
+            population: heapless::Vec::new(),
+            micro: 0,
+            sets: [
+                heapless::Vec::new(),
+                heapless::Vec::new(),
+                heapless::Vec::new(),
+            ],
+            pinned: [NONE; 2],
+            prediction: [S::ZERO; MAX_ACTIONS],
+            present: 0,
+            input: 0,
+            previous_input: 0,
+            previous_reward: S::ZERO,
+            pending: None,
+            rng: R::seed_from_u64(seed),
+            stats: XcsStats::default(),
+        })
+    }
+
+    /// Chooses an action for `input`: on an explore decision a uniform one
+    /// among those the match set advocates, on an exploit decision the one
+    /// of the highest prediction (the lowest on a tie). An explore decision
+    /// that continues a multi-step problem first updates the previous
+    /// step's action set with `P = r + gamma max PA` and runs the GA in it.
+    ///
+    /// # Errors
+    ///
+    /// [`XcsError::ShapeMismatch`] for an input of another width,
+    /// [`XcsError::RewardDue`] when the last decision has not had its
+    /// [`Xcs::reward`]; the learner is then unchanged.
+    pub fn decide(&mut self, input: Message, explore: bool) -> Result<Decision<S>, XcsError> {
+        if input.len() != self.width {
+            return Err(XcsError::ShapeMismatch);
+        }
+        if self.pending.is_some() {
+            return Err(XcsError::RewardDue);
+        }
+        let bits = input.bits();
+        self.input = bits;
+        if explore {
+            self.stats.explore_steps = self.stats.explore_steps.wrapping_add(1);
+        } else {
+            self.stats.exploit_steps = self.stats.exploit_steps.wrapping_add(1);
+        }
+        self.match_and_cover(bits);
+        self.prediction_array();
+        let action = if explore {
+            self.random_present_action()
+        } else {
+            self.best_action()
+        };
+        self.form_action_set(action);
+        if explore && !self.sets[PREVIOUS].is_empty() {
+            let max = self.max_prediction();
+            let payoff = {
+                let arith = &mut self.stats.arith;
+                self.previous_reward
+                    .add(self.rates.gamma.mul(max, arith), arith)
+            };
+            self.update_set(PREVIOUS, payoff);
+            self.run_ga(PREVIOUS, self.previous_input);
+        }
+        self.sets[PREVIOUS].clear();
+        self.pending = Some(explore);
+        Ok(Decision {
+            action,
+            prediction: self.prediction[action as usize],
+            explore,
+        })
+    }
+
+    /// Pays the last decision `reward`. After an explore decision at the
+    /// end of a problem (`end_of_problem`), its action set is updated with
+    /// `reward` and the GA runs in it; before the end, the set waits for the
+    /// next decision's prediction array. After an exploit decision nothing
+    /// changes.
+    ///
+    /// # Errors
+    ///
+    /// [`XcsError::NoDecision`] when no decision awaits a reward.
+    pub fn reward(&mut self, reward: S, end_of_problem: bool) -> Result<(), XcsError> {
+        let explore = self.pending.take().ok_or(XcsError::NoDecision)?;
+        if explore {
+            if end_of_problem {
+                self.update_set(ACTION, reward);
+                self.run_ga(ACTION, self.input);
+            } else {
+                let (action, previous) = self.sets.split_at_mut(PREVIOUS);
+                previous[0].clone_from(&action[ACTION]);
+                self.previous_reward = reward;
+                self.previous_input = self.input;
+            }
+        }
+        self.sets[ACTION].clear();
+        Ok(())
+    }
+
+    /// Forgets the problem under way (a multi-step problem cut short): the
+    /// waiting action set is dropped without an update, and a decision
+    /// waiting for its reward no longer does.
+    pub fn end_problem(&mut self) {
+        self.sets[PREVIOUS].clear();
+        self.sets[ACTION].clear();
+        self.pending = None;
+    }
+
+    /// The macro-classifiers, in no particular order.
+    pub fn classifiers(&self) -> &[XcsClassifier<S>] {
+        &self.population
+    }
+
+    /// The population's size in micro-classifiers (at most `max_population`).
+    pub fn micro_population(&self) -> u32 {
+        self.micro
+    }
+
+    /// The prediction array of the last decision: `Some(prediction)` for
+    /// each action its match set advocated.
+    pub fn prediction_of(&self, action: u8) -> Option<S> {
+        ((action as usize) < MAX_ACTIONS && self.present & (1 << action) != 0)
+            .then(|| self.prediction[action as usize])
+    }
+
+    /// The parameters.
+    pub fn params(&self) -> &XcsParams {
+        &self.params
+    }
+
+    /// The input width in bits.
+    pub fn width(&self) -> u8 {
+        self.width
+    }
+
+    /// The number of actions.
+    pub fn actions(&self) -> u8 {
+        self.actions
+    }
+
+    /// The counters.
+    pub fn stats(&self) -> XcsStats {
+        self.stats
+    }
+
+    /// A uniform draw in `[0, bound)`.
+    fn below(&mut self, bound: u32) -> u32 {
+        self.rng.below(bound)
+    }
+
+    /// `true` with the probability a [`params::threshold`] stands for.
+    fn chance(&mut self, threshold: u64) -> bool {
+        (self.rng.next_u32() as u64) < threshold
+    }
+}
+
+#[cfg(test)]
+mod tests;

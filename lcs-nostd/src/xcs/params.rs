@@ -1,0 +1,511 @@
+//! XCS's parameters, their ranges and the errors of the XCS learner.
+//!
+//! The defaults are Butz and Wilson's (2002) for the multiplexers, with a
+//! maximum payoff of 1000: `eps0` is 1% of it.
+//!
+//! ```
+//! use lcs_nostd::xcs::{XcsError, XcsParam, XcsParamError, XcsParams};
+//! use lcs_nostd::I16F16;
+//!
+//! assert!(XcsParams::default().validate_for::<I16F16>().is_ok());
+//! // I16F16 holds at most 32767: an initial prediction of 50,000 is refused.
+//! let params = XcsParams { p_i: 50_000.0, ..XcsParams::default() };
+//! assert_eq!(
+//!     params.validate_for::<I16F16>(),
+//!     Err(XcsError::Param(XcsParamError::Unrepresentable(XcsParam::PI)))
+//! );
+//! assert!(params.validate_for::<f32>().is_ok());
+//! ```
+
+use crate::error::Range;
+use crate::params::holds;
+use crate::strength::Strength;
+use core::fmt;
+
+/// The crossover operator of the niche GA.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub enum XcsCrossover {
+    /// Two-point crossover on the condition (Butz and Wilson's).
+    TwoPoint,
+    /// Each position swapped with probability 1/2.
+    Uniform,
+}
+
+/// Every parameter of an [`Xcs`](crate::xcs::Xcs) learner, in Butz and
+/// Wilson's names. Plain `f32` and integers, converted once to the
+/// strength type at construction.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub struct XcsParams {
+    /// `N`: the bound on the population in micro-classifiers (the sum of
+    /// numerosities). Default 400.
+    pub max_population: u32,
+    /// `beta`, the learning rate of prediction, error, action-set size and
+    /// fitness. Default 0.2.
+    pub beta: f32,
+    /// `alpha` of the accuracy `kappa = alpha (eps / eps0)^-nu`. Default 0.1.
+    pub alpha: f32,
+    /// `eps0`, the error below which a classifier counts as accurate.
+    /// Default 10 (1% of a maximum payoff of 1000).
+    pub eps0: f32,
+    /// `nu`, the power of the accuracy function. Default 5.
+    pub nu: u8,
+    /// `gamma`, the discount of multi-step problems. Default 0.71.
+    pub gamma: f32,
+    /// `theta_GA`: the GA runs in an action set whose mean time stamp lies
+    /// more than this many explore steps back. Default 25.
+    pub theta_ga: u32,
+    /// `chi`, the probability of crossover. Default 0.8.
+    pub chi: f32,
+    /// The crossover operator. Default [`XcsCrossover::TwoPoint`].
+    pub crossover: XcsCrossover,
+    /// `mu`, the per-position mutation probability (the action mutates with
+    /// it too). Default 0.04.
+    pub mu: f32,
+    /// `theta_del`: a classifier more experienced than this with a fitness
+    /// per micro-classifier below `delta` times the mean is deleted
+    /// preferentially. Default 20.
+    pub theta_del: u32,
+    /// `delta`, see `theta_del`. Default 0.1.
+    pub delta: f32,
+    /// `theta_sub`: the experience a classifier needs to subsume. Default 20.
+    pub theta_sub: u32,
+    /// `P#`, the probability of `#` in a covering condition. Default 0.33.
+    pub p_hash: f32,
+    /// `p_I`, the prediction of a new (covering) classifier. Default 10.
+    pub p_i: f32,
+    /// `eps_I`, its prediction error. Default 0.
+    pub eps_i: f32,
+    /// `F_I`, its fitness. Default 0.01.
+    pub f_i: f32,
+    /// `theta_mna`, the number of actions a match set must hold (covering
+    /// adds the missing ones); 0 means all the actions. Default 0.
+    pub theta_mna: u8,
+    /// GA subsumption: an offspring a parent subsumes is not inserted, the
+    /// parent's numerosity grows instead. Default `true`.
+    pub ga_subsumption: bool,
+    /// Action-set subsumption: the most general accurate, experienced
+    /// classifier of an action set absorbs the ones it subsumes. Default `true`.
+    pub as_subsumption: bool,
+    /// Tournament size of the GA's parent selection, as a fraction of the
+    /// action set's micro-classifiers. Default 0.4.
+    pub tournament: f32,
+}
+
+impl Default for XcsParams {
+    fn default() -> Self {
+        Self::DEFAULT
+    }
+}
+
+/// A field of [`XcsParams`], for errors.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+#[non_exhaustive]
+#[allow(missing_docs)]
+pub enum XcsParam {
+    MaxPopulation,
+    Beta,
+    Alpha,
+    Eps0,
+    Nu,
+    Gamma,
+    ThetaGa,
+    Chi,
+    Mu,
+    ThetaDel,
+    Delta,
+    ThetaSub,
+    PHash,
+    PI,
+    EpsI,
+    FI,
+    ThetaMna,
+    Tournament,
+}
+
+impl XcsParam {
+    /// The field's name.
+    pub fn name(self) -> &'static str {
+        match self {
+            XcsParam::MaxPopulation => "max_population",
+            XcsParam::Beta => "beta",
+            XcsParam::Alpha => "alpha",
+            XcsParam::Eps0 => "eps0",
+            XcsParam::Nu => "nu",
+            XcsParam::Gamma => "gamma",
+            XcsParam::ThetaGa => "theta_ga",
+            XcsParam::Chi => "chi",
+            XcsParam::Mu => "mu",
+            XcsParam::ThetaDel => "theta_del",
+            XcsParam::Delta => "delta",
+            XcsParam::ThetaSub => "theta_sub",
+            XcsParam::PHash => "p_hash",
+            XcsParam::PI => "p_i",
+            XcsParam::EpsI => "eps_i",
+            XcsParam::FI => "f_i",
+            XcsParam::ThetaMna => "theta_mna",
+            XcsParam::Tournament => "tournament",
+        }
+    }
+
+    /// The values it may take ([`XcsParams::validate`] checks them).
+    /// `theta_mna` must also not exceed the number of actions.
+    pub fn range(self) -> Range {
+        let unit = Range::closed(0.0, 1.0);
+        let open_low = Range {
+            low_open: true,
+            ..unit
+        };
+        match self {
+            XcsParam::MaxPopulation => Range::whole(1, u16::MAX as u32),
+            XcsParam::Beta | XcsParam::Alpha | XcsParam::FI | XcsParam::Tournament => open_low,
+            XcsParam::Eps0 => Range {
+                low_open: true,
+                ..Range::closed(0.0, 1_000_000.0)
+            },
+            XcsParam::Nu => Range::whole(1, 16),
+            XcsParam::ThetaGa | XcsParam::ThetaDel | XcsParam::ThetaSub => {
+                Range::whole(0, 1_000_000)
+            }
+            XcsParam::PI => Range::closed(-1_000_000.0, 1_000_000.0),
+            XcsParam::EpsI => Range::closed(0.0, 1_000_000.0),
+            XcsParam::ThetaMna => Range::whole(0, MAX_ACTIONS as u32),
+            XcsParam::Gamma | XcsParam::Chi | XcsParam::Mu | XcsParam::Delta | XcsParam::PHash => {
+                unit
+            }
+        }
+    }
+}
+
+/// The most actions an XCS learner takes.
+pub const MAX_ACTIONS: usize = 32;
+
+/// A parameter the XCS learner refuses.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+#[non_exhaustive]
+pub enum XcsParamError {
+    /// Outside its range ([`XcsParam::range`]), or `theta_mna` above the
+    /// number of actions.
+    Range(XcsParam),
+    /// Not zero, but the strength type holds it as zero or more than 5% off
+    /// ([`holds`]), or (`max_population`) the type cannot hold an
+    /// action-set size that large.
+    Unrepresentable(XcsParam),
+}
+
+/// Everything the XCS learner refuses.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+#[non_exhaustive]
+pub enum XcsError {
+    /// A parameter out of range or not representable in the strength type.
+    Param(XcsParamError),
+    /// An input width of 0 or above 32 bits.
+    Width,
+    /// A number of actions below 1 or above [`MAX_ACTIONS`].
+    Actions,
+    /// An input whose width is not the learner's.
+    ShapeMismatch,
+    /// A capacity `N` of zero or above 65535 macro-classifier slots.
+    Capacity,
+    /// [`Xcs::reward`](crate::xcs::Xcs::reward) without a decision to reward.
+    NoDecision,
+    /// [`Xcs::decide`](crate::xcs::Xcs::decide) while the previous decision
+    /// still awaits its reward.
+    RewardDue,
+}
+
+impl fmt::Display for XcsError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            XcsError::Param(XcsParamError::Range(p)) => {
+                write!(f, "{} must be {}", p.name(), p.range())
+            }
+            XcsError::Param(XcsParamError::Unrepresentable(p)) => write!(
+                f,
+                "{} is not representable in the strength type (zero, more than 5% off or too large)",
+                p.name()
+            ),
+            XcsError::Width => f.write_str("input width must be between 1 and 32 bits"),
+            XcsError::Actions => write!(f, "number of actions must be between 1 and {MAX_ACTIONS}"),
+            XcsError::ShapeMismatch => f.write_str("input width differs from the learner's"),
+            XcsError::Capacity => f.write_str("capacity must be between 1 and 65535 slots"),
+            XcsError::NoDecision => f.write_str("reward without a decision"),
+            XcsError::RewardDue => f.write_str("decide before the previous decision's reward"),
+        }
+    }
+}
+
+impl core::error::Error for XcsError {}
+
+impl XcsParams {
+    /// The documented defaults, usable in `const` contexts.
+    pub const DEFAULT: XcsParams = XcsParams {
+        max_population: 400,
+        beta: 0.2,
+        alpha: 0.1,
+        eps0: 10.0,
+        nu: 5,
+        gamma: 0.71,
+        theta_ga: 25,
+        chi: 0.8,
+        crossover: XcsCrossover::TwoPoint,
+        mu: 0.04,
+        theta_del: 20,
+        delta: 0.1,
+        theta_sub: 20,
+        p_hash: 0.33,
+        p_i: 10.0,
+        eps_i: 0.0,
+        f_i: 0.01,
+        theta_mna: 0,
+        ga_subsumption: true,
+        as_subsumption: true,
+        tournament: 0.4,
+    };
+
+    /// The value of `param` (integers as `f32`).
+    pub fn value(&self, param: XcsParam) -> f32 {
+        match param {
+            XcsParam::MaxPopulation => self.max_population as f32,
+            XcsParam::Beta => self.beta,
+            XcsParam::Alpha => self.alpha,
+            XcsParam::Eps0 => self.eps0,
+            XcsParam::Nu => self.nu as f32,
+            XcsParam::Gamma => self.gamma,
+            XcsParam::ThetaGa => self.theta_ga as f32,
+            XcsParam::Chi => self.chi,
+            XcsParam::Mu => self.mu,
+            XcsParam::ThetaDel => self.theta_del as f32,
+            XcsParam::Delta => self.delta,
+            XcsParam::ThetaSub => self.theta_sub as f32,
+            XcsParam::PHash => self.p_hash,
+            XcsParam::PI => self.p_i,
+            XcsParam::EpsI => self.eps_i,
+            XcsParam::FI => self.f_i,
+            XcsParam::ThetaMna => self.theta_mna as f32,
+            XcsParam::Tournament => self.tournament,
+        }
+    }
+
+    /// Every parameter in its range ([`XcsParam::range`]).
+    ///
+    /// # Errors
+    ///
+    /// [`XcsError::Param`] with [`XcsParamError::Range`] naming the first
+    /// parameter out of range.
+    pub fn validate(&self) -> Result<(), XcsError> {
+        use XcsParam::*;
+        let all = [
+            MaxPopulation,
+            Beta,
+            Alpha,
+            Eps0,
+            Nu,
+            Gamma,
+            ThetaGa,
+            Chi,
+            Mu,
+            ThetaDel,
+            Delta,
+            ThetaSub,
+            PHash,
+            PI,
+            EpsI,
+            FI,
+            ThetaMna,
+            Tournament,
+        ];
+        match all
+            .into_iter()
+            .find(|&p| !p.range().contains(self.value(p)))
+        {
+            Some(p) => Err(XcsError::Param(XcsParamError::Range(p))),
+            None => Ok(()),
+        }
+    }
+
+    /// [`XcsParams::validate`], and that the strength type `S` holds every
+    /// rate and payoff-sized value as what it means ([`holds`]), and an
+    /// action-set size (a count of micro-classifiers) up to `max_population`.
+    ///
+    /// # Errors
+    ///
+    /// What [`XcsParams::validate`] refuses, then [`XcsError::Param`] with
+    /// [`XcsParamError::Unrepresentable`] naming the first value `S`
+    /// cannot hold.
+    pub fn validate_for<S: Strength>(&self) -> Result<(), XcsError> {
+        self.validate()?;
+        use XcsParam::*;
+        let rates = [
+            (Beta, self.beta),
+            (Alpha, self.alpha),
+            (Eps0, self.eps0),
+            (Gamma, self.gamma),
+            (Delta, self.delta),
+            (PI, self.p_i),
+            (EpsI, self.eps_i),
+            (FI, self.f_i),
+            (FI, self.f_i * FITNESS_REDUCTION),
+        ];
+        if let Some((p, _)) = rates.into_iter().find(|&(_, v)| !holds::<S>(v)) {
+            return Err(XcsError::Param(XcsParamError::Unrepresentable(p)));
+        }
+        // Action-set sizes, numerosity products (kappa * num) and the count
+        // itself must fit below the type's maximum, exactly.
+        let count = self.max_population as f32;
+        if S::from_f32(count).to_f32() != count || count >= S::MAX.to_f32() {
+            return Err(XcsError::Param(XcsParamError::Unrepresentable(
+                MaxPopulation,
+            )));
+        }
+        Ok(())
+    }
+}
+
+/// The fraction of the parents' fitness an offspring starts with.
+pub(crate) const FITNESS_REDUCTION: f32 = 0.1;
+
+/// A probability as a threshold on a uniform 32-bit draw.
+pub(crate) fn threshold(probability: f32) -> u64 {
+    (probability.clamp(0.0, 1.0) as f64 * 4_294_967_296.0) as u64
+}
+
+/// The parameters converted to the strength type and to integer thresholds.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Rates<S> {
+    pub(crate) beta: S,
+    pub(crate) alpha: S,
+    pub(crate) eps0: S,
+    pub(crate) gamma: S,
+    pub(crate) delta: S,
+    pub(crate) p_i: S,
+    pub(crate) eps_i: S,
+    pub(crate) f_i: S,
+    pub(crate) one: S,
+    pub(crate) half: S,
+    pub(crate) fitness_reduction: S,
+    /// `exp < mam_until` iff `exp < 1 / beta`: the MAM's averaging steps.
+    pub(crate) mam_until: u32,
+    pub(crate) chi: u64,
+    pub(crate) mu: u64,
+    pub(crate) p_hash: u64,
+    pub(crate) tournament: u64,
+}
+
+impl<S: Strength> Rates<S> {
+    pub(crate) fn new(params: &XcsParams) -> Self {
+        Self {
+            beta: S::from_f32(params.beta),
+            alpha: S::from_f32(params.alpha),
+            eps0: S::from_f32(params.eps0),
+            gamma: S::from_f32(params.gamma),
+            delta: S::from_f32(params.delta),
+            p_i: S::from_f32(params.p_i),
+            eps_i: S::from_f32(params.eps_i),
+            f_i: S::from_f32(params.f_i),
+            one: S::from_ratio(1, 1),
+            half: S::from_ratio(1, 2),
+            fitness_reduction: S::from_f32(FITNESS_REDUCTION),
+            // The smallest whole number not below 1 / beta.
+            mam_until: {
+                let inverse = 1.0 / params.beta as f64;
+                let whole = inverse as u32;
+                if (whole as f64) < inverse {
+                    whole + 1
+                } else {
+                    whole
+                }
+            },
+            chi: threshold(params.chi),
+            mu: threshold(params.mu),
+            p_hash: threshold(params.p_hash),
+            tournament: threshold(params.tournament),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use fixed::types::{I16F16, I20F12};
+
+    #[test]
+    fn defaults_are_valid_for_every_type() {
+        let params = XcsParams::default();
+        assert!(params.validate_for::<I16F16>().is_ok());
+        assert!(params.validate_for::<I20F12>().is_ok());
+        assert!(params.validate_for::<f32>().is_ok());
+        assert!(params.validate_for::<f64>().is_ok());
+        assert_eq!(Rates::<f32>::new(&params).mam_until, 5);
+        assert_eq!(
+            Rates::<f32>::new(&XcsParams {
+                beta: 0.3,
+                ..params
+            })
+            .mam_until,
+            4
+        );
+    }
+
+    #[test]
+    fn out_of_range_and_unrepresentable_are_refused() {
+        let params = XcsParams::default();
+        let range = |p| Err(XcsError::Param(XcsParamError::Range(p)));
+        let unheld = |p| Err(XcsError::Param(XcsParamError::Unrepresentable(p)));
+        assert_eq!(
+            XcsParams {
+                beta: 0.0,
+                ..params
+            }
+            .validate(),
+            range(XcsParam::Beta)
+        );
+        assert_eq!(
+            XcsParams { nu: 0, ..params }.validate(),
+            range(XcsParam::Nu)
+        );
+        assert_eq!(
+            XcsParams {
+                eps0: 0.0,
+                ..params
+            }
+            .validate(),
+            range(XcsParam::Eps0)
+        );
+        assert_eq!(
+            XcsParams {
+                tournament: 1.5,
+                ..params
+            }
+            .validate(),
+            range(XcsParam::Tournament)
+        );
+        // I20F12's step is 1/4096: a beta of 0.0001 becomes zero.
+        assert_eq!(
+            XcsParams {
+                beta: 0.0001,
+                ..params
+            }
+            .validate_for::<I20F12>(),
+            unheld(XcsParam::Beta)
+        );
+        assert_eq!(
+            XcsParams {
+                max_population: 40_000,
+                ..params
+            }
+            .validate_for::<I16F16>(),
+            unheld(XcsParam::MaxPopulation)
+        );
+        assert!(XcsParams {
+            max_population: 40_000,
+            ..params
+        }
+        .validate_for::<I20F12>()
+        .is_ok());
+    }
+}
