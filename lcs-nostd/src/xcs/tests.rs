@@ -432,14 +432,21 @@ fn the_same_seed_gives_the_same_population() {
     assert_ne!(a.population, c.population);
 }
 
-/// The measured figures (release, seeds 1-10): see the module's tests below
-/// and the report; the thresholds hold with margin.
+/// Seed 1 of the 6-multiplexer, 10,000 pairs, N = 400. Measured (seeds
+/// 1-10, [`figures`]): 95% at 1,072-1,912 pairs (I16F16) and 1,122-2,369
+/// (f32), 99% at 1,325-3,208 and 1,470-2,960, seed 1 at 1,305 / 1,837
+/// (I16F16) and 1,267 / 1,628 (f32); so the thresholds hold with margin
+/// and still fail a learner that stops learning.
 fn learns<S: Strength>(seed: u64) {
     let run = six_multiplexer::<S>(seed, 10_000);
     let to_95 = run
         .to_95
         .unwrap_or_else(|| panic!("{}: never 95%: {run:?}", S::NAME));
-    assert!(to_95 <= 6_000, "{}: 95% only at {to_95}", S::NAME);
+    assert!(to_95 <= 4_000, "{}: 95% only at {to_95}", S::NAME);
+    let to_99 = run
+        .to_99
+        .unwrap_or_else(|| panic!("{}: never 99%: {run:?}", S::NAME));
+    assert!(to_99 <= 5_000, "{}: 99% only at {to_99}", S::NAME);
     assert!(
         run.last_1000 >= 990,
         "{}: {} of the last 1000",
@@ -470,14 +477,21 @@ fn figures() {
             let start = std::time::Instant::now();
             let run = six_multiplexer::<S>(seed, 10_000);
             let elapsed = start.elapsed();
+            // [O] (Kovacs): the 16 optimal rules, the address bits and
+            // the addressed bit specified, either action.
             let optimal = run
                 .population
                 .iter()
-                .filter(|c| c.condition.care.count_ones() == 3 && c.experience > 0)
+                .filter(|c| c.condition.care == 0b11 | 1 << (2 + (c.condition.value & 3)))
                 .map(|c| c.numerosity as u32)
                 .sum::<u32>();
+            let in_o = run
+                .population
+                .iter()
+                .filter(|c| c.condition.care == 0b11 | 1 << (2 + (c.condition.value & 3)))
+                .count();
             std::println!(
-                "{} seed {seed}: to_95 {:?} to_99 {:?} last_1000 {} macro {} ms/1000 pairs {:.1} sat {} loss {} 3-specific numerosity {}",
+                "{} seed {seed}: to_95 {:?} to_99 {:?} last_1000 {} macro {} ms/1000 pairs {:.1} sat {} loss {} [O] {} of 16 holding {} of 400",
                 S::NAME,
                 run.to_95,
                 run.to_99,
@@ -486,6 +500,7 @@ fn figures() {
                 elapsed.as_secs_f64() * 1000.0 / 10.0,
                 run.stats.arith.saturations,
                 run.stats.arith.rounding_losses,
+                in_o,
                 optimal,
             );
         }
