@@ -37,6 +37,49 @@ fn mux_json_is_the_last_line() {
 }
 
 #[test]
+fn mux_runs_xcs_and_reports_pairs_to_99() {
+    let (code, stdout, stderr) = host_sim(&[
+        "mux",
+        "--learner",
+        "xcs",
+        "--trials",
+        "8000",
+        "--seed",
+        "2",
+        "--json",
+    ]);
+    assert_eq!(code, 0, "{stderr}");
+    let v = last_json(&stdout);
+    assert_eq!(v["learner"], "xcs");
+    // Seed 2 reaches 99% at pair 1,718 and answers all of the last 1000.
+    let pairs = v["pairs_to_99"].as_u64().unwrap();
+    assert!(pairs <= 3000, "{v}");
+    assert!(v["exploit_accuracy"].as_f64().unwrap() >= 0.99, "{v}");
+    assert!(v["micro_classifiers"].as_u64().unwrap() <= 400);
+    assert_eq!(v["xcs_params"]["eps0"], 10.0);
+    assert_eq!(v["xcs_params"]["beta"].as_f64().unwrap() as f32, 0.2);
+    for key in [
+        "trials_to_95",
+        "trials_to_98",
+        "covers",
+        "ga_runs",
+        "saturations",
+    ] {
+        assert!(v.get(key).is_some(), "missing {key} in {v}");
+    }
+    // The strength learner reports the key too (null when never met).
+    let (code, stdout, _) = host_sim(&["mux", "--trials", "2000", "--json"]);
+    assert_eq!(code, 0);
+    let v = last_json(&stdout);
+    assert_eq!(v["learner"], "strength");
+    assert!(v.get("pairs_to_99").is_some(), "{v}");
+    // The strength learner's flags do not apply to XCS.
+    let (code, _, stderr) = host_sim(&["mux", "--learner", "xcs", "--bid-tax", "0.2"]);
+    assert_ne!(code, 0);
+    assert!(stderr.contains("do not apply to XCS"), "{stderr}");
+}
+
+#[test]
 fn maze_json_reports_steps() {
     let map = concat!(env!("CARGO_MANIFEST_DIR"), "/../maps/woods1.txt");
     let (code, stdout, stderr) = host_sim(&[

@@ -347,6 +347,15 @@ pub(crate) enum CreditArg {
     ActionSet,
 }
 
+/// Which learner `host-sim mux` runs.
+#[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub(crate) enum LearnerArg {
+    /// The strength-based classifier system (bucket brigade, ZCS rates).
+    Strength,
+    /// Wilson's XCS (accuracy-based fitness, niche GA, subsumption).
+    Xcs,
+}
+
 #[derive(Clone, Copy, ValueEnum)]
 pub(crate) enum SelectionArg {
     HighestBid,
@@ -622,6 +631,13 @@ pub(crate) struct MuxArgs {
     /// Input width: 3, 6, 11 or 20.
     #[arg(long, default_value_t = 6)]
     pub bits: u8,
+    /// The learner: the strength-based classifier system, or Wilson's XCS
+    /// (accuracy-based; Butz and Wilson's parameters with eps0 1% of the
+    /// reward, --population micro-classifiers in as many slots, a reward
+    /// of 1000 unless --reward says otherwise; the strength learner's
+    /// parameter flags do not apply to it).
+    #[arg(long, value_enum, default_value_t = LearnerArg::Strength)]
+    pub learner: LearnerArg,
     #[command(flatten)]
     pub common: Common,
 }

@@ -1,6 +1,6 @@
 //! The benchmark subcommands: the multiplexer and the woods.
 
-use super::args::{check_params, in_range, listed, Common, MazeArgs, MuxArgs};
+use super::args::{check_params, in_range, listed, Common, LearnerArg, MazeArgs, MuxArgs};
 use super::error::CliError;
 use super::progress::{seconds, Work};
 use super::terminal::warn;
@@ -14,9 +14,9 @@ use host_sim::report::plot::{band_curves_svg, BandPanel, BandPoint, BandSeries, 
 use host_sim::train::curve::Better;
 use host_sim::train::trials::defaults::{
     MAZE_POPULATION, MAZE_REWARD, MAZE_TRIALS, MUX_POPULATION, MUX_REWARD, MUX_TRIALS,
-    SMALL_MUX_BITS,
+    SMALL_MUX_BITS, XCS_MUX_REWARD,
 };
-use host_sim::train::trials::{run, Outcome, RunConfig, TrialPoint};
+use host_sim::train::trials::{run, run_xcs, xcs_mux_params, Outcome, RunConfig, TrialPoint};
 use host_sim::{with_capacity, with_numeric};
 use lcs_nostd::Params;
 use serde_json::json;
@@ -26,28 +26,73 @@ use std::time::Instant;
 
 /// `host-sim mux`: the multiplexer benchmark.
 pub(super) fn mux(args: MuxArgs) -> Result<(), CliError> {
-    let MuxArgs { bits, common } = args;
+    let MuxArgs {
+        bits,
+        learner,
+        common,
+    } = args;
     let mux = Multiplexer::new(bits)?;
     let defaults = host_sim::train::trials::mux_params();
     let small = usize::from(bits > SMALL_MUX_BITS);
-    let config = config(&common, defaults, MUX_TRIALS[small], MUX_REWARD)?;
+    let xcs = learner == LearnerArg::Xcs;
+    if xcs && common.params.apply(defaults) != defaults {
+        return Err(CliError::Flag(
+            "--learner xcs: the strength learner's parameter flags do not apply to XCS, \
+             which runs Butz and Wilson's parameters (--json lists them)"
+                .into(),
+        ));
+    }
+    let reward = if xcs { XCS_MUX_REWARD } else { MUX_REWARD };
+    let config = config(&common, defaults, MUX_TRIALS[small], reward)?;
     let population = common.population.unwrap_or(MUX_POPULATION[small]);
     let work = trials_work("mux", &config, population as f64);
     work.check(common.long)?;
     let set = claim_out(&common)?;
     let bar = work.progress(common.json);
     let started = Instant::now();
-    let outcome = with_numeric!(common.numeric, S => with_capacity!(population, N =>
-        run::<S, N>(&mut MuxTask::new(mux), &config, &[0.95, 0.98], Better::Higher, |t| if t % 1000 == 0 { bar.set_position(t as u64) })
-    ))??;
+    // Trials 0.95, 0.98 and 0.99 of the window were first met at.
+    let thresholds = [0.95, 0.98, 0.99];
+    let mut task = MuxTask::new(mux);
+    let show = |t: u32| {
+        if t.is_multiple_of(1000) {
+            bar.set_position(t as u64)
+        }
+    };
+    let (outcome, extra) = if xcs {
+        let params = xcs_mux_params(config.reward, population);
+        let run = with_numeric!(common.numeric, S => with_capacity!(population, N =>
+            run_xcs::<S, N>(&mut task, &config, params, &thresholds, Better::Higher, show)
+        ))?
+        .map_err(|e| CliError::Flag(format!("--learner xcs: {e}")))?;
+        let extra = json!({
+            "xcs_params": params,
+            "macro_classifiers": run.macro_classifiers,
+            "micro_classifiers": run.micro_classifiers,
+            "subsumptions": run.stats.subsumptions,
+            "deletions": run.stats.deletions,
+        });
+        (run.outcome, extra)
+    } else {
+        let outcome = with_numeric!(common.numeric, S => with_capacity!(population, N =>
+            run::<S, N>(&mut task, &config, &thresholds, Better::Higher, show)
+        ))??;
+        (outcome, json!({}))
+    };
     bar.finish();
-    let summary = json!({
+    let mut summary = json!({
         "task": "mux", "bits": bits, "seed": common.seed,
+        "learner": if xcs { "xcs" } else { "strength" },
         "numeric": common.numeric.name(), "population": population,
         "trials": config.trials, "exploit_accuracy": outcome.value,
         "trials_to_95": outcome.reached[0], "trials_to_98": outcome.reached[1],
+        // XCSF's count: the first explore/exploit pair at which the last
+        // `window` exploit answers held 99% right (trial 2k ends pair k).
+        "pairs_to_99": outcome.reached[2].map(|trial| trial / 2),
         "seconds": started.elapsed().as_secs_f64(),
     });
+    for (key, value) in extra.as_object().into_iter().flatten() {
+        summary[key] = value.clone();
+    }
     let plot = CurvePlot {
         title: format!("{bits}-multiplexer: exploit accuracy"),
         y_desc: "exploit accuracy, moving window",

@@ -4,7 +4,8 @@
 
 use crate::env::Environment;
 use crate::train::curve::{Better, Crossings, Window};
-use lcs_nostd::{ClassifierSystem, Mode, Params, Shape, Stats, Strength, Xoshiro128};
+use lcs_nostd::xcs::{Xcs, XcsError, XcsParams, XcsStats};
+use lcs_nostd::{ClassifierSystem, Message, Mode, Params, Shape, Stats, Strength, Xoshiro128};
 
 /// What every run shares.
 #[derive(Clone, Copy, Debug)]
@@ -110,6 +111,9 @@ pub mod defaults {
     pub const MUX_POPULATION: [usize; 2] = [400, 800];
     /// `host-sim mux`'s reward for a right answer.
     pub const MUX_REWARD: f32 = 100.0;
+    /// `host-sim mux --learner xcs`'s reward for a right answer: XCS's
+    /// 1000, of which `eps0` is 1% ([`super::xcs_mux_params`]).
+    pub const XCS_MUX_REWARD: f32 = 1000.0;
     /// `host-sim maze`'s trials.
     pub const MAZE_TRIALS: u32 = 10_000;
     /// `host-sim maze`'s classifiers.
@@ -210,6 +214,110 @@ pub fn run<S: Strength, const N: usize>(
     Ok(tracker.finish(lcs.stats()))
 }
 
+/// XCS's parameters for the multiplexer paying `reward`: Butz and Wilson's
+/// defaults (XCSF's settings in issue 25) with `eps0` 1% of the reward and
+/// the population bound `population` micro-classifiers.
+pub fn xcs_mux_params(reward: f32, population: usize) -> XcsParams {
+    XcsParams {
+        eps0: reward / 100.0,
+        max_population: population as u32,
+        ..XcsParams::default()
+    }
+}
+
+/// The outcome of an XCS run: the figures of [`Outcome`] (its `stats` the
+/// XCS counters of the same names: steps, explore steps, covers, GA runs,
+/// arithmetic) and the XCS counters and population at the end.
+#[derive(Clone, Debug)]
+pub struct XcsOutcome {
+    /// The figures, as the strength-based learner's run gives them.
+    pub outcome: Outcome,
+    /// The XCS learner's counters.
+    pub stats: XcsStats,
+    /// Macro-classifiers at the end.
+    pub macro_classifiers: usize,
+    /// Micro-classifiers (the sum of numerosities) at the end.
+    pub micro_classifiers: u32,
+}
+
+/// Runs `env` with Wilson's XCS, trials as [`run`] runs them (odd trials
+/// explore and learn, even ones exploit and change nothing but covering).
+/// Actions are the `2^action_bits` values of the environment's action
+/// message; the reward of a step the environment pays goes to the action
+/// set that took it, as the final reward of the trial when it is done
+/// (`reward(r, true)`), else as the step's `r` of `P = r + gamma max PA`.
+///
+/// # Errors
+///
+/// What [`Xcs::new`] refuses.
+pub fn run_xcs<S: Strength, const N: usize>(
+    env: &mut impl Environment,
+    config: &RunConfig,
+    params: XcsParams,
+    thresholds: &[f64],
+    better: Better,
+    mut progress: impl FnMut(u32),
+) -> Result<XcsOutcome, XcsError> {
+    let action_bits = env.action_bits();
+    let actions = 1u32 << action_bits;
+    if actions > lcs_nostd::xcs::MAX_ACTIONS as u32 {
+        return Err(XcsError::Actions);
+    }
+    let mut xcs: Box<Xcs<S, N>> = Box::new(Xcs::new(
+        params,
+        env.condition_bits(),
+        actions as u8,
+        config.seed,
+    )?);
+    let mut rng = environment_rng(config.seed);
+    let mut tracker = Tracker::new(config, thresholds, better);
+    let reward = S::from_f32(config.reward);
+    for trial in 1..=config.trials {
+        let explore = trial_mode(trial) == Mode::Explore;
+        env.reset(&mut rng);
+        let (mut steps, mut done) = (0, false);
+        while steps < env.max_steps() {
+            steps += 1;
+            let decision = xcs.decide(env.sense(), explore)?;
+            let action = Message::new(decision.action.into(), action_bits)
+                .expect("the action fits the environment's action width");
+            let feedback = env.execute(action);
+            let paid = match feedback.reward {
+                Some(true) => reward,
+                _ => S::ZERO,
+            };
+            xcs.reward(paid, feedback.done)?;
+            if feedback.done {
+                done = true;
+                break;
+            }
+        }
+        if !done {
+            // Cut short at the step limit: the waiting action set is dropped.
+            xcs.end_problem();
+        }
+        if !explore {
+            tracker.exploit(trial, env.score(steps), !done);
+        }
+        tracker.after(trial);
+        progress(trial);
+    }
+    let stats = xcs.stats();
+    let as_stats = Stats {
+        steps: stats.explore_steps.wrapping_add(stats.exploit_steps),
+        learning_steps: stats.explore_steps,
+        covers: stats.covers,
+        ga_runs: stats.ga_runs,
+        arith: stats.arith,
+    };
+    Ok(XcsOutcome {
+        outcome: tracker.finish(as_stats),
+        stats,
+        macro_classifiers: xcs.classifiers().len(),
+        micro_classifiers: xcs.micro_population(),
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -233,5 +341,38 @@ mod tests {
         let outcome = t.finish(Stats::default());
         assert_eq!(outcome.exploit_timeouts, 1);
         assert_eq!(outcome.timeout_share, 0.5, "one of the last two");
+    }
+
+    #[test]
+    fn xcs_learns_the_six_multiplexer() {
+        use crate::env::mux::{Multiplexer, MuxTask};
+        let config = RunConfig {
+            trials: 14_000,
+            seed: 1,
+            params: Params::default(),
+            reward: defaults::XCS_MUX_REWARD,
+            window: 1000,
+            curve_every: 100,
+        };
+        let mut task = MuxTask::new(Multiplexer::new(6).unwrap());
+        let params = xcs_mux_params(config.reward, 400);
+        let run = run_xcs::<lcs_nostd::I16F16, 400>(
+            &mut task,
+            &config,
+            params,
+            &[0.99],
+            Better::Higher,
+            |_| {},
+        )
+        .unwrap();
+        // Seed 1 reaches 99% at trial 6,592 (pair 3,296), 1.000 at the end.
+        assert!(
+            run.outcome.reached[0].is_some_and(|t| t <= 10_000),
+            "{:?}",
+            run.outcome.reached
+        );
+        assert!(run.outcome.value >= 0.99);
+        assert!(run.micro_classifiers <= 400);
+        assert_eq!(run.outcome.stats.learning_steps, 7000);
     }
 }
