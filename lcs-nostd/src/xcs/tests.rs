@@ -509,3 +509,30 @@ fn figures() {
     table::<f32>();
     table::<f64>();
 }
+
+proptest::proptest! {
+    #![proptest_config(proptest::prelude::ProptestConfig::with_cases(48))]
+
+    /// Whatever the seed, bound, slot count and inputs, the numerosities
+    /// sum to the micro count, which stays within `max_population`; single-
+    /// and multi-step rewards alike.
+    #[test]
+    fn numerosities_sum_to_at_most_the_bound(
+        seed: u64,
+        bound in 1u32..=40,
+        actions in 1u8..=5,
+        steps in proptest::collection::vec((0u32..256, proptest::bool::ANY, proptest::bool::ANY, 0u16..=1000), 1..400),
+    ) {
+        let params = XcsParams { max_population: bound, theta_ga: 2, ..XcsParams::default() };
+        let mut xcs: Xcs<I16F16, 24> = Xcs::new(params, 8, actions, seed).unwrap();
+        for (bits, explore, end, reward) in steps {
+            xcs.decide(message(bits, 8), explore).unwrap();
+            xcs.reward(I16F16::from_num(reward), end).unwrap();
+            let sum: u32 = xcs.classifiers().iter().map(|c| c.numerosity as u32).sum();
+            proptest::prop_assert_eq!(sum, xcs.micro_population());
+            proptest::prop_assert!(sum <= bound);
+            proptest::prop_assert!(xcs.classifiers().iter().all(|c| c.numerosity >= 1 && c.action < actions));
+            proptest::prop_assert_eq!(xcs.stats().arith.saturations, 0);
+        }
+    }
+}
