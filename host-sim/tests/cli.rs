@@ -51,9 +51,9 @@ fn mux_runs_xcs_and_reports_pairs_to_99() {
     assert_eq!(code, 0, "{stderr}");
     let v = last_json(&stdout);
     assert_eq!(v["learner"], "xcs");
-    // Seed 2 reaches 99% at pair 1,718 and answers all of the last 1000.
+    // Seed 2 reaches 99% at pair 2,421 and answers all of the last 1000.
     let pairs = v["pairs_to_99"].as_u64().unwrap();
-    assert!(pairs <= 3000, "{v}");
+    assert!(pairs <= 3500, "{v}");
     assert!(v["exploit_accuracy"].as_f64().unwrap() >= 0.99, "{v}");
     assert!(v["micro_classifiers"].as_u64().unwrap() <= 400);
     assert_eq!(v["xcs_params"]["eps0"], 10.0);

@@ -258,6 +258,47 @@ fn ga_subsumption_absorbs_an_offspring_of_an_accurate_general_parent() {
 }
 
 #[test]
+fn an_offspring_starts_from_a_tenth_of_its_parents_fitness_per_micro_classifier() {
+    let mut parent = rule::<f64>("1#0", 0);
+    parent.numerosity = 4;
+    parent.fitness = 0.8;
+    parent.prediction = 700.0;
+    parent.experience = 100;
+    // No crossover; every position and the action mutate, so the children
+    // (both "#0#" -> 1, niche-mutated toward the input 1?0) are new rules.
+    let params = XcsParams {
+        chi: 0.0,
+        mu: 1.0,
+        theta_ga: 0,
+        ..XcsParams::default()
+    };
+    let mut xcs = holding::<f64, 8>(params, &[parent]);
+    xcs.stats.explore_steps = 1;
+    xcs.run_ga(ACTION, 0b001);
+    assert_eq!(xcs.classifiers().len(), 2);
+    let child = xcs.classifiers()[1];
+    assert_eq!(
+        child.condition,
+        Ternary {
+            care: 0b010,
+            value: 0
+        }
+    );
+    assert_eq!(
+        (child.action, child.numerosity, child.experience),
+        (1, 2, 0)
+    );
+    assert_eq!(child.prediction, 700.0);
+    let reduction = 0.1f32 as f64;
+    assert!(
+        (child.fitness - 0.8 / 4.0 * reduction).abs() < 1e-12,
+        "{}",
+        child.fitness
+    );
+    assert_eq!(xcs.micro_population(), 6);
+}
+
+#[test]
 fn deletion_keeps_the_micro_population_within_its_bound() {
     let params = XcsParams {
         max_population: 30,
@@ -433,10 +474,11 @@ fn the_same_seed_gives_the_same_population() {
 }
 
 /// Seed 1 of the 6-multiplexer, 10,000 pairs, N = 400. Measured (seeds
-/// 1-10, [`figures`]): 95% at 1,072-1,912 pairs (I16F16) and 1,122-2,369
-/// (f32), 99% at 1,325-3,208 and 1,470-2,960, seed 1 at 1,305 / 1,837
-/// (I16F16) and 1,267 / 1,628 (f32); so the thresholds hold with margin
-/// and still fail a learner that stops learning.
+/// 1-10, [`figures`]): 95% at 1,179-1,953 pairs (I16F16) and 1,120-2,212
+/// (f32), 99% at 1,547-2,859 and 1,555-3,426, seed 1 at 1,463 / 1,964
+/// (I16F16) and 1,409 / 2,432 (f32), every run 1,000 of the last 1000; so
+/// the thresholds hold with margin and still fail a learner that stops
+/// learning.
 fn learns<S: Strength>(seed: u64) {
     let run = six_multiplexer::<S>(seed, 10_000);
     let to_95 = run
