@@ -68,6 +68,11 @@ const ABLATIONS: &[(&str, &str)] = &[
         "modular, no pass-through (--pass-through 0)",
         "--pass-through 0",
     ),
+    ("modular, eq. 1 as the paper writes it (--paper)", "--paper"),
+    (
+        "modular, --paper --wiring engineered",
+        "--paper --wiring engineered",
+    ),
     ("modular, brigade off (--discount 0)", "--discount 0"),
     ("modular, exact rules (--exact-rules)", "--exact-rules"),
     ("modular, --penalty 0", "--penalty 0"),
