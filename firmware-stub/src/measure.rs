@@ -13,15 +13,20 @@
 //! Then [`report_hierarchy`] times the real controller, the robot
 //! hierarchy, built in place in a static (`lcs_nostd::robot::HierarchySlot`,
 //! as the link program builds its device), so that it runs on the
-//! micro:bit's 16 KB of RAM too, next to the self-test system.
+//! micro:bit's 16 KB of RAM too, next to the self-test system. On the M4F
+//! board [`report_xcs`] then times Wilson's XCS learning the 6-multiplexer.
 
 mod hierarchy;
+#[cfg(feature = "board-mps2-an386")]
+mod xcs;
 
 use crate::console::text::log;
 use crate::ticks::Ticks;
 use lcs_nostd::{ClassifierSystem, Message, Mode, Strength};
 
 pub use hierarchy::report_hierarchy;
+#[cfg(feature = "board-mps2-an386")]
+pub use xcs::report_xcs;
 
 /// Steps measured of each kind.
 pub const STEPS: u32 = 32;

@@ -28,6 +28,8 @@ fn main() -> ! {
         &mut board.ticks,
     );
     measure::report_hierarchy(&mut board.ticks);
+    #[cfg(feature = "board-mps2-an386")]
+    measure::report_xcs(&mut board.ticks);
     // On the micro:bit the stack is what the two systems leave of 16 KiB.
     let (used, size) = firmware_stub::stack::high_water();
     text::log(format_args!("stack used {used} of {size} bytes"));
