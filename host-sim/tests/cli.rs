@@ -1887,3 +1887,53 @@ fn paper_is_eq_1_as_written_and_refuses_another_specificity_weight() {
     );
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn eval_over_maps_gives_each_maps_figure_and_all_together() {
+    let dir = scratch_dir("eval-maps");
+    let out = dir.join("out");
+    let (code, _, stderr) = train_briefly(&out, &[]);
+    assert_eq!(code, 0, "{stderr}");
+    let rules = out.join("rules.lcsr");
+    let rules = rules.to_str().unwrap();
+    let map = |name: &str| format!("{}/../maps/{name}.txt", env!("CARGO_MANIFEST_DIR"));
+    let eval = |flags: &[&str]| {
+        let mut args = vec!["eval", "--rules", rules, "--steps", "2000", "--json"];
+        args.extend_from_slice(flags);
+        let (code, stdout, stderr) = host_sim(&args);
+        assert_eq!(code, 0, "{stderr}");
+        last_json(&stdout)
+    };
+    let (trap, rooms) = (map("trap"), map("rooms"));
+    let both = eval(&["--maps", &format!("{trap},{rooms}")]);
+    assert_eq!(both["maps"], 2);
+    assert_eq!(both["steps"], 4000);
+    for (k, one) in [&trap, &rooms].into_iter().enumerate() {
+        // A map of the set is evaluated as `--map` evaluates it alone.
+        let alone = eval(&["--map", one]);
+        assert_eq!(
+            both["map_ratios"][k], alone["exploit_correct_ratio"],
+            "{one}"
+        );
+        assert_eq!(both["map_files"][k], one.as_str());
+    }
+    let (code, _, stderr) = host_sim(&[
+        "eval",
+        "--rules",
+        rules,
+        "--maps",
+        &trap,
+        "--generated",
+        "2",
+    ]);
+    assert_eq!(code, 2, "{stderr}");
+    let missing = dir.join("missing.txt");
+    let (code, _, stderr) = host_sim(&[
+        "eval",
+        "--rules",
+        rules,
+        "--maps",
+        missing.to_str().unwrap(),
+    ]);
+    assert!(code != 0 && stderr.contains("missing.txt"), "{stderr}");
+}

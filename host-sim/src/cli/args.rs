@@ -575,6 +575,11 @@ pub(crate) struct EvalArgs {
     /// controller has never seen.
     #[arg(long, value_parser = clap::value_parser!(u32).range(1..=1000))]
     pub generated: Option<u32>,
+    /// Evaluate on each of these map files, comma-separated, at most 256
+    /// (`maps/*.txt` holds the shipped ones), instead of the --map one: the
+    /// figures over all of them and each map's beside them.
+    #[arg(long, value_delimiter = ',', conflicts_with_all = ["generated", "map"])]
+    pub maps: Vec<PathBuf>,
     /// Run even when the estimate is above an hour (longer runs are
     /// refused without it; every run reports its progress).
     #[arg(long)]
@@ -674,7 +679,7 @@ pub(crate) struct MazeArgs {
 }
 
 /// The most entries `--maps` takes: each map is held in memory.
-const MAX_MAPS: usize = 256;
+pub(crate) const MAX_MAPS: usize = 256;
 
 /// The longest `maze` trial `--step-limit` allows.
 const MAX_STEP_LIMIT: i64 = 100_000;

@@ -1,7 +1,7 @@
 //! The robot's subcommands: train, eval, ping, show, replay.
 
 use super::args::{
-    check_params, listed, rewards_of, EvalArgs, PingArgs, ReplayArgs, ShowArgs, TrainArgs,
+    check_params, listed, rewards_of, EvalArgs, PingArgs, ReplayArgs, ShowArgs, TrainArgs, MAX_MAPS,
 };
 use super::error::CliError;
 use super::progress::{seconds, Work};
@@ -141,13 +141,27 @@ pub(super) fn eval(args: EvalArgs) -> Result<(), CliError> {
         steps,
         seed,
         generated,
+        maps: map_files,
         long,
         json,
         world,
     } = args;
     let source = world.source();
     let (map, world) = source.load()?;
+    if map_files.len() > MAX_MAPS {
+        return Err(CliError::Flag(format!(
+            "--maps: {} maps, at most {MAX_MAPS}",
+            map_files.len()
+        )));
+    }
     let (maps, map_name) = match generated {
+        None if !map_files.is_empty() => (
+            map_files
+                .iter()
+                .map(|path| session::load_map(path))
+                .collect::<Result<Vec<_>, _>>()?,
+            format!("{} maps", map_files.len()),
+        ),
         None => (vec![map], source.map_name()),
         Some(count) => (
             session::generated_maps(count, seed.unwrap_or(1), &world)?,
@@ -184,8 +198,18 @@ pub(super) fn eval(args: EvalArgs) -> Result<(), CliError> {
         "node_exploit_ratios": host_sim::train::robot::PerNode(eval.nodes),
         "saturations": eval.arith.saturations, "rounding_losses": eval.arith.rounding_losses,
     });
-    if generated.is_some() {
+    if generated.is_some() || !map_files.is_empty() {
         summary["map_ratios"] = json!(evals.iter().map(Evaluation::ratio).collect::<Vec<_>>());
+    }
+    if !map_files.is_empty() {
+        summary["map_files"] = json!(map_files
+            .iter()
+            .map(|p| p.display().to_string())
+            .collect::<Vec<_>>());
+        summary["map_catches_per_1000"] = json!(evals
+            .iter()
+            .map(|e| e.task.catches_per_1000())
+            .collect::<Vec<_>>());
     }
     if json {
         session::add_task_keys(&mut summary, &eval.task, &baselines);
