@@ -317,28 +317,16 @@ const fn cycles_to(heading: &'static str, key: &'static [&'static str]) -> Figur
     }
 }
 
-/// The columns of the modes and ablations tables, after the run and the numeric.
-const TRAINING: [Figure; 13] = [
-    Figure::at(
-        "frozen exploit ratio",
-        &["exploit_correct_ratio"],
-        Better::Higher,
-        4,
-    ),
-    Figure::at(
-        "learning-phase ratio",
-        &["learning_correct_ratio"],
-        Better::Higher,
-        4,
-    ),
-    Figure::at(
-        "paper's cumulative ratio",
-        &["cumulative_correct_ratio"],
-        Better::Higher,
-        4,
-    ),
-    cycles_to("cycles to 0.95", &["cycles_to_095"]),
-    cycles_to("cycles to 0.99", &["cycles_to_099"]),
+/// The frozen controller's ratio: the first column of every table.
+const FROZEN: Figure = Figure::at(
+    "frozen exploit ratio",
+    &["exploit_correct_ratio"],
+    Better::Higher,
+    4,
+);
+
+/// The task figures of a frozen evaluation, in the same columns of every table.
+const TASK: [Figure; 6] = [
     Figure::at(
         "catches per 1000",
         &["task", "catches_per_1000"],
@@ -373,59 +361,59 @@ const TRAINING: [Figure; 13] = [
         1,
     ),
     Figure::at("losses", &["task", "losses"], Better::Lower, 1),
-    Figure {
-        heading: "cycles learning",
-        read: Read::With(steps_learning),
-        better: Better::Lower,
-        decimals: 0,
-        missing: "null",
-    },
-    Figure::at("seconds per run", &["seconds"], Better::Lower, 1),
 ];
 
+/// `head`, then `tail`: `N` must be their lengths' sum.
+const fn joined<const A: usize, const B: usize, const N: usize>(
+    head: [Figure; A],
+    tail: [Figure; B],
+) -> [Figure; N] {
+    assert!(A + B == N && A > 0);
+    let mut all = [head[0]; N];
+    let mut i = 0;
+    while i < N {
+        all[i] = if i < A { head[i] } else { tail[i - A] };
+        i += 1;
+    }
+    all
+}
+
+/// The columns of the modes and ablations tables, after the run and the numeric.
+const TRAINING: [Figure; 13] = joined::<11, 2, 13>(
+    joined::<5, 6, 11>(
+        [
+            FROZEN,
+            Figure::at(
+                "learning-phase ratio",
+                &["learning_correct_ratio"],
+                Better::Higher,
+                4,
+            ),
+            Figure::at(
+                "paper's cumulative ratio",
+                &["cumulative_correct_ratio"],
+                Better::Higher,
+                4,
+            ),
+            cycles_to("cycles to 0.95", &["cycles_to_095"]),
+            cycles_to("cycles to 0.99", &["cycles_to_099"]),
+        ],
+        TASK,
+    ),
+    [
+        Figure {
+            heading: "cycles learning",
+            read: Read::With(steps_learning),
+            better: Better::Lower,
+            decimals: 0,
+            missing: "null",
+        },
+        Figure::at("seconds per run", &["seconds"], Better::Lower, 1),
+    ],
+);
+
 /// The columns of the unseen table (from `eval --json`), after the map and the numeric.
-const EVALUATION: [Figure; 7] = [
-    Figure::at(
-        "frozen exploit ratio",
-        &["exploit_correct_ratio"],
-        Better::Higher,
-        4,
-    ),
-    Figure::at(
-        "catches per 1000",
-        &["task", "catches_per_1000"],
-        Better::Higher,
-        2,
-    ),
-    Figure::at(
-        "teacher's catches per 1000",
-        &["teacher_task", "catches_per_1000"],
-        Better::Higher,
-        2,
-    ),
-    Figure::at(
-        "pursuer's catches per 1000",
-        &["pursuer_task", "catches_per_1000"],
-        Better::Higher,
-        2,
-    ),
-    Figure {
-        missing: "teacher caught nothing",
-        ..Figure::at(
-            "catch rate vs teacher",
-            &["catch_rate_vs_teacher"],
-            Better::Higher,
-            3,
-        )
-    },
-    Figure::at(
-        "stuck episodes",
-        &["task", "stuck_episodes"],
-        Better::Lower,
-        1,
-    ),
-    Figure::at("losses", &["task", "losses"], Better::Lower, 1),
-];
+const EVALUATION: [Figure; 7] = joined::<1, 6, 7>([FROZEN], TASK);
 
 /// The markdown header of a table with `first` columns, then `figures`.
 fn header(first: &[&str], figures: &[Figure]) -> String {

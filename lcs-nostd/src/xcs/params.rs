@@ -126,6 +126,28 @@ pub enum XcsParam {
 }
 
 impl XcsParam {
+    /// Every field, in the order [`XcsParams::validate`] checks them.
+    pub const ALL: [XcsParam; 18] = [
+        XcsParam::MaxPopulation,
+        XcsParam::Beta,
+        XcsParam::Alpha,
+        XcsParam::Eps0,
+        XcsParam::Nu,
+        XcsParam::Gamma,
+        XcsParam::ThetaGa,
+        XcsParam::Chi,
+        XcsParam::Mu,
+        XcsParam::ThetaDel,
+        XcsParam::Delta,
+        XcsParam::ThetaSub,
+        XcsParam::PHash,
+        XcsParam::PI,
+        XcsParam::EpsI,
+        XcsParam::FI,
+        XcsParam::ThetaMna,
+        XcsParam::Tournament,
+    ];
+
     /// The field's name.
     pub fn name(self) -> &'static str {
         match self {
@@ -298,28 +320,7 @@ impl XcsParams {
     /// [`XcsError::Param`] with [`XcsParamError::Range`] naming the first
     /// parameter out of range.
     pub fn validate(&self) -> Result<(), XcsError> {
-        use XcsParam::*;
-        let all = [
-            MaxPopulation,
-            Beta,
-            Alpha,
-            Eps0,
-            Nu,
-            Gamma,
-            ThetaGa,
-            Chi,
-            Mu,
-            ThetaDel,
-            Delta,
-            ThetaSub,
-            PHash,
-            PI,
-            EpsI,
-            FI,
-            ThetaMna,
-            Tournament,
-        ];
-        match all
+        match XcsParam::ALL
             .into_iter()
             .find(|&p| !p.range().contains(self.value(p)))
         {
