@@ -14,8 +14,16 @@ use target_link::Numeric;
 /// The budget file, from the repository root.
 pub const BUDGET_FILE: &str = "xtask/cycle-budget.toml";
 
-/// The measure program's figures a budget holds, by their names there.
-pub const FIGURES: [&str; 4] = ["hierarchy-learn", "hierarchy-exploit", "learn", "exploit"];
+/// The measure program's figures a budget holds, by their names there (the
+/// XCS ones on the M4F alone: the learner does not fit the micro:bit).
+pub const FIGURES: [&str; 6] = [
+    "hierarchy-learn",
+    "hierarchy-exploit",
+    "learn",
+    "exploit",
+    "xcs-learn",
+    "xcs-exploit",
+];
 
 /// The cores a budget holds, each measured as `I16F16` on its
 /// [`figures_board`].
@@ -45,6 +53,13 @@ pub struct Figures {
     pub learn: u64,
     /// One system's exploit step.
     pub exploit: u64,
+    /// XCS on the 6-multiplexer (N = 400): an explore trial, its update and
+    /// GA included; `None` where it is not measured.
+    #[serde(default)]
+    pub xcs_learn: Option<u64>,
+    /// XCS on the 6-multiplexer: an exploit trial.
+    #[serde(default)]
+    pub xcs_exploit: Option<u64>,
 }
 
 impl Figures {
@@ -55,6 +70,8 @@ impl Figures {
             "hierarchy-exploit" => Some(self.hierarchy_exploit),
             "learn" => Some(self.learn),
             "exploit" => Some(self.exploit),
+            "xcs-learn" => self.xcs_learn,
+            "xcs-exploit" => self.xcs_exploit,
             _ => None,
         }
     }
@@ -65,6 +82,8 @@ impl Figures {
             hierarchy_exploit: mean("hierarchy-exploit")?,
             learn: mean("learn")?,
             exploit: mean("exploit")?,
+            xcs_learn: mean("xcs-learn").ok(),
+            xcs_exploit: mean("xcs-exploit").ok(),
         })
     }
 }
@@ -93,10 +112,16 @@ impl Budget {
     /// The budget as its file says it, with the measured `m4f` and `m0`.
     pub fn render(tolerance_percent: f64, m4f: &Figures, m0: &Figures) -> String {
         let table = |core: &str, f: &Figures| {
-            format!(
+            let mut table = format!(
                 "[{core}]\nhierarchy-learn = {}\nhierarchy-exploit = {}\nlearn = {}\nexploit = {}\n",
                 f.hierarchy_learn, f.hierarchy_exploit, f.learn, f.exploit
-            )
+            );
+            for (name, figure) in [("xcs-learn", f.xcs_learn), ("xcs-exploit", f.xcs_exploit)] {
+                if let Some(value) = figure {
+                    table.push_str(&format!("{name} = {value}\n"));
+                }
+            }
+            table
         };
         format!(
             "# The instruction budget CI holds (`cargo xtask budget-check`, run by\n\
@@ -119,8 +144,16 @@ impl Budget {
         let mut lines = Vec::new();
         let mut ok = true;
         for name in FIGURES {
-            let (Some(limit), Some(value)) = (budget.get(name), measured.get(name)) else {
-                continue;
+            let (limit, value) = match (budget.get(name), measured.get(name)) {
+                (Some(limit), Some(value)) => (limit, value),
+                (Some(limit), None) => {
+                    ok = false;
+                    lines.push(format!(
+                        "  {core:<4} {name:<18} not measured, budget {limit:>9}: MISSING"
+                    ));
+                    continue;
+                }
+                (None, _) => continue,
             };
             let change = 100.0 * (value as f64 - limit as f64) / limit as f64;
             let verdict = if change > self.tolerance_percent {
@@ -229,7 +262,36 @@ mod tests {
         hierarchy_exploit: 400,
         learn: 300,
         exploit: 100,
+        xcs_learn: Some(2000),
+        xcs_exploit: Some(500),
     };
+
+    #[test]
+    fn a_budgeted_figure_not_measured_fails() {
+        let budget = Budget {
+            tolerance_percent: 5.0,
+            m4f: FIGS,
+            m0: Figures {
+                xcs_learn: None,
+                xcs_exploit: None,
+                ..FIGS
+            },
+        };
+        let unmeasured = Figures {
+            xcs_learn: None,
+            ..FIGS
+        };
+        let (lines, ok) = budget.judge("m4f", &unmeasured);
+        assert!(
+            !ok && lines.iter().any(|l| l.contains("MISSING")),
+            "{lines:?}"
+        );
+        // Not budgeted on the M0: nothing to judge.
+        let (lines, ok) = budget.judge("m0", &unmeasured);
+        assert!(ok && lines.len() == 4, "{lines:?}");
+        let text = Budget::render(5.0, &FIGS, &budget.m0);
+        assert_eq!(Budget::parse(&text).unwrap(), budget);
+    }
 
     #[test]
     fn a_rendered_budget_reads_back() {

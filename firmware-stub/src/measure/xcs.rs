@@ -3,7 +3,7 @@
 //! trials alternate, reward 1000 for the right answer, 400 micro-classifiers
 //! in at most [`SLOTS`] macro-classifiers, seed 1, inputs from a
 //! [`Xoshiro128`] seeded 1. It prints the timings of explore trials
-//! (`xcs-explore`: decide, reward, and the GA when it runs) and exploit
+//! (`xcs-learn`: decide, reward, and the GA when it runs) and exploit
 //! trials (`xcs-exploit`: decide), and a line saying when the last 1000
 //! exploit answers first held 99% right ones and how many of the last 1000
 //! were right. On the M4F board only: the learner takes about 17 KB, which
@@ -80,7 +80,7 @@ pub fn report_xcs(ticks: &mut Ticks) {
         log(format_args!("an xcs trial failed"));
         console::exit(false)
     }
-    explore.print("xcs-explore");
+    explore.print("xcs-learn");
     exploit.print("xcs-exploit");
     let held = right.iter().filter(|&&r| r).count();
     match to_99 {
