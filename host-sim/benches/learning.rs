@@ -1,11 +1,13 @@
 //! Host speed: one learning step of a 64-classifier system, and multiplexer
-//! trials per second with the shipped defaults.
+//! trials per second with the shipped defaults, of the strength-based
+//! learner and of XCS (`--learner xcs`; XCSF 1.5 runs 9,000-22,000 trials a
+//! second on this machine, docs/peers.md).
 
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use host_sim::env::mux::Multiplexer;
 use host_sim::env::mux::MuxTask;
 use host_sim::train::curve::Better;
-use host_sim::train::trials::{mux_params, run, RunConfig};
+use host_sim::train::trials::{mux_params, run, run_xcs, xcs_mux_params, RunConfig};
 use lcs_nostd::{ClassifierSystem, Message, Mode, Shape, Strength, Xoshiro128, I16F16};
 use std::hint::black_box;
 
@@ -84,6 +86,23 @@ fn mux_trials(c: &mut Criterion) {
             run::<I16F16, 400>(
                 &mut MuxTask::new(Multiplexer::new(6).unwrap()),
                 &config,
+                &[],
+                Better::Higher,
+                |_| {},
+            )
+            .unwrap()
+        })
+    });
+    let xcs = RunConfig {
+        reward: 1000.0,
+        ..config
+    };
+    group.bench_function("10k trials, xcs, 400 micro-classifiers, i16f16", |b| {
+        b.iter(|| {
+            run_xcs::<I16F16, 400>(
+                &mut MuxTask::new(Multiplexer::new(6).unwrap()),
+                &xcs,
+                xcs_mux_params(xcs.reward, 400),
                 &[],
                 Better::Higher,
                 |_| {},
