@@ -51,6 +51,7 @@ mod classifier;
 mod credit;
 mod discovery;
 mod matching;
+pub mod multiplexer;
 mod params;
 mod population;
 
@@ -278,6 +279,21 @@ impl<S: Strength, const N: usize, R: EngineRng> Xcs<S, N, R> {
     /// The macro-classifiers, in no particular order.
     pub fn classifiers(&self) -> &[XcsClassifier<S>] {
         &self.population
+    }
+
+    /// A CRC-32 of the population, every classifier's fields as postcard
+    /// encodes them, in slot order: equal on two machines exactly when their
+    /// populations are.
+    pub fn fingerprint(&self) -> u32 {
+        let mut digest = crate::checksum::Crc32::new();
+        // A classifier's fields in postcard: at most 48 bytes (varints).
+        let mut buffer = [0u8; 64];
+        for classifier in &self.population {
+            if let Ok(bytes) = postcard::to_slice(classifier, &mut buffer) {
+                digest.update(bytes);
+            }
+        }
+        digest.finish()
     }
 
     /// The population's size in micro-classifiers (at most `max_population`).

@@ -578,3 +578,29 @@ proptest::proptest! {
         }
     }
 }
+
+#[test]
+fn the_targets_multiplexer_run_learns_and_is_reproducible() {
+    let params = XcsParams::DEFAULT;
+    let fresh = || Box::new(Xcs::<I16F16, 400>::new(params, 6, 2, 1).unwrap());
+    let (mut a, mut b) = (fresh(), fresh());
+    let mut trials = 0;
+    let run = multiplexer::run(&mut a, 3000, 1, |_, trial| {
+        trials += 1;
+        trial()
+    })
+    .unwrap();
+    assert_eq!(trials, 6000, "every trial goes through the callback");
+    assert!(run.pairs_to_99.is_some_and(|p| p < 3000), "{run:?}");
+    assert!(run.last_right >= 990, "{run:?}");
+    assert_eq!(multiplexer::run(&mut b, 3000, 1, |_, t| t()).unwrap(), run);
+    assert_eq!(a.fingerprint(), b.fingerprint());
+    // Another input stream gives another run and population.
+    let mut c = fresh();
+    let other = multiplexer::run(&mut c, 3000, 2, |_, t| t()).unwrap();
+    assert_ne!(other.actions, run.actions);
+    assert_ne!(c.fingerprint(), a.fingerprint());
+    // A learner of another width is refused, not run.
+    let mut wide = Box::new(Xcs::<I16F16, 400>::new(params, 7, 2, 1).unwrap());
+    assert!(multiplexer::run(&mut wide, 10, 1, |_, t| t()).is_err());
+}
