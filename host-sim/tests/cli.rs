@@ -100,6 +100,58 @@ fn maze_json_reports_steps() {
 }
 
 #[test]
+fn maze_runs_xcs_deterministically() {
+    let args = [
+        "maze",
+        "--learner",
+        "xcs",
+        "--trials",
+        "10000",
+        "--population",
+        "400",
+        "--seed",
+        "1",
+        "--json",
+    ];
+    let (code, stdout, stderr) = host_sim(&args);
+    assert_eq!(code, 0, "{stderr}");
+    let mut v = last_json(&stdout);
+    assert_eq!(v["learner"], "xcs");
+    assert_eq!(v["exploit_window"], 1000);
+    assert_eq!(v["xcs_params"]["gamma"].as_f64().unwrap() as f32, 0.71);
+    assert_eq!(v["xcs_params"]["eps0"], 10.0);
+    assert!(v["micro_classifiers"].as_u64().unwrap() <= 400, "{v}");
+    // Seed 1: 3.657 steps to food over the last 1000 exploit trials, 3.7%
+    // of them cut off at the 50-step limit (see the unit test in trials.rs).
+    let steps = v["steps_to_food"].as_f64().unwrap();
+    assert!((1.6875..=4.5).contains(&steps), "{v}");
+    for key in [
+        "timed_out_share",
+        "exploit_timeouts",
+        "optimal_steps",
+        "covers",
+    ] {
+        assert!(v.get(key).is_some(), "missing {key} in {v}");
+    }
+    // The same seed gives the same figures, the wall time aside.
+    let (code, stdout, _) = host_sim(&args);
+    assert_eq!(code, 0);
+    let mut again = last_json(&stdout);
+    for figures in [&mut v, &mut again] {
+        figures.as_object_mut().unwrap().remove("seconds");
+    }
+    assert_eq!(v, again);
+    // The strength learner is the default and says so.
+    let (code, stdout, _) = host_sim(&["maze", "--trials", "200", "--json"]);
+    assert_eq!(code, 0);
+    assert_eq!(last_json(&stdout)["learner"], "strength");
+    // Its parameter flags do not apply to XCS.
+    let (code, _, stderr) = host_sim(&["maze", "--learner", "xcs", "--bid-tax", "0.2"]);
+    assert_ne!(code, 0);
+    assert!(stderr.contains("do not apply to XCS"), "{stderr}");
+}
+
+#[test]
 fn a_maze_whose_food_is_beyond_the_step_limit_is_refused() {
     let dir = scratch_dir("maze-limit");
     // A 256 x 256 open torus with one food: the farthest cell is 128 steps away.

@@ -357,7 +357,7 @@ pub(crate) enum CreditArg {
     ActionSet,
 }
 
-/// Which learner `host-sim mux` runs.
+/// Which learner `host-sim mux` and `maze` run.
 #[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
 pub(crate) enum LearnerArg {
     /// The strength-based classifier system (bucket brigade, ZCS rates).
@@ -669,6 +669,19 @@ pub(crate) struct MazeArgs {
     /// a map whose farthest empty cell is farther from food is refused.
     #[arg(long, default_value_t = host_sim::env::woods::STEP_LIMIT, value_parser = clap::value_parser!(u32).range(1..=MAX_STEP_LIMIT))]
     pub step_limit: u32,
+    /// The learner: the strength-based classifier system, or Wilson's XCS,
+    /// multi-step (accuracy-based; Butz and Wilson's parameters with gamma
+    /// 0.71 and eps0 1% of the reward, 1000 at food unless --reward says
+    /// otherwise; --population micro-classifiers in as many slots; the
+    /// strength learner's parameter flags do not apply to it). Either
+    /// way explore and exploit trials alternate, exploit trials learn
+    /// nothing (XCS still covers an input no rule matches, as Butz and
+    /// Wilson's algorithm does), and
+    /// `steps_to_food` is the mean steps of the last --window (1000)
+    /// exploit trials, or of all of them if fewer; a trial cut off at
+    /// --step-limit counts its limit.
+    #[arg(long, value_enum, default_value_t = LearnerArg::Strength)]
+    pub learner: LearnerArg,
     #[command(flatten)]
     pub common: Common,
 }

@@ -16,8 +16,11 @@ use host_sim::train::trials::defaults::{
     MAZE_POPULATION, MAZE_REWARD, MAZE_TRIALS, MUX_POPULATION, MUX_REWARD, MUX_TRIALS,
     SMALL_MUX_BITS, XCS_MUX_REWARD,
 };
-use host_sim::train::trials::{run, run_xcs, xcs_mux_params, Outcome, RunConfig, TrialPoint};
+use host_sim::train::trials::{
+    run, run_xcs, xcs_maze_params, xcs_mux_params, Outcome, RunConfig, TrialPoint, XcsOutcome,
+};
 use host_sim::{with_capacity, with_numeric};
+use lcs_nostd::xcs::XcsParams;
 use lcs_nostd::Params;
 use serde_json::json;
 use std::path::Path;
@@ -35,13 +38,7 @@ pub(super) fn mux(args: MuxArgs) -> Result<(), CliError> {
     let defaults = host_sim::train::trials::mux_params();
     let small = usize::from(bits > SMALL_MUX_BITS);
     let xcs = learner == LearnerArg::Xcs;
-    if xcs && common.params.apply(defaults) != defaults {
-        return Err(CliError::Flag(
-            "--learner xcs: the strength learner's parameter flags do not apply to XCS, \
-             which runs Butz and Wilson's parameters (--json lists them)"
-                .into(),
-        ));
-    }
+    refuse_strength_flags(xcs, &common, defaults)?;
     let reward = if xcs { XCS_MUX_REWARD } else { MUX_REWARD };
     let config = config(&common, defaults, MUX_TRIALS[small], reward)?;
     let population = common.population.unwrap_or(MUX_POPULATION[small]);
@@ -64,14 +61,7 @@ pub(super) fn mux(args: MuxArgs) -> Result<(), CliError> {
             run_xcs::<S, N>(&mut task, &config, params, &thresholds, Better::Higher, show)
         ))?
         .map_err(|e| CliError::Flag(format!("--learner xcs: {e}")))?;
-        let extra = json!({
-            "xcs_params": params,
-            "macro_classifiers": run.macro_classifiers,
-            "micro_classifiers": run.micro_classifiers,
-            "subsumptions": run.stats.subsumptions,
-            "deletions": run.stats.deletions,
-        });
-        (run.outcome, extra)
+        xcs_extra(params, run)
     } else {
         let outcome = with_numeric!(common.numeric, S => with_capacity!(population, N =>
             run::<S, N>(&mut task, &config, &thresholds, Better::Higher, show)
@@ -81,7 +71,7 @@ pub(super) fn mux(args: MuxArgs) -> Result<(), CliError> {
     bar.finish();
     let mut summary = json!({
         "task": "mux", "bits": bits, "seed": common.seed,
-        "learner": if xcs { "xcs" } else { "strength" },
+        "learner": learner_name(xcs),
         "numeric": common.numeric.name(), "population": population,
         "trials": config.trials, "exploit_accuracy": outcome.value,
         "trials_to_95": outcome.reached[0], "trials_to_98": outcome.reached[1],
@@ -101,6 +91,39 @@ pub(super) fn mux(args: MuxArgs) -> Result<(), CliError> {
     finish(&common, set, "exploit_accuracy", &plot, &outcome, summary)
 }
 
+/// Refuses the strength learner's parameter flags under `--learner xcs`.
+fn refuse_strength_flags(xcs: bool, common: &Common, defaults: Params) -> Result<(), CliError> {
+    if xcs && common.params.apply(defaults) != defaults {
+        return Err(CliError::Flag(
+            "--learner xcs: the strength learner's parameter flags do not apply to XCS, \
+             which runs Butz and Wilson's parameters (--json lists them)"
+                .into(),
+        ));
+    }
+    Ok(())
+}
+
+/// An XCS run's figures and the keys only XCS reports.
+fn xcs_extra(params: XcsParams, run: XcsOutcome) -> (Outcome, serde_json::Value) {
+    let extra = json!({
+        "xcs_params": params,
+        "macro_classifiers": run.macro_classifiers,
+        "micro_classifiers": run.micro_classifiers,
+        "subsumptions": run.stats.subsumptions,
+        "deletions": run.stats.deletions,
+    });
+    (run.outcome, extra)
+}
+
+/// The JSON value of `--learner`.
+fn learner_name(xcs: bool) -> &'static str {
+    if xcs {
+        "xcs"
+    } else {
+        "strength"
+    }
+}
+
 /// `host-sim maze`: the woods benchmark.
 pub(super) fn maze(args: MazeArgs) -> Result<(), CliError> {
     let MazeArgs {
@@ -108,6 +131,7 @@ pub(super) fn maze(args: MazeArgs) -> Result<(), CliError> {
         rocks,
         foods,
         step_limit,
+        learner,
         common,
     } = args;
     let (text, map_name) = match &map {
@@ -129,12 +153,10 @@ pub(super) fn maze(args: MazeArgs) -> Result<(), CliError> {
             map: map_name.clone(),
             source,
         })?;
-    let config = config(
-        &common,
-        host_sim::train::trials::maze_params(),
-        MAZE_TRIALS,
-        MAZE_REWARD,
-    )?;
+    let defaults = host_sim::train::trials::maze_params();
+    let xcs = learner == LearnerArg::Xcs;
+    refuse_strength_flags(xcs, &common, defaults)?;
+    let config = config(&common, defaults, MAZE_TRIALS, MAZE_REWARD)?;
     let population = common.population.unwrap_or(MAZE_POPULATION);
     let optimal = maze.optimal_steps();
     // Trials of a learner take a few times the optimum, the first up to the limit.
@@ -144,19 +166,41 @@ pub(super) fn maze(args: MazeArgs) -> Result<(), CliError> {
     let set = claim_out(&common)?;
     let bar = work.progress(common.json);
     let started = Instant::now();
-    let outcome = with_numeric!(common.numeric, S => with_capacity!(population, N =>
-        run::<S, N>(&mut WoodsTask::with_step_limit(&maze, step_limit), &config, &[], Better::Lower, |t| if t % 100 == 0 { bar.set_position(t as u64) })
-    ))??;
+    let mut task = WoodsTask::with_step_limit(&maze, step_limit);
+    let show = |t: u32| {
+        if t.is_multiple_of(100) {
+            bar.set_position(t as u64)
+        }
+    };
+    let (outcome, extra) = if xcs {
+        let params = xcs_maze_params(config.reward, population);
+        let run = with_numeric!(common.numeric, S => with_capacity!(population, N =>
+            run_xcs::<S, N>(&mut task, &config, params, &[], Better::Lower, show)
+        ))?
+        .map_err(|e| CliError::Flag(format!("--learner xcs: {e}")))?;
+        xcs_extra(params, run)
+    } else {
+        let outcome = with_numeric!(common.numeric, S => with_capacity!(population, N =>
+            run::<S, N>(&mut task, &config, &[], Better::Lower, show)
+        ))??;
+        (outcome, json!({}))
+    };
     bar.finish();
-    let summary = json!({
+    let mut summary = json!({
         "task": "maze", "map": map_name, "seed": common.seed,
+        "learner": learner_name(xcs),
         "numeric": common.numeric.name(), "population": population,
         "trials": config.trials, "step_limit": step_limit,
         "steps_to_food": outcome.value, "optimal_steps": optimal,
         "timed_out_share": outcome.timeout_share,
         "exploit_timeouts": outcome.exploit_timeouts,
+        // The mean over the last `window` exploit trials (all, if fewer).
+        "exploit_window": config.window,
         "seconds": started.elapsed().as_secs_f64(),
     });
+    for (key, value) in extra.as_object().into_iter().flatten() {
+        summary[key] = value.clone();
+    }
     // The plot's axis holds a ratio: the optimum over the steps taken, 1 at best.
     let plot = CurvePlot {
         title: format!("{map_name}: optimal steps over steps to food"),

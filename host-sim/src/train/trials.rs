@@ -225,6 +225,17 @@ pub fn xcs_mux_params(reward: f32, population: usize) -> XcsParams {
     }
 }
 
+/// XCS's parameters for the woods paying `reward` at food: Butz and
+/// Wilson's defaults with Wilson's discount `gamma` 0.71 for the multi-step
+/// update, `eps0` 1% of the reward and the population bound `population`
+/// micro-classifiers.
+pub fn xcs_maze_params(reward: f32, population: usize) -> XcsParams {
+    XcsParams {
+        gamma: 0.71,
+        ..xcs_mux_params(reward, population)
+    }
+}
+
 /// The outcome of an XCS run: the figures of [`Outcome`] (its `stats` the
 /// XCS counters of the same names: steps, explore steps, covers, GA runs,
 /// arithmetic) and the XCS counters and population at the end.
@@ -374,5 +385,66 @@ mod tests {
         assert!(run.outcome.value >= 0.99);
         assert!(run.micro_classifiers <= 400);
         assert_eq!(run.outcome.stats.learning_steps, 7000);
+    }
+    /// XCS on Woods1 as `host-sim maze --learner xcs` runs it: N = 400,
+    /// 5,000 explore/exploit pairs, the 50-step limit.
+    fn xcs_woods1<S: Strength>(seed: u64) -> XcsOutcome {
+        use crate::env::woods::{Maze, WoodsTask, WOODS1};
+        let maze = Maze::parse(WOODS1, "O", "F").unwrap();
+        let config = RunConfig {
+            trials: 10_000,
+            seed,
+            params: maze_params(),
+            reward: defaults::MAZE_REWARD,
+            window: 1000,
+            curve_every: 100,
+        };
+        let params = xcs_maze_params(config.reward, 400);
+        run_xcs::<S, 400>(
+            &mut WoodsTask::new(&maze),
+            &config,
+            params,
+            &[],
+            Better::Lower,
+            |_| {},
+        )
+        .unwrap()
+    }
+
+    /// Seed 1 measured: 3.657 steps to food over the last 1000 exploit
+    /// trials in I16F16 (37 of them cut off at 50 steps; the other 963
+    /// average 1.88), 4.506 in f32 (54 cut off; the others 1.91). Issue 25
+    /// asks for 2.2 at most and XCSF reaches 1.69: the frozen exploit
+    /// policy loops in a few states until the step limit (XCSF updates the
+    /// action sets of its exploit trials too, which breaks such loops; ours
+    /// learn nothing). The bounds hold what is measured, with margin, so
+    /// that a change for the worse shows.
+    #[test]
+    fn xcs_finds_the_food_in_woods1() {
+        for (name, run, bound) in [
+            ("I16F16", xcs_woods1::<lcs_nostd::I16F16>(1), 4.5),
+            ("f32", xcs_woods1::<f32>(1), 5.5),
+        ] {
+            let outcome = &run.outcome;
+            let steps = outcome.value;
+            assert!(steps <= bound, "{name}: {steps} steps to food");
+            assert!(steps >= 1.6875, "{name}: below the optimum: {steps}");
+            // Trials that found the food take about the optimum.
+            let cut = outcome.timeout_share * 1000.0;
+            let found = (steps * 1000.0 - 50.0 * cut) / (1000.0 - cut);
+            assert!(found <= 2.0, "{name}: {found} steps when found");
+            assert!(outcome.timeout_share <= 0.08, "{name}");
+            assert!(run.micro_classifiers <= 400);
+            assert_eq!(run.outcome.stats.arith.saturations, 0, "{name}");
+        }
+    }
+
+    #[test]
+    fn xcs_woods1_runs_are_deterministic() {
+        let [a, b] = [1, 1].map(xcs_woods1::<lcs_nostd::I16F16>);
+        assert_eq!(a.outcome.value, b.outcome.value);
+        assert_eq!(a.outcome.curve, b.outcome.curve);
+        assert_eq!(a.stats, b.stats);
+        assert_eq!(a.macro_classifiers, b.macro_classifiers);
     }
 }
