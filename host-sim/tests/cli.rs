@@ -1351,7 +1351,8 @@ fn a_very_large_trace_is_announced_with_its_size() {
     let _ = run.kill();
     let _ = run.wait();
     let warning = reading.join().unwrap();
-    assert!(warning.contains("8.6 GB (86 bytes a row"), "{warning}");
+    // 77 bytes of moves and flags, 93 of the raw lists, 9 of the step number.
+    assert!(warning.contains("17.9 GB (179 bytes a row"), "{warning}");
 }
 
 #[test]
