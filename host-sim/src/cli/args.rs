@@ -577,7 +577,7 @@ pub(crate) struct EvalArgs {
     pub generated: Option<u32>,
     /// Evaluate on each of these map files, comma-separated, at most 256
     /// (`maps/*.txt` holds the shipped ones), instead of the --map one: the
-    /// figures over all of them and each map's beside them.
+    /// figures over all of them and each map's beside them (default: none).
     #[arg(long, value_delimiter = ',', conflicts_with_all = ["generated", "map"])]
     pub maps: Vec<PathBuf>,
     /// Run even when the estimate is above an hour (longer runs are

@@ -729,17 +729,24 @@ fn merged(system: &SystemRules) -> Vec<Merged> {
     rules
 }
 
-/// The rule bases as text: `title`, a legend, then per system one line per
-/// distinct rule, strongest first. No line starts with `#`, so a condition
-/// such as `##01` never reads as a heading.
-pub fn text(title: &str, systems: &[SystemRules]) -> String {
+/// The rule bases as text: `title`, a legend (how `AVOID`'s and `FINAL`'s
+/// directions read under the hierarchy's `wiring`), then per system one line
+/// per distinct rule, strongest first. No line starts with `#`, so a
+/// condition such as `##01` never reads as a heading.
+pub fn text(title: &str, wiring: Option<Wiring>, systems: &[SystemRules]) -> String {
     let mut out = format!("{title}\n");
     out.push_str(
         "count: copies of the rule, merged; strength: the strongest copy's (the one that bids)\n\
          specific: share of condition positions that are not #; any: condition fields that\n\
-         take every value (2/2: every message); AVOID's and FINAL's directions are relative\n\
-         to the intended move\n",
+         take every value (2/2: every message)",
     );
+    out.push_str(match wiring {
+        Some(Wiring::Engineered) => {
+            "; AVOID's and FINAL's directions are relative\nto the intended move\n"
+        }
+        Some(Wiring::Raw) => "; every direction is the world's (N, NE, ...)\n",
+        None => "\n",
+    });
     for system in systems {
         let rules = merged(system);
         let _ = writeln!(
@@ -943,9 +950,20 @@ mod tests {
 
     #[test]
     fn no_line_of_the_text_starts_like_a_heading() {
-        let text = text("title", &[chase(&[("##0# : ####", 1.0)])]);
+        let text = text(
+            "title",
+            Some(Wiring::Raw),
+            &[chase(&[("##0# : ####", 1.0)])],
+        );
         assert!(text.lines().all(|line| !line.starts_with('#')), "{text}");
         assert!(text.contains("##0# : ####"));
+        // The legend says how AVOID's and FINAL's directions read.
+        assert!(text.contains("every direction is the world's"), "{text}");
+        let engineered = super::text("title", Some(Wiring::Engineered), &[]);
+        assert!(
+            engineered.contains("relative\nto the intended move"),
+            "{engineered}"
+        );
         let json = json(&[chase(&[("##0# : ####", 1.0)])]);
         assert_eq!(json["TEST"]["rules"][0]["count"], 1);
         assert_eq!(

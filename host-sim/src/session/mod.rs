@@ -233,7 +233,7 @@ pub fn eval_file(
 /// A saved rule base as text, as `train` writes it to `rules.txt`.
 pub fn show_file(path: &Path) -> Result<String, RobotError> {
     let (header, systems, wiring) = systems_of_file(path)?;
-    Ok(rules_text::text(&title(&header, wiring), &systems))
+    Ok(rules_text::text(&title(&header, wiring), wiring, &systems))
 }
 
 /// A saved rule base as one JSON object: the header's settings and, per

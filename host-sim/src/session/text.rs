@@ -138,6 +138,7 @@ pub fn trace_bytes(steps: u64, lists: TraceLists) -> u64 {
 pub(crate) fn readable<S: Strength, R: Robot<S>>(header: &Header, robot: &R) -> String {
     rules_text::text(
         &title(header, robot.wiring()),
+        robot.wiring(),
         &robot.systems(header.inputs),
     )
 }
