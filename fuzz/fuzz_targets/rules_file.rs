@@ -54,7 +54,11 @@ fn load<S: Strength>(header: &Header, body: &[u8]) {
             let Ok(rules) = decoded else {
                 return;
             };
-            let built = RobotHierarchy::<S>::new(header.params, header.seed, header.inputs);
+            // The wiring the shapes tell; rules of no wiring restore into none.
+            let Some(wiring) = rules.wiring() else {
+                return;
+            };
+            let built = RobotHierarchy::<S>::new(header.params, header.seed, header.inputs, wiring);
             let Ok(mut robot) = built else {
                 return;
             };
