@@ -19,15 +19,7 @@ fn on_the_host<S: Strength>(pairs: u32, seed: u64) -> String {
     let mut xcs: Box<Xcs<S, SLOTS>> =
         Box::new(Xcs::new(XcsParams::DEFAULT, multiplexer::BITS, 2, seed).unwrap());
     let run = multiplexer::run(&mut xcs, pairs, seed, |_, trial| trial()).unwrap();
-    format!(
-        "xcs 6-multiplexer: {SLOTS} slots, {pairs} pairs, seed {seed}, 99% at pair {}, last {} right {}, actions {:08x}, population {:08x}, {} macro-classifiers",
-        run.pairs_to_99.unwrap_or(0),
-        multiplexer::WINDOW,
-        run.last_right,
-        run.actions,
-        xcs.fingerprint(),
-        xcs.classifiers().len()
-    )
+    format!("xcs 6-multiplexer: {run}")
 }
 
 /// The number before `word` in `line` (`5000` for `pairs` in `"5000 pairs"`).

@@ -50,13 +50,5 @@ pub fn report_xcs(ticks: &mut Ticks) {
     };
     explore.print("xcs-learn");
     exploit.print("xcs-exploit");
-    log(format_args!(
-        "xcs 6-multiplexer: {SLOTS} slots, {PAIRS} pairs, seed {SEED}, 99% at pair {}, last {} right {}, actions {:08x}, population {:08x}, {} macro-classifiers",
-        run.pairs_to_99.unwrap_or(0),
-        multiplexer::WINDOW,
-        run.last_right,
-        run.actions,
-        xcs.fingerprint(),
-        xcs.classifiers().len()
-    ));
+    log(format_args!("xcs 6-multiplexer: {run}"));
 }

@@ -173,12 +173,7 @@ impl TrainingArgs {
     /// The run's configuration for `seed`, and its checked parameters.
     pub(crate) fn config(self, seed: u64) -> Result<(TrainConfig, Params), CliError> {
         let (map, world) = self.world.source().load()?;
-        if self.maps.len() > MAX_MAPS {
-            return Err(CliError::Flag(format!(
-                "--maps: {} maps, at most {MAX_MAPS}",
-                self.maps.len()
-            )));
-        }
+        check_map_count(&self.maps)?;
         // Each file is read once, however often it is listed.
         let mut read = std::collections::HashMap::new();
         let mut maps = Vec::with_capacity(self.maps.len());
@@ -692,7 +687,18 @@ pub(crate) struct MazeArgs {
 }
 
 /// The most entries `--maps` takes: each map is held in memory.
-pub(crate) const MAX_MAPS: usize = 256;
+const MAX_MAPS: usize = 256;
+
+/// Refuses a `--maps` list longer than [`MAX_MAPS`] (train's and eval's).
+pub(crate) fn check_map_count(maps: &[PathBuf]) -> Result<(), CliError> {
+    if maps.len() > MAX_MAPS {
+        return Err(CliError::Flag(format!(
+            "--maps: {} maps, at most {MAX_MAPS}",
+            maps.len()
+        )));
+    }
+    Ok(())
+}
 
 /// The longest `maze` trial `--step-limit` allows.
 const MAX_STEP_LIMIT: i64 = 100_000;

@@ -1,7 +1,8 @@
 //! The robot's subcommands: train, eval, ping, show, replay.
 
 use super::args::{
-    check_params, listed, rewards_of, EvalArgs, PingArgs, ReplayArgs, ShowArgs, TrainArgs, MAX_MAPS,
+    check_map_count, check_params, listed, rewards_of, EvalArgs, PingArgs, ReplayArgs, ShowArgs,
+    TrainArgs,
 };
 use super::error::CliError;
 use super::progress::{seconds, Work};
@@ -148,12 +149,7 @@ pub(super) fn eval(args: EvalArgs) -> Result<(), CliError> {
     } = args;
     let source = world.source();
     let (map, world) = source.load()?;
-    if map_files.len() > MAX_MAPS {
-        return Err(CliError::Flag(format!(
-            "--maps: {} maps, at most {MAX_MAPS}",
-            map_files.len()
-        )));
-    }
+    check_map_count(&map_files)?;
     let (maps, map_name) = match generated {
         None if !map_files.is_empty() => (
             map_files

@@ -6,7 +6,8 @@
 //! come from a [`Xoshiro128`] of the run's seed; a right answer earns
 //! [`REWARD`]. The run reports the first pair at which the last 1000
 //! exploit answers held 99% right ones (XCSF's count), how many of the last
-//! 1000 were right, and a CRC-32 of every action taken.
+//! 1000 were right, a CRC-32 of every action taken and one of the final
+//! population.
 //!
 //! ```
 //! use lcs_nostd::xcs::{multiplexer, Xcs, XcsParams};
@@ -38,9 +39,16 @@ pub fn answer(input: Message) -> u8 {
     u8::from(input.bit(ADDRESS_BITS + address))
 }
 
-/// What a run learned.
+/// What a run learned. Its `Display` is the line the firmware prints and
+/// a host test rebuilds.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Run {
+    /// The learner's macro-classifier slots (its `N`).
+    pub slots: usize,
+    /// Explore and exploit pairs run.
+    pub pairs: u32,
+    /// The seed of the inputs.
+    pub seed: u64,
     /// The first pair at which the last [`WINDOW`] exploit answers held 99%
     /// right ones; `None` if none did.
     pub pairs_to_99: Option<u32>,
@@ -48,6 +56,27 @@ pub struct Run {
     pub last_right: u32,
     /// CRC-32 of every action taken, explore and exploit, in order.
     pub actions: u32,
+    /// [`Xcs::fingerprint`] of the population at the end.
+    pub population: u32,
+    /// Macro-classifiers at the end.
+    pub macro_classifiers: usize,
+}
+
+impl core::fmt::Display for Run {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        write!(
+            f,
+            "{} slots, {} pairs, seed {}, 99% at pair {}, last {WINDOW} right {}, actions {:08x}, population {:08x}, {} macro-classifiers",
+            self.slots,
+            self.pairs,
+            self.seed,
+            self.pairs_to_99.unwrap_or(0),
+            self.last_right,
+            self.actions,
+            self.population,
+            self.macro_classifiers
+        )
+    }
 }
 
 /// Runs `pairs` explore/exploit pairs of the 6-multiplexer on `xcs` (built
@@ -97,8 +126,13 @@ pub fn run<S: Strength, const N: usize, R: EngineRng>(
         }
     }
     Ok(Run {
+        slots: N,
+        pairs,
+        seed,
         pairs_to_99,
         last_right: window.iter().filter(|&&r| r).count() as u32,
         actions: actions.finish(),
+        population: xcs.fingerprint(),
+        macro_classifiers: xcs.classifiers().len(),
     })
 }
