@@ -51,12 +51,34 @@ fn mux_runs_xcs_and_reports_pairs_to_99() {
     assert_eq!(code, 0, "{stderr}");
     let v = last_json(&stdout);
     assert_eq!(v["learner"], "xcs");
-    // Seed 2 reaches 99% at pair 2,421 and answers all of the last 1000.
+    // Seed 2 reaches 99% at pair 2,075 and answers 997 of the last 1000.
     let pairs = v["pairs_to_99"].as_u64().unwrap();
     assert!(pairs <= 3500, "{v}");
     assert!(v["exploit_accuracy"].as_f64().unwrap() >= 0.99, "{v}");
     assert!(v["micro_classifiers"].as_u64().unwrap() <= 400);
     assert_eq!(v["xcs_params"]["eps0"], 10.0);
+    assert_eq!(v["xcs_params"]["exploit_updates"], true);
+    // Wilson's protocol, exploit trials frozen: another run (seed 2: 99%
+    // at pair 2,421, all of the last 1000 right), echoed in the JSON.
+    let (code, stdout, stderr) = host_sim(&[
+        "mux",
+        "--learner",
+        "xcs",
+        "--trials",
+        "8000",
+        "--seed",
+        "2",
+        "--no-exploit-updates",
+        "--json",
+    ]);
+    assert_eq!(code, 0, "{stderr}");
+    let f = last_json(&stdout);
+    assert_eq!(f["xcs_params"]["exploit_updates"], false);
+    assert_ne!(f["pairs_to_99"], v["pairs_to_99"], "{f}");
+    // The flag is XCS's: the strength learner refuses it.
+    let (code, _, stderr) = host_sim(&["mux", "--no-exploit-updates"]);
+    assert_ne!(code, 0);
+    assert!(stderr.contains("applies to --learner xcs"), "{stderr}");
     assert_eq!(v["xcs_params"]["beta"].as_f64().unwrap() as f32, 0.2);
     for key in [
         "trials_to_95",
@@ -121,10 +143,10 @@ fn maze_runs_xcs_deterministically() {
     assert_eq!(v["xcs_params"]["gamma"].as_f64().unwrap() as f32, 0.71);
     assert_eq!(v["xcs_params"]["eps0"], 10.0);
     assert!(v["micro_classifiers"].as_u64().unwrap() <= 400, "{v}");
-    // Seed 1: 3.657 steps to food over the last 1000 exploit trials, 3.7%
-    // of them cut off at the 50-step limit (see the unit test in trials.rs).
+    // Seed 1: 1.695 steps to food over the last 1000 exploit trials, none
+    // cut off at the 50-step limit (see the unit test in trials.rs).
     let steps = v["steps_to_food"].as_f64().unwrap();
-    assert!((1.6875..=4.5).contains(&steps), "{v}");
+    assert!((1.6875..=1.8).contains(&steps), "{v}");
     for key in [
         "timed_out_share",
         "exploit_timeouts",

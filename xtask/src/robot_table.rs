@@ -29,8 +29,8 @@ use std::sync::Mutex;
 use target_link::qemu::repository;
 
 /// The shipped evaluation maps (`maps/<name>.txt`): every map there but
-/// the training map (`paper`, the built-in one) and Woods1 (`woods1`, the
-/// animat benchmark's, not a robot world).
+/// the training map (`paper`, the built-in one) and Wilson's woods
+/// (`woods1`, `woods2`: the animat benchmarks', not robot worlds).
 const SHIPPED: [&str; 6] = [
     "warehouse",
     "rooms",
@@ -40,7 +40,7 @@ const SHIPPED: [&str; 6] = [
     "clutter-large",
 ];
 /// The files of `maps/` that are not evaluation maps.
-const NOT_EVALUATION: [&str; 2] = ["paper", "woods1"];
+const NOT_EVALUATION: [&str; 3] = ["paper", "woods1", "woods2"];
 /// Generated maps in the unseen table, and the cycles on each: 20,000 in
 /// all, as on each shipped map (`eval`'s default), so that the counts
 /// (stuck episodes, losses) of every unseen world are over as many cycles.

@@ -648,6 +648,11 @@ pub(crate) struct MuxArgs {
     /// parameter flags do not apply to it).
     #[arg(long, value_enum, default_value_t = LearnerArg::Strength)]
     pub learner: LearnerArg,
+    /// With --learner xcs: exploit trials learn nothing, as in Wilson's
+    /// 1995 protocol. By default they update their action sets (prediction,
+    /// error, fitness; never the GA), as XCSF's do.
+    #[arg(long)]
+    pub no_exploit_updates: bool,
     #[command(flatten)]
     pub common: Common,
 }
@@ -674,14 +679,19 @@ pub(crate) struct MazeArgs {
     /// 0.71 and eps0 1% of the reward, 1000 at food unless --reward says
     /// otherwise; --population micro-classifiers in as many slots; the
     /// strength learner's parameter flags do not apply to it). Either
-    /// way explore and exploit trials alternate, exploit trials learn
-    /// nothing (XCS still covers an input no rule matches, as Butz and
-    /// Wilson's algorithm does), and
-    /// `steps_to_food` is the mean steps of the last --window (1000)
-    /// exploit trials, or of all of them if fewer; a trial cut off at
-    /// --step-limit counts its limit.
+    /// way explore and exploit trials alternate; the strength learner's
+    /// exploit trials learn nothing, XCS's update their action sets unless
+    /// --no-exploit-updates (XCS covers an input no rule matches either
+    /// way, as Butz and Wilson's algorithm does); `steps_to_food` is the
+    /// mean steps of the last --window (1000) exploit trials, or of all of
+    /// them if fewer; a trial cut off at --step-limit counts its limit.
     #[arg(long, value_enum, default_value_t = LearnerArg::Strength)]
     pub learner: LearnerArg,
+    /// With --learner xcs: exploit trials learn nothing, as in Wilson's
+    /// 1995 protocol. By default they update their action sets (prediction,
+    /// error, fitness; never the GA), as XCSF's do.
+    #[arg(long)]
+    pub no_exploit_updates: bool,
     #[command(flatten)]
     pub common: Common,
 }

@@ -32,6 +32,7 @@ pub(super) fn mux(args: MuxArgs) -> Result<(), CliError> {
     let MuxArgs {
         bits,
         learner,
+        no_exploit_updates,
         common,
     } = args;
     let mux = Multiplexer::new(bits)?;
@@ -39,6 +40,7 @@ pub(super) fn mux(args: MuxArgs) -> Result<(), CliError> {
     let small = usize::from(bits > SMALL_MUX_BITS);
     let xcs = learner == LearnerArg::Xcs;
     refuse_strength_flags(xcs, &common, defaults)?;
+    refuse_xcs_flags(xcs, no_exploit_updates)?;
     let reward = if xcs { XCS_MUX_REWARD } else { MUX_REWARD };
     let config = config(&common, defaults, MUX_TRIALS[small], reward)?;
     let population = common.population.unwrap_or(MUX_POPULATION[small]);
@@ -56,7 +58,10 @@ pub(super) fn mux(args: MuxArgs) -> Result<(), CliError> {
         }
     };
     let (outcome, extra) = if xcs {
-        let params = xcs_mux_params(config.reward, population);
+        let params = XcsParams {
+            exploit_updates: !no_exploit_updates,
+            ..xcs_mux_params(config.reward, population)
+        };
         let run = with_numeric!(common.numeric, S => with_capacity!(population, N =>
             run_xcs::<S, N>(&mut task, &config, params, &thresholds, Better::Higher, show)
         ))?
@@ -103,6 +108,18 @@ fn refuse_strength_flags(xcs: bool, common: &Common, defaults: Params) -> Result
     Ok(())
 }
 
+/// Refuses XCS's flags under the strength learner.
+fn refuse_xcs_flags(xcs: bool, no_exploit_updates: bool) -> Result<(), CliError> {
+    if !xcs && no_exploit_updates {
+        return Err(CliError::Flag(
+            "--no-exploit-updates applies to --learner xcs; the strength learner's exploit \
+             trials never learn"
+                .into(),
+        ));
+    }
+    Ok(())
+}
+
 /// An XCS run's figures and the keys only XCS reports.
 fn xcs_extra(params: XcsParams, run: XcsOutcome) -> (Outcome, serde_json::Value) {
     let extra = json!({
@@ -132,6 +149,7 @@ pub(super) fn maze(args: MazeArgs) -> Result<(), CliError> {
         foods,
         step_limit,
         learner,
+        no_exploit_updates,
         common,
     } = args;
     let (text, map_name) = match &map {
@@ -156,6 +174,7 @@ pub(super) fn maze(args: MazeArgs) -> Result<(), CliError> {
     let defaults = host_sim::train::trials::maze_params();
     let xcs = learner == LearnerArg::Xcs;
     refuse_strength_flags(xcs, &common, defaults)?;
+    refuse_xcs_flags(xcs, no_exploit_updates)?;
     let config = config(&common, defaults, MAZE_TRIALS, MAZE_REWARD)?;
     let population = common.population.unwrap_or(MAZE_POPULATION);
     let optimal = maze.optimal_steps();
@@ -173,7 +192,10 @@ pub(super) fn maze(args: MazeArgs) -> Result<(), CliError> {
         }
     };
     let (outcome, extra) = if xcs {
-        let params = xcs_maze_params(config.reward, population);
+        let params = XcsParams {
+            exploit_updates: !no_exploit_updates,
+            ..xcs_maze_params(config.reward, population)
+        };
         let run = with_numeric!(common.numeric, S => with_capacity!(population, N =>
             run_xcs::<S, N>(&mut task, &config, params, &[], Better::Lower, show)
         ))?

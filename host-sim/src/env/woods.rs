@@ -14,16 +14,18 @@
 //!
 //! The animat senses its 8 neighbours clockwise from north (N, NE, E, SE, S,
 //! SW, W, NW). Each neighbour is coded in 2 bits when the map has exactly one
-//! rock kind and one food kind (Wilson's code), in 3 bits otherwise:
+//! rock kind and one food kind (Wilson's Woods1 code), in 3 bits otherwise
+//! (Wilson's Woods2 code, XCS 1995: the first bit says food, the second
+//! that the cell is not empty, the third the kind):
 //!
-//! | cell            | 2-bit code | 3-bit code                        |
-//! |-----------------|------------|-----------------------------------|
-//! | empty           | `00`       | `000`                             |
-//! | rock kind `k`   | `10`       | `0` then `k + 1` in 2 bits: `001`, `010`, `011` |
-//! | food kind `k`   | `11`       | `1` then `k` in 2 bits: `100`, `101`, `110`, `111` |
+//! | cell            | 2-bit code | 3-bit code                    |
+//! |-----------------|------------|-------------------------------|
+//! | empty           | `00`       | `000`                         |
+//! | rock kind `k`   | `10`       | `01k`: `010` (O), `011` (Q)   |
+//! | food kind `k`   | `11`       | `11k`: `110` (F), `111` (G)   |
 //!
 //! `k` is the 0-based index of the letter in the caller's rocks or foods
-//! string, so at most 3 rock kinds and 4 food kinds are possible. The codes
+//! string, so at most 2 rock kinds and 2 food kinds are possible. The codes
 //! are laid out left to right: the north neighbour's code first, the first
 //! bit of each code leftmost, giving a message of 16 or 24 bits.
 //!
@@ -42,6 +44,15 @@
 //! tile; on the torus that is equivalent to the repeated tiling (same
 //! sensations, same moves). It has 16 empty cells and an optimal mean of
 //! 27/16 = 1.6875 steps to food (Wilson reports 1.7).
+//!
+//! # Woods2
+//!
+//! `maps/woods2.txt` is Woods2 from Wilson, "Classifier fitness based on
+//! accuracy", *Evolutionary Computation* 3(2), 1995: 30x15 cells, eighteen
+//! 3x3 blocks of two rock kinds (`O`, `Q`) with food of two kinds (`F`, `G`)
+//! in a corner, two empty rows between block rows and two empty columns
+//! between blocks (one at the map's edges, which wrap). Run it with
+//! `--rocks OQ --foods FG`; its optimum is 1.7 steps (Wilson's figure).
 //!
 //! ```text
 //! .....
@@ -86,9 +97,9 @@ use std::fmt;
 pub const WOODS1: &str = include_str!("../../../maps/woods1.txt");
 
 /// The most rock kinds a map can have (3-bit coding).
-pub const MAX_ROCK_KINDS: usize = 3;
+pub const MAX_ROCK_KINDS: usize = 2;
 /// The most food kinds a map can have (3-bit coding).
-pub const MAX_FOOD_KINDS: usize = 4;
+pub const MAX_FOOD_KINDS: usize = 2;
 
 /// A cell of the grid: `x` is the column (0 at the left), `y` the row (0 at
 /// the top, north).
@@ -196,7 +207,7 @@ impl Maze {
     ///
     /// Fails on a symbol outside `.`, `rocks` and `foods`, on rows of unequal
     /// width, on a map with no food or no empty cell, on a letter listed twice
-    /// (in the same list or in both), and on more than 3 rock or 4 food kinds.
+    /// (in the same list or in both), and on more than 2 rock or 2 food kinds.
     pub fn parse(text: &str, rocks: &str, foods: &str) -> Result<Self, WoodsError> {
         let rock_kinds: Vec<char> = rocks.chars().collect();
         let food_kinds: Vec<char> = foods.chars().collect();
@@ -439,8 +450,8 @@ impl Maze {
             (_, Cell::Empty) => 0b000,
             (2, Cell::Rock(_)) => 0b10,
             (2, Cell::Food(_)) => 0b11,
-            (_, Cell::Rock(k)) => u32::from(k) + 1,
-            (_, Cell::Food(k)) => 0b100 | u32::from(k),
+            (_, Cell::Rock(k)) => 0b010 | u32::from(k),
+            (_, Cell::Food(k)) => 0b110 | u32::from(k),
         }
     }
 }
@@ -661,26 +672,45 @@ mod tests {
 
     #[test]
     fn three_bit_coding_by_hand() {
-        // Rocks O, Q, R = kinds 0, 1, 2; foods F, G, H, I = kinds 0..3.
-        let maze = Maze::parse("OQR\nI.F\nHG.\n", "OQR", "FGHI").unwrap();
+        // Wilson's Woods2 code: rocks O, Q = 010, 011; foods F, G = 110, 111.
+        let maze = Maze::parse("OQF\n.G.\n.QO\n", "OQ", "FG").unwrap();
         assert_eq!(maze.sensor_bits(), 24);
-        assert_eq!(maze.cell(at(0, 2)), Cell::Food(2));
-        assert_eq!(maze.to_string(), "OQR\nI.F\nHG.\n");
-        let s = maze.sense(at(1, 1));
+        assert_eq!(maze.cell(at(1, 1)), Cell::Food(1));
+        assert_eq!(maze.to_string(), "OQF\n.G.\n.QO\n");
+        let s = maze.sense(at(0, 1));
         assert_eq!(s.len(), 24);
-        // N=Q 010, NE=R 011, E=F 100, SE=. 000, S=G 101, SW=H 110, W=I 111,
-        // NW=O 001.
-        assert_eq!(s.to_string(), "010011100000101110111001");
+        // N=O 010, NE=Q 011, E=G 111, SE=Q 011, S=. 000, SW=O 010 (wraps),
+        // W=. 000, NW=F 110.
+        assert_eq!(s.to_string(), "010011111011000010000110");
 
         // One rock kind but two food kinds: 3 bits.
         let maze = Maze::parse("OF.\n.G.\n...\n", "O", "FG").unwrap();
         assert_eq!(maze.sensor_bits(), 24);
         //                                    N   NE  E   SE  S   SW  W   NW
-        assert_eq!(maze.sense(at(1, 2)).to_string(), "101000000000100001000000");
+        assert_eq!(maze.sense(at(1, 2)).to_string(), "111000000000110010000000");
         // No rock at all: 3 bits too.
         let maze = Maze::parse("F.\n..\n", "", "F").unwrap();
         assert_eq!(maze.sensor_bits(), 24);
-        assert_eq!(maze.sense(at(1, 1)).to_string(), "000100000100000100000100");
+        assert_eq!(maze.sense(at(1, 1)).to_string(), "000110000110000110000110");
+    }
+
+    #[test]
+    fn woods2_is_wilsons() {
+        let text = include_str!("../../../maps/woods2.txt");
+        let maze = Maze::parse(text, "OQ", "FG").unwrap();
+        assert_eq!((maze.width(), maze.height()), (30, 15));
+        assert_eq!(maze.sensor_bits(), 24);
+        let foods = (0..15)
+            .flat_map(|y| (0..30).map(move |x| at(x, y)))
+            .filter(|&p| matches!(maze.cell(p), Cell::Food(_)))
+            .count();
+        assert_eq!(foods, 18);
+        // Wilson's 1.7, to the precision he gives it.
+        assert!(
+            (maze.optimal_steps() - 1.7).abs() < 0.05,
+            "{}",
+            maze.optimal_steps()
+        );
     }
 
     #[test]
@@ -808,15 +838,15 @@ mod tests {
             Err(WoodsError::ReservedSymbol { symbol: ' ' })
         );
         assert_eq!(
-            Maze::parse(".F\n", "OPQR", "F"),
-            Err(WoodsError::TooManyRocks { count: 4 })
+            Maze::parse(".F\n", "OPQ", "F"),
+            Err(WoodsError::TooManyRocks { count: 3 })
         );
         assert_eq!(
-            Maze::parse(".F\n", "O", "FGHIJ"),
-            Err(WoodsError::TooManyFoods { count: 5 })
+            Maze::parse(".F\n", "O", "FGH"),
+            Err(WoodsError::TooManyFoods { count: 3 })
         );
         // The limits themselves are fine.
-        assert!(Maze::parse(".FGHI\nOPQ..\n", "OPQ", "FGHI").is_ok());
+        assert!(Maze::parse(".FG\nOQ.\n", "OQ", "FG").is_ok());
     }
 
     #[test]

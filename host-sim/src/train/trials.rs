@@ -1,6 +1,7 @@
 //! Trial loops for the benchmark tasks: explore and exploit trials alternate,
-//! exploit trials are frozen, and a moving window over the last exploit
-//! trials gives the learning curve.
+//! exploit trials never run the GA (the strength learner's are frozen; XCS's
+//! update their action sets unless `exploit_updates` is off), and a moving
+//! window over the last exploit trials gives the learning curve.
 
 use crate::env::Environment;
 use crate::train::curve::{Better, Crossings, Window};
@@ -252,7 +253,8 @@ pub struct XcsOutcome {
 }
 
 /// Runs `env` with Wilson's XCS, trials as [`run`] runs them (odd trials
-/// explore and learn, even ones exploit and change nothing but covering).
+/// explore and learn, even ones exploit: they run no GA and, with
+/// [`XcsParams::exploit_updates`], update their action sets).
 /// Actions are the `2^action_bits` values of the environment's action
 /// message; the reward of a step the environment pays goes to the action
 /// set that took it, as the final reward of the trial when it is done
@@ -411,19 +413,18 @@ mod tests {
         .unwrap()
     }
 
-    /// Seed 1 measured: 3.657 steps to food over the last 1000 exploit
-    /// trials in I16F16 (37 of them cut off at 50 steps; the other 963
-    /// average 1.88), 4.506 in f32 (54 cut off; the others 1.91). Issue 25
-    /// asks for 2.2 at most and XCSF reaches 1.69: the frozen exploit
-    /// policy loops in a few states until the step limit (XCSF updates the
-    /// action sets of its exploit trials too, which breaks such loops; ours
-    /// learn nothing). The bounds hold what is measured, with margin, so
-    /// that a change for the worse shows.
+    /// Seed 1 measured: 1.695 steps to food over the last 1000 exploit
+    /// trials in I16F16 and f32 alike, none cut off at 50 steps (seeds
+    /// 1-10: 1.683-1.715; the optimum is 1.6875, XCSF's 1.69-1.71). With
+    /// the exploit trials frozen (`exploit_updates` off) the frozen policy
+    /// loops in a few states until the step limit: 3.657 (37 trials cut
+    /// off). The bounds hold what is measured, with margin, so that a
+    /// change for the worse shows.
     #[test]
     fn xcs_finds_the_food_in_woods1() {
         for (name, run, bound) in [
-            ("I16F16", xcs_woods1::<lcs_nostd::I16F16>(1), 4.5),
-            ("f32", xcs_woods1::<f32>(1), 5.5),
+            ("I16F16", xcs_woods1::<lcs_nostd::I16F16>(1), 1.8),
+            ("f32", xcs_woods1::<f32>(1), 1.8),
         ] {
             let outcome = &run.outcome;
             let steps = outcome.value;
@@ -432,8 +433,8 @@ mod tests {
             // Trials that found the food take about the optimum.
             let cut = outcome.timeout_share * 1000.0;
             let found = (steps * 1000.0 - 50.0 * cut) / (1000.0 - cut);
-            assert!(found <= 2.0, "{name}: {found} steps when found");
-            assert!(outcome.timeout_share <= 0.08, "{name}");
+            assert!(found <= 1.8, "{name}: {found} steps when found");
+            assert!(outcome.timeout_share <= 0.01, "{name}");
             assert!(run.micro_classifiers <= 400);
             assert_eq!(run.outcome.stats.arith.saturations, 0, "{name}");
         }

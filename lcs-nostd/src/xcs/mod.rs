@@ -19,8 +19,10 @@
 //! step of the problem. The action set of a step is updated with
 //! `P = r + gamma max PA` when the next decision's prediction array is
 //! known, and the last one with `r` at the end of the problem. Exploit
-//! decisions (`explore == false`) take the best action and update nothing
-//! and run no GA (they cover, so that every input gets an answer).
+//! decisions (`explore == false`) take the best action and run no GA; they
+//! update their action sets as explore ones do unless
+//! [`XcsParams::exploit_updates`] is off (they cover either way, so that
+//! every input gets an answer).
 //!
 //! ```
 //! use lcs_nostd::xcs::{Xcs, XcsParams};
@@ -36,11 +38,12 @@
 //!     let right = decision.action as u32 == answer(bits);
 //!     xcs.reward(I16F16::from_f32(if right { 1000.0 } else { 0.0 }), true)?;
 //! }
-//! // Every input is now answered right.
+//! // Every input is now answered right (an exploit decision is paid too:
+//! // it updates its action set, as XCSF's do).
 //! for bits in 0..8 {
 //!     let decision = xcs.decide(Message::new(bits, 3).unwrap(), false)?;
 //!     assert_eq!(decision.action as u32, answer(bits));
-//!     xcs.reward(I16F16::ZERO, true)?;
+//!     xcs.reward(I16F16::from_f32(1000.0), true)?;
 //! }
 //! assert!(xcs.micro_population() <= 60);
 //! # Ok(())
@@ -129,6 +132,9 @@ pub struct Xcs<S: Strength, const N: usize, R = Xoshiro128> {
     input: u32,
     previous_input: u32,
     previous_reward: S,
+    /// Whether the waiting previous action set was an explore decision's
+    /// (only those run the GA).
+    previous_explore: bool,
     /// The last decision awaits its reward: `Some(explore)`.
     pending: Option<bool>,
     rng: R,
@@ -183,6 +189,7 @@ impl<S: Strength, const N: usize, R: EngineRng> Xcs<S, N, R> {
             input: 0,
             previous_input: 0,
             previous_reward: S::ZERO,
+            previous_explore: false,
             pending: None,
             rng: R::seed_from_u64(seed),
             stats: XcsStats::default(),
@@ -191,9 +198,10 @@ impl<S: Strength, const N: usize, R: EngineRng> Xcs<S, N, R> {
 
     /// Chooses an action for `input`: on an explore decision a uniform one
     /// among those the match set advocates, on an exploit decision the one
-    /// of the highest prediction (the lowest on a tie). An explore decision
-    /// that continues a multi-step problem first updates the previous
-    /// step's action set with `P = r + gamma max PA` and runs the GA in it.
+    /// of the highest prediction (the lowest on a tie). A decision that
+    /// continues a multi-step problem first updates the previous step's
+    /// action set with `P = r + gamma max PA`, and runs the GA in it if that
+    /// step explored.
     ///
     /// # Errors
     ///
@@ -222,7 +230,7 @@ impl<S: Strength, const N: usize, R: EngineRng> Xcs<S, N, R> {
             self.best_action()
         };
         self.form_action_set(action);
-        if explore && !self.sets[PREVIOUS].is_empty() {
+        if !self.sets[PREVIOUS].is_empty() {
             let max = self.max_prediction();
             let payoff = {
                 let arith = &mut self.stats.arith;
@@ -230,7 +238,9 @@ impl<S: Strength, const N: usize, R: EngineRng> Xcs<S, N, R> {
                     .add(self.rates.gamma.mul(max, arith), arith)
             };
             self.update_set(PREVIOUS, payoff);
-            self.run_ga(PREVIOUS, self.previous_input);
+            if self.previous_explore {
+                self.run_ga(PREVIOUS, self.previous_input);
+            }
         }
         self.sets[PREVIOUS].clear();
         self.pending = Some(explore);
@@ -241,26 +251,29 @@ impl<S: Strength, const N: usize, R: EngineRng> Xcs<S, N, R> {
         })
     }
 
-    /// Pays the last decision `reward`. After an explore decision at the
-    /// end of a problem (`end_of_problem`), its action set is updated with
-    /// `reward` and the GA runs in it; before the end, the set waits for the
-    /// next decision's prediction array. After an exploit decision nothing
-    /// changes.
+    /// Pays the last decision `reward`. At the end of a problem
+    /// (`end_of_problem`) its action set is updated with `reward`, and the
+    /// GA runs in it after an explore decision; before the end, the set
+    /// waits for the next decision's prediction array. After an exploit
+    /// decision with [`XcsParams::exploit_updates`] off nothing changes.
     ///
     /// # Errors
     ///
     /// [`XcsError::NoDecision`] when no decision awaits a reward.
     pub fn reward(&mut self, reward: S, end_of_problem: bool) -> Result<(), XcsError> {
         let explore = self.pending.take().ok_or(XcsError::NoDecision)?;
-        if explore {
+        if explore || self.params.exploit_updates {
             if end_of_problem {
                 self.update_set(ACTION, reward);
-                self.run_ga(ACTION, self.input);
+                if explore {
+                    self.run_ga(ACTION, self.input);
+                }
             } else {
                 let (action, previous) = self.sets.split_at_mut(PREVIOUS);
                 previous[0].clone_from(&action[ACTION]);
                 self.previous_reward = reward;
                 self.previous_input = self.input;
+                self.previous_explore = explore;
             }
         }
         self.sets[ACTION].clear();

@@ -382,13 +382,28 @@ fn multi_step_reward_travels_back_discounted() {
         "{}",
         first.prediction
     );
-    // Exploit steps change nothing.
+    // Exploit steps update both action sets the same way (experience one
+    // more, the predictions where they were) and run no GA...
     let before: Vec<_> = xcs.classifiers().to_vec();
-    xcs.decide(message(0b00, 2), false).unwrap();
-    xcs.reward(0.0, false).unwrap();
-    xcs.decide(message(0b11, 2), false).unwrap();
-    xcs.reward(1000.0, true).unwrap();
-    assert_eq!(xcs.classifiers(), &before[..]);
+    let ga_runs = xcs.stats().ga_runs;
+    let exploit = |xcs: &mut Xcs<f64, 16>| {
+        xcs.decide(message(0b00, 2), false).unwrap();
+        xcs.reward(0.0, false).unwrap();
+        xcs.decide(message(0b11, 2), false).unwrap();
+        xcs.reward(1000.0, true).unwrap();
+    };
+    exploit(&mut xcs);
+    assert_eq!(xcs.stats().ga_runs, ga_runs);
+    for (now, then) in xcs.classifiers().iter().zip(&before) {
+        assert_eq!(now.experience, then.experience + 1);
+        assert!((now.prediction - then.prediction).abs() < 1.0);
+    }
+    // ...and change nothing with `exploit_updates` off.
+    let mut frozen = xcs.clone();
+    frozen.params.exploit_updates = false;
+    let before: Vec<_> = frozen.classifiers().to_vec();
+    exploit(&mut frozen);
+    assert_eq!(frozen.classifiers(), &before[..]);
 }
 
 /// The 6-multiplexer's answer: bits 0 and 1 address one of bits 2 to 5.
@@ -425,10 +440,12 @@ fn six_multiplexer<S: Strength>(seed: u64, pairs: u32) -> Run {
 
         let bits = inputs.next_word() & 63;
         let decision = xcs.decide(message(bits, 6), false).unwrap();
-        xcs.reward(S::ZERO, true).unwrap();
+        let hit = decision.action as u32 == multiplexer(bits);
+        xcs.reward(S::from_f32(if hit { 1000.0 } else { 0.0 }), true)
+            .unwrap();
         let slot = &mut window[(pair % 1000) as usize];
         right -= *slot as u32;
-        *slot = decision.action as u32 == multiplexer(bits);
+        *slot = hit;
         right += *slot as u32;
         if pair >= 1000 {
             if right >= 950 && to_95.is_none() {
