@@ -58,17 +58,21 @@ macro_rules! with_capacity {
                 const $N: usize = 1600;
                 Ok($body)
             }
+            2000 => {
+                const $N: usize = 2000;
+                Ok($body)
+            }
             other => Err($crate::numeric::PopulationError(other)),
         }
     };
 }
 
 /// The population sizes the simulator is compiled for (capacities are const generics).
-pub const POPULATION_SIZES: [usize; 6] = [64, 128, 256, 400, 800, 1600];
+pub const POPULATION_SIZES: [usize; 7] = [64, 128, 256, 400, 800, 1600, 2000];
 
 /// A population size the simulator was not compiled for.
 #[derive(Debug, thiserror::Error, PartialEq, Eq)]
-#[error("population size {0} is not supported; choose one of 64, 128, 256, 400, 800, 1600")]
+#[error("population size {0} is not supported; choose one of 64, 128, 256, 400, 800, 1600, 2000")]
 pub struct PopulationError(pub usize);
 
 #[cfg(test)]

@@ -250,7 +250,7 @@ pub(crate) struct Common {
     /// Strength type.
     #[arg(long, value_enum, default_value_t = Numeric::I16f16)]
     pub numeric: Numeric,
-    /// Classifiers (64, 128, 256, 400, 800 or 1600).
+    /// Classifiers (64, 128, 256, 400, 800, 1600 or 2000).
     #[arg(long)]
     pub population: Option<usize>,
     /// Reward for success.

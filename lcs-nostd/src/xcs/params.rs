@@ -26,7 +26,7 @@ use core::fmt;
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]
 pub enum XcsCrossover {
-    /// Two-point crossover on the condition (Butz and Wilson's).
+    /// Two-point crossover on the condition (Butz and Wilson's 2002).
     TwoPoint,
     /// Each position swapped with probability 1/2.
     Uniform,
@@ -58,7 +58,10 @@ pub struct XcsParams {
     pub theta_ga: u32,
     /// `chi`, the probability of crossover. Default 0.8.
     pub chi: f32,
-    /// The crossover operator. Default [`XcsCrossover::TwoPoint`].
+    /// The crossover operator. Default [`XcsCrossover::Uniform`], XCSF's
+    /// for ternary conditions: with two-point crossover the pairs to 99%
+    /// were 6,882 (11-multiplexer, seeds 1-10) and 42,838 (20-multiplexer,
+    /// seeds 1-3) against 5,847 and 32,180 (docs/engine.md).
     pub crossover: XcsCrossover,
     /// `mu`, the per-position mutation probability (the action mutates with
     /// it too). Default 0.04.
@@ -280,7 +283,7 @@ impl XcsParams {
         gamma: 0.71,
         theta_ga: 25,
         chi: 0.8,
-        crossover: XcsCrossover::TwoPoint,
+        crossover: XcsCrossover::Uniform,
         mu: 0.04,
         theta_del: 20,
         delta: 0.1,

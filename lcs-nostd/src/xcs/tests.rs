@@ -490,12 +490,12 @@ fn the_same_seed_gives_the_same_population() {
     assert_ne!(a.population, c.population);
 }
 
-/// Seed 1 of the 6-multiplexer, 10,000 pairs, N = 400. Measured (seeds
-/// 1-10, [`figures`]): 95% at 1,179-1,953 pairs (I16F16) and 1,120-2,212
-/// (f32), 99% at 1,547-2,859 and 1,555-3,426, seed 1 at 1,463 / 1,964
-/// (I16F16) and 1,409 / 2,432 (f32), every run 1,000 of the last 1000; so
-/// the thresholds hold with margin and still fail a learner that stops
-/// learning.
+/// Seed 1 of the 6-multiplexer, 10,000 pairs, N = 400, exploit answers
+/// paid (they update their action sets). Measured (seeds 1-10,
+/// [`figures`]): 95% at 1,264-2,683 pairs (I16F16) and 1,009-2,380 (f32),
+/// 99% at 1,687-3,862 and 1,424-4,327, seed 1 at 1,494 / 1,919 (I16F16)
+/// and 1,640 / 3,758 (f32), 990-1,000 of the last 1000; so the thresholds
+/// hold with margin and still fail a learner that stops learning.
 fn learns<S: Strength>(seed: u64) {
     let run = six_multiplexer::<S>(seed, 10_000);
     let to_95 = run
