@@ -13,11 +13,13 @@
 //! Then [`report_hierarchy`] times the real controller, the robot
 //! hierarchy, built in place in a static (`lcs_nostd::robot::HierarchySlot`,
 //! as the link program builds its device), so that it runs on the
-//! micro:bit's 16 KB of RAM too, next to the self-test system. On the M4F
-//! board [`report_xcs`] then times Wilson's XCS learning the 6-multiplexer.
+//! micro:bit's 16 KB of RAM too, next to the self-test system. On the QEMU
+//! boards [`report_xcs`] then times Wilson's XCS learning the 6-multiplexer,
+//! with the board's slot count (`board::XCS_SLOTS`: 400 on the M4F board,
+//! 64 on the micro:bit).
 
 mod hierarchy;
-#[cfg(feature = "board-mps2-an386")]
+#[cfg(any(feature = "board-mps2-an386", feature = "board-microbit"))]
 mod xcs;
 
 use crate::console::text::log;
@@ -25,7 +27,7 @@ use crate::ticks::Ticks;
 use lcs_nostd::{ClassifierSystem, Message, Mode, Strength};
 
 pub use hierarchy::report_hierarchy;
-#[cfg(feature = "board-mps2-an386")]
+#[cfg(any(feature = "board-mps2-an386", feature = "board-microbit"))]
 pub use xcs::report_xcs;
 
 /// Steps measured of each kind.

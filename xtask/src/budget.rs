@@ -15,7 +15,7 @@ use target_link::Numeric;
 pub const BUDGET_FILE: &str = "xtask/cycle-budget.toml";
 
 /// The measure program's figures a budget holds, by their names there (the
-/// XCS ones on the M4F alone: the learner does not fit the micro:bit).
+/// XCS ones with the board's slots: 400 on the M4F, 64 on the micro:bit).
 pub const FIGURES: [&str; 6] = [
     "hierarchy-learn",
     "hierarchy-exploit",
@@ -53,11 +53,12 @@ pub struct Figures {
     pub learn: u64,
     /// One system's exploit step.
     pub exploit: u64,
-    /// XCS on the 6-multiplexer (N = 400): an explore trial, its update and
-    /// GA included; `None` where it is not measured.
+    /// XCS on the 6-multiplexer (the board's slots, `N`: 400 on the M4F,
+    /// 64 on the micro:bit): an explore trial, its update and GA included;
+    /// `None` where it is not measured.
     #[serde(default)]
     pub xcs_learn: Option<u64>,
-    /// XCS on the 6-multiplexer: an exploit trial.
+    /// XCS on the 6-multiplexer: an exploit trial, its update included.
     #[serde(default)]
     pub xcs_exploit: Option<u64>,
 }

@@ -329,9 +329,12 @@ pub fn target_figures(m0: bool, json: bool) -> Result<i32> {
             "exploit_cycle_m4f_i16f16": mean(M4F, "hierarchy-exploit"),
             "learn_cycle_m0_i16f16": mean(M0, "hierarchy-learn"),
             "exploit_cycle_m0_i16f16": mean(M0, "hierarchy-exploit"),
-            // XCS on the 6-multiplexer, N = 400: M4F only (17 KB).
+            // XCS on the 6-multiplexer in the board's macro-classifier
+            // slots: N = 400 on the M4F (17 KB), 64 on the micro:bit.
             "xcs_learn_step_m4f_i16f16": mean(M4F, "xcs-learn"),
             "xcs_exploit_step_m4f_i16f16": mean(M4F, "xcs-exploit"),
+            "xcs_learn_step_m0_i16f16": mean(M0, "xcs-learn"),
+            "xcs_exploit_step_m0_i16f16": mean(M0, "xcs-exploit"),
             "static_ram_link_m4f": link.ram(),
             "flash_link_m4f": link.flash(),
         });

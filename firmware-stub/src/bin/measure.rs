@@ -28,9 +28,10 @@ fn main() -> ! {
         &mut board.ticks,
     );
     measure::report_hierarchy(&mut board.ticks);
-    #[cfg(feature = "board-mps2-an386")]
+    #[cfg(any(feature = "board-mps2-an386", feature = "board-microbit"))]
     measure::report_xcs(&mut board.ticks);
-    // On the micro:bit the stack is what the two systems leave of 16 KiB.
+    // On the micro:bit the stack is what the self-test system, the
+    // hierarchy and XCS leave of 16 KiB.
     let (used, size) = firmware_stub::stack::high_water();
     text::log(format_args!("stack used {used} of {size} bytes"));
     if size - used < firmware_stub::stack::MIN_HEADROOM {

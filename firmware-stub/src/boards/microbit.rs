@@ -18,6 +18,14 @@ pub const CORE_CLOCK_HZ: u32 = 16_000_000;
 /// nRF51 answers reads at 0xF000_0000 and above with zeros.)
 pub const UNMAPPED: usize = 0x3000_0000;
 
+/// Macro-classifier slots of the measure program's XCS
+/// (`measure::report_xcs`; its micro-classifiers stay bounded at 400, so a
+/// full learner deletes). 42 bytes each: at 64 the learner's static takes
+/// 3,072 bytes and the program's statics 12,440, which leaves 3,944 bytes of
+/// stack, about 1,000 of them never used; at 96 (13,784 bytes of statics)
+/// the stack runs into the statics.
+pub const XCS_SLOTS: usize = 64;
+
 crate::board_note!("microbit", CORE_CLOCK_HZ);
 
 impl Board {

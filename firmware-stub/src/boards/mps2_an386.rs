@@ -19,6 +19,11 @@ pub const CORE_CLOCK_HZ: u32 = 25_000_000;
 /// program): the top of the vendor-specific system region.
 pub const UNMAPPED: usize = 0xFFFF_FFF0;
 
+/// Macro-classifier slots of the measure program's XCS
+/// (`measure::report_xcs`): as many as its micro-classifiers (400), as
+/// host-sim sizes it; about 17 KB.
+pub const XCS_SLOTS: usize = 400;
+
 crate::board_note!("mps2-an386", CORE_CLOCK_HZ);
 
 impl Board {

@@ -1,40 +1,60 @@
 //! Wilson's XCS (`lcs_nostd::xcs`) learning the 6-multiplexer on the
 //! target: `lcs_nostd::xcs::multiplexer::run`, explore and exploit trials
-//! alternating, reward 1000 for the right answer, 400 micro-classifiers in
-//! at most [`SLOTS`] macro-classifiers, learner and inputs seeded by
-//! [`SEED`]. It prints the timings of explore trials (`xcs-learn`: decide,
+//! alternating, reward 1000 for the right answer, at most 400
+//! micro-classifiers (`XcsParams::DEFAULT`) in the board's [`SLOTS`]
+//! macro-classifier slots (`board::XCS_SLOTS`: 400 on the M4F board, 64 on
+//! the micro:bit, whose 16 KiB hold no more beside the self-test system, the
+//! robot hierarchy and the stack; with its slots full the learner deletes),
+//! learner and inputs seeded by [`SEED`]. Exploit trials update their
+//! action sets (`XcsParams::exploit_updates`, on by default) but never run
+//! the GA. It prints the timings of explore trials (`xcs-learn`: decide,
 //! reward, and the GA when it runs) and exploit trials (`xcs-exploit`:
-//! decide), and a line saying when the last 1000 exploit answers first held
-//! 99% right ones (0: never), how many of the last 1000 were right, and
-//! CRC-32s of the actions taken and of the final population, which
-//! `tests/tests/xcs_target.rs` checks against the host's. On the M4F board
-//! only: the learner takes about 17 KB, which the micro:bit's 16 KiB do not
-//! hold beside the rest.
+//! decide and reward), and a line with the slots, saying when the last 1000
+//! exploit answers first held 99% right ones (0: never), how many of the
+//! last 1000 were right, and CRC-32s of the actions taken and of the final
+//! population, which `tests/tests/xcs_target.rs` checks against the host's
+//! run with as many slots. The QEMU boards only (`mps2-an386` and
+//! `microbit`), not the micro:bit v2.
+//!
+//! Measured (I16F16, mean instructions, `cargo xtask measure`; the budget
+//! `xtask/cycle-budget.toml` holds them): on the M4F, 400 slots, 26,866 an
+//! explore trial and 8,373 an exploit trial, 99% at pair 2,232; on the M0,
+//! 64 slots, 33,602 and 13,505, 99% at pair 2,617. Issue 25's M4F targets,
+//! at most 20,000 and 8,000, are not met (docs/target.md, "XCS learning on
+//! the M4F and the M0").
 
 use super::Summary;
+use crate::board;
 use crate::console::{self, text::log};
 use crate::ticks::Ticks;
 use lcs_nostd::xcs::{multiplexer, Xcs, XcsParams};
 use static_cell::StaticCell;
 
-/// Macro-classifier slots (as many as micro-classifiers, as host-sim sizes it).
-pub const SLOTS: usize = 400;
+/// Macro-classifier slots of the learner: the board's
+/// (`board::XCS_SLOTS`).
+pub const SLOTS: usize = board::XCS_SLOTS;
 /// Explore and exploit pairs run.
 pub const PAIRS: u32 = 5000;
 /// The seed of the learner and of its inputs.
 pub const SEED: u64 = 1;
 
-/// Trains XCS on the 6-multiplexer for [`PAIRS`] pairs
-/// ([`multiplexer::run`], the loop a host test repeats), timing every
-/// trial, and prints the figures (see the module docs). Exits with failure
-/// if the learner refuses its configuration or an input.
+/// Builds the learner with the board's [`SLOTS`] in a static and runs
+/// [`time_run`] on it. Exits with failure if the learner refuses its
+/// configuration.
 pub fn report_xcs(ticks: &mut Ticks) {
     static XCS: StaticCell<Xcs<crate::Number, SLOTS>> = StaticCell::new();
     let Ok(learner) = Xcs::new(XcsParams::DEFAULT, multiplexer::BITS, 2, SEED) else {
         log(format_args!("bad xcs configuration"));
         console::exit(false)
     };
-    let xcs = XCS.init(learner);
+    time_run(XCS.init(learner), ticks);
+}
+
+/// Trains `xcs`, of any slot count `N`, on the 6-multiplexer for [`PAIRS`]
+/// pairs ([`multiplexer::run`], the loop a host test repeats), timing every
+/// trial, and prints the figures (see the module docs). Exits with failure
+/// if a trial fails.
+pub fn time_run<const N: usize>(xcs: &mut Xcs<crate::Number, N>, ticks: &mut Ticks) {
     let (mut explore, mut exploit) = (Summary::EMPTY, Summary::EMPTY);
     let run = multiplexer::run(xcs, PAIRS, SEED, |exploring, trial| {
         let spent = ticks.measure(trial);
