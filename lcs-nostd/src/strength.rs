@@ -338,6 +338,16 @@ macro_rules! fixed_strength {
                 if denominator == 0 {
                     return Self::ZERO;
                 }
+                // A shifted numerator that fits 64 bits: a 64-bit division,
+                // the same quotient (128-bit division is a long routine on a
+                // Cortex-M).
+                if let Some(shifted) = numerator.checked_mul(1 << $frac) {
+                    if let Some(quotient) = shifted.checked_div(denominator) {
+                        if let Ok(bits) = i32::try_from(quotient) {
+                            return Self::from_bits(bits);
+                        }
+                    }
+                }
                 let quotient = ((numerator as i128) << $frac) / denominator as i128;
                 let clamped = quotient.clamp(i32::MIN as i128, i32::MAX as i128);
                 if clamped != quotient {
@@ -349,8 +359,13 @@ macro_rules! fixed_strength {
                 wide.saturating_mul(count as i64)
             }
             fn wide_mul_ratio(wide: i64, numerator: Self, denominator: Self) -> i64 {
-                let denominator = (denominator.to_bits() as i128).max(1);
-                let product = wide as i128 * numerator.to_bits() as i128 / denominator;
+                let denominator = denominator.to_bits().max(1);
+                // A product that fits 64 bits: a 64-bit division, the same
+                // quotient (128-bit division is a long routine on a Cortex-M).
+                if let Some(product) = wide.checked_mul(numerator.to_bits() as i64) {
+                    return product / denominator as i64;
+                }
+                let product = wide as i128 * numerator.to_bits() as i128 / denominator as i128;
                 product.clamp(i64::MIN as i128, i64::MAX as i128) as i64
             }
             #[inline]
@@ -650,6 +665,40 @@ mod tests {
                     I16F16::narrow(quotient, &mut slow)
                 );
                 proptest::prop_assert_eq!(fast, slow);
+            }
+        }
+
+        /// Its 64-bit shortcut gives the 128-bit quotient, clamped, and
+        /// counts alike.
+        #[test]
+        fn wide_ratio_is_the_clamped_quotient(numerator: i64, small: i32, denominator: i64, divisor: i32) {
+            for (numerator, denominator) in [
+                (numerator, denominator),
+                (small as i64, divisor as i64),
+                (small as i64, denominator),
+                (i64::MIN, -1),
+            ] {
+                let mut arith = Arith::default();
+                let got = I16F16::wide_ratio(numerator, denominator, &mut arith).to_bits();
+                if denominator == 0 {
+                    proptest::prop_assert_eq!(got, 0);
+                    continue;
+                }
+                let quotient = ((numerator as i128) << 16) / denominator as i128;
+                let clamped = quotient.clamp(i32::MIN as i128, i32::MAX as i128);
+                proptest::prop_assert_eq!(got as i128, clamped);
+                proptest::prop_assert_eq!(arith.saturations, u32::from(clamped != quotient));
+            }
+        }
+
+        /// Its 64-bit shortcut gives the 128-bit quotient, clamped.
+        #[test]
+        fn wide_mul_ratio_is_the_clamped_quotient(wide: i64, small: i32, numerator: i32, denominator: i32) {
+            for wide in [wide, small as i64] {
+                let (n, d) = (I16F16::from_bits(numerator), I16F16::from_bits(denominator));
+                let slow = (wide as i128 * numerator as i128 / denominator.max(1) as i128)
+                    .clamp(i64::MIN as i128, i64::MAX as i128) as i64;
+                proptest::prop_assert_eq!(I16F16::wide_mul_ratio(wide, n, d), slow);
             }
         }
     }

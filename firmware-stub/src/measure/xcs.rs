@@ -17,11 +17,11 @@
 //! `microbit`), not the micro:bit v2.
 //!
 //! Measured (I16F16, mean instructions, `cargo xtask measure`; the budget
-//! `xtask/cycle-budget.toml` holds them): on the M4F, 400 slots, 26,866 an
-//! explore trial and 8,373 an exploit trial, 99% at pair 2,232; on the M0,
-//! 64 slots, 33,602 and 13,505, 99% at pair 2,617. Issue 25's M4F targets,
-//! at most 20,000 and 8,000, are not met (docs/target.md, "XCS learning on
-//! the M4F and the M0").
+//! `xtask/cycle-budget.toml` holds them): on the M4F, 400 slots, 9,652 an
+//! explore trial and 4,453 an exploit trial, 99% at pair 2,400; on the M0,
+//! 64 slots, 22,131 and 6,979, 99% at pair 2,205. Issue 25's M4F targets,
+//! at most 20,000 and 8,000, are met (docs/target.md, "XCS learning on the
+//! M4F and the M0").
 
 use super::Summary;
 use crate::board;
