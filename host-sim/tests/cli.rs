@@ -38,48 +38,36 @@ fn mux_json_is_the_last_line() {
 
 #[test]
 fn mux_runs_xcs_and_reports_pairs_to_99() {
-    let (code, stdout, stderr) = host_sim(&[
-        "mux",
-        "--learner",
-        "xcs",
-        "--trials",
-        "8000",
-        "--seed",
-        "2",
-        "--json",
-    ]);
+    // Seed 2's XCS on the 6-multiplexer, 4,000 pairs, with `extra` flags.
+    let xcs_run = |extra: &[&str]| {
+        let mut args = vec!["mux", "--learner", "xcs", "--trials", "8000", "--seed", "2"];
+        args.extend_from_slice(extra);
+        args.push("--json");
+        host_sim(&args)
+    };
+    let (code, stdout, stderr) = xcs_run(&[]);
     assert_eq!(code, 0, "{stderr}");
     let v = last_json(&stdout);
     assert_eq!(v["learner"], "xcs");
-    // Seed 2 reaches 99% at pair 2,075 and answers 997 of the last 1000.
+    // Seed 2 reaches 99% at pair 1,793 and answers all of the last 1000.
     let pairs = v["pairs_to_99"].as_u64().unwrap();
     assert!(pairs <= 3500, "{v}");
     assert!(v["exploit_accuracy"].as_f64().unwrap() >= 0.99, "{v}");
     assert!(v["micro_classifiers"].as_u64().unwrap() <= 400);
     assert_eq!(v["xcs_params"]["eps0"], 10.0);
-    assert_eq!(v["xcs_params"]["exploit_updates"], true);
-    // Wilson's protocol, exploit trials frozen: another run (seed 2: 99%
-    // at pair 2,421, all of the last 1000 right), echoed in the JSON.
-    let (code, stdout, stderr) = host_sim(&[
-        "mux",
-        "--learner",
-        "xcs",
-        "--trials",
-        "8000",
-        "--seed",
-        "2",
-        "--no-exploit-updates",
-        "--json",
-    ]);
+    assert_eq!(v["xcs_params"]["beta"].as_f64().unwrap() as f32, 0.2);
+    assert_eq!(v["xcs_params"]["exploit_updates"], false);
+    // Exploit trials that update their action sets, as XCSF's: another run
+    // (seed 2: 99% at pair 2,054), echoed in the JSON.
+    let (code, stdout, stderr) = xcs_run(&["--exploit-updates", "true"]);
     assert_eq!(code, 0, "{stderr}");
-    let f = last_json(&stdout);
-    assert_eq!(f["xcs_params"]["exploit_updates"], false);
-    assert_ne!(f["pairs_to_99"], v["pairs_to_99"], "{f}");
+    let updated = last_json(&stdout);
+    assert_eq!(updated["xcs_params"]["exploit_updates"], true);
+    assert_ne!(updated["pairs_to_99"], v["pairs_to_99"], "{updated}");
     // The flag is XCS's: the strength learner refuses it.
-    let (code, _, stderr) = host_sim(&["mux", "--no-exploit-updates"]);
+    let (code, _, stderr) = host_sim(&["mux", "--exploit-updates", "false"]);
     assert_ne!(code, 0);
     assert!(stderr.contains("applies to --learner xcs"), "{stderr}");
-    assert_eq!(v["xcs_params"]["beta"].as_f64().unwrap() as f32, 0.2);
     for key in [
         "trials_to_95",
         "trials_to_98",
@@ -142,6 +130,7 @@ fn maze_runs_xcs_deterministically() {
     assert_eq!(v["exploit_window"], 1000);
     assert_eq!(v["xcs_params"]["gamma"].as_f64().unwrap() as f32, 0.71);
     assert_eq!(v["xcs_params"]["eps0"], 10.0);
+    assert_eq!(v["xcs_params"]["exploit_updates"], true);
     assert!(v["micro_classifiers"].as_u64().unwrap() <= 400, "{v}");
     // Seed 1: 1.695 steps to food over the last 1000 exploit trials, none
     // cut off at the 50-step limit (see the unit test in trials.rs).

@@ -5,11 +5,11 @@
 //! macro-classifier slots (`board::XCS_SLOTS`: 400 on the M4F board, 64 on
 //! the micro:bit, whose 16 KiB hold no more beside the self-test system, the
 //! robot hierarchy and the stack; with its slots full the learner deletes),
-//! learner and inputs seeded by [`SEED`]. Exploit trials update their
-//! action sets (`XcsParams::exploit_updates`, on by default) but never run
-//! the GA. It prints the timings of explore trials (`xcs-learn`: decide,
-//! reward, and the GA when it runs) and exploit trials (`xcs-exploit`:
-//! decide and reward), and a line with the slots, saying when the last 1000
+//! learner and inputs seeded by [`SEED`]. Exploit trials update nothing
+//! (`XcsParams::exploit_updates` off, the default for single-step
+//! problems) and never run the GA. It prints the timings of explore
+//! trials (`xcs-learn`: decide, reward, and the GA when it runs) and
+//! exploit trials (`xcs-exploit`: decide and reward), and a line with the slots, saying when the last 1000
 //! exploit answers first held 99% right ones (0: never), how many of the
 //! last 1000 were right, and CRC-32s of the actions taken and of the final
 //! population, which `tests/tests/xcs_target.rs` checks against the host's
@@ -17,9 +17,9 @@
 //! `microbit`), not the micro:bit v2.
 //!
 //! Measured (I16F16, mean instructions, `cargo xtask measure`; the budget
-//! `xtask/cycle-budget.toml` holds them): on the M4F, 400 slots, 9,652 an
-//! explore trial and 4,453 an exploit trial, 99% at pair 2,400; on the M0,
-//! 64 slots, 22,131 and 6,979, 99% at pair 2,205. Issue 25's M4F targets,
+//! `xtask/cycle-budget.toml` holds them): on the M4F, 400 slots, 8,829 an
+//! explore trial and 2,549 an exploit trial, 99% at pair 2,006; on the M0,
+//! 64 slots, 19,717 and 3,899, 99% at pair 3,681. Issue 25's M4F targets,
 //! at most 20,000 and 8,000, are met (docs/target.md, "XCS learning on the
 //! M4F and the M0").
 

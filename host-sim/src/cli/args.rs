@@ -648,11 +648,12 @@ pub(crate) struct MuxArgs {
     /// parameter flags do not apply to it).
     #[arg(long, value_enum, default_value_t = LearnerArg::Strength)]
     pub learner: LearnerArg,
-    /// With --learner xcs: exploit trials learn nothing, as in Wilson's
-    /// 1995 protocol. By default they update their action sets (prediction,
-    /// error, fitness; never the GA), as XCSF's do.
-    #[arg(long)]
-    pub no_exploit_updates: bool,
+    /// With --learner xcs: whether exploit trials update their action sets
+    /// (prediction, error, fitness; never the GA), as XCSF's do. Default
+    /// false here, Wilson's protocol: on the multiplexer it learns as fast
+    /// and ends exact (docs/engine.md).
+    #[arg(long, value_name = "BOOL")]
+    pub exploit_updates: Option<bool>,
     #[command(flatten)]
     pub common: Common,
 }
@@ -681,17 +682,17 @@ pub(crate) struct MazeArgs {
     /// strength learner's parameter flags do not apply to it). Either
     /// way explore and exploit trials alternate; the strength learner's
     /// exploit trials learn nothing, XCS's update their action sets unless
-    /// --no-exploit-updates (XCS covers an input no rule matches either
+    /// --exploit-updates false (XCS covers an input no rule matches either
     /// way, as Butz and Wilson's algorithm does); `steps_to_food` is the
     /// mean steps of the last --window (1000) exploit trials, or of all of
     /// them if fewer; a trial cut off at --step-limit counts its limit.
     #[arg(long, value_enum, default_value_t = LearnerArg::Strength)]
     pub learner: LearnerArg,
-    /// With --learner xcs: exploit trials learn nothing, as in Wilson's
-    /// 1995 protocol. By default they update their action sets (prediction,
-    /// error, fitness; never the GA), as XCSF's do.
-    #[arg(long)]
-    pub no_exploit_updates: bool,
+    /// With --learner xcs: whether exploit trials update their action sets
+    /// (prediction, error, fitness; never the GA), as XCSF's do. Default
+    /// true here: a frozen exploit policy loops until the step limit.
+    #[arg(long, value_name = "BOOL")]
+    pub exploit_updates: Option<bool>,
     #[command(flatten)]
     pub common: Common,
 }

@@ -32,7 +32,7 @@ pub(super) fn mux(args: MuxArgs) -> Result<(), CliError> {
     let MuxArgs {
         bits,
         learner,
-        no_exploit_updates,
+        exploit_updates,
         common,
     } = args;
     let mux = Multiplexer::new(bits)?;
@@ -40,7 +40,7 @@ pub(super) fn mux(args: MuxArgs) -> Result<(), CliError> {
     let small = usize::from(bits > SMALL_MUX_BITS);
     let xcs = learner == LearnerArg::Xcs;
     refuse_strength_flags(xcs, &common, defaults)?;
-    refuse_xcs_flags(xcs, no_exploit_updates)?;
+    refuse_xcs_flags(xcs, exploit_updates)?;
     let reward = if xcs { XCS_MUX_REWARD } else { MUX_REWARD };
     let config = config(&common, defaults, MUX_TRIALS[small], reward)?;
     let population = common.population.unwrap_or(MUX_POPULATION[small]);
@@ -58,9 +58,10 @@ pub(super) fn mux(args: MuxArgs) -> Result<(), CliError> {
         }
     };
     let (outcome, extra) = if xcs {
+        let defaults = xcs_mux_params(config.reward, population);
         let params = XcsParams {
-            exploit_updates: !no_exploit_updates,
-            ..xcs_mux_params(config.reward, population)
+            exploit_updates: exploit_updates.unwrap_or(defaults.exploit_updates),
+            ..defaults
         };
         let run = with_numeric!(common.numeric, S => with_capacity!(population, N =>
             run_xcs::<S, N>(&mut task, &config, params, &thresholds, Better::Higher, show)
@@ -109,10 +110,10 @@ fn refuse_strength_flags(xcs: bool, common: &Common, defaults: Params) -> Result
 }
 
 /// Refuses XCS's flags under the strength learner.
-fn refuse_xcs_flags(xcs: bool, no_exploit_updates: bool) -> Result<(), CliError> {
-    if !xcs && no_exploit_updates {
+fn refuse_xcs_flags(xcs: bool, exploit_updates: Option<bool>) -> Result<(), CliError> {
+    if !xcs && exploit_updates.is_some() {
         return Err(CliError::Flag(
-            "--no-exploit-updates applies to --learner xcs; the strength learner's exploit \
+            "--exploit-updates applies to --learner xcs; the strength learner's exploit \
              trials never learn"
                 .into(),
         ));
@@ -149,7 +150,7 @@ pub(super) fn maze(args: MazeArgs) -> Result<(), CliError> {
         foods,
         step_limit,
         learner,
-        no_exploit_updates,
+        exploit_updates,
         common,
     } = args;
     let (text, map_name) = match &map {
@@ -174,7 +175,7 @@ pub(super) fn maze(args: MazeArgs) -> Result<(), CliError> {
     let defaults = host_sim::train::trials::maze_params();
     let xcs = learner == LearnerArg::Xcs;
     refuse_strength_flags(xcs, &common, defaults)?;
-    refuse_xcs_flags(xcs, no_exploit_updates)?;
+    refuse_xcs_flags(xcs, exploit_updates)?;
     let config = config(&common, defaults, MAZE_TRIALS, MAZE_REWARD)?;
     let population = common.population.unwrap_or(MAZE_POPULATION);
     let optimal = maze.optimal_steps();
@@ -192,9 +193,10 @@ pub(super) fn maze(args: MazeArgs) -> Result<(), CliError> {
         }
     };
     let (outcome, extra) = if xcs {
+        let defaults = xcs_maze_params(config.reward, population);
         let params = XcsParams {
-            exploit_updates: !no_exploit_updates,
-            ..xcs_maze_params(config.reward, population)
+            exploit_updates: exploit_updates.unwrap_or(defaults.exploit_updates),
+            ..defaults
         };
         let run = with_numeric!(common.numeric, S => with_capacity!(population, N =>
             run_xcs::<S, N>(&mut task, &config, params, &[], Better::Lower, show)

@@ -1,7 +1,7 @@
 //! Trial loops for the benchmark tasks: explore and exploit trials alternate,
 //! exploit trials never run the GA (the strength learner's are frozen; XCS's
-//! update their action sets unless `exploit_updates` is off), and a moving
-//! window over the last exploit trials gives the learning curve.
+//! update their action sets with `exploit_updates`, on for the woods), and a
+//! moving window over the last exploit trials gives the learning curve.
 
 use crate::env::Environment;
 use crate::train::curve::{Better, Crossings, Window};
@@ -228,11 +228,13 @@ pub fn xcs_mux_params(reward: f32, population: usize) -> XcsParams {
 
 /// XCS's parameters for the woods paying `reward` at food: Butz and
 /// Wilson's defaults with Wilson's discount `gamma` 0.71 for the multi-step
-/// update, `eps0` 1% of the reward and the population bound `population`
-/// micro-classifiers.
+/// update, exploit trials that update their action sets (a frozen exploit
+/// policy loops until the step limit), `eps0` 1% of the reward and the
+/// population bound `population` micro-classifiers.
 pub fn xcs_maze_params(reward: f32, population: usize) -> XcsParams {
     XcsParams {
         gamma: 0.71,
+        exploit_updates: true,
         ..xcs_mux_params(reward, population)
     }
 }

@@ -19,10 +19,10 @@
 //! step of the problem. The action set of a step is updated with
 //! `P = r + gamma max PA` when the next decision's prediction array is
 //! known, and the last one with `r` at the end of the problem. Exploit
-//! decisions (`explore == false`) take the best action and run no GA; they
-//! update their action sets as explore ones do unless
-//! [`XcsParams::exploit_updates`] is off (they cover either way, so that
-//! every input gets an answer).
+//! decisions (`explore == false`) take the best action and run no GA; with
+//! [`XcsParams::exploit_updates`] (off by default, on for multi-step
+//! problems) they update their action sets as explore ones do. They cover
+//! either way, so that every input gets an answer.
 //!
 //! ```
 //! use lcs_nostd::xcs::{Xcs, XcsParams};
@@ -38,8 +38,7 @@
 //!     let right = decision.action as u32 == answer(bits);
 //!     xcs.reward(I16F16::from_f32(if right { 1000.0 } else { 0.0 }), true)?;
 //! }
-//! // Every input is now answered right (an exploit decision is paid too:
-//! // it updates its action set, as XCSF's do).
+//! // Every input is now answered right.
 //! for bits in 0..8 {
 //!     let decision = xcs.decide(Message::new(bits, 3).unwrap(), false)?;
 //!     assert_eq!(decision.action as u32, answer(bits));

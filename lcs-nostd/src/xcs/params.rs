@@ -92,10 +92,14 @@ pub struct XcsParams {
     /// classifier of an action set absorbs the ones it subsumes. Default `true`.
     pub as_subsumption: bool,
     /// Exploit decisions update their action sets too (prediction, error,
-    /// fitness, action-set subsumption; never the GA), as XCSF does.
-    /// Default `true`: on Woods1 it halves the steps to food (seeds 1-3:
-    /// 1.70 against 2.90-3.66 without). `false` is Wilson's 1995 protocol,
-    /// in which exploit trials only measure.
+    /// fitness, action-set subsumption; never the GA), as XCSF's do.
+    /// Default `false`: Wilson's protocol, in which exploit decisions only
+    /// measure; single-step problems learn as fast without the updates and
+    /// end exact (6-multiplexer, seeds 1-10: 99% at a mean of 2,049 pairs,
+    /// 1,000 of the last 1000 on every seed; with them 2,301 and 994-1,000
+    /// in I16F16). Turn it on for multi-step problems: a frozen exploit
+    /// policy can loop until the step limit, and the updates unlearn the
+    /// loop (Woods1: 1.70 steps to food against 3.0-5.9 frozen).
     pub exploit_updates: bool,
     /// Tournament size of the GA's parent selection, as a fraction of the
     /// action set's micro-classifiers. Default 0.4.
@@ -295,7 +299,7 @@ impl XcsParams {
         theta_mna: 0,
         ga_subsumption: true,
         as_subsumption: true,
-        exploit_updates: true,
+        exploit_updates: false,
         tournament: 0.4,
     };
 

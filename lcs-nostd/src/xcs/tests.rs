@@ -361,6 +361,7 @@ fn multi_step_reward_travels_back_discounted() {
     let params = XcsParams {
         p_hash: 0.0,
         theta_ga: 1_000_000,
+        exploit_updates: true,
         ..XcsParams::default()
     };
     let mut xcs: Xcs<f64, 16> = Xcs::new(params, 2, 1, 1).unwrap();
@@ -382,8 +383,9 @@ fn multi_step_reward_travels_back_discounted() {
         "{}",
         first.prediction
     );
-    // Exploit steps update both action sets the same way (experience one
-    // more, the predictions where they were) and run no GA...
+    // With `exploit_updates`, exploit steps update both action sets the
+    // same way (experience one more, the predictions where they were) and
+    // run no GA...
     let before: Vec<_> = xcs.classifiers().to_vec();
     let ga_runs = xcs.stats().ga_runs;
     let exploit = |xcs: &mut Xcs<f64, 16>| {
@@ -398,7 +400,7 @@ fn multi_step_reward_travels_back_discounted() {
         assert_eq!(now.experience, then.experience + 1);
         assert!((now.prediction - then.prediction).abs() < 1.0);
     }
-    // ...and change nothing with `exploit_updates` off.
+    // ...and change nothing without (the default).
     let mut frozen = xcs.clone();
     frozen.params.exploit_updates = false;
     let before: Vec<_> = frozen.classifiers().to_vec();
@@ -490,12 +492,12 @@ fn the_same_seed_gives_the_same_population() {
     assert_ne!(a.population, c.population);
 }
 
-/// Seed 1 of the 6-multiplexer, 10,000 pairs, N = 400, exploit answers
-/// paid (they update their action sets). Measured (seeds 1-10,
-/// [`figures`]): 95% at 1,264-2,683 pairs (I16F16) and 1,009-2,380 (f32),
-/// 99% at 1,687-3,862 and 1,424-4,327, seed 1 at 1,494 / 1,919 (I16F16)
-/// and 1,640 / 3,758 (f32), 990-1,000 of the last 1000; so the thresholds
-/// hold with margin and still fail a learner that stops learning.
+/// Seed 1 of the 6-multiplexer, 10,000 pairs, N = 400. Measured (seeds
+/// 1-10, [`figures`]): 95% at 1,123-2,460 pairs (I16F16) and 1,123-2,434
+/// (f32), 99% at 1,489-3,420 and 1,535-3,064, seed 1 at 1,338 / 1,912
+/// (I16F16) and 1,573 / 2,610 (f32), every run 1,000 of the last 1000; so
+/// the thresholds hold with margin and still fail a learner that stops
+/// learning.
 fn learns<S: Strength>(seed: u64) {
     let run = six_multiplexer::<S>(seed, 10_000);
     let to_95 = run
