@@ -65,7 +65,8 @@ fn mux_runs_xcs_and_reports_pairs_to_99() {
     assert_eq!(updated["xcs_params"]["exploit_updates"], true);
     assert_ne!(updated["pairs_to_99"], v["pairs_to_99"], "{updated}");
     // The flag is XCS's: the strength learner refuses it.
-    let (code, _, stderr) = host_sim(&["mux", "--exploit-updates", "false"]);
+    let (code, _, stderr) =
+        host_sim(&["mux", "--learner", "strength", "--exploit-updates", "false"]);
     assert_ne!(code, 0);
     assert!(stderr.contains("applies to --learner xcs"), "{stderr}");
     for key in [
@@ -77,8 +78,13 @@ fn mux_runs_xcs_and_reports_pairs_to_99() {
     ] {
         assert!(v.get(key).is_some(), "missing {key} in {v}");
     }
-    // The strength learner reports the key too (null when never met).
+    // XCS is the default; the strength learner reports the key too (null
+    // when never met).
     let (code, stdout, _) = host_sim(&["mux", "--trials", "2000", "--json"]);
+    assert_eq!(code, 0);
+    assert_eq!(last_json(&stdout)["learner"], "xcs");
+    let (code, stdout, _) =
+        host_sim(&["mux", "--learner", "strength", "--trials", "2000", "--json"]);
     assert_eq!(code, 0);
     let v = last_json(&stdout);
     assert_eq!(v["learner"], "strength");
@@ -152,8 +158,12 @@ fn maze_runs_xcs_deterministically() {
         figures.as_object_mut().unwrap().remove("seconds");
     }
     assert_eq!(v, again);
-    // The strength learner is the default and says so.
+    // XCS is the default and says so; the strength learner is named.
     let (code, stdout, _) = host_sim(&["maze", "--trials", "200", "--json"]);
+    assert_eq!(code, 0);
+    assert_eq!(last_json(&stdout)["learner"], "xcs");
+    let (code, stdout, _) =
+        host_sim(&["maze", "--learner", "strength", "--trials", "200", "--json"]);
     assert_eq!(code, 0);
     assert_eq!(last_json(&stdout)["learner"], "strength");
     // Its parameter flags do not apply to XCS.
@@ -223,6 +233,22 @@ fn mux_and_maze_write_their_curves_into_out() {
     assert_eq!(csv.lines().count(), 1 + 20);
     let svg = std::fs::read_to_string(mux.join("curve.svg")).unwrap();
     assert!(svg.starts_with("<svg") && svg.contains("exploit accuracy"));
+    // Every exploit answer: the even trials, 1 right, 0 wrong.
+    let answers = std::fs::read_to_string(mux.join("exploits.csv")).unwrap();
+    let rows: Vec<(u32, u32)> = answers
+        .lines()
+        .skip(1)
+        .map(|l| {
+            let (trial, right) = l.split_once(',').unwrap();
+            (trial.parse().unwrap(), right.parse().unwrap())
+        })
+        .collect();
+    assert!(answers.starts_with("trial,right\n"));
+    assert_eq!(rows.len(), 1000);
+    assert!(rows
+        .iter()
+        .enumerate()
+        .all(|(i, &(t, r))| t == 2 * (i as u32 + 1) && r <= 1));
     // A second run into the same directory needs --force, as train's does.
     let (code, _, stderr) = host_sim(&["mux", "--trials", "2000", "--out", mux.to_str().unwrap()]);
     assert_eq!(code, 2);
@@ -233,6 +259,41 @@ fn mux_and_maze_write_their_curves_into_out() {
     let csv = std::fs::read_to_string(maze.join("curve.csv")).unwrap();
     assert!(csv.starts_with("trial,steps_to_food\n"), "{csv}");
     assert!(maze.join("curve.svg").metadata().unwrap().len() > 0);
+    let steps = std::fs::read_to_string(maze.join("exploits.csv")).unwrap();
+    assert!(steps.starts_with("trial,steps\n"));
+    assert_eq!(steps.lines().count(), 1 + 100);
+}
+
+#[test]
+fn exploits_csv_recomputes_pairs_to_99() {
+    // XCSF's count from the file: the first pair whose last 1000 exploit
+    // answers hold 990 right ones.
+    let out = scratch_dir("exploits").join("mux");
+    let (code, stdout, stderr) = host_sim(&[
+        "mux",
+        "--learner",
+        "xcs",
+        "--trials",
+        "8000",
+        "--seed",
+        "2",
+        "--json",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{stderr}");
+    let v = last_json(&stdout);
+    let answers = std::fs::read_to_string(out.join("exploits.csv")).unwrap();
+    let right: Vec<u32> = answers
+        .lines()
+        .skip(1)
+        .map(|l| l.split_once(',').unwrap().1.parse().unwrap())
+        .collect();
+    let pair = (1000..=right.len())
+        .find(|&n| right[n - 1000..n].iter().sum::<u32>() >= 990)
+        .map(|n| n as u64);
+    assert_eq!(v["pairs_to_99"].as_u64(), pair, "{v}");
+    assert!(pair.is_some());
 }
 
 #[test]
@@ -261,7 +322,7 @@ fn bad_input_gets_a_clear_error() {
             "population size 100 is not supported",
         ),
         (
-            "mux --bid-coefficient 2",
+            "mux --learner strength --bid-coefficient 2",
             "--bid-coefficient 2: bid_coefficient must be in (0, 1)",
         ),
         ("mux --numeric i8", "invalid value 'i8'"),

@@ -641,17 +641,18 @@ pub(crate) struct MuxArgs {
     /// Input width: 3, 6, 11 or 20.
     #[arg(long, default_value_t = 6)]
     pub bits: u8,
-    /// The learner: the strength-based classifier system, or Wilson's XCS
-    /// (accuracy-based; Butz and Wilson's parameters with eps0 1% of the
-    /// reward, --population micro-classifiers in as many slots, a reward
-    /// of 1000 unless --reward says otherwise; the strength learner's
-    /// parameter flags do not apply to it).
-    #[arg(long, value_enum, default_value_t = LearnerArg::Strength)]
+    /// The learner: Wilson's XCS, the default (accuracy-based; Butz and
+    /// Wilson's parameters with eps0 1% of the reward, --population
+    /// micro-classifiers in as many slots, a reward of 1000 unless --reward
+    /// says otherwise; the strength learner's parameter flags do not apply
+    /// to it), or the strength-based classifier system. XCS is the default
+    /// because it learns the multiplexers in fewer trials (docs/peers.md).
+    #[arg(long, value_enum, default_value_t = LearnerArg::Xcs)]
     pub learner: LearnerArg,
     /// With --learner xcs: whether exploit trials update their action sets
-    /// (prediction, error, fitness; never the GA), as XCSF's do. Default
-    /// false here, Wilson's protocol: on the multiplexer it learns as fast
-    /// and ends exact (docs/engine.md).
+    /// (prediction, error, fitness; never the GA), as XCSF's do [default:
+    /// false, Wilson's protocol: on the multiplexer it learns as fast and
+    /// ends exact (docs/engine.md)].
     #[arg(long, value_name = "BOOL")]
     pub exploit_updates: Option<bool>,
     #[command(flatten)]
@@ -675,22 +676,24 @@ pub(crate) struct MazeArgs {
     /// a map whose farthest empty cell is farther from food is refused.
     #[arg(long, default_value_t = host_sim::env::woods::STEP_LIMIT, value_parser = clap::value_parser!(u32).range(1..=MAX_STEP_LIMIT))]
     pub step_limit: u32,
-    /// The learner: the strength-based classifier system, or Wilson's XCS,
-    /// multi-step (accuracy-based; Butz and Wilson's parameters with gamma
-    /// 0.71 and eps0 1% of the reward, 1000 at food unless --reward says
-    /// otherwise; --population micro-classifiers in as many slots; the
-    /// strength learner's parameter flags do not apply to it). Either
+    /// The learner: Wilson's XCS, multi-step, the default (accuracy-based;
+    /// Butz and Wilson's parameters with gamma 0.71 and eps0 1% of the
+    /// reward, 1000 at food unless --reward says otherwise; --population
+    /// micro-classifiers in as many slots; the strength learner's parameter
+    /// flags do not apply to it), or the strength-based classifier system.
+    /// XCS is the default because it finds the food in fewer steps
+    /// (docs/peers.md). Either
     /// way explore and exploit trials alternate; the strength learner's
     /// exploit trials learn nothing, XCS's update their action sets unless
     /// --exploit-updates false (XCS covers an input no rule matches either
     /// way, as Butz and Wilson's algorithm does); `steps_to_food` is the
     /// mean steps of the last --window (1000) exploit trials, or of all of
     /// them if fewer; a trial cut off at --step-limit counts its limit.
-    #[arg(long, value_enum, default_value_t = LearnerArg::Strength)]
+    #[arg(long, value_enum, default_value_t = LearnerArg::Xcs)]
     pub learner: LearnerArg,
     /// With --learner xcs: whether exploit trials update their action sets
-    /// (prediction, error, fitness; never the GA), as XCSF's do. Default
-    /// true here: a frozen exploit policy loops until the step limit.
+    /// (prediction, error, fitness; never the GA), as XCSF's do [default:
+    /// true: a frozen exploit policy loops until the step limit].
     #[arg(long, value_name = "BOOL")]
     pub exploit_updates: Option<bool>,
     #[command(flatten)]

@@ -17,7 +17,7 @@ use host_sim::train::trials::defaults::{
     SMALL_MUX_BITS, XCS_MUX_REWARD,
 };
 use host_sim::train::trials::{
-    run, run_xcs, xcs_maze_params, xcs_mux_params, Outcome, RunConfig, TrialPoint, XcsOutcome,
+    run, run_xcs, xcs_maze_params, xcs_mux_params, Outcome, RunConfig, XcsOutcome,
 };
 use host_sim::{with_capacity, with_numeric};
 use lcs_nostd::xcs::XcsParams;
@@ -94,7 +94,14 @@ pub(super) fn mux(args: MuxArgs) -> Result<(), CliError> {
         y_desc: "exploit accuracy, moving window",
         ratio: &|accuracy| accuracy,
     };
-    finish(&common, set, "exploit_accuracy", &plot, &outcome, summary)
+    finish(
+        &common,
+        set,
+        ("exploit_accuracy", "right"),
+        &plot,
+        &outcome,
+        summary,
+    )
 }
 
 /// Refuses the strength learner's parameter flags under `--learner xcs`.
@@ -231,7 +238,14 @@ pub(super) fn maze(args: MazeArgs) -> Result<(), CliError> {
         y_desc: "optimal / steps to food, moving window",
         ratio: &|steps| if steps > 0.0 { optimal / steps } else { 0.0 },
     };
-    finish(&common, set, "steps_to_food", &plot, &outcome, summary)
+    finish(
+        &common,
+        set,
+        ("steps_to_food", "steps"),
+        &plot,
+        &outcome,
+        summary,
+    )
 }
 
 /// A benchmark run's work: its trials, each about `rule_steps` steps of
@@ -253,8 +267,10 @@ fn claim_out(common: &Common) -> Result<Option<OutputSet>, CliError> {
     }
 }
 
-/// The files `mux` and `maze` write into `--out`.
-const CURVE_FILES: [&str; 2] = ["curve.csv", "curve.svg"];
+/// The files `mux` and `maze` write into `--out`: the moving-window curve,
+/// its picture, and every exploit trial's figure (so that anyone can
+/// recompute `pairs_to_99` or `steps_to_food`).
+const CURVE_FILES: [&str; 3] = ["curve.csv", "curve.svg", "exploits.csv"];
 
 /// How a benchmark's curve is drawn: a ratio in 0..1 on the y axis.
 pub(super) struct CurvePlot<'a> {
@@ -267,16 +283,22 @@ pub(super) struct CurvePlot<'a> {
 /// `curve.csv` (`trial,{column}`) and `curve.svg`.
 fn write_curve(
     dir: &Path,
-    column: &str,
+    (column, each): (&str, &str),
     plot: &CurvePlot,
-    curve: &[TrialPoint],
+    outcome: &Outcome,
 ) -> Result<(), CliError> {
-    let [csv, svg] = CURVE_FILES.map(|name| dir.join(name));
+    let [csv, svg, exploits] = CURVE_FILES.map(|name| dir.join(name));
+    let curve = &outcome.curve;
     let mut text = format!("trial,{column}\n");
     for point in curve {
         text.push_str(&format!("{},{:.6}\n", point.trial, point.value));
     }
     host_sim::output::write_atomic(&csv, text.as_bytes()).map_err(write_error(&csv))?;
+    let mut text = format!("trial,{each}\n");
+    for (trial, value) in &outcome.exploits {
+        text.push_str(&format!("{trial},{value}\n"));
+    }
+    host_sim::output::write_atomic(&exploits, text.as_bytes()).map_err(write_error(&exploits))?;
     let points = curve
         .iter()
         .map(|p| {
@@ -332,14 +354,14 @@ pub(super) fn config(
 pub(super) fn finish(
     common: &Common,
     set: Option<OutputSet>,
-    column: &str,
+    column: (&str, &str),
     plot: &CurvePlot,
     outcome: &Outcome,
     mut summary: serde_json::Value,
 ) -> Result<(), CliError> {
     let files = match set {
         Some(set) => {
-            write_curve(set.staging(), column, plot, &outcome.curve)?;
+            write_curve(set.staging(), column, plot, outcome)?;
             let committed = set.commit()?;
             committed.warnings.iter().for_each(warn);
             committed.files

@@ -50,6 +50,10 @@ pub struct Outcome {
     /// The learning curve.
     #[serde(skip)]
     pub curve: Vec<TrialPoint>,
+    /// Every exploit trial, in order: its trial number and its figure (mux:
+    /// 1 for a right answer, 0 for a wrong one; maze: the steps it took).
+    #[serde(skip)]
+    pub exploits: Vec<(u32, u32)>,
     /// The system's counters at the end.
     pub stats: Stats,
 }
@@ -60,6 +64,7 @@ struct Tracker {
     timeouts: Window,
     exploit_timeouts: u64,
     curve: Vec<TrialPoint>,
+    exploits: Vec<(u32, u32)>,
     every: u32,
 }
 
@@ -70,6 +75,7 @@ impl Tracker {
             timeouts: Window::new(config.window),
             exploit_timeouts: 0,
             curve: Vec::new(),
+            exploits: Vec::with_capacity(config.trials as usize / 2),
             every: config.curve_every.max(1),
         }
     }
@@ -78,6 +84,7 @@ impl Tracker {
         self.timeouts.push(timed_out.into());
         self.exploit_timeouts += u64::from(timed_out);
         self.crossings.push(trial.into(), value);
+        self.exploits.push((trial, value));
     }
 
     fn after(&mut self, trial: u32) {
@@ -96,6 +103,7 @@ impl Tracker {
             exploit_timeouts: self.exploit_timeouts,
             timeout_share: self.timeouts.mean(),
             curve: self.curve,
+            exploits: self.exploits,
             stats,
         }
     }
@@ -110,10 +118,10 @@ pub mod defaults {
     pub const MUX_TRIALS: [u32; 2] = [50_000, 200_000];
     /// `host-sim mux`'s classifiers: up to [`SMALL_MUX_BITS`] bits, and wider.
     pub const MUX_POPULATION: [usize; 2] = [400, 800];
-    /// `host-sim mux`'s reward for a right answer.
+    /// `host-sim mux --learner strength`'s reward for a right answer.
     pub const MUX_REWARD: f32 = 100.0;
-    /// `host-sim mux --learner xcs`'s reward for a right answer: XCS's
-    /// 1000, of which `eps0` is 1% ([`super::xcs_mux_params`]).
+    /// `host-sim mux`'s reward for a right answer with XCS, the default
+    /// learner: XCS's 1000, of which `eps0` is 1% ([`super::xcs_mux_params`]).
     pub const XCS_MUX_REWARD: f32 = 1000.0;
     /// `host-sim maze`'s trials.
     pub const MAZE_TRIALS: u32 = 10_000;
