@@ -57,6 +57,13 @@ fn mux_runs_xcs_and_reports_pairs_to_99() {
     assert_eq!(v["xcs_params"]["eps0"], 10.0);
     assert_eq!(v["xcs_params"]["beta"].as_f64().unwrap() as f32, 0.2);
     assert_eq!(v["xcs_params"]["exploit_updates"], false);
+    // [O] learned: all 16 optimal rules, most of the population.
+    assert_eq!(v["optimal_rules"], 16, "{v}");
+    let optimal = v["optimal_numerosity"].as_u64().unwrap();
+    assert!(
+        optimal * 2 > v["micro_classifiers"].as_u64().unwrap(),
+        "{v}"
+    );
     // Exploit trials that update their action sets, as XCSF's: another run
     // (seed 2: 99% at pair 2,054), echoed in the JSON.
     let (code, stdout, stderr) = xcs_run(&["--exploit-updates", "true"]);

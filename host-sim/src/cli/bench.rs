@@ -67,7 +67,18 @@ pub(super) fn mux(args: MuxArgs) -> Result<(), CliError> {
             run_xcs::<S, N>(&mut task, &config, params, &thresholds, Better::Higher, show)
         ))?
         .map_err(|e| CliError::Flag(format!("--learner xcs: {e}")))?;
-        xcs_extra(params, run)
+        // How much of the population is Kovacs's optimal [O], as XCS
+        // papers report it.
+        let optimal = run
+            .rules
+            .iter()
+            .filter(|(c, _, _)| mux.is_optimal(c.care, c.value));
+        let optimal_rules = optimal.clone().count();
+        let optimal_numerosity: u32 = optimal.map(|&(_, _, n)| u32::from(n)).sum();
+        let (outcome, mut extra) = xcs_extra(params, run);
+        extra["optimal_rules"] = json!(optimal_rules);
+        extra["optimal_numerosity"] = json!(optimal_numerosity);
+        (outcome, extra)
     } else {
         let outcome = with_numeric!(common.numeric, S => with_capacity!(population, N =>
             run::<S, N>(&mut task, &config, &thresholds, Better::Higher, show)

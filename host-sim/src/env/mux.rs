@@ -47,6 +47,16 @@ impl Multiplexer {
         Message::new(rng.next_word(), self.bits).expect("a multiplexer is at most 20 bits wide")
     }
 
+    /// Whether a condition (`care` clear: `#`) is one of the optimal
+    /// population's, Kovacs's [O]: it specifies the address bits and the
+    /// data bit they address, and nothing else. With either action, [O]
+    /// holds `2^(k + 2)` rules (16 for the 6-multiplexer).
+    pub fn is_optimal(&self, care: u32, value: u32) -> bool {
+        let k = self.address_bits;
+        let address = (0..k).fold(0u32, |a, position| (a << 1) | (value >> position & 1));
+        care == ((1u32 << k) - 1) | 1 << (u32::from(k) + address)
+    }
+
     /// The correct output for `input`.
     pub fn answer(&self, input: Message) -> bool {
         let address =
@@ -119,6 +129,36 @@ mod tests {
             assert_eq!(Multiplexer::new(bits).unwrap().bits(), bits);
         }
         assert_eq!(Multiplexer::new(7), Err(SizeError(7)));
+    }
+
+    #[test]
+    fn the_optimal_population_is_kovacs_o() {
+        let mux = Multiplexer::new(6).unwrap();
+        // Every condition over 6 bits: 3^6 of them; [O] has 8 (16 rules
+        // with the two actions), each right on exactly the inputs it matches.
+        let mut optimal = Vec::new();
+        for care in 0..64u32 {
+            for value in 0..64u32 {
+                if value & !care == 0 && mux.is_optimal(care, value) {
+                    optimal.push((care, value));
+                }
+            }
+        }
+        assert_eq!(optimal.len(), 8);
+        for (care, value) in optimal {
+            let answers: Vec<bool> = (0..64u32)
+                .filter(|bits| bits & care == value)
+                .map(|bits| mux.answer(Message::new(bits, 6).unwrap()))
+                .collect();
+            assert_eq!(answers.len(), 8);
+            assert!(
+                answers.iter().all(|&a| a == answers[0]),
+                "{care:06b} {value:06b}"
+            );
+        }
+        // One specific bit too many or too few is not optimal.
+        assert!(!mux.is_optimal(0b11_1111, 0));
+        assert!(!mux.is_optimal(0b00_0011, 0));
     }
 
     #[test]

@@ -6,7 +6,9 @@
 use crate::env::Environment;
 use crate::train::curve::{Better, Crossings, Window};
 use lcs_nostd::xcs::{Xcs, XcsError, XcsParams, XcsStats};
-use lcs_nostd::{ClassifierSystem, Message, Mode, Params, Shape, Stats, Strength, Xoshiro128};
+use lcs_nostd::{
+    ClassifierSystem, Message, Mode, Params, Shape, Stats, Strength, Ternary, Xoshiro128,
+};
 
 /// What every run shares.
 #[derive(Clone, Copy, Debug)]
@@ -260,6 +262,8 @@ pub struct XcsOutcome {
     pub macro_classifiers: usize,
     /// Micro-classifiers (the sum of numerosities) at the end.
     pub micro_classifiers: u32,
+    /// Each macro-classifier's condition, action and numerosity at the end.
+    pub rules: Vec<(Ternary, u8, u16)>,
 }
 
 /// Runs `env` with Wilson's XCS, trials as [`run`] runs them (odd trials
@@ -338,6 +342,11 @@ pub fn run_xcs<S: Strength, const N: usize>(
         stats,
         macro_classifiers: xcs.classifiers().len(),
         micro_classifiers: xcs.micro_population(),
+        rules: xcs
+            .classifiers()
+            .iter()
+            .map(|c| (c.condition, c.action, c.numerosity))
+            .collect(),
     })
 }
 
