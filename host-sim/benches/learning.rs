@@ -77,6 +77,7 @@ fn mux_trials(c: &mut Criterion) {
         reward: 100.0,
         window: 1000,
         curve_every: trials,
+        keep_exploits: false,
     };
     let mut group = c.benchmark_group("6-multiplexer");
     group.throughput(Throughput::Elements(trials as u64));

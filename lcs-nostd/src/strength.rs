@@ -677,28 +677,48 @@ mod tests {
                 (small as i64, divisor as i64),
                 (small as i64, denominator),
                 (i64::MIN, -1),
+                // Quotients past 32 bits that the 64-bit division reaches.
+                (i32::MAX as i64, 1),
+                (i64::MAX >> 16, 1),
+                (small as i64, -1),
+                (-(small as i64), divisor as i64),
             ] {
-                let mut arith = Arith::default();
-                let got = I16F16::wide_ratio(numerator, denominator, &mut arith).to_bits();
                 if denominator == 0 {
-                    proptest::prop_assert_eq!(got, 0);
+                    let mut arith = Arith::default();
+                    proptest::prop_assert_eq!(I16F16::wide_ratio(numerator, 0, &mut arith), I16F16::ZERO);
+                    proptest::prop_assert_eq!(I20F12::wide_ratio(numerator, 0, &mut arith), I20F12::ZERO);
                     continue;
                 }
-                let quotient = ((numerator as i128) << 16) / denominator as i128;
-                let clamped = quotient.clamp(i32::MIN as i128, i32::MAX as i128);
-                proptest::prop_assert_eq!(got as i128, clamped);
-                proptest::prop_assert_eq!(arith.saturations, u32::from(clamped != quotient));
+                let (mut fast16, mut fast12) = (Arith::default(), Arith::default());
+                let got = [
+                    (I16F16::wide_ratio(numerator, denominator, &mut fast16).to_bits(), 16, fast16),
+                    (I20F12::wide_ratio(numerator, denominator, &mut fast12).to_bits(), 12, fast12),
+                ];
+                for (bits, frac, arith) in got {
+                    let quotient = ((numerator as i128) << frac) / denominator as i128;
+                    let clamped = quotient.clamp(i32::MIN as i128, i32::MAX as i128);
+                    proptest::prop_assert_eq!(bits as i128, clamped);
+                    proptest::prop_assert_eq!(arith.saturations, u32::from(clamped != quotient));
+                }
             }
         }
 
         /// Its 64-bit shortcut gives the 128-bit quotient, clamped.
         #[test]
         fn wide_mul_ratio_is_the_clamped_quotient(wide: i64, small: i32, numerator: i32, denominator: i32) {
-            for wide in [wide, small as i64] {
-                let (n, d) = (I16F16::from_bits(numerator), I16F16::from_bits(denominator));
+            for (wide, numerator, denominator) in [
+                (wide, numerator, denominator),
+                (small as i64, numerator, denominator),
+                (i64::MAX, -1, 1),
+                (i64::MIN, i32::MIN, -5),
+                (small as i64, numerator, 0),
+            ] {
                 let slow = (wide as i128 * numerator as i128 / denominator.max(1) as i128)
                     .clamp(i64::MIN as i128, i64::MAX as i128) as i64;
+                let (n, d) = (I16F16::from_bits(numerator), I16F16::from_bits(denominator));
                 proptest::prop_assert_eq!(I16F16::wide_mul_ratio(wide, n, d), slow);
+                let (n, d) = (I20F12::from_bits(numerator), I20F12::from_bits(denominator));
+                proptest::prop_assert_eq!(I20F12::wide_mul_ratio(wide, n, d), slow);
             }
         }
     }

@@ -81,6 +81,7 @@ fn six_multiplexer_learns_in_fixed_and_float() {
             reward: 100.0,
             window: 1000,
             curve_every: 1000,
+            keep_exploits: false,
         };
         let mut task = MuxTask::new(Multiplexer::new(6).unwrap());
         run::<S, 400>(&mut task, &config, &[0.98], Better::Higher, |_| {}).unwrap()
@@ -189,6 +190,7 @@ fn woods1_bucket_brigade_finds_food() {
                 reward: 1000.0,
                 window: 1000,
                 curve_every: 1000,
+                keep_exploits: false,
             };
             let outcome = run::<I16F16, 400>(
                 &mut WoodsTask::new(&maze),

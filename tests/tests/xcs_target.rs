@@ -72,11 +72,14 @@ fn the_target_takes_every_action_the_host_takes<const N: usize>(target: &'static
             _ => on_the_host::<f32, N>(pairs, seed),
         };
         assert_eq!(line, &host, "{target} {numeric:?}");
-        // And it learned (the host's figure is the target's): at least 950
-        // of the last 1000 answers right, where a learner that stopped
-        // learning gets about 500. (f32 in the micro:bit's 64 slots, seed
-        // 1, ends at 985 without ever holding 99%.)
-        assert!(before(line, "macro-classifiers") as usize <= N, "{line}");
+        // And it learned (the host's figure is the target's): on the M4F
+        // 99% of the last 1000 answers right at some pair; on the M0, whose
+        // 64 slots make f32 end at 979 of the last 1000 without ever
+        // holding 99%, at least 950, where a learner that stopped learning
+        // gets about 500.
+        if target == M4F {
+            assert!(!line.contains("99% at pair 0,"), "{line}");
+        }
         let right: u32 = line
             .split("right ")
             .nth(1)

@@ -58,7 +58,8 @@ pub struct Figures {
     /// `None` where it is not measured.
     #[serde(default)]
     pub xcs_learn: Option<u64>,
-    /// XCS on the 6-multiplexer: an exploit trial, its update included.
+    /// XCS on the 6-multiplexer: an exploit trial (a decision; the measure
+    /// program's exploit trials update nothing, `XcsParams::DEFAULT`).
     #[serde(default)]
     pub xcs_exploit: Option<u64>,
 }

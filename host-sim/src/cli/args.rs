@@ -260,7 +260,8 @@ pub(crate) struct Common {
     #[arg(long, default_value_t = 1000, value_parser = clap::value_parser!(u64).range(1..=100_000))]
     pub window: u64,
     /// Write the learning curve into this directory, as curve.csv and
-    /// curve.svg (default: no files).
+    /// curve.svg, and every exploit trial's figure as exploits.csv
+    /// (default: no files).
     #[arg(long)]
     pub out: Option<PathBuf>,
     /// Replace the curve of an earlier run in --out.
@@ -806,7 +807,7 @@ pub(crate) fn check_params(
 pub(crate) fn with_defaults(command: clap::Command) -> clap::Command {
     use host_sim::train::trials::defaults::{
         MAZE_POPULATION, MAZE_REWARD, MAZE_TRIALS, MUX_POPULATION, MUX_REWARD, MUX_TRIALS,
-        SMALL_MUX_BITS,
+        SMALL_MUX_BITS, XCS_MUX_REWARD,
     };
     use host_sim::train::trials::{maze_params, mux_params};
     let world = defaults_of(host_sim::env::world::WorldConfig::default());
@@ -821,7 +822,10 @@ pub(crate) fn with_defaults(command: clap::Command) -> clap::Command {
                 "population".into(),
                 up_to(MUX_POPULATION.map(|p| p.to_string())),
             ),
-            ("reward".into(), MUX_REWARD.to_string()),
+            (
+                "reward".into(),
+                format!("{XCS_MUX_REWARD}, {MUX_REWARD} with --learner strength"),
+            ),
         ],
     ]
     .concat();

@@ -290,8 +290,9 @@ pub(super) struct CurvePlot<'a> {
     ratio: &'a dyn Fn(f64) -> f64,
 }
 
-/// Writes `curve` into `dir` (an [`OutputSet`]'s staging directory) as
-/// `curve.csv` (`trial,{column}`) and `curve.svg`.
+/// Writes `outcome`'s curve into `dir` (an [`OutputSet`]'s staging
+/// directory) as `curve.csv` (`trial,{column}`) and `curve.svg`, and its
+/// exploit trials as `exploits.csv` (`trial,{each}`).
 fn write_curve(
     dir: &Path,
     (column, each): (&str, &str),
@@ -350,6 +351,7 @@ pub(super) fn config(
         reward: common.reward.unwrap_or(reward),
         window: common.window as usize,
         curve_every: 100,
+        keep_exploits: common.out.is_some(),
     };
     in_range("--reward", config.reward, "in (0, 10000]", |r| {
         r > 0.0 && r <= 10_000.0

@@ -45,15 +45,6 @@
 //! sensations, same moves). It has 16 empty cells and an optimal mean of
 //! 27/16 = 1.6875 steps to food (Wilson reports 1.7).
 //!
-//! # Woods2
-//!
-//! `maps/woods2.txt` is Woods2 from Wilson, "Classifier fitness based on
-//! accuracy", *Evolutionary Computation* 3(2), 1995: 30x15 cells, eighteen
-//! 3x3 blocks of two rock kinds (`O`, `Q`) with food of two kinds (`F`, `G`)
-//! in a corner, two empty rows between block rows and two empty columns
-//! between blocks (one at the map's edges, which wrap). Run it with
-//! `--rocks OQ --foods FG`; its optimum is 1.7 steps (Wilson's figure).
-//!
 //! ```text
 //! .....
 //! .OOF.
@@ -61,6 +52,16 @@
 //! .OOO.
 //! .....
 //! ```
+//!
+//! # Woods2
+//!
+//! `maps/woods2.txt` is Woods2 from Wilson, "Classifier fitness based on
+//! accuracy", *Evolutionary Computation* 3(2), 1995: 30x15 cells, eighteen
+//! 3x3 blocks of two rock kinds (`O`, `Q`) with food of two kinds (`F`, `G`)
+//! in a corner, two empty rows between block rows and two empty columns
+//! between blocks (one at the map's edges, which wrap). Run it with
+//! `--rocks OQ --foods FG`. Its 288 empty cells are 1 or 2 steps from food:
+//! an optimal mean of 1.6875 steps (Wilson reports 1.7).
 //!
 //! # Example
 //!
@@ -705,12 +706,10 @@ mod tests {
             .filter(|&p| matches!(maze.cell(p), Cell::Food(_)))
             .count();
         assert_eq!(foods, 18);
-        // Wilson's 1.7, to the precision he gives it.
-        assert!(
-            (maze.optimal_steps() - 1.7).abs() < 0.05,
-            "{}",
-            maze.optimal_steps()
-        );
+        // Wilson's 1.7, exactly: 288 empty cells, 90 one step from food and
+        // 198 two.
+        assert_eq!(maze.empty_cells().len(), 288);
+        assert_eq!(maze.optimal_steps(), 1.6875);
     }
 
     #[test]

@@ -25,6 +25,9 @@ pub struct RunConfig {
     pub window: usize,
     /// A curve point every this many trials.
     pub curve_every: u32,
+    /// Keep every exploit trial's figure ([`Outcome::exploits`]; empty
+    /// otherwise, so that a long run holds no list it will not write).
+    pub keep_exploits: bool,
 }
 
 /// One point of a learning curve.
@@ -52,8 +55,9 @@ pub struct Outcome {
     /// The learning curve.
     #[serde(skip)]
     pub curve: Vec<TrialPoint>,
-    /// Every exploit trial, in order: its trial number and its figure (mux:
-    /// 1 for a right answer, 0 for a wrong one; maze: the steps it took).
+    /// Every exploit trial, in order, when [`RunConfig::keep_exploits`]: its
+    /// trial number and its figure (mux: 1 for a right answer, 0 for a
+    /// wrong one; maze: the steps it took).
     #[serde(skip)]
     pub exploits: Vec<(u32, u32)>,
     /// The system's counters at the end.
@@ -67,6 +71,7 @@ struct Tracker {
     exploit_timeouts: u64,
     curve: Vec<TrialPoint>,
     exploits: Vec<(u32, u32)>,
+    keep_exploits: bool,
     every: u32,
 }
 
@@ -77,7 +82,8 @@ impl Tracker {
             timeouts: Window::new(config.window),
             exploit_timeouts: 0,
             curve: Vec::new(),
-            exploits: Vec::with_capacity(config.trials as usize / 2),
+            exploits: Vec::new(),
+            keep_exploits: config.keep_exploits,
             every: config.curve_every.max(1),
         }
     }
@@ -86,7 +92,9 @@ impl Tracker {
         self.timeouts.push(timed_out.into());
         self.exploit_timeouts += u64::from(timed_out);
         self.crossings.push(trial.into(), value);
-        self.exploits.push((trial, value));
+        if self.keep_exploits {
+            self.exploits.push((trial, value));
+        }
     }
 
     fn after(&mut self, trial: u32) {
@@ -250,8 +258,9 @@ pub fn xcs_maze_params(reward: f32, population: usize) -> XcsParams {
 }
 
 /// The outcome of an XCS run: the figures of [`Outcome`] (its `stats` the
-/// XCS counters of the same names: steps, explore steps, covers, GA runs,
-/// arithmetic) and the XCS counters and population at the end.
+/// XCS counters of the same names: steps, explore steps as learning steps
+/// (exploit steps that update their action sets not among them), covers,
+/// GA runs, arithmetic) and the XCS counters and population at the end.
 #[derive(Clone, Debug)]
 pub struct XcsOutcome {
     /// The figures, as the strength-based learner's run gives them.
@@ -363,6 +372,7 @@ mod tests {
             reward: 1.0,
             window: 2,
             curve_every: 1,
+            keep_exploits: false,
         };
         let mut t = Tracker::new(&config, &[0.9], Better::Higher);
         t.exploit(2, 1, false);
@@ -385,6 +395,7 @@ mod tests {
             reward: defaults::XCS_MUX_REWARD,
             window: 1000,
             curve_every: 100,
+            keep_exploits: false,
         };
         let mut task = MuxTask::new(Multiplexer::new(6).unwrap());
         let params = xcs_mux_params(config.reward, 400);
@@ -397,7 +408,7 @@ mod tests {
             |_| {},
         )
         .unwrap();
-        // Seed 1 reaches 99% at trial 6,592 (pair 3,296), 1.000 at the end.
+        // Seed 1 reaches 99% at trial 4,910 (pair 2,455), 1.000 at the end.
         assert!(
             run.outcome.reached[0].is_some_and(|t| t <= 10_000),
             "{:?}",
@@ -419,6 +430,7 @@ mod tests {
             reward: defaults::MAZE_REWARD,
             window: 1000,
             curve_every: 100,
+            keep_exploits: false,
         };
         let params = xcs_maze_params(config.reward, 400);
         run_xcs::<S, 400>(
@@ -432,13 +444,12 @@ mod tests {
         .unwrap()
     }
 
-    /// Seed 1 measured: 1.695 steps to food over the last 1000 exploit
-    /// trials in I16F16 and f32 alike, none cut off at 50 steps (seeds
-    /// 1-10: 1.683-1.715; the optimum is 1.6875, XCSF's 1.69-1.71). With
+    /// Seed 1 measured: 1.696 steps to food over the last 1000 exploit
+    /// trials in I16F16, 1.692 in f32, none cut off at 50 steps (seeds
+    /// 1-10: 1.683-1.720; the optimum is 1.6875, XCSF's 1.68-1.73). With
     /// the exploit trials frozen (`exploit_updates` off) the frozen policy
-    /// loops in a few states until the step limit: 3.657 (37 trials cut
-    /// off). The bounds hold what is measured, with margin, so that a
-    /// change for the worse shows.
+    /// loops in a few states until the step limit: 3.022. The bounds hold
+    /// what is measured, with margin, so that a change for the worse shows.
     #[test]
     fn xcs_finds_the_food_in_woods1() {
         for (name, run, bound) in [

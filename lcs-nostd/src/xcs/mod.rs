@@ -199,8 +199,9 @@ impl<S: Strength, const N: usize, R: EngineRng> Xcs<S, N, R> {
     /// among those the match set advocates, on an exploit decision the one
     /// of the highest prediction (the lowest on a tie). A decision that
     /// continues a multi-step problem first updates the previous step's
-    /// action set with `P = r + gamma max PA`, and runs the GA in it if that
-    /// step explored.
+    /// action set with `P = r + gamma max PA` (an exploit decision only with
+    /// [`XcsParams::exploit_updates`]), and runs the GA in it if that step
+    /// explored.
     ///
     /// # Errors
     ///
@@ -229,7 +230,7 @@ impl<S: Strength, const N: usize, R: EngineRng> Xcs<S, N, R> {
             self.best_action()
         };
         self.form_action_set(action);
-        if !self.sets[PREVIOUS].is_empty() {
+        if (explore || self.params.exploit_updates) && !self.sets[PREVIOUS].is_empty() {
             let max = self.max_prediction();
             let payoff = {
                 let arith = &mut self.stats.arith;

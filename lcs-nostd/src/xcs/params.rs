@@ -59,9 +59,10 @@ pub struct XcsParams {
     /// `chi`, the probability of crossover. Default 0.8.
     pub chi: f32,
     /// The crossover operator. Default [`XcsCrossover::Uniform`], XCSF's
-    /// for ternary conditions: with two-point crossover the pairs to 99%
-    /// were 6,882 (11-multiplexer, seeds 1-10) and 42,838 (20-multiplexer,
-    /// seeds 1-3) against 5,847 and 32,180 (docs/engine.md).
+    /// for ternary conditions: with two-point crossover (and exploit
+    /// updates) the pairs to 99% were 6,580 (11-multiplexer, seeds 1-10)
+    /// and 42,885 (20-multiplexer, seeds 1-5) against 6,412 and 35,224
+    /// (seeds 1-3) with uniform (docs/engine.md).
     pub crossover: XcsCrossover,
     /// `mu`, the per-position mutation probability (the action mutates with
     /// it too). Default 0.04.

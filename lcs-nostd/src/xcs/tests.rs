@@ -387,6 +387,8 @@ fn multi_step_reward_travels_back_discounted() {
     // same way (experience one more, the predictions where they were) and
     // run no GA...
     let before: Vec<_> = xcs.classifiers().to_vec();
+    // A GA due at every explore step: exploit steps must still run none.
+    xcs.params.theta_ga = 0;
     let ga_runs = xcs.stats().ga_runs;
     let exploit = |xcs: &mut Xcs<f64, 16>| {
         xcs.decide(message(0b00, 2), false).unwrap();
@@ -400,12 +402,19 @@ fn multi_step_reward_travels_back_discounted() {
         assert_eq!(now.experience, then.experience + 1);
         assert!((now.prediction - then.prediction).abs() < 1.0);
     }
-    // ...and change nothing without (the default).
+    // ...and change nothing without (the default), not even an explore
+    // step's waiting set that an exploit decision follows.
     let mut frozen = xcs.clone();
     frozen.params.exploit_updates = false;
+    frozen.decide(message(0b00, 2), true).unwrap();
+    frozen.reward(0.0, false).unwrap();
     let before: Vec<_> = frozen.classifiers().to_vec();
+    let ga_runs = frozen.stats().ga_runs;
+    frozen.decide(message(0b11, 2), false).unwrap();
+    frozen.reward(1000.0, true).unwrap();
     exploit(&mut frozen);
     assert_eq!(frozen.classifiers(), &before[..]);
+    assert_eq!(frozen.stats().ga_runs, ga_runs);
 }
 
 /// The 6-multiplexer's answer: bits 0 and 1 address one of bits 2 to 5.
