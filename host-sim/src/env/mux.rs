@@ -48,8 +48,8 @@ impl Multiplexer {
     }
 
     /// Whether a condition (`care` clear: `#`) is one of the optimal
-    /// population's, Kovacs's [O]: it specifies the address bits and the
-    /// data bit they address, and nothing else. With either action, [O]
+    /// population's, Kovacs's `[O]`: it specifies the address bits and the
+    /// data bit they address, and nothing else. With either action, `[O]`
     /// holds `2^(k + 2)` rules (16 for the 6-multiplexer).
     pub fn is_optimal(&self, care: u32, value: u32) -> bool {
         let k = self.address_bits;
