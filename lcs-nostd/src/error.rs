@@ -32,6 +32,9 @@ pub enum Error {
     NotFinite,
     /// A snapshot that does not fit the buffer it is encoded into.
     Encode,
+    /// What an XCS node of the hierarchy refuses
+    /// ([`Hierarchy::use_xcs`](crate::robot::Hierarchy::use_xcs)).
+    Xcs(crate::xcs::XcsError),
 }
 
 /// A parameter the engine refuses: which one, and why.
@@ -257,6 +260,7 @@ impl fmt::Display for Error {
             Error::Decode => f.write_str("snapshot bytes do not decode to a rule base"),
             Error::NotFinite => f.write_str("a strength is NaN or infinite"),
             Error::Encode => f.write_str("the snapshot does not fit the buffer"),
+            Error::Xcs(e) => write!(f, "XCS node: {e}"),
         }
     }
 }

@@ -56,12 +56,14 @@ use super::controller::{Controller, Inputs, Plan, Trace, Wiring};
 use super::node::{Node, NodeMap, NodeSet, NODES};
 use super::percept::{Move, Percept};
 use super::wiring::{self, Suppliers};
+use super::xcs_node::XcsNode;
 use crate::classifier::RuleBase;
 use crate::error::Error;
 use crate::message::Message;
 use crate::params::Params;
 use crate::strength::Strength;
 use crate::system::{ClassifierSystem, Decision, Mode, Stats};
+use crate::xcs::XcsParams;
 
 /// Rules each of the five systems holds. Measured over seeds 1-10 with the
 /// level-1 views of `Inputs::Needed`, 32 trains the robot as well as 48
@@ -75,9 +77,19 @@ pub const RULES_PER_SYSTEM: usize = 32;
 /// The five-system hierarchy, `N` classifiers a system; by default the
 /// robot's [`RULES_PER_SYSTEM`], so `Hierarchy<S>` is the shipped controller.
 /// One capacity for every node keeps one copy of the engine's code in flash.
+///
+/// Up to `K` nodes (none by default) may run Wilson's XCS instead, each
+/// with `X` macro-classifier slots ([`Hierarchy::use_xcs`]).
 #[derive(Clone, Debug)]
-pub struct Hierarchy<S: Strength, const N: usize = RULES_PER_SYSTEM> {
+pub struct Hierarchy<
+    S: Strength,
+    const N: usize = RULES_PER_SYSTEM,
+    const X: usize = 0,
+    const K: usize = 0,
+> {
     systems: NodeMap<ClassifierSystem<S, N>>,
+    /// The nodes XCS runs; their classifier systems stay, unused.
+    xcs: heapless::Vec<XcsNode<S, X>, K>,
     inputs: Inputs,
     wiring: Wiring,
     /// Who supplied each entry of every system's list of the last cycle:
@@ -197,7 +209,7 @@ impl<S: Strength, const N: usize> Default for HierarchySlot<S, N> {
     }
 }
 
-impl<S: Strength, const N: usize> Hierarchy<S, N> {
+impl<S: Strength, const N: usize, const X: usize, const K: usize> Hierarchy<S, N, X, K> {
     /// Five systems with random populations, level 1 reading `inputs`, the
     /// lists wired by `wiring`; node `i` is seeded `seed * 8 + i`.
     ///
@@ -216,6 +228,7 @@ impl<S: Strength, const N: usize> Hierarchy<S, N> {
     pub(crate) const fn vacant() -> Self {
         Self {
             systems: NodeMap::new([const { ClassifierSystem::vacant() }; NODES]),
+            xcs: heapless::Vec::new(),
             inputs: Inputs::Needed,
             wiring: Wiring::Raw,
             suppliers: NodeMap::splat(Suppliers::NONE),
@@ -243,11 +256,67 @@ impl<S: Strength, const N: usize> Hierarchy<S, N> {
         for (node, system) in self.systems.iter_mut() {
             system.reset(shapes[node], params, node_seed(seed, node))?;
         }
+        self.xcs.clear();
         self.inputs = inputs;
         self.wiring = wiring;
         self.suppliers = NodeMap::default();
         self.learned = NodeSet::EMPTY;
         Ok(())
+    }
+
+    /// Runs `nodes` on Wilson's XCS from now on, each an empty learner of
+    /// `params` reading its node's list as it is laid out now (see
+    /// [`XcsNode`]); node `i`'s is seeded as its classifier system is. The
+    /// other nodes, and the classifier systems of these, stay as they are.
+    /// Snapshots ([`Hierarchy::rules`]) hold the classifier systems only.
+    ///
+    /// # Errors
+    ///
+    /// [`Error::Capacity`] for more than `K` nodes, [`Error::Xcs`] for what
+    /// [`XcsNode::new`] refuses; the hierarchy is then unchanged.
+    pub fn use_xcs(&mut self, nodes: NodeSet, params: XcsParams, seed: u64) -> Result<(), Error> {
+        let mut learners = heapless::Vec::new();
+        for node in nodes.iter() {
+            let learner = XcsNode::new(
+                node,
+                self.inputs,
+                self.wiring,
+                params,
+                node_seed(seed, node),
+            )?;
+            learners.push(learner).map_err(|_| Error::Capacity)?;
+        }
+        self.xcs = learners;
+        self.learned = NodeSet::EMPTY;
+        Ok(())
+    }
+
+    /// The nodes XCS runs, and their learners.
+    pub fn xcs_nodes(&self) -> &[XcsNode<S, X>] {
+        &self.xcs
+    }
+
+    /// One cycle of `node` on `list`: its XCS learner's, or its classifier
+    /// system's.
+    fn cycle(
+        &mut self,
+        node: Node,
+        list: &[Message],
+        learning: bool,
+    ) -> Result<Decision<S>, Error> {
+        match self.xcs_of(node) {
+            Some(learner) => learner.cycle(list, learning),
+            None => self.systems[node].cycle(list, mode(learning)),
+        }
+    }
+
+    /// `node`'s XCS learner, if XCS runs it.
+    fn xcs_of(&mut self, node: Node) -> Option<&mut XcsNode<S, X>> {
+        // `K == 0`, the shipped controller's, folds the search away.
+        if K == 0 {
+            return None;
+        }
+        self.xcs.iter_mut().find(|x| x.node() == node)
     }
 
     /// The parameters every node runs on ([`Hierarchy::reset`] gives all
@@ -271,6 +340,9 @@ impl<S: Strength, const N: usize> Hierarchy<S, N> {
     pub fn reseed(&mut self, seed: u64) {
         for (node, system) in self.systems.iter_mut() {
             system.reseed(node_seed(seed, node));
+        }
+        for learner in &mut self.xcs {
+            learner.reseed(node_seed(seed, learner.node()));
         }
         self.learned = NodeSet::EMPTY;
     }
@@ -322,7 +394,9 @@ impl<S: Strength, const N: usize> Hierarchy<S, N> {
     }
 }
 
-impl<S: Strength, const N: usize> Controller<S> for Hierarchy<S, N> {
+impl<S: Strength, const N: usize, const X: usize, const K: usize> Controller<S>
+    for Hierarchy<S, N, X, K>
+{
     fn decide(&mut self, percept: &Percept, plan: &Plan) -> Result<Trace, Error> {
         let mut trace = Trace {
             learned: plan.learning,
@@ -332,16 +406,14 @@ impl<S: Strength, const N: usize> Controller<S> for Hierarchy<S, N> {
         // from the posts before it. Named steps, not a loop over the order:
         // the loop costs a frozen cycle 400 instructions more on the M4F
         // (2,779 against 2,380, measured), past the target's 2,500.
-        let learn = |node: Node| mode(plan.learning.contains(node));
+        let learn = |node: Node| plan.learning.contains(node);
+        let (inputs, wiring) = (self.inputs, self.wiring);
         let level_1 = |node: Node, posted: &NodeMap<Option<Move>>| {
-            (
-                wiring::list(node, percept, self.inputs, self.wiring, posted).0,
-                node,
-            )
+            (wiring::list(node, percept, inputs, wiring, posted).0, node)
         };
 
         let (list, node) = level_1(Node::Chase, &trace.posted);
-        let chase = self.systems[node].cycle(list.as_slice(), learn(node))?;
+        let chase = self.cycle(node, list.as_slice(), learn(node))?;
         let chase_move = as_move(chase.action);
         record(
             &mut trace,
@@ -352,7 +424,7 @@ impl<S: Strength, const N: usize> Controller<S> for Hierarchy<S, N> {
         );
 
         let (list, node) = level_1(Node::Escape, &trace.posted);
-        let escape = self.systems[node].cycle(list.as_slice(), learn(node))?;
+        let escape = self.cycle(node, list.as_slice(), learn(node))?;
         let escape_move = as_move(escape.action);
         record(
             &mut trace,
@@ -364,7 +436,7 @@ impl<S: Strength, const N: usize> Controller<S> for Hierarchy<S, N> {
 
         let node = Node::Select;
         let (list, suppliers) = wiring::select_list(percept, chase_move, escape_move);
-        let select = self.systems[node].cycle(list.as_slice(), learn(node))?;
+        let select = self.cycle(node, list.as_slice(), learn(node))?;
         self.suppliers[node] = suppliers;
         let intended = as_move(select.action);
         record(
@@ -379,7 +451,7 @@ impl<S: Strength, const N: usize> Controller<S> for Hierarchy<S, N> {
         // and FINAL's list.
         let node = Node::Avoid;
         let (list, suppliers) = wiring::avoid_list(percept, self.inputs, self.wiring, intended);
-        let avoid = self.systems[node].cycle(list.as_slice(), learn(node))?;
+        let avoid = self.cycle(node, list.as_slice(), learn(node))?;
         self.suppliers[node] = suppliers;
         let (around, greedy) = match self.wiring {
             Wiring::Raw => (as_move(avoid.action), avoid.greedy.map(as_move)),
@@ -392,7 +464,7 @@ impl<S: Strength, const N: usize> Controller<S> for Hierarchy<S, N> {
 
         let node = Node::Final;
         let (list, suppliers) = wiring::final_list_for(self.wiring, percept, intended, around);
-        let last = self.systems[node].cycle(list.as_slice(), learn(node))?;
+        let last = self.cycle(node, list.as_slice(), learn(node))?;
         self.suppliers[node] = suppliers;
         record(
             &mut trace,
@@ -413,6 +485,10 @@ impl<S: Strength, const N: usize> Controller<S> for Hierarchy<S, N> {
             // Income: the node's reward plus what its consumers, settled
             // before it, owe it. The bid shares it owes go to the suppliers
             // of its list's entries that learn (detectors supply nothing).
+            if let Some(learner) = self.xcs_of(node) {
+                learner.settle(rewards[node], learned.contains(node));
+                continue;
+            }
             let income = [rewards[node], owed[node]];
             let suppliers = self.suppliers[node];
             self.systems[node].settle(&income, suppliers.mask(), |index, amount, arith| {
@@ -427,11 +503,18 @@ impl<S: Strength, const N: usize> Controller<S> for Hierarchy<S, N> {
         for (_, system) in self.systems.iter_mut() {
             system.end_episode();
         }
+        for learner in &mut self.xcs {
+            learner.end_episode();
+        }
         self.learned = NodeSet::EMPTY;
     }
 
     fn stats(&self) -> NodeMap<Stats> {
-        self.systems.each_ref().map(ClassifierSystem::stats)
+        let mut stats = self.systems.each_ref().map(ClassifierSystem::stats);
+        for learner in &self.xcs {
+            stats[learner.node()] = learner.stats();
+        }
+        stats
     }
 }
 

@@ -9,6 +9,7 @@ mod monolithic;
 mod node;
 mod percept;
 pub mod wiring;
+mod xcs_node;
 
 pub use controller::{Controller, Inputs, Plan, Trace, Wiring};
 pub use direction::{Direction, InvalidDirection};
@@ -17,6 +18,7 @@ pub use monolithic::Monolithic;
 pub use node::{Node, NodeMap, NodeSet, NODES};
 pub use percept::{Move, Percept, MOVE_BITS, PERCEPT_BITS};
 pub use wiring::{ahead_ring, source_of, tagged, Source, WIDEST_BITS};
+pub use xcs_node::{XcsNode, XCS_PAYOFF};
 
 use crate::params::{Credit, Params};
 

@@ -321,6 +321,20 @@ impl<S: Strength, const N: usize, R: EngineRng> Xcs<S, N, R> {
             .then(|| self.prediction[action as usize])
     }
 
+    /// The action an exploit decision takes on the last decision's
+    /// prediction array: the advocated action of the highest prediction,
+    /// the lowest on a tie. After an explore decision it is what the
+    /// learner would have answered, free of exploration.
+    pub fn exploit_action(&self) -> u8 {
+        self.best_action()
+    }
+
+    /// Restarts the random stream as [`Xcs::new`] would for `seed`,
+    /// keeping the population.
+    pub fn reseed(&mut self, seed: u64) {
+        self.rng = R::seed_from_u64(seed);
+    }
+
     /// The parameters.
     pub fn params(&self) -> &XcsParams {
         &self.params

@@ -1,0 +1,423 @@
+//! Wilson's XCS standing in for a node's classifier system
+//! ([`Hierarchy::use_xcs`](super::Hierarchy::use_xcs)).
+//!
+//! An XCS node reads the same list the node's classifier system would and
+//! posts the same kind of message, with nothing computed on the way:
+//!
+//! - its input is the list as one bit string, every entry's payload
+//!   verbatim in list order (entry `i` at bit `i * payload`), the tags
+//!   dropped since an entry's place names its poster;
+//! - its action is the message it posts: a message of the node's action
+//!   width (a move for `CHASE`, `ESCAPE` and raw `AVOID`, a turn for
+//!   engineered `AVOID`), or, at a coordinator, which of the moves on its
+//!   list it forwards, as it is (the pass-through of the classifier
+//!   systems' coordinators).
+//!
+//! It learns as a single-step problem from the node's own verdict: the
+//! trainer's reward for a right output pays [`XCS_PAYOFF`], a penalty pays
+//! 0, and a cycle with no verdict (a node that learns only through the
+//! brigade) updates nothing. An XCS node neither pays its suppliers nor is
+//! paid by its consumers: in modular shaping, where each node is judged on
+//! its own, the brigade adds nothing; credit through time is XCS's own
+//! multi-step prediction, not built into the hierarchy yet.
+
+use super::node::{Node, NodeMap};
+use super::percept::Percept;
+use super::wiring;
+use super::{Direction, Inputs, Wiring};
+use crate::error::Error;
+use crate::message::{mask, Message};
+use crate::strength::Strength;
+use crate::system::{Decision, Stats};
+use crate::xcs::{Xcs, XcsError, XcsParams};
+
+/// What an XCS node is paid for a right output (XCS's customary 1000,
+/// against which its `eps0` of 10 is 1%); a wrong one is paid 0.
+pub const XCS_PAYOFF: f32 = 1000.0;
+
+/// One node's XCS learner, with `X` macro-classifier slots, and how its
+/// list and action read.
+#[derive(Clone, Debug)]
+pub struct XcsNode<S: Strength, const X: usize> {
+    node: Node,
+    learner: Xcs<S, X>,
+    /// Entries on the node's list.
+    entries: u8,
+    /// Bits of an entry, its tag included.
+    entry_bits: u8,
+    /// Bits of an entry's payload, its tag dropped.
+    payload_bits: u8,
+    /// The action's width: the message posted.
+    action_bits: u8,
+    /// Whether an action names the entry forwarded.
+    forwards: bool,
+    /// A decision waits for its verdict.
+    awaiting: bool,
+}
+
+impl<S: Strength, const X: usize> XcsNode<S, X> {
+    /// An empty XCS learner for `node` as `inputs` and `wiring` lay out its
+    /// list, seeded by `seed`.
+    ///
+    /// # Errors
+    ///
+    /// [`Error::Xcs`] for parameters or a capacity [`Xcs::new`] refuses, or
+    /// a list wider than 32 bits.
+    pub fn new(
+        node: Node,
+        inputs: Inputs,
+        wiring: Wiring,
+        params: XcsParams,
+        seed: u64,
+    ) -> Result<Self, Error> {
+        let shape = wiring::shapes(inputs, wiring)?[node];
+        let sample = Percept {
+            object: Direction::N,
+            lair: Direction::N,
+            obstacles: 0,
+            emergency: false,
+            lost: false,
+        };
+        let (list, _) = wiring::list(node, &sample, inputs, wiring, &NodeMap::splat(None));
+        let suppliers = wiring::suppliers_of(node, wiring).len() as u8;
+        // A list holding posts tags every entry; a level-1 view is one
+        // untagged detector message.
+        let entry_bits = shape.condition_bits();
+        let payload_bits = if suppliers > 0 {
+            entry_bits - wiring::TAG_BITS
+        } else {
+            entry_bits
+        };
+        let entries = list.len() as u8;
+        let width = u32::from(entries) * u32::from(payload_bits);
+        let width = u8::try_from(width).map_err(|_| Error::Xcs(XcsError::Width))?;
+        let forwards = shape.forwards();
+        let actions = if forwards {
+            suppliers
+        } else {
+            1u8.checked_shl(u32::from(shape.action_bits()))
+                .ok_or(Error::Xcs(XcsError::Actions))?
+        };
+        let learner = Xcs::new(params, width, actions, seed).map_err(Error::Xcs)?;
+        Ok(Self {
+            node,
+            learner,
+            entries,
+            entry_bits,
+            payload_bits,
+            action_bits: shape.action_bits(),
+            forwards,
+            awaiting: false,
+        })
+    }
+
+    /// The node it runs.
+    pub fn node(&self) -> Node {
+        self.node
+    }
+
+    /// The learner.
+    pub fn learner(&self) -> &Xcs<S, X> {
+        &self.learner
+    }
+
+    /// The list as the learner's input.
+    fn input(&self, list: &[Message]) -> Result<Message, Error> {
+        if list.len() != usize::from(self.entries) {
+            return Err(Error::ShapeMismatch);
+        }
+        let mut bits = 0;
+        for (i, entry) in list.iter().enumerate() {
+            if entry.len() != self.entry_bits {
+                return Err(Error::ShapeMismatch);
+            }
+            bits |= (entry.bits() & mask(self.payload_bits))
+                << (i as u32 * u32::from(self.payload_bits));
+        }
+        Message::new(bits, self.entries * self.payload_bits)
+    }
+
+    /// The message `action` posts on `list`.
+    fn post(&self, list: &[Message], action: u8) -> Message {
+        let bits = if self.forwards {
+            // The supplied entries come first on a coordinator's list.
+            list.get(usize::from(action)).map_or(0, Message::bits)
+        } else {
+            u32::from(action)
+        };
+        Message::raw(bits & mask(self.action_bits), self.action_bits)
+    }
+
+    /// One cycle on `list`, exploring when `learning`: what the node posts,
+    /// as a classifier system's [`Decision`] (no winner: XCS decides by
+    /// its prediction array; the bid is the prediction of the action taken).
+    ///
+    /// # Errors
+    ///
+    /// [`Error::ShapeMismatch`] for a list of another layout.
+    pub fn cycle(&mut self, list: &[Message], learning: bool) -> Result<Decision<S>, Error> {
+        let input = self.input(list)?;
+        if self.awaiting {
+            // The last cycle had no verdict.
+            self.learner.end_problem();
+        }
+        let covers = self.learner.stats().covers;
+        let decision = self.learner.decide(input, learning).map_err(Error::Xcs)?;
+        self.awaiting = true;
+        let mut sources = [None; crate::classifier::MAX_CONDITIONS];
+        if self.forwards {
+            sources[0] = Some(decision.action);
+        }
+        Ok(Decision {
+            action: self.post(list, decision.action),
+            winner: None,
+            bid: decision.prediction,
+            covered: self.learner.stats().covers != covers,
+            sources,
+            greedy: Some(self.post(list, self.learner.exploit_action())),
+        })
+    }
+
+    /// The verdict on the last cycle: `reward` (positive for a right
+    /// output, negative for a wrong one, zero for none) when it `learned`.
+    pub fn settle(&mut self, reward: S, learned: bool) {
+        if !core::mem::take(&mut self.awaiting) {
+            return;
+        }
+        if learned && reward != S::ZERO {
+            let payoff = if reward > S::ZERO {
+                S::from_f32(XCS_PAYOFF)
+            } else {
+                S::ZERO
+            };
+            // A decision awaits it, so the learner takes it.
+            let _ = self.learner.reward(payoff, true);
+        } else {
+            self.learner.end_problem();
+        }
+    }
+
+    /// Ends the problem under way.
+    pub fn end_episode(&mut self) {
+        self.learner.end_problem();
+        self.awaiting = false;
+    }
+
+    /// Restarts the learner's random stream, keeping its population.
+    pub fn reseed(&mut self, seed: u64) {
+        self.learner.reseed(seed);
+    }
+
+    /// The counters, as a classifier system's.
+    pub fn stats(&self) -> Stats {
+        let xcs = self.learner.stats();
+        Stats {
+            steps: xcs.explore_steps.wrapping_add(xcs.exploit_steps),
+            learning_steps: xcs.explore_steps,
+            covers: xcs.covers,
+            ga_runs: xcs.ga_runs,
+            arith: xcs.arith,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::robot::{robot_params, Controller, Hierarchy, Move, NodeSet, Plan};
+    use fixed::types::I16F16;
+
+    type Node16 = XcsNode<I16F16, 16>;
+
+    fn params() -> XcsParams {
+        XcsParams {
+            max_population: 16,
+            ..XcsParams::DEFAULT
+        }
+    }
+
+    fn mv(direction: Direction, speed: u8) -> Move {
+        Move { direction, speed }
+    }
+
+    #[test]
+    fn the_input_is_every_payload_verbatim_in_list_order_and_the_tags_are_dropped() {
+        let p = Percept {
+            object: Direction::E,
+            lair: Direction::W,
+            obstacles: 0b1010_0110,
+            emergency: false,
+            lost: false,
+        };
+        let (intended, around) = (mv(Direction::E, 2), mv(Direction::SE, 1));
+        let (list, _) = wiring::raw_final_list(&p, intended, around);
+        let last = Node16::new(Node::Final, Inputs::Needed, Wiring::Raw, params(), 1).unwrap();
+        assert_eq!(last.learner.width(), 24);
+        assert_eq!(last.learner.actions(), 2);
+        let input = last.input(list.as_slice()).unwrap();
+        let expected = intended.to_message().bits()
+            | around.to_message().bits() << 8
+            | u32::from(p.obstacles) << 16;
+        assert_eq!(input, Message::new(expected, 24).unwrap());
+        // A level-1 view is one untagged message: the input is the message.
+        let chase = Node16::new(Node::Chase, Inputs::Full, Wiring::Raw, params(), 1).unwrap();
+        assert_eq!(chase.learner.actions(), 16);
+        assert_eq!(chase.input(&[p.to_message()]).unwrap(), p.to_message());
+        // A list of another layout is refused.
+        assert_eq!(last.input(&list.as_slice()[..2]), Err(Error::ShapeMismatch));
+        assert_eq!(
+            chase.input(&[intended.to_message()]),
+            Err(Error::ShapeMismatch)
+        );
+    }
+
+    #[test]
+    fn a_coordinator_forwards_a_move_of_its_list_as_it_is_and_a_producer_posts_its_action() {
+        let p = Percept {
+            object: Direction::NE,
+            lair: Direction::S,
+            obstacles: 0,
+            emergency: true,
+            lost: false,
+        };
+        let (chase, escape) = (mv(Direction::NE, 2), mv(Direction::S, 1));
+        let (list, _) = wiring::select_list(&p, chase, escape);
+        let select = Node16::new(Node::Select, Inputs::Needed, Wiring::Raw, params(), 1).unwrap();
+        assert_eq!(select.post(list.as_slice(), 0), chase.to_message());
+        assert_eq!(select.post(list.as_slice(), 1), escape.to_message());
+        let avoid = Node16::new(Node::Avoid, Inputs::Needed, Wiring::Raw, params(), 1).unwrap();
+        assert_eq!(avoid.post(&[], 0b1011), Message::new(0b1011, 4).unwrap());
+        // Engineered AVOID posts a turn, which the hierarchy applies.
+        let turn =
+            Node16::new(Node::Avoid, Inputs::Needed, Wiring::Engineered, params(), 1).unwrap();
+        assert_eq!(turn.learner.actions(), 8);
+        assert_eq!(turn.post(&[], 5), Message::new(5, 3).unwrap());
+    }
+
+    #[test]
+    fn a_right_output_pays_the_payoff_a_wrong_one_zero_and_no_verdict_nothing() {
+        let p = Percept {
+            object: Direction::E,
+            lair: Direction::W,
+            obstacles: Direction::E.bit(),
+            emergency: false,
+            lost: false,
+        };
+        let (list, _) = wiring::raw_final_list(&p, mv(Direction::E, 1), mv(Direction::NE, 1));
+        let mut last = Node16::new(Node::Final, Inputs::Needed, Wiring::Raw, params(), 3).unwrap();
+        let predictions = |node: &Node16| -> Vec<I16F16> {
+            node.learner
+                .classifiers()
+                .iter()
+                .map(|c| c.prediction)
+                .collect()
+        };
+        last.cycle(list.as_slice(), true).unwrap();
+        let covered = predictions(&last);
+        assert!(!covered.is_empty());
+        // No verdict: nothing is updated.
+        last.settle(I16F16::ZERO, true);
+        assert_eq!(predictions(&last), covered);
+        // A reward moves the action set's predictions towards the payoff
+        // (the MAM update: the first update sets it), a penalty towards 0.
+        let decision = last.cycle(list.as_slice(), true).unwrap();
+        last.settle(I16F16::from_num(100), true);
+        let paid: Vec<_> = last
+            .learner
+            .classifiers()
+            .iter()
+            .filter(|c| c.experience > 0)
+            .collect();
+        assert!(!paid.is_empty());
+        assert!(paid
+            .iter()
+            .all(|c| c.prediction == I16F16::from_num(XCS_PAYOFF)));
+        assert_eq!(decision.winner, None);
+        // An exploit cycle (not learning) changes nothing.
+        let before = last.learner.fingerprint();
+        last.cycle(list.as_slice(), false).unwrap();
+        last.settle(I16F16::from_num(-3000), false);
+        assert_eq!(last.learner.fingerprint(), before);
+        // A cycle left without a verdict does not block the next.
+        last.cycle(list.as_slice(), true).unwrap();
+        last.cycle(list.as_slice(), true).unwrap();
+    }
+
+    type Mixed = Hierarchy<I16F16, 32, 64, 2>;
+
+    #[test]
+    fn use_xcs_takes_at_most_k_nodes_and_a_refusal_keeps_the_hierarchy() {
+        let mut robot = Mixed::new(robot_params(), 1, Inputs::Needed, Wiring::Raw).unwrap();
+        let two = NodeSet::of(&[Node::Avoid, Node::Final]);
+        robot
+            .use_xcs(
+                two,
+                XcsParams {
+                    max_population: 64,
+                    ..XcsParams::DEFAULT
+                },
+                1,
+            )
+            .unwrap();
+        assert_eq!(robot.xcs_nodes().len(), 2);
+        let three = two.with(Node::Select);
+        let params = XcsParams {
+            max_population: 64,
+            ..XcsParams::DEFAULT
+        };
+        assert_eq!(robot.use_xcs(three, params, 1), Err(Error::Capacity));
+        let bad = XcsParams {
+            beta: 2.0,
+            ..params
+        };
+        assert!(matches!(
+            robot.use_xcs(NodeSet::of(&[Node::Final]), bad, 1),
+            Err(Error::Xcs(_))
+        ));
+        let nodes: Vec<_> = robot.xcs_nodes().iter().map(XcsNode::node).collect();
+        assert_eq!(nodes, [Node::Avoid, Node::Final]);
+        // reset gives what new gives: no XCS node.
+        robot
+            .reset(robot_params(), 1, Inputs::Needed, Wiring::Raw)
+            .unwrap();
+        assert!(robot.xcs_nodes().is_empty());
+    }
+
+    #[test]
+    fn a_hierarchy_with_xcs_nodes_is_deterministic_and_its_xcs_nodes_post_what_they_decided() {
+        let run = || {
+            let mut robot = Mixed::new(robot_params(), 5, Inputs::Needed, Wiring::Raw).unwrap();
+            let params = XcsParams {
+                max_population: 64,
+                ..XcsParams::DEFAULT
+            };
+            robot
+                .use_xcs(NodeSet::of(&[Node::Avoid, Node::Final]), params, 5)
+                .unwrap();
+            let mut traces = Vec::new();
+            for step in 0..500u32 {
+                let p = Percept {
+                    object: Direction::wrapping(step as u8),
+                    lair: Direction::wrapping((step / 8) as u8),
+                    obstacles: (step.wrapping_mul(2_654_435_761) >> 24) as u8,
+                    emergency: step % 5 == 0,
+                    lost: step % 7 == 0,
+                };
+                let trace = robot.decide(&p, &Plan::learning(&Node::ALL)).unwrap();
+                assert_eq!(trace.winners[Node::Final], None);
+                // FINAL forwards SELECT's move or AVOID's, as they posted it.
+                assert!([trace.posted[Node::Select], trace.posted[Node::Avoid]]
+                    .contains(&trace.posted[Node::Final]));
+                let mut rewards = NodeMap::splat(I16F16::from_num(100));
+                rewards[Node::Avoid] = I16F16::from_num(if step % 2 == 0 { 100 } else { -3000 });
+                robot.settle(&rewards);
+                traces.push(trace);
+            }
+            let stats = robot.stats();
+            assert_eq!(stats[Node::Final].learning_steps, 500);
+            assert!(stats[Node::Final].covers > 0);
+            (traces, robot.xcs_nodes()[1].learner().fingerprint())
+        };
+        assert_eq!(run(), run());
+    }
+}
