@@ -27,8 +27,8 @@ use super::Summary;
 use crate::board;
 use crate::console::{self, text::log};
 use crate::ticks::Ticks;
-use lcs_nostd::xcs::{multiplexer, Xcs, XcsParams};
-use static_cell::StaticCell;
+use lcs_nostd::xcs::{multiplexer, Xcs, XcsParams, XcsSlot};
+use static_cell::ConstStaticCell;
 
 /// Macro-classifier slots of the learner: the board's
 /// (`board::XCS_SLOTS`).
@@ -38,16 +38,21 @@ pub const PAIRS: u32 = 5000;
 /// The seed of the learner and of its inputs.
 pub const SEED: u64 = 1;
 
-/// Builds the learner with the board's [`SLOTS`] in a static and runs
-/// [`time_run`] on it. Exits with failure if the learner refuses its
+/// Builds the learner with the board's [`SLOTS`] in place in a static
+/// (never on the stack: on the micro:bit a copy of it would not fit) and
+/// runs [`time_run`] on it. Exits with failure if the learner refuses its
 /// configuration.
 pub fn report_xcs(ticks: &mut Ticks) {
-    static XCS: StaticCell<Xcs<crate::Number, SLOTS>> = StaticCell::new();
-    let Ok(learner) = Xcs::new(XcsParams::DEFAULT, multiplexer::BITS, 2, SEED) else {
+    static XCS: ConstStaticCell<XcsSlot<crate::Number, SLOTS>> =
+        ConstStaticCell::new(XcsSlot::new());
+    let Ok(learner) = XCS
+        .take()
+        .start(XcsParams::DEFAULT, multiplexer::BITS, 2, SEED)
+    else {
         log(format_args!("bad xcs configuration"));
         console::exit(false)
     };
-    time_run(XCS.init(learner), ticks);
+    time_run(learner, ticks);
 }
 
 /// Trains `xcs`, of any slot count `N`, on the 6-multiplexer for [`PAIRS`]

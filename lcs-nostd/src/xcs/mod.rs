@@ -99,6 +99,22 @@ pub struct XcsStats {
     pub arith: Arith,
 }
 
+impl XcsStats {
+    /// Nothing counted yet (also the `Default`), usable in `const` contexts.
+    pub const ZERO: XcsStats = XcsStats {
+        explore_steps: 0,
+        exploit_steps: 0,
+        covers: 0,
+        ga_runs: 0,
+        subsumptions: 0,
+        deletions: 0,
+        arith: Arith {
+            saturations: 0,
+            rounding_losses: 0,
+        },
+    };
+}
+
 /// Indices of the three sets kept in [`Xcs::sets`].
 const MATCH: usize = 0;
 const ACTION: usize = 1;
@@ -134,8 +150,10 @@ pub struct Xcs<S: Strength, const N: usize, R = Xoshiro128> {
     /// Whether the waiting previous action set was an explore decision's
     /// (only those run the GA).
     previous_explore: bool,
-    /// The last decision awaits its reward: `Some(explore)`.
-    pending: Option<bool>,
+    /// The last decision awaits its reward, and whether it explored (two
+    /// flags, not an `Option`, so that a vacant learner is all zero bytes).
+    pending: bool,
+    pending_explore: bool,
     rng: R,
     stats: XcsStats,
 }
@@ -151,6 +169,25 @@ impl<S: Strength, const N: usize, R: EngineRng> Xcs<S, N, R> {
     /// [`XcsError::Actions`], [`XcsError::Capacity`] for a width, a number
     /// of actions or a capacity `N` out of range.
     pub fn new(params: XcsParams, width: u8, actions: u8, seed: u64) -> Result<Self, XcsError> {
+        let mut xcs = Self::holding(R::seed_from_u64(seed));
+        xcs.restart(params, width, actions, seed)?;
+        Ok(xcs)
+    }
+
+    /// Makes this learner what [`Xcs::new`] would return, in place, field
+    /// by field, with no copy of the learner on the stack (an
+    /// [`XcsSlot`] starts in its static this way).
+    ///
+    /// # Errors
+    ///
+    /// As [`Xcs::new`]; the learner is then unchanged.
+    pub fn restart(
+        &mut self,
+        params: XcsParams,
+        width: u8,
+        actions: u8,
+        seed: u64,
+    ) -> Result<(), XcsError> {
         params.validate_for::<S>()?;
         if width == 0 || width as u32 > crate::message::MAX_BITS {
             return Err(XcsError::Width);
@@ -164,17 +201,43 @@ impl<S: Strength, const N: usize, R: EngineRng> Xcs<S, N, R> {
         if params.theta_mna > actions {
             return Err(XcsError::Param(XcsParamError::Range(XcsParam::ThetaMna)));
         }
-        let theta_mna = if params.theta_mna == 0 {
+        self.theta_mna = if params.theta_mna == 0 {
             actions
         } else {
             params.theta_mna
         };
-        Ok(Self {
-            params,
-            rates: Rates::new(&params),
-            width,
-            actions,
-            theta_mna,
+        self.params = params;
+        self.rates = Rates::new(&params);
+        self.width = width;
+        self.actions = actions;
+        self.population.clear();
+        self.micro = 0;
+        for set in &mut self.sets {
+            set.clear();
+        }
+        self.pinned = [NONE; 2];
+        self.prediction = [S::ZERO; MAX_ACTIONS];
+        self.present = 0;
+        self.input = 0;
+        self.previous_input = 0;
+        self.previous_reward = S::ZERO;
+        self.previous_explore = false;
+        self.pending = false;
+        self.pending_explore = false;
+        self.rng = R::seed_from_u64(seed);
+        self.stats = XcsStats::ZERO;
+        Ok(())
+    }
+
+    /// A learner that must not run until [`Xcs::restart`], drawing from
+    /// `rng`: all zero bytes but the generator (const, for a static).
+    const fn holding(rng: R) -> Self {
+        Self {
+            params: XcsParams::VACANT,
+            rates: Rates::VACANT,
+            width: 0,
+            actions: 0,
+            theta_mna: 0,
             population: heapless::Vec::new(),
             micro: 0,
             sets: [
@@ -182,17 +245,18 @@ impl<S: Strength, const N: usize, R: EngineRng> Xcs<S, N, R> {
                 heapless::Vec::new(),
                 heapless::Vec::new(),
             ],
-            pinned: [NONE; 2],
+            pinned: [0; 2],
             prediction: [S::ZERO; MAX_ACTIONS],
             present: 0,
             input: 0,
             previous_input: 0,
             previous_reward: S::ZERO,
             previous_explore: false,
-            pending: None,
-            rng: R::seed_from_u64(seed),
-            stats: XcsStats::default(),
-        })
+            pending: false,
+            pending_explore: false,
+            rng,
+            stats: XcsStats::ZERO,
+        }
     }
 
     /// Chooses an action for `input`: on an explore decision a uniform one
@@ -212,7 +276,7 @@ impl<S: Strength, const N: usize, R: EngineRng> Xcs<S, N, R> {
         if input.len() != self.width {
             return Err(XcsError::ShapeMismatch);
         }
-        if self.pending.is_some() {
+        if self.pending {
             return Err(XcsError::RewardDue);
         }
         let bits = input.bits();
@@ -243,7 +307,8 @@ impl<S: Strength, const N: usize, R: EngineRng> Xcs<S, N, R> {
             }
         }
         self.sets[PREVIOUS].clear();
-        self.pending = Some(explore);
+        self.pending = true;
+        self.pending_explore = explore;
         Ok(Decision {
             action,
             prediction: self.prediction[action as usize],
@@ -261,7 +326,10 @@ impl<S: Strength, const N: usize, R: EngineRng> Xcs<S, N, R> {
     ///
     /// [`XcsError::NoDecision`] when no decision awaits a reward.
     pub fn reward(&mut self, reward: S, end_of_problem: bool) -> Result<(), XcsError> {
-        let explore = self.pending.take().ok_or(XcsError::NoDecision)?;
+        if !core::mem::take(&mut self.pending) {
+            return Err(XcsError::NoDecision);
+        }
+        let explore = self.pending_explore;
         if explore || self.params.exploit_updates {
             if end_of_problem {
                 self.update_set(ACTION, reward);
@@ -286,7 +354,7 @@ impl<S: Strength, const N: usize, R: EngineRng> Xcs<S, N, R> {
     pub fn end_problem(&mut self) {
         self.sets[PREVIOUS].clear();
         self.sets[ACTION].clear();
-        self.pending = None;
+        self.pending = false;
     }
 
     /// The macro-classifiers, in no particular order.
@@ -363,6 +431,63 @@ impl<S: Strength, const N: usize, R: EngineRng> Xcs<S, N, R> {
     /// `true` with the probability a [`params::threshold`] stands for.
     fn chance(&mut self, threshold: u64) -> bool {
         (self.rng.next_u32() as u64) < threshold
+    }
+}
+
+/// Room for an [`Xcs`] learner of `N` slots (with the default generator)
+/// in a static, all zero bytes, so it lands in `.bss` and costs no flash;
+/// [`XcsSlot::start`] builds the learner in it, in place. On a
+/// microcontroller whose RAM holds the learner once (the micro:bit's 16
+/// KiB), [`Xcs::new`], which returns it by value, would need a second copy
+/// on the stack.
+///
+/// ```
+/// use lcs_nostd::xcs::{XcsParams, XcsSlot};
+/// use lcs_nostd::I16F16;
+///
+/// static mut SLOT: XcsSlot<I16F16, 64> = XcsSlot::new();
+/// # fn main() -> Result<(), lcs_nostd::xcs::XcsError> {
+/// // A firmware takes the one reference to SLOT once, at boot.
+/// let slot = unsafe { &mut *core::ptr::addr_of_mut!(SLOT) };
+/// let xcs = slot.start(XcsParams::DEFAULT, 6, 2, 1)?;
+/// assert_eq!(xcs.micro_population(), 0);
+/// # Ok(())
+/// # }
+/// ```
+#[derive(Debug)]
+pub struct XcsSlot<S: Strength, const N: usize> {
+    xcs: Xcs<S, N>,
+}
+
+impl<S: Strength, const N: usize> XcsSlot<S, N> {
+    /// An empty slot.
+    pub const fn new() -> Self {
+        Self {
+            xcs: Xcs::holding(Xoshiro128::VACANT),
+        }
+    }
+
+    /// Builds in the slot what [`Xcs::new`] returns, and lends it; a second
+    /// call starts it afresh.
+    ///
+    /// # Errors
+    ///
+    /// As [`Xcs::new`]; a learner started before stays as it was.
+    pub fn start(
+        &mut self,
+        params: XcsParams,
+        width: u8,
+        actions: u8,
+        seed: u64,
+    ) -> Result<&mut Xcs<S, N>, XcsError> {
+        self.xcs.restart(params, width, actions, seed)?;
+        Ok(&mut self.xcs)
+    }
+}
+
+impl<S: Strength, const N: usize> Default for XcsSlot<S, N> {
+    fn default() -> Self {
+        Self::new()
     }
 }
 

@@ -278,6 +278,33 @@ impl fmt::Display for XcsError {
 impl core::error::Error for XcsError {}
 
 impl XcsParams {
+    /// Zero throughout (all zero bytes): a vacant learner's, replaced
+    /// before it runs; not valid.
+    pub(crate) const VACANT: XcsParams = XcsParams {
+        max_population: 0,
+        beta: 0.0,
+        alpha: 0.0,
+        eps0: 0.0,
+        nu: 0,
+        gamma: 0.0,
+        theta_ga: 0,
+        chi: 0.0,
+        crossover: XcsCrossover::TwoPoint,
+        mu: 0.0,
+        theta_del: 0,
+        delta: 0.0,
+        theta_sub: 0,
+        p_hash: 0.0,
+        p_i: 0.0,
+        eps_i: 0.0,
+        f_i: 0.0,
+        theta_mna: 0,
+        ga_subsumption: false,
+        as_subsumption: false,
+        exploit_updates: false,
+        tournament: 0.0,
+    };
+
     /// The documented defaults, usable in `const` contexts.
     pub const DEFAULT: XcsParams = XcsParams {
         max_population: 400,
@@ -413,6 +440,26 @@ pub(crate) struct Rates<S> {
 }
 
 impl<S: Strength> Rates<S> {
+    /// Zero throughout: a vacant learner's, replaced before it runs.
+    pub(crate) const VACANT: Self = Self {
+        beta: S::ZERO,
+        alpha: S::ZERO,
+        eps0: S::ZERO,
+        gamma: S::ZERO,
+        delta: S::ZERO,
+        p_i: S::ZERO,
+        eps_i: S::ZERO,
+        f_i: S::ZERO,
+        one: S::ZERO,
+        half: S::ZERO,
+        fitness_reduction: S::ZERO,
+        mam_until: 0,
+        chi: 0,
+        mu: 0,
+        p_hash: 0,
+        tournament: 0,
+    };
+
     pub(crate) fn new(params: &XcsParams) -> Self {
         Self {
             beta: S::from_f32(params.beta),
