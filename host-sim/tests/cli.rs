@@ -2069,3 +2069,147 @@ fn eval_over_maps_gives_each_maps_figure_and_all_together() {
     ]);
     assert!(code != 0 && stderr.contains("missing.txt"), "{stderr}");
 }
+
+#[test]
+fn train_runs_xcs_nodes_and_eval_show_and_replay_read_their_populations() {
+    let out = scratch_dir("train-xcs");
+    let rules = out.join("rules.lcsr");
+    let (code, stdout, stderr) = host_sim(&[
+        "train",
+        "--xcs-nodes",
+        "final,avoid",
+        "--xcs-population",
+        "500",
+        "--steps",
+        "20000",
+        "--eval-steps",
+        "2000",
+        "--out",
+        out.to_str().unwrap(),
+        "--json",
+    ]);
+    assert_eq!(code, 0, "{stderr}");
+    let trained = last_json(&stdout);
+    // In node order, whatever order the flag lists them in; every XCS
+    // parameter echoed.
+    assert_eq!(
+        trained["xcs"]["nodes"],
+        serde_json::json!(["AVOID", "FINAL"])
+    );
+    let params = &trained["xcs"]["params"];
+    assert_eq!(params["max_population"], 500);
+    for key in [
+        "beta",
+        "alpha",
+        "eps0",
+        "nu",
+        "theta_ga",
+        "chi",
+        "mu",
+        "theta_del",
+        "delta",
+        "theta_sub",
+        "p_hash",
+    ] {
+        assert!(params[key].is_number(), "{key}");
+    }
+    let text = std::fs::read_to_string(out.join("rules.txt")).unwrap();
+    assert!(
+        text.contains("AVOID on XCS: ") && text.contains("FINAL on XCS: "),
+        "{text}"
+    );
+    // The rules file holds the populations: a frozen evaluation of it is
+    // the training's own.
+    let (code, stdout, stderr) = host_sim(&[
+        "eval",
+        "--rules",
+        rules.to_str().unwrap(),
+        "--steps",
+        "2000",
+        "--json",
+    ]);
+    assert_eq!(code, 0, "{stderr}");
+    let evaluated = last_json(&stdout);
+    assert_eq!(
+        evaluated["exploit_correct_ratio"],
+        trained["exploit_correct_ratio"]
+    );
+    assert_eq!(
+        evaluated["node_exploit_ratios"],
+        trained["node_exploit_ratios"]
+    );
+    let (code, stdout, stderr) = host_sim(&["show", "--rules", rules.to_str().unwrap(), "--json"]);
+    assert_eq!(code, 0, "{stderr}");
+    let shown = last_json(&stdout);
+    let nodes = shown["xcs_nodes"].as_array().unwrap();
+    assert_eq!(nodes.len(), 2);
+    for node in nodes {
+        let micro: u64 = node["classifiers"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|c| c["numerosity"].as_u64().unwrap())
+            .sum();
+        assert_eq!(micro, node["micro_classifiers"].as_u64().unwrap());
+        assert!(micro <= 500);
+    }
+    // The classifier systems XCS stands in for are not shown.
+    let systems = shown["systems"].as_object().unwrap();
+    assert!(
+        !systems.contains_key("FINAL") && systems.contains_key("SELECT"),
+        "{systems:?}"
+    );
+    let page = out.join("replay.html");
+    let (code, _, stderr) = host_sim(&[
+        "replay",
+        "--rules",
+        rules.to_str().unwrap(),
+        "--steps",
+        "200",
+        "--out",
+        page.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{stderr}");
+}
+
+#[test]
+fn xcs_nodes_out_of_their_bounds_are_refused() {
+    let out = scratch_dir("train-xcs-refused");
+    for (more, says) in [
+        (
+            &["--xcs-nodes", "final", "--mode", "monolithic"][..],
+            "--xcs-nodes FINAL: must be at most 2 nodes, and none for the monolithic baseline",
+        ),
+        (
+            &["--xcs-nodes", "chase,avoid,final"],
+            "must be at most 2 nodes",
+        ),
+        (
+            &["--xcs-nodes", "final", "--penalty", "0"],
+            "--penalty 0: must be above 0 with XCS nodes",
+        ),
+        (
+            &["--xcs-nodes", "final", "--xcs-population", "2001"],
+            "2001",
+        ),
+        (&["--xcs-nodes", "fnal"], "fnal"),
+        (
+            &["--xcs-nodes", "final", "--link", "tcp:127.0.0.1:9"],
+            "XCS nodes (--xcs-nodes) run only in process",
+        ),
+    ] {
+        refused(train_briefly(&out, more), says);
+    }
+    refused(
+        host_sim(&[
+            "compare",
+            "--seeds",
+            "1",
+            "--xcs-nodes",
+            "final",
+            "--out",
+            out.join("c").to_str().unwrap(),
+        ]),
+        "compare does not take --xcs-nodes",
+    );
+}

@@ -1,5 +1,6 @@
 //! The engine's error type.
 
+use crate::limits::MAX_ACTIONS;
 use core::fmt;
 
 /// Everything the engine can refuse.
@@ -34,7 +35,7 @@ pub enum Error {
     Encode,
     /// What an XCS node of the hierarchy refuses
     /// ([`Hierarchy::use_xcs`](crate::robot::Hierarchy::use_xcs)).
-    Xcs(crate::xcs::XcsError),
+    Xcs(XcsError),
 }
 
 /// A parameter the engine refuses: which one, and why.
@@ -266,6 +267,176 @@ impl fmt::Display for Error {
 }
 
 impl core::error::Error for Error {}
+
+/// A field of [`XcsParams`](crate::xcs::XcsParams), for errors.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+#[non_exhaustive]
+#[allow(missing_docs)]
+pub enum XcsParam {
+    MaxPopulation,
+    Beta,
+    Alpha,
+    Eps0,
+    Nu,
+    Gamma,
+    ThetaGa,
+    Chi,
+    Mu,
+    ThetaDel,
+    Delta,
+    ThetaSub,
+    PHash,
+    PI,
+    EpsI,
+    FI,
+    ThetaMna,
+    Tournament,
+}
+
+impl XcsParam {
+    /// Every field, in the order
+    /// [`XcsParams::validate`](crate::xcs::XcsParams::validate) checks them.
+    pub const ALL: [XcsParam; 18] = [
+        XcsParam::MaxPopulation,
+        XcsParam::Beta,
+        XcsParam::Alpha,
+        XcsParam::Eps0,
+        XcsParam::Nu,
+        XcsParam::Gamma,
+        XcsParam::ThetaGa,
+        XcsParam::Chi,
+        XcsParam::Mu,
+        XcsParam::ThetaDel,
+        XcsParam::Delta,
+        XcsParam::ThetaSub,
+        XcsParam::PHash,
+        XcsParam::PI,
+        XcsParam::EpsI,
+        XcsParam::FI,
+        XcsParam::ThetaMna,
+        XcsParam::Tournament,
+    ];
+
+    /// The field's name.
+    pub fn name(self) -> &'static str {
+        match self {
+            XcsParam::MaxPopulation => "max_population",
+            XcsParam::Beta => "beta",
+            XcsParam::Alpha => "alpha",
+            XcsParam::Eps0 => "eps0",
+            XcsParam::Nu => "nu",
+            XcsParam::Gamma => "gamma",
+            XcsParam::ThetaGa => "theta_ga",
+            XcsParam::Chi => "chi",
+            XcsParam::Mu => "mu",
+            XcsParam::ThetaDel => "theta_del",
+            XcsParam::Delta => "delta",
+            XcsParam::ThetaSub => "theta_sub",
+            XcsParam::PHash => "p_hash",
+            XcsParam::PI => "p_i",
+            XcsParam::EpsI => "eps_i",
+            XcsParam::FI => "f_i",
+            XcsParam::ThetaMna => "theta_mna",
+            XcsParam::Tournament => "tournament",
+        }
+    }
+
+    /// The values it may take
+    /// ([`XcsParams::validate`](crate::xcs::XcsParams::validate) checks them).
+    /// `theta_mna` must also not exceed the number of actions.
+    pub fn range(self) -> Range {
+        let unit = Range::closed(0.0, 1.0);
+        let open_low = Range {
+            low_open: true,
+            ..unit
+        };
+        match self {
+            XcsParam::MaxPopulation => Range::whole(1, u16::MAX as u32),
+            XcsParam::Beta | XcsParam::Alpha | XcsParam::FI | XcsParam::Tournament => open_low,
+            XcsParam::Eps0 => Range {
+                low_open: true,
+                ..Range::closed(0.0, 1_000_000.0)
+            },
+            XcsParam::Nu => Range::whole(1, 16),
+            XcsParam::ThetaGa | XcsParam::ThetaDel | XcsParam::ThetaSub => {
+                Range::whole(0, 1_000_000)
+            }
+            XcsParam::PI => Range::closed(-1_000_000.0, 1_000_000.0),
+            XcsParam::EpsI => Range::closed(0.0, 1_000_000.0),
+            XcsParam::ThetaMna => Range::whole(0, MAX_ACTIONS as u32),
+            XcsParam::Gamma | XcsParam::Chi | XcsParam::Mu | XcsParam::Delta | XcsParam::PHash => {
+                unit
+            }
+        }
+    }
+}
+
+/// A parameter the XCS learner refuses.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+#[non_exhaustive]
+pub enum XcsParamError {
+    /// Outside its range ([`XcsParam::range`]), or `theta_mna` above the
+    /// number of actions.
+    Range(XcsParam),
+    /// Not zero, but the strength type holds it as zero or more than 5% off
+    /// (`crate::params::holds`), or (`max_population`) the type cannot hold an
+    /// action-set size that large.
+    Unrepresentable(XcsParam),
+}
+
+/// Everything the XCS learner refuses.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+#[non_exhaustive]
+pub enum XcsError {
+    /// A parameter out of range or not representable in the strength type.
+    Param(XcsParamError),
+    /// An input width of 0 or above 32 bits.
+    Width,
+    /// A number of actions below 1 or above [`MAX_ACTIONS`].
+    Actions,
+    /// An input whose width is not the learner's.
+    ShapeMismatch,
+    /// A capacity `N` of zero or above 65535 macro-classifier slots.
+    Capacity,
+    /// [`Xcs::reward`](crate::xcs::Xcs::reward) without a decision to reward.
+    NoDecision,
+    /// [`Xcs::decide`](crate::xcs::Xcs::decide) while the previous decision
+    /// still awaits its reward.
+    RewardDue,
+    /// A population [`Xcs::restore`](crate::xcs::Xcs::restore) refuses: it
+    /// does not fit the learner's slots, bound, input or actions, or holds
+    /// a value that is not finite.
+    Population,
+}
+
+impl fmt::Display for XcsError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            XcsError::Param(XcsParamError::Range(p)) => {
+                write!(f, "{} must be {}", p.name(), p.range())
+            }
+            XcsError::Param(XcsParamError::Unrepresentable(p)) => write!(
+                f,
+                "{} is not representable in the strength type (zero, more than 5% off or too large)",
+                p.name()
+            ),
+            XcsError::Width => f.write_str("input width must be between 1 and 32 bits"),
+            XcsError::Actions => write!(f, "number of actions must be between 1 and {MAX_ACTIONS}"),
+            XcsError::ShapeMismatch => f.write_str("input width differs from the learner's"),
+            XcsError::Capacity => f.write_str("capacity must be between 1 and 65535 slots"),
+            XcsError::NoDecision => f.write_str("reward without a decision"),
+            XcsError::RewardDue => f.write_str("decide before the previous decision's reward"),
+            XcsError::Population => f.write_str(
+                "a population that does not fit the learner (slots, N, input width, actions) or holds a value that is not finite",
+            ),
+        }
+    }
+}
+
+impl core::error::Error for XcsError {}
 
 #[cfg(test)]
 mod tests {

@@ -8,9 +8,10 @@ use host_sim::numeric::Numeric;
 use host_sim::session::{self, WorldSource};
 use host_sim::train::robot::{
     defaults, robot_params, TrainConfig, TrainError, TrainMode, MAX_EVAL_STEPS, MAX_STEPS,
+    XCS_SLOTS,
 };
 use host_sim::with_numeric;
-use lcs_nostd::robot::{Inputs, Wiring};
+use lcs_nostd::robot::{Inputs, Node, Wiring};
 use lcs_nostd::{Credit, Param, ParamError, Params, Selection, Strength};
 use std::path::PathBuf;
 
@@ -115,10 +116,46 @@ pub(crate) struct TrainingArgs {
     /// that its move is random instead of the teacher's.
     #[arg(long, default_value_t = defaults::TRAINER_RANDOM)]
     pub trainer_random: f32,
+    /// Hierarchy nodes that run Wilson's XCS instead of their classifier
+    /// systems, comma-separated, at most two (default: none), e.g.
+    /// `avoid,final`. In process only; XCSF's settings
+    /// (docs/architecture.md, "XCS at the nodes").
+    #[arg(long, value_enum, value_delimiter = ',')]
+    pub xcs_nodes: Vec<NodeArg>,
+    /// XCS's population bound N (micro-classifiers) at each XCS node.
+    #[arg(long, default_value_t = defaults::XCS_POPULATION, value_parser = clap::value_parser!(u32).range(1..=XCS_SLOTS as i64))]
+    pub xcs_population: u32,
     #[command(flatten)]
     pub world: WorldArgs,
     #[command(flatten)]
     pub params: ParamArgs,
+}
+
+/// A node of the hierarchy, as `--xcs-nodes` names it.
+#[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub(crate) enum NodeArg {
+    /// `CHASE`.
+    Chase,
+    /// `ESCAPE`.
+    Escape,
+    /// `AVOID`.
+    Avoid,
+    /// `SELECT`.
+    Select,
+    /// `FINAL`.
+    Final,
+}
+
+impl From<NodeArg> for Node {
+    fn from(node: NodeArg) -> Self {
+        match node {
+            NodeArg::Chase => Node::Chase,
+            NodeArg::Escape => Node::Escape,
+            NodeArg::Avoid => Node::Avoid,
+            NodeArg::Select => Node::Select,
+            NodeArg::Final => Node::Final,
+        }
+    }
 }
 
 /// A way the training world varies.
@@ -211,6 +248,8 @@ impl TrainingArgs {
         }
         config.trainer_random = self.trainer_random;
         config.eval_steps = self.eval_steps;
+        config.xcs.nodes = self.xcs_nodes.iter().map(|&n| Node::from(n)).collect();
+        config.xcs.params.max_population = self.xcs_population;
         // The library's one check of the run, its fields named as the flags.
         config.validate().map_err(|e| match e {
             TrainError::Config(e) => CliError::Flag(format!(

@@ -19,6 +19,10 @@ pub enum CompareError {
     /// A type listed twice.
     #[error("the numeric type {0} is listed twice")]
     Duplicate(&'static str),
+    /// XCS nodes, which compare does not run (its probes load the
+    /// classifier systems' rules files).
+    #[error("compare does not take --xcs-nodes: train runs XCS nodes (docs/architecture.md, \"XCS at the nodes\")")]
+    XcsNodes,
     /// No job to run the runs on.
     #[error("compare needs at least one job")]
     NoJobs,

@@ -73,6 +73,9 @@ impl Comparison {
         if self.jobs == Some(0) {
             return Err(CompareError::NoJobs);
         }
+        if !self.config.xcs.nodes.is_empty() {
+            return Err(CompareError::XcsNodes);
+        }
         for (i, numeric) in self.numerics.iter().enumerate() {
             if self.numerics[..i].contains(numeric) {
                 return Err(CompareError::Duplicate(numeric.name()));

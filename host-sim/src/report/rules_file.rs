@@ -17,7 +17,7 @@
 //! assert_eq!(decode_body::<Vec<u8>>(&read, body).unwrap(), vec![1, 2, 3]);
 //! ```
 
-use crate::train::robot::TrainMode;
+use crate::train::robot::{TrainMode, XcsNodes};
 use lcs_nostd::robot::Inputs;
 use lcs_nostd::Params;
 use serde::{de::DeserializeOwned, Deserialize, Serialize};
@@ -32,9 +32,10 @@ pub const MAX_BYTES: u64 = 1 << 20;
 /// most 6 bytes): an error quoting a name stays one short line.
 pub const MAX_NUMERIC_NAME: usize = 16;
 
-/// The format version this build writes and reads (5: 32 rules per
-/// system, `lcs_nostd::robot::RULES_PER_SYSTEM`; 4 held 48, 3 held 64).
-pub const VERSION: u16 = 5;
+/// The format version this build writes and reads (6: the nodes on XCS
+/// in the header, their populations in the body; 5: 32 rules per system,
+/// `lcs_nostd::robot::RULES_PER_SYSTEM`; 4 held 48, 3 held 64).
+pub const VERSION: u16 = 6;
 
 /// What a rules file holds.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -54,6 +55,9 @@ pub struct Header {
     /// The classifier systems' parameters (bid factors, noise: they shape
     /// frozen decisions too).
     pub params: Params,
+    /// The hierarchy's nodes on XCS, and XCS's parameters; with any, the
+    /// body holds their populations beside the five rule bases.
+    pub xcs: XcsNodes,
 }
 
 impl Header {
@@ -74,7 +78,13 @@ impl Header {
             seed,
             steps,
             params,
+            xcs: XcsNodes::NONE,
         }
+    }
+
+    /// The header with `xcs` for its nodes on XCS.
+    pub fn with_xcs(self, xcs: XcsNodes) -> Self {
+        Self { xcs, ..self }
     }
 }
 
@@ -264,7 +274,7 @@ mod tests {
         assert_eq!(error, RulesError::Version(2));
         assert_eq!(
             error.to_string(),
-            "rules file version 2, this build reads version 5"
+            "rules file version 2, this build reads version 6"
         );
     }
 

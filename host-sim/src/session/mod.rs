@@ -28,7 +28,8 @@ pub use self::text::{
 use self::files::{decode_file, in_file, read_at_most};
 use self::picture::picture;
 use self::robot::Robot;
-use self::text::{readable, title};
+use self::robot::XcsPopulation;
+use self::text::{readable, title, xcs_json, xcs_text};
 
 use crate::env::world::{Map, WorldConfig};
 use crate::link::remote::{connect, Remote};
@@ -40,13 +41,31 @@ use crate::report::rules_text::{self, SystemRules};
 use crate::train::baseline::Baselines;
 use crate::train::robot::{
     evaluate, evaluation_seed, train, Evaluation, Observation, RobotHierarchy, RobotMonolithic,
-    Speed, TrainConfig, TrainError, TrainMode, Trainee,
+    RobotXcsHierarchy, Speed, TrainConfig, TrainError, TrainMode, Trainee,
 };
 use crate::with_numeric;
 use lcs_nostd::robot::{Controller, Wiring};
 use lcs_nostd::{Params, Strength};
 use serde_json::{json, Value};
 use std::path::{Path, PathBuf};
+
+/// Runs `$body` with `$R` the controller type a rules file of `$header`
+/// holds, of strength type `$S`: the monolithic baseline, the hierarchy,
+/// or the hierarchy with XCS nodes.
+macro_rules! with_robot {
+    ($header:expr, $S:ty, $R:ident => $body:expr) => {
+        if $header.mode == TrainMode::Monolithic {
+            type $R = RobotMonolithic<$S>;
+            $body
+        } else if $header.xcs.nodes.is_empty() {
+            type $R = RobotHierarchy<$S>;
+            $body
+        } else {
+            type $R = RobotXcsHierarchy<$S>;
+            $body
+        }
+    };
+}
 
 fn run_training<S: Strength, T: Trainee<S>>(
     mut trainee: T,
@@ -78,7 +97,8 @@ where
         config.seed,
         config.steps,
         params,
-    );
+    )
+    .with_xcs(config.xcs);
     Ok(TrainOutcome {
         phases,
         evaluation,
@@ -129,6 +149,20 @@ pub fn train_with(
         }
         TrainMode::Monolithic => {
             let robot = RobotMonolithic::<S>::new(params, config.seed).map_err(TrainError::from)?;
+            run_training(robot, config, params, observe)
+        }
+        _ if !config.xcs.nodes.is_empty() && target.link != LinkSpec::InProcess => {
+            Err(RobotError::XcsLink(target.link.to_string()))
+        }
+        _ if !config.xcs.nodes.is_empty() => {
+            let robot = RobotXcsHierarchy::<S>::new(
+                params,
+                config.seed,
+                config.inputs,
+                config.wiring,
+                &config.xcs,
+            )
+            .map_err(TrainError::from)?;
             run_training(robot, config, params, observe)
         }
         _ => {
@@ -210,18 +244,10 @@ pub fn eval_file(
             })
             .collect()
     }
-    let evaluations = with_numeric!(numeric, S => match header.mode {
-        TrainMode::Monolithic => {
-            let robot = load_wired::<S, RobotMonolithic<S>>(&header, body, wiring)
-                .map_err(in_file(path))?;
-            each(&robot, maps, world, seed, steps, &mut progress)?
-        }
-        _ => {
-            let robot = load_wired::<S, RobotHierarchy<S>>(&header, body, wiring)
-                .map_err(in_file(path))?;
-            each(&robot, maps, world, seed, steps, &mut progress)?
-        }
-    });
+    let evaluations = with_numeric!(numeric, S => with_robot!(header, S, R => {
+        let robot = load_wired::<S, R>(&header, body, wiring).map_err(in_file(path))?;
+        each(&robot, maps, world, seed, steps, &mut progress)?
+    }));
     let mut baselines = Baselines::default();
     for map in maps {
         let on_map = Baselines::measure(map, world, seed, steps).map_err(TrainError::from)?;
@@ -232,14 +258,16 @@ pub fn eval_file(
 
 /// A saved rule base as text, as `train` writes it to `rules.txt`.
 pub fn show_file(path: &Path) -> Result<String, RobotError> {
-    let (header, systems, wiring) = systems_of_file(path)?;
-    Ok(rules_text::text(&title(&header, wiring), wiring, &systems))
+    let (header, systems, wiring, xcs) = systems_of_file(path)?;
+    let mut text = rules_text::text(&title(&header, wiring), wiring, &systems);
+    text.push_str(&xcs_text(&xcs));
+    Ok(text)
 }
 
 /// A saved rule base as one JSON object: the header's settings and, per
 /// system, its distinct rules decoded ([`rules_text::json`]).
 pub fn show_file_json(path: &Path) -> Result<Value, RobotError> {
-    let (header, systems, wiring) = systems_of_file(path)?;
+    let (header, systems, wiring, xcs) = systems_of_file(path)?;
     Ok(json!({
         "mode": header.mode.name(),
         "numeric": header.numeric,
@@ -248,27 +276,36 @@ pub fn show_file_json(path: &Path) -> Result<Value, RobotError> {
         "inputs": header.inputs.name(),
         "wiring": wiring.map(Wiring::name),
         "systems": rules_text::json(&systems),
+        "xcs_nodes": xcs_json(&xcs),
     }))
 }
 
-/// The header, the systems' rules and the hierarchy's wiring (`None` for
-/// the monolithic baseline) of the rules file at `path`.
-fn systems_of_file(path: &Path) -> Result<(Header, Vec<SystemRules>, Option<Wiring>), RobotError> {
+/// What a rules file holds for [`show_file`]: the header, the
+/// classifier systems' rules, the hierarchy's wiring (`None` for the
+/// monolithic baseline) and the XCS nodes' populations.
+type FileRules = (Header, Vec<SystemRules>, Option<Wiring>, Vec<XcsPopulation>);
+
+/// What the rules file at `path` holds ([`FileRules`]).
+fn systems_of_file(path: &Path) -> Result<FileRules, RobotError> {
+    type Rules = (Vec<SystemRules>, Option<Wiring>, Vec<XcsPopulation>);
     fn of<S: Strength, R: Robot<S>>(
         header: &Header,
         body: &[u8],
         path: &Path,
-    ) -> Result<(Vec<SystemRules>, Option<Wiring>), RobotError> {
+    ) -> Result<Rules, RobotError> {
         let robot = load::<S, R>(header, body).map_err(in_file(path))?;
-        Ok((robot.systems(header.inputs), robot.wiring()))
+        Ok((
+            robot.systems(header.inputs),
+            robot.wiring(),
+            robot.xcs_populations(),
+        ))
     }
     let bytes = read_at_most(path, rules_file::MAX_BYTES)?;
     let (header, body, numeric) = decode_file(path, &bytes)?;
-    let (systems, wiring) = with_numeric!(numeric, S => match header.mode {
-        TrainMode::Monolithic => of::<S, RobotMonolithic<S>>(&header, body, path)?,
-        _ => of::<S, RobotHierarchy<S>>(&header, body, path)?,
-    });
-    Ok((header, systems, wiring))
+    let (systems, wiring, xcs) = with_numeric!(numeric, S => with_robot!(header, S, R => {
+        of::<S, R>(&header, body, path)?
+    }));
+    Ok((header, systems, wiring, xcs))
 }
 
 /// Replays a saved rule base frozen for `steps` cycles on `map`, in the
@@ -294,17 +331,9 @@ pub fn replay_file(
         map: map_name.into(),
         seed,
     };
-    let replay = with_numeric!(numeric, S => match header.mode {
-        TrainMode::Monolithic => {
-            let mut robot = load_wired::<S, RobotMonolithic<S>>(&header, body, wiring)
-                .map_err(in_file(path))?;
-            replay::record(&mut robot, map, world, seed, steps, about)?
-        }
-        _ => {
-            let mut robot = load_wired::<S, RobotHierarchy<S>>(&header, body, wiring)
-                .map_err(in_file(path))?;
-            replay::record(&mut robot, map, world, seed, steps, about)?
-        }
-    });
+    let replay = with_numeric!(numeric, S => with_robot!(header, S, R => {
+        let mut robot = load_wired::<S, R>(&header, body, wiring).map_err(in_file(path))?;
+        replay::record(&mut robot, map, world, seed, steps, about)?
+    }));
     Ok(replay)
 }

@@ -4,19 +4,17 @@
 
 use crate::report::rules_file::{self, Header, RulesError};
 use crate::report::rules_text::{SystemRules, View};
-use crate::train::robot::{RobotHierarchy, RobotMonolithic};
+use crate::train::robot::{RobotHierarchy, RobotMonolithic, RobotXcsHierarchy};
 use lcs_nostd::robot::{Controller, HierarchyRules, Inputs, Node, NodeMap, Wiring};
-use lcs_nostd::{Params, RuleBase, Strength};
+use lcs_nostd::xcs::XcsClassifier;
+use lcs_nostd::{RuleBase, Strength};
 
 /// A controller with a saved form.
 pub(crate) trait Robot<S: Strength>: Controller<S> + Clone {
     type Rules: serde::Serialize + serde::de::DeserializeOwned;
-    fn build(
-        params: Params,
-        seed: u64,
-        inputs: Inputs,
-        wiring: Wiring,
-    ) -> Result<Self, lcs_nostd::Error>;
+    /// The untrained controller a rules file of `header` restores into,
+    /// its lists wired by `wiring`.
+    fn build(header: &Header, wiring: Wiring) -> Result<Self, lcs_nostd::Error>;
     /// The wiring `rules` were trained with, as their shapes tell it
     /// (the default for a controller without one); `None` when the shapes
     /// fit no wiring.
@@ -29,17 +27,16 @@ pub(crate) trait Robot<S: Strength>: Controller<S> + Clone {
     /// `inputs`: what level 1 reads.
     fn systems(&self, inputs: Inputs) -> Vec<SystemRules>;
     fn specificity(&self) -> NodeMap<Option<f32>>;
+    /// The XCS nodes' populations, values as `f32` (none without XCS nodes).
+    fn xcs_populations(&self) -> Vec<XcsPopulation> {
+        Vec::new()
+    }
 }
 
 impl<S: Strength> Robot<S> for RobotHierarchy<S> {
     type Rules = HierarchyRules<S>;
-    fn build(
-        params: Params,
-        seed: u64,
-        inputs: Inputs,
-        wiring: Wiring,
-    ) -> Result<Self, lcs_nostd::Error> {
-        Self::new(params, seed, inputs, wiring)
+    fn build(header: &Header, wiring: Wiring) -> Result<Self, lcs_nostd::Error> {
+        Self::new(header.params, header.seed, header.inputs, wiring)
     }
     fn wiring_of(rules: &Self::Rules) -> Option<Wiring> {
         rules.wiring()
@@ -70,8 +67,8 @@ impl<S: Strength> Robot<S> for RobotHierarchy<S> {
 
 impl<S: Strength> Robot<S> for RobotMonolithic<S> {
     type Rules = RuleBase<S, { lcs_nostd::robot::TOTAL_RULES }>;
-    fn build(params: Params, seed: u64, _: Inputs, _: Wiring) -> Result<Self, lcs_nostd::Error> {
-        Self::new(params, seed)
+    fn build(header: &Header, _: Wiring) -> Result<Self, lcs_nostd::Error> {
+        Self::new(header.params, header.seed)
     }
     fn wiring_of(_: &Self::Rules) -> Option<Wiring> {
         Some(Wiring::default())
@@ -93,6 +90,135 @@ impl<S: Strength> Robot<S> for RobotMonolithic<S> {
     fn systems(&self, _: Inputs) -> Vec<SystemRules> {
         let rules = RobotMonolithic::rules(self);
         vec![SystemRules::new("MONOLITHIC", View::Monolithic, &rules)]
+    }
+}
+
+/// One XCS node's population for reports: its input width, its size in
+/// micro-classifiers, its macro-classifiers (values as `f32`, the most
+/// numerous first).
+pub(crate) struct XcsPopulation {
+    pub node: Node,
+    pub width: u8,
+    pub micro: u32,
+    pub classifiers: Vec<XcsClassifier<f32>>,
+}
+
+/// One XCS node's population, as a rules file holds it.
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub(crate) struct XcsNodeRules<S> {
+    /// The node XCS runs.
+    pub node: Node,
+    /// Its macro-classifiers.
+    pub classifiers: Vec<XcsClassifier<S>>,
+}
+
+/// The rules of a hierarchy with XCS nodes: the five rule bases (those of
+/// the XCS nodes unused) and each XCS node's population, in node order.
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(bound = "S: Strength")]
+pub(crate) struct XcsHierarchyRules<S: Strength> {
+    pub systems: HierarchyRules<S>,
+    pub xcs: Vec<XcsNodeRules<S>>,
+}
+
+impl<S: Strength> Robot<S> for RobotXcsHierarchy<S> {
+    type Rules = XcsHierarchyRules<S>;
+    fn build(header: &Header, wiring: Wiring) -> Result<Self, lcs_nostd::Error> {
+        Self::new(
+            header.params,
+            header.seed,
+            header.inputs,
+            wiring,
+            &header.xcs,
+        )
+    }
+    fn wiring_of(rules: &Self::Rules) -> Option<Wiring> {
+        rules.systems.wiring()
+    }
+    fn wiring(&self) -> Option<Wiring> {
+        Some(self.0.wiring())
+    }
+    fn specificity(&self) -> NodeMap<Option<f32>> {
+        let mut specificity = self.0.rules().specificity().map(Some);
+        for learner in self.0.xcs_nodes() {
+            let classifiers = learner.learner().classifiers();
+            let width = f32::from(learner.learner().width());
+            let (cared, micro) = classifiers.iter().fold((0.0, 0.0), |(cared, micro), c| {
+                let n = f32::from(c.numerosity);
+                (cared + n * c.condition.care.count_ones() as f32, micro + n)
+            });
+            specificity[learner.node()] = (micro > 0.0).then(|| cared / (micro * width));
+        }
+        specificity
+    }
+    fn rules(&self) -> Self::Rules {
+        XcsHierarchyRules {
+            systems: self.0.rules(),
+            xcs: self
+                .0
+                .xcs_nodes()
+                .map(|learner| XcsNodeRules {
+                    node: learner.node(),
+                    classifiers: learner.learner().classifiers().to_vec(),
+                })
+                .collect(),
+        }
+    }
+    fn restore(&mut self, rules: &Self::Rules) -> Result<(), lcs_nostd::Error> {
+        let nodes: Vec<Node> = self.0.xcs_nodes().map(|x| x.node()).collect();
+        if rules.xcs.iter().map(|x| x.node).ne(nodes.iter().copied()) {
+            return Err(lcs_nostd::Error::ShapeMismatch);
+        }
+        // All or nothing, as the rule bases are restored.
+        let mut staged = self.clone();
+        staged.0.restore(&rules.systems)?;
+        for node in &rules.xcs {
+            staged.0.restore_xcs(node.node, &node.classifiers)?;
+        }
+        *self = staged;
+        Ok(())
+    }
+    fn systems(&self, inputs: Inputs) -> Vec<SystemRules> {
+        let on_xcs: Vec<Node> = self.0.xcs_nodes().map(|x| x.node()).collect();
+        self.0
+            .rules()
+            .iter()
+            .filter(|(node, _)| !on_xcs.contains(node))
+            .map(|(node, rules)| {
+                let view = View::Node(node, inputs, self.0.wiring());
+                SystemRules::new(node.name(), view, rules)
+            })
+            .collect()
+    }
+    fn xcs_populations(&self) -> Vec<XcsPopulation> {
+        self.0
+            .xcs_nodes()
+            .map(|learner| {
+                let xcs = learner.learner();
+                let mut classifiers: Vec<_> = xcs
+                    .classifiers()
+                    .iter()
+                    .map(|c| XcsClassifier {
+                        condition: c.condition,
+                        action: c.action,
+                        prediction: c.prediction.to_f32(),
+                        error: c.error.to_f32(),
+                        fitness: c.fitness.to_f32(),
+                        numerosity: c.numerosity,
+                        experience: c.experience,
+                        action_set_size: c.action_set_size.to_f32(),
+                        time_stamp: c.time_stamp,
+                    })
+                    .collect();
+                classifiers.sort_by_key(|c| std::cmp::Reverse(c.numerosity));
+                XcsPopulation {
+                    node: learner.node(),
+                    width: xcs.width(),
+                    micro: xcs.micro_population(),
+                    classifiers,
+                }
+            })
+            .collect()
     }
 }
 
@@ -120,8 +246,7 @@ pub(crate) fn load_wired<S: Strength, R: Robot<S>>(
     if let Some(asked) = wiring.filter(|&asked| asked != trained) {
         return Err(RulesError::Wiring { trained, asked });
     }
-    let mut robot = R::build(header.params, header.seed, header.inputs, trained)
-        .map_err(RulesError::Invalid)?;
+    let mut robot = R::build(header, trained).map_err(RulesError::Invalid)?;
     robot.restore(&rules).map_err(RulesError::Invalid)?;
     Ok(robot)
 }

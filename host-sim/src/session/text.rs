@@ -3,7 +3,7 @@
 //! rules as a person reads them. No I/O: the callers write it.
 
 use super::outcome::TrainOutcome;
-use super::robot::Robot;
+use super::robot::{Robot, XcsPopulation};
 use crate::numeric::Numeric;
 use crate::report::rules_file::Header;
 use crate::report::rules_text;
@@ -136,11 +136,67 @@ pub fn trace_bytes(steps: u64, lists: TraceLists) -> u64 {
 /// The rules of `robot`, saved with `header`, as a person reads them: what
 /// `show` prints and `train` writes to `rules.txt`.
 pub(crate) fn readable<S: Strength, R: Robot<S>>(header: &Header, robot: &R) -> String {
-    rules_text::text(
+    let mut text = rules_text::text(
         &title(header, robot.wiring()),
         robot.wiring(),
         &robot.systems(header.inputs),
-    )
+    );
+    text.push_str(&xcs_text(&robot.xcs_populations()));
+    text
+}
+
+/// The XCS nodes' populations as text, after the classifier systems'.
+pub(crate) fn xcs_text(populations: &[XcsPopulation]) -> String {
+    let mut out = String::new();
+    for population in populations {
+        let _ = writeln!(
+            out,
+            "\n{} on XCS: {} micro-classifiers in {} macro-classifiers; the condition reads the list's payloads, entry 0 first, position 0 first\ncondition : action  prediction  error  fitness  numerosity  experience",
+            population.node.name(),
+            population.micro,
+            population.classifiers.len(),
+        );
+        for c in &population.classifiers {
+            let _ = writeln!(
+                out,
+                "{} : {}  {:.1}  {:.1}  {:.3}  {}  {}",
+                c.condition.with_len(population.width),
+                c.action,
+                c.prediction,
+                c.error,
+                c.fitness,
+                c.numerosity,
+                c.experience,
+            );
+        }
+    }
+    out
+}
+
+/// The XCS nodes' populations as JSON: per node, its size and every
+/// macro-classifier.
+pub(crate) fn xcs_json(populations: &[XcsPopulation]) -> Value {
+    populations
+        .iter()
+        .map(|population| {
+            let classifiers: Vec<Value> = population
+                .classifiers
+                .iter()
+                .map(|c| {
+                    json!({
+                        "condition": c.condition.with_len(population.width).to_string(),
+                        "action": c.action, "prediction": c.prediction, "error": c.error,
+                        "fitness": c.fitness, "numerosity": c.numerosity, "experience": c.experience,
+                    })
+                })
+                .collect();
+            json!({
+                "node": population.node.name(),
+                "micro_classifiers": population.micro,
+                "classifiers": classifiers,
+            })
+        })
+        .collect()
 }
 
 /// The first line of a rules file's text; `wiring`: the hierarchy's.
@@ -211,8 +267,22 @@ pub fn run_description(numeric: Numeric, config: &TrainConfig) -> String {
         true => "it does not vary".to_string(),
         false => variation.join(", "),
     };
+    let xcs = match config.xcs.nodes.is_empty() {
+        true => String::new(),
+        false => format!(
+            ", XCS at {} (N {})",
+            config
+                .xcs
+                .nodes
+                .iter()
+                .map(Node::name)
+                .collect::<Vec<_>>()
+                .join(", "),
+            config.xcs.params.max_population
+        ),
+    };
     format!(
-        "train: {} mode, {} steps, {} strengths, seed {}, level-1 inputs {}, {} wiring\n\
+        "train: {} mode, {} steps, {} strengths, seed {}, level-1 inputs {}, {} wiring{xcs}\n\
          training world: {} ({}x{}); while a system learns, {variation}\n\
          evaluation world: {}\n",
         config.mode.name(),
@@ -491,6 +561,10 @@ pub fn summary(
             "window": config.window,
         },
         "params": outcome.params,
+        "xcs": {
+            "nodes": config.xcs.nodes.iter().map(Node::name).collect::<Vec<_>>(),
+            "params": config.xcs.params,
+        },
         "exploit_correct_ratio": e.ratio(),
         "cumulative_correct_ratio": cumulative,
         "learning_correct_ratio": outcome.speed.learning_ratio(),

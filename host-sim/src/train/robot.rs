@@ -21,8 +21,9 @@ use crate::env::world::{Event, Map, Variation, World, WorldConfig, WorldError};
 use crate::train::curve::{Better, Crossings, CurvePoint, Window};
 use crate::train::task::{TaskFigures, TaskRecorder};
 use lcs_nostd::robot::{
-    Controller, Inputs, Move, Node, NodeMap, Percept, Plan, Trace, Wiring, NODES,
+    Controller, Inputs, Move, Node, NodeMap, NodeSet, Percept, Plan, Trace, Wiring, NODES,
 };
+use lcs_nostd::xcs::XcsParams;
 use lcs_nostd::{Arith, Stats, Strength, Xoshiro128};
 
 /// How the controller is trained.
@@ -207,6 +208,8 @@ pub struct TrainConfig {
     pub eval_steps: u64,
     /// A curve point every this many cycles.
     pub curve_every: u64,
+    /// The hierarchy's nodes on XCS (none by default).
+    pub xcs: XcsNodes,
 }
 
 /// How reports name the built-in paper map.
@@ -255,6 +258,9 @@ pub mod defaults {
     pub const EVAL_STEPS: u64 = 20_000;
     /// Curve points per run.
     pub const CURVE_POINTS: u64 = 400;
+    /// XCS's population bound `N` at a node XCS runs: `AVOID`'s 16 moves
+    /// need it (docs/architecture.md, "XCS at the nodes").
+    pub const XCS_POPULATION: u32 = 2000;
 }
 
 impl TrainConfig {
@@ -268,7 +274,10 @@ impl TrainConfig {
     /// [`TrainError::World`].
     pub fn validate(&self) -> Result<(), TrainError> {
         let unit = |x: f64| (0.0..=1.0).contains(&x);
-        let checks: [(&'static str, String, &'static str, bool); 10] = [
+        let xcs = self.xcs.nodes;
+        let xcs_count = xcs.iter().count();
+        let names = || xcs.iter().map(Node::name).collect::<Vec<_>>().join(",");
+        let checks: [(&'static str, String, &'static str, bool); 13] = [
             (
                 "steps",
                 self.steps.to_string(),
@@ -329,6 +338,25 @@ impl TrainConfig {
                 "at least 1",
                 self.curve_every >= 1,
             ),
+            (
+                "xcs_nodes",
+                names(),
+                "at most 2 nodes, and none for the monolithic baseline",
+                xcs_count <= XCS_NODES && (xcs_count == 0 || self.mode != TrainMode::Monolithic),
+            ),
+            (
+                "xcs_population",
+                self.xcs.params.max_population.to_string(),
+                "1 to 2000",
+                (1..=XCS_SLOTS as u32).contains(&self.xcs.params.max_population),
+            ),
+            (
+                // A cycle's reward of 0 reads as no verdict (Controller::settle).
+                "penalty",
+                self.penalty.to_string(),
+                "above 0 with XCS nodes (a penalty of 0 reads as no verdict)",
+                xcs_count == 0 || self.penalty > 0.0,
+            ),
         ];
         if let Some((field, value, range, _)) = checks.into_iter().find(|(.., ok)| !ok) {
             return Err(TrainError::Config(TrainConfigError {
@@ -371,6 +399,7 @@ impl TrainConfig {
             window: defaults::WINDOW,
             eval_steps: defaults::EVAL_STEPS,
             curve_every: (steps / defaults::CURVE_POINTS).max(1),
+            xcs: XcsNodes::NONE,
         }
     }
 }
@@ -902,6 +931,101 @@ pub fn train<S: Strength, T: Trainee<S>>(
 /// The hierarchy as trained and shipped, of the robot's capacities
 /// ([`lcs_nostd::robot::CAPACITIES`]).
 pub type RobotHierarchy<S> = lcs_nostd::robot::Hierarchy<S>;
+
+/// The most nodes XCS may run in a hierarchy on the host ([`XcsNodes`]).
+pub const XCS_NODES: usize = 2;
+
+/// Macro-classifier slots of each XCS node on the host: the most
+/// micro-classifiers `--xcs-population` may give it.
+pub const XCS_SLOTS: usize = 2000;
+
+/// The hierarchy with up to [`XCS_NODES`] nodes on Wilson's XCS.
+pub type XcsHierarchy<S> =
+    lcs_nostd::robot::Hierarchy<S, { lcs_nostd::robot::RULES_PER_SYSTEM }, XCS_SLOTS, XCS_NODES>;
+
+/// An [`XcsHierarchy`] on the heap (its learners' slots take about 190 KB,
+/// too much to move around the stack), in process only: no device runs
+/// it. It derefs to the hierarchy.
+#[derive(Clone, Debug)]
+pub struct RobotXcsHierarchy<S: Strength>(pub Box<XcsHierarchy<S>>);
+
+impl<S: Strength> RobotXcsHierarchy<S> {
+    /// The hierarchy [`lcs_nostd::robot::Hierarchy::new`] builds, with
+    /// `xcs.nodes` on XCS ([`lcs_nostd::robot::Hierarchy::use_xcs`], seeded
+    /// `seed`).
+    ///
+    /// # Errors
+    ///
+    /// What either refuses.
+    pub fn new(
+        params: lcs_nostd::Params,
+        seed: u64,
+        inputs: Inputs,
+        wiring: Wiring,
+        xcs: &XcsNodes,
+    ) -> Result<Self, lcs_nostd::Error> {
+        let mut robot = Box::new(XcsHierarchy::new(params, seed, inputs, wiring)?);
+        robot.use_xcs(xcs.nodes, xcs.params, seed)?;
+        Ok(Self(robot))
+    }
+}
+
+impl<S: Strength> std::ops::Deref for RobotXcsHierarchy<S> {
+    type Target = XcsHierarchy<S>;
+    fn deref(&self) -> &XcsHierarchy<S> {
+        &self.0
+    }
+}
+
+impl<S: Strength> std::ops::DerefMut for RobotXcsHierarchy<S> {
+    fn deref_mut(&mut self) -> &mut XcsHierarchy<S> {
+        &mut self.0
+    }
+}
+
+impl<S: Strength> Controller<S> for RobotXcsHierarchy<S> {
+    fn decide(&mut self, percept: &Percept, plan: &Plan) -> Result<Trace, lcs_nostd::Error> {
+        Controller::decide(&mut *self.0, percept, plan)
+    }
+    fn settle(&mut self, rewards: &NodeMap<S>) {
+        Controller::settle(&mut *self.0, rewards);
+    }
+    fn end_episode(&mut self) {
+        Controller::end_episode(&mut *self.0);
+    }
+    fn stats(&self) -> NodeMap<Stats> {
+        Controller::stats(&*self.0)
+    }
+}
+
+/// The hierarchy's nodes that run Wilson's XCS instead of their classifier
+/// systems ([`lcs_nostd::robot::Hierarchy::use_xcs`]), and XCS's parameters.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct XcsNodes {
+    /// The nodes (none: every node on its classifier system).
+    pub nodes: NodeSet,
+    /// XCS's parameters, the same at every such node.
+    pub params: XcsParams,
+}
+
+impl XcsNodes {
+    /// No node on XCS, and the parameters a node gets:
+    /// [`XcsParams::DEFAULT`] (XCSF's settings) with
+    /// [`defaults::XCS_POPULATION`] micro-classifiers.
+    pub const NONE: XcsNodes = XcsNodes {
+        nodes: NodeSet::EMPTY,
+        params: XcsParams {
+            max_population: defaults::XCS_POPULATION,
+            ..XcsParams::DEFAULT
+        },
+    };
+}
+
+impl Default for XcsNodes {
+    fn default() -> Self {
+        Self::NONE
+    }
+}
 
 /// The monolithic baseline, with as many classifiers as the whole hierarchy.
 pub type RobotMonolithic<S> = lcs_nostd::robot::Monolithic<S, { lcs_nostd::robot::TOTAL_RULES }>;

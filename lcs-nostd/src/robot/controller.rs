@@ -95,7 +95,8 @@ pub struct Trace {
     /// `None` for a system the controller does not have.
     pub posted: NodeMap<Option<Move>>,
     /// Each system's winning classifier; `None` when no rule matched and it
-    /// posted a random message.
+    /// posted a random message, and always for a node XCS runs (it decides
+    /// by its prediction array, not by one classifier).
     pub winners: NodeMap<Option<u16>>,
     /// What each system would have posted exploiting, free of exploration
     /// (see [`Decision::greedy`](crate::Decision::greedy)); `None` when no

@@ -88,8 +88,9 @@ pub struct Hierarchy<
     const K: usize = 0,
 > {
     systems: NodeMap<ClassifierSystem<S, N>>,
-    /// The nodes XCS runs; their classifier systems stay, unused.
-    xcs: heapless::Vec<XcsNode<S, X>, K>,
+    /// The nodes XCS runs, in node order; their classifier systems stay,
+    /// unused. An array, so that `K = 0` takes no byte.
+    xcs: [Option<XcsNode<S, X>>; K],
     inputs: Inputs,
     wiring: Wiring,
     /// Who supplied each entry of every system's list of the last cycle:
@@ -228,7 +229,7 @@ impl<S: Strength, const N: usize, const X: usize, const K: usize> Hierarchy<S, N
     pub(crate) const fn vacant() -> Self {
         Self {
             systems: NodeMap::new([const { ClassifierSystem::vacant() }; NODES]),
-            xcs: heapless::Vec::new(),
+            xcs: [const { None }; K],
             inputs: Inputs::Needed,
             wiring: Wiring::Raw,
             suppliers: NodeMap::splat(Suppliers::NONE),
@@ -256,7 +257,9 @@ impl<S: Strength, const N: usize, const X: usize, const K: usize> Hierarchy<S, N
         for (node, system) in self.systems.iter_mut() {
             system.reset(shapes[node], params, node_seed(seed, node))?;
         }
-        self.xcs.clear();
+        for slot in &mut self.xcs {
+            *slot = None;
+        }
         self.inputs = inputs;
         self.wiring = wiring;
         self.suppliers = NodeMap::default();
@@ -275,8 +278,11 @@ impl<S: Strength, const N: usize, const X: usize, const K: usize> Hierarchy<S, N
     /// [`Error::Capacity`] for more than `K` nodes, [`Error::Xcs`] for what
     /// [`XcsNode::new`] refuses; the hierarchy is then unchanged.
     pub fn use_xcs(&mut self, nodes: NodeSet, params: XcsParams, seed: u64) -> Result<(), Error> {
-        let mut learners = heapless::Vec::new();
-        for node in nodes.iter() {
+        if nodes.iter().count() > K {
+            return Err(Error::Capacity);
+        }
+        let mut learners = [const { None }; K];
+        for (slot, node) in learners.iter_mut().zip(nodes.iter()) {
             let learner = XcsNode::new(
                 node,
                 self.inputs,
@@ -284,16 +290,34 @@ impl<S: Strength, const N: usize, const X: usize, const K: usize> Hierarchy<S, N
                 params,
                 node_seed(seed, node),
             )?;
-            learners.push(learner).map_err(|_| Error::Capacity)?;
+            *slot = Some(learner);
         }
         self.xcs = learners;
         self.learned = NodeSet::EMPTY;
         Ok(())
     }
 
-    /// The nodes XCS runs, and their learners.
-    pub fn xcs_nodes(&self) -> &[XcsNode<S, X>] {
-        &self.xcs
+    /// Replaces the population of the XCS learner that runs `node` (as
+    /// [`Xcs::restore`](crate::xcs::Xcs::restore) does).
+    ///
+    /// # Errors
+    ///
+    /// [`Error::ShapeMismatch`] when XCS does not run `node`,
+    /// [`Error::Xcs`] for a population the learner refuses; it then keeps
+    /// its own.
+    pub fn restore_xcs(
+        &mut self,
+        node: Node,
+        classifiers: &[crate::xcs::XcsClassifier<S>],
+    ) -> Result<(), Error> {
+        self.learned = NodeSet::EMPTY;
+        let learner = self.xcs_of(node).ok_or(Error::ShapeMismatch)?;
+        learner.restore(classifiers)
+    }
+
+    /// The nodes XCS runs, and their learners, in node order.
+    pub fn xcs_nodes(&self) -> impl Iterator<Item = &XcsNode<S, X>> {
+        self.xcs.iter().flatten()
     }
 
     /// One cycle of `node` on `list`: its XCS learner's, or its classifier
@@ -312,11 +336,8 @@ impl<S: Strength, const N: usize, const X: usize, const K: usize> Hierarchy<S, N
 
     /// `node`'s XCS learner, if XCS runs it.
     fn xcs_of(&mut self, node: Node) -> Option<&mut XcsNode<S, X>> {
-        // `K == 0`, the shipped controller's, folds the search away.
-        if K == 0 {
-            return None;
-        }
-        self.xcs.iter_mut().find(|x| x.node() == node)
+        // An empty array (`K = 0`, the shipped controller's) folds it away.
+        self.xcs.iter_mut().flatten().find(|x| x.node() == node)
     }
 
     /// The parameters every node runs on ([`Hierarchy::reset`] gives all
@@ -336,12 +357,13 @@ impl<S: Strength, const N: usize, const X: usize, const K: usize> Hierarchy<S, N
     }
 
     /// Restarts every system's random stream as [`Hierarchy::new`] would for
-    /// `seed`, keeping the rules.
+    /// `seed`, and each XCS node's as [`Hierarchy::use_xcs`] would, keeping
+    /// the rules.
     pub fn reseed(&mut self, seed: u64) {
         for (node, system) in self.systems.iter_mut() {
             system.reseed(node_seed(seed, node));
         }
-        for learner in &mut self.xcs {
+        for learner in self.xcs.iter_mut().flatten() {
             learner.reseed(node_seed(seed, learner.node()));
         }
         self.learned = NodeSet::EMPTY;
@@ -352,7 +374,9 @@ impl<S: Strength, const N: usize, const X: usize, const K: usize> Hierarchy<S, N
         self.systems.each_ref().map(ClassifierSystem::snapshot)
     }
 
-    /// Restores all five rule bases, or none: each is checked before any is swapped in.
+    /// Restores all five rule bases, or none: each is checked before any is
+    /// swapped in. XCS nodes keep their learners (a rule base restored to
+    /// one is its unused classifier system's).
     ///
     /// # Errors
     ///
@@ -382,7 +406,8 @@ impl<S: Strength, const N: usize, const X: usize, const K: usize> Hierarchy<S, N
     }
 
     /// Restores `node`'s rule base from postcard `bytes`; on any error the
-    /// old rules stay.
+    /// old rules stay. For a node XCS runs, the rule base is its unused
+    /// classifier system's.
     ///
     /// # Errors
     ///
@@ -486,7 +511,7 @@ impl<S: Strength, const N: usize, const X: usize, const K: usize> Controller<S>
             // before it, owe it. The bid shares it owes go to the suppliers
             // of its list's entries that learn (detectors supply nothing).
             if let Some(learner) = self.xcs_of(node) {
-                learner.settle(rewards[node], learned.contains(node));
+                learner.settle(rewards[node]);
                 continue;
             }
             let income = [rewards[node], owed[node]];
@@ -503,7 +528,7 @@ impl<S: Strength, const N: usize, const X: usize, const K: usize> Controller<S>
         for (_, system) in self.systems.iter_mut() {
             system.end_episode();
         }
-        for learner in &mut self.xcs {
+        for learner in self.xcs.iter_mut().flatten() {
             learner.end_episode();
         }
         self.learned = NodeSet::EMPTY;
@@ -511,7 +536,7 @@ impl<S: Strength, const N: usize, const X: usize, const K: usize> Controller<S>
 
     fn stats(&self) -> NodeMap<Stats> {
         let mut stats = self.systems.each_ref().map(ClassifierSystem::stats);
-        for learner in &self.xcs {
+        for learner in self.xcs_nodes() {
             stats[learner.node()] = learner.stats();
         }
         stats

@@ -121,6 +121,18 @@ impl<S: Strength, const X: usize> XcsNode<S, X> {
         &self.learner
     }
 
+    /// Replaces the learner's population ([`Xcs::restore`]); a cycle
+    /// waiting for its verdict is forgotten.
+    ///
+    /// # Errors
+    ///
+    /// [`Error::Xcs`] for a population the learner refuses; it keeps its own.
+    pub fn restore(&mut self, classifiers: &[crate::xcs::XcsClassifier<S>]) -> Result<(), Error> {
+        self.learner.restore(classifiers).map_err(Error::Xcs)?;
+        self.awaiting = false;
+        Ok(())
+    }
+
     /// The list as the learner's input.
     fn input(&self, list: &[Message]) -> Result<Message, Error> {
         if list.len() != usize::from(self.entries) {
@@ -148,22 +160,33 @@ impl<S: Strength, const X: usize> XcsNode<S, X> {
         Message::raw(bits & mask(self.action_bits), self.action_bits)
     }
 
-    /// One cycle on `list`, exploring when `learning`: what the node posts,
-    /// as a classifier system's [`Decision`] (no winner: XCS decides by
-    /// its prediction array; the bid is the prediction of the action taken).
+    /// One cycle on `list`, as a classifier system's [`Decision`] (no
+    /// winner: XCS decides by its prediction array; the bid is the
+    /// prediction of the action taken). Learning, an explore decision (a
+    /// uniform draw among the actions its match set advocates, covering
+    /// first); frozen, [`Xcs::answer`], which changes no classifier (a
+    /// uniform draw when nothing matches, as a frozen classifier system
+    /// posts a random message).
     ///
     /// # Errors
     ///
     /// [`Error::ShapeMismatch`] for a list of another layout.
     pub fn cycle(&mut self, list: &[Message], learning: bool) -> Result<Decision<S>, Error> {
         let input = self.input(list)?;
-        if self.awaiting {
+        if core::mem::take(&mut self.awaiting) {
             // The last cycle had no verdict.
             self.learner.end_problem();
         }
         let covers = self.learner.stats().covers;
-        let decision = self.learner.decide(input, learning).map_err(Error::Xcs)?;
-        self.awaiting = true;
+        let (decision, greedy) = if learning {
+            let decision = self.learner.decide(input, true).map_err(Error::Xcs)?;
+            self.awaiting = true;
+            (decision, Some(self.learner.exploit_action()))
+        } else {
+            let decision = self.learner.answer(input).map_err(Error::Xcs)?;
+            let matched = self.learner.prediction_of(decision.action).is_some();
+            (decision, matched.then_some(decision.action))
+        };
         let mut sources = [None; crate::classifier::MAX_CONDITIONS];
         if self.forwards {
             sources[0] = Some(decision.action);
@@ -174,17 +197,19 @@ impl<S: Strength, const X: usize> XcsNode<S, X> {
             bid: decision.prediction,
             covered: self.learner.stats().covers != covers,
             sources,
-            greedy: Some(self.post(list, self.learner.exploit_action())),
+            greedy: greedy.map(|action| self.post(list, action)),
         })
     }
 
-    /// The verdict on the last cycle: `reward` (positive for a right
-    /// output, negative for a wrong one, zero for none) when it `learned`.
-    pub fn settle(&mut self, reward: S, learned: bool) {
+    /// The verdict on the last cycle, when it learned: `reward` positive
+    /// for a right output, negative for a wrong one, zero for none (as
+    /// [`Controller::settle`](super::Controller::settle) reads it, so a
+    /// penalty of 0 teaches an XCS node nothing).
+    pub fn settle(&mut self, reward: S) {
         if !core::mem::take(&mut self.awaiting) {
             return;
         }
-        if learned && reward != S::ZERO {
+        if reward != S::ZERO {
             let payoff = if reward > S::ZERO {
                 S::from_f32(XCS_PAYOFF)
             } else {
@@ -316,12 +341,12 @@ mod tests {
         let covered = predictions(&last);
         assert!(!covered.is_empty());
         // No verdict: nothing is updated.
-        last.settle(I16F16::ZERO, true);
+        last.settle(I16F16::ZERO);
         assert_eq!(predictions(&last), covered);
         // A reward moves the action set's predictions towards the payoff
         // (the MAM update: the first update sets it), a penalty towards 0.
         let decision = last.cycle(list.as_slice(), true).unwrap();
-        last.settle(I16F16::from_num(100), true);
+        last.settle(I16F16::from_num(100));
         let paid: Vec<_> = last
             .learner
             .classifiers()
@@ -333,11 +358,22 @@ mod tests {
             .iter()
             .all(|c| c.prediction == I16F16::from_num(XCS_PAYOFF)));
         assert_eq!(decision.winner, None);
-        // An exploit cycle (not learning) changes nothing.
+        // A frozen cycle changes nothing, on an input never seen either
+        // (a learning one would cover it).
         let before = last.learner.fingerprint();
-        last.cycle(list.as_slice(), false).unwrap();
-        last.settle(I16F16::from_num(-3000), false);
+        let unseen = Percept {
+            obstacles: 0b0101_0000,
+            ..p
+        };
+        let (fresh, _) = wiring::raw_final_list(&unseen, mv(Direction::S, 2), mv(Direction::N, 1));
+        for list in [&list, &fresh] {
+            let frozen = last.cycle(list.as_slice(), false).unwrap();
+            last.settle(I16F16::from_num(-3000));
+            assert!(!frozen.covered);
+        }
         assert_eq!(last.learner.fingerprint(), before);
+        let learning = last.cycle(fresh.as_slice(), true).unwrap();
+        assert!(learning.covered);
         // A cycle left without a verdict does not block the next.
         last.cycle(list.as_slice(), true).unwrap();
         last.cycle(list.as_slice(), true).unwrap();
@@ -359,7 +395,7 @@ mod tests {
                 1,
             )
             .unwrap();
-        assert_eq!(robot.xcs_nodes().len(), 2);
+        assert_eq!(robot.xcs_nodes().count(), 2);
         let three = two.with(Node::Select);
         let params = XcsParams {
             max_population: 64,
@@ -374,13 +410,13 @@ mod tests {
             robot.use_xcs(NodeSet::of(&[Node::Final]), bad, 1),
             Err(Error::Xcs(_))
         ));
-        let nodes: Vec<_> = robot.xcs_nodes().iter().map(XcsNode::node).collect();
+        let nodes: Vec<_> = robot.xcs_nodes().map(XcsNode::node).collect();
         assert_eq!(nodes, [Node::Avoid, Node::Final]);
         // reset gives what new gives: no XCS node.
         robot
             .reset(robot_params(), 1, Inputs::Needed, Wiring::Raw)
             .unwrap();
-        assert!(robot.xcs_nodes().is_empty());
+        assert_eq!(robot.xcs_nodes().count(), 0);
     }
 
     #[test]
@@ -416,8 +452,121 @@ mod tests {
             let stats = robot.stats();
             assert_eq!(stats[Node::Final].learning_steps, 500);
             assert!(stats[Node::Final].covers > 0);
-            (traces, robot.xcs_nodes()[1].learner().fingerprint())
+            let fingerprints: Vec<_> = robot
+                .xcs_nodes()
+                .map(|x| x.learner().fingerprint())
+                .collect();
+            (traces, fingerprints)
         };
         assert_eq!(run(), run());
+    }
+
+    /// A percept and every node's post, spread over their values by `step`.
+    fn spread(step: u32) -> (Percept, NodeMap<Option<Move>>) {
+        let h = step.wrapping_mul(2_654_435_761);
+        let p = Percept {
+            object: Direction::wrapping((h >> 3) as u8),
+            lair: Direction::wrapping((h >> 7) as u8),
+            obstacles: (h >> 24) as u8,
+            emergency: h & 1 != 0,
+            lost: h & 2 != 0,
+        };
+        let posted = NodeMap::from_fn(|n| {
+            let bits = (h >> (n.index() as u32 * 4 + 8)) & 0xF;
+            Move::from_message(Message::new(bits, 4).unwrap())
+        });
+        (p, posted)
+    }
+
+    #[test]
+    fn every_node_under_every_layout_reads_its_list_verbatim_and_posts_a_message_of_it() {
+        for (inputs, wiring) in wiring::LAYOUTS {
+            let shapes = wiring::shapes(inputs, wiring).unwrap();
+            for node in Node::ALL {
+                let mut x = Node16::new(node, inputs, wiring, params(), 1).unwrap();
+                let tagged = !wiring::suppliers_of(node, wiring).is_empty();
+                let payload =
+                    shapes[node].condition_bits() - if tagged { wiring::TAG_BITS } else { 0 };
+                for step in 0..300 {
+                    let (p, posted) = spread(step);
+                    let (list, suppliers) = wiring::list(node, &p, inputs, wiring, &posted);
+                    let mut expected = 0u64;
+                    for (i, entry) in list.iter().enumerate() {
+                        expected |= u64::from(entry.bits() & mask(payload))
+                            << (i as u32 * u32::from(payload));
+                    }
+                    let input = x.input(list.as_slice()).unwrap();
+                    assert_eq!(
+                        u64::from(input.bits()),
+                        expected,
+                        "{node:?} {inputs:?} {wiring:?}"
+                    );
+                    assert_eq!(usize::from(input.len()), list.len() * usize::from(payload));
+                    let learning = step % 2 == 0;
+                    let decision = x.cycle(list.as_slice(), learning).unwrap();
+                    if x.forwards {
+                        // The forwarded message is a supplier's post, as it posted it.
+                        let supplier = suppliers
+                            .get(usize::from(decision.sources[0].unwrap()))
+                            .unwrap();
+                        assert_eq!(decision.action, posted[supplier].unwrap().to_message());
+                    } else {
+                        assert_eq!(decision.action.len(), shapes[node].action_bits());
+                    }
+                    x.settle(I16F16::from_num(if step % 3 == 0 { 100 } else { -100 }));
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn a_frozen_plan_changes_no_xcs_node_and_the_brigade_passes_them_by() {
+        let params = XcsParams {
+            max_population: 64,
+            ..XcsParams::DEFAULT
+        };
+        let mut robot = Mixed::new(robot_params(), 5, Inputs::Needed, Wiring::Raw).unwrap();
+        robot
+            .use_xcs(NodeSet::of(&[Node::Avoid, Node::Final]), params, 5)
+            .unwrap();
+        for step in 0..200 {
+            robot
+                .decide(&spread(step).0, &Plan::learning(&Node::ALL))
+                .unwrap();
+            robot.settle(&NodeMap::splat(I16F16::from_num(100)));
+        }
+        let fingerprints = |robot: &Mixed| -> Vec<u32> {
+            robot
+                .xcs_nodes()
+                .map(|x| x.learner().fingerprint())
+                .collect()
+        };
+        let (before, rules) = (fingerprints(&robot), robot.rules());
+        for step in 1000..1500 {
+            robot.decide(&spread(step).0, &Plan::FROZEN).unwrap();
+            robot.settle(&NodeMap::splat(I16F16::from_num(100)));
+        }
+        assert_eq!(fingerprints(&robot), before);
+        assert_eq!(robot.rules(), rules);
+
+        // A learning SELECT under an XCS FINAL: FINAL's reward reaches
+        // FINAL, and nothing of it SELECT.
+        let mut a = Mixed::new(robot_params(), 5, Inputs::Needed, Wiring::Raw).unwrap();
+        a.use_xcs(NodeSet::of(&[Node::Final]), params, 5).unwrap();
+        let mut b = a.clone();
+        let plan = Plan::learning(&[Node::Select, Node::Final]);
+        for step in 0..300 {
+            let p = spread(step).0;
+            assert_eq!(
+                a.decide(&p, &plan).unwrap().posted[Node::Select],
+                b.decide(&p, &plan).unwrap().posted[Node::Select]
+            );
+            let mut rewards = NodeMap::splat(I16F16::ZERO);
+            a.settle(&rewards);
+            rewards[Node::Final] = I16F16::from_num(5000);
+            b.settle(&rewards);
+        }
+        assert_eq!(a.rules()[Node::Select], b.rules()[Node::Select]);
+        assert_ne!(fingerprints(&a), fingerprints(&b));
     }
 }

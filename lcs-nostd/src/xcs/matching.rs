@@ -18,17 +18,7 @@ impl<S: Strength, const N: usize, R: EngineRng> Xcs<S, N, R> {
     /// in `present`.
     pub(super) fn match_and_cover(&mut self, bits: u32) {
         for _ in 0..COVER_ROUNDS {
-            let set = &mut self.sets[MATCH];
-            set.clear();
-            let mut present = 0u32;
-            for (i, c) in self.population.iter().enumerate() {
-                if c.matches(bits) {
-                    // Cannot fail: the set has the population's capacity.
-                    let _ = set.push(i as u16);
-                    present |= 1 << c.action;
-                }
-            }
-            self.present = present;
+            let present = self.match_set(bits);
             if present.count_ones() >= self.theta_mna as u32 {
                 return;
             }
@@ -49,6 +39,23 @@ impl<S: Strength, const N: usize, R: EngineRng> Xcs<S, N, R> {
             self.insert(cover);
             self.enforce_bound();
         }
+    }
+
+    /// Builds the match set of `bits` in one pass, without covering; leaves
+    /// the advocated actions in `present` and returns them.
+    pub(super) fn match_set(&mut self, bits: u32) -> u32 {
+        let set = &mut self.sets[MATCH];
+        set.clear();
+        let mut present = 0u32;
+        for (i, c) in self.population.iter().enumerate() {
+            if c.matches(bits) {
+                // Cannot fail: the set has the population's capacity.
+                let _ = set.push(i as u16);
+                present |= 1 << c.action;
+            }
+        }
+        self.present = present;
+        present
     }
 
     /// A classifier matching `bits` with `#` at each position with

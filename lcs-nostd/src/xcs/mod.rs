@@ -60,7 +60,7 @@ mod population;
 pub use classifier::XcsClassifier;
 pub use params::{XcsCrossover, XcsError, XcsParam, XcsParamError, XcsParams, MAX_ACTIONS};
 
-use crate::message::Message;
+use crate::message::{mask, Message};
 use crate::rng::{EngineRng, Xoshiro128};
 use crate::strength::{Arith, Strength};
 use params::Rates;
@@ -316,6 +316,39 @@ impl<S: Strength, const N: usize, R: EngineRng> Xcs<S, N, R> {
         })
     }
 
+    /// Answers `input` as an exploit decision would, without covering: the
+    /// population, the waiting action sets and the random stream stay as
+    /// they are unless nothing matches, when the answer is a uniform draw
+    /// among all actions ([`Xcs::prediction_of`] is then `None` for every
+    /// action). No reward follows it. What a frozen learner runs.
+    ///
+    /// # Errors
+    ///
+    /// [`XcsError::ShapeMismatch`] for an input of another width,
+    /// [`XcsError::RewardDue`] when the last decision has not had its
+    /// [`Xcs::reward`]; the learner is then unchanged.
+    pub fn answer(&mut self, input: Message) -> Result<Decision<S>, XcsError> {
+        if input.len() != self.width {
+            return Err(XcsError::ShapeMismatch);
+        }
+        if self.pending {
+            return Err(XcsError::RewardDue);
+        }
+        self.stats.exploit_steps = self.stats.exploit_steps.wrapping_add(1);
+        let present = self.match_set(input.bits());
+        self.prediction_array();
+        let action = if present == 0 {
+            self.random_present_action()
+        } else {
+            self.best_action()
+        };
+        Ok(Decision {
+            action,
+            prediction: self.prediction[action as usize],
+            explore: false,
+        })
+    }
+
     /// Pays the last decision `reward`. At the end of a problem
     /// (`end_of_problem`) its action set is updated with `reward`, and the
     /// GA runs in it after an explore decision; before the end, the set
@@ -375,6 +408,52 @@ impl<S: Strength, const N: usize, R: EngineRng> Xcs<S, N, R> {
             }
         }
         digest.finish()
+    }
+
+    /// Replaces the population by `classifiers` (a snapshot of
+    /// [`Xcs::classifiers`]), or refuses it and keeps the old one. The
+    /// problem under way is forgotten ([`Xcs::end_problem`]), and XCS's
+    /// time `t` (the explore steps) moves up to the latest time stamp, so
+    /// that the GA's clock never runs backwards.
+    ///
+    /// # Errors
+    ///
+    /// [`XcsError::Population`] for more classifiers than slots,
+    /// numerosities of 0 or summing above `max_population`, a condition
+    /// wider than the input (or with a value outside its cared-for
+    /// positions), an action outside the learner's, or a value that is NaN
+    /// or infinite.
+    pub fn restore(&mut self, classifiers: &[XcsClassifier<S>]) -> Result<(), XcsError> {
+        let width = mask(self.width);
+        // NaN compares false both ways; infinities lie beyond MIN and MAX.
+        let finite = |s: S| s <= S::MAX && s >= S::MIN;
+        let fits = |c: &XcsClassifier<S>| {
+            c.condition.care & !width == 0
+                && c.condition.value & !c.condition.care == 0
+                && c.action < self.actions
+                && c.numerosity > 0
+                && [c.prediction, c.error, c.fitness, c.action_set_size]
+                    .into_iter()
+                    .all(finite)
+        };
+        let micro: u64 = classifiers.iter().map(|c| u64::from(c.numerosity)).sum();
+        if classifiers.len() > N
+            || micro > u64::from(self.params.max_population)
+            || !classifiers.iter().all(fits)
+        {
+            return Err(XcsError::Population);
+        }
+        self.end_problem();
+        self.population.clear();
+        // At most N into a capacity of N.
+        let _ = self.population.extend_from_slice(classifiers);
+        self.micro = micro as u32;
+        self.sets[MATCH].clear();
+        self.pinned = [NONE; 2];
+        self.present = 0;
+        let latest = classifiers.iter().map(|c| c.time_stamp).max().unwrap_or(0);
+        self.stats.explore_steps = self.stats.explore_steps.max(latest);
+        Ok(())
     }
 
     /// The population's size in micro-classifiers (at most `max_population`).

@@ -632,3 +632,68 @@ fn the_targets_multiplexer_run_learns_and_is_reproducible() {
     let mut wide = Box::new(Xcs::<I16F16, 400>::new(params, 7, 2, 1).unwrap());
     assert!(multiplexer::run(&mut wide, 10, 1, |_, t| t()).is_err());
 }
+
+#[test]
+fn a_restored_population_answers_as_the_learner_it_came_from_and_a_bad_one_is_refused() {
+    let mut trained: Xcs<I16F16, 400> = Xcs::new(XcsParams::default(), 6, 2, 3).unwrap();
+    let mut inputs = Xoshiro128::from_u64(3);
+    for _ in 0..3000 {
+        let bits = inputs.next_word() & 63;
+        let decision = trained.decide(message(bits, 6), true).unwrap();
+        let right = decision.action as u32 == multiplexer(bits);
+        trained
+            .reward(I16F16::from_num(if right { 1000 } else { 0 }), true)
+            .unwrap();
+    }
+    let snapshot: Vec<_> = trained.classifiers().to_vec();
+    let mut loaded: Xcs<I16F16, 400> = Xcs::new(XcsParams::default(), 6, 2, 9).unwrap();
+    loaded.restore(&snapshot).unwrap();
+    assert_eq!(loaded.fingerprint(), trained.fingerprint());
+    assert_eq!(loaded.micro_population(), trained.micro_population());
+    let latest = snapshot.iter().map(|c| c.time_stamp).max().unwrap();
+    assert!(loaded.stats().explore_steps >= latest);
+    for bits in 0..64 {
+        let a = trained.answer(message(bits, 6)).unwrap();
+        let b = loaded.answer(message(bits, 6)).unwrap();
+        assert_eq!(a, b);
+    }
+
+    let mut refused = |edit: &dyn Fn(&mut Vec<XcsClassifier<I16F16>>)| {
+        let mut bad = snapshot.clone();
+        edit(&mut bad);
+        let before = loaded.fingerprint();
+        assert_eq!(loaded.restore(&bad), Err(XcsError::Population));
+        assert_eq!(loaded.fingerprint(), before);
+    };
+    refused(&|p| p[0].action = 2);
+    refused(&|p| p[0].numerosity = 0);
+    refused(&|p| p[0].numerosity = 401);
+    refused(&|p| p[0].condition.care |= 1 << 6);
+    refused(&|p| p[0].condition.value = !p[0].condition.care & 63);
+    let mut small: Xcs<I16F16, 4> = Xcs::new(XcsParams::default(), 6, 2, 9).unwrap();
+    assert_eq!(small.restore(&snapshot[..5]), Err(XcsError::Population));
+    let mut floats: Xcs<f32, 400> = Xcs::new(XcsParams::default(), 6, 2, 9).unwrap();
+    let nan = [XcsClassifier::new(
+        Ternary::new(0, 0, 6),
+        0,
+        f32::NAN,
+        0.0,
+        0.01,
+        0,
+    )];
+    assert_eq!(floats.restore(&nan), Err(XcsError::Population));
+}
+
+#[test]
+fn an_answer_changes_no_classifier_and_draws_only_when_nothing_matches() {
+    let mut xcs: Xcs<I16F16, 16> = Xcs::new(XcsParams::default(), 3, 2, 1).unwrap();
+    xcs.restore(&[rule("1##", 1), rule("1##", 0)]).unwrap();
+    let before = xcs.fingerprint();
+    let matched = xcs.answer(message(0b001, 3)).unwrap();
+    assert!(xcs.prediction_of(matched.action).is_some());
+    let unmatched = xcs.answer(message(0b000, 3)).unwrap();
+    assert_eq!(xcs.prediction_of(unmatched.action), None);
+    assert_eq!(xcs.fingerprint(), before);
+    assert_eq!(xcs.stats().covers, 0);
+    assert_eq!(xcs.stats().exploit_steps, 2);
+}
