@@ -2178,7 +2178,7 @@ fn xcs_nodes_out_of_their_bounds_are_refused() {
     for (more, says) in [
         (
             &["--xcs-nodes", "final", "--mode", "monolithic"][..],
-            "--xcs-nodes FINAL: must be at most 2 nodes, and none for the monolithic baseline",
+            "--xcs-nodes FINAL: must be at most 2 nodes; none for the monolithic baseline",
         ),
         (
             &["--xcs-nodes", "chase,avoid,final"],
@@ -2197,9 +2197,16 @@ fn xcs_nodes_out_of_their_bounds_are_refused() {
             &["--xcs-nodes", "final", "--link", "tcp:127.0.0.1:9"],
             "XCS nodes (--xcs-nodes) run only in process",
         ),
+        (
+            &["--xcs-nodes", "avoid", "--mode", "holistic"],
+            "only FINAL in holistic mode",
+        ),
+        (&["--xcs-population", "30"], "--xcs-nodes"),
     ] {
         refused(train_briefly(&out, more), says);
     }
+    // Refused before anything is written.
+    assert!(!out.exists() || std::fs::read_dir(&out).unwrap().next().is_none());
     refused(
         host_sim(&[
             "compare",
@@ -2212,4 +2219,81 @@ fn xcs_nodes_out_of_their_bounds_are_refused() {
         ]),
         "compare does not take --xcs-nodes",
     );
+}
+
+/// A frozen XCS node that matches nothing draws at random: `eval` of the
+/// rules file must still give the training's figures, for every type.
+#[test]
+fn eval_repeats_an_xcs_training_whose_frozen_nodes_draw() {
+    for numeric in ["i16f16", "i20f12", "f32", "f64"] {
+        let out = scratch_dir(&format!("train-xcs-draws-{numeric}"));
+        let (code, stdout, stderr) = host_sim(&[
+            "train",
+            "--xcs-nodes",
+            "escape",
+            "--xcs-population",
+            "20",
+            "--steps",
+            "2000",
+            "--eval-steps",
+            "2000",
+            "--numeric",
+            numeric,
+            "--out",
+            out.to_str().unwrap(),
+            "--json",
+        ]);
+        assert_eq!(code, 0, "{stderr}");
+        let trained = last_json(&stdout);
+        let rules = out.join("rules.lcsr");
+        let (code, stdout, stderr) = host_sim(&[
+            "eval",
+            "--rules",
+            rules.to_str().unwrap(),
+            "--steps",
+            "2000",
+            "--json",
+        ]);
+        assert_eq!(code, 0, "{stderr}");
+        let evaluated = last_json(&stdout);
+        for key in [
+            "exploit_correct_ratio",
+            "node_exploit_ratios",
+            "catches",
+            "losses",
+        ] {
+            assert_eq!(evaluated[key], trained[key], "{numeric} {key}");
+        }
+    }
+}
+
+#[test]
+fn a_rules_file_whose_header_and_body_name_other_xcs_nodes_is_refused() {
+    let out = scratch_dir("train-xcs-mismatch");
+    let (code, _, stderr) = train_briefly(&out, &["--xcs-nodes", "final"]);
+    assert_eq!(code, 0, "{stderr}");
+    let bytes = std::fs::read(out.join("rules.lcsr")).unwrap();
+    let (mut header, body) = host_sim::report::rules_file::decode(&bytes).unwrap();
+    header.xcs.nodes = lcs_nostd::robot::NodeSet::of(&[lcs_nostd::robot::Node::Avoid]);
+    let mut forged = host_sim::report::rules_file::MAGIC.to_vec();
+    forged.extend(postcard::to_stdvec(&header).unwrap());
+    forged.extend_from_slice(body);
+    let crc = lcs_nostd::protocol::crc32(&forged);
+    forged.extend(crc.to_le_bytes());
+    let path = out.join("forged.lcsr");
+    std::fs::write(&path, forged).unwrap();
+    for command in ["eval", "show", "replay"] {
+        let page = out.join("forged.html");
+        let mut args = vec![command, "--rules", path.to_str().unwrap()];
+        if command == "replay" {
+            args.extend(["--out", page.to_str().unwrap()]);
+        }
+        let (code, _, stderr) = host_sim(&args);
+        assert_ne!(code, 0, "{command}");
+        assert!(
+            stderr
+                .contains("the header puts [AVOID] on XCS, the body holds populations of [FINAL]"),
+            "{command}: {stderr}"
+        );
+    }
 }

@@ -202,7 +202,10 @@ impl<T: Transport> Wire for Link<T> {
         transport.send(bytes).unwrap();
         let mut decoder = Decoder::new();
         let mut replies = Vec::new();
-        let deadline = Instant::now() + Duration::from_secs(5);
+        // Generous: a reply arrives long before it, but QEMU on a loaded
+        // host can stall for seconds, and a reply that comes after the
+        // deadline would be read as the next exchange's.
+        let deadline = Instant::now() + Duration::from_secs(30);
         while replies.len() < expected && Instant::now() < deadline {
             let mut buf = [0u8; 1024];
             let n = transport

@@ -183,6 +183,7 @@ fn every_fault_is_answered_and_the_state_kept(qemu: &mut Qemu) {
     let reseed = |seq| frame(seq, Request::Reseed { seed: 7 });
     assert_eq!(qemu.link.exchange(&reseed(1), 1).len(), 1);
     let first = qemu.link.exchange(&step(2), 1);
+    assert_eq!(first.len(), 1, "no reply to the first step");
     let good = step(4);
     check_faults(&mut qemu.link, faults(3, &good, reseed(1)));
     // State intact: the same step answers as before the faults.

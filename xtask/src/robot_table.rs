@@ -73,6 +73,14 @@ const ABLATIONS: &[(&str, &str)] = &[
         "modular, --paper --wiring engineered",
         "--paper --wiring engineered",
     ),
+    (
+        "modular, XCS at AVOID and FINAL (--xcs-nodes avoid,final)",
+        "--xcs-nodes avoid,final",
+    ),
+    (
+        "modular, XCS at AVOID and FINAL, --shaping-threshold 1",
+        "--xcs-nodes avoid,final --shaping-threshold 1",
+    ),
     ("modular, brigade off (--discount 0)", "--discount 0"),
     ("modular, exact rules (--exact-rules)", "--exact-rules"),
     ("modular, --penalty 0", "--penalty 0"),

@@ -123,7 +123,7 @@ pub(crate) struct TrainingArgs {
     #[arg(long, value_enum, value_delimiter = ',')]
     pub xcs_nodes: Vec<NodeArg>,
     /// XCS's population bound N (micro-classifiers) at each XCS node.
-    #[arg(long, default_value_t = defaults::XCS_POPULATION, value_parser = clap::value_parser!(u32).range(1..=XCS_SLOTS as i64))]
+    #[arg(long, requires = "xcs_nodes", default_value_t = defaults::XCS_POPULATION, value_parser = clap::value_parser!(u32).range(1..=XCS_SLOTS as i64))]
     pub xcs_population: u32,
     #[command(flatten)]
     pub world: WorldArgs,

@@ -42,6 +42,8 @@ pub(super) fn train(args: TrainArgs) -> Result<(), CliError> {
     } = args;
     let (config, params) = training.config(seed)?;
     check_params(&params, &rewards_of(&config), &[numeric])?;
+    let target = target.target();
+    session::check_target(&config, &target)?;
     let steps = config.steps;
     let work = Work {
         what: "train",
@@ -85,7 +87,7 @@ pub(super) fn train(args: TrainArgs) -> Result<(), CliError> {
     let bar = work.progress(json);
     let started = Instant::now();
     let every = config.curve_every;
-    let outcome = session::train_with(numeric, &config, params, &target.target(), |seen| {
+    let outcome = session::train_with(numeric, &config, params, &target, |seen| {
         if seen.step.is_multiple_of(every) {
             bar.set_position(seen.step);
             bar.set_message(format!("correct-move ratio {:.4}", seen.cumulative));

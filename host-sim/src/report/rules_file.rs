@@ -122,6 +122,18 @@ pub enum RulesError {
     /// Decoded, but the engine refused the rules.
     #[error("invalid rules: {0}")]
     Invalid(lcs_nostd::Error),
+    /// The header's nodes on XCS are not the ones whose populations the
+    /// body holds, or more than a hierarchy takes.
+    #[error(
+        "corrupt rules file: the header puts [{header}] on XCS, the body holds populations of [{body}] (at most {} nodes)",
+        crate::train::robot::XCS_NODES
+    )]
+    XcsNodes {
+        /// The header's nodes.
+        header: String,
+        /// The body's.
+        body: String,
+    },
     /// The rules were trained with another wiring than the one asked for.
     #[error(
         "rules trained with the {} wiring, not the {} one asked for (--wiring {})",

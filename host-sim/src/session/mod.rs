@@ -44,8 +44,8 @@ use crate::train::robot::{
     RobotXcsHierarchy, Speed, TrainConfig, TrainError, TrainMode, Trainee,
 };
 use crate::with_numeric;
-use lcs_nostd::robot::{Controller, Wiring};
-use lcs_nostd::{Params, Strength};
+use lcs_nostd::robot::{Controller, Node, NodeMap, Percept, Plan, Trace, Wiring};
+use lcs_nostd::{Params, Stats, Strength};
 use serde_json::{json, Value};
 use std::path::{Path, PathBuf};
 
@@ -65,6 +65,68 @@ macro_rules! with_robot {
             $body
         }
     };
+}
+
+/// The rules file's header of a run of `config`.
+fn header_of<S: Strength>(config: &TrainConfig, params: Params) -> Header {
+    Header::new(
+        S::NAME,
+        config.mode,
+        config.inputs,
+        config.seed,
+        config.steps,
+        params,
+    )
+    .with_xcs(config.xcs)
+}
+
+/// A controller in this process whose frozen copies are rebuilt from its
+/// rules, as `eval` loads its rules file: the training's figures are then
+/// `eval`'s, random draws of a frozen cycle included (a clone would keep
+/// the trained random streams). A device's frozen copies are made so too
+/// ([`Remote`]).
+struct Reloaded<R> {
+    robot: R,
+    header: Header,
+}
+
+impl<S: Strength, R: Robot<S>> Trainee<S> for Reloaded<R> {
+    type Frozen = R;
+    fn decide(&mut self, percept: &Percept, plan: &Plan) -> Result<Trace, TrainError> {
+        Ok(Controller::decide(&mut self.robot, percept, plan)?)
+    }
+    fn settle(&mut self, rewards: &NodeMap<S>) -> Result<(), TrainError> {
+        Controller::settle(&mut self.robot, rewards);
+        Ok(())
+    }
+    fn end_episode(&mut self) -> Result<(), TrainError> {
+        Controller::end_episode(&mut self.robot);
+        Ok(())
+    }
+    fn frozen(&mut self) -> Result<R, TrainError> {
+        let wiring = self.robot.wiring().unwrap_or_default();
+        let mut copy = R::build(&self.header, wiring)?;
+        copy.restore(&self.robot.rules())?;
+        Ok(copy)
+    }
+    fn stats(&mut self) -> Result<NodeMap<Stats>, TrainError> {
+        Ok(Controller::stats(&self.robot))
+    }
+}
+
+/// Refuses a run of `config` on `target` that only this process can run
+/// (the monolithic baseline, XCS nodes), before anything is written.
+pub fn check_target(config: &TrainConfig, target: &Target) -> Result<(), RobotError> {
+    if target.link == LinkSpec::InProcess {
+        return Ok(());
+    }
+    if config.mode == TrainMode::Monolithic {
+        return Err(RobotError::MonolithicLink(target.link.to_string()));
+    }
+    if !config.xcs.nodes.is_empty() {
+        return Err(RobotError::XcsLink(target.link.to_string()));
+    }
+    Ok(())
 }
 
 fn run_training<S: Strength, T: Trainee<S>>(
@@ -90,15 +152,7 @@ where
     let seed = evaluation_seed(config.seed);
     let baselines = Baselines::measure(&config.map, &config.world, seed, config.eval_steps)
         .map_err(TrainError::from)?;
-    let header = Header::new(
-        S::NAME,
-        config.mode,
-        config.inputs,
-        config.seed,
-        config.steps,
-        params,
-    )
-    .with_xcs(config.xcs);
+    let header = header_of::<S>(config, params);
     Ok(TrainOutcome {
         phases,
         evaluation,
@@ -143,16 +197,11 @@ pub fn train_with(
     target: &Target,
     observe: impl FnMut(&Observation),
 ) -> Result<TrainOutcome, RobotError> {
+    check_target(config, target)?;
     with_numeric!(numeric, S => match config.mode {
-        TrainMode::Monolithic if target.link != LinkSpec::InProcess => {
-            Err(RobotError::MonolithicLink(target.link.to_string()))
-        }
         TrainMode::Monolithic => {
             let robot = RobotMonolithic::<S>::new(params, config.seed).map_err(TrainError::from)?;
             run_training(robot, config, params, observe)
-        }
-        _ if !config.xcs.nodes.is_empty() && target.link != LinkSpec::InProcess => {
-            Err(RobotError::XcsLink(target.link.to_string()))
         }
         _ if !config.xcs.nodes.is_empty() => {
             let robot = RobotXcsHierarchy::<S>::new(
@@ -163,7 +212,8 @@ pub fn train_with(
                 &config.xcs,
             )
             .map_err(TrainError::from)?;
-            run_training(robot, config, params, observe)
+            let header = header_of::<S>(config, params);
+            run_training(Reloaded { robot, header }, config, params, observe)
         }
         _ => {
             let transport = connect::<S>(&target.link, target.firmware.as_deref())?;
@@ -185,6 +235,9 @@ pub fn train_through<S: Strength, T: Transport>(
 ) -> Result<TrainOutcome, RobotError> {
     if config.mode == TrainMode::Monolithic {
         return Err(RobotError::MonolithicLink("of a transport given".into()));
+    }
+    if !config.xcs.nodes.is_empty() {
+        return Err(RobotError::XcsLink("of a transport given".into()));
     }
     let remote = Remote::<S, _>::open(link, params, config.seed, config.inputs, config.wiring)?;
     run_training(remote, config, params, observe)
@@ -256,6 +309,42 @@ pub fn eval_file(
     Ok((header, seed, evaluations, baselines))
 }
 
+/// Loads the rules file `bytes` as `eval` does (any controller, any
+/// strength type) and runs it frozen for `cycles` cycles on percepts drawn
+/// from `seed`: what the fuzz target `rules_file` feeds arbitrary bytes.
+///
+/// # Errors
+///
+/// What `eval` refuses of the file; a cycle's refusal.
+pub fn run_frozen(bytes: &[u8], cycles: u32, seed: u64) -> Result<(), RobotError> {
+    fn run<S: Strength, R: Robot<S>>(
+        robot: &mut R,
+        cycles: u32,
+        seed: u64,
+    ) -> Result<(), RobotError> {
+        let mut rng = lcs_nostd::Xoshiro128::from_u64(seed);
+        for _ in 0..cycles {
+            let percept = Percept {
+                object: lcs_nostd::robot::Direction::wrapping(rng.below(8) as u8),
+                lair: lcs_nostd::robot::Direction::wrapping(rng.below(8) as u8),
+                obstacles: rng.below(256) as u8,
+                emergency: rng.below(2) == 0,
+                lost: rng.below(2) == 0,
+            };
+            robot
+                .decide(&percept, &Plan::FROZEN)
+                .map_err(TrainError::from)?;
+        }
+        Ok(())
+    }
+    let path = Path::new("the rules file");
+    let (header, body, numeric) = decode_file(path, bytes)?;
+    with_numeric!(numeric, S => with_robot!(header, S, R => {
+        let mut robot = load::<S, R>(&header, body).map_err(in_file(path))?;
+        run::<S, R>(&mut robot, cycles, seed)
+    }))
+}
+
 /// A saved rule base as text, as `train` writes it to `rules.txt`.
 pub fn show_file(path: &Path) -> Result<String, RobotError> {
     let (header, systems, wiring, xcs) = systems_of_file(path)?;
@@ -276,6 +365,10 @@ pub fn show_file_json(path: &Path) -> Result<Value, RobotError> {
         "inputs": header.inputs.name(),
         "wiring": wiring.map(Wiring::name),
         "systems": rules_text::json(&systems),
+        "xcs": {
+            "nodes": header.xcs.nodes.iter().map(Node::name).collect::<Vec<_>>(),
+            "params": header.xcs.params,
+        },
         "xcs_nodes": xcs_json(&xcs),
     }))
 }

@@ -4,8 +4,8 @@
 
 use crate::report::rules_file::{self, Header, RulesError};
 use crate::report::rules_text::{SystemRules, View};
-use crate::train::robot::{RobotHierarchy, RobotMonolithic, RobotXcsHierarchy};
-use lcs_nostd::robot::{Controller, HierarchyRules, Inputs, Node, NodeMap, Wiring};
+use crate::train::robot::{RobotHierarchy, RobotMonolithic, RobotXcsHierarchy, XCS_NODES};
+use lcs_nostd::robot::{Controller, HierarchyRules, Inputs, Node, NodeMap, NodeSet, Wiring};
 use lcs_nostd::xcs::XcsClassifier;
 use lcs_nostd::{RuleBase, Strength};
 
@@ -27,6 +27,11 @@ pub(crate) trait Robot<S: Strength>: Controller<S> + Clone {
     /// `inputs`: what level 1 reads.
     fn systems(&self, inputs: Inputs) -> Vec<SystemRules>;
     fn specificity(&self) -> NodeMap<Option<f32>>;
+    /// Whether `rules` are what `header` says they are, beyond their
+    /// types (which decoding checks).
+    fn check(_header: &Header, _rules: &Self::Rules) -> Result<(), RulesError> {
+        Ok(())
+    }
     /// The XCS nodes' populations, values as `f32` (none without XCS nodes).
     fn xcs_populations(&self) -> Vec<XcsPopulation> {
         Vec::new()
@@ -164,9 +169,31 @@ impl<S: Strength> Robot<S> for RobotXcsHierarchy<S> {
                 .collect(),
         }
     }
+    fn check(header: &Header, rules: &Self::Rules) -> Result<(), RulesError> {
+        let body: NodeSet = rules.xcs.iter().map(|x| x.node).collect();
+        let in_order = rules
+            .xcs
+            .windows(2)
+            .all(|w| w[0].node.index() < w[1].node.index());
+        let nodes = header.xcs.nodes;
+        if nodes != body || !in_order || nodes.iter().count() > XCS_NODES {
+            let names = |nodes: &mut dyn Iterator<Item = Node>| {
+                nodes.map(Node::name).collect::<Vec<_>>().join(", ")
+            };
+            return Err(RulesError::XcsNodes {
+                header: names(&mut nodes.iter()),
+                body: names(&mut rules.xcs.iter().map(|x| x.node)),
+            });
+        }
+        Ok(())
+    }
     fn restore(&mut self, rules: &Self::Rules) -> Result<(), lcs_nostd::Error> {
-        let nodes: Vec<Node> = self.0.xcs_nodes().map(|x| x.node()).collect();
-        if rules.xcs.iter().map(|x| x.node).ne(nodes.iter().copied()) {
+        if rules
+            .xcs
+            .iter()
+            .map(|x| x.node)
+            .ne(self.0.xcs_nodes().map(|x| x.node()))
+        {
             return Err(lcs_nostd::Error::ShapeMismatch);
         }
         // All or nothing, as the rule bases are restored.
@@ -179,11 +206,11 @@ impl<S: Strength> Robot<S> for RobotXcsHierarchy<S> {
         Ok(())
     }
     fn systems(&self, inputs: Inputs) -> Vec<SystemRules> {
-        let on_xcs: Vec<Node> = self.0.xcs_nodes().map(|x| x.node()).collect();
+        let on_xcs: NodeSet = self.0.xcs_nodes().map(|x| x.node()).collect();
         self.0
             .rules()
             .iter()
-            .filter(|(node, _)| !on_xcs.contains(node))
+            .filter(|&(node, _)| !on_xcs.contains(node))
             .map(|(node, rules)| {
                 let view = View::Node(node, inputs, self.0.wiring());
                 SystemRules::new(node.name(), view, rules)
@@ -240,6 +267,7 @@ pub(crate) fn load_wired<S: Strength, R: Robot<S>>(
     wiring: Option<Wiring>,
 ) -> Result<R, RulesError> {
     let rules: R::Rules = rules_file::decode_body(header, body)?;
+    R::check(header, &rules)?;
     // Shapes that fit no wiring are refused as any other shape mismatch.
     let trained =
         R::wiring_of(&rules).ok_or(RulesError::Invalid(lcs_nostd::Error::ShapeMismatch))?;

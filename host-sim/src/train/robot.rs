@@ -341,8 +341,14 @@ impl TrainConfig {
             (
                 "xcs_nodes",
                 names(),
-                "at most 2 nodes, and none for the monolithic baseline",
-                xcs_count <= XCS_NODES && (xcs_count == 0 || self.mode != TrainMode::Monolithic),
+                "at most 2 nodes; none for the monolithic baseline, and only FINAL in \
+                 holistic mode (the one node its reward reaches)",
+                xcs_count <= XCS_NODES
+                    && match self.mode {
+                        TrainMode::Modular => true,
+                        TrainMode::Holistic => xcs.without(Node::Final).is_empty(),
+                        TrainMode::Monolithic => xcs_count == 0,
+                    },
             ),
             (
                 "xcs_population",
@@ -935,6 +941,9 @@ pub type RobotHierarchy<S> = lcs_nostd::robot::Hierarchy<S>;
 /// The most nodes XCS may run in a hierarchy on the host ([`XcsNodes`]).
 pub const XCS_NODES: usize = 2;
 
+// The messages of `TrainConfig::validate` name these bounds.
+const _: () = assert!(XCS_NODES == 2 && XCS_SLOTS == 2000);
+
 /// Macro-classifier slots of each XCS node on the host: the most
 /// micro-classifiers `--xcs-population` may give it.
 pub const XCS_SLOTS: usize = 2000;
@@ -943,8 +952,8 @@ pub const XCS_SLOTS: usize = 2000;
 pub type XcsHierarchy<S> =
     lcs_nostd::robot::Hierarchy<S, { lcs_nostd::robot::RULES_PER_SYSTEM }, XCS_SLOTS, XCS_NODES>;
 
-/// An [`XcsHierarchy`] on the heap (its learners' slots take about 190 KB,
-/// too much to move around the stack), in process only: no device runs
+/// An [`XcsHierarchy`] on the heap (its learners' slots take 176 KB with
+/// I16F16 strengths, 258 KB with f64: too much to move around the stack), in process only: no device runs
 /// it. It derefs to the hierarchy.
 #[derive(Clone, Debug)]
 pub struct RobotXcsHierarchy<S: Strength>(pub Box<XcsHierarchy<S>>);

@@ -98,7 +98,8 @@ pub struct Post {
     /// Right by its own teacher signal; `None` when it has none.
     pub right: Option<bool>,
     /// Index of the winning rule in its rule base (`host-sim show` lists
-    /// them in this order, from 0); `None`: no rule matched, it posted at random.
+    /// them in this order, from 0); `None`: no rule matched, it posted at
+    /// random, or the node runs XCS (no single winner).
     pub rule: Option<u16>,
     /// For the coordinators: the proposals on its list its message equals.
     pub same_as: Vec<&'static str>,
