@@ -2221,18 +2221,22 @@ fn xcs_nodes_out_of_their_bounds_are_refused() {
     );
 }
 
-/// A frozen XCS node that matches nothing draws at random: `eval` of the
-/// rules file must still give the training's figures, for every type.
+/// A frozen XCS node or monolithic system that matches nothing draws at
+/// random: `eval` of the rules file must still give the training's
+/// figures, for every type.
 #[test]
-fn eval_repeats_an_xcs_training_whose_frozen_nodes_draw() {
-    for numeric in ["i16f16", "i20f12", "f32", "f64"] {
-        let out = scratch_dir(&format!("train-xcs-draws-{numeric}"));
-        let (code, stdout, stderr) = host_sim(&[
+fn eval_repeats_an_in_process_training_whose_frozen_cycles_draw() {
+    let runs = [
+        &["--xcs-nodes", "escape", "--xcs-population", "20"][..],
+        &["--mode", "monolithic"],
+    ];
+    for (numeric, run) in ["i16f16", "i20f12", "f32", "f64"]
+        .into_iter()
+        .flat_map(|n| runs.iter().map(move |r| (n, r)))
+    {
+        let out = scratch_dir(&format!("train-draws-{numeric}-{}", run[1]));
+        let mut args = vec![
             "train",
-            "--xcs-nodes",
-            "escape",
-            "--xcs-population",
-            "20",
             "--steps",
             "2000",
             "--eval-steps",
@@ -2242,7 +2246,9 @@ fn eval_repeats_an_xcs_training_whose_frozen_nodes_draw() {
             "--out",
             out.to_str().unwrap(),
             "--json",
-        ]);
+        ];
+        args.extend_from_slice(run);
+        let (code, stdout, stderr) = host_sim(&args);
         assert_eq!(code, 0, "{stderr}");
         let trained = last_json(&stdout);
         let rules = out.join("rules.lcsr");
@@ -2262,7 +2268,7 @@ fn eval_repeats_an_xcs_training_whose_frozen_nodes_draw() {
             "catches",
             "losses",
         ] {
-            assert_eq!(evaluated[key], trained[key], "{numeric} {key}");
+            assert_eq!(evaluated[key], trained[key], "{numeric} {run:?} {key}");
         }
     }
 }

@@ -80,11 +80,11 @@ fn header_of<S: Strength>(config: &TrainConfig, params: Params) -> Header {
     .with_xcs(config.xcs)
 }
 
-/// A controller in this process whose frozen copies are rebuilt from its
-/// rules, as `eval` loads its rules file: the training's figures are then
-/// `eval`'s, random draws of a frozen cycle included (a clone would keep
-/// the trained random streams). A device's frozen copies are made so too
-/// ([`Remote`]).
+/// A controller in this process (the monolithic baseline, a hierarchy
+/// with XCS nodes) whose frozen copies are rebuilt from its rules, as
+/// `eval` loads its rules file: the training's figures are then `eval`'s,
+/// random draws of a frozen cycle included (a clone would keep the trained
+/// random streams). A device's frozen copies are made so too ([`Remote`]).
 struct Reloaded<R> {
     robot: R,
     header: Header,
@@ -201,7 +201,8 @@ pub fn train_with(
     with_numeric!(numeric, S => match config.mode {
         TrainMode::Monolithic => {
             let robot = RobotMonolithic::<S>::new(params, config.seed).map_err(TrainError::from)?;
-            run_training(robot, config, params, observe)
+            let header = header_of::<S>(config, params);
+            run_training(Reloaded { robot, header }, config, params, observe)
         }
         _ if !config.xcs.nodes.is_empty() => {
             let robot = RobotXcsHierarchy::<S>::new(
