@@ -179,6 +179,15 @@ pub trait Wire {
         bytes: &[u8],
         expected: usize,
     ) -> Vec<Result<Envelope<Response>, FrameError>>;
+
+    /// Reads and drops what the device still sends, until it has been
+    /// quiet for `quiet`, and returns how many bytes that was: a reply to a
+    /// request the link's client resent (its timer ran out on a loaded
+    /// host) arrives after the client had its answer, and would be read as
+    /// the next exchange's. A device in process sends nothing unasked.
+    fn drain(&mut self, _quiet: Duration) -> usize {
+        0
+    }
 }
 
 impl<S: Strength, const N: usize> Wire for Device<S, N> {
@@ -214,6 +223,16 @@ impl<T: Transport> Wire for Link<T> {
             decoder.feed::<Response>(&buf[..n], |r| replies.push(r));
         }
         replies
+    }
+
+    fn drain(&mut self, quiet: Duration) -> usize {
+        let transport = self.transport();
+        let mut dropped = 0;
+        let mut buf = [0u8; 1024];
+        while let Ok(n @ 1..) = transport.receive(&mut buf, quiet) {
+            dropped += n;
+        }
+        dropped
     }
 }
 

@@ -158,6 +158,11 @@ fn the_firmware_answers_every_fault_and_keeps_its_state() {
 
 /// The fault table, then random frames, on a session just opened.
 fn every_fault_is_answered_and_the_state_kept(qemu: &mut Qemu) {
+    // A late reply of the link client's last exchange is not one of these.
+    let late = qemu.link.drain(Duration::from_millis(500));
+    if late > 0 {
+        eprintln!("dropped {late} late bytes before the fault table");
+    }
     // A session opened afresh with sequence 0; continue by hand from 1.
     let hello = frame(
         0,
