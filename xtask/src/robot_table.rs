@@ -1,7 +1,8 @@
 //! `robot-table`: the robot's figures as markdown tables (the README's and
 //! `docs/robot-table.md`): every training mode and ablation over seeds
-//! 1..=N for I16F16 and f32, and the default controller on every shipped
-//! evaluation map it never saw and on generated maps. Every figure is given
+//! 1..=N for I16F16 and f32, and the default controller (and the one with
+//! XCS at `AVOID` and `FINAL`) on every shipped evaluation map it never
+//! saw and on generated maps. Every figure is given
 //! over the seeds as its mean, the half-width of its 95 % confidence
 //! interval (Student's t, [`crate::stats`]) and the worst seed.
 //!
@@ -15,8 +16,9 @@
 //!
 //! Each run is `host-sim train ... --json`; the figures are read from its
 //! JSON summary (and from `host-sim eval --json` for the unseen worlds).
-//! The default modular runs are trained once and serve the modes table and
-//! the unseen table.
+//! A run is trained once and serves every table that has it (the default
+//! modular runs the modes and the first unseen table, the XCS row of the
+//! ablations the second).
 
 use crate::error::{bail, Context, Error, Result};
 use crate::stats::{Better, Summary};
@@ -97,6 +99,16 @@ const ABLATIONS: &[(&str, &str)] = &[
     (
         "holistic, --penalty 0 --explore-uniform 0.05, brigade off",
         "--mode holistic --penalty 0 --explore-uniform 0.05 --discount 0",
+    ),
+];
+
+/// The controllers of the unseen tables: a title and their `train` flags
+/// (each a row of the modes or the ablations table).
+const UNSEEN: &[(&str, &str)] = &[
+    ("the default modular controller", ""),
+    (
+        "XCS at AVOID and FINAL (--xcs-nodes avoid,final --shaping-threshold 1)",
+        "--xcs-nodes avoid,final --shaping-threshold 1",
     ),
 ];
 
@@ -658,17 +670,28 @@ fn tables(args: &Args, jobs: usize, seeds: &[u64], workdir: &Path) -> Result<()>
         for map in unlisted_maps()? {
             eprintln!("xtask: warning: maps/{map}.txt is not in robot_table::SHIPPED: left out");
         }
-        println!("Worlds never seen, seeds 1-{n}\n");
-        let eval = |world| {
-            format!(
-                "`host-sim {}`",
-                eval_args("<dir>/rules.lcsr", &world, Path::new("maps")).join(" ")
-            )
-        };
-        let shipped = eval(World::Shipped("<map>"));
-        let generated = eval(World::Generated);
-        println!(
-            "Runs: the modes table's modular runs, `{}` for numeric i16f16 and f32, then per \
+        for (which, extra) in UNSEEN {
+            unseen_table(&mut runs, which, extra, &statistics)?;
+        }
+    }
+    Ok(())
+}
+
+/// The unseen table of the controllers `train` gives with `extra` (the
+/// default modular runs for none), titled with `which`.
+fn unseen_table(runs: &mut Runs, which: &str, extra: &str, statistics: &str) -> Result<()> {
+    let (n, jobs) = (runs.args.seeds, runs.jobs);
+    println!("Worlds never seen, {which}, seeds 1-{n}\n");
+    let eval = |world| {
+        format!(
+            "`host-sim {}`",
+            eval_args("<dir>/rules.lcsr", &world, Path::new("maps")).join(" ")
+        )
+    };
+    let shipped = eval(World::Shipped("<map>"));
+    let generated = eval(World::Generated);
+    println!(
+        "Runs: {}, `{}` for numeric i16f16 and f32, then per \
              seed {shipped} for <map> in {} (every map of maps/ but the training map, `paper`, \
              the built-in one, and Woods1), and {generated}. Every evaluation is frozen, in the \
              seed's evaluation world (--seed left to its default); the teacher's figures are its \
@@ -678,57 +701,61 @@ fn tables(args: &Args, jobs: usize, seeds: &[u64], workdir: &Path) -> Result<()>
              {statistics} 'mean over the unseen' is per seed the mean over the {} unseen worlds \
              (the generated set counted as one), then over the seeds; 'worst map' is the unseen \
              world of the lowest mean catch rate vs the teacher.\n",
-            train_command("<numeric>", &runs.flags("")),
-            SHIPPED.join(", "),
-            World::all().len(),
+        if extra.is_empty() {
+            "the modes table's modular runs"
+        } else {
+            "the runs of the ablations table's row of these flags"
+        },
+        train_command("<numeric>", &runs.flags(extra)),
+        SHIPPED.join(", "),
+        World::all().len(),
+    );
+    println!("{}", header(&["world", "numeric"], &EVALUATION));
+    for numeric in NUMERICS {
+        let trained = runs.get(extra, numeric)?;
+        let evals = parallel(&trained, jobs, unseen)?;
+        let on_paper = seeded(&trained);
+        println!(
+            "{}",
+            row(
+                &["paper (the training map)", numeric],
+                &EVALUATION,
+                &on_paper
+            )?
         );
-        println!("{}", header(&["world", "numeric"], &EVALUATION));
-        for numeric in NUMERICS {
-            let trained = runs.get("", numeric)?;
-            let evals = parallel(&trained, jobs, unseen)?;
-            let on_paper = seeded(&trained);
+        let worlds = World::all();
+        let mut worst: Option<(f64, usize)> = None;
+        let mut on_worlds = Vec::new();
+        for (i, world) in worlds.iter().enumerate() {
+            let on_world: Vec<(u64, &Value)> = trained
+                .iter()
+                .zip(&evals)
+                .map(|(t, e)| (t.seed, &e[i]))
+                .collect();
             println!(
                 "{}",
-                row(
-                    &["paper (the training map)", numeric],
-                    &EVALUATION,
-                    &on_paper
-                )?
+                row(&[&world.name(), numeric], &EVALUATION, &on_world)?
             );
-            let worlds = World::all();
-            let mut worst: Option<(f64, usize)> = None;
-            let mut on_worlds = Vec::new();
-            for (i, world) in worlds.iter().enumerate() {
-                let on_world: Vec<(u64, &Value)> = trained
-                    .iter()
-                    .zip(&evals)
-                    .map(|(t, e)| (t.seed, &e[i]))
-                    .collect();
-                println!(
-                    "{}",
-                    row(&[&world.name(), numeric], &EVALUATION, &on_world)?
-                );
-                let rates: Vec<(u64, f64)> = on_world
-                    .iter()
-                    .filter_map(|&(seed, e)| Some((seed, e["catch_rate_vs_teacher"].as_f64()?)))
-                    .collect();
-                if let Some(rate) = Summary::of(&rates, Better::Higher) {
-                    if worst.is_none_or(|(w, _)| rate.mean < w) {
-                        worst = Some((rate.mean, i));
-                    }
+            let rates: Vec<(u64, f64)> = on_world
+                .iter()
+                .filter_map(|&(seed, e)| Some((seed, e["catch_rate_vs_teacher"].as_f64()?)))
+                .collect();
+            if let Some(rate) = Summary::of(&rates, Better::Higher) {
+                if worst.is_none_or(|(w, _)| rate.mean < w) {
+                    worst = Some((rate.mean, i));
                 }
-                on_worlds.push(on_world);
             }
-            let means: Vec<Value> = evals.iter().map(|e| mean_over_worlds(e)).collect();
-            let on_mean: Vec<(u64, &Value)> = trained.iter().map(|t| t.seed).zip(&means).collect();
-            println!(
-                "{}",
-                row(&["mean over the unseen", numeric], &EVALUATION, &on_mean)?
-            );
-            if let Some((_, i)) = worst {
-                let name = format!("worst map: {}", worlds[i].name());
-                println!("{}", row(&[&name, numeric], &EVALUATION, &on_worlds[i])?);
-            }
+            on_worlds.push(on_world);
+        }
+        let means: Vec<Value> = evals.iter().map(|e| mean_over_worlds(e)).collect();
+        let on_mean: Vec<(u64, &Value)> = trained.iter().map(|t| t.seed).zip(&means).collect();
+        println!(
+            "{}",
+            row(&["mean over the unseen", numeric], &EVALUATION, &on_mean)?
+        );
+        if let Some((_, i)) = worst {
+            let name = format!("worst map: {}", worlds[i].name());
+            println!("{}", row(&[&name, numeric], &EVALUATION, &on_worlds[i])?);
         }
     }
     Ok(())
