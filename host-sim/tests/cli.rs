@@ -2070,11 +2070,31 @@ fn eval_over_maps_gives_each_maps_figure_and_all_together() {
     assert!(code != 0 && stderr.contains("missing.txt"), "{stderr}");
 }
 
+/// The JSON of `host-sim eval` of `rules` for `steps` frozen cycles.
+fn eval_json(rules: &std::path::Path, steps: u64) -> serde_json::Value {
+    let steps = steps.to_string();
+    json_of(&[
+        "eval",
+        "--rules",
+        rules.to_str().unwrap(),
+        "--steps",
+        &steps,
+        "--json",
+    ])
+}
+
+/// The JSON of a `host-sim` run that must succeed.
+fn json_of(args: &[&str]) -> serde_json::Value {
+    let (code, stdout, stderr) = host_sim(args);
+    assert_eq!(code, 0, "{args:?}: {stderr}");
+    last_json(&stdout)
+}
+
 #[test]
 fn train_runs_xcs_nodes_and_eval_show_and_replay_read_their_populations() {
     let out = scratch_dir("train-xcs");
     let rules = out.join("rules.lcsr");
-    let (code, stdout, stderr) = host_sim(&[
+    let trained = json_of(&[
         "train",
         "--xcs-nodes",
         "final,avoid",
@@ -2088,8 +2108,6 @@ fn train_runs_xcs_nodes_and_eval_show_and_replay_read_their_populations() {
         out.to_str().unwrap(),
         "--json",
     ]);
-    assert_eq!(code, 0, "{stderr}");
-    let trained = last_json(&stdout);
     // In node order, whatever order the flag lists them in; every XCS
     // parameter echoed.
     assert_eq!(
@@ -2120,16 +2138,7 @@ fn train_runs_xcs_nodes_and_eval_show_and_replay_read_their_populations() {
     );
     // The rules file holds the populations: a frozen evaluation of it is
     // the training's own.
-    let (code, stdout, stderr) = host_sim(&[
-        "eval",
-        "--rules",
-        rules.to_str().unwrap(),
-        "--steps",
-        "2000",
-        "--json",
-    ]);
-    assert_eq!(code, 0, "{stderr}");
-    let evaluated = last_json(&stdout);
+    let evaluated = eval_json(&rules, 2000);
     assert_eq!(
         evaluated["exploit_correct_ratio"],
         trained["exploit_correct_ratio"]
@@ -2138,9 +2147,7 @@ fn train_runs_xcs_nodes_and_eval_show_and_replay_read_their_populations() {
         evaluated["node_exploit_ratios"],
         trained["node_exploit_ratios"]
     );
-    let (code, stdout, stderr) = host_sim(&["show", "--rules", rules.to_str().unwrap(), "--json"]);
-    assert_eq!(code, 0, "{stderr}");
-    let shown = last_json(&stdout);
+    let shown = json_of(&["show", "--rules", rules.to_str().unwrap(), "--json"]);
     let nodes = shown["xcs_nodes"].as_array().unwrap();
     assert_eq!(nodes.len(), 2);
     for node in nodes {
@@ -2248,20 +2255,9 @@ fn eval_repeats_an_in_process_training_whose_frozen_cycles_draw() {
             "--json",
         ];
         args.extend_from_slice(run);
-        let (code, stdout, stderr) = host_sim(&args);
-        assert_eq!(code, 0, "{stderr}");
-        let trained = last_json(&stdout);
+        let trained = json_of(&args);
         let rules = out.join("rules.lcsr");
-        let (code, stdout, stderr) = host_sim(&[
-            "eval",
-            "--rules",
-            rules.to_str().unwrap(),
-            "--steps",
-            "2000",
-            "--json",
-        ]);
-        assert_eq!(code, 0, "{stderr}");
-        let evaluated = last_json(&stdout);
+        let evaluated = eval_json(&rules, 2000);
         for key in [
             "exploit_correct_ratio",
             "node_exploit_ratios",

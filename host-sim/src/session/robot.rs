@@ -206,7 +206,7 @@ impl<S: Strength> Robot<S> for RobotXcsHierarchy<S> {
         Ok(())
     }
     fn systems(&self, inputs: Inputs) -> Vec<SystemRules> {
-        let on_xcs: NodeSet = self.0.xcs_nodes().map(|x| x.node()).collect();
+        let on_xcs = self.0.xcs_node_set();
         self.0
             .rules()
             .iter()
@@ -225,17 +225,7 @@ impl<S: Strength> Robot<S> for RobotXcsHierarchy<S> {
                 let mut classifiers: Vec<_> = xcs
                     .classifiers()
                     .iter()
-                    .map(|c| XcsClassifier {
-                        condition: c.condition,
-                        action: c.action,
-                        prediction: c.prediction.to_f32(),
-                        error: c.error.to_f32(),
-                        fitness: c.fitness.to_f32(),
-                        numerosity: c.numerosity,
-                        experience: c.experience,
-                        action_set_size: c.action_set_size.to_f32(),
-                        time_stamp: c.time_stamp,
-                    })
+                    .map(XcsClassifier::to_f32)
                     .collect();
                 classifiers.sort_by_key(|c| std::cmp::Reverse(c.numerosity));
                 XcsPopulation {

@@ -315,6 +315,11 @@ impl<S: Strength, const N: usize, const X: usize, const K: usize> Hierarchy<S, N
         learner.restore(classifiers)
     }
 
+    /// The nodes XCS runs.
+    pub fn xcs_node_set(&self) -> NodeSet {
+        self.xcs_nodes().map(XcsNode::node).collect()
+    }
+
     /// The nodes XCS runs, and their learners, in node order.
     pub fn xcs_nodes(&self) -> impl Iterator<Item = &XcsNode<S, X>> {
         self.xcs.iter().flatten()

@@ -41,6 +41,22 @@ pub struct XcsClassifier<S> {
 }
 
 impl<S: Strength> XcsClassifier<S> {
+    /// The same classifier, its values as `f32` (for reports and
+    /// comparisons across strength types).
+    pub fn to_f32(&self) -> XcsClassifier<f32> {
+        XcsClassifier {
+            condition: self.condition,
+            action: self.action,
+            prediction: self.prediction.to_f32(),
+            error: self.error.to_f32(),
+            fitness: self.fitness.to_f32(),
+            numerosity: self.numerosity,
+            experience: self.experience,
+            action_set_size: self.action_set_size.to_f32(),
+            time_stamp: self.time_stamp,
+        }
+    }
+
     /// A new classifier of numerosity 1, experience 0, action-set size 1.
     pub fn new(
         condition: Ternary,

@@ -470,17 +470,7 @@ fn six_multiplexer<S: Strength>(seed: u64, pairs: u32) -> Run {
     let population = xcs
         .classifiers()
         .iter()
-        .map(|c| XcsClassifier {
-            prediction: c.prediction.to_f32(),
-            error: c.error.to_f32(),
-            fitness: c.fitness.to_f32(),
-            action_set_size: c.action_set_size.to_f32(),
-            condition: c.condition,
-            action: c.action,
-            numerosity: c.numerosity,
-            experience: c.experience,
-            time_stamp: c.time_stamp,
-        })
+        .map(XcsClassifier::to_f32)
         .collect();
     Run {
         to_95,
