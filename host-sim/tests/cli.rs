@@ -2299,3 +2299,57 @@ fn a_rules_file_whose_header_and_body_name_other_xcs_nodes_is_refused() {
         );
     }
 }
+
+#[test]
+fn each_mode_starts_from_its_own_tuning_and_flags_override_it() {
+    let out = scratch_dir("train-mode-defaults");
+    let run = |extra: &[&str]| {
+        let mut args = vec![
+            "train",
+            "--steps",
+            "2000",
+            "--eval-steps",
+            "100",
+            "--force",
+            "--out",
+            out.to_str().unwrap(),
+            "--json",
+        ];
+        args.extend_from_slice(extra);
+        let summary = json_of(&args);
+        let params = &summary["params"];
+        (
+            summary["training"]["penalty"].as_f64().unwrap(),
+            params["explore_uniform"].as_f64().unwrap(),
+            params["bid_tax"].as_f64().unwrap(),
+        )
+    };
+    // f32 0.05 and 0.01 as JSON reads them back.
+    let close = |(p, e, b): (f64, f64, f64), want: (f64, f64, f64)| {
+        (p - want.0).abs() < 1e-6 && (e - want.1).abs() < 1e-6 && (b - want.2).abs() < 1e-6
+    };
+    let modular = run(&[]);
+    assert!(close(modular, (3000.0, 0.25, 0.1)), "{modular:?}");
+    let holistic = run(&["--mode", "holistic"]);
+    assert!(close(holistic, (0.0, 0.05, 0.01)), "{holistic:?}");
+    let monolithic = run(&["--mode", "monolithic"]);
+    assert!(close(monolithic, (300.0, 0.25, 0.1)), "{monolithic:?}");
+    let flagged = run(&[
+        "--mode",
+        "holistic",
+        "--penalty",
+        "3000",
+        "--explore-uniform",
+        "0.25",
+        "--bid-tax",
+        "0.1",
+    ]);
+    assert!(close(flagged, modular), "{flagged:?}");
+    // The help says each mode's default.
+    let (_, help, _) = host_sim(&["train", "--help"]);
+    assert!(
+        help.contains("[default: 3000; holistic 0, monolithic 300]"),
+        "{help}"
+    );
+    assert!(help.contains("[default: 0.25; holistic 0.05]"), "{help}");
+}

@@ -172,19 +172,17 @@ fn frozen_evaluation_changes_nothing() {
 /// Holistic training rewards only the final action: what reaches level 1
 /// comes through the bucket brigade. With it, `CHASE` learns to chase;
 /// without it (discount 0) it stays near chance and the whole is worse.
+/// Both on holistic training's own tuning.
 #[test]
 fn the_brigade_carries_the_final_reward_down_to_level_1() {
     let run = |discount: f32| {
         let params = Params {
             discount,
-            explore_uniform: 0.05,
-            ..robot_params()
+            ..TrainMode::Holistic.params()
         };
         let mut robot = RobotHierarchy::<I16F16>::new(params, 6, Inputs::Needed, WIRING).unwrap();
-        let config = TrainConfig {
-            penalty: 0.0,
-            ..config(TrainMode::Holistic, 30_000, 6)
-        };
+        let config = config(TrainMode::Holistic, 30_000, 6);
+        assert_eq!(config.penalty, 0.0, "holistic's own penalty");
         let reports = train(&mut robot, &config, |_| {}).unwrap();
         let chase = reports[0].node_ratios.0[Node::Chase].ratio().unwrap();
         (chase, reports[0].cumulative_ratio)

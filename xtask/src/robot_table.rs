@@ -11,6 +11,8 @@
 //!                                          # 10-11 on two free cores, 20-25 shared)
 //! cargo xtask robot-table --seeds 3        # a quick look (2.5-3.5 minutes)
 //! cargo xtask robot-table --only modes     # one table: modes, ablations or unseen
+//! cargo xtask robot-table --only tuning    # holistic's and monolithic's own grid
+//!                                          # searches, seeds 101-110 (docs/tuning.md)
 //! cargo xtask robot-table -- --steps 20000 # arguments for every training run
 //! ```
 //!
@@ -87,20 +89,82 @@ const ABLATIONS: &[(&str, &str)] = &[
     ("modular, exact rules (--exact-rules)", "--exact-rules"),
     ("modular, --penalty 0", "--penalty 0"),
     ("modular, --inputs full", "--inputs full"),
-    ("holistic, --penalty 0", "--mode holistic --penalty 0"),
     (
-        "holistic, --penalty 0, brigade off",
-        "--mode holistic --penalty 0 --discount 0",
+        "holistic, brigade off (--discount 0)",
+        "--mode holistic --discount 0",
     ),
     (
-        "holistic, --penalty 0 --explore-uniform 0.05",
-        "--mode holistic --penalty 0 --explore-uniform 0.05",
+        "holistic on modular's tuning (--penalty 3000 --explore-uniform 0.25 --bid-tax 0.1)",
+        "--mode holistic --penalty 3000 --explore-uniform 0.25 --bid-tax 0.1",
     ),
     (
-        "holistic, --penalty 0 --explore-uniform 0.05, brigade off",
-        "--mode holistic --penalty 0 --explore-uniform 0.05 --discount 0",
+        "holistic, engineered wiring (--wiring engineered)",
+        "--mode holistic --wiring engineered",
+    ),
+    (
+        "monolithic on modular's penalty (--penalty 3000)",
+        "--mode monolithic --penalty 3000",
     ),
 ];
+
+/// The seeds of the tuning grid: none of the other tables' (seeds
+/// 1..=N, N below 101), so no setting is chosen on the seeds it is
+/// reported on.
+const TUNING_SEEDS: std::ops::RangeInclusive<u64> = 101..=110;
+
+/// A grid: per tuned flag, the values tried.
+type Grid = &'static [(&'static str, &'static [&'static str])];
+
+/// Each mode's own grid search (docs/tuning.md): the mode and its grid;
+/// every combination is a row, all at I16F16.
+const TUNING: &[(&str, Grid)] = &[
+    (
+        "holistic",
+        &[
+            ("--penalty", &["0", "300", "3000"]),
+            ("--explore-uniform", &["0.05", "0.25"]),
+            ("--bid-tax", &["0.01", "0.1"]),
+            ("--discount", &["0.71", "1"]),
+        ],
+    ),
+    (
+        "monolithic",
+        &[
+            ("--penalty", &["0", "300", "3000"]),
+            ("--explore-uniform", &["0.05", "0.25"]),
+            ("--bid-tax", &["0.01", "0.1"]),
+        ],
+    ),
+];
+
+/// The columns of the tuning table, after the mode and the flags.
+const TUNED: [Figure; 4] = [
+    FROZEN,
+    TASK[3],
+    cycles_to("cycles to 0.95", &["cycles_to_095"]),
+    Figure::at(
+        "learning-phase ratio",
+        &["learning_correct_ratio"],
+        Better::Higher,
+        4,
+    ),
+];
+
+/// Every combination of `grid`'s values, as flags, the first flag's
+/// values varying slowest.
+fn combinations(grid: Grid) -> Vec<Vec<String>> {
+    grid.iter().fold(vec![Vec::new()], |rows, (flag, values)| {
+        rows.iter()
+            .flat_map(|row| {
+                values.iter().map(move |value| {
+                    let mut row = row.clone();
+                    row.extend([flag.to_string(), value.to_string()]);
+                    row
+                })
+            })
+            .collect()
+    })
+}
 
 /// The controllers of the unseen tables: a title and their `train` flags
 /// (each a row of the modes or the ablations table).
@@ -112,7 +176,7 @@ const UNSEEN: &[(&str, &str)] = &[
     ),
 ];
 
-/// A table of the three.
+/// One of the tables.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
 pub enum Table {
     /// Training modes.
@@ -121,6 +185,9 @@ pub enum Table {
     Ablations,
     /// The default controller on worlds never seen.
     Unseen,
+    /// Holistic training's and the monolithic baseline's own grid
+    /// searches, on seeds 101-110.
+    Tuning,
 }
 
 /// `robot-table`'s arguments.
@@ -633,13 +700,7 @@ fn tables(args: &Args, jobs: usize, seeds: &[u64], workdir: &Path) -> Result<()>
     };
     let wanted = |table| args.only.is_none_or(|only| only == table);
     let n = args.seeds;
-    let statistics = format!(
-        "Each cell over seeds 1-{n}: mean ± half-width of the 95% confidence interval of the \
-         mean (Student's t, t(0.975, {}) s/√n); worst: the worst seed's value and the seed. A \
-         figure a seed lacks (null: never reached, the teacher caught nothing) is counted \
-         apart, and the statistics are over the other seeds.",
-        n.saturating_sub(1)
-    );
+    let statistics = statistics(1, n);
     let trainings = [
         (Table::Modes, format!("Modes, seeds 1-{n}"), MODES),
         (
@@ -666,12 +727,75 @@ fn tables(args: &Args, jobs: usize, seeds: &[u64], workdir: &Path) -> Result<()>
         }
         println!();
     }
+    if args.only == Some(Table::Tuning) {
+        tuning_tables(&runs)?;
+    }
     if wanted(Table::Unseen) {
         for map in unlisted_maps()? {
             eprintln!("xtask: warning: maps/{map}.txt is not in robot_table::SHIPPED: left out");
         }
         for (which, extra) in UNSEEN {
             unseen_table(&mut runs, which, extra, &statistics)?;
+        }
+    }
+    Ok(())
+}
+
+/// How a table's cells over seeds `first..=last` read.
+fn statistics(first: u64, last: u64) -> String {
+    let n = last + 1 - first;
+    format!(
+        "Each cell over seeds {first}-{last}: mean ± half-width of the 95% confidence interval \
+         of the mean (Student's t, t(0.975, {}) s/√n); worst: the worst seed's value and the \
+         seed. A figure a seed lacks (null: never reached, the teacher caught nothing) is \
+         counted apart, and the statistics are over the other seeds.",
+        n.saturating_sub(1)
+    )
+}
+
+/// The tuning grids, a table per mode, each closed by its best row: the
+/// highest mean frozen ratio (the mean catch rate breaks a tie).
+fn tuning_tables(runs: &Runs) -> Result<()> {
+    let seeds: Vec<u64> = TUNING_SEEDS.collect();
+    let (first, last) = (*TUNING_SEEDS.start(), *TUNING_SEEDS.end());
+    let statistics = statistics(first, last);
+    for (mode, grid) in TUNING {
+        println!("Tuning {mode}, seeds {first}-{last}\n");
+        println!(
+            "Runs: `{}`, the row's flags in place of `<flags>`. {statistics}\n",
+            train_command("i16f16", &runs.flags(&format!("--mode {mode} <flags>")))
+        );
+        println!("{}", header(&["flags"], &TUNED));
+        let mut best: Option<(f64, f64, String)> = None;
+        for flags in combinations(grid) {
+            let line = flags.join(" ");
+            let mut all = runs.flags(&format!("--mode {mode}"));
+            all.extend(flags);
+            let trained = parallel(&seeds, runs.jobs, |&seed| {
+                train(runs.workdir, "i16f16", seed, &all)
+            })?;
+            let seeded = seeded(&trained);
+            println!("{}", row(&[&format!("`{line}`")], &TUNED, &seeded)?);
+            let mean = |figure: &Figure| -> Result<f64> {
+                let mut sum = 0.0;
+                for (_, summary) in &seeded {
+                    sum += figure.value(summary)?.unwrap_or(0.0);
+                }
+                Ok(sum / seeded.len() as f64)
+            };
+            let score = (mean(&FROZEN)?, mean(&TASK[3])?);
+            if best
+                .as_ref()
+                .is_none_or(|(f, c, _)| (score.0, score.1) > (*f, *c))
+            {
+                best = Some((score.0, score.1, line));
+            }
+        }
+        if let Some((frozen, catch, line)) = best {
+            println!(
+                "\nBest: `{line}` (mean frozen ratio {frozen:.4}, catch rate {catch:.3}; a seed \
+                 without a catch rate counts 0 here).\n"
+            );
         }
     }
     Ok(())
@@ -790,6 +914,26 @@ fn mean_over_worlds(evals: &[Value]) -> Value {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_grid_gives_every_combination_the_first_flag_slowest() {
+        let rows = combinations(&[("--a", &["1", "2"]), ("--b", &["x", "y", "z"])]);
+        let lines: Vec<String> = rows.iter().map(|r| r.join(" ")).collect();
+        assert_eq!(
+            lines,
+            [
+                "--a 1 --b x",
+                "--a 1 --b y",
+                "--a 1 --b z",
+                "--a 2 --b x",
+                "--a 2 --b y",
+                "--a 2 --b z"
+            ]
+        );
+        // The shipped grids: 3 x 2 x 2 x 2 and 3 x 2 x 2 rows.
+        let sizes: Vec<usize> = TUNING.iter().map(|(_, g)| combinations(g).len()).collect();
+        assert_eq!(sizes, [24, 12]);
+    }
 
     /// A training summary as `host-sim train --json` prints one (the keys
     /// the table reads).

@@ -7,8 +7,7 @@ use host_sim::link::LinkSpec;
 use host_sim::numeric::Numeric;
 use host_sim::session::{self, WorldSource};
 use host_sim::train::robot::{
-    defaults, robot_params, TrainConfig, TrainError, TrainMode, MAX_EVAL_STEPS, MAX_STEPS,
-    XCS_SLOTS,
+    defaults, TrainConfig, TrainError, TrainMode, MAX_EVAL_STEPS, MAX_STEPS, XCS_SLOTS,
 };
 use host_sim::with_numeric;
 use lcs_nostd::robot::{Inputs, Node, Wiring};
@@ -64,11 +63,12 @@ pub(crate) struct TrainingArgs {
     /// Reward for a correct output.
     #[arg(long, default_value_t = defaults::REWARD)]
     pub reward: f32,
-    /// Penalty (a negative reward) for a wrong output. At 30 times the
-    /// reward, a rule must be right 97% of the time to keep a positive
-    /// strength: that is what drives overgeneral rules out.
-    #[arg(long, default_value_t = defaults::PENALTY)]
-    pub penalty: f32,
+    /// Penalty (a negative reward) for a wrong output. In modular shaping
+    /// it is 30 times the reward: a rule must be right 97% of the time to
+    /// keep a positive strength, which drives overgeneral rules out. Each
+    /// mode has its own default (docs/tuning.md).
+    #[arg(long)]
+    pub penalty: Option<f32>,
     /// What the hierarchy's level-1 systems read: the detector fields their
     /// behaviour needs, or the whole 16-bit detector message.
     #[arg(long, value_enum, default_value_t = InputsArg::Needed)]
@@ -220,7 +220,7 @@ impl TrainingArgs {
             }
             maps.push(read[path].clone());
         }
-        let mut params = self.params.apply(robot_params());
+        let mut params = self.params.apply(self.mode.params());
         if self.exact_rules {
             params.dont_care = 0.0;
             params.pass_through = 0.0;
@@ -240,7 +240,7 @@ impl TrainingArgs {
             config.variation.random_maps = vary.contains(&VaryArg::RandomMaps);
         }
         config.reward = self.reward;
-        config.penalty = self.penalty;
+        config.penalty = self.penalty.unwrap_or(config.penalty);
         config.shaping.threshold = self.shaping_threshold;
         config.shaping.window = self.shaping_window as usize;
         if let Some(cap) = self.shaping_cap {
@@ -850,7 +850,7 @@ pub(crate) fn with_defaults(command: clap::Command) -> clap::Command {
     };
     use host_sim::train::trials::{maze_params, mux_params};
     let world = defaults_of(host_sim::env::world::WorldConfig::default());
-    let robot = [defaults_of(robot_params()), world.clone()].concat();
+    let robot = [per_mode_defaults(), world.clone()].concat();
     let up_to =
         |[small, large]: [String; 2]| format!("{small} up to {SMALL_MUX_BITS} bits, {large} above");
     let mux = [
@@ -911,6 +911,34 @@ fn defaults_of(defaults: impl serde::Serialize) -> Vec<(String, String)> {
                 other => other.to_string(),
             };
             (name, shown)
+        })
+        .collect()
+}
+
+/// The robot training's defaults as [`show_defaults`] spells them: each
+/// engine parameter and the penalty at modular shaping's default, then the
+/// modes whose own default differs (`3000; holistic 0, monolithic 300`).
+fn per_mode_defaults() -> Vec<(String, String)> {
+    let of = |mode: TrainMode| {
+        let mut fields = defaults_of(mode.params());
+        fields.push(("penalty".into(), mode.penalty().to_string()));
+        fields
+    };
+    let others = [TrainMode::Holistic, TrainMode::Monolithic].map(|mode| (mode, of(mode)));
+    of(TrainMode::Modular)
+        .into_iter()
+        .map(|(name, shown)| {
+            let differing: Vec<String> = others
+                .iter()
+                .filter_map(|(mode, fields)| {
+                    let (_, theirs) = fields.iter().find(|(n, _)| *n == name)?;
+                    (*theirs != shown).then(|| format!("{} {theirs}", mode.name()))
+                })
+                .collect();
+            match differing.is_empty() {
+                true => (name, shown),
+                false => (name, format!("{shown}; {}", differing.join(", "))),
+            }
         })
         .collect()
 }

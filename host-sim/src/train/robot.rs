@@ -24,7 +24,7 @@ use lcs_nostd::robot::{
     Controller, Inputs, Move, Node, NodeMap, NodeSet, Percept, Plan, Trace, Wiring, NODES,
 };
 use lcs_nostd::xcs::XcsParams;
-use lcs_nostd::{Arith, Stats, Strength, Xoshiro128};
+use lcs_nostd::{Arith, Params, Stats, Strength, Xoshiro128};
 
 /// How the controller is trained.
 #[derive(
@@ -48,6 +48,40 @@ impl TrainMode {
             TrainMode::Modular => "modular",
             TrainMode::Holistic => "holistic",
             TrainMode::Monolithic => "monolithic",
+        }
+    }
+
+    /// The engine parameters a run of this mode starts from (flags then
+    /// override them): the robot's shipped ones ([`robot_params`]) for
+    /// modular shaping, which they were tuned for, and for holistic
+    /// training and the monolithic baseline the best setting of each
+    /// mode's own grid search (docs/tuning.md), so that a comparison of
+    /// the modes does not run two of them on another mode's tuning.
+    pub fn params(self) -> Params {
+        let shipped = robot_params();
+        match self {
+            TrainMode::Modular | TrainMode::Monolithic => shipped,
+            // Rare uniform exploration: a whole chain of five systems is
+            // right only when none of them explores; a low bid tax: the
+            // many matched losers of a system learning only through the
+            // brigade would otherwise drain below any income it gets.
+            TrainMode::Holistic => Params {
+                explore_uniform: 0.05,
+                bid_tax: 0.01,
+                ..shipped
+            },
+        }
+    }
+
+    /// The penalty a wrong output pays in a run of this mode unless
+    /// `--penalty` says otherwise (docs/tuning.md): in holistic training
+    /// a penalty at `FINAL` is not passed down (a consumer passes on only
+    /// what it earned), so it only weakens the chain's last link.
+    pub fn penalty(self) -> f32 {
+        match self {
+            TrainMode::Modular => defaults::PENALTY,
+            TrainMode::Holistic => 0.0,
+            TrainMode::Monolithic => 300.0,
         }
     }
 }
@@ -241,9 +275,10 @@ pub mod defaults {
     pub const STEPS: u64 = 300_000;
     /// Reward for a correct output.
     pub const REWARD: f32 = 100.0;
-    /// Penalty for a wrong output: at 30 times the reward, a rule must be
-    /// right 97% of the time to keep a positive strength, which is what
-    /// drives overgeneral rules out.
+    /// Penalty for a wrong output in modular shaping
+    /// ([`TrainMode::penalty`](super::TrainMode::penalty) for the others):
+    /// at 30 times the reward, a rule must be right 97% of the time to keep
+    /// a positive strength, which is what drives overgeneral rules out.
     pub const PENALTY: f32 = 3000.0;
     /// Modular shaping: a system freezes once its greedy answers are right
     /// this often over the shaping window.
@@ -395,7 +430,7 @@ impl TrainConfig {
             },
             world: WorldConfig::default(),
             reward: defaults::REWARD,
-            penalty: defaults::PENALTY,
+            penalty: mode.penalty(),
             shaping: Shaping {
                 threshold: defaults::SHAPING_THRESHOLD,
                 window: defaults::SHAPING_WINDOW,
