@@ -854,7 +854,8 @@ fn train_json_holds_the_settings_and_null_for_what_never_ran() {
         v["evaluation_world"]["seed"],
         host_sim::train::robot::evaluation_seed(1)
     );
-    assert_eq!(v["training"]["penalty"], 3000.0);
+    // The monolithic baseline's own penalty (docs/tuning.md).
+    assert_eq!(v["training"]["penalty"], 300.0);
     assert!(v["seconds"].as_f64().is_some());
     // No cycle ran: no ratio, not 0.
     assert!(v["cumulative_correct_ratio"].is_null(), "{v}");
@@ -2193,7 +2194,12 @@ fn xcs_nodes_out_of_their_bounds_are_refused() {
         ),
         (
             &["--xcs-nodes", "final", "--penalty", "0"],
-            "--penalty 0: must be above 0 with XCS nodes",
+            "--penalty 0: must be above 0 when an XCS node takes the trainer's reward",
+        ),
+        (
+            // Holistic training's own penalty is 0: FINAL on XCS needs one.
+            &["--xcs-nodes", "final", "--mode", "holistic"],
+            "--penalty 0: must be above 0 when an XCS node takes the trainer's reward",
         ),
         (
             &["--xcs-nodes", "final", "--xcs-population", "2001"],
@@ -2203,10 +2209,6 @@ fn xcs_nodes_out_of_their_bounds_are_refused() {
         (
             &["--xcs-nodes", "final", "--link", "tcp:127.0.0.1:9"],
             "XCS nodes (--xcs-nodes) run only in process",
-        ),
-        (
-            &["--xcs-nodes", "avoid", "--mode", "holistic"],
-            "only FINAL in holistic mode",
         ),
         (&["--xcs-population", "30"], "--xcs-nodes"),
     ] {

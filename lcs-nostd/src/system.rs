@@ -576,6 +576,11 @@ impl<S: Strength, const N: usize, R: EngineRng> ClassifierSystem<S, N, R> {
         &self.params
     }
 
+    /// The brigade's discount, in the strength type.
+    pub(crate) fn discount(&self) -> S {
+        self.rates.discount
+    }
+
     /// Counts since construction.
     pub fn stats(&self) -> Stats {
         self.stats

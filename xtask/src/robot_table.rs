@@ -102,6 +102,10 @@ const ABLATIONS: &[(&str, &str)] = &[
         "--mode holistic --wiring engineered",
     ),
     (
+        "holistic, XCS at AVOID (--xcs-nodes avoid)",
+        "--mode holistic --xcs-nodes avoid",
+    ),
+    (
         "monolithic on modular's penalty (--penalty 3000)",
         "--mode monolithic --penalty 3000",
     ),

@@ -376,14 +376,8 @@ impl TrainConfig {
             (
                 "xcs_nodes",
                 names(),
-                "at most 2 nodes; none for the monolithic baseline, and only FINAL in \
-                 holistic mode (the one node its reward reaches)",
-                xcs_count <= XCS_NODES
-                    && match self.mode {
-                        TrainMode::Modular => true,
-                        TrainMode::Holistic => xcs.without(Node::Final).is_empty(),
-                        TrainMode::Monolithic => xcs_count == 0,
-                    },
+                "at most 2 nodes; none for the monolithic baseline",
+                xcs_count <= XCS_NODES && (self.mode != TrainMode::Monolithic || xcs_count == 0),
             ),
             (
                 "xcs_population",
@@ -395,8 +389,14 @@ impl TrainConfig {
                 // A cycle's reward of 0 reads as no verdict (Controller::settle).
                 "penalty",
                 self.penalty.to_string(),
-                "above 0 with XCS nodes (a penalty of 0 reads as no verdict)",
-                xcs_count == 0 || self.penalty > 0.0,
+                "above 0 when an XCS node takes the trainer's reward (any in modular \
+                 shaping, FINAL in holistic training): a penalty of 0 reads as no verdict",
+                self.penalty > 0.0
+                    || match self.mode {
+                        TrainMode::Modular => xcs_count == 0,
+                        TrainMode::Holistic => !xcs.contains(Node::Final),
+                        TrainMode::Monolithic => true,
+                    },
             ),
         ];
         if let Some((field, value, range, _)) = checks.into_iter().find(|(.., ok)| !ok) {

@@ -61,7 +61,7 @@ use crate::classifier::RuleBase;
 use crate::error::Error;
 use crate::message::Message;
 use crate::params::Params;
-use crate::strength::Strength;
+use crate::strength::{Arith, Strength};
 use crate::system::{ClassifierSystem, Decision, Mode, Stats};
 use crate::xcs::XcsParams;
 
@@ -511,19 +511,54 @@ impl<S: Strength, const N: usize, const X: usize, const K: usize> Controller<S>
     fn settle(&mut self, rewards: &NodeMap<S>) {
         let learned = core::mem::take(&mut self.learned);
         let mut owed = NodeMap::splat(S::ZERO);
+        // Per supplier, whether a learning consumer that used its message
+        // earned anything this cycle: an XCS node's verdict where the
+        // trainer gives it none. Kept only with XCS nodes (`K > 0`).
+        let mut consumers_earned: NodeMap<Option<bool>> = NodeMap::splat(None);
         for node in wiring::SETTLE_ORDER {
             // Income: the node's reward plus what its consumers, settled
             // before it, owe it. The bid shares it owes go to the suppliers
             // of its list's entries that learn (detectors supply nothing).
-            if let Some(learner) = self.xcs_of(node) {
-                learner.settle(rewards[node]);
-                continue;
-            }
             let income = [rewards[node], owed[node]];
             let suppliers = self.suppliers[node];
+            let earned = K > 0 && income[0].add(income[1], &mut Arith::default()) > S::ZERO;
+            let verdict = if rewards[node] != S::ZERO {
+                Some(rewards[node] > S::ZERO)
+            } else {
+                consumers_earned[node]
+            };
+            let mut used_by = |supplier: Node| {
+                let seen = &mut consumers_earned[supplier];
+                *seen = Some(seen.unwrap_or(false) || earned);
+            };
+            let discount = self.systems[node].discount();
+            if let Some(learner) = self.xcs_of(node) {
+                let Some(used) = learner.settle(verdict) else {
+                    continue;
+                };
+                let used = used & suppliers.mask();
+                let learning = |index: usize| suppliers.get(index).filter(|&s| learned.contains(s));
+                // Nothing computed for no one (modular shaping): the
+                // counters stay those of the node's own learning.
+                if !(0..wiring::MAX_LIST).any(|i| used >> i & 1 == 1 && learning(i).is_some()) {
+                    continue;
+                }
+                let sum = income[0].add(income[1], learner.arith_mut());
+                let each = learner.pass_on(sum, discount).div_count(used.count_ones());
+                for index in (0..wiring::MAX_LIST).filter(|i| used >> i & 1 == 1) {
+                    if let Some(supplier) = learning(index) {
+                        owed[supplier] = owed[supplier].add(each, learner.arith_mut());
+                        used_by(supplier);
+                    }
+                }
+                continue;
+            }
             self.systems[node].settle(&income, suppliers.mask(), |index, amount, arith| {
                 if let Some(supplier) = suppliers.get(index).filter(|&s| learned.contains(s)) {
                     owed[supplier] = owed[supplier].add(amount, arith);
+                    if K > 0 {
+                        used_by(supplier);
+                    }
                 }
             });
         }
@@ -555,6 +590,104 @@ mod tests {
     use fixed::types::I16F16;
 
     type Small = Hierarchy<I16F16, 32>;
+
+    /// Holistic training rewards only `FINAL`. An XCS node below it is
+    /// judged by the brigade: right when `FINAL` forwarded its move and was
+    /// rewarded, wrong when `FINAL` forwarded it and was penalised, and not
+    /// at all when `FINAL` forwarded `SELECT`'s move instead.
+    #[test]
+    fn an_xcs_supplier_is_judged_by_whether_its_consumer_earned() {
+        type Judged = Hierarchy<I16F16, 32, 1024, 2>;
+        let mut robot = Judged::new(robot_params(), 4, Inputs::Needed, Wiring::Raw).unwrap();
+        // Nothing deleted or subsumed: a classifier keeps its slot, so the
+        // slots before and after a cycle compare one to one.
+        let params = XcsParams {
+            max_population: 1024,
+            ga_subsumption: false,
+            as_subsumption: false,
+            ..XcsParams::DEFAULT
+        };
+        robot
+            .use_xcs(NodeSet::of(&[Node::Avoid, Node::Final]), params, 4)
+            .unwrap();
+        let avoid = |robot: &Judged| -> Vec<(u32, I16F16)> {
+            let learner = robot.xcs_nodes().find(|x| x.node() == Node::Avoid).unwrap();
+            learner
+                .learner()
+                .classifiers()
+                .iter()
+                .map(|c| (c.experience, c.prediction))
+                .collect()
+        };
+        let (mut right, mut wrong, mut unjudged) = (0, 0, 0);
+        for step in 0..600u32 {
+            // Two rings: few inputs, so the populations stay under their bound.
+            let p = percept(false, false, [0, 0b0001_0100][step as usize % 2]);
+            let trace = robot.decide(&p, &Plan::learning(&Node::ALL)).unwrap();
+            let (select, around) = (trace.posted[Node::Select], trace.posted[Node::Avoid]);
+            let reward = if step % 3 == 0 { 100.0 } else { -100.0 };
+            let before = avoid(&robot);
+            let winner = usize::from(trace.winners[Node::Select].unwrap());
+            let strength =
+                |robot: &Judged| robot.rules()[Node::Select].classifiers[winner].strength;
+            let select_before = strength(&robot);
+            let ga_runs = |robot: &Judged| robot.stats()[Node::Select].ga_runs;
+            let runs_before = ga_runs(&robot);
+            robot.settle(&final_reward(reward));
+            let after = avoid(&robot);
+            // XCS consumers pass on what they earned: `SELECT`'s winner is
+            // paid more than its bid after a rewarded move, whichever of
+            // `FINAL` (forwarding its move) or `AVOID` (reading it, and
+            // forwarded) passed it on, and nothing after a penalised one.
+            // (Unless the GA, run after the payments, replaced the winner.)
+            if ga_runs(&robot) == runs_before {
+                assert_eq!(
+                    strength(&robot) > select_before,
+                    reward > 0.0,
+                    "step {step}"
+                );
+            }
+            if select == around {
+                continue; // which one FINAL forwarded cannot be told
+            }
+            // An action set takes one update: its members gain experience.
+            let updated: Vec<_> = after
+                .iter()
+                .zip(before.iter().chain(core::iter::repeat(&(0, I16F16::ZERO))))
+                .filter(|(a, b)| a.0 > b.0)
+                .collect();
+            if Some(trace.action) == around {
+                assert!(
+                    !updated.is_empty(),
+                    "step {step}: AVOID forwarded, not judged"
+                );
+                // Towards the payoff when FINAL earned, towards 0 when not.
+                for (a, b) in &updated {
+                    if b.0 > 0 {
+                        assert!((a.1 >= b.1) == (reward > 0.0) || a.1 == b.1, "step {step}");
+                    }
+                }
+                if reward > 0.0 {
+                    right += 1;
+                } else {
+                    wrong += 1;
+                }
+            } else {
+                assert!(
+                    updated.is_empty(),
+                    "step {step}: AVOID judged, not forwarded"
+                );
+                unjudged += 1;
+            }
+        }
+        assert!(
+            right > 10 && wrong > 10 && unjudged > 10,
+            "{right} {wrong} {unjudged}"
+        );
+        for learner in robot.xcs_nodes() {
+            assert_eq!(learner.learner().stats().deletions, 0);
+        }
+    }
 
     #[test]
     fn a_slot_starts_what_new_returns_and_a_refused_start_keeps_it() {

@@ -13,13 +13,21 @@
 //!   list it forwards, as it is (the pass-through of the classifier
 //!   systems' coordinators).
 //!
-//! It learns as a single-step problem from the node's own verdict: the
-//! trainer's reward for a right output pays [`XCS_PAYOFF`], a penalty pays
-//! 0, and a cycle with no verdict (a node that learns only through the
-//! brigade) updates nothing. An XCS node neither pays its suppliers nor is
-//! paid by its consumers: in modular shaping, where each node is judged on
-//! its own, the brigade adds nothing; credit through time is XCS's own
-//! multi-step prediction, not built into the hierarchy yet.
+//! It learns as a single-step problem from a verdict on its output: a right
+//! one pays [`XCS_PAYOFF`], a wrong one 0, and a cycle with no verdict
+//! updates nothing. The verdict is the trainer's, where the trainer gives
+//! the node a reward (its sign); otherwise it is the brigade's
+//! ([`Hierarchy`](super::Hierarchy)'s `settle`): right when a learning
+//! consumer that used the node's message this cycle earned something, wrong
+//! when none did, none when no learning consumer used it. So in holistic
+//! training, where only `FINAL` is rewarded, an XCS node learns whether its
+//! output led to a right move. As a consumer it takes part in the brigade
+//! the way a classifier system's winner does: it passes on what it earned
+//! this cycle (its reward and what its own consumers paid it, times the
+//! discount) to the suppliers of the entries it used (the one it forwarded,
+//! or every supplied entry of a list it posts its own move on). Credit
+//! through time (XCS's multi-step prediction) is not built into the
+//! hierarchy yet.
 
 use super::node::{Node, NodeMap};
 use super::percept::Percept;
@@ -53,6 +61,9 @@ pub struct XcsNode<S: Strength, const X: usize> {
     forwards: bool,
     /// A decision waits for its verdict.
     awaiting: bool,
+    /// The list entries the last decision used (bit `i` for entry `i`):
+    /// the one it forwarded, or all.
+    used: u32,
 }
 
 impl<S: Strength, const X: usize> XcsNode<S, X> {
@@ -108,6 +119,7 @@ impl<S: Strength, const X: usize> XcsNode<S, X> {
             action_bits: shape.action_bits(),
             forwards,
             awaiting: false,
+            used: 0,
         })
     }
 
@@ -188,8 +200,10 @@ impl<S: Strength, const X: usize> XcsNode<S, X> {
             (decision, matched.then_some(decision.action))
         };
         let mut sources = [None; crate::classifier::MAX_CONDITIONS];
+        self.used = mask(self.entries);
         if self.forwards {
             sources[0] = Some(decision.action);
+            self.used = 1 << decision.action;
         }
         Ok(Decision {
             action: self.post(list, decision.action),
@@ -201,25 +215,39 @@ impl<S: Strength, const X: usize> XcsNode<S, X> {
         })
     }
 
-    /// The verdict on the last cycle, when it learned: `reward` positive
-    /// for a right output, negative for a wrong one, zero for none (as
-    /// [`Controller::settle`](super::Controller::settle) reads it, so a
-    /// penalty of 0 teaches an XCS node nothing).
-    pub fn settle(&mut self, reward: S) {
+    /// The verdict on the last cycle, when it learned: right, wrong, or
+    /// none (nothing is updated). Returns the list entries that decision
+    /// used (bit `i` for entry `i`), whose suppliers the brigade may pay;
+    /// `None` when no decision awaited a verdict (a frozen cycle).
+    pub fn settle(&mut self, verdict: Option<bool>) -> Option<u32> {
         if !core::mem::take(&mut self.awaiting) {
-            return;
+            return None;
         }
-        if reward != S::ZERO {
-            let payoff = if reward > S::ZERO {
-                S::from_f32(XCS_PAYOFF)
-            } else {
-                S::ZERO
-            };
-            // A decision awaits it, so the learner takes it.
-            let _ = self.learner.reward(payoff, true);
-        } else {
-            self.learner.end_problem();
+        match verdict {
+            Some(right) => {
+                let payoff = if right {
+                    S::from_f32(XCS_PAYOFF)
+                } else {
+                    S::ZERO
+                };
+                // A decision awaits it, so the learner takes it.
+                let _ = self.learner.reward(payoff, true);
+            }
+            None => self.learner.end_problem(),
         }
+        Some(self.used)
+    }
+
+    /// What this node passes on to its suppliers out of `income`, what it
+    /// earned this cycle: `discount` times it, none of a loss (a consumer
+    /// passes on only what it earned, as a classifier system's winner does).
+    pub(crate) fn pass_on(&mut self, income: S, discount: S) -> S {
+        income.max_of(S::ZERO).portion(discount, self.arith_mut())
+    }
+
+    /// The learner's arithmetic counters, for sums made on its behalf.
+    pub(crate) fn arith_mut(&mut self) -> &mut crate::strength::Arith {
+        self.learner.arith_mut()
     }
 
     /// Ends the problem under way.
@@ -337,16 +365,18 @@ mod tests {
                 .map(|c| c.prediction)
                 .collect()
         };
-        last.cycle(list.as_slice(), true).unwrap();
+        let first = last.cycle(list.as_slice(), true).unwrap();
         let covered = predictions(&last);
         assert!(!covered.is_empty());
-        // No verdict: nothing is updated.
-        last.settle(I16F16::ZERO);
+        // No verdict: nothing is updated. FINAL forwards one of its two
+        // moves: the entry its decision used.
+        assert_eq!(last.settle(None), Some(1 << first.sources[0].unwrap()));
         assert_eq!(predictions(&last), covered);
         // A reward moves the action set's predictions towards the payoff
         // (the MAM update: the first update sets it), a penalty towards 0.
         let decision = last.cycle(list.as_slice(), true).unwrap();
-        last.settle(I16F16::from_num(100));
+        let forwarded = decision.sources[0].unwrap();
+        assert_eq!(last.settle(Some(true)), Some(1 << forwarded));
         let paid: Vec<_> = last
             .learner
             .classifiers()
@@ -368,7 +398,7 @@ mod tests {
         let (fresh, _) = wiring::raw_final_list(&unseen, mv(Direction::S, 2), mv(Direction::N, 1));
         for list in [&list, &fresh] {
             let frozen = last.cycle(list.as_slice(), false).unwrap();
-            last.settle(I16F16::from_num(-3000));
+            assert_eq!(last.settle(Some(false)), None);
             assert!(!frozen.covered);
         }
         assert_eq!(last.learner.fingerprint(), before);
@@ -513,7 +543,15 @@ mod tests {
                     } else {
                         assert_eq!(decision.action.len(), shapes[node].action_bits());
                     }
-                    x.settle(I16F16::from_num(if step % 3 == 0 { 100 } else { -100 }));
+                    let used = x.settle(learning.then_some(step % 3 == 0));
+                    let every = mask(x.entries);
+                    match (learning, x.forwards) {
+                        (false, _) => assert_eq!(used, None),
+                        (true, true) => {
+                            assert_eq!(used, Some(1 << decision.sources[0].unwrap()))
+                        }
+                        (true, false) => assert_eq!(used, Some(every)),
+                    }
                 }
             }
         }
@@ -550,23 +588,23 @@ mod tests {
         assert_eq!(robot.rules(), rules);
 
         // A learning SELECT under an XCS FINAL: FINAL's reward reaches
-        // FINAL, and nothing of it SELECT.
+        // FINAL, and what FINAL earned reaches SELECT through the brigade
+        // (an_xcs_supplier_is_judged_by_whether_its_consumer_earned, in
+        // hierarchy.rs, works it cycle by cycle).
         let mut a = Mixed::new(robot_params(), 5, Inputs::Needed, Wiring::Raw).unwrap();
         a.use_xcs(NodeSet::of(&[Node::Final]), params, 5).unwrap();
         let mut b = a.clone();
         let plan = Plan::learning(&[Node::Select, Node::Final]);
         for step in 0..300 {
             let p = spread(step).0;
-            assert_eq!(
-                a.decide(&p, &plan).unwrap().posted[Node::Select],
-                b.decide(&p, &plan).unwrap().posted[Node::Select]
-            );
+            a.decide(&p, &plan).unwrap();
+            b.decide(&p, &plan).unwrap();
             let mut rewards = NodeMap::splat(I16F16::ZERO);
             a.settle(&rewards);
             rewards[Node::Final] = I16F16::from_num(5000);
             b.settle(&rewards);
         }
-        assert_eq!(a.rules()[Node::Select], b.rules()[Node::Select]);
+        assert_ne!(a.rules()[Node::Select], b.rules()[Node::Select]);
         assert_ne!(fingerprints(&a), fingerprints(&b));
     }
 }

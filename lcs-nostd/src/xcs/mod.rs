@@ -502,6 +502,12 @@ impl<S: Strength, const N: usize, R: EngineRng> Xcs<S, N, R> {
         self.stats
     }
 
+    /// The saturation and rounding counters, for arithmetic done on this
+    /// learner's behalf (an XCS node's brigade payments).
+    pub(crate) fn arith_mut(&mut self) -> &mut Arith {
+        &mut self.stats.arith
+    }
+
     /// A uniform draw in `[0, bound)`.
     fn below(&mut self, bound: u32) -> u32 {
         self.rng.below(bound)
