@@ -5,7 +5,7 @@ use super::error::CliError;
 use clap::{Args, Parser, Subcommand, ValueEnum};
 use host_sim::link::LinkSpec;
 use host_sim::numeric::Numeric;
-use host_sim::session::{self, WorldSource};
+use host_sim::session::{self, Vary, WorldSource};
 use host_sim::train::robot::{
     defaults, robot_params, TrainConfig, TrainError, TrainMode, MAX_EVAL_STEPS, MAX_STEPS,
     XCS_SLOTS,
@@ -111,7 +111,7 @@ pub(crate) struct TrainingArgs {
     /// random free cells), `random-maps` (every other episode on a freshly
     /// generated map), or `none` (default: both).
     #[arg(long, value_enum, value_delimiter = ',')]
-    pub vary: Option<Vec<VaryArg>>,
+    pub vary: Option<Vec<Vary>>,
     /// While the trainer drives (modular levels 1 and 2), the probability
     /// that its move is random instead of the teacher's.
     #[arg(long, default_value_t = defaults::TRAINER_RANDOM)]
@@ -158,17 +158,6 @@ impl From<NodeArg> for Node {
     }
 }
 
-/// A way the training world varies.
-#[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
-pub(crate) enum VaryArg {
-    /// The goal and the lair move to random free cells.
-    Relocate,
-    /// Every other episode on a generated map.
-    RandomMaps,
-    /// No variation.
-    None,
-}
-
 /// What the hierarchy's level 1 reads.
 #[derive(Clone, Copy, ValueEnum)]
 pub enum InputsArg {
@@ -209,58 +198,38 @@ impl From<InputsArg> for Inputs {
 impl TrainingArgs {
     /// The run's configuration for `seed`, and its checked parameters.
     pub(crate) fn config(self, seed: u64) -> Result<(TrainConfig, Params), CliError> {
-        let (map, world) = self.world.source().load()?;
         check_map_count(&self.maps)?;
-        // Each file is read once, however often it is listed.
-        let mut read = std::collections::HashMap::new();
-        let mut maps = Vec::with_capacity(self.maps.len());
-        for path in &self.maps {
-            if !read.contains_key(path) {
-                read.insert(path, session::load_map(path)?);
-            }
-            maps.push(read[path].clone());
-        }
-        let mut params = self.params.apply(robot_params());
-        if self.exact_rules {
-            params.dont_care = 0.0;
-            params.pass_through = 0.0;
-        }
-        if self.paper {
-            params.specificity_weight = 1.0;
-        }
-        let mut config = TrainConfig::new(self.mode, self.steps, seed);
-        config.inputs = self.inputs.into();
-        config.wiring = self.wiring.into();
-        config.map = map;
-        config.map_name = self.world.source().map_name();
-        config.world = world;
-        config.variation.maps = maps;
-        if let Some(vary) = &self.vary {
-            config.variation.relocate = vary.contains(&VaryArg::Relocate);
-            config.variation.random_maps = vary.contains(&VaryArg::RandomMaps);
-        }
-        config.reward = self.reward;
-        config.penalty = self.penalty;
-        config.shaping.threshold = self.shaping_threshold;
-        config.shaping.window = self.shaping_window as usize;
-        if let Some(cap) = self.shaping_cap {
-            config.shaping.cap = cap;
-        }
-        config.trainer_random = self.trainer_random;
-        config.eval_steps = self.eval_steps;
-        config.xcs.nodes = self.xcs_nodes.iter().map(|&n| Node::from(n)).collect();
-        config.xcs.params.max_population = self.xcs_population;
+        let options = session::TrainOptions {
+            mode: self.mode,
+            steps: self.steps,
+            eval_steps: self.eval_steps,
+            reward: self.reward,
+            penalty: self.penalty,
+            inputs: self.inputs.into(),
+            wiring: self.wiring.into(),
+            shaping_threshold: self.shaping_threshold,
+            shaping_window: self.shaping_window,
+            shaping_cap: self.shaping_cap,
+            exact_rules: self.exact_rules,
+            paper: self.paper,
+            maps: self.maps,
+            vary: self.vary,
+            trainer_random: self.trainer_random,
+            xcs_nodes: self.xcs_nodes.iter().map(|&n| Node::from(n)).collect(),
+            xcs_population: self.xcs_population,
+            world: self.world.source(),
+            params: self.params.apply(robot_params()),
+        };
         // The library's one check of the run, its fields named as the flags.
-        config.validate().map_err(|e| match e {
-            TrainError::Config(e) => CliError::Flag(format!(
+        options.config(seed).map_err(|e| match e {
+            session::RobotError::Train(TrainError::Config(e)) => CliError::Flag(format!(
                 "--{} {}: must be {}",
                 e.field.replace('_', "-"),
                 e.value,
                 e.range
             )),
-            other => CliError::Robot(other.into()),
-        })?;
-        Ok((config, params))
+            other => CliError::Robot(other),
+        })
     }
 }
 

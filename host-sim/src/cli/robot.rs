@@ -14,7 +14,6 @@ use host_sim::numeric::Numeric;
 use host_sim::output::{write_error, OutputFile, OutputSet, STDOUT};
 use host_sim::report::replay;
 use host_sim::session::{self};
-use host_sim::train::robot::{evaluation_seed, Evaluation};
 use host_sim::with_numeric;
 use lcs_nostd::protocol::{DeviceInfo, Request, Response};
 use serde_json::json;
@@ -149,23 +148,9 @@ pub(super) fn eval(args: EvalArgs) -> Result<(), CliError> {
         json,
         world,
     } = args;
-    let source = world.source();
-    let (map, world) = source.load()?;
     check_map_count(&map_files)?;
-    let (maps, map_name) = match generated {
-        None if !map_files.is_empty() => (
-            map_files
-                .iter()
-                .map(|path| session::load_map(path))
-                .collect::<Result<Vec<_>, _>>()?,
-            format!("{} maps", map_files.len()),
-        ),
-        None => (vec![map], source.map_name()),
-        Some(count) => (
-            session::generated_maps(count, seed.unwrap_or(1), &world)?,
-            format!("{count} generated maps"),
-        ),
-    };
+    let (maps, map_name, world) =
+        session::eval_worlds(&world.source(), &map_files, generated, seed)?;
     let work = Work {
         what: "eval",
         units: maps.len() as u64 * steps,
@@ -184,36 +169,21 @@ pub(super) fn eval(args: EvalArgs) -> Result<(), CliError> {
         |cycles| progress.inc(cycles),
     )?;
     progress.finish();
-    let training_seed = seed == evaluation_seed(header.seed);
-    let eval = evals
-        .iter()
-        .fold(Evaluation::default(), |all, e| all.merged(e));
-    let mut summary = json!({
-        "rules": rules.display().to_string(), "mode": header.mode.name(), "numeric": header.numeric,
-        "map": map_name, "seed": seed, "same_seed_as_training": training_seed,
-        "maps": maps.len(), "steps": eval.steps(), "exploit_correct_ratio": eval.ratio(),
-        "catches": eval.catches, "losses": eval.losses,
-        "node_exploit_ratios": host_sim::train::robot::PerNode(eval.nodes),
-        "saturations": eval.arith.saturations, "rounding_losses": eval.arith.rounding_losses,
-    });
-    if generated.is_some() || !map_files.is_empty() {
-        summary["map_ratios"] = json!(evals.iter().map(Evaluation::ratio).collect::<Vec<_>>());
-    }
-    if !map_files.is_empty() {
-        summary["map_files"] = json!(map_files
-            .iter()
-            .map(|p| p.display().to_string())
-            .collect::<Vec<_>>());
-        summary["map_catches_per_1000"] = json!(evals
-            .iter()
-            .map(|e| e.task.catches_per_1000())
-            .collect::<Vec<_>>());
-    }
+    let rules_name = rules.display().to_string();
+    let report = session::EvalSummary {
+        rules: &rules_name,
+        header: &header,
+        seed,
+        evaluations: &evals,
+        baselines: &baselines,
+        map_name: &map_name,
+        map_files: &map_files,
+        generated: generated.is_some(),
+    };
     if json {
-        session::add_task_keys(&mut summary, &eval.task, &baselines);
-        outln!("{summary}");
+        outln!("{}", report.json());
     } else {
-        let whose = match training_seed {
+        let whose = match report.same_seed_as_training() {
             true => "the seed training evaluated in",
             false => "not the seed training evaluated in",
         };
@@ -221,11 +191,14 @@ pub(super) fn eval(args: EvalArgs) -> Result<(), CliError> {
             "evaluation world: {map_name}, seed {seed}, {steps} frozen cycles{} ({whose})",
             if maps.len() > 1 { " on each" } else { "" }
         );
-        for (key, value) in summary.as_object().into_iter().flatten() {
+        for (key, value) in report.figures().as_object().into_iter().flatten() {
             outln!("{key:>22}: {value}");
         }
         // The task figures, the controller's and the baselines', as a table.
-        out!("\n{}", session::task_table(&eval.task, &baselines));
+        out!(
+            "\n{}",
+            session::task_table(&report.merged().task, &baselines)
+        );
     }
     Ok(())
 }

@@ -91,6 +91,7 @@ use crate::env::grid::{self, GridError};
 use crate::env::{Environment, Feedback};
 use lcs_nostd::robot::Direction;
 use lcs_nostd::{Message, Xoshiro128};
+use std::borrow::Borrow;
 use std::collections::VecDeque;
 use std::fmt;
 
@@ -522,34 +523,37 @@ pub enum StepLimitError {
 
 /// A woods maze as an [`Environment`]: each trial starts on a random empty
 /// cell and ends on food (rewarded) or after the step limit; its figure is
-/// the steps taken.
+/// the steps taken. It borrows its maze (`&Maze`) or owns it (`Maze`, for
+/// a task that outlives its caller's maze, as the Python package's does).
 #[derive(Clone, Debug)]
-pub struct WoodsTask<'a> {
-    maze: &'a Maze,
+pub struct WoodsTask<M: Borrow<Maze>> {
+    maze: M,
     at: Position,
     limit: u32,
 }
 
-impl<'a> WoodsTask<'a> {
+impl<M: Borrow<Maze>> WoodsTask<M> {
     /// Trials in `maze` of at most [`STEP_LIMIT`] steps.
-    pub fn new(maze: &'a Maze) -> Self {
+    pub fn new(maze: M) -> Self {
         Self::with_step_limit(maze, STEP_LIMIT)
     }
 
     /// Trials in `maze` of at most `limit` steps (check it first with
     /// [`Maze::check_step_limit`]).
-    pub fn with_step_limit(maze: &'a Maze, limit: u32) -> Self {
-        Self {
-            maze,
-            at: maze.empty_cells()[0],
-            limit,
-        }
+    pub fn with_step_limit(maze: M, limit: u32) -> Self {
+        let at = maze.borrow().empty_cells()[0];
+        Self { maze, at, limit }
+    }
+
+    /// The maze.
+    pub fn maze(&self) -> &Maze {
+        self.maze.borrow()
     }
 }
 
-impl Environment for WoodsTask<'_> {
+impl<M: Borrow<Maze>> Environment for WoodsTask<M> {
     fn condition_bits(&self) -> u8 {
-        self.maze.sensor_bits()
+        self.maze().sensor_bits()
     }
 
     fn action_bits(&self) -> u8 {
@@ -561,18 +565,18 @@ impl Environment for WoodsTask<'_> {
     }
 
     fn reset(&mut self, rng: &mut Xoshiro128) {
-        let starts = self.maze.empty_cells();
+        let starts = self.maze().empty_cells();
         self.at = starts[rng.below(starts.len() as u32) as usize];
     }
 
     fn sense(&self) -> Message {
-        self.maze.sense(self.at)
+        self.maze().sense(self.at)
     }
 
     fn execute(&mut self, action: Message) -> Feedback {
         // The action's three bits, N first and clockwise.
         let moved = self
-            .maze
+            .maze()
             .moved(self.at, Direction::wrapping(action.bits() as u8));
         self.at = moved.to;
         Feedback {

@@ -13,7 +13,7 @@ use std::path::{Path, PathBuf};
 
 /// Where a world comes from: a map file (or the built-in paper map), a TOML
 /// file of world parameters, and single parameters overriding the file's.
-#[derive(Clone, Debug, Default)]
+#[derive(Clone, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct WorldSource {
     /// Map file; `None`: the built-in paper map.
     pub map: Option<PathBuf>,
@@ -50,6 +50,26 @@ pub(crate) fn read_at_most(path: &Path, limit: u64) -> Result<Vec<u8>, RobotErro
         });
     }
     Ok(bytes)
+}
+
+/// A rules file's bytes and the path its errors name: read from a file
+/// ([`RulesFile::read`]), or held in memory under a name of one's own.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct RulesFile {
+    /// Where the bytes came from, for errors.
+    pub path: PathBuf,
+    /// The file's bytes.
+    pub bytes: Vec<u8>,
+}
+
+impl RulesFile {
+    /// The rules file at `path` (at most [`rules_file::MAX_BYTES`]).
+    pub fn read(path: &Path) -> Result<Self, RobotError> {
+        Ok(Self {
+            path: path.to_owned(),
+            bytes: read_at_most(path, rules_file::MAX_BYTES)?,
+        })
+    }
 }
 
 fn write(path: &Path, bytes: impl AsRef<[u8]>) -> Result<(), RobotError> {

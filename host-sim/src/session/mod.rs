@@ -4,20 +4,26 @@
 //!
 //! One file a concern: this one runs the sessions (the public API, all
 //! re-exported here); [`RobotError`] in `error.rs`; [`TrainOutcome`] in
-//! `outcome.rs`; the `Robot` trait and its impls in `robot.rs`; the files
+//! `outcome.rs`; what `eval` reports, [`EvalSummary`], in
+//! `eval_summary.rs`; [`TrainOptions`], a run's settings by name, in
+//! `options.rs`; the `Robot` trait and its impls in `robot.rs`; the files
 //! read and written in `files.rs`; the text and JSON printed in `text.rs`;
 //! the picture's episode in `picture.rs`. The arrows go one way: this file
 //! imports from the others, and none imports from it.
 
 mod error;
+mod eval_summary;
 mod files;
+mod options;
 mod outcome;
 mod picture;
 mod robot;
 mod text;
 
 pub use self::error::RobotError;
-pub use self::files::{load_map, write_outputs, WorldSource, TRAIN_FILES};
+pub use self::eval_summary::EvalSummary;
+pub use self::files::{load_map, write_outputs, RulesFile, WorldSource, TRAIN_FILES};
+pub use self::options::{TrainOptions, Vary};
 pub use self::outcome::TrainOutcome;
 pub(crate) use self::robot::{load, load_wired};
 pub use self::text::{
@@ -253,6 +259,33 @@ pub fn generated_maps(count: u32, seed: u64, world: &WorldConfig) -> Result<Vec<
         .collect())
 }
 
+/// The worlds `eval` runs a rules file in: `source`'s map, or each of
+/// `map_files`, or `generated` maps drawn from `seed` (1 by default); with
+/// their name in reports and `source`'s world parameters.
+pub fn eval_worlds(
+    source: &WorldSource,
+    map_files: &[PathBuf],
+    generated: Option<u32>,
+    seed: Option<u64>,
+) -> Result<(Vec<Map>, String, WorldConfig), RobotError> {
+    let (map, world) = source.load()?;
+    let (maps, name) = match generated {
+        None if !map_files.is_empty() => (
+            map_files
+                .iter()
+                .map(|path| load_map(path))
+                .collect::<Result<Vec<_>, _>>()?,
+            format!("{} maps", map_files.len()),
+        ),
+        None => (vec![map], source.map_name()),
+        Some(count) => (
+            generated_maps(count, seed.unwrap_or(1), &world)?,
+            format!("{count} generated maps"),
+        ),
+    };
+    Ok((maps, name, world))
+}
+
 /// Evaluates a saved rule base frozen on each of `maps`, in worlds seeded
 /// `seed`, by default the one its training evaluated in; `progress` hears
 /// of the cycles run, a few thousand at a time. With `wiring`, a file
@@ -266,10 +299,24 @@ pub fn eval_file(
     world: &WorldConfig,
     seed: Option<u64>,
     steps: u64,
+    progress: impl FnMut(u64),
+) -> Result<(Header, u64, Vec<Evaluation>, Baselines), RobotError> {
+    let rules = RulesFile::read(path)?;
+    eval_rules(&rules, wiring, maps, world, seed, steps, progress)
+}
+
+/// [`eval_file`] of rules already read (or held in memory).
+pub fn eval_rules(
+    rules: &RulesFile,
+    wiring: Option<Wiring>,
+    maps: &[Map],
+    world: &WorldConfig,
+    seed: Option<u64>,
+    steps: u64,
     mut progress: impl FnMut(u64),
 ) -> Result<(Header, u64, Vec<Evaluation>, Baselines), RobotError> {
-    let bytes = read_at_most(path, rules_file::MAX_BYTES)?;
-    let (header, body, numeric) = decode_file(path, &bytes)?;
+    let path = rules.path.as_path();
+    let (header, body, numeric) = decode_file(path, &rules.bytes)?;
     let seed = seed.unwrap_or_else(|| evaluation_seed(header.seed));
     fn each<S: Strength, C: Controller<S> + Clone>(
         robot: &C,
@@ -348,7 +395,12 @@ pub fn run_frozen(bytes: &[u8], cycles: u32, seed: u64) -> Result<(), RobotError
 
 /// A saved rule base as text, as `train` writes it to `rules.txt`.
 pub fn show_file(path: &Path) -> Result<String, RobotError> {
-    let (header, systems, wiring, xcs) = systems_of_file(path)?;
+    show_text(&RulesFile::read(path)?)
+}
+
+/// [`show_file`] of rules already read (or held in memory).
+pub fn show_text(rules: &RulesFile) -> Result<String, RobotError> {
+    let (header, systems, wiring, xcs) = systems_of(rules)?;
     let mut text = rules_text::text(&title(&header, wiring), wiring, &systems);
     text.push_str(&xcs_text(&xcs));
     Ok(text)
@@ -357,7 +409,12 @@ pub fn show_file(path: &Path) -> Result<String, RobotError> {
 /// A saved rule base as one JSON object: the header's settings and, per
 /// system, its distinct rules decoded ([`rules_text::json`]).
 pub fn show_file_json(path: &Path) -> Result<Value, RobotError> {
-    let (header, systems, wiring, xcs) = systems_of_file(path)?;
+    show_json(&RulesFile::read(path)?)
+}
+
+/// [`show_file_json`] of rules already read (or held in memory).
+pub fn show_json(rules: &RulesFile) -> Result<Value, RobotError> {
+    let (header, systems, wiring, xcs) = systems_of(rules)?;
     Ok(json!({
         "mode": header.mode.name(),
         "numeric": header.numeric,
@@ -379,8 +436,8 @@ pub fn show_file_json(path: &Path) -> Result<Value, RobotError> {
 /// monolithic baseline) and the XCS nodes' populations.
 type FileRules = (Header, Vec<SystemRules>, Option<Wiring>, Vec<XcsPopulation>);
 
-/// What the rules file at `path` holds ([`FileRules`]).
-fn systems_of_file(path: &Path) -> Result<FileRules, RobotError> {
+/// What `rules` hold ([`FileRules`]).
+fn systems_of(rules: &RulesFile) -> Result<FileRules, RobotError> {
     type Rules = (Vec<SystemRules>, Option<Wiring>, Vec<XcsPopulation>);
     fn of<S: Strength, R: Robot<S>>(
         header: &Header,
@@ -394,8 +451,8 @@ fn systems_of_file(path: &Path) -> Result<FileRules, RobotError> {
             robot.xcs_populations(),
         ))
     }
-    let bytes = read_at_most(path, rules_file::MAX_BYTES)?;
-    let (header, body, numeric) = decode_file(path, &bytes)?;
+    let path = rules.path.as_path();
+    let (header, body, numeric) = decode_file(path, &rules.bytes)?;
     let (systems, wiring, xcs) = with_numeric!(numeric, S => with_robot!(header, S, R => {
         of::<S, R>(&header, body, path)?
     }));
