@@ -40,6 +40,15 @@ def no_subprocess(request: pytest.FixtureRequest, monkeypatch: pytest.MonkeyPatc
             monkeypatch.setattr(os, name, refuse)
 
 
+def optional(module: str, why: str) -> Any:
+    """``module`` imported; when it is not installed, the test is skipped,
+    unless ``LCS_PY_ALL`` is set (as ``scripts/test-all`` does), where its
+    absence fails the test."""
+    if os.environ.get("LCS_PY_ALL"):
+        return __import__(module)
+    return pytest.importorskip(module, reason=why)
+
+
 def host_sim_binary() -> Path:
     """The CLI: ``$LCS_HOST_SIM``, else the workspace's debug or release build."""
     named = os.environ.get("LCS_HOST_SIM")

@@ -143,3 +143,22 @@ def test_every_default_given_by_name_changes_nothing() -> None:
     implicit = lcs_robot.train(**SMALL)
     explicit.pop("seconds"), implicit.pop("seconds")
     assert explicit == implicit
+
+
+def test_the_trace_without_pandas_is_a_structured_array(monkeypatch: pytest.MonkeyPatch) -> None:
+    import sys
+
+    monkeypatch.setitem(sys.modules, "pandas", None)
+    trace = lcs_robot.train(trace=True, **SMALL).trace
+    assert isinstance(trace, np.ndarray) and trace.dtype.names[:3] == ("step", "phase", "percept")
+    assert trace["percept"].dtype.kind == "U" and trace["correct"].dtype == bool
+
+
+def test_the_trace_with_pandas_is_a_dataframe_of_strings() -> None:
+    from conftest import optional
+
+    pandas = optional("pandas", "pandas is not installed")
+    trace = lcs_robot.train(trace=True, **SMALL).trace
+    assert isinstance(trace, pandas.DataFrame)
+    assert all(isinstance(p, str) and len(p) == 16 for p in trace["percept"])
+    assert trace["step"].dtype.kind == "i"
