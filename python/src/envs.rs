@@ -140,8 +140,8 @@ impl Woods {
             })?,
         };
         let name = map.map_or_else(|| "woods1".into(), |p| p.display().to_string());
-        let maze = Maze::parse(&text, rocks, foods)
-            .map_err(|e| value_error(format!("{name}: {e}")))?;
+        let maze =
+            Maze::parse(&text, rocks, foods).map_err(|e| value_error(format!("{name}: {e}")))?;
         maze.check_step_limit(step_limit)
             .map_err(|e| value_error(format!("{name}: {e}")))?;
         Ok(Self {

@@ -85,7 +85,11 @@ struct Strengths<S: Strength, const N: usize> {
 
 impl<S: Strength + Send + Sync, const N: usize> Learn for Strengths<S, N> {
     fn decide(&mut self, input: Message, explore: bool) -> Result<u32, String> {
-        let mode = if explore { Mode::Explore } else { Mode::Exploit };
+        let mode = if explore {
+            Mode::Explore
+        } else {
+            Mode::Exploit
+        };
         let decision = self.lcs.step(&[input], mode).map_err(|e| e.to_string())?;
         Ok(decision.action.bits())
     }
@@ -286,8 +290,13 @@ impl Learner {
             .map(|&input| self.message(input))
             .collect::<PyResult<Vec<_>>>()?;
         let mut frozen = self.inner.copy();
-        py.detach(|| messages.iter().map(|&m| frozen.answer(m)).collect::<Result<Vec<_>, _>>())
-            .map_err(|e: String| value_error(e))
+        py.detach(|| {
+            messages
+                .iter()
+                .map(|&m| frozen.answer(m))
+                .collect::<Result<Vec<_>, _>>()
+        })
+        .map_err(|e: String| value_error(e))
     }
 
     /// The action for `input` (an int, bit `i` the observation's bit `i`);

@@ -21,7 +21,13 @@ type CurvePoint = (String, u64, f64, f64);
 /// What a training returns to Python: `train --json`'s object (as JSON),
 /// the rules file's bytes, the curve, the trace rows (with `trace`), and
 /// the warnings of a written `out` directory.
-type Trained = (String, Py<PyBytes>, Vec<CurvePoint>, Option<Vec<String>>, Vec<String>);
+type Trained = (
+    String,
+    Py<PyBytes>,
+    Vec<CurvePoint>,
+    Option<Vec<String>>,
+    Vec<String>,
+);
 
 /// Trains the robot as `host-sim train` does with the same settings:
 /// `options` (a JSON object of [`TrainOptions`] fields, each a flag's
@@ -173,7 +179,10 @@ pub(crate) fn write_rules(path: PathBuf, rules: &[u8], force: bool) -> PyResult<
     file.write_all(rules)
         .map_err(write_error(&path))
         .map_err(output_error)?;
-    let warning = file.finish().map_err(write_error(&path)).map_err(output_error)?;
+    let warning = file
+        .finish()
+        .map_err(write_error(&path))
+        .map_err(output_error)?;
     Ok(warning.map(|w| w.to_string()))
 }
 
