@@ -29,35 +29,27 @@ class Learner:
     def stats(self) -> str: ...
     def params(self) -> str: ...
 
-class Multiplexer:
-    """Wilson's k-multiplexer (3, 6, 11 or 20 bits), single-step."""
+class Benchmark:
+    """A benchmark of ``host_sim::env`` behind the environment protocol."""
 
     n_inputs: int
     n_actions: int
     max_steps: int
-    def __init__(self, bits: int = 6, reward: float = 1000.0, random_state: int = 0) -> None: ...
-    def reset(self) -> Observation: ...
-    def step(self, action: int) -> StepResult: ...
-    def sample(self, n: int) -> Tuple[List[int], List[int]]: ...
-
-class Woods:
-    """One of Wilson's woods (default Woods1), multi-step."""
-
-    n_inputs: int
-    n_actions: int
-    max_steps: int
-    optimal_steps: float
-    def __init__(
-        self,
+    optimal_steps: Optional[float]
+    @staticmethod
+    def multiplexer(bits: int = 6, reward: float = 1000.0, random_state: int = 0) -> "Benchmark": ...
+    @staticmethod
+    def woods(
         map: Optional[str] = None,
         rocks: str = "O",
         foods: str = "F",
         step_limit: int = 50,
         reward: float = 1000.0,
         random_state: int = 0,
-    ) -> None: ...
+    ) -> "Benchmark": ...
     def reset(self) -> Observation: ...
     def step(self, action: int) -> StepResult: ...
+    def sample(self, n: int) -> Tuple[List[int], List[int]]: ...
 
 def train(
     options: str, seed: int, numeric_name: str, trace: bool, out: Optional[str], force: bool

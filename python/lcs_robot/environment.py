@@ -22,9 +22,10 @@ and woods, in Rust, behind this protocol.
 
 from __future__ import annotations
 
-from typing import Optional, Protocol, Sequence, Tuple, runtime_checkable
+import os
+from typing import List, Optional, Protocol, Sequence, Tuple, Union, runtime_checkable
 
-from ._native import Multiplexer, Woods
+from . import _native
 
 Observation = Sequence[int]
 """A sequence of 0/1 values, one per input bit."""
@@ -47,6 +48,77 @@ class Environment(Protocol):
     def step(self, action: int) -> StepResult:
         """Carries out ``action``: the next observation, the reward, whether it is done."""
         ...
+
+
+class _Benchmark:
+    """A benchmark of ``host_sim::env`` (in Rust) behind the protocol."""
+
+    _native: "_native.Benchmark"
+
+    @property
+    def n_inputs(self) -> int:
+        """Observation bits."""
+        return self._native.n_inputs
+
+    @property
+    def n_actions(self) -> int:
+        """Actions: ``0 .. n_actions - 1``."""
+        return self._native.n_actions
+
+    @property
+    def max_steps(self) -> int:
+        """Steps a problem takes at most."""
+        return self._native.max_steps
+
+    def reset(self) -> List[int]:
+        """Starts a problem; returns its first observation."""
+        return self._native.reset()
+
+    def step(self, action: int) -> StepResult:
+        """Carries out ``action`` (``ValueError`` if it is not one)."""
+        return self._native.step(action)
+
+
+class Multiplexer(_Benchmark):
+    """Wilson's k-multiplexer (``bits`` 3, 6, 11 or 20), single-step: each
+    problem one random input, action 0 or 1, ``reward`` for the data bit
+    the address bits select and 0 otherwise, then done. The inputs come
+    from ``random_state``."""
+
+    def __init__(self, bits: int = 6, reward: float = 1000.0, random_state: int = 0) -> None:
+        self._native = _native.Benchmark.multiplexer(bits, reward, random_state)
+
+    def sample(self, n: int) -> Tuple[List[int], List[int]]:
+        """``n`` inputs drawn uniformly, each an int (bit ``i`` is input
+        bit ``i``; ``lcs_robot._bits.unpack_rows`` makes them rows), and the
+        right answer to each."""
+        return self._native.sample(n)
+
+
+class Woods(_Benchmark):
+    """One of Wilson's woods, multi-step: a problem starts on a random
+    empty cell; the eight actions move N, NE, E, ... (clockwise); food pays
+    ``reward`` and ends it; other steps give no verdict (``None``). ``map``
+    is a map file (default: the built-in Woods1), ``rocks`` and ``foods``
+    its letters; a problem is cut after ``step_limit`` steps, and a map
+    with a cell farther from food is refused (``ValueError``)."""
+
+    def __init__(
+        self,
+        map: Optional[Union[str, "os.PathLike[str]"]] = None,
+        rocks: str = "O",
+        foods: str = "F",
+        step_limit: int = 50,
+        reward: float = 1000.0,
+        random_state: int = 0,
+    ) -> None:
+        path = None if map is None else os.fspath(map)
+        self._native = _native.Benchmark.woods(path, rocks, foods, step_limit, reward, random_state)
+
+    @property
+    def optimal_steps(self) -> float:
+        """The mean fewest steps to food over the starting cells."""
+        return self._native.optimal_steps
 
 
 __all__ = ["Environment", "Multiplexer", "Observation", "StepResult", "Woods"]

@@ -40,9 +40,32 @@ def _seed(random_state: Optional[int]) -> int:
 
 
 class _ClassifierSystem:
-    """What both learners share; the subclasses name the learner (``_kind``)."""
+    """What both learners share; the subclasses name the learner (``_kind``)
+    and its defaults of ``population`` and ``reward`` (``_defaults``)."""
 
     _kind = ""
+    _defaults: Dict[str, Any] = {}
+
+    def __init__(
+        self,
+        population: Optional[int] = None,
+        trials: int = 100_000,
+        reward: Optional[float] = None,
+        numeric: str = "i16f16",
+        params: Optional[Dict[str, Any]] = None,
+        random_state: Optional[int] = None,
+    ) -> None:
+        self.population = population
+        self.trials = trials
+        self.reward = reward
+        self.numeric = numeric
+        self.params = params
+        self.random_state = random_state
+
+    def _setting(self, name: str) -> Any:
+        """A parameter's value, the learner's default for ``None``."""
+        value = getattr(self, name)
+        return self._defaults[name] if value is None else value
 
     def get_params(self, deep: bool = True) -> Dict[str, Any]:
         """The constructor's parameters and their values (scikit-learn's convention)."""
@@ -71,8 +94,8 @@ class _ClassifierSystem:
             n_inputs,
             n_actions,
             self.numeric,
-            self.population,
-            float(self.reward),
+            self._setting("population"),
+            float(self._setting("reward")),
             json.dumps(self.params or {}),
             seed,
         )
@@ -94,7 +117,8 @@ class _ClassifierSystem:
         classes, labels = np.unique(y, return_inverse=True)
         self._check_classes(len(classes))
         learner, seed = self._new_learner(X.shape[1], len(classes))
-        learner.fit(pack_rows(X), labels.tolist(), int(self.trials), float(self.reward), seed)
+        reward = float(self._setting("reward"))
+        learner.fit(pack_rows(X), labels.tolist(), int(self.trials), reward, seed)
         self._learner = learner
         self.classes_ = classes
         self.n_features_in_ = X.shape[1]
@@ -151,11 +175,12 @@ class XCSClassifier(_ClassifierSystem):
     ----------
     population:
         XCS's bound ``N`` in micro-classifiers, and its slots: one of 64,
-        128, 256, 400, 800, 1600, 2000 (the sizes the engine is built for).
+        128, 256, 400, 800, 1600, 2000 (the sizes the engine is built for);
+        ``None``: 2000.
     trials:
         Explore trials ``fit`` runs, each one sample drawn from ``X``.
     reward:
-        Paid for a right answer (``eps0`` is 1% of it).
+        Paid for a right answer (``eps0`` is 1% of it); ``None``: 1000.
     numeric:
         The strength type: ``"i16f16"``, ``"i20f12"``, ``"f32"`` or ``"f64"``,
         as the command line's ``--numeric``.
@@ -169,22 +194,7 @@ class XCSClassifier(_ClassifierSystem):
     """
 
     _kind = "xcs"
-
-    def __init__(
-        self,
-        population: int = 2000,
-        trials: int = 100_000,
-        reward: float = 1000.0,
-        numeric: str = "i16f16",
-        params: Optional[Dict[str, Any]] = None,
-        random_state: Optional[int] = None,
-    ) -> None:
-        self.population = population
-        self.trials = trials
-        self.reward = reward
-        self.numeric = numeric
-        self.params = params
-        self.random_state = random_state
+    _defaults = {"population": 2000, "reward": 1000.0}
 
 
 class StrengthClassifier(_ClassifierSystem):
@@ -193,27 +203,13 @@ class StrengthClassifier(_ClassifierSystem):
 
     Parameters are :class:`XCSClassifier`'s; ``params`` overrides the
     engine's ``Params`` by name (``bid_coefficient``, ``life_tax``, ...), and
-    ``population`` is the number of classifiers. Its actions are bit strings,
+    ``population`` is the number of classifiers (``None``: 800; ``reward``
+    ``None``: 100). Its actions are bit strings,
     so the number of classes must be a power of two (2, 4, 8, ...).
     """
 
     _kind = "strength"
-
-    def __init__(
-        self,
-        population: int = 800,
-        trials: int = 100_000,
-        reward: float = 100.0,
-        numeric: str = "i16f16",
-        params: Optional[Dict[str, Any]] = None,
-        random_state: Optional[int] = None,
-    ) -> None:
-        self.population = population
-        self.trials = trials
-        self.reward = reward
-        self.numeric = numeric
-        self.params = params
-        self.random_state = random_state
+    _defaults = {"population": 800, "reward": 100.0}
 
     def _check_classes(self, n_classes: int) -> None:
         super()._check_classes(n_classes)

@@ -39,90 +39,61 @@ fn step(
     Ok((observation(task.sense()), paid, done))
 }
 
-/// Wilson's k-multiplexer (3, 6, 11 or 20 bits), single-step: each trial
-/// one random input, action 0 or 1, `reward` for the bit the address
-/// selects and 0 otherwise, then done. Inputs are drawn from `random_state`.
+/// Which benchmark a [`Benchmark`] runs.
+enum Kind {
+    Mux(MuxTask, Mux),
+    Woods(WoodsTask<Maze>),
+}
+
+/// A benchmark of `host_sim::env` behind the environment protocol: made by
+/// [`Benchmark::multiplexer`] or [`Benchmark::woods`]; the Python classes
+/// `Multiplexer` and `Woods` wrap it. Its draws come from `random_state`.
 #[pyclass(module = "lcs_robot._native")]
-pub(crate) struct Multiplexer {
-    task: MuxTask,
-    mux: Mux,
+pub(crate) struct Benchmark {
+    kind: Kind,
     rng: Xoshiro128,
     reward: f32,
 }
 
+/// The task of `kind`, as any environment.
+fn task_of(kind: &mut Kind) -> &mut dyn Environment {
+    match kind {
+        Kind::Mux(task, _) => task,
+        Kind::Woods(task) => task,
+    }
+}
+
+impl Benchmark {
+    fn task(&mut self) -> &mut dyn Environment {
+        task_of(&mut self.kind)
+    }
+}
+
 #[pymethods]
-impl Multiplexer {
-    #[new]
+impl Benchmark {
+    /// Wilson's k-multiplexer (3, 6, 11 or 20 bits), single-step: each
+    /// trial one random input, action 0 or 1, `reward` for the bit the
+    /// address selects and 0 otherwise, then done.
+    #[staticmethod]
     #[pyo3(signature = (bits=6, reward=XCS_MUX_REWARD, random_state=0))]
-    fn new(bits: u8, reward: f32, random_state: u64) -> PyResult<Self> {
+    fn multiplexer(bits: u8, reward: f32, random_state: u64) -> PyResult<Self> {
         let mux = Mux::new(bits).map_err(value_error)?;
         Ok(Self {
-            task: MuxTask::new(mux),
-            mux,
+            kind: Kind::Mux(MuxTask::new(mux), mux),
             rng: Xoshiro128::from_u64(random_state),
             reward,
         })
     }
 
-    /// Observation bits.
-    #[getter]
-    fn n_inputs(&self) -> u8 {
-        self.task.condition_bits()
-    }
-
-    /// Actions: 0 and 1.
-    #[getter]
-    fn n_actions(&self) -> u32 {
-        1 << self.task.action_bits()
-    }
-
-    /// Steps a trial takes at most: 1.
-    #[getter]
-    fn max_steps(&self) -> u32 {
-        self.task.max_steps()
-    }
-
-    /// Starts a trial: a new random input, returned.
-    fn reset(&mut self) -> Observation {
-        self.task.reset(&mut self.rng);
-        observation(self.task.sense())
-    }
-
-    /// Answers the trial's input with `action`.
-    fn step(&mut self, action: u32) -> PyResult<(Observation, Option<f32>, bool)> {
-        step(&mut self.task, action, self.reward)
-    }
-
-    /// `n` inputs drawn uniformly (from this environment's stream), as
-    /// ints (bit `i` is input bit `i`), and the right answer to each.
-    fn sample(&mut self, n: usize) -> (Vec<u32>, Vec<u32>) {
-        (0..n)
-            .map(|_| {
-                let input = self.mux.random_input(&mut self.rng);
-                (input.bits(), u32::from(self.mux.answer(input)))
-            })
-            .unzip()
-    }
-}
-
-/// One of Wilson's woods, multi-step: each trial starts on a random empty
-/// cell; the eight actions move N, NE, E, ... (clockwise); reaching food
-/// pays `reward` and ends the trial; other steps give no verdict (`None`).
-/// `map` is a map file (default: the built-in Woods1), `rocks` and `foods`
-/// its letters; a trial is cut after `step_limit` steps, and a map with a
-/// cell farther from food is refused.
-#[pyclass(module = "lcs_robot._native")]
-pub(crate) struct Woods {
-    task: WoodsTask<Maze>,
-    rng: Xoshiro128,
-    reward: f32,
-}
-
-#[pymethods]
-impl Woods {
-    #[new]
+    /// One of Wilson's woods, multi-step: each trial starts on a random
+    /// empty cell; the eight actions move N, NE, E, ... (clockwise);
+    /// reaching food pays `reward` and ends the trial; other steps give no
+    /// verdict (`None`). `map` is a map file (default: the built-in Woods1),
+    /// `rocks` and `foods` its letters; a trial is cut after `step_limit`
+    /// steps, and a map with a cell farther from food is refused.
+    #[staticmethod]
     #[pyo3(signature = (map=None, rocks="O", foods="F", step_limit=STEP_LIMIT, reward=MAZE_REWARD, random_state=0))]
-    fn new(
+    fn woods(
         map: Option<std::path::PathBuf>,
         rocks: &str,
         foods: &str,
@@ -145,44 +116,65 @@ impl Woods {
         maze.check_step_limit(step_limit)
             .map_err(|e| value_error(format!("{name}: {e}")))?;
         Ok(Self {
-            task: WoodsTask::with_step_limit(maze, step_limit),
+            kind: Kind::Woods(WoodsTask::with_step_limit(maze, step_limit)),
             rng: Xoshiro128::from_u64(random_state),
             reward,
         })
     }
 
-    /// Observation bits: two per neighbouring cell, eight neighbours.
+    /// Observation bits.
     #[getter]
-    fn n_inputs(&self) -> u8 {
-        self.task.condition_bits()
+    fn n_inputs(&mut self) -> u8 {
+        self.task().condition_bits()
     }
 
-    /// Actions: the eight directions.
+    /// Actions: 0 to `n_actions - 1`.
     #[getter]
-    fn n_actions(&self) -> u32 {
-        1 << self.task.action_bits()
+    fn n_actions(&mut self) -> u32 {
+        1 << self.task().action_bits()
     }
 
     /// Steps a trial takes at most.
     #[getter]
-    fn max_steps(&self) -> u32 {
-        self.task.max_steps()
+    fn max_steps(&mut self) -> u32 {
+        self.task().max_steps()
     }
 
-    /// The mean fewest steps to food over the starting cells.
-    #[getter]
-    fn optimal_steps(&self) -> f64 {
-        self.task.maze().optimal_steps()
-    }
-
-    /// Starts a trial on a random empty cell; returns what it senses.
+    /// Starts a trial; returns its first observation.
     fn reset(&mut self) -> Observation {
-        self.task.reset(&mut self.rng);
-        observation(self.task.sense())
+        let task = task_of(&mut self.kind);
+        task.reset(&mut self.rng);
+        observation(task.sense())
     }
 
-    /// Moves in direction `action` (0 N, then clockwise).
+    /// Carries out `action`: the observation after it, the reward, done.
     fn step(&mut self, action: u32) -> PyResult<(Observation, Option<f32>, bool)> {
-        step(&mut self.task, action, self.reward)
+        let reward = self.reward;
+        step(self.task(), action, reward)
+    }
+
+    /// The multiplexer's: `n` inputs drawn uniformly (from this
+    /// environment's stream), as ints (bit `i` is input bit `i`), and the
+    /// right answer to each.
+    fn sample(&mut self, n: usize) -> PyResult<(Vec<u32>, Vec<u32>)> {
+        let Kind::Mux(_, mux) = &self.kind else {
+            return Err(value_error("only the multiplexer draws samples"));
+        };
+        let mux = *mux;
+        Ok((0..n)
+            .map(|_| {
+                let input = mux.random_input(&mut self.rng);
+                (input.bits(), u32::from(mux.answer(input)))
+            })
+            .unzip())
+    }
+
+    /// The woods': the mean fewest steps to food over the starting cells.
+    #[getter]
+    fn optimal_steps(&self) -> Option<f64> {
+        match &self.kind {
+            Kind::Woods(task) => Some(task.maze().optimal_steps()),
+            Kind::Mux(..) => None,
+        }
     }
 }

@@ -20,8 +20,7 @@ use pyo3::prelude::*;
 #[pymodule]
 fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<learners::Learner>()?;
-    m.add_class::<envs::Multiplexer>()?;
-    m.add_class::<envs::Woods>()?;
+    m.add_class::<envs::Benchmark>()?;
     m.add_function(wrap_pyfunction!(robot::train, m)?)?;
     m.add_function(wrap_pyfunction!(robot::train_defaults, m)?)?;
     m.add_function(wrap_pyfunction!(robot::trace_header, m)?)?;
