@@ -63,7 +63,10 @@ pub struct TrainOptions {
     /// While the trainer drives, the probability of a random move.
     pub trainer_random: f32,
     /// Hierarchy nodes on Wilson's XCS.
-    #[serde(with = "by_name::list")]
+    #[serde(
+        serialize_with = "by_name::serialize_list",
+        deserialize_with = "by_name::deserialize_list"
+    )]
     pub xcs_nodes: Vec<Node>,
     /// XCS's population bound at each XCS node.
     pub xcs_population: u32,
@@ -212,24 +215,21 @@ mod by_name {
     }
 
     /// A list of them, as `--xcs-nodes avoid,final` takes it.
-    pub(super) mod list {
-        use super::*;
+    pub(super) fn serialize_list<T: Named, S: Serializer>(
+        values: &[T],
+        s: S,
+    ) -> Result<S::Ok, S::Error> {
+        s.collect_seq(values.iter().map(|&v| lower(v)))
+    }
 
-        pub(in super::super) fn serialize<T: Named, S: Serializer>(
-            values: &[T],
-            s: S,
-        ) -> Result<S::Ok, S::Error> {
-            s.collect_seq(values.iter().map(|&v| lower(v)))
-        }
-
-        pub(in super::super) fn deserialize<'de, T: Named, D: Deserializer<'de>>(
-            d: D,
-        ) -> Result<Vec<T>, D::Error> {
-            Vec::<String>::deserialize(d)?
-                .iter()
-                .map(|name| parse::<T, D::Error>(name))
-                .collect()
-        }
+    /// The list [`serialize_list`] writes.
+    pub(super) fn deserialize_list<'de, T: Named, D: Deserializer<'de>>(
+        d: D,
+    ) -> Result<Vec<T>, D::Error> {
+        Vec::<String>::deserialize(d)?
+            .iter()
+            .map(|name| parse::<T, D::Error>(name))
+            .collect()
     }
 }
 
