@@ -2306,19 +2306,11 @@ fn a_rules_file_whose_header_and_body_name_other_xcs_nodes_is_refused() {
 fn each_mode_starts_from_its_own_tuning_and_flags_override_it() {
     let out = scratch_dir("train-mode-defaults");
     let run = |extra: &[&str]| {
-        let mut args = vec![
-            "train",
-            "--steps",
-            "2000",
-            "--eval-steps",
-            "100",
-            "--force",
-            "--out",
-            out.to_str().unwrap(),
-            "--json",
-        ];
-        args.extend_from_slice(extra);
-        let summary = json_of(&args);
+        let mut more = vec!["--force", "--json"];
+        more.extend_from_slice(extra);
+        let (code, stdout, stderr) = train_briefly(&out, &more);
+        assert_eq!(code, 0, "{extra:?}: {stderr}");
+        let summary = last_json(&stdout);
         let params = &summary["params"];
         (
             summary["training"]["penalty"].as_f64().unwrap(),
