@@ -2347,3 +2347,46 @@ fn each_mode_starts_from_its_own_tuning_and_flags_override_it() {
     );
     assert!(help.contains("[default: 0.25; holistic 0.05]"), "{help}");
 }
+
+/// Every subcommand's `--help` groups its flags under the headings run,
+/// world, engine, device and output; only `--help` stays under "Options".
+#[test]
+fn help_groups_every_flag_under_a_heading() {
+    let headings = ["Run:", "World:", "Engine:", "Device:", "Output:"];
+    for command in [
+        "train", "eval", "compare", "mux", "maze", "replay", "show", "ping",
+    ] {
+        let (code, help, stderr) = host_sim(&[command, "--help"]);
+        assert_eq!(code, 0, "{command}: {stderr}");
+        let mut heading = None;
+        let mut flags = 0;
+        for line in help.lines() {
+            if !line.starts_with(' ') && line.ends_with(':') {
+                heading = Some(line);
+                continue;
+            }
+            let Some(flag) = line.trim_start().strip_prefix("--") else {
+                continue;
+            };
+            if !line.starts_with("      --") && !line.starts_with("  -") {
+                continue; // a help text's line that begins with a flag
+            }
+            let flag = flag.split([' ', '<']).next().unwrap();
+            match heading {
+                Some("Options:") => assert_eq!(flag, "help", "{command}: --{flag} under Options"),
+                Some(h) => {
+                    assert!(headings.contains(&h), "{command}: heading {h}");
+                    flags += 1;
+                }
+                None => panic!("{command}: --{flag} before any heading"),
+            }
+        }
+        assert!(
+            flags >= 2,
+            "{command}: {flags} flags under headings\n{help}"
+        );
+    }
+    let (_, train, _) = host_sim(&["train", "--help"]);
+    let engine = train.find("\nEngine:").unwrap();
+    assert!(train.find("--bid-tax").unwrap() > engine, "{train}");
+}

@@ -26,6 +26,7 @@ pub(crate) struct Cli {
 
 /// Where the controller runs.
 #[derive(clap::Args, Clone, Debug)]
+#[command(next_help_heading = "Device")]
 pub(crate) struct TargetArgs {
     /// The device: `inproc` (in this process, through the byte interface),
     /// `qemu` (boot the firmware under QEMU here), `tcp:HOST:PORT` (a target
@@ -52,78 +53,78 @@ impl TargetArgs {
 #[derive(clap::Args)]
 pub(crate) struct TrainingArgs {
     /// How to train.
-    #[arg(long, value_enum, default_value_t = TrainMode::Modular)]
+    #[arg(help_heading = "Run", long, value_enum, default_value_t = TrainMode::Modular)]
     pub mode: TrainMode,
     /// Cycles of a run, in all phases together.
-    #[arg(long, default_value_t = defaults::STEPS, value_parser = clap::value_parser!(u64).range(0..=MAX_STEPS))]
+    #[arg(help_heading = "Run", long, default_value_t = defaults::STEPS, value_parser = clap::value_parser!(u64).range(0..=MAX_STEPS))]
     pub steps: u64,
     /// Frozen cycles in each exploit evaluation.
-    #[arg(long, default_value_t = defaults::EVAL_STEPS, value_parser = clap::value_parser!(u64).range(1..=MAX_EVAL_STEPS))]
+    #[arg(help_heading = "Run", long, default_value_t = defaults::EVAL_STEPS, value_parser = clap::value_parser!(u64).range(1..=MAX_EVAL_STEPS))]
     pub eval_steps: u64,
     /// Reward for a correct output.
-    #[arg(long, default_value_t = defaults::REWARD)]
+    #[arg(help_heading = "Run", long, default_value_t = defaults::REWARD)]
     pub reward: f32,
     /// Penalty (a negative reward) for a wrong output. In modular shaping
     /// it is 30 times the reward: a rule must be right 97% of the time to
     /// keep a positive strength, which drives overgeneral rules out. Each
     /// mode has its own default (docs/tuning.md).
-    #[arg(long)]
+    #[arg(help_heading = "Run", long)]
     pub penalty: Option<f32>,
     /// What the hierarchy's level-1 systems read: the detector fields their
     /// behaviour needs, or the whole 16-bit detector message.
-    #[arg(long, value_enum, default_value_t = InputsArg::Needed)]
+    #[arg(help_heading = "Run", long, value_enum, default_value_t = InputsArg::Needed)]
     pub inputs: InputsArg,
     /// How the hierarchy's lists are wired: `raw` (each list holds verbatim
     /// detector bits and verbatim posts of other systems) or `engineered`
     /// (the ablation: AVOID reads the ring facing SELECT's move and posts a
     /// turn of it, FINAL reads whether the intended direction is blocked).
-    #[arg(long, value_enum, default_value_t = WiringArg::Raw)]
+    #[arg(help_heading = "Run", long, value_enum, default_value_t = WiringArg::Raw)]
     pub wiring: WiringArg,
     /// Modular shaping: a system is frozen once the answers it would give
     /// exploiting were right this often over the last `--shaping-window` cycles.
-    #[arg(long, default_value_t = defaults::SHAPING_THRESHOLD)]
+    #[arg(help_heading = "Run", long, default_value_t = defaults::SHAPING_THRESHOLD)]
     pub shaping_threshold: f64,
     /// Modular shaping: cycles in a system's own window.
-    #[arg(long, default_value_t = defaults::SHAPING_WINDOW as u64, value_parser = clap::value_parser!(u64).range(1..=1_000_000))]
+    #[arg(help_heading = "Run", long, default_value_t = defaults::SHAPING_WINDOW as u64, value_parser = clap::value_parser!(u64).range(1..=1_000_000))]
     pub shaping_window: u64,
     /// Modular shaping: a phase ends after this many cycles even if a system
     /// has not reached the threshold (default: a quarter of --steps); at
     /// least 1, since a cap of 0 would leave the level phases out.
-    #[arg(long, value_parser = clap::value_parser!(u64).range(1..))]
+    #[arg(help_heading = "Run", long, value_parser = clap::value_parser!(u64).range(1..))]
     pub shaping_cap: Option<u64>,
     /// Exact rules: no `#` in new conditions and no pass-through in actions
     /// (`--dont-care 0 --pass-through 0`), the lookup-table setting.
-    #[arg(long)]
+    #[arg(help_heading = "Run", long)]
     pub exact_rules: bool,
     /// Eq. 1 as the paper writes it: the bid is C_bid * S * sigma
     /// (`--specificity-weight 1`; the default weights specificity by 0.25,
     /// so a general rule still bids). The highest bid wins on exploit
     /// steps, as it always does; learning steps explore as set (the paper
     /// does not say how).
-    #[arg(long, conflicts_with = "specificity_weight")]
+    #[arg(help_heading = "Run", long, conflicts_with = "specificity_weight")]
     pub paper: bool,
     /// More training maps, comma-separated, at most 256: each new episode
     /// takes the next map in turn with the --map one (default: none).
-    #[arg(long, value_delimiter = ',')]
+    #[arg(help_heading = "World", long, value_delimiter = ',')]
     pub maps: Vec<PathBuf>,
     /// How the training world varies from episode to episode while a system
     /// learns, comma-separated: `relocate` (the goal and the lair move to
     /// random free cells), `random-maps` (every other episode on a freshly
     /// generated map), or `none` (default: both).
-    #[arg(long, value_enum, value_delimiter = ',')]
+    #[arg(help_heading = "World", long, value_enum, value_delimiter = ',')]
     pub vary: Option<Vec<Vary>>,
     /// While the trainer drives (modular levels 1 and 2), the probability
     /// that its move is random instead of the teacher's.
-    #[arg(long, default_value_t = defaults::TRAINER_RANDOM)]
+    #[arg(help_heading = "Run", long, default_value_t = defaults::TRAINER_RANDOM)]
     pub trainer_random: f32,
     /// Hierarchy nodes that run Wilson's XCS instead of their classifier
     /// systems, comma-separated, at most two (default: none), e.g.
     /// `avoid,final`. In process only; XCSF's settings
     /// (docs/architecture.md, "XCS at the nodes").
-    #[arg(long, value_enum, value_delimiter = ',')]
+    #[arg(help_heading = "Run", long, value_enum, value_delimiter = ',')]
     pub xcs_nodes: Vec<NodeArg>,
     /// XCS's population bound N (micro-classifiers) at each XCS node.
-    #[arg(long, requires = "xcs_nodes", default_value_t = defaults::XCS_POPULATION, value_parser = clap::value_parser!(u32).range(1..=XCS_SLOTS as i64))]
+    #[arg(help_heading = "Run", long, requires = "xcs_nodes", default_value_t = defaults::XCS_POPULATION, value_parser = clap::value_parser!(u32).range(1..=XCS_SLOTS as i64))]
     pub xcs_population: u32,
     #[command(flatten)]
     pub world: WorldArgs,
@@ -250,37 +251,37 @@ pub(crate) fn listed(files: &[PathBuf]) -> String {
 #[derive(Args)]
 pub(crate) struct Common {
     /// Trials in all; explore and exploit trials alternate.
-    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=100_000_000))]
+    #[arg(help_heading = "Run", long, value_parser = clap::value_parser!(u32).range(1..=100_000_000))]
     pub trials: Option<u32>,
     /// Seed of the run.
-    #[arg(long, default_value_t = 1)]
+    #[arg(help_heading = "Run", long, default_value_t = 1)]
     pub seed: u64,
     /// Strength type.
-    #[arg(long, value_enum, default_value_t = Numeric::I16f16)]
+    #[arg(help_heading = "Run", long, value_enum, default_value_t = Numeric::I16f16)]
     pub numeric: Numeric,
     /// Classifiers (64, 128, 256, 400, 800, 1600 or 2000).
-    #[arg(long)]
+    #[arg(help_heading = "Run", long)]
     pub population: Option<usize>,
     /// Reward for success.
-    #[arg(long)]
+    #[arg(help_heading = "Run", long)]
     pub reward: Option<f32>,
     /// Exploit trials in the moving window.
-    #[arg(long, default_value_t = 1000, value_parser = clap::value_parser!(u64).range(1..=100_000))]
+    #[arg(help_heading = "Run", long, default_value_t = 1000, value_parser = clap::value_parser!(u64).range(1..=100_000))]
     pub window: u64,
     /// Write the learning curve into this directory, as curve.csv and
     /// curve.svg, and every exploit trial's figure as exploits.csv
     /// (default: no files).
-    #[arg(long)]
+    #[arg(help_heading = "Output", long)]
     pub out: Option<PathBuf>,
     /// Replace the curve of an earlier run in --out.
-    #[arg(long)]
+    #[arg(help_heading = "Output", long)]
     pub force: bool,
     /// Run even when the estimate is above an hour (longer runs are
     /// refused without it; every run reports its progress).
-    #[arg(long)]
+    #[arg(help_heading = "Output", long)]
     pub long: bool,
     /// Print one JSON object as the last line of stdout.
-    #[arg(long)]
+    #[arg(help_heading = "Output", long)]
     pub json: bool,
     #[command(flatten)]
     pub params: ParamArgs,
@@ -288,6 +289,7 @@ pub(crate) struct Common {
 
 /// Overrides of the task's default parameters.
 #[derive(Args)]
+#[command(next_help_heading = "Engine")]
 pub(crate) struct ParamArgs {
     /// C_bid of eq. 1.
     #[arg(long)]
@@ -422,6 +424,7 @@ impl ParamArgs {
 
 /// World options shared by `train` and `eval`.
 #[derive(clap::Args, Clone, Debug)]
+#[command(next_help_heading = "World")]
 pub(crate) struct WorldArgs {
     /// Map file (`#` obstacle, `G` goal, `L` lair, `.` free, `R` start); default: the built-in paper map.
     #[arg(long)]
@@ -487,26 +490,26 @@ pub(crate) enum Command {
 #[derive(Args)]
 pub(crate) struct TrainArgs {
     /// Seed of the run.
-    #[arg(long, default_value_t = 1)]
+    #[arg(help_heading = "Run", long, default_value_t = 1)]
     pub seed: u64,
     /// Strength type.
-    #[arg(long, value_enum, default_value_t = Numeric::I16f16)]
+    #[arg(help_heading = "Run", long, value_enum, default_value_t = Numeric::I16f16)]
     pub numeric: Numeric,
     /// Where the curve, plot, rules and picture go.
-    #[arg(long, default_value = "out")]
+    #[arg(help_heading = "Output", long, default_value = "out")]
     pub out: PathBuf,
     /// Print one JSON object as the last line of stdout.
-    #[arg(long)]
+    #[arg(help_heading = "Output", long)]
     pub json: bool,
     /// Write every cycle to this CSV file (see docs/trace.md for the columns; default: no trace).
-    #[arg(long)]
+    #[arg(help_heading = "Output", long)]
     pub trace: Option<PathBuf>,
     /// Run even when the estimate is above an hour (longer runs are
     /// refused without it; every run reports its progress).
-    #[arg(long)]
+    #[arg(help_heading = "Output", long)]
     pub long: bool,
     /// Replace the results of an earlier run in --out (and the --trace file).
-    #[arg(long)]
+    #[arg(help_heading = "Output", long)]
     pub force: bool,
     #[command(flatten)]
     pub target: TargetArgs,
@@ -518,11 +521,12 @@ pub(crate) struct TrainArgs {
 #[derive(Args)]
 pub(crate) struct CompareArgs {
     /// Seeds 1..=N for each type.
-    #[arg(long, default_value_t = 10, value_parser = clap::value_parser!(u64).range(1..=1000))]
+    #[arg(help_heading = "Run", long, default_value_t = 10, value_parser = clap::value_parser!(u64).range(1..=1000))]
     pub seeds: u64,
     /// Strength types to compare, comma-separated; f64 is the reference
     /// and runs in process even when it is not listed.
     #[arg(
+        help_heading = "Run",
         long,
         value_enum,
         value_delimiter = ',',
@@ -531,25 +535,25 @@ pub(crate) struct CompareArgs {
     pub numerics: Vec<Numeric>,
     /// Runs at once (default: the available cores in process, 1 over a
     /// device link: a QEMU run trains at about 400 steps a second).
-    #[arg(long, value_parser = clap::value_parser!(u64).range(1..=256))]
+    #[arg(help_heading = "Run", long, value_parser = clap::value_parser!(u64).range(1..=256))]
     pub jobs: Option<u64>,
     /// Also measure instructions per learning step and flash size on the
     /// Cortex-M4F and Cortex-M0 (thumb builds and QEMU, as cargo xtask
     /// target-cost).
-    #[arg(long)]
+    #[arg(help_heading = "Run", long)]
     pub target_cost: bool,
     /// Run even when the estimate is above an hour (longer runs are
     /// refused without it; every run reports its progress).
-    #[arg(long)]
+    #[arg(help_heading = "Output", long)]
     pub long: bool,
     /// Where the report goes.
-    #[arg(long, default_value = "out/compare")]
+    #[arg(help_heading = "Output", long, default_value = "out/compare")]
     pub out: PathBuf,
     /// Print the table as one JSON object on the last line of stdout.
-    #[arg(long)]
+    #[arg(help_heading = "Output", long)]
     pub json: bool,
     /// Replace the results of an earlier comparison in --out.
-    #[arg(long)]
+    #[arg(help_heading = "Output", long)]
     pub force: bool,
     #[command(flatten)]
     pub target: TargetArgs,
@@ -561,35 +565,35 @@ pub(crate) struct CompareArgs {
 #[derive(Args)]
 pub(crate) struct EvalArgs {
     /// A rules file written by `train` (`out/rules.lcsr`).
-    #[arg(long)]
+    #[arg(help_heading = "Run", long)]
     pub rules: PathBuf,
     /// The wiring the rules must have been trained with (default: the one
     /// their shapes tell); a file of the other wiring is refused.
-    #[arg(long, value_enum)]
+    #[arg(help_heading = "Run", long, value_enum)]
     pub wiring: Option<WiringArg>,
     /// Frozen cycles.
-    #[arg(long, default_value_t = defaults::EVAL_STEPS, value_parser = clap::value_parser!(u64).range(1..=MAX_EVAL_STEPS))]
+    #[arg(help_heading = "Run", long, default_value_t = defaults::EVAL_STEPS, value_parser = clap::value_parser!(u64).range(1..=MAX_EVAL_STEPS))]
     pub steps: u64,
     /// Seed of the evaluation world (default: the one `train` evaluated
     /// in, so the same map gives the training's figure).
-    #[arg(long)]
+    #[arg(help_heading = "Run", long)]
     pub seed: Option<u64>,
     /// Evaluate on this many generated maps (walls, rooms, corridors,
     /// rocks; drawn from the seed) instead of the --map one: worlds the
     /// controller has never seen.
-    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=1000))]
+    #[arg(help_heading = "World", long, value_parser = clap::value_parser!(u32).range(1..=1000))]
     pub generated: Option<u32>,
     /// Evaluate on each of these map files, comma-separated, at most 256
     /// (`maps/*.txt` holds the shipped ones), instead of the --map one: the
     /// figures over all of them and each map's beside them (default: none).
-    #[arg(long, value_delimiter = ',', conflicts_with_all = ["generated", "map"])]
+    #[arg(long, help_heading = "World", value_delimiter = ',', conflicts_with_all = ["generated", "map"])]
     pub maps: Vec<PathBuf>,
     /// Run even when the estimate is above an hour (longer runs are
     /// refused without it; every run reports its progress).
-    #[arg(long)]
+    #[arg(help_heading = "Output", long)]
     pub long: bool,
     /// Print one JSON object as the last line of stdout.
-    #[arg(long)]
+    #[arg(help_heading = "Output", long)]
     pub json: bool,
     #[command(flatten)]
     pub world: WorldArgs,
@@ -601,7 +605,7 @@ pub(crate) struct PingArgs {
     #[command(flatten)]
     pub target: TargetArgs,
     /// Strength type of an `inproc` device, or of the `qemu` firmware.
-    #[arg(long, value_enum, default_value_t = Numeric::I16f16)]
+    #[arg(help_heading = "Device", long, value_enum, default_value_t = Numeric::I16f16)]
     pub numeric: Numeric,
 }
 
@@ -609,10 +613,10 @@ pub(crate) struct PingArgs {
 #[derive(Args)]
 pub(crate) struct ShowArgs {
     /// A rules file written by `train`.
-    #[arg(long)]
+    #[arg(help_heading = "Run", long)]
     pub rules: PathBuf,
     /// Print one JSON object (systems, their rules decoded) instead of text.
-    #[arg(long)]
+    #[arg(help_heading = "Output", long)]
     pub json: bool,
 }
 
@@ -620,25 +624,25 @@ pub(crate) struct ShowArgs {
 #[derive(Args)]
 pub(crate) struct ReplayArgs {
     /// A rules file written by `train` (`out/rules.lcsr`).
-    #[arg(long)]
+    #[arg(help_heading = "Run", long)]
     pub rules: PathBuf,
     /// The wiring the rules must have been trained with (default: the one
     /// their shapes tell); a file of the other wiring is refused.
-    #[arg(long, value_enum)]
+    #[arg(help_heading = "Run", long, value_enum)]
     pub wiring: Option<WiringArg>,
     /// The page to write.
-    #[arg(long, default_value = "out/replay.html")]
+    #[arg(help_heading = "Output", long, default_value = "out/replay.html")]
     pub out: PathBuf,
     /// Cycles to replay, one frame each (1 to 2000); episodes follow one
     /// another as the world starts them.
-    #[arg(long, default_value_t = 200)]
+    #[arg(help_heading = "Run", long, default_value_t = 200)]
     pub steps: u64,
     /// Seed of the evaluation world (default: the one `train` evaluated
     /// in, so the replay shows the first cycles of `eval`'s evaluation).
-    #[arg(long)]
+    #[arg(help_heading = "Run", long)]
     pub seed: Option<u64>,
     /// Replace an existing --out file.
-    #[arg(long)]
+    #[arg(help_heading = "Output", long)]
     pub force: bool,
     #[command(flatten)]
     pub world: WorldArgs,
@@ -648,7 +652,7 @@ pub(crate) struct ReplayArgs {
 #[derive(Args)]
 pub(crate) struct MuxArgs {
     /// Input width: 3, 6, 11 or 20.
-    #[arg(long, default_value_t = 6)]
+    #[arg(help_heading = "Run", long, default_value_t = 6)]
     pub bits: u8,
     /// The learner: Wilson's XCS, the default (accuracy-based; Butz and
     /// Wilson's parameters with eps0 1% of the reward, --population
@@ -656,13 +660,13 @@ pub(crate) struct MuxArgs {
     /// says otherwise; the strength learner's parameter flags do not apply
     /// to it), or the strength-based classifier system. XCS is the default
     /// because it learns the multiplexers in fewer trials (docs/peers.md).
-    #[arg(long, value_enum, default_value_t = LearnerArg::Xcs)]
+    #[arg(help_heading = "Run", long, value_enum, default_value_t = LearnerArg::Xcs)]
     pub learner: LearnerArg,
     /// With --learner xcs: whether exploit trials update their action sets
     /// (prediction, error, fitness; never the GA), as XCSF's do [default:
     /// false, Wilson's protocol: on the multiplexer it learns as fast and
     /// ends exact (docs/engine.md)].
-    #[arg(long, value_name = "BOOL")]
+    #[arg(help_heading = "Run", long, value_name = "BOOL")]
     pub exploit_updates: Option<bool>,
     #[command(flatten)]
     pub common: Common,
@@ -673,17 +677,17 @@ pub(crate) struct MuxArgs {
 pub(crate) struct MazeArgs {
     /// Map file: `.` empty, letters for rocks and foods (default: the
     /// built-in Woods1, maps/woods1.txt).
-    #[arg(long)]
+    #[arg(help_heading = "World", long)]
     pub map: Option<PathBuf>,
     /// Letters that are rocks.
-    #[arg(long, default_value = "O")]
+    #[arg(help_heading = "World", long, default_value = "O")]
     pub rocks: String,
     /// Letters that are food.
-    #[arg(long, default_value = "F")]
+    #[arg(help_heading = "World", long, default_value = "F")]
     pub foods: String,
     /// Steps a trial may take before it ends without food (Wilson's 50);
     /// a map whose farthest empty cell is farther from food is refused.
-    #[arg(long, default_value_t = host_sim::env::woods::STEP_LIMIT, value_parser = clap::value_parser!(u32).range(1..=MAX_STEP_LIMIT))]
+    #[arg(help_heading = "World", long, default_value_t = host_sim::env::woods::STEP_LIMIT, value_parser = clap::value_parser!(u32).range(1..=MAX_STEP_LIMIT))]
     pub step_limit: u32,
     /// The learner: Wilson's XCS, multi-step, the default (accuracy-based;
     /// Butz and Wilson's parameters with gamma 0.71 and eps0 1% of the
@@ -698,12 +702,12 @@ pub(crate) struct MazeArgs {
     /// way, as Butz and Wilson's algorithm does); `steps_to_food` is the
     /// mean steps of the last --window (1000) exploit trials, or of all of
     /// them if fewer; a trial cut off at --step-limit counts its limit.
-    #[arg(long, value_enum, default_value_t = LearnerArg::Xcs)]
+    #[arg(help_heading = "Run", long, value_enum, default_value_t = LearnerArg::Xcs)]
     pub learner: LearnerArg,
     /// With --learner xcs: whether exploit trials update their action sets
     /// (prediction, error, fitness; never the GA), as XCSF's do [default:
     /// true: a frozen exploit policy loops until the step limit].
-    #[arg(long, value_name = "BOOL")]
+    #[arg(help_heading = "Run", long, value_name = "BOOL")]
     pub exploit_updates: Option<bool>,
     #[command(flatten)]
     pub common: Common,
