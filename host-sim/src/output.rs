@@ -39,6 +39,11 @@
 //! assert_eq!(std::fs::read_to_string(&path).unwrap(), "a,b\n");
 //! ```
 
+/// The layout version of every `--json` object, its `schema` key
+/// (docs/json.md has each command's keys). Raised when a key goes or
+/// changes its meaning; a new key leaves it as it is.
+pub const JSON_SCHEMA: u32 = 1;
+
 use nix::fcntl::{renameat2, RenameFlags};
 use std::fs::{File, FileType};
 use std::io::{self, BufWriter, Write};

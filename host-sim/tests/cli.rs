@@ -2390,3 +2390,112 @@ fn help_groups_every_flag_under_a_heading() {
     let engine = train.find("\nEngine:").unwrap();
     assert!(train.find("--bid-tax").unwrap() > engine, "{train}");
 }
+
+/// docs/json.md's tables, by section heading: each key of the first
+/// column, and whether it is optional (in italics).
+fn documented_json_keys() -> Vec<(String, Vec<(String, bool)>)> {
+    let doc =
+        std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../docs/json.md")).unwrap();
+    let mut sections: Vec<(String, Vec<(String, bool)>)> = Vec::new();
+    for line in doc.lines() {
+        if let Some(heading) = line.strip_prefix("## ") {
+            sections.push((heading.to_string(), Vec::new()));
+            continue;
+        }
+        let (Some((_, keys)), Some(first)) = (sections.last_mut(), line.strip_prefix("| ")) else {
+            continue;
+        };
+        let cell = first.split(" | ").next().unwrap();
+        if cell == "key" || cell.starts_with("---") {
+            continue;
+        }
+        for key in cell.split(", ") {
+            let optional = key.starts_with('*');
+            keys.push((key.trim_matches(['*', '`']).to_string(), optional));
+        }
+    }
+    sections
+}
+
+/// Every `--json` object carries `schema` and exactly the keys docs/json.md
+/// lists for its command: none undocumented, none documented as always
+/// there but missing.
+#[test]
+fn json_keys_are_the_documented_ones() {
+    let out = scratch_dir("json-keys");
+    let dir = out.to_str().unwrap();
+    let rules = out.join("rules.lcsr");
+    let rules = rules.to_str().unwrap();
+    let small = ["--steps", "2000", "--eval-steps", "100"];
+    let train = json_of(&[&["train", "--out", dir, "--json"][..], &small].concat());
+    let runs: Vec<(&str, Vec<serde_json::Value>)> = vec![
+        ("`train --json`", vec![train]),
+        (
+            "`eval --json`",
+            vec![
+                eval_json(&out.join("rules.lcsr"), 100),
+                json_of(&[
+                    "eval",
+                    "--rules",
+                    rules,
+                    "--generated",
+                    "2",
+                    "--steps",
+                    "50",
+                    "--json",
+                ]),
+            ],
+        ),
+        (
+            "`show --json`",
+            vec![json_of(&["show", "--rules", rules, "--json"])],
+        ),
+        (
+            "`mux --json` and `maze --json`",
+            vec![
+                json_of(&["mux", "--trials", "500", "--json"]),
+                json_of(&["mux", "--trials", "500", "--learner", "strength", "--json"]),
+                json_of(&["maze", "--trials", "50", "--json"]),
+            ],
+        ),
+        (
+            "`compare --json`",
+            vec![json_of(
+                &[
+                    &["compare", "--seeds", "1", "--numerics", "i16f16", "--json"][..],
+                    &["--out", out.join("compare").to_str().unwrap()],
+                    &small,
+                ]
+                .concat(),
+            )],
+        ),
+    ];
+    let documented = documented_json_keys();
+    assert_eq!(documented.len(), runs.len(), "{documented:?}");
+    for ((heading, keys), (wanted, objects)) in documented.iter().zip(&runs) {
+        assert_eq!(heading, wanted);
+        let mut seen = std::collections::BTreeSet::new();
+        for object in objects {
+            assert_eq!(object["schema"], 1, "{heading}");
+            let object = object.as_object().unwrap();
+            for key in object.keys() {
+                assert!(
+                    keys.iter().any(|(k, _)| k == key),
+                    "{heading}: {key} is not in docs/json.md"
+                );
+            }
+            seen.extend(object.keys().cloned());
+        }
+        for (key, optional) in keys {
+            assert!(
+                *optional || seen.contains(key),
+                "{heading}: {key} documented, never seen"
+            );
+            if !optional {
+                for object in objects {
+                    assert!(object.get(key).is_some(), "{heading}: {key} missing");
+                }
+            }
+        }
+    }
+}

@@ -9,7 +9,7 @@ use host_sim::env::mux::Multiplexer;
 use host_sim::env::mux::MuxTask;
 use host_sim::env::woods::WoodsTask;
 use host_sim::env::woods::{Maze, WOODS1};
-use host_sim::output::{write_error, OutputSet};
+use host_sim::output::{write_error, OutputSet, JSON_SCHEMA};
 use host_sim::report::plot::{band_curves_svg, BandPanel, BandPoint, BandSeries, PanelKind};
 use host_sim::train::curve::Better;
 use host_sim::train::trials::defaults::{
@@ -87,7 +87,7 @@ pub(super) fn mux(args: MuxArgs) -> Result<(), CliError> {
     };
     bar.finish();
     let mut summary = json!({
-        "task": "mux", "bits": bits, "seed": common.seed,
+        "schema": JSON_SCHEMA, "task": "mux", "bits": bits, "seed": common.seed,
         "learner": learner_name(xcs),
         "numeric": common.numeric.name(), "population": population,
         "trials": config.trials, "exploit_accuracy": outcome.value,
@@ -229,7 +229,7 @@ pub(super) fn maze(args: MazeArgs) -> Result<(), CliError> {
     };
     bar.finish();
     let mut summary = json!({
-        "task": "maze", "map": map_name, "seed": common.seed,
+        "schema": JSON_SCHEMA, "task": "maze", "map": map_name, "seed": common.seed,
         "learner": learner_name(xcs),
         "numeric": common.numeric.name(), "population": population,
         "trials": config.trials, "step_limit": step_limit,

@@ -5,6 +5,7 @@ use super::comparison::{Comparison, Run, REFERENCE, THRESHOLDS};
 use super::error::CompareError;
 use super::probes::{jaccard, Learned};
 use crate::numeric::Numeric;
+use crate::output::JSON_SCHEMA;
 use crate::report::plot::{self, BandPanel, BandPoint, BandSeries, PanelKind};
 use crate::train::curve::CurvePoint;
 use crate::train::robot::TrainMode;
@@ -297,7 +298,9 @@ impl Report {
 
     /// The report as one JSON object.
     pub fn json(&self) -> Value {
-        json!(self)
+        let mut report = json!(self);
+        report["schema"] = json!(JSON_SCHEMA);
+        report
     }
 
     /// The table, one row per type, in markdown.

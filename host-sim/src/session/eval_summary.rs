@@ -3,6 +3,7 @@
 //! and the Python package alike.
 
 use super::text::add_task_keys;
+use crate::output::JSON_SCHEMA;
 use crate::report::rules_file::Header;
 use crate::train::baseline::Baselines;
 use crate::train::robot::{evaluation_seed, Evaluation, PerNode};
@@ -84,6 +85,7 @@ impl EvalSummary<'_> {
     pub fn json(&self) -> Value {
         let mut summary = self.figures();
         add_task_keys(&mut summary, &self.merged().task, self.baselines);
+        summary["schema"] = json!(JSON_SCHEMA);
         summary
     }
 }

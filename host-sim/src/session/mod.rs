@@ -41,6 +41,7 @@ use crate::env::world::{Map, WorldConfig};
 use crate::link::remote::{connect, Remote};
 use crate::link::{Link, LinkSpec, Transport};
 use crate::numeric::Numeric;
+use crate::output::JSON_SCHEMA;
 use crate::report::replay::{self, Replay};
 use crate::report::rules_file::{self, Header};
 use crate::report::rules_text::{self, SystemRules};
@@ -416,6 +417,7 @@ pub fn show_file_json(path: &Path) -> Result<Value, RobotError> {
 pub fn show_json(rules: &RulesFile) -> Result<Value, RobotError> {
     let (header, systems, wiring, xcs) = systems_of(rules)?;
     Ok(json!({
+        "schema": JSON_SCHEMA,
         "mode": header.mode.name(),
         "numeric": header.numeric,
         "seed": header.seed,

@@ -5,6 +5,7 @@
 use super::outcome::TrainOutcome;
 use super::robot::{Robot, XcsPopulation};
 use crate::numeric::Numeric;
+use crate::output::JSON_SCHEMA;
 use crate::report::rules_file::Header;
 use crate::report::rules_text;
 use crate::train::baseline::Baselines;
@@ -535,6 +536,7 @@ pub fn summary(
         phase["window_ratio"] = json!(window);
     }
     let mut summary = json!({
+        "schema": JSON_SCHEMA,
         "mode": mode.name(),
         "numeric": numeric.name(),
         "inputs": config.inputs.name(),
