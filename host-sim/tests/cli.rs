@@ -762,8 +762,10 @@ fn train_says_what_it_ran_and_what_each_column_counts() {
         "{stdout}"
     );
     assert!(stdout.contains("training world: the built-in paper map (24x16)"));
+    // The evaluation seed, and where it comes from.
     let evaluation = format!(
-        "evaluation world: the built-in paper map, seed {}, 100 frozen cycles",
+        "evaluation world: the built-in paper map, seed {} (from --seed 3: evaluation_seed(3), \
+         which eval of its rules takes by default), 100 frozen cycles",
         host_sim::train::robot::evaluation_seed(3)
     );
     assert!(stdout.contains(&evaluation), "{stdout}");
@@ -805,8 +807,13 @@ fn train_says_what_it_ran_and_what_each_column_counts() {
     let (code, stdout, _) =
         host_sim(&["eval", "--rules", rules.to_str().unwrap(), "--steps", "100"]);
     assert_eq!(code, 0);
+    let seed = host_sim::train::robot::evaluation_seed(3);
     assert!(
-        stdout.starts_with(&format!("{evaluation} (the seed training evaluated in)")),
+        stdout.contains(&format!(
+            "\nevaluation world: the built-in paper map, seed {seed} (the training's evaluation \
+             world, from --seed 3: evaluation_seed(3), which eval of its rules takes by default), \
+             100 frozen cycles\n"
+        )),
         "{stdout}"
     );
     let (_, stdout, _) = host_sim(&[
@@ -2498,4 +2505,110 @@ fn json_keys_are_the_documented_ones() {
             }
         }
     }
+}
+
+/// The columns of each table in `text` whose header line starts with one
+/// of `headers` (columns two spaces apart), and whether each has a legend
+/// entry after the last of them: a legend line that starts with it, or
+/// `name:` in a legend's text; the systems' columns under the `own ratio`
+/// entry.
+fn columns_without_legend(text: &str, headers: &[&str]) -> Vec<String> {
+    let lines: Vec<&str> = text.lines().collect();
+    let mut columns = Vec::new();
+    let mut last = 0;
+    for header in headers {
+        let (at, line) = lines
+            .iter()
+            .enumerate()
+            .skip(last)
+            .find(|(_, l)| l.starts_with(header))
+            .unwrap_or_else(|| panic!("no table headed {header:?} in\n{text}"));
+        columns.extend(line.split("  ").map(str::trim).filter(|c| !c.is_empty()));
+        last = at + 1;
+    }
+    let legend = lines[last..].join("\n");
+    let entry = |name: &str| {
+        lines[last..]
+            .iter()
+            .any(|l| l.starts_with(&format!("{name} ")))
+            || legend.contains(&format!("{name}:"))
+            || (lcs_nostd::robot::Node::ALL.iter().any(|n| n.name() == name)
+                && legend.contains("\nown ratio "))
+    };
+    columns
+        .into_iter()
+        .filter(|c| !entry(c))
+        .map(String::from)
+        .collect()
+}
+
+#[test]
+fn eval_mux_maze_and_compare_print_tables_whose_every_column_has_a_legend_entry() {
+    let out = scratch_dir("legends");
+    let (code, _, stderr) = train_briefly(&out, &[]);
+    assert_eq!(code, 0, "{stderr}");
+    let rules = out.join("rules.lcsr");
+    let rules = rules.to_str().unwrap();
+    let run = |args: &[&str]| {
+        let (code, stdout, stderr) = host_sim(args);
+        assert_eq!(code, 0, "{args:?}: {stderr}");
+        stdout
+    };
+    let compare_out = out.join("compare");
+    let cases: Vec<(Vec<&str>, &[&str])> = vec![
+        (
+            vec!["eval", "--rules", rules, "--steps", "100"],
+            &["map ", "own ratio", "task "],
+        ),
+        (
+            vec![
+                "eval",
+                "--rules",
+                rules,
+                "--steps",
+                "50",
+                "--generated",
+                "2",
+            ],
+            &["map ", "own ratio", "task "],
+        ),
+        (vec!["mux", "--trials", "500"], &["accuracy"]),
+        (
+            vec!["mux", "--trials", "500", "--learner", "strength"],
+            &["accuracy"],
+        ),
+        (vec!["maze", "--trials", "50"], &["steps to food"]),
+        (
+            vec![
+                "compare",
+                "--seeds",
+                "1",
+                "--numerics",
+                "i16f16",
+                "--steps",
+                "2000",
+                "--eval-steps",
+                "100",
+                "--out",
+                compare_out.to_str().unwrap(),
+            ],
+            &["numeric ", "numeric "],
+        ),
+    ];
+    for (args, headers) in cases {
+        let text = run(&args);
+        let missing = columns_without_legend(&text, headers);
+        assert!(
+            missing.is_empty(),
+            "{args:?}: no legend entry for {missing:?}\n{text}"
+        );
+    }
+    // eval says where its seed comes from, and how to get it again.
+    let text = run(&["eval", "--rules", rules, "--steps", "100"]);
+    assert!(text.contains("from --seed 1: evaluation_seed(1)"), "{text}");
+    let other = run(&["eval", "--rules", rules, "--steps", "100", "--seed", "9"]);
+    assert!(
+        other.contains("seed 9 (--seed; not the training's evaluation world"),
+        "{other}"
+    );
 }

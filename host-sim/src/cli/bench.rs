@@ -389,12 +389,125 @@ pub(super) fn finish(
     if common.json {
         outln!("{summary}");
     } else {
-        for (key, value) in summary.as_object().into_iter().flatten() {
-            outln!("{key:>18}: {value}");
-        }
+        out!("{}", text(&summary));
         if !files.is_empty() {
             outln!("wrote {}", listed(&files));
         }
     }
     Ok(())
+}
+
+/// A column of `mux`'s or `maze`'s table: its heading, the summary key it
+/// shows (a value or `[value, in brackets]`), and its legend entry.
+struct Column {
+    heading: &'static str,
+    keys: &'static [&'static str],
+    legend: &'static str,
+}
+
+const fn column(
+    heading: &'static str,
+    keys: &'static [&'static str],
+    legend: &'static str,
+) -> Column {
+    Column {
+        heading,
+        keys,
+        legend,
+    }
+}
+
+/// `mux`'s figures, then XCS's, then the counts of both learners.
+const MUX: &[Column] = &[
+    column("accuracy", &["exploit_accuracy"], "the share of right answers over the last --window exploit trials"),
+    column("trials to 95%", &["trials_to_95"], "the first trial (explore and exploit counted) at which the window's accuracy reached 95%; never: not reached"),
+    column("trials to 98%", &["trials_to_98"], "the same for 98%"),
+    column("pairs to 99%", &["pairs_to_99"], "XCSF's count: the first explore/exploit pair from which the last 1000 exploit answers were 99% right"),
+];
+const MAZE: &[Column] = &[
+    column("steps to food", &["steps_to_food"], "the mean steps of the last --window exploit trials (all of them if fewer); a trial cut off at the step limit counts its limit"),
+    column("optimum", &["optimal_steps"], "the map's mean shortest path to food over its empty cells: no learner does better"),
+    column("timed out", &["timed_out_share"], "the share of exploit trials cut off at --step-limit"),
+];
+const XCS_ONLY: &[Column] = &[
+    column("optimal [O]", &["optimal_rules", "optimal_numerosity"], "mux: how many rules of Kovacs's optimal set [O] the population holds [their micro-classifiers]"),
+    column("macro", &["macro_classifiers"], "XCS's macro-classifiers at the end"),
+    column("micro", &["micro_classifiers"], "their numerosity, at most --population"),
+];
+const COUNTS: &[Column] = &[
+    column("covers", &["covers"], "rules made by covering"),
+    column("GA runs", &["ga_runs"], "genetic algorithm invocations"),
+    column("seconds", &["seconds"], "the run's wall time"),
+];
+
+/// `mux`'s or `maze`'s report as text (its `--json` object made a table):
+/// what ran, one row of figures, and a legend entry for every column.
+fn text(summary: &serde_json::Value) -> String {
+    let get = |key: &str| summary.get(key).filter(|v| !v.is_null());
+    let cell = |key: &str| match get(key) {
+        None => "never".to_string(),
+        Some(serde_json::Value::Number(n)) if n.is_f64() => {
+            format!("{:.4}", n.as_f64().unwrap_or_default())
+        }
+        Some(serde_json::Value::String(s)) => s.clone(),
+        Some(v) => v.to_string(),
+    };
+    let maze = summary["task"] == "maze";
+    let xcs = summary["learner"] == "xcs";
+    let groups: [&[Column]; 3] = [
+        if maze { MAZE } else { MUX },
+        if xcs { XCS_ONLY } else { &[] },
+        COUNTS,
+    ];
+    let columns: Vec<&Column> = groups
+        .into_iter()
+        .flatten()
+        .filter(|c| c.keys.iter().all(|k| summary.get(*k).is_some()))
+        .collect();
+    let cells: Vec<String> = columns
+        .iter()
+        .map(|c| match c.keys {
+            [one] => cell(one),
+            [value, bracketed, ..] => format!("{} [{}]", cell(value), cell(bracketed)),
+            [] => String::new(),
+        })
+        .collect();
+    let widths: Vec<usize> = columns
+        .iter()
+        .zip(&cells)
+        .map(|(c, v)| c.heading.len().max(v.len()))
+        .collect();
+    let line = |texts: Vec<&str>| {
+        let padded: Vec<String> = texts
+            .iter()
+            .zip(&widths)
+            .map(|(t, w)| format!("{t:>w$}"))
+            .collect();
+        padded.join("  ")
+    };
+    let what = match maze {
+        true => format!("maze: {}, step limit {}", cell("map"), cell("step_limit")),
+        false => format!("mux: the {}-multiplexer", cell("bits")),
+    };
+    let learner = match xcs {
+        true => "Wilson's XCS",
+        false => "the strength-based classifier system",
+    };
+    let mut out = format!(
+        "{what}; {learner}, {} rules, {} strengths, seed {}, {} trials (explore and exploit alternate)\n\n",
+        cell("population"),
+        cell("numeric"),
+        cell("seed"),
+        cell("trials"),
+    );
+    out += &line(columns.iter().map(|c| c.heading).collect());
+    out += "\n";
+    out += &line(cells.iter().map(String::as_str).collect());
+    out += &format!(
+        "\n\nstrength arithmetic: {} saturations, {} rounding losses\n\n",
+        cell("saturations"),
+        cell("rounding_losses")
+    );
+    let entries: Vec<(&str, &str)> = columns.iter().map(|c| (c.heading, c.legend)).collect();
+    out + &host_sim::session::legend_of(&entries)
 }

@@ -82,6 +82,7 @@ pub(super) fn compare(args: CompareArgs) -> Result<(), CliError> {
     } else {
         out!("{}", report.compact_table());
         out!("{}", report.compact_task_table());
+        out!("\n{}\n", report.compact_legend());
         outln!(
             "{} runs in {:.1} s; wrote {}",
             comparison.runs(),

@@ -183,22 +183,7 @@ pub(super) fn eval(args: EvalArgs) -> Result<(), CliError> {
     if json {
         outln!("{}", report.json());
     } else {
-        let whose = match report.same_seed_as_training() {
-            true => "the seed training evaluated in",
-            false => "not the seed training evaluated in",
-        };
-        outln!(
-            "evaluation world: {map_name}, seed {seed}, {steps} frozen cycles{} ({whose})",
-            if maps.len() > 1 { " on each" } else { "" }
-        );
-        for (key, value) in report.figures().as_object().into_iter().flatten() {
-            outln!("{key:>22}: {value}");
-        }
-        // The task figures, the controller's and the baselines', as a table.
-        out!(
-            "\n{}",
-            session::task_table(&report.merged().task, &baselines)
-        );
+        out!("{}", report.text());
     }
     Ok(())
 }

@@ -456,6 +456,63 @@ impl Report {
         aligned(&rows)
     }
 
+    /// A legend entry for every column of [`Report::compact_table`] and
+    /// [`Report::compact_task_table`], for the terminal (report.md has the
+    /// full table and [`COLUMNS`]).
+    pub fn compact_legend(&self) -> String {
+        let reference = self.reference.name();
+        crate::session::legend_of(&[
+            ("numeric", "the strength type of the row's runs, one per seed".to_string()),
+            (
+                "exploit (sd)",
+                "correct moves of the controller frozen after training, in the evaluation \
+                 world; mean over the seeds (sample standard deviation)"
+                    .into(),
+            ),
+            ("vs f64 pp", format!("the mean exploit ratio minus {reference}'s, in percentage points")),
+            ("cumulative", "the paper's figure: correct moves over all training moves".into()),
+            (
+                "steps to 95%",
+                "the median first step at which the last 1000 training moves reached 95% \
+                 (how many seeds did, when not all); never: none did"
+                    .into(),
+            ),
+            (
+                "leaves f64",
+                format!(
+                    "the mean first training step whose percept or trace differs from the \
+                     {reference} run of the same seed"
+                ),
+            ),
+            (
+                "same move",
+                format!(
+                    "the share of probe percepts on which the frozen controller picks {reference}'s \
+                     frozen controller's move"
+                ),
+            ),
+            (
+                "catches per 1000",
+                "objects caught before they were lost per 1000 frozen cycles, the controller \
+                 driving; mean over the seeds"
+                    .into(),
+            ),
+            ("teacher's", "the same with the teacher's policy driving in the same world and episodes".into()),
+            (
+                "vs teacher (min)",
+                "the controller's catches per 1000 over the teacher's, mean over the seeds \
+                 (the worst seed)"
+                    .into(),
+            ),
+            (
+                "stuck episodes",
+                "episodes of the frozen evaluation in which the robot revisited the same few \
+                 cells without progress, per run"
+                    .into(),
+            ),
+        ])
+    }
+
     /// `report.md`: the table, what each column means, and the plot.
     pub fn markdown(&self, command: &str) -> String {
         let mut out = format!(

@@ -2,12 +2,14 @@
 //! [`EvalSummary`], the one builder of `eval`'s keys for the command line
 //! and the Python package alike.
 
-use super::text::add_task_keys;
+use super::text::{add_task_keys, legend_of, ratio_cell, seed_origin, task_legend, task_table};
 use crate::output::JSON_SCHEMA;
 use crate::report::rules_file::Header;
 use crate::train::baseline::Baselines;
 use crate::train::robot::{evaluation_seed, Evaluation, PerNode};
+use lcs_nostd::robot::Node;
 use serde_json::{json, Value};
+use std::fmt::Write as _;
 use std::path::PathBuf;
 
 /// A rules file's frozen evaluations ([`super::eval_file`]'s results) and
@@ -78,6 +80,90 @@ impl EvalSummary<'_> {
                 .collect::<Vec<_>>());
         }
         summary
+    }
+
+    /// `eval`'s report as text: the worlds and where their seed comes
+    /// from, a row per map (and one over all of them), each system's own
+    /// ratio, the task figures beside the baselines', and a legend entry
+    /// for every column.
+    pub fn text(&self) -> String {
+        let all = self.merged();
+        let h = self.header;
+        let on_each = if self.evaluations.len() > 1 {
+            " on each map"
+        } else {
+            ""
+        };
+        let origin = match self.same_seed_as_training() {
+            true => format!("the training's evaluation world, {}", seed_origin(h.seed)),
+            false => format!(
+                "--seed; not the training's evaluation world, which is seed {} ({})",
+                evaluation_seed(h.seed),
+                seed_origin(h.seed)
+            ),
+        };
+        let mut out = format!(
+            "eval: {} ({} mode, {} strengths, trained {} steps with --seed {})\n\
+             evaluation world: {}, seed {} ({origin}), {} frozen cycles{on_each}\n\n",
+            self.rules,
+            h.mode.name(),
+            h.numeric,
+            h.steps,
+            h.seed,
+            self.map_name,
+            self.seed,
+            self.evaluations.first().map_or(0, Evaluation::steps),
+        );
+        let _ = writeln!(
+            out,
+            "{:<28}  {:>8}  {:>8}  {:>8}  {:>7}",
+            "map", "cycles", "exploit", "catches", "losses"
+        );
+        let mut row = |name: &str, e: &Evaluation| {
+            let _ = writeln!(
+                out,
+                "{name:<28}  {:>8}  {:>8.4}  {:>8}  {:>7}",
+                e.steps(),
+                e.ratio(),
+                e.catches,
+                e.losses
+            );
+        };
+        if self.evaluations.len() > 1 {
+            for (i, e) in self.evaluations.iter().enumerate() {
+                let name = match self.map_files.get(i) {
+                    Some(file) => file.display().to_string(),
+                    None => format!("generated map {}", i + 1),
+                };
+                row(&name, e);
+            }
+            row("all maps", &all);
+        } else {
+            row(self.map_name, &all);
+        }
+        let _ = write!(out, "\n{:<11}", "own ratio");
+        for node in Node::ALL {
+            let _ = write!(out, "  {:>8}", node.name());
+        }
+        let _ = write!(out, "\n{:<11}", "evaluation");
+        for tally in all.nodes.values() {
+            let _ = write!(out, "  {:>8}", ratio_cell(tally.ratio()));
+        }
+        let _ = writeln!(
+            out,
+            "\n\nstrength arithmetic: {} saturations, {} rounding losses (summed over the systems)\n",
+            all.arith.saturations, all.arith.rounding_losses
+        );
+        out.push_str(&task_table(&all.task, self.baselines));
+        out.push('\n');
+        out + &legend_of(&[
+            ("map", "the world evaluated: a map file, the built-in paper map, a generated map; all maps: every map's cycles together"),
+            ("cycles", "frozen cycles in that world"),
+            ("exploit", "the frozen controller's correct-move ratio: its own move, every cycle, against the teacher's"),
+            ("catches", "objects caught, a lost one too (the world's count); losses: episodes not ended by a catch in which the object reached the lost radius"),
+            ("own ratio", "each system's own output against the teacher's answer for its behaviour, over the frozen cycles; - for a system the controller lacks"),
+            ("task", &task_legend()),
+        ])
     }
 
     /// `eval --json`'s object: [`EvalSummary::figures`] and the task keys

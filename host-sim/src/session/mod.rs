@@ -27,8 +27,8 @@ pub use self::options::{TrainOptions, Vary};
 pub use self::outcome::TrainOutcome;
 pub(crate) use self::robot::{load, load_wired};
 pub use self::text::{
-    add_task_keys, evaluation_world, legend, run_description, summary, table, task_table,
-    trace_bytes, trace_header, trace_lists, trace_row, TraceLists,
+    add_task_keys, evaluation_world, legend, legend_of, run_description, summary, table,
+    task_table, trace_bytes, trace_header, trace_lists, trace_row, TraceLists,
 };
 
 use self::files::{decode_file, in_file, read_at_most};

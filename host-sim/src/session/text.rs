@@ -220,7 +220,7 @@ pub(crate) fn title(header: &Header, wiring: Option<Wiring>) -> String {
 }
 
 /// `0.1234`, or `-` for nothing counted.
-fn ratio_cell(ratio: Option<f64>) -> String {
+pub(crate) fn ratio_cell(ratio: Option<f64>) -> String {
     ratio.map_or_else(|| "-".to_string(), |r| format!("{r:.4}"))
 }
 
@@ -249,6 +249,12 @@ pub fn evaluation_world(config: &TrainConfig) -> String {
         evaluation_seed(config.seed),
         config.eval_steps
     )
+}
+
+/// Where the evaluation seed of a training seeded `seed` comes from, and
+/// how to get its world again.
+pub(crate) fn seed_origin(seed: u64) -> String {
+    format!("from --seed {seed}: evaluation_seed({seed}), which eval of its rules takes by default")
 }
 
 /// The lines above `train`'s table: what was run, on which map, in which worlds.
@@ -285,7 +291,7 @@ pub fn run_description(numeric: Numeric, config: &TrainConfig) -> String {
     format!(
         "train: {} mode, {} steps, {} strengths, seed {}, level-1 inputs {}, {} wiring{xcs}\n\
          training world: {} ({}x{}); while a system learns, {variation}\n\
-         evaluation world: {}\n",
+         evaluation world: {}, seed {} ({}), {} frozen cycles\n",
         config.mode.name(),
         config.steps,
         numeric.name(),
@@ -295,7 +301,10 @@ pub fn run_description(numeric: Numeric, config: &TrainConfig) -> String {
         config.map_name,
         config.map.width(),
         config.map.height(),
-        evaluation_world(config),
+        config.map_name,
+        evaluation_seed(config.seed),
+        seed_origin(config.seed),
+        config.eval_steps,
     )
 }
 
@@ -362,15 +371,27 @@ pub fn legend(config: &TrainConfig) -> String {
         ),
         ("task", task_legend()),
     ];
+    legend_of(&entries)
+}
+
+/// A legend: each entry's term, then its text wrapped to 92 columns
+/// under an indent of 12 columns, or of the longest term and a space
+/// (train's, eval's, mux's and maze's).
+pub fn legend_of<T: AsRef<str>>(entries: &[(&str, T)]) -> String {
     const WIDTH: usize = 92;
-    const INDENT: usize = 12;
+    let indent = entries
+        .iter()
+        .map(|(name, _)| name.len() + 1)
+        .max()
+        .unwrap_or(0)
+        .max(12);
     let mut out = String::new();
     for (name, text) in entries {
-        let mut line = format!("{name:<INDENT$}");
-        for word in text.split(' ') {
-            if line.len() + word.len() >= WIDTH && line.len() > INDENT {
+        let mut line = format!("{name:<indent$}");
+        for word in text.as_ref().split(' ') {
+            if line.len() + word.len() >= WIDTH && line.len() > indent {
                 let _ = writeln!(out, "{}", line.trim_end());
-                line = " ".repeat(INDENT);
+                line = " ".repeat(indent);
             }
             line.push_str(word);
             line.push(' ');
@@ -460,13 +481,13 @@ pub fn table(outcome: &TrainOutcome) -> String {
 }
 
 /// What [`task_table`] counts, for the legend.
-fn task_legend() -> String {
+pub(crate) fn task_legend() -> String {
     format!(
-        "the frozen evaluation as the task goes: objects caught before they were lost \
-         per 1000 cycles; mean cycles from an object's appearance to its catch (- for \
-         none); losses: episodes in which the object reached the lost radius, however \
-         they ended (a catch of a lost object is a loss); escapes: the lair reached \
-         after a loss; stuck: episodes with {STUCK_CYCLES} cycles in a row, none a \
+        "the frozen evaluation as the task goes. catches/1000: objects caught before \
+         they were lost per 1000 cycles; to catch: mean cycles from an object's \
+         appearance to its catch (- for none); losses: episodes in which the object \
+         reached the lost radius, however they ended (a catch of a lost object is a \
+         loss); escapes: the lair reached after a loss; stuck: episodes with {STUCK_CYCLES} cycles in a row, none a \
          catch or an escape, on at most {STUCK_CELLS} distinct cells. The controller's, \
          then in the same world, seed and cycles each baseline policy driving: teacher \
          (its lowest correct direction), toward (one step toward the object's bearing), \
