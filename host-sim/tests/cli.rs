@@ -239,7 +239,16 @@ fn mux_and_maze_write_their_curves_into_out() {
     assert!(csv.starts_with("trial,exploit_accuracy\n"));
     assert_eq!(csv.lines().count(), 1 + 20);
     let svg = std::fs::read_to_string(mux.join("curve.svg")).unwrap();
-    assert!(svg.starts_with("<svg") && svg.contains("exploit accuracy"));
+    assert!(svg.starts_with("<svg"));
+    // The axes say what the data count, and the legend names the series whole.
+    let texts = svg_texts(&mux.join("curve.svg"));
+    for text in [
+        "trial",
+        "exploit accuracy",
+        "right answers, last 1000 exploit trials",
+    ] {
+        assert!(texts.iter().any(|t| t == text), "{text} not in {texts:?}");
+    }
     // Every exploit answer: the even trials, 1 right, 0 wrong.
     let answers = std::fs::read_to_string(mux.join("exploits.csv")).unwrap();
     let rows: Vec<(u32, u32)> = answers
@@ -265,7 +274,17 @@ fn mux_and_maze_write_their_curves_into_out() {
     assert_eq!(code, 0, "{stderr}");
     let csv = std::fs::read_to_string(maze.join("curve.csv")).unwrap();
     assert!(csv.starts_with("trial,steps_to_food\n"), "{csv}");
-    assert!(maze.join("curve.svg").metadata().unwrap().len() > 0);
+    // The woods plot is in steps to food, with the optimum as a line.
+    let texts = svg_texts(&maze.join("curve.svg"));
+    for text in ["trial", "steps to food", "optimum 1.69 steps"] {
+        assert!(texts.iter().any(|t| t == text), "{text} not in {texts:?}");
+    }
+    // The optimum's dashes: many short black segments.
+    let svg = std::fs::read_to_string(maze.join("curve.svg")).unwrap();
+    let dashes = svg
+        .matches(r##"<polyline fill="none" opacity="1" stroke="#000000" stroke-width="2""##)
+        .count();
+    assert!(dashes > 20, "{dashes} dashes");
     let steps = std::fs::read_to_string(maze.join("exploits.csv")).unwrap();
     assert!(steps.starts_with("trial,steps\n"));
     assert_eq!(steps.lines().count(), 1 + 100);

@@ -10,7 +10,9 @@ use host_sim::env::mux::MuxTask;
 use host_sim::env::woods::WoodsTask;
 use host_sim::env::woods::{Maze, WOODS1};
 use host_sim::output::{write_error, OutputSet, JSON_SCHEMA};
-use host_sim::report::plot::{band_curves_svg, BandPanel, BandPoint, BandSeries, PanelKind};
+use host_sim::report::plot::{
+    band_curves_svg, BandPanel, BandPoint, BandSeries, PanelKind, Reference,
+};
 use host_sim::train::curve::Better;
 use host_sim::train::trials::defaults::{
     MAZE_POPULATION, MAZE_REWARD, MAZE_TRIALS, MUX_POPULATION, MUX_REWARD, MUX_TRIALS,
@@ -102,8 +104,10 @@ pub(super) fn mux(args: MuxArgs) -> Result<(), CliError> {
     }
     let plot = CurvePlot {
         title: format!("{bits}-multiplexer: exploit accuracy"),
-        y_desc: "exploit accuracy, moving window",
-        ratio: &|accuracy| accuracy,
+        y_desc: format!("right answers, last {} exploit trials", config.window),
+        series: "exploit accuracy",
+        kind: PanelKind::Ratio,
+        reference: None,
     };
     finish(
         &common,
@@ -243,11 +247,15 @@ pub(super) fn maze(args: MazeArgs) -> Result<(), CliError> {
     for (key, value) in extra.as_object().into_iter().flatten() {
         summary[key] = value.clone();
     }
-    // The plot's axis holds a ratio: the optimum over the steps taken, 1 at best.
     let plot = CurvePlot {
-        title: format!("{map_name}: optimal steps over steps to food"),
-        y_desc: "optimal / steps to food, moving window",
-        ratio: &|steps| if steps > 0.0 { optimal / steps } else { 0.0 },
+        title: format!("{map_name}: steps to food"),
+        y_desc: format!("mean steps, last {} exploit trials", config.window),
+        series: "steps to food",
+        kind: PanelKind::Count,
+        reference: Some(Reference {
+            value: optimal,
+            name: format!("optimum {optimal:.2} steps"),
+        }),
     };
     finish(
         &common,
@@ -284,10 +292,12 @@ fn claim_out(common: &Common) -> Result<Option<OutputSet>, CliError> {
 const CURVE_FILES: [&str; 3] = ["curve.csv", "curve.svg", "exploits.csv"];
 
 /// How a benchmark's curve is drawn: a ratio in 0..1 on the y axis.
-pub(super) struct CurvePlot<'a> {
+pub(super) struct CurvePlot {
     title: String,
-    y_desc: &'a str,
-    ratio: &'a dyn Fn(f64) -> f64,
+    y_desc: String,
+    series: &'static str,
+    kind: PanelKind,
+    reference: Option<Reference>,
 }
 
 /// Writes `outcome`'s curve into `dir` (an [`OutputSet`]'s staging
@@ -313,25 +323,24 @@ fn write_curve(
     host_sim::output::write_atomic(&exploits, text.as_bytes()).map_err(write_error(&exploits))?;
     let points = curve
         .iter()
-        .map(|p| {
-            let y = (plot.ratio)(p.value);
-            BandPoint {
-                step: p.trial.into(),
-                mean: y,
-                low: y,
-                high: y,
-            }
+        .map(|p| BandPoint {
+            step: p.trial.into(),
+            mean: p.value,
+            low: p.value,
+            high: p.value,
         })
         .collect();
     let panel = BandPanel {
-        y_desc: plot.y_desc.into(),
-        kind: PanelKind::Ratio,
+        x_desc: "trial".into(),
+        y_desc: plot.y_desc.clone(),
+        kind: plot.kind,
         steps: None,
         series: vec![BandSeries {
-            name: plot.y_desc.into(),
+            name: plot.series.into(),
             colour: 0,
             points,
         }],
+        reference: plot.reference.clone(),
     };
     band_curves_svg(&svg, &plot.title, &[panel], &[])?;
     Ok(())

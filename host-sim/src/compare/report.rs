@@ -546,9 +546,11 @@ impl Report {
                      kind: PanelKind,
                      curves: &[(Numeric, Vec<CurveBand>)],
                      ratio: fn(&CurveBand) -> &Spread| BandPanel {
+            x_desc: "step".into(),
             y_desc,
             kind,
             steps: None,
+            reference: None,
             series: curves
                 .iter()
                 .map(|(numeric, bands)| BandSeries {

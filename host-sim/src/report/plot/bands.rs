@@ -11,6 +11,26 @@ use std::path::Path;
 /// Width of the legend panel at the right of the band curves.
 const LEGEND_WIDTH: u32 = 210;
 
+/// Characters of the legend's font across the legend panel (about 8
+/// pixels each at its size).
+const LEGEND_CHARS: usize = LEGEND_WIDTH as usize / 8;
+
+/// `text` in lines of at most `width` characters, broken at spaces (a
+/// longer word keeps a line of its own).
+fn wrapped(text: &str, width: usize) -> Vec<String> {
+    let mut lines: Vec<String> = Vec::new();
+    for word in text.split(' ') {
+        match lines.last_mut() {
+            Some(line) if line.len() + 1 + word.len() <= width => {
+                line.push(' ');
+                line.push_str(word);
+            }
+            _ => lines.push(word.to_string()),
+        }
+    }
+    lines
+}
+
 /// One point of a mean curve with its spread.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct BandPoint {
@@ -42,11 +62,24 @@ pub enum PanelKind {
     Ratio,
     /// A difference of two ratios, shown within -1..1 with its zero line.
     Difference,
+    /// A count (steps to food), shown from 0 up.
+    Count,
+}
+
+/// A horizontal line across a [`BandPanel`] (an optimum), named in the legend.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Reference {
+    /// Where it lies on the y axis.
+    pub value: f64,
+    /// Its legend entry.
+    pub name: String,
 }
 
 /// One chart of [`band_curves_svg`]: a y-axis description and its series.
 #[derive(Clone, Debug, PartialEq)]
 pub struct BandPanel {
+    /// What the x axis counts: steps (cycles), trials.
+    pub x_desc: String,
     /// What the y axis shows.
     pub y_desc: String,
     /// What kind of figure that is.
@@ -55,6 +88,8 @@ pub struct BandPanel {
     pub steps: Option<(u64, u64)>,
     /// The series.
     pub series: Vec<BandSeries>,
+    /// A line to compare the series with (none: no line).
+    pub reference: Option<Reference>,
 }
 
 /// Writes `panels`, stacked, to the SVG file `path`: in each, every series is
@@ -127,20 +162,35 @@ fn draw_bands(
         let (limits, zero) = match panel.kind {
             PanelKind::Ratio => ((0.0, 1.0), None),
             PanelKind::Difference => ((-1.0, 1.0), Some(0.0)),
+            PanelKind::Count => ((0.0, f64::MAX), Some(0.0)),
         };
         let values = panel
             .series
             .iter()
             .flat_map(|s| s.points.iter().filter(shown))
             .flat_map(|p| [p.low, p.high]);
-        let (y0, y1) = fitted_range(values.chain(zero), limits);
+        let reference = panel.reference.as_ref().map(|r| r.value);
+        let (y0, y1) = fitted_range(values.chain(zero).chain(reference), limits);
         let mut chart = ChartBuilder::on(&area)
             .margin(CHART_MARGIN)
             .x_label_area_size(40)
             .y_label_area_size(Y_LABEL_AREA)
             .build_cartesian_2d(x0..x1, y0..y1)?;
-        draw_mesh(&mut chart, &panel.y_desc, (x0, x1), tick_decimals(y1 - y0))?;
-        if zero.is_some() {
+        draw_mesh(
+            &mut chart,
+            (&panel.x_desc, &panel.y_desc),
+            (x0, x1),
+            tick_decimals(y1 - y0),
+        )?;
+        if let Some(value) = reference {
+            chart.draw_series(DashedLineSeries::new(
+                [(x0, value), (x1, value)],
+                8,
+                5,
+                BLACK.stroke_width(2),
+            ))?;
+        }
+        if zero.is_some() && panel.kind == PanelKind::Difference {
             chart.draw_series(LineSeries::new(
                 [(x0, 0.0), (x1, 0.0)],
                 BLACK.stroke_width(1),
@@ -176,6 +226,19 @@ fn draw_bands(
     let text = ("sans-serif", LABEL_FONT).into_font().color(&BLACK);
     let mut y = 50;
     legend.draw(&Text::new("legend", (10, y - 22), text.clone()))?;
+    // Each entry wrapped to the legend's width, so no name is cut off.
+    let name = |legend: &DrawingArea<_, _>, y: &mut i32, name: &str, x: i32| {
+        let lines = wrapped(name, LEGEND_CHARS - (x as usize) / 8);
+        for (i, line) in lines.iter().enumerate() {
+            legend.draw(&Text::new(
+                line.clone(),
+                (x, *y - 7 + 18 * i as i32),
+                text.clone(),
+            ))?;
+        }
+        *y += 18 * lines.len() as i32 + 6;
+        Ok::<(), Box<dyn std::error::Error>>(())
+    };
     for series in legend_series(panels) {
         let colour = palette_colour(series.colour);
         legend.draw(&Rectangle::new(
@@ -183,13 +246,16 @@ fn draw_bands(
             colour.mix(0.15).filled(),
         ))?;
         legend.draw(&Rectangle::new([(10, y - 1), (40, y + 1)], colour.filled()))?;
-        legend.draw(&Text::new(series.name.clone(), (48, y - 7), text.clone()))?;
-        y += 24;
+        name(&legend, &mut y, &series.name, 48)?;
+    }
+    for reference in panels.iter().filter_map(|p| p.reference.as_ref()) {
+        legend.draw(&PathElement::new([(10, y), (18, y)], BLACK.stroke_width(2)))?;
+        legend.draw(&PathElement::new([(24, y), (32, y)], BLACK.stroke_width(2)))?;
+        name(&legend, &mut y, &reference.name, 48)?;
     }
     for note in notes {
         y += 6;
-        legend.draw(&Text::new(note.clone(), (10, y - 7), text.clone()))?;
-        y += 18;
+        name(&legend, &mut y, note, 10)?;
     }
     root.present()?;
     Ok(())
@@ -217,12 +283,16 @@ mod tests {
                 .collect(),
         };
         let difference = BandPanel {
+            x_desc: "step".into(),
+            reference: None,
             y_desc: "window - f64".into(),
             kind: PanelKind::Difference,
             steps: Some((0, 2000)),
             series: vec![series("i16f16", 0, -0.05), series("f32", 2, 0.03)],
         };
         let ratio = BandPanel {
+            x_desc: "step".into(),
+            reference: None,
             y_desc: "window".into(),
             kind: PanelKind::Ratio,
             steps: None,
@@ -268,6 +338,8 @@ mod tests {
             })
             .collect();
         let panel = BandPanel {
+            x_desc: "trial".into(),
+            reference: None,
             y_desc: "optimal / steps".into(),
             kind: PanelKind::Ratio,
             steps: None,

@@ -123,13 +123,13 @@ pub(super) fn lone_point_size(series: &[(f64, f64)]) -> u32 {
 /// its y labels with `y_decimals` decimals.
 pub(super) fn draw_mesh(
     chart: &mut ChartContext<'_, SVGBackend<'_>, Cartesian2d<RangedCoordf64, RangedCoordf64>>,
-    y_desc: &str,
+    (x_desc, y_desc): (&str, &str),
     (x0, x1): (f64, f64),
     y_decimals: usize,
 ) -> Result<(), Box<dyn std::error::Error>> {
     chart
         .configure_mesh()
-        .x_desc("step")
+        .x_desc(x_desc)
         .y_desc(y_desc)
         // At most one label per whole step, so that no two read the same.
         .x_labels(((x1 - x0).round() as usize + 1).clamp(2, 10))

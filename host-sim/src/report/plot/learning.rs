@@ -287,7 +287,7 @@ fn draw_curve_chart(
         .build_cartesian_2d(steps.0..steps.1, ys.0..ys.1)?;
     draw_mesh(
         &mut chart_ctx,
-        "correct-move ratio",
+        ("step", "correct-move ratio"),
         steps,
         tick_decimals(ys.1 - ys.0),
     )?;

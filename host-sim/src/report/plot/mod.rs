@@ -19,7 +19,7 @@ mod common;
 mod learning;
 mod world;
 
-pub use bands::{band_curves_svg, BandPanel, BandPoint, BandSeries, PanelKind};
+pub use bands::{band_curves_svg, BandPanel, BandPoint, BandSeries, PanelKind, Reference};
 pub use common::PlotError;
 pub use learning::{learning_curve_svg, LearningCurve, PhaseCurve};
 pub use world::{
