@@ -29,18 +29,28 @@ fn chromium(dir: &Path, page: &Path, hash: &str, flags: &[&str]) -> String {
         .stderr(Stdio::null())
         .spawn()
         .unwrap_or_else(|e| panic!("{binary}: {e} (apt-get install chromium)"));
+    // Read while it runs: a dumped page larger than the pipe's buffer
+    // would otherwise block the browser until the deadline.
+    let mut stdout = child.stdout.take().unwrap();
+    let reader = std::thread::spawn(move || {
+        let mut text = Vec::new();
+        std::io::Read::read_to_end(&mut stdout, &mut text).map(|_| text)
+    });
     // A browser that hangs fails the test instead of holding it.
     let deadline = Instant::now() + Duration::from_secs(120);
-    while child.try_wait().unwrap().is_none() {
+    let status = loop {
+        if let Some(status) = child.try_wait().unwrap() {
+            break status;
+        }
         if Instant::now() > deadline {
             let _ = child.kill();
             panic!("{binary} did not finish within 120 s");
         }
         std::thread::sleep(Duration::from_millis(50));
-    }
-    let out = child.wait_with_output().unwrap();
-    assert!(out.status.success(), "{binary}: {}", out.status);
-    String::from_utf8_lossy(&out.stdout).into_owned()
+    };
+    assert!(status.success(), "{binary}: {status}");
+    let text = reader.join().unwrap().unwrap();
+    String::from_utf8_lossy(&text).into_owned()
 }
 
 /// The value of `name` on the dumped page's `<html>` element.
@@ -111,6 +121,19 @@ fn the_replay_page_plays_in_a_browser() {
     assert!(
         dom.contains("CHASE") && dom.contains("FINAL"),
         "the panel is filled"
+    );
+    // Each winning rule as show prints it: its index, the rule, its meaning.
+    let rules_shown: Vec<&str> = dom
+        .split(r#"<td class="rule">"#)
+        .skip(1)
+        .map(|cell| &cell[..cell.find("</td>").unwrap()])
+        .collect();
+    assert!(!rules_shown.is_empty(), "no rule cell in {dom}");
+    assert!(
+        rules_shown
+            .iter()
+            .any(|cell| cell.contains(" : ") && cell.contains(" then ")),
+        "{rules_shown:?}"
     );
 
     let shot = dir.join("frame-20.png");

@@ -649,6 +649,9 @@ impl Posting {
 struct Merged {
     /// The rule as the paper writes it, `01#1 & ##01 : 1#1`.
     pattern: String,
+    /// The copies' places in the rule base, from 0: the strongest copy's
+    /// (the one that bids, and wins) first, then the others in order.
+    indices: Vec<usize>,
     count: usize,
     /// The strongest copy's strength: the one that bids.
     strength: f32,
@@ -703,19 +706,24 @@ fn pattern(rule: &Classifier<f32>, shape: Shape) -> String {
 fn merged(system: &SystemRules) -> Vec<Merged> {
     let vocabulary = vocabulary(system.view);
     let shape = system.shape;
-    let mut copies: BTreeMap<String, (usize, &Classifier<f32>)> = BTreeMap::new();
-    for rule in &system.rules {
-        let (count, strongest) = copies.entry(pattern(rule, shape)).or_insert((0, rule));
-        *count += 1;
+    let mut copies: BTreeMap<String, (Vec<usize>, &Classifier<f32>)> = BTreeMap::new();
+    for (index, rule) in system.rules.iter().enumerate() {
+        let (indices, strongest) = copies
+            .entry(pattern(rule, shape))
+            .or_insert((Vec::new(), rule));
         if rule.strength > strongest.strength {
             *strongest = rule;
+            indices.insert(0, index);
+        } else {
+            indices.push(index);
         }
     }
     let mut rules: Vec<Merged> = copies
         .into_iter()
-        .map(|(pattern, (count, rule))| Merged {
+        .map(|(pattern, (indices, rule))| Merged {
             pattern,
-            count,
+            count: indices.len(),
+            indices,
             strength: rule.strength,
             specificity: rule.specificity(shape),
             conditions: rule.conditions[..shape.conditions() as usize]
@@ -736,9 +744,10 @@ fn merged(system: &SystemRules) -> Vec<Merged> {
 pub fn text(title: &str, wiring: Option<Wiring>, systems: &[SystemRules]) -> String {
     let mut out = format!("{title}\n");
     out.push_str(
-        "count: copies of the rule, merged; strength: the strongest copy's (the one that bids)\n\
-         specific: share of condition positions that are not #; any: condition fields that\n\
-         take every value (2/2: every message)",
+        "index: the rule's place in its rule base, from 0 (the strongest copy's first, as\n\
+         replay's page names a winner); count: copies of the rule, merged; strength: the\n\
+         strongest copy's (the one that bids); specific: share of condition positions that\n\
+         are not #; any: condition fields that take every value\n(2/2: every message)",
     );
     out.push_str(match wiring {
         Some(Wiring::Engineered) => {
@@ -758,16 +767,18 @@ pub fn text(title: &str, wiring: Option<Wiring>, systems: &[SystemRules]) -> Str
             system.capacity
         );
         let width = rules.iter().map(|r| r.pattern.len()).max().unwrap_or(4);
+        let places: Vec<String> = rules.iter().map(|r| places(&r.indices)).collect();
+        let at = places.iter().map(String::len).max().unwrap_or(0).max(5);
         let _ = writeln!(
             out,
-            "{:>7} {:>10} {:>8} {:>5}  {:<width$}  meaning",
-            "count", "strength", "specific", "any", "rule"
+            "{:>at$} {:>7} {:>10} {:>8} {:>5}  {:<width$}  meaning",
+            "index", "count", "strength", "specific", "any", "rule"
         );
-        for rule in &rules {
+        for (rule, place) in rules.iter().zip(&places) {
             let (any, all) = rule.generality();
             let _ = writeln!(
                 out,
-                "{:>7} {:>10.3} {:>8.2} {:>5}  {:<width$}  {}",
+                "{place:>at$} {:>7} {:>10.3} {:>8.2} {:>5}  {:<width$}  {}",
                 rule.count,
                 rule.strength,
                 rule.specificity,
@@ -778,6 +789,29 @@ pub fn text(title: &str, wiring: Option<Wiring>, systems: &[SystemRules]) -> Str
         }
     }
     out
+}
+
+/// A rule's places in its rule base as `show` lists them: the first four,
+/// then how many more (`3,17,22,40,+5`).
+fn places(indices: &[usize]) -> String {
+    let mut shown: Vec<String> = indices.iter().take(4).map(usize::to_string).collect();
+    if indices.len() > 4 {
+        shown.push(format!("+{}", indices.len() - 4));
+    }
+    shown.join(",")
+}
+
+/// Each rule of `system`'s rule base, by its place, as `show` prints it:
+/// the rule as the paper writes it and what it means.
+pub fn rule_words(system: &SystemRules) -> Vec<String> {
+    let mut words = vec![String::new(); system.rules.len()];
+    for rule in merged(system) {
+        let text = format!("{}  {}", rule.pattern, rule.meaning());
+        for &index in &rule.indices {
+            words[index].clone_from(&text);
+        }
+    }
+    words
 }
 
 /// The rule bases as one JSON object: per system its counts and its
@@ -792,6 +826,7 @@ pub fn json(systems: &[SystemRules]) -> Json {
                     let (any, all) = rule.generality();
                     json!({
                         "rule": rule.pattern,
+                        "indices": rule.indices,
                         "count": rule.count,
                         "strength": rule.strength,
                         "specificity": rule.specificity,
@@ -857,6 +892,37 @@ mod tests {
         assert_eq!(counts, [("0100 : 0100", 2), ("#### : ####", 1)]);
         assert_eq!(rules[0].strength, 9.0);
         assert_eq!(rules.iter().map(|r| r.count).sum::<usize>(), 3);
+        // Each rule's places in the rule base, the copy that bids first.
+        assert_eq!(rules[0].indices, [2, 0]);
+        assert_eq!(rules[1].indices, [1]);
+    }
+
+    #[test]
+    fn a_rule_is_found_by_its_place_in_the_rule_base_as_show_lists_it() {
+        let base = chase(&[
+            ("0100 : 0100", 5.0),
+            ("#### : ####", 7.0),
+            ("0100 : 0100", 9.0),
+        ]);
+        let words = rule_words(&base);
+        assert_eq!(words.len(), 3);
+        assert!(words[0].starts_with("0100 : 0100  if object "), "{words:?}");
+        assert_eq!(words[2], words[0]);
+        assert!(words[1].starts_with("#### : ####  if "));
+        let shown = text("t", None, &[base]);
+        let row = |pattern: &str| {
+            shown
+                .lines()
+                .find(|l| l.contains(pattern))
+                .unwrap()
+                .to_string()
+        };
+        assert!(
+            row("0100 : 0100").trim_start().starts_with("2,0 "),
+            "{shown}"
+        );
+        assert!(row("#### : ####").trim_start().starts_with("1 "), "{shown}");
+        assert_eq!(places(&[9, 1, 2, 3, 4, 5]), "9,1,2,3,+2");
     }
 
     #[test]

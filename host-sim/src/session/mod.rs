@@ -486,7 +486,8 @@ pub fn replay_file(
     };
     let replay = with_numeric!(numeric, S => with_robot!(header, S, R => {
         let mut robot = load_wired::<S, R>(&header, body, wiring).map_err(in_file(path))?;
-        replay::record(&mut robot, map, world, seed, steps, about)?
+        let rules = robot.systems(header.inputs);
+        replay::record(&mut robot, map, world, (seed, steps), about, &rules)?
     }));
     Ok(replay)
 }

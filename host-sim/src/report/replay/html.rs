@@ -75,7 +75,7 @@ mod tests {
         )
         .unwrap();
         let world = WorldConfig::default();
-        record(&mut robot, &Map::paper(), &world, 11, steps, about).unwrap()
+        record(&mut robot, &Map::paper(), &world, (11, steps), about, &[]).unwrap()
     }
 
     /// The text of the page's `<script type="application/json">` element.

@@ -8,6 +8,7 @@ pub mod html;
 
 use crate::env::teacher::{self, CorrectMove};
 use crate::env::world::{Cells, Event, Map, WorldConfig};
+use crate::report::rules_text::{rule_words, SystemRules};
 use crate::train::robot::{evaluate_cycles, EvalCycle, TrainError};
 use lcs_nostd::robot::{wiring, Controller, Direction, Move, Node, NodeMap, Percept, Wiring};
 use lcs_nostd::Strength;
@@ -97,10 +98,13 @@ pub struct Post {
     pub bits: Option<String>,
     /// Right by its own teacher signal; `None` when it has none.
     pub right: Option<bool>,
-    /// Index of the winning rule in its rule base (`host-sim show` lists
-    /// them in this order, from 0); `None`: no rule matched, it posted at
+    /// Index of the winning rule in its rule base, from 0 (`host-sim
+    /// show`'s `index` column); `None`: no rule matched, it posted at
     /// random, or the node runs XCS (no single winner).
     pub rule: Option<u16>,
+    /// The winning rule as `host-sim show` prints it: the rule and what it
+    /// means (`None` as for `rule`, or when the rules were not given).
+    pub rule_text: Option<String>,
     /// For the coordinators: the proposals on its list its message equals.
     pub same_as: Vec<&'static str>,
 }
@@ -260,17 +264,20 @@ fn frame(
     cycle_in_episode: u64,
     before: ((usize, usize), (usize, usize)),
     cycle: &EvalCycle,
+    rules: &NodeMap<Vec<String>>,
 ) -> Frame {
     let trace = cycle.trace;
     let posts = wiring::CYCLE_ORDER
         .iter()
         .map(|&node| {
             let posted = trace.posted(node);
+            let rule = trace.winners[node];
             Post {
                 says: posted.map(move_words),
                 bits: posted.map(|m| m.to_message().to_string()),
                 right: cycle.judgement.own[node],
-                rule: trace.winners[node],
+                rule,
+                rule_text: rule.and_then(|index| rules[node].get(usize::from(index)).cloned()),
                 same_as: same_as(node, &trace.posted),
             }
         })
@@ -297,25 +304,37 @@ fn frame(
 
 /// Runs `controller` frozen for `steps` cycles (1 to [`MAX_STEPS`]) on
 /// `map` in a world seeded `seed`, as `eval` does, and records a frame per
-/// cycle; episodes follow one another as the world starts them.
+/// cycle; episodes follow one another as the world starts them. `rules`
+/// are the controller's rule bases, as `show` reads them, for the winning
+/// rules' texts (none: no texts).
 pub fn record<S: Strength, C: Controller<S>>(
     controller: &mut C,
     map: &Map,
     world: &WorldConfig,
-    seed: u64,
-    steps: u64,
+    (seed, steps): (u64, u64),
     about: About,
+    rules: &[SystemRules],
 ) -> Result<Replay, ReplayError> {
     if !(1..=MAX_STEPS).contains(&steps) {
         return Err(ReplayError::Steps(steps));
     }
+    // Each node's rules in words, by place, once. The monolithic
+    // controller's one system posts FINAL's message.
+    let words = NodeMap::from_fn(|node| {
+        let system = rules.iter().find(|s| s.name == node.name());
+        match (system, rules) {
+            (Some(system), _) => rule_words(system),
+            (None, [only]) if node == Node::Final => rule_words(only),
+            _ => Vec::new(),
+        }
+    });
     let mut frames = Vec::with_capacity(steps as usize);
     let (mut episode, mut cycle_in_episode) = (1, 0);
     let mut before = ((0, 0), (0, 0));
     let evaluation = evaluate_cycles(controller, map, world, seed, steps, |w, cycle| {
         if let Some(cycle) = cycle {
             cycle_in_episode += 1;
-            frames.push(frame(episode, cycle_in_episode, before, cycle));
+            frames.push(frame(episode, cycle_in_episode, before, cycle, &words));
             if cycle.event != Event::Continue {
                 episode += 1;
                 cycle_in_episode = 0;
@@ -372,9 +391,9 @@ mod tests {
             &mut untrained(),
             &Map::paper(),
             &world,
-            7,
-            steps,
+            (7, steps),
             About::default(),
+            &[],
         )
     }
 

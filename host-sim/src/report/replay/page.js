@@ -193,7 +193,8 @@
       }
       const [kind, text] = verdict(post.right);
       cellOf(row, text, kind);
-      cellOf(row, post.says === null ? "" : post.rule === null ? "none" : String(post.rule), post.rule === null ? "absent" : "");
+      const rule = post.rule === null ? "none" : post.rule_text === null ? String(post.rule) : post.rule + ": " + post.rule_text;
+      cellOf(row, post.says === null ? "" : rule, post.rule === null ? "absent" : "rule");
       body.appendChild(row);
     });
     const move = $("move");
