@@ -239,6 +239,9 @@ pub struct OutputSet {
     /// The sibling the run writes into.
     staging: PathBuf,
     files: Vec<String>,
+    /// Names an earlier set of this kind may hold that this one does not
+    /// write: their old copies go with the replaced set.
+    replaces: Vec<String>,
     /// What the claim could not finish of killed runs' leftovers, told
     /// with the commit's own warnings.
     warnings: Vec<OutputWarning>,
@@ -306,6 +309,7 @@ impl OutputSet {
             dir: dir.to_owned(),
             staging,
             files: files.iter().map(|f| f.to_string()).collect(),
+            replaces: Vec::new(),
             warnings,
             _lock: lock,
             real,
@@ -363,6 +367,19 @@ impl OutputSet {
             && self.files.iter().any(|f| name == f.as_str())
     }
 
+    /// This set, replacing in `--out` also the entries `names` that an
+    /// earlier set of this kind may hold and this one does not write (the
+    /// optional files of a run: `train --checkpoints`'s): they are not
+    /// kept, so `--out` never mixes two runs' files.
+    pub fn replacing(mut self, names: &[&str]) -> Self {
+        self.replaces = names
+            .iter()
+            .filter(|n| !self.files.iter().any(|f| f == *n))
+            .map(|n| n.to_string())
+            .collect();
+        self
+    }
+
     /// Swaps the set into `--out` in one rename, then moves the replaced
     /// directory's other entries into the new `--out` and removes it. Fails
     /// (the old set staying) if one of the files was not written.
@@ -383,7 +400,7 @@ impl OutputSet {
             let path = self.dir.clone();
             warnings.push(OutputWarning::NotDurable { path, source });
         }
-        if let Err(source) = retire(&self.staging, &self.real) {
+        if let Err(source) = retire(&self.staging, &self.real, &self.replaces) {
             warnings.push(OutputWarning::Left {
                 left: self.staging.clone(),
                 dir: self.dir.clone(),
@@ -475,7 +492,7 @@ fn finish_killed_runs(
             continue;
         }
         let left = parent.join(name);
-        if let Err(source) = retire(&left, real) {
+        if let Err(source) = retire(&left, real, &[]) {
             let dir = dir.to_owned();
             warnings.push(OutputWarning::Left { left, dir, source });
         }
@@ -485,14 +502,16 @@ fn finish_killed_runs(
 
 /// Empties `old` and removes it. Holding [`STAGING_MARK`] it is an
 /// unfinished set: everything in it goes. Otherwise it is a directory a
-/// set replaced: an entry `into` has too is superseded and goes, any other
-/// (not the set's) is moved into `into`, never over anything.
-fn retire(old: &Path, into: &Path) -> io::Result<()> {
+/// set replaced: an entry `into` has too is superseded and goes, and so
+/// does one of the names the new set `replaces`; any other (not the set's)
+/// is moved into `into`, never over anything.
+fn retire(old: &Path, into: &Path, replaces: &[String]) -> io::Result<()> {
     let unfinished = old.join(STAGING_MARK).exists();
     for entry in std::fs::read_dir(old)? {
         let name = entry?.file_name();
         let (from, to) = (old.join(&name), into.join(&name));
-        if unfinished || to.symlink_metadata().is_ok() {
+        let replaced = replaces.iter().any(|r| name == r.as_str());
+        if unfinished || replaced || to.symlink_metadata().is_ok() {
             std::fs::remove_file(&from)?;
         } else {
             renameat2(None, &from, None, &to, RenameFlags::RENAME_NOREPLACE)?;
@@ -717,6 +736,22 @@ mod tests {
         assert_eq!(std::fs::read(dir.join("b.txt")).unwrap(), b"new");
         assert_eq!(std::fs::read(dir.join("page.html")).unwrap(), b"mine");
         assert_eq!(names(&root), ["out"]);
+    }
+
+    #[test]
+    fn a_set_replacing_optional_files_drops_an_earlier_run_s_copies() {
+        let dir = scratch("replacing").join("out");
+        write_set(&dir, &["rules.lcsr", "rules-1.lcsr"], "old", false);
+        std::fs::write(dir.join("page.html"), "mine").unwrap();
+        // A run without the optional file: the earlier copy goes, and what
+        // is not of this kind of set stays.
+        let set = OutputSet::claim(&dir, &["rules.lcsr"], true)
+            .unwrap()
+            .replacing(&["rules-1.lcsr", "rules.lcsr"]);
+        write_atomic(&set.staging().join("rules.lcsr"), b"new").unwrap();
+        set.commit().unwrap();
+        assert_eq!(names(&dir), ["page.html", "rules.lcsr"]);
+        assert_eq!(std::fs::read(dir.join("rules.lcsr")).unwrap(), b"new");
     }
 
     #[test]

@@ -2631,3 +2631,60 @@ fn eval_mux_maze_and_compare_print_tables_whose_every_column_has_a_legend_entry(
         "{other}"
     );
 }
+
+/// `train --checkpoints` keeps the controller as each phase left it: a
+/// rules file per phase whose frozen evaluation is that phase's, the last
+/// the trained controller's own.
+#[test]
+fn checkpoints_hold_each_phase_and_evaluate_to_its_figure() {
+    let out = scratch_dir("checkpoints");
+    let trained = json_of(&[
+        "train",
+        "--steps",
+        "8000",
+        "--eval-steps",
+        "300",
+        "--checkpoints",
+        "--json",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    let phases = trained["phases"].as_array().unwrap();
+    let names = host_sim::session::checkpoint_files(host_sim::train::robot::TrainMode::Modular);
+    assert_eq!(
+        names,
+        [
+            "rules-1-level-1.lcsr",
+            "rules-2-level-2.lcsr",
+            "rules-3-level-3.lcsr",
+            "rules-4-operation.lcsr"
+        ]
+    );
+    let mut steps = 0;
+    for (name, phase) in names.iter().zip(phases) {
+        let eval = eval_json(&out.join(name), 300);
+        assert_eq!(
+            eval["exploit_correct_ratio"], phase["exploit_ratio"],
+            "{name}"
+        );
+        steps += phase["steps"].as_u64().unwrap();
+        let shown = json_of(&[
+            "show",
+            "--rules",
+            out.join(name).to_str().unwrap(),
+            "--json",
+        ]);
+        assert_eq!(
+            shown["steps"].as_u64(),
+            Some(steps),
+            "{name}: cycles trained so far"
+        );
+    }
+    let read = |name: &str| std::fs::read(out.join(name)).unwrap();
+    assert_eq!(read("rules-4-operation.lcsr"), read("rules.lcsr"));
+    assert_ne!(read("rules-1-level-1.lcsr"), read("rules.lcsr"));
+    // Without the flag, none; and a run into the same --out replaces the set.
+    let (code, _, stderr) = train_briefly(&out, &["--force"]);
+    assert_eq!(code, 0, "{stderr}");
+    assert!(!out.join("rules-1-level-1.lcsr").exists());
+}

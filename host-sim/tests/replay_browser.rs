@@ -85,6 +85,7 @@ fn the_replay_page_plays_in_a_browser() {
         "3000",
         "--eval-steps",
         "100",
+        "--checkpoints",
         "--out",
         out,
     ]);
@@ -157,6 +158,51 @@ fn the_replay_page_plays_in_a_browser() {
         png.len() > 40_000,
         "{} bytes: a near-empty picture",
         png.len()
+    );
+
+    // Learning in progress: the controller as level 1's shaping left it,
+    // SELECT and FINAL not trained yet, makes wrong moves; the page shows
+    // one, with the rules that made it.
+    let early = dir.join("early.html");
+    let checkpoint = dir.join("rules-1-level-1.lcsr");
+    let (code, _, stderr) = host_sim(&[
+        "replay",
+        "--rules",
+        checkpoint.to_str().unwrap(),
+        "--out",
+        early.to_str().unwrap(),
+        "--steps",
+        "60",
+    ]);
+    assert_eq!(code, 0, "{stderr}");
+    let html = std::fs::read_to_string(&early).unwrap();
+    let open = r#"<script type="application/json" id="replay-data">"#;
+    let data = &html[html.find(open).unwrap() + open.len()..];
+    let data: serde_json::Value =
+        serde_json::from_str(&data[..data.find("</script>").unwrap()]).unwrap();
+    let wrong = data["frames"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .position(|frame| frame["correct"] == false)
+        .expect("the level-1 checkpoint makes a wrong move in 60 cycles");
+    let dom = chromium(
+        &dir,
+        &early,
+        &format!("#frame={}", wrong + 1),
+        &["--virtual-time-budget=2000", "--dump-dom"],
+    );
+    assert!(
+        dom.contains(&format!("frame {} / 60", wrong + 1)),
+        "the page opened that frame"
+    );
+    assert!(
+        dom.contains(r#"<span class="wrong"> ✗ wrong</span>"#),
+        "the wrong move is shown as wrong"
+    );
+    assert!(
+        dom.contains(r#"<td class="rule">"#) && dom.contains(" then "),
+        "the rules that made it"
     );
 
     // The check can fail: a script that throws is counted, and the

@@ -511,6 +511,11 @@ pub(crate) struct TrainArgs {
     /// Replace the results of an earlier run in --out (and the --trace file).
     #[arg(help_heading = "Output", long)]
     pub force: bool,
+    /// Also keep the controller as each phase left it, a rules file per
+    /// phase (`rules-1-level-1.lcsr` ... in --out): `eval`, `show` and
+    /// `replay` read each, so a replay shows learning in progress.
+    #[arg(help_heading = "Output", long)]
+    pub checkpoints: bool,
     #[command(flatten)]
     pub target: TargetArgs,
     #[command(flatten)]

@@ -36,6 +36,7 @@ pub(super) fn train(args: TrainArgs) -> Result<(), CliError> {
         trace,
         force,
         long,
+        checkpoints,
         target,
         training,
     } = args;
@@ -51,7 +52,14 @@ pub(super) fn train(args: TrainArgs) -> Result<(), CliError> {
         seconds_each: seconds::cycle_on(&target.link, seconds::TRAIN_CYCLE),
     };
     work.check(long)?;
-    let set = OutputSet::claim(&out, &session::TRAIN_FILES, force)?;
+    let (files, earlier) = (
+        session::train_files(config.mode, checkpoints),
+        session::all_checkpoint_files(),
+    );
+    let files: Vec<&str> = files.iter().map(String::as_str).collect();
+    let earlier: Vec<&str> = earlier.iter().map(String::as_str).collect();
+    // An earlier run's checkpoints go with its set, kept by this run or not.
+    let set = OutputSet::claim(&out, &files, force)?.replacing(&earlier);
     if let Some(path) = trace.as_ref().filter(|p| set.holds(p)) {
         return Err(CliError::TraceIsOutput(path.clone()));
     }
@@ -113,7 +121,7 @@ pub(super) fn train(args: TrainArgs) -> Result<(), CliError> {
         },
         None => Ok(()),
     };
-    session::write_outputs(set.staging(), mode, &outcome)?;
+    session::write_outputs(set.staging(), mode, &outcome, checkpoints)?;
     let committed = set.commit()?;
     committed.warnings.iter().for_each(warn);
     let elapsed = started.elapsed().as_secs_f64();

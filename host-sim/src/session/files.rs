@@ -7,7 +7,7 @@ use crate::env::world::{Map, WorldConfig, MAX_MAP_BYTES};
 use crate::numeric::Numeric;
 use crate::report::plot::{self, LearningCurve, PhaseCurve};
 use crate::report::rules_file::{self, Header, RulesError};
-use crate::train::robot::{TrainMode, PAPER_MAP_NAME};
+use crate::train::robot::{schedule, TrainMode, PAPER_MAP_NAME};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
@@ -134,13 +134,49 @@ pub const TRAIN_FILES: [&str; 5] = [
     "path.svg",
 ];
 
+/// The rules files `train --checkpoints` adds, one per phase of `mode`'s
+/// schedule in order: `rules-1-level-1.lcsr` ... (the controller as that
+/// phase left it; the last phase's is `rules.lcsr` again).
+pub fn checkpoint_files(mode: TrainMode) -> Vec<String> {
+    schedule(mode)
+        .iter()
+        .enumerate()
+        .map(|(i, phase)| format!("rules-{}-{}.lcsr", i + 1, phase.name.replace(' ', "-")))
+        .collect()
+}
+
+/// Every mode's [`checkpoint_files`]: what a run that keeps none replaces
+/// of an earlier run's.
+pub fn all_checkpoint_files() -> Vec<String> {
+    [
+        TrainMode::Modular,
+        TrainMode::Holistic,
+        TrainMode::Monolithic,
+    ]
+    .into_iter()
+    .flat_map(checkpoint_files)
+    .collect()
+}
+
+/// The files `train` writes: [`TRAIN_FILES`], and with `checkpoints`
+/// [`checkpoint_files`].
+pub fn train_files(mode: TrainMode, checkpoints: bool) -> Vec<String> {
+    let mut files: Vec<String> = TRAIN_FILES.map(String::from).into();
+    if checkpoints {
+        files.extend(checkpoint_files(mode));
+    }
+    files
+}
+
 /// Writes the curve (CSV and SVG), the rules (binary and text) and the
-/// picture, [`TRAIN_FILES`], into `dir` (an [`crate::output::OutputSet`]'s
+/// picture, [`TRAIN_FILES`], and with `checkpoints` each phase's rules
+/// ([`checkpoint_files`]), into `dir` (an [`crate::output::OutputSet`]'s
 /// staging directory, swapped in whole once they are all written).
 pub fn write_outputs(
     dir: &Path,
     mode: TrainMode,
     outcome: &TrainOutcome,
+    checkpoints: bool,
 ) -> Result<(), RobotError> {
     let mut csv = String::from("phase,step,cumulative_ratio,window_ratio\n");
     for phase in &outcome.phases {
@@ -178,6 +214,11 @@ pub fn write_outputs(
     write(&files[2], &outcome.rules)?;
     write(&files[3], &outcome.rules_text)?;
     plot::world_svg(&files[4], &outcome.picture)?;
+    if checkpoints {
+        for (name, rules) in checkpoint_files(mode).iter().zip(&outcome.checkpoints) {
+            write(&dir.join(name), rules)?;
+        }
+    }
     Ok(())
 }
 

@@ -22,7 +22,10 @@ mod text;
 
 pub use self::error::RobotError;
 pub use self::eval_summary::EvalSummary;
-pub use self::files::{load_map, write_outputs, RulesFile, WorldSource, TRAIN_FILES};
+pub use self::files::{
+    all_checkpoint_files, checkpoint_files, load_map, train_files, write_outputs, RulesFile,
+    WorldSource, TRAIN_FILES,
+};
 pub use self::options::{TrainOptions, Vary};
 pub use self::outcome::TrainOutcome;
 pub(crate) use self::robot::{load, load_wired};
@@ -47,8 +50,8 @@ use crate::report::rules_file::{self, Header};
 use crate::report::rules_text::{self, SystemRules};
 use crate::train::baseline::Baselines;
 use crate::train::robot::{
-    evaluate, evaluation_seed, train, Evaluation, Observation, RobotHierarchy, RobotMonolithic,
-    RobotXcsHierarchy, Speed, TrainConfig, TrainError, TrainMode, Trainee,
+    evaluate, evaluation_seed, train_phases, Evaluation, Observation, RobotHierarchy,
+    RobotMonolithic, RobotXcsHierarchy, Speed, TrainConfig, TrainError, TrainMode, Trainee,
 };
 use crate::with_numeric;
 use lcs_nostd::robot::{Controller, Node, NodeMap, Percept, Plan, Trace, Wiring};
@@ -146,10 +149,26 @@ where
     T::Frozen: Robot<S>,
 {
     let mut speed = Speed::new(config.window);
-    let phases = train(&mut trainee, config, |seen| {
-        speed.observe(seen);
-        observe(seen);
-    })?;
+    let mut checkpoints = Vec::new();
+    let mut steps = 0;
+    let phases = train_phases(
+        &mut trainee,
+        config,
+        |seen| {
+            speed.observe(seen);
+            observe(seen);
+        },
+        |phase, frozen| {
+            // A checkpoint's header counts the cycles trained so far.
+            steps += phase.steps;
+            let header = Header {
+                steps,
+                ..header_of::<S>(config, params)
+            };
+            checkpoints.push(rules_file::encode(&header, &frozen.rules()));
+            Ok(())
+        },
+    )?;
     let stats = trainee.stats()?;
     let robot = trainee.frozen()?;
     // The last phase's evaluation is the trained controller's.
@@ -172,6 +191,7 @@ where
         params,
         window: config.window,
         speed,
+        checkpoints,
     })
 }
 

@@ -31,4 +31,7 @@ pub struct TrainOutcome {
     pub window: usize,
     /// How fast it learned.
     pub speed: Speed,
+    /// The rules file of the controller as each phase left it, in phase
+    /// order (the last one's is [`TrainOutcome::rules`]).
+    pub checkpoints: Vec<Vec<u8>>,
 }

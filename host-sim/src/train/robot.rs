@@ -854,7 +854,22 @@ fn rewards<S: Strength>(
 pub fn train<S: Strength, T: Trainee<S>>(
     trainee: &mut T,
     config: &TrainConfig,
+    observe: impl FnMut(&Observation),
+) -> Result<Vec<PhaseReport>, TrainError> {
+    train_phases(trainee, config, observe, |_, _| Ok(()))
+}
+
+/// [`train`], showing `phase_end` each phase's report and the frozen copy
+/// its evaluation ran, as the phase left the controller (a checkpoint).
+///
+/// # Errors
+///
+/// As [`train`], and what `phase_end` returns.
+pub fn train_phases<S: Strength, T: Trainee<S>>(
+    trainee: &mut T,
+    config: &TrainConfig,
     mut observe: impl FnMut(&Observation),
+    mut phase_end: impl FnMut(&PhaseReport, &T::Frozen) -> Result<(), TrainError>,
 ) -> Result<Vec<PhaseReport>, TrainError> {
     config.validate()?;
     let mut world = World::varying(
@@ -965,6 +980,9 @@ pub fn train<S: Strength, T: Trainee<S>>(
             losses: world.counters().losses - before.losses,
             curve,
         });
+        if let Some(report) = reports.last() {
+            phase_end(report, &frozen)?;
+        }
     }
     Ok(reports)
 }
