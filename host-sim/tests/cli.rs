@@ -572,6 +572,25 @@ fn train_writes_its_outputs_and_eval_and_show_read_them() {
         "{}",
         trace.len()
     );
+    // Every bit string is marked (so a reader guessing types, pandas, keeps
+    // it as text): the moves, the posts and each list entry. The checks
+    // below read the bits alone.
+    let mark = host_sim::session::BITS;
+    let first: Vec<&str> = trace.lines().nth(1).unwrap().split(',').collect();
+    for (i, cell) in first.iter().enumerate() {
+        let bits = cell.split(' ').all(|e| {
+            e.strip_prefix(mark)
+                .is_some_and(|b| !b.is_empty() && b.bytes().all(|c| c == b'0' || c == b'1'))
+        });
+        assert_eq!(
+            bits,
+            [2, 3, 4].contains(&i) || (7..12).contains(&i) || i >= 17,
+            "{cell}"
+        );
+    }
+    let trace = trace
+        .replace(&format!(",{mark}"), ",")
+        .replace(&format!(" {mark}"), " ");
     let mut lines = trace.lines();
     let header: Vec<&str> = lines.next().unwrap().split(',').collect();
     for column in [
@@ -1457,8 +1476,9 @@ fn a_very_large_trace_is_announced_with_its_size() {
     let _ = run.kill();
     let _ = run.wait();
     let warning = reading.join().unwrap();
-    // 77 bytes of moves and flags, 93 of the raw lists, 9 of the step number.
-    assert!(warning.contains("17.9 GB (179 bytes a row"), "{warning}");
+    // 85 bytes of marked moves and flags, 103 of the raw lists' marked
+    // entries, 9 of the step number.
+    assert!(warning.contains("19.7 GB (197 bytes a row"), "{warning}");
 }
 
 #[test]

@@ -27,6 +27,17 @@ CURVE_DTYPE = np.dtype([("phase", "U16"), ("step", "i8"), ("cumulative", "f8"), 
 #: are bit strings, kept as strings so that ``0010`` stays ``0010``.
 _COUNT_COLUMNS = {"step"}
 _FLAG_COLUMNS = {"teacher_drives", "correct"}
+# The CSV marks every bit string with a "b" (docs/trace.md), so that a reader
+# guessing types keeps it as text; the arrays hold the bits alone.
+_BITS_MARK = "b"
+
+
+def _bits(cell: str) -> str:
+    return " ".join(entry[len(_BITS_MARK):] if entry.startswith(_BITS_MARK) else entry for entry in cell.split(" "))
+
+
+def _is_bits(name: str) -> bool:
+    return name in ("percept", "controller_move", "executed_move") or name.startswith(("posted_", "list_"))
 
 
 class Rules:
@@ -145,8 +156,8 @@ def trace_table(header: str, rows: Sequence[str]) -> Any:
     """``train --trace`` rows as a structured array: ``step`` an int,
     ``teacher_drives`` and ``correct`` booleans, ``correct_<system>`` an
     int8 (1 right, 0 wrong, -1 for a system the controller lacks), every
-    other column a string (bits keep their leading zeros; an empty string
-    for a system the controller lacks). A pandas DataFrame of the same
+    other column a string (the bits without the CSV's ``b`` mark, leading
+    zeros kept; an empty string for a system the controller lacks). A pandas DataFrame of the same
     columns when pandas is installed."""
     names = header.split(",")
     cells = [row.split(",") for row in rows]
@@ -159,6 +170,8 @@ def trace_table(header: str, rows: Sequence[str]) -> Any:
             arrays.append(np.array(column, dtype=np.int8).astype(bool))
         elif name.startswith("correct_"):
             arrays.append(np.array([int(c) if c else -1 for c in column], dtype=np.int8))
+        elif _is_bits(name):
+            arrays.append(np.array([_bits(c) for c in column], dtype=str))
         else:
             arrays.append(np.array(column, dtype=str))
     table = np.empty(len(cells), dtype=[(name, array.dtype) for name, array in zip(names, arrays)])

@@ -31,7 +31,7 @@ pub use self::outcome::TrainOutcome;
 pub(crate) use self::robot::{load, load_wired};
 pub use self::text::{
     add_task_keys, evaluation_world, legend, legend_of, run_description, summary, table,
-    task_table, trace_bytes, trace_header, trace_lists, trace_row, TraceLists,
+    task_table, trace_bytes, trace_header, trace_lists, trace_row, TraceLists, BITS,
 };
 
 use self::files::{decode_file, in_file, read_at_most};

@@ -63,7 +63,7 @@ pub fn trace_lists(config: &TrainConfig) -> TraceLists {
 /// One row of `train --trace` (see [`trace_header`]).
 pub fn trace_row(seen: &Observation, lists: TraceLists) -> String {
     let mut row = format!(
-        "{},{},{},{},{},{},{}",
+        "{},{},{BITS}{},{BITS}{},{BITS}{},{},{}",
         seen.step,
         seen.phase.name,
         seen.percept.to_message(),
@@ -75,7 +75,7 @@ pub fn trace_row(seen: &Observation, lists: TraceLists) -> String {
     for posted in seen.trace.posted.values() {
         row.push(',');
         if let Some(m) = posted {
-            let _ = write!(row, "{}", m.to_message());
+            let _ = write!(row, "{BITS}{}", m.to_message());
         }
     }
     for own in seen.judgement.own.values() {
@@ -91,15 +91,16 @@ pub fn trace_row(seen: &Observation, lists: TraceLists) -> String {
             // posts once a cycle, so the trace's posts are those it read.
             let (list, _) = wiring::list(node, seen.percept, inputs, wiring, &seen.trace.posted);
             for (k, message) in list.iter().enumerate() {
-                let _ = write!(row, "{}{message}", if k == 0 { "" } else { " " });
+                let _ = write!(row, "{}{BITS}{message}", if k == 0 { "" } else { " " });
             }
         }
     }
     row
 }
 
-/// The bytes the `list_<system>` columns of a row take: each entry's bits
-/// and a separator (the widths are fixed by the inputs and the wiring).
+/// The bytes the `list_<system>` columns of a row take: each entry's
+/// [`BITS`] mark, its bits and a separator (the widths are fixed by the
+/// inputs and the wiring).
 fn list_bytes(lists: TraceLists) -> u64 {
     let Some((inputs, wiring)) = lists else {
         return 0;
@@ -115,7 +116,7 @@ fn list_bytes(lists: TraceLists) -> u64 {
         .into_iter()
         .map(|node| {
             let (list, _) = wiring::list(node, &percept, inputs, wiring, &NodeMap::splat(None));
-            list.iter().map(|m| u64::from(m.len()) + 1).sum::<u64>()
+            list.iter().map(|m| u64::from(m.len()) + 2).sum::<u64>()
         })
         .sum()
 }
@@ -123,9 +124,14 @@ fn list_bytes(lists: TraceLists) -> u64 {
 /// The most bytes a row of `train --trace` takes besides its step number:
 /// a phase name of at most 9 characters (`operation`; `monolithic`, one
 /// more, posts no moves), 24 percept and move bits, 2 flags, 5 posted
-/// moves of 4 bits, 5 flags, 16 commas and the line end (the lists aside:
-/// [`list_bytes`]).
-const TRACE_ROW_BYTES: u64 = 9 + 24 + 2 + 20 + 5 + 16 + 1;
+/// moves of 4 bits, each of the 8 bit strings marked ([`BITS`]), 5 flags,
+/// 16 commas and the line end (the lists aside: [`list_bytes`]).
+const TRACE_ROW_BYTES: u64 = 9 + 24 + 2 + 20 + 8 + 5 + 16 + 1;
+
+/// What marks every bit string of a trace row (`b0110`): a CSV reader that
+/// guesses types (pandas' `read_csv`) then keeps it as text, its leading
+/// zeros included, instead of reading `0110` as the number 110.
+pub const BITS: &str = "b";
 
 /// The bytes `train --trace` writes for `steps` cycles, at most: every row
 /// counted with the longest step number, with the lists of `lists`.
