@@ -148,14 +148,10 @@ pub fn checkpoint_files(mode: TrainMode) -> Vec<String> {
 /// Every mode's [`checkpoint_files`]: what a run that keeps none replaces
 /// of an earlier run's.
 pub fn all_checkpoint_files() -> Vec<String> {
-    [
-        TrainMode::Modular,
-        TrainMode::Holistic,
-        TrainMode::Monolithic,
-    ]
-    .into_iter()
-    .flat_map(checkpoint_files)
-    .collect()
+    <TrainMode as clap::ValueEnum>::value_variants()
+        .iter()
+        .flat_map(|&mode| checkpoint_files(mode))
+        .collect()
 }
 
 /// The files `train` writes: [`TRAIN_FILES`], and with `checkpoints`

@@ -537,19 +537,20 @@ impl<S: Strength, const N: usize, const X: usize, const K: usize> Controller<S>
                     continue;
                 };
                 let used = used & suppliers.mask();
-                let learning = |index: usize| suppliers.get(index).filter(|&s| learned.contains(s));
+                let paid: heapless::Vec<Node, { wiring::MAX_LIST }> = (0..wiring::MAX_LIST)
+                    .filter(|i| used >> i & 1 == 1)
+                    .filter_map(|i| suppliers.get(i).filter(|&s| learned.contains(s)))
+                    .collect();
                 // Nothing computed for no one (modular shaping): the
                 // counters stay those of the node's own learning.
-                if !(0..wiring::MAX_LIST).any(|i| used >> i & 1 == 1 && learning(i).is_some()) {
+                if paid.is_empty() {
                     continue;
                 }
                 let sum = income[0].add(income[1], learner.arith_mut());
                 let each = learner.pass_on(sum, discount).div_count(used.count_ones());
-                for index in (0..wiring::MAX_LIST).filter(|i| used >> i & 1 == 1) {
-                    if let Some(supplier) = learning(index) {
-                        owed[supplier] = owed[supplier].add(each, learner.arith_mut());
-                        used_by(supplier);
-                    }
+                for supplier in paid {
+                    owed[supplier] = owed[supplier].add(each, learner.arith_mut());
+                    used_by(supplier);
                 }
                 continue;
             }
