@@ -59,7 +59,9 @@ pub(crate) fn settle<S: Strength>(
 /// winner's index and what its suppliers are owed: its bid, but no more than
 /// it was itself paid this cycle, times `discount`. A consumer passes on only
 /// what it earned, so the brigade carries the cycle's outcome down its chain
-/// instead of the consumer's standing strength.
+/// instead of the consumer's standing strength. Under
+/// [`Brigade::Bid`](crate::params::Brigade::Bid) (`rates.pays_bid`) it owes
+/// its whole bid times `discount`, whatever it earned (Holland's brigade).
 pub(crate) fn settle_after_income<S: Strength>(
     (population, bid_rates): (&mut [Classifier<S>], &[S]),
     (matched, winners): (&[u16], &[u16]),
@@ -81,7 +83,11 @@ pub(crate) fn settle_after_income<S: Strength>(
         arith,
         |winner, b, arith| {
             winner.strength = winner.strength.sub(b, arith).add(share, arith);
-            let passed = b.min_of(share.max_of(S::ZERO));
+            let passed = if rates.pays_bid {
+                b
+            } else {
+                b.min_of(share.max_of(S::ZERO))
+            };
             if let Some(&index) = order.next() {
                 let owed = passed.portion(rates.discount, arith);
                 paid(index, owed, arith);

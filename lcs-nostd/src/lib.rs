@@ -34,7 +34,7 @@ pub use condition::{Condition, Ternary};
 pub use error::{Error, Param, ParamError, Range};
 pub use fixed::types::{I16F16, I20F12};
 pub use message::{Message, MessageList, MAX_BITS};
-pub use params::{Credit, Params, Selection};
+pub use params::{Brigade, Credit, Params, Selection};
 pub use rng::{EngineRng, Xoshiro128};
 pub use strength::{Arith, Strength};
 pub use system::{ClassifierSystem, Decision, Mode, Stats, SystemSlot, MAX_LIST};

@@ -46,6 +46,24 @@ pub enum Selection {
     Uniform,
 }
 
+/// What a winner of a system among others (the hierarchy) pays the
+/// suppliers of the messages it matched.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub enum Brigade {
+    /// What it earned this cycle, no more than its bid, times `discount`:
+    /// a penalised consumer passes nothing down, so a cycle's outcome
+    /// reaches the chain that produced it within the cycle.
+    Earned,
+    /// Holland's bucket brigade: its bid times `discount`, whatever it
+    /// earned, so a strength a rule has built up over many cycles flows
+    /// back along the chain, one link a cycle, to rules that acted before
+    /// the reward (with `memory`, across cycles). A penalty stays with the
+    /// consumer: it lowers its strength and so its later bids, which is how
+    /// it reaches the suppliers, rather than being charged to them at once.
+    Bid,
+}
+
 /// Every learning parameter of one classifier system.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]
@@ -126,6 +144,16 @@ pub struct Params {
     /// strength has decayed is almost never tried again; this retries it.
     /// Default 0.
     pub explore_uniform: f32,
+    /// What a winner pays its suppliers in the hierarchy. Default
+    /// [`Brigade::Earned`]. A single system's [`step`](crate::ClassifierSystem::step)
+    /// always pays its bid to the previous step's winners.
+    pub brigade: Brigade,
+    /// Internal state: each coordinator's list (the hierarchy's `SELECT`
+    /// and `FINAL`) also holds the move it posted itself the cycle before
+    /// (the zero move at an episode's start), tagged as its own, so a rule
+    /// may read it and the brigade pays the previous cycle's winners for
+    /// it. Read by the hierarchy only. Default `false`.
+    pub memory: bool,
 }
 
 /// Whether the strength type `S` holds `value` as what it means: zero as
@@ -178,6 +206,8 @@ impl Params {
         niche_ga: false,
         inherit_strength: false,
         explore_uniform: 0.0,
+        brigade: Brigade::Earned,
+        memory: false,
     };
 
     /// The documented defaults, usable in `const` contexts (firmware statics).
@@ -204,6 +234,8 @@ impl Params {
         niche_ga: false,
         inherit_strength: true,
         explore_uniform: 0.0,
+        brigade: Brigade::Earned,
+        memory: false,
     };
 
     /// Checks every range; a system refuses parameters that fail this.

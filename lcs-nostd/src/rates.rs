@@ -1,7 +1,7 @@
 //! The learning rates in the strength type, converted once from the
 //! [`Params`], for the auction and the credit to share.
 
-use crate::params::Params;
+use crate::params::{Brigade, Params};
 use crate::strength::Strength;
 
 /// The learning rates converted to the strength type.
@@ -20,6 +20,8 @@ pub(crate) struct Rates<S> {
     /// `bid_coefficient`, `specificity_weight` and `generality_floor` lie in
     /// [0, 1] (as validated parameters give): the bid rate cannot saturate.
     pub unit_bid_factors: bool,
+    /// [`Brigade::Bid`]: a consumer pays its bid, whatever it earned.
+    pub pays_bid: bool,
 }
 
 impl<S: Strength> Rates<S> {
@@ -34,6 +36,7 @@ impl<S: Strength> Rates<S> {
         discount: S::ZERO,
         cover_threshold: S::ZERO,
         unit_bid_factors: false,
+        pays_bid: false,
     };
 
     pub(crate) fn from_params(params: &Params) -> Self {
@@ -53,6 +56,7 @@ impl<S: Strength> Rates<S> {
             life_tax: S::from_f32(params.life_tax),
             discount: S::from_f32(params.discount),
             cover_threshold: S::from_f32(params.cover_threshold),
+            pays_bid: params.brigade == Brigade::Bid,
         }
     }
 }

@@ -500,11 +500,20 @@ impl<S: Strength, const N: usize, R: EngineRng> ClassifierSystem<S, N, R> {
     /// each list index, its share, and this system's arithmetic counters for
     /// the caller's sums. Then the GA runs if it is due. Does nothing after
     /// an exploit cycle.
-    pub fn settle(
+    pub fn settle(&mut self, income: &[S], supplied: u32, pay: impl FnMut(usize, S, &mut Arith)) {
+        self.settle_then(income, supplied, pay, |_| {});
+    }
+
+    /// [`ClassifierSystem::settle`], running `then` on the system after the
+    /// payments and before the GA, which may replace rules: where a caller
+    /// pays rules of an earlier cycle ([`ClassifierSystem::pay_slots`]) while
+    /// they are still in their slots.
+    pub fn settle_then(
         &mut self,
         income: &[S],
         supplied: u32,
         mut pay: impl FnMut(usize, S, &mut Arith),
+        then: impl FnOnce(&mut Self),
     ) {
         if !self.unsettled {
             return;
@@ -538,6 +547,7 @@ impl<S: Strength, const N: usize, R: EngineRng> ClassifierSystem<S, N, R> {
                 }
             },
         );
+        then(self);
         self.stats.learning_steps = self.stats.learning_steps.saturating_add(1);
         self.after_learning();
     }
@@ -552,6 +562,29 @@ impl<S: Strength, const N: usize, R: EngineRng> ClassifierSystem<S, N, R> {
             reward,
             &mut self.stats.arith,
         );
+    }
+
+    /// The winners of the last step or cycle (ascending indices; none after
+    /// an exploit step or the end of an episode).
+    pub fn winners(&self) -> &[u16] {
+        &self.winners
+    }
+
+    /// Pays `amount`, shared equally, to the classifiers whose indices are
+    /// set in `slots` (bit `i` for index `i`; the first 64): what a consumer
+    /// owes the winners of an earlier cycle whose message it matched.
+    pub fn pay_slots(&mut self, slots: u64, amount: S) {
+        let count = slots.count_ones();
+        if count == 0 {
+            return;
+        }
+        let each = amount.div_count(count);
+        let arith = &mut self.stats.arith;
+        for (index, classifier) in self.population.iter_mut().enumerate().take(64) {
+            if slots >> index & 1 == 1 {
+                classifier.strength = classifier.strength.add(each, arith);
+            }
+        }
     }
 
     /// Ends an episode: the next step's bid is paid to no one. A cycle still
@@ -994,10 +1027,12 @@ impl<S: Strength, const N: usize, R: EngineRng> ClassifierSystem<S, N, R> {
     /// matched that have a supplier (bit `i` for list index `i`, set in
     /// `supplied`); a message matched twice is paid once. A forwarding
     /// classifier's own message is the one it passes on: that message's
-    /// poster is its supplier, not those it only tests.
+    /// poster is its supplier, not those it only tests; under Holland's
+    /// brigade ([`Brigade::Bid`](crate::params::Brigade::Bid)) the poster of
+    /// every message it matched is.
     fn suppliers(&self, supplied: u32) -> heapless::Vec<u8, N> {
         const { assert!(MAX_LIST <= 8, "a list index must fit a u8 bit mask") };
-        let conditions = if self.shape.forwards() {
+        let conditions = if self.shape.forwards() && !self.rates.pays_bid {
             1
         } else {
             self.shape.conditions() as usize

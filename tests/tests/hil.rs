@@ -16,8 +16,8 @@ use integration_tests::{
 use lcs_nostd::protocol::{
     Device, DeviceInfo, Envelope, ProtocolError, Request, Response, PROTOCOL_VERSION,
 };
-use lcs_nostd::robot::{Direction, Node, Percept, Plan};
-use lcs_nostd::{Strength, Xoshiro128, I16F16};
+use lcs_nostd::robot::{Direction, Inputs, Node, Percept, Plan, Wiring};
+use lcs_nostd::{Brigade, Params, Strength, Xoshiro128, I16F16};
 use std::time::{Duration, Instant};
 
 /// A running QEMU with the firmware and an open session; killed on drop.
@@ -56,12 +56,27 @@ impl Qemu {
 /// The same cycles on the firmware and in process: identical traces, then
 /// identical rule bases.
 fn lockstep<S: Strength>(qemu: &mut Qemu, numeric: &str, cycles: usize) {
+    lockstep_on::<S>(qemu, numeric, cycles, None);
+}
+
+/// [`lockstep`] on a controller configured with `params` (the robot's,
+/// by a `Reset`, for `None`).
+fn lockstep_on<S: Strength>(qemu: &mut Qemu, numeric: &str, cycles: usize, params: Option<Params>) {
     let device: Device<S> = Device::new(robot_params(), 1, "in-process").unwrap();
     let mut local = Link::new(InProcess::new(device));
     local.hello().unwrap();
     let mut next = percepts(21);
     for link in [&mut qemu.link as &mut dyn Requester, &mut local] {
-        link.call(Request::Reset { seed: 7 });
+        let start = match params {
+            Some(params) => Request::Configure {
+                seed: 7,
+                params,
+                inputs: Inputs::Needed,
+                wiring: Wiring::Raw,
+            },
+            None => Request::Reset { seed: 7 },
+        };
+        assert_eq!(link.call(start), Response::Done, "{numeric}: configured");
         link.call(Request::SetPlan(Plan::learning(&Node::ALL)));
     }
     for cycle in 0..cycles {
@@ -85,6 +100,16 @@ fn lockstep<S: Strength>(qemu: &mut Qemu, numeric: &str, cycles: usize) {
             local.download(node).unwrap(),
             "{numeric}: {node:?}"
         );
+    }
+    // Later Resets take the parameters configured last: the robot's again.
+    if params.is_some() {
+        let robot = Request::Configure {
+            seed: 1,
+            params: robot_params(),
+            inputs: Inputs::Needed,
+            wiring: Wiring::Raw,
+        };
+        assert_eq!(qemu.link.request(robot).unwrap(), Response::Done);
     }
 }
 
@@ -117,6 +142,12 @@ fn the_cortex_m0_on_the_microbit_matches_in_process_with_stack_to_spare() {
     // First, while the flash holds no copy (learning saves by itself).
     saved_rules_load_back(&mut qemu);
     lockstep::<I16F16>(&mut qemu, "i16f16", 5000);
+    let across_cycles = Params {
+        brigade: Brigade::Bid,
+        memory: true,
+        ..robot_params()
+    };
+    lockstep_on::<I16F16>(&mut qemu, "i16f16", 2000, Some(across_cycles));
     restored_rules_behave_the_same(&mut qemu);
     every_fault_is_answered_and_the_state_kept(&mut qemu);
     qemu.link.hello().unwrap();
@@ -148,6 +179,26 @@ fn stack_used(line: &str) -> Option<(usize, usize)> {
 #[ignore = "needs QEMU and the firmware: scripts/test-all runs it"]
 fn firmware_matches_in_process_f32() {
     lockstep::<f32>(&mut Qemu::start("f32"), "f32", 5000);
+}
+
+/// The credit paths across cycles: Holland's brigade, paying the bid to the
+/// posters of every message matched, and the coordinators' own previous
+/// posts on their lists, on both numeric types.
+#[test]
+#[ignore = "needs QEMU and the firmware: scripts/test-all runs it"]
+fn the_brigade_across_cycles_matches_in_process() {
+    let params = Params {
+        brigade: Brigade::Bid,
+        memory: true,
+        ..robot_params()
+    };
+    lockstep_on::<I16F16>(&mut Qemu::start("i16f16"), "i16f16", 3000, Some(params));
+    lockstep_on::<f32>(&mut Qemu::start("f32"), "f32", 3000, Some(params));
+    let earned = Params {
+        memory: true,
+        ..robot_params()
+    };
+    lockstep_on::<I16F16>(&mut Qemu::start("i16f16"), "i16f16", 3000, Some(earned));
 }
 
 #[test]

@@ -32,10 +32,12 @@ pub const MAX_BYTES: u64 = 1 << 20;
 /// most 6 bytes): an error quoting a name stays one short line.
 pub const MAX_NUMERIC_NAME: usize = 16;
 
-/// The format version this build writes and reads (6: the nodes on XCS
-/// in the header, their populations in the body; 5: 32 rules per system,
-/// `lcs_nostd::robot::RULES_PER_SYSTEM`; 4 held 48, 3 held 64).
-pub const VERSION: u16 = 6;
+/// The format version this build writes and reads (7: the parameters hold
+/// the brigade's rule and internal state, `Params::brigade` and
+/// `Params::memory`; 6: the nodes on XCS in the header, their populations
+/// in the body; 5: 32 rules per system, `lcs_nostd::robot::RULES_PER_SYSTEM`;
+/// 4 held 48, 3 held 64).
+pub const VERSION: u16 = 7;
 
 /// What a rules file holds.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -286,7 +288,7 @@ mod tests {
         assert_eq!(error, RulesError::Version(2));
         assert_eq!(
             error.to_string(),
-            "rules file version 2, this build reads version 6"
+            "rules file version 2, this build reads version 7"
         );
     }
 

@@ -21,7 +21,7 @@
 
 use lcs_nostd::robot::wiring::{
     avoid_move, avoid_view, chase_view, escape_view, final_list, raw_avoid_list, raw_final_list,
-    select_list, Suppliers,
+    remembering, select_list, Suppliers, MAX_LIST,
 };
 use lcs_nostd::robot::{
     source_of, Direction, Inputs, Move, Node, Percept, Source, Wiring, MOVE_BITS,
@@ -306,11 +306,13 @@ fn group(
     }
 }
 
-/// The vocabulary of a coordinator whose list `list` builds from a percept
-/// and two moves: the first two messages carry the moves, the third the
-/// detector bits; payloads of `payload` bits.
+/// The vocabulary of coordinator `node`, whose list `list` builds from a
+/// percept and two moves: the first two messages carry the moves, the third
+/// the detector bits, and a fourth, with `Params::memory`, its own previous
+/// move; payloads of `payload` bits.
 fn coordinator(
-    list: impl Fn(&Percept, Move, Move) -> (MessageList<3>, Suppliers),
+    node: Node,
+    list: impl Fn(&Percept, Move, Move) -> (MessageList<MAX_LIST>, Suppliers),
     payload: u8,
     relative: bool,
 ) -> Vec<Group> {
@@ -321,7 +323,7 @@ fn coordinator(
         emergency: false,
         lost: false,
     };
-    let slot = |k: usize, make: &dyn Fn(Move) -> (MessageList<3>, Suppliers)| {
+    let slot = |k: usize, make: &dyn Fn(Move) -> (MessageList<MAX_LIST>, Suppliers)| {
         let samples: Vec<_> = all_moves()
             .map(|m| (make(m).0.as_slice()[k], move_fields(m)))
             .collect();
@@ -335,6 +337,9 @@ fn coordinator(
             Some(payload),
             relative,
         ),
+        slot(3, &|m| {
+            remembering(list(&base, AHEAD, AHEAD), node, m.to_message())
+        }),
     ]
 }
 
@@ -383,9 +388,12 @@ fn vocabulary(view: View) -> Vec<Group> {
             detectors(&|p| avoid_view(p, AHEAD, inputs), true)
         }
         View::Node(Node::Avoid, inputs, Wiring::Raw) => raw_avoid(inputs),
-        View::Node(Node::Select, ..) => coordinator(select_list, MOVE_BITS, false),
-        View::Node(Node::Final, _, Wiring::Engineered) => coordinator(final_list, MOVE_BITS, true),
+        View::Node(Node::Select, ..) => coordinator(Node::Select, select_list, MOVE_BITS, false),
+        View::Node(Node::Final, _, Wiring::Engineered) => {
+            coordinator(Node::Final, final_list, MOVE_BITS, true)
+        }
         View::Node(Node::Final, _, Wiring::Raw) => coordinator(
+            Node::Final,
             raw_final_list,
             lcs_nostd::robot::wiring::RAW_FINAL_PAYLOAD,
             false,

@@ -25,8 +25,10 @@ use serde::{Deserialize, Serialize};
 /// nodes that learn ([`Plan`]) and learned ([`Trace`]) are one byte, a
 /// [`NodeSet`](crate::robot::NodeSet) (were five booleans). Version 10:
 /// [`Request::Configure`] carries the [`Wiring`] too (a device starts with
-/// the default, the raw wiring).
-pub const PROTOCOL_VERSION: u16 = 10;
+/// the default, the raw wiring). Version 11: [`Params`] carries the
+/// brigade's rule ([`Params::brigade`]) and internal state
+/// ([`Params::memory`]), so a coordinator's list may hold four messages.
+pub const PROTOCOL_VERSION: u16 = 11;
 
 /// Snapshot bytes per chunk.
 pub const CHUNK: usize = 64;

@@ -54,7 +54,7 @@
 
 use super::controller::{Controller, Inputs, Plan, Trace, Wiring};
 use super::node::{Node, NodeMap, NodeSet, NODES};
-use super::percept::{Move, Percept};
+use super::percept::{Move, Percept, MOVE_BITS};
 use super::wiring::{self, Suppliers};
 use super::xcs_node::XcsNode;
 use crate::classifier::RuleBase;
@@ -96,7 +96,35 @@ pub struct Hierarchy<
     /// Who supplied each entry of every system's list of the last cycle:
     /// all the brigade needs of the lists.
     suppliers: NodeMap<Suppliers>,
+    /// Each coordinator's post of the last cycle, its move message's bits
+    /// (0, the zero move, at an episode's start): the internal state its
+    /// list holds under [`Params::memory`].
+    memory: NodeMap<u8>,
+    /// Under [`Params::memory`], the winners of `SELECT`'s and `FINAL`'s
+    /// last learning cycle (bit `i` for index `i`), whom the brigade pays
+    /// for the post of theirs the next cycle's list holds; 0 when that
+    /// cycle did not learn, or covered (a cover may take a winner's slot).
+    previous: [u64; 2],
     learned: NodeSet,
+}
+
+/// The slot of `node` in [`Hierarchy`]'s previous winners, for the
+/// coordinators that remember.
+fn coordinator_slot(node: Node) -> Option<usize> {
+    match node {
+        Node::Select => Some(0),
+        Node::Final => Some(1),
+        Node::Chase | Node::Escape | Node::Avoid => None,
+    }
+}
+
+/// `indices` as a bit mask (those below 64; a hierarchy with memory holds
+/// at most 64 rules a system).
+fn slots_of(indices: &[u16]) -> u64 {
+    indices
+        .iter()
+        .filter(|&&i| i < 64)
+        .fold(0, |mask, &i| mask | 1 << i)
 }
 
 /// The rule bases of a [`Hierarchy`], for snapshots; by default of the
@@ -233,6 +261,8 @@ impl<S: Strength, const N: usize, const X: usize, const K: usize> Hierarchy<S, N
             inputs: Inputs::Needed,
             wiring: Wiring::Raw,
             suppliers: NodeMap::splat(Suppliers::NONE),
+            memory: NodeMap::splat(0),
+            previous: [0; 2],
             learned: NodeSet::EMPTY,
         }
     }
@@ -253,6 +283,10 @@ impl<S: Strength, const N: usize, const X: usize, const K: usize> Hierarchy<S, N
         wiring: Wiring,
     ) -> Result<(), Error> {
         params.validate_for::<S>()?;
+        // The previous winners are a 64-bit mask.
+        if params.memory && N > 64 {
+            return Err(Error::Capacity);
+        }
         let shapes = wiring::shapes(inputs, wiring)?;
         for (node, system) in self.systems.iter_mut() {
             system.reset(shapes[node], params, node_seed(seed, node))?;
@@ -263,6 +297,8 @@ impl<S: Strength, const N: usize, const X: usize, const K: usize> Hierarchy<S, N
         self.inputs = inputs;
         self.wiring = wiring;
         self.suppliers = NodeMap::default();
+        self.memory = NodeMap::splat(0);
+        self.previous = [0; 2];
         self.learned = NodeSet::EMPTY;
         Ok(())
     }
@@ -285,8 +321,7 @@ impl<S: Strength, const N: usize, const X: usize, const K: usize> Hierarchy<S, N
         for (slot, node) in learners.iter_mut().zip(nodes.iter()) {
             let learner = XcsNode::new(
                 node,
-                self.inputs,
-                self.wiring,
+                (self.inputs, self.wiring, self.params().memory),
                 params,
                 node_seed(seed, node),
             )?;
@@ -371,6 +406,7 @@ impl<S: Strength, const N: usize, const X: usize, const K: usize> Hierarchy<S, N
         for learner in self.xcs.iter_mut().flatten() {
             learner.reseed(node_seed(seed, learner.node()));
         }
+        self.previous = [0; 2];
         self.learned = NodeSet::EMPTY;
     }
 
@@ -395,6 +431,7 @@ impl<S: Strength, const N: usize, const X: usize, const K: usize> Hierarchy<S, N
             system.restore(&rules[node])?;
         }
         staged.learned = NodeSet::EMPTY;
+        staged.previous = [0; 2];
         *self = staged;
         Ok(())
     }
@@ -420,14 +457,15 @@ impl<S: Strength, const N: usize, const X: usize, const K: usize> Hierarchy<S, N
     /// the node's capacity, then what [`ClassifierSystem::restore`] refuses.
     pub fn restore_node(&mut self, node: Node, bytes: &[u8]) -> Result<(), Error> {
         self.learned = NodeSet::EMPTY;
+        self.previous = [0; 2];
         self.systems[node].restore_bytes(bytes)
     }
 }
 
-impl<S: Strength, const N: usize, const X: usize, const K: usize> Controller<S>
-    for Hierarchy<S, N, X, K>
-{
-    fn decide(&mut self, percept: &Percept, plan: &Plan) -> Result<Trace, Error> {
+impl<S: Strength, const N: usize, const X: usize, const K: usize> Hierarchy<S, N, X, K> {
+    /// [`Controller::decide`], the coordinators reading their own previous
+    /// posts when `MEMORY` ([`Params::memory`]).
+    fn run<const MEMORY: bool>(&mut self, percept: &Percept, plan: &Plan) -> Result<Trace, Error> {
         let mut trace = Trace {
             learned: plan.learning,
             ..Trace::default()
@@ -464,10 +502,22 @@ impl<S: Strength, const N: usize, const X: usize, const K: usize> Controller<S>
             escape.greedy.map(as_move),
         );
 
+        let memory = MEMORY;
+        let held =
+            |node: Node, memory: &NodeMap<u8>| Message::raw(u32::from(memory[node]), MOVE_BITS);
+
         let node = Node::Select;
-        let (list, suppliers) = wiring::select_list(percept, chase_move, escape_move);
+        let listed = wiring::select_list(percept, chase_move, escape_move);
+        let (list, suppliers) = if memory {
+            wiring::remembering(listed, node, held(node, &self.memory))
+        } else {
+            listed
+        };
         let select = self.cycle(node, list.as_slice(), learn(node))?;
         self.suppliers[node] = suppliers;
+        if memory && (!learn(node) || select.covered) {
+            self.previous[0] = 0;
+        }
         let intended = as_move(select.action);
         record(
             &mut trace,
@@ -493,9 +543,17 @@ impl<S: Strength, const N: usize, const X: usize, const K: usize> Controller<S>
         record(&mut trace, node, &avoid, around, greedy);
 
         let node = Node::Final;
-        let (list, suppliers) = wiring::final_list_for(self.wiring, percept, intended, around);
+        let listed = wiring::final_list_for(self.wiring, percept, intended, around);
+        let (list, suppliers) = if memory {
+            wiring::remembering(listed, node, held(node, &self.memory))
+        } else {
+            listed
+        };
         let last = self.cycle(node, list.as_slice(), learn(node))?;
         self.suppliers[node] = suppliers;
+        if memory && (!learn(node) || last.covered) {
+            self.previous[1] = 0;
+        }
         record(
             &mut trace,
             node,
@@ -504,8 +562,29 @@ impl<S: Strength, const N: usize, const X: usize, const K: usize> Controller<S>
             last.greedy.map(as_move),
         );
         trace.action = trace.posted[Node::Final].unwrap_or_default();
+        if memory {
+            for node in [Node::Select, Node::Final] {
+                let posted = trace.posted[node].unwrap_or_default();
+                self.memory[node] = posted.to_message().bits() as u8;
+            }
+        }
         self.learned = plan.learning;
         Ok(trace)
+    }
+}
+
+impl<S: Strength, const N: usize, const X: usize, const K: usize> Controller<S>
+    for Hierarchy<S, N, X, K>
+{
+    fn decide(&mut self, percept: &Percept, plan: &Plan) -> Result<Trace, Error> {
+        // Two copies, so the shipped controller's cycle (no memory) has no
+        // branch on it: one copy with the branches took a frozen cycle
+        // 3,123 instructions on the M4F, two take 3,036 (measured).
+        if self.params().memory {
+            self.run::<true>(percept, plan)
+        } else {
+            self.run::<false>(percept, plan)
+        }
     }
 
     fn settle(&mut self, rewards: &NodeMap<S>) {
@@ -537,9 +616,15 @@ impl<S: Strength, const N: usize, const X: usize, const K: usize> Controller<S>
                     continue;
                 };
                 let used = used & suppliers.mask();
+                // Its own previous post is input only: an XCS node takes
+                // no payment.
                 let paid: heapless::Vec<Node, { wiring::MAX_LIST }> = (0..wiring::MAX_LIST)
                     .filter(|i| used >> i & 1 == 1)
-                    .filter_map(|i| suppliers.get(i).filter(|&s| learned.contains(s)))
+                    .filter_map(|i| {
+                        suppliers
+                            .get(i)
+                            .filter(|&s| s != node && learned.contains(s))
+                    })
                     .collect();
                 // Nothing computed for no one (modular shaping): the
                 // counters stay those of the node's own learning.
@@ -554,14 +639,30 @@ impl<S: Strength, const N: usize, const X: usize, const K: usize> Controller<S>
                 }
                 continue;
             }
-            self.systems[node].settle(&income, suppliers.mask(), |index, amount, arith| {
-                if let Some(supplier) = suppliers.get(index).filter(|&s| learned.contains(s)) {
-                    owed[supplier] = owed[supplier].add(amount, arith);
-                    if K > 0 {
-                        used_by(supplier);
+            // What the node owes itself: its winners of the cycle before,
+            // for the post of theirs its list held (internal state), paid
+            // before the GA can take their slots.
+            let own = core::cell::Cell::new(S::ZERO);
+            let slot = coordinator_slot(node);
+            let previous = slot.map_or(0, |k| self.previous[k]);
+            self.systems[node].settle_then(
+                &income,
+                suppliers.mask(),
+                |index, amount, arith| match suppliers.get(index).filter(|&s| learned.contains(s)) {
+                    Some(supplier) if supplier == node => own.set(own.get().add(amount, arith)),
+                    Some(supplier) => {
+                        owed[supplier] = owed[supplier].add(amount, arith);
+                        if K > 0 {
+                            used_by(supplier);
+                        }
                     }
-                }
-            });
+                    None => {}
+                },
+                |system| system.pay_slots(previous, own.get()),
+            );
+            if let Some(k) = slot.filter(|_| self.params().memory) {
+                self.previous[k] = slots_of(self.systems[node].winners());
+            }
         }
     }
 
@@ -572,6 +673,8 @@ impl<S: Strength, const N: usize, const X: usize, const K: usize> Controller<S>
         for learner in self.xcs.iter_mut().flatten() {
             learner.end_episode();
         }
+        self.memory = NodeMap::splat(0);
+        self.previous = [0; 2];
         self.learned = NodeSet::EMPTY;
     }
 
@@ -916,6 +1019,119 @@ mod tests {
             after(0.5, Wiring::Engineered, 100.0),
             [92.5, 90.0, 190.0, 95.0, 190.0],
         );
+    }
+
+    /// Three cycles worked by hand with internal state and Holland's
+    /// brigade: `FINAL` alone learns, and its two rules read the obstacle
+    /// ring and `FINAL`'s own previous action (tag 101), which every cycle's
+    /// list holds. Bids are a tenth of strength, no taxes, no noise.
+    #[test]
+    fn the_brigade_pays_across_cycles_through_the_previous_action() {
+        let run = |brigade: crate::params::Brigade| {
+            let params = Params {
+                bid_coefficient: 0.1,
+                specificity_weight: 0.0,
+                bid_noise: 0.0,
+                bid_tax: 0.0,
+                life_tax: 0.0,
+                explore_uniform: 0.0,
+                cover_threshold: 0.0,
+                selection: crate::params::Selection::HighestBid,
+                ga_period: 1_000_000,
+                discount: 0.5,
+                brigade,
+                memory: true,
+                ..robot_params()
+            };
+            let mut robot = Small::new(params, 8, Inputs::Needed, Wiring::Raw).unwrap();
+            let mut rules = robot.rules();
+            let set = |base: &mut RuleBase<I16F16, 32>, texts: &[&str]| {
+                base.classifiers = texts
+                    .iter()
+                    .map(|text| crate::Classifier::parse(text, I16F16::from_num(100)).unwrap())
+                    .collect();
+            };
+            set(&mut rules[Node::Chase], &["#### : ####"]);
+            set(&mut rules[Node::Escape], &["### : ###0"]);
+            set(&mut rules[Node::Select], &["####001 & #0##000 : ####"]);
+            set(
+                &mut rules[Node::Avoid],
+                &["####0000100 & ########000 : ####"],
+            );
+            // A: a clear ring; B: a ring all blocked; both read FINAL's
+            // previous action (any move, tag 101), the only supplied entry
+            // either matches.
+            set(
+                &mut rules[Node::Final],
+                &[
+                    "00000000000 & ########101 : ####",
+                    "11111111000 & ########101 : ####",
+                ],
+            );
+            robot.restore(&rules).unwrap();
+            let plan = Plan::learning(&[Node::Final]);
+            let mut strengths = Vec::new();
+            for (obstacles, reward) in [(0, 0.0), (0xff, 0.0), (0, 100.0)] {
+                let trace = robot
+                    .decide(&percept(false, false, obstacles), &plan)
+                    .unwrap();
+                assert!(trace.winners[Node::Final].is_some());
+                robot.settle(&final_reward(reward));
+                let finals = robot.rules()[Node::Final].clone();
+                strengths.push([0, 1].map(|i| finals.classifiers[i].strength.to_f32()));
+            }
+            strengths
+        };
+        let close = |got: Vec<[f32; 2]>, want: [[f32; 2]; 3]| {
+            assert!(
+                got.iter()
+                    .zip(want)
+                    .all(|(g, w)| (g[0] - w[0]).abs() < 0.01 && (g[1] - w[1]).abs() < 0.01),
+                "{got:?} {want:?}"
+            );
+        };
+        // Holland's brigade pays the posters of every message a winner
+        // matched. Cycle 1: A bids 10 -> 90; it owes 0.5 * 10 = 5 to the
+        // winners of the cycle before, of which the episode's first has none.
+        // Cycle 2: B bids 10 -> 90 and pays A, whose action its list held,
+        // 5, though B earned nothing -> A 95. Cycle 3: A bids 9.5 and takes
+        // the reward -> 95 - 9.5 + 100 = 185.5, and pays B 4.75 -> 94.75.
+        close(
+            run(crate::params::Brigade::Bid),
+            [[90.0, 100.0], [95.0, 90.0], [185.5, 94.75]],
+        );
+        // Paying what it earned, a forwarding winner pays only the poster
+        // of the message it forwards, here the detectors' ring: nothing
+        // crosses a cycle, and A takes 90 - 9 + 100.
+        close(
+            run(crate::params::Brigade::Earned),
+            [[90.0, 100.0], [90.0, 90.0], [181.0, 90.0]],
+        );
+    }
+
+    /// Under `Params::memory` each coordinator's list ends with its own
+    /// previous post, the zero move at an episode's start, tagged as its own.
+    #[test]
+    fn coordinators_read_their_own_previous_post() {
+        let params = Params {
+            memory: true,
+            ..robot_params()
+        };
+        let mut robot = Small::new(params, 3, Inputs::Needed, Wiring::Raw).unwrap();
+        let plan = Plan::FROZEN;
+        let first = robot.decide(&percept(false, false, 0), &plan).unwrap();
+        for node in [Node::Select, Node::Final] {
+            assert_eq!(robot.suppliers[node].get(3), Some(node));
+            assert_eq!(
+                robot.memory[node],
+                first.posted[node].unwrap().to_message().bits() as u8
+            );
+        }
+        assert_eq!(robot.suppliers[Node::Avoid].get(3), None);
+        robot.end_episode();
+        assert_eq!(robot.memory, NodeMap::splat(0));
+        let plain = Small::new(robot_params(), 3, Inputs::Needed, Wiring::Raw).unwrap();
+        assert_eq!(plain.memory, NodeMap::splat(0));
     }
 
     #[test]

@@ -209,8 +209,43 @@ pub const SETTLE_ORDER: [Node; 5] = [
     Node::Chase,
 ];
 
-/// The most messages on one system's list (a coordinator's three).
-pub const MAX_LIST: usize = 3;
+/// The most messages on one system's list: a coordinator's three, and its
+/// own previous post with [`Params::memory`](crate::Params::memory).
+pub const MAX_LIST: usize = 4;
+
+/// Whether `node` is a coordinator, whose list holds its own previous post
+/// under [`Params::memory`](crate::Params::memory) (`SELECT` and `FINAL`).
+pub const fn remembers(node: Node) -> bool {
+    matches!(node, Node::Select | Node::Final)
+}
+
+/// `listed` with `node`'s own `previous` post appended, tagged as
+/// `node`'s, in the payload width of the list's entries (internal state:
+/// the move it posted the cycle before, the zero move at an episode's
+/// start). Its supplier is `node` itself, the cycle before, whom the
+/// brigade pays across the cycle. A list already full, or untagged, is
+/// returned as it is.
+pub fn remembering(
+    (mut list, mut suppliers): (MessageList<MAX_LIST>, Suppliers),
+    node: Node,
+    previous: Message,
+) -> (MessageList<MAX_LIST>, Suppliers) {
+    let at = list.len();
+    let payload_bits = list
+        .as_slice()
+        .first()
+        .and_then(|entry| entry.len().checked_sub(TAG_BITS));
+    if let Some(payload_bits) = payload_bits.filter(|_| at < MAX_LIST) {
+        let source = Source::System(node);
+        if list
+            .post(tagged(previous.bits(), payload_bits, source))
+            .is_ok()
+        {
+            suppliers.0[at] = source.tag() as u8;
+        }
+    }
+    (list, suppliers)
+}
 
 /// Who posted each entry of a list: the systems a winner's bid shares go
 /// to. Detector messages have none. Each entry is its poster's tag (0 for
@@ -306,7 +341,7 @@ pub fn select_list(
 }
 
 /// A coordinator's list: three payloads, each tagged with its poster.
-fn coordinator_list(entries: [(u32, Source); MAX_LIST]) -> (MessageList<MAX_LIST>, Suppliers) {
+fn coordinator_list(entries: [(u32, Source); 3]) -> (MessageList<MAX_LIST>, Suppliers) {
     tagged_list(&entries, COORDINATOR_PAYLOAD)
 }
 

@@ -67,8 +67,9 @@ pub struct XcsNode<S: Strength, const X: usize> {
 }
 
 impl<S: Strength, const X: usize> XcsNode<S, X> {
-    /// An empty XCS learner for `node` as `inputs` and `wiring` lay out its
-    /// list, seeded by `seed`.
+    /// An empty XCS learner for `node` as `inputs`, `wiring` and `memory`
+    /// ([`Params::memory`](crate::Params::memory)) lay out its list, seeded
+    /// by `seed`.
     ///
     /// # Errors
     ///
@@ -76,8 +77,7 @@ impl<S: Strength, const X: usize> XcsNode<S, X> {
     /// a list wider than 32 bits.
     pub fn new(
         node: Node,
-        inputs: Inputs,
-        wiring: Wiring,
+        (inputs, wiring, memory): (Inputs, Wiring, bool),
         params: XcsParams,
         seed: u64,
     ) -> Result<Self, Error> {
@@ -99,7 +99,8 @@ impl<S: Strength, const X: usize> XcsNode<S, X> {
         } else {
             entry_bits
         };
-        let entries = list.len() as u8;
+        // With memory a coordinator's list also holds its own last post.
+        let entries = list.len() as u8 + u8::from(memory && wiring::remembers(node));
         let width = u32::from(entries) * u32::from(payload_bits);
         let width = u8::try_from(width).map_err(|_| Error::Xcs(XcsError::Width))?;
         let forwards = shape.forwards();
@@ -304,7 +305,13 @@ mod tests {
         };
         let (intended, around) = (mv(Direction::E, 2), mv(Direction::SE, 1));
         let (list, _) = wiring::raw_final_list(&p, intended, around);
-        let last = Node16::new(Node::Final, Inputs::Needed, Wiring::Raw, params(), 1).unwrap();
+        let last = Node16::new(
+            Node::Final,
+            (Inputs::Needed, Wiring::Raw, false),
+            params(),
+            1,
+        )
+        .unwrap();
         assert_eq!(last.learner.width(), 24);
         assert_eq!(last.learner.actions(), 2);
         let input = last.input(list.as_slice()).unwrap();
@@ -313,7 +320,8 @@ mod tests {
             | u32::from(p.obstacles) << 16;
         assert_eq!(input, Message::new(expected, 24).unwrap());
         // A level-1 view is one untagged message: the input is the message.
-        let chase = Node16::new(Node::Chase, Inputs::Full, Wiring::Raw, params(), 1).unwrap();
+        let chase =
+            Node16::new(Node::Chase, (Inputs::Full, Wiring::Raw, false), params(), 1).unwrap();
         assert_eq!(chase.learner.actions(), 16);
         assert_eq!(chase.input(&[p.to_message()]).unwrap(), p.to_message());
         // A list of another layout is refused.
@@ -335,14 +343,31 @@ mod tests {
         };
         let (chase, escape) = (mv(Direction::NE, 2), mv(Direction::S, 1));
         let (list, _) = wiring::select_list(&p, chase, escape);
-        let select = Node16::new(Node::Select, Inputs::Needed, Wiring::Raw, params(), 1).unwrap();
+        let select = Node16::new(
+            Node::Select,
+            (Inputs::Needed, Wiring::Raw, false),
+            params(),
+            1,
+        )
+        .unwrap();
         assert_eq!(select.post(list.as_slice(), 0), chase.to_message());
         assert_eq!(select.post(list.as_slice(), 1), escape.to_message());
-        let avoid = Node16::new(Node::Avoid, Inputs::Needed, Wiring::Raw, params(), 1).unwrap();
+        let avoid = Node16::new(
+            Node::Avoid,
+            (Inputs::Needed, Wiring::Raw, false),
+            params(),
+            1,
+        )
+        .unwrap();
         assert_eq!(avoid.post(&[], 0b1011), Message::new(0b1011, 4).unwrap());
         // Engineered AVOID posts a turn, which the hierarchy applies.
-        let turn =
-            Node16::new(Node::Avoid, Inputs::Needed, Wiring::Engineered, params(), 1).unwrap();
+        let turn = Node16::new(
+            Node::Avoid,
+            (Inputs::Needed, Wiring::Engineered, false),
+            params(),
+            1,
+        )
+        .unwrap();
         assert_eq!(turn.learner.actions(), 8);
         assert_eq!(turn.post(&[], 5), Message::new(5, 3).unwrap());
     }
@@ -357,7 +382,13 @@ mod tests {
             lost: false,
         };
         let (list, _) = wiring::raw_final_list(&p, mv(Direction::E, 1), mv(Direction::NE, 1));
-        let mut last = Node16::new(Node::Final, Inputs::Needed, Wiring::Raw, params(), 3).unwrap();
+        let mut last = Node16::new(
+            Node::Final,
+            (Inputs::Needed, Wiring::Raw, false),
+            params(),
+            3,
+        )
+        .unwrap();
         let predictions = |node: &Node16| -> Vec<I16F16> {
             node.learner
                 .classifiers()
@@ -513,7 +544,7 @@ mod tests {
         for (inputs, wiring) in wiring::LAYOUTS {
             let shapes = wiring::shapes(inputs, wiring).unwrap();
             for node in Node::ALL {
-                let mut x = Node16::new(node, inputs, wiring, params(), 1).unwrap();
+                let mut x = Node16::new(node, (inputs, wiring, false), params(), 1).unwrap();
                 let tagged = !wiring::suppliers_of(node, wiring).is_empty();
                 let payload =
                     shapes[node].condition_bits() - if tagged { wiring::TAG_BITS } else { 0 };
