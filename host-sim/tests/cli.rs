@@ -2670,7 +2670,10 @@ fn checkpoints_hold_each_phase_and_evaluate_to_its_figure() {
         out.to_str().unwrap(),
     ]);
     let phases = trained["phases"].as_array().unwrap();
-    let names = host_sim::session::checkpoint_files(host_sim::train::robot::TrainMode::Modular);
+    let names = host_sim::session::checkpoint_files(
+        host_sim::train::robot::TrainMode::Modular,
+        host_sim::train::robot::Feedback::Teacher,
+    );
     assert_eq!(
         names,
         [

@@ -7,11 +7,11 @@ use host_sim::link::LinkSpec;
 use host_sim::numeric::Numeric;
 use host_sim::session::{self, Vary, WorldSource};
 use host_sim::train::robot::{
-    defaults, TrainConfig, TrainError, TrainMode, MAX_EVAL_STEPS, MAX_STEPS, XCS_SLOTS,
+    defaults, Feedback, TrainConfig, TrainError, TrainMode, MAX_EVAL_STEPS, MAX_STEPS, XCS_SLOTS,
 };
 use host_sim::with_numeric;
 use lcs_nostd::robot::{Inputs, Node, Wiring};
-use lcs_nostd::{Credit, Param, ParamError, Params, Selection, Strength};
+use lcs_nostd::{Brigade, Credit, Param, ParamError, Params, Selection, Strength};
 use std::path::PathBuf;
 
 #[derive(Parser)]
@@ -70,6 +70,15 @@ pub(crate) struct TrainingArgs {
     /// mode has its own default (docs/tuning.md).
     #[arg(help_heading = "Run", long)]
     pub penalty: Option<f32>,
+    /// Where the rewards come from: the teacher's verdict on every cycle,
+    /// or only the events that decide an episode (holistic and monolithic):
+    /// a catch pays --reward, the lair after a loss half of it, the loss
+    /// itself --penalty; no teacher signal anywhere, the controller drives.
+    #[arg(help_heading = "Run", long, value_enum, default_value_t = Feedback::Teacher)]
+    pub reward_at: Feedback,
+    /// With --reward-at episode-end: what every cycle costs.
+    #[arg(help_heading = "Run", long, default_value_t = 0.0)]
+    pub cycle_cost: f32,
     /// What the hierarchy's level-1 systems read: the detector fields their
     /// behaviour needs, or the whole 16-bit detector message.
     #[arg(help_heading = "Run", long, value_enum, default_value_t = InputsArg::Needed)]
@@ -206,6 +215,8 @@ impl TrainingArgs {
             eval_steps: self.eval_steps,
             reward: self.reward,
             penalty: self.penalty.unwrap_or(self.mode.penalty()),
+            reward_at: self.reward_at,
+            cycle_cost: self.cycle_cost,
             inputs: self.inputs.into(),
             wiring: self.wiring.into(),
             shaping_threshold: self.shaping_threshold,
@@ -355,6 +366,21 @@ pub(crate) struct ParamArgs {
     /// Draw GA parents from the match set (niche GA).
     #[arg(long)]
     pub niche_ga: Option<bool>,
+    /// What a hierarchy's winner pays its suppliers: what it earned this
+    /// cycle (earned), or its bid whatever it earned, to the posters of
+    /// every message it matched (bid: Holland's brigade).
+    #[arg(long, value_enum)]
+    pub brigade: Option<BrigadeArg>,
+    /// Internal state: each coordinator (SELECT, FINAL) also reads the move
+    /// it posted the cycle before, and the brigade pays across the cycle.
+    #[arg(long)]
+    pub memory: Option<bool>,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+pub(crate) enum BrigadeArg {
+    Earned,
+    Bid,
 }
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -418,6 +444,13 @@ impl ParamArgs {
         p.niche_ga = self.niche_ga.unwrap_or(p.niche_ga);
         p.inherit_strength = self.inherit_strength.unwrap_or(p.inherit_strength);
         set(&mut p.explore_uniform, self.explore_uniform);
+        if let Some(b) = self.brigade {
+            p.brigade = match b {
+                BrigadeArg::Earned => Brigade::Earned,
+                BrigadeArg::Bid => Brigade::Bid,
+            };
+        }
+        p.memory = self.memory.unwrap_or(p.memory);
         p
     }
 }

@@ -53,7 +53,7 @@ pub(super) fn train(args: TrainArgs) -> Result<(), CliError> {
     };
     work.check(long)?;
     let (files, earlier) = (
-        session::train_files(config.mode, checkpoints),
+        session::train_files(config.mode, config.feedback, checkpoints),
         session::all_checkpoint_files(),
     );
     let files: Vec<&str> = files.iter().map(String::as_str).collect();
@@ -63,7 +63,7 @@ pub(super) fn train(args: TrainArgs) -> Result<(), CliError> {
     if let Some(path) = trace.as_ref().filter(|p| set.holds(p)) {
         return Err(CliError::TraceIsOutput(path.clone()));
     }
-    let mode = config.mode;
+    let mode = (config.mode, config.feedback);
     let lists = session::trace_lists(&config);
     // With the trace on stdout, stdout is the trace alone: the report goes to stderr.
     let on_stderr = trace.as_deref() == Some(Path::new(STDOUT));
@@ -125,7 +125,7 @@ pub(super) fn train(args: TrainArgs) -> Result<(), CliError> {
     let committed = set.commit()?;
     committed.warnings.iter().for_each(warn);
     let elapsed = started.elapsed().as_secs_f64();
-    let mut summary = session::summary(mode, numeric, &config, &outcome);
+    let mut summary = session::summary(config.mode, numeric, &config, &outcome);
     summary["seconds"] = json!(elapsed);
     if json {
         report(on_stderr, format_args!("{summary}\n"));

@@ -7,7 +7,7 @@ use crate::env::world::{Map, WorldConfig, MAX_MAP_BYTES};
 use crate::numeric::Numeric;
 use crate::report::plot::{self, LearningCurve, PhaseCurve};
 use crate::report::rules_file::{self, Header, RulesError};
-use crate::train::robot::{schedule, TrainMode, PAPER_MAP_NAME};
+use crate::train::robot::{schedule, Feedback, TrainMode, PAPER_MAP_NAME};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
@@ -135,10 +135,11 @@ pub const TRAIN_FILES: [&str; 5] = [
 ];
 
 /// The rules files `train --checkpoints` adds, one per phase of `mode`'s
-/// schedule in order: `rules-1-level-1.lcsr` ... (the controller as that
-/// phase left it; the last phase's is `rules.lcsr` again).
-pub fn checkpoint_files(mode: TrainMode) -> Vec<String> {
-    schedule(mode)
+/// schedule under `feedback` in order: `rules-1-level-1.lcsr` ... (the
+/// controller as that phase left it; the last phase's is `rules.lcsr`
+/// again).
+pub fn checkpoint_files(mode: TrainMode, feedback: Feedback) -> Vec<String> {
+    schedule(mode, feedback)
         .iter()
         .enumerate()
         .map(|(i, phase)| format!("rules-{}-{}.lcsr", i + 1, phase.name.replace(' ', "-")))
@@ -148,18 +149,26 @@ pub fn checkpoint_files(mode: TrainMode) -> Vec<String> {
 /// Every mode's [`checkpoint_files`]: what a run that keeps none replaces
 /// of an earlier run's.
 pub fn all_checkpoint_files() -> Vec<String> {
-    <TrainMode as clap::ValueEnum>::value_variants()
+    let feedbacks = <Feedback as clap::ValueEnum>::value_variants();
+    let mut names: Vec<String> = <TrainMode as clap::ValueEnum>::value_variants()
         .iter()
-        .flat_map(|&mode| checkpoint_files(mode))
-        .collect()
+        .flat_map(|&mode| {
+            feedbacks
+                .iter()
+                .flat_map(move |&f| checkpoint_files(mode, f))
+        })
+        .collect();
+    names.sort();
+    names.dedup();
+    names
 }
 
 /// The files `train` writes: [`TRAIN_FILES`], and with `checkpoints`
 /// [`checkpoint_files`].
-pub fn train_files(mode: TrainMode, checkpoints: bool) -> Vec<String> {
+pub fn train_files(mode: TrainMode, feedback: Feedback, checkpoints: bool) -> Vec<String> {
     let mut files: Vec<String> = TRAIN_FILES.map(String::from).into();
     if checkpoints {
-        files.extend(checkpoint_files(mode));
+        files.extend(checkpoint_files(mode, feedback));
     }
     files
 }
@@ -170,7 +179,7 @@ pub fn train_files(mode: TrainMode, checkpoints: bool) -> Vec<String> {
 /// staging directory, swapped in whole once they are all written).
 pub fn write_outputs(
     dir: &Path,
-    mode: TrainMode,
+    (mode, feedback): (TrainMode, Feedback),
     outcome: &TrainOutcome,
     checkpoints: bool,
 ) -> Result<(), RobotError> {
@@ -211,7 +220,10 @@ pub fn write_outputs(
     write(&files[3], &outcome.rules_text)?;
     plot::world_svg(&files[4], &outcome.picture)?;
     if checkpoints {
-        for (name, rules) in checkpoint_files(mode).iter().zip(&outcome.checkpoints) {
+        for (name, rules) in checkpoint_files(mode, feedback)
+            .iter()
+            .zip(&outcome.checkpoints)
+        {
             write(&dir.join(name), rules)?;
         }
     }

@@ -5,7 +5,7 @@
 
 use super::error::RobotError;
 use super::files::{load_map, WorldSource};
-use crate::train::robot::{defaults, TrainConfig, TrainMode};
+use crate::train::robot::{defaults, Feedback, TrainConfig, TrainMode};
 use lcs_nostd::robot::{Inputs, Node, Wiring};
 use lcs_nostd::Params;
 use std::path::PathBuf;
@@ -40,6 +40,10 @@ pub struct TrainOptions {
     pub reward: f32,
     /// Penalty (a negative reward) for a wrong output.
     pub penalty: f32,
+    /// Where the rewards come from.
+    pub reward_at: Feedback,
+    /// With [`Feedback::EpisodeEnd`]: what every cycle costs.
+    pub cycle_cost: f32,
     /// What the hierarchy's level-1 systems read.
     #[serde(with = "by_name")]
     pub inputs: Inputs,
@@ -96,6 +100,8 @@ impl TrainOptions {
             eval_steps: defaults::EVAL_STEPS,
             reward: defaults::REWARD,
             penalty: mode.penalty(),
+            reward_at: Feedback::Teacher,
+            cycle_cost: 0.0,
             inputs: Inputs::Needed,
             wiring: Wiring::Raw,
             shaping_threshold: defaults::SHAPING_THRESHOLD,
@@ -152,6 +158,8 @@ impl TrainOptions {
         }
         config.reward = self.reward;
         config.penalty = self.penalty;
+        config.feedback = self.reward_at;
+        config.cycle_cost = self.cycle_cost;
         config.shaping.threshold = self.shaping_threshold;
         config.shaping.window = self.shaping_window as usize;
         if let Some(cap) = self.shaping_cap {

@@ -585,6 +585,8 @@ pub fn summary(
         "training": {
             "reward": config.reward,
             "penalty": config.penalty,
+            "reward_at": config.feedback.name(),
+            "cycle_cost": config.cycle_cost,
             "shaping": config.shaping,
             "trainer_random": config.trainer_random,
             "window": config.window,

@@ -86,6 +86,32 @@ impl TrainMode {
     }
 }
 
+/// Where a training run's rewards come from.
+#[derive(
+    Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum, serde::Serialize, serde::Deserialize,
+)]
+#[serde(rename_all = "kebab-case")]
+pub enum Feedback {
+    /// The teacher's verdict on every cycle, where the mode's schedule
+    /// gives it ([`RewardAt`]).
+    Teacher,
+    /// Only the events that decide an episode, at the final action
+    /// ([`RewardAt::Episode`]): no teacher signal at any node, the
+    /// controller always drives, nothing is frozen on a verdict. Holistic
+    /// training and the monolithic baseline only.
+    EpisodeEnd,
+}
+
+impl Feedback {
+    /// The name its flag takes.
+    pub fn name(self) -> &'static str {
+        match self {
+            Feedback::Teacher => "teacher",
+            Feedback::EpisodeEnd => "episode-end",
+        }
+    }
+}
+
 /// Who moves the robot in the world during a phase.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
 #[serde(rename_all = "lowercase")]
@@ -109,6 +135,9 @@ pub enum RewardAt {
     Final,
     /// Nowhere: nothing learns.
     Nowhere,
+    /// The final action, only at the events that decide an episode (see
+    /// [`consequence`]), after the world has moved.
+    Episode,
 }
 
 /// How long a phase lasts.
@@ -138,9 +167,32 @@ pub struct Phase {
     pub until: Until,
 }
 
-/// The phases of `mode`.
-pub fn schedule(mode: TrainMode) -> &'static [Phase] {
+/// The phases of `mode` under `feedback` (modular shaping has only the
+/// teacher's: [`TrainConfig::validate`] refuses it the other).
+pub fn schedule(mode: TrainMode, feedback: Feedback) -> &'static [Phase] {
     const LEVEL_1: &[Node] = &[Node::Chase, Node::Escape, Node::Avoid];
+    let learning = match mode {
+        TrainMode::Monolithic => &[Node::Final][..],
+        TrainMode::Modular | TrainMode::Holistic => &Node::ALL[..],
+    };
+    if feedback == Feedback::EpisodeEnd {
+        return match learning.len() {
+            1 => &[Phase {
+                name: "consequences",
+                learning: &[Node::Final],
+                driver: Driver::Controller,
+                reward: RewardAt::Episode,
+                until: Until::Rest,
+            }],
+            _ => &[Phase {
+                name: "consequences",
+                learning: &Node::ALL,
+                driver: Driver::Controller,
+                reward: RewardAt::Episode,
+                until: Until::Rest,
+            }],
+        };
+    }
     match mode {
         TrainMode::Modular => &[
             Phase {
@@ -244,6 +296,11 @@ pub struct TrainConfig {
     pub curve_every: u64,
     /// The hierarchy's nodes on XCS (none by default).
     pub xcs: XcsNodes,
+    /// Where the rewards come from.
+    pub feedback: Feedback,
+    /// Under [`Feedback::EpisodeEnd`], what every cycle costs (0 for
+    /// nothing).
+    pub cycle_cost: f32,
 }
 
 /// How reports name the built-in paper map.
@@ -312,7 +369,7 @@ impl TrainConfig {
         let xcs = self.xcs.nodes;
         let xcs_count = xcs.iter().count();
         let names = || xcs.iter().map(Node::name).collect::<Vec<_>>().join(",");
-        let checks: [(&'static str, String, &'static str, bool); 13] = [
+        let checks: [(&'static str, String, &'static str, bool); 15] = [
             (
                 "steps",
                 self.steps.to_string(),
@@ -386,6 +443,18 @@ impl TrainConfig {
                 (1..=XCS_SLOTS as u32).contains(&self.xcs.params.max_population),
             ),
             (
+                "feedback",
+                self.feedback.name().to_string(),
+                "teacher for modular shaping, a teacher's schedule",
+                !(self.mode == TrainMode::Modular && self.feedback == Feedback::EpisodeEnd),
+            ),
+            (
+                "cycle_cost",
+                self.cycle_cost.to_string(),
+                "in [0, 1000]",
+                (0.0..=1000.0).contains(&self.cycle_cost),
+            ),
+            (
                 // A cycle's reward of 0 reads as no verdict (Controller::settle).
                 "penalty",
                 self.penalty.to_string(),
@@ -441,6 +510,8 @@ impl TrainConfig {
             eval_steps: defaults::EVAL_STEPS,
             curve_every: (steps / defaults::CURVE_POINTS).max(1),
             xcs: XcsNodes::NONE,
+            feedback: Feedback::Teacher,
+            cycle_cost: 0.0,
         }
     }
 }
@@ -837,7 +908,7 @@ fn rewards<S: Strength>(
     let pay = |correct: bool| if correct { reward } else { penalty };
     let mut out = NodeMap::splat(S::ZERO);
     match phase.reward {
-        RewardAt::Nowhere => {}
+        RewardAt::Nowhere | RewardAt::Episode => {}
         RewardAt::Final => out[Node::Final] = pay(judgement.whole),
         RewardAt::Own => {
             for node in plan.learning.iter() {
@@ -848,6 +919,26 @@ fn rewards<S: Strength>(
         }
     }
     out
+}
+
+/// What a cycle's consequence pays under [`Feedback::EpisodeEnd`], at the
+/// final action: `catch` for a catch of an object not lost, `escape` for
+/// the lair reached after a loss, `loss` (negative) in the cycle the object
+/// is lost, nothing for a catch of a lost object (a loss, already paid) or
+/// a timeout; every cycle also pays `cost` (negative). `was_lost` is the
+/// percept's before the cycle, `lost_now` the world's after it.
+pub fn consequence(
+    event: Event,
+    (was_lost, lost_now): (bool, bool),
+    [catch, escape, loss, cost]: [f32; 4],
+) -> f32 {
+    let outcome = match event {
+        Event::Caught if !was_lost => catch,
+        Event::Escaped => escape,
+        Event::Continue if !was_lost && lost_now => loss,
+        Event::Caught | Event::Continue | Event::Timeout => 0.0,
+    };
+    outcome + cost
 }
 
 /// Trains `trainee` on `config`'s schedule; `observe` sees every cycle.
@@ -880,11 +971,18 @@ pub fn train_phases<S: Strength, T: Trainee<S>>(
     )?;
     let reward = S::from_f32(config.reward);
     let penalty = S::from_f32(-config.penalty);
+    // A catch pays `reward`, the lair after a loss half of it.
+    let consequences = [
+        config.reward,
+        config.reward / 2.0,
+        -config.penalty,
+        -config.cycle_cost,
+    ];
     let (mut step, mut moves) = (0u64, Tally::default());
     let mut window = Window::new(config.window);
     let mut reports = Vec::new();
     let mut trainer = Xoshiro128::from_u64(trainer_seed(config.seed));
-    for phase in schedule(config.mode) {
+    for phase in schedule(config.mode, config.feedback) {
         // The world varies while something learns; a shaped controller
         // operates in the --map world.
         world.set_varying(!phase.learning.is_empty());
@@ -907,7 +1005,10 @@ pub fn train_phases<S: Strength, T: Trainee<S>>(
             let percept = world.percept();
             let trace = trainee.decide(&percept, &plan)?;
             let judgement = judge(&percept, &trace);
-            trainee.settle(&rewards(phase, &plan, &judgement, reward, penalty))?;
+            let after_the_world = phase.reward == RewardAt::Episode;
+            if !after_the_world {
+                trainee.settle(&rewards(phase, &plan, &judgement, reward, penalty))?;
+            }
             let executed = match phase.driver {
                 Driver::Teacher if trainer.chance(config.trainer_random) => {
                     random_move(&mut trainer)
@@ -915,7 +1016,14 @@ pub fn train_phases<S: Strength, T: Trainee<S>>(
                 Driver::Teacher => teacher::correct_move(&percept).first(),
                 Driver::Controller => trace.action,
             };
-            if world.apply(executed) != Event::Continue {
+            let event = world.apply(executed);
+            if after_the_world {
+                let lost = (percept.lost, world.percept().lost);
+                let mut paid = NodeMap::splat(S::ZERO);
+                paid[Node::Final] = S::from_f32(consequence(event, lost, consequences));
+                trainee.settle(&paid)?;
+            }
+            if event != Event::Continue {
                 trainee.end_episode()?;
             }
             steps += 1;
