@@ -19,9 +19,12 @@
 //!   (`CHASE`, `ESCAPE`, `SELECT` forwarding a proposal, `AVOID`, `FINAL`
 //!   forwarding one of two moves), each paid the same outcome.
 //!
+//! Every cycle may also cost `cost` (a negative reward; 0 by default),
+//! which `host-sim train --reward-at episode-end --cycle-cost` allows too.
+//!
 //! ```sh
 //! cargo run --release -p host-sim --example consequences -- <xcs|zcs|q|team> \
-//!     [seed 1] [cycles 300000] [explore 0.1] [gamma 0.9]
+//!     [seed 1] [cycles 300000] [explore 0.1] [gamma 0.9] [cost 0]
 //! ```
 //!
 //! docs/architecture.md ("What is not built") has what they reach.
@@ -278,6 +281,7 @@ fn main() {
     let cycles: u64 = arg(2, "300000").parse().expect("a cycle count");
     let explore: f32 = arg(3, "0.1").parse().expect("a probability");
     let gamma: f32 = arg(4, "0.9").parse().expect("a discount");
+    let cost: f32 = arg(5, "0").parse().expect("a cost per cycle");
     let params = XcsParams {
         max_population: RULES as u32,
         exploit_updates: true,
@@ -323,6 +327,7 @@ fn main() {
             _ => 0.0,
         };
         caught += u64::from(reward == CATCH);
+        let reward = reward - cost;
         driver.outcome(reward, event != Event::Continue);
     }
     let seed_eval = evaluation_seed(seed);

@@ -2226,6 +2226,109 @@ fn train_runs_xcs_nodes_and_eval_show_and_replay_read_their_populations() {
     assert_eq!(code, 0, "{stderr}");
 }
 
+/// Learning from consequences: one phase, the controller driving, FINAL
+/// paid at the episodes' events only; the brigade's rule and the internal
+/// state travel in the rules file, so `eval` reproduces the training's
+/// frozen figures.
+#[test]
+fn train_learns_from_episode_outcomes_and_eval_reads_the_brigade_and_memory() {
+    let out = scratch_dir("train-consequences");
+    let rules = out.join("rules.lcsr");
+    let trained = json_of(&[
+        "train",
+        "--mode",
+        "holistic",
+        "--reward-at",
+        "episode-end",
+        "--reward",
+        "1000",
+        "--penalty",
+        "200",
+        "--cycle-cost",
+        "1",
+        "--brigade",
+        "bid",
+        "--memory",
+        "true",
+        "--steps",
+        "5000",
+        "--eval-steps",
+        "2000",
+        "--out",
+        out.to_str().unwrap(),
+        "--json",
+    ]);
+    assert_eq!(trained["training"]["reward_at"], "episode-end");
+    assert_eq!(trained["training"]["cycle_cost"], 1.0);
+    assert_eq!(trained["params"]["brigade"], "Bid");
+    assert_eq!(trained["params"]["memory"], true);
+    let phases = trained["phases"].as_array().unwrap();
+    assert_eq!(phases.len(), 1, "{phases:?}");
+    assert_eq!(phases[0]["name"], "consequences");
+    assert_eq!(phases[0]["driver"], "controller");
+    assert_eq!(phases[0]["reward"], "episode");
+    assert_eq!(phases[0]["steps"], 5000);
+    let evaluated = eval_json(&rules, 2000);
+    assert_eq!(
+        evaluated["exploit_correct_ratio"],
+        trained["exploit_correct_ratio"]
+    );
+    assert_eq!(evaluated["task"], trained["task"]);
+    // Without memory or Holland's brigade the run is another.
+    let plain = json_of(&[
+        "train",
+        "--mode",
+        "holistic",
+        "--reward-at",
+        "episode-end",
+        "--reward",
+        "1000",
+        "--penalty",
+        "200",
+        "--cycle-cost",
+        "1",
+        "--steps",
+        "5000",
+        "--eval-steps",
+        "2000",
+        "--out",
+        out.join("plain").to_str().unwrap(),
+        "--json",
+    ]);
+    assert_eq!(plain["params"]["brigade"], "Earned");
+    assert_ne!(plain["node_exploit_ratios"], trained["node_exploit_ratios"]);
+    for (more, says) in [
+        (
+            &["--reward-at", "episode-end"][..],
+            "--reward-at episode-end: must be teacher for modular shaping",
+        ),
+        (
+            &[
+                "--mode",
+                "holistic",
+                "--reward-at",
+                "episode-end",
+                "--cycle-cost=-1",
+            ][..],
+            "--cycle-cost -1: must be in [0, 1000]",
+        ),
+        (&["--brigade", "holland"][..], "holland"),
+        (
+            &[
+                "--mode",
+                "holistic",
+                "--reward-at",
+                "episode-end",
+                "--xcs-nodes",
+                "avoid",
+            ][..],
+            "--xcs-nodes AVOID: must be none with --reward-at episode-end",
+        ),
+    ] {
+        refused(train_briefly(&out.join("refused"), more), says);
+    }
+}
+
 #[test]
 fn xcs_nodes_out_of_their_bounds_are_refused() {
     let out = scratch_dir("train-xcs-refused");

@@ -146,7 +146,9 @@ pub struct Params {
     pub explore_uniform: f32,
     /// What a winner pays its suppliers in the hierarchy. Default
     /// [`Brigade::Earned`]. A single system's [`step`](crate::ClassifierSystem::step)
-    /// always pays its bid to the previous step's winners.
+    /// always pays its bid to the previous step's winners; the robot's
+    /// monolithic baseline runs on `step` under [`Brigade::Bid`], and
+    /// settles each cycle alone otherwise.
     pub brigade: Brigade,
     /// Internal state: each coordinator's list (the hierarchy's `SELECT`
     /// and `FINAL`) also holds the move it posted itself the cycle before

@@ -89,6 +89,7 @@ const ABLATIONS: &[(&str, &str)] = &[
     ("modular, exact rules (--exact-rules)", "--exact-rules"),
     ("modular, --penalty 0", "--penalty 0"),
     ("modular, --inputs full", "--inputs full"),
+    ("modular, internal state (--memory true)", "--memory true"),
     (
         "holistic, brigade off (--discount 0)",
         "--mode holistic --discount 0",
@@ -106,8 +107,57 @@ const ABLATIONS: &[(&str, &str)] = &[
         "--mode holistic --xcs-nodes avoid",
     ),
     (
+        "holistic, Holland's brigade (--brigade bid)",
+        "--mode holistic --brigade bid",
+    ),
+    (
+        "holistic, internal state (--memory true)",
+        "--mode holistic --memory true",
+    ),
+    (
+        "holistic, Holland's brigade and internal state (--brigade bid --memory true)",
+        "--mode holistic --brigade bid --memory true",
+    ),
+    (
         "monolithic on modular's penalty (--penalty 3000)",
         "--mode monolithic --penalty 3000",
+    ),
+    (
+        "monolithic, the implicit brigade (--brigade bid)",
+        "--mode monolithic --brigade bid",
+    ),
+];
+
+/// Learning from episode outcomes alone (`--reward-at episode-end`): a
+/// catch pays 1000, the lair after a loss 500, the loss the mode's penalty.
+const CONSEQUENCES: &[(&str, &str)] = &[
+    (
+        "holistic from outcomes (--mode holistic --reward-at episode-end --reward 1000)",
+        "--mode holistic --reward-at episode-end --reward 1000",
+    ),
+    (
+        "holistic from outcomes, brigade off (--discount 0)",
+        "--mode holistic --reward-at episode-end --reward 1000 --discount 0",
+    ),
+    (
+        "holistic from outcomes, Holland's brigade and internal state (--brigade bid --memory true)",
+        "--mode holistic --reward-at episode-end --reward 1000 --brigade bid --memory true",
+    ),
+    (
+        "holistic from outcomes, Holland's brigade and internal state, brigade off (--discount 0)",
+        "--mode holistic --reward-at episode-end --reward 1000 --brigade bid --memory true --discount 0",
+    ),
+    (
+        "monolithic from outcomes (--mode monolithic --reward-at episode-end --reward 1000)",
+        "--mode monolithic --reward-at episode-end --reward 1000",
+    ),
+    (
+        "monolithic from outcomes, the implicit brigade (--brigade bid)",
+        "--mode monolithic --reward-at episode-end --reward 1000 --brigade bid",
+    ),
+    (
+        "monolithic from outcomes, the implicit brigade off (--brigade bid --discount 0)",
+        "--mode monolithic --reward-at episode-end --reward 1000 --brigade bid --discount 0",
     ),
 ];
 
@@ -171,12 +221,16 @@ fn combinations(grid: Grid) -> Vec<Vec<String>> {
 }
 
 /// The controllers of the unseen tables: a title and their `train` flags
-/// (each a row of the modes or the ablations table).
+/// (each a row of the modes, ablations or consequences table).
 const UNSEEN: &[(&str, &str)] = &[
     ("the default modular controller", ""),
     (
         "XCS at AVOID and FINAL (--xcs-nodes avoid,final --shaping-threshold 1)",
         "--xcs-nodes avoid,final --shaping-threshold 1",
+    ),
+    (
+        "the monolithic baseline from episode outcomes (--mode monolithic --reward-at episode-end --reward 1000 --brigade bid)",
+        "--mode monolithic --reward-at episode-end --reward 1000 --brigade bid",
     ),
 ];
 
@@ -187,6 +241,8 @@ pub enum Table {
     Modes,
     /// Ablations of the modular and holistic runs.
     Ablations,
+    /// Learning from episode outcomes alone.
+    Consequences,
     /// The default controller on worlds never seen.
     Unseen,
     /// Holistic training's and the monolithic baseline's own grid
@@ -712,6 +768,11 @@ fn tables(args: &Args, jobs: usize, seeds: &[u64], workdir: &Path) -> Result<()>
             format!("Ablations, seeds 1-{n}"),
             ABLATIONS,
         ),
+        (
+            Table::Consequences,
+            format!("From episode outcomes alone, seeds 1-{n}"),
+            CONSEQUENCES,
+        ),
     ];
     for (table, title, rows) in trainings {
         if !wanted(table) {
@@ -832,7 +893,7 @@ fn unseen_table(runs: &mut Runs, which: &str, extra: &str, statistics: &str) -> 
         if extra.is_empty() {
             "the modes table's modular runs"
         } else {
-            "the runs of the ablations table's row of these flags"
+            "the runs of the ablations or outcomes table's row of these flags"
         },
         train_command("<numeric>", &runs.flags(extra)),
         SHIPPED.join(", "),

@@ -53,7 +53,7 @@ pub(super) fn train(args: TrainArgs) -> Result<(), CliError> {
     };
     work.check(long)?;
     let (files, earlier) = (
-        session::train_files(config.mode, config.feedback, checkpoints),
+        session::train_files(config.mode, config.reward_at, checkpoints),
         session::all_checkpoint_files(),
     );
     let files: Vec<&str> = files.iter().map(String::as_str).collect();
@@ -63,7 +63,7 @@ pub(super) fn train(args: TrainArgs) -> Result<(), CliError> {
     if let Some(path) = trace.as_ref().filter(|p| set.holds(p)) {
         return Err(CliError::TraceIsOutput(path.clone()));
     }
-    let mode = (config.mode, config.feedback);
+    let mode = (config.mode, config.reward_at);
     let lists = session::trace_lists(&config);
     // With the trace on stdout, stdout is the trace alone: the report goes to stderr.
     let on_stderr = trace.as_deref() == Some(Path::new(STDOUT));

@@ -158,7 +158,7 @@ impl TrainOptions {
         }
         config.reward = self.reward;
         config.penalty = self.penalty;
-        config.feedback = self.reward_at;
+        config.reward_at = self.reward_at;
         config.cycle_cost = self.cycle_cost;
         config.shaping.threshold = self.shaping_threshold;
         config.shaping.window = self.shaping_window as usize;

@@ -585,7 +585,7 @@ pub fn summary(
         "training": {
             "reward": config.reward,
             "penalty": config.penalty,
-            "reward_at": config.feedback.name(),
+            "reward_at": config.reward_at.name(),
             "cycle_cost": config.cycle_cost,
             "shaping": config.shaping,
             "trainer_random": config.trainer_random,

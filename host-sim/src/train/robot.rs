@@ -297,7 +297,7 @@ pub struct TrainConfig {
     /// The hierarchy's nodes on XCS (none by default).
     pub xcs: XcsNodes,
     /// Where the rewards come from.
-    pub feedback: Feedback,
+    pub reward_at: Feedback,
     /// Under [`Feedback::EpisodeEnd`], what every cycle costs (0 for
     /// nothing).
     pub cycle_cost: f32,
@@ -369,7 +369,7 @@ impl TrainConfig {
         let xcs = self.xcs.nodes;
         let xcs_count = xcs.iter().count();
         let names = || xcs.iter().map(Node::name).collect::<Vec<_>>().join(",");
-        let checks: [(&'static str, String, &'static str, bool); 15] = [
+        let checks: [(&'static str, String, &'static str, bool); 16] = [
             (
                 "steps",
                 self.steps.to_string(),
@@ -443,10 +443,18 @@ impl TrainConfig {
                 (1..=XCS_SLOTS as u32).contains(&self.xcs.params.max_population),
             ),
             (
-                "feedback",
-                self.feedback.name().to_string(),
+                "reward_at",
+                self.reward_at.name().to_string(),
                 "teacher for modular shaping, a teacher's schedule",
-                !(self.mode == TrainMode::Modular && self.feedback == Feedback::EpisodeEnd),
+                !(self.mode == TrainMode::Modular && self.reward_at == Feedback::EpisodeEnd),
+            ),
+            (
+                // XCS at a node learns single-step, from its verdict.
+                "xcs_nodes",
+                names(),
+                "none with --reward-at episode-end: an XCS node learns from its own \
+                 verdict, single-step",
+                xcs_count == 0 || self.reward_at == Feedback::Teacher,
             ),
             (
                 "cycle_cost",
@@ -510,7 +518,7 @@ impl TrainConfig {
             eval_steps: defaults::EVAL_STEPS,
             curve_every: (steps / defaults::CURVE_POINTS).max(1),
             xcs: XcsNodes::NONE,
-            feedback: Feedback::Teacher,
+            reward_at: Feedback::Teacher,
             cycle_cost: 0.0,
         }
     }
@@ -982,7 +990,7 @@ pub fn train_phases<S: Strength, T: Trainee<S>>(
     let mut window = Window::new(config.window);
     let mut reports = Vec::new();
     let mut trainer = Xoshiro128::from_u64(trainer_seed(config.seed));
-    for phase in schedule(config.mode, config.feedback) {
+    for phase in schedule(config.mode, config.reward_at) {
         // The world varies while something learns; a shaped controller
         // operates in the --map world.
         world.set_varying(!phase.learning.is_empty());
@@ -1207,6 +1215,30 @@ pub use lcs_nostd::robot::robot_params;
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn only_the_events_that_decide_an_episode_pay() {
+        let paid = [1000.0, 500.0, -200.0, -1.0];
+        let pay = |event, lost| consequence(event, lost, paid);
+        assert_eq!(pay(Event::Caught, (false, false)), 999.0);
+        // A catch of a lost object is a loss, paid when the object was lost.
+        assert_eq!(pay(Event::Caught, (true, false)), -1.0);
+        assert_eq!(pay(Event::Escaped, (true, false)), 499.0);
+        assert_eq!(pay(Event::Continue, (false, true)), -201.0);
+        assert_eq!(pay(Event::Continue, (true, true)), -1.0);
+        assert_eq!(pay(Event::Continue, (false, false)), -1.0);
+        assert_eq!(pay(Event::Timeout, (false, false)), -1.0);
+        // One phase, the controller driving; modular shaping refuses it.
+        for mode in [TrainMode::Holistic, TrainMode::Monolithic] {
+            let phases = schedule(mode, Feedback::EpisodeEnd);
+            assert_eq!(phases.len(), 1);
+            assert_eq!(phases[0].driver, Driver::Controller);
+            assert_eq!(phases[0].reward, RewardAt::Episode);
+        }
+        let mut config = TrainConfig::new(TrainMode::Modular, 1000, 1);
+        config.reward_at = Feedback::EpisodeEnd;
+        assert!(config.validate().is_err());
+    }
 
     #[test]
     fn a_configuration_out_of_range_is_refused_naming_its_field() {

@@ -48,6 +48,16 @@ impl<S: Strength, const N: usize> Monolithic<S, N> {
     }
 }
 
+impl<S: Strength, const N: usize> Monolithic<S, N> {
+    /// Under [`Brigade::Bid`](crate::Brigade::Bid) the system's suppliers
+    /// are its own winners of the step before (the implicit bucket brigade
+    /// of [`ClassifierSystem::step`], ZCS's); otherwise each cycle is
+    /// settled alone, a single-step learner.
+    fn holland(&self) -> bool {
+        self.system.params().brigade == crate::params::Brigade::Bid
+    }
+}
+
 impl<S: Strength, const N: usize> Controller<S> for Monolithic<S, N> {
     fn decide(&mut self, percept: &Percept, plan: &Plan) -> Result<Trace, Error> {
         self.learned = !plan.learning.is_empty();
@@ -56,7 +66,12 @@ impl<S: Strength, const N: usize> Controller<S> for Monolithic<S, N> {
         } else {
             Mode::Exploit
         };
-        let decision = self.system.cycle(&[percept.to_message()], mode)?;
+        let list = [percept.to_message()];
+        let decision = if self.holland() {
+            self.system.step(&list, mode)?
+        } else {
+            self.system.cycle(&list, mode)?
+        };
         let action = Move::from_message(decision.action).unwrap_or_default();
         let mut trace = Trace {
             action,
@@ -72,7 +87,13 @@ impl<S: Strength, const N: usize> Controller<S> for Monolithic<S, N> {
     }
 
     fn settle(&mut self, rewards: &NodeMap<S>) {
-        if core::mem::take(&mut self.learned) {
+        if !core::mem::take(&mut self.learned) {
+            return;
+        }
+        if self.holland() {
+            // The step paid its bid to the previous step's winners.
+            self.system.reward(rewards[Node::Final]);
+        } else {
             // One list of detector messages: no supplier to pay.
             self.system.settle(&[rewards[Node::Final]], 0, |_, _, _| {});
         }
@@ -111,5 +132,60 @@ mod tests {
         assert_eq!(trace.posted(Node::Final), Some(trace.action));
         assert_eq!(trace.posted(Node::Chase), None);
         assert_eq!(robot.rules().shape, Shape::new(16, 4).unwrap());
+    }
+
+    /// Two cycles worked by hand, two rules, bids a tenth of strength, no
+    /// taxes: under Holland's brigade the second cycle's winner pays the
+    /// first's 0.5 of its bid (the implicit brigade); otherwise each cycle
+    /// is settled alone.
+    #[test]
+    fn holland_s_brigade_pays_the_previous_cycle_s_winner() {
+        let run = |brigade| {
+            let params = Params {
+                bid_coefficient: 0.1,
+                specificity_weight: 0.0,
+                bid_noise: 0.0,
+                bid_tax: 0.0,
+                life_tax: 0.0,
+                selection: crate::params::Selection::HighestBid,
+                ga_period: 1_000_000,
+                discount: 0.5,
+                brigade,
+                ..Params::default()
+            };
+            let mut robot = Monolithic::<f32, 2>::new(params, 1).unwrap();
+            let mut rules = robot.rules();
+            // A: the object not lost (bit 15 of the percept), B: lost.
+            for (slot, text) in ["###############0 : 0010", "###############1 : 0110"]
+                .iter()
+                .enumerate()
+            {
+                rules.classifiers[slot] = crate::Classifier::parse(text, 100.0).unwrap();
+            }
+            robot.restore(&rules).unwrap();
+            let plan = Plan::learning(&[Node::Final]);
+            let mut rewards = NodeMap::splat(0.0);
+            for lost in [false, true] {
+                let percept = Percept {
+                    object: crate::robot::Direction::E,
+                    lair: crate::robot::Direction::W,
+                    obstacles: 0,
+                    emergency: false,
+                    lost,
+                };
+                robot.decide(&percept, &plan).unwrap();
+                rewards[Node::Final] = if lost { 100.0 } else { 0.0 };
+                robot.settle(&rewards);
+            }
+            let rules = robot.rules();
+            rules
+                .classifiers
+                .iter()
+                .map(|c| c.strength)
+                .collect::<Vec<f32>>()
+        };
+        // A wins, pays 10; B wins, pays 10, of which A gets 5, and takes 100.
+        assert_eq!(run(crate::params::Brigade::Bid), vec![95.0, 190.0]);
+        assert_eq!(run(crate::params::Brigade::Earned), vec![90.0, 190.0]);
     }
 }
