@@ -2297,6 +2297,34 @@ fn train_learns_from_episode_outcomes_and_eval_reads_the_brigade_and_memory() {
     ]);
     assert_eq!(plain["params"]["brigade"], "Earned");
     assert_ne!(plain["node_exploit_ratios"], trained["node_exploit_ratios"]);
+    // XCS at every node, multi-step from the outcomes; eval reads the five
+    // populations back.
+    let xcs = json_of(&[
+        "train",
+        "--mode",
+        "holistic",
+        "--reward-at",
+        "episode-end",
+        "--reward",
+        "1000",
+        "--learner",
+        "xcs",
+        "--xcs-population",
+        "300",
+        "--steps",
+        "3000",
+        "--eval-steps",
+        "1000",
+        "--out",
+        out.join("xcs").to_str().unwrap(),
+        "--json",
+    ]);
+    assert_eq!(
+        xcs["xcs"]["nodes"],
+        serde_json::json!(["CHASE", "ESCAPE", "AVOID", "SELECT", "FINAL"])
+    );
+    let evaluated = eval_json(&out.join("xcs").join("rules.lcsr"), 1000);
+    assert_eq!(evaluated["task"], xcs["task"]);
     for (more, says) in [
         (
             &["--reward-at", "episode-end"][..],
@@ -2314,15 +2342,12 @@ fn train_learns_from_episode_outcomes_and_eval_reads_the_brigade_and_memory() {
         ),
         (&["--brigade", "holland"][..], "holland"),
         (
-            &[
-                "--mode",
-                "holistic",
-                "--reward-at",
-                "episode-end",
-                "--xcs-nodes",
-                "avoid",
-            ][..],
-            "--xcs-nodes AVOID: must be none with --reward-at episode-end",
+            &["--learner", "xcs", "--xcs-nodes", "avoid"][..],
+            "cannot be used with",
+        ),
+        (
+            &["--learner", "strength", "--xcs-population", "30"][..],
+            "--xcs-population: needs nodes on XCS",
         ),
     ] {
         refused(train_briefly(&out.join("refused"), more), says);
@@ -2335,11 +2360,7 @@ fn xcs_nodes_out_of_their_bounds_are_refused() {
     for (more, says) in [
         (
             &["--xcs-nodes", "final", "--mode", "monolithic"][..],
-            "--xcs-nodes FINAL: must be at most 2 nodes; none for the monolithic baseline",
-        ),
-        (
-            &["--xcs-nodes", "chase,avoid,final"],
-            "must be at most 2 nodes",
+            "--xcs-nodes FINAL: must be none for the monolithic baseline",
         ),
         (
             &["--xcs-nodes", "final", "--penalty", "0"],

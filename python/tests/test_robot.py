@@ -110,7 +110,7 @@ def test_out_writes_the_cli_files_and_keeps_an_earlier_run(tmp_path: Path) -> No
         ({"reward": 1e-7}, ValueError, "i16f16 holds it as 0"),
         ({"bid_tax": 2.0}, ValueError, "bid_tax 2: must be"),
         ({"map": "/nonexistent/map.txt"}, FileNotFoundError, "/nonexistent/map.txt"),
-        ({"xcs_nodes": ["avoid", "final", "chase"]}, ValueError, "xcs_nodes"),
+        ({"xcs_nodes": ["final"], "mode": "monolithic"}, ValueError, "xcs_nodes FINAL: must be none"),
     ],
 )
 def test_bad_settings_are_refused_with_a_message(options, error, message) -> None:

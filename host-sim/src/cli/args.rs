@@ -127,14 +127,21 @@ pub(crate) struct TrainingArgs {
     #[arg(help_heading = "Run", long, default_value_t = defaults::TRAINER_RANDOM)]
     pub trainer_random: f32,
     /// Hierarchy nodes that run Wilson's XCS instead of their classifier
-    /// systems, comma-separated, at most two (default: none), e.g.
-    /// `avoid,final`. In process only; XCSF's settings
-    /// (docs/architecture.md, "XCS at the nodes").
+    /// systems, comma-separated (default: none), e.g. `avoid,final`. In
+    /// process only; XCSF's settings (docs/architecture.md, "XCS at the
+    /// nodes"). An XCS node learns single-step from its verdict, and
+    /// multi-step from the reward under --reward-at episode-end.
     #[arg(help_heading = "Run", long, value_enum, value_delimiter = ',')]
     pub xcs_nodes: Vec<NodeArg>,
-    /// XCS's population bound N (micro-classifiers) at each XCS node.
-    #[arg(help_heading = "Run", long, requires = "xcs_nodes", default_value_t = defaults::XCS_POPULATION, value_parser = clap::value_parser!(u32).range(1..=XCS_SLOTS as i64))]
-    pub xcs_population: u32,
+    /// The learner at every node: the strength-based classifier systems
+    /// (with --xcs-nodes, XCS at those), or Wilson's XCS at all five
+    /// (`--xcs-nodes chase,escape,select,avoid,final`).
+    #[arg(help_heading = "Run", long, value_enum, conflicts_with = "xcs_nodes")]
+    pub learner: Option<LearnerArg>,
+    /// XCS's population bound N (micro-classifiers) at each XCS node
+    /// [default: 2000].
+    #[arg(help_heading = "Run", long, value_parser = clap::value_parser!(u32).range(1..=XCS_SLOTS as i64))]
+    pub xcs_population: Option<u32>,
     #[command(flatten)]
     pub world: WorldArgs,
     #[command(flatten)]
@@ -209,6 +216,17 @@ impl TrainingArgs {
     /// The run's configuration for `seed`, and its checked parameters.
     pub(crate) fn config(self, seed: u64) -> Result<(TrainConfig, Params), CliError> {
         check_map_count(&self.maps)?;
+        let xcs_nodes: Vec<Node> = match self.learner {
+            Some(LearnerArg::Xcs) => Node::ALL.to_vec(),
+            Some(LearnerArg::Strength) | None => {
+                self.xcs_nodes.iter().map(|&n| Node::from(n)).collect()
+            }
+        };
+        if self.xcs_population.is_some() && xcs_nodes.is_empty() {
+            return Err(CliError::Flag(
+                "--xcs-population: needs nodes on XCS (--xcs-nodes, or --learner xcs)".into(),
+            ));
+        }
         let options = session::TrainOptions {
             mode: self.mode,
             steps: self.steps,
@@ -227,8 +245,8 @@ impl TrainingArgs {
             maps: self.maps,
             vary: self.vary,
             trainer_random: self.trainer_random,
-            xcs_nodes: self.xcs_nodes.iter().map(|&n| Node::from(n)).collect(),
-            xcs_population: self.xcs_population,
+            xcs_nodes,
+            xcs_population: self.xcs_population.unwrap_or(defaults::XCS_POPULATION),
             world: self.world.source(),
             params: self.params.apply(self.mode.params()),
         };

@@ -21,7 +21,7 @@ pub enum CompareError {
     Duplicate(&'static str),
     /// XCS nodes, which compare does not run (its probes load the
     /// classifier systems' rules files).
-    #[error("compare does not take --xcs-nodes: train runs XCS nodes (docs/architecture.md, \"XCS at the nodes\")")]
+    #[error("compare does not take --xcs-nodes or --learner xcs: train runs XCS nodes (docs/architecture.md, \"XCS at the nodes\")")]
     XcsNodes,
     /// No job to run the runs on.
     #[error("compare needs at least one job")]

@@ -50,11 +50,11 @@ use crate::report::rules_file::{self, Header};
 use crate::report::rules_text::{self, SystemRules};
 use crate::train::baseline::Baselines;
 use crate::train::robot::{
-    evaluate, evaluation_seed, train_phases, Evaluation, Observation, RobotHierarchy,
+    evaluate, evaluation_seed, train_phases, Evaluation, Feedback, Observation, RobotHierarchy,
     RobotMonolithic, RobotXcsHierarchy, Speed, TrainConfig, TrainError, TrainMode, Trainee,
 };
 use crate::with_numeric;
-use lcs_nostd::robot::{Controller, Node, NodeMap, Percept, Plan, Trace, Wiring};
+use lcs_nostd::robot::{Controller, Node, NodeMap, Percept, Plan, Trace, Wiring, XcsPayoff};
 use lcs_nostd::{Params, Stats, Strength};
 use serde_json::{json, Value};
 use std::path::{Path, PathBuf};
@@ -232,7 +232,7 @@ pub fn train_with(
             run_training(Reloaded { robot, header }, config, params, observe)
         }
         _ if !config.xcs.nodes.is_empty() => {
-            let robot = RobotXcsHierarchy::<S>::new(
+            let mut robot = RobotXcsHierarchy::<S>::new(
                 params,
                 config.seed,
                 config.inputs,
@@ -240,6 +240,10 @@ pub fn train_with(
                 &config.xcs,
             )
             .map_err(TrainError::from)?;
+            // From outcomes alone an XCS node learns multi-step.
+            if config.reward_at == Feedback::EpisodeEnd {
+                robot.xcs_payoff(XcsPayoff::Return);
+            }
             let header = header_of::<S>(config, params);
             run_training(Reloaded { robot, header }, config, params, observe)
         }

@@ -369,7 +369,7 @@ impl TrainConfig {
         let xcs = self.xcs.nodes;
         let xcs_count = xcs.iter().count();
         let names = || xcs.iter().map(Node::name).collect::<Vec<_>>().join(",");
-        let checks: [(&'static str, String, &'static str, bool); 16] = [
+        let checks: [(&'static str, String, &'static str, bool); 15] = [
             (
                 "steps",
                 self.steps.to_string(),
@@ -433,7 +433,7 @@ impl TrainConfig {
             (
                 "xcs_nodes",
                 names(),
-                "at most 2 nodes; none for the monolithic baseline",
+                "none for the monolithic baseline",
                 xcs_count <= XCS_NODES && (self.mode != TrainMode::Monolithic || xcs_count == 0),
             ),
             (
@@ -449,14 +449,6 @@ impl TrainConfig {
                 !(self.mode == TrainMode::Modular && self.reward_at == Feedback::EpisodeEnd),
             ),
             (
-                // XCS at a node learns single-step, from its verdict.
-                "xcs_nodes",
-                names(),
-                "none with --reward-at episode-end: an XCS node learns from its own \
-                 verdict, single-step",
-                xcs_count == 0 || self.reward_at == Feedback::Teacher,
-            ),
-            (
                 "cycle_cost",
                 self.cycle_cost.to_string(),
                 "in [0, 1000]",
@@ -469,6 +461,7 @@ impl TrainConfig {
                 "above 0 when an XCS node takes the trainer's reward (any in modular \
                  shaping, FINAL in holistic training): a penalty of 0 reads as no verdict",
                 self.penalty > 0.0
+                    || self.reward_at == Feedback::EpisodeEnd
                     || match self.mode {
                         TrainMode::Modular => xcs_count == 0,
                         TrainMode::Holistic => !xcs.contains(Node::Final),
@@ -1107,11 +1100,12 @@ pub fn train_phases<S: Strength, T: Trainee<S>>(
 /// ([`lcs_nostd::robot::CAPACITIES`]).
 pub type RobotHierarchy<S> = lcs_nostd::robot::Hierarchy<S>;
 
-/// The most nodes XCS may run in a hierarchy on the host ([`XcsNodes`]).
-pub const XCS_NODES: usize = 2;
+/// The most nodes XCS may run in a hierarchy on the host ([`XcsNodes`]):
+/// all five.
+pub const XCS_NODES: usize = NODES;
 
 // The messages of `TrainConfig::validate` name these bounds.
-const _: () = assert!(XCS_NODES == 2 && XCS_SLOTS == 2000);
+const _: () = assert!(XCS_NODES == 5 && XCS_SLOTS == 2000);
 
 /// Macro-classifier slots of each XCS node on the host: the most
 /// micro-classifiers `--xcs-population` may give it.
@@ -1121,8 +1115,8 @@ pub const XCS_SLOTS: usize = 2000;
 pub type XcsHierarchy<S> =
     lcs_nostd::robot::Hierarchy<S, { lcs_nostd::robot::RULES_PER_SYSTEM }, XCS_SLOTS, XCS_NODES>;
 
-/// An [`XcsHierarchy`] on the heap (its learners' slots take 176 KB with
-/// I16F16 strengths, 258 KB with f64: too much to move around the stack), in process only: no device runs
+/// An [`XcsHierarchy`] on the heap (its learners' slots take up to
+/// 440 KB with I16F16 strengths, 645 KB with f64: too much to move around the stack), in process only: no device runs
 /// it. It derefs to the hierarchy.
 #[derive(Clone, Debug)]
 pub struct RobotXcsHierarchy<S: Strength>(pub Box<XcsHierarchy<S>>);

@@ -56,7 +56,7 @@ use super::controller::{Controller, Inputs, Plan, Trace, Wiring};
 use super::node::{Node, NodeMap, NodeSet, NODES};
 use super::percept::{Move, Percept, MOVE_BITS};
 use super::wiring::{self, Suppliers};
-use super::xcs_node::XcsNode;
+use super::xcs_node::{XcsNode, XcsPayoff};
 use crate::classifier::RuleBase;
 use crate::error::Error;
 use crate::message::Message;
@@ -350,6 +350,14 @@ impl<S: Strength, const N: usize, const X: usize, const K: usize> Hierarchy<S, N
         learner.restore(classifiers)
     }
 
+    /// Every XCS node learns from `payoff` from now on
+    /// ([`XcsPayoff::Verdict`] after [`Hierarchy::use_xcs`]).
+    pub fn xcs_payoff(&mut self, payoff: XcsPayoff) {
+        for learner in self.xcs.iter_mut().flatten() {
+            learner.set_payoff(payoff);
+        }
+    }
+
     /// The nodes XCS runs.
     pub fn xcs_node_set(&self) -> NodeSet {
         self.xcs_nodes().map(XcsNode::node).collect()
@@ -612,7 +620,14 @@ impl<S: Strength, const N: usize, const X: usize, const K: usize> Controller<S>
             };
             let discount = self.systems[node].discount();
             if let Some(learner) = self.xcs_of(node) {
-                let Some(used) = learner.settle(verdict) else {
+                let settled = match learner.payoff() {
+                    XcsPayoff::Verdict => learner.settle(verdict),
+                    XcsPayoff::Return => {
+                        let sum = income[0].add(income[1], learner.arith_mut());
+                        learner.settle_return(sum)
+                    }
+                };
+                let Some(used) = settled else {
                     continue;
                 };
                 let used = used & suppliers.mask();

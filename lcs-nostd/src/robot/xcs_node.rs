@@ -25,9 +25,15 @@
 //! the way a classifier system's winner does: it passes on what it earned
 //! this cycle (its reward and what its own consumers paid it, times the
 //! discount) to the suppliers of the entries it used (the one it forwarded,
-//! or every supplied entry of a list it posts its own move on). Credit
-//! through time (XCS's multi-step prediction) is not built into the
-//! hierarchy yet.
+//! or every supplied entry of a list it posts its own move on).
+//!
+//! Under [`XcsPayoff::Return`] ([`Hierarchy::xcs_payoff`](super::Hierarchy::xcs_payoff))
+//! it learns instead as a multi-step problem from the reward that enters
+//! it (its income: the trainer's reward at the node and what its consumers
+//! paid it): each decision's action set is updated with that reward plus
+//! `gamma` times the highest prediction of the next decision, the last
+//! decision of an episode with its reward alone (XCS's credit through time,
+//! as in Woods).
 
 use super::node::{Node, NodeMap};
 use super::percept::Percept;
@@ -42,6 +48,17 @@ use crate::xcs::{Xcs, XcsError, XcsParams};
 /// What an XCS node is paid for a right output (XCS's customary 1000,
 /// against which its `eps0` of 10 is 1%); a wrong one is paid 0.
 pub const XCS_PAYOFF: f32 = 1000.0;
+
+/// What an XCS node learns from.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub enum XcsPayoff {
+    /// A verdict on each output, single-step: [`XCS_PAYOFF`] right, 0 wrong.
+    #[default]
+    Verdict,
+    /// The reward that enters it, multi-step: `P = r + gamma max PA`.
+    Return,
+}
 
 /// One node's XCS learner, with `X` macro-classifier slots, and how its
 /// list and action read.
@@ -64,6 +81,11 @@ pub struct XcsNode<S: Strength, const X: usize> {
     /// The list entries the last decision used (bit `i` for entry `i`):
     /// the one it forwarded, or all.
     used: u32,
+    /// What it learns from.
+    payoff: XcsPayoff,
+    /// Under [`XcsPayoff::Return`], the last decision's reward, handed to
+    /// the learner once it is known whether the episode goes on.
+    returned: Option<S>,
 }
 
 impl<S: Strength, const X: usize> XcsNode<S, X> {
@@ -121,6 +143,8 @@ impl<S: Strength, const X: usize> XcsNode<S, X> {
             forwards,
             awaiting: false,
             used: 0,
+            payoff: XcsPayoff::Verdict,
+            returned: None,
         })
     }
 
@@ -143,6 +167,7 @@ impl<S: Strength, const X: usize> XcsNode<S, X> {
     pub fn restore(&mut self, classifiers: &[crate::xcs::XcsClassifier<S>]) -> Result<(), Error> {
         self.learner.restore(classifiers).map_err(Error::Xcs)?;
         self.awaiting = false;
+        self.returned = None;
         Ok(())
     }
 
@@ -186,7 +211,11 @@ impl<S: Strength, const X: usize> XcsNode<S, X> {
     /// [`Error::ShapeMismatch`] for a list of another layout.
     pub fn cycle(&mut self, list: &[Message], learning: bool) -> Result<Decision<S>, Error> {
         let input = self.input(list)?;
-        if core::mem::take(&mut self.awaiting) {
+        if let Some(reward) = self.returned.take() {
+            // The episode goes on: the next decision's prediction completes
+            // the payoff.
+            let _ = self.learner.reward(reward, false);
+        } else if core::mem::take(&mut self.awaiting) {
             // The last cycle had no verdict.
             self.learner.end_problem();
         }
@@ -239,6 +268,29 @@ impl<S: Strength, const X: usize> XcsNode<S, X> {
         Some(self.used)
     }
 
+    /// What it learns from.
+    pub fn payoff(&self) -> XcsPayoff {
+        self.payoff
+    }
+
+    /// Learns from `payoff` from now on; a decision waiting for its payoff
+    /// is forgotten.
+    pub fn set_payoff(&mut self, payoff: XcsPayoff) {
+        self.end_episode();
+        self.payoff = payoff;
+    }
+
+    /// Under [`XcsPayoff::Return`], the reward `income` of the last cycle,
+    /// when it learned; returns the list entries that decision used, as
+    /// [`XcsNode::settle`] does.
+    pub fn settle_return(&mut self, income: S) -> Option<u32> {
+        if !core::mem::take(&mut self.awaiting) {
+            return None;
+        }
+        self.returned = Some(income);
+        Some(self.used)
+    }
+
     /// What this node passes on to its suppliers out of `income`, what it
     /// earned this cycle: `discount` times it, none of a loss (a consumer
     /// passes on only what it earned, as a classifier system's winner does).
@@ -251,8 +303,12 @@ impl<S: Strength, const X: usize> XcsNode<S, X> {
         self.learner.arith_mut()
     }
 
-    /// Ends the problem under way.
+    /// Ends the problem under way: a decision's reward waiting under
+    /// [`XcsPayoff::Return`] is its last payoff.
     pub fn end_episode(&mut self) {
+        if let Some(reward) = self.returned.take() {
+            let _ = self.learner.reward(reward, true);
+        }
         self.learner.end_problem();
         self.awaiting = false;
     }
@@ -292,6 +348,61 @@ mod tests {
 
     fn mv(direction: Direction, speed: u8) -> Move {
         Move { direction, speed }
+    }
+
+    /// Under `XcsPayoff::Return` a decision's action set is updated when
+    /// the next decision is made, with its reward plus gamma times the next
+    /// prediction array's best, and the episode's last with its reward at
+    /// the episode's end. Exact conditions, so each input has its own
+    /// classifiers; a first update sets a prediction to its payoff.
+    #[test]
+    fn a_multi_step_node_pays_each_decision_its_reward_and_the_next_prediction() {
+        let params = XcsParams {
+            p_hash: 0.0,
+            theta_ga: 1000,
+            ..params()
+        };
+        let mut last =
+            Node16::new(Node::Final, (Inputs::Needed, Wiring::Raw, false), params, 3).unwrap();
+        last.set_payoff(XcsPayoff::Return);
+        let percept = |obstacles| Percept {
+            object: Direction::E,
+            lair: Direction::W,
+            obstacles,
+            emergency: false,
+            lost: false,
+        };
+        let (intended, around) = (mv(Direction::E, 1), mv(Direction::N, 1));
+        let list = |obstacles| wiring::raw_final_list(&percept(obstacles), intended, around).0;
+        let first = last.cycle(list(0).as_slice(), true).unwrap();
+        assert_eq!(last.settle_return(I16F16::ZERO), Some(last.used));
+        let second = last.cycle(list(0xff).as_slice(), true).unwrap();
+        assert!(last.settle_return(I16F16::from_num(500)).is_some());
+        last.end_episode();
+        let first_action = u8::from(first.action != intended.to_message());
+        let second_action = u8::from(second.action != intended.to_message());
+        let input = |obstacles| last.input(list(obstacles).as_slice()).unwrap().bits();
+        let paid = |bits: u32, action: u8| -> Vec<f32> {
+            let learner = last.learner();
+            learner
+                .classifiers()
+                .iter()
+                .filter(|c| c.experience > 0 && c.action == action && c.condition.value == bits)
+                .map(|c| c.prediction.to_num::<f32>())
+                .collect()
+        };
+        // 0 + 0.71 * 10: the second decision's classifiers were new, p_I 10.
+        let gamma = XcsParams::DEFAULT.gamma;
+        let p = paid(input(0), first_action);
+        assert!(
+            !p.is_empty() && p.iter().all(|&x| (x - gamma * 10.0).abs() < 0.01),
+            "{p:?}"
+        );
+        let p = paid(input(0xff), second_action);
+        assert!(
+            !p.is_empty() && p.iter().all(|&x| (x - 500.0).abs() < 0.01),
+            "{p:?}"
+        );
     }
 
     #[test]
