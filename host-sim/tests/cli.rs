@@ -2234,30 +2234,33 @@ fn train_runs_xcs_nodes_and_eval_show_and_replay_read_their_populations() {
 fn train_learns_from_episode_outcomes_and_eval_reads_the_brigade_and_memory() {
     let out = scratch_dir("train-consequences");
     let rules = out.join("rules.lcsr");
-    let trained = json_of(&[
-        "train",
-        "--mode",
-        "holistic",
-        "--reward-at",
-        "episode-end",
-        "--reward",
-        "1000",
-        "--penalty",
-        "200",
-        "--cycle-cost",
-        "1",
-        "--brigade",
-        "bid",
-        "--memory",
-        "true",
-        "--steps",
-        "5000",
-        "--eval-steps",
-        "2000",
-        "--out",
-        out.to_str().unwrap(),
-        "--json",
-    ]);
+    // A holistic run from outcomes into `dir`, with `more`.
+    let from_outcomes = |dir: &std::path::Path, more: &[&str]| {
+        let dir = dir.to_str().unwrap();
+        let mut args = vec![
+            "train",
+            "--mode",
+            "holistic",
+            "--reward-at",
+            "episode-end",
+            "--reward",
+            "1000",
+            "--penalty",
+            "200",
+            "--cycle-cost",
+            "1",
+            "--steps",
+            "5000",
+            "--eval-steps",
+            "2000",
+            "--out",
+            dir,
+            "--json",
+        ];
+        args.extend_from_slice(more);
+        json_of(&args)
+    };
+    let trained = from_outcomes(&out, &["--brigade", "bid", "--memory", "true"]);
     assert_eq!(trained["training"]["reward_at"], "episode-end");
     assert_eq!(trained["training"]["cycle_cost"], 1.0);
     assert_eq!(trained["params"]["brigade"], "Bid");
@@ -2275,55 +2278,20 @@ fn train_learns_from_episode_outcomes_and_eval_reads_the_brigade_and_memory() {
     );
     assert_eq!(evaluated["task"], trained["task"]);
     // Without memory or Holland's brigade the run is another.
-    let plain = json_of(&[
-        "train",
-        "--mode",
-        "holistic",
-        "--reward-at",
-        "episode-end",
-        "--reward",
-        "1000",
-        "--penalty",
-        "200",
-        "--cycle-cost",
-        "1",
-        "--steps",
-        "5000",
-        "--eval-steps",
-        "2000",
-        "--out",
-        out.join("plain").to_str().unwrap(),
-        "--json",
-    ]);
+    let plain = from_outcomes(&out.join("plain"), &[]);
     assert_eq!(plain["params"]["brigade"], "Earned");
     assert_ne!(plain["node_exploit_ratios"], trained["node_exploit_ratios"]);
     // XCS at every node, multi-step from the outcomes; eval reads the five
     // populations back.
-    let xcs = json_of(&[
-        "train",
-        "--mode",
-        "holistic",
-        "--reward-at",
-        "episode-end",
-        "--reward",
-        "1000",
-        "--learner",
-        "xcs",
-        "--xcs-population",
-        "300",
-        "--steps",
-        "3000",
-        "--eval-steps",
-        "1000",
-        "--out",
-        out.join("xcs").to_str().unwrap(),
-        "--json",
-    ]);
+    let xcs = from_outcomes(
+        &out.join("xcs"),
+        &["--learner", "xcs", "--xcs-population", "300"],
+    );
     assert_eq!(
         xcs["xcs"]["nodes"],
         serde_json::json!(["CHASE", "ESCAPE", "AVOID", "SELECT", "FINAL"])
     );
-    let evaluated = eval_json(&out.join("xcs").join("rules.lcsr"), 1000);
+    let evaluated = eval_json(&out.join("xcs").join("rules.lcsr"), 2000);
     assert_eq!(evaluated["task"], xcs["task"]);
     for (more, says) in [
         (

@@ -954,19 +954,7 @@ mod tests {
     #[test]
     fn the_brigade_pays_the_suppliers_of_the_final_action() {
         let after = |discount: f32, wiring: Wiring, avoid_reward: f32| {
-            let params = Params {
-                bid_coefficient: 0.1,
-                specificity_weight: 0.0,
-                bid_noise: 0.0,
-                bid_tax: 0.0,
-                life_tax: 0.0,
-                explore_uniform: 0.0,
-                cover_threshold: 0.0,
-                selection: crate::params::Selection::HighestBid,
-                ga_period: 1_000_000,
-                discount,
-                ..robot_params()
-            };
+            let params = crate::robot::hand_worked_params(discount);
             let mut robot = Small::new(params, 8, Inputs::Needed, wiring).unwrap();
             let mut rules = robot.rules();
             let only = |base: &mut RuleBase<I16F16, 32>, text: &str| {
@@ -1044,19 +1032,9 @@ mod tests {
     fn the_brigade_pays_across_cycles_through_the_previous_action() {
         let run = |brigade: crate::params::Brigade| {
             let params = Params {
-                bid_coefficient: 0.1,
-                specificity_weight: 0.0,
-                bid_noise: 0.0,
-                bid_tax: 0.0,
-                life_tax: 0.0,
-                explore_uniform: 0.0,
-                cover_threshold: 0.0,
-                selection: crate::params::Selection::HighestBid,
-                ga_period: 1_000_000,
-                discount: 0.5,
                 brigade,
                 memory: true,
-                ..robot_params()
+                ..crate::robot::hand_worked_params(0.5)
             };
             let mut robot = Small::new(params, 8, Inputs::Needed, Wiring::Raw).unwrap();
             let mut rules = robot.rules();

@@ -69,3 +69,23 @@ pub const fn robot_params() -> Params {
         ..Params::DEFAULT
     }
 }
+
+/// The parameters of the hand-worked credit tests: bids a tenth of
+/// strength (sigma' = 1), no taxes, no noise, no uniform exploration, no
+/// covering of weak match sets, the highest bid wins, no GA within a test.
+#[cfg(test)]
+pub(crate) fn hand_worked_params(discount: f32) -> Params {
+    Params {
+        bid_coefficient: 0.1,
+        specificity_weight: 0.0,
+        bid_noise: 0.0,
+        bid_tax: 0.0,
+        life_tax: 0.0,
+        explore_uniform: 0.0,
+        cover_threshold: 0.0,
+        selection: crate::params::Selection::HighestBid,
+        ga_period: 1_000_000,
+        discount,
+        ..robot_params()
+    }
+}

@@ -142,16 +142,8 @@ mod tests {
     fn holland_s_brigade_pays_the_previous_cycle_s_winner() {
         let run = |brigade| {
             let params = Params {
-                bid_coefficient: 0.1,
-                specificity_weight: 0.0,
-                bid_noise: 0.0,
-                bid_tax: 0.0,
-                life_tax: 0.0,
-                selection: crate::params::Selection::HighestBid,
-                ga_period: 1_000_000,
-                discount: 0.5,
                 brigade,
-                ..Params::default()
+                ..crate::robot::hand_worked_params(0.5)
             };
             let mut robot = Monolithic::<f32, 2>::new(params, 1).unwrap();
             let mut rules = robot.rules();
