@@ -136,8 +136,8 @@ pub(crate) struct TrainingArgs {
     /// The learner at every node: the strength-based classifier systems
     /// (with --xcs-nodes, XCS at those), or Wilson's XCS at all five
     /// (`--xcs-nodes chase,escape,select,avoid,final`).
-    #[arg(help_heading = "Run", long, value_enum, conflicts_with = "xcs_nodes")]
-    pub learner: Option<LearnerArg>,
+    #[arg(help_heading = "Run", long, value_enum, default_value_t = LearnerArg::Strength, conflicts_with = "xcs_nodes")]
+    pub learner: LearnerArg,
     /// XCS's population bound N (micro-classifiers) at each XCS node
     /// [default: 2000].
     #[arg(help_heading = "Run", long, value_parser = clap::value_parser!(u32).range(1..=XCS_SLOTS as i64))]
@@ -217,10 +217,8 @@ impl TrainingArgs {
     pub(crate) fn config(self, seed: u64) -> Result<(TrainConfig, Params), CliError> {
         check_map_count(&self.maps)?;
         let xcs_nodes: Vec<Node> = match self.learner {
-            Some(LearnerArg::Xcs) => Node::ALL.to_vec(),
-            Some(LearnerArg::Strength) | None => {
-                self.xcs_nodes.iter().map(|&n| Node::from(n)).collect()
-            }
+            LearnerArg::Xcs => Node::ALL.to_vec(),
+            LearnerArg::Strength => self.xcs_nodes.iter().map(|&n| Node::from(n)).collect(),
         };
         if self.xcs_population.is_some() && xcs_nodes.is_empty() {
             return Err(CliError::Flag(
