@@ -70,7 +70,13 @@ pub(crate) fn train(
         .map_err(robot_error)?;
     let mut warnings = Vec::new();
     if let Some(set) = set {
-        session::write_outputs(set.staging(), config.mode, &outcome, false).map_err(robot_error)?;
+        session::write_outputs(
+            set.staging(),
+            (config.mode, config.reward_at),
+            &outcome,
+            false,
+        )
+        .map_err(robot_error)?;
         let committed = set.commit().map_err(output_error)?;
         warnings.extend(committed.warnings.iter().map(ToString::to_string));
     }
