@@ -169,9 +169,20 @@ const TUNING_SEEDS: std::ops::RangeInclusive<u64> = 101..=110;
 /// A grid: per tuned flag, the values tried.
 type Grid = &'static [(&'static str, &'static [&'static str])];
 
-/// Each mode's own grid search (docs/tuning.md): the mode and its grid;
-/// every combination is a row, all at I16F16.
-const TUNING: &[(&str, Grid)] = &[
+/// What a grid search picks its best row by.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Objective {
+    /// The frozen ratio, then the catch rate (the teacher's runs).
+    Frozen,
+    /// The catch rate, then the frozen ratio (learning from outcomes,
+    /// where the teacher's verdict is no one's goal).
+    Catches,
+}
+
+/// Each mode's own grid search (docs/tuning.md): the mode with its fixed
+/// flags, its grid and what it is judged by; every combination is a row,
+/// all at I16F16.
+const TUNING: &[(&str, Grid, Objective)] = &[
     (
         "holistic",
         &[
@@ -180,6 +191,7 @@ const TUNING: &[(&str, Grid)] = &[
             ("--bid-tax", &["0.01", "0.1"]),
             ("--discount", &["0.71", "1"]),
         ],
+        Objective::Frozen,
     ),
     (
         "monolithic",
@@ -188,6 +200,17 @@ const TUNING: &[(&str, Grid)] = &[
             ("--explore-uniform", &["0.05", "0.25"]),
             ("--bid-tax", &["0.01", "0.1"]),
         ],
+        Objective::Frozen,
+    ),
+    (
+        "monolithic --reward-at episode-end --reward 1000 --brigade bid",
+        &[
+            ("--discount", &["0.71", "0.9"]),
+            ("--penalty", &["0", "300"]),
+            ("--explore-uniform", &["0.05", "0.25"]),
+            ("--bid-tax", &["0.01", "0.1"]),
+        ],
+        Objective::Catches,
     ),
 ];
 
@@ -824,7 +847,7 @@ fn tuning_tables(runs: &Runs) -> Result<()> {
     let seeds: Vec<u64> = TUNING_SEEDS.collect();
     let (first, last) = (*TUNING_SEEDS.start(), *TUNING_SEEDS.end());
     let statistics = statistics(first, last);
-    for (mode, grid) in TUNING {
+    for &(mode, grid, objective) in TUNING {
         println!("Tuning {mode}, seeds {first}-{last}\n");
         println!(
             "Runs: `{}`, the row's flags in place of `<flags>`. {statistics}\n",
@@ -849,9 +872,13 @@ fn tuning_tables(runs: &Runs) -> Result<()> {
                 Ok(sum / seeded.len() as f64)
             };
             let score = (mean(&FROZEN)?, mean(&TASK[3])?);
+            let key = |(frozen, catch): (f64, f64)| match objective {
+                Objective::Frozen => (frozen, catch),
+                Objective::Catches => (catch, frozen),
+            };
             if best
                 .as_ref()
-                .is_none_or(|(f, c, _)| (score.0, score.1) > (*f, *c))
+                .is_none_or(|(f, c, _)| key(score) > key((*f, *c)))
             {
                 best = Some((score.0, score.1, line));
             }
@@ -995,9 +1022,12 @@ mod tests {
                 "--a 2 --b z"
             ]
         );
-        // The shipped grids: 3 x 2 x 2 x 2 and 3 x 2 x 2 rows.
-        let sizes: Vec<usize> = TUNING.iter().map(|(_, g)| combinations(g).len()).collect();
-        assert_eq!(sizes, [24, 12]);
+        // The shipped grids: 3 x 2 x 2 x 2, 3 x 2 x 2 and 2 x 2 x 2 x 2 rows.
+        let sizes: Vec<usize> = TUNING
+            .iter()
+            .map(|(_, g, _)| combinations(g).len())
+            .collect();
+        assert_eq!(sizes, [24, 12, 16]);
     }
 
     /// A training summary as `host-sim train --json` prints one (the keys
