@@ -107,6 +107,10 @@ const ABLATIONS: &[(&str, &str)] = &[
         "--mode holistic --xcs-nodes avoid",
     ),
     (
+        "holistic, XCS at every node (--learner xcs --penalty 300)",
+        "--mode holistic --learner xcs --penalty 300",
+    ),
+    (
         "holistic, Holland's brigade (--brigade bid)",
         "--mode holistic --brigade bid",
     ),
@@ -146,6 +150,10 @@ const CONSEQUENCES: &[(&str, &str)] = &[
     (
         "holistic from outcomes, Holland's brigade and internal state, brigade off (--discount 0)",
         "--mode holistic --reward-at episode-end --reward 1000 --brigade bid --memory true --discount 0",
+    ),
+    (
+        "holistic from outcomes, XCS at every node, multi-step (--learner xcs)",
+        "--mode holistic --reward-at episode-end --reward 1000 --learner xcs",
     ),
     (
         "monolithic from outcomes (--mode monolithic --reward-at episode-end --reward 1000)",

@@ -21,15 +21,19 @@
 //! 5. the effectors decode `FINAL`'s message.
 //!
 //! Each system's list is built anew every cycle (the new list replaces the
-//! old), and no code chooses between proposals: every choice is a rule's.
+//! old; under [`Params::memory`] a coordinator's also holds its own post of
+//! the cycle before), and no code chooses between proposals: every choice
+//! is a rule's.
 //!
 //! [`Controller::settle`] runs the bucket brigade top-down
 //! ([`SETTLE_ORDER`](super::wiring::SETTLE_ORDER)): the trainer's
 //! reward enters where it is given, then each learning winner pays its bid to
 //! the suppliers of the messages it matched (`FINAL` to `SELECT` or `AVOID`,
 //! `AVOID` to `SELECT` under the raw wiring, `SELECT` to `CHASE` or
-//! `ESCAPE`); environment
-//! messages have no supplier, and a frozen system neither pays nor is paid.
+//! `ESCAPE`; under [`Params::memory`] also a coordinator's winners of the
+//! cycle before); environment messages have no supplier, and a frozen
+//! system neither pays nor is paid. What a winner pays is
+//! [`Params::brigade`]'s rule.
 //!
 //! ```
 //! use lcs_nostd::robot::{robot_params, Controller, Direction, Hierarchy, Inputs, Node, NodeMap, Percept, Plan, Wiring};

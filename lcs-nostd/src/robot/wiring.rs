@@ -35,6 +35,11 @@
 //! | `AVOID` | detectors: the obstacle ring facing `SELECT`'s move (or all 16 bits facing it) | 8 (16) |
 //! | `FINAL` | `SELECT`'s move, `AVOID`'s move, detectors: the intended direction blocked | 4 |
 //!
+//! Under [`Params::memory`](crate::Params::memory) (either wiring) the
+//! coordinators' lists, `SELECT`'s and `FINAL`'s, end with a fourth entry:
+//! the move the coordinator posted itself the cycle before (the zero move
+//! at an episode's start), tagged as its own ([`remembering`]).
+//!
 //! "Facing it": `AVOID`'s detector message is taken in the frame of the
 //! intended move `SELECT` posted (bearings and ring rotated so that 0 is
 //! straight ahead), and its action is a turn (3 bits, clockwise in 45-degree
