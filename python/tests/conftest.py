@@ -82,6 +82,9 @@ TRAIN_RUNS: List[Dict[str, Any]] = [
     {"seed": 3, "numeric": "i16f16", "steps": 12000, "eval_steps": 2000},
     {"seed": 5, "numeric": "f32", "steps": 8000, "eval_steps": 1500, "mode": "holistic", "wiring": "engineered"},
     {"seed": 2, "numeric": "i20f12", "steps": 6000, "eval_steps": 1000, "mode": "monolithic", "bid_tax": 0.2},
+    # From episode outcomes alone, a cost on every cycle.
+    {"seed": 4, "numeric": "i16f16", "steps": 6000, "eval_steps": 1000, "mode": "holistic",
+     "reward_at": "episode-end", "reward": 1000, "cycle_cost": 1},
 ]
 
 

@@ -157,6 +157,16 @@ def test_each_mode_starts_from_its_own_tuning_as_the_command_line_does() -> None
         lcs_robot.train_defaults("sideways")
 
 
+def test_the_brigade_and_internal_state_are_options_and_travel_in_the_rules() -> None:
+    defaults = lcs_robot.train_defaults()
+    assert (defaults["brigade"], defaults["memory"], defaults["reward_at"]) == ("Earned", False, "teacher")
+    run = lcs_robot.train(**{**SMALL, "mode": "holistic", "brigade": "Bid", "memory": True})
+    assert (run["params"]["brigade"], run["params"]["memory"]) == ("Bid", True)
+    assert lcs_robot.evaluate(run.rules, steps=500)["exploit_correct_ratio"] == run["exploit_correct_ratio"]
+    with pytest.raises(ValueError, match="brigade"):
+        lcs_robot.train(**{**SMALL, "brigade": "Holland"})
+
+
 def test_the_trace_without_pandas_is_a_structured_array(monkeypatch: pytest.MonkeyPatch) -> None:
     import sys
 
