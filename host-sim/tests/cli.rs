@@ -2310,6 +2310,14 @@ fn train_learns_from_episode_outcomes_and_eval_reads_the_brigade_and_memory() {
         ),
         (&["--brigade", "holland"][..], "holland"),
         (
+            &["--cycle-cost", "1"][..],
+            "--cycle-cost 1: must be in [0, 1000], and 0 unless --reward-at episode-end",
+        ),
+        (
+            &["--mode", "monolithic", "--memory", "true"][..],
+            "--memory true: must be false for the monolithic baseline",
+        ),
+        (
             &["--learner", "xcs", "--xcs-nodes", "avoid"][..],
             "cannot be used with",
         ),

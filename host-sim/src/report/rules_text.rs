@@ -37,6 +37,9 @@ pub enum View {
     /// One of the hierarchy's systems, its level 1 reading `Inputs`, its
     /// lists wired by `Wiring`.
     Node(Node, Inputs, Wiring),
+    /// As [`View::Node`], the coordinators' lists also holding their own
+    /// previous post (`Params::memory`).
+    Remembering(Node, Inputs, Wiring),
     /// The monolithic baseline: the whole detector message, a move.
     Monolithic,
 }
@@ -308,10 +311,10 @@ fn group(
 
 /// The vocabulary of coordinator `node`, whose list `list` builds from a
 /// percept and two moves: the first two messages carry the moves, the third
-/// the detector bits, and a fourth, with `Params::memory`, its own previous
-/// move; payloads of `payload` bits.
+/// the detector bits, and a fourth, with `memory` (`Params::memory`), its
+/// own previous move; payloads of `payload` bits.
 fn coordinator(
-    node: Node,
+    (node, memory): (Node, bool),
     list: impl Fn(&Percept, Move, Move) -> (MessageList<MAX_LIST>, Suppliers),
     payload: u8,
     relative: bool,
@@ -329,7 +332,7 @@ fn coordinator(
             .collect();
         group(samples.into_iter(), Some(payload), false)
     };
-    vec![
+    let mut groups = vec![
         slot(0, &|m| list(&base, m, AHEAD)),
         slot(1, &|m| list(&base, AHEAD, m)),
         group(
@@ -337,10 +340,13 @@ fn coordinator(
             Some(payload),
             relative,
         ),
-        slot(3, &|m| {
+    ];
+    if memory {
+        groups.push(slot(3, &|m| {
             remembering(list(&base, AHEAD, AHEAD), node, m.to_message())
-        }),
-    ]
+        }));
+    }
+    groups
 }
 
 /// `AVOID`'s vocabulary under the raw wiring: the detectors' entry (the
@@ -373,27 +379,36 @@ const NOWHERE: Percept = Percept {
 
 /// Every message `view`'s list can hold, by source.
 fn vocabulary(view: View) -> Vec<Group> {
-    let detectors = |view_of: &dyn Fn(&Percept) -> Message, relative| {
-        vec![group(
-            all_percepts().map(|p| (view_of(&p), percept_fields(&p))),
-            None,
-            relative,
-        )]
-    };
     match view {
         View::Monolithic => detectors(&|p| p.to_message(), false),
-        View::Node(Node::Chase, inputs, _) => detectors(&|p| chase_view(p, inputs), false),
-        View::Node(Node::Escape, inputs, _) => detectors(&|p| escape_view(p, inputs), false),
-        View::Node(Node::Avoid, inputs, Wiring::Engineered) => {
-            detectors(&|p| avoid_view(p, AHEAD, inputs), true)
+        View::Node(node, inputs, wiring) => node_vocabulary(node, inputs, wiring, false),
+        View::Remembering(node, inputs, wiring) => node_vocabulary(node, inputs, wiring, true),
+    }
+}
+
+/// The vocabulary of a list of detector messages, `view_of` each percept.
+fn detectors(view_of: &dyn Fn(&Percept) -> Message, relative: bool) -> Vec<Group> {
+    vec![group(
+        all_percepts().map(|p| (view_of(&p), percept_fields(&p))),
+        None,
+        relative,
+    )]
+}
+
+/// `node`'s vocabulary under `inputs` and `wiring`, a coordinator's with its
+/// own previous post when `memory`.
+fn node_vocabulary(node: Node, inputs: Inputs, wiring: Wiring, memory: bool) -> Vec<Group> {
+    match (node, wiring) {
+        (Node::Chase, _) => detectors(&|p| chase_view(p, inputs), false),
+        (Node::Escape, _) => detectors(&|p| escape_view(p, inputs), false),
+        (Node::Avoid, Wiring::Engineered) => detectors(&|p| avoid_view(p, AHEAD, inputs), true),
+        (Node::Avoid, Wiring::Raw) => raw_avoid(inputs),
+        (Node::Select, _) => coordinator((node, memory), select_list, MOVE_BITS, false),
+        (Node::Final, Wiring::Engineered) => {
+            coordinator((node, memory), final_list, MOVE_BITS, true)
         }
-        View::Node(Node::Avoid, inputs, Wiring::Raw) => raw_avoid(inputs),
-        View::Node(Node::Select, ..) => coordinator(Node::Select, select_list, MOVE_BITS, false),
-        View::Node(Node::Final, _, Wiring::Engineered) => {
-            coordinator(Node::Final, final_list, MOVE_BITS, true)
-        }
-        View::Node(Node::Final, _, Wiring::Raw) => coordinator(
-            Node::Final,
+        (Node::Final, Wiring::Raw) => coordinator(
+            (node, memory),
             raw_final_list,
             lcs_nostd::robot::wiring::RAW_FINAL_PAYLOAD,
             false,
@@ -548,7 +563,11 @@ fn posting(rule: &Classifier<f32>, shape: Shape, view: View, vocabulary: &[Group
     let condition = rule.conditions[0].with_len(shape.condition_bits());
     // Under the engineered wiring AVOID's action is a turn of the intended
     // move; under the raw one it is the move it posts, read as any other.
-    let avoid = matches!(view, View::Node(Node::Avoid, _, Wiring::Engineered));
+    let avoid = matches!(
+        view,
+        View::Node(Node::Avoid, _, Wiring::Engineered)
+            | View::Remembering(Node::Avoid, _, Wiring::Engineered)
+    );
     let (mut directions, mut speeds): (ValueSet, ValueSet) = (0, 0);
     let mut from = [(Field::Object, true), (Field::Lair, true)];
     let (mut forwards, mut posters) = (true, Vec::new());

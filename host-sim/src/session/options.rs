@@ -5,7 +5,9 @@
 
 use super::error::RobotError;
 use super::files::{load_map, WorldSource};
-use crate::train::robot::{defaults, Feedback, TrainConfig, TrainMode};
+use crate::train::robot::{
+    defaults, Feedback, TrainConfig, TrainConfigError, TrainError, TrainMode,
+};
 use lcs_nostd::robot::{Inputs, Node, Wiring};
 use lcs_nostd::Params;
 use std::path::PathBuf;
@@ -170,6 +172,15 @@ impl TrainOptions {
         config.xcs.nodes = self.xcs_nodes.iter().copied().collect();
         config.xcs.params.max_population = self.xcs_population;
         config.validate()?;
+        // One system has no coordinator's list to remember on.
+        if params.memory && self.mode == TrainMode::Monolithic {
+            return Err(RobotError::Train(TrainError::Config(TrainConfigError {
+                field: "memory",
+                value: "true".into(),
+                range: "false for the monolithic baseline (it has no coordinator's list; \
+                        --brigade bid gives it its implicit brigade)",
+            })));
+        }
         Ok((config, params))
     }
 }

@@ -63,7 +63,7 @@ impl<S: Strength> Robot<S> for RobotHierarchy<S> {
         rules
             .iter()
             .map(|(node, rules)| {
-                let view = View::Node(node, inputs, RobotHierarchy::wiring(self));
+                let view = view_of(node, inputs, RobotHierarchy::wiring(self), self.params());
                 SystemRules::new(node.name(), view, rules)
             })
             .collect()
@@ -212,7 +212,7 @@ impl<S: Strength> Robot<S> for RobotXcsHierarchy<S> {
             .iter()
             .filter(|&(node, _)| !on_xcs.contains(node))
             .map(|(node, rules)| {
-                let view = View::Node(node, inputs, self.0.wiring());
+                let view = view_of(node, inputs, self.0.wiring(), self.0.params());
                 SystemRules::new(node.name(), view, rules)
             })
             .collect()
@@ -267,4 +267,14 @@ pub(crate) fn load_wired<S: Strength, R: Robot<S>>(
     let mut robot = R::build(header, trained).map_err(RulesError::Invalid)?;
     robot.restore(&rules).map_err(RulesError::Invalid)?;
     Ok(robot)
+}
+
+/// How `node`'s rules read: its list under `inputs` and `wiring`, and its
+/// own previous post on it under `params.memory`.
+fn view_of(node: Node, inputs: Inputs, wiring: Wiring, params: &lcs_nostd::Params) -> View {
+    if params.memory {
+        View::Remembering(node, inputs, wiring)
+    } else {
+        View::Node(node, inputs, wiring)
+    }
 }

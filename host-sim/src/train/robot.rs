@@ -451,8 +451,10 @@ impl TrainConfig {
             (
                 "cycle_cost",
                 self.cycle_cost.to_string(),
-                "in [0, 1000]",
-                (0.0..=1000.0).contains(&self.cycle_cost),
+                "in [0, 1000], and 0 unless --reward-at episode-end (the teacher's \
+                 reward has no cost)",
+                (0.0..=1000.0).contains(&self.cycle_cost)
+                    && (self.cycle_cost == 0.0 || self.reward_at == Feedback::EpisodeEnd),
             ),
             (
                 // A cycle's reward of 0 reads as no verdict (Controller::settle).
@@ -752,6 +754,9 @@ pub fn evaluate_cycles<S: Strength, C: Controller<S>>(
     if !visit(&world, None) {
         return Ok(eval);
     }
+    // Each episode starts with no internal state (`Params::memory`), the
+    // first one too, as in training.
+    controller.end_episode();
     for _ in 0..steps {
         let percept = world.percept();
         let trace = controller.decide(&percept, &Plan::FROZEN)?;
@@ -764,6 +769,9 @@ pub fn evaluate_cycles<S: Strength, C: Controller<S>>(
         }
         let event = world.apply(trace.action);
         task.observe(&world, event);
+        if event != Event::Continue {
+            controller.end_episode();
+        }
         let cycle = EvalCycle {
             percept: &percept,
             trace: &trace,
@@ -1115,8 +1123,8 @@ pub const XCS_SLOTS: usize = 2000;
 pub type XcsHierarchy<S> =
     lcs_nostd::robot::Hierarchy<S, { lcs_nostd::robot::RULES_PER_SYSTEM }, XCS_SLOTS, XCS_NODES>;
 
-/// An [`XcsHierarchy`] on the heap (its learners' slots take up to
-/// 440 KB with I16F16 strengths, 645 KB with f64: too much to move around the stack), in process only: no device runs
+/// An [`XcsHierarchy`] on the heap (its five learners' slots take
+/// 440 KB with I16F16 strengths, 645 KB with f64, however many run: too much to move around the stack), in process only: no device runs
 /// it. It derefs to the hierarchy.
 #[derive(Clone, Debug)]
 pub struct RobotXcsHierarchy<S: Strength>(pub Box<XcsHierarchy<S>>);

@@ -105,9 +105,10 @@ pub struct Hierarchy<
     /// list holds under [`Params::memory`].
     memory: NodeMap<u8>,
     /// Under [`Params::memory`], the winners of `SELECT`'s and `FINAL`'s
-    /// last learning cycle (bit `i` for index `i`), whom the brigade pays
-    /// for the post of theirs the next cycle's list holds; 0 when that
-    /// cycle did not learn, or covered (a cover may take a winner's slot).
+    /// last settled learning cycle (bit `i` for index `i`), whom the
+    /// brigade pays for the post of theirs the next cycle's list holds;
+    /// cleared when the next cycle does not learn or covers (a cover may
+    /// take a winner's slot), and when a cycle was left unsettled.
     previous: [u64; 2],
     learned: NodeSet,
 }
@@ -418,6 +419,7 @@ impl<S: Strength, const N: usize, const X: usize, const K: usize> Hierarchy<S, N
         for learner in self.xcs.iter_mut().flatten() {
             learner.reseed(node_seed(seed, learner.node()));
         }
+        self.memory = NodeMap::splat(0);
         self.previous = [0; 2];
         self.learned = NodeSet::EMPTY;
     }
@@ -443,6 +445,7 @@ impl<S: Strength, const N: usize, const X: usize, const K: usize> Hierarchy<S, N
             system.restore(&rules[node])?;
         }
         staged.learned = NodeSet::EMPTY;
+        staged.memory = NodeMap::splat(0);
         staged.previous = [0; 2];
         *self = staged;
         Ok(())
@@ -469,6 +472,7 @@ impl<S: Strength, const N: usize, const X: usize, const K: usize> Hierarchy<S, N
     /// the node's capacity, then what [`ClassifierSystem::restore`] refuses.
     pub fn restore_node(&mut self, node: Node, bytes: &[u8]) -> Result<(), Error> {
         self.learned = NodeSet::EMPTY;
+        self.memory = NodeMap::splat(0);
         self.previous = [0; 2];
         self.systems[node].restore_bytes(bytes)
     }
@@ -478,6 +482,11 @@ impl<S: Strength, const N: usize, const X: usize, const K: usize> Hierarchy<S, N
     /// [`Controller::decide`], the coordinators reading their own previous
     /// posts when `MEMORY` ([`Params::memory`]).
     fn run<const MEMORY: bool>(&mut self, percept: &Percept, plan: &Plan) -> Result<Trace, Error> {
+        if MEMORY && !self.learned.is_empty() {
+            // The last cycle was never settled: its winners were not
+            // recorded, and the systems settle it with no income now.
+            self.previous = [0; 2];
+        }
         let mut trace = Trace {
             learned: plan.learning,
             ..Trace::default()

@@ -212,9 +212,10 @@ impl<S: Strength, const X: usize> XcsNode<S, X> {
     pub fn cycle(&mut self, list: &[Message], learning: bool) -> Result<Decision<S>, Error> {
         let input = self.input(list)?;
         if let Some(reward) = self.returned.take() {
-            // The episode goes on: the next decision's prediction completes
-            // the payoff.
-            let _ = self.learner.reward(reward, false);
+            // The episode goes on: the next learning decision's prediction
+            // completes the payoff; a frozen one makes none, so the reward
+            // is the last.
+            let _ = self.learner.reward(reward, !learning);
         } else if core::mem::take(&mut self.awaiting) {
             // The last cycle had no verdict.
             self.learner.end_problem();
@@ -313,9 +314,13 @@ impl<S: Strength, const X: usize> XcsNode<S, X> {
         self.awaiting = false;
     }
 
-    /// Restarts the learner's random stream, keeping its population.
+    /// Restarts the learner's random stream, keeping its population; a
+    /// decision waiting for its payoff is forgotten.
     pub fn reseed(&mut self, seed: u64) {
         self.learner.reseed(seed);
+        self.learner.end_problem();
+        self.awaiting = false;
+        self.returned = None;
     }
 
     /// The counters, as a classifier system's.
