@@ -171,26 +171,20 @@ pub struct Phase {
 /// teacher's: [`TrainConfig::validate`] refuses it the other).
 pub fn schedule(mode: TrainMode, feedback: Feedback) -> &'static [Phase] {
     const LEVEL_1: &[Node] = &[Node::Chase, Node::Escape, Node::Avoid];
-    let learning = match mode {
-        TrainMode::Monolithic => &[Node::Final][..],
-        TrainMode::Modular | TrainMode::Holistic => &Node::ALL[..],
-    };
+    const fn consequences(learning: &'static [Node]) -> Phase {
+        Phase {
+            name: "consequences",
+            learning,
+            driver: Driver::Controller,
+            reward: RewardAt::Episode,
+            until: Until::Rest,
+        }
+    }
     if feedback == Feedback::EpisodeEnd {
-        return match learning.len() {
-            1 => &[Phase {
-                name: "consequences",
-                learning: &[Node::Final],
-                driver: Driver::Controller,
-                reward: RewardAt::Episode,
-                until: Until::Rest,
-            }],
-            _ => &[Phase {
-                name: "consequences",
-                learning: &Node::ALL,
-                driver: Driver::Controller,
-                reward: RewardAt::Episode,
-                until: Until::Rest,
-            }],
+        // The monolithic system learns in FINAL's slot.
+        return match mode {
+            TrainMode::Monolithic => const { &[consequences(&[Node::Final])] },
+            TrainMode::Modular | TrainMode::Holistic => const { &[consequences(&Node::ALL)] },
         };
     }
     match mode {

@@ -63,7 +63,7 @@ use super::wiring::{self, Suppliers};
 use super::xcs_node::{XcsNode, XcsPayoff};
 use crate::classifier::RuleBase;
 use crate::error::Error;
-use crate::message::Message;
+use crate::message::{Message, MessageList};
 use crate::params::Params;
 use crate::strength::{Arith, Strength};
 use crate::system::{ClassifierSystem, Decision, Mode, Stats};
@@ -114,13 +114,9 @@ pub struct Hierarchy<
 }
 
 /// The slot of `node` in [`Hierarchy`]'s previous winners, for the
-/// coordinators that remember.
+/// coordinators that remember ([`wiring::remembers`]).
 fn coordinator_slot(node: Node) -> Option<usize> {
-    match node {
-        Node::Select => Some(0),
-        Node::Final => Some(1),
-        Node::Chase | Node::Escape | Node::Avoid => None,
-    }
+    wiring::remembers(node).then_some(usize::from(node == Node::Final))
 }
 
 /// `indices` as a bit mask (those below 64; a hierarchy with memory holds
@@ -479,6 +475,35 @@ impl<S: Strength, const N: usize, const X: usize, const K: usize> Hierarchy<S, N
 }
 
 impl<S: Strength, const N: usize, const X: usize, const K: usize> Hierarchy<S, N, X, K> {
+    /// `listed`, `node`'s list, with its own previous post under `MEMORY`.
+    fn remembered<const MEMORY: bool>(
+        &self,
+        listed: (MessageList<{ wiring::MAX_LIST }>, Suppliers),
+        node: Node,
+    ) -> (MessageList<{ wiring::MAX_LIST }>, Suppliers) {
+        if MEMORY {
+            let previous = Message::raw(u32::from(self.memory[node]), MOVE_BITS);
+            wiring::remembering(listed, node, previous)
+        } else {
+            listed
+        }
+    }
+
+    /// Under `MEMORY`, forgets coordinator `node`'s previous winners when
+    /// its cycle did not learn or covered (a cover may take their slots).
+    fn forget_previous<const MEMORY: bool>(
+        &mut self,
+        node: Node,
+        learned: bool,
+        decision: &Decision<S>,
+    ) {
+        if MEMORY && (!learned || decision.covered) {
+            if let Some(k) = coordinator_slot(node) {
+                self.previous[k] = 0;
+            }
+        }
+    }
+
     /// [`Controller::decide`], the coordinators reading their own previous
     /// posts when `MEMORY` ([`Params::memory`]).
     fn run<const MEMORY: bool>(&mut self, percept: &Percept, plan: &Plan) -> Result<Trace, Error> {
@@ -523,22 +548,12 @@ impl<S: Strength, const N: usize, const X: usize, const K: usize> Hierarchy<S, N
             escape.greedy.map(as_move),
         );
 
-        let memory = MEMORY;
-        let held =
-            |node: Node, memory: &NodeMap<u8>| Message::raw(u32::from(memory[node]), MOVE_BITS);
-
         let node = Node::Select;
         let listed = wiring::select_list(percept, chase_move, escape_move);
-        let (list, suppliers) = if memory {
-            wiring::remembering(listed, node, held(node, &self.memory))
-        } else {
-            listed
-        };
+        let (list, suppliers) = self.remembered::<MEMORY>(listed, node);
         let select = self.cycle(node, list.as_slice(), learn(node))?;
         self.suppliers[node] = suppliers;
-        if memory && (!learn(node) || select.covered) {
-            self.previous[0] = 0;
-        }
+        self.forget_previous::<MEMORY>(node, learn(node), &select);
         let intended = as_move(select.action);
         record(
             &mut trace,
@@ -565,16 +580,10 @@ impl<S: Strength, const N: usize, const X: usize, const K: usize> Hierarchy<S, N
 
         let node = Node::Final;
         let listed = wiring::final_list_for(self.wiring, percept, intended, around);
-        let (list, suppliers) = if memory {
-            wiring::remembering(listed, node, held(node, &self.memory))
-        } else {
-            listed
-        };
+        let (list, suppliers) = self.remembered::<MEMORY>(listed, node);
         let last = self.cycle(node, list.as_slice(), learn(node))?;
         self.suppliers[node] = suppliers;
-        if memory && (!learn(node) || last.covered) {
-            self.previous[1] = 0;
-        }
+        self.forget_previous::<MEMORY>(node, learn(node), &last);
         record(
             &mut trace,
             node,
@@ -583,7 +592,7 @@ impl<S: Strength, const N: usize, const X: usize, const K: usize> Hierarchy<S, N
             last.greedy.map(as_move),
         );
         trace.action = trace.posted[Node::Final].unwrap_or_default();
-        if memory {
+        if MEMORY {
             for node in [Node::Select, Node::Final] {
                 let posted = trace.posted[node].unwrap_or_default();
                 self.memory[node] = posted.to_message().bits() as u8;
@@ -633,11 +642,12 @@ impl<S: Strength, const N: usize, const X: usize, const K: usize> Controller<S>
             };
             let discount = self.systems[node].discount();
             if let Some(learner) = self.xcs_of(node) {
-                let settled = match learner.payoff() {
-                    XcsPayoff::Verdict => learner.settle(verdict),
+                // The income's sum, taken once: a multi-step node learns from it.
+                let (settled, summed) = match learner.payoff() {
+                    XcsPayoff::Verdict => (learner.settle(verdict), None),
                     XcsPayoff::Return => {
                         let sum = income[0].add(income[1], learner.arith_mut());
-                        learner.settle_return(sum)
+                        (learner.settle_return(sum), Some(sum))
                     }
                 };
                 let Some(used) = settled else {
@@ -659,7 +669,10 @@ impl<S: Strength, const N: usize, const X: usize, const K: usize> Controller<S>
                 if paid.is_empty() {
                     continue;
                 }
-                let sum = income[0].add(income[1], learner.arith_mut());
+                let sum = match summed {
+                    Some(sum) => sum,
+                    None => income[0].add(income[1], learner.arith_mut()),
+                };
                 let each = learner.pass_on(sum, discount).div_count(used.count_ones());
                 for supplier in paid {
                     owed[supplier] = owed[supplier].add(each, learner.arith_mut());
