@@ -49,33 +49,55 @@ fn mux_runs_xcs_and_reports_pairs_to_99() {
     assert_eq!(code, 0, "{stderr}");
     let v = last_json(&stdout);
     assert_eq!(v["learner"], "xcs");
-    // Seed 2 reaches 99% at pair 1,793 and answers all of the last 1000.
+    // Seed 2 reaches 99% at pair 1,594 and answers all of the last 1000.
     let pairs = v["pairs_to_99"].as_u64().unwrap();
     assert!(pairs <= 3500, "{v}");
     assert!(v["exploit_accuracy"].as_f64().unwrap() >= 0.99, "{v}");
     assert!(v["micro_classifiers"].as_u64().unwrap() <= 400);
     assert_eq!(v["xcs_params"]["eps0"], 10.0);
     assert_eq!(v["xcs_params"]["beta"].as_f64().unwrap() as f32, 0.2);
-    assert_eq!(v["xcs_params"]["exploit_updates"], false);
-    // [O] learned: all 16 optimal rules, most of the population.
-    assert_eq!(v["optimal_rules"], 16, "{v}");
+    // XCSF's ways are the defaults, echoed in the JSON.
+    assert_eq!(v["xcs_params"]["exploit_updates"], true);
+    assert_eq!(v["xcs_params"]["error_first"], true);
+    assert_eq!(v["xcs_params"]["mutation"], "SelfAdaptive");
+    // [O] mostly learned: 15 of the 16 optimal rules (seed 2), most of the
+    // population.
+    assert!(v["optimal_rules"].as_u64().unwrap() >= 14, "{v}");
     let optimal = v["optimal_numerosity"].as_u64().unwrap();
     assert!(
         optimal * 2 > v["micro_classifiers"].as_u64().unwrap(),
         "{v}"
     );
-    // Exploit trials that update their action sets, as XCSF's: another run
-    // (seed 2: 99% at pair 2,054), echoed in the JSON.
-    let (code, stdout, stderr) = xcs_run(&["--exploit-updates", "true"]);
+    // Butz and Wilson's pseudo-code instead: another run, echoed in the JSON.
+    let (code, stdout, stderr) = xcs_run(&[
+        "--exploit-updates",
+        "false",
+        "--error-first",
+        "false",
+        "--xcs-mutation",
+        "fixed",
+    ]);
     assert_eq!(code, 0, "{stderr}");
-    let updated = last_json(&stdout);
-    assert_eq!(updated["xcs_params"]["exploit_updates"], true);
-    assert_ne!(updated["pairs_to_99"], v["pairs_to_99"], "{updated}");
-    // The flag is XCS's: the strength learner refuses it.
-    let (code, _, stderr) =
-        host_sim(&["mux", "--learner", "strength", "--exploit-updates", "false"]);
+    let wilson = last_json(&stdout);
+    assert_eq!(wilson["xcs_params"]["exploit_updates"], false);
+    assert_eq!(wilson["xcs_params"]["error_first"], false);
+    assert_eq!(wilson["xcs_params"]["mutation"], "Fixed");
+    assert_ne!(wilson["pairs_to_99"], v["pairs_to_99"], "{wilson}");
+    // The flags are XCS's: the strength learner refuses each.
+    for flag in ["--exploit-updates", "--error-first"] {
+        let (code, _, stderr) = host_sim(&["mux", "--learner", "strength", flag, "false"]);
+        assert_ne!(code, 0);
+        assert!(
+            stderr.contains(&format!("{flag} applies to --learner xcs")),
+            "{stderr}"
+        );
+    }
+    let (code, _, stderr) = host_sim(&["maze", "--learner", "strength", "--xcs-mutation", "fixed"]);
     assert_ne!(code, 0);
-    assert!(stderr.contains("applies to --learner xcs"), "{stderr}");
+    assert!(
+        stderr.contains("--xcs-mutation applies to --learner xcs"),
+        "{stderr}"
+    );
     for key in [
         "trials_to_95",
         "trials_to_98",
@@ -145,7 +167,7 @@ fn maze_runs_xcs_deterministically() {
     assert_eq!(v["xcs_params"]["eps0"], 10.0);
     assert_eq!(v["xcs_params"]["exploit_updates"], true);
     assert!(v["micro_classifiers"].as_u64().unwrap() <= 400, "{v}");
-    // Seed 1: 1.696 steps to food over the last 1000 exploit trials, none
+    // Seed 1: 1.690 steps to food over the last 1000 exploit trials, none
     // cut off at the 50-step limit (see the unit test in trials.rs).
     let steps = v["steps_to_food"].as_f64().unwrap();
     assert!((1.6875..=1.8).contains(&steps), "{v}");

@@ -279,11 +279,19 @@ macro_rules! fixed_strength {
                     _ => Self::narrow(wide.checked_div(count as i64).unwrap_or(0), arith),
                 }
             }
+            #[inline]
             fn from_ratio(numerator: u32, denominator: u32) -> Self {
                 if denominator == 0 {
                     return Self::ZERO;
                 }
-                let raw = ((numerator as i64) << $frac) / denominator as i64;
+                // A whole count (the common case: set sizes, numerosities)
+                // needs no 64-bit division, a long routine on a Cortex-M.
+                let shifted = (numerator as i64) << $frac;
+                let raw = if denominator == 1 {
+                    shifted
+                } else {
+                    shifted / denominator as i64
+                };
                 Self::from_bits(raw.clamp(i32::MIN as i64, i32::MAX as i64) as i32)
             }
             fn from_q16(raw: i32) -> Self {

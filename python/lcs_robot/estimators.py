@@ -185,9 +185,13 @@ class XCSClassifier(_ClassifierSystem):
         The strength type: ``"i16f16"``, ``"i20f12"``, ``"f32"`` or ``"f64"``,
         as the command line's ``--numeric``.
     params:
-        Overrides of Butz and Wilson's parameters, by their names in
-        ``lcs_nostd::xcs::XcsParams`` (``beta``, ``p_hash``, ``mu``, ...;
-        ``learner_params_`` lists them all).
+        Overrides of the parameters, by their names in
+        ``lcs_nostd::xcs::XcsParams`` (``beta``, ``p_hash``, ``mutation``,
+        ...; ``learner_params_`` lists them all). The defaults are
+        ``host-sim mux``'s: Butz and Wilson's values with XCSF's ways
+        (``"mutation": "SelfAdaptive"``, ``"error_first": True``,
+        ``"exploit_updates": True``; ``"Fixed"``, ``False``, ``False`` give
+        Butz and Wilson's pseudo-code).
     random_state:
         The seed (same seed, same data: the same population and answers);
         ``None`` draws a fresh one.
@@ -229,7 +233,7 @@ def run_episode(
     """Runs one problem of ``env`` with ``estimator``'s learner (fitted, or
     made by :meth:`~_ClassifierSystem.fit_env`): an explore episode learns,
     an exploit one takes the best action at every step (XCS's exploit steps
-    update its predictions only with ``params={"exploit_updates": True}``).
+    update its predictions unless ``params={"exploit_updates": False}``).
 
     Returns the steps taken, the rewards summed, and whether it ended done
     (``False``: cut short after ``max_steps``, by default ``env.max_steps``).

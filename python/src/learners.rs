@@ -149,9 +149,10 @@ fn sample_rng(seed: u64) -> Xoshiro128 {
 /// one (`kind="strength"`), on inputs of `width` bits (1 to 32) choosing
 /// among `actions` actions, of strength type `numeric`, with room for
 /// `population` classifiers, seeded by `seed`. `params` (a JSON object)
-/// overrides the learner's defaults field by field: XCS's Butz and Wilson
-/// settings with `eps0` 1% of `reward` and `max_population` `population`,
-/// or the multiplexer's parameters of the strength learner.
+/// overrides the learner's defaults field by field: `host-sim mux`'s XCS
+/// parameters (`xcs_mux_params`: Butz and Wilson's values, XCSF's ways,
+/// `eps0` 1% of `reward` and `max_population` `population`), or the
+/// multiplexer's parameters of the strength learner.
 #[pyclass(module = "lcs_robot._native")]
 pub(crate) struct Learner {
     inner: Box<dyn Learn>,

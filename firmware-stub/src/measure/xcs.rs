@@ -17,9 +17,9 @@
 //! `microbit`), not the micro:bit v2.
 //!
 //! Measured (I16F16, mean instructions, `cargo xtask measure`; the budget
-//! `xtask/cycle-budget.toml` holds them): on the M4F, 400 slots, 8,829 an
-//! explore trial and 2,549 an exploit trial, 99% at pair 2,006; on the M0,
-//! 64 slots, 19,717 and 3,899, 99% at pair 3,681. Issue 25's M4F targets,
+//! `xtask/cycle-budget.toml` holds them): on the M4F, 400 slots, 9,903 an
+//! explore trial and 2,635 an exploit trial, 99% at pair 2,125; on the M0,
+//! 64 slots, 25,822 and 4,209, 99% at pair 4,259. Issue 25's M4F targets,
 //! at most 20,000 and 8,000, are met (docs/target.md, "XCS learning on the
 //! M4F and the M0").
 

@@ -11,6 +11,7 @@ use host_sim::train::robot::{
 };
 use host_sim::with_numeric;
 use lcs_nostd::robot::{Inputs, Node, Wiring};
+use lcs_nostd::xcs::XcsParams;
 use lcs_nostd::{Brigade, Credit, Param, ParamError, Params, Selection, Strength};
 use std::path::PathBuf;
 
@@ -414,6 +415,24 @@ pub(crate) enum LearnerArg {
     Xcs,
 }
 
+/// XCS's mutation rate (`--xcs-mutation`).
+#[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub(crate) enum XcsMutationArg {
+    /// Butz and Wilson's fixed `mu`.
+    Fixed,
+    /// Each classifier's own rate, adapted log-normally (XCSF's).
+    SelfAdaptive,
+}
+
+impl From<XcsMutationArg> for lcs_nostd::xcs::XcsMutation {
+    fn from(arg: XcsMutationArg) -> Self {
+        match arg {
+            XcsMutationArg::Fixed => Self::Fixed,
+            XcsMutationArg::SelfAdaptive => Self::SelfAdaptive,
+        }
+    }
+}
+
 #[derive(Clone, Copy, ValueEnum)]
 pub(crate) enum SelectionArg {
     HighestBid,
@@ -702,6 +721,52 @@ pub(crate) struct ReplayArgs {
     pub world: WorldArgs,
 }
 
+/// The flags of `--learner xcs` (`host-sim mux` and `maze`). Their
+/// defaults are XCSF's ways; `false`, `false` and `fixed` give Butz and
+/// Wilson's pseudo-code.
+#[derive(Args)]
+pub(crate) struct XcsArgs {
+    /// With --learner xcs: whether exploit trials update their action sets
+    /// (prediction, error, fitness; never the GA), as XCSF's do [default:
+    /// true].
+    #[arg(help_heading = "Engine", long, value_name = "BOOL")]
+    pub exploit_updates: Option<bool>,
+    /// With --learner xcs: whether an update measures the error before it
+    /// updates the prediction, as XCSF and XCSJava do (false: after, Butz
+    /// and Wilson's order, which leaves a new classifier's error at 0 after
+    /// its first update) [default: true].
+    #[arg(help_heading = "Engine", long, value_name = "BOOL")]
+    pub error_first: Option<bool>,
+    /// With --learner xcs: the GA's mutation rate, each classifier's own
+    /// for its condition and its action, adapted log-normally (XCSF's), or
+    /// Butz and Wilson's fixed mu 0.04 [default: self-adaptive].
+    #[arg(help_heading = "Engine", long, value_enum, value_name = "RATE")]
+    pub xcs_mutation: Option<XcsMutationArg>,
+}
+
+impl XcsArgs {
+    /// `defaults` with the flags given.
+    pub(crate) fn apply(&self, defaults: XcsParams) -> XcsParams {
+        XcsParams {
+            exploit_updates: self.exploit_updates.unwrap_or(defaults.exploit_updates),
+            error_first: self.error_first.unwrap_or(defaults.error_first),
+            mutation: self.xcs_mutation.map_or(defaults.mutation, Into::into),
+            ..defaults
+        }
+    }
+
+    /// The first flag given, by name.
+    pub(crate) fn given(&self) -> Option<&'static str> {
+        [
+            (self.exploit_updates.is_some(), "--exploit-updates"),
+            (self.error_first.is_some(), "--error-first"),
+            (self.xcs_mutation.is_some(), "--xcs-mutation"),
+        ]
+        .into_iter()
+        .find_map(|(given, name)| given.then_some(name))
+    }
+}
+
 /// The flags of `host-sim mux`.
 #[derive(Args)]
 pub(crate) struct MuxArgs {
@@ -716,12 +781,8 @@ pub(crate) struct MuxArgs {
     /// because it learns the multiplexers in fewer trials (docs/peers.md).
     #[arg(help_heading = "Run", long, value_enum, default_value_t = LearnerArg::Xcs)]
     pub learner: LearnerArg,
-    /// With --learner xcs: whether exploit trials update their action sets
-    /// (prediction, error, fitness; never the GA), as XCSF's do [default:
-    /// false, Wilson's protocol: on the multiplexer it learns as fast and
-    /// ends exact (docs/engine.md)].
-    #[arg(help_heading = "Run", long, value_name = "BOOL")]
-    pub exploit_updates: Option<bool>,
+    #[command(flatten)]
+    pub xcs: XcsArgs,
     #[command(flatten)]
     pub common: Common,
 }
@@ -758,11 +819,8 @@ pub(crate) struct MazeArgs {
     /// them if fewer; a trial cut off at --step-limit counts its limit.
     #[arg(help_heading = "Run", long, value_enum, default_value_t = LearnerArg::Xcs)]
     pub learner: LearnerArg,
-    /// With --learner xcs: whether exploit trials update their action sets
-    /// (prediction, error, fitness; never the GA), as XCSF's do [default:
-    /// true: a frozen exploit policy loops until the step limit].
-    #[arg(help_heading = "Run", long, value_name = "BOOL")]
-    pub exploit_updates: Option<bool>,
+    #[command(flatten)]
+    pub xcs: XcsArgs,
     #[command(flatten)]
     pub common: Common,
 }

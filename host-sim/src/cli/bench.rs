@@ -1,6 +1,6 @@
 //! The benchmark subcommands: the multiplexer and the woods.
 
-use super::args::{check_params, in_range, listed, Common, LearnerArg, MazeArgs, MuxArgs};
+use super::args::{check_params, in_range, listed, Common, LearnerArg, MazeArgs, MuxArgs, XcsArgs};
 use super::error::CliError;
 use super::progress::{seconds, Work};
 use super::terminal::warn;
@@ -34,7 +34,7 @@ pub(super) fn mux(args: MuxArgs) -> Result<(), CliError> {
     let MuxArgs {
         bits,
         learner,
-        exploit_updates,
+        xcs: xcs_args,
         common,
     } = args;
     let mux = Multiplexer::new(bits)?;
@@ -42,7 +42,7 @@ pub(super) fn mux(args: MuxArgs) -> Result<(), CliError> {
     let small = usize::from(bits > SMALL_MUX_BITS);
     let xcs = learner == LearnerArg::Xcs;
     refuse_strength_flags(xcs, &common, defaults)?;
-    refuse_xcs_flags(xcs, exploit_updates)?;
+    refuse_xcs_flags(xcs, &xcs_args)?;
     let reward = if xcs { XCS_MUX_REWARD } else { MUX_REWARD };
     let config = config(&common, defaults, MUX_TRIALS[small], reward)?;
     let population = common.population.unwrap_or(MUX_POPULATION[small]);
@@ -61,10 +61,7 @@ pub(super) fn mux(args: MuxArgs) -> Result<(), CliError> {
     };
     let (outcome, extra) = if xcs {
         let defaults = xcs_mux_params(config.reward, population);
-        let params = XcsParams {
-            exploit_updates: exploit_updates.unwrap_or(defaults.exploit_updates),
-            ..defaults
-        };
+        let params = xcs_args.apply(defaults);
         let run = with_numeric!(common.numeric, S => with_capacity!(population, N =>
             run_xcs::<S, N>(&mut task, &config, params, &thresholds, Better::Higher, show)
         ))?
@@ -132,15 +129,14 @@ fn refuse_strength_flags(xcs: bool, common: &Common, defaults: Params) -> Result
 }
 
 /// Refuses XCS's flags under the strength learner.
-fn refuse_xcs_flags(xcs: bool, exploit_updates: Option<bool>) -> Result<(), CliError> {
-    if !xcs && exploit_updates.is_some() {
-        return Err(CliError::Flag(
-            "--exploit-updates applies to --learner xcs; the strength learner's exploit \
-             trials never learn"
-                .into(),
-        ));
+fn refuse_xcs_flags(xcs: bool, flags: &XcsArgs) -> Result<(), CliError> {
+    match flags.given() {
+        Some(flag) if !xcs => Err(CliError::Flag(format!(
+            "{flag} applies to --learner xcs; the strength learner's exploit trials never \
+             learn and its parameters are the engine flags"
+        ))),
+        _ => Ok(()),
     }
-    Ok(())
 }
 
 /// An XCS run's figures and the keys only XCS reports.
@@ -172,7 +168,7 @@ pub(super) fn maze(args: MazeArgs) -> Result<(), CliError> {
         foods,
         step_limit,
         learner,
-        exploit_updates,
+        xcs: xcs_args,
         common,
     } = args;
     let (text, map_name) = match &map {
@@ -197,7 +193,7 @@ pub(super) fn maze(args: MazeArgs) -> Result<(), CliError> {
     let defaults = host_sim::train::trials::maze_params();
     let xcs = learner == LearnerArg::Xcs;
     refuse_strength_flags(xcs, &common, defaults)?;
-    refuse_xcs_flags(xcs, exploit_updates)?;
+    refuse_xcs_flags(xcs, &xcs_args)?;
     let config = config(&common, defaults, MAZE_TRIALS, MAZE_REWARD)?;
     let population = common.population.unwrap_or(MAZE_POPULATION);
     let optimal = maze.optimal_steps();
@@ -216,10 +212,7 @@ pub(super) fn maze(args: MazeArgs) -> Result<(), CliError> {
     };
     let (outcome, extra) = if xcs {
         let defaults = xcs_maze_params(config.reward, population);
-        let params = XcsParams {
-            exploit_updates: exploit_updates.unwrap_or(defaults.exploit_updates),
-            ..defaults
-        };
+        let params = xcs_args.apply(defaults);
         let run = with_numeric!(common.numeric, S => with_capacity!(population, N =>
             run_xcs::<S, N>(&mut task, &config, params, &[], Better::Lower, show)
         ))?

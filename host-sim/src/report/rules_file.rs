@@ -32,12 +32,14 @@ pub const MAX_BYTES: u64 = 1 << 20;
 /// most 6 bytes): an error quoting a name stays one short line.
 pub const MAX_NUMERIC_NAME: usize = 16;
 
-/// The format version this build writes and reads (7: the parameters hold
-/// the brigade's rule and internal state, `Params::brigade` and
-/// `Params::memory`; 6: the nodes on XCS in the header, their populations
+/// The format version this build writes and reads (8: an XCS node's
+/// parameters and classifiers hold the self-adaptive mutation's setting
+/// and rates, `XcsParams::mutation`, `XcsParams::error_first` and
+/// `XcsClassifier::mutation`; 7: the parameters hold the brigade's rule and
+/// internal state, `Params::brigade` and `Params::memory`; 6: the nodes on XCS in the header, their populations
 /// in the body; 5: 32 rules per system, `lcs_nostd::robot::RULES_PER_SYSTEM`;
 /// 4 held 48, 3 held 64).
-pub const VERSION: u16 = 7;
+pub const VERSION: u16 = 8;
 
 /// What a rules file holds.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -288,7 +290,7 @@ mod tests {
         assert_eq!(error, RulesError::Version(2));
         assert_eq!(
             error.to_string(),
-            "rules file version 2, this build reads version 7"
+            "rules file version 2, this build reads version 8"
         );
     }
 

@@ -1184,8 +1184,11 @@ pub struct XcsNodes {
 
 impl XcsNodes {
     /// No node on XCS, and the parameters a node gets:
-    /// [`XcsParams::DEFAULT`] (XCSF's settings) with
-    /// [`defaults::XCS_POPULATION`] micro-classifiers.
+    /// [`XcsParams::DEFAULT`] (Butz and Wilson's) with
+    /// [`defaults::XCS_POPULATION`] micro-classifiers. XCSF's ways (the
+    /// multiplexer's defaults, `train::trials::xcs_mux_params`) did not
+    /// help here: `--xcs-nodes avoid,final --shaping-threshold 1`, seeds
+    /// 1-10, frozen ratio 0.912 with them against 0.918 (docs/peers.md).
     pub const NONE: XcsNodes = XcsNodes {
         nodes: NodeSet::EMPTY,
         params: XcsParams {

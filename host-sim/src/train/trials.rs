@@ -5,7 +5,7 @@
 
 use crate::env::Environment;
 use crate::train::curve::{Better, Crossings, Window};
-use lcs_nostd::xcs::{Xcs, XcsError, XcsParams, XcsStats};
+use lcs_nostd::xcs::{Xcs, XcsError, XcsMutation, XcsParams, XcsStats};
 use lcs_nostd::{
     ClassifierSystem, Message, Mode, Params, Shape, Stats, Strength, Ternary, Xoshiro128,
 };
@@ -233,26 +233,31 @@ pub fn run<S: Strength, const N: usize>(
     Ok(tracker.finish(lcs.stats()))
 }
 
-/// XCS's parameters for the multiplexer paying `reward`: Butz and Wilson's
-/// defaults (XCSF's settings in issue 25) with `eps0` 1% of the reward and
-/// the population bound `population` micro-classifiers.
+/// XCS's parameters for the multiplexer paying `reward`, XCSF's: Butz and
+/// Wilson's values (issue 25 lists them), `eps0` 1% of the reward, the
+/// population bound `population` micro-classifiers, and XCSF's ways where
+/// it departs from Butz and Wilson's pseudo-code: self-adaptive mutation,
+/// the error measured before the prediction is updated, and exploit
+/// trials that update their action sets (docs/peers.md has the figures
+/// of each).
 pub fn xcs_mux_params(reward: f32, population: usize) -> XcsParams {
     XcsParams {
         eps0: reward / 100.0,
         max_population: population as u32,
+        mutation: XcsMutation::SelfAdaptive,
+        error_first: true,
+        exploit_updates: true,
         ..XcsParams::default()
     }
 }
 
-/// XCS's parameters for the woods paying `reward` at food: Butz and
-/// Wilson's defaults with Wilson's discount `gamma` 0.71 for the multi-step
-/// update, exploit trials that update their action sets (a frozen exploit
-/// policy loops until the step limit), `eps0` 1% of the reward and the
-/// population bound `population` micro-classifiers.
+/// XCS's parameters for the woods paying `reward` at food: the
+/// multiplexer's ([`xcs_mux_params`]) with Wilson's discount `gamma` 0.71
+/// for the multi-step update. Exploit trials update their action sets
+/// there too: a frozen exploit policy loops until the step limit.
 pub fn xcs_maze_params(reward: f32, population: usize) -> XcsParams {
     XcsParams {
         gamma: 0.71,
-        exploit_updates: true,
         ..xcs_mux_params(reward, population)
     }
 }
@@ -389,7 +394,7 @@ mod tests {
     fn xcs_learns_the_six_multiplexer() {
         use crate::env::mux::{Multiplexer, MuxTask};
         let config = RunConfig {
-            trials: 14_000,
+            trials: 20_000,
             seed: 1,
             params: Params::default(),
             reward: defaults::XCS_MUX_REWARD,
@@ -408,7 +413,7 @@ mod tests {
             |_| {},
         )
         .unwrap();
-        // Seed 1 reaches 99% at trial 4,910 (pair 2,455), 1.000 at the end.
+        // Seed 1 reaches 99% at trial 7,372 (pair 3,686), 1.000 at the end.
         assert!(
             run.outcome.reached[0].is_some_and(|t| t <= 10_000),
             "{:?}",
@@ -416,7 +421,7 @@ mod tests {
         );
         assert!(run.outcome.value >= 0.99);
         assert!(run.micro_classifiers <= 400);
-        assert_eq!(run.outcome.stats.learning_steps, 7000);
+        assert_eq!(run.outcome.stats.learning_steps, 10_000);
     }
     /// XCS on Woods1 as `host-sim maze --learner xcs` runs it: N = 400,
     /// 5,000 explore/exploit pairs, the 50-step limit.

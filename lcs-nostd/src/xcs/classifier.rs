@@ -1,5 +1,6 @@
 //! One XCS macro-classifier.
 
+use super::mutation::MutationRates;
 use crate::condition::Ternary;
 use crate::strength::Strength;
 
@@ -38,6 +39,11 @@ pub struct XcsClassifier<S> {
     pub action_set_size: S,
     /// `ts`, the explore step of the last GA in one of its action sets.
     pub time_stamp: u32,
+    /// Its own mutation rates under [`XcsMutation::SelfAdaptive`];
+    /// [`MutationRates::UNUSED`] under a fixed rate.
+    ///
+    /// [`XcsMutation::SelfAdaptive`]: crate::xcs::XcsMutation::SelfAdaptive
+    pub mutation: MutationRates,
 }
 
 impl<S: Strength> XcsClassifier<S> {
@@ -54,10 +60,12 @@ impl<S: Strength> XcsClassifier<S> {
             experience: self.experience,
             action_set_size: self.action_set_size.to_f32(),
             time_stamp: self.time_stamp,
+            mutation: self.mutation,
         }
     }
 
-    /// A new classifier of numerosity 1, experience 0, action-set size 1.
+    /// A new classifier of numerosity 1, experience 0, action-set size 1,
+    /// mutation rates unused.
     pub fn new(
         condition: Ternary,
         action: u8,
@@ -76,6 +84,7 @@ impl<S: Strength> XcsClassifier<S> {
             experience: 0,
             action_set_size: S::from_ratio(1, 1),
             time_stamp,
+            mutation: MutationRates::UNUSED,
         }
     }
 

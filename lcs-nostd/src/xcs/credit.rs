@@ -44,13 +44,20 @@ impl<S: Strength, const N: usize, R: EngineRng> Xcs<S, N, R> {
         if error < self.rates.eps0 {
             return self.rates.one;
         }
-        // eps0 / eps lies in (0, 1]: its powers only shrink.
-        let ratio = self.rates.eps0.div(error, &mut self.stats.arith);
+        let power = self.shrinking_power(self.rates.eps0, error);
+        self.rates.alpha.mul_in_range(power)
+    }
+
+    /// `(below / error)^nu` for `below <= error`: the ratio lies in (0, 1],
+    /// so its powers only shrink and repeated multiplication cannot
+    /// overflow.
+    fn shrinking_power(&mut self, below: S, error: S) -> S {
+        let ratio = below.div(error, &mut self.stats.arith);
         let mut power = ratio;
         for _ in 1..self.params.nu {
             power = power.mul_in_range(ratio);
         }
-        self.rates.alpha.mul_in_range(power)
+        power
     }
 
     /// Updates the action set `which` (one of the sets) with payoff `payoff`.
@@ -61,29 +68,56 @@ impl<S: Strength, const N: usize, R: EngineRng> Xcs<S, N, R> {
             .sum();
         let size = S::from_ratio(size, 1);
         let (beta, until) = (self.rates.beta, self.rates.mam_until);
+        let error_first = self.params.error_first;
         let arith = &mut self.stats.arith;
+        let mut least = S::MAX;
         for &i in self.sets[which].iter() {
             let c = &mut self.population[i as usize];
             c.experience = c.experience.saturating_add(1);
             let averaging = (c.experience < until).then_some(c.experience);
-            c.prediction = mam(c.prediction, payoff, averaging, beta, arith);
-            let miss = abs(payoff.sub(c.prediction, arith), arith);
-            c.error = mam(c.error, miss, averaging, beta, arith);
+            if error_first {
+                let miss = abs(payoff.sub(c.prediction, arith), arith);
+                c.error = mam(c.error, miss, averaging, beta, arith);
+                c.prediction = mam(c.prediction, payoff, averaging, beta, arith);
+            } else {
+                c.prediction = mam(c.prediction, payoff, averaging, beta, arith);
+                let miss = abs(payoff.sub(c.prediction, arith), arith);
+                c.error = mam(c.error, miss, averaging, beta, arith);
+            }
             c.action_set_size = mam(c.action_set_size, size, averaging, beta, arith);
+            if c.error < least {
+                least = c.error;
+            }
         }
-        self.update_fitness(which);
+        self.update_fitness(which, least);
         if self.params.as_subsumption {
             self.action_set_subsumption(which);
         }
     }
 
-    /// Relative accuracy and the fitness update `F += beta (k' - F)`.
-    fn update_fitness(&mut self, which: usize) {
+    /// The accuracy of a classifier of error `error` in a set whose least
+    /// error is `least`, up to a factor common to the set: `kappa` when the
+    /// set holds an accurate classifier (`least < eps0`), else `(least /
+    /// eps)^nu`, which is `kappa / kappa_best`. The relative accuracies are
+    /// the same either way; in fixed point the second tells a set of
+    /// inaccurate classifiers apart, where every `kappa` would round to
+    /// zero (I16F16 holds none below 1.5e-5: an error above about 6 `eps0`)
+    /// and the GA would choose among equal fitnesses.
+    fn set_accuracy(&mut self, error: S, least: S) -> S {
+        if least < self.rates.eps0 {
+            return self.accuracy(error);
+        }
+        self.shrinking_power(least, error)
+    }
+
+    /// Relative accuracy and the fitness update `F += beta (k' - F)` in a
+    /// set whose least error is `least`.
+    fn update_fitness(&mut self, which: usize, least: S) {
         let mut accuracies: heapless::Vec<S, N> = heapless::Vec::new();
         let mut total = S::WIDE_ZERO;
         for k in 0..self.sets[which].len() {
             let c = self.population[self.sets[which][k] as usize];
-            let kappa = self.accuracy(c.error);
+            let kappa = self.set_accuracy(c.error, least);
             // kappa <= 1 and num <= max_population, which S holds.
             let weighted = kappa.mul(S::from_ratio(c.numerosity as u32, 1), &mut self.stats.arith);
             total = total + weighted.widen();

@@ -1,7 +1,8 @@
 //! The niche GA in the action set: time stamps, tournament selection,
 //! crossover, niche mutation, GA subsumption and insertion with deletion.
 
-use super::{params::XcsCrossover, Xcs, XcsClassifier, NONE};
+use super::mutation::{self, MutationRates};
+use super::{params::XcsCrossover, Xcs, XcsClassifier, XcsMutation, NONE};
 use crate::message::mask;
 use crate::rng::EngineRng;
 use crate::strength::Strength;
@@ -152,16 +153,28 @@ impl<S: Strength, const N: usize, R: EngineRng> Xcs<S, N, R> {
 
     /// Niche mutation: at each position with probability `mu` a `0` or `1`
     /// becomes `#` and a `#` the input's bit, so the child still matches
-    /// `bits`; the action becomes another one with probability `mu`.
+    /// `bits`; the action becomes another one with probability `mu`. Under
+    /// self-adaptive mutation the condition and the action each mutate with
+    /// the child's own rate, adapted first.
     fn mutate(&mut self, child: &mut XcsClassifier<S>, bits: u32) {
+        let (condition_rate, action_rate) = match self.params.mutation {
+            XcsMutation::Fixed => (self.rates.mu, self.rates.mu),
+            XcsMutation::SelfAdaptive => {
+                let own = child.mutation;
+                let condition = mutation::adapt(own.condition(), self.rng.next_u32());
+                let action = mutation::adapt(own.action(), self.rng.next_u32());
+                child.mutation = MutationRates::new(condition, action);
+                (mutation::threshold(condition), mutation::threshold(action))
+            }
+        };
         for position in 0..self.width {
-            if self.chance(self.rates.mu) {
+            if self.chance(condition_rate) {
                 let bit = 1u32 << position;
                 child.condition.care ^= bit;
             }
         }
         child.condition.value = bits & child.condition.care;
-        if self.actions > 1 && self.chance(self.rates.mu) {
+        if self.actions > 1 && self.chance(action_rate) {
             let shift = 1 + self.below(self.actions as u32 - 1) as u8;
             child.action = (child.action + shift) % self.actions;
         }

@@ -1,6 +1,7 @@
 //! The match set with covering, the prediction array and action selection.
 
-use super::{Xcs, XcsClassifier, ACTION, MATCH, MAX_ACTIONS};
+use super::mutation::{self, MutationRates};
+use super::{Xcs, XcsClassifier, XcsMutation, ACTION, MATCH, MAX_ACTIONS};
 use crate::condition::Ternary;
 use crate::message::mask;
 use crate::rng::EngineRng;
@@ -45,21 +46,25 @@ impl<S: Strength, const N: usize, R: EngineRng> Xcs<S, N, R> {
     /// the advocated actions in `present` and returns them.
     pub(super) fn match_set(&mut self, bits: u32) -> u32 {
         let set = &mut self.sets[MATCH];
+        // Branch-free: every index is written, and the count moves on only
+        // past a match (the set has the population's capacity).
         set.clear();
-        let mut present = 0u32;
+        let _ = set.resize(self.population.len(), 0);
+        let (mut count, mut present) = (0, 0u32);
         for (i, c) in self.population.iter().enumerate() {
-            if c.matches(bits) {
-                // Cannot fail: the set has the population's capacity.
-                let _ = set.push(i as u16);
-                present |= 1 << c.action;
-            }
+            let matched = c.matches(bits);
+            set[count] = i as u16;
+            count += matched as usize;
+            present |= (matched as u32) << c.action;
         }
+        set.truncate(count);
         self.present = present;
         present
     }
 
     /// A classifier matching `bits` with `#` at each position with
-    /// probability `P#`, advocating `action`.
+    /// probability `P#`, advocating `action`, its mutation rates (if its
+    /// own) drawn as [`mutation`] says.
     fn cover(&mut self, bits: u32, action: u8) -> XcsClassifier<S> {
         let mut care = 0u32;
         for position in 0..self.width {
@@ -67,14 +72,20 @@ impl<S: Strength, const N: usize, R: EngineRng> Xcs<S, N, R> {
                 care |= 1 << position;
             }
         }
-        XcsClassifier::new(
+        let mut classifier = XcsClassifier::new(
             Ternary::new(care, bits, self.width),
             action,
             self.rates.p_i,
             self.rates.eps_i,
             self.rates.f_i,
             self.stats.explore_steps,
-        )
+        );
+        if self.params.mutation == XcsMutation::SelfAdaptive {
+            let condition = mutation::first(self.rng.next_u32());
+            let action = mutation::first(self.rng.next_u32());
+            classifier.mutation = MutationRates::new(condition, action);
+        }
+        classifier
     }
 
     /// The fitness-weighted mean prediction of each advocated action.

@@ -54,11 +54,14 @@ mod credit;
 mod discovery;
 mod matching;
 pub mod multiplexer;
+pub mod mutation;
 mod params;
 mod population;
 
 pub use classifier::XcsClassifier;
-pub use params::{XcsCrossover, XcsError, XcsParam, XcsParamError, XcsParams, MAX_ACTIONS};
+pub use params::{
+    XcsCrossover, XcsError, XcsMutation, XcsParam, XcsParamError, XcsParams, MAX_ACTIONS,
+};
 
 use crate::message::{mask, Message};
 use crate::rng::{EngineRng, Xoshiro128};

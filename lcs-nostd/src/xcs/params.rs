@@ -32,6 +32,18 @@ pub enum XcsCrossover {
     Uniform,
 }
 
+/// How the niche GA's mutation rate is set.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub enum XcsMutation {
+    /// Every offspring mutates with [`XcsParams::mu`] (Butz and Wilson's).
+    Fixed,
+    /// Every classifier carries its own rate, drawn at covering, inherited
+    /// and adapted log-normally before each mutation (XCSF's;
+    /// [`mutation`](crate::xcs::mutation)); [`XcsParams::mu`] is unused.
+    SelfAdaptive,
+}
+
 /// Every parameter of an [`Xcs`](crate::xcs::Xcs) learner, in Butz and
 /// Wilson's names. Plain `f32` and integers, converted once to the
 /// strength type at construction.
@@ -65,8 +77,18 @@ pub struct XcsParams {
     /// (seeds 1-3) with uniform (docs/engine.md).
     pub crossover: XcsCrossover,
     /// `mu`, the per-position mutation probability (the action mutates with
-    /// it too). Default 0.04.
+    /// it too) under [`XcsMutation::Fixed`]. Default 0.04.
     pub mu: f32,
+    /// Whether the mutation rate is fixed or each classifier's own.
+    /// Default [`XcsMutation::Fixed`].
+    pub mutation: XcsMutation,
+    /// Whether an update measures the error against the prediction before
+    /// updating the prediction (XCSJava's and XCSF's order) rather than
+    /// after (Butz and Wilson's pseudo-code). After, a classifier's first
+    /// update sets its prediction to the payoff and so its error to 0: a
+    /// new classifier looks accurate until it has been wrong a few times.
+    /// Default `false`.
+    pub error_first: bool,
     /// `theta_del`: a classifier more experienced than this with a fitness
     /// per micro-classifier below `delta` times the mean is deleted
     /// preferentially. Default 20.
@@ -127,6 +149,8 @@ impl XcsParams {
         chi: 0.0,
         crossover: XcsCrossover::TwoPoint,
         mu: 0.0,
+        mutation: XcsMutation::Fixed,
+        error_first: false,
         theta_del: 0,
         delta: 0.0,
         theta_sub: 0,
@@ -153,6 +177,8 @@ impl XcsParams {
         chi: 0.8,
         crossover: XcsCrossover::Uniform,
         mu: 0.04,
+        mutation: XcsMutation::Fixed,
+        error_first: false,
         theta_del: 20,
         delta: 0.1,
         theta_sub: 20,

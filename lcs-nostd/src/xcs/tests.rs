@@ -1,5 +1,6 @@
 //! Unit tests of the XCS updates, and the 6-multiplexer.
 
+use super::mutation::{self, MutationRates};
 use super::*;
 use crate::condition::Ternary;
 use fixed::types::I16F16;
@@ -179,6 +180,116 @@ fn fitness_moves_toward_the_relative_accuracy() {
     assert!((fb - (f_i + BETA * (0.25 - f_i))).abs() < 1e-12, "{fb}");
     // The action-set size is the set's numerosity, 4, after one update.
     assert!((xcs.population[1].action_set_size - 4.0).abs() < 1e-12);
+}
+
+#[test]
+fn error_first_measures_the_miss_against_the_prediction_before_its_update() {
+    let updated = |error_first: bool| {
+        let params = XcsParams {
+            as_subsumption: false,
+            error_first,
+            ..XcsParams::default()
+        };
+        // Prediction 10, error 0; paid 1000 then 0 (the MAM averages both).
+        let mut xcs = holding::<f64, 4>(params, &[rule("1#0", 0)]);
+        xcs.update_set(ACTION, 1000.0);
+        let first = xcs.population[0];
+        xcs.update_set(ACTION, 0.0);
+        let second = xcs.population[0];
+        (
+            first.prediction,
+            first.error,
+            second.prediction,
+            second.error,
+        )
+    };
+    // After: p 1000, eps |1000 - 1000| = 0; then p 500, eps (0 + 500) / 2.
+    assert_eq!(updated(false), (1000.0, 0.0, 500.0, 250.0));
+    // Before: eps |1000 - 10| = 990, p 1000; then eps (990 + 1000) / 2, p 500.
+    assert_eq!(updated(true), (1000.0, 990.0, 500.0, 995.0));
+}
+
+#[test]
+fn a_set_of_inaccurate_classifiers_keeps_its_relative_accuracies_in_fixed_point() {
+    let params = XcsParams {
+        as_subsumption: false,
+        ..XcsParams::default()
+    };
+    // Errors 200 and 400 (eps0 10), which payoffs equal to the predictions
+    // shrink by the same factor 1 - beta: kappa = 0.1 (10 / eps)^5 is about
+    // 1e-8 and 3e-10, zero in I16F16; their ratio is 2^5, so the relative
+    // accuracies are 32/33 and 1/33.
+    let relative = |xcs: &Xcs<I16F16, 4>, i: usize| {
+        let f_i = 0.01f32 as f64;
+        (xcs.population[i].fitness.to_num::<f64>() - f_i * (1.0 - BETA)) / BETA
+    };
+    let mut rules = [rule::<I16F16>("1##", 0), rule::<I16F16>("1#0", 0)];
+    for (r, error) in rules.iter_mut().zip([200, 400]) {
+        r.prediction = I16F16::from_num(100);
+        r.error = I16F16::from_num(error);
+        r.experience = 100;
+    }
+    let mut xcs = holding::<I16F16, 4>(params, &rules);
+    xcs.update_set(ACTION, I16F16::from_num(100));
+    assert_eq!(xcs.accuracy(xcs.population[0].error), I16F16::ZERO);
+    assert!(
+        (relative(&xcs, 0) - 32.0 / 33.0).abs() < 1e-3,
+        "{}",
+        relative(&xcs, 0)
+    );
+    assert!(
+        (relative(&xcs, 1) - 1.0 / 33.0).abs() < 1e-3,
+        "{}",
+        relative(&xcs, 1)
+    );
+}
+
+#[test]
+fn self_adaptive_mutation_draws_inherits_and_adapts_each_classifier_s_rates() {
+    let params = XcsParams {
+        mutation: XcsMutation::SelfAdaptive,
+        ..XcsParams::default()
+    };
+    let mut xcs: Xcs<f64, 64> = Xcs::new(params, 6, 2, 3).unwrap();
+    for bits in 0..8 {
+        xcs.decide(message(bits, 6), false).unwrap();
+        xcs.reward(0.0, true).unwrap();
+    }
+    let drawn: Vec<MutationRates> = xcs.classifiers().iter().map(|c| c.mutation).collect();
+    // Each cover draws its two levels: mostly high, and not all alike.
+    assert_eq!(drawn.len() as u32, xcs.stats().covers);
+    let high = drawn
+        .iter()
+        .filter(|m| mutation::rate(m.condition()) > 0.1)
+        .count();
+    assert!(drawn.len() >= 6 && 2 * high > drawn.len(), "{drawn:?}");
+    assert!(drawn.iter().any(|m| m.condition() != m.action()));
+    // A parent of the highest levels (rate 1, or nearly, after the step):
+    // its children inherit high rates and mutate at almost every position.
+    let mut parent = rule::<f64>("1#0", 0);
+    parent.mutation = MutationRates::new(mutation::LEVELS - 1, mutation::LEVELS - 1);
+    let no_crossover = XcsParams {
+        chi: 0.0,
+        theta_ga: 0,
+        ..params
+    };
+    let mut xcs = holding::<f64, 8>(no_crossover, &[parent]);
+    xcs.stats.explore_steps = 1;
+    xcs.run_ga(ACTION, 0b001);
+    let children = &xcs.classifiers()[1..];
+    assert!(!children.is_empty());
+    for child in children {
+        let levels = (child.mutation.condition(), child.mutation.action());
+        assert!(levels.0 >= 9 && levels.1 >= 9, "{levels:?}");
+        assert_ne!(child.condition, parent.condition);
+    }
+    // Fixed mutation leaves the rates unused.
+    let mut fixed: Xcs<f64, 64> = Xcs::new(XcsParams::default(), 6, 2, 3).unwrap();
+    fixed.decide(message(5, 6), true).unwrap();
+    assert!(fixed
+        .classifiers()
+        .iter()
+        .all(|c| c.mutation == MutationRates::UNUSED));
 }
 
 #[test]
