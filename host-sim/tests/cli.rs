@@ -167,7 +167,7 @@ fn maze_runs_xcs_deterministically() {
     assert_eq!(v["xcs_params"]["eps0"], 10.0);
     assert_eq!(v["xcs_params"]["exploit_updates"], true);
     assert!(v["micro_classifiers"].as_u64().unwrap() <= 400, "{v}");
-    // Seed 1: 1.690 steps to food over the last 1000 exploit trials, none
+    // Seed 1: 1.711 steps to food over the last 1000 exploit trials, none
     // cut off at the 50-step limit (see the unit test in trials.rs).
     let steps = v["steps_to_food"].as_f64().unwrap();
     assert!((1.6875..=1.8).contains(&steps), "{v}");

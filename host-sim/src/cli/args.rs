@@ -129,8 +129,8 @@ pub(crate) struct TrainingArgs {
     pub trainer_random: f32,
     /// Hierarchy nodes that run Wilson's XCS instead of their classifier
     /// systems, comma-separated (default: none), e.g. `avoid,final`. In
-    /// process only; XCSF's settings (docs/architecture.md, "XCS at the
-    /// nodes"). An XCS node learns single-step from its verdict, and
+    /// process only; `XcsParams::DEFAULT`, Butz and Wilson's ways
+    /// (docs/architecture.md, "XCS at the nodes"). An XCS node learns single-step from its verdict, and
     /// multi-step from the reward under --reward-at episode-end.
     #[arg(help_heading = "Run", long, value_enum, value_delimiter = ',')]
     pub xcs_nodes: Vec<NodeArg>,
@@ -774,7 +774,8 @@ pub(crate) struct MuxArgs {
     #[arg(help_heading = "Run", long, default_value_t = 6)]
     pub bits: u8,
     /// The learner: Wilson's XCS, the default (accuracy-based; Butz and
-    /// Wilson's parameters with eps0 1% of the reward, --population
+    /// Wilson's values with XCSF's ways, which the flags below change, and
+    /// eps0 1% of the reward, --population
     /// micro-classifiers in as many slots, a reward of 1000 unless --reward
     /// says otherwise; the strength learner's parameter flags do not apply
     /// to it), or the strength-based classifier system. XCS is the default
@@ -805,7 +806,8 @@ pub(crate) struct MazeArgs {
     #[arg(help_heading = "World", long, default_value_t = host_sim::env::woods::STEP_LIMIT, value_parser = clap::value_parser!(u32).range(1..=MAX_STEP_LIMIT))]
     pub step_limit: u32,
     /// The learner: Wilson's XCS, multi-step, the default (accuracy-based;
-    /// Butz and Wilson's parameters with gamma 0.71 and eps0 1% of the
+    /// Butz and Wilson's values with XCSF's ways, which the flags below
+    /// change, gamma 0.71 and eps0 1% of the
     /// reward, 1000 at food unless --reward says otherwise; --population
     /// micro-classifiers in as many slots; the strength learner's parameter
     /// flags do not apply to it), or the strength-based classifier system.

@@ -121,7 +121,8 @@ fn refuse_strength_flags(xcs: bool, common: &Common, defaults: Params) -> Result
     if xcs && common.params.apply(defaults) != defaults {
         return Err(CliError::Flag(
             "--learner xcs: the strength learner's parameter flags do not apply to XCS, \
-             which runs Butz and Wilson's parameters (--json lists them)"
+             which runs its own (--xcs-mutation, --error-first, --exploit-updates; \
+             --json lists them)"
                 .into(),
         ));
     }

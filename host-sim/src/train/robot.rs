@@ -1184,7 +1184,7 @@ pub struct XcsNodes {
 
 impl XcsNodes {
     /// No node on XCS, and the parameters a node gets:
-    /// [`XcsParams::DEFAULT`] (Butz and Wilson's) with
+    /// [`XcsParams::DEFAULT`] (Butz and Wilson's ways, uniform crossover) with
     /// [`defaults::XCS_POPULATION`] micro-classifiers. XCSF's ways (the
     /// multiplexer's defaults, `train::trials::xcs_mux_params`) did not
     /// help here: `--xcs-nodes avoid,final --shaping-threshold 1`, seeds

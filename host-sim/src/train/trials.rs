@@ -1,6 +1,7 @@
 //! Trial loops for the benchmark tasks: explore and exploit trials alternate,
 //! exploit trials never run the GA (the strength learner's are frozen; XCS's
-//! update their action sets with `exploit_updates`, on for the woods), and a
+//! update their action sets with `exploit_updates`, on in both tasks' XCS
+//! parameters), and a
 //! moving window over the last exploit trials gives the learning curve.
 
 use crate::env::Environment;
@@ -449,11 +450,11 @@ mod tests {
         .unwrap()
     }
 
-    /// Seed 1 measured: 1.696 steps to food over the last 1000 exploit
-    /// trials in I16F16, 1.692 in f32, none cut off at 50 steps (seeds
-    /// 1-10: 1.683-1.720; the optimum is 1.6875, XCSF's 1.68-1.73). With
+    /// Seed 1 measured: 1.711 steps to food over the last 1000 exploit
+    /// trials in I16F16, 1.705 in f32, none cut off at 50 steps (seeds
+    /// 1-10: 1.681-1.810; the optimum is 1.6875, XCSF's 1.68-1.73). With
     /// the exploit trials frozen (`exploit_updates` off) the frozen policy
-    /// loops in a few states until the step limit: 3.022. The bounds hold
+    /// loops in a few states until the step limit: 6.856. The bounds hold
     /// what is measured, with margin, so that a change for the worse shows.
     #[test]
     fn xcs_finds_the_food_in_woods1() {

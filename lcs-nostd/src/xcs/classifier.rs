@@ -40,7 +40,9 @@ pub struct XcsClassifier<S> {
     /// `ts`, the explore step of the last GA in one of its action sets.
     pub time_stamp: u32,
     /// Its own mutation rates under [`XcsMutation::SelfAdaptive`];
-    /// [`MutationRates::UNUSED`] under a fixed rate.
+    /// [`MutationRates::UNUSED`] under a fixed rate (so a population saved
+    /// under a fixed rate and restored under self-adaptive mutation starts
+    /// at the lowest rates, 0.0005).
     ///
     /// [`XcsMutation::SelfAdaptive`]: crate::xcs::XcsMutation::SelfAdaptive
     pub mutation: MutationRates,

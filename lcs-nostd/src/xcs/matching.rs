@@ -46,18 +46,15 @@ impl<S: Strength, const N: usize, R: EngineRng> Xcs<S, N, R> {
     /// the advocated actions in `present` and returns them.
     pub(super) fn match_set(&mut self, bits: u32) -> u32 {
         let set = &mut self.sets[MATCH];
-        // Branch-free: every index is written, and the count moves on only
-        // past a match (the set has the population's capacity).
         set.clear();
-        let _ = set.resize(self.population.len(), 0);
-        let (mut count, mut present) = (0, 0u32);
+        let mut present = 0u32;
         for (i, c) in self.population.iter().enumerate() {
-            let matched = c.matches(bits);
-            set[count] = i as u16;
-            count += matched as usize;
-            present |= (matched as u32) << c.action;
+            if c.matches(bits) {
+                // Cannot fail: the set has the population's capacity.
+                let _ = set.push(i as u16);
+                present |= 1 << c.action;
+            }
         }
-        set.truncate(count);
         self.present = present;
         present
     }

@@ -20,8 +20,9 @@
 //! `P = r + gamma max PA` when the next decision's prediction array is
 //! known, and the last one with `r` at the end of the problem. Exploit
 //! decisions (`explore == false`) take the best action and run no GA; with
-//! [`XcsParams::exploit_updates`] (off by default, on for multi-step
-//! problems) they update their action sets as explore ones do. They cover
+//! [`XcsParams::exploit_updates`] (off in [`XcsParams::DEFAULT`], on in
+//! XCSF and for multi-step problems) they update their action sets as
+//! explore ones do. They cover
 //! either way, so that every input gets an answer.
 //!
 //! ```

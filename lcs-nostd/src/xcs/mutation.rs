@@ -42,7 +42,8 @@ const FIRST: [u32; LEVELS as usize - 1] = [
 ];
 
 /// The largest step, in levels, the table below draws (about 5 standard
-/// deviations; the clamp to `0..LEVELS` makes larger ones the same).
+/// deviations): a larger one is drawn as this one, with a probability
+/// below 1e-6.
 const REACH: i32 = 10;
 
 /// `P(step <= d) * 2^32` for `d` in `-REACH..REACH` of the normal deviate
@@ -86,11 +87,6 @@ impl MutationRates {
     /// The level of the action's rate.
     pub const fn action(self) -> u8 {
         self.0 >> 4
-    }
-
-    /// The byte as stored.
-    pub const fn to_byte(self) -> u8 {
-        self.0
     }
 }
 

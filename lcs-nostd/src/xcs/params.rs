@@ -117,12 +117,11 @@ pub struct XcsParams {
     /// Exploit decisions update their action sets too (prediction, error,
     /// fitness, action-set subsumption; never the GA), as XCSF's do.
     /// Default `false`: Wilson's protocol, in which exploit decisions only
-    /// measure; single-step problems learn as fast without the updates and
-    /// end exact (6-multiplexer, seeds 1-10: 99% at a mean of 2,049 pairs,
-    /// 1,000 of the last 1000 on every seed; with them 2,301 and 994-1,000
-    /// in I16F16). Turn it on for multi-step problems: a frozen exploit
-    /// policy can loop until the step limit, and the updates unlearn the
-    /// loop (Woods1: 1.70 steps to food against 3.0-5.9 frozen).
+    /// measure. `host-sim mux` and `maze` turn it on with XCSF's other ways
+    /// (docs/engine.md has the figures of each). A multi-step problem needs
+    /// it: a frozen exploit policy can loop until the step limit, and the
+    /// updates unlearn the loop (Woods1, seed 1: 1.71 steps to food with
+    /// them, 6.86 frozen).
     pub exploit_updates: bool,
     /// Tournament size of the GA's parent selection, as a fraction of the
     /// action set's micro-classifiers. Default 0.4.
