@@ -546,16 +546,14 @@ fn svg_texts(file: &std::path::Path) -> Vec<String> {
 
 /// A short `train` (2,000 steps, 100 frozen cycles) into `out`, with `more`.
 fn train_briefly(out: &std::path::Path, more: &[&str]) -> (i32, String, String) {
-    let out = out.to_str().unwrap();
-    let mut args = vec![
-        "train",
-        "--steps",
-        "2000",
-        "--eval-steps",
-        "100",
-        "--out",
-        out,
-    ];
+    train_into(out, &["--steps", "2000", "--eval-steps", "100"], more)
+}
+
+/// `train` with `flags` and `more` into `out`.
+fn train_into(out: &std::path::Path, flags: &[&str], more: &[&str]) -> (i32, String, String) {
+    let mut args = vec!["train"];
+    args.extend_from_slice(flags);
+    args.extend_from_slice(&["--out", out.to_str().unwrap()]);
     args.extend_from_slice(more);
     host_sim(&args)
 }
@@ -2258,9 +2256,7 @@ fn train_learns_from_episode_outcomes_and_eval_reads_the_brigade_and_memory() {
     let rules = out.join("rules.lcsr");
     // A holistic run from outcomes into `dir`, with `more`.
     let from_outcomes = |dir: &std::path::Path, more: &[&str]| {
-        let dir = dir.to_str().unwrap();
-        let mut args = vec![
-            "train",
+        let flags = [
             "--mode",
             "holistic",
             "--reward-at",
@@ -2275,12 +2271,11 @@ fn train_learns_from_episode_outcomes_and_eval_reads_the_brigade_and_memory() {
             "5000",
             "--eval-steps",
             "2000",
-            "--out",
-            dir,
             "--json",
         ];
-        args.extend_from_slice(more);
-        json_of(&args)
+        let (code, stdout, stderr) = train_into(dir, &flags, more);
+        assert_eq!(code, 0, "{more:?}: {stderr}");
+        last_json(&stdout)
     };
     let trained = from_outcomes(&out, &["--brigade", "bid", "--memory", "true"]);
     assert_eq!(trained["training"]["reward_at"], "episode-end");

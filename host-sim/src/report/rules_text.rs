@@ -44,6 +44,19 @@ pub enum View {
     Monolithic,
 }
 
+impl View {
+    /// A hierarchy system's view as its node, inputs and wiring, and
+    /// whether its list holds its own previous post; `None` for the
+    /// monolithic baseline.
+    fn of_node(self) -> Option<(Node, Inputs, Wiring, bool)> {
+        match self {
+            View::Node(node, inputs, wiring) => Some((node, inputs, wiring, false)),
+            View::Remembering(node, inputs, wiring) => Some((node, inputs, wiring, true)),
+            View::Monolithic => None,
+        }
+    }
+}
+
 /// One system's rules as saved, strengths as `f32`.
 pub struct SystemRules {
     /// The system's name.
@@ -379,10 +392,9 @@ const NOWHERE: Percept = Percept {
 
 /// Every message `view`'s list can hold, by source.
 fn vocabulary(view: View) -> Vec<Group> {
-    match view {
-        View::Monolithic => detectors(&|p| p.to_message(), false),
-        View::Node(node, inputs, wiring) => node_vocabulary(node, inputs, wiring, false),
-        View::Remembering(node, inputs, wiring) => node_vocabulary(node, inputs, wiring, true),
+    match view.of_node() {
+        None => detectors(&|p| p.to_message(), false),
+        Some((node, inputs, wiring, memory)) => node_vocabulary(node, inputs, wiring, memory),
     }
 }
 
@@ -564,9 +576,8 @@ fn posting(rule: &Classifier<f32>, shape: Shape, view: View, vocabulary: &[Group
     // Under the engineered wiring AVOID's action is a turn of the intended
     // move; under the raw one it is the move it posts, read as any other.
     let avoid = matches!(
-        view,
-        View::Node(Node::Avoid, _, Wiring::Engineered)
-            | View::Remembering(Node::Avoid, _, Wiring::Engineered)
+        view.of_node(),
+        Some((Node::Avoid, _, Wiring::Engineered, _))
     );
     let (mut directions, mut speeds): (ValueSet, ValueSet) = (0, 0);
     let mut from = [(Field::Object, true), (Field::Lair, true)];

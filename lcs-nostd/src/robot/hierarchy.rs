@@ -669,10 +669,7 @@ impl<S: Strength, const N: usize, const X: usize, const K: usize> Controller<S>
                 if paid.is_empty() {
                     continue;
                 }
-                let sum = match summed {
-                    Some(sum) => sum,
-                    None => income[0].add(income[1], learner.arith_mut()),
-                };
+                let sum = summed.unwrap_or_else(|| income[0].add(income[1], learner.arith_mut()));
                 let each = learner.pass_on(sum, discount).div_count(used.count_ones());
                 for supplier in paid {
                     owed[supplier] = owed[supplier].add(each, learner.arith_mut());
