@@ -176,6 +176,12 @@ pub(crate) mod sealed {
         }
         /// Division by a positive count; `self` when `count` is zero.
         fn div_count(self, count: u32) -> Self;
+        /// `self.div_count(count) < threshold`, for the same answer
+        /// without the division where the type allows (XCS's deletion
+        /// vote asks it of every classifier).
+        fn share_below(self, count: u32, threshold: Self) -> bool {
+            self.div_count(count) < threshold
+        }
         /// `self / rhs`, saturating; zero when `rhs` is zero.
         fn div(self, rhs: Self, arith: &mut Arith) -> Self;
         /// `numerator / denominator` of two accumulators, narrowed
@@ -390,6 +396,7 @@ macro_rules! fixed_strength {
                 }
                 Self::from_bits(self.to_bits() - tax)
             }
+            #[inline]
             fn div_count(self, count: u32) -> Self {
                 match i32::try_from(count) {
                     Ok(0) => self,
@@ -398,6 +405,15 @@ macro_rules! fixed_strength {
                     Ok(count) => Self::from_bits(self.to_bits().wrapping_div(count)),
                     Err(_) => Self::from_bits((self.to_bits() as i64 / count as i64) as i32),
                 }
+            }
+            #[inline]
+            fn share_below(self, count: u32, threshold: Self) -> bool {
+                // For self >= 0 the truncated quotient is the floor, and
+                // floor(a / n) < t exactly when a < t n, for whole t.
+                if count == 0 || self < Self::ZERO {
+                    return self.div_count(count) < threshold;
+                }
+                (self.to_bits() as i64) < threshold.to_bits() as i64 * count as i64
             }
         }
     };
@@ -659,6 +675,17 @@ mod tests {
                 let quotient = if count == 0 { bits } else { (bits as i64 / count as i64) as i32 };
                 proptest::prop_assert_eq!(I16F16::from_bits(bits).div_count(count).to_bits(), quotient);
                 proptest::prop_assert_eq!(I20F12::from_bits(bits).div_count(count).to_bits(), quotient);
+            }
+        }
+
+        /// The division-free comparison answers as the division would.
+        #[test]
+        fn share_below_is_the_quotient_compared(bits: i32, count: u32, threshold: i32) {
+            for count in [count, count % 64, u32::MAX] {
+                let (a, t) = (I16F16::from_bits(bits), I16F16::from_bits(threshold));
+                proptest::prop_assert_eq!(a.share_below(count, t), a.div_count(count) < t);
+                let (a, t) = (I20F12::from_bits(bits), I20F12::from_bits(threshold));
+                proptest::prop_assert_eq!(a.share_below(count, t), a.div_count(count) < t);
             }
         }
 

@@ -41,16 +41,21 @@ impl<S: Strength, const N: usize, R: EngineRng> Xcs<S, N, R> {
 
     /// The deletion vote of `c`: `as * num`, times `F_mean / (F / num)` for
     /// an experienced classifier whose fitness per micro-classifier is
-    /// below `delta * F_mean`.
-    pub(super) fn vote(&self, c: &XcsClassifier<S>, mean_fitness: S) -> S::Wide {
+    /// below `delta * F_mean` (`unfit`, from [`Xcs::unfit_below`]).
+    pub(super) fn vote(&self, c: &XcsClassifier<S>, mean_fitness: S, unfit: S) -> S::Wide {
         let base = S::wide_mul_count(c.action_set_size.widen(), c.numerosity as u32);
-        if c.experience > self.params.theta_del {
+        if c.experience > self.params.theta_del && c.fitness.share_below(c.numerosity as u32, unfit)
+        {
             let per_micro = c.fitness.div_count(c.numerosity as u32);
-            if per_micro < self.rates.delta.mul_in_range(mean_fitness) {
-                return S::wide_mul_ratio(base, mean_fitness, per_micro);
-            }
+            return S::wide_mul_ratio(base, mean_fitness, per_micro);
         }
         base
+    }
+
+    /// The fitness per micro-classifier below which an experienced
+    /// classifier's vote grows: `delta * F_mean`.
+    pub(super) fn unfit_below(&self, mean_fitness: S) -> S {
+        self.rates.delta.mul_in_range(mean_fitness)
     }
 
     /// Deletes one micro-classifier, drawn with probability proportional to
@@ -61,15 +66,16 @@ impl<S: Strength, const N: usize, R: EngineRng> Xcs<S, N, R> {
         }
         let fitness = S::wide_sum(self.population.iter().map(|c| c.fitness));
         let mean = S::wide_mean(fitness, self.micro, &mut self.stats.arith);
+        let unfit = self.unfit_below(mean);
         let mut total = S::WIDE_ZERO;
         for c in self.population.iter() {
-            total = total + self.vote(c, mean);
+            total = total + self.vote(c, mean, unfit);
         }
         let point = S::wide_scale_u32(total, self.rng.next_u32());
         let mut sum = S::WIDE_ZERO;
         let mut victim = self.population.len() - 1;
         for (i, c) in self.population.iter().enumerate() {
-            sum = sum + self.vote(c, mean);
+            sum = sum + self.vote(c, mean, unfit);
             if sum > point {
                 victim = i;
                 break;

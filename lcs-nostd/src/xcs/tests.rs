@@ -449,11 +449,12 @@ fn deletion_prefers_large_niches_and_unfit_experienced_rules() {
     };
     unfit.fitness = 0.001;
     let mean = (0.9 + 0.001) / 2.0;
-    assert_eq!(xcs.vote(&fit, mean), 2.0);
-    assert!((xcs.vote(&unfit, mean) - 2.0 * mean / 0.001).abs() < 1e-9);
+    let below = xcs.unfit_below(mean);
+    assert_eq!(xcs.vote(&fit, mean, below), 2.0);
+    assert!((xcs.vote(&unfit, mean, below) - 2.0 * mean / 0.001).abs() < 1e-9);
     let mut young = unfit;
     young.experience = 20;
-    assert_eq!(xcs.vote(&young, mean), 2.0);
+    assert_eq!(xcs.vote(&young, mean, below), 2.0);
     xcs.insert(fit);
     xcs.insert(unfit);
     xcs.delete_one();
