@@ -225,35 +225,49 @@ pub(crate) fn keep_flagged<const N: usize>(
     into: &mut heapless::Vec<u16, N>,
     flagged: impl ExactSizeIterator<Item = (u16, bool)>,
 ) {
-    keep_flagged_as::<BRANCH_FREE, N>(into, flagged);
+    keep_tagged(into, flagged.map(|(index, keep)| (index, keep, 0)));
+}
+
+/// [`keep_flagged`] for items that carry a tag each, and the OR of the kept
+/// items' tags (XCS's match set: the actions it advocates, as bits).
+#[inline]
+pub(crate) fn keep_tagged<const N: usize>(
+    into: &mut heapless::Vec<u16, N>,
+    tagged: impl ExactSizeIterator<Item = (u16, bool, u32)>,
+) -> u32 {
+    keep_tagged_as::<BRANCH_FREE, N>(into, tagged)
 }
 
 #[inline]
-fn keep_flagged_as<const WITHOUT_BRANCHES: bool, const N: usize>(
+fn keep_tagged_as<const WITHOUT_BRANCHES: bool, const N: usize>(
     into: &mut heapless::Vec<u16, N>,
-    flagged: impl ExactSizeIterator<Item = (u16, bool)>,
-) {
+    tagged: impl ExactSizeIterator<Item = (u16, bool, u32)>,
+) -> u32 {
     // More would make the two ways differ: the first N items against the
     // first N flagged ones.
-    debug_assert!(flagged.len() <= N, "more items than the set can hold");
+    debug_assert!(tagged.len() <= N, "more items than the set can hold");
     into.clear();
+    let mut tags = 0;
     if WITHOUT_BRANCHES {
         // Each index is written at the end of the set and kept if flagged.
-        let _ = into.resize(flagged.len().min(N), 0);
+        let _ = into.resize(tagged.len().min(N), 0);
         let mut len = 0;
-        for (index, keep) in flagged.take(N) {
+        for (index, keep, tag) in tagged.take(N) {
             into[len] = index;
             len += usize::from(keep);
+            tags |= tag & 0u32.wrapping_sub(u32::from(keep));
         }
         into.truncate(len);
     } else {
-        for (index, keep) in flagged {
+        for (index, keep, tag) in tagged {
             if keep {
                 // At most N items, so the set cannot overflow.
                 let _ = into.push(index);
+                tags |= tag;
             }
         }
     }
+    tags
 }
 
 /// The index of the first message of `list` (as bits) each of the first
@@ -352,12 +366,15 @@ mod tests {
             let indices: Vec<u16> = expected.iter().map(|&(i, _)| i as u16).collect();
             prop_assert_eq!(set.as_slice(), indices.as_slice());
             // Both ways of keeping them.
-            let flags = || (0..rules.len()).map(|i| (i as u16, expected.iter().any(|&(e, _)| e == i)));
+            // Both ways of keeping them, each with the OR of the kept tags.
+            let tag = |i: usize| 1u32 << (i % 32);
+            let flags = || (0..rules.len()).map(|i| (i as u16, expected.iter().any(|&(e, _)| e == i), tag(i)));
+            let tags = expected.iter().fold(0, |tags, &(i, _)| tags | tag(i));
             let mut set: heapless::Vec<u16, 41> = (0..7).collect();
-            keep_flagged_as::<false, 41>(&mut set, flags());
+            prop_assert_eq!(keep_tagged_as::<false, 41>(&mut set, flags()), tags);
             prop_assert_eq!(set.as_slice(), indices.as_slice());
             let mut set: heapless::Vec<u16, 41> = (0..7).collect();
-            keep_flagged_as::<true, 41>(&mut set, flags());
+            prop_assert_eq!(keep_tagged_as::<true, 41>(&mut set, flags()), tags);
             prop_assert_eq!(set.as_slice(), indices.as_slice());
             for &(i, _) in &expected {
                 prop_assert_eq!(Some(matcher.matched_sources(&rules[i].conditions)), naive(&list, &rules[i].conditions, count));

@@ -3,6 +3,7 @@
 use super::mutation::{self, MutationRates};
 use super::{Xcs, XcsClassifier, XcsMutation, ACTION, MATCH, MAX_ACTIONS};
 use crate::condition::Ternary;
+use crate::matcher::{keep_flagged, keep_tagged};
 use crate::message::mask;
 use crate::rng::EngineRng;
 use crate::strength::Strength;
@@ -45,7 +46,13 @@ impl<S: Strength, const N: usize, R: EngineRng> Xcs<S, N, R> {
     /// Builds the match set of `bits` in one pass, without covering; leaves
     /// the advocated actions in `present` and returns them.
     pub(super) fn match_set(&mut self, bits: u32) -> u32 {
-        let present = collect_matches(&self.population, bits, &mut self.sets[MATCH]);
+        let tagged = self
+            .population
+            .iter()
+            .enumerate()
+            .map(|(i, c)| (i as u16, c.matches(bits), 1 << c.action));
+        // The population has at most N classifiers, the set room for N.
+        let present = keep_tagged(&mut self.sets[MATCH], tagged);
         self.present = present;
         present
     }
@@ -142,57 +149,10 @@ impl<S: Strength, const N: usize, R: EngineRng> Xcs<S, N, R> {
     /// The action set: the match set's classifiers advocating `action`.
     pub(super) fn form_action_set(&mut self, action: u8) {
         let (matched, rest) = self.sets.split_at_mut(ACTION);
-        let set = &mut rest[0];
-        set.clear();
-        for &i in matched[MATCH].iter() {
-            if self.population[i as usize].action == action {
-                let _ = set.push(i);
-            }
-        }
+        let population = &self.population;
+        let flagged = matched[MATCH]
+            .iter()
+            .map(|&i| (i, population[i as usize].action == action));
+        keep_flagged(&mut rest[0], flagged);
     }
-}
-
-/// Fills `set` with the indices of the classifiers matching `bits`, in
-/// order, and returns the actions they advocate. On an Arm core a branch
-/// per classifier is cheapest (the branch-free loop below cost the M4F's
-/// exploit trial 28% more instructions); elsewhere the branch-free loop is
-/// 6-11% faster, as no match is ever mispredicted. Both give the same set.
-#[cfg(target_arch = "arm")]
-fn collect_matches<S: Strength, const N: usize>(
-    population: &[XcsClassifier<S>],
-    bits: u32,
-    set: &mut heapless::Vec<u16, N>,
-) -> u32 {
-    set.clear();
-    let mut present = 0u32;
-    for (i, c) in population.iter().enumerate() {
-        if c.matches(bits) {
-            // Cannot fail: the set has the population's capacity.
-            let _ = set.push(i as u16);
-            present |= 1 << c.action;
-        }
-    }
-    present
-}
-
-/// See the Arm version.
-#[cfg(not(target_arch = "arm"))]
-fn collect_matches<S: Strength, const N: usize>(
-    population: &[XcsClassifier<S>],
-    bits: u32,
-    set: &mut heapless::Vec<u16, N>,
-) -> u32 {
-    // Every index is written, and the count moves on only past a match
-    // (the set has the population's capacity).
-    set.clear();
-    let _ = set.resize(population.len(), 0);
-    let (mut count, mut present) = (0, 0u32);
-    for (i, c) in population.iter().enumerate() {
-        let matched = c.matches(bits);
-        set[count] = i as u16;
-        count += matched as usize;
-        present |= (matched as u32) << c.action;
-    }
-    set.truncate(count);
-    present
 }
