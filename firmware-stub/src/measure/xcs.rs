@@ -6,19 +6,21 @@
 //! the micro:bit, whose 16 KiB hold no more beside the self-test system, the
 //! robot hierarchy and the stack; with its slots full the learner deletes),
 //! learner and inputs seeded by [`SEED`]. Exploit trials update nothing
-//! (`XcsParams::exploit_updates` off, `XcsParams::DEFAULT`'s) and never run the GA. It prints the timings of explore
-//! trials (`xcs-learn`: decide, reward, and the GA when it runs) and
-//! exploit trials (`xcs-exploit`: decide and reward), and a line with the slots, saying when the last 1000
-//! exploit answers first held 99% right ones (0: never), how many of the
-//! last 1000 were right, and CRC-32s of the actions taken and of the final
-//! population, which `tests/tests/xcs_target.rs` checks against the host's
-//! run with as many slots. The QEMU boards only (`mps2-an386` and
+//! (`XcsParams::exploit_updates` off, `XcsParams::DEFAULT`'s) and never
+//! run the GA. It prints the timings of explore trials (`xcs-learn`:
+//! decide, reward, and the GA when it runs) and exploit trials
+//! (`xcs-exploit`: decide and reward), and a line with the slots, saying
+//! when the last 1000 exploit answers first held 99% right ones (0:
+//! never), how many of the last 1000 were right, and CRC-32s of the
+//! actions taken and of the final population, which
+//! `tests/tests/xcs_target.rs` checks against the host's run with as many
+//! slots. The QEMU boards only (`mps2-an386` and
 //! `microbit`), not the micro:bit v2.
 //!
 //! Measured (I16F16, mean instructions, `cargo xtask measure`; the budget
-//! `xtask/cycle-budget.toml` holds them): on the M4F, 400 slots, 9,939 an
-//! explore trial and 2,635 an exploit trial, 99% at pair 2,125; on the M0,
-//! 64 slots, 25,827 and 4,209, 99% at pair 4,259. Issue 25's M4F targets,
+//! `xtask/cycle-budget.toml` holds them): on the M4F, 400 slots, 10,192 an
+//! explore trial and 2,653 an exploit trial, 99% at pair 2,125; on the M0,
+//! 64 slots, 21,528 and 4,270, 99% at pair 4,259. Issue 25's M4F targets,
 //! at most 20,000 and 8,000, are met (docs/target.md, "XCS learning on the
 //! M4F and the M0").
 

@@ -130,8 +130,9 @@ pub(crate) struct TrainingArgs {
     /// Hierarchy nodes that run Wilson's XCS instead of their classifier
     /// systems, comma-separated (default: none), e.g. `avoid,final`. In
     /// process only; `XcsParams::DEFAULT`, Butz and Wilson's ways
-    /// (docs/architecture.md, "XCS at the nodes"). An XCS node learns single-step from its verdict, and
-    /// multi-step from the reward under --reward-at episode-end.
+    /// (docs/architecture.md, "XCS at the nodes"). An XCS node learns
+    /// single-step from its verdict, and multi-step from the reward under
+    /// --reward-at episode-end.
     #[arg(help_heading = "Run", long, value_enum, value_delimiter = ',')]
     pub xcs_nodes: Vec<NodeArg>,
     /// The learner at every node: the strength-based classifier systems

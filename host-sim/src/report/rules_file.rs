@@ -36,9 +36,9 @@ pub const MAX_NUMERIC_NAME: usize = 16;
 /// parameters and classifiers hold the self-adaptive mutation's setting
 /// and rates, `XcsParams::mutation`, `XcsParams::error_first` and
 /// `XcsClassifier::mutation`; 7: the parameters hold the brigade's rule and
-/// internal state, `Params::brigade` and `Params::memory`; 6: the nodes on XCS in the header, their populations
-/// in the body; 5: 32 rules per system, `lcs_nostd::robot::RULES_PER_SYSTEM`;
-/// 4 held 48, 3 held 64).
+/// internal state, `Params::brigade` and `Params::memory`; 6: the nodes on
+/// XCS in the header, their populations in the body; 5: 32 rules per
+/// system, `lcs_nostd::robot::RULES_PER_SYSTEM`; 4 held 48, 3 held 64).
 pub const VERSION: u16 = 8;
 
 /// What a rules file holds.

@@ -75,15 +75,15 @@ impl<S: Strength, const N: usize, R: EngineRng> Xcs<S, N, R> {
             let c = &mut self.population[i as usize];
             c.experience = c.experience.saturating_add(1);
             let averaging = (c.experience < until).then_some(c.experience);
-            if error_first {
-                let miss = abs(payoff.sub(c.prediction, arith), arith);
-                c.error = mam(c.error, miss, averaging, beta, arith);
-                c.prediction = mam(c.prediction, payoff, averaging, beta, arith);
+            let prediction = mam(c.prediction, payoff, averaging, beta, arith);
+            let measured_against = if error_first {
+                c.prediction
             } else {
-                c.prediction = mam(c.prediction, payoff, averaging, beta, arith);
-                let miss = abs(payoff.sub(c.prediction, arith), arith);
-                c.error = mam(c.error, miss, averaging, beta, arith);
-            }
+                prediction
+            };
+            let miss = abs(payoff.sub(measured_against, arith), arith);
+            c.error = mam(c.error, miss, averaging, beta, arith);
+            c.prediction = prediction;
             c.action_set_size = mam(c.action_set_size, size, averaging, beta, arith);
             if c.error < least {
                 least = c.error;
