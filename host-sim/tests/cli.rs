@@ -2203,6 +2203,12 @@ fn train_runs_xcs_nodes_and_eval_show_and_replay_read_their_populations() {
         text.contains("AVOID on XCS: ") && text.contains("FINAL on XCS: "),
         "{text}"
     );
+    // AVOID's pass-through actions are explained where its rules are, and
+    // FINAL, which forwards, has none.
+    let sections: Vec<&str> = text.split(" on XCS: ").collect();
+    assert_eq!(sections.len(), 3, "{text}");
+    assert!(sections[1].contains("pass-through: 16 + k"), "{text}");
+    assert!(!sections[2].contains("pass-through"), "{text}");
     // The rules file holds the populations: a frozen evaluation of it is
     // the training's own.
     let evaluated = eval_json(&rules, 2000);
@@ -2365,8 +2371,8 @@ fn xcs_nodes_out_of_their_bounds_are_refused() {
             "--penalty 0: must be above 0 when an XCS node takes the trainer's reward",
         ),
         (
-            &["--xcs-nodes", "final", "--xcs-population", "2001"],
-            "2001",
+            &["--xcs-nodes", "final", "--xcs-population", "4001"],
+            "4001",
         ),
         (&["--xcs-nodes", "fnal"], "fnal"),
         (

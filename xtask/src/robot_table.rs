@@ -85,6 +85,10 @@ const ABLATIONS: &[(&str, &str)] = &[
         "modular, XCS at AVOID and FINAL, --shaping-threshold 1",
         "--xcs-nodes avoid,final --shaping-threshold 1",
     ),
+    (
+        "modular, XCS at AVOID and FINAL, --shaping-threshold 1 --pass-through 0",
+        "--xcs-nodes avoid,final --shaping-threshold 1 --pass-through 0",
+    ),
     ("modular, brigade off (--discount 0)", "--discount 0"),
     ("modular, exact rules (--exact-rules)", "--exact-rules"),
     ("modular, --penalty 0", "--penalty 0"),

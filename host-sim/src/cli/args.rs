@@ -7,7 +7,8 @@ use host_sim::link::LinkSpec;
 use host_sim::numeric::Numeric;
 use host_sim::session::{self, Vary, WorldSource};
 use host_sim::train::robot::{
-    defaults, Feedback, TrainConfig, TrainError, TrainMode, MAX_EVAL_STEPS, MAX_STEPS, XCS_SLOTS,
+    defaults, Feedback, TrainConfig, TrainError, TrainMode, MAX_EVAL_STEPS, MAX_STEPS,
+    XCS_MAX_POPULATION,
 };
 use host_sim::with_numeric;
 use lcs_nostd::robot::{Inputs, Node, Wiring};
@@ -141,8 +142,8 @@ pub(crate) struct TrainingArgs {
     #[arg(help_heading = "Run", long, value_enum, default_value_t = LearnerArg::Strength, conflicts_with = "xcs_nodes")]
     pub learner: LearnerArg,
     /// XCS's population bound N (micro-classifiers) at each XCS node
-    /// [default: 2000].
-    #[arg(help_heading = "Run", long, value_parser = clap::value_parser!(u32).range(1..=XCS_SLOTS as i64))]
+    /// [default: 4000].
+    #[arg(help_heading = "Run", long, value_parser = clap::value_parser!(u32).range(1..=i64::from(XCS_MAX_POPULATION)))]
     pub xcs_population: Option<u32>,
     #[command(flatten)]
     pub world: WorldArgs,

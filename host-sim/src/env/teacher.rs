@@ -164,12 +164,15 @@ pub fn select_correct(p: &Percept, chase: Move, escape: Move, intended: Move) ->
     same_move(intended, if p.lost { escape } else { chase })
 }
 
-/// `AVOID`'s signal: the direction of the move it posted (the move itself
-/// under the raw wiring, its turn of the intended move under the engineered
-/// one) goes the way around an obstacle ahead ([`deviation_directions`]).
-/// Its speed is not judged.
+/// `AVOID`'s signal: the move it posted (the move itself under the raw
+/// wiring, its turn of the intended move under the engineered one) goes the
+/// way around an obstacle ahead ([`deviation_directions`]) at the intended
+/// speed. Under the engineered wiring the speed is the intended one by
+/// construction; under the raw wiring `AVOID` posts it, and `FINAL`
+/// forwards it as it is, so a right `AVOID` must post it right.
 pub fn avoid_correct(p: &Percept, intended: Move, around: Move) -> bool {
     deviation_directions(p, intended.direction) & around.direction.bit() != 0
+        && same_speed(around, intended)
 }
 
 /// `FINAL`'s signal: it posts `AVOID`'s move when the intended direction is
@@ -337,8 +340,8 @@ mod tests {
         let east = go(2, 1);
         assert!(avoid_correct(&p, east, go(3, 1)));
         assert!(
-            avoid_correct(&p, east, go(3, 2)),
-            "the speed is the intended one"
+            !avoid_correct(&p, east, go(3, 2)),
+            "the speed must be the intended one"
         );
         assert!(!avoid_correct(&p, east, go(1, 1)));
         assert!(!avoid_correct(&p, east, go(4, 1)));

@@ -104,6 +104,9 @@ impl<S: Strength> Robot<S> for RobotMonolithic<S> {
 pub(crate) struct XcsPopulation {
     pub node: Node,
     pub width: u8,
+    /// Its actions: [`lcs_nostd::robot::PassThrough::ACTIONS`] for a node
+    /// with pass-through.
+    pub actions: u8,
     pub micro: u32,
     pub classifiers: Vec<XcsClassifier<f32>>,
 }
@@ -231,6 +234,7 @@ impl<S: Strength> Robot<S> for RobotXcsHierarchy<S> {
                 XcsPopulation {
                     node: learner.node(),
                     width: xcs.width(),
+                    actions: xcs.actions(),
                     micro: xcs.micro_population(),
                     classifiers,
                 }

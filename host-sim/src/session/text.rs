@@ -14,7 +14,7 @@ use crate::train::robot::{
 };
 use crate::train::stuck::{STUCK_CELLS, STUCK_CYCLES};
 use crate::train::task::TaskFigures;
-use lcs_nostd::robot::{wiring, Inputs, Node, NodeMap, Percept, Wiring};
+use lcs_nostd::robot::{wiring, Inputs, Node, NodeMap, PassThrough, Percept, Wiring};
 use lcs_nostd::Strength;
 use serde_json::{json, Value};
 use std::fmt::Write as _;
@@ -163,6 +163,13 @@ pub(crate) fn xcs_text(populations: &[XcsPopulation]) -> String {
             population.micro,
             population.classifiers.len(),
         );
+        if population.actions == PassThrough::ACTIONS {
+            out.push_str(
+                "action: 0-15 a move (its message's 4 bits as a number); pass-through: 16 + k the \
+                 direction of move k (0-7) at the listed move's speed, 24-26 the listed move's \
+                 direction at one step, at two, at its own speed\n",
+            );
+        }
         for c in &population.classifiers {
             let _ = writeln!(
                 out,

@@ -344,9 +344,9 @@ pub mod defaults {
     pub const EVAL_STEPS: u64 = 20_000;
     /// Curve points per run.
     pub const CURVE_POINTS: u64 = 400;
-    /// XCS's population bound `N` at a node XCS runs: `AVOID`'s 16 moves
+    /// XCS's population bound `N` at a node XCS runs: `AVOID`'s moves
     /// need it (docs/architecture.md, "XCS at the nodes").
-    pub const XCS_POPULATION: u32 = 2000;
+    pub const XCS_POPULATION: u32 = 4000;
 }
 
 impl TrainConfig {
@@ -433,8 +433,8 @@ impl TrainConfig {
             (
                 "xcs_population",
                 self.xcs.params.max_population.to_string(),
-                "1 to 2000",
-                (1..=XCS_SLOTS as u32).contains(&self.xcs.params.max_population),
+                "1 to 4000",
+                (1..=XCS_MAX_POPULATION).contains(&self.xcs.params.max_population),
             ),
             (
                 "reward_at",
@@ -1107,11 +1107,16 @@ pub type RobotHierarchy<S> = lcs_nostd::robot::Hierarchy<S>;
 pub const XCS_NODES: usize = NODES;
 
 // The messages of `TrainConfig::validate` name these bounds.
-const _: () = assert!(XCS_NODES == 5 && XCS_SLOTS == 2000);
+const _: () = assert!(XCS_NODES == 5 && XCS_MAX_POPULATION == 4000);
 
-/// Macro-classifier slots of each XCS node on the host: the most
-/// micro-classifiers `--xcs-population` may give it.
+/// Macro-classifier slots of each XCS node on the host.
 pub const XCS_SLOTS: usize = 2000;
+
+/// The most micro-classifiers `--xcs-population` may give an XCS node:
+/// twice its slots, since a population of `N` micro-classifiers holds far
+/// fewer distinct rules (raw `AVOID`'s 4,000 hold 800-1,100); when every
+/// slot is taken, XCS deletes before it inserts.
+pub const XCS_MAX_POPULATION: u32 = 2 * XCS_SLOTS as u32;
 
 /// The hierarchy with up to [`XCS_NODES`] nodes on Wilson's XCS.
 pub type XcsHierarchy<S> =

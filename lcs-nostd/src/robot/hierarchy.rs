@@ -322,7 +322,12 @@ impl<S: Strength, const N: usize, const X: usize, const K: usize> Hierarchy<S, N
         for (slot, node) in learners.iter_mut().zip(nodes.iter()) {
             let learner = XcsNode::new(
                 node,
-                (self.inputs, self.wiring, self.params().memory),
+                (
+                    self.inputs,
+                    self.wiring,
+                    self.params().memory,
+                    self.params().pass_through > 0.0,
+                ),
                 params,
                 node_seed(seed, node),
             )?;

@@ -11,7 +11,13 @@
 //!   width (a move for `CHASE`, `ESCAPE` and raw `AVOID`, a turn for
 //!   engineered `AVOID`), or, at a coordinator, which of the moves on its
 //!   list it forwards, as it is (the pass-through of the classifier
-//!   systems' coordinators).
+//!   systems' coordinators);
+//! - a node that posts a move of its own while its list holds another
+//!   system's move (raw `AVOID`, which reads `SELECT`'s) has, with
+//!   pass-through on ([`Params::pass_through`](crate::Params::pass_through)
+//!   above 0), Holland's pass-through by field as well: an action may
+//!   take the direction or the speed, or both, as the listed move has it
+//!   ([`PassThrough`]). The 16 literal moves stay actions 0-15.
 //!
 //! It learns as a single-step problem from a verdict on its output: a right
 //! one pays [`XCS_PAYOFF`], a wrong one 0, and a cycle with no verdict
@@ -36,7 +42,7 @@
 //! as in Woods).
 
 use super::node::{Node, NodeMap};
-use super::percept::Percept;
+use super::percept::{Percept, MOVE_BITS};
 use super::wiring;
 use super::{Direction, Inputs, Wiring};
 use crate::error::Error;
@@ -60,6 +66,38 @@ pub enum XcsPayoff {
     Return,
 }
 
+/// The actions of a node with pass-through: the 16 literal moves (0-15),
+/// then the 8 directions with the listed move's speed (16-23), then the
+/// listed move's direction at one step, at two, and at its own speed
+/// (24-26).
+///
+/// A `#` copies a whole field, as a classifier system's `#` copies a bit:
+/// the node decides whether its move keeps the speed (or the direction) it
+/// reads, and a rule that keeps it holds whatever that speed is, so a
+/// direction learnt at one speed serves at the other.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct PassThrough;
+
+impl PassThrough {
+    /// Actions of a node with pass-through.
+    pub const ACTIONS: u8 = 16 + 8 + 3;
+
+    /// The move `action` posts, with `listed` the move on the node's list
+    /// (its first [`MOVE_BITS`] bits).
+    pub fn post(action: u8, listed: u32) -> u32 {
+        const DIRECTION: u32 = 0b0111;
+        const SPEED: u32 = 0b1000;
+        let action = u32::from(action);
+        match action {
+            0..=15 => action,
+            16..=23 => (action - 16) | (listed & SPEED),
+            24 => listed & DIRECTION,
+            25 => (listed & DIRECTION) | SPEED,
+            _ => listed & (DIRECTION | SPEED),
+        }
+    }
+}
+
 /// One node's XCS learner, with `X` macro-classifier slots, and how its
 /// list and action read.
 #[derive(Clone, Debug)]
@@ -76,6 +114,9 @@ pub struct XcsNode<S: Strength, const X: usize> {
     action_bits: u8,
     /// Whether an action names the entry forwarded.
     forwards: bool,
+    /// The list entry whose move a [`PassThrough`] action copies from, for
+    /// a node that has them.
+    passes_from: Option<u8>,
     /// A decision waits for its verdict.
     awaiting: bool,
     /// The list entries the last decision used (bit `i` for entry `i`):
@@ -90,8 +131,9 @@ pub struct XcsNode<S: Strength, const X: usize> {
 
 impl<S: Strength, const X: usize> XcsNode<S, X> {
     /// An empty XCS learner for `node` as `inputs`, `wiring` and `memory`
-    /// ([`Params::memory`](crate::Params::memory)) lay out its list, seeded
-    /// by `seed`.
+    /// ([`Params::memory`](crate::Params::memory)) lay out its list, with
+    /// [`PassThrough`] actions where they apply when `pass_through`,
+    /// seeded by `seed`.
     ///
     /// # Errors
     ///
@@ -99,7 +141,7 @@ impl<S: Strength, const X: usize> XcsNode<S, X> {
     /// a list wider than 32 bits.
     pub fn new(
         node: Node,
-        (inputs, wiring, memory): (Inputs, Wiring, bool),
+        (inputs, wiring, memory, pass_through): (Inputs, Wiring, bool, bool),
         params: XcsParams,
         seed: u64,
     ) -> Result<Self, Error> {
@@ -111,7 +153,7 @@ impl<S: Strength, const X: usize> XcsNode<S, X> {
             emergency: false,
             lost: false,
         };
-        let (list, _) = wiring::list(node, &sample, inputs, wiring, &NodeMap::splat(None));
+        let (list, supplied) = wiring::list(node, &sample, inputs, wiring, &NodeMap::splat(None));
         let suppliers = wiring::suppliers_of(node, wiring).len() as u8;
         // A list holding posts tags every entry; a level-1 view is one
         // untagged detector message.
@@ -126,8 +168,16 @@ impl<S: Strength, const X: usize> XcsNode<S, X> {
         let width = u32::from(entries) * u32::from(payload_bits);
         let width = u8::try_from(width).map_err(|_| Error::Xcs(XcsError::Width))?;
         let forwards = shape.forwards();
+        // One other system's move on the list of a node posting a move.
+        let passes_from = (pass_through
+            && !forwards
+            && shape.action_bits() == MOVE_BITS
+            && supplied.mask().count_ones() == 1)
+            .then(|| supplied.mask().trailing_zeros() as u8);
         let actions = if forwards {
             suppliers
+        } else if passes_from.is_some() {
+            PassThrough::ACTIONS
         } else {
             1u8.checked_shl(u32::from(shape.action_bits()))
                 .ok_or(Error::Xcs(XcsError::Actions))?
@@ -141,6 +191,7 @@ impl<S: Strength, const X: usize> XcsNode<S, X> {
             payload_bits,
             action_bits: shape.action_bits(),
             forwards,
+            passes_from,
             awaiting: false,
             used: 0,
             payoff: XcsPayoff::Verdict,
@@ -192,6 +243,9 @@ impl<S: Strength, const X: usize> XcsNode<S, X> {
         let bits = if self.forwards {
             // The supplied entries come first on a coordinator's list.
             list.get(usize::from(action)).map_or(0, Message::bits)
+        } else if let Some(entry) = self.passes_from {
+            let listed = list.get(usize::from(entry)).map_or(0, Message::bits);
+            PassThrough::post(action, listed)
         } else {
             u32::from(action)
         };
@@ -367,8 +421,13 @@ mod tests {
             theta_ga: 1000,
             ..params()
         };
-        let mut last =
-            Node16::new(Node::Final, (Inputs::Needed, Wiring::Raw, false), params, 3).unwrap();
+        let mut last = Node16::new(
+            Node::Final,
+            (Inputs::Needed, Wiring::Raw, false, false),
+            params,
+            3,
+        )
+        .unwrap();
         last.set_payoff(XcsPayoff::Return);
         let percept = |obstacles| Percept {
             object: Direction::E,
@@ -423,7 +482,7 @@ mod tests {
         let (list, _) = wiring::raw_final_list(&p, intended, around);
         let last = Node16::new(
             Node::Final,
-            (Inputs::Needed, Wiring::Raw, false),
+            (Inputs::Needed, Wiring::Raw, false, false),
             params(),
             1,
         )
@@ -436,8 +495,13 @@ mod tests {
             | u32::from(p.obstacles) << 16;
         assert_eq!(input, Message::new(expected, 24).unwrap());
         // A level-1 view is one untagged message: the input is the message.
-        let chase =
-            Node16::new(Node::Chase, (Inputs::Full, Wiring::Raw, false), params(), 1).unwrap();
+        let chase = Node16::new(
+            Node::Chase,
+            (Inputs::Full, Wiring::Raw, false, false),
+            params(),
+            1,
+        )
+        .unwrap();
         assert_eq!(chase.learner.actions(), 16);
         assert_eq!(chase.input(&[p.to_message()]).unwrap(), p.to_message());
         // A list of another layout is refused.
@@ -461,7 +525,7 @@ mod tests {
         let (list, _) = wiring::select_list(&p, chase, escape);
         let select = Node16::new(
             Node::Select,
-            (Inputs::Needed, Wiring::Raw, false),
+            (Inputs::Needed, Wiring::Raw, false, false),
             params(),
             1,
         )
@@ -470,7 +534,7 @@ mod tests {
         assert_eq!(select.post(list.as_slice(), 1), escape.to_message());
         let avoid = Node16::new(
             Node::Avoid,
-            (Inputs::Needed, Wiring::Raw, false),
+            (Inputs::Needed, Wiring::Raw, false, false),
             params(),
             1,
         )
@@ -479,13 +543,74 @@ mod tests {
         // Engineered AVOID posts a turn, which the hierarchy applies.
         let turn = Node16::new(
             Node::Avoid,
-            (Inputs::Needed, Wiring::Engineered, false),
+            (Inputs::Needed, Wiring::Engineered, false, false),
             params(),
             1,
         )
         .unwrap();
         assert_eq!(turn.learner.actions(), 8);
         assert_eq!(turn.post(&[], 5), Message::new(5, 3).unwrap());
+    }
+
+    #[test]
+    fn pass_through_actions_take_the_listed_moves_fields_and_the_literal_moves_stay() {
+        let p = Percept {
+            object: Direction::E,
+            lair: Direction::W,
+            obstacles: Direction::E.bit(),
+            emergency: true,
+            lost: false,
+        };
+        let layout = |pass_through| (Inputs::Needed, Wiring::Raw, false, pass_through);
+        let avoid = Node16::new(Node::Avoid, layout(true), params(), 1).unwrap();
+        assert_eq!(avoid.learner.actions(), PassThrough::ACTIONS);
+        for intended in [mv(Direction::E, 2), mv(Direction::SW, 1)] {
+            let (list, _) = wiring::raw_avoid_list(&p, Inputs::Needed, intended);
+            let post = |action| Move::from_message(avoid.post(list.as_slice(), action)).unwrap();
+            for action in 0..16 {
+                let literal = Message::new(u32::from(action), MOVE_BITS).unwrap();
+                assert_eq!(avoid.post(list.as_slice(), action), literal);
+            }
+            for (action, direction) in
+                (16..24).zip(Direction::ALL.map(|d| post(d.index()).direction))
+            {
+                assert_eq!(post(action), mv(direction, intended.speed));
+            }
+            assert_eq!(post(24), mv(intended.direction, 1));
+            assert_eq!(post(25), mv(intended.direction, 2));
+            assert_eq!(post(26), intended);
+        }
+        // Off, or with nothing to copy (no move on the list, or a
+        // coordinator), a node has its literal actions only.
+        assert_eq!(
+            Node16::new(Node::Avoid, layout(false), params(), 1)
+                .unwrap()
+                .learner
+                .actions(),
+            16
+        );
+        assert_eq!(
+            Node16::new(Node::Chase, layout(true), params(), 1)
+                .unwrap()
+                .learner
+                .actions(),
+            16
+        );
+        assert_eq!(
+            Node16::new(Node::Final, layout(true), params(), 1)
+                .unwrap()
+                .learner
+                .actions(),
+            2
+        );
+        let engineered = (Inputs::Needed, Wiring::Engineered, false, true);
+        assert_eq!(
+            Node16::new(Node::Avoid, engineered, params(), 1)
+                .unwrap()
+                .learner
+                .actions(),
+            8
+        );
     }
 
     #[test]
@@ -500,7 +625,7 @@ mod tests {
         let (list, _) = wiring::raw_final_list(&p, mv(Direction::E, 1), mv(Direction::NE, 1));
         let mut last = Node16::new(
             Node::Final,
-            (Inputs::Needed, Wiring::Raw, false),
+            (Inputs::Needed, Wiring::Raw, false, false),
             params(),
             3,
         )
@@ -659,8 +784,10 @@ mod tests {
     fn every_node_under_every_layout_reads_its_list_verbatim_and_posts_a_message_of_it() {
         for (inputs, wiring) in wiring::LAYOUTS {
             let shapes = wiring::shapes(inputs, wiring).unwrap();
-            for node in Node::ALL {
-                let mut x = Node16::new(node, (inputs, wiring, false), params(), 1).unwrap();
+            let nodes = Node::ALL.into_iter().flat_map(|n| [(n, false), (n, true)]);
+            for (node, pass_through) in nodes {
+                let layout = (inputs, wiring, false, pass_through);
+                let mut x = Node16::new(node, layout, params(), 1).unwrap();
                 let tagged = !wiring::suppliers_of(node, wiring).is_empty();
                 let payload =
                     shapes[node].condition_bits() - if tagged { wiring::TAG_BITS } else { 0 };
