@@ -2233,6 +2233,12 @@ fn train_runs_xcs_nodes_and_eval_show_and_replay_read_their_populations() {
         assert_eq!(micro, node["micro_classifiers"].as_u64().unwrap());
         assert!(micro <= 500);
     }
+    // AVOID has pass-through, FINAL forwards one of its two moves.
+    let actions: Vec<(&str, u64)> = nodes
+        .iter()
+        .map(|n| (n["node"].as_str().unwrap(), n["actions"].as_u64().unwrap()))
+        .collect();
+    assert_eq!(actions, [("AVOID", 27), ("FINAL", 2)]);
     // The classifier systems XCS stands in for are not shown.
     let systems = shown["systems"].as_object().unwrap();
     assert!(

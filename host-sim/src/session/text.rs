@@ -206,6 +206,7 @@ pub(crate) fn xcs_json(populations: &[XcsPopulation]) -> Value {
                 .collect();
             json!({
                 "node": population.node.name(),
+                "actions": population.actions,
                 "micro_classifiers": population.micro,
                 "classifiers": classifiers,
             })
