@@ -564,7 +564,11 @@ mod tests {
         let layout = |pass_through| (Inputs::Needed, Wiring::Raw, false, pass_through);
         let avoid = Node16::new(Node::Avoid, layout(true), params(), 1).unwrap();
         assert_eq!(avoid.learner.actions(), PassThrough::ACTIONS);
-        for intended in [mv(Direction::E, 2), mv(Direction::SW, 1)] {
+        // Every move SELECT may post, at both speeds.
+        let moves = Direction::ALL
+            .into_iter()
+            .flat_map(|d| [mv(d, 1), mv(d, 2)]);
+        for intended in moves {
             let (list, _) = wiring::raw_avoid_list(&p, Inputs::Needed, intended);
             let post = |action| Move::from_message(avoid.post(list.as_slice(), action)).unwrap();
             for action in 0..16 {
