@@ -85,6 +85,7 @@ impl PassThrough {
     /// The move `action` posts, with `listed` the move on the node's list
     /// (its first [`MOVE_BITS`] bits).
     pub fn post(action: u8, listed: u32) -> u32 {
+        // The effector message's fields (`Move::to_message`).
         const DIRECTION: u32 = 0b0111;
         const SPEED: u32 = 0b1000;
         let action = u32::from(action);
