@@ -32,14 +32,16 @@ pub const MAX_BYTES: u64 = 1 << 20;
 /// most 6 bytes): an error quoting a name stays one short line.
 pub const MAX_NUMERIC_NAME: usize = 16;
 
-/// The format version this build writes and reads (8: an XCS node's
+/// The format version this build writes and reads (9: an XCS node that
+/// posts a move may hold [`lcs_nostd::robot::PassThrough`]'s actions,
+/// 16-26, and `AVOID`'s rules were learnt judged on their whole move; 8: an XCS node's
 /// parameters and classifiers hold the self-adaptive mutation's setting
 /// and rates, `XcsParams::mutation`, `XcsParams::error_first` and
 /// `XcsClassifier::mutation`; 7: the parameters hold the brigade's rule and
 /// internal state, `Params::brigade` and `Params::memory`; 6: the nodes on
 /// XCS in the header, their populations in the body; 5: 32 rules per
 /// system, `lcs_nostd::robot::RULES_PER_SYSTEM`; 4 held 48, 3 held 64).
-pub const VERSION: u16 = 8;
+pub const VERSION: u16 = 9;
 
 /// What a rules file holds.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -274,8 +276,11 @@ mod tests {
             1,
             robot_params(),
         );
-        header.version = 9;
-        assert_eq!(decode(&encode(&header, &0u8)), Err(RulesError::Version(9)));
+        header.version = VERSION + 1;
+        assert_eq!(
+            decode(&encode(&header, &0u8)),
+            Err(RulesError::Version(VERSION + 1))
+        );
     }
 
     #[test]
@@ -290,7 +295,7 @@ mod tests {
         assert_eq!(error, RulesError::Version(2));
         assert_eq!(
             error.to_string(),
-            "rules file version 2, this build reads version 8"
+            "rules file version 2, this build reads version 9"
         );
     }
 
