@@ -2158,6 +2158,34 @@ fn json_of(args: &[&str]) -> serde_json::Value {
 }
 
 #[test]
+fn xcs_pass_through_false_leaves_avoid_its_literal_moves_and_the_rules_say_so() {
+    let out = scratch_dir("train-xcs-literal");
+    let trained = json_of(&[
+        "train",
+        "--xcs-nodes",
+        "avoid",
+        "--xcs-population",
+        "50",
+        "--xcs-pass-through",
+        "false",
+        "--steps",
+        "2000",
+        "--eval-steps",
+        "200",
+        "--out",
+        out.to_str().unwrap(),
+        "--json",
+    ]);
+    assert_eq!(trained["xcs"]["pass_through"], false);
+    let rules = out.join("rules.lcsr");
+    let shown = json_of(&["show", "--rules", rules.to_str().unwrap(), "--json"]);
+    assert_eq!(shown["xcs"]["pass_through"], false);
+    assert_eq!(shown["xcs_nodes"][0]["actions"], 16);
+    let text = std::fs::read_to_string(out.join("rules.txt")).unwrap();
+    assert!(!text.contains("(pass-through)"), "{text}");
+}
+
+#[test]
 fn train_runs_xcs_nodes_and_eval_show_and_replay_read_their_populations() {
     let out = scratch_dir("train-xcs");
     let rules = out.join("rules.lcsr");
@@ -2207,8 +2235,22 @@ fn train_runs_xcs_nodes_and_eval_show_and_replay_read_their_populations() {
     // FINAL, which forwards, has none.
     let sections: Vec<&str> = text.split(" on XCS: ").collect();
     assert_eq!(sections.len(), 3, "{text}");
-    assert!(sections[1].contains("pass-through: 16 + k"), "{text}");
+    assert!(sections[1].contains("(pass-through)"), "{text}");
     assert!(!sections[2].contains("pass-through"), "{text}");
+    // Its actions read as the moves they post, # for a field passed through.
+    let actions: Vec<&str> = sections[1]
+        .lines()
+        .filter_map(|line| line.split(" : ").nth(1))
+        .filter_map(|rest| rest.split_whitespace().next())
+        .filter(|&a| a != "action")
+        .collect();
+    assert!(!actions.is_empty(), "{text}");
+    assert!(
+        actions
+            .iter()
+            .all(|a| a.len() == 4 && a.chars().all(|c| matches!(c, '0' | '1' | '#'))),
+        "{actions:?}"
+    );
     // The rules file holds the populations: a frozen evaluation of it is
     // the training's own.
     let evaluated = eval_json(&rules, 2000);
@@ -2375,6 +2417,10 @@ fn xcs_nodes_out_of_their_bounds_are_refused() {
             // Holistic training's own penalty is 0: FINAL on XCS needs one.
             &["--xcs-nodes", "final", "--mode", "holistic"],
             "--penalty 0: must be above 0 when an XCS node takes the trainer's reward",
+        ),
+        (
+            &["--xcs-pass-through", "false"],
+            "--xcs-pass-through: needs nodes on XCS",
         ),
         (
             &["--xcs-nodes", "final", "--xcs-population", "4001"],

@@ -86,8 +86,8 @@ const ABLATIONS: &[(&str, &str)] = &[
         "--xcs-nodes avoid,final --shaping-threshold 1",
     ),
     (
-        "modular, XCS at AVOID and FINAL, --shaping-threshold 1 --pass-through 0",
-        "--xcs-nodes avoid,final --shaping-threshold 1 --pass-through 0",
+        "modular, XCS at AVOID and FINAL, --shaping-threshold 1, no pass-through at XCS nodes (--xcs-pass-through false)",
+        "--xcs-nodes avoid,final --shaping-threshold 1 --xcs-pass-through false",
     ),
     ("modular, brigade off (--discount 0)", "--discount 0"),
     ("modular, exact rules (--exact-rules)", "--exact-rules"),

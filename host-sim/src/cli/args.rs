@@ -145,6 +145,12 @@ pub(crate) struct TrainingArgs {
     /// [default: 4000].
     #[arg(help_heading = "Run", long, value_parser = clap::value_parser!(u32).range(1..=i64::from(XCS_MAX_POPULATION)))]
     pub xcs_population: Option<u32>,
+    /// Pass-through by field at an XCS node that posts a move while its
+    /// list holds another system's (raw `AVOID`, which reads `SELECT`'s):
+    /// its move may keep that move's direction or speed, besides the 16
+    /// literal moves (`false`: those only) [default: true].
+    #[arg(help_heading = "Run", long)]
+    pub xcs_pass_through: Option<bool>,
     #[command(flatten)]
     pub world: WorldArgs,
     #[command(flatten)]
@@ -223,10 +229,15 @@ impl TrainingArgs {
             LearnerArg::Xcs => Node::ALL.to_vec(),
             LearnerArg::Strength => self.xcs_nodes.iter().map(|&n| Node::from(n)).collect(),
         };
-        if self.xcs_population.is_some() && xcs_nodes.is_empty() {
-            return Err(CliError::Flag(
-                "--xcs-population: needs nodes on XCS (--xcs-nodes, or --learner xcs)".into(),
-            ));
+        for (flag, given) in [
+            ("--xcs-population", self.xcs_population.is_some()),
+            ("--xcs-pass-through", self.xcs_pass_through.is_some()),
+        ] {
+            if given && xcs_nodes.is_empty() {
+                return Err(CliError::Flag(format!(
+                    "{flag}: needs nodes on XCS (--xcs-nodes, or --learner xcs)"
+                )));
+            }
         }
         let options = session::TrainOptions {
             mode: self.mode,
@@ -248,6 +259,7 @@ impl TrainingArgs {
             trainer_random: self.trainer_random,
             xcs_nodes,
             xcs_population: self.xcs_population.unwrap_or(defaults::XCS_POPULATION),
+            xcs_pass_through: self.xcs_pass_through.unwrap_or(true),
             world: self.world.source(),
             params: self.params.apply(self.mode.params()),
         };

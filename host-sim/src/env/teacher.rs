@@ -471,6 +471,29 @@ mod tests {
         }
     }
 
+    #[test]
+    fn every_move_avoid_is_right_by_is_right_where_final_forwards_it() {
+        // Under the raw wiring FINAL forwards AVOID's move as it is when the
+        // intended direction is blocked: any move AVOID's signal accepts
+        // must then be a correct move of the whole robot, speed included.
+        let moves: Vec<Move> = Direction::ALL
+            .into_iter()
+            .flat_map(|d| [go(d.index(), 1), go(d.index(), 2)])
+            .collect();
+        for bits in 0..=u16::MAX as u32 {
+            let p = Percept::from_message(lcs_nostd::Message::new(bits, 16).unwrap()).unwrap();
+            let intended = intended(&p);
+            if !p.blocked(intended.direction) {
+                continue;
+            }
+            for &around in &moves {
+                if avoid_correct(&p, intended, around) {
+                    assert!(correct_move(&p).accepts(around), "{p:?} {around:?}");
+                }
+            }
+        }
+    }
+
     /// FNV-1a over `bytes`.
     fn fnv(hash: u64, bytes: &[u8]) -> u64 {
         bytes.iter().fold(hash, |h, &b| {

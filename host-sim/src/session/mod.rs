@@ -452,6 +452,7 @@ pub fn show_json(rules: &RulesFile) -> Result<Value, RobotError> {
         "xcs": {
             "nodes": header.xcs.nodes.iter().map(Node::name).collect::<Vec<_>>(),
             "params": header.xcs.params,
+            "pass_through": header.xcs.pass_through,
         },
         "xcs_nodes": xcs_json(&xcs),
     }))

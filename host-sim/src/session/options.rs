@@ -76,6 +76,8 @@ pub struct TrainOptions {
     pub xcs_nodes: Vec<Node>,
     /// XCS's population bound at each XCS node.
     pub xcs_population: u32,
+    /// Pass-through by field at an XCS node that posts a move.
+    pub xcs_pass_through: bool,
     /// The world: its map, configuration file and parameters.
     #[serde(flatten)]
     pub world: WorldSource,
@@ -116,6 +118,7 @@ impl TrainOptions {
             trainer_random: defaults::TRAINER_RANDOM,
             xcs_nodes: Vec::new(),
             xcs_population: defaults::XCS_POPULATION,
+            xcs_pass_through: true,
             world: WorldSource::default(),
             params: mode.params(),
         }
@@ -171,6 +174,7 @@ impl TrainOptions {
         config.eval_steps = self.eval_steps;
         config.xcs.nodes = self.xcs_nodes.iter().copied().collect();
         config.xcs.params.max_population = self.xcs_population;
+        config.xcs.pass_through = self.xcs_pass_through;
         config.validate()?;
         // One system has no coordinator's list to remember on.
         if params.memory && self.mode == TrainMode::Monolithic {

@@ -163,19 +163,27 @@ pub(crate) fn xcs_text(populations: &[XcsPopulation]) -> String {
             population.micro,
             population.classifiers.len(),
         );
-        if population.actions == PassThrough::ACTIONS {
+        let moves = matches!(population.actions, 16 | PassThrough::ACTIONS);
+        if moves {
             out.push_str(
-                "action: 0-15 a move (its message's 4 bits as a number); pass-through: 16 + k the \
-                 direction of move k (0-7) at the listed move's speed, 24-26 the listed move's \
-                 direction at one step, at two, at its own speed\n",
+                "action: the move posted, as the trace writes moves (the direction's 3 bits, then \
+                 the speed bit, 1 for two steps)",
             );
+            if population.actions == PassThrough::ACTIONS {
+                out.push_str("; # a field taken from the move on the list (pass-through)");
+            }
+            out.push('\n');
         }
         for c in &population.classifiers {
+            let action = match moves {
+                true => move_action(c.action),
+                false => c.action.to_string(),
+            };
             let _ = writeln!(
                 out,
                 "{} : {}  {:.1}  {:.1}  {:.3}  {}  {}",
                 c.condition.with_len(population.width),
-                c.action,
+                action,
                 c.prediction,
                 c.error,
                 c.fitness,
@@ -185,6 +193,23 @@ pub(crate) fn xcs_text(populations: &[XcsPopulation]) -> String {
         }
     }
     out
+}
+
+/// An XCS action of a node that posts moves, as the move it posts: its 4
+/// bits as the trace writes them, `#` for a field [`PassThrough`] takes
+/// from the move on the list.
+fn move_action(action: u8) -> String {
+    let literal = |bits: u8| {
+        lcs_nostd::Message::new(u32::from(bits), 4)
+            .map_or_else(|_| "????".into(), |m| m.to_string())
+    };
+    match action {
+        0..=15 => literal(action),
+        16..=23 => format!("{}#", &literal(action - 16)[..3]),
+        24 => "###0".into(),
+        25 => "###1".into(),
+        _ => "####".into(),
+    }
 }
 
 /// The XCS nodes' populations as JSON: per node, its size and every
@@ -291,7 +316,7 @@ pub fn run_description(numeric: Numeric, config: &TrainConfig) -> String {
     let xcs = match config.xcs.nodes.is_empty() {
         true => String::new(),
         false => format!(
-            ", XCS at {} (N {})",
+            ", XCS at {} (N {}{})",
             config
                 .xcs
                 .nodes
@@ -299,7 +324,12 @@ pub fn run_description(numeric: Numeric, config: &TrainConfig) -> String {
                 .map(Node::name)
                 .collect::<Vec<_>>()
                 .join(", "),
-            config.xcs.params.max_population
+            config.xcs.params.max_population,
+            if config.xcs.pass_through {
+                ""
+            } else {
+                ", literal moves only"
+            }
         ),
     };
     format!(
@@ -603,6 +633,7 @@ pub fn summary(
         "xcs": {
             "nodes": config.xcs.nodes.iter().map(Node::name).collect::<Vec<_>>(),
             "params": config.xcs.params,
+            "pass_through": config.xcs.pass_through,
         },
         "exploit_correct_ratio": e.ratio(),
         "cumulative_correct_ratio": cumulative,

@@ -1144,7 +1144,7 @@ impl<S: Strength> RobotXcsHierarchy<S> {
         xcs: &XcsNodes,
     ) -> Result<Self, lcs_nostd::Error> {
         let mut robot = Box::new(XcsHierarchy::new(params, seed, inputs, wiring)?);
-        robot.use_xcs(xcs.nodes, xcs.params, seed)?;
+        robot.use_xcs(xcs.nodes, xcs.params, xcs.pass_through, seed)?;
         Ok(Self(robot))
     }
 }
@@ -1185,6 +1185,9 @@ pub struct XcsNodes {
     pub nodes: NodeSet,
     /// XCS's parameters, the same at every such node.
     pub params: XcsParams,
+    /// Whether a node that posts a move may take a field of the move on
+    /// its list ([`lcs_nostd::robot::PassThrough`]; raw `AVOID`).
+    pub pass_through: bool,
 }
 
 impl XcsNodes {
@@ -1200,6 +1203,7 @@ impl XcsNodes {
             max_population: defaults::XCS_POPULATION,
             ..XcsParams::DEFAULT
         },
+        pass_through: true,
     };
 }
 

@@ -306,7 +306,9 @@ impl<S: Strength, const N: usize, const X: usize, const K: usize> Hierarchy<S, N
 
     /// Runs `nodes` on Wilson's XCS from now on, each an empty learner of
     /// `params` reading its node's list as it is laid out now (see
-    /// [`XcsNode`]); node `i`'s is seeded as its classifier system is. The
+    /// [`XcsNode`]), with [`PassThrough`](super::PassThrough) actions where
+    /// they apply when `pass_through`; node `i`'s is seeded as its
+    /// classifier system is. The
     /// other nodes, and the classifier systems of these, stay as they are.
     /// Snapshots ([`Hierarchy::rules`]) hold the classifier systems only.
     ///
@@ -314,7 +316,13 @@ impl<S: Strength, const N: usize, const X: usize, const K: usize> Hierarchy<S, N
     ///
     /// [`Error::Capacity`] for more than `K` nodes, [`Error::Xcs`] for what
     /// [`XcsNode::new`] refuses; the hierarchy is then unchanged.
-    pub fn use_xcs(&mut self, nodes: NodeSet, params: XcsParams, seed: u64) -> Result<(), Error> {
+    pub fn use_xcs(
+        &mut self,
+        nodes: NodeSet,
+        params: XcsParams,
+        pass_through: bool,
+        seed: u64,
+    ) -> Result<(), Error> {
         if nodes.iter().count() > K {
             return Err(Error::Capacity);
         }
@@ -322,12 +330,7 @@ impl<S: Strength, const N: usize, const X: usize, const K: usize> Hierarchy<S, N
         for (slot, node) in learners.iter_mut().zip(nodes.iter()) {
             let learner = XcsNode::new(
                 node,
-                (
-                    self.inputs,
-                    self.wiring,
-                    self.params().memory,
-                    self.params().pass_through > 0.0,
-                ),
+                (self.inputs, self.wiring, self.params().memory, pass_through),
                 params,
                 node_seed(seed, node),
             )?;
@@ -755,7 +758,7 @@ mod tests {
             ..XcsParams::DEFAULT
         };
         robot
-            .use_xcs(NodeSet::of(&[Node::Avoid, Node::Final]), params, 4)
+            .use_xcs(NodeSet::of(&[Node::Avoid, Node::Final]), params, true, 4)
             .unwrap();
         let avoid = |robot: &Judged| -> Vec<(u32, I16F16)> {
             let learner = robot.xcs_nodes().find(|x| x.node() == Node::Avoid).unwrap();

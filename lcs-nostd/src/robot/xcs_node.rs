@@ -14,8 +14,8 @@
 //!   systems' coordinators);
 //! - a node that posts a move of its own while its list holds another
 //!   system's move (raw `AVOID`, which reads `SELECT`'s) has, with
-//!   pass-through on ([`Params::pass_through`](crate::Params::pass_through)
-//!   above 0), Holland's pass-through by field as well: an action may
+//!   pass-through on ([`Hierarchy::use_xcs`](super::Hierarchy::use_xcs)),
+//!   Holland's pass-through by field as well: an action may
 //!   take the direction or the speed, or both, as the listed move has it
 //!   ([`PassThrough`]). The 16 literal moves stay actions 0-15.
 //!
@@ -699,22 +699,42 @@ mod tests {
                     max_population: 64,
                     ..XcsParams::DEFAULT
                 },
+                true,
                 1,
             )
             .unwrap();
         assert_eq!(robot.xcs_nodes().count(), 2);
+        // Raw AVOID has pass-through when asked, its literal moves else;
+        // FINAL forwards either way.
+        let actions = |robot: &Mixed| -> Vec<u8> {
+            robot.xcs_nodes().map(|x| x.learner().actions()).collect()
+        };
+        assert_eq!(actions(&robot), [PassThrough::ACTIONS, 2]);
+        let mut literal = robot.clone();
+        literal
+            .use_xcs(
+                two,
+                XcsParams {
+                    max_population: 64,
+                    ..XcsParams::DEFAULT
+                },
+                false,
+                1,
+            )
+            .unwrap();
+        assert_eq!(actions(&literal), [16, 2]);
         let three = two.with(Node::Select);
         let params = XcsParams {
             max_population: 64,
             ..XcsParams::DEFAULT
         };
-        assert_eq!(robot.use_xcs(three, params, 1), Err(Error::Capacity));
+        assert_eq!(robot.use_xcs(three, params, true, 1), Err(Error::Capacity));
         let bad = XcsParams {
             beta: 2.0,
             ..params
         };
         assert!(matches!(
-            robot.use_xcs(NodeSet::of(&[Node::Final]), bad, 1),
+            robot.use_xcs(NodeSet::of(&[Node::Final]), bad, true, 1),
             Err(Error::Xcs(_))
         ));
         let nodes: Vec<_> = robot.xcs_nodes().map(XcsNode::node).collect();
@@ -735,7 +755,7 @@ mod tests {
                 ..XcsParams::DEFAULT
             };
             robot
-                .use_xcs(NodeSet::of(&[Node::Avoid, Node::Final]), params, 5)
+                .use_xcs(NodeSet::of(&[Node::Avoid, Node::Final]), params, true, 5)
                 .unwrap();
             let mut traces = Vec::new();
             for step in 0..500u32 {
@@ -844,7 +864,7 @@ mod tests {
         };
         let mut robot = Mixed::new(robot_params(), 5, Inputs::Needed, Wiring::Raw).unwrap();
         robot
-            .use_xcs(NodeSet::of(&[Node::Avoid, Node::Final]), params, 5)
+            .use_xcs(NodeSet::of(&[Node::Avoid, Node::Final]), params, true, 5)
             .unwrap();
         for step in 0..200 {
             robot
@@ -871,7 +891,8 @@ mod tests {
         // (an_xcs_supplier_is_judged_by_whether_its_consumer_earned, in
         // hierarchy.rs, works it cycle by cycle).
         let mut a = Mixed::new(robot_params(), 5, Inputs::Needed, Wiring::Raw).unwrap();
-        a.use_xcs(NodeSet::of(&[Node::Final]), params, 5).unwrap();
+        a.use_xcs(NodeSet::of(&[Node::Final]), params, true, 5)
+            .unwrap();
         let mut b = a.clone();
         let plan = Plan::learning(&[Node::Select, Node::Final]);
         for step in 0..300 {
