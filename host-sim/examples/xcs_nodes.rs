@@ -7,8 +7,10 @@
 //!   in, two actions (forward `SELECT`'s move or `AVOID`'s): right when it
 //!   forwards `AVOID`'s exactly when the intended direction is blocked, the
 //!   11-multiplexer's shape (three address bits, eight data bits);
-//! - `AVOID`: `SELECT`'s move and the ring in, a move out (16 actions):
-//!   right when its direction is a way around ([`teacher::avoid_correct`]).
+//! - `AVOID`: `SELECT`'s move and the ring in, a move out (16 literal
+//!   actions): right when it goes a way around at the intended speed
+//!   ([`teacher::avoid_correct`]; docs/architecture.md's figures from this
+//!   example were measured while the speed was not judged).
 //!
 //! Percepts are random: uniform bearings, a sparse ring (the AND of two
 //! random bytes), an emergency one time in four.
