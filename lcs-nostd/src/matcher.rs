@@ -365,7 +365,6 @@ mod tests {
             matcher.collect(&rules, &mut set);
             let indices: Vec<u16> = expected.iter().map(|&(i, _)| i as u16).collect();
             prop_assert_eq!(set.as_slice(), indices.as_slice());
-            // Both ways of keeping them.
             // Both ways of keeping them, each with the OR of the kept tags.
             let tag = |i: usize| 1u32 << (i % 32);
             let flags = || (0..rules.len()).map(|i| (i as u16, expected.iter().any(|&(e, _)| e == i), tag(i)));

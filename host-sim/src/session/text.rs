@@ -14,7 +14,7 @@ use crate::train::robot::{
 };
 use crate::train::stuck::{STUCK_CELLS, STUCK_CYCLES};
 use crate::train::task::TaskFigures;
-use lcs_nostd::robot::{wiring, Inputs, Node, NodeMap, PassThrough, Percept, Wiring};
+use lcs_nostd::robot::{wiring, Inputs, Node, NodeMap, PassThrough, Percept, Wiring, MOVE_BITS};
 use lcs_nostd::Strength;
 use serde_json::{json, Value};
 use std::fmt::Write as _;
@@ -163,7 +163,10 @@ pub(crate) fn xcs_text(populations: &[XcsPopulation]) -> String {
             population.micro,
             population.classifiers.len(),
         );
-        let moves = matches!(population.actions, 16 | PassThrough::ACTIONS);
+        let moves = matches!(
+            population.actions,
+            PassThrough::LITERAL | PassThrough::ACTIONS
+        );
         if moves {
             out.push_str(
                 "action: the move posted, as the trace writes moves (the direction's 3 bits, then \
@@ -196,20 +199,23 @@ pub(crate) fn xcs_text(populations: &[XcsPopulation]) -> String {
 }
 
 /// An XCS action of a node that posts moves, as the move it posts: its 4
-/// bits as the trace writes them, `#` for a field [`PassThrough`] takes
-/// from the move on the list.
+/// bits as the trace writes them (position 0 first), `#` for a bit
+/// [`PassThrough::post`] takes from the move on the list, which shows as a
+/// bit that follows a listed move of all zeros and one of all ones.
 fn move_action(action: u8) -> String {
-    let literal = |bits: u8| {
-        lcs_nostd::Message::new(u32::from(bits), 4)
-            .map_or_else(|_| "????".into(), |m| m.to_string())
-    };
-    match action {
-        0..=15 => literal(action),
-        16..=23 => format!("{}#", &literal(action - 16)[..3]),
-        24 => "###0".into(),
-        25 => "###1".into(),
-        _ => "####".into(),
-    }
+    let (zeros, ones) = (
+        PassThrough::post(action, 0),
+        PassThrough::post(action, 0b1111),
+    );
+    (0..MOVE_BITS)
+        .map(
+            |position| match (zeros >> position & 1, ones >> position & 1) {
+                (0, 0) => '0',
+                (1, 1) => '1',
+                _ => '#',
+            },
+        )
+        .collect()
 }
 
 /// The XCS nodes' populations as JSON: per node, its size and every

@@ -1114,7 +1114,7 @@ pub const XCS_SLOTS: usize = 2000;
 
 /// The most micro-classifiers `--xcs-population` may give an XCS node:
 /// twice its slots, since a population of `N` micro-classifiers holds far
-/// fewer distinct rules (raw `AVOID`'s 4,000 hold 800-1,100); when every
+/// fewer distinct rules (raw `AVOID`'s 4,000 hold 800-1,000); when every
 /// slot is taken, XCS deletes before it inserts.
 pub const XCS_MAX_POPULATION: u32 = 2 * XCS_SLOTS as u32;
 

@@ -79,8 +79,12 @@ pub enum XcsPayoff {
 pub struct PassThrough;
 
 impl PassThrough {
+    /// The literal moves, actions `0..LITERAL`: all a node without
+    /// pass-through has.
+    pub const LITERAL: u8 = 1 << MOVE_BITS;
+
     /// Actions of a node with pass-through.
-    pub const ACTIONS: u8 = 16 + 8 + 3;
+    pub const ACTIONS: u8 = Self::LITERAL + 8 + 3;
 
     /// The move `action` posts, with `listed` the move on the node's list
     /// (its first [`MOVE_BITS`] bits).
@@ -88,10 +92,11 @@ impl PassThrough {
         // The effector message's fields (`Move::to_message`).
         const DIRECTION: u32 = 0b0111;
         const SPEED: u32 = 0b1000;
+        let literal = u32::from(Self::LITERAL);
         let action = u32::from(action);
         match action {
-            0..=15 => action,
-            16..=23 => (action - 16) | (listed & SPEED),
+            a if a < literal => a,
+            a if a < literal + 8 => (a - literal) | (listed & SPEED),
             24 => listed & DIRECTION,
             25 => (listed & DIRECTION) | SPEED,
             _ => listed & (DIRECTION | SPEED),
@@ -587,35 +592,17 @@ mod tests {
         }
         // Off, or with nothing to copy (no move on the list, or a
         // coordinator), a node has its literal actions only.
-        assert_eq!(
-            Node16::new(Node::Avoid, layout(false), params(), 1)
+        let actions = |node, layout| {
+            Node16::new(node, layout, params(), 1)
                 .unwrap()
                 .learner
-                .actions(),
-            16
-        );
-        assert_eq!(
-            Node16::new(Node::Chase, layout(true), params(), 1)
-                .unwrap()
-                .learner
-                .actions(),
-            16
-        );
-        assert_eq!(
-            Node16::new(Node::Final, layout(true), params(), 1)
-                .unwrap()
-                .learner
-                .actions(),
-            2
-        );
+                .actions()
+        };
+        assert_eq!(actions(Node::Avoid, layout(false)), 16);
+        assert_eq!(actions(Node::Chase, layout(true)), 16);
+        assert_eq!(actions(Node::Final, layout(true)), 2);
         let engineered = (Inputs::Needed, Wiring::Engineered, false, true);
-        assert_eq!(
-            Node16::new(Node::Avoid, engineered, params(), 1)
-                .unwrap()
-                .learner
-                .actions(),
-            8
-        );
+        assert_eq!(actions(Node::Avoid, engineered), 8);
     }
 
     #[test]
@@ -692,17 +679,11 @@ mod tests {
     fn use_xcs_takes_at_most_k_nodes_and_a_refusal_keeps_the_hierarchy() {
         let mut robot = Mixed::new(robot_params(), 1, Inputs::Needed, Wiring::Raw).unwrap();
         let two = NodeSet::of(&[Node::Avoid, Node::Final]);
-        robot
-            .use_xcs(
-                two,
-                XcsParams {
-                    max_population: 64,
-                    ..XcsParams::DEFAULT
-                },
-                true,
-                1,
-            )
-            .unwrap();
+        let params = XcsParams {
+            max_population: 64,
+            ..XcsParams::DEFAULT
+        };
+        robot.use_xcs(two, params, true, 1).unwrap();
         assert_eq!(robot.xcs_nodes().count(), 2);
         // Raw AVOID has pass-through when asked, its literal moves else;
         // FINAL forwards either way.
@@ -711,23 +692,9 @@ mod tests {
         };
         assert_eq!(actions(&robot), [PassThrough::ACTIONS, 2]);
         let mut literal = robot.clone();
-        literal
-            .use_xcs(
-                two,
-                XcsParams {
-                    max_population: 64,
-                    ..XcsParams::DEFAULT
-                },
-                false,
-                1,
-            )
-            .unwrap();
+        literal.use_xcs(two, params, false, 1).unwrap();
         assert_eq!(actions(&literal), [16, 2]);
         let three = two.with(Node::Select);
-        let params = XcsParams {
-            max_population: 64,
-            ..XcsParams::DEFAULT
-        };
         assert_eq!(robot.use_xcs(three, params, true, 1), Err(Error::Capacity));
         let bad = XcsParams {
             beta: 2.0,
