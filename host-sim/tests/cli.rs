@@ -2427,10 +2427,6 @@ fn xcs_nodes_out_of_their_bounds_are_refused() {
             "4001",
         ),
         (&["--xcs-nodes", "fnal"], "fnal"),
-        (
-            &["--xcs-nodes", "final", "--link", "tcp:127.0.0.1:9"],
-            "XCS nodes (--xcs-nodes) run only in process",
-        ),
         (&["--xcs-population", "30"], "--xcs-nodes"),
     ] {
         refused(train_briefly(&out, more), says);

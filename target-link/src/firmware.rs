@@ -2,7 +2,7 @@
 //! their ELFs.
 
 use crate::numeric::Numeric;
-use crate::qemu::{microbit_firmware_elf, FIRMWARE_NUMERICS};
+use crate::qemu::{microbit_firmware_elf, xcs_firmware_elf, FIRMWARE_NUMERICS};
 use crate::toolchain::{self, BuildError, Toolchain};
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -214,6 +214,16 @@ pub fn build_all(toolchain: &Toolchain, echo: &mut dyn FnMut(&str)) -> Result<()
         ..Build::release_bin(M4F, "link", Numeric::I16f16)
     };
     build(&link_v2.args())?;
+    // With XCS nodes first, so that the release link program left in the
+    // target directory is the plain one, as before.
+    for numeric in FIRMWARE_NUMERICS {
+        let link = Build {
+            features: vec!["xcs".into()],
+            ..Build::release_bin(M4F, "link", numeric)
+        };
+        build(&link.args())?;
+        copy_atomically(&link.elf("link"), &xcs_firmware_elf(numeric.name()))?;
+    }
     for numeric in FIRMWARE_NUMERICS {
         let link = Build::release_bin(M4F, "link", numeric);
         build(&link.args())?;

@@ -74,6 +74,15 @@ pub fn firmware_elf(numeric: &str) -> PathBuf {
         .join(format!("firmware-stub-{numeric}.elf"))
 }
 
+/// Where `cargo xtask build-firmware` puts the link firmware for strength
+/// type `numeric` whose hierarchy may run XCS nodes (the feature `xcs`,
+/// for the default board: its statics take half a megabyte).
+pub fn xcs_firmware_elf(numeric: &str) -> PathBuf {
+    repository()
+        .join("target/thumb/elf")
+        .join(format!("firmware-stub-{numeric}-xcs.elf"))
+}
+
 /// QEMU's BBC micro:bit (nRF51, Cortex-M0, 16 KiB RAM).
 pub const MICROBIT: &str = "microbit";
 

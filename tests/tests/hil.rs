@@ -73,6 +73,7 @@ fn lockstep_on<S: Strength>(qemu: &mut Qemu, numeric: &str, cycles: usize, param
                 params,
                 inputs: Inputs::Needed,
                 wiring: Wiring::Raw,
+                xcs: lcs_nostd::robot::XcsSetup::NONE,
             },
             None => Request::Reset { seed: 7 },
         };
@@ -108,6 +109,7 @@ fn lockstep_on<S: Strength>(qemu: &mut Qemu, numeric: &str, cycles: usize, param
             params: robot_params(),
             inputs: Inputs::Needed,
             wiring: Wiring::Raw,
+            xcs: lcs_nostd::robot::XcsSetup::NONE,
         };
         assert_eq!(qemu.link.request(robot).unwrap(), Response::Done);
     }
@@ -395,17 +397,18 @@ fn a_killed_qemu_is_reported_within_the_timeout() {
     );
 }
 
-#[test]
-#[ignore = "needs QEMU and the firmware: scripts/test-all runs it"]
-fn training_over_qemu_gives_the_in_process_results() {
+/// `config` trained on the firmware `firmware(numeric)` under QEMU and in
+/// process, for both numeric types the firmware is built with: the same
+/// moves, figures and rules.
+fn trains_alike(
+    config: &host_sim::train::robot::TrainConfig,
+    firmware: fn(&str) -> std::path::PathBuf,
+) {
     use host_sim::link::LinkSpec;
     use host_sim::session::{summary, train_with, Target};
-    use host_sim::train::robot::{TrainConfig, TrainMode};
-    let mut config = TrainConfig::new(TrainMode::Modular, 3_000, 4);
-    config.eval_steps = 2_000;
     let run = |numeric, link| {
         let target = Target {
-            firmware: (link == LinkSpec::Qemu).then(|| firmware_elf(numeric)),
+            firmware: (link == LinkSpec::Qemu).then(|| firmware(numeric)),
             link,
         };
         let numeric = match numeric {
@@ -413,12 +416,12 @@ fn training_over_qemu_gives_the_in_process_results() {
             _ => host_sim::numeric::Numeric::I16f16,
         };
         let mut actions = Vec::new();
-        let outcome = train_with(numeric, &config, robot_params(), &target, |seen| {
+        let outcome = train_with(numeric, config, robot_params(), &target, |seen| {
             actions.push(seen.trace.action)
         })
         .unwrap_or_else(|e| panic!("{e}"));
         (
-            summary(config.mode, numeric, &config, &outcome),
+            summary(config.mode, numeric, config, &outcome),
             outcome.rules,
             actions,
         )
@@ -426,7 +429,7 @@ fn training_over_qemu_gives_the_in_process_results() {
     for numeric in ["i16f16", "f32"] {
         let (remote, remote_rules, remote_actions) = run(numeric, LinkSpec::Qemu);
         let (local, local_rules, local_actions) = run(numeric, LinkSpec::InProcess);
-        assert_eq!(remote_actions.len(), 3_000);
+        assert_eq!(remote_actions.len() as u64, config.steps);
         assert!(
             remote_actions == local_actions,
             "{numeric}: the moves differ"
@@ -434,6 +437,38 @@ fn training_over_qemu_gives_the_in_process_results() {
         assert_eq!(remote, local, "{numeric}");
         assert!(remote_rules == local_rules, "{numeric}: the rules differ");
     }
+}
+
+#[test]
+#[ignore = "needs QEMU and the firmware: scripts/test-all runs it"]
+fn training_over_qemu_gives_the_in_process_results() {
+    use host_sim::train::robot::{TrainConfig, TrainMode};
+    let mut config = TrainConfig::new(TrainMode::Modular, 3_000, 4);
+    config.eval_steps = 2_000;
+    trains_alike(&config, firmware_elf);
+}
+
+/// XCS nodes on the firmware built with them: modular shaping with XCS at
+/// `AVOID` and `FINAL` (single-step, from verdicts), then every node on XCS
+/// from episode outcomes alone (multi-step), 6,000 and 3,000 cycles, both
+/// numeric types; their populations come back over the link in every
+/// phase's frozen copy, so the rules files compare them too.
+#[test]
+#[ignore = "needs QEMU and the firmware: scripts/test-all runs it"]
+fn xcs_nodes_trained_over_qemu_give_the_in_process_results() {
+    use host_sim::link::qemu::xcs_firmware_elf;
+    use host_sim::train::robot::{Feedback, TrainConfig, TrainMode};
+    use lcs_nostd::robot::NodeSet;
+    let mut config = TrainConfig::new(TrainMode::Modular, 6_000, 4);
+    config.eval_steps = 2_000;
+    config.xcs.nodes = NodeSet::of(&[Node::Avoid, Node::Final]);
+    config.shaping.threshold = 1.0;
+    trains_alike(&config, xcs_firmware_elf);
+    let mut config = TrainConfig::new(TrainMode::Holistic, 3_000, 5);
+    config.eval_steps = 2_000;
+    config.xcs.nodes = NodeSet::of(&Node::ALL);
+    config.reward_at = Feedback::EpisodeEnd;
+    trains_alike(&config, xcs_firmware_elf);
 }
 
 #[test]

@@ -13,7 +13,7 @@ use lcs_nostd::protocol::{
     PROTOCOL_VERSION, UNKNOWN_SEQ,
 };
 use lcs_nostd::robot::{
-    Direction, Hierarchy, Inputs, Node, NodeMap, NodeSet, Percept, Plan, Wiring, NODES,
+    Direction, Hierarchy, Inputs, Node, NodeMap, NodeSet, Percept, Plan, Wiring, XcsSetup, NODES,
 };
 use lcs_nostd::{Xoshiro128, I16F16};
 use std::time::Duration;
@@ -38,6 +38,7 @@ fn configure_sets_the_parameters_and_refuses_bad_ones_keeping_the_old_controller
         params,
         inputs: Inputs::Full,
         wiring: Wiring::Raw,
+        xcs: XcsSetup::NONE,
     })
     .unwrap();
     let mut local = Hierarchy::new(params, 4, Inputs::Full, Wiring::Raw).unwrap();
@@ -53,6 +54,7 @@ fn configure_sets_the_parameters_and_refuses_bad_ones_keeping_the_old_controller
             params: bad,
             inputs: Inputs::Needed,
             wiring: Wiring::Raw,
+            xcs: XcsSetup::NONE,
         }),
         Err(LinkError::Refused(ProtocolError::Engine(_)))
     ));
@@ -61,6 +63,73 @@ fn configure_sets_the_parameters_and_refuses_bad_ones_keeping_the_old_controller
     link.request(Request::Reset { seed: 6 }).unwrap();
     let mut local = Hierarchy::new(params, 6, Inputs::Full, Wiring::Raw).unwrap();
     lockstep(&mut link, &mut local, 300, 3);
+}
+
+#[test]
+fn xcs_nodes_train_on_a_device_that_holds_them_and_are_refused_by_one_that_does_not() {
+    use host_sim::session::train_through;
+    use host_sim::train::robot::{RobotXcsHierarchy, TrainConfig, TrainMode};
+    let mut config = TrainConfig::new(TrainMode::Modular, 2_000, 3);
+    config.eval_steps = 500;
+    config.xcs.nodes = NodeSet::of(&[Node::Avoid, Node::Final]);
+    // A device without XCS slots: refused before any cycle, naming what it holds.
+    let plain = Link::new(InProcess::new(device(1)));
+    let refused = train_through::<I16F16, _>(plain, &config, robot_params(), |_| {})
+        .err()
+        .expect("refused");
+    assert!(
+        refused.to_string().contains("holds 0 XCS nodes of 0 slots"),
+        "{refused}"
+    );
+    // One with them: its frozen copy is the device's, XCS populations too.
+    let mut link = Link::new(InProcess::<I16F16, _, _, _, _>::with_xcs(robot_params(), 0).unwrap());
+    link.hello().unwrap();
+    let mut setup = config.xcs_setup();
+    setup.params.max_population = 200;
+    let remote = host_sim::link::remote::Remote::<I16F16, _, RobotXcsHierarchy<I16F16>>::open_with(
+        link,
+        robot_params(),
+        3,
+        (Inputs::Needed, Wiring::Raw, setup),
+    )
+    .unwrap();
+    let mut remote = remote;
+    use host_sim::train::robot::Trainee;
+    let mut local = RobotXcsHierarchy::<I16F16>::new(
+        robot_params(),
+        3,
+        Inputs::Needed,
+        Wiring::Raw,
+        &host_sim::train::robot::XcsNodes {
+            nodes: setup.nodes,
+            params: setup.params,
+            pass_through: setup.pass_through,
+        },
+    )
+    .unwrap();
+    let plan = Plan::learning(&Node::ALL);
+    let mut next = integration_tests::percepts(8);
+    for cycle in 0..1_500 {
+        let percept = next();
+        let remote_trace = remote.decide(&percept, &plan).unwrap();
+        let local_trace =
+            lcs_nostd::robot::Controller::decide(&mut local, &percept, &plan).unwrap();
+        assert_eq!(remote_trace, local_trace, "cycle {cycle}");
+        let rewards = integration_tests::rewards_of(&local_trace, &percept)
+            .map(<I16F16 as lcs_nostd::Strength>::from_f32);
+        remote.settle(&rewards).unwrap();
+        lcs_nostd::robot::Controller::settle(&mut local, &rewards);
+    }
+    let frozen = remote.frozen().unwrap();
+    let populations = |robot: &RobotXcsHierarchy<I16F16>| {
+        robot
+            .xcs_nodes()
+            .map(|x| x.learner().classifiers().to_vec())
+            .collect::<Vec<_>>()
+    };
+    assert!(populations(&local).iter().all(|p| !p.is_empty()));
+    assert_eq!(populations(&frozen), populations(&local));
+    assert_eq!(frozen.rules(), local.rules());
 }
 
 #[test]
@@ -674,6 +743,12 @@ fn random_request(rng: &mut Xoshiro128) -> Body {
             } else {
                 Wiring::Engineered
             },
+            // XCS nodes, which the device refuses (it holds none).
+            xcs: XcsSetup {
+                nodes: NodeSet::from_bits(byte(rng, 32).min(31) * u8::from(rng.below(4) == 0))
+                    .unwrap_or(NodeSet::EMPTY),
+                ..XcsSetup::NONE
+            },
         },
         3..=4 => Request::Reseed { seed },
         5..=9 => match NodeSet::from_bits(byte(rng, 40)) {
@@ -704,7 +779,8 @@ fn random_request(rng: &mut Xoshiro128) -> Body {
         },
         35..=41 => Request::EndEpisode,
         42..=48 => Request::Stats,
-        49..=56 => Request::SnapshotBegin { node: byte(rng, 7) },
+        49..=52 => Request::SnapshotBegin { node: byte(rng, 7) },
+        53..=56 => Request::XcsSnapshotBegin { node: byte(rng, 7) },
         57..=68 => Request::SnapshotChunk {
             index: rng.below(20) as u16,
         },
@@ -729,7 +805,7 @@ fn random_request(rng: &mut Xoshiro128) -> Body {
 }
 
 /// The kinds of request there are.
-const REQUEST_KINDS: usize = 16;
+const REQUEST_KINDS: usize = 17;
 
 /// The index of `request`'s kind, below [`REQUEST_KINDS`]. The match has no
 /// wildcard: a new kind of request does not compile here until it is
@@ -753,6 +829,7 @@ fn kind_index(request: &Request) -> usize {
         Request::RestoreCommit => 13,
         Request::SaveRules => 14,
         Request::LoadRules => 15,
+        Request::XcsSnapshotBegin { .. } => 16,
     }
 }
 
@@ -934,6 +1011,7 @@ fn a_million_random_and_mutated_frames_cost_nothing_and_a_handshake_follows() {
         params: robot_params(),
         inputs: Inputs::Needed,
         wiring: Wiring::Raw,
+        xcs: XcsSetup::NONE,
     })
     .unwrap();
     let mut local = Hierarchy::new(robot_params(), 9, Inputs::Needed, Wiring::Raw).unwrap();

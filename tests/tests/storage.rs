@@ -79,6 +79,7 @@ fn rules_saved_on_request_run_again_after_a_reboot() {
         params: robot_params(),
         inputs: Inputs::Full,
         wiring: Wiring::Raw,
+        xcs: lcs_nostd::robot::XcsSetup::NONE,
     })
     .unwrap();
     let mut local = Local::new(robot_params(), 3, Inputs::Full, Wiring::Raw).unwrap();

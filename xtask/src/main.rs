@@ -47,7 +47,8 @@ enum Task {
     /// program (debug, both targets, and the micro:bit and micro:bit v2
     /// boards), and the release link program (the micro:bit v2's too),
     /// whose ELFs for the default board go to
-    /// target/thumb/elf/firmware-stub-{i16f16,f32}.elf.
+    /// target/thumb/elf/firmware-stub-{i16f16,f32}.elf, and with XCS nodes
+    /// (the feature `xcs`) to firmware-stub-{i16f16,f32}-xcs.elf.
     #[command(visible_alias = "thumb-build")]
     BuildFirmware,
     /// Builds a firmware program (src/bin/) and boots it under QEMU through

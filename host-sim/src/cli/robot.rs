@@ -203,10 +203,12 @@ pub(super) fn ping(args: PingArgs) -> Result<(), CliError> {
     let ms = |d: Duration| d.as_secs_f64() * 1e3;
     // The device's own words: escaped, as they come from the wire.
     outln!(
-        "device: protocol {}, numeric {}, capacities {:?}, build \"{}\"",
+        "device: protocol {}, numeric {}, capacities {:?}, XCS nodes {} of {} slots, build \"{}\"",
         info.version,
         super::terminal::escaped(&info.numeric),
         info.capacities.values(),
+        info.xcs_nodes,
+        info.xcs_slots,
         super::terminal::escaped(&info.build),
     );
     outln!(
@@ -310,7 +312,7 @@ fn round_trips(
     numeric: Numeric,
 ) -> Result<(DeviceInfo, PingTimes), CliError> {
     let transport =
-        with_numeric!(numeric, S => connect::<S>(&target.link, target.firmware.as_deref()))?;
+        with_numeric!(numeric, S => connect::<S>(&target.link, target.firmware.as_deref(), false))?;
     let mut link = Link::new(transport);
     let started = Instant::now();
     let info = link.hello()?;

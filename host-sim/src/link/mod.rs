@@ -31,7 +31,7 @@ use lcs_nostd::protocol::{
     encode, next_seq, Decoder, Device, DeviceInfo, Envelope, FrameError, ProtocolError, Request,
     Response, CHUNK, MAX_FRAME, PROTOCOL_VERSION, UNKNOWN_SEQ,
 };
-use lcs_nostd::robot::{Node, RULES_PER_SYSTEM};
+use lcs_nostd::robot::{Node, RULES_PER_SYSTEM, XCS_NODES, XCS_SLOTS};
 use lcs_nostd::storage::{NoStorage, Persist};
 use lcs_nostd::Strength;
 use retransmit::RetransmitTimer;
@@ -52,9 +52,17 @@ pub trait Transport {
 /// The device in this process, reached through its byte interface, so the
 /// serial path is exercised even without a target; of the robot's
 /// capacities by default, as [`Device`], and keeping its rules in `P`
-/// (none by default).
-pub struct InProcess<S: Strength, const N: usize = RULES_PER_SYSTEM, P = NoStorage> {
-    device: Device<S, N>,
+/// (none by default), with `K` nodes of `X` slots for XCS (none by default;
+/// [`InProcess::with_xcs`] makes the device with the hierarchy's).
+pub struct InProcess<
+    S: Strength,
+    const N: usize = RULES_PER_SYSTEM,
+    P = NoStorage,
+    const X: usize = 0,
+    const K: usize = 0,
+> {
+    /// On the heap: a device with XCS slots takes half a megabyte.
+    device: Box<Device<S, N, X, K>>,
     store: P,
     autosave: u32,
     pending: VecDeque<u8>,
@@ -67,14 +75,37 @@ impl<S: Strength, const N: usize> InProcess<S, N> {
     }
 }
 
-impl<S: Strength, const N: usize, P: Persist> InProcess<S, N, P> {
+impl<S: Strength> InProcess<S, RULES_PER_SYSTEM, NoStorage, XCS_SLOTS, XCS_NODES> {
+    /// A device without storage whose hierarchy may run XCS nodes as the
+    /// host's [`XcsHierarchy`](lcs_nostd::robot::XcsHierarchy) does, as the
+    /// link firmware built with the feature `xcs` does; it starts with
+    /// `params`, seeded `seed`.
+    ///
+    /// # Errors
+    ///
+    /// What [`Device::new`] refuses.
+    pub fn with_xcs(params: lcs_nostd::Params, seed: u64) -> Result<Self, lcs_nostd::Error> {
+        // Boxed at once: each copy of the device on the stack is half a
+        // megabyte.
+        Ok(Self {
+            device: Box::new(Device::new(params, seed, "host-sim inproc")?),
+            store: NoStorage,
+            autosave: 0,
+            pending: VecDeque::new(),
+        })
+    }
+}
+
+impl<S: Strength, const N: usize, P: Persist, const X: usize, const K: usize>
+    InProcess<S, N, P, X, K>
+{
     /// Wraps `device` keeping its rules in `store` and, as the link
     /// firmware does, saving after the bytes that bring its learning
     /// settles since the last save to `autosave` ([`Device::autosave`]; 0:
     /// never; a failed save is tried again soon and counted in `Stats`).
-    pub fn with_store(device: Device<S, N>, store: P, autosave: u32) -> Self {
+    pub fn with_store(device: Device<S, N, X, K>, store: P, autosave: u32) -> Self {
         Self {
-            device,
+            device: Box::new(device),
             store,
             autosave,
             pending: VecDeque::new(),
@@ -82,17 +113,19 @@ impl<S: Strength, const N: usize, P: Persist> InProcess<S, N, P> {
     }
 
     /// The device, for inspection.
-    pub fn device(&self) -> &Device<S, N> {
+    pub fn device(&self) -> &Device<S, N, X, K> {
         &self.device
     }
 
     /// The device and its store, taken back (a test's power-off).
-    pub fn into_parts(self) -> (Device<S, N>, P) {
-        (self.device, self.store)
+    pub fn into_parts(self) -> (Device<S, N, X, K>, P) {
+        (*self.device, self.store)
     }
 }
 
-impl<S: Strength, const N: usize, P: Persist> Transport for InProcess<S, N, P> {
+impl<S: Strength, const N: usize, P: Persist, const X: usize, const K: usize> Transport
+    for InProcess<S, N, P, X, K>
+{
     fn send(&mut self, bytes: &[u8]) -> std::io::Result<()> {
         let pending = &mut self.pending;
         self.device.receive_observed(
@@ -491,6 +524,35 @@ impl<T: Transport> Link<T> {
             return Err(LinkError::Corrupt { node: node.name() });
         }
         Ok(bytes)
+    }
+
+    /// Downloads the population of `node`'s XCS learner, one
+    /// macro-classifier a chunk, checked against the snapshot's CRC-32.
+    pub fn download_xcs<S: Strength>(
+        &mut self,
+        node: Node,
+    ) -> Result<Vec<lcs_nostd::xcs::XcsClassifier<S>>, LinkError> {
+        let begin = Request::XcsSnapshotBegin { node: node as u8 };
+        let (classifiers, crc) = match self.request(begin)? {
+            Response::XcsSnapshot { classifiers, crc } => (classifiers, crc),
+            other => return Err(LinkError::Unexpected(Box::new(other))),
+        };
+        let corrupt = || LinkError::Corrupt { node: node.name() };
+        let mut hash = lcs_nostd::protocol::Crc32::new();
+        let mut population = Vec::with_capacity(usize::from(classifiers));
+        for index in 0..classifiers {
+            match self.request(Request::SnapshotChunk { index })? {
+                Response::Chunk { index: i, data } if i == index => {
+                    hash.update(&data);
+                    population.push(postcard::from_bytes(&data).map_err(|_| corrupt())?);
+                }
+                other => return Err(LinkError::Unexpected(Box::new(other))),
+            }
+        }
+        if hash.finish() != crc {
+            return Err(corrupt());
+        }
+        Ok(population)
     }
 
     /// Uploads `bytes` as `node`'s rule base; the device swaps it in only if

@@ -9,15 +9,20 @@ use std::path::PathBuf;
 use std::time::Duration;
 use target_link::firmware::build_all;
 pub use target_link::qemu::{
-    firmware_elf, microbit_firmware_elf, repository, Qemu, QemuCommand, QemuError, QemuPty, Uart,
-    CANNOT_RUN, DEFAULT_MACHINE, FIRMWARE_NUMERICS, MICROBIT,
+    firmware_elf, microbit_firmware_elf, repository, xcs_firmware_elf, Qemu, QemuCommand,
+    QemuError, QemuPty, Uart, CANNOT_RUN, DEFAULT_MACHINE, FIRMWARE_NUMERICS, MICROBIT,
 };
 use target_link::toolchain::Toolchain;
 
-/// The link firmware for `numeric`, built with every thumb build (as
-/// `cargo xtask build-firmware`) if it is not there yet.
-pub fn find_or_build_firmware(numeric: &str) -> Result<PathBuf, QemuError> {
-    let path = firmware_elf(numeric);
+/// The link firmware for `numeric`, with XCS nodes when `xcs`, built with
+/// every thumb build (as `cargo xtask build-firmware`) if it is not there
+/// yet.
+pub fn find_or_build_firmware(numeric: &str, xcs: bool) -> Result<PathBuf, QemuError> {
+    let path = if xcs {
+        xcs_firmware_elf(numeric)
+    } else {
+        firmware_elf(numeric)
+    };
     if path.exists() {
         return Ok(path);
     }

@@ -31,9 +31,13 @@
 
 use crate::link::qemu::{find_or_build_firmware, Qemu, QemuError};
 use crate::link::{InProcess, Link, LinkError, LinkSpec, Serial, Tcp, Transport};
-use crate::train::robot::{robot_params, RobotHierarchy, TrainError, Trainee};
+use crate::train::robot::{
+    robot_params, RobotHierarchy, RobotXcsHierarchy, TrainError, Trainee, XcsNodes, XCS_SLOTS,
+};
 use lcs_nostd::protocol::{Device, DeviceInfo, Request, Response};
-use lcs_nostd::robot::{Inputs, Node, NodeMap, Percept, Plan, Trace, Wiring, CAPACITIES};
+use lcs_nostd::robot::{
+    Controller, Inputs, Node, NodeMap, Percept, Plan, Trace, Wiring, XcsSetup, CAPACITIES,
+};
 use lcs_nostd::{Params, Stats, Strength};
 use std::marker::PhantomData;
 use std::path::Path;
@@ -70,6 +74,19 @@ pub enum RemoteError {
     /// QEMU could not be started.
     #[error(transparent)]
     Qemu(#[from] QemuError),
+    /// The device holds fewer XCS nodes, or other slots, than asked.
+    #[error(
+        "the device holds {device_nodes} XCS nodes of {device_slots} slots; the run needs {nodes} of {XCS_SLOTS} \
+         (the link firmware built with the feature xcs: --firmware target/thumb/elf/firmware-stub-<numeric>-xcs.elf)"
+    )]
+    XcsCapacity {
+        /// XCS nodes the device holds.
+        device_nodes: u8,
+        /// Slots of each.
+        device_slots: u16,
+        /// XCS nodes asked for.
+        nodes: usize,
+    },
     /// The device holds other capacities.
     #[error(
         "the device holds {:?} classifiers per node, the robot needs {:?}",
@@ -85,12 +102,14 @@ pub enum RemoteError {
 /// How long a `tcp:` or `serial:` device may take to accept the connection.
 const CONNECT_TIMEOUT: Duration = Duration::from_secs(2);
 
-/// Opens `spec`. An `inproc` device holds strengths `S`; a `qemu` link
-/// boots `firmware` or, without it, the `S` build of the link firmware
-/// (built if it is missing), and shows its defmt log on stderr.
+/// Opens `spec`. An `inproc` device holds strengths `S`, and XCS nodes
+/// when `xcs`; a `qemu` link boots `firmware` or, without it, the `S` build
+/// of the link firmware (with XCS nodes when `xcs`; built if it is
+/// missing), and shows its defmt log on stderr.
 pub fn connect<S: Strength>(
     spec: &LinkSpec,
     firmware: Option<&Path>,
+    xcs: bool,
 ) -> Result<Box<dyn Transport>, RemoteError> {
     if firmware.is_some() && *spec != LinkSpec::Qemu {
         return Err(RemoteError::FirmwareWithoutQemu(spec.clone()));
@@ -100,6 +119,9 @@ pub fn connect<S: Strength>(
         source,
     };
     let transport: Box<dyn Transport> = match spec {
+        LinkSpec::InProcess if xcs => {
+            Box::new(InProcess::<S, _, _, _, _>::with_xcs(robot_params(), 0)?)
+        }
         LinkSpec::InProcess => {
             let device = Device::<S>::new(robot_params(), 0, "host-sim inproc")?;
             Box::new(InProcess::new(device))
@@ -107,7 +129,7 @@ pub fn connect<S: Strength>(
         LinkSpec::Qemu => {
             let elf = match firmware {
                 Some(path) => path.to_owned(),
-                None => find_or_build_firmware(S::NAME)?,
+                None => find_or_build_firmware(S::NAME, xcs)?,
             };
             Box::new(Qemu::start(&elf, Some(Box::new(std::io::stderr())))?)
         }
@@ -121,16 +143,70 @@ pub fn connect<S: Strength>(
     Ok(transport)
 }
 
-/// The hierarchy on the device behind `link`, with strengths `S`.
-pub struct Remote<S: Strength, T: Transport> {
+/// A local hierarchy that a device's rules download into: the frozen copy
+/// of a [`Remote`].
+pub trait Downloaded<S: Strength>: Controller<S> + Clone {
+    /// The hierarchy a device running `params`, `inputs`, `wiring` and
+    /// `xcs`, seeded `seed`, learnt behind `link`, with its rules.
+    fn download<T: Transport>(
+        link: &mut Link<T>,
+        params: Params,
+        seed: u64,
+        layout: (Inputs, Wiring, &XcsSetup),
+    ) -> Result<Self, TrainError>;
+}
+
+impl<S: Strength> Downloaded<S> for RobotHierarchy<S> {
+    fn download<T: Transport>(
+        link: &mut Link<T>,
+        params: Params,
+        seed: u64,
+        (inputs, wiring, _): (Inputs, Wiring, &XcsSetup),
+    ) -> Result<Self, TrainError> {
+        let mut robot = RobotHierarchy::new(params, seed, inputs, wiring)?;
+        for node in Node::ALL {
+            robot.restore_node(node, &link.download(node)?)?;
+        }
+        Ok(robot)
+    }
+}
+
+/// The five rule bases, then each XCS node's population.
+impl<S: Strength> Downloaded<S> for RobotXcsHierarchy<S> {
+    fn download<T: Transport>(
+        link: &mut Link<T>,
+        params: Params,
+        seed: u64,
+        (inputs, wiring, xcs): (Inputs, Wiring, &XcsSetup),
+    ) -> Result<Self, TrainError> {
+        let nodes = XcsNodes {
+            nodes: xcs.nodes,
+            params: xcs.params,
+            pass_through: xcs.pass_through,
+        };
+        let mut robot = RobotXcsHierarchy::new(params, seed, inputs, wiring, &nodes)?;
+        for node in Node::ALL {
+            robot.restore_node(node, &link.download(node)?)?;
+        }
+        for node in xcs.nodes.iter() {
+            robot.restore_xcs(node, &link.download_xcs::<S>(node)?)?;
+        }
+        Ok(robot)
+    }
+}
+
+/// The hierarchy on the device behind `link`, with strengths `S`, its
+/// frozen copies of type `R` (with XCS nodes: [`RobotXcsHierarchy`]).
+pub struct Remote<S: Strength, T: Transport, R = RobotHierarchy<S>> {
     link: Link<T>,
     params: Params,
     seed: u64,
     inputs: Inputs,
     wiring: Wiring,
+    xcs: XcsSetup,
     plan: Plan,
     info: DeviceInfo,
-    strength: PhantomData<S>,
+    robot: PhantomData<(S, R)>,
 }
 
 impl<S: Strength, T: Transport> Remote<S, T> {
@@ -138,11 +214,24 @@ impl<S: Strength, T: Transport> Remote<S, T> {
     /// starts a fresh controller with `params`, level 1 reading `inputs` and
     /// the lists wired by `wiring`, seeded with `seed`.
     pub fn open(
-        mut link: Link<T>,
+        link: Link<T>,
         params: Params,
         seed: u64,
         inputs: Inputs,
         wiring: Wiring,
+    ) -> Result<Self, RemoteError> {
+        Self::open_with(link, params, seed, (inputs, wiring, XcsSetup::NONE))
+    }
+}
+
+impl<S: Strength, T: Transport, R> Remote<S, T, R> {
+    /// [`Remote::open`] with the nodes `xcs` names on Wilson's XCS; the
+    /// device must hold them in [`XCS_SLOTS`] slots each, as the host does.
+    pub fn open_with(
+        mut link: Link<T>,
+        params: Params,
+        seed: u64,
+        (inputs, wiring, xcs): (Inputs, Wiring, XcsSetup),
     ) -> Result<Self, RemoteError> {
         let info = link.hello()?;
         if info.numeric.as_str() != S::NAME {
@@ -156,11 +245,22 @@ impl<S: Strength, T: Transport> Remote<S, T> {
                 device: info.capacities,
             });
         }
+        let nodes = xcs.nodes.iter().count();
+        if nodes > 0
+            && (usize::from(info.xcs_nodes) < nodes || usize::from(info.xcs_slots) != XCS_SLOTS)
+        {
+            return Err(RemoteError::XcsCapacity {
+                device_nodes: info.xcs_nodes,
+                device_slots: info.xcs_slots,
+                nodes,
+            });
+        }
         Self::expect_done(link.request(Request::Configure {
             seed,
             params,
             inputs,
             wiring,
+            xcs,
         })?)?;
         Ok(Self {
             link,
@@ -168,9 +268,10 @@ impl<S: Strength, T: Transport> Remote<S, T> {
             seed,
             inputs,
             wiring,
+            xcs,
             plan: Plan::FROZEN,
             info,
-            strength: PhantomData,
+            robot: PhantomData,
         })
     }
 
@@ -187,8 +288,8 @@ impl<S: Strength, T: Transport> Remote<S, T> {
     }
 }
 
-impl<S: Strength, T: Transport> Trainee<S> for Remote<S, T> {
-    type Frozen = RobotHierarchy<S>;
+impl<S: Strength, T: Transport, R: Downloaded<S>> Trainee<S> for Remote<S, T, R> {
+    type Frozen = R;
 
     fn decide(&mut self, percept: &Percept, plan: &Plan) -> Result<Trace, TrainError> {
         if *plan != self.plan {
@@ -219,12 +320,9 @@ impl<S: Strength, T: Transport> Trainee<S> for Remote<S, T> {
         }
     }
 
-    fn frozen(&mut self) -> Result<RobotHierarchy<S>, TrainError> {
-        let mut robot = RobotHierarchy::new(self.params, self.seed, self.inputs, self.wiring)?;
-        for node in Node::ALL {
-            robot.restore_node(node, &self.link.download(node)?)?;
-        }
-        Ok(robot)
+    fn frozen(&mut self) -> Result<R, TrainError> {
+        let layout = (self.inputs, self.wiring, &self.xcs);
+        R::download(&mut self.link, self.params, self.seed, layout)
     }
 }
 

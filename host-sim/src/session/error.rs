@@ -70,7 +70,4 @@ pub enum RobotError {
     /// The monolithic baseline asked to run on a device (over the link named).
     #[error("the monolithic baseline runs only in process, not over the link {0}")]
     MonolithicLink(String),
-    /// XCS nodes asked to run on a device (over the link named).
-    #[error("XCS nodes (--xcs-nodes) run only in process, not over the link {0}: no device holds them yet")]
-    XcsLink(String),
 }

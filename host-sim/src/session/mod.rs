@@ -50,11 +50,11 @@ use crate::report::rules_file::{self, Header};
 use crate::report::rules_text::{self, SystemRules};
 use crate::train::baseline::Baselines;
 use crate::train::robot::{
-    evaluate, evaluation_seed, train_phases, Evaluation, Feedback, Observation, RobotHierarchy,
+    evaluate, evaluation_seed, train_phases, Evaluation, Observation, RobotHierarchy,
     RobotMonolithic, RobotXcsHierarchy, Speed, TrainConfig, TrainError, TrainMode, Trainee,
 };
 use crate::with_numeric;
-use lcs_nostd::robot::{Controller, Node, NodeMap, Percept, Plan, Trace, Wiring, XcsPayoff};
+use lcs_nostd::robot::{Controller, Node, NodeMap, Percept, Plan, Trace, Wiring};
 use lcs_nostd::{Params, Stats, Strength};
 use serde_json::{json, Value};
 use std::path::{Path, PathBuf};
@@ -125,16 +125,10 @@ impl<S: Strength, R: Robot<S>> Trainee<S> for Reloaded<R> {
 }
 
 /// Refuses a run of `config` on `target` that only this process can run
-/// (the monolithic baseline, XCS nodes), before anything is written.
+/// (the monolithic baseline), before anything is written.
 pub fn check_target(config: &TrainConfig, target: &Target) -> Result<(), RobotError> {
-    if target.link == LinkSpec::InProcess {
-        return Ok(());
-    }
-    if config.mode == TrainMode::Monolithic {
+    if target.link != LinkSpec::InProcess && config.mode == TrainMode::Monolithic {
         return Err(RobotError::MonolithicLink(target.link.to_string()));
-    }
-    if !config.xcs.nodes.is_empty() {
-        return Err(RobotError::XcsLink(target.link.to_string()));
     }
     Ok(())
 }
@@ -231,24 +225,9 @@ pub fn train_with(
             let header = header_of::<S>(config, params);
             run_training(Reloaded { robot, header }, config, params, observe)
         }
-        _ if !config.xcs.nodes.is_empty() => {
-            let mut robot = RobotXcsHierarchy::<S>::new(
-                params,
-                config.seed,
-                config.inputs,
-                config.wiring,
-                &config.xcs,
-            )
-            .map_err(TrainError::from)?;
-            // From outcomes alone an XCS node learns multi-step.
-            if config.reward_at == Feedback::EpisodeEnd {
-                robot.xcs_payoff(XcsPayoff::Return);
-            }
-            let header = header_of::<S>(config, params);
-            run_training(Reloaded { robot, header }, config, params, observe)
-        }
         _ => {
-            let transport = connect::<S>(&target.link, target.firmware.as_deref())?;
+            let xcs = !config.xcs.nodes.is_empty();
+            let transport = connect::<S>(&target.link, target.firmware.as_deref(), xcs)?;
             train_through::<S, _>(Link::new(transport), config, params, observe)
         }
     })
@@ -268,11 +247,15 @@ pub fn train_through<S: Strength, T: Transport>(
     if config.mode == TrainMode::Monolithic {
         return Err(RobotError::MonolithicLink("of a transport given".into()));
     }
-    if !config.xcs.nodes.is_empty() {
-        return Err(RobotError::XcsLink("of a transport given".into()));
+    let layout = (config.inputs, config.wiring, config.xcs_setup());
+    if config.xcs.nodes.is_empty() {
+        let remote = Remote::<S, _>::open_with(link, params, config.seed, layout)?;
+        run_training(remote, config, params, observe)
+    } else {
+        let remote =
+            Remote::<S, _, RobotXcsHierarchy<S>>::open_with(link, params, config.seed, layout)?;
+        run_training(remote, config, params, observe)
     }
-    let remote = Remote::<S, _>::open(link, params, config.seed, config.inputs, config.wiring)?;
-    run_training(remote, config, params, observe)
 }
 
 /// `count` generated maps ([`Map::random`]) drawn from `seed`, each

@@ -1102,25 +1102,19 @@ pub fn train_phases<S: Strength, T: Trainee<S>>(
 /// ([`lcs_nostd::robot::CAPACITIES`]).
 pub type RobotHierarchy<S> = lcs_nostd::robot::Hierarchy<S>;
 
-/// The most nodes XCS may run in a hierarchy on the host ([`XcsNodes`]):
-/// all five.
-pub const XCS_NODES: usize = NODES;
+/// The most nodes XCS may run in a hierarchy ([`XcsNodes`]): all five; and
+/// each XCS node's macro-classifier slots. The device's with XCS nodes
+/// holds the same, so that both decide alike.
+pub use lcs_nostd::robot::{XcsHierarchy, XCS_NODES, XCS_SLOTS};
 
 // The messages of `TrainConfig::validate` name these bounds.
 const _: () = assert!(XCS_NODES == 5 && XCS_MAX_POPULATION == 4000);
-
-/// Macro-classifier slots of each XCS node on the host.
-pub const XCS_SLOTS: usize = 2000;
 
 /// The most micro-classifiers `--xcs-population` may give an XCS node:
 /// twice its slots, since a population of `N` micro-classifiers holds far
 /// fewer distinct rules (raw `AVOID`'s 4,000 hold 800-1,000); when every
 /// slot is taken, XCS deletes before it inserts.
 pub const XCS_MAX_POPULATION: u32 = 2 * XCS_SLOTS as u32;
-
-/// The hierarchy with up to [`XCS_NODES`] nodes on Wilson's XCS.
-pub type XcsHierarchy<S> =
-    lcs_nostd::robot::Hierarchy<S, { lcs_nostd::robot::RULES_PER_SYSTEM }, XCS_SLOTS, XCS_NODES>;
 
 /// An [`XcsHierarchy`] on the heap (its five learners' slots take
 /// 440 KB with I16F16 strengths, 645 KB with f64, however many run: too much to move around the stack), in process only: no device runs
@@ -1205,6 +1199,25 @@ impl XcsNodes {
         },
         pass_through: true,
     };
+}
+
+impl TrainConfig {
+    /// The XCS nodes as a device is configured with them: multi-step from
+    /// episode outcomes alone ([`Feedback::EpisodeEnd`]), from verdicts
+    /// otherwise.
+    pub fn xcs_setup(&self) -> lcs_nostd::robot::XcsSetup {
+        let payoff = if self.reward_at == Feedback::EpisodeEnd {
+            lcs_nostd::robot::XcsPayoff::Return
+        } else {
+            lcs_nostd::robot::XcsPayoff::Verdict
+        };
+        lcs_nostd::robot::XcsSetup {
+            nodes: self.xcs.nodes,
+            params: self.xcs.params,
+            pass_through: self.xcs.pass_through,
+            payoff,
+        }
+    }
 }
 
 impl Default for XcsNodes {

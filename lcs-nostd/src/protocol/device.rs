@@ -65,7 +65,7 @@ use super::stored::StoredRules;
 use crate::error::Error;
 use crate::params::Params;
 use crate::robot::{
-    Controller, Hierarchy, Inputs, Node, NodeMap, Plan, Trace, Wiring, RULES_PER_SYSTEM,
+    Controller, Hierarchy, Inputs, Node, NodeMap, Plan, Trace, Wiring, XcsSetup, RULES_PER_SYSTEM,
     SNAPSHOT_BYTES,
 };
 use crate::storage::{NoStorage, Persist};
@@ -86,6 +86,11 @@ enum Transfer {
     Idle,
     Download {
         len: u16,
+    },
+    /// An XCS node's population, read where it lies.
+    XcsDownload {
+        node: Node,
+        classifiers: u16,
     },
     Upload {
         node: Node,
@@ -113,6 +118,8 @@ enum Replay {
     Stats,
     /// [`Response::Snapshot`].
     Snapshot { len: u16, crc: u32, chunks: u16 },
+    /// [`Response::XcsSnapshot`].
+    XcsSnapshot { classifiers: u16, crc: u32 },
     /// [`Response::Chunk`], its bytes read again from the buffer.
     Chunk { index: u16 },
     /// [`Response::Saved`].
@@ -131,6 +138,7 @@ impl Replay {
             Response::Trace(trace) => Replay::Trace(*trace),
             Response::Stats { .. } => Replay::Stats,
             &Response::Snapshot { len, crc, chunks } => Replay::Snapshot { len, crc, chunks },
+            &Response::XcsSnapshot { classifiers, crc } => Replay::XcsSnapshot { classifiers, crc },
             &Response::Chunk { index, .. } => Replay::Chunk { index },
             Response::Saved => Replay::Saved,
             &Response::Loaded { found } => Replay::Loaded { found },
@@ -158,20 +166,30 @@ impl Answered {
 }
 
 /// The device: the robot's hierarchy of `N` classifiers per system, by
-/// default the robot's ([`RULES_PER_SYSTEM`]).
-pub struct Device<S: Strength, const N: usize = RULES_PER_SYSTEM> {
+/// default the robot's ([`RULES_PER_SYSTEM`]), of which up to `K` nodes (by
+/// default none) may run Wilson's XCS in `X` slots each, as a host's
+/// [`Request::Configure`] asks ([`XcsHierarchy`](crate::robot::XcsHierarchy)'s
+/// sizes, for a host that trains XCS nodes on the device).
+pub struct Device<
+    S: Strength,
+    const N: usize = RULES_PER_SYSTEM,
+    const X: usize = 0,
+    const K: usize = 0,
+> {
     decoder: Decoder,
     /// Apart from the decoder, so that the decoder feeds it frames through
     /// a borrow of its own, with no copy of the decoder on the stack.
-    core: Core<S, N>,
+    core: Core<S, N, X, K>,
 }
 
 /// What answers the frames: the controller, the session, the transfer.
-struct Core<S: Strength, const N: usize> {
+struct Core<S: Strength, const N: usize, const X: usize, const K: usize> {
     /// Holds the parameters too ([`Hierarchy::params`]).
-    robot: Hierarchy<S, N>,
+    robot: Hierarchy<S, N, X, K>,
     inputs: Inputs,
     wiring: Wiring,
+    /// The nodes on XCS; [`XcsSetup::VACANT`] only while vacant.
+    xcs: XcsSetup,
     /// The last seed given, to rebuild for other inputs or wiring on a load.
     seed: u64,
     plan: Plan,
@@ -213,11 +231,16 @@ struct Core<S: Strength, const N: usize> {
 /// # Ok(())
 /// # }
 /// ```
-pub struct DeviceSlot<S: Strength, const N: usize = RULES_PER_SYSTEM> {
-    device: Device<S, N>,
+pub struct DeviceSlot<
+    S: Strength,
+    const N: usize = RULES_PER_SYSTEM,
+    const X: usize = 0,
+    const K: usize = 0,
+> {
+    device: Device<S, N, X, K>,
 }
 
-impl<S: Strength, const N: usize> DeviceSlot<S, N> {
+impl<S: Strength, const N: usize, const X: usize, const K: usize> DeviceSlot<S, N, X, K> {
     /// An empty slot.
     pub const fn new() -> Self {
         Self {
@@ -227,6 +250,7 @@ impl<S: Strength, const N: usize> DeviceSlot<S, N> {
                     robot: Hierarchy::vacant(),
                     inputs: Inputs::Needed,
                     wiring: Wiring::Raw,
+                    xcs: XcsSetup::VACANT,
                     seed: 0,
                     plan: Plan::FROZEN,
                     next_seq: None,
@@ -253,9 +277,10 @@ impl<S: Strength, const N: usize> DeviceSlot<S, N> {
         params: Params,
         seed: u64,
         build: &'static str,
-    ) -> Result<&mut Device<S, N>, Error> {
+    ) -> Result<&mut Device<S, N, X, K>, Error> {
         let Device { decoder, core } = &mut self.device;
-        core.rebuild(params, seed, Inputs::default(), Wiring::default())?;
+        let layout = (Inputs::default(), Wiring::default(), XcsSetup::NONE);
+        core.rebuild(params, seed, layout)?;
         // What `rebuild` leaves alone: the session, and what is unsaved.
         core.unsaved = 0;
         core.retry_at = 0;
@@ -269,7 +294,9 @@ impl<S: Strength, const N: usize> DeviceSlot<S, N> {
 }
 
 /// The device in it, vacant or not.
-impl<S: Strength, const N: usize> core::fmt::Debug for DeviceSlot<S, N> {
+impl<S: Strength, const N: usize, const X: usize, const K: usize> core::fmt::Debug
+    for DeviceSlot<S, N, X, K>
+{
     fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
         f.debug_struct("DeviceSlot")
             .field("device", &self.device)
@@ -277,14 +304,18 @@ impl<S: Strength, const N: usize> core::fmt::Debug for DeviceSlot<S, N> {
     }
 }
 
-impl<S: Strength, const N: usize> Default for DeviceSlot<S, N> {
+impl<S: Strength, const N: usize, const X: usize, const K: usize> Default
+    for DeviceSlot<S, N, X, K>
+{
     fn default() -> Self {
         Self::new()
     }
 }
 
 /// The session and the configuration; the rules and the buffer are left out.
-impl<S: Strength, const N: usize> core::fmt::Debug for Device<S, N> {
+impl<S: Strength, const N: usize, const X: usize, const K: usize> core::fmt::Debug
+    for Device<S, N, X, K>
+{
     fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
         let core = &self.core;
         f.debug_struct("Device")
@@ -302,7 +333,7 @@ impl<S: Strength, const N: usize> core::fmt::Debug for Device<S, N> {
     }
 }
 
-impl<S: Strength, const N: usize> Device<S, N> {
+impl<S: Strength, const N: usize, const X: usize, const K: usize> Device<S, N, X, K> {
     /// A device whose controller is seeded by `seed`, level 1 reading the
     /// fields it needs, the lists wired raw (a host's `Configure` may change that); `build` names
     /// the firmware.
@@ -318,7 +349,7 @@ impl<S: Strength, const N: usize> Device<S, N> {
     }
 
     /// The controller, for inspection.
-    pub fn controller(&self) -> &Hierarchy<S, N> {
+    pub fn controller(&self) -> &Hierarchy<S, N, X, K> {
         &self.core.robot
     }
 
@@ -398,7 +429,8 @@ impl<S: Strength, const N: usize> Device<S, N> {
         store: &mut dyn Persist,
     ) -> Option<Result<(), ProtocolError>> {
         let core = &mut self.core;
-        if period == 0 || core.unsaved < period.max(core.retry_at) {
+        // XCS nodes' rules are not kept ([`ProtocolError::XcsNotStored`]).
+        if period == 0 || core.unsaved < period.max(core.retry_at) || !core.xcs.nodes.is_empty() {
             return None;
         }
         let saved = core.save_rules(store);
@@ -410,7 +442,7 @@ impl<S: Strength, const N: usize> Device<S, N> {
     }
 }
 
-impl<S: Strength, const N: usize> Core<S, N> {
+impl<S: Strength, const N: usize, const X: usize, const K: usize> Core<S, N, X, K> {
     /// The reply to one frame: the request in it and its CRC-32, or why
     /// it made none.
     fn answer(
@@ -489,6 +521,7 @@ impl<S: Strength, const N: usize> Core<S, N> {
             Replay::Trace(trace) => Response::Trace(trace),
             Replay::Stats => self.stats(),
             Replay::Snapshot { len, crc, chunks } => Response::Snapshot { len, crc, chunks },
+            Replay::XcsSnapshot { classifiers, crc } => Response::XcsSnapshot { classifiers, crc },
             // The buffer holds the download until another request ends it.
             Replay::Chunk { index } => self.snapshot_chunk(index).unwrap_or_else(Response::Error),
             Replay::Saved => Response::Saved,
@@ -522,21 +555,33 @@ impl<S: Strength, const N: usize> Core<S, N> {
             version: PROTOCOL_VERSION,
             numeric,
             capacities: NodeMap::splat(N as u16),
+            xcs_nodes: K as u8,
+            xcs_slots: X as u16,
             build,
         }
     }
 
-    /// A fresh controller; on refusal the old one stays.
+    /// A fresh controller, its nodes on XCS as `xcs` says; on refusal the
+    /// old one stays.
     fn rebuild(
         &mut self,
         params: Params,
         seed: u64,
-        inputs: Inputs,
-        wiring: Wiring,
+        (inputs, wiring, xcs): (Inputs, Wiring, XcsSetup),
     ) -> Result<(), Error> {
+        // Every refusal before the hierarchy changes: XCS's, then the
+        // parameters' (`reset` checks them first).
+        let layout = (inputs, wiring, params.memory, xcs.pass_through);
+        Hierarchy::<S, N, X, K>::check_xcs(xcs.nodes, &xcs.params, layout)?;
         self.robot.reset(params, seed, inputs, wiring)?;
+        if !xcs.nodes.is_empty() {
+            self.robot
+                .use_xcs(xcs.nodes, xcs.params, xcs.pass_through, seed)?;
+            self.robot.xcs_payoff(xcs.payoff);
+        }
         self.inputs = inputs;
         self.wiring = wiring;
+        self.xcs = xcs;
         self.seed = seed;
         self.plan = Plan::FROZEN;
         self.transfer = Transfer::Idle;
@@ -549,10 +594,18 @@ impl<S: Strength, const N: usize> Core<S, N> {
         store: &mut dyn Persist,
     ) -> Result<Response, ProtocolError> {
         let engine = ProtocolError::Engine;
+        // An XCS population is read where it lies, so only its chunks may
+        // come between its begin and its last chunk.
+        if matches!(self.transfer, Transfer::XcsDownload { .. })
+            && !matches!(request, Request::SnapshotChunk { .. })
+        {
+            self.transfer = Transfer::Idle;
+        }
         Ok(match request {
             Request::Hello { .. } => unreachable_hello(),
             Request::Reset { seed } => {
-                self.rebuild(*self.robot.params(), seed, self.inputs, self.wiring)
+                let layout = (self.inputs, self.wiring, self.xcs);
+                self.rebuild(*self.robot.params(), seed, layout)
                     .map_err(engine)?;
                 Response::Done
             }
@@ -561,8 +614,10 @@ impl<S: Strength, const N: usize> Core<S, N> {
                 params,
                 inputs,
                 wiring,
+                xcs,
             } => {
-                self.rebuild(params, seed, inputs, wiring).map_err(engine)?;
+                self.rebuild(params, seed, (inputs, wiring, xcs))
+                    .map_err(engine)?;
                 Response::Done
             }
             Request::Reseed { seed } => {
@@ -590,6 +645,7 @@ impl<S: Strength, const N: usize> Core<S, N> {
             }
             Request::Stats => self.stats(),
             Request::SnapshotBegin { node } => self.snapshot_begin(node)?,
+            Request::XcsSnapshotBegin { node } => self.xcs_snapshot_begin(node)?,
             Request::SnapshotChunk { index } => self.snapshot_chunk(index)?,
             Request::RestoreBegin { node, len, crc } => self.restore_begin(node, len, crc)?,
             Request::RestoreChunk { index, data } => self.restore_chunk(index, data)?,
@@ -606,6 +662,9 @@ impl<S: Strength, const N: usize> Core<S, N> {
 
     fn save_rules(&mut self, store: &mut dyn Persist) -> Result<(), ProtocolError> {
         self.transfer = Transfer::Idle;
+        if !self.xcs.nodes.is_empty() {
+            return Err(ProtocolError::XcsNotStored);
+        }
         let rules = StoredRules::new(&mut self.robot, self.seed);
         let saved = store.save(&rules, &mut self.buffer);
         match saved {
@@ -621,6 +680,9 @@ impl<S: Strength, const N: usize> Core<S, N> {
 
     fn load_rules(&mut self, store: &mut dyn Persist) -> Result<bool, ProtocolError> {
         self.transfer = Transfer::Idle;
+        if !self.xcs.nodes.is_empty() {
+            return Err(ProtocolError::XcsNotStored);
+        }
         let mut rules = StoredRules::new(&mut self.robot, self.seed);
         let loaded = store.load(&mut rules, &mut self.buffer);
         let (restored, layout) = (rules.restored, rules.layout());
@@ -664,10 +726,47 @@ impl<S: Strength, const N: usize> Core<S, N> {
         })
     }
 
+    /// Starts a download of the population of `node`'s XCS learner: its
+    /// macro-classifiers are counted and hashed as chunks would carry them.
+    fn xcs_snapshot_begin(&mut self, node: u8) -> Result<Response, ProtocolError> {
+        let node = node_of(node)?;
+        let learner = self
+            .robot
+            .xcs_nodes()
+            .find(|x| x.node() == node)
+            .ok_or(ProtocolError::NotXcs)?;
+        let mut crc = crate::checksum::Crc32::new();
+        let mut buf = [0u8; CHUNK];
+        for classifier in learner.learner().classifiers() {
+            crc.update(encode_classifier(classifier, &mut buf)?);
+        }
+        let classifiers = u16::try_from(learner.learner().classifiers().len())
+            .map_err(|_| ProtocolError::TooLarge)?;
+        self.transfer = Transfer::XcsDownload { node, classifiers };
+        Ok(Response::XcsSnapshot {
+            classifiers,
+            crc: crc.finish(),
+        })
+    }
+
     /// Chunk `index` of the download under way.
     fn snapshot_chunk(&self, index: u16) -> Result<Response, ProtocolError> {
-        let Transfer::Download { len } = self.transfer else {
-            return Err(ProtocolError::Transfer);
+        let len = match self.transfer {
+            Transfer::Download { len } => len,
+            Transfer::XcsDownload { node, classifiers } => {
+                let classifier = self
+                    .robot
+                    .xcs_nodes()
+                    .find(|x| x.node() == node)
+                    .and_then(|x| x.learner().classifiers().get(usize::from(index)))
+                    .filter(|_| index < classifiers)
+                    .ok_or(ProtocolError::Transfer)?;
+                let mut buf = [0u8; CHUNK];
+                let bytes = encode_classifier(classifier, &mut buf)?;
+                let data = heapless::Vec::from_slice(bytes).map_err(|_| ProtocolError::TooLarge)?;
+                return Ok(Response::Chunk { index, data });
+            }
+            _ => return Err(ProtocolError::Transfer),
         };
         let start = usize::from(index)
             .checked_mul(CHUNK)
@@ -765,6 +864,16 @@ impl<S: Strength, const N: usize> Core<S, N> {
     }
 }
 
+/// `classifier` as a chunk of an XCS download carries it.
+fn encode_classifier<'b, S: Strength>(
+    classifier: &crate::xcs::XcsClassifier<S>,
+    buf: &'b mut [u8; CHUNK],
+) -> Result<&'b [u8], ProtocolError> {
+    postcard::to_slice(classifier, buf)
+        .map(|bytes| &*bytes)
+        .map_err(|_| ProtocolError::TooLarge)
+}
+
 /// `Hello` is answered before dispatch.
 fn unreachable_hello() -> Response {
     Response::Error(ProtocolError::NoSession)
@@ -777,7 +886,7 @@ fn node_of(index: u8) -> Result<Node, ProtocolError> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::robot::{Direction, Percept, WIDEST_BITS};
+    use crate::robot::{Direction, NodeSet, Percept, WIDEST_BITS};
     use crate::storage::StoreError;
     use crate::I16F16;
     use serde::Serialize;
@@ -786,7 +895,11 @@ mod tests {
 
     /// The device's one reply to a frame holding `body` (a [`Request`], or
     /// any bytes that postcard writes as they are).
-    fn ask(device: &mut Small, seq: u16, body: impl Serialize) -> Envelope<Response> {
+    fn ask<const N: usize, const X: usize, const K: usize>(
+        device: &mut Device<I16F16, N, X, K>,
+        seq: u16,
+        body: impl Serialize,
+    ) -> Envelope<Response> {
         let mut buf = [0u8; MAX_FRAME];
         let frame = encode(&Envelope { seq, body }, &mut buf).unwrap();
         let mut replies = Decoder::new();
@@ -1139,5 +1252,190 @@ mod tests {
         }
         // Nothing was taken: the next request is still number 1.
         assert!(matches!(ask(&mut d, 1, step(3)).body, Response::Trace(_)));
+    }
+
+    /// A device whose hierarchy may run two nodes on XCS, 64 slots each.
+    type WithXcs = Device<I16F16, 8, 64, 2>;
+
+    fn xcs_setup(nodes: &[Node]) -> XcsSetup {
+        XcsSetup {
+            nodes: NodeSet::of(nodes),
+            params: crate::xcs::XcsParams {
+                max_population: 100,
+                ..crate::xcs::XcsParams::DEFAULT
+            },
+            ..XcsSetup::NONE
+        }
+    }
+
+    fn configure(xcs: XcsSetup) -> Request {
+        Request::Configure {
+            seed: 5,
+            params: Params::default(),
+            inputs: Inputs::Needed,
+            wiring: Wiring::Raw,
+            xcs,
+        }
+    }
+
+    /// `device`'s XCS download of `node`, as a host reassembles it.
+    fn download_xcs<const N: usize, const X: usize, const K: usize>(
+        device: &mut Device<I16F16, N, X, K>,
+        seq: &mut u16,
+        node: Node,
+    ) -> std::vec::Vec<crate::xcs::XcsClassifier<I16F16>> {
+        let mut next = || {
+            *seq += 1;
+            *seq
+        };
+        let begin = Request::XcsSnapshotBegin { node: node as u8 };
+        let Response::XcsSnapshot { classifiers, crc } = ask(device, next(), begin).body else {
+            panic!("no XCS snapshot");
+        };
+        let mut bytes = std::vec::Vec::new();
+        let mut out = std::vec::Vec::new();
+        for index in 0..classifiers {
+            let Response::Chunk { index: i, data } =
+                ask(device, next(), Request::SnapshotChunk { index }).body
+            else {
+                panic!("no chunk {index}");
+            };
+            assert_eq!(i, index);
+            bytes.extend_from_slice(&data);
+            out.push(postcard::from_bytes(&data).unwrap());
+        }
+        assert_eq!(crate::checksum::crc32(&bytes), crc);
+        out
+    }
+
+    #[test]
+    fn an_xcs_classifier_fits_a_chunk_in_every_strength_type() {
+        fn widest<S: Strength>(value: S) -> usize {
+            let mut classifier = crate::xcs::XcsClassifier::new(
+                crate::Ternary {
+                    care: u32::MAX,
+                    value: u32::MAX,
+                },
+                u8::MAX,
+                value,
+                value,
+                value,
+                u32::MAX,
+            );
+            classifier.numerosity = u16::MAX;
+            classifier.experience = u32::MAX;
+            classifier.action_set_size = value;
+            classifier.mutation = crate::xcs::mutation::MutationRates::new(u8::MAX, u8::MAX);
+            encode_classifier(&classifier, &mut [0; CHUNK])
+                .unwrap()
+                .len()
+        }
+        assert!(widest(I16F16::MIN) <= CHUNK);
+        assert!(widest(crate::I20F12::MIN) <= CHUNK);
+        assert!(widest(f32::MIN) <= CHUNK);
+        assert!(widest(f64::MIN) <= CHUNK);
+    }
+
+    #[test]
+    fn a_device_runs_xcs_nodes_as_the_hierarchy_does_and_downloads_their_populations() {
+        let mut d = WithXcs::new(Params::default(), 1, "test").unwrap();
+        let hello = Request::Hello {
+            version: PROTOCOL_VERSION,
+        };
+        let Response::Hello(info) = ask(&mut d, 0, hello).body else {
+            panic!("no hello");
+        };
+        assert_eq!((info.xcs_nodes, info.xcs_slots), (2, 64));
+        let setup = xcs_setup(&[Node::Avoid, Node::Final]);
+        assert_eq!(ask(&mut d, 1, configure(setup)).body, Response::Done);
+        let plan = Plan::learning(&Node::ALL);
+        assert_eq!(ask(&mut d, 2, Request::SetPlan(plan)).body, Response::Done);
+
+        let mut local =
+            Hierarchy::<I16F16, 8, 64, 2>::new(Params::default(), 5, Inputs::Needed, Wiring::Raw)
+                .unwrap();
+        local
+            .use_xcs(setup.nodes, setup.params, setup.pass_through, 5)
+            .unwrap();
+        let mut seq = 2;
+        for cycle in 0..300u32 {
+            let Request::Step(p) = percept(cycle as u8) else {
+                unreachable!()
+            };
+            seq += 1;
+            let Response::Trace(trace) = ask(&mut d, seq, Request::Step(p)).body else {
+                panic!("no trace");
+            };
+            assert_eq!(trace, local.decide(&p, &plan).unwrap(), "cycle {cycle}");
+            // Right now and then, so that both payoffs are seen.
+            let reward = if cycle % 3 == 0 { 100.0 } else { -50.0 };
+            let rewards = NodeMap::splat(reward);
+            seq += 1;
+            assert_eq!(
+                ask(&mut d, seq, Request::Settle { rewards }).body,
+                Response::Done
+            );
+            local.settle(&rewards.map(I16F16::from_f32));
+        }
+        for learner in local.xcs_nodes() {
+            let downloaded = download_xcs(&mut d, &mut seq, learner.node());
+            assert!(!downloaded.is_empty());
+            assert_eq!(downloaded, learner.learner().classifiers());
+        }
+        assert_eq!(d.controller().stats(), local.stats());
+    }
+
+    #[test]
+    fn xcs_requests_a_device_cannot_take_are_refused_and_change_nothing() {
+        let mut d = WithXcs::new(Params::default(), 1, "test").unwrap();
+        let hello = Request::Hello {
+            version: PROTOCOL_VERSION,
+        };
+        assert!(matches!(ask(&mut d, 0, hello).body, Response::Hello(_)));
+        assert_eq!(
+            ask(&mut d, 1, configure(xcs_setup(&[Node::Avoid]))).body,
+            Response::Done
+        );
+        // More nodes than the device holds; parameters XCS refuses.
+        let three = xcs_setup(&[Node::Chase, Node::Avoid, Node::Final]);
+        let capacity = Response::Error(ProtocolError::Engine(Error::Capacity));
+        assert_eq!(ask(&mut d, 2, configure(three)).body, capacity);
+        let mut bad = xcs_setup(&[Node::Final]);
+        bad.params.beta = 2.0;
+        assert!(matches!(
+            ask(&mut d, 3, configure(bad)).body,
+            Response::Error(ProtocolError::Engine(Error::Xcs(_)))
+        ));
+        assert_eq!(d.controller().xcs_node_set(), NodeSet::of(&[Node::Avoid]));
+        // A node XCS does not run; a save or load while XCS runs one.
+        let chase = Request::XcsSnapshotBegin {
+            node: Node::Chase as u8,
+        };
+        assert_eq!(
+            ask(&mut d, 4, chase).body,
+            Response::Error(ProtocolError::NotXcs)
+        );
+        let not_stored = Response::Error(ProtocolError::XcsNotStored);
+        assert_eq!(ask(&mut d, 5, Request::SaveRules).body, not_stored);
+        assert_eq!(ask(&mut d, 6, Request::LoadRules).body, not_stored);
+        assert_eq!(d.autosave(1, &mut NoStorage), None);
+        // Any other request ends an XCS download.
+        let avoid = Request::XcsSnapshotBegin {
+            node: Node::Avoid as u8,
+        };
+        assert!(matches!(
+            ask(&mut d, 7, avoid).body,
+            Response::XcsSnapshot { .. }
+        ));
+        assert!(matches!(
+            ask(&mut d, 8, percept(1)).body,
+            Response::Trace(_)
+        ));
+        let chunk = ask(&mut d, 9, Request::SnapshotChunk { index: 0 }).body;
+        assert_eq!(chunk, Response::Error(ProtocolError::Transfer));
+        // A device without XCS slots refuses any XCS node.
+        let mut plain = session();
+        let refused = ask(&mut plain, 1, configure(xcs_setup(&[Node::Final]))).body;
+        assert_eq!(refused, capacity);
     }
 }

@@ -1,7 +1,7 @@
 //! The messages of the link: requests from the host, responses from the device.
 
 use crate::params::Params;
-use crate::robot::{Inputs, NodeMap, Percept, Plan, Trace, Wiring};
+use crate::robot::{Inputs, NodeMap, Percept, Plan, Trace, Wiring, XcsSetup};
 use crate::system::Stats;
 use serde::{Deserialize, Serialize};
 
@@ -28,7 +28,11 @@ use serde::{Deserialize, Serialize};
 /// the default, the raw wiring). Version 11: [`Params`] carries the
 /// brigade's rule ([`Params::brigade`]) and internal state
 /// ([`Params::memory`]), so a coordinator's list may hold four messages.
-pub const PROTOCOL_VERSION: u16 = 11;
+/// Version 12: [`Request::Configure`] carries which nodes run Wilson's XCS
+/// ([`XcsSetup`]), [`DeviceInfo`] says how many a device holds and their
+/// slots, and [`Request::XcsSnapshotBegin`] downloads an XCS node's
+/// population, one macro-classifier a chunk.
+pub const PROTOCOL_VERSION: u16 = 12;
 
 /// Snapshot bytes per chunk.
 pub const CHUNK: usize = 64;
@@ -48,9 +52,11 @@ pub enum Request {
         seed: u64,
     },
     /// A fresh controller with `params` (for every node), level 1 reading
-    /// `inputs` and the lists wired by `wiring`, seeded with `seed`, the plan
-    /// frozen; `params`, `inputs` and `wiring` also serve later `Reset`s.
-    /// Invalid parameters are refused and the old controller keeps running.
+    /// `inputs` and the lists wired by `wiring`, the nodes `xcs` names on
+    /// Wilson's XCS, seeded with `seed`, the plan frozen; `params`,
+    /// `inputs`, `wiring` and `xcs` also serve later `Reset`s. Invalid
+    /// parameters, or more XCS nodes than the device holds, are refused and
+    /// the old controller keeps running.
     Configure {
         /// Controller seed.
         seed: u64,
@@ -60,6 +66,8 @@ pub enum Request {
         inputs: Inputs,
         /// How the lists are wired.
         wiring: Wiring,
+        /// The nodes on XCS, and how they learn.
+        xcs: XcsSetup,
     },
     /// Restarts the controller's random streams from `seed`, keeping its rules.
     Reseed {
@@ -83,6 +91,15 @@ pub enum Request {
     Stats,
     /// Serialises node `node`'s rule base for download.
     SnapshotBegin {
+        /// Node index (`Node as u8`).
+        node: u8,
+    },
+    /// Serialises the population of node `node`'s XCS learner for download
+    /// (answered [`Response::XcsSnapshot`]): chunk `i` holds its
+    /// macro-classifier `i`, postcard-encoded. Any request but a
+    /// `SnapshotChunk` ends the download, since the population is read
+    /// where it lies.
+    XcsSnapshotBegin {
         /// Node index (`Node as u8`).
         node: u8,
     },
@@ -148,6 +165,14 @@ pub enum Response {
         /// Number of chunks.
         chunks: u16,
     },
+    /// An XCS population is ready: `classifiers` chunks of one
+    /// macro-classifier each, CRC-32 `crc` over their bytes in order.
+    XcsSnapshot {
+        /// Macro-classifiers, one a chunk.
+        classifiers: u16,
+        /// CRC-32 of the chunks' bytes, in order.
+        crc: u32,
+    },
     /// One chunk of the snapshot.
     Chunk {
         /// Chunk index.
@@ -179,6 +204,10 @@ pub struct DeviceInfo {
     pub numeric: heapless::String<8>,
     /// Classifiers per node.
     pub capacities: NodeMap<u16>,
+    /// How many nodes may run Wilson's XCS (0: none).
+    pub xcs_nodes: u8,
+    /// Macro-classifier slots of each XCS node.
+    pub xcs_slots: u16,
     /// Build identification.
     pub build: heapless::String<24>,
 }
@@ -220,6 +249,11 @@ pub enum ProtocolError {
     /// The device could not save or load its rules: it has no storage, the
     /// flash failed, or the saved copy is not for this firmware.
     Storage(crate::storage::StoreError),
+    /// XCS does not run the node named.
+    NotXcs,
+    /// The rules of XCS nodes are not kept in flash: a save or a load
+    /// while XCS runs a node.
+    XcsNotStored,
 }
 
 impl ProtocolError {

@@ -8,8 +8,8 @@ use crate::strength::Strength;
 
 /// A hierarchy lent to a store, with the seed a restore for other inputs
 /// or another wiring rebuilds it from (on its own parameters).
-pub(super) struct StoredRules<'a, S: Strength, const N: usize> {
-    robot: &'a mut Hierarchy<S, N>,
+pub(super) struct StoredRules<'a, S: Strength, const N: usize, const X: usize, const K: usize> {
+    robot: &'a mut Hierarchy<S, N, X, K>,
     seed: u64,
     /// Bit `i` set while the nodes checked so far all have the shapes
     /// [`wiring::LAYOUTS`]`[i]` gives them.
@@ -19,9 +19,9 @@ pub(super) struct StoredRules<'a, S: Strength, const N: usize> {
     pub(super) restored: bool,
 }
 
-impl<'a, S: Strength, const N: usize> StoredRules<'a, S, N> {
+impl<'a, S: Strength, const N: usize, const X: usize, const K: usize> StoredRules<'a, S, N, X, K> {
     /// `robot`, nothing checked or restored yet.
-    pub(super) fn new(robot: &'a mut Hierarchy<S, N>, seed: u64) -> Self {
+    pub(super) fn new(robot: &'a mut Hierarchy<S, N, X, K>, seed: u64) -> Self {
         Self {
             robot,
             seed,
@@ -38,7 +38,9 @@ impl<'a, S: Strength, const N: usize> StoredRules<'a, S, N> {
     }
 }
 
-impl<S: Strength, const N: usize> NodeRules for StoredRules<'_, S, N> {
+impl<S: Strength, const N: usize, const X: usize, const K: usize> NodeRules
+    for StoredRules<'_, S, N, X, K>
+{
     fn layout(&self) -> Layout {
         Layout::of::<S>(NodeMap::splat(N))
     }

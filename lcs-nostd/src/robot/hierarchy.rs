@@ -92,9 +92,12 @@ pub struct Hierarchy<
     const K: usize = 0,
 > {
     systems: NodeMap<ClassifierSystem<S, N>>,
-    /// The nodes XCS runs, in node order; their classifier systems stay,
-    /// unused. An array, so that `K = 0` takes no byte.
-    xcs: [Option<XcsNode<S, X>>; K],
+    /// The learners of the nodes XCS runs, the first `xcs_running` in node
+    /// order; their classifier systems stay, unused. An array, so that
+    /// `K = 0` takes no byte; vacant learners, so that a vacant hierarchy
+    /// is all zero bytes.
+    xcs: [XcsNode<S, X>; K],
+    xcs_running: u8,
     inputs: Inputs,
     wiring: Wiring,
     /// Who supplied each entry of every system's list of the last cycle:
@@ -258,7 +261,8 @@ impl<S: Strength, const N: usize, const X: usize, const K: usize> Hierarchy<S, N
     pub(crate) const fn vacant() -> Self {
         Self {
             systems: NodeMap::new([const { ClassifierSystem::vacant() }; NODES]),
-            xcs: [const { None }; K],
+            xcs: [const { XcsNode::vacant() }; K],
+            xcs_running: 0,
             inputs: Inputs::Needed,
             wiring: Wiring::Raw,
             suppliers: NodeMap::splat(Suppliers::NONE),
@@ -292,9 +296,7 @@ impl<S: Strength, const N: usize, const X: usize, const K: usize> Hierarchy<S, N
         for (node, system) in self.systems.iter_mut() {
             system.reset(shapes[node], params, node_seed(seed, node))?;
         }
-        for slot in &mut self.xcs {
-            *slot = None;
-        }
+        self.xcs_running = 0;
         self.inputs = inputs;
         self.wiring = wiring;
         self.suppliers = NodeMap::default();
@@ -323,22 +325,38 @@ impl<S: Strength, const N: usize, const X: usize, const K: usize> Hierarchy<S, N
         pass_through: bool,
         seed: u64,
     ) -> Result<(), Error> {
+        let layout = (self.inputs, self.wiring, self.params().memory, pass_through);
+        Self::check_xcs(nodes, &params, layout)?;
+        let start = |node| (layout, params, node_seed(seed, node));
+        // Each starts in place, in its slot.
+        self.xcs_running = 0;
+        for (slot, node) in self.xcs.iter_mut().zip(nodes.iter()) {
+            slot.restart(node, start(node))?;
+            self.xcs_running += 1;
+        }
+        self.learned = NodeSet::EMPTY;
+        Ok(())
+    }
+
+    /// What [`Hierarchy::use_xcs`] refuses for a hierarchy whose lists
+    /// `layout` lays out (inputs, wiring, [`Params::memory`], pass-through),
+    /// checked without one: a device checks a configuration before it
+    /// changes its hierarchy.
+    ///
+    /// # Errors
+    ///
+    /// As [`Hierarchy::use_xcs`].
+    pub fn check_xcs(
+        nodes: NodeSet,
+        params: &XcsParams,
+        layout: (Inputs, Wiring, bool, bool),
+    ) -> Result<(), Error> {
         if nodes.iter().count() > K {
             return Err(Error::Capacity);
         }
-        let mut learners = [const { None }; K];
-        for (slot, node) in learners.iter_mut().zip(nodes.iter()) {
-            let learner = XcsNode::new(
-                node,
-                (self.inputs, self.wiring, self.params().memory, pass_through),
-                params,
-                node_seed(seed, node),
-            )?;
-            *slot = Some(learner);
-        }
-        self.xcs = learners;
-        self.learned = NodeSet::EMPTY;
-        Ok(())
+        nodes
+            .iter()
+            .try_for_each(|node| XcsNode::<S, X>::check(node, &(layout, *params, 0)))
     }
 
     /// Replaces the population of the XCS learner that runs `node` (as
@@ -362,7 +380,7 @@ impl<S: Strength, const N: usize, const X: usize, const K: usize> Hierarchy<S, N
     /// Every XCS node learns from `payoff` from now on
     /// ([`XcsPayoff::Verdict`] after [`Hierarchy::use_xcs`]).
     pub fn xcs_payoff(&mut self, payoff: XcsPayoff) {
-        for learner in self.xcs.iter_mut().flatten() {
+        for learner in self.xcs_running_mut() {
             learner.set_payoff(payoff);
         }
     }
@@ -374,7 +392,12 @@ impl<S: Strength, const N: usize, const X: usize, const K: usize> Hierarchy<S, N
 
     /// The nodes XCS runs, and their learners, in node order.
     pub fn xcs_nodes(&self) -> impl Iterator<Item = &XcsNode<S, X>> {
-        self.xcs.iter().flatten()
+        self.xcs.iter().take(usize::from(self.xcs_running))
+    }
+
+    /// The learners of the nodes XCS runs.
+    fn xcs_running_mut(&mut self) -> impl Iterator<Item = &mut XcsNode<S, X>> {
+        self.xcs.iter_mut().take(usize::from(self.xcs_running))
     }
 
     /// One cycle of `node` on `list`: its XCS learner's, or its classifier
@@ -394,7 +417,7 @@ impl<S: Strength, const N: usize, const X: usize, const K: usize> Hierarchy<S, N
     /// `node`'s XCS learner, if XCS runs it.
     fn xcs_of(&mut self, node: Node) -> Option<&mut XcsNode<S, X>> {
         // An empty array (`K = 0`, the shipped controller's) folds it away.
-        self.xcs.iter_mut().flatten().find(|x| x.node() == node)
+        self.xcs_running_mut().find(|x| x.node() == node)
     }
 
     /// The parameters every node runs on ([`Hierarchy::reset`] gives all
@@ -420,7 +443,7 @@ impl<S: Strength, const N: usize, const X: usize, const K: usize> Hierarchy<S, N
         for (node, system) in self.systems.iter_mut() {
             system.reseed(node_seed(seed, node));
         }
-        for learner in self.xcs.iter_mut().flatten() {
+        for learner in self.xcs_running_mut() {
             learner.reseed(node_seed(seed, learner.node()));
         }
         self.memory = NodeMap::splat(0);
@@ -716,7 +739,7 @@ impl<S: Strength, const N: usize, const X: usize, const K: usize> Controller<S>
         for (_, system) in self.systems.iter_mut() {
             system.end_episode();
         }
-        for learner in self.xcs.iter_mut().flatten() {
+        for learner in self.xcs_running_mut() {
             learner.end_episode();
         }
         self.memory = NodeMap::splat(0);

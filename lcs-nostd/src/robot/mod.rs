@@ -18,7 +18,9 @@ pub use monolithic::Monolithic;
 pub use node::{Node, NodeMap, NodeSet, NODES};
 pub use percept::{Move, Percept, MOVE_BITS, PERCEPT_BITS};
 pub use wiring::{ahead_ring, source_of, tagged, Source, WIDEST_BITS};
-pub use xcs_node::{PassThrough, XcsNode, XcsPayoff, XCS_PAYOFF};
+pub use xcs_node::{
+    PassThrough, XcsHierarchy, XcsNode, XcsPayoff, XcsSetup, XCS_NODES, XCS_PAYOFF, XCS_SLOTS,
+};
 
 use crate::params::{Credit, Params};
 

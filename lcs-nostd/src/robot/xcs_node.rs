@@ -41,7 +41,7 @@
 //! decision of an episode with its reward alone (XCS's credit through time,
 //! as in Woods).
 
-use super::node::{Node, NodeMap};
+use super::node::{Node, NodeMap, NodeSet};
 use super::percept::{Percept, MOVE_BITS};
 use super::wiring;
 use super::{Direction, Inputs, Wiring};
@@ -56,7 +56,7 @@ use crate::xcs::{Xcs, XcsError, XcsParams};
 pub const XCS_PAYOFF: f32 = 1000.0;
 
 /// What an XCS node learns from.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]
 pub enum XcsPayoff {
     /// A verdict on each output, single-step: [`XCS_PAYOFF`] right, 0 wrong.
@@ -64,6 +64,55 @@ pub enum XcsPayoff {
     Verdict,
     /// The reward that enters it, multi-step: `P = r + gamma max PA`.
     Return,
+}
+
+/// Macro-classifier slots of each XCS node of an [`XcsHierarchy`]: the
+/// host's, and the device's that holds one (`firmware-stub`'s feature
+/// `xcs`), so that both decide alike.
+pub const XCS_SLOTS: usize = 2000;
+
+/// The most nodes XCS may run in an [`XcsHierarchy`]: all five.
+pub const XCS_NODES: usize = super::NODES;
+
+/// The hierarchy with up to [`XCS_NODES`] nodes on Wilson's XCS, each of
+/// [`XCS_SLOTS`] slots (440 KB with `I16F16` strengths, 645 KB with
+/// `f64`).
+pub type XcsHierarchy<S> = super::Hierarchy<S, { super::RULES_PER_SYSTEM }, XCS_SLOTS, XCS_NODES>;
+
+/// Which nodes run Wilson's XCS, on what ([`Hierarchy::use_xcs`] and
+/// [`Hierarchy::xcs_payoff`]): what a host configures on a device.
+///
+/// [`Hierarchy::use_xcs`]: super::Hierarchy::use_xcs
+/// [`Hierarchy::xcs_payoff`]: super::Hierarchy::xcs_payoff
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub struct XcsSetup {
+    /// The nodes (none: every node on its classifier system).
+    pub nodes: NodeSet,
+    /// XCS's parameters, the same at every such node.
+    pub params: XcsParams,
+    /// [`PassThrough`] actions where they apply.
+    pub pass_through: bool,
+    /// What the nodes learn from.
+    pub payoff: XcsPayoff,
+}
+
+impl XcsSetup {
+    /// No node on XCS.
+    pub const NONE: Self = Self {
+        nodes: NodeSet::EMPTY,
+        params: XcsParams::DEFAULT,
+        pass_through: true,
+        payoff: XcsPayoff::Verdict,
+    };
+
+    /// All zero bytes: a vacant device's, until it starts.
+    pub(crate) const VACANT: Self = Self {
+        nodes: NodeSet::EMPTY,
+        params: XcsParams::VACANT,
+        pass_through: false,
+        payoff: XcsPayoff::Verdict,
+    };
 }
 
 /// The actions of a node with pass-through: the 16 literal moves (0-15),
@@ -135,21 +184,26 @@ pub struct XcsNode<S: Strength, const X: usize> {
     returned: Option<S>,
 }
 
-impl<S: Strength, const X: usize> XcsNode<S, X> {
-    /// An empty XCS learner for `node` as `inputs`, `wiring` and `memory`
-    /// ([`Params::memory`](crate::Params::memory)) lay out its list, with
-    /// [`PassThrough`] actions where they apply when `pass_through`,
-    /// seeded by `seed`.
-    ///
-    /// # Errors
-    ///
-    /// [`Error::Xcs`] for parameters or a capacity [`Xcs::new`] refuses, or
-    /// a list wider than 32 bits.
-    pub fn new(
+/// How an XCS node's list and action read, as [`XcsNode::new`] lays them
+/// out for a node.
+#[derive(Clone, Copy, Debug)]
+struct Layout {
+    entries: u8,
+    entry_bits: u8,
+    payload_bits: u8,
+    action_bits: u8,
+    forwards: bool,
+    passes_from: Option<u8>,
+    /// The learner's input width and number of actions.
+    width: u8,
+    actions: u8,
+}
+
+impl Layout {
+    /// `node`'s, as `inputs`, `wiring`, `memory` and `pass_through` give it.
+    fn of(
         node: Node,
         (inputs, wiring, memory, pass_through): (Inputs, Wiring, bool, bool),
-        params: XcsParams,
-        seed: u64,
     ) -> Result<Self, Error> {
         let shape = wiring::shapes(inputs, wiring)?[node];
         let sample = Percept {
@@ -188,21 +242,99 @@ impl<S: Strength, const X: usize> XcsNode<S, X> {
             1u8.checked_shl(u32::from(shape.action_bits()))
                 .ok_or(Error::Xcs(XcsError::Actions))?
         };
-        let learner = Xcs::new(params, width, actions, seed).map_err(Error::Xcs)?;
         Ok(Self {
-            node,
-            learner,
             entries,
             entry_bits,
             payload_bits,
             action_bits: shape.action_bits(),
             forwards,
             passes_from,
+            width,
+            actions,
+        })
+    }
+}
+
+/// What [`XcsNode::new`] is given: the list's layout (inputs, wiring,
+/// memory, pass-through), XCS's parameters and the seed.
+pub(crate) type XcsStart = ((Inputs, Wiring, bool, bool), XcsParams, u64);
+
+impl<S: Strength, const X: usize> XcsNode<S, X> {
+    /// An empty XCS learner for `node` as `inputs`, `wiring` and `memory`
+    /// ([`Params::memory`](crate::Params::memory)) lay out its list, with
+    /// [`PassThrough`] actions where they apply when `pass_through`,
+    /// seeded by `seed`.
+    ///
+    /// # Errors
+    ///
+    /// [`Error::Xcs`] for parameters or a capacity [`Xcs::new`] refuses, or
+    /// a list wider than 32 bits.
+    pub fn new(
+        node: Node,
+        layout: (Inputs, Wiring, bool, bool),
+        params: XcsParams,
+        seed: u64,
+    ) -> Result<Self, Error> {
+        let mut learner = Self::vacant();
+        learner.restart(node, (layout, params, seed))?;
+        Ok(learner)
+    }
+
+    /// A node that must not run until [`XcsNode::restart`]: all zero bytes,
+    /// so that a device's static of them lands in `.bss`.
+    pub(crate) const fn vacant() -> Self {
+        Self {
+            node: Node::Chase,
+            learner: Xcs::vacant(),
+            entries: 0,
+            entry_bits: 0,
+            payload_bits: 0,
+            action_bits: 0,
+            forwards: false,
+            passes_from: None,
             awaiting: false,
             used: 0,
             payoff: XcsPayoff::Verdict,
             returned: None,
-        })
+        }
+    }
+
+    /// What [`XcsNode::restart`] refuses for `node`, checked without
+    /// touching a node.
+    pub(crate) fn check(node: Node, (layout, params, _): &XcsStart) -> Result<(), Error> {
+        let layout = Layout::of(node, *layout)?;
+        Xcs::<S, X>::check(params, layout.width, layout.actions).map_err(Error::Xcs)
+    }
+
+    /// Makes this node what [`XcsNode::new`] returns for `node`, in place
+    /// (no copy of its learner on the stack).
+    ///
+    /// # Errors
+    ///
+    /// As [`XcsNode::new`]; the node is then unchanged.
+    pub(crate) fn restart(
+        &mut self,
+        node: Node,
+        (layout, params, seed): XcsStart,
+    ) -> Result<(), Error> {
+        let layout = Layout::of(node, layout)?;
+        self.learner
+            .restart(params, layout.width, layout.actions, seed)
+            .map_err(Error::Xcs)?;
+        // Field by field: a whole node built here would be a copy of its
+        // learner on the stack.
+        self.node = node;
+        self.entries = layout.entries;
+        self.entry_bits = layout.entry_bits;
+        self.payload_bits = layout.payload_bits;
+        self.action_bits = layout.action_bits;
+        self.forwards = layout.forwards;
+        self.passes_from = layout.passes_from;
+        self.awaiting = false;
+        self.used = 0;
+        self.payoff = XcsPayoff::Verdict;
+        self.returned = None;
+        Ok(())
     }
 
     /// The node it runs.

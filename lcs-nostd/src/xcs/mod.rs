@@ -192,19 +192,7 @@ impl<S: Strength, const N: usize, R: EngineRng> Xcs<S, N, R> {
         actions: u8,
         seed: u64,
     ) -> Result<(), XcsError> {
-        params.validate_for::<S>()?;
-        if width == 0 || width as u32 > crate::message::MAX_BITS {
-            return Err(XcsError::Width);
-        }
-        if actions == 0 || actions as usize > MAX_ACTIONS {
-            return Err(XcsError::Actions);
-        }
-        if N == 0 || N >= NONE as usize {
-            return Err(XcsError::Capacity);
-        }
-        if params.theta_mna > actions {
-            return Err(XcsError::Param(XcsParamError::Range(XcsParam::ThetaMna)));
-        }
+        Self::check(&params, width, actions)?;
         self.theta_mna = if params.theta_mna == 0 {
             actions
         } else {
@@ -230,6 +218,29 @@ impl<S: Strength, const N: usize, R: EngineRng> Xcs<S, N, R> {
         self.pending_explore = false;
         self.rng = R::seed_from_u64(seed);
         self.stats = XcsStats::ZERO;
+        Ok(())
+    }
+
+    /// What [`Xcs::restart`] refuses, checked without touching a learner
+    /// (so that a caller starting several can refuse before starting any).
+    ///
+    /// # Errors
+    ///
+    /// As [`Xcs::new`].
+    pub fn check(params: &XcsParams, width: u8, actions: u8) -> Result<(), XcsError> {
+        params.validate_for::<S>()?;
+        if width == 0 || width as u32 > crate::message::MAX_BITS {
+            return Err(XcsError::Width);
+        }
+        if actions == 0 || actions as usize > MAX_ACTIONS {
+            return Err(XcsError::Actions);
+        }
+        if N == 0 || N >= NONE as usize {
+            return Err(XcsError::Capacity);
+        }
+        if params.theta_mna > actions {
+            return Err(XcsError::Param(XcsParamError::Range(XcsParam::ThetaMna)));
+        }
         Ok(())
     }
 
@@ -548,12 +559,18 @@ pub struct XcsSlot<S: Strength, const N: usize> {
     xcs: Xcs<S, N>,
 }
 
+impl<S: Strength, const N: usize> Xcs<S, N> {
+    /// A learner that must not run until [`Xcs::restart`], all zero bytes
+    /// (for a static that holds learners, as [`XcsSlot`] does).
+    pub(crate) const fn vacant() -> Self {
+        Self::holding(Xoshiro128::VACANT)
+    }
+}
+
 impl<S: Strength, const N: usize> XcsSlot<S, N> {
     /// An empty slot.
     pub const fn new() -> Self {
-        Self {
-            xcs: Xcs::holding(Xoshiro128::VACANT),
-        }
+        Self { xcs: Xcs::vacant() }
     }
 
     /// Builds in the slot what [`Xcs::new`] returns, and lends it; a second

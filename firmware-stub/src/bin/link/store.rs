@@ -29,7 +29,10 @@ pub fn take() -> Option<Store> {
 /// Restores the device's rules from the store's newest copy, and
 /// says how it went. Not inlined, as `start_device`.
 #[inline(never)]
-pub fn restore(device: &mut Device<Number>, store: &mut Store) {
+pub fn restore<const N: usize, const X: usize, const K: usize>(
+    device: &mut Device<Number, N, X, K>,
+    store: &mut Store,
+) {
     match device.load_rules(store) {
         Ok(false) => defmt::info!("flash: no saved rules, fresh ones"),
         Ok(true) => defmt::info!("flash: the newest saved rules restored"),
