@@ -129,8 +129,9 @@ pub(crate) struct TrainingArgs {
     #[arg(help_heading = "Run", long, default_value_t = defaults::TRAINER_RANDOM)]
     pub trainer_random: f32,
     /// Hierarchy nodes that run Wilson's XCS instead of their classifier
-    /// systems, comma-separated (default: none), e.g. `avoid,final`. In
-    /// process only; `XcsParams::DEFAULT`, Butz and Wilson's ways
+    /// systems, comma-separated (default: none), e.g. `avoid,final`. On a
+    /// device, the link firmware built with the feature `xcs` (`--link
+    /// qemu` boots it); `XcsParams::DEFAULT`, Butz and Wilson's ways
     /// (docs/architecture.md, "XCS at the nodes"). An XCS node learns
     /// single-step from its verdict, and multi-step from the reward under
     /// --reward-at episode-end.

@@ -1117,8 +1117,9 @@ const _: () = assert!(XCS_NODES == 5 && XCS_MAX_POPULATION == 4000);
 pub const XCS_MAX_POPULATION: u32 = 2 * XCS_SLOTS as u32;
 
 /// An [`XcsHierarchy`] on the heap (its five learners' slots take
-/// 440 KB with I16F16 strengths, 645 KB with f64, however many run: too much to move around the stack), in process only: no device runs
-/// it. It derefs to the hierarchy.
+/// 440 KB with I16F16 strengths, 645 KB with f64, however many run: too
+/// much to move around the stack); on a device, the link firmware built
+/// with the feature `xcs` holds one. It derefs to the hierarchy.
 #[derive(Clone, Debug)]
 pub struct RobotXcsHierarchy<S: Strength>(pub Box<XcsHierarchy<S>>);
 

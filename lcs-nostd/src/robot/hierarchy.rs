@@ -78,6 +78,19 @@ use crate::xcs::XcsParams;
 /// engine's code in flash.
 pub const RULES_PER_SYSTEM: usize = 32;
 
+/// Macro-classifier slots of each XCS node of an [`XcsHierarchy`]: the
+/// host's, and the device's that holds one (`firmware-stub`'s feature
+/// `xcs`), so that both decide alike.
+pub const XCS_SLOTS: usize = 2000;
+
+/// The most nodes XCS may run in an [`XcsHierarchy`]: all five.
+pub const XCS_NODES: usize = NODES;
+
+/// The hierarchy with up to [`XCS_NODES`] nodes on Wilson's XCS, each of
+/// [`XCS_SLOTS`] slots (440 KB with `I16F16` strengths, 645 KB with
+/// `f64`).
+pub type XcsHierarchy<S> = Hierarchy<S, RULES_PER_SYSTEM, XCS_SLOTS, XCS_NODES>;
+
 /// The five-system hierarchy, `N` classifiers a system; by default the
 /// robot's [`RULES_PER_SYSTEM`], so `Hierarchy<S>` is the shipped controller.
 /// One capacity for every node keeps one copy of the engine's code in flash.

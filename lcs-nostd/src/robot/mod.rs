@@ -13,14 +13,14 @@ mod xcs_node;
 
 pub use controller::{Controller, Inputs, Plan, Trace, Wiring};
 pub use direction::{Direction, InvalidDirection};
-pub use hierarchy::{Hierarchy, HierarchyRules, HierarchySlot, RULES_PER_SYSTEM};
+pub use hierarchy::{
+    Hierarchy, HierarchyRules, HierarchySlot, XcsHierarchy, RULES_PER_SYSTEM, XCS_NODES, XCS_SLOTS,
+};
 pub use monolithic::Monolithic;
 pub use node::{Node, NodeMap, NodeSet, NODES};
 pub use percept::{Move, Percept, MOVE_BITS, PERCEPT_BITS};
 pub use wiring::{ahead_ring, source_of, tagged, Source, WIDEST_BITS};
-pub use xcs_node::{
-    PassThrough, XcsHierarchy, XcsNode, XcsPayoff, XcsSetup, XCS_NODES, XCS_PAYOFF, XCS_SLOTS,
-};
+pub use xcs_node::{PassThrough, XcsNode, XcsPayoff, XcsSetup, XCS_PAYOFF};
 
 use crate::params::{Credit, Params};
 

@@ -66,19 +66,6 @@ pub enum XcsPayoff {
     Return,
 }
 
-/// Macro-classifier slots of each XCS node of an [`XcsHierarchy`]: the
-/// host's, and the device's that holds one (`firmware-stub`'s feature
-/// `xcs`), so that both decide alike.
-pub const XCS_SLOTS: usize = 2000;
-
-/// The most nodes XCS may run in an [`XcsHierarchy`]: all five.
-pub const XCS_NODES: usize = super::NODES;
-
-/// The hierarchy with up to [`XCS_NODES`] nodes on Wilson's XCS, each of
-/// [`XCS_SLOTS`] slots (440 KB with `I16F16` strengths, 645 KB with
-/// `f64`).
-pub type XcsHierarchy<S> = super::Hierarchy<S, { super::RULES_PER_SYSTEM }, XCS_SLOTS, XCS_NODES>;
-
 /// Which nodes run Wilson's XCS, on what ([`Hierarchy::use_xcs`] and
 /// [`Hierarchy::xcs_payoff`]): what a host configures on a device.
 ///
