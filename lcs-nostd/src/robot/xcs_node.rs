@@ -146,19 +146,7 @@ impl PassThrough {
 pub struct XcsNode<S: Strength, const X: usize> {
     node: Node,
     learner: Xcs<S, X>,
-    /// Entries on the node's list.
-    entries: u8,
-    /// Bits of an entry, its tag included.
-    entry_bits: u8,
-    /// Bits of an entry's payload, its tag dropped.
-    payload_bits: u8,
-    /// The action's width: the message posted.
-    action_bits: u8,
-    /// Whether an action names the entry forwarded.
-    forwards: bool,
-    /// The list entry whose move a [`PassThrough`] action copies from, for
-    /// a node that has them.
-    passes_from: Option<u8>,
+    layout: Layout,
     /// A decision waits for its verdict.
     awaiting: bool,
     /// The list entries the last decision used (bit `i` for entry `i`):
@@ -175,11 +163,18 @@ pub struct XcsNode<S: Strength, const X: usize> {
 /// out for a node.
 #[derive(Clone, Copy, Debug)]
 struct Layout {
+    /// Entries on the node's list.
     entries: u8,
+    /// Bits of an entry, its tag included.
     entry_bits: u8,
+    /// Bits of an entry's payload, its tag dropped.
     payload_bits: u8,
+    /// The action's width: the message posted.
     action_bits: u8,
+    /// Whether an action names the entry forwarded.
     forwards: bool,
+    /// The list entry whose move a [`PassThrough`] action copies from, for
+    /// a node that has them.
     passes_from: Option<u8>,
     /// The learner's input width and number of actions.
     width: u8,
@@ -187,6 +182,18 @@ struct Layout {
 }
 
 impl Layout {
+    /// A vacant node's: all zero bytes.
+    const VACANT: Self = Self {
+        entries: 0,
+        entry_bits: 0,
+        payload_bits: 0,
+        action_bits: 0,
+        forwards: false,
+        passes_from: None,
+        width: 0,
+        actions: 0,
+    };
+
     /// `node`'s, as `inputs`, `wiring`, `memory` and `pass_through` give it.
     fn of(
         node: Node,
@@ -273,12 +280,7 @@ impl<S: Strength, const X: usize> XcsNode<S, X> {
         Self {
             node: Node::Chase,
             learner: Xcs::vacant(),
-            entries: 0,
-            entry_bits: 0,
-            payload_bits: 0,
-            action_bits: 0,
-            forwards: false,
-            passes_from: None,
+            layout: Layout::VACANT,
             awaiting: false,
             used: 0,
             payoff: XcsPayoff::Verdict,
@@ -311,12 +313,7 @@ impl<S: Strength, const X: usize> XcsNode<S, X> {
         // Field by field: a whole node built here would be a copy of its
         // learner on the stack.
         self.node = node;
-        self.entries = layout.entries;
-        self.entry_bits = layout.entry_bits;
-        self.payload_bits = layout.payload_bits;
-        self.action_bits = layout.action_bits;
-        self.forwards = layout.forwards;
-        self.passes_from = layout.passes_from;
+        self.layout = layout;
         self.awaiting = false;
         self.used = 0;
         self.payoff = XcsPayoff::Verdict;
@@ -349,32 +346,35 @@ impl<S: Strength, const X: usize> XcsNode<S, X> {
 
     /// The list as the learner's input.
     fn input(&self, list: &[Message]) -> Result<Message, Error> {
-        if list.len() != usize::from(self.entries) {
+        if list.len() != usize::from(self.layout.entries) {
             return Err(Error::ShapeMismatch);
         }
         let mut bits = 0;
         for (i, entry) in list.iter().enumerate() {
-            if entry.len() != self.entry_bits {
+            if entry.len() != self.layout.entry_bits {
                 return Err(Error::ShapeMismatch);
             }
-            bits |= (entry.bits() & mask(self.payload_bits))
-                << (i as u32 * u32::from(self.payload_bits));
+            bits |= (entry.bits() & mask(self.layout.payload_bits))
+                << (i as u32 * u32::from(self.layout.payload_bits));
         }
-        Message::new(bits, self.entries * self.payload_bits)
+        Message::new(bits, self.layout.entries * self.layout.payload_bits)
     }
 
     /// The message `action` posts on `list`.
     fn post(&self, list: &[Message], action: u8) -> Message {
-        let bits = if self.forwards {
+        let bits = if self.layout.forwards {
             // The supplied entries come first on a coordinator's list.
             list.get(usize::from(action)).map_or(0, Message::bits)
-        } else if let Some(entry) = self.passes_from {
+        } else if let Some(entry) = self.layout.passes_from {
             let listed = list.get(usize::from(entry)).map_or(0, Message::bits);
             PassThrough::post(action, listed)
         } else {
             u32::from(action)
         };
-        Message::raw(bits & mask(self.action_bits), self.action_bits)
+        Message::raw(
+            bits & mask(self.layout.action_bits),
+            self.layout.action_bits,
+        )
     }
 
     /// One cycle on `list`, as a classifier system's [`Decision`] (no
@@ -410,8 +410,8 @@ impl<S: Strength, const X: usize> XcsNode<S, X> {
             (decision, matched.then_some(decision.action))
         };
         let mut sources = [None; crate::classifier::MAX_CONDITIONS];
-        self.used = mask(self.entries);
-        if self.forwards {
+        self.used = mask(self.layout.entries);
+        if self.layout.forwards {
             sources[0] = Some(decision.action);
             self.used = 1 << decision.action;
         }
@@ -919,7 +919,7 @@ mod tests {
                     assert_eq!(usize::from(input.len()), list.len() * usize::from(payload));
                     let learning = step % 2 == 0;
                     let decision = x.cycle(list.as_slice(), learning).unwrap();
-                    if x.forwards {
+                    if x.layout.forwards {
                         // The forwarded message is a supplier's post, as it posted it.
                         let supplier = suppliers
                             .get(usize::from(decision.sources[0].unwrap()))
@@ -929,8 +929,8 @@ mod tests {
                         assert_eq!(decision.action.len(), shapes[node].action_bits());
                     }
                     let used = x.settle(learning.then_some(step % 3 == 0));
-                    let every = mask(x.entries);
-                    match (learning, x.forwards) {
+                    let every = mask(x.layout.entries);
+                    match (learning, x.layout.forwards) {
                         (false, _) => assert_eq!(used, None),
                         (true, true) => {
                             assert_eq!(used, Some(1 << decision.sources[0].unwrap()))
