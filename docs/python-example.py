@@ -56,11 +56,16 @@ def main(argv=None) -> dict:
     learning_curve(result, args.figure)
     print(f"wrote {args.figure}")
 
-    # The rules, decoded: the strongest rule of each system.
+    # The rules, decoded: the strongest rule of each classifier system, the
+    # most numerous macro-classifier of each XCS node.
     rules = result.rules.to_list()
     for system in dict.fromkeys(r["system"] for r in rules):
-        best = next(r for r in rules if r["system"] == system)
-        print(f"{system:>7}: {best['rule']}  {best['meaning']}")
+        first = next(r for r in rules if r["system"] == system)
+        if first.get("learner") == "xcs":
+            print(f"{system:>7}: {first['condition']} : action {first['action']}  "
+                  f"(XCS: prediction {first['prediction']:.0f}, numerosity {first['numerosity']})")
+        else:
+            print(f"{system:>7}: {first['rule']}  {first['meaning']}")
 
     # The trace: one row a cycle, bits as strings (a DataFrame with pandas).
     trace = result.trace

@@ -562,8 +562,12 @@ fn train_into(out: &std::path::Path, flags: &[&str], more: &[&str]) -> (i32, Str
 fn train_writes_its_outputs_and_eval_and_show_read_them() {
     let out = scratch_dir("train");
     let out_str = out.to_str().unwrap();
+    // Every node on its classifier system, so that `show` lists all five
+    // (the default's XCS nodes have a test of their own below).
     let (code, stdout, stderr) = host_sim(&[
         "train",
+        "--learner",
+        "strength",
         "--steps",
         "20000",
         "--eval-steps",
@@ -1075,7 +1079,8 @@ fn rules_with_masks_no_parser_makes_are_refused() {
     use lcs_nostd::robot::HierarchyRules;
     use lcs_nostd::I16F16;
     let dir = scratch_dir("masks");
-    let (code, _, stderr) = train_briefly(&dir, &["--force"]);
+    // The strength-based hierarchy's file: five rule bases and nothing else.
+    let (code, _, stderr) = train_briefly(&dir, &["--force", "--learner", "strength"]);
     assert_eq!(code, 0, "{stderr}");
     let bytes = std::fs::read(dir.join("rules.lcsr")).unwrap();
     let (header, body) = decode(&bytes).unwrap();
@@ -2158,6 +2163,34 @@ fn json_of(args: &[&str]) -> serde_json::Value {
 }
 
 #[test]
+fn modular_runs_avoid_and_final_on_xcs_unless_told_otherwise() {
+    let run = |more: &[&str]| {
+        let out = scratch_dir("train-default-learners");
+        let (code, stdout, stderr) = train_briefly(&out, &[&["--json", "--force"], more].concat());
+        assert_eq!(code, 0, "{stderr}");
+        last_json(&stdout)
+    };
+    let nodes = |v: &serde_json::Value| v["xcs"]["nodes"].clone();
+    let threshold = |v: &serde_json::Value| v["training"]["shaping"]["threshold"].as_f64();
+    let default = run(&[]);
+    assert_eq!(nodes(&default), serde_json::json!(["AVOID", "FINAL"]));
+    assert_eq!(threshold(&default), Some(1.0), "{default}");
+    let strength = run(&["--learner", "strength"]);
+    assert_eq!(nodes(&strength), serde_json::json!([]));
+    assert_eq!(threshold(&strength), Some(0.99), "{strength}");
+    let told = run(&["--xcs-nodes", "final", "--shaping-threshold", "0.95"]);
+    assert_eq!(nodes(&told), serde_json::json!(["FINAL"]));
+    assert_eq!(threshold(&told), Some(0.95));
+    for mode in ["holistic", "monolithic"] {
+        assert_eq!(
+            nodes(&run(&["--mode", mode])),
+            serde_json::json!([]),
+            "{mode}"
+        );
+    }
+}
+
+#[test]
 fn xcs_pass_through_false_leaves_avoid_its_literal_moves_and_the_rules_say_so() {
     let out = scratch_dir("train-xcs-literal");
     let trained = json_of(&[
@@ -2231,6 +2264,8 @@ fn train_runs_xcs_nodes_and_eval_show_and_replay_read_their_populations() {
         text.contains("AVOID on XCS: ") && text.contains("FINAL on XCS: "),
         "{text}"
     );
+    // No condition such as `##01` at the start of a line reads as a heading.
+    assert!(text.lines().all(|line| !line.starts_with('#')), "{text}");
     // AVOID's pass-through actions are explained where its rules are, and
     // FINAL, which forwards, has none.
     let sections: Vec<&str> = text.split(" on XCS: ").collect();
@@ -2419,15 +2454,27 @@ fn xcs_nodes_out_of_their_bounds_are_refused() {
             "--penalty 0: must be above 0 when an XCS node takes the trainer's reward",
         ),
         (
-            &["--xcs-pass-through", "false"],
+            &["--learner", "strength", "--xcs-pass-through", "false"],
             "--xcs-pass-through: needs nodes on XCS",
+        ),
+        (
+            &["--mode", "holistic", "--xcs-pass-through", "false"],
+            "--xcs-pass-through: needs nodes on XCS",
+        ),
+        (
+            // The default's nodes are replaced, not added to.
+            &["--learner", "strength", "--xcs-nodes", "final"],
+            "cannot be used with",
         ),
         (
             &["--xcs-nodes", "final", "--xcs-population", "4001"],
             "4001",
         ),
         (&["--xcs-nodes", "fnal"], "fnal"),
-        (&["--xcs-population", "30"], "--xcs-nodes"),
+        (
+            &["--learner", "strength", "--xcs-population", "30"],
+            "--xcs-nodes",
+        ),
     ] {
         refused(train_briefly(&out, more), says);
     }

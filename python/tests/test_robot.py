@@ -78,9 +78,15 @@ def test_rules_decode_to_a_list_of_rules() -> None:
     rules = lcs_robot.train(**SMALL).rules
     listed = rules.to_list()
     decoded = rules.decoded()
-    assert {r["system"] for r in listed} == set(decoded["systems"])
-    assert len(listed) == sum(len(s["rules"]) for s in decoded["systems"].values())
+    # The classifier systems' rules, then the default's XCS nodes' (AVOID, FINAL).
+    xcs = {node["node"]: node["classifiers"] for node in decoded["xcs_nodes"]}
+    assert set(xcs) == {"AVOID", "FINAL"}
+    assert {r["system"] for r in listed} == set(decoded["systems"]) | set(xcs)
+    assert len(listed) == sum(len(s["rules"]) for s in decoded["systems"].values()) + sum(
+        len(c) for c in xcs.values()
+    )
     assert {"rule", "strength", "meaning", "count"} <= set(listed[0])
+    assert {"condition", "action", "prediction", "numerosity"} <= set(listed[-1])
     assert rules.text().startswith("rules of a modular controller")
 
 

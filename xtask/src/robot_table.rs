@@ -19,8 +19,8 @@
 //! Each run is `host-sim train ... --json`; the figures are read from its
 //! JSON summary (and from `host-sim eval --json` for the unseen worlds).
 //! A run is trained once and serves every table that has it (the default
-//! modular runs the modes and the first unseen table, the XCS row of the
-//! ablations the second).
+//! modular runs the modes and the first unseen table, the strength-based
+//! row of the ablations the second).
 
 use crate::error::{bail, Context, Error, Result};
 use crate::stats::{Better, Summary};
@@ -64,36 +64,64 @@ const ABLATIONS: &[(&str, &str)] = &[
         "modular, engineered wiring (--wiring engineered)",
         "--wiring engineered",
     ),
-    (
-        "modular, --inputs full --wiring engineered",
-        "--inputs full --wiring engineered",
-    ),
+    ("modular, --inputs full", "--inputs full"),
     (
         "modular, no pass-through (--pass-through 0)",
         "--pass-through 0",
     ),
     ("modular, eq. 1 as the paper writes it (--paper)", "--paper"),
     (
-        "modular, --paper --wiring engineered",
-        "--paper --wiring engineered",
+        "modular, --shaping-threshold 0.99",
+        "--shaping-threshold 0.99",
     ),
     (
-        "modular, XCS at AVOID and FINAL (--xcs-nodes avoid,final)",
-        "--xcs-nodes avoid,final",
+        "modular, no pass-through at XCS nodes (--xcs-pass-through false)",
+        "--xcs-pass-through false",
     ),
     (
-        "modular, XCS at AVOID and FINAL, --shaping-threshold 1",
-        "--xcs-nodes avoid,final --shaping-threshold 1",
+        "modular, strength-based at every node, the device-sized hierarchy (--learner strength)",
+        "--learner strength",
     ),
     (
-        "modular, XCS at AVOID and FINAL, --shaping-threshold 1, no pass-through at XCS nodes (--xcs-pass-through false)",
-        "--xcs-nodes avoid,final --shaping-threshold 1 --xcs-pass-through false",
+        "modular, strength-based, engineered wiring (--learner strength --wiring engineered)",
+        "--learner strength --wiring engineered",
     ),
-    ("modular, brigade off (--discount 0)", "--discount 0"),
-    ("modular, exact rules (--exact-rules)", "--exact-rules"),
-    ("modular, --penalty 0", "--penalty 0"),
-    ("modular, --inputs full", "--inputs full"),
-    ("modular, internal state (--memory true)", "--memory true"),
+    (
+        "modular, strength-based, --inputs full --wiring engineered",
+        "--learner strength --inputs full --wiring engineered",
+    ),
+    (
+        "modular, strength-based, no pass-through (--learner strength --pass-through 0)",
+        "--learner strength --pass-through 0",
+    ),
+    (
+        "modular, strength-based, --paper",
+        "--learner strength --paper",
+    ),
+    (
+        "modular, strength-based, --paper --wiring engineered",
+        "--learner strength --paper --wiring engineered",
+    ),
+    (
+        "modular, strength-based, brigade off (--learner strength --discount 0)",
+        "--learner strength --discount 0",
+    ),
+    (
+        "modular, strength-based, exact rules (--learner strength --exact-rules)",
+        "--learner strength --exact-rules",
+    ),
+    (
+        "modular, strength-based, --penalty 0",
+        "--learner strength --penalty 0",
+    ),
+    (
+        "modular, strength-based, --inputs full",
+        "--learner strength --inputs full",
+    ),
+    (
+        "modular, strength-based, internal state (--learner strength --memory true)",
+        "--learner strength --memory true",
+    ),
     (
         "holistic, brigade off (--discount 0)",
         "--mode holistic --discount 0",
@@ -258,10 +286,13 @@ fn combinations(grid: Grid) -> Vec<Vec<String>> {
 /// The controllers of the unseen tables: a title and their `train` flags
 /// (each a row of the modes, ablations or consequences table).
 const UNSEEN: &[(&str, &str)] = &[
-    ("the default modular controller", ""),
     (
-        "XCS at AVOID and FINAL (--xcs-nodes avoid,final --shaping-threshold 1)",
-        "--xcs-nodes avoid,final --shaping-threshold 1",
+        "the default modular controller (XCS at AVOID and FINAL)",
+        "",
+    ),
+    (
+        "the strength-based hierarchy (--learner strength)",
+        "--learner strength",
     ),
     (
         "the monolithic baseline from episode outcomes (--mode monolithic --reward-at episode-end --reward 1000 --brigade bid)",

@@ -92,9 +92,11 @@ pub(crate) struct TrainingArgs {
     #[arg(help_heading = "Run", long, value_enum, default_value_t = WiringArg::Raw)]
     pub wiring: WiringArg,
     /// Modular shaping: a system is frozen once the answers it would give
-    /// exploiting were right this often over the last `--shaping-window` cycles.
-    #[arg(help_heading = "Run", long, default_value_t = defaults::SHAPING_THRESHOLD)]
-    pub shaping_threshold: f64,
+    /// exploiting were right this often over the last `--shaping-window`
+    /// cycles [default: 1 with a node on XCS, as by default, so that each
+    /// phase runs to its cap; 0.99 with none].
+    #[arg(help_heading = "Run", long)]
+    pub shaping_threshold: Option<f64>,
     /// Modular shaping: cycles in a system's own window.
     #[arg(help_heading = "Run", long, default_value_t = defaults::SHAPING_WINDOW as u64, value_parser = clap::value_parser!(u64).range(1..=1_000_000))]
     pub shaping_window: u64,
@@ -129,7 +131,8 @@ pub(crate) struct TrainingArgs {
     #[arg(help_heading = "Run", long, default_value_t = defaults::TRAINER_RANDOM)]
     pub trainer_random: f32,
     /// Hierarchy nodes that run Wilson's XCS instead of their classifier
-    /// systems, comma-separated (default: none), e.g. `avoid,final`. On a
+    /// systems, comma-separated, e.g. `avoid,final` [default: `avoid,final`
+    /// in modular shaping, none in the other modes]. On a
     /// device, the link firmware built with the feature `xcs` (`--link
     /// qemu` boots it); `XcsParams::DEFAULT`, Butz and Wilson's ways
     /// (docs/architecture.md, "XCS at the nodes"). An XCS node learns
@@ -137,11 +140,13 @@ pub(crate) struct TrainingArgs {
     /// --reward-at episode-end.
     #[arg(help_heading = "Run", long, value_enum, value_delimiter = ',')]
     pub xcs_nodes: Vec<NodeArg>,
-    /// The learner at every node: the strength-based classifier systems
-    /// (with --xcs-nodes, XCS at those), or Wilson's XCS at all five
-    /// (`--xcs-nodes chase,escape,select,avoid,final`).
-    #[arg(help_heading = "Run", long, value_enum, default_value_t = LearnerArg::Strength, conflicts_with = "xcs_nodes")]
-    pub learner: LearnerArg,
+    /// One learner at every node: the strength-based classifier systems
+    /// (`strength`: the device-sized hierarchy, 5 x 32 rules, which the
+    /// micro:bit holds), or Wilson's XCS at all five (`xcs`: `--xcs-nodes
+    /// chase,escape,select,avoid,final`) [default: the mode's, see
+    /// --xcs-nodes].
+    #[arg(help_heading = "Run", long, value_enum, conflicts_with = "xcs_nodes")]
+    pub learner: Option<LearnerArg>,
     /// XCS's population bound N (micro-classifiers) at each XCS node
     /// [default: 4000].
     #[arg(help_heading = "Run", long, value_parser = clap::value_parser!(u32).range(1..=i64::from(XCS_MAX_POPULATION)))]
@@ -227,8 +232,10 @@ impl TrainingArgs {
     pub(crate) fn config(self, seed: u64) -> Result<(TrainConfig, Params), CliError> {
         check_map_count(&self.maps)?;
         let xcs_nodes: Vec<Node> = match self.learner {
-            LearnerArg::Xcs => Node::ALL.to_vec(),
-            LearnerArg::Strength => self.xcs_nodes.iter().map(|&n| Node::from(n)).collect(),
+            Some(LearnerArg::Xcs) => Node::ALL.to_vec(),
+            Some(LearnerArg::Strength) => Vec::new(),
+            None if self.xcs_nodes.is_empty() => self.mode.xcs_nodes().iter().collect(),
+            None => self.xcs_nodes.iter().map(|&n| Node::from(n)).collect(),
         };
         for (flag, given) in [
             ("--xcs-population", self.xcs_population.is_some()),
@@ -250,7 +257,9 @@ impl TrainingArgs {
             cycle_cost: self.cycle_cost,
             inputs: self.inputs.into(),
             wiring: self.wiring.into(),
-            shaping_threshold: self.shaping_threshold,
+            shaping_threshold: self.shaping_threshold.unwrap_or_else(|| {
+                TrainMode::shaping_threshold(xcs_nodes.iter().copied().collect())
+            }),
             shaping_window: self.shaping_window,
             shaping_cap: self.shaping_cap,
             exact_rules: self.exact_rules,

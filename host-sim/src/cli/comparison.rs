@@ -23,8 +23,15 @@ pub(super) fn compare(args: CompareArgs) -> Result<(), CliError> {
         force,
         long,
         target,
-        training,
+        mut training,
     } = args;
+    // The comparison of strengths is the classifier systems': every node
+    // on one unless XCS is asked for (refused below).
+    if training.xcs_nodes.is_empty() {
+        training
+            .learner
+            .get_or_insert(super::args::LearnerArg::Strength);
+    }
     let (config, params) = training.config(1)?;
     let steps = config.steps;
     let comparison = Comparison {

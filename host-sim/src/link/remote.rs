@@ -77,7 +77,8 @@ pub enum RemoteError {
     /// The device holds fewer XCS nodes, or other slots, than asked.
     #[error(
         "the device holds {device_nodes} XCS nodes of {device_slots} slots; the run needs {nodes} of {XCS_SLOTS} \
-         (the link firmware built with the feature xcs: --firmware target/thumb/elf/firmware-stub-<numeric>-xcs.elf)"
+         (the link firmware built with the feature xcs, target/thumb/elf/firmware-stub-<numeric>-xcs.elf; \
+         or --learner strength, every node on its classifier system)"
     )]
     XcsCapacity {
         /// XCS nodes the device holds.

@@ -177,6 +177,8 @@ pub(crate) fn xcs_text(populations: &[XcsPopulation]) -> String {
             }
             out.push('\n');
         }
+        // Indented, as the classifier systems' rows are: a condition
+        // starting with `#` must not read as a heading.
         for c in &population.classifiers {
             let action = match moves {
                 true => move_action(c.action),
@@ -184,7 +186,7 @@ pub(crate) fn xcs_text(populations: &[XcsPopulation]) -> String {
             };
             let _ = writeln!(
                 out,
-                "{} : {}  {:.1}  {:.1}  {:.3}  {}  {}",
+                "    {} : {}  {:.1}  {:.1}  {:.3}  {}  {}",
                 c.condition.with_len(population.width),
                 action,
                 c.prediction,

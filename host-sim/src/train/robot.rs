@@ -42,6 +42,29 @@ pub enum TrainMode {
 }
 
 impl TrainMode {
+    /// The nodes a run of this mode puts on Wilson's XCS unless told
+    /// otherwise: `AVOID` and `FINAL` in modular shaping, which on the raw
+    /// wiring their classifier systems do not learn (frozen 0.665 against
+    /// 0.977, seeds 1-20, docs/robot-table.md); none in holistic training
+    /// and the monolithic baseline, whose own tunings are for classifier
+    /// systems.
+    pub fn xcs_nodes(self) -> NodeSet {
+        match self {
+            TrainMode::Modular => NodeSet::of(&[Node::Avoid, Node::Final]),
+            TrainMode::Holistic | TrainMode::Monolithic => NodeSet::EMPTY,
+        }
+    }
+
+    /// The shaping threshold of a run with `xcs_nodes` on XCS (modular
+    /// shaping's; the other modes have no phases to end).
+    pub fn shaping_threshold(xcs_nodes: NodeSet) -> f64 {
+        if xcs_nodes.is_empty() {
+            defaults::SHAPING_THRESHOLD
+        } else {
+            defaults::SHAPING_THRESHOLD_XCS
+        }
+    }
+
     /// The mode's name in reports.
     pub fn name(self) -> &'static str {
         match self {
@@ -332,8 +355,15 @@ pub mod defaults {
     /// a positive strength, which is what drives overgeneral rules out.
     pub const PENALTY: f32 = 3000.0;
     /// Modular shaping: a system freezes once its greedy answers are right
-    /// this often over the shaping window.
+    /// this often over the shaping window, with every node on its
+    /// classifier system.
     pub const SHAPING_THRESHOLD: f64 = 0.99;
+    /// The same with a node on XCS ([`TrainMode::xcs_nodes`](super::TrainMode::xcs_nodes),
+    /// the modular default): 1, so that each phase runs to its cap. An
+    /// XCS node's window passes 0.99 while its population still
+    /// generalises (frozen at 0.99, seeds 1-20: 0.940 against 0.977 at 1;
+    /// docs/robot-table.md).
+    pub const SHAPING_THRESHOLD_XCS: f64 = 1.0;
     /// Modular shaping: cycles in a system's window.
     pub const SHAPING_WINDOW: usize = 5000;
     /// Probability of a random move while the trainer drives.
@@ -479,7 +509,10 @@ impl TrainConfig {
     /// A run of `mode` for `steps` cycles seeded `seed` with every other
     /// setting at its default: the paper map, the goal and the lair moved and
     /// generated maps mixed in while something learns, a shaping cap of a
-    /// quarter of the steps (at least 1).
+    /// quarter of the steps (at least 1). Every node runs its classifier
+    /// system (the engine's plain configuration); the command's and
+    /// [`TrainOptions::for_mode`](crate::session::TrainOptions::for_mode)'s
+    /// defaults put the mode's [`TrainMode::xcs_nodes`] on XCS.
     pub fn new(mode: TrainMode, steps: u64, seed: u64) -> Self {
         Self {
             mode,
