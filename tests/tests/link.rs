@@ -86,25 +86,21 @@ fn xcs_nodes_train_on_a_device_that_holds_them_and_are_refused_by_one_that_does_
     link.hello().unwrap();
     let mut setup = config.xcs_setup();
     setup.params.max_population = 200;
-    let remote = host_sim::link::remote::Remote::<I16F16, _, RobotXcsHierarchy<I16F16>>::open_with(
-        link,
-        robot_params(),
-        3,
-        (Inputs::Needed, Wiring::Raw, setup),
-    )
-    .unwrap();
-    let mut remote = remote;
+    let mut remote =
+        host_sim::link::remote::Remote::<I16F16, _, RobotXcsHierarchy<I16F16>>::open_with(
+            link,
+            robot_params(),
+            3,
+            (Inputs::Needed, Wiring::Raw, setup),
+        )
+        .unwrap();
     use host_sim::train::robot::Trainee;
     let mut local = RobotXcsHierarchy::<I16F16>::new(
         robot_params(),
         3,
         Inputs::Needed,
         Wiring::Raw,
-        &host_sim::train::robot::XcsNodes {
-            nodes: setup.nodes,
-            params: setup.params,
-            pass_through: setup.pass_through,
-        },
+        &(&setup).into(),
     )
     .unwrap();
     let plan = Plan::learning(&Node::ALL);

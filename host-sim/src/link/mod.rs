@@ -87,12 +87,8 @@ impl<S: Strength> InProcess<S, RULES_PER_SYSTEM, NoStorage, XCS_SLOTS, XCS_NODES
     pub fn with_xcs(params: lcs_nostd::Params, seed: u64) -> Result<Self, lcs_nostd::Error> {
         // Boxed at once: each copy of the device on the stack is half a
         // megabyte.
-        Ok(Self {
-            device: Box::new(Device::new(params, seed, "host-sim inproc")?),
-            store: NoStorage,
-            autosave: 0,
-            pending: VecDeque::new(),
-        })
+        let device = Box::new(Device::new(params, seed, "host-sim inproc")?);
+        Ok(Self::boxed(device, NoStorage, 0))
     }
 }
 
@@ -104,8 +100,13 @@ impl<S: Strength, const N: usize, P: Persist, const X: usize, const K: usize>
     /// settles since the last save to `autosave` ([`Device::autosave`]; 0:
     /// never; a failed save is tried again soon and counted in `Stats`).
     pub fn with_store(device: Device<S, N, X, K>, store: P, autosave: u32) -> Self {
+        Self::boxed(Box::new(device), store, autosave)
+    }
+
+    /// [`InProcess::with_store`] of a device already on the heap.
+    fn boxed(device: Box<Device<S, N, X, K>>, store: P, autosave: u32) -> Self {
         Self {
-            device: Box::new(device),
+            device,
             store,
             autosave,
             pending: VecDeque::new(),

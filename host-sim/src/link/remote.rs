@@ -32,11 +32,12 @@
 use crate::link::qemu::{find_or_build_firmware, Qemu, QemuError};
 use crate::link::{InProcess, Link, LinkError, LinkSpec, Serial, Tcp, Transport};
 use crate::train::robot::{
-    robot_params, RobotHierarchy, RobotXcsHierarchy, TrainError, Trainee, XcsNodes, XCS_SLOTS,
+    robot_params, RobotHierarchy, RobotXcsHierarchy, TrainError, Trainee, XCS_SLOTS,
 };
 use lcs_nostd::protocol::{Device, DeviceInfo, Request, Response};
 use lcs_nostd::robot::{
-    Controller, Inputs, Node, NodeMap, Percept, Plan, Trace, Wiring, XcsSetup, CAPACITIES,
+    Controller, Hierarchy, Inputs, Node, NodeMap, Percept, Plan, Trace, Wiring, XcsSetup,
+    CAPACITIES, RULES_PER_SYSTEM,
 };
 use lcs_nostd::{Params, Stats, Strength};
 use std::marker::PhantomData;
@@ -157,6 +158,17 @@ pub trait Downloaded<S: Strength>: Controller<S> + Clone {
     ) -> Result<Self, TrainError>;
 }
 
+/// Restores the device's five rule bases behind `link` into `robot`.
+fn restore_rule_bases<S: Strength, T: Transport, const X: usize, const K: usize>(
+    robot: &mut Hierarchy<S, RULES_PER_SYSTEM, X, K>,
+    link: &mut Link<T>,
+) -> Result<(), TrainError> {
+    for node in Node::ALL {
+        robot.restore_node(node, &link.download(node)?)?;
+    }
+    Ok(())
+}
+
 impl<S: Strength> Downloaded<S> for RobotHierarchy<S> {
     fn download<T: Transport>(
         link: &mut Link<T>,
@@ -165,9 +177,7 @@ impl<S: Strength> Downloaded<S> for RobotHierarchy<S> {
         (inputs, wiring, _): (Inputs, Wiring, &XcsSetup),
     ) -> Result<Self, TrainError> {
         let mut robot = RobotHierarchy::new(params, seed, inputs, wiring)?;
-        for node in Node::ALL {
-            robot.restore_node(node, &link.download(node)?)?;
-        }
+        restore_rule_bases(&mut robot, link)?;
         Ok(robot)
     }
 }
@@ -180,15 +190,8 @@ impl<S: Strength> Downloaded<S> for RobotXcsHierarchy<S> {
         seed: u64,
         (inputs, wiring, xcs): (Inputs, Wiring, &XcsSetup),
     ) -> Result<Self, TrainError> {
-        let nodes = XcsNodes {
-            nodes: xcs.nodes,
-            params: xcs.params,
-            pass_through: xcs.pass_through,
-        };
-        let mut robot = RobotXcsHierarchy::new(params, seed, inputs, wiring, &nodes)?;
-        for node in Node::ALL {
-            robot.restore_node(node, &link.download(node)?)?;
-        }
+        let mut robot = RobotXcsHierarchy::new(params, seed, inputs, wiring, &xcs.into())?;
+        restore_rule_bases(&mut robot, link)?;
         for node in xcs.nodes.iter() {
             robot.restore_xcs(node, &link.download_xcs::<S>(node)?)?;
         }

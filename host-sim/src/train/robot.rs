@@ -1260,6 +1260,18 @@ impl Default for XcsNodes {
     }
 }
 
+/// A device's XCS configuration less how its nodes learn, which a rules
+/// file does not keep.
+impl From<&lcs_nostd::robot::XcsSetup> for XcsNodes {
+    fn from(setup: &lcs_nostd::robot::XcsSetup) -> Self {
+        Self {
+            nodes: setup.nodes,
+            params: setup.params,
+            pass_through: setup.pass_through,
+        }
+    }
+}
+
 /// The monolithic baseline, with as many classifiers as the whole hierarchy.
 pub type RobotMonolithic<S> = lcs_nostd::robot::Monolithic<S, { lcs_nostd::robot::TOTAL_RULES }>;
 

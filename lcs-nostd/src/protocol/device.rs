@@ -87,10 +87,10 @@ enum Transfer {
     Download {
         len: u16,
     },
-    /// An XCS node's population, read where it lies.
+    /// An XCS node's population, read where it lies (its size cannot
+    /// change while the download lasts: any other request ends it).
     XcsDownload {
         node: Node,
-        classifiers: u16,
     },
     Upload {
         node: Node,
@@ -660,11 +660,18 @@ impl<S: Strength, const N: usize, const X: usize, const K: usize> Core<S, N, X, 
         })
     }
 
+    /// Refuses a save or a load while XCS runs a node: the store holds
+    /// rule bases only.
+    fn rule_bases_only(&self) -> Result<(), ProtocolError> {
+        match self.xcs.nodes.is_empty() {
+            true => Ok(()),
+            false => Err(ProtocolError::XcsNotStored),
+        }
+    }
+
     fn save_rules(&mut self, store: &mut dyn Persist) -> Result<(), ProtocolError> {
         self.transfer = Transfer::Idle;
-        if !self.xcs.nodes.is_empty() {
-            return Err(ProtocolError::XcsNotStored);
-        }
+        self.rule_bases_only()?;
         let rules = StoredRules::new(&mut self.robot, self.seed);
         let saved = store.save(&rules, &mut self.buffer);
         match saved {
@@ -680,9 +687,7 @@ impl<S: Strength, const N: usize, const X: usize, const K: usize> Core<S, N, X, 
 
     fn load_rules(&mut self, store: &mut dyn Persist) -> Result<bool, ProtocolError> {
         self.transfer = Transfer::Idle;
-        if !self.xcs.nodes.is_empty() {
-            return Err(ProtocolError::XcsNotStored);
-        }
+        self.rule_bases_only()?;
         let mut rules = StoredRules::new(&mut self.robot, self.seed);
         let loaded = store.load(&mut rules, &mut self.buffer);
         let (restored, layout) = (rules.restored, rules.layout());
@@ -730,11 +735,7 @@ impl<S: Strength, const N: usize, const X: usize, const K: usize> Core<S, N, X, 
     /// macro-classifiers are counted and hashed as chunks would carry them.
     fn xcs_snapshot_begin(&mut self, node: u8) -> Result<Response, ProtocolError> {
         let node = node_of(node)?;
-        let learner = self
-            .robot
-            .xcs_nodes()
-            .find(|x| x.node() == node)
-            .ok_or(ProtocolError::NotXcs)?;
+        let learner = self.robot.xcs_node(node).ok_or(ProtocolError::NotXcs)?;
         let mut crc = crate::checksum::Crc32::new();
         let mut buf = [0u8; CHUNK];
         for classifier in learner.learner().classifiers() {
@@ -742,7 +743,7 @@ impl<S: Strength, const N: usize, const X: usize, const K: usize> Core<S, N, X, 
         }
         let classifiers = u16::try_from(learner.learner().classifiers().len())
             .map_err(|_| ProtocolError::TooLarge)?;
-        self.transfer = Transfer::XcsDownload { node, classifiers };
+        self.transfer = Transfer::XcsDownload { node };
         Ok(Response::XcsSnapshot {
             classifiers,
             crc: crc.finish(),
@@ -753,13 +754,11 @@ impl<S: Strength, const N: usize, const X: usize, const K: usize> Core<S, N, X, 
     fn snapshot_chunk(&self, index: u16) -> Result<Response, ProtocolError> {
         let len = match self.transfer {
             Transfer::Download { len } => len,
-            Transfer::XcsDownload { node, classifiers } => {
+            Transfer::XcsDownload { node } => {
                 let classifier = self
                     .robot
-                    .xcs_nodes()
-                    .find(|x| x.node() == node)
+                    .xcs_node(node)
                     .and_then(|x| x.learner().classifiers().get(usize::from(index)))
-                    .filter(|_| index < classifiers)
                     .ok_or(ProtocolError::Transfer)?;
                 let mut buf = [0u8; CHUNK];
                 let bytes = encode_classifier(classifier, &mut buf)?;

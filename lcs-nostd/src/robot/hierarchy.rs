@@ -408,6 +408,11 @@ impl<S: Strength, const N: usize, const X: usize, const K: usize> Hierarchy<S, N
         self.xcs.iter().take(usize::from(self.xcs_running))
     }
 
+    /// The XCS learner that runs `node`, if XCS runs it.
+    pub fn xcs_node(&self, node: Node) -> Option<&XcsNode<S, X>> {
+        self.xcs_nodes().find(|x| x.node() == node)
+    }
+
     /// The learners of the nodes XCS runs.
     fn xcs_running_mut(&mut self) -> impl Iterator<Item = &mut XcsNode<S, X>> {
         self.xcs.iter_mut().take(usize::from(self.xcs_running))
@@ -797,7 +802,7 @@ mod tests {
             .use_xcs(NodeSet::of(&[Node::Avoid, Node::Final]), params, true, 4)
             .unwrap();
         let avoid = |robot: &Judged| -> Vec<(u32, I16F16)> {
-            let learner = robot.xcs_nodes().find(|x| x.node() == Node::Avoid).unwrap();
+            let learner = robot.xcs_node(Node::Avoid).unwrap();
             learner
                 .learner()
                 .classifiers()
