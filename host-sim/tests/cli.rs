@@ -2218,6 +2218,39 @@ fn xcs_pass_through_false_leaves_avoid_its_literal_moves_and_the_rules_say_so() 
     assert!(!text.contains("(pass-through)"), "{text}");
 }
 
+/// Action-set subsumption is off at the robot's XCS nodes unless asked
+/// for, and the rules file keeps which.
+#[test]
+fn xcs_as_subsumption_is_off_by_default_and_the_rules_keep_the_setting() {
+    for (more, on) in [
+        (&[][..], false),
+        (&["--xcs-as-subsumption", "true"][..], true),
+    ] {
+        let out = scratch_dir(&format!("train-xcs-subsumption-{on}"));
+        let mut args = vec![
+            "train",
+            "--xcs-nodes",
+            "avoid",
+            "--xcs-population",
+            "50",
+            "--steps",
+            "2000",
+            "--eval-steps",
+            "200",
+            "--out",
+            out.to_str().unwrap(),
+            "--json",
+        ];
+        args.extend_from_slice(more);
+        let trained = json_of(&args);
+        assert_eq!(trained["xcs"]["params"]["as_subsumption"], on);
+        assert_eq!(trained["xcs"]["params"]["ga_subsumption"], true);
+        let rules = out.join("rules.lcsr");
+        let shown = json_of(&["show", "--rules", rules.to_str().unwrap(), "--json"]);
+        assert_eq!(shown["xcs"]["params"]["as_subsumption"], on);
+    }
+}
+
 #[test]
 fn train_runs_xcs_nodes_and_eval_show_and_replay_read_their_populations() {
     let out = scratch_dir("train-xcs");
@@ -2460,6 +2493,10 @@ fn xcs_nodes_out_of_their_bounds_are_refused() {
         (
             &["--mode", "holistic", "--xcs-pass-through", "false"],
             "--xcs-pass-through: needs nodes on XCS",
+        ),
+        (
+            &["--learner", "strength", "--xcs-as-subsumption", "true"],
+            "--xcs-as-subsumption: needs nodes on XCS",
         ),
         (
             // The default's nodes are replaced, not added to.

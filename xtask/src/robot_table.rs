@@ -79,6 +79,10 @@ const ABLATIONS: &[(&str, &str)] = &[
         "--xcs-pass-through false",
     ),
     (
+        "modular, action-set subsumption at XCS nodes (--xcs-as-subsumption true)",
+        "--xcs-as-subsumption true",
+    ),
+    (
         "modular, strength-based at every node, the device-sized hierarchy (--learner strength)",
         "--learner strength",
     ),

@@ -7,7 +7,7 @@ use host_sim::link::LinkSpec;
 use host_sim::numeric::Numeric;
 use host_sim::session::{self, Vary, WorldSource};
 use host_sim::train::robot::{
-    defaults, Feedback, TrainConfig, TrainError, TrainMode, MAX_EVAL_STEPS, MAX_STEPS,
+    defaults, Feedback, TrainConfig, TrainError, TrainMode, XcsNodes, MAX_EVAL_STEPS, MAX_STEPS,
     XCS_MAX_POPULATION,
 };
 use host_sim::with_numeric;
@@ -157,6 +157,12 @@ pub(crate) struct TrainingArgs {
     /// literal moves (`false`: those only) [default: true].
     #[arg(help_heading = "Run", long)]
     pub xcs_pass_through: Option<bool>,
+    /// Action-set subsumption at the XCS nodes (`true`: Butz and Wilson's;
+    /// off by default, since an overgeneral rule passes for accurate over a
+    /// run without its rare exception and subsumes the rules that held it)
+    /// [default: false].
+    #[arg(help_heading = "Run", long, value_name = "BOOL")]
+    pub xcs_as_subsumption: Option<bool>,
     #[command(flatten)]
     pub world: WorldArgs,
     #[command(flatten)]
@@ -240,6 +246,7 @@ impl TrainingArgs {
         for (flag, given) in [
             ("--xcs-population", self.xcs_population.is_some()),
             ("--xcs-pass-through", self.xcs_pass_through.is_some()),
+            ("--xcs-as-subsumption", self.xcs_as_subsumption.is_some()),
         ] {
             if given && xcs_nodes.is_empty() {
                 return Err(CliError::Flag(format!(
@@ -270,6 +277,9 @@ impl TrainingArgs {
             xcs_nodes,
             xcs_population: self.xcs_population.unwrap_or(defaults::XCS_POPULATION),
             xcs_pass_through: self.xcs_pass_through.unwrap_or(true),
+            xcs_as_subsumption: self
+                .xcs_as_subsumption
+                .unwrap_or(XcsNodes::NONE.params.as_subsumption),
             world: self.world.source(),
             params: self.params.apply(self.mode.params()),
         };

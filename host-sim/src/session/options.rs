@@ -6,7 +6,7 @@
 use super::error::RobotError;
 use super::files::{load_map, WorldSource};
 use crate::train::robot::{
-    defaults, Feedback, TrainConfig, TrainConfigError, TrainError, TrainMode,
+    defaults, Feedback, TrainConfig, TrainConfigError, TrainError, TrainMode, XcsNodes,
 };
 use lcs_nostd::robot::{Inputs, Node, Wiring};
 use lcs_nostd::Params;
@@ -78,6 +78,8 @@ pub struct TrainOptions {
     pub xcs_population: u32,
     /// Pass-through by field at an XCS node that posts a move.
     pub xcs_pass_through: bool,
+    /// Action-set subsumption at the XCS nodes.
+    pub xcs_as_subsumption: bool,
     /// The world: its map, configuration file and parameters.
     #[serde(flatten)]
     pub world: WorldSource,
@@ -119,6 +121,7 @@ impl TrainOptions {
             xcs_nodes: mode.xcs_nodes().iter().collect(),
             xcs_population: defaults::XCS_POPULATION,
             xcs_pass_through: true,
+            xcs_as_subsumption: XcsNodes::NONE.params.as_subsumption,
             world: WorldSource::default(),
             params: mode.params(),
         }
@@ -175,6 +178,7 @@ impl TrainOptions {
         config.xcs.nodes = self.xcs_nodes.iter().copied().collect();
         config.xcs.params.max_population = self.xcs_population;
         config.xcs.pass_through = self.xcs_pass_through;
+        config.xcs.params.as_subsumption = self.xcs_as_subsumption;
         config.validate()?;
         // One system has no coordinator's list to remember on.
         if params.memory && self.mode == TrainMode::Monolithic {

@@ -376,7 +376,7 @@ pub mod defaults {
     pub const CURVE_POINTS: u64 = 400;
     /// XCS's population bound `N` at a node XCS runs: `AVOID`'s moves
     /// need it (docs/architecture.md, "XCS at the nodes").
-    pub const XCS_POPULATION: u32 = 4000;
+    pub const XCS_POPULATION: u32 = lcs_nostd::robot::NODE_XCS_PARAMS.max_population;
 }
 
 impl TrainConfig {
@@ -1220,17 +1220,14 @@ pub struct XcsNodes {
 
 impl XcsNodes {
     /// No node on XCS, and the parameters a node gets:
-    /// [`XcsParams::DEFAULT`] (Butz and Wilson's ways, uniform crossover) with
-    /// [`defaults::XCS_POPULATION`] micro-classifiers. XCSF's ways (the
+    /// [`lcs_nostd::robot::NODE_XCS_PARAMS`] (Butz and Wilson's ways with
+    /// N = 4,000 and no action-set subsumption). XCSF's ways (the
     /// multiplexer's defaults, `train::trials::xcs_mux_params`) did not
     /// help here: `--xcs-nodes avoid,final --shaping-threshold 1`, seeds
     /// 1-10, frozen ratio 0.912 with them against 0.918 (docs/peers.md).
     pub const NONE: XcsNodes = XcsNodes {
         nodes: NodeSet::EMPTY,
-        params: XcsParams {
-            max_population: defaults::XCS_POPULATION,
-            ..XcsParams::DEFAULT
-        },
+        params: lcs_nostd::robot::NODE_XCS_PARAMS,
         pass_through: true,
     };
 }

@@ -20,7 +20,7 @@ pub use monolithic::Monolithic;
 pub use node::{Node, NodeMap, NodeSet, NODES};
 pub use percept::{Move, Percept, MOVE_BITS, PERCEPT_BITS};
 pub use wiring::{ahead_ring, source_of, tagged, Source, WIDEST_BITS};
-pub use xcs_node::{PassThrough, XcsNode, XcsPayoff, XcsSetup, XCS_PAYOFF};
+pub use xcs_node::{PassThrough, XcsNode, XcsPayoff, XcsSetup, NODE_XCS_PARAMS, XCS_PAYOFF};
 
 use crate::params::{Credit, Params};
 

@@ -55,6 +55,25 @@ use crate::xcs::{Xcs, XcsError, XcsParams};
 /// against which its `eps0` of 10 is 1%); a wrong one is paid 0.
 pub const XCS_PAYOFF: f32 = 1000.0;
 
+/// XCS's parameters at a hierarchy's node, the host's default
+/// (`host-sim train`) and the measure program's: Butz and Wilson's
+/// ([`XcsParams::DEFAULT`], uniform crossover) with a population bound `N`
+/// of 4,000 micro-classifiers, which raw `AVOID`'s moves need, and no
+/// action-set subsumption.
+///
+/// Action-set subsumption is off because a node's exceptions are rare and
+/// come in runs: a ring with several blocked directions, an emergency. Over
+/// a run without one, an overgeneral rule's error (learnt at rate `beta`)
+/// falls below `eps0`, the rule passes for accurate, and subsumption
+/// deletes, for good, the specific rules that held the exception. GA
+/// subsumption stays: it only keeps an offspring out. Measured figures are
+/// in the repository's docs/architecture.md, "XCS at the nodes".
+pub const NODE_XCS_PARAMS: XcsParams = XcsParams {
+    max_population: 4000,
+    as_subsumption: false,
+    ..XcsParams::DEFAULT
+};
+
 /// What an XCS node learns from.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]
