@@ -16,11 +16,19 @@
 //! micro:bit's 16 KB of RAM too, next to the self-test system. On the QEMU
 //! boards [`report_xcs`] then times Wilson's XCS learning the 6-multiplexer,
 //! with the board's slot count (`board::XCS_SLOTS`: 400 on the M4F board,
-//! 64 on the micro:bit).
+//! 64 on the micro:bit). On the M4F board, with I16F16 strengths,
+//! `report_xcs_hierarchy` last times the default command's controller, the
+//! hierarchy with XCS at `AVOID` and `FINAL`.
 
 mod hierarchy;
 #[cfg(any(feature = "board-mps2-an386", feature = "board-microbit"))]
 mod xcs;
+// I16F16 only: an f32 learning cycle can outlast SysTick's 2^24 ticks.
+#[cfg(all(
+    feature = "board-mps2-an386",
+    not(any(feature = "f32", feature = "f64", feature = "i20f12"))
+))]
+mod xcs_hierarchy;
 
 use crate::console::text::log;
 use crate::ticks::Ticks;
@@ -29,6 +37,11 @@ use lcs_nostd::{ClassifierSystem, Message, Mode, Strength};
 pub use hierarchy::report_hierarchy;
 #[cfg(any(feature = "board-mps2-an386", feature = "board-microbit"))]
 pub use xcs::report_xcs;
+#[cfg(all(
+    feature = "board-mps2-an386",
+    not(any(feature = "f32", feature = "f64", feature = "i20f12"))
+))]
+pub use xcs_hierarchy::report_xcs_hierarchy;
 
 /// Steps measured of each kind.
 pub const STEPS: u32 = 32;

@@ -15,14 +15,17 @@ use target_link::Numeric;
 pub const BUDGET_FILE: &str = "xtask/cycle-budget.toml";
 
 /// The measure program's figures a budget holds, by their names there (the
-/// XCS ones with the board's slots: 400 on the M4F, 64 on the micro:bit).
-pub const FIGURES: [&str; 6] = [
+/// XCS ones with the board's slots: 400 on the M4F, 64 on the micro:bit;
+/// the XCS hierarchy's on the M4F only).
+pub const FIGURES: [&str; 8] = [
     "hierarchy-learn",
     "hierarchy-exploit",
     "learn",
     "exploit",
     "xcs-learn",
     "xcs-exploit",
+    "xcs-hierarchy-learn",
+    "xcs-hierarchy-exploit",
 ];
 
 /// The cores a budget holds, each measured as `I16F16` on its
@@ -62,6 +65,14 @@ pub struct Figures {
     /// program's exploit trials update nothing, `XcsParams::DEFAULT`).
     #[serde(default)]
     pub xcs_exploit: Option<u64>,
+    /// The default command's controller, XCS at `AVOID` and `FINAL`
+    /// (`lcs_nostd::robot::XcsHierarchy`): a learning cycle; `None` where
+    /// it is not measured (the micro:bit does not hold it).
+    #[serde(default)]
+    pub xcs_hierarchy_learn: Option<u64>,
+    /// The same controller's frozen cycle.
+    #[serde(default)]
+    pub xcs_hierarchy_exploit: Option<u64>,
 }
 
 impl Figures {
@@ -74,6 +85,8 @@ impl Figures {
             "exploit" => Some(self.exploit),
             "xcs-learn" => self.xcs_learn,
             "xcs-exploit" => self.xcs_exploit,
+            "xcs-hierarchy-learn" => self.xcs_hierarchy_learn,
+            "xcs-hierarchy-exploit" => self.xcs_hierarchy_exploit,
             _ => None,
         }
     }
@@ -86,6 +99,8 @@ impl Figures {
             exploit: mean("exploit")?,
             xcs_learn: mean("xcs-learn").ok(),
             xcs_exploit: mean("xcs-exploit").ok(),
+            xcs_hierarchy_learn: mean("xcs-hierarchy-learn").ok(),
+            xcs_hierarchy_exploit: mean("xcs-hierarchy-exploit").ok(),
         })
     }
 }
@@ -118,7 +133,12 @@ impl Budget {
                 "[{core}]\nhierarchy-learn = {}\nhierarchy-exploit = {}\nlearn = {}\nexploit = {}\n",
                 f.hierarchy_learn, f.hierarchy_exploit, f.learn, f.exploit
             );
-            for (name, figure) in [("xcs-learn", f.xcs_learn), ("xcs-exploit", f.xcs_exploit)] {
+            for (name, figure) in [
+                ("xcs-learn", f.xcs_learn),
+                ("xcs-exploit", f.xcs_exploit),
+                ("xcs-hierarchy-learn", f.xcs_hierarchy_learn),
+                ("xcs-hierarchy-exploit", f.xcs_hierarchy_exploit),
+            ] {
                 if let Some(value) = figure {
                     table.push_str(&format!("{name} = {value}\n"));
                 }
@@ -266,6 +286,8 @@ mod tests {
         exploit: 100,
         xcs_learn: Some(2000),
         xcs_exploit: Some(500),
+        xcs_hierarchy_learn: Some(40_000),
+        xcs_hierarchy_exploit: Some(9000),
     };
 
     #[test]
@@ -276,6 +298,8 @@ mod tests {
             m0: Figures {
                 xcs_learn: None,
                 xcs_exploit: None,
+                xcs_hierarchy_learn: None,
+                xcs_hierarchy_exploit: None,
                 ..FIGS
             },
         };

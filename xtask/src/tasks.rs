@@ -335,6 +335,10 @@ pub fn target_figures(m0: bool, json: bool) -> Result<i32> {
             "xcs_exploit_step_m4f_i16f16": mean(M4F, "xcs-exploit"),
             "xcs_learn_step_m0_i16f16": mean(M0, "xcs-learn"),
             "xcs_exploit_step_m0_i16f16": mean(M0, "xcs-exploit"),
+            // The default command's controller, XCS at AVOID and FINAL in
+            // 2,000 slots each (the M4F board only): every slot taken.
+            "xcs_hierarchy_learn_cycle_m4f_i16f16": mean(M4F, "xcs-hierarchy-learn"),
+            "xcs_hierarchy_exploit_cycle_m4f_i16f16": mean(M4F, "xcs-hierarchy-exploit"),
             "static_ram_link_m4f": link.ram(),
             "flash_link_m4f": link.flash(),
         });

@@ -30,6 +30,11 @@ fn main() -> ! {
     measure::report_hierarchy(&mut board.ticks);
     #[cfg(any(feature = "board-mps2-an386", feature = "board-microbit"))]
     measure::report_xcs(&mut board.ticks);
+    #[cfg(all(
+        feature = "board-mps2-an386",
+        not(any(feature = "f32", feature = "f64", feature = "i20f12"))
+    ))]
+    measure::report_xcs_hierarchy(&mut board.ticks);
     // On the micro:bit the stack is what the self-test system, the
     // hierarchy and XCS leave of 16 KiB.
     let (used, size) = firmware_stub::stack::high_water();

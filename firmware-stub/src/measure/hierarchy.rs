@@ -37,7 +37,7 @@ pub const CYCLES: u32 = 250;
 /// A pseudo-random percept: uniform bearings, a sparse obstacle ring (the AND
 /// of two random bytes), an emergency one time in four and, within it, a lost
 /// object one time in two (the lost radius lies inside the emergency radius).
-fn random_percept(rng: &mut Xoshiro128) -> Percept {
+pub(super) fn random_percept(rng: &mut Xoshiro128) -> Percept {
     let word = rng.next_word();
     let emergency = (word >> 24) & 3 == 0;
     Percept {

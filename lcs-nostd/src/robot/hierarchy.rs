@@ -218,12 +218,21 @@ fn mode(learning: bool) -> Mode {
 /// # Ok(())
 /// # }
 /// ```
+///
+/// `X` and `K` size the XCS nodes as [`Hierarchy`]'s do (none by default):
+/// an [`XcsHierarchy`]'s slot is `HierarchySlot<S, RULES_PER_SYSTEM,
+/// XCS_SLOTS, XCS_NODES>`.
 #[derive(Debug)]
-pub struct HierarchySlot<S: Strength, const N: usize = RULES_PER_SYSTEM> {
-    hierarchy: Hierarchy<S, N>,
+pub struct HierarchySlot<
+    S: Strength,
+    const N: usize = RULES_PER_SYSTEM,
+    const X: usize = 0,
+    const K: usize = 0,
+> {
+    hierarchy: Hierarchy<S, N, X, K>,
 }
 
-impl<S: Strength, const N: usize> HierarchySlot<S, N> {
+impl<S: Strength, const N: usize, const X: usize, const K: usize> HierarchySlot<S, N, X, K> {
     /// An empty slot.
     pub const fn new() -> Self {
         Self {
@@ -243,13 +252,15 @@ impl<S: Strength, const N: usize> HierarchySlot<S, N> {
         seed: u64,
         inputs: Inputs,
         wiring: Wiring,
-    ) -> Result<&mut Hierarchy<S, N>, Error> {
+    ) -> Result<&mut Hierarchy<S, N, X, K>, Error> {
         self.hierarchy.reset(params, seed, inputs, wiring)?;
         Ok(&mut self.hierarchy)
     }
 }
 
-impl<S: Strength, const N: usize> Default for HierarchySlot<S, N> {
+impl<S: Strength, const N: usize, const X: usize, const K: usize> Default
+    for HierarchySlot<S, N, X, K>
+{
     fn default() -> Self {
         Self::new()
     }
