@@ -2193,22 +2193,7 @@ fn modular_runs_avoid_and_final_on_xcs_unless_told_otherwise() {
 #[test]
 fn xcs_pass_through_false_leaves_avoid_its_literal_moves_and_the_rules_say_so() {
     let out = scratch_dir("train-xcs-literal");
-    let trained = json_of(&[
-        "train",
-        "--xcs-nodes",
-        "avoid",
-        "--xcs-population",
-        "50",
-        "--xcs-pass-through",
-        "false",
-        "--steps",
-        "2000",
-        "--eval-steps",
-        "200",
-        "--out",
-        out.to_str().unwrap(),
-        "--json",
-    ]);
+    let trained = xcs_avoid_briefly(&out, &["--xcs-pass-through", "false"]);
     assert_eq!(trained["xcs"]["pass_through"], false);
     let rules = out.join("rules.lcsr");
     let shown = json_of(&["show", "--rules", rules.to_str().unwrap(), "--json"]);
@@ -2216,6 +2201,25 @@ fn xcs_pass_through_false_leaves_avoid_its_literal_moves_and_the_rules_say_so() 
     assert_eq!(shown["xcs_nodes"][0]["actions"], 16);
     let text = std::fs::read_to_string(out.join("rules.txt")).unwrap();
     assert!(!text.contains("(pass-through)"), "{text}");
+}
+
+/// `train --json` of a brief run into `out` with `AVOID` alone on XCS
+/// (N = 50) and `more`.
+fn xcs_avoid_briefly(out: &std::path::Path, more: &[&str]) -> serde_json::Value {
+    let flags = [
+        "--xcs-nodes",
+        "avoid",
+        "--xcs-population",
+        "50",
+        "--steps",
+        "2000",
+        "--eval-steps",
+        "200",
+        "--json",
+    ];
+    let (code, stdout, stderr) = train_into(out, &flags, more);
+    assert_eq!(code, 0, "{more:?}: {stderr}");
+    last_json(&stdout)
 }
 
 /// Action-set subsumption is off at the robot's XCS nodes unless asked
@@ -2227,22 +2231,7 @@ fn xcs_as_subsumption_is_off_by_default_and_the_rules_keep_the_setting() {
         (&["--xcs-as-subsumption", "true"][..], true),
     ] {
         let out = scratch_dir(&format!("train-xcs-subsumption-{on}"));
-        let mut args = vec![
-            "train",
-            "--xcs-nodes",
-            "avoid",
-            "--xcs-population",
-            "50",
-            "--steps",
-            "2000",
-            "--eval-steps",
-            "200",
-            "--out",
-            out.to_str().unwrap(),
-            "--json",
-        ];
-        args.extend_from_slice(more);
-        let trained = json_of(&args);
+        let trained = xcs_avoid_briefly(&out, more);
         assert_eq!(trained["xcs"]["params"]["as_subsumption"], on);
         assert_eq!(trained["xcs"]["params"]["ga_subsumption"], true);
         let rules = out.join("rules.lcsr");
