@@ -128,18 +128,11 @@ impl Budget {
 
     /// The budget as its file says it, with the measured `m4f` and `m0`.
     pub fn render(tolerance_percent: f64, m4f: &Figures, m0: &Figures) -> String {
+        // Every figure the core has, in FIGURES' order.
         let table = |core: &str, f: &Figures| {
-            let mut table = format!(
-                "[{core}]\nhierarchy-learn = {}\nhierarchy-exploit = {}\nlearn = {}\nexploit = {}\n",
-                f.hierarchy_learn, f.hierarchy_exploit, f.learn, f.exploit
-            );
-            for (name, figure) in [
-                ("xcs-learn", f.xcs_learn),
-                ("xcs-exploit", f.xcs_exploit),
-                ("xcs-hierarchy-learn", f.xcs_hierarchy_learn),
-                ("xcs-hierarchy-exploit", f.xcs_hierarchy_exploit),
-            ] {
-                if let Some(value) = figure {
+            let mut table = format!("[{core}]\n");
+            for name in FIGURES {
+                if let Some(value) = f.get(name) {
                     table.push_str(&format!("{name} = {value}\n"));
                 }
             }
