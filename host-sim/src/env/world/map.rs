@@ -196,8 +196,9 @@ impl Map {
 
     /// A generated map: 16 to 28 columns by 10 to 18 rows holding partitions
     /// across the map with doorways, corridors (two parallel walls with
-    /// gaps), walls (straight runs of 3 to 10 cells), blocks (2x2 to 4x3) and
-    /// single rocks, with the goal, the lair and the start on free cells
+    /// gaps), rooms (outlines of 4x4 to 10x8 boxes with doorways), walls
+    /// (straight runs of 3 to 10 cells), blocks (2x2 to 4x3) and single
+    /// rocks, with the goal, the lair and the start on free cells
     /// connected to each other, the lair farther than `radius` from the goal
     /// and room left for objects. After 64 failed draws (never seen) it is
     /// the paper map.
@@ -254,6 +255,22 @@ impl Map {
                 (x + apart, y)
             };
             run(x2, y2, length, horizontal, every);
+        }
+        for _ in 0..at(rng, 5) {
+            // A room: a box's outline with doorways, gapped as the
+            // partitions are. Its corners give the inner corners, three
+            // blocked neighbours in a row, that straight runs rarely make.
+            let (x, y, w, h) = (
+                at(rng, width),
+                at(rng, height),
+                4 + at(rng, 7),
+                4 + at(rng, 5),
+            );
+            let every = 4 + at(rng, 6);
+            run(x, y, w, true, every);
+            run(x, y + h - 1, w, true, every);
+            run(x, y, h, false, every);
+            run(x + w - 1, y, h, false, every);
         }
         for _ in 0..at(rng, 5) {
             let (x, y, length) = (at(rng, width), at(rng, height), 3 + at(rng, 8));

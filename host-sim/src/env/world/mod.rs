@@ -984,6 +984,36 @@ R.......L
         assert!(seen.len() > 200, "{}", seen.len());
     }
 
+    #[test]
+    fn generated_maps_hold_inner_corners() {
+        // A free cell in an inner corner: two orthogonal neighbours and the
+        // diagonal between them blocked, all inside the map. Before rooms,
+        // the generator gave 5.9 such cells a map on this draw; now 12.8.
+        let mut rng = Xoshiro128::from_u64(7);
+        let maps = 400;
+        let mut corners = 0;
+        for _ in 0..maps {
+            let map = Map::random(&mut rng, 6);
+            let (width, height) = (map.width() as i32, map.height() as i32);
+            let inside = |x: i32, y: i32| (0..width).contains(&x) && (0..height).contains(&y);
+            let wall = |x: i32, y: i32| inside(x, y) && map.is_obstacle(x as usize, y as usize);
+            for (x, y) in (0..height).flat_map(|y| (0..width).map(move |x| (x, y))) {
+                let corner = [(0, -1, 1, 0), (1, 0, 0, 1), (0, 1, -1, 0), (-1, 0, 0, -1)]
+                    .iter()
+                    .any(|&(ax, ay, bx, by)| {
+                        wall(x + ax, y + ay)
+                            && wall(x + bx, y + by)
+                            && wall(x + ax + bx, y + ay + by)
+                    });
+                corners += usize::from(!wall(x, y) && corner);
+            }
+        }
+        assert!(
+            corners > 10 * maps,
+            "{corners} inner corners on {maps} maps"
+        );
+    }
+
     /// A random map: random size and obstacle density, `G`, `L` and `R` on
     /// random free cells; `None` when it does not parse (disconnected).
     fn random_map(rng: &mut Xoshiro128) -> Option<Map> {
