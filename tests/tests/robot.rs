@@ -13,7 +13,7 @@ use lcs_nostd::{Params, Strength, I16F16};
 
 /// The wiring these tests train. The figures they pin (a shaped hierarchy
 /// at 0.95 or more after 100,000 steps, each level-1 system frozen before
-/// its phase's cap) are the engineered wiring's: under the raw one, at 32
+/// its phase's cap at 200,000) are the engineered wiring's: under the raw one, at 32
 /// rules a system, `AVOID` and `FINAL` reach neither (frozen 0.54-0.74 at
 /// 300,000 steps, seeds 1-3). The link test trains raw.
 const WIRING: Wiring = Wiring::Engineered;
@@ -56,7 +56,10 @@ fn modular_shaping_learns_the_complex_behaviour() {
 
 #[test]
 fn each_system_learns_only_in_its_phase_until_it_is_good() {
-    let steps = 100_000;
+    // Phases capped at 50,000 cycles: since the generated maps hold rooms,
+    // the engineered AVOID of 32 rules misses 0.99 within 25,000 on seeds
+    // 1, 2 and 4, and freezes within 50,000 on each.
+    let steps = 200_000;
     let (robot, reports) = shaped::<I16F16>(2, steps);
     assert_eq!(
         reports.iter().map(|r| r.name.as_str()).collect::<Vec<_>>(),
