@@ -12,9 +12,9 @@ use lcs_nostd::robot::{Controller, Inputs, Node, Wiring, NODES};
 use lcs_nostd::{Params, Strength, I16F16};
 
 /// The wiring these tests train. The figures they pin (a shaped hierarchy
-/// at 0.95 or more after 100,000 steps, each level-1 system frozen before
-/// its phase's cap at 200,000) are the engineered wiring's: under the raw one, at 32
-/// rules a system, `AVOID` and `FINAL` reach neither (frozen 0.54-0.74 at
+/// at 0.95 or more after 100,000 steps; each level-1 system frozen before
+/// its phase's cap, 50,000 of 200,000 steps) are the engineered wiring's:
+/// under the raw one, at 32 rules a system, `AVOID` and `FINAL` reach neither (frozen 0.54-0.74 at
 /// 300,000 steps, seeds 1-3). The link test trains raw.
 const WIRING: Wiring = Wiring::Engineered;
 
