@@ -216,6 +216,13 @@ impl Map {
         let height = 10 + rng.below(9) as usize;
         let mut obstacles = vec![false; width * height];
         let at = |rng: &mut Xoshiro128, below: usize| rng.below(below as u32) as usize;
+        // A box anywhere: its corner, then its width and height drawn from
+        // `least + [0, spread)`.
+        let place = |rng: &mut Xoshiro128, (least_w, spread_w), (least_h, spread_h)| {
+            let (x, y) = (at(rng, width), at(rng, height));
+            let (w, h) = (least_w + at(rng, spread_w), least_h + at(rng, spread_h));
+            (x, y, w, h)
+        };
         // A straight run from (x, y), horizontal or vertical, with a gap of
         // one or two cells every `every` cells (0: no gaps).
         let mut run = |x: usize, y: usize, length: usize, horizontal: bool, every: usize| {
@@ -260,12 +267,7 @@ impl Map {
             // A room: a box's outline with doorways, gapped as the
             // partitions are. Its corners give the inner corners, three
             // blocked neighbours in a row, that straight runs rarely make.
-            let (x, y, w, h) = (
-                at(rng, width),
-                at(rng, height),
-                4 + at(rng, 7),
-                4 + at(rng, 5),
-            );
+            let (x, y, w, h) = place(rng, (4, 7), (4, 5));
             let every = 4 + at(rng, 6);
             run(x, y, w, true, every);
             run(x, y + h - 1, w, true, every);
@@ -277,12 +279,7 @@ impl Map {
             run(x, y, length, rng.chance(0.5), 0);
         }
         for _ in 0..at(rng, 5) {
-            let (x, y, w, h) = (
-                at(rng, width),
-                at(rng, height),
-                2 + at(rng, 3),
-                2 + at(rng, 2),
-            );
+            let (x, y, w, h) = place(rng, (2, 3), (2, 2));
             for dy in 0..h {
                 run(x, y + dy, w, true, 0);
             }
