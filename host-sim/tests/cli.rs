@@ -2240,6 +2240,41 @@ fn xcs_as_subsumption_is_off_by_default_and_the_rules_keep_the_setting() {
     }
 }
 
+/// `--xcs-p-hash` gives a node its own `P#`, by name or everywhere; the
+/// run says so and the rules file keeps it.
+#[test]
+fn xcs_p_hash_sets_a_node_s_p_hash_and_the_rules_keep_it() {
+    for (more, avoid) in [
+        (&["--xcs-p-hash", "avoid=0.75"][..], Some(0.75)),
+        (&["--xcs-p-hash", "0.5"][..], Some(0.5)),
+        (&["--xcs-p-hash", "0.5,avoid=0.25"][..], Some(0.25)),
+        (&[][..], None),
+    ] {
+        let out = scratch_dir(&format!("train-xcs-p-hash-{}", more.join("-")));
+        let trained = xcs_avoid_briefly(&out, more);
+        let expected = match avoid {
+            Some(p) => serde_json::json!({ "avoid": p }),
+            None => serde_json::json!({}),
+        };
+        assert_eq!(trained["xcs"]["p_hash_at"], expected, "{more:?}");
+        assert_eq!(trained["xcs"]["params"]["p_hash"], 0.33);
+        let rules = out.join("rules.lcsr");
+        let shown = json_of(&["show", "--rules", rules.to_str().unwrap(), "--json"]);
+        assert_eq!(shown["xcs"]["p_hash_at"], expected);
+    }
+    // P# 1 covers with `#` alone: AVOID's population is all `#`.
+    let out = scratch_dir("train-xcs-p-hash-1");
+    let trained = xcs_avoid_briefly(&out, &["--xcs-p-hash", "1"]);
+    let rules = out.join("rules.lcsr");
+    let shown = json_of(&["show", "--rules", rules.to_str().unwrap(), "--json"]);
+    let conditions = shown["xcs_nodes"][0]["classifiers"].as_array().unwrap();
+    let general = conditions
+        .iter()
+        .filter(|c| c["condition"].as_str().unwrap().chars().all(|b| b == '#'))
+        .count();
+    assert!(general > 0, "{trained}");
+}
+
 #[test]
 fn train_runs_xcs_nodes_and_eval_show_and_replay_read_their_populations() {
     let out = scratch_dir("train-xcs");
@@ -2501,6 +2536,21 @@ fn xcs_nodes_out_of_their_bounds_are_refused() {
             &["--learner", "strength", "--xcs-population", "30"],
             "--xcs-nodes",
         ),
+        (
+            &["--learner", "strength", "--xcs-p-hash", "0.8"],
+            "--xcs-p-hash: needs nodes on XCS",
+        ),
+        (
+            &["--xcs-p-hash", "chase=0.8"],
+            "--xcs-p-hash chase=0.8: CHASE is not on XCS (--xcs-nodes)",
+        ),
+        (
+            &["--xcs-p-hash", "avoid=1.5"],
+            "1.5 is not a probability in [0, 1]",
+        ),
+        (&["--xcs-p-hash", "avoid=NaN"], "NaN is not a probability"),
+        (&["--xcs-p-hash", "avod=0.8"], "\"avod\" is not a node"),
+        (&["--xcs-p-hash", "avoid=high"], "\"high\" is not a number"),
     ] {
         refused(train_briefly(&out, more), says);
     }

@@ -743,6 +743,9 @@ fn random_request(rng: &mut Xoshiro128) -> Body {
             xcs: XcsSetup {
                 nodes: NodeSet::from_bits(byte(rng, 32).min(31) * u8::from(rng.below(4) == 0))
                     .unwrap_or(NodeSet::EMPTY),
+                p_hash_at: NodeMap::from_fn(|_| {
+                    (rng.below(3) == 0).then(|| rng.below(1200) as f32 / 1000.0)
+                }),
                 ..XcsSetup::NONE
             },
         },

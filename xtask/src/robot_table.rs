@@ -11,6 +11,7 @@
 //!                                          # 10-11 on two free cores, 20-25 shared)
 //! cargo xtask robot-table --seeds 3        # a quick look (2.5-3.5 minutes)
 //! cargo xtask robot-table --only modes     # one table: modes, ablations or unseen
+//! cargo xtask robot-table --only ablations --rows 'P#'  # the rows named so
 //! cargo xtask robot-table --only tuning    # holistic's and monolithic's own grid
 //!                                          # searches, seeds 101-110 (docs/tuning.md)
 //! cargo xtask robot-table -- --steps 20000 # arguments for every training run
@@ -65,6 +66,10 @@ const ABLATIONS: &[(&str, &str)] = &[
         "--wiring engineered",
     ),
     ("modular, --inputs full", "--inputs full"),
+    (
+        "modular, --inputs full, XCS at every node with P# 0.8 at level 1, 250,000-cycle phases (--inputs full --learner xcs --xcs-p-hash chase=0.8,escape=0.8,avoid=0.8 --shaping-cap 250000 --steps 400000)",
+        "--inputs full --learner xcs --xcs-p-hash chase=0.8,escape=0.8,avoid=0.8 --shaping-cap 250000 --steps 400000",
+    ),
     (
         "modular, no pass-through (--pass-through 0)",
         "--pass-through 0",
@@ -332,6 +337,10 @@ pub struct Args {
     /// Only this table.
     #[arg(long, value_enum)]
     pub only: Option<Table>,
+    /// Only the rows of the modes, ablations and consequences tables whose
+    /// name holds this text (a row added to a table is run alone, say).
+    #[arg(long, value_name = "TEXT")]
+    pub rows: Option<String>,
     /// Arguments for every training run.
     #[arg(last = true)]
     pub extra: Vec<String>,
@@ -854,7 +863,12 @@ fn tables(args: &Args, jobs: usize, seeds: &[u64], workdir: &Path) -> Result<()>
             train_command("<numeric>", &runs.flags("<flags>"))
         );
         println!("{}", header(&["run", "numeric"], &TRAINING));
-        for (name, extra) in rows {
+        let chosen = rows.iter().filter(|(name, _)| {
+            args.rows
+                .as_ref()
+                .is_none_or(|text| name.contains(text.as_str()))
+        });
+        for (name, extra) in chosen {
             for numeric in NUMERICS {
                 let trained = runs.get(extra, numeric)?;
                 println!("{}", row(&[name, numeric], &TRAINING, &seeded(&trained))?);

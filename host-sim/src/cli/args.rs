@@ -11,7 +11,7 @@ use host_sim::train::robot::{
     XCS_MAX_POPULATION,
 };
 use host_sim::with_numeric;
-use lcs_nostd::robot::{Inputs, Node, Wiring};
+use lcs_nostd::robot::{Inputs, Node, NodeMap, Wiring};
 use lcs_nostd::xcs::XcsParams;
 use lcs_nostd::{Brigade, Credit, Param, ParamError, Params, Selection, Strength};
 use std::path::PathBuf;
@@ -163,6 +163,13 @@ pub(crate) struct TrainingArgs {
     /// [default: false].
     #[arg(help_heading = "Run", long, value_name = "BOOL")]
     pub xcs_as_subsumption: Option<bool>,
+    /// XCS's `P#`, the probability of `#` in a covering condition: one
+    /// value for every XCS node, or `node=value` for some, comma-separated
+    /// (`chase=0.8,avoid=0.8`); a level-1 node reading all 16 detector bits
+    /// (`--inputs full`) learns better with general covering rules
+    /// (docs/architecture.md) [default: 0.33 at every node].
+    #[arg(help_heading = "Run", long, value_name = "P|NODE=P", value_delimiter = ',', value_parser = parse_p_hash)]
+    pub xcs_p_hash: Vec<PHashArg>,
     #[command(flatten)]
     pub world: WorldArgs,
     #[command(flatten)]
@@ -194,6 +201,53 @@ impl From<NodeArg> for Node {
             NodeArg::Final => Node::Final,
         }
     }
+}
+
+/// One entry of `--xcs-p-hash`: `P#` at a node, or at every node.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct PHashArg {
+    node: Option<Node>,
+    value: f32,
+}
+
+fn parse_p_hash(text: &str) -> Result<PHashArg, String> {
+    let (node, value) = match text.split_once('=') {
+        Some((name, value)) => {
+            let node = NodeArg::from_str(name, true).map_err(|_| {
+                format!("{name:?} is not a node (chase, escape, avoid, select, final)")
+            })?;
+            (Some(Node::from(node)), value)
+        }
+        None => (None, text),
+    };
+    let value: f32 = value
+        .parse()
+        .map_err(|_| format!("{value:?} is not a number"))?;
+    if !(0.0..=1.0).contains(&value) {
+        return Err(format!("{value} is not a probability in [0, 1]"));
+    }
+    Ok(PHashArg { node, value })
+}
+
+/// `--xcs-p-hash`'s entries as a map, later entries over earlier ones;
+/// refused for a node not on XCS.
+fn p_hash_map(entries: &[PHashArg], xcs: &[Node]) -> Result<NodeMap<Option<f32>>, CliError> {
+    let mut map = NodeMap::splat(None);
+    for entry in entries {
+        match entry.node {
+            Some(node) if !xcs.contains(&node) => {
+                return Err(CliError::Flag(format!(
+                    "--xcs-p-hash {}={}: {} is not on XCS (--xcs-nodes)",
+                    node.name().to_lowercase(),
+                    entry.value,
+                    node.name()
+                )))
+            }
+            Some(node) => map[node] = Some(entry.value),
+            None => xcs.iter().for_each(|&node| map[node] = Some(entry.value)),
+        }
+    }
+    Ok(map)
 }
 
 /// What the hierarchy's level 1 reads.
@@ -247,6 +301,7 @@ impl TrainingArgs {
             ("--xcs-population", self.xcs_population.is_some()),
             ("--xcs-pass-through", self.xcs_pass_through.is_some()),
             ("--xcs-as-subsumption", self.xcs_as_subsumption.is_some()),
+            ("--xcs-p-hash", !self.xcs_p_hash.is_empty()),
         ] {
             if given && xcs_nodes.is_empty() {
                 return Err(CliError::Flag(format!(
@@ -254,6 +309,7 @@ impl TrainingArgs {
                 )));
             }
         }
+        let xcs_p_hash = p_hash_map(&self.xcs_p_hash, &xcs_nodes)?;
         let options = session::TrainOptions {
             mode: self.mode,
             steps: self.steps,
@@ -280,6 +336,7 @@ impl TrainingArgs {
             xcs_as_subsumption: self
                 .xcs_as_subsumption
                 .unwrap_or(XcsNodes::NONE.params.as_subsumption),
+            xcs_p_hash,
             world: self.world.source(),
             params: self.params.apply(self.mode.params()),
         };

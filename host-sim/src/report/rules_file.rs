@@ -32,7 +32,8 @@ pub const MAX_BYTES: u64 = 1 << 20;
 /// most 6 bytes): an error quoting a name stays one short line.
 pub const MAX_NUMERIC_NAME: usize = 16;
 
-/// The format version this build writes and reads (9: an XCS node that
+/// The format version this build writes and reads (10: the XCS nodes'
+/// setting holds a `P#` per node, `XcsNodes::p_hash_at`; 9: an XCS node that
 /// posts a move may hold [`lcs_nostd::robot::PassThrough`]'s actions,
 /// 16-26, and `AVOID`'s rules were learnt judged on their whole move; 8: an XCS node's
 /// parameters and classifiers hold the self-adaptive mutation's setting
@@ -41,7 +42,7 @@ pub const MAX_NUMERIC_NAME: usize = 16;
 /// internal state, `Params::brigade` and `Params::memory`; 6: the nodes on
 /// XCS in the header, their populations in the body; 5: 32 rules per
 /// system, `lcs_nostd::robot::RULES_PER_SYSTEM`; 4 held 48, 3 held 64).
-pub const VERSION: u16 = 9;
+pub const VERSION: u16 = 10;
 
 /// What a rules file holds.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -295,7 +296,7 @@ mod tests {
         assert_eq!(error, RulesError::Version(2));
         assert_eq!(
             error.to_string(),
-            "rules file version 2, this build reads version 9"
+            "rules file version 2, this build reads version 10"
         );
     }
 

@@ -38,7 +38,7 @@ use self::files::{decode_file, in_file, read_at_most};
 use self::picture::picture;
 use self::robot::Robot;
 use self::robot::XcsPopulation;
-use self::text::{readable, title, xcs_json, xcs_text};
+use self::text::{readable, title, xcs_json, xcs_setting_json, xcs_text};
 
 use crate::env::world::{Map, WorldConfig};
 use crate::link::remote::{connect, Remote};
@@ -54,7 +54,7 @@ use crate::train::robot::{
     RobotMonolithic, RobotXcsHierarchy, Speed, TrainConfig, TrainError, TrainMode, Trainee,
 };
 use crate::with_numeric;
-use lcs_nostd::robot::{Controller, Node, NodeMap, Percept, Plan, Trace, Wiring};
+use lcs_nostd::robot::{Controller, NodeMap, Percept, Plan, Trace, Wiring};
 use lcs_nostd::{Params, Stats, Strength};
 use serde_json::{json, Value};
 use std::path::{Path, PathBuf};
@@ -432,11 +432,7 @@ pub fn show_json(rules: &RulesFile) -> Result<Value, RobotError> {
         "inputs": header.inputs.name(),
         "wiring": wiring.map(Wiring::name),
         "systems": rules_text::json(&systems),
-        "xcs": {
-            "nodes": header.xcs.nodes.iter().map(Node::name).collect::<Vec<_>>(),
-            "params": header.xcs.params,
-            "pass_through": header.xcs.pass_through,
-        },
+        "xcs": xcs_setting_json(&header.xcs),
         "xcs_nodes": xcs_json(&xcs),
     }))
 }

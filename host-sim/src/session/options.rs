@@ -8,7 +8,7 @@ use super::files::{load_map, WorldSource};
 use crate::train::robot::{
     defaults, Feedback, TrainConfig, TrainConfigError, TrainError, TrainMode, XcsNodes,
 };
-use lcs_nostd::robot::{Inputs, Node, Wiring};
+use lcs_nostd::robot::{Inputs, Node, NodeMap, Wiring};
 use lcs_nostd::Params;
 use std::path::PathBuf;
 
@@ -80,6 +80,11 @@ pub struct TrainOptions {
     pub xcs_pass_through: bool,
     /// Action-set subsumption at the XCS nodes.
     pub xcs_as_subsumption: bool,
+    /// `P#` at the XCS nodes that have one of their own (the others take
+    /// XCS's default); in JSON an object by node name, `{"avoid": 0.8}`,
+    /// or one number for every node.
+    #[serde(with = "by_name::map")]
+    pub xcs_p_hash: NodeMap<Option<f32>>,
     /// The world: its map, configuration file and parameters.
     #[serde(flatten)]
     pub world: WorldSource,
@@ -122,6 +127,7 @@ impl TrainOptions {
             xcs_population: defaults::XCS_POPULATION,
             xcs_pass_through: true,
             xcs_as_subsumption: XcsNodes::NONE.params.as_subsumption,
+            xcs_p_hash: XcsNodes::NONE.p_hash_at,
             world: WorldSource::default(),
             params: mode.params(),
         }
@@ -179,6 +185,7 @@ impl TrainOptions {
         config.xcs.params.max_population = self.xcs_population;
         config.xcs.pass_through = self.xcs_pass_through;
         config.xcs.params.as_subsumption = self.xcs_as_subsumption;
+        config.xcs.p_hash_at = self.xcs_p_hash;
         config.validate()?;
         // One system has no coordinator's list to remember on.
         if params.memory && self.mode == TrainMode::Monolithic {
@@ -266,11 +273,96 @@ mod by_name {
             .map(|name| parse::<T, D::Error>(name))
             .collect()
     }
+
+    /// A value at some nodes, as an object by node name; one number puts
+    /// it at every node.
+    pub(super) mod map {
+        use super::{lower, parse};
+        use lcs_nostd::robot::{Node, NodeMap};
+        use serde::{Deserialize, Deserializer, Serializer};
+        use std::collections::BTreeMap;
+
+        pub(in super::super) fn serialize<S: Serializer>(
+            values: &NodeMap<Option<f32>>,
+            s: S,
+        ) -> Result<S::Ok, S::Error> {
+            let set = values.iter().filter_map(|(n, v)| v.map(|v| (lower(n), v)));
+            s.collect_map(set)
+        }
+
+        #[derive(Deserialize)]
+        #[serde(untagged)]
+        enum Given {
+            Everywhere(f32),
+            ByNode(BTreeMap<String, f32>),
+        }
+
+        pub(in super::super) fn deserialize<'de, D: Deserializer<'de>>(
+            d: D,
+        ) -> Result<NodeMap<Option<f32>>, D::Error> {
+            match Given::deserialize(d)? {
+                Given::Everywhere(value) => Ok(NodeMap::splat(Some(value))),
+                Given::ByNode(named) => {
+                    let mut values = NodeMap::splat(None);
+                    for (name, value) in named {
+                        values[parse::<Node, D::Error>(&name)?] = Some(value);
+                    }
+                    Ok(values)
+                }
+            }
+        }
+    }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn xcs_p_hash_reads_as_one_number_or_by_node_name() {
+        let read = |value: serde_json::Value| {
+            let mut all = serde_json::to_value(TrainOptions::default()).unwrap();
+            assert_eq!(all["xcs_p_hash"], serde_json::json!({}));
+            all["xcs_p_hash"] = value;
+            serde_json::from_value::<TrainOptions>(all).map(|o| o.xcs_p_hash)
+        };
+        assert_eq!(
+            read(serde_json::json!(0.5)).unwrap(),
+            NodeMap::splat(Some(0.5))
+        );
+        let by_name = read(serde_json::json!({"Avoid": 0.8, "final": 0.25})).unwrap();
+        let want = |node| match node {
+            Node::Avoid => Some(0.8),
+            Node::Final => Some(0.25),
+            _ => None,
+        };
+        assert_eq!(by_name, NodeMap::from_fn(want));
+        // Written back as it was read, by lower-case name.
+        let options = TrainOptions {
+            xcs_p_hash: by_name,
+            ..TrainOptions::default()
+        };
+        let written = serde_json::to_value(&options).unwrap();
+        assert_eq!(
+            written["xcs_p_hash"],
+            serde_json::json!({"avoid": 0.8, "final": 0.25})
+        );
+        assert!(read(serde_json::json!({"avod": 0.8})).is_err());
+        assert!(read(serde_json::json!("high")).is_err());
+        // A value out of range reads, and the run's check refuses it.
+        let mut options = TrainOptions {
+            xcs_p_hash: read(serde_json::json!({"avoid": 2})).unwrap(),
+            ..TrainOptions::default()
+        };
+        let error = options.config(1).unwrap_err().to_string();
+        assert!(
+            error.contains("xcs_p_hash") && error.contains("in [0, 1]"),
+            "{error}"
+        );
+        options.xcs_p_hash = read(serde_json::json!({"chase": 0.5})).unwrap();
+        let error = options.config(1).unwrap_err().to_string();
+        assert!(error.contains("at nodes on XCS"), "{error}");
+    }
 
     #[test]
     fn options_read_from_json_by_their_flag_names() {

@@ -10,7 +10,8 @@ use crate::report::rules_file::Header;
 use crate::report::rules_text;
 use crate::train::baseline::Baselines;
 use crate::train::robot::{
-    evaluation_seed, total_arith, Driver, Observation, PerNode, PhaseReport, TrainConfig, TrainMode,
+    evaluation_seed, total_arith, Driver, Observation, PerNode, PhaseReport, TrainConfig,
+    TrainMode, XcsNodes,
 };
 use crate::train::stuck::{STUCK_CELLS, STUCK_CYCLES};
 use crate::train::task::TaskFigures;
@@ -222,6 +223,21 @@ fn move_action(action: u8) -> String {
 
 /// The XCS nodes' populations as JSON: per node, its size and every
 /// macro-classifier.
+/// The nodes on XCS and how they are set, as `train --json` and `show
+/// --json` give them.
+pub(crate) fn xcs_setting_json(xcs: &XcsNodes) -> Value {
+    let p_hash: serde_json::Map<String, Value> = xcs
+        .p_hash_entries()
+        .map(|(node, p)| (node.name().to_lowercase(), json!(p)))
+        .collect();
+    json!({
+        "nodes": xcs.nodes.iter().map(Node::name).collect::<Vec<_>>(),
+        "params": xcs.params,
+        "p_hash_at": p_hash,
+        "pass_through": xcs.pass_through,
+    })
+}
+
 pub(crate) fn xcs_json(populations: &[XcsPopulation]) -> Value {
     populations
         .iter()
@@ -324,7 +340,7 @@ pub fn run_description(numeric: Numeric, config: &TrainConfig) -> String {
     let xcs = match config.xcs.nodes.is_empty() {
         true => String::new(),
         false => format!(
-            ", XCS at {} (N {}{})",
+            ", XCS at {} (N {}{}{})",
             config
                 .xcs
                 .nodes
@@ -333,6 +349,11 @@ pub fn run_description(numeric: Numeric, config: &TrainConfig) -> String {
                 .collect::<Vec<_>>()
                 .join(", "),
             config.xcs.params.max_population,
+            config
+                .xcs
+                .p_hash_entries()
+                .map(|(node, p)| format!(", P# {p} at {}", node.name()))
+                .collect::<String>(),
             if config.xcs.pass_through {
                 ""
             } else {
@@ -638,11 +659,7 @@ pub fn summary(
             "window": config.window,
         },
         "params": outcome.params,
-        "xcs": {
-            "nodes": config.xcs.nodes.iter().map(Node::name).collect::<Vec<_>>(),
-            "params": config.xcs.params,
-            "pass_through": config.xcs.pass_through,
-        },
+        "xcs": xcs_setting_json(&config.xcs),
         "exploit_correct_ratio": e.ratio(),
         "cumulative_correct_ratio": cumulative,
         "learning_correct_ratio": outcome.speed.learning_ratio(),

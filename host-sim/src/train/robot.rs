@@ -393,7 +393,12 @@ impl TrainConfig {
         let xcs = self.xcs.nodes;
         let xcs_count = xcs.iter().count();
         let names = || xcs.iter().map(Node::name).collect::<Vec<_>>().join(",");
-        let checks: [(&'static str, String, &'static str, bool); 15] = [
+        let p_hash_names = || {
+            let entries = self.xcs.p_hash_entries();
+            let named: Vec<_> = entries.map(|(n, p)| format!("{}={p}", n.name())).collect();
+            named.join(",")
+        };
+        let checks: [(&'static str, String, &'static str, bool); 16] = [
             (
                 "steps",
                 self.steps.to_string(),
@@ -465,6 +470,14 @@ impl TrainConfig {
                 self.xcs.params.max_population.to_string(),
                 "1 to 4000",
                 (1..=XCS_MAX_POPULATION).contains(&self.xcs.params.max_population),
+            ),
+            (
+                "xcs_p_hash",
+                p_hash_names(),
+                "in [0, 1], at nodes on XCS",
+                self.xcs
+                    .p_hash_entries()
+                    .all(|(node, p)| unit(f64::from(p)) && xcs.contains(node)),
             ),
             (
                 "reward_at",
@@ -1172,7 +1185,12 @@ impl<S: Strength> RobotXcsHierarchy<S> {
         xcs: &XcsNodes,
     ) -> Result<Self, lcs_nostd::Error> {
         let mut robot = Box::new(XcsHierarchy::new(params, seed, inputs, wiring)?);
-        robot.use_xcs(xcs.nodes, xcs.params, xcs.pass_through, seed)?;
+        robot.use_xcs_with(
+            xcs.nodes,
+            |node| xcs.params_at(node),
+            xcs.pass_through,
+            seed,
+        )?;
         Ok(Self(robot))
     }
 }
@@ -1211,8 +1229,11 @@ impl<S: Strength> Controller<S> for RobotXcsHierarchy<S> {
 pub struct XcsNodes {
     /// The nodes (none: every node on its classifier system).
     pub nodes: NodeSet,
-    /// XCS's parameters, the same at every such node.
+    /// XCS's parameters at every such node, but for `p_hash_at`.
     pub params: XcsParams,
+    /// `P#` at the nodes where it is not `params.p_hash`
+    /// ([`lcs_nostd::robot::XcsSetup::params_at`]).
+    pub p_hash_at: NodeMap<Option<f32>>,
     /// Whether a node that posts a move may take a field of the move on
     /// its list ([`lcs_nostd::robot::PassThrough`]; raw `AVOID`).
     pub pass_through: bool,
@@ -1228,8 +1249,32 @@ impl XcsNodes {
     pub const NONE: XcsNodes = XcsNodes {
         nodes: NodeSet::EMPTY,
         params: lcs_nostd::robot::NODE_XCS_PARAMS,
+        p_hash_at: NodeMap::splat(None),
         pass_through: true,
     };
+
+    /// The nodes with a `P#` of their own, and that `P#`, in node order.
+    pub fn p_hash_entries(&self) -> impl Iterator<Item = (Node, f32)> + '_ {
+        let entries = self.p_hash_at.iter();
+        entries.filter_map(|(node, p)| p.map(|p| (node, p)))
+    }
+
+    /// XCS's parameters at `node`, as a device takes them.
+    pub fn params_at(&self, node: Node) -> XcsParams {
+        self.setup(lcs_nostd::robot::XcsPayoff::Verdict)
+            .params_at(node)
+    }
+
+    /// The device's configuration of these nodes, learning from `payoff`.
+    fn setup(&self, payoff: lcs_nostd::robot::XcsPayoff) -> lcs_nostd::robot::XcsSetup {
+        lcs_nostd::robot::XcsSetup {
+            nodes: self.nodes,
+            params: self.params,
+            p_hash_at: self.p_hash_at,
+            pass_through: self.pass_through,
+            payoff,
+        }
+    }
 }
 
 impl TrainConfig {
@@ -1242,12 +1287,7 @@ impl TrainConfig {
         } else {
             lcs_nostd::robot::XcsPayoff::Verdict
         };
-        lcs_nostd::robot::XcsSetup {
-            nodes: self.xcs.nodes,
-            params: self.xcs.params,
-            pass_through: self.xcs.pass_through,
-            payoff,
-        }
+        self.xcs.setup(payoff)
     }
 }
 
@@ -1264,6 +1304,7 @@ impl From<&lcs_nostd::robot::XcsSetup> for XcsNodes {
         Self {
             nodes: setup.nodes,
             params: setup.params,
+            p_hash_at: setup.p_hash_at,
             pass_through: setup.pass_through,
         }
     }

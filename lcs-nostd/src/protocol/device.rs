@@ -572,11 +572,12 @@ impl<S: Strength, const N: usize, const X: usize, const K: usize> Core<S, N, X, 
         // Every refusal before the hierarchy changes: XCS's, then the
         // parameters' (`reset` checks them first).
         let layout = (inputs, wiring, params.memory, xcs.pass_through);
-        Hierarchy::<S, N, X, K>::check_xcs(xcs.nodes, &xcs.params, layout)?;
+        let params_at = |node| xcs.params_at(node);
+        Hierarchy::<S, N, X, K>::check_xcs(xcs.nodes, &params_at, layout)?;
         self.robot.reset(params, seed, inputs, wiring)?;
         if !xcs.nodes.is_empty() {
             self.robot
-                .use_xcs(xcs.nodes, xcs.params, xcs.pass_through, seed)?;
+                .use_xcs_with(xcs.nodes, params_at, xcs.pass_through, seed)?;
             self.robot.xcs_payoff(xcs.payoff);
         }
         self.inputs = inputs;
@@ -1345,7 +1346,11 @@ mod tests {
             panic!("no hello");
         };
         assert_eq!((info.xcs_nodes, info.xcs_slots), (2, 64));
-        let setup = xcs_setup(&[Node::Avoid, Node::Final]);
+        // AVOID with a P# of its own.
+        let setup = XcsSetup {
+            p_hash_at: NodeMap::from_fn(|node| (node == Node::Avoid).then_some(0.8)),
+            ..xcs_setup(&[Node::Avoid, Node::Final])
+        };
         assert_eq!(ask(&mut d, 1, configure(setup)).body, Response::Done);
         let plan = Plan::learning(&Node::ALL);
         assert_eq!(ask(&mut d, 2, Request::SetPlan(plan)).body, Response::Done);
@@ -1354,8 +1359,14 @@ mod tests {
             Hierarchy::<I16F16, 8, 64, 2>::new(Params::default(), 5, Inputs::Needed, Wiring::Raw)
                 .unwrap();
         local
-            .use_xcs(setup.nodes, setup.params, setup.pass_through, 5)
+            .use_xcs_with(setup.nodes, |n| setup.params_at(n), setup.pass_through, 5)
             .unwrap();
+        let p_hash: Vec<f32> = d
+            .controller()
+            .xcs_nodes()
+            .map(|x| x.learner().params().p_hash)
+            .collect();
+        assert_eq!(p_hash, [0.8, setup.params.p_hash]);
         let mut seq = 2;
         for cycle in 0..300u32 {
             let Request::Step(p) = percept(cycle as u8) else {
@@ -1385,6 +1396,41 @@ mod tests {
     }
 
     #[test]
+    fn the_widest_configure_fits_a_frame() {
+        let mut setup = xcs_setup(&Node::ALL);
+        setup.params.max_population = u32::MAX;
+        setup.params.theta_ga = u32::MAX;
+        setup.params.theta_del = u32::MAX;
+        setup.params.theta_sub = u32::MAX;
+        setup.p_hash_at = NodeMap::splat(Some(1.0));
+        let Request::Configure {
+            params,
+            inputs,
+            wiring,
+            ..
+        } = configure(setup)
+        else {
+            unreachable!()
+        };
+        let widest = Request::Configure {
+            seed: u64::MAX,
+            params: Params {
+                ga_period: u32::MAX,
+                ..params
+            },
+            inputs,
+            wiring,
+            xcs: setup,
+        };
+        let mut buf = [0u8; MAX_FRAME];
+        let envelope = Envelope {
+            seq: u16::MAX,
+            body: widest,
+        };
+        assert!(encode(&envelope, &mut buf).is_ok());
+    }
+
+    #[test]
     fn xcs_requests_a_device_cannot_take_are_refused_and_change_nothing() {
         let mut d = WithXcs::new(Params::default(), 1, "test").unwrap();
         let hello = Request::Hello {
@@ -1405,32 +1451,38 @@ mod tests {
             ask(&mut d, 3, configure(bad)).body,
             Response::Error(ProtocolError::Engine(Error::Xcs(_)))
         ));
+        let mut bad = xcs_setup(&[Node::Final]);
+        bad.p_hash_at[Node::Final] = Some(f32::NAN);
+        assert!(matches!(
+            ask(&mut d, 4, configure(bad)).body,
+            Response::Error(ProtocolError::Engine(Error::Xcs(_)))
+        ));
         assert_eq!(d.controller().xcs_node_set(), NodeSet::of(&[Node::Avoid]));
         // A node XCS does not run; a save or load while XCS runs one.
         let chase = Request::XcsSnapshotBegin {
             node: Node::Chase as u8,
         };
         assert_eq!(
-            ask(&mut d, 4, chase).body,
+            ask(&mut d, 5, chase).body,
             Response::Error(ProtocolError::NotXcs)
         );
         let not_stored = Response::Error(ProtocolError::XcsNotStored);
-        assert_eq!(ask(&mut d, 5, Request::SaveRules).body, not_stored);
-        assert_eq!(ask(&mut d, 6, Request::LoadRules).body, not_stored);
+        assert_eq!(ask(&mut d, 6, Request::SaveRules).body, not_stored);
+        assert_eq!(ask(&mut d, 7, Request::LoadRules).body, not_stored);
         assert_eq!(d.autosave(1, &mut NoStorage), None);
         // Any other request ends an XCS download.
         let avoid = Request::XcsSnapshotBegin {
             node: Node::Avoid as u8,
         };
         assert!(matches!(
-            ask(&mut d, 7, avoid).body,
+            ask(&mut d, 8, avoid).body,
             Response::XcsSnapshot { .. }
         ));
         assert!(matches!(
-            ask(&mut d, 8, percept(1)).body,
+            ask(&mut d, 9, percept(1)).body,
             Response::Trace(_)
         ));
-        let chunk = ask(&mut d, 9, Request::SnapshotChunk { index: 0 }).body;
+        let chunk = ask(&mut d, 10, Request::SnapshotChunk { index: 0 }).body;
         assert_eq!(chunk, Response::Error(ProtocolError::Transfer));
         // A device without XCS slots refuses any XCS node.
         let mut plain = session();

@@ -31,8 +31,9 @@ use serde::{Deserialize, Serialize};
 /// Version 12: [`Request::Configure`] carries which nodes run Wilson's XCS
 /// ([`XcsSetup`]), [`DeviceInfo`] says how many a device holds and their
 /// slots, and [`Request::XcsSnapshotBegin`] downloads an XCS node's
-/// population, one macro-classifier a chunk.
-pub const PROTOCOL_VERSION: u16 = 12;
+/// population, one macro-classifier a chunk. Version 13: [`XcsSetup`]
+/// carries a `P#` per node ([`XcsSetup::p_hash_at`]).
+pub const PROTOCOL_VERSION: u16 = 13;
 
 /// Snapshot bytes per chunk.
 pub const CHUNK: usize = 64;

@@ -337,6 +337,7 @@ impl<S: Strength, const N: usize, const X: usize, const K: usize> Hierarchy<S, N
     /// classifier system is. The
     /// other nodes, and the classifier systems of these, stay as they are.
     /// Snapshots ([`Hierarchy::rules`]) hold the classifier systems only.
+    /// [`Hierarchy::use_xcs_with`] gives each node its own parameters.
     ///
     /// # Errors
     ///
@@ -349,9 +350,26 @@ impl<S: Strength, const N: usize, const X: usize, const K: usize> Hierarchy<S, N
         pass_through: bool,
         seed: u64,
     ) -> Result<(), Error> {
+        self.use_xcs_with(nodes, |_| params, pass_through, seed)
+    }
+
+    /// [`Hierarchy::use_xcs`] with `params(node)` at each node: a node's
+    /// best `P#`, say, depends on how wide its list is and how general its
+    /// answers are.
+    ///
+    /// # Errors
+    ///
+    /// As [`Hierarchy::use_xcs`].
+    pub fn use_xcs_with(
+        &mut self,
+        nodes: NodeSet,
+        params: impl Fn(Node) -> XcsParams,
+        pass_through: bool,
+        seed: u64,
+    ) -> Result<(), Error> {
         let layout = (self.inputs, self.wiring, self.params().memory, pass_through);
         Self::check_xcs(nodes, &params, layout)?;
-        let start = |node| (layout, params, node_seed(seed, node));
+        let start = |node| (layout, params(node), node_seed(seed, node));
         // Each starts in place, in its slot.
         self.xcs_running = 0;
         for (slot, node) in self.xcs.iter_mut().zip(nodes.iter()) {
@@ -362,7 +380,7 @@ impl<S: Strength, const N: usize, const X: usize, const K: usize> Hierarchy<S, N
         Ok(())
     }
 
-    /// What [`Hierarchy::use_xcs`] refuses for a hierarchy whose lists
+    /// What [`Hierarchy::use_xcs_with`] refuses for a hierarchy whose lists
     /// `layout` lays out (inputs, wiring, [`Params::memory`], pass-through),
     /// checked without one: a device checks a configuration before it
     /// changes its hierarchy.
@@ -372,7 +390,7 @@ impl<S: Strength, const N: usize, const X: usize, const K: usize> Hierarchy<S, N
     /// As [`Hierarchy::use_xcs`].
     pub fn check_xcs(
         nodes: NodeSet,
-        params: &XcsParams,
+        params: &impl Fn(Node) -> XcsParams,
         layout: (Inputs, Wiring, bool, bool),
     ) -> Result<(), Error> {
         if nodes.iter().count() > K {
@@ -380,7 +398,7 @@ impl<S: Strength, const N: usize, const X: usize, const K: usize> Hierarchy<S, N
         }
         nodes
             .iter()
-            .try_for_each(|node| XcsNode::<S, X>::check(node, &(layout, *params, 0)))
+            .try_for_each(|node| XcsNode::<S, X>::check(node, &(layout, params(node), 0)))
     }
 
     /// Replaces the population of the XCS learner that runs `node` (as

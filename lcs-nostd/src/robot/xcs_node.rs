@@ -95,8 +95,11 @@ pub enum XcsPayoff {
 pub struct XcsSetup {
     /// The nodes (none: every node on its classifier system).
     pub nodes: NodeSet,
-    /// XCS's parameters, the same at every such node.
+    /// XCS's parameters at every such node, but for `p_hash_at`.
     pub params: XcsParams,
+    /// `P#` at the nodes where it is not `params.p_hash` (see
+    /// [`XcsSetup::params_at`]).
+    pub p_hash_at: NodeMap<Option<f32>>,
     /// [`PassThrough`] actions where they apply.
     pub pass_through: bool,
     /// What the nodes learn from.
@@ -108,6 +111,7 @@ impl XcsSetup {
     pub const NONE: Self = Self {
         nodes: NodeSet::EMPTY,
         params: XcsParams::DEFAULT,
+        p_hash_at: NodeMap::splat(None),
         pass_through: true,
         payoff: XcsPayoff::Verdict,
     };
@@ -116,9 +120,33 @@ impl XcsSetup {
     pub(crate) const VACANT: Self = Self {
         nodes: NodeSet::EMPTY,
         params: XcsParams::VACANT,
+        p_hash_at: NodeMap::splat(None),
         pass_through: false,
         payoff: XcsPayoff::Verdict,
     };
+
+    /// XCS's parameters at `node`: `params`, with `P#` from `p_hash_at`
+    /// where it has one. `P#` is the one a node may have of its own because
+    /// its best value follows the node's list: a level-1 node that reads
+    /// all 16 detector bits needs general covering rules (docs/architecture.md
+    /// has the figures), a coordinator reading two moves does not.
+    ///
+    /// ```
+    /// use lcs_nostd::robot::{Node, NodeMap, XcsSetup};
+    ///
+    /// let setup = XcsSetup {
+    ///     p_hash_at: NodeMap::from_fn(|node| (node == Node::Avoid).then_some(0.8)),
+    ///     ..XcsSetup::NONE
+    /// };
+    /// assert_eq!(setup.params_at(Node::Avoid).p_hash, 0.8);
+    /// assert_eq!(setup.params_at(Node::Final).p_hash, XcsSetup::NONE.params.p_hash);
+    /// ```
+    pub fn params_at(&self, node: Node) -> XcsParams {
+        XcsParams {
+            p_hash: self.p_hash_at[node].unwrap_or(self.params.p_hash),
+            ..self.params
+        }
+    }
 }
 
 /// The actions of a node with pass-through: the 16 literal moves (0-15),
@@ -849,6 +877,57 @@ mod tests {
             .reset(robot_params(), 1, Inputs::Needed, Wiring::Raw)
             .unwrap();
         assert_eq!(robot.xcs_nodes().count(), 0);
+    }
+
+    #[test]
+    fn use_xcs_with_gives_each_node_its_own_parameters() {
+        let mut robot = Mixed::new(robot_params(), 5, Inputs::Needed, Wiring::Raw).unwrap();
+        let setup = XcsSetup {
+            nodes: NodeSet::of(&[Node::Avoid, Node::Final]),
+            params: XcsParams {
+                max_population: 64,
+                p_hash: 0.0,
+                // The GA's offspring keep their parents' `#`s.
+                mu: 0.0,
+                ..XcsParams::DEFAULT
+            },
+            p_hash_at: NodeMap::from_fn(|node| (node == Node::Avoid).then_some(1.0)),
+            ..XcsSetup::NONE
+        };
+        robot
+            .use_xcs_with(setup.nodes, |node| setup.params_at(node), true, 5)
+            .unwrap();
+        for step in 0..50 {
+            let (p, _) = spread(step);
+            robot.decide(&p, &Plan::learning(&Node::ALL)).unwrap();
+            robot.settle(&NodeMap::splat(I16F16::from_num(100)));
+        }
+        // Covering under P# 1 writes only `#`, under P# 0 none.
+        let cares = |node| -> Vec<u32> {
+            let mut x = robot.xcs_nodes().filter(|x| x.node() == node);
+            let learner = x.next().unwrap().learner();
+            learner
+                .classifiers()
+                .iter()
+                .map(|c| c.condition.care)
+                .collect()
+        };
+        let (avoid, fin) = (cares(Node::Avoid), cares(Node::Final));
+        assert!(!avoid.is_empty() && avoid.iter().all(|&care| care == 0));
+        let full = |x: &XcsNode<I16F16, 64>| (1u32 << x.learner().width()) - 1;
+        let final_full = robot
+            .xcs_nodes()
+            .find(|x| x.node() == Node::Final)
+            .map(full);
+        assert!(!fin.is_empty() && fin.iter().all(|&care| Some(care) == final_full));
+        // A P# out of range at one node refuses the whole setup.
+        let bad = XcsSetup {
+            p_hash_at: NodeMap::from_fn(|node| (node == Node::Final).then_some(1.5)),
+            ..setup
+        };
+        let refused = robot.use_xcs_with(bad.nodes, |node| bad.params_at(node), true, 5);
+        assert!(matches!(refused, Err(Error::Xcs(_))));
+        assert_eq!(robot.xcs_nodes().count(), 2);
     }
 
     #[test]
