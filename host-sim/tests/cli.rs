@@ -2253,7 +2253,7 @@ fn xcs_p_hash_sets_a_node_s_p_hash_and_the_rules_keep_it() {
         let out = scratch_dir(&format!("train-xcs-p-hash-{}", more.join("-")));
         let trained = xcs_avoid_briefly(&out, more);
         let expected = match avoid {
-            Some(p) => serde_json::json!({ "avoid": p }),
+            Some(p) => serde_json::json!({ "AVOID": p }),
             None => serde_json::json!({}),
         };
         assert_eq!(trained["xcs"]["p_hash_at"], expected, "{more:?}");

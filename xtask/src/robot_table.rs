@@ -338,7 +338,8 @@ pub struct Args {
     #[arg(long, value_enum)]
     pub only: Option<Table>,
     /// Only the rows of the modes, ablations and consequences tables whose
-    /// name holds this text (a row added to a table is run alone, say).
+    /// name holds this text (a row added to a table is run alone, say; the
+    /// unseen and tuning tables are not filtered, so pair it with --only).
     #[arg(long, value_name = "TEXT")]
     pub rows: Option<String>,
     /// Arguments for every training run.
@@ -853,6 +854,20 @@ fn tables(args: &Args, jobs: usize, seeds: &[u64], workdir: &Path) -> Result<()>
             CONSEQUENCES,
         ),
     ];
+    let chosen = |rows: &'static [(&'static str, &'static str)]| {
+        let held = |name: &&str| {
+            args.rows
+                .as_ref()
+                .is_none_or(|text| name.contains(text.as_str()))
+        };
+        rows.iter().filter(move |(name, _)| held(name))
+    };
+    if let Some(text) = &args.rows {
+        let mut tables = trainings.iter().filter(|(table, ..)| wanted(*table));
+        if !tables.any(|(_, _, rows)| chosen(rows).next().is_some()) {
+            bail!("--rows {text:?}: no row of the tables asked for holds it");
+        }
+    }
     for (table, title, rows) in trainings {
         if !wanted(table) {
             continue;
@@ -863,12 +878,7 @@ fn tables(args: &Args, jobs: usize, seeds: &[u64], workdir: &Path) -> Result<()>
             train_command("<numeric>", &runs.flags("<flags>"))
         );
         println!("{}", header(&["run", "numeric"], &TRAINING));
-        let chosen = rows.iter().filter(|(name, _)| {
-            args.rows
-                .as_ref()
-                .is_none_or(|text| name.contains(text.as_str()))
-        });
-        for (name, extra) in chosen {
+        for (name, extra) in chosen(rows) {
             for numeric in NUMERICS {
                 let trained = runs.get(extra, numeric)?;
                 println!("{}", row(&[name, numeric], &TRAINING, &seeded(&trained))?);

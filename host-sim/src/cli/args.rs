@@ -204,7 +204,7 @@ impl From<NodeArg> for Node {
 }
 
 /// One entry of `--xcs-p-hash`: `P#` at a node, or at every node.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy)]
 pub(crate) struct PHashArg {
     node: Option<Node>,
     value: f32,
@@ -214,7 +214,11 @@ fn parse_p_hash(text: &str) -> Result<PHashArg, String> {
     let (node, value) = match text.split_once('=') {
         Some((name, value)) => {
             let node = NodeArg::from_str(name, true).map_err(|_| {
-                format!("{name:?} is not a node (chase, escape, avoid, select, final)")
+                let names: Vec<String> = NodeArg::value_variants()
+                    .iter()
+                    .filter_map(|n| n.to_possible_value().map(|v| v.get_name().to_string()))
+                    .collect();
+                format!("{name:?} is not a node ({})", names.join(", "))
             })?;
             (Some(Node::from(node)), value)
         }
@@ -309,7 +313,7 @@ impl TrainingArgs {
                 )));
             }
         }
-        let xcs_p_hash = p_hash_map(&self.xcs_p_hash, &xcs_nodes)?;
+        let xcs_p_hash = session::XcsPHash::At(p_hash_map(&self.xcs_p_hash, &xcs_nodes)?);
         let options = session::TrainOptions {
             mode: self.mode,
             steps: self.steps,

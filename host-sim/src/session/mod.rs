@@ -26,7 +26,7 @@ pub use self::files::{
     all_checkpoint_files, checkpoint_files, load_map, train_files, write_outputs, RulesFile,
     WorldSource, TRAIN_FILES,
 };
-pub use self::options::{TrainOptions, Vary};
+pub use self::options::{TrainOptions, Vary, XcsPHash};
 pub use self::outcome::TrainOutcome;
 pub(crate) use self::robot::{load, load_wired};
 pub use self::text::{

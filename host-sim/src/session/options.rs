@@ -81,10 +81,8 @@ pub struct TrainOptions {
     /// Action-set subsumption at the XCS nodes.
     pub xcs_as_subsumption: bool,
     /// `P#` at the XCS nodes that have one of their own (the others take
-    /// XCS's default); in JSON an object by node name, `{"avoid": 0.8}`,
-    /// or one number for every node.
-    #[serde(with = "by_name::map")]
-    pub xcs_p_hash: NodeMap<Option<f32>>,
+    /// XCS's default).
+    pub xcs_p_hash: XcsPHash,
     /// The world: its map, configuration file and parameters.
     #[serde(flatten)]
     pub world: WorldSource,
@@ -127,7 +125,7 @@ impl TrainOptions {
             xcs_population: defaults::XCS_POPULATION,
             xcs_pass_through: true,
             xcs_as_subsumption: XcsNodes::NONE.params.as_subsumption,
-            xcs_p_hash: XcsNodes::NONE.p_hash_at,
+            xcs_p_hash: XcsPHash::At(XcsNodes::NONE.p_hash_at),
             world: WorldSource::default(),
             params: mode.params(),
         }
@@ -185,7 +183,7 @@ impl TrainOptions {
         config.xcs.params.max_population = self.xcs_population;
         config.xcs.pass_through = self.xcs_pass_through;
         config.xcs.params.as_subsumption = self.xcs_as_subsumption;
-        config.xcs.p_hash_at = self.xcs_p_hash;
+        config.xcs.p_hash_at = self.xcs_p_hash.at(&self.xcs_nodes);
         config.validate()?;
         // One system has no coordinator's list to remember on.
         if params.memory && self.mode == TrainMode::Monolithic {
@@ -237,7 +235,7 @@ mod by_name {
         value.name().to_lowercase()
     }
 
-    fn parse<T: Named, E: serde::de::Error>(name: &str) -> Result<T, E> {
+    pub(super) fn parse<T: Named, E: serde::de::Error>(name: &str) -> Result<T, E> {
         T::ALL
             .iter()
             .copied()
@@ -273,43 +271,62 @@ mod by_name {
             .map(|name| parse::<T, D::Error>(name))
             .collect()
     }
+}
 
-    /// A value at some nodes, as an object by node name; one number puts
-    /// it at every node.
-    pub(super) mod map {
-        use super::{lower, parse};
-        use lcs_nostd::robot::{Node, NodeMap};
-        use serde::{Deserialize, Deserializer, Serializer};
-        use std::collections::BTreeMap;
+/// `P#` at some XCS nodes ([`TrainOptions::xcs_p_hash`]): in JSON one
+/// number for every XCS node, or an object by node name, `{"avoid": 0.8}`
+/// (a node not on XCS is refused by the run's check).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum XcsPHash {
+    /// The same at every node on XCS.
+    Everywhere(f32),
+    /// At these nodes.
+    At(NodeMap<Option<f32>>),
+}
 
-        pub(in super::super) fn serialize<S: Serializer>(
-            values: &NodeMap<Option<f32>>,
-            s: S,
-        ) -> Result<S::Ok, S::Error> {
-            let set = values.iter().filter_map(|(n, v)| v.map(|v| (lower(n), v)));
-            s.collect_map(set)
+impl XcsPHash {
+    /// The value at each node, `xcs` the nodes on XCS.
+    pub fn at(&self, xcs: &[Node]) -> NodeMap<Option<f32>> {
+        match *self {
+            XcsPHash::Everywhere(p) => NodeMap::from_fn(|node| xcs.contains(&node).then_some(p)),
+            XcsPHash::At(map) => map,
         }
+    }
+}
 
-        #[derive(Deserialize)]
-        #[serde(untagged)]
-        enum Given {
-            Everywhere(f32),
-            ByNode(BTreeMap<String, f32>),
+impl serde::Serialize for XcsPHash {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        match self {
+            XcsPHash::Everywhere(p) => s.serialize_f32(*p),
+            XcsPHash::At(map) => s.collect_map(
+                map.iter()
+                    .filter_map(|(node, p)| p.map(|p| (node.name().to_lowercase(), p))),
+            ),
         }
+    }
+}
 
-        pub(in super::super) fn deserialize<'de, D: Deserializer<'de>>(
-            d: D,
-        ) -> Result<NodeMap<Option<f32>>, D::Error> {
-            match Given::deserialize(d)? {
-                Given::Everywhere(value) => Ok(NodeMap::splat(Some(value))),
-                Given::ByNode(named) => {
-                    let mut values = NodeMap::splat(None);
-                    for (name, value) in named {
-                        values[parse::<Node, D::Error>(&name)?] = Some(value);
-                    }
-                    Ok(values)
+impl<'de> serde::Deserialize<'de> for XcsPHash {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        use serde::de::Error;
+        let number = |value: &serde_json::Value, what: &str| {
+            value.as_f64().map(|p| p as f32).ok_or_else(|| {
+                D::Error::custom(format!("xcs_p_hash{what}: {value} is not a number"))
+            })
+        };
+        match serde_json::Value::deserialize(d)? {
+            serde_json::Value::Object(named) => {
+                let mut map = NodeMap::splat(None);
+                for (name, value) in &named {
+                    let node: Node = by_name::parse(name)?;
+                    map[node] = Some(number(value, &format!(" at {name}"))?);
                 }
+                Ok(XcsPHash::At(map))
             }
+            value if value.is_number() => Ok(XcsPHash::Everywhere(number(&value, "")?)),
+            other => Err(D::Error::custom(format!(
+                "xcs_p_hash: {other} is neither a number nor an object by node name"
+            ))),
         }
     }
 }
@@ -324,44 +341,41 @@ mod tests {
             let mut all = serde_json::to_value(TrainOptions::default()).unwrap();
             assert_eq!(all["xcs_p_hash"], serde_json::json!({}));
             all["xcs_p_hash"] = value;
-            serde_json::from_value::<TrainOptions>(all).map(|o| o.xcs_p_hash)
+            serde_json::from_value::<TrainOptions>(all)
         };
-        assert_eq!(
-            read(serde_json::json!(0.5)).unwrap(),
-            NodeMap::splat(Some(0.5))
-        );
+        // One number: every XCS node (the default's AVOID and FINAL).
+        let every = read(serde_json::json!(0.5)).unwrap();
+        assert_eq!(every.xcs_p_hash, XcsPHash::Everywhere(0.5));
+        let (config, _) = every.config(1).unwrap();
+        let on_xcs = |node| matches!(node, Node::Avoid | Node::Final);
+        let want = NodeMap::from_fn(|node| on_xcs(node).then_some(0.5));
+        assert_eq!(config.xcs.p_hash_at, want);
+        // By name, any case; written back by lower-case name.
         let by_name = read(serde_json::json!({"Avoid": 0.8, "final": 0.25})).unwrap();
         let want = |node| match node {
             Node::Avoid => Some(0.8),
             Node::Final => Some(0.25),
             _ => None,
         };
-        assert_eq!(by_name, NodeMap::from_fn(want));
-        // Written back as it was read, by lower-case name.
-        let options = TrainOptions {
-            xcs_p_hash: by_name,
-            ..TrainOptions::default()
-        };
-        let written = serde_json::to_value(&options).unwrap();
-        assert_eq!(
-            written["xcs_p_hash"],
-            serde_json::json!({"avoid": 0.8, "final": 0.25})
-        );
-        assert!(read(serde_json::json!({"avod": 0.8})).is_err());
-        assert!(read(serde_json::json!("high")).is_err());
-        // A value out of range reads, and the run's check refuses it.
-        let mut options = TrainOptions {
-            xcs_p_hash: read(serde_json::json!({"avoid": 2})).unwrap(),
-            ..TrainOptions::default()
-        };
-        let error = options.config(1).unwrap_err().to_string();
+        assert_eq!(by_name.xcs_p_hash, XcsPHash::At(NodeMap::from_fn(want)));
+        let written = serde_json::to_value(&by_name).unwrap();
+        let back = serde_json::json!({"avoid": 0.8, "final": 0.25});
+        assert_eq!(written["xcs_p_hash"], back);
+        let error = |value| read(value).unwrap_err().to_string();
+        assert!(error(serde_json::json!({"avod": 0.8})).contains("\"avod\": expected one of"));
+        let not_a_number = error(serde_json::json!({"avoid": "x"}));
+        assert!(not_a_number.contains("xcs_p_hash at avoid: \"x\" is not a number"));
+        let neither = error(serde_json::json!("high"));
+        assert!(neither.contains("neither a number nor an object by node name"));
+        // Out of range, or at a node not on XCS: the run's check refuses it.
+        let refused = |value| read(value).unwrap().config(1).unwrap_err().to_string();
+        let high = refused(serde_json::json!({"avoid": 2}));
         assert!(
-            error.contains("xcs_p_hash") && error.contains("in [0, 1]"),
-            "{error}"
+            high.contains("xcs_p_hash") && high.contains("in [0, 1]"),
+            "{high}"
         );
-        options.xcs_p_hash = read(serde_json::json!({"chase": 0.5})).unwrap();
-        let error = options.config(1).unwrap_err().to_string();
-        assert!(error.contains("at nodes on XCS"), "{error}");
+        let chase = refused(serde_json::json!({"chase": 0.5}));
+        assert!(chase.contains("at nodes on XCS"), "{chase}");
     }
 
     #[test]

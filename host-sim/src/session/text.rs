@@ -221,14 +221,12 @@ fn move_action(action: u8) -> String {
         .collect()
 }
 
-/// The XCS nodes' populations as JSON: per node, its size and every
-/// macro-classifier.
 /// The nodes on XCS and how they are set, as `train --json` and `show
 /// --json` give them.
 pub(crate) fn xcs_setting_json(xcs: &XcsNodes) -> Value {
     let p_hash: serde_json::Map<String, Value> = xcs
         .p_hash_entries()
-        .map(|(node, p)| (node.name().to_lowercase(), json!(p)))
+        .map(|(node, p)| (node.name().to_string(), json!(p)))
         .collect();
     json!({
         "nodes": xcs.nodes.iter().map(Node::name).collect::<Vec<_>>(),
@@ -238,6 +236,8 @@ pub(crate) fn xcs_setting_json(xcs: &XcsNodes) -> Value {
     })
 }
 
+/// The XCS nodes' populations as JSON: per node, its size and every
+/// macro-classifier.
 pub(crate) fn xcs_json(populations: &[XcsPopulation]) -> Value {
     populations
         .iter()

@@ -98,7 +98,7 @@ pub struct XcsSetup {
     /// XCS's parameters at every such node, but for `p_hash_at`.
     pub params: XcsParams,
     /// `P#` at the nodes where it is not `params.p_hash` (see
-    /// [`XcsSetup::params_at`]).
+    /// [`XcsSetup::params_at`]); an entry at a node not on XCS is unused.
     pub p_hash_at: NodeMap<Option<f32>>,
     /// [`PassThrough`] actions where they apply.
     pub pass_through: bool,
