@@ -12,6 +12,7 @@
 //! cargo xtask robot-table --seeds 3        # a quick look (2.5-3.5 minutes)
 //! cargo xtask robot-table --only modes     # one table: modes, ablations or unseen
 //! cargo xtask robot-table --only ablations --rows 'P#'  # the rows named so
+//! cargo xtask robot-table --rows modular --rows 'the default'  # and the unseen tables named so
 //! cargo xtask robot-table --only tuning    # holistic's and monolithic's own grid
 //!                                          # searches, seeds 101-110 (docs/tuning.md)
 //! cargo xtask robot-table -- --steps 20000 # arguments for every training run
@@ -337,11 +338,11 @@ pub struct Args {
     /// Only this table.
     #[arg(long, value_enum)]
     pub only: Option<Table>,
-    /// Only the rows of the modes, ablations and consequences tables whose
-    /// name holds this text (a row added to a table is run alone, say; the
-    /// unseen and tuning tables are not filtered, so pair it with --only).
+    /// Only the rows whose name holds this text, and the unseen tables
+    /// whose controller's title holds it; repeat it for more (a row added
+    /// to a table is run alone, say). The tuning grids are not filtered.
     #[arg(long, value_name = "TEXT")]
-    pub rows: Option<String>,
+    pub rows: Vec<String>,
     /// Arguments for every training run.
     #[arg(last = true)]
     pub extra: Vec<String>,
@@ -854,18 +855,21 @@ fn tables(args: &Args, jobs: usize, seeds: &[u64], workdir: &Path) -> Result<()>
             CONSEQUENCES,
         ),
     ];
+    let held =
+        |name: &str| args.rows.is_empty() || args.rows.iter().any(|t| name.contains(t.as_str()));
     let chosen = |rows: &'static [(&'static str, &'static str)]| {
-        let held = |name: &&str| {
-            args.rows
-                .as_ref()
-                .is_none_or(|text| name.contains(text.as_str()))
-        };
         rows.iter().filter(move |(name, _)| held(name))
     };
-    if let Some(text) = &args.rows {
+    let unseen = || UNSEEN.iter().filter(|(which, _)| held(which));
+    if !args.rows.is_empty() {
         let mut tables = trainings.iter().filter(|(table, ..)| wanted(*table));
-        if !tables.any(|(_, _, rows)| chosen(rows).next().is_some()) {
-            bail!("--rows {text:?}: no row of the tables asked for holds it");
+        let some_row = tables.any(|(_, _, rows)| chosen(rows).next().is_some());
+        let some_unseen = wanted(Table::Unseen) && unseen().next().is_some();
+        if !(some_row || some_unseen) {
+            bail!(
+                "--rows {:?}: no row of the tables asked for holds it",
+                args.rows
+            );
         }
     }
     for (table, title, rows) in trainings {
@@ -893,7 +897,7 @@ fn tables(args: &Args, jobs: usize, seeds: &[u64], workdir: &Path) -> Result<()>
         for map in unlisted_maps()? {
             eprintln!("xtask: warning: maps/{map}.txt is not in robot_table::SHIPPED: left out");
         }
-        for (which, extra) in UNSEEN {
+        for (which, extra) in unseen() {
             unseen_table(&mut runs, which, extra, &statistics)?;
         }
     }
