@@ -299,8 +299,8 @@ impl serde::Serialize for XcsPHash {
         match self {
             XcsPHash::Everywhere(p) => s.serialize_f32(*p),
             XcsPHash::At(map) => s.collect_map(
-                map.iter()
-                    .filter_map(|(node, p)| p.map(|p| (node.name().to_lowercase(), p))),
+                map.present()
+                    .map(|(node, p)| (node.name().to_lowercase(), p)),
             ),
         }
     }

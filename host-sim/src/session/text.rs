@@ -225,7 +225,8 @@ fn move_action(action: u8) -> String {
 /// --json` give them.
 pub(crate) fn xcs_setting_json(xcs: &XcsNodes) -> Value {
     let p_hash: serde_json::Map<String, Value> = xcs
-        .p_hash_entries()
+        .p_hash_at
+        .present()
         .map(|(node, p)| (node.name().to_string(), json!(p)))
         .collect();
     json!({
@@ -351,7 +352,8 @@ pub fn run_description(numeric: Numeric, config: &TrainConfig) -> String {
             config.xcs.params.max_population,
             config
                 .xcs
-                .p_hash_entries()
+                .p_hash_at
+                .present()
                 .map(|(node, p)| format!(", P# {p} at {}", node.name()))
                 .collect::<String>(),
             if config.xcs.pass_through {

@@ -394,7 +394,7 @@ impl TrainConfig {
         let xcs_count = xcs.iter().count();
         let names = || xcs.iter().map(Node::name).collect::<Vec<_>>().join(",");
         let p_hash_names = || {
-            let entries = self.xcs.p_hash_entries();
+            let entries = self.xcs.p_hash_at.present();
             let named: Vec<_> = entries.map(|(n, p)| format!("{}={p}", n.name())).collect();
             named.join(",")
         };
@@ -476,7 +476,8 @@ impl TrainConfig {
                 p_hash_names(),
                 "in [0, 1], at nodes on XCS",
                 self.xcs
-                    .p_hash_entries()
+                    .p_hash_at
+                    .present()
                     .all(|(node, p)| unit(f64::from(p)) && xcs.contains(node)),
             ),
             (
@@ -1252,12 +1253,6 @@ impl XcsNodes {
         p_hash_at: NodeMap::splat(None),
         pass_through: true,
     };
-
-    /// The nodes with a `P#` of their own, and that `P#`, in node order.
-    pub fn p_hash_entries(&self) -> impl Iterator<Item = (Node, f32)> + '_ {
-        let entries = self.p_hash_at.iter();
-        entries.filter_map(|(node, p)| p.map(|p| (node, p)))
-    }
 
     /// XCS's parameters at `node`, as a device takes them.
     pub fn params_at(&self, node: Node) -> XcsParams {

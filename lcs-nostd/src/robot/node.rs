@@ -144,6 +144,21 @@ impl<T: Copy> NodeMap<T> {
     }
 }
 
+impl<T: Copy> NodeMap<Option<T>> {
+    /// The nodes that have a value, with it, in node order.
+    ///
+    /// ```
+    /// use lcs_nostd::robot::{Node, NodeMap};
+    ///
+    /// let some = NodeMap::from_fn(|node| (node == Node::Avoid).then_some(0.8));
+    /// assert_eq!(some.present().collect::<Vec<_>>(), [(Node::Avoid, 0.8)]);
+    /// ```
+    pub fn present(&self) -> impl Iterator<Item = (Node, T)> + '_ {
+        self.iter()
+            .filter_map(|(node, value)| value.map(|v| (node, v)))
+    }
+}
+
 impl<T> Index<Node> for NodeMap<T> {
     type Output = T;
 
