@@ -10,7 +10,8 @@
 //! cargo xtask robot-table                  # everything, seeds 1-20 (about 20 CPU minutes:
 //!                                          # 10-11 on two free cores, 20-25 shared)
 //! cargo xtask robot-table --seeds 3        # a quick look (2.5-3.5 minutes)
-//! cargo xtask robot-table --only modes     # one table: modes, ablations or unseen
+//! cargo xtask robot-table --only modes     # one table: modes, ablations, consequences,
+//!                                          # unseen or differences (rows paired by seed)
 //! cargo xtask robot-table --only ablations --rows 'P#'  # the rows named so
 //! cargo xtask robot-table --rows modular --rows 'the default'  # and the unseen tables named so
 //! cargo xtask robot-table --only tuning    # holistic's and monolithic's own grid
@@ -211,6 +212,154 @@ const CONSEQUENCES: &[(&str, &str)] = &[
     ),
 ];
 
+/// Rows set beside another row seed by seed: each a row's flags and its
+/// reference's, both rows of the modes, ablations or outcomes tables.
+/// The paired difference's interval leaves out what a seed's worlds do to
+/// both rows alike, so it tells a flag's effect where the two rows' own
+/// intervals overlap.
+const DIFFERENCES: &[(&str, &str)] = &[
+    // The brigade off, in every mode that learns through it.
+    ("--learner strength --discount 0", "--learner strength"),
+    ("--mode holistic --discount 0", "--mode holistic"),
+    (
+        "--mode holistic --reward-at episode-end --reward 1000 --discount 0",
+        "--mode holistic --reward-at episode-end --reward 1000",
+    ),
+    (
+        "--mode holistic --reward-at episode-end --reward 1000 --brigade bid --memory true --discount 0",
+        "--mode holistic --reward-at episode-end --reward 1000 --brigade bid --memory true",
+    ),
+    (
+        "--mode monolithic --reward-at episode-end --reward 1000 --brigade bid --discount 0",
+        "--mode monolithic --reward-at episode-end --reward 1000 --brigade bid",
+    ),
+    (
+        "--mode monolithic --reward-at episode-end --reward 1000",
+        "--mode monolithic --reward-at episode-end --reward 1000 --brigade bid",
+    ),
+    // Holland's brigade and internal state.
+    ("--mode holistic --brigade bid", "--mode holistic"),
+    ("--mode holistic --memory true", "--mode holistic"),
+    ("--learner strength --memory true", "--learner strength"),
+    // The learner, and what the wiring does for it.
+    ("--learner strength", ""),
+    ("--wiring engineered", ""),
+    ("--pass-through 0", ""),
+    ("--paper", ""),
+    ("--learner strength --wiring engineered", "--learner strength"),
+    // The modes.
+    ("--mode holistic", ""),
+    ("--mode monolithic", ""),
+];
+
+/// The columns of the differences table, after the runs and the numeric:
+/// each the row's figure minus its reference's, seed by seed.
+const DIFFERED: [Figure; 3] = [
+    FROZEN,
+    TASK[3],
+    cycles_to("cycles to 0.95", &["cycles_to_095"]),
+];
+
+/// The name of the row of the modes, ablations or outcomes table that
+/// trains with `flags`.
+fn row_name(flags: &str) -> Option<&'static str> {
+    MODES
+        .iter()
+        .chain(ABLATIONS)
+        .chain(CONSEQUENCES)
+        .find(|(_, f)| *f == flags)
+        .map(|(name, _)| *name)
+}
+
+/// The difference cell of `figure`, `runs` minus `reference` seed by
+/// seed: its summary and whether its interval leaves out 0; the seeds
+/// that lack the figure in either run are counted first.
+fn difference_cell(
+    figure: &Figure,
+    runs: &[(u64, &Value)],
+    reference: &[(u64, &Value)],
+) -> Result<String> {
+    let values = |runs: &[(u64, &Value)]| -> Result<Vec<(u64, f64)>> {
+        let mut present = Vec::new();
+        for &(seed, summary) in runs {
+            if let Some(v) = figure.value(summary)? {
+                present.push((seed, v));
+            }
+        }
+        Ok(present)
+    };
+    let differences = crate::stats::paired(&values(runs)?, &values(reference)?);
+    let Some(summary) = Summary::of(&differences, figure.better) else {
+        return Ok(format!(
+            "no seed has it in both ({} {}/{})",
+            figure.missing,
+            runs.len(),
+            runs.len()
+        ));
+    };
+    let verdict = match summary.apart_from_zero() {
+        Some(true) => "**above 0**",
+        Some(false) => "**below 0**",
+        None => "holds 0",
+    };
+    let lacking = runs.len() - summary.n;
+    let pairs = if lacking == 0 {
+        String::new()
+    } else {
+        format!(
+            "{} pairs of {} ({} in the others); ",
+            summary.n,
+            runs.len(),
+            figure.missing
+        )
+    };
+    Ok(format!(
+        "{pairs}{}; {verdict}",
+        summary.cell(figure.decimals)
+    ))
+}
+
+/// The differences table: [`DIFFERENCES`] whose row's name holds a
+/// `--rows` text (all without one), both numerics.
+fn differences_table(runs: &mut Runs, held: impl Fn(&str) -> bool) -> Result<()> {
+    let n = runs.args.seeds;
+    println!("Differences, paired by seed, seeds 1-{n}\n");
+    println!(
+        "Runs: those of the rows named (the modes, ablations and outcomes tables' commands). \
+         Each cell is the row's figure minus the reference row's, seed by seed, over the seeds \
+         that have it in both: mean ± half-width of the 95% confidence interval of the mean \
+         difference (Student's t, t(0.975, k-1) s/√k over the k pairs); worst: the \
+         difference at the bad end (the lowest for ratios and catch rates, the highest for \
+         cycles) and its seed; **above 0** or **below 0** when the interval leaves out 0, \
+         'holds 0' when it does not.\n"
+    );
+    let figures: Vec<String> = DIFFERED
+        .iter()
+        .map(|f| format!("{} (row - reference)", f.heading))
+        .collect();
+    let mut first = vec!["run", "set beside", "numeric"];
+    first.extend(figures.iter().map(String::as_str));
+    println!("| {} |\n|{}", first.join(" | "), "---|".repeat(first.len()));
+    for &(flags, reference) in DIFFERENCES {
+        let (Some(name), Some(beside)) = (row_name(flags), row_name(reference)) else {
+            bail!("robot_table::DIFFERENCES: {flags:?} or {reference:?} is no row's flags");
+        };
+        if !held(name) {
+            continue;
+        }
+        for numeric in NUMERICS {
+            let (row, base) = (runs.get(flags, numeric)?, runs.get(reference, numeric)?);
+            let mut cells = vec![name.to_string(), beside.to_string(), numeric.to_string()];
+            for figure in &DIFFERED {
+                cells.push(difference_cell(figure, &seeded(&row), &seeded(&base))?);
+            }
+            println!("| {} |", cells.join(" | "));
+        }
+    }
+    println!();
+    Ok(())
+}
+
 /// The seeds of the tuning grid: none of the other tables' (seeds
 /// 1..=N, N below 101), so no setting is chosen on the seeds it is
 /// reported on.
@@ -321,6 +470,8 @@ pub enum Table {
     Consequences,
     /// The default controller on worlds never seen.
     Unseen,
+    /// Rows set beside another, seed by seed.
+    Differences,
     /// Holistic training's and the monolithic baseline's own grid
     /// searches, on seeds 101-110.
     Tuning,
@@ -865,7 +1016,11 @@ fn tables(args: &Args, jobs: usize, seeds: &[u64], workdir: &Path) -> Result<()>
         let mut tables = trainings.iter().filter(|(table, ..)| wanted(*table));
         let some_row = tables.any(|(_, _, rows)| chosen(rows).next().is_some());
         let some_unseen = wanted(Table::Unseen) && unseen().next().is_some();
-        if !(some_row || some_unseen) {
+        let some_difference = wanted(Table::Differences)
+            && DIFFERENCES
+                .iter()
+                .any(|(flags, _)| row_name(flags).is_some_and(held));
+        if !(some_row || some_unseen || some_difference) {
             bail!(
                 "--rows {:?}: no row of the tables asked for holds it",
                 args.rows
@@ -889,6 +1044,9 @@ fn tables(args: &Args, jobs: usize, seeds: &[u64], workdir: &Path) -> Result<()>
             }
         }
         println!();
+    }
+    if wanted(Table::Differences) {
+        differences_table(&mut runs, held)?;
     }
     if args.only == Some(Table::Tuning) {
         tuning_tables(&runs)?;
@@ -1237,6 +1395,53 @@ mod tests {
             let path = repository().join("maps").join(format!("{name}.txt"));
             assert!(path.is_file(), "{} is listed but missing", path.display());
         }
+    }
+
+    #[test]
+    fn every_difference_sets_two_rows_of_the_tables_beside_each_other() {
+        for (flags, reference) in DIFFERENCES {
+            assert!(row_name(flags).is_some(), "{flags:?} is no row's flags");
+            assert!(
+                row_name(reference).is_some(),
+                "{reference:?} is no row's flags"
+            );
+            assert_ne!(flags, reference);
+        }
+    }
+
+    #[test]
+    fn a_difference_cell_pairs_the_seeds_and_says_if_it_leaves_out_0() {
+        let rows = [
+            summary(0.90, Some(6000), 36.0, Some(0.9)),
+            summary(0.80, None, 36.0, Some(0.7)),
+            summary(0.70, Some(9000), 36.0, Some(0.5)),
+        ];
+        let base = [
+            summary(0.95, Some(5000), 36.0, Some(0.9)),
+            summary(0.86, Some(5000), 36.0, Some(0.7)),
+            summary(0.74, Some(5000), 36.0, None),
+        ];
+        let rows: Vec<(u64, &Value)> = (1..).zip(&rows).collect();
+        let base: Vec<(u64, &Value)> = (1..).zip(&base).collect();
+        // Frozen: -0.05, -0.06, -0.04, below 0 with t(0.975, 2) s/√3 = 0.0248.
+        let frozen = difference_cell(&DIFFERED[0], &rows, &base).unwrap();
+        assert_eq!(
+            frozen,
+            "-0.0500 ± 0.0248; worst -0.0600 (seed 2); **below 0**"
+        );
+        // The catch rate: seed 3's reference lacks it, 0 and 0 hold 0.
+        let rate = difference_cell(&DIFFERED[1], &rows, &base).unwrap();
+        assert_eq!(
+            rate,
+            "2 pairs of 3 (teacher caught nothing in the others); 0.000 ± 0.000; worst 0.000 (seed 1); holds 0"
+        );
+        // Cycles: seed 2 never reached it; 1000 and 4000 more.
+        let cycles = difference_cell(&DIFFERED[2], &rows, &base).unwrap();
+        assert!(
+            cycles.starts_with("2 pairs of 3 (never in the others); 2500 ± "),
+            "{cycles}"
+        );
+        assert!(cycles.ends_with("worst 4000 (seed 3); holds 0"), "{cycles}");
     }
 
     #[test]

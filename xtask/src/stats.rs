@@ -80,6 +80,14 @@ impl Summary {
         })
     }
 
+    /// Whether the 95 % interval of the mean leaves out 0: `Some(true)`
+    /// above it, `Some(false)` below, `None` when it holds 0 or there is
+    /// no interval (a single value).
+    pub fn apart_from_zero(&self) -> Option<bool> {
+        let h = self.half_width?;
+        (self.mean.abs() > h).then_some(self.mean > 0.0)
+    }
+
     /// `mean ± half-width; worst w (seed s)`, numbers with `decimals`
     /// decimals (`(n=1)` in place of the interval for a single seed).
     pub fn cell(&self, decimals: usize) -> String {
@@ -92,6 +100,18 @@ impl Summary {
             self.mean, self.worst.0, self.worst.1
         )
     }
+}
+
+/// The differences `a - b`, seed by seed, over the seeds both have, in
+/// `a`'s order: a paired comparison, whose interval leaves out what the
+/// seeds' worlds share.
+pub fn paired(a: &[(u64, f64)], b: &[(u64, f64)]) -> Vec<(u64, f64)> {
+    a.iter()
+        .filter_map(|&(seed, x)| {
+            let &(_, y) = b.iter().find(|(s, _)| *s == seed)?;
+            Some((seed, x - y))
+        })
+        .collect()
 }
 
 #[cfg(test)]
@@ -158,6 +178,57 @@ mod tests {
         assert_eq!(
             low.cell(1),
             format!("4.0 ± {:.1}; worst 2.0 (seed 9)", low.half_width.unwrap())
+        );
+    }
+
+    #[test]
+    fn a_paired_difference_is_apart_from_zero_where_the_rows_overlap() {
+        // Two rows whose own intervals overlap widely (the seeds' worlds
+        // vary a lot), but one is 0.05 above the other on every seed.
+        let b: Vec<(u64, f64)> = (1..=10).map(|s| (s, 0.5 + 0.04 * s as f64)).collect();
+        let a: Vec<(u64, f64)> = b.iter().map(|&(s, v)| (s, v + 0.05)).collect();
+        let (sa, sb) = (
+            Summary::of(&a, Better::Higher).unwrap(),
+            Summary::of(&b, Better::Higher).unwrap(),
+        );
+        assert!(sa.mean - sa.half_width.unwrap() < sb.mean + sb.half_width.unwrap());
+        let d = paired(&a, &b);
+        assert_eq!(d.len(), 10);
+        assert!(d.iter().all(|&(_, v)| (v - 0.05).abs() < 1e-12));
+        let mut noisy = d.clone();
+        noisy[0].1 = 0.06;
+        assert_eq!(
+            Summary::of(&noisy, Better::Higher)
+                .unwrap()
+                .apart_from_zero(),
+            Some(true)
+        );
+        let below: Vec<(u64, f64)> = noisy.iter().map(|&(s, v)| (s, -v)).collect();
+        assert_eq!(
+            Summary::of(&below, Better::Higher)
+                .unwrap()
+                .apart_from_zero(),
+            Some(false)
+        );
+        // Around 0: the interval holds it.
+        let around = [(1, 0.1), (2, -0.1), (3, 0.05)];
+        assert_eq!(
+            Summary::of(&around, Better::Higher)
+                .unwrap()
+                .apart_from_zero(),
+            None
+        );
+        assert_eq!(
+            Summary::of(&[(1, 0.3)], Better::Higher)
+                .unwrap()
+                .apart_from_zero(),
+            None,
+            "one pair has no interval"
+        );
+        // Only the seeds both have are paired, in the first one's order.
+        assert_eq!(
+            paired(&[(3, 1.0), (1, 2.0), (7, 0.0)], &[(1, 0.5), (3, 0.25)]),
+            [(3, 0.75), (1, 1.5)]
         );
     }
 }
