@@ -252,13 +252,10 @@ const DIFFERENCES: &[(&str, &str)] = &[
     ("--mode monolithic", ""),
 ];
 
-/// The columns of the differences table, after the runs and the numeric:
+/// The columns of the differences table, after the row, the reference and
+/// the numeric:
 /// each the row's figure minus its reference's, seed by seed.
-const DIFFERED: [Figure; 3] = [
-    FROZEN,
-    TASK[3],
-    cycles_to("cycles to 0.95", &["cycles_to_095"]),
-];
+const DIFFERED: [Figure; 3] = [FROZEN, TASK[3], TO_095];
 
 /// The name of the row of the modes, ablations or outcomes table that
 /// trains with `flags`.
@@ -272,47 +269,41 @@ fn row_name(flags: &str) -> Option<&'static str> {
 }
 
 /// The difference cell of `figure`, `runs` minus `reference` seed by
-/// seed: its summary and whether its interval leaves out 0; the seeds
-/// that lack the figure in either run are counted first.
+/// seed: its summary and whether its interval leaves out 0. When either
+/// run lacks the figure on some seeds, the cell counts them first and
+/// gives no verdict: a seed that never reached a ratio is that run's worst
+/// outcome, so leaving it out could favour the run that lacks it.
 fn difference_cell(
     figure: &Figure,
     runs: &[(u64, &Value)],
     reference: &[(u64, &Value)],
 ) -> Result<String> {
-    let values = |runs: &[(u64, &Value)]| -> Result<Vec<(u64, f64)>> {
-        let mut present = Vec::new();
-        for &(seed, summary) in runs {
-            if let Some(v) = figure.value(summary)? {
-                present.push((seed, v));
-            }
-        }
-        Ok(present)
-    };
-    let differences = crate::stats::paired(&values(runs)?, &values(reference)?);
-    let Some(summary) = Summary::of(&differences, figure.better) else {
+    let (row, row_lacks) = figure.present(runs)?;
+    let (base, base_lacks) = figure.present(reference)?;
+    let (n, missing) = (runs.len(), figure.missing);
+    let lacking = (!row_lacks.is_empty() || !base_lacks.is_empty()).then(|| {
+        format!(
+            "{missing}: the row {}/{n}, the reference {}/{n}",
+            row_lacks.len(),
+            base_lacks.len()
+        )
+    });
+    let Some(summary) = Summary::of(&crate::stats::paired(&row, &base), figure.better) else {
         return Ok(format!(
-            "no seed has it in both ({} {}/{})",
-            figure.missing,
-            runs.len(),
-            runs.len()
+            "no seed has it in both ({})",
+            lacking.unwrap_or_default()
         ));
     };
-    let verdict = match summary.apart_from_zero() {
-        Some(true) => "**above 0**",
-        Some(false) => "**below 0**",
-        None => "holds 0",
+    let verdict = match (&lacking, summary.half_width, summary.apart_from_zero()) {
+        (Some(_), ..) => "no verdict",
+        (None, None, _) => "no interval",
+        (None, Some(_), Some(true)) => "**above 0**",
+        (None, Some(_), Some(false)) => "**below 0**",
+        (None, Some(_), None) => "holds 0",
     };
-    let lacking = runs.len() - summary.n;
-    let pairs = if lacking == 0 {
-        String::new()
-    } else {
-        format!(
-            "{} pairs of {} ({} in the others); ",
-            summary.n,
-            runs.len(),
-            figure.missing
-        )
-    };
+    let pairs = lacking.map_or(String::new(), |l| {
+        format!("{} pairs of {n} ({l}); ", summary.n)
+    });
     Ok(format!(
         "{pairs}{}; {verdict}",
         summary.cell(figure.decimals)
@@ -341,9 +332,10 @@ fn differences_table(runs: &mut Runs, held: impl Fn(&str) -> bool) -> Result<()>
     first.extend(figures.iter().map(String::as_str));
     println!("| {} |\n|{}", first.join(" | "), "---|".repeat(first.len()));
     for &(flags, reference) in DIFFERENCES {
-        let (Some(name), Some(beside)) = (row_name(flags), row_name(reference)) else {
-            bail!("robot_table::DIFFERENCES: {flags:?} or {reference:?} is no row's flags");
-        };
+        let (name, beside) = (row_name(flags), row_name(reference));
+        let (name, beside) = name
+            .zip(beside)
+            .expect("DIFFERENCES names rows (a test holds it)");
         if !held(name) {
             continue;
         }
@@ -417,7 +409,7 @@ const TUNING: &[(&str, Grid, Objective)] = &[
 const TUNED: [Figure; 4] = [
     FROZEN,
     TASK[3],
-    cycles_to("cycles to 0.95", &["cycles_to_095"]),
+    TO_095,
     Figure::at(
         "learning-phase ratio",
         &["learning_correct_ratio"],
@@ -657,11 +649,9 @@ impl Figure {
         }
     }
 
-    /// The cell over `runs`: mean ± half-width; worst (seed). Seeds without
-    /// the figure are counted first when there are any (`never 2/20; the 18
-    /// others: ...`), and the statistics, the worst seed too, are over the
-    /// others.
-    fn cell(&self, runs: &[(u64, &Value)]) -> Result<String> {
+    /// The seeds of `runs` with the figure, with its value, and the seeds
+    /// without it (`null`).
+    fn present(&self, runs: &[(u64, &Value)]) -> Result<(Vec<(u64, f64)>, Vec<u64>)> {
         let mut present = Vec::new();
         let mut absent = Vec::new();
         for &(seed, summary) in runs {
@@ -670,6 +660,15 @@ impl Figure {
                 None => absent.push(seed),
             }
         }
+        Ok((present, absent))
+    }
+
+    /// The cell over `runs`: mean ± half-width; worst (seed). Seeds without
+    /// the figure are counted first when there are any (`never 2/20; the 18
+    /// others: ...`), and the statistics, the worst seed too, are over the
+    /// others.
+    fn cell(&self, runs: &[(u64, &Value)]) -> Result<String> {
+        let (present, absent) = self.present(runs)?;
         let summary = Summary::of(&present, self.better);
         if absent.is_empty() {
             return Ok(summary.map_or("-".into(), |s| s.cell(self.decimals)));
@@ -695,6 +694,9 @@ const fn cycles_to(heading: &'static str, key: &'static [&'static str]) -> Figur
         ..Figure::at(heading, key, Better::Lower, 0)
     }
 }
+
+/// Cycles to a window ratio of 0.95, the speed of learning.
+const TO_095: Figure = cycles_to("cycles to 0.95", &["cycles_to_095"]);
 
 /// The frozen controller's ratio: the first column of every table.
 const FROZEN: Figure = Figure::at(
@@ -774,7 +776,7 @@ const TRAINING: [Figure; 13] = joined::<11, 2, 13>(
                 Better::Higher,
                 4,
             ),
-            cycles_to("cycles to 0.95", &["cycles_to_095"]),
+            TO_095,
             cycles_to("cycles to 0.99", &["cycles_to_099"]),
         ],
         TASK,
@@ -1433,15 +1435,30 @@ mod tests {
         let rate = difference_cell(&DIFFERED[1], &rows, &base).unwrap();
         assert_eq!(
             rate,
-            "2 pairs of 3 (teacher caught nothing in the others); 0.000 ± 0.000; worst 0.000 (seed 1); holds 0"
+            "2 pairs of 3 (teacher caught nothing: the row 0/3, the reference 1/3); 0.000 ± \
+             0.000; worst 0.000 (seed 1); no verdict"
         );
-        // Cycles: seed 2 never reached it; 1000 and 4000 more.
+        // Cycles: the row never reached it on seed 2; 1000 and 4000 more.
         let cycles = difference_cell(&DIFFERED[2], &rows, &base).unwrap();
         assert!(
-            cycles.starts_with("2 pairs of 3 (never in the others); 2500 ± "),
+            cycles.starts_with("2 pairs of 3 (never: the row 1/3, the reference 0/3); 2500 ± "),
             "{cycles}"
         );
-        assert!(cycles.ends_with("worst 4000 (seed 3); holds 0"), "{cycles}");
+        assert!(
+            cycles.ends_with("worst 4000 (seed 3); no verdict"),
+            "{cycles}"
+        );
+        // Both rows whole and the differences 0: the interval holds it.
+        let same = difference_cell(&DIFFERED[1], &rows[..2], &rows[..2]).unwrap();
+        assert_eq!(same, "0.000 ± 0.000; worst 0.000 (seed 1); holds 0");
+        // One pair has no interval; no pair at all says who lacks it.
+        let one = difference_cell(&DIFFERED[0], &rows[..1], &base[..1]).unwrap();
+        assert_eq!(one, "-0.0500 (n=1); worst -0.0500 (seed 1); no interval");
+        let none = difference_cell(&DIFFERED[2], &rows[1..2], &base[1..2]).unwrap();
+        assert_eq!(
+            none,
+            "no seed has it in both (never: the row 1/1, the reference 0/1)"
+        );
     }
 
     #[test]
