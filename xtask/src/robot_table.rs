@@ -606,6 +606,9 @@ fn steps_learning(summary: &Value) -> Result<Option<f64>> {
     Ok(Some(steps))
 }
 
+/// A figure's values by seed, and the seeds without it.
+type Present = (Vec<(u64, f64)>, Vec<u64>);
+
 /// How a figure is read from a summary.
 #[derive(Clone, Copy)]
 enum Read {
@@ -651,7 +654,7 @@ impl Figure {
 
     /// The seeds of `runs` with the figure, with its value, and the seeds
     /// without it (`null`).
-    fn present(&self, runs: &[(u64, &Value)]) -> Result<(Vec<(u64, f64)>, Vec<u64>)> {
+    fn present(&self, runs: &[(u64, &Value)]) -> Result<Present> {
         let mut present = Vec::new();
         let mut absent = Vec::new();
         for &(seed, summary) in runs {
