@@ -253,8 +253,7 @@ const DIFFERENCES: &[(&str, &str)] = &[
 ];
 
 /// The columns of the differences table, after the row, the reference and
-/// the numeric:
-/// each the row's figure minus its reference's, seed by seed.
+/// the numeric: each the row's figure minus its reference's, seed by seed.
 const DIFFERED: [Figure; 3] = [FROZEN, TASK[3], TO_095];
 
 /// The name of the row of the modes, ablations or outcomes table that
@@ -324,13 +323,16 @@ fn differences_table(runs: &mut Runs, held: impl Fn(&str) -> bool) -> Result<()>
          cycles) and its seed; **above 0** or **below 0** when the interval leaves out 0, \
          'holds 0' when it does not.\n"
     );
-    let figures: Vec<String> = DIFFERED
-        .iter()
-        .map(|f| format!("{} (row - reference)", f.heading))
+    let headings: Vec<String> = ["run", "set beside", "numeric"]
+        .map(String::from)
+        .into_iter()
+        .chain(
+            DIFFERED
+                .iter()
+                .map(|f| format!("{} (row - reference)", f.heading)),
+        )
         .collect();
-    let mut first = vec!["run", "set beside", "numeric"];
-    first.extend(figures.iter().map(String::as_str));
-    println!("| {} |\n|{}", first.join(" | "), "---|".repeat(first.len()));
+    println!("{}", header_of(&headings));
     for &(flags, reference) in DIFFERENCES {
         let (name, beside) = (row_name(flags), row_name(reference));
         let (name, beside) = name
@@ -341,9 +343,10 @@ fn differences_table(runs: &mut Runs, held: impl Fn(&str) -> bool) -> Result<()>
         }
         for numeric in NUMERICS {
             let (row, base) = (runs.get(flags, numeric)?, runs.get(reference, numeric)?);
+            let (row, base) = (seeded(&row), seeded(&base));
             let mut cells = vec![name.to_string(), beside.to_string(), numeric.to_string()];
             for figure in &DIFFERED {
-                cells.push(difference_cell(figure, &seeded(&row), &seeded(&base))?);
+                cells.push(difference_cell(figure, &row, &base)?);
             }
             println!("| {} |", cells.join(" | "));
         }
@@ -801,11 +804,16 @@ const EVALUATION: [Figure; 7] = joined::<1, 6, 7>([FROZEN], TASK);
 
 /// The markdown header of a table with `first` columns, then `figures`.
 fn header(first: &[&str], figures: &[Figure]) -> String {
-    let headings: Vec<&str> = first
+    let headings: Vec<String> = first
         .iter()
-        .copied()
-        .chain(figures.iter().map(|f| f.heading))
+        .map(|c| c.to_string())
+        .chain(figures.iter().map(|f| f.heading.to_string()))
         .collect();
+    header_of(&headings)
+}
+
+/// The markdown header of a table with these column headings.
+fn header_of(headings: &[String]) -> String {
     format!(
         "| {} |\n|{}",
         headings.join(" | "),
